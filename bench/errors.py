@@ -1,0 +1,47 @@
+"""The bench's one exception tree.
+
+Every error the bench raises on purpose derives from :class:`BenchError`, and where a stdlib
+type describes the same failure the subclass inherits it too, so callers can catch either
+(the pattern of python-can's ``can/exceptions.py``). Errors met on a CAN bus also inherit the
+matching python-can exception, so python-can tools treat them as their own.
+"""
+
+from __future__ import annotations
+
+import can
+
+
+class BenchError(Exception):
+    """Root of every error the bench raises on purpose."""
+
+
+class BenchTimeoutError(BenchError, TimeoutError):
+    """Something awaited in bus time or wall time did not happen in time."""
+
+
+class ConfigError(BenchError, ValueError):
+    """A user-supplied setting (line spec, clock name, bitrate, ...) is invalid."""
+
+
+class FrameFormatError(BenchError, ValueError):
+    """A frame the classic-CAN wire model cannot carry (CAN FD, DLC above 8, bad ID)."""
+
+
+class UnknownLineError(BenchError, LookupError, can.CanInitializationError):
+    """A CAN line name the running kernel does not own (a ``simcan`` bus cannot open)."""
+
+
+class KernelUnreachableError(BenchError, ConnectionError, can.CanInitializationError):
+    """No kernel answers at the socket path a client looked at (a ``simcan`` bus cannot open)."""
+
+
+class ProtocolError(BenchError):
+    """Malformed or out-of-order data on a kernel socket."""
+
+
+class KernelStopped(BenchError):
+    """The kernel ended the run (its end time was reached, or it was shut down)."""
+
+
+class TxQueueFullError(BenchError, can.CanOperationError):
+    """A transmit queue stayed full for the whole send timeout (back-pressure, not loss)."""
