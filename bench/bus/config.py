@@ -1,0 +1,75 @@
+"""What a kernel is started with: its lines, its clock, and its limits."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from bench.bus.paths import resolve_socket_path
+from bench.errors import ConfigError
+
+MAX_CLASSIC_BITRATE = 1_000_000
+MIN_BITRATE = 5_000
+_LINE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
+CLOCKS = ("virtual", "realtime")
+
+
+@dataclass(frozen=True)
+class LineSpec:
+    """A CAN line: a name users type (``palexo.left``) and a bitrate in bit/s."""
+
+    name: str
+    bitrate: int = 1_000_000
+
+    def __post_init__(self) -> None:
+        if not _LINE_NAME.fullmatch(self.name):
+            raise ConfigError(
+                f"line name {self.name!r}: use letters, digits, '.', '_' or '-' (at most 64)"
+            )
+        if not MIN_BITRATE <= self.bitrate <= MAX_CLASSIC_BITRATE:
+            raise ConfigError(
+                f"line {self.name}: bitrate {self.bitrate} bit/s is outside classic CAN's "
+                f"{MIN_BITRATE}..{MAX_CLASSIC_BITRATE}"
+            )
+
+    @classmethod
+    def parse(cls, text: str) -> LineSpec:
+        """``NAME`` or ``NAME:BITRATE`` (``palexo.left:1000000``)."""
+        name, sep, rate = text.partition(":")
+        if not sep:
+            return cls(name)
+        try:
+            bitrate = int(rate)
+        except ValueError:
+            raise ConfigError(f"line {text!r}: bitrate {rate!r} is not a whole number") from None
+        return cls(name, bitrate)
+
+
+@dataclass
+class KernelConfig:
+    """Everything a kernel run is configured with (the ``hil-bench bus`` options)."""
+
+    lines: list[LineSpec]
+    clock: str = "virtual"
+    socket_path: Path = field(default_factory=resolve_socket_path)
+    participants: int = 0  # hold bus time at 0 until this many timed participants have joined
+    until_ns: int | None = None  # end the run at this bus time
+    watchdog_s: float = 10.0  # wall seconds a woken participant may take to yield
+    log_path: Path | None = None  # bus log of every line, in the format its suffix names
+    stats_path: Path | None = None  # JSON report written at the end
+    tx_queue: int = 64  # frames a port may have accepted and not yet transmitted
+
+    def __post_init__(self) -> None:
+        if not self.lines:
+            raise ConfigError("a kernel needs at least one --line NAME[:BITRATE]")
+        names = [line.name for line in self.lines]
+        duplicates = sorted({n for n in names if names.count(n) > 1})
+        if duplicates:
+            raise ConfigError(f"line given twice: {', '.join(duplicates)}")
+        if self.clock not in CLOCKS:
+            raise ConfigError(f"clock {self.clock!r}: choose one of {', '.join(CLOCKS)}")
+        if self.participants < 0 or self.tx_queue < 1 or self.watchdog_s <= 0:
+            raise ConfigError("participants >= 0, tx_queue >= 1 and watchdog > 0 are required")
+        if self.until_ns is not None and self.until_ns < 0:
+            raise ConfigError("the end time must not be negative")

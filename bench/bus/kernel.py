@@ -1,0 +1,333 @@
+"""The co-simulation kernel: it owns the CAN lines and the clock, and moves bus time.
+
+Bus time is an integer number of nanoseconds. The kernel advances from instant to instant;
+an instant ``t`` is processed in two phases:
+
+1. *open*: frames whose EOF ends at ``t`` leave the wire and are delivered (to observers
+   right away, to timed participants with their next wake); every timed participant due at
+   ``t`` (its own timer, or a frame it asked to be woken by) is sent ADVANCE(t) in one batch;
+2. *close*, once every woken participant has yielded: each idle line arbitrates among all
+   frames released by ``t``, so frames sent by several participants at the same instant enter
+   the same arbitration.
+
+In ``virtual`` clock mode the next instant is taken as soon as the last yield is in; in
+``realtime`` mode the kernel first waits for the wall clock to reach it. Everything that
+decides the order of events is a function of bus time and participant names, never of the
+order in which sockets happen to become readable, so virtual runs are deterministic.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from typing import Any
+
+import can
+
+from bench.bus import protocol as p
+from bench.bus.config import KernelConfig
+from bench.bus.lag import LagHistogram
+from bench.bus.line import NS_PER_S, CanLine, Frame
+from bench.bus.peer import Peer, Port
+from bench.bus.server import Server
+from bench.errors import ProtocolError, UnknownLineError
+
+log = logging.getLogger("bench.kernel")
+
+INSTANTS_PER_POLL = 512  # instants processed before sockets are looked at again
+BACKLOG_HIGH_WATER = 256  # packets queued to one receiver before virtual time waits for it
+BACKLOG_LIMIT = 65536  # packets queued to a receiver that is dropped as hopelessly behind
+
+
+class Kernel(Server):
+    """One run of the simulated CAN network (see the module docstring)."""
+
+    def __init__(self, config: KernelConfig) -> None:
+        super().__init__(config.socket_path)
+        self.config = config
+        self.realtime = config.clock == "realtime"
+        self.lines = [CanLine(s.name, s.bitrate, i) for i, s in enumerate(config.lines)]
+        self.by_name = {line.name: line for line in self.lines}
+        self.attached: list[list[tuple[Peer, Port]]] = [[] for _ in self.lines]
+        self.timed: list[Peer] = []
+        self.now = 0
+        self.awaiting = 0
+        self.joined = 0
+        self.instant_open = False
+        self.held = config.participants > 0
+        self.wall_start = time.monotonic()
+        self.t0 = self.wall_start  # wall time of bus time 0 (realtime pacing)
+        self.wall_due: float | None = None
+        self.wall_end: float | None = None
+        self.lag = LagHistogram()
+        self.departures: list[dict[str, Any]] = []
+        self.ended: str | None = None
+        self._bus_log: can.Listener | None = (
+            can.Logger(str(config.log_path)) if config.log_path else None
+        )
+
+    # -- the clock -----------------------------------------------------------------------
+
+    def bus_time_now(self) -> int:
+        """The bus time an untimed frame is released at: now, or the wall clock in realtime."""
+        if self.realtime and not self.held:
+            return max(self.now, int((time.monotonic() - self.t0) * NS_PER_S))
+        return self.now
+
+    def next_event(self) -> int | None:
+        times = [t for t in (line.next_event() for line in self.lines) if t is not None]
+        times += [peer.next_wake for peer in self.timed if peer.next_wake is not None]
+        return max(min(times), self.now) if times else None
+
+    def run_instants(self) -> bool:
+        """Advance as far as allowed without waiting; True if more could be done at once."""
+        self.wall_due = None
+        for _ in range(INSTANTS_PER_POLL):
+            if self.awaiting or self.ended:
+                return False
+            if self.instant_open:
+                self.close_instant()
+            if self.held or self.backlogged():
+                return False
+            t = self.next_event()
+            if t is None:
+                return False
+            if self.config.until_ns is not None and t > self.config.until_ns:
+                self.now = self.config.until_ns
+                self.end_run("end time reached")
+                return False
+            if self.realtime:
+                due = self.t0 + t / NS_PER_S
+                if time.monotonic() < due:
+                    self.wall_due = due
+                    return False
+            self.open_instant(t)
+        return True
+
+    def open_instant(self, t: int) -> None:
+        self.now = t
+        for line in self.lines:
+            frame = line.complete(t)
+            if frame is not None:
+                self.deliver(line, frame)
+        for peer in self.timed:
+            if peer.next_wake is not None and peer.next_wake <= t:
+                peer.wake(t)
+                self.awaiting += 1
+        self.instant_open = True
+
+    def close_instant(self) -> None:
+        for line in self.lines:
+            line.arbitrate(self.now)
+        self.instant_open = False
+
+    def deliver(self, line: CanLine, frame: Frame) -> None:
+        t = frame.end
+        record = p.pack_record(line.index, t, frame.can_id, frame.flags, frame.dlc, frame.data)
+        sender = frame.sender
+        for peer, port in self.attached[line.index]:
+            if peer is sender:
+                port.in_flight -= 1
+                peer.pending.append(
+                    p.pack_record(line.index, t, frame.can_id, frame.flags | p.FLAG_OWN,
+                                  frame.dlc, frame.data)
+                )
+            elif port.accepts(frame.can_id, frame.extended):
+                peer.pending.append(record)
+                if port.wake_on_rx and (peer.next_wake is None or peer.next_wake > t):
+                    peer.next_wake = t
+            else:
+                continue
+            if peer.timed and len(peer.pending) >= p.MAX_RECORDS_PER_PACKET:
+                peer.deliver_pending()
+        if self.realtime:
+            self.lag.add(time.monotonic() - (self.t0 + t / NS_PER_S))
+        if self._bus_log is not None:
+            self._bus_log(
+                can.Message(
+                    timestamp=t / NS_PER_S, arbitration_id=frame.can_id,
+                    is_extended_id=frame.extended, is_remote_frame=frame.remote,
+                    dlc=frame.dlc, data=b"" if frame.remote else frame.data[: frame.dlc],
+                    channel=line.name, is_rx=True,
+                )
+            )
+
+    def backlogged(self) -> bool:
+        """A receiver is behind: virtual time waits for it; realtime reports it as lagging."""
+        for peer in self.peers.values():
+            queued = len(peer.outq)
+            if queued > BACKLOG_LIMIT:
+                self.drop(peer, f"fell {queued} packets behind; disconnected", logging.ERROR)
+                return True
+            if queued > BACKLOG_HIGH_WATER:
+                if self.realtime and not peer.lagging:
+                    log.warning("participant %s is lagging: %d packets queued", peer.label, queued)
+                peer.lagging = True
+                if not self.realtime:
+                    return True
+            else:
+                peer.lagging = False
+        return False
+
+    def end_run(self, reason: str) -> None:
+        self.ended = reason
+        self.wall_end = time.monotonic()
+        for peer in list(self.peers.values()):
+            peer.deliver_pending()
+            peer.send(p.timed_packet(p.ENDED, self.now, reason.encode()))
+        log.info("run ended at bus time %.6f s: %s", self.now / NS_PER_S, reason)
+
+    # -- packets from participants ---------------------------------------------------------
+
+    def on_hello(self, peer: Peer, body: memoryview) -> None:
+        version, timed = p.unpack(p.HELLO_BODY, body, "HELLO")
+        name = p.decode_text(body[p.HELLO_BODY.size :], "participant name")
+        if version != p.VERSION:
+            raise ProtocolError(f"protocol version {version}, this kernel speaks {p.VERSION}")
+        if any(other.name == name for other in self.peers.values() if other.greeted):
+            peer.send(bytes((p.ERROR,)) + f"a participant named {name!r} is connected".encode())
+            raise ProtocolError(f"duplicate participant name {name!r}")
+        peer.name, peer.timed, peer.greeted = name, bool(timed), True
+        if peer.timed:
+            if self.ended:
+                raise ProtocolError("the run has ended")
+            self.timed.append(peer)
+            self.timed.sort(key=lambda q: q.name)
+            self.awaiting += 1  # it holds the clock until its first yield
+            peer.awaiting = True
+            peer.woken_wall = time.monotonic()
+        peer.send(bytes((p.WELCOME,)) + p.WELCOME_BODY.pack(int(self.realtime), self.now, self.t0))
+        log.info("participant %s joined (%s)", peer.label, "timed" if peer.timed else "observer")
+
+    def on_open(self, peer: Peer, body: memoryview) -> None:
+        (options,) = p.unpack(p.OPEN_BODY, body, "OPEN")
+        name = p.decode_text(body[p.OPEN_BODY.size :], "line name")
+        line = self.by_name.get(name)
+        if line is None:
+            error = UnknownLineError(
+                f"unknown line {name!r}; this kernel has: {', '.join(self.by_name)}"
+            )
+            peer.send(bytes((p.ERROR,)) + str(error).encode())
+            return
+        if line.index in peer.ports:
+            peer.send(bytes((p.ERROR,)) + f"line {name!r} is already open here".encode())
+            return
+        port = Port(
+            line.index, bool(options & p.OPT_RECEIVE_OWN), bool(options & p.OPT_WAKE_ON_RX),
+            self.config.tx_queue,
+        )
+        peer.ports[line.index] = port
+        self.attached[line.index].append((peer, port))
+        peer.send(
+            bytes((p.OPENED,)) + p.OPENED_BODY.pack(line.index, line.bitrate, port.tx_queue)
+        )
+
+    def on_filter(self, peer: Peer, body: memoryview) -> None:
+        line, accept_all = p.unpack(p.FILTER_HEAD, body, "FILTER")
+        entries = body[p.FILTER_HEAD.size :]
+        if line not in peer.ports or len(entries) % p.FILTER_ENTRY.size:
+            raise ProtocolError("FILTER for a line that is not open, or a torn entry")
+        peer.ports[line].filters = (
+            None if accept_all else [tuple(e) for e in p.FILTER_ENTRY.iter_unpack(entries)]
+        )
+
+    def on_send(self, peer: Peer, body: memoryview) -> None:
+        if peer.timed and not peer.awaiting:
+            raise ProtocolError("a timed participant sends only inside its step (with YIELD)")
+        self.accept_frames(peer, body)
+
+    def on_yield(self, peer: Peer, body: memoryview) -> None:
+        if not (peer.timed and peer.awaiting):
+            raise ProtocolError("YIELD from a participant that was not woken")
+        next_wake, frames = p.split_timed(body)
+        self.accept_frames(peer, frames)
+        first = not peer.joined
+        if next_wake != p.NO_WAKE and (next_wake < self.now or (next_wake == self.now and not first)):
+            raise ProtocolError(
+                f"next wake {next_wake} ns is not after the current bus time {self.now} ns"
+            )
+        peer.next_wake = None if next_wake == p.NO_WAKE else next_wake
+        peer.awaiting = False
+        self.awaiting -= 1
+        if first:
+            peer.joined = True
+            self.joined += 1
+            if self.held and self.joined >= self.config.participants:
+                self.held = False
+                self.t0 = time.monotonic() - self.now / NS_PER_S
+                self.wall_start = time.monotonic()
+                log.info("%d timed participants joined: bus time starts", self.joined)
+
+    def accept_frames(self, peer: Peer, body: memoryview) -> None:
+        release_now = self.bus_time_now()
+        for line, release, can_id, flags, dlc, data in p.iter_records(body):
+            port = peer.ports.get(line)
+            if port is None:
+                raise ProtocolError(f"frame for line index {line}, which it has not opened")
+            extended = bool(flags & p.FLAG_EXTENDED)
+            if flags & ~(p.FLAG_EXTENDED | p.FLAG_REMOTE) or dlc > 8 or can_id >> (
+                29 if extended else 11
+            ):
+                raise ProtocolError(f"invalid frame: ID 0x{can_id:X}, flags 0x{flags:X}, DLC {dlc}")
+            if release == p.NOW or (release < release_now and not peer.timed):
+                release = release_now
+            elif release < self.now:
+                raise ProtocolError(f"frame released at {release} ns, before bus time {self.now}")
+            port.in_flight += 1
+            if port.in_flight > port.tx_queue:
+                raise ProtocolError(f"more than {port.tx_queue} frames in its transmit queue")
+            peer.seq += 1
+            self.lines[line].submit(
+                Frame(can_id, flags, dlc, bytes(data), extended, bool(flags & p.FLAG_REMOTE),
+                      release, peer, peer.name, peer.seq)
+            )
+
+    def on_query(self, peer: Peer, body: memoryview) -> None:
+        what = p.parse_json(body).get("what")
+        if what == "lines":
+            reply: dict[str, Any] = {
+                "lines": [{"name": ln.name, "bitrate": ln.bitrate} for ln in self.lines]
+            }
+        elif what == "stats":
+            reply = self.report()
+        else:
+            raise ProtocolError(f"unknown query {what!r}")
+        peer.send(p.json_packet(p.REPLY, reply))
+
+    def forget(self, peer: Peer, reason: str) -> None:
+        """Take a departed participant out of the clock and off its lines."""
+        for index in peer.ports:
+            self.attached[index] = [(q, port) for q, port in self.attached[index] if q is not peer]
+        if peer in self.timed:
+            self.timed.remove(peer)
+            if peer.awaiting:
+                self.awaiting -= 1
+            if peer.joined:
+                self.joined -= 1
+        if peer.greeted:
+            self.departures.append(
+                {"name": peer.name, "pid": peer.pid, "bus_time_s": self.now / NS_PER_S,
+                 "reason": reason}
+            )
+
+    # -- reporting ---------------------------------------------------------------------------
+
+    def report(self) -> dict[str, Any]:
+        wall = (self.wall_end or time.monotonic()) - self.wall_start
+        report: dict[str, Any] = {
+            "clock": self.config.clock,
+            "bus_time_s": self.now / NS_PER_S,
+            "wall_time_s": wall,
+            "realtime_factor": (self.now / NS_PER_S) / wall if wall > 0 else 0.0,
+            "lines": {line.name: line.report(self.now) for line in self.lines},
+            "departures": self.departures,
+            "ended": self.ended,
+        }
+        if self.realtime:
+            report["delivery_lag_us"] = self.lag.summary()
+        return report
+
+    def close_log(self) -> None:
+        if self._bus_log is not None:
+            self._bus_log.stop()
+            self._bus_log = None

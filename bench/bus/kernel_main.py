@@ -1,0 +1,33 @@
+"""Running a kernel from start to end: listen, announce, serve, close, report."""
+
+from __future__ import annotations
+
+import threading
+from typing import Any
+
+from bench.bus.config import KernelConfig
+from bench.bus.kernel import Kernel
+
+READY_PREFIX = "hil-bench bus: listening on "
+
+
+def announcement(kernel: Kernel) -> str:
+    lines = ", ".join(f"{line.name}@{line.bitrate}" for line in kernel.lines)
+    return f"{READY_PREFIX}{kernel.socket_path} (clock {kernel.config.clock}; lines {lines})"
+
+
+def serve(config: KernelConfig, announce: bool = False) -> dict[str, Any]:
+    """Serve one run and return its report. ``announce`` prints the ready line on stdout,
+    which :class:`~bench.bus.launcher.KernelProcess` waits for."""
+    kernel = Kernel(config)
+    kernel.listen()
+    try:
+        if threading.current_thread() is threading.main_thread():
+            kernel.install_signal_handlers()
+        if announce:
+            print(announcement(kernel), flush=True)
+        kernel.serve_forever()
+        return kernel.report()
+    finally:
+        kernel.close_log()
+        kernel.close()

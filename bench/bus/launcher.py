@@ -1,0 +1,54 @@
+"""Start a kernel as a child process and wait until it listens (scenarios, tests, demos)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from bench.bus.config import KernelConfig
+from bench.bus.kernel_main import READY_PREFIX
+from bench.procs import Child
+
+START_TIMEOUT_S = 30.0
+
+
+def kernel_argv(config: KernelConfig) -> list[str]:
+    argv = ["-m", "bench", "bus", "--clock", config.clock, "--socket", str(config.socket_path)]
+    for line in config.lines:
+        argv += ["--line", f"{line.name}:{line.bitrate}"]
+    if config.participants:
+        argv += ["--participants", str(config.participants)]
+    if config.until_ns is not None:
+        argv += ["--until", repr(config.until_ns / 1e9)]
+    argv += ["--watchdog", repr(config.watchdog_s), "--tx-queue", str(config.tx_queue)]
+    if config.log_path:
+        argv += ["--log", str(config.log_path)]
+    if config.stats_path:
+        argv += ["--stats", str(config.stats_path)]
+    return argv
+
+
+class KernelProcess(Child):
+    """A ``hil-bench bus`` child; ``report()`` reads its ``--stats`` file after it ends."""
+
+    def __init__(self, config: KernelConfig) -> None:
+        self.config = config
+        super().__init__("kernel", [*_python(), *kernel_argv(config)])
+        self.wait_for_line(READY_PREFIX, START_TIMEOUT_S)
+
+    @property
+    def socket_path(self) -> Path:
+        return self.config.socket_path
+
+    def report(self) -> dict[str, Any]:
+        if self.config.stats_path is None:
+            raise ValueError("start the kernel with stats_path to read its report")
+        report: dict[str, Any] = json.loads(self.config.stats_path.read_text())
+        return report
+
+
+def _python() -> list[str]:
+    import sys
+
+    return [sys.executable]

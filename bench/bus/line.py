@@ -1,0 +1,135 @@
+"""One CAN line: pending frames, bitwise arbitration and the wire occupancy they cause.
+
+The line is a pure, clock-free state machine driven by the kernel: ``submit`` frames with a
+release time, ask ``next_event`` when something can happen, then at that instant call
+``complete`` (the frame on the wire reached its EOF) and, once every participant due at the
+instant has spoken, ``arbitrate`` (the line is idle: the pending frame with the lowest
+arbitration key starts its SOF). Ties between identical keys, which a real bus would turn into
+a collision, go to the sender whose name sorts first, then to the earlier submission.
+"""
+
+from __future__ import annotations
+
+import heapq
+from typing import Any
+
+from bench.bus.stats import LineStats
+from bench.bus.wire import INTERMISSION_BITS, arbitration_key, raw_frame_bits
+
+NS_PER_S = 1_000_000_000
+
+
+class Frame:
+    """A frame accepted by the kernel, from submission to the end of its EOF."""
+
+    __slots__ = (
+        "bits",
+        "can_id",
+        "data",
+        "dlc",
+        "end",
+        "extended",
+        "flags",
+        "key",
+        "release",
+        "remote",
+        "sender",
+        "sender_name",
+        "seq",
+        "start",
+    )
+
+    def __init__(
+        self,
+        can_id: int,
+        flags: int,
+        dlc: int,
+        data: bytes,
+        extended: bool,
+        remote: bool,
+        release: int,
+        sender: Any,
+        sender_name: str,
+        seq: int,
+    ) -> None:
+        self.can_id = can_id
+        self.flags = flags
+        self.dlc = dlc
+        self.data = data
+        self.extended = extended
+        self.remote = remote
+        self.release = release
+        self.sender = sender
+        self.sender_name = sender_name
+        self.seq = seq
+        self.key = arbitration_key(can_id, extended, remote)
+        self.bits = raw_frame_bits(can_id, extended, remote, dlc, data)
+        self.start = -1
+        self.end = -1
+
+
+class CanLine:
+    """A named CAN line at a fixed bitrate (see the module docstring for the protocol)."""
+
+    def __init__(self, name: str, bitrate: int, index: int) -> None:
+        self.name = name
+        self.bitrate = bitrate
+        self.index = index
+        self.intermission_ns = self.bits_to_ns(INTERMISSION_BITS)
+        self.stats = LineStats()
+        self.current: Frame | None = None
+        self.idle_at = 0
+        self._ready: list[tuple[int, str, int, Frame]] = []
+        self._future: list[tuple[int, str, int, Frame]] = []
+
+    def bits_to_ns(self, bits: int) -> int:
+        return (bits * NS_PER_S + self.bitrate // 2) // self.bitrate
+
+    @property
+    def pending(self) -> int:
+        return len(self._ready) + len(self._future)
+
+    def submit(self, frame: Frame) -> None:
+        heapq.heappush(self._future, (frame.release, frame.sender_name, frame.seq, frame))
+
+    def next_event(self) -> int | None:
+        """Bus time of the next thing this line can do, or None when it has nothing to do."""
+        if self.current is not None:
+            return self.current.end
+        if self._ready:
+            return self.idle_at
+        if self._future:
+            return max(self.idle_at, self._future[0][0])
+        return None
+
+    def complete(self, now: int) -> Frame | None:
+        """The frame whose EOF ends at ``now``, now taken off the wire."""
+        frame = self.current
+        if frame is None or frame.end != now:
+            return None
+        self.current = None
+        self.idle_at = now + self.intermission_ns
+        self.stats.record(
+            frame.sender_name, frame.can_id, frame.bits, frame.release, frame.start, now,
+            self.idle_at,
+        )
+        return frame
+
+    def arbitrate(self, now: int) -> Frame | None:
+        """If the line is idle at ``now``, start the winning pending frame and return it."""
+        if self.current is not None or now < self.idle_at:
+            return None
+        future, ready = self._future, self._ready
+        while future and future[0][0] <= now:
+            _, name, seq, frame = heapq.heappop(future)
+            heapq.heappush(ready, (frame.key, name, seq, frame))
+        if not ready:
+            return None
+        frame = heapq.heappop(ready)[3]
+        frame.start = now
+        frame.end = now + self.bits_to_ns(frame.bits)
+        self.current = frame
+        return frame
+
+    def report(self, elapsed_ns: int) -> dict[str, Any]:
+        return {"bitrate": self.bitrate, "pending": self.pending, **self.stats.report(elapsed_ns)}

@@ -1,0 +1,168 @@
+"""One client connection to a kernel: connect, greet, open lines, exchange packets.
+
+Both kinds of client use it: the python-can ``simcan`` bus (an observer that sends untimed
+frames) and :class:`~bench.bus.participant.Participant` (a timed process in the clock).
+A connection that fails gives one clear error naming the socket it tried and how to start a
+kernel; an unknown line gives one clear error listing the lines that exist.
+"""
+
+from __future__ import annotations
+
+import os
+import select
+import socket
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import can
+
+from bench.bus import protocol as p
+from bench.bus.line import NS_PER_S
+from bench.bus.paths import SOCKET_ENV, resolve_socket_path
+from bench.bus.wire import validate
+from bench.errors import (
+    BenchError,
+    BenchTimeoutError,
+    KernelStopped,
+    KernelUnreachableError,
+    ProtocolError,
+    UnknownLineError,
+)
+
+REPLY_TIMEOUT_S = 10.0
+
+
+@dataclass(frozen=True)
+class OpenedLine:
+    index: int
+    name: str
+    bitrate: int
+    tx_queue: int
+
+
+def message_record(line: int, release_ns: int, msg: can.Message) -> bytes:
+    """The SEND record of a python-can message (validated for classic CAN first)."""
+    validate(msg)
+    flags = (p.FLAG_EXTENDED if msg.is_extended_id else 0) | (
+        p.FLAG_REMOTE if msg.is_remote_frame else 0
+    )
+    data = b"" if msg.is_remote_frame else bytes(msg.data)
+    return p.pack_record(line, release_ns, msg.arbitration_id, flags, msg.dlc, data)
+
+
+def record_message(record: p.Record, channel: str) -> can.Message:
+    """The python-can message of a delivered frame record, stamped with its bus time."""
+    _, time_ns, can_id, flags, dlc, data = record
+    remote = bool(flags & p.FLAG_REMOTE)
+    return can.Message(
+        timestamp=time_ns / NS_PER_S,
+        arbitration_id=can_id,
+        is_extended_id=bool(flags & p.FLAG_EXTENDED),
+        is_remote_frame=remote,
+        dlc=dlc,
+        data=None if remote else data[:dlc],
+        channel=channel,
+        is_rx=not flags & p.FLAG_OWN,
+        check=False,
+    )
+
+
+class Link:
+    """A connection to the kernel at ``socket_path`` (see :mod:`bench.bus.paths`)."""
+
+    def __init__(self, name: str, timed: bool, socket_path: str | os.PathLike[str] | None = None):
+        self.path = resolve_socket_path(socket_path)
+        self.sock = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+        try:
+            self.sock.connect(str(self.path))
+        except OSError as exc:
+            self.sock.close()
+            raise KernelUnreachableError(
+                f"no hil-bench kernel at {self.path} ({exc.strerror or exc}): start one with "
+                f"`hil-bench bus --line NAME:BITRATE`, or set {SOCKET_ENV} to its socket"
+            ) from None
+        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, p.SOCKET_BUFFER)
+        self.backlog: list[bytes] = []  # packets read while waiting for a reply
+        self.lines: dict[int, OpenedLine] = {}
+        self.send(bytes((p.HELLO,)) + p.HELLO_BODY.pack(p.VERSION, int(timed)) + name.encode())
+        body = self._reply(p.WELCOME, "greeting")
+        clock, self.now_ns, self.t0 = p.unpack(p.WELCOME_BODY, body, "WELCOME")
+        self.realtime = bool(clock)
+        self.name = name
+
+    def send(self, packet: bytes) -> None:
+        try:
+            self.sock.sendall(packet)
+        except OSError as exc:
+            raise KernelStopped(f"the kernel at {self.path} went away ({exc})") from None
+
+    def recv(self, timeout: float | None) -> bytes | None:
+        """The next packet, or None when ``timeout`` seconds pass without one."""
+        if self.backlog:
+            return self.backlog.pop(0)
+        if timeout is not None:
+            ready, _, _ = select.select([self.sock], [], [], max(0.0, timeout))
+            if not ready:
+                return None
+        try:
+            packet = self.sock.recv(p.MAX_PACKET)
+        except OSError as exc:
+            raise KernelStopped(f"lost the kernel at {self.path} ({exc})") from None
+        if not packet:
+            raise KernelStopped(f"the kernel at {self.path} closed the connection")
+        return packet
+
+    def _reply(self, kind: int, what: str) -> memoryview:
+        deadline = time.monotonic() + REPLY_TIMEOUT_S
+        held: list[bytes] = []
+        try:
+            while True:
+                packet = self.recv(deadline - time.monotonic())
+                if packet is None:
+                    raise BenchTimeoutError(f"no {what} reply from the kernel at {self.path}")
+                if packet[0] == kind:
+                    return memoryview(packet)[1:]
+                if packet[0] == p.ERROR:
+                    text = packet[1:].decode(errors="replace")
+                    error = UnknownLineError if text.startswith("unknown line") else BenchError
+                    raise error(text)
+                if packet[0] == p.ENDED:
+                    raise KernelStopped(packet[9:].decode(errors="replace"))
+                held.append(packet)
+        finally:
+            self.backlog[:0] = held
+
+    def open(self, line: str, *, receive_own: bool = False, wake_on_rx: bool = False) -> OpenedLine:
+        options = (p.OPT_RECEIVE_OWN if receive_own else 0) | (
+            p.OPT_WAKE_ON_RX if wake_on_rx else 0
+        )
+        self.send(bytes((p.OPEN,)) + p.OPEN_BODY.pack(options) + line.encode())
+        index, bitrate, tx_queue = p.unpack(p.OPENED_BODY, self._reply(p.OPENED, "open"), "OPENED")
+        opened = OpenedLine(index, line, bitrate, tx_queue)
+        self.lines[index] = opened
+        return opened
+
+    def set_filters(self, line: int, filters: list[dict[str, Any]] | None) -> None:
+        """python-can filter dicts (``can_id``, ``can_mask``, optional ``extended``)."""
+        entries = b""
+        for f in filters or []:
+            kind = p.FILTER_ANY if "extended" not in f else (
+                p.FILTER_EXT if f["extended"] else p.FILTER_STD
+            )
+            entries += p.FILTER_ENTRY.pack(f["can_id"], f["can_mask"], kind)
+        head = p.FILTER_HEAD.pack(line, int(filters is None))
+        self.send(bytes((p.FILTER,)) + head + entries)
+
+    def query(self, what: str) -> dict[str, Any]:
+        self.send(p.json_packet(p.QUERY, {"what": what}))
+        return p.parse_json(self._reply(p.REPLY, f"{what} query"))
+
+    def close(self) -> None:
+        self.sock.close()
+
+
+def expect_records(packet: bytes) -> list[p.Record]:
+    if packet[0] != p.DELIVER:
+        raise ProtocolError(f"unexpected packet type 0x{packet[0]:02X} from the kernel")
+    return list(p.iter_records(memoryview(packet)[1:]))

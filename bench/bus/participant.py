@@ -1,0 +1,185 @@
+"""Timed participants: processes that take part in the kernel's clock.
+
+A participant registers timers (``call_at``, ``call_every``) and opens ports on lines; then
+``run`` hands control to the kernel. Each time the kernel wakes it (ADVANCE to bus time ``now``)
+it receives the frames that ended by ``now``, runs the timers due at ``now``, and yields back
+with the frames it sent and the time of its next timer. ``sleep_until`` is the same loop for
+script-style code. Nothing here reads the wall clock: what a participant computes depends only
+on bus time and what it received, so virtual-time runs are deterministic.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import os
+from collections import deque
+from collections.abc import Callable
+from typing import Any
+
+import can
+
+from bench.bus import protocol as p
+from bench.bus.link import Link, OpenedLine, message_record, record_message
+from bench.errors import KernelStopped, ProtocolError, TxQueueFullError
+
+Callback = Callable[[], None]
+
+
+class Timer:
+    """A registered timer; ``cancel()`` stops it."""
+
+    def __init__(self, when: int, period: int | None, callback: Callback) -> None:
+        self.when, self.period, self.callback = when, period, callback
+        self.cancelled = False
+
+    def cancel(self) -> None:
+        self.cancelled = True
+
+
+class Port:
+    """A participant's attachment to one line: send frames, receive them."""
+
+    def __init__(self, owner: Participant, line: OpenedLine, receive_own: bool) -> None:
+        self.owner, self.line, self.receive_own = owner, line, receive_own
+        self.in_flight = 0
+        self.inbox: deque[can.Message] = deque()
+        self.on_message: Callable[[can.Message], None] | None = None
+
+    @property
+    def tx_free(self) -> int:
+        return self.line.tx_queue - self.in_flight
+
+    def send(self, msg: can.Message, at_ns: int | None = None) -> None:
+        """Queue ``msg`` to enter arbitration at ``at_ns`` (default: the current bus time)."""
+        if self.in_flight >= self.line.tx_queue:
+            raise TxQueueFullError(
+                f"{self.owner.name}: all {self.line.tx_queue} transmit slots on line "
+                f"{self.line.name} are busy"
+            )
+        release = self.owner.now if at_ns is None else at_ns
+        if release < self.owner.now:
+            raise ValueError(f"cannot send in the past ({release} < {self.owner.now} ns)")
+        self.owner.outbox.append(message_record(self.line.index, release, msg))
+        self.in_flight += 1
+
+    def set_filters(self, filters: list[dict[str, Any]] | None) -> None:
+        self.owner.link.set_filters(self.line.index, filters)
+
+    def _receive(self, record: p.Record) -> None:
+        own = record[3] & p.FLAG_OWN
+        if own:
+            self.in_flight -= 1
+            if not self.receive_own:
+                return
+        msg = record_message(record, self.line.name)
+        if self.on_message is not None:
+            self.on_message(msg)
+        else:
+            self.inbox.append(msg)
+
+
+class Participant:
+    """A timed process on the simulated network (see the module docstring)."""
+
+    def __init__(self, name: str, socket_path: str | os.PathLike[str] | None = None) -> None:
+        self.link = Link(name, True, socket_path)
+        self.name = name
+        self.now = self.link.now_ns
+        self.outbox: list[bytes] = []
+        self.ports: dict[int, Port] = {}
+        self._timers: list[tuple[int, int, Timer]] = []
+        self._order = itertools.count()
+        self.ended: str | None = None
+
+    @property
+    def realtime(self) -> bool:
+        return self.link.realtime
+
+    def port(self, line: str, *, receive_own: bool = False, wake_on_rx: bool = False) -> Port:
+        """Open ``line``; with ``wake_on_rx`` every accepted frame wakes this participant."""
+        opened = self.link.open(line, receive_own=True, wake_on_rx=wake_on_rx)
+        port = Port(self, opened, receive_own)
+        self.ports[opened.index] = port
+        return port
+
+    def call_at(self, when_ns: int, callback: Callback) -> Timer:
+        return self._add(Timer(max(when_ns, self.now), None, callback))
+
+    def call_every(self, period_ns: int, callback: Callback, first_ns: int | None = None) -> Timer:
+        if period_ns <= 0:
+            raise ValueError("a timer period must be positive")
+        first = self.now + period_ns if first_ns is None else max(first_ns, self.now)
+        return self._add(Timer(first, period_ns, callback))
+
+    def _add(self, timer: Timer) -> Timer:
+        heapq.heappush(self._timers, (timer.when, next(self._order), timer))
+        return timer
+
+    def _next_timer(self) -> int:
+        timers = self._timers
+        while timers and timers[0][2].cancelled:
+            heapq.heappop(timers)
+        return timers[0][0] if timers else p.NO_WAKE
+
+    def step(self, wake_at: int | None = None) -> None:
+        """Yield to the kernel, then handle one wake: frames first, then due timers."""
+        next_wake = self._next_timer()
+        if wake_at is not None and (next_wake == p.NO_WAKE or wake_at < next_wake):
+            next_wake = wake_at
+        records, self.outbox = b"".join(self.outbox), []
+        self.link.send(p.timed_packet(p.YIELD, next_wake, records))
+        while True:
+            packet = self.link.recv(None)
+            assert packet is not None
+            kind, body = packet[0], memoryview(packet)[1:]
+            if kind == p.DELIVER:
+                self._dispatch(body)
+            elif kind == p.ADVANCE:
+                self.now, rest = p.split_timed(body)
+                self._dispatch(rest)
+                break
+            elif kind == p.ENDED:
+                self.now, reason = p.split_timed(body)
+                self.ended = bytes(reason).decode(errors="replace")
+                raise KernelStopped(self.ended)
+            else:
+                raise ProtocolError(f"unexpected packet type 0x{kind:02X} while waiting")
+        self._fire_timers()
+
+    def _dispatch(self, body: memoryview) -> None:
+        for record in p.iter_records(body):
+            self.ports[record[0]]._receive(record)
+
+    def _fire_timers(self) -> None:
+        timers = self._timers
+        while timers and timers[0][0] <= self.now:
+            _, _, timer = heapq.heappop(timers)
+            if timer.cancelled:
+                continue
+            if timer.period is not None:
+                timer.when += timer.period
+                self._add(timer)
+            timer.callback()
+
+    def sleep_until(self, when_ns: int) -> None:
+        """Let bus time pass until ``when_ns``, handling frames and timers on the way."""
+        while self.now < when_ns:
+            self.step(wake_at=when_ns)
+
+    def run(self) -> str:
+        """Serve timers and frames until the kernel ends the run; return its reason."""
+        try:
+            while True:
+                self.step()
+        except KernelStopped as stop:
+            return str(stop)
+
+    def close(self) -> None:
+        self.link.close()
+
+    def __enter__(self) -> Participant:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

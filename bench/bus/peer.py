@@ -1,0 +1,112 @@
+"""The kernel's view of one connected participant: its socket, ports, clock state, backlog.
+
+Sends never block the kernel: a packet the socket cannot take now waits in ``outq`` and is
+written when the socket is writable again, so a slow receiver costs memory (and, in virtual
+time, pauses the clock; see the kernel) but never loses a frame.
+"""
+
+from __future__ import annotations
+
+import socket
+import struct
+import time
+from collections import deque
+from dataclasses import dataclass, field
+
+from bench.bus import protocol as p
+
+_PEERCRED = struct.Struct("3i")
+
+
+@dataclass
+class Port:
+    """A participant's attachment to one line."""
+
+    line: int
+    receive_own: bool
+    wake_on_rx: bool
+    tx_queue: int
+    filters: list[tuple[int, int, int]] | None = None  # None: accept everything
+    in_flight: int = 0
+
+    def accepts(self, can_id: int, extended: bool) -> bool:
+        filters = self.filters
+        if filters is None:
+            return True
+        for fid, mask, kind in filters:
+            if kind and (kind == p.FILTER_EXT) != extended:
+                continue
+            if (fid ^ can_id) & mask == 0:
+                return True
+        return False
+
+
+@dataclass(eq=False)
+class Peer:
+    sock: socket.socket
+    name: str = "?"
+    timed: bool = False
+    greeted: bool = False
+    joined: bool = False  # timed: has yielded at least once
+    awaiting: bool = False  # timed: woken, its yield not yet read
+    next_wake: int | None = None
+    woken_wall: float = 0.0
+    ports: dict[int, Port] = field(default_factory=dict)
+    pending: list[bytes] = field(default_factory=list)
+    outq: deque[bytes] = field(default_factory=deque)
+    seq: int = 0
+    lagging: bool = False
+    pid: int = 0
+    interest: int = 1  # selectors.EVENT_READ, plus EVENT_WRITE while outq is not empty
+
+    def __post_init__(self) -> None:
+        try:
+            creds = self.sock.getsockopt(socket.SOL_SOCKET, socket.SO_PEERCRED, _PEERCRED.size)
+            self.pid = _PEERCRED.unpack(creds)[0]
+        except OSError:
+            self.pid = 0
+
+    @property
+    def label(self) -> str:
+        return f"'{self.name}' (pid {self.pid})" if self.pid else f"'{self.name}'"
+
+    def send(self, packet: bytes) -> None:
+        """Queue ``packet``; write it now if nothing is queued before it."""
+        if self.outq:
+            self.outq.append(packet)
+            return
+        try:
+            self.sock.send(packet)
+        except BlockingIOError:
+            self.outq.append(packet)
+
+    def flush(self) -> bool:
+        """Write queued packets until the socket is full; True when nothing is left."""
+        while self.outq:
+            try:
+                self.sock.send(self.outq[0])
+            except BlockingIOError:
+                return False
+            self.outq.popleft()
+        return True
+
+    def take_pending(self) -> list[bytes]:
+        records, self.pending = self.pending, []
+        return records
+
+    def wake(self, now: int) -> None:
+        """Tell a timed participant that bus time is ``now``, with the frames due by then."""
+        records = self.take_pending()
+        split = max(0, len(records) - p.MAX_RECORDS_PER_PACKET)
+        for body in p.chunks(records[:split]):  # a long backlog goes ahead as DELIVER packets
+            self.send(bytes((p.DELIVER,)) + body)
+        self.send(p.timed_packet(p.ADVANCE, now, b"".join(records[split:])))
+        self.next_wake = None
+        self.awaiting = True
+        self.woken_wall = time.monotonic()
+
+    def deliver_pending(self) -> None:
+        """Send what is pending now (observers, or a timed peer's overflowing backlog)."""
+        if self.pending:
+            for body in p.chunks(self.take_pending()):
+                self.send(bytes((p.DELIVER,)) + body)

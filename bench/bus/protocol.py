@@ -1,0 +1,120 @@
+"""The participant protocol between the kernel and its clients.
+
+Transport: a Unix ``SOCK_SEQPACKET`` socket, so every packet arrives whole and alone and no
+framing layer is needed. A packet is one type byte followed by its body. Frames travel as fixed
+24-byte records (``FRAME_RECORD``): line index, a time in integer nanoseconds of bus time, the
+identifier, flags, DLC and eight data bytes. A record is packed once per frame by the kernel
+and shared by all its receivers.
+
+Client -> kernel: HELLO, OPEN, FILTER, SEND (untimed frames), YIELD (timed: the frames of a
+step, then the time of the next own event), QUERY.
+Kernel -> client: WELCOME, OPENED, DELIVER (frames), ADVANCE (timed: "bus time is now T" plus
+the frames due up to T), ENDED (the run is over), ERROR, REPLY.
+See ``docs/timing-model.md`` for the sequencing rules.
+"""
+
+from __future__ import annotations
+
+import json
+import struct
+from collections.abc import Iterable, Iterator
+from typing import Any
+
+from bench.errors import ProtocolError
+
+VERSION = 1
+
+HELLO, WELCOME = b"H"[0], b"W"[0]
+OPEN, OPENED = b"O"[0], b"P"[0]
+FILTER = b"F"[0]
+SEND, YIELD = b"S"[0], b"Y"[0]
+DELIVER, ADVANCE = b"D"[0], b"A"[0]
+ENDED, ERROR = b"X"[0], b"E"[0]
+QUERY, REPLY = b"Q"[0], b"R"[0]
+
+FLAG_EXTENDED = 0x01
+FLAG_REMOTE = 0x02
+FLAG_OWN = 0x08  # delivered back to its sender: the transmit confirmation
+
+NO_WAKE = -1  # YIELD: no own event pending (woken only by frames, if it asked for that)
+NOW = -1  # SEND release time: "as soon as the kernel reads it"
+
+OPT_RECEIVE_OWN = 0x01
+OPT_WAKE_ON_RX = 0x02
+
+FILTER_ANY, FILTER_STD, FILTER_EXT = 0, 1, 2
+
+FRAME_RECORD = struct.Struct("<HqIBB8s")
+RECORD_SIZE = FRAME_RECORD.size
+HELLO_BODY = struct.Struct("<HB")  # version, timed
+WELCOME_BODY = struct.Struct("<Bqd")  # clock (0 virtual, 1 realtime), now_ns, wall t0
+OPEN_BODY = struct.Struct("<B")  # options
+OPENED_BODY = struct.Struct("<HIH")  # line index, bitrate, tx queue length
+FILTER_HEAD = struct.Struct("<HB")  # line index, accept-all flag
+FILTER_ENTRY = struct.Struct("<IIB")  # can_id, can_mask, FILTER_ANY/STD/EXT
+TIME_BODY = struct.Struct("<q")
+
+MAX_RECORDS_PER_PACKET = 4096
+SOCKET_BUFFER = 4 * 1024 * 1024
+MAX_PACKET = 1 + TIME_BODY.size + MAX_RECORDS_PER_PACKET * RECORD_SIZE
+
+CLOCK_NAMES = ("virtual", "realtime")
+
+Record = tuple[int, int, int, int, int, bytes]  # line, time_ns, can_id, flags, dlc, data
+
+
+def pack_record(line: int, time_ns: int, can_id: int, flags: int, dlc: int, data: bytes) -> bytes:
+    return FRAME_RECORD.pack(line, time_ns, can_id, flags, dlc, data)
+
+
+def iter_records(body: memoryview | bytes) -> Iterator[Record]:
+    """The frame records of a packet body; a body that is not whole records is malformed."""
+    if len(body) % RECORD_SIZE:
+        raise ProtocolError(f"frame records: {len(body)} bytes is not a multiple of {RECORD_SIZE}")
+    return FRAME_RECORD.iter_unpack(body)  # type: ignore[return-value]
+
+
+def chunks(records: list[bytes]) -> Iterable[bytes]:
+    """Join records into packet bodies of at most MAX_RECORDS_PER_PACKET records each."""
+    for start in range(0, len(records), MAX_RECORDS_PER_PACKET):
+        yield b"".join(records[start : start + MAX_RECORDS_PER_PACKET])
+
+
+def timed_packet(kind: int, time_ns: int, body: bytes = b"") -> bytes:
+    return bytes((kind,)) + TIME_BODY.pack(time_ns) + body
+
+
+def split_timed(body: memoryview) -> tuple[int, memoryview]:
+    if len(body) < TIME_BODY.size:
+        raise ProtocolError("packet too short for its time field")
+    return TIME_BODY.unpack_from(body)[0], body[TIME_BODY.size :]
+
+
+def json_packet(kind: int, payload: dict[str, Any]) -> bytes:
+    return bytes((kind,)) + json.dumps(payload, sort_keys=True).encode()
+
+
+def parse_json(body: memoryview) -> dict[str, Any]:
+    try:
+        value = json.loads(bytes(body).decode())
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ProtocolError(f"malformed JSON body: {exc}") from exc
+    if not isinstance(value, dict):
+        raise ProtocolError("JSON body is not an object")
+    return value
+
+
+def decode_text(body: memoryview, what: str) -> str:
+    try:
+        text = bytes(body).decode()
+    except UnicodeDecodeError as exc:
+        raise ProtocolError(f"{what} is not UTF-8") from exc
+    if not text or len(text) > 200 or not text.isprintable():
+        raise ProtocolError(f"{what} must be 1..200 printable characters")
+    return text
+
+
+def unpack(layout: struct.Struct, body: memoryview, what: str) -> tuple[Any, ...]:
+    if len(body) < layout.size:
+        raise ProtocolError(f"{what}: {len(body)} bytes, expected at least {layout.size}")
+    return layout.unpack_from(body)

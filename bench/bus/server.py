@@ -1,0 +1,270 @@
+"""The kernel's socket side: listening, reading packets, dispatching them, dropping peers.
+
+Kept apart from the clock logic in :mod:`bench.bus.kernel`, which subclasses this. The rules:
+a malformed packet, or a participant breaking the protocol, drops that one connection with a
+log line naming it; nothing a client sends can stop the kernel. The only blocking call is the
+selector's ``select``, and its timeout is the watchdog's or the wall clock's next deadline.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import selectors
+import signal
+import socket
+import struct
+import time
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from pathlib import Path
+from types import FrameType
+from typing import Any
+
+from bench.bus import protocol as p
+from bench.bus.paths import prepare_socket_dir
+from bench.bus.peer import Peer
+from bench.errors import ConfigError, ProtocolError
+
+log = logging.getLogger("bench.kernel")
+
+Handler = Callable[[Peer, memoryview], None]
+
+
+class Server(ABC):
+    """Accepts participants and feeds their packets to the ``on_*`` handlers of a subclass."""
+
+    config: Any
+    ended: str | None
+    now: int
+    wall_due: float | None
+
+    def __init__(self, socket_path: Path) -> None:
+        self.socket_path = Path(socket_path)
+        self.peers: dict[int, Peer] = {}
+        self.selector = selectors.DefaultSelector()
+        self.stop_reason: str | None = None
+        self._listener: socket.socket | None = None
+        self._wakeup: tuple[socket.socket, socket.socket] | None = None
+        self._handlers: dict[int, Handler] = {
+            p.HELLO: self.on_hello,
+            p.OPEN: self.on_open,
+            p.FILTER: self.on_filter,
+            p.SEND: self.on_send,
+            p.YIELD: self.on_yield,
+            p.QUERY: self.on_query,
+        }
+
+    # Handlers and clock hooks, provided by the kernel.
+    @abstractmethod
+    def on_hello(self, peer: Peer, body: memoryview) -> None: ...
+
+    @abstractmethod
+    def on_open(self, peer: Peer, body: memoryview) -> None: ...
+
+    @abstractmethod
+    def on_filter(self, peer: Peer, body: memoryview) -> None: ...
+
+    @abstractmethod
+    def on_send(self, peer: Peer, body: memoryview) -> None: ...
+
+    @abstractmethod
+    def on_yield(self, peer: Peer, body: memoryview) -> None: ...
+
+    @abstractmethod
+    def on_query(self, peer: Peer, body: memoryview) -> None: ...
+
+    @abstractmethod
+    def run_instants(self) -> bool: ...
+
+    @abstractmethod
+    def end_run(self, reason: str) -> None: ...
+
+    @abstractmethod
+    def forget(self, peer: Peer, reason: str) -> None: ...
+
+    # -- lifecycle -------------------------------------------------------------------------
+
+    def listen(self) -> None:
+        path = self.socket_path
+        prepare_socket_dir(path)
+        if path.exists():
+            probe = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+            try:
+                probe.connect(str(path))
+            except OSError:
+                path.unlink()  # a stale socket left by a kernel that was killed
+            else:
+                raise ConfigError(f"a kernel is already listening at {path}")
+            finally:
+                probe.close()
+        listener = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+        old_umask = os.umask(0o177)
+        try:
+            listener.bind(str(path))
+        finally:
+            os.umask(old_umask)
+        os.chmod(path, 0o600)
+        listener.listen(256)
+        listener.setblocking(False)
+        self.selector.register(listener, selectors.EVENT_READ, None)
+        self._listener = listener
+
+    def install_signal_handlers(self) -> None:
+        """SIGINT/SIGTERM end the run cleanly; a self-pipe wakes the selector for them."""
+        pair = socket.socketpair()
+        for end in pair:
+            end.setblocking(False)
+        self.selector.register(pair[0], selectors.EVENT_READ, "wakeup")
+        signal.set_wakeup_fd(pair[1].fileno(), warn_on_full_buffer=False)
+        self._wakeup = pair
+
+        def stop(signum: int, _frame: FrameType | None) -> None:
+            self.stop_reason = f"stopped by {signal.Signals(signum).name}"
+
+        signal.signal(signal.SIGINT, stop)
+        signal.signal(signal.SIGTERM, stop)
+
+    def serve_forever(self) -> None:
+        """Run until the end time, a signal, or :meth:`request_stop`."""
+        while not (self.ended or self.stop_reason):
+            more = self.run_instants()
+            self.flush_observers()
+            if self.ended or self.stop_reason:
+                break
+            self.poll(0 if more else self.poll_timeout())
+            self.check_watchdog()
+        if not self.ended:
+            self.end_run(self.stop_reason or "stopped")
+        self.drain(1.0)
+
+    def close(self) -> None:
+        for peer in list(self.peers.values()):
+            self._close_peer(peer)
+        if self._listener is not None:
+            self.selector.unregister(self._listener)
+            self._listener.close()
+            self._listener = None
+            self.socket_path.unlink(missing_ok=True)
+        if self._wakeup is not None:
+            signal.set_wakeup_fd(-1)
+            for end in self._wakeup:
+                end.close()
+            self._wakeup = None
+        self.selector.close()
+
+    # -- I/O -----------------------------------------------------------------------------
+
+    def poll_timeout(self) -> float | None:
+        now = time.monotonic()
+        deadlines = [
+            peer.woken_wall + self.config.watchdog_s
+            for peer in self.peers.values()
+            if peer.awaiting
+        ]
+        if self.wall_due is not None:
+            deadlines.append(self.wall_due)
+        return max(0.0, min(deadlines) - now) if deadlines else None
+
+    def poll(self, timeout: float | None) -> None:
+        for key, mask in self.selector.select(timeout):
+            if key.data is None:
+                self._accept()
+            elif key.data == "wakeup":
+                with_contents = key.fileobj
+                assert isinstance(with_contents, socket.socket)
+                try:
+                    with_contents.recv(4096)
+                except BlockingIOError:
+                    pass
+            else:
+                peer: Peer = key.data
+                if mask & selectors.EVENT_WRITE and peer.sock.fileno() >= 0:
+                    peer.flush()
+                if mask & selectors.EVENT_READ and peer.sock.fileno() >= 0:
+                    self._read(peer)
+        self._update_interest()
+
+    def _accept(self) -> None:
+        assert self._listener is not None
+        while True:
+            try:
+                sock, _ = self._listener.accept()
+            except BlockingIOError:
+                return
+            sock.setblocking(False)
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, p.SOCKET_BUFFER)
+            peer = Peer(sock)
+            self.peers[sock.fileno()] = peer
+            self.selector.register(sock, selectors.EVENT_READ, peer)
+
+    def _read(self, peer: Peer) -> None:
+        while peer.sock.fileno() >= 0:
+            try:
+                data, _, flags, _ = peer.sock.recvmsg(p.MAX_PACKET)
+            except BlockingIOError:
+                return
+            except OSError as exc:
+                self.drop(peer, f"socket error: {exc}", logging.WARNING)
+                return
+            if not data:
+                level = logging.INFO if self.ended or not peer.timed else logging.WARNING
+                self.drop(peer, "connection closed", level)
+                return
+            try:
+                if flags & socket.MSG_TRUNC:
+                    raise ProtocolError(f"packet longer than {p.MAX_PACKET} bytes")
+                if not peer.greeted and data[0] != p.HELLO:
+                    raise ProtocolError("the first packet must be HELLO")
+                handler = self._handlers.get(data[0])
+                if handler is None:
+                    raise ProtocolError(f"unknown packet type 0x{data[0]:02X}")
+                handler(peer, memoryview(data)[1:])
+            except (ProtocolError, struct.error) as exc:
+                self.drop(peer, f"protocol error: {exc}", logging.ERROR)
+                return
+
+    def _update_interest(self) -> None:
+        for peer in self.peers.values():
+            want = selectors.EVENT_READ | (selectors.EVENT_WRITE if peer.outq else 0)
+            if want != peer.interest:
+                self.selector.modify(peer.sock, want, peer)
+                peer.interest = want
+
+    def flush_observers(self) -> None:
+        for peer in self.peers.values():
+            if not peer.timed:
+                peer.deliver_pending()
+
+    def drain(self, seconds: float) -> None:
+        """Give receivers up to ``seconds`` to take what is queued for them."""
+        deadline = time.monotonic() + seconds
+        for peer in self.peers.values():
+            peer.deliver_pending()
+        while any(peer.outq for peer in self.peers.values()) and time.monotonic() < deadline:
+            self.poll(max(0.0, deadline - time.monotonic()))
+
+    def check_watchdog(self) -> None:
+        now = time.monotonic()
+        for peer in list(self.peers.values()):
+            if peer.awaiting and now - peer.woken_wall > self.config.watchdog_s:
+                self.drop(
+                    peer,
+                    f"did not yield within {self.config.watchdog_s:g} s of wall time (watchdog)",
+                    logging.ERROR,
+                )
+
+    def drop(self, peer: Peer, reason: str, level: int) -> None:
+        if peer.sock.fileno() < 0:
+            return
+        log.log(level, "participant %s left at bus time %.6f s: %s", peer.label,
+                self.now / 1e9, reason)
+        self.forget(peer, reason)
+        self._close_peer(peer)
+
+    def _close_peer(self, peer: Peer) -> None:
+        fileno = peer.sock.fileno()
+        if fileno >= 0:
+            self.selector.unregister(peer.sock)
+            self.peers.pop(fileno, None)
+            peer.sock.close()

@@ -1,0 +1,149 @@
+"""The ``simcan`` python-can interface: any python-can tool attaches to a kernel's CAN line.
+
+``can.Bus(interface="simcan", channel="palexo.left")`` connects to the running kernel (found as
+:mod:`bench.bus.paths` says; ``socket=`` overrides) as an *observer*: it receives the line's
+frames stamped with their bus time (end of EOF, in seconds), and what it sends enters
+arbitration at the current bus time. Filters are applied in the kernel, so unwanted frames are
+never shipped. ``send(timeout=...)`` blocks while the port's transmit queue is full and then
+raises :class:`~bench.errors.TxQueueFullError` (a ``can.CanOperationError``): back-pressure,
+never loss.
+
+``fileno()`` is not offered: frames arrive in batches, one socket read may carry many, so the
+socket's readiness does not mean "one more message"; python-can's Notifier then reads in a
+thread, as it does for other interfaces without a file descriptor.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import threading
+import time
+from collections import deque
+from collections.abc import Sequence
+from typing import Any
+
+import can
+from can.typechecking import AutoDetectedConfig, CanFilters
+
+from bench.bus import protocol as p
+from bench.bus.link import Link, expect_records, message_record, record_message
+from bench.errors import BenchError, KernelStopped, TxQueueFullError
+
+_names = itertools.count(1)
+
+
+class SimcanBus(can.BusABC):
+    """A python-can bus on one line of a hil-bench kernel."""
+
+    def __init__(
+        self,
+        channel: str,
+        can_filters: CanFilters | None = None,
+        receive_own_messages: bool = False,
+        socket: str | None = None,
+        name: str | None = None,
+        **kwargs: Any,
+    ) -> None:
+        if not isinstance(channel, str) or not channel:
+            raise ValueError("simcan: the channel is a line name, for example 'palexo.left'")
+        self._link = Link(name or f"simcan-{os.getpid()}-{next(_names)}", False, socket)
+        try:
+            self._line = self._link.open(channel, receive_own=receive_own_messages)
+        except BaseException:
+            self._link.close()
+            raise
+        self.channel = channel
+        self.channel_info = (
+            f"simcan line {channel} ({self._line.bitrate} bit/s) at {self._link.path}"
+        )
+        self._receive_own = receive_own_messages
+        self._queue: deque[can.Message] = deque()
+        self._in_flight = 0
+        self._reader = threading.Lock()
+        self._changed = threading.Condition()
+        super().__init__(channel, can_filters=can_filters, **kwargs)
+
+    def _apply_filters(self, filters: CanFilters | None) -> None:
+        self._link.set_filters(self._line.index, list(filters) if filters is not None else None)
+
+    def _pump(self, timeout: float) -> None:
+        """Read and sort one packet, or wait for the thread that is reading to do so."""
+        if not self._reader.acquire(blocking=False):
+            with self._changed:
+                self._changed.wait(timeout)
+            return
+        try:
+            packet = self._link.recv(timeout)
+            if packet is None:
+                return
+            if packet[0] == p.ENDED:
+                raise KernelStopped(packet[9:].decode(errors="replace"))
+            with self._changed:
+                for record in expect_records(packet):
+                    own = record[3] & p.FLAG_OWN
+                    if own:
+                        self._in_flight -= 1
+                    if not own or self._receive_own:
+                        self._queue.append(record_message(record, self.channel))
+                self._changed.notify_all()
+        except BenchError as exc:
+            raise can.CanOperationError(f"simcan line {self.channel}: {exc}") from exc
+        finally:
+            self._reader.release()
+
+    def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while True:
+            with self._changed:
+                if self._queue:
+                    return self._queue.popleft(), True
+            remaining = 1.0 if deadline is None else deadline - time.monotonic()
+            if remaining <= 0:
+                return None, True
+            self._pump(remaining)
+
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        record = message_record(self._line.index, p.NOW, msg)
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while self._in_flight >= self._line.tx_queue:
+            remaining = 1.0 if deadline is None else deadline - time.monotonic()
+            if remaining <= 0:
+                raise TxQueueFullError(
+                    f"simcan line {self.channel}: all {self._line.tx_queue} transmit slots "
+                    f"stayed busy for {timeout} s (the line is saturated)"
+                )
+            self._pump(remaining)
+        with self._changed:
+            self._in_flight += 1
+        try:
+            self._link.send(bytes((p.SEND,)) + record)
+        except KernelStopped as exc:
+            raise can.CanOperationError(f"simcan line {self.channel}: {exc}") from exc
+
+    @property
+    def state(self) -> can.BusState:
+        return can.BusState.ACTIVE
+
+    @state.setter
+    def state(self, new_state: can.BusState) -> None:
+        if new_state is not can.BusState.ACTIVE:
+            raise can.CanOperationError("simcan: only the ACTIVE state is modelled")
+
+    def shutdown(self) -> None:
+        super().shutdown()
+        self._link.close()
+
+    @staticmethod
+    def _detect_available_configs() -> Sequence[AutoDetectedConfig]:
+        try:
+            link = Link(f"simcan-detect-{os.getpid()}", False)
+        except BenchError:
+            return []
+        try:
+            lines = link.query("lines")["lines"]
+        except BenchError:
+            return []
+        finally:
+            link.close()
+        return [{"interface": "simcan", "channel": line["name"]} for line in lines]

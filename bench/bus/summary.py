@@ -1,0 +1,29 @@
+"""A short, readable end-of-run summary of a kernel report (rich table on stdout)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from rich.console import Console
+from rich.table import Table
+
+
+def print_summary(report: dict[str, Any], console: Console | None = None) -> None:
+    console = console or Console()
+    table = Table(title=f"bus time {report['bus_time_s']:.6f} s ({report['clock']} clock, "
+                  f"{report['realtime_factor']:.1f}x real time)")
+    for column in ("line", "bitrate", "frames", "load", "peak 100 ms", "senders"):
+        table.add_column(column, justify="left" if column == "line" else "right")
+    for name, line in report["lines"].items():
+        table.add_row(
+            name, f"{line['bitrate']}", f"{line['frames']}", f"{100 * line['load']:.1f} %",
+            f"{100 * line['peak_load']['100ms']:.1f} %", f"{len(line['per_sender'])}",
+        )
+    console.print(table)
+    for gone in report["departures"]:
+        console.print(f"participant {gone['name']} left at {gone['bus_time_s']:.6f} s: "
+                      f"{gone['reason']}")
+    if "delivery_lag_us" in report:
+        lag = report["delivery_lag_us"]
+        console.print(f"delivery lag: p50 {lag['p50']:.0f} us, p99 {lag['p99']:.0f} us, "
+                      f"max {lag['max']:.0f} us over {lag['frames']:.0f} frames")

@@ -1,0 +1,61 @@
+"""``hil-bench bus``: run a kernel in the foreground that owns CAN lines and the clock."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from bench.bus.config import CLOCKS, KernelConfig, LineSpec
+from bench.bus.kernel_main import serve
+from bench.bus.paths import resolve_socket_path
+from bench.bus.summary import print_summary
+from bench.errors import ConfigError
+
+
+def add_parser(commands: Any) -> None:
+    parser = commands.add_parser(
+        "bus",
+        help="run the simulated CAN network (the kernel) in the foreground",
+        description="Own named CAN lines and the bus clock; participants connect over a "
+        "Unix socket. Stops cleanly on SIGINT/SIGTERM or at --until.",
+    )
+    parser.add_argument(
+        "--line", action="append", required=True, metavar="NAME[:BITRATE]",
+        help="a CAN line, e.g. palexo.left:1000000 (repeat for more lines)",
+    )
+    parser.add_argument("--clock", choices=CLOCKS, default="virtual")
+    parser.add_argument("--socket", type=Path, help="socket path (default: $HIL_BENCH_SOCKET "
+                        "or the per-user default)")
+    parser.add_argument("--participants", type=int, default=0, metavar="N",
+                        help="hold bus time at 0 until N timed participants have joined")
+    parser.add_argument("--until", type=float, metavar="SECONDS",
+                        help="end the run at this bus time")
+    parser.add_argument("--watchdog", type=float, default=10.0, metavar="SECONDS",
+                        help="wall time a woken participant may take before it is removed")
+    parser.add_argument("--tx-queue", type=int, default=64, metavar="FRAMES")
+    parser.add_argument("--log", type=Path, help="bus log of all lines (.log, .asc, .blf, ...)")
+    parser.add_argument("--stats", type=Path, help="write the end-of-run report as JSON")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.until is not None and args.until < 0:
+        raise ConfigError("--until must not be negative")
+    config = KernelConfig(
+        lines=[LineSpec.parse(text) for text in args.line],
+        clock=args.clock,
+        socket_path=resolve_socket_path(args.socket),
+        participants=args.participants,
+        until_ns=None if args.until is None else round(args.until * 1e9),
+        watchdog_s=args.watchdog,
+        log_path=args.log,
+        stats_path=args.stats,
+        tx_queue=args.tx_queue,
+    )
+    report = serve(config, announce=True)
+    print_summary(report)
+    if args.stats:
+        args.stats.write_text(json.dumps(report, indent=2, sort_keys=True))
+    return 0

@@ -1,0 +1,44 @@
+"""Entry point of ``hil-bench``: builds the parser from the subcommand modules and runs one.
+
+A user mistake (bad arguments, an unknown line, no kernel) ends with one line on stderr and
+exit code 2; a failed verdict is exit code 1; a traceback means a bug in the bench.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from collections.abc import Sequence
+
+from bench import __version__
+from bench.cli import bus_cmd, demo_cmd
+from bench.errors import BenchError
+
+SUBCOMMANDS = (bus_cmd, demo_cmd)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="hil-bench",
+        description="Hardware-in-the-loop test bench over CAN and serial for exoskeletons.",
+    )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for module in SUBCOMMANDS:
+        module.add_parser(commands)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    level = logging.WARNING - 10 * min(args.verbose, 2)
+    logging.basicConfig(level=level, format="%(name)s %(levelname)s: %(message)s")
+    try:
+        return int(args.run(args))
+    except BenchError as exc:
+        print(f"hil-bench {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130

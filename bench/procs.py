@@ -1,0 +1,119 @@
+"""Child processes the bench starts (kernel, boards, helpers), ended by PID and never leaked.
+
+Output is drained by threads into memory so a chatty child can never block on a full pipe,
+and is available for error reports (``output``).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Sequence
+
+from bench.errors import BenchTimeoutError
+
+
+class Child:
+    """One child process with its stdout/stderr collected line by line."""
+
+    def __init__(self, name: str, argv: Sequence[str], env: dict[str, str] | None = None):
+        self.name = name
+        self.argv = list(argv)
+        self.lines: list[str] = []
+        self._changed = threading.Condition()
+        self.proc = subprocess.Popen(
+            self.argv,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            env={**os.environ, **(env or {})},
+        )
+        self._drain = threading.Thread(target=self._read, name=f"drain-{name}", daemon=True)
+        self._drain.start()
+
+    @classmethod
+    def python(cls, name: str, args: Sequence[str], env: dict[str, str] | None = None) -> Child:
+        """Run ``python -m ...``/``python script`` with the interpreter running the bench."""
+        return cls(name, [sys.executable, *args], env)
+
+    def _read(self) -> None:
+        assert self.proc.stdout is not None
+        for line in self.proc.stdout:
+            with self._changed:
+                self.lines.append(line.rstrip("\n"))
+                self._changed.notify_all()
+        with self._changed:
+            self._changed.notify_all()
+
+    @property
+    def pid(self) -> int:
+        return self.proc.pid
+
+    @property
+    def output(self) -> str:
+        with self._changed:
+            return "\n".join(self.lines)
+
+    def wait_for_line(self, prefix: str, timeout: float) -> str:
+        """The first output line starting with ``prefix``; raise if the child exits first."""
+        deadline = time.monotonic() + timeout
+        with self._changed:
+            while True:
+                for line in self.lines:
+                    if line.startswith(prefix):
+                        return line
+                if self.proc.poll() is not None and not self._drain.is_alive():
+                    raise BenchTimeoutError(
+                        f"{self.name} exited with code {self.proc.returncode} before printing "
+                        f"{prefix!r}:\n{chr(10).join(self.lines[-20:])}"
+                    )
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise BenchTimeoutError(f"{self.name} did not print {prefix!r} in {timeout} s")
+                self._changed.wait(min(left, 0.1))
+
+    def wait(self, timeout: float) -> int:
+        try:
+            code = self.proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            raise BenchTimeoutError(f"{self.name} (pid {self.pid}) still runs after {timeout} s")
+        self._drain.join(timeout=5)
+        return code
+
+    def stop(self, timeout: float = 5.0) -> int:
+        """SIGTERM, then SIGKILL if it does not exit within ``timeout``; return its exit code."""
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                self.proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        self._drain.join(timeout=5)
+        return self.proc.returncode
+
+
+class ChildGroup:
+    """Children that are stopped together, in reverse start order."""
+
+    def __init__(self) -> None:
+        self.children: list[Child] = []
+
+    def add(self, child: Child) -> Child:
+        self.children.append(child)
+        return child
+
+    def stop_all(self, timeout: float = 5.0) -> None:
+        for child in reversed(self.children):
+            child.stop(timeout)
+
+    def __enter__(self) -> ChildGroup:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop_all()

@@ -1,0 +1,67 @@
+"""A test node: sends a few periodic frames with seeded phases and payloads.
+
+Each message gets its own phase within the period and its own payload, both drawn from the
+node's seed, and carries a rolling counter in its first byte, so a receiver can check that no
+frame was lost or reordered. Used by the demo network, the determinism tests and benchmarks::
+
+    python -m firmware_emulators.periodic_node --name node-01 --line demo \
+        --ids 0x101,0x102 --period-us 4000 --seed 7
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+from collections.abc import Sequence
+
+import can
+
+from bench.bus.participant import Participant, Port
+
+US = 1000
+
+
+def start_periodic(
+    node: Participant, port: Port, ids: Sequence[int], period_ns: int, seed: int,
+    dlc: int = 8, aligned: bool = False,
+) -> None:
+    """Register one timer per ID on ``node``; phases in whole microseconds from ``seed``."""
+    rng = random.Random(seed)
+    shared_phase = rng.randrange(period_ns // US) * US
+    for can_id in ids:
+        phase = shared_phase if aligned else rng.randrange(period_ns // US) * US
+        payload = bytearray(rng.randbytes(dlc))
+        counter = [0]
+
+        def send(can_id: int = can_id, payload: bytearray = payload,
+                 counter: list[int] = counter) -> None:
+            payload[0] = counter[0] & 0xFF
+            counter[0] += 1
+            port.send(can.Message(arbitration_id=can_id, is_extended_id=False, data=payload))
+
+        node.call_every(period_ns, send, first_ns=phase)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--name", required=True)
+    parser.add_argument("--line", required=True)
+    parser.add_argument("--ids", required=True, help="comma-separated IDs, e.g. 0x101,0x102")
+    parser.add_argument("--period-us", type=int, default=4000)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--dlc", type=int, default=8, choices=range(1, 9))
+    parser.add_argument("--aligned", action="store_true",
+                        help="one phase for all IDs of the node (one wake per period)")
+    parser.add_argument("--socket")
+    args = parser.parse_args(argv)
+    ids = [int(text, 0) for text in args.ids.split(",")]
+    with Participant(args.name, args.socket) as node:
+        port = node.port(args.line)
+        port.set_filters([])  # a pure sender: ask the kernel not to ship it anyone's frames
+        start_periodic(node, port, ids, args.period_us * US, args.seed, args.dlc, args.aligned)
+        node.run()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
