@@ -15,7 +15,7 @@ from typing import Any
 
 from bench.bus.config import KernelConfig, LineSpec
 from bench.bus.launcher import KernelProcess
-from bench.procs import Child, ChildGroup
+from bench.procs import Child, ChildGroup, one_cpu
 
 DEMO_LINE = "demo"
 
@@ -40,8 +40,15 @@ def run_demo(
     log_path: Path | None = None,
     aligned: bool = False,
     workdir: Path | None = None,
+    pin: bool = True,
+    phase_us: int | None = None,
 ) -> DemoRun:
-    """Start a kernel and ``nodes`` node processes, run ``duration_s`` of bus time, report."""
+    """Start a kernel and ``nodes`` node processes, run ``duration_s`` of bus time, report.
+
+    ``pin`` places the kernel and the nodes on one CPU (faster in lockstep; see
+    :func:`bench.procs.one_cpu`); ``phase_us`` gives every node the same phase (SYNC-driven).
+    """
+    cpus = one_cpu() if pin else None
     with tempfile.TemporaryDirectory(prefix="hil-demo-", dir=workdir) as tmp:
         socket_path = Path(tmp) / "kernel.sock"
         config = KernelConfig(
@@ -50,10 +57,12 @@ def run_demo(
             stats_path=Path(tmp) / "stats.json",
         )
         with ChildGroup() as group:
-            kernel = group.add(KernelProcess(config))
+            kernel = group.add(KernelProcess(config, cpus))
             started = time.monotonic()
             children = [
-                group.add(Child.python(f"node-{i:02d}", _node_args(i, seed, socket_path, aligned)))
+                group.add(Child.python(
+                    f"node-{i:02d}", _node_args(i, seed, socket_path, aligned, phase_us), cpus=cpus
+                ))
                 for i in range(nodes)
             ]
             kernel.wait(timeout=600)
@@ -62,10 +71,14 @@ def run_demo(
             return DemoRun(kernel.report(), wall, codes)
 
 
-def _node_args(index: int, seed: int, socket_path: Path, aligned: bool) -> list[str]:
+def _node_args(
+    index: int, seed: int, socket_path: Path, aligned: bool, phase_us: int | None
+) -> list[str]:
     args = [
         "-m", "firmware_emulators.periodic_node", "--name", f"node-{index:02d}",
         "--line", DEMO_LINE, "--ids", ",".join(hex(i) for i in node_ids(index)),
         "--seed", str(seed * 1000 + index), "--socket", str(socket_path),
     ]
+    if phase_us is not None:
+        args += ["--phase-us", str(phase_us)]
     return [*args, "--aligned"] if aligned else args

@@ -20,7 +20,10 @@ from bench.errors import BenchTimeoutError
 class Child:
     """One child process with its stdout/stderr collected line by line."""
 
-    def __init__(self, name: str, argv: Sequence[str], env: dict[str, str] | None = None):
+    def __init__(
+        self, name: str, argv: Sequence[str], env: dict[str, str] | None = None,
+        cpus: set[int] | None = None,
+    ):
         self.name = name
         self.argv = list(argv)
         self.lines: list[str] = []
@@ -33,13 +36,18 @@ class Child:
             text=True,
             env={**os.environ, **(env or {})},
         )
+        if cpus:
+            os.sched_setaffinity(self.proc.pid, cpus)
         self._drain = threading.Thread(target=self._read, name=f"drain-{name}", daemon=True)
         self._drain.start()
 
     @classmethod
-    def python(cls, name: str, args: Sequence[str], env: dict[str, str] | None = None) -> Child:
+    def python(
+        cls, name: str, args: Sequence[str], env: dict[str, str] | None = None,
+        cpus: set[int] | None = None,
+    ) -> Child:
         """Run ``python -m ...``/``python script`` with the interpreter running the bench."""
-        return cls(name, [sys.executable, *args], env)
+        return cls(name, [sys.executable, *args], env, cpus)
 
     def _read(self) -> None:
         assert self.proc.stdout is not None
@@ -96,6 +104,13 @@ class Child:
                 self.proc.wait()
         self._drain.join(timeout=5)
         return self.proc.returncode
+
+
+def one_cpu() -> set[int]:
+    """The CPU a lock-stepped virtual-time run is placed on (the last one this process may
+    use): its participants hand control to each other in turn, and on one CPU a hand-over is
+    a plain context switch instead of a cross-CPU wake-up (see docs/performance.md)."""
+    return {max(os.sched_getaffinity(0))}
 
 
 class ChildGroup:

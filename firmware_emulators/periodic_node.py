@@ -23,13 +23,16 @@ US = 1000
 
 def start_periodic(
     node: Participant, port: Port, ids: Sequence[int], period_ns: int, seed: int,
-    dlc: int = 8, aligned: bool = False,
+    dlc: int = 8, aligned: bool = False, phase_ns: int | None = None,
 ) -> None:
-    """Register one timer per ID on ``node``; phases in whole microseconds from ``seed``."""
+    """Register one timer per ID on ``node``; phases in whole microseconds from ``seed``
+    (one per ID, or one per node when ``aligned``), unless ``phase_ns`` fixes them all."""
     rng = random.Random(seed)
-    shared_phase = rng.randrange(period_ns // US) * US
+    shared_phase = rng.randrange(period_ns // US) * US if phase_ns is None else phase_ns
     for can_id in ids:
-        phase = shared_phase if aligned else rng.randrange(period_ns // US) * US
+        phase = shared_phase if aligned or phase_ns is not None else (
+            rng.randrange(period_ns // US) * US
+        )
         payload = bytearray(rng.randbytes(dlc))
         counter = [0]
 
@@ -52,13 +55,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--dlc", type=int, default=8, choices=range(1, 9))
     parser.add_argument("--aligned", action="store_true",
                         help="one phase for all IDs of the node (one wake per period)")
+    parser.add_argument("--phase-us", type=int,
+                        help="one fixed phase for every ID (a SYNC-driven node)")
     parser.add_argument("--socket")
     args = parser.parse_args(argv)
     ids = [int(text, 0) for text in args.ids.split(",")]
     with Participant(args.name, args.socket) as node:
         port = node.port(args.line)
         port.set_filters([])  # a pure sender: ask the kernel not to ship it anyone's frames
-        start_periodic(node, port, ids, args.period_us * US, args.seed, args.dlc, args.aligned)
+        phase = None if args.phase_us is None else args.phase_us * US
+        start_periodic(node, port, ids, args.period_us * US, args.seed, args.dlc, args.aligned,
+                       phase)
         node.run()
     return 0
 

@@ -30,6 +30,7 @@ from bench.bus.lag import LagHistogram
 from bench.bus.line import NS_PER_S, CanLine, Frame
 from bench.bus.peer import Peer, Port
 from bench.bus.server import Server
+from bench.bus.wakes import WakeQueue
 from bench.errors import ProtocolError, UnknownLineError
 
 log = logging.getLogger("bench.kernel")
@@ -49,16 +50,21 @@ class Kernel(Server):
         self.lines = [CanLine(s.name, s.bitrate, i) for i, s in enumerate(config.lines)]
         self.by_name = {line.name: line for line in self.lines}
         self.attached: list[list[tuple[Peer, Port]]] = [[] for _ in self.lines]
+        # Per line, the ports that may accept a frame (not those filtering everything out).
+        self.receivers: list[list[tuple[Peer, Port]]] = [[] for _ in self.lines]
         self.timed: list[Peer] = []
+        self.wakes = WakeQueue()
         self.now = 0
         self.awaiting = 0
         self.joined = 0
         self.instant_open = False
         self.held = config.participants > 0
         self.wall_start = time.monotonic()
+        self.cpu_start = time.process_time()
         self.t0 = self.wall_start  # wall time of bus time 0 (realtime pacing)
         self.wall_due: float | None = None
         self.wall_end: float | None = None
+        self.cpu_end: float | None = None
         self.lag = LagHistogram()
         self.departures: list[dict[str, Any]] = []
         self.ended: str | None = None
@@ -75,25 +81,29 @@ class Kernel(Server):
         return self.now
 
     def next_event(self) -> int | None:
-        times = [t for t in (line.next_event() for line in self.lines) if t is not None]
-        times += [peer.next_wake for peer in self.timed if peer.next_wake is not None]
-        return max(min(times), self.now) if times else None
+        best = self.wakes.earliest()
+        for line in self.lines:
+            t = line.next_event()
+            if t is not None and (best is None or t < best):
+                best = t
+        return None if best is None else max(best, self.now)
 
     def run_instants(self) -> bool:
         """Advance as far as allowed without waiting; True if more could be done at once."""
         self.wall_due = None
+        until = self.config.until_ns
         for _ in range(INSTANTS_PER_POLL):
             if self.awaiting or self.ended:
                 return False
             if self.instant_open:
                 self.close_instant()
-            if self.held or self.backlogged():
+            if self.held or (self.backlog and self.backlogged()):
                 return False
             t = self.next_event()
             if t is None:
                 return False
-            if self.config.until_ns is not None and t > self.config.until_ns:
-                self.now = self.config.until_ns
+            if until is not None and t > until:
+                self.now = until
                 self.end_run("end time reached")
                 return False
             if self.realtime:
@@ -105,16 +115,18 @@ class Kernel(Server):
         return True
 
     def open_instant(self, t: int) -> None:
+        """Phase 1 of instant ``t``; phase 2 follows at once when nobody was woken."""
         self.now = t
         for line in self.lines:
-            frame = line.complete(t)
-            if frame is not None:
-                self.deliver(line, frame)
-        for peer in self.timed:
-            if peer.next_wake is not None and peer.next_wake <= t:
-                peer.wake(t)
-                self.awaiting += 1
+            if line.current is not None and line.current.end == t:
+                self.deliver(line, line.complete(t))  # type: ignore[arg-type]
+        due = self.wakes.pop_due(t)
+        for peer in due:
+            peer.wake(t)
+        self.awaiting += len(due)
         self.instant_open = True
+        if not due:
+            self.close_instant()
 
     def close_instant(self) -> None:
         for line in self.lines:
@@ -125,20 +137,23 @@ class Kernel(Server):
         t = frame.end
         record = p.pack_record(line.index, t, frame.can_id, frame.flags, frame.dlc, frame.data)
         sender = frame.sender
-        for peer, port in self.attached[line.index]:
-            if peer is sender:
-                port.in_flight -= 1
-                peer.pending.append(
-                    p.pack_record(line.index, t, frame.can_id, frame.flags | p.FLAG_OWN,
-                                  frame.dlc, frame.data)
-                )
-            elif port.accepts(frame.can_id, frame.extended):
-                peer.pending.append(record)
-                if port.wake_on_rx and (peer.next_wake is None or peer.next_wake > t):
-                    peer.next_wake = t
-            else:
+        if not sender.gone:  # the transmit confirmation, which also frees a queue slot
+            sender.ports[line.index].in_flight -= 1
+            sender.pending.append(
+                p.pack_record(line.index, t, frame.can_id, frame.flags | p.FLAG_OWN, frame.dlc,
+                              frame.data)
+            )
+            if not sender.timed:
+                self.undelivered.add(sender)
+        for peer, port in self.receivers[line.index]:
+            if peer is sender or not port.accepts(frame.can_id, frame.extended):
                 continue
-            if peer.timed and len(peer.pending) >= p.MAX_RECORDS_PER_PACKET:
+            peer.pending.append(record)
+            if port.wake_on_rx:
+                self.wakes.earlier(peer, t)
+            if not peer.timed:
+                self.undelivered.add(peer)
+            elif len(peer.pending) >= p.MAX_RECORDS_PER_PACKET:
                 peer.deliver_pending()
         if self.realtime:
             self.lag.add(time.monotonic() - (self.t0 + t / NS_PER_S))
@@ -154,7 +169,7 @@ class Kernel(Server):
 
     def backlogged(self) -> bool:
         """A receiver is behind: virtual time waits for it; realtime reports it as lagging."""
-        for peer in self.peers.values():
+        for peer in list(self.backlog):
             queued = len(peer.outq)
             if queued > BACKLOG_LIMIT:
                 self.drop(peer, f"fell {queued} packets behind; disconnected", logging.ERROR)
@@ -172,6 +187,7 @@ class Kernel(Server):
     def end_run(self, reason: str) -> None:
         self.ended = reason
         self.wall_end = time.monotonic()
+        self.cpu_end = time.process_time()
         for peer in list(self.peers.values()):
             peer.deliver_pending()
             peer.send(p.timed_packet(p.ENDED, self.now, reason.encode()))
@@ -192,7 +208,6 @@ class Kernel(Server):
             if self.ended:
                 raise ProtocolError("the run has ended")
             self.timed.append(peer)
-            self.timed.sort(key=lambda q: q.name)
             self.awaiting += 1  # it holds the clock until its first yield
             peer.awaiting = True
             peer.woken_wall = time.monotonic()
@@ -218,6 +233,7 @@ class Kernel(Server):
         )
         peer.ports[line.index] = port
         self.attached[line.index].append((peer, port))
+        self.update_receivers(line.index)
         peer.send(
             bytes((p.OPENED,)) + p.OPENED_BODY.pack(line.index, line.bitrate, port.tx_queue)
         )
@@ -230,6 +246,10 @@ class Kernel(Server):
         peer.ports[line].filters = (
             None if accept_all else [tuple(e) for e in p.FILTER_ENTRY.iter_unpack(entries)]
         )
+        self.update_receivers(line)
+
+    def update_receivers(self, line: int) -> None:
+        self.receivers[line] = [(q, port) for q, port in self.attached[line] if port.filters != []]
 
     def on_send(self, peer: Peer, body: memoryview) -> None:
         if peer.timed and not peer.awaiting:
@@ -246,7 +266,7 @@ class Kernel(Server):
             raise ProtocolError(
                 f"next wake {next_wake} ns is not after the current bus time {self.now} ns"
             )
-        peer.next_wake = None if next_wake == p.NO_WAKE else next_wake
+        self.wakes.schedule(peer, None if next_wake == p.NO_WAKE else next_wake)
         peer.awaiting = False
         self.awaiting -= 1
         if first:
@@ -256,6 +276,7 @@ class Kernel(Server):
                 self.held = False
                 self.t0 = time.monotonic() - self.now / NS_PER_S
                 self.wall_start = time.monotonic()
+                self.cpu_start = time.process_time()
                 log.info("%d timed participants joined: bus time starts", self.joined)
 
     def accept_frames(self, peer: Peer, body: memoryview) -> None:
@@ -296,8 +317,11 @@ class Kernel(Server):
 
     def forget(self, peer: Peer, reason: str) -> None:
         """Take a departed participant out of the clock and off its lines."""
+        peer.gone = True
+        self.undelivered.discard(peer)
         for index in peer.ports:
             self.attached[index] = [(q, port) for q, port in self.attached[index] if q is not peer]
+            self.update_receivers(index)
         if peer in self.timed:
             self.timed.remove(peer)
             if peer.awaiting:
@@ -319,6 +343,7 @@ class Kernel(Server):
             "bus_time_s": self.now / NS_PER_S,
             "wall_time_s": wall,
             "realtime_factor": (self.now / NS_PER_S) / wall if wall > 0 else 0.0,
+            "kernel_cpu_s": (self.cpu_end or time.process_time()) - self.cpu_start,
             "lines": {line.name: line.report(self.now) for line in self.lines},
             "departures": self.departures,
             "ended": self.ended,

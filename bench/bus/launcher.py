@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -32,9 +33,9 @@ def kernel_argv(config: KernelConfig) -> list[str]:
 class KernelProcess(Child):
     """A ``hil-bench bus`` child; ``report()`` reads its ``--stats`` file after it ends."""
 
-    def __init__(self, config: KernelConfig) -> None:
+    def __init__(self, config: KernelConfig, cpus: set[int] | None = None) -> None:
         self.config = config
-        super().__init__("kernel", [*_python(), *kernel_argv(config)])
+        super().__init__("kernel", [sys.executable, *kernel_argv(config)], cpus=cpus)
         self.wait_for_line(READY_PREFIX, START_TIMEOUT_S)
 
     @property
@@ -46,9 +47,3 @@ class KernelProcess(Child):
             raise ValueError("start the kernel with stats_path to read its report")
         report: dict[str, Any] = json.loads(self.config.stats_path.read_text())
         return report
-
-
-def _python() -> list[str]:
-    import sys
-
-    return [sys.executable]

@@ -58,6 +58,9 @@ class Peer:
     lagging: bool = False
     pid: int = 0
     interest: int = 1  # selectors.EVENT_READ, plus EVENT_WRITE while outq is not empty
+    wake_token: int = -1
+    gone: bool = False
+    backlog: set[Peer] | None = None  # the server's set of peers with queued packets
 
     def __post_init__(self) -> None:
         try:
@@ -72,13 +75,14 @@ class Peer:
 
     def send(self, packet: bytes) -> None:
         """Queue ``packet``; write it now if nothing is queued before it."""
-        if self.outq:
-            self.outq.append(packet)
-            return
-        try:
-            self.sock.send(packet)
-        except BlockingIOError:
-            self.outq.append(packet)
+        if not self.outq:
+            try:
+                self.sock.send(packet)
+                return
+            except BlockingIOError:
+                if self.backlog is not None:
+                    self.backlog.add(self)
+        self.outq.append(packet)
 
     def flush(self) -> bool:
         """Write queued packets until the socket is full; True when nothing is left."""
@@ -101,7 +105,6 @@ class Peer:
         for body in p.chunks(records[:split]):  # a long backlog goes ahead as DELIVER packets
             self.send(bytes((p.DELIVER,)) + body)
         self.send(p.timed_packet(p.ADVANCE, now, b"".join(records[split:])))
-        self.next_wake = None
         self.awaiting = True
         self.woken_wall = time.monotonic()
 

@@ -35,6 +35,7 @@ class Server(ABC):
     """Accepts participants and feeds their packets to the ``on_*`` handlers of a subclass."""
 
     config: Any
+    awaiting: int
     ended: str | None
     now: int
     wall_due: float | None
@@ -42,6 +43,8 @@ class Server(ABC):
     def __init__(self, socket_path: Path) -> None:
         self.socket_path = Path(socket_path)
         self.peers: dict[int, Peer] = {}
+        self.backlog: set[Peer] = set()  # peers with packets waiting for a writable socket
+        self.undelivered: set[Peer] = set()
         self.selector = selectors.DefaultSelector()
         self.stop_reason: str | None = None
         self._listener: socket.socket | None = None
@@ -194,12 +197,13 @@ class Server(ABC):
                 return
             sock.setblocking(False)
             sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, p.SOCKET_BUFFER)
-            peer = Peer(sock)
+            peer = Peer(sock, backlog=self.backlog)
             self.peers[sock.fileno()] = peer
             self.selector.register(sock, selectors.EVENT_READ, peer)
 
     def _read(self, peer: Peer) -> None:
-        while peer.sock.fileno() >= 0:
+        """Read one packet; the selector is level-triggered and reports the rest again."""
+        if peer.sock.fileno() >= 0:
             try:
                 data, _, flags, _ = peer.sock.recvmsg(p.MAX_PACKET)
             except BlockingIOError:
@@ -225,16 +229,21 @@ class Server(ABC):
                 return
 
     def _update_interest(self) -> None:
-        for peer in self.peers.values():
+        for peer in list(self.backlog):
+            if peer.sock.fileno() < 0:
+                self.backlog.discard(peer)
+                continue
             want = selectors.EVENT_READ | (selectors.EVENT_WRITE if peer.outq else 0)
             if want != peer.interest:
                 self.selector.modify(peer.sock, want, peer)
                 peer.interest = want
+            if not peer.outq:
+                self.backlog.discard(peer)
 
     def flush_observers(self) -> None:
-        for peer in self.peers.values():
-            if not peer.timed:
-                peer.deliver_pending()
+        for peer in self.undelivered:
+            peer.deliver_pending()
+        self.undelivered.clear()
 
     def drain(self, seconds: float) -> None:
         """Give receivers up to ``seconds`` to take what is queued for them."""
@@ -245,6 +254,8 @@ class Server(ABC):
             self.poll(max(0.0, deadline - time.monotonic()))
 
     def check_watchdog(self) -> None:
+        if not self.awaiting:
+            return
         now = time.monotonic()
         for peer in list(self.peers.values()):
             if peer.awaiting and now - peer.woken_wall > self.config.watchdog_s:

@@ -16,6 +16,7 @@ thread, as it does for other interfaces without a file descriptor.
 from __future__ import annotations
 
 import itertools
+import logging
 import os
 import threading
 import time
@@ -31,6 +32,7 @@ from bench.bus.link import Link, expect_records, message_record, record_message
 from bench.errors import BenchError, KernelStopped, TxQueueFullError
 
 _names = itertools.count(1)
+log = logging.getLogger("bench.simcan")
 
 
 class SimcanBus(can.BusABC):
@@ -60,6 +62,7 @@ class SimcanBus(can.BusABC):
         self._receive_own = receive_own_messages
         self._queue: deque[can.Message] = deque()
         self._in_flight = 0
+        self._ended: str | None = None  # the run is over: reception is quiet, sending fails
         self._reader = threading.Lock()
         self._changed = threading.Condition()
         super().__init__(channel, can_filters=can_filters, **kwargs)
@@ -74,11 +77,15 @@ class SimcanBus(can.BusABC):
                 self._changed.wait(timeout)
             return
         try:
+            if self._ended:
+                time.sleep(timeout)  # a bus whose run is over is a quiet bus
+                return
             packet = self._link.recv(timeout)
             if packet is None:
                 return
             if packet[0] == p.ENDED:
-                raise KernelStopped(packet[9:].decode(errors="replace"))
+                self._ended = packet[9:].decode(errors="replace") or "run ended"
+                raise KernelStopped(self._ended)
             with self._changed:
                 for record in expect_records(packet):
                     own = record[3] & p.FLAG_OWN
@@ -87,6 +94,9 @@ class SimcanBus(can.BusABC):
                     if not own or self._receive_own:
                         self._queue.append(record_message(record, self.channel))
                 self._changed.notify_all()
+        except KernelStopped as exc:
+            self._ended = self._ended or str(exc)
+            log.warning("simcan line %s: %s; no more frames will arrive", self.channel, exc)
         except BenchError as exc:
             raise can.CanOperationError(f"simcan line {self.channel}: {exc}") from exc
         finally:
@@ -104,9 +114,11 @@ class SimcanBus(can.BusABC):
             self._pump(remaining)
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        if self._ended:
+            raise can.CanOperationError(f"simcan line {self.channel}: {self._ended}")
         record = message_record(self._line.index, p.NOW, msg)
         deadline = None if timeout is None else time.monotonic() + timeout
-        while self._in_flight >= self._line.tx_queue:
+        while self._in_flight >= self._line.tx_queue and not self._ended:
             remaining = 1.0 if deadline is None else deadline - time.monotonic()
             if remaining <= 0:
                 raise TxQueueFullError(

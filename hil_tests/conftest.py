@@ -1,0 +1,72 @@
+"""Shared fixtures: a private kernel per test, and hygiene checks that fail a test which leaves
+a process or a socket file behind (as python-can's own test suite does for virtual channels)."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import psutil
+import pytest
+
+from bench.bus.config import KernelConfig, LineSpec
+from bench.bus.launcher import KernelProcess
+from bench.bus.paths import SOCKET_ENV
+
+
+@pytest.fixture(autouse=True)
+def no_leftover_processes() -> Iterator[None]:
+    me = psutil.Process()
+    before = {child.pid for child in me.children(recursive=True)}
+    yield
+    left = [c for c in me.children(recursive=True) if c.pid not in before and c.is_running()]
+    left = [c for c in left if c.status() != psutil.STATUS_ZOMBIE]
+    if left:
+        for child in left:
+            child.kill()
+        pytest.fail(f"test left processes running: {[(c.pid, c.cmdline()[:4]) for c in left]}")
+
+
+@pytest.fixture
+def socket_dir() -> Iterator[Path]:
+    """A private (0700) directory for one test's kernel socket; must be empty afterwards."""
+    with tempfile.TemporaryDirectory(prefix="hil-test-") as tmp:
+        path = Path(tmp)
+        os.chmod(path, 0o700)
+        yield path
+        left = sorted(p.name for p in path.iterdir() if p.is_socket())
+        if left:
+            pytest.fail(f"test left socket files behind: {left}")
+
+
+@pytest.fixture(autouse=True)
+def isolated_default_socket(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    """No test may reach a kernel at the user's default path by accident."""
+    monkeypatch.setenv(SOCKET_ENV, str(tmp_path / "no-kernel-here.sock"))
+
+
+KernelFactory = Callable[..., KernelProcess]
+
+
+@pytest.fixture
+def start_kernel(socket_dir: Path) -> Iterator[KernelFactory]:
+    """Start kernels for this test; each is stopped (SIGTERM) at the end if still running."""
+    started: list[KernelProcess] = []
+
+    def start(*lines: str, **options: object) -> KernelProcess:
+        name = f"k{len(started)}"
+        config = KernelConfig(
+            lines=[LineSpec.parse(text) for text in lines or ("test.line:1000000",)],
+            socket_path=socket_dir / f"{name}.sock",
+            stats_path=socket_dir / f"{name}.json",
+            **options,  # type: ignore[arg-type]
+        )
+        kernel = KernelProcess(config)
+        started.append(kernel)
+        return kernel
+
+    yield start
+    for kernel in started:
+        kernel.stop()

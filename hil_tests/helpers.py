@@ -1,0 +1,68 @@
+"""Test helpers: timed participants run in threads of the test process, observers, checks."""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+from pathlib import Path
+
+import can
+
+from bench.bus.participant import Participant
+
+US = 1_000
+
+
+class ParticipantThread:
+    """A :class:`Participant` set up in the caller's thread and run in its own thread."""
+
+    def __init__(
+        self, name: str, socket_path: Path, setup: Callable[[Participant], None]
+    ) -> None:
+        self.participant = Participant(name, socket_path)
+        setup(self.participant)
+        self.error: BaseException | None = None
+        self.reason: str | None = None
+        self.thread = threading.Thread(target=self._run, name=name, daemon=True)
+        self.thread.start()
+
+    def _run(self) -> None:
+        try:
+            self.reason = self.participant.run()
+        except BaseException as exc:  # re-raised in join(), in the test's thread
+            self.error = exc
+        finally:
+            self.participant.close()
+
+    def join(self, timeout: float = 30.0) -> str | None:
+        self.thread.join(timeout)
+        if self.thread.is_alive():
+            raise AssertionError(f"{self.participant.name} still runs after {timeout} s")
+        if self.error is not None:
+            raise self.error
+        return self.reason
+
+
+def periodic_sender(
+    port_line: str, can_id: int, period_ns: int, data: bytes, first_ns: int = 0
+) -> Callable[[Participant], None]:
+    """Setup for a participant that sends one frame every ``period_ns`` from ``first_ns``."""
+
+    def setup(node: Participant) -> None:
+        port = node.port(port_line)
+        port.set_filters([])
+        node.call_every(
+            period_ns,
+            lambda: port.send(can.Message(arbitration_id=can_id, is_extended_id=False, data=data)),
+            first_ns=first_ns,
+        )
+
+    return setup
+
+
+def drain(bus: can.BusABC, quiet_s: float = 0.5) -> list[can.Message]:
+    """Every message a bus yields until it stays quiet for ``quiet_s``."""
+    messages = []
+    while (msg := bus.recv(quiet_s)) is not None:
+        messages.append(msg)
+    return messages
