@@ -12,11 +12,13 @@ from __future__ import annotations
 
 import argparse
 import random
+import sys
 from collections.abc import Sequence
 
 import can
 
 from bench.bus.participant import Participant, Port
+from bench.errors import BenchError
 
 US = 1000
 
@@ -59,7 +61,18 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="one fixed phase for every ID (a SYNC-driven node)")
     parser.add_argument("--socket")
     args = parser.parse_args(argv)
-    ids = [int(text, 0) for text in args.ids.split(",")]
+    try:
+        ids = [int(text, 0) for text in args.ids.split(",")]
+    except ValueError:
+        parser.error(f"--ids {args.ids!r}: give comma-separated integers such as 0x101,0x102")
+    try:
+        return _run(args, ids)
+    except BenchError as exc:
+        print(f"periodic_node {args.name}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+def _run(args: argparse.Namespace, ids: list[int]) -> int:
     with Participant(args.name, args.socket) as node:
         port = node.port(args.line)
         port.set_filters([])  # a pure sender: ask the kernel not to ship it anyone's frames
