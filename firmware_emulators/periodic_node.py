@@ -47,6 +47,20 @@ def start_periodic(
         node.call_every(period_ns, send, first_ns=phase)
 
 
+def start_filling(node: Participant, port: Port, can_id: int, period_ns: int) -> None:
+    """Keep the transmit queue full: top it up at t = 0 and then every ``period_ns``."""
+    seq = [0]
+
+    def top_up() -> None:
+        while port.tx_free:
+            data = seq[0].to_bytes(4, "big") + b"\xa5\x5a\xc3\x3c"
+            port.send(can.Message(arbitration_id=can_id, is_extended_id=False, data=data))
+            seq[0] += 1
+
+    node.call_at(0, top_up)
+    node.call_every(period_ns, top_up, first_ns=period_ns)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--name", required=True)
@@ -59,6 +73,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="one phase for all IDs of the node (one wake per period)")
     parser.add_argument("--phase-us", type=int,
                         help="one fixed phase for every ID (a SYNC-driven node)")
+    parser.add_argument("--fill", action="store_true",
+                        help="saturate: keep the transmit queue full with the first ID")
     parser.add_argument("--socket")
     args = parser.parse_args(argv)
     try:
@@ -77,8 +93,11 @@ def _run(args: argparse.Namespace, ids: list[int]) -> int:
         port = node.port(args.line)
         port.set_filters([])  # a pure sender: ask the kernel not to ship it anyone's frames
         phase = None if args.phase_us is None else args.phase_us * US
-        start_periodic(node, port, ids, args.period_us * US, args.seed, args.dlc, args.aligned,
-                       phase)
+        if args.fill:
+            start_filling(node, port, ids[0], args.period_us * US)
+        else:
+            start_periodic(node, port, ids, args.period_us * US, args.seed, args.dlc,
+                           args.aligned, phase)
         node.run()
     return 0
 

@@ -6,6 +6,7 @@ import can
 
 from bench.bus.participant import Participant
 from bench.bus.wire import INTERMISSION_BITS, frame_bits
+from firmware_emulators.periodic_node import start_filling
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, ParticipantThread, drain
 
@@ -25,16 +26,7 @@ def periodic_payload(seq: int) -> bytes:
 def saturating_sender(node: Participant) -> None:
     port = node.port("sat")
     port.set_filters([])
-    seq = [0]
-
-    def top_up() -> None:
-        while port.tx_free:
-            data = saturating_payload(seq[0])
-            port.send(can.Message(arbitration_id=SATURATING_ID, is_extended_id=False, data=data))
-            seq[0] += 1
-
-    node.call_at(0, top_up)
-    node.call_every(1000 * US, top_up, first_ns=0)
+    start_filling(node, port, SATURATING_ID, 1000 * US)
 
 
 def periodic_sender(node: Participant) -> None:

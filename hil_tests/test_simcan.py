@@ -121,3 +121,24 @@ def test_can_logger_captures_exactly_what_the_kernel_logged(
     expected = frames(kernel_log)
     assert len(expected) == 200 + 67  # 1 ms from 0, 3 ms from 0.5 ms, until 200 ms
     assert frames(client_log) == expected
+
+
+SENDER = """
+import sys, can
+with can.Bus(interface="simcan", channel="test.line", socket=sys.argv[1]) as bus:
+    for seq in range(int(sys.argv[2])):
+        bus.send(can.Message(arbitration_id=0x100, is_extended_id=False,
+                             data=seq.to_bytes(4, "big")))
+"""
+
+
+def test_a_sender_that_exits_at_once_loses_nothing(start_kernel: KernelFactory) -> None:
+    # It exits with its transmit confirmations unread, so Linux resets the connection and
+    # reports that before the frames it had sent: those must still be transmitted.
+    kernel = start_kernel()
+    count = 3000
+    with bus(kernel.socket_path) as receiver:
+        sender = Child.python("sender", ["-c", SENDER, str(kernel.socket_path), str(count)])
+        assert sender.wait(60) == 0
+        seqs = [int.from_bytes(m.data, "big") for m in drain(receiver, quiet_s=2.0)]
+    assert seqs == list(range(count))

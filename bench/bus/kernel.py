@@ -211,7 +211,8 @@ class Kernel(Server):
             self.awaiting += 1  # it holds the clock until its first yield
             peer.awaiting = True
             peer.woken_wall = time.monotonic()
-        peer.send(bytes((p.WELCOME,)) + p.WELCOME_BODY.pack(int(self.realtime), self.now, self.t0))
+        joined_at = self.bus_time_now()  # realtime: the wall clock's bus time, not the last event
+        peer.send(bytes((p.WELCOME,)) + p.WELCOME_BODY.pack(int(self.realtime), joined_at, self.t0))
         log.info("participant %s joined (%s)", peer.label, "timed" if peer.timed else "observer")
 
     def on_open(self, peer: Peer, body: memoryview) -> None:

@@ -60,6 +60,7 @@ class Peer:
     interest: int = 1  # selectors.EVENT_READ, plus EVENT_WRITE while outq is not empty
     wake_token: int = -1
     gone: bool = False
+    broken: str | None = None  # why writing to it failed; the server reaps it
     backlog: set[Peer] | None = None  # the server's set of peers with queued packets
 
     def __post_init__(self) -> None:
@@ -75,6 +76,8 @@ class Peer:
 
     def send(self, packet: bytes) -> None:
         """Queue ``packet``; write it now if nothing is queued before it."""
+        if self.broken:
+            return
         if not self.outq:
             try:
                 self.sock.send(packet)
@@ -82,17 +85,29 @@ class Peer:
             except BlockingIOError:
                 if self.backlog is not None:
                     self.backlog.add(self)
+            except OSError as exc:
+                self._break(exc)
+                return
         self.outq.append(packet)
 
     def flush(self) -> bool:
         """Write queued packets until the socket is full; True when nothing is left."""
-        while self.outq:
+        while self.outq and not self.broken:
             try:
                 self.sock.send(self.outq[0])
             except BlockingIOError:
                 return False
+            except OSError as exc:
+                self._break(exc)
+                return True
             self.outq.popleft()
         return True
+
+    def _break(self, exc: OSError) -> None:
+        self.broken = f"connection lost ({exc.strerror or exc})"
+        self.outq.clear()
+        if self.backlog is not None:
+            self.backlog.add(self)  # the server looks at this set every loop
 
     def take_pending(self) -> list[bytes]:
         records, self.pending = self.pending, []

@@ -29,6 +29,7 @@ from bench.errors import ConfigError, ProtocolError
 log = logging.getLogger("bench.kernel")
 
 Handler = Callable[[Peer, memoryview], None]
+FINE_WAIT_S = 0.002
 
 
 class Server(ABC):
@@ -133,9 +134,10 @@ class Server(ABC):
         while not (self.ended or self.stop_reason):
             more = self.run_instants()
             self.flush_observers()
+            reaped = self._update_interest()  # reaping may have accepted frames: look again
             if self.ended or self.stop_reason:
                 break
-            self.poll(0 if more else self.poll_timeout())
+            self.poll(0 if more or reaped else self.fine_timeout())
             self.check_watchdog()
         if not self.ended:
             self.end_run(self.stop_reason or "stopped")
@@ -169,6 +171,15 @@ class Server(ABC):
             deadlines.append(self.wall_due)
         return max(0.0, min(deadlines) - now) if deadlines else None
 
+    def fine_timeout(self) -> float | None:
+        """epoll counts whole milliseconds, which would make realtime frames late by up to
+        1 ms: a short wait for the wall clock is slept out precisely instead."""
+        timeout = self.poll_timeout()
+        if timeout is not None and 0 < timeout < FINE_WAIT_S and not self.awaiting:
+            time.sleep(timeout)
+            return 0.0
+        return timeout
+
     def poll(self, timeout: float | None) -> None:
         for key, mask in self.selector.select(timeout):
             if key.data is None:
@@ -201,19 +212,32 @@ class Server(ABC):
             self.peers[sock.fileno()] = peer
             self.selector.register(sock, selectors.EVENT_READ, peer)
 
-    def _read(self, peer: Peer) -> None:
-        """Read one packet; the selector is level-triggered and reports the rest again."""
-        if peer.sock.fileno() >= 0:
+    def _read(self, peer: Peer, drain: bool = False) -> None:
+        """Read one packet; the selector is level-triggered and reports the rest again.
+
+        A client that closes with unread data makes the next read fail with ECONNRESET, which
+        Linux reports *before* the packets it had already sent; those were sent successfully,
+        so they are read and handled before the connection is dropped.
+        """
+        reset = False
+        while peer.sock.fileno() >= 0:
             try:
                 data, _, flags, _ = peer.sock.recvmsg(p.MAX_PACKET)
             except BlockingIOError:
+                if reset:
+                    self.drop(peer, "connection reset", self._departure_level(peer))
                 return
+            except ConnectionResetError:
+                if reset:  # reported twice in a row: nothing more to read
+                    self.drop(peer, "connection reset", self._departure_level(peer))
+                    return
+                reset = True
+                continue
             except OSError as exc:
                 self.drop(peer, f"socket error: {exc}", logging.WARNING)
                 return
             if not data:
-                level = logging.INFO if self.ended or not peer.timed else logging.WARNING
-                self.drop(peer, "connection closed", level)
+                self.drop(peer, "connection closed", self._departure_level(peer))
                 return
             try:
                 if flags & socket.MSG_TRUNC:
@@ -227,9 +251,24 @@ class Server(ABC):
             except (ProtocolError, struct.error) as exc:
                 self.drop(peer, f"protocol error: {exc}", logging.ERROR)
                 return
+            if not (reset or drain):
+                return
 
-    def _update_interest(self) -> None:
+    def _reap(self, peer: Peer) -> None:
+        """A peer we can no longer write to: handle what it still sent us, then drop it."""
+        self._read(peer, drain=True)
+        self.drop(peer, peer.broken or "connection lost", self._departure_level(peer))
+
+    def _departure_level(self, peer: Peer) -> int:
+        return logging.INFO if self.ended or not peer.timed else logging.WARNING
+
+    def _update_interest(self) -> bool:
+        """Write interest follows each queue; broken peers are reaped. True if any was."""
+        reaped = False
         for peer in list(self.backlog):
+            if peer.broken and peer.sock.fileno() >= 0:
+                self._reap(peer)
+                reaped = True
             if peer.sock.fileno() < 0:
                 self.backlog.discard(peer)
                 continue
@@ -239,6 +278,7 @@ class Server(ABC):
                 peer.interest = want
             if not peer.outq:
                 self.backlog.discard(peer)
+        return reaped
 
     def flush_observers(self) -> None:
         for peer in self.undelivered:
@@ -274,6 +314,9 @@ class Server(ABC):
         self._close_peer(peer)
 
     def _close_peer(self, peer: Peer) -> None:
+        self.backlog.discard(peer)  # nothing queued for a closed socket may hold the clock
+        self.undelivered.discard(peer)
+        peer.outq.clear()
         fileno = peer.sock.fileno()
         if fileno >= 0:
             self.selector.unregister(peer.sock)

@@ -134,6 +134,11 @@ class SimcanBus(can.BusABC):
             raise can.CanOperationError(f"simcan line {self.channel}: {exc}") from exc
 
     @property
+    def bus_time_origin(self) -> float:
+        """``time.monotonic()`` at bus time 0 (meaningful in realtime mode)."""
+        return float(self._link.t0)
+
+    @property
     def state(self) -> can.BusState:
         return can.BusState.ACTIVE
 
