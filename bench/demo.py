@@ -57,7 +57,8 @@ def run_demo(
             stats_path=Path(tmp) / "stats.json",
         )
         with ChildGroup() as group:
-            kernel = group.add(KernelProcess(config, cpus))
+            kernel = KernelProcess(config, cpus)
+            group.add(kernel)
             started = time.monotonic()
             children = [
                 group.add(Child.python(

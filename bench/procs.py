@@ -89,7 +89,9 @@ class Child:
         try:
             code = self.proc.wait(timeout)
         except subprocess.TimeoutExpired:
-            raise BenchTimeoutError(f"{self.name} (pid {self.pid}) still runs after {timeout} s")
+            raise BenchTimeoutError(
+                f"{self.name} (pid {self.pid}) still runs after {timeout} s"
+            ) from None
         self._drain.join(timeout=5)
         return code
 

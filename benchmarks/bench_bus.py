@@ -19,7 +19,6 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -133,11 +132,10 @@ def bench_simcan_pair(count: int = 20000) -> dict[str, float]:
         config = KernelConfig([LineSpec("pair")], socket_path=Path(tmp) / "k.sock")
         kernel = KernelProcess(config)
         try:
-            peer = Child.python("receiver", [str(Path(__file__).with_name("pair_peer.py")),
-                                             "simcan", "receive", str(count), str(config.socket_path)])
+            script, where = str(Path(__file__).with_name("pair_peer.py")), str(config.socket_path)
+            peer = Child.python("receiver", [script, "simcan", "receive", str(count), where])
             peer.wait_for_line("ready", 30)
-            sender = Child.python("sender", [str(Path(__file__).with_name("pair_peer.py")),
-                                             "simcan", "send", str(count), str(config.socket_path)])
+            sender = Child.python("sender", [script, "simcan", "send", str(count), where])
             sender.wait(120)
             peer.wait(120)
         finally:

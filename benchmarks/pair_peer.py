@@ -39,7 +39,7 @@ def main() -> int:
             seqs.append(int.from_bytes(msg.data[:4], "big"))
         window = max(last - first, 1e-9)
         print(json.dumps({"received": len(seqs), "rate": len(seqs) / window,
-                          "loss": 1 - len(seqs) / count, "in_order": seqs == sorted(seqs), "missing": sorted(set(range(count)) - set(seqs))[:50]}))
+                          "loss": 1 - len(seqs) / count, "in_order": seqs == sorted(seqs)}))
     return 0
 
 

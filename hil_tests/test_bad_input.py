@@ -28,7 +28,7 @@ def node(name: str, ids: str, sock: Path, seed: int = 1) -> Child:
 
 def test_unknown_line_lists_the_lines_that_exist(start_kernel: KernelFactory) -> None:
     kernel = start_kernel("palexo.left:1000000", "palexo.right:1000000")
-    with pytest.raises(UnknownLineError, match="'palexo.middle'.*palexo.left, palexo.right"):
+    with pytest.raises(UnknownLineError, match=r"'palexo\.middle'.*palexo\.left, palexo\.right"):
         can.Bus(interface="simcan", channel="palexo.middle", socket=str(kernel.socket_path))
 
 

@@ -6,6 +6,7 @@ bounds are loose enough for a loaded 2-core CI machine; the benchmark reports th
 
 from __future__ import annotations
 
+import itertools
 import time
 
 import can
@@ -58,6 +59,6 @@ def test_untimed_frames_are_stamped_with_wall_paced_bus_time(start_kernel: Kerne
             assert msg is not None
             stamps.append(msg.timestamp)
             time.sleep(0.01)
-    gaps = sorted(b - a for a, b in zip(stamps, stamps[1:], strict=False))
+    gaps = sorted(b - a for a, b in itertools.pairwise(stamps))
     median_gap = gaps[len(gaps) // 2]
     assert 0.009 <= median_gap <= 0.1  # bus time moved with the wall clock between sends

@@ -229,8 +229,7 @@ class Kernel(Server):
             peer.send(bytes((p.ERROR,)) + f"line {name!r} is already open here".encode())
             return
         port = Port(
-            line.index, bool(options & p.OPT_RECEIVE_OWN), bool(options & p.OPT_WAKE_ON_RX),
-            self.config.tx_queue,
+            line.index, bool(options & p.OPT_WAKE_ON_RX), self.config.tx_queue,
         )
         peer.ports[line.index] = port
         self.attached[line.index].append((peer, port))
@@ -263,7 +262,8 @@ class Kernel(Server):
         next_wake, frames = p.split_timed(body)
         self.accept_frames(peer, frames)
         first = not peer.joined
-        if next_wake != p.NO_WAKE and (next_wake < self.now or (next_wake == self.now and not first)):
+        too_early = next_wake < self.now or (next_wake == self.now and not first)
+        if next_wake != p.NO_WAKE and too_early:
             raise ProtocolError(
                 f"next wake {next_wake} ns is not after the current bus time {self.now} ns"
             )
@@ -282,7 +282,7 @@ class Kernel(Server):
 
     def accept_frames(self, peer: Peer, body: memoryview) -> None:
         release_now = self.bus_time_now()
-        for line, release, can_id, flags, dlc, data in p.iter_records(body):
+        for line, asked, can_id, flags, dlc, data in p.iter_records(body):
             port = peer.ports.get(line)
             if port is None:
                 raise ProtocolError(f"frame for line index {line}, which it has not opened")
@@ -291,10 +291,12 @@ class Kernel(Server):
                 29 if extended else 11
             ):
                 raise ProtocolError(f"invalid frame: ID 0x{can_id:X}, flags 0x{flags:X}, DLC {dlc}")
-            if release == p.NOW or (release < release_now and not peer.timed):
+            if asked == p.NOW or (asked < release_now and not peer.timed):
                 release = release_now
-            elif release < self.now:
-                raise ProtocolError(f"frame released at {release} ns, before bus time {self.now}")
+            elif asked < self.now:
+                raise ProtocolError(f"frame released at {asked} ns, before bus time {self.now}")
+            else:
+                release = asked
             port.in_flight += 1
             if port.in_flight > port.tx_queue:
                 raise ProtocolError(f"more than {port.tx_queue} frames in its transmit queue")

@@ -133,10 +133,10 @@ class Link:
         finally:
             self.backlog[:0] = held
 
-    def open(self, line: str, *, receive_own: bool = False, wake_on_rx: bool = False) -> OpenedLine:
-        options = (p.OPT_RECEIVE_OWN if receive_own else 0) | (
-            p.OPT_WAKE_ON_RX if wake_on_rx else 0
-        )
+    def open(self, line: str, *, wake_on_rx: bool = False) -> OpenedLine:
+        """Attach to ``line``. Every frame sent comes back as a transmit confirmation
+        (FLAG_OWN), which frees its queue slot; clients keep it only when asked to."""
+        options = p.OPT_WAKE_ON_RX if wake_on_rx else 0
         self.send(bytes((p.OPEN,)) + p.OPEN_BODY.pack(options) + line.encode())
         index, bitrate, tx_queue = p.unpack(p.OPENED_BODY, self._reply(p.OPENED, "open"), "OPENED")
         opened = OpenedLine(index, line, bitrate, tx_queue)

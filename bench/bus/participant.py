@@ -98,7 +98,7 @@ class Participant:
 
     def port(self, line: str, *, receive_own: bool = False, wake_on_rx: bool = False) -> Port:
         """Open ``line``; with ``wake_on_rx`` every accepted frame wakes this participant."""
-        opened = self.link.open(line, receive_own=True, wake_on_rx=wake_on_rx)
+        opened = self.link.open(line, wake_on_rx=wake_on_rx)
         port = Port(self, opened, receive_own)
         self.ports[opened.index] = port
         return port

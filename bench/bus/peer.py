@@ -23,7 +23,6 @@ class Port:
     """A participant's attachment to one line."""
 
     line: int
-    receive_own: bool
     wake_on_rx: bool
     tx_queue: int
     filters: list[tuple[int, int, int]] | None = None  # None: accept everything

@@ -34,13 +34,12 @@ QUERY, REPLY = b"Q"[0], b"R"[0]
 
 FLAG_EXTENDED = 0x01
 FLAG_REMOTE = 0x02
-FLAG_OWN = 0x08  # delivered back to its sender: the transmit confirmation
+FLAG_OWN = 0x08  # delivered back to its sender: the transmit confirmation (always sent)
 
 NO_WAKE = -1  # YIELD: no own event pending (woken only by frames, if it asked for that)
 NOW = -1  # SEND release time: "as soon as the kernel reads it"
 
-OPT_RECEIVE_OWN = 0x01
-OPT_WAKE_ON_RX = 0x02
+OPT_WAKE_ON_RX = 0x02  # every accepted frame wakes this (timed) participant
 
 FILTER_ANY, FILTER_STD, FILTER_EXT = 0, 1, 2
 
@@ -71,7 +70,7 @@ def iter_records(body: memoryview | bytes) -> Iterator[Record]:
     """The frame records of a packet body; a body that is not whole records is malformed."""
     if len(body) % RECORD_SIZE:
         raise ProtocolError(f"frame records: {len(body)} bytes is not a multiple of {RECORD_SIZE}")
-    return FRAME_RECORD.iter_unpack(body)  # type: ignore[return-value]
+    return FRAME_RECORD.iter_unpack(body)
 
 
 def chunks(records: list[bytes]) -> Iterable[bytes]:

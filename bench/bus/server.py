@@ -8,6 +8,7 @@ selector's ``select``, and its timeout is the watchdog's or the wall clock's nex
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import os
 import selectors
@@ -187,10 +188,8 @@ class Server(ABC):
             elif key.data == "wakeup":
                 with_contents = key.fileobj
                 assert isinstance(with_contents, socket.socket)
-                try:
+                with contextlib.suppress(BlockingIOError):
                     with_contents.recv(4096)
-                except BlockingIOError:
-                    pass
             else:
                 peer: Peer = key.data
                 if mask & selectors.EVENT_WRITE and peer.sock.fileno() >= 0:

@@ -51,7 +51,7 @@ class SimcanBus(can.BusABC):
             raise ValueError("simcan: the channel is a line name, for example 'palexo.left'")
         self._link = Link(name or f"simcan-{os.getpid()}-{next(_names)}", False, socket)
         try:
-            self._line = self._link.open(channel, receive_own=receive_own_messages)
+            self._line = self._link.open(channel)
         except BaseException:
             self._link.close()
             raise
@@ -68,7 +68,8 @@ class SimcanBus(can.BusABC):
         super().__init__(channel, can_filters=can_filters, **kwargs)
 
     def _apply_filters(self, filters: CanFilters | None) -> None:
-        self._link.set_filters(self._line.index, list(filters) if filters is not None else None)
+        entries = None if filters is None else [dict(f) for f in filters]
+        self._link.set_filters(self._line.index, entries)
 
     def _pump(self, timeout: float) -> None:
         """Read and sort one packet, or wait for the thread that is reading to do so."""

@@ -44,7 +44,7 @@ class WakeQueue:
         return self._heap[0][0] if self._heap else None
 
     def pop_due(self, now: int) -> list[Peer]:
-        due = []
+        due: list[Peer] = []
         while True:
             self._clean()
             if not self._heap or self._heap[0][0] > now:
