@@ -100,19 +100,26 @@ class Kernel(Server):
             if self.held or (self.backlog and self.backlogged()):
                 return False
             t = self.next_event()
-            if t is None:
+            if until is not None and (t is None or t > until):
+                t = until  # nothing left before the end: the end itself is the next instant
+                if not self.wait_for_wall(t):
+                    self.now = until
+                    self.end_run("end time reached")
                 return False
-            if until is not None and t > until:
-                self.now = until
-                self.end_run("end time reached")
+            if t is None or self.wait_for_wall(t):
                 return False
-            if self.realtime:
-                due = self.t0 + t / NS_PER_S
-                if time.monotonic() < due:
-                    self.wall_due = due
-                    return False
             self.open_instant(t)
         return True
+
+    def wait_for_wall(self, t: int) -> bool:
+        """Realtime: True (and the deadline noted) while the wall clock has not reached ``t``."""
+        if not self.realtime:
+            return False
+        due = self.t0 + t / NS_PER_S
+        if time.monotonic() < due:
+            self.wall_due = due
+            return True
+        return False
 
     def open_instant(self, t: int) -> None:
         """Phase 1 of instant ``t``; phase 2 follows at once when nobody was woken."""

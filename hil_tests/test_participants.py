@@ -1,0 +1,87 @@
+"""The timed-participant clock API: call_at / call_every / sleep_until, future releases and
+wake-on-receive, all exact in virtual time."""
+
+from __future__ import annotations
+
+import can
+
+from bench.bus.participant import Participant
+from bench.bus.wire import INTERMISSION_BITS, frame_bits
+from hil_tests.conftest import KernelFactory
+from hil_tests.helpers import US, ParticipantThread, drain
+
+REQUEST, RESPONSE = 0x100, 0x101
+
+
+def frame(can_id: int, data: bytes) -> can.Message:
+    return can.Message(arbitration_id=can_id, is_extended_id=False, data=data)
+
+
+def test_a_responder_woken_by_a_frame_answers_at_that_instant(
+    start_kernel: KernelFactory,
+) -> None:
+    kernel = start_kernel(participants=2, until_ns=20_000 * US)
+
+    def requester(node: Participant) -> None:
+        port = node.port("test.line")
+        port.set_filters([])
+        node.call_every(5000 * US, lambda: port.send(frame(REQUEST, b"ping")), first_ns=0)
+
+    def responder(node: Participant) -> None:
+        port = node.port("test.line", wake_on_rx=True)
+        port.set_filters([{"can_id": REQUEST, "can_mask": 0x7FF, "extended": False}])
+
+        def answer(msg: can.Message) -> None:
+            assert round(msg.timestamp * 1e9) == node.now  # woken exactly at the EOF
+            port.send(frame(RESPONSE, b"pong"))
+
+        port.on_message = answer
+
+    with can.Bus(interface="simcan", channel="test.line", socket=str(kernel.socket_path)) as bus:
+        threads = [ParticipantThread("requester", kernel.socket_path, requester),
+                   ParticipantThread("responder", kernel.socket_path, responder)]
+        for thread in threads:
+            thread.join()
+        kernel.wait(30)
+        frames = drain(bus)
+    assert [m.arbitration_id for m in frames] == [REQUEST, RESPONSE] * 4
+    for request, response in zip(frames[::2], frames[1::2], strict=True):
+        gap_us = round((response.timestamp - request.timestamp) * 1e6)
+        assert gap_us == INTERMISSION_BITS + frame_bits(response)  # 1 Mbit/s: 1 us per bit
+
+
+def test_sleep_until_and_future_releases_are_exact(start_kernel: KernelFactory) -> None:
+    kernel = start_kernel(participants=1, until_ns=10_000 * US)
+
+    def script(node: Participant) -> None:
+        port = node.port("test.line")
+        port.set_filters([])
+
+        def body() -> None:
+            node.sleep_until(1000 * US)
+            port.send(frame(0x1, b"a"))
+            port.send(frame(0x2, b"b"), at_ns=node.now + 2500 * US)  # e.g. after an ISR's cost
+            node.sleep_until(7000 * US)
+            port.send(frame(0x3, b"c"))
+
+        node.call_at(0, body)
+
+    with can.Bus(interface="simcan", channel="test.line", socket=str(kernel.socket_path)) as bus:
+        ParticipantThread("script", kernel.socket_path, script).join()
+        kernel.wait(30)
+        frames = drain(bus)
+    starts = [round(m.timestamp * 1e6) - frame_bits(m) for m in frames]
+    assert starts == [1000, 3500, 7000]
+
+
+def test_a_cancelled_timer_does_not_fire(start_kernel: KernelFactory) -> None:
+    kernel = start_kernel(participants=1, until_ns=10_000 * US)
+    fired: list[int] = []
+
+    def setup(node: Participant) -> None:
+        node.port("test.line")
+        ticker = node.call_every(1000 * US, lambda: fired.append(node.now), first_ns=0)
+        node.call_at(3500 * US, ticker.cancel)
+
+    ParticipantThread("ticker", kernel.socket_path, setup).join()
+    assert fired == [0, 1000 * US, 2000 * US, 3000 * US]
