@@ -39,6 +39,6 @@ def run(args: argparse.Namespace) -> int:
     result = run_demo(args.nodes, args.duration, args.seed, args.clock, args.log, args.aligned)
     print_summary(result.report, console)
     failed = [code for code in result.node_exit_codes if code != 0]
-    console.print(f"wall time {result.wall_s:.2f} s; "
+    console.print(f"wall time {result.wall_s:.2f} s including process start-up; "
                   f"{len(result.node_exit_codes) - len(failed)}/{args.nodes} nodes ended cleanly")
     return 1 if failed or result.report["departures"] else 0
