@@ -63,6 +63,34 @@ def bench_frame_bits() -> dict[str, float]:
     return {"frame_bits_per_s": fast, "bitwise_reference_per_s": slow, "ratio": fast / slow}
 
 
+def bench_round_trip(pin: bool, count: int = 20000) -> float:
+    """The floor under every wake: one SEQPACKET ping-pong between two processes, in us."""
+    import os
+    import socket
+
+    a, b = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+    saved = os.sched_getaffinity(0)
+    if pin:
+        os.sched_setaffinity(0, one_cpu())
+    try:
+        child = os.fork()
+        if child == 0:
+            for _ in range(count):
+                b.send(b.recv(64))
+            os._exit(0)
+        start = time.perf_counter()
+        for _ in range(count):
+            a.send(bytes(24))
+            a.recv(64)
+        elapsed = time.perf_counter() - start
+        os.waitpid(child, 0)
+    finally:
+        os.sched_setaffinity(0, saved)
+        a.close()
+        b.close()
+    return elapsed / count * 1e6
+
+
 def bench_saturated(pin: bool, bus_s: float = 2.0) -> dict[str, float]:
     """A timed node keeps its queue full; this process observes every frame."""
     cpus = one_cpu() if pin else None
@@ -170,6 +198,12 @@ def main() -> int:
     results["frame_bits"] = fb = bench_frame_bits()
     print(f"frame_bits: {fb['frame_bits_per_s']:,.0f} calls/s, "
           f"{fb['ratio']:.0f}x the bit-by-bit derivation ({fb['bitwise_reference_per_s']:,.0f}/s)")
+
+    for pin in (True, False):
+        where = "one CPU" if pin else "free"
+        med, _ = median_of(args.repeat, lambda p=pin: bench_round_trip(p))
+        results[f"round_trip_us {where}"] = med
+        print(f"process-to-process round trip (SEQPACKET ping-pong), {where}: {med:.1f} us")
 
     for pin in (True, False):
         runs = [bench_saturated(pin) for _ in range(args.repeat)]
