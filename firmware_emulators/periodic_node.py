@@ -15,8 +15,6 @@ import random
 import sys
 from collections.abc import Sequence
 
-import can
-
 from bench.bus.participant import Participant, Port
 from bench.errors import BenchError
 
@@ -42,7 +40,7 @@ def start_periodic(
                  counter: list[int] = counter) -> None:
             payload[0] = counter[0] & 0xFF
             counter[0] += 1
-            port.send(can.Message(arbitration_id=can_id, is_extended_id=False, data=payload))
+            port.send_frame(can_id, bytes(payload))
 
         node.call_every(period_ns, send, first_ns=phase)
 
@@ -53,8 +51,7 @@ def start_filling(node: Participant, port: Port, can_id: int, period_ns: int) ->
 
     def top_up() -> None:
         while port.tx_free:
-            data = seq[0].to_bytes(4, "big") + b"\xa5\x5a\xc3\x3c"
-            port.send(can.Message(arbitration_id=can_id, is_extended_id=False, data=data))
+            port.send_frame(can_id, seq[0].to_bytes(4, "big") + b"\xa5\x5a\xc3\x3c")
             seq[0] += 1
 
     node.call_at(0, top_up)

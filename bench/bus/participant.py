@@ -21,7 +21,7 @@ import can
 
 from bench.bus import protocol as p
 from bench.bus.link import Link, OpenedLine, message_record, record_message
-from bench.errors import KernelStopped, ProtocolError, TxQueueFullError
+from bench.errors import FrameFormatError, KernelStopped, ProtocolError, TxQueueFullError
 
 Callback = Callable[[], None]
 
@@ -52,6 +52,25 @@ class Port:
 
     def send(self, msg: can.Message, at_ns: int | None = None) -> None:
         """Queue ``msg`` to enter arbitration at ``at_ns`` (default: the current bus time)."""
+        release = self._reserve(at_ns)
+        self.owner.outbox.append(message_record(self.line.index, release, msg))
+
+    def send_frame(
+        self, can_id: int, data: bytes, extended: bool = False, at_ns: int | None = None
+    ) -> None:
+        """:meth:`send` for firmware that holds raw frames: no ``can.Message`` is built."""
+        if len(data) > 8 or not 0 <= can_id < (1 << (29 if extended else 11)):
+            raise FrameFormatError(
+                f"ID 0x{can_id:X} with {len(data)} data bytes does not fit a classic CAN frame"
+            )
+        release = self._reserve(at_ns)
+        flags = p.FLAG_EXTENDED if extended else 0
+        self.owner.outbox.append(
+            p.pack_record(self.line.index, release, can_id, flags, len(data), data)
+        )
+
+    def _reserve(self, at_ns: int | None) -> int:
+        """Take a transmit slot for a frame released at ``at_ns``; return the release time."""
         if self.in_flight >= self.line.tx_queue:
             raise TxQueueFullError(
                 f"{self.owner.name}: all {self.line.tx_queue} transmit slots on line "
@@ -60,8 +79,8 @@ class Port:
         release = self.owner.now if at_ns is None else at_ns
         if release < self.owner.now:
             raise ValueError(f"cannot send in the past ({release} < {self.owner.now} ns)")
-        self.owner.outbox.append(message_record(self.line.index, release, msg))
         self.in_flight += 1
+        return release
 
     def set_filters(self, filters: list[dict[str, Any]] | None) -> None:
         self.owner.link.set_filters(self.line.index, filters)

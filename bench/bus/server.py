@@ -31,6 +31,7 @@ log = logging.getLogger("bench.kernel")
 
 Handler = Callable[[Peer, memoryview], None]
 FINE_WAIT_S = 0.002
+WATCHDOG_CHECK_S = 0.05
 
 
 class Server(ABC):
@@ -49,6 +50,7 @@ class Server(ABC):
         self.undelivered: set[Peer] = set()
         self.selector = selectors.DefaultSelector()
         self.stop_reason: str | None = None
+        self._watchdog_checked = 0.0
         self._listener: socket.socket | None = None
         self._wakeup: tuple[socket.socket, socket.socket] | None = None
         self._handlers: dict[int, Handler] = {
@@ -163,11 +165,7 @@ class Server(ABC):
 
     def poll_timeout(self) -> float | None:
         now = time.monotonic()
-        deadlines = [
-            peer.woken_wall + self.config.watchdog_s
-            for peer in self.peers.values()
-            if peer.awaiting
-        ]
+        deadlines = [now + WATCHDOG_CHECK_S] if self.awaiting else []
         if self.wall_due is not None:
             deadlines.append(self.wall_due)
         return max(0.0, min(deadlines) - now) if deadlines else None
@@ -293,9 +291,11 @@ class Server(ABC):
             self.poll(max(0.0, deadline - time.monotonic()))
 
     def check_watchdog(self) -> None:
-        if not self.awaiting:
-            return
+        """Every WATCHDOG_CHECK_S at most (a scan of all peers is not free in lockstep)."""
         now = time.monotonic()
+        if not self.awaiting or now - self._watchdog_checked < WATCHDOG_CHECK_S:
+            return
+        self._watchdog_checked = now
         for peer in list(self.peers.values()):
             if peer.awaiting and now - peer.woken_wall > self.config.watchdog_s:
                 self.drop(
