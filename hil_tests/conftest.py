@@ -29,6 +29,25 @@ def no_leftover_processes() -> Iterator[None]:
         pytest.fail(f"test left processes running: {[(c.pid, c.cmdline()[:4]) for c in left]}")
 
 
+def bench_sockets(tmp_path: Path) -> set[Path]:
+    """Socket files in the bench's temporary directories (``hil-*`` in the system temporary
+    directory) and anywhere in the test's own ``tmp_path``."""
+    found = {p for p in tmp_path.rglob("*") if p.is_socket()}
+    for directory in Path(tempfile.gettempdir()).glob("hil-*"):
+        if directory.is_dir():
+            found |= {p for p in directory.rglob("*") if p.is_socket()}
+    return found
+
+
+@pytest.fixture(autouse=True)
+def no_leftover_sockets(tmp_path: Path) -> Iterator[None]:
+    before = bench_sockets(tmp_path)
+    yield
+    left = sorted(str(p) for p in bench_sockets(tmp_path) - before)
+    if left:
+        pytest.fail(f"test left socket files behind: {left}")
+
+
 @pytest.fixture
 def socket_dir() -> Iterator[Path]:
     """A private (0700) directory for one test's kernel socket; must be empty afterwards."""

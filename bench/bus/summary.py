@@ -20,6 +20,8 @@ def print_summary(report: dict[str, Any], console: Console | None = None) -> Non
             f"{100 * line['peak_load']['100ms']:.1f} %", f"{len(line['per_sender'])}",
         )
     console.print(table)
+    if report.get("ended"):
+        console.print(f"run ended: {report['ended']}")
     for gone in report["departures"]:
         console.print(f"participant {gone['name']} left at {gone['bus_time_s']:.6f} s: "
                       f"{gone['reason']}")

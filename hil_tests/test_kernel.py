@@ -1,0 +1,93 @@
+"""The kernel process: its socket, its stop, its statistics, and how it holds the clock."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import stat
+from pathlib import Path
+
+import can
+
+from bench.bus.config import KernelConfig, LineSpec
+from bench.bus.kernel import BACKLOG_HIGH_WATER, Kernel
+from bench.bus.line import Frame
+from bench.bus.participant import Participant
+from bench.bus.peer import Peer, Port
+from hil_tests.conftest import KernelFactory
+from hil_tests.helpers import US, ParticipantThread, drain
+
+
+def test_socket_is_private_and_removed_on_sigint(start_kernel: KernelFactory) -> None:
+    kernel = start_kernel()
+    path = kernel.socket_path
+    assert stat.S_IMODE(path.stat().st_mode) == 0o600
+    assert stat.S_IMODE(path.parent.stat().st_mode) == 0o700
+    kernel.proc.send_signal(signal.SIGINT)
+    assert kernel.wait(30) == 0
+    assert not path.exists()
+    assert "stopped by SIGINT" in kernel.output
+    assert "frames" in kernel.output  # the summary table
+
+
+def test_one_participants_queue_is_served_in_priority_order(start_kernel: KernelFactory) -> None:
+    kernel = start_kernel(participants=1, until_ns=5_000 * US)
+
+    def burst(node: Participant) -> None:
+        port = node.port("test.line")
+
+        def send_all() -> None:
+            for can_id in (0x300, 0x100, 0x7FF, 0x200):
+                port.send_frame(can_id, b"\x00")
+            port.send_frame(0x100 << 18, b"\x01", extended=True)  # base ID 0x100, 29-bit
+        node.call_at(1000 * US, send_all)
+
+    with can.Bus(interface="simcan", channel="test.line", socket=str(kernel.socket_path)) as bus:
+        ParticipantThread("burst", kernel.socket_path, burst).join()
+        kernel.wait(30)
+        order = [(m.arbitration_id, m.is_extended_id) for m in drain(bus)]
+    # The 29-bit frame shares base ID 0x100: it loses to the 11-bit 0x100 (SRR/IDE are
+    # recessive) and beats 0x200.
+    assert order == [(0x100, False), (0x100 << 18, True), (0x200, False), (0x300, False),
+                     (0x7FF, False)]
+    report = kernel.report()["lines"]["test.line"]
+    assert report["frames"] == 5 and report["per_sender"] == {"burst": 5}
+    assert report["max_queue_delay_us"]["0x100"] == 0.0
+
+
+def test_a_receiver_that_falls_behind_holds_virtual_time(tmp_path: Path) -> None:
+    kernel = Kernel(KernelConfig([LineSpec("l")], socket_path=tmp_path / "unused.sock"))
+    mine, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+    try:
+        slow = Peer(mine, name="slow", backlog=kernel.backlog)
+        slow.greeted = True
+        kernel.peers[mine.fileno()] = slow
+        kernel.lines[0].submit(Frame(0x10, 0, 1, b"\x00" * 8, False, False, 0, slow, "slow", 1))
+        slow.ports[0] = Port(0, False, 64)
+        slow.outq.extend([b"D"] * (BACKLOG_HIGH_WATER + 1))
+        kernel.backlog.add(slow)
+        assert kernel.run_instants() is False
+        assert kernel.now == 0 and kernel.lines[0].current is None  # nothing moved
+        slow.outq.clear()
+        kernel.run_instants()
+        assert kernel.lines[0].stats.frames == 1 and kernel.now > 0
+    finally:
+        mine.close()
+        theirs.close()
+        kernel.selector.close()
+
+
+def test_statistics_query_over_the_socket(start_kernel: KernelFactory) -> None:
+    kernel = start_kernel("a:500000", "b:125000")
+    from bench.bus.link import Link
+
+    link = Link("query", False, kernel.socket_path)
+    try:
+        lines = link.query("lines")["lines"]
+        stats = link.query("stats")
+    finally:
+        link.close()
+    assert lines == [{"name": "a", "bitrate": 500000}, {"name": "b", "bitrate": 125000}]
+    assert stats["clock"] == "virtual" and set(stats["lines"]) == {"a", "b"}
+    assert os.path.exists(kernel.socket_path)
