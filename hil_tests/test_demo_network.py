@@ -45,4 +45,12 @@ def test_can_player_replays_a_kernel_log(start_kernel: KernelFactory, tmp_path: 
         )
         assert player.wait(60) == 0, player.output
         replayed = [(m.arbitration_id, bytes(m.data)) for m in drain(bus)]
-    assert replayed == recorded and len(recorded) > 40
+    # A sender's queue is served by priority, as TX mailboxes are: frames the player had
+    # queued together may leave in ID order, but each ID keeps its own order and nothing is lost.
+    def per_id(frames: list[tuple[int, bytes]]) -> dict[int, list[bytes]]:
+        grouped: dict[int, list[bytes]] = defaultdict(list)
+        for can_id, data in frames:
+            grouped[can_id].append(data)
+        return dict(grouped)
+
+    assert per_id(replayed) == per_id(recorded) and len(recorded) > 40
