@@ -2,7 +2,13 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
+import pty
+import select
 import signal
+import sys
+import time
 from pathlib import Path
 
 import can
@@ -142,3 +148,32 @@ def test_a_sender_that_exits_at_once_loses_nothing(start_kernel: KernelFactory) 
         assert sender.wait(60) == 0
         seqs = [int.from_bytes(m.data, "big") for m in drain(receiver, quiet_s=2.0)]
     assert seqs == list(range(count))
+
+
+def test_can_viewer_shows_live_frames_in_a_terminal(start_kernel: KernelFactory) -> None:
+    """python-can's curses viewer, run in a pseudo-terminal against a running kernel."""
+    kernel = start_kernel()
+    pid, fd = pty.fork()
+    if pid == 0:  # the child: the viewer, in a terminal of its own
+        os.environ.update(TERM="xterm", HIL_BENCH_SOCKET=str(kernel.socket_path))
+        os.execv(sys.executable, [sys.executable, "-m", "can.viewer", "-i", "simcan",
+                                  "-c", "test.line"])
+    screen = b""
+    try:
+        with bus(kernel.socket_path) as sender:
+            deadline = time.monotonic() + 20
+            while b"DE AD BE EF" not in screen and time.monotonic() < deadline:
+                sender.send(can.Message(arbitration_id=0x123, is_extended_id=False,
+                                        data=b"\xde\xad\xbe\xef"))
+                ready, _, _ = select.select([fd], [], [], 0.1)
+                if ready:
+                    screen += os.read(fd, 65536)
+        os.write(fd, b"q")  # the viewer's own quit key
+        _, status = os.waitpid(pid, 0)
+    finally:
+        with contextlib.suppress(ProcessLookupError, ChildProcessError):
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+        os.close(fd)
+    assert b"DE AD BE EF" in screen and b"123" in screen
+    assert os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0
