@@ -45,6 +45,8 @@ class Port:
         self.in_flight = 0
         self.inbox: deque[can.Message] = deque()
         self.on_message: Callable[[can.Message], None] | None = None
+        # Raw path for emulated controllers: every record, own confirmations included.
+        self.on_record: Callable[[p.Record], None] | None = None
 
     @property
     def tx_free(self) -> int:
@@ -89,8 +91,11 @@ class Port:
         own = record[3] & p.FLAG_OWN
         if own:
             self.in_flight -= 1
-            if not self.receive_own:
-                return
+        if self.on_record is not None:
+            self.on_record(record)
+            return
+        if own and not self.receive_own:
+            return
         msg = record_message(record, self.line.name)
         if self.on_message is not None:
             self.on_message(msg)

@@ -1,0 +1,49 @@
+"""``hil-bench emulate``: run one emulated board (its firmware) as a participant, foreground."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from bench.errors import ConfigError
+
+
+def add_parser(commands: Any) -> None:
+    parser = commands.add_parser(
+        "emulate", help="run one emulated board with its firmware on the simulated network",
+    )
+    parser.add_argument("--board", required=True, help="f28335 or f28379d")
+    parser.add_argument("--firmware", required=True, help="a firmware app, e.g. sampler")
+    parser.add_argument("--can", action="append", default=[], metavar="MODULE=LINE",
+                        help="attach a CAN module to a line, e.g. A=palexo.left")
+    parser.add_argument("--node-id", type=int, default=1)
+    parser.add_argument("--name", help="participant name (default: BOARD-NODE_ID)")
+    parser.add_argument("--param", action="append", default=[], metavar="KEY=VALUE")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--socket", help="kernel socket (default: $HIL_BENCH_SOCKET)")
+    parser.add_argument("--report", type=Path, help="write the board's counters as JSON")
+    parser.set_defaults(run=run)
+
+
+def pairs(items: list[str], what: str) -> dict[str, str]:
+    result = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key or not value:
+            raise ConfigError(f"{what} {item!r}: write KEY=VALUE")
+        result[key] = value
+    return result
+
+
+def run(args: argparse.Namespace) -> int:
+    from firmware_emulators.runner import run_board
+
+    can_lines = pairs(args.can, "--can")
+    if any(":" in line for line in can_lines.values()):
+        raise ConfigError("--can MODULE=INTERFACE:CHANNEL (a real python-can bus) needs the "
+                          "real-time board driver, which is not built yet; use a simcan line")
+    return run_board(
+        args.board, args.firmware, can_lines, args.name or f"{args.board}-{args.node_id}",
+        args.node_id, pairs(args.param, "--param"), args.seed, args.socket, args.report,
+    )

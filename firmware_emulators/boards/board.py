@@ -1,0 +1,69 @@
+"""A board: one part's peripherals around a CPU, attached to the kernel as one participant.
+
+Firmware receives the :class:`Board` and touches the hardware only through it: ``timer``
+(CPU timer interrupts with a cycle cost), ``can[letter]`` (mailboxes), ``adc``, ``spi(letter)``,
+``gpio``, ``inputs`` / ``outputs`` (named physical values). Every random draw comes from
+``rng``, seeded from the run's seed, and nothing reads the wall clock.
+"""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Callable
+from typing import Any
+
+from bench.bus.participant import Participant
+from firmware_emulators.boards.spec import BoardSpec, PeripheralError
+from firmware_emulators.hal import Adc, CanController, Cpu, Gpio, Inputs, Outputs, SpiMaster
+from firmware_emulators.hal.cpu import Cost, Isr
+
+
+class Board:
+    def __init__(self, spec: BoardSpec, node: Participant, can_lines: dict[str, str],
+                 seed: int = 0, params: dict[str, str] | None = None) -> None:
+        self.spec = spec
+        self.node = node
+        self.name = node.name
+        self.params = dict(params or {})
+        self.rng = random.Random(f"{seed}:{node.name}")  # same run seed, own stream per board
+        self.cpu = Cpu(node, spec.clock_hz, spec.cpu_timers)
+        self.inputs = Inputs()
+        self.outputs = Outputs()
+        self.adc = Adc(spec.part, spec.adc_channels, self.inputs, self.rng)
+        self.gpio = Gpio(spec.part, spec.gpio, self.cpu, self.inputs, self.outputs)
+        self.can: dict[str, CanController] = {}
+        for module, line in sorted(can_lines.items()):
+            letter = spec.can(module)
+            port = node.port(line)
+            label = f"{spec.part} {spec.can_kind}-{letter} on {line}"
+            self.can[letter] = CanController(label, spec.can_kind == "eCAN", port, self.cpu)
+        self._spi: dict[str, SpiMaster] = {}
+
+    def can_module(self, letter: str) -> CanController:
+        letter = self.spec.can(letter)
+        if letter not in self.can:
+            raise PeripheralError(
+                f"{self.spec.part} {self.spec.can_kind}-{letter} is not attached to a line "
+                f"(give --can {letter}=LINE)"
+            )
+        return self.can[letter]
+
+    def spi(self, letter: str) -> SpiMaster:
+        letter = self.spec.spi_port(letter)
+        if letter not in self._spi:
+            self._spi[letter] = SpiMaster(f"{self.spec.part} SPI-{letter}", self.cpu)
+        return self._spi[letter]
+
+    def timer(self, name: str, period_ns: int, body: Callable[[], None], cost: Cost,
+              first_ns: int = 0) -> Isr:
+        return self.cpu.timer(name, period_ns, body, cost, first_ns)
+
+    def param(self, key: str, default: str) -> str:
+        return self.params.get(key, default)
+
+    def report(self) -> dict[str, Any]:
+        return {
+            "board": self.spec.part, "cpu": self.cpu.report(),
+            "can": {letter: ctrl.report() for letter, ctrl in self.can.items()},
+            "adc_conversions": self.adc.conversions,
+        }

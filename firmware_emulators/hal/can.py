@@ -1,0 +1,155 @@
+"""A CAN controller with 32 mailboxes, as the F28335's eCAN and the F28379D's DCAN have.
+
+Receive mailboxes accept frames by identifier and mask (a mask bit set means "must match", the
+python-can convention). An incoming frame goes to the first matching receive mailbox in the
+controller's search order (eCAN: highest-numbered first; DCAN: lowest-numbered first). If that
+mailbox still holds a frame firmware has not read, it is overwritten and the loss is counted
+(receive overrun), unless the mailbox is overwrite-protected, in which case the search goes on
+and the frame is dropped (and counted) when no matching mailbox is free. The union of the
+receive mailboxes is installed as the port's filter, so the kernel ships only frames some
+mailbox could take.
+
+Transmit mailboxes hand their frame to the line when firmware requests it; the frame leaves at
+the end of the ISR that requested it (see :mod:`firmware_emulators.hal.cpu`), and the pending
+mailboxes of the node compete by identifier, as the controller's transmit priority does. The
+transmit confirmation clears the mailbox and counts as a successful transmission for the error
+counters (:mod:`firmware_emulators.hal.errors`), which firmware reads as ``state``.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+
+from bench.bus import protocol as p
+from bench.bus.participant import Port
+from bench.errors import ConfigError
+from firmware_emulators.hal.cpu import Cpu
+from firmware_emulators.hal.errors import ErrorCounters, ErrorState
+
+MAILBOXES = 32
+
+
+@dataclass
+class RxFrame:
+    can_id: int
+    data: bytes
+    timestamp_ns: int
+    extended: bool = False
+
+
+@dataclass
+class Mailbox:
+    number: int
+    direction: str = "off"  # "rx", "tx" or "off"
+    can_id: int = 0
+    mask: int = 0x7FF
+    extended: bool = False
+    overwrite_protect: bool = False
+    frame: RxFrame | None = None  # rx: received, not yet read (the RMP flag)
+    overruns: int = 0  # rx: frames overwritten before firmware read them (RML)
+    received: int = 0
+    tx_pending: bool = False  # tx: requested, not yet confirmed (TRS)
+    transmitted: int = 0
+    queue: deque[int] = field(default_factory=deque)
+
+    def matches(self, can_id: int, extended: bool) -> bool:
+        return extended == self.extended and (can_id ^ self.can_id) & self.mask == 0
+
+
+class CanController:
+    """One CAN module of a board (``module`` is its letter: eCAN-A, DCAN-B, ...)."""
+
+    def __init__(self, label: str, search_high_first: bool, port: Port, cpu: Cpu) -> None:
+        self.label = label
+        self.port = port
+        self.cpu = cpu
+        self.errors = ErrorCounters()
+        self.mailboxes = [Mailbox(n) for n in range(MAILBOXES)]
+        self._order = list(reversed(self.mailboxes)) if search_high_first else self.mailboxes
+        self.dropped = 0  # frames no free mailbox could take (all overwrite-protected and full)
+        self._awaiting_confirmation: deque[Mailbox] = deque()
+        port.on_record = self._on_record
+        port.set_filters([])
+
+    def _mailbox(self, number: int) -> Mailbox:
+        if not 0 <= number < MAILBOXES:
+            raise ConfigError(f"{self.label} has mailboxes 0..{MAILBOXES - 1}, not {number}")
+        return self.mailboxes[number]
+
+    def configure_rx(self, number: int, can_id: int, mask: int | None = None,
+                     extended: bool = False, overwrite_protect: bool = False) -> None:
+        full = 0x1FFFFFFF if extended else 0x7FF
+        box = self._mailbox(number)
+        box.direction, box.can_id, box.extended = "rx", can_id, extended
+        box.mask = full if mask is None else mask & full
+        box.overwrite_protect = overwrite_protect
+        self._install_filters()
+
+    def configure_tx(self, number: int, can_id: int, extended: bool = False) -> None:
+        box = self._mailbox(number)
+        box.direction, box.can_id, box.extended = "tx", can_id, extended
+
+    def _install_filters(self) -> None:
+        self.port.set_filters([
+            {"can_id": box.can_id, "can_mask": box.mask, "extended": box.extended}
+            for box in self.mailboxes if box.direction == "rx"
+        ])
+
+    def transmit(self, number: int, data: bytes) -> bool:
+        """Request transmission from mailbox ``number``; False if it is still busy."""
+        box = self._mailbox(number)
+        if box.direction != "tx":
+            raise ConfigError(f"{self.label} mailbox {number} is not a transmit mailbox")
+        if box.tx_pending or self.state is ErrorState.BUS_OFF:
+            return False
+        box.tx_pending = True
+        payload = bytes(data)
+        self._awaiting_confirmation.append(box)
+        self.cpu.emit(
+            lambda t: self.port.send_frame(box.can_id, payload, box.extended, at_ns=t)
+        )
+        return True
+
+    def read(self, number: int) -> RxFrame | None:
+        """Take the frame waiting in receive mailbox ``number`` (None if there is none)."""
+        box = self._mailbox(number)
+        frame, box.frame = box.frame, None
+        return frame
+
+    def _on_record(self, record: p.Record) -> None:
+        _, time_ns, can_id, flags, dlc, data = record
+        extended = bool(flags & p.FLAG_EXTENDED)
+        if flags & p.FLAG_OWN:
+            for box in self._awaiting_confirmation:
+                if box.can_id == can_id and box.extended == extended:
+                    self._awaiting_confirmation.remove(box)
+                    box.tx_pending = False
+                    box.transmitted += 1
+                    break
+            self.errors.transmit_ok()
+            return
+        self.errors.receive_ok()
+        frame = RxFrame(can_id, bytes(data[:dlc]), time_ns, extended)
+        for box in self._order:
+            if box.direction != "rx" or not box.matches(can_id, extended):
+                continue
+            if box.frame is not None:
+                if box.overwrite_protect:
+                    continue  # look for the next matching mailbox
+                box.overruns += 1  # the unread frame is lost
+            box.frame = frame
+            box.received += 1
+            return
+        self.dropped += 1
+
+    @property
+    def state(self) -> ErrorState:
+        return self.errors.state
+
+    def report(self) -> dict[str, object]:
+        return {
+            "state": self.state.value, "tec": self.errors.tec, "rec": self.errors.rec,
+            "rx_overruns": sum(b.overruns for b in self.mailboxes), "rx_dropped": self.dropped,
+            "transmitted": sum(b.transmitted for b in self.mailboxes),
+        }
