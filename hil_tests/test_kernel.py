@@ -58,13 +58,19 @@ def test_one_participants_queue_is_served_in_priority_order(start_kernel: Kernel
 
 def test_a_receiver_that_falls_behind_holds_virtual_time(tmp_path: Path) -> None:
     kernel = Kernel(KernelConfig([LineSpec("l")], socket_path=tmp_path / "unused.sock"))
-    mine, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+    pairs = [socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET) for _ in range(2)]
     try:
-        slow = Peer(mine, name="slow", backlog=kernel.backlog)
-        slow.greeted = True
-        kernel.peers[mine.fileno()] = slow
-        kernel.lines[0].submit(Frame(0x10, 0, 1, b"\x00" * 8, False, False, 0, slow, "slow", 1))
-        slow.ports[0] = Port(0, False, 64)
+        slow, sender = (Peer(mine, name=name, backlog=kernel.backlog)
+                        for (mine, _), name in zip(pairs, ("slow", "sender"), strict=True))
+        for peer in (slow, sender):
+            peer.greeted = True
+            peer.ports[0] = Port(0, False, 64)
+            kernel.peers[peer.sock.fileno()] = peer
+            kernel.attached[0].append((peer, peer.ports[0]))  # the slow one also ACKs
+        kernel.update_receivers(0)
+        frame = Frame(0x10, 0, 1, b"\x00" * 8, False, False, 0, sender, "sender", 1)
+        frame.port = sender.ports[0]
+        kernel.lines[0].submit(frame)
         slow.outq.extend([b"D"] * (BACKLOG_HIGH_WATER + 1))
         kernel.backlog.add(slow)
         assert kernel.run_instants() is False
@@ -73,8 +79,9 @@ def test_a_receiver_that_falls_behind_holds_virtual_time(tmp_path: Path) -> None
         kernel.run_instants()
         assert kernel.lines[0].stats.frames == 1 and kernel.now > 0
     finally:
-        mine.close()
-        theirs.close()
+        for pair in pairs:
+            for end in pair:
+                end.close()
         kernel.selector.close()
 
 

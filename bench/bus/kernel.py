@@ -26,6 +26,7 @@ import can
 
 from bench.bus import protocol as p
 from bench.bus.config import KernelConfig
+from bench.bus.confinement import Confinement
 from bench.bus.lag import LagHistogram
 from bench.bus.line import NS_PER_S, CanLine, Frame
 from bench.bus.peer import Peer, Port
@@ -54,6 +55,7 @@ class Kernel(Server):
         self.receivers: list[list[tuple[Peer, Port]]] = [[] for _ in self.lines]
         self.timed: list[Peer] = []
         self.wakes = WakeQueue()
+        self.faults = Confinement(self.lines, self.attached, self.notify)
         self.now = 0
         self.awaiting = 0
         self.joined = 0
@@ -82,6 +84,10 @@ class Kernel(Server):
 
     def next_event(self) -> int | None:
         best = self.wakes.earliest()
+        if self.faults.bus_off:
+            recovery = self.faults.next_recovery()
+            if recovery is not None and (best is None or recovery < best):
+                best = recovery
         for line in self.lines:
             t = line.next_event()
             if t is not None and (best is None or t < best):
@@ -124,6 +130,8 @@ class Kernel(Server):
     def open_instant(self, t: int) -> None:
         """Phase 1 of instant ``t``; phase 2 follows at once when nobody was woken."""
         self.now = t
+        if self.faults.bus_off:
+            self.faults.on_instant(t)
         for line in self.lines:
             if line.current is not None and line.current.end == t:
                 self.deliver(line, line.complete(t))  # type: ignore[arg-type]
@@ -137,10 +145,23 @@ class Kernel(Server):
 
     def close_instant(self) -> None:
         for line in self.lines:
-            line.arbitrate(self.now)
+            started = line.arbitrate(self.now)
+            if started is not None:
+                self.faults.on_start(line, started)
         self.instant_open = False
 
+    def notify(self, peer: Peer, record: bytes) -> None:
+        """Queue a record for ``peer`` outside normal delivery (error frames)."""
+        peer.pending.append(record)
+        if not peer.timed:
+            self.undelivered.add(peer)
+
     def deliver(self, line: CanLine, frame: Frame) -> None:
+        if frame.error is not None:
+            self.log_frame(line, frame.end, None)
+            self.faults.on_failure(line, frame)
+            return
+        self.faults.on_success(line, frame)
         t = frame.end
         record = p.pack_record(line.index, t, frame.can_id, frame.flags, frame.dlc, frame.data)
         sender = frame.sender
@@ -164,15 +185,22 @@ class Kernel(Server):
                 peer.deliver_pending()
         if self.realtime:
             self.lag.add(time.monotonic() - (self.t0 + t / NS_PER_S))
-        if self._bus_log is not None:
-            self._bus_log(
-                can.Message(
-                    timestamp=t / NS_PER_S, arbitration_id=frame.can_id,
-                    is_extended_id=frame.extended, is_remote_frame=frame.remote,
-                    dlc=frame.dlc, data=b"" if frame.remote else frame.data[: frame.dlc],
-                    channel=line.name, is_rx=True,
-                )
+        self.log_frame(line, t, frame)
+
+    def log_frame(self, line: CanLine, t: int, frame: Frame | None) -> None:
+        """Write a frame, or an error frame (``frame`` None), to the bus log."""
+        if self._bus_log is None:
+            return
+        if frame is None:
+            msg = can.Message(timestamp=t / NS_PER_S, is_error_frame=True, channel=line.name)
+        else:
+            msg = can.Message(
+                timestamp=t / NS_PER_S, arbitration_id=frame.can_id,
+                is_extended_id=frame.extended, is_remote_frame=frame.remote, dlc=frame.dlc,
+                data=b"" if frame.remote else frame.data[: frame.dlc], channel=line.name,
+                is_rx=True,
             )
+        self._bus_log(msg)
 
     def backlogged(self) -> bool:
         """A receiver is behind: virtual time waits for it; realtime reports it as lagging."""
@@ -308,10 +336,10 @@ class Kernel(Server):
             if port.in_flight > port.tx_queue:
                 raise ProtocolError(f"more than {port.tx_queue} frames in its transmit queue")
             peer.seq += 1
-            self.lines[line].submit(
-                Frame(can_id, flags, dlc, bytes(data), extended, bool(flags & p.FLAG_REMOTE),
-                      release, peer, peer.name, peer.seq)
-            )
+            frame = Frame(can_id, flags, dlc, bytes(data), extended, bool(flags & p.FLAG_REMOTE),
+                          release, peer, peer.name, peer.seq)
+            frame.port = port
+            self.lines[line].submit(frame)
 
     def on_query(self, peer: Peer, body: memoryview) -> None:
         what = p.parse_json(body).get("what")
@@ -321,9 +349,24 @@ class Kernel(Server):
             }
         elif what == "stats":
             reply = self.report()
+        elif what == "inject":
+            reply = self.on_inject(p.parse_json(body))
         else:
             raise ProtocolError(f"unknown query {what!r}")
         peer.send(p.json_packet(p.REPLY, reply))
+
+    def on_inject(self, request: dict[str, Any]) -> dict[str, Any]:
+        """``{"what": "inject", "line": NAME, "count": N, "can_id": ID or null}``: the next N
+        frames (of that ID) on the line suffer a bit error."""
+        line = self.by_name.get(str(request.get("line")))
+        count, can_id = request.get("count", 1), request.get("can_id")
+        if line is None or not isinstance(count, int) or count < 1 or not (
+            can_id is None or isinstance(can_id, int)
+        ):
+            raise ProtocolError(f"inject needs a known line, a count >= 1, an ID or null: "
+                                f"{request}")
+        self.faults.inject(line.index, can_id, count)
+        return {"ok": True}
 
     def forget(self, peer: Peer, reason: str) -> None:
         """Take a departed participant out of the clock and off its lines."""

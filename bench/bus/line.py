@@ -28,9 +28,11 @@ class Frame:
         "data",
         "dlc",
         "end",
+        "error",
         "extended",
         "flags",
         "key",
+        "port",
         "release",
         "remote",
         "sender",
@@ -66,6 +68,8 @@ class Frame:
         self.bits = raw_frame_bits(can_id, extended, remote, dlc, data)
         self.start = -1
         self.end = -1
+        self.port: Any = None  # the sender's kernel port (error counters, bus-off hold)
+        self.error: int | None = None  # set when the frame is destroyed: ERROR_ACK / ERROR_BIT
 
 
 class CanLine:
@@ -109,11 +113,19 @@ class CanLine:
             return None
         self.current = None
         self.idle_at = now + self.intermission_ns
-        self.stats.record(
-            frame.sender_name, frame.can_id, frame.bits, frame.release, frame.start, now,
-            self.idle_at,
-        )
+        if frame.error is None:
+            self.stats.record(
+                frame.sender_name, frame.can_id, frame.bits, frame.release, frame.start, now,
+                self.idle_at,
+            )
+        else:
+            self.stats.record_error(frame.start, self.idle_at)
         return frame
+
+    def retry(self, frame: Frame, at: int) -> None:
+        """Queue ``frame`` again after an error, to compete from ``at`` (its release stays)."""
+        frame.error = None
+        heapq.heappush(self._future, (at, frame.sender_name, frame.seq, frame))
 
     def arbitrate(self, now: int) -> Frame | None:
         """If the line is idle at ``now``, start the winning pending frame and return it."""
@@ -123,6 +135,9 @@ class CanLine:
         while future and future[0][0] <= now:
             _, name, seq, frame = heapq.heappop(future)
             heapq.heappush(ready, (frame.key, name, seq, frame))
+        while ready and ready[0][3].port is not None and ready[0][3].port.errors.tec > 255:
+            frame = heapq.heappop(ready)[3]
+            frame.port.held.append(frame)  # a bus-off node does not transmit
         if not ready:
             return None
         frame = heapq.heappop(ready)[3]

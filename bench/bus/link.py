@@ -54,6 +54,9 @@ def message_record(line: int, release_ns: int, msg: can.Message) -> bytes:
 def record_message(record: p.Record, channel: str) -> can.Message:
     """The python-can message of a delivered frame record, stamped with its bus time."""
     _, time_ns, can_id, flags, dlc, data = record
+    if flags & p.FLAG_ERROR:
+        return can.Message(timestamp=time_ns / NS_PER_S, is_error_frame=True, channel=channel,
+                           arbitration_id=can_id, is_rx=not flags & p.FLAG_OWN, check=False)
     remote = bool(flags & p.FLAG_REMOTE)
     return can.Message(
         timestamp=time_ns / NS_PER_S,
@@ -154,8 +157,8 @@ class Link:
         head = p.FILTER_HEAD.pack(line, int(filters is None))
         self.send(bytes((p.FILTER,)) + head + entries)
 
-    def query(self, what: str) -> dict[str, Any]:
-        self.send(p.json_packet(p.QUERY, {"what": what}))
+    def query(self, what: str, **arguments: Any) -> dict[str, Any]:
+        self.send(p.json_packet(p.QUERY, {"what": what, **arguments}))
         return p.parse_json(self._reply(p.REPLY, f"{what} query"))
 
     def close(self) -> None:

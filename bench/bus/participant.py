@@ -89,7 +89,7 @@ class Port:
 
     def _receive(self, record: p.Record) -> None:
         own = record[3] & p.FLAG_OWN
-        if own:
+        if own and not record[3] & p.FLAG_ERROR:  # confirmed: the slot is free again
             self.in_flight -= 1
         if self.on_record is not None:
             self.on_record(record)

@@ -12,8 +12,10 @@ import struct
 import time
 from collections import deque
 from dataclasses import dataclass, field
+from typing import Any
 
 from bench.bus import protocol as p
+from bench.bus.faults import ErrorCounters
 
 _PEERCRED = struct.Struct("3i")
 
@@ -27,6 +29,9 @@ class Port:
     tx_queue: int
     filters: list[tuple[int, int, int]] | None = None  # None: accept everything
     in_flight: int = 0
+    errors: ErrorCounters = field(default_factory=ErrorCounters)  # fault confinement
+    held: list[Any] = field(default_factory=list)  # frames kept back while bus-off
+    counted_until: int = 0  # bus-off: recessive bits counted up to this bus time
 
     def accepts(self, can_id: int, extended: bool) -> bool:
         filters = self.filters

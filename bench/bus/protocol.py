@@ -34,6 +34,7 @@ QUERY, REPLY = b"Q"[0], b"R"[0]
 
 FLAG_EXTENDED = 0x01
 FLAG_REMOTE = 0x02
+FLAG_ERROR = 0x04  # an error frame: the data bytes are ERROR_INFO for the port it goes to
 FLAG_OWN = 0x08  # delivered back to its sender: the transmit confirmation (always sent)
 
 NO_WAKE = -1  # YIELD: no own event pending (woken only by frames, if it asked for that)
@@ -52,6 +53,8 @@ OPENED_BODY = struct.Struct("<HIH")  # line index, bitrate, tx queue length
 FILTER_HEAD = struct.Struct("<HB")  # line index, accept-all flag
 FILTER_ENTRY = struct.Struct("<IIB")  # can_id, can_mask, FILTER_ANY/STD/EXT
 TIME_BODY = struct.Struct("<q")
+ERROR_INFO = struct.Struct("<HHBB2x")  # TEC, REC, state (0 active, 1 passive, 2 bus-off), kind
+ERROR_ACK, ERROR_BIT, ERROR_RECOVERED = 0, 1, 2
 
 MAX_RECORDS_PER_PACKET = 4096
 SOCKET_BUFFER = 4 * 1024 * 1024

@@ -90,7 +90,7 @@ class SimcanBus(can.BusABC):
             with self._changed:
                 for record in expect_records(packet):
                     own = record[3] & p.FLAG_OWN
-                    if own:
+                    if own and not record[3] & p.FLAG_ERROR:
                         self._in_flight -= 1
                     if not own or self._receive_own:
                         self._queue.append(record_message(record, self.channel))

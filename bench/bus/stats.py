@@ -22,6 +22,7 @@ class LineStats:
 
     def __init__(self) -> None:
         self.frames = 0
+        self.error_frames = 0  # frames destroyed by an error (and retransmitted)
         self.bits = 0
         self.occupied_ns = 0
         self.per_sender: Counter[str] = Counter()
@@ -44,6 +45,12 @@ class LineStats:
         response = end - release  # release to end of EOF, as the receivers see it
         if response > self.max_response_ns.get(can_id, -1):
             self.max_response_ns[can_id] = response
+        self._add_occupancy(start, busy)
+
+    def record_error(self, start: int, busy: int) -> None:
+        """A frame destroyed by an error held the line from ``start`` to ``busy``."""
+        self.error_frames += 1
+        self.occupied_ns += busy - start
         self._add_occupancy(start, busy)
 
     def _add_occupancy(self, start: int, end: int) -> None:
@@ -69,6 +76,7 @@ class LineStats:
         load = self.occupied_ns / elapsed_ns if elapsed_ns else 0.0
         return {
             "frames": self.frames,
+            "error_frames": self.error_frames,
             "bits": self.bits,
             "load": load,
             "peak_load": {

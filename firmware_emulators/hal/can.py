@@ -12,8 +12,10 @@ mailbox could take.
 Transmit mailboxes hand their frame to the line when firmware requests it; the frame leaves at
 the end of the ISR that requested it (see :mod:`firmware_emulators.hal.cpu`), and the pending
 mailboxes of the node compete by identifier, as the controller's transmit priority does. The
-transmit confirmation clears the mailbox and counts as a successful transmission for the error
-counters (:mod:`firmware_emulators.hal.errors`), which firmware reads as ``state``.
+transmit confirmation clears the mailbox. A frame destroyed by an error stays pending: the
+kernel's protocol engine retransmits it (:mod:`bench.bus.confinement`) and reports the new
+error counters, which firmware reads here as ``tec``, ``rec`` and ``state`` (error-active,
+error-passive, bus-off), with every change kept in ``history``.
 """
 
 from __future__ import annotations
@@ -22,10 +24,10 @@ from collections import deque
 from dataclasses import dataclass, field
 
 from bench.bus import protocol as p
+from bench.bus.faults import STATES_BY_CODE, ErrorState
 from bench.bus.participant import Port
 from bench.errors import ConfigError
 from firmware_emulators.hal.cpu import Cpu
-from firmware_emulators.hal.errors import ErrorCounters, ErrorState
 
 MAILBOXES = 32
 
@@ -64,7 +66,10 @@ class CanController:
         self.label = label
         self.port = port
         self.cpu = cpu
-        self.errors = ErrorCounters()
+        self.tec = 0
+        self.rec = 0
+        self.state = ErrorState.ACTIVE
+        self.history: list[tuple[int, ErrorState, int, int]] = []  # (bus time, state, TEC, REC)
         self.mailboxes = [Mailbox(n) for n in range(MAILBOXES)]
         self._order = list(reversed(self.mailboxes)) if search_high_first else self.mailboxes
         self.dropped = 0  # frames no free mailbox could take (all overwrite-protected and full)
@@ -120,6 +125,9 @@ class CanController:
     def _on_record(self, record: p.Record) -> None:
         _, time_ns, can_id, flags, dlc, data = record
         extended = bool(flags & p.FLAG_EXTENDED)
+        if flags & p.FLAG_ERROR:
+            self._error(time_ns, data)
+            return
         if flags & p.FLAG_OWN:
             for box in self._awaiting_confirmation:
                 if box.can_id == can_id and box.extended == extended:
@@ -127,9 +135,9 @@ class CanController:
                     box.tx_pending = False
                     box.transmitted += 1
                     break
-            self.errors.transmit_ok()
+            self.tec = max(0, self.tec - 1)
             return
-        self.errors.receive_ok()
+        self.rec = 127 if self.rec > 127 else max(0, self.rec - 1)
         frame = RxFrame(can_id, bytes(data[:dlc]), time_ns, extended)
         for box in self._order:
             if box.direction != "rx" or not box.matches(can_id, extended):
@@ -143,13 +151,15 @@ class CanController:
             return
         self.dropped += 1
 
-    @property
-    def state(self) -> ErrorState:
-        return self.errors.state
+    def _error(self, time_ns: int, info: bytes) -> None:
+        """An error record from the kernel: the counters as its protocol engine has them."""
+        tec, rec, state, _kind = p.ERROR_INFO.unpack(info)
+        self.tec, self.rec, self.state = tec, rec, STATES_BY_CODE[state]
+        self.history.append((time_ns, self.state, tec, rec))
 
     def report(self) -> dict[str, object]:
         return {
-            "state": self.state.value, "tec": self.errors.tec, "rec": self.errors.rec,
+            "state": self.state.value, "tec": self.tec, "rec": self.rec,
             "rx_overruns": sum(b.overruns for b in self.mailboxes), "rx_dropped": self.dropped,
             "transmitted": sum(b.transmitted for b in self.mailboxes),
         }

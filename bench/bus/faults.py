@@ -22,6 +22,10 @@ class ErrorState(Enum):
     BUS_OFF = "bus-off"
 
 
+STATE_CODES = {ErrorState.ACTIVE: 0, ErrorState.PASSIVE: 1, ErrorState.BUS_OFF: 2}
+STATES_BY_CODE = {code: state for state, code in STATE_CODES.items()}
+
+
 class ErrorCounters:
     def __init__(self) -> None:
         self.tec = 0
@@ -60,6 +64,11 @@ class ErrorCounters:
             self.rec = 127
         elif self.rec:
             self.rec -= 1
+
+    @property
+    def runs_to_recovery(self) -> int:
+        """Occurrences of 11 recessive bits still needed to leave bus-off."""
+        return BUS_OFF_RECOVERY - self._recessive_runs
 
     def recessive_runs(self, count: int) -> ErrorState:
         """``count`` more occurrences of 11 recessive bits seen on the bus."""
