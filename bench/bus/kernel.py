@@ -31,6 +31,7 @@ from bench.bus.lag import LagHistogram
 from bench.bus.line import NS_PER_S, CanLine, Frame
 from bench.bus.peer import Peer, Port
 from bench.bus.server import Server
+from bench.bus.signals import SignalBoard
 from bench.bus.wakes import WakeQueue
 from bench.errors import ProtocolError, UnknownLineError
 
@@ -56,6 +57,7 @@ class Kernel(Server):
         self.timed: list[Peer] = []
         self.wakes = WakeQueue()
         self.faults = Confinement(self.lines, self.attached, self.notify)
+        self.signals = SignalBoard(self.notify)
         self.now = 0
         self.awaiting = 0
         self.joined = 0
@@ -84,6 +86,9 @@ class Kernel(Server):
 
     def next_event(self) -> int | None:
         best = self.wakes.earliest()
+        due = self.signals.next_event()
+        if due is not None and (best is None or due < best):
+            best = due
         if self.faults.bus_off:
             recovery = self.faults.next_recovery()
             if recovery is not None and (best is None or recovery < best):
@@ -132,6 +137,7 @@ class Kernel(Server):
         self.now = t
         if self.faults.bus_off:
             self.faults.on_instant(t)
+        self.signals.deliver_due(t)
         for line in self.lines:
             if line.current is not None and line.current.end == t:
                 self.deliver(line, line.complete(t))  # type: ignore[arg-type]
@@ -151,7 +157,7 @@ class Kernel(Server):
         self.instant_open = False
 
     def notify(self, peer: Peer, record: bytes) -> None:
-        """Queue a record for ``peer`` outside normal delivery (error frames)."""
+        """Queue a record for ``peer`` outside frame delivery (error frames, signals)."""
         peer.pending.append(record)
         if not peer.timed:
             self.undelivered.add(peer)
@@ -273,6 +279,14 @@ class Kernel(Server):
             bytes((p.OPENED,)) + p.OPENED_BODY.pack(line.index, line.bitrate, port.tx_queue)
         )
 
+    def on_open_signal(self, peer: Peer, body: memoryview) -> None:
+        (mode,) = p.unpack(p.OPEN_SIGNAL_BODY, body, "OPEN_SIGNAL")
+        name = p.decode_text(body[p.OPEN_SIGNAL_BODY.size :], "signal name")
+        if not 1 <= mode <= 3:
+            raise ProtocolError(f"signal mode {mode}: 1 subscribe, 2 publish, 3 both")
+        index = self.signals.open(peer, name, bool(mode & 1), bool(mode & 2))
+        peer.send(bytes((p.SIGNAL_OPENED,)) + p.SIGNAL_OPENED_BODY.pack(index))
+
     def on_filter(self, peer: Peer, body: memoryview) -> None:
         line, accept_all = p.unpack(p.FILTER_HEAD, body, "FILTER")
         entries = body[p.FILTER_HEAD.size :]
@@ -318,6 +332,12 @@ class Kernel(Server):
     def accept_frames(self, peer: Peer, body: memoryview) -> None:
         release_now = self.bus_time_now()
         for line, asked, can_id, flags, dlc, data in p.iter_records(body):
+            if line == p.SIGNAL_LINE:
+                at = release_now if asked == p.NOW else asked
+                if at < self.now:
+                    raise ProtocolError(f"signal published for {at} ns, before {self.now} ns")
+                self.signals.publish(peer, can_id, at, data)
+                continue
             port = peer.ports.get(line)
             if port is None:
                 raise ProtocolError(f"frame for line index {line}, which it has not opened")
@@ -372,6 +392,7 @@ class Kernel(Server):
         """Take a departed participant out of the clock and off its lines."""
         peer.gone = True
         self.undelivered.discard(peer)
+        self.signals.forget(peer)
         for index in peer.ports:
             self.attached[index] = [(q, port) for q, port in self.attached[index] if q is not peer]
             self.update_receivers(index)
@@ -398,6 +419,7 @@ class Kernel(Server):
             "realtime_factor": (self.now / NS_PER_S) / wall if wall > 0 else 0.0,
             "kernel_cpu_s": (self.cpu_end or time.process_time()) - self.cpu_start,
             "lines": {line.name: line.report(self.now) for line in self.lines},
+            "signals": {"names": self.signals.names, "updates": self.signals.published},
             "departures": self.departures,
             "ended": self.ended,
         }

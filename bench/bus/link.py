@@ -146,6 +146,14 @@ class Link:
         self.lines[index] = opened
         return opened
 
+    def open_signal(self, name: str, subscribe: bool, publish: bool) -> int:
+        """Attach to the I/O signal ``name``; its index in signal records."""
+        mode = (1 if subscribe else 0) | (2 if publish else 0)
+        self.send(bytes((p.OPEN_SIGNAL,)) + p.OPEN_SIGNAL_BODY.pack(mode) + name.encode())
+        (index,) = p.unpack(p.SIGNAL_OPENED_BODY, self._reply(p.SIGNAL_OPENED, "signal"),
+                            "SIGNAL_OPENED")
+        return int(index)
+
     def set_filters(self, line: int, filters: list[dict[str, Any]] | None) -> None:
         """python-can filter dicts (``can_id``, ``can_mask``, optional ``extended``)."""
         entries = b""

@@ -21,6 +21,7 @@ import can
 
 from bench.bus import protocol as p
 from bench.bus.link import Link, OpenedLine, message_record, record_message
+from bench.bus.signals import VALUE
 from bench.errors import FrameFormatError, KernelStopped, ProtocolError, TxQueueFullError
 
 Callback = Callable[[], None]
@@ -103,6 +104,37 @@ class Port:
             self.inbox.append(msg)
 
 
+class SignalIn:
+    """A subscribed I/O signal: the last value published for a bus time up to now (hold)."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+        self.value: float | None = None
+        self.updated_ns = -1
+        self.updates = 0
+
+    def _update(self, time_ns: int, data: bytes) -> None:
+        (self.value,) = VALUE.unpack_from(data)
+        self.updated_ns = time_ns
+        self.updates += 1
+
+
+class SignalOut:
+    """A published I/O signal."""
+
+    def __init__(self, owner: Participant, name: str, index: int) -> None:
+        self.owner, self.name, self.index = owner, name, index
+
+    def publish(self, value: float, at_ns: int | None = None) -> None:
+        """``value`` holds from ``at_ns`` (default: now; later for values computed ahead)."""
+        at = self.owner.now if at_ns is None else at_ns
+        if at < self.owner.now:
+            raise ValueError(f"cannot publish {self.name} in the past ({at} < {self.owner.now})")
+        self.owner.outbox.append(
+            p.pack_record(p.SIGNAL_LINE, at, self.index, 0, 8, VALUE.pack(float(value)))
+        )
+
+
 class Participant:
     """A timed process on the simulated network (see the module docstring)."""
 
@@ -115,6 +147,7 @@ class Participant:
         self._timers: list[tuple[int, int, Timer]] = []
         self._order = itertools.count()
         self.ended: str | None = None
+        self.signals_in: dict[int, SignalIn] = {}
 
     @property
     def realtime(self) -> bool:
@@ -126,6 +159,15 @@ class Participant:
         port = Port(self, opened, receive_own)
         self.ports[opened.index] = port
         return port
+
+    def signal_in(self, name: str) -> SignalIn:
+        """Subscribe to the I/O signal ``name`` (sample-and-hold; see bench.bus.signals)."""
+        index = self.link.open_signal(name, subscribe=True, publish=False)
+        signal = self.signals_in.setdefault(index, SignalIn(name))
+        return signal
+
+    def signal_out(self, name: str) -> SignalOut:
+        return SignalOut(self, name, self.link.open_signal(name, subscribe=False, publish=True))
 
     def call_at(self, when_ns: int, callback: Callback) -> Timer:
         return self._add(Timer(max(when_ns, self.now), None, callback))
@@ -173,7 +215,10 @@ class Participant:
 
     def _dispatch(self, body: memoryview) -> None:
         for record in p.iter_records(body):
-            self.ports[record[0]]._receive(record)
+            if record[0] == p.SIGNAL_LINE:
+                self.signals_in[record[2]]._update(record[1], record[5])
+            else:
+                self.ports[record[0]]._receive(record)
 
     def _fire_timers(self) -> None:
         timers = self._timers

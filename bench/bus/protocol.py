@@ -31,6 +31,9 @@ SEND, YIELD = b"S"[0], b"Y"[0]
 DELIVER, ADVANCE = b"D"[0], b"A"[0]
 ENDED, ERROR = b"X"[0], b"E"[0]
 QUERY, REPLY = b"Q"[0], b"R"[0]
+OPEN_SIGNAL, SIGNAL_OPENED = b"V"[0], b"v"[0]
+
+SIGNAL_LINE = 0xFFFF  # the pseudo line of I/O signal records (see bench.bus.signals)
 
 FLAG_EXTENDED = 0x01
 FLAG_REMOTE = 0x02
@@ -50,6 +53,8 @@ HELLO_BODY = struct.Struct("<HB")  # version, timed
 WELCOME_BODY = struct.Struct("<Bqd")  # clock (0 virtual, 1 realtime), now_ns, wall t0
 OPEN_BODY = struct.Struct("<B")  # options
 OPENED_BODY = struct.Struct("<HIH")  # line index, bitrate, tx queue length
+OPEN_SIGNAL_BODY = struct.Struct("<B")  # 1: subscribe, 2: publish, 3: both
+SIGNAL_OPENED_BODY = struct.Struct("<H")  # signal index
 FILTER_HEAD = struct.Struct("<HB")  # line index, accept-all flag
 FILTER_ENTRY = struct.Struct("<IIB")  # can_id, can_mask, FILTER_ANY/STD/EXT
 TIME_BODY = struct.Struct("<q")

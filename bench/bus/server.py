@@ -60,6 +60,7 @@ class Server(ABC):
             p.SEND: self.on_send,
             p.YIELD: self.on_yield,
             p.QUERY: self.on_query,
+            p.OPEN_SIGNAL: self.on_open_signal,
         }
 
     # Handlers and clock hooks, provided by the kernel.
@@ -80,6 +81,9 @@ class Server(ABC):
 
     @abstractmethod
     def on_query(self, peer: Peer, body: memoryview) -> None: ...
+
+    @abstractmethod
+    def on_open_signal(self, peer: Peer, body: memoryview) -> None: ...
 
     @abstractmethod
     def run_instants(self) -> bool: ...

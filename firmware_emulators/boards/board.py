@@ -27,8 +27,8 @@ class Board:
         self.params = dict(params or {})
         self.rng = random.Random(f"{seed}:{node.name}")  # same run seed, own stream per board
         self.cpu = Cpu(node, spec.clock_hz, spec.cpu_timers)
-        self.inputs = Inputs()
-        self.outputs = Outputs()
+        self.inputs = Inputs(node)
+        self.outputs = Outputs(node)
         self.adc = Adc(spec.part, spec.adc_channels, self.inputs, self.rng)
         self.gpio = Gpio(spec.part, spec.gpio, self.cpu, self.inputs, self.outputs)
         self.can: dict[str, CanController] = {}

@@ -2,9 +2,10 @@
 
 Frame ``0x180 + node_id`` on CAN-A, 8 bytes: ADC code (u16 LE), encoder counts (u16 LE),
 status (bit 0: encoder fault), a rolling counter, two spare bytes. The inputs are the board's
-named inputs ``adc0`` (volts) and ``angle0`` (degrees); the ``stimulus=sine`` parameter (the
-default) drives them from bus time with a phase drawn from the board's seed, until a plant
-feeds them. The ISR costs 20,000 cycles plus the SPI transfer.
+named inputs ``adc0`` (volts) and ``angle0`` (degrees): with ``stimulus=plant`` they are bound
+to the I/O signals ``<name>.adc0`` and ``<name>.angle0`` that a plant publishes; with
+``stimulus=sine`` (the default) they follow a sine of bus time with a phase drawn from the
+board's seed. The ISR costs 20,000 cycles plus the SPI transfer.
 """
 
 from __future__ import annotations
@@ -25,6 +26,9 @@ def setup(board: Board) -> None:
     can.configure_tx(TX_MAILBOX, 0x180 + node_id)
     phase = board.rng.uniform(0, 2 * math.pi)
     sine = board.param("stimulus", "sine") == "sine"
+    if not sine:
+        board.inputs.bind("adc0", f"{board.name}.adc0")
+        board.inputs.bind("angle0", f"{board.name}.angle0")
 
     def wave(t: int) -> float:
         return math.sin(2 * math.pi * 0.5 * t / 1e9 + phase)

@@ -7,29 +7,57 @@ bus time they were written at, for the plant to read.
 
 from __future__ import annotations
 
+from bench.bus.participant import Participant, SignalIn, SignalOut
 from bench.errors import ConfigError
 
 
 class Inputs:
-    def __init__(self) -> None:
+    """Values set locally (tests, ``--param``) or bound to the plant's I/O signals."""
+
+    def __init__(self, node: Participant | None = None) -> None:
+        self.node = node
         self._values: dict[str, float] = {}
+        self._bound: dict[str, SignalIn] = {}
 
     def set(self, name: str, value: float) -> None:
         self._values[name] = float(value)
 
+    def bind(self, name: str, signal: str | None = None) -> None:
+        """Read ``name`` from the kernel's I/O signal ``signal`` (default: the same name)."""
+        if self.node is None:
+            raise ConfigError("these inputs belong to no participant; nothing to bind to")
+        self._bound[name] = self.node.signal_in(signal or name)
+
     def get(self, name: str) -> float:
+        bound = self._bound.get(name)
+        if bound is not None:
+            if bound.value is None:
+                raise ConfigError(f"input {name!r}: signal {bound.name!r} has no value yet")
+            return bound.value
         try:
             return self._values[name]
         except KeyError:
-            known = ", ".join(sorted(self._values)) or "none yet"
+            known = ", ".join(sorted({*self._values, *self._bound})) or "none yet"
             raise ConfigError(f"no input named {name!r} (inputs: {known})") from None
 
 
 class Outputs:
-    def __init__(self) -> None:
+    """Values the board writes, with their bus times; published as I/O signals when bound."""
+
+    def __init__(self, node: Participant | None = None) -> None:
+        self.node = node
         self.values: dict[str, float] = {}
         self.history: list[tuple[int, str, float]] = []
+        self._bound: dict[str, SignalOut] = {}
+
+    def bind(self, name: str, signal: str | None = None) -> None:
+        if self.node is None:
+            raise ConfigError("these outputs belong to no participant; nothing to bind to")
+        self._bound[name] = self.node.signal_out(signal or name)
 
     def write(self, now_ns: int, name: str, value: float) -> None:
         self.values[name] = float(value)
         self.history.append((now_ns, name, float(value)))
+        bound = self._bound.get(name)
+        if bound is not None:
+            bound.publish(value, at_ns=now_ns)

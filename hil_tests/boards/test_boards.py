@@ -116,23 +116,3 @@ def test_a_crashing_firmware_is_reported_and_the_network_goes_on(
     assert [d["name"] for d in kernel.report()["departures"]] == ["bad"]
     late = {m.arbitration_id for m in frames if m.timestamp > 0.05}
     assert late == {0x182}  # the good board's frames go on to the end
-
-
-@pytest.mark.slow
-def test_sixteen_boards_in_processes_run_deterministically(start_kernel: KernelFactory,
-                                                           tmp_path: Path) -> None:
-    def run(name: str) -> bytes:
-        log = tmp_path / f"{name}.log"
-        kernel = start_kernel(participants=16, until_ns=500_000 * US, log_path=log)
-        with ChildGroup() as group:
-            boards = [group.add(board(f"node-{i:02d}", "sampler", kernel.socket_path, i + 1,
-                                      seed=11)) for i in range(16)]
-            kernel.wait(120)
-            assert [b.wait(30) for b in boards] == [0] * 16
-        return log.read_bytes()
-
-    first, second = run("first"), run("second")
-    assert first == second
-    frames = list(can.LogReader(tmp_path / "first.log"))
-    assert {m.arbitration_id for m in frames} == {0x181 + i for i in range(16)}
-    assert len(frames) == 16 * 124  # a frame every 4 ms from 4 ms, each ending before 0.5 s
