@@ -5,6 +5,7 @@ scenarios, timing analysis, recording); the emulated target boards live in
 ``firmware_emulators``.
 """
 
+import bench.serial_url  # noqa: F401 - registers the simserial:// pyserial handler
 from bench.errors import BenchError
 
 __all__ = ["BenchError"]

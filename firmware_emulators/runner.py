@@ -19,11 +19,12 @@ FIRMWARE_CRASH = 3
 
 def run_board(board: str, firmware: str, can_lines: dict[str, str], name: str, node_id: int,
               params: dict[str, str], seed: int, socket: str | None = None,
-              report: Path | None = None) -> int:
+              report: Path | None = None, sci_links: dict[str, str] | None = None) -> int:
     spec = board_spec(board)
     setup = load_firmware(firmware)
     with Participant(name, socket) as node:
-        hardware = Board(spec, node, can_lines, seed, {**params, "node_id": str(node_id)})
+        hardware = Board(spec, node, can_lines, seed, {**params, "node_id": str(node_id)},
+                         sci_links)
         setup(hardware)
         try:
             node.run()

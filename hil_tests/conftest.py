@@ -14,6 +14,7 @@ import pytest
 from bench.bus.config import KernelConfig, LineSpec
 from bench.bus.launcher import KernelProcess
 from bench.bus.paths import SOCKET_ENV
+from bench.bus.serial_links import SerialSpec
 
 
 @pytest.fixture(autouse=True)
@@ -76,6 +77,8 @@ def start_kernel(socket_dir: Path) -> Iterator[KernelFactory]:
 
     def start(*lines: str, **options: object) -> KernelProcess:
         name = f"k{len(started)}"
+        serial = options.pop("serial", [])
+        options["serial"] = [SerialSpec.parse(text) for text in serial]  # type: ignore[attr-defined]
         config = KernelConfig(
             lines=[LineSpec.parse(text) for text in lines or ("test.line:1000000",)],
             socket_path=socket_dir / f"{name}.sock",

@@ -151,7 +151,9 @@ def test_bad_frames_from_a_participant_drop_it(start_kernel: KernelFactory) -> N
     [
         (["bus", "--line", "left:fast"], "bitrate 'fast' is not a whole number"),
         (["bus", "--line", "left:2000000"], "outside classic CAN"),
-        (["bus", "--line", "a", "--line", "a"], "line given twice: a"),
+        (["bus", "--line", "a", "--line", "a"], "given twice: a"),
+        (["bus", "--line", "a", "--serial", "a:9600"], "given twice: a"),
+        (["bus", "--line", "a", "--serial", "gui:fast"], "baud 'fast'"),
         (["bus", "--line", "bad name!"], "line name 'bad name!'"),
         (["bus", "--line", "a", "--clock", "fast"], "invalid choice: 'fast'"),
         (["bus"], "--line"),

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from bench.bus.paths import resolve_socket_path
+from bench.bus.serial_links import SerialSpec
 from bench.errors import ConfigError
 
 MAX_CLASSIC_BITRATE = 1_000_000
@@ -59,14 +60,15 @@ class KernelConfig:
     log_path: Path | None = None  # bus log of every line, in the format its suffix names
     stats_path: Path | None = None  # JSON report written at the end
     tx_queue: int = 64  # frames a port may have accepted and not yet transmitted
+    serial: list[SerialSpec] = field(default_factory=list)  # serial links (UART, 8N1)
 
     def __post_init__(self) -> None:
         if not self.lines:
             raise ConfigError("a kernel needs at least one --line NAME[:BITRATE]")
-        names = [line.name for line in self.lines]
+        names = [line.name for line in self.lines] + [link.name for link in self.serial]
         duplicates = sorted({n for n in names if names.count(n) > 1})
         if duplicates:
-            raise ConfigError(f"line given twice: {', '.join(duplicates)}")
+            raise ConfigError(f"line or serial link given twice: {', '.join(duplicates)}")
         if self.clock not in CLOCKS:
             raise ConfigError(f"clock {self.clock!r}: choose one of {', '.join(CLOCKS)}")
         if self.participants < 0 or self.tx_queue < 1 or self.watchdog_s <= 0:

@@ -30,6 +30,7 @@ from bench.bus.confinement import Confinement
 from bench.bus.lag import LagHistogram
 from bench.bus.line import NS_PER_S, CanLine, Frame
 from bench.bus.peer import Peer, Port
+from bench.bus.serial_links import SERIAL_BASE, SerialLinks
 from bench.bus.server import Server
 from bench.bus.signals import SignalBoard
 from bench.bus.wakes import WakeQueue
@@ -58,6 +59,7 @@ class Kernel(Server):
         self.wakes = WakeQueue()
         self.faults = Confinement(self.lines, self.attached, self.notify)
         self.signals = SignalBoard(self.notify)
+        self.serial = SerialLinks(config.serial)
         self.now = 0
         self.awaiting = 0
         self.joined = 0
@@ -86,9 +88,9 @@ class Kernel(Server):
 
     def next_event(self) -> int | None:
         best = self.wakes.earliest()
-        due = self.signals.next_event()
-        if due is not None and (best is None or due < best):
-            best = due
+        for due in (self.signals.next_event(), self.serial.next_event()):
+            if due is not None and (best is None or due < best):
+                best = due
         if self.faults.bus_off:
             recovery = self.faults.next_recovery()
             if recovery is not None and (best is None or recovery < best):
@@ -138,6 +140,7 @@ class Kernel(Server):
         if self.faults.bus_off:
             self.faults.on_instant(t)
         self.signals.deliver_due(t)
+        self.serial.deliver_due(t, self.notify)
         for line in self.lines:
             if line.current is not None and line.current.end == t:
                 self.deliver(line, line.complete(t))  # type: ignore[arg-type]
@@ -261,10 +264,7 @@ class Kernel(Server):
         name = p.decode_text(body[p.OPEN_BODY.size :], "line name")
         line = self.by_name.get(name)
         if line is None:
-            error = UnknownLineError(
-                f"unknown line {name!r}; this kernel has: {', '.join(self.by_name)}"
-            )
-            peer.send(bytes((p.ERROR,)) + str(error).encode())
+            self.open_serial(peer, name)
             return
         if line.index in peer.ports:
             peer.send(bytes((p.ERROR,)) + f"line {name!r} is already open here".encode())
@@ -278,6 +278,23 @@ class Kernel(Server):
         peer.send(
             bytes((p.OPENED,)) + p.OPENED_BODY.pack(line.index, line.bitrate, port.tx_queue)
         )
+
+    def open_serial(self, peer: Peer, name: str) -> None:
+        if any(self.serial.specs[port - SERIAL_BASE].name == name
+               for port in peer.ports if port >= SERIAL_BASE):
+            peer.send(bytes((p.ERROR,)) + f"serial link {name!r} is already open here".encode())
+            return
+        opened = self.serial.open(peer, name, self.config.tx_queue)
+        if opened is None:
+            serial = ", ".join(self.serial.by_name)
+            links = f"; serial links: {serial}" if serial else ""
+            error = UnknownLineError(
+                f"unknown line {name!r}; this kernel has: {', '.join(self.by_name)}{links}"
+            )
+            peer.send(bytes((p.ERROR,)) + str(error).encode())
+            return
+        index, baud = opened
+        peer.send(bytes((p.OPENED,)) + p.OPENED_BODY.pack(index, baud, self.config.tx_queue))
 
     def on_open_signal(self, peer: Peer, body: memoryview) -> None:
         (mode,) = p.unpack(p.OPEN_SIGNAL_BODY, body, "OPEN_SIGNAL")
@@ -341,6 +358,10 @@ class Kernel(Server):
             port = peer.ports.get(line)
             if port is None:
                 raise ProtocolError(f"frame for line index {line}, which it has not opened")
+            if line >= SERIAL_BASE:
+                release = release_now if asked == p.NOW or asked < release_now else asked
+                self.serial.write(peer, port, release, dlc, bytes(data))
+                continue
             extended = bool(flags & p.FLAG_EXTENDED)
             if flags & ~(p.FLAG_EXTENDED | p.FLAG_REMOTE) or dlc > 8 or can_id >> (
                 29 if extended else 11
@@ -393,7 +414,10 @@ class Kernel(Server):
         peer.gone = True
         self.undelivered.discard(peer)
         self.signals.forget(peer)
+        self.serial.forget(peer)
         for index in peer.ports:
+            if index >= SERIAL_BASE:
+                continue
             self.attached[index] = [(q, port) for q, port in self.attached[index] if q is not peer]
             self.update_receivers(index)
         if peer in self.timed:
@@ -420,6 +444,7 @@ class Kernel(Server):
             "kernel_cpu_s": (self.cpu_end or time.process_time()) - self.cpu_start,
             "lines": {line.name: line.report(self.now) for line in self.lines},
             "signals": {"names": self.signals.names, "updates": self.signals.published},
+            "serial": self.serial.report(),
             "departures": self.departures,
             "ended": self.ended,
         }

@@ -18,6 +18,8 @@ def kernel_argv(config: KernelConfig) -> list[str]:
     argv = ["-m", "bench", "bus", "--clock", config.clock, "--socket", str(config.socket_path)]
     for line in config.lines:
         argv += ["--line", f"{line.name}:{line.bitrate}"]
+    for link in config.serial:
+        argv += ["--serial", f"{link.name}:{link.baud}"]
     if config.participants:
         argv += ["--participants", str(config.participants)]
     if config.until_ns is not None:

@@ -135,6 +135,36 @@ class SignalOut:
         )
 
 
+class SerialEndpoint:
+    """A participant's end of a serial link: bytes out with their release time, bytes in with
+    the bus time their stop bit ended (see bench.bus.serial_links)."""
+
+    def __init__(self, owner: Participant, line: OpenedLine) -> None:
+        self.owner, self.line = owner, line
+        self.baud = line.bitrate
+        self.in_flight = 0
+        self.received: deque[tuple[int, int]] = deque()  # (bus time ns, byte)
+        self.on_byte: Callable[[int, int], None] | None = None
+
+    def write(self, data: bytes, at_ns: int | None = None) -> None:
+        at = self.owner.now if at_ns is None else at_ns
+        for start in range(0, len(data), 8):
+            chunk = data[start : start + 8]
+            self.owner.outbox.append(
+                p.pack_record(self.line.index, at, 0, 0, len(chunk), chunk.ljust(8, b"\x00"))
+            )
+        self.in_flight += len(data)
+
+    def _receive(self, record: p.Record) -> None:
+        if record[3] & p.FLAG_OWN:
+            self.in_flight -= 1
+            return
+        if self.on_byte is not None:
+            self.on_byte(record[1], record[5][0])
+        else:
+            self.received.append((record[1], record[5][0]))
+
+
 class Participant:
     """A timed process on the simulated network (see the module docstring)."""
 
@@ -148,6 +178,7 @@ class Participant:
         self._order = itertools.count()
         self.ended: str | None = None
         self.signals_in: dict[int, SignalIn] = {}
+        self.serial_ports: dict[int, SerialEndpoint] = {}
 
     @property
     def realtime(self) -> bool:
@@ -159,6 +190,12 @@ class Participant:
         port = Port(self, opened, receive_own)
         self.ports[opened.index] = port
         return port
+
+    def serial(self, link: str) -> SerialEndpoint:
+        """Attach to the kernel's serial link ``link``."""
+        endpoint = SerialEndpoint(self, self.link.open(link))
+        self.serial_ports[endpoint.line.index] = endpoint
+        return endpoint
 
     def signal_in(self, name: str) -> SignalIn:
         """Subscribe to the I/O signal ``name`` (sample-and-hold; see bench.bus.signals)."""
@@ -217,6 +254,8 @@ class Participant:
         for record in p.iter_records(body):
             if record[0] == p.SIGNAL_LINE:
                 self.signals_in[record[2]]._update(record[1], record[5])
+            elif record[0] in self.serial_ports:
+                self.serial_ports[record[0]]._receive(record)
             else:
                 self.ports[record[0]]._receive(record)
 

@@ -10,6 +10,7 @@ from typing import Any
 from bench.bus.config import CLOCKS, KernelConfig, LineSpec
 from bench.bus.kernel_main import serve
 from bench.bus.paths import resolve_socket_path
+from bench.bus.serial_links import SerialSpec
 from bench.bus.summary import print_summary
 from bench.errors import ConfigError
 
@@ -24,6 +25,10 @@ def add_parser(commands: Any) -> None:
     parser.add_argument(
         "--line", action="append", required=True, metavar="NAME[:BITRATE]",
         help="a CAN line, e.g. palexo.left:1000000 (repeat for more lines)",
+    )
+    parser.add_argument(
+        "--serial", action="append", default=[], metavar="NAME[:BAUD]",
+        help="a serial link (UART, 8N1), e.g. gui:115200 (repeat for more)",
     )
     parser.add_argument("--clock", choices=CLOCKS, default="virtual")
     parser.add_argument("--socket", type=Path, help="socket path (default: $HIL_BENCH_SOCKET "
@@ -53,6 +58,7 @@ def run(args: argparse.Namespace) -> int:
         log_path=args.log,
         stats_path=args.stats,
         tx_queue=args.tx_queue,
+        serial=[SerialSpec.parse(text) for text in args.serial],
     )
     report = serve(config, announce=True)
     print_summary(report)

@@ -17,6 +17,8 @@ def add_parser(commands: Any) -> None:
     parser.add_argument("--firmware", required=True, help="a firmware app, e.g. sampler")
     parser.add_argument("--can", action="append", default=[], metavar="MODULE=LINE",
                         help="attach a CAN module to a line, e.g. A=palexo.left")
+    parser.add_argument("--sci", action="append", default=[], metavar="PORT=LINK",
+                        help="attach an SCI to a serial link, e.g. A=gui")
     parser.add_argument("--node-id", type=int, default=1)
     parser.add_argument("--name", help="participant name (default: BOARD-NODE_ID)")
     parser.add_argument("--param", action="append", default=[], metavar="KEY=VALUE")
@@ -46,4 +48,5 @@ def run(args: argparse.Namespace) -> int:
     return run_board(
         args.board, args.firmware, can_lines, args.name or f"{args.board}-{args.node_id}",
         args.node_id, pairs(args.param, "--param"), args.seed, args.socket, args.report,
+        pairs(args.sci, "--sci"),
     )

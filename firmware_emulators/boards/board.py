@@ -16,11 +16,13 @@ from bench.bus.participant import Participant
 from firmware_emulators.boards.spec import BoardSpec, PeripheralError
 from firmware_emulators.hal import Adc, CanController, Cpu, Gpio, Inputs, Outputs, SpiMaster
 from firmware_emulators.hal.cpu import Cost, Isr
+from firmware_emulators.hal.sci import Sci
 
 
 class Board:
     def __init__(self, spec: BoardSpec, node: Participant, can_lines: dict[str, str],
-                 seed: int = 0, params: dict[str, str] | None = None) -> None:
+                 seed: int = 0, params: dict[str, str] | None = None,
+                 sci_links: dict[str, str] | None = None) -> None:
         self.spec = spec
         self.node = node
         self.name = node.name
@@ -38,6 +40,11 @@ class Board:
             label = f"{spec.part} {spec.can_kind}-{letter} on {line}"
             self.can[letter] = CanController(label, spec.can_kind == "eCAN", port, self.cpu)
         self._spi: dict[str, SpiMaster] = {}
+        self.sci_ports: dict[str, Sci] = {}
+        for port_letter, link in sorted((sci_links or {}).items()):
+            letter = spec.sci_port(port_letter)
+            label = f"{spec.part} SCI-{letter} on {link}"
+            self.sci_ports[letter] = Sci(label, node.serial(link), self.cpu)
 
     def can_module(self, letter: str) -> CanController:
         letter = self.spec.can(letter)
@@ -47,6 +54,15 @@ class Board:
                 f"(give --can {letter}=LINE)"
             )
         return self.can[letter]
+
+    def sci(self, letter: str) -> Sci:
+        letter = self.spec.sci_port(letter)
+        if letter not in self.sci_ports:
+            raise PeripheralError(
+                f"{self.spec.part} SCI-{letter} is not attached to a link (give --sci "
+                f"{letter}=LINK)"
+            )
+        return self.sci_ports[letter]
 
     def spi(self, letter: str) -> SpiMaster:
         letter = self.spec.spi_port(letter)
@@ -65,5 +81,6 @@ class Board:
         return {
             "board": self.spec.part, "cpu": self.cpu.report(),
             "can": {letter: ctrl.report() for letter, ctrl in self.can.items()},
+            "sci": {letter: sci.report() for letter, sci in self.sci_ports.items()},
             "adc_conversions": self.adc.conversions,
         }

@@ -1,0 +1,113 @@
+"""Serial links (UART, 8N1) carried by the kernel, with byte timing at the link's baud rate.
+
+Every endpoint on a link has its own transmit wire (full duplex): its bytes leave one after
+the other, each taking 10 bit times (start, 8 data, stop bit), ``round(1e10 / baud)`` ns
+(86,806 ns at 115200 baud), from when it was written or when the previous byte ended. A byte is
+delivered to the link's other endpoints at the end of its stop bit, and confirmed to its sender
+at the same moment (``FLAG_OWN``), which is how a UART's transmit FIFO level and the pyserial
+handler's write credit are known. Records: the link's index is ``SERIAL_BASE + n``; one byte a
+record, in the first data byte.
+"""
+
+from __future__ import annotations
+
+import heapq
+import re
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from bench.bus import protocol as p
+from bench.bus.peer import Peer, Port
+from bench.errors import ConfigError, ProtocolError
+
+SERIAL_BASE = 0x8000
+BITS_PER_BYTE = 10  # 8N1
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
+
+
+@dataclass(frozen=True)
+class SerialSpec:
+    """A serial link: ``gui:115200``."""
+
+    name: str
+    baud: int = 115_200
+
+    def __post_init__(self) -> None:
+        if not _NAME.fullmatch(self.name):
+            raise ConfigError(f"serial link name {self.name!r}: letters, digits, '.', '_', '-'")
+        if not 300 <= self.baud <= 12_000_000:
+            raise ConfigError(f"serial link {self.name}: baud {self.baud} is outside 300..12M")
+
+    @classmethod
+    def parse(cls, text: str) -> SerialSpec:
+        name, sep, baud = text.partition(":")
+        if not sep:
+            return cls(name)
+        try:
+            return cls(name, int(baud))
+        except ValueError:
+            raise ConfigError(
+                f"serial link {text!r}: baud {baud!r} is not a whole number"
+            ) from None
+
+
+class SerialLinks:
+    def __init__(self, specs: list[SerialSpec]) -> None:
+        self.specs = specs
+        self.by_name = {spec.name: n for n, spec in enumerate(specs)}
+        self.byte_ns = [(BITS_PER_BYTE * 10**9 + s.baud // 2) // s.baud for s in specs]
+        self.endpoints: list[list[tuple[Peer, Port]]] = [[] for _ in specs]
+        self.tx_free: dict[tuple[int, Peer], int] = {}
+        # (end of stop bit, sender name, sender seq, link, sender, byte)
+        self._due: list[tuple[int, str, int, int, Peer, int]] = []
+        self.bytes_carried = [0] * len(specs)
+
+    def open(self, peer: Peer, name: str, tx_queue: int) -> tuple[int, int] | None:
+        """Attach ``peer``; (record index, baud), or None if there is no such link."""
+        n = self.by_name.get(name)
+        if n is None:
+            return None
+        port = Port(SERIAL_BASE + n, False, tx_queue)
+        peer.ports[SERIAL_BASE + n] = port
+        self.endpoints[n].append((peer, port))
+        return SERIAL_BASE + n, self.specs[n].baud
+
+    def write(self, peer: Peer, port: Port, release: int, dlc: int, data: bytes) -> None:
+        n = port.line - SERIAL_BASE
+        if not 1 <= dlc <= 8:
+            raise ProtocolError(f"a serial record carries 1..8 bytes, not {dlc}")
+        for byte in data[:dlc]:
+            port.in_flight += 1
+            if port.in_flight > port.tx_queue:
+                raise ProtocolError(f"more than {port.tx_queue} bytes in its transmit queue")
+            start = max(release, self.tx_free.get((n, peer), 0))
+            end = start + self.byte_ns[n]
+            self.tx_free[(n, peer)] = end
+            peer.seq += 1
+            heapq.heappush(self._due, (end, peer.name, peer.seq, n, peer, byte))
+
+    def next_event(self) -> int | None:
+        return self._due[0][0] if self._due else None
+
+    def deliver_due(self, now: int, notify: Callable[[Peer, bytes], None]) -> None:
+        due = self._due
+        while due and due[0][0] <= now:
+            end, _, _, n, sender, byte = heapq.heappop(due)
+            self.bytes_carried[n] += 1
+            data = bytes((byte,))
+            for peer, port in self.endpoints[n]:
+                if peer.gone:
+                    continue
+                own = peer is sender
+                if own:
+                    port.in_flight -= 1
+                record = p.pack_record(SERIAL_BASE + n, end, 0, p.FLAG_OWN if own else 0, 1, data)
+                notify(peer, record)
+
+    def forget(self, peer: Peer) -> None:
+        for n, endpoints in enumerate(self.endpoints):
+            self.endpoints[n] = [(q, port) for q, port in endpoints if q is not peer]
+
+    def report(self) -> dict[str, dict[str, int]]:
+        return {spec.name: {"baud": spec.baud, "bytes": self.bytes_carried[n]}
+                for n, spec in enumerate(self.specs)}

@@ -1,0 +1,69 @@
+"""``hil-bench serial-pty``: a pseudo-terminal bridged to one of the kernel's serial links,
+so any terminal tool (``picocom``, ``screen``, a GUI) can talk to an emulated board's UART."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import select
+import signal
+import sys
+import tty
+from types import FrameType
+from typing import Any
+
+import serial
+
+READY_PREFIX = "hil-bench serial-pty: "
+
+
+def add_parser(commands: Any) -> None:
+    parser = commands.add_parser("serial-pty",
+                                 help="bridge a pty (/dev/pts/N) to a serial link of the kernel")
+    parser.add_argument("--link", required=True, help="the serial link, e.g. gui")
+    parser.add_argument("--socket", help="kernel socket (default: $HIL_BENCH_SOCKET)")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    url = f"simserial://{args.link}" + (f"?socket={args.socket}" if args.socket else "")
+    try:
+        port = serial.serial_for_url(url, timeout=0)
+    except serial.SerialException as exc:
+        print(f"hil-bench serial-pty: error: {exc}", file=sys.stderr)
+        return 2
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    stopping: list[bool] = []
+    told: list[bool] = []
+
+    def stop(_signum: int, _frame: FrameType | None) -> None:
+        stopping.append(True)
+
+    signal.signal(signal.SIGTERM, stop)
+    signal.signal(signal.SIGINT, stop)
+    print(f"{READY_PREFIX}{os.ttyname(slave)} <-> serial link {args.link}", flush=True)
+    try:
+        while not stopping:  # the pty stays open after the run ends, until SIGINT/SIGTERM
+            watched = [master] if port.ended else [port.fileno(), master]
+            try:
+                ready, _, _ = select.select(watched, [], [], 0.5)
+            except InterruptedError:
+                continue
+            if not port.ended and port.fileno() in ready:
+                data = port.read(port.in_waiting)
+                if data:
+                    os.write(master, data)
+            if master in ready:
+                data = os.read(master, 4096)
+                if not port.ended:
+                    port.write(data)
+            if port.ended and not told:
+                told.append(True)
+                print(f"serial link {args.link}: {port.ended}; the pty stays open, bytes written "
+                      "to it now go nowhere", file=sys.stderr, flush=True)
+    finally:
+        port.close()
+        os.close(master)
+        os.close(slave)
+    return 0

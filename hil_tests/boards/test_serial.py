@@ -1,0 +1,98 @@
+"""Serial links: byte timing at the baud rate, pyserial on simserial:// and on a pty, and the
+SCI's 16-level FIFOs with overrun and framing errors."""
+
+from __future__ import annotations
+
+import serial
+
+import bench  # noqa: F401 - registers simserial://
+from bench.bus.participant import Participant, SerialEndpoint
+from bench.cli.serial_pty_cmd import READY_PREFIX
+from bench.procs import Child
+from firmware_emulators.boards import F28335, Board
+from hil_tests.conftest import KernelFactory
+from hil_tests.helpers import US, ParticipantThread
+
+BYTE_NS = 86_806  # 10 bits at 115200 baud, rounded to the nanosecond
+BURST = bytes(range(0x20, 0x60))  # 64 bytes
+
+
+def test_a_burst_takes_its_bytes_time_and_reaches_pyserial_and_a_pty(
+    start_kernel: KernelFactory,
+) -> None:
+    kernel = start_kernel(participants=2, until_ns=20_000 * US, serial=["gui:115200"])
+    sock = str(kernel.socket_path)
+    bridge = Child.python("serial-pty", ["-m", "bench", "serial-pty", "--link", "gui",
+                                         "--socket", sock])
+    try:
+        pty_path = bridge.wait_for_line(READY_PREFIX, 30)[len(READY_PREFIX):].split()[0]
+        with serial.serial_for_url(f"simserial://gui?socket={sock}", timeout=10) as url_port, \
+                serial.Serial(pty_path, timeout=10) as pty_port:
+            got: list[tuple[int, int]] = []
+
+            def board(node: Participant) -> None:
+                uart = node.serial("gui")
+                node.call_at(1000 * US, lambda: uart.write(BURST))
+
+            def listener(node: Participant) -> None:
+                node.serial("gui").on_byte = lambda t, b: got.append((t, b))
+
+            threads = [ParticipantThread("board", kernel.socket_path, board),
+                       ParticipantThread("listener", kernel.socket_path, listener)]
+            for thread in threads:
+                thread.join()
+            assert url_port.read(64) == BURST
+            assert pty_port.read(64) == BURST
+    finally:
+        bridge.stop()
+    assert bytes(b for _, b in got) == BURST
+    assert [t for t, _ in got] == [1000 * US + (k + 1) * BYTE_NS for k in range(64)]
+    assert got[-1][0] - 1000 * US == 64 * BYTE_NS  # 64 x 86.8 us
+    assert kernel.report()["serial"] == {"gui": {"baud": 115200, "bytes": 64}}
+
+
+def test_host_writes_reach_the_board_through_pyserial(start_kernel: KernelFactory) -> None:
+    kernel = start_kernel(participants=1, until_ns=50_000 * US, serial=["gui:115200"])
+    sock = str(kernel.socket_path)
+    received: list[tuple[int, int]] = []
+    with serial.serial_for_url(f"simserial://gui?socket={sock}", timeout=10) as host:
+        host.write(b"start\n")  # before bus time starts: leaves at t = 0
+
+        def board(node: Participant) -> None:
+            node.serial("gui").on_byte = lambda t, b: received.append((t, b))
+
+        ParticipantThread("board", kernel.socket_path, board).join()
+    assert bytes(b for _, b in received) == b"start\n"
+    assert [t for t, _ in received] == [(k + 1) * BYTE_NS for k in range(6)]
+
+
+def test_sci_fifos_overrun_and_framing_errors(start_kernel: KernelFactory) -> None:
+    kernel = start_kernel(participants=2, until_ns=10_000 * US, serial=["gui:115200"])
+    boards: list[Board] = []
+    host_side: list[SerialEndpoint] = []
+
+    def board(node: Participant) -> None:
+        hardware = Board(F28335, node, {}, sci_links={"A": "gui"})
+        sci = hardware.sci("A")
+        # A 64-byte message: only 16 fit the transmit FIFO at once.
+        node.call_at(0, lambda: accepted.append(sci.write(BURST)))
+        boards.append(hardware)
+
+    def host(node: Participant) -> None:
+        uart = node.serial("gui")
+        host_side.append(uart)
+        node.call_at(0, lambda: uart.write(bytes(40)))  # the board never reads: overrun
+
+    accepted: list[int] = []
+    threads = [ParticipantThread("board", kernel.socket_path, board),
+               ParticipantThread("host", kernel.socket_path, host)]
+    for thread in threads:
+        thread.join()
+    sci = boards[0].sci("A")
+    assert accepted == [16]
+    assert len(sci.rx) == 16 and sci.overruns == 24 and sci.framing_errors == 0
+    assert [b for _, b in host_side[0].received] == list(BURST[:16])
+
+    sci.configure(9600)  # a wrong baud rate garbles every byte
+    sci._on_byte(0, 0x55)
+    assert sci.framing_errors == 1 and len(sci.rx) == 16
