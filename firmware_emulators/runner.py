@@ -5,23 +5,30 @@ exits with code 3; the kernel reports it gone and the rest of the network runs o
 from __future__ import annotations
 
 import json
+import signal
 import sys
 import traceback
 from pathlib import Path
 
 from bench.bus.participant import Participant
+from bench.errors import ConfigError
 from firmware_emulators.boards.board import Board
-from firmware_emulators.boards.spec import board_spec
-from firmware_emulators.firmware import load_firmware
+from firmware_emulators.boards.spec import BoardSpec, board_spec
+from firmware_emulators.firmware import Setup, load_firmware
+from firmware_emulators.realtime import WallClockNode
 
 FIRMWARE_CRASH = 3
 
 
 def run_board(board: str, firmware: str, can_lines: dict[str, str], name: str, node_id: int,
               params: dict[str, str], seed: int, socket: str | None = None,
-              report: Path | None = None, sci_links: dict[str, str] | None = None) -> int:
+              report: Path | None = None, sci_links: dict[str, str] | None = None,
+              duration_s: float | None = None) -> int:
     spec = board_spec(board)
     setup = load_firmware(firmware)
+    if any(":" in line for line in can_lines.values()):
+        return run_on_real_bus(spec, setup, firmware, can_lines, name, node_id, params, seed,
+                               report, duration_s)
     with Participant(name, socket) as node:
         hardware = Board(spec, node, can_lines, seed, {**params, "node_id": str(node_id)},
                          sci_links)
@@ -35,4 +42,35 @@ def run_board(board: str, firmware: str, can_lines: dict[str, str], name: str, n
             return FIRMWARE_CRASH
         if report is not None:
             report.write_text(json.dumps(hardware.report(), indent=2))
+    return 0
+
+
+def run_on_real_bus(spec: BoardSpec, setup: Setup, firmware: str, can_lines: dict[str, str],
+                    name: str, node_id: int, params: dict[str, str], seed: int,
+                    report: Path | None, duration_s: float | None) -> int:
+    """Real time on python-can buses (``A=socketcan:vcan0``): until SIGINT/SIGTERM or
+    ``duration_s``."""
+    if not all(":" in line for line in can_lines.values()):
+        raise ConfigError("--can: give every module a real bus (INTERFACE:CHANNEL) or none; "
+                          "mixing the kernel's lines with real buses is not supported")
+    stopping: list[int] = []
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda sig, _frame: stopping.append(sig))
+    node = WallClockNode(name)
+    try:
+        hardware = Board(spec, node, can_lines, seed, {**params, "node_id": str(node_id)})
+        setup(hardware)
+        print(f"board {name} ({spec.part}) runs in real time on "
+              f"{', '.join(sorted(can_lines.values()))}", flush=True)
+        try:
+            node.run(duration_s, lambda: bool(stopping))
+        except Exception:  # firmware is user code: report it whole
+            print(f"board {name} ({spec.part}): firmware {firmware!r} raised at "
+                  f"{node.now / 1e9:.6f} s\n{traceback.format_exc()}", file=sys.stderr,
+                  flush=True)
+            return FIRMWARE_CRASH
+        if report is not None:
+            report.write_text(json.dumps(hardware.report(), indent=2))
+    finally:
+        node.close()
     return 0

@@ -16,7 +16,8 @@ def add_parser(commands: Any) -> None:
     parser.add_argument("--board", required=True, help="f28335 or f28379d")
     parser.add_argument("--firmware", required=True, help="a firmware app, e.g. sampler")
     parser.add_argument("--can", action="append", default=[], metavar="MODULE=LINE",
-                        help="attach a CAN module to a line, e.g. A=palexo.left")
+                        help="attach a CAN module to a kernel line (A=palexo.left) or, in real "
+                        "time, to any python-can bus (A=socketcan:vcan0)")
     parser.add_argument("--sci", action="append", default=[], metavar="PORT=LINK",
                         help="attach an SCI to a serial link, e.g. A=gui")
     parser.add_argument("--node-id", type=int, default=1)
@@ -25,6 +26,8 @@ def add_parser(commands: Any) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--socket", help="kernel socket (default: $HIL_BENCH_SOCKET)")
     parser.add_argument("--report", type=Path, help="write the board's counters as JSON")
+    parser.add_argument("--duration", type=float, metavar="SECONDS",
+                        help="real-time runs on a real bus (A=socketcan:vcan0): stop after this")
     parser.set_defaults(run=run)
 
 
@@ -42,11 +45,10 @@ def run(args: argparse.Namespace) -> int:
     from firmware_emulators.runner import run_board
 
     can_lines = pairs(args.can, "--can")
-    if any(":" in line for line in can_lines.values()):
-        raise ConfigError("--can MODULE=INTERFACE:CHANNEL (a real python-can bus) needs the "
-                          "real-time board driver, which is not built yet; use a simcan line")
+    if args.duration is not None and args.duration <= 0:
+        raise ConfigError("--duration must be a positive number of seconds")
     return run_board(
         args.board, args.firmware, can_lines, args.name or f"{args.board}-{args.node_id}",
         args.node_id, pairs(args.param, "--param"), args.seed, args.socket, args.report,
-        pairs(args.sci, "--sci"),
+        pairs(args.sci, "--sci"), args.duration,
     )

@@ -12,15 +12,15 @@ import random
 from collections.abc import Callable
 from typing import Any
 
-from bench.bus.participant import Participant
 from firmware_emulators.boards.spec import BoardSpec, PeripheralError
 from firmware_emulators.hal import Adc, CanController, Cpu, Gpio, Inputs, Outputs, SpiMaster
 from firmware_emulators.hal.cpu import Cost, Isr
+from firmware_emulators.hal.node import Node
 from firmware_emulators.hal.sci import Sci
 
 
 class Board:
-    def __init__(self, spec: BoardSpec, node: Participant, can_lines: dict[str, str],
+    def __init__(self, spec: BoardSpec, node: Node, can_lines: dict[str, str],
                  seed: int = 0, params: dict[str, str] | None = None,
                  sci_links: dict[str, str] | None = None) -> None:
         self.spec = spec

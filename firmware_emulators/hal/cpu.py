@@ -17,8 +17,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from bench.bus.participant import Participant
 from bench.errors import ConfigError
+from firmware_emulators.hal.node import Node
 
 Cost = int | Callable[[], int]
 Output = Callable[[int], None]  # called with the bus time at which the output leaves
@@ -44,7 +44,7 @@ class Isr:
 class Cpu:
     """The execution-time model of one core at ``clock_hz``."""
 
-    def __init__(self, node: Participant, clock_hz: int, timers: int = 3) -> None:
+    def __init__(self, node: Node, clock_hz: int, timers: int = 3) -> None:
         self.node = node
         self.clock_hz = clock_hz
         self.max_timers = timers

@@ -7,14 +7,15 @@ bus time they were written at, for the plant to read.
 
 from __future__ import annotations
 
-from bench.bus.participant import Participant, SignalIn, SignalOut
+from bench.bus.participant import SignalIn, SignalOut
 from bench.errors import ConfigError
+from firmware_emulators.hal.node import Node
 
 
 class Inputs:
     """Values set locally (tests, ``--param``) or bound to the plant's I/O signals."""
 
-    def __init__(self, node: Participant | None = None) -> None:
+    def __init__(self, node: Node | None = None) -> None:
         self.node = node
         self._values: dict[str, float] = {}
         self._bound: dict[str, SignalIn] = {}
@@ -44,7 +45,7 @@ class Inputs:
 class Outputs:
     """Values the board writes, with their bus times; published as I/O signals when bound."""
 
-    def __init__(self, node: Participant | None = None) -> None:
+    def __init__(self, node: Node | None = None) -> None:
         self.node = node
         self.values: dict[str, float] = {}
         self.history: list[tuple[int, str, float]] = []

@@ -1,0 +1,80 @@
+"""A board on a real python-can bus in real time (statistical timing bounds only)."""
+
+from __future__ import annotations
+
+import os
+import statistics
+import subprocess
+import sys
+import threading
+
+import can
+import pytest
+
+from firmware_emulators.boards import F28335, Board
+from firmware_emulators.firmware.sampler import setup as sampler
+from firmware_emulators.realtime import WallClockNode
+
+
+def run_board_on(channel_spec: str, observer: can.BusABC, seconds: float) -> list[can.Message]:
+    node = WallClockNode("rt-board")
+    board = Board(F28335, node, {"A": channel_spec}, params={"node_id": "1"})
+    sampler(board)
+    frames: list[can.Message] = []
+    stop = threading.Event()
+
+    def collect() -> None:
+        while not stop.is_set():
+            msg = observer.recv(0.05)
+            if msg is not None:
+                frames.append(msg)
+
+    collector = threading.Thread(target=collect, daemon=True)
+    collector.start()
+    try:
+        node.run(seconds)
+    finally:
+        node.close()
+        stop.set()
+        collector.join(5)
+    return frames
+
+
+@pytest.mark.realtime
+def test_a_board_on_a_python_can_virtual_bus_keeps_its_period() -> None:
+    with can.Bus(interface="virtual", channel="hil-rt-test") as observer:
+        frames = run_board_on("virtual:hil-rt-test", observer, 1.0)
+    assert {m.arbitration_id for m in frames} == {0x181}
+    assert 230 <= len(frames) <= 250  # 250 Hz for 1 s, first ISR at 4 ms
+    periods = [b.timestamp - a.timestamp for a, b in zip(frames, frames[1:], strict=False)]
+    assert statistics.median(periods) == pytest.approx(0.004, abs=0.0005)
+    jitter = sorted(abs(x - 0.004) for x in periods)
+    assert jitter[int(len(jitter) * 0.99)] < 0.004  # p99 within one period on a loaded CI box
+    counters = [m.data[5] for m in frames]
+    assert all((b - a) % 256 == 1 for a, b in zip(counters, counters[1:], strict=False))
+
+
+@pytest.mark.vcan
+@pytest.mark.skipif(not os.path.exists("/sys/class/net/vcan0"),
+                    reason="needs a vcan0 interface; this machine's kernel has no SocketCAN "
+                    "(CONFIG_CAN is not set). The virtual-bus test covers the same code path.")
+def test_a_board_on_socketcan_vcan0() -> None:
+    with can.Bus(interface="socketcan", channel="vcan0") as observer:
+        frames = run_board_on("socketcan:vcan0", observer, 0.5)
+    assert len(frames) > 100 and {m.arbitration_id for m in frames} == {0x181}
+
+
+def test_emulate_on_a_real_bus_runs_and_reports_bad_interfaces() -> None:
+    done = subprocess.run(
+        [sys.executable, "-m", "firmware_emulators", "--board", "f28335", "--firmware",
+         "sampler", "--can", "A=virtual:lonely", "--duration", "0.2"],
+        capture_output=True, text=True, timeout=60,
+    )
+    assert done.returncode == 0 and "runs in real time on virtual:lonely" in done.stdout
+    bad = subprocess.run(
+        [sys.executable, "-m", "firmware_emulators", "--board", "f28335", "--firmware",
+         "sampler", "--can", "A=nosuchinterface:x", "--duration", "0.2"],
+        capture_output=True, text=True, timeout=60,
+    )
+    assert bad.returncode == 2 and "cannot open python-can bus" in bad.stderr
+    assert "Traceback" not in bad.stderr
