@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import os
 import statistics
 import subprocess
@@ -46,12 +47,12 @@ def test_a_board_on_a_python_can_virtual_bus_keeps_its_period() -> None:
         frames = run_board_on("virtual:hil-rt-test", observer, 1.0)
     assert {m.arbitration_id for m in frames} == {0x181}
     assert 230 <= len(frames) <= 250  # 250 Hz for 1 s, first ISR at 4 ms
-    periods = [b.timestamp - a.timestamp for a, b in zip(frames, frames[1:], strict=False)]
+    periods = [b.timestamp - a.timestamp for a, b in itertools.pairwise(frames)]
     assert statistics.median(periods) == pytest.approx(0.004, abs=0.0005)
     jitter = sorted(abs(x - 0.004) for x in periods)
     assert jitter[int(len(jitter) * 0.99)] < 0.004  # p99 within one period on a loaded CI box
     counters = [m.data[5] for m in frames]
-    assert all((b - a) % 256 == 1 for a, b in zip(counters, counters[1:], strict=False))
+    assert all((b - a) % 256 == 1 for a, b in itertools.pairwise(counters))
 
 
 @pytest.mark.vcan
