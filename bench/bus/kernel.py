@@ -358,8 +358,13 @@ class Kernel(Server):
             port = peer.ports.get(line)
             if port is None:
                 raise ProtocolError(f"frame for line index {line}, which it has not opened")
+            if asked == p.NOW or (asked < release_now and not peer.timed):
+                release = release_now  # untimed: the current bus time
+            elif asked < self.now:
+                raise ProtocolError(f"frame released at {asked} ns, before bus time {self.now}")
+            else:
+                release = asked
             if line >= SERIAL_BASE:
-                release = release_now if asked == p.NOW or asked < release_now else asked
                 self.serial.write(peer, port, release, dlc, bytes(data))
                 continue
             extended = bool(flags & p.FLAG_EXTENDED)
@@ -367,12 +372,6 @@ class Kernel(Server):
                 29 if extended else 11
             ):
                 raise ProtocolError(f"invalid frame: ID 0x{can_id:X}, flags 0x{flags:X}, DLC {dlc}")
-            if asked == p.NOW or (asked < release_now and not peer.timed):
-                release = release_now
-            elif asked < self.now:
-                raise ProtocolError(f"frame released at {asked} ns, before bus time {self.now}")
-            else:
-                release = asked
             port.in_flight += 1
             if port.in_flight > port.tx_queue:
                 raise ProtocolError(f"more than {port.tx_queue} frames in its transmit queue")

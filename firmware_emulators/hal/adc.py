@@ -12,6 +12,7 @@ import random
 from collections.abc import Callable
 
 from bench.errors import ConfigError
+from firmware_emulators.hal.cpu import Isr
 from firmware_emulators.hal.pins import Inputs
 
 Source = str | Callable[[int], float]
@@ -36,6 +37,11 @@ class Adc:
                 f"{channel}"
             )
         self.sources[channel] = source
+
+    def trigger_on(self, isr: Isr) -> None:
+        """Convert at every trigger of ``isr``'s timer (a timer start-of-conversion): at the
+        timer event itself, even when the CPU runs the ISR later."""
+        isr.triggers.append(self.sample)
 
     def code(self, volts: float) -> int:
         """The conversion of ``volts``, with the configured noise."""

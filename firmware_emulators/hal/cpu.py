@@ -15,7 +15,7 @@ can only be set once.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from bench.errors import ConfigError
 from firmware_emulators.hal.node import Node
@@ -38,6 +38,9 @@ class Isr:
     overruns: int = 0
     lost: int = 0
     pending: bool = False  # triggered, waiting for the CPU (its interrupt flag is set)
+    # Hardware started by the timer event itself (an ADC start of conversion), at the trigger
+    # instant, whether or not the CPU is free to run the ISR.
+    triggers: list[Callable[[int], None]] = field(default_factory=list)
     worst_ns: int = 0
 
 
@@ -72,6 +75,8 @@ class Cpu:
 
     def interrupt(self, isr: Isr) -> None:
         """The interrupt of ``isr`` fires now: run it now, or when the CPU becomes free."""
+        for trigger in isr.triggers:
+            trigger(self.node.now)
         if isr.pending:
             isr.lost += 1  # its flag is still set from the previous trigger: this one is lost
             return

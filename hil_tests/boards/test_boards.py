@@ -116,3 +116,35 @@ def test_a_crashing_firmware_is_reported_and_the_network_goes_on(
     assert [d["name"] for d in kernel.report()["departures"]] == ["bad"]
     late = {m.arbitration_id for m in frames if m.timestamp > 0.05}
     assert late == {0x182}  # the good board's frames go on to the end
+
+
+def test_timer_triggered_adc_and_gpio_act_at_their_hardware_times(
+    start_kernel: KernelFactory,
+) -> None:
+    kernel = start_kernel(participants=1, until_ns=20_000 * US)
+    seen: list[tuple[int, int, bool]] = []
+    boards: list[Board] = []
+
+    def setup(node: Participant) -> None:
+        board = Board(F28335, node, {})
+        board.adc.connect(2, lambda t: t / 1e9 * 100)  # 0.1 V per millisecond
+        board.inputs.set("shoe.contact", 1.0)
+        board.gpio.connect(17, "shoe.contact")
+        board.gpio.connect(40, "motor.enable")
+
+        def isr() -> None:  # 3 ms of work every 4 ms, behind a 1 ms ISR that runs first
+            seen.append((node.now, board.adc.results[2], board.gpio.read(17)))
+            board.gpio.write(40, True)
+
+        board.timer("busy", 4_000_000, lambda: None, 150_000, first_ns=0)  # 1 ms
+        control = board.timer("control", 4_000_000, isr, 450_000, first_ns=0)  # 3 ms
+        board.adc.trigger_on(control)
+        boards.append(board)
+
+    ParticipantThread("board", kernel.socket_path, setup).join()
+    # The ADC converts at the timer event (t = 4k ms), the ISR body runs when the CPU is free.
+    assert seen[:2] == [(1_000_000, 0, True), (5_000_000, round(0.4 / 3.0 * 4095), True)]
+    writes = boards[0].outputs.history[:2]  # at the end of each ISR
+    assert writes == [(4_000_000, "motor.enable", 1.0), (8_000_000, "motor.enable", 1.0)]
+    assert boards[0].cpu.load == pytest.approx(1.0, abs=0.01)
+    assert [isr.overruns for isr in boards[0].cpu.timers] == [0, 0]  # just fits

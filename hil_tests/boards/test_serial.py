@@ -3,6 +3,7 @@ SCI's 16-level FIFOs with overrun and framing errors."""
 
 from __future__ import annotations
 
+import pytest
 import serial
 
 import bench  # noqa: F401 - registers simserial://
@@ -17,10 +18,12 @@ BYTE_NS = 86_806  # 10 bits at 115200 baud, rounded to the nanosecond
 BURST = bytes(range(0x20, 0x60))  # 64 bytes
 
 
+@pytest.mark.parametrize("clock", ["virtual", "realtime"])
 def test_a_burst_takes_its_bytes_time_and_reaches_pyserial_and_a_pty(
-    start_kernel: KernelFactory,
+    start_kernel: KernelFactory, clock: str
 ) -> None:
-    kernel = start_kernel(participants=2, until_ns=20_000 * US, serial=["gui:115200"])
+    kernel = start_kernel(participants=2, until_ns=20_000 * US, serial=["gui:115200"],
+                          clock=clock)
     sock = str(kernel.socket_path)
     bridge = Child.python("serial-pty", ["-m", "bench", "serial-pty", "--link", "gui",
                                          "--socket", sock])
