@@ -40,7 +40,7 @@ class Isr:
     pending: bool = False  # triggered, waiting for the CPU (its interrupt flag is set)
     # Hardware started by the timer event itself (an ADC start of conversion), at the trigger
     # instant, whether or not the CPU is free to run the ISR.
-    triggers: list[Callable[[int], None]] = field(default_factory=list)
+    triggers: list[Callable[[int], object]] = field(default_factory=list)
     worst_ns: int = 0
 
 
