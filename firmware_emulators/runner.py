@@ -8,6 +8,7 @@ import json
 import signal
 import sys
 import traceback
+from collections.abc import Callable
 from pathlib import Path
 
 from bench.bus.participant import Participant
@@ -33,15 +34,21 @@ def run_board(board: str, firmware: str, can_lines: dict[str, str], name: str, n
         hardware = Board(spec, node, can_lines, seed, {**params, "node_id": str(node_id)},
                          sci_links)
         setup(hardware)
-        try:
-            node.run()
-        except Exception:  # firmware is user code: report it whole, the network goes on
-            print(f"board {name} ({spec.part}): firmware {firmware!r} raised at bus time "
-                  f"{node.now / 1e9:.6f} s\n{traceback.format_exc()}", file=sys.stderr,
-                  flush=True)
-            return FIRMWARE_CRASH
-        if report is not None:
-            report.write_text(json.dumps(hardware.report(), indent=2))
+        return serve(hardware, firmware, node.run, report)
+
+
+def serve(hardware: Board, firmware: str, run: Callable[[], object],
+          report: Path | None) -> int:
+    """Run the board's loop; a firmware exception is reported whole, with the bus time."""
+    try:
+        run()
+    except Exception:  # firmware is user code: report it whole, the network goes on
+        print(f"board {hardware.name} ({hardware.spec.part}): firmware {firmware!r} raised at "
+              f"bus time {hardware.node.now / 1e9:.6f} s\n{traceback.format_exc()}",
+              file=sys.stderr, flush=True)
+        return FIRMWARE_CRASH
+    if report is not None:
+        report.write_text(json.dumps(hardware.report(), indent=2))
     return 0
 
 
@@ -62,15 +69,7 @@ def run_on_real_bus(spec: BoardSpec, setup: Setup, firmware: str, can_lines: dic
         setup(hardware)
         print(f"board {name} ({spec.part}) runs in real time on "
               f"{', '.join(sorted(can_lines.values()))}", flush=True)
-        try:
-            node.run(duration_s, lambda: bool(stopping))
-        except Exception:  # firmware is user code: report it whole
-            print(f"board {name} ({spec.part}): firmware {firmware!r} raised at "
-                  f"{node.now / 1e9:.6f} s\n{traceback.format_exc()}", file=sys.stderr,
-                  flush=True)
-            return FIRMWARE_CRASH
-        if report is not None:
-            report.write_text(json.dumps(hardware.report(), indent=2))
+        return serve(hardware, firmware, lambda: node.run(duration_s, lambda: bool(stopping)),
+                     report)
     finally:
         node.close()
-    return 0
