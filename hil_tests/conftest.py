@@ -31,13 +31,10 @@ def no_leftover_processes() -> Iterator[None]:
 
 
 def bench_sockets(tmp_path: Path) -> set[Path]:
-    """Socket files in the bench's temporary directories (``hil-*`` in the system temporary
-    directory) and anywhere in the test's own ``tmp_path``."""
-    found = {p for p in tmp_path.rglob("*") if p.is_socket()}
-    for directory in Path(tempfile.gettempdir()).glob("hil-*"):
-        if directory.is_dir():
-            found |= {p for p in directory.rglob("*") if p.is_socket()}
-    return found
+    """Socket files anywhere in the test's own ``tmp_path`` (demo networks run there; kernels
+    started by ``start_kernel`` use ``socket_dir``, which checks itself). The shared system
+    temporary directory is not scanned: another test run on the machine may own sockets there."""
+    return {p for p in tmp_path.rglob("*") if p.is_socket()}
 
 
 @pytest.fixture(autouse=True)
