@@ -58,7 +58,7 @@ def test_untimed_frames_are_stamped_with_wall_paced_bus_time(start_kernel: Kerne
             msg = rx.recv(10)
             assert msg is not None
             stamps.append(msg.timestamp)
-            time.sleep(0.01)
+            time.sleep(0.01)  # the stimulus: wall time passing between two sends
     gaps = sorted(b - a for a, b in itertools.pairwise(stamps))
     median_gap = gaps[len(gaps) // 2]
     assert 0.009 <= median_gap <= 0.1  # bus time moved with the wall clock between sends
