@@ -1,0 +1,77 @@
+"""``hil-bench busload`` on DBC files: the table, the exit code, and bad input."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import cantools
+from cantools.database import Database, Message, Signal
+
+from bench.timing.busload import bus_load
+
+DEMO = Path(__file__).resolve().parents[2] / "dbc" / "demo.dbc"
+
+
+def busload(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "bench", "busload", *args],
+                          capture_output=True, text=True, timeout=60,
+                          env={**os.environ, "COLUMNS": "200"})
+
+
+def small_dbc(tmp_path: Path) -> Path:
+    signal = [Signal("Value", start=0, length=8)]
+    db = Database(messages=[
+        Message(frame_id=0x100, name="Fast", length=8, signals=signal, cycle_time=2),
+        Message(frame_id=0x200, name="Slow", length=2, signals=signal, cycle_time=10),
+        Message(frame_id=0x300, name="Event", length=1, signals=signal),
+    ])
+    path = tmp_path / "small.dbc"
+    path.write_text(db.as_dbc_string())
+    return path
+
+
+def test_a_schedulable_dbc_prints_its_table_and_exits_0(tmp_path: Path) -> None:
+    path = small_dbc(tmp_path)
+    done = busload(str(path))
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "Fast" in done.stdout and "0x100" in done.stdout and "Event" in done.stdout
+    result = bus_load(path)
+    fast, slow = result.results
+    assert (fast.wcet_ns, slow.wcet_ns) == (135_000, 75_000)  # worst-case bits at 1 us
+    assert fast.response_ns == 75_000 + 135_000  # blocked once by Slow, then on the wire
+    # Slow: blocked by the event frame (65 us), then Fast may come first (135 us).
+    assert slow.response_ns == 65_000 + 135_000 + 75_000
+    assert round(result.load, 6) == round(135 / 2000 + 75 / 10000, 6)
+    assert result.event_messages == ["Event"]
+
+
+def test_the_overloaded_demo_network_is_flagged_and_exits_1() -> None:
+    # 32 frames of 8 bytes every 4 ms: 108 % at worst-case stuffing (92 % as actually stuffed).
+    done = busload(str(DEMO))
+    assert done.returncode == 1
+    assert "can miss their deadline" in done.stdout and "Node15_Msg2" in done.stdout
+    result = bus_load(DEMO)
+    assert round(result.load, 3) == round(32 * 135 / 4000, 3)
+
+
+def test_jitter_makes_a_tight_message_miss(tmp_path: Path) -> None:
+    path = small_dbc(tmp_path)
+    assert busload(str(path), "--jitter", "Slow=9800").returncode == 1
+
+
+def test_bad_input_gives_one_line(tmp_path: Path) -> None:
+    broken = tmp_path / "broken.dbc"
+    broken.write_text("BO_ not a message\n")
+    for args, needle in [
+        ([str(broken)], "is not a valid DBC file"),
+        ([str(tmp_path / "missing.dbc")], "no DBC file at"),
+        ([str(small_dbc(tmp_path)), "--jitter", "Nope=5"], "unknown messages: Nope"),
+        ([str(small_dbc(tmp_path)), "--bitrate", "2000000"], "5000..1000000"),
+    ]:
+        done = busload(*args)
+        assert done.returncode == 2 and needle in done.stderr, done.stderr
+        assert "Traceback" not in done.stderr
+    assert cantools.database.load_file(str(DEMO), strict=True).messages
