@@ -11,9 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import cantools
-
 from bench.errors import ConfigError
+from bench.host.dbc import load_dbc
 from bench.timing.response_time import MessageTiming, ResponseTime, analyse, line_load
 
 NS_PER_MS = 1_000_000
@@ -33,18 +32,6 @@ class BusLoad:
     @property
     def misses(self) -> list[ResponseTime]:
         return [r for r in self.results if r.misses_deadline]
-
-
-def load_dbc(path: Path) -> cantools.database.can.Database:
-    try:
-        db = cantools.database.load_file(str(path), strict=True)
-    except FileNotFoundError:
-        raise ConfigError(f"no DBC file at {path}") from None
-    except Exception as exc:  # cantools raises many types for a malformed file
-        raise ConfigError(f"{path} is not a valid DBC file: {exc}") from exc
-    if not isinstance(db, cantools.database.can.Database):
-        raise ConfigError(f"{path} is not a CAN database")
-    return db
 
 
 def bus_load(path: Path, bitrate: int = 1_000_000,
