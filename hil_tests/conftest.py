@@ -11,10 +11,9 @@ from pathlib import Path
 import psutil
 import pytest
 
-from bench.bus.config import KernelConfig, LineSpec
+from bench.bus.config import KernelConfig, LineSpec, SerialSpec
 from bench.bus.launcher import KernelProcess
 from bench.bus.paths import SOCKET_ENV
-from bench.bus.serial_links import SerialSpec
 
 
 @pytest.fixture(autouse=True)

@@ -7,7 +7,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from bench.bus.paths import resolve_socket_path
-from bench.bus.serial_links import SerialSpec
 from bench.errors import ConfigError
 
 MAX_CLASSIC_BITRATE = 1_000_000
@@ -37,14 +36,38 @@ class LineSpec:
     @classmethod
     def parse(cls, text: str) -> LineSpec:
         """``NAME`` or ``NAME:BITRATE`` (``palexo.left:1000000``)."""
-        name, sep, rate = text.partition(":")
-        if not sep:
-            return cls(name)
-        try:
-            bitrate = int(rate)
-        except ValueError:
-            raise ConfigError(f"line {text!r}: bitrate {rate!r} is not a whole number") from None
-        return cls(name, bitrate)
+        name, rate = split_spec(text, "line", "bitrate")
+        return cls(name) if rate is None else cls(name, rate)
+
+
+def split_spec(text: str, what: str, unit: str) -> tuple[str, int | None]:
+    """``NAME[:NUMBER]`` into its parts, with one clear error for a number that is not one."""
+    name, sep, number = text.partition(":")
+    if not sep:
+        return name, None
+    try:
+        return name, int(number)
+    except ValueError:
+        raise ConfigError(f"{what} {text!r}: {unit} {number!r} is not a whole number") from None
+
+
+@dataclass(frozen=True)
+class SerialSpec:
+    """A serial link (UART, 8N1): ``gui:115200``."""
+
+    name: str
+    baud: int = 115_200
+
+    def __post_init__(self) -> None:
+        if not _LINE_NAME.fullmatch(self.name):
+            raise ConfigError(f"serial link name {self.name!r}: letters, digits, '.', '_', '-'")
+        if not 300 <= self.baud <= 12_000_000:
+            raise ConfigError(f"serial link {self.name}: baud {self.baud} is outside 300..12M")
+
+    @classmethod
+    def parse(cls, text: str) -> SerialSpec:
+        name, baud = split_spec(text, "serial link", "baud")
+        return cls(name) if baud is None else cls(name, baud)
 
 
 @dataclass

@@ -12,43 +12,15 @@ record, in the first data byte.
 from __future__ import annotations
 
 import heapq
-import re
 from collections.abc import Callable
-from dataclasses import dataclass
 
 from bench.bus import protocol as p
+from bench.bus.config import SerialSpec
 from bench.bus.peer import Peer, Port
-from bench.errors import ConfigError, ProtocolError
+from bench.errors import ProtocolError
 
 SERIAL_BASE = 0x8000
 BITS_PER_BYTE = 10  # 8N1
-_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
-
-
-@dataclass(frozen=True)
-class SerialSpec:
-    """A serial link: ``gui:115200``."""
-
-    name: str
-    baud: int = 115_200
-
-    def __post_init__(self) -> None:
-        if not _NAME.fullmatch(self.name):
-            raise ConfigError(f"serial link name {self.name!r}: letters, digits, '.', '_', '-'")
-        if not 300 <= self.baud <= 12_000_000:
-            raise ConfigError(f"serial link {self.name}: baud {self.baud} is outside 300..12M")
-
-    @classmethod
-    def parse(cls, text: str) -> SerialSpec:
-        name, sep, baud = text.partition(":")
-        if not sep:
-            return cls(name)
-        try:
-            return cls(name, int(baud))
-        except ValueError:
-            raise ConfigError(
-                f"serial link {text!r}: baud {baud!r} is not a whole number"
-            ) from None
 
 
 class SerialLinks:

@@ -7,10 +7,9 @@ import json
 from pathlib import Path
 from typing import Any
 
-from bench.bus.config import CLOCKS, KernelConfig, LineSpec
+from bench.bus.config import CLOCKS, KernelConfig, LineSpec, SerialSpec
 from bench.bus.kernel_main import serve
 from bench.bus.paths import resolve_socket_path
-from bench.bus.serial_links import SerialSpec
 from bench.bus.summary import print_summary
 from bench.errors import ConfigError
 
