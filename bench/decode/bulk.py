@@ -1,0 +1,131 @@
+"""Bulk decoding of logged frames with numpy: group by ID, cut bit fields out of 64-bit views.
+
+For each message, the payloads of all its frames become one ``(n, 8)`` byte array, read as a
+little-endian and a big-endian ``uint64`` per frame. A little-endian (Intel) signal starting at
+bit ``s`` is ``(le >> s) & mask``; a big-endian (Motorola) signal whose most significant bit is
+DBC bit ``s`` starts at stream position ``p = 8 * (s // 8) + 7 - s % 8`` and is
+``(be >> (64 - p - length)) & mask``. Then two's complement for signed signals, IEEE views for
+float signals, ``raw * scale + offset``, and choices mapped at the very end. A multiplexed
+signal is decoded only in the frames whose multiplexer selects it (elsewhere it is absent, as
+in cantools). The result equals cantools' ``decode_message`` frame by frame (tested).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Any
+
+import can
+import numpy as np
+
+
+@dataclass
+class DecodedFrames:
+    """All frames of one message: bus times, raw payloads, and each signal's values."""
+
+    name: str
+    frame_id: int
+    timestamps: np.ndarray
+    signals: dict[str, np.ndarray]  # float values; NaN where a multiplexed signal is absent
+    choices: dict[str, dict[int, str]]
+    present: dict[str, np.ndarray]  # bool: the multiplexer selects the signal in that frame
+
+    def frame(self, i: int) -> dict[str, Any]:
+        """Frame ``i`` as cantools returns it (choices as their names)."""
+        out: dict[str, Any] = {}
+        for name, values in self.signals.items():
+            if not self.present[name][i]:
+                continue
+            value = float(values[i])
+            table = self.choices.get(name)
+            out[name] = table.get(int(value), value) if table is not None else value
+        return out
+
+
+def _raw(signal: Any, le: np.ndarray, be: np.ndarray) -> np.ndarray:
+    mask = np.uint64((1 << signal.length) - 1) if signal.length < 64 else np.uint64(2**64 - 1)
+    if signal.byte_order == "little_endian":
+        return (le >> np.uint64(signal.start)) & mask
+    position = 8 * (signal.start // 8) + 7 - signal.start % 8
+    return (be >> np.uint64(64 - position - signal.length)) & mask
+
+
+def _physical(signal: Any, raw: np.ndarray) -> np.ndarray:
+    if signal.is_float:
+        kind = np.float32 if signal.length == 32 else np.float64
+        narrow = np.uint32 if signal.length == 32 else np.uint64
+        values = raw.astype(narrow).view(kind).astype(np.float64)
+    elif signal.is_signed:
+        bits = signal.length
+        signed = raw.astype(np.int64)
+        values = np.where(signed >= (1 << (bits - 1)), signed - (1 << bits), signed).astype(
+            np.float64)
+    else:
+        values = raw.astype(np.float64)
+    return values * signal.scale + signal.offset
+
+
+def decode_message(spec: Any, timestamps: np.ndarray, payloads: np.ndarray) -> DecodedFrames:
+    """Decode ``payloads`` (``(n, 8)`` uint8) of message ``spec``."""
+    le = payloads.view("<u8").ravel()
+    be = payloads.view(">u8").ravel().astype(np.uint64)
+    signals: dict[str, np.ndarray] = {}
+    present: dict[str, np.ndarray] = {}
+    choices: dict[str, dict[int, str]] = {}
+    raws = {s.name: _raw(s, le, be) for s in spec.signals}
+    for signal in spec.signals:
+        values = _physical(signal, raws[signal.name])
+        mask = np.ones(len(timestamps), dtype=bool)
+        if signal.multiplexer_ids:
+            selector = raws[signal.multiplexer_signal]
+            mask = np.isin(selector, np.array(signal.multiplexer_ids, dtype=np.uint64))
+        signals[signal.name] = np.where(mask, values, np.nan)
+        present[signal.name] = mask
+        if signal.choices:
+            choices[signal.name] = {int(k): str(v) for k, v in signal.choices.items()}
+    return DecodedFrames(spec.name, spec.frame_id, timestamps, signals, choices, present)
+
+
+def decode_log(db: Any, messages: Iterable[can.Message]) -> tuple[dict[str, DecodedFrames],
+                                                                  list[can.Message]]:
+    """Every known message of ``messages`` decoded in bulk, and the frames that could not be
+    (unknown ID, wrong DLC, error or remote frames, a multiplexer value without signals).
+
+    One pass over the messages builds flat arrays (IDs, lengths, timestamps, payloads padded to
+    8 bytes); grouping by message is then a sort, not a Python loop per frame."""
+    frames = list(messages)
+    specs = {(m.frame_id, m.is_extended_frame): m for m in db.messages}
+    keys = np.array([(m.arbitration_id << 1) | m.is_extended_id for m in frames], dtype=np.int64)
+    lengths = np.array([m.dlc for m in frames], dtype=np.int64)
+    special = np.array([m.is_error_frame or m.is_remote_frame for m in frames], dtype=bool)
+    stamps = np.array([m.timestamp for m in frames], dtype=np.float64)
+    blob = b"".join(bytes(m.data).ljust(8, b"\x00")[:8] for m in frames)
+    payloads = np.frombuffer(blob, dtype=np.uint8).reshape(-1, 8)
+    decoded: dict[str, DecodedFrames] = {}
+    rejected = np.ones(len(frames), dtype=bool)
+    for (frame_id, extended), spec in specs.items():
+        rows = np.flatnonzero((keys == ((frame_id << 1) | extended)) & ~special
+                              & (lengths == spec.length))
+        if not len(rows):
+            continue
+        valid = _valid_multiplexing(spec, payloads[rows])
+        rows = rows[valid]  # a multiplexer value with no signals: cantools refuses it too
+        rejected[rows] = False
+        decoded[spec.name] = decode_message(spec, stamps[rows], np.ascontiguousarray(
+            payloads[rows]))
+    return decoded, [frames[i] for i in np.flatnonzero(rejected)]
+
+
+def _valid_multiplexing(spec: Any, payloads: np.ndarray) -> np.ndarray:
+    valid = np.ones(len(payloads), dtype=bool)
+    muxes = [s for s in spec.signals if s.is_multiplexer]
+    if not muxes:
+        return valid
+    le = payloads.view("<u8").ravel()
+    be = payloads.view(">u8").ravel().astype(np.uint64)
+    for mux in muxes:
+        ids = {i for s in spec.signals if s.multiplexer_signal == mux.name
+               for i in s.multiplexer_ids or []}
+        valid &= np.isin(_raw(mux, le, be), np.array(sorted(ids), dtype=np.uint64))
+    return valid
