@@ -8,14 +8,15 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 from collections.abc import Sequence
 
 from bench import __version__
-from bench.cli import bus_cmd, busload_cmd, demo_cmd, emulate_cmd, serial_pty_cmd
+from bench.cli import bus_cmd, busload_cmd, decode_cmd, demo_cmd, emulate_cmd, serial_pty_cmd
 from bench.errors import BenchError
 
-SUBCOMMANDS = (bus_cmd, busload_cmd, demo_cmd, emulate_cmd, serial_pty_cmd)
+SUBCOMMANDS = (bus_cmd, busload_cmd, decode_cmd, demo_cmd, emulate_cmd, serial_pty_cmd)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -37,6 +38,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     logging.basicConfig(level=level, format="%(name)s %(levelname)s: %(message)s")
     try:
         return int(args.run(args))
+    except BrokenPipeError:  # the reader went away (| head): stop quietly, as cat does
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except BenchError as exc:
         print(f"hil-bench {args.command}: error: {exc}", file=sys.stderr)
         return 2

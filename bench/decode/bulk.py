@@ -27,9 +27,10 @@ class DecodedFrames:
     name: str
     frame_id: int
     timestamps: np.ndarray
-    signals: dict[str, np.ndarray]  # float values; NaN where a multiplexed signal is absent
+    signals: dict[str, np.ndarray]  # exact integers or floats; see ``present`` for mux signals
     choices: dict[str, dict[int, str]]
     present: dict[str, np.ndarray]  # bool: the multiplexer selects the signal in that frame
+    index: np.ndarray | None = None  # position of each frame in the decoded sequence
 
     def frame(self, i: int) -> dict[str, Any]:
         """Frame ``i`` as cantools returns it (choices as their names)."""
@@ -37,7 +38,7 @@ class DecodedFrames:
         for name, values in self.signals.items():
             if not self.present[name][i]:
                 continue
-            value = float(values[i])
+            value = values[i].item()  # a Python int or float
             table = self.choices.get(name)
             out[name] = table.get(int(value), value) if table is not None else value
         return out
@@ -51,7 +52,25 @@ def _raw(signal: Any, le: np.ndarray, be: np.ndarray) -> np.ndarray:
     return (be >> np.uint64(64 - position - signal.length)) & mask
 
 
+def _integral(signal: Any) -> bool:
+    return not signal.is_float and float(signal.scale).is_integer() and float(
+        signal.offset).is_integer()
+
+
 def _physical(signal: Any, raw: np.ndarray) -> np.ndarray:
+    """Values as cantools gives them: exact integers (int64/uint64) for integral scaling,
+    float64 otherwise (a 56-bit counter would not survive a float)."""
+    if _integral(signal):
+        scale, offset = int(signal.scale), int(signal.offset)
+        if signal.is_signed:
+            bits = signal.length
+            signed = raw.astype(np.int64)
+            if bits < 64:
+                signed = np.where(signed >= (1 << (bits - 1)), signed - (1 << bits), signed)
+            return signed * scale + offset
+        if scale == 1 and offset == 0:
+            return raw
+        return raw.astype(np.int64) * scale + offset
     if signal.is_float:
         kind = np.float32 if signal.length == 32 else np.float64
         narrow = np.uint32 if signal.length == 32 else np.uint64
@@ -80,7 +99,7 @@ def decode_message(spec: Any, timestamps: np.ndarray, payloads: np.ndarray) -> D
         if signal.multiplexer_ids:
             selector = raws[signal.multiplexer_signal]
             mask = np.isin(selector, np.array(signal.multiplexer_ids, dtype=np.uint64))
-        signals[signal.name] = np.where(mask, values, np.nan)
+        signals[signal.name] = values
         present[signal.name] = mask
         if signal.choices:
             choices[signal.name] = {int(k): str(v) for k, v in signal.choices.items()}
@@ -114,6 +133,7 @@ def decode_log(db: Any, messages: Iterable[can.Message]) -> tuple[dict[str, Deco
         rejected[rows] = False
         decoded[spec.name] = decode_message(spec, stamps[rows], np.ascontiguousarray(
             payloads[rows]))
+        decoded[spec.name].index = rows
     return decoded, [frames[i] for i in np.flatnonzero(rejected)]
 
 
