@@ -95,6 +95,12 @@ class Child:
         self._drain.join(timeout=5)
         return code
 
+    def __enter__(self) -> Child:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()
+
     def stop(self, timeout: float = 5.0) -> int:
         """SIGTERM, then SIGKILL if it does not exit within ``timeout``; return its exit code."""
         if self.proc.poll() is None:

@@ -21,8 +21,13 @@ def no_leftover_processes() -> Iterator[None]:
     me = psutil.Process()
     before = {child.pid for child in me.children(recursive=True)}
     yield
-    left = [c for c in me.children(recursive=True) if c.pid not in before and c.is_running()]
-    left = [c for c in left if c.status() != psutil.STATUS_ZOMBIE]
+    left = []
+    for child in me.children(recursive=True):
+        try:
+            if child.pid not in before and child.status() != psutil.STATUS_ZOMBIE:
+                left.append(child)
+        except (psutil.NoSuchProcess, psutil.ZombieProcess):
+            continue
     if left:
         for child in left:
             child.kill()

@@ -13,10 +13,20 @@ import sys
 from collections.abc import Sequence
 
 from bench import __version__
-from bench.cli import bus_cmd, busload_cmd, decode_cmd, demo_cmd, emulate_cmd, serial_pty_cmd
+from bench.cli import (
+    bus_cmd,
+    busload_cmd,
+    decode_cmd,
+    demo_cmd,
+    emulate_cmd,
+    replay_cmd,
+    serial_pty_cmd,
+)
 from bench.errors import BenchError
 
-SUBCOMMANDS = (bus_cmd, busload_cmd, decode_cmd, demo_cmd, emulate_cmd, serial_pty_cmd)
+SUBCOMMANDS = (
+    bus_cmd, busload_cmd, decode_cmd, demo_cmd, emulate_cmd, replay_cmd, serial_pty_cmd,
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
