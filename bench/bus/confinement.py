@@ -53,7 +53,7 @@ class Confinement:
         error_bit = None
         if not any(peer is not frame.sender for peer, _ in self.attached[line.index]):
             frame.error, error_bit = p.ERROR_ACK, frame.bits - 9  # the ACK slot stays recessive
-        elif self._injected(line.index, frame.can_id):
+        elif self.injections[line.index] and self._injected(line.index, frame.can_id):
             frame.error, error_bit = p.ERROR_BIT, frame.bits // 2
         if error_bit is not None:
             frame.end = frame.start + line.bits_to_ns(
@@ -112,6 +112,8 @@ class Confinement:
 
     def _count_trailing(self, line: CanLine) -> None:
         """The 11 recessive bits that end every frame and error frame."""
+        if not self.bus_off:
+            return
         for entry in [e for e in self.bus_off if e[0] is line]:
             _, _, port = entry
             port.errors.recessive_runs(1)
@@ -119,6 +121,8 @@ class Confinement:
             self._maybe_recovered(entry, line.idle_at)
 
     def _count_idle(self, line: CanLine, until: int) -> None:
+        if not self.bus_off:
+            return
         run = line.bits_to_ns(RECESSIVE_RUN_BITS)
         for entry in [e for e in self.bus_off if e[0] is line]:
             _, _, port = entry
