@@ -30,7 +30,6 @@ class ErrorCounters:
     def __init__(self) -> None:
         self.tec = 0
         self.rec = 0
-        self.bus_off_events = 0
         self._recessive_runs = 0
 
     @property
@@ -47,7 +46,6 @@ class ErrorCounters:
         if not (ack_error and self.state is ErrorState.PASSIVE):
             self.tec += 8
             if self.tec > 255:
-                self.bus_off_events += 1
                 self._recessive_runs = 0
         return self.state
 

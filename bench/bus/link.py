@@ -131,7 +131,7 @@ class Link:
                     error = UnknownLineError if text.startswith("unknown line") else BenchError
                     raise error(text)
                 if packet[0] == p.ENDED:
-                    raise KernelStopped(packet[9:].decode(errors="replace"))
+                    raise KernelStopped(p.ended_reason(packet))
                 held.append(packet)
         finally:
             self.backlog[:0] = held

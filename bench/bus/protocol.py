@@ -65,7 +65,6 @@ MAX_RECORDS_PER_PACKET = 4096
 SOCKET_BUFFER = 4 * 1024 * 1024
 MAX_PACKET = 1 + TIME_BODY.size + MAX_RECORDS_PER_PACKET * RECORD_SIZE
 
-CLOCK_NAMES = ("virtual", "realtime")
 
 Record = tuple[int, int, int, int, int, bytes]  # line, time_ns, can_id, flags, dlc, data
 
@@ -95,6 +94,11 @@ def split_timed(body: memoryview) -> tuple[int, memoryview]:
     if len(body) < TIME_BODY.size:
         raise ProtocolError("packet too short for its time field")
     return TIME_BODY.unpack_from(body)[0], body[TIME_BODY.size :]
+
+
+def ended_reason(packet: bytes) -> str:
+    """Why the kernel ended the run, from an ENDED packet (type, bus time, reason)."""
+    return packet[1 + TIME_BODY.size :].decode(errors="replace") or "run ended"
 
 
 def json_packet(kind: int, payload: dict[str, Any]) -> bytes:

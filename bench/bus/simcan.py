@@ -85,7 +85,7 @@ class SimcanBus(can.BusABC):
             if packet is None:
                 return
             if packet[0] == p.ENDED:
-                self._ended = packet[9:].decode(errors="replace") or "run ended"
+                self._ended = p.ended_reason(packet)
                 raise KernelStopped(self._ended)
             with self._changed:
                 for record in expect_records(packet):

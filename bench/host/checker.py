@@ -20,7 +20,6 @@ from cantools.database.errors import DecodeError
 
 from bench.host.e2e import ALIVE, valid_checksum
 
-KINDS = ("unknown", "dlc", "decode", "range", "counter", "crc", "period", "sender")
 EXAMPLES = 3
 
 

@@ -66,7 +66,7 @@ class Serial(SerialBase):
         if packet is None:
             return False
         if packet[0] == p.ENDED:
-            self.ended = packet[9:].decode(errors="replace") or "run ended"
+            self.ended = p.ended_reason(packet)
             return False
         for record in expect_records(packet):
             if record[3] & p.FLAG_OWN:
