@@ -88,12 +88,15 @@ def motor(frame_id: int, node: str, cylinder: str) -> list[Message]:
 
 
 def info_board(frame_id: int, node: str, leg: str) -> Message:
-    return msg(frame_id, f"Info_{node}", 4, node, 4, [
-        sig("SemCompression", 0, 16, scale=0.1, lo=-1000, hi=1000, unit="N", signed=True,
-            comment="series elastic module force from the slide rheostat (12-bit ADC)"),
-        sig("WearerOnShoe", 16, 1, lo=0, hi=1, choices={0: "open", 1: "closed"}),
-        sig("ShoeOnGround", 17, 1, lo=0, hi=1, choices={0: "open", 1: "closed"}),
-    ], f"{node}: {leg} foot contact switches and SEM compression")
+    return msg(frame_id, f"Info_{node}", 8, node, 4, [
+        sig("SemForceFront", 0, 16, scale=0.1, lo=-1000, hi=1000, unit="N", signed=True,
+            comment="front chain's series elastic module force from its slide rheostat "
+                    "(12-bit ADC), positive compressed"),
+        sig("SemForceRear", 16, 16, scale=0.1, lo=-1000, hi=1000, unit="N", signed=True,
+            comment="rear chain's series elastic module force, positive compressed"),
+        sig("WearerOnShoe", 32, 1, lo=0, hi=1, choices={0: "open", 1: "closed"}),
+        sig("ShoeOnGround", 33, 1, lo=0, hi=1, choices={0: "open", 1: "closed"}),
+    ], f"{node}: {leg} foot contact switches and the SEM forces of both chains")
 
 
 def palexo(side: str) -> Database:

@@ -12,24 +12,31 @@ import os
 import sys
 from collections.abc import Sequence
 
+from types import ModuleType
+
 from bench import __version__
-from bench.cli import (
-    bus_cmd,
-    busload_cmd,
-    decode_cmd,
-    demo_cmd,
-    emulate_cmd,
-    replay_cmd,
-    serial_pty_cmd,
-)
 from bench.errors import BenchError
 
-SUBCOMMANDS = (
-    bus_cmd, busload_cmd, decode_cmd, demo_cmd, emulate_cmd, replay_cmd, serial_pty_cmd,
-)
+
+def subcommands() -> tuple[ModuleType, ...]:
+    from bench.cli import (
+        bus_cmd,
+        busload_cmd,
+        decode_cmd,
+        demo_cmd,
+        emulate_cmd,
+        identify_cmd,
+        list_cmd,
+        replay_cmd,
+        run_cmd,
+        serial_pty_cmd,
+    )
+
+    return (bus_cmd, busload_cmd, decode_cmd, demo_cmd, emulate_cmd, identify_cmd, list_cmd,
+            replay_cmd, run_cmd, serial_pty_cmd)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(modules: Sequence[ModuleType] | None = None) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="hil-bench",
         description="Hardware-in-the-loop test bench over CAN and serial for exoskeletons.",
@@ -37,13 +44,15 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for module in SUBCOMMANDS:
+    for module in modules or subcommands():
         module.add_parser(commands)
     return parser
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+def main(argv: Sequence[str] | None = None,
+         modules: Sequence[ModuleType] | None = None) -> int:
+    """``modules``: only these subcommands (a board process need not import the kernel)."""
+    args = build_parser(modules).parse_args(argv)
     level = logging.WARNING - 10 * min(args.verbose, 2)
     logging.basicConfig(level=level, format="%(name)s %(levelname)s: %(message)s")
     try:

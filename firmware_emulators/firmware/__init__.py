@@ -13,6 +13,10 @@ from bench.errors import ConfigError
 
 FIRMWARE = {
     "sampler": "firmware_emulators.firmware.sampler:setup",
+    "palexo-master": "firmware_emulators.firmware.palexo.master:setup",
+    "palexo-motor": "firmware_emulators.firmware.palexo.nodes:motor_driver",
+    "palexo-angle": "firmware_emulators.firmware.palexo.nodes:angle_sensor",
+    "palexo-info": "firmware_emulators.firmware.palexo.nodes:info_board",
 }
 
 Setup = Callable[[Any], None]

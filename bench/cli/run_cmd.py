@@ -1,0 +1,86 @@
+"""``hil-bench run SCENARIO [options]``: run one scenario, print its verdict table, exit 0 on
+pass and 1 on fail. Virtual time by default; ``--log FILE`` keeps the bus traffic of both lines
+in the python-can format its suffix names (.blf keeps every field)."""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from bench.errors import ConfigError
+
+VERDICT_FAIL = 1
+
+
+def add_parser(commands: Any) -> None:
+    from bench.scenarios.registry import SCENARIOS
+
+    parser = commands.add_parser("run", help="run a HIL scenario and print its verdict")
+    scenarios = parser.add_subparsers(dest="scenario", required=True, metavar="SCENARIO")
+    for s in SCENARIOS.values():
+        sub = scenarios.add_parser(s.name, help=s.summary, description=s.summary)
+        for option in s.options:
+            sub.add_argument(f"--{option.name}", default=option.default, type=option.kind,
+                             choices=option.choices, help=option.help or None)
+        sub.add_argument("--duration", type=float, default=s.duration_s, metavar="SECONDS",
+                         help=f"bus time to run (default {s.duration_s:g} s)")
+        sub.add_argument("--seed", type=int, default=1)
+        if s.network:
+            sub.add_argument("--clock", choices=("virtual", "realtime"), default="virtual")
+            sub.add_argument("--log", type=Path, metavar="FILE",
+                             help="write the bus traffic here (.blf, .asc, .log, .csv, .trc)")
+        sub.set_defaults(run=run)
+
+
+def copy_log(source: Path, target: Path) -> None:
+    import can
+
+    if target.suffix.lower() == ".blf":
+        target.write_bytes(source.read_bytes())
+        return
+    try:
+        writer = can.Logger(str(target))
+    except ValueError as exc:
+        raise ConfigError(f"--log {target}: {exc}") from None
+    with can.LogReader(str(source)) as reader:
+        for msg in reader:
+            writer.on_message_received(msg)
+    writer.stop()
+
+
+def print_verdict(verdict: Any) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    options = " ".join(f"--{k} {v}" for k, v in verdict.options.items())
+    table = Table(title=f"{verdict.scenario} {options}".strip())
+    for column in ("measurement", "value", "unit", "limits", "verdict"):
+        table.add_column(column, justify="right" if column == "value" else "left")
+    for m in verdict.measurements:
+        table.add_row(m.name + (f" ({m.note})" if m.note else ""), f"{m.value:.4g}", m.unit,
+                      m.limits, "[green]pass[/]" if m.passed else "[red bold]FAIL[/]")
+    console = Console()
+    console.print(table)
+    console.print(f"{verdict.scenario}: {'PASS' if verdict.passed else 'FAIL'} "
+                  f"({verdict.bus_s:g} s of bus time in {verdict.wall_s:.1f} s)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from bench.scenarios.registry import scenario
+
+    s = scenario(args.scenario)
+    if args.duration <= 1.5:
+        raise ConfigError("--duration: give more than 1.5 s (the first second settles)")
+    options = {o.name: getattr(args, o.name) for o in s.options}
+    extra = {"clock": args.clock} if s.network else {}
+    if getattr(args, "log", None) is not None and not args.log.parent.is_dir():
+        raise ConfigError(f"--log {args.log}: no directory {args.log.parent}")
+    with tempfile.TemporaryDirectory(prefix="hil-run-") as tmp:
+        verdict = s.run(Path(tmp), **options, duration_s=args.duration, seed=args.seed,
+                        **extra)
+        if getattr(args, "log", None) is not None:
+            copy_log(Path(tmp) / "run.blf", args.log)
+    print_verdict(verdict)
+    return 0 if verdict.passed else VERDICT_FAIL

@@ -1,0 +1,45 @@
+"""The PALExo host as a participant: ``HostCommand`` every 20 ms (mode, control law, friction
+compensation, load), through the DBC, from bus time 0 to the end of the run.
+
+    python -m bench.scenarios.host_node --mode squat --controller smc_dob --load 25
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from bench.bus.participant import Participant
+from bench.errors import BenchError
+from bench.host.controller import HostCore
+from firmware_emulators.firmware.palexo.network import LINES, database
+
+PERIOD_NS = 20_000_000
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--mode", required=True)
+    parser.add_argument("--controller", default="smc_dob")
+    parser.add_argument("--compensation", default="identified")
+    parser.add_argument("--load", type=float, default=0.0)
+    parser.add_argument("--socket")
+    args = parser.parse_args(argv)
+    try:
+        core = HostCore(database(LINES["L"]), "Host")
+        command = {"Mode": args.mode, "Controller": args.controller,
+                   "FrictionCompensation": args.compensation, "LoadMass": args.load}
+        with Participant("Host", args.socket) as node:
+            port = node.port(LINES["L"])
+            node.call_every(PERIOD_NS, lambda: port.send(core.encode("HostCommand", command)),
+                            first_ns=0)
+            node.run()
+    except BenchError as exc:
+        print(f"host: error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,111 @@
+"""Run the PALExo network: the kernel with both 1 Mbit/s lines, the master and its 15 nodes
+(16 board processes), the plant and the host, for a scenario's duration of bus time. What
+comes back is what the measurements need: the bus log (BLF, every line), the plant's truth,
+every board's report and the kernel's statistics.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bench.bus.config import KernelConfig, LineSpec
+from bench.bus.launcher import KernelProcess
+from bench.errors import BenchError
+from bench.procs import Child, ChildGroup, one_cpu
+from firmware_emulators.firmware.palexo.network import LINES, nodes
+
+MASTER = "Master"
+
+
+@dataclass(frozen=True)
+class Setup:
+    """What one run is: the wearer's motion, the master's mode, law, compensation, load."""
+
+    motion: str
+    mode: str
+    controller: str = "smc-dob"
+    compensation: str = "identified"
+    load: float = 0.0
+    duration_s: float = 6.0
+    seed: int = 1
+    clock: str = "virtual"
+    master_extra_cycles: int = 0  # a firmware variant: extra cycles per control ISR
+
+
+@dataclass
+class Run:
+    setup: Setup
+    log_path: Path
+    truth: dict[str, np.ndarray]
+    boards: dict[str, dict[str, Any]]
+    kernel: dict[str, Any]
+    wall_s: float
+
+    @property
+    def realtime_factor(self) -> float:
+        return self.setup.duration_s / self.wall_s if self.wall_s > 0 else float("inf")
+
+
+def board_args(name: str, board: str, firmware: str, can: list[str], node_id: int,
+               params: dict[str, str], setup: Setup, socket: Path, report: Path) -> list[str]:
+    args = ["-m", "firmware_emulators", "--board", board, "--firmware", firmware,
+            "--name", name, "--node-id", str(node_id), "--seed", str(setup.seed),
+            "--socket", str(socket), "--report", str(report)]
+    for item in can:
+        args += ["--can", item]
+    for key, value in params.items():
+        args += ["--param", f"{key}={value}"]
+    return args
+
+
+def run_network(setup: Setup, workdir: Path, pin: bool = True) -> Run:
+    """One run in ``workdir`` (which receives ``run.blf``, ``truth.npz`` and the reports)."""
+    socket = workdir / "kernel.sock"
+    log_path = workdir / "run.blf"
+    specs = nodes()
+    cpus = one_cpu() if pin else None
+    config = KernelConfig(
+        lines=[LineSpec(LINES["L"]), LineSpec(LINES["R"])], clock=setup.clock,
+        socket_path=socket, participants=len(specs) + 3,
+        until_ns=round(setup.duration_s * 1e9), log_path=log_path,
+        stats_path=workdir / "stats.json")
+    reports = {spec.name: workdir / f"{spec.name}.json" for spec in specs}
+    reports[MASTER] = workdir / f"{MASTER}.json"
+    with ChildGroup() as group:
+        kernel = KernelProcess(config, cpus)
+        group.add(kernel)
+        started = time.monotonic()
+        children = [group.add(Child.python("plant", [
+            "-m", "firmware_emulators.plant.palexo.plant", "--motion", setup.motion,
+            "--load", str(setup.load), "--truth", str(workdir / "truth.npz"),
+            "--socket", str(socket)], cpus=cpus))]
+        children.append(group.add(Child.python("Host", [
+            "-m", "bench.scenarios.host_node", "--mode", setup.mode,
+            "--controller", setup.controller.replace("-", "_"),
+            "--compensation", setup.compensation, "--load", str(setup.load),
+            "--socket", str(socket)], cpus=cpus)))
+        master_params = {"controller": setup.controller, "compensation": setup.compensation,
+                         "extra_cycles": str(setup.master_extra_cycles)}
+        children.append(group.add(Child.python(MASTER, board_args(
+            MASTER, "f28335", "palexo-master", [f"A={LINES['L']}", f"B={LINES['R']}"], 1,
+            master_params, setup, socket, reports[MASTER]), cpus=cpus)))
+        for spec in specs:
+            children.append(group.add(Child.python(spec.name, board_args(
+                spec.name, spec.board, spec.firmware, [f"A={spec.line}"], spec.node_id,
+                {"line": spec.line}, setup, socket, reports[spec.name]), cpus=cpus)))
+        kernel.wait(timeout=max(120.0, setup.duration_s * 60))
+        wall = time.monotonic() - started
+        failed = [(c.name, code, c.output) for c in children
+                  if (code := c.wait(timeout=30)) != 0]
+        if failed:
+            name, code, output = failed[0]
+            raise BenchError(f"{name} exited with code {code}:\n{output[-3000:]}")
+        truth = dict(np.load(workdir / "truth.npz"))
+        boards = {name: json.loads(path.read_text()) for name, path in reports.items()}
+        return Run(setup, log_path, truth, boards, kernel.report(), wall)

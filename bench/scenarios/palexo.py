@@ -1,0 +1,128 @@
+"""The PALExo experiments (PALEXO §IV) as HIL scenarios over the full 16-board network.
+
+Each builds a :class:`~bench.scenarios.network.Setup`, runs it, and measures from the bus log
+(what the host would see: the information boards' SEM forces) and the plant's truth (what no
+sensor on the exoskeleton reports: the weight scale, the insole). Limits express the paper's
+result in kind: an ordering, a size of reduction, a band; docs/palexo.md has the numbers side
+by side.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bench.decode.bulk import decode_log
+from bench.scenarios.network import Run, Setup, run_network
+from bench.scenarios.timing import add_timing, read_log
+from bench.scenarios.verdict import Verdict
+from firmware_emulators.firmware.palexo.network import LINES, database
+from firmware_emulators.plant.palexo import params as P
+
+MEASURE_FROM_S = 1.0  # the first second settles (the chains take up their stance force)
+
+
+def decode_run(run: Run) -> tuple[dict[str, Any], dict[str, Any]]:
+    frames = read_log(run.log_path)
+    decoded = {line: decode_log(database(line), frames[line])[0] for line in LINES.values()}
+    return frames, decoded
+
+
+def sem_forces(decoded: dict[str, Any], side: str = "L") -> tuple[np.ndarray, np.ndarray]:
+    info = decoded[LINES[side]][f"Info_Info{side}"]
+    keep = info.timestamps >= MEASURE_FROM_S
+    return info.timestamps[keep], np.stack(
+        [info.signals["SemForceFront"][keep], info.signals["SemForceRear"][keep]])
+
+
+def finish(name: str, options: dict[str, object], run: Run,
+           measure: Any) -> Verdict:
+    frames, decoded = decode_run(run)
+    verdict = Verdict(name, options, wall_s=run.wall_s, bus_s=run.setup.duration_s)
+    measure(verdict, decoded, run)
+    add_timing(verdict, frames, decoded, run.boards, run.kernel)
+    verdict.add("real-time factor", run.realtime_factor, "x", note="wall clock, incl. start-up")
+    return verdict
+
+
+SWING_LIMITS = {"pid": (5.0, 40.0), "smc": (5.0, 40.0), "smc-dob": (0.0, 12.0)}
+
+
+def swing(workdir: Path, controller: str = "smc-dob", duration_s: float = 6.0,
+          seed: int = 1, clock: str = "virtual") -> Verdict:
+    """Swing following, left leg at about 0.3 m/s: the peak SEM interaction force."""
+    run = run_network(Setup("swing", "swing_following", controller, "identified",
+                            duration_s=duration_s, seed=seed, clock=clock), workdir)
+
+    def measure(verdict: Verdict, decoded: dict[str, Any], _: Run) -> None:
+        _, forces = sem_forces(decoded)
+        low, high = SWING_LIMITS[controller]
+        verdict.add("SEM force min (left front)", forces[0].min(), "N")
+        verdict.add("SEM force max (left front)", forces[0].max(), "N")
+        verdict.add("SEM peak |force| (left leg)", np.abs(forces).max(), "N", low, high,
+                    note="paper: smc-dob -7.7..7 N, the smallest; pid ~ smc")
+
+    return finish("palexo-swing", {"controller": controller}, run, measure)
+
+
+FRICTION_LIMITS = {"none": (90.0, 160.0), "constant": (40.0, 90.0), "identified": (0.0, 30.0)}
+
+
+def friction(workdir: Path, compensation: str = "identified", duration_s: float = 6.0,
+             seed: int = 1, clock: str = "virtual") -> Verdict:
+    """Friction compensation on the rig: the peak SEM force the hand needs at 0.2 m/s."""
+    run = run_network(Setup("friction", "friction_test", "pid", compensation,
+                            duration_s=duration_s, seed=seed, clock=clock), workdir)
+
+    def measure(verdict: Verdict, decoded: dict[str, Any], _: Run) -> None:
+        _, forces = sem_forces(decoded)
+        low, high = FRICTION_LIMITS[compensation]
+        verdict.add("peak SEM compression force", np.abs(forces[0]).max(), "N", low, high,
+                    note="paper: none 124.2, constant 66, identified 16 N")
+
+    return finish("palexo-friction", {"compensation": compensation}, run, measure)
+
+
+def squat(workdir: Path, load: float = 0.0, duration_s: float = 6.0, seed: int = 1,
+          clock: str = "virtual") -> Verdict:
+    """Squats at 0.5 Hz with ``load`` kg on the back: what the wearer bears (weight scale)."""
+    run = run_network(Setup("squat", "squat", load=load, duration_s=duration_s, seed=seed,
+                            clock=clock), workdir)
+
+    def measure(verdict: Verdict, _: dict[str, Any], run: Run) -> None:
+        t, scale = run.truth["t"], run.truth["scale_kg"]
+        whole = (t >= MEASURE_FROM_S) & (t < MEASURE_FROM_S + 2 * int(
+            (duration_s - MEASURE_FROM_S) / 2))  # whole squat cycles
+        mean = float(np.mean(scale[whole]))
+        verdict.add("scale reading (mean)", mean, "kg")
+        verdict.add("weight the wearer bears", mean - P.WEARER_MASS, "kg", -5.0, 10.0,
+                    note="paper: about 7.25 kg with 66 kg on the exoskeleton")
+        verdict.add("share of the load the exoskeleton carries",
+                    100 * (1 - (mean - P.WEARER_MASS) / (load + P.EXO_UPPER_MASS)), "%", 80, 110)
+
+    return finish("palexo-squat", {"load": load}, run, measure)
+
+
+def walk(workdir: Path, load: float = 0.0, duration_s: float = 7.4, seed: int = 1,
+         clock: str = "virtual") -> Verdict:
+    """Walking at 2 km/h with ``load`` kg: the wearer's right-foot pressure, and the jolt when a
+    leg switches between stance and swing."""
+    run = run_network(Setup("walk", "walk", load=load, duration_s=duration_s, seed=seed,
+                            clock=clock), workdir)
+
+    def measure(verdict: Verdict, _: dict[str, Any], run: Run) -> None:
+        t, foot = run.truth["t"], run.truth["right_foot_kg"]
+        on = (t >= MEASURE_FROM_S) & (run.truth["right_on_ground"] > 0)
+        verdict.add("right foot pressure in stance (mean)", float(np.mean(foot[on])), "kg",
+                    P.WEARER_MASS * 0.6, P.WEARER_MASS * 1.25)
+        human = run.truth["human_force"]
+        switches = np.flatnonzero(np.diff(run.truth["right_on_ground"]) != 0)
+        switches = switches[t[switches] >= MEASURE_FROM_S]
+        jolts = [np.ptp(human[max(0, i - 20):i + 20]) / P.G for i in switches]
+        verdict.add("jolt at stance/swing switching (force on the wearer, 40 ms window)",
+                    float(np.max(jolts)) if jolts else float("nan"), "kg",
+                    note="the paper names it a weakness; measured, not limited")
+
+    return finish("palexo-walk", {"load": load}, run, measure)

@@ -1,0 +1,81 @@
+"""The scenarios users type: name, one line of description, options, and the function that
+runs it into a :class:`~bench.scenarios.verdict.Verdict`."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bench.errors import ConfigError
+from bench.scenarios import palexo
+from bench.scenarios.smc_sim import simulate
+from bench.scenarios.verdict import Verdict
+
+
+@dataclass(frozen=True)
+class Option:
+    name: str
+    default: Any
+    choices: tuple[Any, ...] | None = None
+    kind: type = str
+    help: str = ""
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    summary: str
+    run: Callable[..., Verdict]
+    options: tuple[Option, ...] = ()
+    duration_s: float = 6.0
+    network: bool = True  # runs the 16-board network (has --clock, --log)
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def smc_simulation(workdir: Path, observer: str = "on", duration_s: float = 10.0,
+                   seed: int = 1, clock: str = "virtual") -> Verdict:
+    """Fig. 11/12: the firmware's law against the paper's plant, no network."""
+    del workdir, seed, clock
+    result = simulate(observer == "on", duration_s)
+    verdict = Verdict("palexo-smc-sim", {"observer": observer}, bus_s=duration_s)
+    late = result.t >= duration_s / 2
+    if observer == "on":
+        verdict.add("max tracking error", np.abs(result.error_mm).max(), "mm", 0, 2.4,
+                    note="paper: about 2.4 mm")
+        verdict.add("steady error amplitude", np.abs(result.error_mm[late]).max(), "mm", 0,
+                    0.2, note="paper: about 0.12 mm")
+        offset = float(np.mean(result.d_estimate[late] - result.disturbance[late]))
+        verdict.add("observer estimate minus injected disturbance (mean)", offset, "", 2.5,
+                    3.5, note="paper: about 3 (= delta f + delta G)")
+    else:
+        verdict.add("max tracking error", np.abs(result.error_mm).max(), "mm", 3.0, 4.5,
+                    note="paper: about 3.8 mm")
+        verdict.add("steady error (mean)", float(np.mean(result.error_mm[late])), "mm", 2.5,
+                    4.0, note="paper: above 3, about 3.5 mm")
+    return verdict
+
+
+SCENARIOS = {s.name: s for s in (
+    Scenario("palexo-swing", "swing following at ~0.3 m/s: SEM interaction force per law",
+             palexo.swing, (Option("controller", "smc-dob", ("pid", "smc", "smc-dob")),)),
+    Scenario("palexo-friction", "friction compensation at 0.2 m/s: peak SEM force",
+             palexo.friction,
+             (Option("compensation", "identified", ("none", "constant", "identified")),)),
+    Scenario("palexo-squat", "squats at 0.5 Hz with a load: what the wearer bears",
+             palexo.squat, (Option("load", 0.0, (0.0, 25.0, 45.0, 66.0), float, "kg"),)),
+    Scenario("palexo-walk", "walking at 2 km/h with a load: foot pressure and switching jolt",
+             palexo.walk, (Option("load", 0.0, (0.0, 25.0, 45.0), float, "kg"),), 7.4),
+    Scenario("palexo-smc-sim", "Fig. 11/12: SMC with and without the disturbance observer",
+             smc_simulation, (Option("observer", "on", ("on", "off")),), 10.0, False),
+)}
+
+
+def scenario(name: str) -> Scenario:
+    try:
+        return SCENARIOS[name]
+    except KeyError:
+        raise ConfigError(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}") from None

@@ -1,0 +1,62 @@
+"""A measurement with its unit and limits, and the verdict of a scenario: what ``hil-bench run``
+prints as a table, what pytest asserts, what the JUnit properties carry."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class Measurement:
+    name: str
+    value: float
+    unit: str
+    low: float | None = None
+    high: float | None = None
+    note: str = ""
+
+    @property
+    def passed(self) -> bool:
+        if math.isnan(self.value):
+            return False
+        return ((self.low is None or self.value >= self.low)
+                and (self.high is None or self.value <= self.high))
+
+    @property
+    def limits(self) -> str:
+        if self.low is None and self.high is None:
+            return "(reported)"
+        if self.low is None:
+            return f"<= {self.high:g}"
+        if self.high is None:
+            return f">= {self.low:g}"
+        return f"{self.low:g} .. {self.high:g}"
+
+
+@dataclass
+class Verdict:
+    scenario: str
+    options: dict[str, object]
+    measurements: list[Measurement] = field(default_factory=list)
+    wall_s: float = 0.0
+    bus_s: float = 0.0
+
+    @property
+    def passed(self) -> bool:
+        return all(m.passed for m in self.measurements)
+
+    def add(self, name: str, value: float, unit: str, low: float | None = None,
+            high: float | None = None, note: str = "") -> Measurement:
+        measurement = Measurement(name, float(value), unit, low, high, note)
+        self.measurements.append(measurement)
+        return measurement
+
+    def get(self, name: str) -> Measurement:
+        for m in self.measurements:
+            if m.name == name:
+                return m
+        raise KeyError(name)
+
+    def failures(self) -> list[Measurement]:
+        return [m for m in self.measurements if not m.passed]

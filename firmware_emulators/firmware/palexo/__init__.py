@@ -1,0 +1,1 @@
+"""PALExo firmware: the F28335 master and its 15 CAN nodes (docs/palexo.md)."""

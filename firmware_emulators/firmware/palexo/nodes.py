@@ -1,0 +1,129 @@
+"""The 15 PALExo nodes: motor drivers, angle sensors and information boards. Each samples its
+inputs once per 4 ms cycle in a CPU-timer ISR and sends its DBC frame (AliveCounter and
+checksum included), plus a 100 ms heartbeat. The motor driver's ISR runs 2.5 ms into the cycle,
+after the master's commands have arrived, so a command reaches the cylinder in the cycle it
+was computed in.
+"""
+
+from __future__ import annotations
+
+import math
+
+from bench.host.e2e import protect, valid_checksum
+from firmware_emulators.boards.board import Board
+from firmware_emulators.firmware.palexo.network import CYCLE_NS, message
+from firmware_emulators.hal.encoder import AbsoluteEncoder, EncoderFault, decode_frame
+from firmware_emulators.plant.palexo import params as P
+
+HEARTBEAT_NS = 100_000_000
+TX_CYCLIC, TX_HEARTBEAT, RX_COMMAND = 0, 1, 16
+MOTOR_PHASE_NS = 2_500_000
+SENSOR_PHASE_NS = 0
+OPERATIONAL = 2
+
+
+class Sender:
+    """One DBC message from one mailbox, with its AliveCounter and checksum."""
+
+    def __init__(self, board: Board, line: str, name: str, mailbox: int,
+                 module: str = "A") -> None:
+        self.spec = message(line, name)
+        self.can = board.can_module(module)
+        self.mailbox = mailbox
+        self.counter = 0
+        self.can.configure_tx(mailbox, self.spec.frame_id)
+
+    def send(self, signals: dict[str, float]) -> None:
+        self.can.transmit(self.mailbox, protect(self.spec, signals, self.counter))
+        self.counter += 1
+
+
+def common(board: Board, line: str, name: str | None = None, module: str = "A",
+           mailbox: int = TX_HEARTBEAT) -> None:
+    """The heartbeat every node sends: NMT-style, operational."""
+    heartbeat = Sender(board, line, f"Heartbeat_{name or board.name}", mailbox, module)
+    board.timer("heartbeat", HEARTBEAT_NS, lambda: heartbeat.send({"NodeState": OPERATIONAL}),
+                2_000, first_ns=HEARTBEAT_NS)
+
+
+def angle_sensor(board: Board) -> None:
+    line = board.param("line", "palexo.left")
+    board.inputs.bind("angle0", f"{board.name}.angle0")
+    encoder = AbsoluteEncoder(lambda t: board.inputs.get("angle0"))
+    board.spi("A").attach(0, encoder)
+    sender = Sender(board, line, f"Angle_{board.name}", TX_CYCLIC)
+
+    def isr() -> None:
+        frame = int.from_bytes(board.spi("A").transfer(0), "big") >> 6
+        try:
+            counts, status = decode_frame(frame), 0
+        except EncoderFault:
+            counts, status = 0, 1
+        degrees = counts * 360.0 / 4096
+        sender.send({"Angle": degrees - 360.0 if degrees >= 180.0 else degrees,
+                     "Status": status})
+
+    board.timer("sample", CYCLE_NS, isr, 6_000, first_ns=CYCLE_NS + SENSOR_PHASE_NS)
+    common(board, line)
+
+
+def info_board(board: Board) -> None:
+    line = board.param("line", "palexo.left")
+    for k in (1, 2):
+        board.inputs.bind(f"sem{k}", f"{board.name}.sem{k}")
+        board.adc.connect(k - 1, f"sem{k}")
+    for switch in ("wearer_on_shoe", "shoe_on_ground"):
+        board.inputs.bind(switch, f"{board.name}.{switch}")
+    sender = Sender(board, line, f"Info_{board.name}", TX_CYCLIC)
+    full = (1 << 12) - 1
+
+    def force(code: int) -> float:
+        compression = (code / full - 0.5) * 2 * P.RHEOSTAT_RANGE
+        return max(-1000.0, min(1000.0, P.sem_force(compression)))
+
+    def isr() -> None:
+        codes = board.adc.sample(board.node.now)
+        sender.send({"SemForceFront": force(codes[0]), "SemForceRear": force(codes[1]),
+                     "WearerOnShoe": round(board.inputs.get("wearer_on_shoe")),
+                     "ShoeOnGround": round(board.inputs.get("shoe_on_ground"))})
+
+    board.timer("sample", CYCLE_NS, isr, 8_000, first_ns=CYCLE_NS + SENSOR_PHASE_NS)
+    common(board, line)
+
+
+def motor_driver(board: Board) -> None:
+    """Current (torque) loop: the commanded current, limited, to the cylinder's motor (the
+    loop's dynamics are the plant's first-order current response); zero when disabled or when
+    no valid command came for 3 cycles. Reports position, speed, current and faults."""
+    line = board.param("line", "palexo.left")
+    for pin in ("position", "speed", "current"):
+        board.inputs.bind(pin, f"{board.name}.{pin}")
+    board.outputs.bind("current_cmd", f"{board.name}.current_cmd")
+    command = message(line, f"MotorCommand_{board.name}")
+    can = board.can_module("A")
+    can.configure_rx(RX_COMMAND, command.frame_id)
+    sender = Sender(board, line, f"MotorStatus_{board.name}", TX_CYCLIC)
+    state = {"current": 0.0, "stale": 99}
+
+    def isr() -> None:
+        frame = can.read(RX_COMMAND)
+        if frame is not None and valid_checksum(command, frame.data):
+            signals = command.decode(frame.data)
+            on = signals["Enable"] in ("on", 1)
+            state["current"] = float(signals["CurrentCommand"]) if on else 0.0
+            state["stale"] = 0
+        else:
+            state["stale"] += 1
+        current = state["current"] if state["stale"] < 3 else 0.0
+        current = max(-P.CURRENT_LIMIT, min(P.CURRENT_LIMIT, current))
+        board.cpu.emit(lambda t: board.outputs.write(t, "current_cmd", current))
+        position = board.inputs.get("position")
+        low, high = P.STROKE
+        at_limit = position <= low + 1e-4 or position >= high - 1e-4
+        measured = board.inputs.get("current")
+        sender.send({"Position": position * 1000, "Speed": max(-1000.0, min(1000.0, board.inputs.get("speed") * 1000)),
+                     "Current": max(-20.0, min(20.0, measured)),
+                     "Fault": 5 if at_limit else 1 if math.fabs(measured) > 19.9 else 0})
+
+    board.timer("control", CYCLE_NS, isr, 12_000, first_ns=CYCLE_NS + MOTOR_PHASE_NS)
+    common(board, line)
