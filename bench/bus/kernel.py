@@ -36,6 +36,7 @@ from bench.bus.signals import SignalBoard
 from bench.bus.wakes import WakeQueue
 
 log = logging.getLogger("bench.kernel")
+NUMBERED_CHANNEL_FORMATS = (".blf", ".asc", ".trc", ".mf4")
 
 INSTANTS_PER_POLL = 512  # instants processed before sockets are looked at again
 BACKLOG_HIGH_WATER = 256  # packets queued to one receiver before virtual time waits for it
@@ -76,6 +77,11 @@ class Kernel(Handlers):
         self._bus_log: can.Listener | None = (
             can.Logger(str(config.log_path)) if config.log_path else None
         )
+        # Binary and vendor formats number their channels: there a line is logged as its
+        # index in the configuration (BLF/ASC/TRC show it as index + 1); text formats keep names.
+        suffix = config.log_path.suffix.lower() if config.log_path else ""
+        self._channel_of = ({line.name: i for i, line in enumerate(self.lines)}
+                            if suffix in NUMBERED_CHANNEL_FORMATS else None)
 
     # -- the clock -----------------------------------------------------------------------
 
@@ -193,13 +199,15 @@ class Kernel(Handlers):
         """Write a frame, or an error frame (``frame`` None), to the bus log."""
         if self._bus_log is None:
             return
+        channel: str | int = (line.name if self._channel_of is None
+                              else self._channel_of[line.name])
         if frame is None:
-            msg = can.Message(timestamp=t / NS_PER_S, is_error_frame=True, channel=line.name)
+            msg = can.Message(timestamp=t / NS_PER_S, is_error_frame=True, channel=channel)
         else:
             msg = can.Message(
                 timestamp=t / NS_PER_S, arbitration_id=frame.can_id,
                 is_extended_id=frame.extended, is_remote_frame=frame.remote, dlc=frame.dlc,
-                data=b"" if frame.remote else frame.data[: frame.dlc], channel=line.name,
+                data=b"" if frame.remote else frame.data[: frame.dlc], channel=channel,
                 is_rx=True,
             )
         self._bus_log(msg)

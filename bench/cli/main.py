@@ -11,7 +11,6 @@ import logging
 import os
 import sys
 from collections.abc import Sequence
-
 from types import ModuleType
 
 from bench import __version__

@@ -7,6 +7,7 @@ every board's report and the kernel's statistics.
 from __future__ import annotations
 
 import json
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,6 +37,7 @@ class Setup:
     seed: int = 1
     clock: str = "virtual"
     master_extra_cycles: int = 0  # a firmware variant: extra cycles per control ISR
+    node_params: tuple[tuple[str, str, str], ...] = ()  # (node, key, value): faults, variants
 
 
 @dataclass
@@ -65,8 +67,13 @@ def board_args(name: str, board: str, firmware: str, can: list[str], node_id: in
 
 
 def run_network(setup: Setup, workdir: Path, pin: bool = True) -> Run:
-    """One run in ``workdir`` (which receives ``run.blf``, ``truth.npz`` and the reports)."""
-    socket = workdir / "kernel.sock"
+    """One run in ``workdir`` (which receives ``run.blf``, ``truth.npz`` and the reports);
+    the kernel's socket lives in a private (0700) temporary directory of its own."""
+    with tempfile.TemporaryDirectory(prefix="hil-palexo-") as private:
+        return _run(setup, workdir, Path(private) / "kernel.sock", pin)
+
+
+def _run(setup: Setup, workdir: Path, socket: Path, pin: bool) -> Run:
     log_path = workdir / "run.blf"
     specs = nodes()
     cpus = one_cpu() if pin else None
@@ -96,9 +103,11 @@ def run_network(setup: Setup, workdir: Path, pin: bool = True) -> Run:
             MASTER, "f28335", "palexo-master", [f"A={LINES['L']}", f"B={LINES['R']}"], 1,
             master_params, setup, socket, reports[MASTER]), cpus=cpus)))
         for spec in specs:
+            params = {"line": spec.line, **{key: value for node, key, value in
+                                            setup.node_params if node == spec.name}}
             children.append(group.add(Child.python(spec.name, board_args(
                 spec.name, spec.board, spec.firmware, [f"A={spec.line}"], spec.node_id,
-                {"line": spec.line}, setup, socket, reports[spec.name]), cpus=cpus)))
+                params, setup, socket, reports[spec.name]), cpus=cpus)))
         kernel.wait(timeout=max(120.0, setup.duration_s * 60))
         wall = time.monotonic() - started
         failed = [(c.name, code, c.output) for c in children

@@ -56,7 +56,7 @@ def swing(workdir: Path, controller: str = "smc-dob", duration_s: float = 6.0,
     run = run_network(Setup("swing", "swing_following", controller, "identified",
                             duration_s=duration_s, seed=seed, clock=clock), workdir)
 
-    def measure(verdict: Verdict, decoded: dict[str, Any], _: Run) -> None:
+    def measure(verdict: Verdict, decoded: dict[str, Any], _run: Run) -> None:
         _, forces = sem_forces(decoded)
         low, high = SWING_LIMITS[controller]
         verdict.add("SEM force min (left front)", forces[0].min(), "N")
@@ -76,7 +76,7 @@ def friction(workdir: Path, compensation: str = "identified", duration_s: float 
     run = run_network(Setup("friction", "friction_test", "pid", compensation,
                             duration_s=duration_s, seed=seed, clock=clock), workdir)
 
-    def measure(verdict: Verdict, decoded: dict[str, Any], _: Run) -> None:
+    def measure(verdict: Verdict, decoded: dict[str, Any], _run: Run) -> None:
         _, forces = sem_forces(decoded)
         low, high = FRICTION_LIMITS[compensation]
         verdict.add("peak SEM compression force", np.abs(forces[0]).max(), "N", low, high,

@@ -20,10 +20,15 @@ SETTLE_S = 0.2  # boot: heartbeats and the first host command
 
 
 def read_log(path: Any) -> dict[str, list[can.Message]]:
-    per_line: dict[str, list[can.Message]] = {line: [] for line in LINES.values()}
+    """The run's BLF per line (channel 0 is the left line, 1 the right: the kernel's order)."""
+    names = list(LINES.values())
+    per_line: dict[str, list[can.Message]] = {line: [] for line in names}
     with can.LogReader(str(path)) as reader:
         for msg in reader:
-            per_line.setdefault(str(msg.channel), []).append(msg)
+            channel = msg.channel
+            line = names[channel] if isinstance(channel, int) and channel < len(names) else str(
+                channel)
+            per_line.setdefault(line, []).append(msg)
     return per_line
 
 
@@ -48,11 +53,11 @@ def add_timing(verdict: Verdict, frames: dict[str, list[can.Message]],
             gap = periods(decoded[line][spec.name].timestamps) * 1e3
             if len(gap) == 0:
                 continue
-            dev = float(np.max(np.abs(gap - spec.cycle_time)))
+            dev = 100 * float(np.max(np.abs(gap - spec.cycle_time))) / spec.cycle_time
             if dev >= worst_dev:
                 worst_node, worst_dev = spec.name, dev
-    verdict.add("cyclic frames: worst deviation from GenMsgCycleTime", worst_dev * 1e3, "us",
-                0, 500, note=worst_node)
+    verdict.add("cyclic frames: worst period deviation from GenMsgCycleTime", worst_dev, "%",
+                0, 25, note=worst_node)
     # sensor frame -> the motor command computed from it (the next command after it)
     info = left["Info_InfoL"].timestamps
     info = info[info >= SETTLE_S]

@@ -15,7 +15,13 @@ import math
 from dataclasses import dataclass, field
 
 from firmware_emulators.firmware.palexo.control import (
-    PAPER_FRICTION, Nominal, Pid, SlidingMode, SmcGains, Stribeck, friction_compensation,
+    PAPER_FRICTION,
+    Nominal,
+    Pid,
+    SlidingMode,
+    SmcGains,
+    Stribeck,
+    friction_compensation,
 )
 from firmware_emulators.plant.palexo import params as P
 
@@ -25,7 +31,7 @@ CONTROLLERS = ("pid", "smc", "smc-dob")
 # eta and k; these are tuned for this plant: docs/palexo.md).
 HIL_SMC = SmcGains(c=40.0, eta=0.5, k=60.0, d_lower=-2.0, d_upper=2.0, delta=0.01)
 HIL_SMC_DOB = SmcGains(c=40.0, eta=0.5, k=60.0, d_lower=-0.5, d_upper=0.5, delta=0.01,
-                       k1=20000.0, k2=280.0)
+                       k1=4900.0, k2=140.0)
 HIL_PID = (3360.0, 2000.0, 140.0)  # kp N/m, ki N/(m s), kd N s/m: the SMC's linear part
 DERIVATIVE_FILTER = 0.5
 BLEND_RPM = 120.0

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 from bench.host.e2e import valid_checksum
 from firmware_emulators.boards.board import Board
@@ -58,8 +59,8 @@ class Master:
         self.safe, self.fault_node = False, 0
         self.extra_cycles = int(board.param("extra_cycles", "0"))  # a slower firmware variant
         self.cycles, self.frames = 0, 0
-        self.rx: dict[str, tuple[str, int, object]] = {}  # message -> module, mailbox, spec
-        self.latest: dict[str, dict[str, object]] = {}
+        self.rx: dict[str, tuple[str, int, Any]] = {}  # message -> module, mailbox, spec
+        self.latest: dict[str, dict[str, Any]] = {}
         self.silent = {spec.name: 0 for spec in nodes()}
         self.node_ids = {spec.name: spec.node_id for spec in nodes()}
         self.legs = [Leg(side, module) for side, module in (("L", "A"), ("R", "B"))]
@@ -114,7 +115,7 @@ class Master:
         self.mode = MODES[int(command["Mode"])]
         controller = ("pid", "smc", "smc-dob")[int(command["Controller"])]
         compensation = ("none", "constant", "identified")[int(command["FrictionCompensation"])]
-        self.load = float(command["LoadMass"])  # type: ignore[arg-type]
+        self.load = float(command["LoadMass"])
         if (controller, compensation) != (self.controller, self.compensation):
             self.controller, self.compensation = controller, compensation
             for leg in self.legs:
@@ -130,7 +131,7 @@ class Master:
                 return
 
     def value(self, name: str, signal: str, default: float = 0.0) -> float:
-        return float(self.latest.get(name, {}).get(signal, default))  # type: ignore[arg-type]
+        return float(self.latest.get(name, {}).get(signal, default))
 
     def currents(self) -> dict[str, float]:
         dt = CYCLE_NS / 1e9

@@ -32,8 +32,14 @@ class Sender:
         self.mailbox = mailbox
         self.counter = 0
         self.can.configure_tx(mailbox, self.spec.frame_id)
+        self.node = board.node
+        # A fault to inject: the node falls silent from this bus time on (a crashed node).
+        self.silent_from_ns = round(float(board.param("silent_after_s", "inf")) * 1e9
+                                    ) if board.param("silent_after_s", "") else None
 
     def send(self, signals: dict[str, float]) -> None:
+        if self.silent_from_ns is not None and self.node.now >= self.silent_from_ns:
+            return
         self.can.transmit(self.mailbox, protect(self.spec, signals, self.counter))
         self.counter += 1
 
@@ -121,7 +127,8 @@ def motor_driver(board: Board) -> None:
         low, high = P.STROKE
         at_limit = position <= low + 1e-4 or position >= high - 1e-4
         measured = board.inputs.get("current")
-        sender.send({"Position": position * 1000, "Speed": max(-1000.0, min(1000.0, board.inputs.get("speed") * 1000)),
+        speed = max(-1000.0, min(1000.0, board.inputs.get("speed") * 1000))
+        sender.send({"Position": position * 1000, "Speed": speed,
                      "Current": max(-20.0, min(20.0, measured)),
                      "Fault": 5 if at_limit else 1 if math.fabs(measured) > 19.9 else 0})
 

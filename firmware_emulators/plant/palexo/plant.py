@@ -20,7 +20,7 @@ from bench.errors import BenchError, ConfigError
 from firmware_emulators.plant.palexo import geometry
 from firmware_emulators.plant.palexo import params as P
 from firmware_emulators.plant.palexo.chain import SUBSTEP, Chain
-from firmware_emulators.plant.palexo.motions import BY_NAME, LegPose, Pose
+from firmware_emulators.plant.palexo.motions import BY_NAME, Pose
 
 STEP_NS = 1_000_000
 MOTORS = ("MotorL1", "MotorL2", "MotorR1", "MotorR2")  # left front/rear, right front/rear
@@ -97,7 +97,7 @@ class PalexoPlant:
         pose = self.pose_at(self.t)
         spaces = self.spaces(pose)
         out: dict[str, float] = {}
-        for chain, (space, _) in zip(self.chains, spaces, strict=True):
+        for chain in self.chains:
             out[f"{chain.name}.position"] = chain.x
             out[f"{chain.name}.speed"] = chain.v
             out[f"{chain.name}.current"] = chain.current
@@ -114,7 +114,7 @@ class PalexoPlant:
         return out
 
     def save_truth(self, path: Path) -> None:
-        np.savez(path, **{k: np.asarray(v) for k, v in self.truth.items()})
+        np.savez(path, **{k: np.asarray(v) for k, v in self.truth.items()})  # type: ignore[arg-type]
 
 
 def serve(node: Participant, plant: PalexoPlant) -> None:

@@ -1,0 +1,107 @@
+"""The PALExo experiments on the full network (16 boards, the plant, the host, two lines), in
+virtual time: the paper's results in kind, the timing of every run, node supervision.
+
+Runs are short (3 s of bus time, measured after the first second) to keep the suite in
+minutes; each scenario's verdict must pass as a whole, and the comparisons between runs are the
+paper's orderings.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import can
+import pytest
+
+from bench.scenarios import palexo
+from bench.scenarios.network import Setup, run_network
+from bench.scenarios.palexo import decode_run
+from bench.scenarios.verdict import Verdict
+from firmware_emulators.firmware.palexo.network import LINES
+
+pytestmark = pytest.mark.slow
+DURATION = 3.0
+
+
+def peak(verdict: Verdict, name: str) -> float:
+    return verdict.get(name).value
+
+
+def assert_passed(verdict: Verdict) -> None:
+    failed = [f"{m.name} = {m.value:g} {m.unit} (limits {m.limits})"
+              for m in verdict.failures()]
+    assert not failed, f"{verdict.scenario} {verdict.options}: " + "; ".join(failed)
+
+
+def test_swing_following_pid_and_smc_are_close(tmp_path: Path) -> None:
+    """The paper's first swing result. Its second, SMC + DOB the smallest, is not reproduced
+    yet on the network (docs/palexo.md), so palexo-swing --controller smc-dob fails its limit
+    and is not asserted here."""
+    runs = {}
+    for controller in ("pid", "smc"):
+        (tmp_path / controller).mkdir()
+        runs[controller] = palexo.swing(tmp_path / controller, controller, DURATION)
+        assert_passed(runs[controller])
+    force = {c: peak(v, "SEM peak |force| (left leg)") for c, v in runs.items()}
+    assert 0.67 < force["pid"] / force["smc"] < 1.5, force  # "little difference"
+    timing = runs["smc"]
+    assert timing.get("master loop period").value == pytest.approx(4.0, abs=1e-4)
+    assert timing.get("master loop overruns").value == 0
+
+
+def test_friction_compensation_ordering(tmp_path: Path) -> None:
+    runs = {}
+    for mode in ("none", "constant", "identified"):
+        (tmp_path / mode).mkdir()
+        runs[mode] = palexo.friction(tmp_path / mode, mode, DURATION)
+        assert_passed(runs[mode])
+    force = {m: peak(v, "peak SEM compression force") for m, v in runs.items()}
+    assert force["none"] > force["constant"] > force["identified"], force
+    assert force["identified"] < 0.3 * force["none"], force  # paper: 16 of 124.2 N
+
+
+def test_squat_with_66_kg_the_wearer_bears_little(tmp_path: Path) -> None:
+    verdict = palexo.squat(tmp_path, 66.0, DURATION)
+    assert_passed(verdict)
+    assert verdict.get("weight the wearer bears").value < 10.0
+
+
+def test_walk_reports_foot_pressure_and_jolt(tmp_path: Path) -> None:
+    verdict = palexo.walk(tmp_path, 25.0, 4.0)
+    assert_passed(verdict)
+    assert verdict.get(
+        "jolt at stance/swing switching (force on the wearer, 40 ms window)").value > 0
+
+
+def test_a_silent_node_puts_the_master_in_its_safe_state(tmp_path: Path) -> None:
+    """AngleL3 (node 6) stops at 1.5 s: 3 cycles later the master zeroes and disables every
+    motor command and MasterStatus names node 6."""
+    run = run_network(Setup("swing", "swing_following", duration_s=2.2,
+                            node_params=(("AngleL3", "silent_after_s", "1.5"),)), tmp_path)
+    _, decoded = decode_run(run)
+    status = decoded[LINES["L"]]["MasterStatus"]
+    safe = status.signals["SafeState"] == 1
+    assert safe.any() and not safe[status.timestamps < 1.5].any()
+    first = status.timestamps[safe][0]
+    assert 1.512 <= first <= 1.54
+    assert set(status.signals["FaultNode"][safe]) == {6}
+    for side in ("L", "R"):
+        for k in (1, 2):
+            cmd = decoded[LINES[side]][f"MotorCommand_Motor{side}{k}"]
+            late = cmd.timestamps > first
+            assert late.any()
+            assert (cmd.signals["Enable"][late] == 0).all()
+            assert (cmd.signals["CurrentCommand"][late] == 0).all()
+
+
+def test_two_runs_with_one_seed_log_the_same_frames(tmp_path: Path) -> None:
+    logs = []
+    for k in (1, 2):
+        (tmp_path / str(k)).mkdir()
+        run = run_network(Setup("friction", "friction_test", "pid", "identified",
+                                duration_s=1.5), tmp_path / str(k))
+        with can.LogReader(str(run.log_path)) as reader:
+            logs.append([(m.timestamp, m.channel, m.arbitration_id, bytes(m.data))
+                         for m in reader])
+    assert len(logs[0]) > 5_000
+    assert logs[0] == logs[1]
