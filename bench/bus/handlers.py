@@ -25,6 +25,7 @@ from bench.bus.signals import SignalBoard
 from bench.bus.wakes import WakeQueue
 from bench.errors import ProtocolError, UnknownLineError
 
+STARTED_PREFIX = "hil-bench bus: bus time starts with "
 log = logging.getLogger("bench.kernel")
 
 
@@ -164,6 +165,7 @@ class Handlers(Server):
                 self.wall_start = time.monotonic()
                 self.cpu_start = time.process_time()
                 log.info("%d timed participants joined: bus time starts", self.joined)
+                print(f"{STARTED_PREFIX}{self.joined} participants", flush=True)
 
     def accept_frames(self, peer: Peer, body: memoryview) -> None:
         release_now = self.bus_time_now()

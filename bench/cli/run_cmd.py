@@ -5,6 +5,7 @@ in the python-can format its suffix names (.blf keeps every field)."""
 from __future__ import annotations
 
 import argparse
+import sys
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -74,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
     if args.duration <= 1.5:
         raise ConfigError("--duration: give more than 1.5 s (the first second settles)")
     options = {o.name: getattr(args, o.name) for o in s.options}
-    extra = {"clock": args.clock} if s.network else {}
+    extra = {"clock": args.clock, "progress": sys.stderr.isatty()} if s.network else {}
     if getattr(args, "log", None) is not None and not args.log.parent.is_dir():
         raise ConfigError(f"--log {args.log}: no directory {args.log.parent}")
     with tempfile.TemporaryDirectory(prefix="hil-run-") as tmp:

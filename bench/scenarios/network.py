@@ -7,8 +7,10 @@ every board's report and the kernel's statistics.
 from __future__ import annotations
 
 import json
+import os
 import tempfile
 import time
+from contextlib import nullcontext, suppress
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -16,9 +18,11 @@ from typing import Any
 import numpy as np
 
 from bench.bus.config import KernelConfig, LineSpec
-from bench.bus.launcher import KernelProcess
+from bench.bus.handlers import STARTED_PREFIX
+from bench.bus.launcher import START_TIMEOUT_S, KernelProcess
 from bench.errors import BenchError
 from bench.procs import Child, ChildGroup, one_cpu
+from bench.scenarios.progress import BusProgress
 from firmware_emulators.firmware.palexo.network import LINES, nodes
 
 MASTER = "Master"
@@ -47,7 +51,8 @@ class Run:
     truth: dict[str, np.ndarray]
     boards: dict[str, dict[str, Any]]
     kernel: dict[str, Any]
-    wall_s: float
+    wall_s: float  # from bus time's start to the run's end
+    startup_s: float  # starting the 19 processes until bus time starts
 
     @property
     def realtime_factor(self) -> float:
@@ -66,17 +71,18 @@ def board_args(name: str, board: str, firmware: str, can: list[str], node_id: in
     return args
 
 
-def run_network(setup: Setup, workdir: Path, pin: bool = True) -> Run:
+def run_network(setup: Setup, workdir: Path, pin: bool = True, progress: bool = False) -> Run:
     """One run in ``workdir`` (which receives ``run.blf``, ``truth.npz`` and the reports);
-    the kernel's socket lives in a private (0700) temporary directory of its own."""
+    the kernel's socket lives in a private (0700) temporary directory of its own.
+    ``progress`` shows a bar of bus time (for a terminal)."""
     with tempfile.TemporaryDirectory(prefix="hil-palexo-") as private:
-        return _run(setup, workdir, Path(private) / "kernel.sock", pin)
+        return _run(setup, workdir, Path(private) / "kernel.sock", pin, progress)
 
 
-def _run(setup: Setup, workdir: Path, socket: Path, pin: bool) -> Run:
+def _run(setup: Setup, workdir: Path, socket: Path, pin: bool, progress: bool) -> Run:
     log_path = workdir / "run.blf"
     specs = nodes()
-    cpus = one_cpu() if pin else None
+    cpus = None  # processes start (import) on every CPU, then run in lock step on one
     config = KernelConfig(
         lines=[LineSpec(LINES["L"]), LineSpec(LINES["R"])], clock=setup.clock,
         socket_path=socket, participants=len(specs) + 3,
@@ -108,8 +114,16 @@ def _run(setup: Setup, workdir: Path, socket: Path, pin: bool) -> Run:
             children.append(group.add(Child.python(spec.name, board_args(
                 spec.name, spec.board, spec.firmware, [f"A={spec.line}"], spec.node_id,
                 params, setup, socket, reports[spec.name]), cpus=cpus)))
-        kernel.wait(timeout=max(120.0, setup.duration_s * 60))
-        wall = time.monotonic() - started
+        kernel.wait_for_line(STARTED_PREFIX, START_TIMEOUT_S)
+        running = time.monotonic()
+        if pin:
+            cpu = one_cpu()
+            for child in [kernel, *children]:
+                with suppress(ProcessLookupError):  # already gone: its exit code says why
+                    os.sched_setaffinity(child.pid, cpu)
+        with BusProgress(socket, setup.duration_s, setup.motion) if progress else nullcontext():
+            kernel.wait(timeout=max(120.0, setup.duration_s * 60))
+        wall = time.monotonic() - running
         failed = [(c.name, code, c.output) for c in children
                   if (code := c.wait(timeout=30)) != 0]
         if failed:
@@ -117,4 +131,4 @@ def _run(setup: Setup, workdir: Path, socket: Path, pin: bool) -> Run:
             raise BenchError(f"{name} exited with code {code}:\n{output[-3000:]}")
         truth = dict(np.load(workdir / "truth.npz"))
         boards = {name: json.loads(path.read_text()) for name, path in reports.items()}
-        return Run(setup, log_path, truth, boards, kernel.report(), wall)
+        return Run(setup, log_path, truth, boards, kernel.report(), wall, running - started)

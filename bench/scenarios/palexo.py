@@ -40,10 +40,12 @@ def sem_forces(decoded: dict[str, Any], side: str = "L") -> tuple[np.ndarray, np
 def finish(name: str, options: dict[str, object], run: Run,
            measure: Any) -> Verdict:
     frames, decoded = decode_run(run)
-    verdict = Verdict(name, options, wall_s=run.wall_s, bus_s=run.setup.duration_s)
+    verdict = Verdict(name, options, wall_s=run.wall_s + run.startup_s,
+                      bus_s=run.setup.duration_s)
     measure(verdict, decoded, run)
     add_timing(verdict, frames, decoded, run.boards, run.kernel)
-    verdict.add("real-time factor", run.realtime_factor, "x", note="wall clock, incl. start-up")
+    verdict.add("real-time factor", run.realtime_factor, "x",
+                note=f"bus time over wall time once running; start-up {run.startup_s:.1f} s")
     return verdict
 
 
@@ -51,10 +53,11 @@ SWING_LIMITS = {"pid": (5.0, 40.0), "smc": (5.0, 40.0), "smc-dob": (0.0, 12.0)}
 
 
 def swing(workdir: Path, controller: str = "smc-dob", duration_s: float = 6.0,
-          seed: int = 1, clock: str = "virtual") -> Verdict:
+          seed: int = 1, clock: str = "virtual", progress: bool = False) -> Verdict:
     """Swing following, left leg at about 0.3 m/s: the peak SEM interaction force."""
     run = run_network(Setup("swing", "swing_following", controller, "identified",
-                            duration_s=duration_s, seed=seed, clock=clock), workdir)
+                            duration_s=duration_s, seed=seed, clock=clock), workdir,
+                      progress=progress)
 
     def measure(verdict: Verdict, decoded: dict[str, Any], _run: Run) -> None:
         _, forces = sem_forces(decoded)
@@ -71,10 +74,11 @@ FRICTION_LIMITS = {"none": (90.0, 160.0), "constant": (40.0, 90.0), "identified"
 
 
 def friction(workdir: Path, compensation: str = "identified", duration_s: float = 6.0,
-             seed: int = 1, clock: str = "virtual") -> Verdict:
+             seed: int = 1, clock: str = "virtual", progress: bool = False) -> Verdict:
     """Friction compensation on the rig: the peak SEM force the hand needs at 0.2 m/s."""
     run = run_network(Setup("friction", "friction_test", "pid", compensation,
-                            duration_s=duration_s, seed=seed, clock=clock), workdir)
+                            duration_s=duration_s, seed=seed, clock=clock), workdir,
+                      progress=progress)
 
     def measure(verdict: Verdict, decoded: dict[str, Any], _run: Run) -> None:
         _, forces = sem_forces(decoded)
@@ -86,10 +90,10 @@ def friction(workdir: Path, compensation: str = "identified", duration_s: float 
 
 
 def squat(workdir: Path, load: float = 0.0, duration_s: float = 6.0, seed: int = 1,
-          clock: str = "virtual") -> Verdict:
+          clock: str = "virtual", progress: bool = False) -> Verdict:
     """Squats at 0.5 Hz with ``load`` kg on the back: what the wearer bears (weight scale)."""
     run = run_network(Setup("squat", "squat", load=load, duration_s=duration_s, seed=seed,
-                            clock=clock), workdir)
+                            clock=clock), workdir, progress=progress)
 
     def measure(verdict: Verdict, _: dict[str, Any], run: Run) -> None:
         t, scale = run.truth["t"], run.truth["scale_kg"]
@@ -106,11 +110,11 @@ def squat(workdir: Path, load: float = 0.0, duration_s: float = 6.0, seed: int =
 
 
 def walk(workdir: Path, load: float = 0.0, duration_s: float = 7.4, seed: int = 1,
-         clock: str = "virtual") -> Verdict:
+         clock: str = "virtual", progress: bool = False) -> Verdict:
     """Walking at 2 km/h with ``load`` kg: the wearer's right-foot pressure, and the jolt when a
     leg switches between stance and swing."""
     run = run_network(Setup("walk", "walk", load=load, duration_s=duration_s, seed=seed,
-                            clock=clock), workdir)
+                            clock=clock), workdir, progress=progress)
 
     def measure(verdict: Verdict, _: dict[str, Any], run: Run) -> None:
         t, foot = run.truth["t"], run.truth["right_foot_kg"]

@@ -37,9 +37,9 @@ class Scenario:
 
 
 def smc_simulation(workdir: Path, observer: str = "on", duration_s: float = 10.0,
-                   seed: int = 1, clock: str = "virtual") -> Verdict:
+                   seed: int = 1) -> Verdict:
     """Fig. 11/12: the firmware's law against the paper's plant, no network."""
-    del workdir, seed, clock
+    del workdir, seed
     result = simulate(observer == "on", duration_s)
     verdict = Verdict("palexo-smc-sim", {"observer": observer}, bus_s=duration_s)
     late = result.t >= duration_s / 2

@@ -100,6 +100,11 @@ class SlidingMode:
     d_estimate: float = 0.0  # d_e
     phi: float = 0.0  # the observer's estimate of e'
     last_s: float = field(default=0.0, init=False)
+    # The observer integrates with the command that acted over the period just measured:
+    # ``delay`` control periods old (0 in the paper's continuous simulation; a networked loop
+    # whose command lands after the measurement has at least 1).
+    delay: int = 0
+    _sent: list[float] = field(default_factory=list, init=False)
 
     def switching(self, s: float) -> float:
         delta = self.gains.delta
@@ -123,9 +128,11 @@ class SlidingMode:
              + d2 - d1 * sat)
         if self.observer:
             u += self.d_estimate
+            self._sent.append(u)
+            acted = self._sent.pop(0) if len(self._sent) > self.delay else 0.0
             phi_error = e_dot - self.phi
             self.d_estimate += dt * g.k1 / m.mass * phi_error
-            self.phi += dt / m.mass * (self.d_estimate + g.k2 * phi_error - u + known
+            self.phi += dt / m.mass * (self.d_estimate + g.k2 * phi_error - acted + known
                                        + m.mass * xd_ddot)
         return u
 

@@ -35,6 +35,7 @@ HIL_SMC_DOB = SmcGains(c=40.0, eta=0.5, k=60.0, d_lower=-0.5, d_upper=0.5, delta
 HIL_PID = (3360.0, 2000.0, 140.0)  # kp N/m, ki N/(m s), kd N s/m: the SMC's linear part
 DERIVATIVE_FILTER = 0.5
 BLEND_RPM = 120.0
+OBSERVER_DELAY = 1  # periods: a command computed now acts after the next measurement
 FORCE_KNEE = 20.0  # N
 
 
@@ -58,7 +59,8 @@ class ChainForceControl:
             self.law = Pid(*HIL_PID)
         else:
             observer = controller == "smc-dob"
-            self.law = SlidingMode(nominal, HIL_SMC_DOB if observer else HIL_SMC, observer)
+            self.law = SlidingMode(nominal, HIL_SMC_DOB if observer else HIL_SMC, observer,
+                                   delay=OBSERVER_DELAY)
         self.last_e, self.e_dot = None, 0.0
 
     def friction(self, speed: float, force: float) -> float:
