@@ -1,0 +1,86 @@
+"""``hil-bench run``, ``list`` and ``identify-friction`` as a user types them: verdict tables,
+exit codes, logs in other formats, and one clear error for each mistake."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import can
+import numpy as np
+import pytest
+
+from bench.cli.main import main
+from bench.friction.identify import synthetic
+from bench.scenarios.registry import SCENARIOS
+from bench.scenarios.verdict import Verdict
+
+
+def bench(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "bench", *args], capture_output=True,
+                          text=True, timeout=timeout, env={"COLUMNS": "200", "PATH": ""})
+
+
+def test_list_names_every_scenario() -> None:
+    out = bench("list")
+    assert out.returncode == 0
+    names = [line.split()[0] for line in out.stdout.splitlines()]
+    assert names == ["palexo-swing", "palexo-friction", "palexo-squat", "palexo-walk",
+                     "palexo-smc-sim"]
+
+
+def test_a_passing_scenario_exits_0_with_its_table() -> None:
+    out = bench("run", "palexo-smc-sim", "--observer", "off")
+    assert out.returncode == 0, out.stderr
+    assert "max tracking error" in out.stdout and "palexo-smc-sim: PASS" in out.stdout
+
+
+def test_a_failing_verdict_exits_1(monkeypatch: pytest.MonkeyPatch,
+                                   capsys: pytest.CaptureFixture[str]) -> None:
+    def failing(workdir: Path, observer: str, duration_s: float, seed: int) -> Verdict:
+        verdict = Verdict("palexo-smc-sim", {"observer": observer})
+        verdict.add("max tracking error", 9.0, "mm", 0, 2.4)
+        return verdict
+
+    original = SCENARIOS["palexo-smc-sim"]
+    monkeypatch.setitem(SCENARIOS, "palexo-smc-sim", replace(original, run=failing))
+    assert main(["run", "palexo-smc-sim"]) == 1
+    out = capsys.readouterr().out
+    assert "FAIL" in out and "9" in out
+
+
+@pytest.mark.parametrize("args, message", [
+    (("run", "palexo-jump"), "invalid choice: 'palexo-jump'"),
+    (("run", "palexo-swing", "--controller", "lqr"), "invalid choice: 'lqr'"),
+    (("run", "palexo-squat", "--load", "10"), "invalid choice: 10.0"),
+    (("run", "palexo-friction", "--duration", "1"), "give more than 1.5 s"),
+    (("run", "palexo-friction", "--log", "/nonexistent/dir/x.blf"), "no directory"),
+    (("identify-friction", "/nonexistent.csv"), "cannot read /nonexistent.csv"),
+])
+def test_user_mistakes_get_one_clear_line(args: tuple[str, ...], message: str) -> None:
+    out = bench(*args)
+    assert out.returncode == 2
+    assert message in out.stderr
+    assert "Traceback" not in out.stderr
+
+
+@pytest.mark.slow
+def test_log_in_asc_keeps_both_lines(tmp_path: Path) -> None:
+    log = tmp_path / "run.asc"
+    out = bench("run", "palexo-friction", "--duration", "2", "--log", str(log), timeout=300)
+    assert out.returncode == 0, out.stdout + out.stderr
+    with can.LogReader(str(log)) as reader:
+        channels = {msg.channel for msg in reader}
+    assert channels == {0, 1}  # ASC numbers channels: 0 = palexo.left, 1 = palexo.right
+
+
+def test_identify_friction_prints_both_methods(tmp_path: Path) -> None:
+    speed, torque = synthetic(seed=2)
+    data = tmp_path / "friction.csv"
+    np.savetxt(data, np.column_stack([speed, torque]), delimiter=",",
+               header="speed_rpm,torque", comments="")
+    out = bench("identify-friction", str(data), "--method", "both", "--generations", "100")
+    assert out.returncode == 0, out.stderr
+    assert "lsq" in out.stdout and "ga" in out.stdout and "146.6" in out.stdout
