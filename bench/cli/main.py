@@ -29,10 +29,11 @@ def subcommands() -> tuple[ModuleType, ...]:
         replay_cmd,
         run_cmd,
         serial_pty_cmd,
+        timing_cmd,
     )
 
     return (bus_cmd, busload_cmd, decode_cmd, demo_cmd, emulate_cmd, identify_cmd, list_cmd,
-            replay_cmd, run_cmd, serial_pty_cmd)
+            replay_cmd, run_cmd, serial_pty_cmd, timing_cmd)
 
 
 def build_parser(modules: Sequence[ModuleType] | None = None) -> argparse.ArgumentParser:

@@ -9,6 +9,7 @@ by side.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -16,7 +17,7 @@ import numpy as np
 
 from bench.decode.bulk import decode_log
 from bench.scenarios.network import Run, Setup, run_network
-from bench.scenarios.timing import add_timing, read_log
+from bench.scenarios.timing import add_timing, read_log, timing_report
 from bench.scenarios.verdict import Verdict
 from firmware_emulators.firmware.palexo.network import LINES, database
 from firmware_emulators.plant.palexo import params as P
@@ -37,6 +38,12 @@ def sem_forces(decoded: dict[str, Any], side: str = "L") -> tuple[np.ndarray, np
         [info.signals["SemForceFront"][keep], info.signals["SemForceRear"][keep]])
 
 
+def _network(setup: Setup, workdir: Path, progress: bool,
+             variant: dict[str, Any] | None) -> Run:
+    """Run ``setup`` changed by ``variant`` (Setup fields: a firmware variant, a fault)."""
+    return run_network(replace(setup, **(variant or {})), workdir, progress=progress)
+
+
 def finish(name: str, options: dict[str, object], run: Run,
            measure: Any) -> Verdict:
     frames, decoded = decode_run(run)
@@ -44,6 +51,7 @@ def finish(name: str, options: dict[str, object], run: Run,
                       bus_s=run.setup.duration_s)
     measure(verdict, decoded, run)
     add_timing(verdict, frames, decoded, run.boards, run.kernel)
+    verdict.report = timing_report(frames, run.boards, run.kernel, run.setup.duration_s)
     verdict.add("real-time factor", run.realtime_factor, "x",
                 note=f"bus time over wall time once running; start-up {run.startup_s:.1f} s")
     return verdict
@@ -53,11 +61,12 @@ SWING_LIMITS = {"pid": (5.0, 40.0), "smc": (5.0, 40.0), "smc-dob": (0.0, 12.0)}
 
 
 def swing(workdir: Path, controller: str = "smc-dob", duration_s: float = 6.0,
-          seed: int = 1, clock: str = "virtual", progress: bool = False) -> Verdict:
+          seed: int = 1, clock: str = "virtual", progress: bool = False,
+          variant: dict[str, Any] | None = None) -> Verdict:
     """Swing following, left leg at about 0.3 m/s: the peak SEM interaction force."""
-    run = run_network(Setup("swing", "swing_following", controller, "identified",
-                            duration_s=duration_s, seed=seed, clock=clock), workdir,
-                      progress=progress)
+    run = _network(Setup("swing", "swing_following", controller, "identified",
+                         duration_s=duration_s, seed=seed, clock=clock),
+                   workdir, progress, variant)
 
     def measure(verdict: Verdict, decoded: dict[str, Any], _run: Run) -> None:
         _, forces = sem_forces(decoded)
@@ -66,6 +75,8 @@ def swing(workdir: Path, controller: str = "smc-dob", duration_s: float = 6.0,
         verdict.add("SEM force max (left front)", forces[0].max(), "N")
         verdict.add("SEM peak |force| (left leg)", np.abs(forces).max(), "N", low, high,
                     note="paper: smc-dob -7.7..7 N, the smallest; pid ~ smc")
+        verdict.add("SEM force rms (left leg)", float(np.sqrt(np.mean(forces ** 2))), "N",
+                    note="the whole following, not only the reversals")
 
     return finish("palexo-swing", {"controller": controller}, run, measure)
 
@@ -74,11 +85,12 @@ FRICTION_LIMITS = {"none": (90.0, 160.0), "constant": (40.0, 90.0), "identified"
 
 
 def friction(workdir: Path, compensation: str = "identified", duration_s: float = 6.0,
-             seed: int = 1, clock: str = "virtual", progress: bool = False) -> Verdict:
+             seed: int = 1, clock: str = "virtual", progress: bool = False,
+          variant: dict[str, Any] | None = None) -> Verdict:
     """Friction compensation on the rig: the peak SEM force the hand needs at 0.2 m/s."""
-    run = run_network(Setup("friction", "friction_test", "pid", compensation,
-                            duration_s=duration_s, seed=seed, clock=clock), workdir,
-                      progress=progress)
+    run = _network(Setup("friction", "friction_test", "pid", compensation,
+                         duration_s=duration_s, seed=seed, clock=clock),
+                   workdir, progress, variant)
 
     def measure(verdict: Verdict, decoded: dict[str, Any], _run: Run) -> None:
         _, forces = sem_forces(decoded)
@@ -90,10 +102,12 @@ def friction(workdir: Path, compensation: str = "identified", duration_s: float 
 
 
 def squat(workdir: Path, load: float = 0.0, duration_s: float = 6.0, seed: int = 1,
-          clock: str = "virtual", progress: bool = False) -> Verdict:
+          clock: str = "virtual", progress: bool = False,
+          variant: dict[str, Any] | None = None) -> Verdict:
     """Squats at 0.5 Hz with ``load`` kg on the back: what the wearer bears (weight scale)."""
-    run = run_network(Setup("squat", "squat", load=load, duration_s=duration_s, seed=seed,
-                            clock=clock), workdir, progress=progress)
+    run = _network(Setup("squat", "squat", load=load, duration_s=duration_s, seed=seed,
+                         clock=clock),
+                   workdir, progress, variant)
 
     def measure(verdict: Verdict, _: dict[str, Any], run: Run) -> None:
         t, scale = run.truth["t"], run.truth["scale_kg"]
@@ -110,11 +124,13 @@ def squat(workdir: Path, load: float = 0.0, duration_s: float = 6.0, seed: int =
 
 
 def walk(workdir: Path, load: float = 0.0, duration_s: float = 7.4, seed: int = 1,
-         clock: str = "virtual", progress: bool = False) -> Verdict:
+         clock: str = "virtual", progress: bool = False,
+          variant: dict[str, Any] | None = None) -> Verdict:
     """Walking at 2 km/h with ``load`` kg: the wearer's right-foot pressure, and the jolt when a
     leg switches between stance and swing."""
-    run = run_network(Setup("walk", "walk", load=load, duration_s=duration_s, seed=seed,
-                            clock=clock), workdir, progress=progress)
+    run = _network(Setup("walk", "walk", load=load, duration_s=duration_s, seed=seed,
+                         clock=clock),
+                   workdir, progress, variant)
 
     def measure(verdict: Verdict, _: dict[str, Any], run: Run) -> None:
         t, foot = run.truth["t"], run.truth["right_foot_kg"]

@@ -14,9 +14,33 @@ import numpy as np
 from bench.host.checker import FrameChecker
 from bench.scenarios.verdict import Verdict
 from bench.timing.busload import bus_load
+from bench.timing.report import SCHEMA, board_report, chain_report, line_report, message_stamps
 from firmware_emulators.firmware.palexo.network import DBC_FILES, LINES, database
 
 SETTLE_S = 0.2  # boot: heartbeats and the first host command
+L, R = LINES["L"], LINES["R"]
+CHAINS = (  # angle sensor frame -> master motor command -> motor driver status, per leg
+    (L, "Angle_AngleL1", L, "MotorCommand_MotorL1"),
+    (L, "MotorCommand_MotorL1", L, "MotorStatus_MotorL1"),
+    (L, "Info_InfoL", L, "MotorCommand_MotorL1"),
+    (R, "Angle_AngleR1", R, "MotorCommand_MotorR1"),
+    (R, "MotorCommand_MotorR1", R, "MotorStatus_MotorR1"),
+)
+
+
+def timing_report(frames: dict[str, list[can.Message]], boards: dict[str, Any],
+                  kernel: dict[str, Any], duration_s: float) -> dict[str, Any]:
+    """The run's timing report (bench.timing.report), from SETTLE_S to the end."""
+    dbs = {line: database(line) for line in LINES.values()}
+    lines = {}
+    for line in LINES.values():
+        bounds = {r.can_id: r.response_ns / 1000 for r in bus_load(DBC_FILES[line]).results
+                  if r.response_ns is not None}
+        lines[line] = line_report(frames[line], dbs[line], 1_000_000, SETTLE_S, duration_s,
+                                  kernel["lines"][line], bounds)
+    return {"schema": SCHEMA, "window_s": [SETTLE_S, duration_s], "lines": lines,
+            "chains": chain_report(message_stamps(frames, dbs), CHAINS, SETTLE_S),
+            "boards": board_report(boards)}
 
 
 def read_log(path: Any) -> dict[str, list[can.Message]]:

@@ -41,6 +41,7 @@ class Verdict:
     measurements: list[Measurement] = field(default_factory=list)
     wall_s: float = 0.0
     bus_s: float = 0.0
+    report: dict[str, object] = field(default_factory=dict)  # the timing report (JSON)
 
     @property
     def passed(self) -> bool:

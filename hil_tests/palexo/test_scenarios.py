@@ -17,7 +17,9 @@ from bench.scenarios import palexo
 from bench.scenarios.network import Setup, run_network
 from bench.scenarios.palexo import decode_run
 from bench.scenarios.verdict import Verdict
+from bench.timing.baseline import compare, load
 from firmware_emulators.firmware.palexo.network import LINES
+from hil_tests.palexo.baselines import BASELINES, Recorder, check_baseline, record_measurements
 
 pytestmark = pytest.mark.slow
 DURATION = 3.0
@@ -33,42 +35,60 @@ def assert_passed(verdict: Verdict) -> None:
     assert not failed, f"{verdict.scenario} {verdict.options}: " + "; ".join(failed)
 
 
-def test_swing_following_pid_and_smc_are_close(tmp_path: Path) -> None:
-    """The paper's first swing result. Its second, SMC + DOB the smallest, is not reproduced
-    yet on the network (docs/palexo.md), so palexo-swing --controller smc-dob fails its limit
-    and is not asserted here."""
+def test_swing_following(tmp_path: Path, request: pytest.FixtureRequest,
+                         record_property: Recorder) -> None:
+    """PID and SMC are close; with the observer the interaction force is smallest over the
+    whole following (rms). The paper's peak band for SMC + DOB (-7.7..7 N) is not reproduced:
+    the peaks come at the reversals, where all three laws meet the same breakaway friction
+    (docs/palexo.md): that one measurement fails; the rest of its verdict must pass."""
     runs = {}
-    for controller in ("pid", "smc"):
+    for controller in ("pid", "smc", "smc-dob"):
         (tmp_path / controller).mkdir()
         runs[controller] = palexo.swing(tmp_path / controller, controller, DURATION)
-        assert_passed(runs[controller])
+        record_measurements(record_property, runs[controller])
+        if controller != "smc-dob":
+            assert_passed(runs[controller])
+        check_baseline(request, f"palexo-swing-{controller}", runs[controller])
     force = {c: peak(v, "SEM peak |force| (left leg)") for c, v in runs.items()}
     assert 0.67 < force["pid"] / force["smc"] < 1.5, force  # "little difference"
+    rms = {c: peak(v, "SEM force rms (left leg)") for c, v in runs.items()}
+    assert rms["smc-dob"] < 0.75 * min(rms["pid"], rms["smc"]), rms
+    others = [m for m in runs["smc-dob"].failures() if m.name != "SEM peak |force| (left leg)"]
+    assert not others, others
     timing = runs["smc"]
     assert timing.get("master loop period").value == pytest.approx(4.0, abs=1e-4)
     assert timing.get("master loop overruns").value == 0
 
 
-def test_friction_compensation_ordering(tmp_path: Path) -> None:
+def test_friction_compensation_ordering(tmp_path: Path, request: pytest.FixtureRequest,
+                                        record_property: Recorder) -> None:
     runs = {}
     for mode in ("none", "constant", "identified"):
         (tmp_path / mode).mkdir()
         runs[mode] = palexo.friction(tmp_path / mode, mode, DURATION)
+        record_measurements(record_property, runs[mode])
         assert_passed(runs[mode])
+        check_baseline(request, f"palexo-friction-{mode}", runs[mode])
     force = {m: peak(v, "peak SEM compression force") for m, v in runs.items()}
     assert force["none"] > force["constant"] > force["identified"], force
     assert force["identified"] < 0.3 * force["none"], force  # paper: 16 of 124.2 N
 
 
-def test_squat_with_66_kg_the_wearer_bears_little(tmp_path: Path) -> None:
+def test_squat_with_66_kg_the_wearer_bears_little(tmp_path: Path, request: pytest.FixtureRequest,
+                                                  record_property: Recorder) -> None:
     verdict = palexo.squat(tmp_path, 66.0, DURATION)
+    record_measurements(record_property, verdict)
     assert_passed(verdict)
+    check_baseline(request, "palexo-squat-66", verdict)
     assert verdict.get("weight the wearer bears").value < 10.0
 
 
-def test_walk_reports_foot_pressure_and_jolt(tmp_path: Path) -> None:
+def test_walk_reports_foot_pressure_and_jolt(tmp_path: Path, request: pytest.FixtureRequest,
+                                             record_property: Recorder) -> None:
     verdict = palexo.walk(tmp_path, 25.0, 4.0)
+    record_measurements(record_property, verdict)
     assert_passed(verdict)
+    check_baseline(request, "palexo-walk-25", verdict)
     assert verdict.get(
         "jolt at stance/swing switching (force on the wearer, 40 ms window)").value > 0
 
@@ -105,3 +125,18 @@ def test_two_runs_with_one_seed_log_the_same_frames(tmp_path: Path) -> None:
                          for m in reader])
     assert len(logs[0]) > 5_000
     assert logs[0] == logs[1]
+
+
+def test_baseline_catches_a_master_loop_one_ms_slower(tmp_path: Path) -> None:
+    """A firmware variant with 1 ms more computation per master cycle (150,000 cycles at
+    150 MHz): the comparison with the committed baseline fails and names the fields."""
+    slow = palexo.friction(tmp_path, "identified", DURATION,
+                           variant={"master_extra_cycles": 150_000})
+    differences = {d.field: d for d in compare(slow.report, load(
+        BASELINES / "palexo-friction-identified.json"))}
+    chain = "chains.Info_InfoL->MotorCommand_MotorL1.p99_ms"
+    assert chain in differences
+    added = differences[chain].new - differences[chain].baseline
+    assert 1.0 - 1e-6 <= added < 1.1  # the 1 ms, plus what the later frames now queue behind
+    assert "boards.Master.cpu_load_percent" in differences
+    assert str(differences[chain]).startswith(f"{chain}: baseline ")

@@ -1,0 +1,104 @@
+"""The timing report of a run, as JSON with stable field names: what CI compares against a
+baseline and what ``hil-bench timing`` computes from any log.
+
+Per line: bus load, frame and error-frame counts, and per cyclic message its count, its
+period statistics against GenMsgCycleTime (mean, min, max, p99 of the deviation) and, when the
+kernel's statistics are at hand, the observed worst response time next to the static bound.
+Named latency chains (a frame to the next frame of another message). Per board, when the
+boards' reports are at hand: CPU load and overruns. A log alone gives everything but the
+response times and the boards (a log has no queueing times and no CPU).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import can
+import numpy as np
+
+from bench.bus.wire import INTERMISSION_BITS, frame_bits
+
+SCHEMA = "hil-bench/timing-report/1"
+Chain = tuple[str, str, str, str]  # (line of the cause, message, line of the effect, message)
+
+
+def _stats(values: np.ndarray, digits: int = 3) -> dict[str, float]:
+    return {"p50": round(float(np.percentile(values, 50)), digits),
+            "p99": round(float(np.percentile(values, 99)), digits),
+            "max": round(float(values.max()), digits)}
+
+
+def line_report(frames: Sequence[can.Message], db: Any, bitrate: int, start_s: float,
+                end_s: float, kernel_line: Mapping[str, Any] | None = None,
+                bounds_us: Mapping[int, float] | None = None) -> dict[str, Any]:
+    window = [m for m in frames if start_s <= m.timestamp < end_s]
+    bits = sum(frame_bits(m) + INTERMISSION_BITS for m in window if not m.is_error_frame)
+    out: dict[str, Any] = {
+        "load_percent": round(100 * bits / bitrate / (end_s - start_s), 3),
+        "frames": sum(1 for m in window if not m.is_error_frame),
+        "error_frames": sum(1 for m in window if m.is_error_frame),
+        "messages": {},
+    }
+    stamps: dict[int, list[float]] = {}
+    for m in window:
+        if not m.is_error_frame:
+            stamps.setdefault(m.arbitration_id, []).append(m.timestamp)
+    responses = (kernel_line or {}).get("max_response_us", {})
+    for spec in sorted(db.messages, key=lambda s: s.frame_id):
+        times = np.array(stamps.get(spec.frame_id, []))
+        entry: dict[str, Any] = {"id": hex(spec.frame_id), "count": len(times),
+                                 "cycle_ms": spec.cycle_time}
+        if spec.cycle_time and len(times) > 2:
+            periods = np.diff(times) * 1e3
+            deviation = np.abs(periods - spec.cycle_time) * 1e3
+            entry.update(period_mean_ms=round(float(periods.mean()), 6),
+                         period_min_ms=round(float(periods.min()), 6),
+                         period_max_ms=round(float(periods.max()), 6),
+                         jitter_p99_us=round(float(np.percentile(deviation, 99)), 3))
+        if hex(spec.frame_id) in responses:
+            entry["worst_response_us"] = round(float(responses[hex(spec.frame_id)]), 3)
+        if bounds_us and spec.frame_id in bounds_us:
+            entry["wcrt_bound_us"] = round(float(bounds_us[spec.frame_id]), 3)
+        out["messages"][spec.name] = entry
+    return out
+
+
+def chain_report(decoded_stamps: Mapping[tuple[str, str], np.ndarray], chains: Sequence[Chain],
+                 start_s: float) -> dict[str, Any]:
+    """Each chain's latency: from every frame of the cause to the next frame of the effect."""
+    out: dict[str, Any] = {}
+    for cause_line, cause, effect_line, effect in chains:
+        first = decoded_stamps.get((cause_line, cause), np.array([]))
+        second = decoded_stamps.get((effect_line, effect), np.array([]))
+        first = first[first >= start_s]
+        after = np.searchsorted(second, first)
+        ok = after < len(second)
+        if not ok.any():
+            out[f"{cause}->{effect}"] = {"count": 0}
+            continue
+        latency = (second[after[ok]] - first[ok]) * 1e3
+        out[f"{cause}->{effect}"] = {"count": int(ok.sum()), **{
+            f"{k}_ms": v for k, v in _stats(latency, 6).items()}}
+    return out
+
+
+def board_report(boards: Mapping[str, Any]) -> dict[str, Any]:
+    out = {}
+    for name, report in sorted(boards.items()):
+        isrs = report["cpu"]["isrs"]
+        out[name] = {"cpu_load_percent": round(100 * report["cpu"]["load"], 3),
+                     "overruns": sum(isr["overruns"] for isr in isrs.values()),
+                     "lost_interrupts": sum(isr["lost"] for isr in isrs.values())}
+    return out
+
+
+def message_stamps(frames: Mapping[str, Sequence[can.Message]],
+                   dbs: Mapping[str, Any]) -> dict[tuple[str, str], np.ndarray]:
+    out: dict[tuple[str, str], list[float]] = {}
+    for line, messages in frames.items():
+        names = {spec.frame_id: spec.name for spec in dbs[line].messages}
+        for m in messages:
+            if not m.is_error_frame and m.arbitration_id in names:
+                out.setdefault((line, names[m.arbitration_id]), []).append(m.timestamp)
+    return {key: np.array(values) for key, values in out.items()}

@@ -1,0 +1,53 @@
+"""Real-time factor of the full PALExo network (16 boards, plant, host, two lines) per
+scenario, in virtual time, next to the 16-node demo network run in the same script (the same
+process count without the firmware, the plant and the second line).
+
+    python benchmarks/bench_palexo.py --duration 6 --repeat 3
+
+The factor counts from bus time's start (the processes' start-up is printed apart).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import tempfile
+from pathlib import Path
+
+from bench.demo import run_demo
+from bench.scenarios.network import Setup, run_network
+
+SETUPS = {
+    "palexo-swing": Setup("swing", "swing_following"),
+    "palexo-friction": Setup("friction", "friction_test", "pid"),
+    "palexo-squat --load 66": Setup("squat", "squat", load=66.0),
+    "palexo-walk --load 25": Setup("walk", "walk", load=25.0),
+}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=6.0)
+    parser.add_argument("--repeat", type=int, default=3)
+    args = parser.parse_args()
+    demo = []
+    for _ in range(args.repeat):
+        run = run_demo(16, args.duration)
+        demo.append(args.duration / run.wall_s)
+    demo_rt = statistics.median(demo)
+    print(f"{'demo network, 16 nodes, 1 line':32s} {demo_rt:6.2f}x real time (reference)")
+    for name, setup in SETUPS.items():
+        factors, startups = [], []
+        for _ in range(args.repeat):
+            with tempfile.TemporaryDirectory() as tmp:
+                run = run_network(Setup(**{**setup.__dict__, "duration_s": args.duration}),
+                                  Path(tmp))
+            factors.append(run.realtime_factor)
+            startups.append(run.startup_s)
+        rt = statistics.median(factors)
+        print(f"{name:32s} {rt:6.2f}x real time, {rt / demo_rt:5.2f} of the demo's; "
+              f"start-up {statistics.median(startups):.1f} s (median of {args.repeat})")
+
+
+if __name__ == "__main__":
+    main()

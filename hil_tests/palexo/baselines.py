@@ -1,0 +1,35 @@
+"""Timing baselines for the scenario tests: each run's timing report against
+``hil_tests/baselines/<name>.json`` (exact in virtual time, up to the per-field tolerances of
+:mod:`bench.timing.baseline`), and each measurement as a JUnit property."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+from bench.scenarios.verdict import Verdict
+from bench.timing.baseline import compare, load, save
+
+BASELINES = Path(__file__).resolve().parents[1] / "baselines"
+Recorder = Callable[[str, object], None]
+
+
+def record_measurements(record_property: Recorder, verdict: Verdict) -> None:
+    """name = value unit [limits]: what a CI server shows next to the test."""
+    for m in verdict.measurements:
+        record_property(f"{verdict.scenario}: {m.name}",
+                        f"{m.value:.6g} {m.unit} [{m.limits}] {'pass' if m.passed else 'FAIL'}")
+
+
+def check_baseline(request: pytest.FixtureRequest, name: str, verdict: Verdict) -> None:
+    path = BASELINES / f"{name}.json"
+    if request.config.getoption("--update-baselines"):
+        save(path, dict(verdict.report))
+        return
+    if not path.exists():
+        pytest.fail(f"no baseline {path}; create it with pytest --update-baselines")
+    differences = compare(verdict.report, load(path))
+    assert not differences, f"{name}: timing differs from its baseline:\n" + "\n".join(
+        str(d) for d in differences[:20])
