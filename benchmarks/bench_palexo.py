@@ -4,7 +4,8 @@ process count without the firmware, the plant and the second line).
 
     python benchmarks/bench_palexo.py --duration 6 --repeat 3
 
-The factor counts from bus time's start (the processes' start-up is printed apart).
+Two factors per scenario: from bus time's start (the network running), and including the 19
+processes' start-up, which is how the demo's factor counts (the ratio uses that one).
 """
 
 from __future__ import annotations
@@ -35,18 +36,21 @@ def main() -> None:
         run = run_demo(16, args.duration)
         demo.append(args.duration / run.wall_s)
     demo_rt = statistics.median(demo)
-    print(f"{'demo network, 16 nodes, 1 line':32s} {demo_rt:6.2f}x real time (reference)")
+    print(f"{'demo network, 16 nodes, 1 line':32s} {demo_rt:6.2f}x real time incl. start-up "
+          "(reference)")
     for name, setup in SETUPS.items():
-        factors, startups = [], []
+        factors, totals, startups = [], [], []
         for _ in range(args.repeat):
             with tempfile.TemporaryDirectory() as tmp:
                 run = run_network(Setup(**{**setup.__dict__, "duration_s": args.duration}),
                                   Path(tmp))
             factors.append(run.realtime_factor)
+            totals.append(args.duration / (run.wall_s + run.startup_s))
             startups.append(run.startup_s)
-        rt = statistics.median(factors)
-        print(f"{name:32s} {rt:6.2f}x real time, {rt / demo_rt:5.2f} of the demo's; "
-              f"start-up {statistics.median(startups):.1f} s (median of {args.repeat})")
+        rt, total = statistics.median(factors), statistics.median(totals)
+        print(f"{name:32s} {rt:6.2f}x real time running, {total:5.2f}x incl. start-up "
+              f"({total / demo_rt:4.2f} of the demo's); start-up "
+              f"{statistics.median(startups):.1f} s (median of {args.repeat})")
 
 
 if __name__ == "__main__":

@@ -3,7 +3,8 @@
 The same report a scenario run writes (``bench.timing.report``), minus what a log cannot hold:
 response times (a log has no queueing instants) and the boards' CPU load. Channels are the
 log's: a BLF or ASC of a scenario run has channel 0 for ``palexo.left`` and 1 for
-``palexo.right``; a DBC given without ``CHANNEL=`` applies to every frame of the log.
+``palexo.right``; a DBC given without ``CHANNEL=`` applies to the frames of every other
+channel, and a single DBC to every frame (formats without channels: csv).
 """
 
 from __future__ import annotations
@@ -44,7 +45,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         with can.LogReader(str(args.log)) as reader:
             for msg in reader:
-                key = str(msg.channel) if str(msg.channel) in dbcs else "*"
+                key = (next(iter(dbcs)) if len(dbcs) == 1  # one DBC: every frame is its line's
+                       else str(msg.channel) if str(msg.channel) in dbcs else "*")
                 if key in frames:
                     frames[key].append(msg)
     except (ValueError, OSError) as exc:

@@ -1,0 +1,64 @@
+"""What each python-can log format keeps of a frame, pinned (docs/logs.md): the bench's logs
+are BLF unless a user asks otherwise, and its tools read any of these."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import can
+import pytest
+
+FRAMES = [
+    can.Message(timestamp=0.000123456, arbitration_id=0x123, is_extended_id=False,
+                data=b"\x01\x02\x03", channel=1),
+    can.Message(timestamp=0.5, arbitration_id=0x1ABCDEF0, is_extended_id=True, data=bytes(8),
+                channel=0, is_rx=False),
+    can.Message(timestamp=1.0, is_error_frame=True, channel=0),
+    can.Message(timestamp=1.25, arbitration_id=0x10, is_extended_id=False,
+                is_remote_frame=True, dlc=4, channel=0),
+]
+
+
+def round_trip(tmp_path: Path, suffix: str) -> list[can.Message]:
+    path = tmp_path / f"log{suffix}"
+    writer = can.Logger(str(path))
+    for msg in FRAMES:
+        writer(msg)
+    writer.stop()
+    with can.LogReader(str(path)) as reader:
+        return list(reader)
+
+
+def test_blf_keeps_every_field(tmp_path: Path) -> None:
+    back = round_trip(tmp_path, ".blf")
+    for a, b in zip(FRAMES, back, strict=True):
+        assert b.timestamp == pytest.approx(a.timestamp, abs=1e-9)  # nanoseconds
+        assert (b.arbitration_id, b.is_extended_id, bytes(b.data), b.channel, b.dlc,
+                b.is_error_frame, b.is_remote_frame, b.is_rx) == (
+            a.arbitration_id, a.is_extended_id, bytes(a.data), a.channel, a.dlc,
+            a.is_error_frame, a.is_remote_frame, a.is_rx)
+
+
+def test_asc_counts_time_from_its_first_frame_in_microseconds(tmp_path: Path) -> None:
+    back = round_trip(tmp_path, ".asc")
+    assert [m.channel for m in back] == [1, 0, 0, 0]
+    assert back[0].timestamp == 0.0
+    assert back[1].timestamp == pytest.approx(0.5 - 0.000123, abs=1e-6)
+
+
+def test_candump_names_channels_and_drops_remote_dlc(tmp_path: Path) -> None:
+    back = round_trip(tmp_path, ".log")
+    assert back[0].timestamp == pytest.approx(0.000123, abs=1e-9)  # microseconds
+    assert back[0].channel == "can1" and back[2].channel is None
+    assert back[3].is_remote_frame and back[3].dlc == 0
+
+
+def test_csv_has_no_channel_and_no_direction(tmp_path: Path) -> None:
+    back = round_trip(tmp_path, ".csv")
+    assert {m.channel for m in back} == {None}
+    assert back[1].is_rx  # it was a transmitted frame
+
+
+def test_trc_drops_error_and_remote_frames(tmp_path: Path) -> None:
+    back = round_trip(tmp_path, ".trc")
+    assert len(back) == 2 and [m.channel for m in back] == [2, 1]

@@ -1,0 +1,88 @@
+"""``hil-bench timing``: the timing report of a log, checked on a log whose timing is known
+exactly, and the baseline comparison's messages."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import can
+import pytest
+
+from bench.timing.baseline import compare
+from firmware_emulators.firmware.palexo.network import DBC_FILES, LINES, database
+
+LEFT = LINES["L"]
+
+
+def write_log(path: Path, late_ms: float = 0.0) -> None:
+    """1 s of Angle_AngleL1 every 4 ms and MotorCommand_MotorL1 1.5 ms after each (one of
+    them ``late_ms`` later still), on channel 0."""
+    db = database(LEFT)
+    angle = db.get_message_by_name("Angle_AngleL1")
+    command = db.get_message_by_name("MotorCommand_MotorL1")
+    writer = can.Logger(str(path))
+    for k in range(250):
+        t = k * 0.004
+        writer(can.Message(timestamp=t, arbitration_id=angle.frame_id, is_extended_id=False,
+                           data=bytes(angle.length), channel=0))
+        extra = late_ms / 1e3 if k == 100 else 0.0
+        writer(can.Message(timestamp=t + 0.0015 + extra, arbitration_id=command.frame_id,
+                           is_extended_id=False, data=bytes(command.length), channel=0))
+    writer.stop()
+
+
+def timing(log: Path, *extra: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "bench", "timing", str(log), "--dbc",
+                           f"0={DBC_FILES[LEFT]}", *extra], capture_output=True, text=True,
+                          timeout=60)
+
+
+@pytest.mark.parametrize("suffix", [".blf", ".asc", ".csv"])
+def test_report_of_a_known_log(tmp_path: Path, suffix: str) -> None:
+    log = tmp_path / f"run{suffix}"
+    write_log(log)
+    out = timing(log, "--chain", "Angle_AngleL1->MotorCommand_MotorL1")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    angle = report["lines"]["0"]["messages"]["Angle_AngleL1"]
+    assert angle["count"] == 250 and angle["cycle_ms"] == 4
+    assert angle["period_mean_ms"] == pytest.approx(4.0, abs=1e-6)
+    assert angle["jitter_p99_us"] == pytest.approx(0.0, abs=0.01)
+    chain = report["chains"]["Angle_AngleL1->MotorCommand_MotorL1"]
+    assert chain["count"] == 250
+    assert chain["max_ms"] == pytest.approx(1.5, abs=1e-6)
+    # 500 frames in 0.9975 s: 4-byte frames, no error frames
+    assert report["lines"]["0"]["frames"] == 500 and report["lines"]["0"]["error_frames"] == 0
+
+
+def test_a_late_frame_is_a_named_difference(tmp_path: Path) -> None:
+    reports = []
+    for late, name in ((0.0, "base.blf"), (0.8, "late.blf")):
+        write_log(tmp_path / name, late)
+        out = timing(tmp_path / name, "--chain", "Angle_AngleL1->MotorCommand_MotorL1")
+        reports.append(json.loads(out.stdout))
+    differences = {str(d).split(":")[0]: d for d in compare(reports[1], reports[0])}
+    field = "chains.Angle_AngleL1->MotorCommand_MotorL1.max_ms"
+    assert field in differences
+    assert differences[field].new == pytest.approx(2.3, abs=1e-6)
+    assert "lines.0.messages.MotorCommand_MotorL1.period_max_ms" in differences
+    assert "lines.0.messages.Angle_AngleL1.period_max_ms" not in differences
+
+
+@pytest.mark.parametrize("args, message", [
+    (("--chain", "Nope->MotorCommand_MotorL1"), "no message Nope"),
+    (("--chain", "Angle_AngleL1"), "write CAUSE->EFFECT"),
+])
+def test_bad_arguments(tmp_path: Path, args: tuple[str, ...], message: str) -> None:
+    log = tmp_path / "run.blf"
+    write_log(log)
+    out = timing(log, *args)
+    assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr
+
+
+def test_missing_log_is_one_clear_error(tmp_path: Path) -> None:
+    out = timing(tmp_path / "absent.blf")
+    assert out.returncode == 2 and "no log file" in out.stderr
