@@ -5,6 +5,7 @@ in the python-can format its suffix names (.blf keeps every field)."""
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import tempfile
 from pathlib import Path
@@ -32,6 +33,8 @@ def add_parser(commands: Any) -> None:
             sub.add_argument("--clock", choices=("virtual", "realtime"), default="virtual")
             sub.add_argument("--log", type=Path, metavar="FILE",
                              help="write the bus traffic here (.blf, .asc, .log, .csv, .trc)")
+            sub.add_argument("--report", type=Path, metavar="FILE.json",
+                             help="write the verdict and the timing report here (JSON)")
         sub.set_defaults(run=run)
 
 
@@ -76,12 +79,27 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--duration: give more than 1.5 s (the first second settles)")
     options = {o.name: getattr(args, o.name) for o in s.options}
     extra = {"clock": args.clock, "progress": sys.stderr.isatty()} if s.network else {}
-    if getattr(args, "log", None) is not None and not args.log.parent.is_dir():
-        raise ConfigError(f"--log {args.log}: no directory {args.log.parent}")
+    for option in ("log", "report"):
+        path = getattr(args, option, None)
+        if path is not None and not path.parent.is_dir():
+            raise ConfigError(f"--{option} {path}: no directory {path.parent}")
     with tempfile.TemporaryDirectory(prefix="hil-run-") as tmp:
         verdict = s.run(Path(tmp), **options, duration_s=args.duration, seed=args.seed,
                         **extra)
         if getattr(args, "log", None) is not None:
             copy_log(Path(tmp) / "run.blf", args.log)
+    if getattr(args, "report", None) is not None:
+        args.report.write_text(json.dumps(report_json(verdict), indent=1) + "\n")
     print_verdict(verdict)
     return 0 if verdict.passed else VERDICT_FAIL
+
+
+def report_json(verdict: Any) -> dict[str, Any]:
+    return {
+        "scenario": verdict.scenario, "options": verdict.options, "passed": verdict.passed,
+        "bus_s": verdict.bus_s, "wall_s": round(verdict.wall_s, 3),
+        "measurements": [{"name": m.name, "value": m.value, "unit": m.unit, "low": m.low,
+                          "high": m.high, "passed": m.passed, "note": m.note}
+                         for m in verdict.measurements],
+        "timing": verdict.report,
+    }

@@ -3,6 +3,7 @@ exit codes, logs in other formats, and one clear error for each mistake."""
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from dataclasses import replace
@@ -67,13 +68,20 @@ def test_user_mistakes_get_one_clear_line(args: tuple[str, ...], message: str) -
 
 
 @pytest.mark.slow
-def test_log_in_asc_keeps_both_lines(tmp_path: Path) -> None:
-    log = tmp_path / "run.asc"
-    out = bench("run", "palexo-friction", "--duration", "2", "--log", str(log), timeout=300)
+def test_log_in_asc_keeps_both_lines_and_the_report_is_json(tmp_path: Path) -> None:
+    log, report = tmp_path / "run.asc", tmp_path / "report.json"
+    out = bench("run", "palexo-friction", "--duration", "2", "--log", str(log),
+                "--report", str(report), timeout=300)
     assert out.returncode == 0, out.stdout + out.stderr
     with can.LogReader(str(log)) as reader:
         channels = {msg.channel for msg in reader}
     assert channels == {0, 1}  # ASC numbers channels: 0 = palexo.left, 1 = palexo.right
+    data = json.loads(report.read_text())
+    assert data["passed"] and data["options"] == {"compensation": "identified"}
+    names = {m["name"] for m in data["measurements"]}
+    assert "peak SEM compression force" in names
+    left = data["timing"]["lines"]["palexo.left"]["messages"]["MotorCommand_MotorL1"]
+    assert left["cycle_ms"] == 4 and left["period_mean_ms"] == pytest.approx(4.0, abs=1e-3)
 
 
 def test_identify_friction_prints_both_methods(tmp_path: Path) -> None:
