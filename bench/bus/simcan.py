@@ -45,8 +45,11 @@ class SimcanBus(can.BusABC):
         receive_own_messages: bool = False,
         socket: str | None = None,
         name: str | None = None,
+        quiet_end: bool = False,
         **kwargs: Any,
     ) -> None:
+        """``quiet_end``: the run's end is expected (a recorder, a logger): say it at debug
+        level instead of as a warning."""
         if not isinstance(channel, str) or not channel:
             raise ValueError("simcan: the channel is a line name, for example 'palexo.left'")
         self._link = Link(name or f"simcan-{os.getpid()}-{next(_names)}", False, socket)
@@ -60,6 +63,7 @@ class SimcanBus(can.BusABC):
             f"simcan line {channel} ({self._line.bitrate} bit/s) at {self._link.path}"
         )
         self._receive_own = receive_own_messages
+        self._end_level = logging.DEBUG if quiet_end else logging.WARNING
         self._queue: deque[can.Message] = deque()
         self._in_flight = 0
         self._ended: str | None = None  # the run is over: reception is quiet, sending fails
@@ -97,7 +101,8 @@ class SimcanBus(can.BusABC):
                 self._changed.notify_all()
         except KernelStopped as exc:
             self._ended = self._ended or str(exc)
-            log.warning("simcan line %s: %s; no more frames will arrive", self.channel, exc)
+            log.log(self._end_level, "simcan line %s: %s; no more frames will arrive",
+                    self.channel, exc)
         except BenchError as exc:
             raise can.CanOperationError(f"simcan line {self.channel}: {exc}") from exc
         finally:

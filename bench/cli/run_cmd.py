@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
 import tempfile
 from pathlib import Path
@@ -35,6 +36,15 @@ def add_parser(commands: Any) -> None:
                              help="write the bus traffic here (.blf, .asc, .log, .csv, .trc)")
             sub.add_argument("--report", type=Path, metavar="FILE.json",
                              help="write the verdict and the timing report here (JSON)")
+            sub.add_argument("--record", type=Path, metavar="FILE.rrd",
+                             help="record every signal, the bus, the plant and the verdict "
+                                  "for Rerun")
+            sub.add_argument("--spawn", action="store_true",
+                             help="stream the recording to a Rerun viewer started here "
+                                  "(needs a display)")
+            sub.add_argument("--connect", metavar="URL",
+                             help="stream the recording to a running Rerun viewer, e.g. "
+                                  "rerun+http://127.0.0.1:9876/proxy")
         sub.set_defaults(run=run)
 
 
@@ -78,11 +88,18 @@ def run(args: argparse.Namespace) -> int:
     if args.duration <= 1.5:
         raise ConfigError("--duration: give more than 1.5 s (the first second settles)")
     options = {o.name: getattr(args, o.name) for o in s.options}
-    extra = {"clock": args.clock, "progress": sys.stderr.isatty()} if s.network else {}
-    for option in ("log", "report"):
+    extra: dict[str, Any] = {}
+    if s.network:
+        extra = {"clock": args.clock, "progress": sys.stderr.isatty()}
+        if args.record or args.spawn or args.connect:
+            from bench.record.spec import RecordSpec
+
+            extra["record"] = RecordSpec(args.record, args.spawn, args.connect)
+    for option in ("log", "report", "record"):
         path = getattr(args, option, None)
         if path is not None and not path.parent.is_dir():
             raise ConfigError(f"--{option} {path}: no directory {path.parent}")
+    signal.signal(signal.SIGTERM, _interrupt)  # a terminated run ends like an interrupted one
     with tempfile.TemporaryDirectory(prefix="hil-run-") as tmp:
         verdict = s.run(Path(tmp), **options, duration_s=args.duration, seed=args.seed,
                         **extra)
@@ -92,6 +109,10 @@ def run(args: argparse.Namespace) -> int:
         args.report.write_text(json.dumps(report_json(verdict), indent=1) + "\n")
     print_verdict(verdict)
     return 0 if verdict.passed else VERDICT_FAIL
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
 
 
 def report_json(verdict: Any) -> dict[str, Any]:

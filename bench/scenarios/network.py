@@ -13,7 +13,7 @@ import time
 from contextlib import nullcontext, suppress
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -24,6 +24,9 @@ from bench.errors import BenchError
 from bench.procs import Child, ChildGroup, one_cpu
 from bench.scenarios.progress import BusProgress
 from firmware_emulators.firmware.palexo.network import LINES, nodes
+
+if TYPE_CHECKING:
+    from bench.record.session import RecordingSession
 
 MASTER = "Master"
 
@@ -71,15 +74,18 @@ def board_args(name: str, board: str, firmware: str, can: list[str], node_id: in
     return args
 
 
-def run_network(setup: Setup, workdir: Path, pin: bool = True, progress: bool = False) -> Run:
+def run_network(setup: Setup, workdir: Path, pin: bool = True, progress: bool = False,
+                session: RecordingSession | None = None) -> Run:
     """One run in ``workdir`` (which receives ``run.blf``, ``truth.npz`` and the reports);
     the kernel's socket lives in a private (0700) temporary directory of its own.
-    ``progress`` shows a bar of bus time (for a terminal)."""
+    ``progress`` shows a bar of bus time (for a terminal); ``session`` records every line
+    live (it stays open: the caller adds what the end of the run knows, then closes it)."""
     with tempfile.TemporaryDirectory(prefix="hil-palexo-") as private:
-        return _run(setup, workdir, Path(private) / "kernel.sock", pin, progress)
+        return _run(setup, workdir, Path(private) / "kernel.sock", pin, progress, session)
 
 
-def _run(setup: Setup, workdir: Path, socket: Path, pin: bool, progress: bool) -> Run:
+def _run(setup: Setup, workdir: Path, socket: Path, pin: bool, progress: bool,
+         session: RecordingSession | None) -> Run:
     log_path = workdir / "run.blf"
     specs = nodes()
     cpus = None  # processes start (import) on every CPU, then run in lock step on one
@@ -93,6 +99,8 @@ def _run(setup: Setup, workdir: Path, socket: Path, pin: bool, progress: bool) -
     with ChildGroup() as group:
         kernel = KernelProcess(config, cpus)
         group.add(kernel)
+        if session is not None:
+            session.attach(socket)
         started = time.monotonic()
         children = [group.add(Child.python("plant", [
             "-m", "firmware_emulators.plant.palexo.plant", "--motion", setup.motion,
@@ -124,6 +132,8 @@ def _run(setup: Setup, workdir: Path, socket: Path, pin: bool, progress: bool) -
         with BusProgress(socket, setup.duration_s, setup.motion) if progress else nullcontext():
             kernel.wait(timeout=max(120.0, setup.duration_s * 60))
         wall = time.monotonic() - running
+        if session is not None:
+            session.detach()
         failed = [(c.name, code, c.output) for c in children
                   if (code := c.wait(timeout=30)) != 0]
         if failed:

@@ -11,16 +11,20 @@ from __future__ import annotations
 
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from bench.decode.bulk import decode_log
+from bench.record.spec import RecordSpec
 from bench.scenarios.network import Run, Setup, run_network
 from bench.scenarios.timing import add_timing, read_log, timing_report
 from bench.scenarios.verdict import Verdict
 from firmware_emulators.firmware.palexo.network import LINES, database
 from firmware_emulators.plant.palexo import params as P
+
+if TYPE_CHECKING:
+    from bench.record.session import RecordingSession
 
 MEASURE_FROM_S = 1.0  # the first second settles (the chains take up their stance force)
 
@@ -38,14 +42,69 @@ def sem_forces(decoded: dict[str, Any], side: str = "L") -> tuple[np.ndarray, np
         [info.signals["SemForceFront"][keep], info.signals["SemForceRear"][keep]])
 
 
-def _network(setup: Setup, workdir: Path, progress: bool,
-             variant: dict[str, Any] | None) -> Run:
-    """Run ``setup`` changed by ``variant`` (Setup fields: a firmware variant, a fault)."""
-    return run_network(replace(setup, **(variant or {})), workdir, progress=progress)
+def _network(setup: Setup, workdir: Path, progress: bool, variant: dict[str, Any] | None,
+             record: RecordSpec | None) -> tuple[Run, RecordingSession | None]:
+    """Run ``setup`` changed by ``variant`` (Setup fields: a firmware variant, a fault),
+    recorded live when ``record`` says where to."""
+    session = None
+    if record is not None:
+        from bench.record.session import RecordingSession
+
+        session = RecordingSession(record.path, {line: database(line) for line in
+                                                 LINES.values()}, node_groups(),
+                                   record.spawn, record.connect, f"hil-bench {setup.motion}")
+    try:
+        return run_network(replace(setup, **(variant or {})), workdir, progress=progress,
+                           session=session), session
+    except BaseException:
+        if session is not None:
+            session.close()
+        raise
 
 
-def finish(name: str, options: dict[str, object], run: Run,
-           measure: Any) -> Verdict:
+def node_groups() -> dict[str, list[str]]:
+    """Each node's messages, for the recording's blueprint (one time-series tab per node)."""
+    groups: dict[str, list[str]] = {}
+    for line in LINES.values():
+        for spec in database(line).messages:
+            for sender in spec.senders:
+                groups.setdefault(sender, []).append(spec.name)
+    return groups
+
+
+def finish(name: str, options: dict[str, object], run: Run, measure: Any,
+           session: RecordingSession | None = None) -> Verdict:
+    try:
+        verdict = _verdict(name, options, run, measure)
+        if session is not None:
+            record_end(session, run, verdict)
+        return verdict
+    finally:
+        if session is not None:
+            session.close()
+
+
+def record_end(session: RecordingSession, run: Run, verdict: Verdict) -> None:
+    """What only the end of a run knows: the plant's truth, the boards, the verdict."""
+    end = run.setup.duration_s
+    session.event(0.0, f"{verdict.scenario} {verdict.options}: {run.setup.mode}, "
+                  f"{run.setup.duration_s:g} s of bus time, seed {run.setup.seed}")
+    session.add_truth(run.truth)
+    session.add_boards(run.boards, end)
+    for side in ("left", "right"):
+        contact = run.truth.get(f"{side}_on_ground")
+        if contact is not None:
+            for i in np.flatnonzero(np.diff(contact) != 0) + 1:
+                phase = "stance" if contact[i] else "swing"
+                session.event(float(run.truth["t"][i]), f"{side} leg: {phase}")
+    for m in verdict.measurements:
+        session.event(end, f"{m.name} = {m.value:.4g} {m.unit} [{m.limits}] "
+                      f"{'pass' if m.passed else 'FAIL'}", "INFO" if m.passed else "ERROR")
+    session.event(end, f"{verdict.scenario}: {'PASS' if verdict.passed else 'FAIL'}",
+                  "INFO" if verdict.passed else "ERROR")
+
+
+def _verdict(name: str, options: dict[str, object], run: Run, measure: Any) -> Verdict:
     frames, decoded = decode_run(run)
     verdict = Verdict(name, options, wall_s=run.wall_s + run.startup_s,
                       bus_s=run.setup.duration_s)
@@ -62,11 +121,11 @@ SWING_LIMITS = {"pid": (5.0, 40.0), "smc": (5.0, 40.0), "smc-dob": (0.0, 12.0)}
 
 def swing(workdir: Path, controller: str = "smc-dob", duration_s: float = 6.0,
           seed: int = 1, clock: str = "virtual", progress: bool = False,
-          variant: dict[str, Any] | None = None) -> Verdict:
+          variant: dict[str, Any] | None = None, record: RecordSpec | None = None) -> Verdict:
     """Swing following, left leg at about 0.3 m/s: the peak SEM interaction force."""
-    run = _network(Setup("swing", "swing_following", controller, "identified",
+    run, session = _network(Setup("swing", "swing_following", controller, "identified",
                          duration_s=duration_s, seed=seed, clock=clock),
-                   workdir, progress, variant)
+                   workdir, progress, variant, record)
 
     def measure(verdict: Verdict, decoded: dict[str, Any], _run: Run) -> None:
         _, forces = sem_forces(decoded)
@@ -78,7 +137,7 @@ def swing(workdir: Path, controller: str = "smc-dob", duration_s: float = 6.0,
         verdict.add("SEM force rms (left leg)", float(np.sqrt(np.mean(forces ** 2))), "N",
                     note="the whole following, not only the reversals")
 
-    return finish("palexo-swing", {"controller": controller}, run, measure)
+    return finish("palexo-swing", {"controller": controller}, run, measure, session)
 
 
 FRICTION_LIMITS = {"none": (90.0, 160.0), "constant": (40.0, 90.0), "identified": (0.0, 30.0)}
@@ -86,11 +145,11 @@ FRICTION_LIMITS = {"none": (90.0, 160.0), "constant": (40.0, 90.0), "identified"
 
 def friction(workdir: Path, compensation: str = "identified", duration_s: float = 6.0,
              seed: int = 1, clock: str = "virtual", progress: bool = False,
-          variant: dict[str, Any] | None = None) -> Verdict:
+          variant: dict[str, Any] | None = None, record: RecordSpec | None = None) -> Verdict:
     """Friction compensation on the rig: the peak SEM force the hand needs at 0.2 m/s."""
-    run = _network(Setup("friction", "friction_test", "pid", compensation,
+    run, session = _network(Setup("friction", "friction_test", "pid", compensation,
                          duration_s=duration_s, seed=seed, clock=clock),
-                   workdir, progress, variant)
+                   workdir, progress, variant, record)
 
     def measure(verdict: Verdict, decoded: dict[str, Any], _run: Run) -> None:
         _, forces = sem_forces(decoded)
@@ -98,16 +157,16 @@ def friction(workdir: Path, compensation: str = "identified", duration_s: float 
         verdict.add("peak SEM compression force", np.abs(forces[0]).max(), "N", low, high,
                     note="paper: none 124.2, constant 66, identified 16 N")
 
-    return finish("palexo-friction", {"compensation": compensation}, run, measure)
+    return finish("palexo-friction", {"compensation": compensation}, run, measure, session)
 
 
 def squat(workdir: Path, load: float = 0.0, duration_s: float = 6.0, seed: int = 1,
           clock: str = "virtual", progress: bool = False,
-          variant: dict[str, Any] | None = None) -> Verdict:
+          variant: dict[str, Any] | None = None, record: RecordSpec | None = None) -> Verdict:
     """Squats at 0.5 Hz with ``load`` kg on the back: what the wearer bears (weight scale)."""
-    run = _network(Setup("squat", "squat", load=load, duration_s=duration_s, seed=seed,
+    run, session = _network(Setup("squat", "squat", load=load, duration_s=duration_s, seed=seed,
                          clock=clock),
-                   workdir, progress, variant)
+                   workdir, progress, variant, record)
 
     def measure(verdict: Verdict, _: dict[str, Any], run: Run) -> None:
         t, scale = run.truth["t"], run.truth["scale_kg"]
@@ -120,17 +179,17 @@ def squat(workdir: Path, load: float = 0.0, duration_s: float = 6.0, seed: int =
         verdict.add("share of the load the exoskeleton carries",
                     100 * (1 - (mean - P.WEARER_MASS) / (load + P.EXO_UPPER_MASS)), "%", 80, 110)
 
-    return finish("palexo-squat", {"load": load}, run, measure)
+    return finish("palexo-squat", {"load": load}, run, measure, session)
 
 
 def walk(workdir: Path, load: float = 0.0, duration_s: float = 7.4, seed: int = 1,
          clock: str = "virtual", progress: bool = False,
-          variant: dict[str, Any] | None = None) -> Verdict:
+          variant: dict[str, Any] | None = None, record: RecordSpec | None = None) -> Verdict:
     """Walking at 2 km/h with ``load`` kg: the wearer's right-foot pressure, and the jolt when a
     leg switches between stance and swing."""
-    run = _network(Setup("walk", "walk", load=load, duration_s=duration_s, seed=seed,
+    run, session = _network(Setup("walk", "walk", load=load, duration_s=duration_s, seed=seed,
                          clock=clock),
-                   workdir, progress, variant)
+                   workdir, progress, variant, record)
 
     def measure(verdict: Verdict, _: dict[str, Any], run: Run) -> None:
         t, foot = run.truth["t"], run.truth["right_foot_kg"]
@@ -145,4 +204,4 @@ def walk(workdir: Path, load: float = 0.0, duration_s: float = 7.4, seed: int = 
                     float(np.max(jolts)) if jolts else float("nan"), "kg",
                     note="the paper names it a weakness; measured, not limited")
 
-    return finish("palexo-walk", {"load": load}, run, measure)
+    return finish("palexo-walk", {"load": load}, run, measure, session)

@@ -54,7 +54,8 @@ class PalexoPlant:
             chain.x = space
         self.truth: dict[str, list[float]] = {k: [] for k in (
             "t", "human_force", "scale_kg", "right_foot_kg", "left_on_ground",
-            "right_on_ground", *(f"{m}.sem_force" for m in MOTORS))}
+            "right_on_ground", *(f"{m}.sem_force" for m in MOTORS),
+            *(f"{side}.{joint}" for side in ("left", "right") for joint in JOINTS))}
 
     def spaces(self, pose: Pose) -> list[tuple[float, float]]:
         """(relaxed extension, inclination) per chain at ``pose``."""
@@ -88,7 +89,8 @@ class PalexoPlant:
         on_feet = P.WEARER_MASS * (P.G + pose.upper_accel) + human
         right = 1.0 if not pose.left.on_ground else 0.0 if not pose.right.on_ground else 0.5
         values = (self.t, human, on_feet / P.G, on_feet * right / P.G,
-                  float(pose.left.on_ground), float(pose.right.on_ground), *forces)
+                  float(pose.left.on_ground), float(pose.right.on_ground), *forces,
+                  *(getattr(leg, joint) for leg in (pose.left, pose.right) for joint in JOINTS))
         for key, value in zip(self.truth, values, strict=True):
             self.truth[key].append(float(value))
 

@@ -1,0 +1,129 @@
+"""A recording session for a scenario run: the Rerun recording (to a file, a spawned viewer
+or a remote one), the recorder attached live to every line as an untimed simcan observer, and
+what only the end of a run knows (the plant's truth, the boards' counters, the verdict).
+
+Crash safety: the recorder's blocks are flushed to the file twice a second, so a killed run
+leaves a readable file up to the last flush; ``close`` (normal end, SIGINT, SIGTERM) writes
+the footer.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from pathlib import Path
+from typing import Any
+
+import can
+import numpy as np
+import rerun as rr
+
+from bench.record.layout import TIMELINE, WORLD, blueprint, node_path, plant_path
+from bench.record.recorder import BusRecorder
+
+FLUSH_S = 0.5
+LEG_RATE_HZ = 50
+
+
+class RecordingSession:
+    def __init__(self, path: Path | None, dbs: dict[str, Any], groups: dict[str, list[str]],
+                 spawn: bool = False, connect: str | None = None,
+                 name: str = "hil-bench") -> None:
+        self.rec = rr.RecordingStream(name)
+        self.blueprint = blueprint(list(dbs), groups)
+        sinks: list[Any] = []
+        if path is not None:
+            sinks.append(rr.FileSink(str(path)))
+        if connect is not None:
+            sinks.append(rr.GrpcSink(connect))
+        if spawn:
+            self.rec.spawn(connect=False)
+            sinks.append(rr.GrpcSink())
+        self.rec.set_sinks(*sinks, default_blueprint=self.blueprint)
+        self.recorder = BusRecorder(self.rec, dbs)
+        self._buses: list[can.BusABC] = []
+        self._notifier: can.Notifier | None = None
+        self._stop = threading.Event()
+        self._flusher = threading.Thread(target=self._flush_often, name="rrd-flush",
+                                         daemon=True)
+        self.closed = False
+
+    def attach(self, socket: Path) -> None:
+        """Observe every line of the kernel at ``socket`` (before bus time starts)."""
+        for line in self.recorder.dbs:
+            self._buses.append(can.Bus(interface="simcan", channel=line, socket=str(socket),
+                                       quiet_end=True, name=f"recorder-{line}"))
+        self._notifier = can.Notifier(self._buses, [self.recorder], timeout=0.1)
+        self._flusher.start()
+
+    def _flush_often(self) -> None:
+        while not self._stop.wait(FLUSH_S):
+            self.recorder.flush()
+
+    def detach(self) -> None:
+        self._stop.set()
+        if self._flusher.is_alive():
+            self._flusher.join(timeout=5)
+        if self._notifier is not None:
+            self._notifier.stop(timeout=5)
+            self._notifier = None
+        for bus in self._buses:
+            bus.shutdown()
+        self._buses = []
+        self.recorder.flush(final=True)
+
+    def add_truth(self, truth: dict[str, np.ndarray]) -> None:
+        t = truth["t"]
+        for key, values in truth.items():
+            if key == "t":
+                continue
+            self.rec.send_columns(plant_path(key), indexes=[rr.TimeColumn(TIMELINE, duration=t)],
+                                  columns=rr.Scalars.columns(scalars=np.asarray(values, float)))
+        if all(f"{side}.{joint}" in truth for side in ("left", "right")
+               for joint in ("hip", "knee", "ankle")):
+            self._legs(truth)
+
+    def _legs(self, truth: dict[str, np.ndarray]) -> None:
+        from firmware_emulators.plant.palexo import params as P
+
+        t = truth["t"]
+        step = max(1, round(1.0 / LEG_RATE_HZ / float(np.median(np.diff(t)))))
+        for i in range(0, len(t), step):
+            self.rec.set_time(TIMELINE, duration=float(t[i]))
+            for side, y in (("left", 0.1), ("right", -0.1)):
+                hip, knee, ankle = (math.radians(float(truth[f"{side}.{j}"][i]))
+                                    for j in ("hip", "knee", "ankle"))
+                kx, kz = P.THIGH * math.sin(hip), -P.THIGH * math.cos(hip)
+                ax = kx + P.SHANK * math.sin(hip - knee)
+                az = kz - P.SHANK * math.cos(hip - knee)
+                foot = hip - knee + ankle
+                toe = (ax + 0.2 * math.cos(foot), az + 0.2 * math.sin(foot))
+                leg = [[0, y, 0], [kx, y, kz], [ax, y, az], [toe[0], y, toe[1]]]
+                chains = [[[tx, y, ty], [ax + sx * math.cos(foot), y, az + sx * math.sin(foot)]]
+                          for (tx, ty), (sx, _) in zip(P.TOP_ANCHORS, P.SHOE_ANCHORS,
+                                                       strict=True)]
+                self.rec.log(f"{WORLD}/{side}/leg", rr.LineStrips3D([leg], radii=0.01))
+                self.rec.log(f"{WORLD}/{side}/chains", rr.LineStrips3D(chains, radii=0.015))
+
+    def add_boards(self, boards: dict[str, Any], end_s: float) -> None:
+        self.rec.set_time(TIMELINE, duration=end_s)
+        for node, report in boards.items():
+            cpu = report["cpu"]
+            values = {"cpu_load_percent": 100 * cpu["load"],
+                      "overruns": sum(i["overruns"] for i in cpu["isrs"].values())}
+            for module, can_report in report.get("can", {}).items():
+                values[f"can_{module}/tec"] = can_report["tec"]
+                values[f"can_{module}/rec"] = can_report["rec"]
+            for what, value in values.items():
+                self.rec.log(node_path(node, what), rr.Scalars(float(value)))
+
+    def event(self, bus_time_s: float, text: str, level: str = "INFO") -> None:
+        self.recorder.event(bus_time_s, text, level)
+
+    def close(self) -> None:
+        if self.closed:
+            return
+        self.closed = True
+        self.detach()
+        self.rec.flush()
+        self.rec.disconnect()

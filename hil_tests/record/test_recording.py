@@ -1,0 +1,132 @@
+"""Rerun recordings of scenario runs, read back headless: the layout, exactly one row per
+frame on the bus for every signal, a footer that ``rerun rrd verify`` accepts, and what is
+left of a run that was killed or terminated."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+import can
+import pytest
+
+from bench.record.readback import last_bus_time_s, rows_per_entity
+from bench.record.spec import RecordSpec
+from bench.scenarios import palexo
+from firmware_emulators.firmware.palexo.network import LINES, database
+
+pytestmark = pytest.mark.slow
+
+
+def rerun_cli(*args: str, home: Path) -> subprocess.CompletedProcess[str]:
+    """The ``rerun`` CLI next to this interpreter, with its own (analytics-off) config."""
+    env = {**os.environ, "HOME": str(home), "XDG_CONFIG_HOME": str(home / ".config"),
+           "XDG_DATA_HOME": str(home / ".data")}
+    tool = str(Path(sys.executable).with_name("rerun"))
+    subprocess.run([tool, "analytics", "disable"], env=env, capture_output=True, timeout=60)
+    return subprocess.run([tool, *args], env=env, capture_output=True, text=True, timeout=120)
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
+    work = tmp_path_factory.mktemp("recorded")
+    rrd = work / "run.rrd"
+    verdict = palexo.walk(work, 25.0, 2.0, record=RecordSpec(rrd))
+    assert verdict.measurements
+    return rrd, work / "run.blf"
+
+
+def test_every_signal_has_one_row_per_frame_on_the_bus(recorded: tuple[Path, Path]) -> None:
+    rrd, blf = recorded
+    rows = rows_per_entity(rrd)
+    frames: Counter[tuple[str, int]] = Counter()
+    names = list(LINES.values())
+    with can.LogReader(str(blf)) as reader:
+        for msg in reader:
+            if not msg.is_error_frame:
+                frames[(names[msg.channel], msg.arbitration_id)] += 1
+    checked = 0
+    for line in names:
+        for spec in database(line).messages:
+            count = frames[(line, spec.frame_id)]
+            for sig in spec.signals:
+                assert rows[f"/can/{line}/{spec.name}/{sig.name}"] == count, (
+                    spec.name, sig.name)
+                checked += 1
+    assert checked >= 100  # every signal of both DBCs
+    assert rows["/can/palexo.left/Info_InfoL/SemForceFront"] == 499  # 4 ms .. 1996 ms
+
+
+def test_layout_has_stats_nodes_plant_events_and_world(recorded: tuple[Path, Path]) -> None:
+    rows = rows_per_entity(recorded[0])
+    for line in LINES.values():
+        assert rows[f"/can/{line}/stats/load_percent"] == 20  # 100 ms buckets over 2 s
+        assert rows[f"/can/{line}/stats/frames_per_s"] == 20
+    for path in ("/nodes/Master/cpu_load_percent", "/nodes/MotorL1/overruns",
+                 "/plant/scale_kg", "/plant/MotorL1/sem_force", "/world/left/leg",
+                 "/world/right/chains"):
+        assert rows[path] > 0, path
+    assert rows["/plant/scale_kg"] == 2001  # a plant step at every ms, 0 to 2000 ms
+    assert rows["/world/left/leg"] == 101  # 50 Hz, 0 to 2000 ms
+    assert rows["/events"] >= 20  # the run, each phase switch, each measurement, the verdict
+
+
+def test_rerun_verifies_a_normal_recording(recorded: tuple[Path, Path], tmp_path: Path) -> None:
+    out = rerun_cli("rrd", "verify", str(recorded[0]), home=tmp_path)
+    assert out.returncode == 0, out.stdout + out.stderr
+
+
+def start_run(rrd: Path) -> subprocess.Popen[bytes]:
+    return subprocess.Popen(
+        [sys.executable, "-m", "bench", "run", "palexo-friction", "--duration", "30",
+         "--record", str(rrd)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        start_new_session=True)
+
+
+def wait_for_data(rrd: Path, proc: subprocess.Popen[bytes], bus_s: float) -> float:
+    """Poll the growing file until it holds ``bus_s`` of bus time; that time."""
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        assert proc.poll() is None, "the run ended before it was stopped"
+        if rrd.exists() and rrd.stat().st_size > 100_000:
+            try:
+                reached = last_bus_time_s(rrd)
+            except (ValueError, OSError):  # caught between two writes: read again
+                reached = 0.0
+            if reached >= bus_s:
+                return reached
+        time.sleep(0.3)
+    raise AssertionError("the recording did not grow")
+
+
+def test_a_killed_run_leaves_a_readable_recording(tmp_path: Path) -> None:
+    rrd = tmp_path / "killed.rrd"
+    proc = start_run(rrd)
+    try:
+        seen = wait_for_data(rrd, proc, 1.0)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)  # the run and every process it started
+        proc.wait(timeout=30)
+    assert last_bus_time_s(rrd) >= seen  # everything flushed before the kill is there
+    rows = rows_per_entity(rrd)
+    assert rows["/can/palexo.left/Info_InfoL/SemForceFront"] >= 250 * 1.0 - 1
+
+
+def test_a_terminated_run_closes_its_recording(tmp_path: Path) -> None:
+    rrd = tmp_path / "terminated.rrd"
+    proc = start_run(rrd)
+    try:
+        wait_for_data(rrd, proc, 1.0)
+        proc.send_signal(signal.SIGTERM)  # the run only: it stops its own children
+        assert proc.wait(timeout=60) == 130
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=30)
+    out = rerun_cli("rrd", "verify", str(rrd), home=tmp_path)
+    assert out.returncode == 0, out.stdout + out.stderr
