@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.optimize import least_squares  # type: ignore[import-untyped]
+from scipy.optimize import least_squares
 
 from bench.errors import ConfigError
 from firmware_emulators.firmware.palexo.control import PAPER_FRICTION, Stribeck
