@@ -1,6 +1,7 @@
-"""The recorder: a python-can Listener that buffers frames per message and sends them to a
-Rerun recording in blocks, decoded in bulk (``bench.decode.bulk``) and logged column-wise with
-``send_columns``: one call per signal per block instead of one ``log`` per sample.
+"""The recorder: a python-can Listener that keeps frames as they come and sends them to a
+Rerun recording in blocks: grouped per message, decoded in bulk (``bench.decode.bulk``), their
+wire bits counted in bulk (``bench.bus.wire_bulk``), logged column-wise with ``send_columns``:
+one call per signal per block instead of one ``log`` per sample.
 
 Blocks go out when ``flush`` is called (a session calls it twice a second of wall time) and
 each is flushed to the sink, so a killed run leaves a file readable up to the last block.
@@ -18,10 +19,12 @@ import numpy as np
 import rerun as rr
 
 from bench.bus.wire import INTERMISSION_BITS, frame_bits
+from bench.bus.wire_bulk import frame_bits_bulk
 from bench.decode.bulk import decode_message
 from bench.record.layout import EVENTS, TIMELINE, signal_path, stats_path
 
 BUCKET_S = 0.1
+BITRATE = 1_000_000
 
 
 class BusRecorder(can.Listener):
@@ -33,69 +36,75 @@ class BusRecorder(can.Listener):
         self.specs = {line: {(m.frame_id, m.is_extended_frame): m for m in db.messages}
                       for line, db in dbs.items()}
         self._lock = threading.Lock()
-        self._frames: dict[tuple[str, int, bool], tuple[list[float], list[bytes]]] = (
-            defaultdict(lambda: ([], [])))
-        self._buckets: dict[str, dict[int, list[int]]] = defaultdict(
-            lambda: defaultdict(lambda: [0, 0, 0]))  # bucket -> bits, frames, error frames
+        self._pending: list[can.Message] = []
+        # per line: bucket -> [bits, frames, error frames], kept until the bucket is complete
+        self._buckets: dict[str, dict[int, np.ndarray]] = defaultdict(dict)
         self.frames_seen: dict[str, int] = defaultdict(int)  # per message name
         self.samples_sent = 0
         self.unknown = 0  # frames of no known line or message
         self.malformed = 0  # known messages with another length than the DBC's
 
-    def line(self, msg: can.Message) -> str | None:
-        channel = msg.channel
+    def on_message_received(self, msg: can.Message) -> None:
+        self._pending.append(msg)  # list.append is atomic; the work happens in flush
+
+    def line(self, channel: Any) -> str | None:
         if channel in self.line_of:
             return self.line_of[channel]
         if channel in self.dbs:
             return str(channel)
         return next(iter(self.dbs)) if len(self.dbs) == 1 else None
 
-    def on_message_received(self, msg: can.Message) -> None:
-        line = self.line(msg)
-        if line is None:
-            self.unknown += 1
-            return
-        bucket = int(msg.timestamp / BUCKET_S)
-        with self._lock:
-            counts = self._buckets[line][bucket]
-            if msg.is_error_frame:
-                counts[2] += 1
-                return
-            counts[0] += frame_bits(msg) + INTERMISSION_BITS
-            counts[1] += 1
-            times, payloads = self._frames[(line, msg.arbitration_id, msg.is_extended_id)]
-            times.append(msg.timestamp)
-            # a frame whose length is not the DBC's is kept out of the series (counted)
-            payloads.append(bytes(msg.data).ljust(8, b"\0")[:8] + bytes((msg.dlc,)))
-
     def flush(self, final: bool = False) -> None:
-        """Decode and send what was buffered; complete statistics buckets (all if final)."""
+        """Decode and send what came since the last flush; complete statistics buckets (all
+        of them if ``final``)."""
         with self._lock:
-            frames, self._frames = self._frames, defaultdict(lambda: ([], []))
-            buckets: dict[str, dict[int, list[int]]] = {}
-            for line, per_bucket in self._buckets.items():
-                last = max(per_bucket) if per_bucket else 0
-                complete = [b for b in per_bucket if final or b < last]
-                buckets[line] = {b: per_bucket.pop(b) for b in sorted(complete)}
-        for (line, frame_id, extended), (times, payloads) in frames.items():
-            self._send_message(line, frame_id, extended, times, payloads)
-        for line, counts in buckets.items():
-            self._send_stats(line, counts)
+            pending, self._pending = self._pending, []
+            by_line: dict[str, list[can.Message]] = defaultdict(list)
+            for msg in pending:
+                line = self.line(msg.channel)
+                if line is None:
+                    self.unknown += 1
+                else:
+                    by_line[line].append(msg)
+            for line, messages in by_line.items():
+                self._record_line(line, messages)
+            for line in self.dbs:
+                self._send_stats(line, final)
         self.rec.flush()
 
-    def _send_message(self, line: str, frame_id: int, extended: bool, times: list[float],
-                      payloads: list[bytes]) -> None:
-        spec = self.specs[line].get((frame_id, extended))
-        if spec is None:
-            self.unknown += len(times)
-            return
-        rows = np.frombuffer(b"".join(payloads), dtype=np.uint8).reshape(-1, 9)
-        keep = rows[:, 8] == spec.length
-        self.malformed += int((~keep).sum())
-        stamps = np.asarray(times)[keep]
-        data = rows[keep, :8]
+    def _record_line(self, line: str, messages: list[can.Message]) -> None:
+        errors = np.array([m.timestamp for m in messages if m.is_error_frame])
+        frames = [m for m in messages if not m.is_error_frame]
+        stamps = np.array([m.timestamp for m in frames], dtype=np.float64)
+        keys = np.array([(m.arbitration_id << 1) | m.is_extended_id for m in frames],
+                        dtype=np.int64)
+        lengths = np.array([m.dlc for m in frames], dtype=np.int64)
+        payloads = np.frombuffer(b"".join(bytes(m.data).ljust(8, b"\0")[:8] for m in frames),
+                                 dtype=np.uint8).reshape(-1, 8)
+        bits = np.zeros(len(frames), dtype=np.int64)
+        done = np.zeros(len(frames), dtype=bool)
+        for (frame_id, extended), spec in self.specs[line].items():
+            rows = np.flatnonzero((keys == ((frame_id << 1) | extended))
+                                  & (lengths == spec.length))
+            if not len(rows):
+                continue
+            done[rows] = True
+            data = np.ascontiguousarray(payloads[rows])
+            bits[rows] = frame_bits_bulk(frame_id, extended, spec.length, data)
+            self._send_message(line, spec, stamps[rows], data)
+        known = {(frame_id << 1) | extended for frame_id, extended in self.specs[line]}
+        for i in np.flatnonzero(~done):  # unknown IDs, other lengths: rare, one at a time
+            bits[i] = frame_bits(frames[i])
+            if int(keys[i]) in known:
+                self.malformed += 1
+            else:
+                self.unknown += 1
+        self._count(line, stamps, bits + INTERMISSION_BITS, errors)
+
+    def _send_message(self, line: str, spec: Any, stamps: np.ndarray,
+                      data: np.ndarray) -> None:
         self.frames_seen[spec.name] += len(stamps)
-        decoded = decode_message(spec, stamps, np.ascontiguousarray(data))
+        decoded = decode_message(spec, stamps, data)
         for name, values in decoded.signals.items():
             present = decoded.present[name]
             if not present.any():
@@ -107,13 +116,30 @@ class BusRecorder(can.Listener):
                 columns=rr.Scalars.columns(scalars=column))
             self.samples_sent += len(column)
 
-    def _send_stats(self, line: str, done: dict[int, list[int]]) -> None:
-        if not done:
+    def _count(self, line: str, stamps: np.ndarray, bits: np.ndarray,
+               errors: np.ndarray) -> None:
+        buckets = self._buckets[line]
+        for times, weights, column in ((stamps, bits, 0), (stamps, None, 1), (errors, None, 2)):
+            if not len(times):
+                continue
+            index = (times / BUCKET_S).astype(np.int64)
+            first = int(index.min())
+            sums = np.bincount(index - first, weights=weights)
+            for offset in np.flatnonzero(sums):
+                bucket = buckets.setdefault(first + int(offset), np.zeros(3))
+                bucket[column] += sums[offset]
+
+    def _send_stats(self, line: str, final: bool) -> None:
+        buckets = self._buckets[line]
+        if not buckets:
             return
-        ends = (np.array(list(done)) + 1) * BUCKET_S
-        counts = np.array(list(done.values()), dtype=np.float64)
-        bitrate = 1_000_000
-        for what, column in (("load_percent", 100 * counts[:, 0] / bitrate / BUCKET_S),
+        last = max(buckets)
+        complete = sorted(b for b in buckets if final or b < last)
+        if not complete:
+            return
+        counts = np.array([buckets.pop(b) for b in complete])
+        ends = (np.array(complete) + 1) * BUCKET_S
+        for what, column in (("load_percent", 100 * counts[:, 0] / BITRATE / BUCKET_S),
                              ("frames_per_s", counts[:, 1] / BUCKET_S),
                              ("error_frames", counts[:, 2])):
             self.rec.send_columns(stats_path(line, what),
