@@ -26,6 +26,7 @@ def subcommands() -> tuple[ModuleType, ...]:
         emulate_cmd,
         identify_cmd,
         list_cmd,
+        monitor_cmd,
         replay_cmd,
         run_cmd,
         serial_pty_cmd,
@@ -33,6 +34,7 @@ def subcommands() -> tuple[ModuleType, ...]:
     )
 
     return (bus_cmd, busload_cmd, decode_cmd, demo_cmd, emulate_cmd, identify_cmd, list_cmd,
+            monitor_cmd,
             replay_cmd, run_cmd, serial_pty_cmd, timing_cmd)
 
 

@@ -14,12 +14,12 @@ import threading
 from pathlib import Path
 from typing import Any
 
-import can
 import numpy as np
 import rerun as rr
 
 from bench.record.layout import TIMELINE, WORLD, blueprint, node_path, plant_path
 from bench.record.recorder import BusRecorder
+from bench.scenarios.observers import LineObservers
 
 FLUSH_S = 0.5
 LEG_RATE_HZ = 50
@@ -41,8 +41,7 @@ class RecordingSession:
             sinks.append(rr.GrpcSink())
         self.rec.set_sinks(*sinks, default_blueprint=self.blueprint)
         self.recorder = BusRecorder(self.rec, dbs)
-        self._buses: list[can.BusABC] = []
-        self._notifier: can.Notifier | None = None
+        self._observers = LineObservers(list(dbs), [self.recorder], "recorder")
         self._stop = threading.Event()
         self._flusher = threading.Thread(target=self._flush_often, name="rrd-flush",
                                          daemon=True)
@@ -50,10 +49,7 @@ class RecordingSession:
 
     def attach(self, socket: Path) -> None:
         """Observe every line of the kernel at ``socket`` (before bus time starts)."""
-        for line in self.recorder.dbs:
-            self._buses.append(can.Bus(interface="simcan", channel=line, socket=str(socket),
-                                       quiet_end=True, name=f"recorder-{line}"))
-        self._notifier = can.Notifier(self._buses, [self.recorder], timeout=0.1)
+        self._observers.attach(socket)
         self._flusher.start()
 
     def _flush_often(self) -> None:
@@ -64,12 +60,7 @@ class RecordingSession:
         self._stop.set()
         if self._flusher.is_alive():
             self._flusher.join(timeout=5)
-        if self._notifier is not None:
-            self._notifier.stop(timeout=5)
-            self._notifier = None
-        for bus in self._buses:
-            bus.shutdown()
-        self._buses = []
+        self._observers.detach()
         self.recorder.flush(final=True)
 
     def add_truth(self, truth: dict[str, np.ndarray]) -> None:

@@ -10,11 +10,13 @@ import json
 import os
 import tempfile
 import time
+from collections.abc import Sequence
 from contextlib import nullcontext, suppress
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import can
 import numpy as np
 
 from bench.bus.config import KernelConfig, LineSpec
@@ -22,6 +24,7 @@ from bench.bus.handlers import STARTED_PREFIX
 from bench.bus.launcher import START_TIMEOUT_S, KernelProcess
 from bench.errors import BenchError
 from bench.procs import Child, ChildGroup, one_cpu
+from bench.scenarios.observers import LineObservers
 from bench.scenarios.progress import BusProgress
 from firmware_emulators.firmware.palexo.network import LINES, nodes
 
@@ -75,17 +78,21 @@ def board_args(name: str, board: str, firmware: str, can: list[str], node_id: in
 
 
 def run_network(setup: Setup, workdir: Path, pin: bool = True, progress: bool = False,
-                session: RecordingSession | None = None) -> Run:
+                session: RecordingSession | None = None,
+                observers: Sequence[can.Listener] = ()) -> Run:
     """One run in ``workdir`` (which receives ``run.blf``, ``truth.npz`` and the reports);
     the kernel's socket lives in a private (0700) temporary directory of its own.
     ``progress`` shows a bar of bus time (for a terminal); ``session`` records every line
-    live (it stays open: the caller adds what the end of the run knows, then closes it)."""
+    live (it stays open: the caller adds what the end of the run knows, then closes it);
+    ``observers`` are listeners that see every frame of both lines (a monitor)."""
+    watchers = LineObservers(list(LINES.values()), observers) if observers else None
     with tempfile.TemporaryDirectory(prefix="hil-palexo-") as private:
-        return _run(setup, workdir, Path(private) / "kernel.sock", pin, progress, session)
+        return _run(setup, workdir, Path(private) / "kernel.sock", pin, progress, session,
+                    watchers)
 
 
 def _run(setup: Setup, workdir: Path, socket: Path, pin: bool, progress: bool,
-         session: RecordingSession | None) -> Run:
+         session: RecordingSession | None, watchers: LineObservers | None) -> Run:
     log_path = workdir / "run.blf"
     specs = nodes()
     cpus = None  # processes start (import) on every CPU, then run in lock step on one
@@ -101,6 +108,8 @@ def _run(setup: Setup, workdir: Path, socket: Path, pin: bool, progress: bool,
         group.add(kernel)
         if session is not None:
             session.attach(socket)
+        if watchers is not None:
+            watchers.attach(socket)
         started = time.monotonic()
         children = [group.add(Child.python("plant", [
             "-m", "firmware_emulators.plant.palexo.plant", "--motion", setup.motion,
@@ -134,6 +143,8 @@ def _run(setup: Setup, workdir: Path, socket: Path, pin: bool, progress: bool,
         wall = time.monotonic() - running
         if session is not None:
             session.detach()
+        if watchers is not None:
+            watchers.detach()
         failed = [(c.name, code, c.output) for c in children
                   if (code := c.wait(timeout=30)) != 0]
         if failed:

@@ -1,0 +1,108 @@
+"""``hil-bench monitor``: a live table of one or more lines (any python-can bus): per message
+count, rate, period and jitter against GenMsgCycleTime, last values and the frame-content
+checker's violations; per line load and error frames. ``--snapshot SECONDS`` watches that long
+and prints the table once (or ``--format json``), for scripts and tests without a terminal."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import time
+from pathlib import Path
+from types import FrameType
+from typing import Any
+
+from bench.errors import ConfigError
+
+
+def add_parser(commands: Any) -> None:
+    parser = commands.add_parser("monitor", help="live table of the traffic on one or more lines")
+    parser.add_argument("--dbc", action="append", required=True, metavar="[CHANNEL=]FILE",
+                        help="the DBC of a channel, or of every channel without CHANNEL=")
+    parser.add_argument("--interface", default="simcan", help="python-can interface")
+    parser.add_argument("--channel", action="append", required=True,
+                        help="a line or channel to watch (repeat for more)")
+    parser.add_argument("--snapshot", type=float, metavar="SECONDS",
+                        help="watch this long, print once and exit (no live display)")
+    parser.add_argument("--format", choices=("table", "json"), default="table")
+    parser.add_argument("--refresh", type=float, default=4.0, help="live updates per second")
+    parser.set_defaults(run=run)
+
+
+def databases(items: list[str], channels: list[str]) -> dict[str, Any]:
+    from bench.host.dbc import load_dbc
+
+    given: dict[str, Path] = {}
+    for item in items:
+        channel, sep, name = item.rpartition("=")
+        given[channel if sep else "*"] = Path(name)
+    unknown = sorted(set(given) - set(channels) - {"*"})
+    if unknown:
+        raise ConfigError(f"--dbc for {', '.join(unknown)}, which no --channel names")
+    out = {}
+    for channel in channels:
+        dbc = given.get(channel, given.get("*"))
+        if dbc is None:
+            raise ConfigError(f"no --dbc for channel {channel} (give {channel}=FILE)")
+        out[channel] = load_dbc(dbc)
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    import can
+
+    from bench.monitor.stats import BusMonitor
+    from bench.monitor.table import render
+
+    if args.snapshot is not None and args.snapshot <= 0:
+        raise ConfigError("--snapshot must be a positive number of seconds")
+    if args.refresh <= 0:
+        raise ConfigError("--refresh must be positive")
+    monitor = BusMonitor(databases(args.dbc, args.channel))
+    extra: dict[str, Any] = {"quiet_end": True} if args.interface == "simcan" else {}
+    buses = []
+    try:
+        for channel in args.channel:
+            try:
+                buses.append(can.Bus(interface=args.interface, channel=channel, **extra))
+            except (can.CanError, ValueError, OSError) as exc:
+                raise ConfigError(f"cannot open {args.interface} channel {channel}: {exc}") \
+                    from None
+        notifier = can.Notifier(buses, [monitor], timeout=0.1)
+        try:
+            watch(monitor, render, args)
+        finally:
+            notifier.stop(timeout=2)
+    finally:
+        for bus in buses:
+            bus.shutdown()
+    return 0
+
+
+def watch(monitor: Any, render: Any, args: argparse.Namespace) -> None:
+    from rich.console import Console
+    from rich.live import Live
+
+    stopping: list[int] = []
+
+    def stop(signum: int, _frame: FrameType | None) -> None:
+        stopping.append(signum)
+
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, stop)
+    if args.snapshot is not None:
+        deadline = time.monotonic() + args.snapshot
+        while not stopping and time.monotonic() < deadline:
+            time.sleep(0.05)
+        snapshot = monitor.snapshot()
+        if args.format == "json":
+            print(json.dumps(snapshot, indent=1, default=str))
+        else:
+            Console().print(render(snapshot))
+        return
+    with Live(render(monitor.snapshot()), refresh_per_second=args.refresh,
+              screen=False) as live:
+        while not stopping:
+            time.sleep(1.0 / args.refresh)
+            live.update(render(monitor.snapshot()))

@@ -1,0 +1,1 @@
+"""The live bus monitor (``hil-bench monitor``)."""

@@ -1,0 +1,81 @@
+"""``hil-bench monitor``: its numbers against the timing report of the same PALExo run, and
+the command in snapshot mode on a live kernel."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from bench.monitor.stats import BusMonitor
+from bench.monitor.table import render
+from bench.scenarios.network import Setup, run_network
+from bench.scenarios.timing import SETTLE_S, read_log, timing_report
+from firmware_emulators.firmware.palexo.network import DBC_FILES, LINES, database
+from firmware_emulators.periodic_node import __file__ as periodic_node_file
+from hil_tests.conftest import KernelFactory
+
+
+@pytest.mark.slow
+def test_monitor_agrees_with_the_timing_report(tmp_path: Path) -> None:
+    monitor = BusMonitor({line: database(line) for line in LINES.values()}, since_s=SETTLE_S)
+    run = run_network(Setup("friction", "friction_test", "pid", duration_s=2.0), tmp_path,
+                      observers=[monitor])
+    report = timing_report(read_log(run.log_path), run.boards, run.kernel, 2.0)
+    snapshot = monitor.snapshot()
+    for line in LINES.values():
+        seen, expected = snapshot[line], report["lines"][line]
+        assert seen["frames"] == expected["frames"]
+        assert seen["error_frames"] == expected["error_frames"] == 0
+        # the monitor spans first to last frame, the report its whole window
+        span = 2.0 - SETTLE_S
+        assert seen["load_percent"] * seen["span_s"] / span == pytest.approx(
+            expected["load_percent"], abs=1e-3)
+        for name, row in seen["messages"].items():
+            want = expected["messages"][name]
+            assert row["count"] == want["count"], name
+            if "period_mean_ms" in want:
+                assert row["period_mean_ms"] == pytest.approx(want["period_mean_ms"], abs=1e-6)
+                assert row["jitter_p99_us"] == pytest.approx(want["jitter_p99_us"], abs=0.01)
+            assert not row["violations"], (name, row["violations"])
+        info = seen["messages"]["Info_InfoL" if line == LINES["L"] else "Info_InfoR"]
+        assert info["rate_hz"] == pytest.approx(1000 / info["period_mean_ms"], rel=1e-9)
+        assert info["rate_hz"] == pytest.approx(250.0, rel=1e-3)  # arrival jitter only
+    text = render(snapshot)
+    assert text.renderables  # one table per line
+
+
+def test_monitor_command_snapshot_on_a_live_kernel(start_kernel: KernelFactory,
+                                                   tmp_path: Path) -> None:
+    kernel = start_kernel("palexo.left:1000000", clock="realtime")
+    env = {**os.environ, "HIL_BENCH_SOCKET": str(kernel.socket_path)}
+    sender = subprocess.Popen(
+        [sys.executable, periodic_node_file, "--name", "n1", "--line", "palexo.left",
+         "--ids", "0x120,0x7AB", "--seed", "1"], env=env, stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL)
+    try:
+        out = subprocess.run(
+            [sys.executable, "-m", "bench", "monitor", "--dbc", str(DBC_FILES[LINES["L"]]),
+             "--channel", "palexo.left", "--snapshot", "2", "--format", "json"],
+            env=env, capture_output=True, text=True, timeout=60)
+    finally:
+        sender.terminate()
+        sender.wait(timeout=10)
+    assert out.returncode == 0, out.stderr
+    line = json.loads(out.stdout)["palexo.left"]
+    assert line["frames"] > 500  # 2 frames per 4 ms, for about 2 s
+    angle = line["messages"]["Angle_AngleL1"]
+    assert angle["rate_hz"] == pytest.approx(250, rel=0.1)  # real time: loosely
+    assert "0x7AB" in line["unknown"]  # an ID the DBC does not know is shown as such
+    assert angle["violations"]  # random payloads: the checker says so (checksum, counter)
+
+
+def test_monitor_command_errors(tmp_path: Path) -> None:
+    out = subprocess.run([sys.executable, "-m", "bench", "monitor", "--dbc", "a=x.dbc",
+                          "--channel", "palexo.left", "--snapshot", "1"],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and "no --channel names" in out.stderr
