@@ -145,6 +145,12 @@ class SimcanBus(can.BusABC):
         return float(self._link.t0)
 
     @property
+    def ended(self) -> str | None:
+        """Why the run ended (``"end time reached"``, ...), None while it runs; frames
+        already received can still be read."""
+        return self._ended
+
+    @property
     def state(self) -> can.BusState:
         return can.BusState.ACTIVE
 

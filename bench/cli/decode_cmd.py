@@ -113,6 +113,8 @@ def decode_live(db: Any, interface: str, channel: str, only: set[str] | None,
     try:
         while not stopping and (end is None or time.monotonic() < end):
             msg = bus.recv(0.2)
+            if msg is None and getattr(bus, "ended", None):
+                break  # a simcan run is over and every frame it carried was read
             if msg is None or msg.is_error_frame:
                 continue
             spec = specs.get((msg.arbitration_id, msg.is_extended_id))

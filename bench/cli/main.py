@@ -27,6 +27,7 @@ def subcommands() -> tuple[ModuleType, ...]:
         identify_cmd,
         list_cmd,
         monitor_cmd,
+        record_cmd,
         replay_cmd,
         run_cmd,
         serial_pty_cmd,
@@ -34,7 +35,7 @@ def subcommands() -> tuple[ModuleType, ...]:
     )
 
     return (bus_cmd, busload_cmd, decode_cmd, demo_cmd, emulate_cmd, identify_cmd, list_cmd,
-            monitor_cmd,
+            monitor_cmd, record_cmd,
             replay_cmd, run_cmd, serial_pty_cmd, timing_cmd)
 
 

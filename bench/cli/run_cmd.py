@@ -39,6 +39,10 @@ def add_parser(commands: Any) -> None:
             sub.add_argument("--record", type=Path, metavar="FILE.rrd",
                              help="record every signal, the bus, the plant and the verdict "
                                   "for Rerun")
+            sub.add_argument("--socket", type=Path, metavar="PATH",
+                             help="the kernel's socket (in a directory only you can open), "
+                                  "so that hil-bench decode/monitor/record and python-can "
+                                  "tools can attach to the run")
             sub.add_argument("--spawn", action="store_true",
                              help="stream the recording to a Rerun viewer started here "
                                   "(needs a display)")
@@ -90,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
     options = {o.name: getattr(args, o.name) for o in s.options}
     extra: dict[str, Any] = {}
     if s.network:
-        extra = {"clock": args.clock, "progress": sys.stderr.isatty()}
+        extra = {"clock": args.clock, "progress": sys.stderr.isatty(), "socket": args.socket}
         if args.record or args.spawn or args.connect:
             from bench.record.spec import RecordSpec
 

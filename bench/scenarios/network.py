@@ -79,13 +79,16 @@ def board_args(name: str, board: str, firmware: str, can: list[str], node_id: in
 
 def run_network(setup: Setup, workdir: Path, pin: bool = True, progress: bool = False,
                 session: RecordingSession | None = None,
-                observers: Sequence[can.Listener] = ()) -> Run:
+                observers: Sequence[can.Listener] = (), socket: Path | None = None) -> Run:
     """One run in ``workdir`` (which receives ``run.blf``, ``truth.npz`` and the reports);
     the kernel's socket lives in a private (0700) temporary directory of its own.
     ``progress`` shows a bar of bus time (for a terminal); ``session`` records every line
     live (it stays open: the caller adds what the end of the run knows, then closes it);
-    ``observers`` are listeners that see every frame of both lines (a monitor)."""
+    ``observers`` are listeners that see every frame of both lines (a monitor); ``socket``
+    puts the kernel where other tools can attach (``hil-bench decode``, ``can.logger``)."""
     watchers = LineObservers(list(LINES.values()), observers) if observers else None
+    if socket is not None:
+        return _run(setup, workdir, socket, pin, progress, session, watchers)
     with tempfile.TemporaryDirectory(prefix="hil-palexo-") as private:
         return _run(setup, workdir, Path(private) / "kernel.sock", pin, progress, session,
                     watchers)

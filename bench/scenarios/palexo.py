@@ -43,7 +43,8 @@ def sem_forces(decoded: dict[str, Any], side: str = "L") -> tuple[np.ndarray, np
 
 
 def _network(setup: Setup, workdir: Path, progress: bool, variant: dict[str, Any] | None,
-             record: RecordSpec | None) -> tuple[Run, RecordingSession | None]:
+             record: RecordSpec | None, socket: Path | None = None,
+             ) -> tuple[Run, RecordingSession | None]:
     """Run ``setup`` changed by ``variant`` (Setup fields: a firmware variant, a fault),
     recorded live when ``record`` says where to."""
     session = None
@@ -55,7 +56,7 @@ def _network(setup: Setup, workdir: Path, progress: bool, variant: dict[str, Any
                                    record.spawn, record.connect, f"hil-bench {setup.motion}")
     try:
         return run_network(replace(setup, **(variant or {})), workdir, progress=progress,
-                           session=session), session
+                           session=session, socket=socket), session
     except BaseException:
         if session is not None:
             session.close()
@@ -121,11 +122,12 @@ SWING_LIMITS = {"pid": (5.0, 40.0), "smc": (5.0, 40.0), "smc-dob": (0.0, 12.0)}
 
 def swing(workdir: Path, controller: str = "smc-dob", duration_s: float = 6.0,
           seed: int = 1, clock: str = "virtual", progress: bool = False,
-          variant: dict[str, Any] | None = None, record: RecordSpec | None = None) -> Verdict:
+          variant: dict[str, Any] | None = None, record: RecordSpec | None = None,
+          socket: Path | None = None) -> Verdict:
     """Swing following, left leg at about 0.3 m/s: the peak SEM interaction force."""
     run, session = _network(Setup("swing", "swing_following", controller, "identified",
                          duration_s=duration_s, seed=seed, clock=clock),
-                   workdir, progress, variant, record)
+                   workdir, progress, variant, record, socket)
 
     def measure(verdict: Verdict, decoded: dict[str, Any], _run: Run) -> None:
         _, forces = sem_forces(decoded)
@@ -145,11 +147,12 @@ FRICTION_LIMITS = {"none": (90.0, 160.0), "constant": (40.0, 90.0), "identified"
 
 def friction(workdir: Path, compensation: str = "identified", duration_s: float = 6.0,
              seed: int = 1, clock: str = "virtual", progress: bool = False,
-          variant: dict[str, Any] | None = None, record: RecordSpec | None = None) -> Verdict:
+          variant: dict[str, Any] | None = None, record: RecordSpec | None = None,
+          socket: Path | None = None) -> Verdict:
     """Friction compensation on the rig: the peak SEM force the hand needs at 0.2 m/s."""
     run, session = _network(Setup("friction", "friction_test", "pid", compensation,
                          duration_s=duration_s, seed=seed, clock=clock),
-                   workdir, progress, variant, record)
+                   workdir, progress, variant, record, socket)
 
     def measure(verdict: Verdict, decoded: dict[str, Any], _run: Run) -> None:
         _, forces = sem_forces(decoded)
@@ -162,11 +165,12 @@ def friction(workdir: Path, compensation: str = "identified", duration_s: float 
 
 def squat(workdir: Path, load: float = 0.0, duration_s: float = 6.0, seed: int = 1,
           clock: str = "virtual", progress: bool = False,
-          variant: dict[str, Any] | None = None, record: RecordSpec | None = None) -> Verdict:
+          variant: dict[str, Any] | None = None, record: RecordSpec | None = None,
+          socket: Path | None = None) -> Verdict:
     """Squats at 0.5 Hz with ``load`` kg on the back: what the wearer bears (weight scale)."""
     run, session = _network(Setup("squat", "squat", load=load, duration_s=duration_s, seed=seed,
                          clock=clock),
-                   workdir, progress, variant, record)
+                   workdir, progress, variant, record, socket)
 
     def measure(verdict: Verdict, _: dict[str, Any], run: Run) -> None:
         t, scale = run.truth["t"], run.truth["scale_kg"]
@@ -184,12 +188,13 @@ def squat(workdir: Path, load: float = 0.0, duration_s: float = 6.0, seed: int =
 
 def walk(workdir: Path, load: float = 0.0, duration_s: float = 7.4, seed: int = 1,
          clock: str = "virtual", progress: bool = False,
-          variant: dict[str, Any] | None = None, record: RecordSpec | None = None) -> Verdict:
+          variant: dict[str, Any] | None = None, record: RecordSpec | None = None,
+          socket: Path | None = None) -> Verdict:
     """Walking at 2 km/h with ``load`` kg: the wearer's right-foot pressure, and the jolt when a
     leg switches between stance and swing."""
     run, session = _network(Setup("walk", "walk", load=load, duration_s=duration_s, seed=seed,
                          clock=clock),
-                   workdir, progress, variant, record)
+                   workdir, progress, variant, record, socket)
 
     def measure(verdict: Verdict, _: dict[str, Any], run: Run) -> None:
         t, foot = run.truth["t"], run.truth["right_foot_kg"]

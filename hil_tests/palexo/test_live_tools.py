@@ -1,0 +1,87 @@
+"""Tools attached to a running scenario (``hil-bench run --socket``): ``hil-bench decode``,
+``python -m can.logger -i simcan`` and ``hil-bench record`` on the same line agree frame for
+frame, and each stops by itself (or on SIGINT) when the run ends."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import can
+import cantools
+import pytest
+
+from firmware_emulators.firmware.palexo.network import DBC_FILES, LINES
+
+pytestmark = pytest.mark.slow
+LEFT = LINES["L"]
+
+
+def test_decode_logger_and_record_agree_on_a_running_scenario(tmp_path: Path) -> None:
+    private = tmp_path / "bus"
+    private.mkdir(mode=0o700)
+    sock = private / "kernel.sock"
+    env = {**os.environ, "HIL_BENCH_SOCKET": str(sock)}
+    bench = [sys.executable, "-m", "bench"]
+    scenario = subprocess.Popen([*bench, "run", "palexo-friction", "--duration", "3",
+                                 "--socket", str(sock)], env=env, stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True)
+    tools: list[subprocess.Popen[str]] = []
+    try:
+        deadline = time.monotonic() + 60
+        while not sock.exists():
+            assert scenario.poll() is None and time.monotonic() < deadline, "no kernel"
+            time.sleep(0.05)
+        decoded = tmp_path / "decoded.jsonl"
+        with open(decoded, "w") as out:
+            tools.append(subprocess.Popen(
+                [*bench, "decode", "--dbc", str(DBC_FILES[LEFT]), "--interface", "simcan",
+                 "--channel", LEFT, "--format", "jsonl"], env=env, stdout=out,
+                stderr=subprocess.DEVNULL, text=True))
+        logged = tmp_path / "logger.log"
+        logger = subprocess.Popen([sys.executable, "-m", "can.logger", "-i", "simcan",
+                                   "-c", LEFT, "-f", str(logged)], env=env,
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                  text=True)
+        tools.append(logger)
+        recorded = tmp_path / "record.blf"
+        tools.append(subprocess.Popen([*bench, "record", "--line", LEFT, "--line",
+                                       LINES["R"], "-o", str(recorded)], env=env,
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                      text=True))
+        output, _ = scenario.communicate(timeout=300)
+        assert scenario.returncode == 0, output
+        assert tools[0].wait(timeout=30) == 0  # decode stops when the run ends
+        assert tools[2].wait(timeout=30) == 0  # so does record
+        logger.send_signal(signal.SIGINT)  # can.logger runs until interrupted
+        logger.wait(timeout=30)
+    finally:
+        for proc in (scenario, *tools):
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait(timeout=30)
+    rows = [json.loads(line) for line in decoded.read_text().splitlines()]
+    with can.LogReader(str(logged)) as reader:
+        frames = [m for m in reader if not m.is_error_frame]
+    with can.LogReader(str(recorded)) as reader:
+        left = [m for m in reader if m.channel == 0 and not m.is_error_frame]
+    start = max(rows[0]["timestamp"], frames[0].timestamp, left[0].timestamp) - 1e-7
+    rows = [r for r in rows if r["timestamp"] >= start]
+    frames = [m for m in frames if m.timestamp >= start]
+    left = [m for m in left if m.timestamp >= start]
+    assert len(rows) > 5000
+    assert [(round(r["timestamp"], 6), r["id"]) for r in rows] == [
+        (round(m.timestamp, 6), m.arbitration_id) for m in frames]
+    assert [(round(m.timestamp, 6), m.arbitration_id, bytes(m.data)) for m in left] == [
+        (round(m.timestamp, 6), m.arbitration_id, bytes(m.data)) for m in frames]
+    db = cantools.database.load_file(str(DBC_FILES[LEFT]))
+    for row, msg in list(zip(rows, frames, strict=True))[::97]:
+        values = db.decode_message(msg.arbitration_id, msg.data)
+        assert row["signals"] == {k: (str(v) if not isinstance(v, int | float)
+                                      else pytest.approx(v, abs=1e-9))
+                                  for k, v in values.items()}
