@@ -67,7 +67,40 @@ def main() -> int:
     print(f"grouping can.Message objects + decode: {b:,.0f} frames/s ({b / r:.1f}x cantools)")
     print(f"cantools decode_message: {r:,.0f} frames/s ({args.frames} frames, median of "
           f"{args.repeat})")
+    commands(frames, args.repeat)
     return 0
+
+
+def commands(frames: list[can.Message], repeat: int) -> None:
+    """The two commands on the same candump log, each a whole process (start-up included):
+    ``hil-bench decode --dbc DBC LOG`` (reads the file, decodes in bulk, prints text) against
+    ``cantools decode DBC < LOG`` (reads stdin, decodes and prints frame by frame)."""
+    import subprocess
+    import tempfile
+
+    dbc = ROOT / "dbc" / "palexo_left.dbc"
+    with tempfile.TemporaryDirectory() as tmp:
+        log = Path(tmp) / "frames.log"
+        writer = can.Logger(str(log))
+        for msg in frames:
+            writer(can.Message(timestamp=msg.timestamp, arbitration_id=msg.arbitration_id,
+                               is_extended_id=False, data=msg.data, channel="can0"))
+        writer.stop()
+        ours, theirs = [], []
+        for _ in range(repeat):
+            start = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "bench", "decode", "--dbc", str(dbc),
+                            str(log)], check=True, stdout=subprocess.DEVNULL)
+            ours.append(len(frames) / (time.perf_counter() - start))
+            start = time.perf_counter()
+            with open(log) as stdin:
+                subprocess.run([sys.executable, "-m", "cantools", "decode", "--single-line",
+                                str(dbc)], check=True, stdin=stdin, stdout=subprocess.DEVNULL)
+            theirs.append(len(frames) / (time.perf_counter() - start))
+    o, t = statistics.median(ours), statistics.median(theirs)
+    print(f"hil-bench decode (command, candump log, text out): {o:,.0f} frames/s "
+          f"({o / t:.1f}x the cantools decode command)")
+    print(f"cantools decode --single-line (command, same log): {t:,.0f} frames/s")
 
 
 if __name__ == "__main__":

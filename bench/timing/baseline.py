@@ -1,9 +1,13 @@
 """Compare a timing report with its committed baseline, field by field.
 
-Virtual time is exact, so most fields must match exactly; the tolerances below are stated per
-field name for what may move without a timing change (floating-point sums, and the plant's
-numerics). A difference names the field's path, the baseline value, the new value and the
-tolerance. Fields new in the report and fields gone from it are differences too.
+Virtual time is exact, so counts and structure must match exactly. Times get a tolerance per
+field name for what moves without a timing change: a frame's length depends on its payload
+(stuff bits), so when a control law changes the values it sends, the frames behind it arrive
+a few microseconds earlier or later. 20 us covers that many stuff bits across a queue of
+frames and is 50 times smaller than the regressions the baselines are there to catch (a loop
+1 ms slower, a message at the wrong cycle time). A difference names the field's path, the
+baseline value, the new value and the tolerance. Fields new in the report and fields gone from
+it are differences too.
 """
 
 from __future__ import annotations
@@ -14,12 +18,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-# absolute tolerance per leaf field name (0 = exact)
+# absolute tolerance per leaf field name, in the field's unit (absent = exact)
+STUFFING_US = 20.0
 TOLERANCES: dict[str, float] = {
-    "load_percent": 0.001, "period_mean_ms": 1e-6, "period_min_ms": 1e-6,
-    "period_max_ms": 1e-6, "jitter_p99_us": 0.01, "worst_response_us": 0.001,
-    "wcrt_bound_us": 0.001, "p50_ms": 1e-6, "p99_ms": 1e-6, "max_ms": 1e-6,
-    "cpu_load_percent": 0.001,
+    "load_percent": 0.05, "period_mean_ms": 1e-4, "period_min_ms": STUFFING_US / 1000,
+    "period_max_ms": STUFFING_US / 1000, "jitter_p99_us": STUFFING_US,
+    "worst_response_us": STUFFING_US, "wcrt_bound_us": 0.001,
+    "p50_ms": STUFFING_US / 1000, "p99_ms": STUFFING_US / 1000, "max_ms": STUFFING_US / 1000,
+    "cpu_load_percent": 0.01,
 }
 
 

@@ -63,15 +63,16 @@ class ChainForceControl:
                                    delay=OBSERVER_DELAY)
         self.last_e, self.e_dot = None, 0.0
 
-    def friction(self, speed: float, force: float) -> float:
+    def friction(self, speed: float, force: float, target: float = 0.0) -> float:
         """The compensation (N). Eq. 36 is discontinuous at standstill: below ``BLEND_RPM`` the
-        branch is chosen by the direction the SEM is being pulled (``force``, N, positive
-        compressed), scaled up to the breakaway level over ``FORCE_KNEE``."""
+        branch is chosen by the direction the SEM's force error pulls the rod (``force`` and
+        ``target`` in N, positive compressed), scaled up to the breakaway level over
+        ``FORCE_KNEE``."""
         motor = P.rpm(speed)
         if abs(motor) >= BLEND_RPM:
             units = friction_compensation(self.compensation, self.friction_model, motor)
         else:
-            intent = max(-1.0, min(1.0, -force / FORCE_KNEE))
+            intent = max(-1.0, min(1.0, (target - force) / FORCE_KNEE))
             level = friction_compensation(self.compensation, self.friction_model,
                                           math.copysign(BLEND_RPM, intent or 1.0))
             units = abs(level) * intent
@@ -84,7 +85,7 @@ class ChainForceControl:
             raw = (e - self.last_e) / dt
             self.e_dot += DERIVATIVE_FILTER * (raw - self.e_dot)
         self.last_e = e
-        friction = self.friction(speed, force)
+        friction = self.friction(speed, force, target)
         if isinstance(self.law, Pid):
             u = (self.law.step(dt, e, self.e_dot) + friction + self.nominal_gravity
                  + P.NOMINAL.rod_damping * speed + target)
