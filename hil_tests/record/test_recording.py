@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -130,3 +131,40 @@ def test_a_terminated_run_closes_its_recording(tmp_path: Path) -> None:
             proc.wait(timeout=30)
     out = rerun_cli("rrd", "verify", str(rrd), home=tmp_path)
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
+
+
+def test_connect_streams_to_a_running_viewer(tmp_path: Path) -> None:
+    """A headless Rerun server on loopback (``rerun --save``) stands in for a viewer:
+    ``--connect`` streams the run to it, and it holds the same rows as a recorded file."""
+    port = free_port()
+    received = tmp_path / "received.rrd"
+    home = tmp_path / "home"
+    rerun_cli("analytics", "disable", home=home)
+    env = {**os.environ, "HOME": str(home), "XDG_CONFIG_HOME": str(home / ".config"),
+           "XDG_DATA_HOME": str(home / ".data")}
+    server = subprocess.Popen([str(Path(sys.executable).with_name("rerun")), "--bind",
+                               "127.0.0.1", "--port", str(port), "--save", str(received)],
+                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        time.sleep(1.0)
+        assert server.poll() is None, "the Rerun server did not start"
+        local = tmp_path / "local.rrd"
+        out = subprocess.run([sys.executable, "-m", "bench", "run", "palexo-friction",
+                              "--duration", "2", "--record", str(local), "--connect",
+                              f"rerun+http://127.0.0.1:{port}/proxy"],
+                             capture_output=True, text=True, timeout=300)
+        assert out.returncode == 0, out.stdout + out.stderr
+        time.sleep(1.0)
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+    remote, here = rows_per_entity(received), rows_per_entity(local)
+    signals = {k: v for k, v in here.items() if k.startswith("/can/")}
+    assert len(signals) > 100
+    assert {k: remote[k] for k in signals} == signals
