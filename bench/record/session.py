@@ -17,11 +17,13 @@ from typing import Any
 import numpy as np
 import rerun as rr
 
-from bench.record.layout import TIMELINE, WORLD, blueprint, node_path, plant_path
+from bench.bus.faults import STATE_CODES
+from bench.record.layout import TIMELINE, WORLD, blueprint, node_path, plant_path, stats_path
 from bench.record.recorder import BusRecorder
 from bench.scenarios.observers import LineObservers
 
 FLUSH_S = 0.5
+ERROR_STATES = {state.value: code for state, code in STATE_CODES.items()}  # as a scalar
 LEG_RATE_HZ = 50
 
 
@@ -105,8 +107,20 @@ class RecordingSession:
             for module, can_report in report.get("can", {}).items():
                 values[f"can_{module}/tec"] = can_report["tec"]
                 values[f"can_{module}/rec"] = can_report["rec"]
+                values[f"can_{module}/error_state"] = ERROR_STATES.get(can_report["state"], -1)
             for what, value in values.items():
                 self.rec.log(node_path(node, what), rr.Scalars(float(value)))
+
+    def add_queue_delays(self, delays: dict[str, dict[str, float]], dbs: dict[str, Any],
+                         end_s: float) -> None:
+        """The kernel's longest transmit-queue delay per message (one value per run)."""
+        self.rec.set_time(TIMELINE, duration=end_s)
+        for line, per_id in delays.items():
+            names = {hex(m.frame_id): m.name for m in dbs[line].messages}
+            for frame_id, delay in per_id.items():
+                name = names.get(frame_id, frame_id)
+                self.rec.log(stats_path(line, f"max_queue_delay_us/{name}"),
+                             rr.Scalars(float(delay)))
 
     def event(self, bus_time_s: float, text: str, level: str = "INFO") -> None:
         self.recorder.event(bus_time_s, text, level)

@@ -18,6 +18,7 @@ import numpy as np
 from bench.decode.bulk import decode_log
 from bench.record.spec import RecordSpec
 from bench.scenarios.network import Run, Setup, run_network
+from bench.scenarios.palexo_record import node_groups, record_end
 from bench.scenarios.timing import add_timing, read_log, timing_report
 from bench.scenarios.verdict import Verdict
 from firmware_emulators.firmware.palexo.network import LINES, database
@@ -63,49 +64,20 @@ def _network(setup: Setup, workdir: Path, progress: bool, variant: dict[str, Any
         raise
 
 
-def node_groups() -> dict[str, list[str]]:
-    """Each node's messages, for the recording's blueprint (one time-series tab per node)."""
-    groups: dict[str, list[str]] = {}
-    for line in LINES.values():
-        for spec in database(line).messages:
-            for sender in spec.senders:
-                groups.setdefault(sender, []).append(spec.name)
-    return groups
-
-
 def finish(name: str, options: dict[str, object], run: Run, measure: Any,
            session: RecordingSession | None = None) -> Verdict:
     try:
-        verdict = _verdict(name, options, run, measure)
+        verdict, decoded = _verdict(name, options, run, measure)
         if session is not None:
-            record_end(session, run, verdict)
+            record_end(session, run, verdict, decoded)
         return verdict
     finally:
         if session is not None:
             session.close()
 
 
-def record_end(session: RecordingSession, run: Run, verdict: Verdict) -> None:
-    """What only the end of a run knows: the plant's truth, the boards, the verdict."""
-    end = run.setup.duration_s
-    session.event(0.0, f"{verdict.scenario} {verdict.options}: {run.setup.mode}, "
-                  f"{run.setup.duration_s:g} s of bus time, seed {run.setup.seed}")
-    session.add_truth(run.truth)
-    session.add_boards(run.boards, end)
-    for side in ("left", "right"):
-        contact = run.truth.get(f"{side}_on_ground")
-        if contact is not None:
-            for i in np.flatnonzero(np.diff(contact) != 0) + 1:
-                phase = "stance" if contact[i] else "swing"
-                session.event(float(run.truth["t"][i]), f"{side} leg: {phase}")
-    for m in verdict.measurements:
-        session.event(end, f"{m.name} = {m.value:.4g} {m.unit} [{m.limits}] "
-                      f"{'pass' if m.passed else 'FAIL'}", "INFO" if m.passed else "ERROR")
-    session.event(end, f"{verdict.scenario}: {'PASS' if verdict.passed else 'FAIL'}",
-                  "INFO" if verdict.passed else "ERROR")
-
-
-def _verdict(name: str, options: dict[str, object], run: Run, measure: Any) -> Verdict:
+def _verdict(name: str, options: dict[str, object], run: Run,
+             measure: Any) -> tuple[Verdict, dict[str, Any]]:
     frames, decoded = decode_run(run)
     verdict = Verdict(name, options, wall_s=run.wall_s + run.startup_s,
                       bus_s=run.setup.duration_s)
@@ -114,7 +86,7 @@ def _verdict(name: str, options: dict[str, object], run: Run, measure: Any) -> V
     verdict.report = timing_report(frames, run.boards, run.kernel, run.setup.duration_s)
     verdict.add("real-time factor", run.realtime_factor, "x",
                 note=f"bus time over wall time once running; start-up {run.startup_s:.1f} s")
-    return verdict
+    return verdict, decoded
 
 
 SWING_LIMITS = {"pid": (5.0, 40.0), "smc": (5.0, 40.0), "smc-dob": (0.0, 12.0)}

@@ -16,7 +16,7 @@ from pathlib import Path
 import can
 import pytest
 
-from bench.record.readback import last_bus_time_s, rows_per_entity
+from bench.record.readback import chunks, last_bus_time_s, rows_per_entity
 from bench.record.spec import RecordSpec
 from bench.scenarios import palexo
 from firmware_emulators.firmware.palexo.network import LINES, database
@@ -69,6 +69,8 @@ def test_layout_has_stats_nodes_plant_events_and_world(recorded: tuple[Path, Pat
         assert rows[f"/can/{line}/stats/load_percent"] == 20  # 100 ms buckets over 2 s
         assert rows[f"/can/{line}/stats/frames_per_s"] == 20
     for path in ("/nodes/Master/cpu_load_percent", "/nodes/MotorL1/overruns",
+                 "/nodes/Master/can_B/error_state",
+                 "/can/palexo.left/stats/max_queue_delay_us/Info_InfoL",
                  "/plant/scale_kg", "/plant/MotorL1/sem_force", "/world/left/leg",
                  "/world/right/chains"):
         assert rows[path] > 0, path
@@ -168,3 +170,19 @@ def test_connect_streams_to_a_running_viewer(tmp_path: Path) -> None:
     signals = {k: v for k, v in here.items() if k.startswith("/can/")}
     assert len(signals) > 100
     assert {k: remote[k] for k in signals} == signals
+
+
+def test_a_fault_is_an_event(tmp_path: Path) -> None:
+    """AngleL3 falls silent at 1.5 s: the recording's event log says the master went to its
+    safe state and names node 6, at the bus time MasterStatus first said so."""
+    rrd = tmp_path / "fault.rrd"
+    verdict = palexo.swing(tmp_path, "smc", 2.2, record=RecordSpec(rrd),
+                           variant={"node_params": (("AngleL3", "silent_after_s", "1.5"),)})
+    assert not verdict.passed  # the silent node's cyclic frames are missing: timing fails
+    texts = []
+    for chunk in chunks(rrd):
+        if str(chunk.entity_path) == "/events":
+            batch = chunk.to_record_batch()
+            texts += batch.column("TextLog:text").flatten().to_pylist()
+    assert any(t == "master in its safe state: node 6 silent" for t in texts), texts
+    assert any(t.endswith("FAIL") for t in texts)

@@ -1,0 +1,55 @@
+"""What a PALExo run adds to its Rerun recording once it is over: the plant's truth, every
+board's counters, the kernel's transmit-queue delays per message, the run's phases (each leg's
+stance and swing), faults (the master's safe state and the node it names) and the verdict."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from bench.scenarios.network import Run
+from bench.scenarios.verdict import Verdict
+from firmware_emulators.firmware.palexo.network import LINES, database
+
+if TYPE_CHECKING:
+    from bench.record.session import RecordingSession
+
+
+def node_groups() -> dict[str, list[str]]:
+    """Each node's messages, for the recording's blueprint (one time-series tab per node)."""
+    groups: dict[str, list[str]] = {}
+    for line in LINES.values():
+        for spec in database(line).messages:
+            for sender in spec.senders:
+                groups.setdefault(sender, []).append(spec.name)
+    return groups
+
+
+def record_end(session: RecordingSession, run: Run, verdict: Verdict,
+               decoded: dict[str, Any]) -> None:
+    end = run.setup.duration_s
+    session.event(0.0, f"{verdict.scenario} {verdict.options}: {run.setup.mode}, "
+                  f"{run.setup.duration_s:g} s of bus time, seed {run.setup.seed}")
+    session.add_truth(run.truth)
+    session.add_boards(run.boards, end)
+    session.add_queue_delays({line: run.kernel["lines"][line]["max_queue_delay_us"]
+                              for line in LINES.values()},
+                             {line: database(line) for line in LINES.values()}, end)
+    for side in ("left", "right"):
+        contact = run.truth.get(f"{side}_on_ground")
+        if contact is not None:
+            for i in np.flatnonzero(np.diff(contact) != 0) + 1:
+                phase = "stance" if contact[i] else "swing"
+                session.event(float(run.truth["t"][i]), f"{side} leg: {phase}")
+    status = decoded[LINES["L"]].get("MasterStatus")
+    if status is not None:
+        safe = status.signals["SafeState"] == 1
+        for i in np.flatnonzero(np.diff(safe.astype(int)) == 1) + 1:
+            session.event(float(status.timestamps[i]), "master in its safe state: node "
+                          f"{int(status.signals['FaultNode'][i])} silent", "WARN")
+    for m in verdict.measurements:
+        session.event(end, f"{m.name} = {m.value:.4g} {m.unit} [{m.limits}] "
+                      f"{'pass' if m.passed else 'FAIL'}", "INFO" if m.passed else "ERROR")
+    session.event(end, f"{verdict.scenario}: {'PASS' if verdict.passed else 'FAIL'}",
+                  "INFO" if verdict.passed else "ERROR")
