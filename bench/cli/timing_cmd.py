@@ -20,12 +20,23 @@ from bench.errors import ConfigError
 def add_parser(commands: Any) -> None:
     parser = commands.add_parser("timing", help="timing report (JSON) of a bus log")
     parser.add_argument("log", type=Path, help="any log python-can reads")
-    parser.add_argument("--dbc", action="append", required=True, metavar="[CHANNEL=]FILE")
+    parser.add_argument("--dbc", action="append", required=True,
+                        metavar="[CHANNEL[:NAME]=]FILE",
+                        help="the DBC of a channel; NAME is the line's name in the report "
+                             "(0:palexo.left=dbc/palexo_left.dbc), else the channel")
     parser.add_argument("--chain", action="append", default=[], metavar="CAUSE->EFFECT",
                         help="a latency chain: from each CAUSE frame to the next EFFECT frame")
     parser.add_argument("--bitrate", type=int, default=1_000_000)
     parser.add_argument("--from", dest="start", type=float, default=0.0, metavar="SECONDS")
+    parser.add_argument("--to", dest="stop", type=float, metavar="SECONDS",
+                        help="end of the window (default: just after the last frame)")
     parser.add_argument("-o", "--output", type=Path, help="write here instead of stdout")
+    parser.add_argument("--baseline", type=Path, metavar="REPORT.json",
+                        help="compare with this report; exit 1 and name every field that "
+                             "differs")
+    parser.add_argument("--realtime", action="store_true",
+                        help="compare statistically (a real-bus log): p99s and means with "
+                             "margins, no single samples")
     parser.set_defaults(run=run)
 
 
@@ -36,9 +47,13 @@ def run(args: argparse.Namespace) -> int:
     from bench.timing.report import SCHEMA, chain_report, line_report, message_stamps
 
     dbcs: dict[str, Any] = {}
+    names: dict[str, str] = {}
     for item in args.dbc:
-        channel, sep, path = item.rpartition("=")
-        dbcs[channel if sep else "*"] = load_dbc(Path(path))
+        key, sep, path = item.rpartition("=")
+        channel, _, name = key.partition(":")
+        channel = channel if sep else "*"
+        dbcs[channel] = load_dbc(Path(path))
+        names[channel] = name or channel
     if not args.log.is_file():
         raise ConfigError(f"no log file {args.log}")
     frames: dict[str, list[can.Message]] = {key: [] for key in dbcs}
@@ -54,13 +69,15 @@ def run(args: argparse.Namespace) -> int:
     stamps = [m.timestamp for msgs in frames.values() for m in msgs]
     if not stamps:
         raise ConfigError(f"{args.log}: no frames on the channels given with --dbc")
-    end = max(stamps)
+    end = args.stop if args.stop is not None else max(stamps) + 1e-9
+    if end <= args.start:
+        raise ConfigError(f"--from {args.start} is not before the window's end {end:g}")
     chains = []
     for text in args.chain:
         cause, sep, effect = text.partition("->")
         if not sep:
             raise ConfigError(f"--chain {text!r}: write CAUSE->EFFECT")
-        where = {name: key for key, db in dbcs.items() for name in
+        where = {message: key for key, db in dbcs.items() for message in
                  (m.name for m in db.messages)}
         missing = [n for n in (cause, effect) if n not in where]
         if missing:
@@ -68,13 +85,32 @@ def run(args: argparse.Namespace) -> int:
         chains.append((where[cause], cause, where[effect], effect))
     report = {
         "schema": SCHEMA, "window_s": [args.start, end],
-        "lines": {key: line_report(frames[key], db, args.bitrate, args.start, end + 1e-9)
+        "lines": {names[key]: line_report(frames[key], db, args.bitrate, args.start, end)
                   for key, db in dbcs.items()},
         "chains": chain_report(message_stamps(frames, dbcs), chains, args.start),
     }
     text = json.dumps(report, indent=1, sort_keys=True)
     if args.output:
         args.output.write_text(text + "\n")
-    else:
+    elif args.baseline is None:
         print(text)
+    if args.baseline is not None:
+        return compare_with(report, args.baseline, args.realtime)
     return 0
+
+
+def compare_with(report: dict[str, Any], path: Path, realtime: bool) -> int:
+    from bench.timing.baseline import compare, compare_realtime, load
+
+    try:
+        baseline = load(path)
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"--baseline {path}: {exc}") from None
+    baseline.pop("window_s", None)
+    report = {k: v for k, v in report.items() if k != "window_s"}
+    differences = (compare_realtime if realtime else compare)(report, baseline, subset=True)
+    for difference in differences:
+        print(difference)
+    print(f"hil-bench timing: {len(differences)} field(s) differ from {path}"
+          if differences else f"hil-bench timing: matches {path}")
+    return 1 if differences else 0

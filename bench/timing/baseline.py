@@ -41,17 +41,21 @@ class Difference:
                 f"(tolerance {self.tolerance:g})")
 
 
-def compare(new: Any, baseline: Any, path: str = "") -> list[Difference]:
+def compare(new: Any, baseline: Any, path: str = "", subset: bool = False) -> list[Difference]:
+    """``subset``: ``new`` holds only part of what the baseline has (the report of a log has
+    no response times and no boards); fields missing from it are not differences."""
     if isinstance(baseline, dict) and isinstance(new, dict):
         out: list[Difference] = []
         for key in sorted(set(baseline) | set(new), key=str):
             where = f"{path}.{key}" if path else str(key)
+            if key not in new and subset:
+                continue
             if key not in new:
                 out.append(Difference(where, baseline[key], "(missing)", 0.0))
             elif key not in baseline:
                 out.append(Difference(where, "(missing)", new[key], 0.0))
             else:
-                out += compare(new[key], baseline[key], where)
+                out += compare(new[key], baseline[key], where, subset)
         return out
     leaf = path.rsplit(".", 1)[-1]
     tolerance = TOLERANCES.get(leaf, 0.0)
@@ -72,3 +76,44 @@ def load(path: Path) -> dict[str, Any]:
 def save(path: Path, report: dict[str, Any]) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(report, indent=1, sort_keys=True) + "\n")
+
+
+# Real time: a run against real adapters (or a log of one) is compared statistically. Counts
+# within a relative share, means within a band, p99s below the baseline's plus a margin, and
+# single samples (min, max, worst) not at all: one late frame is not a regression.
+REALTIME_RELATIVE = {"count": 0.02, "frames": 0.02}
+REALTIME_ABSOLUTE = {"load_percent": 1.0, "period_mean_ms": 0.02, "p50_ms": 0.5,
+                     "cpu_load_percent": 2.0}
+REALTIME_CEILING = {"jitter_p99_us": 1000.0, "p99_ms": 1.0}  # new <= baseline + margin
+REALTIME_SKIPPED = {"period_min_ms", "period_max_ms", "max_ms", "worst_response_us",
+                    "error_frames"}
+
+
+def compare_realtime(new: Any, baseline: Any, path: str = "",
+                     subset: bool = False) -> list[Difference]:
+    if isinstance(baseline, dict) and isinstance(new, dict):
+        out: list[Difference] = []
+        for key in sorted(set(baseline) | set(new), key=str):
+            where = f"{path}.{key}" if path else str(key)
+            if key in REALTIME_SKIPPED or (subset and key not in new):
+                continue
+            if key not in new or key not in baseline:
+                out.append(Difference(where, baseline.get(key, "(missing)"),
+                                      new.get(key, "(missing)"), 0.0))
+            else:
+                out += compare_realtime(new[key], baseline[key], where, subset)
+        return out
+    leaf = path.rsplit(".", 1)[-1]
+    numbers = (isinstance(new, int | float) and isinstance(baseline, int | float)
+               and not isinstance(baseline, bool))
+    if not numbers:
+        return [] if new == baseline else [Difference(path, baseline, new, 0.0)]
+    if leaf in REALTIME_CEILING:
+        margin = REALTIME_CEILING[leaf]
+        return [] if new <= baseline + margin else [Difference(path, baseline, new, margin)]
+    if leaf in REALTIME_RELATIVE:
+        margin = REALTIME_RELATIVE[leaf] * abs(baseline)
+    else:
+        margin = REALTIME_ABSOLUTE.get(leaf, TOLERANCES.get(leaf, 0.0))
+    return [] if abs(new - baseline) <= margin + 1e-12 else [
+        Difference(path, baseline, new, margin)]

@@ -11,8 +11,9 @@ from pathlib import Path
 import can
 import pytest
 
-from bench.timing.baseline import compare
+from bench.timing.baseline import compare, compare_realtime, load
 from firmware_emulators.firmware.palexo.network import DBC_FILES, LINES, database
+from hil_tests.palexo.baselines import BASELINES
 
 LEFT = LINES["L"]
 
@@ -86,3 +87,48 @@ def test_bad_arguments(tmp_path: Path, args: tuple[str, ...], message: str) -> N
 def test_missing_log_is_one_clear_error(tmp_path: Path) -> None:
     out = timing(tmp_path / "absent.blf")
     assert out.returncode == 2 and "no log file" in out.stderr
+
+
+def jittered(report: dict, shift_ms: float) -> dict:
+    """``report`` with every chain p99 and max later by ``shift_ms``, one worst case far out."""
+    out = json.loads(json.dumps(report))
+    for chain in out["chains"].values():
+        if "p99_ms" in chain:
+            chain["p99_ms"] += shift_ms
+            chain["max_ms"] += 50.0  # one frame very late: a single sample
+    return out
+
+
+def test_realtime_comparison_bounds_p99_and_ignores_single_samples() -> None:
+    baseline = load(BASELINES / "palexo-friction-identified.json")
+    assert compare_realtime(jittered(baseline, 0.4), baseline) == []
+    late = {d.field for d in compare_realtime(jittered(baseline, 1.5), baseline)}
+    assert "chains.Info_InfoL->MotorCommand_MotorL1.p99_ms" in late
+    assert not any(f.endswith("max_ms") for f in late)
+    exact = {d.field for d in compare(jittered(baseline, 0.4), baseline)}
+    assert "chains.Info_InfoL->MotorCommand_MotorL1.max_ms" in exact  # exact mode sees it all
+
+
+@pytest.mark.slow
+def test_timing_of_a_scenario_log_matches_its_baseline(tmp_path: Path) -> None:
+    """The report ``hil-bench timing`` makes from a run's BLF equals the committed baseline of
+    that scenario, in the fields a log holds."""
+    log = tmp_path / "run.blf"
+    run = subprocess.run([sys.executable, "-m", "bench", "run", "palexo-friction",
+                          "--duration", "3", "--log", str(log)], capture_output=True,
+                         text=True, timeout=300)
+    assert run.returncode == 0, run.stdout + run.stderr
+    args = ["--dbc", f"0:palexo.left={DBC_FILES[LEFT]}",
+            "--dbc", f"1:palexo.right={DBC_FILES[LINES['R']]}", "--from", "0.2", "--to", "3"]
+    for cause, effect in (("Angle_AngleL1", "MotorCommand_MotorL1"),
+                          ("MotorCommand_MotorL1", "MotorStatus_MotorL1"),
+                          ("Info_InfoL", "MotorCommand_MotorL1"),
+                          ("Angle_AngleR1", "MotorCommand_MotorR1"),
+                          ("MotorCommand_MotorR1", "MotorStatus_MotorR1")):
+        args += ["--chain", f"{cause}->{effect}"]
+    baseline = str(BASELINES / "palexo-friction-identified.json")
+    exact = subprocess.run([sys.executable, "-m", "bench", "timing", str(log), *args,
+                            "--baseline", baseline], capture_output=True, text=True,
+                           timeout=120)
+    assert exact.returncode == 0, exact.stdout + exact.stderr
+    assert "matches" in exact.stdout
