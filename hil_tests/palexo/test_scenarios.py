@@ -115,7 +115,7 @@ def test_a_silent_node_puts_the_master_in_its_safe_state(tmp_path: Path) -> None
 
 
 def test_two_runs_with_one_seed_log_the_same_frames(tmp_path: Path) -> None:
-    logs = []
+    logs, files = [], []
     for k in (1, 2):
         (tmp_path / str(k)).mkdir()
         run = run_network(Setup("friction", "friction_test", "pid", "identified",
@@ -123,8 +123,10 @@ def test_two_runs_with_one_seed_log_the_same_frames(tmp_path: Path) -> None:
         with can.LogReader(str(run.log_path)) as reader:
             logs.append([(m.timestamp, m.channel, m.arbitration_id, bytes(m.data))
                          for m in reader])
+        files.append(run.log_path.read_bytes())
     assert len(logs[0]) > 5_000
     assert logs[0] == logs[1]
+    assert files[0] == files[1]  # the BLF files themselves, byte for byte
 
 
 def test_baseline_catches_a_master_loop_one_ms_slower(tmp_path: Path) -> None:
