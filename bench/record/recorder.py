@@ -11,7 +11,7 @@ Bus statistics per line are kept in 100 ms buckets of bus time and sent when com
 from __future__ import annotations
 
 import threading
-from collections import defaultdict
+from collections import defaultdict, deque
 from typing import Any
 
 import can
@@ -36,7 +36,7 @@ class BusRecorder(can.Listener):
         self.specs = {line: {(m.frame_id, m.is_extended_frame): m for m in db.messages}
                       for line, db in dbs.items()}
         self._lock = threading.Lock()
-        self._pending: list[can.Message] = []
+        self._pending: deque[can.Message] = deque()  # appended by the Notifier's thread
         # per line: bucket -> [bits, frames, error frames], kept until the bucket is complete
         self._buckets: dict[str, dict[int, np.ndarray]] = defaultdict(dict)
         self.frames_seen: dict[str, int] = defaultdict(int)  # per message name
@@ -45,7 +45,7 @@ class BusRecorder(can.Listener):
         self.malformed = 0  # known messages with another length than the DBC's
 
     def on_message_received(self, msg: can.Message) -> None:
-        self._pending.append(msg)  # list.append is atomic; the work happens in flush
+        self._pending.append(msg)  # deque.append is atomic; the work happens in flush
 
     def line(self, channel: Any) -> str | None:
         if channel in self.line_of:
@@ -58,7 +58,8 @@ class BusRecorder(can.Listener):
         """Decode and send what came since the last flush; complete statistics buckets (all
         of them if ``final``)."""
         with self._lock:
-            pending, self._pending = self._pending, []
+            queue = self._pending
+            pending = [queue.popleft() for _ in range(len(queue))]  # what is there now
             by_line: dict[str, list[can.Message]] = defaultdict(list)
             for msg in pending:
                 line = self.line(msg.channel)

@@ -3,6 +3,7 @@ runs it into a :class:`~bench.scenarios.verdict.Verdict`."""
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -40,8 +41,10 @@ def smc_simulation(workdir: Path, observer: str = "on", duration_s: float = 10.0
                    seed: int = 1) -> Verdict:
     """Fig. 11/12: the firmware's law against the paper's plant, no network."""
     del workdir, seed
+    started = time.perf_counter()
     result = simulate(observer == "on", duration_s)
-    verdict = Verdict("palexo-smc-sim", {"observer": observer}, bus_s=duration_s)
+    verdict = Verdict("palexo-smc-sim", {"observer": observer}, bus_s=duration_s,
+                      wall_s=time.perf_counter() - started)
     late = result.t >= duration_s / 2
     if observer == "on":
         verdict.add("max tracking error", np.abs(result.error_mm).max(), "mm", 0, 2.4,
