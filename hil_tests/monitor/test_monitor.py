@@ -60,16 +60,18 @@ def test_monitor_command_snapshot_on_a_live_kernel(start_kernel: KernelFactory,
     try:
         out = subprocess.run(
             [sys.executable, "-m", "bench", "monitor", "--dbc", str(DBC_FILES[LINES["L"]]),
-             "--channel", "palexo.left", "--snapshot", "2", "--format", "json"],
+             "--channel", "palexo.left", "--snapshot", "3", "--format", "json"],
             env=env, capture_output=True, text=True, timeout=60)
     finally:
         sender.terminate()
         sender.wait(timeout=10)
     assert out.returncode == 0, out.stderr
     line = json.loads(out.stdout)["palexo.left"]
-    assert line["frames"] > 500  # 2 frames per 4 ms, for about 2 s
+    # 2 frames per 4 ms while both run: the count depends on how fast both start (wall time),
+    # the rate does not (bus timestamps)
+    assert line["frames"] > 100
     angle = line["messages"]["Angle_AngleL1"]
-    assert angle["rate_hz"] == pytest.approx(250, rel=0.1)  # real time: loosely
+    assert angle["rate_hz"] == pytest.approx(250, rel=0.01)
     assert "0x7AB" in line["unknown"]  # an ID the DBC does not know is shown as such
     assert angle["violations"]  # random payloads: the checker says so (checksum, counter)
 
