@@ -141,6 +141,19 @@ def free_port() -> int:
         return int(probe.getsockname()[1])
 
 
+def wait_for_group_end(pgid: int, timeout: float = 30.0) -> None:
+    """Until no process of the group is left (the binary closes its file after the wrapper)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.05)
+    os.killpg(pgid, signal.SIGKILL)
+    raise AssertionError(f"process group {pgid} did not end")
+
+
 def test_connect_streams_to_a_running_viewer(tmp_path: Path) -> None:
     """A headless Rerun server on loopback (``rerun --save``) stands in for a viewer:
     ``--connect`` streams the run to it, and it holds the same rows as a recorded file."""
@@ -150,9 +163,12 @@ def test_connect_streams_to_a_running_viewer(tmp_path: Path) -> None:
     rerun_cli("analytics", "disable", home=home)
     env = {**os.environ, "HOME": str(home), "XDG_CONFIG_HOME": str(home / ".config"),
            "XDG_DATA_HOME": str(home / ".data")}
+    # the `rerun` script starts the real binary as its child: a session of its own, so that
+    # both are stopped together
     server = subprocess.Popen([str(Path(sys.executable).with_name("rerun")), "--bind",
                                "127.0.0.1", "--port", str(port), "--save", str(received)],
-                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                              start_new_session=True)
     try:
         time.sleep(1.0)
         assert server.poll() is None, "the Rerun server did not start"
@@ -164,8 +180,9 @@ def test_connect_streams_to_a_running_viewer(tmp_path: Path) -> None:
         assert out.returncode == 0, out.stdout + out.stderr
         time.sleep(1.0)
     finally:
-        server.terminate()
+        os.killpg(server.pid, signal.SIGTERM)
         server.wait(timeout=30)
+        wait_for_group_end(server.pid)
     remote, here = rows_per_entity(received), rows_per_entity(local)
     signals = {k: v for k, v in here.items() if k.startswith("/can/")}
     assert len(signals) > 100
