@@ -15,6 +15,8 @@ from bench.errors import ConfigError
 from bench.scenarios import palexo
 from bench.scenarios.smc_sim import simulate
 from bench.scenarios.verdict import Verdict
+from firmware_emulators.firmware.palexo.control import FRICTION_MODES
+from firmware_emulators.firmware.palexo.force_control import CONTROLLERS
 
 
 @dataclass(frozen=True)
@@ -64,10 +66,10 @@ def smc_simulation(workdir: Path, observer: str = "on", duration_s: float = 10.0
 
 SCENARIOS = {s.name: s for s in (
     Scenario("palexo-swing", "swing following at ~0.3 m/s: SEM interaction force per law",
-             palexo.swing, (Option("controller", "smc-dob", ("pid", "smc", "smc-dob")),)),
+             palexo.swing, (Option("controller", "smc-dob", CONTROLLERS),)),
     Scenario("palexo-friction", "friction compensation at 0.2 m/s: peak SEM force",
              palexo.friction,
-             (Option("compensation", "identified", ("none", "constant", "identified")),)),
+             (Option("compensation", "identified", FRICTION_MODES),)),
     Scenario("palexo-squat", "squats at 0.5 Hz with a load: what the wearer bears",
              palexo.squat, (Option("load", 0.0, (0.0, 25.0, 45.0, 66.0), float, "kg"),)),
     Scenario("palexo-walk", "walking at 2 km/h with a load: foot pressure and switching jolt",

@@ -33,8 +33,8 @@ HIL_SMC = SmcGains(c=40.0, eta=0.5, k=60.0, d_lower=-2.0, d_upper=2.0, delta=0.0
 HIL_SMC_DOB = SmcGains(c=40.0, eta=0.5, k=60.0, d_lower=-0.5, d_upper=0.5, delta=0.01,
                        k1=4900.0, k2=140.0)
 HIL_PID = (3360.0, 2000.0, 140.0)  # kp N/m, ki N/(m s), kd N s/m: the SMC's linear part
-DERIVATIVE_FILTER = 0.5
-BLEND_RPM = 120.0
+DERIVATIVE_FILTER = 0.5  # first-order smoothing of e' per sample
+BLEND_RPM = 120.0  # below this motor speed, standstill rules for the compensation
 OBSERVER_DELAY = 1  # periods: a command computed now acts after the next measurement
 FORCE_KNEE = 20.0  # N
 

@@ -22,7 +22,7 @@ from typing import Any
 
 from bench.host.e2e import valid_checksum
 from firmware_emulators.boards.board import Board
-from firmware_emulators.firmware.palexo.force_control import ChainForceControl
+from firmware_emulators.firmware.palexo.force_control import CONTROLLERS, ChainForceControl
 from firmware_emulators.firmware.palexo.network import CYCLE_NS, LINES, message, nodes
 from firmware_emulators.firmware.palexo.nodes import Sender, common
 from firmware_emulators.plant.palexo import geometry
@@ -34,7 +34,6 @@ STATUS_EVERY = 5  # cycles: MasterStatus at 20 ms
 SILENT_CYCLES = 3
 ARM_CYCLES = 25  # supervision starts 100 ms after boot
 MODES = ("idle", "swing_following", "friction_test", "squat", "walk", "safe")
-CONTROLLERS = {"pid": "pid", "smc": "smc", "smc_dob": "smc-dob"}
 # Declared cycle costs (C28x cycles at 150 MHz)
 COST_BASE = 9_000  # entry, mailbox scan, host command
 COST_PER_FRAME = 600  # one received frame: checksum and unpacking
@@ -113,7 +112,7 @@ class Master:
         if command is None:
             return
         self.mode = MODES[int(command["Mode"])]
-        controller = ("pid", "smc", "smc-dob")[int(command["Controller"])]
+        controller = CONTROLLERS[int(command["Controller"])]
         compensation = ("none", "constant", "identified")[int(command["FrictionCompensation"])]
         self.load = float(command["LoadMass"])
         if (controller, compensation) != (self.controller, self.compensation):
@@ -178,7 +177,7 @@ class Master:
             overruns = self.isr.overruns
             self.status.send({
                 "Mode": MODES.index("safe") if self.safe else MODES.index(self.mode),
-                "Controller": ("pid", "smc", "smc-dob").index(self.controller),
+                "Controller": CONTROLLERS.index(self.controller),
                 "SafeState": int(self.safe), "FaultNode": self.fault_node,
                 "LoopOverruns": min(overruns, 65535),
                 "CpuLoad": min(100.0, round(cpu.load * 200) / 2)})
