@@ -70,10 +70,15 @@ def test_decode_logger_and_record_agree_on_a_running_scenario(tmp_path: Path) ->
         frames = [m for m in reader if not m.is_error_frame]
     with can.LogReader(str(recorded)) as reader:
         left = [m for m in reader if m.channel == 0 and not m.is_error_frame]
-    start = max(rows[0]["timestamp"], frames[0].timestamp, left[0].timestamp) - 1e-7
-    rows = [r for r in rows if r["timestamp"] >= start]
-    frames = [m for m in frames if m.timestamp >= start]
-    left = [m for m in left if m.timestamp >= start]
+    # each tool sees the frames that end after it attached (it may attach after bus time
+    # started, on a loaded machine), and can.logger may drop what it still had queued when
+    # interrupted: compare from 1 ms after the last one joined to 1 ms before the first one
+    # stopped (a margin, as candump logs round to the microsecond)
+    start = max(rows[0]["timestamp"], frames[0].timestamp, left[0].timestamp) + 0.001
+    stop = min(rows[-1]["timestamp"], frames[-1].timestamp, left[-1].timestamp) - 0.001
+    rows = [r for r in rows if start <= r["timestamp"] < stop]
+    frames = [m for m in frames if start <= m.timestamp < stop]
+    left = [m for m in left if start <= m.timestamp < stop]
     assert len(rows) > 5000
     assert [(round(r["timestamp"], 6), r["id"]) for r in rows] == [
         (round(m.timestamp, 6), m.arbitration_id) for m in frames]
