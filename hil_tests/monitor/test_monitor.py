@@ -9,6 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import can
 import pytest
 
 from bench.monitor.stats import BusMonitor
@@ -53,6 +54,11 @@ def test_monitor_command_snapshot_on_a_live_kernel(start_kernel: KernelFactory,
                                                    tmp_path: Path) -> None:
     kernel = start_kernel("palexo.left:1000000", clock="realtime")
     env = {**os.environ, "HIL_BENCH_SOCKET": str(kernel.socket_path)}
+    # a second node from the start, so the sender's frames are acknowledged before the
+    # monitor has attached (a lone node gets no ACK, fills its queue and gives up)
+    listener = can.Bus(interface="simcan", channel="palexo.left",
+                       socket=str(kernel.socket_path), quiet_end=True)
+    drain = can.Notifier(listener, [], timeout=0.1)  # read what it receives, keep nothing
     sender = subprocess.Popen(
         [sys.executable, periodic_node_file, "--name", "n1", "--line", "palexo.left",
          "--ids", "0x120,0x7AB", "--seed", "1"], env=env, stdout=subprocess.DEVNULL,
@@ -65,6 +71,8 @@ def test_monitor_command_snapshot_on_a_live_kernel(start_kernel: KernelFactory,
     finally:
         sender.terminate()
         sender.wait(timeout=10)
+        drain.stop(timeout=5)
+        listener.shutdown()
     assert out.returncode == 0, out.stderr
     line = json.loads(out.stdout)["palexo.left"]
     # 2 frames per 4 ms while both run: how many depends on how fast both start (wall time)
