@@ -22,7 +22,7 @@ import numpy as np
 from bench.bus.config import KernelConfig, LineSpec
 from bench.bus.handlers import STARTED_PREFIX
 from bench.bus.launcher import START_TIMEOUT_S, KernelProcess
-from bench.errors import BenchError
+from bench.errors import BenchError, BenchTimeoutError
 from bench.procs import Child, ChildGroup, one_cpu
 from bench.scenarios.observers import LineObservers
 from bench.scenarios.progress import BusProgress
@@ -75,6 +75,25 @@ def board_args(name: str, board: str, firmware: str, can: list[str], node_id: in
     for key, value in params.items():
         args += ["--param", f"{key}={value}"]
     return args
+
+
+def wait_for_start(kernel: KernelProcess, children: list[Child]) -> None:
+    """Until bus time starts (every participant joined); a process that exits first is named
+    with its output at once, instead of a timeout that names nobody."""
+    deadline = time.monotonic() + START_TIMEOUT_S
+    while True:
+        try:
+            kernel.wait_for_line(STARTED_PREFIX, 0.25)
+            return
+        except BenchTimeoutError:
+            pass
+        for child in children:
+            if child.proc.poll() is not None:
+                raise BenchError(f"{child.name} exited with code {child.proc.returncode} "
+                                 f"before the run started:\n{child.output[-3000:]}")
+        if time.monotonic() > deadline:
+            raise BenchTimeoutError(f"bus time did not start within {START_TIMEOUT_S:g} s "
+                                    "(a participant did not join)")
 
 
 def run_network(setup: Setup, workdir: Path, pin: bool = True, progress: bool = False,
@@ -134,7 +153,7 @@ def _run(setup: Setup, workdir: Path, socket: Path, pin: bool, progress: bool,
             children.append(group.add(Child.python(spec.name, board_args(
                 spec.name, spec.board, spec.firmware, [f"A={spec.line}"], spec.node_id,
                 params, setup, socket, reports[spec.name]), cpus=cpus)))
-        kernel.wait_for_line(STARTED_PREFIX, START_TIMEOUT_S)
+        wait_for_start(kernel, children)
         running = time.monotonic()
         if pin:
             cpu = one_cpu()

@@ -13,6 +13,7 @@ from pathlib import Path
 import can
 import pytest
 
+from bench.errors import BenchError
 from bench.scenarios import palexo
 from bench.scenarios.network import Setup, run_network
 from bench.scenarios.palexo import decode_run
@@ -142,3 +143,13 @@ def test_baseline_catches_a_master_loop_one_ms_slower(tmp_path: Path) -> None:
     assert 1.0 - 1e-6 <= added < 1.1  # the 1 ms, plus what the later frames now queue behind
     assert "boards.Master.cpu_load_percent" in differences
     assert str(differences[chain]).startswith(f"{chain}: baseline ")
+
+
+def test_a_board_that_dies_at_start_is_named(tmp_path: Path) -> None:
+    """InfoL is given a line that does not exist: its firmware fails in setup, and the run
+    ends at once with one error naming the board and showing why, nothing left running."""
+    setup = Setup("friction", "friction_test", "pid", duration_s=2.0,
+                  node_params=(("InfoL", "line", "palexo.middle"),))
+    with pytest.raises(BenchError, match=r"(?s)InfoL exited with code \d+ before the run "
+                                         r"started.*palexo\.middle"):
+        run_network(setup, tmp_path)
