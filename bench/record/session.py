@@ -18,6 +18,7 @@ import numpy as np
 import rerun as rr
 
 from bench.bus.faults import STATE_CODES
+from bench.errors import BenchError
 from bench.record.layout import TIMELINE, WORLD, blueprint, node_path, plant_path, stats_path
 from bench.record.recorder import BusRecorder
 from bench.scenarios.observers import LineObservers
@@ -48,6 +49,7 @@ class RecordingSession:
         self._flusher = threading.Thread(target=self._flush_often, name="rrd-flush",
                                          daemon=True)
         self.closed = False
+        self.error: Exception | None = None  # what stopped the flushing thread, if anything
 
     def attach(self, socket: Path) -> None:
         """Observe every line of the kernel at ``socket`` (before bus time starts)."""
@@ -55,14 +57,19 @@ class RecordingSession:
         self._flusher.start()
 
     def _flush_often(self) -> None:
-        while not self._stop.wait(FLUSH_S):
-            self.recorder.flush()
+        try:
+            while not self._stop.wait(FLUSH_S):
+                self.recorder.flush()
+        except Exception as exc:  # kept, and raised by detach: no silently dead thread
+            self.error = exc
 
     def detach(self) -> None:
         self._stop.set()
         if self._flusher.is_alive():
             self._flusher.join(timeout=5)
         self._observers.detach()
+        if self.error is not None:
+            raise BenchError(f"the recorder stopped: {self.error}") from self.error
         self.recorder.flush(final=True)
 
     def add_truth(self, truth: dict[str, np.ndarray]) -> None:

@@ -58,3 +58,28 @@ def test_rows_stats_and_bad_frames(tmp_path: Path) -> None:
     assert abs(load[0] - 100 * first / 1e6 / 0.1) < 1e-9
     assert values(path, f"/can/{LINE}/stats/error_frames") == [0.0, 1.0]
     assert values(path, f"/can/{LINE}/stats/frames_per_s") == [250.0, 270.0]
+
+
+def test_a_failing_flush_is_reported_not_lost(tmp_path: Path) -> None:
+    """The session's flushing thread fails (a flush that raises stands in for a full disk):
+    detaching raises one error saying so instead of the thread dying unseen."""
+    import threading
+
+    import pytest
+
+    from bench.errors import BenchError
+    from bench.record.session import RecordingSession
+
+    session = RecordingSession(tmp_path / "r.rrd", {LINE: database(LINE)}, {})
+
+    def broken(final: bool = False) -> None:
+        raise RuntimeError("disk full")
+
+    session.recorder.flush = broken  # type: ignore[method-assign]
+    thread = threading.Thread(target=session._flush_often)  # as attach starts it
+    thread.start()
+    thread.join(timeout=5)  # the first flush, after FLUSH_S, raises and ends the loop
+    assert not thread.is_alive() and isinstance(session.error, RuntimeError)
+    with pytest.raises(BenchError, match="the recorder stopped: disk full"):
+        session.detach()
+    session.rec.disconnect()
