@@ -29,20 +29,18 @@ def add_parser(commands: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     import can
 
+    from bench.scenarios.observers import LineObservers
+
     if not args.output.parent.is_dir():
         raise ConfigError(f"-o {args.output}: no directory {args.output.parent}")
     if args.duration is not None and args.duration <= 0:
         raise ConfigError("--duration must be a positive number of seconds")
-    buses = [can.Bus(interface="simcan", channel=line, socket=args.socket, quiet_end=True,
-                     name=f"record-{line}") for line in args.line]
-    numbered = args.output.suffix.lower() in (".blf", ".asc", ".trc", ".mf4")
-    index = {line: i for i, line in enumerate(args.line)}
     try:
         writer = can.Logger(str(args.output))
     except ValueError as exc:
-        for bus in buses:
-            bus.shutdown()
         raise ConfigError(f"-o {args.output}: {exc}") from None
+    numbered = args.output.suffix.lower() in (".blf", ".asc", ".trc", ".mf4")
+    index = {line: i for i, line in enumerate(args.line)}
     count = [0]
 
     def write(msg: can.Message) -> None:
@@ -58,20 +56,16 @@ def run(args: argparse.Namespace) -> int:
 
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, stop)
-    notifier = can.Notifier(buses, [write], timeout=0.1)
-    end = None if args.duration is None else time.monotonic() + args.duration
-    print(f"hil-bench record: {', '.join(args.line)} -> {args.output}", file=sys.stderr,
-          flush=True)
+    observers = LineObservers(args.line, [write], "record")
     try:
-        while not stopping and (end is None or time.monotonic() < end):
-            if all(getattr(bus, "ended", None) for bus in buses):
-                time.sleep(0.3)  # let the notifier hand over what was already received
-                break
-            time.sleep(0.1)
+        observers.attach(args.socket)
+        print(f"hil-bench record: {', '.join(args.line)} -> {args.output}", file=sys.stderr,
+              flush=True)
+        end = None if args.duration is None else time.monotonic() + args.duration
+        while not stopping and not observers.ended and (end is None or time.monotonic() < end):
+            time.sleep(0.1)  # polling the stop conditions; frames flow on the Notifier
     finally:
-        notifier.stop(timeout=5)
-        for bus in buses:
-            bus.shutdown()
+        observers.detach()  # hands over everything already received
         writer.stop()
     print(f"hil-bench record: {count[0]} frames written to {args.output}", file=sys.stderr)
     return 0

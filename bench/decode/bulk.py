@@ -106,34 +106,55 @@ def decode_message(spec: Any, timestamps: np.ndarray, payloads: np.ndarray) -> D
     return DecodedFrames(spec.name, spec.frame_id, timestamps, signals, choices, present)
 
 
+@dataclass
+class FrameArrays:
+    """Frames as flat arrays (ID key, DLC, error/remote, bus time, payload padded to 8
+    bytes): one Python pass over the messages; grouping by message is then array work."""
+
+    keys: np.ndarray
+    lengths: np.ndarray
+    special: np.ndarray
+    stamps: np.ndarray
+    payloads: np.ndarray
+
+    @classmethod
+    def of(cls, frames: list[can.Message]) -> FrameArrays:
+        blob = b"".join(bytes(m.data).ljust(8, b"\x00")[:8] for m in frames)
+        return cls(
+            np.array([(m.arbitration_id << 1) | m.is_extended_id for m in frames],
+                     dtype=np.int64),
+            np.array([m.dlc for m in frames], dtype=np.int64),
+            np.array([m.is_error_frame or m.is_remote_frame for m in frames], dtype=bool),
+            np.array([m.timestamp for m in frames], dtype=np.float64),
+            np.frombuffer(blob, dtype=np.uint8).reshape(-1, 8))
+
+
+def decode_arrays(db: Any, arrays: FrameArrays) -> tuple[dict[str, DecodedFrames], np.ndarray]:
+    """Every known message of ``arrays`` decoded in bulk (each block's ``index`` says which
+    rows it holds), and a mask of the rows that could not be (unknown ID, wrong DLC, error or
+    remote frames, a multiplexer value without signals)."""
+    decoded: dict[str, DecodedFrames] = {}
+    rejected = np.ones(len(arrays.keys), dtype=bool)
+    for spec in {(m.frame_id, m.is_extended_frame): m for m in db.messages}.values():
+        rows = np.flatnonzero((arrays.keys == ((spec.frame_id << 1) | spec.is_extended_frame))
+                              & ~arrays.special & (arrays.lengths == spec.length))
+        if not len(rows):
+            continue
+        valid = _valid_multiplexing(spec, arrays.payloads[rows])
+        rows = rows[valid]  # a multiplexer value with no signals: cantools refuses it too
+        rejected[rows] = False
+        decoded[spec.name] = decode_message(spec, arrays.stamps[rows], np.ascontiguousarray(
+            arrays.payloads[rows]))
+        decoded[spec.name].index = rows
+    return decoded, rejected
+
+
 def decode_log(db: Any, messages: Iterable[can.Message]) -> tuple[dict[str, DecodedFrames],
                                                                   list[can.Message]]:
     """Every known message of ``messages`` decoded in bulk, and the frames that could not be
-    (unknown ID, wrong DLC, error or remote frames, a multiplexer value without signals).
-
-    One pass over the messages builds flat arrays (IDs, lengths, timestamps, payloads padded to
-    8 bytes); grouping by message is then a sort, not a Python loop per frame."""
+    (see :func:`decode_arrays`)."""
     frames = list(messages)
-    specs = {(m.frame_id, m.is_extended_frame): m for m in db.messages}
-    keys = np.array([(m.arbitration_id << 1) | m.is_extended_id for m in frames], dtype=np.int64)
-    lengths = np.array([m.dlc for m in frames], dtype=np.int64)
-    special = np.array([m.is_error_frame or m.is_remote_frame for m in frames], dtype=bool)
-    stamps = np.array([m.timestamp for m in frames], dtype=np.float64)
-    blob = b"".join(bytes(m.data).ljust(8, b"\x00")[:8] for m in frames)
-    payloads = np.frombuffer(blob, dtype=np.uint8).reshape(-1, 8)
-    decoded: dict[str, DecodedFrames] = {}
-    rejected = np.ones(len(frames), dtype=bool)
-    for (frame_id, extended), spec in specs.items():
-        rows = np.flatnonzero((keys == ((frame_id << 1) | extended)) & ~special
-                              & (lengths == spec.length))
-        if not len(rows):
-            continue
-        valid = _valid_multiplexing(spec, payloads[rows])
-        rows = rows[valid]  # a multiplexer value with no signals: cantools refuses it too
-        rejected[rows] = False
-        decoded[spec.name] = decode_message(spec, stamps[rows], np.ascontiguousarray(
-            payloads[rows]))
-        decoded[spec.name].index = rows
+    decoded, rejected = decode_arrays(db, FrameArrays.of(frames))
     return decoded, [frames[i] for i in np.flatnonzero(rejected)]
 
 

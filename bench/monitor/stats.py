@@ -2,9 +2,9 @@
 count, rate, mean period and jitter against GenMsgCycleTime, the last decoded values and the
 frame-content checker's violations; per line the bus load and the error frames.
 
-Jitter is the p99 of ``|period - GenMsgCycleTime|``, the same definition as the timing report
-(``bench.timing.report``), so the monitor and the report of one run agree; the load counts each
-frame's exact wire bits plus the intermission, as the kernel does.
+Jitter is the timing report's own statistic (``bench.timing.report.period_stats``: the p99
+of ``|period - GenMsgCycleTime|``), so the monitor and the report of one run agree; the load
+counts each frame's exact wire bits plus the intermission, as the kernel does.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ from cantools.database.errors import DecodeError
 
 from bench.bus.wire import INTERMISSION_BITS, frame_bits
 from bench.host.checker import FrameChecker
+from bench.timing.report import period_stats
 
 
 @dataclass
@@ -97,12 +98,11 @@ class BusMonitor(can.Listener):
                                            "last": entry.last,
                                            "violations": violations.get(spec.name, {})}
                     if len(times) > 1:
-                        periods = np.diff(times) * 1e3
                         row["rate_hz"] = (len(times) - 1) / (times[-1] - times[0])
-                        row["period_mean_ms"] = float(periods.mean())
+                        row["period_mean_ms"] = float(np.diff(times).mean() * 1e3)
                         if spec.cycle_time:
-                            row["jitter_p99_us"] = float(np.percentile(
-                                np.abs(periods - spec.cycle_time) * 1e3, 99))
+                            cyclic = period_stats(times, spec.cycle_time)
+                            row["jitter_p99_us"] = cyclic["jitter_p99_us"]
                     messages[spec.name] = row
                 out[line] = {
                     "frames": stats.frames, "error_frames": stats.error_frames,

@@ -1,7 +1,8 @@
 """The recorder: a python-can Listener that keeps frames as they come and sends them to a
-Rerun recording in blocks: grouped per message, decoded in bulk (``bench.decode.bulk``), their
-wire bits counted in bulk (``bench.bus.wire_bulk``), logged column-wise with ``send_columns``:
-one call per signal per block instead of one ``log`` per sample.
+Rerun recording in blocks: grouped per message and decoded in bulk as log files are
+(``bench.decode.bulk``), their wire bits counted in bulk (``bench.bus.wire_bulk``), logged
+column-wise with ``send_columns``: one call per signal per block instead of one ``log`` per
+sample.
 
 Blocks go out when ``flush`` is called (a session calls it twice a second of wall time) and
 each is flushed to the sink, so a killed run leaves a file readable up to the last block.
@@ -20,7 +21,7 @@ import rerun as rr
 
 from bench.bus.wire import INTERMISSION_BITS, frame_bits
 from bench.bus.wire_bulk import frame_bits_bulk
-from bench.decode.bulk import decode_message
+from bench.decode.bulk import DecodedFrames, FrameArrays, decode_arrays
 from bench.record.layout import EVENTS, TIMELINE, signal_path, stats_path
 
 BUCKET_S = 0.1
@@ -33,8 +34,8 @@ class BusRecorder(can.Listener):
         self.rec = rec
         self.dbs = dbs
         self.line_of = line_of or {}
-        self.specs = {line: {(m.frame_id, m.is_extended_frame): m for m in db.messages}
-                      for line, db in dbs.items()}
+        self.known = {line: {(m.frame_id << 1) | m.is_extended_frame for m in db.messages}
+                      for line, db in dbs.items()}  # ID keys, as FrameArrays has them
         self._lock = threading.Lock()
         self._pending: deque[can.Message] = deque()  # appended by the Notifier's thread
         # per line: bucket -> [bits, frames, error frames], kept until the bucket is complete
@@ -76,44 +77,33 @@ class BusRecorder(can.Listener):
     def _record_line(self, line: str, messages: list[can.Message]) -> None:
         errors = np.array([m.timestamp for m in messages if m.is_error_frame])
         frames = [m for m in messages if not m.is_error_frame]
-        stamps = np.array([m.timestamp for m in frames], dtype=np.float64)
-        keys = np.array([(m.arbitration_id << 1) | m.is_extended_id for m in frames],
-                        dtype=np.int64)
-        lengths = np.array([m.dlc for m in frames], dtype=np.int64)
-        payloads = np.frombuffer(b"".join(bytes(m.data).ljust(8, b"\0")[:8] for m in frames),
-                                 dtype=np.uint8).reshape(-1, 8)
+        arrays = FrameArrays.of(frames)
+        decoded, rejected = decode_arrays(self.dbs[line], arrays)
         bits = np.zeros(len(frames), dtype=np.int64)
-        done = np.zeros(len(frames), dtype=bool)
-        for (frame_id, extended), spec in self.specs[line].items():
-            rows = np.flatnonzero((keys == ((frame_id << 1) | extended))
-                                  & (lengths == spec.length))
-            if not len(rows):
-                continue
-            done[rows] = True
-            data = np.ascontiguousarray(payloads[rows])
-            bits[rows] = frame_bits_bulk(frame_id, extended, spec.length, data)
-            self._send_message(line, spec, stamps[rows], data)
-        known = {(frame_id << 1) | extended for frame_id, extended in self.specs[line]}
-        for i in np.flatnonzero(~done):  # unknown IDs, other lengths: rare, one at a time
+        for name, block in decoded.items():
+            assert block.index is not None
+            spec = self.dbs[line].get_message_by_name(name)
+            bits[block.index] = frame_bits_bulk(spec.frame_id, spec.is_extended_frame,
+                                                spec.length, arrays.payloads[block.index])
+            self._send_message(line, name, block)
+        for i in np.flatnonzero(rejected):  # unknown IDs, other lengths: rare, one at a time
             bits[i] = frame_bits(frames[i])
-            if int(keys[i]) in known:
+            if int(arrays.keys[i]) in self.known[line]:
                 self.malformed += 1
             else:
                 self.unknown += 1
-        self._count(line, stamps, bits + INTERMISSION_BITS, errors)
+        self._count(line, arrays.stamps, bits + INTERMISSION_BITS, errors)
 
-    def _send_message(self, line: str, spec: Any, stamps: np.ndarray,
-                      data: np.ndarray) -> None:
-        self.frames_seen[spec.name] += len(stamps)
-        decoded = decode_message(spec, stamps, data)
-        for name, values in decoded.signals.items():
-            present = decoded.present[name]
+    def _send_message(self, line: str, name: str, decoded: DecodedFrames) -> None:
+        self.frames_seen[name] += len(decoded.timestamps)
+        for signal, values in decoded.signals.items():
+            present = decoded.present[signal]
             if not present.any():
                 continue
             column = np.asarray(values[present], dtype=np.float64)
             self.rec.send_columns(
-                signal_path(line, spec.name, name),
-                indexes=[rr.TimeColumn(TIMELINE, duration=stamps[present])],
+                signal_path(line, name, signal),
+                indexes=[rr.TimeColumn(TIMELINE, duration=decoded.timestamps[present])],
                 columns=rr.Scalars.columns(scalars=column))
             self.samples_sent += len(column)
 

@@ -1,32 +1,46 @@
 """Listeners on every line of a run's kernel: an untimed simcan client per line and one
-python-can Notifier, so a recorder or a monitor sees every frame at its bus time without
-holding bus time back. Attach before bus time starts; detach after the run ended."""
+python-can Notifier, so a recorder, a monitor or a logger sees every frame at its bus time
+without holding bus time back. Attach before bus time starts; detach after the run ended:
+what the clients received and the Notifier had not handed over yet is handed over then."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 import can
 
+Listener = can.Listener | Callable[[can.Message], Any]
+
 
 class LineObservers:
-    def __init__(self, lines: Sequence[str], listeners: Sequence[can.Listener],
+    def __init__(self, lines: Sequence[str], listeners: Sequence[Listener],
                  name: str = "observer") -> None:
         self.lines, self.listeners, self.name = list(lines), list(listeners), name
         self._buses: list[can.BusABC] = []
         self._notifier: can.Notifier | None = None
 
-    def attach(self, socket: Path) -> None:
+    def attach(self, socket: Path | str | None) -> None:
+        """``socket`` None: the kernel at ``$HIL_BENCH_SOCKET`` or the per-user default."""
         for line in self.lines:
-            self._buses.append(can.Bus(interface="simcan", channel=line, socket=str(socket),
+            self._buses.append(can.Bus(interface="simcan", channel=line,
+                                       socket=None if socket is None else str(socket),
                                        quiet_end=True, name=f"{self.name}-{line}"))
         self._notifier = can.Notifier(self._buses, self.listeners, timeout=0.1)
+
+    @property
+    def ended(self) -> bool:
+        """The run is over on every line (all its frames have been received)."""
+        return bool(self._buses) and all(getattr(bus, "ended", None) for bus in self._buses)
 
     def detach(self) -> None:
         if self._notifier is not None:
             self._notifier.stop(timeout=5)
             self._notifier = None
         for bus in self._buses:
+            while (msg := bus.recv(0)) is not None:  # received, not yet handed over
+                for listener in self.listeners:
+                    listener(msg)
             bus.shutdown()
         self._buses = []

@@ -82,8 +82,8 @@ def _verdict(name: str, options: dict[str, object], run: Run,
     verdict = Verdict(name, options, wall_s=run.wall_s + run.startup_s,
                       bus_s=run.setup.duration_s)
     measure(verdict, decoded, run)
-    add_timing(verdict, frames, decoded, run.boards, run.kernel)
     verdict.report = timing_report(frames, run.boards, run.kernel, run.setup.duration_s)
+    add_timing(verdict, frames, verdict.report, run.boards, run.kernel)
     verdict.add("real-time factor", run.realtime_factor, "x",
                 note=f"bus time over wall time once running; start-up {run.startup_s:.1f} s")
     return verdict, decoded

@@ -9,7 +9,6 @@ from __future__ import annotations
 from typing import Any
 
 import can
-import numpy as np
 
 from bench.host.checker import FrameChecker
 from bench.scenarios.verdict import Verdict
@@ -56,55 +55,37 @@ def read_log(path: Any) -> dict[str, list[can.Message]]:
     return per_line
 
 
-def periods(stamps: np.ndarray) -> np.ndarray:
-    return np.diff(stamps[stamps >= SETTLE_S])
-
-
 def add_timing(verdict: Verdict, frames: dict[str, list[can.Message]],
-               decoded: dict[str, dict[str, Any]], boards: dict[str, Any],
+               report: dict[str, Any], boards: dict[str, Any],
                kernel: dict[str, Any]) -> None:
-    left = decoded[LINES["L"]]
-    cmd = left["MotorCommand_MotorL1"].timestamps
-    gaps = periods(cmd) * 1e3
-    verdict.add("master loop period", float(np.mean(gaps)), "ms", 3.999, 4.001)
-    verdict.add("master loop jitter (max - min)", float(np.ptp(gaps)) * 1e3, "us", 0, 200)
+    """The verdict's timing measurements, read off the run's timing report (one computation
+    of every statistic), plus the kernel's whole-run load and the frame-content checker."""
+    command = report["lines"][LINES["L"]]["messages"]["MotorCommand_MotorL1"]
+    verdict.add("master loop period", command["period_mean_ms"], "ms", 3.999, 4.001)
+    verdict.add("master loop jitter (max - min)",
+                (command["period_max_ms"] - command["period_min_ms"]) * 1e3, "us", 0, 200)
     worst_node, worst_dev = "", 0.0
     for line in LINES.values():
-        db = database(line)
-        for spec in db.messages:
-            if not spec.cycle_time or spec.name not in decoded[line]:
+        for name, entry in report["lines"][line]["messages"].items():
+            cycle = entry["cycle_ms"]
+            if not cycle or "period_max_ms" not in entry:
                 continue
-            gap = periods(decoded[line][spec.name].timestamps) * 1e3
-            if len(gap) == 0:
-                continue
-            dev = 100 * float(np.max(np.abs(gap - spec.cycle_time))) / spec.cycle_time
+            dev = 100 * max(entry["period_max_ms"] - cycle, cycle - entry["period_min_ms"]) / cycle
             if dev >= worst_dev:
-                worst_node, worst_dev = spec.name, dev
+                worst_node, worst_dev = name, dev
     verdict.add("cyclic frames: worst period deviation from GenMsgCycleTime", worst_dev, "%",
                 0, 25, note=worst_node)
-    # sensor frame -> the motor command computed from it (the next command after it)
-    info = left["Info_InfoL"].timestamps
-    info = info[info >= SETTLE_S]
-    after = np.searchsorted(cmd, info)
-    ok = after < len(cmd)
-    latency = (cmd[after[ok]] - info[ok]) * 1e3
-    verdict.add("latency Info_InfoL -> MotorCommand_MotorL1 (p99)",
-                float(np.percentile(latency, 99)), "ms", 0, 4.0)
-    status = left["MotorStatus_MotorL1"].timestamps
-    nxt = np.searchsorted(status, cmd[cmd >= SETTLE_S])
-    ok = nxt < len(status)
-    chain = (status[nxt[ok]] - cmd[cmd >= SETTLE_S][ok]) * 1e3
-    verdict.add("latency MotorCommand_MotorL1 -> MotorStatus_MotorL1 (p99)",
-                float(np.percentile(chain, 99)), "ms", 0, 4.0)
+    for cause, effect in (("Info_InfoL", "MotorCommand_MotorL1"),
+                          ("MotorCommand_MotorL1", "MotorStatus_MotorL1")):
+        verdict.add(f"latency {cause} -> {effect} (p99)",
+                    report["chains"][f"{cause}->{effect}"]["p99_ms"], "ms", 0, 4.0)
     for line in LINES.values():
-        stats = kernel["lines"][line]
-        verdict.add(f"bus load {line}", stats["load"] * 100, "%", 0, 60)
-        bounds = {r.can_id: r.response_ns / 1000 for r in bus_load(DBC_FILES[line]).results
-                  if r.response_ns is not None}
-        observed = {int(k, 16): v for k, v in stats["max_response_us"].items()}
-        over = [fid for fid, v in observed.items() if fid in bounds and v > bounds[fid] + 1e-6]
+        verdict.add(f"bus load {line}", kernel["lines"][line]["load"] * 100, "%", 0, 60)
+        over = [entry["id"] for entry in report["lines"][line]["messages"].values()
+                if "worst_response_us" in entry and "wcrt_bound_us" in entry
+                and entry["worst_response_us"] > entry["wcrt_bound_us"] + 1e-6]
         verdict.add(f"{line}: messages over their static WCRT bound", len(over), "", 0, 0,
-                    note=", ".join(hex(f) for f in over))
+                    note=", ".join(over))
         checker = FrameChecker(database(line))
         for msg in frames[line]:
             if msg.timestamp >= SETTLE_S:

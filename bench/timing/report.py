@@ -29,6 +29,17 @@ def _stats(values: np.ndarray, digits: int = 3) -> dict[str, float]:
             "max": round(float(values.max()), digits)}
 
 
+def period_stats(times_s: np.ndarray, cycle_ms: float) -> dict[str, float]:
+    """A cyclic message's periods against its GenMsgCycleTime: mean, min, max (ms) and the
+    p99 of the deviation (us). One definition for the report and the monitor."""
+    periods = np.diff(times_s) * 1e3
+    deviation = np.abs(periods - cycle_ms) * 1e3
+    return {"period_mean_ms": round(float(periods.mean()), 6),
+            "period_min_ms": round(float(periods.min()), 6),
+            "period_max_ms": round(float(periods.max()), 6),
+            "jitter_p99_us": round(float(np.percentile(deviation, 99)), 3)}
+
+
 def line_report(frames: Sequence[can.Message], db: Any, bitrate: int, start_s: float,
                 end_s: float, kernel_line: Mapping[str, Any] | None = None,
                 bounds_us: Mapping[int, float] | None = None) -> dict[str, Any]:
@@ -50,12 +61,7 @@ def line_report(frames: Sequence[can.Message], db: Any, bitrate: int, start_s: f
         entry: dict[str, Any] = {"id": hex(spec.frame_id), "count": len(times),
                                  "cycle_ms": spec.cycle_time}
         if spec.cycle_time and len(times) > 2:
-            periods = np.diff(times) * 1e3
-            deviation = np.abs(periods - spec.cycle_time) * 1e3
-            entry.update(period_mean_ms=round(float(periods.mean()), 6),
-                         period_min_ms=round(float(periods.min()), 6),
-                         period_max_ms=round(float(periods.max()), 6),
-                         jitter_p99_us=round(float(np.percentile(deviation, 99)), 3))
+            entry.update(period_stats(times, spec.cycle_time))
         if hex(spec.frame_id) in responses:
             entry["worst_response_us"] = round(float(responses[hex(spec.frame_id)]), 3)
         if bounds_us and spec.frame_id in bounds_us:

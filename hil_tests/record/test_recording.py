@@ -4,6 +4,7 @@ left of a run that was killed or terminated."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import socket
@@ -141,6 +142,19 @@ def free_port() -> int:
         return int(probe.getsockname()[1])
 
 
+def wait_for_port(port: int, server: subprocess.Popen[bytes], timeout: float = 30.0) -> None:
+    """Until the server accepts connections on ``port``."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        assert server.poll() is None, "the Rerun server exited"
+        try:
+            socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
+            return
+        except OSError:
+            time.sleep(0.05)
+    raise AssertionError(f"nothing listens on port {port}")
+
+
 def wait_for_group_end(pgid: int, timeout: float = 30.0) -> None:
     """Until no process of the group is left (the binary closes its file after the wrapper)."""
     deadline = time.monotonic() + timeout
@@ -170,22 +184,27 @@ def test_connect_streams_to_a_running_viewer(tmp_path: Path) -> None:
                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                               start_new_session=True)
     try:
-        time.sleep(1.0)
-        assert server.poll() is None, "the Rerun server did not start"
+        wait_for_port(port, server)
         local = tmp_path / "local.rrd"
         out = subprocess.run([sys.executable, "-m", "bench", "run", "palexo-friction",
                               "--duration", "2", "--record", str(local), "--connect",
                               f"rerun+http://127.0.0.1:{port}/proxy"],
                              capture_output=True, text=True, timeout=300)
         assert out.returncode == 0, out.stdout + out.stderr
-        time.sleep(1.0)
+        signals = {k: v for k, v in rows_per_entity(local).items() if k.startswith("/can/")}
+        assert len(signals) > 100
+        deadline = time.monotonic() + 30
+        remote: Counter[str] = Counter()
+        while time.monotonic() < deadline:  # the server writes what it received as it goes
+            with contextlib.suppress(ValueError, OSError):  # caught mid-write: read again
+                remote = rows_per_entity(received)
+            if {k: remote[k] for k in signals} == signals:
+                break
+            time.sleep(0.2)
     finally:
         os.killpg(server.pid, signal.SIGTERM)
         server.wait(timeout=30)
         wait_for_group_end(server.pid)
-    remote, here = rows_per_entity(received), rows_per_entity(local)
-    signals = {k: v for k, v in here.items() if k.startswith("/can/")}
-    assert len(signals) > 100
     assert {k: remote[k] for k in signals} == signals
 
 
