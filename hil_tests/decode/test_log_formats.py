@@ -62,3 +62,17 @@ def test_csv_has_no_channel_and_no_direction(tmp_path: Path) -> None:
 def test_trc_drops_error_and_remote_frames(tmp_path: Path) -> None:
     back = round_trip(tmp_path, ".trc")
     assert len(back) == 2 and [m.channel for m in back] == [2, 1]
+
+
+def test_blf_keeps_its_start_only_to_the_millisecond(tmp_path: Path) -> None:
+    """python-can stores a BLF's start time to the millisecond: a log whose first frame is
+    at 4.17 ms reads back 4 ms early; intervals stay exact (the kernel's own logs start
+    within the first millisecond of bus time, so they read back exactly)."""
+    path = tmp_path / "late.blf"
+    writer = can.Logger(str(path))
+    for t in (0.0041703, 0.5041703):
+        writer(can.Message(timestamp=t, arbitration_id=1, is_extended_id=False, channel=0))
+    writer.stop()
+    with can.LogReader(str(path)) as reader:
+        back = [m.timestamp for m in reader]
+    assert back == pytest.approx([0.0001703, 0.5001703], abs=1e-9)

@@ -70,6 +70,30 @@ def test_decode_logger_and_record_agree_on_a_running_scenario(tmp_path: Path) ->
         frames = [m for m in reader if not m.is_error_frame]
     with can.LogReader(str(recorded)) as reader:
         left = [m for m in reader if m.channel == 0 and not m.is_error_frame]
+    agree(rows, frames, left)
+
+
+def aligned(a: list[can.Message], b: list[can.Message], run: int = 20) -> float:
+    """How much later ``a``'s timestamps are than ``b``'s for the same frames: whichever of
+    the two started later, its first ``run`` frames are found in the other."""
+    keys_a = [(m.arbitration_id, bytes(m.data)) for m in a]
+    keys_b = [(m.arbitration_id, bytes(m.data)) for m in b]
+    for i in range(len(keys_a)):
+        if keys_a[i:i + run] == keys_b[:run]:
+            return a[i].timestamp - b[0].timestamp
+    for i in range(len(keys_b)):
+        if keys_b[i:i + run] == keys_a[:run]:
+            return a[0].timestamp - b[i].timestamp
+    raise AssertionError("the two tools share no run of frames")
+
+
+def agree(rows: list[dict], frames: list[can.Message], left: list[can.Message]) -> None:
+    """decode's rows, can.logger's frames and record's left-line frames are the same frames."""
+    # BLF keeps intervals exactly but its start only to the millisecond (docs/logs.md):
+    # record, attached after bus time 0, reads back whole milliseconds early
+    offset = round(aligned(frames, left), 3)
+    left = [can.Message(timestamp=m.timestamp + offset, arbitration_id=m.arbitration_id,
+                        is_extended_id=m.is_extended_id, data=m.data) for m in left]
     # each tool sees the frames that end after it attached (it may attach after bus time
     # started, on a loaded machine), and can.logger may drop what it still had queued when
     # interrupted: compare from 1 ms after the last one joined to 1 ms before the first one
