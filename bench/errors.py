@@ -45,3 +45,7 @@ class KernelStopped(BenchError):
 
 class TxQueueFullError(BenchError, can.CanOperationError):
     """A transmit queue stayed full for the whole send timeout (back-pressure, not loss)."""
+
+
+class LookaheadError(BenchError):
+    """A participant that computed ahead on held inputs saw them change inside that window."""

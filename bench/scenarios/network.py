@@ -26,12 +26,18 @@ from bench.errors import BenchError, BenchTimeoutError
 from bench.procs import Child, ChildGroup, one_cpu
 from bench.scenarios.observers import LineObservers
 from bench.scenarios.progress import BusProgress
-from firmware_emulators.firmware.palexo.network import LINES, nodes
+from firmware_emulators.firmware.palexo.network import CYCLE_NS, LINES, nodes
+from firmware_emulators.firmware.palexo.nodes import MOTOR_OUTPUT_NS
+from firmware_emulators.plant.palexo.plant import STEP_NS
 
 if TYPE_CHECKING:
     from bench.record.session import RecordingSession
 
 MASTER = "Master"
+# The plant computes a control cycle's steps in one wake (firmware_emulators/plant/stepping.py),
+# from the first step that sees the drivers' new currents: their ISR's end, rounded up.
+PLANT_WINDOW = CYCLE_NS // STEP_NS
+PLANT_PHASE = -(-MOTOR_OUTPUT_NS // STEP_NS) % PLANT_WINDOW
 
 
 @dataclass(frozen=True)
@@ -48,6 +54,7 @@ class Setup:
     clock: str = "virtual"
     master_extra_cycles: int = 0  # a firmware variant: extra cycles per control ISR
     node_params: tuple[tuple[str, str, str], ...] = ()  # (node, key, value): faults, variants
+    plant_windowed: bool = True  # one plant wake per control cycle (False: one per step)
 
 
 @dataclass
@@ -136,6 +143,8 @@ def _run(setup: Setup, workdir: Path, socket: Path, pin: bool, progress: bool,
         children = [group.add(Child.python("plant", [
             "-m", "firmware_emulators.plant.palexo.plant", "--motion", setup.motion,
             "--load", str(setup.load), "--truth", str(workdir / "truth.npz"),
+            *(["--window", str(PLANT_WINDOW), "--phase", str(PLANT_PHASE)]
+              if setup.plant_windowed else []),
             "--socket", str(socket)], cpus=cpus))]
         children.append(group.add(Child.python("Host", [
             "-m", "bench.scenarios.host_node", "--mode", setup.mode,

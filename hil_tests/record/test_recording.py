@@ -75,8 +75,8 @@ def test_layout_has_stats_nodes_plant_events_and_world(recorded: tuple[Path, Pat
                  "/plant/scale_kg", "/plant/MotorL1/sem_force", "/world/left/leg",
                  "/world/right/chains"):
         assert rows[path] > 0, path
-    assert rows["/plant/scale_kg"] == 2001  # a plant step at every ms, 0 to 2000 ms
-    assert rows["/world/left/leg"] == 101  # 50 Hz, 0 to 2000 ms
+    assert rows["/plant/scale_kg"] == 2000  # the state after each 1 ms step, 1 to 2000 ms
+    assert rows["/world/left/leg"] == 100  # 50 Hz over the 2 s
     assert rows["/events"] >= 20  # the run, each phase switch, each measurement, the verdict
 
 

@@ -11,6 +11,7 @@ import math
 
 from bench.host.e2e import protect, valid_checksum
 from firmware_emulators.boards.board import Board
+from firmware_emulators.boards.spec import board_spec
 from firmware_emulators.firmware.palexo.network import CYCLE_NS, message
 from firmware_emulators.hal.encoder import AbsoluteEncoder, EncoderFault, decode_frame
 from firmware_emulators.plant.palexo import params as P
@@ -18,6 +19,10 @@ from firmware_emulators.plant.palexo import params as P
 HEARTBEAT_NS = 100_000_000
 TX_CYCLIC, TX_HEARTBEAT, RX_COMMAND = 0, 1, 16
 MOTOR_PHASE_NS = 2_500_000
+MOTOR_ISR_CYCLES = 12_000
+# When the drivers' currents change: the end of their ISR (the plant's window starts there).
+MOTOR_OUTPUT_NS = MOTOR_PHASE_NS + -(-MOTOR_ISR_CYCLES * 1_000_000_000
+                                     // board_spec("f28379d").clock_hz)
 SENSOR_PHASE_NS = 0
 OPERATIONAL = 2
 
@@ -132,5 +137,5 @@ def motor_driver(board: Board) -> None:
                      "Current": max(-20.0, min(20.0, measured)),
                      "Fault": 5 if at_limit else 1 if math.fabs(measured) > 19.9 else 0})
 
-    board.timer("control", CYCLE_NS, isr, 12_000, first_ns=CYCLE_NS + MOTOR_PHASE_NS)
+    board.timer("control", CYCLE_NS, isr, MOTOR_ISR_CYCLES, first_ns=CYCLE_NS + MOTOR_PHASE_NS)
     common(board, line)

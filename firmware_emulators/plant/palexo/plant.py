@@ -21,6 +21,7 @@ from firmware_emulators.plant.palexo import geometry
 from firmware_emulators.plant.palexo import params as P
 from firmware_emulators.plant.palexo.chain import SUBSTEP, Chain
 from firmware_emulators.plant.palexo.motions import BY_NAME, Pose
+from firmware_emulators.plant.stepping import WindowedStepper
 
 STEP_NS = 1_000_000
 MOTORS = ("MotorL1", "MotorL2", "MotorR1", "MotorR2")  # left front/rear, right front/rear
@@ -115,27 +116,27 @@ class PalexoPlant:
         out["AngleBack.angle0"] = pose.back
         return out
 
-    def save_truth(self, path: Path) -> None:
-        np.savez(path, **{k: np.asarray(v) for k, v in self.truth.items()})  # type: ignore[arg-type]
+    def save_truth(self, path: Path, until_s: float | None = None) -> None:
+        """Write the truth up to ``until_s`` (a windowed plant has computed a little past the
+        run's end)."""
+        rows = len(self.truth["t"])
+        if until_s is not None:
+            rows = sum(1 for t in self.truth["t"] if t <= until_s + 1e-9)
+        np.savez(path, **{k: np.asarray(v[:rows]) for k, v in self.truth.items()})  # type: ignore[arg-type]
 
 
-def serve(node: Participant, plant: PalexoPlant) -> None:
+def serve(node: Participant, plant: PalexoPlant, window: int = 1,
+          phase: int = 0) -> WindowedStepper:
     """Step ``plant`` every millisecond of bus time: the currents commanded at ``t`` drive it
     over ``[t, t + 1 ms)``; what its sensors show at ``t + 1 ms`` is published for that
-    instant."""
-    commands = [node.signal_in(f"{motor}.current_cmd") for motor in MOTORS]
-    outputs = {name: node.signal_out(name) for name in plant.sensors()}
-
-    def publish(at: int) -> None:
-        for name, value in plant.sensors().items():
-            outputs[name].publish(value, at_ns=at)
-
-    def step() -> None:
-        plant.advance(STEP_NS / 1e9, [c.value or 0.0 for c in commands])
-        publish(node.now + STEP_NS)
-
-    publish(0)
-    node.call_every(STEP_NS, step, first_ns=0)
+    instant. With ``window`` > 1 the steps of one control cycle are computed in one wake
+    (:mod:`firmware_emulators.plant.stepping`)."""
+    stepper = WindowedStepper(
+        node, [f"{motor}.current_cmd" for motor in MOTORS],
+        lambda currents: plant.advance(STEP_NS / 1e9, currents), plant.sensors, STEP_NS,
+        window, phase)
+    stepper.start()
+    return stepper
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -143,19 +144,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--motion", required=True, choices=sorted(BY_NAME))
     parser.add_argument("--load", type=float, default=0.0, help="kg on the back")
     parser.add_argument("--truth", type=Path, help="write the plant's truth here (.npz)")
+    parser.add_argument("--window", type=int, default=1, metavar="STEPS",
+                        help="steps computed per wake: the control cycle, in steps")
+    parser.add_argument("--phase", type=int, default=0, metavar="STEP",
+                        help="the step of the window at which new commands are in effect")
     parser.add_argument("--name", default="plant")
     parser.add_argument("--socket")
     args = parser.parse_args(argv)
     try:
         plant = PalexoPlant(args.motion, args.load)
         with Participant(args.name, args.socket) as node:
-            serve(node, plant)
+            serve(node, plant, args.window, args.phase)
             node.run()
+            end_s = node.now / 1e9
     except BenchError as exc:
         print(f"plant {args.name}: error: {exc}", file=sys.stderr)
         return 2
     if args.truth is not None:
-        plant.save_truth(args.truth)
+        plant.save_truth(args.truth, end_s)
     return 0
 
 

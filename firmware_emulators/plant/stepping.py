@@ -1,0 +1,84 @@
+"""Stepping a plant on the kernel's clock: fixed physics steps, with the steps of one control
+window computed in one wake.
+
+A plant steps every ``step_ns`` against inputs it samples (motor commands) and publishes what
+its sensors show after each step for the instant it holds. Woken once per step, it costs the
+kernel and itself one round trip per millisecond, most of the network's wakes. But its inputs
+only change when the drivers' ISRs write them, once per control cycle at a fixed phase; between
+two such instants every step is already determined. So with ``window`` steps per wake the plant
+wakes at the first step that sees the new inputs (``phase``), computes the window's steps on
+the inputs held then, and publishes each step's values for its own instant (the kernel holds
+future values until they are due). Subscribers see exactly what one wake per step gives them
+(``hil_tests/palexo/test_plant_window.py`` compares the logs byte for byte).
+
+That holds only if no input changes inside a computed window; an input that does (a driver
+running late, another schedule) stops the plant with :class:`LookaheadError` naming the input
+and the instants, instead of a silently different run. Values equal to the one already
+published are not sent again: subscribers hold the last value anyway.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+from bench.bus.participant import Participant, SignalIn
+from bench.errors import ConfigError, LookaheadError
+
+Advance = Callable[[Sequence[float]], None]  # one step on these input values
+Sensors = Callable[[], dict[str, float]]  # what the sensors show now
+
+
+class WindowedStepper:
+    """Steps a plant ``window`` steps per wake; see the module docstring."""
+
+    def __init__(self, node: Participant, inputs: Sequence[str], advance: Advance,
+                 sensors: Sensors, step_ns: int, window: int = 1, phase: int = 0) -> None:
+        if window < 1 or not 0 <= phase < window:
+            raise ConfigError(f"a plant window of {window} steps with phase {phase}: the window "
+                              "needs at least 1 step and the phase must lie inside it")
+        self.node, self.advance, self.sensors = node, advance, sensors
+        self.step_ns, self.window, self.phase = step_ns, window, phase
+        self.inputs: list[SignalIn] = [node.signal_in(name) for name in inputs]
+        self.outputs = {name: node.signal_out(name) for name in sensors()}
+        self._held: dict[str, float] = {}
+        self._seen = [0] * len(self.inputs)
+        self._last_step_ns = -1  # the last step instant computed on held inputs
+        self.wakes = 0
+
+    def start(self) -> None:
+        """Publish the initial state and schedule the first window at bus time 0."""
+        self._publish(0)
+        self.node.call_at(0, self._wake)
+
+    def _publish(self, at: int) -> None:
+        for name, value in self.sensors().items():
+            if self._held.get(name) != value:
+                self._held[name] = value
+                self.outputs[name].publish(value, at_ns=at)
+
+    def _check_inputs(self) -> None:
+        """Every input update since the last wake must come after the steps computed then."""
+        for k, signal in enumerate(self.inputs):
+            fresh, self._seen[k] = signal.updates - self._seen[k], signal.updates
+            if self.window == 1 or not fresh:
+                continue
+            if fresh > 1 or signal.updated_ns <= self._last_step_ns:
+                raise LookaheadError(
+                    f"plant: input {signal.name} changed {fresh} time(s) up to "
+                    f"{signal.updated_ns / 1e6:.3f} ms, inside the window the plant had already "
+                    f"computed (steps up to {self._last_step_ns / 1e6:.3f} ms on the inputs held "
+                    f"before): its inputs must change at most once per {self.window} steps, "
+                    f"after step {self.phase} of the window; run the plant with a window of 1")
+
+    def _wake(self) -> None:
+        self.wakes += 1
+        self._check_inputs()
+        now, step = self.node.now, self.step_ns
+        index = now // step
+        count = self.window - (index - self.phase) % self.window
+        values = [signal.value or 0.0 for signal in self.inputs]
+        for k in range(count):
+            self.advance(values)
+            self._publish(now + (k + 1) * step)
+        self._last_step_ns = now + (count - 1) * step
+        self.node.call_at(now + count * step, self._wake)
