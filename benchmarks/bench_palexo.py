@@ -26,6 +26,11 @@ SETUPS = {
 }
 
 
+# (pinned to one CPU, plant windowed): the default, and the two choices it was measured against
+VARIANTS = {"default": (False, True), "pinned to one CPU": (True, True),
+            "plant woken every 1 ms step": (False, False)}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=6.0)
@@ -39,19 +44,26 @@ def main() -> None:
     print(f"{'demo network, 16 nodes, 1 line':32s} {demo_rt:6.2f}x real time incl. start-up "
           "(reference)")
     for name, setup in SETUPS.items():
-        factors, totals, startups = [], [], []
-        for _ in range(args.repeat):
-            with tempfile.TemporaryDirectory() as tmp:
-                run = run_network(Setup(**{**setup.__dict__, "duration_s": args.duration}),
-                                  Path(tmp))
-            factors.append(run.realtime_factor)
-            totals.append(args.duration / (run.wall_s + run.startup_s))
-            startups.append(run.startup_s)
-        rt, total = statistics.median(factors), statistics.median(totals)
-        print(f"{name:32s} {rt:6.2f}x real time running, {total:5.2f}x incl. start-up "
-              f"({total / demo_rt:4.2f} of the demo's); start-up "
+        factors: dict[str, list[float]] = {variant: [] for variant in VARIANTS}
+        totals, startups = [], []
+        for _ in range(args.repeat):  # the variants in turn, so machine noise hits them alike
+            for variant, (pin, windowed) in VARIANTS.items():
+                with tempfile.TemporaryDirectory() as tmp:
+                    run = run_network(Setup(**{**setup.__dict__, "duration_s": args.duration,
+                                               "plant_windowed": windowed}), Path(tmp), pin=pin)
+                factors[variant].append(run.realtime_factor)
+                if variant == "default":
+                    totals.append(args.duration / (run.wall_s + run.startup_s))
+                    startups.append(run.startup_s)
+        rt = {variant: statistics.median(values) for variant, values in factors.items()}
+        total = statistics.median(totals)
+        print(f"{name:32s} {rt['default']:6.2f}x real time running, {total:5.2f}x incl. "
+              f"start-up ({total / demo_rt:4.2f} of the demo's); start-up "
               f"{statistics.median(startups):.1f} s (median of {args.repeat})")
-
+        for variant in VARIANTS:
+            if variant != "default":
+                print(f"{'':32s} {rt[variant]:6.2f}x {variant} "
+                      f"(default / this: {rt['default'] / rt[variant]:4.2f})")
 
 if __name__ == "__main__":
     main()

@@ -46,6 +46,19 @@ def checksum_byte(message: Any) -> int | None:
     return None
 
 
+_LAYOUTS: dict[int, tuple[Any, bool, int | None]] = {}
+
+
+def _layout(message: Any) -> tuple[bool, int | None]:
+    """(has an alive counter, checksum byte) of ``message``, looked up once per message:
+    firmware protects and checks frames every cycle."""
+    entry = _LAYOUTS.get(id(message))
+    if entry is None or entry[0] is not message:
+        entry = (message, any(s.name == ALIVE for s in message.signals), checksum_byte(message))
+        _LAYOUTS[id(message)] = entry
+    return entry[1], entry[2]
+
+
 def frame_checksum(can_id: int, payload: bytes, index: int) -> int:
     covered = bytes([can_id & 0xFF]) + payload[:index] + payload[index + 1 :]
     return crc8_sae_j1850(covered)
@@ -54,9 +67,9 @@ def frame_checksum(can_id: int, payload: bytes, index: int) -> int:
 def protect(message: Any, signals: dict[str, float], counter: int) -> bytes:
     """Encode ``signals`` with the alive counter set and the checksum computed."""
     values = dict(signals)
-    if any(s.name == ALIVE for s in message.signals):
+    alive, index = _layout(message)
+    if alive:
         values[ALIVE] = counter % 16
-    index = checksum_byte(message)
     if index is None:
         return bytes(message.encode(values, strict=True))
     values[CHECKSUM] = 0
@@ -66,7 +79,7 @@ def protect(message: Any, signals: dict[str, float], counter: int) -> bytes:
 
 
 def valid_checksum(message: Any, payload: bytes) -> bool:
-    index = checksum_byte(message)
+    index = _layout(message)[1]
     if index is None:
         return True
     return len(payload) > index and payload[index] == frame_checksum(

@@ -103,7 +103,7 @@ def wait_for_start(kernel: KernelProcess, children: list[Child]) -> None:
                                     "(a participant did not join)")
 
 
-def run_network(setup: Setup, workdir: Path, pin: bool = True, progress: bool = False,
+def run_network(setup: Setup, workdir: Path, pin: bool = False, progress: bool = False,
                 session: RecordingSession | None = None,
                 observers: Sequence[can.Listener] = (), socket: Path | None = None) -> Run:
     """One run in ``workdir`` (which receives ``run.blf``, ``truth.npz`` and the reports);
@@ -111,7 +111,10 @@ def run_network(setup: Setup, workdir: Path, pin: bool = True, progress: bool = 
     ``progress`` shows a bar of bus time (for a terminal); ``session`` records every line
     live (it stays open: the caller adds what the end of the run knows, then closes it);
     ``observers`` are listeners that see every frame of both lines (a monitor); ``socket``
-    puts the kernel where other tools can attach (``hil-bench decode``, ``can.logger``)."""
+    puts the kernel where other tools can attach (``hil-bench decode``, ``can.logger``).
+    ``pin`` puts every process on one CPU once bus time starts; by default they run where the
+    scheduler puts them: the eleven sensor boards wake at one instant and share both CPUs
+    (1.4x faster than pinned here, docs/performance.md)."""
     watchers = LineObservers(list(LINES.values()), observers) if observers else None
     if socket is not None:
         return _run(setup, workdir, socket, pin, progress, session, watchers)
@@ -124,7 +127,7 @@ def _run(setup: Setup, workdir: Path, socket: Path, pin: bool, progress: bool,
          session: RecordingSession | None, watchers: LineObservers | None) -> Run:
     log_path = workdir / "run.blf"
     specs = nodes()
-    cpus = None  # processes start (import) on every CPU, then run in lock step on one
+    cpus = None  # processes start (import) on every CPU
     config = KernelConfig(
         lines=[LineSpec(LINES["L"]), LineSpec(LINES["R"])], clock=setup.clock,
         socket_path=socket, participants=len(specs) + 3,

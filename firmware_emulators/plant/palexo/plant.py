@@ -51,7 +51,8 @@ class PalexoPlant:
         pose = self.pose_at(0.0)
         self.chains = [Chain(name, gas_spring=motion != "friction", far_stiffness=stiffness,
                              far_damping=damping) for name in MOTORS]
-        for chain, (space, _) in zip(self.chains, self.spaces(pose), strict=True):
+        self._pose, self._spaces = pose, self.spaces(pose)  # at self.t: computed once a step
+        for chain, (space, _) in zip(self.chains, self._spaces, strict=True):
             chain.x = space
         self.truth: dict[str, list[float]] = {k: [] for k in (
             "t", "human_force", "scale_kg", "right_foot_kg", "left_on_ground",
@@ -71,15 +72,16 @@ class PalexoPlant:
         t0 = self.t
         steps = max(1, round(dt / SUBSTEP))
         h = dt / steps
-        spaces = [self.spaces(self.pose_at(t0 + i * h)) for i in range(steps + 1)]
+        poses = [self.pose_at(t0 + i * h if i < steps else t0 + dt) for i in range(1, steps + 1)]
+        spaces = [self._spaces, *(self.spaces(pose) for pose in poses)]
         for index, (chain, current) in enumerate(zip(self.chains, currents, strict=True)):
             chain.advance(h, current, [step[index][0] for step in spaces])
         self.t = t0 + dt
+        self._pose, self._spaces = poses[-1], spaces[-1]
         self._record()
 
     def _record(self) -> None:
-        pose = self.pose_at(self.t)
-        spaces = self.spaces(pose)
+        pose, spaces = self._pose, self._spaces
         forces = [c.sem_force(s) for c, (s, _) in zip(self.chains, spaces, strict=True)]
         support = 0.0
         for n, leg in enumerate((pose.left, pose.left, pose.right, pose.right)):
@@ -97,8 +99,7 @@ class PalexoPlant:
 
     def sensors(self) -> dict[str, float]:
         """What each board's pins see now."""
-        pose = self.pose_at(self.t)
-        spaces = self.spaces(pose)
+        pose, spaces = self._pose, self._spaces
         out: dict[str, float] = {}
         for chain in self.chains:
             out[f"{chain.name}.position"] = chain.x
