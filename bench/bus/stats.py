@@ -11,8 +11,6 @@ from __future__ import annotations
 from collections import Counter
 from typing import Any
 
-import numpy as np
-
 BUCKET_NS = 10_000_000
 WINDOWS_NS = {"100ms": 100_000_000, "1s": 1_000_000_000}
 
@@ -69,6 +67,8 @@ class LineStats:
         usable = min(len(self._buckets), elapsed_ns // BUCKET_NS)
         if usable < per_window:
             return self.occupied_ns / elapsed_ns if elapsed_ns else 0.0
+        import numpy as np  # here, not at the top: every board process imports this module
+
         sums = np.convolve(np.asarray(self._buckets[:usable]), np.ones(per_window), "valid")
         return float(sums.max() / window_ns)
 

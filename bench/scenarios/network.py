@@ -34,10 +34,12 @@ if TYPE_CHECKING:
     from bench.record.session import RecordingSession
 
 MASTER = "Master"
-# The plant computes a control cycle's steps in one wake (firmware_emulators/plant/stepping.py),
-# from the first step that sees the drivers' new currents: their ISR's end, rounded up.
-PLANT_WINDOW = CYCLE_NS // STEP_NS
-PLANT_PHASE = -(-MOTOR_OUTPUT_NS // STEP_NS) % PLANT_WINDOW
+# The plant wakes twice a control cycle (firmware_emulators/plant/stepping.py): at the first
+# step that sees the drivers' new currents (their ISR's end, rounded up), to publish the state
+# the sensors sample next, and at the sensors' instant, to compute the rest of the cycle beside
+# them on the other CPU.
+PLANT_CYCLE = CYCLE_NS // STEP_NS
+PLANT_WAKES = (0, -(-MOTOR_OUTPUT_NS // STEP_NS) % PLANT_CYCLE)
 
 
 @dataclass(frozen=True)
@@ -146,7 +148,7 @@ def _run(setup: Setup, workdir: Path, socket: Path, pin: bool, progress: bool,
         children = [group.add(Child.python("plant", [
             "-m", "firmware_emulators.plant.palexo.plant", "--motion", setup.motion,
             "--load", str(setup.load), "--truth", str(workdir / "truth.npz"),
-            *(["--window", str(PLANT_WINDOW), "--phase", str(PLANT_PHASE)]
+            *(["--cycle", str(PLANT_CYCLE), "--wake-at", ",".join(map(str, PLANT_WAKES))]
               if setup.plant_windowed else []),
             "--socket", str(socket)], cpus=cpus))]
         children.append(group.add(Child.python("Host", [

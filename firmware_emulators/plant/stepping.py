@@ -5,10 +5,10 @@ A plant steps every ``step_ns`` against inputs it samples (motor commands) and p
 its sensors show after each step for the instant it holds. Woken once per step, it costs the
 kernel and itself one round trip per millisecond, most of the network's wakes. But its inputs
 only change when the drivers' ISRs write them, once per control cycle at a fixed phase; between
-two such instants every step is already determined. So with ``window`` steps per wake the plant
-wakes at the first step that sees the new inputs (``phase``), computes the window's steps on
-the inputs held then, and publishes each step's values for its own instant (the kernel holds
-future values until they are due). Subscribers see exactly what one wake per step gives them
+two such instants every step is already determined. So the plant wakes only at chosen steps of
+each ``cycle`` (``wakes``, offsets in steps), computes every step up to its next wake on the
+inputs held then, and publishes each step's values for its own instant (the kernel holds future
+values until they are due). Subscribers see exactly what one wake per step gives them
 (``hil_tests/palexo/test_plant_window.py`` compares the logs byte for byte).
 
 That holds only if no input changes inside a computed window; an input that does (a driver
@@ -29,15 +29,18 @@ Sensors = Callable[[], dict[str, float]]  # what the sensors show now
 
 
 class WindowedStepper:
-    """Steps a plant ``window`` steps per wake; see the module docstring."""
+    """Steps a plant, waking at the ``wakes`` offsets of each ``cycle`` of steps; see the
+    module docstring."""
 
     def __init__(self, node: Participant, inputs: Sequence[str], advance: Advance,
-                 sensors: Sensors, step_ns: int, window: int = 1, phase: int = 0) -> None:
-        if window < 1 or not 0 <= phase < window:
-            raise ConfigError(f"a plant window of {window} steps with phase {phase}: the window "
-                              "needs at least 1 step and the phase must lie inside it")
+                 sensors: Sensors, step_ns: int, cycle: int = 1,
+                 wakes: Sequence[int] = (0,)) -> None:
+        if cycle < 1 or not wakes or len(set(wakes)) != len(wakes) or not all(
+                0 <= w < cycle for w in wakes):
+            raise ConfigError(f"plant wakes at steps {list(wakes)} of a {cycle}-step cycle: "
+                              "give distinct steps inside the cycle")
         self.node, self.advance, self.sensors = node, advance, sensors
-        self.step_ns, self.window, self.phase = step_ns, window, phase
+        self.step_ns, self.cycle, self.wake_offsets = step_ns, cycle, sorted(wakes)
         self.inputs: list[SignalIn] = [node.signal_in(name) for name in inputs]
         self.outputs = {name: node.signal_out(name) for name in sensors()}
         self._held: dict[str, float] = {}
@@ -60,22 +63,23 @@ class WindowedStepper:
         """Every input update since the last wake must come after the steps computed then."""
         for k, signal in enumerate(self.inputs):
             fresh, self._seen[k] = signal.updates - self._seen[k], signal.updates
-            if self.window == 1 or not fresh:
+            if self.cycle == 1 or not fresh:
                 continue
             if fresh > 1 or signal.updated_ns <= self._last_step_ns:
                 raise LookaheadError(
                     f"plant: input {signal.name} changed {fresh} time(s) up to "
                     f"{signal.updated_ns / 1e6:.3f} ms, inside the window the plant had already "
                     f"computed (steps up to {self._last_step_ns / 1e6:.3f} ms on the inputs held "
-                    f"before): its inputs must change at most once per {self.window} steps, "
-                    f"after step {self.phase} of the window; run the plant with a window of 1")
+                    f"before): its inputs may change only just before the steps it wakes at "
+                    f"({self.wake_offsets} of every {self.cycle}); run it woken every step")
 
     def _wake(self) -> None:
         self.wakes += 1
         self._check_inputs()
         now, step = self.node.now, self.step_ns
-        index = now // step
-        count = self.window - (index - self.phase) % self.window
+        offset = now // step % self.cycle
+        count = next((w for w in self.wake_offsets if w > offset),
+                     self.wake_offsets[0] + self.cycle) - offset
         values = [signal.value or 0.0 for signal in self.inputs]
         for k in range(count):
             self.advance(values)

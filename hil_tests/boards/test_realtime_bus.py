@@ -48,11 +48,13 @@ def test_a_board_on_a_python_can_virtual_bus_keeps_its_period() -> None:
     assert {m.arbitration_id for m in frames} == {0x181}
     # 249 periods in 1 s (first ISR at 4 ms); a period the wall clock already passed when the
     # node got the CPU is lost, as a timer interrupt would be: on a loaded machine some are.
-    assert 125 <= len(frames) <= 249
+    assert 125 <= len(frames) <= 249, f"{len(frames)} frames"
     periods = [b.timestamp - a.timestamp for a, b in itertools.pairwise(frames)]
-    assert statistics.median(periods) == pytest.approx(0.004, abs=0.0005)
+    median = statistics.median(periods)
+    assert median == pytest.approx(0.004, abs=0.0005), f"median period {median * 1e3:.3f} ms"
     jitter = sorted(abs(x - 0.004) for x in periods)
-    assert jitter[int(len(jitter) * 0.99)] < 0.004  # p99 within one period on a loaded CI box
+    p99 = jitter[int(len(jitter) * 0.99)]
+    assert p99 < 0.004, f"p99 jitter {p99 * 1e3:.3f} ms"  # within one period on a loaded box
     counters = [m.data[5] for m in frames]
     assert all((b - a) % 256 == 1 for a, b in itertools.pairwise(counters))
 

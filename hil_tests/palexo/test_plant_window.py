@@ -50,8 +50,8 @@ class Integrator:
         return {"x": self.x}
 
 
-def run_stepper(start_kernel: KernelFactory, command_at_ms: list[int], window: int,
-                phase: int) -> tuple[list[tuple[int, float]], WindowedStepper]:
+def run_stepper(start_kernel: KernelFactory, command_at_ms: list[int], cycle: int,
+                wakes: tuple[int, ...]) -> tuple[list[tuple[int, float]], WindowedStepper]:
     """The integrator stepped each ms for 12 ms; a driver writes u = k at the given instants;
     returns what a subscriber sampled each ms and the stepper."""
     kernel = start_kernel(participants=3, until_ns=12 * MS)
@@ -61,7 +61,7 @@ def run_stepper(start_kernel: KernelFactory, command_at_ms: list[int], window: i
 
     def plant_node(node: Participant) -> None:
         steppers.append(WindowedStepper(node, ["u"], plant.advance, plant.sensors, MS,
-                                        window, phase))
+                                        cycle, wakes))
         steppers[0].start()
 
     def driver(node: Participant) -> None:
@@ -84,28 +84,32 @@ def run_stepper(start_kernel: KernelFactory, command_at_ms: list[int], window: i
     return seen, steppers[0]
 
 
-def test_a_window_of_four_samples_like_one_step_per_wake_with_a_quarter_of_the_wakes(
-    start_kernel: KernelFactory,
+@pytest.mark.parametrize(("wakes", "expected_wakes"), [((3,), 4), ((0, 3), 7)])
+def test_waking_at_chosen_steps_of_a_cycle_samples_like_one_wake_per_step(
+    start_kernel: KernelFactory, wakes: tuple[int, ...], expected_wakes: int,
 ) -> None:
     commands = [2, 6, 10]  # once per 4 ms, written at +2.06 ms: in effect from step 3 of 4
-    per_step, one = run_stepper(start_kernel, commands, window=1, phase=0)
-    windowed, four = run_stepper(start_kernel, commands, window=4, phase=3)
-    assert windowed == per_step
+    per_step, one = run_stepper(start_kernel, commands, cycle=1, wakes=(0,))
+    fewer, stepper = run_stepper(start_kernel, commands, cycle=4, wakes=wakes)
+    assert fewer == per_step
     assert [x for _, x in per_step[:12]] == [0, 0, 0, 0, 1, 2, 3, 4, 6, 8, 10, 12]
-    # every ms from 0 to the end (12 ms) against wakes at 0 (steps 0-2), 3, 7 and 11
-    assert one.wakes == 13 and four.wakes == 4
+    # every ms from 0 to the end (12 ms), against wakes at 0, 3, 7, 11 (and 4, 8 with step 0)
+    assert one.wakes == 13 and stepper.wakes == expected_wakes
 
 
 def test_an_input_that_changes_inside_a_computed_window_stops_the_plant_by_name(
     start_kernel: KernelFactory,
 ) -> None:
     with pytest.raises(LookaheadError, match=r"input u changed 1 time\(s\) up to 4\.060 ms"):
-        run_stepper(start_kernel, [2, 4], window=4, phase=3)
+        run_stepper(start_kernel, [2, 4], cycle=4, wakes=(3,))
 
 
-def test_a_phase_outside_the_window_is_a_config_error(start_kernel: KernelFactory) -> None:
+@pytest.mark.parametrize("wakes", [(4,), (), (1, 1), (-1,)])
+def test_wake_steps_outside_the_cycle_are_a_config_error(
+    start_kernel: KernelFactory, wakes: tuple[int, ...],
+) -> None:
     kernel = start_kernel(participants=1, until_ns=MS)
     with Participant("plant", kernel.socket_path) as node, pytest.raises(
-            ConfigError, match="phase must lie inside"):
-        WindowedStepper(node, [], lambda _: None, dict, MS, window=4, phase=4)
+            ConfigError, match="give distinct steps inside the cycle"):
+        WindowedStepper(node, [], lambda _: None, dict, MS, cycle=4, wakes=wakes)
     kernel.stop()

@@ -126,18 +126,25 @@ class PalexoPlant:
         np.savez(path, **{k: np.asarray(v[:rows]) for k, v in self.truth.items()})  # type: ignore[arg-type]
 
 
-def serve(node: Participant, plant: PalexoPlant, window: int = 1,
-          phase: int = 0) -> WindowedStepper:
+def serve(node: Participant, plant: PalexoPlant, cycle: int = 1,
+          wakes: Sequence[int] = (0,)) -> WindowedStepper:
     """Step ``plant`` every millisecond of bus time: the currents commanded at ``t`` drive it
     over ``[t, t + 1 ms)``; what its sensors show at ``t + 1 ms`` is published for that
-    instant. With ``window`` > 1 the steps of one control cycle are computed in one wake
-    (:mod:`firmware_emulators.plant.stepping`)."""
+    instant. With a ``cycle`` of several steps it wakes only at the ``wakes`` steps of each
+    cycle and computes the steps in between ahead (:mod:`firmware_emulators.plant.stepping`)."""
     stepper = WindowedStepper(
         node, [f"{motor}.current_cmd" for motor in MOTORS],
         lambda currents: plant.advance(STEP_NS / 1e9, currents), plant.sensors, STEP_NS,
-        window, phase)
+        cycle, wakes)
     stepper.start()
     return stepper
+
+
+def wake_steps(text: str) -> list[int]:
+    try:
+        return [int(part) for part in text.split(",")]
+    except ValueError:
+        raise ConfigError(f"--wake-at {text!r}: give step numbers, e.g. 0,3") from None
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -145,17 +152,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--motion", required=True, choices=sorted(BY_NAME))
     parser.add_argument("--load", type=float, default=0.0, help="kg on the back")
     parser.add_argument("--truth", type=Path, help="write the plant's truth here (.npz)")
-    parser.add_argument("--window", type=int, default=1, metavar="STEPS",
-                        help="steps computed per wake: the control cycle, in steps")
-    parser.add_argument("--phase", type=int, default=0, metavar="STEP",
-                        help="the step of the window at which new commands are in effect")
+    parser.add_argument("--cycle", type=int, default=1, metavar="STEPS",
+                        help="the control cycle in steps (1: woken every step)")
+    parser.add_argument("--wake-at", default="0", metavar="STEP[,STEP...]",
+                        help="the steps of each cycle the plant wakes at")
     parser.add_argument("--name", default="plant")
     parser.add_argument("--socket")
     args = parser.parse_args(argv)
     try:
         plant = PalexoPlant(args.motion, args.load)
         with Participant(args.name, args.socket) as node:
-            serve(node, plant, args.window, args.phase)
+            serve(node, plant, args.cycle, wake_steps(args.wake_at))
             node.run()
             end_s = node.now / 1e9
     except BenchError as exc:
