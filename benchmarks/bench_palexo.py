@@ -26,9 +26,11 @@ SETUPS = {
 }
 
 
-# (pinned to one CPU, plant windowed): the default, and the two choices it was measured against
+# (pinned to one CPU, plant woken twice a cycle): the default, each choice it was measured
+# against, and both undone (the network as it was before them)
 VARIANTS = {"default": (False, True), "pinned to one CPU": (True, True),
-            "plant woken every 1 ms step": (False, False)}
+            "plant woken every 1 ms step": (False, False),
+            "pinned, plant every step": (True, False)}
 
 
 def main() -> None:
