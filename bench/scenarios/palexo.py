@@ -119,8 +119,8 @@ FRICTION_LIMITS = {"none": (90.0, 160.0), "constant": (40.0, 90.0), "identified"
 
 def friction(workdir: Path, compensation: str = "identified", duration_s: float = 6.0,
              seed: int = 1, clock: str = "virtual", progress: bool = False,
-          variant: dict[str, Any] | None = None, record: RecordSpec | None = None,
-          socket: Path | None = None) -> Verdict:
+             variant: dict[str, Any] | None = None, record: RecordSpec | None = None,
+             socket: Path | None = None) -> Verdict:
     """Friction compensation on the rig: the peak SEM force the hand needs at 0.2 m/s."""
     run, session = _network(Setup("friction", "friction_test", "pid", compensation,
                          duration_s=duration_s, seed=seed, clock=clock),
