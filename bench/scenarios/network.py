@@ -56,7 +56,7 @@ class Setup:
     clock: str = "virtual"
     master_extra_cycles: int = 0  # a firmware variant: extra cycles per control ISR
     node_params: tuple[tuple[str, str, str], ...] = ()  # (node, key, value): faults, variants
-    plant_windowed: bool = True  # one plant wake per control cycle (False: one per step)
+    plant_windowed: bool = True  # the plant woken at PLANT_WAKES of each cycle (False: every step)
 
 
 @dataclass

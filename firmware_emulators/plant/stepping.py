@@ -67,7 +67,7 @@ class WindowedStepper:
                 continue
             if fresh > 1 or signal.updated_ns <= self._last_step_ns:
                 raise LookaheadError(
-                    f"plant: input {signal.name} changed {fresh} time(s) up to "
+                    f"input {signal.name} changed {fresh} time(s) up to "
                     f"{signal.updated_ns / 1e6:.3f} ms, inside the window the plant had already "
                     f"computed (steps up to {self._last_step_ns / 1e6:.3f} ms on the inputs held "
                     f"before): its inputs may change only just before the steps it wakes at "
