@@ -46,7 +46,7 @@ class WindowedStepper:
         self._held: dict[str, float] = {}
         self._seen = [0] * len(self.inputs)
         self._last_step_ns = -1  # the last step instant computed on held inputs
-        self.wakes = 0
+        self.wake_count = 0
 
     def start(self) -> None:
         """Publish the initial state and schedule the first window at bus time 0."""
@@ -74,7 +74,7 @@ class WindowedStepper:
                     f"({self.wake_offsets} of every {self.cycle}); run it woken every step")
 
     def _wake(self) -> None:
-        self.wakes += 1
+        self.wake_count += 1
         self._check_inputs()
         now, step = self.node.now, self.step_ns
         offset = now // step % self.cycle

@@ -94,7 +94,7 @@ def test_waking_at_chosen_steps_of_a_cycle_samples_like_one_wake_per_step(
     assert fewer == per_step
     assert [x for _, x in per_step[:12]] == [0, 0, 0, 0, 1, 2, 3, 4, 6, 8, 10, 12]
     # every ms from 0 to the end (12 ms), against wakes at 0, 3, 7, 11 (and 4, 8 with step 0)
-    assert one.wakes == 13 and stepper.wakes == expected_wakes
+    assert one.wake_count == 13 and stepper.wake_count == expected_wakes
 
 
 def test_an_input_that_changes_inside_a_computed_window_stops_the_plant_by_name(
