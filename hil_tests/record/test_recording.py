@@ -92,18 +92,23 @@ def start_run(rrd: Path) -> subprocess.Popen[bytes]:
         start_new_session=True)
 
 
-def wait_for_data(rrd: Path, proc: subprocess.Popen[bytes], bus_s: float) -> float:
-    """Poll the growing file until it holds ``bus_s`` of bus time; that time."""
+SEM_FRONT = "/can/palexo.left/Info_InfoL/SemForceFront"
+
+
+def wait_for_data(rrd: Path, proc: subprocess.Popen[bytes], bus_s: float,
+                  rows: int = 0) -> tuple[float, int]:
+    """Poll the growing file until it holds ``bus_s`` of bus time and ``rows`` rows of
+    ``SEM_FRONT`` (entities reach the disk in chunks of their own, not in step); both."""
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline:
         assert proc.poll() is None, "the run ended before it was stopped"
         if rrd.exists() and rrd.stat().st_size > 100_000:
             try:
-                reached = last_bus_time_s(rrd)
-            except (ValueError, OSError):  # caught between two writes: read again
-                reached = 0.0
-            if reached >= bus_s:
-                return reached
+                reached, have = last_bus_time_s(rrd), rows_per_entity(rrd)[SEM_FRONT]
+            except (ValueError, OSError, RuntimeError):  # caught mid-write: read again
+                reached, have = 0.0, 0
+            if reached >= bus_s and have >= rows:
+                return reached, have
         time.sleep(0.3)
     raise AssertionError("the recording did not grow")
 
@@ -112,13 +117,13 @@ def test_a_killed_run_leaves_a_readable_recording(tmp_path: Path) -> None:
     rrd = tmp_path / "killed.rrd"
     proc = start_run(rrd)
     try:
-        seen = wait_for_data(rrd, proc, 1.0)
+        seen, seen_rows = wait_for_data(rrd, proc, 1.0, rows=249)  # 1 s of a 250 Hz frame
     finally:
         os.killpg(proc.pid, signal.SIGKILL)  # the run and every process it started
         proc.wait(timeout=30)
-    assert last_bus_time_s(rrd) >= seen  # everything flushed before the kill is there
-    rows = rows_per_entity(rrd)
-    assert rows["/can/palexo.left/Info_InfoL/SemForceFront"] >= 250 * 1.0 - 1
+    # everything on disk before the kill is still there and readable
+    assert last_bus_time_s(rrd) >= seen
+    assert rows_per_entity(rrd)[SEM_FRONT] >= seen_rows >= 249
 
 
 def test_a_terminated_run_closes_its_recording(tmp_path: Path) -> None:
@@ -196,7 +201,7 @@ def test_connect_streams_to_a_running_viewer(tmp_path: Path) -> None:
         deadline = time.monotonic() + 30
         remote: Counter[str] = Counter()
         while time.monotonic() < deadline:  # the server writes what it received as it goes
-            with contextlib.suppress(ValueError, OSError):  # caught mid-write: read again
+            with contextlib.suppress(ValueError, OSError, RuntimeError):  # read mid-write: again
                 remote = rows_per_entity(received)
             if {k: remote[k] for k in signals} == signals:
                 break
