@@ -4,8 +4,10 @@ process count without the firmware, the plant and the second line).
 
     python benchmarks/bench_palexo.py --duration 6 --repeat 3
 
-Two factors per scenario: from bus time's start (the network running), and including the 19
-processes' start-up, which is how the demo's factor counts (the ratio uses that one).
+Two factors per scenario: while bus time runs (the kernel's own wall clock, from the start of
+bus time to the end time: start-up and ending excluded), and for the whole run, the 19
+processes' start-up and ending included, which is how the demo's factor counts (the ratio uses
+that one).
 """
 
 from __future__ import annotations

@@ -66,12 +66,23 @@ class Run:
     truth: dict[str, np.ndarray]
     boards: dict[str, dict[str, Any]]
     kernel: dict[str, Any]
-    wall_s: float  # from bus time's start to the run's end
+    wall_s: float  # from bus time's start until every process has ended
     startup_s: float  # starting the 19 processes until bus time starts
 
     @property
+    def running_s(self) -> float:
+        """Wall time while bus time ran: the kernel's own clock, from start to end time."""
+        return float(self.kernel.get("wall_time_s", self.wall_s))
+
+    @property
+    def ending_s(self) -> float:
+        """Wall time from the end of bus time until every process had ended (reports, logs)."""
+        return max(0.0, self.wall_s - self.running_s)
+
+    @property
     def realtime_factor(self) -> float:
-        return self.setup.duration_s / self.wall_s if self.wall_s > 0 else float("inf")
+        """Bus time over wall time while it ran (start-up and ending excluded)."""
+        return self.setup.duration_s / self.running_s if self.running_s > 0 else float("inf")
 
 
 def board_args(name: str, board: str, firmware: str, can: list[str], node_id: int,

@@ -85,7 +85,13 @@ def _verdict(name: str, options: dict[str, object], run: Run,
     verdict.report = timing_report(frames, run.boards, run.kernel, run.setup.duration_s)
     add_timing(verdict, frames, verdict.report, run.boards, run.kernel)
     verdict.add("real-time factor", run.realtime_factor, "x",
-                note=f"bus time over wall time once running; start-up {run.startup_s:.1f} s")
+                note=f"bus time over wall time while it ran; start-up {run.startup_s:.1f} s, "
+                     f"ending {run.ending_s:.1f} s")
+    lag = run.kernel.get("delivery_lag_us")
+    if run.setup.clock == "realtime" and lag and lag.get("frames"):
+        verdict.add("delivery lag behind the wall clock (p99)", lag["p99"] / 1000, "ms",
+                    note=f"p50 {lag['p50'] / 1000:.2f} ms, max {lag['max'] / 1000:.2f} ms, "
+                         f"{lag['frames']:.0f} frames")
     return verdict, decoded
 
 
