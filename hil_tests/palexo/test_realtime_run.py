@@ -1,0 +1,40 @@
+"""A PALExo run paced by the wall clock: the same bus traffic as in virtual time (every instant
+is still completed in order), bus time never ahead of the wall clock, and the delivery lag
+reported (statistical bounds only: the machine is shared)."""
+
+from __future__ import annotations
+
+import filecmp
+from pathlib import Path
+
+import pytest
+
+from bench.scenarios import palexo
+from bench.scenarios.network import Setup, run_network
+
+
+@pytest.mark.realtime
+def test_a_realtime_run_logs_the_same_frames_as_the_virtual_run(tmp_path: Path) -> None:
+    runs = {}
+    for clock in ("virtual", "realtime"):
+        workdir = tmp_path / clock
+        workdir.mkdir()
+        runs[clock] = run_network(Setup("swing", "swing_following", duration_s=1.0,
+                                        clock=clock), workdir)
+    assert filecmp.cmp(runs["virtual"].log_path, runs["realtime"].log_path, shallow=False)
+    paced = runs["realtime"]
+    assert paced.kernel["clock"] == "realtime"
+    # paced by the wall clock: never faster than it, and (on a loaded box) not far behind
+    assert 0.5 < paced.realtime_factor <= 1.01, paced.realtime_factor
+    lag = paced.kernel["delivery_lag_us"]
+    assert lag["frames"] > 1000 and 0 <= lag["p50"] <= lag["p99"] <= lag["max"]
+
+
+@pytest.mark.realtime
+def test_a_realtime_verdict_reports_the_delivery_lag(tmp_path: Path) -> None:
+    verdict = palexo.friction(tmp_path, duration_s=2.0, clock="realtime")  # 1 s settles
+    lag = next(m for m in verdict.measurements if m.name.startswith("delivery lag"))
+    assert lag.unit == "ms" and lag.value >= 0
+    (tmp_path / "virtual").mkdir()
+    virtual = palexo.friction(tmp_path / "virtual", duration_s=2.0)
+    assert not any(m.name.startswith("delivery lag") for m in virtual.measurements)
