@@ -9,6 +9,7 @@ checksum byte, so a frame replayed on another ID fails the check.
 
 from __future__ import annotations
 
+from functools import cache
 from typing import Any
 
 ALIVE = "AliveCounter"
@@ -46,17 +47,10 @@ def checksum_byte(message: Any) -> int | None:
     return None
 
 
-_LAYOUTS: dict[int, tuple[Any, bool, int | None]] = {}
-
-
+@cache  # cantools messages hash by identity; firmware protects and checks frames every cycle
 def _layout(message: Any) -> tuple[bool, int | None]:
-    """(has an alive counter, checksum byte) of ``message``, looked up once per message:
-    firmware protects and checks frames every cycle."""
-    entry = _LAYOUTS.get(id(message))
-    if entry is None or entry[0] is not message:
-        entry = (message, any(s.name == ALIVE for s in message.signals), checksum_byte(message))
-        _LAYOUTS[id(message)] = entry
-    return entry[1], entry[2]
+    """(has an alive counter, checksum byte) of ``message``."""
+    return any(s.name == ALIVE for s in message.signals), checksum_byte(message)
 
 
 def frame_checksum(can_id: int, payload: bytes, index: int) -> int:

@@ -72,7 +72,7 @@ class Run:
     @property
     def running_s(self) -> float:
         """Wall time while bus time ran: the kernel's own clock, from start to end time."""
-        return float(self.kernel.get("wall_time_s", self.wall_s))
+        return float(self.kernel["wall_time_s"])
 
     @property
     def ending_s(self) -> float:
