@@ -7,9 +7,11 @@ from typing import Any
 from rich.console import Console
 from rich.table import Table
 
+from bench.console import console as make_console
+
 
 def print_summary(report: dict[str, Any], console: Console | None = None) -> None:
-    console = console or Console()
+    console = console or make_console()
     table = Table(title=f"bus time {report['bus_time_s']:.6f} s ({report['clock']} clock, "
                   f"{report['realtime_factor']:.1f}x real time)")
     for column in ("line", "bitrate", "frames", "load", "peak 100 ms", "senders"):

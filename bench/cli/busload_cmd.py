@@ -6,20 +6,22 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from rich.console import Console
 from rich.table import Table
 
 from bench.cli.emulate_cmd import pairs
+from bench.console import console
 from bench.errors import ConfigError
-from bench.timing.busload import bus_load
+from bench.timing.busload import BusLoad, bus_load
 
 
 def add_parser(commands: Any) -> None:
     parser = commands.add_parser(
         "busload", help="static bus load and worst-case response times (Davis et al. 2007)",
     )
-    parser.add_argument("dbc", type=Path)
-    parser.add_argument("--bitrate", type=int, default=1_000_000)
+    parser.add_argument("dbc", type=Path, nargs="+",
+                        help="one or more DBC files (one line each, one table each)")
+    parser.add_argument("--bitrate", type=int, default=1_000_000,
+                        help="the lines' bitrate in bit/s (default 1000000)")
     parser.add_argument("--jitter", action="append", default=[], metavar="MSG=US",
                         help="queuing jitter of a message in microseconds")
     parser.set_defaults(run=run)
@@ -32,8 +34,23 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--jitter MSG=US takes a number of microseconds") from None
     if not 5_000 <= args.bitrate <= 1_000_000:
         raise ConfigError("--bitrate must be within classic CAN's 5000..1000000 bit/s")
-    result = bus_load(args.dbc, args.bitrate, jitter)
-    table = Table(title=f"{args.dbc.name} at {args.bitrate} bit/s: worst-case load "
+    results = [bus_load(path, args.bitrate, jitter, check_jitter=len(args.dbc) == 1)
+               for path in args.dbc]
+    known = {r.name for result in results for r in result.results} | {
+        name for result in results for name in result.event_messages}
+    unknown = sorted(set(jitter) - known)
+    if unknown:
+        raise ConfigError(f"--jitter for unknown messages: {', '.join(unknown)}")
+    out = console()
+    misses = 0
+    for result in results:
+        print_result(out, result)
+        misses += len(result.misses)
+    return 1 if misses else 0
+
+
+def print_result(out: Any, result: BusLoad) -> None:
+    table = Table(title=f"{result.dbc.name} at {result.bitrate} bit/s: worst-case load "
                   f"{100 * result.load:.1f} %")
     for column in ("message", "ID", "DLC", "period ms", "bits", "C us", "load %", "R us",
                    "slack us", ""):
@@ -46,13 +63,13 @@ def run(args: argparse.Namespace) -> int:
             "-" if r.slack_ns is None else f"{r.slack_ns / 1000:.0f}",
             "MISS" if r.misses_deadline else "ok",
         )
-    console = Console()
-    console.print(table)
+    out.print(table)
+    if not result.results:
+        out.print(f"warning: no message of {result.dbc} has a GenMsgCycleTime: there is no "
+                  "cyclic traffic to analyse, so the load is 0 %")
     if result.event_messages:
-        console.print(f"not analysed (no GenMsgCycleTime): {', '.join(result.event_messages)}")
+        out.print(f"not analysed (no GenMsgCycleTime): {', '.join(result.event_messages)}")
     misses = result.misses
     if misses:
-        console.print(f"{len(misses)} message(s) can miss their deadline: "
-                      f"{', '.join(r.name for r in misses)}")
-        return 1
-    return 0
+        out.print(f"{len(misses)} message(s) can miss their deadline: "
+                  f"{', '.join(r.name for r in misses)}")

@@ -6,10 +6,9 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from rich.console import Console
-
 from bench.bus.config import CLOCKS
 from bench.bus.summary import print_summary
+from bench.console import console
 from bench.demo import run_demo
 from bench.errors import ConfigError
 
@@ -33,12 +32,12 @@ def add_parser(commands: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     if not 1 <= args.nodes <= 64 or args.duration <= 0:
         raise ConfigError("--nodes takes 1..64 and --duration a positive number of seconds")
-    console = Console()
-    console.print(f"demo: {args.nodes} node processes, 2 frames each at 250 Hz, "
+    out = console()
+    out.print(f"demo: {args.nodes} node processes, 2 frames each at 250 Hz, "
                   f"{args.duration:g} s of bus time, {args.clock} clock, seed {args.seed}")
     result = run_demo(args.nodes, args.duration, args.seed, args.clock, args.log, args.aligned)
-    print_summary(result.report, console)
+    print_summary(result.report, out)
     failed = [code for code in result.node_exit_codes if code != 0]
-    console.print(f"wall time {result.wall_s:.2f} s including process start-up; "
+    out.print(f"wall time {result.wall_s:.2f} s including process start-up; "
                   f"{len(result.node_exit_codes) - len(failed)}/{args.nodes} nodes ended cleanly")
     return 1 if failed or result.report["departures"] else 0

@@ -21,9 +21,9 @@ def add_parser(commands: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from rich.console import Console
     from rich.table import Table
 
+    from bench.console import console
     from bench.friction.identify import identify, read_csv
     from firmware_emulators.firmware.palexo.control import PAPER_FRICTION
 
@@ -45,5 +45,5 @@ def run(args: argparse.Namespace) -> int:
     table.add_row("J = 1/2 sum e^2", *(f"{fit.objective:.4g}" for fit in fits), "298.666")
     table.add_row("rms error", *(f"{fit.rms_error:.4g}" for fit in fits), "")
     table.add_row("run time (s)", *(f"{fit.seconds:.3f}" for fit in fits), "")
-    Console().print(table)
+    console().print(table)
     return 0

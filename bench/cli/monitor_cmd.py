@@ -9,44 +9,28 @@ import argparse
 import json
 import signal
 import time
-from pathlib import Path
 from types import FrameType
 from typing import Any
 
+from bench.cli.dbc_args import HELP, DbcMap
 from bench.errors import ConfigError
 
 
 def add_parser(commands: Any) -> None:
     parser = commands.add_parser("monitor", help="live table of the traffic on one or more lines")
-    parser.add_argument("--dbc", action="append", required=True, metavar="[CHANNEL=]FILE",
-                        help="the DBC of a channel, or of every channel without CHANNEL=")
+    parser.add_argument("--dbc", action="append", required=True,
+                        metavar="[CHANNEL[:NAME]=]FILE", help=HELP)
     parser.add_argument("--interface", default="simcan", help="python-can interface")
+    parser.add_argument("--socket", help="on simcan: the kernel's socket (default: "
+                        "$HIL_BENCH_SOCKET, else the per-user default)")
     parser.add_argument("--channel", action="append", required=True,
                         help="a line or channel to watch (repeat for more)")
     parser.add_argument("--snapshot", type=float, metavar="SECONDS",
                         help="watch this long, print once and exit (no live display)")
-    parser.add_argument("--format", choices=("table", "json"), default="table")
+    parser.add_argument("--format", choices=("table", "json"), default="table",
+                        help="with --snapshot: a table or JSON")
     parser.add_argument("--refresh", type=float, default=4.0, help="live updates per second")
     parser.set_defaults(run=run)
-
-
-def databases(items: list[str], channels: list[str]) -> dict[str, Any]:
-    from bench.host.dbc import load_dbc
-
-    given: dict[str, Path] = {}
-    for item in items:
-        channel, sep, name = item.rpartition("=")
-        given[channel if sep else "*"] = Path(name)
-    unknown = sorted(set(given) - set(channels) - {"*"})
-    if unknown:
-        raise ConfigError(f"--dbc for {', '.join(unknown)}, which no --channel names")
-    out = {}
-    for channel in channels:
-        dbc = given.get(channel, given.get("*"))
-        if dbc is None:
-            raise ConfigError(f"no --dbc for channel {channel} (give {channel}=FILE)")
-        out[channel] = load_dbc(dbc)
-    return out
 
 
 def run(args: argparse.Namespace) -> int:
@@ -59,8 +43,13 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--snapshot must be a positive number of seconds")
     if args.refresh <= 0:
         raise ConfigError("--refresh must be positive")
-    monitor = BusMonitor(databases(args.dbc, args.channel))
+    described = DbcMap.parse(args.dbc).require(args.channel)
+    monitor = BusMonitor({channel: item.db for channel, item in described.items()})
+    if args.socket and args.interface != "simcan":
+        raise ConfigError("--socket is the simcan kernel's; other interfaces take --channel")
     extra: dict[str, Any] = {"quiet_end": True} if args.interface == "simcan" else {}
+    if args.socket:
+        extra["socket"] = args.socket
     buses = []
     try:
         for channel in args.channel:
@@ -81,8 +70,9 @@ def run(args: argparse.Namespace) -> int:
 
 
 def watch(monitor: Any, render: Any, args: argparse.Namespace) -> None:
-    from rich.console import Console
     from rich.live import Live
+
+    from bench.console import console
 
     stopping: list[int] = []
 
@@ -99,7 +89,7 @@ def watch(monitor: Any, render: Any, args: argparse.Namespace) -> None:
         if args.format == "json":
             print(json.dumps(snapshot, indent=1, default=str))
         else:
-            Console().print(render(snapshot))
+            console().print(render(snapshot))
         return
     with Live(render(monitor.snapshot()), refresh_per_second=args.refresh,
               screen=False) as live:

@@ -69,8 +69,9 @@ def copy_log(source: Path, target: Path) -> None:
 
 
 def print_verdict(verdict: Any) -> None:
-    from rich.console import Console
     from rich.table import Table
+
+    from bench.console import console
 
     options = " ".join(f"--{k} {v}" for k, v in verdict.options.items())
     table = Table(title=f"{verdict.scenario} {options}".strip())
@@ -79,9 +80,9 @@ def print_verdict(verdict: Any) -> None:
     for m in verdict.measurements:
         table.add_row(m.name + (f" ({m.note})" if m.note else ""), f"{m.value:.4g}", m.unit,
                       m.limits, "[green]pass[/]" if m.passed else "[red bold]FAIL[/]")
-    console = Console()
-    console.print(table)
-    console.print(f"{verdict.scenario}: {'PASS' if verdict.passed else 'FAIL'} "
+    out = console()
+    out.print(table)
+    out.print(f"{verdict.scenario}: {'PASS' if verdict.passed else 'FAIL'} "
                   f"({verdict.bus_s:g} s of bus time in {verdict.wall_s:.1f} s)")
 
 

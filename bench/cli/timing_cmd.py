@@ -3,8 +3,8 @@
 The same report a scenario run writes (``bench.timing.report``), minus what a log cannot hold:
 response times (a log has no queueing instants) and the boards' CPU load. Channels are the
 log's: a BLF or ASC of a scenario run has channel 0 for ``palexo.left`` and 1 for
-``palexo.right``; a DBC given without ``CHANNEL=`` applies to the frames of every other
-channel, and a single DBC to every frame (formats without channels: csv).
+``palexo.right``; ``bench.cli.dbc_args`` says which DBC describes which channel (a channel no
+DBC describes is left out, and said so on stderr).
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+from bench.cli.dbc_args import HELP
 from bench.errors import ConfigError
 
 
@@ -21,9 +22,7 @@ def add_parser(commands: Any) -> None:
     parser = commands.add_parser("timing", help="timing report (JSON) of a bus log")
     parser.add_argument("log", type=Path, help="any log python-can reads")
     parser.add_argument("--dbc", action="append", required=True,
-                        metavar="[CHANNEL[:NAME]=]FILE",
-                        help="the DBC of a channel; NAME is the line's name in the report "
-                             "(0:palexo.left=dbc/palexo_left.dbc), else the channel")
+                        metavar="[CHANNEL[:NAME]=]FILE", help=HELP)
     parser.add_argument("--chain", action="append", default=[], metavar="CAUSE->EFFECT",
                         help="a latency chain: from each CAUSE frame to the next EFFECT frame")
     parser.add_argument("--bitrate", type=int, default=1_000_000)
@@ -43,29 +42,33 @@ def add_parser(commands: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     import can
 
-    from bench.host.dbc import load_dbc
+    from bench.cli.dbc_args import DbcMap, channel_key, report_undescribed
+    from bench.cli.paths import input_file
     from bench.timing.report import SCHEMA, chain_report, line_report, message_stamps
 
+    dbc_map = DbcMap.parse(args.dbc)
+    input_file(args.log, "log file")
+    frames: dict[str, list[can.Message]] = {}  # per line label
     dbcs: dict[str, Any] = {}
-    names: dict[str, str] = {}
-    for item in args.dbc:
-        key, sep, path = item.rpartition("=")
-        channel, _, name = key.partition(":")
-        channel = channel if sep else "*"
-        dbcs[channel] = load_dbc(Path(path))
-        names[channel] = name or channel
-    if not args.log.is_file():
-        raise ConfigError(f"no log file {args.log}")
-    frames: dict[str, list[can.Message]] = {key: [] for key in dbcs}
+    channels: dict[str, str] = {}  # label -> the channel it came from
+    undescribed: dict[str, int] = {}
     try:
         with can.LogReader(str(args.log)) as reader:
             for msg in reader:
-                key = (next(iter(dbcs)) if len(dbcs) == 1  # one DBC: every frame is its line's
-                       else str(msg.channel) if str(msg.channel) in dbcs else "*")
-                if key in frames:
-                    frames[key].append(msg)
+                channel = channel_key(msg.channel)
+                item = dbc_map.lookup(channel)
+                if item is None:
+                    undescribed[channel] = undescribed.get(channel, 0) + 1
+                    continue
+                label = item.label(channel)
+                if channels.setdefault(label, channel) != channel:
+                    raise ConfigError(f"channels {channels[label]} and {channel} are both "
+                                      f"called {label}: give each its own NAME")
+                dbcs[label] = item.db
+                frames.setdefault(label, []).append(msg)
     except (ValueError, OSError) as exc:
         raise ConfigError(f"cannot read {args.log}: {exc}") from None
+    report_undescribed(undescribed, "timing")
     stamps = [m.timestamp for msgs in frames.values() for m in msgs]
     if not stamps:
         raise ConfigError(f"{args.log}: no frames on the channels given with --dbc")
@@ -85,8 +88,8 @@ def run(args: argparse.Namespace) -> int:
         chains.append((where[cause], cause, where[effect], effect))
     report = {
         "schema": SCHEMA, "window_s": [args.start, end],
-        "lines": {names[key]: line_report(frames[key], db, args.bitrate, args.start, end)
-                  for key, db in dbcs.items()},
+        "lines": {label: line_report(frames[label], db, args.bitrate, args.start, end)
+                  for label, db in sorted(dbcs.items())},
         "chains": chain_report(message_stamps(frames, dbcs), chains, args.start),
     }
     text = json.dumps(report, indent=1, sort_keys=True)

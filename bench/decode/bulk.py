@@ -128,6 +128,11 @@ class FrameArrays:
             np.array([m.timestamp for m in frames], dtype=np.float64),
             np.frombuffer(blob, dtype=np.uint8).reshape(-1, 8))
 
+    def take(self, rows: np.ndarray) -> FrameArrays:
+        """The frames at ``rows`` (positions into these arrays), in that order."""
+        return FrameArrays(self.keys[rows], self.lengths[rows], self.special[rows],
+                           self.stamps[rows], self.payloads[rows])
+
 
 def decode_arrays(db: Any, arrays: FrameArrays) -> tuple[dict[str, DecodedFrames], np.ndarray]:
     """Every known message of ``arrays`` decoded in bulk (each block's ``index`` says which

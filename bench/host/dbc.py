@@ -1,8 +1,16 @@
-"""Loading the networks' DBC files: strict, with one clear error for a missing or malformed
-file (cantools' own message kept)."""
+"""Loading the networks' DBC files: strict, with one clear error for a missing, unreadable,
+malformed, empty or truncated file (cantools' own message kept).
+
+cantools parses a DBC cut short without complaint: the statements before the cut load, an
+unfinished signal line is dropped, and the attributes at the end (``GenMsgCycleTime``) are
+lost, so a truncated file would analyse as a network with no cyclic traffic. The text is
+therefore checked against what was parsed: as many messages and signals as the file declares,
+and a last statement that is complete.
+"""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -10,14 +18,50 @@ import cantools
 
 from bench.errors import ConfigError
 
+_MESSAGE = re.compile(r"^BO_ \d+ ", re.MULTILINE)
+_SIGNAL = re.compile(r"^[ \t]+SG_ ", re.MULTILINE)
+# a complete BO_ or SG_ line (the only statements that do not end with ';')
+_COMPLETE_DEFINITION = re.compile(
+    r"^(BO_ \d+ \w+ ?: ?\d+ \w+"
+    r"|[ \t]+SG_ \w+ (?:M |m\d+M? )?: ?\d+\|\d+@[01][+-] \([^)]*\) \[[^]]*\] \"[^\"]*\" .+)$")
+
+
+def read_text(path: Path, what: str) -> str:
+    """The text of a file the user named, or one clear error saying what is wrong with it."""
+    if not path.exists():
+        raise ConfigError(f"no {what} at {path}")
+    if path.is_dir():
+        raise ConfigError(f"{path} is a directory, not a {what}")
+    try:
+        return path.read_text(encoding="cp1252")  # DBC's customary encoding; ASCII is a subset
+    except OSError as exc:
+        raise ConfigError(f"cannot read {path}: {exc.strerror or exc}") from None
+
 
 def load_dbc(path: Path) -> Any:
+    text = read_text(path, "DBC file")
+    if not text.strip():
+        raise ConfigError(f"{path} is empty, not a DBC file")
     try:
-        db = cantools.database.load_file(str(path), strict=True)
-    except FileNotFoundError:
-        raise ConfigError(f"no DBC file at {path}") from None
+        db = cantools.database.load_string(text, database_format="dbc", strict=True)
     except (cantools.database.errors.Error, UnicodeDecodeError, ValueError) as exc:
         raise ConfigError(f"{path} is not a valid DBC file: {exc}") from exc
     if not isinstance(db, cantools.database.can.Database):
         raise ConfigError(f"{path} is not a CAN database")
+    check_complete(path, text, db)
     return db
+
+
+def check_complete(path: Path, text: str, db: Any) -> None:
+    """Raise if ``db`` holds less than ``text`` declares (see the module docstring)."""
+    if not db.messages:
+        raise ConfigError(f"{path} defines no messages (BO_): not a usable DBC file")
+    declared = len(_MESSAGE.findall(text)), len(_SIGNAL.findall(text))
+    parsed = len(db.messages), sum(len(m.signals) for m in db.messages)
+    if parsed != declared:
+        raise ConfigError(f"{path} parses only partly: {parsed[0]} of {declared[0]} messages "
+                          f"and {parsed[1]} of {declared[1]} signals (is it truncated?)")
+    last = next(line for line in reversed(text.splitlines()) if line.strip())
+    if not (last.rstrip().endswith(";") or _COMPLETE_DEFINITION.match(last.rstrip())):
+        raise ConfigError(f"{path} ends in the middle of a statement ({last.strip()[:40]!r}): "
+                          "is it truncated?")

@@ -35,13 +35,14 @@ class BusLoad:
 
 
 def bus_load(path: Path, bitrate: int = 1_000_000,
-             jitter_us: dict[str, float] | None = None) -> BusLoad:
-    """The analysis of ``path``'s cyclic messages at ``bitrate`` (see module docstring)."""
+             jitter_us: dict[str, float] | None = None, check_jitter: bool = True) -> BusLoad:
+    """The analysis of ``path``'s cyclic messages at ``bitrate`` (see module docstring);
+    ``check_jitter``: a jitter for a message ``path`` does not define is an error."""
     db = load_dbc(path)
     jitter_us = dict(jitter_us or {})
     names = {m.name for m in db.messages}
     unknown = sorted(set(jitter_us) - names)
-    if unknown:
+    if unknown and check_jitter:
         raise ConfigError(f"--jitter for unknown messages: {', '.join(unknown)}")
     timings: list[MessageTiming] = []
     events: list[MessageTiming] = []

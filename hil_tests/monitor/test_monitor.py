@@ -84,7 +84,12 @@ def test_monitor_command_snapshot_on_a_live_kernel(start_kernel: KernelFactory,
 
 
 def test_monitor_command_errors(tmp_path: Path) -> None:
-    out = subprocess.run([sys.executable, "-m", "bench", "monitor", "--dbc", "a=x.dbc",
+    dbc = Path(__file__).resolve().parents[2] / "dbc" / "palexo_left.dbc"
+    out = subprocess.run([sys.executable, "-m", "bench", "monitor", "--dbc", f"a={dbc}",
                           "--channel", "palexo.left", "--snapshot", "1"],
                          capture_output=True, text=True, timeout=60)
     assert out.returncode == 2 and "no --channel names" in out.stderr
+    out = subprocess.run([sys.executable, "-m", "bench", "monitor", "--dbc", "a=x.dbc",
+                          "--channel", "a", "--snapshot", "1"],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and out.stderr == "hil-bench monitor: error: no DBC file at x.dbc\n"

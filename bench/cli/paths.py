@@ -1,0 +1,31 @@
+"""Paths a user gives on the command line, checked before any work starts: a file to read
+must be a readable, non-empty regular file; a file to write must have a directory to go in and
+must not be a directory itself. One clear line each (a ``ConfigError``), never a traceback."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from bench.errors import ConfigError
+
+
+def input_file(path: Path, what: str, option: str = "") -> Path:
+    where = f"{option} {path}" if option else str(path)
+    if not path.exists():
+        raise ConfigError(f"no {what} at {path}")
+    if path.is_dir():
+        raise ConfigError(f"{where} is a directory, not a {what}")
+    if not os.access(path, os.R_OK):
+        raise ConfigError(f"{where}: no permission to read it")
+    if path.stat().st_size == 0:
+        raise ConfigError(f"{where} is empty, not a {what}")
+    return path
+
+
+def output_file(path: Path, option: str) -> Path:
+    if path.is_dir():
+        raise ConfigError(f"{option} {path} is a directory; give a file name")
+    if not path.parent.is_dir():
+        raise ConfigError(f"{option} {path}: no directory {path.parent}")
+    return path
