@@ -12,6 +12,7 @@ from bench.bus.kernel_main import serve
 from bench.bus.paths import resolve_socket_path
 from bench.bus.summary import print_summary
 from bench.errors import ConfigError
+from bench.user_files import output_file, output_log
 
 
 def add_parser(commands: Any) -> None:
@@ -29,7 +30,9 @@ def add_parser(commands: Any) -> None:
         "--serial", action="append", default=[], metavar="NAME[:BAUD]",
         help="a serial link (UART, 8N1), e.g. gui:115200 (repeat for more)",
     )
-    parser.add_argument("--clock", choices=CLOCKS, default="virtual")
+    parser.add_argument("--clock", choices=CLOCKS, default="virtual",
+                        help="virtual: as fast as the participants allow, deterministic; "
+                             "realtime: paced to the wall clock")
     parser.add_argument("--socket", type=Path, help="socket path (default: $HIL_BENCH_SOCKET "
                         "or the per-user default)")
     parser.add_argument("--participants", type=int, default=0, metavar="N",
@@ -38,7 +41,8 @@ def add_parser(commands: Any) -> None:
                         help="end the run at this bus time")
     parser.add_argument("--watchdog", type=float, default=10.0, metavar="SECONDS",
                         help="wall time a woken participant may take before it is removed")
-    parser.add_argument("--tx-queue", type=int, default=64, metavar="FRAMES")
+    parser.add_argument("--tx-queue", type=int, default=64, metavar="FRAMES",
+                        help="transmit queue slots per participant and line (default 64)")
     parser.add_argument("--log", type=Path, help="bus log of all lines (.log, .asc, .blf, ...)")
     parser.add_argument("--stats", type=Path, help="write the end-of-run report as JSON")
     parser.set_defaults(run=run)
@@ -47,6 +51,10 @@ def add_parser(commands: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.until is not None and args.until < 0:
         raise ConfigError("--until must not be negative")
+    if args.log is not None:
+        output_log(args.log, "--log")
+    if args.stats is not None:
+        output_file(args.stats, "--stats")
     config = KernelConfig(
         lines=[LineSpec.parse(text) for text in args.line],
         clock=args.clock,

@@ -5,8 +5,8 @@ A DBC given with ``CHANNEL=`` describes that channel only; one given without des
 channel not named elsewhere, each on its own (a two-line log is never folded into one line).
 A frame on a channel that no DBC describes is not decoded, and the command says how many
 there were. A log whose format keeps no channels (CSV) has one channel, so a single DBC
-describes it whatever channel it names. Channels are compared as text: a BLF or ASC numbers its channels (``0``, ``1``),
-a kernel line has its name, and a format without channels (CSV) has the empty channel.
+describes it whatever channel it names. Channels are compared as text: a BLF or ASC numbers
+its channels (``0``, ``1``), a kernel line has its name.
 """
 
 from __future__ import annotations

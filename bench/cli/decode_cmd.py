@@ -18,8 +18,8 @@ import numpy as np
 from cantools.database.errors import DecodeError
 
 from bench.cli.dbc_args import HELP, DbcMap, channel_key, report_undescribed
-from bench.cli.paths import input_file
 from bench.decode.bulk import FrameArrays, decode_arrays
+from bench.decode.logs import read_frames
 from bench.decode.output import FORMATS, FrameWriter
 from bench.errors import ConfigError
 
@@ -79,11 +79,7 @@ def run(args: argparse.Namespace) -> int:
 
 def decode_file(dbc_map: DbcMap, path: Path, only: set[str] | None,
                 writer: FrameWriter) -> int:
-    input_file(path, "log file")
-    try:
-        frames = list(can.LogReader(str(path)))
-    except (ValueError, OSError) as exc:
-        raise ConfigError(f"cannot read {path}: {exc}") from exc
+    frames = read_frames(path)
     arrays = FrameArrays.of(frames)
     channels = np.array([channel_key(m.channel) for m in frames], dtype=object)
     # each row: which DBC decoded it (or None) and where its values are; one pass per channel

@@ -13,6 +13,7 @@ from types import FrameType
 from typing import Any
 
 from bench.errors import ConfigError
+from bench.user_files import output_log
 
 
 def add_parser(commands: Any) -> None:
@@ -21,7 +22,7 @@ def add_parser(commands: Any) -> None:
     parser.add_argument("-o", "--output", type=Path, required=True,
                         help="the log (.blf, .asc, .log, .csv, .trc)")
     parser.add_argument("--duration", type=float, metavar="SECONDS",
-                        help="stop after this many seconds of wall time")
+                        help="stop after this many seconds of wall time (not bus time)")
     parser.add_argument("--socket", help="kernel socket (default: $HIL_BENCH_SOCKET)")
     parser.set_defaults(run=run)
 
@@ -31,8 +32,7 @@ def run(args: argparse.Namespace) -> int:
 
     from bench.scenarios.observers import LineObservers
 
-    if not args.output.parent.is_dir():
-        raise ConfigError(f"-o {args.output}: no directory {args.output.parent}")
+    output_log(args.output, "-o")
     if args.duration is not None and args.duration <= 0:
         raise ConfigError("--duration must be a positive number of seconds")
     try:

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from bench.errors import ConfigError
+from bench.user_files import output_file, output_log
 
 VERDICT_FAIL = 1
 
@@ -102,8 +103,8 @@ def run(args: argparse.Namespace) -> int:
             extra["record"] = RecordSpec(args.record, args.spawn, args.connect)
     for option in ("log", "report", "record"):
         path = getattr(args, option, None)
-        if path is not None and not path.parent.is_dir():
-            raise ConfigError(f"--{option} {path}: no directory {path.parent}")
+        if path is not None:
+            (output_log if option == "log" else output_file)(path, f"--{option}")
     signal.signal(signal.SIGTERM, _interrupt)  # a terminated run ends like an interrupted one
     with tempfile.TemporaryDirectory(prefix="hil-run-") as tmp:
         verdict = s.run(Path(tmp), **options, duration_s=args.duration, seed=args.seed,

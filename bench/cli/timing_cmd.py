@@ -43,31 +43,27 @@ def run(args: argparse.Namespace) -> int:
     import can
 
     from bench.cli.dbc_args import DbcMap, channel_key, report_undescribed
-    from bench.cli.paths import input_file
+    from bench.decode.logs import read_frames
     from bench.timing.report import SCHEMA, chain_report, line_report, message_stamps
+    from bench.user_files import output_file
 
     dbc_map = DbcMap.parse(args.dbc)
-    input_file(args.log, "log file")
     frames: dict[str, list[can.Message]] = {}  # per line label
     dbcs: dict[str, Any] = {}
     channels: dict[str, str] = {}  # label -> the channel it came from
     undescribed: dict[str, int] = {}
-    try:
-        with can.LogReader(str(args.log)) as reader:
-            for msg in reader:
-                channel = channel_key(msg.channel)
-                item = dbc_map.lookup(channel)
-                if item is None:
-                    undescribed[channel] = undescribed.get(channel, 0) + 1
-                    continue
-                label = item.label(channel)
-                if channels.setdefault(label, channel) != channel:
-                    raise ConfigError(f"channels {channels[label]} and {channel} are both "
-                                      f"called {label}: give each its own NAME")
-                dbcs[label] = item.db
-                frames.setdefault(label, []).append(msg)
-    except (ValueError, OSError) as exc:
-        raise ConfigError(f"cannot read {args.log}: {exc}") from None
+    for msg in read_frames(args.log):
+        channel = channel_key(msg.channel)
+        item = dbc_map.lookup(channel)
+        if item is None:
+            undescribed[channel] = undescribed.get(channel, 0) + 1
+            continue
+        label = item.label(channel)
+        if channels.setdefault(label, channel) != channel:
+            raise ConfigError(f"channels {channels[label]} and {channel} are both "
+                              f"called {label}: give each its own NAME")
+        dbcs[label] = item.db
+        frames.setdefault(label, []).append(msg)
     report_undescribed(undescribed, "timing")
     stamps = [m.timestamp for msgs in frames.values() for m in msgs]
     if not stamps:
@@ -94,6 +90,7 @@ def run(args: argparse.Namespace) -> int:
     }
     text = json.dumps(report, indent=1, sort_keys=True)
     if args.output:
+        output_file(args.output, "-o")
         args.output.write_text(text + "\n")
     elif args.baseline is None:
         print(text)
@@ -104,11 +101,13 @@ def run(args: argparse.Namespace) -> int:
 
 def compare_with(report: dict[str, Any], path: Path, realtime: bool) -> int:
     from bench.timing.baseline import compare, compare_realtime, load
+    from bench.user_files import input_file
 
+    input_file(path, "timing report", "--baseline")
     try:
         baseline = load(path)
     except (OSError, ValueError) as exc:
-        raise ConfigError(f"--baseline {path}: {exc}") from None
+        raise ConfigError(f"--baseline {path} is not a timing report (JSON): {exc}") from None
     baseline.pop("window_s", None)
     report = {k: v for k, v in report.items() if k != "window_s"}
     differences = (compare_realtime if realtime else compare)(report, baseline, subset=True)

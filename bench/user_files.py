@@ -29,3 +29,15 @@ def output_file(path: Path, option: str) -> Path:
     if not path.parent.is_dir():
         raise ConfigError(f"{option} {path}: no directory {path.parent}")
     return path
+
+
+def output_log(path: Path, option: str) -> Path:
+    """A bus log to write: as :func:`output_file`, in a format python-can writes."""
+    from can.io.logger import MESSAGE_WRITERS
+
+    output_file(path, option)
+    suffixes = [s for s in path.suffixes[-2:] if s.lower() != ".gz"]
+    if not suffixes or suffixes[-1].lower() not in MESSAGE_WRITERS:
+        raise ConfigError(f"{option} {path}: give a log file name ending in one of "
+                          f"{', '.join(sorted(MESSAGE_WRITERS))}")
+    return path

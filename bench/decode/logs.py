@@ -1,0 +1,42 @@
+"""Reading a bus log a user names: every frame python-can's readers give, or one clear error.
+
+python-can reads a BLF that was cut short without complaint, up to the last whole container;
+its header says how many objects and bytes the file was written with, so a shorter file is
+reported as truncated instead of analysed as a shorter run. Text formats cut at a line
+boundary cannot be told from a shorter log; a line cut in the middle is the reader's error.
+"""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from pathlib import Path
+
+import can
+
+from bench.errors import ConfigError
+from bench.user_files import input_file
+
+READ_ERRORS = (ValueError, OSError, EOFError, struct.error, zlib.error, IndexError, KeyError)
+
+
+def read_frames(path: Path, option: str = "") -> list[can.Message]:
+    input_file(path, "log file", option)
+    try:
+        with can.LogReader(str(path)) as reader:
+            frames = list(reader)
+    except READ_ERRORS as exc:
+        raise ConfigError(f"cannot read {path}: {exc or type(exc).__name__}") from None
+    if isinstance(reader, can.BLFReader):
+        check_blf(path, reader, frames)
+    return frames
+
+
+def check_blf(path: Path, reader: can.BLFReader, frames: list[can.Message]) -> None:
+    size = path.stat().st_size
+    if reader.file_size == 0:
+        raise ConfigError(f"{path}: its writer never finished it (the BLF header is blank); "
+                          f"{len(frames)} frames are readable")
+    if size < reader.file_size:
+        raise ConfigError(f"{path} is truncated: {size} of {reader.file_size} bytes, "
+                          f"{len(frames)} of {reader.object_count} objects readable")
