@@ -49,3 +49,11 @@ class TxQueueFullError(BenchError, can.CanOperationError):
 
 class LookaheadError(BenchError):
     """A participant that computed ahead on held inputs saw them change inside that window."""
+
+
+class RunInterrupted(BenchError):
+    """A run stopped by a signal before its end time; what it wrote so far is kept."""
+
+    def __init__(self, signal_name: str, bus_s: float, log_path: object | None) -> None:
+        super().__init__(f"interrupted by {signal_name} at {bus_s:g} s of bus time")
+        self.signal_name, self.bus_s, self.log_path = signal_name, bus_s, log_path

@@ -2,19 +2,54 @@
 
 Output is drained by threads into memory so a chatty child can never block on a full pipe,
 and is available for error reports (``output``).
+
+Whatever ends the parent, its children end with it: each child asks the kernel for SIGTERM
+when its parent dies (Linux ``PR_SET_PDEATHSIG``), so a ``hil-bench run`` killed with SIGKILL
+or SIGHUP leaves no board running. And a child starts with SIGINT at its default, whatever the
+parent's disposition (a job started with ``&`` ignores SIGINT, and its children would inherit
+that): SIGINT stops a child the same way however the bench itself was started.
 """
 
 from __future__ import annotations
 
+import ctypes
 import os
 import signal
 import subprocess
 import sys
 import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from bench.errors import BenchTimeoutError
+
+PR_SET_PDEATHSIG = 1
+
+
+def _prctl() -> Callable[..., int] | None:
+    try:
+        prctl: Callable[..., int] = ctypes.CDLL(None, use_errno=True).prctl
+        return prctl
+    except (OSError, AttributeError):  # not Linux: children end when their kernel link closes
+        return None
+
+
+_PRCTL = _prctl()  # looked up before any fork: the child only calls it
+
+
+def tied_to_parent(death_signal: int = signal.SIGTERM) -> Callable[[], None]:
+    """A ``preexec_fn``: the child gets ``death_signal`` when the parent dies, and SIGINT at
+    its default. It runs between fork and exec, so it calls nothing that takes a lock."""
+    parent = os.getpid()
+
+    def preexec() -> None:
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+        if _PRCTL is not None:
+            _PRCTL(PR_SET_PDEATHSIG, death_signal)
+            if os.getppid() != parent:  # the parent died before the call: end as it would
+                os.kill(os.getpid(), death_signal)
+
+    return preexec
 
 
 class Child:
@@ -35,6 +70,7 @@ class Child:
             stderr=subprocess.STDOUT,
             text=True,
             env={**os.environ, **(env or {})},
+            preexec_fn=tied_to_parent(),  # noqa: PLW1509 (nothing in it takes a lock)
         )
         if cpus:
             os.sched_setaffinity(self.proc.pid, cpus)

@@ -122,7 +122,8 @@ class Server(ABC):
         self._listener = listener
 
     def install_signal_handlers(self) -> None:
-        """SIGINT/SIGTERM end the run cleanly; a self-pipe wakes the selector for them."""
+        """SIGINT, SIGTERM and SIGHUP end the run cleanly (the log is closed, the report
+        written); a self-pipe wakes the selector for them."""
         pair = socket.socketpair()
         for end in pair:
             end.setblocking(False)
@@ -133,8 +134,8 @@ class Server(ABC):
         def stop(signum: int, _frame: FrameType | None) -> None:
             self.stop_reason = f"stopped by {signal.Signals(signum).name}"
 
-        signal.signal(signal.SIGINT, stop)
-        signal.signal(signal.SIGTERM, stop)
+        for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+            signal.signal(signum, stop)
 
     def serve_forever(self) -> None:
         """Run until the end time, a signal, or :meth:`request_stop`."""

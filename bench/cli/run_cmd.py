@@ -6,16 +6,17 @@ from __future__ import annotations
 
 import argparse
 import json
-import signal
 import sys
 import tempfile
 from pathlib import Path
 from typing import Any
 
-from bench.errors import ConfigError
+from bench.errors import ConfigError, RunInterrupted
+from bench.interrupts import interrupting_signal, raise_on_termination
 from bench.user_files import output_file, output_log
 
 VERDICT_FAIL = 1
+INTERRUPTED = 130
 
 
 def add_parser(commands: Any) -> None:
@@ -105,10 +106,17 @@ def run(args: argparse.Namespace) -> int:
         path = getattr(args, option, None)
         if path is not None:
             (output_log if option == "log" else output_file)(path, f"--{option}")
-    signal.signal(signal.SIGTERM, _interrupt)  # a terminated run ends like an interrupted one
+    raise_on_termination()  # SIGTERM and SIGHUP end a run as Ctrl-C does: what it has is kept
     with tempfile.TemporaryDirectory(prefix="hil-run-") as tmp:
-        verdict = s.run(Path(tmp), **options, duration_s=args.duration, seed=args.seed,
-                        **extra)
+        try:
+            verdict = s.run(Path(tmp), **options, duration_s=args.duration, seed=args.seed,
+                            **extra)
+        except RunInterrupted as stop:
+            return keep_what_was_run(args, s.name, options, stop)
+        except KeyboardInterrupt:
+            print(f"{s.name}: interrupted by {interrupting_signal()} before bus time started; "
+                  "nothing was run", file=sys.stderr)
+            return INTERRUPTED
         if getattr(args, "log", None) is not None:
             copy_log(Path(tmp) / "run.blf", args.log)
     if getattr(args, "report", None) is not None:
@@ -117,13 +125,32 @@ def run(args: argparse.Namespace) -> int:
     return 0 if verdict.passed else VERDICT_FAIL
 
 
-def _interrupt(signum: int, frame: object) -> None:
-    raise KeyboardInterrupt
+def keep_what_was_run(args: argparse.Namespace, name: str, options: dict[str, Any],
+                      stop: RunInterrupted) -> int:
+    """An interrupted run: the log up to the interruption, a report marked incomplete, and
+    one line that says so."""
+    kept = []
+    log = getattr(args, "log", None)
+    if log is not None and stop.log_path is not None:
+        copy_log(Path(str(stop.log_path)), log)
+        kept.append(f"log {log} up to {stop.bus_s:g} s")
+    report = getattr(args, "report", None)
+    if report is not None:
+        report.write_text(json.dumps({
+            "scenario": name, "options": options, "complete": False, "passed": None,
+            "interrupted_by": stop.signal_name, "bus_s": stop.bus_s,
+            "duration_s": args.duration, "measurements": [], "timing": None}, indent=1) + "\n")
+        kept.append(f"report {report} (marked incomplete)")
+    print(f"{name}: interrupted by {stop.signal_name} at {stop.bus_s:g} of {args.duration:g} s "
+          f"of bus time; no verdict" + (f"; kept {', '.join(kept)}" if kept else ""),
+          file=sys.stderr)
+    return INTERRUPTED
 
 
 def report_json(verdict: Any) -> dict[str, Any]:
     return {
-        "scenario": verdict.scenario, "options": verdict.options, "passed": verdict.passed,
+        "scenario": verdict.scenario, "options": verdict.options, "complete": True,
+        "passed": verdict.passed,
         "bus_s": verdict.bus_s, "wall_s": round(verdict.wall_s, 3),
         "measurements": [{"name": m.name, "value": m.value, "unit": m.unit, "low": m.low,
                           "high": m.high, "passed": m.passed, "note": m.note}

@@ -22,7 +22,7 @@ import numpy as np
 from bench.bus.config import KernelConfig, LineSpec
 from bench.bus.handlers import STARTED_PREFIX
 from bench.bus.launcher import START_TIMEOUT_S, KernelProcess
-from bench.errors import BenchError, BenchTimeoutError
+from bench.errors import BenchError, BenchTimeoutError, RunInterrupted
 from bench.procs import Child, ChildGroup, one_cpu
 from bench.scenarios.observers import LineObservers
 from bench.scenarios.progress import BusProgress
@@ -116,6 +116,20 @@ def wait_for_start(kernel: KernelProcess, children: list[Child]) -> None:
                                     "(a participant did not join)")
 
 
+def interrupted(kernel: KernelProcess, log_path: Path) -> RunInterrupted:
+    """Stop the kernel first (it closes the log and writes its report), then say how far the
+    run got; the caller's ChildGroup stops the rest."""
+    from bench.interrupts import interrupting_signal
+
+    kernel.stop()
+    try:
+        bus_s = float(kernel.report()["bus_time_s"])
+    except (OSError, ValueError, KeyError):
+        bus_s = 0.0
+    return RunInterrupted(interrupting_signal(), bus_s,
+                          log_path if log_path.is_file() else None)
+
+
 def run_network(setup: Setup, workdir: Path, pin: bool = False, progress: bool = False,
                 session: RecordingSession | None = None,
                 observers: Sequence[can.Listener] = (), socket: Path | None = None) -> Run:
@@ -178,15 +192,19 @@ def _run(setup: Setup, workdir: Path, socket: Path, pin: bool, progress: bool,
             children.append(group.add(Child.python(spec.name, board_args(
                 spec.name, spec.board, spec.firmware, [f"A={spec.line}"], spec.node_id,
                 params, setup, socket, reports[spec.name]), cpus=cpus)))
-        wait_for_start(kernel, children)
-        running = time.monotonic()
-        if pin:
-            cpu = one_cpu()
-            for child in [kernel, *children]:
-                with suppress(ProcessLookupError):  # already gone: its exit code says why
-                    os.sched_setaffinity(child.pid, cpu)
-        with BusProgress(socket, setup.duration_s, setup.motion) if progress else nullcontext():
-            kernel.wait(timeout=max(120.0, setup.duration_s * 60))
+        try:
+            wait_for_start(kernel, children)
+            running = time.monotonic()
+            if pin:
+                cpu = one_cpu()
+                for child in [kernel, *children]:
+                    with suppress(ProcessLookupError):  # already gone: its exit code says why
+                        os.sched_setaffinity(child.pid, cpu)
+            with BusProgress(socket, setup.duration_s, setup.motion) if progress else \
+                    nullcontext():
+                kernel.wait(timeout=max(120.0, setup.duration_s * 60))
+        except KeyboardInterrupt:
+            raise interrupted(kernel, log_path) from None
         wall = time.monotonic() - running
         if session is not None:
             session.detach()

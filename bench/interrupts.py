@@ -1,0 +1,26 @@
+"""Signals that interrupt a long-running command: SIGINT (Ctrl-C), SIGTERM and SIGHUP all end it
+the same way, as a ``KeyboardInterrupt`` that unwinds to the code which keeps what the run had
+written; which signal it was is remembered for the one-line summary."""
+
+from __future__ import annotations
+
+import signal
+from types import FrameType
+
+_received: list[str] = []
+
+
+def _interrupt(signum: int, _frame: FrameType | None) -> None:
+    _received.append(signal.Signals(signum).name)
+    raise KeyboardInterrupt
+
+
+def raise_on_termination() -> None:
+    """SIGINT, SIGTERM and SIGHUP raise ``KeyboardInterrupt`` in the main thread."""
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, _interrupt)
+
+
+def interrupting_signal() -> str:
+    """The name of the signal that interrupted the command (SIGINT if none was recorded)."""
+    return _received[-1] if _received else "SIGINT"
