@@ -15,6 +15,24 @@ from bench.bus.config import KernelConfig, LineSpec, SerialSpec
 from bench.bus.launcher import KernelProcess
 from bench.bus.paths import SOCKET_ENV
 
+BENCH_TEMP_PREFIXES = ("hil-run-", "hil-palexo-", "hil-test-")
+
+
+def bench_temp_entries() -> set[str]:
+    temp = Path(tempfile.gettempdir())
+    return {p.name for p in temp.iterdir() if p.name.startswith(BENCH_TEMP_PREFIXES)}
+
+
+@pytest.fixture(autouse=True, scope="session")
+def no_leftover_temp_files() -> Iterator[None]:
+    """The suite leaves nothing in the system's temporary directory: a test that kills a run
+    (which then cannot clean up) points that run's TMPDIR into its own ``tmp_path``."""
+    before = bench_temp_entries()
+    yield
+    left = sorted(bench_temp_entries() - before)
+    if left:
+        pytest.fail(f"the test suite left these in {tempfile.gettempdir()}: {left}")
+
 
 @pytest.fixture(autouse=True)
 def no_leftover_processes() -> Iterator[None]:

@@ -16,6 +16,7 @@ import can
 import cantools
 import pytest
 
+from bench.procs import tied_to_parent
 from firmware_emulators.firmware.palexo.network import DBC_FILES, LINES
 
 pytestmark = pytest.mark.slow
@@ -46,6 +47,7 @@ def test_decode_logger_and_record_agree_on_a_running_scenario(tmp_path: Path) ->
         logged = tmp_path / "logger.log"
         logger = subprocess.Popen([sys.executable, "-m", "can.logger", "-i", "simcan",
                                    "-c", LEFT, "-f", str(logged)], env=env,
+                                  preexec_fn=tied_to_parent(),  # noqa: PLW1509 (SIGINT stops it)
                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                   text=True)
         tools.append(logger)

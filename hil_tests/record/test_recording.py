@@ -89,7 +89,8 @@ def start_run(rrd: Path) -> subprocess.Popen[bytes]:
     return subprocess.Popen(
         [sys.executable, "-m", "bench", "run", "palexo-friction", "--duration", "30",
          "--record", str(rrd)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-        start_new_session=True)
+        start_new_session=True,
+        env={**os.environ, "TMPDIR": str(rrd.parent)})  # what a killed run cannot remove
 
 
 SEM_FRONT = "/can/palexo.left/Info_InfoL/SemForceFront"

@@ -1,0 +1,100 @@
+"""A run that is interrupted keeps what it had, and a run whose parent is killed leaves
+nothing running: SIGINT, SIGTERM and SIGHUP end ``hil-bench run`` with its log up to the
+interruption, a report marked incomplete and one line on stderr (exit 130); SIGKILL of the
+parent ends its 19 processes within two seconds."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import psutil
+import pytest
+
+from bench.bus.link import Link
+from bench.decode.logs import read_frames
+from bench.errors import BenchError
+
+pytestmark = pytest.mark.slow
+PROCESSES = 19  # kernel, plant, host, master and 15 nodes
+
+
+def start_run(tmp_path: Path, *extra: str) -> tuple[subprocess.Popen[str], Path]:
+    private = tmp_path / "bus"
+    private.mkdir(mode=0o700)
+    sock = private / "kernel.sock"
+    run = subprocess.Popen(
+        [sys.executable, "-m", "bench", "run", "palexo-friction", "--duration", "60",
+         "--socket", str(sock), *extra], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        text=True, env={**os.environ, "TMPDIR": str(tmp_path)})  # its temporary files stay here
+    return run, sock
+
+
+def wait_for_bus_time(run: subprocess.Popen[str], sock: Path, seconds: float) -> None:
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        assert run.poll() is None, run.communicate()
+        if sock.exists():
+            try:
+                link = Link("test-watch", timed=False, socket_path=sock)
+            except BenchError:
+                pass
+            else:
+                try:
+                    if float(link.query("stats")["bus_time_s"]) >= seconds:
+                        return
+                finally:
+                    link.close()
+        time.sleep(0.1)
+    raise AssertionError(f"bus time did not reach {seconds} s")
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP])
+def test_an_interrupted_run_keeps_its_log_and_an_incomplete_report(
+        tmp_path: Path, signum: signal.Signals) -> None:
+    log, report = tmp_path / "run.blf", tmp_path / "run.json"
+    run, sock = start_run(tmp_path, "--log", str(log), "--report", str(report))
+    try:
+        wait_for_bus_time(run, sock, 0.5)
+        children = psutil.Process(run.pid).children(recursive=True)
+        assert len(children) == PROCESSES
+        run.send_signal(signum)
+        out, err = run.communicate(timeout=60)
+    finally:
+        if run.poll() is None:
+            run.kill()
+            run.wait()
+    assert run.returncode == 130, err
+    name = signal.Signals(signum).name
+    assert err.splitlines() == [line for line in err.splitlines() if line.strip()]
+    assert err.splitlines()[-1].startswith(f"palexo-friction: interrupted by {name} at ")
+    assert "kept log" in err and "marked incomplete" in err and out == ""
+    data = json.loads(report.read_text())
+    assert data["complete"] is False and data["interrupted_by"] == name
+    assert 0.5 <= data["bus_s"] < 60
+    frames = read_frames(log)  # a whole BLF (not truncated) up to the interruption
+    assert frames and 0.4 < max(m.timestamp for m in frames) <= data["bus_s"]
+    assert not [c for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE]
+
+
+def test_killing_the_parent_ends_every_process_it_started(tmp_path: Path) -> None:
+    run, sock = start_run(tmp_path)
+    try:
+        wait_for_bus_time(run, sock, 0.2)
+        children = psutil.Process(run.pid).children(recursive=True)
+        assert len(children) == PROCESSES
+        run.kill()
+        run.wait(timeout=10)
+    finally:
+        if run.poll() is None:
+            run.kill()
+            run.wait()
+    _, alive = psutil.wait_procs(children, timeout=2)
+    for child in alive:
+        child.kill()
+    assert not alive, [c.cmdline()[:4] for c in alive]
