@@ -20,10 +20,12 @@ def add_parser(commands: Any) -> None:
                         "time, to any python-can bus (A=socketcan:vcan0)")
     parser.add_argument("--sci", action="append", default=[], metavar="PORT=LINK",
                         help="attach an SCI to a serial link, e.g. A=gui")
-    parser.add_argument("--node-id", type=int, default=1)
+    parser.add_argument("--node-id", type=int, default=1,
+                        help="the node's number (CAN IDs and the name derive from it)")
     parser.add_argument("--name", help="participant name (default: BOARD-NODE_ID)")
-    parser.add_argument("--param", action="append", default=[], metavar="KEY=VALUE")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
+                        help="a firmware parameter (repeat for more)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the board's noise")
     parser.add_argument("--socket", help="kernel socket (default: $HIL_BENCH_SOCKET)")
     parser.add_argument("--report", type=Path, help="write the board's counters as JSON")
     parser.add_argument("--duration", type=float, metavar="SECONDS",

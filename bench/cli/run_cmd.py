@@ -31,9 +31,13 @@ def add_parser(commands: Any) -> None:
                              choices=option.choices, help=option.help or None)
         sub.add_argument("--duration", type=float, default=s.duration_s, metavar="SECONDS",
                          help=f"bus time to run (default {s.duration_s:g} s)")
-        sub.add_argument("--seed", type=int, default=1)
+        sub.add_argument("--seed", type=int, default=1,
+                         help="seed of the boards' noise and of the wearer's variation "
+                              "(same seed, same bus log byte for byte)")
         if s.network:
-            sub.add_argument("--clock", choices=("virtual", "realtime"), default="virtual")
+            sub.add_argument("--clock", choices=("virtual", "realtime"), default="virtual",
+                             help="virtual: as fast as the boards allow, deterministic; "
+                                  "realtime: paced to the wall clock")
             sub.add_argument("--log", type=Path, metavar="FILE",
                              help="write the bus traffic here (.blf, .asc, .log, .csv, .trc)")
             sub.add_argument("--report", type=Path, metavar="FILE.json",
@@ -98,6 +102,8 @@ def run(args: argparse.Namespace) -> int:
     extra: dict[str, Any] = {}
     if s.network:
         extra = {"clock": args.clock, "progress": sys.stderr.isatty(), "socket": args.socket}
+        if args.spawn:
+            require_display()
         if args.record or args.spawn or args.connect:
             from bench.record.spec import RecordSpec
 
@@ -157,3 +163,15 @@ def report_json(verdict: Any) -> dict[str, Any]:
                          for m in verdict.measurements],
         "timing": verdict.report,
     }
+
+
+def require_display() -> None:
+    """``--spawn`` starts a Rerun viewer window: on Linux that needs X11 or Wayland."""
+    import os
+
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY")
+                                                 or os.environ.get("WAYLAND_DISPLAY")):
+        raise ConfigError("--spawn starts a viewer window, and there is no display here "
+                          "(neither DISPLAY nor WAYLAND_DISPLAY is set): record with --record "
+                          "FILE.rrd and open it with `rerun FILE.rrd` where there is one, or "
+                          "stream to a viewer elsewhere with --connect URL")

@@ -25,8 +25,10 @@ def add_parser(commands: Any) -> None:
                         metavar="[CHANNEL[:NAME]=]FILE", help=HELP)
     parser.add_argument("--chain", action="append", default=[], metavar="CAUSE->EFFECT",
                         help="a latency chain: from each CAUSE frame to the next EFFECT frame")
-    parser.add_argument("--bitrate", type=int, default=1_000_000)
-    parser.add_argument("--from", dest="start", type=float, default=0.0, metavar="SECONDS")
+    parser.add_argument("--bitrate", type=int, default=1_000_000,
+                        help="the lines' bitrate in bit/s, for the load (default 1000000)")
+    parser.add_argument("--from", dest="start", type=float, default=0.0, metavar="SECONDS",
+                        help="start of the window, in the log's time (default 0)")
     parser.add_argument("--to", dest="stop", type=float, metavar="SECONDS",
                         help="end of the window (default: just after the last frame)")
     parser.add_argument("-o", "--output", type=Path, help="write here instead of stdout")

@@ -134,17 +134,20 @@ def identify(speed: np.ndarray, torque: np.ndarray, method: str = "lsq",
 
 
 def read_csv(path: Path) -> tuple[np.ndarray, np.ndarray]:
-    """Rows of ``speed, torque`` (a header row is skipped); one clear error for bad rows."""
+    """Rows of ``speed, torque`` (comment lines and a header row are skipped); one clear
+    error for bad rows."""
     speeds, torques = [], []
+    first = True
     try:
         with open(path, newline="") as handle:
             for number, row in enumerate(csv.reader(handle), start=1):
                 if not row or row[0].strip().startswith("#"):
                     continue
+                header, first = first, False
                 try:
                     speed, torque = float(row[0]), float(row[1])
                 except (ValueError, IndexError):
-                    if number == 1:
+                    if header:
                         continue  # a header
                     raise ConfigError(f"{path}:{number}: expected 'speed, torque', got "
                                       f"{','.join(row)!r}") from None

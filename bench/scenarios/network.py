@@ -26,7 +26,7 @@ from bench.errors import BenchError, BenchTimeoutError, RunInterrupted
 from bench.procs import Child, ChildGroup, one_cpu
 from bench.scenarios.observers import LineObservers
 from bench.scenarios.progress import BusProgress
-from firmware_emulators.firmware.palexo.network import CYCLE_NS, LINES, nodes
+from firmware_emulators.firmware.palexo.network import CYCLE_NS, LINES, nodes, require_dbc
 from firmware_emulators.firmware.palexo.nodes import MOTOR_OUTPUT_NS
 from firmware_emulators.plant.palexo.plant import STEP_NS
 
@@ -142,6 +142,8 @@ def run_network(setup: Setup, workdir: Path, pin: bool = False, progress: bool =
     ``pin`` puts every process on one CPU once bus time starts; by default they run where the
     scheduler puts them: the eleven sensor boards wake at one instant and share both CPUs
     (1.4x faster than pinned here, docs/performance.md)."""
+    for line in LINES.values():
+        require_dbc(line)  # before any process starts: the boards would fail one by one
     watchers = LineObservers(list(LINES.values()), observers) if observers else None
     if socket is not None:
         return _run(setup, workdir, socket, pin, progress, session, watchers)

@@ -66,16 +66,21 @@ def smc_simulation(workdir: Path, observer: str = "on", duration_s: float = 10.0
 
 SCENARIOS = {s.name: s for s in (
     Scenario("palexo-swing", "swing following at ~0.3 m/s: SEM interaction force per law",
-             palexo.swing, (Option("controller", "smc-dob", CONTROLLERS),)),
+             palexo.swing, (Option("controller", "smc-dob", CONTROLLERS, str,
+                                   "the master's force law (the paper compares the three)"),)),
     Scenario("palexo-friction", "friction compensation at 0.2 m/s: peak SEM force",
              palexo.friction,
-             (Option("compensation", "identified", FRICTION_MODES),)),
+             (Option("compensation", "identified", FRICTION_MODES, str,
+                     "the friction feed-forward: none, a constant level, or Eq. 42"),)),
     Scenario("palexo-squat", "squats at 0.5 Hz with a load: what the wearer bears",
-             palexo.squat, (Option("load", 0.0, (0.0, 25.0, 45.0, 66.0), float, "kg"),)),
+             palexo.squat, (Option("load", 0.0, (0.0, 25.0, 45.0, 66.0), float,
+                                   "the load carried, kg"),)),
     Scenario("palexo-walk", "walking at 2 km/h with a load: foot pressure and switching jolt",
-             palexo.walk, (Option("load", 0.0, (0.0, 25.0, 45.0), float, "kg"),), 7.4),
+             palexo.walk, (Option("load", 0.0, (0.0, 25.0, 45.0), float,
+                                  "the load carried, kg"),), 7.4),
     Scenario("palexo-smc-sim", "Fig. 11/12: SMC with and without the disturbance observer",
-             smc_simulation, (Option("observer", "on", ("on", "off")),), 10.0, False),
+             smc_simulation, (Option("observer", "on", ("on", "off"), str,
+                                     "with or without the disturbance observer"),), 10.0, False),
 )}
 
 

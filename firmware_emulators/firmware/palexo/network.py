@@ -10,11 +10,24 @@ from typing import Any
 
 import cantools
 
+from bench.errors import ConfigError
+
 DBC_DIR = Path(__file__).resolve().parents[3] / "dbc"
 LINES = {"L": "palexo.left", "R": "palexo.right"}
 DBC_FILES = {"palexo.left": DBC_DIR / "palexo_left.dbc",
              "palexo.right": DBC_DIR / "palexo_right.dbc"}
 CYCLE_NS = 4_000_000
+
+
+def require_dbc(line: str) -> Path:
+    """The DBC file of ``line``, or one clear error if it is not where the bench looks."""
+    path = DBC_FILES[line]
+    if not path.is_file():
+        raise ConfigError(
+            f"the DBC file of {line} is missing: no {path}. The bench reads its DBC files "
+            "from the checkout it was installed from; install it editable from a checkout "
+            "(pip install -e .) and keep the checkout's dbc/ directory")
+    return path
 
 
 @dataclass(frozen=True)
@@ -42,7 +55,7 @@ def nodes() -> list[NodeSpec]:
 
 @cache
 def database(line: str) -> Any:
-    return cantools.database.load_file(str(DBC_FILES[line]))
+    return cantools.database.load_file(str(require_dbc(line)))
 
 
 def message(line: str, name: str) -> Any:
