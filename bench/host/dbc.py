@@ -10,6 +10,7 @@ and a last statement that is complete.
 
 from __future__ import annotations
 
+import logging
 import re
 from pathlib import Path
 from typing import Any
@@ -65,3 +66,8 @@ def check_complete(path: Path, text: str, db: Any) -> None:
     if not (last.rstrip().endswith(";") or _COMPLETE_DEFINITION.match(last.rstrip())):
         raise ConfigError(f"{path} ends in the middle of a statement ({last.strip()[:40]!r}): "
                           "is it truncated?")
+    if not text.endswith(("\n", "\r")):  # cut at a statement's end; or an editor's habit
+        logging.getLogger("bench.dbc").warning(
+            "%s does not end with a line break: if it was cut short, whatever followed its "
+            "last statement is missing (%d messages, %d with a GenMsgCycleTime)", path,
+            len(db.messages), sum(1 for m in db.messages if m.cycle_time))

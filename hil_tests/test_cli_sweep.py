@@ -1,0 +1,165 @@
+"""The sweep of docs/cli-mistakes.md: every ``hil-bench`` subcommand's ``--help``, and every file
+a user names given missing, as a directory, empty and truncated: one clear line on stderr,
+exit 2, no traceback, nothing written."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import can
+import pytest
+
+from bench.cli.main import build_parser
+
+ROOT = Path(__file__).resolve().parents[1]
+LEFT = ROOT / "dbc" / "palexo_left.dbc"
+
+
+def bench(*args: str, cwd: Path | None = None,
+          env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "bench", *args], capture_output=True,
+                          text=True, timeout=60, cwd=cwd, env={**os.environ, **(env or {})})
+
+
+def every_parser() -> list[tuple[str, argparse.ArgumentParser]]:
+    found: list[tuple[str, argparse.ArgumentParser]] = []
+
+    def walk(parser: argparse.ArgumentParser, path: str) -> None:
+        found.append((path, parser))
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for name, sub in action.choices.items():
+                    walk(sub, f"{path} {name}".strip())
+
+    walk(build_parser(), "")
+    return found
+
+
+def test_every_option_of_every_command_has_a_help_text() -> None:
+    missing = [f"{path} {action.option_strings or action.dest}"
+               for path, parser in every_parser() for action in parser._actions
+               if not action.help and not isinstance(action, argparse._SubParsersAction)]
+    assert missing == []
+
+
+@pytest.mark.parametrize("command", sorted({path.split()[0] for path, _ in every_parser()
+                                            if path}))
+def test_every_command_prints_its_help(command: str) -> None:
+    done = bench(command, "--help")
+    assert done.returncode == 0 and done.stdout.startswith("usage: hil-bench") \
+        and done.stderr == ""
+
+
+@pytest.fixture
+def files(tmp_path: Path) -> dict[str, Path]:
+    """A good log and a good DBC, and the four bad kinds of each file a user names."""
+    log = tmp_path / "good.blf"
+    with can.Logger(str(log)) as writer:
+        for i in range(2000):
+            writer(can.Message(timestamp=i * 1e-3, arbitration_id=0x100, data=bytes(4),
+                               is_extended_id=False, channel=0))
+    out = {"log": log, "dbc": LEFT, "dir": tmp_path}
+    for kind, suffix, good in (("log", ".blf", log), ("dbc", ".dbc", LEFT),
+                               ("csv", ".csv", None)):
+        (tmp_path / f"empty{suffix}").write_bytes(b"")
+        out[f"empty-{kind}"] = tmp_path / f"empty{suffix}"
+        out[f"missing-{kind}"] = tmp_path / f"missing{suffix}"
+        text = good.read_bytes() if good else b"speed,torque\n100,5\n200,4\n-100,"
+        out[f"truncated-{kind}"] = tmp_path / f"truncated{suffix}"
+        out[f"truncated-{kind}"].write_bytes(text[: len(text) * 3 // 5 + 5] if good else text)
+    return out
+
+
+# (command with {placeholders}, the file's kind): each placeholder filled with each bad kind
+USES = [
+    ("busload {dbc}", "dbc"),
+    ("decode --dbc {dbc} {log}", "dbc"),
+    ("decode --dbc {dbc} {log}", "log"),
+    ("timing {log} --dbc 0={dbc}", "dbc"),
+    ("timing {log} --dbc 0={dbc}", "log"),
+    ("monitor --dbc {dbc} --channel x --snapshot 1", "dbc"),
+    ("replay {log} --line x", "log"),
+    ("identify-friction {csv}", "csv"),
+]
+BAD = {"missing": "no {what} at", "dir": "is a directory", "empty": "is empty",
+       "truncated": ""}
+WHAT = {"dbc": "DBC file", "log": "log file", "csv": "data file"}
+
+
+@pytest.mark.parametrize("bad", sorted(BAD))
+@pytest.mark.parametrize(("template", "kind"), USES)
+def test_a_bad_file_is_one_clear_line(files: dict[str, Path], template: str, kind: str,
+                                      bad: str) -> None:
+    chosen = {"log": files["log"], "dbc": files["dbc"], "csv": files["missing-csv"]}
+    chosen[kind] = files["dir"] if bad == "dir" else files[f"{bad}-{kind}"]
+    args = template.format(**{k: str(v) for k, v in chosen.items()}).split()
+    done = bench(*args)
+    assert done.returncode == 2, (args, done.stdout, done.stderr)
+    assert len(done.stderr.splitlines()) == 1, done.stderr  # no traceback, one line
+    assert done.stderr.startswith(f"hil-bench {args[0]}: error: ")
+    assert BAD[bad].format(what=WHAT[kind]) in done.stderr
+    assert done.stdout == ""
+
+
+@pytest.mark.parametrize("args", [
+    ["run", "palexo-friction", "--log", "{dir}"],
+    ["run", "palexo-friction", "--log", "{dir}/run.xyz"],
+    ["run", "palexo-friction", "--report", "{dir}"],
+    ["run", "palexo-friction", "--record", "{dir}/nowhere/run.rrd"],
+    ["record", "--line", "x", "-o", "{dir}"],
+    ["bus", "--line", "x:1000000", "--log", "{dir}"],
+    ["bus", "--line", "x:1000000", "--stats", "{dir}"],
+    ["demo", "--log", "{dir}/nowhere/x.asc"],
+    ["timing", "{log}", "--dbc", str(LEFT), "-o", "{dir}"],
+    ["timing", "{log}", "--dbc", str(LEFT), "--baseline", "{dir}/empty.dbc"],
+    ["identify-friction", "--write-sample", "{dir}"],
+])
+def test_a_bad_output_path_is_one_line_before_any_work(files: dict[str, Path],
+                                                        args: list[str]) -> None:
+    filled = [a.format(dir=files["dir"], log=files["log"]) for a in args]
+    done = bench(*filled)
+    assert done.returncode == 2 and len(done.stderr.splitlines()) == 1, done.stderr
+    assert done.stderr.startswith(f"hil-bench {args[0]}: error: ")
+
+
+def test_spawn_without_a_display_says_so_at_once() -> None:
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    done = subprocess.run([sys.executable, "-m", "bench", "run", "palexo-swing", "--spawn"],
+                          capture_output=True, text=True, timeout=30, env=env)
+    assert done.returncode == 2 and len(done.stderr.splitlines()) == 1
+    assert "no display here" in done.stderr and "--record" in done.stderr
+
+
+def test_identify_friction_writes_a_sample_it_can_fit(tmp_path: Path) -> None:
+    sample = tmp_path / "friction.csv"
+    made = bench("identify-friction", "--write-sample", str(sample))
+    assert made.returncode == 0 and sample.read_text().startswith("# hil-bench")
+    fitted = bench("identify-friction", str(sample), env={"COLUMNS": "200"})
+    assert fitted.returncode == 0, fitted.stderr
+    row = next(line for line in fitted.stdout.splitlines() if "Fc+" in line)
+    assert 140 < float(row.split("│")[2]) < 153  # Eq. 42: 146.551, found again through noise
+
+
+def test_a_missing_dbc_resource_is_one_error_before_any_process(
+        monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    from bench.errors import ConfigError
+    from bench.scenarios.network import Setup, run_network
+    from firmware_emulators.firmware.palexo import network
+
+    monkeypatch.setitem(network.DBC_FILES, "palexo.left", tmp_path / "gone.dbc")
+    with pytest.raises(ConfigError, match=r"DBC file of palexo.left is missing: no .*gone.dbc"):
+        run_network(Setup("swing", "swing_following", duration_s=2.0), tmp_path)
+
+
+def test_a_dbc_cut_at_a_statement_boundary_is_warned_about(tmp_path: Path) -> None:
+    text = LEFT.read_bytes()
+    cut = tmp_path / "cut.dbc"
+    cut.write_bytes(text[: text.index(b";", len(text) // 2) + 1])  # ends with a whole statement
+    done = bench("busload", str(cut))
+    assert "does not end with a line break: if it was cut short" in done.stderr
+    assert "0 with a GenMsgCycleTime" in done.stderr
+    assert "warning: no message of" in done.stdout  # and busload says what that means
