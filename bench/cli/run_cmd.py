@@ -85,7 +85,8 @@ def print_verdict(verdict: Any) -> None:
         table.add_column(column, justify="right" if column == "value" else "left")
     for m in verdict.measurements:
         table.add_row(m.name + (f" ({m.note})" if m.note else ""), f"{m.value:.4g}", m.unit,
-                      m.limits, "[green]pass[/]" if m.passed else "[red bold]FAIL[/]")
+                      m.limits, {"pass": "[green]pass[/]", "FAIL": "[red bold]FAIL[/]",
+                                "info": "[dim]info[/]"}[m.outcome])
     out = console()
     out.print(table)
     out.print(f"{verdict.scenario}: {'PASS' if verdict.passed else 'FAIL'} "
@@ -159,7 +160,8 @@ def report_json(verdict: Any) -> dict[str, Any]:
         "passed": verdict.passed,
         "bus_s": verdict.bus_s, "wall_s": round(verdict.wall_s, 3),
         "measurements": [{"name": m.name, "value": m.value, "unit": m.unit, "low": m.low,
-                          "high": m.high, "passed": m.passed, "note": m.note}
+                          "high": m.high, "passed": m.passed, "outcome": m.outcome,
+                          "note": m.note}
                          for m in verdict.measurements],
         "timing": verdict.report,
     }

@@ -50,6 +50,6 @@ def record_end(session: RecordingSession, run: Run, verdict: Verdict,
                           f"{int(status.signals['FaultNode'][i])} silent", "WARN")
     for m in verdict.measurements:
         session.event(end, f"{m.name} = {m.value:.4g} {m.unit} [{m.limits}] "
-                      f"{'pass' if m.passed else 'FAIL'}", "INFO" if m.passed else "ERROR")
+                      f"{m.outcome}", "ERROR" if m.passed is False else "INFO")
     session.event(end, f"{verdict.scenario}: {'PASS' if verdict.passed else 'FAIL'}",
                   "INFO" if verdict.passed else "ERROR")

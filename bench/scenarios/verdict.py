@@ -1,5 +1,8 @@
 """A measurement with its unit and limits, and the verdict of a scenario: what ``hil-bench run``
-prints as a table, what pytest asserts, what the JUnit properties carry."""
+prints as a table, what pytest asserts, what the JUnit properties carry.
+
+A measurement without limits is information: shown as ``info``, never counted as a pass, and a
+verdict with nothing checked does not pass."""
 
 from __future__ import annotations
 
@@ -17,16 +20,28 @@ class Measurement:
     note: str = ""
 
     @property
-    def passed(self) -> bool:
+    def limited(self) -> bool:
+        """Whether this measurement is checked; one without limits is information only."""
+        return self.low is not None or self.high is not None
+
+    @property
+    def passed(self) -> bool | None:
+        """True or False for a checked measurement; None for information (never a pass)."""
+        if not self.limited:
+            return None
         if math.isnan(self.value):
             return False
         return ((self.low is None or self.value >= self.low)
                 and (self.high is None or self.value <= self.high))
 
     @property
+    def outcome(self) -> str:
+        return {True: "pass", False: "FAIL", None: "info"}[self.passed]
+
+    @property
     def limits(self) -> str:
         if self.low is None and self.high is None:
-            return "(reported)"
+            return "(information)"
         if self.low is None:
             return f"<= {self.high:g}"
         if self.high is None:
@@ -45,7 +60,9 @@ class Verdict:
 
     @property
     def passed(self) -> bool:
-        return all(m.passed for m in self.measurements)
+        """Every checked measurement passed, and there was at least one to check."""
+        checked = [m for m in self.measurements if m.limited]
+        return bool(checked) and all(m.passed for m in checked)
 
     def add(self, name: str, value: float, unit: str, low: float | None = None,
             high: float | None = None, note: str = "") -> Measurement:
@@ -60,4 +77,4 @@ class Verdict:
         raise KeyError(name)
 
     def failures(self) -> list[Measurement]:
-        return [m for m in self.measurements if not m.passed]
+        return [m for m in self.measurements if m.passed is False]

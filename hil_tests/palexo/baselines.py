@@ -20,7 +20,7 @@ def record_measurements(record_property: Recorder, verdict: Verdict) -> None:
     """name = value unit [limits]: what a CI server shows next to the test."""
     for m in verdict.measurements:
         record_property(f"{verdict.scenario}: {m.name}",
-                        f"{m.value:.6g} {m.unit} [{m.limits}] {'pass' if m.passed else 'FAIL'}")
+                        f"{m.value:.6g} {m.unit} [{m.limits}] {m.outcome}")
 
 
 def check_baseline(request: pytest.FixtureRequest, name: str, verdict: Verdict) -> None:
