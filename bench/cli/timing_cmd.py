@@ -102,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def compare_with(report: dict[str, Any], path: Path, realtime: bool) -> int:
-    from bench.timing.baseline import compare, compare_realtime, load
+    from bench.timing.baseline import LOG_CANNOT_HOLD, compare, compare_realtime, load
     from bench.user_files import input_file
 
     input_file(path, "timing report", "--baseline")
@@ -112,7 +112,8 @@ def compare_with(report: dict[str, Any], path: Path, realtime: bool) -> int:
         raise ConfigError(f"--baseline {path} is not a timing report (JSON): {exc}") from None
     baseline.pop("window_s", None)
     report = {k: v for k, v in report.items() if k != "window_s"}
-    differences = (compare_realtime if realtime else compare)(report, baseline, subset=True)
+    differences = (compare_realtime if realtime else compare)(report, baseline,
+                                                              may_lack=LOG_CANNOT_HOLD)
     for difference in differences:
         print(difference)
     print(f"hil-bench timing: {len(differences)} field(s) differ from {path}"

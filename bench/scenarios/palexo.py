@@ -95,7 +95,15 @@ def _verdict(name: str, options: dict[str, object], run: Run,
     return verdict, decoded
 
 
-SWING_LIMITS = {"pid": (5.0, 40.0), "smc": (5.0, 40.0), "smc-dob": (0.0, 12.0)}
+# The SEM's first, softest stage ends at 5 mm x 5 N/mm = 25 N (params.SEM_STAGES): a law that
+# follows the swing keeps the interaction force inside it. With the observer the paper claims
+# its band, -7.7..7 N: the limit is the paper's (not reproduced yet: docs/palexo.md).
+SEM_SOFT_STAGE_N = P.SEM_STAGES[0][0] * P.SEM_STAGES[0][1]
+SWING_LIMITS = {"pid": (0.0, SEM_SOFT_STAGE_N), "smc": (0.0, SEM_SOFT_STAGE_N),
+                "smc-dob": (0.0, 7.7)}
+
+
+PAPER_SQUAT_BORNE_KG = 86.851 - 79.0  # the scale with 66 kg, less the wearer (PALEXO IV)
 
 
 def swing(workdir: Path, controller: str = "smc-dob", duration_s: float = 6.0,
@@ -113,7 +121,7 @@ def swing(workdir: Path, controller: str = "smc-dob", duration_s: float = 6.0,
         verdict.add("SEM force min (left front)", forces[0].min(), "N")
         verdict.add("SEM force max (left front)", forces[0].max(), "N")
         verdict.add("SEM peak |force| (left leg)", np.abs(forces).max(), "N", low, high,
-                    note="paper: smc-dob -7.7..7 N, the smallest; pid ~ smc")
+                    note="smc-dob: the paper's -7.7..7 N; pid, smc: the SEM's soft stage")
         verdict.add("SEM force rms (left leg)", float(np.sqrt(np.mean(forces ** 2))), "N",
                     note="the whole following, not only the reversals")
 
@@ -156,10 +164,11 @@ def squat(workdir: Path, load: float = 0.0, duration_s: float = 6.0, seed: int =
             (duration_s - MEASURE_FROM_S) / 2))  # whole squat cycles
         mean = float(np.mean(scale[whole]))
         verdict.add("scale reading (mean)", mean, "kg")
-        verdict.add("weight the wearer bears", mean - P.WEARER_MASS, "kg", -5.0, 10.0,
-                    note="paper: about 7.25 kg with 66 kg on the exoskeleton")
+        verdict.add("weight the wearer bears", mean - P.WEARER_MASS, "kg", 0.0,
+                    PAPER_SQUAT_BORNE_KG,
+                    note="not lifted; at most the paper's wearer bore with 66 kg (7.85 kg)")
         verdict.add("share of the load the exoskeleton carries",
-                    100 * (1 - (mean - P.WEARER_MASS) / (load + P.EXO_UPPER_MASS)), "%", 80, 110)
+                    100 * (1 - (mean - P.WEARER_MASS) / (load + P.EXO_UPPER_MASS)), "%")
 
     return finish("palexo-squat", {"load": load}, run, measure, session)
 
@@ -178,7 +187,9 @@ def walk(workdir: Path, load: float = 0.0, duration_s: float = 7.4, seed: int = 
         t, foot = run.truth["t"], run.truth["right_foot_kg"]
         on = (t >= MEASURE_FROM_S) & (run.truth["right_on_ground"] > 0)
         verdict.add("right foot pressure in stance (mean)", float(np.mean(foot[on])), "kg",
-                    P.WEARER_MASS * 0.6, P.WEARER_MASS * 1.25)
+                    P.WEARER_MASS / 2, P.WEARER_MASS,
+                    note="the exoskeleton carries itself and the load: at most the wearer's "
+                         "weight, at least half of it (double support)")
         human = run.truth["human_force"]
         switches = np.flatnonzero(np.diff(run.truth["right_on_ground"]) != 0)
         switches = switches[t[switches] >= MEASURE_FROM_S]

@@ -6,6 +6,7 @@ frame-content checker on both lines."""
 
 from __future__ import annotations
 
+from functools import cache
 from typing import Any
 
 import can
@@ -14,10 +15,18 @@ from bench.host.checker import FrameChecker
 from bench.scenarios.verdict import Verdict
 from bench.timing.busload import bus_load
 from bench.timing.report import SCHEMA, board_report, chain_report, line_report, message_stamps
-from firmware_emulators.firmware.palexo.network import DBC_FILES, LINES, database
+from firmware_emulators.firmware.palexo.master import PHASE_NS as MASTER_PHASE_NS
+from firmware_emulators.firmware.palexo.network import CYCLE_NS, DBC_FILES, LINES, database, message
+from firmware_emulators.firmware.palexo.nodes import (
+    MOTOR_OUTPUT_NS,
+    MOTOR_PHASE_NS,
+    SENSOR_PHASE_NS,
+)
 
 SETTLE_S = 0.2  # boot: heartbeats and the first host command
 L, R = LINES["L"], LINES["R"]
+MOTOR_COMMANDS = {L: ("MotorCommand_MotorL1", "MotorCommand_MotorL2"),
+                  R: ("MotorCommand_MotorR1", "MotorCommand_MotorR2")}
 CHAINS = (  # angle sensor frame -> master motor command -> motor driver status, per leg
     (L, "Angle_AngleL1", L, "MotorCommand_MotorL1"),
     (L, "MotorCommand_MotorL1", L, "MotorStatus_MotorL1"),
@@ -33,7 +42,7 @@ def timing_report(frames: dict[str, list[can.Message]], boards: dict[str, Any],
     dbs = {line: database(line) for line in LINES.values()}
     lines = {}
     for line in LINES.values():
-        bounds = {r.can_id: r.response_ns / 1000 for r in bus_load(DBC_FILES[line]).results
+        bounds = {r.can_id: r.response_ns / 1000 for r in static_analysis(line).results
                   if r.response_ns is not None}
         lines[line] = line_report(frames[line], dbs[line], 1_000_000, SETTLE_S, duration_s,
                                   kernel["lines"][line], bounds)
@@ -55,32 +64,87 @@ def read_log(path: Any) -> dict[str, list[can.Message]]:
     return per_line
 
 
+@cache
+def static_analysis(line: str) -> Any:
+    """The line's worst-case load and response times from its DBC (bench.timing.busload)."""
+    return bus_load(DBC_FILES[line])
+
+
+def design_budget() -> dict[str, float]:
+    """The cycle's phase budget (docs/palexo.md, "The network"), in microseconds: what each
+    timing limit of the verdict is derived from, instead of a margin chosen by eye."""
+    left = {r.name: r for r in static_analysis(L).results}
+    command, status = left["MotorCommand_MotorL2"], left["MotorStatus_MotorL2"]
+    return {
+        "cycle": CYCLE_NS / 1e3, "master": MASTER_PHASE_NS / 1e3,
+        "drivers": MOTOR_PHASE_NS / 1e3, "driver_isr": (MOTOR_OUTPUT_NS - MOTOR_PHASE_NS) / 1e3,
+        "sensors": SENSOR_PHASE_NS / 1e3,
+        # the last of a leg's two commands is on the wire at most this long after release
+        "commands_wcrt": command.response_ns / 1e3, "status_wcrt": status.response_ns / 1e3,
+        "command_c": left["MotorCommand_MotorL1"].wcet_ns / 1e3,
+        "info_c": left["Info_InfoL"].wcet_ns / 1e3,
+        "command_blocking": (left["MotorCommand_MotorL1"].response_ns
+                             - left["MotorCommand_MotorL1"].wcet_ns) / 1e3,
+    }
+
+
+def command_arrival_us(frames: dict[str, list[can.Message]]) -> float:
+    """The latest a motor command reached the wire's end within its cycle (us after the
+    sensors sample), over every motor command of both lines after SETTLE_S."""
+    ids = {message(line, name).frame_id for line, names in MOTOR_COMMANDS.items()
+           for name in names}
+    cycle_s = CYCLE_NS / 1e9
+    phases = [(m.timestamp % cycle_s) * 1e6 for msgs in frames.values() for m in msgs
+              if m.arbitration_id in ids and not m.is_error_frame and m.timestamp >= SETTLE_S]
+    return max(phases) if phases else float("nan")
+
+
 def add_timing(verdict: Verdict, frames: dict[str, list[can.Message]],
                report: dict[str, Any], boards: dict[str, Any],
                kernel: dict[str, Any]) -> None:
     """The verdict's timing measurements, read off the run's timing report (one computation
-    of every statistic), plus the kernel's whole-run load and the frame-content checker."""
-    command = report["lines"][LINES["L"]]["messages"]["MotorCommand_MotorL1"]
-    verdict.add("master loop period", command["period_mean_ms"], "ms", 3.999, 4.001)
+    of every statistic), plus the kernel's whole-run load and the frame-content checker.
+    Every limit comes from the design (:func:`design_budget`, the DBC's static analysis),
+    and says so next to it."""
+    b = design_budget()
+    command = report["lines"][L]["messages"]["MotorCommand_MotorL1"]
+    verdict.add("master loop period", command["period_mean_ms"], "ms", 3.999, 4.001,
+                note="the 4 ms timer; the mean of the command's periods, to 1 us")
     verdict.add("master loop jitter (max - min)",
-                (command["period_max_ms"] - command["period_min_ms"]) * 1e3, "us", 0, 200)
-    worst_node, worst_dev = "", 0.0
+                (command["period_max_ms"] - command["period_min_ms"]) * 1e3, "us", 0,
+                2 * b["command_blocking"],
+                note="<= 2 x the blocking its highest-priority ID can meet (R - C)")
+    worst_node, worst_excess = "", -float("inf")
     for line in LINES.values():
+        bounds = {r.name: r.response_ns / 1e3 for r in static_analysis(line).results
+                  if r.response_ns is not None}
         for name, entry in report["lines"][line]["messages"].items():
             cycle = entry["cycle_ms"]
-            if not cycle or "period_max_ms" not in entry:
+            if not cycle or "period_max_ms" not in entry or name not in bounds:
                 continue
-            dev = 100 * max(entry["period_max_ms"] - cycle, cycle - entry["period_min_ms"]) / cycle
-            if dev >= worst_dev:
-                worst_node, worst_dev = name, dev
-    verdict.add("cyclic frames: worst period deviation from GenMsgCycleTime", worst_dev, "%",
-                0, 25, note=worst_node)
-    for cause, effect in (("Info_InfoL", "MotorCommand_MotorL1"),
-                          ("MotorCommand_MotorL1", "MotorStatus_MotorL1")):
-        verdict.add(f"latency {cause} -> {effect} (p99)",
-                    report["chains"][f"{cause}->{effect}"]["p99_ms"], "ms", 0, 4.0)
+            dev_us = 1e3 * max(entry["period_max_ms"] - cycle, cycle - entry["period_min_ms"])
+            if dev_us - bounds[name] >= worst_excess:
+                worst_node, worst_excess = name, dev_us - bounds[name]
+    verdict.add("cyclic frames: worst period deviation beyond the message's WCRT bound",
+                worst_excess, "us", high=0.0,
+                note=f"{worst_node}; a periodic release ends between C and R after it")
+    verdict.add("latest motor command within the cycle", command_arrival_us(frames), "us",
+                high=b["drivers"],
+                note=f"the drivers' ISR reads it at +{b['drivers']:g} us")
+    verdict.add("latency Info_InfoL -> MotorCommand_MotorL1 (p99)",
+                report["chains"]["Info_InfoL->MotorCommand_MotorL1"]["p99_ms"], "ms", 0,
+                (b["drivers"] - b["sensors"] - b["info_c"]) / 1e3,
+                note="sampled at +0, the command is needed by the drivers' ISR")
+    verdict.add("latency MotorCommand_MotorL1 -> MotorStatus_MotorL1 (p99)",
+                report["chains"]["MotorCommand_MotorL1->MotorStatus_MotorL1"]["p99_ms"], "ms",
+                0, (b["drivers"] + b["driver_isr"] + b["status_wcrt"] - b["master"]
+                    - b["command_c"]) / 1e3,
+                note="the status comes from the ISR that applies the command")
     for line in LINES.values():
-        verdict.add(f"bus load {line}", kernel["lines"][line]["load"] * 100, "%", 0, 60)
+        static = 100 * static_analysis(line).load
+        verdict.add(f"bus load {line}", kernel["lines"][line]["load"] * 100, "%", 0, static,
+                    note="<= the DBC's static worst-case load (every cyclic frame, worst "
+                         "stuffing)")
         over = [entry["id"] for entry in report["lines"][line]["messages"].values()
                 if "worst_response_us" in entry and "wcrt_bound_us" in entry
                 and entry["worst_response_us"] > entry["wcrt_bound_us"] + 1e-6]
@@ -93,5 +157,7 @@ def add_timing(verdict: Verdict, frames: dict[str, list[can.Message]],
         bad = sum(sum(c.values()) for c in checker.report.counts.values())
         verdict.add(f"{line}: frame-content violations", bad, "", 0, 0)
     master = boards["Master"]["cpu"]
-    verdict.add("master CPU load", master["load"] * 100, "%", 0, 60)
+    budget = 100 * (b["drivers"] - b["master"] - b["commands_wcrt"]) / b["cycle"]
+    verdict.add("master CPU load", master["load"] * 100, "%", 0, budget,
+                note="its ISR and commands must fit between +1 ms and the drivers' ISR")
     verdict.add("master loop overruns", master["isrs"]["control"]["overruns"], "", 0, 0)

@@ -8,6 +8,12 @@ frames and is 50 times smaller than the regressions the baselines are there to c
 1 ms slower, a message at the wrong cycle time). A difference names the field's path, the
 baseline value, the new value and the tolerance. Fields new in the report and fields gone from
 it are differences too.
+
+A scenario's baseline also holds its closed-loop results (``results``: forces, the scale
+reading, the foot pressure, tracking errors; every measurement that does not depend on the
+wall clock), compared within ``RESULT_TOLERANCE`` of their value: in virtual time they are
+deterministic, and 1 % is far below a regression worth catching (a stance support 5 % weaker
+doubles what the wearer bears).
 """
 
 from __future__ import annotations
@@ -29,6 +35,21 @@ TOLERANCES: dict[str, float] = {
 }
 
 
+RESULT_TOLERANCE = 0.01  # relative, on each value under "results"
+WALL_CLOCK_RESULTS = ("real-time factor", "delivery lag behind the wall clock (p99)")
+# what a log alone cannot hold (``hil-bench timing LOG --baseline``): may be absent from it
+LOG_CANNOT_HOLD = frozenset({"boards", "worst_response_us", "wcrt_bound_us", "results"})
+
+
+def results_of(verdict: Any) -> dict[str, float]:
+    """The verdict's measurements that a baseline keeps (not those of the wall clock)."""
+    return {m.name: m.value for m in verdict.measurements if m.name not in WALL_CLOCK_RESULTS}
+
+
+def with_results(report: dict[str, Any], verdict: Any) -> dict[str, Any]:
+    return {**report, "results": results_of(verdict)}
+
+
 @dataclass(frozen=True)
 class Difference:
     field: str
@@ -41,24 +62,27 @@ class Difference:
                 f"(tolerance {self.tolerance:g})")
 
 
-def compare(new: Any, baseline: Any, path: str = "", subset: bool = False) -> list[Difference]:
-    """``subset``: ``new`` holds only part of what the baseline has (the report of a log has
-    no response times and no boards); fields missing from it are not differences."""
+def compare(new: Any, baseline: Any, path: str = "",
+            may_lack: frozenset[str] = frozenset()) -> list[Difference]:
+    """Every field that differs, is missing from ``new`` or is new in it; ``may_lack``: field
+    names ``new`` may lack (a log's report: :data:`LOG_CANNOT_HOLD`), and only those."""
     if isinstance(baseline, dict) and isinstance(new, dict):
         out: list[Difference] = []
         for key in sorted(set(baseline) | set(new), key=str):
             where = f"{path}.{key}" if path else str(key)
-            if key not in new and subset:
+            if key not in new and key in may_lack:
                 continue
             if key not in new:
                 out.append(Difference(where, baseline[key], "(missing)", 0.0))
             elif key not in baseline:
                 out.append(Difference(where, "(missing)", new[key], 0.0))
             else:
-                out += compare(new[key], baseline[key], where, subset)
+                out += compare(new[key], baseline[key], where, may_lack)
         return out
     leaf = path.rsplit(".", 1)[-1]
     tolerance = TOLERANCES.get(leaf, 0.0)
+    if path.startswith("results.") and isinstance(baseline, int | float):
+        tolerance = RESULT_TOLERANCE * abs(baseline)
     if isinstance(baseline, int | float) and isinstance(new, int | float) and not isinstance(
             baseline, bool):
         if math.isclose(new, baseline, rel_tol=0.0, abs_tol=tolerance + 1e-12):
@@ -90,18 +114,18 @@ REALTIME_SKIPPED = {"period_min_ms", "period_max_ms", "max_ms", "worst_response_
 
 
 def compare_realtime(new: Any, baseline: Any, path: str = "",
-                     subset: bool = False) -> list[Difference]:
+                     may_lack: frozenset[str] = frozenset()) -> list[Difference]:
     if isinstance(baseline, dict) and isinstance(new, dict):
         out: list[Difference] = []
         for key in sorted(set(baseline) | set(new), key=str):
             where = f"{path}.{key}" if path else str(key)
-            if key in REALTIME_SKIPPED or (subset and key not in new):
+            if key in REALTIME_SKIPPED or (key in may_lack and key not in new):
                 continue
             if key not in new or key not in baseline:
                 out.append(Difference(where, baseline.get(key, "(missing)"),
                                       new.get(key, "(missing)"), 0.0))
             else:
-                out += compare_realtime(new[key], baseline[key], where, subset)
+                out += compare_realtime(new[key], baseline[key], where, may_lack)
         return out
     leaf = path.rsplit(".", 1)[-1]
     numbers = (isinstance(new, int | float) and isinstance(baseline, int | float)

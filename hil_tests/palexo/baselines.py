@@ -1,4 +1,4 @@
-"""Timing baselines for the scenario tests: each run's timing report against
+"""Baselines for the scenario tests: each run's timing report and closed-loop results against
 ``hil_tests/baselines/<name>.json`` (exact in virtual time, up to the per-field tolerances of
 :mod:`bench.timing.baseline`), and each measurement as a JUnit property."""
 
@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from bench.scenarios.verdict import Verdict
-from bench.timing.baseline import compare, load, save
+from bench.timing.baseline import compare, load, save, with_results
 
 BASELINES = Path(__file__).resolve().parents[1] / "baselines"
 Recorder = Callable[[str, object], None]
@@ -25,11 +25,12 @@ def record_measurements(record_property: Recorder, verdict: Verdict) -> None:
 
 def check_baseline(request: pytest.FixtureRequest, name: str, verdict: Verdict) -> None:
     path = BASELINES / f"{name}.json"
+    report = with_results(dict(verdict.report), verdict)
     if request.config.getoption("--update-baselines"):
-        save(path, dict(verdict.report))
+        save(path, report)
         return
     if not path.exists():
         pytest.fail(f"no baseline {path}; create it with pytest --update-baselines")
-    differences = compare(verdict.report, load(path))
-    assert not differences, f"{name}: timing differs from its baseline:\n" + "\n".join(
+    differences = compare(report, load(path))
+    assert not differences, f"{name}: differs from its baseline:\n" + "\n".join(
         str(d) for d in differences[:20])

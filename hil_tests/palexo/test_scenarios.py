@@ -56,6 +56,11 @@ def test_swing_following(tmp_path: Path, request: pytest.FixtureRequest,
     assert rms["smc-dob"] < 0.75 * min(rms["pid"], rms["smc"]), rms
     others = [m for m in runs["smc-dob"].failures() if m.name != "SEM peak |force| (left leg)"]
     assert not others, others
+    # Pinned until the fidelity work (the SMC as the paper meant it) changes it: the observer's
+    # peak fails the paper's 7.7 N band, at 12.1 N in these 3 s (15.3 N over the scenario's
+    # 6 s, the largest of the three there: docs/palexo.md). A change either way shows here.
+    assert force["smc-dob"] == pytest.approx(12.1, abs=0.3), force
+    assert not runs["smc-dob"].get("SEM peak |force| (left leg)").passed
     timing = runs["smc"]
     assert timing.get("master loop period").value == pytest.approx(4.0, abs=1e-4)
     assert timing.get("master loop overruns").value == 0
@@ -143,6 +148,12 @@ def test_baseline_catches_a_master_loop_one_ms_slower(tmp_path: Path) -> None:
     assert 1.0 - 1e-6 <= added < 1.1  # the 1 ms, plus what the later frames now queue behind
     assert "boards.Master.cpu_load_percent" in differences
     assert str(differences[chain]).startswith(f"{chain}: baseline ")
+    # and its own verdict fails, on the measurements the design budget bounds
+    assert not slow.passed
+    assert {m.name for m in slow.failures()} >= {
+        "latest motor command within the cycle", "master CPU load",
+        "latency Info_InfoL -> MotorCommand_MotorL1 (p99)",
+        "latency MotorCommand_MotorL1 -> MotorStatus_MotorL1 (p99)"}
 
 
 def test_a_board_that_dies_at_start_is_named(tmp_path: Path) -> None:
