@@ -163,3 +163,27 @@ def test_a_dbc_cut_at_a_statement_boundary_is_warned_about(tmp_path: Path) -> No
     assert "does not end with a line break: if it was cut short" in done.stderr
     assert "0 with a GenMsgCycleTime" in done.stderr
     assert "warning: no message of" in done.stdout  # and busload says what that means
+
+
+def test_demo_runs_its_network_and_prints_the_summary(tmp_path: Path) -> None:
+    log = tmp_path / "demo.asc"
+    done = bench("demo", "--nodes", "3", "--duration", "0.2", "--log", str(log), cwd=tmp_path,
+                 env={"COLUMNS": "200"})
+    assert done.returncode == 0, done.stderr
+    assert "demo: 3 node processes" in done.stdout and "3/3 nodes ended cleanly" in done.stdout
+    assert len(list(can.LogReader(str(log)))) == 3 * 2 * 50  # 2 frames per node at 250 Hz
+
+
+@pytest.mark.parametrize(("args", "needle"), [
+    (["serial-pty", "--link", "gui", "--socket", "{dir}/none.sock"], "no hil-bench kernel at"),
+    (["record", "--line", "x", "-o", "{dir}/r.blf", "--socket", "{dir}/none.sock"],
+     "no hil-bench kernel at"),
+    (["record", "--line", "x", "-o", "{dir}/r.blf", "--duration", "0"], "positive"),
+    (["demo", "--nodes", "0"], "--nodes takes 1..64"),
+])
+def test_no_kernel_or_a_bad_number_is_one_line(tmp_path: Path, args: list[str],
+                                               needle: str) -> None:
+    done = bench(*[a.format(dir=tmp_path) for a in args])
+    assert done.returncode == 2 and needle in done.stderr, done.stderr
+    assert len(done.stderr.splitlines()) == 1
+    assert not (tmp_path / "r.blf").exists()  # nothing written half

@@ -138,8 +138,8 @@ def decode_live(db: Any, interface: str, channel: str, only: set[str] | None,
     def stop(signum: int, _frame: FrameType | None) -> None:
         stopping.append(signum)
 
-    signal.signal(signal.SIGTERM, stop)
-    signal.signal(signal.SIGINT, stop)
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, stop)
     end = None if duration is None else time.monotonic() + duration
     specs = {(m.frame_id, m.is_extended_frame): m for m in db.messages}
     try:

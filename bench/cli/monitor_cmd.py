@@ -79,7 +79,7 @@ def watch(monitor: Any, render: Any, args: argparse.Namespace) -> None:
     def stop(signum: int, _frame: FrameType | None) -> None:
         stopping.append(signum)
 
-    for signum in (signal.SIGINT, signal.SIGTERM):
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
         signal.signal(signum, stop)
     if args.snapshot is not None:
         deadline = time.monotonic() + args.snapshot

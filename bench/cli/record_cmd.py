@@ -54,18 +54,25 @@ def run(args: argparse.Namespace) -> int:
     def stop(signum: int, _frame: FrameType | None) -> None:
         stopping.append(signum)
 
-    for signum in (signal.SIGINT, signal.SIGTERM):
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
         signal.signal(signum, stop)
     observers = LineObservers(args.line, [write], "record")
     try:
         observers.attach(args.socket)
+    except BaseException:  # no kernel, no such line: no log file either
+        writer.stop()
+        args.output.unlink(missing_ok=True)
+        raise
+    try:
         print(f"hil-bench record: {', '.join(args.line)} -> {args.output}", file=sys.stderr,
               flush=True)
-        end = None if args.duration is None else time.monotonic() + args.duration
+        started = time.monotonic()
+        end = None if args.duration is None else started + args.duration
         while not stopping and not observers.ended and (end is None or time.monotonic() < end):
             time.sleep(0.1)  # polling the stop conditions; frames flow on the Notifier
     finally:
         observers.detach()  # hands over everything already received
         writer.stop()
-    print(f"hil-bench record: {count[0]} frames written to {args.output}", file=sys.stderr)
+    print(f"hil-bench record: {count[0]} frames written to {args.output} in "
+          f"{time.monotonic() - started:.1f} s of wall time", file=sys.stderr)
     return 0

@@ -29,7 +29,11 @@ class Serial(SerialBase):
         parts = urllib.parse.urlsplit(self.portstr)
         if parts.scheme != "simserial" or not parts.netloc:
             raise SerialException(f"expected simserial://LINK[?socket=PATH], got {self.portstr!r}")
-        options = urllib.parse.parse_qs(parts.query)
+        options = urllib.parse.parse_qs(parts.query, keep_blank_values=True)
+        unknown = sorted(set(options) - {"socket"})
+        if unknown:
+            raise SerialException(f"{self.portstr!r}: unknown option {', '.join(unknown)} "
+                                  "(simserial://LINK takes only ?socket=PATH)")
         try:
             self._link = Link(f"simserial-{parts.netloc}-{id(self):x}", False,
                               options.get("socket", [None])[0])
