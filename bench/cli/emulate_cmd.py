@@ -29,7 +29,8 @@ def add_parser(commands: Any) -> None:
     parser.add_argument("--socket", help="kernel socket (default: $HIL_BENCH_SOCKET)")
     parser.add_argument("--report", type=Path, help="write the board's counters as JSON")
     parser.add_argument("--duration", type=float, metavar="SECONDS",
-                        help="real-time runs on a real bus (A=socketcan:vcan0): stop after this")
+                        help="real-time runs on a real bus (A=socketcan:vcan0): stop after this "
+                             "many seconds of wall time")
     parser.set_defaults(run=run)
 
 
