@@ -34,7 +34,7 @@ from bench.bus.launcher import KernelProcess  # noqa: E402
 from bench.bus.wire import frame_bits  # noqa: E402
 from bench.demo import run_demo  # noqa: E402
 from bench.procs import Child, one_cpu  # noqa: E402
-from hil_tests.unit.test_wire import reference_frame_bits  # noqa: E402
+from hil_tests.reference_wire import reference_frame_bits  # noqa: E402
 
 NODE = "firmware_emulators.periodic_node"
 

@@ -4,6 +4,7 @@ a process or a socket file behind (as python-can's own test suite does for virtu
 from __future__ import annotations
 
 import os
+import shutil
 import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -15,23 +16,29 @@ from bench.bus.config import KernelConfig, LineSpec, SerialSpec
 from bench.bus.launcher import KernelProcess
 from bench.bus.paths import SOCKET_ENV
 
-BENCH_TEMP_PREFIXES = ("hil-run-", "hil-palexo-", "hil-test-")
-
-
-def bench_temp_entries() -> set[str]:
-    temp = Path(tempfile.gettempdir())
-    return {p.name for p in temp.iterdir() if p.name.startswith(BENCH_TEMP_PREFIXES)}
-
 
 @pytest.fixture(autouse=True, scope="session")
-def no_leftover_temp_files() -> Iterator[None]:
-    """The suite leaves nothing in the system's temporary directory: a test that kills a run
-    (which then cannot clean up) points that run's TMPDIR into its own ``tmp_path``."""
-    before = bench_temp_entries()
-    yield
-    left = sorted(bench_temp_entries() - before)
+def no_leftover_temp_files(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
+    """The suite leaves nothing in the temporary directory: the session and every process it
+    starts use a private one (TMPDIR), which must be empty at the end; a test that kills a run
+    (which then cannot clean up) points that run's TMPDIR into its own ``tmp_path``. Private,
+    so that another test session or a scenario run on the machine cannot make this fail."""
+    tmp_path_factory.getbasetemp()  # pytest's own tmp_path base stays where pytest keeps it
+    private = Path(tempfile.mkdtemp(prefix="hil-bench-tests-"))
+    saved = os.environ.get("TMPDIR"), tempfile.tempdir
+    os.environ["TMPDIR"], tempfile.tempdir = str(private), str(private)
+    try:
+        yield
+    finally:
+        if saved[0] is None:
+            os.environ.pop("TMPDIR", None)
+        else:
+            os.environ["TMPDIR"] = saved[0]
+        tempfile.tempdir = saved[1]
+        left = sorted(p.name for p in private.iterdir())
+        shutil.rmtree(private, ignore_errors=True)
     if left:
-        pytest.fail(f"the test suite left these in {tempfile.gettempdir()}: {left}")
+        pytest.fail(f"the test suite left these in its temporary directory: {left}")
 
 
 @pytest.fixture(autouse=True)

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import can
 
-from bench.bus.wire import frame_bits
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, ParticipantThread, drain, periodic_sender
+from hil_tests.reference_wire import reference_frame_bits as frame_bits
 
 BIT_US = 8  # 125 kbit/s
 

@@ -187,3 +187,15 @@ def test_no_kernel_or_a_bad_number_is_one_line(tmp_path: Path, args: list[str],
     assert done.returncode == 2 and needle in done.stderr, done.stderr
     assert len(done.stderr.splitlines()) == 1
     assert not (tmp_path / "r.blf").exists()  # nothing written half
+
+
+def test_piped_tables_are_complete_not_cut_to_80_columns() -> None:
+    env = {k: v for k, v in os.environ.items() if k != "COLUMNS"}
+    done = subprocess.run([sys.executable, "-m", "bench", "busload", str(LEFT)],
+                          capture_output=True, text=True, timeout=60, env=env)
+    assert done.returncode == 0, done.stderr
+    rows = [line for line in done.stdout.splitlines() if line.startswith("│")]
+    assert max(len(line) for line in done.stdout.splitlines()) > 80
+    names = {line.split("│")[1].strip() for line in rows}
+    assert {"MotorCommand_MotorL1", "Heartbeat_AngleBack", "MasterStatus"} <= names
+    assert all(len(line.split("│")) == 12 for line in rows)  # one line per row, nothing folded

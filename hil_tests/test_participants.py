@@ -6,9 +6,10 @@ from __future__ import annotations
 import can
 
 from bench.bus.participant import Participant
-from bench.bus.wire import INTERMISSION_BITS, frame_bits
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, ParticipantThread, drain
+from hil_tests.reference_wire import INTERMISSION as INTERMISSION_BITS
+from hil_tests.reference_wire import reference_frame_bits as frame_bits
 
 REQUEST, RESPONSE = 0x100, 0x101
 

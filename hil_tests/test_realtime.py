@@ -12,9 +12,9 @@ import time
 import can
 import pytest
 
-from bench.bus.wire import frame_bits
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, ParticipantThread, drain, periodic_sender
+from hil_tests.reference_wire import reference_frame_bits as frame_bits
 
 LAG_P99_BOUND_US = 50_000  # a loaded CI runner; the idle-machine figure is in performance.md
 

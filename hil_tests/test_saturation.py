@@ -5,10 +5,11 @@ from __future__ import annotations
 import can
 
 from bench.bus.participant import Participant
-from bench.bus.wire import INTERMISSION_BITS, frame_bits
 from firmware_emulators.periodic_node import start_filling
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, ParticipantThread, drain
+from hil_tests.reference_wire import INTERMISSION as INTERMISSION_BITS
+from hil_tests.reference_wire import reference_frame_bits as frame_bits
 
 SATURATING_ID = 0x300  # always has a full transmit queue
 PERIODIC_ID = 0x100  # one frame per millisecond, higher priority

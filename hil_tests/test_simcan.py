@@ -14,11 +14,12 @@ from pathlib import Path
 import can
 import pytest
 
-from bench.bus.wire import INTERMISSION_BITS, frame_bits
 from bench.errors import TxQueueFullError
 from bench.procs import Child
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, ParticipantThread, drain, periodic_sender
+from hil_tests.reference_wire import INTERMISSION as INTERMISSION_BITS
+from hil_tests.reference_wire import reference_frame_bits as frame_bits
 
 
 def bus(kernel_socket: Path, **kwargs: object) -> can.BusABC:

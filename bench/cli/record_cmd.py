@@ -30,7 +30,7 @@ def add_parser(commands: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     import can
 
-    from bench.scenarios.observers import LineObservers
+    from bench.bus.observers import LineObservers
 
     output_log(args.output, "-o")
     if args.duration is not None and args.duration <= 0:

@@ -29,6 +29,7 @@ from bench.bus.wire import frame_bits
 from bench.cli.dbc_args import channel_key
 from bench.decode.logs import read_frames
 from bench.errors import ConfigError, FrameFormatError, KernelStopped
+from bench.interrupts import interrupting_signal, raise_on_termination
 
 NS = 1_000_000_000
 ACK_ERRORS_TO_GIVE_UP = 32  # consecutive: a transmitter with TEC 256 would be bus-off by now
@@ -86,11 +87,16 @@ def run(args: argparse.Namespace) -> int:
     with Participant(args.name, args.socket) as node:
         ports = {line: node.port(line) for line in sorted(set(mapping.values()))}
         replayer = Replayer(node, ports, frames, {c: ports[line] for c, line in mapping.items()})
+        raise_on_termination()
         try:
             sent = replayer.run()
         except KernelStopped as stop:
             raise KernelStopped(f"the kernel ended the run ({stop}) after {replayer.sent} of "
                                 f"{len(frames)} frames were replayed") from None
+        except KeyboardInterrupt:
+            print(f"hil-bench replay: interrupted by {interrupting_signal()} after "
+                  f"{replayer.sent} of {len(frames)} frames", file=sys.stderr)
+            return 130
     lines = ", ".join(f"{channel or '(none)'} -> {line}" for channel, line in mapping.items())
     print(f"replayed {sent} of {len(frames)} frames ({lines})")
     return 0

@@ -40,8 +40,8 @@ def run(args: argparse.Namespace) -> int:
     def stop(_signum: int, _frame: FrameType | None) -> None:
         stopping.append(True)
 
-    signal.signal(signal.SIGTERM, stop)
-    signal.signal(signal.SIGINT, stop)
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, stop)
     print(f"{READY_PREFIX}{os.ttyname(slave)} <-> serial link {args.link}", flush=True)
     try:
         while not stopping:  # the pty stays open after the run ends, until SIGINT/SIGTERM

@@ -18,10 +18,10 @@ import numpy as np
 import rerun as rr
 
 from bench.bus.faults import STATE_CODES
+from bench.bus.observers import LineObservers
 from bench.errors import BenchError
 from bench.record.layout import TIMELINE, WORLD, blueprint, node_path, plant_path, stats_path
 from bench.record.recorder import BusRecorder
-from bench.scenarios.observers import LineObservers
 
 FLUSH_S = 0.5
 ERROR_STATES = {state.value: code for state, code in STATE_CODES.items()}  # as a scalar

@@ -22,9 +22,9 @@ import numpy as np
 from bench.bus.config import KernelConfig, LineSpec
 from bench.bus.handlers import STARTED_PREFIX
 from bench.bus.launcher import START_TIMEOUT_S, KernelProcess
+from bench.bus.observers import LineObservers
 from bench.errors import BenchError, BenchTimeoutError, RunInterrupted
 from bench.procs import Child, ChildGroup, one_cpu
-from bench.scenarios.observers import LineObservers
 from bench.scenarios.progress import BusProgress
 from firmware_emulators.firmware.palexo.network import CYCLE_NS, LINES, nodes, require_dbc
 from firmware_emulators.firmware.palexo.nodes import MOTOR_OUTPUT_NS

@@ -10,11 +10,11 @@ import can
 from bench.bus.faults import ErrorState
 from bench.bus.link import Link
 from bench.bus.participant import Participant
-from bench.bus.wire import frame_bits
 from firmware_emulators.boards import F28335, Board
 from hil_tests.boards import firmware_samples
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, ParticipantThread, drain
+from hil_tests.reference_wire import reference_frame_bits as frame_bits
 
 ISR_CYCLES = 15_000  # 100 us at 150 MHz: the first ISR (t = 0) releases its frame at 0.1 ms
 RELEASE_US = 100

@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import can
 
 from bench.bus.participant import Participant
 from bench.procs import Child, ChildGroup
-from firmware_emulators.hal.encoder import angle_to_counts
-from firmware_emulators.plant.waves import degrees, phases, volts
+from firmware_emulators.plant.waves import phases
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, ParticipantThread
 
@@ -61,9 +61,11 @@ def test_sixteen_boards_sample_the_plant_deterministically(start_kernel: KernelF
     first = run("first")
     assert run("second") == first
     frames = [m for m in can.LogReader(tmp_path / "first.log") if m.arbitration_id == 0x181]
-    phase = phases(names, 5)["node-00"]
+    phase = phases(names, 5)["node-00"]  # the seed's phase; the waves are written out here
     for k, msg in enumerate(frames):  # node-00 samples at 4 ms, 8 ms, ... (its ISR's start)
-        t = (k + 1) * 4000 * US
-        assert int.from_bytes(msg.data[0:2], "little") == round(volts(t, phase) / 3.0 * 4095)
-        assert int.from_bytes(msg.data[2:4], "little") == angle_to_counts(degrees(t, phase))
+        t_s = (k + 1) * 0.004
+        wave = math.sin(2 * math.pi * 0.5 * t_s + phase)
+        # 1.5 +- 1.2 V on a 12-bit, 3.0 V ADC; +-40 deg on a 4096-count encoder
+        assert int.from_bytes(msg.data[0:2], "little") == round((1.5 + 1.2 * wave) / 3.0 * 4095)
+        assert int.from_bytes(msg.data[2:4], "little") == round(40.0 * wave / 360 * 4096) % 4096
     assert len(frames) == 49

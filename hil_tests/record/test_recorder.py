@@ -7,10 +7,11 @@ from pathlib import Path
 import can
 import rerun as rr
 
-from bench.bus.wire import INTERMISSION_BITS, frame_bits
 from bench.record.readback import chunks, rows_per_entity
 from bench.record.recorder import BusRecorder
 from firmware_emulators.firmware.palexo.network import LINES, database
+from hil_tests.reference_wire import INTERMISSION as INTERMISSION_BITS
+from hil_tests.reference_wire import reference_frame_bits as frame_bits
 
 LINE = LINES["L"]
 

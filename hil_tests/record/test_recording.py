@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -125,6 +126,12 @@ def test_a_killed_run_leaves_a_readable_recording(tmp_path: Path) -> None:
     # everything on disk before the kill is still there and readable
     assert last_bus_time_s(rrd) >= seen
     assert rows_per_entity(rrd)[SEM_FRONT] >= seen_rows >= 249
+    # a run killed with all its processes cannot remove its temporary files (its TMPDIR was
+    # pointed here): they are there, and the test removes them
+    left = sorted(tmp_path.glob("hil-*"))
+    assert {p.name.split("-")[1] for p in left} == {"run", "palexo"}
+    for path in left:
+        shutil.rmtree(path)
 
 
 def test_a_terminated_run_closes_its_recording(tmp_path: Path) -> None:
