@@ -117,6 +117,7 @@ def test_a_bad_file_is_one_clear_line(files: dict[str, Path], template: str, kin
     ["timing", "{log}", "--dbc", str(LEFT), "-o", "{dir}"],
     ["timing", "{log}", "--dbc", str(LEFT), "--baseline", "{dir}/empty.dbc"],
     ["identify-friction", "--write-sample", "{dir}"],
+    ["emulate", "--board", "f28335", "--firmware", "sampler", "--report", "{dir}"],
 ])
 def test_a_bad_output_path_is_one_line_before_any_work(files: dict[str, Path],
                                                         args: list[str]) -> None:

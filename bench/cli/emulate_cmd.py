@@ -50,6 +50,10 @@ def run(args: argparse.Namespace) -> int:
     can_lines = pairs(args.can, "--can")
     if args.duration is not None and args.duration <= 0:
         raise ConfigError("--duration must be a positive number of seconds")
+    if args.report is not None:
+        from bench.user_files import output_file
+
+        output_file(args.report, "--report")
     return run_board(
         args.board, args.firmware, can_lines, args.name or f"{args.board}-{args.node_id}",
         args.node_id, pairs(args.param, "--param"), args.seed, args.socket, args.report,
