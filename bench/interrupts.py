@@ -24,3 +24,16 @@ def raise_on_termination() -> None:
 def interrupting_signal() -> str:
     """The name of the signal that interrupted the command (SIGINT if none was recorded)."""
     return _received[-1] if _received else "SIGINT"
+
+
+def stop_requests() -> list[str]:
+    """For a command that runs until stopped: SIGINT, SIGTERM and SIGHUP append their name to
+    the list returned (true once one came), so the command's loop ends and it cleans up."""
+    received: list[str] = []
+
+    def note(signum: int, _frame: FrameType | None) -> None:
+        received.append(signal.Signals(signum).name)
+
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, note)
+    return received

@@ -6,11 +6,9 @@ frames whatever the mix of known and unknown ones."""
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 import time
 from pathlib import Path
-from types import FrameType
 from typing import Any
 
 import can
@@ -22,6 +20,7 @@ from bench.decode.bulk import FrameArrays, decode_arrays
 from bench.decode.logs import read_frames
 from bench.decode.output import FORMATS, FrameWriter
 from bench.errors import ConfigError
+from bench.interrupts import stop_requests
 
 LIVE_PREFIX = "hil-bench decode: live on "
 
@@ -133,13 +132,7 @@ def decode_live(db: Any, interface: str, channel: str, only: set[str] | None,
     except (can.CanError, ValueError, OSError) as exc:
         raise ConfigError(f"cannot open {interface}:{channel}: {exc}") from exc
     print(f"{LIVE_PREFIX}{interface}:{channel}", file=sys.stderr, flush=True)
-    stopping: list[int] = []
-
-    def stop(signum: int, _frame: FrameType | None) -> None:
-        stopping.append(signum)
-
-    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-        signal.signal(signum, stop)
+    stopping = stop_requests()
     end = None if duration is None else time.monotonic() + duration
     specs = {(m.frame_id, m.is_extended_frame): m for m in db.messages}
     try:

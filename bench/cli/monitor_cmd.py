@@ -7,13 +7,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import signal
 import time
-from types import FrameType
 from typing import Any
 
 from bench.cli.dbc_args import HELP, DbcMap
 from bench.errors import ConfigError
+from bench.interrupts import stop_requests
 
 
 def add_parser(commands: Any) -> None:
@@ -74,13 +73,7 @@ def watch(monitor: Any, render: Any, args: argparse.Namespace) -> None:
 
     from bench.console import console
 
-    stopping: list[int] = []
-
-    def stop(signum: int, _frame: FrameType | None) -> None:
-        stopping.append(signum)
-
-    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-        signal.signal(signum, stop)
+    stopping = stop_requests()
     if args.snapshot is not None:
         deadline = time.monotonic() + args.snapshot
         while not stopping and time.monotonic() < deadline:

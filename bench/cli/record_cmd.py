@@ -5,14 +5,13 @@ docs/logs.md), until the run ends, ``--duration`` passes, or SIGINT/SIGTERM."""
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 import time
 from pathlib import Path
-from types import FrameType
 from typing import Any
 
 from bench.errors import ConfigError
+from bench.interrupts import stop_requests
 from bench.user_files import output_log
 
 
@@ -49,13 +48,7 @@ def run(args: argparse.Namespace) -> int:
         writer.on_message_received(msg)
         count[0] += 1
 
-    stopping: list[int] = []
-
-    def stop(signum: int, _frame: FrameType | None) -> None:
-        stopping.append(signum)
-
-    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-        signal.signal(signum, stop)
+    stopping = stop_requests()
     observers = LineObservers(args.line, [write], "record")
     try:
         observers.attach(args.socket)

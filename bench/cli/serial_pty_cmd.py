@@ -6,13 +6,13 @@ from __future__ import annotations
 import argparse
 import os
 import select
-import signal
 import sys
 import tty
-from types import FrameType
 from typing import Any
 
 import serial
+
+from bench.interrupts import stop_requests
 
 READY_PREFIX = "hil-bench serial-pty: "
 
@@ -34,14 +34,8 @@ def run(args: argparse.Namespace) -> int:
         return 2
     master, slave = os.openpty()
     tty.setraw(slave)
-    stopping: list[bool] = []
+    stopping = stop_requests()
     told: list[bool] = []
-
-    def stop(_signum: int, _frame: FrameType | None) -> None:
-        stopping.append(True)
-
-    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-        signal.signal(signum, stop)
     print(f"{READY_PREFIX}{os.ttyname(slave)} <-> serial link {args.link}", flush=True)
     try:
         while not stopping:  # the pty stays open after the run ends, until SIGINT/SIGTERM
