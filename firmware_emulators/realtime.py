@@ -140,6 +140,9 @@ class WallClockNode:
             self.now = self._wall_ns()
             for port in self.ports:
                 port.poll(self.now)
+                # frames released before now go out before any ISR that is due: after a stall
+                # an ISR must find its mailbox confirmed, as the wire would have done long ago
+                port.flush_due(self.now)
             while self._timers and self._timers[0][0] <= self.now:
                 when, _, callback, period = heapq.heappop(self._timers)
                 if period is not None:

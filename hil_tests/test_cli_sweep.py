@@ -151,8 +151,8 @@ def test_a_missing_dbc_resource_is_one_error_before_any_process(
     from bench.scenarios.network import Setup, run_network
     from firmware_emulators.firmware.palexo import network
 
-    monkeypatch.setitem(network.DBC_FILES, "palexo.left", tmp_path / "gone.dbc")
-    with pytest.raises(ConfigError, match=r"DBC file of palexo.left is missing: no .*gone.dbc"):
+    monkeypatch.setitem(network.DBC_NAMES, "palexo.left", "gone.dbc")
+    with pytest.raises(ConfigError, match=r"the bench's DBC file gone\.dbc is missing: neither"):
         run_network(Setup("swing", "swing_following", duration_s=2.0), tmp_path)
 
 

@@ -49,7 +49,7 @@ class DbcMap:
 
     @classmethod
     def parse(cls, texts: list[str], option: str = "--dbc") -> DbcMap:
-        from bench.host.dbc import load_dbc
+        from bench.contract.dbc import load_dbc
 
         items: list[ChannelDbc] = []
         seen: set[str | None] = set()

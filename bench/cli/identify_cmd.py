@@ -42,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
 
     from bench.console import console
     from bench.friction.identify import identify, read_csv
-    from firmware_emulators.firmware.palexo.control import PAPER_FRICTION
+    from firmware_emulators.stribeck import PAPER_FRICTION
 
     if args.write_sample is not None:
         return write_sample(args.write_sample, args.seed)

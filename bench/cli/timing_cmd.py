@@ -46,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
 
     from bench.cli.dbc_args import DbcMap, channel_key, report_undescribed
     from bench.decode.logs import read_frames
-    from bench.timing.report import SCHEMA, chain_report, line_report, message_stamps
+    from bench.timing.report import timing_report
     from bench.user_files import output_file
 
     dbc_map = DbcMap.parse(args.dbc)
@@ -84,12 +84,7 @@ def run(args: argparse.Namespace) -> int:
         if missing:
             raise ConfigError(f"--chain {text!r}: no message {', '.join(missing)} in the DBCs")
         chains.append((where[cause], cause, where[effect], effect))
-    report = {
-        "schema": SCHEMA, "window_s": [args.start, end],
-        "lines": {label: line_report(frames[label], db, args.bitrate, args.start, end)
-                  for label, db in sorted(dbcs.items())},
-        "chains": chain_report(message_stamps(frames, dbcs), chains, args.start),
-    }
+    report = timing_report(frames, dbcs, args.bitrate, args.start, end, chains)
     text = json.dumps(report, indent=1, sort_keys=True)
     if args.output:
         output_file(args.output, "-o")

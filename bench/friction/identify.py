@@ -25,7 +25,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from bench.errors import ConfigError
-from firmware_emulators.firmware.palexo.control import PAPER_FRICTION, Stribeck
+from firmware_emulators.stribeck import PAPER_FRICTION, Stribeck
 
 LOW = np.array([0.0, 0.0, 0.0, 1e-6])
 HIGH = np.array([300.0, 300.0, 1.0, 1000.0])

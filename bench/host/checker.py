@@ -18,7 +18,7 @@ from typing import Any
 import can
 from cantools.database.errors import DecodeError
 
-from bench.host.e2e import ALIVE, valid_checksum
+from bench.contract.e2e import ALIVE, valid_checksum
 
 EXAMPLES = 3
 

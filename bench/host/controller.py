@@ -28,8 +28,8 @@ import numpy as np
 from cantools.database.errors import DecodeError, EncodeError
 
 from bench.bus.participant import Participant
+from bench.contract.e2e import ALIVE, CHECKSUM, protect, valid_checksum
 from bench.errors import BenchTimeoutError, ConfigError
-from bench.host.e2e import ALIVE, CHECKSUM, protect, valid_checksum
 
 Where = Mapping[str, float | str] | Callable[[dict[str, Any]], bool] | None
 NS = 1_000_000_000

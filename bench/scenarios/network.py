@@ -180,7 +180,7 @@ def _run(setup: Setup, workdir: Path, socket: Path, pin: bool, progress: bool,
             "--socket", str(socket)], cpus=cpus))]
         children.append(group.add(Child.python("Host", [
             "-m", "bench.scenarios.host_node", "--mode", setup.mode,
-            "--controller", setup.controller.replace("-", "_"),
+            "--controller", setup.controller,
             "--compensation", setup.compensation, "--load", str(setup.load),
             "--socket", str(socket)], cpus=cpus)))
         master_params = {"controller": setup.controller, "compensation": setup.compensation,

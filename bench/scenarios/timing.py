@@ -14,9 +14,15 @@ import can
 from bench.host.checker import FrameChecker
 from bench.scenarios.verdict import Verdict
 from bench.timing.busload import bus_load
-from bench.timing.report import SCHEMA, board_report, chain_report, line_report, message_stamps
+from bench.timing.report import timing_report as report_of
 from firmware_emulators.firmware.palexo.master import PHASE_NS as MASTER_PHASE_NS
-from firmware_emulators.firmware.palexo.network import CYCLE_NS, DBC_FILES, LINES, database, message
+from firmware_emulators.firmware.palexo.network import (
+    CYCLE_NS,
+    LINES,
+    database,
+    message,
+    require_dbc,
+)
 from firmware_emulators.firmware.palexo.nodes import (
     MOTOR_OUTPUT_NS,
     MOTOR_PHASE_NS,
@@ -39,16 +45,10 @@ CHAINS = (  # angle sensor frame -> master motor command -> motor driver status,
 def timing_report(frames: dict[str, list[can.Message]], boards: dict[str, Any],
                   kernel: dict[str, Any], duration_s: float) -> dict[str, Any]:
     """The run's timing report (bench.timing.report), from SETTLE_S to the end."""
-    dbs = {line: database(line) for line in LINES.values()}
-    lines = {}
-    for line in LINES.values():
-        bounds = {r.can_id: r.response_ns / 1000 for r in static_analysis(line).results
-                  if r.response_ns is not None}
-        lines[line] = line_report(frames[line], dbs[line], 1_000_000, SETTLE_S, duration_s,
-                                  kernel["lines"][line], bounds)
-    return {"schema": SCHEMA, "window_s": [SETTLE_S, duration_s], "lines": lines,
-            "chains": chain_report(message_stamps(frames, dbs), CHAINS, SETTLE_S),
-            "boards": board_report(boards)}
+    bounds = {line: {r.can_id: r.response_ns / 1000 for r in static_analysis(line).results
+                     if r.response_ns is not None} for line in LINES.values()}
+    return report_of(frames, {line: database(line) for line in LINES.values()}, 1_000_000,
+                     SETTLE_S, duration_s, CHAINS, kernel["lines"], bounds, boards)
 
 
 def read_log(path: Any) -> dict[str, list[can.Message]]:
@@ -67,7 +67,7 @@ def read_log(path: Any) -> dict[str, list[can.Message]]:
 @cache
 def static_analysis(line: str) -> Any:
     """The line's worst-case load and response times from its DBC (bench.timing.busload)."""
-    return bus_load(DBC_FILES[line])
+    return bus_load(require_dbc(line))
 
 
 def design_budget() -> dict[str, float]:

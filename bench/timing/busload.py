@@ -11,8 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from bench.contract.dbc import load_dbc
 from bench.errors import ConfigError
-from bench.host.dbc import load_dbc
 from bench.timing.response_time import MessageTiming, ResponseTime, analyse, line_load
 
 NS_PER_MS = 1_000_000

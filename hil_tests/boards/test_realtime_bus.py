@@ -43,12 +43,15 @@ def run_board_on(channel_spec: str, observer: can.BusABC, seconds: float) -> lis
 
 @pytest.mark.realtime
 def test_a_board_on_a_python_can_virtual_bus_keeps_its_period() -> None:
+    # 5 s, so that a p99 is a statistic: this VM stalls a process for 10-20 ms about once a
+    # second (a bare time.sleep loop shows it too: p99 lateness 1.5-11.8 ms over 1 s runs), and
+    # over 1 s (249 periods) the p99 was the third-worst period, i.e. one stall more or less.
     with can.Bus(interface="virtual", channel="hil-rt-test") as observer:
-        frames = run_board_on("virtual:hil-rt-test", observer, 1.0)
+        frames = run_board_on("virtual:hil-rt-test", observer, 5.0)
     assert {m.arbitration_id for m in frames} == {0x181}
-    # 249 periods in 1 s (first ISR at 4 ms); a period the wall clock already passed when the
+    # 1249 periods in 5 s (first ISR at 4 ms); a period the wall clock already passed when the
     # node got the CPU is lost, as a timer interrupt would be: on a loaded machine some are.
-    assert 125 <= len(frames) <= 249, f"{len(frames)} frames"
+    assert 625 <= len(frames) <= 1249, f"{len(frames)} frames"
     periods = [b.timestamp - a.timestamp for a, b in itertools.pairwise(frames)]
     median = statistics.median(periods)
     assert median == pytest.approx(0.004, abs=0.0005), f"median period {median * 1e3:.3f} ms"

@@ -6,8 +6,8 @@ import can
 import pytest
 from cantools.database import Database, Message, Signal
 
+from bench.contract.e2e import crc8_sae_j1850, frame_checksum, protect, valid_checksum
 from bench.host.checker import FrameChecker
-from bench.host.e2e import crc8_sae_j1850, frame_checksum, protect, valid_checksum
 
 
 def status_db() -> Database:

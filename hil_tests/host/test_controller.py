@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 from bench.bus.participant import Participant
+from bench.contract.e2e import protect
 from bench.errors import BenchTimeoutError, ConfigError
 from bench.host.checker import FrameChecker
 from bench.host.controller import BusHost, HostCore, TimedHost
-from bench.host.e2e import protect
 from firmware_emulators.boards import F28379D, Board
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import ParticipantThread

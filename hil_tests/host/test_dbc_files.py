@@ -10,8 +10,8 @@ import canmatrix.formats
 import cantools
 import pytest
 
+from bench.contract.e2e import ALIVE, CHECKSUM, protect
 from bench.host.checker import FrameChecker
-from bench.host.e2e import ALIVE, CHECKSUM, protect
 from bench.timing.busload import bus_load
 
 DBC_DIR = Path(__file__).resolve().parents[2] / "dbc"

@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 from cantools.database import Message, Signal
 
-from bench.host.e2e import frame_checksum, protect, valid_checksum
+from bench.contract.e2e import frame_checksum, protect, valid_checksum
 from firmware_emulators.hal.encoder import AbsoluteEncoder, EncoderFault, decode_frame, encode_frame
 
 

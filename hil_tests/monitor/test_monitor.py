@@ -16,7 +16,7 @@ from bench.monitor.stats import BusMonitor
 from bench.monitor.table import render
 from bench.scenarios.network import Setup, run_network
 from bench.scenarios.timing import SETTLE_S, read_log, timing_report
-from firmware_emulators.firmware.palexo.network import DBC_FILES, LINES, database
+from firmware_emulators.firmware.palexo.network import LINES, database, require_dbc
 from firmware_emulators.periodic_node import __file__ as periodic_node_file
 from hil_tests.conftest import KernelFactory
 
@@ -65,7 +65,7 @@ def test_monitor_command_snapshot_on_a_live_kernel(start_kernel: KernelFactory,
         stderr=subprocess.DEVNULL)
     try:
         out = subprocess.run(
-            [sys.executable, "-m", "bench", "monitor", "--dbc", str(DBC_FILES[LINES["L"]]),
+            [sys.executable, "-m", "bench", "monitor", "--dbc", str(require_dbc(LINES["L"])),
              "--channel", "palexo.left", "--snapshot", "3", "--format", "json"],
             env=env, capture_output=True, text=True, timeout=60)
     finally:

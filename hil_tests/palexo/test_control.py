@@ -14,10 +14,10 @@ from bench.errors import ConfigError
 from bench.friction.identify import identify, model_torque, read_csv, synthetic
 from bench.scenarios.smc_sim import simulate
 from firmware_emulators.firmware.palexo.control import (
-    PAPER_FRICTION,
     friction_compensation,
 )
 from firmware_emulators.plant.palexo import params as P
+from firmware_emulators.stribeck import PAPER_FRICTION
 
 
 def test_stribeck_is_eq_42() -> None:

@@ -17,7 +17,7 @@ import cantools
 import pytest
 
 from bench.procs import tied_to_parent
-from firmware_emulators.firmware.palexo.network import DBC_FILES, LINES
+from firmware_emulators.firmware.palexo.network import LINES, require_dbc
 
 pytestmark = pytest.mark.slow
 LEFT = LINES["L"]
@@ -41,7 +41,7 @@ def test_decode_logger_and_record_agree_on_a_running_scenario(tmp_path: Path) ->
         decoded = tmp_path / "decoded.jsonl"
         with open(decoded, "w") as out:
             tools.append(subprocess.Popen(
-                [*bench, "decode", "--dbc", str(DBC_FILES[LEFT]), "--interface", "simcan",
+                [*bench, "decode", "--dbc", str(require_dbc(LEFT)), "--interface", "simcan",
                  "--channel", LEFT, "--format", "jsonl"], env=env, stdout=out,
                 stderr=subprocess.DEVNULL, text=True))
         logged = tmp_path / "logger.log"
@@ -110,7 +110,7 @@ def agree(rows: list[dict], frames: list[can.Message], left: list[can.Message]) 
         (round(m.timestamp, 6), m.arbitration_id) for m in frames]
     assert [(round(m.timestamp, 6), m.arbitration_id, bytes(m.data)) for m in left] == [
         (round(m.timestamp, 6), m.arbitration_id, bytes(m.data)) for m in frames]
-    db = cantools.database.load_file(str(DBC_FILES[LEFT]))
+    db = cantools.database.load_file(str(require_dbc(LEFT)))
     for row, msg in list(zip(rows, frames, strict=True))[::97]:
         values = db.decode_message(msg.arbitration_id, msg.data)
         assert row["signals"] == {k: (str(v) if not isinstance(v, int | float)

@@ -12,7 +12,7 @@ import can
 import pytest
 
 from bench.timing.baseline import compare, compare_realtime, load
-from firmware_emulators.firmware.palexo.network import DBC_FILES, LINES, database
+from firmware_emulators.firmware.palexo.network import LINES, database, require_dbc
 from hil_tests.palexo.baselines import BASELINES
 
 LEFT = LINES["L"]
@@ -37,7 +37,7 @@ def write_log(path: Path, late_ms: float = 0.0) -> None:
 
 def timing(log: Path, *extra: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "bench", "timing", str(log), "--dbc",
-                           f"0={DBC_FILES[LEFT]}", *extra], capture_output=True, text=True,
+                           f"0={require_dbc(LEFT)}", *extra], capture_output=True, text=True,
                           timeout=60)
 
 
@@ -118,8 +118,8 @@ def test_timing_of_a_scenario_log_matches_its_baseline(tmp_path: Path) -> None:
                           "--duration", "3", "--log", str(log)], capture_output=True,
                          text=True, timeout=300)
     assert run.returncode == 0, run.stdout + run.stderr
-    args = ["--dbc", f"0:palexo.left={DBC_FILES[LEFT]}",
-            "--dbc", f"1:palexo.right={DBC_FILES[LINES['R']]}", "--from", "0.2", "--to", "3"]
+    args = ["--dbc", f"0:palexo.left={require_dbc(LEFT)}",
+            "--dbc", f"1:palexo.right={require_dbc(LINES['R'])}", "--from", "0.2", "--to", "3"]
     for cause, effect in (("Angle_AngleL1", "MotorCommand_MotorL1"),
                           ("MotorCommand_MotorL1", "MotorStatus_MotorL1"),
                           ("Info_InfoL", "MotorCommand_MotorL1"),

@@ -1,9 +1,8 @@
 """The PALExo force-following laws: one implementation for the master firmware and for the
 Fig. 11/12 simulation, so that what the simulation shows is what the firmware runs.
 
-- :class:`Stribeck` is the asymmetric friction model of Eq. 36 (separate Coulomb, static,
-  viscous and Stribeck-speed parameters for each direction), with the paper's identified values
-  (Eq. 42) as :data:`PAPER_FRICTION`.
+- the asymmetric friction model of Eq. 36 with the paper's identified values (Eq. 42) is
+  :mod:`firmware_emulators.stribeck`'s (the plant's true friction uses it too);
 - :class:`SlidingMode` is the law of Eq. 25 (``observer=False``) and of Eq. 34 with the
   disturbance observer of Eqs. 26-27 (``observer=True``); ``sgn(s)`` is replaced by
   ``s / (|s| + delta)`` when ``delta > 0`` (the boundary layer of Eq. 34).
@@ -19,42 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-
-@dataclass(frozen=True)
-class Stribeck:
-    """Eq. 36: ``[Fc + (Fs - Fc) exp(-(w/Vs)^2)] sgn(w) + alpha w`` per direction."""
-
-    fc_pos: float
-    fs_pos: float
-    alpha_pos: float
-    vs_pos: float
-    fc_neg: float
-    fs_neg: float
-    alpha_neg: float
-    vs_neg: float
-
-    def __call__(self, speed: float) -> float:
-        if speed > 0:
-            fc, fs, alpha, vs = self.fc_pos, self.fs_pos, self.alpha_pos, self.vs_pos
-        elif speed < 0:
-            fc, fs, alpha, vs = self.fc_neg, self.fs_neg, self.alpha_neg, self.vs_neg
-        else:
-            return 0.0
-        sign = 1.0 if speed > 0 else -1.0
-        return (fc + (fs - fc) * math.exp(-((speed / vs) ** 2))) * sign + alpha * speed
-
-    def as_list(self) -> list[float]:
-        return [self.fc_pos, self.fs_pos, self.alpha_pos, self.vs_pos,
-                self.fc_neg, self.fs_neg, self.alpha_neg, self.vs_neg]
-
-    @property
-    def static_level(self) -> float:
-        """The mean breakaway level ``(Fs+ + Fs-) / 2``: the "constant" compensation."""
-        return (self.fs_pos + self.fs_neg) / 2
-
-
-#: Eq. 42: the GA's result, motor torque units against motor speed in r/min.
-PAPER_FRICTION = Stribeck(146.551, 87.302, 0.0253, 451.965, 153.038, 88.462, 0.0210, 455.247)
+from firmware_emulators.stribeck import Stribeck
 
 FRICTION_MODES = ("none", "constant", "identified")
 

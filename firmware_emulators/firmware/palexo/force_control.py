@@ -15,7 +15,6 @@ import math
 from dataclasses import dataclass, field
 
 from firmware_emulators.firmware.palexo.control import (
-    PAPER_FRICTION,
     Nominal,
     Pid,
     SlidingMode,
@@ -24,6 +23,7 @@ from firmware_emulators.firmware.palexo.control import (
     friction_compensation,
 )
 from firmware_emulators.plant.palexo import params as P
+from firmware_emulators.stribeck import PAPER_FRICTION
 
 CONTROLLERS = ("pid", "smc", "smc-dob")
 

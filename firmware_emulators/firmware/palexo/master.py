@@ -20,7 +20,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from bench.host.e2e import valid_checksum
+from bench.contract.e2e import valid_checksum
 from firmware_emulators.boards.board import Board
 from firmware_emulators.firmware.palexo.force_control import CONTROLLERS, ChainForceControl
 from firmware_emulators.firmware.palexo.network import CYCLE_NS, LINES, message, nodes
@@ -69,10 +69,7 @@ class Master:
         boxes = {"A": 0, "B": 0}  # receive mailboxes from 0 up, transmit from TX_FIRST up
         for spec in nodes():
             module = "A" if spec.line == LINES["L"] else "B"
-            kind = spec.name[:-2] if spec.name.startswith("Motor") else spec.name[:4]
-            name = {"Motor": f"MotorStatus_{spec.name}", "Angl": f"Angle_{spec.name}",
-                    "Info": f"Info_{spec.name}"}[kind]
-            self._receive(module, spec.line, name, boxes[module])
+            self._receive(module, spec.line, spec.cyclic_message, boxes[module])
             boxes[module] += 1
         self._receive("A", LINES["L"], "HostCommand", boxes["A"])
         self.commands = {f"Motor{leg.side}{k}": Sender(

@@ -8,26 +8,16 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
-import cantools
+from bench.contract.dbc import load_dbc, shipped_dbc
 
-from bench.errors import ConfigError
-
-DBC_DIR = Path(__file__).resolve().parents[3] / "dbc"
 LINES = {"L": "palexo.left", "R": "palexo.right"}
-DBC_FILES = {"palexo.left": DBC_DIR / "palexo_left.dbc",
-             "palexo.right": DBC_DIR / "palexo_right.dbc"}
+DBC_NAMES = {"palexo.left": "palexo_left.dbc", "palexo.right": "palexo_right.dbc"}
 CYCLE_NS = 4_000_000
 
 
 def require_dbc(line: str) -> Path:
-    """The DBC file of ``line``, or one clear error if it is not where the bench looks."""
-    path = DBC_FILES[line]
-    if not path.is_file():
-        raise ConfigError(
-            f"the DBC file of {line} is missing: no {path}. The bench reads its DBC files "
-            "from the checkout it was installed from; install it editable from a checkout "
-            "(pip install -e .) and keep the checkout's dbc/ directory")
-    return path
+    """The DBC file of ``line``, or one clear error if the install does not have it."""
+    return shipped_dbc(DBC_NAMES[line])
 
 
 @dataclass(frozen=True)
@@ -37,6 +27,15 @@ class NodeSpec:
     line: str
     node_id: int
     board: str = "f28335"
+
+    @property
+    def cyclic_message(self) -> str:
+        """The message this node sends every cycle (its role's, by its firmware)."""
+        return f"{CYCLIC_MESSAGE_OF_FIRMWARE[self.firmware]}_{self.name}"
+
+
+CYCLIC_MESSAGE_OF_FIRMWARE = {"palexo-motor": "MotorStatus", "palexo-angle": "Angle",
+                              "palexo-info": "Info"}
 
 
 def nodes() -> list[NodeSpec]:
@@ -55,7 +54,7 @@ def nodes() -> list[NodeSpec]:
 
 @cache
 def database(line: str) -> Any:
-    return cantools.database.load_file(str(require_dbc(line)))
+    return load_dbc(require_dbc(line))
 
 
 def message(line: str, name: str) -> Any:

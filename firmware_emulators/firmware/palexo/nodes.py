@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 
-from bench.host.e2e import protect, valid_checksum
+from bench.contract.e2e import protect, valid_checksum
 from firmware_emulators.boards.board import Board
 from firmware_emulators.boards.spec import board_spec
 from firmware_emulators.firmware.palexo.network import CYCLE_NS, message

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from firmware_emulators.firmware.palexo.control import PAPER_FRICTION, Stribeck
+from firmware_emulators.stribeck import PAPER_FRICTION, Stribeck
 
 G = 9.81
 

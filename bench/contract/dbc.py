@@ -1,5 +1,9 @@
-"""Loading the networks' DBC files: strict, with one clear error for a missing, unreadable,
-malformed, empty or truncated file (cantools' own message kept).
+"""The networks' DBC files: where they are, and loading them strictly, with one clear error for
+a missing, unreadable, malformed, empty or truncated file (cantools' own message kept).
+
+Where: ``dbc/`` at the top of the repository is the one source; a built wheel carries a copy
+as package data in ``bench/dbc/`` (``setup.py`` copies it at build time), found with
+``importlib.resources``; an editable install finds the checkout's ``dbc/``.
 
 cantools parses a DBC cut short without complaint: the statements before the cut load, an
 unfinished signal line is dropped, and the attributes at the end (``GenMsgCycleTime``) are
@@ -12,6 +16,7 @@ from __future__ import annotations
 
 import logging
 import re
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +30,21 @@ _SIGNAL = re.compile(r"^[ \t]+SG_ ", re.MULTILINE)
 _COMPLETE_DEFINITION = re.compile(
     r"^(BO_ \d+ \w+ ?: ?\d+ \w+"
     r"|[ \t]+SG_ \w+ (?:M |m\d+M? )?: ?\d+\|\d+@[01][+-] \([^)]*\) \[[^]]*\] \"[^\"]*\" .+)$")
+
+
+CHECKOUT_DBC_DIR = Path(__file__).resolve().parents[2] / "dbc"
+
+
+def shipped_dbc(name: str) -> Path:
+    """The path of the bench's own DBC file ``name`` (e.g. ``palexo_left.dbc``)."""
+    packaged = resources.files("bench") / "dbc" / name
+    if packaged.is_file():
+        return Path(str(packaged))
+    checkout = CHECKOUT_DBC_DIR / name
+    if checkout.is_file():
+        return checkout
+    raise ConfigError(f"the bench's DBC file {name} is missing: neither the installed package "
+                      f"({packaged}) nor a checkout ({checkout}) has it; reinstall hil-bench")
 
 
 def read_text(path: Path, what: str) -> str:

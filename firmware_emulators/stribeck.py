@@ -1,0 +1,48 @@
+"""The asymmetric Stribeck friction model of PALEXO Eq. 36 (separate Coulomb, static, viscous
+and Stribeck-speed parameters for each direction), with the paper's identified values (Eq. 42).
+
+Below both the firmware (the master's friction compensation) and the plant (the cylinders' true
+friction) and the host's identification: each imports it downwards, none from the other.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Stribeck:
+    """Eq. 36: ``[Fc + (Fs - Fc) exp(-(w/Vs)^2)] sgn(w) + alpha w`` per direction."""
+
+    fc_pos: float
+    fs_pos: float
+    alpha_pos: float
+    vs_pos: float
+    fc_neg: float
+    fs_neg: float
+    alpha_neg: float
+    vs_neg: float
+
+    def __call__(self, speed: float) -> float:
+        if speed > 0:
+            fc, fs, alpha, vs = self.fc_pos, self.fs_pos, self.alpha_pos, self.vs_pos
+        elif speed < 0:
+            fc, fs, alpha, vs = self.fc_neg, self.fs_neg, self.alpha_neg, self.vs_neg
+        else:
+            return 0.0
+        sign = 1.0 if speed > 0 else -1.0
+        return (fc + (fs - fc) * math.exp(-((speed / vs) ** 2))) * sign + alpha * speed
+
+    def as_list(self) -> list[float]:
+        return [self.fc_pos, self.fs_pos, self.alpha_pos, self.vs_pos,
+                self.fc_neg, self.fs_neg, self.alpha_neg, self.vs_neg]
+
+    @property
+    def static_level(self) -> float:
+        """The mean breakaway level ``(Fs+ + Fs-) / 2``: the "constant" compensation."""
+        return (self.fs_pos + self.fs_neg) / 2
+
+
+#: Eq. 42: the GA's result, motor torque units against motor speed in r/min.
+PAPER_FRICTION = Stribeck(146.551, 87.302, 0.0253, 451.965, 153.038, 88.462, 0.0210, 455.247)

@@ -1,0 +1,28 @@
+"""Build hook: a wheel carries the repository's DBC files as package data (``bench/dbc/``).
+
+``dbc/`` at the top of the repository stays the one source (the user's layout); this copies it
+into the build at build time, so there are never two hand-kept copies. Everything else is in
+``pyproject.toml``; ``bench.contract.dbc.shipped_dbc`` finds the files in either place.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+from setuptools import setup
+from setuptools.command.build_py import build_py
+
+
+class BuildPyWithDbc(build_py):
+    def run(self) -> None:
+        super().run()
+        if self.editable_mode:  # an editable install reads the checkout's dbc/ directly
+            return
+        target = Path(self.build_lib) / "bench" / "dbc"
+        target.mkdir(parents=True, exist_ok=True)
+        for source in sorted(Path(__file__).resolve().parent.joinpath("dbc").glob("*.dbc")):
+            shutil.copy2(source, target / source.name)
+
+
+setup(cmdclass={"build_py": BuildPyWithDbc})
