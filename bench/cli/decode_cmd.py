@@ -131,8 +131,8 @@ def decode_live(db: Any, interface: str, channel: str, only: set[str] | None,
         bus = can.Bus(interface=interface, channel=channel, **extra)
     except (can.CanError, ValueError, OSError) as exc:
         raise ConfigError(f"cannot open {interface}:{channel}: {exc}") from exc
+    stopping = stop_requests()  # before saying it is live: a signal right after is caught
     print(f"{LIVE_PREFIX}{interface}:{channel}", file=sys.stderr, flush=True)
-    stopping = stop_requests()
     end = None if duration is None else time.monotonic() + duration
     specs = {(m.frame_id, m.is_extended_frame): m for m in db.messages}
     try:

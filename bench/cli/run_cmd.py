@@ -11,6 +11,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from bench.decode.logs import copy_log
 from bench.errors import ConfigError, RunInterrupted
 from bench.interrupts import interrupting_signal, raise_on_termination
 from bench.user_files import output_file, output_log
@@ -56,22 +57,6 @@ def add_parser(commands: Any) -> None:
                              help="stream the recording to a running Rerun viewer, e.g. "
                                   "rerun+http://127.0.0.1:9876/proxy")
         sub.set_defaults(run=run)
-
-
-def copy_log(source: Path, target: Path) -> None:
-    import can
-
-    if target.suffix.lower() == ".blf":
-        target.write_bytes(source.read_bytes())
-        return
-    try:
-        writer = can.Logger(str(target))
-    except ValueError as exc:
-        raise ConfigError(f"--log {target}: {exc}") from None
-    with can.LogReader(str(source)) as reader:
-        for msg in reader:
-            writer.on_message_received(msg)
-    writer.stop()
 
 
 def print_verdict(verdict: Any) -> None:

@@ -40,3 +40,18 @@ def check_blf(path: Path, reader: can.BLFReader, frames: list[can.Message]) -> N
     if size < reader.file_size:
         raise ConfigError(f"{path} is truncated: {size} of {reader.file_size} bytes, "
                           f"{len(frames)} of {reader.object_count} objects readable")
+
+
+def copy_log(source: Path, target: Path) -> None:
+    """A run's BLF to the user's ``target``, in the format its suffix names (BLF: the bytes)."""
+    if target.suffix.lower() == ".blf":
+        target.write_bytes(source.read_bytes())
+        return
+    try:
+        writer = can.Logger(str(target))
+    except ValueError as exc:
+        raise ConfigError(f"{target}: {exc}") from None
+    with can.LogReader(str(source)) as reader:
+        for msg in reader:
+            writer.on_message_received(msg)
+    writer.stop()

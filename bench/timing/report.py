@@ -111,17 +111,21 @@ def message_stamps(frames: Mapping[str, Sequence[can.Message]],
 
 
 def timing_report(frames: Mapping[str, Sequence[can.Message]], dbs: Mapping[str, Any],
-                  bitrate: int, start_s: float, end_s: float, chains: Sequence[Chain] = (),
+                  bitrate: int | Mapping[str, int], start_s: float, end_s: float,
+                  chains: Sequence[Chain] = (),
                   kernel_lines: Mapping[str, Any] | None = None,
                   bounds_us: Mapping[str, Mapping[int, float]] | None = None,
                   boards: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """The whole report: every line of ``frames`` (with its DBC in ``dbs``), the chains, and
+    """The whole report: every line of ``dbs`` (its frames in ``frames``; ``bitrate`` one for
+    all lines or one per line), the chains, and
     what only a run knows when given (the kernel's per-line statistics, the static bounds,
     the boards). A scenario and ``hil-bench timing LOG`` build it here, the same way."""
     report: dict[str, Any] = {
         "schema": SCHEMA, "window_s": [start_s, end_s],
-        "lines": {line: line_report(frames[line], dbs[line], bitrate, start_s, end_s,
-                                    (kernel_lines or {}).get(line), (bounds_us or {}).get(line))
+        "lines": {line: line_report(frames.get(line, []), dbs[line],
+                                    bitrate if isinstance(bitrate, int) else bitrate[line],
+                                    start_s, end_s, (kernel_lines or {}).get(line),
+                                    (bounds_us or {}).get(line))
                   for line in sorted(dbs)},
         "chains": chain_report(message_stamps(frames, dbs), chains, start_s),
     }

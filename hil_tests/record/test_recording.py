@@ -129,7 +129,7 @@ def test_a_killed_run_leaves_a_readable_recording(tmp_path: Path) -> None:
     # a run killed with all its processes cannot remove its temporary files (its TMPDIR was
     # pointed here): they are there, and the test removes them
     left = sorted(tmp_path.glob("hil-*"))
-    assert {p.name.split("-")[1] for p in left} == {"run", "palexo"}
+    assert {p.name.split("-")[1] for p in left} == {"run", "system"}
     for path in left:
         shutil.rmtree(path)
 

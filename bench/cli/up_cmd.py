@@ -1,0 +1,124 @@
+"""``hil-bench up SYSTEM.toml``: run a system described in a TOML file (docs/writing-systems.md)
+on the same runner as the scenarios, with the same logs, recordings, attachment and timing
+report; print a summary per line and per board; exit 0 when every process ended cleanly."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from bench.decode.logs import copy_log
+from bench.errors import ConfigError, RunInterrupted
+from bench.interrupts import interrupting_signal, raise_on_termination
+from bench.systems.report import system_report
+from bench.user_files import output_file, output_log
+
+INTERRUPTED = 130
+
+
+def add_parser(commands: Any) -> None:
+    parser = commands.add_parser("up", help="run a system described in a TOML file")
+    parser.add_argument("system", type=Path, help="the system's TOML file")
+    parser.add_argument("--duration", type=float, metavar="SECONDS",
+                        help="bus time to run (default: the file's duration, else 2 s)")
+    parser.add_argument("--clock", choices=("virtual", "realtime"), default="virtual",
+                        help="virtual: as fast as the boards allow, deterministic; "
+                             "realtime: paced to the wall clock")
+    parser.add_argument("--log", type=Path, metavar="FILE",
+                        help="write the bus traffic here (.blf, .asc, .log, .csv, .trc)")
+    parser.add_argument("--report", type=Path, metavar="FILE.json",
+                        help="write the timing report here (lines with a DBC, and the boards)")
+    parser.add_argument("--record", type=Path, metavar="FILE.rrd",
+                        help="record the lines that have a DBC for Rerun")
+    parser.add_argument("--socket", type=Path, metavar="PATH",
+                        help="the kernel's socket (in a directory only you can open), so "
+                             "that decode, monitor, record and python-can tools can attach")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from bench.systems.toml_file import load_system
+
+    system = load_system(args.system)
+    if args.duration is not None:
+        if args.duration <= 0:
+            raise ConfigError("--duration must be a positive number of seconds")
+        system = replace(system, duration_s=args.duration)
+    if args.log is not None:
+        output_log(args.log, "--log")
+    for option in ("report", "record"):
+        if getattr(args, option) is not None:
+            output_file(getattr(args, option), f"--{option}")
+    raise_on_termination()
+    with tempfile.TemporaryDirectory(prefix="hil-up-") as tmp:
+        try:
+            done = execute(system, Path(tmp), args)
+        except RunInterrupted as stop:
+            if args.log is not None and stop.log_path is not None:
+                copy_log(Path(str(stop.log_path)), args.log)
+            print(f"{system.name}: interrupted by {stop.signal_name} at {stop.bus_s:g} s of "
+                  f"bus time" + (f"; kept log {args.log}" if args.log else ""), file=sys.stderr)
+            return INTERRUPTED
+        except KeyboardInterrupt:
+            print(f"{system.name}: interrupted by {interrupting_signal()} before bus time "
+                  "started", file=sys.stderr)
+            return INTERRUPTED
+        if args.log is not None:
+            copy_log(done.log_path, args.log)
+        report = system_report(done)
+    if args.report is not None:
+        args.report.write_text(json.dumps(report, indent=1, sort_keys=True) + "\n")
+    print_summary(done, report)
+    return 0
+
+
+def execute(system: Any, workdir: Path, args: argparse.Namespace) -> Any:
+    from bench.contract.dbc import load_dbc
+    from bench.systems.runner import run_system
+
+    session = None
+    if args.record is not None:
+        from bench.record.session import RecordingSession
+
+        session = RecordingSession(args.record, {line.name: load_dbc(line.dbc)
+                                                 for line in system.lines if line.dbc},
+                                   {"boards": [board.name for board in system.boards]},
+                                   name=system.name)
+    try:
+        return run_system(system, workdir, args.clock, progress=sys.stderr.isatty(),
+                          session=session, socket=args.socket)
+    finally:
+        if session is not None:
+            session.close()
+
+
+def print_summary(done: Any, report: dict[str, Any]) -> None:
+    from rich.table import Table
+
+    from bench.console import console
+
+    out = console()
+    lines = Table(title=f"{done.system.name}: {done.system.duration_s:g} s of bus time "
+                        f"({done.kernel['clock']} clock)")
+    for column in ("line", "bitrate", "frames", "error frames", "load"):
+        lines.add_column(column, justify="left" if column == "line" else "right")
+    for line in done.system.lines:
+        kernel = done.kernel["lines"][line.name]
+        lines.add_row(line.name, str(line.bitrate), str(kernel["frames"]),
+                      str(kernel.get("error_frames", 0)), f"{100 * kernel['load']:.1f} %")
+    out.print(lines)
+    boards = Table(title="boards")
+    for column in ("board", "CPU load", "overruns", "lost interrupts"):
+        boards.add_column(column, justify="left" if column == "board" else "right")
+    for name, entry in report["boards"].items():
+        boards.add_row(name, f"{entry['cpu_load_percent']:.1f} %", str(entry["overruns"]),
+                       str(entry["lost_interrupts"]))
+    out.print(boards)
+    out.print(f"{done.system.name}: every process ended cleanly ({done.wall_s:.1f} s of wall "
+              f"time, start-up {done.startup_s:.1f} s)")

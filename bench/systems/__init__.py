@@ -1,0 +1,1 @@
+"""Systems as data: the description (model.py), the one runner (runner.py), TOML files."""

@@ -1,0 +1,69 @@
+"""A system is a description, not code: its CAN lines, serial links, boards, and the other
+processes it needs (a plant, a host). One runner (:mod:`bench.systems.runner`) runs any of
+them; PALExo is one instance (``bench/scenarios/palexo_system.py``), a user's own comes from a
+TOML file (:mod:`bench.systems.toml_file`).
+
+The order of ``processes`` and ``boards`` is the order they start in (a plant first, so that
+the boards find its signals); it does not change what happens when: the virtual clock decides.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+
+@dataclass(frozen=True)
+class CanLine:
+    name: str
+    bitrate: int
+    dbc: Path | None = None  # what the timing report, decoding and recordings read it with
+
+
+@dataclass(frozen=True)
+class SerialLink:
+    name: str
+    baud: int
+
+
+@dataclass(frozen=True)
+class Board:
+    """One emulated board: its model, its firmware (a registered name or ``module:function``),
+    which of its CAN modules sits on which line and which SCI on which link."""
+
+    name: str
+    model: str  # f28335 or f28379d
+    firmware: str
+    can: dict[str, str] = field(default_factory=dict)  # module (A, B) -> line
+    sci: dict[str, str] = field(default_factory=dict)  # port (A, B, C) -> link
+    node_id: int = 1
+    params: dict[str, str] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Process:
+    """A participant that is not a board (a plant, a host): ``python -m MODULE ARGS
+    --socket PATH``."""
+
+    name: str
+    module: str
+    args: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class System:
+    name: str
+    lines: tuple[CanLine, ...]
+    boards: tuple[Board, ...]
+    serial: tuple[SerialLink, ...] = ()
+    processes: tuple[Process, ...] = ()
+    seed: int = 1
+    duration_s: float = 2.0
+    pythonpath: tuple[Path, ...] = ()  # where user firmware and plants are imported from
+
+    @property
+    def participants(self) -> int:
+        return len(self.boards) + len(self.processes)
+
+    def line(self, name: str) -> CanLine:
+        return next(line for line in self.lines if line.name == name)

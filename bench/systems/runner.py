@@ -1,0 +1,176 @@
+"""Run any system (:mod:`bench.systems.model`): the kernel with its lines and links, its other
+processes and its boards, each an OS process, for a duration of bus time. What comes back is
+what measurements need: the bus log (BLF, every line), every board's report and the kernel's
+statistics; a process's own outputs (a plant's truth) are where its arguments put them.
+
+It knows no system by name. A process that exits before bus time starts is named with its
+output at once; an interruption stops the kernel first, so the log up to it is whole.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+import time
+from collections.abc import Sequence
+from contextlib import nullcontext, suppress
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import can
+
+from bench.bus.config import KernelConfig, LineSpec, SerialSpec
+from bench.bus.handlers import STARTED_PREFIX
+from bench.bus.launcher import START_TIMEOUT_S, KernelProcess
+from bench.bus.observers import LineObservers
+from bench.errors import BenchError, BenchTimeoutError, RunInterrupted
+from bench.procs import Child, ChildGroup, one_cpu
+from bench.scenarios.progress import BusProgress
+from bench.systems.model import Board, System
+
+if TYPE_CHECKING:
+    from bench.record.session import RecordingSession
+
+
+@dataclass
+class SystemRun:
+    system: System
+    log_path: Path
+    boards: dict[str, dict[str, Any]]
+    kernel: dict[str, Any]
+    wall_s: float  # from bus time's start until every process has ended
+    startup_s: float  # starting the processes until bus time starts
+
+    @property
+    def running_s(self) -> float:
+        """Wall time while bus time ran: the kernel's own clock, from start to end time."""
+        return float(self.kernel["wall_time_s"])
+
+    @property
+    def ending_s(self) -> float:
+        """Wall time from the end of bus time until every process had ended (reports, logs)."""
+        return max(0.0, self.wall_s - self.running_s)
+
+    @property
+    def realtime_factor(self) -> float:
+        """Bus time over wall time while it ran (start-up and ending excluded)."""
+        duration = self.system.duration_s
+        return duration / self.running_s if self.running_s > 0 else float("inf")
+
+
+def board_args(board: Board, seed: int, socket: Path, report: Path) -> list[str]:
+    args = ["-m", "firmware_emulators", "--board", board.model, "--firmware", board.firmware,
+            "--name", board.name, "--node-id", str(board.node_id), "--seed", str(seed),
+            "--socket", str(socket), "--report", str(report)]
+    for module, line in board.can.items():
+        args += ["--can", f"{module}={line}"]
+    for port, link in board.sci.items():
+        args += ["--sci", f"{port}={link}"]
+    for key, value in board.params.items():
+        args += ["--param", f"{key}={value}"]
+    return args
+
+
+def wait_for_start(kernel: KernelProcess, children: list[Child]) -> None:
+    """Until bus time starts (every participant joined); a process that exits first is named
+    with its output at once, instead of a timeout that names nobody."""
+    deadline = time.monotonic() + START_TIMEOUT_S
+    while True:
+        try:
+            kernel.wait_for_line(STARTED_PREFIX, 0.25)
+            return
+        except BenchTimeoutError:
+            pass
+        for child in children:
+            if child.proc.poll() is not None:
+                raise BenchError(f"{child.name} exited with code {child.proc.returncode} "
+                                 f"before the run started:\n{child.output[-3000:]}")
+        if time.monotonic() > deadline:
+            raise BenchTimeoutError(f"bus time did not start within {START_TIMEOUT_S:g} s "
+                                    "(a participant did not join)")
+
+
+def interrupted(kernel: KernelProcess, log_path: Path) -> RunInterrupted:
+    """Stop the kernel first (it closes the log and writes its report), then say how far the
+    run got; the caller's ChildGroup stops the rest."""
+    from bench.interrupts import interrupting_signal
+
+    kernel.stop()
+    try:
+        bus_s = float(kernel.report()["bus_time_s"])
+    except (OSError, ValueError, KeyError):
+        bus_s = 0.0
+    return RunInterrupted(interrupting_signal(), bus_s, log_path if log_path.is_file() else None)
+
+
+def run_system(system: System, workdir: Path, clock: str = "virtual", pin: bool = False,
+               progress: bool = False, session: RecordingSession | None = None,
+               observers: Sequence[can.Listener] = (), socket: Path | None = None) -> SystemRun:
+    """One run in ``workdir`` (which receives ``run.blf``, ``stats.json`` and a report per
+    board); the kernel's socket lives in a private (0700) temporary directory of its own
+    unless ``socket`` puts it where other tools can attach. ``progress`` shows a bar of bus
+    time; ``session`` records every line live (it stays open: the caller closes it);
+    ``observers`` see every frame of every line; ``pin`` puts every process on one CPU once
+    bus time starts (by default they run where the scheduler puts them)."""
+    watchers = (LineObservers([line.name for line in system.lines], observers)
+                if observers else None)
+    if socket is not None:
+        return _run(system, workdir, clock, socket, pin, progress, session, watchers)
+    with tempfile.TemporaryDirectory(prefix="hil-system-") as private:
+        return _run(system, workdir, clock, Path(private) / "kernel.sock", pin, progress,
+                    session, watchers)
+
+
+def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, progress: bool,
+         session: RecordingSession | None, watchers: LineObservers | None) -> SystemRun:
+    log_path = workdir / "run.blf"
+    config = KernelConfig(
+        lines=[LineSpec(line.name, line.bitrate) for line in system.lines], clock=clock,
+        serial=[SerialSpec(link.name, link.baud) for link in system.serial],
+        socket_path=socket, participants=system.participants,
+        until_ns=round(system.duration_s * 1e9), log_path=log_path,
+        stats_path=workdir / "stats.json")
+    reports = {board.name: workdir / f"{board.name}.json" for board in system.boards}
+    env = ({"PYTHONPATH": os.pathsep.join([*map(str, system.pythonpath),
+                                           os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep)}
+           if system.pythonpath else None)
+    with ChildGroup() as group:
+        kernel = KernelProcess(config)
+        group.add(kernel)
+        if session is not None:
+            session.attach(socket)
+        if watchers is not None:
+            watchers.attach(socket)
+        started = time.monotonic()
+        children = [group.add(Child.python(process.name, [
+            "-m", process.module, *process.args, "--socket", str(socket)], env))
+            for process in system.processes]
+        children += [group.add(Child.python(board.name, board_args(
+            board, system.seed, socket, reports[board.name]), env)) for board in system.boards]
+        try:
+            wait_for_start(kernel, children)
+            running = time.monotonic()
+            if pin:
+                cpu = one_cpu()
+                for child in [kernel, *children]:
+                    with suppress(ProcessLookupError):  # already gone: its exit code says why
+                        os.sched_setaffinity(child.pid, cpu)
+            with BusProgress(socket, system.duration_s, system.name) if progress else \
+                    nullcontext():
+                kernel.wait(timeout=max(120.0, system.duration_s * 60))
+        except KeyboardInterrupt:
+            raise interrupted(kernel, log_path) from None
+        wall = time.monotonic() - running
+        if session is not None:
+            session.detach()
+        if watchers is not None:
+            watchers.detach()
+        failed = [(c.name, code, c.output) for c in children
+                  if (code := c.wait(timeout=30)) != 0]
+        if failed:
+            name, code, output = failed[0]
+            raise BenchError(f"{name} exited with code {code}:\n{output[-3000:]}")
+        boards = {name: json.loads(path.read_text()) for name, path in reports.items()}
+        return SystemRun(system, log_path, boards, kernel.report(), wall, running - started)

@@ -1,0 +1,176 @@
+"""A system from a TOML file (stdlib ``tomllib``), checked whole before anything runs: each
+mistake is one :class:`~bench.errors.ConfigError` naming the file, the key and what is allowed.
+The keys are in ``docs/writing-systems.md``. Paths (DBC files, ``pythonpath``) are relative to
+the file; user firmware is ``module:function`` imported from ``pythonpath``.
+"""
+
+from __future__ import annotations
+
+import sys
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from bench.contract.dbc import load_dbc
+from bench.errors import BenchError, ConfigError
+from bench.systems.model import Board, CanLine, Process, SerialLink, System
+from bench.user_files import input_file
+
+TOP = {"name", "duration", "seed", "pythonpath", "line", "serial", "board", "process"}
+KEYS = {"line": {"name", "bitrate", "dbc"}, "serial": {"name", "baud"},
+        "board": {"name", "model", "firmware", "can", "sci", "node_id", "params"},
+        "process": {"name", "module", "args"}}
+
+
+class Checker:
+    """Reads values out of the parsed file, each mistake one error naming where it is."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+
+    def fail(self, where: str, what: str) -> ConfigError:
+        return ConfigError(f"{self.path}: {where}: {what}")
+
+    def table(self, data: Any, where: str, allowed: set[str]) -> dict[str, Any]:
+        if not isinstance(data, dict):
+            raise self.fail(where, "must be a table")
+        unknown = sorted(set(data) - allowed)
+        if unknown:
+            raise self.fail(where, f"unknown key {unknown[0]!r} (allowed: "
+                                   f"{', '.join(sorted(allowed))})")
+        return data
+
+    def get(self, data: dict[str, Any], key: str, where: str, kind: type | tuple[type, ...],
+            default: Any = ..., positive: bool = False) -> Any:
+        if key not in data:
+            if default is ...:
+                raise self.fail(where, f"{key!r} is required")
+            return default
+        value: Any = data[key]
+        if isinstance(value, bool) or not isinstance(value, kind):
+            names = kind.__name__ if isinstance(kind, type) else " or ".join(
+                k.__name__ for k in kind)
+            raise self.fail(f"{where}.{key}", f"must be {names}, not {value!r}")
+        if positive and data[key] <= 0:
+            raise self.fail(f"{where}.{key}", f"must be positive, not {value!r}")
+        return value
+
+    def strings(self, data: dict[str, Any], key: str, where: str) -> dict[str, str]:
+        table = self.get(data, key, where, dict, {})
+        for name, value in table.items():
+            if not isinstance(value, str | int | float) or isinstance(value, bool):
+                raise self.fail(f"{where}.{key}.{name}", f"must be a string or number, not "
+                                                         f"{value!r}")
+        return {str(k): str(v) for k, v in table.items()}
+
+
+def load_system(path: Path) -> System:
+    input_file(path, "system file")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: not valid TOML: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not a text file: {exc}") from None
+    check = Checker(path)
+    check.table(data, "the file", TOP)
+    base = path.resolve().parent
+    pythonpath = tuple(base / p for p in check.get(data, "pythonpath", "the file", list, ["."]))
+    lines = tuple(can_line(check, item, f"line[{i}]", base)
+                  for i, item in enumerate(check.get(data, "line", "the file", list)))
+    links = tuple(serial_link(check, item, f"serial[{i}]")
+                  for i, item in enumerate(check.get(data, "serial", "the file", list, [])))
+    for kind, named in (("line", lines), ("serial link", links)):
+        names = [item.name for item in named]
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise check.fail("the file", f"{kind} {twice[0]!r} is named twice")
+    boards = tuple(board(check, item, f"board[{i}]", {x.name for x in lines},
+                         {x.name for x in links}, pythonpath)
+                   for i, item in enumerate(check.get(data, "board", "the file", list)))
+    names = [b.name for b in boards]
+    if len(set(names)) != len(names):
+        raise check.fail("the file", f"board {next(n for n in names if names.count(n) > 1)!r} "
+                                     "is named twice")
+    processes = tuple(process(check, item, f"process[{i}]")
+                      for i, item in enumerate(check.get(data, "process", "the file", list, [])))
+    return System(str(check.get(data, "name", "the file", str, path.stem)), lines, boards,
+                  links, processes, check.get(data, "seed", "the file", int, 1),
+                  float(check.get(data, "duration", "the file", (int, float), 2.0,
+                                  positive=True)), pythonpath)
+
+
+def can_line(check: Checker, data: Any, where: str, base: Path) -> CanLine:
+    item = check.table(data, where, KEYS["line"])
+    dbc = check.get(item, "dbc", where, str, None)
+    dbc_path = None if dbc is None else base / dbc
+    if dbc_path is not None:
+        try:
+            load_dbc(dbc_path)
+        except ConfigError as exc:
+            raise check.fail(f"{where}.dbc", str(exc)) from None
+    return CanLine(check.get(item, "name", where, str),
+                   check.get(item, "bitrate", where, int, positive=True), dbc_path)
+
+
+def serial_link(check: Checker, data: Any, where: str) -> SerialLink:
+    item = check.table(data, where, KEYS["serial"])
+    return SerialLink(check.get(item, "name", where, str),
+                      check.get(item, "baud", where, int, 115_200, positive=True))
+
+
+def board(check: Checker, data: Any, where: str, lines: set[str], links: set[str],
+          pythonpath: tuple[Path, ...]) -> Board:
+    from firmware_emulators.boards.spec import BOARDS
+
+    item = check.table(data, where, KEYS["board"])
+    model = check.get(item, "model", where, str)
+    spec = BOARDS.get(model.lower())
+    if spec is None:
+        raise check.fail(f"{where}.model", f"unknown board model {model!r} (allowed: "
+                                           f"{', '.join(BOARDS)})")
+    can = check.strings(item, "can", where)
+    for module, line in can.items():
+        if module.upper() not in spec.can_modules:
+            raise check.fail(f"{where}.can.{module}", f"the {spec.part} has no CAN module "
+                                                      f"{module} (it has "
+                                                      f"{', '.join(spec.can_modules)})")
+        if line not in lines:
+            raise check.fail(f"{where}.can.{module}", f"no line {line!r} is declared "
+                                                      f"(lines: {', '.join(sorted(lines))})")
+    sci = check.strings(item, "sci", where)
+    for port, link in sci.items():
+        if port.upper() not in spec.sci:
+            raise check.fail(f"{where}.sci.{port}", f"the {spec.part} has no SCI {port} "
+                                                    f"(it has {', '.join(spec.sci)})")
+        if link not in links:
+            raise check.fail(f"{where}.sci.{port}", f"no serial link {link!r} is declared")
+    firmware = check.get(item, "firmware", where, str)
+    importable(check, f"{where}.firmware", firmware, pythonpath)
+    return Board(check.get(item, "name", where, str), spec.name, firmware, can, sci,
+                 check.get(item, "node_id", where, int, 1), check.strings(item, "params", where))
+
+
+def importable(check: Checker, where: str, firmware: str, pythonpath: tuple[Path, ...]) -> None:
+    """The firmware must load here as it will in its board process (same ``pythonpath``)."""
+    from firmware_emulators.firmware import load_firmware
+
+    added = [str(p) for p in pythonpath if str(p) not in sys.path]
+    sys.path[:0] = added
+    try:
+        load_firmware(firmware)
+    except BenchError as exc:
+        raise check.fail(where, str(exc)) from None
+    except Exception as exc:  # the user's module itself fails to import (SyntaxError, ...)
+        raise check.fail(where, f"firmware {firmware!r} cannot be imported: "
+                                f"{type(exc).__name__}: {exc}") from None
+    finally:
+        for entry in added:
+            sys.path.remove(entry)
+
+
+def process(check: Checker, data: Any, where: str) -> Process:
+    item = check.table(data, where, KEYS["process"])
+    args = check.get(item, "args", where, list, [])
+    return Process(check.get(item, "name", where, str), check.get(item, "module", where, str),
+                   tuple(str(a) for a in args))

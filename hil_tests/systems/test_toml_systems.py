@@ -1,0 +1,128 @@
+"""A system described in TOML runs on the one runner (``hil-bench up``); its timing follows
+its description exactly; every mistake in the file is one line naming file, key and what is
+allowed (exit 2, no traceback)."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import can
+import pytest
+
+from hil_tests.reference_wire import reference_frame_bits
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "two_boards"
+
+
+def up(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "bench", "up", *args], capture_output=True,
+                          text=True, timeout=120, cwd=cwd, env={"COLUMNS": "200", "PATH": ""})
+
+
+def copy_example(tmp_path: Path, edit: tuple[str, str] | None = None) -> Path:
+    target = tmp_path / "two_boards"
+    shutil.copytree(EXAMPLE, target, ignore=shutil.ignore_patterns("__pycache__"))
+    if edit is not None:
+        toml = target / "system.toml"
+        text = toml.read_text()
+        assert edit[0] in text, edit
+        toml.write_text(text.replace(*edit, 1))
+    return target / "system.toml"
+
+
+def sensor_frames(log: Path) -> list[can.Message]:
+    return [m for m in can.LogReader(str(log)) if m.arbitration_id == 0x100]
+
+
+def test_the_example_runs_and_its_report_comes_from_its_dbc(tmp_path: Path) -> None:
+    log, report = tmp_path / "run.blf", tmp_path / "report.json"
+    done = up(str(copy_example(tmp_path)), "--log", str(log), "--report", str(report))
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "two-boards: every process ended cleanly" in done.stdout
+    data = json.loads(report.read_text())
+    line = data["lines"]["example.can"]
+    assert line["messages"]["SensorValue"]["count"] == 199  # 10 ms .. 1.99 s
+    assert line["messages"]["ControllerCommand"]["count"] == 199
+    assert set(data["boards"]) == {"Sensor", "Controller"}
+    frames = sensor_frames(log)
+    # the controller acts on the counter of the sensor frame 5 ms before it
+    commands = [m for m in can.LogReader(str(log)) if m.arbitration_id == 0x200]
+    assert [m.data[2] for m in commands[:5]] == [0, 1, 2, 3, 4]
+    assert len(frames) == 199
+
+
+def test_the_bitrate_in_the_file_sets_the_frames_wire_time(tmp_path: Path) -> None:
+    loads = {}
+    for bitrate in (500000, 125000):
+        log, report = tmp_path / f"{bitrate}.log", tmp_path / f"{bitrate}.json"
+        system = copy_example(tmp_path / str(bitrate), ("bitrate = 500000",
+                                                        f"bitrate = {bitrate}"))
+        done = up(str(system), "--duration", "0.5", "--log", str(log), "--report", str(report))
+        assert done.returncode == 0, done.stderr
+        # every sensor frame starts (its end less its wire time at this bitrate, from the
+        # tests' own bit count) exactly 10 ms after the one before: the wire time is the
+        # bitrate's, payload by payload (stuff bits differ with the ADC code)
+        starts = [m.timestamp - reference_frame_bits(m) / bitrate for m in sensor_frames(log)]
+        assert {round(b - a, 6) for a, b in itertools.pairwise(starts)} == {0.01}, bitrate
+        loads[bitrate] = json.loads(report.read_text())["lines"]["example.can"]["load_percent"]
+    # the same frames (same seed, same payloads) take four times as long at a quarter the rate
+    assert loads[125000] / loads[500000] == pytest.approx(4.0, rel=1e-3), loads
+
+
+def test_the_period_in_the_file_sets_the_frames_period(tmp_path: Path) -> None:
+    log = tmp_path / "fast.blf"
+    system = copy_example(tmp_path, ('params = { period_ms = "10" }',
+                                     'params = { period_ms = "4" }'))
+    assert up(str(system), "--duration", "1", "--log", str(log)).returncode == 0
+    frames = sensor_frames(log)
+    assert len(frames) == 249
+    # each frame starts (its EOF less its wire time) exactly one period after the one before
+    starts = [m.timestamp - reference_frame_bits(m) / 500_000 for m in frames]
+    assert {round(b - a, 7) for a, b in itertools.pairwise(starts)} == {0.004}
+
+
+@pytest.mark.parametrize(("edit", "needle"), [
+    (("model = \"f28335\"", "model = \"f2837\""),
+     "board[0].model: unknown board model 'f2837' (allowed: f28335, f28379d)"),
+    (("firmware = \"firmware:sensor\"", "firmware = \"firmware:nothing\""),
+     "board[0].firmware: firmware 'firmware:nothing' cannot be loaded"),
+    (("firmware = \"firmware:sensor\"", "firmware = \"nowhere:sensor\""),
+     "board[0].firmware: firmware 'nowhere:sensor' cannot be loaded"),
+    (("can = { A = \"example.can\" }", "can = { C = \"example.can\" }"),
+     "board[0].can.C: the TMS320F28335 has no CAN module C (it has A, B)"),
+    (("can = { A = \"example.can\" }", "can = { A = \"other.can\" }"),
+     "board[0].can.A: no line 'other.can' is declared (lines: example.can)"),
+    (("name = \"Controller\"", "name = \"Sensor\""), "board 'Sensor' is named twice"),
+    (("bitrate = 500000", "bitrate = 0"), "line[0].bitrate: must be positive, not 0"),
+    (("bitrate = 500000", "bitrate = \"fast\""), "line[0].bitrate: must be int, not 'fast'"),
+    (("dbc = \"two_boards.dbc\"", "dbc = \"missing.dbc\""), "line[0].dbc: no DBC file at"),
+    (("dbc = \"two_boards.dbc\"", "dbc = \".\""), "line[0].dbc: "),
+    (("node_id = 1", "nodeid = 1"), "board[0]: unknown key 'nodeid' (allowed: can, firmware,"),
+    (("seed = 1", "seed = 1\nspeed = 2"), "the file: unknown key 'speed'"),
+    (("[[line]]", "[[line]\n"), "not valid TOML"),
+])
+def test_a_mistake_in_the_file_is_one_line(tmp_path: Path, edit: tuple[str, str],
+                                           needle: str) -> None:
+    system = copy_example(tmp_path, edit)
+    done = up(str(system))
+    assert done.returncode == 2, done.stdout + done.stderr
+    assert len(done.stderr.splitlines()) == 1, done.stderr
+    assert done.stderr.startswith(f"hil-bench up: error: {system}") or \
+        done.stderr.startswith("hil-bench up: error: ")
+    assert needle in done.stderr, done.stderr
+
+
+def test_a_line_named_twice_and_a_missing_file_are_one_line(tmp_path: Path) -> None:
+    system = copy_example(tmp_path)
+    text = system.read_text()
+    block = text[text.index("[[line]]"):text.index("[[board]]")]
+    system.write_text(text.replace(block, block + block, 1))
+    done = up(str(system))
+    assert done.returncode == 2 and "line 'example.can' is named twice" in done.stderr
+    done = up(str(tmp_path / "none.toml"))
+    assert done.returncode == 2 and "no system file at" in done.stderr
