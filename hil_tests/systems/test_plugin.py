@@ -1,7 +1,7 @@
-"""The pytest plugin, as a user's own suite uses it: a test directory outside this repository,
-with only the installed plugin (no conftest of ours), runs the example system, passes, puts
-the timing into the JUnit XML, and fails when the firmware breaks a timing limit or the run
-leaves its baseline."""
+"""The pytest plugin, as a user's own suite uses it: the example's directory, with its own test
+file (examples/two_boards/test_two_boards.py), copied outside this repository and run with
+only the installed plugin (no conftest of ours): it passes, puts the timing into the JUnit
+XML, and fails when the firmware breaks a timing limit or the run leaves its baseline."""
 
 from __future__ import annotations
 
@@ -14,59 +14,52 @@ import pytest
 pytest_plugins = ["pytester"]
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "two_boards"
 
-USER_TEST = '''
-from pathlib import Path
-
-SYSTEM = Path(__file__).parent / "two_boards" / "system.toml"
-
-
-def test_the_sensor_keeps_its_10_ms_period(hil_system):
-    result = hil_system(SYSTEM, duration=1.0, baseline=Path(__file__).parent / "base.json")
-    sensor = result.message("example.can", "SensorValue")
-    assert sensor["count"] == 99
-    assert abs(sensor["period_mean_ms"] - 10.0) < 0.001
-    assert len(result.frames("example.can")) == 198
-'''
-
-
 @pytest.fixture
 def user_suite(pytester: pytest.Pytester) -> pytest.Pytester:
-    shutil.copytree(EXAMPLE, pytester.path / "two_boards",
+    """The example directory with its own test file, copied outside this repository."""
+    shutil.copytree(EXAMPLE, pytester.path, dirs_exist_ok=True,
                     ignore=shutil.ignore_patterns("__pycache__"))
-    pytester.makepyfile(test_user=USER_TEST)
     return pytester
 
 
 def test_a_users_suite_passes_and_reports_the_timing(user_suite: pytest.Pytester) -> None:
-    made = user_suite.runpytest_subprocess("--hil-update-baselines")
-    made.assert_outcomes(passed=1)
-    assert (user_suite.path / "base.json").is_file()
-    done = user_suite.runpytest_subprocess("--junitxml=report.xml")
-    done.assert_outcomes(passed=1)
-    properties = {p.get("name"): p.get("value") for p in
-                  ET.parse(user_suite.path / "report.xml").iter("property")}
+    done = user_suite.runpytest_subprocess("--junitxml=report.xml")  # the committed baseline
+    done.assert_outcomes(passed=2)
+    case = next(c for c in ET.parse(user_suite.path / "report.xml").iter("testcase")
+                if c.get("name") == "test_the_sensor_keeps_its_10_ms_period")
+    properties = {p.get("name"): p.get("value") for p in case.iter("property")}
     assert properties["example.can.SensorValue: count"] == "99"
     assert float(properties["example.can: load_percent"]) > 0
 
 
 def test_a_users_suite_fails_when_the_firmware_breaks_its_timing(
         user_suite: pytest.Pytester) -> None:
-    user_suite.runpytest_subprocess("--hil-update-baselines").assert_outcomes(passed=1)
-    toml = user_suite.path / "two_boards" / "system.toml"
+    user_suite.runpytest_subprocess("--hil-update-baselines").assert_outcomes(passed=2)
+    toml = user_suite.path / "system.toml"
     toml.write_text(toml.read_text().replace('params = { period_ms = "10" }',
                                              'params = { period_ms = "12" }', 1))
-    done = user_suite.runpytest_subprocess()
-    done.assert_outcomes(failed=1)
-    assert "period_mean_ms" in done.stdout.str() or "assert" in done.stdout.str()
+    # the limits alone (the baseline rewritten from this run): the test's own assertions fail
+    done = user_suite.runpytest_subprocess("--hil-update-baselines")
+    done.assert_outcomes(failed=2)  # the period, and the controller now skips sensor frames
+    assert "assert 83 == 99" in done.stdout.str()  # 12 ms .. 996 ms
 
 
 def test_a_run_that_leaves_its_baseline_fails_naming_the_field(
         user_suite: pytest.Pytester) -> None:
-    user_suite.runpytest_subprocess("--hil-update-baselines").assert_outcomes(passed=1)
-    toml = user_suite.path / "two_boards" / "system.toml"  # the controller runs every 11 ms
+    user_suite.runpytest_subprocess("--hil-update-baselines").assert_outcomes(passed=2)
+    toml = user_suite.path / "system.toml"  # the controller runs every 11 ms
     toml.write_text(toml.read_text().replace('period_ms = "10", setpoint',
                                              'period_ms = "11", setpoint', 1))
     done = user_suite.runpytest_subprocess()
-    done.assert_outcomes(failed=1)
+    done.assert_outcomes(failed=2)  # the baseline, and the controller now skips sensor frames
     assert "differs from its baseline" in done.stdout.str()
     assert "lines.example.can.messages.ControllerCommand.count" in done.stdout.str()
+
+
+def test_update_baselines_writes_a_missing_baseline(user_suite: pytest.Pytester) -> None:
+    (user_suite.path / "baseline.json").unlink()
+    missing = user_suite.runpytest_subprocess()
+    missing.assert_outcomes(failed=1, passed=1)
+    assert "write it with pytest --hil-update-baselines" in missing.stdout.str()
+    user_suite.runpytest_subprocess("--hil-update-baselines").assert_outcomes(passed=2)
+    assert (user_suite.path / "baseline.json").is_file()
