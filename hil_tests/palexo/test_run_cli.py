@@ -27,9 +27,11 @@ def bench(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
 def test_list_names_every_scenario() -> None:
     out = bench("list")
     assert out.returncode == 0
-    names = [line.split()[0] for line in out.stdout.splitlines()]
+    scenarios, systems = out.stdout.split("\n\nsystems (hil-bench up FILE):\n")
+    names = [line.split()[0] for line in scenarios.splitlines()]
     assert names == ["palexo-swing", "palexo-friction", "palexo-squat", "palexo-walk",
                      "palexo-smc-sim"]
+    assert systems.splitlines()[0].startswith("  palexo (built in)")
 
 
 def test_a_passing_scenario_exits_0_with_its_table() -> None:

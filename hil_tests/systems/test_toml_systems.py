@@ -126,3 +126,14 @@ def test_a_line_named_twice_and_a_missing_file_are_one_line(tmp_path: Path) -> N
     assert done.returncode == 2 and "line 'example.can' is named twice" in done.stderr
     done = up(str(tmp_path / "none.toml"))
     assert done.returncode == 2 and "no system file at" in done.stderr
+
+
+def test_list_shows_the_systems_in_the_current_directory(tmp_path: Path) -> None:
+    copy_example(tmp_path)
+    (tmp_path / "notes.toml").write_text("title = 'not a system'\n")
+    done = subprocess.run([sys.executable, "-m", "bench", "list"], capture_output=True,
+                          text=True, timeout=60, cwd=tmp_path)
+    systems = done.stdout.split("systems (hil-bench up FILE):\n")[1].splitlines()
+    assert systems[0].startswith("  palexo (built in)")
+    assert systems[1:] == ["  two_boards/system.toml  two-boards: 2 board(s) on example.can "
+                           "500000"]
