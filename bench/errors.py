@@ -23,6 +23,10 @@ class ConfigError(BenchError, ValueError):
     """A user-supplied setting (line spec, clock name, bitrate, ...) is invalid."""
 
 
+class PastTimeError(BenchError, ValueError):
+    """A participant asked for something at a bus time that has already passed."""
+
+
 class FrameFormatError(BenchError, ValueError):
     """A frame the classic-CAN wire model cannot carry (CAN FD, DLC above 8, bad ID)."""
 

@@ -9,6 +9,7 @@ from typing import Any
 
 from bench.bus.config import KernelConfig
 from bench.bus.kernel_main import READY_PREFIX
+from bench.errors import ConfigError
 from bench.procs import Child
 
 START_TIMEOUT_S = 30.0
@@ -46,6 +47,6 @@ class KernelProcess(Child):
 
     def report(self) -> dict[str, Any]:
         if self.config.stats_path is None:
-            raise ValueError("start the kernel with stats_path to read its report")
+            raise ConfigError("start the kernel with stats_path to read its report")
         report: dict[str, Any] = json.loads(self.config.stats_path.read_text())
         return report

@@ -22,7 +22,14 @@ import can
 from bench.bus import protocol as p
 from bench.bus.link import Link, OpenedLine, message_record, record_message
 from bench.bus.signals import VALUE
-from bench.errors import FrameFormatError, KernelStopped, ProtocolError, TxQueueFullError
+from bench.errors import (
+    ConfigError,
+    FrameFormatError,
+    KernelStopped,
+    PastTimeError,
+    ProtocolError,
+    TxQueueFullError,
+)
 
 Callback = Callable[[], None]
 
@@ -81,7 +88,7 @@ class Port:
             )
         release = self.owner.now if at_ns is None else at_ns
         if release < self.owner.now:
-            raise ValueError(f"cannot send in the past ({release} < {self.owner.now} ns)")
+            raise PastTimeError(f"cannot send in the past ({release} < {self.owner.now} ns)")
         self.in_flight += 1
         return release
 
@@ -129,7 +136,7 @@ class SignalOut:
         """``value`` holds from ``at_ns`` (default: now; later for values computed ahead)."""
         at = self.owner.now if at_ns is None else at_ns
         if at < self.owner.now:
-            raise ValueError(f"cannot publish {self.name} in the past ({at} < {self.owner.now})")
+            raise PastTimeError(f"cannot publish {self.name} in the past ({at} < {self.owner.now})")
         self.owner.outbox.append(
             p.pack_record(p.SIGNAL_LINE, at, self.index, 0, 8, VALUE.pack(float(value)))
         )
@@ -211,7 +218,7 @@ class Participant:
 
     def call_every(self, period_ns: int, callback: Callback, first_ns: int | None = None) -> Timer:
         if period_ns <= 0:
-            raise ValueError("a timer period must be positive")
+            raise ConfigError("a timer period must be positive")
         first = self.now + period_ns if first_ns is None else max(first_ns, self.now)
         return self._add(Timer(first, period_ns, callback))
 

@@ -29,7 +29,7 @@ from can.typechecking import AutoDetectedConfig, CanFilters
 
 from bench.bus import protocol as p
 from bench.bus.link import Link, expect_records, message_record, record_message
-from bench.errors import BenchError, KernelStopped, TxQueueFullError
+from bench.errors import BenchError, ConfigError, KernelStopped, TxQueueFullError
 
 _names = itertools.count(1)
 log = logging.getLogger("bench.simcan")
@@ -51,7 +51,7 @@ class SimcanBus(can.BusABC):
         """``quiet_end``: the run's end is expected (a recorder, a logger): say it at debug
         level instead of as a warning."""
         if not isinstance(channel, str) or not channel:
-            raise ValueError("simcan: the channel is a line name, for example 'palexo.left'")
+            raise ConfigError("simcan: the channel is a line name, for example 'palexo.left'")
         self._link = Link(name or f"simcan-{os.getpid()}-{next(_names)}", False, socket)
         try:
             self._line = self._link.open(channel)

@@ -12,6 +12,8 @@ from __future__ import annotations
 from functools import cache
 from typing import Any
 
+from bench.errors import ConfigError
+
 ALIVE = "AliveCounter"
 CHECKSUM = "Checksum"
 _POLY = 0x1D
@@ -42,7 +44,7 @@ def checksum_byte(message: Any) -> int | None:
     for signal in message.signals:
         if signal.name == CHECKSUM:
             if signal.length != 8 or (signal.byte_order == "little_endian" and signal.start % 8):
-                raise ValueError(f"{message.name}: Checksum must fill one whole byte")
+                raise ConfigError(f"{message.name}: Checksum must fill one whole byte")
             return int(signal.start // 8)
     return None
 

@@ -16,7 +16,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from bench.errors import BenchError
+from bench.errors import BenchError, ConfigError
 
 COUNTS = 4096
 FRAME_BITS = 18
@@ -75,7 +75,7 @@ class AbsoluteEncoder:
 
     def set_fault(self, fault: str) -> None:
         if fault not in FAULTS:
-            raise ValueError(f"encoder fault {fault!r}: choose one of {', '.join(FAULTS)}")
+            raise ConfigError(f"encoder fault {fault!r}: choose one of {', '.join(FAULTS)}")
         self.fault = fault
 
     def frame(self, now_ns: int) -> int:
