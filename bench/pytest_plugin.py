@@ -3,7 +3,14 @@ pytest suite, the way pykiso and pytest-embedded are used.
 
 ``hil_system(DESCRIPTION, duration=..., clock=..., baseline=...)`` runs a system (a TOML file,
 or a :class:`~bench.systems.model.System`) on the bench's runner in the test's ``tmp_path``
-and returns a :class:`SystemResult`: the run, its timing report, its frames per line. Every
+and returns a :class:`SystemResult`: the run, its timing report, its frames per line.
+
+``with hil_system.live(DESCRIPTION, host=NODE, line=LINE) as live:`` runs it while the test
+takes part: ``live.host`` is a host controller (:class:`~bench.host.controller.TimedHost`)
+for the DBC node ``NODE`` on ``LINE``, a timed participant of the same clock, so ``send`` and
+``expect`` happen at exact bus times, deterministically, in virtual time too; ``live.bus(LINE)``
+is a python-can bus (``simcan``) on any line. Leaving the block lets the run finish;
+``live.result`` is then its :class:`SystemResult`. Every
 message's period and count and every line's load go into the JUnit XML as test properties.
 With ``baseline=PATH`` the report is compared with a committed one (exactly: virtual time is
 deterministic) and the test fails naming each field that differs; ``pytest
@@ -12,7 +19,10 @@ deterministic) and the test fails naming each field that differs; ``pytest
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import shutil
+import tempfile
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -51,8 +61,7 @@ def pytest_addoption(parser: pytest.Parser) -> None:
 
 
 @pytest.fixture
-def hil_system(tmp_path: Path, record_property: Callable[[str, object], None],
-               request: pytest.FixtureRequest) -> Callable[..., SystemResult]:
+def hil_system(tmp_path: Path, request: pytest.FixtureRequest) -> Callable[..., SystemResult]:
     """Run a system and return its result (see the module docstring)."""
     from bench.systems.report import system_report
     from bench.systems.runner import run_system
@@ -60,28 +69,129 @@ def hil_system(tmp_path: Path, record_property: Callable[[str, object], None],
 
     runs = iter(range(1_000_000))
 
-    def run(description: str | Path | System, duration: float | None = None,
-            clock: str = "virtual", baseline: str | Path | None = None) -> SystemResult:
-        system = description if isinstance(description, System) else load_system(
-            Path(description))
-        if duration is not None:
-            system = replace(system, duration_s=duration)
-        workdir = tmp_path / f"hil-run-{next(runs)}"
-        workdir.mkdir()
-        done = run_system(system, workdir, clock)
-        result = SystemResult(done, system_report(done))
+    def record_property(name: str, value: object) -> None:
+        # what the record_property fixture does, without its warning under junit_family xunit2
+        request.node.user_properties.append((name, value))
+
+    def record(result: SystemResult) -> None:
         for line, entry in result.report["lines"].items():
             record_property(f"{line}: load_percent", entry["load_percent"])
             for name, message in entry["messages"].items():
                 for key in ("count", "period_mean_ms", "jitter_p99_us"):
                     if key in message:
                         record_property(f"{line}.{name}: {key}", message[key])
+
+    def load(description: str | Path | System, duration: float | None) -> System:
+        system = description if isinstance(description, System) else load_system(
+            Path(description))
+        return system if duration is None else replace(system, duration_s=duration)
+
+    def run(description: str | Path | System, duration: float | None = None,
+            clock: str = "virtual", baseline: str | Path | None = None) -> SystemResult:
+        system = load(description, duration)
+        workdir = tmp_path / f"hil-run-{next(runs)}"
+        workdir.mkdir()
+        done = run_system(system, workdir, clock)
+        result = SystemResult(done, system_report(done))
+        record(result)
         if baseline is not None:
             check_baseline(Path(baseline), result.report,
                            request.config.getoption("--hil-update-baselines"))
         return result
 
+    @contextmanager
+    def live(description: str | Path | System, host: str, line: str,
+             duration: float | None = None, clock: str = "virtual") -> Iterator[LiveSystem]:
+        system = load(description, duration)
+        workdir = tmp_path / f"hil-run-{next(runs)}"
+        workdir.mkdir()
+        # a short private directory for the socket: tmp_path can be longer than AF_UNIX allows
+        private = Path(tempfile.mkdtemp(prefix="hil-live-"))
+        running = LiveSystem(system, workdir, private / "kernel.sock", clock)
+        try:
+            running.join_as(host, line)
+            yield running
+            running.finish()
+        finally:
+            running.close()
+            shutil.rmtree(private, ignore_errors=True)
+        assert running.result is not None
+        record(running.result)
+
+    run.live = live  # type: ignore[attr-defined]
     return run
+
+
+class LiveSystem:
+    """A system running in a thread of the test while the test's host takes part in it."""
+
+    def __init__(self, system: System, workdir: Path, socket: Path, clock: str) -> None:
+        import threading
+
+        from bench.systems.runner import run_system
+
+        self.system, self.socket = system, socket
+        self.result: SystemResult | None = None
+        self._error: BaseException | None = None
+        self._buses: list[can.BusABC] = []
+        self._node: Any = None
+
+        def target() -> None:
+            from bench.systems.report import system_report
+
+            try:
+                done = run_system(system, workdir, clock, socket=socket, extra_participants=1)
+                self.result = SystemResult(done, system_report(done))
+            except BaseException as exc:  # raised in the test's thread by finish()
+                self._error = exc
+
+        self._thread = threading.Thread(target=target, name=f"hil-{system.name}", daemon=True)
+        self._thread.start()
+
+    def join_as(self, node_name: str, line: str) -> None:
+        import time
+
+        from bench.bus.participant import Participant
+        from bench.contract.dbc import load_dbc
+        from bench.host.controller import HostCore, TimedHost
+
+        dbc = next((x.dbc for x in self.system.lines if x.name == line), None)
+        if dbc is None:
+            raise pytest.UsageError(f"hil_system.live: line {line!r} has no DBC in the system")
+        deadline = time.monotonic() + 60
+        while not self.socket.exists():  # the kernel listens once it is up
+            if not self._thread.is_alive() or time.monotonic() > deadline:
+                self.finish()
+                raise AssertionError(f"{self.system.name}: the kernel did not start")
+            time.sleep(0.02)
+        self._node = Participant(node_name, self.socket)
+        self.host = TimedHost(HostCore(load_dbc(dbc), node_name), self._node, line)
+
+    def bus(self, line: str) -> can.BusABC:
+        """A python-can bus on ``line`` (open it before the first ``expect``: an observer
+        receives what happens after it joined)."""
+        bus = can.Bus(interface="simcan", channel=line, socket=str(self.socket),
+                      quiet_end=True)
+        self._buses.append(bus)
+        return bus
+
+    def finish(self) -> None:
+        """Let the run go to its end (the host keeps taking part), then wait for it."""
+        if self._node is not None:
+            self._node.run()
+        self._thread.join(timeout=max(120.0, self.system.duration_s * 60))
+        if self._error is not None:
+            raise self._error
+
+    def close(self) -> None:
+        """Leave (a test that failed inside the block leaves early: the run goes on to its end
+        without the host) and wait for the run, so that nothing of it outlives the test."""
+        for bus in self._buses:
+            bus.shutdown()
+        if self._node is not None:
+            self._node.close()
+            self._node = None
+        self._thread.join(timeout=max(120.0, self.system.duration_s * 60))
 
 
 def check_baseline(path: Path, report: dict[str, Any], update: bool) -> None:

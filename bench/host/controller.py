@@ -172,7 +172,9 @@ class TimedHost:
 
     def __init__(self, core: HostCore, node: Participant, line: str) -> None:
         self.core, self.node = core, node
-        self.port = node.port(line)
+        # every frame wakes it: ``expect`` returns at the frame's bus time, not at its deadline,
+        # so what the test sends next follows the frame it waited for
+        self.port = node.port(line, wake_on_rx=True)
         self.port.on_message = self._on_message
         for spec in core.owned_cyclic():
             node.call_every(int(spec.cycle_time * NS // 1000), self._cyclic(spec.name),

@@ -107,29 +107,34 @@ def interrupted(kernel: KernelProcess, log_path: Path) -> RunInterrupted:
 
 def run_system(system: System, workdir: Path, clock: str = "virtual", pin: bool = False,
                progress: bool = False, session: RecordingSession | None = None,
-               observers: Sequence[can.Listener] = (), socket: Path | None = None) -> SystemRun:
+               observers: Sequence[can.Listener] = (), socket: Path | None = None,
+               extra_participants: int = 0) -> SystemRun:
     """One run in ``workdir`` (which receives ``run.blf``, ``stats.json`` and a report per
     board); the kernel's socket lives in a private (0700) temporary directory of its own
     unless ``socket`` puts it where other tools can attach. ``progress`` shows a bar of bus
     time; ``session`` records every line live (it stays open: the caller closes it);
     ``observers`` see every frame of every line; ``pin`` puts every process on one CPU once
-    bus time starts (by default they run where the scheduler puts them)."""
+    bus time starts (by default they run where the scheduler puts them);
+    ``extra_participants``: timed participants the caller adds itself (a test's host), which
+    bus time waits for as for the system's own."""
     watchers = (LineObservers([line.name for line in system.lines], observers)
                 if observers else None)
     if socket is not None:
-        return _run(system, workdir, clock, socket, pin, progress, session, watchers)
+        return _run(system, workdir, clock, socket, pin, progress, session, watchers,
+                    extra_participants)
     with tempfile.TemporaryDirectory(prefix="hil-system-") as private:
         return _run(system, workdir, clock, Path(private) / "kernel.sock", pin, progress,
-                    session, watchers)
+                    session, watchers, extra_participants)
 
 
 def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, progress: bool,
-         session: RecordingSession | None, watchers: LineObservers | None) -> SystemRun:
+         session: RecordingSession | None, watchers: LineObservers | None,
+         extra_participants: int) -> SystemRun:
     log_path = workdir / "run.blf"
     config = KernelConfig(
         lines=[LineSpec(line.name, line.bitrate) for line in system.lines], clock=clock,
         serial=[SerialSpec(link.name, link.baud) for link in system.serial],
-        socket_path=socket, participants=system.participants,
+        socket_path=socket, participants=system.participants + extra_participants,
         until_ns=round(system.duration_s * 1e9), log_path=log_path,
         stats_path=workdir / "stats.json")
     reports = {board.name: workdir / f"{board.name}.json" for board in system.boards}

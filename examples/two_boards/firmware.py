@@ -4,7 +4,8 @@
 sine around 1.5 V, 12 bits over 3.0 V) and sends ``SensorValue`` (0x100): the raw code and a
 rolling counter. ``controller``: every ``period_ms`` it reads the latest ``SensorValue`` from a
 receive mailbox and sends ``ControllerCommand`` (0x200): a proportional command
-``gain * (setpoint - code)`` and the counter it acted on. Both ISRs cost 5,000 CPU cycles.
+``gain * (setpoint - code)`` and the counter it acted on; a ``Setpoint`` frame (0x080, from
+a tester) changes the setpoint from the next ISR on. Both ISRs cost 5,000 CPU cycles.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-SENSOR_ID, COMMAND_ID = 0x100, 0x200
+SENSOR_ID, COMMAND_ID, SETPOINT_ID = 0x100, 0x200, 0x080
 ISR_CYCLES = 5_000
 
 
@@ -36,10 +37,15 @@ def controller(board: Any) -> None:
     setpoint, gain = int(board.param("setpoint", "2048")), float(board.param("gain", "0.5"))
     can = board.can_module("A")
     can.configure_rx(0, SENSOR_ID)
+    can.configure_rx(2, SETPOINT_ID)
     can.configure_tx(1, COMMAND_ID)
     latest: list[bytes] = []
 
     def isr() -> None:
+        nonlocal setpoint
+        new = can.read(2)
+        if new is not None:
+            setpoint = int.from_bytes(new.data[0:2], "little")
         frame = can.read(0)
         if frame is not None:
             latest[:] = [frame.data]

@@ -24,7 +24,7 @@ def user_suite(pytester: pytest.Pytester) -> pytest.Pytester:
 
 def test_a_users_suite_passes_and_reports_the_timing(user_suite: pytest.Pytester) -> None:
     done = user_suite.runpytest_subprocess("--junitxml=report.xml")  # the committed baseline
-    done.assert_outcomes(passed=2)
+    done.assert_outcomes(passed=3)
     case = next(c for c in ET.parse(user_suite.path / "report.xml").iter("testcase")
                 if c.get("name") == "test_the_sensor_keeps_its_10_ms_period")
     properties = {p.get("name"): p.get("value") for p in case.iter("property")}
@@ -34,24 +34,24 @@ def test_a_users_suite_passes_and_reports_the_timing(user_suite: pytest.Pytester
 
 def test_a_users_suite_fails_when_the_firmware_breaks_its_timing(
         user_suite: pytest.Pytester) -> None:
-    user_suite.runpytest_subprocess("--hil-update-baselines").assert_outcomes(passed=2)
+    user_suite.runpytest_subprocess("--hil-update-baselines").assert_outcomes(passed=3)
     toml = user_suite.path / "system.toml"
     toml.write_text(toml.read_text().replace('params = { period_ms = "10" }',
                                              'params = { period_ms = "12" }', 1))
     # the limits alone (the baseline rewritten from this run): the test's own assertions fail
     done = user_suite.runpytest_subprocess("--hil-update-baselines")
-    done.assert_outcomes(failed=2)  # the period, and the controller now skips sensor frames
+    done.assert_outcomes(failed=2, passed=1)  # the period; the controller now skips frames
     assert "assert 83 == 99" in done.stdout.str()  # 12 ms .. 996 ms
 
 
 def test_a_run_that_leaves_its_baseline_fails_naming_the_field(
         user_suite: pytest.Pytester) -> None:
-    user_suite.runpytest_subprocess("--hil-update-baselines").assert_outcomes(passed=2)
+    user_suite.runpytest_subprocess("--hil-update-baselines").assert_outcomes(passed=3)
     toml = user_suite.path / "system.toml"  # the controller runs every 11 ms
     toml.write_text(toml.read_text().replace('period_ms = "10", setpoint',
                                              'period_ms = "11", setpoint', 1))
     done = user_suite.runpytest_subprocess()
-    done.assert_outcomes(failed=2)  # the baseline, and the controller now skips sensor frames
+    done.assert_outcomes(failed=2, passed=1)  # the baseline; the controller skips frames
     assert "differs from its baseline" in done.stdout.str()
     assert "lines.example.can.messages.ControllerCommand.count" in done.stdout.str()
 
@@ -59,7 +59,7 @@ def test_a_run_that_leaves_its_baseline_fails_naming_the_field(
 def test_update_baselines_writes_a_missing_baseline(user_suite: pytest.Pytester) -> None:
     (user_suite.path / "baseline.json").unlink()
     missing = user_suite.runpytest_subprocess()
-    missing.assert_outcomes(failed=1, passed=1)
+    missing.assert_outcomes(failed=1, passed=2)
     assert "write it with pytest --hil-update-baselines" in missing.stdout.str()
-    user_suite.runpytest_subprocess("--hil-update-baselines").assert_outcomes(passed=2)
+    user_suite.runpytest_subprocess("--hil-update-baselines").assert_outcomes(passed=3)
     assert (user_suite.path / "baseline.json").is_file()
