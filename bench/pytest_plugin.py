@@ -48,6 +48,13 @@ class SystemResult:
         index = str([x.name for x in self.run.system.lines].index(line))
         return [m for m in read_frames(self.run.log_path) if str(m.channel) == index]
 
+    @property
+    def verdict(self) -> Any:
+        """The system's limits checked against this run (``bench.scenarios.verdict``)."""
+        from bench.systems.report import system_verdict
+
+        return system_verdict(self.run.system, self.report)
+
     def message(self, line: str, name: str) -> dict[str, Any]:
         """The timing report's entry of message ``name`` on ``line`` (count, periods, ...)."""
         entry: dict[str, Any] = self.report["lines"][line]["messages"][name]

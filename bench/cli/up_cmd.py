@@ -1,6 +1,7 @@
 """``hil-bench up SYSTEM.toml``: run a system described in a TOML file (docs/writing-systems.md)
 on the same runner as the scenarios, with the same logs, recordings, attachment and timing
-report; print a summary per line and per board; exit 0 when every process ended cleanly."""
+report; print a summary per line and per board, and the verdict of the file's limits; exit 0
+when every process ended cleanly and every limit holds, 1 when a limit fails."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ from typing import Any
 from bench.decode.logs import copy_log
 from bench.errors import ConfigError, RunInterrupted
 from bench.interrupts import interrupting_signal, raise_on_termination
-from bench.systems.report import system_report
+from bench.systems.report import system_report, system_verdict
 from bench.user_files import output_file, output_log
 
 INTERRUPTED = 130
@@ -72,10 +73,20 @@ def run(args: argparse.Namespace) -> int:
         if args.log is not None:
             copy_log(done.log_path, args.log)
         report = system_report(done)
+    verdict = system_verdict(system, report)
+    verdict.wall_s = done.wall_s + done.startup_s
     if args.report is not None:
-        args.report.write_text(json.dumps(report, indent=1, sort_keys=True) + "\n")
+        args.report.write_text(json.dumps({**report, "verdict": [
+            {"name": m.name, "value": m.value, "low": m.low, "high": m.high,
+             "outcome": m.outcome} for m in verdict.measurements]}, indent=1, sort_keys=True)
+            + "\n")
     print_summary(done, report)
-    return 0
+    if not verdict.measurements:
+        return 0
+    from bench.cli.run_cmd import print_verdict
+
+    print_verdict(verdict)
+    return 0 if verdict.passed else 1
 
 
 def execute(system: Any, workdir: Path, args: argparse.Namespace) -> Any:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 
 @dataclass(frozen=True)
@@ -51,6 +52,34 @@ class Process:
 
 
 @dataclass(frozen=True)
+class Limit:
+    """A measurement the run's verdict checks: a field of the timing report within limits,
+    of a message on a line (``line`` and ``message``), of a line (``line``), or of a board
+    (``board``)."""
+
+    field: str
+    line: str | None = None
+    message: str | None = None
+    board: str | None = None
+    low: float | None = None
+    high: float | None = None
+
+    @property
+    def name(self) -> str:
+        where = self.board or " ".join(x for x in (self.line, self.message) if x)
+        return f"{where}: {self.field}"
+
+    def read(self, report: dict[str, Any]) -> float:
+        """The field's value in ``report`` (NaN if the report has no such field)."""
+        entry: Any = (report.get("boards", {}).get(self.board, {}) if self.board else
+                      report.get("lines", {}).get(self.line, {}))
+        if self.message is not None:
+            entry = entry.get("messages", {}).get(self.message, {})
+        value = entry.get(self.field)
+        return float(value) if isinstance(value, int | float) else float("nan")
+
+
+@dataclass(frozen=True)
 class System:
     name: str
     lines: tuple[CanLine, ...]
@@ -60,6 +89,7 @@ class System:
     seed: int = 1
     duration_s: float = 2.0
     pythonpath: tuple[Path, ...] = ()  # where user firmware and plants are imported from
+    limits: tuple[Limit, ...] = ()
 
     @property
     def participants(self) -> int:

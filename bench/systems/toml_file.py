@@ -13,13 +13,14 @@ from typing import Any
 
 from bench.contract.dbc import load_dbc
 from bench.errors import BenchError, ConfigError
-from bench.systems.model import Board, CanLine, Process, SerialLink, System
+from bench.systems.model import Board, CanLine, Limit, Process, SerialLink, System
 from bench.user_files import input_file
 
-TOP = {"name", "duration", "seed", "pythonpath", "line", "serial", "board", "process"}
+TOP = {"name", "duration", "seed", "pythonpath", "line", "serial", "board", "process", "limit"}
 KEYS = {"line": {"name", "bitrate", "dbc"}, "serial": {"name", "baud"},
         "board": {"name", "model", "firmware", "can", "sci", "node_id", "params"},
-        "process": {"name", "module", "args"}}
+        "process": {"name", "module", "args"},
+        "limit": {"line", "message", "board", "field", "low", "high"}}
 
 
 class Checker:
@@ -94,10 +95,41 @@ def load_system(path: Path) -> System:
                                      "is named twice")
     processes = tuple(process(check, item, f"process[{i}]")
                       for i, item in enumerate(check.get(data, "process", "the file", list, [])))
+    limits = tuple(limit(check, item, f"limit[{i}]", lines, {b.name for b in boards})
+                   for i, item in enumerate(check.get(data, "limit", "the file", list, [])))
     return System(str(check.get(data, "name", "the file", str, path.stem)), lines, boards,
                   links, processes, check.get(data, "seed", "the file", int, 1),
                   float(check.get(data, "duration", "the file", (int, float), 2.0,
-                                  positive=True)), pythonpath)
+                                  positive=True)), pythonpath, limits)
+
+
+def limit(check: Checker, data: Any, where: str, lines: tuple[CanLine, ...],
+          boards: set[str]) -> Limit:
+    from bench.contract.dbc import load_dbc
+
+    item = check.table(data, where, KEYS["limit"])
+    line, message = check.get(item, "line", where, str, None), check.get(item, "message",
+                                                                        where, str, None)
+    board = check.get(item, "board", where, str, None)
+    if (line is None) == (board is None):
+        raise check.fail(where, "name either a 'line' (and perhaps a 'message') or a 'board'")
+    if board is not None and board not in boards:
+        raise check.fail(f"{where}.board", f"no board {board!r} is declared")
+    if line is not None:
+        declared = {x.name: x for x in lines}
+        if line not in declared:
+            raise check.fail(f"{where}.line", f"no line {line!r} is declared")
+        dbc = declared[line].dbc
+        if message is not None and (dbc is None or message not in {
+                m.name for m in load_dbc(dbc).messages}):
+            raise check.fail(f"{where}.message", f"no message {message!r} in the DBC of {line}")
+    low = check.get(item, "low", where, (int, float), None)
+    high = check.get(item, "high", where, (int, float), None)
+    if low is None and high is None:
+        raise check.fail(where, "give 'low', 'high' or both (a limit without either checks "
+                                "nothing)")
+    return Limit(check.get(item, "field", where, str), line, message, board,
+                 None if low is None else float(low), None if high is None else float(high))
 
 
 def can_line(check: Checker, data: Any, where: str, base: Path) -> CanLine:

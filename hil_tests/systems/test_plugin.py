@@ -41,7 +41,8 @@ def test_a_users_suite_fails_when_the_firmware_breaks_its_timing(
     # the limits alone (the baseline rewritten from this run): the test's own assertions fail
     done = user_suite.runpytest_subprocess("--hil-update-baselines")
     done.assert_outcomes(failed=2, passed=1)  # the period; the controller now skips frames
-    assert "assert 83 == 99" in done.stdout.str()  # 12 ms .. 996 ms
+    # the first failure is the verdict of the file's limits, naming the period
+    assert "example.can SensorValue: period_mean_ms" in done.stdout.str()
 
 
 def test_a_run_that_leaves_its_baseline_fails_naming_the_field(

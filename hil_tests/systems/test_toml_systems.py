@@ -78,7 +78,11 @@ def test_the_period_in_the_file_sets_the_frames_period(tmp_path: Path) -> None:
     log = tmp_path / "fast.blf"
     system = copy_example(tmp_path, ('params = { period_ms = "10" }',
                                      'params = { period_ms = "4" }'))
-    assert up(str(system), "--duration", "1", "--log", str(log)).returncode == 0
+    done = up(str(system), "--duration", "1", "--log", str(log))
+    # the file's own limit on the sensor's period now fails the verdict: exit 1, and says which
+    assert done.returncode == 1, done.stderr
+    row = next(r for r in done.stdout.splitlines() if "SensorValue: period_mean_ms" in r)
+    assert "FAIL" in row and "9.999 .. 10.001" in row
     frames = sensor_frames(log)
     assert len(frames) == 249
     # each frame starts (its EOF less its wire time) exactly one period after the one before
@@ -105,6 +109,13 @@ def test_the_period_in_the_file_sets_the_frames_period(tmp_path: Path) -> None:
     (("node_id = 1", "nodeid = 1"), "board[0]: unknown key 'nodeid' (allowed: can, firmware,"),
     (("seed = 1", "seed = 1\nspeed = 2"), "the file: unknown key 'speed'"),
     (("[[line]]", "[[line]\n"), "not valid TOML"),
+    (("line = \"example.can\"\nmessage = \"SensorValue\"", "line = \"other\"\nmessage = \"X\""),
+     "limit[0].line: no line 'other' is declared"),
+    (("message = \"SensorValue\"", "message = \"Nothing\""),
+     "limit[0].message: no message 'Nothing' in the DBC of example.can"),
+    (("low = 9.999\nhigh = 10.001", ""), "limit[0]: give 'low', 'high' or both"),
+    (("board = \"Controller\"\nfield", "line = \"example.can\"\nboard = \"Controller\"\nfield"),
+     "limit[2]: name either a 'line' (and perhaps a 'message') or a 'board'"),
 ])
 def test_a_mistake_in_the_file_is_one_line(tmp_path: Path, edit: tuple[str, str],
                                            needle: str) -> None:
