@@ -11,6 +11,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from bench.cli.run_options import add_run_options
 from bench.decode.logs import copy_log
 from bench.errors import ConfigError, RunInterrupted
 from bench.interrupts import interrupting_signal, raise_on_termination
@@ -36,20 +37,8 @@ def add_parser(commands: Any) -> None:
                          help="seed of the boards' noise and of the wearer's variation "
                               "(same seed, same bus log byte for byte)")
         if s.network:
-            sub.add_argument("--clock", choices=("virtual", "realtime"), default="virtual",
-                             help="virtual: as fast as the boards allow, deterministic; "
-                                  "realtime: paced to the wall clock")
-            sub.add_argument("--log", type=Path, metavar="FILE",
-                             help="write the bus traffic here (.blf, .asc, .log, .csv, .trc)")
-            sub.add_argument("--report", type=Path, metavar="FILE.json",
-                             help="write the verdict and the timing report here (JSON)")
-            sub.add_argument("--record", type=Path, metavar="FILE.rrd",
-                             help="record every signal, the bus, the plant and the verdict "
-                                  "for Rerun")
-            sub.add_argument("--socket", type=Path, metavar="PATH",
-                             help="the kernel's socket (in a directory only you can open), "
-                                  "so that hil-bench decode/monitor/record and python-can "
-                                  "tools can attach to the run")
+            add_run_options(sub, "write the verdict and the timing report here (JSON)",
+                            "record every signal, the bus, the plant and the verdict for Rerun")
             sub.add_argument("--spawn", action="store_true",
                              help="stream the recording to a Rerun viewer started here "
                                   "(needs a display)")

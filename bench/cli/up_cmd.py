@@ -12,6 +12,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from bench.cli.run_options import add_run_options
 from bench.decode.logs import copy_log
 from bench.errors import ConfigError, RunInterrupted
 from bench.interrupts import interrupting_signal, raise_on_termination
@@ -26,18 +27,8 @@ def add_parser(commands: Any) -> None:
     parser.add_argument("system", type=Path, help="the system's TOML file")
     parser.add_argument("--duration", type=float, metavar="SECONDS",
                         help="bus time to run (default: the file's duration, else 2 s)")
-    parser.add_argument("--clock", choices=("virtual", "realtime"), default="virtual",
-                        help="virtual: as fast as the boards allow, deterministic; "
-                             "realtime: paced to the wall clock")
-    parser.add_argument("--log", type=Path, metavar="FILE",
-                        help="write the bus traffic here (.blf, .asc, .log, .csv, .trc)")
-    parser.add_argument("--report", type=Path, metavar="FILE.json",
-                        help="write the timing report here (lines with a DBC, and the boards)")
-    parser.add_argument("--record", type=Path, metavar="FILE.rrd",
-                        help="record the lines that have a DBC for Rerun")
-    parser.add_argument("--socket", type=Path, metavar="PATH",
-                        help="the kernel's socket (in a directory only you can open), so "
-                             "that decode, monitor, record and python-can tools can attach")
+    add_run_options(parser, "write the timing report and the verdict here (JSON)",
+                    "record the lines that have a DBC for Rerun")
     parser.set_defaults(run=run)
 
 

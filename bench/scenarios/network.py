@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import can
 import numpy as np
@@ -51,29 +51,11 @@ class Setup:
 
 
 @dataclass
-class Run:
+class Run(SystemRun):
+    """A PALExo run: the runner's, with the setup it was built from and the plant's truth."""
+
     setup: Setup
-    log_path: Path
     truth: dict[str, np.ndarray]
-    boards: dict[str, dict[str, Any]]
-    kernel: dict[str, Any]
-    wall_s: float  # from bus time's start until every process has ended
-    startup_s: float  # starting the 19 processes until bus time starts
-
-    @property
-    def running_s(self) -> float:
-        """Wall time while bus time ran: the kernel's own clock, from start to end time."""
-        return float(self.kernel["wall_time_s"])
-
-    @property
-    def ending_s(self) -> float:
-        """Wall time from the end of bus time until every process had ended (reports, logs)."""
-        return max(0.0, self.wall_s - self.running_s)
-
-    @property
-    def realtime_factor(self) -> float:
-        """Bus time over wall time while it ran (start-up and ending excluded)."""
-        return self.setup.duration_s / self.running_s if self.running_s > 0 else float("inf")
 
 
 def palexo_system(setup: Setup, workdir: Path) -> System:
@@ -108,6 +90,5 @@ def run_network(setup: Setup, workdir: Path, pin: bool = False, progress: bool =
     and share both CPUs (1.4x faster than pinned here, docs/performance.md)."""
     done: SystemRun = run_system(palexo_system(setup, workdir), workdir, setup.clock, pin,
                                  progress, session, observers, socket)
-    truth = dict(np.load(workdir / "truth.npz"))
-    return Run(setup, done.log_path, truth, done.boards, done.kernel, done.wall_s,
-               done.startup_s)
+    return Run(done.system, done.log_path, done.boards, done.kernel, done.wall_s,
+               done.startup_s, setup, dict(np.load(workdir / "truth.npz")))

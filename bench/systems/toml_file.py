@@ -161,26 +161,29 @@ def board(check: Checker, data: Any, where: str, lines: set[str], links: set[str
     if spec is None:
         raise check.fail(f"{where}.model", f"unknown board model {model!r} (allowed: "
                                            f"{', '.join(BOARDS)})")
-    can = check.strings(item, "can", where)
-    for module, line in can.items():
-        if module.upper() not in spec.can_modules:
-            raise check.fail(f"{where}.can.{module}", f"the {spec.part} has no CAN module "
-                                                      f"{module} (it has "
-                                                      f"{', '.join(spec.can_modules)})")
-        if line not in lines:
-            raise check.fail(f"{where}.can.{module}", f"no line {line!r} is declared "
-                                                      f"(lines: {', '.join(sorted(lines))})")
-    sci = check.strings(item, "sci", where)
-    for port, link in sci.items():
-        if port.upper() not in spec.sci:
-            raise check.fail(f"{where}.sci.{port}", f"the {spec.part} has no SCI {port} "
-                                                    f"(it has {', '.join(spec.sci)})")
-        if link not in links:
-            raise check.fail(f"{where}.sci.{port}", f"no serial link {link!r} is declared")
+    can = wiring(check, item, "can", where, f"the {spec.part} has no CAN module",
+                 spec.can_modules, "line", lines)
+    sci = wiring(check, item, "sci", where, f"the {spec.part} has no SCI", spec.sci,
+                 "serial link", links)
     firmware = check.get(item, "firmware", where, str)
     importable(check, f"{where}.firmware", firmware, pythonpath)
     return Board(check.get(item, "name", where, str), spec.name, firmware, can, sci,
                  check.get(item, "node_id", where, int, 1), check.strings(item, "params", where))
+
+
+def wiring(check: Checker, item: dict[str, Any], key: str, where: str, missing: str,
+           has: tuple[str, ...], kind: str, declared: set[str]) -> dict[str, str]:
+    """A board's ``can`` or ``sci`` table: each of its peripherals on a declared line/link."""
+    table = check.strings(item, key, where)
+    for peripheral, target in table.items():
+        if peripheral.upper() not in has:
+            raise check.fail(f"{where}.{key}.{peripheral}",
+                             f"{missing} {peripheral} (it has {', '.join(has)})")
+        if target not in declared:
+            raise check.fail(f"{where}.{key}.{peripheral}", f"no {kind} {target!r} is declared "
+                                                            f"({kind}s: "
+                                                            f"{', '.join(sorted(declared))})")
+    return table
 
 
 def importable(check: Checker, where: str, firmware: str, pythonpath: tuple[Path, ...]) -> None:

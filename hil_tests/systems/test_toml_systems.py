@@ -7,13 +7,16 @@ from __future__ import annotations
 import itertools
 import json
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import can
 import pytest
 
+from bench.procs import Child
 from hil_tests.reference_wire import reference_frame_bits
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "two_boards"
@@ -148,3 +151,32 @@ def test_list_shows_the_systems_in_the_current_directory(tmp_path: Path) -> None
     assert systems[0].startswith("  palexo (built in)")
     assert systems[1:] == ["  two_boards/system.toml  two-boards: 2 board(s) on example.can "
                            "500000"]
+
+
+def test_up_records_the_lines_that_have_a_dbc(tmp_path: Path) -> None:
+    from bench.record.readback import rows_per_entity
+
+    rrd = tmp_path / "run.rrd"
+    done = up(str(copy_example(tmp_path)), "--duration", "0.5", "--record", str(rrd))
+    assert done.returncode == 0, done.stderr
+    assert rows_per_entity(rrd)["/can/example.can/SensorValue/Code"] == 49  # 10 .. 490 ms
+
+
+def test_an_interrupted_up_keeps_its_log(tmp_path: Path) -> None:
+    log, private = tmp_path / "run.blf", tmp_path / "bus"
+    private.mkdir(mode=0o700)
+    child = Child.python("up", ["-m", "bench", "up", str(copy_example(tmp_path)), "--duration",
+                                "3600", "--clock", "realtime", "--log", str(log), "--socket",
+                                str(private / "kernel.sock")])
+    try:
+        deadline = time.monotonic() + 30
+        while not (private / "kernel.sock").exists():
+            assert time.monotonic() < deadline and child.proc.poll() is None, child.output
+            time.sleep(0.05)
+        time.sleep(1.0)  # a second of real time: frames on the bus
+        child.proc.send_signal(signal.SIGINT)
+        assert child.wait(30) == 130, child.output
+    finally:
+        child.stop()
+    assert "two-boards: interrupted by SIGINT at" in child.output
+    assert len(sensor_frames(log)) > 10
