@@ -50,7 +50,7 @@ class SystemResult:
 
     @property
     def verdict(self) -> Any:
-        """The system's limits checked against this run (``bench.scenarios.verdict``)."""
+        """The system's limits checked against this run (``bench.verdict``)."""
         from bench.systems.report import system_verdict
 
         return system_verdict(self.run.system, self.report)

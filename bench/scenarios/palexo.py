@@ -20,7 +20,7 @@ from bench.record.spec import RecordSpec
 from bench.scenarios.network import Run, Setup, run_network
 from bench.scenarios.palexo_record import node_groups, record_end
 from bench.scenarios.timing import add_timing, read_log, timing_report
-from bench.scenarios.verdict import Verdict
+from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.network import LINES, database
 from firmware_emulators.plant.palexo import params as P
 

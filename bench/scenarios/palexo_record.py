@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from bench.scenarios.network import Run
-from bench.scenarios.verdict import Verdict
+from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.network import LINES, database
 
 if TYPE_CHECKING:

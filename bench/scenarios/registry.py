@@ -1,5 +1,5 @@
 """The scenarios users type: name, one line of description, options, and the function that
-runs it into a :class:`~bench.scenarios.verdict.Verdict`."""
+runs it into a :class:`~bench.verdict.Verdict`."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ import numpy as np
 from bench.errors import ConfigError
 from bench.scenarios import palexo
 from bench.scenarios.smc_sim import simulate
-from bench.scenarios.verdict import Verdict
+from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.control import FRICTION_MODES
 from firmware_emulators.firmware.palexo.force_control import CONTROLLERS
 

@@ -12,9 +12,9 @@ from typing import Any
 import can
 
 from bench.host.checker import FrameChecker
-from bench.scenarios.verdict import Verdict
 from bench.timing.busload import bus_load
 from bench.timing.report import timing_report as report_of
+from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.master import PHASE_NS as MASTER_PHASE_NS
 from firmware_emulators.firmware.palexo.network import (
     CYCLE_NS,

@@ -34,7 +34,7 @@ def system_report(done: SystemRun) -> dict[str, Any]:
 def system_verdict(system: Any, report: dict[str, Any]) -> Any:
     """The verdict of a run against its system's limits: one measurement per limit, read off
     the timing report (a field the report does not have is NaN, which fails)."""
-    from bench.scenarios.verdict import Verdict
+    from bench.verdict import Verdict
 
     verdict = Verdict(system.name, {}, bus_s=system.duration_s, report=report)
     for limit in system.limits:

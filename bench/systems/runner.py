@@ -25,9 +25,9 @@ from bench.bus.config import KernelConfig, LineSpec, SerialSpec
 from bench.bus.handlers import STARTED_PREFIX
 from bench.bus.launcher import START_TIMEOUT_S, KernelProcess
 from bench.bus.observers import LineObservers
+from bench.bus.progress import BusProgress
 from bench.errors import BenchError, BenchTimeoutError, RunInterrupted
 from bench.procs import Child, ChildGroup, one_cpu
-from bench.scenarios.progress import BusProgress
 from bench.systems.model import Board, System
 
 if TYPE_CHECKING:

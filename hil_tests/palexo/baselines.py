@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from bench.scenarios.verdict import Verdict
 from bench.timing.baseline import compare, load, save, with_results
+from bench.verdict import Verdict
 
 BASELINES = Path(__file__).resolve().parents[1] / "baselines"
 Recorder = Callable[[str, object], None]

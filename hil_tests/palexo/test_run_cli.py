@@ -16,7 +16,7 @@ import pytest
 from bench.cli.main import main
 from bench.friction.identify import synthetic
 from bench.scenarios.registry import SCENARIOS
-from bench.scenarios.verdict import Verdict
+from bench.verdict import Verdict
 
 
 def bench(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:

@@ -17,8 +17,8 @@ from bench.errors import BenchError
 from bench.scenarios import palexo
 from bench.scenarios.network import Setup, run_network
 from bench.scenarios.palexo import decode_run
-from bench.scenarios.verdict import Verdict
 from bench.timing.baseline import compare, load
+from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.network import LINES
 from hil_tests.palexo.baselines import BASELINES, Recorder, check_baseline, record_measurements
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 
-from bench.scenarios.verdict import Measurement, Verdict
+from bench.verdict import Measurement, Verdict
 
 
 def test_a_measurement_without_limits_is_information_not_a_pass() -> None:
