@@ -131,6 +131,14 @@ def test_a_mistake_in_the_file_is_one_line(tmp_path: Path, edit: tuple[str, str]
     assert needle in done.stderr, done.stderr
 
 
+def test_a_dbc_that_does_not_parse_is_cantools_message_in_one_line(tmp_path: Path) -> None:
+    system = copy_example(tmp_path)
+    (system.parent / "two_boards.dbc").write_text("VERSION \"\"\nBO_ 256 Broken: x\n")
+    done = up(str(system))
+    assert done.returncode == 2 and len(done.stderr.splitlines()) == 1, done.stderr
+    assert "line[0].dbc: " in done.stderr and "is not a valid DBC file" in done.stderr
+
+
 def test_a_line_named_twice_and_a_missing_file_are_one_line(tmp_path: Path) -> None:
     system = copy_example(tmp_path)
     text = system.read_text()
