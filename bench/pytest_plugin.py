@@ -110,6 +110,14 @@ def hil_system(tmp_path: Path, request: pytest.FixtureRequest) -> Callable[..., 
     def live(description: str | Path | System, host: str, line: str,
              duration: float | None = None, clock: str = "virtual") -> Iterator[LiveSystem]:
         system = load(description, duration)
+        if not any(x.name == line and x.dbc is not None for x in system.lines):
+            raise pytest.UsageError(f"hil_system.live: {system.name} has no line {line!r} "
+                                    "with a DBC (the host encodes and decodes with it)")
+        from bench.contract.dbc import load_dbc
+
+        dbc = next(x.dbc for x in system.lines if x.name == line and x.dbc is not None)
+        if host not in {node.name for node in load_dbc(dbc).nodes}:
+            raise pytest.UsageError(f"hil_system.live: host {host!r} is not a node of {dbc}")
         workdir = tmp_path / f"hil-run-{next(runs)}"
         workdir.mkdir()
         # a short private directory for the socket: tmp_path can be longer than AF_UNIX allows
@@ -162,9 +170,7 @@ class LiveSystem:
         from bench.contract.dbc import load_dbc
         from bench.host.controller import HostCore, TimedHost
 
-        dbc = next((x.dbc for x in self.system.lines if x.name == line), None)
-        if dbc is None:
-            raise pytest.UsageError(f"hil_system.live: line {line!r} has no DBC in the system")
+        dbc = next(x.dbc for x in self.system.lines if x.name == line and x.dbc is not None)
         deadline = time.monotonic() + 60
         while not self.socket.exists():  # the kernel listens once it is up
             if not self._thread.is_alive() or time.monotonic() > deadline:

@@ -76,7 +76,10 @@ def load_system(path: Path) -> System:
     check = Checker(path)
     check.table(data, "the file", TOP)
     base = path.resolve().parent
-    pythonpath = tuple(base / p for p in check.get(data, "pythonpath", "the file", list, ["."]))
+    entries = check.get(data, "pythonpath", "the file", list, ["."])
+    if not all(isinstance(entry, str) for entry in entries):
+        raise check.fail("the file.pythonpath", "must be a list of directory names")
+    pythonpath = tuple(base / entry for entry in entries)
     lines = tuple(can_line(check, item, f"line[{i}]", base)
                   for i, item in enumerate(check.get(data, "line", "the file", list)))
     links = tuple(serial_link(check, item, f"serial[{i}]")
