@@ -3,11 +3,14 @@
 Output is drained by threads into memory so a chatty child can never block on a full pipe,
 and is available for error reports (``output``).
 
-Whatever ends the parent, its children end with it: each child asks the kernel for SIGTERM
+Whatever ends the parent, its children end with it: each child asks the kernel for SIGKILL
 when its parent dies (Linux ``PR_SET_PDEATHSIG``), so a ``hil-bench run`` killed with SIGKILL
-or SIGHUP leaves no board running. And a child starts with SIGINT at its default, whatever the
-parent's disposition (a job started with ``&`` ignores SIGINT, and its children would inherit
-that): SIGINT stops a child the same way however the bench itself was started.
+or SIGHUP leaves no board running. SIGKILL, not SIGTERM: with the parent gone nothing a child
+could still write would be read, and SIGKILL also ends a child that is stopped or busy.
+
+And a child starts with SIGINT at its default, whatever the parent's disposition (a job
+started with ``&`` ignores SIGINT, and its children would inherit that): SIGINT stops a child
+the same way however the bench itself was started.
 """
 
 from __future__ import annotations
@@ -37,7 +40,7 @@ def _prctl() -> Callable[..., int] | None:
 _PRCTL = _prctl()  # looked up before any fork: the child only calls it
 
 
-def tied_to_parent(death_signal: int = signal.SIGTERM) -> Callable[[], None]:
+def tied_to_parent(death_signal: int = signal.SIGKILL) -> Callable[[], None]:
     """A ``preexec_fn``: the child gets ``death_signal`` when the parent dies, and SIGINT at
     its default. It runs between fork and exec, so it calls nothing that takes a lock."""
     parent = os.getpid()

@@ -43,10 +43,9 @@ class SystemResult:
 
     def frames(self, line: str) -> list[can.Message]:
         """The frames logged on ``line``, in bus-time order."""
-        from bench.decode.logs import read_frames
+        from bench.decode.logs import frames_by_line
 
-        index = str([x.name for x in self.run.system.lines].index(line))
-        return [m for m in read_frames(self.run.log_path) if str(m.channel) == index]
+        return frames_by_line(self.run.log_path, [x.name for x in self.run.system.lines])[line]
 
     @property
     def verdict(self) -> Any:

@@ -103,18 +103,11 @@ def execute(system: Any, workdir: Path, args: argparse.Namespace) -> Any:
 def print_summary(done: Any, report: dict[str, Any]) -> None:
     from rich.table import Table
 
+    from bench.bus.summary import print_summary as print_kernel_summary
     from bench.console import console
 
     out = console()
-    lines = Table(title=f"{done.system.name}: {done.system.duration_s:g} s of bus time "
-                        f"({done.kernel['clock']} clock)")
-    for column in ("line", "bitrate", "frames", "error frames", "load"):
-        lines.add_column(column, justify="left" if column == "line" else "right")
-    for line in done.system.lines:
-        kernel = done.kernel["lines"][line.name]
-        lines.add_row(line.name, str(line.bitrate), str(kernel["frames"]),
-                      str(kernel.get("error_frames", 0)), f"{100 * kernel['load']:.1f} %")
-    out.print(lines)
+    print_kernel_summary(done.kernel, out)
     boards = Table(title="boards")
     for column in ("board", "CPU load", "overruns", "lost interrupts"):
         boards.add_column(column, justify="left" if column == "board" else "right")

@@ -32,6 +32,17 @@ def read_frames(path: Path, option: str = "") -> list[can.Message]:
     return frames
 
 
+def frames_by_line(path: Path, lines: list[str]) -> dict[str, list[can.Message]]:
+    """A kernel's log per line: formats that number their channels give a line's index in
+    the kernel's configuration (``lines``), the others its name (docs/logs.md)."""
+    names = {str(i): line for i, line in enumerate(lines)}
+    per_line: dict[str, list[can.Message]] = {line: [] for line in lines}
+    for msg in read_frames(path):
+        channel = str(msg.channel)
+        per_line.setdefault(names.get(channel, channel), []).append(msg)
+    return per_line
+
+
 def check_blf(path: Path, reader: can.BLFReader, frames: list[can.Message]) -> None:
     size = path.stat().st_size
     if reader.file_size == 0:

@@ -7,10 +7,12 @@ frame-content checker on both lines."""
 from __future__ import annotations
 
 from functools import cache
+from pathlib import Path
 from typing import Any
 
 import can
 
+from bench.decode.logs import frames_by_line
 from bench.host.checker import FrameChecker
 from bench.timing.busload import bus_load
 from bench.timing.report import timing_report as report_of
@@ -53,15 +55,7 @@ def timing_report(frames: dict[str, list[can.Message]], boards: dict[str, Any],
 
 def read_log(path: Any) -> dict[str, list[can.Message]]:
     """The run's BLF per line (channel 0 is the left line, 1 the right: the kernel's order)."""
-    names = list(LINES.values())
-    per_line: dict[str, list[can.Message]] = {line: [] for line in names}
-    with can.LogReader(str(path)) as reader:
-        for msg in reader:
-            channel = msg.channel
-            line = names[channel] if isinstance(channel, int) and channel < len(names) else str(
-                channel)
-            per_line.setdefault(line, []).append(msg)
-    return per_line
+    return frames_by_line(Path(path), list(LINES.values()))
 
 
 @cache

@@ -14,15 +14,12 @@ def system_report(done: SystemRun) -> dict[str, Any]:
     """The timing report of a system's run, from its DBCs (lines without one are counted by
     the kernel only), and its boards."""
     from bench.contract.dbc import load_dbc
-    from bench.decode.logs import read_frames
+    from bench.decode.logs import frames_by_line
     from bench.timing.report import timing_report
 
     system = done.system
     dbcs = {line.name: line.dbc for line in system.lines if line.dbc is not None}
-    index = {str(i): line.name for i, line in enumerate(system.lines)}  # the BLF numbers them
-    frames: dict[str, list[Any]] = {}
-    for msg in read_frames(done.log_path):
-        frames.setdefault(index.get(str(msg.channel), str(msg.channel)), []).append(msg)
+    frames = frames_by_line(done.log_path, [line.name for line in system.lines])
     report = timing_report(frames, {name: load_dbc(path) for name, path in dbcs.items()},
                            {line.name: line.bitrate for line in system.lines}, 0.0,
                            system.duration_s, kernel_lines=done.kernel["lines"],

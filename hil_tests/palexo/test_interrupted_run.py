@@ -5,8 +5,10 @@ parent ends its 19 processes within two seconds."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -95,6 +97,13 @@ def test_killing_the_parent_ends_every_process_it_started(tmp_path: Path) -> Non
             run.kill()
             run.wait()
     _, alive = psutil.wait_procs(children, timeout=2)
+    names = [c.name() for c in alive if c.is_running()]
     for child in alive:
-        child.kill()
-    assert not alive, [c.cmdline()[:4] for c in alive]
+        with contextlib.suppress(psutil.NoSuchProcess):
+            child.kill()
+    assert not alive, names
+    # the kernel died by SIGKILL too: its socket and the run's temporary files are left, with
+    # nobody to remove them; the test does
+    sock.unlink(missing_ok=True)
+    for path in tmp_path.glob("hil-*"):
+        shutil.rmtree(path)
