@@ -41,13 +41,37 @@ def run_board_on(channel_spec: str, observer: can.BusABC, seconds: float) -> lis
     return frames
 
 
+# The machine's own floor, measured beside the board: a bare loop that sleeps to every 4 ms
+# of the wall clock in a process of its own, and prints how late each wake was (seconds).
+BARE_LOOP = """
+import sys, time
+start, late = time.monotonic(), []
+for k in range(1, int(float(sys.argv[1]) / 0.004)):
+    target = start + k * 0.004
+    delay = target - time.monotonic()
+    if delay > 0:
+        time.sleep(delay)
+    late.append(time.monotonic() - target)
+print(" ".join(f"{x:.6f}" for x in late))
+"""
+
+
+def p99(values: list[float]) -> float:
+    ordered = sorted(values)
+    return ordered[int(len(ordered) * 0.99)]
+
+
 @pytest.mark.realtime
 def test_a_board_on_a_python_can_virtual_bus_keeps_its_period() -> None:
-    # 5 s, so that a p99 is a statistic: this VM stalls a process for 10-20 ms about once a
-    # second (a bare time.sleep loop shows it too: p99 lateness 1.5-11.8 ms over 1 s runs), and
-    # over 1 s (249 periods) the p99 was the third-worst period, i.e. one stall more or less.
+    # 5 s, so that a p99 is a statistic (over 1 s, 249 periods, it was the third-worst one);
+    # and the bound is the machine's own, measured at the same time: this VM stalls a process
+    # for 10-20 ms about once a second (a bare sleep loop shows it: p99 lateness 1.5-11.8 ms
+    # over 1 s runs, here), which no code in the board can avoid
+    bare = subprocess.Popen([sys.executable, "-c", BARE_LOOP, "5.0"], stdout=subprocess.PIPE,
+                            text=True)
     with can.Bus(interface="virtual", channel="hil-rt-test") as observer:
         frames = run_board_on("virtual:hil-rt-test", observer, 5.0)
+    floor = p99([float(x) for x in bare.communicate(timeout=30)[0].split()])
     assert {m.arbitration_id for m in frames} == {0x181}
     # 1249 periods in 5 s (first ISR at 4 ms); a period the wall clock already passed when the
     # node got the CPU is lost, as a timer interrupt would be: on a loaded machine some are.
@@ -55,9 +79,11 @@ def test_a_board_on_a_python_can_virtual_bus_keeps_its_period() -> None:
     periods = [b.timestamp - a.timestamp for a, b in itertools.pairwise(frames)]
     median = statistics.median(periods)
     assert median == pytest.approx(0.004, abs=0.0005), f"median period {median * 1e3:.3f} ms"
-    jitter = sorted(abs(x - 0.004) for x in periods)
-    p99 = jitter[int(len(jitter) * 0.99)]
-    assert p99 < 0.004, f"p99 jitter {p99 * 1e3:.3f} ms"  # within one period on a loaded box
+    jitter = p99([abs(x - 0.004) for x in periods])
+    # within one period, beyond what the machine itself loses to its stalls at both ends of a
+    # period (each end is a wake that may be late by as much as the bare loop's)
+    assert jitter < 0.004 + 2 * floor, f"p99 jitter {jitter * 1e3:.3f} ms, floor " \
+        f"{floor * 1e3:.3f} ms"
     counters = [m.data[5] for m in frames]
     assert all((b - a) % 256 == 1 for a, b in itertools.pairwise(counters))
 

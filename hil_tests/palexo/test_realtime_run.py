@@ -24,8 +24,11 @@ def test_a_realtime_run_logs_the_same_frames_as_the_virtual_run(tmp_path: Path) 
     assert filecmp.cmp(runs["virtual"].log_path, runs["realtime"].log_path, shallow=False)
     paced = runs["realtime"]
     assert paced.kernel["clock"] == "realtime"
-    # paced by the wall clock: never faster than it, and (on a loaded box) not far behind
-    assert 0.5 < paced.realtime_factor <= 1.01, paced.realtime_factor
+    # paced by the wall clock: never faster than it; and not far behind what this machine can
+    # do, measured in this test by the same network unpaced (the virtual run): on this 2-core
+    # VM that is itself 0.5-1.4x real time, depending on what the machine is doing
+    capacity = min(1.0, runs["virtual"].realtime_factor)
+    assert 0.5 * capacity < paced.realtime_factor <= 1.01, (paced.realtime_factor, capacity)
     lag = paced.kernel["delivery_lag_us"]
     assert lag["frames"] > 1000 and 0 <= lag["p50"] <= lag["p99"] <= lag["max"]
 
