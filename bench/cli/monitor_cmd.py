@@ -7,12 +7,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 from typing import Any
 
 from bench.cli.dbc_args import HELP, DbcMap
 from bench.errors import ConfigError
 from bench.interrupts import stop_requests
+
+READY_PREFIX = "hil-bench monitor: watching "
 
 
 def add_parser(commands: Any) -> None:
@@ -74,6 +77,7 @@ def watch(monitor: Any, render: Any, args: argparse.Namespace) -> None:
     from bench.console import console
 
     stopping = stop_requests()
+    print(f"{READY_PREFIX}{', '.join(args.channel)}", file=sys.stderr, flush=True)
     if args.snapshot is not None:
         deadline = time.monotonic() + args.snapshot
         while not stopping and time.monotonic() < deadline:

@@ -32,6 +32,7 @@ from bench.errors import ConfigError, FrameFormatError, KernelStopped
 from bench.interrupts import interrupting_signal, raise_on_termination
 
 NS = 1_000_000_000
+READY_PREFIX = "hil-bench replay: replaying "
 ACK_ERRORS_TO_GIVE_UP = 32  # consecutive: a transmitter with TEC 256 would be bus-off by now
 MIN_FRAME_BITS = 47  # a data frame with no data bytes, no stuff bits, plus intermission
 
@@ -88,6 +89,8 @@ def run(args: argparse.Namespace) -> int:
         ports = {line: node.port(line) for line in sorted(set(mapping.values()))}
         replayer = Replayer(node, ports, frames, {c: ports[line] for c, line in mapping.items()})
         raise_on_termination()
+        print(f"{READY_PREFIX}{len(frames)} frames onto {', '.join(ports)}", file=sys.stderr,
+              flush=True)
         try:
             sent = replayer.run()
         except KernelStopped as stop:
