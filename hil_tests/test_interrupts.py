@@ -5,7 +5,6 @@ seconds, leaving nothing running (docs/cli-mistakes.md)."""
 from __future__ import annotations
 
 import signal
-import time
 from pathlib import Path
 
 import can
@@ -25,7 +24,7 @@ def long_log(path: Path) -> Path:
     return path
 
 
-COMMANDS = {  # name: (arguments, a line it prints once it is running, or None)
+COMMANDS = {  # name: (arguments, the line it prints once it is running)
     "bus": (["bus", "--line", "b:1000000", "--socket", "{dir}/own.sock"],
             "hil-bench bus: listening on "),
     "decode": (["decode", "--dbc", "{dbc}", "--interface", "simcan", "--channel", "a",
@@ -55,11 +54,7 @@ def test_a_long_running_command_stops_cleanly(start_kernel: KernelFactory, tmp_p
     with can.Bus(interface="simcan", channel="a", socket=str(kernel.socket_path)):  # ACKs
         child = Child.python(command, ["-m", "bench", *filled], env={"COLUMNS": "120"})
         try:
-            if ready:
-                child.wait_for_line(ready, 30)
-            else:
-                time.sleep(1.5)
-                assert child.proc.poll() is None, child.output
+            child.wait_for_line(ready, 30)  # its handlers are in place from this line on
             child.proc.send_signal(signum)
             code = child.wait(15)
         finally:

@@ -170,6 +170,29 @@ def test_up_records_the_lines_that_have_a_dbc(tmp_path: Path) -> None:
     assert rows_per_entity(rrd)["/can/example.can/SensorValue/Code"] == 49  # 10 .. 490 ms
 
 
+def wait_for_bus_time(child: Child, sock: Path, seconds: float) -> None:
+    """Until the kernel at ``sock`` reports ``seconds`` of bus time (asked, not guessed)."""
+    from bench.bus.link import Link
+    from bench.errors import BenchError
+
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        assert child.proc.poll() is None, child.output
+        if sock.exists():
+            try:
+                link = Link("test-watch", timed=False, socket_path=sock)
+            except BenchError:
+                pass
+            else:
+                try:
+                    if float(link.query("stats")["bus_time_s"]) >= seconds:
+                        return
+                finally:
+                    link.close()
+        time.sleep(0.05)  # polling the kernel, not a guess at how long it takes
+    raise AssertionError(f"bus time did not reach {seconds} s")
+
+
 def test_an_interrupted_up_keeps_its_log(tmp_path: Path) -> None:
     log, private = tmp_path / "run.blf", tmp_path / "bus"
     private.mkdir(mode=0o700)
@@ -177,14 +200,10 @@ def test_an_interrupted_up_keeps_its_log(tmp_path: Path) -> None:
                                 "3600", "--clock", "realtime", "--log", str(log), "--socket",
                                 str(private / "kernel.sock")])
     try:
-        deadline = time.monotonic() + 30
-        while not (private / "kernel.sock").exists():
-            assert time.monotonic() < deadline and child.proc.poll() is None, child.output
-            time.sleep(0.05)
-        time.sleep(1.0)  # a second of real time: frames on the bus
+        wait_for_bus_time(child, private / "kernel.sock", 0.5)  # 49 sensor frames by then
         child.proc.send_signal(signal.SIGINT)
         assert child.wait(30) == 130, child.output
     finally:
         child.stop()
     assert "two-boards: interrupted by SIGINT at" in child.output
-    assert len(sensor_frames(log)) > 10
+    assert len(sensor_frames(log)) >= 49
