@@ -157,20 +157,24 @@ def host_and_master() -> list[Message]:
 
 
 def knee() -> Database:
-    """The KNEE exoskeleton: F28379D main controller, EHA low-level driver, host; 1 Mbit/s
-    (the paper gives no bitrate). The EHA loop runs at 1 kHz; host status at 100 Hz."""
+    """The KNEE exoskeleton: F28379D main controller, EHA low-level node (TMS320F28335), host;
+    1 Mbit/s (the paper gives no bitrate). The profile and the EHA loop run at 1 kHz; the
+    status to the host at 100 Hz (docs/knee.md)."""
     faults = {0: "none", 1: "overpressure", 2: "motor_overcurrent", 3: "lvdt_fault",
-              4: "stroke_limit"}
+              4: "stroke_limit", 5: "reference_lost"}
     messages = [
         msg(0x100, "EhaCommand", 4, "Main", 1, [
             sig("StrokeReference", 0, 16, scale=0.01, lo=0, hi=120, unit="mm"),
             sig("Enable", 16, 1, lo=0, hi=1, choices={0: "off", 1: "on"}),
+            sig("Phase", 17, 1, lo=0, hi=1, choices={0: "swing", 1: "stance"},
+                comment="the gait phase the reference was inferred in"),
         ], "Main -> EHA: knee cylinder stroke reference from the fuzzy profile"),
         msg(0x110, "EhaStatus", 8, "Eha", 1, [
             sig("LvdtPosition", 0, 16, scale=0.01, lo=0, hi=120, unit="mm"),
             sig("MotorSpeed", 16, 16, lo=-4000, hi=4000, unit="rpm", signed=True),
             sig("Pressure", 32, 12, scale=0.1, lo=0, hi=400, unit="bar"),
-            sig("Fault", 44, 4, lo=0, hi=4, choices=faults),
+            sig("Fault", 44, 4, lo=0, hi=5, choices=faults,
+                comment="reference_lost: no valid EhaCommand for 20 ms, the rod holds"),
         ], "EHA -> Main: cylinder position, pump motor speed, faults"),
         msg(0x200, "KneeHostCommand", 4, "Host", 10, [
             sig("Mode", 0, 4, lo=0, hi=3, choices={0: "idle", 1: "walk", 2: "sit_to_stand",
@@ -178,11 +182,15 @@ def knee() -> Database:
             sig("FilterLength", 4, 8, lo=1, hi=64, comment="moving-average samples k"),
         ], "Host -> Main: mode"),
         msg(0x201, "KneeStatus", 8, "Main", 10, [
-            sig("HipLeft", 0, 12, scale=0.1, lo=-20, hi=60, unit="deg", signed=True),
-            sig("HipRight", 12, 12, scale=0.1, lo=-20, hi=60, unit="deg", signed=True),
+            sig("HipLeft", 0, 12, scale=0.1, lo=-30, hi=120, unit="deg", signed=True),
+            sig("HipRight", 12, 12, scale=0.1, lo=-30, hi=120, unit="deg", signed=True),
             sig("Phase", 24, 1, lo=0, hi=1, choices={0: "swing", 1: "stance"}),
             sig("Profile", 25, 16, scale=0.01, lo=0, hi=120, unit="mm"),
-        ], "Main -> Host: hip angles, gait phase and the profile"),
+            sig("KneeAngle", 41, 10, scale=0.125, lo=0, hi=120, unit="deg",
+                comment="the knee encoder, flexion positive"),
+            sig("EhaLost", 51, 1, lo=0, hi=1, choices={0: "ok", 1: "lost"},
+                comment="no valid EhaStatus for 20 ms"),
+        ], "Main -> Host: hip angles, gait phase, the profile, the knee, EHA supervision"),
         heartbeat("Main", 1), heartbeat("Eha", 2),
     ]
     return Database(messages=messages, nodes=[Node(n) for n in ("Main", "Eha", "Host")],

@@ -17,6 +17,8 @@ FIRMWARE = {
     "palexo-motor": "firmware_emulators.firmware.palexo.nodes:motor_driver",
     "palexo-angle": "firmware_emulators.firmware.palexo.nodes:angle_sensor",
     "palexo-info": "firmware_emulators.firmware.palexo.nodes:info_board",
+    "knee-main": "firmware_emulators.firmware.knee.main:setup",
+    "knee-eha": "firmware_emulators.firmware.knee.eha:setup",
 }
 
 Setup = Callable[[Any], None]

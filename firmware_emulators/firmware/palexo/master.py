@@ -24,7 +24,7 @@ from bench.contract.e2e import valid_checksum
 from firmware_emulators.boards.board import Board
 from firmware_emulators.firmware.palexo.force_control import CONTROLLERS, ChainForceControl
 from firmware_emulators.firmware.palexo.network import CYCLE_NS, LINES, message, nodes
-from firmware_emulators.firmware.palexo.nodes import Sender, common
+from firmware_emulators.firmware.palexo.nodes import common, line_sender
 from firmware_emulators.plant.palexo import geometry
 from firmware_emulators.plant.palexo import params as P
 
@@ -72,10 +72,10 @@ class Master:
             self._receive(module, spec.line, spec.cyclic_message, boxes[module])
             boxes[module] += 1
         self._receive("A", LINES["L"], "HostCommand", boxes["A"])
-        self.commands = {f"Motor{leg.side}{k}": Sender(
+        self.commands = {f"Motor{leg.side}{k}": line_sender(
             board, LINES[leg.side], f"MotorCommand_Motor{leg.side}{k}", TX_FIRST + k, leg.module)
             for leg in self.legs for k in (1, 2)}
-        self.status = Sender(board, LINES["L"], "MasterStatus", TX_FIRST + 3, "A")
+        self.status = line_sender(board, LINES["L"], "MasterStatus", TX_FIRST + 3, "A")
         common(board, LINES["L"], "Master", "A", TX_FIRST + 4)
         common(board, LINES["R"], "Master", "B", TX_FIRST + 4)
         self.isr = board.timer("control", CYCLE_NS, self.cycle, self.cost,

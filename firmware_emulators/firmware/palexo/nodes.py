@@ -9,14 +9,14 @@ from __future__ import annotations
 
 import math
 
-from bench.contract.e2e import protect, valid_checksum
+from bench.contract.e2e import valid_checksum
 from firmware_emulators.boards.board import Board
 from firmware_emulators.boards.spec import board_spec
 from firmware_emulators.firmware.palexo.network import CYCLE_NS, message
+from firmware_emulators.firmware.sender import Sender, heartbeat
 from firmware_emulators.hal.encoder import AbsoluteEncoder, EncoderFault, decode_frame
 from firmware_emulators.plant.palexo import params as P
 
-HEARTBEAT_NS = 100_000_000
 TX_CYCLIC, TX_HEARTBEAT, RX_COMMAND = 0, 1, 16
 MOTOR_PHASE_NS = 2_500_000
 MOTOR_ISR_CYCLES = 12_000
@@ -24,37 +24,17 @@ MOTOR_ISR_CYCLES = 12_000
 MOTOR_OUTPUT_NS = MOTOR_PHASE_NS + -(-MOTOR_ISR_CYCLES * 1_000_000_000
                                      // board_spec("f28379d").clock_hz)
 SENSOR_PHASE_NS = 0
-OPERATIONAL = 2
 
 
-class Sender:
-    """One DBC message from one mailbox, with its AliveCounter and checksum."""
-
-    def __init__(self, board: Board, line: str, name: str, mailbox: int,
-                 module: str = "A") -> None:
-        self.spec = message(line, name)
-        self.can = board.can_module(module)
-        self.mailbox = mailbox
-        self.counter = 0
-        self.can.configure_tx(mailbox, self.spec.frame_id)
-        self.node = board.node
-        # A fault to inject: the node falls silent from this bus time on (a crashed node).
-        silent = board.param("silent_after_s", "")
-        self.silent_from_ns = round(float(silent) * 1e9) if silent else None
-
-    def send(self, signals: dict[str, float]) -> None:
-        if self.silent_from_ns is not None and self.node.now >= self.silent_from_ns:
-            return
-        self.can.transmit(self.mailbox, protect(self.spec, signals, self.counter))
-        self.counter += 1
+def line_sender(board: Board, line: str, name: str, mailbox: int, module: str = "A") -> Sender:
+    """The sender of the message ``name`` of ``line``'s DBC."""
+    return Sender(board, message(line, name), mailbox, module)
 
 
 def common(board: Board, line: str, name: str | None = None, module: str = "A",
            mailbox: int = TX_HEARTBEAT) -> None:
     """The heartbeat every node sends: NMT-style, operational."""
-    heartbeat = Sender(board, line, f"Heartbeat_{name or board.name}", mailbox, module)
-    board.timer("heartbeat", HEARTBEAT_NS, lambda: heartbeat.send({"NodeState": OPERATIONAL}),
-                2_000, first_ns=HEARTBEAT_NS)
+    heartbeat(board, message(line, f"Heartbeat_{name or board.name}"), module, mailbox)
 
 
 def angle_sensor(board: Board) -> None:
@@ -62,7 +42,7 @@ def angle_sensor(board: Board) -> None:
     board.inputs.bind("angle0", f"{board.name}.angle0")
     encoder = AbsoluteEncoder(lambda t: board.inputs.get("angle0"))
     board.spi("A").attach(0, encoder)
-    sender = Sender(board, line, f"Angle_{board.name}", TX_CYCLIC)
+    sender = line_sender(board, line, f"Angle_{board.name}", TX_CYCLIC)
 
     def isr() -> None:
         frame = int.from_bytes(board.spi("A").transfer(0), "big") >> 6
@@ -85,7 +65,7 @@ def info_board(board: Board) -> None:
         board.adc.connect(k - 1, f"sem{k}")
     for switch in ("wearer_on_shoe", "shoe_on_ground"):
         board.inputs.bind(switch, f"{board.name}.{switch}")
-    sender = Sender(board, line, f"Info_{board.name}", TX_CYCLIC)
+    sender = line_sender(board, line, f"Info_{board.name}", TX_CYCLIC)
     full = (1 << 12) - 1
 
     def force(code: int) -> float:
@@ -113,7 +93,7 @@ def motor_driver(board: Board) -> None:
     command = message(line, f"MotorCommand_{board.name}")
     can = board.can_module("A")
     can.configure_rx(RX_COMMAND, command.frame_id)
-    sender = Sender(board, line, f"MotorStatus_{board.name}", TX_CYCLIC)
+    sender = line_sender(board, line, f"MotorStatus_{board.name}", TX_CYCLIC)
     state = {"current": 0.0, "stale": 99}
 
     def isr() -> None:

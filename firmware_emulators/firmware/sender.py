@@ -1,0 +1,40 @@
+"""What every node of the bench's networks does the same way: send one DBC message from one
+mailbox with its AliveCounter and checksum, and a 100 ms NMT-style heartbeat."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from bench.contract.e2e import protect
+from firmware_emulators.boards.board import Board
+
+HEARTBEAT_NS = 100_000_000
+OPERATIONAL = 2
+
+
+class Sender:
+    """One DBC message (``spec``, a cantools message) from one mailbox."""
+
+    def __init__(self, board: Board, spec: Any, mailbox: int, module: str = "A") -> None:
+        self.spec = spec
+        self.can = board.can_module(module)
+        self.mailbox = mailbox
+        self.counter = 0
+        self.can.configure_tx(mailbox, self.spec.frame_id)
+        self.node = board.node
+        # A fault to inject: the node falls silent from this bus time on (a crashed node).
+        silent = board.param("silent_after_s", "")
+        self.silent_from_ns = round(float(silent) * 1e9) if silent else None
+
+    def send(self, signals: dict[str, float]) -> None:
+        if self.silent_from_ns is not None and self.node.now >= self.silent_from_ns:
+            return
+        self.can.transmit(self.mailbox, protect(self.spec, signals, self.counter))
+        self.counter += 1
+
+
+def heartbeat(board: Board, spec: Any, module: str = "A", mailbox: int = 1) -> None:
+    """The heartbeat every node sends: operational, every 100 ms from 100 ms on."""
+    sender = Sender(board, spec, mailbox, module)
+    board.timer("heartbeat", HEARTBEAT_NS, lambda: sender.send({"NodeState": OPERATIONAL}),
+                2_000, first_ns=HEARTBEAT_NS)

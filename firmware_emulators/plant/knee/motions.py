@@ -1,0 +1,169 @@
+"""The wearer's motions: walking from normative gait curves, and sit-to-stand.
+
+Walking: the hip and knee flexion of normative adult gait (Winter, *Biomechanics and Motor
+Control of Human Movement*, 4th ed., 2009, sagittal angles at natural cadence, read at 5 %
+steps of the cycle from heel strike), each fitted with a 6-harmonic Fourier series, so the
+curves are smooth and periodic. The left and right legs are half a cycle apart; stance (heel
+strike to toe off) is the first 62 % of each leg's cycle (the paper's figure). Cadence sets
+the stride time; the step length scales the hip's swing about its mean (against the
+normative 0.7 m); each stride's duration and amplitude vary by a seeded few per cent.
+
+Plantar load: in stance the foot carries the body's weight with the double hump of the
+vertical ground reaction (1.1 x at loading and push-off, 0.8 x at mid-stance), handed over
+between the feet in double support; the centre of pressure rolls from the heel over the
+metatarsals to the toe (heel strike -> flat foot -> toe off); in swing each cell only feels
+the insole's strap preload.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from dataclasses import dataclass
+
+import numpy as np
+
+from firmware_emulators.plant.knee import params as P
+
+STANCE_FRACTION = 0.62
+HARMONICS = 6
+NORMATIVE_STEP_LENGTH_M = 0.7
+_PERCENT = np.arange(0, 100, 5)
+NORMATIVE_HIP_DEG = np.array([30, 29, 27, 24, 20, 16, 12, 8, 4, 0, -4, -8, -9, -6, 1, 10,
+                              19, 26, 30, 31], dtype=float)
+NORMATIVE_KNEE_DEG = np.array([5, 12, 17, 19, 17, 13, 9, 6, 5, 7, 12, 21, 33, 46, 57, 58,
+                               51, 38, 22, 8], dtype=float)
+
+
+def fourier_fit(values: np.ndarray, harmonics: int = HARMONICS) -> np.ndarray:
+    """Least-squares coefficients [a0, a1, b1, a2, b2, ...] of a periodic series."""
+    phase = 2 * np.pi * _PERCENT / 100
+    columns = [np.ones_like(phase)]
+    for n in range(1, harmonics + 1):
+        columns += [np.cos(n * phase), np.sin(n * phase)]
+    coefficients, *_ = np.linalg.lstsq(np.stack(columns, axis=1), values, rcond=None)
+    return np.asarray(coefficients)
+
+
+HIP_FIT = fourier_fit(NORMATIVE_HIP_DEG)
+KNEE_FIT = fourier_fit(NORMATIVE_KNEE_DEG)
+
+
+def fourier(coefficients: np.ndarray, cycle_phase: float) -> float:
+    angle = 2 * math.pi * cycle_phase
+    out = float(coefficients[0])
+    for n in range(1, (len(coefficients) - 1) // 2 + 1):
+        out += coefficients[2 * n - 1] * math.cos(n * angle) + coefficients[2 * n] * math.sin(
+            n * angle)
+    return out
+
+
+@dataclass(frozen=True)
+class Leg:
+    hip: float  # deg, flexion positive (the encoder's CCW), 0 standing
+    knee: float  # deg of flexion, 0 extended
+    cells_kgf: tuple[float, float, float]  # heel, metatarsal, toe
+    stance: bool
+
+
+def _vertical_load(s: float) -> float:
+    """Share of the body's weight on a foot at fraction ``s`` of its stance."""
+    double = (1 - STANCE_FRACTION) / STANCE_FRACTION / 2  # each double support, of stance
+    hump = 1.0 - 0.3 * math.sin(math.pi * min(1.0, max(0.0, (s - double) / (1 - 2 * double))))
+    ramp = min(1.0, s / double, (1 - s) / double)
+    return 1.1 * ramp * (hump / 1.0 if ramp >= 1.0 else 1.0)
+
+
+def plantar_cells(s: float | None) -> tuple[float, float, float]:
+    """Heel, metatarsal and toe load (kgf) at fraction ``s`` of stance; ``None`` in swing."""
+    pre = P.LOAD_CELL_PRELOAD_KGF
+    if s is None:
+        return (pre, pre, pre)
+    load = P.WEARER_MASS_KG * _vertical_load(s)
+    heel = max(0.0, 1 - s / 0.45)
+    toe = max(0.0, (s - 0.55) / 0.45)
+    meta = max(0.0, 1 - heel - toe)
+    total = heel + meta + toe
+    return (pre + load * heel / total, pre + load * meta / total, pre + load * toe / total)
+
+
+class Walk:
+    def __init__(self, cadence: float = 90.0, step_length_m: float = 0.7, seed: int = 1,
+                 variability: float = 0.02) -> None:
+        self.stride_s = 120.0 / cadence  # one stride is two steps
+        self.hip_scale = step_length_m / NORMATIVE_STEP_LENGTH_M
+        rng = random.Random(f"walk:{seed}")
+        self.starts: list[float] = [0.0]
+        self.scales: list[float] = []
+        self.variability = variability
+        self._rng = rng
+        self._extend(60.0)
+
+    def _extend(self, until_s: float) -> None:
+        while self.starts[-1] <= until_s:
+            duration = self.stride_s * (1 + self.variability * self._rng.gauss(0, 1))
+            self.starts.append(self.starts[-1] + duration)
+            self.scales.append(1 + 1.5 * self.variability * self._rng.gauss(0, 1))
+
+    def cycle(self, t: float) -> tuple[float, float]:
+        """The left leg's phase in its stride (0 = heel strike) and the stride's scale."""
+        if t >= self.starts[-1]:
+            self._extend(t + 60.0)
+        k = int(np.searchsorted(self.starts, t, side="right")) - 1
+        duration = self.starts[k + 1] - self.starts[k]
+        return (t - self.starts[k]) / duration, self.scales[k]
+
+    def leg(self, phase: float, scale: float) -> Leg:
+        mean = HIP_FIT[0]
+        hip = mean + (fourier(HIP_FIT, phase) - mean) * self.hip_scale * scale
+        knee = max(0.0, fourier(KNEE_FIT, phase) * scale)
+        stance = phase < STANCE_FRACTION
+        return Leg(hip, knee, plantar_cells(phase / STANCE_FRACTION if stance else None),
+                   stance)
+
+    def at(self, t: float) -> tuple[Leg, Leg]:
+        phase, scale = self.cycle(t)
+        return self.leg(phase, scale), self.leg((phase + 0.5) % 1.0, scale)
+
+
+class SitToStand:
+    """Stand 1.5 s, sit down in 2 s, sit 1.5 s, stand up in 2 s, over and over; the right hip
+    a little behind the left (the paper saw the two differ slightly). Both feet stay loaded."""
+
+    CYCLE_S = 7.0
+    SEAT_HIP_DEG = 85.0
+    SEAT_KNEE_DEG = 85.0
+
+    def depth(self, t: float) -> float:
+        u = t % self.CYCLE_S
+        if u < 1.5:
+            return 0.0
+        if u < 3.5:
+            return 0.5 - 0.5 * math.cos(math.pi * (u - 1.5) / 2.0)
+        if u < 5.0:
+            return 1.0
+        return 0.5 + 0.5 * math.cos(math.pi * (u - 5.0) / 2.0)
+
+    def at(self, t: float) -> tuple[Leg, Leg]:
+        legs = []
+        for lag, offset in ((0.0, 0.0), (0.08, 2.0)):
+            d = self.depth(max(0.0, t - lag))
+            seated_share = 0.5 * (1 - d) + 0.12 * d  # of the body's weight, per foot
+            load = P.WEARER_MASS_KG * seated_share
+            cells = (P.LOAD_CELL_PRELOAD_KGF + 0.45 * load,
+                     P.LOAD_CELL_PRELOAD_KGF + 0.4 * load,
+                     P.LOAD_CELL_PRELOAD_KGF + 0.15 * load)
+            legs.append(Leg(self.SEAT_HIP_DEG * d + offset * d, self.SEAT_KNEE_DEG * d, cells,
+                            True))
+        return legs[0], legs[1]
+
+
+def motion(name: str, cadence: float = 90.0, step_length_m: float = 0.7,
+           seed: int = 1) -> Walk | SitToStand:
+    if name == "walk":
+        return Walk(cadence, step_length_m, seed)
+    if name == "sit-to-stand":
+        return SitToStand()
+    from bench.errors import ConfigError
+
+    raise ConfigError(f"unknown KNEE motion {name!r}; known: walk, sit-to-stand")

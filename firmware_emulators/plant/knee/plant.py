@@ -1,0 +1,110 @@
+"""The KNEE plant: the wearer's motion, the pressure insoles and the knee's EHA, stepped every
+millisecond against the EHA node's motor speed command; it publishes what the sensors see
+(hip and knee encoder angles, the six load cells' volts, the LVDT's and the pressure
+transducer's volts, the motor's speed) and keeps its truth for the scenario's measures.
+
+    python -m firmware_emulators.plant.knee.plant --motion walk --cadence 90 --truth t.npz
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from bench.bus.participant import Participant
+from bench.errors import BenchError
+from firmware_emulators.plant.knee import geometry
+from firmware_emulators.plant.knee import params as P
+from firmware_emulators.plant.knee.hydraulics import Eha
+from firmware_emulators.plant.knee.motions import motion
+from firmware_emulators.plant.stepping import WindowedStepper
+
+STEP_NS = 1_000_000
+CELLS = ("heel", "meta", "toe")
+MAIN, EHA = "Main", "Eha"
+SPEED_COMMAND = f"{EHA}.speed_cmd"
+
+
+class KneePlant:
+    """The physics, without the bus: ``advance`` one step, read ``sensors`` / ``truth``."""
+
+    def __init__(self, motion_name: str, cadence: float = 90.0, step_length_m: float = 0.7,
+                 seed: int = 1) -> None:
+        self.motion = motion(motion_name, cadence, step_length_m, seed)
+        self.t = 0.0
+        self.legs = self.motion.at(0.0)
+        self._wearer = self._wearer_stroke_m()
+        self.eha = Eha(self._wearer)
+        self.truth: dict[str, list[float]] = {k: [] for k in (
+            "t", "left_stance", "right_stance", "hip_left", "hip_right", "wearer_knee",
+            "exo_knee", "stroke_mm", "wearer_stroke_mm", "motor_rpm", "pressure_bar",
+            "speed_cmd_rpm")}
+
+    def _wearer_stroke_m(self) -> float:
+        return min(P.STROKE_MM, max(0.0, geometry.stroke_mm(self.legs[0].knee))) / 1000
+
+    def advance(self, dt: float, speed_cmd_rpm: float) -> None:
+        self.t += dt
+        self.legs = self.motion.at(self.t)
+        wearer = self._wearer_stroke_m()
+        self.eha.advance(dt, speed_cmd_rpm, wearer, (wearer - self._wearer) / dt)
+        self._wearer = wearer
+        left, right = self.legs
+        values = (self.t, float(left.stance), float(right.stance), left.hip, right.hip,
+                  left.knee, geometry.knee_deg(self.eha.x * 1000), self.eha.x * 1000,
+                  wearer * 1000, self.eha.rpm, self.eha.pressure_bar, speed_cmd_rpm)
+        for key, value in zip(self.truth, values, strict=True):
+            self.truth[key].append(float(value))
+
+    def sensors(self) -> dict[str, float]:
+        left, right = self.legs
+        out = {f"{MAIN}.hip_left": left.hip, f"{MAIN}.hip_right": right.hip,
+               f"{MAIN}.knee": geometry.knee_deg(self.eha.x * 1000)}
+        for side, leg in (("left", left), ("right", right)):
+            for cell, kgf in zip(CELLS, leg.cells_kgf, strict=True):
+                out[f"{MAIN}.{side}_{cell}"] = P.kgf_to_volts(kgf)
+        out[f"{EHA}.lvdt"] = self.eha.x * 1000 * P.LVDT_V_PER_MM
+        out[f"{EHA}.pressure"] = P.pressure_volts(self.eha.pressure_bar)
+        out[f"{EHA}.motor_rpm"] = self.eha.rpm
+        return out
+
+    def save_truth(self, path: Path, until_s: float | None = None) -> None:
+        rows = len(self.truth["t"])
+        if until_s is not None:
+            rows = sum(1 for t in self.truth["t"] if t <= until_s + 1e-9)
+        np.savez(path, **{k: np.asarray(v[:rows]) for k, v in self.truth.items()})  # type: ignore[arg-type]
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--motion", required=True, choices=("walk", "sit-to-stand"))
+    parser.add_argument("--cadence", type=float, default=90.0, help="steps per minute")
+    parser.add_argument("--step-length", type=float, default=0.7, help="m")
+    parser.add_argument("--seed", type=int, default=1, help="the wearer's variability")
+    parser.add_argument("--truth", type=Path, help="write the plant's truth here (.npz)")
+    parser.add_argument("--name", default="plant")
+    parser.add_argument("--socket")
+    args = parser.parse_args(argv)
+    try:
+        plant = KneePlant(args.motion, args.cadence, args.step_length, args.seed)
+        with Participant(args.name, args.socket) as node:
+            stepper = WindowedStepper(node, [SPEED_COMMAND],
+                                      lambda inputs: plant.advance(STEP_NS / 1e9, inputs[0]),
+                                      plant.sensors, STEP_NS)
+            stepper.start()
+            node.run()
+            end_s = node.now / 1e9
+    except BenchError as exc:
+        print(f"plant {args.name}: error: {exc}", file=sys.stderr)
+        return 2
+    if args.truth is not None:
+        plant.save_truth(args.truth, end_s)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
