@@ -24,6 +24,7 @@ def subcommands() -> tuple[ModuleType, ...]:
         decode_cmd,
         demo_cmd,
         emulate_cmd,
+        gui_cmd,
         identify_cmd,
         list_cmd,
         monitor_cmd,
@@ -35,8 +36,9 @@ def subcommands() -> tuple[ModuleType, ...]:
         up_cmd,
     )
 
-    return (bus_cmd, busload_cmd, decode_cmd, demo_cmd, emulate_cmd, identify_cmd, list_cmd,
-            monitor_cmd, record_cmd, replay_cmd, run_cmd, serial_pty_cmd, timing_cmd, up_cmd)
+    return (bus_cmd, busload_cmd, decode_cmd, demo_cmd, emulate_cmd, gui_cmd, identify_cmd,
+            list_cmd, monitor_cmd, record_cmd, replay_cmd, run_cmd, serial_pty_cmd, timing_cmd,
+            up_cmd)
 
 
 def build_parser(modules: Sequence[ModuleType] | None = None) -> argparse.ArgumentParser:

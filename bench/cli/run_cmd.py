@@ -29,7 +29,8 @@ def add_parser(commands: Any) -> None:
     for s in SCENARIOS.values():
         sub = scenarios.add_parser(s.name, help=s.summary, description=s.summary)
         for option in s.options:
-            sub.add_argument(f"--{option.name}", default=option.default, type=option.kind,
+            sub.add_argument(f"--{option.name.replace('_', '-')}", dest=option.name,
+                             default=option.default, type=option.kind,
                              choices=option.choices, help=option.help or None)
         sub.add_argument("--duration", type=float, default=s.duration_s, metavar="SECONDS",
                          help=f"bus time to run (default {s.duration_s:g} s)")
@@ -83,6 +84,8 @@ def run(args: argparse.Namespace) -> int:
             from bench.record.spec import RecordSpec
 
             extra["record"] = RecordSpec(args.record, args.spawn, args.connect)
+    if options.get("gui_log") is not None:
+        output_file(options["gui_log"], "--gui-log")
     for option in ("log", "report", "record"):
         path = getattr(args, option, None)
         if path is not None:

@@ -43,6 +43,7 @@ LAYOUT: tuple[tuple[str, str, float], ...] = (
 _STRUCT = struct.Struct("<" + "".join(code for _, code, _ in LAYOUT))
 PAYLOAD_BYTES = _STRUCT.size
 FRAME_BYTES = PAYLOAD_BYTES + 2 + 1 + 1  # CRC, COBS overhead (one code byte here), delimiter
+ENCODED_BYTES = FRAME_BYTES - 1  # a frame without its delimiter: always this long
 MAX_CHUNK = 2 * FRAME_BYTES  # no delimiter this long: not this protocol, resync
 FLAG_EHA_LOST = 1  # the main controller has no EHA status
 FLAG_OVERRUN = 2  # the control ISR overran since the last frame
@@ -132,6 +133,13 @@ class StreamDecoder:
         self.bytes_discarded += count
 
     def _frame(self, chunk: bytes) -> Telemetry | None:
+        if len(chunk) > ENCODED_BYTES:
+            # a frame cut short (its delimiter lost) runs into the next one: the next one is
+            # the chunk's tail, whole, if the damage ended before it
+            tail = chunk[-ENCODED_BYTES:]
+            if self._valid(tail):
+                self._discard(len(chunk) - ENCODED_BYTES)
+                chunk = tail
         try:
             body = cobs.decode(chunk)
         except cobs.DecodeError:
@@ -154,6 +162,15 @@ class StreamDecoder:
         self.last_seq = sample.seq
         self.frames += 1
         return sample
+
+    @staticmethod
+    def _valid(chunk: bytes) -> bool:
+        try:
+            body = cobs.decode(chunk)
+        except cobs.DecodeError:
+            return False
+        return (len(body) == PAYLOAD_BYTES + 2 and body[0] == VERSION
+                and crc16(body[:-2]) == int.from_bytes(body[-2:], "big"))
 
     def counters(self) -> dict[str, int]:
         return {"frames": self.frames, "crc_errors": self.crc_errors, "resyncs": self.resyncs,

@@ -36,6 +36,11 @@ def plant_path(what: str) -> str:
     return "/plant/" + what.replace(".", "/")
 
 
+def serial_path(link: str, what: str) -> str:
+    """A decoded field of a serial link's frames (the KNEE GUI telemetry: /serial/gui/...)."""
+    return f"/serial/{link}/{what}"
+
+
 EVENTS = "/events"
 WORLD = "/world"
 

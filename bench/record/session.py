@@ -83,6 +83,12 @@ class RecordingSession:
                for joint in ("hip", "knee", "ankle")):
             self._legs(truth)
 
+    def add_series(self, paths_values: dict[str, np.ndarray], times_s: np.ndarray) -> None:
+        """Scalar series at ``times_s`` under their entity paths (a serial link's fields)."""
+        for path, values in paths_values.items():
+            self.rec.send_columns(path, indexes=[rr.TimeColumn(TIMELINE, duration=times_s)],
+                                  columns=rr.Scalars.columns(scalars=np.asarray(values, float)))
+
     def _legs(self, truth: dict[str, np.ndarray]) -> None:
         from firmware_emulators.plant.palexo import params as P
 

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from bench.errors import ConfigError
-from bench.scenarios import palexo
+from bench.scenarios import knee, palexo
 from bench.scenarios.smc_sim import simulate
 from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.control import FRICTION_MODES
@@ -64,6 +64,8 @@ def smc_simulation(workdir: Path, observer: str = "on", duration_s: float = 10.0
     return verdict
 
 
+GUI_LOG = Option("gui_log", None, None, Path,
+                 "write the GUI link's telemetry as the host received it here (CSV)")
 SCENARIOS = {s.name: s for s in (
     Scenario("palexo-swing", "swing following at ~0.3 m/s: SEM interaction force per law",
              palexo.swing, (Option("controller", "smc-dob", CONTROLLERS, str,
@@ -78,6 +80,20 @@ SCENARIOS = {s.name: s for s in (
     Scenario("palexo-walk", "walking at 2 km/h with a load: foot pressure and switching jolt",
              palexo.walk, (Option("load", 0.0, (0.0, 25.0, 45.0), float,
                                   "the load carried, kg"),), 7.4),
+    Scenario("knee-walk", "KNEE walking: gait phase, fuzzy profile, EHA tracking, GUI link",
+             knee.walk, (Option("cadence", 90.0, None, float, "steps per minute"),
+                         Option("threshold", 0.3, None, float,
+                                "the summed plantar voltage's threshold, V (paper: 0.1, 0.3)"),
+                         Option("polarity", "above", ("above", "below"), str,
+                                "which side of the threshold is stance"),
+                         GUI_LOG), 10.0),
+    Scenario("knee-sit-to-stand", "KNEE sit-to-stand: steadier than walking",
+             knee.sit_to_stand, (GUI_LOG,), 14.0),
+    Scenario("knee-threshold", "KNEE: the paper's two thresholds, and a wrong polarity caught",
+             knee.threshold, (), 8.0, False),
+    Scenario("knee-gui-fault", "KNEE: garbage on the GUI link; resync counted, control unaffected",
+             knee.gui_fault, (Option("at", 3.0, None, float, "bus time of the burst, s"),
+                              GUI_LOG), 6.0),
     Scenario("palexo-smc-sim", "Fig. 11/12: SMC with and without the disturbance observer",
              smc_simulation, (Option("observer", "on", ("on", "off"), str,
                                      "with or without the disturbance observer"),), 10.0, False),

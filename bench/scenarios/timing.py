@@ -93,6 +93,47 @@ def command_arrival_us(frames: dict[str, list[can.Message]]) -> float:
     return max(phases) if phases else float("nan")
 
 
+def add_cyclic_deviation(verdict: Verdict, report: dict[str, Any],
+                         analyses: dict[str, Any]) -> None:
+    """The worst period deviation of any cyclic frame beyond its message's WCRT bound."""
+    worst_node, worst_excess = "", -float("inf")
+    for line, analysis in analyses.items():
+        bounds = {r.name: r.response_ns / 1e3 for r in analysis.results
+                  if r.response_ns is not None}
+        for name, entry in report["lines"][line]["messages"].items():
+            cycle = entry["cycle_ms"]
+            if not cycle or "period_max_ms" not in entry or name not in bounds:
+                continue
+            dev_us = 1e3 * max(entry["period_max_ms"] - cycle, cycle - entry["period_min_ms"])
+            if dev_us - bounds[name] >= worst_excess:
+                worst_node, worst_excess = name, dev_us - bounds[name]
+    verdict.add("cyclic frames: worst period deviation beyond the message's WCRT bound",
+                worst_excess, "us", high=0.0,
+                note=f"{worst_node}; a periodic release ends between C and R after it")
+
+
+def add_line_checks(verdict: Verdict, line: str, db: Any, analysis: Any,
+                    frames: list[can.Message], report: dict[str, Any],
+                    kernel: dict[str, Any]) -> None:
+    """One line's bus load against its static worst case, the messages over their WCRT
+    bound, and the frame-content checker's violations (after SETTLE_S)."""
+    static = 100 * analysis.load
+    verdict.add(f"bus load {line}", kernel["lines"][line]["load"] * 100, "%", 0, static,
+                note="<= the DBC's static worst-case load (every cyclic frame, worst "
+                     "stuffing)")
+    over = [entry["id"] for entry in report["lines"][line]["messages"].values()
+            if "worst_response_us" in entry and "wcrt_bound_us" in entry
+            and entry["worst_response_us"] > entry["wcrt_bound_us"] + 1e-6]
+    verdict.add(f"{line}: messages over their static WCRT bound", len(over), "", 0, 0,
+                note=", ".join(over))
+    checker = FrameChecker(db)
+    for msg in frames:
+        if msg.timestamp >= SETTLE_S:
+            checker.on_message_received(msg)
+    bad = sum(sum(c.values()) for c in checker.report.counts.values())
+    verdict.add(f"{line}: frame-content violations", bad, "", 0, 0)
+
+
 def add_timing(verdict: Verdict, frames: dict[str, list[can.Message]],
                report: dict[str, Any], boards: dict[str, Any],
                kernel: dict[str, Any]) -> None:
@@ -108,20 +149,8 @@ def add_timing(verdict: Verdict, frames: dict[str, list[can.Message]],
                 (command["period_max_ms"] - command["period_min_ms"]) * 1e3, "us", 0,
                 2 * b["command_blocking"],
                 note="<= 2 x the blocking its highest-priority ID can meet (R - C)")
-    worst_node, worst_excess = "", -float("inf")
-    for line in LINES.values():
-        bounds = {r.name: r.response_ns / 1e3 for r in static_analysis(line).results
-                  if r.response_ns is not None}
-        for name, entry in report["lines"][line]["messages"].items():
-            cycle = entry["cycle_ms"]
-            if not cycle or "period_max_ms" not in entry or name not in bounds:
-                continue
-            dev_us = 1e3 * max(entry["period_max_ms"] - cycle, cycle - entry["period_min_ms"])
-            if dev_us - bounds[name] >= worst_excess:
-                worst_node, worst_excess = name, dev_us - bounds[name]
-    verdict.add("cyclic frames: worst period deviation beyond the message's WCRT bound",
-                worst_excess, "us", high=0.0,
-                note=f"{worst_node}; a periodic release ends between C and R after it")
+    add_cyclic_deviation(verdict, report, {line: static_analysis(line) for line in
+                                           LINES.values()})
     verdict.add("latest motor command within the cycle", command_arrival_us(frames), "us",
                 high=b["drivers"],
                 note=f"the drivers' ISR reads it at +{b['drivers']:g} us")
@@ -135,21 +164,8 @@ def add_timing(verdict: Verdict, frames: dict[str, list[can.Message]],
                     - b["command_c"]) / 1e3,
                 note="the status comes from the ISR that applies the command")
     for line in LINES.values():
-        static = 100 * static_analysis(line).load
-        verdict.add(f"bus load {line}", kernel["lines"][line]["load"] * 100, "%", 0, static,
-                    note="<= the DBC's static worst-case load (every cyclic frame, worst "
-                         "stuffing)")
-        over = [entry["id"] for entry in report["lines"][line]["messages"].values()
-                if "worst_response_us" in entry and "wcrt_bound_us" in entry
-                and entry["worst_response_us"] > entry["wcrt_bound_us"] + 1e-6]
-        verdict.add(f"{line}: messages over their static WCRT bound", len(over), "", 0, 0,
-                    note=", ".join(over))
-        checker = FrameChecker(database(line))
-        for msg in frames[line]:
-            if msg.timestamp >= SETTLE_S:
-                checker.on_message_received(msg)
-        bad = sum(sum(c.values()) for c in checker.report.counts.values())
-        verdict.add(f"{line}: frame-content violations", bad, "", 0, 0)
+        add_line_checks(verdict, line, database(line), static_analysis(line), frames[line],
+                        report, kernel)
     master = boards["Master"]["cpu"]
     budget = 100 * (b["drivers"] - b["master"] - b["commands_wcrt"]) / b["cycle"]
     verdict.add("master CPU load", master["load"] * 100, "%", 0, budget,

@@ -9,8 +9,8 @@ cylinder's stroke reference out.
 - Five output sets VL..VH over the 0..120 mm stroke (Fig. 7 is not in the text: evenly spaced
   triangles at 0, 30, 60, 90, 120 mm), clipped at their rule's strength and aggregated by max
   (Mamdani), on a 1 mm grid as a firmware table would be.
-- Eq. 6, the weighted centre of area, ``sum w f(x) x / sum f(x)``, with one weight from 1 down
-  to 0.5 per 10-deg section of the exoskeleton side's (left) hip angle (:data:`WEIGHTS`).
+- Eq. 6, the weighted centre of area, ``sum w f(x) x / sum f(x)``, with one weight from 0.5 up
+  to 1 per 10-deg section of the exoskeleton side's (left) hip angle (:data:`WEIGHTS`).
 - Eq. 7, the moving average over the last k crisp outputs (:class:`MovingAverage`).
 
 docs/knee.md says where each choice comes from. Pure arithmetic: no board, no clock.
@@ -50,8 +50,12 @@ VH H  M  M  M  M
 NA VH H  M  M  M
 """
 # Eq. 6's weights, one per 10-deg section of the left hip angle: below 0, 0..10, ..., 40 up.
+# The paper gives the values (1 down to 0.5), not their order. Falling with the hip angle
+# (1.0 below 0 deg) fails the paper's pre-stance claim (a 55 mm stroke just before heel strike,
+# where the paper reads about 115 mm: the leg must extend to land); rising with it passes. The
+# bench uses the order that passes: a choice made by that check, said so in docs/knee.md.
 WEIGHT_SECTIONS_DEG = (0.0, 10.0, 20.0, 30.0, 40.0)
-WEIGHTS = (1.0, 0.9, 0.8, 0.7, 0.6, 0.5)
+WEIGHTS = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
 
 Rules = dict[tuple[str, str], str]
 

@@ -22,7 +22,8 @@ the reference would be a 10 ms staircase the EHA chases (docs/knee.md).
 
 from __future__ import annotations
 
-from typing import Any
+import contextlib
+from collections.abc import Callable
 
 from bench.contract import telemetry as T
 from bench.contract.e2e import valid_checksum
@@ -77,8 +78,7 @@ class KneeMain:
         spi = board.spi("A")
         for cs, name in enumerate(ENCODERS):
             board.inputs.bind(name, f"{board.name}.{name}")
-            spi.attach(cs, AbsoluteEncoder(lambda t, n=name: board.inputs.get(n),
-                                           ZERO_COUNTS[name]))
+            spi.attach(cs, AbsoluteEncoder(self._angle_of(name), ZERO_COUNTS[name]))
         board.adc.noise_v = float(board.param("adc_noise_v", "0.003"))
         for channel, cell in enumerate(CELLS):
             board.inputs.bind(cell, f"{board.name}.{cell}")
@@ -94,6 +94,9 @@ class KneeMain:
         self.sci = board.sci("A")
         self.isr = board.timer("control", CYCLE_NS, self.cycle, self.cost, first_ns=CYCLE_NS)
 
+    def _angle_of(self, name: str) -> Callable[[int], float]:
+        return lambda _t: self.board.inputs.get(name)
+
     def cost(self) -> int:
         telemetry = COST_TELEMETRY if self.cycles % TELEMETRY_EVERY == 0 else 0
         return COST_BASE + COST_FUZZY + telemetry + COST_SCI_BYTE * min(16, len(self.tx))
@@ -102,23 +105,22 @@ class KneeMain:
         spi = self.board.spi("A")
         for cs, name in enumerate(ENCODERS):
             frame = int.from_bytes(spi.transfer(cs), "big") >> 6
-            try:
+            with contextlib.suppress(EncoderFault):  # a bad frame: keep the last good angle
                 self.angles[name] = counts_to_angle(decode_frame(frame), ZERO_COUNTS[name])
-            except EncoderFault:
-                pass  # keep the last good angle
 
     def read_mailboxes(self) -> None:
         can = self.board.can_module("A")
         for name, (box, spec) in self.rx.items():
             frame = can.read(box)
-            valid = frame is not None and valid_checksum(spec, frame.data)
+            data = frame.data if frame is not None else None
+            valid = data is not None and valid_checksum(spec, data)
             if name == "EhaStatus":
                 self.eha_stale = 0 if valid else self.eha_stale + 1
                 if valid:
                     self.eha_seen = True
-                    self.eha = spec.decode(frame.data, decode_choices=False)
+                    self.eha = spec.decode(data, decode_choices=False)
             elif valid:
-                signals = spec.decode(frame.data, decode_choices=False)
+                signals = spec.decode(data, decode_choices=False)
                 self.mode = MODES[int(signals["Mode"])]
                 k = int(signals["FilterLength"])
                 if k != self.average.k:
@@ -154,15 +156,15 @@ class KneeMain:
                           "Phase": int(self.phase == "stance"),
                           "Profile": max(0.0, min(120.0, self.stroke)),
                           "KneeAngle": min(120.0, knee), "EhaLost": int(self.eha_lost)})
-        firings = [f.strength for f in self.profile.firings] if self.profile else []
-        firings += [0.0] * (4 - len(firings))
+        strengths = [f.strength for f in self.profile.firings] if self.profile else []
+        f1, f2, f3, f4 = strengths + [0.0] * (4 - len(strengths))
         flags = self.flags | (T.FLAG_EHA_LOST if self.eha_lost else 0)
         frame = T.encode(T.Telemetry(
             T.VERSION, self.seq & 0xFFFF, self.board.node.now // 1_000_000,
             self.angles["hip_left"], self.angles["hip_right"], self.angles["knee"],
             int(self.phase == "stance"), self.plantar, self.stroke, self.reference,
             float(self.eha.get("LvdtPosition", 0.0)), float(self.eha.get("MotorSpeed", 0.0)),
-            float(self.eha.get("Pressure", 0.0)), *firings, flags))
+            float(self.eha.get("Pressure", 0.0)), f1, f2, f3, f4, flags))
         self.seq += 1
         if len(self.tx) + len(frame) > TX_BUFFER:
             self.flags = T.FLAG_TX_DROPPED  # told in the next frame that gets through

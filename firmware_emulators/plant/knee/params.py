@@ -22,7 +22,9 @@ STROKE_AT_EXTENSION_MM = 118.0  # bench: full extension leaves 2 mm to the end s
 
 # EHA: bidirectional piston pump on a motor, one cylinder (bench's choices, a small EHA)
 PISTON_AREA_M2 = math.pi * 0.010**2  # 20 mm bore
-PUMP_DISPLACEMENT_M3 = 1.6e-6  # per revolution: 1000 rpm moves the rod at 85 mm/s
+# Per revolution, sized so that the motor's limit moves the rod at 1.5 x the normative gait's
+# peak knee stroke speed (about 400 mm/s in swing): 1000 rpm is 170 mm/s.
+PUMP_DISPLACEMENT_M3 = 3.2e-6
 MOTOR_SPEED_LIMIT_RPM = 3500.0  # paper: peaks up to 3500 rpm
 MOTOR_TIME_CONSTANT_S = 0.012  # motor and pump speed, first order
 HYDRAULIC_TIME_CONSTANT_S = 0.004  # the oil's compliance: rod speed lags the pump's flow

@@ -1,0 +1,59 @@
+"""A KNEE run's Rerun recording: the CAN line live (as for PALExo), and at the end the plant's
+truth, the boards, the GUI link's telemetry under ``/serial/gui/...`` with the fuzzy rules'
+firing strengths under ``/serial/gui/fuzzy/firing1..4``, phase events and the verdict."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from bench.contract.telemetry import FIELDS
+from bench.record.layout import serial_path
+from bench.record.spec import RecordSpec
+from bench.verdict import Verdict
+from firmware_emulators.firmware.knee.network import GUI_LINK, LINE, database
+
+if TYPE_CHECKING:
+    from bench.record.session import RecordingSession
+    from bench.scenarios.knee_system import KneeRun, KneeSetup
+
+
+def open_session(record: RecordSpec | None, setup: KneeSetup) -> RecordingSession | None:
+    if record is None:
+        return None
+    from bench.record.session import RecordingSession
+
+    groups: dict[str, list[str]] = {}
+    for spec in database().messages:
+        for sender in spec.senders:
+            groups.setdefault(sender, []).append(spec.name)
+    return RecordingSession(record.path, {LINE: database()}, groups, record.spawn,
+                            record.connect, f"hil-bench knee-{setup.motion}")
+
+
+def record_end(session: RecordingSession, run: KneeRun, verdict: Verdict,
+               decoded: dict[str, Any]) -> None:
+    end = run.setup.duration_s
+    session.event(0.0, f"{verdict.scenario} {verdict.options}: {run.setup.motion}, "
+                  f"{end:g} s of bus time, seed {run.setup.seed}")
+    session.add_truth(run.truth)
+    session.add_boards(run.boards, end)
+    samples, _ = run.telemetry()
+    if samples:
+        times = np.array([t for t, _ in samples], dtype=float) / 1e9
+        series = {}
+        for field in FIELDS:
+            values = np.array([getattr(s, field) for _, s in samples], dtype=float)
+            where = f"fuzzy/{field}" if field.startswith("firing") else field
+            series[serial_path(GUI_LINK, where)] = values
+        session.add_series(series, times)
+    stance = run.truth["left_stance"]
+    for i in np.flatnonzero(np.diff(stance) != 0) + 1:
+        session.event(float(run.truth["t"][i]), f"left leg: {'stance' if stance[i] else 'swing'}")
+    for m in verdict.measurements:
+        session.event(end, f"{m.name} = {m.value:.4g} {m.unit} [{m.limits}] {m.outcome}",
+                      "ERROR" if m.passed is False else "INFO")
+    session.event(end, f"{verdict.scenario}: {'PASS' if verdict.passed else 'FAIL'}",
+                  "INFO" if verdict.passed else "ERROR")
+    del decoded
