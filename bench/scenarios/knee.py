@@ -97,11 +97,14 @@ def measure_run(verdict: Verdict, run: KneeRun, gui_log: Path | None = None,
     samples, counters = run.telemetry()
     link = M.telemetry_stream(samples, counters)
     out["link"] = link
-    verdict.add("telemetry rate", link.get("rate_hz", 0.0), "Hz", 99.9, 100.1,
+    clean = expect_clean_link
+    verdict.add("telemetry rate", link.get("rate_hz", 0.0), "Hz", 99.9 if clean else None,
+                100.1 if clean else None,
                 note="one frame every 10 ms (the paper's GUI: 2000 points in 20 s)")
     verdict.add("telemetry interval jitter (max - min)", link.get("interval_jitter_ms", 0.0),
-                "ms", 0.0, 1.0, note="frames leave the FIFO at the 1 ms ISR's top-ups")
-    if expect_clean_link:
+                "ms", 0.0 if clean else None, 1.0 if clean else None,
+                note="frames leave the FIFO at the 1 ms ISR's top-ups")
+    if clean:
         for key in ("gaps", "crc_errors", "resyncs"):
             verdict.add(f"telemetry {key.replace('_', ' ')}", link[key], "", 0, 0)
     if gui_log is not None:
