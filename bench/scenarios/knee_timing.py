@@ -33,7 +33,7 @@ def knee_report(frames: list[can.Message], run: Any) -> dict[str, Any]:
 
 def add_knee_timing(verdict: Verdict, frames: list[can.Message], run: Any) -> None:
     report = knee_report(frames, run)
-    samples, counters = run.telemetry()
+    _, counters = run.telemetry()
     report["serial"] = {"gui": {**counters, "bytes": run.kernel["serial"]["gui"]["bytes"]}}
     verdict.report = report
     results = {r.name: r for r in static_analysis().results}
@@ -58,4 +58,3 @@ def add_knee_timing(verdict: Verdict, frames: list[can.Message], run: Any) -> No
     verdict.add("main controller overruns", main["isrs"]["control"]["overruns"], "", 0, 0)
     eha = run.boards["Eha"]["cpu"]
     verdict.add("EHA node overruns", eha["isrs"]["control"]["overruns"], "", 0, 0)
-    del samples
