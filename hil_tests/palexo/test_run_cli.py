@@ -30,6 +30,7 @@ def test_list_names_every_scenario() -> None:
     scenarios, systems = out.stdout.split("\n\nsystems (hil-bench up FILE):\n")
     names = [line.split()[0] for line in scenarios.splitlines()]
     assert names == ["palexo-swing", "palexo-friction", "palexo-squat", "palexo-walk",
+                     "knee-walk", "knee-sit-to-stand", "knee-threshold", "knee-gui-fault",
                      "palexo-smc-sim"]
     assert systems.splitlines()[0].startswith("  palexo (built in)")
 
