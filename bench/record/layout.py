@@ -14,6 +14,7 @@ One timeline, ``bus_time``, a duration: virtual and real runs read the same.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import rerun.blueprint as rrb
 
@@ -34,6 +35,16 @@ def node_path(node: str, what: str) -> str:
 
 def plant_path(what: str) -> str:
     return "/plant/" + what.replace(".", "/")
+
+
+def sender_groups(dbs: Sequence[Any]) -> dict[str, list[str]]:
+    """Each sending node's messages over ``dbs``, for the blueprint (a tab per node)."""
+    groups: dict[str, list[str]] = {}
+    for db in dbs:
+        for spec in db.messages:
+            for sender in spec.senders:
+                groups.setdefault(sender, []).append(spec.name)
+    return groups
 
 
 def serial_path(link: str, what: str) -> str:

@@ -119,7 +119,7 @@ def finish(verdict: Verdict, run: KneeRun, session: RecordingSession | None,
            measured: dict[str, Any]) -> Verdict:
     if session is not None:
         try:
-            record_end(session, run, verdict, measured["decoded"])
+            record_end(session, run, verdict)
         finally:
             session.close()
     return verdict

@@ -4,12 +4,12 @@ firing strengths under ``/serial/gui/fuzzy/firing1..4``, phase events and the ve
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from bench.contract.telemetry import FIELDS
-from bench.record.layout import serial_path
+from bench.record.layout import sender_groups, serial_path
 from bench.record.spec import RecordSpec
 from bench.verdict import Verdict
 from firmware_emulators.firmware.knee.network import GUI_LINK, LINE, database
@@ -24,16 +24,12 @@ def open_session(record: RecordSpec | None, setup: KneeSetup) -> RecordingSessio
         return None
     from bench.record.session import RecordingSession
 
-    groups: dict[str, list[str]] = {}
-    for spec in database().messages:
-        for sender in spec.senders:
-            groups.setdefault(sender, []).append(spec.name)
-    return RecordingSession(record.path, {LINE: database()}, groups, record.spawn,
+    return RecordingSession(record.path, {LINE: database()}, sender_groups([database()]),
+                            record.spawn,
                             record.connect, f"hil-bench knee-{setup.motion}")
 
 
-def record_end(session: RecordingSession, run: KneeRun, verdict: Verdict,
-               decoded: dict[str, Any]) -> None:
+def record_end(session: RecordingSession, run: KneeRun, verdict: Verdict) -> None:
     end = run.setup.duration_s
     session.event(0.0, f"{verdict.scenario} {verdict.options}: {run.setup.motion}, "
                   f"{end:g} s of bus time, seed {run.setup.seed}")
@@ -56,4 +52,3 @@ def record_end(session: RecordingSession, run: KneeRun, verdict: Verdict,
                       "ERROR" if m.passed is False else "INFO")
     session.event(end, f"{verdict.scenario}: {'PASS' if verdict.passed else 'FAIL'}",
                   "INFO" if verdict.passed else "ERROR")
-    del decoded

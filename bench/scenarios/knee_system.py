@@ -6,7 +6,7 @@ GUI link's bytes (as the host received them) to what the runner returns.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -59,10 +59,17 @@ class KneeRun(SystemRun):
     truth: dict[str, np.ndarray]
     serial_times_ns: list[int]
     serial_bytes: bytes
+    _telemetry: tuple[list[tuple[int, T.Telemetry]], dict[str, int]] | None = field(
+        default=None, repr=False, compare=False)
 
     def telemetry(self) -> tuple[list[tuple[int, T.Telemetry]], dict[str, int]]:
         """Every frame the host received (bus time of its delimiter, sample) and the
-        decoder's counters."""
+        decoder's counters; decoded once, on first use."""
+        if self._telemetry is None:
+            self._telemetry = self._decode()
+        return self._telemetry
+
+    def _decode(self) -> tuple[list[tuple[int, T.Telemetry]], dict[str, int]]:
         decoder = T.StreamDecoder()
         out: list[tuple[int, T.Telemetry]] = []
         for t, byte in zip(self.serial_times_ns, self.serial_bytes, strict=True):

@@ -18,12 +18,9 @@ if TYPE_CHECKING:
 
 def node_groups() -> dict[str, list[str]]:
     """Each node's messages, for the recording's blueprint (one time-series tab per node)."""
-    groups: dict[str, list[str]] = {}
-    for line in LINES.values():
-        for spec in database(line).messages:
-            for sender in spec.senders:
-                groups.setdefault(sender, []).append(spec.name)
-    return groups
+    from bench.record.layout import sender_groups  # only a recorded run needs rerun
+
+    return sender_groups([database(line) for line in LINES.values()])
 
 
 def record_end(session: RecordingSession, run: Run, verdict: Verdict,

@@ -20,6 +20,9 @@ published are not sent again: subscribers hold the last value anyway.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
 
 from bench.bus.participant import Participant, SignalIn
 from bench.errors import ConfigError, LookaheadError
@@ -86,3 +89,12 @@ class WindowedStepper:
             self._publish(now + (k + 1) * step)
         self._last_step_ns = now + (count - 1) * step
         self.node.call_at(now + count * step, self._wake)
+
+
+def save_truth(truth: dict[str, list[float]], path: Path, until_s: float | None = None) -> None:
+    """Write a plant's truth (``truth["t"]`` and its columns) up to ``until_s``: a windowed
+    plant has computed a little past the run's end."""
+    rows = len(truth["t"])
+    if until_s is not None:
+        rows = sum(1 for t in truth["t"] if t <= until_s + 1e-9)
+    np.savez(path, **{k: np.asarray(v[:rows]) for k, v in truth.items()})  # type: ignore[arg-type]

@@ -85,11 +85,6 @@ def memberships(angle_deg: float) -> dict[str, float]:
     return out
 
 
-def output_membership(name: str, stroke_mm: float) -> float:
-    centre = OUTPUT_CENTRES_MM[OUTPUTS.index(name)]
-    return max(0.0, 1.0 - abs(stroke_mm - centre) / OUTPUT_HALF_WIDTH_MM)
-
-
 _OUTPUT_TABLE = {name: np.maximum(0.0, 1.0 - np.abs(GRID_MM - centre) / OUTPUT_HALF_WIDTH_MM)
                  for name, centre in zip(OUTPUTS, OUTPUT_CENTRES_MM, strict=True)}
 

@@ -13,15 +13,13 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-import numpy as np
-
 from bench.bus.participant import Participant
 from bench.errors import BenchError
 from firmware_emulators.plant.knee import geometry
 from firmware_emulators.plant.knee import params as P
 from firmware_emulators.plant.knee.hydraulics import Eha
 from firmware_emulators.plant.knee.motions import motion
-from firmware_emulators.plant.stepping import WindowedStepper
+from firmware_emulators.plant.stepping import WindowedStepper, save_truth
 
 STEP_NS = 1_000_000
 CELLS = ("heel", "meta", "toe")
@@ -73,10 +71,7 @@ class KneePlant:
         return out
 
     def save_truth(self, path: Path, until_s: float | None = None) -> None:
-        rows = len(self.truth["t"])
-        if until_s is not None:
-            rows = sum(1 for t in self.truth["t"] if t <= until_s + 1e-9)
-        np.savez(path, **{k: np.asarray(v[:rows]) for k, v in self.truth.items()})  # type: ignore[arg-type]
+        save_truth(self.truth, path, until_s)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

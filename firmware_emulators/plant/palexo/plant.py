@@ -21,7 +21,7 @@ from firmware_emulators.plant.palexo import geometry
 from firmware_emulators.plant.palexo import params as P
 from firmware_emulators.plant.palexo.chain import SUBSTEP, Chain
 from firmware_emulators.plant.palexo.motions import BY_NAME, Pose
-from firmware_emulators.plant.stepping import WindowedStepper
+from firmware_emulators.plant.stepping import WindowedStepper, save_truth
 
 STEP_NS = 1_000_000
 MOTORS = ("MotorL1", "MotorL2", "MotorR1", "MotorR2")  # left front/rear, right front/rear
@@ -118,12 +118,7 @@ class PalexoPlant:
         return out
 
     def save_truth(self, path: Path, until_s: float | None = None) -> None:
-        """Write the truth up to ``until_s`` (a windowed plant has computed a little past the
-        run's end)."""
-        rows = len(self.truth["t"])
-        if until_s is not None:
-            rows = sum(1 for t in self.truth["t"] if t <= until_s + 1e-9)
-        np.savez(path, **{k: np.asarray(v[:rows]) for k, v in self.truth.items()})  # type: ignore[arg-type]
+        save_truth(self.truth, path, until_s)
 
 
 def serve(node: Participant, plant: PalexoPlant, cycle: int = 1,
