@@ -12,11 +12,14 @@ _received: list[str] = []
 
 def _interrupt(signum: int, _frame: FrameType | None) -> None:
     _received.append(signal.Signals(signum).name)
-    raise KeyboardInterrupt
+    if len(_received) == 1:  # once: a second signal must not cut short the cleanup it started
+        raise KeyboardInterrupt
 
 
 def raise_on_termination() -> None:
-    """SIGINT, SIGTERM and SIGHUP raise ``KeyboardInterrupt`` in the main thread."""
+    """SIGINT, SIGTERM and SIGHUP raise ``KeyboardInterrupt`` in the main thread (the first
+    of them; later ones are only remembered)."""
+    _received.clear()
     for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
         signal.signal(signum, _interrupt)
 

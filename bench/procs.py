@@ -15,6 +15,7 @@ the same way however the bench itself was started.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import os
 import signal
@@ -171,8 +172,16 @@ class ChildGroup:
         return child
 
     def stop_all(self, timeout: float = 5.0) -> None:
-        for child in reversed(self.children):
-            child.stop(timeout)
+        """SIGTERM to every child still running, in reverse start order, then one shared
+        ``timeout`` for all of them before SIGKILL: ending N children takes at most
+        ``timeout`` seconds, not N times it."""
+        running = [c for c in reversed(self.children) if c.proc.poll() is None]
+        for child in running:
+            with contextlib.suppress(ProcessLookupError):
+                child.proc.send_signal(signal.SIGTERM)
+        deadline = time.monotonic() + timeout
+        for child in running:
+            child.stop(max(0.0, deadline - time.monotonic()))
 
     def __enter__(self) -> ChildGroup:
         return self

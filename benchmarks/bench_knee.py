@@ -26,7 +26,7 @@ def main() -> None:
     factors: dict[str, list[float]] = {"knee-walk": [], "knee-sit-to-stand": [],
                                        "palexo-swing": []}
     for _ in range(args.repeat):
-        for name in factors:
+        for name, runs in factors.items():
             with tempfile.TemporaryDirectory() as tmp:
                 if name == "palexo-swing":
                     run = run_network(Setup("swing", "swing_following",
@@ -34,7 +34,7 @@ def main() -> None:
                 else:
                     run = run_knee(KneeSetup(name.removeprefix("knee-"),
                                              duration_s=args.duration), Path(tmp))
-            factors[name].append(run.realtime_factor)
+            runs.append(run.realtime_factor)
     medians = {name: statistics.median(values) for name, values in factors.items()}
     for name, values in factors.items():
         print(f"{name:20s} real-time factor median {medians[name]:.2f}x "

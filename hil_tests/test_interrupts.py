@@ -61,3 +61,22 @@ def test_a_long_running_command_stops_cleanly(start_kernel: KernelFactory, tmp_p
             child.stop()
     assert code in (0, 130), child.output
     assert "Traceback" not in child.output, child.output
+
+
+def test_sigusr1_prints_every_threads_stack_and_the_command_goes_on(tmp_path: Path) -> None:
+    """A command that seems stuck can be asked where it is (``kill -USR1 PID``)."""
+    private = tmp_path / "own"
+    private.mkdir(mode=0o700)
+    child = Child.python("bus", ["-m", "bench", "bus", "--line", "b:1000000", "--socket",
+                                 str(private / "own.sock")])
+    try:
+        child.wait_for_line("hil-bench bus: listening on ", 30)
+        child.proc.send_signal(signal.SIGUSR1)
+        child.wait_for_line("Current thread ", 10)
+        assert child.proc.poll() is None  # it goes on
+        child.proc.send_signal(signal.SIGINT)
+        code = child.wait(15)
+    finally:
+        child.stop()
+    assert code == 0, child.output
+    assert 'File "' in child.output and "serve_forever" in child.output

@@ -2,13 +2,17 @@
 
 A user mistake (bad arguments, an unknown line, no kernel) ends with one line on stderr and
 exit code 2; a failed verdict is exit code 1; a traceback means a bug in the bench.
+A command that seems stuck prints the stack of every thread to stderr on ``kill -USR1 PID``
+and goes on (``faulthandler``), so a hang can be located instead of guessed.
 """
 
 from __future__ import annotations
 
 import argparse
+import faulthandler
 import logging
 import os
+import signal
 import sys
 from collections.abc import Sequence
 from types import ModuleType
@@ -58,6 +62,8 @@ def main(argv: Sequence[str] | None = None,
          modules: Sequence[ModuleType] | None = None) -> int:
     """``modules``: only these subcommands (a board process need not import the kernel)."""
     args = build_parser(modules).parse_args(argv)
+    if hasattr(signal, "SIGUSR1"):
+        faulthandler.register(signal.SIGUSR1, all_threads=True)
     level = logging.WARNING - 10 * min(args.verbose, 2)
     logging.basicConfig(level=level, format="%(name)s %(levelname)s: %(message)s")
     try:

@@ -56,6 +56,19 @@ def wait_for_bus_time(run: subprocess.Popen[str], sock: Path, seconds: float) ->
     raise AssertionError(f"bus time did not reach {seconds} s")
 
 
+def finish(run: subprocess.Popen[str], timeout: float) -> tuple[str, str]:
+    """The run's output once it exits; if it does not within ``timeout``, fail with the stack
+    of each of its threads (``hil-bench`` prints them on SIGUSR1) instead of a bare timeout."""
+    try:
+        return run.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        run.send_signal(signal.SIGUSR1)
+        time.sleep(1.0)
+        run.kill()
+        _, err = run.communicate()
+        raise AssertionError(f"the run did not end within {timeout:g} s:\n{err}") from None
+
+
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP])
 def test_an_interrupted_run_keeps_its_log_and_an_incomplete_report(
         tmp_path: Path, signum: signal.Signals) -> None:
@@ -66,7 +79,7 @@ def test_an_interrupted_run_keeps_its_log_and_an_incomplete_report(
         children = psutil.Process(run.pid).children(recursive=True)
         assert len(children) == PROCESSES
         run.send_signal(signum)
-        out, err = run.communicate(timeout=60)
+        out, err = finish(run, timeout=60)
     finally:
         if run.poll() is None:
             run.kill()
