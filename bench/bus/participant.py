@@ -153,7 +153,17 @@ class SerialEndpoint:
         self.received: deque[tuple[int, int]] = deque()  # (bus time ns, byte)
         self.on_byte: Callable[[int, int], None] | None = None
 
+    @property
+    def free(self) -> int:
+        """Bytes that may still be written before the link's transmit queue is full."""
+        return self.line.tx_queue - self.in_flight
+
     def write(self, data: bytes, at_ns: int | None = None) -> None:
+        """Queue ``data``; more than :attr:`free` raises here, before the kernel sees any."""
+        if len(data) > self.free:
+            raise TxQueueFullError(
+                f"{self.owner.name}: {len(data)} bytes for serial link {self.line.name}, "
+                f"{self.free} of its {self.line.tx_queue} transmit slots free")
         at = self.owner.now if at_ns is None else at_ns
         for start in range(0, len(data), 8):
             chunk = data[start : start + 8]

@@ -1,9 +1,14 @@
 """``hil-bench serial-pty``: a pseudo-terminal bridged to one of the kernel's serial links,
-so any terminal tool (``picocom``, ``screen``, a GUI) can talk to an emulated board's UART."""
+so any terminal tool (``picocom``, ``screen``, a GUI) can talk to an emulated board's UART.
+
+Bytes that arrive while nobody reads the pty fill its buffer (about 20 kB on Linux); beyond
+that they are dropped and counted, as a UART's receive FIFO overruns, instead of blocking the
+bridge (and with it the link) until a reader comes."""
 
 from __future__ import annotations
 
 import argparse
+import fcntl
 import os
 import select
 import sys
@@ -34,6 +39,8 @@ def run(args: argparse.Namespace) -> int:
         return 2
     master, slave = os.openpty()
     tty.setraw(slave)
+    fcntl.fcntl(master, fcntl.F_SETFL, fcntl.fcntl(master, fcntl.F_GETFL) | os.O_NONBLOCK)
+    dropped = 0
     stopping = stop_requests()
     told: list[bool] = []
     print(f"{READY_PREFIX}{os.ttyname(slave)} <-> serial link {args.link}", flush=True)
@@ -47,10 +54,10 @@ def run(args: argparse.Namespace) -> int:
             if not port.ended and port.fileno() in ready:
                 data = port.read(port.in_waiting)
                 if data:
-                    os.write(master, data)
+                    dropped += len(data) - write_some(master, data)
             if master in ready:
-                data = os.read(master, 4096)
-                if not port.ended:
+                data = read_some(master)
+                if data and not port.ended:
                     port.write(data)
             if port.ended and not told:
                 told.append(True)
@@ -60,4 +67,22 @@ def run(args: argparse.Namespace) -> int:
         port.close()
         os.close(master)
         os.close(slave)
+    if dropped:
+        print(f"serial link {args.link}: {dropped} bytes dropped while nobody read the pty",
+              file=sys.stderr)
     return 0
+
+
+def read_some(fd: int) -> bytes:
+    try:
+        return os.read(fd, 4096)
+    except BlockingIOError:
+        return b""
+
+
+def write_some(fd: int, data: bytes) -> int:
+    """Write what fits (the fd is non-blocking); return how many bytes were written."""
+    try:
+        return os.write(fd, data)
+    except BlockingIOError:
+        return 0

@@ -7,7 +7,7 @@ import pytest
 import serial
 
 import bench  # noqa: F401 - registers simserial://
-from bench.bus.participant import Participant, SerialEndpoint
+from bench.bus.participant import Participant, SerialEndpoint, TxQueueFullError
 from bench.cli.serial_pty_cmd import READY_PREFIX
 from bench.procs import Child
 from firmware_emulators.boards import F28335, Board
@@ -99,3 +99,53 @@ def test_sci_fifos_overrun_and_framing_errors(start_kernel: KernelFactory) -> No
     sci.configure(9600)  # a wrong baud rate garbles every byte
     sci._on_byte(0, 0x55)
     assert sci.framing_errors == 1 and len(sci.rx) == 16
+
+
+def test_a_pty_nobody_reads_drops_and_counts_instead_of_blocking(
+        start_kernel: KernelFactory) -> None:
+    """40 kB into a pty whose reader comes late: what its buffer holds arrives in order, the
+    rest is dropped and counted, and the bridge never stops serving the link."""
+    payload = bytes(range(256)) * 160
+    kernel = start_kernel(participants=1, until_ns=4_000_000 * US, serial=["gui:115200"])
+    sock = str(kernel.socket_path)
+    bridge = Child.python("serial-pty", ["-m", "bench", "serial-pty", "--link", "gui",
+                                         "--socket", sock])
+    try:
+        pty_path = bridge.wait_for_line(READY_PREFIX, 30)[len(READY_PREFIX):].split()[0]
+        with serial.Serial(pty_path, timeout=1) as late_reader:
+
+            def board(node: Participant) -> None:  # 64 bytes every 64 byte times
+                uart = node.serial("gui")
+                for k in range(0, len(payload), 64):
+                    node.call_at(1000 * US + k * BYTE_NS,
+                                 lambda k=k: uart.write(payload[k:k + 64]))
+
+            ParticipantThread("board", kernel.socket_path, board).join()
+            bridge.wait_for_line("serial link gui: ", 30)  # the run ended, the bridge saw it
+            held = late_reader.read(len(payload))
+    finally:
+        code = bridge.stop()
+    assert code == 0, bridge.output
+    assert " bytes dropped" in bridge.output, (len(held), bridge.output)
+    dropped = int(bridge.output.split(" bytes dropped")[0].rsplit(" ", 1)[-1])
+    assert 0 < len(held) < len(payload) and len(held) + dropped == len(payload)
+    assert held == payload[:len(held)]
+
+
+def test_more_bytes_than_the_transmit_queue_is_refused_at_the_writer(
+        start_kernel: KernelFactory) -> None:
+    """As for a CAN port: the writer learns it at once, the kernel never sees the excess."""
+    kernel = start_kernel(participants=1, until_ns=10_000 * US, serial=["gui:115200"])
+    node = Participant("writer", kernel.socket_path)
+    try:
+        uart = node.serial("gui")
+        uart.write(bytes(60))
+        with pytest.raises(TxQueueFullError, match="4 of its 64 transmit slots free"):
+            uart.write(bytes(5))
+        uart.write(bytes(4))
+        assert uart.free == 0
+        assert node.run() == "end time reached"
+    finally:
+        node.close()
+    kernel.wait(10)
+    assert kernel.report()["serial"]["gui"]["bytes"] == 64

@@ -20,7 +20,7 @@ from bench.scenarios.palexo import decode_run
 from bench.timing.baseline import compare, load
 from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.network import LINES
-from hil_tests.palexo.baselines import BASELINES, Recorder, check_baseline, record_measurements
+from hil_tests.baseline_check import BASELINES, Recorder, check_baseline, record_measurements
 
 pytestmark = pytest.mark.slow
 DURATION = 3.0

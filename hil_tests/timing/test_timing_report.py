@@ -13,7 +13,7 @@ import pytest
 
 from bench.timing.baseline import compare, compare_realtime, load
 from firmware_emulators.firmware.palexo.network import LINES, database, require_dbc
-from hil_tests.palexo.baselines import BASELINES
+from hil_tests.baseline_check import BASELINES
 
 LEFT = LINES["L"]
 
