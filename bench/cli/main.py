@@ -9,7 +9,9 @@ and goes on (``faulthandler``), so a hang can be located instead of guessed.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import faulthandler
+import io
 import logging
 import os
 import signal
@@ -58,12 +60,18 @@ def build_parser(modules: Sequence[ModuleType] | None = None) -> argparse.Argume
     return parser
 
 
+def dump_stacks_on_sigusr1() -> None:
+    """Where stderr is a file descriptor (not when a caller captured it in memory)."""
+    if hasattr(signal, "SIGUSR1"):
+        with contextlib.suppress(io.UnsupportedOperation, AttributeError, ValueError):
+            faulthandler.register(signal.SIGUSR1, all_threads=True)
+
+
 def main(argv: Sequence[str] | None = None,
          modules: Sequence[ModuleType] | None = None) -> int:
     """``modules``: only these subcommands (a board process need not import the kernel)."""
     args = build_parser(modules).parse_args(argv)
-    if hasattr(signal, "SIGUSR1"):
-        faulthandler.register(signal.SIGUSR1, all_threads=True)
+    dump_stacks_on_sigusr1()
     level = logging.WARNING - 10 * min(args.verbose, 2)
     logging.basicConfig(level=level, format="%(name)s %(levelname)s: %(message)s")
     try:
