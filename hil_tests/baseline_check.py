@@ -12,7 +12,7 @@ import pytest
 from bench.timing.baseline import compare, load, save, with_results
 from bench.verdict import Verdict
 
-BASELINES = Path(__file__).resolve().parents[1] / "baselines"
+BASELINES = Path(__file__).resolve().parent / "baselines"
 Recorder = Callable[[str, object], None]
 
 

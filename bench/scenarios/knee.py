@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 from bench.decode.bulk import decode_log
 from bench.decode.logs import frames_by_line
+from bench.errors import ConfigError
 from bench.record.spec import RecordSpec
 from bench.scenarios import knee_measures as M
 from bench.scenarios.knee_record import open_session, record_end
@@ -25,6 +26,21 @@ if TYPE_CHECKING:
     from bench.record.session import RecordingSession
 
 PAPER_PEAK_ERROR_MM = 40.0  # KNEE §3: transient errors up to 4 cm at motor reversal (walking)
+CADENCE_RANGE = (40.0, 160.0)  # steps/min: a slow walk .. the onset of running
+STRIDES_MEASURED = 2.0  # after the settling second: a whole stance and swing, whatever the phase
+
+
+def check_walk(name: str, cadence: float, duration_s: float) -> None:
+    """One clear error before anything runs, instead of measurements with nothing to measure."""
+    low, high = CADENCE_RANGE
+    if not low <= cadence <= high:
+        raise ConfigError(f"{name}: --cadence {cadence:g}: give {low:g}..{high:g} steps per "
+                          "minute (the normative gait stretched further is not a walk)")
+    shortest = M.MEASURE_FROM_S + STRIDES_MEASURED * 120.0 / cadence
+    if duration_s < shortest:
+        raise ConfigError(f"{name}: --duration {duration_s:g}: give at least {shortest:.2f} s at "
+                          f"{cadence:g} steps/min (the first second settles, then two strides are "
+                          "measured)")
 
 
 def _run(setup: KneeSetup, workdir: Path, progress: bool, record: RecordSpec | None,
@@ -130,6 +146,7 @@ def walk(workdir: Path, cadence: float = 90.0, threshold: float = 0.3, polarity:
          progress: bool = False, record: RecordSpec | None = None, socket: Path | None = None,
          gui_log: Path | None = None, variant: dict[str, Any] | None = None) -> Verdict:
     """Walking with the fuzzy profile driving the knee: detection, profile, tracking, link."""
+    check_walk("knee-walk", cadence, duration_s)
     setup = replace(KneeSetup("walk", cadence, threshold_v=threshold, polarity=polarity,
                               duration_s=duration_s, seed=seed, clock=clock), **(variant or {}))
     run, session = _run(setup, workdir, progress, record, socket)
@@ -172,6 +189,7 @@ def threshold(workdir: Path, duration_s: float = 8.0, seed: int = 1, clock: str 
     """The paper's two thresholds side by side, and the wrong polarity shown to fail: the
     detection check must catch it (this scenario passes when it does)."""
     del record, socket, progress
+    check_walk("knee-threshold", KneeSetup("walk").cadence, duration_s)
     verdict = Verdict("knee-threshold", {}, bus_s=3 * duration_s)
     found: dict[tuple[float, str], dict[str, float]] = {}
     wall = 0.0
@@ -205,6 +223,11 @@ def gui_fault(workdir: Path, at: float = 3.0, duration_s: float = 6.0, seed: int
     """Garbage bytes on the GUI link mid-run: the reader resynchronises and counts it, the
     frames after it arrive, and the control loop is unaffected (its CAN traffic is the same,
     frame for frame, as a clean run's with the same seed)."""
+    check_walk("knee-gui-fault", KneeSetup("walk").cadence, duration_s)
+    if not M.MEASURE_FROM_S <= at <= duration_s - 0.5:
+        raise ConfigError(f"knee-gui-fault: --at {at:g}: give {M.MEASURE_FROM_S:g}.."
+                          f"{duration_s - 0.5:g} s (after the settling second, and half a "
+                          "second before the end to see the frames after the burst)")
     setup = KneeSetup("walk", duration_s=duration_s, seed=seed, clock=clock, garbage_at_s=at)
     run, session = _run(setup, workdir, progress, record, socket)
     verdict = Verdict("knee-gui-fault", {"at": at}, bus_s=duration_s,

@@ -13,6 +13,7 @@ import pytest
 
 from bench.scenarios.knee import gui_fault, sit_to_stand, threshold, walk
 from bench.scenarios.knee_system import KneeSetup, run_knee
+from hil_tests.baseline_check import check_baseline, record_measurements
 
 pytestmark = pytest.mark.timeout(300)
 
@@ -37,10 +38,26 @@ def test_knee_walk_from_the_cli_writes_the_gui_csv_and_the_report(tmp_path):
     assert data["timing"]["lines"]["knee"]["messages"]["EhaCommand"]["count"] > 3900
 
 
-def test_walk_detects_the_phase_and_a_wrong_polarity_fails(tmp_path):
+@pytest.mark.parametrize(("args", "says"), [
+    (["knee-walk", "--duration", "2"], "give at least 3.67 s at 90 steps/min"),
+    (["knee-walk", "--cadence", "0"], "--cadence 0: give 40..160 steps per minute"),
+    (["knee-gui-fault", "--at", "9"], "--at 9: give 1..5.5 s"),
+    (["knee-threshold", "--duration", "3"], "give at least 3.67 s"),
+])
+def test_a_run_too_short_to_measure_is_one_error_before_anything_runs(args, says):
+    done = subprocess.run([sys.executable, "-m", "bench", "run", *args], capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 2 and done.stdout == ""
+    assert done.stderr.count("\n") == 1 and says in done.stderr, done.stderr
+
+
+def test_walk_detects_the_phase_and_a_wrong_polarity_fails(tmp_path, request, record_property):
     (tmp_path / "a").mkdir()
     (tmp_path / "b").mkdir()
-    right = by_name(walk(tmp_path / "a", duration_s=5.0))
+    verdict = walk(tmp_path / "a", duration_s=5.0)
+    record_measurements(record_property, verdict)
+    check_baseline(request, "knee-walk", verdict)
+    right = by_name(verdict)
     wrong = by_name(walk(tmp_path / "b", duration_s=5.0, polarity="below"))
     assert right["gait phase agreement with the truth"].passed
     assert wrong["gait phase agreement with the truth"].passed is False
@@ -55,18 +72,24 @@ def test_threshold_compares_the_papers_two_and_catches_the_wrong_polarity(tmp_pa
     assert measured["heel strike delay: 0.3 V over 0.1 V"].value > 0
 
 
-def test_sit_to_stand_measures_its_steadiness_against_a_walk(tmp_path):
+def test_sit_to_stand_measures_its_steadiness_against_a_walk(tmp_path, request,
+                                                             record_property):
     # The paper finds sit-to-stand steadier than walking; the model does not reproduce it yet
     # (docs/knee.md): the ratio's limit stays the paper's claim, and only it fails.
     verdict = sit_to_stand(tmp_path, duration_s=8.0)
+    record_measurements(record_property, verdict)
+    check_baseline(request, "knee-sit-to-stand", verdict)
     failed = [m.name for m in verdict.measurements if m.passed is False]
     assert failed in ([], ["tracking error rms over walking's (same seed)"])
     ratio = by_name(verdict)["tracking error rms over walking's (same seed)"]
     assert 0 < ratio.value < 5 and ratio.low == 0.0 and ratio.high == 1.0
 
 
-def test_garbage_on_the_gui_link_is_counted_and_the_control_loop_does_not_see_it(tmp_path):
+def test_garbage_on_the_gui_link_is_counted_and_the_control_loop_does_not_see_it(
+        tmp_path, request, record_property):
     verdict = gui_fault(tmp_path, at=2.5, duration_s=4.0)
+    record_measurements(record_property, verdict)
+    check_baseline(request, "knee-gui-fault", verdict)
     measured = by_name(verdict)
     assert verdict.passed, [(m.name, m.value, m.limits) for m in verdict.measurements
                             if m.passed is False]
