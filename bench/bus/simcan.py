@@ -36,7 +36,18 @@ log = logging.getLogger("bench.simcan")
 
 
 class SimcanBus(can.BusABC):
-    """A python-can bus on one line of a hil-bench kernel."""
+    """A python-can bus on one line of a hil-bench kernel (``timed=True``: a timed participant,
+    :mod:`bench.bus.simcan_timed`)."""
+
+    def __new__(cls, *args: Any, timed: bool | str = False, **kwargs: Any) -> Any:
+        flag = str(timed).lower()
+        if flag not in ("0", "1", "false", "true", "no", "yes"):
+            raise ConfigError(f"simcan: timed={timed!r}; give true or false")
+        if cls is SimcanBus and flag in ("1", "true", "yes"):
+            from bench.bus.simcan_timed import TimedSimcanBus
+
+            return TimedSimcanBus(*args, **kwargs)
+        return super().__new__(cls)
 
     def __init__(
         self,
@@ -46,6 +57,7 @@ class SimcanBus(can.BusABC):
         socket: str | None = None,
         name: str | None = None,
         quiet_end: bool = False,
+        timed: bool | str = False,
         **kwargs: Any,
     ) -> None:
         """``quiet_end``: the run's end is expected (a recorder, a logger): say it at debug

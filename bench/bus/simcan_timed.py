@@ -1,0 +1,158 @@
+"""``simcan`` with ``timed=True``: a python-can program as a timed participant of the kernel.
+
+``can.Bus(interface="simcan", channel="transp", timed=True)`` joins the kernel as a board does:
+bus time waits for the program. It stands still while the program computes and passes only
+while the program waits in ``recv(timeout)``, whose timeout is in bus seconds; every frame it
+sends enters arbitration at the bus time it was sent, however long the computation before took
+in wall time. A controller written against plain python-can (``recv``, ``send``,
+``send_periodic``, message timestamps) therefore runs deterministically in virtual time, the
+same file that runs in real time on ``udp_multicast``, SocketCAN or a USB adapter.
+
+The price of determinism: every frame the program accepts wakes it (so filter what it does not
+need: the filters are applied in the kernel), and in virtual time a program that never calls
+``recv`` holds the whole network, as a board whose ISR never returns would. When the run ends,
+``recv`` and ``send`` raise :class:`can.CanOperationError` saying why; ``ended`` holds the reason.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import can
+from can.typechecking import CanFilters
+
+from bench.bus.participant import Participant, Timer
+from bench.errors import BenchError, KernelStopped, TxQueueFullError
+
+NS_PER_S = 1_000_000_000
+
+
+class TimedSimcanBus(can.BusABC):
+    """A python-can bus whose program is a timed participant on one kernel line."""
+
+    def __init__(self, channel: str, can_filters: CanFilters | None = None,
+                 receive_own_messages: bool = False, socket: str | None = None,
+                 name: str | None = None, **kwargs: Any) -> None:
+        self._node = Participant(name or f"simcan-timed-{os.getpid()}", socket)
+        try:
+            self._port = self._node.port(channel, receive_own=receive_own_messages,
+                                         wake_on_rx=True)
+        except BaseException:
+            self._node.close()
+            raise
+        self.channel = channel
+        self.channel_info = (f"simcan line {channel} ({self._port.line.bitrate} bit/s), timed "
+                             f"participant {self._node.name}")
+        self.ended: str | None = None
+        super().__init__(channel, can_filters=can_filters, **kwargs)
+
+    @property
+    def bus_time_s(self) -> float:
+        """The current bus time: the program's own clock."""
+        return self._node.now / NS_PER_S
+
+    def _apply_filters(self, filters: CanFilters | None) -> None:
+        self._port.set_filters(None if filters is None else [dict(f) for f in filters])
+
+    def _wait(self, until_ns: int | None) -> None:
+        """Yield to the kernel until a frame or ``until_ns``; the run's end becomes
+        ``can.CanOperationError``."""
+        if self.ended is not None:
+            raise can.CanOperationError(f"simcan line {self.channel}: {self.ended}")
+        try:
+            self._node.step(wake_at=until_ns)
+        except KernelStopped as stop:
+            self.ended = str(stop)
+            raise can.CanOperationError(f"simcan line {self.channel}: {self.ended}") from None
+        except BenchError as exc:
+            raise can.CanOperationError(f"simcan line {self.channel}: {exc}") from exc
+
+    def recv(self, timeout: float | None = None) -> can.Message | None:
+        """The next frame, or None once ``timeout`` bus seconds passed without one
+        (python-can's own ``recv`` would count the timeout in wall time)."""
+        msg, _ = self._recv_internal(timeout)
+        return msg
+
+    def _recv_internal(self, timeout: float | None) -> tuple[can.Message | None, bool]:
+        inbox = self._port.inbox
+        deadline = None if timeout is None else self._node.now + round(timeout * NS_PER_S)
+        while not inbox:
+            if deadline is not None and self._node.now >= deadline:
+                return None, True
+            self._wait(deadline)
+        return inbox.popleft(), True
+
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        """At the current bus time; a full transmit queue waits up to ``timeout`` bus seconds
+        for a slot, then raises :class:`~bench.errors.TxQueueFullError`."""
+        if self.ended is not None:
+            raise can.CanOperationError(f"simcan line {self.channel}: {self.ended}")
+        deadline = self._node.now + round((timeout or 0.0) * NS_PER_S)
+        while self._port.tx_free == 0:
+            if self._node.now >= deadline:
+                raise TxQueueFullError(f"simcan line {self.channel}: all "
+                                       f"{self._port.line.tx_queue} transmit slots are busy")
+            self._wait(deadline)
+        self._port.send(msg)
+
+    def _send_periodic_internal(self, msgs: Sequence[can.Message] | can.Message, period: float,
+                                duration: float | None = None, autostart: bool = True,
+                                modifier_callback: Callable[[can.Message], None] | None = None,
+                                ) -> can.broadcastmanager.CyclicSendTaskABC:
+        task = BusTimeCyclicTask(self, msgs, period, duration, modifier_callback)
+        if autostart:
+            task.start()
+        return task
+
+    def call_every(self, period_ns: int, callback: Callable[[], None]) -> Timer:
+        return self._node.call_every(period_ns, callback, first_ns=self._node.now)
+
+    @property
+    def state(self) -> can.BusState:
+        return can.BusState.ACTIVE
+
+    @state.setter
+    def state(self, new_state: can.BusState) -> None:
+        if new_state is not can.BusState.ACTIVE:
+            raise can.CanOperationError("simcan: only the ACTIVE state is modelled")
+
+    def shutdown(self) -> None:
+        super().shutdown()
+        self._node.close()
+
+
+class BusTimeCyclicTask(can.broadcastmanager.RestartableCyclicTaskABC):
+    """``send_periodic`` in bus time: a timer of the participant, fired while the program
+    waits in ``recv`` (python-can's own tasks would send from a thread in wall time)."""
+
+    def __init__(self, bus: TimedSimcanBus, messages: Sequence[can.Message] | can.Message,
+                 period: float, duration: float | None,
+                 modifier_callback: Callable[[can.Message], None] | None) -> None:
+        super().__init__(messages, period)
+        self._bus, self._duration, self._modify = bus, duration, modifier_callback
+        self._timer: Timer | None = None
+        self._index = 0
+        self._until_s: float | None = None
+
+    def start(self) -> None:
+        self.stop()
+        if self._duration is not None:
+            self._until_s = self._bus.bus_time_s + self._duration
+        self._timer = self._bus.call_every(round(self.period * NS_PER_S), self._send)
+
+    def stop(self) -> None:
+        if self._timer is not None:
+            self._timer.cancel()
+            self._timer = None
+
+    def _send(self) -> None:
+        if self._until_s is not None and self._bus.bus_time_s >= self._until_s:
+            self.stop()
+            return
+        msg = self.messages[self._index]
+        self._index = (self._index + 1) % len(self.messages)
+        if self._modify is not None:
+            self._modify(msg)
+        self._bus.send(msg)
