@@ -198,31 +198,45 @@ def knee() -> Database:
 
 
 def transparent() -> Database:
-    """The transparent exoskeleton: six joint nodes (hip, knee, ankle per leg), one insole node
-    with both insoles' FSRs, and the host's torque commands, at 500 Hz (2 ms), 1 Mbit/s.
-    Packed to stay under 60 % worst-case load: one 6-byte frame per joint, all four FSRs in
-    one frame, one command frame per leg with three 12-bit torques."""
-    nodes, messages = ["Host", "Insoles"], []
+    """The transparent exoskeleton (ExoRoboWalker): six joint nodes (hip, knee, ankle per leg)
+    and the host, whose PC closes the loop at 500 Hz (2 ms), 1 Mbit/s (the paper gives neither
+    the bitrate nor the control rate; docs/transparent.md). Each joint node sends its
+    potentiometer angle and strain-gauge torque every cycle (the ankle nodes their insole's two
+    FSRs with them) and its motor driver's current and speed monitors every 10 ms; the host
+    sends one current command frame per leg every cycle. Worst-case load stays under 60 %."""
+    nodes, messages = ["Host"], []
     joints = [(leg, j) for leg in ("Left", "Right") for j in ("Hip", "Knee", "Ankle")]
     for n, (leg, joint) in enumerate(joints):
         node = f"{joint}{leg}"
         nodes.append(node)
-        messages.append(msg(0x110 + n, f"Joint_{node}", 6, node, 2, [
-            sig("Angle", 0, 16, scale=0.01, lo=-180, hi=180, unit="deg", signed=True),
-            sig("InteractionTorque", 16, 16, scale=0.01, lo=-100, hi=100, unit="Nm",
-                signed=True, comment="strain-gauge torque between wearer and exoskeleton"),
-        ], f"{node}: potentiometer angle and interaction torque"))
+        sensed = [
+            sig("Angle", 0, 13, scale=0.05, lo=-180, hi=180, unit="deg", signed=True,
+                comment="potentiometer, 0 deg standing, flexion (ankle: dorsiflexion) positive"),
+            sig("SensorTorque", 13, 13, scale=0.01, lo=-40, hi=40, unit="Nm", signed=True,
+                comment="strain gauges at the actuator's output: the torque it applies to the "
+                        "link, i.e. the link's dynamics plus the interaction (tau_sensor)"),
+        ]
+        if joint == "Ankle":
+            sensed += [sig("FsrHeel", 26, 10, scale=0.1, lo=0, hi=100, unit="kgf"),
+                       sig("FsrToe", 36, 10, scale=0.1, lo=0, hi=100, unit="kgf")]
+        length = 8 if joint == "Ankle" else 5
+        what = "angle, torque and the insole's FSRs" if joint == "Ankle" else "angle and torque"
+        messages.append(msg(0x110 + n, f"Joint_{node}", length, node, 2, sensed,
+                            f"{node}: {what}, sampled each cycle"))
+        messages.append(msg(0x120 + n, f"Drive_{node}", 5, node, 10, [
+            sig("MotorCurrent", 0, 12, scale=0.004, lo=-8, hi=8, unit="A", signed=True,
+                comment="the driver's current monitor"),
+            sig("MotorSpeed", 12, 14, lo=-8000, hi=8000, unit="rpm", signed=True,
+                comment="the driver's speed monitor (the joint's speed x 160)"),
+        ], f"{node}: its motor driver's monitors"))
         messages.append(heartbeat(node, n + 1))
-    messages.append(msg(0x120, "Insoles", 8, "Insoles", 2, [
-        sig(name, 12 * i, 12, scale=1, lo=0, hi=4095) for i, name in
-        enumerate(("FsrLeftHeel", "FsrLeftToe", "FsrRightHeel", "FsrRightToe"))
-    ], "Insoles: two FSRs per insole, 12-bit ADC counts (gait phase)"))
-    messages.append(heartbeat("Insoles", 7))
     for k, leg in enumerate(("Left", "Right")):
-        messages.append(msg(0x100 + k, f"TorqueCommand_{leg}", 6, "Host", 2, [
-            sig(f"{joint}Torque", 12 * i, 12, scale=0.02, lo=-40, hi=40, unit="Nm", signed=True)
-            for i, joint in enumerate(("Hip", "Knee", "Ankle"))
-        ], f"Host -> {leg} joints: actuator torque commands"))
+        messages.append(msg(0x100 + k, f"CurrentCommand_{leg}", 7, "Host", 2, [
+            *(sig(f"{joint}Current", 12 * i, 12, scale=0.004, lo=-8, hi=8, unit="A",
+                  signed=True) for i, joint in enumerate(("Hip", "Knee", "Ankle"))),
+            sig("Enable", 36, 1, lo=0, hi=1, choices={0: "off", 1: "on"},
+                comment="off: the drivers leave the motors unpowered (exo-off)"),
+        ], f"Host -> {leg} joints: motor current commands"))
     return Database(messages=messages, nodes=[Node(n) for n in nodes], version="1.0")
 
 
