@@ -1,12 +1,10 @@
 """The wearer's motions: walking from normative gait curves, and sit-to-stand.
 
-Walking: the hip and knee flexion of normative adult gait (Winter, *Biomechanics and Motor
-Control of Human Movement*, 4th ed., 2009, sagittal angles at natural cadence, read at 5 %
-steps of the cycle from heel strike), each fitted with a 6-harmonic Fourier series, so the
-curves are smooth and periodic. The left and right legs are half a cycle apart; stance (heel
-strike to toe off) is the first 62 % of each leg's cycle (the paper's figure). Cadence sets
-the stride time; the step length scales the hip's swing about its mean (against the
-normative 0.7 m); each stride's duration and amplitude vary by a seeded few per cent.
+Walking: the hip and knee flexion of normative adult gait (Winter's curves as 6-harmonic
+Fourier series, :mod:`firmware_emulators.plant.gait`). The left and right legs are half a cycle
+apart; stance (heel strike to toe off) is the first 62 % of each leg's cycle (the paper's
+figure). Cadence sets the stride time; the step length scales the hip's swing about its mean
+(against the normative 0.7 m); each stride's duration and amplitude vary by a seeded few per cent.
 
 Plantar load: in stance the foot carries the body's weight with the double hump of the
 vertical ground reaction (1.1 x at loading and push-off, 0.8 x at mid-stance), handed over
@@ -23,39 +21,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from firmware_emulators.plant.gait import HIP_FIT, KNEE_FIT, STANCE_FRACTION, fourier
 from firmware_emulators.plant.knee import params as P
 
-STANCE_FRACTION = 0.62
-HARMONICS = 6
 NORMATIVE_STEP_LENGTH_M = 0.7
-_PERCENT = np.arange(0, 100, 5)
-NORMATIVE_HIP_DEG = np.array([30, 29, 27, 24, 20, 16, 12, 8, 4, 0, -4, -8, -9, -6, 1, 10,
-                              19, 26, 30, 31], dtype=float)
-NORMATIVE_KNEE_DEG = np.array([5, 12, 17, 19, 17, 13, 9, 6, 5, 7, 12, 21, 33, 46, 57, 58,
-                               51, 38, 22, 8], dtype=float)
-
-
-def fourier_fit(values: np.ndarray, harmonics: int = HARMONICS) -> np.ndarray:
-    """Least-squares coefficients [a0, a1, b1, a2, b2, ...] of a periodic series."""
-    phase = 2 * np.pi * _PERCENT / 100
-    columns = [np.ones_like(phase)]
-    for n in range(1, harmonics + 1):
-        columns += [np.cos(n * phase), np.sin(n * phase)]
-    coefficients, *_ = np.linalg.lstsq(np.stack(columns, axis=1), values, rcond=None)
-    return np.asarray(coefficients)
-
-
-HIP_FIT = fourier_fit(NORMATIVE_HIP_DEG)
-KNEE_FIT = fourier_fit(NORMATIVE_KNEE_DEG)
-
-
-def fourier(coefficients: np.ndarray, cycle_phase: float) -> float:
-    angle = 2 * math.pi * cycle_phase
-    out = float(coefficients[0])
-    for n in range(1, (len(coefficients) - 1) // 2 + 1):
-        out += coefficients[2 * n - 1] * math.cos(n * angle) + coefficients[2 * n] * math.sin(
-            n * angle)
-    return out
 
 
 @dataclass(frozen=True)
