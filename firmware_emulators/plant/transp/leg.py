@@ -1,0 +1,91 @@
+"""One leg: the wearer's three joints and the exoskeleton's, coupled by the cuffs.
+
+Per joint, the wearer tracks the reference gait with an impedance and the reference's own
+acceleration as feed-forward, ``I_w a_h = I_w a_r + K_w (q_r - q_h) + B_w (w_r - w_h) + tau_HRI``;
+``tau_HRI = K_c (q_e - q_h) + B_c (w_e - w_h)`` is the torque the exoskeleton applies to the
+wearer through the cuffs (what a torque sensor in the cuff would read, and what the paper's
+tau_sensor - tau_dyn estimates). The exoskeleton: the pendulum of the phase plus each
+actuator's J_e and friction, driven by the motors' torque and by -tau_HRI,
+``(M(q) + J_e) a_e + C w + G + tau_f(w_e) = k_t N i - tau_HRI``; the strain gauges at each
+actuator's output read what the actuator applies to its link, ``tau_sensor = k_t N i - J_e
+a_e - tau_f`` (= the link's dynamics + tau_HRI, as TRANSP §II.D has it).
+
+Integration: semi-implicit Euler, the friction's stiff slope near zero speed taken implicitly
+(one linear solve per step), so stiction holds a joint without tiny steps.
+"""
+
+from __future__ import annotations
+
+import math
+
+from firmware_emulators.plant.transp import params as P
+from firmware_emulators.plant.transp.dynamics import friction, link_dynamics, solve2
+
+Vector = tuple[float, float, float]
+
+
+class Leg:
+    def __init__(self, subject: P.Subject, q0: Vector) -> None:
+        self.subject = subject
+        self.q_h, self.w_h = list(q0), [0.0, 0.0, 0.0]
+        self.q_e, self.w_e = list(q0), [0.0, 0.0, 0.0]
+        self.current = [0.0, 0.0, 0.0]
+        self.sensor = [0.0, 0.0, 0.0]
+        self.hri = [0.0, 0.0, 0.0]
+        self.motor = [0.0, 0.0, 0.0]
+        self.inertia = [subject.limb_inertia(j) for j in P.JOINTS]
+        self.k_w = P.WEARER_STIFFNESS_NM_PER_RAD_KG * subject.mass_kg
+        self.exo = True
+
+    def advance(self, dt: float, ref: tuple[Vector, Vector, Vector], set_current: Vector,
+                enabled: bool, stance: bool) -> None:
+        """One step: ``ref`` = (angles, speeds, accelerations) of the reference gait."""
+        q_r, w_r, a_r = ref
+        lag = dt / (P.CURRENT_TIME_CONSTANT_S + dt)
+        for j in range(3):
+            target = max(-P.CURRENT_LIMIT_A, min(P.CURRENT_LIMIT_A, set_current[j])) \
+                if enabled else 0.0
+            self.current[j] += lag * (target - self.current[j])
+            self.motor[j] = P.TORQUE_CONSTANT_NM_PER_A * P.N * self.current[j]
+        if self.exo:
+            self.hri = [P.CUFF_STIFFNESS_NM_PER_RAD * (self.q_e[j] - self.q_h[j])
+                        + P.CUFF_DAMPING_NM_S_PER_RAD * (self.w_e[j] - self.w_h[j])
+                        for j in range(3)]
+            self._advance_exo(dt, stance)
+        else:  # no exoskeleton: the wearer walks free
+            self.hri = [0.0, 0.0, 0.0]
+        for j in range(3):
+            wearer = (self.k_w * (q_r[j] - self.q_h[j])
+                      + self.k_w * P.WEARER_DAMPING_S * (w_r[j] - self.w_h[j]) + self.hri[j])
+            self.w_h[j] += dt * (a_r[j] + wearer / self.inertia[j])
+            self.q_h[j] += dt * self.w_h[j]
+
+    def _advance_exo(self, dt: float, stance: bool) -> None:
+        mass, bias, (a, b) = link_dynamics(self.subject, stance, self.q_e, self.w_e)
+        tau_f, slope = zip(*(friction(joint, self.w_e[j])
+                             for j, joint in enumerate(P.JOINTS)), strict=True)
+        drive = [self.motor[j] - self.hri[j] - tau_f[j] for j in range(3)]
+        lhs = ((mass[0][0] + P.J_E + dt * slope[a], mass[0][1]),
+               (mass[1][0], mass[1][1] + P.J_E + dt * slope[b]))
+        acc = [0.0, 0.0, 0.0]
+        acc[a], acc[b] = solve2(lhs, (drive[a] - bias[0], drive[b] - bias[1]))
+        other = 3 - a - b
+        acc[other] = drive[other] / (P.J_E + dt * slope[other])
+        for j in range(3):
+            w_new = self.w_e[j] + dt * acc[j]
+            friction_now = tau_f[j] + slope[j] * (w_new - self.w_e[j])
+            self.sensor[j] = self.motor[j] - P.J_E * acc[j] - friction_now
+            self.w_e[j] = w_new
+            self.q_e[j] += dt * w_new
+
+
+def reference(phase: float, stride_s: float, fits: tuple) -> tuple[Vector, Vector, Vector]:
+    """Angles (rad), speeds and accelerations of the normative gait at ``phase`` of a stride
+    lasting ``stride_s``."""
+    from firmware_emulators.plant.gait import fourier_derivatives
+
+    out = [fourier_derivatives(fit, phase) for fit in fits]
+    scale = math.pi / 180
+    return (tuple(v[0] * scale for v in out),  # type: ignore[return-value]
+            tuple(v[1] * scale / stride_s for v in out),
+            tuple(v[2] * scale / stride_s**2 for v in out))
