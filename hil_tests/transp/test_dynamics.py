@@ -10,9 +10,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from firmware_emulators.plant.gait import ANKLE_FIT, HIP_FIT, KNEE_FIT, STANCE_FRACTION
-from firmware_emulators.plant.transp import params as P
-from firmware_emulators.plant.transp.dynamics import (
+from bench.contract.exo_model import (
+    TABLE1,
     coriolis,
     energy,
     friction,
@@ -20,6 +19,8 @@ from firmware_emulators.plant.transp.dynamics import (
     mass_matrix,
     solve2,
 )
+from firmware_emulators.plant.gait import ANKLE_FIT, HIP_FIT, KNEE_FIT, STANCE_FRACTION
+from firmware_emulators.plant.transp import params as P
 from firmware_emulators.plant.transp.leg import Leg, reference
 
 M1, M2, L1, L2 = 1.2, 0.8, 0.43, 0.43
@@ -68,11 +69,11 @@ def test_a_small_case_by_hand():
 @settings(max_examples=200, deadline=None)
 @given(joint=st.sampled_from(P.JOINTS), w=st.floats(0.0, 5.0))
 def test_friction_is_odd_in_speed_and_matches_eq7_away_from_zero(joint, w):
-    forward, _ = friction(joint, w)
-    backward, _ = friction(joint, -w)
+    forward, _ = friction(TABLE1[joint], w)
+    backward, _ = friction(TABLE1[joint], -w)
     assert backward == pytest.approx(-forward, abs=1e-12)
     if w > 0.05:  # the smoothing (2 mrad/s) is gone: Eq. 7 with Table 1 itself
-        tau_c, tau_s, w_s, sigma = P.FRICTION[joint]
+        tau_c, tau_s, w_s, sigma = TABLE1[joint]
         assert forward == pytest.approx(tau_c + sigma * w + (tau_s - tau_c)
                                         * math.exp(-(w / w_s) ** 2), rel=1e-9)
 
@@ -81,8 +82,9 @@ def test_the_friction_slope_is_its_derivative():
     for joint in P.JOINTS:
         for w in (-0.5, -0.012, 0.0005, 0.01, 0.3):
             h = 1e-7
-            numeric = (friction(joint, w + h)[0] - friction(joint, w - h)[0]) / (2 * h)
-            assert friction(joint, w)[1] == pytest.approx(numeric, rel=1e-4)
+            f = TABLE1[joint]
+            numeric = (friction(f, w + h)[0] - friction(f, w - h)[0]) / (2 * h)
+            assert friction(f, w)[1] == pytest.approx(numeric, rel=1e-4)
 
 
 def walk(leg: Leg, seconds: float, current=(0.0, 0.0, 0.0), enabled=False) -> list[list[float]]:

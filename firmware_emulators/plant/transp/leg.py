@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import math
 
+from bench.contract.exo_model import friction, link_dynamics, solve2
 from firmware_emulators.plant.transp import params as P
-from firmware_emulators.plant.transp.dynamics import friction, link_dynamics, solve2
 
 Vector = tuple[float, float, float]
 
@@ -61,8 +61,11 @@ class Leg:
             self.q_h[j] += dt * self.w_h[j]
 
     def _advance_exo(self, dt: float, stance: bool) -> None:
-        mass, bias, (a, b) = link_dynamics(self.subject, stance, self.q_e, self.w_e)
-        tau_f, slope = zip(*(friction(joint, self.w_e[j])
+        sub = self.subject
+        mass, bias, (a, b) = link_dynamics(P.ACTUATOR_MASS_KG, sub.thigh_m, sub.shank_m, stance,
+                                           self.q_e, self.w_e)
+        tau_f, slope = zip(*(friction(P.FRICTION[joint], self.w_e[j],
+                                      P.FRICTION_SMOOTHING_RAD_S)
                              for j, joint in enumerate(P.JOINTS)), strict=True)
         drive = [self.motor[j] - self.hri[j] - tau_f[j] for j in range(3)]
         lhs = ((mass[0][0] + P.J_E + dt * slope[a], mass[0][1]),

@@ -10,6 +10,8 @@ import math
 import random
 from dataclasses import dataclass
 
+from bench.contract.exo_model import TABLE1
+
 G = 9.81
 JOINTS = ("hip", "knee", "ankle")
 LEGS = ("left", "right")
@@ -24,9 +26,9 @@ TORQUE_CONSTANT_NM_PER_A = 0.0369
 CURRENT_LIMIT_A = 8.0  # the driver's peak current (bench's choice; 47 N m at the joint)
 CURRENT_TIME_CONSTANT_S = 0.0005  # the driver's current loop, first order (bench's choice)
 
-# Friction, Eq. 7 and Table 1 (paper), per joint: tau_C, tau_S, theta'_S, sigma.
-FRICTION = {"hip": (2.91, 4.2, 0.01, 6.99), "knee": (2.24, 2.94, 0.01, 4.49),
-            "ankle": (2.65, 4.40, 0.02, 4.45)}
+# Friction, Eq. 7: the plant's truth is Table 1 (paper) per joint (tau_C, tau_S, theta'_S,
+# sigma); the host's controller holds its own copy of Table 1 (bench/contract/exo_model.py).
+FRICTION = dict(TABLE1)
 # Eq. 7 as printed is not odd in speed; the plant multiplies its Coulomb and Stribeck terms by
 # sign(theta'), smoothed over this speed so the integration stays well posed (bench's choice).
 FRICTION_SMOOTHING_RAD_S = 0.002

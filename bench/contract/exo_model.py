@@ -1,5 +1,7 @@
-"""The exoskeleton leg's dynamics as TRANSP writes them: the double pendulum of Eqs. 1-4 and
-the actuator of Eqs. 5-7.
+"""The exoskeleton leg's model as TRANSP writes it, the double pendulum of Eqs. 1-4 and the
+friction of Eq. 7: one copy, used by the plant as its physics and by the host's controller for
+its feed-forward (with its own estimates of the masses and lengths), so the two cannot drift
+apart by a transcription slip.
 
 Eqs. 2-4 are the Lagrangian of two weightless links with point masses at their ends, the
 second angle relative to the first (the second link's absolute angle is theta1 - theta2); the
@@ -12,8 +14,8 @@ joint outside the pendulum (the ankle in swing, the hip in stance) moves no link
 exoskeleton's own (the foot plate is light; the lumbar frame goes with the wearer's pelvis).
 
 Friction (Eq. 7) with the sign of the speed on its Coulomb and Stribeck terms, smoothed over
-``FRICTION_SMOOTHING_RAD_S``: Eq. 7 as printed is even in speed, which would push a joint
-turning backwards.
+``smoothing`` rad/s: Eq. 7 as printed is even in speed, which would push a joint turning
+backwards. Table 1 is here as the paper gives it.
 """
 
 from __future__ import annotations
@@ -21,8 +23,12 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from firmware_emulators.plant.transp import params as P
-
+G = 9.81
+JOINTS = ("hip", "knee", "ankle")
+# Table 1 (paper): tau_C [N m], tau_S [N m], theta'_S [rad/s], sigma [N m s/rad]
+TABLE1 = {"hip": (2.91, 4.2, 0.01, 6.99), "knee": (2.24, 2.94, 0.01, 4.49),
+          "ankle": (2.65, 4.40, 0.02, 4.45)}
+Friction = tuple[float, float, float, float]
 Matrix = tuple[tuple[float, float], tuple[float, float]]
 Pair = tuple[float, float]
 
@@ -42,14 +48,14 @@ def coriolis(m2: float, l1: float, l2: float, th2: float, w1: float, w2: float) 
 
 
 def gravity(m1: float, m2: float, l1: float, l2: float, th1: float, th2: float,
-            g: float = P.G) -> Pair:
+            g: float = G) -> Pair:
     """Eq. 4 (pass ``-g`` for the inverted pendulum of stance)."""
     s12 = math.sin(th1 - th2)
     return ((m1 + m2) * l1 * g * math.sin(th1) + m2 * l2 * g * s12, -m2 * l2 * g * s12)
 
 
 def energy(m1: float, m2: float, l1: float, l2: float, th: Pair, w: Pair,
-           g: float = P.G) -> float:
+           g: float = G) -> float:
     """Kinetic plus potential energy of the pendulum (the test's invariant)."""
     (m11, m12), (_, m22) = mass_matrix(m1, m2, l1, l2, th[1])
     kinetic = 0.5 * (m11 * w[0] ** 2 + 2 * m12 * w[0] * w[1] + m22 * w[1] ** 2)
@@ -57,10 +63,9 @@ def energy(m1: float, m2: float, l1: float, l2: float, th: Pair, w: Pair,
     return kinetic + potential
 
 
-def friction(joint: str, w: float) -> tuple[float, float]:
+def friction(params: Friction, w: float, eps: float = 0.002) -> tuple[float, float]:
     """Eq. 7 (odd in speed) and its slope d tau_f / d theta'."""
-    tau_c, tau_s, w_s, sigma = P.FRICTION[joint]
-    eps = P.FRICTION_SMOOTHING_RAD_S
+    tau_c, tau_s, w_s, sigma = params
     sign = math.tanh(w / eps)
     stribeck = math.exp(-((w / w_s) ** 2))
     level = tau_c + (tau_s - tau_c) * stribeck
@@ -69,19 +74,29 @@ def friction(joint: str, w: float) -> tuple[float, float]:
     return sign * level + sigma * w, slope
 
 
-def link_dynamics(subject: P.Subject, stance: bool, q: Sequence[float],
+def link_dynamics(m: float, thigh: float, shank: float, stance: bool, q: Sequence[float],
                   w: Sequence[float]) -> tuple[Matrix, Pair, tuple[int, int]]:
     """The pendulum's mass matrix and its Coriolis-plus-gravity torques for one leg (joint
-    order hip, knee, ankle), and which two joints it spans."""
-    m = P.ACTUATOR_MASS_KG
+    order hip, knee, ankle; actuators of mass ``m``), and which two joints it spans."""
     if stance:  # inverted, standing on the ankle
-        pair, l1, l2, g = (2, 1), subject.shank_m, subject.thigh_m, -P.G
+        pair, l1, l2, g = (2, 1), shank, thigh, -G
     else:  # hanging from the hip
-        pair, l1, l2, g = (0, 1), subject.thigh_m, subject.shank_m, P.G
+        pair, l1, l2, g = (0, 1), thigh, shank, G
     th1, th2, w1, w2 = q[pair[0]], q[pair[1]], w[pair[0]], w[pair[1]]
     cor = coriolis(m, l1, l2, th2, w1, w2)
     grav = gravity(m, m, l1, l2, th1, th2, g)
     return mass_matrix(m, m, l1, l2, th2), (cor[0] + grav[0], cor[1] + grav[1]), pair
+
+
+def dynamics_torque(m: float, thigh: float, shank: float, stance: bool, q: Sequence[float],
+                    w: Sequence[float], a: Sequence[float]) -> list[float]:
+    """tau_dyn of Eq. 1 per joint: what moving the exoskeleton's links takes (zero for the
+    joint outside the phase's pendulum)."""
+    mass, bias, (i, j) = link_dynamics(m, thigh, shank, stance, q, w)
+    out = [0.0, 0.0, 0.0]
+    out[i] = mass[0][0] * a[i] + mass[0][1] * a[j] + bias[0]
+    out[j] = mass[1][0] * a[i] + mass[1][1] * a[j] + bias[1]
+    return out
 
 
 def solve2(a: Matrix, b: Pair) -> Pair:
