@@ -85,13 +85,14 @@ class TimedSimcanBus(can.BusABC):
         return inbox.popleft(), True
 
     def send(self, msg: can.Message, timeout: float | None = None) -> None:
-        """At the current bus time; a full transmit queue waits up to ``timeout`` bus seconds
-        for a slot, then raises :class:`~bench.errors.TxQueueFullError`."""
+        """At the current bus time; a full transmit queue waits for a slot, up to ``timeout``
+        bus seconds (None: as long as it takes), then raises
+        :class:`~bench.errors.TxQueueFullError`."""
         if self.ended is not None:
             raise can.CanOperationError(f"simcan line {self.channel}: {self.ended}")
-        deadline = self._node.now + round((timeout or 0.0) * NS_PER_S)
+        deadline = None if timeout is None else self._node.now + round(timeout * NS_PER_S)
         while self._port.tx_free == 0:
-            if self._node.now >= deadline:
+            if deadline is not None and self._node.now >= deadline:
                 raise TxQueueFullError(f"simcan line {self.channel}: all "
                                        f"{self._port.line.tx_queue} transmit slots are busy")
             self._wait(deadline)
@@ -155,4 +156,4 @@ class BusTimeCyclicTask(can.broadcastmanager.RestartableCyclicTaskABC):
         self._index = (self._index + 1) % len(self.messages)
         if self._modify is not None:
             self._modify(msg)
-        self._bus.send(msg)
+        self._bus.send(msg, timeout=0.0)  # never wait inside a timer: a full queue raises
