@@ -64,8 +64,11 @@ def test_walk_detects_the_phase_and_a_wrong_polarity_fails(tmp_path, request, re
     assert wrong["gait phase agreement with the truth"].value < 50
 
 
-def test_threshold_compares_the_papers_two_and_catches_the_wrong_polarity(tmp_path):
+def test_threshold_compares_the_papers_two_and_catches_the_wrong_polarity(tmp_path, request,
+                                                                         record_property):
     verdict = threshold(tmp_path, duration_s=5.0)
+    record_measurements(record_property, verdict)
+    check_baseline(request, "knee-threshold", verdict)  # its results: three runs, no one report
     assert verdict.passed, [(m.name, m.value, m.limits) for m in verdict.measurements]
     measured = by_name(verdict)
     assert measured["0.3 V below: gait phase agreement"].value < 50
