@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import subprocess
 import threading
+import time
 from collections.abc import Callable
 from pathlib import Path
 
 import can
 
+from bench.bus.link import Link
 from bench.bus.participant import Participant
+from bench.errors import BenchError
 
 US = 1_000
 
@@ -66,3 +70,25 @@ def drain(bus: can.BusABC, quiet_s: float = 0.5) -> list[can.Message]:
     while (msg := bus.recv(quiet_s)) is not None:
         messages.append(msg)
     return messages
+
+
+def wait_for_bus_time(proc: subprocess.Popen[str], sock: Path, seconds: float,
+                      output: Callable[[], str] = lambda: "") -> None:
+    """Until the kernel at ``sock`` reports ``seconds`` of bus time (asked, not guessed);
+    ``proc`` (the command that started it) must stay alive meanwhile."""
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        assert proc.poll() is None, output()
+        if sock.exists():
+            try:
+                link = Link("test-watch", timed=False, socket_path=sock)
+            except BenchError:
+                pass
+            else:
+                try:
+                    if float(link.query("stats")["bus_time_s"]) >= seconds:
+                        return
+                finally:
+                    link.close()
+        time.sleep(0.05)  # polling the kernel, not a guess at how long it takes
+    raise AssertionError(f"bus time did not reach {seconds} s")

@@ -114,3 +114,17 @@ def test_a_bad_timed_flag_is_one_error(start_kernel: KernelFactory) -> None:
     kernel = start_kernel(participants=1, until_ns=1000 * US)
     with pytest.raises(ConfigError, match="timed='maybe'; give true or false"):
         can.Bus(interface="simcan", channel=LINE, socket=str(kernel.socket_path), timed="maybe")
+
+
+def test_both_simcan_buses_are_always_active(start_kernel: KernelFactory) -> None:
+    kernel = start_kernel(participants=1, until_ns=1000 * US)
+    timed = timed_bus(kernel.socket_path)
+    observer = can.Bus(interface="simcan", channel=LINE, socket=str(kernel.socket_path))
+    try:
+        for bus in (timed, observer):
+            assert bus.state is can.BusState.ACTIVE
+            with pytest.raises(can.CanOperationError, match="only the ACTIVE state"):
+                bus.state = can.BusState.PASSIVE
+    finally:
+        observer.shutdown()
+        timed.shutdown()

@@ -35,7 +35,21 @@ _names = itertools.count(1)
 log = logging.getLogger("bench.simcan")
 
 
-class SimcanBus(can.BusABC):
+class ActiveOnly(can.BusABC):
+    """The bus state of both simcan buses: the kernel's error confinement is the node's, not
+    the observer's, so a simcan bus is always ACTIVE and refuses any other state."""
+
+    @property
+    def state(self) -> can.BusState:
+        return can.BusState.ACTIVE
+
+    @state.setter
+    def state(self, new_state: can.BusState) -> None:
+        if new_state is not can.BusState.ACTIVE:
+            raise can.CanOperationError("simcan: only the ACTIVE state is modelled")
+
+
+class SimcanBus(ActiveOnly):
     """A python-can bus on one line of a hil-bench kernel (``timed=True``: a timed participant,
     :mod:`bench.bus.simcan_timed`)."""
 
@@ -161,15 +175,6 @@ class SimcanBus(can.BusABC):
         """Why the run ended (``"end time reached"``, ...), None while it runs; frames
         already received can still be read."""
         return self._ended
-
-    @property
-    def state(self) -> can.BusState:
-        return can.BusState.ACTIVE
-
-    @state.setter
-    def state(self, new_state: can.BusState) -> None:
-        if new_state is not can.BusState.ACTIVE:
-            raise can.CanOperationError("simcan: only the ACTIVE state is modelled")
 
     def shutdown(self) -> None:
         super().shutdown()

@@ -24,12 +24,13 @@ import can
 from can.typechecking import CanFilters
 
 from bench.bus.participant import Participant, Timer
+from bench.bus.simcan import ActiveOnly
 from bench.errors import BenchError, KernelStopped, TxQueueFullError
 
 NS_PER_S = 1_000_000_000
 
 
-class TimedSimcanBus(can.BusABC):
+class TimedSimcanBus(ActiveOnly):
     """A python-can bus whose program is a timed participant on one kernel line."""
 
     def __init__(self, channel: str, can_filters: CanFilters | None = None,
@@ -109,15 +110,6 @@ class TimedSimcanBus(can.BusABC):
 
     def call_every(self, period_ns: int, callback: Callable[[], None]) -> Timer:
         return self._node.call_every(period_ns, callback, first_ns=self._node.now)
-
-    @property
-    def state(self) -> can.BusState:
-        return can.BusState.ACTIVE
-
-    @state.setter
-    def state(self, new_state: can.BusState) -> None:
-        if new_state is not can.BusState.ACTIVE:
-            raise can.CanOperationError("simcan: only the ACTIVE state is modelled")
 
     def shutdown(self) -> None:
         super().shutdown()

@@ -18,9 +18,8 @@ from pathlib import Path
 import psutil
 import pytest
 
-from bench.bus.link import Link
 from bench.decode.logs import read_frames
-from bench.errors import BenchError
+from hil_tests.helpers import wait_for_bus_time
 
 pytestmark = pytest.mark.slow
 PROCESSES = 19  # kernel, plant, host, master and 15 nodes
@@ -37,25 +36,6 @@ def start_run(tmp_path: Path, *extra: str) -> tuple[subprocess.Popen[str], Path]
     return run, sock
 
 
-def wait_for_bus_time(run: subprocess.Popen[str], sock: Path, seconds: float) -> None:
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        assert run.poll() is None, run.communicate()
-        if sock.exists():
-            try:
-                link = Link("test-watch", timed=False, socket_path=sock)
-            except BenchError:
-                pass
-            else:
-                try:
-                    if float(link.query("stats")["bus_time_s"]) >= seconds:
-                        return
-                finally:
-                    link.close()
-        time.sleep(0.1)
-    raise AssertionError(f"bus time did not reach {seconds} s")
-
-
 def finish(run: subprocess.Popen[str], timeout: float) -> tuple[str, str]:
     """The run's output once it exits; if it does not within ``timeout``, fail with the stack
     of each of its threads (``hil-bench`` prints them on SIGUSR1) instead of a bare timeout."""
@@ -63,7 +43,7 @@ def finish(run: subprocess.Popen[str], timeout: float) -> tuple[str, str]:
         return run.communicate(timeout=timeout)
     except subprocess.TimeoutExpired:
         run.send_signal(signal.SIGUSR1)
-        time.sleep(1.0)
+        time.sleep(1.0)  # only on the way to failing: time for the stacks to be written
         run.kill()
         _, err = run.communicate()
         raise AssertionError(f"the run did not end within {timeout:g} s:\n{err}") from None
@@ -75,7 +55,7 @@ def test_an_interrupted_run_keeps_its_log_and_an_incomplete_report(
     log, report = tmp_path / "run.blf", tmp_path / "run.json"
     run, sock = start_run(tmp_path, "--log", str(log), "--report", str(report))
     try:
-        wait_for_bus_time(run, sock, 0.5)
+        wait_for_bus_time(run, sock, 0.5, lambda: str(run.communicate()))
         children = psutil.Process(run.pid).children(recursive=True)
         assert len(children) == PROCESSES
         run.send_signal(signum)
@@ -100,7 +80,7 @@ def test_an_interrupted_run_keeps_its_log_and_an_incomplete_report(
 def test_killing_the_parent_ends_every_process_it_started(tmp_path: Path) -> None:
     run, sock = start_run(tmp_path)
     try:
-        wait_for_bus_time(run, sock, 0.2)
+        wait_for_bus_time(run, sock, 0.2, lambda: str(run.communicate()))
         children = psutil.Process(run.pid).children(recursive=True)
         assert len(children) == PROCESSES
         run.kill()

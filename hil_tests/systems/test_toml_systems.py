@@ -10,13 +10,13 @@ import shutil
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import can
 import pytest
 
 from bench.procs import Child
+from hil_tests.helpers import wait_for_bus_time
 from hil_tests.reference_wire import reference_frame_bits
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "two_boards"
@@ -170,29 +170,6 @@ def test_up_records_the_lines_that_have_a_dbc(tmp_path: Path) -> None:
     assert rows_per_entity(rrd)["/can/example.can/SensorValue/Code"] == 49  # 10 .. 490 ms
 
 
-def wait_for_bus_time(child: Child, sock: Path, seconds: float) -> None:
-    """Until the kernel at ``sock`` reports ``seconds`` of bus time (asked, not guessed)."""
-    from bench.bus.link import Link
-    from bench.errors import BenchError
-
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        assert child.proc.poll() is None, child.output
-        if sock.exists():
-            try:
-                link = Link("test-watch", timed=False, socket_path=sock)
-            except BenchError:
-                pass
-            else:
-                try:
-                    if float(link.query("stats")["bus_time_s"]) >= seconds:
-                        return
-                finally:
-                    link.close()
-        time.sleep(0.05)  # polling the kernel, not a guess at how long it takes
-    raise AssertionError(f"bus time did not reach {seconds} s")
-
-
 def test_an_interrupted_up_keeps_its_log(tmp_path: Path) -> None:
     log, private = tmp_path / "run.blf", tmp_path / "bus"
     private.mkdir(mode=0o700)
@@ -200,7 +177,8 @@ def test_an_interrupted_up_keeps_its_log(tmp_path: Path) -> None:
                                 "3600", "--clock", "realtime", "--log", str(log), "--socket",
                                 str(private / "kernel.sock")])
     try:
-        wait_for_bus_time(child, private / "kernel.sock", 0.5)  # 49 sensor frames by then
+        # 49 sensor frames by then
+        wait_for_bus_time(child.proc, private / "kernel.sock", 0.5, lambda: child.output)
         child.proc.send_signal(signal.SIGINT)
         assert child.wait(30) == 130, child.output
     finally:

@@ -64,5 +64,9 @@ def test_standing_still_the_sensor_reads_the_dynamics_and_nothing_is_commanded_b
     for _ in range(5):
         out = leg.step(0.002, angles, tau_dyn, stance=False)
     assert out.hri == pytest.approx([0.0, 0.0, 0.0], abs=1e-12)
-    assert out.torque == pytest.approx([0.6 * t for t in tau_dyn])
-    assert tau_dyn[2] == 0.0 and tau_dyn[0] > 0  # the ankle is outside the swing pendulum
+    # gravity alone, Eq. 4 by hand: (m1 + m2) l1 g sin th1 + m2 l2 g sin(th1 - th2), and
+    # -m2 l2 g sin(th1 - th2); the ankle is outside the swing pendulum
+    hip = 2.4 * 0.43 * 9.81 * math.sin(0.3) + 1.2 * 0.43 * 9.81 * math.sin(-0.1)
+    knee = -1.2 * 0.43 * 9.81 * math.sin(-0.1)
+    assert tau_dyn == pytest.approx([hip, knee, 0.0])
+    assert out.torque == pytest.approx([0.6 * hip, 0.6 * knee, 0.0])
