@@ -128,3 +128,55 @@ def test_both_simcan_buses_are_always_active(start_kernel: KernelFactory) -> Non
     finally:
         observer.shutdown()
         timed.shutdown()
+
+
+def test_wake_on_hands_the_frames_before_over_with_the_waking_one(
+        start_kernel: KernelFactory) -> None:
+    """Woken only by 0x102, the program still gets 0x100 and 0x101 first, with their own
+    timestamps, and its reply enters arbitration when 0x102 has ended: the bus time it sees is
+    the waking frame's, as if it had been woken by each and done nothing until then."""
+    kernel = start_kernel(participants=2, until_ns=30_000 * US)
+    got: list[tuple[int, float, float]] = []  # id, its timestamp, bus time when received
+
+    def body(bus: can.BusABC) -> None:
+        def seen(msg: can.Message) -> None:
+            got.append((msg.arbitration_id, msg.timestamp, bus.bus_time_s))
+            if msg.arbitration_id == 0x102:
+                bus.send(can.Message(arbitration_id=0x300, is_extended_id=False, data=b""))
+
+        until_the_end(bus, seen)
+
+    def burst(node) -> None:  # three frames queued together every 10 ms
+        port = node.port(LINE)
+
+        def send_all() -> None:
+            for can_id in (0x100, 0x101, 0x102):
+                port.send(can.Message(arbitration_id=can_id, is_extended_id=False,
+                                      data=b"\x55" * 8))
+
+        node.call_every(10_000 * US, send_all, first_ns=1000 * US)
+
+    with can.Bus(interface="simcan", channel=LINE, socket=str(kernel.socket_path)) as observer:
+        program = Program(kernel.socket_path, body, wake_on="0x102",
+                          can_filters=[{"can_id": 0x100, "can_mask": 0x7FC}])
+        sender = ParticipantThread("sender", kernel.socket_path, burst)
+        sender.join()
+        program.join()
+        seen_on_bus = drain(observer)
+    assert [g[0] for g in got] == [0x100, 0x101, 0x102] * 3
+    for k in range(3):
+        first, second, waking = got[3 * k: 3 * k + 3]
+        assert first[1] < second[1] < waking[1]  # their own end-of-frame times
+        assert first[2] == second[2] == waking[2] == waking[1]  # all handed over at 0x102's
+    replies = [m.timestamp for m in seen_on_bus if m.arbitration_id == 0x300]
+    frames_102 = [m for m in seen_on_bus if m.arbitration_id == 0x102]
+    assert [round((r - m.timestamp) * 1e6) for r, m in zip(replies, frames_102, strict=True)] \
+        == [INTERMISSION + frame_bits(can.Message(arbitration_id=0x300, is_extended_id=False,
+                                                  data=b""))] * 3
+
+
+def test_a_wake_on_that_names_no_frame_is_one_error(start_kernel: KernelFactory) -> None:
+    kernel = start_kernel(participants=1, until_ns=1000 * US)
+    for bad, says in (("0x1x", "'0x1x' is not a CAN ID"), ("", "names no frame")):
+        with pytest.raises(ConfigError, match=says):
+            timed_bus(kernel.socket_path, wake_on=bad)

@@ -129,9 +129,12 @@ class Handlers(Server):
         entries = body[p.FILTER_HEAD.size :]
         if line not in peer.ports or len(entries) % p.FILTER_ENTRY.size:
             raise ProtocolError("FILTER for a line that is not open, or a torn entry")
-        peer.ports[line].filters = (
-            None if accept_all else [tuple(e) for e in p.FILTER_ENTRY.iter_unpack(entries)]
-        )
+        parsed = [tuple(e) for e in p.FILTER_ENTRY.iter_unpack(entries)]
+        receive = [(i, m, kind) for i, m, kind in parsed if not kind & p.FILTER_WAKE]
+        wake = [(i, m, kind & ~p.FILTER_WAKE) for i, m, kind in parsed if kind & p.FILTER_WAKE]
+        port = peer.ports[line]
+        port.filters = None if accept_all else receive
+        port.wake_filters = wake or None
         self.update_receivers(line)
 
     def update_receivers(self, line: int) -> None:

@@ -185,7 +185,7 @@ class Kernel(Handlers):
             if peer is sender or not port.accepts(frame.can_id, frame.extended):
                 continue
             peer.pending.append(record)
-            if port.wake_on_rx:
+            if port.wakes(frame.can_id, frame.extended):
                 self.wakes.earlier(peer, t)
             if not peer.timed:
                 self.undelivered.add(peer)

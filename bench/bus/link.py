@@ -154,14 +154,17 @@ class Link:
                             "SIGNAL_OPENED")
         return int(index)
 
-    def set_filters(self, line: int, filters: list[dict[str, Any]] | None) -> None:
-        """python-can filter dicts (``can_id``, ``can_mask``, optional ``extended``)."""
+    def set_filters(self, line: int, filters: list[dict[str, Any]] | None,
+                    wake: list[dict[str, Any]] | None = None) -> None:
+        """python-can filter dicts (``can_id``, ``can_mask``, optional ``extended``);
+        ``wake``: of the accepted frames, those that wake a wake-on-rx port (None: all)."""
         entries = b""
-        for f in filters or []:
-            kind = p.FILTER_ANY if "extended" not in f else (
-                p.FILTER_EXT if f["extended"] else p.FILTER_STD
-            )
-            entries += p.FILTER_ENTRY.pack(f["can_id"], f["can_mask"], kind)
+        for flag, group in ((0, filters or []), (p.FILTER_WAKE, wake or [])):
+            for f in group:
+                kind = p.FILTER_ANY if "extended" not in f else (
+                    p.FILTER_EXT if f["extended"] else p.FILTER_STD
+                )
+                entries += p.FILTER_ENTRY.pack(f["can_id"], f["can_mask"], kind | flag)
         head = p.FILTER_HEAD.pack(line, int(filters is None))
         self.send(bytes((p.FILTER,)) + head + entries)
 

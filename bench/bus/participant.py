@@ -92,8 +92,10 @@ class Port:
         self.in_flight += 1
         return release
 
-    def set_filters(self, filters: list[dict[str, Any]] | None) -> None:
-        self.owner.link.set_filters(self.line.index, filters)
+    def set_filters(self, filters: list[dict[str, Any]] | None,
+                    wake: list[dict[str, Any]] | None = None) -> None:
+        """Which frames this port receives; ``wake``: which of them wake it (None: all)."""
+        self.owner.link.set_filters(self.line.index, filters, wake)
 
     def _receive(self, record: p.Record) -> None:
         own = record[3] & p.FLAG_OWN

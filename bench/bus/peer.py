@@ -20,6 +20,17 @@ from bench.bus.faults import ErrorCounters
 _PEERCRED = struct.Struct("3i")
 
 
+def _matches(filters: list[tuple[int, int, int]] | None, can_id: int, extended: bool) -> bool:
+    if filters is None:
+        return True
+    for fid, mask, kind in filters:
+        if kind and (kind == p.FILTER_EXT) != extended:
+            continue
+        if (fid ^ can_id) & mask == 0:
+            return True
+    return False
+
+
 @dataclass
 class Port:
     """A participant's attachment to one line."""
@@ -28,21 +39,18 @@ class Port:
     wake_on_rx: bool
     tx_queue: int
     filters: list[tuple[int, int, int]] | None = None  # None: accept everything
+    wake_filters: list[tuple[int, int, int]] | None = None  # None: every accepted frame wakes
     in_flight: int = 0
     errors: ErrorCounters = field(default_factory=ErrorCounters)  # fault confinement
     held: list[Any] = field(default_factory=list)  # frames kept back while bus-off
     counted_until: int = 0  # bus-off: recessive bits counted up to this bus time
 
     def accepts(self, can_id: int, extended: bool) -> bool:
-        filters = self.filters
-        if filters is None:
-            return True
-        for fid, mask, kind in filters:
-            if kind and (kind == p.FILTER_EXT) != extended:
-                continue
-            if (fid ^ can_id) & mask == 0:
-                return True
-        return False
+        return _matches(self.filters, can_id, extended)
+
+    def wakes(self, can_id: int, extended: bool) -> bool:
+        """An accepted frame wakes the participant (its port asked for wakes)."""
+        return self.wake_on_rx and _matches(self.wake_filters, can_id, extended)
 
 
 @dataclass(eq=False)

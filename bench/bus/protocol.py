@@ -46,6 +46,10 @@ NOW = -1  # SEND release time: "as soon as the kernel reads it"
 OPT_WAKE_ON_RX = 0x02  # every accepted frame wakes this (timed) participant
 
 FILTER_ANY, FILTER_STD, FILTER_EXT = 0, 1, 2
+# A FILTER entry with this bit set is a wake filter: of the frames a wake-on-rx port accepts,
+# only those matching one of its wake filters wake the participant (none given: all do); the
+# others wait in its pending records until it is woken.
+FILTER_WAKE = 0x80
 
 FRAME_RECORD = struct.Struct("<HqIBB8s")
 RECORD_SIZE = FRAME_RECORD.size

@@ -9,7 +9,12 @@ in wall time. A controller written against plain python-can (``recv``, ``send``,
 same file that runs in real time on ``udp_multicast``, SocketCAN or a USB adapter.
 
 The price of determinism: every frame the program accepts wakes it (so filter what it does not
-need: the filters are applied in the kernel), and in virtual time a program that never calls
+need: the filters are applied in the kernel). A program that acts only once a known frame has
+come (a controller waiting for the last sensor frame of its cycle) can say which frames wake it
+with ``wake_on`` (IDs, comma-separated in a string, or python-can filter dicts): the frames it
+accepts before them are handed over with them, in order and with their own timestamps, so it
+computes exactly what it would have computed woken by each, for a fraction of the wakes. In
+virtual time a program that never calls
 ``recv`` holds the whole network, as a board whose ISR never returns would. When the run ends,
 ``recv`` and ``send`` raise :class:`can.CanOperationError` saying why; ``ended`` holds the reason.
 """
@@ -25,9 +30,32 @@ from can.typechecking import CanFilters
 
 from bench.bus.participant import Participant, Timer
 from bench.bus.simcan import ActiveOnly
-from bench.errors import BenchError, KernelStopped, TxQueueFullError
+from bench.errors import BenchError, ConfigError, KernelStopped, TxQueueFullError
 
 NS_PER_S = 1_000_000_000
+
+
+def wake_filters(wake_on: str | Sequence[Any] | None) -> list[dict[str, Any]] | None:
+    """``"0x115,0x116"``, ``[0x115]`` or python-can filter dicts, as filter dicts."""
+    if wake_on is None:
+        return None
+    items = [s.strip() for s in wake_on.split(",") if s.strip()] if isinstance(
+        wake_on, str) else list(wake_on)
+    out = []
+    for item in items:
+        if isinstance(item, dict):
+            out.append(dict(item))
+            continue
+        try:
+            can_id = int(item, 0) if isinstance(item, str) else int(item)
+        except (TypeError, ValueError):
+            raise ConfigError(f"simcan: wake_on {item!r} is not a CAN ID") from None
+        if not 0 <= can_id < 1 << 29:
+            raise ConfigError(f"simcan: wake_on {item!r} is not a CAN ID")
+        out.append({"can_id": can_id, "can_mask": 0x1FFFFFFF if can_id > 0x7FF else 0x7FF})
+    if not out:
+        raise ConfigError("simcan: wake_on names no frame; leave it out to wake on every frame")
+    return out
 
 
 class TimedSimcanBus(ActiveOnly):
@@ -35,7 +63,9 @@ class TimedSimcanBus(ActiveOnly):
 
     def __init__(self, channel: str, can_filters: CanFilters | None = None,
                  receive_own_messages: bool = False, socket: str | None = None,
-                 name: str | None = None, **kwargs: Any) -> None:
+                 name: str | None = None, wake_on: str | Sequence[Any] | None = None,
+                 **kwargs: Any) -> None:
+        self._wake = wake_filters(wake_on)
         self._node = Participant(name or f"simcan-timed-{os.getpid()}", socket)
         try:
             self._port = self._node.port(channel, receive_own=receive_own_messages,
@@ -55,7 +85,8 @@ class TimedSimcanBus(ActiveOnly):
         return self._node.now / NS_PER_S
 
     def _apply_filters(self, filters: CanFilters | None) -> None:
-        self._port.set_filters(None if filters is None else [dict(f) for f in filters])
+        self._port.set_filters(None if filters is None else [dict(f) for f in filters],
+                               self._wake)
 
     def _wait(self, until_ns: int | None) -> None:
         """Yield to the kernel until a frame or ``until_ns``; the run's end becomes
