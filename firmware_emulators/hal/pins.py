@@ -57,8 +57,12 @@ class Outputs:
         self._bound[name] = self.node.signal_out(signal or name)
 
     def write(self, now_ns: int, name: str, value: float) -> None:
-        self.values[name] = float(value)
-        self.history.append((now_ns, name, float(value)))
+        """Set ``name``; a bound output is published only when its value changes (its
+        subscribers hold the last one), which spares the kernel one update per write."""
+        value = float(value)
+        changed = self.values.get(name) != value
+        self.values[name] = value
+        self.history.append((now_ns, name, value))
         bound = self._bound.get(name)
-        if bound is not None:
+        if bound is not None and changed:
             bound.publish(value, at_ns=now_ns)

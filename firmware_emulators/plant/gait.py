@@ -9,7 +9,9 @@ speed and acceleration too. Stance is the first 62 % of the cycle.
 
 from __future__ import annotations
 
+import bisect
 import math
+import random
 
 import numpy as np
 
@@ -58,3 +60,75 @@ def fourier_derivatives(coefficients: np.ndarray, cycle_phase: float,
         if order >= 2:
             out[2] += -w * w * (a * c + b * s)
     return tuple(out)
+
+
+def vertical_load(s: float) -> float:
+    """Share of the body's weight on a foot at fraction ``s`` of its stance: the double hump
+    of the vertical ground reaction (1.1 x at loading and push-off, 0.8 x at mid-stance),
+    ramped in and out over the double supports."""
+    double = (1 - STANCE_FRACTION) / STANCE_FRACTION / 2  # each double support, of stance
+    hump = 1.0 - 0.3 * math.sin(math.pi * min(1.0, max(0.0, (s - double) / (1 - 2 * double))))
+    ramp = min(1.0, s / double, (1 - s) / double)
+    return 1.1 * ramp * (hump if ramp >= 1.0 else 1.0)
+
+
+def rollover(s: float) -> tuple[float, float, float]:
+    """How the load under a foot splits over heel, metatarsals and toe at fraction ``s`` of
+    stance: the centre of pressure rolls from the heel (heel strike) over the metatarsals (flat
+    foot) to the toe (toe off). The shares sum to 1."""
+    heel = max(0.0, 1 - s / 0.45)
+    toe = max(0.0, (s - 0.55) / 0.45)
+    meta = max(0.0, 1 - heel - toe)
+    total = heel + meta + toe
+    return heel / total, meta / total, toe / total
+
+
+class Strides:
+    """Stride after stride of a walk, each lasting ``stride_s`` and with an amplitude of 1,
+    both varied by a seeded ``variability`` (a few per cent, as people walk)."""
+
+    def __init__(self, stride_s: float, seed: int, variability: float = 0.02,
+                 stream: str = "walk") -> None:
+        self.stride_s, self.variability = stride_s, variability
+        self._rng = random.Random(f"{stream}:{seed}")
+        self.starts: list[float] = [0.0]
+        self.scales: list[float] = []
+        self._extend(60.0)
+
+    def _extend(self, until_s: float) -> None:
+        while self.starts[-1] <= until_s:
+            duration = self.stride_s * (1 + self.variability * self._rng.gauss(0, 1))
+            self.starts.append(self.starts[-1] + duration)
+            self.scales.append(1 + 1.5 * self.variability * self._rng.gauss(0, 1))
+
+    def at(self, t: float) -> tuple[float, float, float]:
+        """The phase in the stride at ``t`` (0 = heel strike), the stride's duration and its
+        amplitude's scale."""
+        if t >= self.starts[-1]:
+            self._extend(t + 60.0)
+        k = bisect.bisect_right(self.starts, t) - 1
+        duration = self.starts[k + 1] - self.starts[k]
+        return (t - self.starts[k]) / duration, duration, self.scales[k]
+
+
+class GaitTable:
+    """The three curves (hip, knee, ankle) and their first two phase derivatives, tabulated at
+    ``points`` phases and interpolated linearly: a plant asks for them thousands of times per
+    simulated second, and six harmonics per curve per call would cost most of its time
+    (with 4096 points the error is under 1e-4 deg and
+    4e-6 of each derivative's range)."""
+
+    def __init__(self, fits: tuple[np.ndarray, ...] = (HIP_FIT, KNEE_FIT, ANKLE_FIT),
+                 points: int = 4096) -> None:
+        self.points = points
+        rows = [[fourier_derivatives(fit, k / points) for fit in fits]
+                for k in range(points + 1)]
+        self.rows = [tuple(v for curve in row for v in curve) for row in rows]
+
+    def at(self, phase: float) -> tuple[float, ...]:
+        """(hip, hip', hip'', knee, knee', knee'', ankle, ankle', ankle'') at ``phase``."""
+        x = (phase % 1.0) * self.points
+        k = min(int(x), self.points - 1)
+        f = x - k
+        a, b = self.rows[k], self.rows[k + 1]
+        return tuple(u + f * (v - u) for u, v in zip(a, b, strict=True))

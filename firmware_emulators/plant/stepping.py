@@ -37,13 +37,17 @@ class WindowedStepper:
 
     def __init__(self, node: Participant, inputs: Sequence[str], advance: Advance,
                  sensors: Sensors, step_ns: int, cycle: int = 1,
-                 wakes: Sequence[int] = (0,)) -> None:
+                 wakes: Sequence[int] = (0,), publish_at: Sequence[int] | None = None) -> None:
         if cycle < 1 or not wakes or len(set(wakes)) != len(wakes) or not all(
                 0 <= w < cycle for w in wakes):
             raise ConfigError(f"plant wakes at steps {list(wakes)} of a {cycle}-step cycle: "
                               "give distinct steps inside the cycle")
         self.node, self.advance, self.sensors = node, advance, sensors
         self.step_ns, self.cycle, self.wake_offsets = step_ns, cycle, sorted(wakes)
+        if publish_at is not None and not all(0 <= w < cycle for w in publish_at):
+            raise ConfigError(f"plant publishes at steps {list(publish_at)} of a {cycle}-step "
+                              "cycle: give steps inside the cycle")
+        self.publish_at = None if publish_at is None else frozenset(publish_at)
         self.inputs: list[SignalIn] = [node.signal_in(name) for name in inputs]
         self.outputs = {name: node.signal_out(name) for name in sensors()}
         self._held: dict[str, float] = {}
@@ -86,7 +90,9 @@ class WindowedStepper:
         values = [signal.value or 0.0 for signal in self.inputs]
         for k in range(count):
             self.advance(values)
-            self._publish(now + (k + 1) * step)
+            at = now + (k + 1) * step
+            if self.publish_at is None or at // step % self.cycle in self.publish_at:
+                self._publish(at)
         self._last_step_ns = now + (count - 1) * step
         self.node.call_at(now + count * step, self._wake)
 

@@ -16,12 +16,17 @@ the insole's strap preload.
 from __future__ import annotations
 
 import math
-import random
 from dataclasses import dataclass
 
-import numpy as np
-
-from firmware_emulators.plant.gait import HIP_FIT, KNEE_FIT, STANCE_FRACTION, fourier
+from firmware_emulators.plant.gait import (
+    HIP_FIT,
+    KNEE_FIT,
+    STANCE_FRACTION,
+    Strides,
+    fourier,
+    rollover,
+    vertical_load,
+)
 from firmware_emulators.plant.knee import params as P
 
 NORMATIVE_STEP_LENGTH_M = 0.7
@@ -35,52 +40,27 @@ class Leg:
     stance: bool
 
 
-def _vertical_load(s: float) -> float:
-    """Share of the body's weight on a foot at fraction ``s`` of its stance."""
-    double = (1 - STANCE_FRACTION) / STANCE_FRACTION / 2  # each double support, of stance
-    hump = 1.0 - 0.3 * math.sin(math.pi * min(1.0, max(0.0, (s - double) / (1 - 2 * double))))
-    ramp = min(1.0, s / double, (1 - s) / double)
-    return 1.1 * ramp * (hump / 1.0 if ramp >= 1.0 else 1.0)
-
-
 def plantar_cells(s: float | None) -> tuple[float, float, float]:
     """Heel, metatarsal and toe load (kgf) at fraction ``s`` of stance; ``None`` in swing."""
     pre = P.LOAD_CELL_PRELOAD_KGF
     if s is None:
         return (pre, pre, pre)
-    load = P.WEARER_MASS_KG * _vertical_load(s)
-    heel = max(0.0, 1 - s / 0.45)
-    toe = max(0.0, (s - 0.55) / 0.45)
-    meta = max(0.0, 1 - heel - toe)
-    total = heel + meta + toe
-    return (pre + load * heel / total, pre + load * meta / total, pre + load * toe / total)
+    load = P.WEARER_MASS_KG * vertical_load(s)
+    heel, meta, toe = rollover(s)
+    return (pre + load * heel, pre + load * meta, pre + load * toe)
 
 
 class Walk:
     def __init__(self, cadence: float = 90.0, step_length_m: float = 0.7, seed: int = 1,
                  variability: float = 0.02) -> None:
-        self.stride_s = 120.0 / cadence  # one stride is two steps
+        self.strides = Strides(120.0 / cadence, seed, variability)  # a stride is two steps
+        self.stride_s = self.strides.stride_s
         self.hip_scale = step_length_m / NORMATIVE_STEP_LENGTH_M
-        rng = random.Random(f"walk:{seed}")
-        self.starts: list[float] = [0.0]
-        self.scales: list[float] = []
-        self.variability = variability
-        self._rng = rng
-        self._extend(60.0)
-
-    def _extend(self, until_s: float) -> None:
-        while self.starts[-1] <= until_s:
-            duration = self.stride_s * (1 + self.variability * self._rng.gauss(0, 1))
-            self.starts.append(self.starts[-1] + duration)
-            self.scales.append(1 + 1.5 * self.variability * self._rng.gauss(0, 1))
 
     def cycle(self, t: float) -> tuple[float, float]:
         """The left leg's phase in its stride (0 = heel strike) and the stride's scale."""
-        if t >= self.starts[-1]:
-            self._extend(t + 60.0)
-        k = int(np.searchsorted(self.starts, t, side="right")) - 1
-        duration = self.starts[k + 1] - self.starts[k]
-        return (t - self.starts[k]) / duration, self.scales[k]
+        phase, _, scale = self.strides.at(t)
+        return phase, scale
 
     def leg(self, phase: float, scale: float) -> Leg:
         mean = HIP_FIT[0]
