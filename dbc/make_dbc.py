@@ -212,7 +212,7 @@ def transparent() -> Database:
         sensed = [
             sig("Angle", 0, 13, scale=0.05, lo=-180, hi=180, unit="deg", signed=True,
                 comment="potentiometer, 0 deg standing, flexion (ankle: dorsiflexion) positive"),
-            sig("SensorTorque", 13, 13, scale=0.01, lo=-40, hi=40, unit="Nm", signed=True,
+            sig("SensorTorque", 13, 13, scale=0.02, lo=-80, hi=80, unit="Nm", signed=True,
                 comment="strain gauges at the actuator's output: the torque it applies to the "
                         "link, i.e. the link's dynamics plus the interaction (tau_sensor)"),
         ]

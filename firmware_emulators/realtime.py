@@ -7,7 +7,10 @@ real tools and adapters see it. Frames an ISR outputs are sent when the wall clo
 end of the ISR; the transmit confirmation is the moment the interface accepted the frame.
 Timing here is only as good as the operating system's scheduling: check it statistically.
 Error counters are not known through python-can; the controller stays error-active unless the
-interface raises. Serial links and plant signals need the kernel and are refused clearly.
+interface raises. Serial links need the kernel and are refused clearly. There is no plant
+either: an input the firmware binds is held at the value ``--param signal.NAME=VALUE`` gives
+it (a bench-top fixture: a voltage on the pin), or refused clearly if none is given; what the
+firmware drives on its outputs goes nowhere (it is kept as the last value written).
 """
 
 from __future__ import annotations
@@ -85,11 +88,25 @@ class BusPort:
             self.on_record(record)
 
 
+class HeldSignal:
+    """A plant signal off the kernel: an input held at a fixed value, or an output that goes
+    nowhere (the shape of a participant's signal for the board's pins)."""
+
+    def __init__(self, name: str, value: float | None = None) -> None:
+        self.name, self.value = name, value
+        self.updates, self.updated_ns = 0, 0
+
+    def publish(self, value: float, at_ns: int | None = None) -> None:
+        self.value = float(value)
+        self.updates += 1
+
+
 class WallClockNode:
     """Timers and CAN ports for a board outside the kernel (see the module docstring)."""
 
-    def __init__(self, name: str) -> None:
+    def __init__(self, name: str, held: dict[str, float] | None = None) -> None:
         self.name = name
+        self.held = dict(held or {})
         self.started = time.monotonic()
         self.now = 0
         self.ports: list[BusPort] = []
@@ -114,10 +131,14 @@ class WallClockNode:
     def serial(self, link: str) -> Any:
         raise ConfigError(f"serial link {link!r}: serial links are carried by the kernel only")
 
-    def signal_in(self, name: str) -> Any:
-        raise ConfigError(f"signal {name!r}: plant signals are carried by the kernel only")
+    def signal_in(self, name: str) -> HeldSignal:
+        if name not in self.held:
+            raise ConfigError(f"signal {name!r}: off the kernel there is no plant; hold the "
+                              f"input at a value with --param signal.{name}=VALUE")
+        return HeldSignal(name, self.held[name])
 
-    signal_out = signal_in
+    def signal_out(self, name: str) -> HeldSignal:
+        return HeldSignal(name)
 
     def call_at(self, when_ns: int, callback: Callable[[], None]) -> None:
         heapq.heappush(self._timers, (max(when_ns, self.now), next(self._order), callback, None))

@@ -52,6 +52,18 @@ def serve(hardware: Board, firmware: str, run: Callable[[], object],
     return 0
 
 
+def held_signals(params: dict[str, str]) -> dict[str, float]:
+    """``signal.NAME=VALUE`` parameters: the inputs a board off the kernel holds fixed."""
+    held = {}
+    for key, value in params.items():
+        if key.startswith("signal."):
+            try:
+                held[key.removeprefix("signal.")] = float(value)
+            except ValueError:
+                raise ConfigError(f"--param {key}={value}: give a number") from None
+    return held
+
+
 def run_on_real_bus(spec: BoardSpec, setup: Setup, firmware: str, can_lines: dict[str, str],
                     name: str, node_id: int, params: dict[str, str], seed: int,
                     report: Path | None, duration_s: float | None) -> int:
@@ -63,7 +75,7 @@ def run_on_real_bus(spec: BoardSpec, setup: Setup, firmware: str, can_lines: dic
     stopping: list[int] = []
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda sig, _frame: stopping.append(sig))
-    node = WallClockNode(name)
+    node = WallClockNode(name, held_signals(params))
     try:
         hardware = Board(spec, node, can_lines, seed, {**params, "node_id": str(node_id)})
         setup(hardware)

@@ -19,6 +19,7 @@ FIRMWARE = {
     "palexo-info": "firmware_emulators.firmware.palexo.nodes:info_board",
     "knee-main": "firmware_emulators.firmware.knee.main:setup",
     "knee-eha": "firmware_emulators.firmware.knee.eha:setup",
+    "transp-joint": "firmware_emulators.firmware.transp.joint:setup",
 }
 
 Setup = Callable[[Any], None]

@@ -162,4 +162,5 @@ class CanController:
             "state": self.state.value, "tec": self.tec, "rec": self.rec,
             "rx_overruns": sum(b.overruns for b in self.mailboxes), "rx_dropped": self.dropped,
             "transmitted": sum(b.transmitted for b in self.mailboxes),
+            "received": sum(b.received for b in self.mailboxes),
         }

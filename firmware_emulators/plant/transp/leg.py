@@ -19,9 +19,11 @@ from __future__ import annotations
 import math
 
 from bench.contract.exo_model import friction, link_dynamics, solve2
+from firmware_emulators.plant.gait import GaitTable
 from firmware_emulators.plant.transp import params as P
 
 Vector = tuple[float, float, float]
+NORMATIVE = GaitTable()
 
 
 class Leg:
@@ -35,7 +37,8 @@ class Leg:
         self.motor = [0.0, 0.0, 0.0]
         self.inertia = [subject.limb_inertia(j) for j in P.JOINTS]
         self.k_w = P.WEARER_STIFFNESS_NM_PER_RAD_KG * subject.mass_kg
-        self.exo = True
+        self.exo = True  # False: the wearer without the device
+        self.worn = True  # False: the device on its test stand, nobody in it
 
     def advance(self, dt: float, ref: tuple[Vector, Vector, Vector], set_current: Vector,
                 enabled: bool, stance: bool) -> None:
@@ -50,8 +53,10 @@ class Leg:
         if self.exo:
             self.hri = [P.CUFF_STIFFNESS_NM_PER_RAD * (self.q_e[j] - self.q_h[j])
                         + P.CUFF_DAMPING_NM_S_PER_RAD * (self.w_e[j] - self.w_h[j])
-                        for j in range(3)]
+                        for j in range(3)] if self.worn else [0.0, 0.0, 0.0]
             self._advance_exo(dt, stance)
+            if not self.worn:
+                return
         else:  # no exoskeleton: the wearer walks free
             self.hri = [0.0, 0.0, 0.0]
         for j in range(3):
@@ -82,13 +87,11 @@ class Leg:
             self.q_e[j] += dt * w_new
 
 
-def reference(phase: float, stride_s: float, fits: tuple) -> tuple[Vector, Vector, Vector]:
+def reference(phase: float, stride_s: float,
+              table: GaitTable = NORMATIVE) -> tuple[Vector, Vector, Vector]:
     """Angles (rad), speeds and accelerations of the normative gait at ``phase`` of a stride
     lasting ``stride_s``."""
-    from firmware_emulators.plant.gait import fourier_derivatives
-
-    out = [fourier_derivatives(fit, phase) for fit in fits]
-    scale = math.pi / 180
-    return (tuple(v[0] * scale for v in out),  # type: ignore[return-value]
-            tuple(v[1] * scale / stride_s for v in out),
-            tuple(v[2] * scale / stride_s**2 for v in out))
+    h, h1, h2, k, k1, k2, a, a1, a2 = table.at(phase)
+    r = math.pi / 180
+    w, acc = r / stride_s, r / stride_s**2
+    return (h * r, k * r, a * r), (h1 * w, k1 * w, a1 * w), (h2 * acc, k2 * acc, a2 * acc)

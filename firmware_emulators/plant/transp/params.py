@@ -93,7 +93,9 @@ DEFAULT_SPEED_M_S = 0.5  # 50 steps/min, the paper's ExoTransp cadence (50.9 +- 
 # Sensors, conditioned to the joint node's 12-bit ADC (0..3 V)
 ADC_FULL_SCALE_V = 3.0
 POT_RANGE_DEG = 340.0  # potentiometer's electrical travel, centred on 0 deg standing
-TORQUE_RANGE_NM = 40.0  # the strain-gauge bridge amplifier: +-40 N m over 0..3 V
+# the strain-gauge bridge amplifier: +-80 N m over 0..3 V (the actuators' peak with margin: the
+# 8 A limit is 47 N m at the joint, and the sensor also sees the link's inertia and friction)
+TORQUE_RANGE_NM = 80.0
 CURRENT_MONITOR_A = 8.0  # the driver's analog monitors: +-8 A, +-8000 rpm over 0..3 V
 SPEED_MONITOR_RPM = 8000.0
 FSR_FULL_SCALE_KGF = 100.0

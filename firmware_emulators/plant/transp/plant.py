@@ -1,0 +1,151 @@
+"""The TRANSP plant: both legs of the wearer and the exoskeleton (:mod:`.leg`), moving as
+:mod:`.motions` says (walking, or the step up/down test), stepped every millisecond (one
+integration step: 0.5 ms steps give the same interaction torques within 0.02 N m RMS) against
+the six motor drivers' current set-points; it publishes what each joint node's ADC sees (the
+potentiometer, the strain-gauge bridge, the driver's current and speed monitors, on the ankle
+nodes the insole's heel and toe FSRs, all in volts) and keeps its truth (the cuffs' torque
+tau_HRI, the angles, the actuators' torque) for the scenario's measures.
+
+    python -m firmware_emulators.plant.transp.plant --mode transparent --speed 0.5 --truth t.npz
+
+The drivers' set-points change once per control cycle, just after the nodes' ISRs; the plant
+wakes 1 ms after each and computes the cycle on the set-points then (a zero-order hold of the
+drives at 1 kHz, :mod:`firmware_emulators.plant.stepping`). Its sensors are published for the
+nodes' ticks only (every instant a node converts at: the control ISR converts all channels, the
+10 ms monitor frame reads those conversions), which keeps the kernel's signal traffic to one
+update per value per cycle.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from bench.bus.participant import Participant
+from bench.errors import BenchError, ConfigError
+from firmware_emulators.firmware.transp.network import JOINTS, LEGS
+from firmware_emulators.plant.stepping import WindowedStepper, save_truth
+from firmware_emulators.plant.transp import params as P
+from firmware_emulators.plant.transp.leg import Leg
+from firmware_emulators.plant.transp.motions import MOTIONS, motion
+
+STEP_NS = 1_000_000
+RPM_PER_RAD_S = P.N * 60 / (2 * math.pi)  # the motor's speed for the joint's
+TRUTH = ("q_h", "q_e", "hri", "sensor", "motor", "current")
+MODES = ("exo-off", "transparent", "no-exo")
+
+
+class TranspPlant:
+    """The physics, without the bus: ``advance`` one step, read ``sensors`` / ``truth``."""
+
+    def __init__(self, mode: str, speed_m_s: float = P.DEFAULT_SPEED_M_S, subject: int = 0,
+                 seed: int = 1, motion_name: str = "walk") -> None:
+        if mode not in MODES:
+            raise ConfigError(f"unknown TRANSP mode {mode!r}; known: {', '.join(MODES)}")
+        if motion_name not in MOTIONS:
+            raise ConfigError(f"unknown TRANSP motion {motion_name!r}; known: "
+                              f"{', '.join(MOTIONS)}")
+        if not 0.1 <= speed_m_s <= 1.5:
+            raise ConfigError(f"walking speed {speed_m_s:g} m/s: give 0.1 .. 1.5 m/s")
+        self.subject = P.subject(subject, seed)
+        self.motion = motion(motion_name, speed_m_s, seed)
+        self.t = 0.0
+        self.motion.at(0.0)
+        self.legs = [Leg(self.subject, self.motion.reference(k)[0]) for k in range(2)]
+        for leg in self.legs:
+            leg.exo = mode != "no-exo"
+            leg.worn = self.motion.worn
+        self.truth: dict[str, list[float]] = {"t": [], "phase_left": [], "phase_right": [],
+                                              "on_ground_left": [], "on_ground_right": []}
+        for leg_name in LEGS:
+            for joint in JOINTS:
+                for what in TRUTH:
+                    self.truth[f"{leg_name}_{joint}_{what}".lower()] = []
+
+    def advance(self, dt: float, inputs: Sequence[float]) -> None:
+        """``inputs``: current set-point and enable of each node, left hip first."""
+        for k, leg in enumerate(self.legs):
+            currents = [inputs[6 * k + 2 * j] if inputs[6 * k + 2 * j + 1] > 0.5 else 0.0
+                        for j in range(3)]
+            leg.advance(dt, self.motion.reference(k), tuple(currents),  # type: ignore[arg-type]
+                        True, self.motion.on_ground(k))
+        self.t += dt
+        self.motion.at(self.t)
+        self._record()
+
+    def _record(self) -> None:
+        values = [self.t, self.motion.phase(0), self.motion.phase(1),
+                  float(self.motion.on_ground(0)), float(self.motion.on_ground(1))]
+        for leg in self.legs:
+            for j in range(3):
+                values += [leg.q_h[j], leg.q_e[j] if leg.exo else leg.q_h[j], leg.hri[j],
+                           leg.sensor[j], leg.motor[j], leg.current[j]]
+        for key, value in zip(self.truth, values, strict=True):
+            self.truth[key].append(float(value))
+
+    def sensors(self) -> dict[str, float]:
+        out: dict[str, float] = {}
+        for k, (leg_name, leg) in enumerate(zip(LEGS, self.legs, strict=True)):
+            for j, joint in enumerate(JOINTS):
+                node = f"{joint}{leg_name}"
+                angle = leg.q_e[j] if leg.exo else leg.q_h[j]
+                speed = leg.w_e[j] if leg.exo else 0.0
+                out[f"{node}.pot"] = P.bipolar_volts(P.deg(angle), P.POT_RANGE_DEG / 2)
+                out[f"{node}.torque"] = P.bipolar_volts(leg.sensor[j], P.TORQUE_RANGE_NM)
+                out[f"{node}.current_monitor"] = P.bipolar_volts(leg.current[j],
+                                                                 P.CURRENT_MONITOR_A)
+                out[f"{node}.speed_monitor"] = P.bipolar_volts(speed * RPM_PER_RAD_S,
+                                                               P.SPEED_MONITOR_RPM)
+            heel, toe = self.motion.insole_kgf(k, self.subject.mass_kg)
+            volts_per_kgf = P.ADC_FULL_SCALE_V / P.FSR_FULL_SCALE_KGF
+            out[f"Ankle{leg_name}.fsr_heel"] = min(P.ADC_FULL_SCALE_V, heel * volts_per_kgf)
+            out[f"Ankle{leg_name}.fsr_toe"] = min(P.ADC_FULL_SCALE_V, toe * volts_per_kgf)
+        return out
+
+    def save_truth(self, path: Path, until_s: float | None = None) -> None:
+        save_truth(self.truth, path, until_s)
+
+
+def inputs() -> list[str]:
+    return [f"{joint}{leg}.{pin}" for leg in LEGS for joint in JOINTS
+            for pin in ("current_set", "enable")]
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--mode", required=True, choices=MODES)
+    parser.add_argument("--motion", default="walk", choices=MOTIONS)
+    parser.add_argument("--speed", type=float, default=P.DEFAULT_SPEED_M_S, help="m/s")
+    parser.add_argument("--subject", type=int, default=0, help="0: the mean subject")
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--period-us", type=int, default=2000, help="the nodes' control cycle")
+    parser.add_argument("--truth", type=Path, help="write the plant's truth here (.npz)")
+    parser.add_argument("--name", default="plant")
+    parser.add_argument("--socket")
+    args = parser.parse_args(argv)
+    try:
+        if args.period_us % (STEP_NS // 1000) or not 1000 <= args.period_us <= 10_000:
+            raise ConfigError(f"control period {args.period_us} us: the plant steps every "
+                              "1 ms; give a whole number of ms from 1 to 10")
+        cycle = args.period_us // (STEP_NS // 1000)
+        plant = TranspPlant(args.mode, args.speed, args.subject, args.seed, args.motion)
+        with Participant(args.name, args.socket) as node:
+            stepper = WindowedStepper(node, inputs(),
+                                      lambda values: plant.advance(STEP_NS / 1e9, values),
+                                      plant.sensors, STEP_NS, cycle, (1 % cycle,), (0,))
+            stepper.start()
+            node.run()
+            end_s = node.now / 1e9
+    except BenchError as exc:
+        print(f"plant {args.name}: error: {exc}", file=sys.stderr)
+        return 2
+    if args.truth is not None:
+        plant.save_truth(args.truth, end_s)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
