@@ -22,10 +22,22 @@ from bench.bus.observers import LineObservers
 from bench.errors import BenchError
 from bench.record.layout import TIMELINE, WORLD, blueprint, node_path, plant_path, stats_path
 from bench.record.recorder import BusRecorder
+from bench.verdict import Verdict
 
 FLUSH_S = 0.5
 ERROR_STATES = {state.value: code for state, code in STATE_CODES.items()}  # as a scalar
 LEG_RATE_HZ = 50
+
+
+def leg_points(hip: float, knee: float, ankle: float, thigh_m: float, shank_m: float,
+               y: float, foot_m: float = 0.2) -> list[list[float]]:
+    """Hip, knee, ankle and toe in the sagittal plane at lateral offset ``y`` (angles in rad:
+    hip flexion, knee flexion, ankle dorsiflexion, 0 standing)."""
+    kx, kz = thigh_m * math.sin(hip), -thigh_m * math.cos(hip)
+    ax, az = kx + shank_m * math.sin(hip - knee), kz - shank_m * math.cos(hip - knee)
+    foot = hip - knee + ankle
+    return [[0.0, y, 0.0], [kx, y, kz], [ax, y, az],
+            [ax + foot_m * math.cos(foot), y, az + foot_m * math.sin(foot)]]
 
 
 class RecordingSession:
@@ -89,27 +101,37 @@ class RecordingSession:
             self.rec.send_columns(path, indexes=[rr.TimeColumn(TIMELINE, duration=times_s)],
                                   columns=rr.Scalars.columns(scalars=np.asarray(values, float)))
 
+    def add_strips(self, entity: str, times_s: np.ndarray, strips: Any,
+                   radius: float = 0.01) -> None:
+        """3D line strips at each of ``times_s``: ``strips(i)`` gives the strips at index i
+        (a leg's joints, the chains): the legs in 3D, at most LEG_RATE_HZ frames a second."""
+        step = max(1, round(1.0 / LEG_RATE_HZ / float(np.median(np.diff(times_s)))))
+        for i in range(0, len(times_s), step):
+            self.rec.set_time(TIMELINE, duration=float(times_s[i]))
+            self.rec.log(f"{WORLD}/{entity}", rr.LineStrips3D(strips(i), radii=radius))
+
     def _legs(self, truth: dict[str, np.ndarray]) -> None:
         from firmware_emulators.plant.palexo import params as P
 
-        t = truth["t"]
-        step = max(1, round(1.0 / LEG_RATE_HZ / float(np.median(np.diff(t)))))
-        for i in range(0, len(t), step):
-            self.rec.set_time(TIMELINE, duration=float(t[i]))
-            for side, y in (("left", 0.1), ("right", -0.1)):
-                hip, knee, ankle = (math.radians(float(truth[f"{side}.{j}"][i]))
-                                    for j in ("hip", "knee", "ankle"))
-                kx, kz = P.THIGH * math.sin(hip), -P.THIGH * math.cos(hip)
-                ax = kx + P.SHANK * math.sin(hip - knee)
-                az = kz - P.SHANK * math.cos(hip - knee)
+        def angles(side: str, i: int) -> tuple[float, float, float]:
+            hip, knee, ankle = (math.radians(float(truth[f"{side}.{j}"][i]))
+                                for j in ("hip", "knee", "ankle"))
+            return hip, knee, ankle
+
+        for side, y in (("left", 0.1), ("right", -0.1)):
+            def leg(i: int, side: str = side, y: float = y) -> list[list[list[float]]]:
+                return [leg_points(*angles(side, i), P.THIGH, P.SHANK, y)]
+
+            def chains(i: int, side: str = side, y: float = y) -> list[list[list[float]]]:
+                hip, knee, ankle = angles(side, i)
+                ax, _, az = leg_points(hip, knee, ankle, P.THIGH, P.SHANK, y)[2]
                 foot = hip - knee + ankle
-                toe = (ax + 0.2 * math.cos(foot), az + 0.2 * math.sin(foot))
-                leg = [[0, y, 0], [kx, y, kz], [ax, y, az], [toe[0], y, toe[1]]]
-                chains = [[[tx, y, ty], [ax + sx * math.cos(foot), y, az + sx * math.sin(foot)]]
-                          for (tx, ty), (sx, _) in zip(P.TOP_ANCHORS, P.SHOE_ANCHORS,
-                                                       strict=True)]
-                self.rec.log(f"{WORLD}/{side}/leg", rr.LineStrips3D([leg], radii=0.01))
-                self.rec.log(f"{WORLD}/{side}/chains", rr.LineStrips3D(chains, radii=0.015))
+                return [[[tx, y, ty], [ax + sx * math.cos(foot), y, az + sx * math.sin(foot)]]
+                        for (tx, ty), (sx, _) in zip(P.TOP_ANCHORS, P.SHOE_ANCHORS,
+                                                     strict=True)]
+
+            self.add_strips(f"{side}/leg", truth["t"], leg)
+            self.add_strips(f"{side}/chains", truth["t"], chains, 0.015)
 
     def add_boards(self, boards: dict[str, Any], end_s: float) -> None:
         self.rec.set_time(TIMELINE, duration=end_s)
@@ -134,6 +156,14 @@ class RecordingSession:
                 name = names.get(frame_id, frame_id)
                 self.rec.log(stats_path(line, f"max_queue_delay_us/{name}"),
                              rr.Scalars(float(delay)))
+
+    def add_verdict(self, verdict: Verdict, end_s: float) -> None:
+        """Each measurement and the verdict, as events at the run's end."""
+        for m in verdict.measurements:
+            self.event(end_s, f"{m.name} = {m.value:.4g} {m.unit} [{m.limits}] {m.outcome}",
+                       "ERROR" if m.passed is False else "INFO")
+        self.event(end_s, f"{verdict.scenario}: {'PASS' if verdict.passed else 'FAIL'}",
+                   "INFO" if verdict.passed else "ERROR")
 
     def event(self, bus_time_s: float, text: str, level: str = "INFO") -> None:
         self.recorder.event(bus_time_s, text, level)

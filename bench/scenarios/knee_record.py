@@ -47,8 +47,4 @@ def record_end(session: RecordingSession, run: KneeRun, verdict: Verdict) -> Non
     stance = run.truth["left_stance"]
     for i in np.flatnonzero(np.diff(stance) != 0) + 1:
         session.event(float(run.truth["t"][i]), f"left leg: {'stance' if stance[i] else 'swing'}")
-    for m in verdict.measurements:
-        session.event(end, f"{m.name} = {m.value:.4g} {m.unit} [{m.limits}] {m.outcome}",
-                      "ERROR" if m.passed is False else "INFO")
-    session.event(end, f"{verdict.scenario}: {'PASS' if verdict.passed else 'FAIL'}",
-                  "INFO" if verdict.passed else "ERROR")
+    session.add_verdict(verdict, end)

@@ -45,8 +45,4 @@ def record_end(session: RecordingSession, run: Run, verdict: Verdict,
         for i in np.flatnonzero(np.diff(safe.astype(int)) == 1) + 1:
             session.event(float(status.timestamps[i]), "master in its safe state: node "
                           f"{int(status.signals['FaultNode'][i])} silent", "WARN")
-    for m in verdict.measurements:
-        session.event(end, f"{m.name} = {m.value:.4g} {m.unit} [{m.limits}] "
-                      f"{m.outcome}", "ERROR" if m.passed is False else "INFO")
-    session.event(end, f"{verdict.scenario}: {'PASS' if verdict.passed else 'FAIL'}",
-                  "INFO" if verdict.passed else "ERROR")
+    session.add_verdict(verdict, end)

@@ -12,8 +12,9 @@ from typing import Any
 import numpy as np
 
 from bench.errors import ConfigError
-from bench.scenarios import knee, palexo
+from bench.scenarios import knee, palexo, transp
 from bench.scenarios.smc_sim import simulate
+from bench.scenarios.transp_identify import duration_s as identification_s
 from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.control import FRICTION_MODES
 from firmware_emulators.firmware.palexo.force_control import CONTROLLERS
@@ -94,6 +95,22 @@ SCENARIOS = {s.name: s for s in (
     Scenario("knee-gui-fault", "KNEE: garbage on the GUI link; resync counted, control unaffected",
              knee.gui_fault, (Option("at", 3.0, None, float, "bus time of the burst, s"),
                               GUI_LOG), 6.0),
+    Scenario("transp-walk", "TRANSP walking, exo-off or transparent: the interaction torque",
+             transp.walk, (Option("mode", "transparent", ("exo-off", "transparent", "no-exo"),
+                                  str, "the motors unpowered, the transparent controller, or "
+                                       "the wearer without the device"),
+                           Option("speed", 0.5, None, float,
+                                  "walking speed, m/s (0.5: the paper's 50 steps/min)"),
+                           Option("subject", 0, None, int,
+                                  "0: the paper's mean subject; 1..: drawn from its spread"),
+                           Option("rate", 500, None, int,
+                                  "the nodes' sampling and the host's loop, Hz")), 8.0),
+    Scenario("transp-compare", "TRANSP: both modes over five subjects, with the paper's tests",
+             transp.compare, (Option("speed", 0.5, None, float, "walking speed, m/s"),), 8.0),
+    Scenario("transp-step", "TRANSP step up/down: 90 / 90 / 20 deg in 1.5 s, transparent",
+             transp.step, (), 4.0),
+    Scenario("transp-friction", "TRANSP: Table 1 identified through the emulated joints",
+             transp.friction, (), identification_s()),
     Scenario("palexo-smc-sim", "Fig. 11/12: SMC with and without the disturbance observer",
              smc_simulation, (Option("observer", "on", ("on", "off"), str,
                                      "with or without the disturbance observer"),), 10.0, False),

@@ -8,18 +8,17 @@ import numpy as np
 import pytest
 
 import bench.host.transparent as T
-from firmware_emulators.plant.gait import ANKLE_FIT, HIP_FIT, KNEE_FIT, STANCE_FRACTION
+from firmware_emulators.plant.gait import STANCE_FRACTION
 from firmware_emulators.plant.transp import params as P
 from firmware_emulators.plant.transp.leg import Leg, reference
 
 STRIDE_S, DT, CYCLE = 2.4, 0.0005, 4  # 50 steps/min; 0.5 ms steps, a 2 ms control cycle
-FITS = (HIP_FIT, KNEE_FIT, ANKLE_FIT)
 
 
 def walk(powered: bool, strides: int = 3) -> tuple[np.ndarray, np.ndarray]:
     """tau_HRI per step and the commanded torque per cycle, after the first stride."""
     sub = P.subject(0)
-    leg = Leg(sub, reference(0.0, STRIDE_S, FITS)[0])
+    leg = Leg(sub, reference(0.0, STRIDE_S)[0])
     law = T.LegController(P.ACTUATOR_MASS_KG, sub.thigh_m, sub.shank_m)
     pending, applied = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
     hri, torque = [], []
@@ -33,7 +32,7 @@ def walk(powered: bool, strides: int = 3) -> tuple[np.ndarray, np.ndarray]:
             pending = tuple(out.current)
             if t >= STRIDE_S:
                 torque.append(out.torque)
-        leg.advance(DT, reference(phase, STRIDE_S, FITS), applied, powered, stance)
+        leg.advance(DT, reference(phase, STRIDE_S), applied, powered, stance)
         if t >= STRIDE_S:
             hri.append(list(leg.hri))
     return np.asarray(hri), np.asarray(torque)

@@ -19,7 +19,7 @@ from bench.contract.exo_model import (
     mass_matrix,
     solve2,
 )
-from firmware_emulators.plant.gait import ANKLE_FIT, HIP_FIT, KNEE_FIT, STANCE_FRACTION
+from firmware_emulators.plant.gait import STANCE_FRACTION
 from firmware_emulators.plant.transp import params as P
 from firmware_emulators.plant.transp.leg import Leg, reference
 
@@ -88,17 +88,17 @@ def test_the_friction_slope_is_its_derivative():
 
 
 def walk(leg: Leg, seconds: float, current=(0.0, 0.0, 0.0), enabled=False) -> list[list[float]]:
-    stride, fits, dt, out = 2.4, (HIP_FIT, KNEE_FIT, ANKLE_FIT), 0.0005, []
+    stride, dt, out = 2.4, 0.0005, []
     for k in range(int(seconds / dt)):
         phase = (k * dt / stride) % 1
-        leg.advance(dt, reference(phase, stride, fits), current, enabled,
+        leg.advance(dt, reference(phase, stride), current, enabled,
                     phase < STANCE_FRACTION)
         out.append(list(leg.hri))
     return out
 
 
 def test_an_unpowered_exoskeleton_resists_and_without_one_nothing_does():
-    start = reference(0.0, 2.4, (HIP_FIT, KNEE_FIT, ANKLE_FIT))[0]
+    start = reference(0.0, 2.4)[0]
     off = Leg(P.subject(0), start)
     free = Leg(P.subject(0), start)
     free.exo = False

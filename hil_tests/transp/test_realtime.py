@@ -1,0 +1,90 @@
+"""TRANSP in real time: on the bench's kernel paced by the wall clock (the same frames as in
+virtual time; the host's loop and the delivery lag reported, statistical bounds only), and
+the same host program driving six joint nodes over python-can's ``udp_multicast`` between
+processes, the boards on ``hil-bench emulate --can A=udp_multicast:GROUP``."""
+
+from __future__ import annotations
+
+import filecmp
+import os
+import random
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bench.scenarios.transp import walk
+from bench.scenarios.transp_system import TranspSetup, run_transp
+from firmware_emulators.firmware.transp.network import NODE_IDS, NODES
+
+pytestmark = [pytest.mark.realtime, pytest.mark.timeout(300)]
+
+
+def test_a_realtime_walk_logs_the_virtual_frames_and_reports_the_host_loop(tmp_path: Path):
+    (tmp_path / "rt").mkdir()
+    (tmp_path / "virtual").mkdir()
+    verdict = walk(tmp_path / "rt", mode="exo-off", speed=1.0, duration_s=4.0,
+                   clock="realtime")
+    virtual = run_transp(TranspSetup("exo-off", 1.0, duration_s=4.0), tmp_path / "virtual")
+    assert filecmp.cmp(tmp_path / "rt" / "run.blf", virtual.log_path, shallow=False)
+    measured = {m.name: m for m in verdict.measurements}
+    factor = measured["real-time factor"].value
+    assert 0 < factor <= 1.01
+    lag = measured["delivery lag behind the wall clock (p99)"]
+    assert lag.unit == "ms" and lag.value >= 0
+    # the host's own clock agrees with the pacing: one cycle per 2 ms of bus time, so its
+    # median period on the wall clock is 2 ms over the factor the run kept (within 30 %)
+    median = measured["host loop period on the host's clock (median)"].value
+    assert median == pytest.approx(2.0 / factor, rel=0.3), (median, factor)
+    assert measured["host loop period"].value == pytest.approx(2.0, abs=1e-3)  # bus time
+
+
+def held_inputs(node: str) -> list[str]:
+    """A bench-top fixture: the potentiometer at 1.6 V (11.3 deg), the bridges and monitors
+    at mid-scale (zero), the ankle's insole loaded."""
+    volts = {"pot": 1.6, "torque": 1.5, "current_monitor": 1.5, "speed_monitor": 1.5}
+    if node.startswith("Ankle"):
+        volts.update(fsr_heel=0.6, fsr_toe=0.3)
+    return [arg for pin, v in volts.items() for arg in ("--param", f"signal.{node}.{pin}={v}")]
+
+
+def test_the_same_host_drives_the_joint_nodes_over_udp_multicast(tmp_path: Path):
+    group = f"239.74.{os.getpid() % 250 + 1}.{random.randint(1, 250)}"
+    boards = [subprocess.Popen(
+        [sys.executable, "-m", "firmware_emulators", "--board", "f28335", "--firmware",
+         "transp-joint", "--name", node, "--node-id", str(NODE_IDS[node]), "--can",
+         f"A=udp_multicast:{group}", "--duration", "20", "--report",
+         str(tmp_path / f"{node}.json"), *held_inputs(node)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for node in NODES]
+    try:
+        for board in boards:
+            assert board.stdout is not None
+            assert "runs in real time on" in board.stdout.readline()
+        host = subprocess.run(
+            [sys.executable, "-m", "bench.scenarios.transp_host", "--interface",
+             "udp_multicast", "--channel", group, "--mode", "transparent", "--duration", "3",
+             "--log", str(tmp_path / "host.npz")], capture_output=True, text=True, timeout=60)
+        assert host.returncode == 0, host.stderr
+    finally:
+        for board in boards:
+            board.terminate()
+        outputs = [board.communicate(timeout=30) for board in boards]
+    assert all(board.returncode == 0 for board in boards), outputs
+    log = dict(np.load(tmp_path / "host.npz"))
+    cycles = len(log["t"])
+    # 500 Hz for 3 s, less the ticks seven busy processes on two cores lose: a node that gets
+    # the CPU after its tick has passed loses it, as a timer interrupt would (1083 of 1500
+    # here; the nodes' clocks are not synchronised, so about half the cycles are late)
+    assert cycles >= 0.4 * 3 * 500, cycles
+    assert 0 <= log["late"] < cycles
+    periods = np.diff(log["wall"]) * 1e3
+    assert np.median(periods) == pytest.approx(2.0, abs=0.7), np.median(periods)
+    assert np.allclose(log["left_knee_angle"], 11.33, atol=0.1)  # 1.6 V through the ADC
+    assert np.allclose(log["right_ankle_sensor"], 0.0, atol=0.05)
+    import json
+
+    for node in NODES:
+        report = json.loads((tmp_path / f"{node}.json").read_text())
+        assert report["can"]["A"]["received"] >= 0.5 * cycles, (node, report["can"]["A"])
