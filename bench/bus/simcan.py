@@ -29,24 +29,11 @@ from can.typechecking import AutoDetectedConfig, CanFilters
 
 from bench.bus import protocol as p
 from bench.bus.link import Link, expect_records, message_record, record_message
+from bench.bus.simcan_state import ActiveOnly
 from bench.errors import BenchError, ConfigError, KernelStopped, TxQueueFullError
 
 _names = itertools.count(1)
 log = logging.getLogger("bench.simcan")
-
-
-class ActiveOnly(can.BusABC):
-    """The bus state of both simcan buses: the kernel's error confinement is the node's, not
-    the observer's, so a simcan bus is always ACTIVE and refuses any other state."""
-
-    @property
-    def state(self) -> can.BusState:
-        return can.BusState.ACTIVE
-
-    @state.setter
-    def state(self, new_state: can.BusState) -> None:
-        if new_state is not can.BusState.ACTIVE:
-            raise can.CanOperationError("simcan: only the ACTIVE state is modelled")
 
 
 class SimcanBus(ActiveOnly):

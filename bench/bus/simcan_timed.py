@@ -29,7 +29,7 @@ import can
 from can.typechecking import CanFilters
 
 from bench.bus.participant import Participant, Timer
-from bench.bus.simcan import ActiveOnly
+from bench.bus.simcan_state import ActiveOnly
 from bench.errors import BenchError, ConfigError, KernelStopped, TxQueueFullError
 
 NS_PER_S = 1_000_000_000

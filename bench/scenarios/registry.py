@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from bench.errors import ConfigError
-from bench.scenarios import knee, palexo, transp
+from bench.scenarios import knee, palexo, transp, transp_friction, transp_step
 from bench.scenarios.smc_sim import simulate
 from bench.scenarios.transp_identify import duration_s as identification_s
 from bench.verdict import Verdict
@@ -108,9 +108,9 @@ SCENARIOS = {s.name: s for s in (
     Scenario("transp-compare", "TRANSP: both modes over five subjects, with the paper's tests",
              transp.compare, (Option("speed", 0.5, None, float, "walking speed, m/s"),), 8.0),
     Scenario("transp-step", "TRANSP step up/down: 90 / 90 / 20 deg in 1.5 s, transparent",
-             transp.step, (), 4.0),
+             transp_step.step, (), 4.0),
     Scenario("transp-friction", "TRANSP: Table 1 identified through the emulated joints",
-             transp.friction, (), identification_s()),
+             transp_friction.friction, (), identification_s()),
     Scenario("palexo-smc-sim", "Fig. 11/12: SMC with and without the disturbance observer",
              smc_simulation, (Option("observer", "on", ("on", "off"), str,
                                      "with or without the disturbance observer"),), 10.0, False),

@@ -1,6 +1,8 @@
-"""The TRANSP experiments (TRANSP §III) as HIL scenarios over the TRANSP network: walking
-with the exoskeleton unpowered or transparent, the comparison over five subjects with the
-paper's statistics, the step up/down test and the friction identification. Limits express
+"""The TRANSP walking experiments (TRANSP §III) as HIL scenarios over the TRANSP network:
+walking with the exoskeleton unpowered or transparent, and the comparison over five subjects
+with the paper's statistics; what every TRANSP scenario shares (running with a recording,
+the timing measures, the end). The step up/down test and the friction identification are in
+:mod:`.transp_step` and :mod:`.transp_friction`. Limits express
 the paper's claims in kind (orderings, ratios); the paper's own numbers sit in the notes, and
 docs/transparent.md puts them side by side with the bench's.
 """
@@ -22,7 +24,6 @@ from bench.scenarios.transp_timing import add_realtime, add_transp_timing
 from bench.verdict import Verdict
 from firmware_emulators.firmware.transp.network import LINE
 from firmware_emulators.plant.transp import params as P
-from firmware_emulators.plant.transp.motions import StepUp
 
 if TYPE_CHECKING:
     from bench.record.session import RecordingSession
@@ -47,7 +48,7 @@ def check_walk(name: str, setup: TranspSetup) -> None:
                           "measured)")
 
 
-def _run(setup: TranspSetup, workdir: Path, progress: bool, record: RecordSpec | None,
+def run_recorded(setup: TranspSetup, workdir: Path, progress: bool, record: RecordSpec | None,
          socket: Path | None) -> tuple[TranspRun, RecordingSession | None]:
     from bench.scenarios.transp_record import open_session
 
@@ -94,10 +95,15 @@ def measure_run(verdict: Verdict, run: TranspRun) -> dict[str, Any]:
                         f"{j} {v:.2f}" for j, v in errors.items()))
         verdict.add("host cycles late (a node reported twice before the last came)",
                     float(run.control["late"]), "", 0, 0)
+    add_timing(verdict, run)
+    return {"stats": stats, "deviation": deviation}
+
+
+def add_timing(verdict: Verdict, run: TranspRun) -> None:
+    """The run's timing from its bus log, and in real time the lag and the host's clock."""
     frames = frames_by_line(Path(run.log_path), [LINE])[LINE]
     add_transp_timing(verdict, frames, run)
     add_realtime(verdict, run)
-    return {"stats": stats, "deviation": deviation}
 
 
 def add_claims(verdict: Verdict, powered: dict[str, Any], off: dict[str, Any]) -> None:
@@ -144,7 +150,7 @@ def walk(workdir: Path, mode: str = "transparent", speed: float = 0.5, subject: 
     setup = replace(TranspSetup(mode, speed, subject, seed, rate, duration_s, clock),
                     **(variant or {}))
     check_walk("transp-walk", setup)
-    run, session = _run(setup, workdir, progress, record, socket)
+    run, session = run_recorded(setup, workdir, progress, record, socket)
     verdict = Verdict("transp-walk", {"mode": mode, "speed": speed, "subject": subject,
                                       "rate": rate},
                       bus_s=duration_s, wall_s=run.wall_s + run.startup_s)
@@ -215,107 +221,3 @@ def compare(workdir: Path, speed: float = 0.5, duration_s: float = 8.0, seed: in
                 ratios["ankle"] / max(ratios["hip"], ratios["knee"]), "", 1.0,
                 note="the paper's ankle is reduced least")
     return verdict
-
-
-PAPER_STEP_PEAK = (5.0, 5.0, 3.0)  # TRANSP §III: max interaction torque in the step test, N m
-
-
-def step_peaks(run: TranspRun) -> dict[str, float]:
-    """The lifted (left) leg's peak |tau_HRI| per joint, from the first lift on."""
-    keep = run.truth["t"] >= StepUp.REST_S
-    return {joint: float(np.abs(run.truth[f"left_{joint}_hri"][keep]).max())
-            for joint in M.JOINTS}
-
-
-def step(workdir: Path, duration_s: float = 4.0, seed: int = 1, clock: str = "virtual",
-         progress: bool = False, record: RecordSpec | None = None,
-         socket: Path | None = None) -> Verdict:
-    """The step up/down test: the left leg lifted to about 90 / 90 / 20 deg in 1.5 s and
-    lowered, transparent, against the same test with the motors unpowered."""
-    if duration_s < StepUp.CYCLE_S:
-        raise ConfigError(f"transp-step: --duration {duration_s:g}: give at least "
-                          f"{StepUp.CYCLE_S:g} s (one lift and lowering, with the rests)")
-    setup = TranspSetup("transparent", seed=seed, duration_s=duration_s, clock=clock,
-                        motion="step")
-    run, session = _run(setup, workdir, progress, record, socket)
-    verdict = Verdict("transp-step", {}, bus_s=duration_s, wall_s=run.wall_s + run.startup_s)
-    where = workdir / "exo-off"
-    where.mkdir(exist_ok=True)
-    off = run_transp(replace(setup, mode="exo-off", clock="virtual"), where)
-    verdict.wall_s += off.wall_s + off.startup_s
-    powered, unpowered = step_peaks(run), step_peaks(off)
-    for joint, paper in zip(M.JOINTS, (90, 90, 20), strict=True):
-        verdict.add(f"wearer's {joint} at the top of the lift",
-                    float(np.degrees(np.abs(run.truth[f"left_{joint}_q_h"]).max())), "deg",
-                    note=f"reached in {StepUp.MOVE_S:g} s; paper: about {paper} deg")
-    for k, joint in enumerate(M.JOINTS):
-        verdict.add(f"peak_tau_hri_{joint}_Nm", powered[joint], "N m",
-                    note=f"{joint}, transparent; paper: about {PAPER_STEP_PEAK[k]:g} N m; "
-                         f"exo-off {unpowered[joint]:.1f} N m")
-    for joint in M.JOINTS:
-        verdict.add(f"peak tau_HRI transparent / exo-off, {joint}",
-                    powered[joint] / unpowered[joint], "", 0, 1.0,
-                    note="the device is less felt when transparent, in the fastest move too")
-    verdict.add("ankle's peak over the smaller of hip's and knee's",
-                powered["ankle"] / min(powered["hip"], powered["knee"]), "", 0, 1.0,
-                note="paper: 3 N m at the ankle against 5 at hip and knee")
-    verdict.add("host cycles late (a node reported twice before the last came)",
-                float(run.control["late"]), "", 0, 0)
-    frames = frames_by_line(Path(run.log_path), [LINE])[LINE]
-    add_transp_timing(verdict, frames, run)
-    add_realtime(verdict, run)
-    return finish(verdict, run, session)
-
-
-HELD = 0.25  # a segment whose measured mean speed is within 25 % of its ramp's held its speed
-CONFIDENCE_SE = 3.0  # Table 1's value must lie within 3 standard errors of the fit
-
-
-def friction(workdir: Path, duration_s: float = 18.6, seed: int = 1, clock: str = "virtual",
-             progress: bool = False, record: RecordSpec | None = None,
-             socket: Path | None = None) -> Verdict:
-    """Table 1 identified through the emulated joints: the exoskeleton on its test stand,
-    every joint driven along ramps at 9 speeds over 0..1 rad/s both ways, friction = the
-    driver's motor torque - the strain gauges' torque (segment means), Eq. 7 fitted per joint
-    (both legs) with ``scipy.optimize.least_squares`` on the segments that held their speed,
-    side by side with Table 1."""
-    from bench.contract.exo_model import TABLE1
-    from bench.friction.eq7 import NAMES, fit_eq7
-    from bench.scenarios.transp_identify import SEGMENT_S
-    from bench.scenarios.transp_identify import duration_s as needed
-    from firmware_emulators.firmware.transp.network import NODES
-
-    if abs(duration_s - needed()) > 1e-9:
-        raise ConfigError(f"transp-friction: --duration {duration_s:g}: the identification's "
-                          f"schedule sets it ({needed():g} s: 9 speeds, both ways, "
-                          f"{SEGMENT_S:g} s each); leave --duration out")
-    setup = TranspSetup("transparent", seed=seed, duration_s=needed(), clock=clock,
-                        motion="stand")
-    run, session = _run(setup, workdir, progress, record, socket)
-    verdict = Verdict("transp-friction", {}, bus_s=setup.duration_s,
-                      wall_s=run.wall_s + run.startup_s)
-    table = run.control
-    for joint in M.JOINTS:
-        rows = np.isin(table["node"], [NODES.index(f"{joint.title()}{leg}")
-                                       for leg in ("Left", "Right")])
-        speed, measured = table["speed"][rows], table["measured_speed"][rows]
-        held = np.abs(measured - speed) <= HELD * np.abs(speed)
-        fit = fit_eq7(speed[held], table["friction"][rows][held])
-        verdict.add(f"{joint}: segments that held their speed", float(held.sum()), "", 12,
-                    note=f"of {len(speed)}; the slowest stick and slip (the Stribeck dip "
-                         "below 0.05 rad/s), their mean is not Eq. 7 at the ramp's speed")
-        verdict.add(f"{joint}: fit RMS residual", fit.rms_error, "N m")
-        for k, name in enumerate(NAMES):
-            value, error, truth = fit.params[k], fit.stderr[k], TABLE1[joint][k]
-            unit = {"w_S": "rad/s", "sigma": "N m s/rad"}.get(name, "N m")
-            verdict.add(f"{joint}: identified {name}", value, unit,
-                        note=f"+- {error:.3g} (standard error); Table 1: {truth:g}")
-            if name in ("tau_C", "sigma"):
-                verdict.add(f"{joint}: {name} - Table 1, in standard errors",
-                            (value - truth) / error if error > 0 else float("inf"), "",
-                            -CONFIDENCE_SE, CONFIDENCE_SE,
-                            note=f"{value:.3g} against {truth:g} "
-                                 f"({100 * (value / truth - 1):+.0f} %)")
-    frames = frames_by_line(Path(run.log_path), [LINE])[LINE]
-    add_transp_timing(verdict, frames, run)
-    return finish(verdict, run, session)

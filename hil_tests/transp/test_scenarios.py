@@ -15,8 +15,10 @@ import pytest
 
 from bench.contract.exo_model import TABLE1
 from bench.record.readback import rows_per_entity
-from bench.scenarios.transp import compare, friction, step, walk
+from bench.scenarios.transp import compare, walk
+from bench.scenarios.transp_friction import friction
 from bench.scenarios.transp_identify import duration_s as identification_s
+from bench.scenarios.transp_step import step
 from bench.scenarios.transp_system import TranspSetup, run_transp
 from hil_tests.baseline_check import check_baseline, record_measurements
 
