@@ -19,8 +19,8 @@ def run(args: argparse.Namespace) -> int:
 
     width = max(len(name) for name in SCENARIOS)
     for s in SCENARIOS.values():
-        options = " ".join(f"[--{o.name} {'|'.join(str(c).removesuffix('.0') for c in o.choices)}]"
-                           if o.choices else f"[--{o.name} N]" for o in s.options)
+        options = " ".join(f"[--{flag(o)} {'|'.join(str(c).removesuffix('.0') for c in o.choices)}]"
+                           if o.choices else f"[--{flag(o)} {metavar(o)}]" for o in s.options)
         print(f"{s.name:<{width}}  {s.summary}  {options}")
     print("\nsystems (hil-bench up FILE):")
     print("  palexo (built in)  the PALExo network: 16 boards on 2 lines at 1 Mbit/s, the plant "
@@ -47,3 +47,12 @@ def toml_systems(root: Path) -> list[tuple[Path, str]]:
         found.append((path.relative_to(root), f"{data.get('name', path.stem)}: {len(boards)} "
                                               f"board(s) on {described}"))
     return found
+
+
+def flag(option: Any) -> str:
+    """The option as it is typed (``gui_log`` -> ``gui-log``)."""
+    return str(option.name).replace("_", "-")
+
+
+def metavar(option: Any) -> str:
+    return {int: "N", float: "X"}.get(option.kind, "FILE" if option.kind is Path else "TEXT")

@@ -9,7 +9,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from bench.contract.telemetry import FIELDS
-from bench.record.layout import sender_groups, serial_path
 from bench.record.spec import RecordSpec
 from bench.verdict import Verdict
 from firmware_emulators.firmware.knee.network import GUI_LINK, LINE, database
@@ -22,6 +21,7 @@ if TYPE_CHECKING:
 def open_session(record: RecordSpec | None, setup: KneeSetup) -> RecordingSession | None:
     if record is None:
         return None
+    from bench.record.layout import sender_groups  # rerun: only a recorded run needs it
     from bench.record.session import RecordingSession
 
     return RecordingSession(record.path, {LINE: database()}, sender_groups([database()]),
@@ -30,6 +30,8 @@ def open_session(record: RecordSpec | None, setup: KneeSetup) -> RecordingSessio
 
 
 def record_end(session: RecordingSession, run: KneeRun, verdict: Verdict) -> None:
+    from bench.record.layout import serial_path
+
     end = run.setup.duration_s
     session.event(0.0, f"{verdict.scenario} {verdict.options}: {run.setup.motion}, "
                   f"{end:g} s of bus time, seed {run.setup.seed}")

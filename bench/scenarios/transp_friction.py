@@ -10,7 +10,6 @@ import numpy as np
 
 from bench.contract.exo_model import TABLE1
 from bench.errors import ConfigError
-from bench.friction.eq7 import NAMES, fit_eq7
 from bench.record.spec import RecordSpec
 from bench.scenarios import transp_measures as M
 from bench.scenarios.transp import add_timing, finish, run_recorded
@@ -32,6 +31,8 @@ def friction(workdir: Path, duration_s: float | None = None, seed: int = 1, cloc
     driver's motor torque - the strain gauges' torque (segment means), Eq. 7 fitted per joint
     (both legs) with ``scipy.optimize.least_squares`` on the segments that held their speed,
     side by side with Table 1."""
+    from bench.friction.eq7 import NAMES, fit_eq7  # SciPy: only when it runs
+
     if duration_s is not None and abs(duration_s - needed()) > 1e-9:
         raise ConfigError(f"transp-friction: --duration {duration_s:g}: the identification's "
                           f"schedule sets it ({needed():g} s: 9 speeds, both ways, "

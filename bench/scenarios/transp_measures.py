@@ -14,11 +14,10 @@ import math
 
 import numpy as np
 
-from firmware_emulators.plant.gait import GaitTable
+from firmware_emulators.plant.gait import normative_table
 
 JOINTS = ("hip", "knee", "ankle")
 LEGS = ("left", "right")
-NORMATIVE = GaitTable()
 
 
 def whole_strides(truth: dict[str, np.ndarray], settle_s: float) -> np.ndarray:
@@ -59,7 +58,8 @@ def gait_deviation(truth: dict[str, np.ndarray], mask: np.ndarray) -> dict[str, 
         errors = []
         for leg in LEGS:
             phases = truth[f"phase_{leg}"][mask]
-            reference = np.array([NORMATIVE.at(p)[3 * j] for p in phases])
+            table = normative_table()
+            reference = np.array([table.at(p)[3 * j] for p in phases])
             errors.append(np.degrees(truth[f"{leg}_{joint}_q_h"][mask]) - reference)
         out[joint] = float(np.sqrt(np.mean(np.concatenate(errors) ** 2)))
     return out

@@ -11,7 +11,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from bench.record.layout import sender_groups
 from bench.record.spec import RecordSpec
 from firmware_emulators.firmware.transp.network import LINE, database
 from firmware_emulators.plant.gait import STANCE_FRACTION
@@ -27,6 +26,7 @@ HOST_COLUMNS = ("hri", "tau_dyn", "torque", "current")
 def open_session(record: RecordSpec | None, setup: TranspSetup) -> RecordingSession | None:
     if record is None:
         return None
+    from bench.record.layout import sender_groups  # rerun: only a recorded run needs it
     from bench.record.session import RecordingSession
 
     return RecordingSession(record.path, {LINE: database()}, sender_groups([database()]),

@@ -10,6 +10,7 @@ speed and acceleration too. Stance is the first 62 % of the cycle.
 from __future__ import annotations
 
 import bisect
+import functools
 import math
 import random
 
@@ -132,3 +133,9 @@ class GaitTable:
         f = x - k
         a, b = self.rows[k], self.rows[k + 1]
         return tuple(u + f * (v - u) for u, v in zip(a, b, strict=True))
+
+
+@functools.cache
+def normative_table() -> GaitTable:
+    """The normative curves' table, built on first use (it takes a quarter of a second)."""
+    return GaitTable()

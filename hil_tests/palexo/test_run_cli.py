@@ -31,6 +31,7 @@ def test_list_names_every_scenario() -> None:
     names = [line.split()[0] for line in scenarios.splitlines()]
     assert names == ["palexo-swing", "palexo-friction", "palexo-squat", "palexo-walk",
                      "knee-walk", "knee-sit-to-stand", "knee-threshold", "knee-gui-fault",
+                     "transp-walk", "transp-compare", "transp-step", "transp-friction",
                      "palexo-smc-sim"]
     assert systems.splitlines()[0].startswith("  palexo (built in)")
 

@@ -70,9 +70,10 @@ def test_exo_off_from_the_cli_reports_stable_names_and_records_the_legs(tmp_path
     assert any("/can/transp/" in path and "Joint_KneeLeft" in path for path in rows)
 
 
-def test_compare_runs_five_subjects_with_the_papers_tests(tmp_path, record_property):
+def test_compare_runs_five_subjects_with_the_papers_tests(tmp_path, request, record_property):
     verdict = compare(tmp_path, speed=0.8, duration_s=5.0)
     record_measurements(record_property, verdict)
+    check_baseline(request, "transp-compare", verdict)  # its results: ten runs, no one report
     assert verdict.passed, failures(verdict)
     measured = by_name(verdict)
     for joint in JOINTS:

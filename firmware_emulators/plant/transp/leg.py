@@ -19,11 +19,10 @@ from __future__ import annotations
 import math
 
 from bench.contract.exo_model import friction, link_dynamics, solve2
-from firmware_emulators.plant.gait import GaitTable
+from firmware_emulators.plant.gait import GaitTable, normative_table
 from firmware_emulators.plant.transp import params as P
 
 Vector = tuple[float, float, float]
-NORMATIVE = GaitTable()
 
 
 class Leg:
@@ -88,10 +87,10 @@ class Leg:
 
 
 def reference(phase: float, stride_s: float,
-              table: GaitTable = NORMATIVE) -> tuple[Vector, Vector, Vector]:
+              table: GaitTable | None = None) -> tuple[Vector, Vector, Vector]:
     """Angles (rad), speeds and accelerations of the normative gait at ``phase`` of a stride
     lasting ``stride_s``."""
-    h, h1, h2, k, k1, k2, a, a1, a2 = table.at(phase)
+    h, h1, h2, k, k1, k2, a, a1, a2 = (table or normative_table()).at(phase)
     r = math.pi / 180
     w, acc = r / stride_s, r / stride_s**2
     return (h * r, k * r, a * r), (h1 * w, k1 * w, a1 * w), (h2 * acc, k2 * acc, a2 * acc)
