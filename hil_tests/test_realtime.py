@@ -14,6 +14,7 @@ import pytest
 
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, ParticipantThread, drain, periodic_sender
+from hil_tests.reference_wire import INTERMISSION
 from hil_tests.reference_wire import reference_frame_bits as frame_bits
 
 LAG_P99_BOUND_US = 50_000  # a loaded CI runner; the idle-machine figure is in performance.md
@@ -62,3 +63,59 @@ def test_untimed_frames_are_stamped_with_wall_paced_bus_time(start_kernel: Kerne
     gaps = sorted(b - a for a, b in itertools.pairwise(stamps))
     median_gap = gaps[len(gaps) // 2]
     assert 0.009 <= median_gap <= 0.1  # bus time moved with the wall clock between sends
+
+
+BURST = 30
+
+
+def burst_gaps(frames: list[can.Message], bit_us: int = 1) -> list[tuple[int, int]]:
+    """Each gap between consecutive ends of frame (us), with what the wire needs for the
+    second frame to follow the first back to back: its own bits plus the intermission."""
+    return [(round((b.timestamp - a.timestamp) * 1e6), (frame_bits(b) + INTERMISSION) * bit_us)
+            for a, b in itertools.pairwise(frames)]
+
+
+@pytest.mark.realtime
+def test_a_burst_from_an_untimed_sender_goes_out_back_to_back(
+        start_kernel: KernelFactory) -> None:
+    """30 frames handed to the kernel in about a millisecond: in real time as in virtual
+    time, each starts as the one before ends (no idle bus between queued frames). At 125
+    kbit/s a frame lasts 1.1 ms, so the sender stays ahead of the wire even when this machine
+    stalls it for a while: a gap would be the kernel's, not the sender's."""
+    kernel = start_kernel("test.line:125000", clock="realtime")
+    path = str(kernel.socket_path)
+    with can.Bus(interface="simcan", channel="test.line", socket=path) as tx, can.Bus(
+            interface="simcan", channel="test.line", socket=path) as rx:
+        for _ in range(3):  # three bursts, a quiet bus between them
+            for _frame in range(BURST):
+                tx.send(can.Message(arbitration_id=0x100, is_extended_id=False,
+                                    data=bytes(8)))
+            frames = [rx.recv(5) for _ in range(BURST)]
+            assert all(m is not None for m in frames)
+            gaps = burst_gaps(frames, bit_us=8)  # type: ignore[arg-type]
+            assert all(gap == wire for gap, wire in gaps), gaps
+            time.sleep(0.05)
+
+
+@pytest.mark.realtime
+def test_a_burst_from_a_timed_sender_goes_out_back_to_back(start_kernel: KernelFactory) -> None:
+    kernel = start_kernel(clock="realtime", participants=1, until_ns=200_000 * US)
+
+    def burst(node) -> None:
+        port = node.port("test.line")
+
+        def send_all() -> None:
+            for _ in range(BURST):
+                port.send(can.Message(arbitration_id=0x100, is_extended_id=False,
+                                      data=bytes(8)))
+
+        node.call_every(50_000 * US, send_all, first_ns=10_000 * US)
+
+    with can.Bus(interface="simcan", channel="test.line", socket=str(kernel.socket_path)) as rx:
+        ParticipantThread("burst", kernel.socket_path, burst).join(60)
+        kernel.wait(60)
+        frames = drain(rx)
+    assert len(frames) == 4 * BURST
+    for k in range(4):
+        gaps = burst_gaps(frames[k * BURST:(k + 1) * BURST])
+        assert all(gap == wire for gap, wire in gaps), gaps

@@ -54,9 +54,13 @@ class Handlers(Server):
         """The end-of-run report (the kernel's), also answered to a stats query."""
 
     def bus_time_now(self) -> int:
-        """The bus time an untimed frame is released at: now, or the wall clock in realtime."""
+        """The bus time an untimed frame is released at: now, or in realtime the wall clock
+        when its packet reached the kernel's socket (not when the kernel got round to reading
+        it: a frame that was waiting while the kernel slept towards an instant competes in
+        that instant's arbitration, as in a controller's queue)."""
         if self.realtime and not self.held:
-            return max(self.now, int((time.monotonic() - self.t0) * NS_PER_S))
+            wall = self.arrival if self.arrival is not None else time.monotonic()
+            return max(self.now, int((wall - self.t0) * NS_PER_S))
         return self.now
 
     def on_hello(self, peer: Peer, body: memoryview) -> None:

@@ -104,7 +104,9 @@ class Kernel(Handlers):
         """Advance as far as allowed without waiting; True if more could be done at once."""
         self.wall_due = None
         until = self.config.until_ns
-        for _ in range(INSTANTS_PER_POLL):
+        # realtime: the sockets are read between any two instants, so that what arrived while
+        # the kernel waited for the wall clock is in the ports before it arbitrates
+        for _ in range(1 if self.realtime else INSTANTS_PER_POLL):
             if self.awaiting or self.ended:
                 return False
             if self.instant_open:

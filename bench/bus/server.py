@@ -31,6 +31,9 @@ log = logging.getLogger("bench.kernel")
 
 Handler = Callable[[Peer, memoryview], None]
 FINE_WAIT_S = 0.002
+SO_TIMESTAMPNS = getattr(socket, "SO_TIMESTAMPNS", 35)  # Linux; the stdlib does not name it
+ARRIVAL = struct.Struct("qq")  # struct timespec
+ARRIVAL_SPACE = socket.CMSG_SPACE(ARRIVAL.size)
 WATCHDOG_CHECK_S = 0.05
 
 
@@ -42,6 +45,7 @@ class Server(ABC):
     ended: str | None
     now: int
     wall_due: float | None
+    realtime: bool
 
     def __init__(self, socket_path: Path) -> None:
         self.socket_path = Path(socket_path)
@@ -50,6 +54,7 @@ class Server(ABC):
         self.undelivered: set[Peer] = set()
         self.selector = selectors.DefaultSelector()
         self.stop_reason: str | None = None
+        self.arrival: float | None = None  # realtime: when the packet being handled arrived
         self._watchdog_checked = 0.0
         self._listener: socket.socket | None = None
         self._wakeup: tuple[socket.socket, socket.socket] | None = None
@@ -201,6 +206,14 @@ class Server(ABC):
                     self._read(peer)
         self._update_interest()
 
+    def _arrival(self, ancillary: list[tuple[int, int, bytes]]) -> float | None:
+        """The monotonic wall time the packet reached the socket (SO_TIMESTAMPNS), if known."""
+        for level, kind, data in ancillary:
+            if level == socket.SOL_SOCKET and kind == SO_TIMESTAMPNS and len(data) >= 16:
+                seconds, nanoseconds = ARRIVAL.unpack_from(data)
+                return seconds + nanoseconds / 1e9 - (time.time() - time.monotonic())
+        return None
+
     def _accept(self) -> None:
         assert self._listener is not None
         while True:
@@ -210,6 +223,9 @@ class Server(ABC):
                 return
             sock.setblocking(False)
             sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, p.SOCKET_BUFFER)
+            if self.realtime:  # when each packet arrived, for untimed frames' release time
+                with contextlib.suppress(OSError):
+                    sock.setsockopt(socket.SOL_SOCKET, SO_TIMESTAMPNS, 1)
             peer = Peer(sock, backlog=self.backlog)
             self.peers[sock.fileno()] = peer
             self.selector.register(sock, selectors.EVENT_READ, peer)
@@ -224,7 +240,7 @@ class Server(ABC):
         reset = False
         while peer.sock.fileno() >= 0:
             try:
-                data, _, flags, _ = peer.sock.recvmsg(p.MAX_PACKET)
+                data, ancillary, flags, _ = peer.sock.recvmsg(p.MAX_PACKET, ARRIVAL_SPACE)
             except BlockingIOError:
                 if reset:
                     self.drop(peer, "connection reset", self._departure_level(peer))
@@ -249,12 +265,13 @@ class Server(ABC):
                 handler = self._handlers.get(data[0])
                 if handler is None:
                     raise ProtocolError(f"unknown packet type 0x{data[0]:02X}")
+                self.arrival = self._arrival(ancillary) if ancillary else None
                 handler(peer, memoryview(data)[1:])
             except (ProtocolError, struct.error) as exc:
                 self.drop(peer, f"protocol error: {exc}", logging.ERROR)
                 return
-            if not (reset or drain):
-                return
+            if not (reset or drain or self.realtime):
+                return  # in real time every packet already there is read before arbitrating
 
     def _reap(self, peer: Peer) -> None:
         """A peer we can no longer write to: handle what it still sent us, then drop it."""
