@@ -76,5 +76,20 @@ class Verdict:
                 return m
         raise KeyError(name)
 
+    def judge_lag(self, name: str, cycle_ms: float, fraction: float) -> None:
+        """A real-time run is valid only if it kept its deadlines: the lag measurement
+        ``name`` (ms) must stay within ``fraction`` of the control cycle; a run with no lag
+        measured fails too (it cannot say it kept up)."""
+        high = fraction * cycle_ms
+        note = (f"real time: at most {fraction:g} of the {cycle_ms:g} ms control cycle "
+                "(--max-lag), or the run fell behind its own deadlines")
+        for k, m in enumerate(self.measurements):
+            if m.name == name:
+                self.measurements[k] = Measurement(m.name, m.value, m.unit, 0.0, high,
+                                                   f"{m.note}; {note}" if m.note else note)
+                return
+        self.add(name, math.nan, "ms", 0.0, high, "not measured: no frame was delivered; "
+                 + note)
+
     def failures(self) -> list[Measurement]:
         return [m for m in self.measurements if m.passed is False]

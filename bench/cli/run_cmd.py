@@ -18,6 +18,7 @@ from bench.interrupts import interrupting_signal, raise_on_termination
 from bench.user_files import output_file, output_log
 
 VERDICT_FAIL = 1
+MAX_LAG = 0.25  # of the control cycle: PALExo's 4 ms -> 1 ms, TRANSP's 2 ms -> 0.5 ms
 INTERRUPTED = 130
 
 
@@ -43,6 +44,10 @@ def add_parser(commands: Any) -> None:
             sub.add_argument("--spawn", action="store_true",
                              help="stream the recording to a Rerun viewer started here "
                                   "(needs a display)")
+            sub.add_argument("--max-lag", type=float, default=MAX_LAG, metavar="FRACTION",
+                             help="with --clock realtime: the verdict fails when the delivery "
+                                  "lag's p99 exceeds this fraction of the control cycle "
+                                  f"(default {MAX_LAG:g})")
             sub.add_argument("--connect", metavar="URL",
                              help="stream the recording to a running Rerun viewer, e.g. "
                                   "rerun+http://127.0.0.1:9876/proxy")
@@ -84,6 +89,9 @@ def run(args: argparse.Namespace) -> int:
             from bench.record.spec import RecordSpec
 
             extra["record"] = RecordSpec(args.record, args.spawn, args.connect)
+    if s.network and not 0 < args.max_lag <= 10:
+        raise ConfigError(f"--max-lag {args.max_lag:g}: give a fraction of the control cycle, "
+                          "more than 0 (0.25 is a quarter of it)")
     if options.get("gui_log") is not None:
         output_file(options["gui_log"], "--gui-log")
     for option in ("log", "report", "record"):
@@ -103,6 +111,10 @@ def run(args: argparse.Namespace) -> int:
             return INTERRUPTED
         if getattr(args, "log", None) is not None:
             copy_log(Path(tmp) / "run.blf", args.log)
+    if s.network and args.clock == "realtime":
+        from bench.scenarios.timing import LAG
+
+        verdict.judge_lag(LAG, s.cycle_ms(options), args.max_lag)
     if getattr(args, "report", None) is not None:
         args.report.write_text(json.dumps(report_json(verdict), indent=1) + "\n")
     print_verdict(verdict)

@@ -19,7 +19,7 @@ from bench.decode.bulk import decode_log
 from bench.record.spec import RecordSpec
 from bench.scenarios.network import Run, Setup, run_network
 from bench.scenarios.palexo_record import node_groups, record_end
-from bench.scenarios.timing import add_timing, read_log, timing_report
+from bench.scenarios.timing import add_delivery_lag, add_timing, read_log, timing_report
 from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.network import LINES, database
 from firmware_emulators.plant.palexo import params as P
@@ -87,11 +87,7 @@ def _verdict(name: str, options: dict[str, object], run: Run,
     verdict.add("real-time factor", run.realtime_factor, "x",
                 note=f"bus time over wall time while it ran; start-up {run.startup_s:.1f} s, "
                      f"ending {run.ending_s:.1f} s")
-    lag = run.kernel.get("delivery_lag_us")
-    if run.setup.clock == "realtime" and lag and lag.get("frames"):
-        verdict.add("delivery lag behind the wall clock (p99)", lag["p99"] / 1000, "ms",
-                    note=f"p50 {lag['p50'] / 1000:.2f} ms, max {lag['max'] / 1000:.2f} ms, "
-                         f"{lag['frames']:.0f} frames")
+    add_delivery_lag(verdict, run.kernel, run.setup.clock)
     return verdict, decoded
 
 

@@ -38,6 +38,11 @@ class Scenario:
     duration_s: float = 6.0
     network: bool = True  # runs the 16-board network (has --clock, --log)
     extra: dict[str, Any] = field(default_factory=dict)
+    control_cycle_ms: float | Callable[[dict[str, Any]], float] = 4.0  # what real time is held to
+
+    def cycle_ms(self, options: dict[str, Any]) -> float:
+        cycle = self.control_cycle_ms
+        return float(cycle(options) if callable(cycle) else cycle)
 
 
 def smc_simulation(workdir: Path, observer: str = "on", duration_s: float = 10.0,
@@ -87,14 +92,14 @@ SCENARIOS = {s.name: s for s in (
                                 "the summed plantar voltage's threshold, V (paper: 0.1, 0.3)"),
                          Option("polarity", "above", ("above", "below"), str,
                                 "which side of the threshold is stance"),
-                         GUI_LOG), 10.0),
+                         GUI_LOG), 10.0, control_cycle_ms=1.0),
     Scenario("knee-sit-to-stand", "KNEE sit-to-stand: steadier than walking",
-             knee.sit_to_stand, (GUI_LOG,), 14.0),
+             knee.sit_to_stand, (GUI_LOG,), 14.0, control_cycle_ms=1.0),
     Scenario("knee-threshold", "KNEE: the paper's two thresholds, and a wrong polarity caught",
-             knee.threshold, (), 8.0, False),
+             knee.threshold, (), 8.0, False, control_cycle_ms=1.0),
     Scenario("knee-gui-fault", "KNEE: garbage on the GUI link; resync counted, control unaffected",
              knee.gui_fault, (Option("at", 3.0, None, float, "bus time of the burst, s"),
-                              GUI_LOG), 6.0),
+                              GUI_LOG), 6.0, control_cycle_ms=1.0),
     Scenario("transp-walk", "TRANSP walking, exo-off or transparent: the interaction torque",
              transp.walk, (Option("mode", "transparent", ("exo-off", "transparent", "no-exo"),
                                   str, "the motors unpowered, the transparent controller, or "
@@ -104,13 +109,15 @@ SCENARIOS = {s.name: s for s in (
                            Option("subject", 0, None, int,
                                   "0: the paper's mean subject; 1..: drawn from its spread"),
                            Option("rate", 500, None, int,
-                                  "the nodes' sampling and the host's loop, Hz")), 8.0),
+                                  "the nodes' sampling and the host's loop, Hz")), 8.0,
+             control_cycle_ms=lambda options: 1000.0 / options["rate"]),
     Scenario("transp-compare", "TRANSP: both modes over five subjects, with the paper's tests",
-             transp.compare, (Option("speed", 0.5, None, float, "walking speed, m/s"),), 8.0),
+             transp.compare, (Option("speed", 0.5, None, float, "walking speed, m/s"),), 8.0,
+             control_cycle_ms=2.0),
     Scenario("transp-step", "TRANSP step up/down: 90 / 90 / 20 deg in 1.5 s, transparent",
-             transp_step.step, (), 4.0),
+             transp_step.step, (), 4.0, control_cycle_ms=2.0),
     Scenario("transp-friction", "TRANSP: Table 1 identified through the emulated joints",
-             transp_friction.friction, (), identification_s()),
+             transp_friction.friction, (), identification_s(), control_cycle_ms=2.0),
     Scenario("palexo-smc-sim", "Fig. 11/12: SMC with and without the disturbance observer",
              smc_simulation, (Option("observer", "on", ("on", "off"), str,
                                      "with or without the disturbance observer"),), 10.0, False),

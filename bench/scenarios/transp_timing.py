@@ -13,7 +13,12 @@ from typing import Any
 import can
 import numpy as np
 
-from bench.scenarios.timing import SETTLE_S, add_cyclic_deviation, add_line_checks
+from bench.scenarios.timing import (
+    SETTLE_S,
+    add_cyclic_deviation,
+    add_delivery_lag,
+    add_line_checks,
+)
 from bench.timing.busload import bus_load
 from bench.timing.report import timing_report
 from bench.verdict import Verdict
@@ -107,11 +112,7 @@ def add_realtime(verdict: Verdict, run: Any) -> None:
         return
     verdict.add("real-time factor", run.realtime_factor, "",
                 note="bus time over wall time while the run ran: 1.0 keeps up")
-    lag = run.kernel.get("delivery_lag_us")
-    if lag and lag.get("frames"):
-        verdict.add("delivery lag behind the wall clock (p99)", lag["p99"] / 1000, "ms",
-                    note=f"p50 {lag['p50'] / 1000:.2f} ms, max {lag['max'] / 1000:.2f} ms, "
-                         f"{lag['frames']:.0f} frames")
+    add_delivery_lag(verdict, run.kernel, run.setup.clock)
     wall = np.asarray(run.control.get("wall", []), dtype=float)
     keep = np.asarray(run.control.get("t", []), dtype=float) >= SETTLE_S
     periods = np.diff(wall[keep]) * 1e3

@@ -5,6 +5,9 @@ reported (statistical bounds only: the machine is shared)."""
 from __future__ import annotations
 
 import filecmp
+import json
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -41,3 +44,20 @@ def test_a_realtime_verdict_reports_the_delivery_lag(tmp_path: Path) -> None:
     (tmp_path / "virtual").mkdir()
     virtual = palexo.friction(tmp_path / "virtual", duration_s=2.0)
     assert not any(m.name.startswith("delivery lag") for m in virtual.measurements)
+
+
+@pytest.mark.realtime
+def test_a_realtime_run_that_misses_its_lag_limit_fails_naming_the_lag(tmp_path: Path) -> None:
+    report = tmp_path / "report.json"
+    done = subprocess.run(  # a limit no machine meets: the verdict must fail on the lag alone
+        [sys.executable, "-m", "bench", "run", "palexo-friction", "--clock", "realtime",
+         "--duration", "2", "--max-lag", "0.000001", "--report", str(report)],
+        capture_output=True, text=True, timeout=120)
+    assert done.returncode == 1, done.stdout + done.stderr
+    data = json.loads(report.read_text())
+    failed = [m for m in data["measurements"] if m["passed"] is False]
+    assert [m["name"] for m in failed] == ["delivery lag behind the wall clock (p99)"]
+    assert failed[0]["high"] == pytest.approx(4e-6) and "--max-lag" in failed[0]["note"]
+    bad = subprocess.run([sys.executable, "-m", "bench", "run", "palexo-friction", "--max-lag",
+                          "0"], capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and "--max-lag 0: give a fraction" in bad.stderr

@@ -25,3 +25,19 @@ def test_a_verdict_passes_on_its_checked_measurements_only() -> None:
     assert verdict.passed and verdict.failures() == []
     verdict.add("load", 70, "%", 0, 60)
     assert not verdict.passed and [m.name for m in verdict.failures()] == ["load"]
+
+
+def test_a_realtime_lag_beyond_its_fraction_of_the_cycle_fails_and_says_so() -> None:
+    verdict = Verdict("s", {})
+    verdict.add("period", 4.0, "ms", 3.999, 4.001)
+    verdict.add("lag", 0.8, "ms", note="p50 0.4 ms")
+    verdict.judge_lag("lag", 4.0, 0.25)  # a quarter of a 4 ms cycle: 1 ms
+    lag = verdict.get("lag")
+    assert (lag.low, lag.high, lag.passed) == (0.0, 1.0, True)
+    assert "p50 0.4 ms" in lag.note and "--max-lag" in lag.note
+    verdict.judge_lag("lag", 2.0, 0.25)  # the same lag against a 2 ms cycle: 0.5 ms
+    assert verdict.get("lag").passed is False and not verdict.passed
+    silent = Verdict("s", {})
+    silent.add("period", 4.0, "ms", 3.999, 4.001)
+    silent.judge_lag("lag", 4.0, 0.25)  # nothing delivered: it cannot say it kept up
+    assert silent.get("lag").passed is False and "not measured" in silent.get("lag").note
