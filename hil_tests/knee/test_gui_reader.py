@@ -5,6 +5,7 @@ the host's own serial log holds."""
 from __future__ import annotations
 
 import csv
+import itertools
 import subprocess
 import sys
 import threading
@@ -88,3 +89,39 @@ def test_gui_on_a_port_that_does_not_exist_is_one_error(tmp_path):
                           capture_output=True, text=True, timeout=30)
     assert done.returncode == 2
     assert done.stderr.count("\n") == 1 and "error" in done.stderr
+
+
+def test_pyserial_miniterm_on_the_pty_reads_the_telemetry(tmp_path):
+    """A terminal program a user already has, on the pty of ``hil-bench serial-pty``: pyserial's
+    miniterm, raw, one byte per character both ways (latin-1), its keyboard a pty of its own
+    (it needs a terminal); what it prints is the telemetry, frame for frame with valid CRCs."""
+    import os
+    import pty
+
+    from bench.contract.telemetry import StreamDecoder
+
+    with realtime_walk(tmp_path, 6.0) as (socket, _):
+        bridge = Child.python("serial-pty", ["-m", "bench", "serial-pty", "--link", "gui",
+                                             "--socket", str(socket)])
+        keyboard, keyboard_tty = pty.openpty()
+        try:
+            port = bridge.wait_for_line(READY_PREFIX, 30).removeprefix(READY_PREFIX).split()[0]
+            term = subprocess.Popen(
+                [sys.executable, "-m", "serial.tools.miniterm", "--raw", "--encoding",
+                 "latin-1", "--quiet", port, "115200"], stdin=keyboard_tty,
+                stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+            time.sleep(3.0)
+            os.write(keyboard, b"\x1d")  # Ctrl-], miniterm's exit key
+            out, err = term.communicate(timeout=30)
+        finally:
+            os.close(keyboard)
+            os.close(keyboard_tty)
+            bridge.stop()
+    assert term.returncode == 0, err
+    decoder = StreamDecoder()
+    frames = list(decoder.feed(out))  # miniterm writes its output in the encoding it was given
+    counters = decoder.counters()
+    assert len(frames) >= 100, counters  # 100 Hz for 3 s, less miniterm's own start-up
+    assert counters["crc_errors"] == 0 and counters["gaps"] == 0, counters
+    seqs = [f.seq for f in frames]
+    assert all((b - a) % 65536 == 1 for a, b in itertools.pairwise(seqs)), seqs[:20]
