@@ -207,11 +207,13 @@ class Server(ABC):
         self._update_interest()
 
     def _arrival(self, ancillary: list[tuple[int, int, bytes]]) -> float | None:
-        """The monotonic wall time the packet reached the socket (SO_TIMESTAMPNS), if known."""
+        """The monotonic wall time the packet reached the socket (SO_TIMESTAMPNS), if known;
+        never later than now (a step of the system clock must not delay a frame)."""
         for level, kind, data in ancillary:
             if level == socket.SOL_SOCKET and kind == SO_TIMESTAMPNS and len(data) >= 16:
                 seconds, nanoseconds = ARRIVAL.unpack_from(data)
-                return seconds + nanoseconds / 1e9 - (time.time() - time.monotonic())
+                now = time.monotonic()
+                return min(now, seconds + nanoseconds / 1e9 - (time.time() - now))
         return None
 
     def _accept(self) -> None:

@@ -39,6 +39,7 @@ import numpy as np
 from bench.contract.e2e import protect, valid_checksum
 from bench.errors import BenchError, ConfigError
 from bench.host.transparent import LegController
+from bench.user_files import output_file
 from firmware_emulators.firmware.transp.network import JOINTS, LEGS, database
 
 MODES = ("exo-off", "transparent")
@@ -89,8 +90,9 @@ class TranspHost:
     """The law on both legs, and the log of what it did."""
 
     def __init__(self, mode: str, rate_hz: float, actuator_mass_kg: float, thigh_m: float,
-                 shank_m: float, stance_kgf: float = STANCE_KGF) -> None:
+                 shank_m: float, stance_kgf: float = STANCE_KGF, keep_log: bool = True) -> None:
         self.db = database()
+        self.keep_log = keep_log  # without --log nothing accumulates, however long it runs
         self.mode, self.dt = mode, 1.0 / rate_hz
         self.stance_kgf = stance_kgf
         self.legs = [LegController(actuator_mass_kg, thigh_m, shank_m) for _ in LEGS]
@@ -115,22 +117,27 @@ class TranspHost:
     def step(self, latest: dict[str, dict[str, float]], t: float) -> list[can.Message]:
         """One cycle on the newest samples: the two command frames to send."""
         out = []
-        self.log["t"].append(t)
-        self.log["wall"].append(time.perf_counter())
+        log = self.log if self.keep_log else None
+        if log is not None:
+            log["t"].append(t)
+            log["wall"].append(time.perf_counter())
         for k, leg in enumerate(LEGS):
             samples = [latest[f"{joint}{leg}"] for joint in JOINTS]
             stance = self._stance(k, samples[2])
-            self.log[f"stance_{leg.lower()}"].append(float(stance))
+            if log is not None:
+                log[f"stance_{leg.lower()}"].append(float(stance))
             angles = [math.radians(s["Angle"]) for s in samples]
             sensor = [s["SensorTorque"] for s in samples]
             result = self.legs[k].step(self.dt, angles, sensor, stance)
             powered = self.mode == "transparent"
             currents = result.current if powered else [0.0, 0.0, 0.0]
             for j, joint in enumerate(JOINTS):
+                if log is None:
+                    break
                 row = (samples[j]["Angle"], sensor[j], result.hri[j], result.tau_dyn[j],
                        result.torque[j], currents[j])
                 for what, value in zip(COLUMNS, row, strict=True):
-                    self.log[f"{leg}_{joint}_{what}".lower()].append(value)
+                    log[f"{leg}_{joint}_{what}".lower()].append(value)
             signals = {f"{joint}Current": currents[j] for j, joint in enumerate(JOINTS)}
             signals["Enable"] = int(powered)
             spec = self.commands[k]
@@ -202,19 +209,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--stance-kgf", type=float, default=STANCE_KGF,
                         help="insole load above which a leg is in stance")
     parser.add_argument("--duration", type=float, help="stop after this many seconds")
-    parser.add_argument("--log", type=Path, help="the controller's log (.npz)")
+    parser.add_argument("--log", type=Path,
+                        help="the controller's log (.npz; kept in memory until the end)")
     args = parser.parse_args(argv)
     signal.signal(signal.SIGTERM, _stop)
     try:
         if not 50 <= args.rate <= 2000:
             raise ConfigError(f"--rate {args.rate:g}: give 50 .. 2000 Hz")
+        if args.log is not None:
+            output_file(args.log, "--log")  # before the run, not after it
         kwargs: dict[str, Any] = bus_kwargs(args.bus_kwarg)
         if args.socket is not None and args.interface == "simcan":
             kwargs.setdefault("socket", args.socket)
         if args.bitrate is not None:
             kwargs["bitrate"] = args.bitrate
         host = TranspHost(args.mode, args.rate, args.actuator_mass, args.thigh, args.shank,
-                          args.stance_kgf)
+                          args.stance_kgf, keep_log=args.log is not None)
         with can.Bus(interface=args.interface, channel=args.channel, name="Host",
                      **kwargs) as bus:
             counters = run(bus, host, args.duration)

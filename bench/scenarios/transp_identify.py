@@ -35,6 +35,7 @@ from bench.contract.e2e import protect, valid_checksum
 from bench.errors import BenchError, ConfigError
 from bench.host.transparent import CURRENT_LIMIT_A, TORQUE_CONSTANT_NM_PER_A, N
 from bench.scenarios.transp_host import bus_kwargs
+from bench.user_files import output_file
 from firmware_emulators.firmware.transp.network import JOINTS, LEGS, NODES, database
 
 SPEEDS_RAD_S = (0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.4, 0.7, 1.0)  # 9 speeds over 0..1 rad/s
@@ -190,6 +191,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, required=True, help="the segment means (.npz)")
     args = parser.parse_args(argv)
     try:
+        output_file(args.out, "--out")  # before the run, not after it
         kwargs: dict[str, Any] = bus_kwargs(args.bus_kwarg)
         if args.socket is not None and args.interface == "simcan":
             kwargs.setdefault("socket", args.socket)

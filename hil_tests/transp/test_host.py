@@ -75,6 +75,7 @@ def test_stance_has_hysteresis_and_the_commands_carry_the_mode():
     (["--rate", "5"], "--rate 5: give 50 .. 2000 Hz"),
     (["--bus-kwarg", "timed"], "--bus-kwarg 'timed': give KEY=VALUE"),
     (["--interface", "nosuchbus"], "transp host: error:"),
+    (["--log", "/nonexistent/dir/host.npz"], "--log /nonexistent/dir/host.npz: no directory"),
 ])
 def test_a_mistake_on_the_command_line_is_one_clear_error(args, says):
     done = subprocess.run([sys.executable, "-m", "bench.scenarios.transp_host", *args],
