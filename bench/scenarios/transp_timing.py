@@ -52,6 +52,17 @@ def sampling_to_command_us(frames: list[can.Message], period_ns: int) -> np.ndar
     return (stamps - np.floor(stamps / period_s + 1e-9) * period_s) * 1e6
 
 
+def loop_jitter_p99_us(frames: list[can.Message], period_ns: int) -> float:
+    """p99 of |period - cycle| of the host's ``CurrentCommand_Left`` frames after SETTLE_S
+    (against the run's own cycle: the DBC's cycle time is the 500 Hz default's)."""
+    frame_id = message("CurrentCommand_Left").frame_id
+    stamps = np.array([m.timestamp for m in frames if m.arbitration_id == frame_id
+                       and not m.is_error_frame and m.timestamp >= SETTLE_S])
+    if len(stamps) < 3:
+        return float("nan")
+    return float(np.percentile(np.abs(np.diff(stamps) * 1e9 - period_ns), 99) / 1e3)
+
+
 def add_transp_timing(verdict: Verdict, frames: list[can.Message], run: Any) -> None:
     setup = run.setup
     period_ns = setup.period_us * 1000
@@ -72,7 +83,7 @@ def add_transp_timing(verdict: Verdict, frames: list[can.Message], run: Any) -> 
     blocking = (results["CurrentCommand_Left"].response_ns
                 - results["CurrentCommand_Left"].wcet_ns) / 1e3
     verdict.add("host loop jitter (p99 of |period - cycle|)",
-                command.get("jitter_p99_us", float("nan")), "us",
+                loop_jitter_p99_us(frames, period_ns), "us",
                 0 if virtual and at_dbc_rate else None,
                 2 * blocking if virtual and at_dbc_rate else None,
                 note="virtual time: <= 2 x the blocking its ID can meet (R - C); the host's "
