@@ -59,7 +59,9 @@ def assert_same_frames_to_the_end(out: Path, run: KneeRun, at_least: int) -> Non
 
 def test_gui_on_simserial_gets_every_frame_of_a_realtime_run(tmp_path):
     out = tmp_path / "gui.csv"
-    with realtime_walk(tmp_path, 4.0) as (socket, result):
+    # 6 s, so that the reader's own start-up (about a second, more on a loaded machine) leaves
+    # it well over the 3 s of frames checked
+    with realtime_walk(tmp_path, 6.0) as (socket, result):
         done = gui(f"simserial://gui?socket={socket}", out, "--record",
                    str(tmp_path / "gui.rrd"), "--duration", "20")
     assert done.returncode == 0, done.stderr
@@ -71,7 +73,7 @@ def test_gui_on_simserial_gets_every_frame_of_a_realtime_run(tmp_path):
 def test_gui_on_the_pty_of_serial_pty_gets_every_frame(tmp_path):
     """The path of a real COM port: a tty device, read by pyserial's POSIX backend."""
     out = tmp_path / "gui.csv"
-    with realtime_walk(tmp_path, 6.0) as (socket, result):  # two processes start on the way
+    with realtime_walk(tmp_path, 8.0) as (socket, result):  # two processes start on the way
         bridge = Child.python("serial-pty", ["-m", "bench", "serial-pty", "--link", "gui",
                                              "--socket", str(socket)])
         try:
