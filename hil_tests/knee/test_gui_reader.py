@@ -78,11 +78,21 @@ def test_gui_on_the_pty_of_serial_pty_gets_every_frame(tmp_path):
                                              "--socket", str(socket)])
         try:
             pty = bridge.wait_for_line(READY_PREFIX, 30).removeprefix(READY_PREFIX).split()[0]
-            done = gui(pty, out, "--duration", "10")
+            # the pty stays open after the run: read until the run has ended (however slowly
+            # a loaded machine ran it), then stop the reader as a user would, with SIGTERM
+            reader = subprocess.Popen([sys.executable, "-m", "bench", "gui", pty, "-o",
+                                       str(out), "--duration", "120"],
+                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            deadline = time.monotonic() + 90
+            while "run" not in result and time.monotonic() < deadline:
+                time.sleep(0.1)
+            time.sleep(1.0)  # the last frames through the pty
+            reader.terminate()
+            _, stderr = reader.communicate(timeout=30)
         finally:
             bridge.stop()
-    assert done.returncode == 0, done.stderr
-    assert "0 CRC errors" in done.stderr
+    assert reader.returncode == 0, stderr
+    assert "0 CRC errors" in stderr
     assert_same_frames_to_the_end(out, result["run"], at_least=300)
 
 
