@@ -70,3 +70,12 @@ def test_the_node_applies_commands_and_unpowers_its_motor_when_they_stop(
     assert len(sensors) >= 39  # every 2 ms from 2 ms
     assert abs(sensors[-1]["Angle"] - 11.33) < 0.1  # 1.6 V on a +-170 deg potentiometer
     assert abs(sensors[-1]["SensorTorque"] - 10.0) < 0.05  # 1.6875 V on the +-80 N m bridge
+
+
+def test_the_plant_names_the_nodes_as_the_network_does() -> None:
+    from firmware_emulators.firmware.transp.network import NODES
+    from firmware_emulators.plant.transp.plant import TranspPlant, inputs
+
+    assert [name.split(".")[0] for name in inputs()[::2]] == list(NODES)
+    published = {name.split(".")[0] for name in TranspPlant("exo-off").sensors()}
+    assert published == set(NODES)

@@ -26,13 +26,15 @@ from pathlib import Path
 
 from bench.bus.participant import Participant
 from bench.errors import BenchError, ConfigError
-from firmware_emulators.firmware.transp.network import JOINTS, LEGS
 from firmware_emulators.plant.stepping import WindowedStepper, save_truth
 from firmware_emulators.plant.transp import params as P
 from firmware_emulators.plant.transp.leg import Leg
 from firmware_emulators.plant.transp.motions import MOTIONS, motion
 
 STEP_NS = 1_000_000
+# the nodes' names as their signals carry them (HipLeft.pot, ...), as the network names them
+LEGS = tuple(leg.title() for leg in P.LEGS)
+JOINTS = tuple(joint.title() for joint in P.JOINTS)
 RPM_PER_RAD_S = P.N * 60 / (2 * math.pi)  # the motor's speed for the joint's
 TRUTH = ("q_h", "q_e", "hri", "sensor", "motor", "current")
 MODES = ("exo-off", "transparent", "no-exo")
