@@ -60,8 +60,12 @@ def test_the_same_host_drives_the_joint_nodes_over_udp_multicast(tmp_path: Path)
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for node in NODES]
     try:
         for board in boards:
-            assert board.stdout is not None
-            assert "runs in real time on" in board.stdout.readline()
+            assert board.stdout is not None and board.stderr is not None
+            line = board.stdout.readline()
+            if "runs in real time on" not in line:
+                board.kill()
+                pytest.fail(f"a board did not start on udp_multicast: {line}"
+                            f"{board.stderr.read()}")
         host = subprocess.run(
             [sys.executable, "-m", "bench.scenarios.transp_host", "--interface",
              "udp_multicast", "--channel", group, "--mode", "transparent", "--duration", "3",
