@@ -83,8 +83,10 @@ def test_the_same_host_drives_the_joint_nodes_over_udp_multicast(tmp_path: Path)
     # here; the nodes' clocks are not synchronised, so about half the cycles are late)
     assert cycles >= 0.4 * 3 * 500, cycles
     assert 0 <= log["late"] < cycles
+    # never faster than the nodes sample (a cycle waits for all six), and as slow as the
+    # cycle count allows: 2.3-2.4 ms median here on a quiet machine, 2.8 ms in a CI run
     periods = np.diff(log["wall"]) * 1e3
-    assert np.median(periods) == pytest.approx(2.0, abs=0.7), np.median(periods)
+    assert 1.9 <= np.median(periods) <= 2.0 / 0.4, np.median(periods)
     assert np.allclose(log["left_knee_angle"], 11.33, atol=0.1)  # 1.6 V through the ADC
     assert np.allclose(log["right_ankle_sensor"], 0.0, atol=0.05)
     import json
