@@ -6,6 +6,7 @@ processes, the boards on ``hil-bench emulate --can A=udp_multicast:GROUP``."""
 from __future__ import annotations
 
 import filecmp
+import json
 import os
 import random
 import subprocess
@@ -89,8 +90,6 @@ def test_the_same_host_drives_the_joint_nodes_over_udp_multicast(tmp_path: Path)
     assert 1.9 <= np.median(periods) <= 2.0 / 0.4, np.median(periods)
     assert np.allclose(log["left_knee_angle"], 11.33, atol=0.1)  # 1.6 V through the ADC
     assert np.allclose(log["right_ankle_sensor"], 0.0, atol=0.05)
-    import json
-
     for node in NODES:
         report = json.loads((tmp_path / f"{node}.json").read_text())
         assert report["can"]["A"]["received"] >= 0.5 * cycles, (node, report["can"]["A"])
