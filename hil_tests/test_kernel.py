@@ -60,29 +60,27 @@ def test_a_receiver_that_falls_behind_holds_virtual_time(tmp_path: Path) -> None
     kernel = Kernel(KernelConfig([LineSpec("l")], socket_path=tmp_path / "unused.sock"))
     pairs = [socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET) for _ in range(2)]
     try:
-        slow, sender = (Peer(mine, name=name, backlog=kernel.backlog)
+        slow, sender = (Peer(mine, name=name, backlog=kernel.mux.backlog)
                         for (mine, _), name in zip(pairs, ("slow", "sender"), strict=True))
         for peer in (slow, sender):
             peer.greeted = True
-            peer.ports[0] = Port(0, False, 64)
-            kernel.peers[peer.sock.fileno()] = peer
-            kernel.attached[0].append((peer, peer.ports[0]))  # the slow one also ACKs
-        kernel.update_receivers(0)
+            kernel.attachments.attach(peer, Port(0, False, 64))  # the slow one also ACKs
+            kernel.mux.peers[peer.sock.fileno()] = peer
         frame = Frame(0x10, 0, 1, b"\x00" * 8, False, False, 0, sender, "sender", 1)
         frame.port = sender.ports[0]
         kernel.lines[0].submit(frame)
         slow.outq.extend([b"D"] * (BACKLOG_HIGH_WATER + 1))
-        kernel.backlog.add(slow)
+        kernel.mux.backlog.add(slow)
         assert kernel.run_instants() is False
-        assert kernel.now == 0 and kernel.lines[0].current is None  # nothing moved
+        assert kernel.clock.now == 0 and kernel.lines[0].current is None  # nothing moved
         slow.outq.clear()
         kernel.run_instants()
-        assert kernel.lines[0].stats.frames == 1 and kernel.now > 0
+        assert kernel.lines[0].stats.frames == 1 and kernel.clock.now > 0
     finally:
         for pair in pairs:
             for end in pair:
                 end.close()
-        kernel.selector.close()
+        kernel.mux.selector.close()
 
 
 def test_statistics_query_over_the_socket(start_kernel: KernelFactory) -> None:

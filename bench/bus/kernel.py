@@ -14,76 +14,122 @@ In ``virtual`` clock mode the next instant is taken as soon as the last yield is
 ``realtime`` mode the kernel first waits for the wall clock to reach it. Everything that
 decides the order of events is a function of bus time and participant names, never of the
 order in which sockets happen to become readable, so virtual runs are deterministic.
+
+The whole loop is :meth:`Kernel.serve_forever`, read top to bottom; the sockets are a
+:class:`~bench.bus.multiplexer.Multiplexer`, the answers to packets a
+:class:`~bench.bus.requests.Requests`, both handed what to call.
 """
 
 from __future__ import annotations
 
 import logging
 import time
+from pathlib import Path
 from typing import Any
 
-import can
-
 from bench.bus import protocol as p
+from bench.bus.attachments import Attachments
+from bench.bus.bus_log import BusLog
+from bench.bus.clock import BusClock, Roster
 from bench.bus.config import KernelConfig
 from bench.bus.confinement import Confinement
-from bench.bus.handlers import Handlers
 from bench.bus.lag import LagHistogram
 from bench.bus.line import NS_PER_S, CanLine, Frame
-from bench.bus.peer import Peer, Port
+from bench.bus.multiplexer import Multiplexer
+from bench.bus.peer import Peer
+from bench.bus.requests import Requests
 from bench.bus.serial_links import SerialLinks
 from bench.bus.signals import SignalBoard
 from bench.bus.wakes import WakeQueue
 
 log = logging.getLogger("bench.kernel")
-NUMBERED_CHANNEL_FORMATS = (".blf", ".asc", ".trc", ".mf4")
 
 INSTANTS_PER_POLL = 512  # instants processed before sockets are looked at again
 BACKLOG_HIGH_WATER = 256  # packets queued to one receiver before virtual time waits for it
 BACKLOG_LIMIT = 65536  # packets queued to a receiver that is dropped as hopelessly behind
+FINE_WAIT_S = 0.002  # a wall-clock wait this short is slept out, not left to epoll
+WATCHDOG_CHECK_S = 0.05
 
 
-class Kernel(Handlers):
+class Kernel:
     """One run of the simulated CAN network (see the module docstring)."""
 
     def __init__(self, config: KernelConfig) -> None:
-        super().__init__(config.socket_path)
         self.config = config
         self.realtime = config.clock == "realtime"
+        self.clock = BusClock(self.realtime)
+        self.roster = Roster(config.participants)
         self.lines = [CanLine(s.name, s.bitrate, i) for i, s in enumerate(config.lines)]
-        self.by_name = {line.name: line for line in self.lines}
-        self.attached: list[list[tuple[Peer, Port]]] = [[] for _ in self.lines]
-        # Per line, the ports that may accept a frame (not those filtering everything out).
-        self.receivers: list[list[tuple[Peer, Port]]] = [[] for _ in self.lines]
-        self.timed: list[Peer] = []
+        self.attachments = Attachments(len(self.lines))
         self.wakes = WakeQueue()
-        self.faults = Confinement(self.lines, self.attached, self.notify)
+        self.faults = Confinement(self.lines, self.attachments.attached, self.notify)
         self.signals = SignalBoard(self.notify)
         self.serial = SerialLinks(config.serial)
-        self.now = 0
-        self.awaiting = 0
-        self.joined = 0
+        self.requests = Requests(config, self.clock, self.roster, self.wakes, self.lines,
+                                 self.attachments, self.faults, self.signals, self.serial,
+                                 self.report)
+        self.mux = Multiplexer(config.socket_path, self.realtime, self.requests.receive,
+                               self.requests.forget, lambda: self.clock.now)
         self.instant_open = False
-        self.held = config.participants > 0
-        self.wall_start = time.monotonic()
-        self.cpu_start = time.process_time()
-        self.t0 = self.wall_start  # wall time of bus time 0 (realtime pacing)
-        self.wall_due: float | None = None
+        self.wall_due: float | None = None  # realtime: the wall time the next instant is due
         self.wall_end: float | None = None
         self.cpu_end: float | None = None
         self.lag = LagHistogram()
-        self.departures: list[dict[str, Any]] = []
-        self.ended: str | None = None
-        self._bus_log: can.Listener | None = (
-            can.Logger(str(config.log_path)) if config.log_path else None
-        )
-        # Binary and vendor formats number their channels: there a line is logged as its
-        # index in the configuration (BLF/ASC/TRC show it as index + 1); text formats keep names.
-        suffix = config.log_path.suffix.lower() if config.log_path else ""
-        self._channel_of = ({line.name: i for i, line in enumerate(self.lines)}
-                            if suffix in NUMBERED_CHANNEL_FORMATS else None)
+        self.bus_log = BusLog(config.log_path, self.lines) if config.log_path else None
+        self._watchdog_checked = 0.0
 
-    # -- the clock -----------------------------------------------------------------------
+    @property
+    def socket_path(self) -> Path:
+        return self.mux.socket_path
+
+    def listen(self) -> None:
+        self.mux.listen()
+
+    def install_signal_handlers(self) -> None:
+        self.mux.install_signal_handlers()
+
+    # -- the loop --------------------------------------------------------------------------
+
+    def serve_forever(self) -> None:
+        """Run until the end time, a signal, or every participant gone with no end time."""
+        clock, mux = self.clock, self.mux
+        while not (clock.ended or mux.stop_reason):
+            more = self.run_instants()
+            mux.flush_observers()
+            reaped = mux.update_interest()  # reaping may have accepted frames: look again
+            if clock.ended or mux.stop_reason:
+                break
+            mux.poll(0 if more or reaped else self.fine_timeout())
+            self.check_watchdog()
+        if not clock.ended:
+            self.end_run(mux.stop_reason or "stopped")
+        mux.drain(1.0)
+
+    def run_instants(self) -> bool:
+        """Advance as far as allowed without waiting; True if more could be done at once."""
+        self.wall_due = None
+        until = self.config.until_ns
+        roster, mux = self.roster, self.mux
+        # realtime: the sockets are read between any two instants, so that what arrived while
+        # the kernel waited for the wall clock is in the ports before it arbitrates
+        for _ in range(1 if self.realtime else INSTANTS_PER_POLL):
+            if roster.awaiting or self.clock.ended:
+                return False
+            if self.instant_open:
+                self.close_instant()
+            if roster.held or (mux.backlog and self.backlogged()):
+                return False
+            t = self.next_event()
+            if until is not None and (t is None or t > until):
+                t = until  # nothing left before the end: the end itself is the next instant
+                if not self.wait_for_wall(t):
+                    self.clock.now = until
+                    self.end_run("end time reached")
+                return False
+            if t is None or self.wait_for_wall(t):
+                return False
+            self.open_instant(t)
+        return True
 
     def next_event(self) -> int | None:
         best = self.wakes.earliest()
@@ -98,38 +144,13 @@ class Kernel(Handlers):
             t = line.next_event()
             if t is not None and (best is None or t < best):
                 best = t
-        return None if best is None else max(best, self.now)
-
-    def run_instants(self) -> bool:
-        """Advance as far as allowed without waiting; True if more could be done at once."""
-        self.wall_due = None
-        until = self.config.until_ns
-        # realtime: the sockets are read between any two instants, so that what arrived while
-        # the kernel waited for the wall clock is in the ports before it arbitrates
-        for _ in range(1 if self.realtime else INSTANTS_PER_POLL):
-            if self.awaiting or self.ended:
-                return False
-            if self.instant_open:
-                self.close_instant()
-            if self.held or (self.backlog and self.backlogged()):
-                return False
-            t = self.next_event()
-            if until is not None and (t is None or t > until):
-                t = until  # nothing left before the end: the end itself is the next instant
-                if not self.wait_for_wall(t):
-                    self.now = until
-                    self.end_run("end time reached")
-                return False
-            if t is None or self.wait_for_wall(t):
-                return False
-            self.open_instant(t)
-        return True
+        return None if best is None else max(best, self.clock.now)
 
     def wait_for_wall(self, t: int) -> bool:
         """Realtime: True (and the deadline noted) while the wall clock has not reached ``t``."""
         if not self.realtime:
             return False
-        due = self.t0 + t / NS_PER_S
+        due = self.clock.wall_of(t)
         if time.monotonic() < due:
             self.wall_due = due
             return True
@@ -137,7 +158,7 @@ class Kernel(Handlers):
 
     def open_instant(self, t: int) -> None:
         """Phase 1 of instant ``t``; phase 2 follows at once when nobody was woken."""
-        self.now = t
+        self.clock.now = t
         if self.faults.bus_off:
             self.faults.on_instant(t)
         self.signals.deliver_due(t)
@@ -148,78 +169,51 @@ class Kernel(Handlers):
         due = self.wakes.pop_due(t)
         for peer in due:
             peer.wake(t)
-        self.awaiting += len(due)
+        self.roster.awaiting += len(due)
         self.instant_open = True
         if not due:
             self.close_instant()
 
     def close_instant(self) -> None:
         for line in self.lines:
-            started = line.arbitrate(self.now)
+            started = line.arbitrate(self.clock.now)
             if started is not None:
                 self.faults.on_start(line, started)
         self.instant_open = False
 
-    def notify(self, peer: Peer, record: bytes) -> None:
-        """Queue a record for ``peer`` outside frame delivery (error frames, signals)."""
-        peer.pending.append(record)
-        if not peer.timed:
-            self.undelivered.add(peer)
+    def poll_timeout(self) -> float | None:
+        now = time.monotonic()
+        deadlines = [now + WATCHDOG_CHECK_S] if self.roster.awaiting else []
+        if self.wall_due is not None:
+            deadlines.append(self.wall_due)
+        return max(0.0, min(deadlines) - now) if deadlines else None
 
-    def deliver(self, line: CanLine, frame: Frame) -> None:
-        if frame.error is not None:
-            self.log_frame(line, frame.end, None)
-            self.faults.on_failure(line, frame)
-            return
-        self.faults.on_success(line, frame)
-        t = frame.end
-        record = p.pack_record(line.index, t, frame.can_id, frame.flags, frame.dlc, frame.data)
-        sender = frame.sender
-        if not sender.gone:  # the transmit confirmation, which also frees a queue slot
-            sender.ports[line.index].in_flight -= 1
-            sender.pending.append(
-                p.pack_record(line.index, t, frame.can_id, frame.flags | p.FLAG_OWN, frame.dlc,
-                              frame.data)
-            )
-            if not sender.timed:
-                self.undelivered.add(sender)
-        for peer, port in self.receivers[line.index]:
-            if peer is sender or not port.accepts(frame.can_id, frame.extended):
-                continue
-            peer.pending.append(record)
-            if port.wakes(frame.can_id, frame.extended):
-                self.wakes.earlier(peer, t)
-            if not peer.timed:
-                self.undelivered.add(peer)
-            elif len(peer.pending) >= p.MAX_RECORDS_PER_PACKET:
-                peer.deliver_pending()
-        if self.realtime:
-            self.lag.add(time.monotonic() - (self.t0 + t / NS_PER_S))
-        self.log_frame(line, t, frame)
+    def fine_timeout(self) -> float | None:
+        """epoll counts whole milliseconds, which would make realtime frames late by up to
+        1 ms: a short wait for the wall clock is slept out precisely instead."""
+        timeout = self.poll_timeout()
+        if timeout is not None and 0 < timeout < FINE_WAIT_S and not self.roster.awaiting:
+            time.sleep(timeout)
+            return 0.0
+        return timeout
 
-    def log_frame(self, line: CanLine, t: int, frame: Frame | None) -> None:
-        """Write a frame, or an error frame (``frame`` None), to the bus log."""
-        if self._bus_log is None:
+    def check_watchdog(self) -> None:
+        """Every WATCHDOG_CHECK_S at most (a scan of all peers is not free in lockstep)."""
+        now = time.monotonic()
+        if not self.roster.awaiting or now - self._watchdog_checked < WATCHDOG_CHECK_S:
             return
-        channel: str | int = (line.name if self._channel_of is None
-                              else self._channel_of[line.name])
-        if frame is None:
-            msg = can.Message(timestamp=t / NS_PER_S, is_error_frame=True, channel=channel)
-        else:
-            msg = can.Message(
-                timestamp=t / NS_PER_S, arbitration_id=frame.can_id,
-                is_extended_id=frame.extended, is_remote_frame=frame.remote, dlc=frame.dlc,
-                data=b"" if frame.remote else frame.data[: frame.dlc], channel=channel,
-                is_rx=True,
-            )
-        self._bus_log(msg)
+        self._watchdog_checked = now
+        watchdog_s = self.config.watchdog_s
+        for peer in self.roster.overdue(watchdog_s):
+            self.mux.drop(peer, f"did not yield within {watchdog_s:g} s of wall time (watchdog)",
+                          logging.ERROR)
 
     def backlogged(self) -> bool:
         """A receiver is behind: virtual time waits for it; realtime reports it as lagging."""
-        for peer in list(self.backlog):
+        for peer in list(self.mux.backlog):
             queued = len(peer.outq)
             if queued > BACKLOG_LIMIT:
-                self.drop(peer, f"fell {queued} packets behind; disconnected", logging.ERROR)
+                self.mux.drop(peer, f"fell {queued} packets behind; disconnected", logging.ERROR)
                 return True
             if queued > BACKLOG_HIGH_WATER:
                 if self.realtime and not peer.lagging:
@@ -232,35 +226,81 @@ class Kernel(Handlers):
         return False
 
     def end_run(self, reason: str) -> None:
-        self.ended = reason
+        self.clock.ended = reason
+        self.mux.closing = True
         self.wall_end = time.monotonic()
         self.cpu_end = time.process_time()
-        for peer in list(self.peers.values()):
+        for peer in list(self.mux.peers.values()):
             peer.deliver_pending()
-            peer.send(p.timed_packet(p.ENDED, self.now, reason.encode()))
-        log.info("run ended at bus time %.6f s: %s", self.now / NS_PER_S, reason)
+            peer.send(p.timed_packet(p.ENDED, self.clock.now, reason.encode()))
+        log.info("run ended at bus time %.6f s: %s", self.clock.now / NS_PER_S, reason)
 
-    # -- reporting ---------------------------------------------------------------------------
+    # -- frames to participants ------------------------------------------------------------
+
+    def notify(self, peer: Peer, record: bytes) -> None:
+        """Queue a record for ``peer`` outside frame delivery (error frames, signals)."""
+        peer.pending.append(record)
+        if not peer.timed:
+            self.mux.undelivered.add(peer)
+
+    def deliver(self, line: CanLine, frame: Frame) -> None:
+        if frame.error is not None:
+            if self.bus_log is not None:
+                self.bus_log.write(line, frame.end, None)
+            self.faults.on_failure(line, frame)
+            return
+        self.faults.on_success(line, frame)
+        t = frame.end
+        undelivered = self.mux.undelivered
+        record = p.pack_record(line.index, t, frame.can_id, frame.flags, frame.dlc, frame.data)
+        sender = frame.sender
+        if not sender.gone:  # the transmit confirmation, which also frees a queue slot
+            sender.ports[line.index].in_flight -= 1
+            sender.pending.append(
+                p.pack_record(line.index, t, frame.can_id, frame.flags | p.FLAG_OWN, frame.dlc,
+                              frame.data)
+            )
+            if not sender.timed:
+                undelivered.add(sender)
+        for peer, port in self.attachments.receivers[line.index]:
+            if peer is sender or not port.accepts(frame.can_id, frame.extended):
+                continue
+            peer.pending.append(record)
+            if port.wake_on_rx and port.wakes(frame.can_id, frame.extended):
+                self.wakes.earlier(peer, t)
+            if not peer.timed:
+                undelivered.add(peer)
+            elif len(peer.pending) >= p.MAX_RECORDS_PER_PACKET:
+                peer.deliver_pending()
+        if self.realtime:
+            self.lag.add(time.monotonic() - self.clock.wall_of(t))
+        if self.bus_log is not None:
+            self.bus_log.write(line, t, frame)
+
+    # -- the end ---------------------------------------------------------------------------
 
     def report(self) -> dict[str, Any]:
-        wall = (self.wall_end or time.monotonic()) - self.wall_start
+        clock = self.clock
+        wall = (self.wall_end or time.monotonic()) - clock.wall_start
         report: dict[str, Any] = {
             "clock": self.config.clock,
-            "bus_time_s": self.now / NS_PER_S,
+            "bus_time_s": clock.now / NS_PER_S,
             "wall_time_s": wall,
-            "realtime_factor": (self.now / NS_PER_S) / wall if wall > 0 else 0.0,
-            "kernel_cpu_s": (self.cpu_end or time.process_time()) - self.cpu_start,
-            "lines": {line.name: line.report(self.now) for line in self.lines},
+            "realtime_factor": (clock.now / NS_PER_S) / wall if wall > 0 else 0.0,
+            "kernel_cpu_s": (self.cpu_end or time.process_time()) - clock.cpu_start,
+            "lines": {line.name: line.report(clock.now) for line in self.lines},
             "signals": {"names": self.signals.names, "updates": self.signals.published},
             "serial": self.serial.report(),
-            "departures": self.departures,
-            "ended": self.ended,
+            "departures": self.requests.departures,
+            "ended": clock.ended,
         }
         if self.realtime:
             report["delivery_lag_us"] = self.lag.summary()
         return report
 
-    def close_log(self) -> None:
-        if self._bus_log is not None:
-            self._bus_log.stop()
-            self._bus_log = None
+    def close(self) -> None:
+        """Close the bus log and every socket."""
+        if self.bus_log is not None:
+            self.bus_log.stop()
+            self.bus_log = None
+        self.mux.close()

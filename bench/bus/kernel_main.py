@@ -29,5 +29,4 @@ def serve(config: KernelConfig, announce: bool = False) -> dict[str, Any]:
         kernel.serve_forever()
         return kernel.report()
     finally:
-        kernel.close_log()
         kernel.close()

@@ -51,15 +51,17 @@ def message_record(line: int, release_ns: int, msg: can.Message) -> bytes:
     return p.pack_record(line, release_ns, msg.arbitration_id, flags, msg.dlc, data)
 
 
-def record_message(record: p.Record, channel: str) -> can.Message:
-    """The python-can message of a delivered frame record, stamped with its bus time."""
+def record_message(record: p.Record, channel: str, epoch: float = 0.0) -> can.Message:
+    """The python-can message of a delivered frame record, stamped with its bus time (plus
+    ``epoch``, the absolute time of bus time 0, for absolute timestamps)."""
     _, time_ns, can_id, flags, dlc, data = record
+    timestamp = epoch + time_ns / NS_PER_S
     if flags & p.FLAG_ERROR:
-        return can.Message(timestamp=time_ns / NS_PER_S, is_error_frame=True, channel=channel,
+        return can.Message(timestamp=timestamp, is_error_frame=True, channel=channel,
                            arbitration_id=can_id, is_rx=not flags & p.FLAG_OWN, check=False)
     remote = bool(flags & p.FLAG_REMOTE)
     return can.Message(
-        timestamp=time_ns / NS_PER_S,
+        timestamp=timestamp,
         arbitration_id=can_id,
         is_extended_id=bool(flags & p.FLAG_EXTENDED),
         is_remote_frame=remote,

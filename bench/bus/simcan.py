@@ -8,6 +8,13 @@ never shipped. ``send(timeout=...)`` blocks while the port's transmit queue is f
 raises :class:`~bench.errors.TxQueueFullError` (a ``can.CanOperationError``): back-pressure,
 never loss.
 
+Timestamps are bus time by default (seconds from the run's start: exact, and in virtual time
+the same in every run). ``timestamps="absolute"`` gives python-can's convention instead, Unix
+time, as ``can.logger`` and the ASC/BLF writers expect: bus time plus :attr:`SimcanBus.epoch`,
+the wall-clock time of bus time 0 (in realtime the wall clock the kernel paces to; in virtual
+time the run's start, from which bus time runs ahead). Subtract ``epoch`` to get bus time back,
+to about 0.2 us (a float's resolution at today's Unix time).
+
 ``fileno()`` is not offered: frames arrive in batches, one socket read may carry many, so the
 socket's readiness does not mean "one more message"; python-can's Notifier then reads in a
 thread, as it does for other interfaces without a file descriptor.
@@ -33,6 +40,7 @@ from bench.bus.simcan_state import ActiveOnly
 from bench.errors import BenchError, ConfigError, KernelStopped, TxQueueFullError
 
 _names = itertools.count(1)
+TIMESTAMPS = ("bus", "absolute")
 log = logging.getLogger("bench.simcan")
 
 
@@ -45,6 +53,9 @@ class SimcanBus(ActiveOnly):
         if flag not in ("0", "1", "false", "true", "no", "yes"):
             raise ConfigError(f"simcan: timed={timed!r}; give true or false")
         if cls is SimcanBus and flag in ("1", "true", "yes"):
+            if kwargs.get("timestamps", "bus") != "bus":
+                raise ConfigError("simcan: a timed bus lives in bus time; "
+                                  "timestamps='absolute' is for untimed buses")
             from bench.bus.simcan_timed import TimedSimcanBus
 
             return TimedSimcanBus(*args, **kwargs)
@@ -59,12 +70,17 @@ class SimcanBus(ActiveOnly):
         name: str | None = None,
         quiet_end: bool = False,
         timed: bool | str = False,
+        timestamps: str = "bus",
         **kwargs: Any,
     ) -> None:
         """``quiet_end``: the run's end is expected (a recorder, a logger): say it at debug
-        level instead of as a warning."""
+        level instead of as a warning. ``timestamps``: ``"bus"`` or ``"absolute"`` (above)."""
         if not isinstance(channel, str) or not channel:
             raise ConfigError("simcan: the channel is a line name, for example 'palexo.left'")
+        if timestamps not in TIMESTAMPS:
+            raise ConfigError(f"simcan: timestamps={timestamps!r}; give one of "
+                              f"{', '.join(TIMESTAMPS)}")
+        self._epoch: float | None = 0.0 if timestamps == "bus" else None  # None: not yet known
         self._link = Link(name or f"simcan-{os.getpid()}-{next(_names)}", False, socket)
         try:
             self._line = self._link.open(channel)
@@ -104,13 +120,15 @@ class SimcanBus(ActiveOnly):
             if packet[0] == p.ENDED:
                 self._ended = p.ended_reason(packet)
                 raise KernelStopped(self._ended)
+            records = expect_records(packet)
+            epoch = self._epoch if self._epoch is not None else self._absolute_epoch()
             with self._changed:
-                for record in expect_records(packet):
+                for record in records:
                     own = record[3] & p.FLAG_OWN
                     if own and not record[3] & p.FLAG_ERROR:
                         self._in_flight -= 1
                     if not own or self._receive_own:
-                        self._queue.append(record_message(record, self.channel))
+                        self._queue.append(record_message(record, self.channel, epoch))
                 self._changed.notify_all()
         except KernelStopped as exc:
             self._ended = self._ended or str(exc)
@@ -151,6 +169,21 @@ class SimcanBus(ActiveOnly):
             self._link.send(bytes((p.SEND,)) + record)
         except KernelStopped as exc:
             raise can.CanOperationError(f"simcan line {self.channel}: {exc}") from exc
+
+    def _absolute_epoch(self) -> float:
+        """Asked of the kernel when the first frame arrives: by then bus time has started,
+        so the origin no longer moves."""
+        origin = self._link.query("clock")
+        epoch = float(origin["t0_unix"])
+        if origin["started"]:
+            self._epoch = epoch
+        return epoch
+
+    @property
+    def epoch(self) -> float | None:
+        """What is added to bus time to stamp messages: 0.0 with bus timestamps; with
+        absolute ones the Unix time of bus time 0 (None until the first frame has come)."""
+        return self._epoch
 
     @property
     def bus_time_origin(self) -> float:

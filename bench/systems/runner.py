@@ -22,10 +22,10 @@ from typing import TYPE_CHECKING, Any
 import can
 
 from bench.bus.config import KernelConfig, LineSpec, SerialSpec
-from bench.bus.handlers import STARTED_PREFIX
 from bench.bus.launcher import START_TIMEOUT_S, KernelProcess
 from bench.bus.observers import LineObservers
 from bench.bus.progress import BusProgress
+from bench.bus.requests import STARTED_PREFIX
 from bench.errors import BenchError, BenchTimeoutError, RunInterrupted
 from bench.procs import Child, ChildGroup, one_cpu
 from bench.systems.model import Board, System

@@ -1,9 +1,10 @@
-"""The kernel's socket side: listening, reading packets, dispatching them, dropping peers.
+"""The kernel's socket side: listening, reading packets, handing them on, dropping peers.
 
-Kept apart from the clock logic in :mod:`bench.bus.kernel`, which subclasses this. The rules:
-a malformed packet, or a participant breaking the protocol, drops that one connection with a
-log line naming it; nothing a client sends can stop the kernel. The only blocking call is the
-selector's ``select``, and its timeout is the watchdog's or the wall clock's next deadline.
+A plain object: the kernel hands it what to call for each packet (``receive``) and for each
+peer that leaves (``departed``), and runs it from its own loop. The rules: a malformed packet,
+or a participant breaking the protocol, drops that one connection with a log line naming it;
+nothing a client sends can stop the kernel. The only blocking call is the selector's
+``select``, and its timeout is the kernel's to choose.
 """
 
 from __future__ import annotations
@@ -16,11 +17,9 @@ import signal
 import socket
 import struct
 import time
-from abc import ABC, abstractmethod
 from collections.abc import Callable
 from pathlib import Path
 from types import FrameType
-from typing import Any
 
 from bench.bus import protocol as p
 from bench.bus.paths import prepare_socket_dir
@@ -29,75 +28,32 @@ from bench.errors import ConfigError, ProtocolError
 
 log = logging.getLogger("bench.kernel")
 
-Handler = Callable[[Peer, memoryview], None]
-FINE_WAIT_S = 0.002
 SO_TIMESTAMPNS = getattr(socket, "SO_TIMESTAMPNS", 35)  # Linux; the stdlib does not name it
 ARRIVAL = struct.Struct("qq")  # struct timespec
 ARRIVAL_SPACE = socket.CMSG_SPACE(ARRIVAL.size)
-WATCHDOG_CHECK_S = 0.05
+
+# (peer, packet type, body, when it reached the socket or None) -> None; raises ProtocolError
+Receive = Callable[[Peer, int, memoryview, float | None], None]
 
 
-class Server(ABC):
-    """Accepts participants and feeds their packets to the ``on_*`` handlers of a subclass."""
+class Multiplexer:
+    """Accepts participants, reads their packets into ``receive``, writes what is queued."""
 
-    config: Any
-    awaiting: int
-    ended: str | None
-    now: int
-    wall_due: float | None
-    realtime: bool
-
-    def __init__(self, socket_path: Path) -> None:
+    def __init__(self, socket_path: Path, realtime: bool, receive: Receive,
+                 departed: Callable[[Peer, str], None], bus_time: Callable[[], int]) -> None:
         self.socket_path = Path(socket_path)
+        self.realtime = realtime  # every packet waiting is read at once, and stamped on arrival
+        self.receive = receive
+        self.departed = departed
+        self.bus_time = bus_time  # for the log line of a departure
+        self.closing = False  # the run has ended: departures are expected, logged as INFO
         self.peers: dict[int, Peer] = {}
         self.backlog: set[Peer] = set()  # peers with packets waiting for a writable socket
-        self.undelivered: set[Peer] = set()
+        self.undelivered: set[Peer] = set()  # observers with records not yet packed
         self.selector = selectors.DefaultSelector()
         self.stop_reason: str | None = None
-        self.arrival: float | None = None  # realtime: when the packet being handled arrived
-        self._watchdog_checked = 0.0
         self._listener: socket.socket | None = None
         self._wakeup: tuple[socket.socket, socket.socket] | None = None
-        self._handlers: dict[int, Handler] = {
-            p.HELLO: self.on_hello,
-            p.OPEN: self.on_open,
-            p.FILTER: self.on_filter,
-            p.SEND: self.on_send,
-            p.YIELD: self.on_yield,
-            p.QUERY: self.on_query,
-            p.OPEN_SIGNAL: self.on_open_signal,
-        }
-
-    # Handlers and clock hooks, provided by the kernel.
-    @abstractmethod
-    def on_hello(self, peer: Peer, body: memoryview) -> None: ...
-
-    @abstractmethod
-    def on_open(self, peer: Peer, body: memoryview) -> None: ...
-
-    @abstractmethod
-    def on_filter(self, peer: Peer, body: memoryview) -> None: ...
-
-    @abstractmethod
-    def on_send(self, peer: Peer, body: memoryview) -> None: ...
-
-    @abstractmethod
-    def on_yield(self, peer: Peer, body: memoryview) -> None: ...
-
-    @abstractmethod
-    def on_query(self, peer: Peer, body: memoryview) -> None: ...
-
-    @abstractmethod
-    def on_open_signal(self, peer: Peer, body: memoryview) -> None: ...
-
-    @abstractmethod
-    def run_instants(self) -> bool: ...
-
-    @abstractmethod
-    def end_run(self, reason: str) -> None: ...
-
-    @abstractmethod
-    def forget(self, peer: Peer, reason: str) -> None: ...
 
     # -- lifecycle -------------------------------------------------------------------------
 
@@ -127,8 +83,8 @@ class Server(ABC):
         self._listener = listener
 
     def install_signal_handlers(self) -> None:
-        """SIGINT, SIGTERM and SIGHUP end the run cleanly (the log is closed, the report
-        written); a self-pipe wakes the selector for them."""
+        """SIGINT, SIGTERM and SIGHUP set ``stop_reason`` (the kernel then ends the run
+        cleanly); a self-pipe wakes the selector for them."""
         pair = socket.socketpair()
         for end in pair:
             end.setblocking(False)
@@ -141,20 +97,6 @@ class Server(ABC):
 
         for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
             signal.signal(signum, stop)
-
-    def serve_forever(self) -> None:
-        """Run until the end time, a signal, or :meth:`request_stop`."""
-        while not (self.ended or self.stop_reason):
-            more = self.run_instants()
-            self.flush_observers()
-            reaped = self._update_interest()  # reaping may have accepted frames: look again
-            if self.ended or self.stop_reason:
-                break
-            self.poll(0 if more or reaped else self.fine_timeout())
-            self.check_watchdog()
-        if not self.ended:
-            self.end_run(self.stop_reason or "stopped")
-        self.drain(1.0)
 
     def close(self) -> None:
         for peer in list(self.peers.values()):
@@ -173,23 +115,9 @@ class Server(ABC):
 
     # -- I/O -----------------------------------------------------------------------------
 
-    def poll_timeout(self) -> float | None:
-        now = time.monotonic()
-        deadlines = [now + WATCHDOG_CHECK_S] if self.awaiting else []
-        if self.wall_due is not None:
-            deadlines.append(self.wall_due)
-        return max(0.0, min(deadlines) - now) if deadlines else None
-
-    def fine_timeout(self) -> float | None:
-        """epoll counts whole milliseconds, which would make realtime frames late by up to
-        1 ms: a short wait for the wall clock is slept out precisely instead."""
-        timeout = self.poll_timeout()
-        if timeout is not None and 0 < timeout < FINE_WAIT_S and not self.awaiting:
-            time.sleep(timeout)
-            return 0.0
-        return timeout
-
-    def poll(self, timeout: float | None) -> None:
+    def poll(self, timeout: float | None) -> bool:
+        """Wait up to ``timeout`` for sockets, serve what is ready; True if a peer was reaped
+        (its last packets may have handed the kernel frames)."""
         for key, mask in self.selector.select(timeout):
             if key.data is None:
                 self._accept()
@@ -204,7 +132,7 @@ class Server(ABC):
                     peer.flush()
                 if mask & selectors.EVENT_READ and peer.sock.fileno() >= 0:
                     self._read(peer)
-        self._update_interest()
+        return self.update_interest()
 
     def _arrival(self, ancillary: list[tuple[int, int, bytes]]) -> float | None:
         """The monotonic wall time the packet reached the socket (SO_TIMESTAMPNS), if known;
@@ -233,7 +161,9 @@ class Server(ABC):
             self.selector.register(sock, selectors.EVENT_READ, peer)
 
     def _read(self, peer: Peer, drain: bool = False) -> None:
-        """Read one packet; the selector is level-triggered and reports the rest again.
+        """Read one packet (virtual time: the selector is level-triggered and reports the rest
+        again), or in real time all that are there, so that they are in the ports before the
+        kernel arbitrates.
 
         A client that closes with unread data makes the next read fail with ECONNRESET, which
         Linux reports *before* the packets it had already sent; those were sent successfully,
@@ -264,16 +194,13 @@ class Server(ABC):
                     raise ProtocolError(f"packet longer than {p.MAX_PACKET} bytes")
                 if not peer.greeted and data[0] != p.HELLO:
                     raise ProtocolError("the first packet must be HELLO")
-                handler = self._handlers.get(data[0])
-                if handler is None:
-                    raise ProtocolError(f"unknown packet type 0x{data[0]:02X}")
-                self.arrival = self._arrival(ancillary) if ancillary else None
-                handler(peer, memoryview(data)[1:])
+                arrival = self._arrival(ancillary) if ancillary else None
+                self.receive(peer, data[0], memoryview(data)[1:], arrival)
             except (ProtocolError, struct.error) as exc:
                 self.drop(peer, f"protocol error: {exc}", logging.ERROR)
                 return
             if not (reset or drain or self.realtime):
-                return  # in real time every packet already there is read before arbitrating
+                return
 
     def _reap(self, peer: Peer) -> None:
         """A peer we can no longer write to: handle what it still sent us, then drop it."""
@@ -281,9 +208,9 @@ class Server(ABC):
         self.drop(peer, peer.broken or "connection lost", self._departure_level(peer))
 
     def _departure_level(self, peer: Peer) -> int:
-        return logging.INFO if self.ended or not peer.timed else logging.WARNING
+        return logging.INFO if self.closing or not peer.timed else logging.WARNING
 
-    def _update_interest(self) -> bool:
+    def update_interest(self) -> bool:
         """Write interest follows each queue; broken peers are reaped. True if any was."""
         reaped = False
         for peer in list(self.backlog):
@@ -314,26 +241,12 @@ class Server(ABC):
         while any(peer.outq for peer in self.peers.values()) and time.monotonic() < deadline:
             self.poll(max(0.0, deadline - time.monotonic()))
 
-    def check_watchdog(self) -> None:
-        """Every WATCHDOG_CHECK_S at most (a scan of all peers is not free in lockstep)."""
-        now = time.monotonic()
-        if not self.awaiting or now - self._watchdog_checked < WATCHDOG_CHECK_S:
-            return
-        self._watchdog_checked = now
-        for peer in list(self.peers.values()):
-            if peer.awaiting and now - peer.woken_wall > self.config.watchdog_s:
-                self.drop(
-                    peer,
-                    f"did not yield within {self.config.watchdog_s:g} s of wall time (watchdog)",
-                    logging.ERROR,
-                )
-
     def drop(self, peer: Peer, reason: str, level: int) -> None:
         if peer.sock.fileno() < 0:
             return
         log.log(level, "participant %s left at bus time %.6f s: %s", peer.label,
-                self.now / 1e9, reason)
-        self.forget(peer, reason)
+                self.bus_time() / 1e9, reason)
+        self.departed(peer, reason)
         self._close_peer(peer)
 
     def _close_peer(self, peer: Peer) -> None:

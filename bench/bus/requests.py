@@ -1,26 +1,28 @@
 """The kernel's answers to participants' packets: greeting, opening lines, serial links and
 signals, filters, frames, yields, queries, departures.
 
-Split from :mod:`bench.bus.kernel`, which owns the state these handlers change (declared here
-for the type checker) and moves the clock. A request that cannot be served gets an ERROR
-packet and the connection lives on; a packet that breaks the protocol raises
-:class:`~bench.errors.ProtocolError`, and the server drops that one connection.
+Handed to the :class:`~bench.bus.multiplexer.Multiplexer` as what to call for each packet;
+it changes the clock's roster, the lines' queues and attachments, never the clock itself. A
+request that cannot be served gets an ERROR packet and the connection lives on; a packet that
+breaks the protocol raises :class:`~bench.errors.ProtocolError`, and the multiplexer drops that
+one connection.
 """
 
 from __future__ import annotations
 
 import logging
 import time
-from abc import abstractmethod
+from collections.abc import Callable
 from typing import Any
 
 from bench.bus import protocol as p
+from bench.bus.attachments import Attachments
+from bench.bus.clock import BusClock, Roster
 from bench.bus.config import KernelConfig
 from bench.bus.confinement import Confinement
 from bench.bus.line import NS_PER_S, CanLine, Frame
 from bench.bus.peer import Peer, Port
 from bench.bus.serial_links import SERIAL_BASE, SerialLinks
-from bench.bus.server import Server
 from bench.bus.signals import SignalBoard
 from bench.bus.wakes import WakeQueue
 from bench.errors import ProtocolError, UnknownLineError
@@ -29,58 +31,51 @@ STARTED_PREFIX = "hil-bench bus: bus time starts with "
 log = logging.getLogger("bench.kernel")
 
 
-class Handlers(Server):
-    config: KernelConfig
-    realtime: bool
-    lines: list[CanLine]
-    by_name: dict[str, CanLine]
-    attached: list[list[tuple[Peer, Port]]]
-    receivers: list[list[tuple[Peer, Port]]]
-    timed: list[Peer]
-    wakes: WakeQueue
-    faults: Confinement
-    signals: SignalBoard
-    serial: SerialLinks
-    awaiting: int
-    joined: int
-    held: bool
-    t0: float
-    wall_start: float
-    cpu_start: float
-    departures: list[dict[str, Any]]
+class Requests:
+    def __init__(self, config: KernelConfig, clock: BusClock, roster: Roster, wakes: WakeQueue,
+                 lines: list[CanLine], attachments: Attachments, faults: Confinement,
+                 signals: SignalBoard, serial: SerialLinks,
+                 report: Callable[[], dict[str, Any]]) -> None:
+        self.config, self.clock, self.roster, self.wakes = config, clock, roster, wakes
+        self.lines, self.attachments, self.faults = lines, attachments, faults
+        self.signals, self.serial, self.report = signals, serial, report
+        self.by_name = {line.name: line for line in lines}
+        self.names: set[str] = set()  # greeted participants
+        self.departures: list[dict[str, Any]] = []
+        self.arrival: float | None = None  # realtime: when the packet being handled arrived
+        self.table: dict[int, Callable[[Peer, memoryview], None]] = {
+            p.HELLO: self.on_hello, p.OPEN: self.on_open, p.FILTER: self.on_filter,
+            p.SEND: self.on_send, p.YIELD: self.on_yield, p.QUERY: self.on_query,
+            p.OPEN_SIGNAL: self.on_open_signal,
+        }
 
-    @abstractmethod
-    def report(self) -> dict[str, Any]:
-        """The end-of-run report (the kernel's), also answered to a stats query."""
+    def receive(self, peer: Peer, kind: int, body: memoryview, arrival: float | None) -> None:
+        handler = self.table.get(kind)
+        if handler is None:
+            raise ProtocolError(f"unknown packet type 0x{kind:02X}")
+        self.arrival = arrival
+        handler(peer, body)
 
-    def bus_time_now(self) -> int:
-        """The bus time an untimed frame is released at: now, or in realtime the wall clock
-        when its packet reached the kernel's socket (not when the kernel got round to reading
-        it: a frame that was waiting while the kernel slept towards an instant competes in
-        that instant's arbitration, as in a controller's queue)."""
-        if self.realtime and not self.held:
-            wall = self.arrival if self.arrival is not None else time.monotonic()
-            return max(self.now, int((wall - self.t0) * NS_PER_S))
-        return self.now
+    def release_time(self) -> int:
+        return self.clock.release_time(self.arrival, self.roster.held)
 
     def on_hello(self, peer: Peer, body: memoryview) -> None:
         version, timed = p.unpack(p.HELLO_BODY, body, "HELLO")
         name = p.decode_text(body[p.HELLO_BODY.size :], "participant name")
         if version != p.VERSION:
             raise ProtocolError(f"protocol version {version}, this kernel speaks {p.VERSION}")
-        if any(other.name == name for other in self.peers.values() if other.greeted):
+        if name in self.names:
             peer.send(bytes((p.ERROR,)) + f"a participant named {name!r} is connected".encode())
             raise ProtocolError(f"duplicate participant name {name!r}")
         peer.name, peer.timed, peer.greeted = name, bool(timed), True
+        self.names.add(name)
         if peer.timed:
-            if self.ended:
+            if self.clock.ended:
                 raise ProtocolError("the run has ended")
-            self.timed.append(peer)
-            self.awaiting += 1  # it holds the clock until its first yield
-            peer.awaiting = True
-            peer.woken_wall = time.monotonic()
-        joined_at = self.bus_time_now()  # realtime: the wall clock's bus time, not the last event
-        peer.send(bytes((p.WELCOME,)) + p.WELCOME_BODY.pack(int(self.realtime), joined_at, self.t0))
+            self.roster.greet(peer)
+        joined_at = self.release_time()  # realtime: the wall clock's bus time, not the last event
+        peer.send(bytes((p.WELCOME,))
+                  + p.WELCOME_BODY.pack(int(self.clock.realtime), joined_at, self.clock.t0))
         log.info("participant %s joined (%s)", peer.label, "timed" if peer.timed else "observer")
 
     def on_open(self, peer: Peer, body: memoryview) -> None:
@@ -93,12 +88,8 @@ class Handlers(Server):
         if line.index in peer.ports:
             peer.send(bytes((p.ERROR,)) + f"line {name!r} is already open here".encode())
             return
-        port = Port(
-            line.index, bool(options & p.OPT_WAKE_ON_RX), self.config.tx_queue,
-        )
-        peer.ports[line.index] = port
-        self.attached[line.index].append((peer, port))
-        self.update_receivers(line.index)
+        port = Port(line.index, bool(options & p.OPT_WAKE_ON_RX), self.config.tx_queue)
+        self.attachments.attach(peer, port)
         peer.send(
             bytes((p.OPENED,)) + p.OPENED_BODY.pack(line.index, line.bitrate, port.tx_queue)
         )
@@ -130,19 +121,10 @@ class Handlers(Server):
 
     def on_filter(self, peer: Peer, body: memoryview) -> None:
         line, accept_all = p.unpack(p.FILTER_HEAD, body, "FILTER")
-        entries = body[p.FILTER_HEAD.size :]
-        if line not in peer.ports or len(entries) % p.FILTER_ENTRY.size:
-            raise ProtocolError("FILTER for a line that is not open, or a torn entry")
-        parsed = [tuple(e) for e in p.FILTER_ENTRY.iter_unpack(entries)]
-        receive = [(i, m, kind) for i, m, kind in parsed if not kind & p.FILTER_WAKE]
-        wake = [(i, m, kind & ~p.FILTER_WAKE) for i, m, kind in parsed if kind & p.FILTER_WAKE]
-        port = peer.ports[line]
-        port.filters = None if accept_all else receive
-        port.wake_filters = wake or None
-        self.update_receivers(line)
-
-    def update_receivers(self, line: int) -> None:
-        self.receivers[line] = [(q, port) for q, port in self.attached[line] if port.filters != []]
+        port = peer.ports.get(line)
+        if port is None or line >= SERIAL_BASE:
+            raise ProtocolError("FILTER for a line that is not open")
+        self.attachments.set_filters(port, bool(accept_all), body[p.FILTER_HEAD.size :])
 
     def on_send(self, peer: Peer, body: memoryview) -> None:
         if peer.timed and not peer.awaiting:
@@ -154,33 +136,25 @@ class Handlers(Server):
             raise ProtocolError("YIELD from a participant that was not woken")
         next_wake, frames = p.split_timed(body)
         self.accept_frames(peer, frames)
-        first = not peer.joined
-        too_early = next_wake < self.now or (next_wake == self.now and not first)
+        now = self.clock.now
+        too_early = next_wake < now or (next_wake == now and peer.joined)
         if next_wake != p.NO_WAKE and too_early:
             raise ProtocolError(
-                f"next wake {next_wake} ns is not after the current bus time {self.now} ns"
+                f"next wake {next_wake} ns is not after the current bus time {now} ns"
             )
         self.wakes.schedule(peer, None if next_wake == p.NO_WAKE else next_wake)
-        peer.awaiting = False
-        self.awaiting -= 1
-        if first:
-            peer.joined = True
-            self.joined += 1
-            if self.held and self.joined >= self.config.participants:
-                self.held = False
-                self.t0 = time.monotonic() - self.now / NS_PER_S
-                self.wall_start = time.monotonic()
-                self.cpu_start = time.process_time()
-                log.info("%d timed participants joined: bus time starts", self.joined)
-                print(f"{STARTED_PREFIX}{self.joined} participants", flush=True)
+        if self.roster.yielded(peer):
+            self.clock.start()
+            log.info("%d timed participants joined: bus time starts", self.roster.joined)
+            print(f"{STARTED_PREFIX}{self.roster.joined} participants", flush=True)
 
     def accept_frames(self, peer: Peer, body: memoryview) -> None:
-        release_now = self.bus_time_now()
+        now, release_now = self.clock.now, self.release_time()
         for line, asked, can_id, flags, dlc, data in p.iter_records(body):
             if line == p.SIGNAL_LINE:
                 at = release_now if asked == p.NOW else asked
-                if at < self.now:
-                    raise ProtocolError(f"signal published for {at} ns, before {self.now} ns")
+                if at < now:
+                    raise ProtocolError(f"signal published for {at} ns, before {now} ns")
                 self.signals.publish(peer, can_id, at, data)
                 continue
             port = peer.ports.get(line)
@@ -188,8 +162,8 @@ class Handlers(Server):
                 raise ProtocolError(f"frame for line index {line}, which it has not opened")
             if asked == p.NOW or (asked < release_now and not peer.timed):
                 release = release_now  # untimed: the current bus time
-            elif asked < self.now:
-                raise ProtocolError(f"frame released at {asked} ns, before bus time {self.now}")
+            elif asked < now:
+                raise ProtocolError(f"frame released at {asked} ns, before bus time {now}")
             else:
                 release = asked
             if line >= SERIAL_BASE:
@@ -217,11 +191,21 @@ class Handlers(Server):
             }
         elif what == "stats":
             reply = self.report()
+        elif what == "clock":
+            reply = self.clock_origin()
         elif what == "inject":
             reply = self.on_inject(p.parse_json(body))
         else:
             raise ProtocolError(f"unknown query {what!r}")
         peer.send(p.json_packet(p.REPLY, reply))
+
+    def clock_origin(self) -> dict[str, Any]:
+        """Where bus time 0 sits on the wall clock (Unix time), for python-can clients that
+        want absolute timestamps; ``started`` is false while bus time waits for participants
+        (the origin then moves when it starts)."""
+        return {"clock": "realtime" if self.clock.realtime else "virtual",
+                "started": not self.roster.held, "now_s": self.clock.now / NS_PER_S,
+                "t0_unix": time.time() - time.monotonic() + self.clock.t0}
 
     def on_inject(self, request: dict[str, Any]) -> dict[str, Any]:
         """``{"what": "inject", "line": NAME, "count": N, "can_id": ID or null}``: the next N
@@ -239,22 +223,15 @@ class Handlers(Server):
     def forget(self, peer: Peer, reason: str) -> None:
         """Take a departed participant out of the clock and off its lines."""
         peer.gone = True
-        self.undelivered.discard(peer)
         self.signals.forget(peer)
         self.serial.forget(peer)
         for index in peer.ports:
-            if index >= SERIAL_BASE:
-                continue
-            self.attached[index] = [(q, port) for q, port in self.attached[index] if q is not peer]
-            self.update_receivers(index)
-        if peer in self.timed:
-            self.timed.remove(peer)
-            if peer.awaiting:
-                self.awaiting -= 1
-            if peer.joined:
-                self.joined -= 1
+            if index < SERIAL_BASE:
+                self.attachments.detach(peer, index)
+        self.roster.forget(peer)
         if peer.greeted:
+            self.names.discard(peer.name)
             self.departures.append(
-                {"name": peer.name, "pid": peer.pid, "bus_time_s": self.now / NS_PER_S,
+                {"name": peer.name, "pid": peer.pid, "bus_time_s": self.clock.now / NS_PER_S,
                  "reason": reason}
             )

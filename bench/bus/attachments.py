@@ -1,0 +1,40 @@
+"""Which participants' ports are on each line, and which of them may receive a frame.
+
+``receivers`` leaves out the ports that filter everything out, so that delivering a frame
+looks only at ports that could take it; it is rebuilt whenever a port opens, filters or leaves.
+"""
+
+from __future__ import annotations
+
+from bench.bus import protocol as p
+from bench.bus.peer import Peer, Port
+from bench.errors import ProtocolError
+
+
+class Attachments:
+    def __init__(self, lines: int) -> None:
+        self.attached: list[list[tuple[Peer, Port]]] = [[] for _ in range(lines)]
+        self.receivers: list[list[tuple[Peer, Port]]] = [[] for _ in range(lines)]
+
+    def attach(self, peer: Peer, port: Port) -> None:
+        peer.ports[port.line] = port
+        self.attached[port.line].append((peer, port))
+        self.update(port.line)
+
+    def set_filters(self, port: Port, accept_all: bool, entries: memoryview) -> None:
+        """A FILTER packet's entries: receive filters, and wake filters (FILTER_WAKE set)."""
+        if len(entries) % p.FILTER_ENTRY.size:
+            raise ProtocolError("FILTER with a torn entry")
+        parsed = [tuple(e) for e in p.FILTER_ENTRY.iter_unpack(entries)]
+        receive = [(i, m, kind) for i, m, kind in parsed if not kind & p.FILTER_WAKE]
+        wake = [(i, m, kind & ~p.FILTER_WAKE) for i, m, kind in parsed if kind & p.FILTER_WAKE]
+        port.filters = None if accept_all else receive
+        port.wake_filters = wake or None
+        self.update(port.line)
+
+    def detach(self, peer: Peer, line: int) -> None:
+        self.attached[line] = [(q, port) for q, port in self.attached[line] if q is not peer]
+        self.update(line)
+
+    def update(self, line: int) -> None:
+        self.receivers[line] = [(q, port) for q, port in self.attached[line] if port.filters != []]

@@ -1,0 +1,46 @@
+"""The kernel's bus log: every frame and error frame, stamped with its EOF's bus time.
+
+Written through python-can's ``Logger``, so the format follows the file's suffix. Binary and
+vendor formats number their channels: there a line is logged as its index in the configuration
+(BLF/ASC/TRC show it as index + 1); text formats keep the line's name.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import can
+
+from bench.bus.line import NS_PER_S, CanLine, Frame
+
+NUMBERED_CHANNEL_FORMATS = (".blf", ".asc", ".trc", ".mf4")
+
+
+class BusLog:
+    def __init__(self, path: Path, lines: list[CanLine]) -> None:
+        self._writer: can.Listener | None = can.Logger(str(path))
+        numbered = path.suffix.lower() in NUMBERED_CHANNEL_FORMATS
+        self._channel: dict[str, str | int] = {
+            line.name: (i if numbered else line.name) for i, line in enumerate(lines)
+        }
+
+    def write(self, line: CanLine, t: int, frame: Frame | None) -> None:
+        """A frame, or an error frame (``frame`` None), that ended at bus time ``t``."""
+        if self._writer is None:
+            return
+        channel = self._channel[line.name]
+        if frame is None:
+            msg = can.Message(timestamp=t / NS_PER_S, is_error_frame=True, channel=channel)
+        else:
+            msg = can.Message(
+                timestamp=t / NS_PER_S, arbitration_id=frame.can_id,
+                is_extended_id=frame.extended, is_remote_frame=frame.remote, dlc=frame.dlc,
+                data=b"" if frame.remote else frame.data[: frame.dlc], channel=channel,
+                is_rx=True,
+            )
+        self._writer(msg)
+
+    def stop(self) -> None:
+        if self._writer is not None:
+            self._writer.stop()
+            self._writer = None
