@@ -191,6 +191,11 @@ class SimcanBus(ActiveOnly):
         return float(self._link.t0)
 
     @property
+    def realtime(self) -> bool:
+        """The kernel paces bus time to the wall clock (``--clock realtime``)."""
+        return bool(self._link.realtime)
+
+    @property
     def ended(self) -> str | None:
         """Why the run ended (``"end time reached"``, ...), None while it runs; frames
         already received can still be read."""

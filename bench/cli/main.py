@@ -25,6 +25,7 @@ from bench.errors import BenchError
 
 def subcommands() -> tuple[ModuleType, ...]:
     from bench.cli import (
+        bridge_cmd,
         bus_cmd,
         busload_cmd,
         decode_cmd,
@@ -42,9 +43,9 @@ def subcommands() -> tuple[ModuleType, ...]:
         up_cmd,
     )
 
-    return (bus_cmd, busload_cmd, decode_cmd, demo_cmd, emulate_cmd, gui_cmd, identify_cmd,
-            list_cmd, monitor_cmd, record_cmd, replay_cmd, run_cmd, serial_pty_cmd, timing_cmd,
-            up_cmd)
+    return (bridge_cmd, bus_cmd, busload_cmd, decode_cmd, demo_cmd, emulate_cmd, gui_cmd,
+            identify_cmd, list_cmd, monitor_cmd, record_cmd, replay_cmd, run_cmd,
+            serial_pty_cmd, timing_cmd, up_cmd)
 
 
 def build_parser(modules: Sequence[ModuleType] | None = None) -> argparse.ArgumentParser:
