@@ -70,6 +70,8 @@ class Kernel:
                                  self.report)
         self.mux = Multiplexer(config.socket_path, self.realtime, self.requests.receive,
                                self.requests.forget, lambda: self.clock.now)
+        self.undelivered = self.mux.undelivered  # (both read per frame delivered)
+        self.receivers = self.attachments.receivers
         self.instant_open = False
         self.wall_due: float | None = None  # realtime: the wall time the next instant is due
         self.wall_end: float | None = None
@@ -241,7 +243,7 @@ class Kernel:
         """Queue a record for ``peer`` outside frame delivery (error frames, signals)."""
         peer.pending.append(record)
         if not peer.timed:
-            self.mux.undelivered.add(peer)
+            self.undelivered.add(peer)
 
     def deliver(self, line: CanLine, frame: Frame) -> None:
         if frame.error is not None:
@@ -251,7 +253,7 @@ class Kernel:
             return
         self.faults.on_success(line, frame)
         t = frame.end
-        undelivered = self.mux.undelivered
+        undelivered = self.undelivered
         record = p.pack_record(line.index, t, frame.can_id, frame.flags, frame.dlc, frame.data)
         sender = frame.sender
         if not sender.gone:  # the transmit confirmation, which also frees a queue slot
@@ -262,7 +264,7 @@ class Kernel:
             )
             if not sender.timed:
                 undelivered.add(sender)
-        for peer, port in self.attachments.receivers[line.index]:
+        for peer, port in self.receivers[line.index]:
             if peer is sender or not port.accepts(frame.can_id, frame.extended):
                 continue
             peer.pending.append(record)

@@ -149,7 +149,8 @@ class Requests:
             print(f"{STARTED_PREFIX}{self.roster.joined} participants", flush=True)
 
     def accept_frames(self, peer: Peer, body: memoryview) -> None:
-        now, release_now = self.clock.now, self.release_time()
+        now = self.clock.now
+        release_now = self.release_time() if self.clock.realtime else now
         for line, asked, can_id, flags, dlc, data in p.iter_records(body):
             if line == p.SIGNAL_LINE:
                 at = release_now if asked == p.NOW else asked
