@@ -7,10 +7,13 @@ real tools and adapters see it. Frames an ISR outputs are sent when the wall clo
 end of the ISR; the transmit confirmation is the moment the interface accepted the frame.
 Timing here is only as good as the operating system's scheduling: check it statistically.
 Error counters are not known through python-can; the controller stays error-active unless the
-interface raises. Serial links need the kernel and are refused clearly. There is no plant
-either: an input the firmware binds is held at the value ``--param signal.NAME=VALUE`` gives
-it (a bench-top fixture: a voltage on the pin), or refused clearly if none is given; what the
-firmware drives on its outputs goes nowhere (it is kept as the last value written).
+interface raises. Serial links need the kernel and are refused clearly. With ``--socket`` (a
+system's line moved to a python-can bus, ``hil-bench run --bus``) the plant's signals come from
+a realtime kernel (:mod:`firmware_emulators.kernel_signals`) and its bus time is the node's
+clock. Without one there is no plant: an input the firmware binds is held at the value
+``--param signal.NAME=VALUE`` gives it (a bench-top fixture: a voltage on the pin), or refused
+clearly if none is given; what the firmware drives on its outputs goes nowhere (it is kept as
+the last value written).
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ import can
 
 from bench.bus import protocol as p
 from bench.errors import ConfigError, TxQueueFullError
+from firmware_emulators.kernel_signals import KernelSignals
 
 NS = 1_000_000_000
 
@@ -104,9 +108,11 @@ class HeldSignal:
 class WallClockNode:
     """Timers and CAN ports for a board outside the kernel (see the module docstring)."""
 
-    def __init__(self, name: str, held: dict[str, float] | None = None) -> None:
+    def __init__(self, name: str, held: dict[str, float] | None = None,
+                 signals: KernelSignals | None = None) -> None:
         self.name = name
         self.held = dict(held or {})
+        self.signals = signals  # the plant's signals from a realtime kernel, if there is one
         self.started = time.monotonic()
         self.now = 0
         self.ports: list[BusPort] = []
@@ -131,14 +137,22 @@ class WallClockNode:
     def serial(self, link: str) -> Any:
         raise ConfigError(f"serial link {link!r}: serial links are carried by the kernel only")
 
-    def signal_in(self, name: str) -> HeldSignal:
-        if name not in self.held:
-            raise ConfigError(f"signal {name!r}: off the kernel there is no plant; hold the "
-                              f"input at a value with --param signal.{name}=VALUE")
-        return HeldSignal(name, self.held[name])
+    def signal_in(self, name: str) -> Any:
+        if name in self.held:
+            return HeldSignal(name, self.held[name])
+        if self.signals is not None:
+            return self.signals.signal_in(name)
+        raise ConfigError(f"signal {name!r}: off the kernel there is no plant; hold the "
+                          f"input at a value with --param signal.{name}=VALUE")
 
-    def signal_out(self, name: str) -> HeldSignal:
-        return HeldSignal(name)
+    def signal_out(self, name: str) -> Any:
+        return HeldSignal(name) if self.signals is None else self.signals.signal_out(name)
+
+    def start_with_kernel(self) -> None:
+        """Take the kernel's bus time as this node's clock, once it has started."""
+        if self.signals is not None:
+            self.started = self.signals.wait_for_start()
+            self.now = self._wall_ns()
 
     def call_at(self, when_ns: int, callback: Callable[[], None]) -> None:
         heapq.heappush(self._timers, (max(when_ns, self.now), next(self._order), callback, None))
@@ -152,7 +166,12 @@ class WallClockNode:
             ) -> None:
         """Serve timers, transmissions and receptions until ``duration_s`` or ``should_stop``."""
         end = None if duration_s is None else int(duration_s * NS)
+        signals = self.signals
         while not should_stop() and (end is None or self.now < end):
+            if signals is not None:
+                signals.poll()
+                if signals.ended is not None:
+                    return
             deadlines = [self._timers[0][0]] if self._timers else []
             deadlines += [port.pending[0][0] for port in self.ports if port.pending]
             target = min(deadlines + ([end] if end is not None else []), default=None)
@@ -178,3 +197,5 @@ class WallClockNode:
     def close(self) -> None:
         for port in self.ports:
             port.bus.shutdown()
+        if self.signals is not None:
+            self.signals.close()

@@ -16,6 +16,7 @@ from bench.errors import ConfigError
 from firmware_emulators.boards.board import Board
 from firmware_emulators.boards.spec import BoardSpec, board_spec
 from firmware_emulators.firmware import Setup, load_firmware
+from firmware_emulators.kernel_signals import KernelSignals
 from firmware_emulators.realtime import WallClockNode
 
 FIRMWARE_CRASH = 3
@@ -29,7 +30,7 @@ def run_board(board: str, firmware: str, can_lines: dict[str, str], name: str, n
     setup = load_firmware(firmware)
     if any(":" in line for line in can_lines.values()):
         return run_on_real_bus(spec, setup, firmware, can_lines, name, node_id, params, seed,
-                               report, duration_s)
+                               report, duration_s, socket)
     with Participant(name, socket) as node:
         hardware = Board(spec, node, can_lines, seed, {**params, "node_id": str(node_id)},
                          sci_links)
@@ -66,21 +67,25 @@ def held_signals(params: dict[str, str]) -> dict[str, float]:
 
 def run_on_real_bus(spec: BoardSpec, setup: Setup, firmware: str, can_lines: dict[str, str],
                     name: str, node_id: int, params: dict[str, str], seed: int,
-                    report: Path | None, duration_s: float | None) -> int:
-    """Real time on python-can buses (``A=socketcan:vcan0``): until SIGINT/SIGTERM or
-    ``duration_s``."""
+                    report: Path | None, duration_s: float | None,
+                    socket: str | None = None) -> int:
+    """Real time on python-can buses (``A=socketcan:vcan0``): until SIGINT/SIGTERM,
+    ``duration_s``, or (given a realtime kernel's ``socket`` for the plant's signals) the end
+    of the kernel's run."""
     if not all(":" in line for line in can_lines.values()):
         raise ConfigError("--can: give every module a real bus (INTERFACE:CHANNEL) or none; "
                           "mixing the kernel's lines with real buses is not supported")
     stopping: list[int] = []
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, lambda sig, _frame: stopping.append(sig))
-    node = WallClockNode(name, held_signals(params))
+    signals = KernelSignals(name, socket) if socket is not None else None
+    node = WallClockNode(name, held_signals(params), signals)
     try:
         hardware = Board(spec, node, can_lines, seed, {**params, "node_id": str(node_id)})
         setup(hardware)
         print(f"board {name} ({spec.part}) runs in real time on "
               f"{', '.join(sorted(can_lines.values()))}", flush=True)
+        node.start_with_kernel()
         return serve(hardware, firmware, lambda: node.run(duration_s, lambda: bool(stopping)),
                      report)
     finally:

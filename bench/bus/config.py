@@ -86,8 +86,6 @@ class KernelConfig:
     serial: list[SerialSpec] = field(default_factory=list)  # serial links (UART, 8N1)
 
     def __post_init__(self) -> None:
-        if not self.lines:
-            raise ConfigError("a kernel needs at least one --line NAME[:BITRATE]")
         names = [line.name for line in self.lines] + [link.name for link in self.serial]
         duplicates = sorted({n for n in names if names.count(n) > 1})
         if duplicates:

@@ -7,6 +7,7 @@ from typing import Any
 
 from bench.bus.config import KernelConfig
 from bench.bus.kernel import Kernel
+from bench.bus.rt_sched import lock_memory_if_asked
 
 READY_PREFIX = "hil-bench bus: listening on "
 
@@ -19,6 +20,7 @@ def announcement(kernel: Kernel) -> str:
 def serve(config: KernelConfig, announce: bool = False) -> dict[str, Any]:
     """Serve one run and return its report. ``announce`` prints the ready line on stdout,
     which :class:`~bench.bus.launcher.KernelProcess` waits for."""
+    lock_memory_if_asked()  # a run started with --mlock
     kernel = Kernel(config)
     kernel.listen()
     try:

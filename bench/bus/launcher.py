@@ -19,6 +19,8 @@ def kernel_argv(config: KernelConfig) -> list[str]:
     argv = ["-m", "bench", "bus", "--clock", config.clock, "--socket", str(config.socket_path)]
     for line in config.lines:
         argv += ["--line", f"{line.name}:{line.bitrate}"]
+    if not config.lines:
+        argv.append("--no-lines")
     for link in config.serial:
         argv += ["--serial", f"{link.name}:{link.baud}"]
     if config.participants:
@@ -36,9 +38,10 @@ def kernel_argv(config: KernelConfig) -> list[str]:
 class KernelProcess(Child):
     """A ``hil-bench bus`` child; ``report()`` reads its ``--stats`` file after it ends."""
 
-    def __init__(self, config: KernelConfig, cpus: set[int] | None = None) -> None:
+    def __init__(self, config: KernelConfig, cpus: set[int] | None = None,
+                 env: dict[str, str] | None = None) -> None:
         self.config = config
-        super().__init__("kernel", [sys.executable, *kernel_argv(config)], cpus=cpus)
+        super().__init__("kernel", [sys.executable, *kernel_argv(config)], env, cpus)
         self.wait_for_line(READY_PREFIX, START_TIMEOUT_S)
 
     @property

@@ -20,6 +20,7 @@ import can
 from bench.bus import protocol as p
 from bench.bus.line import NS_PER_S
 from bench.bus.paths import SOCKET_ENV, resolve_socket_path
+from bench.bus.rt_sched import lock_memory_if_asked
 from bench.bus.wire import validate
 from bench.errors import (
     BenchError,
@@ -88,6 +89,7 @@ class Link:
                 f"`hil-bench bus --line NAME:BITRATE`, or set {SOCKET_ENV} to its socket"
             ) from None
         self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, p.SOCKET_BUFFER)
+        lock_memory_if_asked()  # a process of a run started with --mlock
         self.backlog: list[bytes] = []  # packets read while waiting for a reply
         self.lines: dict[int, OpenedLine] = {}
         self.send(bytes((p.HELLO,)) + p.HELLO_BODY.pack(p.VERSION, int(timed)) + name.encode())

@@ -206,7 +206,8 @@ class Requests:
         (the origin then moves when it starts)."""
         return {"clock": "realtime" if self.clock.realtime else "virtual",
                 "started": not self.roster.held, "now_s": self.clock.now / NS_PER_S,
-                "t0_unix": time.time() - time.monotonic() + self.clock.t0}
+                "t0_unix": time.time() - time.monotonic() + self.clock.t0,
+                "t0_monotonic": self.clock.t0}
 
     def on_inject(self, request: dict[str, Any]) -> dict[str, Any]:
         """``{"what": "inject", "line": NAME, "count": N, "can_id": ID or null}``: the next N

@@ -27,7 +27,7 @@ def print_summary(report: dict[str, Any], console: Console | None = None) -> Non
     for gone in report["departures"]:
         console.print(f"participant {gone['name']} left at {gone['bus_time_s']:.6f} s: "
                       f"{gone['reason']}")
-    if "delivery_lag_us" in report:
+    if report.get("delivery_lag_us", {}).get("frames"):
         lag = report["delivery_lag_us"]
         console.print(f"delivery lag: p50 {lag['p50']:.0f} us, p99 {lag['p99']:.0f} us, "
                       f"max {lag['max']:.0f} us over {lag['frames']:.0f} frames")

@@ -23,9 +23,13 @@ def add_parser(commands: Any) -> None:
         "Unix socket. Stops cleanly on SIGINT/SIGTERM or at --until.",
     )
     parser.add_argument(
-        "--line", action="append", required=True, metavar="NAME[:BITRATE]",
+        "--line", action="append", default=[], metavar="NAME[:BITRATE]",
         help="a CAN line, e.g. palexo.left:1000000 (repeat for more lines)",
     )
+    parser.add_argument("--no-lines", action="store_true",
+                        help="no CAN line: the plant's signals, serial links and the run's "
+                             "clock only (what a run keeps when every line is on a python-can "
+                             "bus)")
     parser.add_argument(
         "--serial", action="append", default=[], metavar="NAME[:BAUD]",
         help="a serial link (UART, 8N1), e.g. gui:115200 (repeat for more)",
@@ -49,6 +53,9 @@ def add_parser(commands: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if bool(args.line) == args.no_lines:
+        raise ConfigError("hil-bench bus: give at least one --line NAME[:BITRATE], or "
+                          "--no-lines (and no --line) for a kernel of signals and serial links")
     if args.until is not None and args.until < 0:
         raise ConfigError("--until must not be negative")
     if args.log is not None:

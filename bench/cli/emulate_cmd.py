@@ -26,7 +26,9 @@ def add_parser(commands: Any) -> None:
     parser.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
                         help="a firmware parameter (repeat for more)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the board's noise")
-    parser.add_argument("--socket", help="kernel socket (default: $HIL_BENCH_SOCKET)")
+    parser.add_argument("--socket", help="kernel socket (default: $HIL_BENCH_SOCKET); with "
+                        "--can on python-can buses: a realtime kernel whose plant signals the "
+                        "board takes (its clock then is the kernel's bus time)")
     parser.add_argument("--report", type=Path, help="write the board's counters as JSON")
     parser.add_argument("--duration", type=float, metavar="SECONDS",
                         help="real-time runs on a real bus (A=socketcan:vcan0): stop after this "

@@ -11,10 +11,11 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from bench.cli.run_options import add_run_options
+from bench.cli.run_options import add_run_options, machine_from_args
 from bench.decode.logs import copy_log
 from bench.errors import ConfigError, RunInterrupted
 from bench.interrupts import interrupting_signal, raise_on_termination
+from bench.systems.machine import MachineOptions, machine_options
 from bench.user_files import output_file, output_log
 
 VERDICT_FAIL = 1
@@ -80,6 +81,7 @@ def run(args: argparse.Namespace) -> int:
     if args.duration <= 1.5:
         raise ConfigError("--duration: give more than 1.5 s (the first second settles)")
     options = {o.name: getattr(args, o.name) for o in s.options}
+    machine = machine_from_args(args) if s.network else MachineOptions()
     extra: dict[str, Any] = {}
     if s.network:
         extra = {"clock": args.clock, "progress": sys.stderr.isatty(), "socket": args.socket}
@@ -99,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
         if path is not None:
             (output_log if option == "log" else output_file)(path, f"--{option}")
     raise_on_termination()  # SIGTERM and SIGHUP end a run as Ctrl-C does: what it has is kept
-    with tempfile.TemporaryDirectory(prefix="hil-run-") as tmp:
+    with tempfile.TemporaryDirectory(prefix="hil-run-") as tmp, machine_options(machine):
         try:
             verdict = s.run(Path(tmp), **options, duration_s=args.duration, seed=args.seed,
                             **extra)
@@ -112,9 +114,11 @@ def run(args: argparse.Namespace) -> int:
         if getattr(args, "log", None) is not None:
             copy_log(Path(tmp) / "run.blf", args.log)
     if s.network and args.clock == "realtime":
-        from bench.scenarios.timing import LAG
+        from bench.systems.report import HOSTED, LAG
 
-        verdict.judge_lag(LAG, s.cycle_ms(options), args.max_lag)
+        measured = {m.name for m in verdict.measurements}
+        if LAG in measured or HOSTED not in measured:  # no simulated line: the host's timing
+            verdict.judge_lag(LAG, s.cycle_ms(options), args.max_lag)
     if getattr(args, "report", None) is not None:
         args.report.write_text(json.dumps(report_json(verdict), indent=1) + "\n")
     print_verdict(verdict)

@@ -6,11 +6,25 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from bench.errors import ConfigError
+from bench.systems.machine import MachineOptions, parse_buses
+
 
 def add_run_options(parser: argparse.ArgumentParser, report: str, record: str) -> None:
-    parser.add_argument("--clock", choices=("virtual", "realtime"), default="virtual",
+    parser.add_argument("--clock", choices=("virtual", "realtime"),
                         help="virtual: as fast as the boards allow, deterministic; "
-                             "realtime: paced to the wall clock")
+                             "realtime: paced to the wall clock (default: virtual; realtime "
+                             "with --bus)")
+    parser.add_argument("--bus", action="append", default=[],
+                        metavar="LINE=INTERFACE:CHANNEL[,...]",
+                        help="run LINE on a python-can bus instead of the simulated one "
+                             "(socketcan:vcan0, pcan:PCAN_USBBUS1, udp_multicast:239.74.0.1), "
+                             "in real time; its boards on the real-time board runner")
+    parser.add_argument("--rt-priority", type=int, metavar="N",
+                        help="with --clock realtime: SCHED_FIFO priority N (1-98) for the "
+                             "run's processes, the kernel at N+1, where the machine grants it")
+    parser.add_argument("--mlock", action="store_true",
+                        help="with --clock realtime: every process of the run locks its memory")
     parser.add_argument("--log", type=Path, metavar="FILE",
                         help="write the bus traffic here (.blf, .asc, .log, .csv, .trc)")
     parser.add_argument("--report", type=Path, metavar="FILE.json", help=report)
@@ -19,3 +33,18 @@ def add_run_options(parser: argparse.ArgumentParser, report: str, record: str) -
                         help="the kernel's socket (in a directory only you can open), so "
                              "that hil-bench decode, monitor, record and python-can tools "
                              "can attach to the run")
+
+
+def machine_from_args(args: argparse.Namespace) -> MachineOptions:
+    """The run's use of the machine; resolves ``args.clock`` (realtime when --bus is given)."""
+    buses = parse_buses(args.bus)
+    if args.clock is None:
+        args.clock = "realtime" if buses else "virtual"
+    if buses and args.clock != "realtime":
+        raise ConfigError("--bus: a python-can bus runs in real time; drop --clock virtual")
+    if args.rt_priority is not None and not 1 <= args.rt_priority <= 98:
+        raise ConfigError(f"--rt-priority {args.rt_priority}: give 1..98 (the kernel runs "
+                          "one above)")
+    if (args.rt_priority is not None or args.mlock) and args.clock != "realtime":
+        raise ConfigError("--rt-priority and --mlock are for --clock realtime runs")
+    return MachineOptions(buses, args.rt_priority, args.mlock)

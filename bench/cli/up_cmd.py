@@ -12,11 +12,12 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from bench.cli.run_options import add_run_options
+from bench.cli.run_options import add_run_options, machine_from_args
 from bench.decode.logs import copy_log
 from bench.errors import ConfigError, RunInterrupted
 from bench.interrupts import interrupting_signal, raise_on_termination
-from bench.systems.report import system_report, system_verdict
+from bench.systems.machine import machine_options
+from bench.systems.report import add_realtime_conditions, system_report, system_verdict
 from bench.user_files import output_file, output_log
 
 INTERRUPTED = 130
@@ -38,6 +39,7 @@ def run(args: argparse.Namespace) -> int:
     from bench.systems.toml_file import load_system
 
     system = load_system(args.system)
+    machine = machine_from_args(args)
     if args.duration is not None:
         if args.duration <= 0:
             raise ConfigError("--duration must be a positive number of seconds")
@@ -48,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
         if getattr(args, option) is not None:
             output_file(getattr(args, option), f"--{option}")
     raise_on_termination()
-    with tempfile.TemporaryDirectory(prefix="hil-up-") as tmp:
+    with tempfile.TemporaryDirectory(prefix="hil-up-") as tmp, machine_options(machine):
         try:
             done = execute(system, Path(tmp), args)
         except RunInterrupted as stop:
@@ -64,13 +66,14 @@ def run(args: argparse.Namespace) -> int:
         if args.log is not None:
             copy_log(done.log_path, args.log)
         report = system_report(done)
-    verdict = system_verdict(system, report)
+    verdict = system_verdict(system, report, args.clock)
+    add_realtime_conditions(verdict, done.kernel, args.clock)
     verdict.wall_s = done.wall_s + done.startup_s
     if args.report is not None:
-        args.report.write_text(json.dumps({**report, "verdict": [
-            {"name": m.name, "value": m.value, "low": m.low, "high": m.high,
-             "outcome": m.outcome} for m in verdict.measurements]}, indent=1, sort_keys=True)
-            + "\n")
+        rows = [{"name": m.name, "value": m.value, "low": m.low, "high": m.high,
+                 "outcome": m.outcome, "note": m.note} for m in verdict.measurements]
+        args.report.write_text(json.dumps({**report, "verdict": rows}, indent=1,
+                                          sort_keys=True) + "\n")
     print_summary(done, report)
     if not verdict.measurements:
         return 0

@@ -13,9 +13,9 @@ import can
 from bench.scenarios.timing import (
     SETTLE_S,
     add_cyclic_deviation,
-    add_delivery_lag,
     add_line_checks,
 )
+from bench.systems.report import add_realtime_conditions
 from bench.timing.busload import bus_load
 from bench.timing.report import timing_report
 from bench.verdict import Verdict
@@ -63,4 +63,4 @@ def add_knee_timing(verdict: Verdict, frames: list[can.Message], run: Any) -> No
     verdict.add("main controller overruns", main["isrs"]["control"]["overruns"], "", 0, 0)
     eha = run.boards["Eha"]["cpu"]
     verdict.add("EHA node overruns", eha["isrs"]["control"]["overruns"], "", 0, 0)
-    add_delivery_lag(verdict, run.kernel, run.setup.clock)
+    add_realtime_conditions(verdict, run.kernel, run.setup.clock)

@@ -19,7 +19,8 @@ from bench.decode.bulk import decode_log
 from bench.record.spec import RecordSpec
 from bench.scenarios.network import Run, Setup, run_network
 from bench.scenarios.palexo_record import node_groups, record_end
-from bench.scenarios.timing import add_delivery_lag, add_timing, read_log, timing_report
+from bench.scenarios.timing import add_timing, read_log, timing_report
+from bench.systems.report import add_realtime_conditions
 from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.network import LINES, database
 from firmware_emulators.plant.palexo import params as P
@@ -87,7 +88,7 @@ def _verdict(name: str, options: dict[str, object], run: Run,
     verdict.add("real-time factor", run.realtime_factor, "x",
                 note=f"bus time over wall time while it ran; start-up {run.startup_s:.1f} s, "
                      f"ending {run.ending_s:.1f} s")
-    add_delivery_lag(verdict, run.kernel, run.setup.clock)
+    add_realtime_conditions(verdict, run.kernel, run.setup.clock)
     return verdict, decoded
 
 

@@ -172,15 +172,3 @@ def add_timing(verdict: Verdict, frames: dict[str, list[can.Message]],
                 note="its ISR and commands must fit between +1 ms and the drivers' ISR")
     verdict.add("master loop overruns", master["isrs"]["control"]["overruns"], "", 0, 0)
 
-
-LAG = "delivery lag behind the wall clock (p99)"
-
-
-def add_delivery_lag(verdict: Verdict, kernel: dict[str, Any], clock: str) -> None:
-    """Real time: how far behind the wall clock the frames reached the participants, as the
-    kernel measured it (``hil-bench run`` judges it against the control cycle)."""
-    lag = kernel.get("delivery_lag_us")
-    if clock == "realtime" and lag and lag.get("frames"):
-        verdict.add(LAG, lag["p99"] / 1000, "ms",
-                    note=f"p50 {lag['p50'] / 1000:.2f} ms, max {lag['max'] / 1000:.2f} ms, "
-                         f"{lag['frames']:.0f} frames")

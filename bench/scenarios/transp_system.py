@@ -88,8 +88,8 @@ def identify_host(setup: TranspSetup, workdir: Path) -> Process:
     """On the test stand the host identifies friction (:mod:`bench.scenarios.transp_identify`)
     instead of running the transparent law."""
     return Process(HOST, "bench.scenarios.transp_identify", (
-        "--interface", "simcan", "--channel", LINE, "--bus-kwarg", "timed=true",
-        "--rate", str(setup.rate_hz), "--out", str(workdir / "friction.npz")))
+        "--rate", str(setup.rate_hz), "--out", str(workdir / "friction.npz")), LINE,
+        ("--bus-kwarg", "timed=true"))
 
 
 def transp_system(setup: TranspSetup, workdir: Path) -> System:
@@ -101,12 +101,12 @@ def transp_system(setup: TranspSetup, workdir: Path) -> System:
         str(workdir / "truth.npz")))
     host = identify_host(setup, workdir) if setup.motion == "stand" else Process(
         HOST, "bench.scenarios.transp_host", (
-        "--interface", "simcan", "--channel", LINE, "--bus-kwarg", "timed=true",
-        *(("--bus-kwarg", f"wake_on={last_joint_frame():#x}") if setup.wake_on_last else ()),
-        "--mode", "exo-off" if setup.mode == "no-exo" else setup.mode,
-        "--rate", str(setup.rate_hz), "--actuator-mass", str(P.ACTUATOR_MASS_KG),
-        "--thigh", f"{subject.thigh_m:.4f}", "--shank", f"{subject.shank_m:.4f}",
-        "--log", str(workdir / "control.npz")))
+            "--mode", "exo-off" if setup.mode == "no-exo" else setup.mode,
+            "--rate", str(setup.rate_hz), "--actuator-mass", str(P.ACTUATOR_MASS_KG),
+            "--thigh", f"{subject.thigh_m:.4f}", "--shank", f"{subject.shank_m:.4f}",
+            "--log", str(workdir / "control.npz")), LINE,
+        ("--bus-kwarg", "timed=true",
+         *(("--bus-kwarg", f"wake_on={last_joint_frame():#x}") if setup.wake_on_last else ())))
     params = {"period_us": str(setup.period_us), **dict(setup.node_params)}
     boards = tuple(Board(node, "f28335", "transp-joint", {"A": LINE}, {}, NODE_IDS[node], params)
                    for node in NODES)

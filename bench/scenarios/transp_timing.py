@@ -16,9 +16,9 @@ import numpy as np
 from bench.scenarios.timing import (
     SETTLE_S,
     add_cyclic_deviation,
-    add_delivery_lag,
     add_line_checks,
 )
+from bench.systems.report import add_realtime_conditions
 from bench.timing.busload import bus_load
 from bench.timing.report import timing_report
 from bench.verdict import Verdict
@@ -123,7 +123,7 @@ def add_realtime(verdict: Verdict, run: Any) -> None:
         return
     verdict.add("real-time factor", run.realtime_factor, "",
                 note="bus time over wall time while the run ran: 1.0 keeps up")
-    add_delivery_lag(verdict, run.kernel, run.setup.clock)
+    add_realtime_conditions(verdict, run.kernel, run.setup.clock)
     wall = np.asarray(run.control.get("wall", []), dtype=float)
     keep = np.asarray(run.control.get("t", []), dtype=float) >= SETTLE_S
     periods = np.diff(wall[keep]) * 1e3

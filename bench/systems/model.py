@@ -44,11 +44,15 @@ class Board:
 @dataclass(frozen=True)
 class Process:
     """A participant that is not a board (a plant, a host): ``python -m MODULE ARGS
-    --socket PATH``."""
+    --socket PATH``. A python-can program names its line (``can_line``): the runner gives it
+    ``--interface simcan --channel LINE`` and ``simcan_args`` on the simulated line, or the
+    python-can bus the line moved to (``--bus``)."""
 
     name: str
     module: str
     args: tuple[str, ...] = ()
+    can_line: str | None = None
+    simcan_args: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -63,6 +67,7 @@ class Limit:
     board: str | None = None
     low: float | None = None
     high: float | None = None
+    clock: str = "any"  # judged in runs of this clock only ("virtual", "realtime", "any")
 
     @property
     def name(self) -> str:

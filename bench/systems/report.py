@@ -28,12 +28,46 @@ def system_report(done: SystemRun) -> dict[str, Any]:
     return report
 
 
-def system_verdict(system: Any, report: dict[str, Any]) -> Any:
+def system_verdict(system: Any, report: dict[str, Any], clock: str = "virtual") -> Any:
     """The verdict of a run against its system's limits: one measurement per limit, read off
-    the timing report (a field the report does not have is NaN, which fails)."""
+    the timing report (a field the report does not have is NaN, which fails). A limit written
+    for the other clock (``clock = "virtual"``: exact bus-time figures; ``"realtime"``:
+    statistical ones) is shown, not judged."""
     from bench.verdict import Verdict
 
     verdict = Verdict(system.name, {}, bus_s=system.duration_s, report=report)
     for limit in system.limits:
-        verdict.add(limit.name, limit.read(report), "", limit.low, limit.high)
+        if limit.clock in ("any", clock):
+            verdict.add(limit.name, limit.read(report), "", limit.low, limit.high)
+        else:
+            bound = (f"<= {limit.high:g}" if limit.low is None else f">= {limit.low:g}"
+                     if limit.high is None else f"{limit.low:g} .. {limit.high:g}")
+            verdict.add(limit.name, limit.read(report), "", note=f"a {limit.clock}-time limit, "
+                        f"{bound}, not judged in a {clock} run")
     return verdict
+
+
+LAG = "delivery lag behind the wall clock (p99)"
+HOSTED = "lines on python-can buses (timing: the host's timestamps, no wire model)"
+
+
+def add_realtime_conditions(verdict: Any, kernel: dict[str, Any], clock: str) -> None:
+    """Real time: how far behind the wall clock the frames reached the participants, as the
+    kernel measured it (``hil-bench run`` judges it against the control cycle); which lines ran
+    on python-can buses, timed by the host; what real-time scheduling was granted."""
+    lag = kernel.get("delivery_lag_us")
+    if clock == "realtime" and lag and lag.get("frames"):
+        verdict.add(LAG, lag["p99"] / 1000, "ms",
+                    note=f"p50 {lag['p50'] / 1000:.2f} ms, max {lag['max'] / 1000:.2f} ms, "
+                         f"{lag['frames']:.0f} frames")
+    hosted = {name: line.get("bus", "?") for name, line in kernel.get("lines", {}).items()
+              if line.get("timing") == "host"}
+    if hosted:
+        verdict.add(HOSTED, len(hosted), "", note=", ".join(f"{k}={v}" for k, v in hosted.items()))
+    scheduling = kernel.get("scheduling")
+    if scheduling:
+        from bench.bus.rt_sched import summary
+
+        granted = sum(what.startswith("SCHED_FIFO") for what in scheduling.values())
+        verdict.add("processes at real-time priority (SCHED_FIFO)", granted, "",
+                    note=summary(scheduling))

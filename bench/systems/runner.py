@@ -13,7 +13,7 @@ import json
 import os
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from contextlib import nullcontext, suppress
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,13 +21,18 @@ from typing import TYPE_CHECKING, Any
 
 import can
 
+from bench.bus import protocol as p
 from bench.bus.config import KernelConfig, LineSpec, SerialSpec
 from bench.bus.launcher import START_TIMEOUT_S, KernelProcess
+from bench.bus.link import Link
 from bench.bus.observers import LineObservers
 from bench.bus.progress import BusProgress
 from bench.bus.requests import STARTED_PREFIX
-from bench.errors import BenchError, BenchTimeoutError, RunInterrupted
+from bench.bus.rt_sched import MLOCK_ENV, set_fifo
+from bench.errors import BenchError, BenchTimeoutError, ConfigError, RunInterrupted
 from bench.procs import Child, ChildGroup, one_cpu
+from bench.systems import external
+from bench.systems.machine import MachineOptions, current
 from bench.systems.model import Board, System
 
 if TYPE_CHECKING:
@@ -60,11 +65,13 @@ class SystemRun:
         return duration / self.running_s if self.running_s > 0 else float("inf")
 
 
-def board_args(board: Board, seed: int, socket: Path, report: Path) -> list[str]:
+def board_args(board: Board, seed: int, socket: Path, report: Path,
+               can_lines: dict[str, str] | None = None) -> list[str]:
+    """``can_lines``: module -> kernel line or INTERFACE:CHANNEL (default: the board's own)."""
     args = ["-m", "firmware_emulators", "--board", board.model, "--firmware", board.firmware,
             "--name", board.name, "--node-id", str(board.node_id), "--seed", str(seed),
             "--socket", str(socket), "--report", str(report)]
-    for module, line in board.can.items():
+    for module, line in (board.can if can_lines is None else can_lines).items():
         args += ["--can", f"{module}={line}"]
     for port, link in board.sci.items():
         args += ["--sci", f"{port}={link}"]
@@ -113,69 +120,144 @@ def run_system(system: System, workdir: Path, clock: str = "virtual", pin: bool 
     board); the kernel's socket lives in a private (0700) temporary directory of its own
     unless ``socket`` puts it where other tools can attach. ``progress`` shows a bar of bus
     time; ``session`` records every line live (it stays open: the caller closes it);
-    ``observers`` see every frame of every line; ``pin`` puts every process on one CPU once
-    bus time starts (by default they run where the scheduler puts them);
+    ``observers`` see every frame of every simulated line; ``pin`` puts every process on one
+    CPU once bus time starts (by default they run where the scheduler puts them);
     ``extra_participants``: timed participants the caller adds itself (a test's host), which
-    bus time waits for as for the system's own."""
-    watchers = (LineObservers([line.name for line in system.lines], observers)
-                if observers else None)
+    bus time waits for as for the system's own. How the run uses the machine (lines on
+    python-can buses, real-time scheduling) is :func:`bench.systems.machine.current`."""
+    # the machine's options are for real time: a virtual reference run inside a realtime
+    # scenario (TRANSP's exo-off walk) stays on the simulated line, at the normal priority
+    machine = current() if clock == "realtime" else MachineOptions()
+    external.check(system, machine.buses, clock)
+    if machine.buses and session is not None:
+        raise ConfigError("--record with --bus: a recording follows the simulated lines; "
+                          "record the run's log afterwards (hil-bench record --log)")
+    kernel_lines = [line.name for line in system.lines if line.name not in machine.buses]
+    watchers = LineObservers(kernel_lines, observers) if observers and kernel_lines else None
     if socket is not None:
         return _run(system, workdir, clock, socket, pin, progress, session, watchers,
-                    extra_participants)
+                    extra_participants, machine)
     with tempfile.TemporaryDirectory(prefix="hil-system-") as private:
         return _run(system, workdir, clock, Path(private) / "kernel.sock", pin, progress,
-                    session, watchers, extra_participants)
+                    session, watchers, extra_participants, machine)
 
 
 def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, progress: bool,
          session: RecordingSession | None, watchers: LineObservers | None,
-         extra_participants: int) -> SystemRun:
+         extra_participants: int, machine: MachineOptions) -> SystemRun:
     log_path = workdir / "run.blf"
-    config = KernelConfig(
-        lines=[LineSpec(line.name, line.bitrate) for line in system.lines], clock=clock,
-        serial=[SerialSpec(link.name, link.baud) for link in system.serial],
-        socket_path=socket, participants=system.participants + extra_participants,
-        until_ns=round(system.duration_s * 1e9), log_path=log_path,
-        stats_path=workdir / "stats.json")
+    buses = machine.buses
+    moved = [board for board in system.boards if board.can and
+             all(line in buses for line in board.can.values())]
+    off_kernel = len(moved) + sum(process.can_line in buses for process in system.processes)
+    config = kernel_config(system, workdir, clock, socket, buses,
+                           system.participants - off_kernel + extra_participants
+                           + (1 if buses else 0))  # the start gate below
     reports = {board.name: workdir / f"{board.name}.json" for board in system.boards}
-    env = ({"PYTHONPATH": os.pathsep.join([*map(str, system.pythonpath),
-                                           os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep)}
-           if system.pythonpath else None)
-    with ChildGroup() as group:
-        kernel = KernelProcess(config)
+    env = child_env(system, machine.mlock)
+    heard = external.ExternalLines(system, buses) if buses else None
+    with ChildGroup() as group, (heard or nullcontext()):
+        kernel = KernelProcess(config, env={MLOCK_ENV: "1"} if machine.mlock else None)
         group.add(kernel)
         if session is not None:
             session.attach(socket)
         if watchers is not None:
             watchers.attach(socket)
         started = time.monotonic()
+        # boards on python-can buses first: each takes the plant's signals from the kernel and
+        # must be listening before bus time starts (the kernel does not wait for them)
+        on_buses = [group.add(Child.python(board.name, board_args(
+            board, system.seed, socket, reports[board.name], external.board_can(board, buses)),
+            env)) for board in moved]
+        for child in on_buses:
+            child.wait_for_line("board ", START_TIMEOUT_S)
+        gate = start_gate(socket) if buses else None
         children = [group.add(Child.python(process.name, [
-            "-m", process.module, *process.args, "--socket", str(socket)], env))
-            for process in system.processes]
+            "-m", process.module, *external.process_args(process, buses), "--socket",
+            str(socket)], env)) for process in system.processes]
         children += [group.add(Child.python(board.name, board_args(
-            board, system.seed, socket, reports[board.name]), env)) for board in system.boards]
+            board, system.seed, socket, reports[board.name]), env))
+            for board in system.boards if board not in moved]
         try:
-            wait_for_start(kernel, children)
+            wait_for_start(kernel, children + on_buses)
             running = time.monotonic()
-            if pin:
-                cpu = one_cpu()
-                for child in [kernel, *children]:
-                    with suppress(ProcessLookupError):  # already gone: its exit code says why
-                        os.sched_setaffinity(child.pid, cpu)
+            epoch = float(gate.query("clock")["t0_unix"]) if gate is not None else 0.0
+            scheduling = place(kernel, children + on_buses, pin, machine.rt_priority)
             with BusProgress(socket, system.duration_s, system.name) if progress else \
                     nullcontext():
                 kernel.wait(timeout=max(120.0, system.duration_s * 60))
         except KeyboardInterrupt:
             raise interrupted(kernel, log_path) from None
         wall = time.monotonic() - running
+        if gate is not None:
+            gate.close()
         if session is not None:
             session.detach()
         if watchers is not None:
             watchers.detach()
-        failed = [(c.name, code, c.output) for c in children
+        on_external = {process.name for process in system.processes
+                       if process.can_line in buses}
+        for child in children:  # a python-can program on an external bus does not see the end
+            if child.name in on_external:
+                child.stop()
+        failed = [(c.name, code, c.output) for c in children + on_buses
                   if (code := c.wait(timeout=30)) != 0]
         if failed:
             name, code, output = failed[0]
             raise BenchError(f"{name} exited with code {code}:\n{output[-3000:]}")
         boards = {name: json.loads(path.read_text()) for name, path in reports.items()}
-        return SystemRun(system, log_path, boards, kernel.report(), wall, running - started)
+        report = kernel.report()
+        if scheduling:
+            report["scheduling"] = scheduling
+        if heard is not None:
+            heard.add_to_run(report, log_path, epoch)
+        return SystemRun(system, log_path, boards, report, wall, running - started)
+
+
+def kernel_config(system: System, workdir: Path, clock: str, socket: Path,
+                  buses: Mapping[str, str], participants: int) -> KernelConfig:
+    """The kernel of a run: the system's lines but those on python-can buses."""
+    return KernelConfig(
+        lines=[LineSpec(line.name, line.bitrate) for line in system.lines
+               if line.name not in buses], clock=clock,
+        serial=[SerialSpec(link.name, link.baud) for link in system.serial],
+        socket_path=socket, participants=participants,
+        until_ns=round(system.duration_s * 1e9), log_path=workdir / "run.blf",
+        stats_path=workdir / "stats.json")
+
+
+def child_env(system: System, mlock: bool) -> dict[str, str]:
+    """What the run's processes add to the environment: where user firmware is imported
+    from, and whether to lock their memory."""
+    env = ({"PYTHONPATH": os.pathsep.join([*map(str, system.pythonpath),
+                                           os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep)}
+           if system.pythonpath else {})
+    if mlock:
+        env[MLOCK_ENV] = "1"
+    return env
+
+
+def start_gate(socket: Path) -> Link:
+    """Boards on python-can buses are the kernel's observers, which bus time does not wait
+    for: the runner holds it for them, as a timed participant that joins once they are
+    listening, yields at once and is never woken again (and asks where bus time 0 sits on
+    the wall clock, for the python-can buses' timestamps)."""
+    gate = Link("runner-start-gate", True, socket)
+    gate.send(p.timed_packet(p.YIELD, p.NO_WAKE))
+    return gate
+
+
+def place(kernel: KernelProcess, children: list[Child], pin: bool,
+          rt_priority: int | None) -> dict[str, str]:
+    """Once bus time runs: every process on one CPU (``pin``), and SCHED_FIFO (the kernel one
+    above the rest: it paces them) where granted; what was granted, per process."""
+    if pin:
+        cpu = one_cpu()
+        for child in [kernel, *children]:
+            with suppress(ProcessLookupError):  # already gone: its exit code says why
+                os.sched_setaffinity(child.pid, cpu)
+    if rt_priority is None:
+        return {}
+    granted = set_fifo({"kernel": kernel.pid}, min(99, rt_priority + 1))
+    granted.update(set_fifo({child.name: child.pid for child in children}, rt_priority))
+    return granted

@@ -19,8 +19,9 @@ from bench.user_files import input_file
 TOP = {"name", "duration", "seed", "pythonpath", "line", "serial", "board", "process", "limit"}
 KEYS = {"line": {"name", "bitrate", "dbc"}, "serial": {"name", "baud"},
         "board": {"name", "model", "firmware", "can", "sci", "node_id", "params"},
-        "process": {"name", "module", "args"},
-        "limit": {"line", "message", "board", "field", "low", "high"}}
+        "process": {"name", "module", "args", "can_line", "simcan_args"},
+        "limit": {"line", "message", "board", "field", "low", "high", "clock"}}
+LIMIT_CLOCKS = ("any", "virtual", "realtime")
 
 
 class Checker:
@@ -131,8 +132,12 @@ def limit(check: Checker, data: Any, where: str, lines: tuple[CanLine, ...],
     if low is None and high is None:
         raise check.fail(where, "give 'low', 'high' or both (a limit without either checks "
                                 "nothing)")
+    clock = check.get(item, "clock", where, str, "any")
+    if clock not in LIMIT_CLOCKS:
+        raise check.fail(f"{where}.clock", f"{clock!r}: one of {', '.join(LIMIT_CLOCKS)}")
     return Limit(check.get(item, "field", where, str), line, message, board,
-                 None if low is None else float(low), None if high is None else float(high))
+                 None if low is None else float(low), None if high is None else float(high),
+                 clock)
 
 
 def can_line(check: Checker, data: Any, where: str, base: Path) -> CanLine:
@@ -210,5 +215,7 @@ def importable(check: Checker, where: str, firmware: str, pythonpath: tuple[Path
 def process(check: Checker, data: Any, where: str) -> Process:
     item = check.table(data, where, KEYS["process"])
     args = check.get(item, "args", where, list, [])
+    simcan_args = check.get(item, "simcan_args", where, list, [])
     return Process(check.get(item, "name", where, str), check.get(item, "module", where, str),
-                   tuple(str(a) for a in args))
+                   tuple(str(a) for a in args), check.get(item, "can_line", where, str, None),
+                   tuple(str(a) for a in simcan_args))

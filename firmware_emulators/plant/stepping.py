@@ -13,7 +13,10 @@ values until they are due). Subscribers see exactly what one wake per step gives
 
 That holds only if no input changes inside a computed window; an input that does (a driver
 running late, another schedule) stops the plant with :class:`LookaheadError` naming the input
-and the instants, instead of a silently different run. Values equal to the one already
+and the instants, instead of a silently different run. In real time, where inputs can come
+from boards off the kernel at wall-clock moments (``hil-bench run --bus``), such an input is
+held from the next wake on, as a sampled plant holds it, and counted (``late_inputs``).
+Values equal to the one already
 published are not sent again: subscribers hold the last value anyway.
 """
 
@@ -54,6 +57,7 @@ class WindowedStepper:
         self._seen = [0] * len(self.inputs)
         self._last_step_ns = -1  # the last step instant computed on held inputs
         self.wake_count = 0
+        self.late_inputs = 0  # realtime: inputs that changed inside a computed window
 
     def start(self) -> None:
         """Publish the initial state and schedule the first window at bus time 0."""
@@ -73,6 +77,9 @@ class WindowedStepper:
             if self.cycle == 1 or not fresh:
                 continue
             if fresh > 1 or signal.updated_ns <= self._last_step_ns:
+                if self.node.realtime:  # wall-clock inputs (boards off the kernel): held
+                    self.late_inputs += 1  # from this wake on, as a sampled plant would
+                    continue
                 raise LookaheadError(
                     f"input {signal.name} changed {fresh} time(s) up to "
                     f"{signal.updated_ns / 1e6:.3f} ms, inside the window the plant had already "

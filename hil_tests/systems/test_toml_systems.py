@@ -118,7 +118,9 @@ def test_the_period_in_the_file_sets_the_frames_period(tmp_path: Path) -> None:
      "limit[0].message: no message 'Nothing' in the DBC of example.can"),
     (("low = 9.999\nhigh = 10.001", ""), "limit[0]: give 'low', 'high' or both"),
     (("board = \"Controller\"\nfield", "line = \"example.can\"\nboard = \"Controller\"\nfield"),
-     "limit[2]: name either a 'line' (and perhaps a 'message') or a 'board'"),
+     "limit[4]: name either a 'line' (and perhaps a 'message') or a 'board'"),
+    (("high = 10.001\nclock = \"virtual\"", "high = 10.001\nclock = \"sometimes\""),
+     "limit[0].clock: 'sometimes': one of any, virtual, realtime"),
 ])
 def test_a_mistake_in_the_file_is_one_line(tmp_path: Path, edit: tuple[str, str],
                                            needle: str) -> None:

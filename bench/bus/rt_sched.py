@@ -13,6 +13,7 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import os
+from collections import Counter
 
 MLOCK_ENV = "HIL_BENCH_MLOCK"
 MCL_CURRENT, MCL_FUTURE = 1, 2
@@ -50,9 +51,8 @@ def lock_memory_if_asked() -> None:
 
 
 def summary(granted: dict[str, str]) -> str:
-    """``19 of 19 processes at SCHED_FIFO 50`` or what was refused."""
-    ok = [name for name, what in granted.items() if what.startswith("SCHED_FIFO")]
-    refused = {what for what in granted.values() if what.startswith("refused")}
-    text = f"{len(ok)} of {len(granted)} processes at " + (
-        next(iter(granted[n] for n in ok)) if ok else "the normal scheduler")
-    return text + (f"; {', '.join(sorted(refused))}" if refused else "")
+    """``3 of 3 processes: SCHED_FIFO 11 x1, SCHED_FIFO 10 x2`` (or what was refused)."""
+    ok = sum(what.startswith("SCHED_FIFO") for what in granted.values())
+    kinds = Counter(granted.values())
+    return f"{ok} of {len(granted)} processes: " + ", ".join(
+        f"{what} x{count}" for what, count in sorted(kinds.items(), reverse=True))

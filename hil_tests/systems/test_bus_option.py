@@ -1,0 +1,163 @@
+"""``--bus LINE=INTERFACE:CHANNEL``: a system's line on a python-can bus instead of the
+simulated one, in real time, its boards on the real-time board runner.
+
+The python-can bus here is ``udp_multicast`` between processes: this machine's kernel has no
+SocketCAN (``vcan0`` cannot be made); the runner and the boards open the bus through python-can
+alone, so ``--bus example.can=socketcan:vcan0`` takes the same path (docs/real-hardware.md).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import random
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import can
+import pytest
+
+from bench.bus.link import Link
+from bench.bus.participant import Participant
+from hil_tests.conftest import KernelFactory
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "two_boards" / "system.toml"
+SENSOR_ID, COMMAND_ID = 0x100, 0x200
+
+
+def group() -> str:
+    return f"239.77.{os.getpid() % 250 + 1}.{random.randint(1, 250)}"
+
+
+def hil_bench(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "bench", *args], capture_output=True,
+                          text=True, timeout=timeout)
+
+
+@pytest.mark.realtime
+def test_a_system_runs_on_a_python_can_bus_and_passes_its_realtime_limits(
+        tmp_path: Path) -> None:
+    channel = group()
+    seen: list[int] = []
+    with can.Bus(interface="udp_multicast", channel=channel) as outside:
+        stop = threading.Event()
+
+        def listen() -> None:
+            while not stop.is_set():
+                msg = outside.recv(0.05)
+                if msg is not None:
+                    seen.append(msg.arbitration_id)
+
+        listener = threading.Thread(target=listen)
+        listener.start()
+        try:
+            done = hil_bench("up", str(EXAMPLE), "--bus", f"example.can=udp_multicast:{channel}",
+                             "--duration", "3", "--report", str(tmp_path / "r.json"), "--log",
+                             str(tmp_path / "run.asc"))
+        finally:
+            stop.set()
+            listener.join(5)
+    assert done.returncode == 0, done.stdout + done.stderr
+    report = json.loads((tmp_path / "r.json").read_text())
+    line = report["lines"]["example.can"]
+    # the frames really were on the external bus, and the run's log has them in bus time
+    assert seen.count(SENSOR_ID) >= 250 and seen.count(COMMAND_ID) >= 250
+    assert line["messages"]["SensorValue"]["count"] >= 250
+    assert 9.9 <= line["messages"]["SensorValue"]["period_mean_ms"] <= 10.1
+    stamps = [m.timestamp for m in can.LogReader(str(tmp_path / "run.asc"))]
+    assert stamps == sorted(stamps) and stamps[0] >= 0 and stamps[-1] <= 3.0
+    # the file's two virtual-time limits are shown, its three others judged (and pass); the
+    # line's timing is named the host's
+    outcomes = [m["outcome"] for m in report["verdict"]]
+    assert outcomes == ["info", "info", "pass", "pass", "pass", "info"], outcomes
+    assert report["verdict"][-1]["name"].startswith("lines on python-can buses")
+
+
+@pytest.mark.realtime
+def test_a_board_on_a_python_can_bus_takes_the_plants_signals_from_the_kernel(
+        start_kernel: KernelFactory, tmp_path: Path) -> None:
+    """The TRANSP joint node off the kernel: its potentiometer is the kernel's signal, not a
+    held value; its clock is the kernel's bus time, and the kernel's end ends it."""
+    kernel = start_kernel("unused:1000000", clock="realtime", participants=1, until_ns=2 * 10**9)
+    channel = group()
+    board = subprocess.Popen(
+        [sys.executable, "-m", "firmware_emulators", "--board", "f28335", "--firmware",
+         "transp-joint", "--name", "KneeLeft", "--node-id", "3", "--can",
+         f"A=udp_multicast:{channel}", "--socket", str(kernel.socket_path),
+         *[arg for pin in ("torque", "current_monitor", "speed_monitor")
+           for arg in ("--param", f"signal.KneeLeft.{pin}=1.5")]],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert board.stdout is not None
+    assert "runs in real time on" in board.stdout.readline()
+    with can.Bus(interface="udp_multicast", channel=channel) as outside, \
+            Participant("plant", kernel.socket_path) as plant:
+        pot = plant.signal_out("KneeLeft.pot")
+        plant.call_at(0, lambda: pot.publish(1.6))
+        plant.run()  # the plant's one event, then the end of the run at 2 s
+        frames = []
+        while (msg := outside.recv(0.2)) is not None:
+            frames.append(msg)
+    _, err = board.communicate(timeout=30)
+    assert board.returncode == 0, err
+    from firmware_emulators.firmware.transp.network import database
+
+    joint = database().get_message_by_name("Joint_KneeLeft")
+    angles = [joint.decode(m.data)["Angle"] for m in frames if m.arbitration_id == joint.frame_id]
+    assert len(angles) > 100
+    assert all(abs(a - 11.33) < 0.1 for a in angles[-50:]), angles[-5:]  # 1.6 V through the ADC
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--bus", "nosuch=udp_multicast:239.77.0.1"],
+     "--bus nosuch: two-boards has no such line; its lines: example.can"),
+    (["--bus", "example.can=udp_multicast"], "write LINE=INTERFACE:CHANNEL"),
+    (["--bus", "example.can=udp_multicast:239.77.0.1", "--clock", "virtual"],
+     "a python-can bus runs in real time"),
+    (["--rt-priority", "10"], "--rt-priority and --mlock are for --clock realtime runs"),
+    (["--clock", "realtime", "--rt-priority", "99"], "--rt-priority 99: give 1..98"),
+    (["--bus", "example.can=nosuchinterface:x"], "--bus example.can=nosuchinterface:x: cannot"),
+])
+def test_bus_and_scheduling_mistakes_are_one_clear_error(args: list[str], message: str) -> None:
+    done = hil_bench("up", str(EXAMPLE), *args)
+    assert done.returncode == 2, done.stdout + done.stderr
+    assert message in done.stderr and "Traceback" not in done.stderr
+
+
+def fifo_allowed() -> bool:
+    probe = subprocess.Popen(["sleep", "5"])
+    try:
+        os.sched_setscheduler(probe.pid, os.SCHED_FIFO, os.sched_param(1))
+    except OSError:
+        return False
+    finally:
+        probe.kill()
+        probe.wait()
+    return True
+
+
+@pytest.mark.realtime
+def test_realtime_scheduling_is_reported_as_granted(tmp_path: Path) -> None:
+    done = hil_bench("up", str(EXAMPLE), "--clock", "realtime", "--rt-priority", "10",
+                     "--mlock", "--duration", "1", "--report", str(tmp_path / "r.json"))
+    assert done.returncode in (0, 1), done.stderr
+    row = next(m for m in json.loads((tmp_path / "r.json").read_text())["verdict"]
+               if m["name"].startswith("processes at real-time priority"))
+    granted = fifo_allowed()  # where the machine refuses, the run says so and goes on
+    assert (row["value"] == 3) == granted, row  # the kernel and the two boards
+    assert ("SCHED_FIFO 10" in row["note"]) == granted
+
+
+def test_a_kernel_reports_where_bus_time_0_is_on_the_wall_clock(
+        start_kernel: KernelFactory) -> None:
+    kernel = start_kernel("l:500000", clock="realtime")
+    link = Link("probe", False, kernel.socket_path)
+    try:
+        origin = link.query("clock")
+    finally:
+        link.close()
+    assert origin["clock"] == "realtime" and origin["started"]
+    offset = time.time() - time.monotonic()
+    assert abs(origin["t0_unix"] - origin["t0_monotonic"] - offset) < 0.01
