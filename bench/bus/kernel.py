@@ -112,9 +112,11 @@ class Kernel:
         self.wall_due = None
         until = self.config.until_ns
         roster, mux = self.roster, self.mux
-        # realtime: the sockets are read between any two instants, so that what arrived while
-        # the kernel waited for the wall clock is in the ports before it arbitrates
-        for _ in range(1 if self.realtime else INSTANTS_PER_POLL):
+        # realtime, once an untimed participant sends frames: the sockets are read between any
+        # two instants, so that what it sent while the kernel waited for the wall clock is in
+        # the ports before it arbitrates (timed participants' frames are in by their yields)
+        batch = 1 if self.realtime and self.requests.untimed_frames else INSTANTS_PER_POLL
+        for _ in range(batch):
             if roster.awaiting or self.clock.ended:
                 return False
             if self.instant_open:

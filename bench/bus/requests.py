@@ -43,6 +43,7 @@ class Requests:
         self.names: set[str] = set()  # greeted participants
         self.departures: list[dict[str, Any]] = []
         self.arrival: float | None = None  # realtime: when the packet being handled arrived
+        self.untimed_frames = False  # an untimed participant has sent a CAN frame
         self.table: dict[int, Callable[[Peer, memoryview], None]] = {
             p.HELLO: self.on_hello, p.OPEN: self.on_open, p.FILTER: self.on_filter,
             p.SEND: self.on_send, p.YIELD: self.on_yield, p.QUERY: self.on_query,
@@ -170,6 +171,7 @@ class Requests:
             if line >= SERIAL_BASE:
                 self.serial.write(peer, port, release, dlc, bytes(data))
                 continue
+            self.untimed_frames = self.untimed_frames or not peer.timed
             extended = bool(flags & p.FLAG_EXTENDED)
             if flags & ~(p.FLAG_EXTENDED | p.FLAG_REMOTE) or dlc > 8 or can_id >> (
                 29 if extended else 11

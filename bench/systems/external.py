@@ -46,6 +46,13 @@ def check(system: System, buses: Mapping[str, str], clock: str) -> None:
                               ": put all its lines on python-can buses, or none")
 
 
+def board_env(board: Board, system: System, buses: Mapping[str, str]) -> dict[str, str]:
+    """python-can reads ``CAN_BITRATE`` from the environment: a board opens an adapter at
+    its line's bitrate without knowing the line."""
+    rates = {system.line(line).bitrate for line in board.can.values() if line in buses}
+    return {"CAN_BITRATE": str(rates.pop())} if len(rates) == 1 else {}
+
+
 def board_can(board: Board, buses: Mapping[str, str]) -> dict[str, str]:
     """The board's ``--can`` modules: a kernel line, or the python-can bus it moved to."""
     return {module: buses.get(line, line) for module, line in board.can.items()}
@@ -75,8 +82,8 @@ class ExternalLines:
         self._buses: list[tuple[str, can.BusABC, can.Notifier]] = []
         for line, where in buses.items():
             interface, _, channel = where.partition(":")
-            try:
-                bus = can.Bus(interface=interface, channel=channel)
+            try:  # the line's bitrate for adapters that set it (SocketCAN takes it from ip)
+                bus = can.Bus(interface=interface, channel=channel, bitrate=self.lines[line])
             except (can.CanError, ValueError, OSError, ImportError) as exc:
                 self.close()
                 raise ConfigError(f"--bus {line}={where}: cannot open it: {exc}") from exc

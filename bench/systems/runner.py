@@ -168,7 +168,7 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
         # must be listening before bus time starts (the kernel does not wait for them)
         on_buses = [group.add(Child.python(board.name, board_args(
             board, system.seed, socket, reports[board.name], external.board_can(board, buses)),
-            env)) for board in moved]
+            {**env, **external.board_env(board, system, buses)})) for board in moved]
         for child in on_buses:
             child.wait_for_line("board ", START_TIMEOUT_S)
         gate = start_gate(socket) if buses else None
