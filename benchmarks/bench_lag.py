@@ -36,6 +36,8 @@ SYSTEMS = {  # scenario and duration, the line the client listens to, the contro
     "palexo": (["palexo-squat", "--duration", "6"], "palexo.left", 4.0),
     "knee": (["knee-walk", "--duration", "6"], "knee", 1.0),
     "transp": (["transp-walk", "--duration", "8"], "transp", 2.0),
+    # the same network at 100 Hz, a load this machine carries in real time
+    "transp-100hz": (["transp-walk", "--duration", "8", "--rate", "100"], "transp", 10.0),
 }
 VARIANTS = {"normal": [], "fifo": ["--rt-priority", "50"],
             "fifo+mlock": ["--rt-priority", "50", "--mlock"]}

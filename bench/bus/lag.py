@@ -1,25 +1,32 @@
 """Real-time delivery lag: wall time of delivery minus the frame's bus time.
 
-A fixed histogram (1 us bins up to 100 ms, one overflow bin) keeps the cost per frame constant
-and the memory bounded however long the run, and still gives exact-to-the-microsecond
-percentiles.
+Fixed histograms keep the cost per frame constant and the memory bounded however long the run:
+1 us bins up to 100 ms (exact-to-the-microsecond percentiles where a run keeps up), then 1 ms
+bins up to 100 s (a run that falls behind still reports how far), then one overflow bin.
 """
 
 from __future__ import annotations
 
 BIN_US = 1
-BINS = 100_000
+BINS = 100_000  # fine bins: 1 us each, up to 100 ms
+COARSE_US = 1_000
+COARSE_BINS = 100_000  # then 1 ms each, up to 100 s
 
 
 class LagHistogram:
     def __init__(self) -> None:
-        self.counts = [0] * (BINS + 1)
+        self.counts = [0] * BINS
+        self.coarse = [0] * (COARSE_BINS + 1)
         self.total = 0
         self.max_s = 0.0
 
     def add(self, lag_s: float) -> None:
-        index = int(lag_s * 1e6 / BIN_US) if lag_s > 0 else 0
-        self.counts[min(index, BINS)] += 1
+        lag_us = lag_s * 1e6 if lag_s > 0 else 0.0
+        index = int(lag_us / BIN_US)
+        if index < BINS:
+            self.counts[index] += 1
+        else:
+            self.coarse[min(int(lag_us / COARSE_US), COARSE_BINS)] += 1
         self.total += 1
         self.max_s = max(self.max_s, lag_s)
 
@@ -33,7 +40,11 @@ class LagHistogram:
             seen += count
             if seen >= rank and count:
                 return float((index + 1) * BIN_US)
-        return float((BINS + 1) * BIN_US)
+        for index, count in enumerate(self.coarse):
+            seen += count
+            if seen >= rank and count:
+                return float((index + 1) * COARSE_US)
+        return float((COARSE_BINS + 1) * COARSE_US)
 
     def summary(self) -> dict[str, float]:
         return {
