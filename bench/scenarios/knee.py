@@ -18,6 +18,7 @@ from bench.scenarios import knee_measures as M
 from bench.scenarios.knee_record import open_session, record_end
 from bench.scenarios.knee_system import KneeRun, KneeSetup, run_knee
 from bench.scenarios.knee_timing import add_knee_timing
+from bench.scenarios.recorded import recorded
 from bench.verdict import Verdict
 from firmware_emulators.firmware.knee.network import LINE, database
 from firmware_emulators.plant.knee import params as P
@@ -45,13 +46,8 @@ def check_walk(name: str, cadence: float, duration_s: float) -> None:
 
 def _run(setup: KneeSetup, workdir: Path, progress: bool, record: RecordSpec | None,
          socket: Path | None) -> tuple[KneeRun, RecordingSession | None]:
-    session = open_session(record, setup)
-    try:
-        return run_knee(setup, workdir, progress, session, socket=socket), session
-    except BaseException:
-        if session is not None:
-            session.close()
-        raise
+    return recorded(lambda: open_session(record, setup),
+                    lambda session: run_knee(setup, workdir, progress, session, socket=socket))
 
 
 def decoded_of(run: KneeRun) -> tuple[list[Any], dict[str, Any]]:

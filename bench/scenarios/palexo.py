@@ -19,6 +19,7 @@ from bench.decode.bulk import decode_log
 from bench.record.spec import RecordSpec
 from bench.scenarios.network import Run, Setup, run_network
 from bench.scenarios.palexo_record import node_groups, record_end
+from bench.scenarios.recorded import recorded
 from bench.scenarios.timing import add_timing, read_log, timing_report
 from bench.systems.report import add_realtime_conditions
 from bench.verdict import Verdict
@@ -49,20 +50,18 @@ def _network(setup: Setup, workdir: Path, progress: bool, variant: dict[str, Any
              ) -> tuple[Run, RecordingSession | None]:
     """Run ``setup`` changed by ``variant`` (Setup fields: a firmware variant, a fault),
     recorded live when ``record`` says where to."""
-    session = None
-    if record is not None:
+    def open_session() -> RecordingSession | None:
+        if record is None:
+            return None
         from bench.record.session import RecordingSession
 
-        session = RecordingSession(record.path, {line: database(line) for line in
-                                                 LINES.values()}, node_groups(),
-                                   record.spawn, record.connect, f"hil-bench {setup.motion}")
-    try:
-        return run_network(replace(setup, **(variant or {})), workdir, progress=progress,
-                           session=session, socket=socket), session
-    except BaseException:
-        if session is not None:
-            session.close()
-        raise
+        return RecordingSession(record.path, {line: database(line) for line in LINES.values()},
+                                node_groups(), record.spawn, record.connect,
+                                f"hil-bench {setup.motion}")
+
+    return recorded(open_session, lambda session: run_network(
+        replace(setup, **(variant or {})), workdir, progress=progress, session=session,
+        socket=socket))
 
 
 def finish(name: str, options: dict[str, object], run: Run, measure: Any,

@@ -19,6 +19,7 @@ from bench.decode.logs import frames_by_line
 from bench.errors import ConfigError
 from bench.record.spec import RecordSpec
 from bench.scenarios import transp_measures as M
+from bench.scenarios.recorded import recorded
 from bench.scenarios.transp_system import TranspRun, TranspSetup, run_transp
 from bench.scenarios.transp_timing import add_realtime, add_transp_timing
 from bench.verdict import Verdict
@@ -49,16 +50,11 @@ def check_walk(name: str, setup: TranspSetup) -> None:
 
 
 def run_recorded(setup: TranspSetup, workdir: Path, progress: bool, record: RecordSpec | None,
-         socket: Path | None) -> tuple[TranspRun, RecordingSession | None]:
+                 socket: Path | None) -> tuple[TranspRun, RecordingSession | None]:
     from bench.scenarios.transp_record import open_session
 
-    session = open_session(record, setup)
-    try:
-        return run_transp(setup, workdir, progress, session, socket=socket), session
-    except BaseException:
-        if session is not None:
-            session.close()
-        raise
+    return recorded(lambda: open_session(record, setup),
+                    lambda session: run_transp(setup, workdir, progress, session, socket=socket))
 
 
 def interaction_of(run: TranspRun) -> tuple[dict[str, dict[str, float]], dict[str, float]]:

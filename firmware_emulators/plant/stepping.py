@@ -22,13 +22,15 @@ published are not sent again: subscribers hold the last value anyway.
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Protocol, TypeVar
 
 import numpy as np
 
 from bench.bus.participant import Participant, SignalIn
-from bench.errors import ConfigError, LookaheadError
+from bench.errors import BenchError, ConfigError, LookaheadError
 
 Advance = Callable[[Sequence[float]], None]  # one step on these input values
 Sensors = Callable[[], dict[str, float]]  # what the sensors show now
@@ -111,3 +113,29 @@ def save_truth(truth: dict[str, list[float]], path: Path, until_s: float | None 
     if until_s is not None:
         rows = sum(1 for t in truth["t"] if t <= until_s + 1e-9)
     np.savez(path, **{k: np.asarray(v[:rows]) for k, v in truth.items()})  # type: ignore[arg-type]
+
+
+class Plant(Protocol):
+    def save_truth(self, path: Path, until_s: float | None = None) -> None: ...
+
+
+P = TypeVar("P", bound=Plant)
+
+
+def serve_plant(name: str, socket: str | None, make: Callable[[], P],
+                start: Callable[[Participant, P], object], truth: Path | None) -> int:
+    """A plant process from start to end: the plant made, joined to the kernel as ``name``,
+    ``start`` (its stepping scheduled), served until the run ends, its truth saved; a mistake
+    in its arguments or the run is one line on stderr and exit code 2."""
+    try:
+        plant = make()
+        with Participant(name, socket) as node:
+            start(node, plant)
+            node.run()
+            end_s = node.now / 1e9
+    except BenchError as exc:
+        print(f"plant {name}: error: {exc}", file=sys.stderr)
+        return 2
+    if truth is not None:
+        plant.save_truth(truth, end_s)
+    return 0

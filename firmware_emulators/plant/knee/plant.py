@@ -9,17 +9,15 @@ transducer's volts, the motor's speed) and keeps its truth for the scenario's me
 from __future__ import annotations
 
 import argparse
-import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 from bench.bus.participant import Participant
-from bench.errors import BenchError
 from firmware_emulators.plant.knee import geometry
 from firmware_emulators.plant.knee import params as P
 from firmware_emulators.plant.knee.hydraulics import Eha
 from firmware_emulators.plant.knee.motions import motion
-from firmware_emulators.plant.stepping import WindowedStepper, save_truth
+from firmware_emulators.plant.stepping import WindowedStepper, save_truth, serve_plant
 
 STEP_NS = 1_000_000
 CELLS = ("heel", "meta", "toe")
@@ -84,21 +82,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--name", default="plant")
     parser.add_argument("--socket")
     args = parser.parse_args(argv)
-    try:
-        plant = KneePlant(args.motion, args.cadence, args.step_length, args.seed)
-        with Participant(args.name, args.socket) as node:
-            stepper = WindowedStepper(node, [SPEED_COMMAND],
-                                      lambda inputs: plant.advance(STEP_NS / 1e9, inputs[0]),
-                                      plant.sensors, STEP_NS)
-            stepper.start()
-            node.run()
-            end_s = node.now / 1e9
-    except BenchError as exc:
-        print(f"plant {args.name}: error: {exc}", file=sys.stderr)
-        return 2
-    if args.truth is not None:
-        plant.save_truth(args.truth, end_s)
-    return 0
+
+    def start(node: Participant, plant: KneePlant) -> None:
+        WindowedStepper(node, [SPEED_COMMAND],
+                        lambda inputs: plant.advance(STEP_NS / 1e9, inputs[0]),
+                        plant.sensors, STEP_NS).start()
+
+    return serve_plant(args.name, args.socket, lambda: KneePlant(
+        args.motion, args.cadence, args.step_length, args.seed), start, args.truth)
 
 
 if __name__ == "__main__":

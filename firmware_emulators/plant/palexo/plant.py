@@ -9,19 +9,18 @@ position/speed/current) as I/O signals and keeps its truth for the scenario's me
 from __future__ import annotations
 
 import argparse
-import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from bench.bus.participant import Participant
-from bench.errors import BenchError, ConfigError
+from bench.errors import ConfigError
 from firmware_emulators.plant.palexo import geometry
 from firmware_emulators.plant.palexo import params as P
 from firmware_emulators.plant.palexo.chain import SUBSTEP, Chain
 from firmware_emulators.plant.palexo.motions import BY_NAME, Pose
-from firmware_emulators.plant.stepping import WindowedStepper, save_truth
+from firmware_emulators.plant.stepping import WindowedStepper, save_truth, serve_plant
 
 STEP_NS = 1_000_000
 MOTORS = ("MotorL1", "MotorL2", "MotorR1", "MotorR2")  # left front/rear, right front/rear
@@ -154,18 +153,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--name", default="plant")
     parser.add_argument("--socket")
     args = parser.parse_args(argv)
-    try:
-        plant = PalexoPlant(args.motion, args.load)
-        with Participant(args.name, args.socket) as node:
-            serve(node, plant, args.cycle, wake_steps(args.wake_at))
-            node.run()
-            end_s = node.now / 1e9
-    except BenchError as exc:
-        print(f"plant {args.name}: error: {exc}", file=sys.stderr)
-        return 2
-    if args.truth is not None:
-        plant.save_truth(args.truth, end_s)
-    return 0
+    return serve_plant(args.name, args.socket, lambda: PalexoPlant(args.motion, args.load),
+                       lambda node, plant: serve(node, plant, args.cycle,
+                                                 wake_steps(args.wake_at)), args.truth)
 
 
 if __name__ == "__main__":

@@ -20,13 +20,12 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 from bench.bus.participant import Participant
-from bench.errors import BenchError, ConfigError
-from firmware_emulators.plant.stepping import WindowedStepper, save_truth
+from bench.errors import ConfigError
+from firmware_emulators.plant.stepping import WindowedStepper, save_truth, serve_plant
 from firmware_emulators.plant.transp import params as P
 from firmware_emulators.plant.transp.leg import Leg
 from firmware_emulators.plant.transp.motions import MOTIONS, motion
@@ -128,25 +127,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--name", default="plant")
     parser.add_argument("--socket")
     args = parser.parse_args(argv)
-    try:
+    cycle = args.period_us // (STEP_NS // 1000)
+
+    def make() -> TranspPlant:
         if args.period_us % (STEP_NS // 1000) or not 1000 <= args.period_us <= 10_000:
             raise ConfigError(f"control period {args.period_us} us: the plant steps every "
                               "1 ms; give a whole number of ms from 1 to 10")
-        cycle = args.period_us // (STEP_NS // 1000)
-        plant = TranspPlant(args.mode, args.speed, args.subject, args.seed, args.motion)
-        with Participant(args.name, args.socket) as node:
-            stepper = WindowedStepper(node, inputs(),
-                                      lambda values: plant.advance(STEP_NS / 1e9, values),
-                                      plant.sensors, STEP_NS, cycle, (1 % cycle,), (0,))
-            stepper.start()
-            node.run()
-            end_s = node.now / 1e9
-    except BenchError as exc:
-        print(f"plant {args.name}: error: {exc}", file=sys.stderr)
-        return 2
-    if args.truth is not None:
-        plant.save_truth(args.truth, end_s)
-    return 0
+        return TranspPlant(args.mode, args.speed, args.subject, args.seed, args.motion)
+
+    def start(node: Participant, plant: TranspPlant) -> None:
+        WindowedStepper(node, inputs(), lambda values: plant.advance(STEP_NS / 1e9, values),
+                        plant.sensors, STEP_NS, cycle, (1 % cycle,), (0,)).start()
+
+    return serve_plant(args.name, args.socket, make, start, args.truth)
 
 
 if __name__ == "__main__":
