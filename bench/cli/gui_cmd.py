@@ -74,7 +74,9 @@ def _sinks(stack: ExitStack, args: argparse.Namespace) -> list[Any]:
     if args.output is not None:
         from bench.gui.csv_log import TelemetryCsv
 
-        csv_out = TelemetryCsv(stack.enter_context(args.output.open("w", newline="")))
+        # line-buffered: each frame's row is in the file as it arrives (tail -f, a test)
+        csv_out = TelemetryCsv(stack.enter_context(args.output.open("w", newline="",
+                                                                    buffering=1)))
         sinks.append(csv_out.write)
     if args.record is not None:
         import rerun as rr

@@ -91,3 +91,23 @@ def check_complete(path: Path, text: str, db: Any) -> None:
             "%s does not end with a line break: if it was cut short, whatever followed its "
             "last statement is missing (%d messages, %d with a GenMsgCycleTime)", path,
             len(db.messages), sum(1 for m in db.messages if m.cycle_time))
+
+
+class ShippedDbc:
+    """One DBC file of the package (``dbc/NAME``), parsed once: what a network module gives
+    its firmware and scenarios (``path``, ``database``, ``message``)."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+        self._db: Any = None
+
+    def path(self) -> Path:
+        return shipped_dbc(self.name)
+
+    def database(self) -> Any:
+        if self._db is None:
+            self._db = load_dbc(self.path())
+        return self._db
+
+    def message(self, name: str) -> Any:
+        return self.database().get_message_by_name(name)

@@ -159,6 +159,15 @@ class HostCore:
         return out
 
 
+def command_every(node: Participant, db: Any, sender: str, line: str, message: str,
+                  signals: Mapping[str, Any], period_ns: int) -> None:
+    """A host's cyclic command: ``message`` with these ``signals`` on ``line`` every
+    ``period_ns`` from bus time 0 (E2E fields filled in by :class:`HostCore`)."""
+    core, port = HostCore(db, sender), node.port(line)
+    node.call_every(period_ns, lambda: port.send(core.encode(message, dict(signals))),
+                    first_ns=0)
+
+
 def describe(where: Where) -> str:
     if where is None:
         return "any value"

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 
 from bench.bus.participant import Participant
 from bench.errors import BenchError
-from bench.host.controller import HostCore
+from bench.host.controller import command_every
 from firmware_emulators.firmware.palexo.force_control import CONTROLLERS
 from firmware_emulators.firmware.palexo.network import LINES, database
 
@@ -31,13 +31,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--socket")
     args = parser.parse_args(argv)
     try:
-        core = HostCore(database(LINES["L"]), "Host")
         command = {"Mode": args.mode, "Controller": CONTROLLERS.index(args.controller),
                    "FrictionCompensation": args.compensation, "LoadMass": args.load}
         with Participant("Host", args.socket) as node:
-            port = node.port(LINES["L"])
-            node.call_every(PERIOD_NS, lambda: port.send(core.encode("HostCommand", command)),
-                            first_ns=0)
+            command_every(node, database(LINES["L"]), "Host", LINES["L"], "HostCommand",
+                          command, PERIOD_NS)
             node.run()
     except BenchError as exc:
         print(f"host: error: {exc}", file=sys.stderr)

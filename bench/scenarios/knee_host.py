@@ -18,7 +18,7 @@ from pathlib import Path
 
 from bench.bus.participant import Participant
 from bench.errors import BenchError
-from bench.host.controller import HostCore
+from bench.host.controller import command_every
 from firmware_emulators.firmware.knee.network import GUI_LINK, HOST, LINE, database
 
 PERIOD_NS = 10_000_000
@@ -40,12 +40,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--socket")
     args = parser.parse_args(argv)
     try:
-        core = HostCore(database(), HOST)
         command = {"Mode": args.mode, "FilterLength": args.k}
         with Participant(HOST, args.socket) as node:
-            port = node.port(LINE)
-            node.call_every(PERIOD_NS, lambda: port.send(core.encode("KneeHostCommand", command)),
-                            first_ns=0)
+            command_every(node, database(), HOST, LINE, "KneeHostCommand", command, PERIOD_NS)
             if args.serial_log is None:
                 node.run()
                 return 0

@@ -49,6 +49,15 @@ def gui(port: str, out: Path, *extra: str) -> subprocess.CompletedProcess[str]:
                           capture_output=True, text=True, timeout=60)
 
 
+def last_seq(out: Path) -> int | None:
+    """The sequence number of the CSV's last whole row (None before the first)."""
+    rows = list(csv.DictReader(out.open())) if out.exists() else []
+    try:
+        return int(rows[-1]["seq"]) if rows and rows[-1].get("seq") else None
+    except ValueError:  # a row being written
+        return None
+
+
 def assert_same_frames_to_the_end(out: Path, run: KneeRun, at_least: int) -> None:
     samples, _ = run.telemetry()
     host_seqs = [s.seq for _, s in samples]
@@ -86,7 +95,12 @@ def test_gui_on_the_pty_of_serial_pty_gets_every_frame(tmp_path):
             deadline = time.monotonic() + 90
             while "run" not in result and time.monotonic() < deadline:
                 time.sleep(0.1)
-            time.sleep(1.0)  # the last frames through the pty
+            # the last frames through the pty: until the reader's CSV (written row by row)
+            # ends with the host's last frame, or 30 s
+            last = result["run"].telemetry()[0][-1][1].seq if "run" in result else None
+            deadline = time.monotonic() + 30
+            while last_seq(out) != last and time.monotonic() < deadline:
+                time.sleep(0.05)
             reader.terminate()
             _, stderr = reader.communicate(timeout=30)
         finally:

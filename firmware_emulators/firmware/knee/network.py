@@ -3,11 +3,7 @@
 
 from __future__ import annotations
 
-from functools import cache
-from pathlib import Path
-from typing import Any
-
-from bench.contract.dbc import load_dbc, shipped_dbc
+from bench.contract.dbc import ShippedDbc
 
 LINE = "knee"
 GUI_LINK = "gui"
@@ -18,14 +14,5 @@ NODE_IDS = {MAIN: 1, EHA: 2}
 SUPERVISION_CYCLES = 20  # 20 ms without a valid frame: the other node is lost
 
 
-def require_dbc() -> Path:
-    return shipped_dbc(DBC_NAME)
-
-
-@cache
-def database() -> Any:
-    return load_dbc(require_dbc())
-
-
-def message(name: str) -> Any:
-    return database().get_message_by_name(name)
+_DBC = ShippedDbc(DBC_NAME)
+require_dbc, database, message = _DBC.path, _DBC.database, _DBC.message

@@ -4,11 +4,7 @@ the loop; every frame is in ``dbc/transparent_exo.dbc``."""
 
 from __future__ import annotations
 
-from functools import cache
-from pathlib import Path
-from typing import Any
-
-from bench.contract.dbc import load_dbc, shipped_dbc
+from bench.contract.dbc import ShippedDbc
 
 LINE = "transp"
 DBC_NAME = "transparent_exo.dbc"
@@ -30,14 +26,5 @@ def leg_and_joint(node: str) -> tuple[str, str]:
     raise KeyError(node)
 
 
-def require_dbc() -> Path:
-    return shipped_dbc(DBC_NAME)
-
-
-@cache
-def database() -> Any:
-    return load_dbc(require_dbc())
-
-
-def message(name: str) -> Any:
-    return database().get_message_by_name(name)
+_DBC = ShippedDbc(DBC_NAME)
+require_dbc, database, message = _DBC.path, _DBC.database, _DBC.message
