@@ -49,6 +49,13 @@ class Measurement:
         return f"{self.low:g} .. {self.high:g}"
 
 
+def bound_text(low: float | None, high: float | None) -> str:
+    """``<= 340``, ``>= 1``, ``9.9 .. 10.1``."""
+    if low is None:
+        return f"<= {high:g}"
+    return f">= {low:g}" if high is None else f"{low:g} .. {high:g}"
+
+
 @dataclass
 class Verdict:
     scenario: str
@@ -57,6 +64,7 @@ class Verdict:
     wall_s: float = 0.0
     bus_s: float = 0.0
     report: dict[str, object] = field(default_factory=dict)  # the timing report (JSON)
+    host_timing: bool = False  # a line's frames were stamped by the host (--bus), not the wire
 
     @property
     def passed(self) -> bool:
@@ -65,7 +73,14 @@ class Verdict:
         return bool(checked) and all(m.passed for m in checked)
 
     def add(self, name: str, value: float, unit: str, low: float | None = None,
-            high: float | None = None, note: str = "") -> Measurement:
+            high: float | None = None, note: str = "", bus_time: bool = False) -> Measurement:
+        """``bus_time``: a limit that holds in bus time, from the wire model (a period to
+        1 us, a jitter bounded by blocking, a response time); where the frames were stamped by
+        the host (``host_timing``) it is shown as information, not judged."""
+        if bus_time and self.host_timing and (low is not None or high is not None):
+            shown = (f"a bus-time limit, {bound_text(low, high)}, not judged on the host's "
+                     "timestamps")
+            note, low, high = f"{note}; {shown}" if note else shown, None, None
         measurement = Measurement(name, float(value), unit, low, high, note)
         self.measurements.append(measurement)
         return measurement

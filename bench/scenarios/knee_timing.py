@@ -15,7 +15,7 @@ from bench.scenarios.timing import (
     add_cyclic_deviation,
     add_line_checks,
 )
-from bench.systems.report import add_realtime_conditions
+from bench.systems.report import add_realtime_conditions, host_timed
 from bench.timing.busload import bus_load
 from bench.timing.report import timing_report
 from bench.verdict import Verdict
@@ -41,20 +41,21 @@ def add_knee_timing(verdict: Verdict, frames: list[can.Message], run: Any) -> No
     _, counters = run.telemetry()
     report["serial"] = {"gui": {**counters, "bytes": run.kernel["serial"]["gui"]["bytes"]}}
     verdict.report = report
+    verdict.host_timing = host_timed(run.kernel)
     results = {r.name: r for r in static_analysis().results}
     command = report["lines"][LINE]["messages"]["EhaCommand"]
     blocking = (results["EhaCommand"].response_ns - results["EhaCommand"].wcet_ns) / 1e3
     verdict.add("main loop period", command["period_mean_ms"], "ms", 0.999, 1.001,
-                note="the 1 ms timer; the mean of EhaCommand's periods, to 1 us")
+                note="the 1 ms timer; the mean of EhaCommand's periods, to 1 us", bus_time=True)
     verdict.add("main loop jitter (max - min)",
                 (command["period_max_ms"] - command["period_min_ms"]) * 1e3, "us", 0,
-                2 * blocking, note="<= 2 x the blocking its ID can meet (R - C)")
+                2 * blocking, note="<= 2 x the blocking its ID can meet (R - C)", bus_time=True)
     add_cyclic_deviation(verdict, report, {LINE: static_analysis()})
     chain = report["chains"]["EhaCommand->EhaStatus"]
     verdict.add("latency EhaCommand -> EhaStatus (p99)", chain["p99_ms"], "ms", 0,
                 CYCLE_NS / 1e6 + results["EhaStatus"].response_ns / 1e6,
                 note="the EHA uses a command in its next 1 ms ISR, then its status is on the "
-                     "wire within its WCRT")
+                     "wire within its WCRT", bus_time=True)
     add_line_checks(verdict, LINE, database(), static_analysis(), frames, report, run.kernel)
     main = run.boards["Main"]["cpu"]
     budget = 100 * (1 - results["EhaCommand"].response_ns / CYCLE_NS)

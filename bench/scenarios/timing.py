@@ -14,6 +14,7 @@ import can
 
 from bench.decode.logs import frames_by_line
 from bench.host.checker import FrameChecker
+from bench.systems.report import host_timed
 from bench.timing.busload import bus_load
 from bench.timing.report import timing_report as report_of
 from bench.verdict import Verdict
@@ -109,7 +110,8 @@ def add_cyclic_deviation(verdict: Verdict, report: dict[str, Any],
                 worst_node, worst_excess = name, dev_us - bounds[name]
     verdict.add("cyclic frames: worst period deviation beyond the message's WCRT bound",
                 worst_excess, "us", high=0.0,
-                note=f"{worst_node}; a periodic release ends between C and R after it")
+                note=f"{worst_node}; a periodic release ends between C and R after it",
+                bus_time=True)
 
 
 def add_line_checks(verdict: Verdict, line: str, db: Any, analysis: Any,
@@ -125,7 +127,7 @@ def add_line_checks(verdict: Verdict, line: str, db: Any, analysis: Any,
             if "worst_response_us" in entry and "wcrt_bound_us" in entry
             and entry["worst_response_us"] > entry["wcrt_bound_us"] + 1e-6]
     verdict.add(f"{line}: messages over their static WCRT bound", len(over), "", 0, 0,
-                note=", ".join(over))
+                note=", ".join(over), bus_time=True)
     checker = FrameChecker(db)
     for msg in frames:
         if msg.timestamp >= SETTLE_S:
@@ -142,27 +144,28 @@ def add_timing(verdict: Verdict, frames: dict[str, list[can.Message]],
     Every limit comes from the design (:func:`design_budget`, the DBC's static analysis),
     and says so next to it."""
     b = design_budget()
+    verdict.host_timing = host_timed(kernel)
     command = report["lines"][L]["messages"]["MotorCommand_MotorL1"]
     verdict.add("master loop period", command["period_mean_ms"], "ms", 3.999, 4.001,
-                note="the 4 ms timer; the mean of the command's periods, to 1 us")
+                note="the 4 ms timer; the mean of the command's periods, to 1 us", bus_time=True)
     verdict.add("master loop jitter (max - min)",
                 (command["period_max_ms"] - command["period_min_ms"]) * 1e3, "us", 0,
                 2 * b["command_blocking"],
-                note="<= 2 x the blocking its highest-priority ID can meet (R - C)")
+                note="<= 2 x the blocking its highest-priority ID can meet (R - C)", bus_time=True)
     add_cyclic_deviation(verdict, report, {line: static_analysis(line) for line in
                                            LINES.values()})
     verdict.add("latest motor command within the cycle", command_arrival_us(frames), "us",
                 high=b["drivers"],
-                note=f"the drivers' ISR reads it at +{b['drivers']:g} us")
+                note=f"the drivers' ISR reads it at +{b['drivers']:g} us", bus_time=True)
     verdict.add("latency Info_InfoL -> MotorCommand_MotorL1 (p99)",
                 report["chains"]["Info_InfoL->MotorCommand_MotorL1"]["p99_ms"], "ms", 0,
                 (b["drivers"] - b["sensors"] - b["info_c"]) / 1e3,
-                note="sampled at +0, the command is needed by the drivers' ISR")
+                note="sampled at +0, the command is needed by the drivers' ISR", bus_time=True)
     verdict.add("latency MotorCommand_MotorL1 -> MotorStatus_MotorL1 (p99)",
                 report["chains"]["MotorCommand_MotorL1->MotorStatus_MotorL1"]["p99_ms"], "ms",
                 0, (b["drivers"] + b["driver_isr"] + b["status_wcrt"] - b["master"]
                     - b["command_c"]) / 1e3,
-                note="the status comes from the ISR that applies the command")
+                note="the status comes from the ISR that applies the command", bus_time=True)
     for line in LINES.values():
         add_line_checks(verdict, line, database(line), static_analysis(line), frames[line],
                         report, kernel)

@@ -18,7 +18,7 @@ from bench.scenarios.timing import (
     add_cyclic_deviation,
     add_line_checks,
 )
-from bench.systems.report import add_realtime_conditions
+from bench.systems.report import add_realtime_conditions, host_timed
 from bench.timing.busload import bus_load
 from bench.timing.report import timing_report
 from bench.verdict import Verdict
@@ -72,6 +72,7 @@ def add_transp_timing(verdict: Verdict, frames: list[can.Message], run: Any) -> 
     report = timing_report({LINE: frames}, {LINE: database()}, 1_000_000, SETTLE_S,
                            setup.duration_s, CHAINS, run.kernel["lines"], bounds, run.boards)
     verdict.report = report
+    verdict.host_timing = host_timed(run.kernel)
     results = {r.name: r for r in static_analysis().results}
     command = report["lines"][LINE]["messages"]["CurrentCommand_Left"]
     cycle_ms = period_ns / 1e6
@@ -79,7 +80,7 @@ def add_transp_timing(verdict: Verdict, frames: list[can.Message], run: Any) -> 
     verdict.add("host loop period", command.get("period_mean_ms", float("nan")), "ms",
                 cycle_ms - 0.001, cycle_ms + 0.001,
                 note="CurrentCommand_Left's mean period: the host runs once per cycle of the "
-                     "nodes' sampling")
+                     "nodes' sampling", bus_time=True)
     blocking = (results["CurrentCommand_Left"].response_ns
                 - results["CurrentCommand_Left"].wcet_ns) / 1e3
     verdict.add("host loop jitter (p99 of |period - cycle|)",
@@ -88,7 +89,8 @@ def add_transp_timing(verdict: Verdict, frames: list[can.Message], run: Any) -> 
                 2 * blocking if virtual and at_dbc_rate else None,
                 note="virtual time: <= 2 x the blocking its ID can meet (R - C); the host's "
                      "own computing takes no bus time" if virtual else
-                     "real time: the host's computing and the machine's scheduling show here")
+                     "real time: the host's computing and the machine's scheduling show here",
+                bus_time=True)
     latency = sampling_to_command_us(frames, period_ns)
     isr_us = ISR_CYCLES / NODE_CLOCK_HZ * 1e6
     bound = (isr_us + results["Joint_AnkleRight"].response_ns / 1e3
@@ -98,7 +100,7 @@ def add_transp_timing(verdict: Verdict, frames: list[can.Message], run: Any) -> 
                     0, bound if virtual and at_dbc_rate else None,
                     note=f"from the nodes' tick to the last command's end; max "
                          f"{latency.max():.0f} us; bound: the ISR ({isr_us:.0f} us), the last "
-                         "Joint frame's WCRT, the last command's WCRT")
+                         "Joint frame's WCRT, the last command's WCRT", bus_time=True)
     if at_dbc_rate:
         add_cyclic_deviation(verdict, report, {LINE: static_analysis()})
         add_line_checks(verdict, LINE, database(), static_analysis(), frames, report,

@@ -33,17 +33,15 @@ def system_verdict(system: Any, report: dict[str, Any], clock: str = "virtual") 
     the timing report (a field the report does not have is NaN, which fails). A limit written
     for the other clock (``clock = "virtual"``: exact bus-time figures; ``"realtime"``:
     statistical ones) is shown, not judged."""
-    from bench.verdict import Verdict
+    from bench.verdict import Verdict, bound_text
 
     verdict = Verdict(system.name, {}, bus_s=system.duration_s, report=report)
     for limit in system.limits:
         if limit.clock in ("any", clock):
             verdict.add(limit.name, limit.read(report), "", limit.low, limit.high)
         else:
-            bound = (f"<= {limit.high:g}" if limit.low is None else f">= {limit.low:g}"
-                     if limit.high is None else f"{limit.low:g} .. {limit.high:g}")
             verdict.add(limit.name, limit.read(report), "", note=f"a {limit.clock}-time limit, "
-                        f"{bound}, not judged in a {clock} run")
+                        f"{bound_text(limit.low, limit.high)}, not judged in a {clock} run")
     return verdict
 
 
@@ -71,3 +69,8 @@ def add_realtime_conditions(verdict: Any, kernel: dict[str, Any], clock: str) ->
         granted = sum(what.startswith("SCHED_FIFO") for what in scheduling.values())
         verdict.add("processes at real-time priority (SCHED_FIFO)", granted, "",
                     note=summary(scheduling))
+
+
+def host_timed(kernel: dict[str, Any]) -> bool:
+    """A line of the run was on a python-can bus: its frames carry the host's timestamps."""
+    return any(line.get("timing") == "host" for line in kernel.get("lines", {}).values())
