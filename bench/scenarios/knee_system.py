@@ -83,7 +83,8 @@ def knee_system(setup: KneeSetup, workdir: Path) -> System:
         str(setup.step_length_m), "--seed", str(setup.seed), "--truth",
         str(workdir / "truth.npz")))
     host = Process("Host", "bench.scenarios.knee_host", (
-        "--mode", setup.mode, "--k", str(setup.k), "--serial-log", str(workdir / "gui.bin")))
+        "--mode", setup.mode, "--k", str(setup.k), "--serial-log", str(workdir / "gui.bin")),
+        kernel_lines=(LINE,))
     processes = [plant, host]
     if setup.garbage_at_s is not None:
         processes.append(Process("link-noise", "bench.scenarios.link_noise", (

@@ -67,7 +67,8 @@ def palexo_system(setup: Setup, workdir: Path) -> System:
           if setup.plant_windowed else ())))
     host = Process("Host", "bench.scenarios.host_node", (
         "--mode", setup.mode, "--controller", setup.controller,
-        "--compensation", setup.compensation, "--load", str(setup.load)))
+        "--compensation", setup.compensation, "--load", str(setup.load)),
+        kernel_lines=(LINES["L"],))
     master = Board(MASTER, "f28335", "palexo-master", {"A": LINES["L"], "B": LINES["R"]}, {}, 1,
                    {"controller": setup.controller, "compensation": setup.compensation,
                     "extra_cycles": str(setup.master_extra_cycles)})

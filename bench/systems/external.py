@@ -39,11 +39,22 @@ def check(system: System, buses: Mapping[str, str], clock: str) -> None:
                               f"{', '.join(names)}")
     if buses and clock != "realtime":
         raise ConfigError("--bus: a python-can bus runs in real time (--clock realtime)")
+    for process in system.processes:
+        pinned = [line for line in process.kernel_lines if line in buses]
+        if pinned:
+            raise ConfigError(f"--bus: {process.name} ({process.module}) takes part in "
+                              f"{', '.join(pinned)} as a kernel participant, not a python-can "
+                              "program; that line cannot move to a python-can bus yet")
     for board in system.boards:
         moved = [line for line in board.can.values() if line in buses]
         if moved and len(moved) != len(board.can):
             raise ConfigError(f"--bus: board {board.name} is on {', '.join(board.can.values())}"
                               ": put all its lines on python-can buses, or none")
+        if moved and board.sci:
+            links = ", ".join(f"SCI {port}={link}" for port, link in board.sci.items())
+            raise ConfigError(f"--bus: board {board.name} also has a serial link ({links}), "
+                              "which the real-time board runner does not carry yet; keep "
+                              f"{', '.join(moved)} on the simulated line")
 
 
 def board_env(board: Board, system: System, buses: Mapping[str, str]) -> dict[str, str]:

@@ -46,13 +46,15 @@ class Process:
     """A participant that is not a board (a plant, a host): ``python -m MODULE ARGS
     --socket PATH``. A python-can program names its line (``can_line``): the runner gives it
     ``--interface simcan --channel LINE`` and ``simcan_args`` on the simulated line, or the
-    python-can bus the line moved to (``--bus``)."""
+    python-can bus the line moved to (``--bus``); a kernel participant names the lines it
+    opens (``kernel_lines``), which cannot move."""
 
     name: str
     module: str
     args: tuple[str, ...] = ()
     can_line: str | None = None
     simcan_args: tuple[str, ...] = ()
+    kernel_lines: tuple[str, ...] = ()  # lines it opens as a kernel participant (no --bus)
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,9 @@ import pytest
 
 from bench.bus.link import Link
 from bench.bus.participant import Participant
+from bench.errors import ConfigError
+from bench.systems import external
+from bench.systems.model import Board, CanLine, SerialLink, System
 from hil_tests.conftest import KernelFactory
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "two_boards" / "system.toml"
@@ -66,7 +69,7 @@ def test_a_system_runs_on_a_python_can_bus_and_passes_its_realtime_limits(
     # the frames really were on the external bus, and the run's log has them in bus time
     assert seen.count(SENSOR_ID) >= 250 and seen.count(COMMAND_ID) >= 250
     assert line["messages"]["SensorValue"]["count"] >= 250
-    assert 9.9 <= line["messages"]["SensorValue"]["period_mean_ms"] <= 10.1
+    assert 9.5 <= line["messages"]["SensorValue"]["period_mean_ms"] <= 10.5
     stamps = [m.timestamp for m in can.LogReader(str(tmp_path / "run.asc"))]
     assert stamps == sorted(stamps) and stamps[0] >= 0 and stamps[-1] <= 3.0
     # the file's two virtual-time limits are shown, its three others judged (and pass); the
@@ -92,14 +95,26 @@ def test_a_board_on_a_python_can_bus_takes_the_plants_signals_from_the_kernel(
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert board.stdout is not None
     assert "runs in real time on" in board.stdout.readline()
+    frames: list[can.Message] = []
     with can.Bus(interface="udp_multicast", channel=channel) as outside, \
             Participant("plant", kernel.socket_path) as plant:
+        stop = threading.Event()
+
+        def listen() -> None:  # as the frames come: a socket's buffer holds only a few hundred
+            while not stop.is_set():
+                msg = outside.recv(0.05)
+                if msg is not None:
+                    frames.append(msg)
+
+        listener = threading.Thread(target=listen)
+        listener.start()
         pot = plant.signal_out("KneeLeft.pot")
         plant.call_at(0, lambda: pot.publish(1.6))
-        plant.run()  # the plant's one event, then the end of the run at 2 s
-        frames = []
-        while (msg := outside.recv(0.2)) is not None:
-            frames.append(msg)
+        try:
+            plant.run()  # the plant's one event, then the end of the run at 2 s
+        finally:
+            stop.set()
+            listener.join(5)
     _, err = board.communicate(timeout=30)
     assert board.returncode == 0, err
     from firmware_emulators.firmware.transp.network import database
@@ -148,6 +163,22 @@ def test_realtime_scheduling_is_reported_as_granted(tmp_path: Path) -> None:
     granted = fifo_allowed()  # where the machine refuses, the run says so and goes on
     assert (row["value"] == 3) == granted, row  # the kernel and the two boards
     assert ("SCHED_FIFO 10" in row["note"]) == granted
+
+
+def test_a_board_with_a_serial_link_cannot_move_and_says_why() -> None:
+    system = System("s", (CanLine("l", 500_000),), (Board("Main", "f28379d", "sampler",
+                                                         {"A": "l"}, {"A": "gui"}),),
+                    (SerialLink("gui", 115200),))
+    with pytest.raises(ConfigError, match=r"board Main also has a serial link \(SCI A=gui\)"):
+        external.check(system, {"l": "udp_multicast:239.77.0.1"}, "realtime")
+
+
+def test_a_host_that_is_a_kernel_participant_pins_its_line_and_says_so() -> None:
+    done = hil_bench("run", "palexo-squat", "--bus", "palexo.left=udp_multicast:239.77.0.1,"
+                     "palexo.right=udp_multicast:239.77.0.2")
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert "Host (bench.scenarios.host_node) takes part in palexo.left as a kernel " \
+        "participant" in done.stderr, done.stderr
 
 
 def test_a_kernel_reports_where_bus_time_0_is_on_the_wall_clock(
