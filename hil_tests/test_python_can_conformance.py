@@ -17,6 +17,7 @@ import threading
 import time
 from collections.abc import Iterator
 from multiprocessing.dummy import Pool as ThreadPool
+from typing import Any
 
 import can
 import pytest
@@ -246,3 +247,24 @@ def test_filtered_bus(thread_safe_buses: tuple[can.BusABC, can.BusABC]) -> None:
     assert all(msg is not None and included.equals(msg, timestamp_delta=None,
                                                    check_channel=False)
                for msg in received)
+
+
+def test_absolute_frames_delivered_just_before_the_end_are_kept(
+        start_kernel: KernelFactory) -> None:
+    """The first frame of an absolute-timestamp bus makes it ask the kernel where bus time 0
+    is; if the run's end comes first, the frame is still handed over, stamped from the
+    greeting's origin."""
+    from hil_tests.helpers import ParticipantThread
+
+    kernel = start_kernel(f"{LINE}:500000", participants=1, until_ns=1_000_000)
+    with simcan(kernel, timestamps="absolute") as bus:
+        def setup(node: Any) -> None:
+            port = node.port(LINE)
+            node.call_at(0, lambda: port.send_frame(0x42, b"\x01"))
+
+        sender = ParticipantThread("sender", kernel.socket_path, setup)
+        sender.join()
+        message = bus.recv(2.0)
+        assert message is not None and message.arbitration_id == 0x42
+        assert message.timestamp == pytest.approx(time.time(), abs=60)
+        assert bus.recv(0.2) is None and bus.ended  # type: ignore[attr-defined]

@@ -173,7 +173,12 @@ class SimcanBus(ActiveOnly):
     def _absolute_epoch(self) -> float:
         """Asked of the kernel when the first frame arrives: by then bus time has started,
         so the origin no longer moves."""
-        origin = self._link.query("clock")
+        try:
+            origin = self._link.query("clock")
+        except KernelStopped as exc:  # the run ended meanwhile: the frames here still count
+            self._ended = self._ended or str(exc)
+            self._epoch = time.time() - time.monotonic() + float(self._link.t0)
+            return self._epoch
         epoch = float(origin["t0_unix"])
         if origin["started"]:
             self._epoch = epoch
