@@ -35,6 +35,18 @@ def set_fifo(pids: dict[str, int], priority: int) -> dict[str, str]:
     return granted
 
 
+def locked_kb(pid: int) -> int | None:
+    """How much of a process's memory is locked (``VmLck``), None if it is gone."""
+    try:
+        with open(f"/proc/{pid}/status") as status:
+            for line in status:
+                if line.startswith("VmLck:"):
+                    return int(line.split()[1])
+    except OSError:
+        return None
+    return 0
+
+
 def lock_memory() -> str:
     """mlockall(MCL_CURRENT | MCL_FUTURE) for this process: page faults cannot stall it."""
     libc = ctypes.CDLL(ctypes.util.find_library("c"), use_errno=True)
@@ -51,8 +63,8 @@ def lock_memory_if_asked() -> None:
 
 
 def summary(granted: dict[str, str]) -> str:
-    """``3 of 3 processes: SCHED_FIFO 11 x1, SCHED_FIFO 10 x2`` (or what was refused)."""
+    """``3 of 3 processes: SCHED_FIFO 11 x1; SCHED_FIFO 10 x2`` (or what was refused)."""
     ok = sum(what.startswith("SCHED_FIFO") for what in granted.values())
     kinds = Counter(granted.values())
-    return f"{ok} of {len(granted)} processes: " + ", ".join(
+    return f"{ok} of {len(granted)} processes: " + "; ".join(
         f"{what} x{count}" for what, count in sorted(kinds.items(), reverse=True))

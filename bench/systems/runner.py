@@ -28,7 +28,7 @@ from bench.bus.link import Link
 from bench.bus.observers import LineObservers
 from bench.bus.progress import BusProgress
 from bench.bus.requests import STARTED_PREFIX
-from bench.bus.rt_sched import MLOCK_ENV, set_fifo
+from bench.bus.rt_sched import MLOCK_ENV, locked_kb, set_fifo
 from bench.errors import BenchError, BenchTimeoutError, ConfigError, RunInterrupted
 from bench.procs import Child, ChildGroup, one_cpu
 from bench.systems import external
@@ -182,7 +182,7 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
             wait_for_start(kernel, children + on_buses)
             running = time.monotonic()
             epoch = float(gate.query("clock")["t0_unix"]) if gate is not None else 0.0
-            scheduling = place(kernel, children + on_buses, pin, machine.rt_priority)
+            scheduling = place(kernel, children + on_buses, pin, machine)
             with BusProgress(socket, system.duration_s, system.name) if progress else \
                     nullcontext():
                 kernel.wait(timeout=max(120.0, system.duration_s * 60))
@@ -248,16 +248,21 @@ def start_gate(socket: Path) -> Link:
 
 
 def place(kernel: KernelProcess, children: list[Child], pin: bool,
-          rt_priority: int | None) -> dict[str, str]:
-    """Once bus time runs: every process on one CPU (``pin``), and SCHED_FIFO (the kernel one
-    above the rest: it paces them) where granted; what was granted, per process."""
+          machine: MachineOptions) -> dict[str, str]:
+    """Once bus time runs: every process on one CPU (``pin``), SCHED_FIFO (the kernel one
+    above the rest: it paces them) where granted, and whether each locked its memory (it
+    tried as it started, asked by the environment); what was granted, per process."""
     if pin:
         cpu = one_cpu()
         for child in [kernel, *children]:
             with suppress(ProcessLookupError):  # already gone: its exit code says why
                 os.sched_setaffinity(child.pid, cpu)
-    if rt_priority is None:
-        return {}
-    granted = set_fifo({"kernel": kernel.pid}, min(99, rt_priority + 1))
-    granted.update(set_fifo({child.name: child.pid for child in children}, rt_priority))
+    granted: dict[str, str] = {}
+    if machine.rt_priority is not None:
+        granted = set_fifo({"kernel": kernel.pid}, min(99, machine.rt_priority + 1))
+        granted.update(set_fifo({c.name: c.pid for c in children}, machine.rt_priority))
+    if machine.mlock:
+        for name, pid in {"kernel": kernel.pid, **{c.name: c.pid for c in children}}.items():
+            memory = "memory locked" if locked_kb(pid) else "memory not locked"
+            granted[name] = f"{granted[name]}, {memory}" if name in granted else memory
     return granted

@@ -162,7 +162,8 @@ def test_realtime_scheduling_is_reported_as_granted(tmp_path: Path) -> None:
                if m["name"].startswith("processes at real-time priority"))
     granted = fifo_allowed()  # where the machine refuses, the run says so and goes on
     assert (row["value"] == 3) == granted, row  # the kernel and the two boards
-    assert ("SCHED_FIFO 10" in row["note"]) == granted
+    assert ("SCHED_FIFO 10, memory locked x2" in row["note"]) == granted, row["note"]
+    assert ("SCHED_FIFO 11, memory locked x1" in row["note"]) == granted, row["note"]
 
 
 def test_a_board_with_a_serial_link_cannot_move_and_says_why() -> None:
