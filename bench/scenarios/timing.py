@@ -132,7 +132,14 @@ def add_line_checks(verdict: Verdict, line: str, db: Any, analysis: Any,
     for msg in frames:
         if msg.timestamp >= SETTLE_S:
             checker.on_message_received(msg)
-    bad = sum(sum(c.values()) for c in checker.report.counts.values())
+    counts = checker.report.counts.values()
+    if verdict.host_timing:  # a frame's period is the host's reception here, not the wire's
+        late = sum(c.get("period", 0) for c in counts)
+        bad = sum(n for c in counts for kind, n in c.items() if kind != "period")
+        verdict.add(f"{line}: frame-content violations", bad, "", 0, 0,
+                    note=f"{late} period deviations on the host's timestamps not judged")
+        return
+    bad = sum(sum(c.values()) for c in counts)
     verdict.add(f"{line}: frame-content violations", bad, "", 0, 0)
 
 

@@ -40,7 +40,8 @@ def system_verdict(system: Any, report: dict[str, Any], clock: str = "virtual") 
         if limit.clock in ("any", clock):
             verdict.add(limit.name, limit.read(report), "", limit.low, limit.high)
         else:
-            verdict.add(limit.name, limit.read(report), "", note=f"a {limit.clock}-time limit, "
+            kind = "virtual-time" if limit.clock == "virtual" else "real-time"
+            verdict.add(limit.name, limit.read(report), "", note=f"a {kind} limit, "
                         f"{bound_text(limit.low, limit.high)}, not judged in a {clock} run")
     return verdict
 
