@@ -7,6 +7,7 @@ import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import can
 
@@ -92,3 +93,22 @@ def wait_for_bus_time(proc: subprocess.Popen[str], sock: Path, seconds: float,
                     link.close()
         time.sleep(0.05)  # polling the kernel, not a guess at how long it takes
     raise AssertionError(f"bus time did not reach {seconds} s")
+
+
+def still_running_after(processes: list[Any], seconds: float) -> list[Any]:
+    """The psutil processes that have not ended within ``seconds``. A zombie has ended: with
+    its parent killed it waits for PID 1 to reap it (this VM's init reaps 1-2 s later,
+    measured), and ``psutil.wait`` would count that time too."""
+    import psutil
+
+    deadline = time.monotonic() + seconds
+    left = list(processes)
+    while left and time.monotonic() < deadline:
+        for process in list(left):
+            try:
+                if process.status() == psutil.STATUS_ZOMBIE:
+                    left.remove(process)
+            except psutil.NoSuchProcess:
+                left.remove(process)
+        time.sleep(0.01)
+    return left

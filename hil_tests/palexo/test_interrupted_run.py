@@ -19,7 +19,7 @@ import psutil
 import pytest
 
 from bench.decode.logs import read_frames
-from hil_tests.helpers import wait_for_bus_time
+from hil_tests.helpers import still_running_after, wait_for_bus_time
 
 pytestmark = pytest.mark.slow
 PROCESSES = 19  # kernel, plant, host, master and 15 nodes
@@ -89,7 +89,7 @@ def test_killing_the_parent_ends_every_process_it_started(tmp_path: Path) -> Non
         if run.poll() is None:
             run.kill()
             run.wait()
-    _, alive = psutil.wait_procs(children, timeout=2)
+    alive = still_running_after(children, 2)
     names = [c.name() for c in alive if c.is_running()]
     for child in alive:
         with contextlib.suppress(psutil.NoSuchProcess):

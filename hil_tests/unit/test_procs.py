@@ -5,11 +5,11 @@ from __future__ import annotations
 import signal
 import subprocess
 import sys
-import time
 
 import psutil
 
 from bench.procs import Child
+from hil_tests.helpers import still_running_after
 
 REPORT_SIGINT = ("import signal; "
                  "print(signal.getsignal(signal.SIGINT) is signal.default_int_handler)")
@@ -28,6 +28,7 @@ def test_a_child_has_sigint_at_its_default_even_when_the_parent_ignores_it() -> 
 PARENT = """
 import sys, time
 from bench.procs import Child
+from hil_tests.helpers import still_running_after
 child = Child.python("sleeper", ["-c", "import time; time.sleep(60)"])
 print(child.pid, flush=True)
 time.sleep(60)
@@ -41,9 +42,7 @@ def test_a_child_ends_when_its_parent_is_killed() -> None:
         child = psutil.Process(int(parent.stdout.readline()))
         parent.kill()
         parent.wait(10)
-        started = time.monotonic()
-        child.wait(timeout=2)  # psutil.TimeoutExpired if it outlived its parent
-        assert time.monotonic() - started < 2
+        assert still_running_after([child], 2) == []  # it ended with its parent
     finally:
         if parent.poll() is None:
             parent.kill()
