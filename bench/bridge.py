@@ -30,6 +30,7 @@ from typing import IO, Any
 
 import can
 
+from bench.bus.observers import Forwarding
 from bench.errors import BenchError, ConfigError
 
 ECHO_WINDOW_S = 1.0
@@ -38,20 +39,6 @@ Key = tuple[int, bool, bool, bytes]
 
 def key_of(msg: can.Message) -> Key:
     return (msg.arbitration_id, msg.is_extended_id, msg.is_remote_frame, bytes(msg.data))
-
-
-class _Forward(can.Listener):
-    """One direction: what arrives on one bus is handed to ``forward``; an error ends it."""
-
-    def __init__(self, forward: Callable[[can.Message], None],
-                 failed: Callable[[BaseException], None]) -> None:
-        self.forward, self.failed = forward, failed
-
-    def on_message_received(self, msg: can.Message) -> None:
-        self.forward(msg)
-
-    def on_error(self, exc: Exception) -> None:
-        self.failed(exc)
 
 
 class Bridge:
@@ -136,7 +123,7 @@ class Bridge:
     def start(self) -> None:
         for source, forward in ((self.line, self.from_line),
                                 (self.external, self.from_external)):
-            self._notifiers.append(can.Notifier(source, [_Forward(forward, self.fail)], 0.05))
+            self._notifiers.append(can.Notifier(source, [Forwarding(forward, self.fail)], 0.05))
 
     def run(self, duration_s: float | None, should_stop: Callable[[], bool]) -> None:
         """Until the run on the line ends, ``duration_s`` of wall time, ``should_stop``, or

@@ -142,11 +142,10 @@ def test_fd_message(buses: tuple[can.BusABC, can.BusABC], brs: bool) -> None:
 
 
 def test_fileno(buses: tuple[can.BusABC, can.BusABC]) -> None:
-    try:
-        fileno = buses[0].fileno()
-    except NotImplementedError:
-        return  # allowed by python-can, and simcan's choice (see bench.bus.simcan)
-    assert fileno == -1 or fileno > 0
+    """python-can allows an interface not to offer ``fileno()``; simcan does not (one socket
+    read may carry many frames, bench.bus.simcan), and says so as python-can expects."""
+    with pytest.raises(NotImplementedError):
+        buses[0].fileno()
 
 
 def test_timestamp_is_absolute(kernel: KernelProcess) -> None:

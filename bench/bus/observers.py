@@ -14,6 +14,21 @@ import can
 Listener = can.Listener | Callable[[can.Message], Any]
 
 
+class Forwarding(can.Listener):
+    """Each frame a Notifier hands over goes to ``forward``, its thread's error to ``failed``:
+    a listener that fails says so instead of its thread ending in silence."""
+
+    def __init__(self, forward: Callable[[can.Message], None],
+                 failed: Callable[[BaseException], None]) -> None:
+        self.forward, self.failed = forward, failed
+
+    def on_message_received(self, msg: can.Message) -> None:
+        self.forward(msg)
+
+    def on_error(self, exc: Exception) -> None:
+        self.failed(exc)
+
+
 class LineObservers:
     def __init__(self, lines: Sequence[str], listeners: Sequence[Listener],
                  name: str = "observer") -> None:

@@ -17,11 +17,13 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Mapping
+from functools import partial
 from pathlib import Path
 from typing import Any
 
 import can
 
+from bench.bus.observers import Forwarding
 from bench.bus.stats import WINDOWS_NS
 from bench.bus.wire import INTERMISSION_BITS, frame_bits
 from bench.errors import BenchError, ConfigError
@@ -98,7 +100,11 @@ class ExternalLines:
             except (can.CanError, ValueError, OSError, ImportError) as exc:
                 self.close()
                 raise ConfigError(f"--bus {line}={where}: cannot open it: {exc}") from exc
-            self._buses.append((line, bus, can.Notifier(bus, [_Line(self, line)], 0.05)))
+            self._buses.append((line, bus, can.Notifier(bus, [Forwarding(
+                partial(self.on_frame, line), self.failed)], 0.05)))
+
+    def failed(self, exc: BaseException) -> None:
+        self.error = self.error or exc
 
     def __enter__(self) -> ExternalLines:
         return self
@@ -160,17 +166,6 @@ class ExternalLines:
         for line, msgs in frames.items():
             report["lines"][line] = self.line_report(line, msgs, self.system.duration_s,
                                                      self.buses[line])
-
-
-class _Line(can.Listener):
-    def __init__(self, owner: ExternalLines, line: str) -> None:
-        self.owner, self.line = owner, line
-
-    def on_message_received(self, msg: can.Message) -> None:
-        self.owner.on_frame(self.line, msg)
-
-    def on_error(self, exc: Exception) -> None:
-        self.owner.error = self.owner.error or exc
 
 
 def merge_log(log_path: Path, system: System, kernel_lines: list[str],

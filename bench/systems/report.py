@@ -74,4 +74,6 @@ def add_realtime_conditions(verdict: Any, kernel: dict[str, Any], clock: str) ->
 
 def host_timed(kernel: dict[str, Any]) -> bool:
     """A line of the run was on a python-can bus: its frames carry the host's timestamps."""
-    return any(line.get("timing") == "host" for line in kernel.get("lines", {}).values())
+    from bench.systems.external import HOST_TIMING
+
+    return any(line.get("timing") == HOST_TIMING for line in kernel.get("lines", {}).values())

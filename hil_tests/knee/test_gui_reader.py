@@ -136,18 +136,28 @@ def test_pyserial_miniterm_on_the_pty_reads_the_telemetry(tmp_path):
                 [sys.executable, "-m", "serial.tools.miniterm", "--raw", "--encoding",
                  "latin-1", "--quiet", port, "115200"], stdin=keyboard_tty,
                 stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-            time.sleep(3.0)
+            # decode what miniterm prints as it prints it (in the encoding it was given), and
+            # stop it as a user would once 100 frames are in, or after 30 s
+            decoder, frames = StreamDecoder(), []
+            assert term.stdout is not None
+            reader = threading.Thread(target=lambda: [
+                frames.extend(decoder.feed(chunk))
+                for chunk in iter(lambda: term.stdout.read1(4096), b"")])  # type: ignore[union-attr]
+            reader.start()
+            deadline = time.monotonic() + 30
+            while len(frames) < 100 and time.monotonic() < deadline and term.poll() is None:
+                time.sleep(0.05)
             os.write(keyboard, b"\x1d")  # Ctrl-], miniterm's exit key
-            out, err = term.communicate(timeout=30)
+            term.wait(timeout=30)
+            reader.join(30)
+            err = term.stderr.read() if term.stderr is not None else b""
         finally:
             os.close(keyboard)
             os.close(keyboard_tty)
             bridge.stop()
     assert term.returncode == 0, err
-    decoder = StreamDecoder()
-    frames = list(decoder.feed(out))  # miniterm writes its output in the encoding it was given
     counters = decoder.counters()
-    assert len(frames) >= 100, counters  # 100 Hz for 3 s, less miniterm's own start-up
+    assert len(frames) >= 100, counters  # the GUI link's 100 Hz through the pty
     assert counters["crc_errors"] == 0 and counters["gaps"] == 0, counters
     seqs = [f.seq for f in frames]
     assert all((b - a) % 65536 == 1 for a, b in itertools.pairwise(seqs)), seqs[:20]

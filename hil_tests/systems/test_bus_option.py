@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import os
 import random
+import shutil
 import subprocess
 import sys
 import threading
@@ -77,6 +78,26 @@ def test_a_system_runs_on_a_python_can_bus_and_passes_its_realtime_limits(
     outcomes = [m["outcome"] for m in report["verdict"]]
     assert outcomes == ["info", "info", "pass", "pass", "pass", "info"], outcomes
     assert report["verdict"][-1]["name"].startswith("lines on python-can buses")
+
+
+@pytest.mark.realtime
+def test_the_realtime_period_limit_fails_for_a_sensor_off_its_period(tmp_path: Path) -> None:
+    """The same run with the sensor's timer at 12 ms instead of the design's 10: on host
+    timestamps too, the realtime limit (10 ms within 5 %) catches it."""
+    example = tmp_path / "two_boards"
+    shutil.copytree(EXAMPLE.parent, example, ignore=shutil.ignore_patterns("__pycache__"))
+    toml = example / "system.toml"
+    text = toml.read_text()
+    assert 'params = { period_ms = "10" }' in text
+    toml.write_text(text.replace('params = { period_ms = "10" }', 'params = { period_ms = "12" }',
+                                 1))
+    done = hil_bench("up", str(toml), "--bus", f"example.can=udp_multicast:{group()}",
+                     "--duration", "2", "--report", str(tmp_path / "r.json"))
+    assert done.returncode == 1, done.stdout + done.stderr
+    rows = [m for m in json.loads((tmp_path / "r.json").read_text())["verdict"]
+            if m["name"] == "example.can SensorValue: period_mean_ms"]
+    assert [m["outcome"] for m in rows] == ["info", "FAIL"]  # virtual shown, realtime judged
+    assert 11.5 < rows[1]["value"] < 12.5
 
 
 @pytest.mark.realtime
