@@ -44,13 +44,22 @@ def serve(hardware: Board, firmware: str, run: Callable[[], object],
     try:
         run()
     except Exception:  # firmware is user code: report it whole, the network goes on
-        print(f"board {hardware.name} ({hardware.spec.part}): firmware {firmware!r} raised at "
-              f"bus time {hardware.node.now / 1e9:.6f} s\n{traceback.format_exc()}",
-              file=sys.stderr, flush=True)
+        report_crash(hardware, firmware)
         return FIRMWARE_CRASH
+    write_report(hardware, report)
+    return 0
+
+
+def report_crash(hardware: Board, firmware: str) -> None:
+    """The exception being handled, whole, with the board and the bus time it happened at."""
+    print(f"board {hardware.name} ({hardware.spec.part}): firmware {firmware!r} raised at "
+          f"bus time {hardware.node.now / 1e9:.6f} s\n{traceback.format_exc()}",
+          file=sys.stderr, flush=True)
+
+
+def write_report(hardware: Board, report: Path | None) -> None:
     if report is not None:
         report.write_text(json.dumps(hardware.report(), indent=2))
-    return 0
 
 
 def held_signals(params: dict[str, str]) -> dict[str, float]:

@@ -246,28 +246,37 @@ class Participant:
 
     def step(self, wake_at: int | None = None) -> None:
         """Yield to the kernel, then handle one wake: frames first, then due timers."""
+        self.yield_to_kernel(wake_at)
+        while not self.take(self.link.recv(None)):
+            pass
+        self.fire_timers()
+
+    def yield_to_kernel(self, wake_at: int | None = None) -> None:
+        """The frames of this step, and when to be woken next (its timer or ``wake_at``)."""
         next_wake = self._next_timer()
         if wake_at is not None and (next_wake == p.NO_WAKE or wake_at < next_wake):
             next_wake = wake_at
         records, self.outbox = b"".join(self.outbox), []
         self.link.send(p.timed_packet(p.YIELD, next_wake, records))
-        while True:
-            packet = self.link.recv(None)
-            assert packet is not None
-            kind, body = packet[0], memoryview(packet)[1:]
-            if kind == p.DELIVER:
-                self._dispatch(body)
-            elif kind == p.ADVANCE:
-                self.now, rest = p.split_timed(body)
-                self._dispatch(rest)
-                break
-            elif kind == p.ENDED:
-                self.now, reason = p.split_timed(body)
-                self.ended = bytes(reason).decode(errors="replace")
-                raise KernelStopped(self.ended)
-            else:
-                raise ProtocolError(f"unexpected packet type 0x{kind:02X} while waiting")
-        self._fire_timers()
+
+    def take(self, packet: bytes | None) -> bool:
+        """Handle one packet from the kernel while yielded; True once it is the wake
+        (ADVANCE: bus time moved, its frames dispatched; the timers are the caller's to
+        fire). A process that hosts several participants calls this as packets come."""
+        assert packet is not None
+        kind, body = packet[0], memoryview(packet)[1:]
+        if kind == p.DELIVER:
+            self._dispatch(body)
+            return False
+        if kind == p.ADVANCE:
+            self.now, rest = p.split_timed(body)
+            self._dispatch(rest)
+            return True
+        if kind == p.ENDED:
+            self.now, reason = p.split_timed(body)
+            self.ended = bytes(reason).decode(errors="replace")
+            raise KernelStopped(self.ended)
+        raise ProtocolError(f"unexpected packet type 0x{kind:02X} while waiting")
 
     def _dispatch(self, body: memoryview) -> None:
         for record in p.iter_records(body):
@@ -278,7 +287,8 @@ class Participant:
             else:
                 self.ports[record[0]]._receive(record)
 
-    def _fire_timers(self) -> None:
+    def fire_timers(self) -> None:
+        """Run every timer due at the current bus time, in time then registration order."""
         timers = self._timers
         while timers and timers[0][0] <= self.now:
             _, _, timer = heapq.heappop(timers)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from bench.errors import ConfigError
 from bench.systems.machine import MachineOptions, parse_buses
+from bench.systems.placement import parse_placement
 
 
 def add_run_options(parser: argparse.ArgumentParser, report: str, record: str) -> None:
@@ -25,6 +26,10 @@ def add_run_options(parser: argparse.ArgumentParser, report: str, record: str) -
                              "run's processes, the kernel at N+1, where the machine grants it")
     parser.add_argument("--mlock", action="store_true",
                         help="with --clock realtime: every process of the run locks its memory")
+    parser.add_argument("--placement", metavar="per-board|packed|N",
+                        help="which boards share a process: one process per board, packed "
+                             "(the default), or N processes; the bus log is the same for every "
+                             "placement")
     parser.add_argument("--log", type=Path, metavar="FILE",
                         help="write the bus traffic here (.blf, .asc, .log, .csv, .trc)")
     parser.add_argument("--report", type=Path, metavar="FILE.json", help=report)
@@ -47,4 +52,5 @@ def machine_from_args(args: argparse.Namespace) -> MachineOptions:
                           "one above)")
     if (args.rt_priority is not None or args.mlock) and args.clock != "realtime":
         raise ConfigError("--rt-priority and --mlock are for --clock realtime runs")
-    return MachineOptions(buses, args.rt_priority, args.mlock)
+    placement = None if args.placement is None else parse_placement(args.placement)
+    return MachineOptions(buses, args.rt_priority, args.mlock, placement)

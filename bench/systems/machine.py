@@ -23,6 +23,7 @@ class MachineOptions:
     buses: Mapping[str, str] = field(default_factory=dict)  # line -> INTERFACE:CHANNEL
     rt_priority: int | None = None  # SCHED_FIFO priority for every process of the run
     mlock: bool = False  # every process locks its memory (mlockall)
+    placement: str | None = None  # boards per process (bench.systems.placement); None: default
 
 
 _current: contextvars.ContextVar[MachineOptions | None] = contextvars.ContextVar(

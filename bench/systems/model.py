@@ -97,6 +97,7 @@ class System:
     duration_s: float = 2.0
     pythonpath: tuple[Path, ...] = ()  # where user firmware and plants are imported from
     limits: tuple[Limit, ...] = ()
+    placement: str | None = None  # boards per process (bench.systems.placement); None: default
 
     @property
     def participants(self) -> int:

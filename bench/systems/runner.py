@@ -15,7 +15,7 @@ import tempfile
 import time
 from collections.abc import Mapping, Sequence
 from contextlib import nullcontext, suppress
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -34,6 +34,7 @@ from bench.procs import Child, ChildGroup, one_cpu
 from bench.systems import external
 from bench.systems.machine import MachineOptions, current
 from bench.systems.model import Board, System
+from bench.systems.placement import DEFAULT, board_groups
 
 if TYPE_CHECKING:
     from bench.record.session import RecordingSession
@@ -78,6 +79,28 @@ def board_args(board: Board, seed: int, socket: Path, report: Path,
     for key, value in board.params.items():
         args += ["--param", f"{key}={value}"]
     return args
+
+
+def board_processes(system: System, boards: list[Board], placement: str, socket: Path,
+                    reports: dict[str, Path], workdir: Path, env: dict[str, str]) -> list[Child]:
+    """The processes that carry ``boards`` (:mod:`bench.systems.placement`): ``hil-bench
+    emulate`` for a board alone, ``firmware_emulators.packed`` for several."""
+    from firmware_emulators.packed import BoardJob, write_jobs
+
+    started = []
+    for index, group in enumerate(board_groups(boards, placement)):
+        if len(group) == 1:
+            board = group[0]
+            started.append(Child.python(board.name, board_args(
+                board, system.seed, socket, reports[board.name]), env))
+            continue
+        jobs = [BoardJob(b.model, b.firmware, b.name, b.node_id, system.seed, dict(b.can),
+                         dict(b.sci), dict(b.params), str(reports[b.name])) for b in group]
+        path = workdir / f"boards-{index + 1}.json"
+        write_jobs(path, socket, jobs)
+        started.append(Child.python(f"boards {', '.join(b.name for b in group)}",
+                                    ["-m", "firmware_emulators.packed", str(path)], env))
+    return started
 
 
 def wait_for_start(kernel: KernelProcess, children: list[Child]) -> None:
@@ -127,7 +150,9 @@ def run_system(system: System, workdir: Path, clock: str = "virtual", pin: bool 
     python-can buses, real-time scheduling) is :func:`bench.systems.machine.current`."""
     # the machine's options are for real time: a virtual reference run inside a realtime
     # scenario (TRANSP's exo-off walk) stays on the simulated line, at the normal priority
-    machine = current() if clock == "realtime" else MachineOptions()
+    asked = current()
+    machine = asked if clock == "realtime" else MachineOptions(placement=asked.placement)
+    machine = replace(machine, placement=machine.placement or system.placement or DEFAULT)
     external.check(system, machine.buses, clock)
     if machine.buses and session is not None:
         raise ConfigError("--record with --bus: a recording follows the simulated lines; "
@@ -175,9 +200,9 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
         children = [group.add(Child.python(process.name, [
             "-m", process.module, *external.process_args(process, buses), "--socket",
             str(socket)], env)) for process in system.processes]
-        children += [group.add(Child.python(board.name, board_args(
-            board, system.seed, socket, reports[board.name]), env))
-            for board in system.boards if board not in moved]
+        children += [group.add(child) for child in board_processes(
+            system, [board for board in system.boards if board not in moved],
+            machine.placement or DEFAULT, socket, reports, workdir, env)]
         try:
             wait_for_start(kernel, children + on_buses)
             running = time.monotonic()

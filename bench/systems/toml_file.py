@@ -14,9 +14,11 @@ from typing import Any
 from bench.contract.dbc import load_dbc
 from bench.errors import BenchError, ConfigError
 from bench.systems.model import Board, CanLine, Limit, Process, SerialLink, System
+from bench.systems.placement import parse_placement
 from bench.user_files import input_file
 
-TOP = {"name", "duration", "seed", "pythonpath", "line", "serial", "board", "process", "limit"}
+TOP = {"name", "duration", "seed", "pythonpath", "placement", "line", "serial", "board", "process",
+       "limit"}
 KEYS = {"line": {"name", "bitrate", "dbc"}, "serial": {"name", "baud"},
         "board": {"name", "model", "firmware", "can", "sci", "node_id", "params"},
         "process": {"name", "module", "args", "can_line", "simcan_args"},
@@ -104,7 +106,19 @@ def load_system(path: Path) -> System:
     return System(str(check.get(data, "name", "the file", str, path.stem)), lines, boards,
                   links, processes, check.get(data, "seed", "the file", int, 1),
                   float(check.get(data, "duration", "the file", (int, float), 2.0,
-                                  positive=True)), pythonpath, limits)
+                                  positive=True)), pythonpath, limits, placement(check, data))
+
+
+def placement(check: Checker, data: dict[str, Any]) -> str | None:
+    """``placement = "per-board" | "packed" | N``: which boards share a process."""
+    value = check.get(data, "placement", "the file", (str, int), None)
+    if value is None:
+        return None
+    try:
+        return parse_placement(str(value))
+    except ConfigError:
+        raise check.fail("the file.placement", f"{value!r}: give \"per-board\", \"packed\" or a "
+                                               "number of processes (1 or more)") from None
 
 
 def limit(check: Checker, data: Any, where: str, lines: tuple[CanLine, ...],

@@ -161,6 +161,6 @@ def test_a_board_that_dies_at_start_is_named(tmp_path: Path) -> None:
     ends at once with one error naming the board and showing why, nothing left running."""
     setup = Setup("friction", "friction_test", "pid", duration_s=2.0,
                   node_params=(("InfoL", "line", "palexo.middle"),))
-    with pytest.raises(BenchError, match=r"(?s)InfoL exited with code \d+ before the run "
-                                         r"started.*palexo\.middle"):
+    with pytest.raises(BenchError, match=r"(?s)exited with code \d+ before the run started"
+                                         r".*board InfoL: .*palexo\.middle"):
         run_network(setup, tmp_path)

@@ -1,0 +1,50 @@
+"""Which boards share a process: ``per-board``, ``packed`` or a number of processes.
+
+Placement changes how many operating-system processes carry the boards, never what happens on
+the bus: every board stays its own participant of the kernel (see
+:mod:`firmware_emulators.packed`), so the bus log and the plant's truth are the same for every
+placement, and a test proves it per system.
+
+Boards are grouped by the line they sit on (then by name), so that the boards a line's SYNC or
+cycle wakes at one instant share a process: one wake-up for all of them. A board alone in its
+group runs as it does per board (``hil-bench emulate``), which is cheaper per wake.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+
+from bench.errors import ConfigError
+from bench.systems.model import Board
+
+PER_BOARD, PACKED = "per-board", "packed"
+DEFAULT = PACKED  # measured against the others: docs/performance.md, "Boards per process"
+
+
+def parse_placement(text: str, where: str = "--placement") -> str:
+    """``per-board``, ``packed`` or a positive number of board processes, checked."""
+    if text in (PER_BOARD, PACKED):
+        return text
+    if text.isdigit() and int(text) >= 1:
+        return str(int(text))
+    raise ConfigError(f"{where} {text!r}: give per-board, packed, or a number of processes "
+                      "(1 or more)")
+
+
+def board_groups(boards: Sequence[Board], placement: str) -> list[list[Board]]:
+    """The boards of each process, in start order: ``packed`` is one process per CPU this
+    run may use (the lines' boards then run in parallel, and no more processes than CPUs
+    take turns), ``N`` is N processes, ``per-board`` one board per process."""
+    if placement == PER_BOARD:
+        return [[board] for board in boards]
+    processes = len(os.sched_getaffinity(0)) if placement == PACKED else int(placement)
+    ordered = sorted(boards, key=lambda b: (sorted(b.can.values())[:1], b.name))
+    count = max(1, min(processes, len(ordered)))
+    size, extra = divmod(len(ordered), count)
+    groups, start = [], 0
+    for index in range(count):
+        end = start + size + (1 if index < extra else 0)
+        groups.append(ordered[start:end])
+        start = end
+    return [group for group in groups if group]

@@ -1,0 +1,146 @@
+"""Several boards in one process (``--placement packed`` or ``N``).
+
+Each board keeps everything it has in a process of its own: its own participant (connection,
+name, ports, timers), its own random stream, its own firmware objects. The kernel sees the
+same participants either way, and what happens when is decided by bus time and names alone,
+so the bus log and the plant's truth are the same byte for byte for every placement. What
+packing saves is the operating system's share: one interpreter's start-up and imports instead
+of one per board, and one wake-up of one process for all of its boards that the kernel woke
+at an instant, instead of a wake-up of each board's process.
+
+What it costs is isolation: a firmware that keeps state in module globals would share it with
+the other boards of its process (the bench's firmware keeps its state on the board), and a
+board's process cannot be killed or stopped alone; runs that need either keep one process
+per board.
+
+A firmware that raises is reported as in a process of its own (its traceback and bus time);
+its board leaves the network, the others run on, and the process exits with code 3.
+"""
+
+from __future__ import annotations
+
+import json
+import selectors
+import sys
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from bench.bus.participant import Participant
+from bench.errors import BenchError, ConfigError, KernelStopped
+from firmware_emulators.boards.board import Board
+from firmware_emulators.boards.spec import board_spec
+from firmware_emulators.firmware import load_firmware
+from firmware_emulators.runner import FIRMWARE_CRASH, report_crash, write_report
+
+
+@dataclass(frozen=True)
+class BoardJob:
+    """One board of a packed process: what ``hil-bench emulate`` takes as options."""
+
+    model: str
+    firmware: str
+    name: str
+    node_id: int = 1
+    seed: int = 0
+    can: dict[str, str] = field(default_factory=dict)
+    sci: dict[str, str] = field(default_factory=dict)
+    params: dict[str, str] = field(default_factory=dict)
+    report: str | None = None
+
+
+def write_jobs(path: Path, socket: Path, jobs: list[BoardJob]) -> None:
+    path.write_text(json.dumps({"socket": str(socket), "boards": [vars(j) for j in jobs]},
+                               indent=1))
+
+
+def read_jobs(path: Path) -> tuple[str, list[BoardJob]]:
+    try:
+        data = json.loads(path.read_text())
+        return str(data["socket"]), [BoardJob(**job) for job in data["boards"]]
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ConfigError(f"{path}: not a list of packed boards ({exc})") from None
+
+
+class Hosted:
+    """One board of the process, with its participant."""
+
+    def __init__(self, job: BoardJob, socket: str) -> None:
+        self.job = job
+        setup = load_firmware(job.firmware)
+        self.node = Participant(job.name, socket)
+        self.hardware = Board(board_spec(job.model), self.node, job.can, job.seed,
+                              {**job.params, "node_id": str(job.node_id)}, job.sci)
+        setup(self.hardware)
+
+    def take_next(self) -> None:
+        """Handle the next packet; once it is the wake, run the due timers and yield."""
+        link = self.node.link
+        if self.node.take(link.backlog.pop(0) if link.backlog else link.recv(None)):
+            self.node.fire_timers()
+            self.node.yield_to_kernel()
+
+
+def run_boards(socket: str, jobs: list[BoardJob]) -> int:
+    """Serve every board until the kernel ends the run; 3 if a firmware raised."""
+    hosted: list[Hosted] = []
+    try:
+        for job in jobs:  # in the order given: each joins the kernel as it is set up
+            try:
+                hosted.append(Hosted(job, socket))
+            except BenchError as exc:  # a wrong board, line or parameter: one line
+                raise BenchError(f"board {job.name}: {exc}") from None
+            except Exception:  # firmware is user code: its setup's traceback, whole
+                print(f"board {job.name}: firmware {job.firmware!r} raised in its setup\n"
+                      f"{traceback.format_exc()}", file=sys.stderr, flush=True)
+                return FIRMWARE_CRASH
+        return serve(hosted)
+    finally:
+        for board in hosted:
+            board.node.close()
+
+
+def serve(hosted: list[Hosted]) -> int:
+    code = 0
+    with selectors.DefaultSelector() as selector:
+        for board in hosted:
+            selector.register(board.node.link.sock, selectors.EVENT_READ, board)
+            board.node.yield_to_kernel()
+        while selector.get_map():
+            for key, _ in selector.select():
+                board = key.data
+                try:
+                    board.take_next()
+                    while board.node.link.backlog:
+                        board.take_next()
+                except KernelStopped:
+                    write_report(board.hardware, Path(board.job.report) if board.job.report
+                                 else None)
+                except Exception:  # firmware is user code: report it whole, the rest run on
+                    report_crash(board.hardware, board.job.firmware)
+                    code = FIRMWARE_CRASH
+                else:
+                    continue
+                selector.unregister(board.node.link.sock)
+                board.node.close()  # the kernel sees it leave at once
+    return code
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = sys.argv[1:] if argv is None else argv
+    if len(args) != 1:
+        print("usage: python -m firmware_emulators.packed BOARDS.json", file=sys.stderr)
+        return 2
+    try:
+        socket, jobs = read_jobs(Path(args[0]))
+        names = ", ".join(job.name for job in jobs)
+        code = run_boards(socket, jobs)
+    except BenchError as exc:  # a wrong board or firmware, a kernel gone: one line
+        print(f"packed boards: {exc}", file=sys.stderr)
+        return 1
+    print(f"packed boards {names}: done", flush=True)
+    return code
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
