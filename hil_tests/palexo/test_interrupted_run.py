@@ -1,7 +1,7 @@
 """A run that is interrupted keeps what it had, and a run whose parent is killed leaves
 nothing running: SIGINT, SIGTERM and SIGHUP end ``hil-bench run`` with its log up to the
 interruption, a report marked incomplete and one line on stderr (exit 130); SIGKILL of the
-parent ends its 19 processes within two seconds."""
+parent ends all of its processes within two seconds, one per board or packed."""
 
 from __future__ import annotations
 
@@ -22,7 +22,9 @@ from bench.decode.logs import read_frames
 from hil_tests.helpers import still_running_after, wait_for_bus_time
 
 pytestmark = pytest.mark.slow
-PROCESSES = 19  # kernel, plant, host, master and 15 nodes
+# kernel, plant, host, and the 16 boards: one process per CPU (packed, the default), or each
+# in its own (--placement per-board)
+PROCESSES = {"packed": 3 + min(16, len(os.sched_getaffinity(0))), "per-board": 19}
 
 
 def start_run(tmp_path: Path, *extra: str) -> tuple[subprocess.Popen[str], Path]:
@@ -57,7 +59,7 @@ def test_an_interrupted_run_keeps_its_log_and_an_incomplete_report(
     try:
         wait_for_bus_time(run, sock, 0.5, lambda: str(run.communicate()))
         children = psutil.Process(run.pid).children(recursive=True)
-        assert len(children) == PROCESSES
+        assert len(children) == PROCESSES["packed"]
         run.send_signal(signum)
         out, err = finish(run, timeout=60)
     finally:
@@ -77,12 +79,14 @@ def test_an_interrupted_run_keeps_its_log_and_an_incomplete_report(
     assert not [c for c in children if c.is_running() and c.status() != psutil.STATUS_ZOMBIE]
 
 
-def test_killing_the_parent_ends_every_process_it_started(tmp_path: Path) -> None:
-    run, sock = start_run(tmp_path)
+@pytest.mark.parametrize("placement", sorted(PROCESSES))
+def test_killing_the_parent_ends_every_process_it_started(tmp_path: Path,
+                                                          placement: str) -> None:
+    run, sock = start_run(tmp_path, "--placement", placement)
     try:
         wait_for_bus_time(run, sock, 0.2, lambda: str(run.communicate()))
         children = psutil.Process(run.pid).children(recursive=True)
-        assert len(children) == PROCESSES
+        assert len(children) == PROCESSES[placement]
         run.kill()
         run.wait(timeout=10)
     finally:
