@@ -12,12 +12,9 @@ from pathlib import Path
 from typing import Any
 
 import can
-import numpy as np
 from cantools.database.errors import DecodeError
 
-from bench.cli.dbc_args import HELP, DbcMap, channel_key, report_undescribed
-from bench.decode.bulk import FrameArrays, decode_arrays
-from bench.decode.logs import read_frames
+from bench.cli.dbc_args import HELP, DbcMap, report_undescribed
 from bench.decode.output import FORMATS, FrameWriter
 from bench.errors import ConfigError
 from bench.interrupts import stop_requests
@@ -35,9 +32,13 @@ def add_parser(commands: Any) -> None:
     parser.add_argument("--channel", help="the line or channel to decode live")
     parser.add_argument("--socket", help="live on simcan: the kernel's socket (default: "
                         "$HIL_BENCH_SOCKET, else the per-user default)")
-    parser.add_argument("--format", choices=FORMATS, default="text",
-                        help="text (one line per frame), jsonl (one JSON object per frame) or "
-                             "csv (one row per signal)")
+    parser.add_argument("--format", choices=(*FORMATS, "parquet"), default="text",
+                        help="text (one line per frame), jsonl (one JSON object per frame), "
+                             "csv (one row per signal), or parquet (a file: one table per "
+                             "message under --output DIR)")
+    parser.add_argument("--output", type=Path, metavar="DIR",
+                        help="--format parquet: the directory of the tables "
+                             "(DIR/LINE/MESSAGE.parquet)")
     parser.add_argument("--filter", help="only these messages: MSG[,MSG...]")
     parser.add_argument("--duration", type=float, metavar="SECONDS",
                         help="live: stop after this many seconds of wall time (not bus time)")
@@ -57,13 +58,24 @@ def selected(dbc_map: DbcMap, text: str | None) -> set[str] | None:
 def run(args: argparse.Namespace) -> int:
     dbc_map = DbcMap.parse(args.dbc)
     only = selected(dbc_map, args.filter)
-    writer = FrameWriter(args.format)
+    if args.format == "parquet" and args.output is None:
+        raise ConfigError("--format parquet writes one table per message: give --output DIR")
+    if args.output is not None and args.format != "parquet":
+        raise ConfigError("--output is for --format parquet; the other formats go to stdout")
     if args.log is not None:
         if args.interface or args.channel or args.socket:
             raise ConfigError("give either a log file or --interface/--channel, not both")
         if args.duration is not None:
             raise ConfigError("--duration is for live decoding; a file is decoded whole")
-        return decode_file(dbc_map, args.log, only, writer)
+        from bench.decode.file_decode import decode_file
+
+        report_undescribed(decode_file(dbc_map, args.log, only, args.format, sys.stdout,
+                                       args.output), "decode")
+        return 0
+    if args.format == "parquet":
+        raise ConfigError("--format parquet decodes a log file; live decoding prints text, "
+                          "jsonl or csv")
+    writer = FrameWriter(args.format)
     if not (args.interface and args.channel):
         raise ConfigError("decode live needs --interface and --channel (or give a log file)")
     if args.duration is not None and args.duration <= 0:
@@ -74,54 +86,6 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--socket is the simcan kernel's; other interfaces take --channel")
     return decode_live(item.db, args.interface, args.channel, only, writer, args.duration,
                        item.label(args.channel), extra)
-
-
-def decode_file(dbc_map: DbcMap, path: Path, only: set[str] | None,
-                writer: FrameWriter) -> int:
-    frames = read_frames(path)
-    arrays = FrameArrays.of(frames)
-    channels = np.array([channel_key(m.channel) for m in frames], dtype=object)
-    # each row: which DBC decoded it (or None) and where its values are; one pass per channel
-    decoded_by: list[tuple[Any, str, Any, int] | None] = [None] * len(frames)
-    undescribed: dict[str, int] = {}
-    for channel in sorted(set(channels.tolist())):
-        rows = np.flatnonzero(channels == channel)
-        item = dbc_map.lookup(channel)
-        if item is None:
-            undescribed[channel] = len(rows)
-            continue
-        label = item.label(channel)
-        decoded, rejected = decode_arrays(item.db, arrays.take(rows))
-        for name, block in decoded.items():
-            if only is None or name in only:
-                spec = item.db.get_message_by_name(name)
-                assert block.index is not None
-                for k, i in enumerate(rows[block.index].tolist()):
-                    decoded_by[i] = (spec, label, block, k)
-        if only is None:
-            for i in rows[rejected].tolist():
-                decoded_by[i] = (None, label, item.db, -1)
-    for msg, row in zip(frames, decoded_by, strict=True):
-        if row is None:
-            continue
-        spec, label, block, k = row
-        if spec is None:
-            writer.undecoded(msg.timestamp, label, msg.arbitration_id, bytes(msg.data),
-                             _why(block, msg))
-        else:
-            writer.decoded(float(block.timestamps[k]), label, spec.frame_id, spec,
-                           block.frame(k))
-    report_undescribed(undescribed, "decode")
-    return 0
-
-
-def _why(db: Any, msg: can.Message) -> str:
-    try:
-        spec = db.get_message_by_frame_id(msg.arbitration_id)
-    except KeyError:
-        return "unknown ID"
-    return f"undecodable {spec.name} (DLC {msg.dlc}, the DBC says {spec.length})" if (
-        msg.dlc != spec.length) else f"undecodable {spec.name}"
 
 
 def decode_live(db: Any, interface: str, channel: str, only: set[str] | None,

@@ -44,13 +44,19 @@ def frames_by_line(path: Path, lines: list[str]) -> dict[str, list[can.Message]]
 
 
 def check_blf(path: Path, reader: can.BLFReader, frames: list[can.Message]) -> None:
+    check_blf_counts(path, reader.file_size, reader.object_count, len(frames))
+
+
+def check_blf_counts(path: Path, file_size: int, object_count: int, frames: int) -> None:
+    """A BLF whose header says it was written longer than it is: one error, with how much of
+    it is readable."""
     size = path.stat().st_size
-    if reader.file_size == 0:
+    if file_size == 0:
         raise ConfigError(f"{path}: its writer never finished it (the BLF header is blank); "
-                          f"{len(frames)} frames are readable")
-    if size < reader.file_size:
-        raise ConfigError(f"{path} is truncated: {size} of {reader.file_size} bytes, "
-                          f"{len(frames)} of {reader.object_count} objects readable")
+                          f"{frames} frames are readable")
+    if size < file_size:
+        raise ConfigError(f"{path} is truncated: {size} of {file_size} bytes, "
+                          f"{frames} of {object_count} objects readable")
 
 
 def copy_log(source: Path, target: Path) -> None:

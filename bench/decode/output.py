@@ -8,6 +8,7 @@ import sys
 from typing import Any, TextIO
 
 FORMATS = ("text", "jsonl", "csv")
+CSV_HEADER = ["timestamp", "line", "id", "message", "sender", "signal", "value", "unit"]
 
 
 class FrameWriter:
@@ -15,8 +16,7 @@ class FrameWriter:
         self.fmt, self.out = fmt, out
         self._csv = csv.writer(out) if fmt == "csv" else None
         if self._csv is not None:
-            self._csv.writerow(["timestamp", "line", "id", "message", "sender", "signal",
-                                "value", "unit"])
+            self._csv.writerow(CSV_HEADER)
 
     def decoded(self, t: float, line: str, can_id: int, spec: Any,
                 signals: dict[str, Any]) -> None:
@@ -38,13 +38,22 @@ class FrameWriter:
             self.out.write(f"{t:12.6f} {line} 0x{can_id:03X} {spec.name} ({sender}) {values}\n")
 
     def undecoded(self, t: float, line: str, can_id: int, data: bytes, why: str) -> None:
+        text = undecoded_line(self.fmt, t, line, can_id, data, why)
         if self._csv is not None:
-            self._csv.writerow([f"{t:.6f}", line, f"0x{can_id:X}", "", "", why, data.hex(), ""])
-        elif self.fmt == "jsonl":
-            self.out.write(json.dumps({"timestamp": t, "line": line, "id": can_id,
-                                       "undecoded": why, "data": data.hex()}) + "\n")
+            self._csv.writerow(text)
         else:
-            self.out.write(f"{t:12.6f} {line} 0x{can_id:03X} {why}: {data.hex(' ')}\n")
+            self.out.write(text)
+
+
+def undecoded_line(fmt: str, t: float, line: str, can_id: int, data: bytes,
+                   why: str) -> Any:
+    """A frame that was not decoded: its text or JSON line, or its CSV row."""
+    if fmt == "csv":
+        return [f"{t:.6f}", line, f"0x{can_id:X}", "", "", why, data.hex(), ""]
+    if fmt == "jsonl":
+        return json.dumps({"timestamp": t, "line": line, "id": can_id, "undecoded": why,
+                           "data": data.hex()}) + "\n"
+    return f"{t:12.6f} {line} 0x{can_id:03X} {why}: {data.hex(' ')}\n"
 
 
 def _plain(value: Any) -> Any:

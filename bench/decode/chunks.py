@@ -1,0 +1,105 @@
+"""A log a user names, as chunks of arrays: BLF through :mod:`bench.decode.blf_arrays`, every
+other format through python-can's reader, a chunk of messages at a time. Either way memory
+stays bounded by the chunk, and the frames are python-can's (tested against its readers).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import can
+import numpy as np
+
+from bench.decode.blf_arrays import (
+    CHUNK_FRAMES,
+    READ_ERRORS,
+    BlfArrayReader,
+    BlfFrames,
+    FdFrames,
+)
+from bench.decode.bulk import FrameArrays
+from bench.decode.logs import READ_ERRORS as LOG_READ_ERRORS
+from bench.decode.logs import check_blf_counts
+from bench.errors import ConfigError
+from bench.user_files import input_file
+
+
+@dataclass
+class LogChunk:
+    arrays: FrameArrays
+    channels: np.ndarray  # object: each frame's channel as the decoding commands name it
+    can_ids: np.ndarray  # int64, without the extended flag
+    datalen: np.ndarray  # int64: bytes of data python-can gives the frame
+
+    def __len__(self) -> int:
+        return len(self.can_ids)
+
+
+def read_chunks(path: Path, option: str = "") -> Iterator[LogChunk]:
+    """Every frame of ``path`` in file order, a chunk at a time; an unreadable file is one
+    :class:`~bench.errors.ConfigError`, and a truncated BLF is refused before any frame."""
+    input_file(path, "log file", option)
+    if path.suffix.lower() == ".blf":
+        try:
+            yield from _blf_chunks(path)
+            return
+        except FdFrames:
+            pass  # CAN FD objects: python-can's reader has their rules
+    yield from _python_can_chunks(path)
+
+
+def _blf_chunks(path: Path) -> Iterator[LogChunk]:
+    try:
+        reader = BlfArrayReader(path)
+    except READ_ERRORS as exc:
+        raise ConfigError(f"cannot read {path}: {exc or type(exc).__name__}") from None
+    with reader:
+        if reader.file_size == 0 or path.stat().st_size < reader.file_size:
+            readable = sum(len(chunk) for chunk in _frames(path, reader))
+            check_blf_counts(path, reader.file_size, reader.object_count, readable)
+        for frames in _frames(path, reader):
+            channels = np.array([str(c) for c in frames.channel.tolist()], dtype=object)
+            arrays = FrameArrays((frames.can_ids << 1) | frames.extended, frames.dlc,
+                                 frames.error | frames.remote, frames.stamps, frames.payloads)
+            kept = np.where(frames.remote, 0, np.minimum(frames.dlc, 8))  # python-can's data
+            yield LogChunk(arrays, channels, frames.can_ids, kept)
+
+
+def _frames(path: Path, reader: BlfArrayReader) -> Iterator[BlfFrames]:
+    """The reader's chunks, each error it meets one ConfigError."""
+    chunks = iter(reader)
+    while True:
+        try:
+            yield next(chunks)
+        except StopIteration:
+            return
+        except READ_ERRORS as exc:
+            raise ConfigError(f"cannot read {path}: {exc or type(exc).__name__}") from None
+
+
+def _python_can_chunks(path: Path) -> Iterator[LogChunk]:
+    try:
+        with can.LogReader(str(path)) as reader:
+            if isinstance(reader, can.BLFReader) and (
+                    reader.file_size == 0 or path.stat().st_size < reader.file_size):
+                check_blf_counts(path, reader.file_size, reader.object_count, len(list(reader)))
+            batch: list[can.Message] = []
+            for msg in reader:
+                batch.append(msg)
+                if len(batch) >= CHUNK_FRAMES:
+                    yield _of_messages(batch)
+                    batch = []
+            if batch:
+                yield _of_messages(batch)
+    except LOG_READ_ERRORS as exc:
+        raise ConfigError(f"cannot read {path}: {exc or type(exc).__name__}") from None
+
+
+def _of_messages(frames: list[can.Message]) -> LogChunk:
+    return LogChunk(FrameArrays.of(frames),
+                    np.array(["" if m.channel is None else str(m.channel) for m in frames],
+                             dtype=object),
+                    np.array([m.arbitration_id for m in frames], dtype=np.int64),
+                    np.array([len(m.data) for m in frames], dtype=np.int64))

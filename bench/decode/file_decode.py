@@ -1,0 +1,97 @@
+"""``hil-bench decode FILE``: every frame of a log decoded with its channel's DBC, in bulk.
+
+A chunk of the log at a time (:mod:`bench.decode.chunks`): per channel, the frames of each
+message are decoded as arrays (:mod:`bench.decode.bulk`) and formatted a column at a time
+(:mod:`bench.decode.columns`); the lines go back into the log's order and out in one write.
+Frames the DBC does not know, or that do not decode, are printed as such, one at a time (they
+are few in a log worth decoding). Text, JSON lines and CSV are what the frame-by-frame writer
+of live decoding prints, character for character; Parquet writes one table per message.
+"""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, TextIO
+
+import numpy as np
+
+from bench.decode import columns
+from bench.decode.bulk import decode_arrays
+from bench.decode.chunks import LogChunk, read_chunks
+from bench.decode.output import CSV_HEADER, undecoded_line
+from bench.decode.parquet_out import ParquetTables
+
+FORMATTERS: dict[str, Callable[..., list[Any]]] = {
+    "text": columns.text_lines, "jsonl": columns.json_lines, "csv": columns.csv_rows}
+
+
+def decode_file(dbc_map: Any, path: Path, only: set[str] | None, fmt: str, out: TextIO,
+                output: Path | None = None) -> dict[str, int]:
+    """Decode ``path`` with ``dbc_map`` (a :class:`~bench.cli.dbc_args.DbcMap`: which DBC
+    for which channel) to ``out`` (or, for Parquet, the directory ``output``); returns the
+    frames of channels no DBC describes, counted per channel."""
+    undescribed: dict[str, int] = {}
+    tables = ParquetTables(output) if fmt == "parquet" and output is not None else None
+    rows_out = csv.writer(out) if fmt == "csv" else None
+    if rows_out is not None:
+        rows_out.writerow(CSV_HEADER)
+    try:
+        for chunk in read_chunks(path):
+            pieces = decode_chunk(dbc_map, chunk, only, fmt, undescribed, tables)
+            if rows_out is not None:
+                for rows in pieces:
+                    rows_out.writerows(rows)
+            elif tables is None:
+                out.write("".join(pieces))
+    finally:
+        if tables is not None:
+            tables.close()
+    return undescribed
+
+
+def decode_chunk(dbc_map: Any, chunk: LogChunk, only: set[str] | None, fmt: str,
+                 undescribed: dict[str, int], tables: ParquetTables | None) -> list[Any]:
+    """What to write for each frame of ``chunk`` that is written, in the log's order."""
+    pieces = np.empty(len(chunk), dtype=object)
+    written = np.zeros(len(chunk), dtype=bool)
+    for channel in sorted(set(chunk.channels.tolist())):
+        rows = np.flatnonzero(chunk.channels == channel)
+        item = dbc_map.lookup(channel)
+        if item is None:
+            undescribed[channel] = undescribed.get(channel, 0) + len(rows)
+            continue
+        label = item.label(channel)
+        decoded, rejected = decode_arrays(item.db, chunk.arrays.take(rows))
+        for name, block in decoded.items():
+            if only is not None and name not in only:
+                continue
+            spec = item.db.get_message_by_name(name)
+            assert block.index is not None
+            if tables is not None:
+                tables.write(label, spec, block)
+                continue
+            for sub, names in columns.patterns(block, np.arange(len(block.timestamps))):
+                texts = FORMATTERS[fmt](block, sub, names, label, spec)
+                for i, text in zip(rows[block.index[sub]].tolist(), texts, strict=True):
+                    pieces[i] = text
+                written[rows[block.index[sub]]] = True
+        if only is None and tables is None:
+            for i in rows[rejected].tolist():
+                data = bytes(chunk.arrays.payloads[i, :chunk.datalen[i]])
+                can_id = int(chunk.can_ids[i])
+                text = undecoded_line(fmt, float(chunk.arrays.stamps[i]), label, can_id, data,
+                                      why(item.db, can_id, int(chunk.arrays.lengths[i])))
+                pieces[i] = [text] if fmt == "csv" else text
+                written[i] = True
+    return pieces[written].tolist()
+
+
+def why(db: Any, can_id: int, dlc: int) -> str:
+    try:
+        spec = db.get_message_by_frame_id(can_id)
+    except KeyError:
+        return "unknown ID"
+    return f"undecodable {spec.name} (DLC {dlc}, the DBC says {spec.length})" if (
+        dlc != spec.length) else f"undecodable {spec.name}"

@@ -1,0 +1,63 @@
+"""``hil-bench decode --format parquet --output DIR``: one Parquet table per message.
+
+``DIR/<line>/<message>.parquet``, where ``<line>`` is the label the other formats print (the
+name given with ``--dbc CHANNEL:NAME=FILE``, else the channel): a ``timestamp`` column (s,
+float64) and one column per signal, exact integers as int64/uint64 and the rest as float64,
+null in the frames whose multiplexer does not select the signal. Each signal's unit is in its
+field's metadata (``unit``), a choice table as JSON (``choices``), the message's ID and
+senders in the schema's. Frames are appended a chunk of the log at a time (one row group each),
+so memory stays bounded; pandas and polars read the tables as they are.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from bench.decode.bulk import DecodedFrames
+from bench.errors import ConfigError
+
+
+def schema(spec: Any, block: DecodedFrames) -> pa.Schema:
+    fields = [pa.field("timestamp", pa.float64(), nullable=False, metadata={"unit": "s"})]
+    for signal in spec.signals:
+        values = block.signals[signal.name]
+        kind = {"i": pa.int64(), "u": pa.uint64()}.get(values.dtype.kind, pa.float64())
+        metadata = {"unit": signal.unit or ""}
+        if signal.choices:
+            metadata["choices"] = json.dumps({int(k): str(v) for k, v in signal.choices.items()})
+        fields.append(pa.field(signal.name, kind, metadata=metadata))
+    return pa.schema(fields, metadata={"message": spec.name, "frame_id": str(spec.frame_id),
+                                       "senders": ",".join(spec.senders or [])})
+
+
+class ParquetTables:
+    def __init__(self, directory: Path) -> None:
+        if directory.exists() and not directory.is_dir():
+            raise ConfigError(f"--output {directory}: a directory for the Parquet tables, "
+                              "not a file")
+        self.directory = directory
+        self.writers: dict[tuple[str, str], pq.ParquetWriter] = {}
+
+    def write(self, line: str, spec: Any, block: DecodedFrames) -> None:
+        key = (line, spec.name)
+        writer = self.writers.get(key)
+        if writer is None:
+            target = self.directory / (line or "log") / f"{spec.name}.parquet"
+            target.parent.mkdir(parents=True, exist_ok=True)
+            writer = self.writers[key] = pq.ParquetWriter(target, schema(spec, block))
+        columns = [pa.array(block.timestamps, pa.float64())]
+        for field in list(writer.schema)[1:]:
+            values, present = block.signals[field.name], block.present[field.name]
+            columns.append(pa.array(values, field.type, mask=None if present.all() else
+                                    ~present))
+        writer.write_table(pa.Table.from_arrays(columns, schema=writer.schema))
+
+    def close(self) -> None:
+        for writer in self.writers.values():
+            writer.close()
+        self.writers.clear()

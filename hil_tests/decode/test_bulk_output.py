@@ -1,0 +1,184 @@
+"""Decoding a file in bulk gives what decoding it frame by frame gives, character for
+character, and the array reader of BLF files gives python-can's frames, field for field."""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import random
+import struct
+from pathlib import Path
+
+import can
+import hypothesis.strategies as st
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+from hypothesis import HealthCheck, given, settings
+
+from bench.cli.dbc_args import ANY, ChannelDbc, DbcMap
+from bench.decode.blf_arrays import BlfArrayReader, BlfFrames
+from bench.decode.bulk import FrameArrays, decode_arrays
+from bench.decode.chunks import read_chunks
+from bench.decode.file_decode import decode_file, why
+from bench.decode.output import FrameWriter
+from hil_tests.decode.test_bulk import every_kind, random_frames
+
+
+def frame_by_frame(db: object, frames: list[can.Message], fmt: str) -> str:
+    """The reference: every frame through FrameWriter, one call each (live decoding's)."""
+    out = io.StringIO()
+    writer = FrameWriter(fmt, out)
+    decoded, rejected = decode_arrays(db, FrameArrays.of(frames))
+    rows: dict[int, tuple[object, ...]] = {}
+    for name, block in decoded.items():
+        assert block.index is not None
+        for k, i in enumerate(block.index.tolist()):
+            rows[i] = (db.get_message_by_name(name), block, k)  # type: ignore[attr-defined]
+    for i, msg in enumerate(frames):
+        if i in rows:
+            spec, block, k = rows[i]
+            writer.decoded(float(block.timestamps[k]), "0", spec.frame_id, spec,  # type: ignore
+                           block.frame(k))  # type: ignore[attr-defined]
+        else:
+            assert rejected[i]
+            writer.undecoded(msg.timestamp, "0", msg.arbitration_id, bytes(msg.data),
+                             why(db, msg.arbitration_id, msg.dlc))
+    return out.getvalue()
+
+
+def with_oddities(frames: list[can.Message]) -> list[can.Message]:
+    """Unknown IDs, a wrong DLC, an error frame and a remote frame among the good ones."""
+    odd = [can.Message(timestamp=0.00005, arbitration_id=0x7F0, is_extended_id=False,
+                       data=b"\x01\x02", channel=0),
+           can.Message(timestamp=0.00015, arbitration_id=0x100, is_extended_id=False,
+                       data=b"\x01", channel=0),
+           can.Message(timestamp=0.00025, is_error_frame=True, channel=0),
+           can.Message(timestamp=0.00035, arbitration_id=0x200, is_remote_frame=True, dlc=8,
+                       channel=0)]
+    for msg in frames:
+        msg.channel = 0
+    return odd[:2] + frames[:50] + odd[2:] + frames[50:]
+
+
+@pytest.mark.parametrize("fmt", ["text", "jsonl", "csv"])
+def test_bulk_file_output_equals_frame_by_frame(tmp_path: Path, fmt: str) -> None:
+    db = every_kind()
+    frames = with_oddities(random_frames(db, 3000, seed=7))
+    log = tmp_path / "frames.blf"
+    with can.Logger(str(log)) as writer:
+        for msg in frames:
+            writer(msg)
+    frames = list(can.LogReader(str(log)))  # as python-can reads them back
+    out = io.StringIO()
+    dbc_map = DbcMap([ChannelDbc(ANY, None, Path("every_kind.dbc"), db)])
+    assert decode_file(dbc_map, log, None, fmt, out) == {}
+    assert out.getvalue() == frame_by_frame(db, frames, fmt)
+
+
+def test_parquet_has_a_table_per_message_with_units_and_nulls(tmp_path: Path) -> None:
+    db = every_kind()
+    frames = random_frames(db, 2000, seed=3)
+    log = tmp_path / "frames.blf"
+    with can.Logger(str(log)) as writer:
+        for msg in frames:
+            writer(can.Message(timestamp=msg.timestamp, arbitration_id=msg.arbitration_id,
+                               is_extended_id=msg.is_extended_id, data=msg.data, channel=0))
+    dbc_map = DbcMap([ChannelDbc(ANY, "left", Path("every_kind.dbc"), db)])
+    decode_file(dbc_map, log, None, "parquet", io.StringIO(), tmp_path / "tables")
+    decoded, _ = decode_arrays(db, FrameArrays.of(list(can.LogReader(str(log)))))
+    assert sorted(p.name for p in (tmp_path / "tables" / "left").iterdir()) == sorted(
+        f"{name}.parquet" for name in decoded)
+    muxed = pq.read_table(tmp_path / "tables" / "left" / "Muxed.parquet")
+    block = decoded["Muxed"]
+    assert muxed.column("timestamp").to_numpy().tolist() == block.timestamps.tolist()
+    only_zero = muxed.column("OnlyZero").to_pylist()
+    assert [v is not None for v in only_zero] == block.present["OnlyZero"].tolist()
+    assert [v for v in only_zero if v is not None] == \
+        block.signals["OnlyZero"][block.present["OnlyZero"]].tolist()
+    fields = {f.name: f for f in muxed.schema}
+    assert json.loads(fields["Flag"].metadata[b"choices"]) == {"0": "no", "1": "yes"}
+    intel = pq.read_table(tmp_path / "tables" / "left" / "Intel.parquet")
+    assert intel.schema.field("Scaled").metadata[b"unit"] == b""
+    assert intel.column("S13").to_numpy().tolist() == decoded["Intel"].signals["S13"].tolist()
+
+
+def messages() -> st.SearchStrategy[can.Message]:
+    def build(kind: int, can_id: int, ext: bool, data: bytes, rx: bool, channel: int,
+              step: int) -> can.Message:
+        if kind == 0:
+            return can.Message(timestamp=step, is_error_frame=True, channel=channel, dlc=0)
+        if kind == 1:
+            return can.Message(timestamp=step, arbitration_id=can_id & (0x1FFFFFFF if ext
+                               else 0x7FF), is_extended_id=ext, is_remote_frame=True,
+                               dlc=len(data), channel=channel, is_rx=rx)
+        return can.Message(timestamp=step, arbitration_id=can_id & (0x1FFFFFFF if ext
+                           else 0x7FF), is_extended_id=ext, data=data, channel=channel,
+                           is_rx=rx)
+    return st.builds(build, st.sampled_from([0, 1, 2, 2, 2, 2]),
+                     st.integers(0, 0x1FFFFFFF), st.booleans(), st.binary(max_size=8),
+                     st.booleans(), st.integers(0, 3), st.integers(0, 10**6))
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(messages(), max_size=400), st.integers(0, 2**40))
+def test_the_blf_array_reader_gives_python_cans_frames(tmp_path_factory: pytest.TempPathFactory,
+                                                       frames: list[can.Message],
+                                                       origin_ns: int) -> None:
+    log = tmp_path_factory.mktemp("blf") / "random.blf"
+    with can.BLFWriter(str(log)) as writer:
+        writer.max_container_size = 1024  # objects cut by containers' ends, often
+        for msg in frames:
+            msg.timestamp = 1.7e9 + (origin_ns + msg.timestamp * 997) / 1e9
+            writer.on_message_received(msg)
+    expected = list(can.BLFReader(str(log)))
+    with BlfArrayReader(log) as reader:
+        chunks = list(reader)
+    got = BlfFrames.join(chunks) if chunks else None
+    assert len(expected) == (len(got) if got is not None else 0)
+    for i, msg in enumerate(expected):
+        assert got is not None
+        assert (got.stamps[i], got.can_ids[i], got.extended[i], got.remote[i], got.error[i],
+                got.rx[i], got.dlc[i], got.channel[i]) == (
+            msg.timestamp, msg.arbitration_id, msg.is_extended_id, msg.is_remote_frame,
+            msg.is_error_frame, msg.is_rx, msg.dlc, msg.channel)
+        assert bytes(got.payloads[i, :len(msg.data)]) == bytes(msg.data)
+        assert not got.payloads[i, len(msg.data):].any()
+
+
+@pytest.mark.parametrize("suffix", [".asc", ".log", ".csv", ".trc"])
+def test_other_formats_come_through_python_cans_readers(tmp_path: Path, suffix: str) -> None:
+    rng = random.Random(5)
+    log = tmp_path / f"frames{suffix}"
+    with can.Logger(str(log)) as writer:
+        for i in range(500):
+            writer(can.Message(timestamp=1.0 + i * 1e-3, arbitration_id=rng.randrange(0x800),
+                               is_extended_id=False, data=rng.randbytes(rng.randrange(9)),
+                               channel=1))
+    expected = list(can.LogReader(str(log)))
+    chunk = next(iter(read_chunks(log)))
+    assert chunk.arrays.stamps.tolist() == [m.timestamp for m in expected]
+    assert chunk.can_ids.tolist() == [m.arbitration_id for m in expected]
+    assert chunk.channels.tolist() == ["" if m.channel is None else str(m.channel)
+                                       for m in expected]
+
+
+def test_a_float_that_is_not_finite_prints_as_frame_by_frame(tmp_path: Path) -> None:
+    db = every_kind()
+    spec = db.get_message_by_name("Extended")
+    frames = [can.Message(timestamp=0.001 * i, arbitration_id=spec.frame_id,
+                          is_extended_id=True, channel=0,
+                          data=struct.pack("<f", value) + bytes(4))
+              for i, value in enumerate([math.inf, -math.inf, math.nan, 1.5e-7, -0.0])]
+    log = tmp_path / "floats.blf"
+    with can.Logger(str(log)) as writer:
+        for msg in frames:
+            writer(msg)
+    frames = list(can.LogReader(str(log)))
+    dbc_map = DbcMap([ChannelDbc(ANY, None, Path("every_kind.dbc"), db)])
+    for fmt in ("text", "jsonl", "csv"):
+        out = io.StringIO()
+        decode_file(dbc_map, log, None, fmt, out)
+        assert out.getvalue() == frame_by_frame(db, frames, fmt), fmt
+    assert np.isnan(decode_arrays(db, FrameArrays.of(frames))[0]["Extended"].signals["F32"][2])
