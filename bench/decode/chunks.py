@@ -60,7 +60,8 @@ def _blf_chunks(path: Path) -> Iterator[LogChunk]:
             readable = sum(len(chunk) for chunk in _frames(path, reader))
             check_blf_counts(path, reader.file_size, reader.object_count, readable)
         for frames in _frames(path, reader):
-            channels = np.array([str(c) for c in frames.channel.tolist()], dtype=object)
+            numbers, where = np.unique(frames.channel, return_inverse=True)
+            channels = np.array([str(n) for n in numbers.tolist()], dtype=object)[where]
             arrays = FrameArrays((frames.can_ids << 1) | frames.extended, frames.dlc,
                                  frames.error | frames.remote, frames.stamps, frames.payloads)
             kept = np.where(frames.remote, 0, np.minimum(frames.dlc, 8))  # python-can's data

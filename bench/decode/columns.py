@@ -22,7 +22,17 @@ from bench.decode.bulk import DecodedFrames
 
 
 def _floats(values: list[float]) -> list[str]:
-    return list(map(repr, map(round, values, repeat(9))))
+    """``repr(round(v, 9))`` for each value. Where ``repr(v)`` already has at most nine
+    decimals and no exponent, ``round(v, 9) == v`` (that decimal is within half an ulp of
+    ``v``, so the nearest nine-decimal number is too), and only the others are rounded."""
+    texts = list(map(repr, values))
+    size = len(texts)
+    dots = np.fromiter(map(str.find, texts, repeat(".")), np.int64, size)
+    exponents = np.fromiter(map(str.find, texts, repeat("e")), np.int64, size)
+    lengths = np.fromiter(map(len, texts), np.int64, size)
+    for i in np.flatnonzero((exponents >= 0) | ((dots >= 0) & (lengths - dots > 10))).tolist():
+        texts[i] = repr(round(values[i], 9))
+    return texts
 
 
 def _named(values: list[Any], table: dict[int, str], plain: Callable[[Any], str]) -> list[str]:
@@ -60,37 +70,38 @@ def patterns(block: DecodedFrames, rows: np.ndarray) -> Iterable[tuple[np.ndarra
         yield rows[which.ravel() == k], [n for n, on in zip(names, kind, strict=True) if on]
 
 
+def _fixed(text: str) -> str:
+    """``text`` as the constant part of a %-template."""
+    return text.replace("%", "%%")
+
+
 def text_lines(block: DecodedFrames, rows: np.ndarray, names: list[str], line: str,
                spec: Any) -> list[str]:
     sender = ",".join(spec.senders or [])
     units = {s.name: s.unit or "" for s in spec.signals}
-    head = f" {line} 0x{spec.frame_id:03X} {spec.name} ({sender})"
+    head = f" {line} 0x{spec.frame_id:03X} {spec.name} ({sender}) "
+    fields = " ".join(_fixed(f"{name}=") + "%s" + _fixed(f" {units[name]}" if units.get(name)
+                                                         else "") for name in names)
+    template = "%s" + _fixed(head) + fields + "\n"
     stamps = list(map("{:12.6f}".format, block.timestamps[rows].tolist()))
-    columns = [stamps]
-    for name in names:
-        unit = f" {units[name]}" if units.get(name) else ""
-        values = _column(block, name, rows, _plain_column, str)
-        columns.append([f"{name}={v}{unit}" for v in values])
-    return [f"{t}{head} {' '.join(values)}\n" if values else f"{t}{head} \n"
-            for t, *values in zip(*columns, strict=True)]
+    values = [_column(block, name, rows, _plain_column, str) for name in names]
+    return list(map(template.__mod__, zip(stamps, *values, strict=True)))
 
 
 def json_lines(block: DecodedFrames, rows: np.ndarray, names: list[str], line: str,
                spec: Any) -> list[str]:
     sender = ",".join(spec.senders or [])
-    units = {s.name: s.unit or "" for s in spec.signals}
+    units = {s.name: s.unit or "" for s in spec.signals if s.unit}
     stamps = block.timestamps[rows]
     times = (list(map(repr, stamps.tolist())) if np.isfinite(stamps).all()
              else [json.dumps(t) for t in stamps.tolist()])
     head = (f', "line": {json.dumps(line)}, "id": {spec.frame_id}, "message": '
             f'{json.dumps(spec.name)}, "sender": {json.dumps(sender)}, "signals": {{')
-    columns = [[f"{json.dumps(name)}: {v}" for v in _column(block, name, rows, _json_column,
-                                                             json.dumps)] for name in names]
-    named_units = {n: u for n, u in units.items() if u}
-    tail = "}, \"units\": " + json.dumps({n: named_units[n] for n in names
-                                           if n in named_units}) + "}\n"
-    return [f'{{"timestamp": {t}{head}{", ".join(values)}{tail}'
-            for t, *values in zip(times, *columns, strict=True)]
+    fields = ", ".join(_fixed(f"{json.dumps(name)}: ") + "%s" for name in names)
+    tail = "}, \"units\": " + json.dumps({n: units[n] for n in names if n in units}) + "}\n"
+    template = '{"timestamp": %s' + _fixed(head) + fields + _fixed(tail)
+    values = [_column(block, name, rows, _json_column, json.dumps) for name in names]
+    return list(map(template.__mod__, zip(times, *values, strict=True)))
 
 
 def csv_rows(block: DecodedFrames, rows: np.ndarray, names: list[str], line: str,
@@ -114,10 +125,14 @@ def csv_rows(block: DecodedFrames, rows: np.ndarray, names: list[str], line: str
 def _column(block: DecodedFrames, name: str, rows: np.ndarray,
             plain: Callable[[np.ndarray], list[str]],
             quote: Callable[[Any], str]) -> list[str]:
+    """One signal's texts: ``plain`` for values, ``quote(name)`` for a choice's name
+    (formatted once per distinct value, then spread)."""
     values = block.signals[name][rows]
     table = block.choices.get(name)
     if table is None:
         return plain(values)
-    texts = plain(values)
+    distinct, where = np.unique(values, return_inverse=True)
     names = {int(k): quote(v) for k, v in table.items()}
-    return [names.get(int(v), text) for v, text in zip(values.tolist(), texts, strict=True)]
+    texts = [names.get(int(v), text) for v, text in zip(distinct.tolist(), plain(distinct),
+                                                        strict=True)]
+    return np.array(texts, dtype=object)[where.ravel()].tolist()

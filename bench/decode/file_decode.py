@@ -74,9 +74,9 @@ def decode_chunk(dbc_map: Any, chunk: LogChunk, only: set[str] | None, fmt: str,
                 continue
             for sub, names in columns.patterns(block, np.arange(len(block.timestamps))):
                 texts = FORMATTERS[fmt](block, sub, names, label, spec)
-                for i, text in zip(rows[block.index[sub]].tolist(), texts, strict=True):
-                    pieces[i] = text
-                written[rows[block.index[sub]]] = True
+                target = rows[block.index[sub]]
+                pieces[target] = np.fromiter(texts, dtype=object, count=len(texts))
+                written[target] = True
         if only is None and tables is None:
             for i in rows[rejected].tolist():
                 data = bytes(chunk.arrays.payloads[i, :chunk.datalen[i]])
