@@ -6,9 +6,11 @@ Each run is ``hil-bench run SCENARIO --clock realtime`` as a user types it, whol
 a python-can client attached to the run (``simcan`` with absolute timestamps) that measures,
 for every frame of one line, how far behind the wall clock it arrived; the kernel's own
 measurement comes from the run's report. Variants, in turn within each repeat: the normal
-scheduler; ``--rt-priority 50``; ``--rt-priority 50 --mlock``. The peer of every figure is the
-normal-scheduler run of the same system in the same repeat (the ratio printed). Prints p50,
-p99 and max per source, the run's real-time factor and what scheduling was granted.
+scheduler and the default placement (packed boards); one process per board
+(``--placement per-board``); ``--rt-priority 50``; ``--rt-priority 50 --mlock``. The peer
+of every figure is the normal-scheduler run of the same system in the same repeat (the ratio
+printed). Prints p50, p99 and max per source, the run's real-time factor and what
+scheduling was granted.
 Goal (the real-time issue): p99 <= 1 ms for every system on this machine.
 """
 
@@ -39,8 +41,8 @@ SYSTEMS = {  # scenario and duration, the line the client listens to, the contro
     # the same network at 100 Hz, a load this machine carries in real time
     "transp-100hz": (["transp-walk", "--duration", "8", "--rate", "100"], "transp", 10.0),
 }
-VARIANTS = {"normal": [], "fifo": ["--rt-priority", "50"],
-            "fifo+mlock": ["--rt-priority", "50", "--mlock"]}
+VARIANTS = {"normal": [], "per-board": ["--placement", "per-board"],
+            "fifo": ["--rt-priority", "50"], "fifo+mlock": ["--rt-priority", "50", "--mlock"]}
 
 
 def client(socket: Path, line: str, lags: list[float], done: threading.Event) -> None:
@@ -101,11 +103,15 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=1)
     parser.add_argument("--systems", default=",".join(SYSTEMS))
     parser.add_argument("--json", type=Path)
+    parser.add_argument("--variants", default=",".join(VARIANTS),
+                        help="normal (the default placement, packed), per-board, fifo, "
+                             "fifo+mlock; normal is always run (the peer)")
     args = parser.parse_args()
+    variants = ["normal", *[v for v in args.variants.split(",") if v != "normal"]]
     results = []
     for _ in range(args.repeat):
         for system in args.systems.split(","):
-            for variant in VARIANTS:
+            for variant in variants:
                 result = run(system, variant)
                 results.append(result)
                 k, c = result["kernel_ms"], result["client_ms"]
@@ -117,7 +123,7 @@ def main() -> None:
     for system in args.systems.split(","):
         base = statistics.median(r["client_ms"]["p99"] for r in results
                                  if r["system"] == system and r["variant"] == "normal")
-        for variant in VARIANTS:
+        for variant in variants:
             rows = [r for r in results if r["system"] == system and r["variant"] == variant]
             kp99 = statistics.median(r["kernel_ms"]["p99"] for r in rows)
             cp99 = statistics.median(r["client_ms"]["p99"] for r in rows)

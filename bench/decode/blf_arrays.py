@@ -53,13 +53,17 @@ class BlfFrames:
     dlc: np.ndarray  # int64
     channel: np.ndarray  # int64 (python-can's channel: the BLF channel - 1)
     payloads: np.ndarray  # (n, 8) uint8, zero beyond the frame's data
+    names: np.ndarray | None = None  # object: str(channel) where a channel is a name (text logs)
 
     def __len__(self) -> int:
         return len(self.stamps)
 
     @classmethod
     def join(cls, parts: list[BlfFrames]) -> BlfFrames:
-        return cls(*(np.concatenate([getattr(p, f) for p in parts]) for f in FIELDS))
+        names = (np.concatenate([p.names for p in parts])
+                 if all(p.names is not None for p in parts) else None)
+        columns = {f: np.concatenate([getattr(p, f) for p in parts]) for f in FIELDS}
+        return cls(**columns, names=names)
 
 
 FIELDS = ("stamps", "can_ids", "extended", "remote", "error", "rx", "dlc", "channel",

@@ -20,6 +20,7 @@ from bench.decode.blf_arrays import (
     FdFrames,
 )
 from bench.decode.bulk import FrameArrays
+from bench.decode.candump_arrays import candump_chunks
 from bench.decode.logs import READ_ERRORS as LOG_READ_ERRORS
 from bench.decode.logs import check_blf_counts
 from bench.errors import ConfigError
@@ -47,7 +48,18 @@ def read_chunks(path: Path, option: str = "") -> Iterator[LogChunk]:
             return
         except FdFrames:
             pass  # CAN FD objects: python-can's reader has their rules
+    elif path.suffix.lower() == ".log":
+        yield from _candump_chunks(path)
+        return
     yield from _python_can_chunks(path)
+
+
+def _candump_chunks(path: Path) -> Iterator[LogChunk]:
+    try:
+        for frames in candump_chunks(path):
+            yield _of_frames(frames)
+    except LOG_READ_ERRORS as exc:
+        raise ConfigError(f"cannot read {path}: {exc or type(exc).__name__}") from None
 
 
 def _blf_chunks(path: Path) -> Iterator[LogChunk]:
@@ -60,12 +72,17 @@ def _blf_chunks(path: Path) -> Iterator[LogChunk]:
             readable = sum(len(chunk) for chunk in _frames(path, reader))
             check_blf_counts(path, reader.file_size, reader.object_count, readable)
         for frames in _frames(path, reader):
-            numbers, where = np.unique(frames.channel, return_inverse=True)
-            channels = np.array([str(n) for n in numbers.tolist()], dtype=object)[where]
-            arrays = FrameArrays((frames.can_ids << 1) | frames.extended, frames.dlc,
-                                 frames.error | frames.remote, frames.stamps, frames.payloads)
-            kept = np.where(frames.remote, 0, np.minimum(frames.dlc, 8))  # python-can's data
-            yield LogChunk(arrays, channels, frames.can_ids, kept)
+            yield _of_frames(frames)
+
+
+def _of_frames(frames: BlfFrames) -> LogChunk:
+    if frames.names is None:
+        numbers, where = np.unique(frames.channel, return_inverse=True)
+        frames.names = np.array([str(n) for n in numbers.tolist()], dtype=object)[where]
+    arrays = FrameArrays((frames.can_ids << 1) | frames.extended, frames.dlc,
+                         frames.error | frames.remote, frames.stamps, frames.payloads)
+    kept = np.where(frames.remote, 0, np.minimum(frames.dlc, 8))  # python-can's data
+    return LogChunk(arrays, frames.names, frames.can_ids, kept)
 
 
 def _frames(path: Path, reader: BlfArrayReader) -> Iterator[BlfFrames]:

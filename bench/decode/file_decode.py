@@ -11,6 +11,7 @@ of live decoding prints, character for character; Parquet writes one table per m
 from __future__ import annotations
 
 import csv
+import gc
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TextIO
@@ -33,6 +34,9 @@ def decode_file(dbc_map: Any, path: Path, only: set[str] | None, fmt: str, out: 
     for which channel) to ``out`` (or, for Parquet, the directory ``output``); returns the
     frames of channels no DBC describes, counted per channel."""
     undescribed: dict[str, int] = {}
+    collecting = gc.isenabled()
+    gc.disable()  # millions of short-lived lists and strings, no cycles: the collector's
+    # passes over them cost more than the decoding (3x in a profile of a candump log)
     tables = ParquetTables(output) if fmt == "parquet" and output is not None else None
     rows_out = csv.writer(out) if fmt == "csv" else None
     if rows_out is not None:
@@ -48,6 +52,8 @@ def decode_file(dbc_map: Any, path: Path, only: set[str] | None, fmt: str, out: 
     finally:
         if tables is not None:
             tables.close()
+        if collecting:
+            gc.enable()
     return undescribed
 
 

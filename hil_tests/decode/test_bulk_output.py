@@ -182,3 +182,45 @@ def test_a_float_that_is_not_finite_prints_as_frame_by_frame(tmp_path: Path) -> 
         decode_file(dbc_map, log, None, fmt, out)
         assert out.getvalue() == frame_by_frame(db, frames, fmt), fmt
     assert np.isnan(decode_arrays(db, FrameArrays.of(frames))[0]["Extended"].signals["F32"][2])
+
+
+def candump_lines() -> st.SearchStrategy[str]:
+    """Lines python-can's writer gives, and the other forms candump and people write."""
+    hexes = st.text("0123456789abcdefABCDEF", min_size=0, max_size=16).filter(
+        lambda s: len(s) % 2 == 0)
+    ident = st.one_of(st.text("0123456789ABCDEF", min_size=3, max_size=3),
+                      st.text("0123456789ABCDEF", min_size=8, max_size=8).filter(
+                          lambda s: int(s, 16) < 0x20000000))
+    regular = st.builds(lambda t, ch, i, d, rx: f"({t:.6f}) {ch} {i}#{d}{rx}",
+                        st.floats(0, 2e9), st.sampled_from(["0", "1", "can0", "vcan1", "01"]),
+                        ident, hexes, st.sampled_from(["", " R", " T", " r"]))
+    other = st.sampled_from([
+        "(1.000000) can0 123#R", "(1.000000) can0 123#R4", "(2.500000) 0 20000080#0000000000000000",
+        "(3.000000) can0 1F334455#1122 R", "(3.000000) can0 123#11 T", "", "   ",
+        "(4.000000) can0 123##1AABB"])
+    return st.one_of(regular, regular, regular, other)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(candump_lines(), max_size=200))
+def test_the_candump_array_reader_gives_python_cans_frames(
+        tmp_path_factory: pytest.TempPathFactory, lines: list[str]) -> None:
+    log = tmp_path_factory.mktemp("candump") / "random.log"
+    log.write_text("\n".join(lines) + "\n")
+    expected = list(can.LogReader(str(log)))
+    chunks = list(read_chunks(log))
+    got = {name: np.concatenate([getattr(c, name) for c in chunks]) if chunks else np.zeros(0)
+           for name in ("channels", "can_ids", "datalen")}
+    stamps = np.concatenate([c.arrays.stamps for c in chunks]) if chunks else np.zeros(0)
+    payloads = np.concatenate([c.arrays.payloads for c in chunks]) if chunks else None
+    dlcs = np.concatenate([c.arrays.lengths for c in chunks]) if chunks else np.zeros(0)
+    special = np.concatenate([c.arrays.special for c in chunks]) if chunks else np.zeros(0)
+    assert len(stamps) == len(expected)
+    for i, msg in enumerate(expected):
+        assert (stamps[i], dlcs[i], special[i]) == (
+            msg.timestamp, msg.dlc, msg.is_error_frame or msg.is_remote_frame)
+        assert got["channels"][i] == ("" if msg.channel is None else str(msg.channel))
+        assert got["can_ids"][i] == msg.arbitration_id
+        assert got["datalen"][i] == len(msg.data or b"")
+        assert payloads is not None
+        assert bytes(payloads[i, :len(msg.data or b"")]) == bytes(msg.data or b"")
