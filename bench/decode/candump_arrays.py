@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import io
 from collections.abc import Iterator
+from itertools import repeat
 from pathlib import Path
 
 import can
@@ -48,30 +49,48 @@ def _regular(parts: list[str]) -> bool:
             and HEX.issuperset(data) and (len(ident) <= 3 or int(ident, 16) < 0x20000000))
 
 
-def _all_regular(parts: list[list[str]]) -> bool:
-    """:func:`_regular` for every line at once, with a few passes in C over the chunk."""
-    if not parts or not set(map(len, parts)) <= {3, 4}:
-        return False
-    if not {p[3] for p in parts if len(p) == 4} <= DIRECTIONS.keys():
-        return False
-    if "".join(p[0][0] + p[0][-1] for p in parts) != "()" * len(parts):
-        return False
-    frames = [p[2] for p in parts]
-    if sum(map(str.count, frames, ["#"] * len(frames))) != len(frames):
-        return False
-    idents, _, datas = zip(*map(str.partition, frames, ["#"] * len(frames)), strict=True)
+def _fast(parts: list[list[str]]) -> BlfFrames | None:
+    """Every line read at once, a few passes in C over each column, if every line is
+    :func:`_regular` (else None: the caller goes line by line)."""
+    count = len(parts)
+    if not count or not set(map(len, parts)) <= {3, 4}:
+        return None
+    stamps, channels, frames = list(zip(*parts, strict=False))[:3]  # the first three fields
+    if not (all(map(str.startswith, stamps, repeat("("))) and
+            all(map(str.endswith, stamps, repeat(")")))):
+        return None
+    idents, seps, datas = zip(*map(str.partition, frames, repeat("#")), strict=True)
     sizes, lengths = set(map(len, idents)), set(map(len, datas))
-    if min(sizes) < 1 or max(sizes) > 8 or max(lengths) > 16 or any(n % 2 for n in lengths):
-        return False
+    if (set(seps) != {"#"} or min(sizes) < 1 or max(sizes) > 8 or max(lengths) > 16
+            or any(n % 2 for n in lengths)):
+        return None
     if "".join(idents).translate(NOT_HEX) or "".join(datas).translate(NOT_HEX):
-        return False
-    return all(int(i, 16) < 0x20000000 for i in idents if len(i) > 3)
+        return None  # a remote (R) or FD (#) frame, or not hex at all
+    ids = np.fromiter(map(int, idents, repeat(16)), np.int64, count)
+    extended = np.fromiter(map(len, idents), np.int64, count) > 3
+    if (ids[extended] >= 0x20000000).any():
+        return None  # python-can's error-frame flag
+    if max(map(len, parts)) == 4:
+        if not {p[3] for p in parts if len(p) == 4} <= DIRECTIONS.keys():
+            return None
+        rx = np.fromiter((len(p) == 3 or DIRECTIONS[p[3]] for p in parts), bool, count)
+    else:
+        rx = np.ones(count, dtype=bool)
+    times = np.fromiter(map(float, [s[1:-1] for s in stamps]), np.float64, count)
+    raw = list(map(bytes.fromhex, datas))
+    dlc = np.fromiter(map(len, raw), np.int64, count)
+    payloads = np.frombuffer(b"".join(map(bytes.ljust, raw, repeat(8), repeat(b"\x00"))),
+                             np.uint8).reshape(count, 8).copy()
+    false = np.zeros(count, dtype=bool)
+    return BlfFrames(times, ids & 0x1FFFFFFF, extended, false, false.copy(), rx, dlc,
+                     np.full(count, -1), payloads, _channel_names(list(channels)))
 
 
 def parse(lines: list[str]) -> BlfFrames:
     parts = [line.split() for line in lines]
-    if _all_regular(parts):  # nearly always: one pass per column, no test per line
-        return _columns(parts)
+    frames = _fast(parts)  # nearly always
+    if frames is not None:
+        return frames
     regular = list(map(_regular, parts))
     out: list[BlfFrames] = []
     start = 0
@@ -79,28 +98,20 @@ def parse(lines: list[str]) -> BlfFrames:
         if ok:
             continue
         if i > start:
-            out.append(_columns(parts[start:i]))
+            run = _fast(parts[start:i])
+            assert run is not None  # regular lines, one by one
+            out.append(run)
         if i < len(lines) and lines[i].strip():
             out.append(_through_python_can(lines[i]))
         start = i + 1
-    return BlfFrames.join(out) if out else BlfFrames.join([_columns([])])
+    return BlfFrames.join(out) if out else _through_nothing()
 
 
-def _columns(parts: list[list[str]]) -> BlfFrames:
-    count = len(parts)
-    stamps = np.fromiter((float(p[0][1:-1]) for p in parts), np.float64, count)
-    channels = [p[1] for p in parts]
-    idents, datas = zip(*(p[2].split("#", 1) for p in parts), strict=True) if parts else ((), ())
-    ids = np.fromiter(map(int, idents, [16] * count), np.int64, count)
-    extended = np.fromiter(map(len, idents), np.int64, count) > 3
-    raw = list(map(bytes.fromhex, datas))
-    dlc = np.fromiter(map(len, raw), np.int64, count)
-    payloads = np.frombuffer(b"".join(r.ljust(8, b"\x00") for r in raw),
-                             np.uint8).reshape(count, 8).copy()
-    false = np.zeros(count, dtype=bool)
-    rx = np.fromiter((len(p) == 3 or DIRECTIONS[p[3]] for p in parts), bool, count)
-    return BlfFrames(stamps, ids & 0x1FFFFFFF, extended, false, false.copy(), rx, dlc,
-                     np.full(count, -1), payloads, _channel_names(channels))
+def _through_nothing() -> BlfFrames:
+    return BlfFrames(np.zeros(0), np.zeros(0, np.int64), np.zeros(0, bool), np.zeros(0, bool),
+                     np.zeros(0, bool), np.zeros(0, bool), np.zeros(0, np.int64),
+                     np.zeros(0, np.int64), np.zeros((0, 8), np.uint8),
+                     np.zeros(0, dtype=object))
 
 
 def _channel_names(channels: list[str]) -> np.ndarray:

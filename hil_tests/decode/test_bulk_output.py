@@ -8,6 +8,8 @@ import json
 import math
 import random
 import struct
+import subprocess
+import sys
 from pathlib import Path
 
 import can
@@ -224,3 +226,19 @@ def test_the_candump_array_reader_gives_python_cans_frames(
         assert got["datalen"][i] == len(msg.data or b"")
         assert payloads is not None
         assert bytes(payloads[i, :len(msg.data or b"")]) == bytes(msg.data or b"")
+
+
+@pytest.mark.parametrize(("args", "needle"), [
+    (["--format", "parquet"], "give --output DIR"),
+    (["--output", "tables"], "--output is for --format parquet"),
+    (["--format", "parquet", "--output", "frames.blf"], "a directory for the Parquet tables"),
+])
+def test_parquet_mistakes_are_one_line(tmp_path: Path, args: list[str], needle: str) -> None:
+    log = tmp_path / "frames.blf"
+    with can.Logger(str(log)) as writer:
+        writer(can.Message(timestamp=1.0, arbitration_id=0x100, data=bytes(8), channel=0))
+    dbc = Path(__file__).resolve().parents[2] / "dbc" / "demo.dbc"
+    done = subprocess.run([sys.executable, "-m", "bench", "decode", "--dbc", str(dbc), *args,
+                           str(log)], capture_output=True, text=True, timeout=60, cwd=tmp_path)
+    assert done.returncode == 2, done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1 and needle in done.stderr, done.stderr

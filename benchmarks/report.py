@@ -1,0 +1,212 @@
+"""Every benchmark against its peer in one run: tables in a Markdown report, PNG plots.
+
+    pip install -e '.[test,bench]'
+    python benchmarks/report.py                      # docs/benchmark-report.md, docs/figures/
+    python benchmarks/report.py --quick --out /tmp/r # small sizes, one repeat (CI's smoke test)
+
+Figures (each names this command and the machine):
+
+* real-time factor against the number of boards (2..64 ``sampler`` boards at 250 Hz, 16 a line
+  at 1 Mbit/s), one process per board (the peer) and packed;
+* a saturated line's throughput against its bitrate (peer: the wire itself in real time);
+* wall time per bus second against bus load (peer: real time, 1 s);
+* decoding throughput against log size, per format, with its peer (whole processes);
+* the recorder's throughput, columnar against one ``rr.log`` per sample;
+* real-time delivery lag percentiles (a 1 kHz sender; in full mode the three networks too).
+
+Numbers are medians of ``--repeat`` runs; the report says what each ratio compares.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from datetime import date
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path[:0] = [str(ROOT), str(ROOT / "benchmarks")]
+
+import bench_bus  # noqa: E402
+import bench_decode_peers  # noqa: E402
+import bench_record  # noqa: E402
+
+from bench.bus.config import KernelConfig, LineSpec  # noqa: E402
+from bench.bus.launcher import KernelProcess  # noqa: E402
+from bench.procs import Child  # noqa: E402
+from bench.systems.machine import MachineOptions, machine_options  # noqa: E402
+from bench.systems.model import Board, CanLine, System  # noqa: E402
+from bench.systems.runner import run_system  # noqa: E402
+
+COMMAND = "python benchmarks/report.py"
+
+
+def machine() -> str:
+    return (f"{len(os.sched_getaffinity(0))} CPUs, {platform.machine()}, Python "
+            f"{platform.python_version()}, {date.today().isoformat()}")
+
+
+def median(repeat: int, run: Callable[[], float]) -> float:
+    return statistics.median(run() for _ in range(repeat))
+
+
+def boards(counts: list[int], duration: float, repeat: int) -> list[dict[str, Any]]:
+    """Real-time factor while running, per board count and placement."""
+    rows = []
+    for count in counts:
+        lines = tuple(CanLine(f"l{k}", 1_000_000) for k in range((count + 15) // 16))
+        system = System(f"samplers-{count}", lines, tuple(
+            Board(f"S{i}", "f28335", "sampler", {"A": lines[i // 16].name}, node_id=i % 16 + 1)
+            for i in range(count)), duration_s=duration)
+        for placement in ("per-board", "packed"):
+            def once(placement: str = placement, system: System = system) -> float:
+                with tempfile.TemporaryDirectory() as tmp, machine_options(
+                        MachineOptions(placement=placement)):
+                    return run_system(system, Path(tmp)).realtime_factor
+            rows.append({"boards": count, "placement": placement,
+                         "realtime_factor": median(repeat, once)})
+    return rows
+
+
+def saturated(bitrates: list[int], duration: float, repeat: int) -> list[dict[str, Any]]:
+    rows = []
+    for bitrate in bitrates:
+        results = [filled_line(bitrate, duration, fill=True) for _ in range(repeat)]
+        rows.append({"bitrate": bitrate, **{key: statistics.median(r[key] for r in results)
+                                            for key in results[0]}})
+    return rows
+
+
+def filled_line(bitrate: int, duration: float, fill: bool, ids: int = 1) -> dict[str, float]:
+    """A timed node on one line (its queue kept full, or ``ids`` frames every 1 ms)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        config = KernelConfig([LineSpec("l", bitrate)], socket_path=Path(tmp) / "k.sock",
+                              participants=1, until_ns=round(duration * 1e9),
+                              stats_path=Path(tmp) / "s.json")
+        kernel = KernelProcess(config)
+        try:
+            frame_ids = ",".join(hex(0x300 + k) for k in range(ids))
+            node = Child.python("node", ["-m", bench_bus.NODE, "--name", "node", "--line", "l",
+                                         "--ids", frame_ids, "--period-us", "1000",
+                                         *(["--fill"] if fill else []), "--socket",
+                                         str(config.socket_path)])
+            node.wait(120)
+            kernel.wait(120)
+        finally:
+            kernel.stop()
+        report = kernel.report()
+    wall = report["wall_time_s"]
+    return {"frames_per_wall_s": report["lines"]["l"]["frames"] / wall,
+            "realtime_factor": report["realtime_factor"],
+            "load_percent": 100 * report["lines"]["l"]["load"],
+            "wall_per_bus_s": wall / report["bus_time_s"]}
+
+
+def bus_load(id_counts: list[int], duration: float, repeat: int) -> list[dict[str, Any]]:
+    rows = []
+    for ids in id_counts:
+        fill = ids == 0
+        results = [filled_line(1_000_000, duration, fill, max(ids, 1)) for _ in range(repeat)]
+        rows.append({key: statistics.median(r[key] for r in results) for key in results[0]})
+    return rows
+
+
+def decode(sizes: list[int], repeat: int) -> list[dict[str, Any]]:
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        bench = [sys.executable, "-m", "bench", "decode", "--dbc", str(bench_decode_peers.DBC)]
+        for size in sizes:
+            blf, candump = bench_decode_peers.write_logs(work, size)
+            jobs = bench_decode_peers.job_pairs(bench, "cantools", blf, candump, work)
+            for job, (ours, peer) in jobs.items():
+                mine, theirs = [], []
+                for _ in range(repeat):
+                    mine.append(ours())
+                    theirs.append(peer())
+                rows.append({"frames": size, "job": job, "bench_s": statistics.median(mine),
+                             "peer_s": statistics.median(theirs)})
+    return rows
+
+
+def recorder(sizes: list[int], repeat: int) -> list[dict[str, Any]]:
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for size in sizes:
+            messages = bench_record.frames(size)
+            col = [bench_record.columnar(messages, Path(tmp) / "a.rrd") for _ in range(repeat)]
+            per = [bench_record.per_sample(messages, Path(tmp) / "b.rrd")
+                   for _ in range(repeat)]
+            rows.append({"frames": size, "samples": col[0][1],
+                         "columnar_samples_per_s": col[0][1] / statistics.median(
+                             t for t, _ in col),
+                         "per_sample_samples_per_s": per[0][1] / statistics.median(
+                             t for t, _ in per)})
+    return rows
+
+
+def lag(duration: float, repeat: int, systems: list[str]) -> list[dict[str, Any]]:
+    """Delivery lag behind the wall clock (ms), at a python-can client and in the kernel."""
+    results = [bench_bus.bench_realtime_lag(duration) for _ in range(repeat)]
+    rows = [{"source": "1 kHz sender", **{
+        key.replace("_us", "_ms"): statistics.median(r[key] / 1000 for r in results)
+        for key in ("client_p50_us", "client_p99_us", "kernel_p50_us", "kernel_p99_us")}}]
+    if systems:
+        import bench_lag
+
+        for system in systems:
+            result = bench_lag.run(system, "normal")
+            rows.append({"source": system, **{
+                f"{where}_{p}_ms": result[f"{where}_ms"][p]
+                for where in ("client", "kernel") for p in ("p50", "p99")}})
+    return rows
+
+
+SIZES: dict[str, tuple[list[Any], list[Any]]] = {  # (quick, full)
+    "boards": ([2, 4], [2, 4, 8, 16, 32, 64]), "bitrates": ([1_000_000], [125_000, 250_000,
+                                                                       500_000, 1_000_000]),
+    "ids": ([1, 0], [1, 2, 4, 6, 0]),  # IDs every 1 ms at 1 Mbit/s (0: the queue kept full)
+    "decode": ([10_000], [10_000, 100_000, 1_000_000]), "recorder": ([5_000], [10_000, 100_000]),
+    "lag": ([], ["transp-100hz", "transp", "knee", "palexo"]),
+}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="small sizes, one repeat")
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--out", type=Path, help="where the report and figures go "
+                        "(default: docs/benchmark-report.md and docs/figures/)")
+    args = parser.parse_args()
+    pick = 0 if args.quick else 1
+    repeat = 1 if args.quick else args.repeat
+    short = 0.3 if args.quick else 2.0
+    started = time.monotonic()
+    results = {
+        "boards": boards(SIZES["boards"][pick], short, repeat),
+        "saturated": saturated(SIZES["bitrates"][pick], short, repeat),
+        "load": bus_load(SIZES["ids"][pick], short, repeat),
+        "decode": decode(SIZES["decode"][pick], repeat),
+        "recorder": recorder(SIZES["recorder"][pick], repeat),
+        "lag": lag(1.0 if args.quick else 3.0, repeat, SIZES["lag"][pick]),
+    }
+    from report_output import write_report
+
+    docs = args.out or ROOT / "docs"
+    report = write_report(results, docs, args.out is None, f"{COMMAND}"
+                          f"{' --quick' if args.quick else ''}", machine())
+    (docs / "benchmark-report.json").write_text(json.dumps(results, indent=1))
+    print(f"{report} written in {time.monotonic() - started:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
