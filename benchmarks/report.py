@@ -38,6 +38,7 @@ sys.path[:0] = [str(ROOT), str(ROOT / "benchmarks")]
 import bench_bus  # noqa: E402
 import bench_decode_peers  # noqa: E402
 import bench_record  # noqa: E402
+import can  # noqa: E402
 
 from bench.bus.config import KernelConfig, LineSpec  # noqa: E402
 from bench.bus.launcher import KernelProcess  # noqa: E402
@@ -92,13 +93,17 @@ def filled_line(bitrate: int, duration: float, fill: bool, ids: int = 1) -> dict
                               participants=1, until_ns=round(duration * 1e9),
                               stats_path=Path(tmp) / "s.json")
         kernel = KernelProcess(config)
-        try:
-            frame_ids = ",".join(hex(0x300 + k) for k in range(ids))
-            node = Child.python("node", ["-m", bench_bus.NODE, "--name", "node", "--line", "l",
-                                         "--ids", frame_ids, "--period-us", "1000",
-                                         *(["--fill"] if fill else []), "--socket",
-                                         str(config.socket_path)])
-            node.wait(120)
+        try:  # a receiver on the line, as on a real bus: without one, every frame is an
+            # ACK error (and the kernel says so)
+            with can.Bus(interface="simcan", channel="l", socket=str(config.socket_path)) as bus:
+                frame_ids = ",".join(hex(0x300 + k) for k in range(ids))
+                node = Child.python("node", [
+                    "-m", bench_bus.NODE, "--name", "node", "--line", "l", "--ids", frame_ids,
+                    "--period-us", "1000", *(["--fill"] if fill else []), "--socket",
+                    str(config.socket_path)])
+                while bus.recv(2.0) is not None:
+                    pass
+                node.wait(120)
             kernel.wait(120)
         finally:
             kernel.stop()
