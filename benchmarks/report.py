@@ -86,8 +86,10 @@ def saturated(bitrates: list[int], duration: float, repeat: int) -> list[dict[st
     return rows
 
 
-def filled_line(bitrate: int, duration: float, fill: bool, ids: int = 1) -> dict[str, float]:
-    """A timed node on one line (its queue kept full, or ``ids`` frames every 1 ms)."""
+def filled_line(bitrate: int, duration: float, fill: bool, ids: int = 1,
+                aligned: bool = False) -> dict[str, float]:
+    """A timed node on one line (its queue kept full, or ``ids`` frames every 1 ms, each at a
+    phase of its own or, ``aligned``, all at one)."""
     with tempfile.TemporaryDirectory() as tmp:
         config = KernelConfig([LineSpec("l", bitrate)], socket_path=Path(tmp) / "k.sock",
                               participants=1, until_ns=round(duration * 1e9),
@@ -95,11 +97,13 @@ def filled_line(bitrate: int, duration: float, fill: bool, ids: int = 1) -> dict
         kernel = KernelProcess(config)
         try:  # a receiver on the line, as on a real bus: without one, every frame is an
             # ACK error (and the kernel says so)
-            with can.Bus(interface="simcan", channel="l", socket=str(config.socket_path)) as bus:
+            with can.Bus(interface="simcan", channel="l", socket=str(config.socket_path),
+                         quiet_end=True) as bus:
                 frame_ids = ",".join(hex(0x300 + k) for k in range(ids))
                 node = Child.python("node", [
                     "-m", bench_bus.NODE, "--name", "node", "--line", "l", "--ids", frame_ids,
-                    "--period-us", "1000", *(["--fill"] if fill else []), "--socket",
+                    "--period-us", "1000", *(["--fill"] if fill else []),
+                    *(["--aligned"] if aligned else []), "--socket",
                     str(config.socket_path)])
                 while bus.recv(2.0) is not None:
                     pass
@@ -116,11 +120,19 @@ def filled_line(bitrate: int, duration: float, fill: bool, ids: int = 1) -> dict
 
 
 def bus_load(id_counts: list[int], duration: float, repeat: int) -> list[dict[str, Any]]:
+    """Wall time per bus second against load, with a wake per frame (a phase per ID) and with
+    one wake per millisecond for all of them: the second isolates the load's own cost."""
     rows = []
-    for ids in id_counts:
-        fill = ids == 0
-        results = [filled_line(1_000_000, duration, fill, max(ids, 1)) for _ in range(repeat)]
-        rows.append({key: statistics.median(r[key] for r in results) for key in results[0]})
+    for aligned in (False, True):
+        for ids in id_counts:
+            fill = ids == 0
+            if fill and aligned:
+                continue  # a full queue is topped up once per 1 ms: measured once
+            results = [filled_line(1_000_000, duration, fill, max(ids, 1), aligned)
+                       for _ in range(repeat)]
+            rows.append({"wakes": "one per 1 ms" if aligned or fill else "one per frame",
+                         **{key: statistics.median(r[key] for r in results)
+                            for key in results[0]}})
     return rows
 
 
@@ -190,22 +202,32 @@ def main() -> int:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--out", type=Path, help="where the report and figures go "
                         "(default: docs/benchmark-report.md and docs/figures/)")
+    parser.add_argument("--only", metavar="SECTION[,...]", help="measure these sections again "
+                        "and keep the others from the last report's JSON")
     args = parser.parse_args()
     pick = 0 if args.quick else 1
     repeat = 1 if args.quick else args.repeat
     short = 0.3 if args.quick else 2.0
     started = time.monotonic()
-    results = {
-        "boards": boards(SIZES["boards"][pick], short, repeat),
-        "saturated": saturated(SIZES["bitrates"][pick], short, repeat),
-        "load": bus_load(SIZES["ids"][pick], short, repeat),
-        "decode": decode(SIZES["decode"][pick], repeat),
-        "recorder": recorder(SIZES["recorder"][pick], repeat),
-        "lag": lag(1.0 if args.quick else 3.0, repeat, SIZES["lag"][pick]),
+    sections: dict[str, Callable[[], list[dict[str, Any]]]] = {
+        "boards": lambda: boards(SIZES["boards"][pick], short, repeat),
+        "saturated": lambda: saturated(SIZES["bitrates"][pick], short, repeat),
+        "load": lambda: bus_load(SIZES["ids"][pick], short, repeat),
+        "decode": lambda: decode(SIZES["decode"][pick], repeat),
+        "recorder": lambda: recorder(SIZES["recorder"][pick], repeat),
+        "lag": lambda: lag(1.0 if args.quick else 3.0, repeat, SIZES["lag"][pick]),
     }
+    docs = args.out or ROOT / "docs"
+    only = set(args.only.split(",")) if args.only else set(sections)
+    if not only <= set(sections):
+        parser.error(f"--only: sections are {', '.join(sections)}")
+    kept = docs / "benchmark-report.json"
+    results = json.loads(kept.read_text()) if args.only and kept.is_file() else {}
+    for name, measure in sections.items():
+        if name in only or name not in results:
+            results[name] = measure()
     from report_output import write_report
 
-    docs = args.out or ROOT / "docs"
     report = write_report(results, docs, args.out is None, f"{COMMAND}"
                           f"{' --quick' if args.quick else ''}", machine())
     (docs / "benchmark-report.json").write_text(json.dumps(results, indent=1))

@@ -34,8 +34,11 @@ def figure(path: Path, title: str, xlabel: str, ylabel: str, series: dict[str, t
     for label, (xs, ys) in series.items():
         ax.plot(xs, ys, marker="o", label=label)
     ax.set(title=title, xlabel=xlabel, ylabel=ylabel)
-    if logx:
+    if logx:  # ticks at the values measured, written out
         ax.set_xscale("log")
+        ticks = sorted({x for xs, _ in series.values() for x in xs})
+        ax.set_xticks(ticks, [f"{x:,}" for x in ticks])
+        ax.minorticks_off()
     if logy:
         ax.set_yscale("log")
     ax.grid(True, alpha=0.3)
@@ -77,21 +80,32 @@ def write_report(results: dict[str, list[dict[str, Any]]], docs: Path, in_docs: 
     figure(figures / "bench_saturated.png", "A saturated line: throughput against bitrate",
            "bitrate (bit/s)", "frames per wall second",
            {"kernel (virtual time)": ([r["bitrate"] for r in s],
-                                      [r["frames_per_wall_s"] for r in s])}, footer, logx=True)
+                                      [r["frames_per_wall_s"] for r in s]),
+            "the wire in real time (peer)": ([r["bitrate"] for r in s],
+                                             [r["frames_per_wall_s"] / r["realtime_factor"]
+                                              for r in s])}, footer, logx=True)
     add("saturated", "A saturated line", table(s, [
         ("bitrate", "bitrate"), ("frames_per_wall_s", "frames per wall s"),
         ("realtime_factor", "real-time factor (the wire in real time is 1)"),
         ("load_percent", "load %")]))
 
     load = results["load"]
+    kinds = sorted({r["wakes"] for r in load})
+    curves = {f"wakes {kind}": ([r["load_percent"] for r in load if r["wakes"] == kind],
+                                [r["wall_per_bus_s"] for r in load if r["wakes"] == kind])
+              for kind in kinds}
+    every = sorted(r["load_percent"] for r in load)
+    curves["real time"] = ([every[0], every[-1]], [1.0, 1.0])
     figure(figures / "bench_load.png", "Wall time per bus second against bus load",
-           "bus load (%)", "wall s per bus s",
-           {"kernel + one timed sender": ([r["load_percent"] for r in load],
-                                          [r["wall_per_bus_s"] for r in load]),
-            "real time": ([r["load_percent"] for r in load], [1.0] * len(load))}, footer)
+           "bus load (%)", "wall s per bus s", curves, footer)
     add("load", "Bus load", table(load, [
-        ("load_percent", "load %"), ("wall_per_bus_s", "wall s per bus s (real time: 1)"),
-        ("frames_per_wall_s", "frames per wall s")]))
+        ("wakes", "sender's wakes"), ("load_percent", "load %"),
+        ("wall_per_bus_s", "wall s per bus s (real time: 1)"),
+        ("frames_per_wall_s", "frames per wall s")]) + "\n\nOne timed sender, IDs every 1 ms "
+        "(100 %: its queue kept full, topped up every 1 ms); *one per frame*: each ID at a phase "
+        "of its own, a wake per frame; *one per 1 ms*: every ID at one phase. The two rows of "
+        "one ID (~12 %) are the same job measured twice: their difference is the machine's "
+        "noise.")
 
     d = results["decode"]
     series: dict[str, tuple[list[Any], list[float]]] = {}
