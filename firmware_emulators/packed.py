@@ -80,6 +80,21 @@ class Hosted:
             self.node.fire_timers()
             self.node.yield_to_kernel()
 
+    def handle(self) -> str | None:
+        """Take what has come (the packet the selector saw, and any read ahead): None while
+        the board runs on, else how it ended, "ended" (the run is over) or "crashed"."""
+        try:
+            self.take_next()
+            while self.node.link.backlog:
+                self.take_next()
+        except KernelStopped:
+            write_report(self.hardware, Path(self.job.report) if self.job.report else None)
+            return "ended"
+        except Exception:  # firmware is user code: report it whole, the rest run on
+            report_crash(self.hardware, self.job.firmware)
+            return "crashed"
+        return None
+
 
 def run_boards(socket: str, jobs: list[BoardJob]) -> int:
     """Serve every board until the kernel ends the run; 3 if a firmware raised."""
@@ -106,21 +121,16 @@ def serve(hosted: list[Hosted]) -> int:
         for board in hosted:
             selector.register(board.node.link.sock, selectors.EVENT_READ, board)
             board.node.yield_to_kernel()
+        waiting = [board for board in hosted if board.node.link.backlog]  # read in its setup
         while selector.get_map():
-            for key, _ in selector.select():
-                board = key.data
-                try:
-                    board.take_next()
-                    while board.node.link.backlog:
-                        board.take_next()
-                except KernelStopped:
-                    write_report(board.hardware, Path(board.job.report) if board.job.report
-                                 else None)
-                except Exception:  # firmware is user code: report it whole, the rest run on
-                    report_crash(board.hardware, board.job.firmware)
-                    code = FIRMWARE_CRASH
-                else:
+            ready = waiting or [key.data for key, _ in selector.select()]
+            waiting = []
+            for board in ready:
+                ended = board.handle()
+                if ended is None:
                     continue
+                if ended == "crashed":
+                    code = FIRMWARE_CRASH
                 selector.unregister(board.node.link.sock)
                 board.node.close()  # the kernel sees it leave at once
     return code

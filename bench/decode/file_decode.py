@@ -23,6 +23,7 @@ from bench.decode.bulk import decode_arrays
 from bench.decode.chunks import LogChunk, read_chunks
 from bench.decode.output import CSV_HEADER, undecoded_line
 from bench.decode.parquet_out import ParquetTables
+from bench.errors import ConfigError
 
 FORMATTERS: dict[str, Callable[..., list[Any]]] = {
     "text": columns.text_lines, "jsonl": columns.json_lines, "csv": columns.csv_rows}
@@ -33,11 +34,13 @@ def decode_file(dbc_map: Any, path: Path, only: set[str] | None, fmt: str, out: 
     """Decode ``path`` with ``dbc_map`` (a :class:`~bench.cli.dbc_args.DbcMap`: which DBC
     for which channel) to ``out`` (or, for Parquet, the directory ``output``); returns the
     frames of channels no DBC describes, counted per channel."""
+    if (fmt == "parquet") != (output is not None):
+        raise ConfigError("--format parquet writes its tables under --output DIR, and only it")
     undescribed: dict[str, int] = {}
     collecting = gc.isenabled()
     gc.disable()  # millions of short-lived lists and strings, no cycles: the collector's
     # passes over them cost more than the decoding (3x in a profile of a candump log)
-    tables = ParquetTables(output) if fmt == "parquet" and output is not None else None
+    tables = ParquetTables(output) if output is not None else None
     rows_out = csv.writer(out) if fmt == "csv" else None
     if rows_out is not None:
         rows_out.writerow(CSV_HEADER)

@@ -13,7 +13,7 @@ import json
 import os
 import tempfile
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import nullcontext, suppress
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -82,25 +82,25 @@ def board_args(board: Board, seed: int, socket: Path, report: Path,
 
 
 def board_processes(system: System, boards: list[Board], placement: str, socket: Path,
-                    reports: dict[str, Path], workdir: Path, env: dict[str, str]) -> list[Child]:
-    """The processes that carry ``boards`` (:mod:`bench.systems.placement`): ``hil-bench
-    emulate`` for a board alone, ``firmware_emulators.packed`` for several."""
+                    reports: dict[str, Path], workdir: Path,
+                    env: dict[str, str]) -> Iterator[Child]:
+    """The processes that carry ``boards`` (:mod:`bench.systems.placement`), each started
+    as it is yielded (so that the caller's group holds it before the next one starts):
+    ``hil-bench emulate`` for a board alone, ``firmware_emulators.packed`` for several."""
     from firmware_emulators.packed import BoardJob, write_jobs
 
-    started = []
     for index, group in enumerate(board_groups(boards, placement)):
         if len(group) == 1:
             board = group[0]
-            started.append(Child.python(board.name, board_args(
-                board, system.seed, socket, reports[board.name]), env))
+            yield Child.python(board.name, board_args(board, system.seed, socket,
+                                                      reports[board.name]), env)
             continue
         jobs = [BoardJob(b.model, b.firmware, b.name, b.node_id, system.seed, dict(b.can),
                          dict(b.sci), dict(b.params), str(reports[b.name])) for b in group]
         path = workdir / f"boards-{index + 1}.json"
         write_jobs(path, socket, jobs)
-        started.append(Child.python(f"boards {', '.join(b.name for b in group)}",
-                                    ["-m", "firmware_emulators.packed", str(path)], env))
-    return started
+        yield Child.python(f"boards {', '.join(b.name for b in group)}",
+                           ["-m", "firmware_emulators.packed", str(path)], env)
 
 
 def wait_for_start(kernel: KernelProcess, children: list[Child]) -> None:
