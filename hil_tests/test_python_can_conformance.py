@@ -169,7 +169,10 @@ def test_timestamps_are_bus_time_by_default(buses: tuple[can.BusABC, can.BusABC]
     message = bus1.recv(TIMEOUT)
     assert message is not None and bus1.epoch == 0.0
     assert 0 < message.timestamp < time.time() - started + 600
-    assert message.timestamp * NS_PER_S == int(message.timestamp * NS_PER_S)
+    # a whole number of nanoseconds of bus time, as a float (t * 1e9 itself need not be
+    # integral in floating point: 0.007830602 * 1e9 is 7830601.999999999)
+    nanoseconds = round(message.timestamp * NS_PER_S)
+    assert nanoseconds / NS_PER_S == message.timestamp
 
 
 def test_a_bad_timestamps_option_is_one_clear_error(kernel: KernelProcess) -> None:
