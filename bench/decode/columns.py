@@ -3,7 +3,8 @@
 :class:`~bench.decode.output.FrameWriter` writes one frame per call; this writes the same
 characters for a whole block of frames of one message: each signal's values are formatted by
 one ``map`` over the column (``str`` for exact integers, ``repr(round(v, 9))`` for floats, the
-choice's name where the DBC has one), then the lines are joined. The output is
+choice's name where the DBC has one), then each line is one %-template filled from the
+columns. The output is
 ``FrameWriter``'s, character for character (tested on every signal kind); only the number of
 Python operations per frame differs.
 """
@@ -33,10 +34,6 @@ def _floats(values: list[float]) -> list[str]:
     for i in np.flatnonzero((exponents >= 0) | ((dots >= 0) & (lengths - dots > 10))).tolist():
         texts[i] = repr(round(values[i], 9))
     return texts
-
-
-def _named(values: list[Any], table: dict[int, str], plain: Callable[[Any], str]) -> list[str]:
-    return [table[int(v)] if int(v) in table else plain(v) for v in values]
 
 
 def _plain_column(values: np.ndarray) -> list[str]:
