@@ -139,8 +139,9 @@ def write_report(results: dict[str, list[dict[str, Any]]], docs: Path, in_docs: 
     lag = results["lag"]
     names = [x["source"] for x in lag]
     figure(figures / "bench_lag.png", "Real-time delivery lag behind the wall clock",
-           "source", "ms", {f"{where} {p}": (names, [x[f"{where}_{p}_ms"] for x in lag])
-                            for where in ("client", "kernel") for p in ("p50", "p99")},
+           "source", "ms", {**{f"{where} {p}": (names, [x[f"{where}_{p}_ms"] for x in lag])
+                               for where in ("client", "kernel") for p in ("p50", "p99")},
+                            "goal: p99 <= 1 ms": (names, [1.0] * len(names))},
            footer, logy=True)
     add("lag", "Real-time lag", table(lag, [
         ("source", "source"), ("client_p50_ms", "client p50 ms"),
