@@ -37,14 +37,14 @@ def decode_file(dbc_map: Any, path: Path, only: set[str] | None, fmt: str, out: 
     if (fmt == "parquet") != (output is not None):
         raise ConfigError("--format parquet writes its tables under --output DIR, and only it")
     undescribed: dict[str, int] = {}
-    collecting = gc.isenabled()
-    gc.disable()  # millions of short-lived lists and strings, no cycles: the collector's
-    # passes over them cost more than the decoding (3x in a profile of a candump log)
     tables = ParquetTables(output) if output is not None else None
     rows_out = csv.writer(out) if fmt == "csv" else None
     if rows_out is not None:
         rows_out.writerow(CSV_HEADER)
+    collecting = gc.isenabled()
     try:
+        gc.disable()  # millions of short-lived lists and strings, no cycles: the collector's
+        # passes over them cost more than the decoding (3x in a profile of a candump log)
         for chunk in read_chunks(path):
             pieces = decode_chunk(dbc_map, chunk, only, fmt, undescribed, tables)
             if rows_out is not None:
