@@ -12,6 +12,7 @@ so memory stays bounded; pandas and polars read the tables as they are.
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 from typing import Any
 
@@ -35,6 +36,13 @@ def schema(spec: Any, block: DecodedFrames) -> pa.Schema:
                                        "senders": ",".join(spec.senders or [])})
 
 
+def file_name(text: str) -> str:
+    """``text`` as one path component: a channel name comes from the log being read, and a
+    log must not choose where the tables go (``../x`` becomes ``.._x``)."""
+    name = re.sub(r"[^A-Za-z0-9._-]", "_", text)
+    return "_" if name in ("", ".", "..") else name
+
+
 class ParquetTables:
     def __init__(self, directory: Path) -> None:
         if directory.exists() and not directory.is_dir():
@@ -47,7 +55,7 @@ class ParquetTables:
         key = (line, spec.name)
         writer = self.writers.get(key)
         if writer is None:
-            target = self.directory / (line or "log") / f"{spec.name}.parquet"
+            target = self.directory / file_name(line or "log") / f"{file_name(spec.name)}.parquet"
             target.parent.mkdir(parents=True, exist_ok=True)
             writer = self.writers[key] = pq.ParquetWriter(target, schema(spec, block))
         columns = [pa.array(block.timestamps, pa.float64())]

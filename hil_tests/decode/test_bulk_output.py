@@ -228,6 +228,17 @@ def test_the_candump_array_reader_gives_python_cans_frames(
         assert bytes(payloads[i, :len(msg.data or b"")]) == bytes(msg.data or b"")
 
 
+def test_a_channel_name_cannot_put_tables_outside_the_directory(tmp_path: Path) -> None:
+    db = every_kind()
+    log = tmp_path / "frames.log"
+    log.write_text("(1.000000) .. 100#0102030405060708\n"
+                   "(1.000100) a/../../b 100#0102030405060708\n")
+    dbc_map = DbcMap([ChannelDbc(ANY, None, Path("every_kind.dbc"), db)])
+    decode_file(dbc_map, log, None, "parquet", io.StringIO(), tmp_path / "tables")
+    written = sorted(p.relative_to(tmp_path).as_posix() for p in tmp_path.rglob("*.parquet"))
+    assert written == ["tables/_/Intel.parquet", "tables/a_.._.._b/Intel.parquet"]
+
+
 @pytest.mark.parametrize(("args", "needle"), [
     (["--format", "parquet"], "give --output DIR"),
     (["--output", "tables"], "--output is for --format parquet"),
