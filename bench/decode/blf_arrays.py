@@ -16,7 +16,6 @@ so the two agree for every ``t`` below 2**53 ns (104 days of bus time).
 
 from __future__ import annotations
 
-import struct
 import zlib
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -57,6 +56,12 @@ class BlfFrames:
 
     def __len__(self) -> int:
         return len(self.stamps)
+
+    @classmethod
+    def empty(cls) -> BlfFrames:
+        return cls(np.zeros(0), np.zeros(0, np.int64), np.zeros(0, bool), np.zeros(0, bool),
+                   np.zeros(0, bool), np.zeros(0, bool), np.zeros(0, np.int64),
+                   np.zeros(0, np.int64), np.zeros((0, 8), np.uint8), np.zeros(0, object))
 
     @classmethod
     def join(cls, parts: list[BlfFrames]) -> BlfFrames:
@@ -169,7 +174,7 @@ class BlfArrayReader:
         if singles:
             runs.append(_singles(singles, self.start))
         if not runs:
-            return _empty(), pos
+            return BlfFrames.empty(), pos
         return (runs[0] if len(runs) == 1 else BlfFrames.join(runs)), pos
 
 
@@ -247,13 +252,3 @@ def _singles(items: list[tuple[object, ...]], start: float) -> BlfFrames:
                      np.array(columns[3], dtype=bool), np.array(columns[4], dtype=bool),
                      np.array(columns[5], dtype=bool), np.array(columns[6], dtype=np.int64),
                      np.array(columns[7], dtype=np.int64) - 1, payloads)
-
-
-def _empty() -> BlfFrames:
-    return BlfFrames(np.zeros(0), np.zeros(0, np.int64), np.zeros(0, bool), np.zeros(0, bool),
-                     np.zeros(0, bool), np.zeros(0, bool), np.zeros(0, np.int64),
-                     np.zeros(0, np.int64), np.zeros((0, 8), np.uint8))
-
-
-READ_ERRORS = (blf.BLFParseError, BlfObjectError, struct.error, zlib.error, ValueError,
-               OSError)

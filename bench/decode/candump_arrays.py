@@ -3,9 +3,9 @@
 python-can's ``CanutilsLogReader`` builds a ``Message`` per line (~5 us here). The lines of
 a classic data frame, which is nearly every line of a log worth decoding, are read here with
 builtins mapped over a chunk of lines (``str.split``, ``float``, ``int(x, 16)``,
-``bytes.fromhex``); any other line (a remote or FD frame, an error frame, a direction suffix,
-something malformed) goes through python-can's reader itself, so each frame and each error is
-python-can's (a property test compares both on random logs).
+``bytes.fromhex``); any other line (a remote or FD frame, an error frame, something
+malformed) goes, with the few lines around it, through python-can's reader itself, so each
+frame and each error is python-can's (a property test compares both on random logs).
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ import numpy as np
 
 from bench.decode.blf_arrays import CHUNK_FRAMES, BlfFrames
 
-HEX = set("0123456789abcdefABCDEF")
+SMALL_BLOCK = 64  # lines python-can reads whole once a block with an unusual line is this small
 DIRECTIONS = {"R": True, "r": True, "T": False, "t": False}  # is_rx
 NOT_HEX = str.maketrans("", "", "0123456789abcdefABCDEF")  # translate() leaves what is not hex
 
@@ -37,21 +37,10 @@ def candump_chunks(path: Path) -> Iterator[BlfFrames]:
                 yield frames
 
 
-def _regular(parts: list[str]) -> bool:
-    """A line python-can reads as a classic data frame: ``(T) CH ID#HEX`` and perhaps the
-    direction (`` R`` received, `` T`` sent; python-can's writer adds it)."""
-    if len(parts) != 3 and not (len(parts) == 4 and parts[3] in DIRECTIONS):
-        return False
-    stamp, _, frame = parts[:3]
-    ident, sep, data = frame.partition("#")
-    return (sep == "#" and stamp[:1] == "(" and stamp[-1:] == ")" and 0 < len(ident) <= 8
-            and len(data) % 2 == 0 and len(data) <= 16 and HEX.issuperset(ident)
-            and HEX.issuperset(data) and (len(ident) <= 3 or int(ident, 16) < 0x20000000))
-
-
 def _fast(parts: list[list[str]]) -> BlfFrames | None:
-    """Every line read at once, a few passes in C over each column, if every line is
-    :func:`_regular` (else None: the caller goes line by line)."""
+    """Every line read at once, a few passes in C over each column, if every line is one
+    python-can reads as a classic data frame: ``(T) CH ID#HEX``, perhaps with the direction
+    (`` R`` received, `` T`` sent; python-can's writer adds it). Else None."""
     count = len(parts)
     if not count or not set(map(len, parts)) <= {3, 4}:
         return None
@@ -87,31 +76,17 @@ def _fast(parts: list[list[str]]) -> BlfFrames | None:
 
 
 def parse(lines: list[str]) -> BlfFrames:
-    parts = [line.split() for line in lines]
-    frames = _fast(parts)  # nearly always
+    """The frames of ``lines``: read at once where every line is regular (nearly always);
+    else the block is halved and each half read the same way, down to blocks of
+    SMALL_BLOCK lines, which python-can's reader reads whole (so each unusual line, and each
+    error, is python-can's; a block of a few lines costs a few of its own)."""
+    frames = _fast([line.split() for line in lines])
     if frames is not None:
         return frames
-    regular = list(map(_regular, parts))
-    out: list[BlfFrames] = []
-    start = 0
-    for i, ok in enumerate([*regular, False]):
-        if ok:
-            continue
-        if i > start:
-            run = _fast(parts[start:i])
-            assert run is not None  # regular lines, one by one
-            out.append(run)
-        if i < len(lines) and lines[i].strip():
-            out.append(_through_python_can(lines[i]))
-        start = i + 1
-    return BlfFrames.join(out) if out else _through_nothing()
-
-
-def _through_nothing() -> BlfFrames:
-    return BlfFrames(np.zeros(0), np.zeros(0, np.int64), np.zeros(0, bool), np.zeros(0, bool),
-                     np.zeros(0, bool), np.zeros(0, bool), np.zeros(0, np.int64),
-                     np.zeros(0, np.int64), np.zeros((0, 8), np.uint8),
-                     np.zeros(0, dtype=object))
+    if len(lines) <= SMALL_BLOCK:
+        return _through_python_can(lines)
+    half = len(lines) // 2
+    return BlfFrames.join([parse(lines[:half]), parse(lines[half:])])
 
 
 def _channel_names(channels: list[str]) -> np.ndarray:
@@ -120,13 +95,20 @@ def _channel_names(channels: list[str]) -> np.ndarray:
     return np.array([distinct[c] for c in channels], dtype=object)
 
 
-def _through_python_can(line: str) -> BlfFrames:
-    (msg,) = list(can.CanutilsLogReader(io.StringIO(line)))
-    data = bytes(msg.data or b"")[:8]
-    channel = "" if msg.channel is None else str(msg.channel)
-    return BlfFrames(np.array([msg.timestamp]), np.array([msg.arbitration_id], np.int64),
-                     np.array([msg.is_extended_id]), np.array([msg.is_remote_frame]),
-                     np.array([msg.is_error_frame]), np.array([msg.is_rx]),
-                     np.array([msg.dlc], np.int64), np.full(1, -1),
-                     np.frombuffer(data.ljust(8, b"\x00"), np.uint8).reshape(1, 8).copy(),
-                     np.array([channel], dtype=object))
+def _through_python_can(lines: list[str]) -> BlfFrames:
+    messages = list(can.CanutilsLogReader(io.StringIO("".join(lines))))
+    if not messages:
+        return BlfFrames.empty()
+    count = len(messages)
+    data = [bytes(m.data or b"")[:8] for m in messages]
+    channels = ["" if m.channel is None else str(m.channel) for m in messages]
+    return BlfFrames(np.array([m.timestamp for m in messages]),
+                     np.array([m.arbitration_id for m in messages], np.int64),
+                     np.array([m.is_extended_id for m in messages], bool),
+                     np.array([m.is_remote_frame for m in messages], bool),
+                     np.array([m.is_error_frame for m in messages], bool),
+                     np.array([m.is_rx for m in messages], bool),
+                     np.array([m.dlc for m in messages], np.int64), np.full(count, -1),
+                     np.frombuffer(b"".join(d.ljust(8, b"\x00") for d in data),
+                                   np.uint8).reshape(count, 8).copy(),
+                     np.array(channels, dtype=object))

@@ -12,17 +12,10 @@ from pathlib import Path
 import can
 import numpy as np
 
-from bench.decode.blf_arrays import (
-    CHUNK_FRAMES,
-    READ_ERRORS,
-    BlfArrayReader,
-    BlfFrames,
-    FdFrames,
-)
+from bench.decode.blf_arrays import CHUNK_FRAMES, BlfArrayReader, BlfFrames, FdFrames
 from bench.decode.bulk import FrameArrays
 from bench.decode.candump_arrays import candump_chunks
-from bench.decode.logs import READ_ERRORS as LOG_READ_ERRORS
-from bench.decode.logs import check_blf_counts
+from bench.decode.logs import READ_ERRORS, check_blf_counts
 from bench.errors import ConfigError
 from bench.user_files import input_file
 
@@ -58,7 +51,7 @@ def _candump_chunks(path: Path) -> Iterator[LogChunk]:
     try:
         for frames in candump_chunks(path):
             yield _of_frames(frames)
-    except LOG_READ_ERRORS as exc:
+    except READ_ERRORS as exc:
         raise ConfigError(f"cannot read {path}: {exc or type(exc).__name__}") from None
 
 
@@ -111,7 +104,7 @@ def _python_can_chunks(path: Path) -> Iterator[LogChunk]:
                     batch = []
             if batch:
                 yield _of_messages(batch)
-    except LOG_READ_ERRORS as exc:
+    except READ_ERRORS as exc:
         raise ConfigError(f"cannot read {path}: {exc or type(exc).__name__}") from None
 
 

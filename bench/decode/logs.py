@@ -13,11 +13,13 @@ import zlib
 from pathlib import Path
 
 import can
+from can.io.blf import BLFParseError
 
 from bench.errors import ConfigError
 from bench.user_files import input_file
 
-READ_ERRORS = (ValueError, OSError, EOFError, struct.error, zlib.error, IndexError, KeyError)
+READ_ERRORS = (ValueError, OSError, EOFError, struct.error, zlib.error, IndexError, KeyError,
+               BLFParseError)
 
 
 def read_frames(path: Path, option: str = "") -> list[can.Message]:

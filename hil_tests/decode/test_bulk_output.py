@@ -253,3 +253,17 @@ def test_parquet_mistakes_are_one_line(tmp_path: Path, args: list[str], needle: 
                            str(log)], capture_output=True, text=True, timeout=60, cwd=tmp_path)
     assert done.returncode == 2, done.stderr
     assert len(done.stderr.strip().splitlines()) == 1 and needle in done.stderr, done.stderr
+
+
+def test_a_candump_log_with_a_run_of_blank_lines_keeps_its_channels(tmp_path: Path) -> None:
+    """Halving around unusual lines leaves blocks of nothing but blank lines: they add no
+    frame, and every other frame keeps its channel (python-can's reader is the reference)."""
+    regular = [f"({i / 1000:.6f}) can{i % 2} {0x100 + i:03X}#0102 R" for i in range(150)]
+    log = tmp_path / "blanks.log"
+    log.write_text("\n".join(regular[:100] + [""] * 70 + ["(9.000000) can0 123#R"]
+                             + regular[100:]) + "\n")
+    expected = list(can.LogReader(str(log)))
+    (chunk,) = read_chunks(log)
+    assert chunk.channels.tolist() == [str(m.channel) for m in expected]
+    assert chunk.arrays.stamps.tolist() == [m.timestamp for m in expected]
+    assert len(expected) == 151
