@@ -26,9 +26,11 @@ import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from bench.bus.fault_spec import parse_fault
 from bench.bus.participant import Participant
 from bench.errors import BenchError, ConfigError, KernelStopped
 from firmware_emulators.boards.board import Board
+from firmware_emulators.boards.faults import schedule_faults
 from firmware_emulators.boards.spec import board_spec
 from firmware_emulators.firmware import load_firmware
 from firmware_emulators.runner import FIRMWARE_CRASH, report_crash, write_report
@@ -47,6 +49,7 @@ class BoardJob:
     sci: dict[str, str] = field(default_factory=dict)
     params: dict[str, str] = field(default_factory=dict)
     report: str | None = None
+    faults: list[str] = field(default_factory=list)  # the board's own (silent, delay)
 
 
 def write_jobs(path: Path, socket: Path, jobs: list[BoardJob]) -> None:
@@ -72,6 +75,7 @@ class Hosted:
         self.hardware = Board(board_spec(job.model), self.node, job.can, job.seed,
                               {**job.params, "node_id": str(job.node_id)}, job.sci)
         setup(self.hardware)
+        schedule_faults(self.hardware, [parse_fault(text) for text in job.faults])
 
     def take_next(self) -> None:
         """Handle the next packet; once it is the wake, run the due timers and yield."""

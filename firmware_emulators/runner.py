@@ -8,12 +8,14 @@ import json
 import signal
 import sys
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from bench.bus.fault_spec import FaultSpec
 from bench.bus.participant import Participant
 from bench.errors import ConfigError
 from firmware_emulators.boards.board import Board
+from firmware_emulators.boards.faults import schedule_faults
 from firmware_emulators.boards.spec import BoardSpec, board_spec
 from firmware_emulators.firmware import Setup, load_firmware
 from firmware_emulators.kernel_signals import KernelSignals
@@ -25,16 +27,17 @@ FIRMWARE_CRASH = 3
 def run_board(board: str, firmware: str, can_lines: dict[str, str], name: str, node_id: int,
               params: dict[str, str], seed: int, socket: str | None = None,
               report: Path | None = None, sci_links: dict[str, str] | None = None,
-              duration_s: float | None = None) -> int:
+              duration_s: float | None = None, faults: Sequence[FaultSpec] = ()) -> int:
     spec = board_spec(board)
     setup = load_firmware(firmware)
     if any(":" in line for line in can_lines.values()):
         return run_on_real_bus(spec, setup, firmware, can_lines, name, node_id, params, seed,
-                               report, duration_s, socket)
+                               report, duration_s, socket, faults)
     with Participant(name, socket) as node:
         hardware = Board(spec, node, can_lines, seed, {**params, "node_id": str(node_id)},
                          sci_links)
         setup(hardware)
+        schedule_faults(hardware, faults)
         return serve(hardware, firmware, node.run, report)
 
 
@@ -77,7 +80,7 @@ def held_signals(params: dict[str, str]) -> dict[str, float]:
 def run_on_real_bus(spec: BoardSpec, setup: Setup, firmware: str, can_lines: dict[str, str],
                     name: str, node_id: int, params: dict[str, str], seed: int,
                     report: Path | None, duration_s: float | None,
-                    socket: str | None = None) -> int:
+                    socket: str | None = None, faults: Sequence[FaultSpec] = ()) -> int:
     """Real time on python-can buses (``A=socketcan:vcan0``): until SIGINT/SIGTERM,
     ``duration_s``, or (given a realtime kernel's ``socket`` for the plant's signals) the end
     of the kernel's run."""
@@ -92,6 +95,7 @@ def run_on_real_bus(spec: BoardSpec, setup: Setup, firmware: str, can_lines: dic
     try:
         hardware = Board(spec, node, can_lines, seed, {**params, "node_id": str(node_id)})
         setup(hardware)
+        schedule_faults(hardware, faults)
         print(f"board {name} ({spec.part}) runs in real time on "
               f"{', '.join(sorted(can_lines.values()))}", flush=True)
         node.start_with_kernel()

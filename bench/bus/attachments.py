@@ -15,6 +15,7 @@ class Attachments:
     def __init__(self, lines: int) -> None:
         self.attached: list[list[tuple[Peer, Port]]] = [[] for _ in range(lines)]
         self.receivers: list[list[tuple[Peer, Port]]] = [[] for _ in range(lines)]
+        self.muted: set[tuple[int, int]] = set()  # (id(peer), line): attached, receiving none
 
     def attach(self, peer: Peer, port: Port) -> None:
         peer.ports[port.line] = port
@@ -36,5 +37,17 @@ class Attachments:
         self.attached[line] = [(q, port) for q, port in self.attached[line] if q is not peer]
         self.update(line)
 
+    def mute(self, peer: Peer, line: int) -> None:
+        """``peer`` stays on ``line`` (its controller acknowledges frames) but receives none
+        (a stopped process: :mod:`bench.bus.injection`)."""
+        self.muted.add((id(peer), line))
+        self.update(line)
+
+    def unmute(self, peer: Peer, line: int) -> None:
+        self.muted.discard((id(peer), line))
+        self.update(line)
+
     def update(self, line: int) -> None:
-        self.receivers[line] = [(q, port) for q, port in self.attached[line] if port.filters != []]
+        muted = self.muted
+        self.receivers[line] = [(q, port) for q, port in self.attached[line]
+                                if port.filters != [] and (id(q), line) not in muted]

@@ -6,6 +6,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from bench.bus.fault_spec import KINDS, FaultSpec
 from bench.bus.paths import resolve_socket_path
 from bench.errors import ConfigError
 
@@ -84,6 +85,7 @@ class KernelConfig:
     stats_path: Path | None = None  # JSON report written at the end
     tx_queue: int = 64  # frames a port may have accepted and not yet transmitted
     serial: list[SerialSpec] = field(default_factory=list)  # serial links (UART, 8N1)
+    faults: list[FaultSpec] = field(default_factory=list)  # the kernel's (bench.bus.injection)
 
     def __post_init__(self) -> None:
         names = [line.name for line in self.lines] + [link.name for link in self.serial]
@@ -96,3 +98,17 @@ class KernelConfig:
             raise ConfigError("participants >= 0, tx_queue >= 1 and watchdog > 0 are required")
         if self.until_ns is not None and self.until_ns < 0:
             raise ConfigError("the end time must not be negative")
+        for fault in self.faults:
+            self._check_fault(fault)
+
+    def _check_fault(self, fault: FaultSpec) -> None:
+        kind, lines = KINDS[fault.kind], [line.name for line in self.lines]
+        if kind.layer != "kernel":
+            raise ConfigError(f"--fault {fault.text}: a {kind.name} fault happens inside a "
+                              "board; give it to hil-bench run, up or emulate")
+        if kind.target == "line" and fault.target not in lines:
+            raise ConfigError(f"--fault {fault.text}: no line {fault.target!r} here (lines: "
+                              f"{', '.join(lines) or 'none'})")
+        if self.until_ns is not None and fault.start_ns >= self.until_ns:
+            raise ConfigError(f"--fault {fault.text}: it starts at or after the end of the "
+                              f"run ({self.until_ns / 1e9:g} s)")

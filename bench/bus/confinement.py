@@ -40,11 +40,15 @@ class Confinement:
         self.lines = lines
         self.attached = attached
         self.notify = notify  # queue a record for a peer (and wake it if it asked)
-        self.injections: list[list[list[Any]]] = [[] for _ in lines]  # [can_id | None, count]
+        # per line: [can_id | None, count, sender | None] (None: any)
+        self.injections: list[list[list[Any]]] = [[] for _ in lines]
         self.bus_off: list[tuple[CanLine, Peer, Port]] = []
 
-    def inject(self, line: int, can_id: int | None, count: int) -> None:
-        self.injections[line].append([can_id, count])
+    def inject(self, line: int, can_id: int | None, count: int,
+               sender: Peer | None = None) -> None:
+        """The next ``count`` frames on ``line`` (of ``can_id``, from ``sender``) suffer a bit
+        error."""
+        self.injections[line].append([can_id, count, sender])
 
     # -- a frame starts --------------------------------------------------------------------
 
@@ -53,17 +57,20 @@ class Confinement:
         error_bit = None
         if not any(peer is not frame.sender for peer, _ in self.attached[line.index]):
             frame.error, error_bit = p.ERROR_ACK, frame.bits - 9  # the ACK slot stays recessive
-        elif self.injections[line.index] and self._injected(line.index, frame.can_id):
+        elif self.injections[line.index] and self._injected(line.index, frame):
             frame.error, error_bit = p.ERROR_BIT, frame.bits // 2
         if error_bit is not None:
             frame.end = frame.start + line.bits_to_ns(
                 error_bit + 1 + ERROR_FLAG_AND_DELIMITER_BITS
             )
 
-    def _injected(self, line: int, can_id: int) -> bool:
-        for rule in self.injections[line]:
-            if rule[1] > 0 and rule[0] in (None, can_id):
+    def _injected(self, line: int, frame: Frame) -> bool:
+        rules = self.injections[line]
+        for rule in rules:
+            if rule[0] in (None, frame.can_id) and rule[2] in (None, frame.sender):
                 rule[1] -= 1
+                if not rule[1]:
+                    rules.remove(rule)
                 return True
         return False
 

@@ -33,6 +33,7 @@ from bench.bus.bus_log import BusLog
 from bench.bus.clock import BusClock, Roster
 from bench.bus.config import KernelConfig
 from bench.bus.confinement import Confinement
+from bench.bus.injection import Injector
 from bench.bus.lag import LagHistogram
 from bench.bus.line import NS_PER_S, CanLine, Frame
 from bench.bus.multiplexer import Multiplexer
@@ -71,6 +72,9 @@ class Kernel:
         self.mux = Multiplexer(config.socket_path, self.realtime, self.requests.receive,
                                self.requests.forget, lambda: self.clock.now)
         self.undelivered = self.mux.undelivered  # (both read per frame delivered)
+        self.injector = Injector(config.faults, self.lines, self.mux.peers.values,
+                                 self.mux.drop, self.wakes, self.attachments, self.faults)
+        self.injecting = bool(config.faults)  # (read per instant)
         self.receivers = self.attachments.receivers
         self.instant_open = False
         self.wall_due: float | None = None  # realtime: the wall time the next instant is due
@@ -140,6 +144,10 @@ class Kernel:
         for due in (self.signals.next_event(), self.serial.next_event()):
             if due is not None and (best is None or due < best):
                 best = due
+        if self.injecting:
+            due = self.injector.next_event()
+            if due is not None and (best is None or due < best):
+                best = due
         if self.faults.bus_off:
             recovery = self.faults.next_recovery()
             if recovery is not None and (best is None or recovery < best):
@@ -163,6 +171,8 @@ class Kernel:
     def open_instant(self, t: int) -> None:
         """Phase 1 of instant ``t``; phase 2 follows at once when nobody was woken."""
         self.clock.now = t
+        if self.injecting:
+            self.injector.apply_due(t)  # before anybody is woken: a function of bus time
         if self.faults.bus_off:
             self.faults.on_instant(t)
         self.signals.deliver_due(t)
@@ -170,6 +180,8 @@ class Kernel:
         for line in self.lines:
             if line.current is not None and line.current.end == t:
                 self.deliver(line, line.complete(t))  # type: ignore[arg-type]
+        if self.injecting:
+            self.injector.after_deliveries(t)
         due = self.wakes.pop_due(t)
         for peer in due:
             peer.wake(t)
@@ -234,6 +246,7 @@ class Kernel:
         self.mux.closing = True
         self.wall_end = time.monotonic()
         self.cpu_end = time.process_time()
+        self.injector.release()  # a stopped process must be able to end with the rest
         for peer in list(self.mux.peers.values()):
             peer.deliver_pending()
             peer.send(p.timed_packet(p.ENDED, self.clock.now, reason.encode()))
@@ -296,6 +309,7 @@ class Kernel:
             "signals": {"names": self.signals.names, "updates": self.signals.published},
             "serial": self.serial.report(),
             "departures": self.requests.departures,
+            "faults": self.injector.record,
             "ended": clock.ended,
         }
         if self.realtime:

@@ -32,6 +32,8 @@ def kernel_argv(config: KernelConfig) -> list[str]:
         argv += ["--log", str(config.log_path)]
     if config.stats_path:
         argv += ["--stats", str(config.stats_path)]
+    for fault in config.faults:
+        argv += ["--fault", fault.text]
     return argv
 
 

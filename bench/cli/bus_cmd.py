@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from bench.bus.config import CLOCKS, KernelConfig, LineSpec, SerialSpec
+from bench.bus.fault_spec import parse_fault
 from bench.bus.kernel_main import serve
 from bench.bus.paths import resolve_socket_path
 from bench.bus.summary import print_summary
@@ -49,6 +50,9 @@ def add_parser(commands: Any) -> None:
                         help="transmit queue slots per participant and line (default 64)")
     parser.add_argument("--log", type=Path, help="bus log of all lines (.log, .asc, .blf, ...)")
     parser.add_argument("--stats", type=Path, help="write the end-of-run report as JSON")
+    parser.add_argument("--fault", action="append", default=[], metavar="SPEC",
+                        help="a fault the kernel injects, KIND:TARGET@TIME[+DURATION][,k=v] "
+                             "(crash, hang, babble, bus-off, error-frames; docs/faults.md)")
     parser.set_defaults(run=run)
 
 
@@ -73,6 +77,7 @@ def run(args: argparse.Namespace) -> int:
         stats_path=args.stats,
         tx_queue=args.tx_queue,
         serial=[SerialSpec.parse(text) for text in args.serial],
+        faults=[parse_fault(text) for text in args.fault],
     )
     report = serve(config, announce=True)
     print_summary(report)

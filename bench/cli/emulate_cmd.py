@@ -33,6 +33,9 @@ def add_parser(commands: Any) -> None:
     parser.add_argument("--duration", type=float, metavar="SECONDS",
                         help="real-time runs on a real bus (A=socketcan:vcan0): stop after this "
                              "many seconds of wall time")
+    parser.add_argument("--fault", action="append", default=[], metavar="SPEC",
+                        help="a fault inside this board, KIND:NAME@TIME[+DURATION][,k=v] "
+                             "(silent, delay; docs/faults.md)")
     parser.set_defaults(run=run)
 
 
@@ -47,6 +50,7 @@ def pairs(items: list[str], what: str) -> dict[str, str]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from bench.bus.fault_spec import parse_fault
     from firmware_emulators.runner import run_board
 
     can_lines = pairs(args.can, "--can")
@@ -59,5 +63,5 @@ def run(args: argparse.Namespace) -> int:
     return run_board(
         args.board, args.firmware, can_lines, args.name or f"{args.board}-{args.node_id}",
         args.node_id, pairs(args.param, "--param"), args.seed, args.socket, args.report,
-        pairs(args.sci, "--sci"), args.duration,
+        pairs(args.sci, "--sci"), args.duration, [parse_fault(text) for text in args.fault],
     )

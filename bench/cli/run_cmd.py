@@ -14,6 +14,7 @@ from typing import Any
 from bench.cli.run_options import add_run_options, machine_from_args
 from bench.decode.logs import copy_log
 from bench.errors import ConfigError, RunInterrupted
+from bench.faults.plan import parse_faults, requested_faults
 from bench.interrupts import interrupting_signal, raise_on_termination
 from bench.systems.machine import MachineOptions, machine_options
 from bench.user_files import output_file, output_log
@@ -82,6 +83,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--duration: give more than 1.5 s (the first second settles)")
     options = {o.name: getattr(args, o.name) for o in s.options}
     machine = machine_from_args(args) if s.network else MachineOptions()
+    faults = parse_faults(args.fault) if s.network else ()
     extra: dict[str, Any] = {}
     if s.network:
         extra = {"clock": args.clock, "progress": sys.stderr.isatty(), "socket": args.socket}
@@ -101,7 +103,8 @@ def run(args: argparse.Namespace) -> int:
         if path is not None:
             (output_log if option == "log" else output_file)(path, f"--{option}")
     raise_on_termination()  # SIGTERM and SIGHUP end a run as Ctrl-C does: what it has is kept
-    with tempfile.TemporaryDirectory(prefix="hil-run-") as tmp, machine_options(machine):
+    with tempfile.TemporaryDirectory(prefix="hil-run-") as tmp, machine_options(machine), \
+            requested_faults(faults):
         try:
             verdict = s.run(Path(tmp), **options, duration_s=args.duration, seed=args.seed,
                             **extra)

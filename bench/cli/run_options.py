@@ -30,6 +30,10 @@ def add_run_options(parser: argparse.ArgumentParser, report: str, record: str) -
                         help="which boards share a process: one process per board, packed "
                              "(the default), or N processes; the bus log is the same for every "
                              "placement")
+    parser.add_argument("--fault", action="append", default=[], metavar="SPEC",
+                        help="inject a fault, KIND:TARGET@TIME[+DURATION][,key=value] "
+                             "(repeatable), e.g. crash:MotorL1@2.0, babble:palexo.left@1.5+0.5;"
+                             " kinds and reactions: docs/faults.md")
     parser.add_argument("--log", type=Path, metavar="FILE",
                         help="write the bus traffic here (.blf, .asc, .log, .csv, .trc)")
     parser.add_argument("--report", type=Path, metavar="FILE.json", help=report)

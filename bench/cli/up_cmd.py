@@ -44,6 +44,10 @@ def run(args: argparse.Namespace) -> int:
         if args.duration <= 0:
             raise ConfigError("--duration must be a positive number of seconds")
         system = replace(system, duration_s=args.duration)
+    if args.fault:
+        from bench.faults.plan import parse_faults
+
+        system = replace(system, faults=(*system.faults, *parse_faults(args.fault)))
     if args.log is not None:
         output_log(args.log, "--log")
     for option in ("report", "record"):
@@ -114,9 +118,20 @@ def print_summary(done: Any, report: dict[str, Any]) -> None:
     boards = Table(title="boards")
     for column in ("board", "CPU load", "overruns", "lost interrupts"):
         boards.add_column(column, justify="left" if column == "board" else "right")
+    crashed = sorted(name for name, entry in report["boards"].items() if "crashed" in entry)
     for name, entry in report["boards"].items():
+        if name in crashed:
+            boards.add_row(name, "crashed (fault)", "-", "-")
+            continue
         boards.add_row(name, f"{entry['cpu_load_percent']:.1f} %", str(entry["overruns"]),
                        str(entry["lost_interrupts"]))
     out.print(boards)
-    out.print(f"{done.system.name}: every process ended cleanly ({done.wall_s:.1f} s of wall "
-              f"time, start-up {done.startup_s:.1f} s)")
+    if done.system.faults:
+        from bench.faults.events import fault_events, print_fault_events
+        from bench.faults.plan import FaultPlan
+
+        print_fault_events(fault_events(FaultPlan(done.system.faults), done.kernel,
+                                        done.boards), out)
+    but = f" but the one crashed on purpose ({', '.join(crashed)})" if crashed else ""
+    out.print(f"{done.system.name}: every process ended cleanly{but} ({done.wall_s:.1f} s of "
+              f"wall time, start-up {done.startup_s:.1f} s)")

@@ -13,6 +13,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from bench.bus.fault_spec import FaultSpec
+
 
 @dataclass(frozen=True)
 class CanLine:
@@ -98,6 +100,7 @@ class System:
     pythonpath: tuple[Path, ...] = ()  # where user firmware and plants are imported from
     limits: tuple[Limit, ...] = ()
     placement: str | None = None  # boards per process (bench.systems.placement); None: default
+    faults: tuple[FaultSpec, ...] = ()  # injected in every run (bench.faults.plan)
 
     @property
     def participants(self) -> int:

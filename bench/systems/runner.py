@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import tempfile
 import time
 from collections.abc import Iterator, Mapping, Sequence
@@ -23,6 +24,7 @@ import can
 
 from bench.bus import protocol as p
 from bench.bus.config import KernelConfig, LineSpec, SerialSpec
+from bench.bus.fault_spec import FaultSpec
 from bench.bus.launcher import START_TIMEOUT_S, KernelProcess
 from bench.bus.link import Link
 from bench.bus.observers import LineObservers
@@ -30,6 +32,7 @@ from bench.bus.progress import BusProgress
 from bench.bus.requests import STARTED_PREFIX
 from bench.bus.rt_sched import MLOCK_ENV, locked_kb, set_fifo
 from bench.errors import BenchError, BenchTimeoutError, ConfigError, RunInterrupted
+from bench.faults.plan import FaultPlan, plan_faults, requested
 from bench.procs import Child, ChildGroup, one_cpu
 from bench.systems import external
 from bench.systems.machine import MachineOptions, current
@@ -38,6 +41,8 @@ from bench.systems.placement import DEFAULT, board_groups
 
 if TYPE_CHECKING:
     from bench.record.session import RecordingSession
+
+NO_FAULTS = FaultPlan(())
 
 
 @dataclass
@@ -67,7 +72,8 @@ class SystemRun:
 
 
 def board_args(board: Board, seed: int, socket: Path, report: Path,
-               can_lines: dict[str, str] | None = None) -> list[str]:
+               can_lines: dict[str, str] | None = None,
+               faults: Sequence[FaultSpec] = ()) -> list[str]:
     """``can_lines``: module -> kernel line or INTERFACE:CHANNEL (default: the board's own)."""
     args = ["-m", "firmware_emulators", "--board", board.model, "--firmware", board.firmware,
             "--name", board.name, "--node-id", str(board.node_id), "--seed", str(seed),
@@ -78,25 +84,32 @@ def board_args(board: Board, seed: int, socket: Path, report: Path,
         args += ["--sci", f"{port}={link}"]
     for key, value in board.params.items():
         args += ["--param", f"{key}={value}"]
+    for fault in faults:
+        args += ["--fault", fault.text]
     return args
 
 
 def board_processes(system: System, boards: list[Board], placement: str, socket: Path,
-                    reports: dict[str, Path], workdir: Path,
-                    env: dict[str, str]) -> Iterator[Child]:
+                    reports: dict[str, Path], workdir: Path, env: dict[str, str],
+                    plan: FaultPlan = NO_FAULTS) -> Iterator[Child]:
     """The processes that carry ``boards`` (:mod:`bench.systems.placement`), each started
     as it is yielded (so that the caller's group holds it before the next one starts):
-    ``hil-bench emulate`` for a board alone, ``firmware_emulators.packed`` for several."""
+    ``hil-bench emulate`` for a board alone, ``firmware_emulators.packed`` for several. A
+    board the plan crashes or stops runs alone."""
     from firmware_emulators.packed import BoardJob, write_jobs
 
-    for index, group in enumerate(board_groups(boards, placement)):
+    alone = [[b] for b in boards if b.name in plan.isolated]
+    rest = [b for b in boards if b.name not in plan.isolated]
+    for index, group in enumerate(alone + board_groups(rest, placement)):
         if len(group) == 1:
             board = group[0]
             yield Child.python(board.name, board_args(board, system.seed, socket,
-                                                      reports[board.name]), env)
+                                                      reports[board.name], None,
+                                                      plan.board(board.name)), env)
             continue
         jobs = [BoardJob(b.model, b.firmware, b.name, b.node_id, system.seed, dict(b.can),
-                         dict(b.sci), dict(b.params), str(reports[b.name])) for b in group]
+                         dict(b.sci), dict(b.params), str(reports[b.name]),
+                         [f.text for f in plan.board(b.name)]) for b in group]
         path = workdir / f"boards-{index + 1}.json"
         write_jobs(path, socket, jobs)
         yield Child.python(f"boards {', '.join(b.name for b in group)}",
@@ -154,6 +167,10 @@ def run_system(system: System, workdir: Path, clock: str = "virtual", pin: bool 
     machine = asked if clock == "realtime" else MachineOptions(placement=asked.placement)
     machine = replace(machine, placement=machine.placement or system.placement or DEFAULT)
     external.check(system, machine.buses, clock)
+    plan = plan_faults(system, (*system.faults, *requested()))
+    if plan.faults and machine.buses:
+        raise ConfigError("--fault with --bus: faults are injected on the simulated lines and "
+                          "the boards the kernel runs; run without --bus")
     if machine.buses and session is not None:
         raise ConfigError("--record with --bus: a recording follows the simulated lines; "
                           "record the run's log afterwards (hil-bench record --log)")
@@ -161,15 +178,15 @@ def run_system(system: System, workdir: Path, clock: str = "virtual", pin: bool 
     watchers = LineObservers(kernel_lines, observers) if observers and kernel_lines else None
     if socket is not None:
         return _run(system, workdir, clock, socket, pin, progress, session, watchers,
-                    extra_participants, machine)
+                    extra_participants, machine, plan)
     with tempfile.TemporaryDirectory(prefix="hil-system-") as private:
         return _run(system, workdir, clock, Path(private) / "kernel.sock", pin, progress,
-                    session, watchers, extra_participants, machine)
+                    session, watchers, extra_participants, machine, plan)
 
 
 def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, progress: bool,
          session: RecordingSession | None, watchers: LineObservers | None,
-         extra_participants: int, machine: MachineOptions) -> SystemRun:
+         extra_participants: int, machine: MachineOptions, plan: FaultPlan) -> SystemRun:
     log_path = workdir / "run.blf"
     buses = machine.buses
     moved = [board for board in system.boards if board.can and
@@ -177,7 +194,7 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
     off_kernel = len(moved) + sum(process.can_line in buses for process in system.processes)
     config = kernel_config(system, workdir, clock, socket, buses,
                            system.participants - off_kernel + extra_participants
-                           + (1 if buses else 0))  # the start gate below
+                           + (1 if buses else 0), plan.kernel)  # (+1: the start gate below)
     reports = {board.name: workdir / f"{board.name}.json" for board in system.boards}
     env = child_env(system, machine.mlock)
     heard = external.ExternalLines(system, buses) if buses else None
@@ -202,7 +219,7 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
             str(socket)], env)) for process in system.processes]
         children += [group.add(child) for child in board_processes(
             system, [board for board in system.boards if board not in moved],
-            machine.placement or DEFAULT, socket, reports, workdir, env)]
+            machine.placement or DEFAULT, socket, reports, workdir, env, plan)]
         try:
             wait_for_start(kernel, children + on_buses)
             running = time.monotonic()
@@ -225,22 +242,34 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
         for child in children:  # a python-can program on an external bus does not see the end
             if child.name in on_external:
                 child.stop()
-        failed = [(c.name, code, c.output) for c in children + on_buses
-                  if (code := c.wait(timeout=30)) != 0]
-        if failed:
-            name, code, output = failed[0]
-            raise BenchError(f"{name} exited with code {code}:\n{output[-3000:]}")
-        boards = {name: json.loads(path.read_text()) for name, path in reports.items()}
+        boards = board_reports(children + on_buses, reports, plan)
         report = kernel.report()
         if scheduling:
             report["scheduling"] = scheduling
+        if plan.faults:
+            report["fault_plan"] = [fault.text for fault in plan.faults]
         if heard is not None:
             heard.add_to_run(report, log_path, epoch)
         return SystemRun(system, log_path, boards, report, wall, running - started)
 
 
+def board_reports(children: list[Child], reports: dict[str, Path],
+                  plan: FaultPlan) -> dict[str, dict[str, Any]]:
+    """Every process ended well (a board crashed on purpose was killed: its report says
+    so), and what each board reported."""
+    failed = [(c.name, code, c.output) for c in children
+              if (code := c.wait(timeout=30)) != 0
+              and not (code == -signal.SIGKILL and c.name in plan.crashed)]
+    if failed:
+        name, code, output = failed[0]
+        raise BenchError(f"{name} exited with code {code}:\n{output[-3000:]}")
+    return {name: json.loads(path.read_text()) if path.is_file() else {"crashed": True}
+            for name, path in reports.items()}
+
+
 def kernel_config(system: System, workdir: Path, clock: str, socket: Path,
-                  buses: Mapping[str, str], participants: int) -> KernelConfig:
+                  buses: Mapping[str, str], participants: int,
+                  faults: Sequence[FaultSpec] = ()) -> KernelConfig:
     """The kernel of a run: the system's lines but those on python-can buses."""
     return KernelConfig(
         lines=[LineSpec(line.name, line.bitrate) for line in system.lines
@@ -248,7 +277,7 @@ def kernel_config(system: System, workdir: Path, clock: str, socket: Path,
         serial=[SerialSpec(link.name, link.baud) for link in system.serial],
         socket_path=socket, participants=participants,
         until_ns=round(system.duration_s * 1e9), log_path=workdir / "run.blf",
-        stats_path=workdir / "stats.json")
+        stats_path=workdir / "stats.json", faults=list(faults))
 
 
 def child_env(system: System, mlock: bool) -> dict[str, str]:

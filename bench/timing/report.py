@@ -90,8 +90,11 @@ def chain_report(decoded_stamps: Mapping[tuple[str, str], np.ndarray], chains: S
 
 
 def board_report(boards: Mapping[str, Any]) -> dict[str, Any]:
-    out = {}
+    out: dict[str, Any] = {}
     for name, report in sorted(boards.items()):
+        if "cpu" not in report:  # a board crashed by a fault wrote no report
+            out[name] = {"crashed": True}
+            continue
         isrs = report["cpu"]["isrs"]
         out[name] = {"cpu_load_percent": round(100 * report["cpu"]["load"], 3),
                      "overruns": sum(isr["overruns"] for isr in isrs.values()),

@@ -73,6 +73,10 @@ class CanController:
         self.mailboxes = [Mailbox(n) for n in range(MAILBOXES)]
         self._order = list(reversed(self.mailboxes)) if search_high_first else self.mailboxes
         self.dropped = 0  # frames no free mailbox could take (all overwrite-protected and full)
+        # faults (firmware_emulators.boards.faults): requests that go nowhere, or leave late
+        self.silenced = False
+        self.suppressed = 0
+        self.delay_ns = 0
         self._awaiting_confirmation: deque[Mailbox] = deque()
         port.on_record = self._on_record
         port.set_filters([])
@@ -108,11 +112,15 @@ class CanController:
             raise ConfigError(f"{self.label} mailbox {number} is not a transmit mailbox")
         if box.tx_pending or self.state is ErrorState.BUS_OFF:
             return False
+        if self.silenced:
+            self.suppressed += 1
+            return True
         box.tx_pending = True
         payload = bytes(data)
         self._awaiting_confirmation.append(box)
+        delay = self.delay_ns
         self.cpu.emit(
-            lambda t: self.port.send_frame(box.can_id, payload, box.extended, at_ns=t)
+            lambda t: self.port.send_frame(box.can_id, payload, box.extended, at_ns=t + delay)
         )
         return True
 
@@ -163,4 +171,5 @@ class CanController:
             "rx_overruns": sum(b.overruns for b in self.mailboxes), "rx_dropped": self.dropped,
             "transmitted": sum(b.transmitted for b in self.mailboxes),
             "received": sum(b.received for b in self.mailboxes),
+            **({"suppressed": self.suppressed} if self.suppressed else {}),
         }

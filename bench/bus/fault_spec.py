@@ -1,0 +1,165 @@
+"""The fault language: ``KIND:TARGET@TIME[+DURATION][,key=value...]``.
+
+One spec names what goes wrong, where, and when in bus time, e.g. ``crash:MotorL1@2.0``,
+``babble:palexo.left@1.5+0.5,id=0x000`` or ``delay:AngleL3@2+1,us=300``. It is parsed here,
+at the bottom of the bench, because the two layers that inject faults both read it: the
+kernel (what happens on the wire and to processes: :mod:`bench.bus.injection`) and the boards
+(what happens inside a board: :mod:`firmware_emulators.boards.faults`). Which faults a system
+can take, and the checks against its boards and lines, are :mod:`bench.faults.plan`.
+
+Every mistake is one :class:`~bench.errors.ConfigError` that names the spec and what to write.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+
+from bench.errors import ConfigError
+
+NS_PER_S = 1_000_000_000
+
+
+@dataclass(frozen=True)
+class Kind:
+    """A fault kind: what it targets, which layer injects it, the keys it takes."""
+
+    name: str
+    target: str  # "board" or "line"
+    layer: str  # "kernel" (the wire, the processes) or "board" (inside the board process)
+    keys: dict[str, tuple[type, float | None]]  # key -> (type, default; None: required)
+    duration: bool  # whether +DURATION means something (an end of the fault)
+    what: str
+
+
+KINDS = {k.name: k for k in (
+    Kind("crash", "board", "kernel", {}, False,
+         "the board's process is killed (SIGKILL) and leaves the bus"),
+    Kind("hang", "board", "kernel", {}, True,
+         "the board's process is stopped (SIGSTOP) and, after DURATION, resumed (SIGCONT)"),
+    Kind("silent", "board", "board", {}, True,
+         "the firmware's transmit requests go nowhere (its mailboxes stay quiet)"),
+    Kind("delay", "board", "board", {"us": (float, None)}, True,
+         "every frame the board transmits is handed to the line us microseconds late"),
+    Kind("babble", "line", "kernel", {"id": (int, 0), "dlc": (int, 8)}, True,
+         "a babbling idiot sends frames of ID id back to back"),
+    Kind("bus-off", "board", "kernel", {}, False,
+         "bit errors on the board's frames raise its TEC until it is bus-off; it recovers "
+         "after 128 x 11 recessive bits (ISO 11898-1)"),
+    Kind("error-frames", "line", "kernel", {"rate": (float, 100.0), "id": (int, -1)}, True,
+         "bit errors on the line's next frame (of ID id), rate times a second"),
+)}
+
+_SPEC = re.compile(r"(?P<kind>[a-z-]+):(?P<target>[A-Za-z0-9._-]+)@(?P<time>[0-9.]+)"
+                   r"(?:\+(?P<duration>[0-9.]+))?")
+_NUMBER = re.compile(r"\d+(\.\d*)?|\.\d+")
+FORM = "KIND:TARGET@TIME[+DURATION][,key=value...]"
+
+
+@dataclass(frozen=True)
+class FaultSpec:
+    kind: str
+    target: str
+    start_s: float
+    duration_s: float | None = None  # None: until the end of the run
+    params: dict[str, float] = field(default_factory=dict)  # every key of the kind, filled
+
+    @property
+    def text(self) -> str:
+        """The spec as a user writes it (defaults filled in): parsed back, it is equal."""
+        text = f"{self.kind}:{self.target}@{self.start_s:g}"
+        if self.duration_s is not None:
+            text += f"+{self.duration_s:g}"
+        for key, (_, default) in KINDS[self.kind].keys.items():
+            value = self.params[key]
+            if value != default:
+                text += f",{key}={hex(int(value)) if key == 'id' else format(value, 'g')}"
+        return text
+
+    @property
+    def start_ns(self) -> int:
+        return round(self.start_s * NS_PER_S)
+
+    @property
+    def end_ns(self) -> int | None:
+        return None if self.duration_s is None else round((self.start_s + self.duration_s)
+                                                            * NS_PER_S)
+
+    @property
+    def layer(self) -> str:
+        return KINDS[self.kind].layer
+
+    def __hash__(self) -> int:
+        return hash(self.text)
+
+
+def parse_fault(text: str, where: str = "--fault") -> FaultSpec:
+    """One spec, checked in itself (a kind, a time, its keys); against a system: plan."""
+    head, *pairs = text.strip().split(",")
+    match = _SPEC.fullmatch(head)
+    if match is None:
+        raise ConfigError(f"{where} {text!r}: write {FORM}, e.g. crash:MotorL1@2.0 or "
+                          "babble:palexo.left@1.5+0.5,id=0x000")
+    kind = KINDS.get(match["kind"])
+    if kind is None:
+        raise ConfigError(f"{where} {text!r}: unknown fault kind {match['kind']!r}; choose "
+                          f"one of {', '.join(KINDS)}")
+    start, duration = (_seconds(match[g], where, text) for g in ("time", "duration"))
+    assert start is not None
+    if duration is not None and not kind.duration:
+        raise ConfigError(f"{where} {text!r}: a {kind.name} fault has no duration (drop "
+                          f"+{match['duration']})")
+    if duration is not None and duration <= 0:
+        raise ConfigError(f"{where} {text!r}: give a duration above 0")
+    params = _params(kind, pairs, where, text)
+    return FaultSpec(kind.name, match["target"], start, duration, params)
+
+
+def _seconds(number: str | None, where: str, text: str) -> float | None:
+    if number is None:
+        return None
+    if not _NUMBER.fullmatch(number):
+        raise ConfigError(f"{where} {text!r}: {number!r} is not a time in seconds")
+    return float(number)
+
+
+def _params(kind: Kind, pairs: list[str], where: str, text: str) -> dict[str, float]:
+    given: dict[str, float] = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or key not in kind.keys:
+            keys = ", ".join(kind.keys) or "none"
+            raise ConfigError(f"{where} {text!r}: {pair!r} is not a key=value of the {kind.name} "
+                              f"fault (its keys: {keys})")
+        if key in given:
+            raise ConfigError(f"{where} {text!r}: {key} is given twice")
+        number_type = kind.keys[key][0]
+        try:
+            number = int(value, 0) if number_type is int else float(value)
+        except ValueError:
+            raise ConfigError(f"{where} {text!r}: {key}={value!r} is not "
+                              f"{'a whole number' if number_type is int else 'a number'}"
+                              ) from None
+        if number < 0 or not math.isfinite(number):
+            raise ConfigError(f"{where} {text!r}: {key}={value} must be a finite number >= 0")
+        given[key] = number
+    params: dict[str, float] = {}
+    for key, (_, default) in kind.keys.items():
+        if key not in given and default is None:
+            raise ConfigError(f"{where} {text!r}: a {kind.name} fault needs {key}=...")
+        params[key] = given.get(key, default)  # type: ignore[assignment]
+    _check_ranges(kind, params, where, text)
+    return params
+
+
+def _check_ranges(kind: Kind, params: dict[str, float], where: str, text: str) -> None:
+    if kind.name == "babble" and not (params["id"] <= 0x7FF and params["dlc"] <= 8):
+        raise ConfigError(f"{where} {text!r}: a babbling frame has a standard ID (0..0x7FF) "
+                          "and a DLC of 0..8")
+    if kind.name == "error-frames":
+        if not 0 < params["rate"] <= 10_000:
+            raise ConfigError(f"{where} {text!r}: rate= errors per second, above 0 and at "
+                              "most 10000")
+        if params["id"] > 0x7FF:
+            raise ConfigError(f"{where} {text!r}: id= is a standard ID (0..0x7FF)")

@@ -1,0 +1,96 @@
+"""A run's faults checked against its system, and handed to the layer that injects each.
+
+A spec that names a board or line the system does not have, or a time outside the run, is
+one :class:`~bench.errors.ConfigError` before anything starts. The kernel gets the faults on
+the wire and on processes; each board gets its own. A board that is to be crashed or stopped
+runs in a process of its own whatever the placement (killing a packed process would take its
+other boards with it).
+
+Faults come from the system (``faults = [...]`` in a system file) and from the run
+(``--fault``, the pytest plugin): :func:`requested_faults` sets the run's around a run, as
+the machine options are set, so that no scenario passes along what it never reads.
+"""
+
+from __future__ import annotations
+
+import contextvars
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+
+from bench.bus.fault_spec import KINDS, FaultSpec, parse_fault
+from bench.errors import ConfigError
+from bench.systems.model import System
+
+ISOLATED_KINDS = ("crash", "hang")  # they act on the board's whole process
+
+
+@dataclass(frozen=True)
+class FaultPlan:
+    faults: tuple[FaultSpec, ...]
+
+    @property
+    def kernel(self) -> list[FaultSpec]:
+        return [f for f in self.faults if f.layer == "kernel"]
+
+    def board(self, name: str) -> list[FaultSpec]:
+        return [f for f in self.faults if f.layer == "board" and f.target == name]
+
+    @property
+    def isolated(self) -> set[str]:
+        """Boards that must run alone in their process."""
+        return {f.target for f in self.faults if f.kind in ISOLATED_KINDS}
+
+    @property
+    def crashed(self) -> set[str]:
+        return {f.target for f in self.faults if f.kind == "crash"}
+
+
+def plan_faults(system: System, faults: Iterable[FaultSpec]) -> FaultPlan:
+    checked = tuple(dict.fromkeys(faults))  # the same spec twice is one fault
+    for fault in checked:
+        check(system, fault)
+    return FaultPlan(checked)
+
+
+def check(system: System, fault: FaultSpec) -> None:
+    kind = KINDS[fault.kind]
+    where = f"--fault {fault.text}"
+    names = ([b.name for b in system.boards] if kind.target == "board" else
+             [line.name for line in system.lines])
+    if fault.target not in names:
+        raise ConfigError(f"{where}: {system.name} has no {kind.target} {fault.target!r} "
+                          f"(its {kind.target}s: {', '.join(names)})")
+    if kind.target == "board":
+        board = next(b for b in system.boards if b.name == fault.target)
+        if kind.name in ("bus-off", "silent", "delay") and not board.can:
+            raise ConfigError(f"{where}: {board.name} is on no CAN line")
+    if fault.start_s >= system.duration_s:
+        raise ConfigError(f"{where}: it starts at {fault.start_s:g} s, and the run ends at "
+                          f"{system.duration_s:g} s")
+    end = fault.start_s + (fault.duration_s or 0.0)
+    if end > system.duration_s + 1e-9:
+        raise ConfigError(f"{where}: it ends at {end:g} s, after the run's end at "
+                          f"{system.duration_s:g} s (shorten it, or leave +DURATION out: "
+                          "until the end)")
+
+
+def parse_faults(texts: Sequence[str], where: str = "--fault") -> tuple[FaultSpec, ...]:
+    return tuple(parse_fault(text, where) for text in texts)
+
+
+_requested: contextvars.ContextVar[tuple[FaultSpec, ...]] = contextvars.ContextVar(
+    "requested_faults", default=())
+
+
+def requested() -> tuple[FaultSpec, ...]:
+    return _requested.get()
+
+
+@contextmanager
+def requested_faults(faults: Sequence[FaultSpec]) -> Iterator[None]:
+    token = _requested.set(tuple(faults))
+    try:
+        yield
+    finally:
+        _requested.reset(token)

@@ -1,0 +1,86 @@
+"""The fault language: every valid spec parses back to itself from its text, and every
+mistake (kind, form, keys, times, targets a system does not have) is one clear error."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from bench.bus.fault_spec import KINDS, FaultSpec, parse_fault
+from bench.errors import ConfigError
+from bench.faults.plan import plan_faults
+from bench.scenarios.network import Setup, palexo_system
+
+NAMES = st.from_regex(r"[A-Za-z][A-Za-z0-9._-]{0,12}", fullmatch=True)
+TIMES = st.decimals(min_value=0, max_value=100, places=3).map(float)
+
+
+@st.composite
+def specs(draw: st.DrawFn) -> FaultSpec:
+    kind = KINDS[draw(st.sampled_from(sorted(KINDS)))]
+    duration = draw(st.none() | TIMES.filter(lambda d: d > 0)) if kind.duration else None
+    params = {}
+    for key, (number_type, _) in kind.keys.items():
+        if number_type is int:
+            params[key] = float(draw(st.integers(0, 0x7FF if key == "id" else 8)))
+        else:
+            params[key] = float(draw(st.integers(1, 10_000)))
+    return FaultSpec(kind.name, draw(NAMES), draw(TIMES), duration, params)
+
+
+@given(specs())
+def test_a_spec_parses_back_from_its_text(spec: FaultSpec) -> None:
+    assert parse_fault(spec.text) == spec
+
+
+def test_the_examples_of_the_docs_parse() -> None:
+    crash = parse_fault("crash:MotorL1@2.0")
+    assert (crash.kind, crash.target, crash.start_ns, crash.end_ns) == ("crash", "MotorL1",
+                                                                         2_000_000_000, None)
+    babble = parse_fault("babble:palexo.left@1.5+0.5,id=0x000")
+    assert babble.end_ns == 2_000_000_000 and babble.params == {"id": 0, "dlc": 8}
+    assert parse_fault("delay:AngleL3@2+1,us=300").params == {"us": 300.0}
+
+
+@pytest.mark.parametrize(("text", "says"), [
+    ("crash:MotorL1", "write KIND:TARGET@TIME"),
+    ("explode:MotorL1@1", "unknown fault kind 'explode'; choose one of crash"),
+    ("crash:MotorL1@2+1", "a crash fault has no duration"),
+    ("hang:MotorL1@2+0", "a duration above 0"),
+    ("delay:AngleL3@2", "a delay fault needs us="),
+    ("delay:AngleL3@2,us=abc", "us='abc' is not a number"),
+    ("delay:AngleL3@2,us=inf", "must be a finite number"),
+    ("babble:palexo.left@1,id=0x800", "a standard ID"),
+    ("babble:palexo.left@1,rate=5", "'rate=5' is not a key=value of the babble fault"),
+    ("error-frames:palexo.left@1,rate=0", "above 0"),
+    ("error-frames:palexo.left@1,rate=1,rate=2", "rate is given twice"),
+])
+def test_a_malformed_spec_is_one_clear_error(text: str, says: str) -> None:
+    with pytest.raises(ConfigError, match="--fault") as error:
+        parse_fault(text)
+    assert says in str(error.value)
+
+
+@pytest.mark.parametrize(("text", "says"), [
+    ("crash:MotorX9@2", "has no board 'MotorX9' (its boards: Master, MotorL1"),
+    ("babble:palexo.middle@2", "has no line 'palexo.middle' (its lines: palexo.left"),
+    ("crash:MotorL1@6", "starts at 6 s, and the run ends at 6 s"),
+    ("hang:MotorL1@5+2", "ends at 7 s, after the run's end at 6 s"),
+])
+def test_a_spec_the_system_cannot_take_is_one_clear_error(tmp_path: object, text: str,
+                                                          says: str) -> None:
+    system = palexo_system(Setup("squat", "squat"), tmp_path)  # type: ignore[arg-type]
+    with pytest.raises(ConfigError) as error:
+        plan_faults(system, [parse_fault(text)])
+    assert says in str(error.value)
+
+
+def test_crashed_and_stopped_boards_run_alone() -> None:
+    from bench.faults.plan import FaultPlan
+
+    plan = FaultPlan(tuple(parse_fault(t) for t in (
+        "crash:MotorL1@2", "hang:AngleL3@1+1", "silent:InfoL@1", "delay:MotorR2@1,us=5")))
+    assert plan.isolated == {"MotorL1", "AngleL3"} and plan.crashed == {"MotorL1"}
+    assert [f.text for f in plan.kernel] == ["crash:MotorL1@2", "hang:AngleL3@1+1"]
+    assert [f.kind for f in plan.board("InfoL")] == ["silent"]
