@@ -2,7 +2,8 @@
 
 Written through python-can's ``Logger``, so the format follows the file's suffix. Binary and
 vendor formats number their channels: there a line is logged as its index in the configuration
-(BLF/ASC/TRC show it as index + 1); text formats keep the line's name.
+(BLF/ASC/TRC show it as index + 1); text formats keep the line's name. Read back, every
+frame's timestamp is its bus time.
 """
 
 from __future__ import annotations
@@ -19,6 +20,11 @@ NUMBERED_CHANNEL_FORMATS = (".blf", ".asc", ".trc", ".mf4")
 class BusLog:
     def __init__(self, path: Path, lines: list[CanLine]) -> None:
         self._writer: can.Listener | None = can.Logger(str(path))
+        if isinstance(self._writer, can.BLFWriter):
+            # python-can counts a BLF's times from its first frame's whole millisecond, and a
+            # start before 1990 reads back as 0: bus time would lose up to 999 ms. From 0, the
+            # file's times are bus time exactly.
+            self._writer.start_timestamp = 0.0
         numbered = path.suffix.lower() in NUMBERED_CHANNEL_FORMATS
         self._channel: dict[str, str | int] = {
             line.name: (i if numbered else line.name) for i, line in enumerate(lines)

@@ -1,0 +1,108 @@
+"""Faults in whole runs (``hil-bench up`` on the two-board example, a PALExo scenario): each
+happens at its bus time, the run stays deterministic, and PALExo reacts as it must."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import can
+import pytest
+
+from bench.bus.fault_spec import parse_fault
+from bench.faults.plan import requested_faults
+from bench.scenarios import palexo
+from hil_tests.systems.test_toml_systems import copy_example
+
+SENSOR, COMMAND = 0x100, 0x200
+
+
+def up(tmp_path: Path, *args: str, log: str = "run.blf") -> tuple[subprocess.CompletedProcess[str],
+                                                               list[can.Message]]:
+    system = copy_example(tmp_path) if not (tmp_path / "two_boards").exists() else \
+        tmp_path / "two_boards" / "system.toml"
+    done = subprocess.run([sys.executable, "-m", "bench", "up", str(system), "--log",
+                           str(tmp_path / log), *args], capture_output=True, text=True,
+                          timeout=120, env={"COLUMNS": "200", "PATH": ""})
+    assert done.returncode in (0, 1), done.stdout + done.stderr
+    return done, list(can.LogReader(str(tmp_path / log)))
+
+
+def times(frames: list[can.Message], can_id: int) -> list[float]:
+    return [m.timestamp for m in frames if not m.is_error_frame and m.arbitration_id == can_id]
+
+
+def test_crash_and_hang_happen_at_their_bus_times_and_runs_repeat_byte_for_byte(
+    tmp_path: Path,
+) -> None:
+    faults = ("--fault", "crash:Sensor@1", "--fault", "hang:Controller@0.5+0.2")
+    # one process for both boards asked: the two targets still run alone, so each fault hits
+    # only its own board
+    done, frames = up(tmp_path, *faults, "--placement", "1")
+    assert "every process ended cleanly but the one crashed on purpose (Sensor)" in done.stdout
+    assert "stopped (pid" in done.stdout and "resumed (pid" in done.stdout
+    sensor, command = times(frames, SENSOR), times(frames, COMMAND)
+    assert round(sensor[0], 3) == 0.010  # the log's times are bus time (its first timer)
+    assert sensor[-1] < 1.0 and len(sensor) == 99  # 10 ms .. 0.99 s, then nothing
+    assert not [t for t in command if 0.5 < t < 0.7]  # stopped: it sends nothing
+    assert [t for t in command if 0.7 <= t < 1.0]  # and it sends again once resumed
+    # alone on the line after 1 s, its frames are not acknowledged: error frames
+    assert [m for m in frames if m.is_error_frame and m.timestamp > 1.0]
+    up(tmp_path, *faults, log="again.blf")  # (and in the default placement)
+    assert (tmp_path / "run.blf").read_bytes() == (tmp_path / "again.blf").read_bytes()
+
+
+def test_a_silent_board_sends_nothing_while_it_lasts(tmp_path: Path) -> None:
+    done, frames = up(tmp_path, "--fault", "silent:Sensor@0.5+0.5")
+    sensor = times(frames, SENSOR)
+    assert not [t for t in sensor if 0.5 <= t < 1.0]
+    assert len([t for t in sensor if t >= 1.0]) == 100  # 1.0 .. 1.99 s: the fault ends first
+    assert "50 transmit requests went nowhere" in done.stdout
+
+
+def test_a_delayed_board_sends_each_frame_late_by_the_delay(tmp_path: Path) -> None:
+    _, plain = up(tmp_path, log="plain.blf")
+    _, late = up(tmp_path, "--fault", "delay:Sensor@0.5+0.5,us=300", log="late.blf")
+    shifts = [round((b - a) * 1e6) for a, b in zip(times(plain, SENSOR), times(late, SENSOR),
+                                                   strict=True) if 0.5 <= a < 1.0]
+    assert len(shifts) == 50 and set(shifts) == {300}
+    outside = [(a, b) for a, b in zip(times(plain, SENSOR), times(late, SENSOR), strict=True)
+               if not 0.5 <= a < 1.0]
+    assert all(a == b for a, b in outside)
+
+
+def test_a_fault_on_a_board_the_system_lacks_is_one_line(tmp_path: Path) -> None:
+    system = copy_example(tmp_path)
+    done = subprocess.run([sys.executable, "-m", "bench", "up", str(system), "--fault",
+                           "crash:Nobody@1"], capture_output=True, text=True, timeout=60,
+                          env={"COLUMNS": "200", "PATH": ""})
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert done.stderr.strip().splitlines() == [
+        "hil-bench up: error: --fault crash:Nobody@1: two-boards has no board 'Nobody' "
+        "(its boards: Sensor, Controller)"]
+
+
+@pytest.mark.parametrize("fault", ["crash:AngleL3@2", "silent:MotorL2@2+0.5"])
+def test_palexo_reaches_its_safe_state_within_three_cycles(tmp_path: Path, fault: str) -> None:
+    with requested_faults([parse_fault(fault)]):
+        verdict = palexo.squat(tmp_path, duration_s=3.2)
+    rows = {m.name.removeprefix(f"{fault}: "): m for m in verdict.measurements
+            if m.name.startswith(fault)}
+    assert rows["safe state reached"].passed
+    detection = rows["detection after the first missed frame"]
+    assert detection.passed and 2 <= detection.value <= 3  # 3 silent cycles, as designed
+    assert rows["motor commands zero in the safe state"].passed
+    assert rows["MasterStatus names the node"].passed
+    assert verdict.passed  # judged by the reactions: the experiment's rows are information
+    assert not [m for m in verdict.measurements if m.limited and not m.name.startswith(fault)]
+
+
+def test_palexo_rides_through_error_frames(tmp_path: Path) -> None:
+    fault = "error-frames:palexo.left@1.5,rate=50"
+    with requested_faults([parse_fault(fault)]):
+        verdict = palexo.squat(tmp_path, duration_s=3.2)
+    assert verdict.get(f"{fault}: safe state reached").value == 0 and verdict.passed
+    errors = json.loads(json.dumps(verdict.report))["lines"]["palexo.left"]
+    assert errors["error_frames"] >= 85  # 1.5 .. 3.2 s at 50 a second
