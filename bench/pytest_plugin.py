@@ -1,9 +1,10 @@
 """The bench's pytest plugin (entry point ``pytest11``): test your own firmware from your own
 pytest suite, the way pykiso and pytest-embedded are used.
 
-``hil_system(DESCRIPTION, duration=..., clock=..., baseline=...)`` runs a system (a TOML file,
-or a :class:`~bench.systems.model.System`) on the bench's runner in the test's ``tmp_path``
-and returns a :class:`SystemResult`: the run, its timing report, its frames per line.
+``hil_system(DESCRIPTION, duration=..., clock=..., baseline=..., faults=[SPEC, ...])`` runs a
+system (a TOML file, or a :class:`~bench.systems.model.System`) on the bench's runner in the
+test's ``tmp_path``, with the faults injected (docs/faults.md), and returns a
+:class:`SystemResult`: the run, its timing report, its frames per line.
 
 ``with hil_system.live(DESCRIPTION, host=NODE, line=LINE) as live:`` runs it while the test
 takes part: ``live.host`` is a host controller (:class:`~bench.host.controller.TimedHost`)
@@ -21,7 +22,7 @@ from __future__ import annotations
 
 import shutil
 import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -93,8 +94,13 @@ def hil_system(tmp_path: Path, request: pytest.FixtureRequest) -> Callable[..., 
         return system if duration is None else replace(system, duration_s=duration)
 
     def run(description: str | Path | System, duration: float | None = None,
-            clock: str = "virtual", baseline: str | Path | None = None) -> SystemResult:
+            clock: str = "virtual", baseline: str | Path | None = None,
+            faults: Sequence[str] = ()) -> SystemResult:
         system = load(description, duration)
+        if faults:
+            from bench.systems.fault_plan import parse_faults
+
+            system = replace(system, faults=(*system.faults, *parse_faults(faults)))
         workdir = tmp_path / f"hil-run-{next(runs)}"
         workdir.mkdir()
         done = run_system(system, workdir, clock)

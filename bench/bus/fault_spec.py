@@ -5,7 +5,7 @@ One spec names what goes wrong, where, and when in bus time, e.g. ``crash:MotorL
 at the bottom of the bench, because the two layers that inject faults both read it: the
 kernel (what happens on the wire and to processes: :mod:`bench.bus.injection`) and the boards
 (what happens inside a board: :mod:`firmware_emulators.boards.faults`). Which faults a system
-can take, and the checks against its boards and lines, are :mod:`bench.faults.plan`.
+can take, and the checks against its boards and lines, are :mod:`bench.systems.fault_plan`.
 
 Every mistake is one :class:`~bench.errors.ConfigError` that names the spec and what to write.
 """

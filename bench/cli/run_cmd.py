@@ -14,8 +14,8 @@ from typing import Any
 from bench.cli.run_options import add_run_options, machine_from_args
 from bench.decode.logs import copy_log
 from bench.errors import ConfigError, RunInterrupted
-from bench.faults.plan import parse_faults, requested_faults
 from bench.interrupts import interrupting_signal, raise_on_termination
+from bench.systems.fault_plan import parse_faults, requested_faults
 from bench.systems.machine import MachineOptions, machine_options
 from bench.user_files import output_file, output_log
 

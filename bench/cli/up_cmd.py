@@ -45,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
             raise ConfigError("--duration must be a positive number of seconds")
         system = replace(system, duration_s=args.duration)
     if args.fault:
-        from bench.faults.plan import parse_faults
+        from bench.systems.fault_plan import parse_faults
 
         system = replace(system, faults=(*system.faults, *parse_faults(args.fault)))
     if args.log is not None:
@@ -127,8 +127,8 @@ def print_summary(done: Any, report: dict[str, Any]) -> None:
                        str(entry["lost_interrupts"]))
     out.print(boards)
     if done.system.faults:
-        from bench.faults.events import fault_events, print_fault_events
-        from bench.faults.plan import FaultPlan
+        from bench.systems.fault_events import fault_events, print_fault_events
+        from bench.systems.fault_plan import FaultPlan
 
         print_fault_events(fault_events(FaultPlan(done.system.faults), done.kernel,
                                         done.boards), out)

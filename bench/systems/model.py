@@ -100,7 +100,7 @@ class System:
     pythonpath: tuple[Path, ...] = ()  # where user firmware and plants are imported from
     limits: tuple[Limit, ...] = ()
     placement: str | None = None  # boards per process (bench.systems.placement); None: default
-    faults: tuple[FaultSpec, ...] = ()  # injected in every run (bench.faults.plan)
+    faults: tuple[FaultSpec, ...] = ()  # injected in every run (bench.systems.fault_plan)
 
     @property
     def participants(self) -> int:

@@ -32,9 +32,9 @@ from bench.bus.progress import BusProgress
 from bench.bus.requests import STARTED_PREFIX
 from bench.bus.rt_sched import MLOCK_ENV, locked_kb, set_fifo
 from bench.errors import BenchError, BenchTimeoutError, ConfigError, RunInterrupted
-from bench.faults.plan import FaultPlan, plan_faults, requested
 from bench.procs import Child, ChildGroup, one_cpu
 from bench.systems import external
+from bench.systems.fault_plan import FaultPlan, plan_faults, requested
 from bench.systems.machine import MachineOptions, current
 from bench.systems.model import Board, System
 from bench.systems.placement import DEFAULT, board_groups

@@ -8,17 +8,20 @@ from __future__ import annotations
 
 import sys
 import tomllib
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from bench.bus.fault_spec import FaultSpec, parse_fault
 from bench.contract.dbc import load_dbc
 from bench.errors import BenchError, ConfigError
+from bench.systems.fault_plan import check as check_fault
 from bench.systems.model import Board, CanLine, Limit, Process, SerialLink, System
 from bench.systems.placement import parse_placement
 from bench.user_files import input_file
 
 TOP = {"name", "duration", "seed", "pythonpath", "placement", "line", "serial", "board", "process",
-       "limit"}
+       "limit", "faults"}
 KEYS = {"line": {"name", "bitrate", "dbc"}, "serial": {"name", "baud"},
         "board": {"name", "model", "firmware", "can", "sci", "node_id", "params"},
         "process": {"name", "module", "args", "can_line", "simcan_args"},
@@ -103,10 +106,25 @@ def load_system(path: Path) -> System:
                       for i, item in enumerate(check.get(data, "process", "the file", list, [])))
     limits = tuple(limit(check, item, f"limit[{i}]", lines, {b.name for b in boards})
                    for i, item in enumerate(check.get(data, "limit", "the file", list, [])))
-    return System(str(check.get(data, "name", "the file", str, path.stem)), lines, boards,
-                  links, processes, check.get(data, "seed", "the file", int, 1),
-                  float(check.get(data, "duration", "the file", (int, float), 2.0,
-                                  positive=True)), pythonpath, limits, placement(check, data))
+    system = System(str(check.get(data, "name", "the file", str, path.stem)), lines, boards,
+                    links, processes, check.get(data, "seed", "the file", int, 1),
+                    float(check.get(data, "duration", "the file", (int, float), 2.0,
+                                    positive=True)), pythonpath, limits, placement(check, data))
+    return replace(system, faults=faults(check, data, system))
+
+
+def faults(check: Checker, data: dict[str, Any], system: System) -> tuple[FaultSpec, ...]:
+    """``faults = ["crash:Sensor@1", ...]``: injected in every run of the system."""
+    texts = check.get(data, "faults", "the file", list, [])
+    out = []
+    for i, text in enumerate(texts):
+        where = f"{check.path}: faults[{i}]"
+        if not isinstance(text, str):
+            raise check.fail(f"faults[{i}]", f"must be a fault spec string, not {text!r}")
+        fault = parse_fault(text, where)
+        check_fault(system, fault, where)
+        out.append(fault)
+    return tuple(out)
 
 
 def placement(check: Checker, data: dict[str, Any]) -> str | None:

@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 
 from bench.bus.fault_spec import KINDS, FaultSpec, parse_fault
 from bench.errors import ConfigError
-from bench.faults.plan import plan_faults
 from bench.scenarios.network import Setup, palexo_system
+from bench.systems.fault_plan import plan_faults
 
 NAMES = st.from_regex(r"[A-Za-z][A-Za-z0-9._-]{0,12}", fullmatch=True)
 TIMES = st.decimals(min_value=0, max_value=100, places=3).map(float)
@@ -77,7 +77,7 @@ def test_a_spec_the_system_cannot_take_is_one_clear_error(tmp_path: object, text
 
 
 def test_crashed_and_stopped_boards_run_alone() -> None:
-    from bench.faults.plan import FaultPlan
+    from bench.systems.fault_plan import FaultPlan
 
     plan = FaultPlan(tuple(parse_fault(t) for t in (
         "crash:MotorL1@2", "hang:AngleL3@1+1", "silent:InfoL@1", "delay:MotorR2@1,us=5")))

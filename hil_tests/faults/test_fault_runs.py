@@ -7,14 +7,15 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import can
 import pytest
 
 from bench.bus.fault_spec import parse_fault
-from bench.faults.plan import requested_faults
 from bench.scenarios import palexo
-from hil_tests.systems.test_toml_systems import copy_example
+from bench.systems.fault_plan import requested_faults
+from hil_tests.systems.test_toml_systems import EXAMPLE, copy_example
 
 SENSOR, COMMAND = 0x100, 0x200
 
@@ -106,3 +107,26 @@ def test_palexo_rides_through_error_frames(tmp_path: Path) -> None:
     assert verdict.get(f"{fault}: safe state reached").value == 0 and verdict.passed
     errors = json.loads(json.dumps(verdict.report))["lines"]["palexo.left"]
     assert errors["error_frames"] >= 85  # 1.5 .. 3.2 s at 50 a second
+
+
+def test_a_system_file_carries_its_faults_and_a_bad_one_is_one_line(tmp_path: Path) -> None:
+    system = copy_example(tmp_path, ('name = "two-boards"',
+                                     'name = "two-boards"\nfaults = ["silent:Sensor@0.5+0.5"]'))
+    done, frames = up(tmp_path)
+    assert not [t for t in times(frames, SENSOR) if 0.5 <= t < 1.0]
+    assert "50 transmit requests went nowhere" in done.stdout
+    text = system.read_text().replace("silent:Sensor@0.5+0.5", "silent:Sensor@5")
+    system.write_text(text)
+    bad = subprocess.run([sys.executable, "-m", "bench", "up", str(system)], capture_output=True,
+                         text=True, timeout=60, env={"COLUMNS": "200", "PATH": ""})
+    assert bad.returncode == 2 and bad.stderr.strip().splitlines() == [
+        f"hil-bench up: error: {system}: faults[0] silent:Sensor@5: it starts at 5 s, and the "
+        "run ends at 2 s"]
+
+
+def test_the_pytest_plugin_injects_faults(hil_system: Any) -> None:
+    result = hil_system(EXAMPLE / "system.toml", duration=1.5, faults=["crash:Sensor@1"])
+    assert [(e["event"], e["bus_time_s"]) for e in result.run.kernel["faults"]] == [
+        ("crashed", 1.0)]
+    assert result.run.boards["Sensor"] == {"crashed": True}
+    assert result.report["boards"]["Sensor"] == {"crashed": True}

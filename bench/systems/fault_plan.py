@@ -53,9 +53,9 @@ def plan_faults(system: System, faults: Iterable[FaultSpec]) -> FaultPlan:
     return FaultPlan(checked)
 
 
-def check(system: System, fault: FaultSpec) -> None:
+def check(system: System, fault: FaultSpec, where: str = "--fault") -> None:
     kind = KINDS[fault.kind]
-    where = f"--fault {fault.text}"
+    where = f"{where} {fault.text}"
     names = ([b.name for b in system.boards] if kind.target == "board" else
              [line.name for line in system.lines])
     if fault.target not in names:

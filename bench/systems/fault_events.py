@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from bench.faults.plan import FaultPlan
+from bench.systems.fault_plan import FaultPlan
 
 
 def fault_events(plan: FaultPlan, kernel: dict[str, Any],
