@@ -22,6 +22,7 @@ from bench.bus.observers import LineObservers
 from bench.errors import BenchError
 from bench.record.layout import TIMELINE, WORLD, blueprint, node_path, plant_path, stats_path
 from bench.record.recorder import BusRecorder
+from bench.timing.report import board_cpu
 from bench.verdict import Verdict
 
 FLUSH_S = 0.5
@@ -136,7 +137,7 @@ class RecordingSession:
     def add_boards(self, boards: dict[str, Any], end_s: float) -> None:
         self.rec.set_time(TIMELINE, duration=end_s)
         for node, report in boards.items():
-            cpu = report["cpu"]
+            cpu = board_cpu(report)
             values = {"cpu_load_percent": 100 * cpu["load"],
                       "overruns": sum(i["overruns"] for i in cpu["isrs"].values())}
             for module, can_report in report.get("can", {}).items():

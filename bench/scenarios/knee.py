@@ -15,10 +15,12 @@ from bench.decode.logs import frames_by_line
 from bench.errors import ConfigError
 from bench.record.spec import RecordSpec
 from bench.scenarios import knee_measures as M
+from bench.scenarios.knee_faults import add_knee_reactions
 from bench.scenarios.knee_record import open_session, record_end
 from bench.scenarios.knee_system import KneeRun, KneeSetup, run_knee
 from bench.scenarios.knee_timing import add_knee_timing
 from bench.scenarios.recorded import recorded
+from bench.systems.fault_plan import requested
 from bench.verdict import Verdict
 from firmware_emulators.firmware.knee.network import LINE, database
 from firmware_emulators.plant.knee import params as P
@@ -129,6 +131,7 @@ def measure_run(verdict: Verdict, run: KneeRun, gui_log: Path | None = None,
 
 def finish(verdict: Verdict, run: KneeRun, session: RecordingSession | None,
            measured: dict[str, Any]) -> Verdict:
+    add_knee_reactions(verdict, measured["decoded"], run.kernel)  # a fault run: its reactions
     if session is not None:
         try:
             record_end(session, run, verdict)
@@ -186,6 +189,9 @@ def threshold(workdir: Path, duration_s: float = 8.0, seed: int = 1, clock: str 
     detection check must catch it (this scenario passes when it does)."""
     del record, socket, progress
     check_walk("knee-threshold", KneeSetup("walk").cadence, duration_s)
+    if requested():
+        raise ConfigError("knee-threshold compares three runs of one wearer; give --fault to "
+                          "knee-walk or knee-sit-to-stand")
     verdict = Verdict("knee-threshold", {}, bus_s=3 * duration_s)
     found: dict[tuple[float, str], dict[str, float]] = {}
     wall = 0.0

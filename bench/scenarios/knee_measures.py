@@ -80,8 +80,8 @@ def reference_profile(command: Any, truth: dict[str, np.ndarray],
     heel_strikes, toe_offs = edges(t, stance.astype(float))
     swing_minima = [stroke[(t >= a) & (t < b)].min() for a, b in _spans(toe_offs, heel_strikes)]
     stance_spans = list(_spans(heel_strikes, toe_offs))
-    pre = [stroke[(t >= hs - PRE_STANCE_S) & (t < hs)].mean() for hs in heel_strikes
-           if hs - PRE_STANCE_S >= t[0]]
+    pre = [float(window.mean()) for hs in heel_strikes if hs - PRE_STANCE_S >= t[0]
+           and (window := stroke[(t >= hs - PRE_STANCE_S) & (t < hs)]).size]  # (none: lost)
     nan = float("nan")
     return {
         "knee_swing_min": float(knee[~stance].min()), "knee_swing_max": float(knee[~stance].max()),

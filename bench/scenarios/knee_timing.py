@@ -17,7 +17,7 @@ from bench.scenarios.timing import (
 )
 from bench.systems.report import add_realtime_conditions, host_timed
 from bench.timing.busload import bus_load
-from bench.timing.report import timing_report
+from bench.timing.report import board_cpu, timing_report
 from bench.verdict import Verdict
 from firmware_emulators.firmware.knee.network import CYCLE_NS, LINE, database, require_dbc
 
@@ -57,11 +57,11 @@ def add_knee_timing(verdict: Verdict, frames: list[can.Message], run: Any) -> No
                 note="the EHA uses a command in its next 1 ms ISR, then its status is on the "
                      "wire within its WCRT", bus_time=True)
     add_line_checks(verdict, LINE, database(), static_analysis(), frames, report, run.kernel)
-    main = run.boards["Main"]["cpu"]
+    main = board_cpu(run.boards["Main"])
     budget = 100 * (1 - results["EhaCommand"].response_ns / CYCLE_NS)
     verdict.add("main controller CPU load", main["load"] * 100, "%", 0, budget,
                 note="its ISR and the command's WCRT must fit the 1 ms cycle")
     verdict.add("main controller overruns", main["isrs"]["control"]["overruns"], "", 0, 0)
-    eha = run.boards["Eha"]["cpu"]
+    eha = board_cpu(run.boards["Eha"])
     verdict.add("EHA node overruns", eha["isrs"]["control"]["overruns"], "", 0, 0)
     add_realtime_conditions(verdict, run.kernel, run.setup.clock)

@@ -18,7 +18,7 @@ import numpy as np
 from bench.decode.bulk import decode_log
 from bench.record.spec import RecordSpec
 from bench.scenarios.network import Run, Setup, run_network
-from bench.scenarios.palexo_faults import add_fault_reactions, run_faults
+from bench.scenarios.palexo_faults import add_fault_reactions
 from bench.scenarios.palexo_record import node_groups, record_end
 from bench.scenarios.recorded import recorded
 from bench.scenarios.timing import add_timing, read_log, timing_report
@@ -89,7 +89,7 @@ def _verdict(name: str, options: dict[str, object], run: Run,
                 note=f"bus time over wall time while it ran; start-up {run.startup_s:.1f} s, "
                      f"ending {run.ending_s:.1f} s")
     add_realtime_conditions(verdict, run.kernel, run.setup.clock)
-    add_fault_reactions(verdict, decoded, run_faults(run.kernel))
+    add_fault_reactions(verdict, decoded, run.kernel)  # a fault run: judged by its reactions
     return verdict, decoded
 
 

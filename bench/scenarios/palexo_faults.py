@@ -1,16 +1,15 @@
-"""What PALExo must do when a fault is injected, measured from the bus log.
+"""PALExo's reactions to faults (:mod:`bench.scenarios.fault_reactions`).
 
 The master supervises every node's cyclic frame (firmware/palexo/master.py): a node whose
 frame is missing or fails its checksum for 3 consecutive cycles puts the master in its safe
 state, in which every motor command is zero with Enable off and ``MasterStatus`` names the
-node. So a fault that silences a node (crash, hang, silent) or starves a line (babble)
-must end in the safe state, **within 3 control cycles of the first frame that did not
-come**, naming the right node; faults the network rides through (error frames at a moderate
-rate, a late frame, a bus-off from which the node recovers within the cycle) must not trip it.
+node; so a lost node must show as the first motor command with Enable off **within 3 control
+cycles of the first frame it did not send**, and from then on every command on both lines
+must be zero. A lost master is the motor drivers' to catch: no valid command for 3 cycles and
+each drives no current, which its next ``MotorStatus`` shows.
 
-A run with faults is judged by these reactions: the experiment's own measurements and the
-timing limits stay in the table as information (a crashed node is expected to miss its
-period), and the reactions are the checked rows.
+Bus-off is ridden through: the node recovers after 128 x 11 recessive bits (1.4 ms of idle
+bus at 1 Mbit/s) and retransmits within the cycle (measured: docs/faults.md).
 """
 
 from __future__ import annotations
@@ -20,93 +19,82 @@ from typing import Any
 
 import numpy as np
 
-from bench.bus.fault_spec import FaultSpec, parse_fault
-from bench.verdict import Measurement, Verdict
+from bench.bus.fault_spec import FaultSpec
+from bench.scenarios.fault_reactions import (
+    LOSES_A_BOARD,
+    Reaction,
+    add_reactions,
+    first_missed_frame,
+    run_faults,
+    senders,
+    shown_at,
+    triggered,
+)
+from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.master import SILENT_CYCLES
-from firmware_emulators.firmware.palexo.network import CYCLE_NS, LINES, nodes
+from firmware_emulators.firmware.palexo.network import CYCLE_NS, LINES, database, nodes
+from firmware_emulators.plant.palexo import params as P
 
-CYCLE_MS = CYCLE_NS / 1e6
-# Bus-off is ridden through: the node recovers after 128 x 11 recessive bits, 1.4 ms of idle
-# bus at 1 Mbit/s, and retransmits within the same cycle (measured: docs/faults.md).
-SAFE_STATE = {"crash", "hang", "silent", "babble"}
+CYCLE_S = CYCLE_NS / 1e9
+MASTER = "Master"
+NODES = frozenset(spec.name for spec in nodes())
+MOTORS = sorted(name for name in NODES if name.startswith("Motor"))
+SAFE = "the master enters its safe state"
+# A driver without a valid command for 3 cycles commands no current; the current loop's
+# first-order response (1 ms) takes it from the limit to NO_CURRENT_A, and the driver's next
+# MotorStatus (every cycle) reports it.
+NO_CURRENT_A = 0.05
+DECAY_S = P.CURRENT_TIME_CONSTANT * math.log(P.CURRENT_LIMIT / NO_CURRENT_A)
+DRIVERS_WITHIN_S = 3 * CYCLE_S + DECAY_S + CYCLE_S
+DRIVERS_WHY = (f"3 cycles without a valid command, the current's decay from its "
+               f"{P.CURRENT_LIMIT:g} A limit to {NO_CURRENT_A:g} A ({DECAY_S * 1e3:.1f} ms, "
+               "tau 1 ms), then the next MotorStatus")
+REACTIONS = (
+    *(Reaction(SAFE, NODES, line, f"MotorCommand_Motor{side}1", "Enable", 0,
+               SILENT_CYCLES * CYCLE_S,
+               f"{SILENT_CYCLES} silent cycles put the master in its safe state")
+      for side, line in LINES.items()),
+    *(Reaction(f"{motor} drives no current", frozenset({MASTER}),
+               next(s.line for s in nodes() if s.name == motor), f"MotorStatus_{motor}",
+               "Current", 0, DRIVERS_WITHIN_S, DRIVERS_WHY, NO_CURRENT_A, hold=5)
+      for motor in MOTORS),
+)
 
 
-def run_faults(kernel: dict[str, Any]) -> list[FaultSpec]:
-    return [parse_fault(text) for text in kernel.get("fault_plan", [])]
-
-
-def add_fault_reactions(verdict: Verdict, decoded: dict[str, Any], faults: list[FaultSpec]
+def add_fault_reactions(verdict: Verdict, decoded: dict[str, Any], kernel: dict[str, Any]
                         ) -> None:
-    if not faults:
-        return
-    as_information(verdict)
-    status = decoded[LINES["L"]]["MasterStatus"]
+    faults = run_faults(kernel)
+    sent_by = senders({line: database(line) for line in LINES.values()})
+    board_lines = {spec.name: (spec.line,) for spec in nodes()} | {MASTER: tuple(LINES.values())}
+    add_reactions(verdict, decoded, faults, REACTIONS, sent_by, CYCLE_S, board_lines)
     for fault in faults:
-        start = fault.start_s
-        safe_t = first_disabled_command(decoded, start)
-        reached = float(not math.isnan(safe_t))
-        name = fault.text
-        if fault.kind not in SAFE_STATE:
-            verdict.add(f"{name}: safe state reached", reached, "", 0, 0,
-                        note="a fault the network rides through must not trip the master")
-            continue
-        verdict.add(f"{name}: safe state reached", reached, "", 1, 1,
-                    note="the first motor command with Enable off, on either line")
-        first_missed = first_missed_frame(decoded, fault)
-        verdict.add(f"{name}: detection after the first missed frame",
-                    (safe_t - first_missed) / (CYCLE_MS / 1e3), "cycles", 0, SILENT_CYCLES,
-                    note=f"bus time; {SILENT_CYCLES} silent cycles put the master in its safe "
-                         f"state (the first missed frame was due at {first_missed:.4f} s)")
-        verdict.add(f"{name}: detection after the fault", (safe_t - start) * 1e3, "ms",
-                    note=f"safe state at {safe_t:.4f} s of bus time")
-        verdict.add(f"{name}: motor commands zero in the safe state",
-                    float(commands_zero_after(decoded, safe_t)), "", 1, 1,
-                    note="every MotorCommand on both lines: current 0, Enable off")
-        named = status.signals["FaultNode"][(status.timestamps >= safe_t)
-                                            & (status.signals["SafeState"] > 0)]
-        expected = node_id(fault.target)
-        verdict.add(f"{name}: MasterStatus names the node",
-                    float(named.size > 0 and (expected is None or named[0] == expected)), "",
-                    1, 1, note=f"FaultNode {int(named[0]) if named.size else 'never sent'}"
-                    + (f", node {expected} expected" if expected is not None else
-                       " (a line fault: any starved node)"))
+        if fault.kind in LOSES_A_BOARD and any(
+                r.what.startswith(SAFE) for r in triggered(REACTIONS, fault, board_lines)):
+            add_safe_state_checks(verdict, decoded, fault, sent_by)
 
 
-def first_disabled_command(decoded: dict[str, Any], start: float) -> float:
-    """Bus time of the first motor command with Enable off after ``start`` (NaN: none)."""
-    times = [float(data.timestamps[off[0]]) for line, motor in (("L", "MotorL1"),
-                                                                ("R", "MotorR1"))
-             if (data := decoded[LINES[line]].get(f"MotorCommand_{motor}")) is not None
-             and (off := np.flatnonzero((data.timestamps >= start)
-                                        & (data.signals["Enable"] == 0))).size]
-    return min(times) if times else float("nan")
-
-
-def as_information(verdict: Verdict) -> None:
-    note = "information in a fault run: judged by its reactions below"
-    verdict.measurements[:] = [
-        Measurement(m.name, m.value, m.unit, None, None,
-                    f"{m.note}; {m.limits}, {note}" if m.note else f"{m.limits}, {note}")
-        if m.limited else m for m in verdict.measurements]
-
-
-def node_id(name: str) -> int | None:
-    return next((spec.node_id for spec in nodes() if spec.name == name), None)
-
-
-def first_missed_frame(decoded: dict[str, Any], fault: FaultSpec) -> float:
-    """When the target's cyclic frame was first due and did not come (one cycle after its
-    last one up to the fault); for a line fault, the fault's start."""
-    spec = next((s for s in nodes() if s.name == fault.target), None)
-    if spec is None:
-        return fault.start_s
-    stamps = [d.timestamps for name, d in decoded[spec.line].items()
-              if name.endswith(f"_{spec.name}") and not name.startswith("Heartbeat")]
-    if not stamps:
-        return fault.start_s
-    times = np.sort(np.concatenate(stamps))
-    before = times[times <= fault.start_s]
-    return float(before[-1]) + CYCLE_MS / 1e3 if before.size else fault.start_s
+def add_safe_state_checks(verdict: Verdict, decoded: dict[str, Any], fault: FaultSpec,
+                          sent_by: dict[str, list[tuple[str, str]]]) -> None:
+    """Once in its safe state, the master commands nothing and names the node."""
+    safe = [r for r in REACTIONS if r.what.startswith(SAFE)]
+    times = [t for r in safe if not math.isnan(t := shown_at(decoded, r, fault.start_s,
+                                                             verdict.bus_s))]
+    safe_t = min(times) if times else math.nan
+    missed = first_missed_frame(decoded, fault, sent_by)
+    verdict.add(f"{fault.text}: detection after the fault", (safe_t - fault.start_s) * 1e3,
+                "ms", note=f"first missed frame {missed:.4f} s, safe state {safe_t:.4f} s")
+    verdict.add(f"{fault.text}: motor commands zero in the safe state",
+                float(commands_zero_after(decoded, safe_t)), "", 1, 1,
+                note="every MotorCommand on both lines after it: current 0, Enable off")
+    status = decoded[LINES["L"]]["MasterStatus"]
+    named = status.signals["FaultNode"][(status.timestamps >= safe_t)
+                                        & (status.signals["SafeState"] > 0)]
+    expected = next((spec.node_id for spec in nodes() if spec.name == fault.target), None)
+    verdict.add(f"{fault.text}: MasterStatus names the node",
+                float(named.size > 0 and (expected is None or named[0] == expected)), "", 1, 1,
+                note=f"FaultNode {int(named[0]) if named.size else 'never sent'}"
+                + (f", node {expected} expected" if expected is not None else
+                   " (a line fault: any node it starved)"))
 
 
 def commands_zero_after(decoded: dict[str, Any], t: float) -> bool:

@@ -16,6 +16,7 @@ from bench.decode.logs import frames_by_line
 from bench.host.checker import FrameChecker
 from bench.systems.report import host_timed
 from bench.timing.busload import bus_load
+from bench.timing.report import board_cpu
 from bench.timing.report import timing_report as report_of
 from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.master import PHASE_NS as MASTER_PHASE_NS
@@ -176,7 +177,7 @@ def add_timing(verdict: Verdict, frames: dict[str, list[can.Message]],
     for line in LINES.values():
         add_line_checks(verdict, line, database(line), static_analysis(line), frames[line],
                         report, kernel)
-    master = boards["Master"]["cpu"]
+    master = board_cpu(boards["Master"])
     budget = 100 * (b["drivers"] - b["master"] - b["commands_wcrt"]) / b["cycle"]
     verdict.add("master CPU load", master["load"] * 100, "%", 0, budget,
                 note="its ISR and commands must fit between +1 ms and the drivers' ISR")

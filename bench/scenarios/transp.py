@@ -127,6 +127,9 @@ def add_claims(verdict: Verdict, powered: dict[str, Any], off: dict[str, Any]) -
 
 
 def finish(verdict: Verdict, run: TranspRun, session: RecordingSession | None) -> Verdict:
+    from bench.scenarios.transp_faults import add_transp_reactions
+
+    add_transp_reactions(verdict, run)  # a run with faults is judged by its reactions
     if session is not None:
         from bench.scenarios.transp_record import record_end
 

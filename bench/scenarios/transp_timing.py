@@ -20,7 +20,7 @@ from bench.scenarios.timing import (
 )
 from bench.systems.report import add_realtime_conditions, host_timed
 from bench.timing.busload import bus_load
-from bench.timing.report import timing_report
+from bench.timing.report import board_cpu, timing_report
 from bench.verdict import Verdict
 from firmware_emulators.firmware.transp.joint import ISR_CYCLES
 from firmware_emulators.firmware.transp.network import (
@@ -108,12 +108,12 @@ def add_transp_timing(verdict: Verdict, frames: list[can.Message], run: Any) -> 
     else:
         verdict.add(f"bus load {LINE}", run.kernel["lines"][LINE]["load"] * 100, "%",
                     note="the DBC's static worst case is for 500 Hz")
-    worst_load = max(run.boards[n]["cpu"]["load"] for n in NODES) * 100
+    worst_load = max(board_cpu(run.boards[n])["load"] for n in NODES) * 100
     budget = 100 * (1 - results["Joint_AnkleRight"].response_ns / period_ns)
     verdict.add("joint nodes: highest CPU load", worst_load, "%", 0, budget,
                 note="the ISRs and the last Joint frame's WCRT must fit the cycle")
     overruns = sum(isr["overruns"] for n in NODES
-                   for isr in run.boards[n]["cpu"]["isrs"].values())
+                   for isr in board_cpu(run.boards[n])["isrs"].values())
     verdict.add("joint nodes: ISR overruns", overruns, "", 0, 0)
 
 

@@ -11,6 +11,8 @@ response times and the boards (a log has no queueing times and no CPU).
 
 from __future__ import annotations
 
+import math
+from collections import defaultdict
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -87,6 +89,15 @@ def chain_report(decoded_stamps: Mapping[tuple[str, str], np.ndarray], chains: S
         out[f"{cause}->{effect}"] = {"count": int(ok.sum()), **{
             f"{k}_ms": v for k, v in _stats(latency, 6).items()}}
     return out
+
+
+def board_cpu(report: Mapping[str, Any]) -> dict[str, Any]:
+    """A board's CPU figures; a board crashed by a fault wrote none: NaN for any ISR."""
+    cpu: dict[str, Any] | None = report.get("cpu")
+    if cpu is not None:
+        return cpu
+    return {"load": math.nan, "isrs": defaultdict(lambda: {"overruns": math.nan,
+                                                           "lost": math.nan})}
 
 
 def board_report(boards: Mapping[str, Any]) -> dict[str, Any]:

@@ -89,22 +89,29 @@ def test_a_fault_on_a_board_the_system_lacks_is_one_line(tmp_path: Path) -> None
 def test_palexo_reaches_its_safe_state_within_three_cycles(tmp_path: Path, fault: str) -> None:
     with requested_faults([parse_fault(fault)]):
         verdict = palexo.squat(tmp_path, duration_s=3.2)
-    rows = {m.name.removeprefix(f"{fault}: "): m for m in verdict.measurements
-            if m.name.startswith(fault)}
-    assert rows["safe state reached"].passed
-    detection = rows["detection after the first missed frame"]
-    assert detection.passed and 2 <= detection.value <= 3  # 3 silent cycles, as designed
-    assert rows["motor commands zero in the safe state"].passed
-    assert rows["MasterStatus names the node"].passed
+    safe = verdict.get(f"{fault}: the master enters its safe state")
+    assert safe.passed and 2 <= safe.value <= 3  # 3 silent cycles after the first missed frame
+    assert verdict.get(f"{fault}: motor commands zero in the safe state").passed
+    assert verdict.get(f"{fault}: MasterStatus names the node").passed
     assert verdict.passed  # judged by the reactions: the experiment's rows are information
     assert not [m for m in verdict.measurements if m.limited and not m.name.startswith(fault)]
+
+
+def test_a_lost_master_leaves_every_motor_without_current(tmp_path: Path) -> None:
+    fault = "crash:Master@2"
+    with requested_faults([parse_fault(fault)]):
+        verdict = palexo.squat(tmp_path, duration_s=3.2)
+    rows = [m for m in verdict.measurements if m.name.endswith("drives no current")]
+    assert len(rows) == 4 and all(m.passed for m in rows)
+    assert all(3 < m.value < 5 for m in rows)  # 3 stale cycles, then the current's decay
 
 
 def test_palexo_rides_through_error_frames(tmp_path: Path) -> None:
     fault = "error-frames:palexo.left@1.5,rate=50"
     with requested_faults([parse_fault(fault)]):
         verdict = palexo.squat(tmp_path, duration_s=3.2)
-    assert verdict.get(f"{fault}: safe state reached").value == 0 and verdict.passed
+    assert verdict.get(f"{fault}: the master enters its safe state").value == 0
+    assert verdict.passed
     errors = json.loads(json.dumps(verdict.report))["lines"]["palexo.left"]
     assert errors["error_frames"] >= 85  # 1.5 .. 3.2 s at 50 a second
 
@@ -130,3 +137,30 @@ def test_the_pytest_plugin_injects_faults(hil_system: Any) -> None:
         ("crashed", 1.0)]
     assert result.run.boards["Sensor"] == {"crashed": True}
     assert result.report["boards"]["Sensor"] == {"crashed": True}
+
+
+def test_knee_flags_a_lost_eha_and_the_eha_holds_for_a_lost_controller(tmp_path: Path) -> None:
+    from bench.scenarios import knee
+
+    faults = ["crash:Eha@2", "silent:Main@2.5+0.3"]
+    with requested_faults([parse_fault(f) for f in faults]):
+        verdict = knee.walk(tmp_path, duration_s=3.7)
+    flagged = verdict.get("crash:Eha@2: the main controller flags the EHA as lost")
+    assert flagged.passed and 20 <= flagged.value <= 30  # 20 ms, then the next KneeStatus
+    # the EHA is gone by then: its reaction to a silent controller cannot show
+    held = verdict.get("silent:Main@2.5+0.3: the EHA holds its position and reports the "
+                       "reference lost")
+    assert not held.passed and "never" in held.note
+
+
+def test_transp_stops_the_commands_and_every_joint_unpowers(tmp_path: Path) -> None:
+    from bench.scenarios import transp_step
+
+    fault = "crash:KneeLeft@2"
+    with requested_faults([parse_fault(fault)]):
+        verdict = transp_step.step(tmp_path)
+    stops = verdict.get(f"{fault}: the host stops the current commands")
+    assert stops.passed and 0 <= stops.value <= 1  # the cycle it was missing from
+    unpowered = [m for m in verdict.measurements if m.name.endswith("unpowers its motor")]
+    assert len(unpowered) == 5 and all(m.passed for m in unpowered)
+    assert verdict.passed

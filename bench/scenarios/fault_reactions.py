@@ -1,0 +1,164 @@
+"""What a system must do when a fault is injected, declared as data and measured from the bus
+log: the checked rows of a run with faults.
+
+A :class:`Reaction` says which boards' loss triggers it, what shows it on the bus (a signal
+reaching a value, or a message that stops) and by when, counted from **the first frame the
+lost board did not send** (its last one up to the fault, plus its period), with where that
+deadline comes from in the design. A fault that silences a board (crash, hang, silent) or a
+line (babble) must produce every reaction that names the board (a line fault: every reaction
+on that line); a fault the system rides through must produce none of them.
+
+A run with faults is judged by its reactions: the experiment's own measurements and its
+timing limits stay in the table as information (a crashed board is expected to miss its
+period), and the reactions are the checked rows. Each system declares its reactions next to
+its scenarios (PALExo, KNEE, TRANSP).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from bench.bus.fault_spec import FaultSpec, parse_fault
+from bench.verdict import Measurement, Verdict
+
+LOSES_A_BOARD = frozenset({"crash", "hang", "silent", "babble"})
+
+
+@dataclass(frozen=True)
+class Reaction:
+    what: str
+    targets: frozenset[str]  # the boards whose loss triggers it
+    line: str
+    message: str
+    signal: str | None  # None: the message stops
+    value: float = 0.0
+    within_s: float = 0.0
+    why: str = ""  # where the deadline comes from
+    tolerance: float = 0.0  # |signal - value| at most this (a measured current near zero)
+    hold: int = 1  # frames in a row that must show it (a current also crosses zero in motion)
+    # whether its absence is checked under faults ridden through; not for a sign that normal
+    # running shows too (a joint at rest draws no current either)
+    absent_when_ridden: bool = True
+
+
+def run_faults(kernel: Mapping[str, Any]) -> list[FaultSpec]:
+    """The faults a run was given (the runner notes them in the kernel's report)."""
+    return [parse_fault(text) for text in kernel.get("fault_plan", [])]
+
+
+def as_information(verdict: Verdict) -> None:
+    note = "information in a fault run: judged by its reactions below"
+    verdict.measurements[:] = [
+        Measurement(m.name, m.value, m.unit, None, None,
+                    f"{m.note}; {m.limits}, {note}" if m.note else f"{m.limits}, {note}")
+        if m.limited else m for m in verdict.measurements]
+
+
+def first_missed_frame(decoded: Mapping[str, Mapping[str, Any]], fault: FaultSpec,
+                       sent_by: Mapping[str, Sequence[tuple[str, str]]]) -> float:
+    """When the target's cyclic frames first did not come: one period after its last frame up
+    to the fault (its fastest message's); for a line fault, the fault's start."""
+    firsts = []
+    for line, name in sent_by.get(fault.target, ()):
+        data = decoded.get(line, {}).get(name)
+        if data is None or len(data.timestamps) < 2:
+            continue
+        stamps = np.asarray(data.timestamps)
+        before = stamps[stamps <= fault.start_s]
+        if before.size >= 2:
+            firsts.append(float(before[-1] + np.median(np.diff(before))))
+    return min(firsts) if firsts else fault.start_s
+
+
+def shown_at(decoded: Mapping[str, Mapping[str, Any]], reaction: Reaction, after: float,
+             end_s: float) -> float:
+    """Bus time the reaction shows after ``after`` (NaN: never): the first of ``hold`` frames
+    in a row whose signal has the value; for a message that stops, when its first missing
+    frame was due (its last frame before a gap of more than 3 of its periods, or before the
+    run's end at ``end_s``, plus its period)."""
+    data = decoded.get(reaction.line, {}).get(reaction.message)
+    if data is None:
+        return math.nan
+    stamps = np.asarray(data.timestamps)
+    if reaction.signal is not None:
+        values = np.asarray(data.signals[reaction.signal], dtype=float)
+        shows = (stamps >= after) & (np.abs(values - reaction.value) <= reaction.tolerance)
+        if reaction.hold > 1:  # every frame of a window of ``hold`` shows it
+            runs = np.convolve(shows, np.ones(reaction.hold, dtype=int), "valid")
+            shows = np.concatenate([runs == reaction.hold, np.zeros(reaction.hold - 1, bool)])
+        hits = np.flatnonzero(shows)
+        return float(stamps[hits[0]]) if hits.size else math.nan
+    before = stamps[stamps < after]
+    if before.size < 2:
+        return math.nan
+    period = float(np.median(np.diff(before)))
+    times = np.concatenate([before[-1:], stamps[stamps >= after]])
+    gaps = np.diff(np.concatenate([times, [end_s]]))
+    stopped = np.flatnonzero(gaps > 3 * period)
+    return float(times[stopped[0]]) + period if stopped.size else math.nan
+
+
+def triggered(reactions: Iterable[Reaction], fault: FaultSpec,
+              lines: Mapping[str, Sequence[str]]) -> list[Reaction]:
+    """The reactions ``fault`` must produce: those that name its board; for a line fault,
+    those that name any board on the line (``lines``: board -> the lines it is on)."""
+    if fault.target in lines:
+        lost = {fault.target}
+    else:
+        lost = {board for board, on in lines.items() if fault.target in on}
+    return [r for r in reactions if r.targets & lost]
+
+
+def add_reactions(verdict: Verdict, decoded: Mapping[str, Mapping[str, Any]],
+                  faults: Sequence[FaultSpec], reactions: Sequence[Reaction],
+                  sent_by: Mapping[str, Sequence[tuple[str, str]]], cycle_s: float,
+                  board_lines: Mapping[str, Sequence[str]]) -> None:
+    end_s = verdict.bus_s
+    """Judge a run with faults by its reactions (see the module docstring)."""
+    if not faults:
+        return
+    as_information(verdict)
+    for fault in faults:
+        missed = first_missed_frame(decoded, fault, sent_by)
+        for what, seen in _by_what(triggered(reactions, fault, board_lines)).items():
+            # a reaction seen on several lines counts where it shows first
+            at, where = min(((shown_at(decoded, r, fault.start_s, end_s), r.line) for r in seen),
+                            key=lambda pair: math.inf if math.isnan(pair[0]) else pair[0])
+            if fault.kind not in LOSES_A_BOARD:
+                if not seen[0].absent_when_ridden:
+                    continue
+                verdict.add(f"{fault.text}: {what}", float(not math.isnan(at)), "", 0, 0,
+                            note="a fault the system rides through must not trigger it")
+                continue
+            starved = (" (the faulted line: nothing could be seen on it before the fault "
+                       "ended)" if fault.target == where else "")
+            verdict.add(f"{fault.text}: {what}", (at - missed) / cycle_s, "cycles", 0,
+                        seen[0].within_s / cycle_s,
+                        note=f"bus time from the first missed frame ({missed:.4f} s) to "
+                             + (f"{at:.4f} s on {where}{starved}" if not math.isnan(at)
+                                else "never") + f"; {seen[0].why}")
+
+
+def _by_what(reactions: Sequence[Reaction]) -> dict[str, list[Reaction]]:
+    out: dict[str, list[Reaction]] = {}
+    for reaction in reactions:
+        out.setdefault(reaction.what, []).append(reaction)
+    return out
+
+
+def senders(dbs: Mapping[str, Any]) -> dict[str, list[tuple[str, str]]]:
+    """Board -> the (line, message) it sends cyclically, from the DBC files (heartbeats left
+    out: their 100 ms would hide a loss for a tenth of a second)."""
+    out: dict[str, list[tuple[str, str]]] = {}
+    for line, db in dbs.items():
+        for message in db.messages:
+            if message.name.startswith("Heartbeat"):
+                continue
+            for sender in message.senders:
+                out.setdefault(sender, []).append((line, message.name))
+    return out
