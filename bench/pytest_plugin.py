@@ -16,6 +16,8 @@ message's period and count and every line's load go into the JUnit XML as test p
 With ``baseline=PATH`` the report is compared with a committed one (exactly: virtual time is
 deterministic) and the test fails naming each field that differs; ``pytest
 --hil-update-baselines`` writes the baselines instead.
+
+``fault_cells(SYSTEM)`` is a fault campaign as a parametrisation (docs/faults.md).
 """
 
 from __future__ import annotations
@@ -59,6 +61,17 @@ class SystemResult:
         """The timing report's entry of message ``name`` on ``line`` (count, periods, ...)."""
         entry: dict[str, Any] = self.report["lines"][line]["messages"][name]
         return entry
+
+
+def fault_cells(system: str, faults: str | Path | None = None) -> list[Any]:
+    """A fault campaign's cells (the system's matrix, or a ``--faults`` TOML file's) as
+    pytest parameters, for ``@pytest.mark.parametrize("cell", fault_cells("palexo"))`` and
+    :func:`bench.faults.campaign.run_cell`; pytest-xdist (``-n auto``) spreads them over the
+    CPUs, or over machines with its own workers."""
+    from bench.faults.matrix import default_matrix, load_matrix
+
+    cells = load_matrix(Path(faults)) if faults is not None else default_matrix(system)
+    return [pytest.param(cell, id=cell.id) for cell in cells]
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:

@@ -28,6 +28,7 @@ def subcommands() -> tuple[ModuleType, ...]:
         bridge_cmd,
         bus_cmd,
         busload_cmd,
+        campaign_cmd,
         decode_cmd,
         demo_cmd,
         emulate_cmd,
@@ -43,8 +44,8 @@ def subcommands() -> tuple[ModuleType, ...]:
         up_cmd,
     )
 
-    return (bridge_cmd, bus_cmd, busload_cmd, decode_cmd, demo_cmd, emulate_cmd, gui_cmd,
-            identify_cmd, list_cmd, monitor_cmd, record_cmd, replay_cmd, run_cmd,
+    return (bridge_cmd, bus_cmd, busload_cmd, campaign_cmd, decode_cmd, demo_cmd, emulate_cmd,
+            gui_cmd, identify_cmd, list_cmd, monitor_cmd, record_cmd, replay_cmd, run_cmd,
             serial_pty_cmd, timing_cmd, up_cmd)
 
 

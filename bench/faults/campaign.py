@@ -1,0 +1,104 @@
+"""Run a fault campaign: each cell (:mod:`bench.faults.matrix`) is one run of its scenario
+with its faults, judged by the system's reactions, in a process of its own; up to ``jobs`` run
+at once (the runs are independent and deterministic, so the order they finish in changes
+nothing). What comes back per cell is what the table and the JUnit file show.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import tempfile
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from bench.bus.fault_spec import KINDS
+from bench.errors import BenchError
+from bench.faults.matrix import Cell
+
+RIDDEN_THROUGH = frozenset(KINDS) - {"crash", "hang", "silent", "babble"}
+
+
+@dataclass(frozen=True)
+class Row:
+    name: str
+    value: float
+    unit: str
+    limits: str
+    passed: bool | None
+    note: str = ""
+
+
+@dataclass
+class CellResult:
+    cell: Cell
+    passed: bool
+    rows: list[Row] = field(default_factory=list)  # the reactions: the checked rows
+    wall_s: float = 0.0
+    error: str | None = None  # the run could not be made (a BenchError's message)
+
+    def reactions(self, fault_text: str) -> list[Row]:
+        return [r for r in self.rows if r.name.startswith(f"{fault_text}: ")]
+
+    def summary(self) -> dict[str, str]:
+        """detected, latency, reaction, verdict: the table's columns for this cell."""
+        if self.error is not None:
+            return {"detected": "-", "latency": "-", "reaction": "run failed",
+                    "verdict": "ERROR"}
+        fault = self.cell.faults[0]
+        rows = [r for f in self.cell.faults for r in self.reactions(f.text)]
+        timed = [r.value for r in rows if r.unit == "cycles"]
+        if fault.kind in RIDDEN_THROUGH:
+            detected, latency = "-", "-"
+            reaction = "ridden through" if all(r.passed for r in rows) else "tripped"
+        else:
+            detected = "yes" if timed and not any(math.isnan(v) for v in timed) else "no"
+            finite = [v for v in timed if not math.isnan(v)]
+            latency = f"{max(finite):.2f} cycles" if finite else "-"
+            reaction = "met" if rows and all(r.passed for r in rows) else "not met"
+        return {"detected": detected, "latency": latency, "reaction": reaction,
+                "verdict": "pass" if self.passed else "FAIL"}
+
+
+def run_cell(cell: Cell) -> CellResult:
+    """One cell, in this process, in a temporary directory of its own."""
+    from bench.scenarios.registry import scenario
+    from bench.systems.fault_plan import requested_faults
+
+    started = time.monotonic()
+    chosen = scenario(cell.scenario)
+    options = {o.name: o.default for o in chosen.options}
+    duration = cell.duration_s or chosen.duration_s
+    try:
+        with tempfile.TemporaryDirectory(prefix="hil-campaign-") as tmp, \
+                requested_faults(cell.faults):
+            verdict = chosen.run(Path(tmp), **options, duration_s=duration, seed=cell.seed)
+    except BenchError as exc:
+        return CellResult(cell, False, wall_s=time.monotonic() - started, error=str(exc))
+    rows = [Row(m.name, m.value, m.unit, m.limits, m.passed, m.note)
+            for m in verdict.measurements if m.limited]
+    return CellResult(cell, verdict.passed, rows, time.monotonic() - started)
+
+
+def run_campaign(cells: Sequence[Cell], jobs: int = 1,
+                 done: Callable[[CellResult], None] | None = None) -> list[CellResult]:
+    """Every cell, ``jobs`` at a time, in the order given (``done`` hears each as it ends)."""
+    if jobs <= 1:
+        results = []
+        for cell in cells:
+            results.append(run_cell(cell))
+            if done is not None:
+                done(results[-1])
+        return results
+    context = multiprocessing.get_context("spawn")  # a clean interpreter per worker
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+        futures = {pool.submit(run_cell, cell): k for k, cell in enumerate(cells)}
+        finished: dict[int, CellResult] = {}
+        for future in as_completed(futures):
+            finished[futures[future]] = result = future.result()
+            if done is not None:
+                done(result)
+    return [finished[k] for k in range(len(cells))]
