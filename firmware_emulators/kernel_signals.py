@@ -71,6 +71,19 @@ class KernelSignals:
                 raise BenchTimeoutError(f"bus time did not start within {START_TIMEOUT_S:g} s")
             time.sleep(0.001)
 
+    def wait_for_inputs(self) -> None:
+        """Until every subscribed signal has its first value (the plant publishes at bus time
+        0, but on a loaded machine it can reach this process after the board's first ISR,
+        which would then read an input that has none)."""
+        deadline = time.monotonic() + START_TIMEOUT_S
+        while self.ended is None and any(s.value is None for s in self.inputs.values()):
+            if time.monotonic() > deadline:
+                missing = sorted(s.name for s in self.inputs.values() if s.value is None)
+                raise BenchTimeoutError(f"no value of {', '.join(missing)} within "
+                                        f"{START_TIMEOUT_S:g} s of bus time's start")
+            self.poll()
+            time.sleep(0.0005)
+
     def poll(self) -> None:
         """Take the signal updates that have arrived; note the end of the run."""
         while self.ended is None:

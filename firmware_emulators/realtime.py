@@ -152,6 +152,7 @@ class WallClockNode:
         """Take the kernel's bus time as this node's clock, once it has started."""
         if self.signals is not None:
             self.started = self.signals.wait_for_start()
+            self.signals.wait_for_inputs()
             self.now = self._wall_ns()
 
     def call_at(self, when_ns: int, callback: Callable[[], None]) -> None:
