@@ -149,6 +149,10 @@ class Confinement:
             line.retry(frame, max(t, line.idle_at))
         port.held.clear()
 
+    def held(self, line: CanLine) -> int:
+        """Frames bus-off nodes keep back from ``line`` until they recover."""
+        return sum(len(port.held) for held_line, _, port in self.bus_off if held_line is line)
+
     def next_recovery(self) -> int | None:
         """When the earliest bus-off node recovers if its line stays idle."""
         times = [

@@ -305,7 +305,8 @@ class Kernel:
             "wall_time_s": wall,
             "realtime_factor": (clock.now / NS_PER_S) / wall if wall > 0 else 0.0,
             "kernel_cpu_s": (self.cpu_end or time.process_time()) - clock.cpu_start,
-            "lines": {line.name: line.report(clock.now) for line in self.lines},
+            "lines": {line.name: line.report(clock.now, self.faults.held(line))
+                      for line in self.lines},
             "signals": {"names": self.signals.names, "updates": self.signals.published},
             "serial": self.serial.report(),
             "departures": self.requests.departures,

@@ -85,6 +85,7 @@ class CanLine:
         self.idle_at = 0
         self._ready: list[tuple[int, str, int, Frame]] = []
         self._future: list[tuple[int, str, int, Frame]] = []
+        self.accepted = 0  # frames submitted: each ends on the wire or is still queued
 
     def bits_to_ns(self, bits: int) -> int:
         return (bits * NS_PER_S + self.bitrate // 2) // self.bitrate
@@ -94,6 +95,7 @@ class CanLine:
         return len(self._ready) + len(self._future)
 
     def submit(self, frame: Frame) -> None:
+        self.accepted += 1
         heapq.heappush(self._future, (frame.release, frame.sender_name, frame.seq, frame))
 
     def next_event(self) -> int | None:
@@ -146,5 +148,10 @@ class CanLine:
         self.current = frame
         return frame
 
-    def report(self, elapsed_ns: int) -> dict[str, Any]:
-        return {"bitrate": self.bitrate, "pending": self.pending, **self.stats.report(elapsed_ns)}
+    def report(self, elapsed_ns: int, held: int = 0) -> dict[str, Any]:
+        """``held``: frames of bus-off nodes kept back from this line. Every frame accepted
+        was transmitted, or is still queued, on the wire, or held at the end: none vanishes."""
+        on_wire = int(self.current is not None)  # (one to be destroyed is retried)
+        return {"bitrate": self.bitrate, "pending": self.pending, "accepted": self.accepted,
+                "queued_at_end": self.pending + on_wire + held,
+                **self.stats.report(elapsed_ns)}

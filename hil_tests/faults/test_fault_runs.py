@@ -164,3 +164,17 @@ def test_transp_stops_the_commands_and_every_joint_unpowers(tmp_path: Path) -> N
     unpowered = [m for m in verdict.measurements if m.name.endswith("unpowers its motor")]
     assert len(unpowered) == 5 and all(m.passed for m in unpowered)
     assert verdict.passed
+
+
+def test_no_frame_vanishes_whatever_the_faults(hil_system: Any) -> None:
+    """Every frame a port handed the kernel was transmitted, or is still queued, on the wire
+    or held by a bus-off node when the run ends: counted on every line."""
+    faults = ["error-frames:example.can@0.2+0.5,rate=400", "bus-off:Controller@0.8",
+              "babble:example.can@1.0+0.05,id=0x50", "hang:Controller@1.2+0.1",
+              "crash:Sensor@1.6", "delay:Controller@0.3+0.3,us=800"]
+    result = hil_system(EXAMPLE / "system.toml", faults=faults)
+    line = result.run.kernel["lines"]["example.can"]
+    assert line["error_frames"] > 100  # the faults did happen
+    assert line["per_sender"]["babble"] > 100
+    assert line["accepted"] == line["frames"] + line["queued_at_end"]
+    assert line["accepted"] > 400
