@@ -87,6 +87,8 @@ def run(args: argparse.Namespace) -> int:
     frames = [m for m in frames if channel_key(m.channel) in mapping]
     with Participant(args.name, args.socket) as node:
         ports = {line: node.port(line) for line in sorted(set(mapping.values()))}
+        for port in ports.values():
+            port.set_filters([])  # it only sends: an unread inbox would keep every frame
         replayer = Replayer(node, ports, frames, {c: ports[line] for c, line in mapping.items()})
         raise_on_termination()
         print(f"{READY_PREFIX}{len(frames)} frames onto {', '.join(ports)}", file=sys.stderr,

@@ -164,6 +164,7 @@ def command_every(node: Participant, db: Any, sender: str, line: str, message: s
     """A host's cyclic command: ``message`` with these ``signals`` on ``line`` every
     ``period_ns`` from bus time 0 (E2E fields filled in by :class:`HostCore`)."""
     core, port = HostCore(db, sender), node.port(line)
+    port.set_filters([])  # it only sends: a port that received would keep every frame unread
     node.call_every(period_ns, lambda: port.send(core.encode(message, dict(signals))),
                     first_ns=0)
 

@@ -13,6 +13,7 @@ from bench.errors import ConfigError
 
 FIRMWARE = {
     "sampler": "firmware_emulators.firmware.sampler:setup",
+    "bus-load": "firmware_emulators.firmware.bus_load:setup",
     "palexo-master": "firmware_emulators.firmware.palexo.master:setup",
     "palexo-motor": "firmware_emulators.firmware.palexo.nodes:motor_driver",
     "palexo-angle": "firmware_emulators.firmware.palexo.nodes:angle_sensor",

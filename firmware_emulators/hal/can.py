@@ -77,6 +77,7 @@ class CanController:
         self.silenced = False
         self.suppressed = 0
         self.delay_ns = 0
+        self.busy = 0  # transmit requests firmware found its mailbox still pending for
         self._awaiting_confirmation: deque[Mailbox] = deque()
         port.on_record = self._on_record
         port.set_filters([])
@@ -172,4 +173,5 @@ class CanController:
             "transmitted": sum(b.transmitted for b in self.mailboxes),
             "received": sum(b.received for b in self.mailboxes),
             **({"suppressed": self.suppressed} if self.suppressed else {}),
+            **({"busy": self.busy} if self.busy else {}),
         }

@@ -7,6 +7,8 @@ bus time they were written at, for the plant to read.
 
 from __future__ import annotations
 
+from collections import deque
+
 from bench.bus.participant import SignalIn, SignalOut
 from bench.errors import ConfigError
 from firmware_emulators.hal.node import Node
@@ -42,13 +44,17 @@ class Inputs:
             raise ConfigError(f"no input named {name!r} (inputs: {known})") from None
 
 
+HISTORY = 1_000  # writes kept
+
+
 class Outputs:
     """Values the board writes, with their bus times; published as I/O signals when bound."""
 
     def __init__(self, node: Node | None = None) -> None:
         self.node = node
         self.values: dict[str, float] = {}
-        self.history: list[tuple[int, str, float]] = []
+        # the latest writes (tests, debugging): bounded, so a long run's memory stays flat
+        self.history: deque[tuple[int, str, float]] = deque(maxlen=HISTORY)
         self._bound: dict[str, SignalOut] = {}
 
     def bind(self, name: str, signal: str | None = None) -> None:

@@ -144,7 +144,7 @@ def test_timer_triggered_adc_and_gpio_act_at_their_hardware_times(
     ParticipantThread("board", kernel.socket_path, setup).join()
     # The ADC converts at the timer event (t = 4k ms), the ISR body runs when the CPU is free.
     assert seen[:2] == [(1_000_000, 0, True), (5_000_000, round(0.4 / 3.0 * 4095), True)]
-    writes = boards[0].outputs.history[:2]  # at the end of each ISR
+    writes = list(boards[0].outputs.history)[:2]  # at the end of each ISR
     assert writes == [(4_000_000, "motor.enable", 1.0), (8_000_000, "motor.enable", 1.0)]
     assert boards[0].cpu.load == pytest.approx(1.0, abs=0.01)
     assert [isr.overruns for isr in boards[0].cpu.timers] == [0, 0]  # just fits
