@@ -46,7 +46,7 @@ class KneeSetup:
     garbage_at_s: float | None = None  # a burst of random bytes on the GUI link
     garbage_bytes: int = 48
     eha_params: tuple[tuple[str, str], ...] = ()  # k_rpm, lambda, phi: the EHA's law
-    main_params: tuple[tuple[str, str], ...] = ()  # faults, variants (silent_after_s, ...)
+    main_params: tuple[tuple[str, str], ...] = ()  # firmware variants of the main controller
 
     @property
     def mode(self) -> str:

@@ -21,14 +21,8 @@ class Sender:
         self.mailbox = mailbox
         self.counter = 0
         self.can.configure_tx(mailbox, self.spec.frame_id)
-        self.node = board.node
-        # A fault to inject: the node falls silent from this bus time on (a crashed node).
-        silent = board.param("silent_after_s", "")
-        self.silent_from_ns = round(float(silent) * 1e9) if silent else None
 
     def send(self, signals: dict[str, float]) -> None:
-        if self.silent_from_ns is not None and self.node.now >= self.silent_from_ns:
-            return
         self.can.transmit(self.mailbox, protect(self.spec, signals, self.counter))
         self.counter += 1
 

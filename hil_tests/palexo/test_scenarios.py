@@ -13,10 +13,12 @@ from pathlib import Path
 import can
 import pytest
 
+from bench.bus.fault_spec import parse_fault
 from bench.errors import BenchError
 from bench.scenarios import palexo
 from bench.scenarios.network import Setup, run_network
 from bench.scenarios.palexo import decode_run
+from bench.systems.fault_plan import requested_faults
 from bench.timing.baseline import compare, load
 from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.network import LINES
@@ -102,8 +104,8 @@ def test_walk_reports_foot_pressure_and_jolt(tmp_path: Path, request: pytest.Fix
 def test_a_silent_node_puts_the_master_in_its_safe_state(tmp_path: Path) -> None:
     """AngleL3 (node 6) stops at 1.5 s: 3 cycles later the master zeroes and disables every
     motor command and MasterStatus names node 6."""
-    run = run_network(Setup("swing", "swing_following", duration_s=2.2,
-                            node_params=(("AngleL3", "silent_after_s", "1.5"),)), tmp_path)
+    with requested_faults([parse_fault("silent:AngleL3@1.5")]):
+        run = run_network(Setup("swing", "swing_following", duration_s=2.2), tmp_path)
     _, decoded = decode_run(run)
     status = decoded[LINES["L"]]["MasterStatus"]
     safe = status.signals["SafeState"] == 1

@@ -18,9 +18,11 @@ from pathlib import Path
 import can
 import pytest
 
+from bench.bus.fault_spec import parse_fault
 from bench.record.readback import chunks, last_bus_time_s, rows_per_entity
 from bench.record.spec import RecordSpec
 from bench.scenarios import palexo
+from bench.systems.fault_plan import requested_faults
 from firmware_emulators.firmware.palexo.network import LINES, database
 
 pytestmark = pytest.mark.slow
@@ -225,13 +227,13 @@ def test_a_fault_is_an_event(tmp_path: Path) -> None:
     """AngleL3 falls silent at 1.5 s: the recording's event log says the master went to its
     safe state and names node 6, at the bus time MasterStatus first said so."""
     rrd = tmp_path / "fault.rrd"
-    verdict = palexo.swing(tmp_path, "smc", 2.2, record=RecordSpec(rrd),
-                           variant={"node_params": (("AngleL3", "silent_after_s", "1.5"),)})
-    assert not verdict.passed  # the silent node's cyclic frames are missing: timing fails
+    with requested_faults([parse_fault("silent:AngleL3@1.5")]):
+        verdict = palexo.swing(tmp_path, "smc", 2.2, record=RecordSpec(rrd))
+    assert verdict.passed  # judged by PALExo's reactions to the fault, which it met
     texts = []
     for chunk in chunks(rrd):
         if str(chunk.entity_path) == "/events":
             batch = chunk.to_record_batch()
             texts += batch.column("TextLog:text").flatten().to_pylist()
     assert any(t == "master in its safe state: node 6 silent" for t in texts), texts
-    assert any(t.endswith("FAIL") for t in texts)
+    assert any(t.endswith("PASS") for t in texts)
