@@ -15,10 +15,15 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass, field
+from typing import Any
 
 from bench.errors import ConfigError
 
 NS_PER_S = 1_000_000_000
+
+
+ENCODER_MODES = ("stuck", "parity", "magnet", "cordic")
+ADC_MODES = ("open", "short", "stuck", "drift")
 
 
 @dataclass(frozen=True)
@@ -28,7 +33,8 @@ class Kind:
     name: str
     target: str  # "board" or "line"
     layer: str  # "kernel" (the wire, the processes) or "board" (inside the board process)
-    keys: dict[str, tuple[type, float | None]]  # key -> (type, default; None: required)
+    # key -> (int, float or the words it takes; its default, None: required)
+    keys: dict[str, tuple[type | tuple[str, ...], float | str | None]]
     duration: bool  # whether +DURATION means something (an end of the fault)
     what: str
 
@@ -49,6 +55,19 @@ KINDS = {k.name: k for k in (
          "after 128 x 11 recessive bits (ISO 11898-1)"),
     Kind("error-frames", "line", "kernel", {"rate": (float, 100.0), "id": (int, -1)}, True,
          "bit errors on the line's next frame (of ID id), rate times a second"),
+    Kind("bad-crc", "board", "board", {}, True,
+         "the board's protected frames carry a wrong checksum"),
+    Kind("bad-counter", "board", "board", {"step": (int, 0)}, True,
+         "the board's alive counters advance by step instead of 1 (0: frozen)"),
+    Kind("stale", "board", "board", {}, True,
+         "the board's frames repeat the values of the fault's start (counter and checksum "
+         "valid)"),
+    Kind("encoder", "board", "board", {"mode": (ENCODER_MODES, "stuck"), "cs": (int, -1)}, True,
+         "the board's SPI encoders (or the one on chip select cs) stick or report a fault"),
+    Kind("adc", "board", "board", {"channel": (int, None), "mode": (ADC_MODES, "stuck"),
+                                   "rate": (float, 0.1)}, True,
+         "an ADC input is open (reads the reference), shorted (0 V), stuck, or drifts by "
+         "rate V/s"),
 )}
 
 _SPEC = re.compile(r"(?P<kind>[a-z-]+):(?P<target>[A-Za-z0-9._-]+)@(?P<time>[0-9.]+)"
@@ -63,7 +82,7 @@ class FaultSpec:
     target: str
     start_s: float
     duration_s: float | None = None  # None: until the end of the run
-    params: dict[str, float] = field(default_factory=dict)  # every key of the kind, filled
+    params: dict[str, float | str] = field(default_factory=dict)  # every key, filled
 
     @property
     def text(self) -> str:
@@ -74,7 +93,9 @@ class FaultSpec:
         for key, (_, default) in KINDS[self.kind].keys.items():
             value = self.params[key]
             if value != default:
-                text += f",{key}={hex(int(value)) if key == 'id' else format(value, 'g')}"
+                shown = (value if isinstance(value, str) else hex(int(value)) if key == "id"
+                         else format(value, "g"))
+                text += f",{key}={shown}"
         return text
 
     @property
@@ -124,8 +145,8 @@ def _seconds(number: str | None, where: str, text: str) -> float | None:
     return float(number)
 
 
-def _params(kind: Kind, pairs: list[str], where: str, text: str) -> dict[str, float]:
-    given: dict[str, float] = {}
+def _params(kind: Kind, pairs: list[str], where: str, text: str) -> dict[str, float | str]:
+    given: dict[str, float | str] = {}
     for pair in pairs:
         key, sep, value = pair.partition("=")
         if not sep or key not in kind.keys:
@@ -135,6 +156,12 @@ def _params(kind: Kind, pairs: list[str], where: str, text: str) -> dict[str, fl
         if key in given:
             raise ConfigError(f"{where} {text!r}: {key} is given twice")
         number_type = kind.keys[key][0]
+        if isinstance(number_type, tuple):
+            if value not in number_type:
+                raise ConfigError(f"{where} {text!r}: {key}={value!r}: choose one of "
+                                  f"{', '.join(number_type)}")
+            given[key] = value
+            continue
         try:
             number = int(value, 0) if number_type is int else float(value)
         except ValueError:
@@ -144,16 +171,19 @@ def _params(kind: Kind, pairs: list[str], where: str, text: str) -> dict[str, fl
         if number < 0 or not math.isfinite(number):
             raise ConfigError(f"{where} {text!r}: {key}={value} must be a finite number >= 0")
         given[key] = number
-    params: dict[str, float] = {}
+    params: dict[str, float | str] = {}
     for key, (_, default) in kind.keys.items():
         if key not in given and default is None:
-            raise ConfigError(f"{where} {text!r}: a {kind.name} fault needs {key}=...")
+            raise ConfigError(f"{where} {text!r}: the {kind.name} fault needs {key}=...")
         params[key] = given.get(key, default)  # type: ignore[assignment]
     _check_ranges(kind, params, where, text)
     return params
 
 
-def _check_ranges(kind: Kind, params: dict[str, float], where: str, text: str) -> None:
+def _check_ranges(kind: Kind, params: dict[str, Any], where: str, text: str) -> None:
+    if kind.name == "bad-counter" and not (params["step"] <= 15 and params["step"] != 1):
+        raise ConfigError(f"{where} {text!r}: step= 0 (frozen) or 2..15 (1 is the normal "
+                          "count)")
     if kind.name == "babble" and not (params["id"] <= 0x7FF and params["dlc"] <= 8):
         raise ConfigError(f"{where} {text!r}: a babbling frame has a standard ID (0..0x7FF) "
                           "and a DLC of 0..8")

@@ -204,7 +204,7 @@ class Injector:
         can_id = int(fault.params["id"])
         self.confinement.inject(self.lines[fault.target].index, None if can_id < 0 else can_id,
                                 1)
-        step = round(NS_PER_S / fault.params["rate"])
+        step = round(NS_PER_S / float(fault.params["rate"]))
         if fault.end_ns is None or t + step < fault.end_ns:
             self._push(t + step, "start", fault)
         if t == fault.start_ns:

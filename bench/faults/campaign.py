@@ -15,11 +15,8 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from bench.bus.fault_spec import KINDS
 from bench.errors import BenchError
 from bench.faults.matrix import Cell
-
-RIDDEN_THROUGH = frozenset(KINDS) - {"crash", "hang", "silent", "babble"}
 
 
 @dataclass(frozen=True)
@@ -48,19 +45,20 @@ class CellResult:
         if self.error is not None:
             return {"detected": "-", "latency": "-", "reaction": "run failed",
                     "verdict": "ERROR"}
-        fault = self.cell.faults[0]
         rows = [r for f in self.cell.faults for r in self.reactions(f.text)]
-        timed = [r.value for r in rows if r.unit == "cycles"]
-        if fault.kind in RIDDEN_THROUGH:
-            detected, latency = "-", "-"
-            reaction = "ridden through" if all(r.passed for r in rows) else "tripped"
+        timed = [r for r in rows if r.unit == "cycles"]  # reactions that must show, in time
+        ridden = [r for r in rows if r.unit != "cycles"]  # reactions that must not show
+        finite = [r.value for r in timed if not math.isnan(r.value)]
+        detected = "-" if not timed else "yes" if len(finite) == len(timed) else "no"
+        if any(r.passed is False for r in timed):
+            reaction = "not met"
+        elif any(r.passed is False for r in ridden):
+            reaction = "tripped"
         else:
-            detected = "yes" if timed and not any(math.isnan(v) for v in timed) else "no"
-            finite = [v for v in timed if not math.isnan(v)]
-            latency = f"{max(finite):.2f} cycles" if finite else "-"
-            reaction = "met" if rows and all(r.passed for r in rows) else "not met"
-        return {"detected": detected, "latency": latency, "reaction": reaction,
-                "verdict": "pass" if self.passed else "FAIL"}
+            reaction = "met" if timed else "ridden through"
+        return {"detected": detected,
+                "latency": f"{max(finite):.2f} cycles" if finite else "-",
+                "reaction": reaction, "verdict": "pass" if self.passed else "FAIL"}
 
 
 def run_cell(cell: Cell) -> CellResult:

@@ -26,7 +26,9 @@ import numpy as np
 from bench.bus.fault_spec import FaultSpec, parse_fault
 from bench.verdict import Measurement, Verdict
 
-LOSES_A_BOARD = frozenset({"crash", "hang", "silent", "babble"})
+# kinds after which the others no longer hear a board (a wrong checksum is not heard either:
+# every receiver of the bench's networks drops a frame that fails it)
+LOSES_A_BOARD = frozenset({"crash", "hang", "silent", "babble", "bad-crc"})
 
 
 @dataclass(frozen=True)
@@ -44,6 +46,9 @@ class Reaction:
     # whether its absence is checked under faults ridden through; not for a sign that normal
     # running shows too (a joint at rest draws no current either)
     absent_when_ridden: bool = True
+    # the fault kinds that trigger it (None: those that lose a board); such a reaction is the
+    # target's own report of a fault it sees, timed from the fault's start
+    kinds: frozenset[str] | None = None
 
 
 def run_faults(kernel: Mapping[str, Any]) -> list[FaultSpec]:
@@ -105,13 +110,15 @@ def shown_at(decoded: Mapping[str, Mapping[str, Any]], reaction: Reaction, after
 
 def triggered(reactions: Iterable[Reaction], fault: FaultSpec,
               lines: Mapping[str, Sequence[str]]) -> list[Reaction]:
-    """The reactions ``fault`` must produce: those that name its board; for a line fault,
-    those that name any board on the line (``lines``: board -> the lines it is on)."""
+    """The reactions ``fault`` concerns: those that name its board; for a line fault, those
+    that name any board on the line (``lines``: board -> the lines it is on); a reaction to
+    given kinds only for a fault of one of them."""
     if fault.target in lines:
         lost = {fault.target}
     else:
         lost = {board for board, on in lines.items() if fault.target in on}
-    return [r for r in reactions if r.targets & lost]
+    return [r for r in reactions if r.targets & lost
+            and (r.kinds is None or fault.kind in r.kinds)]
 
 
 def add_reactions(verdict: Verdict, decoded: Mapping[str, Mapping[str, Any]],
@@ -129,7 +136,7 @@ def add_reactions(verdict: Verdict, decoded: Mapping[str, Mapping[str, Any]],
             # a reaction seen on several lines counts where it shows first
             at, where = min(((shown_at(decoded, r, fault.start_s, end_s), r.line) for r in seen),
                             key=lambda pair: math.inf if math.isnan(pair[0]) else pair[0])
-            if fault.kind not in LOSES_A_BOARD:
+            if fault.kind not in LOSES_A_BOARD and seen[0].kinds is None:
                 if not seen[0].absent_when_ridden:
                     continue
                 verdict.add(f"{fault.text}: {what}", float(not math.isnan(at)), "", 0, 0,
@@ -137,9 +144,11 @@ def add_reactions(verdict: Verdict, decoded: Mapping[str, Mapping[str, Any]],
                 continue
             starved = (" (the faulted line: nothing could be seen on it before the fault "
                        "ended)" if fault.target == where else "")
-            verdict.add(f"{fault.text}: {what}", (at - missed) / cycle_s, "cycles", 0,
+            since, which = ((fault.start_s, "the fault") if seen[0].kinds is not None else
+                            (missed, "the first missed frame"))
+            verdict.add(f"{fault.text}: {what}", (at - since) / cycle_s, "cycles", 0,
                         seen[0].within_s / cycle_s,
-                        note=f"bus time from the first missed frame ({missed:.4f} s) to "
+                        note=f"bus time from {which} ({since:.4f} s) to "
                              + (f"{at:.4f} s on {where}{starved}" if not math.isnan(at)
                                 else "never") + f"; {seen[0].why}")
 

@@ -58,6 +58,13 @@ REACTIONS = (
                next(s.line for s in nodes() if s.name == motor), f"MotorStatus_{motor}",
                "Current", 0, DRIVERS_WITHIN_S, DRIVERS_WHY, NO_CURRENT_A, hold=5)
       for motor in MOTORS),
+    # an angle sensor checks each encoder frame (parity, magnet, CORDIC) and flags a bad one
+    # in the frame it sends in the same cycle; a stuck encoder sends valid frames: unseen
+    *(Reaction("the sensor reports its encoder fault", frozenset({spec.name}), spec.line,
+               f"Angle_{spec.name}", "Status", 1, CYCLE_S,
+               "the sensor's ISR decodes the encoder frame and sends its Status each cycle",
+               kinds=frozenset({"encoder"}))
+      for spec in nodes() if spec.name.startswith("Angle")),
 )
 
 

@@ -28,6 +28,8 @@ class Board:
         self.name = node.name
         self.params = dict(params or {})
         self.rng = random.Random(f"{seed}:{node.name}")  # same run seed, own stream per board
+        # faults on its protected frames now (boards/faults.py): kind -> its parameters
+        self.e2e_faults: dict[str, dict[str, float | str]] = {}
         self.cpu = Cpu(node, spec.clock_hz, spec.cpu_timers)
         self.inputs = Inputs(node)
         self.outputs = Outputs(node)
@@ -69,6 +71,10 @@ class Board:
         if letter not in self._spi:
             self._spi[letter] = SpiMaster(f"{self.spec.part} SPI-{letter}", self.cpu)
         return self._spi[letter]
+
+    def spi_masters(self) -> list[SpiMaster]:
+        """The SPI masters firmware has used so far."""
+        return [self._spi[letter] for letter in sorted(self._spi)]
 
     def timer(self, name: str, period_ns: int, body: Callable[[], None], cost: Cost,
               first_ns: int = 0) -> Isr:

@@ -1,9 +1,15 @@
-"""Faults injected inside a board (``silent``, ``delay``): its firmware runs unchanged, and
-the board's CAN controllers misbehave from the fault's bus time to its end.
+"""Faults injected inside a board: its firmware runs unchanged, and the board's hardware (or
+its frames' protection) misbehaves from the fault's bus time to its end.
 
 * ``silent``: every transmit request goes nowhere (counted as ``suppressed`` in the board's
   report), as when firmware stops writing its mailboxes; the process lives and receives.
 * ``delay``: every frame leaves its ISR ``us`` microseconds late, as an ISR that overruns.
+* ``bad-crc``, ``bad-counter``, ``stale``: the protected frames (``Sender``) carry an inverted
+  checksum, an alive counter that advances by ``step`` (0: frozen), or the values of the
+  fault's start with a valid counter and checksum.
+* ``encoder``: its SPI encoders stick or report a parity, magnet or CORDIC fault.
+* ``adc``: one ADC input is open (reads the reference), shorted (0 V), stuck at its last
+  conversion, or drifts by ``rate`` V/s.
 
 They are scheduled on the board's own timers, so they happen at exact bus times and a virtual
 run with a fault is as deterministic as one without. The kernel injects the rest
@@ -17,6 +23,7 @@ from collections.abc import Callable, Iterable
 from bench.bus.fault_spec import FaultSpec
 from bench.errors import ConfigError
 from firmware_emulators.boards.board import Board
+from firmware_emulators.hal.encoder import AbsoluteEncoder
 
 
 def schedule_faults(board: Board, faults: Iterable[FaultSpec]) -> None:
@@ -45,5 +52,52 @@ def _actions(board: Board, fault: FaultSpec) -> tuple[Callable[[], None], Callab
     if fault.kind == "silent":
         return set_all("silenced", True), set_all("silenced", False)
     if fault.kind == "delay":
-        return set_all("delay_ns", round(fault.params["us"] * 1000)), set_all("delay_ns", 0)
+        return (set_all("delay_ns", round(float(fault.params["us"]) * 1000)),
+                set_all("delay_ns", 0))
+    if fault.kind in ("bad-crc", "bad-counter", "stale"):
+        def start() -> None:
+            board.e2e_faults[fault.kind] = fault.params
+
+        def end() -> None:
+            board.e2e_faults.pop(fault.kind, None)
+
+        return start, end
+    if fault.kind == "encoder":
+        return _encoder(board, fault)
+    if fault.kind == "adc":
+        return _adc(board, fault)
     raise ConfigError(f"--fault {fault.text}: no board injects {fault.kind} faults")
+
+
+def _encoder(board: Board, fault: FaultSpec) -> tuple[Callable[[], None], Callable[[], None]]:
+    """The board's SPI encoders (found when the fault starts: firmware attaches them)."""
+    cs = int(fault.params["cs"])
+
+    def encoders() -> list[AbsoluteEncoder]:
+        found = [device for spi in board.spi_masters() for select, device in
+                 sorted(spi.devices.items()) if isinstance(device, AbsoluteEncoder)
+                 and cs in (-1, select)]
+        if not found:
+            raise ConfigError(f"--fault {fault.text}: {board.name} has no SPI encoder"
+                              + (f" on chip select {cs}" if cs >= 0 else ""))
+        return found
+
+    def on() -> None:
+        for encoder in encoders():
+            encoder.set_fault(str(fault.params["mode"]))
+
+    def off() -> None:
+        for encoder in encoders():
+            encoder.set_fault("none")
+
+    return on, off
+
+
+def _adc(board: Board, fault: FaultSpec) -> tuple[Callable[[], None], Callable[[], None]]:
+    channel = int(fault.params["channel"])
+    if not 0 <= channel < board.adc.channels:
+        raise ConfigError(f"--fault {fault.text}: {board.spec.part} has ADC channels "
+                          f"0..{board.adc.channels - 1}")
+    return (lambda: board.adc.set_fault(channel, str(fault.params["mode"]),
+                                        float(fault.params["rate"])),
+            lambda: board.adc.set_fault(channel, None))

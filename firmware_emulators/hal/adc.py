@@ -28,6 +28,8 @@ class Adc:
         self.sources: dict[int, Source] = {}
         self.results = [0] * channels
         self.conversions = 0
+        # channel -> (mode, drift V/s, since ns) of a fault (boards/faults.py)
+        self.faults: dict[int, tuple[str, float, int | None]] = {}
 
     def connect(self, channel: int, source: Source) -> None:
         """Wire ``channel`` to a named input or to ``f(bus_time_ns) -> volts``."""
@@ -51,11 +53,35 @@ class Adc:
 
     def sample(self, now_ns: int) -> list[int]:
         """Convert every connected channel at ``now_ns``; the results stay until the next."""
+        faults = self.faults
         for channel, source in sorted(self.sources.items()):
             volts = source(now_ns) if callable(source) else self.inputs.get(source)
+            if faults and channel in faults:
+                if faults[channel][0] == "stuck":
+                    continue  # the result register keeps its last conversion
+                volts = self._faulty(channel, volts, now_ns)
             self.results[channel] = self.code(volts)
         self.conversions += 1
         return self.results
+
+    def set_fault(self, channel: int, mode: str | None, rate_v_per_s: float = 0.0) -> None:
+        """An input fault from now on (None: repaired): ``open`` reads the reference,
+        ``short`` 0 V, ``stuck`` its last conversion, ``drift`` adds ``rate`` V/s."""
+        if mode is None:
+            self.faults.pop(channel, None)
+        else:
+            self.faults[channel] = (mode, rate_v_per_s, None)
+
+    def _faulty(self, channel: int, volts: float, now_ns: int) -> float:
+        mode, rate, since = self.faults[channel]
+        if mode == "open":
+            return self.vref
+        if mode == "short":
+            return 0.0
+        if since is None:
+            self.faults[channel] = (mode, rate, now_ns)
+            since = now_ns
+        return volts + rate * (now_ns - since) / 1e9
 
     def volts(self, code: int) -> float:
         return code * self.vref / self.full_scale

@@ -58,7 +58,8 @@ def test_every_default_matrix_covers_every_kind_and_parses() -> None:
 
     for system in ("palexo", "knee", "transp"):
         kinds = {fault.kind for cell in default_matrix(system) for fault in cell.faults}
-        assert kinds == set(KINDS), system
+        lacks = {"encoder"} if system == "transp" else set()  # its joints read potentiometers
+        assert kinds == set(KINDS) - lacks, system
 
 
 @pytest.mark.parametrize(("text", "says"), [

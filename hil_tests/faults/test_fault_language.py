@@ -20,9 +20,13 @@ TIMES = st.decimals(min_value=0, max_value=100, places=3).map(float)
 def specs(draw: st.DrawFn) -> FaultSpec:
     kind = KINDS[draw(st.sampled_from(sorted(KINDS)))]
     duration = draw(st.none() | TIMES.filter(lambda d: d > 0)) if kind.duration else None
-    params = {}
+    params: dict[str, float | str] = {}
     for key, (number_type, _) in kind.keys.items():
-        if number_type is int:
+        if isinstance(number_type, tuple):
+            params[key] = draw(st.sampled_from(number_type))
+        elif key == "step":
+            params[key] = float(draw(st.sampled_from([0, *range(2, 16)])))
+        elif number_type is int:
             params[key] = float(draw(st.integers(0, 0x7FF if key == "id" else 8)))
         else:
             params[key] = float(draw(st.integers(1, 10_000)))
@@ -48,13 +52,16 @@ def test_the_examples_of_the_docs_parse() -> None:
     ("explode:MotorL1@1", "unknown fault kind 'explode'; choose one of crash"),
     ("crash:MotorL1@2+1", "a crash fault has no duration"),
     ("hang:MotorL1@2+0", "a duration above 0"),
-    ("delay:AngleL3@2", "a delay fault needs us="),
+    ("delay:AngleL3@2", "the delay fault needs us="),
     ("delay:AngleL3@2,us=abc", "us='abc' is not a number"),
     ("delay:AngleL3@2,us=inf", "must be a finite number"),
     ("babble:palexo.left@1,id=0x800", "a standard ID"),
     ("babble:palexo.left@1,rate=5", "'rate=5' is not a key=value of the babble fault"),
     ("error-frames:palexo.left@1,rate=0", "above 0"),
     ("error-frames:palexo.left@1,rate=1,rate=2", "rate is given twice"),
+    ("encoder:AngleL3@1,mode=broken", "mode='broken': choose one of stuck, parity"),
+    ("adc:InfoL@1", "the adc fault needs channel="),
+    ("bad-counter:InfoL@1,step=1", "1 is the normal count"),
 ])
 def test_a_malformed_spec_is_one_clear_error(text: str, says: str) -> None:
     with pytest.raises(ConfigError, match="--fault") as error:
