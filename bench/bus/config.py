@@ -109,6 +109,10 @@ class KernelConfig:
         if kind.target == "line" and fault.target not in lines:
             raise ConfigError(f"--fault {fault.text}: no line {fault.target!r} here (lines: "
                               f"{', '.join(lines) or 'none'})")
+        links = [link.name for link in self.serial]
+        if kind.target == "link" and fault.target not in links:
+            raise ConfigError(f"--fault {fault.text}: no serial link {fault.target!r} here "
+                              f"(links: {', '.join(links) or 'none'})")
         if self.until_ns is not None and fault.start_ns >= self.until_ns:
             raise ConfigError(f"--fault {fault.text}: it starts at or after the end of the "
                               f"run ({self.until_ns / 1e9:g} s)")

@@ -31,7 +31,7 @@ class Kind:
     """A fault kind: what it targets, which layer injects it, the keys it takes."""
 
     name: str
-    target: str  # "board" or "line"
+    target: str  # "board", "line" or "link" (a serial link)
     layer: str  # "kernel" (the wire, the processes) or "board" (inside the board process)
     # key -> (int, float or the words it takes; its default, None: required)
     keys: dict[str, tuple[type | tuple[str, ...], float | str | None]]
@@ -55,6 +55,10 @@ KINDS = {k.name: k for k in (
          "after 128 x 11 recessive bits (ISO 11898-1)"),
     Kind("error-frames", "line", "kernel", {"rate": (float, 100.0), "id": (int, -1)}, True,
          "bit errors on the line's next frame (of ID id), rate times a second"),
+    Kind("serial-garbage", "link", "kernel", {"count": (int, 64), "seed": (int, 1)}, False,
+         "count seeded random bytes on the link, as from a second device on it"),
+    Kind("serial-drop", "link", "kernel", {"every": (int, 1)}, True,
+         "every every-th byte on the link is lost (1: all), its sender unaware"),
     Kind("bad-crc", "board", "board", {}, True,
          "the board's protected frames carry a wrong checksum"),
     Kind("bad-counter", "board", "board", {"step": (int, 0)}, True,
@@ -184,6 +188,10 @@ def _check_ranges(kind: Kind, params: dict[str, Any], where: str, text: str) -> 
     if kind.name == "bad-counter" and not (params["step"] <= 15 and params["step"] != 1):
         raise ConfigError(f"{where} {text!r}: step= 0 (frozen) or 2..15 (1 is the normal "
                           "count)")
+    if kind.name == "serial-garbage" and not 1 <= params["count"] <= 65536:
+        raise ConfigError(f"{where} {text!r}: count= 1..65536 bytes")
+    if kind.name == "serial-drop" and params["every"] < 1:
+        raise ConfigError(f"{where} {text!r}: every= 1 (every byte) or more")
     if kind.name == "babble" and not (params["id"] <= 0x7FF and params["dlc"] <= 8):
         raise ConfigError(f"{where} {text!r}: a babbling frame has a standard ID (0..0x7FF) "
                           "and a DLC of 0..8")

@@ -26,6 +26,7 @@ from __future__ import annotations
 import heapq
 import logging
 import os
+import random
 import signal
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
@@ -36,7 +37,7 @@ from bench.bus.confinement import Confinement
 from bench.bus.fault_spec import NS_PER_S, FaultSpec
 from bench.bus.line import CanLine, Frame
 from bench.bus.peer import Peer
-from bench.bus.serial_links import SERIAL_BASE
+from bench.bus.serial_links import SERIAL_BASE, SerialLinks
 from bench.bus.wakes import WakeQueue
 
 log = logging.getLogger("bench.kernel")
@@ -77,15 +78,17 @@ class Injector:
 
     def __init__(self, faults: Iterable[FaultSpec], lines: list[CanLine],
                  peers: Callable[[], Iterable[Peer]], drop: Callable[[Peer, str, int], None],
-                 wakes: WakeQueue, attachments: Attachments, confinement: Confinement) -> None:
+                 wakes: WakeQueue, attachments: Attachments, confinement: Confinement,
+                 serial: SerialLinks) -> None:
         self.lines = {line.name: line for line in lines}
+        self.serial = serial
         self.peers, self.drop, self.wakes = peers, drop, wakes
         self.attachments, self.confinement = attachments, confinement
         self._events: list[tuple[int, int, str, FaultSpec]] = []
         self._order = 0
         for fault in faults:
             self._push(fault.start_ns, "start", fault)
-            if fault.end_ns is not None and fault.kind in ("hang", "babble"):
+            if fault.end_ns is not None and fault.kind in ("hang", "babble", "serial-drop"):
                 self._push(fault.end_ns, "end", fault)
         self.babblers: list[Babbler] = []
         self.stopped: dict[str, Peer] = {}
@@ -209,3 +212,15 @@ class Injector:
             self._push(t + step, "start", fault)
         if t == fault.start_ns:
             self._note(t, fault, "bit errors start", every_us=step / 1000)
+
+    def _serial_garbage(self, t: int, _what: str, fault: FaultSpec) -> None:
+        count, seed = int(fault.params["count"]), int(fault.params["seed"])
+        self.serial.inject(fault.target, t, random.Random(f"garbage:{seed}").randbytes(count))
+        self._note(t, fault, "garbage on the link", bytes=count)
+
+    def _serial_drop(self, t: int, what: str, fault: FaultSpec) -> None:
+        if what == "end":
+            self._note(t, fault, "bytes flow again")
+            return
+        self.serial.drop(fault.target, t, fault.end_ns, int(fault.params["every"]))
+        self._note(t, fault, "bytes lost from now on")

@@ -73,7 +73,8 @@ class Kernel:
                                self.requests.forget, lambda: self.clock.now)
         self.undelivered = self.mux.undelivered  # (both read per frame delivered)
         self.injector = Injector(config.faults, self.lines, self.mux.peers.values,
-                                 self.mux.drop, self.wakes, self.attachments, self.faults)
+                                 self.mux.drop, self.wakes, self.attachments, self.faults,
+                                 self.serial)
         self.injecting = bool(config.faults)  # (read per instant)
         self.receivers = self.attachments.receivers
         self.instant_open = False

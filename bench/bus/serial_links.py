@@ -31,8 +31,13 @@ class SerialLinks:
         self.endpoints: list[list[tuple[Peer, Port]]] = [[] for _ in specs]
         self.tx_free: dict[tuple[int, Peer], int] = {}
         # (end of stop bit, sender name, sender seq, link, sender, byte)
-        self._due: list[tuple[int, str, int, int, Peer, int]] = []
+        self._due: list[tuple[int, str, int, int, Peer | None, int]] = []
         self.bytes_carried = [0] * len(specs)
+        # faults (bench.bus.injection): windows in which bytes are lost, [start, end, every,
+        # seen] per link; bytes injected from no endpoint
+        self.drops: list[list[list[int]]] = [[] for _ in specs]
+        self.bytes_lost = [0] * len(specs)
+        self._injected = 0
 
     def open(self, peer: Peer, name: str, tx_queue: int) -> tuple[int, int] | None:
         """Attach ``peer``; (record index, baud), or None if there is no such link."""
@@ -58,6 +63,27 @@ class SerialLinks:
             peer.seq += 1
             heapq.heappush(self._due, (end, peer.name, peer.seq, n, peer, byte))
 
+    def inject(self, name: str, t: int, data: bytes) -> None:
+        """Bytes on link ``name`` from ``t`` on, at its baud, from no endpoint (garbage)."""
+        n = self.by_name[name]
+        for k, byte in enumerate(data):
+            self._injected += 1
+            heapq.heappush(self._due, (t + (k + 1) * self.byte_ns[n], "", self._injected, n,
+                                       None, byte))
+
+    def drop(self, name: str, start: int, end: int | None, every: int) -> None:
+        """Lose every ``every``-th byte whose stop bit ends in [start, end)."""
+        self.drops[self.by_name[name]].append([start, -1 if end is None else end, every, 0])
+
+    def _lost(self, n: int, end: int) -> bool:
+        for window in self.drops[n]:
+            if window[0] <= end and (window[1] < 0 or end < window[1]):
+                window[3] += 1
+                if window[3] % window[2] == 0:
+                    self.bytes_lost[n] += 1
+                    return True
+        return False
+
     def next_event(self) -> int | None:
         return self._due[0][0] if self._due else None
 
@@ -67,12 +93,15 @@ class SerialLinks:
             end, _, _, n, sender, byte = heapq.heappop(due)
             self.bytes_carried[n] += 1
             data = bytes((byte,))
+            lost = bool(self.drops[n]) and self._lost(n, end)
             for peer, port in self.endpoints[n]:
                 if peer.gone:
                     continue
                 own = peer is sender
                 if own:
                     port.in_flight -= 1
+                elif lost:
+                    continue  # its sender's wire carried it; nobody received it
                 record = p.pack_record(SERIAL_BASE + n, end, 0, p.FLAG_OWN if own else 0, 1, data)
                 notify(peer, record)
 
@@ -81,5 +110,6 @@ class SerialLinks:
             self.endpoints[n] = [(q, port) for q, port in endpoints if q is not peer]
 
     def report(self) -> dict[str, dict[str, int]]:
-        return {spec.name: {"baud": spec.baud, "bytes": self.bytes_carried[n]}
+        return {spec.name: {"baud": spec.baud, "bytes": self.bytes_carried[n],
+                            **({"lost": self.bytes_lost[n]} if self.bytes_lost[n] else {})}
                 for n, spec in enumerate(self.specs)}

@@ -129,6 +129,10 @@ def add_reactions(verdict: Verdict, decoded: Mapping[str, Mapping[str, Any]],
     """Judge a run with faults by its reactions (see the module docstring)."""
     if not faults:
         return
+    if not any(triggered(reactions, fault, board_lines) for fault in faults):
+        verdict.add("faults without a declared reaction", len(faults), "", note=", ".join(
+            f.text for f in faults) + ": the run is judged by the scenario's own limits")
+        return
     as_information(verdict)
     for fault in faults:
         missed = first_missed_frame(decoded, fault, sent_by)

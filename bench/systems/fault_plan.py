@@ -56,11 +56,12 @@ def plan_faults(system: System, faults: Iterable[FaultSpec]) -> FaultPlan:
 def check(system: System, fault: FaultSpec, where: str = "--fault") -> None:
     kind = KINDS[fault.kind]
     where = f"{where} {fault.text}"
-    names = ([b.name for b in system.boards] if kind.target == "board" else
-             [line.name for line in system.lines])
+    names = {"board": [b.name for b in system.boards], "line": [x.name for x in system.lines],
+             "link": [x.name for x in system.serial]}[kind.target]
+    what = "serial link" if kind.target == "link" else kind.target
     if fault.target not in names:
-        raise ConfigError(f"{where}: {system.name} has no {kind.target} {fault.target!r} "
-                          f"(its {kind.target}s: {', '.join(names)})")
+        raise ConfigError(f"{where}: {system.name} has no {what} {fault.target!r} "
+                          f"(its {what}s: {', '.join(names) or 'none'})")
     if kind.target == "board":
         board = next(b for b in system.boards if b.name == fault.target)
         if kind.name in ("bus-off", "silent", "delay") and not board.can:

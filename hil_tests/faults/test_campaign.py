@@ -59,7 +59,10 @@ def test_every_default_matrix_covers_every_kind_and_parses() -> None:
     for system in ("palexo", "knee", "transp"):
         kinds = {fault.kind for cell in default_matrix(system) for fault in cell.faults}
         lacks = {"encoder"} if system == "transp" else set()  # its joints read potentiometers
-        assert kinds == set(KINDS) - lacks, system
+        # a serial link's faults are judged by what reads it (knee-gui-fault's resync and
+        # gap counts), not by a reaction on the CAN bus: not in the matrices
+        serial = {"serial-garbage", "serial-drop"}
+        assert kinds == set(KINDS) - lacks - serial, system
 
 
 @pytest.mark.parametrize(("text", "says"), [

@@ -27,7 +27,8 @@ def specs(draw: st.DrawFn) -> FaultSpec:
         elif key == "step":
             params[key] = float(draw(st.sampled_from([0, *range(2, 16)])))
         elif number_type is int:
-            params[key] = float(draw(st.integers(0, 0x7FF if key == "id" else 8)))
+            low = 1 if key in ("count", "every") else 0
+            params[key] = float(draw(st.integers(low, 0x7FF if key == "id" else 8)))
         else:
             params[key] = float(draw(st.integers(1, 10_000)))
     return FaultSpec(kind.name, draw(NAMES), draw(TIMES), duration, params)

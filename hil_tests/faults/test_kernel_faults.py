@@ -8,6 +8,7 @@ import can
 
 from bench.bus.fault_spec import parse_fault
 from bench.bus.faults import ErrorState
+from bench.bus.participant import Participant
 from firmware_emulators.boards import Board
 from hil_tests.boards.test_can_errors import BITS, RELEASE_US, start_board
 from hil_tests.conftest import KernelFactory
@@ -81,3 +82,57 @@ def test_a_bus_off_fault_takes_a_node_bus_off_and_it_recovers(
     (event,) = kernel.report()["faults"]
     assert (event["event"], event["errors"], event["line"]) == (
         "bit errors on its frames", 32, "test.line")
+
+
+BYTE_NS = 86_806  # 10 bits at 115200 baud
+
+
+def serial_run(start_kernel: KernelFactory, faults: list[str]) -> tuple[
+        list[tuple[int, int]], dict[str, object]]:
+    """A writer sends bytes 0, 1, 2, ... one every ms on link gui; what the reader got."""
+    kernel = start_kernel(participants=2, until_ns=20_000 * US, serial=["gui:115200"],
+                          faults=[parse_fault(text) for text in faults])
+    got: list[tuple[int, int]] = []
+
+    def writer(node: Participant) -> None:
+        endpoint, count = node.serial("gui"), [0]
+
+        def one() -> None:
+            endpoint.write(bytes((count[0],)))
+            count[0] += 1
+
+        node.call_every(1_000 * US, one, first_ns=0)
+
+    def reader(node: Participant) -> None:
+        node.serial("gui").on_byte = lambda t, byte: got.append((t, byte))
+
+    threads = [ParticipantThread("writer", kernel.socket_path, writer),
+               ParticipantThread("reader", kernel.socket_path, reader)]
+    for thread in threads:
+        thread.join()
+    kernel.wait(30)
+    return got, kernel.report()
+
+
+def test_garbage_on_a_serial_link_comes_at_its_baud_among_the_bytes(
+    start_kernel: KernelFactory,
+) -> None:
+    import random
+
+    got, report = serial_run(start_kernel, ["serial-garbage:gui@0.0055,count=8,seed=3"])
+    garbage = random.Random("garbage:3").randbytes(8)
+    written = [(t, b) for t, b in got if (t - BYTE_NS) % (1_000 * US) == 0]
+    injected = [pair for pair in got if pair not in written]
+    assert injected == [(5_500 * US + (k + 1) * BYTE_NS, garbage[k]) for k in range(8)]
+    assert [b for _, b in written] == list(range(20))  # (its own wire: full duplex)
+    assert report["serial"]["gui"]["bytes"] == 28  # type: ignore[index]
+
+
+def test_a_dropping_serial_link_loses_exactly_the_bytes_of_its_window(
+    start_kernel: KernelFactory,
+) -> None:
+    got, report = serial_run(start_kernel, ["serial-drop:gui@0.005+0.006,every=2"])
+    # bytes end their stop bit at k ms + 1 byte; those of 5..10 ms are in the window: every
+    # second one of them (the 2nd, 4th, 6th) is lost
+    assert [b for _, b in got] == [0, 1, 2, 3, 4, 5, 7, 9, *range(11, 20)]
+    assert report["serial"]["gui"]["lost"] == 3  # type: ignore[index]
