@@ -215,7 +215,7 @@ class Injector:
 
     def _serial_garbage(self, t: int, _what: str, fault: FaultSpec) -> None:
         count, seed = int(fault.params["count"]), int(fault.params["seed"])
-        self.serial.inject(fault.target, t, random.Random(f"garbage:{seed}").randbytes(count))
+        self.serial.inject(fault.target, t, random.Random(f"noise:{seed}").randbytes(count))
         self._note(t, fault, "garbage on the link", bytes=count)
 
     def _serial_drop(self, t: int, what: str, fault: FaultSpec) -> None:

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 import can
 import numpy as np
 
+from bench.bus.fault_spec import parse_fault
 from bench.contract import telemetry as T
 from bench.scenarios.knee_host import read_serial_log
 from bench.systems.model import Board, CanLine, Process, SerialLink, System
@@ -86,10 +87,9 @@ def knee_system(setup: KneeSetup, workdir: Path) -> System:
         "--mode", setup.mode, "--k", str(setup.k), "--serial-log", str(workdir / "gui.bin")),
         kernel_lines=(LINE,))
     processes = [plant, host]
-    if setup.garbage_at_s is not None:
-        processes.append(Process("link-noise", "bench.scenarios.link_noise", (
-            "--link", GUI_LINK, "--at", str(setup.garbage_at_s), "--count",
-            str(setup.garbage_bytes), "--seed", str(setup.seed))))
+    garbage = () if setup.garbage_at_s is None else (parse_fault(
+        f"serial-garbage:{GUI_LINK}@{setup.garbage_at_s:g},count={setup.garbage_bytes},"
+        f"seed={setup.seed}"),)
     main = Board(MAIN, "f28379d", "knee-main", {"A": LINE}, {"A": GUI_LINK}, NODE_IDS[MAIN],
                  {"threshold_v": str(setup.threshold_v), "polarity": setup.polarity,
                   "k": str(setup.k), **dict(setup.main_params)})
@@ -97,7 +97,7 @@ def knee_system(setup: KneeSetup, workdir: Path) -> System:
                 dict(setup.eha_params))
     return System(f"knee-{setup.motion}", (CanLine(LINE, 1_000_000, require_dbc()),),
                   (main, eha), (SerialLink(GUI_LINK, T.BAUD),), tuple(processes), setup.seed,
-                  setup.duration_s)
+                  setup.duration_s, faults=garbage)
 
 
 def run_knee(setup: KneeSetup, workdir: Path, progress: bool = False,

@@ -120,7 +120,7 @@ def test_garbage_on_a_serial_link_comes_at_its_baud_among_the_bytes(
     import random
 
     got, report = serial_run(start_kernel, ["serial-garbage:gui@0.0055,count=8,seed=3"])
-    garbage = random.Random("garbage:3").randbytes(8)
+    garbage = random.Random("noise:3").randbytes(8)
     written = [(t, b) for t, b in got if (t - BYTE_NS) % (1_000 * US) == 0]
     injected = [pair for pair in got if pair not in written]
     assert injected == [(5_500 * US + (k + 1) * BYTE_NS, garbage[k]) for k in range(8)]
