@@ -3,12 +3,14 @@
 Bus load counts a frame's bits plus its 3-bit intermission as occupied time: no other frame can
 start during the intermission, so a saturated line reads 100 %. Loads over sliding windows come
 from 10 ms buckets of occupied time (a frame is split across bucket edges), so the peak over any
-grid-aligned 100 ms or 1 s window is exact to the nanosecond.
+grid-aligned 100 ms or 1 s window is exact to the nanosecond. The peaks are kept as the run goes
+(a bucket is final once a frame starts after it: frames start in order on a line), over the last
+window's buckets only, so a long run's statistics take the same memory as a short one's.
 """
 
 from __future__ import annotations
 
-from collections import Counter
+from collections import Counter, deque
 from typing import Any
 
 BUCKET_NS = 10_000_000
@@ -26,7 +28,9 @@ class LineStats:
         self.per_sender: Counter[str] = Counter()
         self.max_queue_delay_ns: dict[int, int] = {}
         self.max_response_ns: dict[int, int] = {}
-        self._buckets: list[int] = []
+        self._open: dict[int, int] = {}  # bucket index -> occupied ns, not final yet
+        self._final = 0  # buckets below this index are final
+        self._peaks = {ns: _WindowPeak(ns // BUCKET_NS) for ns in WINDOWS_NS.values()}
 
     def record(
         self, sender: str, can_id: int, bits: int, release: int, start: int, end: int, busy: int
@@ -52,25 +56,30 @@ class LineStats:
         self._add_occupancy(start, busy)
 
     def _add_occupancy(self, start: int, end: int) -> None:
-        buckets = self._buckets
+        self._finish(start // BUCKET_NS)  # nothing starts before ``start`` any more
         while start < end:
             index = start // BUCKET_NS
             edge = min(end, (index + 1) * BUCKET_NS)
-            if index >= len(buckets):
-                buckets.extend([0] * (index + 1 - len(buckets)))
-            buckets[index] += edge - start
+            self._open[index] = self._open.get(index, 0) + edge - start
             start = edge
 
-    def peak_window_load(self, window_ns: int, elapsed_ns: int) -> float:
-        """Highest load over any window of ``window_ns`` aligned to the bucket grid."""
-        per_window = window_ns // BUCKET_NS
-        usable = min(len(self._buckets), elapsed_ns // BUCKET_NS)
-        if usable < per_window:
-            return self.occupied_ns / elapsed_ns if elapsed_ns else 0.0
-        import numpy as np  # here, not at the top: every board process imports this module
+    def _finish(self, below: int) -> None:
+        """Buckets below ``below`` are final: into every window's running peak."""
+        while self._final < below:
+            value = self._open.pop(self._final, 0)
+            for peak in self._peaks.values():
+                peak.add(value)
+            self._final += 1
 
-        sums = np.convolve(np.asarray(self._buckets[:usable]), np.ones(per_window), "valid")
-        return float(sums.max() / window_ns)
+    def peak_window_load(self, window_ns: int, elapsed_ns: int) -> float:
+        """Highest load over any window of ``window_ns`` aligned to the bucket grid, among the
+        buckets of ``elapsed_ns`` (the ones not final yet counted as they stand)."""
+        peak = self._peaks[window_ns]
+        usable = elapsed_ns // BUCKET_NS
+        if usable < peak.size:
+            return self.occupied_ns / elapsed_ns if elapsed_ns else 0.0
+        tail = [self._open.get(k, 0) for k in range(self._final, usable)]
+        return peak.best_with(tail, usable - self._final) / window_ns
 
     def report(self, elapsed_ns: int) -> dict[str, Any]:
         load = self.occupied_ns / elapsed_ns if elapsed_ns else 0.0
@@ -90,3 +99,37 @@ class LineStats:
                 f"0x{k:X}": v / 1000 for k, v in sorted(self.max_response_ns.items())
             },
         }
+
+
+class _WindowPeak:
+    """The largest sum of ``size`` consecutive buckets so far, from the last ``size`` only."""
+
+    def __init__(self, size: int) -> None:
+        self.size = size
+        self.last: deque[int] = deque(maxlen=size)
+        self.total = 0
+        self.best = 0
+        self.full = False
+
+    def add(self, value: int) -> None:
+        if len(self.last) == self.size:
+            self.total -= self.last[0]
+        self.last.append(value)
+        self.total += value
+        if len(self.last) == self.size:
+            self.full = True
+            self.best = max(self.best, self.total)
+
+    def best_with(self, tail: list[int], count: int) -> int:
+        """The peak if ``tail`` (the buckets after the final ones, ``count`` of them to use)
+        were final too, without making them so."""
+        window = deque(self.last, maxlen=self.size)
+        total, best = self.total, self.best if self.full else 0
+        for value in tail[:count]:
+            if len(window) == self.size:
+                total -= window[0]
+            window.append(value)
+            total += value
+            if len(window) == self.size:
+                best = max(best, total)
+        return best

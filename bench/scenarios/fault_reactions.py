@@ -29,6 +29,9 @@ from bench.verdict import Measurement, Verdict
 # kinds after which the others no longer hear a board (a wrong checksum is not heard either:
 # every receiver of the bench's networks drops a frame that fails it)
 LOSES_A_BOARD = frozenset({"crash", "hang", "silent", "babble", "bad-crc"})
+# kinds that leave the wire alone: every other board's frames must keep their timing
+OFF_THE_WIRE = frozenset({"crash", "hang", "silent", "bad-crc", "bad-counter", "stale",
+                          "encoder", "adc"})
 
 
 @dataclass(frozen=True)
@@ -135,6 +138,7 @@ def add_reactions(verdict: Verdict, decoded: Mapping[str, Mapping[str, Any]],
         return
     as_information(verdict)
     for fault in faults:
+        add_others_timing(verdict, fault, reactions, sent_by)
         missed = first_missed_frame(decoded, fault, sent_by)
         for what, seen in _by_what(triggered(reactions, fault, board_lines)).items():
             # a reaction seen on several lines counts where it shows first
@@ -155,6 +159,37 @@ def add_reactions(verdict: Verdict, decoded: Mapping[str, Mapping[str, Any]],
                         note=f"bus time from {which} ({since:.4f} s) to "
                              + (f"{at:.4f} s on {where}{starved}" if not math.isnan(at)
                                 else "never") + f"; {seen[0].why}")
+
+
+def add_others_timing(verdict: Verdict, fault: FaultSpec, reactions: Sequence[Reaction],
+                      sent_by: Mapping[str, Sequence[tuple[str, str]]]) -> None:
+    """The worst period deviation, beyond its message's WCRT bound, of any cyclic message
+    another board sends (those that are to stop, as a reaction, left out): at most 0 for a
+    fault off the wire; information for one on it (it delays everyone's frames)."""
+    report: Any = verdict.report
+    stopping = {(r.line, r.message) for r in reactions if r.signal is None}
+    worst_name, worst = "none", -math.inf
+    for board, messages in sent_by.items():
+        if board == fault.target:
+            continue
+        for line, name in messages:
+            entry = report.get("lines", {}).get(line, {}).get("messages", {}).get(name, {})
+            cycle = entry.get("cycle_ms")
+            if (line, name) in stopping or not cycle or "period_max_ms" not in entry \
+                    or "wcrt_bound_us" not in entry:
+                continue
+            excess = 1e3 * max(entry["period_max_ms"] - cycle, cycle - entry["period_min_ms"]
+                               ) - entry["wcrt_bound_us"]
+            if excess > worst:
+                worst_name, worst = name, excess
+    if math.isinf(worst):
+        return
+    judged = fault.kind in OFF_THE_WIRE
+    verdict.add(f"{fault.text}: every other board kept its timing", worst, "us",
+                high=0.0 if judged else None,
+                note=f"worst period deviation beyond its WCRT bound: {worst_name}"
+                     + ("" if judged else "; a fault on the wire delays every frame: "
+                                          "information"))
 
 
 def _by_what(reactions: Sequence[Reaction]) -> dict[str, list[Reaction]]:

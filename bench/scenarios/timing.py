@@ -6,6 +6,7 @@ frame-content checker on both lines."""
 
 from __future__ import annotations
 
+from collections import Counter
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -141,7 +142,9 @@ def add_line_checks(verdict: Verdict, line: str, db: Any, analysis: Any,
                     note=f"{late} period deviations on the host's timestamps not judged")
         return
     bad = sum(sum(c.values()) for c in counts)
-    verdict.add(f"{line}: frame-content violations", bad, "", 0, 0)
+    kinds = sum(counts, Counter())
+    verdict.add(f"{line}: frame-content violations", bad, "", 0, 0,
+                note=", ".join(f"{kind} {n}" for kind, n in sorted(kinds.items())))
 
 
 def add_timing(verdict: Verdict, frames: dict[str, list[can.Message]],

@@ -16,6 +16,7 @@ from bench.scenarios.fault_reactions import Reaction, add_reactions, run_faults,
 from bench.verdict import Verdict
 from firmware_emulators.firmware.transp.network import (
     DRIVE_PERIOD_NS,
+    LEGS,
     LINE,
     NODES,
     SUPERVISION_NS,
@@ -29,8 +30,10 @@ if TYPE_CHECKING:
 def reactions(cycle_s: float) -> tuple[Reaction, ...]:
     every = frozenset(NODES)
     return (
-        Reaction("the host stops the current commands", every, LINE, "CurrentCommand_Left",
-                 None, 0, cycle_s, "the host computes a cycle once every node reported in it"),
+        *(Reaction("the host stops the current commands", every, LINE,
+                   f"CurrentCommand_{leg}", None, 0, cycle_s,
+                   "the host computes a cycle once every node reported in it")
+          for leg in LEGS),
         *(Reaction(f"{node} unpowers its motor", every - {node}, LINE, f"Drive_{node}",
                    "MotorCurrent", 0, (SUPERVISION_NS + DRIVE_PERIOD_NS) / 1e9 + cycle_s,
                    "20 ms without a valid command, then its next Drive frame (every 10 ms)",
