@@ -120,8 +120,10 @@ def triggered(reactions: Iterable[Reaction], fault: FaultSpec,
         lost = {fault.target}
     else:
         lost = {board for board, on in lines.items() if fault.target in on}
-    return [r for r in reactions if r.targets & lost
-            and (r.kinds is None or fault.kind in r.kinds)]
+    chosen = [r for r in reactions if r.targets & lost
+              and (r.kinds is None or fault.kind in r.kinds)]
+    specific = {r.what for r in chosen if r.kinds is not None}  # these replace the general
+    return [r for r in chosen if r.kinds is not None or r.what not in specific]
 
 
 def add_reactions(verdict: Verdict, decoded: Mapping[str, Mapping[str, Any]],

@@ -39,6 +39,7 @@ CYCLE_S = CYCLE_NS / 1e9
 MASTER = "Master"
 NODES = frozenset(spec.name for spec in nodes())
 MOTORS = sorted(name for name in NODES if name.startswith("Motor"))
+ANGLES = frozenset(name for name in NODES if name.startswith("Angle"))
 SAFE = "the master enters its safe state"
 # A driver without a valid command for 3 cycles commands no current; the current loop's
 # first-order response (1 ms) takes it from the limit to NO_CURRENT_A, and the driver's next
@@ -53,6 +54,13 @@ REACTIONS = (
     *(Reaction(SAFE, NODES, line, f"MotorCommand_Motor{side}1", "Enable", 0,
                SILENT_CYCLES * CYCLE_S,
                f"{SILENT_CYCLES} silent cycles put the master in its safe state")
+      for side, line in LINES.items()),
+    # a sensor that flags its encoder fault sends no valid angle: the same supervision, timed
+    # from the fault (its first flagged frame comes within a cycle)
+    *(Reaction(SAFE, ANGLES, line, f"MotorCommand_Motor{side}1", "Enable", 0,
+               (SILENT_CYCLES + 1) * CYCLE_S,
+               f"the sensor's next frame flags it, then {SILENT_CYCLES} cycles without a valid "
+               "angle", kinds=frozenset({"encoder"}))
       for side, line in LINES.items()),
     *(Reaction(f"{motor} drives no current", frozenset({MASTER}),
                next(s.line for s in nodes() if s.name == motor), f"MotorStatus_{motor}",
@@ -75,8 +83,9 @@ def add_fault_reactions(verdict: Verdict, decoded: dict[str, Any], kernel: dict[
     board_lines = {spec.name: (spec.line,) for spec in nodes()} | {MASTER: tuple(LINES.values())}
     add_reactions(verdict, decoded, faults, REACTIONS, sent_by, CYCLE_S, board_lines)
     for fault in faults:
-        if fault.kind in LOSES_A_BOARD and any(
-                r.what.startswith(SAFE) for r in triggered(REACTIONS, fault, board_lines)):
+        reactions = triggered(REACTIONS, fault, board_lines)
+        if any(r.what == SAFE and (fault.kind in LOSES_A_BOARD or r.kinds is not None)
+               for r in reactions):
             add_safe_state_checks(verdict, decoded, fault, sent_by)
 
 

@@ -178,3 +178,14 @@ def test_no_frame_vanishes_whatever_the_faults(hil_system: Any) -> None:
     assert line["per_sender"]["babble"] > 100
     assert line["accepted"] == line["frames"] + line["queued_at_end"]
     assert line["accepted"] > 400
+
+
+def test_an_angle_sensors_encoder_fault_is_flagged_and_trips_the_master(tmp_path: Path) -> None:
+    fault = "encoder:AngleL3@2+0.3,mode=parity"
+    with requested_faults([parse_fault(fault)]):
+        verdict = palexo.squat(tmp_path, duration_s=3.2)
+    flagged = verdict.get(f"{fault}: the sensor reports its encoder fault")
+    assert flagged.passed and flagged.value < 1  # in the frame of the same cycle
+    safe = verdict.get(f"{fault}: the master enters its safe state")
+    assert safe.passed and 2 <= safe.value <= 4  # no valid angle for 3 cycles
+    assert verdict.get(f"{fault}: MasterStatus names the node").passed

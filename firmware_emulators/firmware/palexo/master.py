@@ -9,9 +9,11 @@ force-following law per chain and sends the four motor commands. The host select
 the law (PID, SMC, SMC with the disturbance observer) and the friction compensation with
 ``HostCommand``.
 
-Supervision: every node's cyclic frame must be new in each cycle; a node silent for 3
-consecutive cycles puts the master in its safe state (currents zero, enable off) and
-``MasterStatus`` names it. The ISR's cost is declared per task, so the CPU load is visible.
+Supervision: every node's cyclic frame must be new and valid in each cycle (its checksum, and
+an angle sensor's ``Status`` clear: a frame that flags an encoder fault carries no angle); a
+node without one for 3 consecutive cycles puts the master in its safe state (currents zero,
+enable off) and ``MasterStatus`` names it; until then its last valid values are used. The
+ISR's cost is declared per task, so the CPU load is visible.
 """
 
 from __future__ import annotations
@@ -94,13 +96,15 @@ class Master:
         self.frames = 0
         for name, (module, box, spec) in self.rx.items():
             frame = self.board.can_module(module).read(box)
-            if frame is None or not valid_checksum(spec, frame.data):
+            decoded = (spec.decode(frame.data, decode_choices=False) if frame is not None
+                       and valid_checksum(spec, frame.data) else None)
+            if decoded is None or decoded.get("Status", 0):  # an angle sensor's own fault flag
                 if name != "HostCommand":
                     node = name.split("_", 1)[1]
-                    self.silent[node] += 1
+                    self.silent[node] += 1  # its last valid values are kept meanwhile
                 continue
             self.frames += 1
-            self.latest[name] = spec.decode(frame.data, decode_choices=False)
+            self.latest[name] = decoded
             if name != "HostCommand":
                 self.silent[name.split("_", 1)[1]] = 0
 
