@@ -129,6 +129,20 @@ class CanLine:
         frame.error = None
         heapq.heappush(self._future, (at, frame.sender_name, frame.seq, frame))
 
+    def take_back(self, sender: Any, can_id: int, extended: bool) -> list[Frame]:
+        """Remove ``sender``'s frames of ``can_id`` that have not started; return them."""
+        taken: list[Frame] = []
+        for heap in (self._future, self._ready):
+            keep = [entry for entry in heap if not (
+                entry[3].sender is sender and entry[3].can_id == can_id
+                and entry[3].extended == extended)]
+            if len(keep) != len(heap):
+                taken += [entry[3] for entry in heap if entry not in keep]
+                heap[:] = keep
+                heapq.heapify(heap)
+        self.accepted -= len(taken)  # taken back: as if never handed over
+        return taken
+
     def arbitrate(self, now: int) -> Frame | None:
         """If the line is idle at ``now``, start the winning pending frame and return it."""
         if self.current is not None or now < self.idle_at:

@@ -79,6 +79,14 @@ class Port:
             p.pack_record(self.line.index, release, can_id, flags, len(data), data)
         )
 
+    def abort_frames(self, can_id: int, extended: bool = False,
+                     at_ns: int | None = None) -> None:
+        """Take back this port's frames of ``can_id`` that have not started on the wire (a
+        controller's transmit request reset); each comes back with FLAG_ABORT | FLAG_OWN."""
+        at = self.owner.now if at_ns is None else at_ns
+        flags = p.FLAG_ABORT | (p.FLAG_EXTENDED if extended else 0)
+        self.owner.outbox.append(p.pack_record(self.line.index, at, can_id, flags, 0, b""))
+
     def _reserve(self, at_ns: int | None) -> int:
         """Take a transmit slot for a frame released at ``at_ns``; return the release time."""
         if self.in_flight >= self.line.tx_queue:

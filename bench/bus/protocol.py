@@ -39,6 +39,9 @@ FLAG_EXTENDED = 0x01
 FLAG_REMOTE = 0x02
 FLAG_ERROR = 0x04  # an error frame: the data bytes are ERROR_INFO for the port it goes to
 FLAG_OWN = 0x08  # delivered back to its sender: the transmit confirmation (always sent)
+# SEND: take back this port's frames of this ID that have not started (a transmit request
+# reset); back to the sender, with FLAG_OWN: one such frame, taken back, never sent
+FLAG_ABORT = 0x10
 
 NO_WAKE = -1  # YIELD: no own event pending (woken only by frames, if it asked for that)
 NOW = -1  # SEND release time: "as soon as the kernel reads it"

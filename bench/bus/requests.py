@@ -173,10 +173,13 @@ class Requests:
                 continue
             self.untimed_frames = self.untimed_frames or not peer.timed
             extended = bool(flags & p.FLAG_EXTENDED)
-            if flags & ~(p.FLAG_EXTENDED | p.FLAG_REMOTE) or dlc > 8 or can_id >> (
+            if flags & ~(p.FLAG_EXTENDED | p.FLAG_REMOTE | p.FLAG_ABORT) or dlc > 8 or can_id >> (
                 29 if extended else 11
             ):
                 raise ProtocolError(f"invalid frame: ID 0x{can_id:X}, flags 0x{flags:X}, DLC {dlc}")
+            if flags & p.FLAG_ABORT:
+                self.abort(peer, port, line, release, can_id, extended)
+                continue
             port.in_flight += 1
             if port.in_flight > port.tx_queue:
                 raise ProtocolError(f"more than {port.tx_queue} frames in its transmit queue")
@@ -185,6 +188,15 @@ class Requests:
                           release, peer, peer.name, peer.seq)
             frame.port = port
             self.lines[line].submit(frame)
+
+    def abort(self, peer: Peer, port: Port, line: int, at: int, can_id: int,
+              extended: bool) -> None:
+        """A transmit request reset: the peer's frames of ``can_id`` not yet on the wire are
+        taken back, each confirmed to it as aborted (its queue slot is free again)."""
+        for frame in self.lines[line].take_back(peer, can_id, extended):
+            port.in_flight -= 1
+            peer.pending.append(p.pack_record(line, at, can_id, frame.flags | p.FLAG_OWN
+                                              | p.FLAG_ABORT, frame.dlc, frame.data))
 
     def on_query(self, peer: Peer, body: memoryview) -> None:
         what = p.parse_json(body).get("what")

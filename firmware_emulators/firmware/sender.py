@@ -29,8 +29,12 @@ class Sender:
             self._send_faulty(signals)
             return
         self.frozen = None
-        self.can.transmit(self.mailbox, protect(self.spec, signals, self.counter))
-        self.counter += 1
+        if self.can.transmit(self.mailbox, protect(self.spec, signals, self.counter)):
+            self.counter += 1  # one count per frame handed over (a busy mailbox sends none)
+
+    def abort(self) -> None:
+        """Take back the frame still waiting in the mailbox (not one already on the wire)."""
+        self.can.abort(self.mailbox)
 
     def _send_faulty(self, signals: dict[str, float]) -> None:
         """``stale``: the values of the fault's start; ``bad-counter``: the counter advances
@@ -44,8 +48,8 @@ class Sender:
         index = checksum_byte(self.spec)
         if "bad-crc" in faults and index is not None:
             payload[index] ^= 0xFF
-        self.can.transmit(self.mailbox, bytes(payload))
-        self.counter += int(faults["bad-counter"]["step"]) if "bad-counter" in faults else 1
+        if self.can.transmit(self.mailbox, bytes(payload)):
+            self.counter += int(faults["bad-counter"]["step"]) if "bad-counter" in faults else 1
 
 
 def heartbeat(board: Board, spec: Any, module: str = "A", mailbox: int = 1) -> None:

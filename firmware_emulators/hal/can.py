@@ -78,6 +78,7 @@ class CanController:
         self.suppressed = 0
         self.delay_ns = 0
         self.busy = 0  # transmit requests firmware found its mailbox still pending for
+        self.aborted = 0  # frames taken back by a transmit request reset (abort)
         self._awaiting_confirmation: deque[Mailbox] = deque()
         port.on_record = self._on_record
         port.set_filters([])
@@ -125,6 +126,14 @@ class CanController:
         )
         return True
 
+    def abort(self, number: int) -> None:
+        """Reset mailbox ``number``'s transmit request (the eCAN's TRR, the DCAN's TxRqst):
+        its frame is taken back unless it is already on the wire; the mailbox is free again
+        when the controller confirms either (``aborted`` counts the frames taken back)."""
+        box = self._mailbox(number)
+        if box.tx_pending:
+            self.cpu.emit(lambda t: self.port.abort_frames(box.can_id, box.extended, at_ns=t))
+
     def read(self, number: int) -> RxFrame | None:
         """Take the frame waiting in receive mailbox ``number`` (None if there is none)."""
         box = self._mailbox(number)
@@ -142,6 +151,9 @@ class CanController:
                 if box.can_id == can_id and box.extended == extended:
                     self._awaiting_confirmation.remove(box)
                     box.tx_pending = False
+                    if flags & p.FLAG_ABORT:
+                        self.aborted += 1
+                        return
                     box.transmitted += 1
                     break
             self.tec = max(0, self.tec - 1)
@@ -174,4 +186,5 @@ class CanController:
             "received": sum(b.received for b in self.mailboxes),
             **({"suppressed": self.suppressed} if self.suppressed else {}),
             **({"busy": self.busy} if self.busy else {}),
+            **({"aborted": self.aborted} if self.aborted else {}),
         }

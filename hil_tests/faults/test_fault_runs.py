@@ -189,3 +189,16 @@ def test_an_angle_sensors_encoder_fault_is_flagged_and_trips_the_master(tmp_path
     safe = verdict.get(f"{fault}: the master enters its safe state")
     assert safe.passed and 2 <= safe.value <= 4  # no valid angle for 3 cycles
     assert verdict.get(f"{fault}: MasterStatus names the node").passed
+
+
+def test_commands_held_up_by_a_babble_are_taken_back_in_the_safe_state(tmp_path: Path) -> None:
+    """The right line is starved from 2.0 to 2.2 s; the master enters its safe state on the
+    other line's evidence and resets its pending commands' transmit requests, so the first
+    commands after the babble are zero, not the enabled ones queued before it."""
+    fault = "babble:palexo.right@2+0.2"
+    with requested_faults([parse_fault(fault)]):
+        verdict = palexo.squat(tmp_path, duration_s=3.2)
+    assert verdict.get(f"{fault}: the master enters its safe state").passed
+    assert verdict.get(f"{fault}: motor commands zero in the safe state").passed
+    master = json.loads((tmp_path / "Master.json").read_text())
+    assert master["can"]["B"]["aborted"] == 2  # MotorR1's and MotorR2's waiting commands

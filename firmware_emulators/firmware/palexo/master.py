@@ -128,6 +128,8 @@ class Master:
         for node, silent in self.silent.items():
             if silent >= SILENT_CYCLES:
                 self.safe, self.fault_node = True, self.node_ids[node]
+                for sender in self.commands.values():
+                    sender.abort()  # a command still waiting (a starved line) must not go out
                 return
 
     def value(self, name: str, signal: str, default: float = 0.0) -> float:
