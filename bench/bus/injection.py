@@ -158,7 +158,6 @@ class Injector:
         if peer is None or not self._alone_in_process(t, fault, peer):
             return
         os.kill(peer.pid, signal.SIGSTOP)
-        peer.hung = True
         self.wakes.schedule(peer, None)
         for index in peer.ports:
             if index < SERIAL_BASE:
@@ -167,7 +166,6 @@ class Injector:
         self._note(t, fault, "stopped", pid=peer.pid)
 
     def _resume(self, peer: Peer) -> None:
-        peer.hung = False
         os.kill(peer.pid, signal.SIGCONT)
         for index in peer.ports:
             if index < SERIAL_BASE:

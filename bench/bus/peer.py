@@ -72,7 +72,6 @@ class Peer:
     interest: int = 1  # selectors.EVENT_READ, plus EVENT_WRITE while outq is not empty
     wake_token: int = -1
     gone: bool = False
-    hung: bool = False  # stopped by a hang fault: not woken, receives nothing
     broken: str | None = None  # why writing to it failed; the server reaps it
     backlog: set[Peer] | None = None  # the server's set of peers with queued packets
 
