@@ -9,12 +9,10 @@ output at once; an interruption stops the kernel first, so the log up to it is w
 
 from __future__ import annotations
 
-import json
 import os
-import signal
 import tempfile
 import time
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from contextlib import nullcontext, suppress
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -34,15 +32,14 @@ from bench.bus.rt_sched import MLOCK_ENV, locked_kb, set_fifo
 from bench.errors import BenchError, BenchTimeoutError, ConfigError, RunInterrupted
 from bench.procs import Child, ChildGroup, one_cpu
 from bench.systems import external
+from bench.systems.board_processes import board_args, board_processes, board_reports
 from bench.systems.fault_plan import FaultPlan, plan_faults, requested
 from bench.systems.machine import MachineOptions, current
-from bench.systems.model import Board, System
-from bench.systems.placement import DEFAULT, board_groups
+from bench.systems.model import System
+from bench.systems.placement import DEFAULT
 
 if TYPE_CHECKING:
     from bench.record.session import RecordingSession
-
-NO_FAULTS = FaultPlan(())
 
 
 @dataclass
@@ -69,51 +66,6 @@ class SystemRun:
         """Bus time over wall time while it ran (start-up and ending excluded)."""
         duration = self.system.duration_s
         return duration / self.running_s if self.running_s > 0 else float("inf")
-
-
-def board_args(board: Board, seed: int, socket: Path, report: Path,
-               can_lines: dict[str, str] | None = None,
-               faults: Sequence[FaultSpec] = ()) -> list[str]:
-    """``can_lines``: module -> kernel line or INTERFACE:CHANNEL (default: the board's own)."""
-    args = ["-m", "firmware_emulators", "--board", board.model, "--firmware", board.firmware,
-            "--name", board.name, "--node-id", str(board.node_id), "--seed", str(seed),
-            "--socket", str(socket), "--report", str(report)]
-    for module, line in (board.can if can_lines is None else can_lines).items():
-        args += ["--can", f"{module}={line}"]
-    for port, link in board.sci.items():
-        args += ["--sci", f"{port}={link}"]
-    for key, value in board.params.items():
-        args += ["--param", f"{key}={value}"]
-    for fault in faults:
-        args += ["--fault", fault.text]
-    return args
-
-
-def board_processes(system: System, boards: list[Board], placement: str, socket: Path,
-                    reports: dict[str, Path], workdir: Path, env: dict[str, str],
-                    plan: FaultPlan = NO_FAULTS) -> Iterator[Child]:
-    """The processes that carry ``boards`` (:mod:`bench.systems.placement`), each started
-    as it is yielded (so that the caller's group holds it before the next one starts):
-    ``hil-bench emulate`` for a board alone, ``firmware_emulators.packed`` for several. A
-    board the plan crashes or stops runs alone."""
-    from firmware_emulators.packed import BoardJob, write_jobs
-
-    alone = [[b] for b in boards if b.name in plan.isolated]
-    rest = [b for b in boards if b.name not in plan.isolated]
-    for index, group in enumerate(alone + board_groups(rest, placement)):
-        if len(group) == 1:
-            board = group[0]
-            yield Child.python(board.name, board_args(board, system.seed, socket,
-                                                      reports[board.name], None,
-                                                      plan.board(board.name)), env)
-            continue
-        jobs = [BoardJob(b.model, b.firmware, b.name, b.node_id, system.seed, dict(b.can),
-                         dict(b.sci), dict(b.params), str(reports[b.name]),
-                         [f.text for f in plan.board(b.name)]) for b in group]
-        path = workdir / f"boards-{index + 1}.json"
-        write_jobs(path, socket, jobs)
-        yield Child.python(f"boards {', '.join(b.name for b in group)}",
-                           ["-m", "firmware_emulators.packed", str(path)], env)
 
 
 def wait_for_start(kernel: KernelProcess, children: list[Child]) -> None:
@@ -251,20 +203,6 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
         if heard is not None:
             heard.add_to_run(report, log_path, epoch)
         return SystemRun(system, log_path, boards, report, wall, running - started)
-
-
-def board_reports(children: list[Child], reports: dict[str, Path],
-                  plan: FaultPlan) -> dict[str, dict[str, Any]]:
-    """Every process ended well (a board crashed on purpose was killed: its report says
-    so), and what each board reported."""
-    failed = [(c.name, code, c.output) for c in children
-              if (code := c.wait(timeout=30)) != 0
-              and not (code == -signal.SIGKILL and c.name in plan.crashed)]
-    if failed:
-        name, code, output = failed[0]
-        raise BenchError(f"{name} exited with code {code}:\n{output[-3000:]}")
-    return {name: json.loads(path.read_text()) if path.is_file() else {"crashed": True}
-            for name, path in reports.items()}
 
 
 def kernel_config(system: System, workdir: Path, clock: str, socket: Path,

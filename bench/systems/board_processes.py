@@ -1,0 +1,79 @@
+"""The processes that carry a run's boards, and what they report: ``hil-bench emulate`` for a
+board alone, ``firmware_emulators.packed`` for several (:mod:`bench.systems.placement`); a
+board the run's faults crash or stop always alone, and its killed process expected."""
+
+from __future__ import annotations
+
+import json
+import signal
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+from bench.bus.fault_spec import FaultSpec
+from bench.errors import BenchError
+from bench.procs import Child
+from bench.systems.fault_plan import FaultPlan
+from bench.systems.model import Board, System
+from bench.systems.placement import board_groups
+
+NO_FAULTS = FaultPlan(())
+
+
+def board_args(board: Board, seed: int, socket: Path, report: Path,
+               can_lines: dict[str, str] | None = None,
+               faults: Sequence[FaultSpec] = ()) -> list[str]:
+    """``can_lines``: module -> kernel line or INTERFACE:CHANNEL (default: the board's own)."""
+    args = ["-m", "firmware_emulators", "--board", board.model, "--firmware", board.firmware,
+            "--name", board.name, "--node-id", str(board.node_id), "--seed", str(seed),
+            "--socket", str(socket), "--report", str(report)]
+    for module, line in (board.can if can_lines is None else can_lines).items():
+        args += ["--can", f"{module}={line}"]
+    for port, link in board.sci.items():
+        args += ["--sci", f"{port}={link}"]
+    for key, value in board.params.items():
+        args += ["--param", f"{key}={value}"]
+    for fault in faults:
+        args += ["--fault", fault.text]
+    return args
+
+
+def board_processes(system: System, boards: list[Board], placement: str, socket: Path,
+                    reports: dict[str, Path], workdir: Path, env: dict[str, str],
+                    plan: FaultPlan = NO_FAULTS) -> Iterator[Child]:
+    """The processes that carry ``boards`` (:mod:`bench.systems.placement`), each started
+    as it is yielded (so that the caller's group holds it before the next one starts):
+    ``hil-bench emulate`` for a board alone, ``firmware_emulators.packed`` for several. A
+    board the plan crashes or stops runs alone."""
+    from firmware_emulators.packed import BoardJob, write_jobs
+
+    alone = [[b] for b in boards if b.name in plan.isolated]
+    rest = [b for b in boards if b.name not in plan.isolated]
+    for index, group in enumerate(alone + board_groups(rest, placement)):
+        if len(group) == 1:
+            board = group[0]
+            yield Child.python(board.name, board_args(board, system.seed, socket,
+                                                      reports[board.name], None,
+                                                      plan.board(board.name)), env)
+            continue
+        jobs = [BoardJob(b.model, b.firmware, b.name, b.node_id, system.seed, dict(b.can),
+                         dict(b.sci), dict(b.params), str(reports[b.name]),
+                         [f.text for f in plan.board(b.name)]) for b in group]
+        path = workdir / f"boards-{index + 1}.json"
+        write_jobs(path, socket, jobs)
+        yield Child.python(f"boards {', '.join(b.name for b in group)}",
+                           ["-m", "firmware_emulators.packed", str(path)], env)
+
+
+def board_reports(children: list[Child], reports: dict[str, Path],
+                  plan: FaultPlan) -> dict[str, dict[str, Any]]:
+    """Every process ended well (a board crashed on purpose was killed: its report says
+    so), and what each board reported."""
+    failed = [(c.name, code, c.output) for c in children
+              if (code := c.wait(timeout=30)) != 0
+              and not (code == -signal.SIGKILL and c.name in plan.crashed)]
+    if failed:
+        name, code, output = failed[0]
+        raise BenchError(f"{name} exited with code {code}:\n{output[-3000:]}")
+    return {name: json.loads(path.read_text()) if path.is_file() else {"crashed": True}
+            for name, path in reports.items()}
