@@ -29,6 +29,7 @@ import os
 import random
 import signal
 from collections.abc import Callable, Iterable
+from contextlib import suppress
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -138,11 +139,22 @@ class Injector:
 
     # -- the kinds -----------------------------------------------------------------------
 
+    def _signal(self, t: int, fault: FaultSpec, peer: Peer, signum: int) -> bool:
+        """Send ``signum`` to the peer's process; False (and noted) if it has already ended:
+        the kernel outlives any fault."""
+        try:
+            os.kill(peer.pid, signum)
+        except OSError as exc:
+            self._note(t, fault, "not injected", reason=f"its process {peer.pid}: "
+                       f"{exc.strerror or exc}")
+            return False
+        return True
+
     def _crash(self, t: int, _what: str, fault: FaultSpec) -> None:
         peer = self._peer(t, fault)
-        if peer is None or not self._alone_in_process(t, fault, peer):
+        if peer is None or not self._alone_in_process(t, fault, peer) \
+                or not self._signal(t, fault, peer, signal.SIGKILL):
             return
-        os.kill(peer.pid, signal.SIGKILL)
         self._note(t, fault, "crashed", pid=peer.pid)
         self.drop(peer, f"crashed (fault {fault.text})", logging.WARNING)
 
@@ -155,9 +167,9 @@ class Injector:
                 self._note(t, fault, "resumed", pid=peer.pid)
             return
         peer = self._peer(t, fault)
-        if peer is None or not self._alone_in_process(t, fault, peer):
+        if peer is None or not self._alone_in_process(t, fault, peer) \
+                or not self._signal(t, fault, peer, signal.SIGSTOP):
             return
-        os.kill(peer.pid, signal.SIGSTOP)
         self.wakes.schedule(peer, None)
         for index in peer.ports:
             if index < SERIAL_BASE:
@@ -166,7 +178,8 @@ class Injector:
         self._note(t, fault, "stopped", pid=peer.pid)
 
     def _resume(self, peer: Peer) -> None:
-        os.kill(peer.pid, signal.SIGCONT)
+        with suppress(OSError):  # (a process that ended while stopped has nothing to resume)
+            os.kill(peer.pid, signal.SIGCONT)
         for index in peer.ports:
             if index < SERIAL_BASE:
                 self.attachments.unmute(peer, index)

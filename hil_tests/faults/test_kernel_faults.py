@@ -136,3 +136,31 @@ def test_a_dropping_serial_link_loses_exactly_the_bytes_of_its_window(
     # second one of them (the 2nd, 4th, 6th) is lost
     assert [b for _, b in got] == [0, 1, 2, 3, 4, 5, 7, 9, *range(11, 20)]
     assert report["serial"]["gui"]["lost"] == 3  # type: ignore[index]
+
+
+def test_a_crash_of_a_process_that_already_ended_is_noted_and_the_kernel_goes_on() -> None:
+    import socket
+    import subprocess
+
+    from bench.bus.attachments import Attachments
+    from bench.bus.confinement import Confinement
+    from bench.bus.injection import Injector
+    from bench.bus.peer import Peer
+    from bench.bus.serial_links import SerialLinks
+    from bench.bus.wakes import WakeQueue
+
+    ended = subprocess.Popen(["true"])
+    ended.wait()  # its pid names no process now
+    ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+    with ours, theirs:
+        peer = Peer(ours, name="Gone", greeted=True)
+        peer.pid = ended.pid
+        dropped: list[str] = []
+        injector = Injector([parse_fault("crash:Gone@0"), parse_fault("hang:Gone@0+1")], [],
+                            lambda: [peer], lambda q, why, level: dropped.append(why),
+                            WakeQueue(), Attachments(0), Confinement([], [], print),
+                            SerialLinks([]))
+        injector.apply_due(10**9)
+    assert not dropped
+    assert [e["event"] for e in injector.record] == ["not injected", "not injected"]
+    assert "No such process" in injector.record[0]["reason"]
