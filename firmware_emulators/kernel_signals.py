@@ -81,14 +81,15 @@ class KernelSignals:
                 missing = sorted(s.name for s in self.inputs.values() if s.value is None)
                 raise BenchTimeoutError(f"no value of {', '.join(missing)} within "
                                         f"{START_TIMEOUT_S:g} s of bus time's start")
-            self.poll()
-            time.sleep(0.0005)
+            self.poll(wait_s=0.05)  # (returns as soon as an update comes)
 
-    def poll(self) -> None:
-        """Take the signal updates that have arrived; note the end of the run."""
+    def poll(self, wait_s: float = 0.0) -> None:
+        """Take the signal updates that have arrived (waiting up to ``wait_s`` for the first);
+        note the end of the run."""
         while self.ended is None:
             try:
-                packet = self.link.recv(0)
+                packet = self.link.recv(wait_s)
+                wait_s = 0.0
             except KernelStopped as exc:
                 self.ended = str(exc)
                 return

@@ -90,10 +90,10 @@ def test_adc_inputs_open_short_stick_and_drift() -> None:
         adc.connect(channel, lambda t: 1.0 + t / 1e9)  # 1 V, rising 1 V/s
     adc.sample(0)
     for channel, mode in enumerate(("open", "short", "stuck", "drift")):
-        adc.set_fault(channel, mode, 0.5)
+        adc.set_fault(channel, mode, 0.6)
     codes = [list(adc.sample(ns)) for ns in (0, 1_000_000_000)]
-    full, one_v = adc.full_scale, adc.code(1.0)
-    assert codes[0] == [full, 0, one_v, one_v]
-    assert codes[1] == [full, 0, one_v, adc.code(2.0 + 0.5)]  # stuck holds, drift adds
+    # round(V / 3.0 V x 4095): 1.0 V is 1365, 2.0 V 2730, 2.6 V 3549; the reference 4095
+    assert codes[0] == [4095, 0, 1365, 1365]
+    assert codes[1] == [4095, 0, 1365, 3549]  # stuck holds 1 V; drift adds 0.6 V/s to 2 V
     adc.set_fault(3, None)
-    assert adc.sample(1_000_000_000)[3] == adc.code(2.0)
+    assert adc.sample(1_000_000_000)[3] == 2730
