@@ -29,7 +29,8 @@ SENSOR_STATUS = {0: "ok", 1: "parity_error", 2: "magnet_out_of_range", 3: "stuck
 def sig(name: str, start: int, length: int, scale: float = 1, offset: float = 0,
         lo: float | None = None, hi: float | None = None, unit: str | None = None,
         signed: bool = False, choices: dict[int, str] | None = None,
-        comment: str | None = None) -> Signal:
+        comment: str | None = None, mux: str | None = None, mux_id: int | None = None,
+        is_mux: bool = False) -> Signal:
     if lo is None or hi is None:  # the raw range, scaled
         raw_lo, raw_hi = (-(1 << (length - 1)), (1 << (length - 1)) - 1) if signed else (
             0, (1 << length) - 1)
@@ -39,7 +40,9 @@ def sig(name: str, start: int, length: int, scale: float = 1, offset: float = 0,
         scale=scale, offset=offset,
         choices=OrderedDict(sorted(choices.items())) if choices else None)  # type: ignore[arg-type]
     return Signal(name, start, length, is_signed=signed, conversion=conversion, minimum=lo,
-                  maximum=hi, unit=unit, comment=comment)
+                  maximum=hi, unit=unit, comment=comment, is_multiplexer=is_mux,
+                  multiplexer_ids=None if mux_id is None else [mux_id],
+                  multiplexer_signal=mux)
 
 
 def protected(length: int) -> list[Signal]:
@@ -74,9 +77,15 @@ def angle_sensor(frame_id: int, node: str, joint: str) -> Message:
 def motor(frame_id: int, node: str, cylinder: str) -> list[Message]:
     return [
         msg(frame_id, f"MotorCommand_{node}", 4, "Master", 4, [
-            sig("CurrentCommand", 0, 16, scale=0.001, lo=-20, hi=20, unit="A", signed=True),
+            sig("CurrentCommand", 0, 16, scale=0.001, lo=-20, hi=20, unit="A", signed=True,
+                mux="ControlMode", mux_id=0),
+            sig("SpeedCommand", 0, 16, scale=0.1, lo=-1000, hi=1000, unit="mm/s", signed=True,
+                mux="ControlMode", mux_id=1,
+                comment="the driver's velocity loop follows it (PALEXO Fig. 17)"),
             sig("Enable", 16, 1, lo=0, hi=1, choices={0: "off", 1: "on"}),
-        ], f"Master -> {node}: current (torque) command for the {cylinder}"),
+            sig("ControlMode", 17, 1, lo=0, hi=1, choices={0: "current", 1: "speed"},
+                is_mux=True),
+        ], f"Master -> {node}: current (torque) or speed command for the {cylinder}"),
         msg(frame_id + 0x10, f"MotorStatus_{node}", 8, node, 4, [
             sig("Position", 0, 16, scale=0.01, lo=0, hi=200, unit="mm",
                 comment="cylinder stroke from its retracted end"),
@@ -129,18 +138,18 @@ def palexo(side: str) -> Database:
 
 def host_and_master() -> list[Message]:
     modes = {0: "idle", 1: "swing_following", 2: "friction_test", 3: "squat", 4: "walk",
-             5: "safe"}
+             5: "safe", 6: "identify"}
     controllers = {0: "pid", 1: "smc", 2: "smc_dob"}
     friction = {0: "none", 1: "constant", 2: "identified"}
     return [
         msg(0x200, "HostCommand", 8, "Host", 20, [
-            sig("Mode", 0, 4, lo=0, hi=5, choices=modes),
+            sig("Mode", 0, 4, lo=0, hi=6, choices=modes),
             sig("Controller", 4, 2, lo=0, hi=2, choices=controllers),
             sig("FrictionCompensation", 6, 2, lo=0, hi=2, choices=friction),
             sig("LoadMass", 8, 8, scale=0.5, lo=0, hi=100, unit="kg"),
         ], "Host -> Master: operating mode and controller selection"),
         msg(0x201, "MasterStatus", 8, "Master", 20, [
-            sig("Mode", 0, 4, lo=0, hi=5, choices=modes),
+            sig("Mode", 0, 4, lo=0, hi=6, choices=modes),
             sig("Controller", 4, 2, lo=0, hi=2, choices=controllers),
             sig("SafeState", 6, 1, lo=0, hi=1, choices={0: "no", 1: "yes"}),
             sig("FaultNode", 8, 8, lo=0, hi=255, comment="node id that caused the safe state"),

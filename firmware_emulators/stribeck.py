@@ -8,6 +8,7 @@ friction) and the host's identification: each imports it downwards, none from th
 from __future__ import annotations
 
 import math
+import random
 from dataclasses import dataclass
 
 
@@ -46,3 +47,10 @@ class Stribeck:
 
 #: Eq. 42: the GA's result, motor torque units against motor speed in r/min.
 PAPER_FRICTION = Stribeck(146.551, 87.302, 0.0253, 451.965, 153.038, 88.462, 0.0210, 455.247)
+
+
+def perturbed(model: Stribeck, spread: float, seed: int) -> Stribeck:
+    """``model`` with each parameter scaled by a factor drawn uniformly from ``1 +- spread``
+    (seeded: the same unit every run)."""
+    draw = random.Random(seed)
+    return Stribeck(*(value * (1 + draw.uniform(-spread, spread)) for value in model.as_list()))

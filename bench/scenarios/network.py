@@ -6,7 +6,9 @@ plant's truth to what the runner returns.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -25,6 +27,17 @@ if TYPE_CHECKING:
     from bench.record.session import RecordingSession
 
 MASTER = "Master"
+# What the master compensates friction with: palexo-identify's least-squares fit, committed
+# (bench/scenarios/palexo_identify.py writes it; a test checks it is what the scenario gives).
+IDENTIFIED_FRICTION_FILE = "palexo_identified.json"
+
+
+def identified_friction() -> list[float] | None:
+    """The committed identification (None before the first identification was written)."""
+    path = resources.files("bench.scenarios").joinpath(IDENTIFIED_FRICTION_FILE)
+    if not path.is_file():
+        return None
+    return [float(v) for v in json.loads(path.read_text())["lsq"]]
 # The plant wakes twice a control cycle (firmware_emulators/plant/stepping.py): at the first
 # step that sees the drivers' new currents (their ISR's end, rounded up), to publish the state
 # the sensors sample next, and at the sensors' instant, to compute the rest of the cycle beside
@@ -71,7 +84,8 @@ def palexo_system(setup: Setup, workdir: Path) -> System:
         kernel_lines=(LINES["L"],))
     master = Board(MASTER, "f28335", "palexo-master", {"A": LINES["L"], "B": LINES["R"]}, {}, 1,
                    {"controller": setup.controller, "compensation": setup.compensation,
-                    "extra_cycles": str(setup.master_extra_cycles)})
+                    "extra_cycles": str(setup.master_extra_cycles),
+                    "friction": ",".join(map(repr, identified_friction() or ()))})
     boards = [master] + [
         Board(spec.name, spec.board, spec.firmware, {"A": spec.line}, {}, spec.node_id,
               {"line": spec.line, **{key: value for node, key, value in setup.node_params

@@ -13,7 +13,8 @@ import numpy as np
 
 from bench.errors import ConfigError
 from bench.scenarios import knee, palexo, transp, transp_friction, transp_step
-from bench.scenarios.smc_sim import simulate
+from bench.scenarios.palexo_identify import duration_s as palexo_identification_s
+from bench.scenarios.smc_sim import smc_simulation
 from bench.scenarios.transp_identify import duration_s as identification_s
 from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.control import FRICTION_MODES
@@ -45,31 +46,6 @@ class Scenario:
         return float(cycle(options) if callable(cycle) else cycle)
 
 
-def smc_simulation(workdir: Path, observer: str = "on", duration_s: float = 10.0,
-                   seed: int = 1) -> Verdict:
-    """Fig. 11/12: the firmware's law against the paper's plant, no network."""
-    del workdir, seed
-    started = time.perf_counter()
-    result = simulate(observer == "on", duration_s)
-    verdict = Verdict("palexo-smc-sim", {"observer": observer}, bus_s=duration_s,
-                      wall_s=time.perf_counter() - started)
-    late = result.t >= duration_s / 2
-    if observer == "on":
-        verdict.add("max tracking error", np.abs(result.error_mm).max(), "mm", 0, 2.4,
-                    note="paper: about 2.4 mm")
-        verdict.add("steady error amplitude", np.abs(result.error_mm[late]).max(), "mm", 0,
-                    0.2, note="paper: about 0.12 mm")
-        offset = float(np.mean(result.d_estimate[late] - result.disturbance[late]))
-        verdict.add("observer estimate minus injected disturbance (mean)", offset, "", 2.5,
-                    3.5, note="paper: about 3 (= delta f + delta G)")
-    else:
-        verdict.add("max tracking error", np.abs(result.error_mm).max(), "mm", 3.0, 4.5,
-                    note="paper: about 3.8 mm")
-        verdict.add("steady error (mean)", float(np.mean(result.error_mm[late])), "mm", 2.5,
-                    4.0, note="paper: above 3, about 3.5 mm")
-    return verdict
-
-
 GUI_LOG = Option("gui_log", None, None, Path,
                  "write the GUI link's telemetry as the host received it here (CSV)")
 SCENARIOS = {s.name: s for s in (
@@ -80,6 +56,12 @@ SCENARIOS = {s.name: s for s in (
              palexo.friction,
              (Option("compensation", "identified", FRICTION_MODES, str,
                      "the friction feed-forward: none, a constant level, or Eq. 42"),)),
+    Scenario("palexo-identify", "Eq. 36 identified through the emulated cylinder: 50 speeds",
+             palexo.identify, (Option("write_parameters", None, None, Path,
+                                      "write the fitted parameters here (JSON: the master's "
+                                      "friction model is bench/scenarios/"
+                                      "palexo_identified.json)"),),
+             palexo_identification_s()),
     Scenario("palexo-squat", "squats at 0.5 Hz with a load: what the wearer bears",
              palexo.squat, (Option("load", 0.0, (0.0, 25.0, 45.0, 66.0), float,
                                    "the load carried, kg"),)),

@@ -4,17 +4,23 @@ paper's true and nominal cylinder parameters and disturbance ``d(t) = 0.1 cos(5t
 0.02``. The law runs at 1 kHz (zero-order hold), the plant is integrated at 0.1 ms.
 
 The paper gives eta, k and the disturbance bounds but not c or the boundary layer; the bench
-uses ``c = 12`` and ``delta = 0.007`` for both runs (docs/palexo.md). The run starts on the
-reference (``x = 0``, ``x' = 1``).
+uses ``c = 12`` and ``delta = 0.007`` for both runs (chosen, before the law's sign was
+corrected, to put the max error without the observer on the paper's 3.8 mm: a calibration of
+the old law, kept unchanged for the corrected one; docs/palexo.md). The run starts on the
+reference (``x = 0``, ``x' = 1``). The verdict judges the paper's claims as comparisons of the
+two runs, not its numbers.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
+from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.control import Nominal, SlidingMode, SmcGains
 
 TRUE = (1.5, 0.1, 5.0, 15.0)  # M, B, f, G
@@ -56,3 +62,44 @@ def simulate(observer: bool, duration_s: float = 10.0, control_dt: float = 1e-3,
             v += a * plant_dt
             x += v * plant_dt
     return SmcResult(*out)
+
+
+def steady(result: SmcResult) -> np.ndarray:
+    return result.error_mm[result.t >= result.t[-1] / 2]
+
+
+def smc_simulation(workdir: Path, observer: str = "on", duration_s: float = 10.0,
+                   seed: int = 1) -> Verdict:
+    """Fig. 11/12: the firmware's law against the paper's plant, no network. Both runs are made;
+    ``observer`` says which one's numbers are shown first."""
+    del workdir, seed
+    started = time.perf_counter()
+    runs = {"off": simulate(False, duration_s), "on": simulate(True, duration_s)}
+    verdict = Verdict("palexo-smc-sim", {"observer": observer}, bus_s=duration_s,
+                      wall_s=time.perf_counter() - started)
+    paper = {"off": ("about 3.8 mm", "above 3, about 3.5 mm", ""),
+             "on": ("about 2.4 mm", "about 0", "about 0.12 mm")}
+    for which in (observer, "off" if observer == "on" else "on"):
+        result, (max_note, mean_note, amp_note) = runs[which], paper[which]
+        late = steady(result)
+        label = "with the observer" if which == "on" else "without the observer"
+        verdict.add(f"max tracking error, {label}", np.abs(result.error_mm).max(), "mm",
+                    note=f"paper: {max_note}")
+        verdict.add(f"steady error (mean), {label}", float(np.mean(late)), "mm",
+                    note=f"paper: {mean_note}")
+        verdict.add(f"steady error amplitude, {label}", float(np.ptp(late)) / 2, "mm",
+                    note=f"paper: {amp_note}" if amp_note else "")
+    off, on = steady(runs["off"]), steady(runs["on"])
+    verdict.add("max error with the observer over without",
+                np.abs(runs["on"].error_mm).max() / np.abs(runs["off"].error_mm).max(), "",
+                0.0, 1.0, note="the observer tracks better (paper: 2.4 / 3.8 = 0.63)")
+    verdict.add("steady mean error with the observer over without",
+                abs(float(np.mean(on))) / abs(float(np.mean(off))), "", 0.0, 0.1,
+                note="the observer removes the standing error (paper: swings about 0)")
+    late = runs["on"].t >= duration_s / 2
+    offset = float(np.mean(runs["on"].d_estimate[late] - runs["on"].disturbance[late]))
+    model_error = (TRUE[2] - NOMINAL.friction) + (TRUE[3] - NOMINAL.gravity)
+    verdict.add("observer estimate minus injected disturbance (mean)", offset, "",
+                0.9 * model_error, 1.1 * model_error,
+                note=f"the model's errors in f and G, {model_error:g} (paper: about 3)")
+    return verdict

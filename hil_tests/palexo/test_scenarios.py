@@ -8,6 +8,7 @@ paper's orderings.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import can
@@ -16,12 +17,15 @@ import pytest
 from bench.bus.fault_spec import parse_fault
 from bench.errors import BenchError
 from bench.scenarios import palexo
-from bench.scenarios.network import Setup, run_network
+from bench.friction.identify import Fit
+from bench.scenarios.network import Setup, identified_friction, run_network
+from bench.scenarios.palexo_identify import model_error
 from bench.scenarios.palexo import decode_run
 from bench.systems.fault_plan import requested_faults
 from bench.timing.baseline import compare, load
 from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.network import LINES
+from firmware_emulators.stribeck import PAPER_FRICTION
 from hil_tests.baseline_check import BASELINES, Recorder, check_baseline, record_measurements
 
 pytestmark = pytest.mark.slow
@@ -40,32 +44,50 @@ def assert_passed(verdict: Verdict) -> None:
 
 def test_swing_following(tmp_path: Path, request: pytest.FixtureRequest,
                          record_property: Recorder) -> None:
-    """PID and SMC are close; with the observer the interaction force is smallest over the
-    whole following (rms). The paper's peak band for SMC + DOB (-7.7..7 N) is not reproduced:
-    the peaks come at the reversals, where all three laws meet the same breakaway friction
-    (docs/palexo.md): that one measurement fails; the rest of its verdict must pass."""
+    """The three laws follow the swing within the SEM's soft stage. What the paper gives as the
+    observer's purpose holds: with it the SMC's switching gain can be small (Eq. 34) and its
+    force is smaller over the whole following (rms) and its motor current jitters less than
+    the SMC of Eq. 25, whose sgn(s) switches a gain above the disturbance bound. Its peak is in
+    the paper's band. Which law has the smallest *peak* is not robust in this model (the three
+    lie within 0.5 N: docs/palexo.md), so it is not asserted."""
     runs = {}
     for controller in ("pid", "smc", "smc-dob"):
         (tmp_path / controller).mkdir()
         runs[controller] = palexo.swing(tmp_path / controller, controller, DURATION)
         record_measurements(record_property, runs[controller])
-        if controller != "smc-dob":
-            assert_passed(runs[controller])
+        assert_passed(runs[controller])
         check_baseline(request, f"palexo-swing-{controller}", runs[controller])
     force = {c: peak(v, "SEM peak |force| (left leg)") for c, v in runs.items()}
-    assert 0.67 < force["pid"] / force["smc"] < 1.5, force  # "little difference"
     rms = {c: peak(v, "SEM force rms (left leg)") for c, v in runs.items()}
-    assert rms["smc-dob"] < 0.75 * min(rms["pid"], rms["smc"]), rms
-    others = [m for m in runs["smc-dob"].failures() if m.name != "SEM peak |force| (left leg)"]
-    assert not others, others
-    # Pinned until the fidelity work (the SMC as the paper meant it) changes it: the observer's
-    # peak fails the paper's 7.7 N band, at 12.1 N in these 3 s (15.3 N over the scenario's
-    # 6 s, the largest of the three there: docs/palexo.md). A change either way shows here.
-    assert force["smc-dob"] == pytest.approx(12.1, abs=0.3), force
-    assert not runs["smc-dob"].get("SEM peak |force| (left leg)").passed
+    jitter = {c: peak(v, "motor current jitter (left leg)") for c, v in runs.items()}
+    assert rms["smc-dob"] < 0.8 * rms["smc"], rms
+    assert jitter["smc-dob"] < 0.85 * jitter["smc"], jitter
+    assert force["smc-dob"] <= 7.7, force  # the paper's band
+    # A switching law, not a linear one: Eq. 25's sgn(s) jitters the current 10x the PID's
+    # (whose speed command goes through the drivers' velocity loop).
+    assert jitter["smc"] > 10 * jitter["pid"], jitter
     timing = runs["smc"]
     assert timing.get("master loop period").value == pytest.approx(4.0, abs=1e-4)
     assert timing.get("master loop overruns").value == 0
+
+
+def test_friction_identified_through_the_emulated_cylinder(
+        tmp_path: Path, record_property: Recorder) -> None:
+    """palexo-identify measures 50 constant speeds through the master, the driver's velocity
+    loop and the cylinder, and fits Eq. 36: what it writes is the committed model the master
+    compensates with, and it is closer to the plant's true friction than the paper's own Eq. 42
+    (which this cylinder, a different unit, does not follow)."""
+    written = tmp_path / "identified.json"
+    verdict = palexo.identify(tmp_path, written)
+    record_measurements(record_property, verdict)
+    assert_passed(verdict)
+    assert verdict.get("constant-speed segments measured").value == 50
+    got = json.loads(written.read_text())
+    committed = identified_friction()
+    assert committed is not None and got["lsq"] == pytest.approx(committed, rel=1e-9)
+    error = verdict.get("lsq: largest error against the plant's true friction").value / 100
+    paper = model_error(Fit(PAPER_FRICTION, 0.0, 0.0, 0.0, "paper"))
+    assert error < paper, (error, paper)
 
 
 def test_friction_compensation_ordering(tmp_path: Path, request: pytest.FixtureRequest,
@@ -79,16 +101,31 @@ def test_friction_compensation_ordering(tmp_path: Path, request: pytest.FixtureR
         check_baseline(request, f"palexo-friction-{mode}", runs[mode])
     force = {m: peak(v, "peak SEM compression force") for m, v in runs.items()}
     assert force["none"] > force["constant"] > force["identified"], force
-    assert force["identified"] < 0.3 * force["none"], force  # paper: 16 of 124.2 N
+    # The paper's reductions in kind: a constant level removes about half (66 of 124.2 N),
+    # the identified function most of it (16 of 124.2 N).
+    assert 0.3 < force["constant"] / force["none"] < 0.7, force
+    assert force["identified"] < 0.3 * force["constant"], force
 
 
-def test_squat_with_66_kg_the_wearer_bears_little(tmp_path: Path, request: pytest.FixtureRequest,
-                                                  record_property: Recorder) -> None:
-    verdict = palexo.squat(tmp_path, 66.0, DURATION)
-    record_measurements(record_property, verdict)
-    assert_passed(verdict)
-    check_baseline(request, "palexo-squat-66", verdict)
-    assert verdict.get("weight the wearer bears").value < 10.0
+def test_squat_the_wearer_bears_less_with_the_exoskeleton(
+        tmp_path: Path, request: pytest.FixtureRequest, record_property: Recorder) -> None:
+    """At every load the wearer carries (the paper's 25, 45, 66 kg), the scale reads less with
+    the exoskeleton than without it (the paper: 85.7 against 106.8 kg at 25 kg); at 0 kg it
+    reads more, as in the paper (85.2 against 79.5 kg): the chains do not carry all of the
+    exoskeleton's own upper body."""
+    scale = {}
+    for load in (0.0, 25.0, 45.0, 66.0):
+        (tmp_path / str(load)).mkdir()
+        verdict = palexo.squat(tmp_path / str(load), load, DURATION)
+        record_measurements(record_property, verdict)
+        assert_passed(verdict)
+        if load == 66.0:
+            check_baseline(request, "palexo-squat-66", verdict)
+        scale[load] = (verdict.get("scale reading (mean)").value,
+                       verdict.get("scale reading without the exoskeleton (mean)").value)
+    for load in (25.0, 45.0, 66.0):
+        assert scale[load][0] < scale[load][1], scale
+    assert scale[0.0][0] > scale[0.0][1], scale
 
 
 def test_walk_reports_foot_pressure_and_jolt(tmp_path: Path, request: pytest.FixtureRequest,

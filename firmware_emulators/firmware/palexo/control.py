@@ -5,8 +5,13 @@ Fig. 11/12 simulation, so that what the simulation shows is what the firmware ru
   :mod:`firmware_emulators.stribeck`'s (the plant's true friction uses it too);
 - :class:`SlidingMode` is the law of Eq. 25 (``observer=False``) and of Eq. 34 with the
   disturbance observer of Eqs. 26-27 (``observer=True``); ``sgn(s)`` is replaced by
-  ``s / (|s| + delta)`` when ``delta > 0`` (the boundary layer of Eq. 34).
-- :class:`Pid` is the comparison law of Fig. 17.
+  ``s / (|s| + delta)`` when ``delta > 0`` (the boundary layer of Eq. 34). The disturbance
+  term is ``d_c = d2 + d1 sgn(s)``, not the paper's ``d2 - d1 sgn(s)`` (Eq. 24): the plant of
+  Eq. 13 gives ``s' = -eta sgn(s) - k s + (d - d_c) / M``, and Eq. 20 slips the sign of the
+  last term; with it corrected, ``s (d - d_c) <= 0`` for every ``d_L <= d <= d_U`` only with
+  ``+ d1 sgn(s)`` (docs/palexo.md has the derivation).
+- :class:`Pid` is the comparison law of Fig. 17, a speed command from the position error;
+  :class:`SpeedLoop` is the motor drivers' velocity loop that follows it.
 
 All of them are discrete: ``step`` is called once per control period ``dt`` with what the
 firmware measured, and holds its state between calls (forward Euler for the observer, as a
@@ -89,7 +94,7 @@ class SlidingMode:
         f = m.friction if friction is None else friction
         known = m.damping * x_dot + f + m.gravity + feedforward
         u = (m.mass * (g.c * e_dot + xd_ddot + g.eta * sat + g.k * s) + known
-             + d2 - d1 * sat)
+             + d2 + d1 * sat)
         if self.observer:
             u += self.d_estimate
             self._sent.append(u)
@@ -103,8 +108,8 @@ class SlidingMode:
 
 @dataclass
 class Pid:
-    """Position loop on the SEM deflection (Fig. 17): a speed (here: force) command from the
-    error, its integral and its derivative."""
+    """Position loop on the SEM deflection (Fig. 17): a speed command (m/s) from the error, its
+    integral and its derivative."""
 
     kp: float
     ki: float
@@ -114,3 +119,19 @@ class Pid:
     def step(self, dt: float, e: float, e_dot: float) -> float:
         self.integral += e * dt
         return self.kp * e + self.ki * self.integral + self.kd * e_dot
+
+
+@dataclass
+class SpeedLoop:
+    """The motor driver's velocity loop (Fig. 17's inner loop): a PI from the speed error to the
+    current command, its integral held within the current limit (no wind-up)."""
+
+    kp: float  # A per m/s
+    ki: float  # A per m
+    limit: float  # A
+    integral: float = 0.0
+
+    def step(self, dt: float, target: float, speed: float) -> float:
+        error = target - speed
+        self.integral = max(-self.limit, min(self.limit, self.integral + self.ki * error * dt))
+        return max(-self.limit, min(self.limit, self.kp * error + self.integral))

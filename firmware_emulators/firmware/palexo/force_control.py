@@ -1,17 +1,24 @@
 """Force following for one chain, as the master runs it every 4 ms: the SEM force the
 information board measured, the rod speed the motor driver measured, the target force, and
-out comes the current command for the motor driver.
+out comes the command for the motor driver (a current for the sliding-mode laws, a speed for
+the PID, as in the paper's Fig. 17).
 
 The paper's laws are written in position: ``e = x_d - x`` with ``x_d`` where the rod would
 leave the SEM at its target force. The SEM measures exactly that error (its deflection from
 the target's deflection), so ``e = q* - q`` with ``q = sem_compression(force)``; ``e'`` is
 its backward difference, low-passed. The stance target force enters Eq. 34 as a known force
-with ``G``; friction compensation replaces the nominal constant ``f``.
+with ``G``.
+
+Friction compensation is Eq. 36 evaluated at the *reference* speed ``x_d' = x' + e'`` (the
+speed the rod must have to keep the SEM at its target), not at the rod's own speed: at a
+reversal the rod stands still in static friction and its own speed says nothing about where it
+must go, while ``x_d'`` changes sign when the wearer's motion does. Below ``REFERENCE_SPEED_
+RESOLUTION`` (one rheostat ADC code per cycle, the smallest ``e'`` the master can see) the
+direction is unknown and the compensation fades linearly to zero.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 from firmware_emulators.firmware.palexo.control import (
@@ -26,24 +33,42 @@ from firmware_emulators.plant.palexo import params as P
 from firmware_emulators.stribeck import PAPER_FRICTION
 
 CONTROLLERS = ("pid", "smc", "smc-dob")
+CYCLE_S = 0.004
 
-# Gains for the bench's cylinder at 250 Hz (the paper gives the law and, for its simulation,
-# eta and k; these are tuned for this plant: docs/palexo.md).
-HIL_SMC = SmcGains(c=40.0, eta=0.5, k=60.0, d_lower=-2.0, d_upper=2.0, delta=0.01)
-HIL_SMC_DOB = SmcGains(c=40.0, eta=0.5, k=60.0, d_lower=-0.5, d_upper=0.5, delta=0.01,
-                       k1=4900.0, k2=140.0)
-HIL_PID = (3360.0, 2000.0, 140.0)  # kp N/m, ki N/(m s), kd N s/m: the SMC's linear part
+# The disturbance bound the SMC without observer must dominate (Eq. 23), in N at the rod: what
+# the master's model of Eq. 13 can be wrong by and knows it, slowly varying: its gas spring
+# (+-10 % of the 110 N it believes) and the friction model (+-10 % of the ~100 N at the
+# following's speeds). With the observer the bound is only the observer's error.
+DISTURBANCE_BOUND_N = 0.1 * P.NOMINAL.gas_spring + 0.1 * 100.0
+OBSERVER_ERROR_BOUND_N = 2.0
+# Eq. 25 (no observer) switches with sgn(s); Eq. 34 (with it) with the boundary layer delta.
+HIL_SMC = SmcGains(c=40.0, eta=0.5, k=60.0, d_lower=-DISTURBANCE_BOUND_N,
+                   d_upper=DISTURBANCE_BOUND_N, delta=0.0)
+HIL_SMC_DOB = SmcGains(c=40.0, eta=0.5, k=60.0, d_lower=-OBSERVER_ERROR_BOUND_N,
+                       d_upper=OBSERVER_ERROR_BOUND_N, delta=0.01, k1=4900.0, k2=140.0)
+# Fig. 17: a speed command from the SEM's deflection error to the drivers' velocity loop. The
+# same error bandwidth as the sliding surface (with a fast velocity loop, e' = -kp e: kp = c),
+# the integral critically damped (ki = kp^2 / 4), no derivative.
+HIL_PID = (HIL_SMC.c, HIL_SMC.c ** 2 / 4, 0.0)  # kp 1/s, ki 1/s^2, kd (m/s per m/s)
 DERIVATIVE_FILTER = 0.5  # first-order smoothing of e' per sample
-BLEND_RPM = 120.0  # below this motor speed, standstill rules for the compensation
 OBSERVER_DELAY = 1  # periods: a command computed now acts after the next measurement
-FORCE_KNEE = 20.0  # N
+ADC_CODES = 1 << 12
+REFERENCE_SPEED_RESOLUTION = 2 * P.RHEOSTAT_RANGE / ADC_CODES / CYCLE_S  # m/s: 1 code a cycle
+
+
+@dataclass(frozen=True)
+class Command:
+    """What the master sends one driver: ``mode`` "current" (A) or "speed" (m/s)."""
+
+    mode: str
+    value: float
 
 
 @dataclass
 class ChainForceControl:
     controller: str = "smc-dob"
     compensation: str = "identified"
-    friction_model: Stribeck = PAPER_FRICTION
+    friction_model: Stribeck = PAPER_FRICTION  # what the master believes (the identified one)
     nominal_gravity: float = -P.NOMINAL.gas_spring  # G0: the gas spring, as the master knows it
     law: SlidingMode | Pid = field(init=False)
     last_e: float | None = field(default=None, init=False)
@@ -63,37 +88,40 @@ class ChainForceControl:
                                    delay=OBSERVER_DELAY)
         self.last_e, self.e_dot = None, 0.0
 
-    def friction(self, speed: float, force: float, target: float = 0.0) -> float:
-        """The compensation (N). Eq. 36 is discontinuous at standstill: below ``BLEND_RPM`` the
-        branch is chosen by the direction the SEM's force error pulls the rod (``force`` and
-        ``target`` in N, positive compressed), scaled up to the breakaway level over
-        ``FORCE_KNEE``."""
-        motor = P.rpm(speed)
-        if abs(motor) >= BLEND_RPM:
+    def friction(self, reference_speed: float) -> float:
+        """The compensation (N) at the rod's reference speed (m/s)."""
+        motor = P.rpm(reference_speed)
+        floor = P.rpm(REFERENCE_SPEED_RESOLUTION)
+        if abs(motor) >= floor:
             units = friction_compensation(self.compensation, self.friction_model, motor)
-        else:
-            intent = max(-1.0, min(1.0, (target - force) / FORCE_KNEE))
-            level = friction_compensation(self.compensation, self.friction_model,
-                                          math.copysign(BLEND_RPM, intent or 1.0))
-            units = abs(level) * intent
+        else:  # the direction is below what the rheostat resolves: fade out
+            edge = floor if motor >= 0 else -floor
+            units = friction_compensation(self.compensation, self.friction_model,
+                                          edge) * abs(motor) / floor
         return units * P.NEWTON_PER_FRICTION_UNIT
 
-    def step(self, dt: float, force: float, speed: float, target: float) -> float:
-        """The current command (A) for this period."""
+    def error(self, force: float, target: float) -> float:
+        """``e`` (m) for this period; updates ``e'``."""
         e = P.sem_compression(target) - P.sem_compression(force)
         if self.last_e is not None:
-            raw = (e - self.last_e) / dt
+            raw = (e - self.last_e) / CYCLE_S
             self.e_dot += DERIVATIVE_FILTER * (raw - self.e_dot)
         self.last_e = e
-        friction = self.friction(speed, force, target)
-        if isinstance(self.law, Pid):
-            u = (self.law.step(dt, e, self.e_dot) + friction + self.nominal_gravity
-                 + P.NOMINAL.rod_damping * speed + target)
-        else:
-            u = self.law.step(dt, e, self.e_dot, speed, 0.0, friction=friction,
-                              feedforward=target)
-        return u / P.FORCE_PER_AMP
+        return e
 
-    def torque_only(self, speed: float, force: float) -> float:
-        """The friction test's torque loop: the compensation alone (A)."""
-        return self.friction(speed, force) / P.FORCE_PER_AMP
+    def step(self, force: float, speed: float, target: float) -> Command:
+        """This period's command from the SEM ``force`` and ``target`` (N) and the rod's
+        ``speed`` (m/s)."""
+        e = self.error(force, target)
+        if isinstance(self.law, Pid):  # Fig. 17: the drivers' velocity loop does the rest
+            return Command("speed", self.law.step(CYCLE_S, e, self.e_dot))
+        friction = self.friction(speed + self.e_dot)
+        u = self.law.step(CYCLE_S, e, self.e_dot, speed, 0.0, friction=friction,
+                          feedforward=target)
+        return Command("current", u / P.FORCE_PER_AMP)
+
+    def torque_only(self, speed: float, force: float) -> Command:
+        """The friction test's torque loop: the compensation alone, at the reference speed the
+        hand imposes through the SEM (A)."""
+        self.error(force, 0.0)
+        return Command("current", self.friction(speed + self.e_dot) / P.FORCE_PER_AMP)

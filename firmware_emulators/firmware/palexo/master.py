@@ -24,18 +24,24 @@ from typing import Any
 
 from bench.contract.e2e import valid_checksum
 from firmware_emulators.boards.board import Board
-from firmware_emulators.firmware.palexo.force_control import CONTROLLERS, ChainForceControl
+from firmware_emulators.firmware.palexo.force_control import (
+    CONTROLLERS,
+    ChainForceControl,
+    Command,
+)
+from firmware_emulators.firmware.palexo.identify import SpeedSchedule
 from firmware_emulators.firmware.palexo.network import CYCLE_NS, LINES, message, nodes
 from firmware_emulators.firmware.palexo.nodes import common, line_sender
 from firmware_emulators.plant.palexo import geometry
 from firmware_emulators.plant.palexo import params as P
+from firmware_emulators.stribeck import PAPER_FRICTION, Stribeck
 
 PHASE_NS = 1_000_000
 TX_FIRST = 24
 STATUS_EVERY = 5  # cycles: MasterStatus at 20 ms
 SILENT_CYCLES = 3
 ARM_CYCLES = 25  # supervision starts 100 ms after boot
-MODES = ("idle", "swing_following", "friction_test", "squat", "walk", "safe")
+MODES = ("idle", "swing_following", "friction_test", "squat", "walk", "safe", "identify")
 # Declared cycle costs (C28x cycles at 150 MHz)
 COST_BASE = 9_000  # entry, mailbox scan, host command
 COST_PER_FRAME = 600  # one received frame: checksum and unpacking
@@ -65,9 +71,11 @@ class Master:
         self.silent = {spec.name: 0 for spec in nodes()}
         self.node_ids = {spec.name: spec.node_id for spec in nodes()}
         self.legs = [Leg(side, module) for side, module in (("L", "A"), ("R", "B"))]
+        friction = friction_parameters(board.param("friction", ""))
         for leg in self.legs:
-            leg.chains = [ChainForceControl(self.controller, self.compensation)
+            leg.chains = [ChainForceControl(self.controller, self.compensation, friction)
                           for _ in (1, 2)]
+        self.identification = SpeedSchedule()
         boxes = {"A": 0, "B": 0}  # receive mailboxes from 0 up, transmit from TX_FIRST up
         for spec in nodes():
             module = "A" if spec.line == LINES["L"] else "B"
@@ -135,9 +143,8 @@ class Master:
     def value(self, name: str, signal: str, default: float = 0.0) -> float:
         return float(self.latest.get(name, {}).get(signal, default))
 
-    def currents(self) -> dict[str, float]:
-        dt = CYCLE_NS / 1e9
-        out: dict[str, float] = {}
+    def motor_commands(self) -> dict[str, Command]:
+        out: dict[str, Command] = {}
         active = self.mode in ("swing_following", "squat", "walk")
         stance_legs = [leg for leg in self.legs
                        if self.value(f"Info_Info{leg.side}", "ShoeOnGround") >= 1]
@@ -151,17 +158,19 @@ class Master:
                 force = self.value(f"Info_Info{leg.side}",
                                    "SemForceFront" if k == 1 else "SemForceRear")
                 speed = self.value(f"MotorStatus_{motor}", "Speed") / 1000
-                if self.mode == "friction_test":
-                    out[motor] = chain.torque_only(speed, force) if motor == "MotorL1" else 0.0
+                if self.mode in ("friction_test", "identify"):
+                    if motor == "MotorL1":  # the rig: the left front cylinder alone
+                        out[motor] = (chain.torque_only(speed, force)
+                                      if self.mode == "friction_test"
+                                      else self.identification.command(self.cycles))
                     continue
                 if not active:
-                    out[motor] = 0.0
                     continue
                 target = 0.0
                 if stance:
                     share = weight / (2 * len(stance_legs))
                     target = share / max(0.2, math.cos(geometry_now[k - 1][1]))
-                out[motor] = chain.step(dt, force, speed, target)
+                out[motor] = chain.step(force, speed, target)
         return out
 
     def cycle(self) -> None:
@@ -169,12 +178,16 @@ class Master:
         self.read_frames()
         self.host_command()
         self.supervise()
-        currents = {} if self.safe else self.currents()
+        commands = {} if self.safe else self.motor_commands()
         enable = not self.safe and self.mode not in ("idle", "safe")
         for motor, sender in self.commands.items():
-            current = max(-20.0, min(20.0, currents.get(motor, 0.0)))
-            sender.send({"CurrentCommand": current if enable else 0.0,
-                         "Enable": int(enable and motor in currents)})
+            command = commands.get(motor, IDLE) if enable else IDLE
+            if command.mode == "speed":
+                sender.send({"ControlMode": 1, "Enable": 1,
+                             "SpeedCommand": max(-1000.0, min(1000.0, command.value * 1000))})
+            else:
+                sender.send({"ControlMode": 0, "Enable": int(enable and motor in commands),
+                             "CurrentCommand": max(-20.0, min(20.0, command.value))})
         if self.cycles % STATUS_EVERY == 0:
             cpu = self.board.cpu
             overruns = self.isr.overruns
@@ -184,6 +197,20 @@ class Master:
                 "SafeState": int(self.safe), "FaultNode": self.fault_node,
                 "LoopOverruns": min(overruns, 65535),
                 "CpuLoad": min(100.0, round(cpu.load * 200) / 2)})
+
+
+def friction_parameters(text: str) -> Stribeck:
+    """The friction model the master compensates with: the eight parameters of Eq. 36 as the
+    host identified them (comma-separated), or the paper's Eq. 42 when none were given."""
+    if not text:
+        return PAPER_FRICTION
+    values = [float(v) for v in text.split(",")]
+    if len(values) != 8:
+        raise ValueError(f"friction needs the 8 parameters of Eq. 36, got {len(values)}")
+    return Stribeck(*values)
+
+
+IDLE = Command("current", 0.0)
 
 
 def setup(board: Board) -> None:

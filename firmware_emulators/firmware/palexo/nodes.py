@@ -8,10 +8,13 @@ was computed in.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import Any
 
 from bench.contract.e2e import valid_checksum
 from firmware_emulators.boards.board import Board
 from firmware_emulators.boards.spec import board_spec
+from firmware_emulators.firmware.palexo.control import SpeedLoop
 from firmware_emulators.firmware.palexo.network import CYCLE_NS, message
 from firmware_emulators.firmware.sender import Sender, heartbeat
 from firmware_emulators.hal.encoder import AbsoluteEncoder, EncoderFault, decode_frame
@@ -24,6 +27,15 @@ MOTOR_ISR_CYCLES = 12_000
 MOTOR_OUTPUT_NS = MOTOR_PHASE_NS + -(-MOTOR_ISR_CYCLES * 1_000_000_000
                                      // board_spec("f28379d").clock_hz)
 SENSOR_PHASE_NS = 0
+# The drivers' velocity loop, run in their 4 ms ISR (a real servo drive runs it at kHz; at
+# 250 Hz it is slower than the drive the paper had: docs/palexo.md). Gains: the bench's choice
+# for the 1.5 kg rod at 20 N/A: bandwidth kp x 20 N/A / 1.5 kg = 107 rad/s (twice it rings at
+# 3000 r/min), and an integral that builds the 3 A of static friction within about 50 ms at
+# 20 mm/s of speed error.
+SPEED_KP = 8.0  # A per m/s
+SPEED_KI = 3000.0  # A per m
+# The slide rheostat and the F28335's ADC: about 2 LSB of noise (bench's choice).
+SEM_ADC_NOISE_V = 0.0015
 
 
 def line_sender(board: Board, line: str, name: str, mailbox: int, module: str = "A") -> Sender:
@@ -60,6 +72,7 @@ def angle_sensor(board: Board) -> None:
 
 def info_board(board: Board) -> None:
     line = board.param("line", "palexo.left")
+    board.adc.noise_v = SEM_ADC_NOISE_V
     for k in (1, 2):
         board.inputs.bind(f"sem{k}", f"{board.name}.sem{k}")
         board.adc.connect(k - 1, f"sem{k}")
@@ -82,10 +95,27 @@ def info_board(board: Board) -> None:
     common(board, line)
 
 
+@dataclass
+class DriverCommand:
+    """The last valid command: a current (A), or a speed (m/s) for the velocity loop."""
+
+    current: float = 0.0
+    speed: float | None = None
+    stale: int = 99  # cycles since the last valid command
+
+    def take(self, signals: dict[str, Any], stale: int = 0) -> None:
+        on = signals["Enable"] in ("on", 1)
+        speed_mode = on and signals["ControlMode"] in ("speed", 1)
+        self.current = float(signals.get("CurrentCommand", 0.0)) if on else 0.0
+        self.speed = float(signals["SpeedCommand"]) / 1000 if speed_mode else None
+        self.stale = stale
+
+
 def motor_driver(board: Board) -> None:
-    """Current (torque) loop: the commanded current, limited, to the cylinder's motor (the
-    loop's dynamics are the plant's first-order current response); zero when disabled or when
-    no valid command came for 3 cycles. Reports position, speed, current and faults."""
+    """Current (torque) mode: the commanded current, limited, to the cylinder's motor (the
+    loop's dynamics are the plant's first-order current response). Speed mode: the velocity
+    loop's current for the commanded speed. Zero when disabled or when no valid command came
+    for 3 cycles. Reports position, speed, current and faults."""
     line = board.param("line", "palexo.left")
     for pin in ("position", "speed", "current"):
         board.inputs.bind(pin, f"{board.name}.{pin}")
@@ -94,18 +124,22 @@ def motor_driver(board: Board) -> None:
     can = board.can_module("A")
     can.configure_rx(RX_COMMAND, command.frame_id)
     sender = line_sender(board, line, f"MotorStatus_{board.name}", TX_CYCLIC)
-    state = {"current": 0.0, "stale": 99}
+    held = DriverCommand()
+    loop = SpeedLoop(SPEED_KP, SPEED_KI, P.CURRENT_LIMIT)
 
     def isr() -> None:
         frame = can.read(RX_COMMAND)
         if frame is not None and valid_checksum(command, frame.data):
-            signals = command.decode(frame.data)
-            on = signals["Enable"] in ("on", 1)
-            state["current"] = float(signals["CurrentCommand"]) if on else 0.0
-            state["stale"] = 0
+            held.take(command.decode(frame.data))
         else:
-            state["stale"] += 1
-        current = state["current"] if state["stale"] < 3 else 0.0
+            held.stale += 1
+        if held.stale >= 3:
+            held.take({"Enable": 0, "ControlMode": 0, "CurrentCommand": 0.0}, stale=held.stale)
+        if held.speed is None:
+            loop.integral = 0.0
+            current = held.current
+        else:
+            current = loop.step(CYCLE_NS / 1e9, held.speed, board.inputs.get("speed"))
         current = max(-P.CURRENT_LIMIT, min(P.CURRENT_LIMIT, current))
         board.cpu.emit(lambda t: board.outputs.write(t, "current_cmd", current))
         position = board.inputs.get("position")

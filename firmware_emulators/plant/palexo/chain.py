@@ -36,12 +36,13 @@ class Chain:
     z: float | None = None  # the SEM's far end (extension coordinates)
 
     def friction(self, speed: float) -> float:
-        return P.TRUE_FRICTION(P.rpm(speed)) * P.NEWTON_PER_FRICTION_UNIT
+        return (P.TRUE_FRICTION(P.rpm(speed)) * P.NEWTON_PER_FRICTION_UNIT
+                * P.friction_ripple(self.x))
 
     def breakaway(self, direction: float) -> float:
         f = P.TRUE_FRICTION
         level = f.fs_pos if direction > 0 else f.fs_neg
-        return level * P.NEWTON_PER_FRICTION_UNIT
+        return level * P.NEWTON_PER_FRICTION_UNIT * P.friction_ripple(self.x)
 
     def gas_force(self) -> float:
         if not self.gas_spring:

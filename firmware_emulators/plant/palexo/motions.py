@@ -2,11 +2,15 @@
 time: joint angles per leg, which foot is on the ground, the upper body's vertical acceleration,
 and for the friction rig the hand's position along the chain.
 
-- ``swing``: the left foot strapped to the shoe, the leg swung back and forth (hip +-20 deg with
-  some knee flexion) at about 0.3 m/s foot speed; the right leg stands still.
+- ``swing``: the left foot strapped to the shoe, the leg swung back and forth (hip +-8.4 deg
+  with half as much knee flexion, 0.35 Hz) at 0.3 m/s peak foot speed (the paper's "about
+  0.3 m/s", read as the friction rig's 0.2 m/s is: the peak of the reciprocation); the right leg
+  stands still.
 - ``friction``: the left front chain alone on the rig, the SEM's end moved by hand
   sinusoidally at 0.2 m/s peak over +-80 mm; the other chains idle.
 - ``squat``: both feet on the ground, squats at 0.5 Hz down to 25 deg of shank lean.
+- ``identify``: the friction rig with the SEM's end free (no hand): the master drives the left
+  front cylinder at constant speeds (``firmware/palexo/identify.py``); nothing moves the end.
 - ``walk``: 2 km/h, 1.0 m stride (1.8 s gait cycle), 60 % stance per leg, legs half a cycle apart.
 """
 
@@ -15,7 +19,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-MOTIONS = ("swing", "friction", "squat", "walk")
+MOTIONS = ("swing", "friction", "identify", "squat", "walk")
 
 
 @dataclass(frozen=True)
@@ -38,6 +42,7 @@ class Pose:
 
 STAND = LegPose(0.0, 0.0, 0.0, 0.0, True)
 SWING_HZ = 0.35
+SWING_HIP = 8.4  # deg: 0.30 m/s peak at the ankle at SWING_HZ
 SQUAT_HZ = 0.5
 SQUAT_LEAN = 25.0
 GAIT_S = 1.8
@@ -48,8 +53,8 @@ FRICTION_PEAK_SPEED = 0.2
 
 def swing(t: float) -> Pose:
     w = 2 * math.pi * SWING_HZ
-    hip = 20.0 * math.sin(w * t)
-    knee = 10.0 * (1 - math.cos(w * t))
+    hip = SWING_HIP * math.sin(w * t)
+    knee = SWING_HIP / 2 * (1 - math.cos(w * t))
     left = LegPose(hip, knee, knee - hip, 0.0, False)
     return Pose(left, STAND, 0.0, 0.0)
 
@@ -91,4 +96,10 @@ def walk(t: float) -> Pose:
                 -0.015 * w * w * math.cos(w * t))
 
 
-BY_NAME = {"swing": swing, "friction": friction, "squat": squat, "walk": walk}
+def identify(t: float) -> Pose:
+    del t
+    return Pose(STAND, STAND, 0.0, 0.0)
+
+
+BY_NAME = {"swing": swing, "friction": friction, "identify": identify, "squat": squat,
+           "walk": walk}

@@ -3,17 +3,24 @@ so) where it does not. The plant uses the *true* values; the master firmware its
 ones, which differ as a real model differs from the hardware it describes.
 
 Units: SI at the rod (m, m/s, N, kg) unless a name says otherwise. The paper's friction model
-(Eq. 42) is in motor torque units against motor speed in r/min; ``LEAD_M`` and
-``NEWTON_PER_FRICTION_UNIT`` map it to the rod (neither is in the paper: the lead is a common
-electric-cylinder ball screw, and the torque unit is chosen so that the uncompensated friction at
-0.2 m/s, 177 units, is about the 124 N the paper reads at the SEM).
+(Eq. 42) is in motor torque units against motor speed in r/min. None of the numbers that map it
+to the rod is in the paper, and none is fitted to a result: a 400 W servo motor rated at
+3000 r/min (the top of the paper's identification range), whose drive counts torque in 0.1 %
+of rated torque (the servo drives' usual unit), on a 10 mm lead ball screw of 90 % efficiency.
+That makes one torque unit 0.72 N at the rod.
+
+The plant's cylinder is not the paper's: its true friction is Eq. 42 with every parameter
+moved by up to +-10 % (a seeded draw, ``FRICTION_UNIT_SEED``), as one unit of a product
+differs from the one its datasheet was measured on. The master never sees it: it compensates
+with what the host identified through the emulated cylinder (``palexo-identify``).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
-from firmware_emulators.stribeck import PAPER_FRICTION, Stribeck
+from firmware_emulators.stribeck import PAPER_FRICTION, Stribeck, perturbed
 
 G = 9.81
 
@@ -22,11 +29,26 @@ ROD_MASS = 1.5  # M, kg (effective, moving parts reflected to the rod)
 ROD_DAMPING = 0.1  # B, N s/m
 STROKE = (0.0, 0.20)  # m
 LEAD_M = 0.010  # m per motor revolution (bench's choice)
-NEWTON_PER_FRICTION_UNIT = 0.70  # bench's choice, see above
+SCREW_EFFICIENCY = 0.9  # ball screw (bench's choice)
+MOTOR_RATED_TORQUE = 400.0 / (3000.0 * 2 * math.pi / 60)  # N m: 400 W at 3000 r/min
+TORQUE_UNIT = MOTOR_RATED_TORQUE / 1000  # N m: 0.1 % of rated torque
+NEWTON_PER_FRICTION_UNIT = 2 * math.pi * SCREW_EFFICIENCY * TORQUE_UNIT / LEAD_M  # 0.720 N
 FORCE_PER_AMP = 20.0  # N at the rod per A of motor current (bench's choice)
 CURRENT_LIMIT = 20.0  # A, the DBC's range
 CURRENT_TIME_CONSTANT = 0.001  # s, the driver's current loop (first order)
-TRUE_FRICTION: Stribeck = PAPER_FRICTION  # the plant's friction is the paper's identified one
+FRICTION_UNIT_SEED = 2020  # which unit of the cylinder this is
+FRICTION_SPREAD = 0.10  # +-10 % per parameter of Eq. 42
+TRUE_FRICTION: Stribeck = perturbed(PAPER_FRICTION, FRICTION_SPREAD, FRICTION_UNIT_SEED)
+# Along the stroke the screw's friction is not constant (the nut's preload and the rod's
+# straightness change with position): +-5 % around Eq. 36, with a 40 mm period (bench's choice).
+# Averages over a stroke (the identification's) see little of it; the rig's reversals see it.
+FRICTION_RIPPLE = 0.05
+FRICTION_RIPPLE_PERIOD = 0.040  # m
+
+
+def friction_ripple(position: float) -> float:
+    """The factor on the true friction at ``position`` (m of stroke)."""
+    return 1.0 + FRICTION_RIPPLE * math.sin(2 * math.pi * position / FRICTION_RIPPLE_PERIOD)
 
 # Series elastic module: three stiffness levels by compression (two soft springs, then the stiff
 # one; PALEXO Fig. 6 gives the shape, not the numbers).

@@ -27,8 +27,9 @@ MOTORS = ("MotorL1", "MotorL2", "MotorR1", "MotorR2")  # left front/rear, right 
 JOINTS = ("hip", "abduction", "knee", "ankle")
 ADC_FULL_SCALE = 3.0
 RIG_CENTRE = 0.1  # m, the friction rig's mid-stroke
+IDENTIFY_START = 0.02  # m: the identification's strokes go out from near the retracted end
 # The far end's compliance per motion (N/m, N s/m): a hand, a strapped foot, the harness.
-COMPLIANCE = {"friction": (3000.0, 150.0), "swing": (3000.0, 150.0),
+COMPLIANCE = {"friction": (3000.0, 150.0), "identify": (0.0, 1.0), "swing": (3000.0, 150.0),
               "squat": (30000.0, 1500.0), "walk": (10000.0, 500.0)}
 
 
@@ -48,7 +49,8 @@ class PalexoPlant:
         stiffness, damping = COMPLIANCE[motion]
         self.t = 0.0
         pose = self.pose_at(0.0)
-        self.chains = [Chain(name, gas_spring=motion != "friction", far_stiffness=stiffness,
+        rig = motion in ("friction", "identify")
+        self.chains = [Chain(name, gas_spring=not rig, far_stiffness=stiffness,
                              far_damping=damping) for name in MOTORS]
         self._pose, self._spaces = pose, self.spaces(pose)  # at self.t: computed once a step
         for chain, (space, _) in zip(self.chains, self._spaces, strict=True):
@@ -62,6 +64,8 @@ class PalexoPlant:
         """(relaxed extension, inclination) per chain at ``pose``."""
         if self.motion == "friction":  # the rig: the left front chain, its SEM end in a hand
             return [(RIG_CENTRE + pose.hand, 0.0)] + [(RIG_CENTRE, 0.0)] * 3
+        if self.motion == "identify":  # the rig, the SEM's end free
+            return [(IDENTIFY_START, 0.0)] + [(RIG_CENTRE, 0.0)] * 3
         out = []
         for leg in (pose.left, pose.right):
             out += geometry.chains(leg.hip, leg.knee, leg.ankle)
