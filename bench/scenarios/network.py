@@ -85,7 +85,8 @@ def palexo_system(setup: Setup, workdir: Path) -> System:
     master = Board(MASTER, "f28335", "palexo-master", {"A": LINES["L"], "B": LINES["R"]}, {}, 1,
                    {"controller": setup.controller, "compensation": setup.compensation,
                     "extra_cycles": str(setup.master_extra_cycles),
-                    "friction": ",".join(map(repr, identified_friction() or ()))})
+                    "friction": ",".join(map(repr, identified_friction() or ())),
+                    **{key: value for node, key, value in setup.node_params if node == MASTER}})
     boards = [master] + [
         Board(spec.name, spec.board, spec.firmware, {"A": spec.line}, {}, spec.node_id,
               {"line": spec.line, **{key: value for node, key, value in setup.node_params

@@ -3,13 +3,10 @@ runs it into a :class:`~bench.verdict.Verdict`."""
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
-
-import numpy as np
 
 from bench.errors import ConfigError
 from bench.scenarios import knee, palexo, transp, transp_friction, transp_step

@@ -21,9 +21,11 @@ NETWORKS = ["palexo_left.dbc", "palexo_right.dbc", "knee_exo.dbc", "transparent_
 def content(db: cantools.database.can.Database) -> list[tuple[object, ...]]:
     return [
         (m.frame_id, m.name, m.length, m.cycle_time, tuple(m.senders), m.is_extended_frame,
-         tuple((s.name, s.start, s.length, s.byte_order, s.is_signed, s.scale, s.offset,
-                s.minimum, s.maximum, s.unit, tuple(sorted((s.choices or {}).items())))
-               for s in m.signals))
+         tuple(sorted((s.name, s.start, s.length, s.byte_order, s.is_signed, s.scale, s.offset,
+                       s.minimum, s.maximum, s.unit, tuple(sorted((s.choices or {}).items())),
+                       s.is_multiplexer, tuple(s.multiplexer_ids or ()),
+                       s.multiplexer_signal or "")
+                      for s in m.signals)))
         for m in sorted(db.messages, key=lambda m: m.frame_id)
     ]
 
@@ -89,7 +91,8 @@ def test_frames_built_by_the_conventions_pass_the_checker(name: str) -> None:
             if not m.cycle_time or t_ms % m.cycle_time:
                 continue
             values = {s.name: max(s.minimum, 0) for s in m.signals
-                      if s.name not in (ALIVE, CHECKSUM)}
+                      if s.name not in (ALIVE, CHECKSUM)
+                      and 0 in (s.multiplexer_ids or [0])}  # multiplexer 0's signals
             data = protect(m, values, t_ms // m.cycle_time)
             checker.on_message_received(can.Message(
                 timestamp=t_ms / 1000, arbitration_id=m.frame_id, is_extended_id=False,

@@ -123,7 +123,7 @@ def test_the_plants_friction_is_a_unit_of_the_papers_not_the_paper_itself() -> N
     assert max(abs(r - 1) for r in ratios) > 0.05  # it does differ
     assert perturbed(PAPER_FRICTION, 0.1, P.FRICTION_UNIT_SEED) == P.TRUE_FRICTION  # seeded
     # The torque unit from the motor and the screw: 0.1 % of 1.273 N m, 10 mm lead, 90 %.
-    assert P.NEWTON_PER_FRICTION_UNIT == pytest.approx(0.720, abs=5e-4)
+    assert pytest.approx(0.720, abs=5e-4) == P.NEWTON_PER_FRICTION_UNIT
 
 
 def test_the_identification_schedule_is_the_papers() -> None:

@@ -30,9 +30,9 @@ def test_list_names_every_scenario() -> None:
     scenarios, systems = out.stdout.split("\n\nsystems (hil-bench up FILE):\n")
     names = [line.split()[0] for line in scenarios.splitlines()]
     assert names == ["palexo-swing", "palexo-friction", "palexo-identify", "palexo-squat",
-                     "palexo-walk", "knee-walk", "knee-sit-to-stand", "knee-threshold", "knee-gui-fault",
-                     "transp-walk", "transp-compare", "transp-step", "transp-friction",
-                     "palexo-smc-sim"]
+                     "palexo-walk", "knee-walk", "knee-sit-to-stand", "knee-threshold",
+                     "knee-gui-fault", "transp-walk", "transp-compare", "transp-step",
+                     "transp-friction", "palexo-smc-sim"]
     assert systems.splitlines()[0].startswith("  palexo (built in)")
 
 

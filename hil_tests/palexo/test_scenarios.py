@@ -16,11 +16,11 @@ import pytest
 
 from bench.bus.fault_spec import parse_fault
 from bench.errors import BenchError
-from bench.scenarios import palexo
 from bench.friction.identify import Fit
+from bench.scenarios import palexo
 from bench.scenarios.network import Setup, identified_friction, run_network
-from bench.scenarios.palexo_identify import model_error
 from bench.scenarios.palexo import decode_run
+from bench.scenarios.palexo_identify import model_error
 from bench.systems.fault_plan import requested_faults
 from bench.timing.baseline import compare, load
 from bench.verdict import Verdict
@@ -114,17 +114,17 @@ def test_squat_the_wearer_bears_less_with_the_exoskeleton(
     reads more, as in the paper (85.2 against 79.5 kg): the chains do not carry all of the
     exoskeleton's own upper body."""
     scale = {}
-    for load in (0.0, 25.0, 45.0, 66.0):
-        (tmp_path / str(load)).mkdir()
-        verdict = palexo.squat(tmp_path / str(load), load, DURATION)
+    for kg in (0.0, 25.0, 45.0, 66.0):
+        (tmp_path / str(kg)).mkdir()
+        verdict = palexo.squat(tmp_path / str(kg), kg, DURATION)
         record_measurements(record_property, verdict)
         assert_passed(verdict)
-        if load == 66.0:
+        if kg == 66.0:
             check_baseline(request, "palexo-squat-66", verdict)
-        scale[load] = (verdict.get("scale reading (mean)").value,
-                       verdict.get("scale reading without the exoskeleton (mean)").value)
-    for load in (25.0, 45.0, 66.0):
-        assert scale[load][0] < scale[load][1], scale
+        scale[kg] = (verdict.get("scale reading (mean)").value,
+                     verdict.get("scale reading without the exoskeleton (mean)").value)
+    for kg in (25.0, 45.0, 66.0):
+        assert scale[kg][0] < scale[kg][1], scale
     assert scale[0.0][0] > scale[0.0][1], scale
 
 

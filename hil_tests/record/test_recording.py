@@ -50,17 +50,24 @@ def test_every_signal_has_one_row_per_frame_on_the_bus(recorded: tuple[Path, Pat
     rrd, blf = recorded
     rows = rows_per_entity(rrd)
     frames: Counter[tuple[str, int]] = Counter()
+    selected: Counter[tuple[str, str, str]] = Counter()  # a multiplexed signal: frames selecting it
     names = list(LINES.values())
     with can.LogReader(str(blf)) as reader:
         for msg in reader:
             if not msg.is_error_frame:
-                frames[(names[msg.channel], msg.arbitration_id)] += 1
+                line = names[msg.channel]
+                frames[(line, msg.arbitration_id)] += 1
+                spec = database(line).get_message_by_frame_id(msg.arbitration_id)
+                if spec.is_multiplexed():
+                    selected.update((line, spec.name, name) for name in spec.decode(msg.data))
     checked = 0
     for line in names:
         for spec in database(line).messages:
             count = frames[(line, spec.frame_id)]
             for sig in spec.signals:
-                assert rows[f"/can/{line}/{spec.name}/{sig.name}"] == count, (
+                expected = (selected[(line, spec.name, sig.name)] if sig.multiplexer_ids
+                            else count)
+                assert rows[f"/can/{line}/{spec.name}/{sig.name}"] == expected, (
                     spec.name, sig.name)
                 checked += 1
     assert checked >= 100  # every signal of both DBCs

@@ -19,7 +19,7 @@ direction is unknown and the compensation fades linearly to zero.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from firmware_emulators.firmware.palexo.control import (
     Nominal,
@@ -70,6 +70,7 @@ class ChainForceControl:
     compensation: str = "identified"
     friction_model: Stribeck = PAPER_FRICTION  # what the master believes (the identified one)
     nominal_gravity: float = -P.NOMINAL.gas_spring  # G0: the gas spring, as the master knows it
+    switching_bound: float | None = None  # a variant: the SMC's d_U = -d_L (N) instead of Eq. 23's
     law: SlidingMode | Pid = field(init=False)
     last_e: float | None = field(default=None, init=False)
     e_dot: float = field(default=0.0, init=False)
@@ -84,8 +85,11 @@ class ChainForceControl:
             self.law = Pid(*HIL_PID)
         else:
             observer = controller == "smc-dob"
-            self.law = SlidingMode(nominal, HIL_SMC_DOB if observer else HIL_SMC, observer,
-                                   delay=OBSERVER_DELAY)
+            gains = HIL_SMC_DOB if observer else HIL_SMC
+            if self.switching_bound is not None:
+                gains = replace(gains, d_lower=-self.switching_bound,
+                                d_upper=self.switching_bound)
+            self.law = SlidingMode(nominal, gains, observer, delay=OBSERVER_DELAY)
         self.last_e, self.e_dot = None, 0.0
 
     def friction(self, reference_speed: float) -> float:

@@ -72,8 +72,10 @@ class Master:
         self.node_ids = {spec.name: spec.node_id for spec in nodes()}
         self.legs = [Leg(side, module) for side, module in (("L", "A"), ("R", "B"))]
         friction = friction_parameters(board.param("friction", ""))
+        bound = board.param("switching_bound", "")  # a variant: the SMC's switching bound, N
         for leg in self.legs:
-            leg.chains = [ChainForceControl(self.controller, self.compensation, friction)
+            leg.chains = [ChainForceControl(self.controller, self.compensation, friction,
+                                            switching_bound=float(bound) if bound else None)
                           for _ in (1, 2)]
         self.identification = SpeedSchedule()
         boxes = {"A": 0, "B": 0}  # receive mailboxes from 0 up, transmit from TX_FIRST up
