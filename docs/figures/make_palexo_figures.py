@@ -161,12 +161,14 @@ def squat_and_walk(results: dict) -> None:
     fig.savefig(OUT / "palexo_squat_walk.png", dpi=110)
     with tempfile.TemporaryDirectory() as tmp:  # the numbers: the scenarios' verdicts
         for load in (0.0, 25.0, 45.0, 66.0):
+            (Path(tmp) / f"s{load}").mkdir()
             verdict = palexo.squat(Path(tmp) / f"s{load}", load)
             results[f"squat/{load:g}"] = {
                 "scale_mean_kg": value(verdict, "scale reading (mean)"),
                 "without_exoskeleton_kg": value(
                     verdict, "scale reading without the exoskeleton (mean)")}
         for load in (0.0, 25.0, 45.0):
+            (Path(tmp) / f"w{load}").mkdir()
             verdict = palexo.walk(Path(tmp) / f"w{load}", load)
             results[f"walk/{load:g}"] = {"right_foot_stance_mean_kg": value(
                 verdict, "right foot pressure in stance (mean)"), "jolt_kg": value(
