@@ -24,6 +24,7 @@ from bench.scenarios.palexo_record import node_groups, record_end
 from bench.scenarios.recorded import recorded
 from bench.scenarios.timing import add_timing, read_log, timing_report
 from bench.systems.report import add_realtime_conditions
+from bench.user_files import output_file
 from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.network import LINES, database
 from firmware_emulators.plant.palexo import motions
@@ -221,6 +222,8 @@ def identify(workdir: Path, write_parameters: Path | None = None,
              record: RecordSpec | None = None, socket: Path | None = None) -> Verdict:
     """Friction identification through the emulated cylinder: 50 constant speeds, Eq. 36
     fitted to the mean motor torques (``bench/scenarios/palexo_identify.py``)."""
+    if write_parameters is not None:  # a mistake in the path is said before the run, not after
+        output_file(write_parameters, "--write-parameters")
     setup = palexo_identify.setup(seed, clock)
     if duration_s is not None:
         setup = replace(setup, duration_s=duration_s)

@@ -63,6 +63,8 @@ def test_a_failing_verdict_exits_1(monkeypatch: pytest.MonkeyPatch,
     (("run", "palexo-friction", "--duration", "1"), "give more than 1.5 s"),
     (("run", "palexo-friction", "--log", "/nonexistent/dir/x.blf"), "no directory"),
     (("identify-friction", "/nonexistent.csv"), "no data file at /nonexistent.csv"),
+    (("run", "palexo-identify", "--write-parameters", "/nonexistent/p.json"),
+     "--write-parameters /nonexistent/p.json: no directory /nonexistent"),
 ])
 def test_user_mistakes_get_one_clear_line(args: tuple[str, ...], message: str) -> None:
     out = bench(*args)

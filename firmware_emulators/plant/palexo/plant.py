@@ -28,7 +28,8 @@ JOINTS = ("hip", "abduction", "knee", "ankle")
 ADC_FULL_SCALE = 3.0
 RIG_CENTRE = 0.1  # m, the friction rig's mid-stroke
 IDENTIFY_START = 0.02  # m: the identification's strokes go out from near the retracted end
-# The far end's compliance per motion (N/m, N s/m): a hand, a strapped foot, the harness.
+# The far end's compliance per motion (N/m, N s/m): a hand, a strapped foot, the harness; for
+# the identification the SEM's end is free: 1 N s/m of drag (0.5 N at 3000 r/min).
 COMPLIANCE = {"friction": (3000.0, 150.0), "identify": (0.0, 1.0), "swing": (3000.0, 150.0),
               "squat": (30000.0, 1500.0), "walk": (10000.0, 500.0)}
 
