@@ -6,7 +6,8 @@ the PID, as in the paper's Fig. 17).
 The paper's laws are written in position: ``e = x_d - x`` with ``x_d`` where the rod would
 leave the SEM at its target force. The SEM measures exactly that error (its deflection from
 the target's deflection), so ``e = q* - q`` with ``q = sem_compression(force)``; ``e'`` is
-its backward difference, low-passed. The stance target force enters Eq. 34 as a known force
+``-q'``, the measured deflection's backward difference, low-passed (the target held: no
+derivative kick when it steps at a stance/swing switch). The stance target force enters Eq. 34 as a known force
 with ``G``.
 
 Friction compensation is Eq. 36 evaluated at the *reference* speed ``x_d' = x' + e'`` (the
@@ -72,7 +73,7 @@ class ChainForceControl:
     nominal_gravity: float = -P.NOMINAL.gas_spring  # G0: the gas spring, as the master knows it
     switching_bound: float | None = None  # a variant: the SMC's d_U = -d_L (N) instead of Eq. 23's
     law: SlidingMode | Pid = field(init=False)
-    last_e: float | None = field(default=None, init=False)
+    last_q: float | None = field(default=None, init=False)
     e_dot: float = field(default=0.0, init=False)
 
     def __post_init__(self) -> None:
@@ -90,7 +91,7 @@ class ChainForceControl:
                 gains = replace(gains, d_lower=-self.switching_bound,
                                 d_upper=self.switching_bound)
             self.law = SlidingMode(nominal, gains, observer, delay=OBSERVER_DELAY)
-        self.last_e, self.e_dot = None, 0.0
+        self.last_q, self.e_dot = None, 0.0
 
     def friction(self, reference_speed: float) -> float:
         """The compensation (N) at the rod's reference speed (m/s)."""
@@ -105,13 +106,15 @@ class ChainForceControl:
         return units * P.NEWTON_PER_FRICTION_UNIT
 
     def error(self, force: float, target: float) -> float:
-        """``e`` (m) for this period; updates ``e'``."""
-        e = P.sem_compression(target) - P.sem_compression(force)
-        if self.last_e is not None:
-            raw = (e - self.last_e) / CYCLE_S
+        """``e`` (m) for this period; updates ``e'`` from the measured deflection alone (the
+        target is held between cycles: a step of it, as at each stance/swing switch, is not a
+        speed for the rod to follow, nor a kick for the law's derivative)."""
+        q = P.sem_compression(force)
+        if self.last_q is not None:
+            raw = -(q - self.last_q) / CYCLE_S
             self.e_dot += DERIVATIVE_FILTER * (raw - self.e_dot)
-        self.last_e = e
-        return e
+        self.last_q = q
+        return P.sem_compression(target) - q
 
     def step(self, force: float, speed: float, target: float) -> Command:
         """This period's command from the SEM ``force`` and ``target`` (N) and the rod's
