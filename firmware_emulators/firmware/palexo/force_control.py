@@ -7,8 +7,8 @@ The paper's laws are written in position: ``e = x_d - x`` with ``x_d`` where the
 leave the SEM at its target force. The SEM measures exactly that error (its deflection from
 the target's deflection), so ``e = q* - q`` with ``q = sem_compression(force)``; ``e'`` is
 ``-q'``, the measured deflection's backward difference, low-passed (the target held: no
-derivative kick when it steps at a stance/swing switch). The stance target force enters Eq. 34 as a known force
-with ``G``.
+derivative kick when it steps at a stance/swing switch). The stance target force enters
+Eq. 34 as a known force with ``G``.
 
 Friction compensation is Eq. 36 evaluated at the *reference* speed ``x_d' = x' + e'`` (the
 speed the rod must have to keep the SEM at its target), not at the rod's own speed: at a

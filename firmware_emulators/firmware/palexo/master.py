@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from bench.contract.e2e import valid_checksum
+from bench.errors import ConfigError
 from firmware_emulators.boards.board import Board
 from firmware_emulators.firmware.palexo.force_control import (
     CONTROLLERS,
@@ -206,9 +207,13 @@ def friction_parameters(text: str) -> Stribeck:
     host identified them (comma-separated), or the paper's Eq. 42 when none were given."""
     if not text:
         return PAPER_FRICTION
-    values = [float(v) for v in text.split(",")]
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        values = []
     if len(values) != 8:
-        raise ValueError(f"friction needs the 8 parameters of Eq. 36, got {len(values)}")
+        raise ConfigError(f"friction={text!r}: give the 8 numbers of Eq. 36, comma-separated "
+                          "(Fc+, Fs+, alpha+, Vs+, Fc-, Fs-, alpha-, Vs-)")
     return Stribeck(*values)
 
 
