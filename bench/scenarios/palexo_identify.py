@@ -26,7 +26,7 @@ from bench.friction.identify import Fit, identify, model_torque
 from bench.scenarios.network import Run, Setup
 from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.identify import SpeedSchedule
-from firmware_emulators.firmware.palexo.network import LINES
+from firmware_emulators.firmware.palexo.network import CYCLE_NS, LINES
 from firmware_emulators.plant.palexo import params as P
 from firmware_emulators.stribeck import Stribeck
 
@@ -35,7 +35,7 @@ GA_POPULATION, GA_GENERATIONS = 200, 400  # the paper's 1000 x 50000 is settable
 
 
 def duration_s() -> float:
-    return SpeedSchedule().cycles * 0.004 + 0.1
+    return SpeedSchedule().cycles * CYCLE_NS / 1e9 + 0.1
 
 
 def segment_means(decoded: dict[str, Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -43,9 +43,8 @@ def segment_means(decoded: dict[str, Any]) -> tuple[np.ndarray, np.ndarray, np.n
     the master's commands and the driver's status on the bus."""
     command = decoded[f"MotorCommand_{MOTOR}"]
     status = decoded[f"MotorStatus_{MOTOR}"]
-    mode = np.asarray(command.signals["ControlMode"], dtype=object)
+    in_speed = np.asarray(command.signals["ControlMode"]) == 1  # raw: 1 is "speed"
     speed_cmd = np.asarray(command.signals["SpeedCommand"], dtype=float)
-    in_speed = np.array([m in ("speed", 1) for m in mode])
     value = np.where(in_speed, np.nan_to_num(speed_cmd), np.nan)
     edges = np.flatnonzero(np.diff(value) != 0) + 1  # nan != nan: every rest frame an edge
     commanded, measured, torque = [], [], []
@@ -54,8 +53,8 @@ def segment_means(decoded: dict[str, Any]) -> tuple[np.ndarray, np.ndarray, np.n
             continue
         t0, t1 = command.timestamps[start], command.timestamps[end - 1]
         keep = (status.timestamps >= (t0 + t1) / 2) & (status.timestamps <= t1)
-        commanded.append(value[start] / 1000 / P.LEAD_M * 60)
-        measured.append(np.mean(status.signals["Speed"][keep]) / 1000 / P.LEAD_M * 60)
+        commanded.append(P.rpm(value[start] / 1000))
+        measured.append(P.rpm(np.mean(status.signals["Speed"][keep]) / 1000))
         torque.append(np.mean(status.signals["Current"][keep]) * P.FORCE_PER_AMP
                       / P.NEWTON_PER_FRICTION_UNIT)
     return np.array(commanded), np.array(measured), np.array(torque)
