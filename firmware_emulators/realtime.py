@@ -165,7 +165,11 @@ class WallClockNode:
 
     def run(self, duration_s: float | None = None, should_stop: Callable[[], bool] = bool
             ) -> None:
-        """Serve timers, transmissions and receptions until ``duration_s`` or ``should_stop``."""
+        """Serve timers, transmissions and receptions until ``duration_s`` or ``should_stop``.
+
+        The run is the half-open interval [0, duration_s): a timer due at the end itself does not
+        fire, however late the last wake comes, so a periodic task runs a fixed number of times.
+        """
         end = None if duration_s is None else int(duration_s * NS)
         signals = self.signals
         while not should_stop() and (end is None or self.now < end):
@@ -184,7 +188,8 @@ class WallClockNode:
                 # frames released before now go out before any ISR that is due: after a stall
                 # an ISR must find its mailbox confirmed, as the wire would have done long ago
                 port.flush_due(self.now)
-            while self._timers and self._timers[0][0] <= self.now:
+            while self._timers and self._timers[0][0] <= self.now and (
+                    end is None or self._timers[0][0] < end):
                 when, _, callback, period = heapq.heappop(self._timers)
                 if period is not None:
                     when += period

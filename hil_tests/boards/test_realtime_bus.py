@@ -88,6 +88,19 @@ def test_a_board_on_a_python_can_virtual_bus_keeps_its_period() -> None:
     assert all((b - a) % 256 == 1 for a, b in itertools.pairwise(counters))
 
 
+def test_a_wall_clock_run_is_the_half_open_interval_up_to_its_end() -> None:
+    # a timer due at the end itself never fires, however the last wake falls: a 4 ms task in a
+    # 40 ms run runs 9 times (4..36 ms), the same count on every run
+    node = WallClockNode("rt-interval")
+    fired: list[str] = []
+    node.call_every(4_000_000, lambda: fired.append("period"))
+    node.call_at(40_000_000, lambda: fired.append("at the end"))
+    node.call_at(39_000_000, lambda: fired.append("before the end"))
+    node.run(0.040)
+    assert fired.count("period") == 9
+    assert "before the end" in fired and "at the end" not in fired
+
+
 @pytest.mark.vcan
 @pytest.mark.skipif(not os.path.exists("/sys/class/net/vcan0"),
                     reason="needs a vcan0 interface; this machine's kernel has no SocketCAN "
