@@ -53,6 +53,7 @@ class BlfFrames:
     channel: np.ndarray  # int64 (python-can's channel: the BLF channel - 1)
     payloads: np.ndarray  # (n, 8) uint8, zero beyond the frame's data
     names: np.ndarray | None = None  # object: str(channel) where a channel is a name (text logs)
+    datalen: np.ndarray | None = None  # int64: bytes of data where not min(dlc, 8) (text logs)
 
     def __len__(self) -> int:
         return len(self.stamps)
@@ -68,7 +69,16 @@ class BlfFrames:
         names = (np.concatenate([p.names for p in parts])
                  if all(p.names is not None for p in parts) else None)
         columns = {f: np.concatenate([getattr(p, f) for p in parts]) for f in FIELDS}
-        return cls(**columns, names=names)
+        datalen = (np.concatenate([p.kept() for p in parts])
+                   if any(p.datalen is not None for p in parts) else None)
+        return cls(**columns, names=names, datalen=datalen)
+
+    def kept(self) -> np.ndarray:
+        """The bytes of data python-can gives each frame: none for a remote frame, else the
+        DLC's (at most 8), unless a text log's line had fewer."""
+        if self.datalen is not None:
+            return self.datalen
+        return np.where(self.remote, 0, np.minimum(self.dlc, 8))
 
 
 FIELDS = ("stamps", "can_ids", "extended", "remote", "error", "rx", "dlc", "channel",

@@ -13,16 +13,16 @@ from __future__ import annotations
 import io
 from collections.abc import Iterator
 from itertools import repeat
+from operator import itemgetter
 from pathlib import Path
 
 import can
 import numpy as np
 
 from bench.decode.blf_arrays import CHUNK_FRAMES, BlfFrames
+from bench.decode.text_arrays import NOT_HEX, frames_of_messages, read_halving
 
-SMALL_BLOCK = 64  # lines python-can reads whole once a block with an unusual line is this small
 DIRECTIONS = {"R": True, "r": True, "T": False, "t": False}  # is_rx
-NOT_HEX = str.maketrans("", "", "0123456789abcdefABCDEF")  # translate() leaves what is not hex
 
 
 def candump_chunks(path: Path) -> Iterator[BlfFrames]:
@@ -44,11 +44,12 @@ def _fast(parts: list[list[str]]) -> BlfFrames | None:
     count = len(parts)
     if not count or not set(map(len, parts)) <= {3, 4}:
         return None
-    stamps, channels, frames = list(zip(*parts, strict=False))[:3]  # the first three fields
+    stamps, channels, frames = (list(map(itemgetter(k), parts)) for k in range(3))
     if not (all(map(str.startswith, stamps, repeat("("))) and
             all(map(str.endswith, stamps, repeat(")")))):
         return None
-    idents, seps, datas = zip(*map(str.partition, frames, repeat("#")), strict=True)
+    parted = list(map(str.partition, frames, repeat("#")))
+    idents, seps, datas = (list(map(itemgetter(k), parted)) for k in range(3))
     sizes, lengths = set(map(len, idents)), set(map(len, datas))
     if (set(seps) != {"#"} or min(sizes) < 1 or max(sizes) > 8 or max(lengths) > 16
             or any(n % 2 for n in lengths)):
@@ -65,7 +66,8 @@ def _fast(parts: list[list[str]]) -> BlfFrames | None:
         rx = np.fromiter((len(p) == 3 or DIRECTIONS[p[3]] for p in parts), bool, count)
     else:
         rx = np.ones(count, dtype=bool)
-    times = np.fromiter(map(float, [s[1:-1] for s in stamps]), np.float64, count)
+    inside = map(str.__getitem__, stamps, repeat(slice(1, -1)))  # "(T)" -> "T"
+    times = np.fromiter(map(float, inside), np.float64, count)
     raw = list(map(bytes.fromhex, datas))
     dlc = np.fromiter(map(len, raw), np.int64, count)
     payloads = np.frombuffer(b"".join(map(bytes.ljust, raw, repeat(8), repeat(b"\x00"))),
@@ -76,17 +78,9 @@ def _fast(parts: list[list[str]]) -> BlfFrames | None:
 
 
 def parse(lines: list[str]) -> BlfFrames:
-    """The frames of ``lines``: read at once where every line is regular (nearly always);
-    else the block is halved and each half read the same way, down to blocks of
-    SMALL_BLOCK lines, which python-can's reader reads whole (so each unusual line, and each
-    error, is python-can's; a block of a few lines costs a few of its own)."""
-    frames = _fast([line.split() for line in lines])
-    if frames is not None:
-        return frames
-    if len(lines) <= SMALL_BLOCK:
-        return _through_python_can(lines)
-    half = len(lines) // 2
-    return BlfFrames.join([parse(lines[:half]), parse(lines[half:])])
+    """The frames of ``lines`` (:func:`~bench.decode.text_arrays.read_halving`)."""
+    return read_halving(lines, str.split, lambda block, parts: _fast(parts),
+                        _through_python_can)
 
 
 def _channel_names(channels: list[str]) -> np.ndarray:
@@ -96,19 +90,4 @@ def _channel_names(channels: list[str]) -> np.ndarray:
 
 
 def _through_python_can(lines: list[str]) -> BlfFrames:
-    messages = list(can.CanutilsLogReader(io.StringIO("".join(lines))))
-    if not messages:
-        return BlfFrames.empty()
-    count = len(messages)
-    data = [bytes(m.data or b"")[:8] for m in messages]
-    channels = ["" if m.channel is None else str(m.channel) for m in messages]
-    return BlfFrames(np.array([m.timestamp for m in messages]),
-                     np.array([m.arbitration_id for m in messages], np.int64),
-                     np.array([m.is_extended_id for m in messages], bool),
-                     np.array([m.is_remote_frame for m in messages], bool),
-                     np.array([m.is_error_frame for m in messages], bool),
-                     np.array([m.is_rx for m in messages], bool),
-                     np.array([m.dlc for m in messages], np.int64), np.full(count, -1),
-                     np.frombuffer(b"".join(d.ljust(8, b"\x00") for d in data),
-                                   np.uint8).reshape(count, 8).copy(),
-                     np.array(channels, dtype=object))
+    return frames_of_messages(can.CanutilsLogReader(io.StringIO("".join(lines))))

@@ -1,23 +1,28 @@
-"""A log a user names, as chunks of arrays: BLF through :mod:`bench.decode.blf_arrays`, every
-other format through python-can's reader, a chunk of messages at a time. Either way memory
+"""A log a user names, as chunks of arrays: BLF, candump and ASC through array readers
+(:mod:`bench.decode.blf_arrays`, :mod:`~bench.decode.candump_arrays`,
+:mod:`~bench.decode.asc_arrays`), every other format through python-can's reader, a chunk of
+messages at a time. Either way memory
 stays bounded by the chunk, and the frames are python-can's (tested against its readers).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
 import can
 import numpy as np
 
+from bench.decode.asc_arrays import asc_chunks
 from bench.decode.blf_arrays import CHUNK_FRAMES, BlfArrayReader, BlfFrames, FdFrames
 from bench.decode.bulk import FrameArrays
 from bench.decode.candump_arrays import candump_chunks
 from bench.decode.logs import READ_ERRORS, check_blf_counts
 from bench.errors import ConfigError
 from bench.user_files import input_file
+
+TEXT_READERS = {".log": candump_chunks, ".asc": asc_chunks}  # text logs read into arrays
 
 
 @dataclass
@@ -41,15 +46,16 @@ def read_chunks(path: Path, option: str = "") -> Iterator[LogChunk]:
             return
         except FdFrames:
             pass  # CAN FD objects: python-can's reader has their rules
-    elif path.suffix.lower() == ".log":
-        yield from _candump_chunks(path)
+    elif path.suffix.lower() in TEXT_READERS:
+        yield from _text_chunks(path, TEXT_READERS[path.suffix.lower()])
         return
     yield from _python_can_chunks(path)
 
 
-def _candump_chunks(path: Path) -> Iterator[LogChunk]:
+def _text_chunks(path: Path, reader: Callable[[Path], Iterator[BlfFrames]]
+                 ) -> Iterator[LogChunk]:
     try:
-        for frames in candump_chunks(path):
+        for frames in reader(path):
             yield _of_frames(frames)
     except READ_ERRORS as exc:
         raise ConfigError(f"cannot read {path}: {exc or type(exc).__name__}") from None
@@ -74,8 +80,7 @@ def _of_frames(frames: BlfFrames) -> LogChunk:
         frames.names = np.array([str(n) for n in numbers.tolist()], dtype=object)[where]
     arrays = FrameArrays((frames.can_ids << 1) | frames.extended, frames.dlc,
                          frames.error | frames.remote, frames.stamps, frames.payloads)
-    kept = np.where(frames.remote, 0, np.minimum(frames.dlc, 8))  # python-can's data
-    return LogChunk(arrays, frames.names, frames.can_ids, kept)
+    return LogChunk(arrays, frames.names, frames.can_ids, frames.kept())
 
 
 def _frames(path: Path, reader: BlfArrayReader) -> Iterator[BlfFrames]:

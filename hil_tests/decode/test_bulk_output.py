@@ -25,6 +25,7 @@ from bench.decode.bulk import FrameArrays, decode_arrays
 from bench.decode.chunks import read_chunks
 from bench.decode.file_decode import decode_file, why
 from bench.decode.output import FrameWriter
+from bench.errors import ConfigError
 from hil_tests.decode.test_bulk import every_kind, random_frames
 
 
@@ -226,6 +227,77 @@ def test_the_candump_array_reader_gives_python_cans_frames(
         assert got["datalen"][i] == len(msg.data or b"")
         assert payloads is not None
         assert bytes(payloads[i, :len(msg.data or b"")]) == bytes(msg.data or b"")
+
+
+ASC_HEADERS = ["", "date Tue Dec 15 17:36:25.941 2026\nbase hex  timestamps absolute\n"
+               "internal events logged\n", "base dec\n", "   1.000000 1  123  Rx   d 0\n"]
+
+
+def asc_lines() -> st.SearchStrategy[str]:
+    """Lines python-can's and CANoe's writers give, and what else an ASC file holds."""
+    byte = st.integers(0, 255).map("{:02X}".format)
+    ident = st.one_of(st.integers(0, 0x7FF).map("{:X}".format),
+                      st.integers(0, 0x1FFFFFFF).map("{:X}x".format))
+    regular = st.builds(
+        lambda t, ch, i, rx, data, tail: f"{t:11.6f} {ch}  {i:<15} {rx:<4} d {len(data)} "
+        f"{' '.join(data)}{tail}",
+        st.floats(0, 2e6), st.sampled_from(["1", "2", "0", "10"]), ident,
+        st.sampled_from(["Rx", "Tx"]), st.lists(byte, max_size=8),
+        st.sampled_from(["", "  Length = 232000 BitCount = 119 ID = 258", " "]))
+    other = st.sampled_from([
+        "   0.000000 Start of measurement", "End TriggerBlock", "// a comment",
+        "Begin Triggerblock Tue Dec 15 17:36:25.941 2026", "   1.000000 1  ErrorFrame",
+        "   1.000000 1  123  Rx   r", "   1.000000 1  123  Rx   r 4", "", "  ",
+        "   1.000000 1  123  rx   d 2 01 02", "   1.000000 1  123  Rx   d 3 01 02",
+        "   1.000000 1  123  Rx   d 2 1 02", "   1.000000 1  123  Rx   d 9 01 02 03 04 05 06 07 08",
+        "   1.000000 CANFD   1 Rx 123  1 0 8 8 01 02 03 04 05 06 07 08 0 0 0 0 0",
+        "   2.000000 Statistic: D 0 R 0 XD 0 XR 0 E 0 O 0 B 0.00%", "1.5 1 0x1F Rx d 0",
+        "   1.000000 1  123\x1cRx   d 1 01", ".5 1 123 Rx d 0", "1. 1 123 Rx d 0"])
+    return st.one_of(regular, regular, regular, other)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.sampled_from(ASC_HEADERS), st.lists(asc_lines(), max_size=200))
+def test_the_asc_array_reader_gives_python_cans_frames(
+        tmp_path_factory: pytest.TempPathFactory, header: str, lines: list[str]) -> None:
+    log = tmp_path_factory.mktemp("asc") / "random.asc"
+    log.write_text(header + "\n".join(lines) + "\n")
+    try:
+        expected = list(can.LogReader(str(log)))
+    except ValueError as exc:  # a hex ID in a decimal log: python-can's error, and ours
+        with pytest.raises(ConfigError, match="cannot read") as raised:
+            list(read_chunks(log))
+        assert str(exc) in str(raised.value)
+        return
+    chunks = list(read_chunks(log))
+    assert sum(len(c) for c in chunks) == len(expected)
+    frames = [(float(c.arrays.stamps[i]), int(c.can_ids[i]), int(c.arrays.lengths[i]),
+               bool(c.arrays.special[i]), c.channels[i],
+               bytes(c.arrays.payloads[i, :c.datalen[i]]))
+              for c in chunks for i in range(len(c))]
+    assert frames == [(m.timestamp, m.arbitration_id, m.dlc,
+                       m.is_error_frame or m.is_remote_frame,
+                       "" if m.channel is None else str(m.channel), bytes(m.data or b""))
+                      for m in expected]
+
+
+def test_a_long_asc_log_is_read_in_bulk_as_python_can_reads_it(tmp_path: Path) -> None:
+    rng = random.Random(7)
+    log = tmp_path / "long.asc"
+    with can.Logger(str(log)) as writer:
+        for i in range(3000):
+            ext = rng.random() < 0.3
+            writer(can.Message(timestamp=1.0 + i * 1e-4, is_extended_id=ext,
+                               arbitration_id=rng.randrange(0x20000000 if ext else 0x800),
+                               data=rng.randbytes(rng.randrange(9)), channel=rng.randrange(2),
+                               is_rx=rng.random() < 0.5))
+    expected = list(can.LogReader(str(log)))
+    (chunk,) = read_chunks(log)
+    assert chunk.arrays.stamps.tolist() == [m.timestamp for m in expected]
+    assert chunk.can_ids.tolist() == [m.arbitration_id for m in expected]
+    assert chunk.channels.tolist() == [str(m.channel) for m in expected]
+    assert [bytes(chunk.arrays.payloads[i, :n]) for i, n in enumerate(chunk.datalen)] == [
+        bytes(m.data) for m in expected]
 
 
 def test_a_channel_name_cannot_put_tables_outside_the_directory(tmp_path: Path) -> None:
