@@ -2,11 +2,12 @@
 
     python benchmarks/bench_decode_peers.py --sizes 100000,1000000 --repeat 3
 
-The same random log of ``dbc/palexo_left.dbc`` messages, as BLF and as candump text:
+The same random log of ``dbc/palexo_left.dbc`` messages, as BLF, candump text and ASC:
 
 * BLF -> JSON lines: ``hil-bench decode --format jsonl`` against a 10-line script (python-can's
   ``LogReader``, cantools' ``decode_message``, ``json.dumps``), written to a file;
 * candump -> text: ``hil-bench decode`` against ``cantools decode --single-line``;
+* ASC -> JSON lines: the same JSON-lines peer, reading the ASC file with python-can;
 * BLF -> Parquet (one table per message): ``hil-bench decode --format parquet``, against the
   JSON-lines peer (the job a user does to get the values into pandas).
 
@@ -44,18 +45,21 @@ with open(sys.argv[3], "w") as out:
 """
 
 
-def write_logs(directory: Path, frames: int) -> tuple[Path, Path]:
+def write_logs(directory: Path, frames: int) -> dict[str, Path]:
+    """The same random frames as BLF, candump text and ASC, by suffix."""
     specs = cantools.database.load_file(DBC).messages
     rng = random.Random(frames)
-    blf, candump = directory / f"log{frames}.blf", directory / f"log{frames}.log"
-    with can.Logger(str(blf)) as a, can.Logger(str(candump)) as b:
-        for i in range(frames):
-            spec = rng.choice(specs)
-            msg = can.Message(timestamp=1.0 + i * 1e-4, arbitration_id=spec.frame_id,
-                              is_extended_id=False, data=rng.randbytes(spec.length), channel=0)
-            a(msg)
-            b(msg)
-    return blf, candump
+    logs = {suffix: directory / f"log{frames}.{suffix}" for suffix in ("blf", "log", "asc")}
+    writers = [can.Logger(str(path)) for path in logs.values()]
+    for i in range(frames):
+        spec = rng.choice(specs)
+        msg = can.Message(timestamp=1.0 + i * 1e-4, arbitration_id=spec.frame_id,
+                          is_extended_id=False, data=rng.randbytes(spec.length), channel=0)
+        for writer in writers:
+            writer(msg)
+    for writer in writers:
+        writer.stop()
+    return logs
 
 
 def wall(argv: list[str], stdout: Path | None = None) -> float:
@@ -65,16 +69,20 @@ def wall(argv: list[str], stdout: Path | None = None) -> float:
     return time.perf_counter() - started
 
 
-def job_pairs(bench: list[str], cantools_cli: str, blf: Path, candump: Path,
+def job_pairs(bench: list[str], cantools_cli: str, logs: dict[str, Path],
               work: Path) -> dict[str, tuple[Callable[[], float], Callable[[], float]]]:
     """Each job: (the bench's command, its peer's), each returning its wall time."""
     out = work / "out.txt"
+    blf, candump, asc = logs["blf"], logs["log"], logs["asc"]
     peer_jsonl = [sys.executable, "-c", PEER_JSONL, str(DBC), str(blf), str(out)]
+    peer_asc = [sys.executable, "-c", PEER_JSONL, str(DBC), str(asc), str(out)]
     return {
         "BLF -> JSON lines": (lambda: wall([*bench, "--format", "jsonl", str(blf)], out),
                               lambda: wall(peer_jsonl)),
         "candump -> text": (lambda: wall([*bench, str(candump)], out),
                             lambda: _cantools(cantools_cli, candump, out)),
+        "ASC -> JSON lines": (lambda: wall([*bench, "--format", "jsonl", str(asc)], out),
+                              lambda: wall(peer_asc)),
         "BLF -> Parquet (peer: JSON lines)": (
             lambda: wall([*bench, "--format", "parquet", "--output", str(work / "tables"),
                           str(blf)]),
@@ -92,8 +100,7 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         for size in (int(s) for s in args.sizes.split(",")):
-            blf, candump = write_logs(work, size)
-            jobs = job_pairs(bench, cantools_cli, blf, candump, work)
+            jobs = job_pairs(bench, cantools_cli, write_logs(work, size), work)
             for name, (ours, peer) in jobs.items():
                 a, b = [], []
                 for _ in range(args.repeat):

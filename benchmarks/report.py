@@ -142,8 +142,8 @@ def decode(sizes: list[int], repeat: int) -> list[dict[str, Any]]:
         work = Path(tmp)
         bench = [sys.executable, "-m", "bench", "decode", "--dbc", str(bench_decode_peers.DBC)]
         for size in sizes:
-            blf, candump = bench_decode_peers.write_logs(work, size)
-            jobs = bench_decode_peers.job_pairs(bench, "cantools", blf, candump, work)
+            logs = bench_decode_peers.write_logs(work, size)
+            jobs = bench_decode_peers.job_pairs(bench, "cantools", logs, work)
             for job, (ours, peer) in jobs.items():
                 mine, theirs = [], []
                 for _ in range(repeat):

@@ -14,7 +14,7 @@ import csv
 import gc
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, TextIO
+from typing import TYPE_CHECKING, Any, TextIO
 
 import numpy as np
 
@@ -22,8 +22,10 @@ from bench.decode import columns
 from bench.decode.bulk import decode_arrays
 from bench.decode.chunks import LogChunk, read_chunks
 from bench.decode.output import CSV_HEADER, undecoded_line
-from bench.decode.parquet_out import ParquetTables
 from bench.errors import ConfigError
+
+if TYPE_CHECKING:
+    from bench.decode.parquet_out import ParquetTables
 
 FORMATTERS: dict[str, Callable[..., list[Any]]] = {
     "text": columns.text_lines, "jsonl": columns.json_lines, "csv": columns.csv_rows}
@@ -37,7 +39,11 @@ def decode_file(dbc_map: Any, path: Path, only: set[str] | None, fmt: str, out: 
     if (fmt == "parquet") != (output is not None):
         raise ConfigError("--format parquet writes its tables under --output DIR, and only it")
     undescribed: dict[str, int] = {}
-    tables = ParquetTables(output) if output is not None else None
+    tables = None
+    if output is not None:
+        from bench.decode.parquet_out import ParquetTables  # pyarrow: only for Parquet
+
+        tables = ParquetTables(output)
     rows_out = csv.writer(out) if fmt == "csv" else None
     if rows_out is not None:
         rows_out.writerow(CSV_HEADER)

@@ -13,7 +13,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from bench.errors import ConfigError
 from bench.friction.identify import one_side
@@ -39,6 +38,8 @@ def fit_eq7(speed: np.ndarray, friction: np.ndarray) -> Eq7Fit:
     speed, friction = np.asarray(speed, float), np.asarray(friction, float)
     if speed.shape != friction.shape or speed.ndim != 1 or len(speed) < 5:
         raise ConfigError("need at least 5 (speed, friction) pairs of equal length to fit Eq. 7")
+    from scipy.optimize import least_squares  # here: not at every command's start-up
+
     best = None
     for w_s in (0.003, 0.01, 0.03, 0.1):
         level = float(np.median(np.abs(friction)))

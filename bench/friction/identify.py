@@ -22,7 +22,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from bench.errors import ConfigError
 from firmware_emulators.stribeck import PAPER_FRICTION, Stribeck
@@ -73,6 +72,9 @@ def _split(speed: np.ndarray, torque: np.ndarray) -> list[tuple[np.ndarray, np.n
 
 
 def _lsq_side(speed: np.ndarray, torque: np.ndarray) -> np.ndarray:
+    from scipy.optimize import least_squares  # here: SciPy's import (~0.3 s) would be every
+    # hil-bench command's start-up (the scenario registry imports this module)
+
     best = None
     for vs in (50.0, 200.0, 500.0, 900.0):
         start = np.array([np.median(np.abs(torque)), np.abs(torque).min(), 0.01, vs])
