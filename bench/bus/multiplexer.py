@@ -31,6 +31,8 @@ log = logging.getLogger("bench.kernel")
 SO_TIMESTAMPNS = getattr(socket, "SO_TIMESTAMPNS", 35)  # Linux; the stdlib does not name it
 ARRIVAL = struct.Struct("qq")  # struct timespec
 ARRIVAL_SPACE = socket.CMSG_SPACE(ARRIVAL.size)
+TRUNCATED = int(socket.MSG_TRUNC)  # a plain int: `flags & socket.MSG_TRUNC` is an enum operation
+# in Python (~1 us), paid on every packet the kernel reads
 
 # (peer, packet type, body, when it reached the socket or None) -> None; raises ProtocolError
 Receive = Callable[[Peer, int, memoryview, float | None], None]
@@ -190,7 +192,7 @@ class Multiplexer:
                 self.drop(peer, "connection closed", self._departure_level(peer))
                 return
             try:
-                if flags & socket.MSG_TRUNC:
+                if flags & TRUNCATED:
                     raise ProtocolError(f"packet longer than {p.MAX_PACKET} bytes")
                 if not peer.greeted and data[0] != p.HELLO:
                     raise ProtocolError("the first packet must be HELLO")

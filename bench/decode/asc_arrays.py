@@ -32,12 +32,12 @@ from bench.decode.blf_arrays import CHUNK_FRAMES, BlfFrames
 from bench.decode.text_arrays import NOT_DIGIT, NOT_HEX, frames_of_messages, read_halving
 
 # python-can's header lines (can/io/asc.py, ASCReader._extract_header), matched on the
-# stripped line, in its order
+# stripped line, in its order; its "internal events logged" line ends the header as any other
+# line does
 HEADER_DATE = re.compile(r"date\s+\w+\s+(?P<datetime_string>.+)", re.IGNORECASE)
 HEADER_BASE = re.compile(r"base\s+(?P<base>hex|dec)(?:\s+timestamps\s+"
                          r"(?P<timestamp_format>absolute|relative))?", re.IGNORECASE)
 HEADER_COMMENT = re.compile(r"//.*")
-HEADER_EVENTS = re.compile(r"(?P<no_events>no)?\s*internal\s+events\s+logged", re.IGNORECASE)
 DLCS = frozenset("012345678")
 NOT_SPLIT = str.maketrans("", "", "\x1c\x1d\x1e\x1f")  # what str.split() cuts at, \s does not
 
