@@ -112,8 +112,9 @@ class FrameArrays:
     bytes): one Python pass over the messages; grouping by message is then array work."""
 
     keys: np.ndarray
-    lengths: np.ndarray
-    special: np.ndarray
+    lengths: np.ndarray  # the DLC
+    special: np.ndarray  # not decoded: error and remote frames, and frames with fewer data
+    # bytes than their DLC (a text log's line may have them; cantools refuses such data)
     stamps: np.ndarray
     payloads: np.ndarray
 
@@ -124,7 +125,8 @@ class FrameArrays:
             np.array([(m.arbitration_id << 1) | m.is_extended_id for m in frames],
                      dtype=np.int64),
             np.array([m.dlc for m in frames], dtype=np.int64),
-            np.array([m.is_error_frame or m.is_remote_frame for m in frames], dtype=bool),
+            np.array([m.is_error_frame or m.is_remote_frame or len(m.data) < min(m.dlc, 8)
+                      for m in frames], dtype=bool),
             np.array([m.timestamp for m in frames], dtype=np.float64),
             np.frombuffer(blob, dtype=np.uint8).reshape(-1, 8))
 

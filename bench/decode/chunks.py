@@ -78,9 +78,11 @@ def _of_frames(frames: BlfFrames) -> LogChunk:
     if frames.names is None:
         numbers, where = np.unique(frames.channel, return_inverse=True)
         frames.names = np.array([str(n) for n in numbers.tolist()], dtype=object)[where]
+    kept = frames.kept()
+    short = ~frames.remote & (kept < np.minimum(frames.dlc, 8))  # a text line's missing bytes
     arrays = FrameArrays((frames.can_ids << 1) | frames.extended, frames.dlc,
-                         frames.error | frames.remote, frames.stamps, frames.payloads)
-    return LogChunk(arrays, frames.names, frames.can_ids, frames.kept())
+                         frames.error | frames.remote | short, frames.stamps, frames.payloads)
+    return LogChunk(arrays, frames.names, frames.can_ids, kept)
 
 
 def _frames(path: Path, reader: BlfArrayReader) -> Iterator[BlfFrames]:

@@ -97,16 +97,20 @@ def decode_chunk(dbc_map: Any, chunk: LogChunk, only: set[str] | None, fmt: str,
                 data = bytes(chunk.arrays.payloads[i, :chunk.datalen[i]])
                 can_id = int(chunk.can_ids[i])
                 text = undecoded_line(fmt, float(chunk.arrays.stamps[i]), label, can_id, data,
-                                      why(item.db, can_id, int(chunk.arrays.lengths[i])))
+                                      why(item.db, can_id, int(chunk.arrays.lengths[i]),
+                                          len(data)))
                 pieces[i] = [text] if fmt == "csv" else text
                 written[i] = True
     return pieces[written].tolist()
 
 
-def why(db: Any, can_id: int, dlc: int) -> str:
+def why(db: Any, can_id: int, dlc: int, data_bytes: int | None = None) -> str:
     try:
         spec = db.get_message_by_frame_id(can_id)
     except KeyError:
         return "unknown ID"
-    return f"undecodable {spec.name} (DLC {dlc}, the DBC says {spec.length})" if (
-        dlc != spec.length) else f"undecodable {spec.name}"
+    if dlc != spec.length:
+        return f"undecodable {spec.name} (DLC {dlc}, the DBC says {spec.length})"
+    if data_bytes is not None and data_bytes < min(dlc, 8):
+        return f"undecodable {spec.name} (DLC {dlc}, {data_bytes} data bytes)"
+    return f"undecodable {spec.name}"

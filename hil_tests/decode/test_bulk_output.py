@@ -47,7 +47,7 @@ def frame_by_frame(db: object, frames: list[can.Message], fmt: str) -> str:
         else:
             assert rejected[i]
             writer.undecoded(msg.timestamp, "0", msg.arbitration_id, bytes(msg.data),
-                             why(db, msg.arbitration_id, msg.dlc))
+                             why(db, msg.arbitration_id, msg.dlc, len(msg.data)))
     return out.getvalue()
 
 
@@ -276,7 +276,7 @@ def test_the_asc_array_reader_gives_python_cans_frames(
                bytes(c.arrays.payloads[i, :c.datalen[i]]))
               for c in chunks for i in range(len(c))]
     assert frames == [(m.timestamp, m.arbitration_id, m.dlc,
-                       m.is_error_frame or m.is_remote_frame,
+                       m.is_error_frame or m.is_remote_frame or len(m.data) < min(m.dlc, 8),
                        "" if m.channel is None else str(m.channel), bytes(m.data or b""))
                       for m in expected]
 
@@ -298,6 +298,25 @@ def test_a_long_asc_log_is_read_in_bulk_as_python_can_reads_it(tmp_path: Path) -
     assert chunk.channels.tolist() == [str(m.channel) for m in expected]
     assert [bytes(chunk.arrays.payloads[i, :n]) for i, n in enumerate(chunk.datalen)] == [
         bytes(m.data) for m in expected]
+
+
+def test_a_text_line_with_fewer_bytes_than_its_dlc_is_not_decoded(tmp_path: Path) -> None:
+    """python-can gives such a frame its DLC and the bytes the line has; cantools refuses to
+    decode short data, and so does the bulk decoder (no zero bytes made up)."""
+    db = every_kind()
+    spec = db.get_message_by_name("Intel")
+    log = tmp_path / "short.asc"
+    log.write_text("base hex  timestamps absolute\ninternal events logged\n"
+                   f"   1.000000 1  {spec.frame_id:X}  Rx   d 8 01 02 03 04 05 06 07 08\n"
+                   f"   1.000100 1  {spec.frame_id:X}  Rx   d 8 01 02 03\n")
+    frames = list(can.LogReader(str(log)))
+    assert [len(m.data) for m in frames] == [8, 3] and [m.dlc for m in frames] == [8, 8]
+    dbc_map = DbcMap([ChannelDbc(ANY, None, Path("every_kind.dbc"), db)])
+    for fmt in ("text", "jsonl", "csv"):
+        out = io.StringIO()
+        decode_file(dbc_map, log, None, fmt, out)
+        assert out.getvalue() == frame_by_frame(db, frames, fmt), fmt
+        assert "undecodable Intel (DLC 8, 3 data bytes)" in out.getvalue(), fmt
 
 
 def test_a_channel_name_cannot_put_tables_outside_the_directory(tmp_path: Path) -> None:
