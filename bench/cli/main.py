@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import faulthandler
+import importlib
 import io
 import logging
 import os
@@ -49,6 +50,28 @@ def subcommands() -> tuple[ModuleType, ...]:
             serial_pty_cmd, timing_cmd, up_cmd)
 
 
+# each command and the module that describes it (a test checks this against the modules)
+COMMANDS = {
+    "bridge": "bridge_cmd", "bus": "bus_cmd", "busload": "busload_cmd",
+    "campaign": "campaign_cmd", "decode": "decode_cmd", "demo": "demo_cmd",
+    "emulate": "emulate_cmd", "gui": "gui_cmd", "identify-friction": "identify_cmd",
+    "list": "list_cmd", "monitor": "monitor_cmd", "record": "record_cmd",
+    "replay": "replay_cmd", "run": "run_cmd", "serial-pty": "serial_pty_cmd",
+    "timing": "timing_cmd", "up": "up_cmd",
+}
+
+
+def modules_for(argv: Sequence[str]) -> tuple[ModuleType, ...]:
+    """The named command's module alone where ``argv`` names one, else all of them (help, no
+    command, a mistyped one). A command's parser imports what it describes (``run``: every
+    scenario; ``bus``: the kernel), which ``decode`` on a short log should not wait for."""
+    named = next((arg for arg in argv if not arg.startswith("-")), None)
+    module = COMMANDS.get(named or "")
+    if module is None:
+        return subcommands()
+    return (importlib.import_module(f"bench.cli.{module}"),)
+
+
 def build_parser(modules: Sequence[ModuleType] | None = None) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="hil-bench",
@@ -72,6 +95,8 @@ def dump_stacks_on_sigusr1() -> None:
 def main(argv: Sequence[str] | None = None,
          modules: Sequence[ModuleType] | None = None) -> int:
     """``modules``: only these subcommands (a board process need not import the kernel)."""
+    if modules is None:
+        modules = modules_for(sys.argv[1:] if argv is None else argv)
     args = build_parser(modules).parse_args(argv)
     dump_stacks_on_sigusr1()
     level = logging.WARNING - 10 * min(args.verbose, 2)
