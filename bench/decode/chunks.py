@@ -1,8 +1,8 @@
 """A log a user names, as chunks of arrays: BLF, candump and ASC through array readers
 (:mod:`bench.decode.blf_arrays`, :mod:`~bench.decode.candump_arrays`,
 :mod:`~bench.decode.asc_arrays`), every other format through python-can's reader, a chunk of
-messages at a time. Either way memory
-stays bounded by the chunk, and the frames are python-can's (tested against its readers).
+messages at a time. Either way memory stays bounded by the chunk, and the frames are
+python-can's (tested against its readers).
 """
 
 from __future__ import annotations
