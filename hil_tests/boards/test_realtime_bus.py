@@ -88,17 +88,24 @@ def test_a_board_on_a_python_can_virtual_bus_keeps_its_period() -> None:
     assert all((b - a) % 256 == 1 for a, b in itertools.pairwise(counters))
 
 
-def test_a_wall_clock_run_is_the_half_open_interval_up_to_its_end() -> None:
-    # a timer due at the end itself never fires, however the last wake falls: a 4 ms task in a
-    # 40 ms run runs 9 times (4..36 ms), the same count on every run
+def test_a_wall_clock_run_is_the_half_open_interval_up_to_its_end(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    # on a scripted wall clock, where every sleep ends exactly on its deadline (the end too:
+    # the case that fired a timer due at the end), a 4 ms task in a 40 ms run runs 9 times
+    # (4..36 ms) and a timer due at the end does not fire
     node = WallClockNode("rt-interval")
-    fired: list[str] = []
-    node.call_every(4_000_000, lambda: fired.append("period"))
-    node.call_at(40_000_000, lambda: fired.append("at the end"))
-    node.call_at(39_000_000, lambda: fired.append("before the end"))
+    wall = [0]
+    monkeypatch.setattr(node, "_wall_ns", lambda: wall[0])
+    monkeypatch.setattr("firmware_emulators.realtime.time.sleep",
+                        lambda s: wall.__setitem__(0, wall[0] + round(s * 1e9)))
+    fired: list[tuple[str, int]] = []
+    node.call_every(4_000_000, lambda: fired.append(("period", node.now)))
+    node.call_at(40_000_000, lambda: fired.append(("at the end", node.now)))
+    node.call_at(39_000_000, lambda: fired.append(("before the end", node.now)))
     node.run(0.040)
-    assert fired.count("period") == 9
-    assert "before the end" in fired and "at the end" not in fired
+    assert [t for what, t in fired if what == "period"] == [4_000_000 * k for k in range(1, 10)]
+    assert ("before the end", 39_000_000) in fired
+    assert wall[0] == 40_000_000 and all(what != "at the end" for what, _ in fired)
 
 
 @pytest.mark.vcan
