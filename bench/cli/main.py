@@ -23,34 +23,7 @@ from types import ModuleType
 from bench import __version__
 from bench.errors import BenchError
 
-
-def subcommands() -> tuple[ModuleType, ...]:
-    from bench.cli import (
-        bridge_cmd,
-        bus_cmd,
-        busload_cmd,
-        campaign_cmd,
-        decode_cmd,
-        demo_cmd,
-        emulate_cmd,
-        gui_cmd,
-        identify_cmd,
-        list_cmd,
-        monitor_cmd,
-        record_cmd,
-        replay_cmd,
-        run_cmd,
-        serial_pty_cmd,
-        timing_cmd,
-        up_cmd,
-    )
-
-    return (bridge_cmd, bus_cmd, busload_cmd, campaign_cmd, decode_cmd, demo_cmd, emulate_cmd,
-            gui_cmd, identify_cmd, list_cmd, monitor_cmd, record_cmd, replay_cmd, run_cmd,
-            serial_pty_cmd, timing_cmd, up_cmd)
-
-
-# each command and the module that describes it (a test checks this against the modules)
+# each command and the module that describes it (a test checks that each module builds its own)
 COMMANDS = {
     "bridge": "bridge_cmd", "bus": "bus_cmd", "busload": "busload_cmd",
     "campaign": "campaign_cmd", "decode": "decode_cmd", "demo": "demo_cmd",
@@ -61,15 +34,18 @@ COMMANDS = {
 }
 
 
+def subcommands() -> tuple[ModuleType, ...]:
+    """Every command's module, in the order of ``COMMANDS`` (the order of ``--help``)."""
+    return tuple(importlib.import_module(f"bench.cli.{module}") for module in COMMANDS.values())
+
+
 def modules_for(argv: Sequence[str]) -> tuple[ModuleType, ...]:
     """The named command's module alone where ``argv`` names one, else all of them (help, no
     command, a mistyped one). A command's parser imports what it describes (``run``: every
     scenario; ``bus``: the kernel), which ``decode`` on a short log should not wait for."""
     named = next((arg for arg in argv if not arg.startswith("-")), None)
     module = COMMANDS.get(named or "")
-    if module is None:
-        return subcommands()
-    return (importlib.import_module(f"bench.cli.{module}"),)
+    return subcommands() if module is None else (importlib.import_module(f"bench.cli.{module}"),)
 
 
 def build_parser(modules: Sequence[ModuleType] | None = None) -> argparse.ArgumentParser:

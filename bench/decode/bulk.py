@@ -106,6 +106,13 @@ def decode_message(spec: Any, timestamps: np.ndarray, payloads: np.ndarray) -> D
     return DecodedFrames(spec.name, spec.frame_id, timestamps, signals, choices, present)
 
 
+def not_decodable(error: np.ndarray, remote: np.ndarray, dlc: np.ndarray,
+                  data_bytes: np.ndarray) -> np.ndarray:
+    """Frames no DBC decodes: error and remote frames, and those with fewer data bytes than
+    their DLC (a text log's line may have them; cantools refuses such data)."""
+    return error | remote | (data_bytes < np.minimum(dlc, 8))
+
+
 @dataclass
 class FrameArrays:
     """Frames as flat arrays (ID key, DLC, error/remote, bus time, payload padded to 8
@@ -113,20 +120,21 @@ class FrameArrays:
 
     keys: np.ndarray
     lengths: np.ndarray  # the DLC
-    special: np.ndarray  # not decoded: error and remote frames, and frames with fewer data
-    # bytes than their DLC (a text log's line may have them; cantools refuses such data)
+    special: np.ndarray  # not decoded (:func:`not_decodable`)
     stamps: np.ndarray
     payloads: np.ndarray
 
     @classmethod
     def of(cls, frames: list[can.Message]) -> FrameArrays:
         blob = b"".join(bytes(m.data).ljust(8, b"\x00")[:8] for m in frames)
+        dlc = np.array([m.dlc for m in frames], dtype=np.int64)
         return cls(
             np.array([(m.arbitration_id << 1) | m.is_extended_id for m in frames],
                      dtype=np.int64),
-            np.array([m.dlc for m in frames], dtype=np.int64),
-            np.array([m.is_error_frame or m.is_remote_frame or len(m.data) < min(m.dlc, 8)
-                      for m in frames], dtype=bool),
+            dlc,
+            not_decodable(np.array([m.is_error_frame for m in frames], dtype=bool),
+                          np.array([m.is_remote_frame for m in frames], dtype=bool), dlc,
+                          np.array([len(m.data) for m in frames], dtype=np.int64)),
             np.array([m.timestamp for m in frames], dtype=np.float64),
             np.frombuffer(blob, dtype=np.uint8).reshape(-1, 8))
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from bench.decode.asc_arrays import asc_chunks
 from bench.decode.blf_arrays import CHUNK_FRAMES, BlfArrayReader, BlfFrames, FdFrames
-from bench.decode.bulk import FrameArrays
+from bench.decode.bulk import FrameArrays, not_decodable
 from bench.decode.candump_arrays import candump_chunks
 from bench.decode.logs import READ_ERRORS, check_blf_counts
 from bench.errors import ConfigError
@@ -79,9 +79,9 @@ def _of_frames(frames: BlfFrames) -> LogChunk:
         numbers, where = np.unique(frames.channel, return_inverse=True)
         frames.names = np.array([str(n) for n in numbers.tolist()], dtype=object)[where]
     kept = frames.kept()
-    short = ~frames.remote & (kept < np.minimum(frames.dlc, 8))  # a text line's missing bytes
     arrays = FrameArrays((frames.can_ids << 1) | frames.extended, frames.dlc,
-                         frames.error | frames.remote | short, frames.stamps, frames.payloads)
+                         not_decodable(frames.error, frames.remote, frames.dlc, kept),
+                         frames.stamps, frames.payloads)
     return LogChunk(arrays, frames.names, frames.can_ids, kept)
 
 

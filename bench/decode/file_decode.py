@@ -104,13 +104,13 @@ def decode_chunk(dbc_map: Any, chunk: LogChunk, only: set[str] | None, fmt: str,
     return pieces[written].tolist()
 
 
-def why(db: Any, can_id: int, dlc: int, data_bytes: int | None = None) -> str:
+def why(db: Any, can_id: int, dlc: int, data_bytes: int) -> str:
     try:
         spec = db.get_message_by_frame_id(can_id)
     except KeyError:
         return "unknown ID"
     if dlc != spec.length:
         return f"undecodable {spec.name} (DLC {dlc}, the DBC says {spec.length})"
-    if data_bytes is not None and data_bytes < min(dlc, 8):
+    if data_bytes < min(dlc, 8):
         return f"undecodable {spec.name} (DLC {dlc}, {data_bytes} data bytes)"
     return f"undecodable {spec.name}"

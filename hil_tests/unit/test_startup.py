@@ -10,6 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import bench.cli.main as main_module
 from bench.cli.main import COMMANDS, modules_for, subcommands
 from bench.contract.dbc import shipped_dbc
 
@@ -41,6 +42,9 @@ def names_of(modules: tuple[object, ...]) -> list[str]:
 
 
 def test_each_command_is_built_from_its_own_module_alone() -> None:
+    # every *_cmd module of the package is a command (one left out would vanish from the CLI)
+    package = Path(main_module.__file__).parent
+    assert sorted(COMMANDS.values()) == sorted(f.stem for f in package.glob("*_cmd.py"))
     assert names_of(subcommands()) == sorted(COMMANDS)
     for name in COMMANDS:
         assert names_of(modules_for(["-v", name, "--help"])) == [name], name
