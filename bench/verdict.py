@@ -9,6 +9,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+# Real time: the share of cycles that may miss a deadline (an ISR overrun, a late host cycle)
+# because the machine's scheduling did, so that the p99 cycle is on time (docs/real-hardware.md).
+MISS_FRACTION = 0.01
+
 
 @dataclass(frozen=True)
 class Measurement:
@@ -84,6 +88,19 @@ class Verdict:
         measurement = Measurement(name, float(value), unit, low, high, note)
         self.measurements.append(measurement)
         return measurement
+
+    def add_misses(self, name: str, count: float, out_of: float, realtime: bool,
+                   what: str = "cycles", note: str = "") -> Measurement:
+        """Missed deadlines (ISR overruns, late host cycles) out of ``out_of`` ``what``. In
+        virtual time a miss is the model's own and none may happen. In real time the machine
+        misses some whatever the model does (a process descheduled past a period): judged as
+        a statistic, at most :data:`MISS_FRACTION` of them, never on one sample."""
+        if not realtime:
+            return self.add(name, count, "", 0, 0, note)
+        rule = (f"real time: at most {MISS_FRACTION:.0%} of {out_of:.0f} {what} (the p99 on "
+                "time); none in virtual time")
+        return self.add(name, count, "", 0, math.floor(out_of * MISS_FRACTION),
+                        f"{note}; {rule}" if note else rule)
 
     def get(self, name: str) -> Measurement:
         for m in self.measurements:

@@ -1,4 +1,5 @@
-"""Several boards in one process (``--placement packed`` or ``N``).
+"""Several boards in one process (``--placement packed`` or ``N``); on python-can buses
+(``--bus``), :mod:`firmware_emulators.packed_realtime`.
 
 Each board keeps everything it has in a process of its own: its own participant (connection,
 name, ports, timers), its own random stream, its own firmware objects. The kernel sees the
@@ -23,8 +24,10 @@ import json
 import selectors
 import sys
 import traceback
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TypeVar
 
 from bench.bus.fault_spec import parse_fault
 from bench.bus.participant import Participant
@@ -34,6 +37,8 @@ from firmware_emulators.boards.faults import schedule_faults
 from firmware_emulators.boards.spec import board_spec
 from firmware_emulators.firmware import load_firmware
 from firmware_emulators.runner import FIRMWARE_CRASH, report_crash, write_report
+
+T = TypeVar("T")
 
 
 @dataclass(frozen=True)
@@ -100,19 +105,29 @@ class Hosted:
         return None
 
 
+def set_up(job: BoardJob, make: Callable[[], T]) -> T | None:
+    """``make()`` the board of ``job``: a wrong board, line or parameter is one line
+    (:class:`BenchError`); a firmware that raises in its setup is printed whole, and gives
+    None."""
+    try:
+        return make()
+    except BenchError as exc:
+        raise BenchError(f"board {job.name}: {exc}") from None
+    except Exception:  # firmware is user code: its setup's traceback, whole
+        print(f"board {job.name}: firmware {job.firmware!r} raised in its setup\n"
+              f"{traceback.format_exc()}", file=sys.stderr, flush=True)
+        return None
+
+
 def run_boards(socket: str, jobs: list[BoardJob]) -> int:
     """Serve every board until the kernel ends the run; 3 if a firmware raised."""
     hosted: list[Hosted] = []
     try:
         for job in jobs:  # in the order given: each joins the kernel as it is set up
-            try:
-                hosted.append(Hosted(job, socket))
-            except BenchError as exc:  # a wrong board, line or parameter: one line
-                raise BenchError(f"board {job.name}: {exc}") from None
-            except Exception:  # firmware is user code: its setup's traceback, whole
-                print(f"board {job.name}: firmware {job.firmware!r} raised in its setup\n"
-                      f"{traceback.format_exc()}", file=sys.stderr, flush=True)
+            board = set_up(job, lambda job=job: Hosted(job, socket))  # type: ignore[misc]
+            if board is None:
                 return FIRMWARE_CRASH
+            hosted.append(board)
         return serve(hosted)
     finally:
         for board in hosted:
@@ -148,7 +163,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         socket, jobs = read_jobs(Path(args[0]))
         names = ", ".join(job.name for job in jobs)
-        code = run_boards(socket, jobs)
+        from firmware_emulators.packed_realtime import on_buses, run_boards_on_buses
+
+        code = (run_boards_on_buses if on_buses(jobs) else run_boards)(socket, jobs)
     except BenchError as exc:  # a wrong board or firmware, a kernel gone: one line
         print(f"packed boards: {exc}", file=sys.stderr)
         return 1

@@ -13,7 +13,8 @@ a realtime kernel (:mod:`firmware_emulators.kernel_signals`) and its bus time is
 clock. Without one there is no plant: an input the firmware binds is held at the value
 ``--param signal.NAME=VALUE`` gives it (a bench-top fixture: a voltage on the pin), or refused
 clearly if none is given; what the firmware drives on its outputs goes nowhere (it is kept as
-the last value written).
+the last value written). Several boards can share a process (:func:`run_nodes`): one
+wall clock, one python-can bus per channel (:mod:`firmware_emulators.realtime_bus`).
 """
 
 from __future__ import annotations
@@ -21,75 +22,14 @@ from __future__ import annotations
 import heapq
 import itertools
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
-import can
-
-from bench.bus import protocol as p
-from bench.errors import ConfigError, TxQueueFullError
+from bench.errors import ConfigError
 from firmware_emulators.kernel_signals import KernelSignals
+from firmware_emulators.realtime_bus import BusPort, SharedBuses
 
 NS = 1_000_000_000
-
-
-class BusPort:
-    """A CAN port on a python-can bus, with the interface of a participant's port."""
-
-    def __init__(self, node: WallClockNode, name: str, bus: can.BusABC) -> None:
-        self.node, self.name, self.bus = node, name, bus
-        self.on_record: Callable[[p.Record], None] | None = None
-        self.filters: list[dict[str, Any]] | None = None
-        self.tx_queue = 64
-        self.pending: list[tuple[int, int, int, bytes, bool]] = []  # release, seq, id, data, ext
-        self._seq = itertools.count()
-
-    @property
-    def in_flight(self) -> int:
-        return len(self.pending)
-
-    @property
-    def tx_free(self) -> int:
-        return self.tx_queue - len(self.pending)
-
-    def set_filters(self, filters: list[dict[str, Any]] | None) -> None:
-        """python-can filter semantics; ``[]`` accepts nothing (applied as frames arrive)."""
-        self.filters = filters
-
-    def _accepts(self, msg: can.Message) -> bool:
-        if self.filters is None:
-            return True
-        return any(
-            ("extended" not in f or f["extended"] == msg.is_extended_id)
-            and (f["can_id"] ^ msg.arbitration_id) & f["can_mask"] == 0
-            for f in self.filters
-        )
-
-    def send_frame(self, can_id: int, data: bytes, extended: bool = False,
-                   at_ns: int | None = None) -> None:
-        if len(self.pending) >= self.tx_queue:
-            raise TxQueueFullError(f"{self.node.name}: transmit queue on {self.name} is full")
-        release = self.node.now if at_ns is None else at_ns
-        heapq.heappush(self.pending, (release, next(self._seq), can_id, bytes(data), extended))
-
-    def flush_due(self, now: int) -> None:
-        while self.pending and self.pending[0][0] <= now:
-            _, _, can_id, data, extended = heapq.heappop(self.pending)
-            self.bus.send(can.Message(arbitration_id=can_id, is_extended_id=extended, data=data))
-            self._deliver((0, now, can_id, (p.FLAG_EXTENDED if extended else 0) | p.FLAG_OWN,
-                           len(data), data.ljust(8, b"\x00")))
-
-    def poll(self, now: int) -> None:
-        while (msg := self.bus.recv(0)) is not None:
-            if msg.is_error_frame or msg.is_remote_frame or msg.is_fd or not self._accepts(msg):
-                continue
-            flags = p.FLAG_EXTENDED if msg.is_extended_id else 0
-            self._deliver((0, now, msg.arbitration_id, flags, msg.dlc,
-                           bytes(msg.data).ljust(8, b"\x00")))
-
-    def _deliver(self, record: p.Record) -> None:
-        if self.on_record is not None:
-            self.on_record(record)
 
 
 class HeldSignal:
@@ -109,10 +49,12 @@ class WallClockNode:
     """Timers and CAN ports for a board outside the kernel (see the module docstring)."""
 
     def __init__(self, name: str, held: dict[str, float] | None = None,
-                 signals: KernelSignals | None = None) -> None:
+                 signals: KernelSignals | None = None, buses: SharedBuses | None = None
+                 ) -> None:
         self.name = name
         self.held = dict(held or {})
         self.signals = signals  # the plant's signals from a realtime kernel, if there is one
+        self.buses = SharedBuses() if buses is None else buses  # (shared in a packed process)
         self.started = time.monotonic()
         self.now = 0
         self.ports: list[BusPort] = []
@@ -123,14 +65,7 @@ class WallClockNode:
         return int((time.monotonic() - self.started) * NS)
 
     def port(self, line: str, *, receive_own: bool = False, wake_on_rx: bool = False) -> BusPort:
-        interface, sep, channel = line.partition(":")
-        if not sep or not interface or not channel:
-            raise ConfigError(f"--can {line!r}: give INTERFACE:CHANNEL, e.g. socketcan:vcan0")
-        try:
-            bus = can.Bus(interface=interface, channel=channel)
-        except (can.CanError, ValueError, OSError) as exc:
-            raise ConfigError(f"cannot open python-can bus {line!r}: {exc}") from exc
-        port = BusPort(self, line, bus)
+        port = self.buses.port(self, line)
         self.ports.append(port)
         return port
 
@@ -165,43 +100,91 @@ class WallClockNode:
 
     def run(self, duration_s: float | None = None, should_stop: Callable[[], bool] = bool
             ) -> None:
-        """Serve timers, transmissions and receptions until ``duration_s`` or ``should_stop``.
+        """Serve timers, transmissions and receptions until ``duration_s`` or ``should_stop``
+        (see :func:`run_nodes`)."""
+        run_nodes([self], duration_s, should_stop)
 
-        The run is the half-open interval [0, duration_s): a timer due at the end itself does not
-        fire, however late the last wake comes, so a periodic task runs a fixed number of times.
-        """
-        end = None if duration_s is None else int(duration_s * NS)
-        signals = self.signals
-        while not should_stop() and (end is None or self.now < end):
-            if signals is not None:
-                signals.poll()
-                if signals.ended is not None:
-                    return
-            deadlines = [self._timers[0][0]] if self._timers else []
-            deadlines += [port.pending[0][0] for port in self.ports if port.pending]
-            target = min(deadlines + ([end] if end is not None else []), default=None)
-            wait = 0.001 if target is None else max(0.0, (target - self._wall_ns()) / NS)
-            time.sleep(min(wait, 0.001))  # receive polling granularity: 1 ms at most
-            self.now = self._wall_ns()
-            for port in self.ports:
-                port.poll(self.now)
-                # frames released before now go out before any ISR that is due: after a stall
-                # an ISR must find its mailbox confirmed, as the wire would have done long ago
-                port.flush_due(self.now)
-            while self._timers and self._timers[0][0] <= self.now and (
-                    end is None or self._timers[0][0] < end):
-                when, _, callback, period = heapq.heappop(self._timers)
-                if period is not None:
-                    when += period
-                    while when <= self.now:  # periods the wall clock already passed are lost
-                        when += period
-                    heapq.heappush(self._timers, (when, next(self._order), callback, period))
-                callback()
-            for port in self.ports:
-                port.flush_due(self._wall_ns())
+    def leave(self) -> None:
+        """Its firmware raised: no timer of it fires again, its ports go quiet."""
+        self._timers.clear()
+        for port in self.ports:
+            self.buses.detach(port)
+        self.ports.clear()
 
     def close(self) -> None:
-        for port in self.ports:
-            port.bus.shutdown()
+        self.buses.close()
         if self.signals is not None:
             self.signals.close()
+
+
+Failed = Callable[[WallClockNode], None]
+
+
+def run_nodes(nodes: Sequence[WallClockNode], duration_s: float | None = None,
+              should_stop: Callable[[], bool] = bool, failed: Failed | None = None) -> None:
+    """Serve the boards of one process on one wall clock (the first node's, which every node
+    took from the kernel or started with) until ``duration_s``, ``should_stop`` or the
+    kernel's end of the run.
+
+    The run is the half-open interval [0, duration_s): a timer due at the end itself does not
+    fire, however late the last wake comes, so a periodic task runs a fixed number of times.
+    Timers due at one moment fire in time order, then in the nodes' order. A firmware that
+    raises ends its own node only when ``failed`` is given (which reports it); otherwise the
+    exception ends the run.
+    """
+    clock = nodes[0]
+    end = None if duration_s is None else int(duration_s * NS)
+    buses = list({id(node.buses): node.buses for node in nodes}.values())
+    signals = [node.signals for node in nodes if node.signals is not None]
+    while not should_stop() and (end is None or clock.now < end):
+        for link in signals:
+            link.poll()
+            if link.ended is not None:
+                return
+        deadlines = [node._timers[0][0] for node in nodes if node._timers]
+        deadlines += [port.pending[0][0] for node in nodes for port in node.ports
+                      if port.pending]
+        target = min(deadlines + ([end] if end is not None else []), default=None)
+        wait = 0.001 if target is None else max(0.0, (target - clock._wall_ns()) / NS)
+        time.sleep(min(wait, 0.001))  # receive polling granularity: 1 ms at most
+        now = clock._wall_ns()
+        for node in nodes:
+            node.now = now
+        for shared in buses:
+            shared.poll(now)
+        for node in nodes:
+            # frames released before now go out before any ISR that is due: after a stall
+            # an ISR must find its mailbox confirmed, as the wire would have done long ago
+            for port in node.ports:
+                port.flush_due(now)
+        fire_due(nodes, now, end, failed)
+        now = clock._wall_ns()
+        for node in nodes:
+            for port in node.ports:
+                port.flush_due(now)
+
+
+def fire_due(nodes: Sequence[WallClockNode], now: int, end: int | None,
+             failed: Failed | None) -> None:
+    """Every timer due by ``now`` (and before ``end``), earliest first across the nodes."""
+    while True:
+        due = [(node._timers[0][0], k) for k, node in enumerate(nodes)
+               if node._timers and node._timers[0][0] <= now
+               and (end is None or node._timers[0][0] < end)]
+        if not due:
+            return
+        node = nodes[min(due)[1]]
+        when, _, callback, period = heapq.heappop(node._timers)
+        if period is not None:
+            when += period
+            while when <= now:  # periods the wall clock already passed are lost
+                when += period
+            heapq.heappush(node._timers, (when, next(node._order), callback, period))
+        if failed is None:
+            callback()
+            continue
+        try:
+            callback()
+        except Exception:  # firmware is user code: its board leaves, the others run on
+            failed(node)
+            node.leave()

@@ -20,6 +20,7 @@ from firmware_emulators.boards.spec import BoardSpec, board_spec
 from firmware_emulators.firmware import Setup, load_firmware
 from firmware_emulators.kernel_signals import KernelSignals
 from firmware_emulators.realtime import WallClockNode
+from firmware_emulators.realtime_bus import SharedBuses
 
 FIRMWARE_CRASH = 3
 
@@ -87,19 +88,45 @@ def run_on_real_bus(spec: BoardSpec, setup: Setup, firmware: str, can_lines: dic
     if not all(":" in line for line in can_lines.values()):
         raise ConfigError("--can: give every module a real bus (INTERFACE:CHANNEL) or none; "
                           "mixing the kernel's lines with real buses is not supported")
-    stopping: list[int] = []
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda sig, _frame: stopping.append(sig))
-    signals = KernelSignals(name, socket) if socket is not None else None
-    node = WallClockNode(name, held_signals(params), signals)
+    stopping = stop_on_signals()
+    node, hardware = real_time_board(spec, setup, name, node_id, params, seed, can_lines,
+                                     socket, faults)
     try:
-        hardware = Board(spec, node, can_lines, seed, {**params, "node_id": str(node_id)})
-        setup(hardware)
-        schedule_faults(hardware, faults)
-        print(f"board {name} ({spec.part}) runs in real time on "
-              f"{', '.join(sorted(can_lines.values()))}", flush=True)
+        announce(hardware, can_lines)
         node.start_with_kernel()
         return serve(hardware, firmware, lambda: node.run(duration_s, lambda: bool(stopping)),
                      report)
     finally:
         node.close()
+
+
+def stop_on_signals() -> list[int]:
+    """SIGINT and SIGTERM end a real-time run between two wakes (the list says if one came)."""
+    stopping: list[int] = []
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda sig, _frame: stopping.append(sig))
+    return stopping
+
+
+def real_time_board(spec: BoardSpec, setup: Setup, name: str, node_id: int,
+                    params: dict[str, str], seed: int, can_lines: dict[str, str],
+                    socket: str | None, faults: Sequence[FaultSpec] = (),
+                    buses: SharedBuses | None = None) -> tuple[WallClockNode, Board]:
+    """A board on python-can buses, set up (its firmware too), not yet running: its node
+    takes the plant's signals from the realtime kernel at ``socket`` if there is one."""
+    signals = KernelSignals(name, socket) if socket is not None else None
+    node = WallClockNode(name, held_signals(params), signals, buses)
+    try:
+        hardware = Board(spec, node, can_lines, seed, {**params, "node_id": str(node_id)})
+        setup(hardware)
+        schedule_faults(hardware, faults)
+    except BaseException:
+        node.close()
+        raise
+    return node, hardware
+
+
+def announce(hardware: Board, can_lines: dict[str, str]) -> None:
+    """The line a system's runner waits for: the board listens on its buses."""
+    print(f"board {hardware.name} ({hardware.spec.part}) runs in real time on "
+          f"{', '.join(sorted(can_lines.values()))}", flush=True)

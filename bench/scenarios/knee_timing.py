@@ -61,7 +61,11 @@ def add_knee_timing(verdict: Verdict, frames: list[can.Message], run: Any) -> No
     budget = 100 * (1 - results["EhaCommand"].response_ns / CYCLE_NS)
     verdict.add("main controller CPU load", main["load"] * 100, "%", 0, budget,
                 note="its ISR and the command's WCRT must fit the 1 ms cycle")
-    verdict.add("main controller overruns", main["isrs"]["control"]["overruns"], "", 0, 0)
-    eha = board_cpu(run.boards["Eha"])
-    verdict.add("EHA node overruns", eha["isrs"]["control"]["overruns"], "", 0, 0)
+    realtime = run.setup.clock == "realtime"
+    control = main["isrs"]["control"]
+    verdict.add_misses("main controller overruns", control["overruns"], control.get("runs", 0),
+                       realtime, "ISR runs")
+    control = board_cpu(run.boards["Eha"])["isrs"]["control"]
+    verdict.add_misses("EHA node overruns", control["overruns"], control.get("runs", 0),
+                       realtime, "ISR runs")
     add_realtime_conditions(verdict, run.kernel, run.setup.clock)

@@ -184,5 +184,7 @@ def add_timing(verdict: Verdict, frames: dict[str, list[can.Message]],
     budget = 100 * (b["drivers"] - b["master"] - b["commands_wcrt"]) / b["cycle"]
     verdict.add("master CPU load", master["load"] * 100, "%", 0, budget,
                 note="its ISR and commands must fit between +1 ms and the drivers' ISR")
-    verdict.add("master loop overruns", master["isrs"]["control"]["overruns"], "", 0, 0)
+    control = master["isrs"]["control"]
+    verdict.add_misses("master loop overruns", control["overruns"], control.get("runs", 0),
+                       kernel.get("clock") == "realtime", "ISR runs")
 

@@ -89,8 +89,9 @@ def measure_run(verdict: Verdict, run: TranspRun) -> dict[str, Any]:
                     sum(errors.values()) / 3, "N m",
                     note="tau_sensor - tau_dyn against the cuffs' torque; " + ", ".join(
                         f"{j} {v:.2f}" for j, v in errors.items()))
-        verdict.add("host cycles late (a node reported twice before the last came)",
-                    float(run.control["late"]), "", 0, 0)
+        verdict.add_misses("host cycles late (a node reported twice before the last came)",
+                           float(run.control["late"]), len(run.control["t"]),
+                           run.setup.clock == "realtime")
     add_timing(verdict, run)
     return {"stats": stats, "deviation": deviation}
 

@@ -59,7 +59,8 @@ def step(workdir: Path, duration_s: float = 4.0, seed: int = 1, clock: str = "vi
     verdict.add("ankle's peak over the smaller of hip's and knee's",
                 powered["ankle"] / min(powered["hip"], powered["knee"]), "", 0, 1.0,
                 note="paper: 3 N m at the ankle against 5 at hip and knee")
-    verdict.add("host cycles late (a node reported twice before the last came)",
-                float(run.control["late"]), "", 0, 0)
+    verdict.add_misses("host cycles late (a node reported twice before the last came)",
+                       float(run.control["late"]), len(run.control["t"]),
+                       run.setup.clock == "realtime")
     add_timing(verdict, run)
     return finish(verdict, run, session)

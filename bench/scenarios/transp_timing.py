@@ -112,9 +112,9 @@ def add_transp_timing(verdict: Verdict, frames: list[can.Message], run: Any) -> 
     budget = 100 * (1 - results["Joint_AnkleRight"].response_ns / period_ns)
     verdict.add("joint nodes: highest CPU load", worst_load, "%", 0, budget,
                 note="the ISRs and the last Joint frame's WCRT must fit the cycle")
-    overruns = sum(isr["overruns"] for n in NODES
-                   for isr in board_cpu(run.boards[n])["isrs"].values())
-    verdict.add("joint nodes: ISR overruns", overruns, "", 0, 0)
+    isrs = [isr for n in NODES for isr in board_cpu(run.boards[n])["isrs"].values()]
+    verdict.add_misses("joint nodes: ISR overruns", sum(isr["overruns"] for isr in isrs),
+                       sum(isr.get("runs", 0) for isr in isrs), not virtual, "ISR runs")
 
 
 def add_realtime(verdict: Verdict, run: Any) -> None:

@@ -6,13 +6,14 @@ from __future__ import annotations
 
 import json
 import signal
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from bench.bus.fault_spec import FaultSpec
 from bench.errors import BenchError
 from bench.procs import Child
+from bench.systems import external
 from bench.systems.fault_plan import FaultPlan
 from bench.systems.model import Board, System
 from bench.systems.placement import board_groups
@@ -40,29 +41,34 @@ def board_args(board: Board, seed: int, socket: Path, report: Path,
 
 def board_processes(system: System, boards: list[Board], placement: str, socket: Path,
                     reports: dict[str, Path], workdir: Path, env: dict[str, str],
-                    plan: FaultPlan = NO_FAULTS) -> Iterator[Child]:
+                    plan: FaultPlan = NO_FAULTS, buses: Mapping[str, str] | None = None,
+                    ) -> Iterator[Child]:
     """The processes that carry ``boards`` (:mod:`bench.systems.placement`), each started
     as it is yielded (so that the caller's group holds it before the next one starts):
     ``hil-bench emulate`` for a board alone, ``firmware_emulators.packed`` for several. A
-    board the plan crashes or stops runs alone."""
+    board the plan crashes or stops runs alone. ``buses``: the lines moved to python-can
+    buses (``--bus``), for boards that run on the real-time board runner."""
     from firmware_emulators.packed import BoardJob, write_jobs
 
+    moved = buses or {}
     alone = [[b] for b in boards if b.name in plan.isolated]
     rest = [b for b in boards if b.name not in plan.isolated]
-    for index, group in enumerate(alone + board_groups(rest, placement)):
+    for index, group in enumerate(alone + board_groups(rest, placement, bool(moved))):
+        extra = {k: v for b in group for k, v in external.board_env(b, system, moved).items()}
         if len(group) == 1:
             board = group[0]
-            yield Child.python(board.name, board_args(board, system.seed, socket,
-                                                      reports[board.name], None,
-                                                      plan.board(board.name)), env)
+            yield Child.python(board.name, board_args(
+                board, system.seed, socket, reports[board.name],
+                external.board_can(board, moved), plan.board(board.name)), {**env, **extra})
             continue
-        jobs = [BoardJob(b.model, b.firmware, b.name, b.node_id, system.seed, dict(b.can),
-                         dict(b.sci), dict(b.params), str(reports[b.name]),
-                         [f.text for f in plan.board(b.name)]) for b in group]
-        path = workdir / f"boards-{index + 1}.json"
+        jobs = [BoardJob(b.model, b.firmware, b.name, b.node_id, system.seed,
+                         external.board_can(b, moved), dict(b.sci), dict(b.params),
+                         str(reports[b.name]), [f.text for f in plan.board(b.name)])
+                for b in group]
+        path = workdir / f"boards-{index + 1}{'-on-buses' if moved else ''}.json"
         write_jobs(path, socket, jobs)
         yield Child.python(f"boards {', '.join(b.name for b in group)}",
-                           ["-m", "firmware_emulators.packed", str(path)], env)
+                           ["-m", "firmware_emulators.packed", str(path)], {**env, **extra})
 
 
 def board_reports(children: list[Child], reports: dict[str, Path],

@@ -32,12 +32,23 @@ def parse_placement(text: str, where: str = "--placement") -> str:
                       "(1 or more)")
 
 
-def board_groups(boards: Sequence[Board], placement: str) -> list[list[Board]]:
+def board_groups(boards: Sequence[Board], placement: str, on_buses: bool = False
+                 ) -> list[list[Board]]:
     """The boards of each process, in start order: ``packed`` is one process per CPU this
     run may use (the lines' boards then run in parallel, and no more processes than CPUs
-    take turns), ``N`` is N processes, ``per-board`` one board per process."""
+    take turns), ``N`` is N processes, ``per-board`` one board per process.
+
+    Boards on python-can buses (``on_buses``, real time) are ``packed`` one process per bus:
+    the boards of a line wake at the same wall-clock moments, and in two processes the
+    machine's scheduling puts one's frames a cycle behind the other's (TRANSP's host counted
+    12-73 late cycles of 4,000 with two processes, none with one; docs/performance.md)."""
     if placement == PER_BOARD:
         return [[board] for board in boards]
+    if placement == PACKED and on_buses:
+        lines: dict[tuple[str, ...], list[Board]] = {}
+        for board in sorted(boards, key=lambda b: b.name):
+            lines.setdefault(tuple(sorted(board.can.values())), []).append(board)
+        return list(lines.values())
     processes = len(os.sched_getaffinity(0)) if placement == PACKED else int(placement)
     ordered = sorted(boards, key=lambda b: (sorted(b.can.values())[:1], b.name))
     count = max(1, min(processes, len(ordered)))

@@ -32,7 +32,7 @@ from bench.bus.rt_sched import MLOCK_ENV, locked_kb, set_fifo
 from bench.errors import BenchError, BenchTimeoutError, ConfigError, RunInterrupted
 from bench.procs import Child, ChildGroup, one_cpu
 from bench.systems import external
-from bench.systems.board_processes import board_args, board_processes, board_reports
+from bench.systems.board_processes import board_processes, board_reports
 from bench.systems.fault_plan import FaultPlan, plan_faults, requested
 from bench.systems.machine import MachineOptions, current
 from bench.systems.model import System
@@ -160,9 +160,9 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
         started = time.monotonic()
         # boards on python-can buses first: each takes the plant's signals from the kernel and
         # must be listening before bus time starts (the kernel does not wait for them)
-        on_buses = [group.add(Child.python(board.name, board_args(
-            board, system.seed, socket, reports[board.name], external.board_can(board, buses)),
-            {**env, **external.board_env(board, system, buses)})) for board in moved]
+        on_buses = [group.add(child) for child in board_processes(
+            system, moved, machine.placement or DEFAULT, socket, reports, workdir, env,
+            buses=buses)]
         for child in on_buses:
             child.wait_for_line("board ", START_TIMEOUT_S)
         gate = start_gate(socket) if buses else None

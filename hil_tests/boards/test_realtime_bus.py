@@ -12,9 +12,11 @@ import threading
 import can
 import pytest
 
+from bench.bus import protocol as p
 from firmware_emulators.boards import F28335, Board
 from firmware_emulators.firmware.sampler import setup as sampler
-from firmware_emulators.realtime import WallClockNode
+from firmware_emulators.realtime import WallClockNode, run_nodes
+from firmware_emulators.realtime_bus import SharedBuses
 
 
 def run_board_on(channel_spec: str, observer: can.BusABC, seconds: float) -> list[can.Message]:
@@ -106,6 +108,79 @@ def test_a_wall_clock_run_is_the_half_open_interval_up_to_its_end(
     assert [t for what, t in fired if what == "period"] == [4_000_000 * k for k in range(1, 10)]
     assert ("before the end", 39_000_000) in fired
     assert wall[0] == 40_000_000 and all(what != "at the end" for what, _ in fired)
+
+
+def scripted_wall(monkeypatch: pytest.MonkeyPatch, node: WallClockNode) -> list[int]:
+    """A wall clock whose every sleep ends exactly on its deadline (deterministic)."""
+    wall = [0]
+    monkeypatch.setattr(node, "_wall_ns", lambda: wall[0])
+    monkeypatch.setattr("firmware_emulators.realtime.time.sleep",
+                        lambda s: wall.__setitem__(0, wall[0] + round(s * 1e9)))
+    return wall
+
+
+def test_boards_of_one_process_share_a_bus_and_hear_each_other() -> None:
+    # one python-can bus for both boards' ports; what one sends reaches the other as the wire
+    # would carry it (a socket does not hear itself), and the outside once; what the outside
+    # sends reaches both, each through its own filters
+    buses = SharedBuses()
+    a, b = WallClockNode("a", buses=buses), WallClockNode("b", buses=buses)
+    heard: dict[str, list[tuple[int, int]]] = {"a": [], "b": []}
+    try:
+        with can.Bus(interface="virtual", channel="hil-shared") as outside:
+            ports = {node.name: node.port("virtual:hil-shared") for node in (a, b)}
+            for name, port in ports.items():
+                port.on_record = lambda r, name=name: heard[name].append((r[2], r[3]))
+            assert len(buses.channels) == 1 and ports["a"].bus is ports["b"].bus
+            ports["a"].send_frame(0x101, b"\x01")
+            ports["a"].flush_due(0)
+            assert heard == {"a": [(0x101, p.FLAG_OWN)], "b": [(0x101, 0)]}
+            received = outside.recv(1.0)
+            assert received is not None and received.arbitration_id == 0x101
+            assert outside.recv(0.05) is None  # sent once, for the process
+            ports["b"].set_filters([{"can_id": 0x300, "can_mask": 0x7FF}])
+            outside.send(can.Message(arbitration_id=0x200, is_extended_id=False, data=b"\x02"))
+            outside.send(can.Message(arbitration_id=0x300, is_extended_id=False, data=b"\x03"))
+            time_limit = 100
+            while len(heard["a"]) < 3 and time_limit:
+                buses.poll(0)
+                time_limit -= 1
+            assert heard["a"][1:] == [(0x200, 0), (0x300, 0)]
+            assert heard["b"][1:] == [(0x300, 0)]  # 0x200 filtered out by b alone
+    finally:
+        a.close()
+        b.close()
+
+
+def test_boards_of_one_process_fire_in_time_order_and_a_failing_one_leaves_alone(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    a, b = WallClockNode("a"), WallClockNode("b")
+    scripted_wall(monkeypatch, a)
+    fired: list[tuple[str, int]] = []
+
+    def b_tick() -> None:
+        fired.append(("b", b.now))
+        if b.now == 10_000_000:
+            raise RuntimeError("firmware bug")
+
+    a.call_every(4_000_000, lambda: fired.append(("a", a.now)))
+    b.call_every(4_000_000, b_tick, first_ns=2_000_000)
+    b.call_at(8_000_000, lambda: fired.append(("b at 8", b.now)))
+    left: list[str] = []
+    run_nodes([a, b], 0.020, failed=lambda node: left.append(node.name))
+    assert fired == [("b", 2_000_000), ("a", 4_000_000), ("b", 6_000_000), ("a", 8_000_000),
+                     ("b at 8", 8_000_000), ("b", 10_000_000), ("a", 12_000_000),
+                     ("a", 16_000_000)]  # b left at 10 ms: not at 14 or 18
+    assert left == ["b"] and b.ports == []
+    c = WallClockNode("c")
+    scripted_wall(monkeypatch, c)
+
+    def bug() -> None:
+        raise RuntimeError("firmware bug")
+
+    c.call_at(1_000_000, bug)
+    with pytest.raises(RuntimeError, match="firmware bug"):  # no ``failed``: the run ends
+        c.run(0.005)
 
 
 @pytest.mark.vcan

@@ -105,3 +105,15 @@ def test_a_system_file_chooses_its_placement(tmp_path: Path) -> None:
     good = copy_example(tmp_path / "ok", ("seed = 1\n", "seed = 1\nplacement = 1\n"))
     done = up(str(good))
     assert done.returncode == 0, done.stdout + done.stderr
+
+
+def test_boards_on_python_can_buses_are_packed_one_process_per_bus() -> None:
+    # real time: the boards of a bus wake together; two processes would put one's frames a
+    # cycle behind the other's on a busy machine
+    boards = [Board(name, "f28335", "sampler", {"A": line})
+              for name, line in (("b1", "right"), ("a1", "left"), ("a2", "left"),
+                                 ("b2", "right"), ("c", "left"), ("d", "third"))]
+    assert [[b.name for b in g] for g in board_groups(boards, "packed", on_buses=True)] == \
+        [["a1", "a2", "c"], ["b1", "b2"], ["d"]]
+    assert len(board_groups(boards, "per-board", on_buses=True)) == 6  # asked: as asked
+    assert len(board_groups(boards, "1", on_buses=True)) == 1

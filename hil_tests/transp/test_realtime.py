@@ -18,6 +18,7 @@ import pytest
 
 from bench.scenarios.transp import walk
 from bench.scenarios.transp_system import TranspSetup, run_transp
+from bench.systems.machine import MachineOptions, machine_options
 from firmware_emulators.firmware.transp.network import NODE_IDS, NODES
 
 pytestmark = [pytest.mark.realtime, pytest.mark.timeout(300)]
@@ -40,6 +41,27 @@ def test_a_realtime_walk_logs_the_virtual_frames_and_reports_the_host_loop(tmp_p
     median = measured["host loop period on the host's clock (median)"].value
     assert median == pytest.approx(2.0 / factor, rel=0.3), (median, factor)
     assert measured["host loop period"].value == pytest.approx(2.0, abs=1e-3)  # bus time
+
+
+def test_a_transparent_walk_on_udp_multicast_passes_its_verdict(tmp_path: Path):
+    # ``hil-bench run transp-walk --bus transp=udp_multicast:GROUP``: the line on a python-can
+    # bus (udp_multicast between processes: this machine's kernel has no SocketCAN), the six
+    # joint nodes on the real-time board runner in one process for the bus (packed by bus),
+    # the host a python-can program on the same bus. Timing is the host's; misses are judged
+    # as a share of the cycles (real time), and the paper's claims as on the simulated line.
+    group = f"239.75.{os.getpid() % 250 + 1}.{random.randint(1, 250)}"
+    with machine_options(MachineOptions(buses={"transp": f"udp_multicast:{group}"})):
+        verdict = walk(tmp_path, clock="realtime")
+    assert verdict.passed, "\n".join(f"{m.name}: {m.value:g} ({m.limits}) {m.note}"
+                                      for m in verdict.failures())
+    measured = {m.name: m for m in verdict.measurements}
+    assert "udp_multicast" in measured["lines on python-can buses (timing: the host's "
+                                       "timestamps, no wire model)"].note
+    overruns = measured["joint nodes: ISR overruns"]
+    assert "real time: at most 1%" in overruns.note and overruns.high is not None
+    packed = sorted(path.name for path in tmp_path.glob("boards-*-on-buses.json"))
+    assert packed == ["boards-1-on-buses.json"]  # one process for the bus's six boards
+    assert len(json.loads((tmp_path / packed[0]).read_text())["boards"]) == len(NODES)
 
 
 def held_inputs(node: str) -> list[str]:

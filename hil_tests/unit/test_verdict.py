@@ -41,3 +41,15 @@ def test_a_realtime_lag_beyond_its_fraction_of_the_cycle_fails_and_says_so() -> 
     silent.add("period", 4.0, "ms", 3.999, 4.001)
     silent.judge_lag("lag", 4.0, 0.25)  # nothing delivered: it cannot say it kept up
     assert silent.get("lag").passed is False and "not measured" in silent.get("lag").note
+
+
+def test_missed_deadlines_are_none_in_virtual_time_and_a_statistic_in_real_time() -> None:
+    virtual = Verdict("s", {})
+    assert virtual.add_misses("overruns", 1, 4000, realtime=False).passed is False
+    assert virtual.add_misses("late", 0, 4000, realtime=False).limits == "0 .. 0"
+    realtime = Verdict("s", {})
+    late = realtime.add_misses("late", 40, 4000, realtime=True, note="host")
+    assert (late.high, late.passed) == (40, True)  # 1 %: the p99 cycle on time
+    assert late.note.startswith("host; real time: at most 1% of 4000 cycles")
+    assert realtime.add_misses("late", 41, 4000, realtime=True).passed is False
+    assert realtime.add_misses("late", 1, 99, realtime=True).passed is False  # never one sample
