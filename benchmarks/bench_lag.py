@@ -84,6 +84,8 @@ def run(system: str, variant: str) -> dict[str, Any]:
     lag = next(m for name, m in measured.items() if name.startswith("delivery lag"))
     sched = next((m["note"] for name, m in measured.items()
                   if name.startswith("processes at real-time priority")), "normal scheduler")
+    slowest = next((m["note"].split(": ", 1)[-1] for name, m in measured.items()
+                    if name.startswith("slowest participants")), "")
     factor = next((m["value"] for name, m in measured.items()
                    if name.startswith("real-time factor")), float("nan"))
     client_ms = np.asarray(lags) * 1e3
@@ -95,7 +97,8 @@ def run(system: str, variant: str) -> dict[str, Any]:
             "client_ms": {"p50": float(np.percentile(client_ms, 50)),
                           "p99": float(np.percentile(client_ms, 99)),
                           "max": float(client_ms.max()), "frames": len(lags)},
-            "factor": factor, "scheduling": sched, "passed": lag["outcome"] == "pass"}
+            "factor": factor, "scheduling": sched, "passed": lag["outcome"] == "pass",
+            "slowest_steps": slowest}
 
 
 def main() -> None:
@@ -117,8 +120,8 @@ def main() -> None:
                 k, c = result["kernel_ms"], result["client_ms"]
                 print(f"{system:7s} {variant:11s} kernel p50 {k['p50']:8.2f} p99 {k['p99']:8.2f}"
                       f" max {k['max']:8.2f} ms | client p50 {c['p50']:8.2f} p99 {c['p99']:8.2f}"
-                      f" max {c['max']:8.2f} ms ({c['frames']} frames) | {result['scheduling']}",
-                      flush=True)
+                      f" max {c['max']:8.2f} ms ({c['frames']} frames) | {result['scheduling']}"
+                      f"\n        slowest steps (p99): {result['slowest_steps']}", flush=True)
     print("\nmedians over repeats (kernel p99, client p99; ratio to the normal scheduler):")
     for system in args.systems.split(","):
         base = statistics.median(r["client_ms"]["p99"] for r in results

@@ -12,6 +12,7 @@ import time
 import can
 import pytest
 
+from bench.bus.participant import Participant
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, ParticipantThread, drain, periodic_sender
 from hil_tests.reference_wire import INTERMISSION
@@ -119,3 +120,26 @@ def test_a_burst_from_a_timed_sender_goes_out_back_to_back(start_kernel: KernelF
     for k in range(4):
         gaps = burst_gaps(frames[k * BURST:(k + 1) * BURST])
         assert all(gap == wire for gap, wire in gaps), gaps
+
+
+@pytest.mark.realtime
+def test_the_report_times_each_participants_steps(start_kernel: KernelFactory) -> None:
+    # in lock-step a frame that ends while a participant computes waits for its yield: the
+    # report says whose steps are long (wake to yield, wall clock), here a 3 ms computation
+    # every 10 ms against a sender that yields at once
+    kernel = start_kernel(clock="realtime", participants=2, until_ns=300_000 * US)
+
+    def slow(node: Participant) -> None:
+        node.call_every(10_000 * US, lambda: time.sleep(0.003))
+
+    threads = [ParticipantThread("slow", kernel.socket_path, slow),
+               ParticipantThread("quick", kernel.socket_path,
+                                 periodic_sender("test.line", 0x123, 10_000 * US, b"\x01"))]
+    for thread in threads:
+        thread.join(60)
+    kernel.wait(60)
+    steps = kernel.report()["participant_steps_us"]
+    assert set(steps) == {"slow", "quick"}
+    assert steps["slow"]["steps"] >= 29 and steps["quick"]["steps"] >= 29
+    assert steps["slow"]["p50"] >= 3000  # never shorter than its own sleep
+    assert steps["quick"]["p50"] < steps["slow"]["p50"]  # a statistic, not one sample

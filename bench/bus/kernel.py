@@ -316,6 +316,7 @@ class Kernel:
         }
         if self.realtime:
             report["delivery_lag_us"] = self.lag.summary()
+            report["participant_steps_us"] = self.requests.step_report()
         return report
 
     def close(self) -> None:

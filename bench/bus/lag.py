@@ -3,6 +3,11 @@
 Fixed histograms keep the cost per frame constant and the memory bounded however long the run:
 1 us bins up to 100 ms (exact-to-the-microsecond percentiles where a run keeps up), then 1 ms
 bins up to 100 s (a run that falls behind still reports how far), then one overflow bin.
+
+The same histogram, smaller, times each timed participant's steps in real time (from its wake
+to its yield, wall clock): in lock-step a frame whose end falls while some participant
+computes is delivered when the last of them yields, so the slowest steps are where the lag
+comes from, and the report names them (``participant_steps_us``).
 """
 
 from __future__ import annotations
@@ -11,22 +16,30 @@ BIN_US = 1
 BINS = 100_000  # fine bins: 1 us each, up to 100 ms
 COARSE_US = 1_000
 COARSE_BINS = 100_000  # then 1 ms each, up to 100 s
+STEP_BINS, STEP_COARSE_BINS = 20_000, 10_000  # a participant's steps: 20 ms fine, 10 s coarse
+
+
+def step_histogram() -> LagHistogram:
+    return LagHistogram(STEP_BINS, STEP_COARSE_BINS)
 
 
 class LagHistogram:
-    def __init__(self) -> None:
-        self.counts = [0] * BINS
-        self.coarse = [0] * (COARSE_BINS + 1)
+    """``bins`` of 1 us, then ``coarse_bins`` of 1 ms (fewer for a histogram per participant:
+    its steps' wall time, kept for every one)."""
+
+    def __init__(self, bins: int = BINS, coarse_bins: int = COARSE_BINS) -> None:
+        self.counts = [0] * bins
+        self.coarse = [0] * (coarse_bins + 1)
         self.total = 0
         self.max_s = 0.0
 
     def add(self, lag_s: float) -> None:
         lag_us = lag_s * 1e6 if lag_s > 0 else 0.0
         index = int(lag_us / BIN_US)
-        if index < BINS:
+        if index < len(self.counts):
             self.counts[index] += 1
         else:
-            self.coarse[min(int(lag_us / COARSE_US), COARSE_BINS)] += 1
+            self.coarse[min(int(lag_us / COARSE_US), len(self.coarse) - 1)] += 1
         self.total += 1
         self.max_s = max(self.max_s, lag_s)
 
@@ -44,7 +57,7 @@ class LagHistogram:
             seen += count
             if seen >= rank and count:
                 return float((index + 1) * COARSE_US)
-        return float((COARSE_BINS + 1) * COARSE_US)
+        return float(len(self.coarse) * COARSE_US)
 
     def summary(self) -> dict[str, float]:
         return {

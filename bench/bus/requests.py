@@ -20,6 +20,7 @@ from bench.bus.attachments import Attachments
 from bench.bus.clock import BusClock, Roster
 from bench.bus.config import KernelConfig
 from bench.bus.confinement import Confinement
+from bench.bus.lag import LagHistogram, step_histogram
 from bench.bus.line import NS_PER_S, CanLine, Frame
 from bench.bus.peer import Peer, Port
 from bench.bus.serial_links import SERIAL_BASE, SerialLinks
@@ -44,6 +45,7 @@ class Requests:
         self.departures: list[dict[str, Any]] = []
         self.arrival: float | None = None  # realtime: when the packet being handled arrived
         self.untimed_frames = False  # an untimed participant has sent a CAN frame
+        self.steps: dict[str, LagHistogram] = {}  # realtime: each timed participant's steps
         self.table: dict[int, Callable[[Peer, memoryview], None]] = {
             p.HELLO: self.on_hello, p.OPEN: self.on_open, p.FILTER: self.on_filter,
             p.SEND: self.on_send, p.YIELD: self.on_yield, p.QUERY: self.on_query,
@@ -132,10 +134,20 @@ class Requests:
             raise ProtocolError("a timed participant sends only inside its step (with YIELD)")
         self.accept_frames(peer, body)
 
+    def step_report(self) -> dict[str, dict[str, float]]:
+        """Realtime: each timed participant's steps (wake to yield, us)."""
+        return {name: {"steps": s["frames"], "p50": s["p50"], "p99": s["p99"], "max": s["max"]}
+                for name, s in ((name, hist.summary()) for name, hist in self.steps.items())}
+
     def on_yield(self, peer: Peer, body: memoryview) -> None:
         if not (peer.timed and peer.awaiting):
             raise ProtocolError("YIELD from a participant that was not woken")
         next_wake, frames = p.split_timed(body)
+        if self.arrival is not None and peer.joined:  # realtime: from its wake to this yield
+            steps = self.steps.get(peer.name)
+            if steps is None:
+                steps = self.steps[peer.name] = step_histogram()
+            steps.add(self.arrival - peer.woken_wall)
         self.accept_frames(peer, frames)
         now = self.clock.now
         too_early = next_wake < now or (next_wake == now and peer.joined)

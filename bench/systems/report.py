@@ -47,6 +47,7 @@ def system_verdict(system: Any, report: dict[str, Any], clock: str = "virtual") 
 
 
 LAG = "delivery lag behind the wall clock (p99)"
+STEPS = "slowest participants' steps (p99)"
 HOSTED = "lines on python-can buses (timing: the host's timestamps, no wire model)"
 
 
@@ -59,6 +60,14 @@ def add_realtime_conditions(verdict: Any, kernel: dict[str, Any], clock: str) ->
         verdict.add(LAG, lag["p99"] / 1000, "ms",
                     note=f"p50 {lag['p50'] / 1000:.2f} ms, max {lag['max'] / 1000:.2f} ms, "
                          f"{lag['frames']:.0f} frames")
+    steps = sorted((kernel.get("participant_steps_us") or {}).items(),
+                   key=lambda item: (-item[1]["p99"], item[0]))  # (the report's JSON sorts keys)
+    if clock == "realtime" and steps:
+        verdict.add(STEPS, steps[0][1]["p99"] / 1000, "ms",
+                    note="wake to yield on the wall clock; in lock-step a frame that ends while "
+                         "one computes waits for it: " + ", ".join(
+                             f"{name} {s['p99'] / 1000:.2f} ms (max {s['max'] / 1000:.2f})"
+                             for name, s in steps[:3]))
     hosted = {name: line.get("bus", "?") for name, line in kernel.get("lines", {}).items()
               if line.get("timing") == "host"}
     if hosted:
