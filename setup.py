@@ -3,6 +3,10 @@
 ``dbc/`` at the top of the repository stays the one source (the user's layout); this copies it
 into the build at build time, so there are never two hand-kept copies. Everything else is in
 ``pyproject.toml``; ``bench.contract.dbc.shipped_dbc`` finds the files in either place.
+
+And the one thing pyproject.toml cannot say: the optional C speedups of ``hil-bench decode``
+(``bench/decode/_speedups.c``). Where no C compiler is found the install goes on without
+them, and the same output comes from Python (``bench/decode/speedups.py``), slower.
 """
 
 from __future__ import annotations
@@ -10,7 +14,7 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-from setuptools import setup
+from setuptools import Extension, setup
 from setuptools.command.build_py import build_py
 
 
@@ -25,4 +29,6 @@ class BuildPyWithDbc(build_py):
             shutil.copy2(source, target / source.name)
 
 
-setup(cmdclass={"build_py": BuildPyWithDbc})
+setup(cmdclass={"build_py": BuildPyWithDbc},
+      ext_modules=[Extension("bench.decode._speedups", ["bench/decode/_speedups.c"],
+                             optional=True)])

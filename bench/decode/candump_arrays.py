@@ -1,7 +1,8 @@
 """A candump log (``candump -L``: ``(1.000000) can0 123#DEADBEEF``) read into arrays.
 
 python-can's ``CanutilsLogReader`` builds a ``Message`` per line (~5 us here). The lines of
-a classic data frame, which is nearly every line of a log worth decoding, are read here with
+a classic data frame, which is nearly every line of a log worth decoding, are read here in C
+where every line of a chunk is plain (:func:`bench.decode.speedups.candump`), else with
 builtins mapped over a chunk of lines (``str.split``, ``float``, ``int(x, 16)``,
 ``bytes.fromhex``); any other line (a remote or FD frame, an error frame, something
 malformed) goes, with the few lines around it, through python-can's reader itself, so each
@@ -20,6 +21,7 @@ import can
 import numpy as np
 
 from bench.decode.blf_arrays import CHUNK_FRAMES, BlfFrames
+from bench.decode.speedups import candump
 from bench.decode.text_arrays import NOT_HEX, frames_of_messages, read_halving
 
 DIRECTIONS = {"R": True, "r": True, "T": False, "t": False}  # is_rx
@@ -78,9 +80,29 @@ def _fast(parts: list[list[str]]) -> BlfFrames | None:
 
 
 def parse(lines: list[str]) -> BlfFrames:
-    """The frames of ``lines`` (:func:`~bench.decode.text_arrays.read_halving`)."""
+    """The frames of ``lines``: at once in C where every line is plain (and the extension is
+    built), else :func:`~bench.decode.text_arrays.read_halving`."""
+    frames = _plain(lines)
+    if frames is not None:
+        return frames
     return read_halving(lines, str.split, lambda block, parts: _fast(parts),
                         _through_python_can)
+
+
+def _plain(lines: list[str]) -> BlfFrames | None:
+    """``lines`` read by :func:`bench.decode.speedups.candump`, if it reads them all."""
+    parsed = candump(lines) if lines else None
+    if parsed is None:
+        return None
+    stamps, ids, extended, rx, dlc, payloads, which, channels = parsed
+    count = len(lines)
+    false = np.zeros(count, dtype=bool)
+    names = _channel_names(channels)[np.frombuffer(which, np.int64)]
+    return BlfFrames(np.frombuffer(stamps, np.float64).copy(),
+                     np.frombuffer(ids, np.int64).copy(), np.frombuffer(extended, bool).copy(),
+                     false, false.copy(), np.frombuffer(rx, bool).copy(),
+                     np.frombuffer(dlc, np.int64).copy(), np.full(count, -1),
+                     np.frombuffer(payloads, np.uint8).reshape(count, 8).copy(), names)
 
 
 def _channel_names(channels: list[str]) -> np.ndarray:

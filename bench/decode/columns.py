@@ -1,10 +1,10 @@
 """One message's decoded frames written as text, JSON lines or CSV rows, a column at a time.
 
 :class:`~bench.decode.output.FrameWriter` writes one frame per call; this writes the same
-characters for a whole block of frames of one message: each signal's values are formatted by
-one ``map`` over the column (``str`` for exact integers, ``repr(round(v, 9))`` for floats, the
-choice's name where the DBC has one), then each line is one %-template filled from the
-columns. The output is
+characters for a whole block of frames of one message: each signal's values are formatted
+over the column at once (``str`` for exact integers, ``repr(round(v, 9))`` for floats, the
+choice's name where the DBC has one), then each line is filled from the columns between the
+fixed text around them (:mod:`bench.decode.speedups`: in C where built). The output is
 ``FrameWriter``'s, character for character (tested on every signal kind); only the number of
 Python operations per frame differs.
 """
@@ -14,44 +14,29 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Callable, Iterable
-from itertools import repeat
 from typing import Any
 
 import numpy as np
 
 from bench.decode.bulk import DecodedFrames
-
-
-def _floats(values: list[float]) -> list[str]:
-    """``repr(round(v, 9))`` for each value. Where ``repr(v)`` already has at most nine
-    decimals and no exponent, ``round(v, 9) == v`` (that decimal is within half an ulp of
-    ``v``, so the nearest nine-decimal number is too), and only the others are rounded."""
-    texts = list(map(repr, values))
-    size = len(texts)
-    dots = np.fromiter(map(str.find, texts, repeat(".")), np.int64, size)
-    exponents = np.fromiter(map(str.find, texts, repeat("e")), np.int64, size)
-    lengths = np.fromiter(map(len, texts), np.int64, size)
-    for i in np.flatnonzero((exponents >= 0) | ((dots >= 0) & (lengths - dots > 10))).tolist():
-        texts[i] = repr(round(values[i], 9))
-    return texts
+from bench.decode.speedups import FIXED6_W12, REPR, REPR_ROUND9, fill, float_texts, int_texts
 
 
 def _plain_column(values: np.ndarray) -> list[str]:
     """``f"{_plain(v)}"`` for each value (output.py's text form)."""
-    items = values.tolist()
     if values.dtype.kind == "f":
-        return _floats(items)
-    return list(map(str, items))
+        return float_texts(values, REPR_ROUND9)
+    return int_texts(values)
 
 
 def _json_column(values: np.ndarray) -> list[str]:
     """``json.dumps(_plain(v))`` for each value."""
-    items = values.tolist()
     if values.dtype.kind != "f":
-        return list(map(str, items))
+        return int_texts(values)
     if not np.isfinite(values).all():
-        return [json.dumps(round(v, 9)) if math.isfinite(v) else json.dumps(v) for v in items]
-    return _floats(items)
+        return [json.dumps(round(v, 9)) if math.isfinite(v) else json.dumps(v)
+                for v in values.tolist()]
+    return float_texts(values, REPR_ROUND9)
 
 
 def patterns(block: DecodedFrames, rows: np.ndarray) -> Iterable[tuple[np.ndarray, list[str]]]:
@@ -67,22 +52,33 @@ def patterns(block: DecodedFrames, rows: np.ndarray) -> Iterable[tuple[np.ndarra
         yield rows[which.ravel() == k], [n for n, on in zip(names, kind, strict=True) if on]
 
 
-def _fixed(text: str) -> str:
-    """``text`` as the constant part of a %-template."""
-    return text.replace("%", "%%")
+SMALL_CHOICES = 1 << 16  # choice values below this are looked up in a table, not sorted
+
+
+def _slots(head: str, names: list[str], label: Callable[[int, str], str],
+           between: Callable[[int, str], str], tail: str) -> list[str]:
+    """The fixed text around each value of a row: ``head``, then per signal its ``label``
+    before the value and what follows it (``between``), the last one followed by ``tail``."""
+    parts = ["", head]
+    for k, name in enumerate(names):
+        parts[-1] += label(k, name)
+        parts.append(between(k, name))
+    parts[-1] += tail
+    return parts
 
 
 def text_lines(block: DecodedFrames, rows: np.ndarray, names: list[str], line: str,
                spec: Any) -> list[str]:
     sender = ",".join(spec.senders or [])
     units = {s.name: s.unit or "" for s in spec.signals}
-    head = f" {line} 0x{spec.frame_id:03X} {spec.name} ({sender}) "
-    fields = " ".join(_fixed(f"{name}=") + "%s" + _fixed(f" {units[name]}" if units.get(name)
-                                                         else "") for name in names)
-    template = "%s" + _fixed(head) + fields + "\n"
-    stamps = list(map("{:12.6f}".format, block.timestamps[rows].tolist()))
+    last = len(names) - 1
+    parts = _slots(f" {line} 0x{spec.frame_id:03X} {spec.name} ({sender}) ", names,
+                   lambda k, name: f"{name}=",
+                   lambda k, name: (f" {units[name]}" if units.get(name) else "")
+                   + (" " if k < last else ""), "\n")
+    stamps = float_texts(block.timestamps[rows], FIXED6_W12)
     values = [_column(block, name, rows, _plain_column, str) for name in names]
-    return list(map(template.__mod__, zip(stamps, *values, strict=True)))
+    return fill(parts, [stamps, *values])
 
 
 def json_lines(block: DecodedFrames, rows: np.ndarray, names: list[str], line: str,
@@ -90,15 +86,16 @@ def json_lines(block: DecodedFrames, rows: np.ndarray, names: list[str], line: s
     sender = ",".join(spec.senders or [])
     units = {s.name: s.unit or "" for s in spec.signals if s.unit}
     stamps = block.timestamps[rows]
-    times = (list(map(repr, stamps.tolist())) if np.isfinite(stamps).all()
+    times = (float_texts(stamps, REPR) if np.isfinite(stamps).all()
              else [json.dumps(t) for t in stamps.tolist()])
     head = (f', "line": {json.dumps(line)}, "id": {spec.frame_id}, "message": '
             f'{json.dumps(spec.name)}, "sender": {json.dumps(sender)}, "signals": {{')
-    fields = ", ".join(_fixed(f"{json.dumps(name)}: ") + "%s" for name in names)
     tail = "}, \"units\": " + json.dumps({n: units[n] for n in names if n in units}) + "}\n"
-    template = '{"timestamp": %s' + _fixed(head) + fields + _fixed(tail)
+    parts = _slots(head, names, lambda k, name: (", " if k else "") + f"{json.dumps(name)}: ",
+                   lambda k, name: "", tail)
+    parts[0] = '{"timestamp": '
     values = [_column(block, name, rows, _json_column, json.dumps) for name in names]
-    return list(map(template.__mod__, zip(times, *values, strict=True)))
+    return fill(parts, [times, *values])
 
 
 def csv_rows(block: DecodedFrames, rows: np.ndarray, names: list[str], line: str,
@@ -128,8 +125,17 @@ def _column(block: DecodedFrames, name: str, rows: np.ndarray,
     table = block.choices.get(name)
     if table is None:
         return plain(values)
-    distinct, where = np.unique(values, return_inverse=True)
     names = {int(k): quote(v) for k, v in table.items()}
+    small = values.dtype.kind in "iu" and len(values) and values.min() >= 0 and \
+        values.max() < SMALL_CHOICES
+    if small:  # a table indexed by the value: no sort
+        distinct = np.flatnonzero(np.bincount(values))
+    else:
+        distinct, where = np.unique(values, return_inverse=True)
     texts = [names.get(int(v), text) for v, text in zip(distinct.tolist(), plain(distinct),
                                                         strict=True)]
+    if small:
+        lookup = np.empty(int(distinct[-1]) + 1, dtype=object)
+        lookup[distinct] = texts
+        return lookup[values].tolist()
     return np.array(texts, dtype=object)[where.ravel()].tolist()

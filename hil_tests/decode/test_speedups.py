@@ -1,0 +1,115 @@
+"""The C speedups of ``hil-bench decode`` write what Python writes, character for character
+(floats in every format, rows of text with any characters), and read plain candump lines as
+python-can does; they are built wherever the package is installed with a C compiler."""
+
+from __future__ import annotations
+
+import io
+import math
+
+import can
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from bench.decode import speedups
+from bench.decode.candump_arrays import _plain, parse
+from bench.decode.text_arrays import read_halving
+
+MODES = (speedups.REPR_ROUND9, speedups.REPR, speedups.FIXED6_W12, speedups.FIXED6)
+EDGES = [0.0, -0.0, 1.0, -1.5, 0.1, 12.300000000000001, 1e-05, 1.23456789012e-7, 5e-10,
+         -5e-10, 1e16, 1.5e300, -2.5e-300, 123456789.123456789, 2.0**53, math.inf, -math.inf,
+         math.nan, 0.0000000005, 0.0000000015, 999999.9999999999]
+
+
+def test_the_extension_is_built_here() -> None:
+    # this project's installs build it (a C compiler is on its machines); without one the
+    # install goes on and the Python below writes the same characters, slower
+    assert speedups.BUILT
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.floats(allow_nan=True, allow_infinity=True), max_size=50),
+       st.sampled_from(MODES))
+def test_floats_are_written_as_python_writes_them(values: list[float], mode: int) -> None:
+    array = np.array(values + EDGES, dtype=np.float64)
+    assert speedups.float_texts(array, mode) == speedups.python_float_texts(array, mode)
+
+
+def test_the_round9_texts_are_pythons_on_the_edges() -> None:
+    array = np.array(EDGES)
+    assert speedups.float_texts(array, speedups.REPR_ROUND9) == [
+        repr(round(v, 9)) for v in EDGES]
+    assert speedups.float_texts(array[:3], speedups.FIXED6_W12) == [
+        f"{v:12.6f}" for v in EDGES[:3]]
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.text(max_size=6), min_size=1, max_size=5),
+       st.integers(0, 20), st.data())
+def test_rows_are_filled_as_a_template_fills_them(parts: list[str], rows: int,
+                                                   data: st.DataObject) -> None:
+    # any characters: ASCII, accents, CJK, emoji, and "%" (which a template must escape)
+    cell = st.text(alphabet=st.sampled_from(list("ab%s 1é°中😀")), max_size=5)
+    columns = [data.draw(st.lists(cell, min_size=rows, max_size=rows))
+               for _ in range(len(parts) - 1)]
+    assert speedups.fill(parts, columns) == speedups.python_fill(parts, columns)
+
+
+def test_fill_refuses_what_is_not_a_table_in_one_error() -> None:
+    with pytest.raises(ValueError):
+        speedups.fill(["a", "b"], [["x"], ["y"]])  # one part short
+    with pytest.raises(ValueError):
+        speedups.fill(["a", "b", "c"], [["x"], ["y", "z"]])  # ragged
+    with pytest.raises(TypeError):
+        speedups.fill(["a", "b"], [[1]])  # type: ignore[list-item]
+
+
+def plain_lines() -> st.SearchStrategy[str]:
+    """candump lines, nearly all of them plain, some only nearly so."""
+    hexes = st.binary(max_size=8).map(lambda b: b.hex().upper())
+    ident = st.one_of(st.integers(0, 0x7FF).map("{:03X}".format),
+                      st.integers(0, 0x1FFFFFFF).map("{:08X}".format),
+                      st.integers(0, 0xF).map("{:X}".format))
+    stamp = st.one_of(st.floats(0, 2e9).map("{:.6f}".format), st.integers(0, 99).map(str),
+                      st.sampled_from(["1e5", "1_0.5", ".5", "5.", "-1.0", "0000.100"]))
+    spaces = st.sampled_from([" ", " ", " ", "  "])
+    return st.builds(lambda t, s1, ch, s2, i, d, rx, end: f"({t}){s1}{ch}{s2}{i}#{d}{rx}{end}",
+                     stamp, spaces, st.sampled_from(["0", "can0", "vcan1", "01", "x(1)"]),
+                     spaces, ident, hexes, st.sampled_from(["", " R", " T", " t", "  r"]),
+                     st.sampled_from(["\n", "\n", "\r\n"]))
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(plain_lines(), min_size=1, max_size=60))
+def test_plain_candump_lines_are_read_in_c_as_python_can_reads_them(lines: list[str]) -> None:
+    expected = list(can.CanutilsLogReader(io.StringIO("".join(lines))))
+    frames = parse(lines)
+    assert len(frames) == len(expected)
+    for i, msg in enumerate(expected):
+        assert frames.stamps[i] == msg.timestamp
+        assert (frames.can_ids[i], frames.extended[i], frames.rx[i], frames.dlc[i]) == (
+            msg.arbitration_id, msg.is_extended_id, msg.is_rx, msg.dlc)
+        assert bytes(frames.payloads[i, :msg.dlc]) == bytes(msg.data)
+        assert frames.names is not None and frames.names[i] == str(msg.channel)
+    by_c = _plain(lines)
+    if by_c is not None:  # read in C: the same columns as the Python reader's
+        by_python = read_halving(lines, str.split, lambda block, parts: None, parse_slowly)
+        for name in ("stamps", "can_ids", "extended", "rx", "dlc", "payloads", "names"):
+            assert np.array_equal(getattr(by_c, name), getattr(by_python, name)), name
+
+
+def parse_slowly(lines: list[str]) -> object:
+    from bench.decode.candump_arrays import _through_python_can
+
+    return _through_python_can(lines)
+
+
+def test_plain_lines_are_the_common_case_read_in_c() -> None:
+    lines = ["(1.000000) can0 123#DEADBEEF\n", "(1.000100) can0 1FFFFFFF#00 T\n"]
+    frames = _plain(lines)
+    assert (frames is not None) == speedups.BUILT  # without the extension: the Python reader
+    assert list(parse(lines).can_ids) == [0x123, 0x1FFFFFFF]
+    assert _plain(["(1.0) can0 123#R\n"]) is None  # remote: the Python reader's
+    assert _plain(["(1.0) can0 20000080#00\n"]) is None  # an error frame: python-can's
