@@ -190,7 +190,7 @@ fail:
     return NULL;
 }
 
-/* int_texts(values): str(v) of each int64 value. */
+/* int_texts(values): str(v) of each int64 or uint64 value. */
 static PyObject *int_texts(PyObject *self, PyObject *args) {
     PyObject *values;
     if (!PyArg_ParseTuple(args, "O", &values))
@@ -198,10 +198,13 @@ static PyObject *int_texts(PyObject *self, PyObject *args) {
     Py_buffer view;
     if (PyObject_GetBuffer(values, &view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0)
         return NULL;
-    if (view.itemsize != 8 || view.format == NULL
-        || (strcmp(view.format, "l") != 0 && strcmp(view.format, "q") != 0)) {
+    int is_signed = view.format != NULL
+        && (strcmp(view.format, "l") == 0 || strcmp(view.format, "q") == 0);
+    int is_unsigned = view.format != NULL
+        && (strcmp(view.format, "L") == 0 || strcmp(view.format, "Q") == 0);
+    if (view.itemsize != 8 || !(is_signed || is_unsigned)) {
         PyBuffer_Release(&view);
-        PyErr_SetString(PyExc_TypeError, "int_texts needs contiguous int64 values");
+        PyErr_SetString(PyExc_TypeError, "int_texts needs contiguous int64 or uint64 values");
         return NULL;
     }
     Py_ssize_t count = view.len / 8;
@@ -213,7 +216,8 @@ static PyObject *int_texts(PyObject *self, PyObject *args) {
     }
     for (Py_ssize_t i = 0; i < count; i++) {
         char text[24];
-        int length = snprintf(text, sizeof text, "%lld", v[i]);
+        int length = is_signed ? snprintf(text, sizeof text, "%lld", v[i])
+                               : snprintf(text, sizeof text, "%llu", (unsigned long long)v[i]);
         PyObject *item = PyUnicode_New(length, 127);
         if (item == NULL) {
             PyBuffer_Release(&view);
@@ -454,7 +458,8 @@ static PyMethodDef methods[] = {
     {"float_texts", float_texts, METH_VARARGS,
      "float_texts(values, mode): each float64 as text; mode 0 repr(round(v, 9)), 1 repr(v), "
      "2 '{:12.6f}', 3 '{:.6f}'."},
-    {"int_texts", int_texts, METH_VARARGS, "int_texts(values): str(v) of each int64 value."},
+    {"int_texts", int_texts, METH_VARARGS,
+     "int_texts(values): str(v) of each int64 or uint64 value."},
     {"fill", fill, METH_VARARGS,
      "fill(parts, columns): per row, the parts with one cell of each column between them."},
     {"candump", candump, METH_VARARGS,

@@ -47,6 +47,11 @@ def patterns(block: DecodedFrames, rows: np.ndarray) -> Iterable[tuple[np.ndarra
         yield rows, names
         return
     present = np.stack([block.present[n][rows] for n in names], axis=1)
+    if len(names) < 20:  # each row's signals as one small number: counted, not sorted
+        codes = present.astype(np.int64) @ (1 << np.arange(len(names), dtype=np.int64))
+        for code in np.flatnonzero(np.bincount(codes)).tolist():
+            yield rows[codes == code], [n for k, n in enumerate(names) if code >> k & 1]
+        return
     kinds, which = np.unique(present, axis=0, return_inverse=True)
     for k, kind in enumerate(kinds):
         yield rows[which.ravel() == k], [n for n, on in zip(names, kind, strict=True) if on]

@@ -55,8 +55,9 @@ def _round9(values: list[float]) -> list[str]:
 
 def int_texts(values: np.ndarray) -> list[str]:
     """``str(v)`` of each integer value."""
-    if _speedups is not None and values.dtype.kind == "i":
-        return _speedups.int_texts(np.ascontiguousarray(values, dtype=np.int64))
+    if _speedups is not None and values.dtype.kind in "iu":
+        wide = np.int64 if values.dtype.kind == "i" else np.uint64
+        return _speedups.int_texts(np.ascontiguousarray(values, dtype=wide))
     return list(map(str, values.tolist()))
 
 

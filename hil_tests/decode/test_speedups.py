@@ -113,3 +113,12 @@ def test_plain_lines_are_the_common_case_read_in_c() -> None:
     assert list(parse(lines).can_ids) == [0x123, 0x1FFFFFFF]
     assert _plain(["(1.0) can0 123#R\n"]) is None  # remote: the Python reader's
     assert _plain(["(1.0) can0 20000080#00\n"]) is None  # an error frame: python-can's
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.integers(-(2**63), 2**63 - 1), max_size=40),
+       st.lists(st.integers(0, 2**64 - 1), max_size=40))
+def test_integers_are_written_as_str_writes_them(signed: list[int], unsigned: list[int]) -> None:
+    for values in (np.array(signed, dtype=np.int64), np.array(unsigned, dtype=np.uint64),
+                   np.array(signed, dtype=np.int64)[::2]):  # a strided view too
+        assert speedups.int_texts(values) == [str(v) for v in values.tolist()]
