@@ -216,15 +216,23 @@ static PyObject *int_texts(PyObject *self, PyObject *args) {
     }
     for (Py_ssize_t i = 0; i < count; i++) {
         char text[24];
-        int length = is_signed ? snprintf(text, sizeof text, "%lld", v[i])
-                               : snprintf(text, sizeof text, "%llu", (unsigned long long)v[i]);
-        PyObject *item = PyUnicode_New(length, 127);
+        int negative = is_signed && v[i] < 0;
+        unsigned long long n = negative ? 0ULL - (unsigned long long)v[i]
+                                        : (unsigned long long)v[i];
+        int at = 24;
+        do {
+            text[--at] = (char)('0' + n % 10);
+            n /= 10;
+        } while (n);
+        if (negative)
+            text[--at] = '-';
+        PyObject *item = PyUnicode_New(24 - at, 127);
         if (item == NULL) {
             PyBuffer_Release(&view);
             Py_DECREF(out);
             return NULL;
         }
-        memcpy(PyUnicode_1BYTE_DATA(item), text, (size_t)length);
+        memcpy(PyUnicode_1BYTE_DATA(item), text + at, (size_t)(24 - at));
         PyList_SET_ITEM(out, i, item);
     }
     PyBuffer_Release(&view);
@@ -410,6 +418,8 @@ static PyObject *candump(PyObject *self, PyObject *args) {
     long long *dlc = (long long *)PyBytes_AS_STRING(columns[4]);
     unsigned char *payloads = (unsigned char *)PyBytes_AS_STRING(columns[5]);
     long long *which = (long long *)PyBytes_AS_STRING(columns[6]);
+    const char *last = NULL;  /* the previous line's channel (its line is kept by the list) */
+    Py_ssize_t last_len = 0;
     for (Py_ssize_t i = 0; i < count; i++) {
         PyObject *line = PyList_GET_ITEM(lines, i);
         if (!PyUnicode_Check(line) || !PyUnicode_IS_ASCII(line)) {
@@ -424,6 +434,12 @@ static PyObject *candump(PyObject *self, PyObject *args) {
             result = Py_None;
             goto done;
         }
+        if (i && channel_len == last_len && memcmp(channel, last, (size_t)channel_len) == 0) {
+            which[i] = which[i - 1];  /* the channel of the line before: most lines */
+            continue;
+        }
+        last = channel;
+        last_len = channel_len;
         PyObject *name = PyUnicode_FromStringAndSize(channel, channel_len);
         if (name == NULL) goto done;
         PyObject *index = PyDict_GetItemWithError(names, name);
