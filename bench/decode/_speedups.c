@@ -127,6 +127,71 @@ static Py_ssize_t fast_text(double x, int mode, char *buf) {
     return decimal_text(buf, n < 0, (unsigned long long)llabs(n), 9, 1);
 }
 
+/* x as text in `mode` (ASCII), in buf (64 bytes) or, where longer, in *heap (the caller frees
+ * it with PyMem_Free); the length, or -1 with an exception set. */
+static Py_ssize_t float_text(double x, int mode, char *buf, char **heap) {
+    *heap = NULL;
+    Py_ssize_t quick = fast_text(x, mode, buf);
+    if (quick)
+        return quick;
+    char *text = mode == REPR_ROUND9 ? repr_round9(x)
+               : mode == REPR ? repr_of(x)
+               : PyOS_double_to_string(x, 'f', 6, 0, NULL);
+    if (text == NULL)
+        return -1;
+    size_t length = strlen(text);
+    if (mode == FIXED6_W12 && length < 12) {  /* "{:12.6f}": right-aligned in 12 */
+        memset(buf, ' ', 12 - length);
+        memcpy(buf + 12 - length, text, length);
+        PyMem_Free(text);
+        return 12;
+    }
+    if (length < 64) {
+        memcpy(buf, text, length);
+        PyMem_Free(text);
+        return (Py_ssize_t)length;
+    }
+    *heap = text;
+    return (Py_ssize_t)length;
+}
+
+/* str(v) of an integer, in buf (24 bytes); the length. */
+static Py_ssize_t int_text(long long value, int is_signed, char *buf) {
+    char text[24];
+    int negative = is_signed && value < 0;
+    unsigned long long n = negative ? 0ULL - (unsigned long long)value
+                                    : (unsigned long long)value;
+    int at = 24;
+    do {
+        text[--at] = (char)('0' + n % 10);
+        n /= 10;
+    } while (n);
+    if (negative)
+        text[--at] = '-';
+    memcpy(buf, text + at, (size_t)(24 - at));
+    return 24 - at;
+}
+
+static PyObject *ascii_text(const char *text, Py_ssize_t length) {
+    PyObject *item = PyUnicode_New(length, 127);
+    if (item != NULL)
+        memcpy(PyUnicode_1BYTE_DATA(item), text, (size_t)length);
+    return item;
+}
+
+/* The values of a buffer of float64 ("d") or int64/uint64 ("l", "q", "L", "Q"): 'f', 'i',
+ * 'u', or 0 with a TypeError. */
+static char number_kind(Py_buffer *view) {
+    const char *f = view->format;
+    if (view->itemsize == 8 && f != NULL) {
+        if (strcmp(f, "d") == 0) return 'f';
+        if (strcmp(f, "l") == 0 || strcmp(f, "q") == 0) return 'i';
+        if (strcmp(f, "L") == 0 || strcmp(f, "Q") == 0) return 'u';
+    }
+    PyErr_SetString(PyExc_TypeError, "needs contiguous float64, int64 or uint64 values");
+    return 0;
+}
+
 static PyObject *float_texts(PyObject *self, PyObject *args) {
     PyObject *values;
     int mode;
@@ -139,7 +204,7 @@ static PyObject *float_texts(PyObject *self, PyObject *args) {
     Py_buffer view;
     if (PyObject_GetBuffer(values, &view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0)
         return NULL;
-    if (view.itemsize != 8 || view.format == NULL || strcmp(view.format, "d") != 0) {
+    if (number_kind(&view) != 'f') {
         PyBuffer_Release(&view);
         PyErr_SetString(PyExc_TypeError, "float_texts needs contiguous float64 values");
         return NULL;
@@ -152,32 +217,12 @@ static PyObject *float_texts(PyObject *self, PyObject *args) {
         return NULL;
     }
     for (Py_ssize_t i = 0; i < count; i++) {
-        char quick[64];
-        Py_ssize_t quick_length = fast_text(x[i], mode, quick);
-        PyObject *item;
-        if (quick_length) {  /* ASCII: no decoding to do */
-            item = PyUnicode_New(quick_length, 127);
-            if (item == NULL)
-                goto fail;
-            memcpy(PyUnicode_1BYTE_DATA(item), quick, (size_t)quick_length);
-            PyList_SET_ITEM(out, i, item);
-            continue;
-        }
-        char *text = mode == REPR_ROUND9 ? repr_round9(x[i])
-                   : mode == REPR ? repr_of(x[i])
-                   : PyOS_double_to_string(x[i], 'f', 6, 0, NULL);
-        if (text == NULL)
+        char buf[64], *heap;
+        Py_ssize_t length = float_text(x[i], mode, buf, &heap);
+        if (length < 0)
             goto fail;
-        size_t length = strlen(text);
-        if (mode == FIXED6_W12 && length < 12) {  /* "{:12.6f}": right-aligned in 12 */
-            char padded[13];
-            memset(padded, ' ', 12 - length);
-            memcpy(padded + 12 - length, text, length + 1);
-            item = PyUnicode_FromStringAndSize(padded, 12);
-        } else {
-            item = PyUnicode_FromStringAndSize(text, (Py_ssize_t)length);
-        }
-        PyMem_Free(text);
+        PyObject *item = ascii_text(heap ? heap : buf, length);
+        PyMem_Free(heap);
         if (item == NULL)
             goto fail;
         PyList_SET_ITEM(out, i, item);
@@ -198,13 +243,11 @@ static PyObject *int_texts(PyObject *self, PyObject *args) {
     Py_buffer view;
     if (PyObject_GetBuffer(values, &view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0)
         return NULL;
-    int is_signed = view.format != NULL
-        && (strcmp(view.format, "l") == 0 || strcmp(view.format, "q") == 0);
-    int is_unsigned = view.format != NULL
-        && (strcmp(view.format, "L") == 0 || strcmp(view.format, "Q") == 0);
-    if (view.itemsize != 8 || !(is_signed || is_unsigned)) {
+    char kind = number_kind(&view);
+    if (kind != 'i' && kind != 'u') {
         PyBuffer_Release(&view);
-        PyErr_SetString(PyExc_TypeError, "int_texts needs contiguous int64 or uint64 values");
+        if (kind)
+            PyErr_SetString(PyExc_TypeError, "int_texts needs int64 or uint64 values");
         return NULL;
     }
     Py_ssize_t count = view.len / 8;
@@ -216,23 +259,12 @@ static PyObject *int_texts(PyObject *self, PyObject *args) {
     }
     for (Py_ssize_t i = 0; i < count; i++) {
         char text[24];
-        int negative = is_signed && v[i] < 0;
-        unsigned long long n = negative ? 0ULL - (unsigned long long)v[i]
-                                        : (unsigned long long)v[i];
-        int at = 24;
-        do {
-            text[--at] = (char)('0' + n % 10);
-            n /= 10;
-        } while (n);
-        if (negative)
-            text[--at] = '-';
-        PyObject *item = PyUnicode_New(24 - at, 127);
+        PyObject *item = ascii_text(text, int_text(v[i], kind == 'i', text));
         if (item == NULL) {
             PyBuffer_Release(&view);
             Py_DECREF(out);
             return NULL;
         }
-        memcpy(PyUnicode_1BYTE_DATA(item), text + at, (size_t)(24 - at));
         PyList_SET_ITEM(out, i, item);
     }
     PyBuffer_Release(&view);
@@ -327,6 +359,205 @@ static PyObject *fill(PyObject *self, PyObject *args) {
 fail:
     Py_DECREF(out);
     return NULL;
+}
+
+/* ---- a chunk's text at once ------------------------------------------------------------ */
+
+typedef struct {
+    char *data;
+    Py_ssize_t size, capacity;
+} Text;
+
+static int put(Text *t, const char *bytes, Py_ssize_t n) {
+    if (t->size + n > t->capacity) {
+        Py_ssize_t capacity = t->capacity ? t->capacity : 1 << 16;
+        while (capacity < t->size + n)
+            capacity *= 2;
+        char *grown = PyMem_Realloc(t->data, (size_t)capacity);
+        if (grown == NULL) {
+            PyErr_NoMemory();
+            return -1;
+        }
+        t->data = grown;
+        t->capacity = capacity;
+    }
+    memcpy(t->data + t->size, bytes, (size_t)n);
+    t->size += n;
+    return 0;
+}
+
+/* One column of a block: texts (a list of str) or numbers in a format. */
+typedef struct {
+    PyObject *texts;
+    Py_buffer view;
+    char kind;  /* 'f', 'i', 'u' for numbers; 0 for texts */
+    int mode;
+} Column;
+
+enum { NOT_ASCII = 1 };
+
+/* The ASCII text of a str, or NOT_ASCII (the caller falls back to Python). */
+static int put_str(Text *t, PyObject *text) {
+    if (!PyUnicode_Check(text)) {
+        PyErr_SetString(PyExc_TypeError, "rows_text: every part and text must be a str");
+        return -1;
+    }
+    if (!PyUnicode_IS_ASCII(text))
+        return NOT_ASCII;
+    return put(t, (const char *)PyUnicode_1BYTE_DATA(text), PyUnicode_GET_LENGTH(text));
+}
+
+static int put_cell(Text *t, Column *c, Py_ssize_t row) {
+    if (c->kind == 0)
+        return put_str(t, PyList_GET_ITEM(c->texts, row));
+    char buf[64], *heap = NULL;
+    Py_ssize_t length;
+    if (c->kind == 'f') {
+        length = float_text(((const double *)c->view.buf)[row], c->mode, buf, &heap);
+        if (length < 0)
+            return -1;
+    } else {
+        length = int_text(((const long long *)c->view.buf)[row], c->kind == 'i', buf);
+    }
+    int status = put(t, heap ? heap : buf, length);
+    PyMem_Free(heap);
+    return status;
+}
+
+/* rows_text(count, blocks): the text of `count` rows, each row written where its block puts
+ * it. A block is (positions, parts, columns): int64 positions of its rows among the count,
+ * the fixed parts around the cells (one more than columns), and columns that are each a list
+ * of str or (values, mode): float64 values in a float_texts mode, or int64/uint64 values with
+ * mode -1. Every position is taken once. None if any text is not ASCII (the caller then puts
+ * the rows together itself). */
+static PyObject *rows_text(PyObject *self, PyObject *args) {
+    Py_ssize_t count;
+    PyObject *blocks;
+    if (!PyArg_ParseTuple(args, "nO!", &count, &PyList_Type, &blocks))
+        return NULL;
+    Py_ssize_t nblocks = PyList_GET_SIZE(blocks);
+    Text *texts = PyMem_Calloc((size_t)(nblocks ? nblocks : 1), sizeof(Text));
+    Py_ssize_t *start = PyMem_Malloc((size_t)(count ? count : 1) * sizeof(Py_ssize_t));
+    Py_ssize_t *length = PyMem_Malloc((size_t)(count ? count : 1) * sizeof(Py_ssize_t));
+    Py_ssize_t *owner = PyMem_Malloc((size_t)(count ? count : 1) * sizeof(Py_ssize_t));
+    PyObject *result = NULL;
+    int status = 0;
+    if (texts == NULL || start == NULL || length == NULL || owner == NULL) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    for (Py_ssize_t i = 0; i < count; i++)
+        owner[i] = -1;
+    for (Py_ssize_t b = 0; b < nblocks && status == 0; b++) {
+        PyObject *block = PyList_GET_ITEM(blocks, b), *positions, *parts, *columns;
+        if (!PyArg_ParseTuple(block, "OO!O!;a block is (positions, parts, columns)",
+                              &positions, &PyList_Type, &parts, &PyList_Type, &columns)) {
+            status = -1;
+            break;
+        }
+        Py_ssize_t width = PyList_GET_SIZE(columns);
+        if (PyList_GET_SIZE(parts) != width + 1) {
+            PyErr_SetString(PyExc_ValueError, "rows_text: one more part than columns");
+            status = -1;
+            break;
+        }
+        Py_buffer where;
+        if (PyObject_GetBuffer(positions, &where, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0) {
+            status = -1;
+            break;
+        }
+        Column *cols = PyMem_Calloc((size_t)(width ? width : 1), sizeof(Column));
+        Py_ssize_t rows = where.len / 8, opened = 0;
+        if (cols == NULL) {
+            PyErr_NoMemory();
+            status = -1;
+        } else if (number_kind(&where) != 'i') {
+            status = -1;
+        }
+        for (Py_ssize_t k = 0; k < width && status == 0; k++, opened++) {
+            PyObject *column = PyList_GET_ITEM(columns, k), *values;
+            if (PyList_Check(column)) {
+                cols[k].texts = column;
+                if (PyList_GET_SIZE(column) != rows) {
+                    PyErr_SetString(PyExc_ValueError, "rows_text: a column of another length");
+                    status = -1;
+                }
+                continue;
+            }
+            if (!PyArg_ParseTuple(column, "Oi;a column is a list of str or (values, mode)",
+                                  &values, &cols[k].mode)
+                || PyObject_GetBuffer(values, &cols[k].view,
+                                      PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0) {
+                status = -1;
+                break;
+            }
+            cols[k].kind = number_kind(&cols[k].view);
+            if (cols[k].kind == 0 || cols[k].view.len / 8 != rows
+                || (cols[k].kind == 'f' && (cols[k].mode < REPR_ROUND9 || cols[k].mode > FIXED6))) {
+                if (cols[k].kind)
+                    PyErr_SetString(PyExc_ValueError, "rows_text: a column of another length, "
+                                    "or a float format that is not one");
+                PyBuffer_Release(&cols[k].view);
+                cols[k].kind = 0;
+                cols[k].texts = NULL;
+                status = -1;
+            }
+        }
+        const long long *pos = (const long long *)where.buf;
+        for (Py_ssize_t r = 0; r < rows && status == 0; r++) {
+            if (pos[r] < 0 || pos[r] >= count || owner[pos[r]] != -1) {
+                PyErr_SetString(PyExc_ValueError, "rows_text: a position outside the rows, "
+                                "or taken twice");
+                status = -1;
+                break;
+            }
+            Py_ssize_t at = texts[b].size;
+            for (Py_ssize_t k = 0; k <= width && status == 0; k++) {
+                status = put_str(&texts[b], PyList_GET_ITEM(parts, k));
+                if (status == 0 && k < width)
+                    status = put_cell(&texts[b], &cols[k], r);
+            }
+            owner[pos[r]] = b;
+            start[pos[r]] = at;
+            length[pos[r]] = texts[b].size - at;
+        }
+        for (Py_ssize_t k = 0; k < opened && cols != NULL; k++)
+            if (cols[k].kind)
+                PyBuffer_Release(&cols[k].view);
+        PyMem_Free(cols);
+        PyBuffer_Release(&where);
+    }
+    if (status == NOT_ASCII) {
+        result = Py_None;
+        Py_INCREF(result);
+        goto done;
+    }
+    if (status < 0)
+        goto done;
+    Py_ssize_t total = 0;
+    for (Py_ssize_t i = 0; i < count; i++) {
+        if (owner[i] == -1) {
+            PyErr_SetString(PyExc_ValueError, "rows_text: a row no block writes");
+            goto done;
+        }
+        total += length[i];
+    }
+    result = PyUnicode_New(total, 127);
+    if (result == NULL)
+        goto done;
+    char *out = (char *)PyUnicode_1BYTE_DATA(result);
+    for (Py_ssize_t i = 0; i < count; i++) {
+        memcpy(out, texts[owner[i]].data + start[i], (size_t)length[i]);
+        out += length[i];
+    }
+done:
+    for (Py_ssize_t b = 0; texts != NULL && b < nblocks; b++)
+        PyMem_Free(texts[b].data);
+    PyMem_Free(texts);
+    PyMem_Free(start);
+    PyMem_Free(length);
+    PyMem_Free(owner);
+    return result;
 }
 
 /* ---- candump lines ------------------------------------------------------------------------ */
@@ -478,6 +709,8 @@ static PyMethodDef methods[] = {
      "int_texts(values): str(v) of each int64 or uint64 value."},
     {"fill", fill, METH_VARARGS,
      "fill(parts, columns): per row, the parts with one cell of each column between them."},
+    {"rows_text", rows_text, METH_VARARGS,
+     "rows_text(count, blocks): the rows of every block, in their positions, as one str."},
     {"candump", candump, METH_VARARGS,
      "candump(lines): plain candump lines as columns, or None if any line is not plain."},
     {NULL, NULL, 0, NULL},

@@ -20,23 +20,41 @@ import numpy as np
 
 from bench.decode.bulk import DecodedFrames
 from bench.decode.speedups import FIXED6_W12, REPR, REPR_ROUND9, fill, float_texts, int_texts
+from bench.decode.speedups import Cell as Column  # texts, or numbers and their format
+
+INT = -1  # the format of an integer column: str(v)
 
 
-def _plain_column(values: np.ndarray) -> list[str]:
-    """``f"{_plain(v)}"`` for each value (output.py's text form)."""
+def numbers(values: np.ndarray, mode: int = REPR_ROUND9) -> Column:
+    """A column of numbers, formatted when the row is written: floats in ``mode``, integers
+    as ``str``."""
     if values.dtype.kind == "f":
-        return float_texts(values, REPR_ROUND9)
-    return int_texts(values)
+        return np.ascontiguousarray(values, dtype=np.float64), mode
+    if values.dtype.kind in "iu":
+        wide = np.int64 if values.dtype.kind == "i" else np.uint64
+        return np.ascontiguousarray(values, dtype=wide), INT
+    return list(map(str, values.tolist()))
 
 
-def _json_column(values: np.ndarray) -> list[str]:
+def texts(column: Column) -> list[str]:
+    """The column's texts."""
+    if isinstance(column, list):
+        return column
+    values, mode = column
+    return int_texts(values) if mode == INT else float_texts(values, mode)
+
+
+def _plain_column(values: np.ndarray) -> Column:
+    """``f"{_plain(v)}"`` for each value (output.py's text form)."""
+    return numbers(values)
+
+
+def _json_column(values: np.ndarray) -> Column:
     """``json.dumps(_plain(v))`` for each value."""
-    if values.dtype.kind != "f":
-        return int_texts(values)
-    if not np.isfinite(values).all():
+    if values.dtype.kind == "f" and not np.isfinite(values).all():
         return [json.dumps(round(v, 9)) if math.isfinite(v) else json.dumps(v)
                 for v in values.tolist()]
-    return float_texts(values, REPR_ROUND9)
+    return numbers(values)
 
 
 def patterns(block: DecodedFrames, rows: np.ndarray) -> Iterable[tuple[np.ndarray, list[str]]]:
@@ -72,8 +90,17 @@ def _slots(head: str, names: list[str], label: Callable[[int, str], str],
     return parts
 
 
+Rows = tuple[list[str], list[Column]]  # the fixed parts of a row, and its columns
+
+
+def lines(rows: Rows) -> list[str]:
+    """Each row's text: the parts with one cell of each column between them."""
+    parts, cells = rows
+    return fill(parts, [texts(column) for column in cells])
+
+
 def text_lines(block: DecodedFrames, rows: np.ndarray, names: list[str], line: str,
-               spec: Any) -> list[str]:
+               spec: Any) -> Rows:
     sender = ",".join(spec.senders or [])
     units = {s.name: s.unit or "" for s in spec.signals}
     last = len(names) - 1
@@ -81,17 +108,16 @@ def text_lines(block: DecodedFrames, rows: np.ndarray, names: list[str], line: s
                    lambda k, name: f"{name}=",
                    lambda k, name: (f" {units[name]}" if units.get(name) else "")
                    + (" " if k < last else ""), "\n")
-    stamps = float_texts(block.timestamps[rows], FIXED6_W12)
     values = [_column(block, name, rows, _plain_column, str) for name in names]
-    return fill(parts, [stamps, *values])
+    return parts, [numbers(block.timestamps[rows], FIXED6_W12), *values]
 
 
 def json_lines(block: DecodedFrames, rows: np.ndarray, names: list[str], line: str,
-               spec: Any) -> list[str]:
+               spec: Any) -> Rows:
     sender = ",".join(spec.senders or [])
     units = {s.name: s.unit or "" for s in spec.signals if s.unit}
     stamps = block.timestamps[rows]
-    times = (float_texts(stamps, REPR) if np.isfinite(stamps).all()
+    times = (numbers(stamps, REPR) if np.isfinite(stamps).all()
              else [json.dumps(t) for t in stamps.tolist()])
     head = (f', "line": {json.dumps(line)}, "id": {spec.frame_id}, "message": '
             f'{json.dumps(spec.name)}, "sender": {json.dumps(sender)}, "signals": {{')
@@ -100,7 +126,7 @@ def json_lines(block: DecodedFrames, rows: np.ndarray, names: list[str], line: s
                    lambda k, name: "", tail)
     parts[0] = '{"timestamp": '
     values = [_column(block, name, rows, _json_column, json.dumps) for name in names]
-    return fill(parts, [times, *values])
+    return parts, [times, *values]
 
 
 def csv_rows(block: DecodedFrames, rows: np.ndarray, names: list[str], line: str,
@@ -122,9 +148,8 @@ def csv_rows(block: DecodedFrames, rows: np.ndarray, names: list[str], line: str
 
 
 def _column(block: DecodedFrames, name: str, rows: np.ndarray,
-            plain: Callable[[np.ndarray], list[str]],
-            quote: Callable[[Any], str]) -> list[str]:
-    """One signal's texts: ``plain`` for values, ``quote(name)`` for a choice's name
+            plain: Callable[[np.ndarray], Column], quote: Callable[[Any], str]) -> Column:
+    """One signal's column: ``plain`` for values, ``quote(name)`` for a choice's name
     (formatted once per distinct value, then spread)."""
     values = block.signals[name][rows]
     table = block.choices.get(name)
@@ -137,10 +162,10 @@ def _column(block: DecodedFrames, name: str, rows: np.ndarray,
         distinct = np.flatnonzero(np.bincount(values))
     else:
         distinct, where = np.unique(values, return_inverse=True)
-    texts = [names.get(int(v), text) for v, text in zip(distinct.tolist(), plain(distinct),
-                                                        strict=True)]
+    spelled = [names.get(int(v), text) for v, text in zip(
+        distinct.tolist(), texts(plain(distinct.astype(values.dtype))), strict=True)]
     if small:
         lookup = np.empty(int(distinct[-1]) + 1, dtype=object)
-        lookup[distinct] = texts
+        lookup[distinct] = spelled
         return lookup[values].tolist()
-    return np.array(texts, dtype=object)[where.ravel()].tolist()
+    return np.array(spelled, dtype=object)[where.ravel()].tolist()

@@ -22,13 +22,14 @@ from bench.decode import columns
 from bench.decode.bulk import decode_arrays
 from bench.decode.chunks import LogChunk, read_chunks
 from bench.decode.output import CSV_HEADER, undecoded_line
+from bench.decode.speedups import rows_text
 from bench.errors import ConfigError
 
 if TYPE_CHECKING:
     from bench.decode.parquet_out import ParquetTables
 
-FORMATTERS: dict[str, Callable[..., list[Any]]] = {
-    "text": columns.text_lines, "jsonl": columns.json_lines, "csv": columns.csv_rows}
+ROWS: dict[str, Callable[..., columns.Rows]] = {
+    "text": columns.text_lines, "jsonl": columns.json_lines}
 
 
 def decode_file(dbc_map: Any, path: Path, only: set[str] | None, fmt: str, out: TextIO,
@@ -57,7 +58,7 @@ def decode_file(dbc_map: Any, path: Path, only: set[str] | None, fmt: str, out: 
                 for rows in pieces:
                     rows_out.writerows(rows)
             elif tables is None:
-                out.write("".join(pieces))
+                out.write(pieces)
     finally:
         if tables is not None:
             tables.close()
@@ -67,10 +68,13 @@ def decode_file(dbc_map: Any, path: Path, only: set[str] | None, fmt: str, out: 
 
 
 def decode_chunk(dbc_map: Any, chunk: LogChunk, only: set[str] | None, fmt: str,
-                 undescribed: dict[str, int], tables: ParquetTables | None) -> list[Any]:
-    """What to write for each frame of ``chunk`` that is written, in the log's order."""
-    pieces = np.empty(len(chunk), dtype=object)
+                 undescribed: dict[str, int], tables: ParquetTables | None) -> Any:
+    """What to write for the frames of ``chunk`` that are written, in the log's order: the
+    text (text, JSON lines), or each frame's CSV rows."""
+    blocks: list[tuple[np.ndarray, columns.Rows]] = []  # (rows in the chunk, their text)
+    csv_pieces = np.empty(len(chunk), dtype=object) if fmt == "csv" else None
     written = np.zeros(len(chunk), dtype=bool)
+    undecoded: tuple[list[int], list[Any]] = ([], [])
     for channel in sorted(set(chunk.channels.tolist())):
         rows = np.flatnonzero(chunk.channels == channel)
         item = dbc_map.lookup(channel)
@@ -88,10 +92,13 @@ def decode_chunk(dbc_map: Any, chunk: LogChunk, only: set[str] | None, fmt: str,
                 tables.write(label, spec, block)
                 continue
             for sub, names in columns.patterns(block, np.arange(len(block.timestamps))):
-                texts = FORMATTERS[fmt](block, sub, names, label, spec)
                 target = rows[block.index[sub]]
-                pieces[target] = np.fromiter(texts, dtype=object, count=len(texts))
                 written[target] = True
+                if csv_pieces is None:
+                    blocks.append((target, ROWS[fmt](block, sub, names, label, spec)))
+                    continue
+                texts = columns.csv_rows(block, sub, names, label, spec)
+                csv_pieces[target] = np.fromiter(texts, dtype=object, count=len(texts))
         if only is None and tables is None:
             for i in rows[rejected].tolist():
                 data = bytes(chunk.arrays.payloads[i, :chunk.datalen[i]])
@@ -99,9 +106,30 @@ def decode_chunk(dbc_map: Any, chunk: LogChunk, only: set[str] | None, fmt: str,
                 text = undecoded_line(fmt, float(chunk.arrays.stamps[i]), label, can_id, data,
                                       why(item.db, can_id, int(chunk.arrays.lengths[i]),
                                           len(data)))
-                pieces[i] = [text] if fmt == "csv" else text
+                undecoded[0].append(i)
+                undecoded[1].append([text] if fmt == "csv" else text)
                 written[i] = True
-    return pieces[written].tolist()
+    if csv_pieces is not None:
+        for i, rows_of_frame in zip(*undecoded, strict=True):
+            csv_pieces[i] = rows_of_frame
+        return csv_pieces[written].tolist()
+    if undecoded[0]:
+        blocks.append((np.array(undecoded[0], dtype=np.int64), (["", ""], [undecoded[1]])))
+    return chunk_text(blocks, written)
+
+
+def chunk_text(blocks: list[tuple[np.ndarray, columns.Rows]], written: np.ndarray) -> str:
+    """The rows of every block, each where its frame is in the log: at once in C (where
+    built and all is ASCII), else a line at a time."""
+    rank = np.cumsum(written) - 1  # each written frame's place among those written
+    count = int(written.sum())
+    text = rows_text(count, [(rank[target], parts, cells) for target, (parts, cells) in blocks])
+    if text is not None:
+        return text
+    lines = np.empty(count, dtype=object)
+    for target, rows in blocks:
+        lines[rank[target]] = columns.lines(rows)
+    return "".join(lines.tolist())
 
 
 def why(db: Any, can_id: int, dlc: int, data_bytes: int) -> str:

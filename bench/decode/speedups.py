@@ -77,6 +77,17 @@ def python_fill(parts: list[str], columns: list[list[str]]) -> list[str]:
     return list(map(template.__mod__, zip(*columns, strict=True)))
 
 
+Cell = list[str] | tuple[np.ndarray, int]  # texts, or numbers: a float format or -1 (ints)
+
+
+def rows_text(count: int, blocks: list[tuple[np.ndarray, list[str], list[Cell]]]
+              ) -> str | None:
+    """The ``count`` rows of every block ``(positions, parts, columns)``, each at its
+    position, as one text (C only: None where not built or where a text is not ASCII, and
+    the caller puts the rows together with :func:`fill`)."""
+    return None if _speedups is None else _speedups.rows_text(count, blocks)
+
+
 def candump(lines: list[str]) -> tuple[bytes, bytes, bytes, bytes, bytes, bytes, bytes,
                                        list[str]] | None:
     """Plain candump lines as columns (C only; None where not built, or where any line is

@@ -358,3 +358,22 @@ def test_a_candump_log_with_a_run_of_blank_lines_keeps_its_channels(tmp_path: Pa
     assert chunk.channels.tolist() == [str(m.channel) for m in expected]
     assert chunk.arrays.stamps.tolist() == [m.timestamp for m in expected]
     assert len(expected) == 151
+
+
+@pytest.mark.parametrize("fmt", ["text", "jsonl"])
+def test_a_unit_beyond_ascii_prints_as_frame_by_frame(tmp_path: Path, fmt: str) -> None:
+    # the chunk's text is put together at once for ASCII; "°C" takes the line-at-a-time path
+    # in text (JSON writes it as an ASCII escape)
+    db = every_kind()
+    db.messages[0].signals[2].unit = "°C"
+    frames = random_frames(db, 500, seed=3)
+    log = tmp_path / "frames.blf"
+    with can.Logger(str(log)) as writer:
+        for msg in frames:
+            writer(msg)
+    frames = list(can.LogReader(str(log)))
+    out = io.StringIO()
+    dbc_map = DbcMap([ChannelDbc(ANY, None, Path("every_kind.dbc"), db)])
+    assert decode_file(dbc_map, log, None, fmt, out) == {}
+    assert ("°C" if fmt == "text" else "\\u00b0C") in out.getvalue()
+    assert out.getvalue() == frame_by_frame(db, frames, fmt)

@@ -122,3 +122,53 @@ def test_integers_are_written_as_str_writes_them(signed: list[int], unsigned: li
     for values in (np.array(signed, dtype=np.int64), np.array(unsigned, dtype=np.uint64),
                    np.array(signed, dtype=np.int64)[::2]):  # a strided view too
         assert speedups.int_texts(values) == [str(v) for v in values.tolist()]
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.lists(st.tuples(st.integers(1, 6), st.integers(0, 3)), min_size=1, max_size=4),
+       st.data())
+def test_a_chunks_text_is_its_rows_in_their_places(shapes: list[tuple[int, int]],
+                                                    data: st.DataObject) -> None:
+    # blocks of rows (numbers in every format, texts) written where their positions say, as
+    # the rows filled one at a time and put in order would be
+    count = sum(rows for rows, _ in shapes)
+    order = data.draw(st.permutations(range(count)))
+    blocks, expected, at = [], [""] * count, 0
+    for rows, width in shapes:
+        positions = np.array(order[at:at + rows], dtype=np.int64)
+        at += rows
+        parts = data.draw(st.lists(st.text("ab :{}\n", max_size=4), min_size=width + 2,
+                                   max_size=width + 2))
+        cells: list[object] = [data.draw(st.lists(st.text("xy%1", max_size=3), min_size=rows,
+                                                  max_size=rows))]
+        for _ in range(width):
+            kind = data.draw(st.sampled_from(["float", "int", "uint"]))
+            if kind == "float":
+                values = np.array(data.draw(st.lists(st.floats(allow_nan=False), min_size=rows,
+                                                     max_size=rows)))
+                cells.append((values, data.draw(st.sampled_from(MODES))))
+            else:
+                dtype = np.int64 if kind == "int" else np.uint64
+                low = -(2**63) if kind == "int" else 0
+                values = np.array(data.draw(st.lists(st.integers(low, 2**63 - 1),
+                                                     min_size=rows, max_size=rows)), dtype)
+                cells.append((values, -1))
+        texts = [c if isinstance(c, list) else
+                 (speedups.int_texts(c[0]) if c[1] == -1 else speedups.float_texts(*c))
+                 for c in cells]
+        for position, line in zip(positions, speedups.python_fill(parts, texts), strict=True):
+            expected[position] = line
+        blocks.append((positions, parts, cells))
+    text = speedups.rows_text(count, blocks)  # type: ignore[arg-type]
+    assert text == ("".join(expected) if speedups.BUILT else None)
+
+
+def test_a_chunks_text_gives_way_where_a_text_is_not_ascii_or_a_row_is_missing() -> None:
+    if not speedups.BUILT:
+        assert speedups.rows_text(1, [(np.array([0]), ["", ""], [["x"]])]) is None
+        return
+    assert speedups.rows_text(1, [(np.array([0]), ["", "°\n"], [["x"]])]) is None
+    with pytest.raises(ValueError, match="no block writes"):
+        speedups.rows_text(2, [(np.array([0]), ["", ""], [["x"]])])
+    with pytest.raises(ValueError, match="taken twice"):
+        speedups.rows_text(2, [(np.array([0, 0]), ["", ""], [["x", "y"]])])
