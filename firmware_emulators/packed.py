@@ -20,54 +20,20 @@ its board leaves the network, the others run on, and the process exits with code
 
 from __future__ import annotations
 
-import json
 import selectors
 import sys
-import traceback
-from collections.abc import Callable
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TypeVar
 
 from bench.bus.fault_spec import parse_fault
 from bench.bus.participant import Participant
-from bench.errors import BenchError, ConfigError, KernelStopped
+from bench.errors import BenchError, KernelStopped
+from firmware_emulators.board_jobs import BoardJob, read_jobs, set_up
 from firmware_emulators.boards.board import Board
 from firmware_emulators.boards.faults import schedule_faults
 from firmware_emulators.boards.spec import board_spec
 from firmware_emulators.firmware import load_firmware
+from firmware_emulators.packed_realtime import on_buses, run_boards_on_buses
 from firmware_emulators.runner import FIRMWARE_CRASH, report_crash, write_report
-
-T = TypeVar("T")
-
-
-@dataclass(frozen=True)
-class BoardJob:
-    """One board of a packed process: what ``hil-bench emulate`` takes as options."""
-
-    model: str
-    firmware: str
-    name: str
-    node_id: int = 1
-    seed: int = 0
-    can: dict[str, str] = field(default_factory=dict)
-    sci: dict[str, str] = field(default_factory=dict)
-    params: dict[str, str] = field(default_factory=dict)
-    report: str | None = None
-    faults: list[str] = field(default_factory=list)  # the board's own (silent, delay)
-
-
-def write_jobs(path: Path, socket: Path, jobs: list[BoardJob]) -> None:
-    path.write_text(json.dumps({"socket": str(socket), "boards": [vars(j) for j in jobs]},
-                               indent=1))
-
-
-def read_jobs(path: Path) -> tuple[str, list[BoardJob]]:
-    try:
-        data = json.loads(path.read_text())
-        return str(data["socket"]), [BoardJob(**job) for job in data["boards"]]
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise ConfigError(f"{path}: not a list of packed boards ({exc})") from None
 
 
 class Hosted:
@@ -102,20 +68,6 @@ class Hosted:
         except Exception:  # firmware is user code: report it whole, the rest run on
             report_crash(self.hardware, self.job.firmware)
             return "crashed"
-        return None
-
-
-def set_up(job: BoardJob, make: Callable[[], T]) -> T | None:
-    """``make()`` the board of ``job``: a wrong board, line or parameter is one line
-    (:class:`BenchError`); a firmware that raises in its setup is printed whole, and gives
-    None."""
-    try:
-        return make()
-    except BenchError as exc:
-        raise BenchError(f"board {job.name}: {exc}") from None
-    except Exception:  # firmware is user code: its setup's traceback, whole
-        print(f"board {job.name}: firmware {job.firmware!r} raised in its setup\n"
-              f"{traceback.format_exc()}", file=sys.stderr, flush=True)
         return None
 
 
@@ -163,8 +115,6 @@ def main(argv: list[str] | None = None) -> int:
     try:
         socket, jobs = read_jobs(Path(args[0]))
         names = ", ".join(job.name for job in jobs)
-        from firmware_emulators.packed_realtime import on_buses, run_boards_on_buses
-
         code = (run_boards_on_buses if on_buses(jobs) else run_boards)(socket, jobs)
     except BenchError as exc:  # a wrong board or firmware, a kernel gone: one line
         print(f"packed boards: {exc}", file=sys.stderr)

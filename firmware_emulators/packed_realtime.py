@@ -18,10 +18,10 @@ from __future__ import annotations
 from pathlib import Path
 
 from bench.bus.fault_spec import parse_fault
+from firmware_emulators.board_jobs import BoardJob, set_up
 from firmware_emulators.boards.board import Board
 from firmware_emulators.boards.spec import board_spec
 from firmware_emulators.firmware import load_firmware
-from firmware_emulators.packed import BoardJob, set_up
 from firmware_emulators.realtime import WallClockNode, run_nodes
 from firmware_emulators.realtime_bus import SharedBuses
 from firmware_emulators.runner import (

@@ -48,7 +48,7 @@ def board_processes(system: System, boards: list[Board], placement: str, socket:
     ``hil-bench emulate`` for a board alone, ``firmware_emulators.packed`` for several. A
     board the plan crashes or stops runs alone. ``buses``: the lines moved to python-can
     buses (``--bus``), for boards that run on the real-time board runner."""
-    from firmware_emulators.packed import BoardJob, write_jobs
+    from firmware_emulators.board_jobs import BoardJob, write_jobs
 
     moved = buses or {}
     alone = [[b] for b in boards if b.name in plan.isolated]

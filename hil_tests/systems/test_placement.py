@@ -21,7 +21,7 @@ from bench.scenarios.transp_system import TranspSetup, run_transp
 from bench.systems.machine import MachineOptions, machine_options
 from bench.systems.model import Board
 from bench.systems.placement import board_groups, parse_placement
-from firmware_emulators.packed import BoardJob, write_jobs
+from firmware_emulators.board_jobs import BoardJob, write_jobs
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, drain
 from hil_tests.systems.test_toml_systems import copy_example, up
