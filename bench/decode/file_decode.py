@@ -2,7 +2,8 @@
 
 A chunk of the log at a time (:mod:`bench.decode.chunks`): per channel, the frames of each
 message are decoded as arrays (:mod:`bench.decode.bulk`) and formatted a column at a time
-(:mod:`bench.decode.columns`); the lines go back into the log's order and out in one write.
+(:mod:`bench.decode.columns`); the lines go back into the log's order and out in one write,
+made while the next chunk is decoded (:mod:`bench.decode.background_write`).
 Frames the DBC does not know, or that do not decode, are printed as such, one at a time (they
 are few in a log worth decoding). Text, JSON lines and CSV are what the frame-by-frame writer
 of live decoding prints, character for character; Parquet writes one table per message.
@@ -19,6 +20,7 @@ from typing import TYPE_CHECKING, Any, TextIO
 import numpy as np
 
 from bench.decode import columns
+from bench.decode.background_write import BackgroundWriter
 from bench.decode.bulk import decode_arrays
 from bench.decode.chunks import LogChunk, read_chunks
 from bench.decode.output import CSV_HEADER, undecoded_line
@@ -52,13 +54,14 @@ def decode_file(dbc_map: Any, path: Path, only: set[str] | None, fmt: str, out: 
     try:
         gc.disable()  # millions of short-lived lists and strings, no cycles: the collector's
         # passes over them cost more than the decoding (3x in a profile of a candump log)
-        for chunk in read_chunks(path):
-            pieces = decode_chunk(dbc_map, chunk, only, fmt, undescribed, tables)
-            if rows_out is not None:
-                for rows in pieces:
-                    rows_out.writerows(rows)
-            elif tables is None:
-                out.write(pieces)
+        with BackgroundWriter(out) as text_out:
+            for chunk in read_chunks(path):
+                pieces = decode_chunk(dbc_map, chunk, only, fmt, undescribed, tables)
+                if rows_out is not None:
+                    for rows in pieces:
+                        rows_out.writerows(rows)
+                elif tables is None:
+                    text_out.put(pieces)  # written while the next chunk is decoded
     finally:
         if tables is not None:
             tables.close()
