@@ -10,6 +10,14 @@ pin writes — leaves at its end, ``start + cycles / f_clk``. An ISR that ends a
 trigger has overrun its period (a real board misses that deadline); a trigger that comes while
 the previous instance of the same ISR is still pending is lost, as a pending interrupt flag
 can only be set once.
+
+On the wall clock (a board on a python-can bus) the host may run a waiting ISR later than the
+moment the CPU became free. The model's ISR still starts at that moment, ``busy_until``: its
+body runs when the host gets to it, and its outputs leave at the model's end, at once if that
+has passed. So an overrun is always the model's own (cycles that do not fit the period, ISRs
+queued behind each other), never the host's scheduling, which is judged where it shows (the
+lag, the late cycles, the periods on the wall clock), as for a timer interrupt the host wakes
+late. In virtual time the ISR runs exactly when the CPU becomes free, so nothing changes.
 """
 
 from __future__ import annotations
@@ -88,6 +96,7 @@ class Cpu:
             isr.pending = True
             self.node.call_at(self.busy_until, lambda: self._start(isr, trigger))
             return
+        start = max(trigger, self.busy_until)  # now, but where the host ran it late (docstring)
         isr.pending = False
         self._charged = 0
         self._outputs = []
@@ -96,9 +105,9 @@ class Cpu:
             cycles = (isr.cost() if callable(isr.cost) else isr.cost) + self._charged
         finally:
             outputs, self._outputs = self._outputs, None
-        end = now + self.cycles_to_ns(cycles)
+        end = start + self.cycles_to_ns(cycles)
         self.busy_until = end
-        self.busy_ns += end - now
+        self.busy_ns += end - start
         isr.runs += 1
         isr.worst_ns = max(isr.worst_ns, end - trigger)
         if isr.period_ns is not None and end > trigger + isr.period_ns:

@@ -8,6 +8,7 @@ import statistics
 import subprocess
 import sys
 import threading
+from collections.abc import Callable
 
 import can
 import pytest
@@ -207,3 +208,45 @@ def test_emulate_on_a_real_bus_runs_and_reports_bad_interfaces() -> None:
     )
     assert bad.returncode == 2 and "cannot open python-can bus" in bad.stderr
     assert "Traceback" not in bad.stderr
+
+
+class HandNode:
+    """A board's clock moved by hand: what a wall-clock host does, stall included."""
+
+    name = "by-hand"
+
+    def __init__(self) -> None:
+        self.now = 0
+        self.every: list[Callable[[], None]] = []
+        self.later: list[tuple[int, Callable[[], None]]] = []
+
+    def call_every(self, period_ns: int, callback: Callable[[], None],
+                   first_ns: int | None = None) -> None:
+        self.every.append(callback)
+
+    def call_at(self, when_ns: int, callback: Callable[[], None]) -> None:
+        self.later.append((when_ns, callback))
+
+
+@pytest.mark.parametrize("host_runs_it_at", [500_000, 2_400_000])
+def test_an_isr_the_host_runs_late_still_starts_when_the_cpu_became_free(
+        host_runs_it_at: int) -> None:
+    # a 500 us ISR takes the CPU at 0; the 2 ms control ISR, triggered then, waits for it.
+    # In virtual time it runs at 0.5 ms; on the wall clock a stalled host may run it only at
+    # 2.4 ms. Either way the model's ISR starts at 0.5 ms, ends at 0.6 ms, its output leaves
+    # then, and it has not overrun its period (the host's lateness is judged elsewhere)
+    from firmware_emulators.hal.cpu import Cpu
+
+    node = HandNode()
+    cpu = Cpu(node, 100_000_000)  # type: ignore[arg-type]
+    left: list[int] = []
+    long = cpu.timer("long", 10_000_000, lambda: None, 50_000)  # 500 us
+    control = cpu.timer("control", 2_000_000, lambda: cpu.emit(left.append), 10_000)  # 100 us
+    for interrupt in node.every:  # both at 0: "long" first
+        interrupt()
+    [(when, deferred)] = node.later
+    assert when == 500_000 and control.runs == 0
+    node.now = host_runs_it_at
+    deferred()
+    assert (control.runs, control.overruns, long.overruns) == (1, 0, 0)
+    assert left == [600_000] and cpu.busy_until == 600_000 and cpu.busy_ns == 600_000
