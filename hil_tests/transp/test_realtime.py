@@ -43,22 +43,27 @@ def test_a_realtime_walk_logs_the_virtual_frames_and_reports_the_host_loop(tmp_p
     assert measured["host loop period"].value == pytest.approx(2.0, abs=1e-3)  # bus time
 
 
-def test_a_transparent_walk_on_udp_multicast_passes_its_verdict(tmp_path: Path):
-    # ``hil-bench run transp-walk --bus transp=udp_multicast:GROUP``: the line on a python-can
-    # bus (udp_multicast between processes: this machine's kernel has no SocketCAN), the six
-    # joint nodes on the real-time board runner in one process for the bus (packed by bus),
-    # the host a python-can program on the same bus. Timing is the host's; misses are judged
-    # as a share of the cycles (real time), and the paper's claims as on the simulated line.
+def test_a_walk_on_udp_multicast_passes_its_verdict(tmp_path: Path):
+    # ``hil-bench run transp-walk --mode exo-off --bus transp=udp_multicast:GROUP``: the line
+    # on a python-can bus (udp_multicast between processes: this machine's kernel has no
+    # SocketCAN), the six joint nodes on the real-time board runner in one process for the bus
+    # (packed by bus), the host a python-can program on the same bus. Timing is the host's;
+    # misses are judged as a share of the cycles. Exo-off, because its verdict is the
+    # network's timing alone, which held even beside a process spinning on one of the two
+    # CPUs. The transparent walk passes too at a quiet moment, but its claims (the wearer's
+    # torque against an exo-off run) are then the machine's as much as the law's: with that
+    # spinning process, the hip's ratio was 0.63 against its 0.5 (docs/performance.md).
     group = f"239.75.{os.getpid() % 250 + 1}.{random.randint(1, 250)}"
     with machine_options(MachineOptions(buses={"transp": f"udp_multicast:{group}"})):
-        verdict = walk(tmp_path, clock="realtime")
+        verdict = walk(tmp_path, mode="exo-off", clock="realtime")
     assert verdict.passed, "\n".join(f"{m.name}: {m.value:g} ({m.limits}) {m.note}"
                                       for m in verdict.failures())
     measured = {m.name: m for m in verdict.measurements}
     assert "udp_multicast" in measured["lines on python-can buses (timing: the host's "
                                        "timestamps, no wire model)"].note
-    overruns = measured["joint nodes: ISR overruns"]
-    assert "real time: at most 1%" in overruns.note and overruns.high is not None
+    for name in ("joint nodes: ISR overruns",
+                 "host cycles late (a node reported twice before the last came)"):
+        assert "real time: at most 1%" in measured[name].note and measured[name].limited
     packed = sorted(path.name for path in tmp_path.glob("boards-*-on-buses.json"))
     assert packed == ["boards-1-on-buses.json"]  # one process for the bus's six boards
     assert len(json.loads((tmp_path / packed[0]).read_text())["boards"]) == len(NODES)
