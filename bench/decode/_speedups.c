@@ -1,5 +1,5 @@
-/* The three loops of `hil-bench decode` that no library does fast enough: Python's own float
- * formatting over a column, a row of text put together from its pieces, and the regular lines
+/* The loops of `hil-bench decode` that no library does fast enough: Python's own number
+ * formatting, a chunk's rows of text put together from their pieces, and the regular lines
  * of a candump log read into columns.
  *
  * Each writes exactly the characters (or reads exactly the values) of the Python code it
@@ -269,96 +269,6 @@ static PyObject *int_texts(PyObject *self, PyObject *args) {
     }
     PyBuffer_Release(&view);
     return out;
-}
-
-/* ---- rows of text from their pieces ------------------------------------------------------- */
-
-/* fill(parts, columns): for each row i, parts[0] + columns[0][i] + parts[1] + ... + parts[n],
- * the %-template "parts[0]%sparts[1]...%sparts[n]" filled from one row of the columns. */
-static PyObject *fill(PyObject *self, PyObject *args) {
-    PyObject *parts, *columns;
-    if (!PyArg_ParseTuple(args, "O!O!", &PyList_Type, &parts, &PyList_Type, &columns))
-        return NULL;
-    Py_ssize_t width = PyList_GET_SIZE(columns);
-    if (PyList_GET_SIZE(parts) != width + 1) {
-        PyErr_SetString(PyExc_ValueError, "fill needs one more part than columns");
-        return NULL;
-    }
-    Py_ssize_t rows = width ? -1 : 0;
-    for (Py_ssize_t k = 0; k <= width; k++) {
-        if (!PyUnicode_Check(PyList_GET_ITEM(parts, k))) {
-            PyErr_SetString(PyExc_TypeError, "fill: every part must be a str");
-            return NULL;
-        }
-    }
-    for (Py_ssize_t k = 0; k < width; k++) {
-        PyObject *column = PyList_GET_ITEM(columns, k);
-        if (!PyList_Check(column) || (rows >= 0 && PyList_GET_SIZE(column) != rows)) {
-            PyErr_SetString(PyExc_ValueError, "fill: columns must be lists of one length");
-            return NULL;
-        }
-        rows = PyList_GET_SIZE(column);
-    }
-    PyObject *out = PyList_New(rows);
-    if (out == NULL)
-        return NULL;
-    Py_ssize_t fixed = 0;
-    int ascii_parts = 1;
-    for (Py_ssize_t k = 0; k <= width; k++) {
-        PyObject *part = PyList_GET_ITEM(parts, k);
-        fixed += PyUnicode_GET_LENGTH(part);
-        ascii_parts &= PyUnicode_IS_ASCII(part) ? 1 : 0;
-    }
-    for (Py_ssize_t i = 0; i < rows; i++) {
-        Py_ssize_t length = fixed;
-        Py_UCS4 widest = 127;
-        int ascii = ascii_parts;
-        for (Py_ssize_t k = 0; k < width; k++) {
-            PyObject *cell = PyList_GET_ITEM(PyList_GET_ITEM(columns, k), i);
-            if (!PyUnicode_Check(cell)) {
-                PyErr_SetString(PyExc_TypeError, "fill: every cell must be a str");
-                goto fail;
-            }
-            length += PyUnicode_GET_LENGTH(cell);
-            ascii &= PyUnicode_IS_ASCII(cell) ? 1 : 0;
-        }
-        if (!ascii) {
-            for (Py_ssize_t k = 0; k <= width; k++) {
-                Py_UCS4 top = PyUnicode_MAX_CHAR_VALUE(PyList_GET_ITEM(parts, k));
-                widest = top > widest ? top : widest;
-            }
-            for (Py_ssize_t k = 0; k < width; k++) {
-                Py_UCS4 top = PyUnicode_MAX_CHAR_VALUE(
-                    PyList_GET_ITEM(PyList_GET_ITEM(columns, k), i));
-                widest = top > widest ? top : widest;
-            }
-        }
-        PyObject *line = PyUnicode_New(length, widest);
-        if (line == NULL)
-            goto fail;
-        Py_ssize_t at = 0;
-        for (Py_ssize_t k = 0; k <= width; k++) {
-            PyObject *pieces[2] = {PyList_GET_ITEM(parts, k),
-                                   k < width ? PyList_GET_ITEM(PyList_GET_ITEM(columns, k), i)
-                                             : NULL};
-            for (int j = 0; j < 2 && pieces[j] != NULL; j++) {
-                Py_ssize_t size = PyUnicode_GET_LENGTH(pieces[j]);
-                if (ascii) {
-                    memcpy(PyUnicode_1BYTE_DATA(line) + at, PyUnicode_1BYTE_DATA(pieces[j]),
-                           (size_t)size);
-                } else if (PyUnicode_CopyCharacters(line, at, pieces[j], 0, size) < 0) {
-                    Py_DECREF(line);
-                    goto fail;
-                }
-                at += size;
-            }
-        }
-        PyList_SET_ITEM(out, i, line);
-    }
-    return out;
-fail:
-    Py_DECREF(out);
-    return NULL;
 }
 
 /* ---- a chunk's text at once ------------------------------------------------------------ */
@@ -707,8 +617,6 @@ static PyMethodDef methods[] = {
      "2 '{:12.6f}', 3 '{:.6f}'."},
     {"int_texts", int_texts, METH_VARARGS,
      "int_texts(values): str(v) of each int64 or uint64 value."},
-    {"fill", fill, METH_VARARGS,
-     "fill(parts, columns): per row, the parts with one cell of each column between them."},
     {"rows_text", rows_text, METH_VARARGS,
      "rows_text(count, blocks): the rows of every block, in their positions, as one str."},
     {"candump", candump, METH_VARARGS,

@@ -44,11 +44,6 @@ def texts(column: Column) -> list[str]:
     return int_texts(values) if mode == INT else float_texts(values, mode)
 
 
-def _plain_column(values: np.ndarray) -> Column:
-    """``f"{_plain(v)}"`` for each value (output.py's text form)."""
-    return numbers(values)
-
-
 def _json_column(values: np.ndarray) -> Column:
     """``json.dumps(_plain(v))`` for each value."""
     if values.dtype.kind == "f" and not np.isfinite(values).all():
@@ -108,7 +103,7 @@ def text_lines(block: DecodedFrames, rows: np.ndarray, names: list[str], line: s
                    lambda k, name: f"{name}=",
                    lambda k, name: (f" {units[name]}" if units.get(name) else "")
                    + (" " if k < last else ""), "\n")
-    values = [_column(block, name, rows, _plain_column, str) for name in names]
+    values = [_column(block, name, rows, numbers, str) for name in names]  # output.py's form
     return parts, [numbers(block.timestamps[rows], FIXED6_W12), *values]
 
 

@@ -1,5 +1,5 @@
-"""The inner loops of ``hil-bench decode``: numbers as text, rows of text from their pieces,
-and plain candump lines as columns. In C where the package was built with its extension
+"""The inner loops of ``hil-bench decode``: numbers as text, a chunk's rows of text from their
+pieces, and plain candump lines as columns. In C where the package was built with its extension
 (``bench/decode/_speedups.c``, built by ``pip install`` where a C compiler is found), else
 in Python here. Both write the same characters (the C calls the CPython routines behind
 ``repr``, ``format`` and ``round``; ``hil_tests/decode/test_speedups.py`` compares them on
@@ -62,17 +62,10 @@ def int_texts(values: np.ndarray) -> list[str]:
 
 
 def fill(parts: list[str], columns: list[list[str]]) -> list[str]:
-    """Per row, ``parts[0] + columns[0][i] + parts[1] + ... + parts[-1]``."""
-    if _speedups is not None:
-        return _speedups.fill(parts, columns)
-    return python_fill(parts, columns)
-
-
-def python_fill(parts: list[str], columns: list[list[str]]) -> list[str]:
-    if len(parts) != len(columns) + 1 or len({len(column) for column in columns}) > 1:
-        raise ValueError("fill needs one more part than columns, and columns of one length")
-    if not all(isinstance(cell, str) for column in columns for cell in column):
-        raise TypeError("fill: every cell must be a str")
+    """Per row, ``parts[0] + columns[0][i] + parts[1] + ... + parts[-1]`` (in Python: where
+    :func:`rows_text` gives way, a text that is not ASCII, which is rare)."""
+    if len(parts) != len(columns) + 1:
+        raise ValueError("fill needs one more part than columns")
     template = "%s".join(part.replace("%", "%%") for part in parts)
     return list(map(template.__mod__, zip(*columns, strict=True)))
 
