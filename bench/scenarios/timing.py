@@ -6,6 +6,7 @@ frame-content checker on both lines."""
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from functools import cache
 from pathlib import Path
@@ -19,7 +20,7 @@ from bench.systems.report import host_timed
 from bench.timing.busload import bus_load
 from bench.timing.report import board_cpu
 from bench.timing.report import timing_report as report_of
-from bench.verdict import Verdict
+from bench.verdict import MISS_FRACTION, Verdict
 from firmware_emulators.firmware.palexo.master import PHASE_NS as MASTER_PHASE_NS
 from firmware_emulators.firmware.palexo.network import (
     CYCLE_NS,
@@ -137,9 +138,18 @@ def add_line_checks(verdict: Verdict, line: str, db: Any, analysis: Any,
     counts = checker.report.counts.values()
     if verdict.host_timing:  # a frame's period is the host's reception here, not the wire's
         late = sum(c.get("period", 0) for c in counts)
-        bad = sum(n for c in counts for kind, n in c.items() if kind != "period")
-        verdict.add(f"{line}: frame-content violations", bad, "", 0, 0,
-                    note=f"{late} period deviations on the host's timestamps not judged")
+        kinds = sum(counts, Counter())
+        bad = sum(n for kind, n in kinds.items() if kind != "period")
+        checked = sum(1 for msg in frames if msg.timestamp >= SETTLE_S)
+        # heard by this host, not read off a wire: a frame the host's socket drops under load
+        # (udp_multicast does) shows as an alive-counter skip, so it is a share here as the
+        # misses of real time are (MISS_FRACTION); a fault in every frame still fails
+        verdict.add(f"{line}: frame-content violations", bad, "", 0,
+                    math.floor(checked * MISS_FRACTION),
+                    note=", ".join(f"{kind} {n}" for kind, n in sorted(kinds.items())
+                                   if kind != "period")
+                    + f"; {late} period deviations on the host's timestamps not judged; at "
+                    f"most {MISS_FRACTION:.0%} of {checked} frames heard by the host")
         return
     bad = sum(sum(c.values()) for c in counts)
     kinds = sum(counts, Counter())

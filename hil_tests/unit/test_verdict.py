@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import math
 
+import can
+
 from bench.verdict import Measurement, Verdict
 
 
@@ -53,3 +55,36 @@ def test_missed_deadlines_are_none_in_virtual_time_and_a_statistic_in_real_time(
     assert late.note.startswith("host; real time: at most 1% of 4000 cycles")
     assert realtime.add_misses("late", 41, 4000, realtime=True).passed is False
     assert realtime.add_misses("late", 1, 99, realtime=True).passed is False  # never one sample
+
+
+def test_content_on_a_host_timed_line_allows_a_dropped_frame_and_fails_a_broken_one() -> None:
+    # frames heard by the host over udp_multicast: one datagram lost under load is an
+    # alive-counter skip, 1 of 300 frames (within 1 %); a checksum broken in every frame fails
+    from bench.contract.e2e import protect
+    from bench.scenarios.timing import add_line_checks
+    from bench.scenarios.transp_timing import static_analysis
+    from firmware_emulators.firmware.transp.network import database
+
+    spec = database().get_message_by_name("Joint_HipLeft")
+    values = {s.name: 0 for s in spec.signals if s.name not in ("AliveCounter", "Checksum")}
+
+    def frames(broken: bool) -> list[can.Message]:
+        out = []
+        for k in range(301):
+            if k == 150:
+                continue  # lost on the way to the host
+            data = bytearray(protect(spec, values, k))
+            if broken:
+                data[-1] ^= 0xFF
+            out.append(can.Message(timestamp=0.3 + k * 0.002, arbitration_id=spec.frame_id,
+                                   is_extended_id=False, data=bytes(data)))
+        return out
+
+    kernel = {"lines": {"transp": {"load": 0.1, "timing": "host"}}}
+    report: dict[str, object] = {"lines": {"transp": {"messages": {}}}}
+    for broken, passes in ((False, True), (True, False)):
+        verdict = Verdict("s", {}, host_timing=True)
+        add_line_checks(verdict, "transp", database(), static_analysis(), frames(broken),
+                        report, kernel)
+        content = verdict.get("transp: frame-content violations")
+        assert content.high == 3 and content.passed is passes, content
