@@ -1,6 +1,7 @@
 """``hil-bench decode`` against its peers, whole processes doing the same job end to end.
 
     python benchmarks/bench_decode_peers.py --sizes 100000,1000000 --repeat 3
+    python benchmarks/bench_decode_peers.py --sizes 10000000 --repeat 1 --jobs "BLF -> JSON,candump"
 
 The same random log of ``dbc/palexo_left.dbc`` messages, as BLF, candump text and ASC:
 
@@ -18,6 +19,7 @@ is peer / bench (above 1: the bench is faster).
 from __future__ import annotations
 
 import argparse
+import os
 import random
 import shutil
 import statistics
@@ -62,10 +64,18 @@ def write_logs(directory: Path, frames: int) -> dict[str, Path]:
     return logs
 
 
+PEAKS_MIB: list[float] = []  # each process's peak resident memory, in the order they ran
+
+
 def wall(argv: list[str], stdout: Path | None = None) -> float:
     started = time.perf_counter()
     with (stdout.open("w") if stdout else open("/dev/null", "w")) as out:
-        subprocess.run(argv, check=True, stdout=out, cwd=ROOT)
+        child = subprocess.Popen(argv, stdout=out, cwd=ROOT)
+        _, status, usage = os.wait4(child.pid, 0)
+        child.returncode = os.waitstatus_to_exitcode(status)
+    if child.returncode:
+        raise subprocess.CalledProcessError(child.returncode, argv)
+    PEAKS_MIB.append(usage.ru_maxrss / 1024)
     return time.perf_counter() - started
 
 
@@ -94,7 +104,10 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="100000")
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--jobs", help="only the jobs whose names contain one of these words "
+                        "(comma-separated, e.g. 'JSON,candump'); all by default")
     args = parser.parse_args()
+    wanted = args.jobs.split(",") if args.jobs else [""]
     bench = [sys.executable, "-m", "bench", "decode", "--dbc", str(DBC)]
     cantools_cli = shutil.which("cantools") or "cantools"
     with tempfile.TemporaryDirectory() as tmp:
@@ -102,13 +115,17 @@ def main() -> int:
         for size in (int(s) for s in args.sizes.split(",")):
             jobs = job_pairs(bench, cantools_cli, write_logs(work, size), work)
             for name, (ours, peer) in jobs.items():
-                a, b = [], []
+                if not any(word in name for word in wanted):
+                    continue
+                a, b, peaks = [], [], []
                 for _ in range(args.repeat):
                     a.append(ours())
+                    peaks.append(PEAKS_MIB[-1])
                     b.append(peer())
                 mine, theirs = statistics.median(a), statistics.median(b)
                 print(f"{size:>9,} frames  {name:34s} bench {mine:7.2f} s  peer {theirs:7.2f} s"
-                      f"  peer/bench {theirs / mine:5.2f}  ({size / mine / 1e3:,.0f}k frames/s)")
+                      f"  peer/bench {theirs / mine:5.2f}  ({size / mine / 1e3:,.0f}k frames/s,"
+                      f" bench peak {max(peaks):,.0f} MiB)")
     return 0
 
 
