@@ -110,6 +110,11 @@ def main() -> int:
     wanted = args.jobs.split(",") if args.jobs else [""]
     bench = [sys.executable, "-m", "bench", "decode", "--dbc", str(DBC)]
     cantools_cli = shutil.which("cantools") or "cantools"
+    names = job_pairs(bench, cantools_cli, dict.fromkeys(("blf", "log", "asc"), ROOT), ROOT)
+    unknown = [word for word in wanted if not any(word in name for name in names)]
+    if unknown:  # before minutes of writing logs
+        parser.error(f"--jobs: no job is named like {', '.join(unknown)} (the jobs: "
+                     f"{'; '.join(names)})")
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         for size in (int(s) for s in args.sizes.split(",")):
