@@ -86,8 +86,9 @@ def test_friction_identified_through_the_emulated_cylinder(
     committed = identified_friction()
     # The same measurements give the same fit to about 1e-9: least squares runs on the CPU's
     # BLAS kernels, and OpenBLAS's Haswell, Zen and Sandybridge kernels gave fits up to 2e-9
-    # apart (relative) on this data. A real change is far larger: one segment's mean moved by
-    # 1e-6 moves the fit by 1e-6, and a CAN step of the measured current by ~1e-4.
+    # apart (relative) on this scenario's data. A real change is far larger: on synthetic data
+    # of the same form (bench.friction.identify.synthetic), one point moved by 1e-6 moved the
+    # fit by 1e-6, so a changed measurement fails here.
     assert committed is not None and got["lsq"] == pytest.approx(committed, rel=1e-7)
     error = verdict.get("lsq: largest error against the plant's true friction").value / 100
     paper = model_error(Fit(PAPER_FRICTION, 0.0, 0.0, 0.0, "paper"))
