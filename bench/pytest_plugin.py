@@ -4,7 +4,10 @@ pytest suite, the way pykiso and pytest-embedded are used.
 ``hil_system(DESCRIPTION, duration=..., clock=..., baseline=..., faults=[SPEC, ...])`` runs a
 system (a TOML file, or a :class:`~bench.systems.model.System`) on the bench's runner in the
 test's ``tmp_path``, with the faults injected (docs/faults.md), and returns a
-:class:`SystemResult`: the run, its timing report, its frames per line.
+:class:`SystemResult`: the run, its timing report, its frames per line. A run whose
+``[[limit]]`` verdict fails fails the test, naming each failed limit, as ``hil-bench up`` exits
+1; a test that wants to look at a failing run says ``check=False`` (as ``subprocess.run``
+does) and judges ``result.verdict`` itself.
 
 ``with hil_system.live(DESCRIPTION, host=NODE, line=LINE) as live:`` runs it while the test
 takes part: ``live.host`` is a host controller (:class:`~bench.host.controller.TimedHost`)
@@ -12,7 +15,8 @@ for the DBC node ``NODE`` on ``LINE``, a timed participant of the same clock, so
 ``expect`` happen at exact bus times, deterministically, in virtual time too; ``live.bus(LINE)``
 is a python-can bus (``simcan``) on any line. Leaving the block lets the run finish;
 ``live.result`` is then its :class:`SystemResult`. Every
-message's period and count and every line's load go into the JUnit XML as test properties.
+message's period and count, every line's load and every limit's row (``limit: NAME`` with its
+value, limits and outcome) go into the JUnit XML as test properties.
 With ``baseline=PATH`` the report is compared with a committed one (exactly: virtual time is
 deterministic) and the test fails naming each field that differs; ``pytest
 --hil-update-baselines`` writes the baselines instead.
@@ -89,17 +93,8 @@ def hil_system(tmp_path: Path, request: pytest.FixtureRequest) -> Callable[..., 
 
     runs = iter(range(1_000_000))
 
-    def record_property(name: str, value: object) -> None:
-        # what the record_property fixture does, without its warning under junit_family xunit2
-        request.node.user_properties.append((name, value))
-
     def record(result: SystemResult) -> None:
-        for line, entry in result.report["lines"].items():
-            record_property(f"{line}: load_percent", entry["load_percent"])
-            for name, message in entry["messages"].items():
-                for key in ("count", "period_mean_ms", "jitter_p99_us"):
-                    if key in message:
-                        record_property(f"{line}.{name}: {key}", message[key])
+        record_result(request.node, result)
 
     def load(description: str | Path | System, duration: float | None) -> System:
         system = description if isinstance(description, System) else load_system(
@@ -108,7 +103,7 @@ def hil_system(tmp_path: Path, request: pytest.FixtureRequest) -> Callable[..., 
 
     def run(description: str | Path | System, duration: float | None = None,
             clock: str = "virtual", baseline: str | Path | None = None,
-            faults: Sequence[str] = ()) -> SystemResult:
+            faults: Sequence[str] = (), check: bool = True) -> SystemResult:
         system = load(description, duration)
         if faults:
             from bench.systems.fault_plan import parse_faults
@@ -119,23 +114,21 @@ def hil_system(tmp_path: Path, request: pytest.FixtureRequest) -> Callable[..., 
         done = run_system(system, workdir, clock)
         result = SystemResult(done, system_report(done))
         record(result)
-        if baseline is not None:
-            check_baseline(Path(baseline), result.report,
-                           request.config.getoption("--hil-update-baselines"))
+        update = request.config.getoption("--hil-update-baselines")
+        if baseline is not None and update:
+            check_baseline(Path(baseline), result.report, update=True)
+        judge(result, check)  # a failed limit first: it says more than a changed figure
+        if baseline is not None and not update:
+            check_baseline(Path(baseline), result.report, update=False)
         return result
 
     @contextmanager
-    def live(description: str | Path | System, host: str, line: str,
-             duration: float | None = None, clock: str = "virtual") -> Iterator[LiveSystem]:
+    def live(description: str | Path | System, host: str | None = None,
+             line: str | None = None, duration: float | None = None, clock: str = "virtual",
+             check: bool = True) -> Iterator[LiveSystem]:
         system = load(description, duration)
-        if not any(x.name == line and x.dbc is not None for x in system.lines):
-            raise pytest.UsageError(f"hil_system.live: {system.name} has no line {line!r} "
-                                    "with a DBC (the host encodes and decodes with it)")
-        from bench.contract.dbc import load_dbc
-
-        dbc = next(x.dbc for x in system.lines if x.name == line and x.dbc is not None)
-        if host not in {node.name for node in load_dbc(dbc).nodes}:
-            raise pytest.UsageError(f"hil_system.live: host {host!r} is not a node of {dbc}")
+        host_dbc(system, host, line)
+        assert host is not None and line is not None
         workdir = tmp_path / f"hil-run-{next(runs)}"
         workdir.mkdir()
         # a short private directory for the socket: tmp_path can be longer than AF_UNIX allows
@@ -150,9 +143,56 @@ def hil_system(tmp_path: Path, request: pytest.FixtureRequest) -> Callable[..., 
             shutil.rmtree(private, ignore_errors=True)
         assert running.result is not None
         record(running.result)
+        judge(running.result, check)
 
     run.live = live  # type: ignore[attr-defined]
     return run
+
+
+def record_result(node: pytest.Item, result: SystemResult) -> None:
+    """The run's timing and every limit's row as the test's JUnit properties (what the
+    record_property fixture does, without its warning under junit_family xunit2)."""
+    for line, entry in result.report["lines"].items():
+        node.user_properties.append((f"{line}: load_percent", entry["load_percent"]))
+        for name, message in entry["messages"].items():
+            for key in ("count", "period_mean_ms", "jitter_p99_us"):
+                if key in message:
+                    node.user_properties.append((f"{line}.{name}: {key}", message[key]))
+    # one row per limit, in the file's order (a field limited per clock: twice, named so)
+    for limit, m in zip(result.run.system.limits, result.verdict.measurements, strict=True):
+        clock = "" if limit.clock == "any" else f" [{limit.clock}]"
+        node.user_properties.append((f"limit: {m.name}{clock}",
+                                     f"{m.value:g} ({m.limits}) {m.outcome}"))
+
+
+def judge(result: SystemResult, check: bool) -> None:
+    """Fail the test when its system's limits fail, unless it said ``check=False``."""
+    verdict = result.verdict
+    if check and result.run.system.limits and not verdict.passed:
+        pytest.fail(f"{result.run.system.name}: the verdict of its limits fails "
+                    "(check=False to judge it in the test):\n" + "\n".join(
+                        f"  {m.name} = {m.value:g}, limits {m.limits}"
+                        for m in verdict.failures()), pytrace=False)
+
+
+def host_dbc(system: System, host: str | None, line: str | None) -> Path:
+    """The DBC of the line a live test takes part on as the node ``host``: one clear usage
+    error when the test named no node or line, or one the system does not have."""
+    from bench.contract.dbc import load_dbc
+
+    dbcs = {x.name: x.dbc for x in system.lines if x.dbc is not None}
+    if host is None or line is None:
+        nodes = "; ".join(f"{name}: {', '.join(sorted(n.name for n in load_dbc(dbc).nodes))}"
+                          for name, dbc in dbcs.items())
+        raise pytest.UsageError("hil_system.live: say which DBC node the test is and on which "
+                                "line, live(SYSTEM, host=NODE, line=LINE) (the nodes of "
+                                f"{system.name}'s lines: {nodes or 'no line has a DBC'})")
+    if line not in dbcs:
+        raise pytest.UsageError(f"hil_system.live: {system.name} has no line {line!r} "
+                                "with a DBC (the host encodes and decodes with it)")
+    if host not in {node.name for node in load_dbc(dbcs[line]).nodes}:
+        raise pytest.UsageError(f"hil_system.live: host {host!r} is not a node of {dbcs[line]}")
+    return dbcs[line]
 
 
 class LiveSystem:

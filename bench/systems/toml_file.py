@@ -167,9 +167,28 @@ def limit(check: Checker, data: Any, where: str, lines: tuple[CanLine, ...],
     clock = check.get(item, "clock", where, str, "any")
     if clock not in LIMIT_CLOCKS:
         raise check.fail(f"{where}.clock", f"{clock!r}: one of {', '.join(LIMIT_CLOCKS)}")
-    return Limit(check.get(item, "field", where, str), line, message, board,
+    return Limit(limit_field(check, item, where, line, message), line, message, board,
                  None if low is None else float(low), None if high is None else float(high),
                  clock)
+
+
+def limit_field(check: Checker, item: Any, where: str, line: str | None,
+                message: str | None) -> str:
+    """The report field a limit reads: one a board's, a line's or a message's entry has (a
+    typo would otherwise be found only after the run, as a NaN that fails)."""
+    import difflib
+
+    from bench.timing.report import BOARD_FIELDS, LINE_FIELDS, MESSAGE_FIELDS
+
+    name = check.get(item, "field", where, str)
+    fields, of = ((BOARD_FIELDS, "a board") if line is None else
+                  (LINE_FIELDS, "a line") if message is None else (MESSAGE_FIELDS, "a message"))
+    if name not in fields:
+        close = difflib.get_close_matches(name, fields, n=1)
+        hint = f"did you mean {close[0]!r}? " if close else ""
+        raise check.fail(f"{where}.field", f"{name!r} is not a field of {of}'s report; "
+                                           f"{hint}one of {', '.join(fields)}")
+    return name
 
 
 def can_line(check: Checker, data: Any, where: str, base: Path) -> CanLine:

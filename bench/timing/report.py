@@ -23,6 +23,11 @@ from bench.bus.wire import INTERMISSION_BITS, frame_bits
 
 SCHEMA = "hil-bench/timing-report/1"
 Chain = tuple[str, str, str, str]  # (line of the cause, message, line of the effect, message)
+# The fields a report's entries may have: what a system file's [[limit]] may name.
+MESSAGE_FIELDS = ("count", "cycle_ms", "period_mean_ms", "period_min_ms", "period_max_ms",
+                  "jitter_p99_us", "worst_response_us", "wcrt_bound_us")
+LINE_FIELDS = ("load_percent", "frames", "error_frames")
+BOARD_FIELDS = ("cpu_load_percent", "overruns", "lost_interrupts")
 
 
 def _stats(values: np.ndarray, digits: int = 3) -> dict[str, float]:

@@ -9,8 +9,8 @@ SYSTEM = HERE / "system.toml"
 
 
 def test_the_sensor_keeps_its_10_ms_period(hil_system):
+    # a failed [[limit]] of system.toml fails the test (check=False would leave it to us)
     result = hil_system(SYSTEM, duration=1.0, baseline=HERE / "baseline.json")
-    assert result.verdict.passed, result.verdict.failures()  # the limits in system.toml
     sensor = result.message("example.can", "SensorValue")
     assert sensor["count"] == 99  # 10 ms .. 990 ms
     assert abs(sensor["period_mean_ms"] - 10.0) < 0.001

@@ -172,7 +172,9 @@ def test_no_frame_vanishes_whatever_the_faults(hil_system: Any) -> None:
     faults = ["error-frames:example.can@0.2+0.5,rate=400", "bus-off:Controller@0.8",
               "babble:example.can@1.0+0.05,id=0x50", "hang:Controller@1.2+0.1",
               "crash:Sensor@1.6", "delay:Controller@0.3+0.3,us=800"]
-    result = hil_system(EXAMPLE / "system.toml", faults=faults)
+    # the faults break the file's timing limits, as they should: judged here, not by them
+    result = hil_system(EXAMPLE / "system.toml", faults=faults, check=False)
+    assert not result.verdict.passed
     line = result.run.kernel["lines"]["example.can"]
     assert line["error_frames"] > 100  # the faults did happen
     assert line["per_sender"]["babble"] > 100

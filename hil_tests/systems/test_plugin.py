@@ -38,19 +38,21 @@ def test_a_users_suite_fails_when_the_firmware_breaks_its_timing(
     toml = user_suite.path / "system.toml"
     toml.write_text(toml.read_text().replace('params = { period_ms = "10" }',
                                              'params = { period_ms = "12" }', 1))
-    # the limits alone (the baseline rewritten from this run): the test's own assertions fail
+    # the limits alone (the baseline rewritten from this run): every run of the file fails
     done = user_suite.runpytest_subprocess("--hil-update-baselines")
-    done.assert_outcomes(failed=2, passed=1)  # the period; the controller now skips frames
-    # the first failure is the verdict of the file's limits, naming the period
-    assert "example.can SensorValue: period_mean_ms" in done.stdout.str()
+    done.assert_outcomes(failed=3)
+    # each failure is the verdict of the file's limits, naming the period
+    assert done.stdout.str().count("example.can SensorValue: period_mean_ms = 11.99") == 3
 
 
 def test_a_run_that_leaves_its_baseline_fails_naming_the_field(
         user_suite: pytest.Pytester) -> None:
     user_suite.runpytest_subprocess("--hil-update-baselines").assert_outcomes(passed=3)
     toml = user_suite.path / "system.toml"  # the controller runs every 11 ms
+    # (its command's jitter limit widened with it, so that the verdict passes)
     toml.write_text(toml.read_text().replace('period_ms = "10", setpoint',
-                                             'period_ms = "11", setpoint', 1))
+                                             'period_ms = "11", setpoint', 1).replace(
+        "high = 340.0", "high = 2000.0", 1))
     done = user_suite.runpytest_subprocess()
     done.assert_outcomes(failed=2, passed=1)  # the baseline; the controller skips frames
     assert "differs from its baseline" in done.stdout.str()
@@ -64,3 +66,39 @@ def test_update_baselines_writes_a_missing_baseline(user_suite: pytest.Pytester)
     assert "write it with pytest --hil-update-baselines" in missing.stdout.str()
     user_suite.runpytest_subprocess("--hil-update-baselines").assert_outcomes(passed=3)
     assert (user_suite.path / "baseline.json").is_file()
+
+
+def test_a_failed_limit_fails_the_test_unless_it_asks_to_judge_it_itself(
+        user_suite: pytest.Pytester) -> None:
+    """A test that only runs the system fails when one of the file's limits fails; with
+    ``check=False`` it passes and judges the verdict itself. Every limit is a JUnit property.
+    A live run that names no node is one usage error listing the nodes."""
+    toml = user_suite.path / "system.toml"
+    toml.write_text(toml.read_text().replace("high = 50.0", "high = 0.001", 1))  # CPU load
+    (user_suite.path / "test_two_boards.py").write_text(
+        "from pathlib import Path\n"
+        "SYSTEM = Path(__file__).parent / 'system.toml'\n"
+        "def test_runs_only(hil_system):\n"
+        "    hil_system(SYSTEM, duration=0.2)\n"
+        "def test_judges_itself(hil_system):\n"
+        "    result = hil_system(SYSTEM, duration=0.2, check=False)\n"
+        "    assert [m.name for m in result.verdict.failures()] == "
+        "['Controller: cpu_load_percent']\n"
+        "def test_live_names_no_node(hil_system):\n"
+        "    with hil_system.live(SYSTEM):\n"
+        "        pass\n")
+    done = user_suite.runpytest_subprocess("--junitxml=report.xml")
+    done.assert_outcomes(failed=2, passed=1)
+    assert ("live(SYSTEM, host=NODE, line=LINE) (the nodes of two-boards's lines: "
+            "example.can: Controller, Sensor, Tester)") in done.stdout.str()
+    assert "Controller: cpu_load_percent = " in done.stdout.str()
+    assert "check=False" in done.stdout.str()
+    cases = {c.get("name"): {p.get("name"): p.get("value") for p in c.iter("property")}
+             for c in ET.parse(user_suite.path / "report.xml").iter("testcase")}
+    rows = cases["test_runs_only"]
+    assert rows["limit: Controller: cpu_load_percent"].endswith("(<= 0.001) FAIL")
+    assert rows["limit: example.can SensorValue: period_mean_ms [virtual]"].endswith(
+        "(9.999 .. 10.001) pass")
+    assert rows["limit: example.can SensorValue: period_mean_ms [realtime]"].endswith(
+        "((information)) info")  # a real-time limit, not judged in virtual time
+    assert sum(name.startswith("limit: ") for name in rows) == 5  # every limit of the file

@@ -121,6 +121,11 @@ def test_the_period_in_the_file_sets_the_frames_period(tmp_path: Path) -> None:
      "limit[4]: name either a 'line' (and perhaps a 'message') or a 'board'"),
     (("high = 10.001\nclock = \"virtual\"", "high = 10.001\nclock = \"sometimes\""),
      "limit[0].clock: 'sometimes': one of any, virtual, realtime"),
+    (("field = \"period_mean_ms\"   # the sensor's", "field = \"period_men_ms\" #"),
+     "limit[0].field: 'period_men_ms' is not a field of a message's report; did you mean "
+     "'period_mean_ms'?"),
+    (("field = \"cpu_load_percent\"", "field = \"cnt\""),
+     "limit[4].field: 'cnt' is not a field of a board's report; one of cpu_load_percent"),
 ])
 def test_a_mistake_in_the_file_is_one_line(tmp_path: Path, edit: tuple[str, str],
                                            needle: str) -> None:
