@@ -22,9 +22,11 @@ from hil_tests.reference_wire import reference_frame_bits
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "two_boards"
 
 
-def up(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+def up(*args: str, cwd: Path | None = None,
+       env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "bench", "up", *args], capture_output=True,
-                          text=True, timeout=120, cwd=cwd, env={"COLUMNS": "200", "PATH": ""})
+                          text=True, timeout=120, cwd=cwd,
+                          env={"COLUMNS": "200", "PATH": "", **(env or {})})
 
 
 def copy_example(tmp_path: Path, edit: tuple[str, str] | None = None) -> Path:
@@ -136,6 +138,26 @@ def test_a_mistake_in_the_file_is_one_line(tmp_path: Path, edit: tuple[str, str]
     assert done.stderr.startswith(f"hil-bench up: error: {system}") or \
         done.stderr.startswith("hil-bench up: error: ")
     assert needle in done.stderr, done.stderr
+
+
+@pytest.mark.parametrize(("module_level", "needle"), [
+    ("import sys\nsys.exit(0)\n", "exits when imported (SystemExit 0): a module may define"),
+    ("raise SystemExit('no')\n", "exits when imported (SystemExit 'no')"),
+    ("while True:\n    pass\n", "did not finish importing within 1 s (a loop at module level?)"),
+])
+def test_firmware_that_exits_or_loops_at_import_is_one_line(tmp_path: Path, module_level: str,
+                                                            needle: str) -> None:
+    """Before the fix, ``sys.exit(0)`` in the firmware made ``up`` exit 0 saying nothing, and
+    a loop hung it forever."""
+    system = copy_example(tmp_path)
+    firmware = system.parent / "firmware.py"
+    text = firmware.read_text()
+    future = "from __future__ import annotations\n"
+    firmware.write_text(text.replace(future, future + module_level, 1))
+    done = up(str(system), env={"HIL_BENCH_IMPORT_DEADLINE": "1"})
+    assert done.returncode == 2, done.stdout + done.stderr
+    assert len(done.stderr.splitlines()) == 1, done.stderr
+    assert f"board[0].firmware: firmware 'firmware:sensor' {needle}" in done.stderr
 
 
 def test_a_dbc_that_does_not_parse_is_cantools_message_in_one_line(tmp_path: Path) -> None:
