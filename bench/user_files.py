@@ -1,9 +1,11 @@
-"""Paths a user gives on the command line, checked before any work starts: a file to read
-must be a readable, non-empty regular file; a file to write must have a directory to go in and
-must not be a directory itself. One clear line each (a ``ConfigError``), never a traceback."""
+"""Paths and durations a user gives on the command line, checked before any work starts: a
+file to read must be a readable, non-empty regular file; a file to write must have a directory
+to go in and must not be a directory itself; a number of seconds is finite and positive. One
+clear line each (a ``ConfigError``), never a traceback."""
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 
@@ -41,3 +43,10 @@ def output_log(path: Path, option: str) -> Path:
         raise ConfigError(f"{option} {path}: give a log file name ending in one of "
                           f"{', '.join(sorted(MESSAGE_WRITERS))}")
     return path
+
+
+def seconds(value: float, option: str) -> float:
+    """A duration: finite and more than 0 (``nan`` and ``inf`` parse as floats)."""
+    if not math.isfinite(value) or value <= 0:
+        raise ConfigError(f"{option} {value:g}: give a finite number of seconds, more than 0")
+    return value

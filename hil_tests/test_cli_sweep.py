@@ -200,3 +200,20 @@ def test_piped_tables_are_complete_not_cut_to_80_columns() -> None:
     names = {line.split("│")[1].strip() for line in rows}
     assert {"MotorCommand_MotorL1", "Heartbeat_AngleBack", "MasterStatus"} <= names
     assert all(len(line.split("│")) == 12 for line in rows)  # one line per row, nothing folded
+
+
+@pytest.mark.parametrize("name", sorted(__import__("bench.scenarios.registry",
+                                                   fromlist=["SCENARIOS"]).SCENARIOS))
+def test_every_scenario_says_its_shortest_run_and_refuses_a_shorter_one(name: str) -> None:
+    """The minimum comes from what the scenario measures (before, every scenario took any
+    run over 1.5 s, and a 2 s squat judged NaN rows)."""
+    from bench.scenarios.registry import SCENARIOS
+
+    s = SCENARIOS[name]
+    shortest = s.shortest.of(name, {o.name: o.default for o in s.options})
+    assert shortest > 1.0 and s.shortest.why  # declared: the settling second and more
+    helped = " ".join(bench("run", name, "--help").stdout.split())
+    assert f"at least {shortest:.2f} s: {s.shortest.why}" in helped
+    done = bench("run", name, "--duration", f"{shortest - 0.01:.2f}")
+    assert done.returncode == 2 and done.stdout == "", done.stdout + done.stderr
+    assert f"give at least {shortest:.2f} s" in done.stderr

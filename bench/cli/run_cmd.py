@@ -17,7 +17,7 @@ from bench.errors import ConfigError, RunInterrupted
 from bench.interrupts import interrupting_signal, raise_on_termination
 from bench.systems.fault_plan import parse_faults, requested_faults
 from bench.systems.machine import MachineOptions, machine_options
-from bench.user_files import output_file, output_log
+from bench.user_files import output_file, output_log, seconds
 
 VERDICT_FAIL = 1
 MAX_LAG = 0.25  # of the control cycle: PALExo's 4 ms -> 1 ms, TRANSP's 2 ms -> 0.5 ms
@@ -35,8 +35,10 @@ def add_parser(commands: Any) -> None:
             sub.add_argument(f"--{option.name.replace('_', '-')}", dest=option.name,
                              default=option.default, type=option.kind,
                              choices=option.choices, help=option.help or None)
+        defaults = {o.name: o.default for o in s.options}
         sub.add_argument("--duration", type=float, default=s.duration_s, metavar="SECONDS",
-                         help=f"bus time to run (default {s.duration_s:g} s)")
+                         help=f"bus time to run (default {s.duration_s:g} s; at least "
+                              f"{s.shortest.of(s.name, defaults):.2f} s: {s.shortest.why})")
         sub.add_argument("--seed", type=int, default=1,
                          help="seed of the boards' noise and of the wearer's variation "
                               "(same seed, same bus log byte for byte)")
@@ -79,9 +81,12 @@ def run(args: argparse.Namespace) -> int:
     from bench.scenarios.registry import scenario
 
     s = scenario(args.scenario)
-    if args.duration <= 1.5:
-        raise ConfigError("--duration: give more than 1.5 s (the first second settles)")
     options = {o.name: getattr(args, o.name) for o in s.options}
+    seconds(args.duration, "--duration")
+    shortest = s.shortest.of(s.name, options)
+    if args.duration < shortest:
+        raise ConfigError(f"{s.name}: --duration {args.duration:g}: give at least "
+                          f"{shortest:.2f} s ({s.shortest.why})")
     machine = machine_from_args(args) if s.network else MachineOptions()
     faults = parse_faults(args.fault) if s.network else ()
     extra: dict[str, Any] = {}

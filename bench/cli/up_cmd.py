@@ -14,11 +14,11 @@ from typing import Any
 
 from bench.cli.run_options import add_run_options, machine_from_args
 from bench.decode.logs import copy_log
-from bench.errors import ConfigError, RunInterrupted
+from bench.errors import RunInterrupted
 from bench.interrupts import interrupting_signal, raise_on_termination
 from bench.systems.machine import machine_options
 from bench.systems.report import add_realtime_conditions, system_report, system_verdict
-from bench.user_files import output_file, output_log
+from bench.user_files import output_file, output_log, seconds
 
 INTERRUPTED = 130
 
@@ -41,9 +41,7 @@ def run(args: argparse.Namespace) -> int:
     system = load_system(args.system)
     machine = machine_from_args(args)
     if args.duration is not None:
-        if args.duration <= 0:
-            raise ConfigError("--duration must be a positive number of seconds")
-        system = replace(system, duration_s=args.duration)
+        system = replace(system, duration_s=seconds(args.duration, "--duration"))
     if args.fault:
         from bench.systems.fault_plan import parse_faults
 

@@ -33,17 +33,25 @@ CADENCE_RANGE = (40.0, 160.0)  # steps/min: a slow walk .. the onset of running
 STRIDES_MEASURED = 2.0  # after the settling second: a whole stance and swing, whatever the phase
 
 
-def check_walk(name: str, cadence: float, duration_s: float) -> None:
-    """One clear error before anything runs, instead of measurements with nothing to measure."""
+def shortest_s(name: str, cadence: float) -> float:
+    """The shortest walk the measures can judge: the settling second, then two strides (a
+    whole stance and swing whatever the phase); a cadence outside a walk's is one error."""
     low, high = CADENCE_RANGE
     if not low <= cadence <= high:
         raise ConfigError(f"{name}: --cadence {cadence:g}: give {low:g}..{high:g} steps per "
                           "minute (the normative gait stretched further is not a walk)")
-    shortest = M.MEASURE_FROM_S + STRIDES_MEASURED * 120.0 / cadence
+    return M.MEASURE_FROM_S + STRIDES_MEASURED * 120.0 / cadence
+
+
+SHORTEST_WHY = "the first second settles, then two strides are measured"
+
+
+def check_walk(name: str, cadence: float, duration_s: float) -> None:
+    """One clear error before anything runs, instead of measurements with nothing to measure."""
+    shortest = shortest_s(name, cadence)
     if duration_s < shortest:
         raise ConfigError(f"{name}: --duration {duration_s:g}: give at least {shortest:.2f} s at "
-                          f"{cadence:g} steps/min (the first second settles, then two strides are "
-                          "measured)")
+                          f"{cadence:g} steps/min ({SHORTEST_WHY})")
 
 
 def _run(setup: KneeSetup, workdir: Path, progress: bool, record: RecordSpec | None,

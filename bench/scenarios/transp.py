@@ -38,15 +38,25 @@ WELL_BELOW = 0.5  # hip and knee: the paper's ratios are 0.26 and 0.31
 STRIDES_NEEDED = 3.2  # one settles, then at least one whole stride between two heel strikes
 
 
+def shortest_s(name: str, speed: float) -> float:
+    """The shortest walk the measures can judge: :data:`STRIDES_NEEDED` strides at ``speed``
+    (the first settles, then whole strides between heel strikes); a speed outside a walk's is
+    one error (the setup's)."""
+    del name
+    return STRIDES_NEEDED * TranspSetup(speed_m_s=speed).stride_s
+
+
+SHORTEST_WHY = "the first stride settles, then whole strides are measured"
+
+
 def check_walk(name: str, setup: TranspSetup) -> None:
     """One clear error before anything runs, instead of measurements with nothing to
     measure."""
-    shortest = STRIDES_NEEDED * setup.stride_s
+    shortest = shortest_s(name, setup.speed_m_s)
     if setup.duration_s < shortest:
         raise ConfigError(f"{name}: --duration {setup.duration_s:g}: give at least "
                           f"{shortest:.1f} s at {setup.speed_m_s:g} m/s (a stride lasts "
-                          f"{setup.stride_s:.2f} s: the first settles, then whole strides are "
-                          "measured)")
+                          f"{setup.stride_s:.2f} s: {SHORTEST_WHY})")
 
 
 def run_recorded(setup: TranspSetup, workdir: Path, progress: bool, record: RecordSpec | None,

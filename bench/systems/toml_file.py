@@ -6,6 +6,7 @@ the file; user firmware is ``module:function`` imported from ``pythonpath``.
 
 from __future__ import annotations
 
+import math
 import os
 import signal
 import sys
@@ -63,6 +64,8 @@ class Checker:
             names = kind.__name__ if isinstance(kind, type) else " or ".join(
                 k.__name__ for k in kind)
             raise self.fail(f"{where}.{key}", f"must be {names}, not {value!r}")
+        if isinstance(value, float) and not math.isfinite(value):  # TOML has nan and inf
+            raise self.fail(f"{where}.{key}", f"must be a finite number, not {value!r}")
         if positive and data[key] <= 0:
             raise self.fail(f"{where}.{key}", f"must be positive, not {value!r}")
         return value

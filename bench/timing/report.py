@@ -78,13 +78,15 @@ def line_report(frames: Sequence[can.Message], db: Any, bitrate: int, start_s: f
 
 
 def chain_report(decoded_stamps: Mapping[tuple[str, str], np.ndarray], chains: Sequence[Chain],
-                 start_s: float) -> dict[str, Any]:
-    """Each chain's latency: from every frame of the cause to the next frame of the effect."""
+                 start_s: float, end_s: float = math.inf) -> dict[str, Any]:
+    """Each chain's latency: from every frame of the cause to the next frame of the effect,
+    both in the report's window (as the lines' figures are)."""
     out: dict[str, Any] = {}
     for cause_line, cause, effect_line, effect in chains:
         first = decoded_stamps.get((cause_line, cause), np.array([]))
         second = decoded_stamps.get((effect_line, effect), np.array([]))
-        first = first[first >= start_s]
+        first = first[(first >= start_s) & (first < end_s)]
+        second = second[second < end_s]
         after = np.searchsorted(second, first)
         ok = after < len(second)
         if not ok.any():
@@ -146,7 +148,7 @@ def timing_report(frames: Mapping[str, Sequence[can.Message]], dbs: Mapping[str,
                                     start_s, end_s, (kernel_lines or {}).get(line),
                                     (bounds_us or {}).get(line))
                   for line in sorted(dbs)},
-        "chains": chain_report(message_stamps(frames, dbs), chains, start_s),
+        "chains": chain_report(message_stamps(frames, dbs), chains, start_s, end_s),
     }
     if boards is not None:
         report["boards"] = board_report(boards)

@@ -39,8 +39,11 @@ def test_knee_walk_from_the_cli_writes_the_gui_csv_and_the_report(tmp_path):
 
 
 @pytest.mark.parametrize(("args", "says"), [
-    (["knee-walk", "--duration", "2"], "give at least 3.67 s at 90 steps/min"),
+    (["knee-walk", "--duration", "2"], "knee-walk: --duration 2: give at least 3.67 s"),
+    (["knee-walk", "--duration", "2.9", "--cadence", "120"], "give at least 3.00 s"),
     (["knee-walk", "--cadence", "0"], "--cadence 0: give 40..160 steps per minute"),
+    (["knee-sit-to-stand", "--duration", "7"], "give at least 8.00 s (the first second "
+                                               "settles, then one whole sit-down and stand-up"),
     (["knee-gui-fault", "--at", "9"], "--at 9: give 1..5.5 s"),
     (["knee-threshold", "--duration", "3"], "give at least 3.67 s"),
 ])

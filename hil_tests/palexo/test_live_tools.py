@@ -29,7 +29,7 @@ def test_decode_logger_and_record_agree_on_a_running_scenario(tmp_path: Path) ->
     sock = private / "kernel.sock"
     env = {**os.environ, "HIL_BENCH_SOCKET": str(sock)}
     bench = [sys.executable, "-m", "bench"]
-    scenario = subprocess.Popen([*bench, "run", "palexo-friction", "--duration", "3",
+    scenario = subprocess.Popen([*bench, "run", "palexo-friction", "--duration", "4",
                                  "--socket", str(sock)], env=env, stdout=subprocess.PIPE,
                                 stderr=subprocess.STDOUT, text=True)
     tools: list[subprocess.Popen[str]] = []

@@ -51,7 +51,7 @@ def test_a_realtime_run_that_misses_its_lag_limit_fails_naming_the_lag(tmp_path:
     report = tmp_path / "report.json"
     done = subprocess.run(  # a limit no machine meets: the verdict must fail on the lag alone
         [sys.executable, "-m", "bench", "run", "palexo-friction", "--clock", "realtime",
-         "--duration", "2", "--max-lag", "0.000001", "--report", str(report)],
+         "--duration", "4", "--max-lag", "0.000001", "--report", str(report)],
         capture_output=True, text=True, timeout=120)
     assert done.returncode == 1, done.stdout + done.stderr
     data = json.loads(report.read_text())

@@ -4,6 +4,7 @@ exit codes, logs in other formats, and one clear error for each mistake."""
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 from dataclasses import replace
@@ -60,7 +61,12 @@ def test_a_failing_verdict_exits_1(monkeypatch: pytest.MonkeyPatch,
     (("run", "palexo-jump"), "invalid choice: 'palexo-jump'"),
     (("run", "palexo-swing", "--controller", "lqr"), "invalid choice: 'lqr'"),
     (("run", "palexo-squat", "--load", "10"), "invalid choice: 10.0"),
-    (("run", "palexo-friction", "--duration", "1"), "give more than 1.5 s"),
+    (("run", "palexo-friction", "--duration", "1"), "palexo-friction: --duration 1: give at "
+                                                     "least 3.51 s (the first second settles, "
+                                                     "then one whole reciprocation (2.51 s)"),
+    (("run", "palexo-squat", "--duration", "2"), "give at least 3.00 s"),
+    (("run", "palexo-swing", "--duration", "nan"), "--duration nan: give a finite number"),
+    (("run", "palexo-walk", "--duration", "inf"), "--duration inf: give a finite number"),
     (("run", "palexo-friction", "--log", "/nonexistent/dir/x.blf"), "no directory"),
     (("identify-friction", "/nonexistent.csv"), "no data file at /nonexistent.csv"),
     (("run", "palexo-identify", "--write-parameters", "/nonexistent/p.json"),
@@ -76,7 +82,7 @@ def test_user_mistakes_get_one_clear_line(args: tuple[str, ...], message: str) -
 @pytest.mark.slow
 def test_log_in_asc_keeps_both_lines_and_the_report_is_json(tmp_path: Path) -> None:
     log, report = tmp_path / "run.asc", tmp_path / "report.json"
-    out = bench("run", "palexo-friction", "--duration", "2", "--log", str(log),
+    out = bench("run", "palexo-friction", "--duration", "4", "--log", str(log),
                 "--report", str(report), timeout=300)
     assert out.returncode == 0, out.stdout + out.stderr
     with can.LogReader(str(log)) as reader:
@@ -98,3 +104,16 @@ def test_identify_friction_prints_both_methods(tmp_path: Path) -> None:
     out = bench("identify-friction", str(data), "--method", "both", "--generations", "100")
     assert out.returncode == 0, out.stderr
     assert "lsq" in out.stdout and "ga" in out.stdout and "146.6" in out.stdout
+
+
+@pytest.mark.slow
+def test_a_run_of_the_shortest_duration_judges_no_empty_window(tmp_path: Path) -> None:
+    """palexo-squat at its minimum (one whole squat after the settling second): every row has
+    a value (at 2 s, before its minimum was declared, numpy warned of an empty mean and the
+    verdict judged NaN rows)."""
+    report = tmp_path / "report.json"
+    out = bench("run", "palexo-squat", "--duration", "3", "--report", str(report), timeout=300)
+    assert out.returncode in (0, 1), out.stdout + out.stderr
+    assert "Mean of empty slice" not in out.stderr
+    rows = json.loads(report.read_text())["measurements"]
+    assert [m["name"] for m in rows if not math.isfinite(m["value"])] == []

@@ -209,7 +209,7 @@ def test_connect_streams_to_a_running_viewer(tmp_path: Path) -> None:
         wait_for_port(port, server)
         local = tmp_path / "local.rrd"
         out = subprocess.run([sys.executable, "-m", "bench", "run", "palexo-friction",
-                              "--duration", "2", "--record", str(local), "--connect",
+                              "--duration", "4", "--record", str(local), "--connect",
                               f"rerun+http://127.0.0.1:{port}/proxy"],
                              capture_output=True, text=True, timeout=300)
         assert out.returncode == 0, out.stdout + out.stderr

@@ -115,7 +115,7 @@ def test_timing_of_a_scenario_log_matches_its_baseline(tmp_path: Path) -> None:
     that scenario, in the fields a log holds."""
     log = tmp_path / "run.blf"
     run = subprocess.run([sys.executable, "-m", "bench", "run", "palexo-friction",
-                          "--duration", "3", "--log", str(log)], capture_output=True,
+                          "--duration", "4", "--log", str(log)], capture_output=True,
                          text=True, timeout=300)
     assert run.returncode == 0, run.stdout + run.stderr
     args = ["--dbc", f"0:palexo.left={require_dbc(LEFT)}",

@@ -124,13 +124,15 @@ def test_one_seed_one_run_and_waking_the_host_once_per_cycle_changes_nothing(tmp
 
 
 @pytest.mark.parametrize(("args", "says"), [
-    (["transp-walk", "--duration", "5"], "give at least 7.7 s at 0.5 m/s"),
+    (["transp-walk", "--duration", "5"], "give at least 7.68 s (3.2 strides at the speed"),
+    (["transp-walk", "--duration", "8", "--speed", "0.4"], "give at least 9.60 s"),
     (["transp-walk", "--speed", "3"], "--speed 3 m/s: give 0.1 .. 1.5 m/s"),
     (["transp-walk", "--rate", "300"], "--rate 300: the plant steps every 1 ms"),
     (["transp-walk", "--mode", "fast"], "invalid choice: 'fast'"),
-    (["transp-compare", "--duration", "4"], "give at least 7.7 s"),
-    (["transp-step", "--duration", "3"], "give at least 4 s"),
-    (["transp-friction", "--duration", "5"], "the identification's schedule sets it"),
+    (["transp-compare", "--duration", "4"], "give at least 7.68 s"),
+    (["transp-step", "--duration", "3"], "give at least 4.00 s"),
+    (["transp-friction", "--duration", "5"], "give at least 18.60 s (its schedule"),
+    (["transp-friction", "--duration", "20"], "the identification's schedule sets it"),
 ])
 def test_a_bad_option_is_one_error_before_anything_runs(args, says):
     done = subprocess.run([sys.executable, "-m", "bench", "run", *args], capture_output=True,
