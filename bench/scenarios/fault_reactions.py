@@ -83,12 +83,24 @@ def first_missed_frame(decoded: Mapping[str, Mapping[str, Any]], fault: FaultSpe
     return min(firsts) if firsts else fault.start_s
 
 
+Windows = Sequence[tuple[float, float]]  # spans of bus time (start, end), seconds
+
+
+def inside(times: np.ndarray, windows: Windows) -> np.ndarray:
+    """Which of ``times`` fall in one of ``windows``."""
+    found = np.zeros(times.shape, bool)
+    for start, end in windows:
+        found |= (times >= start) & (times <= end)
+    return found
+
+
 def shown_at(decoded: Mapping[str, Mapping[str, Any]], reaction: Reaction, after: float,
-             end_s: float) -> float:
+             end_s: float, excluded: Windows = ()) -> float:
     """Bus time the reaction shows after ``after`` (NaN: never): the first of ``hold`` frames
     in a row whose signal has the value; for a message that stops, when its first missing
     frame was due (its last frame before a gap of more than 3 of its periods, or before the
-    run's end at ``end_s``, plus its period)."""
+    run's end at ``end_s``, plus its period). A showing that starts in one of ``excluded``
+    (another fault of the run makes it show there) does not count."""
     data = decoded.get(reaction.line, {}).get(reaction.message)
     if data is None:
         return math.nan
@@ -99,7 +111,7 @@ def shown_at(decoded: Mapping[str, Mapping[str, Any]], reaction: Reaction, after
         if reaction.hold > 1:  # every frame of a window of ``hold`` shows it
             runs = np.convolve(shows, np.ones(reaction.hold, dtype=int), "valid")
             shows = np.concatenate([runs == reaction.hold, np.zeros(reaction.hold - 1, bool)])
-        hits = np.flatnonzero(shows)
+        hits = np.flatnonzero(shows & ~inside(stamps, excluded))
         return float(stamps[hits[0]]) if hits.size else math.nan
     before = stamps[stamps < after]
     if before.size < 2:
@@ -107,8 +119,23 @@ def shown_at(decoded: Mapping[str, Mapping[str, Any]], reaction: Reaction, after
     period = float(np.median(np.diff(before)))
     times = np.concatenate([before[-1:], stamps[stamps >= after]])
     gaps = np.diff(np.concatenate([times, [end_s]]))
-    stopped = np.flatnonzero(gaps > 3 * period)
+    stopped = np.flatnonzero((gaps > 3 * period) & ~inside(times + period, excluded))
     return float(times[stopped[0]]) + period if stopped.size else math.nan
+
+
+def caused_by_others(reaction: Reaction, fault: FaultSpec, faults: Sequence[FaultSpec],
+                     board_lines: Mapping[str, Sequence[str]], end_s: float) -> Windows:
+    """When the run's other faults that lose a board make ``reaction`` show: from each one's
+    start to its end plus the reaction's deadline (a fault ridden through is not blamed for
+    what a board silenced by another fault brings about)."""
+    windows = []
+    for other in faults:
+        if other is fault or other.kind not in LOSES_A_BOARD \
+                or not triggered((reaction,), other, board_lines):
+            continue
+        until = end_s if other.duration_s is None else other.start_s + other.duration_s
+        windows.append((other.start_s, until + reaction.within_s))
+    return windows
 
 
 def triggered(reactions: Iterable[Reaction], fault: FaultSpec,
@@ -140,17 +167,21 @@ def add_reactions(verdict: Verdict, decoded: Mapping[str, Mapping[str, Any]],
         return
     as_information(verdict)
     for fault in faults:
-        add_others_timing(verdict, fault, reactions, sent_by)
+        add_others_timing(verdict, fault, faults, reactions, sent_by)
         missed = first_missed_frame(decoded, fault, sent_by)
         for what, seen in _by_what(triggered(reactions, fault, board_lines)).items():
+            ridden = fault.kind not in LOSES_A_BOARD and seen[0].kinds is None
+            if ridden and not seen[0].absent_when_ridden:
+                continue
             # a reaction seen on several lines counts where it shows first
-            at, where = min(((shown_at(decoded, r, fault.start_s, end_s), r.line) for r in seen),
+            at, where = min(((shown_at(decoded, r, fault.start_s, end_s, caused_by_others(
+                r, fault, faults, board_lines, end_s) if ridden else ()), r.line)
+                              for r in seen),
                             key=lambda pair: math.inf if math.isnan(pair[0]) else pair[0])
-            if fault.kind not in LOSES_A_BOARD and seen[0].kinds is None:
-                if not seen[0].absent_when_ridden:
-                    continue
+            if ridden:
                 verdict.add(f"{fault.text}: {what}", float(not math.isnan(at)), "", 0, 0,
-                            note="a fault the system rides through must not trigger it")
+                            note="a fault the system rides through must not trigger it "
+                                 "(outside what the run's other faults bring about)")
                 continue
             starved = (" (the faulted line: nothing could be seen on it before the fault "
                        "ended)" if fault.target == where else "")
@@ -163,16 +194,20 @@ def add_reactions(verdict: Verdict, decoded: Mapping[str, Mapping[str, Any]],
                                 else "never") + f"; {seen[0].why}")
 
 
-def add_others_timing(verdict: Verdict, fault: FaultSpec, reactions: Sequence[Reaction],
+def add_others_timing(verdict: Verdict, fault: FaultSpec, faults: Sequence[FaultSpec],
+                      reactions: Sequence[Reaction],
                       sent_by: Mapping[str, Sequence[tuple[str, str]]]) -> None:
     """The worst period deviation, beyond its message's WCRT bound, of any cyclic message
-    another board sends (those that are to stop, as a reaction, left out): at most 0 for a
-    fault off the wire; information for one on it (it delays everyone's frames)."""
+    another board sends (those that are to stop, as a reaction, and those of boards the run's
+    other faults target, left out): at most 0 for a fault off the wire; information for one on
+    it (it delays everyone's frames), or when another fault of the run is on the wire."""
     report: Any = verdict.report
     stopping = {(r.line, r.message) for r in reactions if r.signal is None}
+    targeted = {f.target for f in faults}
+    on_wire = [f.text for f in faults if f is not fault and f.kind not in OFF_THE_WIRE]
     worst_name, worst = "none", -math.inf
     for board, messages in sent_by.items():
-        if board == fault.target:
+        if board in targeted:
             continue
         for line, name in messages:
             entry = report.get("lines", {}).get(line, {}).get("messages", {}).get(name, {})
@@ -186,12 +221,14 @@ def add_others_timing(verdict: Verdict, fault: FaultSpec, reactions: Sequence[Re
                 worst_name, worst = name, excess
     if math.isinf(worst):
         return
-    judged = fault.kind in OFF_THE_WIRE
+    judged = fault.kind in OFF_THE_WIRE and not on_wire
+    why = ("" if judged else "; a fault on the wire delays every frame: information"
+           if fault.kind not in OFF_THE_WIRE else
+           f"; the run's {', '.join(on_wire)} is on the wire and delays every frame: "
+           "information")
     verdict.add(f"{fault.text}: every other board kept its timing", worst, "us",
                 high=0.0 if judged else None,
-                note=f"worst period deviation beyond its WCRT bound: {worst_name}"
-                     + ("" if judged else "; a fault on the wire delays every frame: "
-                                          "information"))
+                note=f"worst period deviation beyond its WCRT bound: {worst_name}{why}")
 
 
 def _by_what(reactions: Sequence[Reaction]) -> dict[str, list[Reaction]]:

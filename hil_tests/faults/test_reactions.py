@@ -1,0 +1,128 @@
+"""The judging of a run with faults (``bench.scenarios.fault_reactions``) on bus traffic made
+up here, so that each rule is seen to fail: a reaction after its deadline or never, another
+board's period off beyond its WCRT bound, a fault ridden through that triggers a reaction, and
+a run of two faults judged with both in view (the README's KNEE example, run for real, last)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from bench.bus.fault_spec import parse_fault
+from bench.scenarios.fault_reactions import Reaction, add_reactions
+from bench.verdict import Verdict
+
+CYCLE_S = 0.01
+END_S = 3.0
+# board A supervises board B: it flags B lost within 3 cycles of B's first missed frame
+FLAGS_B = Reaction("A flags B as lost", frozenset({"B"}), "L", "AStatus", "Lost", 1.0,
+                   3 * CYCLE_S, "3 cycles of supervision")
+SENT_BY = {"A": [("L", "AStatus")], "B": [("L", "BCommand")]}
+LINES = {"A": ("L",), "B": ("L",)}
+
+
+@dataclass
+class Frames:
+    timestamps: np.ndarray
+    signals: dict[str, np.ndarray]
+
+
+def traffic(lost_from: float | None = None, lost_until: float = END_S,
+            b_silent: tuple[float, float] | None = None) -> dict[str, dict[str, Frames]]:
+    """A's status every cycle (``Lost`` 1 from ``lost_from`` to ``lost_until``), B's command
+    every cycle but while ``b_silent``."""
+    t = np.arange(1, round(END_S / CYCLE_S)) * CYCLE_S
+    lost = np.zeros_like(t)
+    if lost_from is not None:
+        lost[(t >= lost_from - 1e-9) & (t < lost_until)] = 1.0
+    b = t if b_silent is None else t[(t < b_silent[0]) | (t >= b_silent[1])]
+    return {"L": {"AStatus": Frames(t, {"Lost": lost}), "BCommand": Frames(b, {})}}
+
+
+def report(a_period_max_ms: float = 10.0) -> dict[str, Any]:
+    entry = {"cycle_ms": 10.0, "period_min_ms": 10.0, "wcrt_bound_us": 100.0}
+    return {"lines": {"L": {"messages": {"AStatus": {**entry, "period_max_ms": a_period_max_ms},
+                                         "BCommand": {**entry, "period_max_ms": 10.0}}}}}
+
+
+def judged(decoded: dict[str, dict[str, Frames]], *faults: str,
+           a_period_max_ms: float = 10.0) -> Verdict:
+    verdict = Verdict("made-up", {}, bus_s=END_S, report=report(a_period_max_ms))
+    add_reactions(verdict, decoded, [parse_fault(f) for f in faults], (FLAGS_B,), SENT_BY,
+                  CYCLE_S, LINES)
+    return verdict
+
+
+def row(verdict: Verdict, ending: str) -> Any:
+    return next(m for m in verdict.measurements if m.name.endswith(ending))
+
+
+@pytest.mark.parametrize(("flagged_at", "passed"), [
+    (1.03, True),   # B's first missed frame is due at 1.01: 2 cycles later
+    (1.05, False),  # 4 cycles: late
+    (None, False),  # never
+])
+def test_a_reaction_passes_by_its_deadline_only(flagged_at: float | None, passed: bool) -> None:
+    verdict = judged(traffic(flagged_at, b_silent=(1.005, 1.5)), "silent:B@1+0.5")
+    reaction = row(verdict, "A flags B as lost")
+    assert reaction.passed is passed
+    if flagged_at is not None:
+        assert reaction.value == pytest.approx((flagged_at - 1.01) / CYCLE_S)
+    assert verdict.passed is passed
+
+
+@pytest.mark.parametrize(("period_max_ms", "passed"), [(10.1, True), (10.2, False)])
+def test_every_other_board_keeps_its_period_within_its_wcrt_bound(period_max_ms: float,
+                                                                  passed: bool) -> None:
+    verdict = judged(traffic(1.03, b_silent=(1.005, 1.5)), "silent:B@1+0.5",
+                     a_period_max_ms=period_max_ms)
+    timing = row(verdict, "every other board kept its timing")
+    assert timing.value == pytest.approx(1e3 * (period_max_ms - 10.0) - 100.0)
+    assert timing.passed is passed and verdict.passed is passed
+
+
+def test_a_fault_ridden_through_must_not_trigger_the_reaction() -> None:
+    verdict = judged(traffic(0.8, lost_until=0.9), "error-frames:L@0.5+1")
+    assert row(verdict, "A flags B as lost").passed is False
+    assert judged(traffic(), "error-frames:L@0.5+1").passed
+
+
+def test_two_faults_are_judged_each_with_the_other_in_view() -> None:
+    """B silenced by one fault while error frames go on: A's flag is the silence's reaction,
+    not the error frames' (before, it failed them), and the silence cannot be asked to keep
+    the others' timing while the error frames delay every frame. A flag outside the silence
+    still fails the error frames."""
+    faults = ("silent:B@1+0.5", "error-frames:L@0.5+2")
+    verdict = judged(traffic(1.03, lost_until=1.52, b_silent=(1.005, 1.5)), *faults,
+                     a_period_max_ms=12.0)
+    assert row(verdict, "silent:B@1+0.5: A flags B as lost").passed is True
+    ridden = row(verdict, "error-frames:L@0.5+2: A flags B as lost")
+    assert ridden.passed is True and ridden.value == 0
+    timing = row(verdict, "silent:B@1+0.5: every other board kept its timing")
+    assert timing.passed is None and "error-frames:L@0.5+2 is on the wire" in timing.note
+    assert verdict.passed
+    stray = traffic(1.03, lost_until=1.52, b_silent=(1.005, 1.5))
+    stray["L"]["AStatus"].signals["Lost"][(stray["L"]["AStatus"].timestamps > 2.0)
+                                          & (stray["L"]["AStatus"].timestamps < 2.1)] = 1.0
+    again = judged(stray, *faults)
+    assert row(again, "error-frames:L@0.5+2: A flags B as lost").passed is False
+
+
+def test_the_two_fault_example_of_the_readme_passes_with_both_reactions_judged(
+        tmp_path: Path) -> None:
+    from bench.scenarios import knee
+    from bench.systems.fault_plan import parse_faults, requested_faults
+
+    faults = parse_faults(["silent:Main@2+0.3", "error-frames:knee@1.5,rate=50"])
+    with requested_faults(faults):
+        verdict = knee.walk(tmp_path, duration_s=4.0)
+    names = {m.name: m for m in verdict.measurements if m.limited}
+    lost = "silent:Main@2+0.3: the EHA holds its position and reports the reference lost"
+    assert names[lost].passed
+    assert names["error-frames:knee@1.5,rate=50: the EHA holds its position and reports the "
+                 "reference lost"].passed
+    assert verdict.passed, verdict.failures()
