@@ -145,11 +145,34 @@ def friction(workdir: Path, compensation: str = "identified", duration_s: float 
 
     def measure(verdict: Verdict, decoded: dict[str, Any], _run: Run) -> None:
         _, forces = sem_forces(decoded)
-        verdict.add("peak SEM compression force", np.abs(forces[0]).max(), "N",
+        peak = float(np.abs(forces[0]).max())
+        verdict.add("peak SEM compression force", peak, "N",
                     note="paper: none 124.2, constant 66, identified 16 N (an ordering "
                          "between runs: the test suite checks it)")
+        low, high = FRICTION_LEFT[compensation]
+        verdict.add("peak SEM force over the uncompensated friction", peak
+                    / uncompensated_friction_n(), "", low, high,
+                    note=f"the plant's friction at the hand's peak speed, "
+                         f"{uncompensated_friction_n():.1f} N; limits from the paper's claim "
+                         "(docs/palexo.md)")
 
     return finish("palexo-friction", {"compensation": compensation}, run, measure, session)
+
+
+# The share of the friction the hand still feels, by compensation: the paper's identified
+# compensation leaves 16 / 124.2 = 0.13 of the uncompensated peak and its constant one
+# 66 / 124.2 = 0.53, so a quarter separates a compensation as good as the identified one from
+# one no better than a constant level; without compensation the hand pushes the whole friction
+# (within a quarter: the +-5 % ripple, the rod's inertia and damping, the gas spring's slope).
+FRICTION_LEFT = {"identified": (0.0, 0.25), "constant": (0.25, 0.75), "none": (0.75, 1.25)}
+
+
+def uncompensated_friction_n() -> float:
+    """What the model predicts the hand feels without compensation: the plant cylinder's
+    friction (Eq. 36, this unit) at the rig's peak speed, the larger of the two directions."""
+    speed = motions.FRICTION_PEAK_SPEED
+    return max(abs(P.TRUE_FRICTION(P.rpm(v))) for v in (speed, -speed)) \
+        * P.NEWTON_PER_FRICTION_UNIT
 
 
 def squat(workdir: Path, load: float = 0.0, duration_s: float = 6.0, seed: int = 1,

@@ -208,3 +208,15 @@ def test_a_board_that_dies_at_start_is_named(tmp_path: Path) -> None:
     with pytest.raises(BenchError, match=r"(?s)exited with code \d+ before the run started"
                                          r".*board InfoL: .*palexo\.middle"):
         run_network(setup, tmp_path)
+
+
+def test_the_main_job_fails_when_the_master_compensates_no_better_than_a_constant(
+        tmp_path: Path) -> None:
+    """The README's first command judges the closed loop, not only its timing: a master that
+    compensates a constant level where the identified model was asked for leaves half of the
+    friction in the hand, and the verdict fails on that row alone."""
+    verdict = palexo.friction(tmp_path, "identified", DURATION,
+                              variant={"compensation": "constant"})
+    assert [m.name for m in verdict.failures()] == [
+        "peak SEM force over the uncompensated friction"]
+    assert 0.25 < verdict.get("peak SEM force over the uncompensated friction").value < 0.75
