@@ -10,6 +10,7 @@ nothing a client sends can stop the kernel. The only blocking call is the select
 from __future__ import annotations
 
 import contextlib
+import errno
 import logging
 import os
 import selectors
@@ -34,6 +35,9 @@ ARRIVAL_SPACE = socket.CMSG_SPACE(ARRIVAL.size)
 TRUNCATED = int(socket.MSG_TRUNC)  # a plain int: `flags & socket.MSG_TRUNC` is an enum operation
 # in Python (~1 us), paid on every packet the kernel reads
 
+# accept() when the process or the system has no descriptor or buffer left for the connection
+OUT_OF_DESCRIPTORS = frozenset({errno.EMFILE, errno.ENFILE, errno.ENOBUFS, errno.ENOMEM})
+
 # (peer, packet type, body, when it reached the socket or None) -> None; raises ProtocolError
 Receive = Callable[[Peer, int, memoryview, float | None], None]
 
@@ -56,6 +60,9 @@ class Multiplexer:
         self.stop_reason: str | None = None
         self._listener: socket.socket | None = None
         self._wakeup: tuple[socket.socket, socket.socket] | None = None
+        # one descriptor held back, so that a connection can still be refused when the
+        # process has no other left (see _refuse_one)
+        self._spare: int | None = os.open(os.devnull, os.O_RDONLY)
 
     # -- lifecycle -------------------------------------------------------------------------
 
@@ -108,6 +115,9 @@ class Multiplexer:
             self._listener.close()
             self._listener = None
             self.socket_path.unlink(missing_ok=True)
+        if self._spare is not None:
+            os.close(self._spare)
+            self._spare = None
         if self._wakeup is not None:
             signal.set_wakeup_fd(-1)
             for end in self._wakeup:
@@ -153,6 +163,11 @@ class Multiplexer:
                 sock, _ = self._listener.accept()
             except BlockingIOError:
                 return
+            except OSError as exc:
+                if exc.errno not in OUT_OF_DESCRIPTORS:
+                    raise
+                self._refuse_one(exc)
+                continue
             sock.setblocking(False)
             sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, p.SOCKET_BUFFER)
             if self.realtime:  # when each packet arrived, for untimed frames' release time
@@ -161,6 +176,26 @@ class Multiplexer:
             peer = Peer(sock, backlog=self.backlog)
             self.peers[sock.fileno()] = peer
             self.selector.register(sock, selectors.EVENT_READ, peer)
+
+    def _refuse_one(self, exc: OSError) -> None:
+        """Out of file descriptors: the waiting connection would keep the listener readable
+        (a busy loop) and the run would die on the next one. The spare descriptor kept for
+        this is given up, the connection accepted and closed at once, with one log line, and
+        the spare taken again (libuv's and nginx's way)."""
+        assert self._listener is not None
+        if self._spare is not None:
+            os.close(self._spare)
+            self._spare = None
+        try:
+            sock, _ = self._listener.accept()
+            sock.close()
+            log.warning("a connection was refused at bus time %.6f s: %s (the run goes on "
+                        "without it)", self.bus_time() / 1e9, exc.strerror or exc)
+        except OSError:
+            pass  # not even the spare let it in: it waits, and is tried again
+        finally:
+            with contextlib.suppress(OSError):
+                self._spare = os.open(os.devnull, os.O_RDONLY)
 
     def _read(self, peer: Peer, drain: bool = False) -> None:
         """Read one packet (virtual time: the selector is level-triggered and reports the rest

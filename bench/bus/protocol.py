@@ -117,6 +117,8 @@ def parse_json(body: memoryview) -> dict[str, Any]:
         value = json.loads(bytes(body).decode())
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise ProtocolError(f"malformed JSON body: {exc}") from exc
+    except RecursionError:  # a body nested deeper than the interpreter's stack
+        raise ProtocolError("JSON body nests too deep") from None
     if not isinstance(value, dict):
         raise ProtocolError("JSON body is not an object")
     return value

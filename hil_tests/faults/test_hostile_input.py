@@ -147,3 +147,58 @@ def test_a_struct_of_the_wrong_size_is_dropped_with_a_log_line(tmp_path: Path) -
 
 def test_threads_are_cleaned_up() -> None:
     assert not [t for t in threading.enumerate() if t.name in ("a", "b", "gate")]
+
+
+def test_a_query_nested_too_deep_is_dropped_and_the_run_goes_on(tmp_path: Path) -> None:
+    """A JSON body 90,000 levels deep raised RecursionError in the kernel, which died."""
+    deep = [GREETING, bytes((p.QUERY,)) + b"[" * 90_000]
+    log, report, outcome = run_with(tmp_path / "run", deep)
+    reference, _, _ = run_with(tmp_path / "reference", None)
+    assert log == reference and outcome == "dropped"
+    assert report["ended"] == "end time reached"
+
+
+def test_a_kernel_out_of_file_descriptors_refuses_one_connection_and_goes_on(
+        tmp_path: Path) -> None:
+    """With no descriptor left, ``accept`` raised EMFILE and the kernel died: now the
+    connection is refused with one log line, the next one too, and the run ends as it would."""
+    import resource
+
+    config = KernelConfig([LineSpec("hostile.line")], socket_path=tmp_path / "k.sock",
+                          participants=2, until_ns=UNTIL_NS, log_path=tmp_path / "run.blf",
+                          stats_path=tmp_path / "stats.json")
+    tmp_path.chmod(0o700)
+    kernel = KernelProcess(config)
+    refused: list[bool] = []
+    try:
+        def starve(node: Participant) -> None:
+            def at_fault() -> None:
+                in_use = len(list(Path(f"/proc/{kernel.pid}/fd").iterdir()))
+                limits = resource.prlimit(kernel.pid, resource.RLIMIT_NOFILE)
+                resource.prlimit(kernel.pid, resource.RLIMIT_NOFILE, (in_use, limits[1]))
+                try:
+                    for _ in range(3):
+                        with socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET) as sock:
+                            sock.settimeout(5.0)
+                            sock.connect(str(config.socket_path))
+                            try:
+                                sock.send(GREETING)
+                                refused.append(sock.recv(100) == b"")
+                            except (ConnectionError, BrokenPipeError):
+                                refused.append(True)
+                finally:
+                    resource.prlimit(kernel.pid, resource.RLIMIT_NOFILE, limits)
+            node.call_at(AT_NS, at_fault)
+
+        threads = [ParticipantThread("a", config.socket_path, periodic_sender(
+                       "hostile.line", 0x100, 250 * US, b"\x01\x02")),
+                   ParticipantThread("starve", config.socket_path, starve)]
+        for thread in threads:
+            thread.join(60)
+        assert kernel.wait(60) == 0
+    finally:
+        kernel.stop()
+    assert refused == [True, True, True]
+    assert kernel.report()["ended"] == "end time reached"
+    assert kernel.output.count("a connection was refused at bus time 0.001000 s: Too many "
+                               "open files") == 3
