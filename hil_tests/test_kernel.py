@@ -16,7 +16,7 @@ from bench.bus.line import Frame
 from bench.bus.participant import Participant
 from bench.bus.peer import Peer, Port
 from hil_tests.conftest import KernelFactory
-from hil_tests.helpers import US, ParticipantThread, drain
+from hil_tests.helpers import US, ParticipantThread, drain, periodic_sender
 
 
 def test_socket_is_private_and_removed_on_sigint(start_kernel: KernelFactory) -> None:
@@ -81,6 +81,27 @@ def test_a_receiver_that_falls_behind_holds_virtual_time(tmp_path: Path) -> None
             for end in pair:
                 end.close()
         kernel.mux.selector.close()
+
+
+def test_an_observer_that_never_reads_is_dropped_and_the_run_goes_on(
+        start_kernel: KernelFactory) -> None:
+    """Virtual time waits for a receiver that is behind, but one that takes nothing for the
+    watchdog's time (a python-can bus opened and never read) no longer holds the run forever:
+    it is dropped with a line naming it, and the run reaches its end."""
+    kernel = start_kernel(participants=2, until_ns=5_000_000 * US, watchdog_s=1.0)
+    with can.Bus(interface="simcan", channel="test.line", socket=str(kernel.socket_path),
+                 quiet_end=True):  # opened, never read
+        threads = [ParticipantThread("sender", kernel.socket_path, periodic_sender(
+                       "test.line", 0x100, 200 * US, b"\x00" * 8, first_ns=200 * US)),
+                   ParticipantThread("acknowledger", kernel.socket_path,
+                                     lambda node: node.port("test.line").set_filters([]))]
+        for thread in threads:
+            thread.join(60)
+        assert kernel.wait(60) == 0
+    report = kernel.report()
+    assert report["ended"] == "end time reached" and report["bus_time_s"] == 5.0
+    assert report["lines"]["test.line"]["frames"] == 24_999
+    assert "took none of the" in kernel.output and "within 1 s of wall time" in kernel.output
 
 
 def test_statistics_query_over_the_socket(start_kernel: KernelFactory) -> None:

@@ -84,6 +84,7 @@ class Kernel:
         self.lag = LagHistogram()
         self.bus_log = BusLog(config.log_path, self.lines) if config.log_path else None
         self._watchdog_checked = 0.0
+        self.waiting_on_receiver = False  # virtual time holds for a receiver's backlog
 
     @property
     def socket_path(self) -> Path:
@@ -200,7 +201,8 @@ class Kernel:
 
     def poll_timeout(self) -> float | None:
         now = time.monotonic()
-        deadlines = [now + WATCHDOG_CHECK_S] if self.roster.awaiting else []
+        deadlines = [now + WATCHDOG_CHECK_S] if (self.roster.awaiting
+                                                 or self.waiting_on_receiver) else []
         if self.wall_due is not None:
             deadlines.append(self.wall_due)
         return max(0.0, min(deadlines) - now) if deadlines else None
@@ -226,7 +228,9 @@ class Kernel:
                           logging.ERROR)
 
     def backlogged(self) -> bool:
-        """A receiver is behind: virtual time waits for it; realtime reports it as lagging."""
+        """A receiver is behind: virtual time waits for it (but not for one that takes
+        nothing: :meth:`stalled`); realtime reports it as lagging."""
+        self.waiting_on_receiver = False
         for peer in list(self.mux.backlog):
             queued = len(peer.outq)
             if queued > BACKLOG_LIMIT:
@@ -236,11 +240,28 @@ class Kernel:
                 if self.realtime and not peer.lagging:
                     log.warning("participant %s is lagging: %d packets queued", peer.label, queued)
                 peer.lagging = True
-                if not self.realtime:
+                if not self.realtime and not self.stalled(peer, queued):
+                    self.waiting_on_receiver = True
                     return True
             else:
-                peer.lagging = False
+                peer.lagging, peer.stuck_since = False, None
         return False
+
+    def stalled(self, peer: Peer, queued: int) -> bool:
+        """Virtual time waits for a receiver that is behind, for as long as it takes packets;
+        one that takes none for the watchdog's time (an observer that opened a line and does
+        not read it) would hold the run forever: it is dropped with a line naming it, and the
+        run goes on without it (True)."""
+        now = time.monotonic()
+        if peer.stuck_since is None or queued < peer.stuck_depth:
+            peer.stuck_since, peer.stuck_depth = now, queued
+            return False
+        if now - peer.stuck_since <= self.config.watchdog_s:
+            return False
+        self.mux.drop(peer, f"took none of the {queued} packets queued for it within "
+                            f"{self.config.watchdog_s:g} s of wall time (a receiver must read "
+                            "what it opened); disconnected, the run goes on", logging.ERROR)
+        return True
 
     def end_run(self, reason: str) -> None:
         self.clock.ended = reason

@@ -68,6 +68,10 @@ class Peer:
     outq: deque[bytes] = field(default_factory=deque)
     seq: int = 0
     lagging: bool = False
+    # virtual time, while more than the high water is queued for it: since when (wall clock)
+    # it has taken nothing, and how much was queued then
+    stuck_since: float | None = None
+    stuck_depth: int = 0
     pid: int = 0
     interest: int = 1  # selectors.EVENT_READ, plus EVENT_WRITE while outq is not empty
     wake_token: int = -1
