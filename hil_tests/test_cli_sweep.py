@@ -217,3 +217,51 @@ def test_every_scenario_says_its_shortest_run_and_refuses_a_shorter_one(name: st
     done = bench("run", name, "--duration", f"{shortest - 0.01:.2f}")
     assert done.returncode == 2 and done.stdout == "", done.stdout + done.stderr
     assert f"give at least {shortest:.2f} s" in done.stderr
+
+
+@pytest.mark.parametrize("kind", ["file", "directory", "link"])
+@pytest.mark.parametrize("command", [
+    ["up", str(ROOT / "examples" / "two_boards" / "system.toml"), "--duration", "0.2"],
+    ["bus", "--line", "a:1000000", "--until", "0.1"]])
+def test_a_socket_path_that_is_not_a_socket_is_never_removed(tmp_path: Path, kind: str,
+                                                             command: list[str]) -> None:
+    """Before, a path that refused a connect was taken for a stale socket and unlinked: a
+    regular file given to --socket was deleted."""
+    tmp_path.chmod(0o700)
+    path, precious = tmp_path / "k.sock", tmp_path / "precious"
+    precious.write_text("keep me")
+    if kind == "file":
+        path.write_text("keep me")
+    elif kind == "directory":
+        path.mkdir()
+    else:
+        path.symlink_to(precious)
+    done = bench(*command, "--socket", str(path))
+    assert done.returncode == 2 and len(done.stderr.splitlines()) == 1, done.stderr
+    assert f"{path} is a {'symbolic link' if kind == 'link' else kind}, not a socket" \
+        in done.stderr
+    assert precious.read_text() == "keep me" and (path.is_dir() or path.read_text() == "keep me")
+
+
+def test_a_socket_in_a_directory_others_can_open_is_one_line_before_anything_starts(
+        tmp_path: Path) -> None:
+    shared = tmp_path / "shared"
+    shared.mkdir()
+    shared.chmod(0o777)
+    done = bench("run", "palexo-squat", "--socket", str(shared / "k.sock"))
+    assert done.returncode == 2 and len(done.stderr.splitlines()) == 1, done.stderr
+    assert "can be opened by other users (mode 777)" in done.stderr
+    assert done.stderr.startswith(f"hil-bench run: error: --socket {shared / 'k.sock'}: ")
+
+
+def test_a_stale_socket_left_by_a_killed_kernel_is_replaced(tmp_path: Path) -> None:
+    import socket as sockets
+
+    tmp_path.chmod(0o700)
+    path = tmp_path / "k.sock"
+    stale = sockets.socket(sockets.AF_UNIX, sockets.SOCK_SEQPACKET)
+    stale.bind(str(path))
+    stale.close()  # the file stays, nobody listens: what a SIGKILLed kernel leaves
+    done = bench("bus", "--line", "a:1000000", "--until", "0.1", "--socket", str(path))
+    assert done.returncode == 0, done.stderr
+    assert not path.exists()  # and the new kernel's own socket is gone with it

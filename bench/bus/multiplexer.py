@@ -23,7 +23,7 @@ from pathlib import Path
 from types import FrameType
 
 from bench.bus import protocol as p
-from bench.bus.paths import prepare_socket_dir
+from bench.bus.paths import check_listen_path
 from bench.bus.peer import Peer
 from bench.errors import ConfigError, ProtocolError
 
@@ -68,7 +68,7 @@ class Multiplexer:
 
     def listen(self) -> None:
         path = self.socket_path
-        prepare_socket_dir(path)
+        check_listen_path(path)  # only a socket is ever replaced
         if path.exists():
             probe = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
             try:

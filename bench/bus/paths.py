@@ -44,3 +44,25 @@ def prepare_socket_dir(socket_path: Path) -> None:
             f"{directory} can be opened by other users (mode {stat.S_IMODE(info.st_mode):o}); "
             "put the kernel socket in a directory only you can open (mode 700)"
         )
+
+
+def check_listen_path(socket_path: Path, option: str = "") -> None:
+    """A path a kernel may listen at: in a directory only this user can open, and nothing
+    there but, at most, a socket (a stale one is replaced; a regular file, a directory or a
+    link is never removed). One clear error before anything starts."""
+    where = f"{option} {socket_path}" if option else str(socket_path)
+    try:
+        prepare_socket_dir(socket_path)
+    except ConfigError as exc:
+        raise ConfigError(f"{where}: {exc}") from None
+    except OSError as exc:
+        raise ConfigError(f"{where}: cannot make its directory: {exc.strerror}") from None
+    try:
+        mode = socket_path.lstat().st_mode
+    except FileNotFoundError:
+        return
+    if not stat.S_ISSOCK(mode):
+        kind = ("a directory" if stat.S_ISDIR(mode) else "a symbolic link"
+                if stat.S_ISLNK(mode) else "a file")
+        raise ConfigError(f"{where} is {kind}, not a socket: give a path where nothing is, "
+                          "or a kernel's old socket")

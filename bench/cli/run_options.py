@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from bench.bus.paths import check_listen_path
 from bench.errors import ConfigError
 from bench.systems.machine import MachineOptions, parse_buses
 from bench.systems.placement import parse_placement
@@ -57,4 +58,6 @@ def machine_from_args(args: argparse.Namespace) -> MachineOptions:
     if (args.rt_priority is not None or args.mlock) and args.clock != "realtime":
         raise ConfigError("--rt-priority and --mlock are for --clock realtime runs")
     placement = None if args.placement is None else parse_placement(args.placement)
+    if args.socket is not None:  # said before the kernel starts, not by it
+        check_listen_path(args.socket, "--socket")
     return MachineOptions(buses, args.rt_priority, args.mlock, placement)
