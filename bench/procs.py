@@ -56,6 +56,16 @@ def tied_to_parent(death_signal: int = signal.SIGKILL) -> Callable[[], None]:
     return preexec
 
 
+def die_with(parent: int) -> None:
+    """For a worker the bench does not start itself (a process pool's ``initializer``, with
+    ``os.getpid()`` of the pool's owner): SIGKILL when that parent dies, as a :class:`Child`
+    gets; a campaign killed with SIGKILL leaves no worker running its cells."""
+    if _PRCTL is not None:
+        _PRCTL(PR_SET_PDEATHSIG, signal.SIGKILL)
+    if os.getppid() != parent:  # the parent died before the call
+        os.kill(os.getpid(), signal.SIGKILL)
+
+
 class Child:
     """One child process with its stdout/stderr collected line by line."""
 

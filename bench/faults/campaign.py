@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import multiprocessing
+import os
 import tempfile
 import time
 from collections.abc import Callable, Sequence
@@ -17,6 +18,7 @@ from pathlib import Path
 
 from bench.errors import BenchError
 from bench.faults.matrix import Cell
+from bench.procs import die_with
 
 
 @dataclass(frozen=True)
@@ -92,7 +94,8 @@ def run_campaign(cells: Sequence[Cell], jobs: int = 1,
                 done(results[-1])
         return results
     context = multiprocessing.get_context("spawn")  # a clean interpreter per worker
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=die_with,
+                             initargs=(os.getpid(),)) as pool:
         futures = {pool.submit(run_cell, cell): k for k, cell in enumerate(cells)}
         finished: dict[int, CellResult] = {}
         for future in as_completed(futures):

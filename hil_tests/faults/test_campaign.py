@@ -4,6 +4,9 @@ exit code and JUnit file, with two cells at once."""
 
 from __future__ import annotations
 
+import contextlib
+import os
+import shutil
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -80,3 +83,46 @@ def test_a_bad_matrix_file_is_one_clear_error(tmp_path: Path, text: str, says: s
     with pytest.raises(ConfigError) as error:
         load_matrix(path)
     assert says in str(error.value) and str(path) in str(error.value)
+
+
+def test_a_campaign_killed_with_sigkill_leaves_no_worker_running(tmp_path: Path) -> None:
+    """Before, ``campaign --jobs 2`` killed with SIGKILL left its pool's workers running their
+    cells for 30 s and more; now each worker, and what it started, dies with the campaign."""
+    import signal
+    import time
+
+    import psutil
+
+    from hil_tests.helpers import still_running_after
+
+    cells = tmp_path / "cells.toml"
+    cells.write_text("".join(f'[[cell]]\nscenario = "knee-walk"\nfaults = ["crash:Eha@{t}"]\n'
+                             'duration = 10\n\n' for t in (2, 3)))
+    campaign = subprocess.Popen([sys.executable, "-m", "bench", "campaign", "knee", "--faults",
+                                 str(cells), "--jobs", "2"], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL,
+                                env={**os.environ, "TMPDIR": str(tmp_path)})
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:  # both workers, each with its run's kernel
+            children = psutil.Process(campaign.pid).children(recursive=True)
+            if sum("-m bench bus" in " ".join(c.cmdline()) for c in children
+                   if c.is_running()) >= 2:
+                break
+            time.sleep(0.1)
+        else:
+            raise AssertionError("the campaign's runs did not start")
+        campaign.send_signal(signal.SIGKILL)
+        campaign.wait(10)
+    finally:
+        if campaign.poll() is None:
+            campaign.kill()
+            campaign.wait()
+    alive = still_running_after(children, 3)
+    names = [" ".join(c.cmdline()[:4]) for c in alive if c.is_running()]
+    for child in alive:
+        with contextlib.suppress(psutil.NoSuchProcess):
+            child.kill()
+    for left in tmp_path.glob("hil-*"):  # nobody was left to remove the runs' directories
+        shutil.rmtree(left)
+    assert not alive, names
