@@ -60,17 +60,69 @@ def read_text(path: Path, what: str) -> str:
 
 
 def load_dbc(path: Path) -> Any:
+    """The database of the DBC file at ``path``, checked (see the module docstring); parsed
+    once per version of the file, so that what it warns of is said once, however many parts
+    of a command read it. Callers share the object: they read it, never change it."""
+    try:
+        info = path.stat()
+    except OSError:
+        info = None
+    key = (str(path.resolve()), info.st_mtime_ns, info.st_size) if info is not None else None
+    if key is not None and key in _LOADED:
+        return _LOADED[key]
+    db = _parse(path)
+    if key is not None:
+        _LOADED[key] = db
+    return db
+
+
+_LOADED: dict[tuple[str, int, int], Any] = {}
+
+
+class _Collect(logging.Filter):
+    """cantools' own warnings while it parses (kept back: the check says them as one error)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.records: list[logging.LogRecord] = []
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        self.records.append(record)
+        return False
+
+
+def _parse(path: Path) -> Any:
     text = read_text(path, "DBC file")
     if not text.strip():
         raise ConfigError(f"{path} is empty, not a DBC file")
+    quiet = _Collect()
+    cantools_log = logging.getLogger("cantools.database.can.database")
+    cantools_log.addFilter(quiet)
     try:
         db = cantools.database.load_string(text, database_format="dbc", strict=True)
     except (cantools.database.errors.Error, UnicodeDecodeError, ValueError) as exc:
         raise ConfigError(f"{path} is not a valid DBC file: {exc}") from exc
+    finally:
+        cantools_log.removeFilter(quiet)
     if not isinstance(db, cantools.database.can.Database):
         raise ConfigError(f"{path} is not a CAN database")
     check_complete(path, text, db)
+    check_distinct_ids(path, db)
+    for record in quiet.records:  # what the checks did not make an error of
+        cantools_log.handle(record)
     return db
+
+
+def check_distinct_ids(path: Path, db: Any) -> None:
+    """Two messages with one ID: cantools keeps the second for decoding and warns; a receiver
+    could not tell them apart, so it is one error naming both."""
+    seen: dict[tuple[int, bool], str] = {}
+    for message in db.messages:
+        key = (message.frame_id, bool(message.is_extended_frame))
+        if key in seen:
+            raise ConfigError(f"{path}: messages {seen[key]!r} and {message.name!r} both have "
+                              f"ID {message.frame_id:#x}: give each message its own ID")
+        seen[key] = message.name
 
 
 def check_complete(path: Path, text: str, db: Any) -> None:

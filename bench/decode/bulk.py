@@ -38,7 +38,8 @@ class DecodedFrames:
         for name, values in self.signals.items():
             if not self.present[name][i]:
                 continue
-            value = values[i].item()  # a Python int or float
+            value = values[i]
+            value = value.item() if isinstance(value, np.generic) else value  # int or float
             table = self.choices.get(name)
             out[name] = table.get(int(value), value) if table is not None else value
         return out
@@ -57,20 +58,54 @@ def _integral(signal: Any) -> bool:
         signal.offset).is_integer()
 
 
+INT64 = (-(1 << 63), (1 << 63) - 1)
+UINT64 = (0, (1 << 64) - 1)
+
+
+def _wrapped(value: int, bits: int = 64) -> int:
+    """``value`` modulo 2**64, as a signed (``int64``) residue."""
+    residue = value % (1 << bits)
+    return residue - (1 << bits) if residue >= 1 << (bits - 1) else residue
+
+
+def integer_range(signal: Any) -> tuple[int, int]:
+    """The least and greatest value an integrally scaled signal can take."""
+    scale, offset, bits = int(signal.scale), int(signal.offset), signal.length
+    low, high = (-(1 << (bits - 1)), (1 << (bits - 1)) - 1) if signal.is_signed else (
+        0, (1 << bits) - 1)
+    ends = (low * scale + offset, high * scale + offset)
+    return min(ends), max(ends)
+
+
+def _exact(signal: Any, raw: np.ndarray) -> np.ndarray:
+    """``raw * scale + offset`` for integral scaling, exactly, as cantools' Python integers
+    are: in int64 or uint64 where every value the signal can take fits one (modular
+    arithmetic is exact whenever the true result fits, whatever the intermediate product
+    does), else as Python integers (a 64-bit counter with an offset, a scale of 1e308)."""
+    scale, offset, bits = int(signal.scale), int(signal.offset), signal.length
+    values = raw
+    if signal.is_signed:
+        values = raw.astype(np.int64)
+        if bits < 64:
+            values = np.where(values >= (1 << (bits - 1)), values - (1 << bits), values)
+    if scale == 1 and offset == 0:
+        return values
+    ends = integer_range(signal)
+    if INT64[0] <= min(ends) and max(ends) <= INT64[1]:
+        return (values.astype(np.int64) * np.int64(_wrapped(scale))
+                + np.int64(_wrapped(offset)))
+    if UINT64[0] <= min(ends) and max(ends) <= UINT64[1]:
+        return (values.astype(np.uint64) * np.uint64(scale % (1 << 64))
+                + np.uint64(offset % (1 << 64)))
+    return values.astype(object) * scale + offset
+
+
 def _physical(signal: Any, raw: np.ndarray) -> np.ndarray:
-    """Values as cantools gives them: exact integers (int64/uint64) for integral scaling,
-    float64 otherwise (a 56-bit counter would not survive a float)."""
+    """Values as cantools gives them: exact integers (int64/uint64, or Python integers
+    beyond them) for integral scaling, float64 otherwise (a 56-bit counter would not survive
+    a float)."""
     if _integral(signal):
-        scale, offset = int(signal.scale), int(signal.offset)
-        if signal.is_signed:
-            bits = signal.length
-            signed = raw.astype(np.int64)
-            if bits < 64:
-                signed = np.where(signed >= (1 << (bits - 1)), signed - (1 << bits), signed)
-            return signed * scale + offset
-        if scale == 1 and offset == 0:
-            return raw
-        return raw.astype(np.int64) * scale + offset
+        return _exact(signal, raw)
     if signal.is_float:
         kind = np.float32 if signal.length == 32 else np.float64
         narrow = np.uint32 if signal.length == 32 else np.uint64

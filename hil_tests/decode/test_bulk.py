@@ -48,6 +48,14 @@ def every_kind() -> Database:
         ]),
         Message(frame_id=0x400, name="Short", length=3, signals=[
             Signal("X", 0, 20, is_signed=True), Signal("Y", 20, 4)]),
+        # integral scales with offsets: signed and unsigned, and a 64-bit counter whose offset
+        # takes it past uint64 (cantools gives Python integers; a wrap gave 4 for 2**64 + 4)
+        Message(frame_id=0x500, name="Offsets", length=8, signals=[
+            Signal("SInt", 0, 12, is_signed=True, conversion=conv(3, -7)),
+            Signal("UInt", 12, 20, conversion=conv(2, 11)),
+            Signal("Neg", 32, 32, is_signed=True, conversion=conv(-5, 1000))]),
+        Message(frame_id=0x501, name="Counter64", length=8, signals=[
+            Signal("Count", 0, 64, conversion=conv(1, 5))]),
     ])
 
 

@@ -88,3 +88,65 @@ def test_live_decode_agrees_with_can_logger(start_kernel: KernelFactory, tmp_pat
     assert len(rows) == len(reference) == 100
     assert [(r["timestamp"], r["id"]) for r in rows] == [
         (m.timestamp, m.arbitration_id) for m in reference]
+
+
+WIDE_DBC = """VERSION ""
+
+NS_ :
+
+BS_:
+
+BU_: A
+
+BO_ 256 Big: 8 A
+ SG_ U64 : 0|64@1+ (1,5) [0|0] "" A
+
+BO_ 257 Huge: 8 A
+ SG_ S : 0|16@1+ (1e308,0) [0|0] "" A
+
+BO_ 258 Neg: 8 A
+ SG_ U : 0|64@1+ (2,-7) [0|0] "" A
+"""
+
+
+def test_integers_beyond_64_bits_decode_exactly_in_every_format(tmp_path: Path) -> None:
+    """A 64-bit counter with an offset wrapped (4 where cantools gives 2**64 + 4), and a scale
+    of 1e308 was a traceback; now every format carries cantools' exact integers."""
+    dbc, log = tmp_path / "wide.dbc", tmp_path / "wide.blf"
+    dbc.write_text(WIDE_DBC)
+    payloads = [(256, b"\xff" * 8), (257, b"\xff\xff" + b"\x00" * 6), (258, b"\xff" * 8),
+                (256, b"\x01" + b"\x00" * 7)]
+    with can.Logger(str(log)) as writer:
+        for i, (frame_id, data) in enumerate(payloads):
+            writer(can.Message(timestamp=i / 10, arbitration_id=frame_id,
+                               is_extended_id=False, data=data, channel=0))
+    db = cantools.database.load_file(dbc)
+    expected = [db.decode_message(frame_id, data) for frame_id, data in payloads]
+    run = [sys.executable, "-m", "bench", "decode", "--dbc", str(dbc), str(log)]
+    lines = subprocess.run([*run, "--format", "jsonl"], capture_output=True, text=True,
+                           timeout=60, check=True).stdout.splitlines()
+    assert [json.loads(line)["signals"] for line in lines] == expected
+    assert expected[0] == {"U64": 2**64 + 4}
+    out = tmp_path / "tables"
+    done = subprocess.run([*run, "--format", "parquet", "--output", str(out)],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0 and done.stderr == "", done.stderr
+    import pyarrow.parquet as pq
+
+    big = pq.read_table(out / "0" / "Big.parquet").to_pylist()
+    assert [row["U64"] for row in big] == [2**64 + 4, 6]  # decimals of scale 0
+    huge = pq.read_table(out / "0" / "Huge.parquet").to_pylist()
+    assert [int(row["S"]) for row in huge] == [expected[1]["S"]]  # its decimal text
+
+
+def test_two_messages_with_one_id_are_one_error_naming_both(tmp_path: Path) -> None:
+    """cantools kept the second for decoding and warned; decode and busload went on."""
+    dbc = tmp_path / "dup.dbc"
+    dbc.write_text(WIDE_DBC.replace("BO_ 258 Neg", "BO_ 256 Neg"))
+    for command in (["decode", "--dbc", str(dbc), str(DEMO_DBC)], ["busload", str(dbc)]):
+        done = subprocess.run([sys.executable, "-m", "bench", *command], capture_output=True,
+                              text=True, timeout=60)
+        assert done.returncode == 2 and done.stdout == "", done.stdout
+        assert done.stderr.splitlines() == [
+            f"hil-bench {command[0]}: error: {dbc}: messages 'Big' and 'Neg' both have ID "
+            "0x100: give each message its own ID"]
