@@ -18,7 +18,7 @@ from bench.decode.asc_arrays import asc_chunks
 from bench.decode.blf_arrays import CHUNK_FRAMES, BlfArrayReader, BlfFrames, FdFrames
 from bench.decode.bulk import FrameArrays, not_decodable
 from bench.decode.candump_arrays import candump_chunks
-from bench.decode.logs import READ_ERRORS, check_blf_counts
+from bench.decode.logs import READ_ERRORS, check_blf_counts, check_text_end
 from bench.errors import ConfigError
 from bench.user_files import input_file
 
@@ -40,6 +40,7 @@ def read_chunks(path: Path, option: str = "") -> Iterator[LogChunk]:
     """Every frame of ``path`` in file order, a chunk at a time; an unreadable file is one
     :class:`~bench.errors.ConfigError`, and a truncated BLF is refused before any frame."""
     input_file(path, "log file", option)
+    check_text_end(path)
     if path.suffix.lower() == ".blf":
         try:
             yield from _blf_chunks(path)

@@ -8,12 +8,15 @@ boundary cannot be told from a shorter log; a line cut in the middle is the read
 
 from __future__ import annotations
 
+import io
 import struct
 import zlib
 from pathlib import Path
+from typing import Any
 
 import can
 from can.io.blf import BLFParseError
+from can.io.player import MESSAGE_READERS
 
 from bench.errors import ConfigError
 from bench.user_files import input_file
@@ -24,6 +27,7 @@ READ_ERRORS = (ValueError, OSError, EOFError, struct.error, zlib.error, IndexErr
 
 def read_frames(path: Path, option: str = "") -> list[can.Message]:
     input_file(path, "log file", option)
+    check_text_end(path)
     try:
         with can.LogReader(str(path)) as reader:
             frames = list(reader)
@@ -59,6 +63,43 @@ def check_blf_counts(path: Path, file_size: int, object_count: int, frames: int)
     if size < file_size:
         raise ConfigError(f"{path} is truncated: {size} of {file_size} bytes, "
                           f"{frames} of {object_count} objects readable")
+
+
+TEXT_FORMATS = (".log", ".asc", ".csv", ".trc")  # python-can's text logs: a line per record
+TAIL_BYTES = 4096
+
+
+def check_text_end(path: Path) -> None:
+    """A text log cut short: its last line has no line break (every writer ends each line
+    with one), or an ASC log that began a trigger block lacks the ``End TriggerBlock`` its
+    writer closes it with. One
+    error, with how much of it is readable, as for a truncated BLF (before, an ASC log cut
+    mid-record decoded its first part with exit 0, and a candump log decoded nothing)."""
+    suffix = path.suffix.lower()
+    if suffix not in TEXT_FORMATS:
+        return
+    with path.open("rb") as file:
+        head = file.read(TAIL_BYTES).lower()
+        file.seek(max(0, path.stat().st_size - TAIL_BYTES))
+        tail = file.read()
+    cut = not tail.endswith((b"\n", b"\r"))
+    unclosed = (suffix == ".asc" and b"begin triggerblock" in head
+                and not tail.rstrip().lower().endswith(b"end triggerblock"))
+    if not (cut or unclosed):
+        return
+    text = path.read_text(errors="replace")
+    whole = text[:text.rfind("\n") + 1] if cut else text
+    lines = whole.count("\n")
+    reader: type[Any] = MESSAGE_READERS[suffix]
+    try:
+        frames = sum(1 for _ in reader(io.StringIO(whole)))
+    except READ_ERRORS:
+        frames = 0
+    why = (f"its last line (line {lines + 1}) is cut short" if cut else
+           "it does not end with 'End TriggerBlock' (its writer never finished it, or it was "
+           "cut at a line's end)")
+    raise ConfigError(f"{path} is truncated: {why}; {lines} whole lines, {frames} frames "
+                      "readable")
 
 
 def copy_log(source: Path, target: Path) -> None:

@@ -261,7 +261,8 @@ def asc_lines() -> st.SearchStrategy[str]:
 def test_the_asc_array_reader_gives_python_cans_frames(
         tmp_path_factory: pytest.TempPathFactory, header: str, lines: list[str]) -> None:
     log = tmp_path_factory.mktemp("asc") / "random.asc"
-    log.write_text(header + "\n".join(lines) + "\n")
+    # closed as its writer closes it (an unclosed one is a truncated log: test_log_formats)
+    log.write_text(header + "\n".join([*lines, "End TriggerBlock"]) + "\n")
     try:
         expected = list(can.LogReader(str(log)))
     except ValueError as exc:  # a hex ID in a decimal log: python-can's error, and ours

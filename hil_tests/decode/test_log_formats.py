@@ -76,3 +76,57 @@ def test_blf_keeps_its_start_only_to_the_millisecond(tmp_path: Path) -> None:
     with can.LogReader(str(path)) as reader:
         back = [m.timestamp for m in reader]
     assert back == pytest.approx([0.0001703, 0.5001703], abs=1e-9)
+
+
+def logged(tmp_path: Path, suffix: str, count: int = 200) -> Path:
+    path = tmp_path / f"full{suffix}"
+    with can.Logger(str(path)) as writer:
+        for i in range(count):
+            writer(can.Message(timestamp=i / 100, arbitration_id=0x100, is_extended_id=False,
+                               data=bytes([i % 256] * 8), channel=0))
+    return path
+
+
+@pytest.mark.parametrize("suffix", [".log", ".asc", ".csv", ".trc"])
+@pytest.mark.parametrize("reader", ["read_frames", "read_chunks"])
+def test_a_text_log_cut_mid_line_is_one_error_saying_how_much_is_readable(
+        tmp_path: Path, suffix: str, reader: str) -> None:
+    """Before, an ASC log cut mid-record decoded its first half with exit 0 and no word, and
+    a candump log cut mid-line decoded nothing: now each says it is truncated, as a BLF."""
+    from bench.decode.chunks import read_chunks
+    from bench.decode.logs import read_frames
+    from bench.errors import ConfigError
+
+    full = logged(tmp_path, suffix)
+    text = full.read_bytes()
+    end = text.index(b"\n", len(text) // 2) + 1  # the end of a line half-way
+    cut = tmp_path / f"cut{suffix}"
+    cut.write_bytes(text[:end + 4])  # 4 bytes into the next line
+    whole_lines = text[:end].count(b"\n")
+    before = tmp_path / f"before{suffix}"
+    before.write_bytes(text[:end])
+    with can.LogReader(str(before)) as frames:
+        readable = len(list(frames))
+    read = {"read_frames": read_frames,
+            "read_chunks": lambda p: list(read_chunks(p))}[reader]
+    assert read(full)  # the whole log reads
+    with pytest.raises(ConfigError) as raised:
+        read(cut)
+    assert str(raised.value) == (
+        f"{cut} is truncated: its last line (line {whole_lines + 1}) is cut short; "
+        f"{whole_lines} whole lines, {readable} frames readable")
+    assert 0 < readable < 200
+
+
+def test_an_asc_log_whose_trigger_block_never_ends_is_truncated(tmp_path: Path) -> None:
+    from bench.decode.chunks import read_chunks
+    from bench.errors import ConfigError
+
+    full = logged(tmp_path, ".asc")
+    lines = full.read_text().splitlines(keepends=True)
+    assert lines[-1].strip() == "End TriggerBlock"
+    cut = tmp_path / "cut.asc"
+    cut.write_text("".join(lines[:-50]))  # at a line's end: the last 49 frames and the End
+    with pytest.raises(ConfigError, match=r"does not end with 'End TriggerBlock'.* 151 frames "
+                                          r"readable"):
+        list(read_chunks(cut))
