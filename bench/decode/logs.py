@@ -2,8 +2,10 @@
 
 python-can reads a BLF that was cut short without complaint, up to the last whole container;
 its header says how many objects and bytes the file was written with, so a shorter file is
-reported as truncated instead of analysed as a shorter run. Text formats cut at a line
-boundary cannot be told from a shorter log; a line cut in the middle is the reader's error.
+reported as truncated instead of analysed as a shorter run. A text log cut in the middle of a
+line is reported the same way (every writer ends its lines), and so is an ASC log that began a
+trigger block and does not end it; a candump, CSV or TRC log cut at a line's end cannot be told
+from a shorter log.
 """
 
 from __future__ import annotations
