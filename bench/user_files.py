@@ -45,8 +45,10 @@ def output_log(path: Path, option: str) -> Path:
     return path
 
 
-def seconds(value: float, option: str) -> float:
-    """A duration: finite and more than 0 (``nan`` and ``inf`` parse as floats)."""
-    if not math.isfinite(value) or value <= 0:
-        raise ConfigError(f"{option} {value:g}: give a finite number of seconds, more than 0")
+def seconds(value: float, option: str, zero: bool = False) -> float:
+    """A duration: finite and more than 0 (or at least 0, ``zero``); ``nan`` and ``inf`` parse
+    as floats."""
+    if not math.isfinite(value) or value < 0 or (value == 0 and not zero):
+        least = "0 or more" if zero else "more than 0"
+        raise ConfigError(f"{option} {value:g}: give a finite number of seconds, {least}")
     return value

@@ -179,8 +179,23 @@ def test_demo_runs_its_network_and_prints_the_summary(tmp_path: Path) -> None:
     (["serial-pty", "--link", "gui", "--socket", "{dir}/none.sock"], "no hil-bench kernel at"),
     (["record", "--line", "x", "-o", "{dir}/r.blf", "--socket", "{dir}/none.sock"],
      "no hil-bench kernel at"),
-    (["record", "--line", "x", "-o", "{dir}/r.blf", "--duration", "0"], "positive"),
+    (["record", "--line", "x", "-o", "{dir}/r.blf", "--duration", "0"],
+     "--duration 0: give a finite number of seconds, more than 0"),
     (["demo", "--nodes", "0"], "--nodes takes 1..64"),
+    # nan and inf parse as floats: every number of seconds is checked to be finite
+    *[([*command, option, value], f"{option} {value}: give a finite number of seconds")
+      for command, option in [
+          (["record", "--line", "x", "-o", "{dir}/r.blf"], "--duration"),
+          (["demo"], "--duration"),
+          (["bus", "--line", "a:1000000"], "--until"),
+          (["bus", "--line", "a:1000000"], "--watchdog"),
+          (["decode", "--dbc", str(LEFT), "--interface", "simcan", "--channel", "x"],
+           "--duration"),
+          (["monitor", "--dbc", str(LEFT), "--channel", "x"], "--snapshot"),
+          (["gui", "simserial://gui"], "--duration"),
+          (["emulate", "--board", "f28335", "--firmware", "sampler"], "--duration"),
+          (["bridge", "--line", "x", "--to", "socketcan:vcan0"], "--duration")]
+      for value in ("nan", "inf")],
 ])
 def test_no_kernel_or_a_bad_number_is_one_line(tmp_path: Path, args: list[str],
                                                needle: str) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import can
+import pytest
 
 from bench.bus.participant import Participant
 from firmware_emulators.periodic_node import start_filling
@@ -91,5 +92,9 @@ def test_saturated_line_carries_every_frame_back_to_back(start_kernel: KernelFac
     ]
     line = kernel.report()["lines"]["sat"]
     assert line["frames"] == len(observed)
-    assert line["load"] >= 0.99
+    # the line was held from 0 to the last EOF and its intermission, up to the run's end: at
+    # most 100 % (the intermission past the end made it 100.1 %)
+    assert line["load"] == pytest.approx(min(end + INTERMISSION_BITS, RUN_US) / RUN_US,
+                                         abs=1e-9)
+    assert 0.999 <= line["load"] <= 1.0
     assert line["per_sender"] == {"periodic": len(per), "saturator": len(sat)}

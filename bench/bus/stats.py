@@ -28,6 +28,7 @@ class LineStats:
         self.per_sender: Counter[str] = Counter()
         self.max_queue_delay_ns: dict[int, int] = {}
         self.max_response_ns: dict[int, int] = {}
+        self._last = (0, 0)  # the latest frame's (start, end of the line's hold), ns
         self._open: dict[int, int] = {}  # bucket index -> occupied ns, not final yet
         self._final = 0  # buckets below this index are final
         self._peaks = {ns: _WindowPeak(ns // BUCKET_NS) for ns in WINDOWS_NS.values()}
@@ -56,6 +57,7 @@ class LineStats:
         self._add_occupancy(start, busy)
 
     def _add_occupancy(self, start: int, end: int) -> None:
+        self._last = (start, end)
         self._finish(start // BUCKET_NS)  # nothing starts before ``start`` any more
         while start < end:
             index = start // BUCKET_NS
@@ -77,12 +79,18 @@ class LineStats:
         peak = self._peaks[window_ns]
         usable = elapsed_ns // BUCKET_NS
         if usable < peak.size:
-            return self.occupied_ns / elapsed_ns if elapsed_ns else 0.0
+            return self.occupied_until(elapsed_ns) / elapsed_ns if elapsed_ns else 0.0
         tail = [self._open.get(k, 0) for k in range(self._final, usable)]
         return peak.best_with(tail, usable - self._final) / window_ns
 
+    def occupied_until(self, elapsed_ns: int) -> int:
+        """Occupied time within the first ``elapsed_ns``: the latest frame's intermission (or
+        its end) may run past the run's end, and a saturated line must read 100 %, not 100.1."""
+        start, end = self._last
+        return self.occupied_ns - max(0, end - max(start, elapsed_ns))
+
     def report(self, elapsed_ns: int) -> dict[str, Any]:
-        load = self.occupied_ns / elapsed_ns if elapsed_ns else 0.0
+        load = self.occupied_until(elapsed_ns) / elapsed_ns if elapsed_ns else 0.0
         return {
             "frames": self.frames,
             "error_frames": self.error_frames,

@@ -12,6 +12,7 @@ from typing import Any
 
 from bench.cli.emulate_cmd import pairs
 from bench.errors import ConfigError
+from bench.user_files import seconds
 
 READY_PREFIX = "hil-bench bridge: "
 
@@ -41,8 +42,8 @@ def run(args: argparse.Namespace) -> int:
     from bench.user_files import output_file
 
     filters = [parse_filter(text) for text in args.filter] or None
-    if args.duration is not None and args.duration <= 0:
-        raise ConfigError("--duration must be a positive number of seconds")
+    if args.duration is not None:
+        seconds(args.duration, "--duration")
     if args.log is not None:
         output_file(args.log, "--log")
     from bench.bus.simcan import SimcanBus

@@ -13,7 +13,7 @@ from bench.bus.kernel_main import serve
 from bench.bus.paths import resolve_socket_path
 from bench.bus.summary import print_summary
 from bench.errors import ConfigError
-from bench.user_files import output_file, output_log
+from bench.user_files import output_file, output_log, seconds
 
 
 def add_parser(commands: Any) -> None:
@@ -60,8 +60,9 @@ def run(args: argparse.Namespace) -> int:
     if bool(args.line) == args.no_lines:
         raise ConfigError("hil-bench bus: give at least one --line NAME[:BITRATE], or "
                           "--no-lines (and no --line) for a kernel of signals and serial links")
-    if args.until is not None and args.until < 0:
-        raise ConfigError("--until must not be negative")
+    if args.until is not None:
+        seconds(args.until, "--until", zero=True)
+    seconds(args.watchdog, "--watchdog")
     if args.log is not None:
         output_log(args.log, "--log")
     if args.stats is not None:

@@ -6,10 +6,8 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from rich.table import Table
-
 from bench.cli.emulate_cmd import pairs
-from bench.console import console
+from bench.console import console, print_table
 from bench.errors import ConfigError
 from bench.timing.busload import BusLoad, bus_load
 
@@ -50,26 +48,31 @@ def run(args: argparse.Namespace) -> int:
 
 
 def print_result(out: Any, result: BusLoad) -> None:
-    table = Table(title=f"{result.dbc.name} at {result.bitrate} bit/s: worst-case load "
-                  f"{100 * result.load:.1f} %")
-    for column in ("message", "ID", "DLC", "period ms", "bits", "C us", "load %", "R us",
-                   "slack us", ""):
-        table.add_column(column, justify="left" if column in ("message", "") else "right")
-    for r in result.results:
-        table.add_row(
-            r.name, f"0x{r.can_id:X}", str(r.dlc), f"{r.period_ns / 1e6:g}", str(r.bits),
-            f"{r.wcet_ns / 1000:.0f}", f"{100 * r.utilisation:.2f}",
-            "unbounded" if r.response_ns is None else f"{r.response_ns / 1000:.0f}",
-            "-" if r.slack_ns is None else f"{r.slack_ns / 1000:.0f}",
-            "MISS" if r.misses_deadline else "ok",
-        )
-    out.print(table)
+    columns = [(name, "left" if name in ("message", "") else "right") for name in (
+        "message", "ID", "DLC", "period ms", "bits", "C us", "load %", "R us", "slack us", "")]
+    rows = [(r.name, f"0x{r.can_id:X}", str(r.dlc), f"{r.period_ns / 1e6:g}", str(r.bits),
+             f"{r.wcet_ns / 1000:.0f}", f"{100 * r.utilisation:.2f}",
+             "unbounded" if r.response_ns is None else f"{r.response_ns / 1000:.0f}",
+             "-" if r.slack_ns is None else f"{r.slack_ns / 1000:.0f}",
+             "MISS" if r.misses_deadline else "ok") for r in result.results]
+    print_table(out, f"{result.dbc.name} at {result.bitrate} bit/s: worst-case load "
+                     f"{100 * result.load:.1f} %", columns, rows)
     if not result.results:
         out.print(f"warning: no message of {result.dbc} has a GenMsgCycleTime: there is no "
                   "cyclic traffic to analyse, so the load is 0 %")
     if result.event_messages:
-        out.print(f"not analysed (no GenMsgCycleTime): {', '.join(result.event_messages)}")
+        out.print(f"not analysed (no GenMsgCycleTime): {some(result.event_messages)}")
     misses = result.misses
     if misses:
         out.print(f"{len(misses)} message(s) can miss their deadline: "
-                  f"{', '.join(r.name for r in misses)}")
+                  f"{some([r.name for r in misses])}")
+
+
+NAMES_SHOWN = 20
+
+
+def some(names: list[str]) -> str:
+    """The first names, and how many more (the table has them all)."""
+    more = len(names) - NAMES_SHOWN
+    return ", ".join(names[:NAMES_SHOWN]) + (f" and {more} more (in the table)" if more > 0
+                                             else "")

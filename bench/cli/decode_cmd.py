@@ -18,6 +18,7 @@ from bench.cli.dbc_args import HELP, DbcMap, report_undescribed
 from bench.decode.output import FORMATS, FrameWriter
 from bench.errors import ConfigError
 from bench.interrupts import stop_requests
+from bench.user_files import seconds
 
 LIVE_PREFIX = "hil-bench decode: live on "
 
@@ -78,8 +79,8 @@ def run(args: argparse.Namespace) -> int:
     writer = FrameWriter(args.format)
     if not (args.interface and args.channel):
         raise ConfigError("decode live needs --interface and --channel (or give a log file)")
-    if args.duration is not None and args.duration <= 0:
-        raise ConfigError("--duration must be a positive number of seconds")
+    if args.duration is not None:
+        seconds(args.duration, "--duration")
     item = dbc_map.require([args.channel])[args.channel]
     extra = {"socket": args.socket} if args.socket else {}
     if args.socket and args.interface != "simcan":

@@ -11,7 +11,7 @@ from bench.bus.summary import print_summary
 from bench.console import console
 from bench.demo import run_demo
 from bench.errors import ConfigError
-from bench.user_files import output_log
+from bench.user_files import output_log, seconds
 
 
 def add_parser(commands: Any) -> None:
@@ -33,8 +33,9 @@ def add_parser(commands: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if not 1 <= args.nodes <= 64 or args.duration <= 0:
-        raise ConfigError("--nodes takes 1..64 and --duration a positive number of seconds")
+    if not 1 <= args.nodes <= 64:
+        raise ConfigError("--nodes takes 1..64")
+    seconds(args.duration, "--duration")
     if args.log is not None:
         output_log(args.log, "--log")
     out = console()

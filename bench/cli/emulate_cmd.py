@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from bench.errors import ConfigError
+from bench.user_files import seconds
 
 
 def add_parser(commands: Any) -> None:
@@ -54,8 +55,8 @@ def run(args: argparse.Namespace) -> int:
     from firmware_emulators.runner import run_board
 
     can_lines = pairs(args.can, "--can")
-    if args.duration is not None and args.duration <= 0:
-        raise ConfigError("--duration must be a positive number of seconds")
+    if args.duration is not None:
+        seconds(args.duration, "--duration")
     if args.report is not None:
         from bench.user_files import output_file
 

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from bench.interrupts import stop_requests
-from bench.user_files import output_file
+from bench.user_files import output_file, seconds
 
 READY_PREFIX = "hil-bench gui: reading "
 
@@ -39,10 +39,8 @@ def run(args: argparse.Namespace) -> int:
     from bench.contract.telemetry import BAUD
     from bench.gui.reader import TelemetryReader
 
-    if args.duration is not None and args.duration <= 0:
-        from bench.errors import ConfigError
-
-        raise ConfigError("--duration: give a positive number of seconds")
+    if args.duration is not None:
+        seconds(args.duration, "--duration")
     for path, option in ((args.output, "--output"), (args.record, "--record")):
         if path is not None:
             output_file(path, option)

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from typing import Any
@@ -14,6 +15,7 @@ from typing import Any
 from bench.cli.dbc_args import HELP, DbcMap
 from bench.errors import ConfigError
 from bench.interrupts import stop_requests
+from bench.user_files import seconds
 
 READY_PREFIX = "hil-bench monitor: watching "
 
@@ -41,10 +43,11 @@ def run(args: argparse.Namespace) -> int:
     from bench.monitor.stats import BusMonitor
     from bench.monitor.table import render
 
-    if args.snapshot is not None and args.snapshot <= 0:
-        raise ConfigError("--snapshot must be a positive number of seconds")
-    if args.refresh <= 0:
-        raise ConfigError("--refresh must be positive")
+    if args.snapshot is not None:
+        seconds(args.snapshot, "--snapshot")
+    if not math.isfinite(args.refresh) or args.refresh <= 0:
+        raise ConfigError(f"--refresh {args.refresh:g}: give a number of updates per second, "
+                          "more than 0")
     described = DbcMap.parse(args.dbc).require(args.channel)
     monitor = BusMonitor({channel: item.db for channel, item in described.items()})
     if args.socket and args.interface != "simcan":
@@ -86,7 +89,7 @@ def watch(monitor: Any, render: Any, args: argparse.Namespace) -> None:
         if args.format == "json":
             print(json.dumps(snapshot, indent=1, default=str))
         else:
-            console().print(render(snapshot))
+            console().print(render(snapshot, expand=sys.stdout.isatty()))
         return
     with Live(render(monitor.snapshot()), refresh_per_second=args.refresh,
               screen=False) as live:

@@ -12,7 +12,7 @@ from typing import Any
 
 from bench.errors import ConfigError
 from bench.interrupts import stop_requests
-from bench.user_files import output_log
+from bench.user_files import output_log, seconds
 
 
 def add_parser(commands: Any) -> None:
@@ -32,8 +32,8 @@ def run(args: argparse.Namespace) -> int:
     from bench.bus.observers import LineObservers
 
     output_log(args.output, "-o")
-    if args.duration is not None and args.duration <= 0:
-        raise ConfigError("--duration must be a positive number of seconds")
+    if args.duration is not None:
+        seconds(args.duration, "--duration")
     try:
         writer = can.Logger(str(args.output))
     except ValueError as exc:

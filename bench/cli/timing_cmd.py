@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -25,8 +26,10 @@ def add_parser(commands: Any) -> None:
                         metavar="[CHANNEL[:NAME]=]FILE", help=HELP)
     parser.add_argument("--chain", action="append", default=[], metavar="CAUSE->EFFECT",
                         help="a latency chain: from each CAUSE frame to the next EFFECT frame")
-    parser.add_argument("--bitrate", type=int, default=1_000_000,
-                        help="the lines' bitrate in bit/s, for the load (default 1000000)")
+    parser.add_argument("--bitrate", type=int,
+                        help="the lines' bitrate in bit/s, for the load (default: each DBC's "
+                             "Baudrate attribute, else the --baseline report's, else 1000000, "
+                             "said on stderr)")
     parser.add_argument("--from", dest="start", type=float, default=0.0, metavar="SECONDS",
                         help="start of the window, in the log's time (default 0)")
     parser.add_argument("--to", dest="stop", type=float, metavar="SECONDS",
@@ -49,6 +52,9 @@ def run(args: argparse.Namespace) -> int:
     from bench.timing.report import timing_report
     from bench.user_files import output_file
 
+    for option, value in (("--from", args.start), ("--to", args.stop)):
+        if value is not None and not math.isfinite(value):
+            raise ConfigError(f"{option} {value:g}: give a finite time in the log, seconds")
     dbc_map = DbcMap.parse(args.dbc)
     frames: dict[str, list[can.Message]] = {}  # per line label
     dbcs: dict[str, Any] = {}
@@ -84,27 +90,63 @@ def run(args: argparse.Namespace) -> int:
         if missing:
             raise ConfigError(f"--chain {text!r}: no message {', '.join(missing)} in the DBCs")
         chains.append((where[cause], cause, where[effect], effect))
-    report = timing_report(frames, dbcs, args.bitrate, args.start, end, chains)
+    baseline = read_baseline(args.baseline) if args.baseline is not None else None
+    report = timing_report(frames, dbcs, bitrates(args.bitrate, dbcs, baseline), args.start,
+                           end, chains)
     text = json.dumps(report, indent=1, sort_keys=True)
     if args.output:
         output_file(args.output, "-o")
         args.output.write_text(text + "\n")
     elif args.baseline is None:
         print(text)
-    if args.baseline is not None:
-        return compare_with(report, args.baseline, args.realtime)
+    if baseline is not None:
+        return compare_with(report, baseline, args.baseline, args.realtime)
     return 0
 
 
-def compare_with(report: dict[str, Any], path: Path, realtime: bool) -> int:
-    from bench.timing.baseline import LOG_CANNOT_HOLD, compare, compare_realtime, load
+DEFAULT_BITRATE = 1_000_000
+
+
+def bitrates(given: int | None, dbcs: dict[str, Any],
+             baseline: dict[str, Any] | None) -> dict[str, int]:
+    """Each line's bitrate: ``--bitrate``, else its DBC's ``Baudrate``, else the baseline
+    report's for the line, else 1 Mbit/s, said on stderr (a 250 kbit/s log read as 1 Mbit/s
+    shows a quarter of its load)."""
+    import sys
+
+    from bench.contract.dbc import dbc_bitrate
+
+    if given is not None:
+        if given <= 0:
+            raise ConfigError(f"--bitrate {given}: give the lines' bitrate in bit/s")
+        return dict.fromkeys(dbcs, given)
+    out: dict[str, int] = {}
+    for label, db in dbcs.items():
+        reported = ((baseline or {}).get("lines", {}).get(label, {}) or {}).get("bitrate")
+        out[label] = dbc_bitrate(db) or (int(reported) if isinstance(reported, int) else 0)
+        if not out[label]:
+            out[label] = DEFAULT_BITRATE
+            print(f"hil-bench timing: {label}: no --bitrate, no Baudrate attribute in its DBC"
+                  + (", none in the baseline" if baseline is not None else "")
+                  + f": assumed {DEFAULT_BITRATE} bit/s for the load", file=sys.stderr)
+    return out
+
+
+def read_baseline(path: Path) -> dict[str, Any]:
+    from bench.timing.baseline import load
     from bench.user_files import input_file
 
     input_file(path, "timing report", "--baseline")
     try:
-        baseline = load(path)
+        return load(path)
     except (OSError, ValueError) as exc:
         raise ConfigError(f"--baseline {path} is not a timing report (JSON): {exc}") from None
+
+
+def compare_with(report: dict[str, Any], baseline: dict[str, Any], path: Path,
+                 realtime: bool) -> int:
+    from bench.timing.baseline import LOG_CANNOT_HOLD, compare, compare_realtime
+
     baseline.pop("window_s", None)
     report = {k: v for k, v in report.items() if k != "window_s"}
     differences = (compare_realtime if realtime else compare)(report, baseline,

@@ -163,3 +163,10 @@ class ShippedDbc:
 
     def message(self, name: str) -> Any:
         return self.database().get_message_by_name(name)
+
+
+def dbc_bitrate(db: Any) -> int | None:
+    """The bitrate a DBC declares (Vector's database attribute ``Baudrate``, bit/s), if any."""
+    attribute = (db.dbc.attributes if db.dbc is not None else {}).get("Baudrate")
+    value = getattr(attribute, "value", None)
+    return int(value) if isinstance(value, int | float) and value > 0 else None

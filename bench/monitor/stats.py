@@ -68,7 +68,8 @@ class BusMonitor(can.Listener):
                 stats.error_frames += 1
                 return
             stats.frames += 1
-            stats.bits += frame_bits(msg) + INTERMISSION_BITS
+            if stats.frames > 1:  # the span runs from the first frame's end: its bits are before
+                stats.bits += frame_bits(msg) + INTERMISSION_BITS
             stats.checker.on_message_received(msg)
             spec = self._by_id[line].get((msg.arbitration_id, msg.is_extended_id))
             if spec is None:

@@ -16,12 +16,14 @@ def fmt(value: Any) -> str:
     return str(value)
 
 
-def render(snapshot: dict[str, Any]) -> Group:
+def render(snapshot: dict[str, Any], expand: bool = True) -> Group:
+    """``expand``: as wide as the terminal (the live view); a snapshot printed to a file or a
+    pipe takes the width its columns need (expanded, it took the console's 10,000)."""
     tables = []
     for line, stats in snapshot.items():
         table = Table(title=f"{line}: load {stats['load_percent']:.1f} %, {stats['frames']} "
                             f"frames, {stats['error_frames']} error frames over "
-                            f"{stats['span_s']:.2f} s", title_justify="left", expand=True)
+                            f"{stats['span_s']:.2f} s", title_justify="left", expand=expand)
         for column, justify in (("message", "left"), ("count", "right"), ("rate Hz", "right"),
                                 ("period ms", "right"), ("cycle ms", "right"),
                                 ("jitter p99 us", "right"), ("last values", "left"),

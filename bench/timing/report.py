@@ -26,7 +26,7 @@ Chain = tuple[str, str, str, str]  # (line of the cause, message, line of the ef
 # The fields a report's entries may have: what a system file's [[limit]] may name.
 MESSAGE_FIELDS = ("count", "cycle_ms", "period_mean_ms", "period_min_ms", "period_max_ms",
                   "jitter_p99_us", "worst_response_us", "wcrt_bound_us")
-LINE_FIELDS = ("load_percent", "frames", "error_frames")
+LINE_FIELDS = ("bitrate", "load_percent", "frames", "error_frames")
 BOARD_FIELDS = ("cpu_load_percent", "overruns", "lost_interrupts")
 
 
@@ -53,6 +53,7 @@ def line_report(frames: Sequence[can.Message], db: Any, bitrate: int, start_s: f
     window = [m for m in frames if start_s <= m.timestamp < end_s]
     bits = sum(frame_bits(m) + INTERMISSION_BITS for m in window if not m.is_error_frame)
     out: dict[str, Any] = {
+        "bitrate": bitrate,  # what the load is of (hil-bench timing takes it from a report)
         "load_percent": round(100 * bits / bitrate / (end_s - start_s), 3),
         "frames": sum(1 for m in window if not m.is_error_frame),
         "error_frames": sum(1 for m in window if m.is_error_frame),

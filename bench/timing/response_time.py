@@ -19,7 +19,10 @@ Times are integer nanoseconds, so the fixed points are exact. A set whose utilis
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass, field
+
+import numpy as np
 
 from bench.bus.wire import INTERMISSION_BITS, arbitration_key
 
@@ -78,54 +81,68 @@ def analyse(messages: list[MessageTiming], bitrate: int,
             sporadic: list[MessageTiming] | None = None) -> list[ResponseTime]:
     """Response times of ``messages`` on one line, highest priority first. ``sporadic``
     messages (no period: event-driven) are not analysed but can block: a lower-priority one
-    may already be on the wire when a message is queued."""
+    may already be on the wire when a message is queued. The sums over the higher priorities
+    are numpy's, in exact int64 nanoseconds (a DBC of 10,000 messages took 143 s in Python)."""
     tau = (NS_PER_S + bitrate // 2) // bitrate
-    blockers = [
-        (arbitration_key(s.can_id, s.extended, False),
-         s.wcet_ns if s.wcet_ns is not None else worst_case_bits(s.dlc, s.extended) * tau)
-        for s in sporadic or []
-    ]
     ordered = sorted(messages, key=lambda m: arbitration_key(m.can_id, m.extended, False))
-    wcets, bits = [], []
-    for m in ordered:
-        b = worst_case_bits(m.dlc, m.extended)
-        bits.append(b)
-        wcets.append(m.wcet_ns if m.wcet_ns is not None else b * tau)
+    bits = [worst_case_bits(m.dlc, m.extended) for m in ordered]
+    wcets = np.array([m.wcet_ns if m.wcet_ns is not None else b * tau
+                      for m, b in zip(ordered, bits, strict=True)], dtype=np.int64)
+    periods = np.array([m.period_ns for m in ordered], dtype=np.int64)
+    jitters = np.array([m.jitter_ns for m in ordered], dtype=np.int64)
+    blocking = _blocking(ordered, wcets, sporadic or [], tau)
+    level_u = np.cumsum(wcets / periods) if ordered else np.zeros(0)  # levels 0..i
     results = []
     for i, m in enumerate(ordered):
-        c = wcets[i]
-        key = arbitration_key(m.can_id, m.extended, False)
-        blocking = max([*wcets[i + 1 :], *(w for k, w in blockers if k > key)], default=0)
-        deadline = m.deadline_ns if m.deadline_ns is not None else m.period_ns
-        hp = list(zip(wcets[:i], ordered[:i], strict=True))
-        level_u = sum(ck / mk.period_ns for ck, mk in [*hp, (c, m)])
+        c, b = int(wcets[i]), int(blocking[i])
         response: int | None = None
         instances, per_instance = 0, []
-        if level_u < 1:  # otherwise the level-m busy period never ends
-            busy = c
-            while True:
-                nxt = blocking + sum(_ceil_div(busy + mk.jitter_ns, mk.period_ns) * ck
-                                     for ck, mk in [*hp, (c, m)])
-                if nxt == busy:
-                    break
-                busy = nxt
+        if level_u[i] < 1:  # otherwise the level-m busy period never ends
+            busy = _fixed_point(c, b, wcets[:i + 1], periods[:i + 1], jitters[:i + 1])
             instances = _ceil_div(busy + m.jitter_ns, m.period_ns)
-            w = blocking
+            higher = (wcets[:i], periods[:i], jitters[:i] + tau)
+            w = b
             for q in range(instances):
-                w = max(w, blocking + q * c)
-                while True:
-                    nxt = blocking + q * c + sum(
-                        _ceil_div(w + mk.jitter_ns + tau, mk.period_ns) * ck for ck, mk in hp)
-                    if nxt == w:
-                        break
-                    w = nxt
+                w = _fixed_point(max(w, b + q * c), b + q * c, *higher)
                 per_instance.append(m.jitter_ns + w - q * m.period_ns + c)
             response = max(per_instance)
+        deadline = m.deadline_ns if m.deadline_ns is not None else m.period_ns
         results.append(ResponseTime(
-            m.name, m.can_id, m.dlc, m.period_ns, bits[i], c, c / m.period_ns, blocking,
+            m.name, m.can_id, m.dlc, m.period_ns, bits[i], c, c / m.period_ns, b,
             instances, response, deadline, per_instance,
         ))
     return results
+
+
+def _fixed_point(start: int, base: int, wcets: np.ndarray, periods: np.ndarray,
+                 jitters: np.ndarray) -> int:
+    """The least t from ``start`` with t = base + sum of ceil((t + J_k) / T_k) C_k (the
+    interference of these messages within t)."""
+    t = start
+    while (following := base + int((-((-(t + jitters)) // periods) * wcets).sum())) != t:
+        t = following
+    return t
+
+
+def _blocking(ordered: list[MessageTiming], wcets: np.ndarray,
+              sporadic: list[MessageTiming], tau: int) -> np.ndarray:
+    """B_m: the longest lower-priority frame, periodic or sporadic, for each message."""
+    count = len(ordered)
+    later = np.zeros(count, dtype=np.int64)  # max over the periodic ones after each
+    if count > 1:
+        later[:-1] = np.maximum.accumulate(wcets[::-1])[::-1][1:]
+    if not sporadic:
+        return later
+    keyed = sorted((arbitration_key(s.can_id, s.extended, False),
+                    s.wcet_ns if s.wcet_ns is not None else worst_case_bits(s.dlc, s.extended)
+                    * tau) for s in sporadic)
+    keys = [k for k, _ in keyed]
+    tail = np.maximum.accumulate(np.array([w for _, w in keyed], dtype=np.int64)[::-1])[::-1]
+    for i, m in enumerate(ordered):
+        at = bisect.bisect_right(keys, arbitration_key(m.can_id, m.extended, False))
+        if at < len(keys):
+            later[i] = max(int(later[i]), int(tail[at]))
+    return later
 
 
 def line_load(results: list[ResponseTime]) -> float:

@@ -12,6 +12,7 @@ from pathlib import Path
 import can
 import pytest
 
+from bench.bus.wire import INTERMISSION_BITS, frame_bits
 from bench.monitor.stats import BusMonitor
 from bench.monitor.table import render
 from bench.scenarios.network import Setup, run_network
@@ -26,15 +27,19 @@ def test_monitor_agrees_with_the_timing_report(tmp_path: Path) -> None:
     monitor = BusMonitor({line: database(line) for line in LINES.values()}, since_s=SETTLE_S)
     run = run_network(Setup("friction", "friction_test", "pid", duration_s=2.0), tmp_path,
                       observers=[monitor])
-    report = timing_report(read_log(run.log_path), run.boards, run.kernel, 2.0)
+    frames = read_log(run.log_path)
+    report = timing_report(frames, run.boards, run.kernel, 2.0)
     snapshot = monitor.snapshot()
     for line in LINES.values():
         seen, expected = snapshot[line], report["lines"][line]
         assert seen["frames"] == expected["frames"]
         assert seen["error_frames"] == expected["error_frames"] == 0
-        # the monitor spans first to last frame, the report its whole window
+        # the monitor spans its first frame's end to its last one's (the bits of the frames
+        # after the first), the report its whole window (every frame ending in it)
         span = 2.0 - SETTLE_S
-        assert seen["load_percent"] * seen["span_s"] / span == pytest.approx(
+        first = next(m for m in frames[line] if m.timestamp >= SETTLE_S)
+        first_percent = 100 * (frame_bits(first) + INTERMISSION_BITS) / 1e6 / span
+        assert seen["load_percent"] * seen["span_s"] / span + first_percent == pytest.approx(
             expected["load_percent"], abs=1e-3)
         for name, row in seen["messages"].items():
             want = expected["messages"][name]
@@ -68,12 +73,19 @@ def test_monitor_command_snapshot_on_a_live_kernel(start_kernel: KernelFactory,
             [sys.executable, "-m", "bench", "monitor", "--dbc", str(require_dbc(LINES["L"])),
              "--channel", "palexo.left", "--snapshot", "3", "--format", "json"],
             env=env, capture_output=True, text=True, timeout=60)
+        table = subprocess.run(  # the table, piped: as wide as its columns (it was 10,000)
+            [sys.executable, "-m", "bench", "monitor", "--dbc", str(require_dbc(LINES["L"])),
+             "--channel", "palexo.left", "--snapshot", "1"],
+            env={k: v for k, v in env.items() if k != "COLUMNS"}, capture_output=True,
+            text=True, timeout=60)
     finally:
         sender.terminate()
         sender.wait(timeout=10)
         drain.stop(timeout=5)
         listener.shutdown()
     assert out.returncode == 0, out.stderr
+    assert table.returncode == 0 and "Angle_AngleL1" in table.stdout, table.stderr
+    assert max(map(len, table.stdout.splitlines())) < 300
     line = json.loads(out.stdout)["palexo.left"]
     # 2 frames per 4 ms while both run: how many depends on how fast both start (wall time)
     assert line["frames"] > 100
@@ -93,3 +105,22 @@ def test_monitor_command_errors(tmp_path: Path) -> None:
                           "--channel", "a", "--snapshot", "1"],
                          capture_output=True, text=True, timeout=60)
     assert out.returncode == 2 and out.stderr == "hil-bench monitor: error: no DBC file at x.dbc\n"
+
+
+def test_back_to_back_frames_read_as_a_full_line_not_more() -> None:
+    """The span runs from the first frame's end to the last one's: the first frame's bits lie
+    before it (counted, they made 20 back-to-back frames read 105.26 %)."""
+    from bench.bus.wire import INTERMISSION_BITS, frame_bits
+    from firmware_emulators.firmware.palexo.network import LINES, database
+
+    db = database(LINES["L"])
+    spec = db.get_message_by_name("Angle_AngleL1")
+    frame = can.Message(arbitration_id=spec.frame_id, is_extended_id=False,
+                        data=bytes(spec.length))
+    slot = (frame_bits(frame) + INTERMISSION_BITS) / 1e6  # s at 1 Mbit/s
+    monitor = BusMonitor({"palexo.left": db})
+    for k in range(20):
+        monitor.on_message_received(can.Message(
+            timestamp=k * slot, arbitration_id=frame.arbitration_id, is_extended_id=False,
+            data=frame.data, channel="palexo.left"))
+    assert monitor.snapshot()["palexo.left"]["load_percent"] == pytest.approx(100.0)

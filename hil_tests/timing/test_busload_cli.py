@@ -75,3 +75,28 @@ def test_bad_input_gives_one_line(tmp_path: Path) -> None:
         assert done.returncode == 2 and needle in done.stderr, done.stderr
         assert "Traceback" not in done.stderr
     assert cantools.database.load_file(str(DEMO), strict=True).messages
+
+
+def test_a_dbc_of_thousands_of_messages_is_tabled_whole_in_aligned_text(tmp_path: Path) -> None:
+    """10,000 messages took 110 s (the analysis' sums in Python, then rich's layout); the
+    analysis is numpy's now, and a table beyond 500 rows is aligned text. The list of misses
+    names the first 20 and counts the rest."""
+    signal = [Signal("Value", start=0, length=8)]
+    db = Database(messages=[
+        Message(frame_id=0x10000 + k, name=f"M{k}", length=8, is_extended_frame=True,
+                signals=signal, cycle_time=100 + k % 7 * 100) for k in range(2000)])
+    path = tmp_path / "big.dbc"
+    path.write_text(db.as_dbc_string())
+    done = busload(str(path))
+    assert done.returncode == 1, done.stderr  # 2000 x 160 us every 100..700 ms: overloaded
+    lines = done.stdout.splitlines()
+    assert lines[1].split() == ["message", "ID", "DLC", "period", "ms", "bits", "C", "us",
+                                "load", "%", "R", "us", "slack", "us"]
+    rows = {line.split()[0]: line.split() for line in lines[3:] if line.startswith("M")}
+    assert len(rows) == 2000 and rows["M0"][-1] == "ok" and rows["M1999"][-1] == "MISS"
+    expected = {r.name: r for r in bus_load(path).results}
+    assert rows["M0"][7] == f"{expected['M0'].response_ns / 1000:.0f}"
+    misses = next(line for line in lines if "can miss their deadline" in line)
+    count = sum(r.misses_deadline for r in expected.values())
+    assert misses.startswith(f"{count} message(s) can miss their deadline: ")
+    assert misses.endswith(f"and {count - 20} more (in the table)") and len(misses) < 400

@@ -3,6 +3,9 @@ refute the original analysis, worked by hand, and its edge cases."""
 
 from __future__ import annotations
 
+import hypothesis.strategies as st
+from hypothesis import given, settings
+
 from bench.timing.response_time import MessageTiming, analyse, line_load, worst_case_bits
 
 MS = 1_000_000
@@ -55,3 +58,59 @@ def test_overload_has_no_finite_bound() -> None:
 def test_worst_case_bits_include_stuffing_and_intermission() -> None:
     assert worst_case_bits(8, False) == 135 and worst_case_bits(0, False) == 55
     assert worst_case_bits(8, True) == 160 and worst_case_bits(0, True) == 80
+
+
+def reference(messages: list[MessageTiming], bitrate: int,
+              sporadic: list[MessageTiming]) -> list[tuple[int, int, int | None]]:
+    """Davis's equations (see bench.timing.response_time) written out term by term in plain
+    Python, the test's oracle: (blocking, instances, response) per message in priority order."""
+    from bench.bus.wire import arbitration_key
+
+    tau = (10**9 + bitrate // 2) // bitrate
+
+    def key(m: MessageTiming) -> int:
+        return arbitration_key(m.can_id, m.extended, False)
+
+    def wcet(m: MessageTiming) -> int:
+        return m.wcet_ns if m.wcet_ns is not None else worst_case_bits(m.dlc, m.extended) * tau
+
+    ordered = sorted(messages, key=key)
+    out = []
+    for i, m in enumerate(ordered):
+        c = wcet(m)
+        blocking = max([wcet(k) for k in ordered[i + 1:]]
+                       + [wcet(s) for s in sporadic if key(s) > key(m)], default=0)
+        hp = ordered[:i]
+        if sum(wcet(k) / k.period_ns for k in [*hp, m]) >= 1:
+            out.append((blocking, 0, None))
+            continue
+        busy = c
+        while (nxt := blocking + sum(-(-(busy + k.jitter_ns) // k.period_ns) * wcet(k)
+                                     for k in [*hp, m])) != busy:
+            busy = nxt
+        instances = -(-(busy + m.jitter_ns) // m.period_ns)
+        w, worst = blocking, 0
+        for q in range(instances):
+            w = max(w, blocking + q * c)
+            while (nxt := blocking + q * c + sum(
+                    -(-(w + k.jitter_ns + tau) // k.period_ns) * wcet(k) for k in hp)) != w:
+                w = nxt
+            worst = max(worst, m.jitter_ns + w - q * m.period_ns + c)
+        out.append((blocking, instances, worst))
+    return out
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 0x7FF), st.integers(0, 8),
+                          st.sampled_from([1, 2, 4, 5, 10, 20, 100]), st.integers(0, 500),
+                          st.booleans()), min_size=1, max_size=40, unique_by=lambda t: t[0]),
+       st.sampled_from([125_000, 250_000, 500_000, 1_000_000]))
+def test_the_vectorised_analysis_equals_the_equations_term_by_term(
+        specs: list[tuple[int, int, int, int, bool]], bitrate: int) -> None:
+    messages = [MessageTiming(f"M{can_id:x}", can_id, dlc, period * MS, jitter_ns=jitter * 1000)
+                for can_id, dlc, period, jitter, event in specs if not event]
+    sporadic = [MessageTiming(f"E{can_id:x}", can_id, dlc, 0)
+                for can_id, dlc, _, _, event in specs if event]
+    got = [(r.blocking_ns, r.instances, r.response_ns)
+           for r in analyse(messages, bitrate, sporadic=sporadic)]
+    assert got == reference(messages, bitrate, sporadic)
