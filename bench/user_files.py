@@ -42,7 +42,24 @@ def output_log(path: Path, option: str) -> Path:
     if not suffixes or suffixes[-1].lower() not in MESSAGE_WRITERS:
         raise ConfigError(f"{option} {path}: give a log file name ending in one of "
                           f"{', '.join(sorted(MESSAGE_WRITERS))}")
+    log_format_available(path, option)
     return path
+
+
+# python-can formats whose reader and writer need a package of their own: (module, extra)
+NEEDS = {".mf4": ("asammdf", "mf4")}
+
+
+def log_format_available(path: Path, option: str = "") -> None:
+    """A log format python-can reads and writes only with another package installed: one
+    line before any work (an MF4 log was written after the whole run, and failed there)."""
+    import importlib.util
+
+    module, extra = NEEDS.get(path.suffix.lower(), (None, None))
+    if module is not None and importlib.util.find_spec(module) is None:
+        where = f"{option} {path}" if option else str(path)
+        raise ConfigError(f"{where}: the {path.suffix.lower()[1:].upper()} format needs "
+                          f"{module}: pip install 'hil-bench[{extra}]'")
 
 
 def seconds(value: float, option: str, zero: bool = False) -> float:

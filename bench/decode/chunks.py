@@ -20,7 +20,7 @@ from bench.decode.bulk import FrameArrays, not_decodable
 from bench.decode.candump_arrays import candump_chunks
 from bench.decode.logs import READ_ERRORS, check_blf_counts, check_text_end
 from bench.errors import ConfigError
-from bench.user_files import input_file
+from bench.user_files import input_file, log_format_available
 
 TEXT_READERS = {".log": candump_chunks, ".asc": asc_chunks}  # text logs read into arrays
 
@@ -40,6 +40,7 @@ def read_chunks(path: Path, option: str = "") -> Iterator[LogChunk]:
     """Every frame of ``path`` in file order, a chunk at a time; an unreadable file is one
     :class:`~bench.errors.ConfigError`, and a truncated BLF is refused before any frame."""
     input_file(path, "log file", option)
+    log_format_available(path, option)
     check_text_end(path)
     if path.suffix.lower() == ".blf":
         try:

@@ -21,7 +21,7 @@ from can.io.blf import BLFParseError
 from can.io.player import MESSAGE_READERS
 
 from bench.errors import ConfigError
-from bench.user_files import input_file
+from bench.user_files import input_file, log_format_available
 
 READ_ERRORS = (ValueError, OSError, EOFError, struct.error, zlib.error, IndexError, KeyError,
                BLFParseError)
@@ -29,6 +29,7 @@ READ_ERRORS = (ValueError, OSError, EOFError, struct.error, zlib.error, IndexErr
 
 def read_frames(path: Path, option: str = "") -> list[can.Message]:
     input_file(path, "log file", option)
+    log_format_available(path, option)
     check_text_end(path)
     try:
         with can.LogReader(str(path)) as reader:

@@ -214,3 +214,29 @@ def test_an_interrupted_up_keeps_its_log(tmp_path: Path) -> None:
         child.stop()
     assert "two-boards: interrupted by SIGINT at" in child.output
     assert len(sensor_frames(log)) >= 49
+
+
+def test_an_mf4_log_is_written_and_read_back_through_asammdf(tmp_path: Path) -> None:
+    """MF4 is python-can's through asammdf (hil-bench[mf4], in the test extra)."""
+    pytest.importorskip("asammdf", reason="MF4 needs asammdf: pip install 'hil-bench[mf4]'")
+    log = tmp_path / "run.mf4"
+    done = up(str(copy_example(tmp_path)), "--duration", "0.2", "--log", str(log))
+    assert done.returncode == 0, done.stderr
+    assert len(sensor_frames(log)) == 19  # 10 ms .. 190 ms
+
+
+def test_a_log_format_whose_package_is_missing_is_one_line_before_the_run(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """Before, ``--log x.mf4`` without asammdf ran the whole run, then a traceback: no
+    verdict, no log, no report."""
+    from bench import user_files
+    from bench.cli.main import main
+
+    monkeypatch.setitem(user_files.NEEDS, ".mf4", ("asammdf_is_not_installed", "mf4"))
+    log = tmp_path / "run.mf4"
+    assert main(["up", str(copy_example(tmp_path)), "--log", str(log)]) == 2
+    assert capsys.readouterr().err.splitlines() == [
+        f"hil-bench up: error: --log {log}: the MF4 format needs asammdf_is_not_installed: "
+        "pip install 'hil-bench[mf4]'"]
+    assert not log.exists()
