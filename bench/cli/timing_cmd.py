@@ -25,15 +25,18 @@ def add_parser(commands: Any) -> None:
     parser.add_argument("--dbc", action="append", required=True,
                         metavar="[CHANNEL[:NAME]=]FILE", help=HELP)
     parser.add_argument("--chain", action="append", default=[], metavar="CAUSE->EFFECT",
-                        help="a latency chain: from each CAUSE frame to the next EFFECT frame")
+                        help="a latency chain: from each CAUSE frame to the next EFFECT frame "
+                             "(default: the --baseline report's chains)")
     parser.add_argument("--bitrate", type=int,
                         help="the lines' bitrate in bit/s, for the load (default: each DBC's "
                              "Baudrate attribute, else the --baseline report's, else 1000000, "
                              "said on stderr)")
-    parser.add_argument("--from", dest="start", type=float, default=0.0, metavar="SECONDS",
-                        help="start of the window, in the log's time (default 0)")
+    parser.add_argument("--from", dest="start", type=float, metavar="SECONDS",
+                        help="start of the window, in the log's time (default: the "
+                             "--baseline report's, else 0)")
     parser.add_argument("--to", dest="stop", type=float, metavar="SECONDS",
-                        help="end of the window (default: just after the last frame)")
+                        help="end of the window (default: the --baseline report's, else just "
+                             "after the last frame)")
     parser.add_argument("-o", "--output", type=Path, help="write here instead of stdout")
     parser.add_argument("--baseline", type=Path, metavar="REPORT.json",
                         help="compare with this report; exit 1 and name every field that "
@@ -76,11 +79,16 @@ def run(args: argparse.Namespace) -> int:
     stamps = [m.timestamp for msgs in frames.values() for m in msgs]
     if not stamps:
         raise ConfigError(f"{args.log}: no frames on the channels given with --dbc")
-    end = args.stop if args.stop is not None else max(stamps) + 1e-9
-    if end <= args.start:
-        raise ConfigError(f"--from {args.start} is not before the window's end {end:g}")
+    baseline = read_baseline(args.baseline) if args.baseline is not None else None
+    # what the command is not told, it takes from the report it compares with
+    window = (baseline or {}).get("window_s") or [0.0, None]
+    start = args.start if args.start is not None else float(window[0])
+    end = (args.stop if args.stop is not None else float(window[1]) if window[1] is not None
+           else max(stamps) + 1e-9)
+    if end <= start:
+        raise ConfigError(f"--from {start} is not before the window's end {end:g}")
     chains = []
-    for text in args.chain:
+    for text in args.chain or list((baseline or {}).get("chains", {})):
         cause, sep, effect = text.partition("->")
         if not sep:
             raise ConfigError(f"--chain {text!r}: write CAUSE->EFFECT")
@@ -90,9 +98,8 @@ def run(args: argparse.Namespace) -> int:
         if missing:
             raise ConfigError(f"--chain {text!r}: no message {', '.join(missing)} in the DBCs")
         chains.append((where[cause], cause, where[effect], effect))
-    baseline = read_baseline(args.baseline) if args.baseline is not None else None
-    report = timing_report(frames, dbcs, bitrates(args.bitrate, dbcs, baseline), args.start,
-                           end, chains)
+    report = timing_report(frames, dbcs, bitrates(args.bitrate, dbcs, baseline), start, end,
+                           chains)
     text = json.dumps(report, indent=1, sort_keys=True)
     if args.output:
         output_file(args.output, "-o")

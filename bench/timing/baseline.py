@@ -24,6 +24,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from bench.timing.report import SCHEMA
+
 # absolute tolerance per leaf field name, in the field's unit (absent = exact)
 STUFFING_US = 20.0
 TOLERANCES: dict[str, float] = {
@@ -92,9 +94,21 @@ def compare(new: Any, baseline: Any, path: str = "",
     return [Difference(path, baseline, new, tolerance)]
 
 
+REPORT_KEYS = ("schema", "window_s", "lines", "chains", "boards", "results")
+
+
 def load(path: Path) -> dict[str, Any]:
-    data: dict[str, Any] = json.loads(path.read_text())
-    return data
+    """A timing report from ``path``: a baseline, ``hil-bench timing -o``'s output, or the
+    timing part of the bench's own reports (``run --report`` holds it under ``timing``, ``up
+    --report`` beside its verdict and system name)."""
+    data: Any = json.loads(path.read_text())
+    if isinstance(data, dict) and isinstance(data.get("timing"), dict):
+        data = data["timing"]  # hil-bench run --report
+    if not isinstance(data, dict) or data.get("schema", SCHEMA) != SCHEMA \
+            or not set(data) & set(REPORT_KEYS):
+        raise ValueError(f"it has no timing report ({SCHEMA!r}): give a baseline, "
+                         "hil-bench timing's output, or a run's --report")
+    return {key: value for key, value in data.items() if key in REPORT_KEYS}
 
 
 def save(path: Path, report: dict[str, Any]) -> None:

@@ -164,3 +164,39 @@ def test_the_bitrate_comes_from_the_option_the_dbc_or_the_report_else_it_is_said
     compared = timing(log, "--baseline", str(report))
     assert compared.returncode == 0 and compared.stderr == "", compared.stdout + compared.stderr
     assert "matches" in compared.stdout
+
+
+def test_the_benchs_own_reports_are_baselines_with_their_window_and_chains(
+        tmp_path: Path) -> None:
+    """``timing --baseline`` refused ``up --report`` and ``run --report`` files on their
+    shape; now it takes their timing part, and the window, the chains and the bitrate it is
+    not given from them."""
+    example = Path(__file__).resolve().parents[2] / "examples" / "two_boards"
+    log, report = tmp_path / "up.blf", tmp_path / "up.json"
+    done = subprocess.run([sys.executable, "-m", "bench", "up", str(example / "system.toml"),
+                           "--duration", "1", "--log", str(log), "--report", str(report)],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    compared = subprocess.run([sys.executable, "-m", "bench", "timing", str(log), "--dbc",
+                               f"0:example.can={example / 'two_boards.dbc'}", "--baseline",
+                               str(report)], capture_output=True, text=True, timeout=60)
+    assert compared.returncode == 0, compared.stdout + compared.stderr
+    assert compared.stderr == ""  # the 500 kbit/s came from the report
+    assert compared.stdout.strip() == f"hil-bench timing: matches {report}"
+    # a run's report holds its timing report under "timing", with a window and chains
+    log2 = tmp_path / "run.blf"
+    write_log(log2)
+    made = json.loads(timing(log2, "--from", "0.1", "--to", "0.9", "--chain",
+                             "Angle_AngleL1->MotorCommand_MotorL1").stdout)
+    run_report = tmp_path / "run.json"
+    run_report.write_text(json.dumps({"scenario": "x", "measurements": [], "timing": made}))
+    matched = timing(log2, "--baseline", str(run_report))
+    assert matched.returncode == 0 and "matches" in matched.stdout, matched.stdout
+    later = timing(log2, "--from", "0.2", "--baseline", str(run_report))  # told: it counts
+    assert later.returncode == 1 and "count" in later.stdout
+    not_one = tmp_path / "other.json"
+    not_one.write_text('{"measurements": []}')
+    refused = timing(log2, "--baseline", str(not_one))
+    assert refused.returncode == 2 and refused.stderr.startswith(
+        f"hil-bench timing: error: --baseline {not_one} is not a timing report (JSON): it has "
+        "no timing report")
