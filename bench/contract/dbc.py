@@ -47,9 +47,28 @@ def shipped_dbc(name: str) -> Path:
                       f"({packaged}) nor a checkout ({checkout}) has it; reinstall hil-bench")
 
 
+def shipped_names() -> list[str]:
+    """The file names of the bench's own DBC files."""
+    packaged = resources.files("bench") / "dbc"
+    where = packaged if packaged.is_dir() else CHECKOUT_DBC_DIR
+    return sorted(item.name for item in where.iterdir() if item.name.endswith(".dbc"))
+
+
+def resolve_dbc(path: Path) -> Path:
+    """``path``, or where a bare name of one of the bench's own DBC files is (a wheel has no
+    ``dbc/`` folder: ``hil-bench busload palexo_left.dbc`` works from anywhere). A file at the
+    path always wins."""
+    if path.exists() or path.parent != Path(".") or path.name not in shipped_names():
+        return path
+    return shipped_dbc(path.name)
+
+
 def read_text(path: Path, what: str) -> str:
     """The text of a file the user named, or one clear error saying what is wrong with it."""
     if not path.exists():
+        if what == "DBC file":
+            raise ConfigError(f"no DBC file at {path} (the bench's own go by name alone: "
+                              f"{', '.join(shipped_names())})")
         raise ConfigError(f"no {what} at {path}")
     if path.is_dir():
         raise ConfigError(f"{path} is a directory, not a {what}")
@@ -63,6 +82,7 @@ def load_dbc(path: Path) -> Any:
     """The database of the DBC file at ``path``, checked (see the module docstring); parsed
     once per version of the file, so that what it warns of is said once, however many parts
     of a command read it. Callers share the object: they read it, never change it."""
+    path = resolve_dbc(path)
     try:
         info = path.stat()
     except OSError:

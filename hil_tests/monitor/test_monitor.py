@@ -104,7 +104,9 @@ def test_monitor_command_errors(tmp_path: Path) -> None:
     out = subprocess.run([sys.executable, "-m", "bench", "monitor", "--dbc", "a=x.dbc",
                           "--channel", "a", "--snapshot", "1"],
                          capture_output=True, text=True, timeout=60)
-    assert out.returncode == 2 and out.stderr == "hil-bench monitor: error: no DBC file at x.dbc\n"
+    assert out.returncode == 2 and out.stderr == (
+        "hil-bench monitor: error: no DBC file at x.dbc (the bench's own go by name alone: "
+        "demo.dbc, knee_exo.dbc, palexo_left.dbc, palexo_right.dbc, transparent_exo.dbc)\n")
 
 
 def test_back_to_back_frames_read_as_a_full_line_not_more() -> None:

@@ -28,13 +28,13 @@ def bench(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
 def test_list_names_every_scenario() -> None:
     out = bench("list")
     assert out.returncode == 0
-    scenarios, systems = out.stdout.split("\n\nsystems (hil-bench up FILE):\n")
+    scenarios, systems = out.stdout.split("\n\nsystems built in (hil-bench run SYSTEM-...):\n")
     names = [line.split()[0] for line in scenarios.splitlines()]
     assert names == ["palexo-swing", "palexo-friction", "palexo-identify", "palexo-squat",
                      "palexo-walk", "knee-walk", "knee-sit-to-stand", "knee-threshold",
                      "knee-gui-fault", "transp-walk", "transp-compare", "transp-step",
                      "transp-friction", "palexo-smc-sim"]
-    assert systems.splitlines()[0].startswith("  palexo (built in)")
+    assert systems.splitlines()[0].startswith("  palexo  the PALExo network")
 
 
 def test_a_passing_scenario_exits_0_with_its_table() -> None:

@@ -180,14 +180,26 @@ def test_a_line_named_twice_and_a_missing_file_are_one_line(tmp_path: Path) -> N
 
 
 def test_list_shows_the_systems_in_the_current_directory(tmp_path: Path) -> None:
+    """The three seed systems, the files ``up`` runs, and apart those it refuses (before, a
+    broken file was listed as a system, and KNEE and TRANSP were not listed)."""
     copy_example(tmp_path)
     (tmp_path / "notes.toml").write_text("title = 'not a system'\n")
+    broken = tmp_path / "two_boards" / "broken.toml"  # beside its DBC and firmware
+    broken.write_text((tmp_path / "two_boards" / "system.toml").read_text().replace(
+        'model = "f28335"', 'model = "f2837"', 1))
     done = subprocess.run([sys.executable, "-m", "bench", "list"], capture_output=True,
                           text=True, timeout=60, cwd=tmp_path)
-    systems = done.stdout.split("systems (hil-bench up FILE):\n")[1].splitlines()
-    assert systems[0].startswith("  palexo (built in)")
-    assert systems[1:] == ["  two_boards/system.toml  two-boards: 2 board(s) on example.can "
-                           "500000"]
+    _, built_in, runnable, refused, dbcs = done.stdout.split("\n\n")
+    assert [line.split()[0] for line in built_in.splitlines()[1:]] == ["palexo", "knee",
+                                                                       "transp"]
+    assert runnable.splitlines() == [
+        "system files here (hil-bench up FILE):",
+        "  two_boards/system.toml  two-boards: 2 board(s) on example.can 500000"]
+    assert refused.splitlines() == [
+        "system files here that hil-bench up refuses:",
+        "  two_boards/broken.toml  board[0].model: unknown board model 'f2837' (allowed: f28335, "
+        "f28379d)"]
+    assert dbcs.strip().endswith("palexo_left.dbc, palexo_right.dbc, transparent_exo.dbc")
 
 
 def test_up_records_the_lines_that_have_a_dbc(tmp_path: Path) -> None:

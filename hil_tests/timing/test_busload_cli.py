@@ -100,3 +100,23 @@ def test_a_dbc_of_thousands_of_messages_is_tabled_whole_in_aligned_text(tmp_path
     count = sum(r.misses_deadline for r in expected.values())
     assert misses.startswith(f"{count} message(s) can miss their deadline: ")
     assert misses.endswith(f"and {count - 20} more (in the table)") and len(misses) < 400
+
+
+def test_the_benchs_own_dbc_files_go_by_name_alone_anywhere(tmp_path: Path) -> None:
+    """From a wheel there is no dbc/ folder: the README's ``busload palexo_left.dbc`` works
+    from any directory; a file at the path wins; a missing one names the bench's own."""
+    def here(*args: str) -> subprocess.CompletedProcess[str]:
+        return subprocess.run([sys.executable, "-m", "bench", "busload", *args],
+                              capture_output=True, text=True, timeout=60, cwd=tmp_path,
+                              env={**os.environ, "COLUMNS": "200"})
+
+    shipped = here("palexo_left.dbc")
+    assert shipped.returncode == 0 and "palexo_left.dbc at 1000000 bit/s: worst-case load " \
+        "28.7 %" in shipped.stdout, shipped.stderr
+    (tmp_path / "palexo_left.dbc").write_text(small_dbc(tmp_path).read_text())
+    own = here("palexo_left.dbc")
+    assert "MotorCommand_MotorL1" not in own.stdout and "Fast" in own.stdout
+    missing = here("palexo_middle.dbc")
+    assert missing.returncode == 2 and missing.stderr.strip().endswith(
+        "(the bench's own go by name alone: demo.dbc, knee_exo.dbc, palexo_left.dbc, "
+        "palexo_right.dbc, transparent_exo.dbc)")
