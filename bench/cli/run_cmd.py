@@ -11,7 +11,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from bench.cli.run_options import add_run_options, machine_from_args
+from bench.cli.run_options import INTERRUPTED, add_run_options, keep_what_was_run, machine_from_args
 from bench.decode.logs import copy_log
 from bench.errors import ConfigError, RunInterrupted
 from bench.interrupts import interrupting_signal, raise_on_termination
@@ -21,7 +21,6 @@ from bench.user_files import output_file, output_log, seconds
 
 VERDICT_FAIL = 1
 MAX_LAG = 0.25  # of the control cycle: PALExo's 4 ms -> 1 ms, TRANSP's 2 ms -> 0.5 ms
-INTERRUPTED = 130
 
 
 def add_parser(commands: Any) -> None:
@@ -114,7 +113,8 @@ def run(args: argparse.Namespace) -> int:
             verdict = s.run(Path(tmp), **options, duration_s=args.duration, seed=args.seed,
                             **extra)
         except RunInterrupted as stop:
-            return keep_what_was_run(args, s.name, options, stop)
+            return keep_what_was_run(args, {"scenario": s.name, "options": options,
+                                            "measurements": [], "timing": None}, stop)
         except KeyboardInterrupt:
             print(f"{s.name}: interrupted by {interrupting_signal()} before bus time started; "
                   "nothing was run", file=sys.stderr)
@@ -131,28 +131,6 @@ def run(args: argparse.Namespace) -> int:
         args.report.write_text(json.dumps(report_json(verdict), indent=1) + "\n")
     print_verdict(verdict)
     return 0 if verdict.passed else VERDICT_FAIL
-
-
-def keep_what_was_run(args: argparse.Namespace, name: str, options: dict[str, Any],
-                      stop: RunInterrupted) -> int:
-    """An interrupted run: the log up to the interruption, a report marked incomplete, and
-    one line that says so."""
-    kept = []
-    log = getattr(args, "log", None)
-    if log is not None and stop.log_path is not None:
-        copy_log(Path(str(stop.log_path)), log)
-        kept.append(f"log {log} up to {stop.bus_s:g} s")
-    report = getattr(args, "report", None)
-    if report is not None:
-        report.write_text(json.dumps({
-            "scenario": name, "options": options, "complete": False, "passed": None,
-            "interrupted_by": stop.signal_name, "bus_s": stop.bus_s,
-            "duration_s": args.duration, "measurements": [], "timing": None}, indent=1) + "\n")
-        kept.append(f"report {report} (marked incomplete)")
-    print(f"{name}: interrupted by {stop.signal_name} at {stop.bus_s:g} of {args.duration:g} s "
-          f"of bus time; no verdict" + (f"; kept {', '.join(kept)}" if kept else ""),
-          file=sys.stderr)
-    return INTERRUPTED
 
 
 def report_json(verdict: Any) -> dict[str, Any]:

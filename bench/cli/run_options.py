@@ -4,10 +4,13 @@ the clock, where the log, the report and the recording go, and the kernel's sock
 from __future__ import annotations
 
 import argparse
+import json
+import sys
 from pathlib import Path
+from typing import Any
 
 from bench.bus.paths import check_listen_path
-from bench.errors import ConfigError
+from bench.errors import ConfigError, RunInterrupted
 from bench.systems.machine import MachineOptions, parse_buses
 from bench.systems.placement import parse_placement
 
@@ -61,3 +64,29 @@ def machine_from_args(args: argparse.Namespace) -> MachineOptions:
     if args.socket is not None:  # said before the kernel starts, not by it
         check_listen_path(args.socket, "--socket")
     return MachineOptions(buses, args.rt_priority, args.mlock, placement)
+
+
+INTERRUPTED = 130  # exit code of a run a signal stopped, with what it had kept
+
+
+def keep_what_was_run(args: argparse.Namespace, report: dict[str, Any],
+                      stop: RunInterrupted) -> int:
+    """An interrupted ``run`` or ``up``: the log up to the interruption, a report marked
+    incomplete (``report``: what names the run, and its empty results), one line that says
+    so."""
+    from bench.decode.logs import copy_log
+
+    name = report.get("scenario") or report.get("system")
+    kept = []
+    if args.log is not None and stop.log_path is not None:
+        copy_log(Path(str(stop.log_path)), args.log)
+        kept.append(f"log {args.log} up to {stop.bus_s:g} s")
+    if args.report is not None:
+        args.report.write_text(json.dumps({
+            **report, "complete": False, "passed": None, "interrupted_by": stop.signal_name,
+            "bus_s": stop.bus_s, "duration_s": args.duration}, indent=1, sort_keys=True) + "\n")
+        kept.append(f"report {args.report} (marked incomplete)")
+    of = f" of {args.duration:g}" if args.duration is not None else ""
+    print(f"{name}: interrupted by {stop.signal_name} at {stop.bus_s:g}{of} s of bus time; "
+          "no verdict" + (f"; kept {', '.join(kept)}" if kept else ""), file=sys.stderr)
+    return INTERRUPTED

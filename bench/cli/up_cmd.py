@@ -12,15 +12,13 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from bench.cli.run_options import add_run_options, machine_from_args
+from bench.cli.run_options import INTERRUPTED, add_run_options, keep_what_was_run, machine_from_args
 from bench.decode.logs import copy_log
 from bench.errors import RunInterrupted
 from bench.interrupts import interrupting_signal, raise_on_termination
 from bench.systems.machine import machine_options
 from bench.systems.report import add_realtime_conditions, system_report, system_verdict
 from bench.user_files import output_file, output_log, seconds
-
-INTERRUPTED = 130
 
 
 def add_parser(commands: Any) -> None:
@@ -56,11 +54,8 @@ def run(args: argparse.Namespace) -> int:
         try:
             done = execute(system, Path(tmp), args)
         except RunInterrupted as stop:
-            if args.log is not None and stop.log_path is not None:
-                copy_log(Path(str(stop.log_path)), args.log)
-            print(f"{system.name}: interrupted by {stop.signal_name} at {stop.bus_s:g} s of "
-                  f"bus time" + (f"; kept log {args.log}" if args.log else ""), file=sys.stderr)
-            return INTERRUPTED
+            args.duration = system.duration_s
+            return keep_what_was_run(args, {"system": system.name, "verdict": []}, stop)
         except KeyboardInterrupt:
             print(f"{system.name}: interrupted by {interrupting_signal()} before bus time "
                   "started", file=sys.stderr)
@@ -74,7 +69,8 @@ def run(args: argparse.Namespace) -> int:
     if args.report is not None:
         rows = [{"name": m.name, "value": m.value, "low": m.low, "high": m.high,
                  "outcome": m.outcome, "note": m.note} for m in verdict.measurements]
-        args.report.write_text(json.dumps({**report, "verdict": rows}, indent=1,
+        args.report.write_text(json.dumps({**report, "verdict": rows, "complete": True,
+                                           "passed": verdict.passed if rows else None}, indent=1,
                                           sort_keys=True) + "\n")
     print_summary(done, report)
     if not verdict.measurements:

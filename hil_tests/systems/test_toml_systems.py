@@ -211,12 +211,14 @@ def test_up_records_the_lines_that_have_a_dbc(tmp_path: Path) -> None:
     assert rows_per_entity(rrd)["/can/example.can/SensorValue/Code"] == 49  # 10 .. 490 ms
 
 
-def test_an_interrupted_up_keeps_its_log(tmp_path: Path) -> None:
-    log, private = tmp_path / "run.blf", tmp_path / "bus"
+def test_an_interrupted_up_keeps_its_log_and_a_report_marked_incomplete(
+        tmp_path: Path) -> None:
+    """As ``run`` does (before, ``up`` wrote no report at all)."""
+    log, report, private = tmp_path / "run.blf", tmp_path / "up.json", tmp_path / "bus"
     private.mkdir(mode=0o700)
     child = Child.python("up", ["-m", "bench", "up", str(copy_example(tmp_path)), "--duration",
                                 "3600", "--clock", "realtime", "--log", str(log), "--socket",
-                                str(private / "kernel.sock")])
+                                str(private / "kernel.sock"), "--report", str(report)])
     try:
         # 49 sensor frames by then
         wait_for_bus_time(child.proc, private / "kernel.sock", 0.5, lambda: child.output)
@@ -225,7 +227,13 @@ def test_an_interrupted_up_keeps_its_log(tmp_path: Path) -> None:
     finally:
         child.stop()
     assert "two-boards: interrupted by SIGINT at" in child.output
+    assert f"of 3600 s of bus time; no verdict; kept log {log} up to " in child.output
+    assert f"report {report} (marked incomplete)" in child.output
     assert len(sensor_frames(log)) >= 49
+    data = json.loads(report.read_text())
+    assert data["complete"] is False and data["passed"] is None and data["verdict"] == []
+    assert data["system"] == "two-boards" and data["interrupted_by"] == "SIGINT"
+    assert 0.5 <= data["bus_s"] < 3600 and data["duration_s"] == 3600
 
 
 def test_an_mf4_log_is_written_and_read_back_through_asammdf(tmp_path: Path) -> None:
