@@ -49,13 +49,34 @@ def read_jobs(path: Path) -> tuple[str, list[BoardJob]]:
 
 def set_up(job: BoardJob, make: Callable[[], T]) -> T | None:
     """``make()`` the board of ``job``: a wrong board, line or parameter is one line
-    (:class:`BenchError`); a firmware that raises in its setup is printed whole, and gives
-    None."""
+    (:class:`BenchError`) naming the board; a firmware that raises in its setup is printed
+    with its traceback from the firmware's own first frame, and gives None."""
     try:
         return make()
     except BenchError as exc:
         raise BenchError(f"board {job.name}: {exc}") from None
-    except Exception:  # firmware is user code: its setup's traceback, whole
+    except Exception as exc:  # firmware is user code: its setup's traceback
         print(f"board {job.name}: firmware {job.firmware!r} raised in its setup\n"
-              f"{traceback.format_exc()}", file=sys.stderr, flush=True)
+              f"{firmware_traceback(exc)}", file=sys.stderr, flush=True)
         return None
+
+
+_BENCH = (Path(__file__).resolve().parents[1] / "bench",
+          Path(__file__).resolve().parent)  # the bench's own code...
+_FIRMWARE = Path(__file__).resolve().parent / "firmware"  # ...but for the seed firmware
+
+
+def _the_benchs(frame: traceback.FrameSummary) -> bool:
+    where = Path(frame.filename).resolve()
+    return any(where.is_relative_to(d) for d in _BENCH) and not where.is_relative_to(_FIRMWARE)
+
+
+def firmware_traceback(exc: BaseException) -> str:
+    """``exc``'s traceback from the firmware's first frame on: the bench's frames that led
+    to the firmware (the runner, the board, the timers) are left out; those the firmware
+    called into (a HAL function that refused) stay."""
+    summary = traceback.TracebackException.from_exception(exc)
+    frames = list(summary.stack)
+    first = next((k for k, frame in enumerate(frames) if not _the_benchs(frame)), 0)
+    summary.stack = traceback.StackSummary.from_list(frames[first:])
+    return "".join(summary.format())

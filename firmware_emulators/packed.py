@@ -116,9 +116,9 @@ def main(argv: list[str] | None = None) -> int:
         socket, jobs = read_jobs(Path(args[0]))
         names = ", ".join(job.name for job in jobs)
         code = (run_boards_on_buses if on_buses(jobs) else run_boards)(socket, jobs)
-    except BenchError as exc:  # a wrong board or firmware, a kernel gone: one line
-        print(f"packed boards: {exc}", file=sys.stderr)
-        return 1
+    except BenchError as exc:  # a wrong board or firmware, a kernel gone: one line, exit 2
+        print(f"packed boards: error: {exc}", file=sys.stderr)
+        return 2
     print(f"packed boards {names}: done", flush=True)
     return code
 

@@ -7,13 +7,13 @@ from __future__ import annotations
 import json
 import signal
 import sys
-import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from bench.bus.fault_spec import FaultSpec
 from bench.bus.participant import Participant
 from bench.errors import ConfigError
+from firmware_emulators.board_jobs import BoardJob, firmware_traceback, set_up
 from firmware_emulators.boards.board import Board
 from firmware_emulators.boards.faults import schedule_faults
 from firmware_emulators.boards.spec import BoardSpec, board_spec
@@ -35,11 +35,17 @@ def run_board(board: str, firmware: str, can_lines: dict[str, str], name: str, n
         return run_on_real_bus(spec, setup, firmware, can_lines, name, node_id, params, seed,
                                report, duration_s, socket, faults)
     with Participant(name, socket) as node:
-        hardware = Board(spec, node, can_lines, seed, {**params, "node_id": str(node_id)},
-                         sci_links)
-        setup(hardware)
-        schedule_faults(hardware, faults)
-        return serve(hardware, firmware, node.run, report)
+        def make() -> Board:
+            hardware = Board(spec, node, can_lines, seed, {**params, "node_id": str(node_id)},
+                             sci_links)
+            setup(hardware)
+            schedule_faults(hardware, faults)
+            return hardware
+
+        made = set_up(BoardJob(spec.name, firmware, name), make)
+        if made is None:
+            return FIRMWARE_CRASH
+        return serve(made, firmware, node.run, report)
 
 
 def serve(hardware: Board, firmware: str, run: Callable[[], object],
@@ -57,7 +63,8 @@ def serve(hardware: Board, firmware: str, run: Callable[[], object],
 def report_crash(hardware: Board, firmware: str) -> None:
     """The exception being handled, whole, with the board and the bus time it happened at."""
     print(f"board {hardware.name} ({hardware.spec.part}): firmware {firmware!r} raised at "
-          f"bus time {hardware.node.now / 1e9:.6f} s\n{traceback.format_exc()}",
+          f"bus time {hardware.node.now / 1e9:.6f} s\n"
+          f"{firmware_traceback(sys.exc_info()[1] or RuntimeError('?'))}",
           file=sys.stderr, flush=True)
 
 

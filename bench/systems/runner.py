@@ -80,11 +80,24 @@ def wait_for_start(kernel: KernelProcess, children: list[Child]) -> None:
             pass
         for child in children:
             if child.proc.poll() is not None:
-                raise BenchError(f"{child.name} exited with code {child.proc.returncode} "
-                                 f"before the run started:\n{child.output[-3000:]}")
+                raise BenchError(failed_start(child))
         if time.monotonic() > deadline:
             raise BenchTimeoutError(f"bus time did not start within {START_TIMEOUT_S:g} s "
                                     "(a participant did not join)")
+
+
+USAGE_ERROR = 2  # what a bench command exits with on a mistake, after one line of it
+
+
+def failed_start(child: Child) -> str:
+    """Why a process ended before bus time: its one line where it ended on a mistake (that
+    line names the board: ``board Sensor: ...``), else its exit code and its output."""
+    lines = [line for line in child.output.splitlines() if line.strip()]
+    said = lines[-1].partition(": error: ")[2] if lines else ""
+    if child.proc.returncode == USAGE_ERROR and said:
+        return said
+    return (f"{child.name} exited with code {child.proc.returncode} before the run started:\n"
+            f"{child.output[-3000:]}")
 
 
 def interrupted(kernel: KernelProcess, log_path: Path) -> RunInterrupted:

@@ -51,18 +51,22 @@ class Board:
     def can_module(self, letter: str) -> CanController:
         letter = self.spec.can(letter)
         if letter not in self.can:
+            attached = ", ".join(sorted(self.can)) or "none"
             raise PeripheralError(
-                f"{self.spec.part} {self.spec.can_kind}-{letter} is not attached to a line "
-                f"(give --can {letter}=LINE)"
+                f"its firmware uses {self.spec.part} {self.spec.can_kind}-{letter}, which is "
+                f"not attached to a line (attached: {attached}); attach it: can = {{ {letter} "
+                f'= "LINE" }} in a system file, --can {letter}=LINE with hil-bench emulate'
             )
         return self.can[letter]
 
     def sci(self, letter: str) -> Sci:
         letter = self.spec.sci_port(letter)
         if letter not in self.sci_ports:
+            attached = ", ".join(sorted(self.sci_ports)) or "none"
             raise PeripheralError(
-                f"{self.spec.part} SCI-{letter} is not attached to a link (give --sci "
-                f"{letter}=LINK)"
+                f"its firmware uses {self.spec.part} SCI-{letter}, which is not attached to a "
+                f"link (attached: {attached}); attach it: sci = {{ {letter} = \"LINK\" }} in "
+                f"a system file, --sci {letter}=LINK with hil-bench emulate"
             )
         return self.sci_ports[letter]
 

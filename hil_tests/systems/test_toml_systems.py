@@ -260,3 +260,43 @@ def test_a_log_format_whose_package_is_missing_is_one_line_before_the_run(
         f"hil-bench up: error: --log {log}: the MF4 format needs asammdf_is_not_installed: "
         "pip install 'hil-bench[mf4]'"]
     assert not log.exists()
+
+
+@pytest.mark.parametrize("placement", ["per-board", "1"])
+def test_a_firmware_asking_for_a_module_the_file_did_not_attach_names_its_board_and_key(
+        tmp_path: Path, placement: str) -> None:
+    """Before: the process's name (every board of a packed one) and emulate's --can flag."""
+    system = copy_example(tmp_path, ('can = { A = "example.can" }\nnode_id = 1',
+                                     'can = { B = "example.can" }\nnode_id = 1'))
+    done = up(str(system), "--duration", "0.2", "--placement", placement)
+    assert done.returncode == 2, done.stdout + done.stderr
+    assert done.stderr.splitlines() == [
+        "hil-bench up: error: board Sensor: its firmware uses TMS320F28335 eCAN-A, which is "
+        "not attached to a line (attached: B); attach it: can = { A = \"LINE\" } in a system "
+        "file, --can A=LINE with hil-bench emulate"]
+
+
+def test_a_firmware_that_raises_in_its_setup_shows_its_own_frames_first(tmp_path: Path) -> None:
+    system = copy_example(tmp_path)
+    firmware = system.parent / "firmware.py"
+    firmware.write_text(firmware.read_text().replace(
+        "def sensor(board: Any) -> None:\n",
+        "def sensor(board: Any) -> None:\n    raise RuntimeError('broken on purpose')\n", 1))
+    done = up(str(system), "--duration", "0.2")
+    assert done.returncode == 2
+    lines = done.stderr.splitlines()
+    at = lines.index("Traceback (most recent call last):")
+    assert lines[at - 1] == "board Sensor: firmware 'firmware:sensor' raised in its setup"
+    assert lines[at + 1].startswith(f'  File "{firmware}", line ')  # not the bench's frames
+    assert lines[at + 3] == "RuntimeError: broken on purpose"
+
+
+def test_a_dbc_cut_at_a_statement_warns_once_however_many_parts_read_it(tmp_path: Path) -> None:
+    system = copy_example(tmp_path)
+    dbc = system.parent / "two_boards.dbc"
+    dbc.write_text(dbc.read_text().rstrip("\n"))  # no final line break: perhaps cut
+    done = up(str(system), "--duration", "0.2")
+    assert done.returncode == 0, done.stderr
+    warned = [line for line in done.stderr.splitlines() if "does not end with a line break"
+              in line]
+    assert len(warned) == 1, done.stderr
