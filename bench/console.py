@@ -18,11 +18,19 @@ from rich.table import Table
 UNBOUNDED_WIDTH = 10_000  # wider than any table the bench prints; tables take what they need
 
 
+class _Console(Console):
+    def on_broken_pipe(self) -> None:
+        """rich exits 1 when the reader goes away (``| head``), as a failed verdict does: the
+        bench's one rule for a closed pipe is in ``bench.cli.main`` instead."""
+        self.quiet = True
+        raise BrokenPipeError
+
+
 def console(file: TextIO | None = None) -> Console:
     out = file or sys.stdout
     terminal = out.isatty()
     width = None if terminal or os.environ.get("COLUMNS") else UNBOUNDED_WIDTH
-    return Console(file=out, width=width, soft_wrap=not terminal)
+    return _Console(file=out, width=width, soft_wrap=not terminal)
 
 
 RICH_ROWS = 500  # rich lays a table out at about 1 ms a row: longer ones are aligned text

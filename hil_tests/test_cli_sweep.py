@@ -280,3 +280,30 @@ def test_a_stale_socket_left_by_a_killed_kernel_is_replaced(tmp_path: Path) -> N
     done = bench("bus", "--line", "a:1000000", "--until", "0.1", "--socket", str(path))
     assert done.returncode == 0, done.stderr
     assert not path.exists()  # and the new kernel's own socket is gone with it
+
+
+@pytest.mark.parametrize("command", [
+    ["list"], ["busload", "palexo_left.dbc"],
+    ["up", str(ROOT / "examples" / "two_boards" / "system.toml"), "--duration", "0.2"],
+    ["decode", "--dbc", "demo.dbc", str(ROOT / "hil_tests" / "decode" / "demo_sample.log")],
+    ["run", "palexo-smc-sim"]])
+def test_a_closed_pipe_is_exit_141_for_every_command(command: list[str],
+                                                     tmp_path: Path) -> None:
+    """One rule (before: ``up | head`` exited 1 like a failed verdict, ``decode | head`` 0): a
+    reader that went away is 141, as a shell reports SIGPIPE, and no traceback."""
+    if command[0] == "decode":
+        log = tmp_path / "demo.log"
+        from bench.demo import run_demo
+
+        run_demo(4, 0.2, seed=2, log_path=log, workdir=tmp_path)
+        command = [*command[:-1], str(log)]
+    read, write = os.pipe()
+    os.close(read)  # nobody will read: the first write fails with EPIPE
+    try:
+        done = subprocess.run([sys.executable, "-m", "bench", *command], stdout=write,
+                              stderr=subprocess.PIPE, text=True, timeout=120,
+                              env={**os.environ, "COLUMNS": "120"})
+    finally:
+        os.close(write)
+    assert done.returncode == 141, done.stderr
+    assert "Traceback" not in done.stderr and "Exception ignored" not in done.stderr

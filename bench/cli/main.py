@@ -1,7 +1,8 @@
 """Entry point of ``hil-bench``: builds the parser from the subcommand modules and runs one.
 
 A user mistake (bad arguments, an unknown line, no kernel) ends with one line on stderr and
-exit code 2; a failed verdict is exit code 1; a traceback means a bug in the bench.
+exit code 2; a failed verdict is exit code 1; a closed pipe 141; a traceback means a bug in
+the bench.
 A command that seems stuck prints the stack of every thread to stderr on ``kill -USR1 PID``
 and goes on (``faulthandler``), so a hang can be located instead of guessed.
 """
@@ -22,6 +23,11 @@ from types import ModuleType
 
 from bench import __version__
 from bench.errors import BenchError
+
+# Exit codes, the same for every command: 0 done (a verdict that passed), 1 a verdict that
+# failed, 2 a mistake (one line), 130 interrupted (what it had is kept), 141 the reader of its
+# output went away (| head), as a shell reports a process that SIGPIPE ended.
+CLOSED_PIPE = 141
 
 # each command and the module that describes it (a test checks that each module builds its own)
 COMMANDS = {
@@ -79,9 +85,9 @@ def main(argv: Sequence[str] | None = None,
     logging.basicConfig(level=level, format="%(name)s %(levelname)s: %(message)s")
     try:
         return int(args.run(args))
-    except BrokenPipeError:  # the reader went away (| head): stop quietly, as cat does
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return 0
+    except BrokenPipeError:  # the reader went away (| head): stop quietly, with the code a
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # shell gives SIGPIPE
+        return CLOSED_PIPE
     except BenchError as exc:
         print(f"hil-bench {args.command}: error: {exc}", file=sys.stderr)
         return 2
