@@ -58,6 +58,8 @@ class LookaheadError(BenchError):
 class RunInterrupted(BenchError):
     """A run stopped by a signal before its end time; what it wrote so far is kept."""
 
-    def __init__(self, signal_name: str, bus_s: float, log_path: object | None) -> None:
+    def __init__(self, signal_name: str, bus_s: float, log_path: object | None,
+                 lines: tuple[str, ...] = ()) -> None:
         super().__init__(f"interrupted by {signal_name} at {bus_s:g} s of bus time")
         self.signal_name, self.bus_s, self.log_path = signal_name, bus_s, log_path
+        self.lines = lines  # the run's CAN lines, in the log's channel order

@@ -69,6 +69,7 @@ class Verdict:
     bus_s: float = 0.0
     report: dict[str, object] = field(default_factory=dict)  # the timing report (JSON)
     host_timing: bool = False  # a line's frames were stamped by the host (--bus), not the wire
+    lines: tuple[str, ...] = ()  # the run's CAN lines in its log's channel order (--log)
 
     @property
     def passed(self) -> bool:

@@ -120,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
                   "nothing was run", file=sys.stderr)
             return INTERRUPTED
         if getattr(args, "log", None) is not None:
-            copy_log(Path(tmp) / "run.blf", args.log)
+            copy_log(Path(tmp) / "run.blf", args.log, verdict.lines)
     if s.network and args.clock == "realtime":
         from bench.systems.report import HOSTED, LAG
 

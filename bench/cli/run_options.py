@@ -79,7 +79,7 @@ def keep_what_was_run(args: argparse.Namespace, report: dict[str, Any],
     name = report.get("scenario") or report.get("system")
     kept = []
     if args.log is not None and stop.log_path is not None:
-        copy_log(Path(str(stop.log_path)), args.log)
+        copy_log(Path(str(stop.log_path)), args.log, stop.lines)
         kept.append(f"log {args.log} up to {stop.bus_s:g} s")
     if args.report is not None:
         args.report.write_text(json.dumps({

@@ -61,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
                   "started", file=sys.stderr)
             return INTERRUPTED
         if args.log is not None:
-            copy_log(done.log_path, args.log)
+            copy_log(done.log_path, args.log, [line.name for line in system.lines])
         report = system_report(done)
     verdict = system_verdict(system, report, args.clock)
     add_realtime_conditions(verdict, done.kernel, args.clock)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import io
 import struct
 import zlib
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -105,16 +106,24 @@ def check_text_end(path: Path) -> None:
                       "readable")
 
 
-def copy_log(source: Path, target: Path) -> None:
-    """A run's BLF to the user's ``target``, in the format its suffix names (BLF: the bytes)."""
+def copy_log(source: Path, target: Path, lines: Sequence[str] = ()) -> None:
+    """A run's BLF to the user's ``target``, in the format its suffix names (BLF: the bytes).
+    ``lines``: the run's lines in channel order; a format that does not number its channels
+    (candump, CSV) gets each line's name, as the kernel's own log of that format has it."""
+    from bench.bus.bus_log import NUMBERED_CHANNEL_FORMATS
+
     if target.suffix.lower() == ".blf":
         target.write_bytes(source.read_bytes())
         return
+    names = ({} if target.suffix.lower() in NUMBERED_CHANNEL_FORMATS else
+             dict(enumerate(lines)))
     try:
         writer = can.Logger(str(target))
     except ValueError as exc:
         raise ConfigError(f"{target}: {exc}") from None
     with can.LogReader(str(source)) as reader:
         for msg in reader:
+            if isinstance(msg.channel, int) and msg.channel in names:
+                msg.channel = names[msg.channel]
             writer.on_message_received(msg)
     writer.stop()

@@ -140,6 +140,7 @@ def measure_run(verdict: Verdict, run: KneeRun, gui_log: Path | None = None,
 def finish(verdict: Verdict, run: KneeRun, session: RecordingSession | None,
            measured: dict[str, Any]) -> Verdict:
     add_knee_reactions(verdict, measured["decoded"], run.kernel)  # a fault run: its reactions
+    verdict.lines = tuple(line.name for line in run.system.lines)
     if session is not None:
         try:
             record_end(session, run, verdict)

@@ -84,7 +84,8 @@ def _verdict(name: str, options: dict[str, object], run: Run,
              measure: Any) -> tuple[Verdict, dict[str, Any]]:
     frames, decoded = decode_run(run)
     verdict = Verdict(name, options, wall_s=run.wall_s + run.startup_s,
-                      bus_s=run.setup.duration_s)
+                      bus_s=run.setup.duration_s,
+                      lines=tuple(line.name for line in run.system.lines))
     measure(verdict, decoded, run)
     verdict.report = timing_report(frames, run.boards, run.kernel, run.setup.duration_s)
     add_timing(verdict, frames, verdict.report, run.boards, run.kernel)

@@ -141,6 +141,7 @@ def finish(verdict: Verdict, run: TranspRun, session: RecordingSession | None) -
     from bench.scenarios.transp_faults import add_transp_reactions
 
     add_transp_reactions(verdict, run)  # a run with faults is judged by its reactions
+    verdict.lines = tuple(line.name for line in run.system.lines)
     if session is not None:
         from bench.scenarios.transp_record import record_end
 

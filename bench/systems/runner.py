@@ -100,7 +100,8 @@ def failed_start(child: Child) -> str:
             f"{child.output[-3000:]}")
 
 
-def interrupted(kernel: KernelProcess, log_path: Path) -> RunInterrupted:
+def interrupted(kernel: KernelProcess, log_path: Path,
+                lines: tuple[str, ...] = ()) -> RunInterrupted:
     """Stop the kernel first (it closes the log and writes its report), then say how far the
     run got; the caller's ChildGroup stops the rest."""
     from bench.interrupts import interrupting_signal
@@ -110,7 +111,8 @@ def interrupted(kernel: KernelProcess, log_path: Path) -> RunInterrupted:
         bus_s = float(kernel.report()["bus_time_s"])
     except (OSError, ValueError, KeyError):
         bus_s = 0.0
-    return RunInterrupted(interrupting_signal(), bus_s, log_path if log_path.is_file() else None)
+    return RunInterrupted(interrupting_signal(), bus_s, log_path if log_path.is_file() else None,
+                          lines)
 
 
 def run_system(system: System, workdir: Path, clock: str = "virtual", pin: bool = False,
@@ -194,7 +196,7 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
                     nullcontext():
                 kernel.wait(timeout=max(120.0, system.duration_s * 60))
         except KeyboardInterrupt:
-            raise interrupted(kernel, log_path) from None
+            raise interrupted(kernel, log_path, tuple(x.name for x in system.lines)) from None
         wall = time.monotonic() - running
         if gate is not None:
             gate.close()

@@ -117,3 +117,12 @@ def test_a_run_of_the_shortest_duration_judges_no_empty_window(tmp_path: Path) -
     assert "Mean of empty slice" not in out.stderr
     rows = json.loads(report.read_text())["measurements"]
     assert [m["name"] for m in rows if not math.isfinite(m["value"])] == []
+
+
+@pytest.mark.slow
+def test_a_scenarios_candump_log_names_both_lines(tmp_path: Path) -> None:
+    log = tmp_path / "walk.log"
+    out = bench("run", "palexo-walk", "--duration", "2.8", "--log", str(log), timeout=300)
+    assert out.returncode in (0, 1), out.stdout + out.stderr
+    with can.LogReader(str(log)) as reader:
+        assert {msg.channel for msg in reader} == {"palexo.left", "palexo.right"}

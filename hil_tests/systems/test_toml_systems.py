@@ -300,3 +300,12 @@ def test_a_dbc_cut_at_a_statement_warns_once_however_many_parts_read_it(tmp_path
     warned = [line for line in done.stderr.splitlines() if "does not end with a line break"
               in line]
     assert len(warned) == 1, done.stderr
+
+
+def test_a_candump_log_names_each_line_as_the_docs_say(tmp_path: Path) -> None:
+    """``up --log run.log`` wrote ``can0``: the kernel's own candump log has the line's name."""
+    log = tmp_path / "run.log"
+    done = up(str(copy_example(tmp_path)), "--duration", "0.1", "--log", str(log))
+    assert done.returncode == 0, done.stderr
+    with can.LogReader(str(log)) as frames:
+        assert {m.channel for m in frames} == {"example.can"}
