@@ -122,11 +122,9 @@ def run(args: argparse.Namespace) -> int:
         if getattr(args, "log", None) is not None:
             copy_log(Path(tmp) / "run.blf", args.log, verdict.lines)
     if s.network and args.clock == "realtime":
-        from bench.systems.report import HOSTED, LAG
+        from bench.systems.report import judge_realtime_lag
 
-        measured = {m.name for m in verdict.measurements}
-        if LAG in measured or HOSTED not in measured:  # no simulated line: the host's timing
-            verdict.judge_lag(LAG, s.cycle_ms(options), args.max_lag)
+        judge_realtime_lag(verdict, s.cycle_ms(options), args.max_lag)
     if getattr(args, "report", None) is not None:
         args.report.write_text(json.dumps(report_json(verdict), indent=1) + "\n")
     print_verdict(verdict)

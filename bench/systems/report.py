@@ -81,6 +81,15 @@ def add_realtime_conditions(verdict: Any, kernel: dict[str, Any], clock: str) ->
                     note=summary(scheduling))
 
 
+def judge_realtime_lag(verdict: Any, cycle_ms: float, fraction: float) -> None:
+    """A real-time run keeps its deadlines or fails: its delivery lag's p99 within
+    ``fraction`` of the control cycle, and a run in which no lag was measured fails too;
+    unless every line ran on a python-can bus (no simulated line: the host's timing)."""
+    measured = {m.name for m in verdict.measurements}
+    if LAG in measured or HOSTED not in measured:
+        verdict.judge_lag(LAG, cycle_ms, fraction)
+
+
 def host_timed(kernel: dict[str, Any]) -> bool:
     """A line of the run was on a python-can bus: its frames carry the host's timestamps."""
     from bench.systems.external import HOST_TIMING

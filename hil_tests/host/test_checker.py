@@ -91,3 +91,21 @@ def test_wrong_length_does_not_stop_checking(bad: bytes) -> None:
     checker.on_message_received(frame(0, bad))
     checker.on_message_received(frame(10, protect(spec, {"Speed": 1, "Spare": 0}, 0)))
     assert checker.report.total("dlc") == 1 and checker.report.frames == 2
+
+
+def test_a_frozen_alive_counter_and_an_early_frame_are_each_a_violation() -> None:
+    """A counter that repeats (a node that stopped computing but still sends) and a frame that
+    comes too early (the period check looks at both sides) are reported, the on-time ones not."""
+    db = status_db()
+    spec = db.messages[0]
+    frames = [frame(0, protect(spec, {"Speed": 1, "Spare": 0}, 0)),
+              frame(10, protect(spec, {"Speed": 1, "Spare": 0}, 1)),
+              frame(20, protect(spec, {"Speed": 1, "Spare": 0}, 1)),   # frozen: 1 -> 1
+              frame(23, protect(spec, {"Speed": 1, "Spare": 0}, 2)),   # early: 3 ms of 10
+              frame(33, protect(spec, {"Speed": 1, "Spare": 0}, 3))]
+    checker = FrameChecker(db)
+    for msg in frames:
+        checker.on_message_received(msg)
+    assert dict(checker.report.counts["MotorStatus"]) == {"counter": 1, "period": 1}
+    assert [(v.kind, round(v.timestamp * 1000)) for v in checker.report.examples] == [
+        ("counter", 20), ("period", 23)]

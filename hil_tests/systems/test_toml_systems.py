@@ -237,7 +237,8 @@ def test_an_interrupted_up_keeps_its_log_and_a_report_marked_incomplete(
 
 
 def test_an_mf4_log_is_written_and_read_back_through_asammdf(tmp_path: Path) -> None:
-    """MF4 is python-can's through asammdf (hil-bench[mf4], in the test extra)."""
+    """MF4 is python-can's through asammdf (hil-bench[mf4]: not in the test extra, since
+    python-can then imports it at ``import can``; the missing-package path is tested below)."""
     pytest.importorskip("asammdf", reason="MF4 needs asammdf: pip install 'hil-bench[mf4]'")
     log = tmp_path / "run.mf4"
     done = up(str(copy_example(tmp_path)), "--duration", "0.2", "--log", str(log))

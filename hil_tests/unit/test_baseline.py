@@ -3,6 +3,8 @@ compared within 1 %, and only the fields a log cannot hold may be absent from a 
 
 from __future__ import annotations
 
+import math
+
 from bench.timing.baseline import LOG_CANNOT_HOLD, compare
 
 BASE = {"lines": {"a": {"frames": 10, "messages": {"M": {"count": 5,
@@ -28,3 +30,39 @@ def test_a_log_may_lack_only_what_a_log_cannot_hold() -> None:
     assert compare(log_report, BASE, may_lack=LOG_CANNOT_HOLD) == []
     no_line = {"lines": {}}
     assert [d.field for d in compare(no_line, BASE, may_lack=LOG_CANNOT_HOLD)] == ["lines.a"]
+
+
+def test_one_differing_field_is_named_and_results_just_past_one_percent_are_too() -> None:
+    one = {**BASE, "lines": {"a": {"frames": 11, "messages": {"M": {"count": 5,
+                                                                    "worst_response_us": 100.0}}}}}
+    assert [d.field for d in compare(one, BASE)] == ["lines.a.frames"]
+    edge = {**BASE, "results": {"weight the wearer bears": 3.75, "peak": 16.17}}  # 1.06 %
+    assert [d.field for d in compare(edge, BASE)] == ["results.peak"]
+    within = {**BASE, "results": {"weight the wearer bears": 3.75, "peak": 16.15}}  # 0.94 %
+    assert compare(within, BASE) == []
+
+
+def test_the_plugins_baseline_check_fails_on_a_single_difference(tmp_path) -> None:
+    import pytest
+
+    from bench.pytest_plugin import check_baseline
+    from bench.timing.baseline import save
+
+    path = tmp_path / "base.json"
+    save(path, BASE)
+    check_baseline(path, BASE, update=False)  # the same: passes
+    one = {**BASE, "results": {"weight the wearer bears": 3.75, "peak": 17.0}}
+    with pytest.raises(pytest.fail.Exception, match=r"results\.peak"):
+        check_baseline(path, one, update=False)
+
+
+def test_a_field_the_report_lacks_reads_as_nan_and_fails_its_limit() -> None:
+    from bench.systems.model import Limit
+    from bench.systems.report import system_verdict
+
+    report = {"lines": {"a": {"load_percent": 0.0, "messages": {}}}, "boards": {}}
+    assert Limit("load_percent", line="a").read(report) == 0.0
+    missing = Limit("frames", line="a", high=10.0)
+    assert math.isnan(missing.read(report))  # not 0.0, which would pass
+    system = type("S", (), {"name": "s", "duration_s": 1.0, "limits": (missing,)})()
+    assert not system_verdict(system, report).passed

@@ -88,3 +88,29 @@ def test_content_on_a_host_timed_line_allows_a_dropped_frame_and_fails_a_broken_
                         report, kernel)
         content = verdict.get("transp: frame-content violations")
         assert content.high == 3 and content.passed is passes, content
+
+
+def test_a_value_on_a_limit_passes_and_one_just_beyond_it_fails() -> None:
+    assert Measurement("x", 2.0, "", 2.0, 3.0).passed is True   # on the low limit
+    assert Measurement("x", 3.0, "", 2.0, 3.0).passed is True   # on the high limit
+    assert Measurement("x", 1.999999, "", 2.0, 3.0).passed is False
+    assert Measurement("x", 3.000001, "", 2.0, 3.0).passed is False
+    assert Measurement("x", 2.0, "", low=2.0).passed is True
+    assert Measurement("x", 3.0, "", high=3.0).passed is True
+
+
+def test_the_lag_judged_is_the_p99_and_a_run_without_one_fails() -> None:
+    """p50 0.1 ms would pass a 0.8 ms limit; the p99, 0.9 ms, does not."""
+    from bench.systems.report import LAG, add_realtime_conditions, judge_realtime_lag
+
+    kernel = {"delivery_lag_us": {"p50": 100.0, "p99": 900.0, "max": 2000.0, "frames": 500}}
+    verdict = Verdict("s", {})
+    verdict.add("period", 4.0, "ms", 3.999, 4.001)
+    add_realtime_conditions(verdict, kernel, "realtime")
+    judge_realtime_lag(verdict, 4.0, 0.2)
+    assert verdict.get(LAG).value == 0.9 and verdict.get(LAG).passed is False
+    nothing = Verdict("s", {})
+    nothing.add("period", 4.0, "ms", 3.999, 4.001)
+    add_realtime_conditions(nothing, {}, "realtime")  # no frame delivered, no lag measured
+    judge_realtime_lag(nothing, 4.0, 0.2)
+    assert math.isnan(nothing.get(LAG).value) and not nothing.passed
