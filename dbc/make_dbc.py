@@ -2,8 +2,8 @@
 conventions (``docs/dbc-conventions.md``). Run ``python dbc/make_dbc.py``; a test checks that
 the committed files are what this script writes.
 
-Conventions applied here: Intel byte order; every node in BU_; every cyclic message with
-GenMsgCycleTime; units, factor/offset and physical minimum/maximum on every signal; value
+Conventions applied here: Intel byte order; every node in BU_; the line's bitrate as the
+database attribute Baudrate; every cyclic message with GenMsgCycleTime; units, factor/offset and physical minimum/maximum on every signal; value
 tables for states, modes and faults; every cyclic control or sensor message ends with a 4-bit
 ``AliveCounter`` and a whole-byte ``Checksum`` (CRC-8/SAE-J1850 over the ID's low byte and the
 other payload bytes, see ``bench/contract/e2e.py``); each node also sends a 100 ms heartbeat
@@ -257,9 +257,25 @@ NETWORKS = {
 }
 
 
+BITRATE = 1_000_000  # every network's lines: bit/s
+
+
+def with_bitrate(text: str, bitrate: int = BITRATE) -> str:
+    """The DBC text with Vector's database attribute ``Baudrate`` (bit/s), which tools read the
+    line's bitrate from (``hil-bench timing`` does); cantools' writer drops database
+    attributes, so it is written in here, beside ``GenMsgCycleTime``'s definition."""
+    eol = "\r\n"  # cantools' line ending
+    definition = f'BA_DEF_ BO_  "GenMsgCycleTime" INT 0 65535;{eol}'
+    default = f'BA_DEF_DEF_  "GenMsgCycleTime" 0;{eol}'
+    assert definition in text and default in text, "cantools' attribute section moved"
+    text = text.replace(definition, f'BA_DEF_  "Baudrate" INT 1 1000000;{eol}{definition}', 1)
+    return text.replace(default, f'{default}BA_DEF_DEF_  "Baudrate" {bitrate};{eol}'
+                                 f'BA_ "Baudrate" {bitrate};{eol}', 1)
+
+
 def main(out: Path = HERE) -> None:
     for name, build in NETWORKS.items():
-        (out / name).write_text(build().as_dbc_string())
+        (out / name).write_text(with_bitrate(build().as_dbc_string()))
 
 
 if __name__ == "__main__":

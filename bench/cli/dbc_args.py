@@ -19,7 +19,7 @@ from bench.errors import ConfigError
 
 ANY = None  # the channel of a DBC given without CHANNEL=
 HELP = ("the DBC of a channel, as [CHANNEL[:NAME]=]FILE (repeat for more): "
-        "0:palexo.left=dbc/palexo_left.dbc; NAME is the line's name in the output (default: "
+        "0:palexo.left=palexo_left.dbc; NAME is the line's name in the output (default: "
         "the channel); without CHANNEL=, the DBC of every channel not named")
 
 

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from bench.bus.fault_spec import FaultSpec, parse_fault
-from bench.contract.dbc import load_dbc
+from bench.contract.dbc import dbc_bitrate, load_dbc
 from bench.errors import BenchError, ConfigError
 from bench.systems.fault_plan import check as check_fault
 from bench.systems.model import Board, CanLine, Limit, Process, SerialLink, System
@@ -203,13 +203,16 @@ def can_line(check: Checker, data: Any, where: str, base: Path) -> CanLine:
     item = check.table(data, where, KEYS["line"])
     dbc = check.get(item, "dbc", where, str, None)
     dbc_path = None if dbc is None else base / dbc
+    bitrate = check.get(item, "bitrate", where, int, positive=True)
     if dbc_path is not None:
         try:
-            load_dbc(dbc_path)
+            declared = dbc_bitrate(load_dbc(dbc_path))
         except ConfigError as exc:
             raise check.fail(f"{where}.dbc", str(exc)) from None
-    return CanLine(check.get(item, "name", where, str),
-                   check.get(item, "bitrate", where, int, positive=True), dbc_path)
+        if declared is not None and declared != bitrate:
+            raise check.fail(f"{where}.bitrate", f"{bitrate}, but its DBC's Baudrate attribute "
+                                                 f"says {declared}: make them agree")
+    return CanLine(check.get(item, "name", where, str), bitrate, dbc_path)
 
 
 def serial_link(check: Checker, data: Any, where: str) -> SerialLink:

@@ -105,3 +105,15 @@ def test_mistakes_in_the_channel_form_are_one_line(log: Path, args: list[str],
     done = bench("timing", str(log), *args)
     assert done.returncode == 2 and needle in done.stderr and len(
         done.stderr.splitlines()) == 1, done.stderr
+
+
+def test_a_named_channel_keeps_its_own_dbc_beside_a_default_one() -> None:
+    """The default DBC describes the channels not named, never one that is."""
+    from bench.cli.dbc_args import DbcMap
+
+    both = DbcMap.parse([f"0:left={LEFT}", str(RIGHT)])
+    assert both.lookup("0") is not None and both.lookup("0").path == LEFT
+    assert both.lookup("0").label("0") == "left"
+    assert both.lookup("1") is not None and both.lookup("1").path == RIGHT
+    assert both.lookup("7") is both.lookup("1")  # any other channel: the default
+    assert DbcMap.parse([f"0={LEFT}"]).lookup("1") is None  # no default: not described

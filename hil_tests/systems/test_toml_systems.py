@@ -67,6 +67,9 @@ def test_the_bitrate_in_the_file_sets_the_frames_wire_time(tmp_path: Path) -> No
         log, report = tmp_path / f"{bitrate}.log", tmp_path / f"{bitrate}.json"
         system = copy_example(tmp_path / str(bitrate), ("bitrate = 500000",
                                                         f"bitrate = {bitrate}"))
+        dbc = system.parent / "two_boards.dbc"  # its Baudrate attribute agrees with the file
+        dbc.write_bytes(dbc.read_bytes().replace(b'BA_ "Baudrate" 500000;',
+                                                 f'BA_ "Baudrate" {bitrate};'.encode()))
         done = up(str(system), "--duration", "0.5", "--log", str(log), "--report", str(report))
         assert done.returncode == 0, done.stderr
         # every sensor frame starts (its end less its wire time at this bitrate, from the
@@ -310,3 +313,10 @@ def test_a_candump_log_names_each_line_as_the_docs_say(tmp_path: Path) -> None:
     assert done.returncode == 0, done.stderr
     with can.LogReader(str(log)) as frames:
         assert {m.channel for m in frames} == {"example.can"}
+
+
+def test_a_line_whose_bitrate_disagrees_with_its_dbc_is_one_line(tmp_path: Path) -> None:
+    system = copy_example(tmp_path, ("bitrate = 500000", "bitrate = 250000"))
+    done = up(str(system))
+    assert done.returncode == 2 and len(done.stderr.splitlines()) == 1, done.stderr
+    assert "line[0].bitrate: 250000, but its DBC's Baudrate attribute says 500000" in done.stderr

@@ -139,7 +139,14 @@ def test_the_bitrate_comes_from_the_option_the_dbc_or_the_report_else_it_is_said
     """A 250 kbit/s log was read as 1 Mbit/s silently: a quarter of its load."""
     log = tmp_path / "run.blf"
     write_log(log)
-    assumed = timing(log)
+    shipped = timing(log)  # the bench's own DBC says 1 Mbit/s (Baudrate)
+    assert shipped.returncode == 0 and shipped.stderr == "", shipped.stderr
+    assert json.loads(shipped.stdout)["lines"]["0"]["bitrate"] == 1_000_000
+    bare = tmp_path / "bare.dbc"  # the same DBC without the attribute
+    bare.write_bytes(b"".join(line for line in require_dbc(LEFT).read_bytes().splitlines(True)
+                              if b'"Baudrate"' not in line))
+    assumed = subprocess.run([sys.executable, "-m", "bench", "timing", str(log), "--dbc",
+                              f"0={bare}"], capture_output=True, text=True, timeout=60)
     assert assumed.returncode == 0
     assert assumed.stderr.splitlines() == [
         "hil-bench timing: 0: no --bitrate, no Baudrate attribute in its DBC: assumed "
@@ -151,17 +158,18 @@ def test_the_bitrate_comes_from_the_option_the_dbc_or_the_report_else_it_is_said
     at_250k = json.loads(given.stdout)["lines"]["0"]
     assert at_250k["bitrate"] == 250_000
     assert at_250k["load_percent"] == pytest.approx(4 * at_1m["load_percent"], rel=1e-3)
-    dbc = tmp_path / "with_baudrate.dbc"  # the DBC's Vector attribute
-    dbc.write_text(require_dbc(LEFT).read_text().replace(
-        'BA_DEF_ BO_  "GenMsgCycleTime"', 'BA_DEF_  "Baudrate" INT 1 1000000;\n'
-        'BA_DEF_ BO_  "GenMsgCycleTime"', 1) + 'BA_ "Baudrate" 250000;\n')
+    dbc = tmp_path / "with_baudrate.dbc"  # the DBC's Vector attribute, another bitrate
+    dbc.write_bytes(require_dbc(LEFT).read_bytes().replace(b'BA_ "Baudrate" 1000000;',
+                                                          b'BA_ "Baudrate" 250000;'))
     declared = subprocess.run([sys.executable, "-m", "bench", "timing", str(log), "--dbc",
                                f"0={dbc}"], capture_output=True, text=True, timeout=60)
     assert declared.returncode == 0 and declared.stderr == "", declared.stderr
     assert json.loads(declared.stdout)["lines"]["0"]["bitrate"] == 250_000
     report = tmp_path / "report.json"  # a report of the same log at 250 kbit/s
     report.write_text(given.stdout)
-    compared = timing(log, "--baseline", str(report))
+    compared = subprocess.run([sys.executable, "-m", "bench", "timing", str(log), "--dbc",
+                               f"0={bare}", "--baseline", str(report)], capture_output=True,
+                              text=True, timeout=60)
     assert compared.returncode == 0 and compared.stderr == "", compared.stdout + compared.stderr
     assert "matches" in compared.stdout
 
