@@ -143,6 +143,7 @@ def test_a_virtual_kernel_is_refused(start_kernel: KernelFactory) -> None:
     assert done.returncode == 2 and "needs a kernel in --clock realtime" in done.stderr
 
 
+@pytest.mark.vcan
 @pytest.mark.skipif(not Path("/sys/class/net/vcan0").exists(),
                     reason="needs a vcan0 interface; this machine's kernel has no SocketCAN "
                            "(CONFIG_CAN is not set); the udp_multicast tests cover the same code")

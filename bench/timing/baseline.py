@@ -94,7 +94,9 @@ def compare(new: Any, baseline: Any, path: str = "",
     return [Difference(path, baseline, new, tolerance)]
 
 
-REPORT_KEYS = ("schema", "window_s", "lines", "chains", "boards", "results")
+REPORT_KEYS = ("schema", "window_s", "lines", "chains", "boards", "serial", "results")
+UP_REPORT_KEYS = ("system", "verdict", "complete", "passed", "interrupted_by", "bus_s",
+                  "duration_s")  # what hil-bench up --report writes beside its timing report
 
 
 def load(path: Path) -> dict[str, Any]:
@@ -108,7 +110,7 @@ def load(path: Path) -> dict[str, Any]:
             or not set(data) & set(REPORT_KEYS):
         raise ValueError(f"it has no timing report ({SCHEMA!r}): give a baseline, "
                          "hil-bench timing's output, or a run's --report")
-    return {key: value for key, value in data.items() if key in REPORT_KEYS}
+    return {key: value for key, value in data.items() if key not in UP_REPORT_KEYS}
 
 
 def save(path: Path, report: dict[str, Any]) -> None:

@@ -98,3 +98,19 @@ def test_frames_built_by_the_conventions_pass_the_checker(name: str) -> None:
                 timestamp=t_ms / 1000, arbitration_id=m.frame_id, is_extended_id=False,
                 data=data))
     assert checker.report.frames > 0 and checker.report.passed, checker.report.examples[:3]
+
+
+def test_a_signal_cantools_drops_is_found_though_every_message_parsed(tmp_path: Path) -> None:
+    """A file cut after a signal's unit, before its receivers: cantools drops that signal
+    without a word; every message parsed, so only the signal count finds it."""
+    from bench.contract.dbc import load_dbc
+    from bench.errors import ConfigError
+
+    path = tmp_path / "cut.dbc"
+    path.write_text('VERSION ""\n\nNS_ :\n\nBS_:\n\nBU_: A\n\n'
+                    'BO_ 256 First: 8 A\n SG_ X : 0|8@1+ (1,0) [0|0] "" A\n\n'
+                    'BO_ 257 Second: 8 A\n SG_ Y : 0|8@1+ (1,0) [0|0] "" A\n'
+                    ' SG_ Z : 8|8@1+ (1,0) [0|0] ""\n\n')
+    with pytest.raises(ConfigError, match="parses only partly: 2 of 2 messages and 2 of 3 "
+                                          "signals"):
+        load_dbc(path)

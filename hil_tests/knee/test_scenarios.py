@@ -81,14 +81,16 @@ def test_threshold_compares_the_papers_two_and_catches_the_wrong_polarity(tmp_pa
 def test_sit_to_stand_measures_its_steadiness_against_a_walk(tmp_path, request,
                                                              record_property):
     # The paper finds sit-to-stand steadier than walking; the model does not reproduce it yet
-    # (docs/knee.md): the ratio's limit stays the paper's claim, and only it fails.
+    # (docs/knee.md: the profile tracks a wrong knee target, issue 34): the ratio's limit stays
+    # the paper's claim, and it fails, alone. Pinned as it is, so that the day the model
+    # reproduces the claim this test says so and is changed with it.
     verdict = sit_to_stand(tmp_path, duration_s=8.0)
     record_measurements(record_property, verdict)
     check_baseline(request, "knee-sit-to-stand", verdict)
     failed = [m.name for m in verdict.measurements if m.passed is False]
-    assert failed in ([], ["tracking error rms over walking's (same seed)"])
+    assert failed == ["tracking error rms over walking's (same seed)"]
     ratio = by_name(verdict)["tracking error rms over walking's (same seed)"]
-    assert 0 < ratio.value < 5 and ratio.low == 0.0 and ratio.high == 1.0
+    assert 1 < ratio.value < 5 and ratio.low == 0.0 and ratio.high == 1.0
 
 
 def test_garbage_on_the_gui_link_is_counted_and_the_control_loop_does_not_see_it(

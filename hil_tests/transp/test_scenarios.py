@@ -78,7 +78,9 @@ def test_compare_runs_five_subjects_with_the_papers_tests(tmp_path, request, rec
     measured = by_name(verdict)
     for joint in JOINTS:
         assert measured[f"{joint}: paired t-test, transparent < exo-off (p)"].value < 0.05
-        assert 0 <= measured[f"{joint}: Shapiro-Wilk of the differences (p)"].value <= 1
+        # the paper's premise for its t-test: no evidence against normal paired differences
+        normal = measured[f"{joint}: Shapiro-Wilk of the differences (p)"]
+        assert 0.05 < normal.value <= 1 and normal.note.startswith("W = ")
     mean_mass = measured["subjects' mass (mean)"].value
     assert 55 < mean_mass < 90  # drawn from 72.2 +- 12.1 kg
 
