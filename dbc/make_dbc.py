@@ -3,11 +3,12 @@ conventions (``docs/dbc-conventions.md``). Run ``python dbc/make_dbc.py``; a tes
 the committed files are what this script writes.
 
 Conventions applied here: Intel byte order; every node in BU_; the line's bitrate as the
-database attribute Baudrate; every cyclic message with GenMsgCycleTime; units, factor/offset and physical minimum/maximum on every signal; value
-tables for states, modes and faults; every cyclic control or sensor message ends with a 4-bit
-``AliveCounter`` and a whole-byte ``Checksum`` (CRC-8/SAE-J1850 over the ID's low byte and the
-other payload bytes, see ``bench/contract/e2e.py``); each node also sends a 100 ms heartbeat
-with its state at 0x700 + node id.
+database attribute Baudrate; every cyclic message with GenMsgCycleTime; units, factor/offset
+and physical minimum/maximum on every signal; value tables for states, modes and faults;
+every cyclic control or sensor message ends with a 4-bit ``AliveCounter`` and a whole-byte
+``Checksum`` (CRC-8/SAE-J1850 over the ID's low byte and the other payload bytes, see
+``bench/contract/e2e.py``); each node also sends a 100 ms heartbeat with its state at
+0x700 + node id.
 """
 
 from __future__ import annotations

@@ -114,3 +114,33 @@ def test_the_lag_judged_is_the_p99_and_a_run_without_one_fails() -> None:
     add_realtime_conditions(nothing, {}, "realtime")  # no frame delivered, no lag measured
     judge_realtime_lag(nothing, 4.0, 0.2)
     assert math.isnan(nothing.get(LAG).value) and not nothing.passed
+
+
+def test_the_limits_are_written_as_they_are_judged() -> None:
+    from bench.verdict import bound_text
+
+    assert Measurement("x", 1.0, "", high=3.0).limits == "<= 3"
+    assert Measurement("x", 1.0, "", low=2.0).limits == ">= 2"
+    assert Measurement("x", 1.0, "", 2.0, 3.0).limits == "2 .. 3"
+    assert (bound_text(None, 3.0), bound_text(2.0, None), bound_text(2.0, 3.0)) == (
+        "<= 3", ">= 2", "2 .. 3")
+
+
+def test_a_bus_time_limit_is_judged_on_the_wire_and_shown_on_the_hosts_timestamps() -> None:
+    wire = Verdict("s", {})
+    assert wire.add("period", 5.0, "ms", high=4.5, bus_time=True).passed is False
+    host = Verdict("s", {}, host_timing=True)
+    for low, high in ((None, 4.5), (4.6, None), (4.6, 4.7)):  # each bound on its own too
+        shown = host.add("period", 5.0, "ms", low, high, bus_time=True)
+        assert shown.passed is None and "not judged on the host's timestamps" in shown.note
+    assert host.add("rms", 5.0, "N", high=4.5).passed is False  # not a bus-time limit: judged
+
+
+def test_a_measurement_cannot_be_changed_after_it_was_judged() -> None:
+    import dataclasses
+
+    import pytest
+
+    m = Measurement("x", 1.0, "", 0, 2)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        m.value = 5.0  # type: ignore[misc]
