@@ -55,6 +55,7 @@ def test_missed_deadlines_are_none_in_virtual_time_and_a_statistic_in_real_time(
     assert late.note.startswith("host; real time: at most 1% of 4000 cycles")
     assert realtime.add_misses("late", 41, 4000, realtime=True).passed is False
     assert realtime.add_misses("late", 1, 99, realtime=True).passed is False  # never one sample
+    assert realtime.add_misses("late", 0, 4000, realtime=True).passed is True  # none: a pass
 
 
 def test_content_on_a_host_timed_line_allows_a_dropped_frame_and_fails_a_broken_one() -> None:
