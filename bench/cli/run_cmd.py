@@ -58,6 +58,7 @@ def add_parser(commands: Any) -> None:
 
 
 def print_verdict(verdict: Any) -> None:
+    from rich.markup import escape
     from rich.table import Table
 
     from bench.console import console
@@ -66,12 +67,18 @@ def print_verdict(verdict: Any) -> None:
     table = Table(title=f"{verdict.scenario} {options}".strip())
     for column in ("measurement", "value", "unit", "limits", "verdict"):
         table.add_column(column, justify="right" if column == "value" else "left")
+    notes: list[str] = []  # under the table, so that a row is one line: [k] marks its note
     for m in verdict.measurements:
-        table.add_row(m.name + (f" ({m.note})" if m.note else ""), f"{m.value:.4g}", m.unit,
-                      m.limits, {"pass": "[green]pass[/]", "FAIL": "[red bold]FAIL[/]",
-                                "info": "[dim]info[/]"}[m.outcome])
+        if m.note:
+            notes.append(m.note)
+        mark = f" [dim]\\[{len(notes)}][/]" if m.note else ""
+        table.add_row(escape(m.name) + mark, f"{m.value:.4g}", m.unit, m.limits,
+                      {"pass": "[green]pass[/]", "FAIL": "[red bold]FAIL[/]",
+                       "info": "[dim]info[/]"}[m.outcome])
     out = console()
     out.print(table)
+    for k, note in enumerate(notes, 1):
+        out.print(f"[dim]\\[{k}][/] {escape(note)}", highlight=False)
     out.print(f"{verdict.scenario}: {'PASS' if verdict.passed else 'FAIL'} "
                   f"({verdict.bus_s:g} s of bus time in {verdict.wall_s:.1f} s)")
 

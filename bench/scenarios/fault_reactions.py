@@ -8,9 +8,10 @@ deadline comes from in the design. A fault that silences a board (crash, hang, s
 line (babble) must produce every reaction that names the board (a line fault: every reaction
 on that line); a fault the system rides through must produce none of them.
 
-A run with faults is judged by its reactions: the experiment's own measurements and its
+A run with faults is judged by its reactions: the experiment's checked measurements and its
 timing limits stay in the table as information (a crashed board is expected to miss its
-period), and the reactions are the checked rows. Each system declares its reactions next to
+period), those that were information already are left out, and the reactions are the
+checked rows. Each system declares its reactions next to
 its scenarios (PALExo, KNEE, TRANSP).
 """
 
@@ -60,11 +61,14 @@ def run_faults(kernel: Mapping[str, Any]) -> list[FaultSpec]:
 
 
 def as_information(verdict: Verdict) -> None:
+    """The experiment's checked rows become information (their limits kept in the note); its
+    rows that were information already are left out: measured through a fault (a share of
+    the load of 241.8 % with a node crashed) they say nothing."""
     note = "information in a fault run: judged by its reactions below"
     verdict.measurements[:] = [
         Measurement(m.name, m.value, m.unit, None, None,
                     f"{m.note}; {m.limits}, {note}" if m.note else f"{m.limits}, {note}")
-        if m.limited else m for m in verdict.measurements]
+        for m in verdict.measurements if m.limited]
 
 
 def first_missed_frame(decoded: Mapping[str, Mapping[str, Any]], fault: FaultSpec,

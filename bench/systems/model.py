@@ -78,6 +78,15 @@ class Limit:
         where = self.board or " ".join(x for x in (self.line, self.message) if x)
         return f"{where}: {self.field}"
 
+    @property
+    def unit(self) -> str:
+        """The field's unit, from its name (``period_mean_ms``, ``load_percent``); counts
+        have none."""
+        for suffix, unit in (("_ms", "ms"), ("_us", "us"), ("_percent", "%")):
+            if self.field.endswith(suffix):
+                return unit
+        return "bit/s" if self.field == "bitrate" else ""
+
     def read(self, report: dict[str, Any]) -> float:
         """The field's value in ``report`` (NaN if the report has no such field)."""
         entry: Any = (report.get("boards", {}).get(self.board, {}) if self.board else

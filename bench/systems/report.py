@@ -38,10 +38,10 @@ def system_verdict(system: Any, report: dict[str, Any], clock: str = "virtual") 
     verdict = Verdict(system.name, {}, bus_s=system.duration_s, report=report)
     for limit in system.limits:
         if limit.clock in ("any", clock):
-            verdict.add(limit.name, limit.read(report), "", limit.low, limit.high)
+            verdict.add(limit.name, limit.read(report), limit.unit, limit.low, limit.high)
         else:
             kind = "virtual-time" if limit.clock == "virtual" else "real-time"
-            verdict.add(limit.name, limit.read(report), "", note=f"a {kind} limit, "
+            verdict.add(limit.name, limit.read(report), limit.unit, note=f"a {kind} limit, "
                         f"{bound_text(limit.low, limit.high)}, not judged in a {clock} run")
     return verdict
 
