@@ -30,3 +30,29 @@ def test_beyond_100_s_is_one_overflow_bin_and_negative_lag_counts_as_none() -> N
     lag.add(-0.001)  # a frame stamped a hair ahead of the clock it is measured by
     lag.add(500.0)
     assert lag.percentile(1) == 1.0 and lag.percentile(100) == 100_001_000.0
+
+
+def test_the_summary_is_the_p50_and_the_p99_not_their_neighbours() -> None:
+    lag = LagHistogram()
+    for us in range(1, 101):  # 100 frames, 1 .. 100 us late: p50 50, p99 99, max 100
+        lag.add(us / 1e6 - 0.5e-6)
+    summary = lag.summary()
+    assert (summary["p50"], summary["p99"], summary["frames"]) == (50.0, 99.0, 100.0)
+    assert summary["max"] == 99.5
+    assert LagHistogram().summary() == {"frames": 0.0, "p50": 0.0, "p99": 0.0, "max": 0.0}
+
+
+def test_each_bin_holds_its_microsecond_and_the_coarse_ones_their_millisecond() -> None:
+    lag = LagHistogram(bins=10, coarse_bins=5)  # 10 us fine, then 5 ms coarse, then overflow
+    lag.add(9.5e-6)  # the last fine bin: 10 us
+    assert lag.percentile(100) == 10.0
+    edge = LagHistogram(bins=10, coarse_bins=5)
+    edge.add(10.0e-6)  # just past the fine bins: the first coarse one, up to 1 ms
+    assert edge.percentile(100) == 1000.0
+    late = LagHistogram(bins=10, coarse_bins=5)
+    late.add(0.0035)  # 3.5 ms: the fourth coarse bin
+    assert late.percentile(100) == 4000.0
+    beyond = LagHistogram(bins=10, coarse_bins=5)
+    beyond.add(1.0)  # past every coarse bin: the overflow, one past them
+    assert beyond.percentile(100) == 6000.0 and beyond.max_s == 1.0
+    assert (len(LagHistogram().counts), len(LagHistogram().coarse)) == (100_000, 100_001)
