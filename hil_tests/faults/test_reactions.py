@@ -5,6 +5,7 @@ a run of two faults judged with both in view (the README's KNEE example, run for
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -13,7 +14,13 @@ import numpy as np
 import pytest
 
 from bench.bus.fault_spec import parse_fault
-from bench.scenarios.fault_reactions import Reaction, add_reactions
+from bench.scenarios.fault_reactions import (
+    Reaction,
+    add_reactions,
+    first_missed_frame,
+    shown_at,
+    triggered,
+)
 from bench.verdict import Verdict
 
 CYCLE_S = 0.01
@@ -126,3 +133,61 @@ def test_the_two_fault_example_of_the_readme_passes_with_both_reactions_judged(
     assert names["error-frames:knee@1.5,rate=50: the EHA holds its position and reports the "
                  "reference lost"].passed
     assert verdict.passed, verdict.failures()
+
+
+def one_message(times: list[float], values: list[float] | None = None) -> dict[str, Any]:
+    stamps = np.array(times)
+    signals = {"Lost": np.array(values if values is not None else [0.0] * len(times))}
+    return {"L": {"AStatus": Frames(stamps, signals)}}
+
+
+def test_a_reaction_held_for_frames_in_a_row_counts_from_the_first_of_them() -> None:
+    held = Reaction("A holds", frozenset({"B"}), "L", "AStatus", "Lost", 0.0, 1.0,
+                    tolerance=0.05, hold=3)
+    t = [1.00, 1.01, 1.02, 1.03, 1.04, 1.05, 1.06]
+    near_zero = [0.5, 0.04, 0.04, 0.5, 0.0, -0.05, 0.01]  # two, then three in a row
+    assert shown_at(one_message(t, near_zero), held, 1.0, END_S) == 1.04
+    assert math.isnan(shown_at(one_message(t, [0.5, 0.04, 0.04, 0.5, 0.06, 0.0, 0.0]), held,
+                               1.0, END_S))  # 0.06 is outside the tolerance: only two
+    single = Reaction("A flags", frozenset({"B"}), "L", "AStatus", "Lost", 1.0, 1.0)
+    assert shown_at(one_message(t, [0, 0, 1, 0, 0, 0, 0]), single, 1.01, END_S) == 1.02
+    assert math.isnan(shown_at(one_message(t, [0, 0, 1, 0, 0, 0, 0]), single, 1.0, END_S,
+                               excluded=[(1.015, 1.025)]))  # in another fault's window
+
+
+def test_a_message_that_stops_shows_when_its_first_missing_frame_was_due() -> None:
+    stops = Reaction("A stops", frozenset({"B"}), "L", "AStatus", None, within_s=1.0)
+    steady = [k / 100 for k in range(100, 200)]  # every 10 ms, 1.00 .. 1.99
+    assert shown_at(one_message([*steady[:50], 1.9, 1.91]), stops, 1.2, 3.0) == \
+        pytest.approx(1.5)  # last 1.49, a gap of more than 3 periods: due at 1.50
+    assert math.isnan(shown_at(one_message(steady), stops, 1.2, 1.995))  # it never stopped
+    assert shown_at(one_message(steady), stops, 1.2, 3.0) == pytest.approx(2.0)  # the run's
+    assert math.isnan(shown_at(one_message([1.0, 1.5]), stops, 1.2, 3.0))  # one before: no
+    # period to know; a gap of two periods is a late frame, not a stop
+    assert math.isnan(shown_at(one_message([1.0, 1.01, 1.02, 1.04, 1.06]), stops, 1.02, 1.065))
+
+
+def test_the_first_missed_frame_is_one_median_period_after_the_last_one_before_the_fault(
+        ) -> None:
+    sent = {"B": [("L", "AStatus")], "C": [("L", "Other")]}
+    fault = parse_fault("silent:B@1.05+0.1")
+    decoded = one_message([1.0, 1.02, 1.04, 1.2])  # 20 ms: the next was due at 1.06
+    assert first_missed_frame(decoded, fault, sent) == pytest.approx(1.06)
+    assert first_missed_frame(one_message([1.0, 1.04]), fault, sent) == pytest.approx(1.08)
+    assert first_missed_frame(one_message([1.04]), fault, sent) == 1.05  # no period: the start
+    assert first_missed_frame(decoded, parse_fault("babble:L@1.05+0.1"), sent) == 1.05
+
+
+def test_a_fault_concerns_the_reactions_of_its_board_or_of_every_board_on_its_line() -> None:
+    general = Reaction("safe state", frozenset({"B"}), "L", "AStatus", "Lost", 1.0)
+    own = Reaction("B reports", frozenset({"B"}), "L", "AStatus", "Lost", 2.0,
+                   kinds=frozenset({"encoder"}))
+    other = Reaction("C lost", frozenset({"C"}), "L", "AStatus", "Lost", 1.0)
+    lines = {"B": ("L",), "C": ("M",)}
+    reactions = (general, own, other)
+    assert triggered(reactions, parse_fault("crash:B@1"), lines) == [general]
+    assert triggered(reactions, parse_fault("babble:L@1+0.1"), lines) == [general]
+    assert triggered(reactions, parse_fault("babble:M@1+0.1"), lines) == [other]
+    specific = Reaction("safe state", frozenset({"B"}), "L", "AStatus", "Lost", 3.0,
+                        kinds=frozenset({"encoder"}))  # replaces the general one of its name
+    assert triggered((general, specific), parse_fault("encoder:B@1+0.1"), lines) == [specific]
