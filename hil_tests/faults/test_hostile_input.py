@@ -8,6 +8,7 @@ from __future__ import annotations
 import socket
 import struct
 import threading
+from collections.abc import Callable
 from pathlib import Path
 
 import hypothesis.strategies as st
@@ -16,7 +17,6 @@ from hypothesis import HealthCheck, event, given, settings
 from bench.bus import protocol as p
 from bench.bus.config import KernelConfig, LineSpec
 from bench.bus.launcher import KernelProcess
-from bench.bus.participant import Participant
 from hil_tests.helpers import US, ParticipantThread, periodic_sender
 
 UNTIL_NS = 4_000 * US
@@ -67,33 +67,39 @@ def hostile(draw: st.DrawFn) -> list[bytes]:
     return packets
 
 
-def run_with(workdir: Path, packets: list[bytes] | None) -> tuple[bytes, dict[str, object],
-                                                                str]:
-    """The two-sender run, with ``packets`` sent on one more connection at AT_NS."""
-    workdir.mkdir()
+def run_gated(workdir: Path, at_gate: Callable[[KernelProcess], None]
+              ) -> tuple[bytes, dict[str, object], KernelProcess]:
+    """The two-sender run, and a third timed participant woken at AT_NS that calls
+    ``at_gate(kernel)``: while it has not yielded, bus time stands still there, and whatever
+    it does to the kernel happens at that instant. The bus log, the report, the kernel."""
+    workdir.mkdir(exist_ok=True)
     workdir.chmod(0o700)  # the kernel's socket lives only where only we can open it
     config = KernelConfig([LineSpec("hostile.line")], socket_path=workdir / "k.sock",
                           participants=3, until_ns=UNTIL_NS, log_path=workdir / "run.blf",
                           stats_path=workdir / "stats.json")
     kernel = KernelProcess(config)
-    answered: list[str] = []
     try:
-        def gate(node: Participant) -> None:
-            # a timed participant woken at AT_NS: while it has not yielded, bus time stands
-            # still there, and the hostile connection speaks
-            node.call_at(AT_NS, lambda: answered.append(speak(config.socket_path, packets)))
-
         threads = [ParticipantThread("a", config.socket_path, periodic_sender(
                        "hostile.line", 0x100, 250 * US, b"\x01\x02")),
                    ParticipantThread("b", config.socket_path, periodic_sender(
                        "hostile.line", 0x200, 400 * US, b"\x03", first_ns=50 * US)),
-                   ParticipantThread("gate", config.socket_path, gate)]
+                   ParticipantThread("gate", config.socket_path, lambda node: node.call_at(
+                       AT_NS, lambda: at_gate(kernel)))]
         for thread in threads:
             thread.join(60)
         assert kernel.wait(60) == 0
     finally:
         kernel.stop()
-    return (workdir / "run.blf").read_bytes(), kernel.report(), answered[0]
+    return (workdir / "run.blf").read_bytes(), kernel.report(), kernel
+
+
+def run_with(workdir: Path, packets: list[bytes] | None) -> tuple[bytes, dict[str, object],
+                                                                str]:
+    """The two-sender run, with ``packets`` sent on one more connection at AT_NS."""
+    answered: list[str] = []
+    log, report, _ = run_gated(workdir, lambda kernel: answered.append(
+        speak(kernel.socket_path, packets)))
+    return log, report, answered[0]
 
 
 def speak(path: Path, packets: list[bytes] | None) -> str:
@@ -164,41 +170,28 @@ def test_a_kernel_out_of_file_descriptors_refuses_one_connection_and_goes_on(
     connection is refused with one log line, the next one too, and the run ends as it would."""
     import resource
 
-    config = KernelConfig([LineSpec("hostile.line")], socket_path=tmp_path / "k.sock",
-                          participants=2, until_ns=UNTIL_NS, log_path=tmp_path / "run.blf",
-                          stats_path=tmp_path / "stats.json")
-    tmp_path.chmod(0o700)
-    kernel = KernelProcess(config)
     refused: list[bool] = []
-    try:
-        def starve(node: Participant) -> None:
-            def at_fault() -> None:
-                in_use = len(list(Path(f"/proc/{kernel.pid}/fd").iterdir()))
-                limits = resource.prlimit(kernel.pid, resource.RLIMIT_NOFILE)
-                resource.prlimit(kernel.pid, resource.RLIMIT_NOFILE, (in_use, limits[1]))
-                try:
-                    for _ in range(3):
-                        with socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET) as sock:
-                            sock.settimeout(5.0)
-                            sock.connect(str(config.socket_path))
-                            try:
-                                sock.send(GREETING)
-                                refused.append(sock.recv(100) == b"")
-                            except (ConnectionError, BrokenPipeError):
-                                refused.append(True)
-                finally:
-                    resource.prlimit(kernel.pid, resource.RLIMIT_NOFILE, limits)
-            node.call_at(AT_NS, at_fault)
 
-        threads = [ParticipantThread("a", config.socket_path, periodic_sender(
-                       "hostile.line", 0x100, 250 * US, b"\x01\x02")),
-                   ParticipantThread("starve", config.socket_path, starve)]
-        for thread in threads:
-            thread.join(60)
-        assert kernel.wait(60) == 0
-    finally:
-        kernel.stop()
+    def starve(kernel: KernelProcess) -> None:
+        in_use = len(list(Path(f"/proc/{kernel.pid}/fd").iterdir()))
+        limits = resource.prlimit(kernel.pid, resource.RLIMIT_NOFILE)
+        resource.prlimit(kernel.pid, resource.RLIMIT_NOFILE, (in_use, limits[1]))
+        try:
+            for _ in range(3):
+                with socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET) as sock:
+                    sock.settimeout(5.0)
+                    sock.connect(str(kernel.socket_path))
+                    try:
+                        sock.send(GREETING)
+                        refused.append(sock.recv(100) == b"")
+                    except (ConnectionError, BrokenPipeError):
+                        refused.append(True)
+        finally:
+            resource.prlimit(kernel.pid, resource.RLIMIT_NOFILE, limits)
+
+    log, report, kernel = run_gated(tmp_path / "run", starve)
+    reference, _, _ = run_with(tmp_path / "reference", None)
     assert refused == [True, True, True]
-    assert kernel.report()["ended"] == "end time reached"
+    assert report["ended"] == "end time reached" and log == reference
     assert kernel.output.count("a connection was refused at bus time 0.001000 s: Too many "
                                "open files") == 3
