@@ -62,5 +62,5 @@ def test_a_reader_that_goes_away_ends_decoding_quietly(tmp_path: Path) -> None:
     first = decode.stdout.readline()
     decode.stdout.close()  # as `| head -1` does
     error = decode.stderr.read().decode()
-    assert decode.wait(timeout=60) == 0, error
+    assert decode.wait(timeout=60) == 141, error  # the closed-pipe code (bench.cli.main)
     assert b"Angle_AngleL1" in first and "Traceback" not in error
