@@ -140,12 +140,12 @@ def bitrates(given: int | None, dbcs: dict[str, Any],
 
 
 def read_baseline(path: Path) -> dict[str, Any]:
-    from bench.timing.baseline import load
+    from bench.timing.baseline import load, timing_part
     from bench.user_files import input_file
 
     input_file(path, "timing report", "--baseline")
     try:
-        return load(path)
+        return timing_part(load(path))
     except (OSError, ValueError) as exc:
         raise ConfigError(f"--baseline {path} is not a timing report (JSON): {exc}") from None
 

@@ -110,7 +110,13 @@ def load(path: Path) -> dict[str, Any]:
             or not set(data) & set(REPORT_KEYS):
         raise ValueError(f"it has no timing report ({SCHEMA!r}): give a baseline, "
                          "hil-bench timing's output, or a run's --report")
-    return {key: value for key, value in data.items() if key not in UP_REPORT_KEYS}
+    return data
+
+
+def timing_part(report: dict[str, Any]) -> dict[str, Any]:
+    """What a log's timing report can be compared with: ``report`` without what ``hil-bench up
+    --report`` writes beside its timing report (its verdict, the system's name)."""
+    return {key: value for key, value in report.items() if key not in UP_REPORT_KEYS}
 
 
 def save(path: Path, report: dict[str, Any]) -> None:
