@@ -44,10 +44,11 @@ def test_each_limit_is_judged_in_its_own_clock_and_shown_in_the_other() -> None:
 
 
 KERNEL = {
-    "delivery_lag_us": {"p50": 100.0, "p99": 900.0, "max": 2000.0, "frames": 500},
+    "delivery_lag_us": {"p50": 9999.0, "p99": 900.0, "max": 19999.0, "frames": 500},
     "participant_steps_us": {"fast": {"p99": 50.0, "max": 80.0},
-                             "slow": {"p99": 3000.0, "max": 5000.0},
+                             "slow": {"p99": 3000.0, "max": 4999.0},
                              "mid": {"p99": 400.0, "max": 1500.0},
+                             "also mid": {"p99": 400.0, "max": 9999.0},
                              "least": {"p99": 10.0, "max": 20.0}},
     "lines": {"a": {"timing": "wire"}, "b": {"timing": "host", "bus": "udp_multicast:x"}},
 }
@@ -58,10 +59,11 @@ def test_the_real_time_rows_are_the_kernels_figures_in_milliseconds() -> None:
     add_realtime_conditions(verdict, KERNEL, "realtime")
     lag, steps, hosted = verdict.get(LAG), verdict.get(STEPS), verdict.get(HOSTED)
     assert (lag.value, lag.unit) == (0.9, "ms")
-    assert lag.note == "p50 0.10 ms, max 2.00 ms, 500 frames"
+    assert lag.note == "p50 10.00 ms, max 20.00 ms, 500 frames"
     assert steps.value == 3.0  # the slowest participant's p99
-    assert steps.note.endswith("slow 3.00 ms (max 5.00), mid 0.40 ms (max 1.50), fast 0.05 ms "
-                               "(max 0.08)")  # the three slowest, slowest first
+    # the three slowest, slowest first (a tie in order of name)
+    assert steps.note.endswith("slow 3.00 ms (max 5.00), also mid 0.40 ms (max 10.00), mid "
+                               "0.40 ms (max 1.50)")
     assert hosted.value == 1 and hosted.note == "b=udp_multicast:x"
     assert host_timed(KERNEL) and not host_timed({"lines": {"a": {"timing": "wire"}}})
 
