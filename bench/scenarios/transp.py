@@ -79,11 +79,11 @@ def measure_run(verdict: Verdict, run: TranspRun) -> dict[str, Any]:
     mode = run.setup.mode.replace("-", "_")
     for k, joint in enumerate(M.JOINTS):
         paper = PAPER.get(f"rms_{mode}")
-        verdict.add(f"rms_tau_hri_{joint}_Nm", stats[joint]["rms"], "N m",
+        verdict.add(f"{joint}: interaction torque RMS", stats[joint]["rms"], "N m",
                     note=f"{joint}: RMS of the interaction torque over whole strides, both "
                          "legs" + (f"; paper {paper[k]:g}" if paper else ""))
         paper = PAPER.get(f"peak_{mode}")
-        verdict.add(f"peak_tau_hri_{joint}_Nm", stats[joint]["peak"], "N m",
+        verdict.add(f"{joint}: interaction torque peak", stats[joint]["peak"], "N m",
                     note=f"{joint}: peak |tau_HRI|" + (f"; paper {paper[k]:g}" if paper else ""))
     if run.setup.mode == "transparent":
         for k, joint in enumerate(M.JOINTS):
@@ -215,8 +215,8 @@ def compare(workdir: Path, speed: float = 0.5, duration_s: float = 8.0, seed: in
     for k, joint in enumerate(M.JOINTS):
         off, powered = np.array(rms["exo-off"][joint]), np.array(rms["transparent"][joint])
         for mode, values in (("exo-off", off), ("transparent", powered)):
-            verdict.add(f"rms_tau_hri_{joint}_Nm, {mode} (mean of {SUBJECTS})", values.mean(),
-                        "N m", note=f"sd {values.std(ddof=1):.2f}; paper "
+            verdict.add(f"{joint}: interaction torque RMS, {mode} (mean of {SUBJECTS})",
+                        values.mean(), "N m", note=f"sd {values.std(ddof=1):.2f}; paper "
                                     f"{PAPER['rms_' + mode.replace('-', '_')][k]:g}")
         ratios[joint] = powered.mean() / off.mean()
         verdict.add(f"{joint}: transparent / exo-off (means)", ratios[joint], "", 0,

@@ -49,7 +49,7 @@ def step(workdir: Path, duration_s: float = 4.0, seed: int = 1, clock: str = "vi
                     float(np.degrees(np.abs(run.truth[f"left_{joint}_q_h"]).max())), "deg",
                     note=f"reached in {StepUp.MOVE_S:g} s; paper: about {paper} deg")
     for k, joint in enumerate(M.JOINTS):
-        verdict.add(f"peak_tau_hri_{joint}_Nm", powered[joint], "N m",
+        verdict.add(f"{joint}: interaction torque peak", powered[joint], "N m",
                     note=f"{joint}, transparent; paper: about {PAPER_STEP_PEAK[k]:g} N m; "
                          f"exo-off {unpowered[joint]:.1f} N m")
     for joint in M.JOINTS:

@@ -58,7 +58,7 @@ def test_exo_off_from_the_cli_reports_stable_names_and_records_the_legs(tmp_path
     values = {m["name"]: m for m in data["measurements"]}
     for joint in JOINTS:
         for stat in ("rms", "peak"):
-            entry = values[f"{stat}_tau_hri_{joint}_Nm"]
+            entry = values[f"{joint}: interaction torque {stat.replace('rms', 'RMS')}"]
             assert entry["unit"] == "N m" and entry["value"] > 1.0  # the device is felt
     joint_frames = data["timing"]["lines"]["transp"]["messages"]["Joint_HipLeft"]["count"]
     assert joint_frames >= 1890  # 500 Hz from 0.2 s on
