@@ -109,3 +109,42 @@ def test_a_frozen_alive_counter_and_an_early_frame_are_each_a_violation() -> Non
     assert dict(checker.report.counts["MotorStatus"]) == {"counter": 1, "period": 1}
     assert [(v.kind, round(v.timestamp * 1000)) for v in checker.report.examples] == [
         ("counter", 20), ("period", 23)]
+
+
+def test_examples_are_kept_for_the_first_three_of_a_kind_and_every_one_is_counted() -> None:
+    db = status_db()
+    spec = db.messages[0]
+    checker = FrameChecker(db)
+    for k in range(6):
+        bad = bytearray(protect(spec, {"Speed": 10, "Spare": 0}, k))
+        bad[3] ^= 0xFF  # a wrong checksum, six times
+        checker.on_message_received(frame(10 * k, bytes(bad)))
+    assert checker.report.counts["MotorStatus"]["crc"] == 6
+    assert [round(v.timestamp * 1000) for v in checker.report.examples] == [0, 10, 20]
+
+
+def test_error_and_remote_frames_are_not_held_to_the_dbc() -> None:
+    checker = FrameChecker(status_db())
+    checker.on_message_received(can.Message(timestamp=0.0, is_error_frame=True))
+    checker.on_message_received(can.Message(timestamp=0.01, arbitration_id=0x120,
+                                            is_extended_id=False, is_remote_frame=True, dlc=4))
+    assert checker.report.frames == 0 and checker.report.passed
+
+
+def test_a_range_is_the_physical_one_and_its_limits_are_inside_it() -> None:
+    """A scaled signal is held to its physical minimum and maximum (raw 100 at 0.5 is 50.0, its
+    maximum: in range; raw 101, 50.5, is not)."""
+    from cantools.database.conversion import BaseConversion
+
+    db = Database(messages=[Message(
+        frame_id=0x130, name="Scaled", length=2, cycle_time=10, senders=["s"],
+        signals=[Signal("Half", start=0, length=8, minimum=0, maximum=50,
+                        conversion=BaseConversion.factory(scale=0.5, offset=0)),
+                 Signal("Spare", start=8, length=8)])])
+    checker = FrameChecker(db)
+    checker.on_message_received(frame(0, bytes([100, 0]), can_id=0x130))
+    checker.on_message_received(frame(10, bytes([0, 0]), can_id=0x130))  # its minimum
+    assert checker.report.passed
+    checker.on_message_received(frame(20, bytes([101, 0]), can_id=0x130))
+    assert dict(checker.report.counts["Scaled"]) == {"range": 1}
+    assert checker.report.examples[0].detail == "Half = 50.5 outside 0..50"
