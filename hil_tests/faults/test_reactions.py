@@ -191,3 +191,48 @@ def test_a_fault_concerns_the_reactions_of_its_board_or_of_every_board_on_its_li
     specific = Reaction("safe state", frozenset({"B"}), "L", "AStatus", "Lost", 3.0,
                         kinds=frozenset({"encoder"}))  # replaces the general one of its name
     assert triggered((general, specific), parse_fault("encoder:B@1+0.1"), lines) == [specific]
+
+
+def test_a_reaction_at_once_passes_and_timing_half_a_microsecond_over_its_bound_fails(
+        ) -> None:
+    quick = judged(traffic(1.01, b_silent=(1.005, 1.5)), "silent:B@1+0.5",
+                   a_period_max_ms=10.1005)
+    reaction = row(quick, "A flags B as lost")
+    assert reaction.value == pytest.approx(0.0) and reaction.passed  # with the missed frame
+    timing = row(quick, "every other board kept its timing")
+    assert timing.value == pytest.approx(0.5) and timing.passed is False  # 0.5 us over R
+
+
+def test_a_stop_needs_more_than_three_periods_of_silence_and_two_frames_before() -> None:
+    stops = Reaction("A stops", frozenset({"B"}), "L", "AStatus", None, within_s=1.0)
+    before = [1.0, 1.01, 1.02]
+    assert shown_at(one_message([*before, 1.055, 1.065]), stops, 1.02, 1.07) == \
+        pytest.approx(1.03)  # 3.5 periods: stopped, its next frame was due at 1.03
+    assert shown_at(one_message([1.0, 1.01, 1.05]), stops, 1.015, 1.06) == \
+        pytest.approx(1.02)  # exactly two frames before the fault are enough for a period
+
+
+def test_a_reaction_on_two_lines_counts_where_it_shows_first() -> None:
+    on_l = Reaction("A flags B", frozenset({"B"}), "L", "AStatus", "Lost", 1.0, 0.05)
+    on_m = Reaction("A flags B", frozenset({"B"}), "M", "AStatus", "Lost", 1.0, 0.05)
+    t = list(np.arange(1, 300) * CYCLE_S)
+    late = [1.0 if x >= 1.04 - 1e-9 else 0.0 for x in t]
+    early = [1.0 if x >= 1.02 - 1e-9 else 0.0 for x in t]
+    decoded = {"L": one_message(t, late)["L"], "M": one_message(t, early)["L"]}
+    decoded["L"]["BCommand"] = Frames(np.array([x for x in t if x < 1.005]), {})
+    verdict = Verdict("made-up", {}, bus_s=END_S, report=report())
+    add_reactions(verdict, decoded, [parse_fault("silent:B@1+0.5")], (on_l, on_m),
+                  {"A": [("L", "AStatus")], "B": [("L", "BCommand")]}, CYCLE_S,
+                  {"A": ("L", "M"), "B": ("L",)})
+    flagged = row(verdict, "A flags B")
+    assert flagged.value == pytest.approx(1.0) and "on M" in flagged.note  # 1.02, not 1.04
+
+
+def test_the_other_faults_window_lasts_the_reactions_deadline_past_its_end() -> None:
+    """B silent 1.0 .. 1.5: A may still flag it until 1.5 plus the 30 ms deadline; a flag at
+    1.52 is the silence's, one at 1.6 is the error frames' to answer for."""
+    faults = ("silent:B@1+0.5", "error-frames:L@0.5+2")
+    for until, passes in ((1.53, True), (1.61, False)):
+        decoded = traffic(1.03, lost_until=until, b_silent=(1.005, 1.5))
+        ridden = row(judged(decoded, *faults), "error-frames:L@0.5+2: A flags B as lost")
+        assert ridden.passed is passes, until
