@@ -166,8 +166,9 @@ class Multiplexer:
             except OSError as exc:
                 if exc.errno not in OUT_OF_DESCRIPTORS:
                     raise
-                self._refuse_one(exc)
-                continue
+                if self._refuse_one(exc):
+                    continue
+                return  # not even the spare let it in: tried again at the next poll
             sock.setblocking(False)
             sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, p.SOCKET_BUFFER)
             if self.realtime:  # when each packet arrived, for untimed frames' release time
@@ -177,7 +178,7 @@ class Multiplexer:
             self.peers[sock.fileno()] = peer
             self.selector.register(sock, selectors.EVENT_READ, peer)
 
-    def _refuse_one(self, exc: OSError) -> None:
+    def _refuse_one(self, exc: OSError) -> bool:
         """Out of file descriptors: the waiting connection would keep the listener readable
         (a busy loop) and the run would die on the next one. The spare descriptor kept for
         this is given up, the connection accepted and closed at once, with one log line, and
@@ -191,8 +192,9 @@ class Multiplexer:
             sock.close()
             log.warning("a connection was refused at bus time %.6f s: %s (the run goes on "
                         "without it)", self.bus_time() / 1e9, exc.strerror or exc)
+            return True
         except OSError:
-            pass  # not even the spare let it in: it waits, and is tried again
+            return False  # the system itself is out of them (ENFILE): it waits
         finally:
             with contextlib.suppress(OSError):
                 self._spare = os.open(os.devnull, os.O_RDONLY)
