@@ -47,7 +47,7 @@ TARGETS: dict[str, tuple[str, list[str]]] = {
     "checker": ("bench/host/checker.py", ["hil_tests/host/test_checker.py"]),
     "baseline": ("bench/timing/baseline.py", ["hil_tests/unit/test_baseline.py",
                                               "hil_tests/timing/test_timing_report.py", "-k",
-                                              "baseline or realtime or difference"]),
+                                              "realtime or difference or own_reports"]),
     "decode": ("bench/decode/bulk.py", ["hil_tests/decode/test_bulk.py",
                                         "hil_tests/decode/test_decode_cli.py", "-k",
                                         "beyond or cantools"]),
