@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import math
 
+import pytest
+
 from bench.timing.baseline import LOG_CANNOT_HOLD, compare
 
 BASE = {"lines": {"a": {"frames": 10, "messages": {"M": {"count": 5,
@@ -66,3 +68,52 @@ def test_a_field_the_report_lacks_reads_as_nan_and_fails_its_limit() -> None:
     assert math.isnan(missing.read(report))  # not 0.0, which would pass
     system = type("S", (), {"name": "s", "duration_s": 1.0, "limits": (missing,)})()
     assert not system_verdict(system, report).passed
+
+
+# The stated tolerances (docs/testing.md, bench/timing/baseline.py), written out here so that a
+# change to one of them is a change to this test too: absolute, in each field's unit.
+EXACT_TOLERANCES = {"load_percent": 0.05, "period_mean_ms": 1e-4, "period_min_ms": 0.02,
+                    "period_max_ms": 0.02, "jitter_p99_us": 20.0, "worst_response_us": 20.0,
+                    "wcrt_bound_us": 0.001, "p50_ms": 0.02, "p99_ms": 0.02, "max_ms": 0.02,
+                    "cpu_load_percent": 0.01}
+
+
+def nested(field: str, value: float) -> dict:
+    return {"lines": {"a": {"messages": {"M": {field: value}}}}}
+
+
+@pytest.mark.parametrize(("field", "tolerance"), sorted(EXACT_TOLERANCES.items()))
+def test_each_field_is_compared_within_its_tolerance_and_not_beyond(field: str,
+                                                                   tolerance: float) -> None:
+    base = nested(field, 100.0)
+    assert compare(nested(field, 100.0 + 0.9 * tolerance), base) == []
+    assert [d.field for d in compare(nested(field, 100.0 + 1.1 * tolerance), base)] == [
+        f"lines.a.messages.M.{field}"]
+    assert [d.field for d in compare(nested("count", 101), nested("count", 100))] == [
+        "lines.a.messages.M.count"]  # any other field: exact
+
+
+@pytest.mark.parametrize(("field", "within", "beyond"), [
+    ("count", 101.9, 102.1), ("frames", 101.9, 102.1),  # 2 % of 100, either way
+    ("load_percent", 100.9, 101.1), ("period_mean_ms", 100.019, 100.021),
+    ("p50_ms", 100.49, 100.51), ("cpu_load_percent", 101.9, 102.1),
+    ("jitter_p99_us", 1099.0, 1101.0), ("p99_ms", 100.99, 101.01),  # ceilings: base + margin
+])
+def test_a_realtime_comparison_allows_its_margins_and_no_more(field: str, within: float,
+                                                              beyond: float) -> None:
+    from bench.timing.baseline import compare_realtime
+
+    base = nested(field, 100.0)
+    assert compare_realtime(nested(field, within), base) == []
+    assert [d.field for d in compare_realtime(nested(field, beyond), base)] == [
+        f"lines.a.messages.M.{field}"]
+
+
+def test_a_realtime_comparison_skips_single_samples_and_accepts_a_lower_p99() -> None:
+    from bench.timing.baseline import compare_realtime
+
+    for field in ("period_min_ms", "period_max_ms", "max_ms", "worst_response_us",
+                  "error_frames"):
+        assert compare_realtime(nested(field, 500.0), nested(field, 100.0)) == []
+    assert compare_realtime(nested("p99_ms", 10.0), nested("p99_ms", 100.0)) == []
+    assert compare_realtime(nested("jitter_p99_us", 10.0), nested("jitter_p99_us", 100.0)) == []
