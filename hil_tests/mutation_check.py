@@ -35,7 +35,8 @@ ROOT = Path(__file__).resolve().parents[1]
 COPIED = ("bench", "firmware_emulators", "hil_tests", "dbc", "examples", "pyproject.toml")
 TIMEOUT_S = 120.0  # a mutant that makes its tests hang is killed by the hang
 
-# the judging layer: each module and the tests that judge its rules
+# the judging layer: each module and the tests that judge its rules (node IDs, not -k: a -k
+# expression would deselect in every file named)
 TARGETS: dict[str, tuple[str, list[str]]] = {
     "verdict": ("bench/verdict.py", ["hil_tests/unit/test_verdict.py"]),
     "lag": ("bench/bus/lag.py", ["hil_tests/unit/test_lag_histogram.py"]),
@@ -45,12 +46,14 @@ TARGETS: dict[str, tuple[str, list[str]]] = {
     "reactions": ("bench/scenarios/fault_reactions.py",
                   ["hil_tests/faults/test_reactions.py", "-k", "not readme"]),
     "checker": ("bench/host/checker.py", ["hil_tests/host/test_checker.py"]),
-    "baseline": ("bench/timing/baseline.py", ["hil_tests/unit/test_baseline.py",
-                                              "hil_tests/timing/test_timing_report.py", "-k",
-                                              "realtime or difference or own_reports"]),
-    "decode": ("bench/decode/bulk.py", ["hil_tests/decode/test_bulk.py",
-                                        "hil_tests/decode/test_decode_cli.py", "-k",
-                                        "beyond or cantools"]),
+    "baseline": ("bench/timing/baseline.py", ["hil_tests/unit/test_baseline.py", *(
+        f"hil_tests/timing/test_timing_report.py::{name}" for name in (
+            "test_realtime_comparison_bounds_p99_and_ignores_single_samples",
+            "test_a_late_frame_is_a_named_difference",
+            "test_the_benchs_own_reports_are_baselines_with_their_window_and_chains"))]),
+    "decode": ("bench/decode/bulk.py", [
+        "hil_tests/decode/test_bulk.py", "hil_tests/decode/test_decode_cli.py::"
+        "test_integers_beyond_64_bits_decode_exactly_in_every_format"]),
     "response-time": ("bench/timing/response_time.py", ["hil_tests/timing/test_response_time.py"]),
 }
 
