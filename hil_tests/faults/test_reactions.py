@@ -236,3 +236,14 @@ def test_the_other_faults_window_lasts_the_reactions_deadline_past_its_end() -> 
         decoded = traffic(1.03, lost_until=until, b_silent=(1.005, 1.5))
         ridden = row(judged(decoded, *faults), "error-frames:L@0.5+2: A flags B as lost")
         assert ridden.passed is passes, until
+
+
+def test_a_fault_no_reaction_names_leaves_the_run_to_its_own_limits_and_says_so() -> None:
+    verdict = Verdict("made-up", {}, bus_s=END_S, report=report())
+    verdict.add("period", 10.0, "ms", 9.9, 10.1)
+    add_reactions(verdict, traffic(), [parse_fault("crash:C@1")], (FLAGS_B,), SENT_BY,
+                  CYCLE_S, {**LINES, "C": ("L",)})
+    said = row(verdict, "faults without a declared reaction")
+    assert said.passed is None and said.note == ("crash:C@1: the run is judged by the "
+                                                 "scenario's own limits")
+    assert verdict.get("period").passed is True  # still judged
