@@ -168,7 +168,7 @@ def record_result(node: pytest.Item, result: SystemResult) -> None:
 def judge(result: SystemResult, check: bool) -> None:
     """Fail the test when its system's limits fail, unless it said ``check=False``."""
     verdict = result.verdict
-    if check and result.run.system.limits and not verdict.passed:
+    if check and verdict.failures():  # (limits of the other clock are shown, not judged)
         pytest.fail(f"{result.run.system.name}: the verdict of its limits fails "
                     "(check=False to judge it in the test):\n" + "\n".join(
                         f"  {m.name} = {m.value:g}, limits {m.limits}"
