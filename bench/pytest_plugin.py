@@ -168,11 +168,13 @@ def record_result(node: pytest.Item, result: SystemResult) -> None:
 def judge(result: SystemResult, check: bool) -> None:
     """Fail the test when its system's limits fail, unless it said ``check=False``."""
     verdict = result.verdict
-    if check and verdict.failures():  # (limits of the other clock are shown, not judged)
-        pytest.fail(f"{result.run.system.name}: the verdict of its limits fails "
-                    "(check=False to judge it in the test):\n" + "\n".join(
-                        f"  {m.name} = {m.value:g}, limits {m.limits}"
-                        for m in verdict.failures()), pytrace=False)
+    if not (check and result.run.system.limits) or verdict.passed:
+        return
+    why = "\n".join(f"  {m.name} = {m.value:g}, limits {m.limits}" for m in verdict.failures())
+    pytest.fail(f"{result.run.system.name}: the verdict of its limits fails (check=False to "
+                "judge it in the test):\n" + (why or "  none of its limits is judged in this "
+                                                "clock (as hil-bench up, that is no pass)"),
+                pytrace=False)
 
 
 def host_dbc(system: System, host: str | None, line: str | None) -> Path:
