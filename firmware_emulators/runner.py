@@ -62,9 +62,10 @@ def serve(hardware: Board, firmware: str, run: Callable[[], object],
 
 def report_crash(hardware: Board, firmware: str) -> None:
     """The exception being handled, whole, with the board and the bus time it happened at."""
+    handled = sys.exc_info()[1]
     print(f"board {hardware.name} ({hardware.spec.part}): firmware {firmware!r} raised at "
           f"bus time {hardware.node.now / 1e9:.6f} s\n"
-          f"{firmware_traceback(sys.exc_info()[1] or RuntimeError('?'))}",
+          f"{firmware_traceback(handled) if handled is not None else ''}",
           file=sys.stderr, flush=True)
 
 

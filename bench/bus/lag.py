@@ -60,9 +60,13 @@ class LagHistogram:
         return float(len(self.coarse) * COARSE_US)
 
     def summary(self) -> dict[str, float]:
+        """Frames, p50, p99 and max in microseconds; a percentile is its bin's upper edge, but
+        never more than the largest lag seen (a run 280.3 ms behind reported a p99 of 281 ms,
+        its 1 ms bin's edge, above its own max)."""
+        largest = self.max_s * 1e6
         return {
             "frames": float(self.total),
-            "p50": self.percentile(50),
-            "p99": self.percentile(99),
-            "max": self.max_s * 1e6,
+            "p50": min(self.percentile(50), largest),
+            "p99": min(self.percentile(99), largest),
+            "max": largest,
         }

@@ -66,9 +66,6 @@ def resolve_dbc(path: Path) -> Path:
 def read_text(path: Path, what: str) -> str:
     """The text of a file the user named, or one clear error saying what is wrong with it."""
     if not path.exists():
-        if what == "DBC file":
-            raise ConfigError(f"no DBC file at {path} (the bench's own go by name alone: "
-                              f"{', '.join(shipped_names())})")
         raise ConfigError(f"no {what} at {path}")
     if path.is_dir():
         raise ConfigError(f"{path} is a directory, not a {what}")
@@ -112,6 +109,9 @@ class _Collect(logging.Filter):
 
 
 def _parse(path: Path) -> Any:
+    if not path.exists():
+        raise ConfigError(f"no DBC file at {path} (the bench's own go by name alone: "
+                          f"{', '.join(shipped_names())})")
     text = read_text(path, "DBC file")
     if not text.strip():
         raise ConfigError(f"{path} is empty, not a DBC file")

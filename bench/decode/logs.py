@@ -76,9 +76,9 @@ TAIL_BYTES = 4096
 def check_text_end(path: Path) -> None:
     """A text log cut short: its last line has no line break (every writer ends each line
     with one), or an ASC log that began a trigger block lacks the ``End TriggerBlock`` its
-    writer closes it with. One
-    error, with how much of it is readable, as for a truncated BLF (before, an ASC log cut
-    mid-record decoded its first part with exit 0, and a candump log decoded nothing)."""
+    writer closes it with. One error, with how much of it is readable, as for a truncated BLF
+    (before, an ASC log cut mid-record decoded its first part with exit 0, and a candump log
+    decoded nothing)."""
     suffix = path.suffix.lower()
     if suffix not in TEXT_FORMATS:
         return

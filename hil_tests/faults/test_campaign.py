@@ -109,7 +109,7 @@ def test_a_campaign_killed_with_sigkill_leaves_no_worker_running(tmp_path: Path)
             if sum("-m bench bus" in " ".join(c.cmdline()) for c in children
                    if c.is_running()) >= 2:
                 break
-            time.sleep(0.1)
+            time.sleep(0.1)  # a poll for a condition, with the deadline above; no timing
         else:
             raise AssertionError("the campaign's runs did not start")
         campaign.send_signal(signal.SIGKILL)

@@ -12,7 +12,6 @@ from pathlib import Path
 import can
 import pytest
 
-from bench.bus.wire import INTERMISSION_BITS, frame_bits
 from bench.monitor.stats import BusMonitor
 from bench.monitor.table import render
 from bench.scenarios.network import Setup, run_network
@@ -20,6 +19,9 @@ from bench.scenarios.timing import SETTLE_S, read_log, timing_report
 from firmware_emulators.firmware.palexo.network import LINES, database, require_dbc
 from firmware_emulators.periodic_node import __file__ as periodic_node_file
 from hil_tests.conftest import KernelFactory
+from hil_tests.reference_wire import reference_frame_bits
+
+INTERMISSION_BITS = 3  # ISO 11898-1: the recessive bits between EOF and the next SOF
 
 
 @pytest.mark.slow
@@ -38,7 +40,7 @@ def test_monitor_agrees_with_the_timing_report(tmp_path: Path) -> None:
         # after the first), the report its whole window (every frame ending in it)
         span = 2.0 - SETTLE_S
         first = next(m for m in frames[line] if m.timestamp >= SETTLE_S)
-        first_percent = 100 * (frame_bits(first) + INTERMISSION_BITS) / 1e6 / span
+        first_percent = 100 * (reference_frame_bits(first) + INTERMISSION_BITS) / 1e6 / span
         assert seen["load_percent"] * seen["span_s"] / span + first_percent == pytest.approx(
             expected["load_percent"], abs=1e-3)
         for name, row in seen["messages"].items():
@@ -112,14 +114,13 @@ def test_monitor_command_errors(tmp_path: Path) -> None:
 def test_back_to_back_frames_read_as_a_full_line_not_more() -> None:
     """The span runs from the first frame's end to the last one's: the first frame's bits lie
     before it (counted, they made 20 back-to-back frames read 105.26 %)."""
-    from bench.bus.wire import INTERMISSION_BITS, frame_bits
     from firmware_emulators.firmware.palexo.network import LINES, database
 
     db = database(LINES["L"])
     spec = db.get_message_by_name("Angle_AngleL1")
     frame = can.Message(arbitration_id=spec.frame_id, is_extended_id=False,
                         data=bytes(spec.length))
-    slot = (frame_bits(frame) + INTERMISSION_BITS) / 1e6  # s at 1 Mbit/s
+    slot = (reference_frame_bits(frame) + INTERMISSION_BITS) / 1e6  # s at 1 Mbit/s
     monitor = BusMonitor({"palexo.left": db})
     for k in range(20):
         monitor.on_message_received(can.Message(

@@ -94,10 +94,11 @@ def test_a_dbc_of_thousands_of_messages_is_tabled_whole_in_aligned_text(tmp_path
                                 "load", "%", "R", "us", "slack", "us"]
     rows = {line.split()[0]: line.split() for line in lines[3:] if line.startswith("M")}
     assert len(rows) == 2000 and rows["M0"][-1] == "ok" and rows["M1999"][-1] == "MISS"
-    expected = {r.name: r for r in bus_load(path).results}
-    assert rows["M0"][7] == f"{expected['M0'].response_ns / 1000:.0f}"
+    # by hand: an extended 8-byte frame is 160 bits at worst (Davis Eq. 1 with g = 54), 160 us;
+    # the highest priority waits behind one lower frame, then sends: R = 160 + 160 us
+    assert rows["M0"][5:8] == ["160", "0.16", "320"]
     misses = next(line for line in lines if "can miss their deadline" in line)
-    count = sum(r.misses_deadline for r in expected.values())
+    count = sum(row[-1] == "MISS" for row in rows.values())
     assert misses.startswith(f"{count} message(s) can miss their deadline: ")
     assert misses.endswith(f"and {count - 20} more (in the table)") and len(misses) < 400
 

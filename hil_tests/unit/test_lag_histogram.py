@@ -56,3 +56,13 @@ def test_each_bin_holds_its_microsecond_and_the_coarse_ones_their_millisecond() 
     beyond.add(1.0)  # past every coarse bin: the overflow, one past them
     assert beyond.percentile(100) == 6000.0 and beyond.max_s == 1.0
     assert (len(LagHistogram().counts), len(LagHistogram().coarse)) == (100_000, 100_001)
+
+
+def test_a_percentile_in_a_coarse_bin_is_never_reported_above_the_largest_lag() -> None:
+    """A run 280.3 ms behind: the 1 ms bin's edge is 281 ms, the largest lag 280.3 ms."""
+    lag = LagHistogram()
+    for _ in range(10):
+        lag.add(0.2803)
+    assert lag.percentile(99) == 281_000.0  # the bin's upper edge, as documented
+    summary = lag.summary()
+    assert summary["p99"] == summary["p50"] == summary["max"] == 280_300.0
