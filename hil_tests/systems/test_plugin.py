@@ -39,7 +39,8 @@ def test_a_users_suite_fails_when_the_firmware_breaks_its_timing(
     toml.write_text(toml.read_text().replace('params = { period_ms = "10" }',
                                              'params = { period_ms = "12" }', 1))
     # the limits alone (the baseline rewritten from this run): every run of the file fails
-    done = user_suite.runpytest_subprocess("--hil-update-baselines")
+    # (-rN: no short summary, whose lines are cut to the terminal's width or not)
+    done = user_suite.runpytest_subprocess("--hil-update-baselines", "-rN")
     done.assert_outcomes(failed=3)
     # each failure is the verdict of the file's limits, naming the period
     assert done.stdout.str().count("example.can SensorValue: period_mean_ms = 11.99") == 3
