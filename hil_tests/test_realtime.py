@@ -24,7 +24,8 @@ LAG_P99_BOUND_US = 50_000  # a loaded CI runner; the idle-machine figure is in p
 @pytest.mark.realtime
 def test_realtime_run_keeps_pace_and_wire_timing(start_kernel: KernelFactory) -> None:
     kernel = start_kernel(clock="realtime", participants=1, until_ns=1_000_000_000)
-    with can.Bus(interface="simcan", channel="test.line", socket=str(kernel.socket_path)) as bus:
+    with can.Bus(interface="simcan", channel="test.line", socket=str(kernel.socket_path),
+                 timestamps="bus") as bus:  # exact: Unix time is a float to 0.2 us
         started = time.monotonic()
         sender = ParticipantThread(
             "ticker", kernel.socket_path,
@@ -86,7 +87,7 @@ def test_a_burst_from_an_untimed_sender_goes_out_back_to_back(
     kernel = start_kernel("test.line:125000", clock="realtime")
     path = str(kernel.socket_path)
     with can.Bus(interface="simcan", channel="test.line", socket=path) as tx, can.Bus(
-            interface="simcan", channel="test.line", socket=path) as rx:
+            interface="simcan", channel="test.line", socket=path, timestamps="bus") as rx:
         for _ in range(3):  # three bursts, a quiet bus between them
             for _frame in range(BURST):
                 tx.send(can.Message(arbitration_id=0x100, is_extended_id=False,
@@ -112,7 +113,8 @@ def test_a_burst_from_a_timed_sender_goes_out_back_to_back(start_kernel: KernelF
 
         node.call_every(50_000 * US, send_all, first_ns=10_000 * US)
 
-    with can.Bus(interface="simcan", channel="test.line", socket=str(kernel.socket_path)) as rx:
+    with can.Bus(interface="simcan", channel="test.line", socket=str(kernel.socket_path),
+                 timestamps="bus") as rx:
         ParticipantThread("burst", kernel.socket_path, burst).join(60)
         kernel.wait(60)
         frames = drain(rx)

@@ -41,7 +41,8 @@ class LineObservers:
         for line in self.lines:
             self._buses.append(can.Bus(interface="simcan", channel=line,
                                        socket=None if socket is None else str(socket),
-                                       quiet_end=True, name=f"{self.name}-{line}"))
+                                       quiet_end=True, name=f"{self.name}-{line}",
+                                       timestamps="bus"))  # recordings are in bus time
         self._notifier = can.Notifier(self._buses, self.listeners, timeout=0.1)
 
     @property

@@ -8,12 +8,14 @@ never shipped. ``send(timeout=...)`` blocks while the port's transmit queue is f
 raises :class:`~bench.errors.TxQueueFullError` (a ``can.CanOperationError``): back-pressure,
 never loss.
 
-Timestamps are bus time by default (seconds from the run's start: exact, and in virtual time
-the same in every run). ``timestamps="absolute"`` gives python-can's convention instead, Unix
-time, as ``can.logger`` and the ASC/BLF writers expect: bus time plus :attr:`SimcanBus.epoch`,
-the wall-clock time of bus time 0 (in realtime the wall clock the kernel paces to; in virtual
-time the run's start, from which bus time runs ahead). Subtract ``epoch`` to get bus time back,
-to about 0.2 us (a float's resolution at today's Unix time).
+Timestamps follow the kernel's clock unless ``timestamps=`` says otherwise. On a realtime
+kernel they are python-can's convention, Unix time, as every other interface gives and as
+``can.logger`` and the ASC/BLF writers expect: bus time plus :attr:`SimcanBus.epoch`, the
+wall-clock time of bus time 0 (the wall clock the kernel paces to). Subtract ``epoch`` to get
+bus time back, to about 0.2 us (a float's resolution at today's Unix time), or ask for
+``timestamps="bus"``. On a virtual-time kernel they are bus time (seconds from the run's start:
+exact, and the same in every run), since Unix time there would be the run's start plus a bus
+time that runs ahead of it; ``timestamps="absolute"`` asks for that sum all the same.
 
 ``fileno()`` is not offered: frames arrive in batches, one socket read may carry many, so the
 socket's readiness does not mean "one more message"; python-can's Notifier then reads in a
@@ -53,7 +55,7 @@ class SimcanBus(ActiveOnly):
         if flag not in ("0", "1", "false", "true", "no", "yes"):
             raise ConfigError(f"simcan: timed={timed!r}; give true or false")
         if cls is SimcanBus and flag in ("1", "true", "yes"):
-            if kwargs.get("timestamps", "bus") != "bus":
+            if kwargs.get("timestamps") not in (None, "bus"):
                 raise ConfigError("simcan: a timed bus lives in bus time; "
                                   "timestamps='absolute' is for untimed buses")
             from bench.bus.simcan_timed import TimedSimcanBus
@@ -70,23 +72,26 @@ class SimcanBus(ActiveOnly):
         name: str | None = None,
         quiet_end: bool = False,
         timed: bool | str = False,
-        timestamps: str = "bus",
+        timestamps: str | None = None,
         **kwargs: Any,
     ) -> None:
         """``quiet_end``: the run's end is expected (a recorder, a logger): say it at debug
-        level instead of as a warning. ``timestamps``: ``"bus"`` or ``"absolute"`` (above)."""
+        level instead of as a warning. ``timestamps``: ``"bus"``, ``"absolute"``, or None for
+        the kernel's clock's (above)."""
         if not isinstance(channel, str) or not channel:
             raise ConfigError("simcan: the channel is a line name, for example 'palexo.left'")
-        if timestamps not in TIMESTAMPS:
+        if timestamps is not None and timestamps not in TIMESTAMPS:
             raise ConfigError(f"simcan: timestamps={timestamps!r}; give one of "
                               f"{', '.join(TIMESTAMPS)}")
-        self._epoch: float | None = 0.0 if timestamps == "bus" else None  # None: not yet known
         self._link = Link(name or f"simcan-{os.getpid()}-{next(_names)}", False, socket)
         try:
             self._line = self._link.open(channel)
         except BaseException:
             self._link.close()
             raise
+        if timestamps is None:
+            timestamps = "absolute" if self._link.realtime else "bus"
+        self._epoch: float | None = 0.0 if timestamps == "bus" else None  # None: not yet known
         self.channel = channel
         self.channel_info = (
             f"simcan line {channel} ({self._line.bitrate} bit/s) at {self._link.path}"
@@ -96,13 +101,23 @@ class SimcanBus(ActiveOnly):
         self._queue: deque[can.Message] = deque()
         self._in_flight = 0
         self._ended: str | None = None  # the run is over: reception is quiet, sending fails
+        self._end_seen: str | None = None  # a query met the end: read what came before it
         self._reader = threading.Lock()
         self._changed = threading.Condition()
         super().__init__(channel, can_filters=can_filters, **kwargs)
 
     def _apply_filters(self, filters: CanFilters | None) -> None:
+        """In effect when this returns, as SocketCAN's are: the kernel answers the query
+        after it has applied the filter (it reads one client's packets in order)."""
         entries = None if filters is None else [dict(f) for f in filters]
-        self._link.set_filters(self._line.index, entries)
+        if self._ended:
+            return
+        with self._reader:  # the answer is read here, not by a thread that is receiving
+            try:
+                self._link.set_filters(self._line.index, entries)
+                self._link.query("clock")
+            except KernelStopped as exc:
+                self._end_seen = self._end_seen or str(exc)
 
     def _pump(self, timeout: float) -> None:
         """Read and sort one packet, or wait for the thread that is reading to do so."""
@@ -131,7 +146,7 @@ class SimcanBus(ActiveOnly):
                         self._queue.append(record_message(record, self.channel, epoch))
                 self._changed.notify_all()
         except KernelStopped as exc:
-            self._ended = self._ended or str(exc)
+            self._ended = self._ended or self._end_seen or str(exc)
             log.log(self._end_level, "simcan line %s: %s; no more frames will arrive",
                     self.channel, exc)
         except BenchError as exc:
@@ -175,8 +190,8 @@ class SimcanBus(ActiveOnly):
         so the origin no longer moves."""
         try:
             origin = self._link.query("clock")
-        except KernelStopped as exc:  # the run ended meanwhile: the frames here still count
-            self._ended = self._ended or str(exc)
+        except KernelStopped as exc:  # the run ended meanwhile: its frames are still read
+            self._end_seen = self._end_seen or str(exc)
             self._epoch = time.time() - time.monotonic() + float(self._link.t0)
             return self._epoch
         epoch = float(origin["t0_unix"])

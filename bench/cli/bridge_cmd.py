@@ -49,7 +49,8 @@ def run(args: argparse.Namespace) -> int:
     from bench.bus.simcan import SimcanBus
 
     line = SimcanBus(args.line, socket=args.socket, name=f"bridge-{args.line}",
-                     receive_own_messages=True, quiet_end=True)
+                     receive_own_messages=True, quiet_end=True,
+                     timestamps="bus")  # the log's bus_time_s; host time is taken beside it
     try:
         if not line.realtime:
             raise ConfigError("hil-bench bridge needs a kernel in --clock realtime: a virtual "

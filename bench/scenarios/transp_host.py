@@ -151,13 +151,19 @@ class TranspHost:
         np.savez(path, **columns)  # type: ignore[arg-type]
 
 
-def bus_kwargs(items: Sequence[str]) -> dict[str, str]:
-    out = {}
+def bus_kwargs(items: Sequence[str], interface: str, socket: str | None) -> dict[str, Any]:
+    """The bus's keyword arguments: ``--bus-kwarg KEY=VALUE`` items, and on simcan the
+    kernel's socket and bus-time stamps (the host's log and schedule are in bus time)."""
+    out: dict[str, Any] = {}
     for item in items:
         key, sep, value = item.partition("=")
         if not sep or not key:
             raise ConfigError(f"--bus-kwarg {item!r}: give KEY=VALUE")
         out[key] = value
+    if interface == "simcan":
+        out.setdefault("timestamps", "bus")
+        if socket is not None:
+            out.setdefault("socket", socket)
     return out
 
 
@@ -218,9 +224,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise ConfigError(f"--rate {args.rate:g}: give 50 .. 2000 Hz")
         if args.log is not None:
             output_file(args.log, "--log")  # before the run, not after it
-        kwargs: dict[str, Any] = bus_kwargs(args.bus_kwarg)
-        if args.socket is not None and args.interface == "simcan":
-            kwargs.setdefault("socket", args.socket)
+        kwargs = bus_kwargs(args.bus_kwarg, args.interface, args.socket)
         if args.bitrate is not None:
             kwargs["bitrate"] = args.bitrate
         host = TranspHost(args.mode, args.rate, args.actuator_mass, args.thigh, args.shank,

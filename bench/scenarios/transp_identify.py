@@ -192,9 +192,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         output_file(args.out, "--out")  # before the run, not after it
-        kwargs: dict[str, Any] = bus_kwargs(args.bus_kwarg)
-        if args.socket is not None and args.interface == "simcan":
-            kwargs.setdefault("socket", args.socket)
+        kwargs = bus_kwargs(args.bus_kwarg, args.interface, args.socket)
         if not 50 <= args.rate <= 2000:
             raise ConfigError(f"--rate {args.rate:g}: give 50 .. 2000 Hz")
         ident = Identifier(1.0 / args.rate)
