@@ -97,9 +97,9 @@ def measure_run(verdict: Verdict, run: KneeRun, gui_log: Path | None = None,
                          "deg; paper: 0..30 deg")
         verdict.add("swing range over stance range", swing_range / stance_range, "", 1.0,
                     note="the paper's claim in kind: the knee moves more in swing")
-        verdict.add("stroke reference: deepest in swing (mean of strides)",
-                    profile["stroke_swing_min"], "mm", note="paper: about 60 mm")
-        verdict.add("stroke reference at pre-stance minus the stance's highest",
+        verdict.add("stroke reference: deepest in swing", profile["stroke_swing_min"], "mm",
+                    note="the mean of the strides; paper: about 60 mm")
+        verdict.add("stroke reference: pre-stance minus stance high",
                     profile["stroke_pre_stance"] - profile["stroke_stance_high"], "mm",
                     note=f"{profile['stroke_pre_stance']:.0f} mm; paper: about 115 mm, above its "
                          "90..110 mm in stance; not reproduced (docs/knee.md)")

@@ -233,9 +233,10 @@ def walk(workdir: Path, load: float = 0.0, duration_s: float = 7.4, seed: int = 
         switches = np.flatnonzero(np.diff(run.truth["right_on_ground"]) != 0)
         switches = switches[t[switches] >= MEASURE_FROM_S]
         jolts = [np.ptp(human[max(0, i - 20):i + 20]) / P.G for i in switches]
-        verdict.add("jolt at stance/swing switching (force on the wearer, 40 ms window)",
+        verdict.add("jolt at stance/swing switching",
                     float(np.max(jolts)) if jolts else float("nan"), "kg",
-                    note="the paper names it a weakness; measured, not limited")
+                    note="the force on the wearer, peak to peak in 40 ms; the paper names it a "
+                         "weakness; measured, not limited")
 
     return finish("palexo-walk", {"load": load}, run, measure, session)
 

@@ -111,9 +111,9 @@ def add_cyclic_deviation(verdict: Verdict, report: dict[str, Any],
             dev_us = 1e3 * max(entry["period_max_ms"] - cycle, cycle - entry["period_min_ms"])
             if dev_us - bounds[name] >= worst_excess:
                 worst_node, worst_excess = name, dev_us - bounds[name]
-    verdict.add("cyclic frames: worst period deviation beyond the message's WCRT bound",
-                worst_excess, "us", high=0.0,
-                note=f"{worst_node}; a periodic release ends between C and R after it",
+    verdict.add("cyclic frames: period deviation past WCRT", worst_excess, "us", high=0.0,
+                note=f"the worst, {worst_node}, beyond its WCRT bound; a periodic release "
+                     "ends between C and R after it",
                 bus_time=True)
 
 
@@ -129,7 +129,7 @@ def add_line_checks(verdict: Verdict, line: str, db: Any, analysis: Any,
     over = [entry["id"] for entry in report["lines"][line]["messages"].values()
             if "worst_response_us" in entry and "wcrt_bound_us" in entry
             and entry["worst_response_us"] > entry["wcrt_bound_us"] + 1e-6]
-    verdict.add(f"{line}: messages over their static WCRT bound", len(over), "", 0, 0,
+    verdict.add(f"{line}: messages over their WCRT bound", len(over), "", 0, 0,
                 note=", ".join(over), bus_time=True)
     checker = FrameChecker(db)
     for msg in frames:

@@ -26,6 +26,8 @@ from bench.verdict import Verdict
 from firmware_emulators.firmware.transp.network import LINE
 from firmware_emulators.plant.transp import params as P
 
+LATE = "a node reported twice before the last came"  # the host cycles late
+
 if TYPE_CHECKING:
     from bench.record.session import RecordingSession
 
@@ -95,13 +97,11 @@ def measure_run(verdict: Verdict, run: TranspRun) -> dict[str, Any]:
                     note="the wearer's angle against the normative curve at its phase")
     if run.setup.mode != "no-exo":
         errors = M.estimate_error(run.truth, run.control, run.setup.stride_s)
-        verdict.add("host's tau_HRI estimate: RMS error (hip, knee, ankle mean)",
-                    sum(errors.values()) / 3, "N m",
-                    note="tau_sensor - tau_dyn against the cuffs' torque; " + ", ".join(
+        verdict.add("host's tau_HRI estimate: RMS error", sum(errors.values()) / 3, "N m",
+                    note="tau_sensor - tau_dyn against the cuffs' torque, the mean of " + ", ".join(
                         f"{j} {v:.2f}" for j, v in errors.items()))
-        verdict.add_misses("host cycles late (a node reported twice before the last came)",
-                           float(run.control["late"]), len(run.control["t"]),
-                           run.setup.clock == "realtime")
+        verdict.add_misses("host cycles late", float(run.control["late"]),
+                           len(run.control["t"]), run.setup.clock == "realtime", note=LATE)
     add_timing(verdict, run)
     return {"stats": stats, "deviation": deviation}
 
@@ -124,7 +124,7 @@ def add_claims(verdict: Verdict, powered: dict[str, Any], off: dict[str, Any]) -
                     1.0 if joint == "ankle" else WELL_BELOW,
                     note=f"paper {paper[joint]:.2f}; exo-off {off['stats'][joint]['rms']:.2f} "
                          "N m, same wearer and seed")
-    verdict.add("ankle's ratio over the largest of hip's and knee's",
+    verdict.add("ankle's ratio over max(hip, knee)",
                 ratios["ankle"] / max(ratios["hip"], ratios["knee"]), "", 1.0,
                 note="the paper's ankle is reduced least (0.60 against 0.26, 0.31)")
     for k, joint in enumerate(M.JOINTS):
@@ -132,9 +132,10 @@ def add_claims(verdict: Verdict, powered: dict[str, Any], off: dict[str, Any]) -
                     powered["stats"][joint]["peak"] / off["stats"][joint]["peak"], "", 0, 1.0,
                     note=f"paper {PAPER['peak_transparent'][k]:g} / {PAPER['peak_exo_off'][k]:g}")
     for joint in M.JOINTS:
-        verdict.add(f"wearer's {joint} bent from the free gait: transparent / exo-off",
+        verdict.add(f"wearer's {joint} deviation, transparent / exo-off",
                     powered["deviation"][joint] / off["deviation"][joint], "", 0, 1.0,
-                    note="a transparent device leaves the walk closer to the wearer's own")
+                    note="bent from the free gait; a transparent device leaves the walk "
+                         "closer to the wearer's own")
 
 
 def finish(verdict: Verdict, run: TranspRun, session: RecordingSession | None) -> Verdict:
@@ -215,8 +216,8 @@ def compare(workdir: Path, speed: float = 0.5, duration_s: float = 8.0, seed: in
     for k, joint in enumerate(M.JOINTS):
         off, powered = np.array(rms["exo-off"][joint]), np.array(rms["transparent"][joint])
         for mode, values in (("exo-off", off), ("transparent", powered)):
-            verdict.add(f"{joint}: interaction torque RMS, {mode} (mean of {SUBJECTS})",
-                        values.mean(), "N m", note=f"sd {values.std(ddof=1):.2f}; paper "
+            verdict.add(f"{joint}: interaction torque RMS, {mode}", values.mean(), "N m",
+                        note=f"mean of {SUBJECTS}, sd {values.std(ddof=1):.2f}; paper "
                                     f"{PAPER['rms_' + mode.replace('-', '_')][k]:g}")
         ratios[joint] = powered.mean() / off.mean()
         verdict.add(f"{joint}: transparent / exo-off (means)", ratios[joint], "", 0,
@@ -228,7 +229,7 @@ def compare(workdir: Path, speed: float = 0.5, duration_s: float = 8.0, seed: in
         verdict.add(f"{joint}: Shapiro-Wilk of the differences (p)", normal.pvalue, "",
                     note=f"W = {normal.statistic:.3f}; p > {SIGNIFICANCE:g}: no evidence against "
                          "normality, the t-test's assumption (five subjects say little)")
-    verdict.add("ankle's ratio over the largest of hip's and knee's",
+    verdict.add("ankle's ratio over max(hip, knee)",
                 ratios["ankle"] / max(ratios["hip"], ratios["knee"]), "", 1.0,
                 note="the paper's ankle is reduced least")
     return verdict

@@ -12,7 +12,7 @@ import numpy as np
 from bench.errors import ConfigError
 from bench.record.spec import RecordSpec
 from bench.scenarios import transp_measures as M
-from bench.scenarios.transp import add_timing, finish, run_recorded
+from bench.scenarios.transp import LATE, add_timing, finish, run_recorded
 from bench.scenarios.transp_system import TranspRun, TranspSetup, run_transp
 from bench.verdict import Verdict
 from firmware_emulators.plant.transp.motions import StepUp
@@ -56,11 +56,10 @@ def step(workdir: Path, duration_s: float = 4.0, seed: int = 1, clock: str = "vi
         verdict.add(f"peak tau_HRI transparent / exo-off, {joint}",
                     powered[joint] / unpowered[joint], "", 0, 1.0,
                     note="the device is less felt when transparent, in the fastest move too")
-    verdict.add("ankle's peak over the smaller of hip's and knee's",
+    verdict.add("ankle's peak over min(hip, knee)",
                 powered["ankle"] / min(powered["hip"], powered["knee"]), "", 0, 1.0,
                 note="paper: 3 N m at the ankle against 5 at hip and knee")
-    verdict.add_misses("host cycles late (a node reported twice before the last came)",
-                       float(run.control["late"]), len(run.control["t"]),
-                       run.setup.clock == "realtime")
+    verdict.add_misses("host cycles late", float(run.control["late"]), len(run.control["t"]),
+                       run.setup.clock == "realtime", note=LATE)
     add_timing(verdict, run)
     return finish(verdict, run, session)

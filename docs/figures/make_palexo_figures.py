@@ -172,7 +172,7 @@ def squat_and_walk(results: dict) -> None:
             verdict = palexo.walk(Path(tmp) / f"w{load}", load)
             results[f"walk/{load:g}"] = {"right_foot_stance_mean_kg": value(
                 verdict, "right foot pressure in stance (mean)"), "jolt_kg": value(
-                verdict, "jolt at stance/swing switching (force on the wearer, 40 ms window)")}
+                verdict, "jolt at stance/swing switching")}
 
 
 def smc(results: dict) -> None:

@@ -140,7 +140,7 @@ def test_walk_reports_foot_pressure_and_jolt(tmp_path: Path, request: pytest.Fix
     assert_passed(verdict)
     check_baseline(request, "palexo-walk-25", verdict)
     assert verdict.get(
-        "jolt at stance/swing switching (force on the wearer, 40 ms window)").value > 0
+        "jolt at stance/swing switching").value > 0
 
 
 def test_a_silent_node_puts_the_master_in_its_safe_state(tmp_path: Path) -> None:

@@ -44,4 +44,4 @@ def test_a_controller_that_makes_it_worse_fails_everywhere() -> None:
 
 def test_the_ankle_reduced_most_fails_the_papers_ordering() -> None:
     outcome = judged(scaled({"hip": 0.3, "knee": 0.3, "ankle": 0.1}, 0.5, 0.6))
-    assert outcome["ankle's ratio over the largest of hip's and knee's"] is False
+    assert outcome["ankle's ratio over max(hip, knee)"] is False

@@ -62,7 +62,7 @@ def test_a_walk_on_udp_multicast_passes_its_verdict(tmp_path: Path):
     assert "udp_multicast" in measured["lines on python-can buses (timing: the host's "
                                        "timestamps, no wire model)"].note
     for name in ("joint nodes: ISR overruns",
-                 "host cycles late (a node reported twice before the last came)"):
+                 "host cycles late"):
         assert "real time: at most 1%" in measured[name].note and measured[name].limited
     packed = sorted(path.name for path in tmp_path.glob("boards-*-on-buses.json"))
     assert packed == ["boards-1-on-buses.json"]  # one process for the bus's six boards

@@ -43,7 +43,7 @@ def test_transparent_is_well_below_exo_off_and_the_ankle_is_reduced_least(
     measured = by_name(verdict)
     ratios = [measured[f"RMS tau_HRI transparent / exo-off, {j}"].value for j in JOINTS]
     assert max(ratios[:2]) < 0.5 and ratios[2] == max(ratios)
-    assert measured["host cycles late (a node reported twice before the last came)"].value == 0
+    assert measured["host cycles late"].value == 0
     assert measured["host loop period"].value == pytest.approx(2.0, abs=1e-3)
 
 
