@@ -14,8 +14,8 @@ import statistics
 import tempfile
 from pathlib import Path
 
-from bench.scenarios.knee_system import KneeSetup, run_knee
-from bench.scenarios.network import Setup, run_network
+from bench.systems.knee.system import KneeSetup, run_knee
+from bench.systems.palexo.system import Setup, run_network
 
 
 def main() -> None:

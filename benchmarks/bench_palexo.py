@@ -18,7 +18,7 @@ import tempfile
 from pathlib import Path
 
 from bench.demo import run_demo
-from bench.scenarios.network import Setup, run_network
+from bench.systems.palexo.system import Setup, run_network
 
 SETUPS = {
     "palexo-swing": Setup("swing", "swing_following"),

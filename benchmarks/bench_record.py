@@ -21,7 +21,7 @@ import rerun as rr
 from bench.decode.bulk import decode_message
 from bench.record.recorder import BusRecorder
 from bench.record.spec import RecordSpec
-from bench.scenarios import palexo
+from bench.systems.palexo import scenarios as palexo
 from firmware_emulators.firmware.palexo.network import LINES, database
 
 LINE = LINES["L"]

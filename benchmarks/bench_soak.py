@@ -31,8 +31,8 @@ from typing import Any
 
 import psutil
 
-from bench.scenarios.network import Setup, palexo_system
 from bench.systems.model import Board, System
+from bench.systems.palexo.system import Setup, palexo_system
 from bench.systems.runner import SystemRun, run_system
 from firmware_emulators.firmware.palexo.network import LINES
 

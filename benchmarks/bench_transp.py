@@ -17,8 +17,8 @@ import statistics
 import tempfile
 from pathlib import Path
 
-from bench.scenarios.network import Setup, run_network
-from bench.scenarios.transp_system import TranspSetup, run_transp
+from bench.systems.palexo.system import Setup, run_network
+from bench.systems.transp.system import TranspSetup, run_transp
 
 
 def main() -> None:

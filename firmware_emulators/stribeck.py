@@ -10,6 +10,10 @@ from __future__ import annotations
 import math
 import random
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
 @dataclass(frozen=True)
@@ -54,3 +58,14 @@ def perturbed(model: Stribeck, spread: float, seed: int) -> Stribeck:
     (seeded: the same unit every run)."""
     draw = random.Random(seed)
     return Stribeck(*(value * (1 + draw.uniform(-spread, spread)) for value in model.as_list()))
+
+
+def one_side(params: np.ndarray, speed: np.ndarray) -> np.ndarray:
+    """Eq. 35 for one direction over arrays, for the host's fits (PALExo's Eq. 36, TRANSP's
+    Eq. 7): ``params`` rows are (Fc, Fs, alpha, Vs). numpy is imported here, not by the
+    firmware that imports this module."""
+    import numpy as np
+
+    fc, fs, alpha, vs = (params[..., k, None] for k in range(4))
+    mag = np.abs(speed)
+    return np.sign(speed) * (fc + (fs - fc) * np.exp(-((mag / vs) ** 2))) + alpha * speed

@@ -148,7 +148,7 @@ def test_identify_friction_writes_a_sample_it_can_fit(tmp_path: Path) -> None:
 def test_a_missing_dbc_resource_is_one_error_before_any_process(
         monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     from bench.errors import ConfigError
-    from bench.scenarios.network import Setup, run_network
+    from bench.systems.palexo.system import Setup, run_network
     from firmware_emulators.firmware.palexo import network
 
     monkeypatch.setitem(network.DBC_NAMES, "palexo.left", "gone.dbc")

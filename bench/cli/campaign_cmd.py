@@ -15,7 +15,7 @@ CELL_FAILED = 1
 
 
 def add_parser(commands: Any) -> None:
-    from bench.faults.matrix import SYSTEMS
+    from bench.systems.seeds import SYSTEMS
 
     parser = commands.add_parser(
         "campaign", help="inject every fault kind into a system and tabulate its reactions",
@@ -34,7 +34,8 @@ def add_parser(commands: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from bench.faults.campaign import run_campaign
-    from bench.faults.matrix import default_matrix, load_matrix
+    from bench.faults.matrix import load_matrix
+    from bench.scenarios.registry import default_matrix
 
     if not 1 <= args.jobs <= 64:
         raise ConfigError(f"--jobs {args.jobs}: give 1..64")

@@ -36,8 +36,8 @@ def add_parser(commands: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from bench.contract.telemetry import BAUD
-    from bench.gui.reader import TelemetryReader
+    from bench.systems.knee.gui_reader import TelemetryReader
+    from firmware_emulators.firmware.knee.telemetry import BAUD
 
     if args.duration is not None:
         seconds(args.duration, "--duration")
@@ -70,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
 def _sinks(stack: ExitStack, args: argparse.Namespace) -> list[Any]:
     sinks: list[Any] = []
     if args.output is not None:
-        from bench.gui.csv_log import TelemetryCsv
+        from bench.systems.knee.gui_csv import TelemetryCsv
 
         # line-buffered: each frame's row is in the file as it arrives (tail -f, a test)
         csv_out = TelemetryCsv(stack.enter_context(args.output.open("w", newline="",
@@ -79,8 +79,8 @@ def _sinks(stack: ExitStack, args: argparse.Namespace) -> list[Any]:
     if args.record is not None:
         import rerun as rr
 
-        from bench.contract.telemetry import FIELDS
         from bench.record.layout import serial_path
+        from firmware_emulators.firmware.knee.telemetry import FIELDS
 
         rec = rr.RecordingStream("hil-bench gui")
         rec.set_sinks(rr.FileSink(str(args.record)))
@@ -111,7 +111,7 @@ def _table(reader: Any) -> Any:
     table.add_column("field")
     table.add_column("value", justify="right")
     if reader.latest is not None:
-        from bench.contract.telemetry import FIELDS
+        from firmware_emulators.firmware.knee.telemetry import FIELDS
 
         for field, value in zip(FIELDS, astuple(reader.latest), strict=True):
             table.add_row(field, f"{value:.4g}" if isinstance(value, float) else str(value))

@@ -41,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
     from rich.table import Table
 
     from bench.console import console
-    from bench.friction.identify import identify, read_csv
+    from bench.systems.palexo.friction_fit import identify, read_csv
     from firmware_emulators.stribeck import PAPER_FRICTION
 
     if args.write_sample is not None:
@@ -72,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def write_sample(path: Path, seed: int) -> int:
-    from bench.friction.identify import synthetic
+    from bench.systems.palexo.friction_fit import synthetic
 
     output_file(path, "--write-sample")
     speed, torque = synthetic(seed=seed)

@@ -1,7 +1,8 @@
 """Which cells a fault campaign runs: a scenario and the faults injected into one run of it.
 
-Each system has a default matrix: every fault kind the bench injects, against the scenario
-that exercises its whole network, at times after it has settled. A user's own is a TOML file:
+Each seed system has a default matrix (its ``catalog.py``, gathered by the scenario registry):
+every fault kind the bench injects, against the scenario that exercises its whole network, at
+times after it has settled. A user's own is a TOML file:
 
     [[cell]]
     scenario = "palexo-squat"
@@ -35,36 +36,9 @@ class Cell:
         return f"{self.scenario}[{' '.join(f.text for f in self.faults)}]"
 
 
-def _cells(scenario: str, duration_s: float, texts: list[str]) -> tuple[Cell, ...]:
+def cells(scenario: str, duration_s: float, texts: list[str]) -> tuple[Cell, ...]:
+    """One cell per fault, each alone in a run of ``scenario`` (a system's default matrix)."""
     return tuple(Cell(scenario, (parse_fault(text),), duration_s) for text in texts)
-
-
-DEFAULTS: dict[str, tuple[Cell, ...]] = {
-    "palexo": _cells("palexo-squat", 3.2, [
-        "crash:AngleL3@2", "crash:Master@2", "hang:MotorL1@2+0.3", "silent:InfoL@2+0.5",
-        "babble:palexo.right@2+0.2", "bus-off:InfoL@2", "error-frames:palexo.left@1.5,rate=50",
-        "delay:AngleL3@2,us=300", "bad-crc:AngleL1@2+0.3", "bad-counter:MotorR2@2+0.3",
-        "stale:InfoR@2+0.5", "encoder:AngleL3@2+0.3,mode=parity",
-        "adc:InfoL@2+0.5,channel=0,mode=short"]),
-    "knee": _cells("knee-walk", 3.7, [
-        "crash:Eha@2", "crash:Main@2", "hang:Eha@2+0.3", "silent:Main@2+0.3",
-        "babble:knee@2+0.1", "bus-off:Eha@2", "error-frames:knee@1.5,rate=50",
-        "delay:Eha@2,us=200", "bad-crc:Eha@2+0.3", "bad-counter:Main@2+0.3", "stale:Eha@2+0.3",
-        "encoder:Main@2+0.3,mode=stuck,cs=2", "adc:Eha@2+0.3,channel=0,mode=drift,rate=2"]),
-    "transp": _cells("transp-step", 4.0, [
-        "crash:KneeLeft@2", "hang:AnkleLeft@2+0.3", "silent:HipRight@2+0.5",
-        "babble:transp@2+0.1", "bus-off:HipLeft@2", "error-frames:transp@1.5,rate=50",
-        "delay:KneeRight@2,us=200", "bad-crc:HipLeft@2+0.3", "bad-counter:AnkleRight@2+0.3",
-        "stale:KneeLeft@2+0.3", "adc:HipRight@2+0.3,channel=0,mode=open"]),
-}
-SYSTEMS = tuple(DEFAULTS)
-
-
-def default_matrix(system: str) -> tuple[Cell, ...]:
-    if system not in DEFAULTS:
-        raise ConfigError(f"campaign: unknown system {system!r}; choose one of "
-                          f"{', '.join(SYSTEMS)}")
-    return DEFAULTS[system]
 
 
 def load_matrix(path: Path) -> tuple[Cell, ...]:

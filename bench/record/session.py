@@ -92,9 +92,6 @@ class RecordingSession:
                 continue
             self.rec.send_columns(plant_path(key), indexes=[rr.TimeColumn(TIMELINE, duration=t)],
                                   columns=rr.Scalars.columns(scalars=np.asarray(values, float)))
-        if all(f"{side}.{joint}" in truth for side in ("left", "right")
-               for joint in ("hip", "knee", "ankle")):
-            self._legs(truth)
 
     def add_series(self, paths_values: dict[str, np.ndarray], times_s: np.ndarray) -> None:
         """Scalar series at ``times_s`` under their entity paths (a serial link's fields)."""
@@ -110,29 +107,6 @@ class RecordingSession:
         for i in range(0, len(times_s), step):
             self.rec.set_time(TIMELINE, duration=float(times_s[i]))
             self.rec.log(f"{WORLD}/{entity}", rr.LineStrips3D(strips(i), radii=radius))
-
-    def _legs(self, truth: dict[str, np.ndarray]) -> None:
-        from firmware_emulators.plant.palexo import params as P
-
-        def angles(side: str, i: int) -> tuple[float, float, float]:
-            hip, knee, ankle = (math.radians(float(truth[f"{side}.{j}"][i]))
-                                for j in ("hip", "knee", "ankle"))
-            return hip, knee, ankle
-
-        for side, y in (("left", 0.1), ("right", -0.1)):
-            def leg(i: int, side: str = side, y: float = y) -> list[list[list[float]]]:
-                return [leg_points(*angles(side, i), P.THIGH, P.SHANK, y)]
-
-            def chains(i: int, side: str = side, y: float = y) -> list[list[list[float]]]:
-                hip, knee, ankle = angles(side, i)
-                ax, _, az = leg_points(hip, knee, ankle, P.THIGH, P.SHANK, y)[2]
-                foot = hip - knee + ankle
-                return [[[tx, y, ty], [ax + sx * math.cos(foot), y, az + sx * math.sin(foot)]]
-                        for (tx, ty), (sx, _) in zip(P.TOP_ANCHORS, P.SHOE_ANCHORS,
-                                                     strict=True)]
-
-            self.add_strips(f"{side}/leg", truth["t"], leg)
-            self.add_strips(f"{side}/chains", truth["t"], chains, 0.015)
 
     def add_boards(self, boards: dict[str, Any], end_s: float) -> None:
         self.rec.set_time(TIMELINE, duration=end_s)

@@ -20,12 +20,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from bench.friction.identify import model_torque
-from bench.scenarios import palexo, palexo_identify
-from bench.scenarios.network import Setup, identified_friction, run_network
-from bench.scenarios.palexo import current_ripple, decode_run, sem_forces
 from bench.scenarios.registry import SCENARIOS
-from bench.scenarios.smc_sim import simulate
+from bench.systems.palexo import identify as palexo_identify
+from bench.systems.palexo import scenarios as palexo
+from bench.systems.palexo.friction_fit import model_torque
+from bench.systems.palexo.scenarios import current_ripple, decode_run, sem_forces
+from bench.systems.palexo.smc_sim import simulate
+from bench.systems.palexo.system import Setup, identified_friction, run_network
 from firmware_emulators.firmware.palexo.force_control import DISTURBANCE_BOUND_N
 from firmware_emulators.firmware.palexo.network import LINES
 from firmware_emulators.plant.palexo import params as P

@@ -9,7 +9,7 @@ two such instants every step is already determined. So the plant wakes only at c
 each ``cycle`` (``wakes``, offsets in steps), computes every step up to its next wake on the
 inputs held then, and publishes each step's values for its own instant (the kernel holds future
 values until they are due). Subscribers see exactly what one wake per step gives them
-(``hil_tests/palexo/test_plant_window.py`` compares the logs byte for byte).
+(``hil_tests/systems/palexo/test_plant_window.py`` compares the logs byte for byte).
 
 That holds only if no input changes inside a computed window; an input that does (a driver
 running late, another schedule) stops the plant with :class:`LookaheadError` naming the input

@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 
 from bench.bus.fault_spec import KINDS, FaultSpec, parse_fault
 from bench.errors import ConfigError
-from bench.scenarios.network import Setup, palexo_system
 from bench.systems.fault_plan import plan_faults
+from bench.systems.palexo.system import Setup, palexo_system
 
 NAMES = st.from_regex(r"[A-Za-z][A-Za-z0-9._-]{0,12}", fullmatch=True)
 TIMES = st.decimals(min_value=0, max_value=100, places=3).map(float)

@@ -13,8 +13,8 @@ import can
 import pytest
 
 from bench.bus.fault_spec import parse_fault
-from bench.scenarios import palexo
 from bench.systems.fault_plan import requested_faults
+from bench.systems.palexo import scenarios as palexo
 from hil_tests.systems.test_toml_systems import EXAMPLE, copy_example
 
 SENSOR, COMMAND = 0x100, 0x200
@@ -140,7 +140,7 @@ def test_the_pytest_plugin_injects_faults(hil_system: Any) -> None:
 
 
 def test_knee_flags_a_lost_eha_and_the_eha_holds_for_a_lost_controller(tmp_path: Path) -> None:
-    from bench.scenarios import knee
+    from bench.systems.knee import scenarios as knee
 
     faults = ["crash:Eha@2", "silent:Main@2.5+0.3"]
     with requested_faults([parse_fault(f) for f in faults]):
@@ -154,7 +154,7 @@ def test_knee_flags_a_lost_eha_and_the_eha_holds_for_a_lost_controller(tmp_path:
 
 
 def test_transp_stops_the_commands_and_every_joint_unpowers(tmp_path: Path) -> None:
-    from bench.scenarios import transp_step
+    from bench.systems.transp import step as transp_step
 
     fault = "crash:KneeLeft@2"
     with requested_faults([parse_fault(fault)]):

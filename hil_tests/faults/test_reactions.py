@@ -121,8 +121,8 @@ def test_two_faults_are_judged_each_with_the_other_in_view() -> None:
 
 def test_the_two_fault_example_of_the_readme_passes_with_both_reactions_judged(
         tmp_path: Path) -> None:
-    from bench.scenarios import knee
     from bench.systems.fault_plan import parse_faults, requested_faults
+    from bench.systems.knee import scenarios as knee
 
     faults = parse_faults(["silent:Main@2+0.3", "error-frames:knee@1.5,rate=50"])
     with requested_faults(faults):

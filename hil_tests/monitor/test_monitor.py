@@ -14,8 +14,8 @@ import pytest
 
 from bench.monitor.stats import BusMonitor
 from bench.monitor.table import render
-from bench.scenarios.network import Setup, run_network
-from bench.scenarios.timing import SETTLE_S, read_log, timing_report
+from bench.systems.palexo.system import Setup, run_network
+from bench.systems.palexo.timing import SETTLE_S, read_log, timing_report
 from firmware_emulators.firmware.palexo.network import LINES, database, require_dbc
 from firmware_emulators.periodic_node import __file__ as periodic_node_file
 from hil_tests.conftest import KernelFactory

@@ -21,8 +21,8 @@ import pytest
 from bench.bus.fault_spec import parse_fault
 from bench.record.readback import chunks, last_bus_time_s, rows_per_entity
 from bench.record.spec import RecordSpec
-from bench.scenarios import palexo
 from bench.systems.fault_plan import requested_faults
+from bench.systems.palexo import scenarios as palexo
 from firmware_emulators.firmware.palexo.network import LINES, database
 
 pytestmark = pytest.mark.slow

@@ -199,7 +199,7 @@ def test_a_host_that_is_a_kernel_participant_pins_its_line_and_says_so() -> None
     done = hil_bench("run", "palexo-squat", "--bus", "palexo.left=udp_multicast:239.77.0.1,"
                      "palexo.right=udp_multicast:239.77.0.2")
     assert done.returncode == 2 and "Traceback" not in done.stderr
-    assert "Host (bench.scenarios.host_node) takes part in palexo.left as a kernel " \
+    assert "Host (bench.systems.palexo.host) takes part in palexo.left as a kernel " \
         "participant" in done.stderr, done.stderr
 
 

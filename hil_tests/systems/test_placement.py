@@ -15,12 +15,12 @@ import numpy as np
 import pytest
 
 from bench.procs import Child, ChildGroup
-from bench.scenarios.knee_system import KneeSetup, run_knee
-from bench.scenarios.network import Setup, run_network
-from bench.scenarios.transp_system import TranspSetup, run_transp
+from bench.systems.knee.system import KneeSetup, run_knee
 from bench.systems.machine import MachineOptions, machine_options
 from bench.systems.model import Board
+from bench.systems.palexo.system import Setup, run_network
 from bench.systems.placement import board_groups, parse_placement
+from bench.systems.transp.system import TranspSetup, run_transp
 from firmware_emulators.board_jobs import BoardJob, write_jobs
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, drain

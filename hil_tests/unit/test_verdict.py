@@ -62,8 +62,8 @@ def test_content_on_a_host_timed_line_allows_a_dropped_frame_and_fails_a_broken_
     # frames heard by the host over udp_multicast: one datagram lost under load is an
     # alive-counter skip, 1 of 300 frames (within 1 %); a checksum broken in every frame fails
     from bench.contract.e2e import protect
-    from bench.scenarios.timing import add_line_checks
-    from bench.scenarios.transp_timing import static_analysis
+    from bench.systems.palexo.timing import add_line_checks
+    from bench.systems.transp.timing import static_analysis
     from firmware_emulators.firmware.transp.network import database
 
     spec = database().get_message_by_name("Joint_HipLeft")

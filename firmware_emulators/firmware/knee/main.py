@@ -10,10 +10,10 @@ the fuzzy profile (:mod:`~firmware_emulators.firmware.knee.fuzzy`) filtered by E
 average over ``k`` samples is the stroke reference sent to the EHA in ``EhaCommand``.
 
 Every 10th cycle it sends ``KneeStatus`` to the host and one telemetry frame
-(:mod:`bench.contract.telemetry`) into its software transmit buffer, which each cycle tops up
-SCI-A's 16-byte FIFO (at 115200 baud a 1 ms cycle moves 11.5 bytes: a 39-byte frame leaves in
-under 4 ms, well inside the 10 ms period). Supervision: no valid ``EhaStatus`` for 20 ms and
-``KneeStatus`` and the telemetry flag the EHA as lost.
+(:mod:`firmware_emulators.firmware.knee.telemetry`) into its software transmit buffer, which each
+cycle tops up SCI-A's 16-byte FIFO (at 115200 baud a 1 ms cycle moves 11.5 bytes: a 39-byte frame
+leaves in under 4 ms, well inside the 10 ms period). Supervision: no valid ``EhaStatus`` for 20 ms
+and ``KneeStatus`` and the telemetry flag the EHA as lost.
 
 Why 1 kHz: the EHA's position loop runs at 1 kHz and needs a fresh reference every cycle; the
 profile's own dynamics (a gait cycle of about 1.3 s) would allow 100 Hz, but a 10 ms step in
@@ -25,10 +25,10 @@ from __future__ import annotations
 import contextlib
 from collections.abc import Callable
 
-from bench.contract import telemetry as T
 from bench.contract.e2e import valid_checksum
 from firmware_emulators.boards.board import Board
 from firmware_emulators.firmware.knee import fuzzy
+from firmware_emulators.firmware.knee import telemetry as T
 from firmware_emulators.firmware.knee.network import CYCLE_NS, SUPERVISION_CYCLES, message
 from firmware_emulators.firmware.sender import Sender, heartbeat
 from firmware_emulators.hal.encoder import (

@@ -2,7 +2,7 @@
 front one, its SEM end free) in speed mode at 50 constant motor speeds between -3000 and
 3000 r/min, each held for a segment while the driver's velocity loop keeps it there. The paper
 averaged the motor torque over each constant-speed stroke; the host does that from the
-bus log (``bench/scenarios/palexo_identify.py``): this module only commands the speeds.
+bus log (``bench/systems/palexo/identify.py``): this module only commands the speeds.
 
 The speeds are the paper's range in 50 equal steps, +-120 .. +-3000 r/min; each magnitude is
 run forward and then back for the same time, so the rod ends where it began and never reaches

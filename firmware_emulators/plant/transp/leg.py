@@ -18,9 +18,9 @@ from __future__ import annotations
 
 import math
 
-from bench.contract.exo_model import friction, link_dynamics, solve2
 from firmware_emulators.plant.gait import GaitTable, normative_table
 from firmware_emulators.plant.transp import params as P
+from firmware_emulators.plant.transp.exo_model import friction, link_dynamics, solve2
 
 Vector = tuple[float, float, float]
 

@@ -10,7 +10,7 @@ import math
 import random
 from dataclasses import dataclass
 
-from bench.contract.exo_model import TABLE1
+from firmware_emulators.plant.transp.exo_model import TABLE1
 
 G = 9.81
 JOINTS = ("hip", "knee", "ankle")
@@ -27,7 +27,7 @@ CURRENT_LIMIT_A = 8.0  # the driver's peak current (bench's choice; 47 N m at th
 CURRENT_TIME_CONSTANT_S = 0.0005  # the driver's current loop, first order (bench's choice)
 
 # Friction, Eq. 7: the plant's truth is Table 1 (paper) per joint (tau_C, tau_S, theta'_S,
-# sigma); the host's controller holds its own copy of Table 1 (bench/contract/exo_model.py).
+# sigma), from the device's model (exo_model.py), which the host's controller uses too.
 FRICTION = dict(TABLE1)
 # Eq. 7 as printed is not odd in speed; the plant multiplies its Coulomb and Stribeck terms by
 # sign(theta'), smoothed over this speed so the integration stays well posed (bench's choice).

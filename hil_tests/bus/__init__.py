@@ -1,0 +1,1 @@
+"""Tests of the co-simulation kernel and its python-can interfaces (bench/bus)."""

@@ -1,0 +1,166 @@
+"""The PALExo control laws, the friction model and its identification, and the SEM, without
+processes: the numbers the scenarios rest on."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from bench.errors import ConfigError
+from bench.systems.palexo import smc_sim
+from bench.systems.palexo.friction_fit import identify, model_torque, read_csv, synthetic
+from bench.systems.palexo.smc_sim import simulate
+from firmware_emulators.firmware.palexo.control import (
+    Nominal,
+    SlidingMode,
+    SmcGains,
+    SpeedLoop,
+    friction_compensation,
+)
+from firmware_emulators.firmware.palexo.force_control import (
+    REFERENCE_SPEED_RESOLUTION,
+    ChainForceControl,
+)
+from firmware_emulators.firmware.palexo.identify import SpeedSchedule
+from firmware_emulators.plant.palexo import params as P
+from firmware_emulators.stribeck import PAPER_FRICTION, perturbed
+
+
+def test_stribeck_is_eq_42() -> None:
+    f = PAPER_FRICTION
+    assert f(0.0) == 0.0
+    assert f(3000.0) == pytest.approx(146.551 + (87.302 - 146.551) * math.exp(
+        -((3000 / 451.965) ** 2)) + 0.0253 * 3000)
+    assert f(-1.0) == pytest.approx(-(153.038 + (88.462 - 153.038) * math.exp(
+        -((1 / 455.247) ** 2))) - 0.021)
+    assert friction_compensation("none", f, 500.0) == 0.0
+    assert friction_compensation("constant", f, -500.0) == pytest.approx(-(87.302 + 88.462) / 2)
+    assert friction_compensation("identified", f, 500.0) == f(500.0)
+
+
+@given(st.floats(-900, 900, allow_nan=False))
+def test_sem_force_and_compression_are_inverse(force: float) -> None:
+    assert P.sem_force(P.sem_compression(force)) == pytest.approx(force, abs=1e-9)
+
+
+def test_sem_has_three_stiffness_levels() -> None:
+    slopes = [(P.sem_force(q + 1e-4) - P.sem_force(q)) / 1e-4 for q in (0.002, 0.007, 0.02)]
+    assert slopes == pytest.approx([5_000, 10_000, 100_000])
+
+
+@pytest.mark.parametrize("c", [8.0, 12.0, 20.0])
+@pytest.mark.parametrize("delta", [0.002, 0.007, 0.02])
+def test_smc_simulation_keeps_the_papers_claims_whatever_c_and_delta(
+        monkeypatch: pytest.MonkeyPatch, c: float, delta: float) -> None:
+    """The paper gives neither c nor the boundary layer: its claims about Fig. 11/12 hold over
+    a range of both with the corrected law. Without the observer a standing error remains (the
+    model errors in f and G, 3 in all, are outside its bounds +-0.12); with it the error swings
+    about zero, is smaller everywhere, and the estimate sits delta f + delta G above d(t)."""
+    monkeypatch.setattr(smc_sim, "WITHOUT", replace(smc_sim.WITHOUT, c=c, delta=delta))
+    monkeypatch.setattr(smc_sim, "WITH", replace(smc_sim.WITH, c=c, delta=delta))
+    without, with_ = simulate(False), simulate(True)
+    late = without.t >= 5
+    assert np.mean(without.error_mm[late]) > 0.3  # a standing error (paper: about 3.5 mm)
+    assert abs(np.mean(with_.error_mm[late])) < 0.05 * np.mean(without.error_mm[late])
+    assert np.abs(with_.error_mm).max() < 0.6 * np.abs(without.error_mm).max()
+    assert np.ptp(with_.error_mm[late]) < np.ptp(without.error_mm[late])
+    offset = np.mean(with_.d_estimate[late] - with_.disturbance[late])
+    assert offset == pytest.approx(3.0, abs=0.1)  # delta f + delta G = 2 + 1
+
+
+def test_the_switching_term_works_against_any_bounded_disturbance() -> None:
+    """Eq. 24 corrected: with ``d_c = d2 + d1 sgn(s)``, ``s (d - d_c) <= 0`` for every
+    ``d_L <= d <= d_U``: the law's switching part has the sign of s and the size
+    ``M eta + d1`` (the paper's ``d2 - d1 sgn(s)`` would give ``M eta - d1``)."""
+    gains = SmcGains(c=10.0, eta=2.0, k=5.0, d_lower=-3.0, d_upper=5.0)
+    nominal = Nominal(1.5, 0.0, 0.0, 0.0)
+    law = SlidingMode(nominal, gains, observer=False)
+    d1, d2 = 4.0, 1.0
+    for s in (-0.2, 0.2):  # e = 0, e' = s: u = M (c e' + eta sgn s + k s) + d2 + d1 sgn s
+        u = law.step(0.001, 0.0, s, 0.0, 0.0)
+        linear = nominal.mass * (gains.c * s + gains.k * s) + d2
+        assert u - linear == pytest.approx(math.copysign(nominal.mass * gains.eta + d1, s))
+        for d in np.linspace(gains.d_lower, gains.d_upper, 9):
+            assert s * (d - (d2 + d1 * math.copysign(1, s))) <= 0
+
+
+def test_the_drivers_speed_loop_holds_a_speed_and_does_not_wind_up() -> None:
+    loop = SpeedLoop(kp=8.0, ki=3000.0, limit=20.0)
+    mass, force_per_amp, friction, v, dt = 1.5, 20.0, 60.0, 0.0, 0.004
+    for _ in range(200):  # a rod with 60 N of Coulomb friction, 4 ms per step
+        current = loop.step(dt, 0.1, v)
+        drive = force_per_amp * current
+        v = max(0.0, v + dt * (drive - (friction if v > 0 or drive > friction else drive)) / mass)
+    assert v == pytest.approx(0.1, rel=0.01)
+    assert loop.integral * force_per_amp == pytest.approx(friction, rel=0.02)
+    for _ in range(1000):  # held against a stop: the integral stays within the current limit
+        loop.step(dt, 0.1, 0.0)
+    assert loop.integral == 20.0
+
+
+def test_friction_compensation_follows_the_reference_speed() -> None:
+    """Eq. 36 at x_d' = x' + e' (not the rod's own speed, zero at a reversal); below one ADC
+    code per cycle the direction is unknown and the compensation fades out."""
+    chain = ChainForceControl("smc", "identified", PAPER_FRICTION)
+    edge = REFERENCE_SPEED_RESOLUTION
+    assert chain.friction(0.0) == 0.0
+    assert chain.friction(edge / 2) == pytest.approx(chain.friction(edge) / 2)
+    assert chain.friction(0.05) == pytest.approx(
+        PAPER_FRICTION(P.rpm(0.05)) * P.NEWTON_PER_FRICTION_UNIT)
+    assert chain.friction(-0.05) < 0
+    assert ChainForceControl("smc", "none").friction(0.05) == 0.0
+
+
+def test_the_plants_friction_is_a_unit_of_the_papers_not_the_paper_itself() -> None:
+    truth, paper = P.TRUE_FRICTION.as_list(), PAPER_FRICTION.as_list()
+    ratios = [t / p for t, p in zip(truth, paper, strict=True)]
+    assert all(abs(r - 1) <= P.FRICTION_SPREAD for r in ratios)
+    assert max(abs(r - 1) for r in ratios) > 0.05  # it does differ
+    assert perturbed(PAPER_FRICTION, 0.1, P.FRICTION_UNIT_SEED) == P.TRUE_FRICTION  # seeded
+    # The torque unit from the motor and the screw: 0.1 % of 1.273 N m, 10 mm lead, 90 %.
+    assert pytest.approx(0.720, abs=5e-4) == P.NEWTON_PER_FRICTION_UNIT
+
+
+def test_the_identification_schedule_is_the_papers() -> None:
+    schedule = SpeedSchedule()
+    speeds = sorted(schedule.speeds_rpm)
+    assert len(speeds) == 50 and speeds[0] == -3000 and speeds[-1] == 3000
+    assert sum(schedule.speeds_rpm) == 0  # each forward run has its way back
+    assert schedule.speed_rpm(schedule.start_cycles - 1) is None
+    assert schedule.speed_rpm(schedule.start_cycles) == 120.0
+    assert schedule.speed_rpm(schedule.cycles) is None
+    longest = max(abs(rpm) for rpm in speeds) / 60 * P.LEAD_M * schedule.segment_cycles * 0.004
+    assert longest < P.STROKE[1] - P.STROKE[0] - 0.02  # no end stop reached
+
+
+@pytest.mark.parametrize("method", ["lsq", "ga"])
+def test_identification_recovers_the_papers_parameters(method: str) -> None:
+    speed, torque = synthetic(points=50, noise=2.0, seed=3)
+    fit = identify(speed, torque, method, population=200, generations=300, seed=1)
+    truth = np.array(PAPER_FRICTION.as_list())
+    got = np.array(fit.model.as_list())
+    for k in (0, 1, 4, 5):  # Coulomb and static levels
+        assert got[k] == pytest.approx(truth[k], rel=0.05)
+    for k in (3, 7):  # Stribeck speeds
+        assert got[k] == pytest.approx(truth[k], rel=0.15)
+    assert fit.rms_error < 3.0  # at the noise level (2.0)
+    grid = np.linspace(-3000, 3000, 601)
+    assert np.max(np.abs(model_torque(fit.model, grid) - model_torque(PAPER_FRICTION, grid))) < 6
+
+
+def test_bad_friction_data_is_one_clear_error(tmp_path) -> None:
+    data = tmp_path / "friction.csv"
+    data.write_text("speed,torque\n100,150\n200,oops\n")
+    with pytest.raises(ConfigError, match=r"friction.csv:3"):
+        read_csv(data)
+    with pytest.raises(ConfigError, match="cannot read"):
+        read_csv(tmp_path / "missing.csv")
+    data.write_text("speed,torque\n100,150\n200,160\n")
+    speed, torque = read_csv(data)
+    with pytest.raises(ConfigError, match="at least 4 speeds"):
+        identify(speed, torque)
