@@ -16,6 +16,7 @@ from typing import Any
 from bench.bus.config import KernelConfig, LineSpec
 from bench.bus.launcher import KernelProcess
 from bench.procs import Child, ChildGroup, one_cpu
+from bench.units import NS_PER_S
 
 DEMO_LINE = "demo"
 
@@ -53,7 +54,7 @@ def run_demo(
         socket_path = Path(tmp) / "kernel.sock"
         config = KernelConfig(
             lines=[LineSpec(DEMO_LINE, 1_000_000)], clock=clock, socket_path=socket_path,
-            participants=nodes, until_ns=round(duration_s * 1e9), log_path=log_path,
+            participants=nodes, until_ns=round(duration_s * NS_PER_S), log_path=log_path,
             stats_path=Path(tmp) / "stats.json",
         )
         with ChildGroup() as group:

@@ -26,10 +26,9 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from bench.errors import ConfigError
+from bench.units import NS_PER_S as NS
 from firmware_emulators.kernel_signals import KernelSignals
 from firmware_emulators.realtime_bus import BusPort, SharedBuses
-
-NS = 1_000_000_000
 
 
 class HeldSignal:

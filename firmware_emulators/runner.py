@@ -13,6 +13,7 @@ from pathlib import Path
 from bench.bus.fault_spec import FaultSpec
 from bench.bus.participant import Participant
 from bench.errors import ConfigError
+from bench.units import NS_PER_S
 from firmware_emulators.board_jobs import BoardJob, firmware_traceback, set_up
 from firmware_emulators.boards.board import Board
 from firmware_emulators.boards.faults import schedule_faults
@@ -64,7 +65,7 @@ def report_crash(hardware: Board, firmware: str) -> None:
     """The exception being handled, whole, with the board and the bus time it happened at."""
     handled = sys.exc_info()[1]
     print(f"board {hardware.name} ({hardware.spec.part}): firmware {firmware!r} raised at "
-          f"bus time {hardware.node.now / 1e9:.6f} s\n"
+          f"bus time {hardware.node.now / NS_PER_S:.6f} s\n"
           f"{firmware_traceback(handled) if handled is not None else ''}",
           file=sys.stderr, flush=True)
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import time
 
-from bench.bus.line import NS_PER_S
 from bench.bus.peer import Peer
+from bench.units import NS_PER_S
 
 
 class BusClock:

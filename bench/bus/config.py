@@ -9,6 +9,7 @@ from pathlib import Path
 from bench.bus.fault_spec import KINDS, FaultSpec
 from bench.bus.paths import resolve_socket_path
 from bench.errors import ConfigError
+from bench.units import NS_PER_S
 
 MAX_CLASSIC_BITRATE = 1_000_000
 MIN_BITRATE = 5_000
@@ -115,4 +116,4 @@ class KernelConfig:
                               f"(links: {', '.join(links) or 'none'})")
         if self.until_ns is not None and fault.start_ns >= self.until_ns:
             raise ConfigError(f"--fault {fault.text}: it starts at or after the end of the "
-                              f"run ({self.until_ns / 1e9:g} s)")
+                              f"run ({self.until_ns / NS_PER_S:g} s)")

@@ -18,9 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from bench.errors import ConfigError
-
-NS_PER_S = 1_000_000_000
-
+from bench.units import NS_PER_S
 
 ENCODER_MODES = ("stuck", "parity", "magnet", "cordic")
 ADC_MODES = ("open", "short", "stuck", "drift")

@@ -35,11 +35,12 @@ from typing import Any
 
 from bench.bus.attachments import Attachments
 from bench.bus.confinement import Confinement
-from bench.bus.fault_spec import NS_PER_S, FaultSpec
+from bench.bus.fault_spec import FaultSpec
 from bench.bus.line import CanLine, Frame
 from bench.bus.peer import Peer
 from bench.bus.serial_links import SERIAL_BASE, SerialLinks
 from bench.bus.wakes import WakeQueue
+from bench.units import NS_PER_S
 
 log = logging.getLogger("bench.kernel")
 BABBLER = "babble"  # the babbling idiot's sender name in the line's statistics

@@ -35,13 +35,14 @@ from bench.bus.config import KernelConfig
 from bench.bus.confinement import Confinement
 from bench.bus.injection import Injector
 from bench.bus.lag import LagHistogram
-from bench.bus.line import NS_PER_S, CanLine, Frame
+from bench.bus.line import CanLine, Frame
 from bench.bus.multiplexer import Multiplexer
 from bench.bus.peer import Peer
 from bench.bus.requests import Requests
 from bench.bus.serial_links import SerialLinks
 from bench.bus.signals import SignalBoard
 from bench.bus.wakes import WakeQueue
+from bench.units import NS_PER_S
 
 log = logging.getLogger("bench.kernel")
 

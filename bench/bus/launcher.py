@@ -11,6 +11,7 @@ from bench.bus.config import KernelConfig
 from bench.bus.kernel_main import READY_PREFIX
 from bench.errors import ConfigError
 from bench.procs import Child
+from bench.units import NS_PER_S
 
 START_TIMEOUT_S = 30.0
 
@@ -26,7 +27,7 @@ def kernel_argv(config: KernelConfig) -> list[str]:
     if config.participants:
         argv += ["--participants", str(config.participants)]
     if config.until_ns is not None:
-        argv += ["--until", repr(config.until_ns / 1e9)]
+        argv += ["--until", repr(config.until_ns / NS_PER_S)]
     argv += ["--watchdog", repr(config.watchdog_s), "--tx-queue", str(config.tx_queue)]
     if config.log_path:
         argv += ["--log", str(config.log_path)]

@@ -15,8 +15,7 @@ from typing import Any
 
 from bench.bus.stats import LineStats
 from bench.bus.wire import INTERMISSION_BITS, arbitration_key, raw_frame_bits
-
-NS_PER_S = 1_000_000_000
+from bench.units import NS_PER_S
 
 
 class Frame:

@@ -18,7 +18,6 @@ from typing import Any
 import can
 
 from bench.bus import protocol as p
-from bench.bus.line import NS_PER_S
 from bench.bus.paths import SOCKET_ENV, resolve_socket_path
 from bench.bus.rt_sched import lock_memory_if_asked
 from bench.bus.wire import validate
@@ -30,6 +29,7 @@ from bench.errors import (
     ProtocolError,
     UnknownLineError,
 )
+from bench.units import NS_PER_S
 
 REPLY_TIMEOUT_S = 10.0
 

@@ -26,6 +26,7 @@ from bench.bus import protocol as p
 from bench.bus.paths import check_listen_path
 from bench.bus.peer import Peer
 from bench.errors import ConfigError, ProtocolError
+from bench.units import NS_PER_S
 
 log = logging.getLogger("bench.kernel")
 
@@ -153,7 +154,7 @@ class Multiplexer:
             if level == socket.SOL_SOCKET and kind == SO_TIMESTAMPNS and len(data) >= 16:
                 seconds, nanoseconds = ARRIVAL.unpack_from(data)
                 now = time.monotonic()
-                return min(now, seconds + nanoseconds / 1e9 - (time.time() - now))
+                return min(now, seconds + nanoseconds / NS_PER_S - (time.time() - now))
         return None
 
     def _accept(self) -> None:
@@ -191,7 +192,7 @@ class Multiplexer:
             sock, _ = self._listener.accept()
             sock.close()
             log.warning("a connection was refused at bus time %.6f s: %s (the run goes on "
-                        "without it)", self.bus_time() / 1e9, exc.strerror or exc)
+                        "without it)", self.bus_time() / NS_PER_S, exc.strerror or exc)
             return True
         except OSError:
             return False  # the system itself is out of them (ENFILE): it waits
@@ -284,7 +285,7 @@ class Multiplexer:
         if peer.sock.fileno() < 0:
             return
         log.log(level, "participant %s left at bus time %.6f s: %s", peer.label,
-                self.bus_time() / 1e9, reason)
+                self.bus_time() / NS_PER_S, reason)
         self.departed(peer, reason)
         self._close_peer(peer)
 

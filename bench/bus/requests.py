@@ -21,12 +21,13 @@ from bench.bus.clock import BusClock, Roster
 from bench.bus.config import KernelConfig
 from bench.bus.confinement import Confinement
 from bench.bus.lag import LagHistogram, step_histogram
-from bench.bus.line import NS_PER_S, CanLine, Frame
+from bench.bus.line import CanLine, Frame
 from bench.bus.peer import Peer, Port
 from bench.bus.serial_links import SERIAL_BASE, SerialLinks
 from bench.bus.signals import SignalBoard
 from bench.bus.wakes import WakeQueue
 from bench.errors import ProtocolError, UnknownLineError
+from bench.units import NS_PER_S
 
 STARTED_PREFIX = "hil-bench bus: bus time starts with "
 log = logging.getLogger("bench.kernel")

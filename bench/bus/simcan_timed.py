@@ -31,8 +31,7 @@ from can.typechecking import CanFilters
 from bench.bus.participant import Participant, Timer
 from bench.bus.simcan_state import ActiveOnly
 from bench.errors import BenchError, ConfigError, KernelStopped, TxQueueFullError
-
-NS_PER_S = 1_000_000_000
+from bench.units import NS_PER_S
 
 
 def wake_filters(wake_on: str | Sequence[Any] | None) -> list[dict[str, Any]] | None:

@@ -13,8 +13,10 @@ from __future__ import annotations
 from collections import Counter, deque
 from typing import Any
 
+from bench.units import NS_PER_S
+
 BUCKET_NS = 10_000_000
-WINDOWS_NS = {"100ms": 100_000_000, "1s": 1_000_000_000}
+WINDOWS_NS = {"100ms": 100_000_000, "1s": NS_PER_S}
 
 
 class LineStats:

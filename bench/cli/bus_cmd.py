@@ -13,6 +13,7 @@ from bench.bus.kernel_main import serve
 from bench.bus.paths import resolve_socket_path
 from bench.bus.summary import print_summary
 from bench.errors import ConfigError
+from bench.units import NS_PER_S
 from bench.user_files import output_file, output_log, seconds
 
 
@@ -72,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
         clock=args.clock,
         socket_path=resolve_socket_path(args.socket),
         participants=args.participants,
-        until_ns=None if args.until is None else round(args.until * 1e9),
+        until_ns=None if args.until is None else round(args.until * NS_PER_S),
         watchdog_s=args.watchdog,
         log_path=args.log,
         stats_path=args.stats,

@@ -22,12 +22,8 @@ from collections.abc import Sequence
 from types import ModuleType
 
 from bench import __version__
+from bench.cli.exit_codes import CLOSED_PIPE, INTERRUPTED
 from bench.errors import BenchError
-
-# Exit codes, the same for every command: 0 done (a verdict that passed), 1 a verdict that
-# failed, 2 a mistake (one line), 130 interrupted (what it had is kept), 141 the reader of its
-# output went away (| head), as a shell reports a process that SIGPIPE ended.
-CLOSED_PIPE = 141
 
 # each command and the module that describes it (a test checks that each module builds its own)
 COMMANDS = {
@@ -92,4 +88,4 @@ def main(argv: Sequence[str] | None = None,
         print(f"hil-bench {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        return 130
+        return INTERRUPTED

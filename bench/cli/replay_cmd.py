@@ -27,11 +27,12 @@ from bench.bus import protocol as p
 from bench.bus.participant import Participant, Port
 from bench.bus.wire import frame_bits
 from bench.cli.dbc_args import channel_key
+from bench.cli.exit_codes import INTERRUPTED
 from bench.decode.logs import read_frames
 from bench.errors import ConfigError, FrameFormatError, KernelStopped
 from bench.interrupts import interrupting_signal, raise_on_termination
+from bench.units import NS_PER_S as NS
 
-NS = 1_000_000_000
 READY_PREFIX = "hil-bench replay: replaying "
 ACK_ERRORS_TO_GIVE_UP = 32  # consecutive: a transmitter with TEC 256 would be bus-off by now
 MIN_FRAME_BITS = 47  # a data frame with no data bytes, no stuff bits, plus intermission
@@ -101,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
         except KeyboardInterrupt:
             print(f"hil-bench replay: interrupted by {interrupting_signal()} after "
                   f"{replayer.sent} of {len(frames)} frames", file=sys.stderr)
-            return 130
+            return INTERRUPTED
     lines = ", ".join(f"{channel or '(none)'} -> {line}" for channel, line in mapping.items())
     print(f"replayed {sent} of {len(frames)} frames ({lines})")
     return 0

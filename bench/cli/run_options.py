@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from bench.bus.paths import check_listen_path
+from bench.cli.exit_codes import INTERRUPTED
 from bench.errors import ConfigError, RunInterrupted
 from bench.systems.machine import MachineOptions, parse_buses
 from bench.systems.placement import parse_placement
@@ -66,7 +67,6 @@ def machine_from_args(args: argparse.Namespace) -> MachineOptions:
     return MachineOptions(buses, args.rt_priority, args.mlock, placement)
 
 
-INTERRUPTED = 130  # exit code of a run a signal stopped, with what it had kept
 
 
 def keep_what_was_run(args: argparse.Namespace, report: dict[str, Any],

@@ -12,7 +12,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from bench.cli.run_options import INTERRUPTED, add_run_options, keep_what_was_run, machine_from_args
+from bench.cli.exit_codes import INTERRUPTED
+from bench.cli.run_options import add_run_options, keep_what_was_run, machine_from_args
 from bench.decode.logs import copy_log
 from bench.errors import RunInterrupted
 from bench.interrupts import interrupting_signal, raise_on_termination

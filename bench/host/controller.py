@@ -30,9 +30,9 @@ from cantools.database.errors import DecodeError, EncodeError
 from bench.bus.participant import Participant
 from bench.contract.e2e import ALIVE, CHECKSUM, protect, valid_checksum
 from bench.errors import BenchTimeoutError, ConfigError
+from bench.units import NS_PER_S as NS
 
 Where = Mapping[str, float | str] | Callable[[dict[str, Any]], bool] | None
-NS = 1_000_000_000
 
 
 @dataclass

@@ -13,6 +13,7 @@ import pyarrow as pa
 from rerun.chunk import RrdReader
 
 from bench.record.layout import TIMELINE
+from bench.units import NS_PER_S
 
 
 def chunks(path: Path) -> Iterator[Any]:
@@ -41,4 +42,4 @@ def last_bus_time_s(path: Path, prefix: str = "/can/") -> float:
         if TIMELINE in batch.schema.names and batch.num_rows:
             values = batch.column(TIMELINE).cast(pa.int64()).to_pylist()
             latest = max([latest, *(v for v in values if v is not None)])
-    return latest / 1e9
+    return latest / NS_PER_S

@@ -25,7 +25,7 @@ def board_args(board: Board, seed: int, socket: Path, report: Path,
                can_lines: dict[str, str] | None = None,
                faults: Sequence[FaultSpec] = ()) -> list[str]:
     """``can_lines``: module -> kernel line or INTERFACE:CHANNEL (default: the board's own)."""
-    args = ["-m", "firmware_emulators", "--board", board.model, "--firmware", board.firmware,
+    args = ["-m", "bench", "emulate", "--board", board.model, "--firmware", board.firmware,
             "--name", board.name, "--node-id", str(board.node_id), "--seed", str(seed),
             "--socket", str(socket), "--report", str(report)]
     for module, line in (board.can if can_lines is None else can_lines).items():

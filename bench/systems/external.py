@@ -28,6 +28,7 @@ from bench.bus.stats import WINDOWS_NS
 from bench.bus.wire import INTERMISSION_BITS, frame_bits
 from bench.errors import BenchError, ConfigError
 from bench.systems.model import Board, Process, System
+from bench.units import NS_PER_S
 
 HOST_TIMING = "host"
 
@@ -145,9 +146,9 @@ class ExternalLines:
         for name, window_ns in WINDOWS_NS.items():  # tumbling windows of the host's stamps
             per_window: dict[int, int] = {}
             for msg, bits in zip(frames, busy, strict=True):
-                key = int(msg.timestamp * 1e9) // window_ns
+                key = int(msg.timestamp * NS_PER_S) // window_ns
                 per_window[key] = per_window.get(key, 0) + bits
-            peaks[name] = max(per_window.values(), default=0) / bitrate / (window_ns / 1e9)
+            peaks[name] = max(per_window.values(), default=0) / bitrate / (window_ns / NS_PER_S)
         return {"bitrate": bitrate, "pending": 0, "frames": len(frames), "error_frames": 0,
                 "bits": sum(busy) - INTERMISSION_BITS * len(frames),
                 "load": sum(busy) / bitrate / duration_s if duration_s > 0 else 0.0,

@@ -37,6 +37,7 @@ from bench.systems.fault_plan import FaultPlan, plan_faults, requested
 from bench.systems.machine import MachineOptions, current
 from bench.systems.model import System
 from bench.systems.placement import DEFAULT
+from bench.units import NS_PER_S
 
 if TYPE_CHECKING:
     from bench.record.session import RecordingSession
@@ -229,7 +230,7 @@ def kernel_config(system: System, workdir: Path, clock: str, socket: Path,
                if line.name not in buses], clock=clock,
         serial=[SerialSpec(link.name, link.baud) for link in system.serial],
         socket_path=socket, participants=participants,
-        until_ns=round(system.duration_s * 1e9), log_path=workdir / "run.blf",
+        until_ns=round(system.duration_s * NS_PER_S), log_path=workdir / "run.blf",
         stats_path=workdir / "stats.json", faults=list(faults))
 
 

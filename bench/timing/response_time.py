@@ -25,8 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from bench.bus.wire import INTERMISSION_BITS, arbitration_key
-
-NS_PER_S = 1_000_000_000
+from bench.units import NS_PER_S
 
 
 @dataclass

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 
+from bench.units import NS_PER_S
 from firmware_emulators.boards.board import Board
 from firmware_emulators.hal.encoder import AbsoluteEncoder, EncoderFault, decode_frame
 
@@ -31,7 +32,7 @@ def setup(board: Board) -> None:
         board.inputs.bind("angle0", f"{board.name}.angle0")
 
     def wave(t: int) -> float:
-        return math.sin(2 * math.pi * 0.5 * t / 1e9 + phase)
+        return math.sin(2 * math.pi * 0.5 * t / NS_PER_S + phase)
 
     def angle(t: int) -> float:
         return 40.0 * wave(t) if sine else board.inputs.get("angle0")

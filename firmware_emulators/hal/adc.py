@@ -12,6 +12,7 @@ import random
 from collections.abc import Callable
 
 from bench.errors import ConfigError
+from bench.units import NS_PER_S
 from firmware_emulators.hal.cpu import Isr
 from firmware_emulators.hal.pins import Inputs
 
@@ -81,7 +82,7 @@ class Adc:
         if since is None:
             self.faults[channel] = (mode, rate, now_ns)
             since = now_ns
-        return volts + rate * (now_ns - since) / 1e9
+        return volts + rate * (now_ns - since) / NS_PER_S
 
     def volts(self, code: int) -> float:
         return code * self.vref / self.full_scale

@@ -26,12 +26,12 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from bench.errors import ConfigError
+from bench.units import NS_PER_S
 from firmware_emulators.hal.node import Node
 
 Cost = int | Callable[[], int]
 Output = Callable[[int], None]  # called with the bus time at which the output leaves
 
-NS_PER_S = 1_000_000_000
 
 
 @dataclass

@@ -31,6 +31,7 @@ import numpy as np
 
 from bench.bus.participant import Participant, SignalIn
 from bench.errors import BenchError, ConfigError, LookaheadError
+from bench.units import NS_PER_S
 
 Advance = Callable[[Sequence[float]], None]  # one step on these input values
 Sensors = Callable[[], dict[str, float]]  # what the sensors show now
@@ -132,7 +133,7 @@ def serve_plant(name: str, socket: str | None, make: Callable[[], P],
         with Participant(name, socket) as node:
             start(node, plant)
             node.run()
-            end_s = node.now / 1e9
+            end_s = node.now / NS_PER_S
     except BenchError as exc:
         print(f"plant {name}: error: {exc}", file=sys.stderr)
         return 2

@@ -18,8 +18,7 @@ from collections.abc import Sequence
 
 from bench.bus.participant import Participant
 from bench.errors import BenchError
-
-NS = 1_000_000_000
+from bench.units import NS_PER_S as NS
 
 
 def volts(t_ns: int, phase: float) -> float:

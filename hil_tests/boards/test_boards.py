@@ -86,7 +86,7 @@ def test_emulate_mistakes_give_one_line(start_kernel: KernelFactory, args: list[
                                         needle: str) -> None:
     kernel = start_kernel()
     done = subprocess.run(
-        [sys.executable, "-m", "firmware_emulators", *args, "--socket", str(kernel.socket_path)],
+        [sys.executable, "-m", "bench", "emulate", *args, "--socket", str(kernel.socket_path)],
         capture_output=True, text=True, timeout=60,
     )
     assert done.returncode == 2, done.stderr
@@ -94,7 +94,7 @@ def test_emulate_mistakes_give_one_line(start_kernel: KernelFactory, args: list[
 
 
 def board(name: str, firmware: str, sock: Path, node_id: int, seed: int = 0) -> Child:
-    return Child.python(name, ["-m", "firmware_emulators", "--board", "f28335", "--firmware",
+    return Child.python(name, ["-m", "bench", "emulate", "--board", "f28335", "--firmware",
                                firmware, "--can", "A=test.line", "--node-id", str(node_id),
                                "--name", name, "--seed", str(seed), "--socket", str(sock)])
 

@@ -196,13 +196,13 @@ def test_a_board_on_socketcan_vcan0() -> None:
 
 def test_emulate_on_a_real_bus_runs_and_reports_bad_interfaces() -> None:
     done = subprocess.run(
-        [sys.executable, "-m", "firmware_emulators", "--board", "f28335", "--firmware",
+        [sys.executable, "-m", "bench", "emulate", "--board", "f28335", "--firmware",
          "sampler", "--can", "A=virtual:lonely", "--duration", "0.2"],
         capture_output=True, text=True, timeout=60,
     )
     assert done.returncode == 0 and "runs in real time on virtual:lonely" in done.stdout
     bad = subprocess.run(
-        [sys.executable, "-m", "firmware_emulators", "--board", "f28335", "--firmware",
+        [sys.executable, "-m", "bench", "emulate", "--board", "f28335", "--firmware",
          "sampler", "--can", "A=nosuchinterface:x", "--duration", "0.2"],
         capture_output=True, text=True, timeout=60,
     )

@@ -51,7 +51,7 @@ def test_sixteen_boards_sample_the_plant_deterministically(start_kernel: KernelF
                                              ",".join(names), "--seed", "5", "--socket", sock]))
             for i, name in enumerate(names):
                 group.add(Child.python(name, [
-                    "-m", "firmware_emulators", "--board", "f28335", "--firmware", "sampler",
+                    "-m", "bench", "emulate", "--board", "f28335", "--firmware", "sampler",
                     "--can", "A=test.line", "--node-id", str(i + 1), "--name", name,
                     "--param", "stimulus=plant", "--socket", sock]))
             kernel.wait(120)

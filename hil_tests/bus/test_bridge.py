@@ -71,7 +71,7 @@ def test_the_bridge_carries_a_node_outside_the_kernel_both_ways(
         with can.Bus(interface="simcan", channel="br", socket=str(kernel.socket_path)) as line, \
                 can.Bus(interface="udp_multicast", channel=channel) as outside:
             board = subprocess.Popen(
-                [sys.executable, "-m", "firmware_emulators", "--board", "f28335", "--firmware",
+                [sys.executable, "-m", "bench", "emulate", "--board", "f28335", "--firmware",
                  "sampler", "--name", "outside", "--can", f"A=udp_multicast:{channel}",
                  "--duration", "2", "--report", str(tmp_path / "outside.json")],
                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

@@ -12,7 +12,7 @@ import can
 import pytest
 
 from bench.bus.launcher import KernelProcess
-from bench.bus.line import NS_PER_S
+from bench.units import NS_PER_S
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import ParticipantThread
 

@@ -108,7 +108,7 @@ def test_a_board_on_a_python_can_bus_takes_the_plants_signals_from_the_kernel(
     kernel = start_kernel("unused:1000000", clock="realtime", participants=1, until_ns=2 * 10**9)
     channel = group()
     board = subprocess.Popen(
-        [sys.executable, "-m", "firmware_emulators", "--board", "f28335", "--firmware",
+        [sys.executable, "-m", "bench", "emulate", "--board", "f28335", "--firmware",
          "transp-joint", "--name", "KneeLeft", "--node-id", "3", "--can",
          f"A=udp_multicast:{channel}", "--socket", str(kernel.socket_path),
          *[arg for pin in ("torque", "current_monitor", "speed_monitor")

@@ -8,6 +8,7 @@ from __future__ import annotations
 from typing import Any
 
 from bench.scenarios.fault_reactions import Reaction, add_reactions, run_faults, senders
+from bench.units import NS_PER_S
 from bench.verdict import Verdict
 from firmware_emulators.firmware.knee.eha import FAULT
 from firmware_emulators.firmware.knee.main import TELEMETRY_EVERY
@@ -20,7 +21,7 @@ from firmware_emulators.firmware.knee.network import (
     database,
 )
 
-CYCLE_S = CYCLE_NS / 1e9
+CYCLE_S = CYCLE_NS / NS_PER_S
 REACTIONS = (
     Reaction("the main controller flags the EHA as lost", frozenset({EHA}), LINE, "KneeStatus",
              "EhaLost", 1, (SUPERVISION_CYCLES + TELEMETRY_EVERY) * CYCLE_S,

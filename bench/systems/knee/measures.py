@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from bench.units import NS_PER_S
 from firmware_emulators.firmware.knee.telemetry import PERIOD_NS, Telemetry
 from firmware_emulators.plant.knee import geometry
 
@@ -125,7 +126,7 @@ def telemetry_stream(samples: Sequence[tuple[int, Telemetry]],
                      counters: dict[str, int]) -> dict[str, float]:
     """The GUI link as the host received it: rate, interval jitter and the decoder's
     counters."""
-    times = np.array([t for t, _ in samples], dtype=float) / 1e9
+    times = np.array([t for t, _ in samples], dtype=float) / NS_PER_S
     out = {key: float(value) for key, value in counters.items()}
     if len(times) > 2:
         intervals = np.diff(times)

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from bench.record.spec import RecordSpec
+from bench.units import NS_PER_S
 from bench.verdict import Verdict
 from firmware_emulators.firmware.knee.network import GUI_LINK, LINE, database
 from firmware_emulators.firmware.knee.telemetry import FIELDS
@@ -39,7 +40,7 @@ def record_end(session: RecordingSession, run: KneeRun, verdict: Verdict) -> Non
     session.add_boards(run.boards, end)
     samples, _ = run.telemetry()
     if samples:
-        times = np.array([t for t, _ in samples], dtype=float) / 1e9
+        times = np.array([t for t, _ in samples], dtype=float) / NS_PER_S
         series = {}
         for field in FIELDS:
             values = np.array([getattr(s, field) for _, s in samples], dtype=float)

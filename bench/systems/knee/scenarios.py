@@ -21,6 +21,7 @@ from bench.systems.knee.faults import add_knee_reactions
 from bench.systems.knee.record import open_session, record_end
 from bench.systems.knee.system import KneeRun, KneeSetup, run_knee
 from bench.systems.knee.timing import add_knee_timing
+from bench.units import NS_PER_S
 from bench.verdict import Verdict
 from firmware_emulators.firmware.knee.network import LINE, database
 from firmware_emulators.plant.knee import params as P
@@ -132,7 +133,7 @@ def measure_run(verdict: Verdict, run: KneeRun, gui_log: Path | None = None,
     if gui_log is not None:
         from bench.systems.knee.gui_csv import write_csv
 
-        write_csv(gui_log, ((t / 1e9, s) for t, s in samples))
+        write_csv(gui_log, ((t / NS_PER_S, s) for t, s in samples))
     add_knee_timing(verdict, frames, run)
     return out
 
@@ -251,7 +252,7 @@ def gui_fault(workdir: Path, at: float = 3.0, duration_s: float = 6.0, seed: int
     verdict.add("telemetry frames lost to the burst", link["gaps"], "", 0, 3,
                 note="the frames the burst landed in (it lasts 4.2 ms: at most 3 frames)")
     samples, _ = run.telemetry()
-    after = sum(1 for t, _ in samples if t / 1e9 > at + 0.05)
+    after = sum(1 for t, _ in samples if t / NS_PER_S > at + 0.05)
     expected = int((duration_s - at - 0.05) * 100)
     verdict.add("telemetry frames after the burst", after, "", expected - 1,
                 note=f"{expected} due: nothing after the burst is lost")

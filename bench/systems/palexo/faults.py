@@ -30,12 +30,13 @@ from bench.scenarios.fault_reactions import (
     shown_at,
     triggered,
 )
+from bench.units import NS_PER_S
 from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.master import SILENT_CYCLES
 from firmware_emulators.firmware.palexo.network import CYCLE_NS, LINES, database, nodes
 from firmware_emulators.plant.palexo import params as P
 
-CYCLE_S = CYCLE_NS / 1e9
+CYCLE_S = CYCLE_NS / NS_PER_S
 MASTER = "Master"
 NODES = frozenset(spec.name for spec in nodes())
 MOTORS = sorted(name for name in NODES if name.startswith("Motor"))

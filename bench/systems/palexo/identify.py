@@ -24,6 +24,7 @@ import numpy as np
 from bench.errors import ConfigError
 from bench.systems.palexo.friction_fit import Fit, identify, model_torque
 from bench.systems.palexo.system import Run, Setup
+from bench.units import NS_PER_S
 from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.identify import SpeedSchedule
 from firmware_emulators.firmware.palexo.network import CYCLE_NS, LINES
@@ -35,7 +36,7 @@ GA_POPULATION, GA_GENERATIONS = 200, 400  # the paper's 1000 x 50000 is settable
 
 
 def duration_s() -> float:
-    return SpeedSchedule().cycles * CYCLE_NS / 1e9 + 0.1
+    return SpeedSchedule().cycles * CYCLE_NS / NS_PER_S + 0.1
 
 
 def segment_means(decoded: dict[str, Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -18,6 +18,7 @@ from bench.systems.report import host_timed
 from bench.timing.busload import bus_load
 from bench.timing.report import board_cpu
 from bench.timing.report import timing_report as report_of
+from bench.units import NS_PER_S
 from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.master import PHASE_NS as MASTER_PHASE_NS
 from firmware_emulators.firmware.palexo.network import (
@@ -88,7 +89,7 @@ def command_arrival_us(frames: dict[str, list[can.Message]]) -> float:
     sensors sample), over every motor command of both lines after SETTLE_S."""
     ids = {message(line, name).frame_id for line, names in MOTOR_COMMANDS.items()
            for name in names}
-    cycle_s = CYCLE_NS / 1e9
+    cycle_s = CYCLE_NS / NS_PER_S
     phases = [(m.timestamp % cycle_s) * 1e6 for msgs in frames.values() for m in msgs
               if m.arbitration_id in ids and not m.is_error_frame and m.timestamp >= SETTLE_S]
     return max(phases) if phases else float("nan")

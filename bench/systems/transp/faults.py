@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 from bench.decode.bulk import decode_log
 from bench.decode.logs import frames_by_line
 from bench.scenarios.fault_reactions import Reaction, add_reactions, run_faults, senders
+from bench.units import NS_PER_S
 from bench.verdict import Verdict
 from firmware_emulators.firmware.transp.network import (
     DRIVE_PERIOD_NS,
@@ -35,7 +36,7 @@ def reactions(cycle_s: float) -> tuple[Reaction, ...]:
                    "the host computes a cycle once every node reported in it")
           for leg in LEGS),
         *(Reaction(f"{node} unpowers its motor", every - {node}, LINE, f"Drive_{node}",
-                   "MotorCurrent", 0, (SUPERVISION_NS + DRIVE_PERIOD_NS) / 1e9 + cycle_s,
+                   "MotorCurrent", 0, (SUPERVISION_NS + DRIVE_PERIOD_NS) / NS_PER_S + cycle_s,
                    "20 ms without a valid command, then its next Drive frame (every 10 ms)",
                    hold=3, absent_when_ridden=False)
           for node in NODES),

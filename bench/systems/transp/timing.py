@@ -21,6 +21,7 @@ from bench.scenarios.timing_checks import (
 from bench.systems.report import add_realtime_conditions, host_timed
 from bench.timing.busload import bus_load
 from bench.timing.report import board_cpu, timing_report
+from bench.units import NS_PER_S
 from bench.verdict import Verdict
 from firmware_emulators.firmware.transp.joint import ISR_CYCLES
 from firmware_emulators.firmware.transp.network import (
@@ -46,7 +47,7 @@ def sampling_to_command_us(frames: list[can.Message], period_ns: int) -> np.ndar
     """For each cycle: from the nodes' tick (a multiple of the period) to the end of the last
     command frame on the wire (``CurrentCommand_Right``, sent after ``_Left``), us."""
     frame_id = message("CurrentCommand_Right").frame_id
-    period_s = period_ns / 1e9
+    period_s = period_ns / NS_PER_S
     stamps = np.array([m.timestamp for m in frames if m.arbitration_id == frame_id
                        and not m.is_error_frame and m.timestamp >= SETTLE_S])
     return (stamps - np.floor(stamps / period_s + 1e-9) * period_s) * 1e6
@@ -60,7 +61,7 @@ def loop_jitter_p99_us(frames: list[can.Message], period_ns: int) -> float:
                        and not m.is_error_frame and m.timestamp >= SETTLE_S])
     if len(stamps) < 3:
         return float("nan")
-    return float(np.percentile(np.abs(np.diff(stamps) * 1e9 - period_ns), 99) / 1e3)
+    return float(np.percentile(np.abs(np.diff(stamps) * NS_PER_S - period_ns), 99) / 1e3)
 
 
 def add_transp_timing(verdict: Verdict, frames: list[can.Message], run: Any) -> None:

@@ -20,6 +20,7 @@ from __future__ import annotations
 from typing import Any
 
 from bench.contract.e2e import valid_checksum
+from bench.units import NS_PER_S
 from firmware_emulators.boards.board import Board
 from firmware_emulators.firmware.knee.network import CYCLE_NS, SUPERVISION_CYCLES, message
 from firmware_emulators.firmware.sender import Sender, heartbeat
@@ -69,7 +70,7 @@ def setup(board: Board) -> None:
     law = SlidingMode(float(board.param("k_rpm", "1200")), float(board.param("lambda", "25")),
                       float(board.param("phi", "100")))
     state: dict[str, Any] = {"reference": None, "enable": False, "stale": 0, "held": None}
-    dt = CYCLE_NS / 1e9
+    dt = CYCLE_NS / NS_PER_S
 
     def isr() -> None:
         codes = board.adc.sample(board.node.now)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from bench.contract.e2e import valid_checksum
+from bench.units import NS_PER_S
 from firmware_emulators.boards.board import Board
 from firmware_emulators.boards.spec import board_spec
 from firmware_emulators.firmware.palexo.control import SpeedLoop
@@ -24,7 +25,7 @@ TX_CYCLIC, TX_HEARTBEAT, RX_COMMAND = 0, 1, 16
 MOTOR_PHASE_NS = 2_500_000
 MOTOR_ISR_CYCLES = 12_000
 # When the drivers' currents change: the end of their ISR (the plant's window starts there).
-MOTOR_OUTPUT_NS = MOTOR_PHASE_NS + -(-MOTOR_ISR_CYCLES * 1_000_000_000
+MOTOR_OUTPUT_NS = MOTOR_PHASE_NS + -(-MOTOR_ISR_CYCLES * NS_PER_S
                                      // board_spec("f28379d").clock_hz)
 SENSOR_PHASE_NS = 0
 # The drivers' velocity loop, run in their 4 ms ISR (a real servo drive runs it at kHz; at
@@ -139,7 +140,7 @@ def motor_driver(board: Board) -> None:
             loop.integral = 0.0
             current = held.current
         else:
-            current = loop.step(CYCLE_NS / 1e9, held.speed, board.inputs.get("speed"))
+            current = loop.step(CYCLE_NS / NS_PER_S, held.speed, board.inputs.get("speed"))
         current = max(-P.CURRENT_LIMIT, min(P.CURRENT_LIMIT, current))
         board.cpu.emit(lambda t: board.outputs.write(t, "current_cmd", current))
         position = board.inputs.get("position")

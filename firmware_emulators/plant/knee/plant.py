@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from bench.bus.participant import Participant
+from bench.units import NS_PER_S
 from firmware_emulators.plant.knee import geometry
 from firmware_emulators.plant.knee import params as P
 from firmware_emulators.plant.knee.hydraulics import Eha
@@ -85,7 +86,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     def start(node: Participant, plant: KneePlant) -> None:
         WindowedStepper(node, [SPEED_COMMAND],
-                        lambda inputs: plant.advance(STEP_NS / 1e9, inputs[0]),
+                        lambda inputs: plant.advance(STEP_NS / NS_PER_S, inputs[0]),
                         plant.sensors, STEP_NS).start()
 
     return serve_plant(args.name, args.socket, lambda: KneePlant(

@@ -16,6 +16,7 @@ import numpy as np
 
 from bench.bus.participant import Participant
 from bench.errors import ConfigError
+from bench.units import NS_PER_S
 from firmware_emulators.plant.palexo import geometry
 from firmware_emulators.plant.palexo import params as P
 from firmware_emulators.plant.palexo.chain import SUBSTEP, Chain
@@ -133,7 +134,7 @@ def serve(node: Participant, plant: PalexoPlant, cycle: int = 1,
     cycle and computes the steps in between ahead (:mod:`firmware_emulators.plant.stepping`)."""
     stepper = WindowedStepper(
         node, [f"{motor}.current_cmd" for motor in MOTORS],
-        lambda currents: plant.advance(STEP_NS / 1e9, currents), plant.sensors, STEP_NS,
+        lambda currents: plant.advance(STEP_NS / NS_PER_S, currents), plant.sensors, STEP_NS,
         cycle, wakes)
     stepper.start()
     return stepper

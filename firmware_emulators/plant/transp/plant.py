@@ -25,6 +25,7 @@ from pathlib import Path
 
 from bench.bus.participant import Participant
 from bench.errors import ConfigError
+from bench.units import NS_PER_S
 from firmware_emulators.plant.stepping import WindowedStepper, save_truth, serve_plant
 from firmware_emulators.plant.transp import params as P
 from firmware_emulators.plant.transp.leg import Leg
@@ -136,7 +137,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return TranspPlant(args.mode, args.speed, args.subject, args.seed, args.motion)
 
     def start(node: Participant, plant: TranspPlant) -> None:
-        WindowedStepper(node, inputs(), lambda values: plant.advance(STEP_NS / 1e9, values),
+        WindowedStepper(node, inputs(), lambda values: plant.advance(STEP_NS / NS_PER_S, values),
                         plant.sensors, STEP_NS, cycle, (1 % cycle,), (0,)).start()
 
     return serve_plant(args.name, args.socket, make, start, args.truth)

@@ -81,7 +81,7 @@ def held_inputs(node: str) -> list[str]:
 def test_the_same_host_drives_the_joint_nodes_over_udp_multicast(tmp_path: Path):
     group = f"239.74.{os.getpid() % 250 + 1}.{random.randint(1, 250)}"
     boards = [subprocess.Popen(
-        [sys.executable, "-m", "firmware_emulators", "--board", "f28335", "--firmware",
+        [sys.executable, "-m", "bench", "emulate", "--board", "f28335", "--firmware",
          "transp-joint", "--name", node, "--node-id", str(NODE_IDS[node]), "--can",
          f"A=udp_multicast:{group}", "--duration", "20", "--report",
          str(tmp_path / f"{node}.json"), *held_inputs(node)],
