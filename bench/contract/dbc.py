@@ -54,12 +54,14 @@ def shipped_names() -> list[str]:
     return sorted(item.name for item in where.iterdir() if item.name.endswith(".dbc"))
 
 
-def resolve_dbc(path: Path) -> Path:
-    """``path``, or where a bare name of one of the bench's own DBC files is (a wheel has no
-    ``dbc/`` folder: ``hil-bench busload palexo_left.dbc`` works from anywhere). A file at the
-    path always wins."""
-    if path.exists() or path.parent != Path(".") or path.name not in shipped_names():
-        return path
+def resolve_dbc(path: Path, base: Path | None = None) -> Path:
+    """``path`` (relative to ``base``, a system file's folder, if given), or where a bare name
+    of one of the bench's own DBC files is (a wheel has no ``dbc/`` folder: ``hil-bench
+    busload palexo_left.dbc`` works from anywhere, ``dbc = "demo.dbc"`` from any system file).
+    A file at the path always wins."""
+    full = path if base is None else base / path
+    if full.exists() or path.parent != Path(".") or path.name not in shipped_names():
+        return full
     return shipped_dbc(path.name)
 
 

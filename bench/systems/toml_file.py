@@ -12,8 +12,9 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from bench.bus.config import LineSpec, SerialSpec
 from bench.bus.fault_spec import FaultSpec, parse_fault
-from bench.contract.dbc import dbc_bitrate, load_dbc
+from bench.contract.dbc import dbc_bitrate, load_dbc, resolve_dbc
 from bench.errors import ConfigError
 from bench.systems.fault_plan import check as check_fault
 from bench.systems.firmware_import import importable
@@ -194,11 +195,24 @@ def limit_field(check: Checker, item: Any, where: str, line: str | None,
     return name
 
 
+def _kernel_checks(check: Checker, where: str, spec: type, name: str, rate: int) -> None:
+    """The kernel's own checks of a line or link (bench.bus.config), at load, naming the key:
+    not when the kernel starts, without the file."""
+    for key, args in (("name", (name,)), ("bitrate" if spec is LineSpec else "baud",
+                                           (name, rate))):
+        try:
+            spec(*args)
+        except ConfigError as exc:
+            raise check.fail(f"{where}.{key}", str(exc)) from None
+
+
 def can_line(check: Checker, data: Any, where: str, base: Path) -> CanLine:
     item = check.table(data, where, KEYS["line"])
-    dbc = check.get(item, "dbc", where, str, None)
-    dbc_path = None if dbc is None else base / dbc
+    name = check.get(item, "name", where, str)
     bitrate = check.get(item, "bitrate", where, int, positive=True)
+    _kernel_checks(check, where, LineSpec, name, bitrate)
+    dbc = check.get(item, "dbc", where, str, None)
+    dbc_path = None if dbc is None else resolve_dbc(Path(dbc), base)
     if dbc_path is not None:
         try:
             declared = dbc_bitrate(load_dbc(dbc_path))
@@ -207,13 +221,15 @@ def can_line(check: Checker, data: Any, where: str, base: Path) -> CanLine:
         if declared is not None and declared != bitrate:
             raise check.fail(f"{where}.bitrate", f"{bitrate}, but its DBC's Baudrate attribute "
                                                  f"says {declared}: make them agree")
-    return CanLine(check.get(item, "name", where, str), bitrate, dbc_path)
+    return CanLine(name, bitrate, dbc_path)
 
 
 def serial_link(check: Checker, data: Any, where: str) -> SerialLink:
     item = check.table(data, where, KEYS["serial"])
-    return SerialLink(check.get(item, "name", where, str),
-                      check.get(item, "baud", where, int, 115_200, positive=True))
+    name = check.get(item, "name", where, str)
+    baud = check.get(item, "baud", where, int, 115_200, positive=True)
+    _kernel_checks(check, where, SerialSpec, name, baud)
+    return SerialLink(name, baud)
 
 
 def board(check: Checker, data: Any, where: str, lines: set[str], links: set[str],

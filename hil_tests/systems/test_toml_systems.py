@@ -98,6 +98,21 @@ def test_the_period_in_the_file_sets_the_frames_period(tmp_path: Path) -> None:
     assert {round(b - a, 7) for a, b in itertools.pairwise(starts)} == {0.004}
 
 
+def test_a_shipped_dbc_goes_by_its_bare_name_from_a_system_file(tmp_path: Path) -> None:
+    """A file beside the system wins; a bare name the bench ships (a wheel has no dbc/ folder)
+    is found without a path, and its Baudrate attribute is then checked against the line."""
+    from bench.systems.toml_file import load_system
+
+    system = copy_example(tmp_path, ("dbc = \"two_boards.dbc\"", "dbc = \"demo.dbc\""))
+    text = system.read_text()
+    system.write_text(text[:text.index("[[limit]]")])  # its limits name two_boards.dbc's frames
+    with pytest.raises(ValueError, match=r"line\[0\]\.bitrate: 500000, but its DBC's Baudrate "
+                                         "attribute says 1000000"):
+        load_system(system)
+    system.write_text(system.read_text().replace("bitrate = 500000", "bitrate = 1000000", 1))
+    assert load_system(system).lines[0].dbc.name == "demo.dbc"  # type: ignore[union-attr]
+
+
 @pytest.mark.parametrize(("edit", "needle"), [
     (("model = \"f28335\"", "model = \"f2837\""),
      "board[0].model: unknown board model 'f2837' (allowed: f28335, f28379d)"),
@@ -112,6 +127,11 @@ def test_the_period_in_the_file_sets_the_frames_period(tmp_path: Path) -> None:
     (("name = \"Controller\"", "name = \"Sensor\""), "board 'Sensor' is named twice"),
     (("bitrate = 500000", "bitrate = 0"), "line[0].bitrate: must be positive, not 0"),
     (("bitrate = 500000", "bitrate = \"fast\""), "line[0].bitrate: must be int, not 'fast'"),
+    # the kernel's own checks, at load with the file and the key, not when the kernel starts
+    (("name = \"example.can\"", "name = \"bad name\""),
+     "system.toml: line[0].name: line name 'bad name': use letters, digits"),
+    (("bitrate = 500000", "bitrate = 2000000"),
+     "system.toml: line[0].bitrate: line example.can: bitrate 2000000 bit/s is outside classic"),
     (("dbc = \"two_boards.dbc\"", "dbc = \"missing.dbc\""), "line[0].dbc: no DBC file at"),
     (("dbc = \"two_boards.dbc\"", "dbc = \".\""), "line[0].dbc: "),
     (("node_id = 1", "nodeid = 1"), "board[0]: unknown key 'nodeid' (allowed: can, firmware,"),
