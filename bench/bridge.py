@@ -30,7 +30,7 @@ from typing import IO, Any
 
 import can
 
-from bench.bus.observers import Forwarding
+from bench.bus.client.observers import Forwarding
 from bench.errors import BenchError, ConfigError
 
 ECHO_WINDOW_S = 1.0

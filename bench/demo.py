@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from bench.bus.config import KernelConfig, LineSpec
-from bench.bus.launcher import KernelProcess
+from bench.bus.server.launcher import KernelProcess
 from bench.procs import Child, ChildGroup, one_cpu
 from bench.units import NS_PER_S
 

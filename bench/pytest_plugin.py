@@ -227,7 +227,7 @@ class LiveSystem:
     def join_as(self, node_name: str, line: str) -> None:
         import time
 
-        from bench.bus.participant import Participant
+        from bench.bus.client.participant import Participant
         from bench.contract.dbc import load_dbc
         from bench.host.controller import HostCore, TimedHost
 

@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from bench.bus.config import KernelConfig, LineSpec  # noqa: E402
-from bench.bus.launcher import KernelProcess  # noqa: E402
+from bench.bus.server.launcher import KernelProcess  # noqa: E402
 from bench.bus.wire import frame_bits  # noqa: E402
 from bench.demo import run_demo  # noqa: E402
 from bench.procs import Child, one_cpu  # noqa: E402

@@ -41,7 +41,7 @@ import bench_record  # noqa: E402
 import can  # noqa: E402
 
 from bench.bus.config import KernelConfig, LineSpec  # noqa: E402
-from bench.bus.launcher import KernelProcess  # noqa: E402
+from bench.bus.server.launcher import KernelProcess  # noqa: E402
 from bench.procs import Child  # noqa: E402
 from bench.systems.machine import MachineOptions, machine_options  # noqa: E402
 from bench.systems.model import Board, CanLine, System  # noqa: E402

@@ -14,8 +14,8 @@ import time
 from pathlib import Path
 
 from bench.bus import protocol as p
-from bench.bus.link import Link
-from bench.bus.participant import SignalIn
+from bench.bus.client.link import Link
+from bench.bus.client.participant import SignalIn
 from bench.bus.signals import VALUE
 from bench.errors import BenchTimeoutError, ConfigError, KernelStopped
 

@@ -24,8 +24,8 @@ import selectors
 import sys
 from pathlib import Path
 
+from bench.bus.client.participant import Participant
 from bench.bus.fault_spec import parse_fault
-from bench.bus.participant import Participant
 from bench.errors import BenchError, KernelStopped
 from firmware_emulators.board_jobs import BoardJob, read_jobs, set_up
 from firmware_emulators.boards.board import Board

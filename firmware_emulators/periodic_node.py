@@ -15,7 +15,7 @@ import random
 import sys
 from collections.abc import Sequence
 
-from bench.bus.participant import Participant, Port
+from bench.bus.client.participant import Participant, Port
 from bench.errors import BenchError
 
 US = 1000

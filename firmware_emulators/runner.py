@@ -10,8 +10,8 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from bench.bus.client.participant import Participant
 from bench.bus.fault_spec import FaultSpec
-from bench.bus.participant import Participant
 from bench.errors import ConfigError
 from bench.units import NS_PER_S
 from firmware_emulators.board_jobs import BoardJob, firmware_traceback, set_up

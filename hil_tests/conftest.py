@@ -13,8 +13,8 @@ import psutil
 import pytest
 
 from bench.bus.config import KernelConfig, LineSpec, SerialSpec
-from bench.bus.launcher import KernelProcess
 from bench.bus.paths import SOCKET_ENV
+from bench.bus.server.launcher import KernelProcess
 
 
 @pytest.fixture(autouse=True, scope="session")

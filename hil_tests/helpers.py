@@ -11,8 +11,8 @@ from typing import Any
 
 import can
 
-from bench.bus.link import Link
-from bench.bus.participant import Participant
+from bench.bus.client.link import Link
+from bench.bus.client.participant import Participant
 from bench.errors import BenchError
 
 US = 1_000

@@ -86,7 +86,7 @@ class KernelConfig:
     stats_path: Path | None = None  # JSON report written at the end
     tx_queue: int = 64  # frames a port may have accepted and not yet transmitted
     serial: list[SerialSpec] = field(default_factory=list)  # serial links (UART, 8N1)
-    faults: list[FaultSpec] = field(default_factory=list)  # the kernel's (bench.bus.injection)
+    faults: list[FaultSpec] = field(default_factory=list)  # the kernel's (server/injection.py)
 
     def __post_init__(self) -> None:
         names = [line.name for line in self.lines] + [link.name for link in self.serial]

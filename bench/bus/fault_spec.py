@@ -3,7 +3,7 @@
 One spec names what goes wrong, where, and when in bus time, e.g. ``crash:MotorL1@2.0``,
 ``babble:palexo.left@1.5+0.5,id=0x000`` or ``delay:AngleL3@2+1,us=300``. It is parsed here,
 at the bottom of the bench, because the two layers that inject faults both read it: the
-kernel (what happens on the wire and to processes: :mod:`bench.bus.injection`) and the boards
+kernel (what happens on the wire and to processes: :mod:`bench.bus.server.injection`) and the boards
 (what happens inside a board: :mod:`firmware_emulators.boards.faults`). Which faults a system
 can take, and the checks against its boards and lines, are :mod:`bench.systems.fault_plan`.
 

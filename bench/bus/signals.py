@@ -20,7 +20,7 @@ import struct
 from collections.abc import Callable
 
 from bench.bus import protocol as p
-from bench.bus.peer import Peer
+from bench.bus.server.peer import Peer
 from bench.errors import ProtocolError
 
 VALUE = struct.Struct("<d")

@@ -46,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
         seconds(args.duration, "--duration")
     if args.log is not None:
         output_file(args.log, "--log")
-    from bench.bus.simcan import SimcanBus
+    from bench.bus.client.simcan import SimcanBus
 
     line = SimcanBus(args.line, socket=args.socket, name=f"bridge-{args.line}",
                      receive_own_messages=True, quiet_end=True,

@@ -9,9 +9,9 @@ from typing import Any
 
 from bench.bus.config import CLOCKS, KernelConfig, LineSpec, SerialSpec
 from bench.bus.fault_spec import parse_fault
-from bench.bus.kernel_main import serve
 from bench.bus.paths import resolve_socket_path
-from bench.bus.summary import print_summary
+from bench.bus.server.kernel_main import serve
+from bench.bus.server.summary import print_summary
 from bench.errors import ConfigError
 from bench.units import NS_PER_S
 from bench.user_files import output_file, output_log, seconds

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from bench.bus.config import CLOCKS
-from bench.bus.summary import print_summary
+from bench.bus.server.summary import print_summary
 from bench.console import console
 from bench.demo import run_demo
 from bench.errors import ConfigError

@@ -29,7 +29,7 @@ def add_parser(commands: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     import can
 
-    from bench.bus.observers import LineObservers
+    from bench.bus.client.observers import LineObservers
 
     output_log(args.output, "-o")
     if args.duration is not None:

@@ -24,7 +24,7 @@ from typing import Any
 import can
 
 from bench.bus import protocol as p
-from bench.bus.participant import Participant, Port
+from bench.bus.client.participant import Participant, Port
 from bench.bus.wire import frame_bits
 from bench.cli.dbc_args import channel_key
 from bench.cli.exit_codes import INTERRUPTED

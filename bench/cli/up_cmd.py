@@ -105,7 +105,7 @@ def execute(system: Any, workdir: Path, args: argparse.Namespace) -> Any:
 def print_summary(done: Any, report: dict[str, Any]) -> None:
     from rich.table import Table
 
-    from bench.bus.summary import print_summary as print_kernel_summary
+    from bench.bus.server.summary import print_summary as print_kernel_summary
     from bench.console import console
 
     out = console()

@@ -27,7 +27,7 @@ import can
 import numpy as np
 from cantools.database.errors import DecodeError, EncodeError
 
-from bench.bus.participant import Participant
+from bench.bus.client.participant import Participant
 from bench.contract.e2e import ALIVE, CHECKSUM, protect, valid_checksum
 from bench.errors import BenchTimeoutError, ConfigError
 from bench.units import NS_PER_S as NS

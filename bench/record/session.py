@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 import rerun as rr
 
+from bench.bus.client.observers import LineObservers
 from bench.bus.faults import STATE_CODES
-from bench.bus.observers import LineObservers
 from bench.errors import BenchError
 from bench.record.layout import TIMELINE, WORLD, blueprint, node_path, plant_path, stats_path
 from bench.record.recorder import BusRecorder

@@ -15,8 +15,8 @@ from typing import Any
 from serial import SerialBase, SerialException, SerialTimeoutException
 
 from bench.bus import protocol as p
-from bench.bus.link import Link, expect_records
-from bench.bus.serial_links import SERIAL_BASE
+from bench.bus.client.link import Link, expect_records
+from bench.bus.server.serial_links import SERIAL_BASE
 from bench.errors import BenchError, KernelStopped
 
 

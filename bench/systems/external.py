@@ -23,8 +23,8 @@ from typing import Any
 
 import can
 
-from bench.bus.observers import Forwarding
-from bench.bus.stats import WINDOWS_NS
+from bench.bus.client.observers import Forwarding
+from bench.bus.server.stats import WINDOWS_NS
 from bench.bus.wire import INTERMISSION_BITS, frame_bits
 from bench.errors import BenchError, ConfigError
 from bench.systems.model import Board, Process, System

@@ -21,14 +21,14 @@ from typing import TYPE_CHECKING, Any
 import can
 
 from bench.bus import protocol as p
+from bench.bus.client.link import Link
+from bench.bus.client.observers import LineObservers
+from bench.bus.client.progress import BusProgress
 from bench.bus.config import KernelConfig, LineSpec, SerialSpec
 from bench.bus.fault_spec import FaultSpec
-from bench.bus.launcher import START_TIMEOUT_S, KernelProcess
-from bench.bus.link import Link
-from bench.bus.observers import LineObservers
-from bench.bus.progress import BusProgress
-from bench.bus.requests import STARTED_PREFIX
 from bench.bus.rt_sched import MLOCK_ENV, locked_kb, set_fifo
+from bench.bus.server.launcher import START_TIMEOUT_S, KernelProcess
+from bench.bus.server.requests import STARTED_PREFIX
 from bench.errors import BenchError, BenchTimeoutError, ConfigError, RunInterrupted
 from bench.procs import Child, ChildGroup, one_cpu
 from bench.systems import external

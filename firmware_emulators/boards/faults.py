@@ -13,7 +13,7 @@ its frames' protection) misbehaves from the fault's bus time to its end.
 
 They are scheduled on the board's own timers, so they happen at exact bus times and a virtual
 run with a fault is as deterministic as one without. The kernel injects the rest
-(:mod:`bench.bus.injection`).
+(:mod:`bench.bus.server.injection`).
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ Transmit mailboxes hand their frame to the line when firmware requests it; the f
 the end of the ISR that requested it (see :mod:`firmware_emulators.hal.cpu`), and the pending
 mailboxes of the node compete by identifier, as the controller's transmit priority does. The
 transmit confirmation clears the mailbox. A frame destroyed by an error stays pending: the
-kernel's protocol engine retransmits it (:mod:`bench.bus.confinement`) and reports the new
+kernel's protocol engine retransmits it (:mod:`bench.bus.server.confinement`) and reports the new
 error counters, which firmware reads here as ``tec``, ``rec`` and ``state`` (error-active,
 error-passive, bus-off), with every change kept in ``history``.
 """
@@ -24,8 +24,8 @@ from collections import deque
 from dataclasses import dataclass, field
 
 from bench.bus import protocol as p
+from bench.bus.client.participant import Port
 from bench.bus.faults import STATES_BY_CODE, ErrorState
-from bench.bus.participant import Port
 from bench.errors import ConfigError
 from firmware_emulators.hal.cpu import Cpu
 

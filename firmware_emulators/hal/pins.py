@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections import deque
 
-from bench.bus.participant import SignalIn, SignalOut
+from bench.bus.client.participant import SignalIn, SignalOut
 from bench.errors import ConfigError
 from firmware_emulators.hal.node import Node
 

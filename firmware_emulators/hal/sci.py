@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections import deque
 
-from bench.bus.participant import SerialEndpoint
+from bench.bus.client.participant import SerialEndpoint
 from firmware_emulators.hal.cpu import Cpu
 
 FIFO_DEPTH = 16

@@ -29,7 +29,7 @@ from typing import Protocol, TypeVar
 
 import numpy as np
 
-from bench.bus.participant import Participant, SignalIn
+from bench.bus.client.participant import Participant, SignalIn
 from bench.errors import BenchError, ConfigError, LookaheadError
 from bench.units import NS_PER_S
 

@@ -16,7 +16,7 @@ import random
 import sys
 from collections.abc import Sequence
 
-from bench.bus.participant import Participant
+from bench.bus.client.participant import Participant
 from bench.errors import BenchError
 from bench.units import NS_PER_S as NS
 

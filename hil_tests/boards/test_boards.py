@@ -9,7 +9,7 @@ from pathlib import Path
 import can
 import pytest
 
-from bench.bus.participant import Participant
+from bench.bus.client.participant import Participant
 from bench.procs import Child, ChildGroup
 from firmware_emulators.boards import F28335, F28379D, Board, PeripheralError
 from hil_tests.boards import firmware_samples

@@ -7,9 +7,9 @@ import itertools
 
 import can
 
+from bench.bus.client.link import Link
+from bench.bus.client.participant import Participant
 from bench.bus.faults import ErrorState
-from bench.bus.link import Link
-from bench.bus.participant import Participant
 from firmware_emulators.boards import F28335, Board
 from hil_tests.boards import firmware_samples
 from hil_tests.conftest import KernelFactory

@@ -7,7 +7,7 @@ import pytest
 import serial
 
 import bench  # noqa: F401 - registers simserial://
-from bench.bus.participant import Participant, SerialEndpoint, TxQueueFullError
+from bench.bus.client.participant import Participant, SerialEndpoint, TxQueueFullError
 from bench.cli.serial_pty_cmd import READY_PREFIX
 from bench.procs import Child
 from firmware_emulators.boards import F28335, Board

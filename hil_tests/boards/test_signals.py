@@ -7,7 +7,7 @@ from pathlib import Path
 
 import can
 
-from bench.bus.participant import Participant
+from bench.bus.client.participant import Participant
 from bench.procs import Child, ChildGroup
 from firmware_emulators.plant.waves import phases
 from hil_tests.conftest import KernelFactory

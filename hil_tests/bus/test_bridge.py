@@ -22,7 +22,7 @@ from pathlib import Path
 import can
 import pytest
 
-from bench.bus.launcher import KernelProcess
+from bench.bus.server.launcher import KernelProcess
 from hil_tests.conftest import KernelFactory
 
 SAMPLER_ID = 0x181  # the sampler firmware's frame, every 4 ms

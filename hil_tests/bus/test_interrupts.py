@@ -10,7 +10,7 @@ from pathlib import Path
 import can
 import pytest
 
-from bench.bus.link import Link
+from bench.bus.client.link import Link
 from bench.procs import Child
 from hil_tests.conftest import KernelFactory
 

@@ -10,11 +10,11 @@ from pathlib import Path
 
 import can
 
+from bench.bus.client.participant import Participant
 from bench.bus.config import KernelConfig, LineSpec
-from bench.bus.kernel import BACKLOG_HIGH_WATER, Kernel
-from bench.bus.line import Frame
-from bench.bus.participant import Participant
-from bench.bus.peer import Peer, Port
+from bench.bus.server.kernel import BACKLOG_HIGH_WATER, Kernel
+from bench.bus.server.line import Frame
+from bench.bus.server.peer import Peer, Port
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, ParticipantThread, drain, periodic_sender
 
@@ -106,7 +106,7 @@ def test_an_observer_that_never_reads_is_dropped_and_the_run_goes_on(
 
 def test_statistics_query_over_the_socket(start_kernel: KernelFactory) -> None:
     kernel = start_kernel("a:500000", "b:125000")
-    from bench.bus.link import Link
+    from bench.bus.client.link import Link
 
     link = Link("query", False, kernel.socket_path)
     try:

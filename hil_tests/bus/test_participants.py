@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import can
 
-from bench.bus.participant import Participant
+from bench.bus.client.participant import Participant
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, ParticipantThread, drain
 from hil_tests.reference_wire import INTERMISSION as INTERMISSION_BITS

@@ -23,8 +23,8 @@ from typing import Any
 import can
 import pytest
 
-from bench.bus.launcher import KernelProcess
 from bench.bus.paths import SOCKET_ENV
+from bench.bus.server.launcher import KernelProcess
 from hil_tests.bus.python_can_suite import back2back_test as upstream
 from hil_tests.conftest import KernelFactory
 

@@ -11,7 +11,7 @@ from typing import Any
 import can
 import pytest
 
-from bench.bus.launcher import KernelProcess
+from bench.bus.server.launcher import KernelProcess
 from bench.units import NS_PER_S
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import ParticipantThread

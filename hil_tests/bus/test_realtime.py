@@ -12,7 +12,7 @@ import time
 import can
 import pytest
 
-from bench.bus.participant import Participant
+from bench.bus.client.participant import Participant
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, ParticipantThread, drain, periodic_sender
 from hil_tests.reference_wire import INTERMISSION

@@ -5,7 +5,7 @@ from __future__ import annotations
 import can
 import pytest
 
-from bench.bus.participant import Participant
+from bench.bus.client.participant import Participant
 from firmware_emulators.periodic_node import start_filling
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, ParticipantThread, drain

@@ -7,8 +7,8 @@ import random
 
 import can
 
+from bench.bus.client.participant import Participant
 from bench.bus.fault_spec import parse_fault
-from bench.bus.participant import Participant
 from bench.contract.e2e import valid_checksum
 from firmware_emulators.boards import F28335, Board
 from firmware_emulators.boards.faults import schedule_faults

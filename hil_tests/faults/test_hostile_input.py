@@ -16,7 +16,7 @@ from hypothesis import HealthCheck, event, given, settings
 
 from bench.bus import protocol as p
 from bench.bus.config import KernelConfig, LineSpec
-from bench.bus.launcher import KernelProcess
+from bench.bus.server.launcher import KernelProcess
 from hil_tests.helpers import US, ParticipantThread, periodic_sender
 
 UNTIL_NS = 4_000 * US

@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import can
 
+from bench.bus.client.participant import Participant
 from bench.bus.fault_spec import parse_fault
 from bench.bus.faults import ErrorState
-from bench.bus.participant import Participant
 from firmware_emulators.boards import Board
 from hil_tests.boards.test_can_errors import BITS, RELEASE_US, start_board
 from hil_tests.conftest import KernelFactory
@@ -142,12 +142,12 @@ def test_a_crash_of_a_process_that_already_ended_is_noted_and_the_kernel_goes_on
     import socket
     import subprocess
 
-    from bench.bus.attachments import Attachments
-    from bench.bus.confinement import Confinement
-    from bench.bus.injection import Injector
-    from bench.bus.peer import Peer
-    from bench.bus.serial_links import SerialLinks
-    from bench.bus.wakes import WakeQueue
+    from bench.bus.server.attachments import Attachments
+    from bench.bus.server.confinement import Confinement
+    from bench.bus.server.injection import Injector
+    from bench.bus.server.peer import Peer
+    from bench.bus.server.serial_links import SerialLinks
+    from bench.bus.server.wakes import WakeQueue
 
     ended = subprocess.Popen(["true"])
     ended.wait()  # its pid names no process now

@@ -9,7 +9,7 @@ import cantools
 import numpy as np
 import pytest
 
-from bench.bus.participant import Participant
+from bench.bus.client.participant import Participant
 from bench.contract.e2e import protect
 from bench.errors import BenchTimeoutError, ConfigError
 from bench.host.checker import FrameChecker

@@ -21,8 +21,8 @@ from pathlib import Path
 import can
 import pytest
 
-from bench.bus.link import Link
-from bench.bus.participant import Participant
+from bench.bus.client.link import Link
+from bench.bus.client.participant import Participant
 from bench.errors import ConfigError
 from bench.systems import external
 from bench.systems.model import Board, CanLine, SerialLink, System

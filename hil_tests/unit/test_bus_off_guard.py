@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-from bench.bus.line import CanLine, Frame
+from bench.bus.server.line import CanLine, Frame
 
 
 def frame(can_id: int, sender: str, port: object, seq: int) -> Frame:

@@ -21,7 +21,7 @@ from bench.cli.main import main
 log = Path(sys.argv[2])
 log.write_text("(1.000000) can0 120#01020304\\n")
 assert main(["decode", "--dbc", sys.argv[1], "--format", "jsonl", str(log)]) == 0
-heavy = ("scipy", "pyarrow", "bench.scenarios.registry", "bench.bus.kernel")
+heavy = ("scipy", "pyarrow", "bench.scenarios.registry", "bench.bus.server.kernel")
 print(" ".join(sorted(m for m in heavy if m in sys.modules)), file=sys.stderr)
 """
 

@@ -16,7 +16,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from bench.bus.participant import Participant
+from bench.bus.client.participant import Participant
 from bench.errors import BenchError
 from bench.host.controller import command_every
 from firmware_emulators.firmware.knee.network import GUI_LINK, HOST, LINE, database

@@ -13,7 +13,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from bench.bus.participant import Participant
+from bench.bus.client.participant import Participant
 from bench.errors import BenchError
 from bench.host.controller import command_every
 from firmware_emulators.firmware.palexo.force_control import CONTROLLERS

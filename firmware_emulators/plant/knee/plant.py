@@ -12,7 +12,7 @@ import argparse
 from collections.abc import Sequence
 from pathlib import Path
 
-from bench.bus.participant import Participant
+from bench.bus.client.participant import Participant
 from bench.units import NS_PER_S
 from firmware_emulators.plant.knee import geometry
 from firmware_emulators.plant.knee import params as P

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.bus.participant import Participant
+from bench.bus.client.participant import Participant
 from bench.errors import ConfigError
 from bench.units import NS_PER_S
 from firmware_emulators.plant.palexo import geometry

@@ -23,7 +23,7 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
-from bench.bus.participant import Participant
+from bench.bus.client.participant import Participant
 from bench.errors import ConfigError
 from bench.units import NS_PER_S
 from firmware_emulators.plant.stepping import WindowedStepper, save_truth, serve_plant

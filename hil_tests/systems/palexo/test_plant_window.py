@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bench.bus.participant import Participant
+from bench.bus.client.participant import Participant
 from bench.errors import ConfigError, LookaheadError
 from bench.systems.palexo.system import Setup, run_network
 from firmware_emulators.plant.stepping import WindowedStepper

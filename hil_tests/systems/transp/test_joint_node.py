@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import can
 
-from bench.bus.participant import Participant
+from bench.bus.client.participant import Participant
 from bench.contract.e2e import protect
 from firmware_emulators.boards import F28335, Board
 from firmware_emulators.firmware.transp.joint import setup as joint

@@ -24,7 +24,7 @@ from types import FrameType
 
 from bench.bus import protocol as p
 from bench.bus.paths import check_listen_path
-from bench.bus.peer import Peer
+from bench.bus.server.peer import Peer
 from bench.errors import ConfigError, ProtocolError
 from bench.units import NS_PER_S
 

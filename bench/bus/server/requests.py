@@ -1,7 +1,7 @@
 """The kernel's answers to participants' packets: greeting, opening lines, serial links and
 signals, filters, frames, yields, queries, departures.
 
-Handed to the :class:`~bench.bus.multiplexer.Multiplexer` as what to call for each packet;
+Handed to the :class:`~bench.bus.server.multiplexer.Multiplexer` as what to call for each packet;
 it changes the clock's roster, the lines' queues and attachments, never the clock itself. A
 request that cannot be served gets an ERROR packet and the connection lives on; a packet that
 breaks the protocol raises :class:`~bench.errors.ProtocolError`, and the multiplexer drops that
@@ -16,16 +16,16 @@ from collections.abc import Callable
 from typing import Any
 
 from bench.bus import protocol as p
-from bench.bus.attachments import Attachments
-from bench.bus.clock import BusClock, Roster
 from bench.bus.config import KernelConfig
-from bench.bus.confinement import Confinement
-from bench.bus.lag import LagHistogram, step_histogram
-from bench.bus.line import CanLine, Frame
-from bench.bus.peer import Peer, Port
-from bench.bus.serial_links import SERIAL_BASE, SerialLinks
+from bench.bus.server.attachments import Attachments
+from bench.bus.server.clock import BusClock, Roster
+from bench.bus.server.confinement import Confinement
+from bench.bus.server.lag import LagHistogram, step_histogram
+from bench.bus.server.line import CanLine, Frame
+from bench.bus.server.peer import Peer, Port
+from bench.bus.server.serial_links import SERIAL_BASE, SerialLinks
+from bench.bus.server.wakes import WakeQueue
 from bench.bus.signals import SignalBoard
-from bench.bus.wakes import WakeQueue
 from bench.errors import ProtocolError, UnknownLineError
 from bench.units import NS_PER_S
 

@@ -20,7 +20,7 @@ from typing import Any
 import can
 
 from bench.bus import protocol as p
-from bench.bus.link import Link, OpenedLine, message_record, record_message
+from bench.bus.client.link import Link, OpenedLine, message_record, record_message
 from bench.bus.signals import VALUE
 from bench.errors import (
     ConfigError,
@@ -154,7 +154,7 @@ class SignalOut:
 
 class SerialEndpoint:
     """A participant's end of a serial link: bytes out with their release time, bytes in with
-    the bus time their stop bit ended (see bench.bus.serial_links)."""
+    the bus time their stop bit ended (see bench.bus.server.serial_links)."""
 
     def __init__(self, owner: Participant, line: OpenedLine) -> None:
         self.owner, self.line = owner, line

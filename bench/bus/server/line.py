@@ -13,7 +13,7 @@ from __future__ import annotations
 import heapq
 from typing import Any
 
-from bench.bus.stats import LineStats
+from bench.bus.server.stats import LineStats
 from bench.bus.wire import INTERMISSION_BITS, arbitration_key, raw_frame_bits
 from bench.units import NS_PER_S
 

@@ -16,7 +16,7 @@ from collections.abc import Callable
 
 from bench.bus import protocol as p
 from bench.bus.config import SerialSpec
-from bench.bus.peer import Peer, Port
+from bench.bus.server.peer import Peer, Port
 from bench.errors import ProtocolError
 
 SERIAL_BASE = 0x8000
@@ -33,7 +33,7 @@ class SerialLinks:
         # (end of stop bit, sender name, sender seq, link, sender, byte)
         self._due: list[tuple[int, str, int, int, Peer | None, int]] = []
         self.bytes_carried = [0] * len(specs)
-        # faults (bench.bus.injection): windows in which bytes are lost, [start, end, every,
+        # faults (bench.bus.server.injection): windows in which bytes are lost, [start, end, every,
         # seen] per link; bytes injected from no endpoint
         self.drops: list[list[list[int]]] = [[] for _ in specs]
         self.bytes_lost = [0] * len(specs)

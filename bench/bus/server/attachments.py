@@ -7,7 +7,7 @@ looks only at ports that could take it; it is rebuilt whenever a port opens, fil
 from __future__ import annotations
 
 from bench.bus import protocol as p
-from bench.bus.peer import Peer, Port
+from bench.bus.server.peer import Peer, Port
 from bench.errors import ProtocolError
 
 
@@ -39,7 +39,7 @@ class Attachments:
 
     def mute(self, peer: Peer, line: int) -> None:
         """``peer`` stays on ``line`` (its controller acknowledges frames) but receives none
-        (a stopped process: :mod:`bench.bus.injection`)."""
+        (a stopped process: :mod:`bench.bus.server.injection`)."""
         self.muted.add((id(peer), line))
         self.update(line)
 

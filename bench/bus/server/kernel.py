@@ -16,8 +16,8 @@ decides the order of events is a function of bus time and participant names, nev
 order in which sockets happen to become readable, so virtual runs are deterministic.
 
 The whole loop is :meth:`Kernel.serve_forever`, read top to bottom; the sockets are a
-:class:`~bench.bus.multiplexer.Multiplexer`, the answers to packets a
-:class:`~bench.bus.requests.Requests`, both handed what to call.
+:class:`~bench.bus.server.multiplexer.Multiplexer`, the answers to packets a
+:class:`~bench.bus.server.requests.Requests`, both handed what to call.
 """
 
 from __future__ import annotations
@@ -28,20 +28,20 @@ from pathlib import Path
 from typing import Any
 
 from bench.bus import protocol as p
-from bench.bus.attachments import Attachments
-from bench.bus.bus_log import BusLog
-from bench.bus.clock import BusClock, Roster
 from bench.bus.config import KernelConfig
-from bench.bus.confinement import Confinement
-from bench.bus.injection import Injector
-from bench.bus.lag import LagHistogram
-from bench.bus.line import CanLine, Frame
-from bench.bus.multiplexer import Multiplexer
-from bench.bus.peer import Peer
-from bench.bus.requests import Requests
-from bench.bus.serial_links import SerialLinks
+from bench.bus.server.attachments import Attachments
+from bench.bus.server.bus_log import BusLog
+from bench.bus.server.clock import BusClock, Roster
+from bench.bus.server.confinement import Confinement
+from bench.bus.server.injection import Injector
+from bench.bus.server.lag import LagHistogram
+from bench.bus.server.line import CanLine, Frame
+from bench.bus.server.multiplexer import Multiplexer
+from bench.bus.server.peer import Peer
+from bench.bus.server.requests import Requests
+from bench.bus.server.serial_links import SerialLinks
+from bench.bus.server.wakes import WakeQueue
 from bench.bus.signals import SignalBoard
-from bench.bus.wakes import WakeQueue
 from bench.units import NS_PER_S
 
 log = logging.getLogger("bench.kernel")

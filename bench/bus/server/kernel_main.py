@@ -6,8 +6,8 @@ import threading
 from typing import Any
 
 from bench.bus.config import KernelConfig
-from bench.bus.kernel import Kernel
 from bench.bus.rt_sched import lock_memory_if_asked
+from bench.bus.server.kernel import Kernel
 
 READY_PREFIX = "hil-bench bus: listening on "
 
@@ -19,7 +19,7 @@ def announcement(kernel: Kernel) -> str:
 
 def serve(config: KernelConfig, announce: bool = False) -> dict[str, Any]:
     """Serve one run and return its report. ``announce`` prints the ready line on stdout,
-    which :class:`~bench.bus.launcher.KernelProcess` waits for."""
+    which :class:`~bench.bus.server.launcher.KernelProcess` waits for."""
     lock_memory_if_asked()  # a run started with --mlock
     kernel = Kernel(config)
     kernel.listen()

@@ -10,7 +10,7 @@ from __future__ import annotations
 import heapq
 import itertools
 
-from bench.bus.peer import Peer
+from bench.bus.server.peer import Peer
 
 
 class WakeQueue:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 
-from bench.bus.peer import Peer
+from bench.bus.server.peer import Peer
 from bench.units import NS_PER_S
 
 

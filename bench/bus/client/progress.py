@@ -9,7 +9,7 @@ import threading
 from pathlib import Path
 from types import TracebackType
 
-from bench.bus.link import Link
+from bench.bus.client.link import Link
 from bench.errors import BenchError
 
 POLL_S = 0.25

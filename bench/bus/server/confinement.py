@@ -24,8 +24,8 @@ from typing import Any
 
 from bench.bus import protocol as p
 from bench.bus.faults import STATE_CODES, ErrorState
-from bench.bus.line import CanLine, Frame
-from bench.bus.peer import Peer, Port
+from bench.bus.server.line import CanLine, Frame
+from bench.bus.server.peer import Peer, Port
 
 ERROR_FLAG_AND_DELIMITER_BITS = 6 + 8
 SUSPEND_TRANSMISSION_BITS = 8

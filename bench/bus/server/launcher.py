@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from bench.bus.config import KernelConfig
-from bench.bus.kernel_main import READY_PREFIX
+from bench.bus.server.kernel_main import READY_PREFIX
 from bench.errors import ConfigError
 from bench.procs import Child
 from bench.units import NS_PER_S

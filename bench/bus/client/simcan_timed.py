@@ -28,8 +28,8 @@ from typing import Any
 import can
 from can.typechecking import CanFilters
 
-from bench.bus.participant import Participant, Timer
-from bench.bus.simcan_state import ActiveOnly
+from bench.bus.client.participant import Participant, Timer
+from bench.bus.client.simcan_state import ActiveOnly
 from bench.errors import BenchError, ConfigError, KernelStopped, TxQueueFullError
 from bench.units import NS_PER_S
 

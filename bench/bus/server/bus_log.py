@@ -12,7 +12,7 @@ from pathlib import Path
 
 import can
 
-from bench.bus.line import CanLine, Frame
+from bench.bus.server.line import CanLine, Frame
 from bench.units import NS_PER_S
 
 NUMBERED_CHANNEL_FORMATS = (".blf", ".asc", ".trc", ".mf4")

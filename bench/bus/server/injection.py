@@ -14,7 +14,7 @@ deterministic (the same spec, the same bus log, byte for byte).
   to end.
 * ``bus-off``: the board's frames on each of its lines suffer bit errors until its TEC passes
   255 (as many as its TEC needs, counted when the fault starts); the recovery is the
-  protocol's (:mod:`bench.bus.confinement`).
+  protocol's (:mod:`bench.bus.server.confinement`).
 * ``error-frames``: a bit error in the line's next frame (of ID ``id``), ``rate`` times a
   second.
 
@@ -33,13 +33,13 @@ from contextlib import suppress
 from dataclasses import dataclass, field
 from typing import Any
 
-from bench.bus.attachments import Attachments
-from bench.bus.confinement import Confinement
 from bench.bus.fault_spec import FaultSpec
-from bench.bus.line import CanLine, Frame
-from bench.bus.peer import Peer
-from bench.bus.serial_links import SERIAL_BASE, SerialLinks
-from bench.bus.wakes import WakeQueue
+from bench.bus.server.attachments import Attachments
+from bench.bus.server.confinement import Confinement
+from bench.bus.server.line import CanLine, Frame
+from bench.bus.server.peer import Peer
+from bench.bus.server.serial_links import SERIAL_BASE, SerialLinks
+from bench.bus.server.wakes import WakeQueue
 from bench.units import NS_PER_S
 
 log = logging.getLogger("bench.kernel")

@@ -37,8 +37,8 @@ import can
 from can.typechecking import AutoDetectedConfig, CanFilters
 
 from bench.bus import protocol as p
-from bench.bus.link import Link, expect_records, message_record, record_message
-from bench.bus.simcan_state import ActiveOnly
+from bench.bus.client.link import Link, expect_records, message_record, record_message
+from bench.bus.client.simcan_state import ActiveOnly
 from bench.errors import BenchError, ConfigError, KernelStopped, TxQueueFullError
 
 _names = itertools.count(1)
@@ -48,7 +48,7 @@ log = logging.getLogger("bench.simcan")
 
 class SimcanBus(ActiveOnly):
     """A python-can bus on one line of a hil-bench kernel (``timed=True``: a timed participant,
-    :mod:`bench.bus.simcan_timed`)."""
+    :mod:`bench.bus.client.simcan_timed`)."""
 
     def __new__(cls, *args: Any, timed: bool | str = False, **kwargs: Any) -> Any:
         flag = str(timed).lower()
@@ -58,7 +58,7 @@ class SimcanBus(ActiveOnly):
             if kwargs.get("timestamps") not in (None, "bus"):
                 raise ConfigError("simcan: a timed bus lives in bus time; "
                                   "timestamps='absolute' is for untimed buses")
-            from bench.bus.simcan_timed import TimedSimcanBus
+            from bench.bus.client.simcan_timed import TimedSimcanBus
 
             return TimedSimcanBus(*args, **kwargs)
         return super().__new__(cls)

@@ -1,7 +1,7 @@
 """One client connection to a kernel: connect, greet, open lines, exchange packets.
 
 Both kinds of client use it: the python-can ``simcan`` bus (an observer that sends untimed
-frames) and :class:`~bench.bus.participant.Participant` (a timed process in the clock).
+frames) and :class:`~bench.bus.client.participant.Participant` (a timed process in the clock).
 A connection that fails gives one clear error naming the socket it tried and how to start a
 kernel; an unknown line gives one clear error listing the lines that exist.
 """
