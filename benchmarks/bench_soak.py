@@ -52,7 +52,7 @@ def label(process: psutil.Process) -> str:
         return args[args.index("--name") + 1]
     if "bus" in args[:4]:
         return "kernel"
-    if "firmware_emulators.packed" in args:
+    if "firmware_emulators.processes.packed" in args:
         return "boards " + Path(args[-1]).stem
     module = next((a for a in args if "." in a and not a.startswith("/")), args[-1])
     return module.rsplit(".", 1)[-1]

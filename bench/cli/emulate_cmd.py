@@ -52,7 +52,7 @@ def pairs(items: list[str], what: str) -> dict[str, str]:
 
 def run(args: argparse.Namespace) -> int:
     from bench.bus.fault_spec import parse_fault
-    from firmware_emulators.runner import run_board
+    from firmware_emulators.processes.runner import run_board
 
     can_lines = pairs(args.can, "--can")
     if args.duration is not None:

@@ -1,5 +1,5 @@
 """The processes that carry a run's boards, and what they report: ``hil-bench emulate`` for a
-board alone, ``firmware_emulators.packed`` for several (:mod:`bench.systems.placement`); a
+board alone, ``firmware_emulators.processes.packed`` for several (:mod:`bench.systems.placement`); a
 board the run's faults crash or stop always alone, and its killed process expected."""
 
 from __future__ import annotations
@@ -45,10 +45,10 @@ def board_processes(system: System, boards: list[Board], placement: str, socket:
                     ) -> Iterator[Child]:
     """The processes that carry ``boards`` (:mod:`bench.systems.placement`), each started
     as it is yielded (so that the caller's group holds it before the next one starts):
-    ``hil-bench emulate`` for a board alone, ``firmware_emulators.packed`` for several. A
+    ``hil-bench emulate`` for a board alone, ``firmware_emulators.processes.packed`` for several. A
     board the plan crashes or stops runs alone. ``buses``: the lines moved to python-can
     buses (``--bus``), for boards that run on the real-time board runner."""
-    from firmware_emulators.board_jobs import BoardJob, write_jobs
+    from firmware_emulators.processes.board_jobs import BoardJob, write_jobs
 
     moved = buses or {}
     alone = [[b] for b in boards if b.name in plan.isolated]
@@ -68,7 +68,8 @@ def board_processes(system: System, boards: list[Board], placement: str, socket:
         path = workdir / f"boards-{index + 1}{'-on-buses' if moved else ''}.json"
         write_jobs(path, socket, jobs)
         yield Child.python(f"boards {', '.join(b.name for b in group)}",
-                           ["-m", "firmware_emulators.packed", str(path)], {**env, **extra})
+                           ["-m", "firmware_emulators.processes.packed", str(path)],
+                           {**env, **extra})
 
 
 def board_reports(children: list[Child], reports: dict[str, Path],

@@ -1,9 +1,9 @@
 """Which boards share a process: ``per-board``, ``packed`` or a number of processes.
 
-Placement changes how many operating-system processes carry the boards, never what happens on
-the bus: every board stays its own participant of the kernel (see
-:mod:`firmware_emulators.packed`), so the bus log and the plant's truth are the same for every
-placement, and a test proves it per system.
+Placement changes how many operating-system processes carry the boards, never what happens on the
+bus: every board stays its own participant of the kernel (see
+:mod:`firmware_emulators.processes.packed`), so the bus log and the plant's truth are the same for
+every placement, and a test proves it per system.
 
 Boards are grouped by the line they sit on (then by name), so that the boards a line's SYNC or
 cycle wakes at one instant share a process: one wake-up for all of them. A board alone in its

@@ -1,6 +1,7 @@
 """What a board needs from the process it runs in: a clock with timers, CAN ports, serial
 links and I/O signals. A kernel :class:`~bench.bus.client.participant.Participant` provides all of
-it in either clock mode; :class:`~firmware_emulators.realtime.WallClockNode` provides the clock and
+it in either clock mode; :class:`~firmware_emulators.processes.realtime.WallClockNode` provides the
+clock and
 CAN ports on a real python-can bus."""
 
 from __future__ import annotations

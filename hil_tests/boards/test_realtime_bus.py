@@ -16,8 +16,8 @@ import pytest
 from bench.bus import protocol as p
 from firmware_emulators.boards import F28335, Board
 from firmware_emulators.firmware.sampler import setup as sampler
-from firmware_emulators.realtime import WallClockNode, run_nodes
-from firmware_emulators.realtime_bus import SharedBuses
+from firmware_emulators.processes.realtime import WallClockNode, run_nodes
+from firmware_emulators.processes.realtime_bus import SharedBuses
 
 
 def run_board_on(channel_spec: str, observer: can.BusABC, seconds: float) -> list[can.Message]:
@@ -99,7 +99,7 @@ def test_a_wall_clock_run_is_the_half_open_interval_up_to_its_end(
     node = WallClockNode("rt-interval")
     wall = [0]
     monkeypatch.setattr(node, "_wall_ns", lambda: wall[0])
-    monkeypatch.setattr("firmware_emulators.realtime.time.sleep",
+    monkeypatch.setattr("firmware_emulators.processes.realtime.time.sleep",
                         lambda s: wall.__setitem__(0, wall[0] + round(s * 1e9)))
     fired: list[tuple[str, int]] = []
     node.call_every(4_000_000, lambda: fired.append(("period", node.now)))
@@ -115,7 +115,7 @@ def scripted_wall(monkeypatch: pytest.MonkeyPatch, node: WallClockNode) -> list[
     """A wall clock whose every sleep ends exactly on its deadline (deterministic)."""
     wall = [0]
     monkeypatch.setattr(node, "_wall_ns", lambda: wall[0])
-    monkeypatch.setattr("firmware_emulators.realtime.time.sleep",
+    monkeypatch.setattr("firmware_emulators.processes.realtime.time.sleep",
                         lambda s: wall.__setitem__(0, wall[0] + round(s * 1e9)))
     return wall
 

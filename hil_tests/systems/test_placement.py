@@ -21,7 +21,7 @@ from bench.systems.model import Board
 from bench.systems.palexo.system import Setup, run_network
 from bench.systems.placement import board_groups, parse_placement
 from bench.systems.transp.system import TranspSetup, run_transp
-from firmware_emulators.board_jobs import BoardJob, write_jobs
+from firmware_emulators.processes.board_jobs import BoardJob, write_jobs
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, drain
 from hil_tests.systems.test_toml_systems import copy_example, up
@@ -74,7 +74,7 @@ def test_a_crash_in_a_packed_process_is_reported_and_the_rest_runs_on(
     write_jobs(tmp_path / "boards.json", kernel.socket_path, jobs)
     with ChildGroup() as group, can.Bus(interface="simcan", channel="test.line",
                                         socket=str(kernel.socket_path)) as bus:
-        both = group.add(Child.python("boards", ["-m", "firmware_emulators.packed",
+        both = group.add(Child.python("boards", ["-m", "firmware_emulators.processes.packed",
                                                  str(tmp_path / "boards.json")]))
         kernel.wait(60)
         assert both.wait(30) == 3

@@ -1,6 +1,7 @@
 """The boards of a packed process, as the system's runner writes them down and the process
-reads them back (:mod:`firmware_emulators.packed`, :mod:`firmware_emulators.packed_realtime`),
-and the one way a board is set up there: a mistake is one line, a firmware that raises in its
+reads them back (:mod:`firmware_emulators.processes.packed`,
+:mod:`firmware_emulators.processes.packed_realtime`), and the one way a board is set up there: a
+mistake is one line, a firmware that raises in its
 setup is printed whole."""
 
 from __future__ import annotations

@@ -14,14 +14,14 @@ from bench.bus.client.participant import Participant
 from bench.bus.fault_spec import FaultSpec
 from bench.errors import ConfigError
 from bench.units import NS_PER_S
-from firmware_emulators.board_jobs import BoardJob, firmware_traceback, set_up
 from firmware_emulators.boards.board import Board
 from firmware_emulators.boards.faults import schedule_faults
 from firmware_emulators.boards.spec import BoardSpec, board_spec
 from firmware_emulators.firmware import Setup, load_firmware
-from firmware_emulators.kernel_signals import KernelSignals
-from firmware_emulators.realtime import WallClockNode
-from firmware_emulators.realtime_bus import SharedBuses
+from firmware_emulators.processes.board_jobs import BoardJob, firmware_traceback, set_up
+from firmware_emulators.processes.kernel_signals import KernelSignals
+from firmware_emulators.processes.realtime import WallClockNode
+from firmware_emulators.processes.realtime_bus import SharedBuses
 
 FIRMWARE_CRASH = 3
 

@@ -1,20 +1,20 @@
 """A board on a real python-can bus (``--can A=socketcan:vcan0``), paced by the wall clock.
 
-:class:`WallClockNode` gives a board what a kernel participant gives it — bus time in
-nanoseconds, timers, CAN ports — but the time is ``time.monotonic()`` since start and the ports
-are python-can buses of any interface, so the emulated node is a real socket on that bus and
-real tools and adapters see it. Frames an ISR outputs are sent when the wall clock reaches the
-end of the ISR; the transmit confirmation is the moment the interface accepted the frame.
-Timing here is only as good as the operating system's scheduling: check it statistically.
-Error counters are not known through python-can; the controller stays error-active unless the
-interface raises. Serial links need the kernel and are refused clearly. With ``--socket`` (a
-system's line moved to a python-can bus, ``hil-bench run --bus``) the plant's signals come from
-a realtime kernel (:mod:`firmware_emulators.kernel_signals`) and its bus time is the node's
-clock. Without one there is no plant: an input the firmware binds is held at the value
-``--param signal.NAME=VALUE`` gives it (a bench-top fixture: a voltage on the pin), or refused
-clearly if none is given; what the firmware drives on its outputs goes nowhere (it is kept as
-the last value written). Several boards can share a process (:func:`run_nodes`): one
-wall clock, one python-can bus per channel (:mod:`firmware_emulators.realtime_bus`).
+:class:`WallClockNode` gives a board what a kernel participant gives it — bus time in nanoseconds,
+timers, CAN ports — but the time is ``time.monotonic()`` since start and the ports are python-can
+buses of any interface, so the emulated node is a real socket on that bus and real tools and
+adapters see it. Frames an ISR outputs are sent when the wall clock reaches the end of the ISR; the
+transmit confirmation is the moment the interface accepted the frame. Timing here is only as good as
+the operating system's scheduling: check it statistically. Error counters are not known through
+python-can; the controller stays error-active unless the interface raises. Serial links need the
+kernel and are refused clearly. With ``--socket`` (a system's line moved to a python-can bus,
+``hil-bench run --bus``) the plant's signals come from a realtime kernel
+(:mod:`firmware_emulators.processes.kernel_signals`) and its bus time is the node's clock. Without
+one there is no plant: an input the firmware binds is held at the value ``--param
+signal.NAME=VALUE`` gives it (a bench-top fixture: a voltage on the pin), or refused clearly if none
+is given; what the firmware drives on its outputs goes nowhere (it is kept as the last value
+written). Several boards can share a process (:func:`run_nodes`): one wall clock, one python-can bus
+per channel (:mod:`firmware_emulators.processes.realtime_bus`).
 """
 
 from __future__ import annotations
@@ -27,8 +27,8 @@ from typing import Any
 
 from bench.errors import ConfigError
 from bench.units import NS_PER_S as NS
-from firmware_emulators.kernel_signals import KernelSignals
-from firmware_emulators.realtime_bus import BusPort, SharedBuses
+from firmware_emulators.processes.kernel_signals import KernelSignals
+from firmware_emulators.processes.realtime_bus import BusPort, SharedBuses
 
 
 class HeldSignal:

@@ -1,6 +1,6 @@
 """CAN ports on python-can buses for boards in real time, one bus per channel per process.
 
-A board on the real-time board runner (:mod:`firmware_emulators.realtime`) reaches a line
+A board on the real-time board runner (:mod:`firmware_emulators.processes.realtime`) reaches a line
 through a python-can bus (``socketcan:vcan0``, ``udp_multicast:239.74.0.1``, a PCAN channel).
 Boards packed into one process share that bus: one socket, one stream of received frames for
 all of them, instead of one per board. What a shared socket does not do, the

@@ -1,5 +1,5 @@
 """Several boards in one process (``--placement packed`` or ``N``); on python-can buses
-(``--bus``), :mod:`firmware_emulators.packed_realtime`.
+(``--bus``), :mod:`firmware_emulators.processes.packed_realtime`.
 
 Each board keeps everything it has in a process of its own: its own participant (connection,
 name, ports, timers), its own random stream, its own firmware objects. The kernel sees the
@@ -27,13 +27,13 @@ from pathlib import Path
 from bench.bus.client.participant import Participant
 from bench.bus.fault_spec import parse_fault
 from bench.errors import BenchError, KernelStopped
-from firmware_emulators.board_jobs import BoardJob, read_jobs, set_up
 from firmware_emulators.boards.board import Board
 from firmware_emulators.boards.faults import schedule_faults
 from firmware_emulators.boards.spec import board_spec
 from firmware_emulators.firmware import load_firmware
-from firmware_emulators.packed_realtime import on_buses, run_boards_on_buses
-from firmware_emulators.runner import FIRMWARE_CRASH, report_crash, write_report
+from firmware_emulators.processes.board_jobs import BoardJob, read_jobs, set_up
+from firmware_emulators.processes.packed_realtime import on_buses, run_boards_on_buses
+from firmware_emulators.processes.runner import FIRMWARE_CRASH, report_crash, write_report
 
 
 class Hosted:
@@ -110,7 +110,7 @@ def serve(hosted: list[Hosted]) -> int:
 def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
     if len(args) != 1:
-        print("usage: python -m firmware_emulators.packed BOARDS.json", file=sys.stderr)
+        print("usage: python -m firmware_emulators.processes.packed BOARDS.json", file=sys.stderr)
         return 2
     try:
         socket, jobs = read_jobs(Path(args[0]))

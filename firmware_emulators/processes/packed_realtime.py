@@ -1,13 +1,13 @@
 """Several boards on python-can buses in one process (``hil-bench run --bus`` with packing).
 
-The real-time counterpart of :mod:`firmware_emulators.packed`: each board keeps its own node
-(name, random stream, timers, ports, the plant's signals from the realtime kernel), and the
+The real-time counterpart of :mod:`firmware_emulators.processes.packed`: each board keeps its own
+node (name, random stream, timers, ports, the plant's signals from the realtime kernel), and the
 process gives them one wall clock and one python-can bus per channel
-(:mod:`firmware_emulators.realtime_bus`). On a real bus that is what a rack of boards on one
-PC costs; here it is what keeps a real-time run inside the machine: one process woken for
-all of its boards' ISRs, and each received frame read from a socket once instead of once per
-board (python-can's ``udp_multicast``, this machine's stand-in for SocketCAN, filters
-nothing in the kernel: every board would read every frame).
+(:mod:`firmware_emulators.processes.realtime_bus`). On a real bus that is what a rack of boards on
+one PC costs; here it is what keeps a real-time run inside the machine: one process woken for all of
+its boards' ISRs, and each received frame read from a socket once instead of once per board
+(python-can's ``udp_multicast``, this machine's stand-in for SocketCAN, filters nothing in the
+kernel: every board would read every frame).
 
 A firmware that raises is reported with its traceback and bus time; its board leaves the
 bus, the others run on, and the process exits with code 3.
@@ -18,13 +18,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from bench.bus.fault_spec import parse_fault
-from firmware_emulators.board_jobs import BoardJob, set_up
 from firmware_emulators.boards.board import Board
 from firmware_emulators.boards.spec import board_spec
 from firmware_emulators.firmware import load_firmware
-from firmware_emulators.realtime import WallClockNode, run_nodes
-from firmware_emulators.realtime_bus import SharedBuses
-from firmware_emulators.runner import (
+from firmware_emulators.processes.board_jobs import BoardJob, set_up
+from firmware_emulators.processes.realtime import WallClockNode, run_nodes
+from firmware_emulators.processes.realtime_bus import SharedBuses
+from firmware_emulators.processes.runner import (
     FIRMWARE_CRASH,
     announce,
     real_time_board,
