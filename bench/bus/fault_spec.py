@@ -26,7 +26,11 @@ ADC_MODES = ("open", "short", "stuck", "drift")
 
 @dataclass(frozen=True)
 class Kind:
-    """A fault kind: what it targets, which layer injects it, the keys it takes."""
+    """A fault kind: what it targets, which layer injects it, the keys it takes, and what it
+    asks of the run. Its start and end are the layer's: ``HANDLERS`` of
+    :mod:`bench.bus.server.injection` for the kernel's kinds, ``ACTIONS`` of
+    :mod:`firmware_emulators.boards.faults` for the boards' (a test checks that each kind has
+    its handler there and nowhere else)."""
 
     name: str
     target: str  # "board", "line" or "link" (a serial link)
@@ -35,22 +39,29 @@ class Kind:
     keys: dict[str, tuple[type | tuple[str, ...], float | str | None]]
     duration: bool  # whether +DURATION means something (an end of the fault)
     what: str
+    whole_process: bool = False  # acts on the board's process: the board runs alone in one
+    kills: bool = False  # the board's process ends (its report is not expected)
+    needs_can: bool = False  # acts on the board's CAN frames: the board must be on a line
 
 
 KINDS = {k.name: k for k in (
     Kind("crash", "board", "kernel", {}, False,
-         "the board's process is killed (SIGKILL) and leaves the bus"),
+         "the board's process is killed (SIGKILL) and leaves the bus", whole_process=True,
+         kills=True),
     Kind("hang", "board", "kernel", {}, True,
-         "the board's process is stopped (SIGSTOP) and, after DURATION, resumed (SIGCONT)"),
+         "the board's process is stopped (SIGSTOP) and, after DURATION, resumed (SIGCONT)",
+         whole_process=True),
     Kind("silent", "board", "board", {}, True,
-         "the firmware's transmit requests go nowhere (its mailboxes stay quiet)"),
+         "the firmware's transmit requests go nowhere (its mailboxes stay quiet)",
+         needs_can=True),
     Kind("delay", "board", "board", {"us": (float, None)}, True,
-         "every frame the board transmits is handed to the line us microseconds late"),
+         "every frame the board transmits is handed to the line us microseconds late",
+         needs_can=True),
     Kind("babble", "line", "kernel", {"id": (int, 0), "dlc": (int, 8)}, True,
          "a babbling idiot sends frames of ID id back to back"),
     Kind("bus-off", "board", "kernel", {}, False,
          "bit errors on the board's frames raise its TEC until it is bus-off; it recovers "
-         "after 128 x 11 recessive bits (ISO 11898-1)"),
+         "after 128 x 11 recessive bits (ISO 11898-1)", needs_can=True),
     Kind("error-frames", "line", "kernel", {"rate": (float, 100.0), "id": (int, -1)}, True,
          "bit errors on the line's next frame (of ID id), rate times a second"),
     Kind("serial-garbage", "link", "kernel", {"count": (int, 64), "seed": (int, 1)}, False,

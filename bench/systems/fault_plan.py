@@ -22,8 +22,6 @@ from bench.bus.fault_spec import KINDS, FaultSpec, parse_fault
 from bench.errors import ConfigError
 from bench.systems.model import System
 
-ISOLATED_KINDS = ("crash", "hang")  # they act on the board's whole process
-
 
 @dataclass(frozen=True)
 class FaultPlan:
@@ -39,11 +37,11 @@ class FaultPlan:
     @property
     def isolated(self) -> set[str]:
         """Boards that must run alone in their process."""
-        return {f.target for f in self.faults if f.kind in ISOLATED_KINDS}
+        return {f.target for f in self.faults if KINDS[f.kind].whole_process}
 
     @property
     def crashed(self) -> set[str]:
-        return {f.target for f in self.faults if f.kind == "crash"}
+        return {f.target for f in self.faults if KINDS[f.kind].kills}
 
 
 def plan_faults(system: System, faults: Iterable[FaultSpec]) -> FaultPlan:
@@ -64,7 +62,7 @@ def check(system: System, fault: FaultSpec, where: str = "--fault") -> None:
                           f"(its {what}s: {', '.join(names) or 'none'})")
     if kind.target == "board":
         board = next(b for b in system.boards if b.name == fault.target)
-        if kind.name in ("bus-off", "silent", "delay") and not board.can:
+        if kind.needs_can and not board.can:
             raise ConfigError(f"{where}: {board.name} is on no CAN line")
     if fault.start_s >= system.duration_s:
         raise ConfigError(f"{where}: it starts at {fault.start_s:g} s, and the run ends at "

@@ -40,36 +40,45 @@ def schedule_faults(board: Board, faults: Iterable[FaultSpec]) -> None:
             board.node.call_at(fault.end_ns, off)
 
 
-def _actions(board: Board, fault: FaultSpec) -> tuple[Callable[[], None], Callable[[], None]]:
-    controllers = list(board.can.values())
-
-    def set_all(attribute: str, value: object) -> Callable[[], None]:
-        def apply() -> None:
-            for controller in controllers:
-                setattr(controller, attribute, value)
-        return apply
-
-    if fault.kind == "silent":
-        return set_all("silenced", True), set_all("silenced", False)
-    if fault.kind == "delay":
-        return (set_all("delay_ns", round(float(fault.params["us"]) * 1000)),
-                set_all("delay_ns", 0))
-    if fault.kind in ("bad-crc", "bad-counter", "stale"):
-        def start() -> None:
-            board.e2e_faults[fault.kind] = fault.params
-
-        def end() -> None:
-            board.e2e_faults.pop(fault.kind, None)
-
-        return start, end
-    if fault.kind == "encoder":
-        return _encoder(board, fault)
-    if fault.kind == "adc":
-        return _adc(board, fault)
-    raise ConfigError(f"--fault {fault.text}: no board injects {fault.kind} faults")
+Actions = tuple[Callable[[], None], Callable[[], None]]  # at the fault's start, at its end
 
 
-def _encoder(board: Board, fault: FaultSpec) -> tuple[Callable[[], None], Callable[[], None]]:
+def _actions(board: Board, fault: FaultSpec) -> Actions:
+    make = ACTIONS.get(fault.kind)
+    if make is None:
+        raise ConfigError(f"--fault {fault.text}: no board injects {fault.kind} faults")
+    return make(board, fault)
+
+
+def _set_all(board: Board, attribute: str, value: object) -> Callable[[], None]:
+    """Set ``attribute`` of each of the board's CAN controllers."""
+    def apply() -> None:
+        for controller in board.can.values():
+            setattr(controller, attribute, value)
+    return apply
+
+
+def _silent(board: Board, fault: FaultSpec) -> Actions:
+    return _set_all(board, "silenced", True), _set_all(board, "silenced", False)
+
+
+def _delay(board: Board, fault: FaultSpec) -> Actions:
+    return (_set_all(board, "delay_ns", round(float(fault.params["us"]) * 1000)),
+            _set_all(board, "delay_ns", 0))
+
+
+def _protection(board: Board, fault: FaultSpec) -> Actions:
+    """bad-crc, bad-counter, stale: what the board's Sender does to its protected frames."""
+    def start() -> None:
+        board.e2e_faults[fault.kind] = fault.params
+
+    def end() -> None:
+        board.e2e_faults.pop(fault.kind, None)
+
+    return start, end
+
+
+def _encoder(board: Board, fault: FaultSpec) -> Actions:
     """The board's SPI encoders (found when the fault starts: firmware attaches them)."""
     cs = int(fault.params["cs"])
 
@@ -93,7 +102,7 @@ def _encoder(board: Board, fault: FaultSpec) -> tuple[Callable[[], None], Callab
     return on, off
 
 
-def _adc(board: Board, fault: FaultSpec) -> tuple[Callable[[], None], Callable[[], None]]:
+def _adc(board: Board, fault: FaultSpec) -> Actions:
     channel = int(fault.params["channel"])
     if not 0 <= channel < board.adc.channels:
         raise ConfigError(f"--fault {fault.text}: {board.spec.part} has ADC channels "
@@ -101,3 +110,10 @@ def _adc(board: Board, fault: FaultSpec) -> tuple[Callable[[], None], Callable[[
     return (lambda: board.adc.set_fault(channel, str(fault.params["mode"]),
                                         float(fault.params["rate"])),
             lambda: board.adc.set_fault(channel, None))
+
+
+# Each kind a board injects (fault_spec.KINDS, layer "board"): what starts and ends it
+ACTIONS: dict[str, Callable[[Board, FaultSpec], Actions]] = {
+    "silent": _silent, "delay": _delay, "bad-crc": _protection, "bad-counter": _protection,
+    "stale": _protection, "encoder": _encoder, "adc": _adc,
+}

@@ -92,3 +92,16 @@ def test_crashed_and_stopped_boards_run_alone() -> None:
     assert plan.isolated == {"MotorL1", "AngleL3"} and plan.crashed == {"MotorL1"}
     assert [f.text for f in plan.kernel] == ["crash:MotorL1@2", "hang:AngleL3@1+1"]
     assert [f.kind for f in plan.board("InfoL")] == ["silent"]
+
+
+def test_each_kind_has_its_handler_in_its_layer_and_only_there() -> None:
+    """The kinds are one table (fault_spec.KINDS); the layer it names holds the kind's start
+    and end, so that a kind without one, or one the other layer handles, fails here."""
+    from bench.bus.fault_spec import KINDS
+    from bench.bus.server.injection import HANDLERS
+    from firmware_emulators.boards.faults import ACTIONS
+
+    assert set(HANDLERS) == {k.name for k in KINDS.values() if k.layer == "kernel"}
+    assert set(ACTIONS) == {k.name for k in KINDS.values() if k.layer == "board"}
+    # a kernel kind with an end handler takes a duration (its end is when it is undone)
+    assert all(KINDS[name].duration for name, (_, end) in HANDLERS.items() if end is not None)

@@ -90,7 +90,7 @@ class Injector:
         self._order = 0
         for fault in faults:
             self._push(fault.start_ns, "start", fault)
-            if fault.end_ns is not None and fault.kind in ("hang", "babble", "serial-drop"):
+            if fault.end_ns is not None and HANDLERS[fault.kind][1] is not None:
                 self._push(fault.end_ns, "end", fault)
         self.babblers: list[Babbler] = []
         self.stopped: dict[str, Peer] = {}
@@ -106,7 +106,10 @@ class Injector:
     def apply_due(self, t: int) -> None:
         while self._events and self._events[0][0] <= t:
             _, _, what, fault = heapq.heappop(self._events)
-            getattr(self, f"_{fault.kind.replace('-', '_')}")(t, what, fault)
+            start, end = HANDLERS[fault.kind]
+            handler = start if what == "start" else end
+            assert handler is not None
+            handler(self, t, fault)
 
     def after_deliveries(self, t: int) -> None:
         """A babbler whose frame went through queues the next one at once."""
@@ -151,7 +154,7 @@ class Injector:
             return False
         return True
 
-    def _crash(self, t: int, _what: str, fault: FaultSpec) -> None:
+    def _crash(self, t: int, fault: FaultSpec) -> None:
         peer = self._peer(t, fault)
         if peer is None or not self._alone_in_process(t, fault, peer) \
                 or not self._signal(t, fault, peer, signal.SIGKILL):
@@ -159,14 +162,7 @@ class Injector:
         self._note(t, fault, "crashed", pid=peer.pid)
         self.drop(peer, f"crashed (fault {fault.text})", logging.WARNING)
 
-    def _hang(self, t: int, what: str, fault: FaultSpec) -> None:
-        if what == "end":
-            peer = self.stopped.pop(fault.target, None)
-            if peer is not None and not peer.gone:
-                self._resume(peer)
-                self.wakes.schedule(peer, t)
-                self._note(t, fault, "resumed", pid=peer.pid)
-            return
+    def _hang(self, t: int, fault: FaultSpec) -> None:
         peer = self._peer(t, fault)
         if peer is None or not self._alone_in_process(t, fault, peer) \
                 or not self._signal(t, fault, peer, signal.SIGSTOP):
@@ -177,6 +173,13 @@ class Injector:
                 self.attachments.mute(peer, index)
         self.stopped[fault.target] = peer
         self._note(t, fault, "stopped", pid=peer.pid)
+
+    def _hang_end(self, t: int, fault: FaultSpec) -> None:
+        peer = self.stopped.pop(fault.target, None)
+        if peer is not None and not peer.gone:
+            self._resume(peer)
+            self.wakes.schedule(peer, t)
+            self._note(t, fault, "resumed", pid=peer.pid)
 
     def _resume(self, peer: Peer) -> None:
         with suppress(OSError):  # (a process that ended while stopped has nothing to resume)
@@ -192,17 +195,17 @@ class Injector:
                 self._resume(peer)
         self.stopped.clear()
 
-    def _babble(self, t: int, what: str, fault: FaultSpec) -> None:
-        if what == "end":
-            self._note(t, fault, "babbling ends")
-            return
+    def _babble(self, t: int, fault: FaultSpec) -> None:
         babbler = Babbler(self.lines[fault.target], int(fault.params["id"]),
                           int(fault.params["dlc"]), fault.end_ns)
         babbler.submit(t)
         self.babblers.append(babbler)
         self._note(t, fault, "babbling starts")
 
-    def _bus_off(self, t: int, _what: str, fault: FaultSpec) -> None:
+    def _babble_end(self, t: int, fault: FaultSpec) -> None:
+        self._note(t, fault, "babbling ends")  # (the babbler stops itself at its end)
+
+    def _bus_off(self, t: int, fault: FaultSpec) -> None:
         peer = self._peer(t, fault)
         if peer is None:
             return
@@ -215,7 +218,7 @@ class Injector:
             self._note(t, fault, "bit errors on its frames", errors=errors,
                        line=next(n for n, ln in self.lines.items() if ln.index == index))
 
-    def _error_frames(self, t: int, _what: str, fault: FaultSpec) -> None:
+    def _error_frames(self, t: int, fault: FaultSpec) -> None:
         can_id = int(fault.params["id"])
         self.confinement.inject(self.lines[fault.target].index, None if can_id < 0 else can_id,
                                 1)
@@ -225,14 +228,28 @@ class Injector:
         if t == fault.start_ns:
             self._note(t, fault, "bit errors start", every_us=step / 1000)
 
-    def _serial_garbage(self, t: int, _what: str, fault: FaultSpec) -> None:
+    def _serial_garbage(self, t: int, fault: FaultSpec) -> None:
         count, seed = int(fault.params["count"]), int(fault.params["seed"])
         self.serial.inject(fault.target, t, random.Random(f"noise:{seed}").randbytes(count))
         self._note(t, fault, "garbage on the link", bytes=count)
 
-    def _serial_drop(self, t: int, what: str, fault: FaultSpec) -> None:
-        if what == "end":
-            self._note(t, fault, "bytes flow again")
-            return
+    def _serial_drop(self, t: int, fault: FaultSpec) -> None:
         self.serial.drop(fault.target, t, fault.end_ns, int(fault.params["every"]))
         self._note(t, fault, "bytes lost from now on")
+
+    def _serial_drop_end(self, t: int, fault: FaultSpec) -> None:
+        self._note(t, fault, "bytes flow again")
+
+
+Handler = Callable[[Injector, int, FaultSpec], None]
+# Each kind the kernel injects (fault_spec.KINDS, layer "kernel"): what its start does, and
+# what its end does (None: the fault has no end here, or ends by itself)
+HANDLERS: dict[str, tuple[Handler, Handler | None]] = {
+    "crash": (Injector._crash, None),
+    "hang": (Injector._hang, Injector._hang_end),
+    "babble": (Injector._babble, Injector._babble_end),
+    "bus-off": (Injector._bus_off, None),
+    "error-frames": (Injector._error_frames, None),  # (it schedules its next burst itself)
+    "serial-garbage": (Injector._serial_garbage, None),
+    "serial-drop": (Injector._serial_drop, Injector._serial_drop_end),
+}
