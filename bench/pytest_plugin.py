@@ -72,8 +72,7 @@ def fault_cells(system: str, faults: str | Path | None = None) -> list[Any]:
     pytest parameters, for ``@pytest.mark.parametrize("cell", fault_cells("palexo"))`` and
     :func:`bench.faults.campaign.run_cell`; pytest-xdist (``-n auto``) spreads them over the
     CPUs, or over machines with its own workers."""
-    from bench.faults.matrix import load_matrix
-    from bench.scenarios.registry import default_matrix
+    from bench.faults.matrix import default_matrix, load_matrix
 
     cells = load_matrix(Path(faults)) if faults is not None else default_matrix(system)
     return [pytest.param(cell, id=cell.id) for cell in cells]

@@ -15,6 +15,8 @@ MAX_CLASSIC_BITRATE = 1_000_000
 MIN_BITRATE = 5_000
 _LINE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
 CLOCKS = ("virtual", "realtime")
+# log formats whose channel is a number: a kernel's log numbers its lines in their order
+NUMBERED_CHANNEL_FORMATS = (".blf", ".asc", ".trc", ".mf4")
 
 
 @dataclass(frozen=True)

@@ -33,7 +33,9 @@ ENDED, ERROR = b"X"[0], b"E"[0]
 QUERY, REPLY = b"Q"[0], b"R"[0]
 OPEN_SIGNAL, SIGNAL_OPENED = b"V"[0], b"v"[0]
 
-SIGNAL_LINE = 0xFFFF  # the pseudo line of I/O signal records (see bench.bus.signals)
+SIGNAL_LINE = 0xFFFF  # the pseudo line of I/O signal records (bench.bus.server.signals)
+SERIAL_BASE = 0x8000  # port indexes from here on are serial links (bench.bus.server.serial_links)
+SIGNAL_VALUE = struct.Struct("<d")  # a signal record's data: the value, little-endian float64
 
 FLAG_EXTENDED = 0x01
 FLAG_REMOTE = 0x02

@@ -34,8 +34,7 @@ def add_parser(commands: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from bench.faults.campaign import run_campaign
-    from bench.faults.matrix import load_matrix
-    from bench.scenarios.registry import default_matrix
+    from bench.faults.matrix import default_matrix, load_matrix
 
     if not 1 <= args.jobs <= 64:
         raise ConfigError(f"--jobs {args.jobs}: give 1..64")

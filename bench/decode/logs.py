@@ -110,7 +110,7 @@ def copy_log(source: Path, target: Path, lines: Sequence[str] = ()) -> None:
     """A run's BLF to the user's ``target``, in the format its suffix names (BLF: the bytes).
     ``lines``: the run's lines in channel order; a format that does not number its channels
     (candump, CSV) gets each line's name, as the kernel's own log of that format has it."""
-    from bench.bus.server.bus_log import NUMBERED_CHANNEL_FORMATS
+    from bench.bus.config import NUMBERED_CHANNEL_FORMATS
 
     if target.suffix.lower() == ".blf":
         target.write_bytes(source.read_bytes())

@@ -41,6 +41,17 @@ def cells(scenario: str, duration_s: float, texts: list[str]) -> tuple[Cell, ...
     return tuple(Cell(scenario, (parse_fault(text),), duration_s) for text in texts)
 
 
+def default_matrix(system: str) -> tuple[Cell, ...]:
+    """The system's default fault campaign: every fault kind against its whole network."""
+    from bench.scenarios.registry import catalog
+    from bench.systems.seeds import SYSTEMS
+
+    if system not in SYSTEMS:
+        raise ConfigError(f"campaign: unknown system {system!r}; choose one of "
+                          f"{', '.join(SYSTEMS)}")
+    return tuple(catalog(system).FAULT_MATRIX)
+
+
 def load_matrix(path: Path) -> tuple[Cell, ...]:
     input_file(path, "--faults")
     try:

@@ -1,6 +1,6 @@
-"""The scenarios users type and the seed systems' default fault campaigns, gathered from the
-systems' packages: each lists its own in ``bench/systems/<name>/catalog.py``, and a system is
-known by its one line in :data:`bench.systems.seeds.SYSTEMS`."""
+"""The scenarios users type, gathered from the systems' packages: each lists its own (and its
+default fault campaign, read by :mod:`bench.faults.matrix`) in ``bench/systems/<name>/
+catalog.py``, and a system is known by its one line in :data:`bench.systems.seeds.SYSTEMS`."""
 
 from __future__ import annotations
 
@@ -9,7 +9,6 @@ from functools import cache
 from types import ModuleType
 
 from bench.errors import ConfigError
-from bench.faults.matrix import Cell
 from bench.scenarios.scenario import Scenario
 from bench.systems.seeds import SYSTEMS
 
@@ -30,12 +29,3 @@ def scenario(name: str) -> Scenario:
         return SCENARIOS[name]
     except KeyError:
         raise ConfigError(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}") from None
-
-
-def default_matrix(system: str) -> tuple[Cell, ...]:
-    """The system's default fault campaign: every fault kind against its whole network."""
-    try:
-        return tuple(catalog(system).FAULT_MATRIX)
-    except ConfigError:
-        raise ConfigError(f"campaign: unknown system {system!r}; choose one of "
-                          f"{', '.join(SYSTEMS)}") from None

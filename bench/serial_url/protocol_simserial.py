@@ -16,7 +16,7 @@ from serial import SerialBase, SerialException, SerialTimeoutException
 
 from bench.bus import protocol as p
 from bench.bus.client.link import Link, expect_records
-from bench.bus.server.serial_links import SERIAL_BASE
+from bench.bus.protocol import SERIAL_BASE
 from bench.errors import BenchError, KernelStopped
 
 

@@ -16,7 +16,6 @@ from pathlib import Path
 from bench.bus import protocol as p
 from bench.bus.client.link import Link
 from bench.bus.client.participant import SignalIn
-from bench.bus.signals import VALUE
 from bench.errors import BenchTimeoutError, ConfigError, KernelStopped
 
 START_TIMEOUT_S = 60.0
@@ -36,7 +35,8 @@ class KernelSignalOut:
         self.updates += 1
         if self.owner.ended is not None:
             return  # the run is over: the pin drives nothing any more
-        record = p.pack_record(p.SIGNAL_LINE, p.NOW, self.index, 0, 8, VALUE.pack(self.value))
+        record = p.pack_record(p.SIGNAL_LINE, p.NOW, self.index, 0, 8,
+                               p.SIGNAL_VALUE.pack(self.value))
         try:
             self.link.send(bytes((p.SEND,)) + record)
         except KernelStopped as exc:  # the run ended (its ENDED not read yet): so does the board

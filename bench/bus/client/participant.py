@@ -21,7 +21,6 @@ import can
 
 from bench.bus import protocol as p
 from bench.bus.client.link import Link, OpenedLine, message_record, record_message
-from bench.bus.signals import VALUE
 from bench.errors import (
     ConfigError,
     FrameFormatError,
@@ -131,7 +130,7 @@ class SignalIn:
         self.updates = 0
 
     def _update(self, time_ns: int, data: bytes) -> None:
-        (self.value,) = VALUE.unpack_from(data)
+        (self.value,) = p.SIGNAL_VALUE.unpack_from(data)
         self.updated_ns = time_ns
         self.updates += 1
 
@@ -148,7 +147,7 @@ class SignalOut:
         if at < self.owner.now:
             raise PastTimeError(f"cannot publish {self.name} in the past ({at} < {self.owner.now})")
         self.owner.outbox.append(
-            p.pack_record(p.SIGNAL_LINE, at, self.index, 0, 8, VALUE.pack(float(value)))
+            p.pack_record(p.SIGNAL_LINE, at, self.index, 0, 8, p.SIGNAL_VALUE.pack(float(value)))
         )
 
 
@@ -225,7 +224,7 @@ class Participant:
         return endpoint
 
     def signal_in(self, name: str) -> SignalIn:
-        """Subscribe to the I/O signal ``name`` (sample-and-hold; see bench.bus.signals)."""
+        """Subscribe to the I/O signal ``name`` (sample-and-hold; see bench.bus.server.signals)."""
         index = self.link.open_signal(name, subscribe=True, publish=False)
         signal = self.signals_in.setdefault(index, SignalIn(name))
         return signal

@@ -12,10 +12,9 @@ from pathlib import Path
 
 import can
 
+from bench.bus.config import NUMBERED_CHANNEL_FORMATS
 from bench.bus.server.line import CanLine, Frame
 from bench.units import NS_PER_S
-
-NUMBERED_CHANNEL_FORMATS = (".blf", ".asc", ".trc", ".mf4")
 
 
 class BusLog:

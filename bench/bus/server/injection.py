@@ -34,11 +34,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from bench.bus.fault_spec import FaultSpec
+from bench.bus.protocol import SERIAL_BASE
 from bench.bus.server.attachments import Attachments
 from bench.bus.server.confinement import Confinement
 from bench.bus.server.line import CanLine, Frame
 from bench.bus.server.peer import Peer
-from bench.bus.server.serial_links import SERIAL_BASE, SerialLinks
+from bench.bus.server.serial_links import SerialLinks
 from bench.bus.server.wakes import WakeQueue
 from bench.units import NS_PER_S
 

@@ -40,8 +40,8 @@ from bench.bus.server.multiplexer import Multiplexer
 from bench.bus.server.peer import Peer
 from bench.bus.server.requests import Requests
 from bench.bus.server.serial_links import SerialLinks
+from bench.bus.server.signals import SignalBoard
 from bench.bus.server.wakes import WakeQueue
-from bench.bus.signals import SignalBoard
 from bench.units import NS_PER_S
 
 log = logging.getLogger("bench.kernel")

@@ -17,15 +17,16 @@ from typing import Any
 
 from bench.bus import protocol as p
 from bench.bus.config import KernelConfig
+from bench.bus.protocol import SERIAL_BASE
 from bench.bus.server.attachments import Attachments
 from bench.bus.server.clock import BusClock, Roster
 from bench.bus.server.confinement import Confinement
 from bench.bus.server.lag import LagHistogram, step_histogram
 from bench.bus.server.line import CanLine, Frame
 from bench.bus.server.peer import Peer, Port
-from bench.bus.server.serial_links import SERIAL_BASE, SerialLinks
+from bench.bus.server.serial_links import SerialLinks
+from bench.bus.server.signals import SignalBoard
 from bench.bus.server.wakes import WakeQueue
-from bench.bus.signals import SignalBoard
 from bench.errors import ProtocolError, UnknownLineError
 from bench.units import NS_PER_S
 

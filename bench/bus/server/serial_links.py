@@ -16,10 +16,10 @@ from collections.abc import Callable
 
 from bench.bus import protocol as p
 from bench.bus.config import SerialSpec
+from bench.bus.protocol import SERIAL_BASE
 from bench.bus.server.peer import Peer, Port
 from bench.errors import ProtocolError
 
-SERIAL_BASE = 0x8000
 BITS_PER_BYTE = 10  # 8N1
 
 

@@ -16,14 +16,13 @@ signal's index, the data field the value as a little-endian float64.
 from __future__ import annotations
 
 import heapq
-import struct
 from collections.abc import Callable
 
 from bench.bus import protocol as p
 from bench.bus.server.peer import Peer
 from bench.errors import ProtocolError
 
-VALUE = struct.Struct("<d")
+VALUE = p.SIGNAL_VALUE
 
 
 class SignalBoard:
