@@ -31,9 +31,9 @@ def test_list_names_every_scenario() -> None:
     scenarios, systems = out.stdout.split("\n\nsystems built in (hil-bench run SYSTEM-...):\n")
     names = [line.split()[0] for line in scenarios.splitlines()]
     assert names == ["palexo-swing", "palexo-friction", "palexo-identify", "palexo-squat",
-                     "palexo-walk", "knee-walk", "knee-sit-to-stand", "knee-threshold",
-                     "knee-gui-fault", "transp-walk", "transp-compare", "transp-step",
-                     "transp-friction", "palexo-smc-sim"]
+                     "palexo-walk", "palexo-smc-sim", "knee-walk", "knee-sit-to-stand",
+                     "knee-threshold", "knee-gui-fault", "transp-walk", "transp-compare",
+                     "transp-step", "transp-friction"]  # by system, in seeds.py's order
     assert systems.splitlines()[0].startswith("  palexo  the PALExo network")
 
 
