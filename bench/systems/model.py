@@ -1,6 +1,6 @@
 """A system is a description, not code: its CAN lines, serial links, boards, and the other
 processes it needs (a plant, a host). One runner (:mod:`bench.systems.runner`) runs any of
-them; PALExo is one instance (``bench/scenarios/palexo_system.py``), a user's own comes from a
+them; PALExo is one instance (``bench/systems/palexo/system.py``), a user's own comes from a
 TOML file (:mod:`bench.systems.toml_file`).
 
 The order of ``processes`` and ``boards`` is the order they start in (a plant first, so that

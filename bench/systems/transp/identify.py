@@ -4,10 +4,10 @@ keeps, per joint, speed and direction, the mean of what the node and its driver 
 
     friction = motor torque (the driver's current monitor x k_t x N) - sensor torque
 
-At constant speed the actuator's inertia does no work on average and the strain gauges read
-exactly what the actuator applies to its link (the links' gravity and inertia included), so
-their difference is the actuator's friction: Eq. 7 at that speed, measured only through what
-the sensors and drivers report (``transp-friction`` fits it, :mod:`bench.friction`).
+At constant speed the actuator's inertia does no work on average and the strain gauges read exactly
+what the actuator applies to its link (the links' gravity and inertia included), so their difference
+is the actuator's friction: Eq. 7 at that speed, measured only through what the sensors and drivers
+report (``transp-friction`` fits it, :mod:`bench.systems.transp.friction_fit`).
 
     python -m bench.systems.transp.identify --interface simcan --channel transp \\
         --bus-kwarg timed=true --out friction.npz
