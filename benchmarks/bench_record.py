@@ -22,6 +22,7 @@ from bench.decode.bulk import decode_message
 from bench.record.recorder import BusRecorder
 from bench.record.spec import RecordSpec
 from bench.systems.palexo import scenarios as palexo
+from bench.systems.request import RunRequest
 from firmware_emulators.firmware.palexo.network import LINES, database
 
 LINE = LINES["L"]
@@ -91,7 +92,7 @@ def per_sample(messages: list[can.Message], path: Path) -> tuple[float, int]:
 def scenario(record: bool) -> float:
     with tempfile.TemporaryDirectory() as tmp:
         spec = RecordSpec(Path(tmp) / "run.rrd") if record else None
-        verdict = palexo.friction(Path(tmp), "identified", 6.0, record=spec)
+        verdict = palexo.friction(RunRequest(Path(tmp), 6.0, record=spec), "identified")
         return verdict.bus_s / verdict.wall_s
 
 

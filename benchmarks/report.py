@@ -43,7 +43,7 @@ import can  # noqa: E402
 from bench.bus.config import KernelConfig, LineSpec  # noqa: E402
 from bench.bus.server.launcher import KernelProcess  # noqa: E402
 from bench.procs import Child  # noqa: E402
-from bench.systems.machine import MachineOptions, machine_options  # noqa: E402
+from bench.systems.machine import MachineOptions  # noqa: E402
 from bench.systems.model import Board, CanLine, System  # noqa: E402
 from bench.systems.runner import run_system  # noqa: E402
 
@@ -69,9 +69,9 @@ def boards(counts: list[int], duration: float, repeat: int) -> list[dict[str, An
             for i in range(count)), duration_s=duration)
         for placement in ("per-board", "packed"):
             def once(placement: str = placement, system: System = system) -> float:
-                with tempfile.TemporaryDirectory() as tmp, machine_options(
-                        MachineOptions(placement=placement)):
-                    return run_system(system, Path(tmp)).realtime_factor
+                with tempfile.TemporaryDirectory() as tmp:
+                    return run_system(system, Path(tmp), machine=MachineOptions(
+                        placement=placement)).realtime_factor
             rows.append({"boards": count, "placement": placement,
                          "realtime_factor": median(repeat, once)})
     return rows

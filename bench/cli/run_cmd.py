@@ -8,6 +8,7 @@ import argparse
 import json
 import sys
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -16,8 +17,8 @@ from bench.cli.run_options import add_run_options, keep_what_was_run, machine_fr
 from bench.decode.logs import copy_log
 from bench.errors import ConfigError, RunInterrupted
 from bench.interrupts import interrupting_signal, raise_on_termination
-from bench.systems.fault_plan import parse_faults, requested_faults
-from bench.systems.machine import MachineOptions, machine_options
+from bench.systems.fault_plan import parse_faults
+from bench.systems.request import RunRequest
 from bench.user_files import output_file, output_log, seconds
 
 VERDICT_FAIL = 1
@@ -94,17 +95,19 @@ def run(args: argparse.Namespace) -> int:
     if args.duration < shortest:
         raise ConfigError(f"{s.name}: --duration {args.duration:g}: give at least "
                           f"{shortest:.2f} s ({s.shortest.why})")
-    machine = machine_from_args(args) if s.network else MachineOptions()
-    faults = parse_faults(args.fault) if s.network else ()
-    extra: dict[str, Any] = {}
+    request = RunRequest(Path("."), args.duration, args.seed)
     if s.network:
-        extra = {"clock": args.clock, "progress": sys.stderr.isatty(), "socket": args.socket}
         if args.spawn:
             require_display()
+        record = None
         if args.record or args.spawn or args.connect:
             from bench.record.spec import RecordSpec
 
-            extra["record"] = RecordSpec(args.record, args.spawn, args.connect)
+            record = RecordSpec(args.record, args.spawn, args.connect)
+        machine = machine_from_args(args)  # (it settles args.clock: realtime with --bus)
+        request = replace(request, clock=args.clock, machine=machine,
+                          faults=parse_faults(args.fault), progress=sys.stderr.isatty(),
+                          record=record, socket=args.socket)
     if s.network and not 0 < args.max_lag <= 10:
         raise ConfigError(f"--max-lag {args.max_lag:g}: give a fraction of the control cycle, "
                           "more than 0 (0.25 is a quarter of it)")
@@ -115,11 +118,9 @@ def run(args: argparse.Namespace) -> int:
         if path is not None:
             (output_log if option == "log" else output_file)(path, f"--{option}")
     raise_on_termination()  # SIGTERM and SIGHUP end a run as Ctrl-C does: what it has is kept
-    with tempfile.TemporaryDirectory(prefix="hil-run-") as tmp, machine_options(machine), \
-            requested_faults(faults):
+    with tempfile.TemporaryDirectory(prefix="hil-run-") as tmp:
         try:
-            verdict = s.run(Path(tmp), **options, duration_s=args.duration, seed=args.seed,
-                            **extra)
+            verdict = s.run(replace(request, workdir=Path(tmp)), **options)
         except RunInterrupted as stop:
             return keep_what_was_run(args, {"scenario": s.name, "options": options,
                                             "measurements": [], "timing": None}, stop)

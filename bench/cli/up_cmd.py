@@ -17,8 +17,8 @@ from bench.cli.run_options import add_run_options, keep_what_was_run, machine_fr
 from bench.decode.logs import copy_log
 from bench.errors import RunInterrupted
 from bench.interrupts import interrupting_signal, raise_on_termination
-from bench.systems.machine import machine_options
 from bench.systems.report import add_realtime_conditions, system_report, system_verdict
+from bench.systems.request import RunRequest
 from bench.user_files import output_file, output_log, seconds
 
 
@@ -51,9 +51,11 @@ def run(args: argparse.Namespace) -> int:
         if getattr(args, option) is not None:
             output_file(getattr(args, option), f"--{option}")
     raise_on_termination()
-    with tempfile.TemporaryDirectory(prefix="hil-up-") as tmp, machine_options(machine):
+    with tempfile.TemporaryDirectory(prefix="hil-up-") as tmp:
+        request = RunRequest(Path(tmp), system.duration_s, system.seed, args.clock, machine,
+                             progress=sys.stderr.isatty(), socket=args.socket)
         try:
-            done = execute(system, Path(tmp), args)
+            done = execute(system, request, args.record)
         except RunInterrupted as stop:
             args.duration = system.duration_s
             return keep_what_was_run(args, {"system": system.name, "verdict": []}, stop)
@@ -82,21 +84,22 @@ def run(args: argparse.Namespace) -> int:
     return 0 if verdict.passed else 1
 
 
-def execute(system: Any, workdir: Path, args: argparse.Namespace) -> Any:
+def execute(system: Any, request: RunRequest, record: Path | None) -> Any:
     from bench.contract.dbc import load_dbc
     from bench.systems.runner import run_system
 
     session = None
-    if args.record is not None:
+    if record is not None:
         from bench.record.session import RecordingSession
 
-        session = RecordingSession(args.record, {line.name: load_dbc(line.dbc)
+        session = RecordingSession(record, {line.name: load_dbc(line.dbc)
                                                  for line in system.lines if line.dbc},
                                    {"boards": [board.name for board in system.boards]},
                                    name=system.name)
     try:
-        return run_system(system, workdir, args.clock, progress=sys.stderr.isatty(),
-                          session=session, socket=args.socket)
+        return run_system(system, request.workdir, request.clock, progress=request.progress,
+                          session=session, socket=request.socket, machine=request.machine,
+                          faults=request.faults)
     finally:
         if session is not None:
             session.close()

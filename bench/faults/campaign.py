@@ -66,16 +66,16 @@ class CellResult:
 def run_cell(cell: Cell) -> CellResult:
     """One cell, in this process, in a temporary directory of its own."""
     from bench.scenarios.registry import scenario
-    from bench.systems.fault_plan import requested_faults
+    from bench.systems.request import RunRequest
 
     started = time.monotonic()
     chosen = scenario(cell.scenario)
     options = {o.name: o.default for o in chosen.options}
     duration = cell.duration_s or chosen.duration_s
     try:
-        with tempfile.TemporaryDirectory(prefix="hil-campaign-") as tmp, \
-                requested_faults(cell.faults):
-            verdict = chosen.run(Path(tmp), **options, duration_s=duration, seed=cell.seed)
+        with tempfile.TemporaryDirectory(prefix="hil-campaign-") as tmp:
+            verdict = chosen.run(RunRequest(Path(tmp), duration, cell.seed,
+                                            faults=cell.faults), **options)
     except BenchError as exc:
         return CellResult(cell, False, wall_s=time.monotonic() - started, error=str(exc))
     rows = [Row(m.name, m.value, m.unit, m.limits, m.passed, m.note)

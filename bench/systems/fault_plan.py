@@ -7,15 +7,13 @@ runs in a process of its own whatever the placement (killing a packed process wo
 other boards with it).
 
 Faults come from the system (``faults = [...]`` in a system file) and from the run
-(``--fault``, the pytest plugin): :func:`requested_faults` sets the run's around a run, as
-the machine options are set, so that no scenario passes along what it never reads.
+(``--fault``, a campaign's cell, the pytest plugin), in its
+:class:`~bench.systems.request.RunRequest`.
 """
 
 from __future__ import annotations
 
-import contextvars
-from collections.abc import Iterable, Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 from bench.bus.fault_spec import KINDS, FaultSpec, parse_fault
@@ -76,20 +74,3 @@ def check(system: System, fault: FaultSpec, where: str = "--fault") -> None:
 
 def parse_faults(texts: Sequence[str], where: str = "--fault") -> tuple[FaultSpec, ...]:
     return tuple(parse_fault(text, where) for text in texts)
-
-
-_requested: contextvars.ContextVar[tuple[FaultSpec, ...]] = contextvars.ContextVar(
-    "requested_faults", default=())
-
-
-def requested() -> tuple[FaultSpec, ...]:
-    return _requested.get()
-
-
-@contextmanager
-def requested_faults(faults: Sequence[FaultSpec]) -> Iterator[None]:
-    token = _requested.set(tuple(faults))
-    try:
-        yield
-    finally:
-        _requested.reset(token)

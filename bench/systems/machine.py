@@ -2,17 +2,14 @@
 python-can buses instead of the simulated one.
 
 These are about the machine, not the scenario: a PALExo squat is the same experiment with or
-without SCHED_FIFO, on the simulated line or on ``vcan0``. Every scenario runs through the one
-runner (:func:`bench.systems.runner.run_system`), which reads them here; the CLI sets them
-around a run (``with machine_options(...)``), so that no scenario has to pass along options it
-never reads.
+without SCHED_FIFO, on the simulated line or on ``vcan0``. They travel in the run's
+:class:`~bench.systems.request.RunRequest` to the one runner
+(:func:`bench.systems.runner.run_system`), which applies them; a scenario only hands them on.
 """
 
 from __future__ import annotations
 
-import contextvars
-from collections.abc import Iterator, Mapping
-from contextlib import contextmanager
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from bench.errors import ConfigError
@@ -24,23 +21,6 @@ class MachineOptions:
     rt_priority: int | None = None  # SCHED_FIFO priority for every process of the run
     mlock: bool = False  # every process locks its memory (mlockall)
     placement: str | None = None  # boards per process (bench.systems.placement); None: default
-
-
-_current: contextvars.ContextVar[MachineOptions | None] = contextvars.ContextVar(
-    "machine_options", default=None)
-
-
-def current() -> MachineOptions:
-    return _current.get() or MachineOptions()
-
-
-@contextmanager
-def machine_options(options: MachineOptions) -> Iterator[None]:
-    token = _current.set(options)
-    try:
-        yield
-    finally:
-        _current.reset(token)
 
 
 def parse_buses(items: list[str]) -> dict[str, str]:

@@ -33,8 +33,8 @@ from bench.errors import BenchError, BenchTimeoutError, ConfigError, RunInterrup
 from bench.procs import Child, ChildGroup, one_cpu
 from bench.systems import external
 from bench.systems.board_processes import board_processes, board_reports
-from bench.systems.fault_plan import FaultPlan, plan_faults, requested
-from bench.systems.machine import MachineOptions, current
+from bench.systems.fault_plan import FaultPlan, plan_faults
+from bench.systems.machine import MachineOptions
 from bench.systems.model import System
 from bench.systems.placement import DEFAULT
 from bench.units import NS_PER_S
@@ -119,7 +119,8 @@ def interrupted(kernel: KernelProcess, log_path: Path,
 def run_system(system: System, workdir: Path, clock: str = "virtual", pin: bool = False,
                progress: bool = False, session: RecordingSession | None = None,
                observers: Sequence[can.Listener] = (), socket: Path | None = None,
-               extra_participants: int = 0) -> SystemRun:
+               extra_participants: int = 0, machine: MachineOptions | None = None,
+               faults: Sequence[FaultSpec] = ()) -> SystemRun:
     """One run in ``workdir`` (which receives ``run.blf``, ``stats.json`` and a report per
     board); the kernel's socket lives in a private (0700) temporary directory of its own
     unless ``socket`` puts it where other tools can attach. ``progress`` shows a bar of bus
@@ -127,15 +128,16 @@ def run_system(system: System, workdir: Path, clock: str = "virtual", pin: bool 
     ``observers`` see every frame of every simulated line; ``pin`` puts every process on one
     CPU once bus time starts (by default they run where the scheduler puts them);
     ``extra_participants``: timed participants the caller adds itself (a test's host), which
-    bus time waits for as for the system's own. How the run uses the machine (lines on
-    python-can buses, real-time scheduling) is :func:`bench.systems.machine.current`."""
+    bus time waits for as for the system's own. ``machine``: how the run uses the machine
+    (lines on python-can buses, real-time scheduling, placement); ``faults``: injected beside
+    the system's own (both from the run's :class:`~bench.systems.request.RunRequest`)."""
     # the machine's options are for real time: a virtual reference run inside a realtime
     # scenario (TRANSP's exo-off walk) stays on the simulated line, at the normal priority
-    asked = current()
+    asked = machine or MachineOptions()
     machine = asked if clock == "realtime" else MachineOptions(placement=asked.placement)
     machine = replace(machine, placement=machine.placement or system.placement or DEFAULT)
     external.check(system, machine.buses, clock)
-    plan = plan_faults(system, (*system.faults, *requested()))
+    plan = plan_faults(system, (*system.faults, *faults))
     if plan.faults and machine.buses:
         raise ConfigError("--fault with --bus: faults are injected on the simulated lines and "
                           "the boards the kernel runs; run without --bus")

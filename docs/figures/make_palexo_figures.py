@@ -27,6 +27,7 @@ from bench.systems.palexo.friction_fit import model_torque
 from bench.systems.palexo.scenarios import current_ripple, decode_run, sem_forces
 from bench.systems.palexo.smc_sim import simulate
 from bench.systems.palexo.system import Setup, identified_friction, run_network
+from bench.systems.request import RunRequest
 from firmware_emulators.firmware.palexo.force_control import DISTURBANCE_BOUND_N
 from firmware_emulators.firmware.palexo.network import LINES
 from firmware_emulators.plant.palexo import params as P
@@ -163,14 +164,14 @@ def squat_and_walk(results: dict) -> None:
     with tempfile.TemporaryDirectory() as tmp:  # the numbers: the scenarios' verdicts
         for load in (0.0, 25.0, 45.0, 66.0):
             (Path(tmp) / f"s{load}").mkdir()
-            verdict = palexo.squat(Path(tmp) / f"s{load}", load)
+            verdict = palexo.squat(RunRequest(Path(tmp) / f"s{load}"), load)
             results[f"squat/{load:g}"] = {
                 "scale_mean_kg": value(verdict, "scale reading (mean)"),
                 "without_exoskeleton_kg": value(
                     verdict, "scale reading without the exoskeleton (mean)")}
         for load in (0.0, 25.0, 45.0):
             (Path(tmp) / f"w{load}").mkdir()
-            verdict = palexo.walk(Path(tmp) / f"w{load}", load)
+            verdict = palexo.walk(RunRequest(Path(tmp) / f"w{load}"), load)
             results[f"walk/{load:g}"] = {"right_foot_stance_mean_kg": value(
                 verdict, "right foot pressure in stance (mean)"), "jolt_kg": value(
                 verdict, "jolt at stance/swing switching")}

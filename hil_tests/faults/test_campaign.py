@@ -16,9 +16,8 @@ import pytest
 
 from bench.errors import ConfigError
 from bench.faults.campaign import run_cell
-from bench.faults.matrix import Cell, load_matrix
+from bench.faults.matrix import Cell, default_matrix, load_matrix
 from bench.pytest_plugin import fault_cells
-from bench.scenarios.registry import default_matrix
 
 SHORT = Path(__file__).with_name("short_matrix.toml")
 

@@ -13,8 +13,8 @@ import can
 import pytest
 
 from bench.bus.fault_spec import parse_fault
-from bench.systems.fault_plan import requested_faults
 from bench.systems.palexo import scenarios as palexo
+from bench.systems.request import RunRequest
 from hil_tests.systems.test_toml_systems import EXAMPLE, copy_example
 
 SENSOR, COMMAND = 0x100, 0x200
@@ -87,8 +87,7 @@ def test_a_fault_on_a_board_the_system_lacks_is_one_line(tmp_path: Path) -> None
 
 @pytest.mark.parametrize("fault", ["crash:AngleL3@2", "silent:MotorL2@2+0.5"])
 def test_palexo_reaches_its_safe_state_within_three_cycles(tmp_path: Path, fault: str) -> None:
-    with requested_faults([parse_fault(fault)]):
-        verdict = palexo.squat(tmp_path, duration_s=3.2)
+    verdict = palexo.squat(RunRequest(tmp_path, 3.2, faults=tuple([parse_fault(fault)])))
     safe = verdict.get(f"{fault}: the master enters its safe state")
     assert safe.passed and 2 <= safe.value <= 3  # 3 silent cycles after the first missed frame
     assert verdict.get(f"{fault}: motor commands zero in the safe state").passed
@@ -99,8 +98,7 @@ def test_palexo_reaches_its_safe_state_within_three_cycles(tmp_path: Path, fault
 
 def test_a_lost_master_leaves_every_motor_without_current(tmp_path: Path) -> None:
     fault = "crash:Master@2"
-    with requested_faults([parse_fault(fault)]):
-        verdict = palexo.squat(tmp_path, duration_s=3.2)
+    verdict = palexo.squat(RunRequest(tmp_path, 3.2, faults=tuple([parse_fault(fault)])))
     rows = [m for m in verdict.measurements if m.name.endswith("drives no current")]
     assert len(rows) == 4 and all(m.passed for m in rows)
     assert all(3 < m.value < 5 for m in rows)  # 3 stale cycles, then the current's decay
@@ -108,8 +106,7 @@ def test_a_lost_master_leaves_every_motor_without_current(tmp_path: Path) -> Non
 
 def test_palexo_rides_through_error_frames(tmp_path: Path) -> None:
     fault = "error-frames:palexo.left@1.5,rate=50"
-    with requested_faults([parse_fault(fault)]):
-        verdict = palexo.squat(tmp_path, duration_s=3.2)
+    verdict = palexo.squat(RunRequest(tmp_path, 3.2, faults=tuple([parse_fault(fault)])))
     assert verdict.get(f"{fault}: the master enters its safe state").value == 0
     assert verdict.passed
     errors = json.loads(json.dumps(verdict.report))["lines"]["palexo.left"]
@@ -143,8 +140,7 @@ def test_knee_flags_a_lost_eha_and_the_eha_holds_for_a_lost_controller(tmp_path:
     from bench.systems.knee import scenarios as knee
 
     faults = ["crash:Eha@2", "silent:Main@2.5+0.3"]
-    with requested_faults([parse_fault(f) for f in faults]):
-        verdict = knee.walk(tmp_path, duration_s=3.7)
+    verdict = knee.walk(RunRequest(tmp_path, 3.7, faults=tuple([parse_fault(f) for f in faults])))
     flagged = verdict.get("crash:Eha@2: the main controller flags the EHA as lost")
     assert flagged.passed and 20 <= flagged.value <= 30  # 20 ms, then the next KneeStatus
     # the EHA is gone by then: its reaction to a silent controller cannot show
@@ -157,8 +153,7 @@ def test_transp_stops_the_commands_and_every_joint_unpowers(tmp_path: Path) -> N
     from bench.systems.transp import step as transp_step
 
     fault = "crash:KneeLeft@2"
-    with requested_faults([parse_fault(fault)]):
-        verdict = transp_step.step(tmp_path)
+    verdict = transp_step.step(RunRequest(tmp_path, faults=(parse_fault(fault),)))
     stops = verdict.get(f"{fault}: the host stops the current commands")
     assert stops.passed and 0 <= stops.value <= 1  # the cycle it was missing from
     unpowered = [m for m in verdict.measurements if m.name.endswith("unpowers its motor")]
@@ -184,8 +179,7 @@ def test_no_frame_vanishes_whatever_the_faults(hil_system: Any) -> None:
 
 def test_an_angle_sensors_encoder_fault_is_flagged_and_trips_the_master(tmp_path: Path) -> None:
     fault = "encoder:AngleL3@2+0.3,mode=parity"
-    with requested_faults([parse_fault(fault)]):
-        verdict = palexo.squat(tmp_path, duration_s=3.2)
+    verdict = palexo.squat(RunRequest(tmp_path, 3.2, faults=tuple([parse_fault(fault)])))
     flagged = verdict.get(f"{fault}: the sensor reports its encoder fault")
     assert flagged.passed and flagged.value < 1  # in the frame of the same cycle
     safe = verdict.get(f"{fault}: the master enters its safe state")
@@ -198,8 +192,7 @@ def test_commands_held_up_by_a_babble_are_taken_back_in_the_safe_state(tmp_path:
     other line's evidence and resets its pending commands' transmit requests, so the first
     commands after the babble are zero, not the enabled ones queued before it."""
     fault = "babble:palexo.right@2+0.2"
-    with requested_faults([parse_fault(fault)]):
-        verdict = palexo.squat(tmp_path, duration_s=3.2)
+    verdict = palexo.squat(RunRequest(tmp_path, 3.2, faults=tuple([parse_fault(fault)])))
     assert verdict.get(f"{fault}: the master enters its safe state").passed
     assert verdict.get(f"{fault}: motor commands zero in the safe state").passed
     master = json.loads((tmp_path / "Master.json").read_text())

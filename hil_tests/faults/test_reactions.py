@@ -121,12 +121,12 @@ def test_two_faults_are_judged_each_with_the_other_in_view() -> None:
 
 def test_the_two_fault_example_of_the_readme_passes_with_both_reactions_judged(
         tmp_path: Path) -> None:
-    from bench.systems.fault_plan import parse_faults, requested_faults
+    from bench.systems.fault_plan import parse_faults
     from bench.systems.knee import scenarios as knee
+    from bench.systems.request import RunRequest
 
     faults = parse_faults(["silent:Main@2+0.3", "error-frames:knee@1.5,rate=50"])
-    with requested_faults(faults):
-        verdict = knee.walk(tmp_path, duration_s=4.0)
+    verdict = knee.walk(RunRequest(tmp_path, 4.0, faults=tuple(faults)))
     names = {m.name: m for m in verdict.measurements if m.limited}
     lost = "silent:Main@2+0.3: the EHA holds its position and reports the reference lost"
     assert names[lost].passed

@@ -21,8 +21,8 @@ import pytest
 from bench.bus.fault_spec import parse_fault
 from bench.record.readback import chunks, last_bus_time_s, rows_per_entity
 from bench.record.spec import RecordSpec
-from bench.systems.fault_plan import requested_faults
 from bench.systems.palexo import scenarios as palexo
+from bench.systems.request import RunRequest
 from firmware_emulators.firmware.palexo.network import LINES, database
 
 pytestmark = pytest.mark.slow
@@ -41,7 +41,7 @@ def rerun_cli(*args: str, home: Path) -> subprocess.CompletedProcess[str]:
 def recorded(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     work = tmp_path_factory.mktemp("recorded")
     rrd = work / "run.rrd"
-    verdict = palexo.walk(work, 25.0, 2.0, record=RecordSpec(rrd))
+    verdict = palexo.walk(RunRequest(work, 2.0, record=RecordSpec(rrd)), 25.0)
     assert verdict.measurements
     return rrd, work / "run.blf"
 
@@ -234,8 +234,8 @@ def test_a_fault_is_an_event(tmp_path: Path) -> None:
     """AngleL3 falls silent at 1.5 s: the recording's event log says the master went to its
     safe state and names node 6, at the bus time MasterStatus first said so."""
     rrd = tmp_path / "fault.rrd"
-    with requested_faults([parse_fault("silent:AngleL3@1.5")]):
-        verdict = palexo.swing(tmp_path, "smc", 2.2, record=RecordSpec(rrd))
+    verdict = palexo.swing(RunRequest(tmp_path, 2.2, faults=(parse_fault("silent:AngleL3@1.5"),),
+                                      record=RecordSpec(rrd)), "smc")
     assert verdict.passed  # judged by PALExo's reactions to the fault, which it met
     texts = []
     for chunk in chunks(rrd):

@@ -16,20 +16,22 @@ import pytest
 
 from bench.procs import Child, ChildGroup
 from bench.systems.knee.system import KneeSetup, run_knee
-from bench.systems.machine import MachineOptions, machine_options
+from bench.systems.machine import MachineOptions
 from bench.systems.model import Board
 from bench.systems.palexo.system import Setup, run_network
 from bench.systems.placement import board_groups, parse_placement
+from bench.systems.request import RunRequest
 from bench.systems.transp.system import TranspSetup, run_transp
 from firmware_emulators.processes.board_jobs import BoardJob, write_jobs
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, drain
 from hil_tests.systems.test_toml_systems import copy_example, up
 
-SYSTEMS: dict[str, Callable[[Path], Any]] = {
-    "palexo": lambda work: run_network(Setup("squat", "squat", load=25.0, duration_s=1.2), work),
-    "knee": lambda work: run_knee(KneeSetup("walk", duration_s=1.5), work),
-    "transp": lambda work: run_transp(TranspSetup(duration_s=1.2), work),
+SYSTEMS: dict[str, Callable[[RunRequest], Any]] = {
+    "palexo": lambda request: run_network(Setup("squat", "squat", load=25.0, duration_s=1.2),
+                                          request),
+    "knee": lambda request: run_knee(KneeSetup("walk", duration_s=1.5), request),
+    "transp": lambda request: run_transp(TranspSetup(duration_s=1.2), request),
 }
 
 
@@ -39,8 +41,8 @@ def test_every_placement_gives_the_same_bytes(tmp_path: Path, system: str) -> No
     for placement in ("per-board", "1"):  # the two ends: a process per board, all in one
         work = tmp_path / placement
         work.mkdir()
-        with machine_options(MachineOptions(placement=placement)):
-            runs[placement] = SYSTEMS[system](work)
+        runs[placement] = SYSTEMS[system](
+            RunRequest(work, machine=MachineOptions(placement=placement)))
     alone, packed = runs["per-board"], runs["1"]
     assert alone.log_path.read_bytes() == packed.log_path.read_bytes()
     assert alone.boards == packed.boards  # every board's counters (CPU load, mailboxes)

@@ -21,15 +21,17 @@ SCENARIOS = (
                                 "the summed plantar voltage's threshold, V (paper: 0.1, 0.3)"),
                          Option("polarity", "above", ("above", "below"), str,
                                 "which side of the threshold is stance"),
-                         GUI_LOG), 10.0, control_cycle_ms=1.0, shortest=WALK),
+                         GUI_LOG), knee.WALK_S, control_cycle_ms=1.0, shortest=WALK),
     Scenario("knee-sit-to-stand", "KNEE sit-to-stand: steadier than walking",
-             knee.sit_to_stand, (GUI_LOG,), 14.0, control_cycle_ms=1.0,
+             knee.sit_to_stand, (GUI_LOG,), knee.SIT_TO_STAND_S, control_cycle_ms=1.0,
              shortest=after_settling(SitToStand.CYCLE_S, "sit-down and stand-up")),
     Scenario("knee-threshold", "KNEE: the paper's two thresholds, and a wrong polarity caught",
-             knee.threshold, (), 8.0, False, control_cycle_ms=1.0, shortest=WALK),
+             knee.threshold, (), knee.THRESHOLD_S, False, control_cycle_ms=1.0,
+             shortest=WALK),
     Scenario("knee-gui-fault", "KNEE: garbage on the GUI link; resync counted, control unaffected",
              knee.gui_fault, (Option("at", 3.0, None, float, "bus time of the burst, s"),
-                              GUI_LOG), 6.0, control_cycle_ms=1.0, shortest=WALK),
+                              GUI_LOG), knee.GUI_FAULT_S, control_cycle_ms=1.0,
+             shortest=WALK),
 )
 
 FAULT_MATRIX = cells("knee-walk", 3.7, [

@@ -13,14 +13,13 @@ from typing import TYPE_CHECKING, Any
 from bench.decode.bulk import decode_log
 from bench.decode.logs import frames_by_line
 from bench.errors import ConfigError
-from bench.record.spec import RecordSpec
 from bench.scenarios.recorded import recorded
-from bench.systems.fault_plan import requested
 from bench.systems.knee import measures as M
 from bench.systems.knee.faults import add_knee_reactions
 from bench.systems.knee.record import open_session, record_end
 from bench.systems.knee.system import KneeRun, KneeSetup, run_knee
 from bench.systems.knee.timing import add_knee_timing
+from bench.systems.request import RunRequest
 from bench.units import NS_PER_S
 from bench.verdict import Verdict
 from firmware_emulators.firmware.knee.network import LINE, database
@@ -31,6 +30,7 @@ if TYPE_CHECKING:
 
 PAPER_PEAK_ERROR_MM = 40.0  # KNEE §3: transient errors up to 4 cm at motor reversal (walking)
 CADENCE_RANGE = (40.0, 160.0)  # steps/min: a slow walk .. the onset of running
+WALK_S, SIT_TO_STAND_S, THRESHOLD_S, GUI_FAULT_S = 10.0, 14.0, 8.0, 6.0  # their default runs
 STRIDES_MEASURED = 2.0  # after the settling second: a whole stance and swing, whatever the phase
 
 
@@ -55,10 +55,16 @@ def check_walk(name: str, cadence: float, duration_s: float) -> None:
                           f"{cadence:g} steps/min ({SHORTEST_WHY})")
 
 
-def _run(setup: KneeSetup, workdir: Path, progress: bool, record: RecordSpec | None,
-         socket: Path | None) -> tuple[KneeRun, RecordingSession | None]:
-    return recorded(lambda: open_session(record, setup),
-                    lambda session: run_knee(setup, workdir, progress, session, socket=socket))
+def _run(setup: KneeSetup, request: RunRequest) -> tuple[KneeRun, RecordingSession | None]:
+    return recorded(lambda: open_session(request.record, setup),
+                    lambda session: run_knee(setup, request, session))
+
+
+def _reference(request: RunRequest, name: str) -> RunRequest:
+    """The request for a reference run beside the scenario's own, in a folder of its own."""
+    where = request.workdir / name
+    where.mkdir(exist_ok=True)
+    return request.inside(where)
 
 
 def decoded_of(run: KneeRun) -> tuple[list[Any], dict[str, Any]]:
@@ -150,37 +156,35 @@ def finish(verdict: Verdict, run: KneeRun, session: RecordingSession | None,
     return verdict
 
 
-def walk(workdir: Path, cadence: float = 90.0, threshold: float = 0.3, polarity: str = "above",
-         duration_s: float = 10.0, seed: int = 1, clock: str = "virtual",
-         progress: bool = False, record: RecordSpec | None = None, socket: Path | None = None,
-         gui_log: Path | None = None, variant: dict[str, Any] | None = None) -> Verdict:
+def walk(request: RunRequest, cadence: float = 90.0, threshold: float = 0.3,
+         polarity: str = "above", gui_log: Path | None = None,
+         variant: dict[str, Any] | None = None) -> Verdict:
     """Walking with the fuzzy profile driving the knee: detection, profile, tracking, link."""
+    duration_s = request.seconds(WALK_S)
     check_walk("knee-walk", cadence, duration_s)
     setup = replace(KneeSetup("walk", cadence, threshold_v=threshold, polarity=polarity,
-                              duration_s=duration_s, seed=seed, clock=clock), **(variant or {}))
-    run, session = _run(setup, workdir, progress, record, socket)
+                              duration_s=duration_s, seed=request.seed, clock=request.clock),
+                    **(variant or {}))
+    run, session = _run(setup, request)
     verdict = Verdict("knee-walk", {"cadence": cadence, "threshold": threshold,
                                     "polarity": polarity},
                       bus_s=duration_s, wall_s=run.wall_s + run.startup_s)
     return finish(verdict, run, session, measure_run(verdict, run, gui_log))
 
 
-def sit_to_stand(workdir: Path, duration_s: float = 14.0, seed: int = 1,
-                 clock: str = "virtual", progress: bool = False,
-                 record: RecordSpec | None = None, socket: Path | None = None,
-                 gui_log: Path | None = None, variant: dict[str, Any] | None = None) -> Verdict:
+def sit_to_stand(request: RunRequest, gui_log: Path | None = None,
+                 variant: dict[str, Any] | None = None) -> Verdict:
     """Sit-to-stand: the same measures, and the paper's finding that it is steadier than
     walking, against a walk of the same seed run beside it."""
-    setup = replace(KneeSetup("sit-to-stand", duration_s=duration_s, seed=seed, clock=clock),
-                    **(variant or {}))
-    run, session = _run(setup, workdir, progress, record, socket)
+    duration_s, seed = request.seconds(SIT_TO_STAND_S), request.seed
+    setup = replace(KneeSetup("sit-to-stand", duration_s=duration_s, seed=seed,
+                              clock=request.clock), **(variant or {}))
+    run, session = _run(setup, request)
     verdict = Verdict("knee-sit-to-stand", {}, bus_s=duration_s,
                       wall_s=run.wall_s + run.startup_s)
     measured = measure_run(verdict, run, gui_log)
-    reference_dir = workdir / "walk"
-    reference_dir.mkdir(exist_ok=True)
     walked = run_knee(KneeSetup("walk", duration_s=min(duration_s, 8.0), seed=seed),
-                      reference_dir)
+                      _reference(request, "walk"))
     walk_rms = M.tracking(*(decoded_of(walked)[1][n] for n in ("EhaCommand", "EhaStatus")))[
         "error_rms_mm"]
     verdict.add("tracking error rms over walking's (same seed)",
@@ -192,24 +196,22 @@ def sit_to_stand(workdir: Path, duration_s: float = 14.0, seed: int = 1,
 THRESHOLDS = ((0.1, "above"), (0.3, "above"), (0.3, "below"))
 
 
-def threshold(workdir: Path, duration_s: float = 8.0, seed: int = 1, clock: str = "virtual",
-              progress: bool = False, record: RecordSpec | None = None,
-              socket: Path | None = None) -> Verdict:
+def threshold(request: RunRequest) -> Verdict:
     """The paper's two thresholds side by side, and the wrong polarity shown to fail: the
     detection check must catch it (this scenario passes when it does)."""
-    del record, socket, progress
+    duration_s = request.seconds(THRESHOLD_S)
     check_walk("knee-threshold", KneeSetup("walk").cadence, duration_s)
-    if requested():
+    if request.faults:
         raise ConfigError("knee-threshold compares three runs of one wearer; give --fault to "
                           "knee-walk or knee-sit-to-stand")
     verdict = Verdict("knee-threshold", {}, bus_s=3 * duration_s)
     found: dict[tuple[float, str], dict[str, float]] = {}
     wall = 0.0
     for level, polarity in THRESHOLDS:
-        where = workdir / f"{level:g}-{polarity}"
-        where.mkdir(exist_ok=True)
         run = run_knee(KneeSetup("walk", threshold_v=level, polarity=polarity,
-                                 duration_s=duration_s, seed=seed, clock=clock), where)
+                                 duration_s=duration_s, seed=request.seed,
+                                 clock=request.clock),
+                       _reference(request, f"{level:g}-{polarity}"))
         wall += run.wall_s + run.startup_s
         found[(level, polarity)] = phase = M.phase_detection(
             decoded_of(run)[1]["EhaCommand"], run.truth, duration_s)
@@ -229,19 +231,19 @@ def threshold(workdir: Path, duration_s: float = 8.0, seed: int = 1, clock: str 
     return verdict
 
 
-def gui_fault(workdir: Path, at: float = 3.0, duration_s: float = 6.0, seed: int = 1,
-              clock: str = "virtual", progress: bool = False, record: RecordSpec | None = None,
-              socket: Path | None = None, gui_log: Path | None = None) -> Verdict:
+def gui_fault(request: RunRequest, at: float = 3.0, gui_log: Path | None = None) -> Verdict:
     """Garbage bytes on the GUI link mid-run: the reader resynchronises and counts it, the
     frames after it arrive, and the control loop is unaffected (its CAN traffic is the same,
     frame for frame, as a clean run's with the same seed)."""
+    duration_s = request.seconds(GUI_FAULT_S)
     check_walk("knee-gui-fault", KneeSetup("walk").cadence, duration_s)
     if not M.MEASURE_FROM_S <= at <= duration_s - 0.5:
         raise ConfigError(f"knee-gui-fault: --at {at:g}: give {M.MEASURE_FROM_S:g}.."
                           f"{duration_s - 0.5:g} s (after the settling second, and half a "
                           "second before the end to see the frames after the burst)")
-    setup = KneeSetup("walk", duration_s=duration_s, seed=seed, clock=clock, garbage_at_s=at)
-    run, session = _run(setup, workdir, progress, record, socket)
+    setup = KneeSetup("walk", duration_s=duration_s, seed=request.seed, clock=request.clock,
+                      garbage_at_s=at)
+    run, session = _run(setup, request)
     verdict = Verdict("knee-gui-fault", {"at": at}, bus_s=duration_s,
                       wall_s=run.wall_s + run.startup_s)
     measured = measure_run(verdict, run, gui_log, expect_clean_link=False)
@@ -256,9 +258,7 @@ def gui_fault(workdir: Path, at: float = 3.0, duration_s: float = 6.0, seed: int
     expected = int((duration_s - at - 0.05) * 100)
     verdict.add("telemetry frames after the burst", after, "", expected - 1,
                 note=f"{expected} due: nothing after the burst is lost")
-    clean_dir = workdir / "clean"
-    clean_dir.mkdir(exist_ok=True)
-    clean = run_knee(replace(setup, garbage_at_s=None), clean_dir)
+    clean = run_knee(replace(setup, garbage_at_s=None), _reference(request, "clean"))
     same = _can_frames(run) == _can_frames(clean)
     verdict.add("CAN traffic identical to a clean run (same seed)", float(same), "", 1, 1,
                 note="the control loop did not see the burst")

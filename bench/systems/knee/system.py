@@ -16,6 +16,7 @@ import numpy as np
 from bench.bus.fault_spec import parse_fault
 from bench.systems.knee.host import read_serial_log
 from bench.systems.model import Board, CanLine, Process, SerialLink, System
+from bench.systems.request import RunRequest
 from bench.systems.runner import SystemRun, run_system
 from firmware_emulators.firmware.knee import telemetry as T
 from firmware_emulators.firmware.knee.network import (
@@ -100,11 +101,15 @@ def knee_system(setup: KneeSetup, workdir: Path) -> System:
                   setup.duration_s, faults=garbage)
 
 
-def run_knee(setup: KneeSetup, workdir: Path, progress: bool = False,
-             session: RecordingSession | None = None, observers: Sequence[can.Listener] = (),
-             socket: Path | None = None) -> KneeRun:
-    done = run_system(knee_system(setup, workdir), workdir, setup.clock, False, progress,
-                      session, observers, socket)
+def run_knee(setup: KneeSetup, where: RunRequest | Path,
+             session: RecordingSession | None = None,
+             observers: Sequence[can.Listener] = ()) -> KneeRun:
+    """One run of the KNEE system (in the request's workdir, or ``where`` for a plain run)."""
+    request = where if isinstance(where, RunRequest) else RunRequest(where)
+    workdir = request.workdir
+    done = run_system(knee_system(setup, workdir), workdir, setup.clock, False,
+                      request.progress, session, observers, request.socket,
+                      machine=request.machine, faults=request.faults)
     times, data = read_serial_log(workdir / "gui.bin")
     return KneeRun(done.system, done.log_path, done.boards, done.kernel, done.wall_s,
                    done.startup_s, setup, dict(np.load(workdir / "truth.npz")), times, data)

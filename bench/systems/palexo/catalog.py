@@ -9,7 +9,7 @@ from bench.faults.matrix import cells
 from bench.scenarios.scenario import Option, Scenario, Shortest, after_settling
 from bench.systems.palexo import scenarios as palexo
 from bench.systems.palexo.identify import duration_s as identification_s
-from bench.systems.palexo.smc_sim import smc_simulation
+from bench.systems.palexo.smc_sim import SIMULATED_S, smc_simulation
 from firmware_emulators.firmware.palexo.control import FRICTION_MODES
 from firmware_emulators.firmware.palexo.force_control import CONTROLLERS
 from firmware_emulators.plant.palexo import motions
@@ -38,11 +38,12 @@ SCENARIOS = (
              shortest=after_settling(1 / motions.SQUAT_HZ, "squat")),
     Scenario("palexo-walk", "walking at 2 km/h with a load: foot pressure and switching jolt",
              palexo.walk, (Option("load", 0.0, (0.0, 25.0, 45.0), float,
-                                  "the load carried, kg"),), 7.4,
+                                  "the load carried, kg"),), palexo.WALK_S,
              shortest=after_settling(motions.GAIT_S, "gait cycle")),
     Scenario("palexo-smc-sim", "Fig. 11/12: SMC with and without the disturbance observer",
              smc_simulation, (Option("observer", "on", ("on", "off"), str,
-                                     "with or without the disturbance observer"),), 10.0, False,
+                                     "with or without the disturbance observer"),),
+             SIMULATED_S, False,
              shortest=Shortest(2 * math.pi, "the steady second half holds half a period of "
                                             "x_d = sin t")),
 )

@@ -16,7 +16,6 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from bench.decode.bulk import decode_log
-from bench.record.spec import RecordSpec
 from bench.scenarios.recorded import recorded
 from bench.systems.palexo import identify as palexo_identify
 from bench.systems.palexo.faults import add_fault_reactions
@@ -24,6 +23,7 @@ from bench.systems.palexo.record import node_groups, record_end
 from bench.systems.palexo.system import Run, Setup, run_network
 from bench.systems.palexo.timing import add_timing, read_log, timing_report
 from bench.systems.report import add_realtime_conditions
+from bench.systems.request import RunRequest
 from bench.user_files import output_file
 from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.network import LINES, database
@@ -34,6 +34,7 @@ if TYPE_CHECKING:
     from bench.record.session import RecordingSession
 
 MEASURE_FROM_S = 1.0  # the first second settles (the chains take up their stance force)
+WALK_S = 7.4  # palexo-walk's run: the settling second and 3.5 gait cycles of 1.8 s
 
 
 def decode_run(run: Run) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -49,11 +50,15 @@ def sem_forces(decoded: dict[str, Any], side: str = "L") -> tuple[np.ndarray, np
         [info.signals["SemForceFront"][keep], info.signals["SemForceRear"][keep]])
 
 
-def _network(setup: Setup, workdir: Path, progress: bool, variant: dict[str, Any] | None,
-             record: RecordSpec | None, socket: Path | None = None,
+def _network(setup: Setup, request: RunRequest, variant: dict[str, Any] | None,
              ) -> tuple[Run, RecordingSession | None]:
-    """Run ``setup`` changed by ``variant`` (Setup fields: a firmware variant, a fault),
-    recorded live when ``record`` says where to."""
+    """Run ``setup`` (its bus time, seed and clock from the request) changed by ``variant``
+    (Setup fields: a firmware variant, a test's change), recorded live when the request
+    says where to."""
+    record = request.record
+    setup = replace(setup, duration_s=request.seconds(setup.duration_s), seed=request.seed,
+                    clock=request.clock, **(variant or {}))
+
     def open_session() -> RecordingSession | None:
         if record is None:
             return None
@@ -63,9 +68,7 @@ def _network(setup: Setup, workdir: Path, progress: bool, variant: dict[str, Any
                                 node_groups(), record.spawn, record.connect,
                                 f"hil-bench {setup.motion}")
 
-    return recorded(open_session, lambda session: run_network(
-        replace(setup, **(variant or {})), workdir, progress=progress, session=session,
-        socket=socket))
+    return recorded(open_session, lambda session: run_network(setup, request, session=session))
 
 
 def finish(name: str, options: dict[str, object], run: Run, measure: Any,
@@ -111,14 +114,11 @@ def current_ripple(decoded: dict[str, Any], side: str = "L") -> float:
     return float(np.sqrt(np.mean(np.concatenate(steps) ** 2)))
 
 
-def swing(workdir: Path, controller: str = "smc-dob", duration_s: float = 6.0,
-          seed: int = 1, clock: str = "virtual", progress: bool = False,
-          variant: dict[str, Any] | None = None, record: RecordSpec | None = None,
-          socket: Path | None = None) -> Verdict:
+def swing(request: RunRequest, controller: str = "smc-dob",
+          variant: dict[str, Any] | None = None) -> Verdict:
     """Swing following, left leg at about 0.3 m/s: the peak SEM interaction force."""
-    run, session = _network(Setup("swing", "swing_following", controller, "identified",
-                         duration_s=duration_s, seed=seed, clock=clock),
-                   workdir, progress, variant, record, socket)
+    run, session = _network(Setup("swing", "swing_following", controller, "identified"),
+                            request, variant)
 
     def measure(verdict: Verdict, decoded: dict[str, Any], _run: Run) -> None:
         _, forces = sem_forces(decoded)
@@ -135,14 +135,11 @@ def swing(workdir: Path, controller: str = "smc-dob", duration_s: float = 6.0,
     return finish("palexo-swing", {"controller": controller}, run, measure, session)
 
 
-def friction(workdir: Path, compensation: str = "identified", duration_s: float = 6.0,
-             seed: int = 1, clock: str = "virtual", progress: bool = False,
-             variant: dict[str, Any] | None = None, record: RecordSpec | None = None,
-             socket: Path | None = None) -> Verdict:
+def friction(request: RunRequest, compensation: str = "identified",
+             variant: dict[str, Any] | None = None) -> Verdict:
     """Friction compensation on the rig: the peak SEM force the hand needs at 0.2 m/s."""
-    run, session = _network(Setup("friction", "friction_test", "pid", compensation,
-                         duration_s=duration_s, seed=seed, clock=clock),
-                   workdir, progress, variant, record, socket)
+    run, session = _network(Setup("friction", "friction_test", "pid", compensation), request,
+                            variant)
 
     def measure(verdict: Verdict, decoded: dict[str, Any], _run: Run) -> None:
         _, forces = sem_forces(decoded)
@@ -176,14 +173,11 @@ def uncompensated_friction_n() -> float:
         * P.NEWTON_PER_FRICTION_UNIT
 
 
-def squat(workdir: Path, load: float = 0.0, duration_s: float = 6.0, seed: int = 1,
-          clock: str = "virtual", progress: bool = False,
-          variant: dict[str, Any] | None = None, record: RecordSpec | None = None,
-          socket: Path | None = None) -> Verdict:
+def squat(request: RunRequest, load: float = 0.0,
+          variant: dict[str, Any] | None = None) -> Verdict:
     """Squats at 0.5 Hz with ``load`` kg on the back: what the wearer bears (weight scale)."""
-    run, session = _network(Setup("squat", "squat", load=load, duration_s=duration_s, seed=seed,
-                         clock=clock),
-                   workdir, progress, variant, record, socket)
+    run, session = _network(Setup("squat", "squat", load=load), request, variant)
+    duration_s = run.setup.duration_s
 
     def measure(verdict: Verdict, _: dict[str, Any], run: Run) -> None:
         t, scale = run.truth["t"], run.truth["scale_kg"]
@@ -212,15 +206,12 @@ def without_exoskeleton(t: np.ndarray, load: float) -> float:
     return float(np.mean((P.WEARER_MASS + load) * (P.G + accel) / P.G))
 
 
-def walk(workdir: Path, load: float = 0.0, duration_s: float = 7.4, seed: int = 1,
-         clock: str = "virtual", progress: bool = False,
-          variant: dict[str, Any] | None = None, record: RecordSpec | None = None,
-          socket: Path | None = None) -> Verdict:
+def walk(request: RunRequest, load: float = 0.0,
+         variant: dict[str, Any] | None = None) -> Verdict:
     """Walking at 2 km/h with ``load`` kg: the wearer's right-foot pressure, and the jolt when a
     leg switches between stance and swing."""
-    run, session = _network(Setup("walk", "walk", load=load, duration_s=duration_s, seed=seed,
-                         clock=clock),
-                   workdir, progress, variant, record, socket)
+    run, session = _network(Setup("walk", "walk", load=load, duration_s=WALK_S), request,
+                            variant)
 
     def measure(verdict: Verdict, _: dict[str, Any], run: Run) -> None:
         t, foot = run.truth["t"], run.truth["right_foot_kg"]
@@ -241,18 +232,14 @@ def walk(workdir: Path, load: float = 0.0, duration_s: float = 7.4, seed: int = 
     return finish("palexo-walk", {"load": load}, run, measure, session)
 
 
-def identify(workdir: Path, write_parameters: Path | None = None,
-             duration_s: float | None = None, seed: int = 1, clock: str = "virtual",
-             progress: bool = False, variant: dict[str, Any] | None = None,
-             record: RecordSpec | None = None, socket: Path | None = None) -> Verdict:
+def identify(request: RunRequest, write_parameters: Path | None = None,
+             variant: dict[str, Any] | None = None) -> Verdict:
     """Friction identification through the emulated cylinder: 50 constant speeds, Eq. 36
     fitted to the mean motor torques (``bench/systems/palexo/identify.py``)."""
     if write_parameters is not None:  # a mistake in the path is said before the run, not after
         output_file(write_parameters, "--write-parameters")
-    setup = palexo_identify.setup(seed, clock)
-    if duration_s is not None:
-        setup = replace(setup, duration_s=duration_s)
-    run, session = _network(setup, workdir, progress, variant, record, socket)
+    setup = palexo_identify.setup(request.seed, request.clock)
+    run, session = _network(setup, request, variant)
 
     def measure(verdict: Verdict, decoded: dict[str, Any], run: Run) -> None:
         palexo_identify.add_results(verdict, run, decoded, write_parameters)

@@ -16,10 +16,10 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
+from bench.systems.request import RunRequest
 from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.control import Nominal, SlidingMode, SmcGains
 
@@ -68,11 +68,14 @@ def steady(result: SmcResult) -> np.ndarray:
     return result.error_mm[result.t >= result.t[-1] / 2]
 
 
-def smc_simulation(workdir: Path, observer: str = "on", duration_s: float = 10.0,
-                   seed: int = 1) -> Verdict:
-    """Fig. 11/12: the firmware's law against the paper's plant, no network. Both runs are made;
-    ``observer`` says which one's numbers are shown first."""
-    del workdir, seed
+SIMULATED_S = 10.0  # palexo-smc-sim's default: five periods of x_d = sin t
+
+
+def smc_simulation(request: RunRequest, observer: str = "on") -> Verdict:
+    """Fig. 11/12: the firmware's law against the paper's plant, no network (of the request
+    only its bus time is read). Both runs are made; ``observer`` says which one's numbers are
+    shown first."""
+    duration_s = request.seconds(SIMULATED_S)
     started = time.perf_counter()
     runs = {"off": simulate(False, duration_s), "on": simulate(True, duration_s)}
     verdict = Verdict("palexo-smc-sim", {"observer": observer}, bus_s=duration_s,

@@ -16,6 +16,7 @@ import can
 import numpy as np
 
 from bench.systems.model import Board, CanLine, Process, System
+from bench.systems.request import RunRequest
 from bench.systems.runner import SystemRun, run_system
 from firmware_emulators.firmware.palexo.network import CYCLE_NS, LINES, nodes, require_dbc
 from firmware_emulators.firmware.palexo.nodes import MOTOR_OUTPUT_NS
@@ -97,14 +98,18 @@ def palexo_system(setup: Setup, workdir: Path) -> System:
                   tuple(boards), (), (plant, host), setup.seed, setup.duration_s)
 
 
-def run_network(setup: Setup, workdir: Path, pin: bool = False, progress: bool = False,
+def run_network(setup: Setup, where: RunRequest | Path, pin: bool = False,
                 session: RecordingSession | None = None,
-                observers: Sequence[can.Listener] = (), socket: Path | None = None) -> Run:
-    """One run of the PALExo network in ``workdir`` (``run.blf``, ``truth.npz``, the
-    reports); the options are :func:`~bench.systems.runner.run_system`'s. By default the
-    processes run where the scheduler puts them: the eleven sensor boards wake at one instant
-    and share both CPUs (1.4x faster than pinned here, docs/performance.md)."""
+                observers: Sequence[can.Listener] = ()) -> Run:
+    """One run of the PALExo network (``run.blf``, ``truth.npz``, the reports in the
+    request's workdir, or in ``where`` for a plain run); the options are
+    :func:`~bench.systems.runner.run_system`'s. By default the processes run where the
+    scheduler puts them: the eleven sensor boards wake at one instant and share both CPUs
+    (1.4x faster than pinned here, docs/performance.md)."""
+    request = where if isinstance(where, RunRequest) else RunRequest(where)
+    workdir = request.workdir
     done: SystemRun = run_system(palexo_system(setup, workdir), workdir, setup.clock, pin,
-                                 progress, session, observers, socket)
+                                 request.progress, session, observers, request.socket,
+                                 machine=request.machine, faults=request.faults)
     return Run(done.system, done.log_path, done.boards, done.kernel, done.wall_s,
                done.startup_s, setup, dict(np.load(workdir / "truth.npz")))

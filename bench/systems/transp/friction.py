@@ -4,12 +4,10 @@ friction (the host program is :mod:`bench.systems.transp.identify`)."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from bench.errors import ConfigError
-from bench.record.spec import RecordSpec
+from bench.systems.request import RunRequest
 from bench.systems.transp import measures as M
 from bench.systems.transp.identify import SEGMENT_S
 from bench.systems.transp.identify import duration_s as needed
@@ -23,9 +21,7 @@ HELD = 0.25  # a segment whose measured mean speed is within 25 % of its ramp's 
 CONFIDENCE_SE = 3.0  # Table 1's value must lie within 3 standard errors of the fit
 
 
-def friction(workdir: Path, duration_s: float | None = None, seed: int = 1, clock: str = "virtual",
-             progress: bool = False, record: RecordSpec | None = None,
-             socket: Path | None = None) -> Verdict:
+def friction(request: RunRequest) -> Verdict:
     """Table 1 identified through the emulated joints: the exoskeleton on its test stand,
     every joint driven along ramps at 9 speeds over 0..1 rad/s both ways, friction = the
     driver's motor torque - the strain gauges' torque (segment means), Eq. 7 fitted per joint
@@ -33,13 +29,14 @@ def friction(workdir: Path, duration_s: float | None = None, seed: int = 1, cloc
     side by side with Table 1."""
     from bench.systems.transp.friction_fit import NAMES, fit_eq7  # SciPy: only when it runs
 
+    duration_s = request.duration_s
     if duration_s is not None and abs(duration_s - needed()) > 1e-9:
         raise ConfigError(f"transp-friction: --duration {duration_s:g}: the identification's "
                           f"schedule sets it ({needed():g} s: 9 speeds, both ways, "
                           f"{SEGMENT_S:g} s each); leave --duration out")
-    setup = TranspSetup("transparent", seed=seed, duration_s=needed(), clock=clock,
-                        motion="stand")
-    run, session = run_recorded(setup, workdir, progress, record, socket)
+    setup = TranspSetup("transparent", seed=request.seed, duration_s=needed(),
+                        clock=request.clock, motion="stand")
+    run, session = run_recorded(setup, request)
     verdict = Verdict("transp-friction", {}, bus_s=setup.duration_s,
                       wall_s=run.wall_s + run.startup_s)
     table = run.control

@@ -17,8 +17,8 @@ import numpy as np
 
 from bench.decode.logs import frames_by_line
 from bench.errors import ConfigError
-from bench.record.spec import RecordSpec
 from bench.scenarios.recorded import recorded
+from bench.systems.request import RunRequest
 from bench.systems.transp import measures as M
 from bench.systems.transp.system import TranspRun, TranspSetup, run_transp
 from bench.systems.transp.timing import add_realtime, add_transp_timing
@@ -61,12 +61,19 @@ def check_walk(name: str, setup: TranspSetup) -> None:
                           f"{setup.stride_s:.2f} s: {SHORTEST_WHY})")
 
 
-def run_recorded(setup: TranspSetup, workdir: Path, progress: bool, record: RecordSpec | None,
-                 socket: Path | None) -> tuple[TranspRun, RecordingSession | None]:
+def run_recorded(setup: TranspSetup, request: RunRequest,
+                 ) -> tuple[TranspRun, RecordingSession | None]:
     from bench.systems.transp.record import open_session
 
-    return recorded(lambda: open_session(record, setup),
-                    lambda session: run_transp(setup, workdir, progress, session, socket=socket))
+    return recorded(lambda: open_session(request.record, setup),
+                    lambda session: run_transp(setup, request, session))
+
+
+def reference(request: RunRequest, name: str) -> RunRequest:
+    """The request for a reference run beside the scenario's own, in a folder of its own."""
+    where = request.workdir / name
+    where.mkdir(exist_ok=True)
+    return request.inside(where)
 
 
 def interaction_of(run: TranspRun) -> tuple[dict[str, dict[str, float]], dict[str, float]]:
@@ -153,54 +160,50 @@ def finish(verdict: Verdict, run: TranspRun, session: RecordingSession | None) -
     return verdict
 
 
-def walk(workdir: Path, mode: str = "transparent", speed: float = 0.5, subject: int = 0,
-         rate: int = 500, duration_s: float = 8.0, seed: int = 1, clock: str = "virtual",
-         progress: bool = False, record: RecordSpec | None = None,
-         socket: Path | None = None, variant: dict[str, Any] | None = None) -> Verdict:
+def walk(request: RunRequest, mode: str = "transparent", speed: float = 0.5, subject: int = 0,
+         rate: int = 500, variant: dict[str, Any] | None = None) -> Verdict:
     """Walking with the exoskeleton in ``mode``; transparent is judged against an exo-off run
     of the same wearer and seed beside it."""
-    setup = replace(TranspSetup(mode, speed, subject, seed, rate, duration_s, clock),
-                    **(variant or {}))
+    duration_s = request.seconds(WALK_S)
+    setup = replace(TranspSetup(mode, speed, subject, request.seed, rate, duration_s,
+                                request.clock), **(variant or {}))
     check_walk("transp-walk", setup)
-    run, session = run_recorded(setup, workdir, progress, record, socket)
+    run, session = run_recorded(setup, request)
     verdict = Verdict("transp-walk", {"mode": mode, "speed": speed, "subject": subject,
                                       "rate": rate},
                       bus_s=duration_s, wall_s=run.wall_s + run.startup_s)
     measured = measure_run(verdict, run)
     if mode == "transparent":
-        where = workdir / "exo-off"
-        where.mkdir(exist_ok=True)
-        off = run_transp(replace(setup, mode="exo-off", clock="virtual"), where)
+        off = run_transp(replace(setup, mode="exo-off", clock="virtual"),
+                         reference(request, "exo-off"))
         stats, deviation = interaction_of(off)
         add_claims(verdict, measured, {"stats": stats, "deviation": deviation})
         verdict.wall_s += off.wall_s + off.startup_s
     return finish(verdict, run, session)
 
 
+WALK_S = 8.0  # transp-walk's and transp-compare's default run, s of bus time
 SUBJECTS = 5  # the paper's five (72.2 +- 12.1 kg, 1.76 +- 0.04 m), drawn with the seed
 SIGNIFICANCE = 0.05
 
 
-def compare(workdir: Path, speed: float = 0.5, duration_s: float = 8.0, seed: int = 1,
-            clock: str = "virtual", progress: bool = False, record: RecordSpec | None = None,
-            socket: Path | None = None) -> Verdict:
+def compare(request: RunRequest, speed: float = 0.5) -> Verdict:
     """Both modes over five subjects drawn from the paper's anthropometrics: per joint the
     mean +- sd of the RMS interaction torque, the ratio of the means, a paired t-test of
     transparent against exo-off (one-sided: lower) and a Shapiro-Wilk test of the paired
     differences, as the paper reports its statistics (SciPy)."""
     from scipy import stats as S
 
-    del record, socket, progress
+    duration_s, seed = request.seconds(WALK_S), request.seed
     check_walk("transp-compare", TranspSetup(speed_m_s=speed, duration_s=duration_s))
     verdict = Verdict("transp-compare", {"speed": speed}, bus_s=2 * SUBJECTS * duration_s)
     rms: dict[str, dict[str, list[float]]] = {m: {j: [] for j in M.JOINTS}
                                               for m in ("exo-off", "transparent")}
     for number in range(1, SUBJECTS + 1):
         for mode in rms:
-            where = workdir / f"{mode}-{number}"
-            where.mkdir(exist_ok=True)
             run = run_transp(TranspSetup(mode, speed, number, seed, duration_s=duration_s,
-                                         clock=clock), where)
+                                         clock=request.clock),
+                             reference(request, f"{mode}-{number}"))
             verdict.wall_s += run.wall_s + run.startup_s
             found, _ = interaction_of(run)
             for joint in M.JOINTS:

@@ -5,19 +5,27 @@ motors unpowered (the paper reports only the transparent peaks: about 5 / 5 / 3 
 from __future__ import annotations
 
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 
 from bench.errors import ConfigError
-from bench.record.spec import RecordSpec
+from bench.systems.request import RunRequest
 from bench.systems.transp import measures as M
-from bench.systems.transp.scenarios import LATE, add_timing, finish, run_recorded
+from bench.systems.transp.scenarios import (
+    LATE,
+    add_timing,
+    finish,
+    reference,
+    run_recorded,
+)
 from bench.systems.transp.system import TranspRun, TranspSetup, run_transp
 from bench.verdict import Verdict
 from firmware_emulators.plant.transp.motions import StepUp
 
 PAPER_STEP_PEAK = (5.0, 5.0, 3.0)  # TRANSP §III: max interaction torque in the step test, N m
+
+
+STEP_S = 4.0  # transp-step's run: one lift and lowering with its rests
 
 
 def step_peaks(run: TranspRun) -> dict[str, float]:
@@ -27,21 +35,19 @@ def step_peaks(run: TranspRun) -> dict[str, float]:
             for joint in M.JOINTS}
 
 
-def step(workdir: Path, duration_s: float = 4.0, seed: int = 1, clock: str = "virtual",
-         progress: bool = False, record: RecordSpec | None = None,
-         socket: Path | None = None) -> Verdict:
+def step(request: RunRequest) -> Verdict:
     """The step up/down test: the left leg lifted to about 90 / 90 / 20 deg in 1.5 s and
     lowered, transparent, against the same test with the motors unpowered."""
+    duration_s = request.seconds(STEP_S)
     if duration_s < StepUp.CYCLE_S:
         raise ConfigError(f"transp-step: --duration {duration_s:g}: give at least "
                           f"{StepUp.CYCLE_S:g} s (one lift and lowering, with the rests)")
-    setup = TranspSetup("transparent", seed=seed, duration_s=duration_s, clock=clock,
-                        motion="step")
-    run, session = run_recorded(setup, workdir, progress, record, socket)
+    setup = TranspSetup("transparent", seed=request.seed, duration_s=duration_s,
+                        clock=request.clock, motion="step")
+    run, session = run_recorded(setup, request)
     verdict = Verdict("transp-step", {}, bus_s=duration_s, wall_s=run.wall_s + run.startup_s)
-    where = workdir / "exo-off"
-    where.mkdir(exist_ok=True)
-    off = run_transp(replace(setup, mode="exo-off", clock="virtual"), where)
+    off = run_transp(replace(setup, mode="exo-off", clock="virtual"),
+                     reference(request, "exo-off"))
     verdict.wall_s += off.wall_s + off.startup_s
     powered, unpowered = step_peaks(run), step_peaks(off)
     for joint, paper in zip(M.JOINTS, (90, 90, 20), strict=True):

@@ -15,6 +15,7 @@ import numpy as np
 
 from bench.errors import ConfigError
 from bench.systems.model import Board, CanLine, Process, System
+from bench.systems.request import RunRequest
 from bench.systems.runner import SystemRun, run_system
 from firmware_emulators.firmware.transp.network import (
     HOST,
@@ -115,11 +116,16 @@ def transp_system(setup: TranspSetup, workdir: Path) -> System:
                   setup.seed, setup.duration_s)
 
 
-def run_transp(setup: TranspSetup, workdir: Path, progress: bool = False,
-               session: RecordingSession | None = None, observers: Sequence[can.Listener] = (),
-               socket: Path | None = None) -> TranspRun:
-    done = run_system(transp_system(setup, workdir), workdir, setup.clock, False, progress,
-                      session, observers, socket)
+def run_transp(setup: TranspSetup, where: RunRequest | Path,
+               session: RecordingSession | None = None,
+               observers: Sequence[can.Listener] = ()) -> TranspRun:
+    """One run of the TRANSP system (in the request's workdir, or ``where`` for a plain
+    run)."""
+    request = where if isinstance(where, RunRequest) else RunRequest(where)
+    workdir = request.workdir
+    done = run_system(transp_system(setup, workdir), workdir, setup.clock, False,
+                      request.progress, session, observers, request.socket,
+                      machine=request.machine, faults=request.faults)
     control = workdir / ("friction.npz" if setup.motion == "stand" else "control.npz")
     return TranspRun(done.system, done.log_path, done.boards, done.kernel, done.wall_s,
                      done.startup_s, setup, dict(np.load(workdir / "truth.npz")),

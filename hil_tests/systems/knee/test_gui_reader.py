@@ -19,6 +19,7 @@ import pytest
 from bench.cli.serial_pty_cmd import READY_PREFIX
 from bench.procs import Child
 from bench.systems.knee.system import KneeRun, KneeSetup, run_knee
+from bench.systems.request import RunRequest
 
 pytestmark = pytest.mark.timeout(180)
 
@@ -31,7 +32,7 @@ def realtime_walk(tmp_path: Path, duration_s: float) -> Iterator[tuple[Path, dic
 
     def run() -> None:
         result["run"] = run_knee(KneeSetup("walk", duration_s=duration_s, clock="realtime"),
-                                 tmp_path, socket=socket)
+                                 RunRequest(tmp_path, socket=socket))
 
     runner = threading.Thread(target=run)
     runner.start()

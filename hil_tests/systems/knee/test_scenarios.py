@@ -13,6 +13,7 @@ import pytest
 
 from bench.systems.knee.scenarios import gui_fault, sit_to_stand, threshold, walk
 from bench.systems.knee.system import KneeSetup, run_knee
+from bench.systems.request import RunRequest
 from hil_tests.baseline_check import check_baseline, record_measurements
 
 pytestmark = pytest.mark.timeout(300)
@@ -57,11 +58,11 @@ def test_a_run_too_short_to_measure_is_one_error_before_anything_runs(args, says
 def test_walk_detects_the_phase_and_a_wrong_polarity_fails(tmp_path, request, record_property):
     (tmp_path / "a").mkdir()
     (tmp_path / "b").mkdir()
-    verdict = walk(tmp_path / "a", duration_s=5.0)
+    verdict = walk(RunRequest(tmp_path / "a", 5.0))
     record_measurements(record_property, verdict)
     check_baseline(request, "knee-walk", verdict)
     right = by_name(verdict)
-    wrong = by_name(walk(tmp_path / "b", duration_s=5.0, polarity="below"))
+    wrong = by_name(walk(RunRequest(tmp_path / "b", 5.0), polarity="below"))
     assert right["gait phase agreement with the truth"].passed
     assert wrong["gait phase agreement with the truth"].passed is False
     assert wrong["gait phase agreement with the truth"].value < 50
@@ -69,7 +70,7 @@ def test_walk_detects_the_phase_and_a_wrong_polarity_fails(tmp_path, request, re
 
 def test_threshold_compares_the_papers_two_and_catches_the_wrong_polarity(tmp_path, request,
                                                                          record_property):
-    verdict = threshold(tmp_path, duration_s=5.0)
+    verdict = threshold(RunRequest(tmp_path, 5.0))
     record_measurements(record_property, verdict)
     check_baseline(request, "knee-threshold", verdict)  # its results: three runs, no one report
     assert verdict.passed, [(m.name, m.value, m.limits) for m in verdict.measurements]
@@ -84,7 +85,7 @@ def test_sit_to_stand_measures_its_steadiness_against_a_walk(tmp_path, request,
     # (docs/knee.md: the profile tracks a wrong knee target, issue 34): the ratio's limit stays
     # the paper's claim, and it fails, alone. Pinned as it is, so that the day the model
     # reproduces the claim this test says so and is changed with it.
-    verdict = sit_to_stand(tmp_path, duration_s=8.0)
+    verdict = sit_to_stand(RunRequest(tmp_path, 8.0))
     record_measurements(record_property, verdict)
     check_baseline(request, "knee-sit-to-stand", verdict)
     failed = [m.name for m in verdict.measurements if m.passed is False]
@@ -95,7 +96,7 @@ def test_sit_to_stand_measures_its_steadiness_against_a_walk(tmp_path, request,
 
 def test_garbage_on_the_gui_link_is_counted_and_the_control_loop_does_not_see_it(
         tmp_path, request, record_property):
-    verdict = gui_fault(tmp_path, at=2.5, duration_s=4.0)
+    verdict = gui_fault(RunRequest(tmp_path, 4.0), at=2.5)
     record_measurements(record_property, verdict)
     check_baseline(request, "knee-gui-fault", verdict)
     measured = by_name(verdict)

@@ -14,6 +14,7 @@ import pytest
 
 from bench.systems.palexo import scenarios as palexo
 from bench.systems.palexo.system import Setup, run_network
+from bench.systems.request import RunRequest
 
 
 @pytest.mark.realtime
@@ -38,11 +39,11 @@ def test_a_realtime_run_logs_the_same_frames_as_the_virtual_run(tmp_path: Path) 
 
 @pytest.mark.realtime
 def test_a_realtime_verdict_reports_the_delivery_lag(tmp_path: Path) -> None:
-    verdict = palexo.friction(tmp_path, duration_s=2.0, clock="realtime")  # 1 s settles
+    verdict = palexo.friction(RunRequest(tmp_path, 2.0, clock="realtime"))  # 1 s settles
     lag = next(m for m in verdict.measurements if m.name.startswith("delivery lag"))
     assert lag.unit == "ms" and lag.value >= 0
     (tmp_path / "virtual").mkdir()
-    virtual = palexo.friction(tmp_path / "virtual", duration_s=2.0)
+    virtual = palexo.friction(RunRequest(tmp_path / "virtual", 2.0))
     assert not any(m.name.startswith("delivery lag") for m in virtual.measurements)
 
 

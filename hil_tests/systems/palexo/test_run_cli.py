@@ -17,6 +17,7 @@ import pytest
 from bench.cli.main import main
 from bench.scenarios.registry import SCENARIOS
 from bench.systems.palexo.friction_fit import synthetic
+from bench.systems.request import RunRequest
 from bench.verdict import Verdict
 
 
@@ -45,7 +46,7 @@ def test_a_passing_scenario_exits_0_with_its_table() -> None:
 
 def test_a_failing_verdict_exits_1(monkeypatch: pytest.MonkeyPatch,
                                    capsys: pytest.CaptureFixture[str]) -> None:
-    def failing(workdir: Path, observer: str, duration_s: float, seed: int) -> Verdict:
+    def failing(request: RunRequest, observer: str) -> Verdict:
         verdict = Verdict("palexo-smc-sim", {"observer": observer})
         verdict.add("max tracking error", 9.0, "mm", 0, 2.4)
         return verdict

@@ -16,12 +16,12 @@ import pytest
 
 from bench.bus.fault_spec import parse_fault
 from bench.errors import BenchError
-from bench.systems.fault_plan import requested_faults
 from bench.systems.palexo import scenarios as palexo
 from bench.systems.palexo.friction_fit import Fit
 from bench.systems.palexo.identify import model_error
 from bench.systems.palexo.scenarios import decode_run
 from bench.systems.palexo.system import Setup, identified_friction, run_network
+from bench.systems.request import RunRequest
 from bench.timing.baseline import compare, load
 from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.network import LINES
@@ -53,7 +53,7 @@ def test_swing_following(tmp_path: Path, request: pytest.FixtureRequest,
     runs = {}
     for controller in ("pid", "smc", "smc-dob"):
         (tmp_path / controller).mkdir()
-        runs[controller] = palexo.swing(tmp_path / controller, controller, DURATION)
+        runs[controller] = palexo.swing(RunRequest(tmp_path / controller, DURATION), controller)
         record_measurements(record_property, runs[controller])
         assert_passed(runs[controller])
         check_baseline(request, f"palexo-swing-{controller}", runs[controller])
@@ -78,7 +78,7 @@ def test_friction_identified_through_the_emulated_cylinder(
     compensates with, and it is closer to the plant's true friction than the paper's own Eq. 42
     (which this cylinder, a different unit, does not follow)."""
     written = tmp_path / "identified.json"
-    verdict = palexo.identify(tmp_path, written)
+    verdict = palexo.identify(RunRequest(tmp_path), written)
     record_measurements(record_property, verdict)
     assert_passed(verdict)
     assert verdict.get("constant-speed segments measured").value == 50
@@ -100,7 +100,7 @@ def test_friction_compensation_ordering(tmp_path: Path, request: pytest.FixtureR
     runs = {}
     for mode in ("none", "constant", "identified"):
         (tmp_path / mode).mkdir()
-        runs[mode] = palexo.friction(tmp_path / mode, mode, DURATION)
+        runs[mode] = palexo.friction(RunRequest(tmp_path / mode, DURATION), mode)
         record_measurements(record_property, runs[mode])
         assert_passed(runs[mode])
         check_baseline(request, f"palexo-friction-{mode}", runs[mode])
@@ -121,7 +121,7 @@ def test_squat_the_wearer_bears_less_with_the_exoskeleton(
     scale = {}
     for kg in (0.0, 25.0, 45.0, 66.0):
         (tmp_path / str(kg)).mkdir()
-        verdict = palexo.squat(tmp_path / str(kg), kg, DURATION)
+        verdict = palexo.squat(RunRequest(tmp_path / str(kg), DURATION), kg)
         record_measurements(record_property, verdict)
         assert_passed(verdict)
         if kg == 66.0:
@@ -135,7 +135,7 @@ def test_squat_the_wearer_bears_less_with_the_exoskeleton(
 
 def test_walk_reports_foot_pressure_and_jolt(tmp_path: Path, request: pytest.FixtureRequest,
                                              record_property: Recorder) -> None:
-    verdict = palexo.walk(tmp_path, 25.0, 4.0)
+    verdict = palexo.walk(RunRequest(tmp_path, 4.0), 25.0)
     record_measurements(record_property, verdict)
     assert_passed(verdict)
     check_baseline(request, "palexo-walk-25", verdict)
@@ -146,8 +146,8 @@ def test_walk_reports_foot_pressure_and_jolt(tmp_path: Path, request: pytest.Fix
 def test_a_silent_node_puts_the_master_in_its_safe_state(tmp_path: Path) -> None:
     """AngleL3 (node 6) stops at 1.5 s: 3 cycles later the master zeroes and disables every
     motor command and MasterStatus names node 6."""
-    with requested_faults([parse_fault("silent:AngleL3@1.5")]):
-        run = run_network(Setup("swing", "swing_following", duration_s=2.2), tmp_path)
+    run = run_network(Setup("swing", "swing_following", duration_s=2.2),
+                      RunRequest(tmp_path, faults=(parse_fault("silent:AngleL3@1.5"),)))
     _, decoded = decode_run(run)
     status = decoded[LINES["L"]]["MasterStatus"]
     safe = status.signals["SafeState"] == 1
@@ -182,7 +182,7 @@ def test_two_runs_with_one_seed_log_the_same_frames(tmp_path: Path) -> None:
 def test_baseline_catches_a_master_loop_one_ms_slower(tmp_path: Path) -> None:
     """A firmware variant with 1 ms more computation per master cycle (150,000 cycles at
     150 MHz): the comparison with the committed baseline fails and names the fields."""
-    slow = palexo.friction(tmp_path, "identified", DURATION,
+    slow = palexo.friction(RunRequest(tmp_path, DURATION), "identified",
                            variant={"master_extra_cycles": 150_000})
     differences = {d.field: d for d in compare(slow.report, load(
         BASELINES / "palexo-friction-identified.json"))}
@@ -215,7 +215,7 @@ def test_the_main_job_fails_when_the_master_compensates_no_better_than_a_constan
     """The README's first command judges the closed loop, not only its timing: a master that
     compensates a constant level where the identified model was asked for leaves half of the
     friction in the hand, and the verdict fails on that row alone."""
-    verdict = palexo.friction(tmp_path, "identified", DURATION,
+    verdict = palexo.friction(RunRequest(tmp_path, DURATION), "identified",
                               variant={"compensation": "constant"})
     assert [m.name for m in verdict.failures()] == [
         "peak SEM force over the uncompensated friction"]

@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bench.systems.machine import MachineOptions, machine_options
+from bench.systems.machine import MachineOptions
+from bench.systems.request import RunRequest
 from bench.systems.transp.scenarios import walk
 from bench.systems.transp.system import TranspSetup, run_transp
 from firmware_emulators.firmware.transp.network import NODE_IDS, NODES
@@ -27,8 +28,8 @@ pytestmark = [pytest.mark.realtime, pytest.mark.timeout(300)]
 def test_a_realtime_walk_logs_the_virtual_frames_and_reports_the_host_loop(tmp_path: Path):
     (tmp_path / "rt").mkdir()
     (tmp_path / "virtual").mkdir()
-    verdict = walk(tmp_path / "rt", mode="exo-off", speed=1.0, duration_s=4.0,
-                   clock="realtime")
+    verdict = walk(RunRequest(tmp_path / "rt", 4.0, clock="realtime"), mode="exo-off",
+                   speed=1.0)
     virtual = run_transp(TranspSetup("exo-off", 1.0, duration_s=4.0), tmp_path / "virtual")
     assert filecmp.cmp(tmp_path / "rt" / "run.blf", virtual.log_path, shallow=False)
     measured = {m.name: m for m in verdict.measurements}
@@ -54,8 +55,8 @@ def test_a_walk_on_udp_multicast_passes_its_verdict(tmp_path: Path):
     # torque against an exo-off run) are then the machine's as much as the law's: with that
     # spinning process, the hip's ratio was 0.63 against its 0.5 (docs/performance.md).
     group = f"239.75.{os.getpid() % 250 + 1}.{random.randint(1, 250)}"
-    with machine_options(MachineOptions(buses={"transp": f"udp_multicast:{group}"})):
-        verdict = walk(tmp_path, mode="exo-off", clock="realtime")
+    machine = MachineOptions(buses={"transp": f"udp_multicast:{group}"})
+    verdict = walk(RunRequest(tmp_path, clock="realtime", machine=machine), mode="exo-off")
     assert verdict.passed, "\n".join(f"{m.name}: {m.value:g} ({m.limits}) {m.note}"
                                       for m in verdict.failures())
     measured = {m.name: m for m in verdict.measurements}

@@ -14,6 +14,7 @@ from dataclasses import replace
 import pytest
 
 from bench.record.readback import rows_per_entity
+from bench.systems.request import RunRequest
 from bench.systems.transp.friction import friction
 from bench.systems.transp.identify import duration_s as identification_s
 from bench.systems.transp.scenarios import compare, walk
@@ -36,7 +37,7 @@ def failures(verdict):
 
 def test_transparent_is_well_below_exo_off_and_the_ankle_is_reduced_least(
         tmp_path, request, record_property):
-    verdict = walk(tmp_path, mode="transparent", duration_s=8.0)
+    verdict = walk(RunRequest(tmp_path, 8.0), mode="transparent")
     record_measurements(record_property, verdict)
     check_baseline(request, "transp-walk-transparent", verdict)
     assert verdict.passed, failures(verdict)
@@ -71,7 +72,7 @@ def test_exo_off_from_the_cli_reports_stable_names_and_records_the_legs(tmp_path
 
 
 def test_compare_runs_five_subjects_with_the_papers_tests(tmp_path, request, record_property):
-    verdict = compare(tmp_path, speed=0.8, duration_s=5.0)
+    verdict = compare(RunRequest(tmp_path, 5.0), speed=0.8)
     record_measurements(record_property, verdict)
     check_baseline(request, "transp-compare", verdict)  # its results: ten runs, no one report
     assert verdict.passed, failures(verdict)
@@ -87,7 +88,7 @@ def test_compare_runs_five_subjects_with_the_papers_tests(tmp_path, request, rec
 
 def test_step_up_and_down_keeps_the_interaction_below_exo_off(tmp_path, request,
                                                              record_property):
-    verdict = step(tmp_path)
+    verdict = step(RunRequest(tmp_path))
     record_measurements(record_property, verdict)
     check_baseline(request, "transp-step", verdict)
     assert verdict.passed, failures(verdict)
@@ -98,7 +99,7 @@ def test_step_up_and_down_keeps_the_interaction_below_exo_off(tmp_path, request,
 
 def test_friction_identified_through_the_joints_finds_table_1(tmp_path, request,
                                                              record_property):
-    verdict = friction(tmp_path, duration_s=identification_s())
+    verdict = friction(RunRequest(tmp_path, identification_s()))
     record_measurements(record_property, verdict)
     check_baseline(request, "transp-friction", verdict)
     assert verdict.passed, failures(verdict)
