@@ -135,7 +135,8 @@ def bench_realtime_lag(bus_s: float = 3.0) -> dict[str, float]:
         kernel = KernelProcess(config)
         lags: list[float] = []
         try:
-            with can.Bus(interface="simcan", channel="rt", socket=str(config.socket_path)) as bus:
+            with can.Bus(interface="simcan", channel="rt", socket=str(config.socket_path),
+                         timestamps="bus") as bus:  # lag = wall time since t0 - bus time
                 node = Child.python("ticker", ["-m", NODE, "--name", "ticker", "--line", "rt",
                                                "--ids", "0x123", "--period-us", "1000",
                                                "--phase-us", "0", "--socket",

@@ -23,7 +23,7 @@ def test_a_minute_at_sixty_percent_loses_nothing_and_stays_flat(tmp_path: Path) 
     assert frames["accounted"] and not frames["left_early"] and frames["rx_dropped"] == 0
     assert min(frames["transmitted"].values()) > 2_000 * BUS_S  # the lines did carry it
     processes = result["processes"]
-    assert {"kernel", "plant", "host_node"} <= set(processes)
+    assert {"kernel", "plant", "host"} <= set(processes)
     for name, p in processes.items():
         assert p["fds_min"] == p["fds_max"], name  # no socket or file left open per cycle
         # the plant keeps its truth (every signal at 1 kHz, for the scenario's measures): its
