@@ -18,7 +18,7 @@ ISR_CYCLES = 5_000
 
 
 def sensor(board: Any) -> None:
-    period_ns = int(float(board.param("period_ms", "10")) * 1_000_000)
+    period_ns = int(board.param("period_ms", 10.0) * 1_000_000)
     can = board.can_module("A")
     can.configure_tx(0, SENSOR_ID)
     board.adc.connect(0, lambda t: 1.5 + 1.0 * math.sin(2 * math.pi * 0.5 * t / 1e9))
@@ -33,8 +33,8 @@ def sensor(board: Any) -> None:
 
 
 def controller(board: Any) -> None:
-    period_ns = int(float(board.param("period_ms", "10")) * 1_000_000)
-    setpoint, gain = int(board.param("setpoint", "2048")), float(board.param("gain", "0.5"))
+    period_ns = int(board.param("period_ms", 10.0) * 1_000_000)
+    setpoint, gain = board.param("setpoint", 2048), board.param("gain", 0.5)
     can = board.can_module("A")
     can.configure_rx(0, SENSOR_ID)
     can.configure_rx(2, SETPOINT_ID)

@@ -8,15 +8,39 @@ Firmware receives the :class:`Board` and touches the hardware only through it: `
 
 from __future__ import annotations
 
+import math
 import random
 from collections.abc import Callable
-from typing import Any
+from typing import Any, TypeVar, cast
 
+from bench.errors import ConfigError
 from firmware_emulators.boards.spec import BoardSpec, PeripheralError
 from firmware_emulators.hal import Adc, CanController, Cpu, Gpio, Inputs, Outputs, SpiMaster
 from firmware_emulators.hal.cpu import Cost, Isr
 from firmware_emulators.hal.node import Node
 from firmware_emulators.hal.sci import Sci
+
+P = TypeVar("P", str, int, float, bool)
+_WORDS = {str: "a text", int: "a whole number", float: "a number", bool: "true or false"}
+_BOOLS = {"true": True, "yes": True, "1": True, "false": False, "no": False, "0": False}
+
+
+def _parsed(kind: type, text: str) -> object:
+    if kind is bool:
+        if text.lower() not in _BOOLS:
+            raise ValueError(text)
+        return _BOOLS[text.lower()]
+    if kind is int:
+        try:
+            return int(text)
+        except ValueError:
+            return int(text, 0)  # 0x600, 0b101
+    if kind is float:
+        value = float(text)
+        if not math.isfinite(value):
+            raise ValueError(text)
+        return value
+    return text
 
 
 class Board:
@@ -84,8 +108,20 @@ class Board:
               first_ns: int = 0) -> Isr:
         return self.cpu.timer(name, period_ns, body, cost, first_ns)
 
-    def param(self, key: str, default: str) -> str:
-        return self.params.get(key, default)
+    def param(self, key: str, default: P) -> P:
+        """A parameter from the system (``params = { period_ms = "10" }``: strings there), as
+        the type of ``default``: ``board.param("period_ms", 10.0)`` is a float, ``("frames",
+        12)`` an int (``0x600`` too), ``("enabled", True)`` a bool (true/false, yes/no, 1/0).
+        A value that is not of that type is one error naming the board and the key."""
+        text = self.params.get(key)
+        if text is None:
+            return default
+        kind = type(default)
+        try:
+            return cast(P, _parsed(kind, text.strip()))
+        except ValueError:
+            raise ConfigError(f"board {self.name}: param {key} = {text!r}: give "
+                              f"{_WORDS[kind]}") from None
 
     def report(self) -> dict[str, Any]:
         return {

@@ -16,9 +16,9 @@ ISR_CYCLES: Cost = 2_000
 
 
 def setup(board: Board) -> None:
-    frames = int(board.param("frames", "12"))
-    base_id = int(board.param("base_id", "0x600"), 0)
-    period_ns = int(float(board.param("period_us", "4000")) * 1000)
+    frames = board.param("frames", 12)
+    base_id = board.param("base_id", 0x600)
+    period_ns = int(board.param("period_us", 4000.0) * 1000)
     can = board.can_module("A")
     for k in range(frames):
         can.configure_tx(k, base_id + k)

@@ -22,7 +22,7 @@ TX_MAILBOX = 0
 
 
 def setup(board: Board) -> None:
-    node_id = int(board.param("node_id", "1"))
+    node_id = board.param("node_id", 1)
     can = board.can_module("A")
     can.configure_tx(TX_MAILBOX, 0x180 + node_id)
     phase = board.rng.uniform(0, 2 * math.pi)
@@ -38,7 +38,7 @@ def setup(board: Board) -> None:
         return 40.0 * wave(t) if sine else board.inputs.get("angle0")
 
     board.adc.connect(0, (lambda t: 1.5 + 1.2 * wave(t)) if sine else "adc0")
-    encoder = AbsoluteEncoder(angle, zero_counts=int(board.param("zero_counts", "0")))
+    encoder = AbsoluteEncoder(angle, zero_counts=board.param("zero_counts", 0))
     board.spi("A").attach(0, encoder)
     encoder.set_fault(board.param("encoder_fault", "none"))
     counter = [0]

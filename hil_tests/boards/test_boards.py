@@ -148,3 +148,22 @@ def test_timer_triggered_adc_and_gpio_act_at_their_hardware_times(
     assert writes == [(4_000_000, "motor.enable", 1.0), (8_000_000, "motor.enable", 1.0)]
     assert boards[0].cpu.load == pytest.approx(1.0, abs=0.01)
     assert [isr.overruns for isr in boards[0].cpu.timers] == [0, 0]  # just fits
+
+
+def test_a_parameter_comes_as_its_defaults_type_and_a_bad_one_is_one_error() -> None:
+    from bench.errors import ConfigError
+    from firmware_emulators.boards.board import Board
+    from firmware_emulators.boards.spec import BOARDS
+
+    class Quiet:  # what a Board needs of its node, for a board that never runs
+        name, now = "Probe", 0
+
+    params = {"ms": "2.5", "n": "0x600", "on": "yes", "bad": "ten", "nan": "nan"}
+    board = Board(BOARDS["f28335"], Quiet(), {}, params=params)  # type: ignore[arg-type]
+    assert board.param("ms", 10.0) == 2.5 and board.param("n", 12) == 0x600
+    assert board.param("on", False) is True and board.param("absent", 7) == 7
+    assert board.param("ms", "x") == "2.5"
+    with pytest.raises(ConfigError, match=r"board Probe: param bad = 'ten': give a whole number"):
+        board.param("bad", 1)
+    with pytest.raises(ConfigError, match="give a number"):
+        board.param("nan", 1.0)

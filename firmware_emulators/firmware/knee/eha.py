@@ -67,8 +67,8 @@ def setup(board: Board) -> None:
     can = board.can_module("A")
     can.configure_rx(RX_COMMAND, command.frame_id)
     status = Sender(board, message("EhaStatus"), TX_STATUS)
-    law = SlidingMode(float(board.param("k_rpm", "1200")), float(board.param("lambda", "25")),
-                      float(board.param("phi", "100")))
+    law = SlidingMode(board.param("k_rpm", 1200.0), board.param("lambda", 25.0),
+                      board.param("phi", 100.0))
     state: dict[str, Any] = {"reference": None, "enable": False, "stale": 0, "held": None}
     dt = CYCLE_NS / NS_PER_S
 

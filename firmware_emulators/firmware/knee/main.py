@@ -56,14 +56,14 @@ COST_SCI_BYTE = 40  # one byte into the FIFO
 class KneeMain:
     def __init__(self, board: Board) -> None:
         self.board = board
-        self.threshold = float(board.param("threshold_v", "0.3"))
+        self.threshold = board.param("threshold_v", 0.3)
         self.polarity = board.param("polarity", "above")
         if self.polarity not in ("above", "below"):
             from bench.errors import ConfigError
 
             raise ConfigError(f"polarity {self.polarity!r}: give above or below (which side of "
                               "the threshold is stance)")
-        self.average = fuzzy.MovingAverage(int(board.param("k", "20")))
+        self.average = fuzzy.MovingAverage(board.param("k", 20))
         self.mode = "idle"
         self.cycles = self.eha_stale = 0
         self.eha_seen = False
@@ -79,7 +79,7 @@ class KneeMain:
         for cs, name in enumerate(ENCODERS):
             board.inputs.bind(name, f"{board.name}.{name}")
             spi.attach(cs, AbsoluteEncoder(self._angle_of(name), ZERO_COUNTS[name]))
-        board.adc.noise_v = float(board.param("adc_noise_v", "0.003"))
+        board.adc.noise_v = board.param("adc_noise_v", 0.003)
         for channel, cell in enumerate(CELLS):
             board.inputs.bind(cell, f"{board.name}.{cell}")
             board.adc.connect(channel, cell)

@@ -65,7 +65,7 @@ class Master:
         self.controller = board.param("controller", "smc-dob")
         self.compensation = board.param("compensation", "identified")
         self.safe, self.fault_node = False, 0
-        self.extra_cycles = int(board.param("extra_cycles", "0"))  # a slower firmware variant
+        self.extra_cycles = board.param("extra_cycles", 0)  # a slower firmware variant
         self.cycles, self.frames = 0, 0
         self.rx: dict[str, tuple[str, int, Any]] = {}  # message -> module, mailbox, spec
         self.latest: dict[str, dict[str, Any]] = {}

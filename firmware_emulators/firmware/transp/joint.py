@@ -38,7 +38,7 @@ INPUTS = ("pot", "torque", "current_monitor", "speed_monitor", "fsr_heel", "fsr_
 def setup(board: Board) -> None:
     leg, joint = leg_and_joint(board.name)
     ankle = joint == "Ankle"
-    period_ns = round(float(board.param("period_us", str(DEFAULT_PERIOD_NS // 1000))) * 1000)
+    period_ns = round(board.param("period_us", DEFAULT_PERIOD_NS / 1000) * 1000)
     for channel, pin in enumerate(INPUTS if ankle else INPUTS[:4]):
         board.inputs.bind(pin, f"{board.name}.{pin}")
         board.adc.connect(channel, pin)
