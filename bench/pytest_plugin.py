@@ -81,7 +81,9 @@ def fault_cells(system: str, faults: str | Path | None = None) -> list[Any]:
 def pytest_addoption(parser: pytest.Parser) -> None:
     group = parser.getgroup("hil-bench")
     group.addoption("--hil-update-baselines", action="store_true", default=False,
-                    help="write the hil_system baselines from this run instead of comparing")
+                    help="write the baselines (hil_system's, and the bench's own suite's) "
+                         "from this run instead of comparing: review the diff before "
+                         "committing it")
 
 
 @pytest.fixture

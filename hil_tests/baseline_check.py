@@ -1,6 +1,7 @@
 """Baselines for the scenario tests: each run's timing report and closed-loop results against
 ``hil_tests/baselines/<name>.json`` (exact in virtual time, up to the per-field tolerances of
-:mod:`bench.timing.baseline`), and each measurement as a JUnit property."""
+:mod:`bench.timing.baseline`), checked as the pytest plugin checks a user's, and each
+measurement as a JUnit property."""
 
 from __future__ import annotations
 
@@ -9,7 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from bench.timing.baseline import compare, load, save, with_results
+from bench.pytest_plugin import check_baseline as check
+from bench.timing.baseline import with_results
 from bench.verdict import Verdict
 
 BASELINES = Path(__file__).resolve().parent / "baselines"
@@ -24,13 +26,7 @@ def record_measurements(record_property: Recorder, verdict: Verdict) -> None:
 
 
 def check_baseline(request: pytest.FixtureRequest, name: str, verdict: Verdict) -> None:
-    path = BASELINES / f"{name}.json"
-    report = with_results(dict(verdict.report), verdict)
-    if request.config.getoption("--update-baselines"):
-        save(path, report)
-        return
-    if not path.exists():
-        pytest.fail(f"no baseline {path}; create it with pytest --update-baselines")
-    differences = compare(report, load(path))
-    assert not differences, f"{name}: differs from its baseline:\n" + "\n".join(
-        str(d) for d in differences[:20])
+    """The plugin's one check (``--hil-update-baselines`` writes the file instead), on the
+    run's timing report with its closed-loop results."""
+    check(BASELINES / f"{name}.json", with_results(dict(verdict.report), verdict),
+          request.config.getoption("--hil-update-baselines"))

@@ -118,9 +118,3 @@ def start_kernel(socket_dir: Path) -> Iterator[KernelFactory]:
     yield start
     for kernel in started:
         kernel.stop()
-
-
-def pytest_addoption(parser: pytest.Parser) -> None:
-    parser.addoption("--update-baselines", action="store_true", default=False,
-                     help="rewrite hil_tests/baselines/ from this run's timing reports "
-                          "(on purpose only: review the diff before committing it)")
