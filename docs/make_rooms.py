@@ -60,7 +60,8 @@ def imports(path: Path, dotted: str) -> set[str]:
 
 
 def graph() -> tuple[dict[str, int], dict[str, set[str]]]:
-    """Each room's lines of code, and the rooms each imports."""
+    """Each room's number of modules, and the rooms each imports (both change only when the
+    house does, not with every edit)."""
     found = modules()
     rooms = {m for m, p in found.items() if p.name == "__init__.py" and m not in PACKAGES}
     rooms |= {m for m, p in found.items() if p.parent.name in PACKAGES
@@ -71,7 +72,7 @@ def graph() -> tuple[dict[str, int], dict[str, set[str]]]:
         room = room_of(dotted, rooms)
         if room is None:  # bench/__init__.py, __main__.py: the package's door, not a room
             continue
-        size[room] += len(path.read_text().splitlines())
+        size[room] += path.name != "__init__.py"
         for name in imports(path, dotted):
             target = room_of(name, rooms)
             if target is not None and target != room:
@@ -81,7 +82,7 @@ def graph() -> tuple[dict[str, int], dict[str, set[str]]]:
 
 def section() -> str:
     size, arrows = graph()
-    lines = [BEGIN, "", "| room | lines | imports |", "|---|---:|---|"]
+    lines = [BEGIN, "", "| room | modules | imports |", "|---|---:|---|"]
     for room in sorted(size):
         targets = ", ".join(sorted(arrows[room])) or "-"
         lines.append(f"| `{room}` | {size[room]} | {targets} |")

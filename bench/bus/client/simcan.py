@@ -47,21 +47,9 @@ log = logging.getLogger("bench.simcan")
 
 
 class SimcanBus(ActiveOnly):
-    """A python-can bus on one line of a hil-bench kernel (``timed=True``: a timed participant,
-    :mod:`bench.bus.client.simcan_timed`)."""
-
-    def __new__(cls, *args: Any, timed: bool | str = False, **kwargs: Any) -> Any:
-        flag = str(timed).lower()
-        if flag not in ("0", "1", "false", "true", "no", "yes"):
-            raise ConfigError(f"simcan: timed={timed!r}; give true or false")
-        if cls is SimcanBus and flag in ("1", "true", "yes"):
-            if kwargs.get("timestamps") not in (None, "bus"):
-                raise ConfigError("simcan: a timed bus lives in bus time; "
-                                  "timestamps='absolute' is for untimed buses")
-            from bench.bus.client.simcan_timed import TimedSimcanBus
-
-            return TimedSimcanBus(*args, **kwargs)
-        return super().__new__(cls)
+    """A python-can bus on one line of a hil-bench kernel, as an observer (``can.Bus(
+    interface="simcan", timed=True)`` is a timed participant instead:
+    :mod:`bench.bus.client.interface`)."""
 
     def __init__(
         self,
@@ -71,7 +59,6 @@ class SimcanBus(ActiveOnly):
         socket: str | None = None,
         name: str | None = None,
         quiet_end: bool = False,
-        timed: bool | str = False,
         timestamps: str | None = None,
         **kwargs: Any,
     ) -> None:
