@@ -126,3 +126,18 @@ class Verdict:
 
     def failures(self) -> list[Measurement]:
         return [m for m in self.measurements if m.passed is False]
+
+    def to_json(self, kind: str) -> dict[str, object]:
+        """The verdict as ``--report`` writes it, the same shape for a scenario's run and a
+        system's (``kind``: "scenario" or "system"); ``passed`` is None when no row has a
+        limit (a system file without limits)."""
+        judged = any(m.limited for m in self.measurements)
+        return {
+            "kind": kind, "name": self.scenario, "options": self.options, "complete": True,
+            "passed": self.passed if judged else None,
+            "bus_s": self.bus_s, "wall_s": round(self.wall_s, 3),
+            "measurements": [{"name": m.name, "value": m.value, "unit": m.unit, "low": m.low,
+                              "high": m.high, "passed": m.passed, "outcome": m.outcome,
+                              "note": m.note} for m in self.measurements],
+            "timing": self.report,
+        }

@@ -122,8 +122,7 @@ def run(args: argparse.Namespace) -> int:
         try:
             verdict = s.run(replace(request, workdir=Path(tmp)), **options)
         except RunInterrupted as stop:
-            return keep_what_was_run(args, {"scenario": s.name, "options": options,
-                                            "measurements": [], "timing": None}, stop)
+            return keep_what_was_run(args, "scenario", s.name, options, stop)
         except KeyboardInterrupt:
             print(f"{s.name}: interrupted by {interrupting_signal()} before bus time started; "
                   "nothing was run", file=sys.stderr)
@@ -135,22 +134,9 @@ def run(args: argparse.Namespace) -> int:
 
         judge_realtime_lag(verdict, s.cycle_ms(options), args.max_lag)
     if getattr(args, "report", None) is not None:
-        args.report.write_text(json.dumps(report_json(verdict), indent=1) + "\n")
+        args.report.write_text(json.dumps(verdict.to_json("scenario"), indent=1) + "\n")
     print_verdict(verdict)
     return 0 if verdict.passed else VERDICT_FAIL
-
-
-def report_json(verdict: Any) -> dict[str, Any]:
-    return {
-        "scenario": verdict.scenario, "options": verdict.options, "complete": True,
-        "passed": verdict.passed,
-        "bus_s": verdict.bus_s, "wall_s": round(verdict.wall_s, 3),
-        "measurements": [{"name": m.name, "value": m.value, "unit": m.unit, "low": m.low,
-                          "high": m.high, "passed": m.passed, "outcome": m.outcome,
-                          "note": m.note}
-                         for m in verdict.measurements],
-        "timing": verdict.report,
-    }
 
 
 def require_display() -> None:

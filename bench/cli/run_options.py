@@ -69,14 +69,15 @@ def machine_from_args(args: argparse.Namespace) -> MachineOptions:
 
 
 
-def keep_what_was_run(args: argparse.Namespace, report: dict[str, Any],
-                      stop: RunInterrupted) -> int:
-    """An interrupted ``run`` or ``up``: the log up to the interruption, a report marked
-    incomplete (``report``: what names the run, and its empty results), one line that says
-    so."""
+def keep_what_was_run(args: argparse.Namespace, kind: str, name: str,
+                      options: dict[str, Any], stop: RunInterrupted) -> int:
+    """An interrupted ``run`` or ``up`` (``kind`` "scenario" or "system"): the log up to the
+    interruption, a report of the same shape as a whole run's, marked incomplete, with no
+    verdict, and one line that says so."""
     from bench.decode.logs import copy_log
+    from bench.verdict import Verdict
 
-    name = report.get("scenario") or report.get("system")
+    report = Verdict(name, options).to_json(kind)
     kept = []
     if args.log is not None and stop.log_path is not None:
         copy_log(Path(str(stop.log_path)), args.log, stop.lines)
@@ -84,7 +85,7 @@ def keep_what_was_run(args: argparse.Namespace, report: dict[str, Any],
     if args.report is not None:
         args.report.write_text(json.dumps({
             **report, "complete": False, "passed": None, "interrupted_by": stop.signal_name,
-            "bus_s": stop.bus_s, "duration_s": args.duration}, indent=1, sort_keys=True) + "\n")
+            "bus_s": stop.bus_s, "duration_s": args.duration, "timing": None}, indent=1) + "\n")
         kept.append(f"report {args.report} (marked incomplete)")
     of = f" of {args.duration:g}" if args.duration is not None else ""
     print(f"{name}: interrupted by {stop.signal_name} at {stop.bus_s:g}{of} s of bus time; "

@@ -58,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
             done = execute(system, request, args.record)
         except RunInterrupted as stop:
             args.duration = system.duration_s
-            return keep_what_was_run(args, {"system": system.name, "verdict": []}, stop)
+            return keep_what_was_run(args, "system", system.name, {}, stop)
         except KeyboardInterrupt:
             print(f"{system.name}: interrupted by {interrupting_signal()} before bus time "
                   "started", file=sys.stderr)
@@ -68,13 +68,10 @@ def run(args: argparse.Namespace) -> int:
         report = system_report(done)
     verdict = system_verdict(system, report, args.clock)
     add_realtime_conditions(verdict, done.kernel, args.clock)
-    verdict.wall_s = done.wall_s + done.startup_s
+    verdict.wall_s, verdict.bus_s, verdict.report = (done.wall_s + done.startup_s,
+                                                     system.duration_s, report)
     if args.report is not None:
-        rows = [{"name": m.name, "value": m.value, "low": m.low, "high": m.high,
-                 "outcome": m.outcome, "note": m.note} for m in verdict.measurements]
-        args.report.write_text(json.dumps({**report, "verdict": rows, "complete": True,
-                                           "passed": verdict.passed if rows else None}, indent=1,
-                                          sort_keys=True) + "\n")
+        args.report.write_text(json.dumps(verdict.to_json("system"), indent=1) + "\n")
     print_summary(done, report)
     if not verdict.measurements:
         return 0

@@ -95,17 +95,15 @@ def compare(new: Any, baseline: Any, path: str = "",
 
 
 REPORT_KEYS = ("schema", "window_s", "lines", "chains", "boards", "serial", "results")
-UP_REPORT_KEYS = ("system", "verdict", "complete", "passed", "interrupted_by", "bus_s",
-                  "duration_s")  # what hil-bench up --report writes beside its timing report
+UP_REPORT_KEYS = ("system",)  # the system's name, which up's timing report carries
 
 
 def load(path: Path) -> dict[str, Any]:
     """A timing report from ``path``: a baseline, ``hil-bench timing -o``'s output, or the
-    timing part of the bench's own reports (``run --report`` holds it under ``timing``, ``up
-    --report`` beside its verdict and system name)."""
+    timing part of a ``run`` or ``up --report`` (under ``timing``)."""
     data: Any = json.loads(path.read_text())
     if isinstance(data, dict) and isinstance(data.get("timing"), dict):
-        data = data["timing"]  # hil-bench run --report
+        data = data["timing"]  # hil-bench run or up --report
     if not isinstance(data, dict) or data.get("schema", SCHEMA) != SCHEMA \
             or not set(data) & set(REPORT_KEYS):
         raise ValueError(f"it has no timing report ({SCHEMA!r}): give a baseline, "
@@ -114,8 +112,8 @@ def load(path: Path) -> dict[str, Any]:
 
 
 def timing_part(report: dict[str, Any]) -> dict[str, Any]:
-    """What a log's timing report can be compared with: ``report`` without what ``hil-bench up
-    --report`` writes beside its timing report (its verdict, the system's name)."""
+    """What a log's timing report can be compared with: ``report`` without the system's name
+    that ``hil-bench up``'s timing report carries."""
     return {key: value for key, value in report.items() if key not in UP_REPORT_KEYS}
 
 

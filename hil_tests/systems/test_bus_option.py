@@ -66,7 +66,7 @@ def test_a_system_runs_on_a_python_can_bus_and_passes_its_realtime_limits(
             listener.join(5)
     assert done.returncode == 0, done.stdout + done.stderr
     report = json.loads((tmp_path / "r.json").read_text())
-    line = report["lines"]["example.can"]
+    line = report["timing"]["lines"]["example.can"]
     # the frames really were on the external bus, and the run's log has them in bus time
     assert seen.count(SENSOR_ID) >= 250 and seen.count(COMMAND_ID) >= 250
     assert line["messages"]["SensorValue"]["count"] >= 250
@@ -75,9 +75,9 @@ def test_a_system_runs_on_a_python_can_bus_and_passes_its_realtime_limits(
     assert stamps == sorted(stamps) and stamps[0] >= 0 and stamps[-1] <= 3.0
     # the file's two virtual-time limits are shown, its three others judged (and pass); the
     # line's timing is named the host's
-    outcomes = [m["outcome"] for m in report["verdict"]]
+    outcomes = [m["outcome"] for m in report["measurements"]]
     assert outcomes == ["info", "info", "pass", "pass", "pass", "info"], outcomes
-    assert report["verdict"][-1]["name"].startswith("lines on python-can buses")
+    assert report["measurements"][-1]["name"].startswith("lines on python-can buses")
 
 
 @pytest.mark.realtime
@@ -94,7 +94,7 @@ def test_the_realtime_period_limit_fails_for_a_sensor_off_its_period(tmp_path: P
     done = hil_bench("up", str(toml), "--bus", f"example.can=udp_multicast:{group()}",
                      "--duration", "2", "--report", str(tmp_path / "r.json"))
     assert done.returncode == 1, done.stdout + done.stderr
-    rows = [m for m in json.loads((tmp_path / "r.json").read_text())["verdict"]
+    rows = [m for m in json.loads((tmp_path / "r.json").read_text())["measurements"]
             if m["name"] == "example.can SensorValue: period_mean_ms"]
     assert [m["outcome"] for m in rows] == ["info", "FAIL"]  # virtual shown, realtime judged
     assert 11.5 < rows[1]["value"] < 12.5
@@ -179,7 +179,7 @@ def test_realtime_scheduling_is_reported_as_granted(tmp_path: Path) -> None:
     done = hil_bench("up", str(EXAMPLE), "--clock", "realtime", "--rt-priority", "10",
                      "--mlock", "--duration", "1", "--report", str(tmp_path / "r.json"))
     assert done.returncode in (0, 1), done.stderr
-    row = next(m for m in json.loads((tmp_path / "r.json").read_text())["verdict"]
+    row = next(m for m in json.loads((tmp_path / "r.json").read_text())["measurements"]
                if m["name"].startswith("processes at real-time priority"))
     granted = fifo_allowed()  # where the machine refuses, the run says so and goes on
     assert (row["value"] == 3) == granted, row  # the kernel and the two boards

@@ -50,10 +50,11 @@ def test_the_example_runs_and_its_report_comes_from_its_dbc(tmp_path: Path) -> N
     assert done.returncode == 0, done.stdout + done.stderr
     assert "two-boards: every process ended cleanly" in done.stdout
     data = json.loads(report.read_text())
-    line = data["lines"]["example.can"]
+    assert data["kind"] == "system" and data["name"] == "two-boards" and data["passed"]
+    line = data["timing"]["lines"]["example.can"]
     assert line["messages"]["SensorValue"]["count"] == 199  # 10 ms .. 1.99 s
     assert line["messages"]["ControllerCommand"]["count"] == 199
-    assert set(data["boards"]) == {"Sensor", "Controller"}
+    assert set(data["timing"]["boards"]) == {"Sensor", "Controller"}
     frames = sensor_frames(log)
     # the controller acts on the counter of the sensor frame 5 ms before it
     commands = [m for m in can.LogReader(str(log)) if m.arbitration_id == 0x200]
@@ -77,7 +78,8 @@ def test_the_bitrate_in_the_file_sets_the_frames_wire_time(tmp_path: Path) -> No
         # bitrate's, payload by payload (stuff bits differ with the ADC code)
         starts = [m.timestamp - reference_frame_bits(m) / bitrate for m in sensor_frames(log)]
         assert {round(b - a, 6) for a, b in itertools.pairwise(starts)} == {0.01}, bitrate
-        loads[bitrate] = json.loads(report.read_text())["lines"]["example.can"]["load_percent"]
+        loads[bitrate] = json.loads(report.read_text())["timing"]["lines"]["example.can"][
+            "load_percent"]
     # the same frames (same seed, same payloads) take four times as long at a quarter the rate
     assert loads[125000] / loads[500000] == pytest.approx(4.0, rel=1e-3), loads
 
@@ -254,8 +256,9 @@ def test_an_interrupted_up_keeps_its_log_and_a_report_marked_incomplete(
     assert f"report {report} (marked incomplete)" in child.output
     assert len(sensor_frames(log)) >= 49
     data = json.loads(report.read_text())
-    assert data["complete"] is False and data["passed"] is None and data["verdict"] == []
-    assert data["system"] == "two-boards" and data["interrupted_by"] == "SIGINT"
+    assert data["complete"] is False and data["passed"] is None and data["measurements"] == []
+    assert data["kind"] == "system" and data["name"] == "two-boards"
+    assert data["interrupted_by"] == "SIGINT" and data["timing"] is None
     assert 0.5 <= data["bus_s"] < 3600 and data["duration_s"] == 3600
 
 

@@ -145,3 +145,17 @@ def test_a_measurement_cannot_be_changed_after_it_was_judged() -> None:
     m = Measurement("x", 1.0, "", 0, 2)
     with pytest.raises(dataclasses.FrozenInstanceError):
         m.value = 5.0  # type: ignore[misc]
+
+
+def test_the_report_of_a_verdict_has_one_shape_and_no_limit_means_no_verdict() -> None:
+    verdict = Verdict("two-boards", {}, bus_s=2.0, report={"lines": {}})
+    verdict.add("load", 12.5, "%")
+    data = verdict.to_json("system")
+    assert data["passed"] is None  # information only: nothing was judged
+    assert data["kind"] == "system" and data["name"] == "two-boards"
+    assert data["measurements"] == [{"name": "load", "value": 12.5, "unit": "%", "low": None,
+                                     "high": None, "passed": None, "outcome": "info",
+                                     "note": ""}]
+    assert data["timing"] == {"lines": {}} and data["complete"] is True
+    verdict.add("period", 10.2, "ms", 9.9, 10.1)
+    assert verdict.to_json("scenario")["passed"] is False
