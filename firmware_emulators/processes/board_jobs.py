@@ -62,9 +62,9 @@ def set_up(job: BoardJob, make: Callable[[], T]) -> T | None:
         return None
 
 
-_BENCH = (Path(__file__).resolve().parents[1] / "bench",
-          Path(__file__).resolve().parent)  # the bench's own code...
-_FIRMWARE = Path(__file__).resolve().parent / "firmware"  # ...but for the seed firmware
+_ROOT = Path(__file__).resolve().parents[2]  # where bench/ and firmware_emulators/ are
+_BENCH = (_ROOT / "bench", _ROOT / "firmware_emulators")  # the bench's own code...
+_FIRMWARE = _ROOT / "firmware_emulators" / "firmware"  # ...but for the seed firmware
 
 
 def _the_benchs(frame: traceback.FrameSummary) -> bool:

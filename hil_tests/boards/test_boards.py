@@ -167,3 +167,26 @@ def test_a_parameter_comes_as_its_defaults_type_and_a_bad_one_is_one_error() -> 
         board.param("bad", 1)
     with pytest.raises(ConfigError, match="give a number"):
         board.param("nan", 1.0)
+
+
+def test_a_firmware_traceback_leaves_out_the_benchs_frames_and_keeps_the_firmwares() -> None:
+    """Which frames are the bench's (left out before the firmware's first): bench/ and
+    firmware_emulators/ (boards, HAL, processes), but not the seed firmware in
+    firmware_emulators/firmware/, nor a user's."""
+    import traceback
+    from pathlib import Path
+
+    import bench
+    from firmware_emulators.processes import board_jobs
+
+    root = Path(bench.__file__).resolve().parents[1]
+
+    def frame(path: Path) -> traceback.FrameSummary:
+        return traceback.FrameSummary(str(path), 1, "f")
+
+    assert board_jobs._the_benchs(frame(root / "bench" / "bus" / "client" / "participant.py"))
+    assert board_jobs._the_benchs(frame(root / "firmware_emulators" / "boards" / "board.py"))
+    assert board_jobs._the_benchs(frame(root / "firmware_emulators" / "processes" / "packed.py"))
+    assert not board_jobs._the_benchs(frame(
+        root / "firmware_emulators" / "firmware" / "palexo" / "master.py"))
+    assert not board_jobs._the_benchs(frame(Path("/home/user/project/firmware.py")))
