@@ -23,11 +23,6 @@ HELP = ("the DBC of a channel, as [CHANNEL[:NAME]=]FILE (repeat for more): "
         "the channel); without CHANNEL=, the DBC of every channel not named")
 
 
-def channel_key(channel: object) -> str:
-    """A frame's channel as these commands compare it ("" for a log without channels)."""
-    return "" if channel is None else str(channel)
-
-
 @dataclass(frozen=True)
 class ChannelDbc:
     channel: str | None  # ANY: every channel not named

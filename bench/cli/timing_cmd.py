@@ -50,8 +50,8 @@ def add_parser(commands: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     import can
 
-    from bench.cli.dbc_args import DbcMap, channel_key, report_undescribed
-    from bench.decode.logs import read_frames
+    from bench.cli.dbc_args import DbcMap, report_undescribed
+    from bench.decode.logs import channel_key, read_frames
     from bench.timing.report import timing_report
     from bench.user_files import output_file
 

@@ -28,6 +28,12 @@ READ_ERRORS = (ValueError, OSError, EOFError, struct.error, zlib.error, IndexErr
                BLFParseError)
 
 
+
+def channel_key(channel: object) -> str:
+    """A frame's channel as the commands compare it ("" for a log without channels; python-can
+    gives ints, strings or None)."""
+    return "" if channel is None else str(channel)
+
 def read_frames(path: Path, option: str = "") -> list[can.Message]:
     input_file(path, "log file", option)
     log_format_available(path, option)
