@@ -38,8 +38,11 @@ class RunRequest:
         """The run's bus time: as asked, or the scenario's ``default``."""
         return default if self.duration_s is None else self.duration_s
 
-    def inside(self, workdir: Path) -> RunRequest:
-        """The same request for a reference run in ``workdir``: no progress bar, no
-        recording, a private socket (only the scenario's main run is watched)."""
-        return RunRequest(workdir, self.duration_s, self.seed, self.clock, self.machine,
+    def beside(self, name: str) -> RunRequest:
+        """The same request for a reference run beside the scenario's own, in ``workdir /
+        name`` (made here): no progress bar, no recording, a private socket (only the main run
+        is watched); its machine and faults stay (it is the same experiment)."""
+        where = self.workdir / name
+        where.mkdir(exist_ok=True)
+        return RunRequest(where, self.duration_s, self.seed, self.clock, self.machine,
                           self.faults)

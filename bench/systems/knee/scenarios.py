@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 from bench.decode.bulk import decode_log
 from bench.decode.logs import frames_by_line
 from bench.errors import ConfigError
-from bench.scenarios.recorded import recorded
+from bench.scenarios.recorded import finished, recorded
 from bench.systems.knee import measures as M
 from bench.systems.knee.faults import add_knee_reactions
 from bench.systems.knee.record import open_session, record_end
@@ -58,13 +58,6 @@ def check_walk(name: str, cadence: float, duration_s: float) -> None:
 def _run(setup: KneeSetup, request: RunRequest) -> tuple[KneeRun, RecordingSession | None]:
     return recorded(lambda: open_session(request.record, setup),
                     lambda session: run_knee(setup, request, session))
-
-
-def _reference(request: RunRequest, name: str) -> RunRequest:
-    """The request for a reference run beside the scenario's own, in a folder of its own."""
-    where = request.workdir / name
-    where.mkdir(exist_ok=True)
-    return request.inside(where)
 
 
 def decoded_of(run: KneeRun) -> tuple[list[Any], dict[str, Any]]:
@@ -148,11 +141,7 @@ def finish(verdict: Verdict, run: KneeRun, session: RecordingSession | None,
            measured: dict[str, Any]) -> Verdict:
     add_knee_reactions(verdict, measured["decoded"], run.kernel)  # a fault run: its reactions
     verdict.lines = tuple(line.name for line in run.system.lines)
-    if session is not None:
-        try:
-            record_end(session, run, verdict)
-        finally:
-            session.close()
+    finished(session, lambda s: record_end(s, run, verdict))
     return verdict
 
 
@@ -184,7 +173,7 @@ def sit_to_stand(request: RunRequest, gui_log: Path | None = None,
                       wall_s=run.wall_s + run.startup_s)
     measured = measure_run(verdict, run, gui_log)
     walked = run_knee(KneeSetup("walk", duration_s=min(duration_s, 8.0), seed=seed),
-                      _reference(request, "walk"))
+                      request.beside("walk"))
     walk_rms = M.tracking(*(decoded_of(walked)[1][n] for n in ("EhaCommand", "EhaStatus")))[
         "error_rms_mm"]
     verdict.add("tracking error rms over walking's (same seed)",
@@ -211,7 +200,7 @@ def threshold(request: RunRequest) -> Verdict:
         run = run_knee(KneeSetup("walk", threshold_v=level, polarity=polarity,
                                  duration_s=duration_s, seed=request.seed,
                                  clock=request.clock),
-                       _reference(request, f"{level:g}-{polarity}"))
+                       request.beside(f"{level:g}-{polarity}"))
         wall += run.wall_s + run.startup_s
         found[(level, polarity)] = phase = M.phase_detection(
             decoded_of(run)[1]["EhaCommand"], run.truth, duration_s)
@@ -258,7 +247,7 @@ def gui_fault(request: RunRequest, at: float = 3.0, gui_log: Path | None = None)
     expected = int((duration_s - at - 0.05) * 100)
     verdict.add("telemetry frames after the burst", after, "", expected - 1,
                 note=f"{expected} due: nothing after the burst is lost")
-    clean = run_knee(replace(setup, garbage_at_s=None), _reference(request, "clean"))
+    clean = run_knee(replace(setup, garbage_at_s=None), request.beside("clean"))
     same = _can_frames(run) == _can_frames(clean)
     verdict.add("CAN traffic identical to a clean run (same seed)", float(same), "", 1, 1,
                 note="the control loop did not see the burst")

@@ -17,7 +17,7 @@ import numpy as np
 
 from bench.decode.logs import frames_by_line
 from bench.errors import ConfigError
-from bench.scenarios.recorded import recorded
+from bench.scenarios.recorded import finished, recorded
 from bench.systems.request import RunRequest
 from bench.systems.transp import measures as M
 from bench.systems.transp.system import TranspRun, TranspSetup, run_transp
@@ -67,13 +67,6 @@ def run_recorded(setup: TranspSetup, request: RunRequest,
 
     return recorded(lambda: open_session(request.record, setup),
                     lambda session: run_transp(setup, request, session))
-
-
-def reference(request: RunRequest, name: str) -> RunRequest:
-    """The request for a reference run beside the scenario's own, in a folder of its own."""
-    where = request.workdir / name
-    where.mkdir(exist_ok=True)
-    return request.inside(where)
 
 
 def interaction_of(run: TranspRun) -> tuple[dict[str, dict[str, float]], dict[str, float]]:
@@ -150,13 +143,12 @@ def finish(verdict: Verdict, run: TranspRun, session: RecordingSession | None) -
 
     add_transp_reactions(verdict, run)  # a run with faults is judged by its reactions
     verdict.lines = tuple(line.name for line in run.system.lines)
-    if session is not None:
-        from bench.systems.transp.record import record_end
+    def write_end(recording: RecordingSession) -> None:
+        from bench.systems.transp.record import record_end  # rerun: only for a recorded run
 
-        try:
-            record_end(session, run, verdict)
-        finally:
-            session.close()
+        record_end(recording, run, verdict)
+
+    finished(session, write_end)
     return verdict
 
 
@@ -175,7 +167,7 @@ def walk(request: RunRequest, mode: str = "transparent", speed: float = 0.5, sub
     measured = measure_run(verdict, run)
     if mode == "transparent":
         off = run_transp(replace(setup, mode="exo-off", clock="virtual"),
-                         reference(request, "exo-off"))
+                         request.beside("exo-off"))
         stats, deviation = interaction_of(off)
         add_claims(verdict, measured, {"stats": stats, "deviation": deviation})
         verdict.wall_s += off.wall_s + off.startup_s
@@ -203,7 +195,7 @@ def compare(request: RunRequest, speed: float = 0.5) -> Verdict:
         for mode in rms:
             run = run_transp(TranspSetup(mode, speed, number, seed, duration_s=duration_s,
                                          clock=request.clock),
-                             reference(request, f"{mode}-{number}"))
+                             request.beside(f"{mode}-{number}"))
             verdict.wall_s += run.wall_s + run.startup_s
             found, _ = interaction_of(run)
             for joint in M.JOINTS:

@@ -15,7 +15,6 @@ from bench.systems.transp.scenarios import (
     LATE,
     add_timing,
     finish,
-    reference,
     run_recorded,
 )
 from bench.systems.transp.system import TranspRun, TranspSetup, run_transp
@@ -47,7 +46,7 @@ def step(request: RunRequest) -> Verdict:
     run, session = run_recorded(setup, request)
     verdict = Verdict("transp-step", {}, bus_s=duration_s, wall_s=run.wall_s + run.startup_s)
     off = run_transp(replace(setup, mode="exo-off", clock="virtual"),
-                     reference(request, "exo-off"))
+                     request.beside("exo-off"))
     verdict.wall_s += off.wall_s + off.startup_s
     powered, unpowered = step_peaks(run), step_peaks(off)
     for joint, paper in zip(M.JOINTS, (90, 90, 20), strict=True):
