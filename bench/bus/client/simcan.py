@@ -2,7 +2,7 @@
 
 ``can.Bus(interface="simcan", channel="palexo.left")`` connects to the running kernel (found as
 :mod:`bench.bus.paths` says; ``socket=`` overrides) as an *observer*: it receives the line's
-frames stamped with their bus time (end of EOF, in seconds), and what it sends enters
+frames stamped at the end of their EOF (below: in which clock), and what it sends enters
 arbitration at the current bus time. Filters are applied in the kernel, so unwanted frames are
 never shipped. ``send(timeout=...)`` blocks while the port's transmit queue is full and then
 raises :class:`~bench.errors.TxQueueFullError` (a ``can.CanOperationError``): back-pressure,
