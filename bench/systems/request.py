@@ -1,7 +1,8 @@
 """What a run is asked for, written once: the command line (``hil-bench run``, ``up``), a
-campaign's cell, the pytest plugin and the tests each build one :class:`RunRequest`, and the
-scenario and the runner read what they need of it. Nothing about a run travels any other way
-(no context variables, no parameters repeated by every scenario)."""
+campaign's cell (``hil-bench campaign``, the pytest plugin's campaigns) and the tests each
+build one :class:`RunRequest`, and the scenario and the runner read what they need of it.
+Nothing about a run travels any other way (no context variables, no parameters repeated by
+every scenario)."""
 
 from __future__ import annotations
 
