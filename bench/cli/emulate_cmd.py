@@ -52,17 +52,19 @@ def pairs(items: list[str], what: str) -> dict[str, str]:
 
 def run(args: argparse.Namespace) -> int:
     from bench.bus.fault_spec import parse_fault
+    from firmware_emulators.processes.board_jobs import BoardJob
     from firmware_emulators.processes.runner import run_board
 
-    can_lines = pairs(args.can, "--can")
     if args.duration is not None:
         seconds(args.duration, "--duration")
     if args.report is not None:
         from bench.user_files import output_file
 
         output_file(args.report, "--report")
-    return run_board(
-        args.board, args.firmware, can_lines, args.name or f"{args.board}-{args.node_id}",
-        args.node_id, pairs(args.param, "--param"), args.seed, args.socket, args.report,
-        pairs(args.sci, "--sci"), args.duration, [parse_fault(text) for text in args.fault],
-    )
+    for text in args.fault:  # (each is a mistake here, before the board joins the run)
+        parse_fault(text)
+    job = BoardJob(args.board, args.firmware, args.name or f"{args.board}-{args.node_id}",
+                   args.node_id, args.seed, pairs(args.can, "--can"), pairs(args.sci, "--sci"),
+                   pairs(args.param, "--param"),
+                   None if args.report is None else str(args.report), list(args.fault))
+    return run_board(job, args.socket, args.duration)

@@ -1,16 +1,15 @@
-"""The processes that carry a run's boards, and what they report: ``hil-bench emulate`` for a
-board alone, ``firmware_emulators.processes.packed`` for several (:mod:`bench.systems.placement`); a
+"""The processes that carry a run's boards, and what they report: each process reads its job
+(one board or several, :mod:`bench.systems.placement`) from a file the runner writes once; a
 board the run's faults crash or stop always alone, and its killed process expected."""
 
 from __future__ import annotations
 
 import json
 import signal
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
-from bench.bus.fault_spec import FaultSpec
 from bench.errors import BenchError
 from bench.procs import Child
 from bench.systems import external
@@ -21,33 +20,16 @@ from bench.systems.placement import board_groups
 NO_FAULTS = FaultPlan(())
 
 
-def board_args(board: Board, seed: int, socket: Path, report: Path,
-               can_lines: dict[str, str] | None = None,
-               faults: Sequence[FaultSpec] = ()) -> list[str]:
-    """``can_lines``: module -> kernel line or INTERFACE:CHANNEL (default: the board's own)."""
-    args = ["-m", "bench", "emulate", "--board", board.model, "--firmware", board.firmware,
-            "--name", board.name, "--node-id", str(board.node_id), "--seed", str(seed),
-            "--socket", str(socket), "--report", str(report)]
-    for module, line in (board.can if can_lines is None else can_lines).items():
-        args += ["--can", f"{module}={line}"]
-    for port, link in board.sci.items():
-        args += ["--sci", f"{port}={link}"]
-    for key, value in board.params.items():
-        args += ["--param", f"{key}={value}"]
-    for fault in faults:
-        args += ["--fault", fault.text]
-    return args
-
-
 def board_processes(system: System, boards: list[Board], placement: str, socket: Path,
                     reports: dict[str, Path], workdir: Path, env: dict[str, str],
                     plan: FaultPlan = NO_FAULTS, buses: Mapping[str, str] | None = None,
                     ) -> Iterator[Child]:
     """The processes that carry ``boards`` (:mod:`bench.systems.placement`), each started
-    as it is yielded (so that the caller's group holds it before the next one starts):
-    ``hil-bench emulate`` for a board alone, ``firmware_emulators.processes.packed`` for several. A
-    board the plan crashes or stops runs alone. ``buses``: the lines moved to python-can
-    buses (``--bus``), for boards that run on the real-time board runner."""
+    as it is yielded (so that the caller's group holds it before the next one starts), each
+    with its job written once, to a file it reads (``firmware_emulators.processes.packed``,
+    for one board as for several). A board the plan crashes or stops runs alone. ``buses``:
+    the lines moved to python-can buses (``--bus``), for boards that run on the real-time
+    board runner."""
     from firmware_emulators.processes.board_jobs import BoardJob, write_jobs
 
     moved = buses or {}
@@ -55,20 +37,14 @@ def board_processes(system: System, boards: list[Board], placement: str, socket:
     rest = [b for b in boards if b.name not in plan.isolated]
     for index, group in enumerate(alone + board_groups(rest, placement, bool(moved))):
         extra = {k: v for b in group for k, v in external.board_env(b, system, moved).items()}
-        if len(group) == 1:
-            board = group[0]
-            yield Child.python(board.name, board_args(
-                board, system.seed, socket, reports[board.name],
-                external.board_can(board, moved), plan.board(board.name)), {**env, **extra})
-            continue
         jobs = [BoardJob(b.model, b.firmware, b.name, b.node_id, system.seed,
                          external.board_can(b, moved), dict(b.sci), dict(b.params),
                          str(reports[b.name]), [f.text for f in plan.board(b.name)])
                 for b in group]
         path = workdir / f"boards-{index + 1}{'-on-buses' if moved else ''}.json"
         write_jobs(path, socket, jobs)
-        yield Child.python(f"boards {', '.join(b.name for b in group)}",
-                           ["-m", "firmware_emulators.processes.packed", str(path)],
+        name = group[0].name if len(group) == 1 else f"boards {', '.join(b.name for b in group)}"
+        yield Child.python(name, ["-m", "firmware_emulators.processes.packed", str(path)],
                            {**env, **extra})
 
 

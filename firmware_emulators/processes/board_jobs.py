@@ -1,8 +1,8 @@
-"""The boards of a packed process, as the system's runner writes them down and the process
-reads them back (:mod:`firmware_emulators.processes.packed`,
-:mod:`firmware_emulators.processes.packed_realtime`), and the one way a board is set up there: a
-mistake is one line, a firmware that raises in its
-setup is printed whole."""
+"""A board process's job, as the system's runner writes it down (one file per process, one
+board or several) and the process reads it back (:mod:`firmware_emulators.processes.packed`,
+:mod:`firmware_emulators.processes.packed_realtime`; ``hil-bench emulate`` builds the same job
+from its options), and the one way a board is built from it (:func:`build_board`) and set up:
+a mistake is one line, a firmware that raises in its setup is printed whole."""
 
 from __future__ import annotations
 
@@ -12,16 +12,22 @@ import traceback
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TypeVar
+from typing import Protocol, TypeVar
 
+from bench.bus.fault_spec import parse_fault
 from bench.errors import BenchError, ConfigError
+from firmware_emulators.boards.board import Board
+from firmware_emulators.boards.faults import schedule_faults
+from firmware_emulators.boards.spec import board_spec
+from firmware_emulators.firmware import load_firmware
+from firmware_emulators.hal.node import Node
 
 T = TypeVar("T")
 
 
 @dataclass(frozen=True)
 class BoardJob:
-    """One board of a packed process: what ``hil-bench emulate`` takes as options."""
+    """One board of a process: what ``hil-bench emulate`` takes as options."""
 
     model: str
     firmware: str
@@ -46,6 +52,34 @@ def read_jobs(path: Path) -> tuple[str, list[BoardJob]]:
         return str(data["socket"]), [BoardJob(**job) for job in data["boards"]]
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ConfigError(f"{path}: not a list of packed boards ({exc})") from None
+
+
+class ProcessNode(Node, Protocol):
+    """A board's node as its process holds it: it can also leave (close)."""
+
+    def close(self) -> None: ...
+
+
+N = TypeVar("N", bound=ProcessNode)
+
+
+def build_board(job: BoardJob, make_node: Callable[[], N]) -> tuple[N, Board]:
+    """The board of ``job`` on the node ``make_node`` opens (a kernel participant, or a wall
+    clock on python-can buses), its firmware set up and its own faults scheduled: the one way
+    a board is built. The board model and the firmware are found before the node joins; a
+    board that fails to build closes its node."""
+    spec, setup = board_spec(job.model), load_firmware(job.firmware)
+    faults = [parse_fault(text) for text in job.faults]
+    node = make_node()
+    try:
+        hardware = Board(spec, node, job.can, job.seed,
+                         {**job.params, "node_id": str(job.node_id)}, job.sci)
+        setup(hardware)
+        schedule_faults(hardware, faults)
+    except BaseException:
+        node.close()
+        raise
+    return node, hardware
 
 
 def set_up(job: BoardJob, make: Callable[[], T]) -> T | None:

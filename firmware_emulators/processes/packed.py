@@ -25,13 +25,8 @@ import sys
 from pathlib import Path
 
 from bench.bus.client.participant import Participant
-from bench.bus.fault_spec import parse_fault
 from bench.errors import BenchError, KernelStopped
-from firmware_emulators.boards.board import Board
-from firmware_emulators.boards.faults import schedule_faults
-from firmware_emulators.boards.spec import board_spec
-from firmware_emulators.firmware import load_firmware
-from firmware_emulators.processes.board_jobs import BoardJob, read_jobs, set_up
+from firmware_emulators.processes.board_jobs import BoardJob, build_board, read_jobs, set_up
 from firmware_emulators.processes.packed_realtime import on_buses, run_boards_on_buses
 from firmware_emulators.processes.runner import FIRMWARE_CRASH, report_crash, write_report
 
@@ -41,12 +36,7 @@ class Hosted:
 
     def __init__(self, job: BoardJob, socket: str) -> None:
         self.job = job
-        setup = load_firmware(job.firmware)
-        self.node = Participant(job.name, socket)
-        self.hardware = Board(board_spec(job.model), self.node, job.can, job.seed,
-                              {**job.params, "node_id": str(job.node_id)}, job.sci)
-        setup(self.hardware)
-        schedule_faults(self.hardware, [parse_fault(text) for text in job.faults])
+        self.node, self.hardware = build_board(job, lambda: Participant(job.name, socket))
 
     def take_next(self) -> None:
         """Handle the next packet; once it is the wake, run the due timers and yield."""

@@ -17,10 +17,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from bench.bus.fault_spec import parse_fault
 from firmware_emulators.boards.board import Board
-from firmware_emulators.boards.spec import board_spec
-from firmware_emulators.firmware import load_firmware
 from firmware_emulators.processes.board_jobs import BoardJob, set_up
 from firmware_emulators.processes.realtime import WallClockNode, run_nodes
 from firmware_emulators.processes.realtime_bus import SharedBuses
@@ -47,9 +44,7 @@ def run_boards_on_buses(socket: str, jobs: list[BoardJob]) -> int:
     try:
         for job in jobs:
             made = set_up(job, lambda job=job: real_time_board(  # type: ignore[misc]
-                board_spec(job.model), load_firmware(job.firmware), job.name, job.node_id,
-                job.params, job.seed, job.can, socket, [parse_fault(f) for f in job.faults],
-                buses))
+                job, socket, buses))
             if made is None:
                 return FIRMWARE_CRASH
             boards.append((*made, job))

@@ -7,18 +7,19 @@ from __future__ import annotations
 import json
 import signal
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from pathlib import Path
 
 from bench.bus.client.participant import Participant
-from bench.bus.fault_spec import FaultSpec
 from bench.errors import ConfigError
 from bench.units import NS_PER_S
 from firmware_emulators.boards.board import Board
-from firmware_emulators.boards.faults import schedule_faults
-from firmware_emulators.boards.spec import BoardSpec, board_spec
-from firmware_emulators.firmware import Setup, load_firmware
-from firmware_emulators.processes.board_jobs import BoardJob, firmware_traceback, set_up
+from firmware_emulators.processes.board_jobs import (
+    BoardJob,
+    build_board,
+    firmware_traceback,
+    set_up,
+)
 from firmware_emulators.processes.kernel_signals import KernelSignals
 from firmware_emulators.processes.realtime import WallClockNode
 from firmware_emulators.processes.realtime_bus import SharedBuses
@@ -26,27 +27,17 @@ from firmware_emulators.processes.realtime_bus import SharedBuses
 FIRMWARE_CRASH = 3
 
 
-def run_board(board: str, firmware: str, can_lines: dict[str, str], name: str, node_id: int,
-              params: dict[str, str], seed: int, socket: str | None = None,
-              report: Path | None = None, sci_links: dict[str, str] | None = None,
-              duration_s: float | None = None, faults: Sequence[FaultSpec] = ()) -> int:
-    spec = board_spec(board)
-    setup = load_firmware(firmware)
-    if any(":" in line for line in can_lines.values()):
-        return run_on_real_bus(spec, setup, firmware, can_lines, name, node_id, params, seed,
-                               report, duration_s, socket, faults)
-    with Participant(name, socket) as node:
-        def make() -> Board:
-            hardware = Board(spec, node, can_lines, seed, {**params, "node_id": str(node_id)},
-                             sci_links)
-            setup(hardware)
-            schedule_faults(hardware, faults)
-            return hardware
-
-        made = set_up(BoardJob(spec.name, firmware, name), make)
-        if made is None:
-            return FIRMWARE_CRASH
-        return serve(made, firmware, node.run, report)
+def run_board(job: BoardJob, socket: str | None = None, duration_s: float | None = None) -> int:
+    """The board of ``job`` until the run ends: a participant of the kernel at ``socket``, or,
+    its CAN modules on python-can buses (``A=socketcan:vcan0``), on the wall clock."""
+    if any(":" in line for line in job.can.values()):
+        return run_on_real_bus(job, socket, duration_s)
+    made = set_up(job, lambda: build_board(job, lambda: Participant(job.name, socket)))
+    if made is None:
+        return FIRMWARE_CRASH
+    node, hardware = made
+    with node:
+        return serve(hardware, job.firmware, node.run, Path(job.report) if job.report else None)
 
 
 def serve(hardware: Board, firmware: str, run: Callable[[], object],
@@ -87,24 +78,23 @@ def held_signals(params: dict[str, str]) -> dict[str, float]:
     return held
 
 
-def run_on_real_bus(spec: BoardSpec, setup: Setup, firmware: str, can_lines: dict[str, str],
-                    name: str, node_id: int, params: dict[str, str], seed: int,
-                    report: Path | None, duration_s: float | None,
-                    socket: str | None = None, faults: Sequence[FaultSpec] = ()) -> int:
+def run_on_real_bus(job: BoardJob, socket: str | None, duration_s: float | None) -> int:
     """Real time on python-can buses (``A=socketcan:vcan0``): until SIGINT/SIGTERM,
     ``duration_s``, or (given a realtime kernel's ``socket`` for the plant's signals) the end
     of the kernel's run."""
-    if not all(":" in line for line in can_lines.values()):
+    if not all(":" in line for line in job.can.values()):
         raise ConfigError("--can: give every module a real bus (INTERFACE:CHANNEL) or none; "
                           "mixing the kernel's lines with real buses is not supported")
     stopping = stop_on_signals()
-    node, hardware = real_time_board(spec, setup, name, node_id, params, seed, can_lines,
-                                     socket, faults)
+    made = set_up(job, lambda: real_time_board(job, socket))
+    if made is None:
+        return FIRMWARE_CRASH
+    node, hardware = made
     try:
-        announce(hardware, can_lines)
+        announce(hardware, job.can)
         node.start_with_kernel()
-        return serve(hardware, firmware, lambda: node.run(duration_s, lambda: bool(stopping)),
-                     report)
+        return serve(hardware, job.firmware, lambda: node.run(duration_s, lambda: bool(stopping)),
+                     Path(job.report) if job.report else None)
     finally:
         node.close()
 
@@ -117,22 +107,15 @@ def stop_on_signals() -> list[int]:
     return stopping
 
 
-def real_time_board(spec: BoardSpec, setup: Setup, name: str, node_id: int,
-                    params: dict[str, str], seed: int, can_lines: dict[str, str],
-                    socket: str | None, faults: Sequence[FaultSpec] = (),
+def real_time_board(job: BoardJob, socket: str | None,
                     buses: SharedBuses | None = None) -> tuple[WallClockNode, Board]:
     """A board on python-can buses, set up (its firmware too), not yet running: its node
     takes the plant's signals from the realtime kernel at ``socket`` if there is one."""
-    signals = KernelSignals(name, socket) if socket is not None else None
-    node = WallClockNode(name, held_signals(params), signals, buses)
-    try:
-        hardware = Board(spec, node, can_lines, seed, {**params, "node_id": str(node_id)})
-        setup(hardware)
-        schedule_faults(hardware, faults)
-    except BaseException:
-        node.close()
-        raise
-    return node, hardware
+    def node() -> WallClockNode:
+        signals = KernelSignals(job.name, socket) if socket is not None else None
+        return WallClockNode(job.name, held_signals(job.params), signals, buses)
+
+    return build_board(job, node)
 
 
 def announce(hardware: Board, can_lines: dict[str, str]) -> None:
