@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import json
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from bench.bus.fault_spec import KINDS, FaultSpec
+from bench.bus.fault_spec import KINDS, FaultSpec, parse_fault
 from bench.bus.paths import resolve_socket_path
 from bench.errors import ConfigError
 from bench.units import NS_PER_S
@@ -103,6 +104,34 @@ class KernelConfig:
             raise ConfigError("the end time must not be negative")
         for fault in self.faults:
             self._check_fault(fault)
+
+    def to_json(self) -> str:
+        """The whole configuration as one JSON text (what a runner hands the kernel process
+        it starts: :meth:`from_json` reads it back, equal)."""
+        return json.dumps({
+            "lines": [[line.name, line.bitrate] for line in self.lines], "clock": self.clock,
+            "socket_path": str(self.socket_path), "participants": self.participants,
+            "until_ns": self.until_ns, "watchdog_s": self.watchdog_s,
+            "log_path": None if self.log_path is None else str(self.log_path),
+            "stats_path": None if self.stats_path is None else str(self.stats_path),
+            "tx_queue": self.tx_queue, "serial": [[s.name, s.baud] for s in self.serial],
+            "faults": [fault.text for fault in self.faults]})
+
+    @classmethod
+    def from_json(cls, text: str) -> KernelConfig:
+        try:
+            data = json.loads(text)
+            return cls(
+                [LineSpec(name, bitrate) for name, bitrate in data["lines"]], data["clock"],
+                Path(data["socket_path"]), data["participants"], data["until_ns"],
+                data["watchdog_s"], None if data["log_path"] is None else Path(data["log_path"]),
+                None if data["stats_path"] is None else Path(data["stats_path"]),
+                data["tx_queue"], [SerialSpec(name, baud) for name, baud in data["serial"]],
+                [parse_fault(spec) for spec in data["faults"]])
+        except (ValueError, KeyError, TypeError) as exc:
+            if isinstance(exc, ConfigError):
+                raise
+            raise ConfigError(f"--config: not a kernel configuration ({exc})") from None
 
     def _check_fault(self, fault: FaultSpec) -> None:
         kind, lines = KINDS[fault.kind], [line.name for line in self.lines]

@@ -54,21 +54,32 @@ def add_parser(commands: Any) -> None:
     parser.add_argument("--fault", action="append", default=[], metavar="SPEC",
                         help="a fault the kernel injects, KIND:TARGET@TIME[+DURATION][,k=v] "
                              "(crash, hang, babble, bus-off, error-frames; docs/faults.md)")
+    parser.add_argument("--config", metavar="JSON", help="the whole configuration as the "
+                        "bench's runner writes it (KernelConfig.to_json), instead of the options")
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    config = KernelConfig.from_json(args.config) if args.config else from_options(args)
+    if config.log_path is not None:
+        output_log(config.log_path, "--log")
+    if config.stats_path is not None:
+        output_file(config.stats_path, "--stats")
+    report = serve(config, announce=True)
+    print_summary(report)
+    if config.stats_path:
+        config.stats_path.write_text(json.dumps(report, indent=2, sort_keys=True))
+    return 0
+
+
+def from_options(args: argparse.Namespace) -> KernelConfig:
     if bool(args.line) == args.no_lines:
         raise ConfigError("hil-bench bus: give at least one --line NAME[:BITRATE], or "
                           "--no-lines (and no --line) for a kernel of signals and serial links")
     if args.until is not None:
         seconds(args.until, "--until", zero=True)
     seconds(args.watchdog, "--watchdog")
-    if args.log is not None:
-        output_log(args.log, "--log")
-    if args.stats is not None:
-        output_file(args.stats, "--stats")
-    config = KernelConfig(
+    return KernelConfig(
         lines=[LineSpec.parse(text) for text in args.line],
         clock=args.clock,
         socket_path=resolve_socket_path(args.socket),
@@ -81,8 +92,3 @@ def run(args: argparse.Namespace) -> int:
         serial=[SerialSpec.parse(text) for text in args.serial],
         faults=[parse_fault(text) for text in args.fault],
     )
-    report = serve(config, announce=True)
-    print_summary(report)
-    if args.stats:
-        args.stats.write_text(json.dumps(report, indent=2, sort_keys=True))
-    return 0

@@ -9,6 +9,7 @@ import stat
 from pathlib import Path
 
 import can
+import pytest
 
 from bench.bus.client.participant import Participant
 from bench.bus.config import KernelConfig, LineSpec
@@ -117,3 +118,21 @@ def test_statistics_query_over_the_socket(start_kernel: KernelFactory) -> None:
     assert lines == [{"name": "a", "bitrate": 500000}, {"name": "b", "bitrate": 125000}]
     assert stats["clock"] == "virtual" and set(stats["lines"]) == {"a", "b"}
     assert os.path.exists(kernel.socket_path)
+
+
+def test_a_kernels_configuration_is_handed_over_whole_and_comes_back_equal(
+        tmp_path: Path) -> None:
+    """What the runner writes once for the kernel's process is read back as it was (the
+    bus time to the nanosecond, the faults in their own language), and a text that is not a
+    configuration is one error."""
+    from bench.bus.config import KernelConfig, LineSpec, SerialSpec
+    from bench.bus.fault_spec import parse_fault
+    from bench.errors import ConfigError
+
+    config = KernelConfig([LineSpec("a", 500_000), LineSpec("b")], "realtime",
+                          tmp_path / "k.sock", 3, 3_200_000_001, 2.5, tmp_path / "run.blf",
+                          tmp_path / "s.json", 8, [SerialSpec("gui", 9600)],
+                          [parse_fault("babble:a@1+0.5,id=0x10")])
+    assert KernelConfig.from_json(config.to_json()) == config
+    with pytest.raises(ConfigError, match="--config: not a kernel configuration"):
+        KernelConfig.from_json('{"lines": []}')

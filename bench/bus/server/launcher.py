@@ -11,31 +11,13 @@ from bench.bus.config import KernelConfig
 from bench.bus.server.kernel_main import READY_PREFIX
 from bench.errors import ConfigError
 from bench.procs import Child
-from bench.units import NS_PER_S
 
 START_TIMEOUT_S = 30.0
 
 
 def kernel_argv(config: KernelConfig) -> list[str]:
-    argv = ["-m", "bench", "bus", "--clock", config.clock, "--socket", str(config.socket_path)]
-    for line in config.lines:
-        argv += ["--line", f"{line.name}:{line.bitrate}"]
-    if not config.lines:
-        argv.append("--no-lines")
-    for link in config.serial:
-        argv += ["--serial", f"{link.name}:{link.baud}"]
-    if config.participants:
-        argv += ["--participants", str(config.participants)]
-    if config.until_ns is not None:
-        argv += ["--until", repr(config.until_ns / NS_PER_S)]
-    argv += ["--watchdog", repr(config.watchdog_s), "--tx-queue", str(config.tx_queue)]
-    if config.log_path:
-        argv += ["--log", str(config.log_path)]
-    if config.stats_path:
-        argv += ["--stats", str(config.stats_path)]
-    for fault in config.faults:
-        argv += ["--fault", fault.text]
-    return argv
+    """``hil-bench bus`` with the whole configuration as one JSON text, read back as is."""
+    return ["-m", "bench", "bus", "--config", config.to_json()]
 
 
 class KernelProcess(Child):
