@@ -95,7 +95,9 @@ class SimcanBus(ActiveOnly):
 
     def _apply_filters(self, filters: CanFilters | None) -> None:
         """In effect when this returns, as SocketCAN's are: the kernel answers the query
-        after it has applied the filter (it reads one client's packets in order)."""
+        after it has applied the filter (it reads one client's packets in order). While
+        another thread is receiving, this waits for its current read (at most its timeout):
+        one reader of the socket at a time."""
         entries = None if filters is None else [dict(f) for f in filters]
         if self._ended:
             return
