@@ -52,7 +52,8 @@ TARGETS: dict[str, tuple[str, list[str]]] = {
             "test_a_late_frame_is_a_named_difference",
             "test_the_benchs_own_reports_are_baselines_with_their_window_and_chains"))]),
     "decode": ("bench/decode/bulk.py", [
-        "hil_tests/decode/test_bulk.py", "hil_tests/decode/test_decode_cli.py::"
+        "hil_tests/decode/test_bulk.py", "hil_tests/decode/test_bulk_properties.py",
+        "hil_tests/decode/test_decode_cli.py::"
         "test_integers_beyond_64_bits_decode_exactly_in_every_format"]),
     "response-time": ("bench/timing/response_time.py", ["hil_tests/timing/test_response_time.py"]),
 }
