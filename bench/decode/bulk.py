@@ -68,6 +68,16 @@ def _wrapped(value: int, bits: int = 64) -> int:
     return residue - (1 << bits) if residue >= 1 << (bits - 1) else residue
 
 
+def _signed(raw: np.ndarray, bits: int) -> np.ndarray:
+    """``bits``-bit two's complement patterns as int64. The pattern's weight 2**bits is taken
+    off in two halves: at 63 bits, 2**63 itself is no int64."""
+    values = raw.astype(np.int64)
+    if bits == 64:
+        return values  # (the cast reads the pattern as two's complement already)
+    half = np.int64(1 << (bits - 1))
+    return np.where(values >= half, values - half - half, values)
+
+
 def integer_range(signal: Any) -> tuple[int, int]:
     """The least and greatest value an integrally scaled signal can take."""
     scale, offset, bits = int(signal.scale), int(signal.offset), signal.length
@@ -83,11 +93,7 @@ def _exact(signal: Any, raw: np.ndarray) -> np.ndarray:
     arithmetic is exact whenever the true result fits, whatever the intermediate product
     does), else as Python integers (a 64-bit counter with an offset, a scale of 1e308)."""
     scale, offset, bits = int(signal.scale), int(signal.offset), signal.length
-    values = raw
-    if signal.is_signed:
-        values = raw.astype(np.int64)
-        if bits < 64:
-            values = np.where(values >= (1 << (bits - 1)), values - (1 << bits), values)
+    values = _signed(raw, bits) if signal.is_signed else raw
     if scale == 1 and offset == 0:
         return values
     ends = integer_range(signal)
@@ -111,10 +117,7 @@ def _physical(signal: Any, raw: np.ndarray) -> np.ndarray:
         narrow = np.uint32 if signal.length == 32 else np.uint64
         values = raw.astype(narrow).view(kind).astype(np.float64)
     elif signal.is_signed:
-        bits = signal.length
-        signed = raw.astype(np.int64)
-        values = np.where(signed >= (1 << (bits - 1)), signed - (1 << bits), signed).astype(
-            np.float64)
+        values = _signed(raw, signal.length).astype(np.float64)
     else:
         values = raw.astype(np.float64)
     return values * signal.scale + signal.offset

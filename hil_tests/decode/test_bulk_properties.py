@@ -47,6 +47,8 @@ def edges(bits: int) -> list[int]:
 @settings(max_examples=300, deadline=None)
 @given(bits=st.integers(1, 64), signed=st.booleans(), big_endian=st.booleans(),
        scale=SCALES, offset=OFFSETS, extra=st.lists(st.integers(0, (1 << 64) - 1), max_size=4))
+@example(bits=63, signed=True, big_endian=False, scale=1, offset=0, extra=[])  # 2**63: no int64
+@example(bits=63, signed=True, big_endian=True, scale=3, offset=0, extra=[])
 @example(bits=64, signed=False, big_endian=False, scale=1, offset=5, extra=[])
 @example(bits=64, signed=True, big_endian=False, scale=-1, offset=0, extra=[])
 @example(bits=63, signed=False, big_endian=True, scale=2, offset=-(1 << 63), extra=[])
@@ -91,3 +93,19 @@ def test_frames_become_arrays_of_their_first_eight_bytes_in_order() -> None:
     assert arrays.payloads.tolist() == [list(range(1, 9)), [9, 10, 0, 0, 0, 0, 0, 0]]
     assert arrays.special.tolist() == [False, False]
     assert arrays.take(np.array([1])).keys.tolist() == [0x7FF << 1]
+
+
+def test_a_63_bit_signed_signal_with_a_fractional_scale_decodes_as_cantools_does() -> None:
+    """The float path's sign extension: at 63 bits the pattern's weight, 2**63, is no
+    int64 (it raised OverflowError)."""
+    import pytest
+
+    db = database(63, True, False, 1, 0)
+    db.messages[0].signals[0].conversion = BaseConversion.factory(scale=0.5, offset=0.25)
+    spec = db.get_message_by_name("M")
+    frames = [can.Message(timestamp=k * 1e-3, arbitration_id=0x123, is_extended_id=False,
+                          data=payload(raw, 63, False)) for k, raw in enumerate(edges(63))]
+    decoded, _ = decode_log(db, frames)
+    for k, msg in enumerate(frames):
+        expected = spec.decode(msg.data, decode_choices=False)["S"]
+        assert decoded["M"].frame(k)["S"] == pytest.approx(expected, rel=1e-15)
