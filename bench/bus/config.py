@@ -7,7 +7,8 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from bench.bus.fault_spec import KINDS, FaultSpec, parse_fault
+from bench.bus.fault_spec import FaultSpec, parse_fault
+from bench.bus.fault_targets import FaultTargets, check_fault
 from bench.bus.paths import resolve_socket_path
 from bench.errors import ConfigError
 from bench.units import NS_PER_S
@@ -134,17 +135,7 @@ class KernelConfig:
             raise ConfigError(f"--config: not a kernel configuration ({exc})") from None
 
     def _check_fault(self, fault: FaultSpec) -> None:
-        kind, lines = KINDS[fault.kind], [line.name for line in self.lines]
-        if kind.layer != "kernel":
-            raise ConfigError(f"--fault {fault.text}: a {kind.name} fault happens inside a "
-                              "board; give it to hil-bench run, up or emulate")
-        if kind.target == "line" and fault.target not in lines:
-            raise ConfigError(f"--fault {fault.text}: no line {fault.target!r} here (lines: "
-                              f"{', '.join(lines) or 'none'})")
-        links = [link.name for link in self.serial]
-        if kind.target == "link" and fault.target not in links:
-            raise ConfigError(f"--fault {fault.text}: no serial link {fault.target!r} here "
-                              f"(links: {', '.join(links) or 'none'})")
-        if self.until_ns is not None and fault.start_ns >= self.until_ns:
-            raise ConfigError(f"--fault {fault.text}: it starts at or after the end of the "
-                              f"run ({self.until_ns / NS_PER_S:g} s)")
+        check_fault(fault, FaultTargets(
+            "the kernel", boards=None, lines=[line.name for line in self.lines],
+            links=[link.name for link in self.serial],
+            end_s=None if self.until_ns is None else self.until_ns / NS_PER_S, layer="kernel"))

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -42,6 +43,32 @@ class Kind:
     whole_process: bool = False  # acts on the board's process: the board runs alone in one
     kills: bool = False  # the board's process ends (its report is not expected)
     needs_can: bool = False  # acts on the board's CAN frames: the board must be on a line
+    # what is wrong with the kind's values together, or "" (each key's type is checked first)
+    check: Callable[[dict[str, Any]], str] = lambda params: ""
+
+
+def _counter_step(p: dict[str, Any]) -> str:
+    return ("" if p["step"] <= 15 and p["step"] != 1 else
+            "step= 0 (frozen) or 2..15 (1 is the normal count)")
+
+
+def _garbage_count(p: dict[str, Any]) -> str:
+    return "" if 1 <= p["count"] <= 65536 else "count= 1..65536 bytes"
+
+
+def _drop_every(p: dict[str, Any]) -> str:
+    return "" if p["every"] >= 1 else "every= 1 (every byte) or more"
+
+
+def _babble_frame(p: dict[str, Any]) -> str:
+    return ("" if p["id"] <= 0x7FF and p["dlc"] <= 8 else
+            "a babbling frame has a standard ID (0..0x7FF) and a DLC of 0..8")
+
+
+def _error_rate(p: dict[str, Any]) -> str:
+    if not 0 < p["rate"] <= 10_000:
+        return "rate= errors per second, above 0 and at most 10000"
+    return "" if p["id"] <= 0x7FF else "id= is a standard ID (0..0x7FF)"
 
 
 KINDS = {k.name: k for k in (
@@ -58,20 +85,24 @@ KINDS = {k.name: k for k in (
          "every frame the board transmits is handed to the line us microseconds late",
          needs_can=True),
     Kind("babble", "line", "kernel", {"id": (int, 0), "dlc": (int, 8)}, True,
-         "a babbling idiot sends frames of ID id back to back"),
+         "a babbling idiot sends frames of ID id back to back", check=_babble_frame),
     Kind("bus-off", "board", "kernel", {}, False,
          "bit errors on the board's frames raise its TEC until it is bus-off; it recovers "
          "after 128 x 11 recessive bits (ISO 11898-1)", needs_can=True),
     Kind("error-frames", "line", "kernel", {"rate": (float, 100.0), "id": (int, -1)}, True,
-         "bit errors on the line's next frame (of ID id), rate times a second"),
+         "bit errors on the line's next frame (of ID id), rate times a second",
+         check=_error_rate),
     Kind("serial-garbage", "link", "kernel", {"count": (int, 64), "seed": (int, 1)}, False,
-         "count seeded random bytes on the link, as from a second device on it"),
+         "count seeded random bytes on the link, as from a second device on it",
+         check=_garbage_count),
     Kind("serial-drop", "link", "kernel", {"every": (int, 1)}, True,
-         "every every-th byte on the link is lost (1: all), its sender unaware"),
+         "every every-th byte on the link is lost (1: all), its sender unaware",
+         check=_drop_every),
     Kind("bad-crc", "board", "board", {}, True,
          "the board's protected frames carry a wrong checksum"),
     Kind("bad-counter", "board", "board", {"step": (int, 0)}, True,
-         "the board's alive counters advance by step instead of 1 (0: frozen)"),
+         "the board's alive counters advance by step instead of 1 (0: frozen)",
+         check=_counter_step),
     Kind("stale", "board", "board", {}, True,
          "the board's frames repeat the values of the fault's start (counter and checksum "
          "valid)"),
@@ -189,24 +220,7 @@ def _params(kind: Kind, pairs: list[str], where: str, text: str) -> dict[str, fl
         if key not in given and default is None:
             raise ConfigError(f"{where} {text!r}: the {kind.name} fault needs {key}=...")
         params[key] = given.get(key, default)  # type: ignore[assignment]
-    _check_ranges(kind, params, where, text)
+    wrong = kind.check(params)
+    if wrong:
+        raise ConfigError(f"{where} {text!r}: {wrong}")
     return params
-
-
-def _check_ranges(kind: Kind, params: dict[str, Any], where: str, text: str) -> None:
-    if kind.name == "bad-counter" and not (params["step"] <= 15 and params["step"] != 1):
-        raise ConfigError(f"{where} {text!r}: step= 0 (frozen) or 2..15 (1 is the normal "
-                          "count)")
-    if kind.name == "serial-garbage" and not 1 <= params["count"] <= 65536:
-        raise ConfigError(f"{where} {text!r}: count= 1..65536 bytes")
-    if kind.name == "serial-drop" and params["every"] < 1:
-        raise ConfigError(f"{where} {text!r}: every= 1 (every byte) or more")
-    if kind.name == "babble" and not (params["id"] <= 0x7FF and params["dlc"] <= 8):
-        raise ConfigError(f"{where} {text!r}: a babbling frame has a standard ID (0..0x7FF) "
-                          "and a DLC of 0..8")
-    if kind.name == "error-frames":
-        if not 0 < params["rate"] <= 10_000:
-            raise ConfigError(f"{where} {text!r}: rate= errors per second, above 0 and at "
-                              "most 10000")
-        if params["id"] > 0x7FF:
-            raise ConfigError(f"{where} {text!r}: id= is a standard ID (0..0x7FF)")

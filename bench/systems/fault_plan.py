@@ -17,7 +17,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 from bench.bus.fault_spec import KINDS, FaultSpec, parse_fault
-from bench.errors import ConfigError
+from bench.bus.fault_targets import FaultTargets, check_fault
 from bench.systems.model import System
 
 
@@ -50,26 +50,10 @@ def plan_faults(system: System, faults: Iterable[FaultSpec]) -> FaultPlan:
 
 
 def check(system: System, fault: FaultSpec, where: str = "--fault") -> None:
-    kind = KINDS[fault.kind]
-    where = f"{where} {fault.text}"
-    names = {"board": [b.name for b in system.boards], "line": [x.name for x in system.lines],
-             "link": [x.name for x in system.serial]}[kind.target]
-    what = "serial link" if kind.target == "link" else kind.target
-    if fault.target not in names:
-        raise ConfigError(f"{where}: {system.name} has no {what} {fault.target!r} "
-                          f"(its {what}s: {', '.join(names) or 'none'})")
-    if kind.target == "board":
-        board = next(b for b in system.boards if b.name == fault.target)
-        if kind.needs_can and not board.can:
-            raise ConfigError(f"{where}: {board.name} is on no CAN line")
-    if fault.start_s >= system.duration_s:
-        raise ConfigError(f"{where}: it starts at {fault.start_s:g} s, and the run ends at "
-                          f"{system.duration_s:g} s")
-    end = fault.start_s + (fault.duration_s or 0.0)
-    if end > system.duration_s + 1e-9:
-        raise ConfigError(f"{where}: it ends at {end:g} s, after the run's end at "
-                          f"{system.duration_s:g} s (shorten it, or leave +DURATION out: "
-                          "until the end)")
+    check_fault(fault, FaultTargets(
+        system.name, [b.name for b in system.boards], [x.name for x in system.lines],
+        [x.name for x in system.serial], {b.name for b in system.boards if b.can},
+        system.duration_s), where)
 
 
 def parse_faults(texts: Sequence[str], where: str = "--fault") -> tuple[FaultSpec, ...]:

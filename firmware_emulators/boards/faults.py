@@ -21,19 +21,17 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 
 from bench.bus.fault_spec import FaultSpec
+from bench.bus.fault_targets import FaultTargets, check_fault
 from bench.errors import ConfigError
 from firmware_emulators.boards.board import Board
 from firmware_emulators.hal.encoder import AbsoluteEncoder
 
 
 def schedule_faults(board: Board, faults: Iterable[FaultSpec]) -> None:
+    targets = FaultTargets(f"board {board.name}", [board.name],
+                           on_can=[board.name] if board.can else [], layer="board")
     for fault in faults:
-        if fault.layer != "board":
-            raise ConfigError(f"--fault {fault.text}: a {fault.kind} fault is the kernel's "
-                              "to inject (give it to hil-bench bus, run or up)")
-        if fault.target != board.name:
-            raise ConfigError(f"--fault {fault.text}: it targets {fault.target}, and this "
-                              f"board is {board.name}")
+        check_fault(fault, targets)
         on, off = _actions(board, fault)
         board.node.call_at(fault.start_ns, on)
         if fault.end_ns is not None:

@@ -84,6 +84,41 @@ def test_a_spec_the_system_cannot_take_is_one_clear_error(tmp_path: object, text
     assert says in str(error.value)
 
 
+@pytest.mark.parametrize(("text", "says"), [
+    # the kernel alone (hil-bench bus): its lines and links, its end; boards it cannot know
+    ("silent:MotorL1@1", "a silent fault is injected by the board, not the kernel: give it to "
+                         "hil-bench run, up or emulate"),
+    ("babble:other@1", "the kernel has no line 'other' (its lines: can0)"),
+    ("serial-drop:gui@1", "the kernel has no serial link 'gui' (its serial links: none)"),
+    ("error-frames:can0@2", "it starts at 2 s, and the run ends at 2 s"),
+])
+def test_a_spec_the_kernel_cannot_take_is_one_clear_error(text: str, says: str) -> None:
+    from bench.bus.config import KernelConfig, LineSpec
+
+    with pytest.raises(ConfigError) as error:
+        KernelConfig([LineSpec("can0", 1_000_000)], until_ns=2_000_000_000,
+                     faults=[parse_fault(text)])
+    assert says in str(error.value)
+    KernelConfig([LineSpec("can0", 1_000_000)], until_ns=2_000_000_000,
+                 faults=[parse_fault("crash:AnyBoard@1")])  # boards join later: not known
+
+
+@pytest.mark.parametrize(("text", "on_can", "says"), [
+    ("crash:Sensor@1", True, "a crash fault is injected by the kernel, not board Sensor"),
+    ("silent:Other@1", True, "board Sensor has no board 'Other' (its boards: Sensor)"),
+    ("delay:Sensor@1,us=5", False, "Sensor is on no CAN line"),
+])
+def test_a_spec_the_board_cannot_take_is_one_clear_error(text: str, on_can: bool,
+                                                         says: str) -> None:
+    from bench.bus.fault_targets import FaultTargets, check_fault
+
+    board = FaultTargets("board Sensor", ["Sensor"], on_can=["Sensor"] if on_can else [],
+                         layer="board")
+    with pytest.raises(ConfigError) as error:
+        check_fault(parse_fault(text), board)
+    assert says in str(error.value)
+
+
 def test_crashed_and_stopped_boards_run_alone() -> None:
     from bench.systems.fault_plan import FaultPlan
 
