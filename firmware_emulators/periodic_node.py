@@ -12,11 +12,10 @@ from __future__ import annotations
 
 import argparse
 import random
-import sys
 from collections.abc import Sequence
 
 from bench.bus.client.participant import Participant, Port
-from bench.errors import BenchError
+from bench.bus.client.serve import serve
 
 US = 1000
 
@@ -78,25 +77,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         ids = [int(text, 0) for text in args.ids.split(",")]
     except ValueError:
         parser.error(f"--ids {args.ids!r}: give comma-separated integers such as 0x101,0x102")
-    try:
-        return _run(args, ids)
-    except BenchError as exc:
-        print(f"periodic_node {args.name}: error: {exc}", file=sys.stderr)
-        return 2
+    return serve(args.name, args.socket, lambda node, _: _set_up(node, args, ids),
+                 f"periodic_node {args.name}")
 
 
-def _run(args: argparse.Namespace, ids: list[int]) -> int:
-    with Participant(args.name, args.socket) as node:
-        port = node.port(args.line)
-        port.set_filters([])  # a pure sender: ask the kernel not to ship it anyone's frames
-        phase = None if args.phase_us is None else args.phase_us * US
-        if args.fill:
-            start_filling(node, port, ids[0], args.period_us * US)
-        else:
-            start_periodic(node, port, ids, args.period_us * US, args.seed, args.dlc,
-                           args.aligned, phase)
-        node.run()
-    return 0
+def _set_up(node: Participant, args: argparse.Namespace, ids: list[int]) -> None:
+    port = node.port(args.line)
+    port.set_filters([])  # a pure sender: ask the kernel not to ship it anyone's frames
+    phase = None if args.phase_us is None else args.phase_us * US
+    if args.fill:
+        start_filling(node, port, ids[0], args.period_us * US)
+    else:
+        start_periodic(node, port, ids, args.period_us * US, args.seed, args.dlc,
+                       args.aligned, phase)
 
 
 if __name__ == "__main__":

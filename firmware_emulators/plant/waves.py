@@ -13,11 +13,10 @@ from __future__ import annotations
 import argparse
 import math
 import random
-import sys
 from collections.abc import Sequence
 
 from bench.bus.client.participant import Participant
-from bench.errors import BenchError
+from bench.bus.client.serve import serve
 from bench.units import NS_PER_S as NS
 
 
@@ -55,14 +54,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--name", default="plant")
     parser.add_argument("--socket")
     args = parser.parse_args(argv)
-    try:
-        with Participant(args.name, args.socket) as plant:
-            start_waves(plant, args.boards.split(","), args.rate_hz, args.seed)
-            plant.run()
-    except BenchError as exc:
-        print(f"plant {args.name}: error: {exc}", file=sys.stderr)
-        return 2
-    return 0
+    return serve(args.name, args.socket, lambda plant, _: start_waves(
+        plant, args.boards.split(","), args.rate_hz, args.seed), f"plant {args.name}")
 
 
 if __name__ == "__main__":

@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import argparse
 import struct
-import sys
 from collections.abc import Sequence
+from contextlib import ExitStack
 from pathlib import Path
 
 from bench.bus.client.participant import Participant
-from bench.errors import BenchError
+from bench.bus.client.serve import serve
 from bench.host.controller import command_every
 from firmware_emulators.firmware.knee.network import GUI_LINK, HOST, LINE, database
 
@@ -39,21 +39,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--serial-log", type=Path, help="log the GUI link's bytes here")
     parser.add_argument("--socket")
     args = parser.parse_args(argv)
-    try:
-        command = {"Mode": args.mode, "FilterLength": args.k}
-        with Participant(HOST, args.socket) as node:
-            command_every(node, database(), HOST, LINE, "KneeHostCommand", command, PERIOD_NS)
-            if args.serial_log is None:
-                node.run()
-                return 0
-            endpoint = node.serial(GUI_LINK)
-            with args.serial_log.open("wb") as log:
-                endpoint.on_byte = lambda t, byte: log.write(RECORD.pack(t, byte))
-                node.run()
-    except BenchError as exc:
-        print(f"host: error: {exc}", file=sys.stderr)
-        return 2
-    return 0
+    command = {"Mode": args.mode, "FilterLength": args.k}
+
+    def set_up(node: Participant, opened: ExitStack) -> None:
+        command_every(node, database(), HOST, LINE, "KneeHostCommand", command, PERIOD_NS)
+        if args.serial_log is not None:
+            log = opened.enter_context(args.serial_log.open("wb"))
+            node.serial(GUI_LINK).on_byte = lambda t, byte: log.write(RECORD.pack(t, byte))
+
+    return serve(HOST, args.socket, set_up, "host")
 
 
 if __name__ == "__main__":

@@ -10,11 +10,9 @@ value table of ``Controller`` follows), not by rewriting its name into the DBC's
 from __future__ import annotations
 
 import argparse
-import sys
 from collections.abc import Sequence
 
-from bench.bus.client.participant import Participant
-from bench.errors import BenchError
+from bench.bus.client.serve import serve
 from bench.host.controller import command_every
 from firmware_emulators.firmware.palexo.force_control import CONTROLLERS
 from firmware_emulators.firmware.palexo.network import LINES, database
@@ -30,17 +28,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--load", type=float, default=0.0)
     parser.add_argument("--socket")
     args = parser.parse_args(argv)
-    try:
-        command = {"Mode": args.mode, "Controller": CONTROLLERS.index(args.controller),
-                   "FrictionCompensation": args.compensation, "LoadMass": args.load}
-        with Participant("Host", args.socket) as node:
-            command_every(node, database(LINES["L"]), "Host", LINES["L"], "HostCommand",
-                          command, PERIOD_NS)
-            node.run()
-    except BenchError as exc:
-        print(f"host: error: {exc}", file=sys.stderr)
-        return 2
-    return 0
+    command = {"Mode": args.mode, "Controller": CONTROLLERS.index(args.controller),
+               "FrictionCompensation": args.compensation, "LoadMass": args.load}
+    return serve("Host", args.socket, lambda node, _: command_every(
+        node, database(LINES["L"]), "Host", LINES["L"], "HostCommand", command, PERIOD_NS),
+        "host")
 
 
 if __name__ == "__main__":
