@@ -11,9 +11,9 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from bench.bus.config import KernelConfig, LineSpec
+from bench.bus.reports import KernelStats
 from bench.bus.server.launcher import KernelProcess
 from bench.procs import Child, ChildGroup, one_cpu
 from bench.units import NS_PER_S
@@ -23,7 +23,7 @@ DEMO_LINE = "demo"
 
 @dataclass
 class DemoRun:
-    report: dict[str, Any]
+    report: KernelStats
     wall_s: float
     node_exit_codes: list[int]
 

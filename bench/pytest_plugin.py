@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import shutil
 import tempfile
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -41,12 +41,13 @@ from bench.systems.model import System
 
 if TYPE_CHECKING:
     from bench.systems.runner import SystemRun
+    from bench.timing.report import MessageEntry, TimingReport
 
 
 @dataclass
 class SystemResult:
     run: SystemRun
-    report: dict[str, Any]
+    report: TimingReport
 
     def frames(self, line: str) -> list[can.Message]:
         """The frames logged on ``line``, in bus-time order."""
@@ -61,10 +62,9 @@ class SystemResult:
 
         return system_verdict(self.run.system, self.report)
 
-    def message(self, line: str, name: str) -> dict[str, Any]:
+    def message(self, line: str, name: str) -> MessageEntry:
         """The timing report's entry of message ``name`` on ``line`` (count, periods, ...)."""
-        entry: dict[str, Any] = self.report["lines"][line]["messages"][name]
-        return entry
+        return self.report["lines"][line]["messages"][name]
 
 
 def fault_cells(system: str, faults: str | Path | None = None) -> list[Any]:
@@ -269,7 +269,7 @@ class LiveSystem:
         self._thread.join(timeout=max(120.0, self.system.duration_s * 60))
 
 
-def check_baseline(path: Path, report: dict[str, Any], update: bool) -> None:
+def check_baseline(path: Path, report: Mapping[str, Any], update: bool) -> None:
     from bench.timing.baseline import compare, load, save
 
     if update:

@@ -8,6 +8,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, TypedDict
+
+if TYPE_CHECKING:
+    from bench.timing.report import TimingReport
 
 # Real time: the share of cycles that may miss a deadline (an ISR overrun, a late host cycle)
 # because the machine's scheduling did, so that the p99 cycle is on time (docs/real-hardware.md).
@@ -60,6 +64,31 @@ def bound_text(low: float | None, high: float | None) -> str:
     return f">= {low:g}" if high is None else f"{low:g} .. {high:g}"
 
 
+class MeasurementReport(TypedDict):
+    name: str
+    value: float
+    unit: str
+    low: float | None
+    high: float | None
+    passed: bool | None  # None: no limit, shown only
+    outcome: str
+    note: str
+
+
+class VerdictReport(TypedDict):
+    """``--report``'s JSON, one shape for ``run`` (kind "scenario") and ``up`` ("system")."""
+
+    kind: str
+    name: str
+    options: dict[str, object]
+    complete: bool  # False: the run was cut short (the report says how far it got)
+    passed: bool | None  # None: no row has a limit
+    bus_s: float
+    wall_s: float
+    measurements: list[MeasurementReport]
+    timing: TimingReport | dict[str, Any]  # {}: the run made no timing report
+
+
 @dataclass
 class Verdict:
     scenario: str
@@ -67,7 +96,7 @@ class Verdict:
     measurements: list[Measurement] = field(default_factory=list)
     wall_s: float = 0.0
     bus_s: float = 0.0
-    report: dict[str, object] = field(default_factory=dict)  # the timing report (JSON)
+    report: TimingReport | None = None  # the timing report (None: the run made none)
     host_timing: bool = False  # a line's frames were stamped by the host (--bus), not the wire
     lines: tuple[str, ...] = ()  # the run's CAN lines in its log's channel order (--log)
 
@@ -127,7 +156,7 @@ class Verdict:
     def failures(self) -> list[Measurement]:
         return [m for m in self.measurements if m.passed is False]
 
-    def to_json(self, kind: str) -> dict[str, object]:
+    def to_json(self, kind: str) -> VerdictReport:
         """The verdict as ``--report`` writes it, the same shape for a scenario's run and a
         system's (``kind``: "scenario" or "system"); ``passed`` is None when no row has a
         limit (a system file without limits)."""
@@ -139,5 +168,5 @@ class Verdict:
             "measurements": [{"name": m.name, "value": m.value, "unit": m.unit, "low": m.low,
                               "high": m.high, "passed": m.passed, "outcome": m.outcome,
                               "note": m.note} for m in self.measurements],
-            "timing": self.report,
+            "timing": self.report or {},
         }

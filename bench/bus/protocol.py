@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import json
 import struct
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Mapping
 from typing import Any
 
 from bench.errors import ProtocolError
@@ -110,7 +110,7 @@ def ended_reason(packet: bytes) -> str:
     return packet[1 + TIME_BODY.size :].decode(errors="replace") or "run ended"
 
 
-def json_packet(kind: int, payload: dict[str, Any]) -> bytes:
+def json_packet(kind: int, payload: Mapping[str, Any]) -> bytes:
     return bytes((kind,)) + json.dumps(payload, sort_keys=True).encode()
 
 

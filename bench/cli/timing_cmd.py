@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -150,7 +151,7 @@ def read_baseline(path: Path) -> dict[str, Any]:
         raise ConfigError(f"--baseline {path} is not a timing report (JSON): {exc}") from None
 
 
-def compare_with(report: dict[str, Any], baseline: dict[str, Any], path: Path,
+def compare_with(report: Mapping[str, Any], baseline: dict[str, Any], path: Path,
                  realtime: bool) -> int:
     from bench.timing.baseline import LOG_CANNOT_HOLD, compare, compare_realtime
 

@@ -10,7 +10,7 @@ import json
 import sys
 import tempfile
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from bench.cli.exit_codes import INTERRUPTED
 from bench.cli.run_options import add_run_options, keep_what_was_run, machine_from_args
@@ -19,6 +19,9 @@ from bench.errors import RunInterrupted
 from bench.interrupts import interrupting_signal, raise_on_termination
 from bench.systems.report import add_realtime_conditions, system_report, system_verdict
 from bench.systems.request import RunRequest
+
+if TYPE_CHECKING:
+    from bench.timing.report import TimingReport
 from bench.user_files import output_file, output_log, seconds
 
 
@@ -102,7 +105,7 @@ def execute(system: Any, request: RunRequest, record: Path | None) -> Any:
             session.close()
 
 
-def print_summary(done: Any, report: dict[str, Any]) -> None:
+def print_summary(done: Any, report: TimingReport) -> None:
     from rich.table import Table
 
     from bench.bus.server.summary import print_summary as print_kernel_summary

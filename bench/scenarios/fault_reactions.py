@@ -205,7 +205,7 @@ def add_others_timing(verdict: Verdict, fault: FaultSpec, faults: Sequence[Fault
     another board sends (those that are to stop, as a reaction, and those of boards the run's
     other faults target, left out): at most 0 for a fault off the wire; information for one on
     it (it delays everyone's frames), or when another fault of the run is on the wire."""
-    report: Any = verdict.report
+    report: Any = verdict.report or {}
     stopping = {(r.line, r.message) for r in reactions if r.signal is None}
     targeted = {f.target for f in faults}
     on_wire = [f.text for f in faults if f is not fault and f.kind not in OFF_THE_WIRE]

@@ -10,13 +10,15 @@ from typing import Any
 
 import can
 
+from bench.bus.reports import KernelStats
 from bench.host.checker import FrameChecker
+from bench.timing.report import TimingReport
 from bench.verdict import MISS_FRACTION, Verdict
 
 SETTLE_S = 0.2  # boot: heartbeats and the first host command
 
 
-def add_cyclic_deviation(verdict: Verdict, report: dict[str, Any],
+def add_cyclic_deviation(verdict: Verdict, report: TimingReport,
                          analyses: dict[str, Any]) -> None:
     """The worst period deviation of any cyclic frame beyond its message's WCRT bound."""
     worst_node, worst_excess = "", -float("inf")
@@ -37,8 +39,8 @@ def add_cyclic_deviation(verdict: Verdict, report: dict[str, Any],
 
 
 def add_line_checks(verdict: Verdict, line: str, db: Any, analysis: Any,
-                    frames: list[can.Message], report: dict[str, Any],
-                    kernel: dict[str, Any]) -> None:
+                    frames: list[can.Message], report: TimingReport,
+                    kernel: KernelStats) -> None:
     """One line's bus load against its static worst case, the messages over their WCRT
     bound, and the frame-content checker's violations (after SETTLE_S)."""
     static = 100 * analysis.load

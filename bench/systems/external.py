@@ -19,11 +19,11 @@ import threading
 from collections.abc import Mapping
 from functools import partial
 from pathlib import Path
-from typing import Any
 
 import can
 
 from bench.bus.client.observers import Forwarding
+from bench.bus.reports import KernelStats, LineReport
 from bench.bus.server.stats import WINDOWS_NS
 from bench.bus.wire import INTERMISSION_BITS, frame_bits
 from bench.errors import BenchError, ConfigError
@@ -138,7 +138,7 @@ class ExternalLines:
         return shifted
 
     def line_report(self, line: str, frames: list[can.Message], duration_s: float,
-                    where: str) -> dict[str, Any]:
+                    where: str) -> LineReport:
         """What the kernel reports of a line, as far as the frames heard tell it."""
         bitrate = self.lines[line]
         busy = [frame_bits(msg) + INTERMISSION_BITS for msg in frames]
@@ -156,7 +156,7 @@ class ExternalLines:
                 "max_response_us": {}, "timing": HOST_TIMING, "bus": where}
 
 
-    def add_to_run(self, report: dict[str, Any], log_path: Path, epoch: float) -> None:
+    def add_to_run(self, report: KernelStats, log_path: Path, epoch: float) -> None:
         """The external lines' frames into the run's log, their statistics into the kernel's
         report (``epoch``: the Unix time of bus time 0)."""
         self.close()

@@ -6,10 +6,11 @@ from __future__ import annotations
 
 from typing import Any
 
+from bench.bus.reports import KernelStats
 from bench.systems.fault_plan import FaultPlan
 
 
-def fault_events(plan: FaultPlan, kernel: dict[str, Any],
+def fault_events(plan: FaultPlan, kernel: KernelStats,
                  boards: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
     events = [dict(event) for event in kernel.get("faults", [])]
     for fault in plan.faults:

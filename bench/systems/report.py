@@ -6,11 +6,14 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from bench.bus.reports import KernelStats
+
 if TYPE_CHECKING:
     from bench.systems.runner import SystemRun
+    from bench.timing.report import TimingReport
 
 
-def system_report(done: SystemRun) -> dict[str, Any]:
+def system_report(done: SystemRun) -> TimingReport:
     """The timing report of a system's run, from its DBCs (lines without one are counted by
     the kernel only), and its boards."""
     from bench.contract.dbc import load_dbc
@@ -28,7 +31,7 @@ def system_report(done: SystemRun) -> dict[str, Any]:
     return report
 
 
-def system_verdict(system: Any, report: dict[str, Any], clock: str = "virtual") -> Any:
+def system_verdict(system: Any, report: TimingReport, clock: str = "virtual") -> Any:
     """The verdict of a run against its system's limits: one measurement per limit, read off
     the timing report (a field the report does not have is NaN, which fails). A limit written
     for the other clock (``clock = "virtual"``: exact bus-time figures; ``"realtime"``:
@@ -51,7 +54,7 @@ STEPS = "slowest participants' steps (p99)"
 HOSTED = "lines on python-can buses (timing: the host's timestamps, no wire model)"
 
 
-def add_realtime_conditions(verdict: Any, kernel: dict[str, Any], clock: str) -> None:
+def add_realtime_conditions(verdict: Any, kernel: KernelStats, clock: str) -> None:
     """Real time: how far behind the wall clock the frames reached the participants, as the
     kernel measured it (``hil-bench run`` judges it against the control cycle); which lines ran
     on python-can buses, timed by the host; what real-time scheduling was granted."""
@@ -90,7 +93,7 @@ def judge_realtime_lag(verdict: Any, cycle_ms: float, fraction: float) -> None:
         verdict.judge_lag(LAG, cycle_ms, fraction)
 
 
-def host_timed(kernel: dict[str, Any]) -> bool:
+def host_timed(kernel: KernelStats) -> bool:
     """A line of the run was on a python-can bus: its frames carry the host's timestamps."""
     from bench.systems.external import HOST_TIMING
 

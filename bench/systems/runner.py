@@ -26,6 +26,7 @@ from bench.bus.client.observers import LineObservers
 from bench.bus.client.progress import BusProgress
 from bench.bus.config import KernelConfig, LineSpec, SerialSpec
 from bench.bus.fault_spec import FaultSpec
+from bench.bus.reports import KernelStats
 from bench.bus.rt_sched import MLOCK_ENV, locked_kb, set_fifo
 from bench.bus.server.launcher import START_TIMEOUT_S, KernelProcess
 from bench.bus.server.requests import STARTED_PREFIX
@@ -48,7 +49,7 @@ class SystemRun:
     system: System
     log_path: Path
     boards: dict[str, dict[str, Any]]
-    kernel: dict[str, Any]
+    kernel: KernelStats
     wall_s: float  # from bus time's start until every process has ended
     startup_s: float  # starting the processes until bus time starts
 

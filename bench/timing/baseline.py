@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -48,7 +49,7 @@ def results_of(verdict: Any) -> dict[str, float]:
     return {m.name: m.value for m in verdict.measurements if m.name not in WALL_CLOCK_RESULTS}
 
 
-def with_results(report: dict[str, Any], verdict: Any) -> dict[str, Any]:
+def with_results(report: Mapping[str, Any], verdict: Any) -> dict[str, Any]:
     return {**report, "results": results_of(verdict)}
 
 
@@ -117,7 +118,7 @@ def timing_part(report: dict[str, Any]) -> dict[str, Any]:
     return {key: value for key, value in report.items() if key not in UP_REPORT_KEYS}
 
 
-def save(path: Path, report: dict[str, Any]) -> None:
+def save(path: Path, report: Mapping[str, Any]) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(report, indent=1, sort_keys=True) + "\n")
 

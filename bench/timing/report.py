@@ -14,20 +14,69 @@ from __future__ import annotations
 import math
 from collections import defaultdict
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, NotRequired, TypedDict
 
 import can
 import numpy as np
 
+from bench.bus.reports import LineReport
 from bench.bus.wire import INTERMISSION_BITS, frame_bits
 
 SCHEMA = "hil-bench/timing-report/1"
 Chain = tuple[str, str, str, str]  # (line of the cause, message, line of the effect, message)
+
+
+class MessageEntry(TypedDict):
+    """One message of a line: the period figures when it is cyclic and was seen three times,
+    the response times when the kernel's statistics and the static bounds are at hand."""
+
+    id: str  # "0x1a0"
+    count: int
+    cycle_ms: float | None  # GenMsgCycleTime (None: not cyclic)
+    period_mean_ms: NotRequired[float]
+    period_min_ms: NotRequired[float]
+    period_max_ms: NotRequired[float]
+    jitter_p99_us: NotRequired[float]
+    worst_response_us: NotRequired[float]
+    wcrt_bound_us: NotRequired[float]
+
+
+class LineEntry(TypedDict):
+    bitrate: int
+    load_percent: float
+    frames: int
+    error_frames: int
+    messages: dict[str, MessageEntry]
+
+
+class ChainEntry(TypedDict):
+    count: int
+    p50_ms: NotRequired[float]
+    p99_ms: NotRequired[float]
+    max_ms: NotRequired[float]
+
+
+class BoardEntry(TypedDict, total=False):
+    cpu_load_percent: float
+    overruns: int
+    lost_interrupts: int
+    crashed: bool  # alone: a board crashed by a fault, which wrote no report
+
+
+class TimingReport(TypedDict):
+    schema: str
+    window_s: list[float]  # [start, end) in bus time
+    lines: dict[str, LineEntry]
+    chains: dict[str, ChainEntry]
+    boards: NotRequired[dict[str, BoardEntry]]
+    system: NotRequired[str]  # a system's run (hil-bench up): its name
+    serial: NotRequired[dict[str, dict[str, int]]]  # KNEE: its GUI link's frames and bytes
+
+
 # The fields a report's entries may have: what a system file's [[limit]] may name.
-MESSAGE_FIELDS = ("count", "cycle_ms", "period_mean_ms", "period_min_ms", "period_max_ms",
-                  "jitter_p99_us", "worst_response_us", "wcrt_bound_us")
-LINE_FIELDS = ("bitrate", "load_percent", "frames", "error_frames")
-BOARD_FIELDS = ("cpu_load_percent", "overruns", "lost_interrupts")
+MESSAGE_FIELDS = tuple(key for key in MessageEntry.__annotations__ if key != "id")
+LINE_FIELDS = tuple(key for key in LineEntry.__annotations__ if key != "messages")
+BOARD_FIELDS = tuple(key for key in BoardEntry.__annotations__ if key != "crashed")
 
 
 def _stats(values: np.ndarray, digits: int = 3) -> dict[str, float]:
@@ -48,11 +97,11 @@ def period_stats(times_s: np.ndarray, cycle_ms: float) -> dict[str, float]:
 
 
 def line_report(frames: Sequence[can.Message], db: Any, bitrate: int, start_s: float,
-                end_s: float, kernel_line: Mapping[str, Any] | None = None,
-                bounds_us: Mapping[int, float] | None = None) -> dict[str, Any]:
+                end_s: float, kernel_line: LineReport | None = None,
+                bounds_us: Mapping[int, float] | None = None) -> LineEntry:
     window = [m for m in frames if start_s <= m.timestamp < end_s]
     bits = sum(frame_bits(m) + INTERMISSION_BITS for m in window if not m.is_error_frame)
-    out: dict[str, Any] = {
+    out: LineEntry = {
         "bitrate": bitrate,  # what the load is of (hil-bench timing takes it from a report)
         "load_percent": round(100 * bits / bitrate / (end_s - start_s), 3),
         "frames": sum(1 for m in window if not m.is_error_frame),
@@ -63,13 +112,13 @@ def line_report(frames: Sequence[can.Message], db: Any, bitrate: int, start_s: f
     for m in window:
         if not m.is_error_frame:
             stamps.setdefault(m.arbitration_id, []).append(m.timestamp)
-    responses = (kernel_line or {}).get("max_response_us", {})
+    responses = {} if kernel_line is None else kernel_line["max_response_us"]
     for spec in sorted(db.messages, key=lambda s: s.frame_id):
         times = np.array(stamps.get(spec.frame_id, []))
-        entry: dict[str, Any] = {"id": hex(spec.frame_id), "count": len(times),
-                                 "cycle_ms": spec.cycle_time}
+        entry: MessageEntry = {"id": hex(spec.frame_id), "count": len(times),
+                               "cycle_ms": spec.cycle_time}
         if spec.cycle_time and len(times) > 2:
-            entry.update(period_stats(times, spec.cycle_time))
+            entry.update(period_stats(times, spec.cycle_time))  # type: ignore[typeddict-item]
         if hex(spec.frame_id) in responses:
             entry["worst_response_us"] = round(float(responses[hex(spec.frame_id)]), 3)
         if bounds_us and spec.frame_id in bounds_us:
@@ -79,10 +128,10 @@ def line_report(frames: Sequence[can.Message], db: Any, bitrate: int, start_s: f
 
 
 def chain_report(decoded_stamps: Mapping[tuple[str, str], np.ndarray], chains: Sequence[Chain],
-                 start_s: float, end_s: float = math.inf) -> dict[str, Any]:
+                 start_s: float, end_s: float = math.inf) -> dict[str, ChainEntry]:
     """Each chain's latency: from every frame of the cause to the next frame of the effect,
     both in the report's window (as the lines' figures are)."""
-    out: dict[str, Any] = {}
+    out: dict[str, ChainEntry] = {}
     for cause_line, cause, effect_line, effect in chains:
         first = decoded_stamps.get((cause_line, cause), np.array([]))
         second = decoded_stamps.get((effect_line, effect), np.array([]))
@@ -94,8 +143,9 @@ def chain_report(decoded_stamps: Mapping[tuple[str, str], np.ndarray], chains: S
             out[f"{cause}->{effect}"] = {"count": 0}
             continue
         latency = (second[after[ok]] - first[ok]) * 1e3
-        out[f"{cause}->{effect}"] = {"count": int(ok.sum()), **{
-            f"{k}_ms": v for k, v in _stats(latency, 6).items()}}
+        stats = _stats(latency, 6)
+        out[f"{cause}->{effect}"] = {"count": int(ok.sum()), "p50_ms": stats["p50"],
+                                     "p99_ms": stats["p99"], "max_ms": stats["max"]}
     return out
 
 
@@ -108,8 +158,8 @@ def board_cpu(report: Mapping[str, Any]) -> dict[str, Any]:
                                                            "lost": math.nan})}
 
 
-def board_report(boards: Mapping[str, Any]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
+def board_report(boards: Mapping[str, Any]) -> dict[str, BoardEntry]:
+    out: dict[str, BoardEntry] = {}
     for name, report in sorted(boards.items()):
         if "cpu" not in report:  # a board crashed by a fault wrote no report
             out[name] = {"crashed": True}
@@ -135,14 +185,14 @@ def message_stamps(frames: Mapping[str, Sequence[can.Message]],
 def timing_report(frames: Mapping[str, Sequence[can.Message]], dbs: Mapping[str, Any],
                   bitrate: int | Mapping[str, int], start_s: float, end_s: float,
                   chains: Sequence[Chain] = (),
-                  kernel_lines: Mapping[str, Any] | None = None,
+                  kernel_lines: Mapping[str, LineReport] | None = None,
                   bounds_us: Mapping[str, Mapping[int, float]] | None = None,
-                  boards: Mapping[str, Any] | None = None) -> dict[str, Any]:
+                  boards: Mapping[str, Any] | None = None) -> TimingReport:
     """The whole report: every line of ``dbs`` (its frames in ``frames``; ``bitrate`` one for
     all lines or one per line), the chains, and
     what only a run knows when given (the kernel's per-line statistics, the static bounds,
     the boards). A scenario and ``hil-bench timing LOG`` build it here, the same way."""
-    report: dict[str, Any] = {
+    report: TimingReport = {
         "schema": SCHEMA, "window_s": [start_s, end_s],
         "lines": {line: line_report(frames.get(line, []), dbs[line],
                                     bitrate if isinstance(bitrate, int) else bitrate[line],

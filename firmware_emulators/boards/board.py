@@ -11,8 +11,9 @@ from __future__ import annotations
 import math
 import random
 from collections.abc import Callable
-from typing import Any, TypeVar, cast
+from typing import TypeVar, cast
 
+from bench.bus.reports import BoardReport
 from bench.errors import ConfigError
 from firmware_emulators.boards.spec import BoardSpec, PeripheralError
 from firmware_emulators.hal import Adc, CanController, Cpu, Gpio, Inputs, Outputs, SpiMaster
@@ -123,7 +124,7 @@ class Board:
             raise ConfigError(f"board {self.name}: param {key} = {text!r}: give "
                               f"{_WORDS[kind]}") from None
 
-    def report(self) -> dict[str, Any]:
+    def report(self) -> BoardReport:
         return {
             "board": self.spec.part, "cpu": self.cpu.report(),
             "can": {letter: ctrl.report() for letter, ctrl in self.can.items()},

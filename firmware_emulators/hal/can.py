@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from bench.bus import protocol as p
 from bench.bus.client.participant import Port
 from bench.bus.faults import STATES_BY_CODE, ErrorState
+from bench.bus.reports import CanCounters
 from bench.errors import ConfigError
 from firmware_emulators.hal.cpu import Cpu
 
@@ -178,7 +179,7 @@ class CanController:
         self.tec, self.rec, self.state = tec, rec, STATES_BY_CODE[state]
         self.history.append((time_ns, self.state, tec, rec))
 
-    def report(self) -> dict[str, object]:
+    def report(self) -> CanCounters:
         return {
             "state": self.state.value, "tec": self.tec, "rec": self.rec,
             "rx_overruns": sum(b.overruns for b in self.mailboxes), "rx_dropped": self.dropped,

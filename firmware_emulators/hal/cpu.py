@@ -25,6 +25,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+from bench.bus.reports import CpuStats
 from bench.errors import ConfigError
 from bench.units import NS_PER_S
 from firmware_emulators.hal.node import Node
@@ -134,7 +135,7 @@ class Cpu:
             return 0.0
         return min(1.0, (self.busy_ns - max(0, self.busy_until - now)) / now)
 
-    def report(self) -> dict[str, object]:
+    def report(self) -> CpuStats:
         return {
             "load": self.load,
             "isrs": {

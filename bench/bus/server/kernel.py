@@ -25,10 +25,10 @@ from __future__ import annotations
 import logging
 import time
 from pathlib import Path
-from typing import Any
 
 from bench.bus import protocol as p
 from bench.bus.config import KernelConfig
+from bench.bus.reports import KernelStats
 from bench.bus.server.attachments import Attachments
 from bench.bus.server.bus_log import BusLog
 from bench.bus.server.clock import BusClock, Roster
@@ -319,10 +319,10 @@ class Kernel:
 
     # -- the end ---------------------------------------------------------------------------
 
-    def report(self) -> dict[str, Any]:
+    def report(self) -> KernelStats:
         clock = self.clock
         wall = (self.wall_end or time.monotonic()) - clock.wall_start
-        report: dict[str, Any] = {
+        report: KernelStats = {
             "clock": self.config.clock,
             "bus_time_s": clock.now / NS_PER_S,
             "wall_time_s": wall,

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import threading
-from typing import Any
 
 from bench.bus.config import KernelConfig
+from bench.bus.reports import KernelStats
 from bench.bus.rt_sched import lock_memory_if_asked
 from bench.bus.server.kernel import Kernel
 
@@ -17,7 +17,7 @@ def announcement(kernel: Kernel) -> str:
     return f"{READY_PREFIX}{kernel.socket_path} (clock {kernel.config.clock}; lines {lines})"
 
 
-def serve(config: KernelConfig, announce: bool = False) -> dict[str, Any]:
+def serve(config: KernelConfig, announce: bool = False) -> KernelStats:
     """Serve one run and return its report. ``announce`` prints the ready line on stdout,
     which :class:`~bench.bus.server.launcher.KernelProcess` waits for."""
     lock_memory_if_asked()  # a run started with --mlock

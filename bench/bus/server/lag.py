@@ -12,6 +12,8 @@ comes from, and the report names them (``participant_steps_us``).
 
 from __future__ import annotations
 
+from bench.bus.reports import LagSummary
+
 BIN_US = 1
 BINS = 100_000  # fine bins: 1 us each, up to 100 ms
 COARSE_US = 1_000
@@ -59,7 +61,7 @@ class LagHistogram:
                 return float((index + 1) * COARSE_US)
         return float(len(self.coarse) * COARSE_US)
 
-    def summary(self) -> dict[str, float]:
+    def summary(self) -> LagSummary:
         """Frames, p50, p99 and max in microseconds; a percentile is its bin's upper edge, but
         never more than the largest lag seen (a run 280.3 ms behind reported a p99 of 281 ms,
         its 1 ms bin's edge, above its own max)."""

@@ -5,9 +5,9 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import Any
 
 from bench.bus.config import KernelConfig
+from bench.bus.reports import KernelStats
 from bench.bus.server.kernel_main import READY_PREFIX
 from bench.errors import ConfigError
 from bench.procs import Child
@@ -33,8 +33,8 @@ class KernelProcess(Child):
     def socket_path(self) -> Path:
         return self.config.socket_path
 
-    def report(self) -> dict[str, Any]:
+    def report(self) -> KernelStats:
         if self.config.stats_path is None:
             raise ConfigError("start the kernel with stats_path to read its report")
-        report: dict[str, Any] = json.loads(self.config.stats_path.read_text())
+        report: KernelStats = json.loads(self.config.stats_path.read_text())
         return report

@@ -13,6 +13,7 @@ from __future__ import annotations
 import heapq
 from typing import Any
 
+from bench.bus.reports import LineReport
 from bench.bus.server.stats import LineStats
 from bench.bus.wire import INTERMISSION_BITS, arbitration_key, raw_frame_bits
 from bench.units import NS_PER_S
@@ -161,7 +162,7 @@ class CanLine:
         self.current = frame
         return frame
 
-    def report(self, elapsed_ns: int, held: int = 0) -> dict[str, Any]:
+    def report(self, elapsed_ns: int, held: int = 0) -> LineReport:
         """``held``: frames of bus-off nodes kept back from this line. Every frame accepted
         was transmitted, or is still queued, on the wire, or held at the end: none vanishes."""
         on_wire = int(self.current is not None)  # (one to be destroyed is retried)

@@ -12,12 +12,13 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from bench.bus import protocol as p
 from bench.bus.config import KernelConfig
 from bench.bus.protocol import SERIAL_BASE
+from bench.bus.reports import Departure, KernelStats, StepSummary
 from bench.bus.server.attachments import Attachments
 from bench.bus.server.clock import BusClock, Roster
 from bench.bus.server.confinement import Confinement
@@ -38,13 +39,13 @@ class Requests:
     def __init__(self, config: KernelConfig, clock: BusClock, roster: Roster, wakes: WakeQueue,
                  lines: list[CanLine], attachments: Attachments, faults: Confinement,
                  signals: SignalBoard, serial: SerialLinks,
-                 report: Callable[[], dict[str, Any]]) -> None:
+                 report: Callable[[], KernelStats]) -> None:
         self.config, self.clock, self.roster, self.wakes = config, clock, roster, wakes
         self.lines, self.attachments, self.faults = lines, attachments, faults
         self.signals, self.serial, self.report = signals, serial, report
         self.by_name = {line.name: line for line in lines}
         self.names: set[str] = set()  # greeted participants
-        self.departures: list[dict[str, Any]] = []
+        self.departures: list[Departure] = []
         self.arrival: float | None = None  # realtime: when the packet being handled arrived
         self.untimed_frames = False  # an untimed participant has sent a CAN frame
         self.steps: dict[str, LagHistogram] = {}  # realtime: each timed participant's steps
@@ -136,7 +137,7 @@ class Requests:
             raise ProtocolError("a timed participant sends only inside its step (with YIELD)")
         self.accept_frames(peer, body)
 
-    def step_report(self) -> dict[str, dict[str, float]]:
+    def step_report(self) -> dict[str, StepSummary]:
         """Realtime: each timed participant's steps (wake to yield, us)."""
         return {name: {"steps": s["frames"], "p50": s["p50"], "p99": s["p99"], "max": s["max"]}
                 for name, s in ((name, hist.summary()) for name, hist in self.steps.items())}
@@ -215,7 +216,7 @@ class Requests:
     def on_query(self, peer: Peer, body: memoryview) -> None:
         what = p.parse_json(body).get("what")
         if what == "lines":
-            reply: dict[str, Any] = {
+            reply: Mapping[str, Any] = {
                 "lines": [{"name": ln.name, "bitrate": ln.bitrate} for ln in self.lines]
             }
         elif what == "stats":

@@ -17,6 +17,7 @@ from collections.abc import Callable
 from bench.bus import protocol as p
 from bench.bus.config import SerialSpec
 from bench.bus.protocol import SERIAL_BASE
+from bench.bus.reports import SerialStats
 from bench.bus.server.peer import Peer, Port
 from bench.errors import ProtocolError
 
@@ -109,7 +110,7 @@ class SerialLinks:
         for n, endpoints in enumerate(self.endpoints):
             self.endpoints[n] = [(q, port) for q, port in endpoints if q is not peer]
 
-    def report(self) -> dict[str, dict[str, int]]:
+    def report(self) -> dict[str, SerialStats]:
         return {spec.name: {"baud": spec.baud, "bytes": self.bytes_carried[n],
                             **({"lost": self.bytes_lost[n]} if self.bytes_lost[n] else {})}
                 for n, spec in enumerate(self.specs)}

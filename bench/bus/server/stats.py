@@ -11,8 +11,8 @@ window's buckets only, so a long run's statistics take the same memory as a shor
 from __future__ import annotations
 
 from collections import Counter, deque
-from typing import Any
 
+from bench.bus.reports import TrafficStats
 from bench.units import NS_PER_S
 
 BUCKET_NS = 10_000_000
@@ -91,7 +91,7 @@ class LineStats:
         start, end = self._last
         return self.occupied_ns - max(0, end - max(start, elapsed_ns))
 
-    def report(self, elapsed_ns: int) -> dict[str, Any]:
+    def report(self, elapsed_ns: int) -> TrafficStats:
         load = self.occupied_until(elapsed_ns) / elapsed_ns if elapsed_ns else 0.0
         return {
             "frames": self.frames,

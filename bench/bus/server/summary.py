@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 from rich.console import Console
 from rich.table import Table
 
+from bench.bus.reports import KernelStats
 from bench.console import console as make_console
 
 
-def print_summary(report: dict[str, Any], console: Console | None = None) -> None:
+def print_summary(report: KernelStats, console: Console | None = None) -> None:
     console = console or make_console()
     table = Table(title=f"bus time {report['bus_time_s']:.6f} s ({report['clock']} clock, "
                   f"{report['realtime_factor']:.1f}x real time)")

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from bench.bus.reports import KernelStats
 from bench.scenarios.fault_reactions import Reaction, add_reactions, run_faults, senders
 from bench.units import NS_PER_S
 from bench.verdict import Verdict
@@ -35,6 +36,6 @@ REACTIONS = (
 
 
 def add_knee_reactions(verdict: Verdict, decoded: dict[str, Any],
-                       kernel: dict[str, Any]) -> None:
+                       kernel: KernelStats) -> None:
     add_reactions(verdict, {LINE: decoded}, run_faults(kernel), REACTIONS,
                   senders({LINE: database()}), CYCLE_S, {MAIN: (LINE,), EHA: (LINE,)})

@@ -17,7 +17,7 @@ from bench.scenarios.timing_checks import (
 )
 from bench.systems.report import add_realtime_conditions, host_timed
 from bench.timing.busload import bus_load
-from bench.timing.report import board_cpu, timing_report
+from bench.timing.report import TimingReport, board_cpu, timing_report
 from bench.verdict import Verdict
 from firmware_emulators.firmware.knee.network import CYCLE_NS, LINE, database, require_dbc
 
@@ -29,7 +29,7 @@ def static_analysis() -> Any:
     return bus_load(require_dbc())
 
 
-def knee_report(frames: list[can.Message], run: Any) -> dict[str, Any]:
+def knee_report(frames: list[can.Message], run: Any) -> TimingReport:
     bounds = {LINE: {r.can_id: r.response_ns / 1000 for r in static_analysis().results
                      if r.response_ns is not None}}
     return timing_report({LINE: frames}, {LINE: database()}, 1_000_000, SETTLE_S,

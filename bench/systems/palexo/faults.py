@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from bench.bus.fault_spec import FaultSpec
+from bench.bus.reports import KernelStats
 from bench.scenarios.fault_reactions import (
     LOSES_A_BOARD,
     Reaction,
@@ -77,7 +78,7 @@ REACTIONS = (
 )
 
 
-def add_fault_reactions(verdict: Verdict, decoded: dict[str, Any], kernel: dict[str, Any]
+def add_fault_reactions(verdict: Verdict, decoded: dict[str, Any], kernel: KernelStats
                         ) -> None:
     faults = run_faults(kernel)
     sent_by = senders({line: database(line) for line in LINES.values()})

@@ -90,8 +90,9 @@ def _verdict(name: str, options: dict[str, object], run: Run,
                       bus_s=run.setup.duration_s,
                       lines=tuple(line.name for line in run.system.lines))
     measure(verdict, decoded, run)
-    verdict.report = timing_report(frames, run.boards, run.kernel, run.setup.duration_s)
-    add_timing(verdict, frames, verdict.report, run.boards, run.kernel)
+    verdict.report = report = timing_report(frames, run.boards, run.kernel,
+                                            run.setup.duration_s)
+    add_timing(verdict, frames, report, run.boards, run.kernel)
     verdict.add("real-time factor", run.realtime_factor, "x",
                 note=f"bus time over wall time while it ran; start-up {run.startup_s:.1f} s, "
                      f"ending {run.ending_s:.1f} s")

@@ -12,11 +12,12 @@ from typing import Any
 
 import can
 
+from bench.bus.reports import KernelStats
 from bench.decode.logs import frames_by_line
 from bench.scenarios.timing_checks import SETTLE_S, add_cyclic_deviation, add_line_checks
 from bench.systems.report import host_timed
 from bench.timing.busload import bus_load
-from bench.timing.report import board_cpu
+from bench.timing.report import TimingReport, board_cpu
 from bench.timing.report import timing_report as report_of
 from bench.units import NS_PER_S
 from bench.verdict import Verdict
@@ -47,7 +48,7 @@ CHAINS = (  # angle sensor frame -> master motor command -> motor driver status,
 
 
 def timing_report(frames: dict[str, list[can.Message]], boards: dict[str, Any],
-                  kernel: dict[str, Any], duration_s: float) -> dict[str, Any]:
+                  kernel: KernelStats, duration_s: float) -> TimingReport:
     """The run's timing report (bench.timing.report), from SETTLE_S to the end."""
     bounds = {line: {r.can_id: r.response_ns / 1000 for r in static_analysis(line).results
                      if r.response_ns is not None} for line in LINES.values()}
@@ -96,8 +97,8 @@ def command_arrival_us(frames: dict[str, list[can.Message]]) -> float:
 
 
 def add_timing(verdict: Verdict, frames: dict[str, list[can.Message]],
-               report: dict[str, Any], boards: dict[str, Any],
-               kernel: dict[str, Any]) -> None:
+               report: TimingReport, boards: dict[str, Any],
+               kernel: KernelStats) -> None:
     """The verdict's timing measurements, read off the run's timing report (one computation
     of every statistic), plus the kernel's whole-run load and the frame-content checker.
     Every limit comes from the design (:func:`design_budget`, the DBC's static analysis),

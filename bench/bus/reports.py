@@ -1,0 +1,132 @@
+"""The shapes of the JSON reports the bench's child processes write at the end of a run: the
+kernel's statistics (``--stats``) and a board's report. Written by the kernel and the boards,
+read by the runner, the timing report and the summary table: the keys are named once here, and
+the type checker holds both sides to them (at run time they are plain dicts and JSON).
+"""
+
+from __future__ import annotations
+
+from typing import Any, TypedDict
+
+
+class LagSummary(TypedDict):
+    """Microseconds from a frame's end on the bus to its delivery (realtime), or a timed
+    participant's steps from its wake to its yield (``frames`` counts them)."""
+
+    frames: float
+    p50: float
+    p99: float
+    max: float
+
+
+class StepSummary(TypedDict):
+    steps: float
+    p50: float
+    p99: float
+    max: float
+
+
+class TrafficStats(TypedDict):
+    """What a line carried (the kernel's ``server/stats.py``)."""
+
+    frames: int
+    error_frames: int
+    bits: int
+    load: float
+    peak_load: dict[str, float]  # window name ("10ms", ...) -> load in it
+    per_sender: dict[str, int]
+    max_queue_delay_us: dict[str, float]  # "0x1A0" -> us
+    max_response_us: dict[str, float]
+
+
+class _LineReportBase(TrafficStats):
+    bitrate: int
+    pending: int
+
+
+class LineReport(_LineReportBase, total=False):
+    """One CAN line in the kernel's report: the kernel's lines have the first two keys, a line
+    on a python-can bus (``--bus``, heard by the runner) the last two."""
+
+    accepted: int
+    queued_at_end: int
+    timing: str  # whose clock stamped its frames
+    bus: str  # the python-can bus it was heard on
+
+
+class SerialStats(TypedDict, total=False):
+    baud: int
+    bytes: int
+    lost: int  # only when a fault dropped bytes
+
+
+class Departure(TypedDict):
+    name: str
+    pid: int
+    bus_time_s: float
+    reason: str
+
+
+class SignalStats(TypedDict):
+    names: list[str]
+    updates: int
+
+
+class _KernelStatsBase(TypedDict):
+    clock: str
+    bus_time_s: float
+    wall_time_s: float
+    realtime_factor: float
+    kernel_cpu_s: float
+    lines: dict[str, LineReport]
+    signals: SignalStats
+    serial: dict[str, SerialStats]
+    departures: list[Departure]
+    # each fault's events: {"fault": spec, "bus_time_s", "event", and what the kind adds}
+    faults: list[dict[str, Any]]
+    ended: str | None  # why the run ended (None: it was still running)
+
+
+class KernelStats(_KernelStatsBase, total=False):
+    """The kernel's whole report: the two lag keys only in real time; the last two are the
+    system runner's, added to the kernel's when a run had them."""
+
+    delivery_lag_us: LagSummary
+    participant_steps_us: dict[str, StepSummary]
+    scheduling: dict[str, Any]  # the real-time scheduling each process got
+    fault_plan: list[str]  # the run's faults as specs
+
+
+class IsrStats(TypedDict):
+    runs: int
+    overruns: int
+    lost: int
+    worst_us: float
+
+
+class CpuStats(TypedDict):
+    load: float  # 0..1 of the board's CPU time spent in ISRs
+    isrs: dict[str, IsrStats]
+
+
+class CanCounters(TypedDict, total=False):
+    state: str  # "error-active", "error-passive", "bus-off"
+    tec: int
+    rec: int
+    rx_overruns: int
+    rx_dropped: int
+    transmitted: int
+    received: int
+    suppressed: int  # the last three only when not 0
+    busy: int
+    aborted: int
+
+
+class BoardReport(TypedDict):
+    """What a board's process writes at its end (a crashed board writes nothing)."""
+
+    board: str  # the part, e.g. TMS320F28335
+    cpu: CpuStats
+    can: dict[str, CanCounters]  # module letter -> its controller
+    sci: dict[str, dict[str, int]]
+    adc_conversions: int
