@@ -13,6 +13,7 @@ import pytest
 from bench.pytest_plugin import check_baseline as check
 from bench.timing.baseline import with_results
 from bench.verdict import Verdict
+from hil_tests.log_pins import check_logs
 
 BASELINES = Path(__file__).resolve().parent / "baselines"
 Recorder = Callable[[str, object], None]
@@ -25,8 +26,11 @@ def record_measurements(record_property: Recorder, verdict: Verdict) -> None:
                         f"{m.value:.6g} {m.unit} [{m.limits}] {m.outcome}")
 
 
-def check_baseline(request: pytest.FixtureRequest, name: str, verdict: Verdict) -> None:
+def check_baseline(request: pytest.FixtureRequest, name: str, verdict: Verdict,
+                   workdir: Path) -> None:
     """The plugin's one check (``--hil-update-baselines`` writes the file instead), on the
-    run's timing report with its closed-loop results."""
-    check(BASELINES / f"{name}.json", with_results(dict(verdict.report), verdict),
+    run's timing report with its closed-loop results; and the frames of every log the run
+    wrote under ``workdir``, against their pins (:mod:`hil_tests.log_pins`)."""
+    check(BASELINES / f"{name}.json", with_results(dict(verdict.report or {}), verdict),
           request.config.getoption("--hil-update-baselines"))
+    check_logs(request, name, workdir)

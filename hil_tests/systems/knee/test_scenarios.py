@@ -60,7 +60,7 @@ def test_walk_detects_the_phase_and_a_wrong_polarity_fails(tmp_path, request, re
     (tmp_path / "b").mkdir()
     verdict = walk(RunRequest(tmp_path / "a", 5.0))
     record_measurements(record_property, verdict)
-    check_baseline(request, "knee-walk", verdict)
+    check_baseline(request, "knee-walk", verdict, tmp_path / "a")
     right = by_name(verdict)
     wrong = by_name(walk(RunRequest(tmp_path / "b", 5.0), polarity="below"))
     assert right["gait phase agreement with the truth"].passed
@@ -72,7 +72,8 @@ def test_threshold_compares_the_papers_two_and_catches_the_wrong_polarity(tmp_pa
                                                                          record_property):
     verdict = threshold(RunRequest(tmp_path, 5.0))
     record_measurements(record_property, verdict)
-    check_baseline(request, "knee-threshold", verdict)  # its results: three runs, no one report
+    # its results (three runs, no one report) and the three runs' logs
+    check_baseline(request, "knee-threshold", verdict, tmp_path)
     assert verdict.passed, [(m.name, m.value, m.limits) for m in verdict.measurements]
     measured = by_name(verdict)
     assert measured["0.3 V below: gait phase agreement"].value < 50
@@ -87,7 +88,7 @@ def test_sit_to_stand_measures_its_steadiness_against_a_walk(tmp_path, request,
     # reproduces the claim this test says so and is changed with it.
     verdict = sit_to_stand(RunRequest(tmp_path, 8.0))
     record_measurements(record_property, verdict)
-    check_baseline(request, "knee-sit-to-stand", verdict)
+    check_baseline(request, "knee-sit-to-stand", verdict, tmp_path)
     failed = [m.name for m in verdict.measurements if m.passed is False]
     assert failed == ["tracking error rms over walking's (same seed)"]
     ratio = by_name(verdict)["tracking error rms over walking's (same seed)"]
@@ -98,7 +99,7 @@ def test_garbage_on_the_gui_link_is_counted_and_the_control_loop_does_not_see_it
         tmp_path, request, record_property):
     verdict = gui_fault(RunRequest(tmp_path, 4.0), at=2.5)
     record_measurements(record_property, verdict)
-    check_baseline(request, "knee-gui-fault", verdict)
+    check_baseline(request, "knee-gui-fault", verdict, tmp_path)
     measured = by_name(verdict)
     assert verdict.passed, [(m.name, m.value, m.limits) for m in verdict.measurements
                             if m.passed is False]

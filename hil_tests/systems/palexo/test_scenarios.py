@@ -56,7 +56,8 @@ def test_swing_following(tmp_path: Path, request: pytest.FixtureRequest,
         runs[controller] = palexo.swing(RunRequest(tmp_path / controller, DURATION), controller)
         record_measurements(record_property, runs[controller])
         assert_passed(runs[controller])
-        check_baseline(request, f"palexo-swing-{controller}", runs[controller])
+        check_baseline(request, f"palexo-swing-{controller}", runs[controller],
+                       tmp_path / controller)
     force = {c: peak(v, "SEM peak |force| (left leg)") for c, v in runs.items()}
     rms = {c: peak(v, "SEM force rms (left leg)") for c, v in runs.items()}
     jitter = {c: peak(v, "motor current jitter (left leg)") for c, v in runs.items()}
@@ -103,7 +104,7 @@ def test_friction_compensation_ordering(tmp_path: Path, request: pytest.FixtureR
         runs[mode] = palexo.friction(RunRequest(tmp_path / mode, DURATION), mode)
         record_measurements(record_property, runs[mode])
         assert_passed(runs[mode])
-        check_baseline(request, f"palexo-friction-{mode}", runs[mode])
+        check_baseline(request, f"palexo-friction-{mode}", runs[mode], tmp_path / mode)
     force = {m: peak(v, "peak SEM compression force") for m, v in runs.items()}
     assert force["none"] > force["constant"] > force["identified"], force
     # The paper's reductions in kind: a constant level removes about half (66 of 124.2 N),
@@ -125,7 +126,7 @@ def test_squat_the_wearer_bears_less_with_the_exoskeleton(
         record_measurements(record_property, verdict)
         assert_passed(verdict)
         if kg == 66.0:
-            check_baseline(request, "palexo-squat-66", verdict)
+            check_baseline(request, "palexo-squat-66", verdict, tmp_path / str(kg))
         scale[kg] = (verdict.get("scale reading (mean)").value,
                      verdict.get("scale reading without the exoskeleton (mean)").value)
     for kg in (25.0, 45.0, 66.0):
@@ -138,7 +139,7 @@ def test_walk_reports_foot_pressure_and_jolt(tmp_path: Path, request: pytest.Fix
     verdict = palexo.walk(RunRequest(tmp_path, 4.0), 25.0)
     record_measurements(record_property, verdict)
     assert_passed(verdict)
-    check_baseline(request, "palexo-walk-25", verdict)
+    check_baseline(request, "palexo-walk-25", verdict, tmp_path)
     assert verdict.get(
         "jolt at stance/swing switching").value > 0
 

@@ -39,7 +39,7 @@ def test_transparent_is_well_below_exo_off_and_the_ankle_is_reduced_least(
         tmp_path, request, record_property):
     verdict = walk(RunRequest(tmp_path, 8.0), mode="transparent")
     record_measurements(record_property, verdict)
-    check_baseline(request, "transp-walk-transparent", verdict)
+    check_baseline(request, "transp-walk-transparent", verdict, tmp_path)
     assert verdict.passed, failures(verdict)
     measured = by_name(verdict)
     ratios = [measured[f"RMS tau_HRI transparent / exo-off, {j}"].value for j in JOINTS]
@@ -74,7 +74,8 @@ def test_exo_off_from_the_cli_reports_stable_names_and_records_the_legs(tmp_path
 def test_compare_runs_five_subjects_with_the_papers_tests(tmp_path, request, record_property):
     verdict = compare(RunRequest(tmp_path, 5.0), speed=0.8)
     record_measurements(record_property, verdict)
-    check_baseline(request, "transp-compare", verdict)  # its results: ten runs, no one report
+    # its results (ten runs, no one report) and the ten runs' logs
+    check_baseline(request, "transp-compare", verdict, tmp_path)
     assert verdict.passed, failures(verdict)
     measured = by_name(verdict)
     for joint in JOINTS:
@@ -90,7 +91,7 @@ def test_step_up_and_down_keeps_the_interaction_below_exo_off(tmp_path, request,
                                                              record_property):
     verdict = step(RunRequest(tmp_path))
     record_measurements(record_property, verdict)
-    check_baseline(request, "transp-step", verdict)
+    check_baseline(request, "transp-step", verdict, tmp_path)
     assert verdict.passed, failures(verdict)
     measured = by_name(verdict)
     assert measured["wearer's knee at the top of the lift"].value == pytest.approx(90, abs=3)
@@ -101,7 +102,7 @@ def test_friction_identified_through_the_joints_finds_table_1(tmp_path, request,
                                                              record_property):
     verdict = friction(RunRequest(tmp_path, identification_s()))
     record_measurements(record_property, verdict)
-    check_baseline(request, "transp-friction", verdict)
+    check_baseline(request, "transp-friction", verdict, tmp_path)
     assert verdict.passed, failures(verdict)
     measured = by_name(verdict)
     for joint, (tau_c, _, _, sigma) in TABLE1.items():  # within 15 % of the plant's truth
