@@ -112,3 +112,38 @@ def still_running_after(processes: list[Any], seconds: float) -> list[Any]:
                 left.remove(process)
         time.sleep(0.01)
     return left
+
+
+def traffic_against(log: Path, reference: Path) -> tuple[dict[tuple[int, int], tuple[int, int]],
+                                                         float]:
+    """A real-time run's log against the same network's virtual one: per (channel, ID) the
+    frame counts of each, and the share of frames (the k-th of each ID against the k-th) that
+    ended at the same bus time to the nanosecond. In real time the bus does not wait for a late
+    participant, so its frames move; those of the participants that kept up do not."""
+    from collections import Counter
+
+    import numpy as np
+
+    from bench.decode.blf_arrays import BlfArrayReader
+
+    def columns(path: Path) -> dict[tuple[int, int], np.ndarray]:
+        with BlfArrayReader(path) as reader:
+            frames = [(int(c), int(i), float(t)) for part in reader for c, i, t, e in zip(
+                part.channel, part.can_ids, part.stamps - reader.start, part.error,
+                strict=True) if not e]
+        out: dict[tuple[int, int], list[float]] = {}
+        for channel, can_id, stamp in frames:
+            out.setdefault((channel, can_id), []).append(stamp)
+        return {key: np.rint(np.array(v) * 1e9) for key, v in out.items()}
+
+    mine, theirs = columns(log), columns(reference)
+    counts = {key: (len(mine.get(key, ())), len(theirs.get(key, ())))
+              for key in sorted(set(mine) | set(theirs))}
+    same = Counter[bool]()
+    for key, stamps in mine.items():
+        other = theirs.get(key, np.zeros(0))
+        n = min(len(stamps), len(other))
+        same[True] += int((stamps[:n] == other[:n]).sum())
+        same[False] += len(stamps) - int((stamps[:n] == other[:n]).sum())
+    total = same[True] + same[False]
+    return counts, (same[True] / total if total else 0.0)

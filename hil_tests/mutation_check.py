@@ -39,7 +39,7 @@ TIMEOUT_S = 120.0  # a mutant that makes its tests hang is killed by the hang
 # expression would deselect in every file named)
 TARGETS: dict[str, tuple[str, list[str]]] = {
     "verdict": ("bench/verdict.py", ["hil_tests/unit/test_verdict.py"]),
-    "lag": ("bench/bus/server/lag.py", ["hil_tests/unit/test_lag_histogram.py"]),
+    "lag": ("bench/bus/lag.py", ["hil_tests/unit/test_lag_histogram.py"]),
     "report": ("bench/systems/report.py", ["hil_tests/unit/test_verdict.py",
                                             "hil_tests/unit/test_baseline.py",
                                             "hil_tests/unit/test_system_report.py"]),

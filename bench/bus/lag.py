@@ -1,13 +1,14 @@
-"""Real-time delivery lag: wall time of delivery minus the frame's bus time.
+"""Real-time lag histograms: wall time of delivery minus the frame's bus time.
 
 Fixed histograms keep the cost per frame constant and the memory bounded however long the run:
 1 us bins up to 100 ms (exact-to-the-microsecond percentiles where a run keeps up), then 1 ms
 bins up to 100 s (a run that falls behind still reports how far), then one overflow bin.
 
-The same histogram, smaller, times each timed participant's steps in real time (from its wake
-to its yield, wall clock): in lock-step a frame whose end falls while some participant
-computes is delivered when the last of them yields, so the slowest steps are where the lag
-comes from, and the report names them (``participant_steps_us``).
+Three measure with it: the kernel, when it hands a frame on (``delivery_lag_us``); each timed
+participant, when it reads a frame (``receiver_lag_us``: what the issue of real time judges,
+the lag a receiver's firmware sees); and the kernel again, per timed participant, from its
+wake to its yield (``participant_steps_us``): a participant whose steps are long misses its
+own deadlines, and in real time delays nobody else's frames.
 """
 
 from __future__ import annotations

@@ -7,7 +7,8 @@ identifier, flags, DLC and eight data bytes. A record is packed once per frame b
 and shared by all its receivers.
 
 Client -> kernel: HELLO, OPEN, FILTER, SEND (untimed frames), YIELD (timed: the frames of a
-step, then the time of the next own event), QUERY.
+step, then the time of the next own event), QUERY, LAG_REPORT (real time, after ENDED: what
+a timed participant measured of its frames' lag, JSON).
 Kernel -> client: WELCOME, OPENED, DELIVER (frames), ADVANCE (timed: "bus time is now T" plus
 the frames due up to T), ENDED (the run is over), ERROR, REPLY.
 See ``docs/timing-model.md`` for the sequencing rules.
@@ -32,6 +33,7 @@ DELIVER, ADVANCE = b"D"[0], b"A"[0]
 ENDED, ERROR = b"X"[0], b"E"[0]
 QUERY, REPLY = b"Q"[0], b"R"[0]
 OPEN_SIGNAL, SIGNAL_OPENED = b"V"[0], b"v"[0]
+LAG_REPORT = b"L"[0]
 
 SIGNAL_LINE = 0xFFFF  # the pseudo line of I/O signal records (bench.bus.server.signals)
 SERIAL_BASE = 0x8000  # port indexes from here on are serial links (bench.bus.server.serial_links)

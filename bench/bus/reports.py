@@ -24,6 +24,8 @@ class StepSummary(TypedDict):
     p50: float
     p99: float
     max: float
+    overruns: int  # wakes it was still busy for, or asked for after they had passed
+    skipped_periods: int  # periods of its periodic timers that ran once for several, late
 
 
 class TrafficStats(TypedDict):
@@ -88,11 +90,12 @@ class _KernelStatsBase(TypedDict):
 
 
 class KernelStats(_KernelStatsBase, total=False):
-    """The kernel's whole report: the two lag keys only in real time; the last two are the
+    """The kernel's whole report: the three lag keys only in real time; the last two are the
     system runner's, added to the kernel's when a run had them."""
 
-    delivery_lag_us: LagSummary
+    delivery_lag_us: LagSummary  # where the kernel hands frames on
     participant_steps_us: dict[str, StepSummary]
+    receiver_lag_us: dict[str, dict[str, LagSummary]]  # where each timed participant reads
     scheduling: dict[str, Any]  # the real-time scheduling each process got
     fault_plan: list[str]  # the run's faults as specs
 

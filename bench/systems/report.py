@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from bench.bus.reports import KernelStats
+from bench.bus.reports import KernelStats, LagSummary
 
 if TYPE_CHECKING:
     from bench.systems.runner import SystemRun
@@ -49,28 +49,59 @@ def system_verdict(system: Any, report: TimingReport, clock: str = "virtual") ->
     return verdict
 
 
-LAG = "delivery lag behind the wall clock (p99)"
+LAG = "delivery lag at the receivers (p99)"
+LINE_LAG = "delivery lag at the receivers on {} (p99)"
 STEPS = "slowest participants' steps (p99)"
 HOSTED = "lines on python-can buses (timing: the host's timestamps, no wire model)"
 
 
+def receiver_lags(kernel: KernelStats) -> list[tuple[float, str, str, LagSummary]]:
+    """(p99, receiver, line, its figures) of every timed receiver on every line it read,
+    worst first (a tie in order of name)."""
+    return sorted(((-lag["p99"], name, line, lag)
+                   for name, lines in (kernel.get("receiver_lag_us") or {}).items()
+                   for line, lag in lines.items() if lag["frames"]),
+                  key=lambda row: row[:3])
+
+
+def _lag_note(name: str, line: str, lag: LagSummary) -> str:
+    return (f"worst receiver {name} on {line}: p50 {lag['p50'] / 1000:.2f} ms, max "
+            f"{lag['max'] / 1000:.2f} ms, {lag['frames']:.0f} frames")
+
+
 def add_realtime_conditions(verdict: Any, kernel: KernelStats, clock: str) -> None:
-    """Real time: how far behind the wall clock the frames reached the participants, as the
-    kernel measured it (``hil-bench run`` judges it against the control cycle); which lines ran
-    on python-can buses, timed by the host; what real-time scheduling was granted."""
-    lag = kernel.get("delivery_lag_us")
-    if clock == "realtime" and lag and lag.get("frames"):
-        verdict.add(LAG, lag["p99"] / 1000, "ms",
-                    note=f"p50 {lag['p50'] / 1000:.2f} ms, max {lag['max'] / 1000:.2f} ms, "
-                         f"{lag['frames']:.0f} frames")
+    """Real time: how far behind the wall clock the frames reached their receivers, measured
+    where each timed participant reads them (``hil-bench run`` judges it against the control
+    cycle), overall and per line; whose steps are long and how many wakes they missed; which
+    lines ran on python-can buses, timed by the host; what real-time scheduling was granted."""
+    if clock != "realtime":
+        return
+    rows, handed = receiver_lags(kernel), kernel.get("delivery_lag_us")
+    if not rows and handed and handed.get("frames"):  # only python-can observers received
+        verdict.add(LAG, handed["p99"] / 1000, "ms",
+                    note=f"as the kernel handed them on (no timed receiver): p50 "
+                         f"{handed['p50'] / 1000:.2f} ms, max {handed['max'] / 1000:.2f} ms, "
+                         f"{handed['frames']:.0f} frames")
+    if rows:
+        _, name, line, lag = rows[0]
+        verdict.add(LAG, lag["p99"] / 1000, "ms", note=_lag_note(name, line, lag) + (
+            f"; the kernel handed them on with p99 {handed['p99'] / 1000:.2f} ms"
+            if handed and handed.get("frames") else ""))
+        lines = sorted({row[2] for row in rows})
+        for each in lines if len(lines) > 1 else ():
+            _, name, line, lag = next(row for row in rows if row[2] == each)
+            verdict.add(LINE_LAG.format(each), lag["p99"] / 1000, "ms",
+                        note=_lag_note(name, line, lag))
     steps = sorted((kernel.get("participant_steps_us") or {}).items(),
                    key=lambda item: (-item[1]["p99"], item[0]))  # (the report's JSON sorts keys)
-    if clock == "realtime" and steps:
+    if steps:
+        missed = sum(s.get("overruns", 0) for _, s in steps)
         verdict.add(STEPS, steps[0][1]["p99"] / 1000, "ms",
-                    note="wake to yield on the wall clock; in lock-step a frame that ends while "
-                         "one computes waits for it: " + ", ".join(
-                             f"{name} {s['p99'] / 1000:.2f} ms (max {s['max'] / 1000:.2f})"
-                             for name, s in steps[:3]))
+                    note="wake to yield on the wall clock; the bus does not wait for a late "
+                         f"one, which misses its own wakes ({missed:.0f} missed in all): "
+                         + ", ".join(f"{name} {s['p99'] / 1000:.2f} ms (max "
+                                     f"{s['max'] / 1000:.2f}, {s.get('overruns', 0):.0f} missed)"
+                                     for name, s in steps[:3]))
     hosted = {name: line.get("bus", "?") for name, line in kernel.get("lines", {}).items()
               if line.get("timing") == "host"}
     if hosted:
@@ -85,12 +116,17 @@ def add_realtime_conditions(verdict: Any, kernel: KernelStats, clock: str) -> No
 
 
 def judge_realtime_lag(verdict: Any, cycle_ms: float, fraction: float) -> None:
-    """A real-time run keeps its deadlines or fails: its delivery lag's p99 within
-    ``fraction`` of the control cycle, and a run in which no lag was measured fails too;
-    unless every line ran on a python-can bus (no simulated line: the host's timing)."""
+    """A real-time run keeps its deadlines or fails: its receivers' lag p99, overall and on
+    each line, within ``fraction`` of the control cycle, and a run in which no lag was
+    measured fails too; unless every line ran on a python-can bus (no simulated line: the
+    host's timing)."""
     measured = {m.name for m in verdict.measurements}
     if LAG in measured or HOSTED not in measured:
         verdict.judge_lag(LAG, cycle_ms, fraction)
+    per_line = LINE_LAG.split("{}")
+    for name in sorted(measured):
+        if name.startswith(per_line[0]) and name.endswith(per_line[1]):
+            verdict.judge_lag(name, cycle_ms, fraction)
 
 
 def host_timed(kernel: KernelStats) -> bool:

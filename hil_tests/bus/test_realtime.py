@@ -35,11 +35,17 @@ def test_realtime_run_keeps_pace_and_wire_timing(start_kernel: KernelFactory) ->
         kernel.wait(60)
         wall = time.monotonic() - started
         frames = drain(bus)
-    # A timed sender's timers are in bus time, so even paced by the wall clock each frame
-    # leaves at its millisecond and ends exactly one frame time later.
+    # A timed sender's timers are in bus time, so even paced by the wall clock a frame whose
+    # step yields within the kernel's window leaves at its millisecond and ends exactly one
+    # frame time later; the bus does not wait for a step that takes longer (a loaded machine):
+    # that frame leaves when it reached the kernel, in its own millisecond still.
     assert len(frames) == 1000
-    for k, msg in enumerate(frames):
-        assert round(msg.timestamp * 1e6) == k * 1000 + frame_bits(msg)
+    exact = [round(msg.timestamp * 1e6) == k * 1000 + frame_bits(msg)
+             for k, msg in enumerate(frames)]
+    assert sum(exact) >= 0.9 * len(frames), f"{sum(exact)} of {len(frames)} at wire time"
+    late = [(k, round(msg.timestamp * 1e6)) for k, msg in enumerate(frames)
+            if not k * 1000 + frame_bits(msg) <= round(msg.timestamp * 1e6) < (k + 1) * 1000]
+    assert not late, late[:10]
     report = kernel.report()
     assert report["wall_time_s"] >= 0.99  # never faster than the wall clock
     assert wall < 30
@@ -126,9 +132,8 @@ def test_a_burst_from_a_timed_sender_goes_out_back_to_back(start_kernel: KernelF
 
 @pytest.mark.realtime
 def test_the_report_times_each_participants_steps(start_kernel: KernelFactory) -> None:
-    # in lock-step a frame that ends while a participant computes waits for its yield: the
-    # report says whose steps are long (wake to yield, wall clock), here a 3 ms computation
-    # every 10 ms against a sender that yields at once
+    # the report says whose steps are long (wake to yield, wall clock), here a 3 ms
+    # computation every 10 ms against a sender that yields at once; neither is late
     kernel = start_kernel(clock="realtime", participants=2, until_ns=300_000 * US)
 
     def slow(node: Participant) -> None:
@@ -145,3 +150,4 @@ def test_the_report_times_each_participants_steps(start_kernel: KernelFactory) -
     assert steps["slow"]["steps"] >= 29 and steps["quick"]["steps"] >= 29
     assert steps["slow"]["p50"] >= 3000  # never shorter than its own sleep
     assert steps["quick"]["p50"] < steps["slow"]["p50"]  # a statistic, not one sample
+    assert steps["slow"]["overruns"] <= 3  # 3 ms of its 10 ms: it keeps (nearly) every wake

@@ -3,7 +3,7 @@ still telling how far a run that falls behind is (seconds), in bounded memory.""
 
 from __future__ import annotations
 
-from bench.bus.server.lag import LagHistogram
+from bench.bus.lag import LagHistogram
 
 
 def test_percentiles_are_exact_to_the_microsecond_below_100_ms() -> None:

@@ -1,6 +1,6 @@
 """The verdict of a system's limits and the real-time conditions a run's verdict carries:
-which clock judges which limit, the lag and the slowest steps as the kernel measured them, the
-lines on python-can buses, the scheduling granted."""
+which clock judges which limit, the lag as the receivers measured it, the slowest steps and the
+wakes they missed, the lines on python-can buses, the scheduling granted."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ from bench.systems.model import Limit
 from bench.systems.report import (
     HOSTED,
     LAG,
+    LINE_LAG,
     STEPS,
     add_realtime_conditions,
     host_timed,
@@ -43,29 +44,64 @@ def test_each_limit_is_judged_in_its_own_clock_and_shown_in_the_other() -> None:
     assert virtual.measurements[0].value == 10.2 and virtual.measurements[2].value == 40.0
 
 
+def lag(p50: float, p99: float, most: float, frames: float) -> dict[str, float]:
+    return {"p50": p50, "p99": p99, "max": most, "frames": frames}
+
+
 KERNEL = {
-    "delivery_lag_us": {"p50": 9999.0, "p99": 900.0, "max": 19999.0, "frames": 500},
-    "participant_steps_us": {"fast": {"p99": 50.0, "max": 80.0},
-                             "slow": {"p99": 3000.0, "max": 4999.0},
-                             "mid": {"p99": 400.0, "max": 1500.0},
-                             "also mid": {"p99": 400.0, "max": 9999.0},
-                             "least": {"p99": 10.0, "max": 20.0}},
+    "delivery_lag_us": lag(50.0, 120.0, 400.0, 900),
+    "receiver_lag_us": {"rx": {"a": lag(9999.0, 900.0, 19999.0, 500),
+                               "c": lag(100.0, 300.0, 800.0, 200)},
+                        "other": {"a": lag(10.0, 200.0, 300.0, 500),
+                                  "c": lag(100.0, 700.0, 900.0, 200)},
+                        "deaf": {"a": lag(0.0, 0.0, 0.0, 0)}},  # read nothing: not counted
+    "participant_steps_us": {"fast": {"p99": 50.0, "max": 80.0, "overruns": 0},
+                             "slow": {"p99": 3000.0, "max": 4999.0, "overruns": 7},
+                             "mid": {"p99": 400.0, "max": 1500.0, "overruns": 1},
+                             "also mid": {"p99": 400.0, "max": 9999.0, "overruns": 0},
+                             "least": {"p99": 10.0, "max": 20.0, "overruns": 0}},
     "lines": {"a": {"timing": "wire"}, "b": {"timing": "host", "bus": "udp_multicast:x"}},
 }
 
 
-def test_the_real_time_rows_are_the_kernels_figures_in_milliseconds() -> None:
+def test_the_real_time_rows_are_the_receivers_figures_in_milliseconds() -> None:
     verdict = Verdict("s", {})
     add_realtime_conditions(verdict, KERNEL, "realtime")
-    lag, steps, hosted = verdict.get(LAG), verdict.get(STEPS), verdict.get(HOSTED)
-    assert (lag.value, lag.unit) == (0.9, "ms")
-    assert lag.note == "p50 10.00 ms, max 20.00 ms, 500 frames"
+    lag_row, steps, hosted = verdict.get(LAG), verdict.get(STEPS), verdict.get(HOSTED)
+    assert (lag_row.value, lag_row.unit) == (0.9, "ms")  # the worst receiver's p99, any line
+    assert lag_row.note == ("worst receiver rx on a: p50 10.00 ms, max 20.00 ms, 500 frames; "
+                            "the kernel handed them on with p99 0.12 ms")
+    # per line, its worst receiver
+    assert verdict.get(LINE_LAG.format("a")).value == 0.9
+    assert verdict.get(LINE_LAG.format("c")).value == 0.7
+    assert verdict.get(LINE_LAG.format("c")).note.startswith("worst receiver other on c:")
     assert steps.value == 3.0  # the slowest participant's p99
+    assert "(8 missed in all)" in steps.note
     # the three slowest, slowest first (a tie in order of name)
-    assert steps.note.endswith("slow 3.00 ms (max 5.00), also mid 0.40 ms (max 10.00), mid "
-                               "0.40 ms (max 1.50)")
+    assert steps.note.endswith("slow 3.00 ms (max 5.00, 7 missed), also mid 0.40 ms (max "
+                               "10.00, 0 missed), mid 0.40 ms (max 1.50, 1 missed)")
     assert hosted.value == 1 and hosted.note == "b=udp_multicast:x"
     assert host_timed(KERNEL) and not host_timed({"lines": {"a": {"timing": "wire"}}})
+
+
+def test_each_lines_lag_is_judged_beside_the_worst() -> None:
+    verdict = Verdict("s", {})
+    add_realtime_conditions(verdict, KERNEL, "realtime")
+    judge_realtime_lag(verdict, 4.0, 0.2)  # 0.8 ms
+    judged = {m.name: m.passed for m in verdict.measurements if m.high is not None}
+    assert judged == {LAG: False, LINE_LAG.format("a"): False, LINE_LAG.format("c"): True}
+
+
+def test_one_line_has_no_row_of_its_own_and_observers_alone_give_the_kernels_figure() -> None:
+    one = Verdict("s", {})
+    add_realtime_conditions(one, {"receiver_lag_us": {"rx": {"a": lag(1.0, 2.0, 3.0, 4)}}},
+                            "realtime")
+    assert [m.name for m in one.measurements] == [LAG]
+    observers = Verdict("s", {})
+    add_realtime_conditions(observers, {"delivery_lag_us": lag(50.0, 120.0, 400.0, 900)},
+                            "realtime")
+    assert observers.get(LAG).value == 0.12
+    assert observers.get(LAG).note.startswith("as the kernel handed them on (no timed receiver)")
 
 
 def test_a_virtual_run_carries_no_real_time_rows() -> None:

@@ -104,7 +104,8 @@ def test_the_lag_judged_is_the_p99_and_a_run_without_one_fails() -> None:
     """p50 0.1 ms would pass a 0.8 ms limit; the p99, 0.9 ms, does not."""
     from bench.systems.report import LAG, add_realtime_conditions, judge_realtime_lag
 
-    kernel = {"delivery_lag_us": {"p50": 100.0, "p99": 900.0, "max": 2000.0, "frames": 500}}
+    kernel = {"receiver_lag_us": {"rx": {"a": {"p50": 100.0, "p99": 900.0, "max": 2000.0,
+                                               "frames": 500}}}}
     verdict = Verdict("s", {})
     verdict.add("period", 4.0, "ms", 3.999, 4.001)
     add_realtime_conditions(verdict, kernel, "realtime")

@@ -4,8 +4,13 @@ A participant registers timers (``call_at``, ``call_every``) and opens ports on 
 ``run`` hands control to the kernel. Each time the kernel wakes it (ADVANCE to bus time ``now``)
 it receives the frames that ended by ``now``, runs the timers due at ``now``, and yields back
 with the frames it sent and the time of its next timer. ``sleep_until`` is the same loop for
-script-style code. Nothing here reads the wall clock: what a participant computes depends only
-on bus time and what it received, so virtual-time runs are deterministic.
+script-style code. What a participant computes depends only on bus time and what it received,
+so virtual-time runs are deterministic; the wall clock is read in real time only, to measure
+the lag of the frames it reads (:mod:`bench.bus.client.receiver_lag`).
+
+In real time the bus does not wait for anybody: a participant whose step runs past its next
+wake is woken when it yields, late, and a periodic timer then runs once for the periods it
+missed (``skipped_periods``); the kernel counts its missed wakes.
 """
 
 from __future__ import annotations
@@ -13,6 +18,7 @@ from __future__ import annotations
 import heapq
 import itertools
 import os
+import time
 from collections import deque
 from collections.abc import Callable
 from typing import Any
@@ -21,6 +27,7 @@ import can
 
 from bench.bus import protocol as p
 from bench.bus.client.link import Link, OpenedLine, message_record, record_message
+from bench.bus.client.receiver_lag import ReceiverLag
 from bench.errors import (
     ConfigError,
     FrameFormatError,
@@ -94,7 +101,9 @@ class Port:
                 f"{self.line.name} are busy"
             )
         release = self.owner.now if at_ns is None else at_ns
-        if release < self.owner.now:
+        # realtime: a time before the wake is a model's (an ISR that started when its late
+        # wake was due); the kernel starts the frame then if its line allows, else now
+        if release < self.owner.now and not self.owner.realtime:
             raise PastTimeError(f"cannot send in the past ({release} < {self.owner.now} ns)")
         self.in_flight += 1
         return release
@@ -144,7 +153,7 @@ class SignalOut:
     def publish(self, value: float, at_ns: int | None = None) -> None:
         """``value`` holds from ``at_ns`` (default: now; later for values computed ahead)."""
         at = self.owner.now if at_ns is None else at_ns
-        if at < self.owner.now:
+        if at < self.owner.now and not self.owner.realtime:  # (realtime: late, the kernel's)
             raise PastTimeError(f"cannot publish {self.name} in the past ({at} < {self.owner.now})")
         self.owner.outbox.append(
             p.pack_record(p.SIGNAL_LINE, at, self.index, 0, 8, p.SIGNAL_VALUE.pack(float(value)))
@@ -205,6 +214,9 @@ class Participant:
         self.ended: str | None = None
         self.signals_in: dict[int, SignalIn] = {}
         self.serial_ports: dict[int, SerialEndpoint] = {}
+        # real time: the lag of the frames it reads, and the timer periods it came too late for
+        self.lag = ReceiverLag(self.link) if self.link.realtime else None
+        self.skipped_periods = 0
 
     @property
     def realtime(self) -> bool:
@@ -272,16 +284,26 @@ class Participant:
         fire). A process that hosts several participants calls this as packets come."""
         assert packet is not None
         kind, body = packet[0], memoryview(packet)[1:]
+        lag = self.lag
         if kind == p.DELIVER:
+            if lag is not None:
+                lag.add(body, time.monotonic())
             self._dispatch(body)
             return False
         if kind == p.ADVANCE:
             self.now, rest = p.split_timed(body)
+            if lag is not None:
+                read_at = time.monotonic()
+                if lag.t0 is None:
+                    lag.start()
+                lag.add(rest, read_at)
             self._dispatch(rest)
             return True
         if kind == p.ENDED:
             self.now, reason = p.split_timed(body)
             self.ended = bytes(reason).decode(errors="replace")
+            if lag is not None:
+                lag.send_report(self.skipped_periods)
             raise KernelStopped(self.ended)
         raise ProtocolError(f"unexpected packet type 0x{kind:02X} while waiting")
 
@@ -295,13 +317,20 @@ class Participant:
                 self.ports[record[0]]._receive(record)
 
     def fire_timers(self) -> None:
-        """Run every timer due at the current bus time, in time then registration order."""
-        timers = self._timers
-        while timers and timers[0][0] <= self.now:
+        """Run every timer due at the current bus time, in time then registration order.
+        Woken late (real time: its last step overran), a periodic timer runs once for the
+        latest period it missed, not once for each: a late interrupt on a real CPU is one
+        pending flag (the periods it skipped are counted)."""
+        timers, now = self._timers, self.now
+        while timers and timers[0][0] <= now:
             _, _, timer = heapq.heappop(timers)
             if timer.cancelled:
                 continue
             if timer.period is not None:
+                behind = (now - timer.when) // timer.period
+                if behind:
+                    self.skipped_periods += behind
+                    timer.when += behind * timer.period
                 timer.when += timer.period
                 self._add(timer)
             timer.callback()

@@ -10,10 +10,20 @@ an instant ``t`` is processed in two phases:
    frames released by ``t``, so frames sent by several participants at the same instant enter
    the same arbitration.
 
-In ``virtual`` clock mode the next instant is taken as soon as the last yield is in; in
-``realtime`` mode the kernel first waits for the wall clock to reach it. Everything that
-decides the order of events is a function of bus time and participant names, never of the
-order in which sockets happen to become readable, so virtual runs are deterministic.
+In ``virtual`` clock mode the next instant is taken as soon as the last yield is in.
+Everything that decides the order of events is a function of bus time and participant names,
+never of the order in which sockets happen to become readable, so virtual runs are
+deterministic.
+
+In ``realtime`` mode the bus never waits for a participant: an instant opens when the wall
+clock reaches it, wakes those due, and closes at once. Their frames come with their yields,
+after the instant: one whose line has stayed idle since the bus time it asked for, and would
+still be on the wire now, starts at that time, exactly as in virtual time
+(:meth:`~bench.bus.server.line.CanLine.start_late`); any other enters arbitration at the bus
+time its packet reached the kernel's socket, as a node's frames reach its controller when its
+CPU writes them. A participant's step longer than its time to its next wake is an overrun
+(counted); it is woken, late, when it yields. A late participant misses its own deadlines
+and delays nobody else's frames, as a late node on a real bus.
 
 The whole loop is :meth:`Kernel.serve_forever`, read top to bottom; the sockets are a
 :class:`~bench.bus.server.multiplexer.Multiplexer`, the answers to packets a
@@ -28,13 +38,13 @@ from pathlib import Path
 
 from bench.bus import protocol as p
 from bench.bus.config import KernelConfig
+from bench.bus.lag import LagHistogram
 from bench.bus.reports import KernelStats
 from bench.bus.server.attachments import Attachments
 from bench.bus.server.bus_log import BusLog
 from bench.bus.server.clock import BusClock, Roster
 from bench.bus.server.confinement import Confinement
 from bench.bus.server.injection import Injector
-from bench.bus.server.lag import LagHistogram
 from bench.bus.server.line import CanLine, Frame
 from bench.bus.server.multiplexer import Multiplexer
 from bench.bus.server.peer import Peer
@@ -51,6 +61,7 @@ BACKLOG_HIGH_WATER = 256  # packets queued to one receiver before virtual time w
 BACKLOG_LIMIT = 65536  # packets queued to a receiver that is dropped as hopelessly behind
 FINE_WAIT_S = 0.002  # a wall-clock wait this short is slept out, not left to epoll
 WATCHDOG_CHECK_S = 0.05
+LAG_REPORT_WAIT_S = 1.0  # realtime: for the participants' lag reports after the end
 
 
 class Kernel:
@@ -113,18 +124,19 @@ class Kernel:
         if not clock.ended:
             self.end_run(mux.stop_reason or "stopped")
         mux.drain(1.0)
+        if self.realtime:
+            self.await_lag_reports(LAG_REPORT_WAIT_S)
 
     def run_instants(self) -> bool:
         """Advance as far as allowed without waiting; True if more could be done at once."""
         self.wall_due = None
         until = self.config.until_ns
         roster, mux = self.roster, self.mux
-        # realtime, once an untimed participant sends frames: the sockets are read between any
-        # two instants, so that what it sent while the kernel waited for the wall clock is in
-        # the ports before it arbitrates (timed participants' frames are in by their yields)
-        batch = 1 if self.realtime and self.requests.untimed_frames else INSTANTS_PER_POLL
+        # realtime: the sockets are read between any two instants, so that what was sent while
+        # the kernel waited for the wall clock is in the ports before it arbitrates
+        batch = 1 if self.realtime else INSTANTS_PER_POLL
         for _ in range(batch):
-            if roster.awaiting or self.clock.ended:
+            if self.clock.ended or (roster.awaiting and not self.realtime):
                 return False
             if self.instant_open:
                 self.close_instant()
@@ -186,11 +198,13 @@ class Kernel:
         if self.injecting:
             self.injector.after_deliveries(t)
         due = self.wakes.pop_due(t)
+        if self.realtime:
+            due = self.requests.still_busy(due)
         for peer in due:
             peer.wake(t)
         self.roster.awaiting += len(due)
         self.instant_open = True
-        if not due:
+        if not due or self.realtime:  # realtime: the bus does not wait for their yields
             self.close_instant()
 
     def close_instant(self) -> None:
@@ -210,10 +224,15 @@ class Kernel:
 
     def fine_timeout(self) -> float | None:
         """epoll counts whole milliseconds, which would make realtime frames late by up to
-        1 ms: a short wait for the wall clock is slept out precisely instead."""
+        1 ms: a short wait for the wall clock is waited out precisely instead (slept, or, while
+        a woken participant may yield meanwhile, waited for on its socket with select's
+        microseconds)."""
         timeout = self.poll_timeout()
-        if timeout is not None and 0 < timeout < FINE_WAIT_S and not self.roster.awaiting:
-            time.sleep(timeout)
+        if timeout is not None and 0 < timeout < FINE_WAIT_S:
+            if self.roster.awaiting:
+                self.mux.wait_precisely(timeout)
+            else:
+                time.sleep(timeout)
             return 0.0
         return timeout
 
@@ -264,6 +283,15 @@ class Kernel:
                             "what it opened); disconnected, the run goes on", logging.ERROR)
         return True
 
+    def await_lag_reports(self, seconds: float) -> None:
+        """Realtime: each timed participant on a line sends what it measured of its frames'
+        lag when it hears of the end; up to ``seconds`` for those still connected."""
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline and any(
+                peer.timed and peer.ports and not peer.lag_reported and not peer.gone
+                for peer in self.mux.peers.values()):
+            self.mux.poll(max(0.0, deadline - time.monotonic()))
+
     def end_run(self, reason: str) -> None:
         self.clock.ended = reason
         self.mux.closing = True
@@ -307,7 +335,10 @@ class Kernel:
                 continue
             peer.pending.append(record)
             if port.wake_on_rx and port.wakes(frame.can_id, frame.extended):
-                self.wakes.earlier(peer, t)
+                if peer.awaiting:  # realtime, busy: woken by it when it yields
+                    peer.rx_wake = t if peer.rx_wake is None else min(peer.rx_wake, t)
+                else:
+                    self.wakes.earlier(peer, t)
             if not peer.timed:
                 undelivered.add(peer)
             elif len(peer.pending) >= p.MAX_RECORDS_PER_PACKET:
@@ -339,6 +370,7 @@ class Kernel:
         if self.realtime:
             report["delivery_lag_us"] = self.lag.summary()
             report["participant_steps_us"] = self.requests.step_report()
+            report["receiver_lag_us"] = self.requests.receiver_lag
         return report
 
     def close(self) -> None:

@@ -143,6 +143,27 @@ class CanLine:
         self.accepted -= len(taken)  # taken back: as if never handed over
         return taken
 
+    def submit_late(self, frames: list[Frame], now: int, arrived: int) -> Frame | None:
+        """Realtime: ``frames`` (one step's, released at or before ``now``) came after the
+        instant of their release: their sender computed meanwhile. If the line has done
+        nothing since (idle, nothing queued, idle before their first release) and the one that
+        would have won then would still be on the wire at ``now``, they are queued at their
+        own releases and it starts at its release, as in virtual time: nothing that happened
+        since depends on them. Otherwise they compete from ``arrived``, the bus time they
+        reached the kernel. The frame started, if one was."""
+        first = min(frame.release for frame in frames)
+        winner = min((f for f in frames if f.release == first), key=lambda f: f.key)
+        if (self.current is not None or self._ready or self._future or self.idle_at > first
+                or (winner.port is not None and winner.port.errors.tec > 255)
+                or first + self.bits_to_ns(winner.bits) <= now):
+            for frame in frames:
+                frame.release = arrived
+                self.submit(frame)
+            return None
+        for frame in frames:
+            self.submit(frame)
+        return self.arbitrate(first)
+
     def arbitrate(self, now: int) -> Frame | None:
         """If the line is idle at ``now``, start the winning pending frame and return it."""
         if self.current is not None or now < self.idle_at:

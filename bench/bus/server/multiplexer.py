@@ -13,6 +13,7 @@ import contextlib
 import errno
 import logging
 import os
+import select
 import selectors
 import signal
 import socket
@@ -127,6 +128,12 @@ class Multiplexer:
         self.selector.close()
 
     # -- I/O -----------------------------------------------------------------------------
+
+    def wait_precisely(self, timeout: float) -> None:
+        """Wait up to ``timeout`` seconds, to the microsecond, for any socket to be readable
+        (``select``'s timeval; epoll counts milliseconds); :meth:`poll` serves it."""
+        with contextlib.suppress(OSError, ValueError):
+            select.select(list(self.selector.get_map()), [], [], timeout)
 
     def poll(self, timeout: float | None) -> bool:
         """Wait up to ``timeout`` for sockets, serve what is ready; True if a peer was reaped

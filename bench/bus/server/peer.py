@@ -61,8 +61,11 @@ class Peer:
     greeted: bool = False
     joined: bool = False  # timed: has yielded at least once
     awaiting: bool = False  # timed: woken, its yield not yet read
+    rx_wake: int | None = None  # real time: a frame that was to wake it came while it was busy
+    lag_reported: bool = False  # real time: its LAG_REPORT is in
     next_wake: int | None = None
     woken_wall: float = 0.0
+    woken_at: int = 0  # the bus time of its last wake
     ports: dict[int, Port] = field(default_factory=dict)
     pending: list[bytes] = field(default_factory=list)
     outq: deque[bytes] = field(default_factory=deque)
@@ -138,6 +141,7 @@ class Peer:
         self.send(p.timed_packet(p.ADVANCE, now, b"".join(records[split:])))
         self.awaiting = True
         self.woken_wall = time.monotonic()
+        self.woken_at = now
 
     def deliver_pending(self) -> None:
         """Send what is pending now (observers, or a timed peer's overflowing backlog)."""

@@ -12,17 +12,18 @@ from __future__ import annotations
 
 import logging
 import time
+from collections import Counter
 from collections.abc import Callable, Mapping
 from typing import Any
 
 from bench.bus import protocol as p
 from bench.bus.config import KernelConfig
+from bench.bus.lag import LagHistogram, step_histogram
 from bench.bus.protocol import SERIAL_BASE
-from bench.bus.reports import Departure, KernelStats, StepSummary
+from bench.bus.reports import Departure, KernelStats, LagSummary, StepSummary
 from bench.bus.server.attachments import Attachments
 from bench.bus.server.clock import BusClock, Roster
 from bench.bus.server.confinement import Confinement
-from bench.bus.server.lag import LagHistogram, step_histogram
 from bench.bus.server.line import CanLine, Frame
 from bench.bus.server.peer import Peer, Port
 from bench.bus.server.serial_links import SerialLinks
@@ -52,8 +53,11 @@ class Requests:
         self.table: dict[int, Callable[[Peer, memoryview], None]] = {
             p.HELLO: self.on_hello, p.OPEN: self.on_open, p.FILTER: self.on_filter,
             p.SEND: self.on_send, p.YIELD: self.on_yield, p.QUERY: self.on_query,
-            p.OPEN_SIGNAL: self.on_open_signal,
+            p.OPEN_SIGNAL: self.on_open_signal, p.LAG_REPORT: self.on_lag_report,
         }
+        self.receiver_lag: dict[str, dict[str, LagSummary]] = {}  # realtime, per participant
+        self.overruns: Counter[str] = Counter()  # realtime: wakes missed, per participant
+        self.skipped: dict[str, int] = {}  # realtime: timer periods each one came too late for
 
     def receive(self, peer: Peer, kind: int, body: memoryview, arrival: float | None) -> None:
         handler = self.table.get(kind)
@@ -138,9 +142,29 @@ class Requests:
         self.accept_frames(peer, body)
 
     def step_report(self) -> dict[str, StepSummary]:
-        """Realtime: each timed participant's steps (wake to yield, us)."""
-        return {name: {"steps": s["frames"], "p50": s["p50"], "p99": s["p99"], "max": s["max"]}
+        """Realtime: each timed participant's steps (wake to yield, us), its overruns and the
+        timer periods it skipped."""
+        return {name: {"steps": s["frames"], "p50": s["p50"], "p99": s["p99"], "max": s["max"],
+                       "overruns": self.overruns.get(name, 0),
+                       "skipped_periods": self.skipped.get(name, 0)}
                 for name, s in ((name, hist.summary()) for name, hist in self.steps.items())}
+
+    def on_lag_report(self, peer: Peer, body: memoryview) -> None:
+        """Realtime, after the end: what a timed participant measured of its frames' lag."""
+        report = p.parse_json(body)
+        lines, skipped = report.get("lines"), report.get("skipped_periods", 0)
+        if not (isinstance(lines, dict) and isinstance(skipped, int) and skipped >= 0 and all(
+                isinstance(v, dict) and all(isinstance(v.get(k), (int, float))
+                                            for k in ("frames", "p50", "p99", "max"))
+                for v in lines.values())):
+            raise ProtocolError("LAG_REPORT: give {\"lines\": {LINE: {frames, p50, p99, max}}, "
+                                "\"skipped_periods\": N}")
+        self.receiver_lag[peer.name] = {
+            str(line): {"frames": float(v["frames"]), "p50": float(v["p50"]),
+                        "p99": float(v["p99"]), "max": float(v["max"])}
+            for line, v in lines.items()}
+        self.skipped[peer.name] = skipped
+        peer.lag_reported = True
 
     def on_yield(self, peer: Peer, body: memoryview) -> None:
         if not (peer.timed and peer.awaiting):
@@ -154,22 +178,60 @@ class Requests:
         self.accept_frames(peer, frames)
         now = self.clock.now
         too_early = next_wake < now or (next_wake == now and peer.joined)
-        if next_wake != p.NO_WAKE and too_early:
+        if self.clock.realtime and not self.roster.held:  # bus time runs on the wall clock
+            self.schedule_late(peer, next_wake)
+        elif next_wake != p.NO_WAKE and too_early:
             raise ProtocolError(
                 f"next wake {next_wake} ns is not after the current bus time {now} ns"
             )
-        self.wakes.schedule(peer, None if next_wake == p.NO_WAKE else next_wake)
+        else:
+            self.wakes.schedule(peer, None if next_wake == p.NO_WAKE else next_wake)
         if self.roster.yielded(peer):
             self.clock.start()
             log.info("%d timed participants joined: bus time starts", self.roster.joined)
             print(f"{STARTED_PREFIX}{self.roster.joined} participants", flush=True)
 
+    def schedule_late(self, peer: Peer, next_wake: int) -> None:
+        """Realtime: the bus went on while ``peer`` computed. It asks for a wake (or a frame
+        came that was to wake it) that may have passed: it is woken at the wall clock's bus
+        time then. A step that took longer than the bus time it had until the wake it asks
+        for is an overrun (its own: not a kernel that woke it late)."""
+        wanted = [t for t in (None if next_wake == p.NO_WAKE else next_wake, peer.rx_wake)
+                  if t is not None]
+        peer.rx_wake = None
+        if not wanted:
+            self.wakes.schedule(peer, None)
+            return
+        soonest = self.release_time() + 1  # the next instant of the bus's own time
+        if next_wake != p.NO_WAKE and peer.joined and self.arrival is not None and (
+                self.arrival - peer.woken_wall) * NS_PER_S > next_wake - peer.woken_at:
+            self.overruns[peer.name] += 1
+        self.wakes.schedule(peer, max(min(wanted), soonest, self.clock.now + 1))
+
+    def still_busy(self, due: list[Peer]) -> list[Peer]:
+        """Realtime: those due that are still in their last step miss this wake (an overrun;
+        they are woken when they yield); the others."""
+        ready = []
+        for peer in due:
+            if peer.awaiting:
+                self.overruns[peer.name] += 1
+            else:
+                ready.append(peer)
+        return ready
+
     def accept_frames(self, peer: Peer, body: memoryview) -> None:
+        """A step's or a sender's records. Realtime: what a timed participant asked for at or
+        before the current bus time came after its instant (it computed meanwhile): its frames
+        start at their time if their line allows (:meth:`CanLine.submit_late`), anything else
+        happens when it reached the kernel."""
         now = self.clock.now
         release_now = self.release_time() if self.clock.realtime else now
+        late_before = now if self.clock.realtime and peer.timed else -1
+        late_frames: dict[int, list[Frame]] = {}
         for line, asked, can_id, flags, dlc, data in p.iter_records(body):
+            late = asked != p.NOW and asked <= late_before
             if line == p.SIGNAL_LINE:
-                at = release_now if asked == p.NOW else asked
+                at = release_now if asked == p.NOW or late else asked
                 if at < now:
                     raise ProtocolError(f"signal published for {at} ns, before {now} ns")
                 self.signals.publish(peer, can_id, at, data)
@@ -177,8 +239,8 @@ class Requests:
             port = peer.ports.get(line)
             if port is None:
                 raise ProtocolError(f"frame for line index {line}, which it has not opened")
-            if asked == p.NOW or (asked < release_now and not peer.timed):
-                release = release_now  # untimed: the current bus time
+            if asked == p.NOW or late or (asked < release_now and not peer.timed):
+                release = release_now  # untimed (the current bus time), or late
             elif asked < now:
                 raise ProtocolError(f"frame released at {asked} ns, before bus time {now}")
             else:
@@ -200,9 +262,16 @@ class Requests:
                 raise ProtocolError(f"more than {port.tx_queue} frames in its transmit queue")
             peer.seq += 1
             frame = Frame(can_id, flags, dlc, bytes(data), extended, bool(flags & p.FLAG_REMOTE),
-                          release, peer, peer.name, peer.seq)
+                          asked if late else release, peer, peer.name, peer.seq)
             frame.port = port
-            self.lines[line].submit(frame)
+            if late:
+                late_frames.setdefault(line, []).append(frame)
+            else:
+                self.lines[line].submit(frame)
+        for line, frames in late_frames.items():
+            started = self.lines[line].submit_late(frames, now, release_now)
+            if started is not None:
+                self.faults.on_start(self.lines[line], started)
 
     def abort(self, peer: Peer, port: Port, line: int, at: int, can_id: int,
               extended: bool) -> None:

@@ -30,3 +30,14 @@ def print_summary(report: KernelStats, console: Console | None = None) -> None:
         lag = report["delivery_lag_us"]
         console.print(f"delivery lag: p50 {lag['p50']:.0f} us, p99 {lag['p99']:.0f} us, "
                       f"max {lag['max']:.0f} us over {lag['frames']:.0f} frames")
+    readers = [(lag["p99"], who, on) for who, lines in report.get(
+        "receiver_lag_us", {}).items() for on, lag in lines.items() if lag["frames"]]
+    if readers:
+        p99, who, on = max(readers)
+        console.print(f"lag where the receivers read: worst p99 {p99:.0f} us ({who} on {on}, "
+                      f"{len(readers)} receivers and lines)")
+    late = {name: s["overruns"] for name, s in report.get("participant_steps_us", {}).items()
+            if s.get("overruns")}
+    if late:
+        console.print("missed wakes (steps longer than their period): " + ", ".join(
+            f"{name} {count}" for name, count in sorted(late.items())))

@@ -1,10 +1,11 @@
-"""A PALExo run paced by the wall clock: the same bus traffic as in virtual time (every instant
-is still completed in order), bus time never ahead of the wall clock, and the delivery lag
-reported (statistical bounds only: the machine is shared)."""
+"""A PALExo run paced by the wall clock: the traffic of the virtual run (the same messages, as
+many of each), bus time never ahead of the wall clock, the lag its receivers saw reported, and
+a limit on it judged (statistical bounds only: the machine is shared). The frames themselves
+are the virtual run's only where every participant kept up: the bus does not wait for a late
+one (hil_tests/bus/test_late_participant.py)."""
 
 from __future__ import annotations
 
-import filecmp
 import json
 import subprocess
 import sys
@@ -15,17 +16,20 @@ import pytest
 from bench.systems.palexo import scenarios as palexo
 from bench.systems.palexo.system import Setup, run_network
 from bench.systems.request import RunRequest
+from hil_tests.helpers import traffic_against
 
 
 @pytest.mark.realtime
-def test_a_realtime_run_logs_the_same_frames_as_the_virtual_run(tmp_path: Path) -> None:
+def test_a_realtime_run_logs_the_traffic_of_the_virtual_run(tmp_path: Path) -> None:
     runs = {}
     for clock in ("virtual", "realtime"):
         workdir = tmp_path / clock
         workdir.mkdir()
         runs[clock] = run_network(Setup("swing", "swing_following", duration_s=1.0,
                                         clock=clock), workdir)
-    assert filecmp.cmp(runs["virtual"].log_path, runs["realtime"].log_path, shallow=False)
+    counts, exact = traffic_against(runs["realtime"].log_path, runs["virtual"].log_path)
+    for key, (paced_count, virtual_count) in counts.items():  # a late ISR skips a period
+        assert abs(paced_count - virtual_count) <= 0.1 * virtual_count + 2, (key, exact)
     paced = runs["realtime"]
     assert paced.kernel["clock"] == "realtime"
     # paced by the wall clock: never faster than it; and not far behind what this machine can
@@ -35,6 +39,9 @@ def test_a_realtime_run_logs_the_same_frames_as_the_virtual_run(tmp_path: Path) 
     assert 0.5 * capacity < paced.realtime_factor <= 1.01, (paced.realtime_factor, capacity)
     lag = paced.kernel["delivery_lag_us"]
     assert lag["frames"] > 1000 and 0 <= lag["p50"] <= lag["p99"] <= lag["max"]
+    master = paced.kernel["receiver_lag_us"]["Master"]  # where it read them, per line
+    assert set(master) == {"palexo.left", "palexo.right"}
+    assert all(0 <= x["p50"] <= x["p99"] <= x["max"] for x in master.values())
 
 
 @pytest.mark.realtime
@@ -56,9 +63,15 @@ def test_a_realtime_run_that_misses_its_lag_limit_fails_naming_the_lag(tmp_path:
         capture_output=True, text=True, timeout=120)
     assert done.returncode == 1, done.stdout + done.stderr
     data = json.loads(report.read_text())
-    failed = [m for m in data["measurements"] if m["passed"] is False]
-    assert [m["name"] for m in failed] == ["delivery lag behind the wall clock (p99)"]
-    assert failed[0]["high"] == pytest.approx(4e-6) and "--max-lag" in failed[0]["note"]
+    # (the network's Python cannot keep 2 CPUs' pace: its master's late steps fail the
+    # bus-time rows too on this machine, docs/performance.md; the lag rows fail on any)
+    lags = {m["name"]: m for m in data["measurements"] if m["name"].startswith("delivery lag")}
+    assert list(lags) == ["delivery lag at the receivers (p99)",
+                          "delivery lag at the receivers on palexo.left (p99)",
+                          "delivery lag at the receivers on palexo.right (p99)"]
+    for lag in lags.values():
+        assert lag["passed"] is False and lag["high"] == pytest.approx(4e-6)
+        assert "--max-lag" in lag["note"]
     bad = subprocess.run([sys.executable, "-m", "bench", "run", "palexo-friction", "--max-lag",
                           "0"], capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and "--max-lag 0: give a fraction" in bad.stderr

@@ -1,11 +1,10 @@
-"""TRANSP in real time: on the bench's kernel paced by the wall clock (the same frames as in
-virtual time; the host's loop and the delivery lag reported, statistical bounds only), and
+"""TRANSP in real time: on the bench's kernel paced by the wall clock (the traffic of the
+virtual run; the host's loop and its receivers' lag reported, statistical bounds only), and
 the same host program driving six joint nodes over python-can's ``udp_multicast`` between
 processes, the boards on ``hil-bench emulate --can A=udp_multicast:GROUP``."""
 
 from __future__ import annotations
 
-import filecmp
 import json
 import os
 import random
@@ -21,6 +20,7 @@ from bench.systems.request import RunRequest
 from bench.systems.transp.scenarios import walk
 from bench.systems.transp.system import TranspSetup, run_transp
 from firmware_emulators.firmware.transp.network import NODE_IDS, NODES
+from hil_tests.helpers import traffic_against
 
 pytestmark = [pytest.mark.realtime, pytest.mark.timeout(300)]
 
@@ -31,11 +31,13 @@ def test_a_realtime_walk_logs_the_virtual_frames_and_reports_the_host_loop(tmp_p
     verdict = walk(RunRequest(tmp_path / "rt", 4.0, clock="realtime"), mode="exo-off",
                    speed=1.0)
     virtual = run_transp(TranspSetup("exo-off", 1.0, duration_s=4.0), tmp_path / "virtual")
-    assert filecmp.cmp(tmp_path / "rt" / "run.blf", virtual.log_path, shallow=False)
+    counts, exact = traffic_against(tmp_path / "rt" / "run.blf", virtual.log_path)
+    for key, (paced_count, virtual_count) in counts.items():
+        assert abs(paced_count - virtual_count) <= 0.1 * virtual_count + 2, (key, exact)
     measured = {m.name: m for m in verdict.measurements}
     factor = measured["real-time factor"].value
     assert 0 < factor <= 1.01
-    lag = measured["delivery lag behind the wall clock (p99)"]
+    lag = measured["delivery lag at the receivers (p99)"]
     assert lag.unit == "ms" and lag.value >= 0
     # the host's own clock agrees with the pacing: one cycle per 2 ms of bus time, so its
     # median period on the wall clock is 2 ms over the factor the run kept (within 30 %)
