@@ -3,6 +3,8 @@ SCI's 16-level FIFOs with overrun and framing errors."""
 
 from __future__ import annotations
 
+import itertools
+
 import pytest
 import serial
 
@@ -49,8 +51,13 @@ def test_a_burst_takes_its_bytes_time_and_reaches_pyserial_and_a_pty(
     finally:
         bridge.stop()
     assert bytes(b for _, b in got) == BURST
-    assert [t for t, _ in got] == [1000 * US + (k + 1) * BYTE_NS for k in range(64)]
-    assert got[-1][0] - 1000 * US == 64 * BYTE_NS  # 64 x 86.8 us
+    ends = [t for t, _ in got]
+    # back to back at the baud rate, each byte 86.8 us after the one before
+    assert [b - a for a, b in itertools.pairwise(ends)] == [BYTE_NS] * 63
+    if clock == "virtual":
+        assert ends[0] == 1000 * US + BYTE_NS  # written at 1 ms, exactly
+    else:  # at 1 ms if the board's step yielded before the first stop bit, else when it did
+        assert 1000 * US + BYTE_NS <= ends[0] < 10_000 * US
     assert kernel.report()["serial"] == {"gui": {"baud": 115200, "bytes": 64}}
 
 

@@ -246,6 +246,8 @@ class Requests:
             else:
                 release = asked
             if line >= SERIAL_BASE:
+                if late:
+                    release = self.serial.late_release(peer, port, asked, now, release_now)
                 self.serial.write(peer, port, release, dlc, bytes(data))
                 continue
             self.untimed_frames = self.untimed_frames or not peer.timed

@@ -64,6 +64,15 @@ class SerialLinks:
             peer.seq += 1
             heapq.heappush(self._due, (end, peer.name, peer.seq, n, peer, byte))
 
+    def late_release(self, peer: Peer, port: Port, asked: int, now: int, arrived: int) -> int:
+        """Realtime: bytes written for ``asked`` came after it (their writer computed
+        meanwhile). Each endpoint has its own wire, so they leave at their time if the first
+        of them would still be on it at ``now`` (nothing has seen it yet), else from
+        ``arrived``, when they reached the kernel."""
+        n = port.line - SERIAL_BASE
+        end = max(asked, self.tx_free.get((n, peer), 0)) + self.byte_ns[n]
+        return asked if end > now else arrived
+
     def inject(self, name: str, t: int, data: bytes) -> None:
         """Bytes on link ``name`` from ``t`` on, at its baud, from no endpoint (garbage)."""
         n = self.by_name[name]

@@ -10,6 +10,7 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -27,10 +28,8 @@ def test_a_realtime_run_logs_the_traffic_of_the_virtual_run(tmp_path: Path) -> N
         workdir.mkdir()
         runs[clock] = run_network(Setup("swing", "swing_following", duration_s=1.0,
                                         clock=clock), workdir)
-    counts, exact = traffic_against(runs["realtime"].log_path, runs["virtual"].log_path)
-    for key, (paced_count, virtual_count) in counts.items():  # a late ISR skips a period
-        assert abs(paced_count - virtual_count) <= 0.1 * virtual_count + 2, (key, exact)
     paced = runs["realtime"]
+    assert_same_traffic(paced, runs["virtual"])
     assert paced.kernel["clock"] == "realtime"
     # paced by the wall clock: never faster than it; and not far behind what this machine can
     # do, measured in this test by the same network unpaced (the virtual run): on this 2-core
@@ -42,6 +41,20 @@ def test_a_realtime_run_logs_the_traffic_of_the_virtual_run(tmp_path: Path) -> N
     master = paced.kernel["receiver_lag_us"]["Master"]  # where it read them, per line
     assert set(master) == {"palexo.left", "palexo.right"}
     assert all(0 <= x["p50"] <= x["p99"] <= x["max"] for x in master.values())
+
+
+def assert_same_traffic(paced: Any, virtual: Any) -> None:
+    """Every message of the virtual run, never more of one (a late ISR runs once for the
+    periods it missed, it does not burst), and a message short of frames only where the run
+    reports participants that were late: how many frames are short, and how many moved, is
+    the machine's moment (this network's Python needs 1.35-1.6 CPU s per bus second, and its
+    steps take 0.1-2 ms of wall time: docs/performance.md)."""
+    counts, exact = traffic_against(paced.log_path, virtual.log_path)
+    assert all(mine > 0 for mine, _ in counts.values()), counts
+    assert all(mine <= theirs + 1 for mine, theirs in counts.values()), counts
+    late = sum(s["overruns"] for s in paced.kernel["participant_steps_us"].values())
+    short = sum(theirs - mine for mine, theirs in counts.values() if mine < theirs)
+    assert short == 0 or late > 0, (short, late, exact)
 
 
 @pytest.mark.realtime
