@@ -4,9 +4,11 @@
 
 Each run is ``hil-bench run SCENARIO --clock realtime`` as a user types it, whole process, with
 a python-can client attached to the run (``simcan`` with absolute timestamps) that measures,
-for every frame of one line, how far behind the wall clock it arrived; the kernel's own
-measurement comes from the run's report. Variants, in turn within each repeat: the normal
-scheduler and the default placement (packed boards); one process per board
+for every frame of one line, how far behind the wall clock it arrived; the receivers' figure
+(the lag where each timed participant reads its frames, the worst of them: what the verdict
+judges) and the kernel's (where it hands them on) come from the run's verdict. Variants, in
+turn within each repeat: the normal scheduler and the default placement (packed boards); one
+process per board
 (``--placement per-board``); ``--rt-priority 50``; ``--rt-priority 50 --mlock``. The peer
 of every figure is the normal-scheduler run of the same system in the same repeat (the ratio
 printed). Prints p50, p99 and max per source, the run's real-time factor and what
@@ -18,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import statistics
 import subprocess
@@ -89,11 +92,13 @@ def run(system: str, variant: str) -> dict[str, Any]:
     factor = next((m["value"] for name, m in measured.items()
                    if name.startswith("real-time factor")), float("nan"))
     client_ms = np.asarray(lags) * 1e3
-    note = lag["note"]  # "p50 X ms, max Y ms, N frames; ..."
+    note = lag["note"]  # "worst receiver R on L: p50 X ms, max Y ms, N frames; ... p99 Z ms"
     p50 = float(note.split("p50 ")[1].split(" ms")[0])
-    kmax = float(note.split("max ")[1].split(" ms")[0])
+    rmax = float(note.split("max ")[1].split(" ms")[0])
+    handed = note.split("handed them on with p99 ")
     return {"system": system, "variant": variant, "wall_s": wall,
-            "kernel_ms": {"p50": p50, "p99": lag["value"], "max": kmax},
+            "receivers_ms": {"p50": p50, "p99": lag["value"], "max": rmax},
+            "kernel_p99_ms": float(handed[1].split(" ms")[0]) if len(handed) > 1 else math.nan,
             "client_ms": {"p50": float(np.percentile(client_ms, 50)),
                           "p99": float(np.percentile(client_ms, 99)),
                           "max": float(client_ms.max()), "frames": len(lags)},
@@ -117,20 +122,22 @@ def main() -> None:
             for variant in variants:
                 result = run(system, variant)
                 results.append(result)
-                k, c = result["kernel_ms"], result["client_ms"]
-                print(f"{system:7s} {variant:11s} kernel p50 {k['p50']:8.2f} p99 {k['p99']:8.2f}"
-                      f" max {k['max']:8.2f} ms | client p50 {c['p50']:8.2f} p99 {c['p99']:8.2f}"
+                k, c = result["receivers_ms"], result["client_ms"]
+                print(f"{system:7s} {variant:11s} receivers p50 {k['p50']:8.2f} p99 "
+                      f"{k['p99']:8.2f} max {k['max']:8.2f} ms (kernel p99 "
+                      f"{result['kernel_p99_ms']:.2f}) | client p50 {c['p50']:8.2f} p99 "
+                      f"{c['p99']:8.2f}"
                       f" max {c['max']:8.2f} ms ({c['frames']} frames) | {result['scheduling']}"
                       f"\n        slowest steps (p99): {result['slowest_steps']}", flush=True)
-    print("\nmedians over repeats (kernel p99, client p99; ratio to the normal scheduler):")
+    print("\nmedians over repeats (receivers' p99, client p99; ratio to the normal scheduler):")
     for system in args.systems.split(","):
         base = statistics.median(r["client_ms"]["p99"] for r in results
                                  if r["system"] == system and r["variant"] == "normal")
         for variant in variants:
             rows = [r for r in results if r["system"] == system and r["variant"] == variant]
-            kp99 = statistics.median(r["kernel_ms"]["p99"] for r in rows)
+            kp99 = statistics.median(r["receivers_ms"]["p99"] for r in rows)
             cp99 = statistics.median(r["client_ms"]["p99"] for r in rows)
-            print(f"  {system:7s} {variant:11s} kernel p99 {kp99:8.2f} ms, client p99 "
+            print(f"  {system:7s} {variant:11s} receivers p99 {kp99:8.2f} ms, client p99 "
                   f"{cp99:8.2f} ms ({cp99 / base:.2f} of normal); goal <= 1 ms: "
                   f"{'met' if cp99 <= 1 and kp99 <= 1 else 'missed'}")
     if args.json:

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import statistics
@@ -180,10 +181,10 @@ def lag(duration: float, repeat: int, systems: list[str]) -> list[dict[str, Any]
         import bench_lag
 
         for system in systems:
-            result = bench_lag.run(system, "normal")
-            rows.append({"source": system, **{
-                f"{where}_{p}_ms": result[f"{where}_ms"][p]
-                for where in ("client", "kernel") for p in ("p50", "p99")}})
+            result = bench_lag.run(system, "normal")  # (the kernel's p50 is not reported)
+            rows.append({"source": system, "client_p50_ms": result["client_ms"]["p50"],
+                         "client_p99_ms": result["client_ms"]["p99"],
+                         "kernel_p50_ms": math.nan, "kernel_p99_ms": result["kernel_p99_ms"]})
     return rows
 
 

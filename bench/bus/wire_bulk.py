@@ -9,9 +9,12 @@ Equal to ``frame_bits`` frame for frame (``hil_tests/unit/test_wire_bulk.py``).
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
+import can
 import numpy as np
 
-from bench.bus.wire import _TAIL_BITS, unstuffed_bits
+from bench.bus.wire import _TAIL_BITS, frame_bits, unstuffed_bits, validate
 
 _CRC_POLY = 0x4599
 _CRC_MASK = 0x7FFF
@@ -46,3 +49,22 @@ def frame_bits_bulk(can_id: int, extended: bool, dlc: int, payloads: np.ndarray)
         last = column.astype(np.int8)
     stuffed += run == 5  # a run of five that ends the CRC is stuffed too
     return stream.shape[1] + stuffed + _TAIL_BITS
+
+
+def messages_bits(messages: Iterable[can.Message]) -> int:
+    """The sum of :func:`bench.bus.wire.frame_bits` over ``messages`` (data and remote frames;
+    no error frames), computed per message kind at once: a run's timing report counts the bits
+    of every frame of its window, and one Python call per frame was a third of its cost."""
+    groups: dict[tuple[int, bool, int], list[bytes]] = {}
+    total = 0
+    for msg in messages:
+        validate(msg)  # what the wire can carry, as frame_bits asks
+        if msg.is_remote_frame:
+            total += frame_bits(msg)
+            continue
+        groups.setdefault((msg.arbitration_id, msg.is_extended_id, msg.dlc), []).append(
+            bytes(msg.data).ljust(8, b"\x00"))
+    for (can_id, extended, dlc), payloads in groups.items():
+        rows = np.frombuffer(b"".join(payloads), dtype=np.uint8).reshape(-1, 8)
+        total += int(frame_bits_bulk(can_id, extended, dlc, rows).sum())
+    return total

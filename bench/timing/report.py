@@ -20,7 +20,8 @@ import can
 import numpy as np
 
 from bench.bus.reports import LineReport
-from bench.bus.wire import INTERMISSION_BITS, frame_bits
+from bench.bus.wire import INTERMISSION_BITS
+from bench.bus.wire_bulk import messages_bits
 
 SCHEMA = "hil-bench/timing-report/1"
 Chain = tuple[str, str, str, str]  # (line of the cause, message, line of the effect, message)
@@ -100,11 +101,12 @@ def line_report(frames: Sequence[can.Message], db: Any, bitrate: int, start_s: f
                 end_s: float, kernel_line: LineReport | None = None,
                 bounds_us: Mapping[int, float] | None = None) -> LineEntry:
     window = [m for m in frames if start_s <= m.timestamp < end_s]
-    bits = sum(frame_bits(m) + INTERMISSION_BITS for m in window if not m.is_error_frame)
+    carried = [m for m in window if not m.is_error_frame]
+    bits = messages_bits(carried) + INTERMISSION_BITS * len(carried)
     out: LineEntry = {
         "bitrate": bitrate,  # what the load is of (hil-bench timing takes it from a report)
         "load_percent": round(100 * bits / bitrate / (end_s - start_s), 3),
-        "frames": sum(1 for m in window if not m.is_error_frame),
+        "frames": len(carried),
         "error_frames": sum(1 for m in window if m.is_error_frame),
         "messages": {},
     }

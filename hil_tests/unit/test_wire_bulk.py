@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bench.bus.wire import frame_bits
-from bench.bus.wire_bulk import frame_bits_bulk
+from bench.bus.wire_bulk import frame_bits_bulk, messages_bits
 
 
 @settings(max_examples=60, deadline=None)
@@ -30,3 +30,16 @@ def test_stuffing_worst_cases() -> None:
             msg = can.Message(arbitration_id=can_id, is_extended_id=extended,
                               data=bytes([fill] * 8))
             assert frame_bits_bulk(can_id, extended, 8, rows).tolist() == [frame_bits(msg)] * 3
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.booleans(), st.booleans(), st.integers(0, 8),
+                          st.integers(0, 2**29 - 1), st.binary(min_size=8, max_size=8)),
+                max_size=40))
+def test_the_bits_of_many_messages_are_the_sum_of_each(frames: list[tuple[bool, bool, int, int,
+                                                                          bytes]]) -> None:
+    messages = [can.Message(arbitration_id=raw if extended else raw & 0x7FF,
+                            is_extended_id=extended, is_remote_frame=remote, dlc=dlc,
+                            data=None if remote else data[:dlc])
+                for extended, remote, dlc, raw, data in frames]
+    assert messages_bits(messages) == sum(frame_bits(m) for m in messages)
