@@ -4,6 +4,9 @@
 * ``receiver``: reads every frame of ``test.line`` as it ends (woken by each), sends nothing.
 * ``sleeper`` / ``computer``: every 1 ms of bus time it sends one frame and then takes 5 ms of
   wall time, sleeping or computing (holding its CPU), so that it is always late.
+* ``hog``: no participant, a busy loop until it is killed: the computer's load on the CPUs
+  without its place on the bus, the control of the computer's experiment (on this 2-core
+  machine a busy loop takes half the machine from the other processes, whatever the bus does).
 """
 
 from __future__ import annotations
@@ -20,6 +23,9 @@ STEP_S = 0.005
 
 def main() -> int:
     role, name, socket = sys.argv[1:4]
+    if role == "hog":
+        while True:
+            pass
     with Participant(name, socket) as node:
         if role == "receiver":
             node.port(LINE, wake_on_rx=True)

@@ -2,8 +2,10 @@
 wall time against its 1 ms period (sleeping, or computing on its CPU) misses its own wakes,
 counted as its overruns, and the frames the others send reach their receiver as soon as without
 it: the receiver's lag, measured where it reads each frame, keeps its p99 within 1 ms of the
-same network's without the late one. In virtual time the same network is unchanged: it waits
-for everybody, exactly (the pinned logs of the seed scenarios, hil_tests/log_pins.py).
+same network's without the late one (for the computer, the same network beside the same busy
+loop off the bus: the CPU it takes is the machine's share, not the bus's). In virtual time the
+same network is unchanged: it waits for everybody, exactly (the pinned logs of the seed
+scenarios, hil_tests/log_pins.py).
 
 Statistical bounds only (p99s of a 2 s run; the machine's own moment moves them).
 """
@@ -23,9 +25,10 @@ RUN_NS = 2_000_000_000
 SENDERS = ("0x101", "0x102", "0x103")
 
 
-def network(start_kernel: KernelFactory, late: str | None) -> dict[str, object]:
-    """Three 1 ms senders and a receiver, with one late participant or none; the kernel's
-    report."""
+def network(start_kernel: KernelFactory, late: str | None,
+            hog: bool = False) -> dict[str, object]:
+    """Three 1 ms senders and a receiver, with one late participant or none (and a busy loop
+    off the bus, ``hog``); the kernel's report."""
     kernel: KernelProcess = start_kernel(clock="realtime", participants=4 + bool(late),
                                          until_ns=RUN_NS)
     socket = str(kernel.socket_path)
@@ -35,15 +38,17 @@ def network(start_kernel: KernelFactory, late: str | None) -> dict[str, object]:
                socket] for i, can_id in enumerate(SENDERS)]
     if late:
         roles.append([sys.executable, "-m", "hil_tests.bus.step_nodes", late, "late", socket])
-    children = [subprocess.Popen(cmd, cwd=Path(__file__).resolve().parents[2],
-                                 stderr=subprocess.PIPE) for cmd in roles]
+    root = Path(__file__).resolve().parents[2]
+    children = [subprocess.Popen(cmd, cwd=root, stderr=subprocess.PIPE) for cmd in roles]
+    loops = [subprocess.Popen([sys.executable, "-m", "hil_tests.bus.step_nodes", "hog", "-",
+                               "-"], cwd=root)] if hog else []
     try:
         kernel.wait(120)
         for child in children:
             _, err = child.communicate(timeout=60)
             assert child.returncode == 0, err.decode()
     finally:
-        for child in children:
+        for child in children + loops:
             if child.poll() is None:
                 child.kill()
                 child.wait()
@@ -60,7 +65,7 @@ def receiver_p99_us(report: dict[str, object]) -> float:
 @pytest.mark.parametrize("late", ["sleeper", "computer"])
 def test_a_late_participant_misses_its_own_wakes_and_delays_nobody(
         start_kernel: KernelFactory, late: str) -> None:
-    alone = network(start_kernel, None)
+    alone = network(start_kernel, None, hog=late == "computer")
     with_late = network(start_kernel, late)
     steps = with_late["participant_steps_us"]["late"]  # type: ignore[index]
     assert steps["p50"] >= 4_900  # its steps take their 5 ms

@@ -296,7 +296,7 @@ class Participant:
                 read_at = time.monotonic()
                 if lag.t0 is None:
                     lag.start()
-                lag.add(rest, read_at)
+                lag.add(rest, read_at, self.now)
             self._dispatch(rest)
             return True
         if kind == p.ENDED:

@@ -1,7 +1,9 @@
-"""What a timed participant measures of its frames in real time: the lag from a frame's end on
-the bus to the moment the participant reads it, per line — the figure a receiver's firmware
+"""What a timed participant measures of its frames in real time: how late, on the wall clock,
+it reads each frame against when it was due to, per line — the figure a receiver's firmware
 lives with, and the one the verdict judges (the kernel's own figure stops where it hands the
-frame on, before the socket and the receiver's scheduling).
+frame on, before the socket and the receiver's scheduling). A frame is due at its end on the
+bus, or, for one handed over with a wake (a board's mailbox read at its next interrupt), at the
+wake's bus time: waiting in the mailbox for the firmware is the model's, not lag.
 
 Bus time 0 sits at the kernel's monotonic ``t0`` (one query, at the first wake: bus time has
 started by then); CLOCK_MONOTONIC is the same clock in every process of the machine. At the end
@@ -32,9 +34,10 @@ class ReceiverLag:
         if origin.get("started"):
             self.t0 = float(origin["t0_monotonic"])
 
-    def add(self, body: memoryview, read_at: float) -> None:
-        """The CAN frames of one packet, read at monotonic ``read_at`` (not the sender's own
-        confirmations, the signals or the serial bytes)."""
+    def add(self, body: memoryview, read_at: float, due_ns: int = 0) -> None:
+        """The CAN frames of one packet, read at monotonic ``read_at``, due at their ends or
+        at ``due_ns`` (a wake's bus time) if later (not the sender's own confirmations, the
+        signals or the serial bytes)."""
         if self.t0 is None:
             return
         now = read_at - self.t0
@@ -44,7 +47,7 @@ class ReceiverLag:
             histogram = self.per_line.get(line)
             if histogram is None:
                 histogram = self.per_line[line] = step_histogram()
-            histogram.add(now - time_ns / NS_PER_S)
+            histogram.add(now - max(time_ns, due_ns) / NS_PER_S)
 
     def send_report(self, skipped_periods: int) -> None:
         """Hand the kernel what was measured, if nothing, with the timer periods the
