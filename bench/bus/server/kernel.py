@@ -199,7 +199,7 @@ class Kernel:
             self.injector.after_deliveries(t)
         due = self.wakes.pop_due(t)
         if self.realtime:
-            due = self.requests.still_busy(due)
+            due = self.requests.lateness.still_busy(due)
         for peer in due:
             peer.wake(t)
         self.roster.awaiting += len(due)
@@ -369,8 +369,8 @@ class Kernel:
         }
         if self.realtime:
             report["delivery_lag_us"] = self.lag.summary()
-            report["participant_steps_us"] = self.requests.step_report()
-            report["receiver_lag_us"] = self.requests.receiver_lag
+            report["participant_steps_us"] = self.requests.lateness.step_report()
+            report["receiver_lag_us"] = self.requests.lateness.receiver_lag
         return report
 
     def close(self) -> None:

@@ -12,18 +12,17 @@ from __future__ import annotations
 
 import logging
 import time
-from collections import Counter
 from collections.abc import Callable, Mapping
 from typing import Any
 
 from bench.bus import protocol as p
 from bench.bus.config import KernelConfig
-from bench.bus.lag import LagHistogram, step_histogram
 from bench.bus.protocol import SERIAL_BASE
-from bench.bus.reports import Departure, KernelStats, LagSummary, StepSummary
+from bench.bus.reports import Departure, KernelStats
 from bench.bus.server.attachments import Attachments
 from bench.bus.server.clock import BusClock, Roster
 from bench.bus.server.confinement import Confinement
+from bench.bus.server.lateness import Lateness
 from bench.bus.server.line import CanLine, Frame
 from bench.bus.server.peer import Peer, Port
 from bench.bus.server.serial_links import SerialLinks
@@ -49,15 +48,12 @@ class Requests:
         self.departures: list[Departure] = []
         self.arrival: float | None = None  # realtime: when the packet being handled arrived
         self.untimed_frames = False  # an untimed participant has sent a CAN frame
-        self.steps: dict[str, LagHistogram] = {}  # realtime: each timed participant's steps
+        self.lateness = Lateness()  # realtime: steps, overruns, the receivers' lag
         self.table: dict[int, Callable[[Peer, memoryview], None]] = {
             p.HELLO: self.on_hello, p.OPEN: self.on_open, p.FILTER: self.on_filter,
             p.SEND: self.on_send, p.YIELD: self.on_yield, p.QUERY: self.on_query,
-            p.OPEN_SIGNAL: self.on_open_signal, p.LAG_REPORT: self.on_lag_report,
+            p.OPEN_SIGNAL: self.on_open_signal, p.LAG_REPORT: self.lateness.on_report,
         }
-        self.receiver_lag: dict[str, dict[str, LagSummary]] = {}  # realtime, per participant
-        self.overruns: Counter[str] = Counter()  # realtime: wakes missed, per participant
-        self.skipped: dict[str, int] = {}  # realtime: timer periods each one came too late for
 
     def receive(self, peer: Peer, kind: int, body: memoryview, arrival: float | None) -> None:
         handler = self.table.get(kind)
@@ -141,40 +137,12 @@ class Requests:
             raise ProtocolError("a timed participant sends only inside its step (with YIELD)")
         self.accept_frames(peer, body)
 
-    def step_report(self) -> dict[str, StepSummary]:
-        """Realtime: each timed participant's steps (wake to yield, us), its overruns and the
-        timer periods it skipped."""
-        return {name: {"steps": s["frames"], "p50": s["p50"], "p99": s["p99"], "max": s["max"],
-                       "overruns": self.overruns.get(name, 0),
-                       "skipped_periods": self.skipped.get(name, 0)}
-                for name, s in ((name, hist.summary()) for name, hist in self.steps.items())}
-
-    def on_lag_report(self, peer: Peer, body: memoryview) -> None:
-        """Realtime, after the end: what a timed participant measured of its frames' lag."""
-        report = p.parse_json(body)
-        lines, skipped = report.get("lines"), report.get("skipped_periods", 0)
-        if not (isinstance(lines, dict) and isinstance(skipped, int) and skipped >= 0 and all(
-                isinstance(v, dict) and all(isinstance(v.get(k), (int, float))
-                                            for k in ("frames", "p50", "p99", "max"))
-                for v in lines.values())):
-            raise ProtocolError("LAG_REPORT: give {\"lines\": {LINE: {frames, p50, p99, max}}, "
-                                "\"skipped_periods\": N}")
-        self.receiver_lag[peer.name] = {
-            str(line): {"frames": float(v["frames"]), "p50": float(v["p50"]),
-                        "p99": float(v["p99"]), "max": float(v["max"])}
-            for line, v in lines.items()}
-        self.skipped[peer.name] = skipped
-        peer.lag_reported = True
-
     def on_yield(self, peer: Peer, body: memoryview) -> None:
         if not (peer.timed and peer.awaiting):
             raise ProtocolError("YIELD from a participant that was not woken")
         next_wake, frames = p.split_timed(body)
         if self.arrival is not None and peer.joined:  # realtime: from its wake to this yield
-            steps = self.steps.get(peer.name)
-            if steps is None:
-                steps = self.steps[peer.name] = step_histogram()
-            steps.add(self.arrival - peer.woken_wall)
+            self.lateness.step(peer, self.arrival)
         self.accept_frames(peer, frames)
         now = self.clock.now
         too_early = next_wake < now or (next_wake == now and peer.joined)
@@ -194,8 +162,7 @@ class Requests:
     def schedule_late(self, peer: Peer, next_wake: int) -> None:
         """Realtime: the bus went on while ``peer`` computed. It asks for a wake (or a frame
         came that was to wake it) that may have passed: it is woken at the wall clock's bus
-        time then. A step that took longer than the bus time it had until the wake it asks
-        for is an overrun (its own: not a kernel that woke it late)."""
+        time then (and an overrun counted where its step was too long)."""
         wanted = [t for t in (None if next_wake == p.NO_WAKE else next_wake, peer.rx_wake)
                   if t is not None]
         peer.rx_wake = None
@@ -203,21 +170,9 @@ class Requests:
             self.wakes.schedule(peer, None)
             return
         soonest = self.release_time() + 1  # the next instant of the bus's own time
-        if next_wake != p.NO_WAKE and peer.joined and self.arrival is not None and (
-                self.arrival - peer.woken_wall) * NS_PER_S > next_wake - peer.woken_at:
-            self.overruns[peer.name] += 1
+        if next_wake != p.NO_WAKE and peer.joined and self.arrival is not None:
+            self.lateness.overran(peer, next_wake, self.arrival)
         self.wakes.schedule(peer, max(min(wanted), soonest, self.clock.now + 1))
-
-    def still_busy(self, due: list[Peer]) -> list[Peer]:
-        """Realtime: those due that are still in their last step miss this wake (an overrun;
-        they are woken when they yield); the others."""
-        ready = []
-        for peer in due:
-            if peer.awaiting:
-                self.overruns[peer.name] += 1
-            else:
-                ready.append(peer)
-        return ready
 
     def accept_frames(self, peer: Peer, body: memoryview) -> None:
         """A step's or a sender's records. Realtime: what a timed participant asked for at or
