@@ -95,12 +95,12 @@ def add_realtime_conditions(verdict: Any, kernel: KernelStats, clock: str) -> No
     steps = sorted((kernel.get("participant_steps_us") or {}).items(),
                    key=lambda item: (-item[1]["p99"], item[0]))  # (the report's JSON sorts keys)
     if steps:
-        missed = sum(s.get("overruns", 0) for _, s in steps)
+        missed = sum(s["overruns"] for _, s in steps)
         verdict.add(STEPS, steps[0][1]["p99"] / 1000, "ms",
                     note="wake to yield on the wall clock; the bus does not wait for a late "
                          f"one, which misses its own wakes ({missed:.0f} missed in all): "
                          + ", ".join(f"{name} {s['p99'] / 1000:.2f} ms (max "
-                                     f"{s['max'] / 1000:.2f}, {s.get('overruns', 0):.0f} missed)"
+                                     f"{s['max'] / 1000:.2f}, {s['overruns']:.0f} missed)"
                                      for name, s in steps[:3]))
     hosted = {name: line.get("bus", "?") for name, line in kernel.get("lines", {}).items()
               if line.get("timing") == "host"}

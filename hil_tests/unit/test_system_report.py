@@ -49,14 +49,14 @@ def lag(p50: float, p99: float, most: float, frames: float) -> dict[str, float]:
 
 
 KERNEL = {
-    "delivery_lag_us": lag(50.0, 120.0, 400.0, 900),
+    "delivery_lag_us": lag(50.0, 1006.0, 400.0, 900),
     "receiver_lag_us": {"rx": {"a": lag(9999.0, 900.0, 19999.0, 500),
                                "c": lag(100.0, 300.0, 800.0, 200)},
                         "other": {"a": lag(10.0, 200.0, 300.0, 500),
                                   "c": lag(100.0, 700.0, 900.0, 200)},
                         "deaf": {"a": lag(0.0, 0.0, 0.0, 0)}},  # read nothing: not counted
     "participant_steps_us": {"fast": {"p99": 50.0, "max": 80.0, "overruns": 0},
-                             "slow": {"p99": 3000.0, "max": 4999.0, "overruns": 7},
+                             "slow": {"p99": 3006.0, "max": 4999.0, "overruns": 7},
                              "mid": {"p99": 400.0, "max": 1500.0, "overruns": 1},
                              "also mid": {"p99": 400.0, "max": 9999.0, "overruns": 0},
                              "least": {"p99": 10.0, "max": 20.0, "overruns": 0}},
@@ -70,15 +70,15 @@ def test_the_real_time_rows_are_the_receivers_figures_in_milliseconds() -> None:
     lag_row, steps, hosted = verdict.get(LAG), verdict.get(STEPS), verdict.get(HOSTED)
     assert (lag_row.value, lag_row.unit) == (0.9, "ms")  # the worst receiver's p99, any line
     assert lag_row.note == ("worst receiver rx on a: p50 10.00 ms, max 20.00 ms, 500 frames; "
-                            "the kernel handed them on with p99 0.12 ms")
+                            "the kernel handed them on with p99 1.01 ms")
     # per line, its worst receiver
     assert verdict.get(LINE_LAG.format("a")).value == 0.9
     assert verdict.get(LINE_LAG.format("c")).value == 0.7
     assert verdict.get(LINE_LAG.format("c")).note.startswith("worst receiver other on c:")
-    assert steps.value == 3.0  # the slowest participant's p99
+    assert steps.value == 3.006  # the slowest participant's p99
     assert "(8 missed in all)" in steps.note
     # the three slowest, slowest first (a tie in order of name)
-    assert steps.note.endswith("slow 3.00 ms (max 5.00, 7 missed), also mid 0.40 ms (max "
+    assert steps.note.endswith("slow 3.01 ms (max 5.00, 7 missed), also mid 0.40 ms (max "
                                "10.00, 0 missed), mid 0.40 ms (max 1.50, 1 missed)")
     assert hosted.value == 1 and hosted.note == "b=udp_multicast:x"
     assert host_timed(KERNEL) and not host_timed({"lines": {"a": {"timing": "wire"}}})
@@ -98,10 +98,11 @@ def test_one_line_has_no_row_of_its_own_and_observers_alone_give_the_kernels_fig
                             "realtime")
     assert [m.name for m in one.measurements] == [LAG]
     observers = Verdict("s", {})
-    add_realtime_conditions(observers, {"delivery_lag_us": lag(50.0, 120.0, 400.0, 900)},
+    add_realtime_conditions(observers, {"delivery_lag_us": lag(1006.0, 120.0, 2006.0, 900)},
                             "realtime")
     assert observers.get(LAG).value == 0.12
-    assert observers.get(LAG).note.startswith("as the kernel handed them on (no timed receiver)")
+    assert observers.get(LAG).note == ("as the kernel handed them on (no timed receiver): p50 "
+                                       "1.01 ms, max 2.01 ms, 900 frames")
 
 
 def test_a_virtual_run_carries_no_real_time_rows() -> None:
