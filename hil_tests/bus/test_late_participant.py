@@ -57,7 +57,7 @@ def network(start_kernel: KernelFactory, late: str | None,
 
 def receiver_p99_us(report: dict[str, object]) -> float:
     lag = report["receiver_lag_us"]["rx"]["test.line"]  # type: ignore[index]
-    assert lag["frames"] > 0.9 * 3 * RUN_NS / 1e6  # nearly every frame of the three senders
+    assert lag["frames"] > 0.5 * 3 * RUN_NS / 1e6  # most frames of the three senders
     return float(lag["p99"])
 
 

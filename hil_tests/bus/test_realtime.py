@@ -36,21 +36,21 @@ def test_realtime_run_keeps_pace_and_wire_timing(start_kernel: KernelFactory) ->
         wall = time.monotonic() - started
         frames = drain(bus)
     # A timed sender's timers are in bus time, so even paced by the wall clock a frame whose
-    # step yields within the kernel's window leaves at its millisecond and ends exactly one
+    # step yielded before its line needed it leaves at its millisecond and ends exactly one
     # frame time later; the bus does not wait for a step that takes longer (a loaded machine):
-    # that frame leaves when it reached the kernel, in its own millisecond still.
-    assert len(frames) == 1000
-    exact = [round(msg.timestamp * 1e6) == k * 1000 + frame_bits(msg)
-             for k, msg in enumerate(frames)]
+    # that frame leaves when it reached the kernel, and a step later than a whole period skips
+    # the periods it missed, each counted: frames and skipped periods make the 1000.
+    ends = [round(msg.timestamp * 1e6) for msg in frames]
+    assert all(a < b for a, b in itertools.pairwise(ends))  # in order, one at a time
+    skipped = kernel.report()["participant_steps_us"]["ticker"]["skipped_periods"]
+    assert len(frames) + skipped == 1000, (len(frames), skipped)
+    exact = [end % 1000 == frame_bits(msg) for end, msg in zip(ends, frames, strict=True)]
     assert sum(exact) >= 0.9 * len(frames), f"{sum(exact)} of {len(frames)} at wire time"
-    late = [(k, round(msg.timestamp * 1e6)) for k, msg in enumerate(frames)
-            if not k * 1000 + frame_bits(msg) <= round(msg.timestamp * 1e6) < (k + 1) * 1000]
-    assert not late, late[:10]
     report = kernel.report()
     assert report["wall_time_s"] >= 0.99  # never faster than the wall clock
     assert wall < 30
     lag = report["delivery_lag_us"]
-    assert lag["frames"] == 1000
+    assert lag["frames"] == len(frames)
     assert lag["p99"] <= LAG_P99_BOUND_US
 
 
@@ -147,7 +147,8 @@ def test_the_report_times_each_participants_steps(start_kernel: KernelFactory) -
     kernel.wait(60)
     steps = kernel.report()["participant_steps_us"]
     assert set(steps) == {"slow", "quick"}
-    assert steps["slow"]["steps"] >= 29 and steps["quick"]["steps"] >= 29
+    for name in ("slow", "quick"):  # 30 periods, run or (late) skipped
+        assert steps[name]["steps"] + steps[name]["skipped_periods"] >= 29, steps[name]
     assert steps["slow"]["p50"] >= 3000  # never shorter than its own sleep
     assert steps["quick"]["p50"] < steps["slow"]["p50"]  # a statistic, not one sample
     assert steps["slow"]["overruns"] <= 3  # 3 ms of its 10 ms: it keeps (nearly) every wake

@@ -19,7 +19,7 @@ In ``realtime`` mode the bus never waits for a participant: an instant opens whe
 clock reaches it, wakes those due, and closes at once. Their frames come with their yields,
 after the instant: one whose line has stayed idle since the bus time it asked for, and would
 still be on the wire now, starts at that time, exactly as in virtual time
-(:meth:`~bench.bus.server.line.CanLine.start_late`); any other enters arbitration at the bus
+(:meth:`~bench.bus.server.line.CanLine.submit_late`); any other enters arbitration at the bus
 time its packet reached the kernel's socket, as a node's frames reach its controller when its
 CPU writes them. A participant's step longer than its time to its next wake is an overrun
 (counted); it is woken, late, when it yields. A late participant misses its own deadlines

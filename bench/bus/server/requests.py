@@ -47,7 +47,6 @@ class Requests:
         self.names: set[str] = set()  # greeted participants
         self.departures: list[Departure] = []
         self.arrival: float | None = None  # realtime: when the packet being handled arrived
-        self.untimed_frames = False  # an untimed participant has sent a CAN frame
         self.lateness = Lateness()  # realtime: steps, overruns, the receivers' lag
         self.table: dict[int, Callable[[Peer, memoryview], None]] = {
             p.HELLO: self.on_hello, p.OPEN: self.on_open, p.FILTER: self.on_filter,
@@ -205,7 +204,6 @@ class Requests:
                     release = self.serial.late_release(peer, port, asked, now, release_now)
                 self.serial.write(peer, port, release, dlc, bytes(data))
                 continue
-            self.untimed_frames = self.untimed_frames or not peer.timed
             extended = bool(flags & p.FLAG_EXTENDED)
             if flags & ~(p.FLAG_EXTENDED | p.FLAG_REMOTE | p.FLAG_ABORT) or dlc > 8 or can_id >> (
                 29 if extended else 11
