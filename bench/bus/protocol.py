@@ -11,6 +11,12 @@ step, then the time of the next own event), QUERY, LAG_REPORT (real time, after 
 a timed participant measured of its frames' lag, JSON).
 Kernel -> client: WELCOME, OPENED, DELIVER (frames), ADVANCE (timed: "bus time is now T" plus
 the frames due up to T), ENDED (the run is over), ERROR, REPLY.
+
+One process may carry several participants on one connection (packed boards): each has a
+channel, a number the process chooses, and every packet on that connection, both ways, is a
+BUNDLE of ``(channel, length, packet)`` entries, so that what the kernel has for the process at
+one moment is one packet and one wake. A channel's first packet is its HELLO; an empty entry
+closes it (the client's participant leaves, or the kernel dropped it).
 See ``docs/timing-model.md`` for the sequencing rules.
 """
 
@@ -34,6 +40,7 @@ ENDED, ERROR = b"X"[0], b"E"[0]
 QUERY, REPLY = b"Q"[0], b"R"[0]
 OPEN_SIGNAL, SIGNAL_OPENED = b"V"[0], b"v"[0]
 LAG_REPORT = b"L"[0]
+BUNDLE = b"B"[0]
 
 SIGNAL_LINE = 0xFFFF  # the pseudo line of I/O signal records (bench.bus.server.signals)
 SERIAL_BASE = 0x8000  # port indexes from here on are serial links (bench.bus.server.serial_links)
@@ -74,7 +81,9 @@ ERROR_ACK, ERROR_BIT, ERROR_RECOVERED = 0, 1, 2
 
 MAX_RECORDS_PER_PACKET = 4096
 SOCKET_BUFFER = 4 * 1024 * 1024
-MAX_PACKET = 1 + TIME_BODY.size + MAX_RECORDS_PER_PACKET * RECORD_SIZE
+BUNDLE_ENTRY = struct.Struct("<HI")  # channel, length of the packet that follows
+MAX_ONE = 1 + TIME_BODY.size + MAX_RECORDS_PER_PACKET * RECORD_SIZE  # the longest plain packet
+MAX_PACKET = 1 + BUNDLE_ENTRY.size + MAX_ONE  # a BUNDLE holds at least one of them
 
 
 Record = tuple[int, int, int, int, int, bytes]  # line, time_ns, can_id, flags, dlc, data
@@ -95,6 +104,34 @@ def chunks(records: list[bytes]) -> Iterable[bytes]:
     """Join records into packet bodies of at most MAX_RECORDS_PER_PACKET records each."""
     for start in range(0, len(records), MAX_RECORDS_PER_PACKET):
         yield b"".join(records[start : start + MAX_RECORDS_PER_PACKET])
+
+
+def bundles(entries: list[bytes]) -> Iterable[bytes]:
+    """Join BUNDLE entries into as few packet bodies as fit in MAX_PACKET."""
+    body: list[bytes] = []
+    size = 1
+    for entry in entries:
+        if body and size + len(entry) > MAX_PACKET:
+            yield b"".join(body)
+            body, size = [], 1
+        body.append(entry)
+        size += len(entry)
+    if body:
+        yield b"".join(body)
+
+
+def iter_bundle(body: memoryview) -> Iterator[tuple[int, memoryview]]:
+    """The ``(channel, packet)`` entries of a BUNDLE body; an empty packet closes its channel."""
+    at, end = 0, len(body)
+    while at < end:
+        if end - at < BUNDLE_ENTRY.size:
+            raise ProtocolError("BUNDLE: a truncated entry header")
+        channel, length = BUNDLE_ENTRY.unpack_from(body, at)
+        at += BUNDLE_ENTRY.size
+        if length > end - at:
+            raise ProtocolError(f"BUNDLE: an entry of {length} bytes, {end - at} left")
+        yield channel, body[at : at + length]
+        at += length
 
 
 def timed_packet(kind: int, time_ns: int, body: bytes = b"") -> bytes:

@@ -1,13 +1,14 @@
 """Several boards in one process (``--placement packed`` or ``N``); on python-can buses
 (``--bus``), :mod:`firmware_emulators.processes.packed_realtime`.
 
-Each board keeps everything it has in a process of its own: its own participant (connection,
-name, ports, timers), its own random stream, its own firmware objects. The kernel sees the
+Each board keeps everything it has in a process of its own: its own participant (name, ports,
+timers, on a channel of the process's one connection to the kernel), its own random stream,
+its own firmware objects. The kernel sees the
 same participants either way, and what happens when is decided by bus time and names alone,
 so the bus log and the plant's truth are the same byte for byte for every placement. What
 packing saves is the operating system's share: one interpreter's start-up and imports instead
-of one per board, and one wake-up of one process for all of its boards that the kernel woke
-at an instant, instead of a wake-up of each board's process.
+of one per board, and one packet each way and one wake-up of one process for all of its boards
+that the kernel woke at an instant, instead of a packet and a wake-up for each board.
 
 What it costs is isolation: a firmware that keeps state in module globals would share it with
 the other boards of its process (the bench's firmware keeps its state on the board), and a
@@ -20,11 +21,11 @@ its board leaves the network, the others run on, and the process exits with code
 
 from __future__ import annotations
 
-import selectors
 import sys
 from pathlib import Path
 
 from bench.bus.client.participant import Participant
+from bench.bus.client.shared_link import ChannelLink, SharedConnection
 from bench.errors import BenchError, KernelStopped
 from firmware_emulators.processes.board_jobs import BoardJob, build_board, read_jobs, set_up
 from firmware_emulators.processes.packed_realtime import on_buses, run_boards_on_buses
@@ -32,26 +33,38 @@ from firmware_emulators.processes.runner import FIRMWARE_CRASH, report_crash, wr
 
 
 class Hosted:
-    """One board of the process, with its participant."""
+    """One board of the process, with its participant on a channel of the shared connection."""
 
-    def __init__(self, job: BoardJob, socket: str) -> None:
+    def __init__(self, job: BoardJob, shared: SharedConnection) -> None:
         self.job = job
-        self.node, self.hardware = build_board(job, lambda: Participant(job.name, socket))
+        self.link: ChannelLink | None = None
+
+        def join() -> Participant:
+            self.link = shared.channel(job.name)
+            return Participant(job.name, link=self.link)
+
+        self.node, self.hardware = build_board(job, join)
+
+    @property
+    def ready(self) -> bool:
+        assert self.link is not None
+        return self.link.ready
 
     def take_next(self) -> None:
-        """Handle the next packet; once it is the wake, run the due timers and yield."""
-        link = self.node.link
-        if self.node.take(link.backlog.pop(0) if link.backlog else link.recv(None)):
+        """Handle the next packet read; once it is the wake, run the due timers and yield
+        (queued: what the boards woken together send leaves together, in :func:`serve`)."""
+        if self.node.take(self.node.link.backlog.pop(0)):
             self.node.fire_timers()
             self.node.yield_to_kernel()
 
     def handle(self) -> str | None:
-        """Take what has come (the packet the selector saw, and any read ahead): None while
-        the board runs on, else how it ended, "ended" (the run is over) or "crashed"."""
+        """Take what has come: None while the board runs on, else how it ended, "ended"
+        (the run is over, or the kernel dropped it) or "crashed"."""
         try:
-            self.take_next()
             while self.node.link.backlog:
                 self.take_next()
+            if self.link is not None and self.link.dropped:
+                self.link.recv(None)  # raises: the kernel dropped it
         except KernelStopped:
             write_report(self.hardware, Path(self.job.report) if self.job.report else None)
             return "ended"
@@ -63,37 +76,40 @@ class Hosted:
 
 def run_boards(socket: str, jobs: list[BoardJob]) -> int:
     """Serve every board until the kernel ends the run; 3 if a firmware raised."""
+    shared = SharedConnection(socket)
     hosted: list[Hosted] = []
     try:
         for job in jobs:  # in the order given: each joins the kernel as it is set up
-            board = set_up(job, lambda job=job: Hosted(job, socket))  # type: ignore[misc]
+            board = set_up(job, lambda job=job: Hosted(job, shared))  # type: ignore[misc]
             if board is None:
                 return FIRMWARE_CRASH
             hosted.append(board)
-        return serve(hosted)
+        return serve(shared, hosted)
     finally:
         for board in hosted:
             board.node.close()
+        shared.close()
 
 
-def serve(hosted: list[Hosted]) -> int:
+def serve(shared: SharedConnection, hosted: list[Hosted]) -> int:
+    """Each packet from the kernel, to the boards it is for, in the order they joined; what
+    they send back leaves as one packet."""
     code = 0
-    with selectors.DefaultSelector() as selector:
-        for board in hosted:
-            selector.register(board.node.link.sock, selectors.EVENT_READ, board)
-            board.node.yield_to_kernel()
-        waiting = [board for board in hosted if board.node.link.backlog]  # read in its setup
-        while selector.get_map():
-            ready = waiting or [key.data for key, _ in selector.select()]
-            waiting = []
-            for board in ready:
-                ended = board.handle()
-                if ended is None:
-                    continue
-                if ended == "crashed":
-                    code = FIRMWARE_CRASH
-                selector.unregister(board.node.link.sock)
-                board.node.close()  # the kernel sees it leave at once
+    for board in hosted:
+        board.node.yield_to_kernel()
+    running = list(hosted)
+    while running:
+        if not any(board.ready for board in running):  # (read ahead in a setup)
+            shared.flush()
+            shared.read(None)
+        for board in [board for board in running if board.ready]:
+            ended = board.handle()
+            if ended is None:
+                continue
+            if ended == "crashed":
+                code = FIRMWARE_CRASH
+            running.remove(board)
+            board.node.close()  # the kernel sees it leave at once
     return code
 
 

@@ -15,7 +15,7 @@ from bench.bus.client.participant import Participant
 from bench.bus.config import KernelConfig, LineSpec
 from bench.bus.server.kernel import BACKLOG_HIGH_WATER, Kernel
 from bench.bus.server.line import Frame
-from bench.bus.server.peer import Peer, Port
+from bench.bus.server.peer import Connection, Peer, Port
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, ParticipantThread, drain, periodic_sender
 
@@ -61,20 +61,21 @@ def test_a_receiver_that_falls_behind_holds_virtual_time(tmp_path: Path) -> None
     kernel = Kernel(KernelConfig([LineSpec("l")], socket_path=tmp_path / "unused.sock"))
     pairs = [socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET) for _ in range(2)]
     try:
-        slow, sender = (Peer(mine, name=name, backlog=kernel.mux.backlog)
+        slow, sender = (Peer(Connection(mine, backlog=kernel.mux.backlog), name=name)
                         for (mine, _), name in zip(pairs, ("slow", "sender"), strict=True))
         for peer in (slow, sender):
             peer.greeted = True
+            peer.conn.plain = peer
             kernel.attachments.attach(peer, Port(0, False, 64))  # the slow one also ACKs
-            kernel.mux.peers[peer.sock.fileno()] = peer
+            kernel.mux.peers[id(peer)] = peer
         frame = Frame(0x10, 0, 1, b"\x00" * 8, False, False, 0, sender, "sender", 1)
         frame.port = sender.ports[0]
         kernel.lines[0].submit(frame)
-        slow.outq.extend([b"D"] * (BACKLOG_HIGH_WATER + 1))
-        kernel.mux.backlog.add(slow)
+        slow.conn.outq.extend([b"D"] * (BACKLOG_HIGH_WATER + 1))
+        kernel.mux.backlog.add(slow.conn)
         assert kernel.run_instants() is False
         assert kernel.clock.now == 0 and kernel.lines[0].current is None  # nothing moved
-        slow.outq.clear()
+        slow.conn.outq.clear()
         kernel.run_instants()
         assert kernel.lines[0].stats.frames == 1 and kernel.clock.now > 0
     finally:

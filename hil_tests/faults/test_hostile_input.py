@@ -48,13 +48,21 @@ def valid_packets() -> st.SearchStrategy[bytes]:
     )
 
 
+def bundled() -> st.SearchStrategy[bytes]:
+    """BUNDLE packets (one connection for several participants), of packets as above."""
+    entry = st.tuples(st.integers(0, 3), valid_packets() | st.just(b""))
+    return st.lists(entry, min_size=1, max_size=3).map(
+        lambda entries: bytes((p.BUNDLE,)) + b"".join(
+            p.BUNDLE_ENTRY.pack(channel, len(packet)) + packet for channel, packet in entries))
+
+
 @st.composite
 def hostile(draw: st.DrawFn) -> list[bytes]:
     """One to four packets: valid ones, mutated ones (bytes flipped, cut, grown), noise;
     mostly after a proper greeting, so that they reach the handlers past HELLO."""
     packets = [GREETING] if draw(st.integers(0, 3)) else []
     for _ in range(draw(st.integers(1, 3))):
-        base = draw(valid_packets() | st.binary(min_size=1, max_size=64))
+        base = draw(valid_packets() | bundled() | st.binary(min_size=1, max_size=64))
         mutate = draw(st.sampled_from(["none", "flip", "cut", "grow"]))
         if mutate == "flip":
             at = draw(st.integers(0, len(base) - 1))

@@ -145,7 +145,7 @@ def test_a_crash_of_a_process_that_already_ended_is_noted_and_the_kernel_goes_on
     from bench.bus.server.attachments import Attachments
     from bench.bus.server.confinement import Confinement
     from bench.bus.server.injection import Injector
-    from bench.bus.server.peer import Peer
+    from bench.bus.server.peer import Connection, Peer
     from bench.bus.server.serial_links import SerialLinks
     from bench.bus.server.wakes import WakeQueue
 
@@ -153,7 +153,7 @@ def test_a_crash_of_a_process_that_already_ended_is_noted_and_the_kernel_goes_on
     ended.wait()  # its pid names no process now
     ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
     with ours, theirs:
-        peer = Peer(ours, name="Gone", greeted=True)
+        peer = Peer(Connection(ours), name="Gone", greeted=True)
         peer.pid = ended.pid
         dropped: list[str] = []
         injector = Injector([parse_fault("crash:Gone@0"), parse_fault("hang:Gone@0+1")], [],

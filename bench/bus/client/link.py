@@ -13,6 +13,7 @@ import select
 import socket
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import can
@@ -74,22 +75,31 @@ def record_message(record: p.Record, channel: str, epoch: float = 0.0) -> can.Me
     )
 
 
+def connect(path: Path) -> socket.socket:
+    """A connected socket to the kernel at ``path``, or one clear error saying how to start one."""
+    sock = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+    try:
+        sock.connect(str(path))
+    except OSError as exc:
+        sock.close()
+        raise KernelUnreachableError(
+            f"no hil-bench kernel at {path} ({exc.strerror or exc}): start one with "
+            f"`hil-bench bus --line NAME:BITRATE`, or set {SOCKET_ENV} to its socket"
+        ) from None
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, p.SOCKET_BUFFER)
+    lock_memory_if_asked()  # a process of a run started with --mlock
+    return sock
+
+
 class Link:
     """A connection to the kernel at ``socket_path`` (see :mod:`bench.bus.paths`)."""
 
     def __init__(self, name: str, timed: bool, socket_path: str | os.PathLike[str] | None = None):
         self.path = resolve_socket_path(socket_path)
-        self.sock = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
-        try:
-            self.sock.connect(str(self.path))
-        except OSError as exc:
-            self.sock.close()
-            raise KernelUnreachableError(
-                f"no hil-bench kernel at {self.path} ({exc.strerror or exc}): start one with "
-                f"`hil-bench bus --line NAME:BITRATE`, or set {SOCKET_ENV} to its socket"
-            ) from None
-        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, p.SOCKET_BUFFER)
-        lock_memory_if_asked()  # a process of a run started with --mlock
+        self.sock = connect(self.path)
+        self._greet(name, timed)
+
+    def _greet(self, name: str, timed: bool) -> None:
         self.backlog: list[bytes] = []  # packets read while waiting for a reply
         self.lines: dict[int, OpenedLine] = {}
         self.send(bytes((p.HELLO,)) + p.HELLO_BODY.pack(p.VERSION, int(timed)) + name.encode())

@@ -203,8 +203,11 @@ class SerialEndpoint:
 class Participant:
     """A timed process on the simulated network (see the module docstring)."""
 
-    def __init__(self, name: str, socket_path: str | os.PathLike[str] | None = None) -> None:
-        self.link = Link(name, True, socket_path)
+    def __init__(self, name: str, socket_path: str | os.PathLike[str] | None = None,
+                 link: Link | None = None) -> None:
+        """Join the kernel at ``socket_path`` on a connection of its own, or on ``link`` (a
+        channel of a process's shared connection: :mod:`bench.bus.client.shared_link`)."""
+        self.link = Link(name, True, socket_path) if link is None else link
         self.name = name
         self.now = self.link.now_ns
         self.outbox: list[bytes] = []

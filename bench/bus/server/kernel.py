@@ -47,7 +47,7 @@ from bench.bus.server.confinement import Confinement
 from bench.bus.server.injection import Injector
 from bench.bus.server.line import CanLine, Frame
 from bench.bus.server.multiplexer import Multiplexer
-from bench.bus.server.peer import Peer
+from bench.bus.server.peer import Connection, Peer
 from bench.bus.server.requests import Requests
 from bench.bus.server.serial_links import SerialLinks
 from bench.bus.server.signals import SignalBoard
@@ -251,34 +251,35 @@ class Kernel:
         """A receiver is behind: virtual time waits for it (but not for one that takes
         nothing: :meth:`stalled`); realtime reports it as lagging."""
         self.waiting_on_receiver = False
-        for peer in list(self.mux.backlog):
-            queued = len(peer.outq)
+        for conn in list(self.mux.backlog):
+            queued = len(conn.outq)
             if queued > BACKLOG_LIMIT:
-                self.mux.drop(peer, f"fell {queued} packets behind; disconnected", logging.ERROR)
+                self.mux.drop_connection(conn, f"fell {queued} packets behind; disconnected",
+                                         logging.ERROR)
                 return True
             if queued > BACKLOG_HIGH_WATER:
-                if self.realtime and not peer.lagging:
-                    log.warning("participant %s is lagging: %d packets queued", peer.label, queued)
-                peer.lagging = True
-                if not self.realtime and not self.stalled(peer, queued):
+                if self.realtime and not conn.lagging:
+                    log.warning("participant %s is lagging: %d packets queued", conn.label, queued)
+                conn.lagging = True
+                if not self.realtime and not self.stalled(conn, queued):
                     self.waiting_on_receiver = True
                     return True
             else:
-                peer.lagging, peer.stuck_since = False, None
+                conn.lagging, conn.stuck_since = False, None
         return False
 
-    def stalled(self, peer: Peer, queued: int) -> bool:
+    def stalled(self, conn: Connection, queued: int) -> bool:
         """Virtual time waits for a receiver that is behind, for as long as it takes packets;
         one that takes none for the watchdog's time (an observer that opened a line and does
         not read it) would hold the run forever: it is dropped with a line naming it, and the
         run goes on without it (True)."""
         now = time.monotonic()
-        if peer.stuck_since is None or queued < peer.stuck_depth:
-            peer.stuck_since, peer.stuck_depth = now, queued
+        if conn.stuck_since is None or queued < conn.stuck_depth:
+            conn.stuck_since, conn.stuck_depth = now, queued
             return False
-        if now - peer.stuck_since <= self.config.watchdog_s:
+        if now - conn.stuck_since <= self.config.watchdog_s:
             return False
-        self.mux.drop(peer, f"took none of the {queued} packets queued for it within "
+        self.mux.drop_connection(conn, f"took none of the {queued} packets queued for it within "
                             f"{self.config.watchdog_s:g} s of wall time (a receiver must read "
                             "what it opened); disconnected, the run goes on", logging.ERROR)
         return True

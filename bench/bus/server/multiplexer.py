@@ -2,9 +2,11 @@
 
 A plain object: the kernel hands it what to call for each packet (``receive``) and for each
 peer that leaves (``departed``), and runs it from its own loop. The rules: a malformed packet,
-or a participant breaking the protocol, drops that one connection with a log line naming it;
-nothing a client sends can stop the kernel. The only blocking call is the selector's
-``select``, and its timeout is the kernel's to choose.
+or a participant breaking the protocol, drops that one participant with a log line naming it
+(its connection, or its channel of a shared one; a BUNDLE that cannot be parsed drops the
+connection); nothing a client sends can stop the kernel. The only blocking call is the
+selector's ``select``, and its timeout is the kernel's to choose. What is queued for a shared
+connection's channels leaves as one BUNDLE before every wait (:meth:`Multiplexer.uncork`).
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from types import FrameType
 
 from bench.bus import protocol as p
 from bench.bus.paths import check_listen_path
-from bench.bus.server.peer import Peer
+from bench.bus.server.peer import Connection, Peer
 from bench.errors import ConfigError, ProtocolError
 from bench.units import NS_PER_S
 
@@ -55,8 +57,10 @@ class Multiplexer:
         self.departed = departed
         self.bus_time = bus_time  # for the log line of a departure
         self.closing = False  # the run has ended: departures are expected, logged as INFO
-        self.peers: dict[int, Peer] = {}
-        self.backlog: set[Peer] = set()  # peers with packets waiting for a writable socket
+        self.connections: dict[int, Connection] = {}  # by file descriptor
+        self.peers: dict[int, Peer] = {}  # by id()
+        self.backlog: set[Connection] = set()  # with packets waiting for a writable socket
+        self.corks: set[Connection] = set()  # shared, with packets for channels not yet sent
         self.undelivered: set[Peer] = set()  # observers with records not yet packed
         self.selector = selectors.DefaultSelector()
         self.stop_reason: str | None = None
@@ -110,8 +114,8 @@ class Multiplexer:
             signal.signal(signum, stop)
 
     def close(self) -> None:
-        for peer in list(self.peers.values()):
-            self._close_peer(peer)
+        for conn in list(self.connections.values()):
+            self._close(conn)
         if self._listener is not None:
             self.selector.unregister(self._listener)
             self._listener.close()
@@ -132,12 +136,21 @@ class Multiplexer:
     def wait_precisely(self, timeout: float) -> None:
         """Wait up to ``timeout`` seconds, to the microsecond, for any socket to be readable
         (``select``'s timeval; epoll counts milliseconds); :meth:`poll` serves it."""
+        self.uncork()
         with contextlib.suppress(OSError, ValueError):
             select.select(list(self.selector.get_map()), [], [], timeout)
+
+    def uncork(self) -> None:
+        """What is queued for shared connections' channels, sent: one BUNDLE each."""
+        if self.corks:
+            for conn in self.corks:
+                conn.uncork()
+            self.corks.clear()
 
     def poll(self, timeout: float | None) -> bool:
         """Wait up to ``timeout`` for sockets, serve what is ready; True if a peer was reaped
         (its last packets may have handed the kernel frames)."""
+        self.uncork()
         for key, mask in self.selector.select(timeout):
             if key.data is None:
                 self._accept()
@@ -147,11 +160,11 @@ class Multiplexer:
                 with contextlib.suppress(BlockingIOError):
                     with_contents.recv(4096)
             else:
-                peer: Peer = key.data
-                if mask & selectors.EVENT_WRITE and peer.sock.fileno() >= 0:
-                    peer.flush()
-                if mask & selectors.EVENT_READ and peer.sock.fileno() >= 0:
-                    self._read(peer)
+                conn: Connection = key.data
+                if mask & selectors.EVENT_WRITE and conn.sock.fileno() >= 0:
+                    conn.flush()
+                if mask & selectors.EVENT_READ and conn.sock.fileno() >= 0:
+                    self._read(conn)
         return self.update_interest()
 
     def _arrival(self, ancillary: list[tuple[int, int, bytes]]) -> float | None:
@@ -182,9 +195,9 @@ class Multiplexer:
             if self.realtime:  # when each packet arrived, for untimed frames' release time
                 with contextlib.suppress(OSError):
                     sock.setsockopt(socket.SOL_SOCKET, SO_TIMESTAMPNS, 1)
-            peer = Peer(sock, backlog=self.backlog)
-            self.peers[sock.fileno()] = peer
-            self.selector.register(sock, selectors.EVENT_READ, peer)
+            conn = Connection(sock, backlog=self.backlog, corks=self.corks)
+            self.connections[sock.fileno()] = conn
+            self.selector.register(sock, selectors.EVENT_READ, conn)
 
     def _refuse_one(self, exc: OSError) -> bool:
         """Out of file descriptors: the waiting connection would keep the listener readable
@@ -207,7 +220,7 @@ class Multiplexer:
             with contextlib.suppress(OSError):
                 self._spare = os.open(os.devnull, os.O_RDONLY)
 
-    def _read(self, peer: Peer, drain: bool = False) -> None:
+    def _read(self, conn: Connection, drain: bool = False) -> None:
         """Read one packet (virtual time: the selector is level-triggered and reports the rest
         again), or in real time all that are there, so that they are in the ports before the
         kernel arbitrates.
@@ -217,91 +230,158 @@ class Multiplexer:
         so they are read and handled before the connection is dropped.
         """
         reset = False
-        while peer.sock.fileno() >= 0:
+        while conn.sock.fileno() >= 0:
             try:
-                data, ancillary, flags, _ = peer.sock.recvmsg(p.MAX_PACKET, ARRIVAL_SPACE)
+                data, ancillary, flags, _ = conn.sock.recvmsg(p.MAX_PACKET, ARRIVAL_SPACE)
             except BlockingIOError:
                 if reset:
-                    self.drop(peer, "connection reset", self._departure_level(peer))
+                    self.drop_connection(conn, "connection reset")
                 return
             except ConnectionResetError:
                 if reset:  # reported twice in a row: nothing more to read
-                    self.drop(peer, "connection reset", self._departure_level(peer))
+                    self.drop_connection(conn, "connection reset")
                     return
                 reset = True
                 continue
             except OSError as exc:
-                self.drop(peer, f"socket error: {exc}", logging.WARNING)
+                self.drop_connection(conn, f"socket error: {exc}", logging.WARNING)
                 return
             if not data:
-                self.drop(peer, "connection closed", self._departure_level(peer))
+                self.drop_connection(conn, "connection closed")
                 return
-            try:
-                if flags & TRUNCATED:
-                    raise ProtocolError(f"packet longer than {p.MAX_PACKET} bytes")
-                if not peer.greeted and data[0] != p.HELLO:
-                    raise ProtocolError("the first packet must be HELLO")
-                arrival = self._arrival(ancillary) if ancillary else None
-                self.receive(peer, data[0], memoryview(data)[1:], arrival)
-            except (ProtocolError, struct.error) as exc:
-                self.drop(peer, f"protocol error: {exc}", logging.ERROR)
+            if flags & TRUNCATED:
+                self.drop_connection(conn, f"protocol error: packet longer than {p.MAX_PACKET} "
+                                           "bytes", logging.ERROR)
                 return
+            arrival = self._arrival(ancillary) if ancillary else None
+            if conn.plain is None and conn.channels is None:  # its first packet says which
+                if data[0] == p.BUNDLE:
+                    conn.channels = {}
+                else:
+                    conn.plain = self._peer(conn, None)
+            if conn.plain is not None:
+                self._receive(conn.plain, memoryview(data), arrival)
+            else:
+                self._unbundle(conn, data, arrival)
             if not (reset or drain or self.realtime):
                 return
 
-    def _reap(self, peer: Peer) -> None:
-        """A peer we can no longer write to: handle what it still sent us, then drop it."""
-        self._read(peer, drain=True)
-        self.drop(peer, peer.broken or "connection lost", self._departure_level(peer))
+    def _unbundle(self, conn: Connection, data: bytes, arrival: float | None) -> None:
+        """Hand each entry of a shared connection's BUNDLE to its channel's participant."""
+        assert conn.channels is not None
+        try:
+            if data[0] != p.BUNDLE:
+                raise ProtocolError("a shared connection sends BUNDLE packets only")
+            entries = list(p.iter_bundle(memoryview(data)[1:]))
+        except ProtocolError as exc:
+            self.drop_connection(conn, f"protocol error: {exc}", logging.ERROR)
+            return
+        for channel, packet in entries:
+            peer = conn.channels.get(channel)
+            if not packet:  # the client closed the channel: its participant leaves
+                if peer is not None:
+                    self.drop(peer, "left", self._departure_level(peer), tell=False)
+                continue
+            if peer is None:
+                peer = conn.channels[channel] = self._peer(conn, channel)
+            self._receive(peer, packet, arrival)
+            if conn.sock.fileno() < 0:
+                return
+
+    def _peer(self, conn: Connection, channel: int | None) -> Peer:
+        peer = Peer(conn, channel)
+        self.peers[id(peer)] = peer
+        return peer
+
+    def _receive(self, peer: Peer, packet: memoryview, arrival: float | None) -> None:
+        try:
+            if not peer.greeted and packet[0] != p.HELLO:
+                raise ProtocolError("the first packet must be HELLO")
+            self.receive(peer, packet[0], packet[1:], arrival)
+        except (ProtocolError, struct.error) as exc:
+            self.drop(peer, f"protocol error: {exc}", logging.ERROR)
+
+    def _reap(self, conn: Connection) -> None:
+        """A connection we can no longer write to: handle what it still sent, then drop it."""
+        self._read(conn, drain=True)
+        self.drop_connection(conn, conn.broken or "connection lost")
 
     def _departure_level(self, peer: Peer) -> int:
         return logging.INFO if self.closing or not peer.timed else logging.WARNING
 
     def update_interest(self) -> bool:
-        """Write interest follows each queue; broken peers are reaped. True if any was."""
+        """Write interest follows each queue; broken connections are reaped. True if any was."""
         reaped = False
-        for peer in list(self.backlog):
-            if peer.broken and peer.sock.fileno() >= 0:
-                self._reap(peer)
+        for conn in list(self.backlog):
+            if conn.broken and conn.sock.fileno() >= 0:
+                self._reap(conn)
                 reaped = True
-            if peer.sock.fileno() < 0:
-                self.backlog.discard(peer)
+            if conn.sock.fileno() < 0:
+                self.backlog.discard(conn)
                 continue
-            want = selectors.EVENT_READ | (selectors.EVENT_WRITE if peer.outq else 0)
-            if want != peer.interest:
-                self.selector.modify(peer.sock, want, peer)
-                peer.interest = want
-            if not peer.outq:
-                self.backlog.discard(peer)
+            want = selectors.EVENT_READ | (selectors.EVENT_WRITE if conn.outq else 0)
+            if want != conn.interest:
+                self.selector.modify(conn.sock, want, conn)
+                conn.interest = want
+            if not conn.outq:
+                self.backlog.discard(conn)
         return reaped
 
     def flush_observers(self) -> None:
+        """Records pending for observers packed and sent, with what is corked for channels."""
         for peer in self.undelivered:
             peer.deliver_pending()
         self.undelivered.clear()
+        self.uncork()
 
     def drain(self, seconds: float) -> None:
         """Give receivers up to ``seconds`` to take what is queued for them."""
         deadline = time.monotonic() + seconds
         for peer in self.peers.values():
             peer.deliver_pending()
-        while any(peer.outq for peer in self.peers.values()) and time.monotonic() < deadline:
+        self.uncork()
+        while (any(conn.outq for conn in self.connections.values())
+               and time.monotonic() < deadline):
             self.poll(max(0.0, deadline - time.monotonic()))
 
-    def drop(self, peer: Peer, reason: str, level: int) -> None:
-        if peer.sock.fileno() < 0:
+    def drop(self, peer: Peer, reason: str, level: int, tell: bool = True) -> None:
+        """``peer`` leaves: its connection is closed, or on a shared one its channel (and the
+        process is told so, unless it closed the channel itself)."""
+        conn = peer.conn
+        if peer.channel is None:
+            self.drop_connection(conn, reason, level)
             return
+        if conn.channels is None or conn.channels.get(peer.channel) is not peer:
+            return
+        self._depart(peer, reason, level)
+        del conn.channels[peer.channel]
+        if tell and conn.sock.fileno() >= 0:
+            conn.queue(peer.channel, b"")
+
+    def drop_connection(self, conn: Connection, reason: str, level: int | None = None) -> None:
+        """Every participant on ``conn`` leaves (``level``: by default as its kind says)."""
+        if conn.sock.fileno() < 0:
+            return
+        for peer in conn.peers():
+            self._depart(peer, reason, self._departure_level(peer) if level is None else level)
+        self._close(conn)
+
+    def _depart(self, peer: Peer, reason: str, level: int) -> None:
         log.log(level, "participant %s left at bus time %.6f s: %s", peer.label,
                 self.bus_time() / NS_PER_S, reason)
-        self.departed(peer, reason)
-        self._close_peer(peer)
-
-    def _close_peer(self, peer: Peer) -> None:
-        self.backlog.discard(peer)  # nothing queued for a closed socket may hold the clock
+        self.peers.pop(id(peer), None)
         self.undelivered.discard(peer)
-        peer.outq.clear()
-        fileno = peer.sock.fileno()
+        self.departed(peer, reason)
+
+    def _close(self, conn: Connection) -> None:
+        self.backlog.discard(conn)  # nothing queued for a closed socket may hold the clock
+        self.corks.discard(conn)
+        conn.outq.clear()
+        for peer in conn.peers():
+            self.peers.pop(id(peer), None)
+            self.undelivered.discard(peer)
+        fileno = conn.sock.fileno()
         if fileno >= 0:
-            self.selector.unregister(peer.sock)
-            self.peers.pop(fileno, None)
-            peer.sock.close()
+            self.selector.unregister(conn.sock)
+            self.connections.pop(fileno, None)
+            conn.sock.close()

@@ -1,4 +1,10 @@
-"""The kernel's view of one connected participant: its socket, ports, clock state, backlog.
+"""The kernel's view of one connection and of the participants on it.
+
+A :class:`Connection` is one client socket. Most carry one participant; a process that hosts
+several (packed boards) carries them all on one, each on a channel of its own, and every packet
+either way is then a BUNDLE (:mod:`bench.bus.protocol`): what the kernel has for that process's
+participants at one moment leaves as one packet, and their answers come back as one, so a
+process costs one send and one wake per instant whatever it hosts.
 
 Sends never block the kernel: a packet the socket cannot take now waits in ``outq`` and is
 written when the socket is writable again, so a slow receiver costs memory (and, in virtual
@@ -54,33 +60,24 @@ class Port:
 
 
 @dataclass(eq=False)
-class Peer:
+class Connection:
+    """One client socket: its queue of packets to write, and (shared) its channels."""
+
     sock: socket.socket
-    name: str = "?"
-    timed: bool = False
-    greeted: bool = False
-    joined: bool = False  # timed: has yielded at least once
-    awaiting: bool = False  # timed: woken, its yield not yet read
-    rx_wake: int | None = None  # real time: a frame that was to wake it came while it was busy
-    lag_reported: bool = False  # real time: its LAG_REPORT is in
-    next_wake: int | None = None
-    woken_wall: float = 0.0
-    woken_at: int = 0  # the bus time of its last wake
-    ports: dict[int, Port] = field(default_factory=dict)
-    pending: list[bytes] = field(default_factory=list)
+    backlog: set[Connection] | None = None  # the server's set of connections with queued packets
     outq: deque[bytes] = field(default_factory=deque)
-    seq: int = 0
+    interest: int = 1  # selectors.EVENT_READ, plus EVENT_WRITE while outq is not empty
+    broken: str | None = None  # why writing to it failed; the server reaps it
+    pid: int = 0
     lagging: bool = False
     # virtual time, while more than the high water is queued for it: since when (wall clock)
     # it has taken nothing, and how much was queued then
     stuck_since: float | None = None
     stuck_depth: int = 0
-    pid: int = 0
-    interest: int = 1  # selectors.EVENT_READ, plus EVENT_WRITE while outq is not empty
-    wake_token: int = -1
-    gone: bool = False
-    broken: str | None = None  # why writing to it failed; the server reaps it
-    backlog: set[Peer] | None = None  # the server's set of peers with queued packets
+    plain: Peer | None = None  # its one participant, once its first packet was not a BUNDLE
+    channels: dict[int, Peer] | None = None  # shared (its first packet was): by channel
+    corked: list[bytes] = field(default_factory=list)  # shared: sub-packets not yet bundled
+    corks: set[Connection] | None = None  # the server's set of shared ones with corked packets
 
     def __post_init__(self) -> None:
         try:
@@ -91,7 +88,13 @@ class Peer:
 
     @property
     def label(self) -> str:
-        return f"'{self.name}' (pid {self.pid})" if self.pid else f"'{self.name}'"
+        names = ", ".join(f"'{peer.name}'" for peer in self.peers()) or "'?'"
+        return f"{names} (pid {self.pid})" if self.pid else names
+
+    def peers(self) -> list[Peer]:
+        if self.plain is not None:
+            return [self.plain]
+        return list(self.channels.values()) if self.channels is not None else []
 
     def send(self, packet: bytes) -> None:
         """Queue ``packet``; write it now if nothing is queued before it."""
@@ -108,6 +111,18 @@ class Peer:
                 self._break(exc)
                 return
         self.outq.append(packet)
+
+    def queue(self, channel: int, packet: bytes) -> None:
+        """Shared: ``packet`` for the participant on ``channel``, bundled at :meth:`uncork`."""
+        self.corked.append(p.BUNDLE_ENTRY.pack(channel, len(packet)) + packet)
+        if self.corks is not None:
+            self.corks.add(self)
+
+    def uncork(self) -> None:
+        """Send what is queued for the channels as few BUNDLE packets as fit."""
+        corked, self.corked = self.corked, []
+        for body in p.bundles(corked):
+            self.send(bytes((p.BUNDLE,)) + body)
 
     def flush(self) -> bool:
         """Write queued packets until the socket is full; True when nothing is left."""
@@ -127,6 +142,44 @@ class Peer:
         self.outq.clear()
         if self.backlog is not None:
             self.backlog.add(self)  # the server looks at this set every loop
+
+
+@dataclass(eq=False)
+class Peer:
+    """One participant: its name, ports, clock state and the records pending for it."""
+
+    conn: Connection
+    channel: int | None = None  # on a shared connection: its channel
+    name: str = "?"
+    timed: bool = False
+    greeted: bool = False
+    joined: bool = False  # timed: has yielded at least once
+    awaiting: bool = False  # timed: woken, its yield not yet read
+    rx_wake: int | None = None  # real time: a frame that was to wake it came while it was busy
+    lag_reported: bool = False  # real time: its LAG_REPORT is in
+    next_wake: int | None = None
+    woken_wall: float = 0.0
+    woken_at: int = 0  # the bus time of its last wake
+    ports: dict[int, Port] = field(default_factory=dict)
+    pending: list[bytes] = field(default_factory=list)
+    seq: int = 0
+    pid: int = 0
+    wake_token: int = -1
+    gone: bool = False
+
+    def __post_init__(self) -> None:
+        self.pid = self.conn.pid
+
+    @property
+    def label(self) -> str:
+        return f"'{self.name}' (pid {self.pid})" if self.pid else f"'{self.name}'"
+
+    def send(self, packet: bytes) -> None:
+        """Queue ``packet`` for this participant: on its own socket, or on its channel."""
+        if self.channel is None:
+            self.conn.send(packet)
+        else:
+            self.conn.queue(self.channel, packet)
 
     def take_pending(self) -> list[bytes]:
         records, self.pending = self.pending, []
