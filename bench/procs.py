@@ -8,9 +8,11 @@ when its parent dies (Linux ``PR_SET_PDEATHSIG``), so a ``hil-bench run`` killed
 or SIGHUP leaves no board running. SIGKILL, not SIGTERM: with the parent gone nothing a child
 could still write would be read, and SIGKILL also ends a child that is stopped or busy.
 
-And a child starts with SIGINT at its default, whatever the parent's disposition (a job
-started with ``&`` ignores SIGINT, and its children would inherit that): SIGINT stops a child
-the same way however the bench itself was started.
+A ``python -m`` child is forked by a fork server that has imported what they all import
+(:mod:`bench.forkserver`), not started as a fresh interpreter: the same process to it, in
+milliseconds instead of ~0.3 CPU s. And a child starts with SIGINT at its default, whatever
+the parent's disposition (a job started with ``&`` ignores SIGINT, and its children would
+inherit that): SIGINT stops a child the same way however the bench itself was started.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ import threading
 import time
 from collections.abc import Callable, Sequence
 
+from bench import fork_client
 from bench.errors import BenchTimeoutError
 
 PR_SET_PDEATHSIG = 1
@@ -77,13 +80,16 @@ class Child:
         self.argv = list(argv)
         self.lines: list[str] = []
         self._changed = threading.Condition()
-        self.proc = subprocess.Popen(
+        environment = {**os.environ, **(env or {})}
+        forked = fork_client.spawn(self.argv, environment, tied_to_parent()) if (
+            fork_client.forks(self.argv)) else None
+        self.proc: subprocess.Popen[str] | fork_client.Forked = forked or subprocess.Popen(
             self.argv,
             stdin=subprocess.DEVNULL,
             stdout=subprocess.PIPE,
             stderr=subprocess.STDOUT,
             text=True,
-            env={**os.environ, **(env or {})},
+            env=environment,
             preexec_fn=tied_to_parent(),  # noqa: PLW1509 (nothing in it takes a lock)
         )
         if cpus:
@@ -159,9 +165,9 @@ class Child:
                 self.proc.wait(timeout)
             except subprocess.TimeoutExpired:
                 self.proc.kill()
-                self.proc.wait()
+        code = self.proc.wait()
         self._drain.join(timeout=5)
-        return self.proc.returncode
+        return code
 
 
 def one_cpu() -> set[int]:

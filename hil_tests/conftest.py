@@ -12,6 +12,7 @@ from pathlib import Path
 import psutil
 import pytest
 
+from bench import fork_client
 from bench.bus.config import KernelConfig, LineSpec, SerialSpec
 from bench.bus.paths import SOCKET_ENV
 from bench.bus.server.launcher import KernelProcess
@@ -47,9 +48,11 @@ def no_leftover_processes() -> Iterator[None]:
     before = {child.pid for child in me.children(recursive=True)}
     yield
     left = []
+    servers = fork_client.server_pids()  # the session's: they end with it
     for child in me.children(recursive=True):
         try:
-            if child.pid not in before and child.status() != psutil.STATUS_ZOMBIE:
+            if (child.pid not in before and child.pid not in servers
+                    and child.status() != psutil.STATUS_ZOMBIE):
                 left.append(child)
         except (psutil.NoSuchProcess, psutil.ZombieProcess):
             continue

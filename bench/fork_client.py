@@ -1,0 +1,155 @@
+"""The parent's side of the fork server (:mod:`bench.forkserver`): start it, ask it for
+children, and hold each as a :class:`Forked`, the part of ``subprocess.Popen`` the bench uses
+(``pid``, ``stdout``, ``poll``, ``wait``, ``send_signal``, ``kill``, ``returncode``).
+
+One server per parent process, started at its first ``python -m`` child. A process that was
+itself forked (a pool's worker) starts its own. ``HIL_BENCH_FORK=0`` turns the server off:
+every child is then a fresh interpreter, as before it existed. If the server dies, the
+children it forked die with it (they are told so: exit code -9), and later children are
+fresh interpreters (it is not started again).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import queue
+import socket
+import subprocess
+import sys
+import threading
+from collections.abc import Callable, Sequence
+from typing import IO
+
+FORK_ENV = "HIL_BENCH_FORK"
+REPLY_TIMEOUT_S = 30.0
+
+
+class Forked:
+    """A child the fork server started; its exit code comes from the server."""
+
+    def __init__(self, pid: int, args: Sequence[str]) -> None:
+        self.pid, self.args = pid, list(args)
+        self.returncode: int | None = None
+        self.stdout: IO[str] | None = None
+        self._ended = threading.Event()
+
+    def _exited(self, code: int) -> None:
+        self.returncode = code
+        self._ended.set()
+
+    def poll(self) -> int | None:
+        return self.returncode
+
+    def wait(self, timeout: float | None = None) -> int:
+        if not self._ended.wait(timeout):
+            raise subprocess.TimeoutExpired(self.args, timeout or 0.0)
+        assert self.returncode is not None
+        return self.returncode
+
+    def send_signal(self, signum: int) -> None:
+        if self.returncode is None:  # (its pid is not reused before the server reaped it)
+            os.kill(self.pid, signum)
+
+    def terminate(self) -> None:
+        self.send_signal(15)
+
+    def kill(self) -> None:
+        self.send_signal(9)
+
+
+class ForkServer:
+    """A running fork server and the children it forked for this process."""
+
+    def __init__(self, preexec: Callable[[], None]) -> None:
+        ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+        with theirs:
+            self.process = subprocess.Popen(
+                [sys.executable, "-m", "bench.forkserver", str(theirs.fileno())],
+                pass_fds=[theirs.fileno()], stdin=subprocess.DEVNULL,
+                preexec_fn=preexec)  # noqa: PLW1509 (it takes no lock)
+        self.sock = ours
+        self.alive = True
+        self.children: dict[int, Forked] = {}
+        self._started: queue.Queue[Forked | None] = queue.Queue()
+        self._asking = threading.Lock()
+        threading.Thread(target=self._listen, name="fork-server", daemon=True).start()
+
+    def _listen(self) -> None:
+        """Each reply: a child's pid (registered before anyone can wait for it), or an exit."""
+        while True:
+            try:
+                message = self.sock.recv(4096)
+            except OSError:
+                message = b""
+            if not message:
+                break
+            reply = json.loads(message)
+            if "pid" in reply:
+                child = self.children[reply["pid"]] = Forked(reply["pid"], [])
+                self._started.put(child)
+            else:
+                ended = self.children.pop(reply["exited"], None)
+                if ended is not None:
+                    ended._exited(reply["code"])
+        self.alive = False  # the server is gone, and its children with it
+        self._started.put(None)
+        for child in list(self.children.values()):
+            child._exited(-9)
+
+    def close(self) -> None:
+        """End the server (shutdown wakes this side's reader; the server sees the end)."""
+        with contextlib.suppress(OSError):
+            self.sock.shutdown(socket.SHUT_RDWR)
+        self.sock.close()
+        self.process.wait()
+
+    def spawn(self, argv: Sequence[str], env: dict[str, str]) -> Forked | None:
+        """``argv`` (``python -m MODULE ...``) forked by the server; None if it is gone."""
+        read, write = os.pipe()
+        try:
+            with self._asking:
+                request = {"argv": list(argv[1:]), "env": env, "cwd": os.getcwd()}
+                try:
+                    socket.send_fds(self.sock, [json.dumps(request).encode()], [write])
+                except OSError:
+                    self.alive = False
+                    return None
+                os.close(write)
+                write = -1
+                child = self._started.get(timeout=REPLY_TIMEOUT_S)
+        finally:
+            if write >= 0:
+                os.close(write)
+        if child is None:
+            os.close(read)
+            return None
+        child.args = list(argv)
+        child.stdout = open(read, errors="replace")  # noqa: SIM115 (the drain thread's to close)
+        return child
+
+
+_servers: dict[int, ForkServer] = {}  # by the pid of the process it serves
+_server_lock = threading.Lock()
+
+
+def server_pids() -> set[int]:
+    """The fork servers this process started (they live as long as it does)."""
+    return {server.process.pid for server in _servers.values()}
+
+
+def forks(argv: Sequence[str]) -> bool:
+    """Whether ``argv`` is a child the fork server starts: ``python -m MODULE``."""
+    return (len(argv) >= 2 and argv[0] == sys.executable and argv[1] == "-m"
+            and os.environ.get(FORK_ENV, "1") != "0")
+
+
+def spawn(argv: Sequence[str], env: dict[str, str],
+          preexec: Callable[[], None]) -> Forked | None:
+    """Fork ``argv`` from this process's server (started on first use); None if it cannot."""
+    with _server_lock:
+        server = _servers.get(os.getpid())
+        if server is None:
+            server = _servers[os.getpid()] = ForkServer(preexec)
+    return server.spawn(argv, env) if server.alive else None

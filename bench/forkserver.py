@@ -1,0 +1,148 @@
+"""Children that start in milliseconds: one interpreter that has imported what they all import
+forks each of them (``python -m MODULE`` children only).
+
+Why: a run starts five or six Python processes (kernel, board processes, plant, host), and each
+paid ~0.3 CPU s importing the same libraries (python-can, numpy, the bus) before doing anything:
+most of a run's fixed cost, and on the one CPU a virtual-time run is placed on, most of its
+start-up's wall time too.
+
+How: the server is started once per parent process as a fresh interpreter (``python -m
+bench.forkserver``: no threads, no descriptor but its control socket), imports :data:`PRELOAD`
+and waits. Per child the parent sends one request on a ``SOCK_SEQPACKET`` pair: JSON (the
+arguments after the interpreter, the environment, the working directory) with the child's
+output pipe attached. The server forks; the child takes that pipe as stdout and stderr and
+/dev/null as stdin, the environment and directory asked for (``PYTHONPATH``'s entries at the
+front of ``sys.path``, as a fresh interpreter puts them), dies with the server, which dies with
+the parent (both ``PR_SET_PDEATHSIG``), and runs its module as ``python -m`` does (runpy).
+The server tells the parent each child's pid, and its exit code when it ends
+(:mod:`bench.fork_client`). The server ignores SIGINT, SIGTERM and SIGHUP, so a Ctrl-C to the
+terminal stops the children as it would fresh ones, and leaves the server to serve the rest.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import io
+import json
+import os
+import runpy
+import select
+import shlex
+import signal
+import socket
+import sys
+import traceback
+
+import setproctitle
+
+from bench.procs import die_with
+
+# What every kind of child imports: the libraries and the bus, the board processes, the kernel.
+PRELOAD = ("numpy", "can", "bench.bus.client.participant", "bench.bus.server.kernel_main",
+           "bench.cli.main", "firmware_emulators.processes.packed",
+           "firmware_emulators.processes.runner")
+SERVER_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+def serve(control: socket.socket) -> None:
+    """Fork a child per request until the parent closes its end."""
+    for signum in SERVER_SIGNALS:
+        signal.signal(signum, signal.SIG_IGN)
+    children: dict[int, int] = {}  # pidfd -> pid
+    server = os.getpid()
+    while True:
+        ready, _, _ = select.select([control.fileno(), *children], [], [])
+        for source in ready:
+            if source == control.fileno():
+                message, fds, _, _ = socket.recv_fds(control, 1 << 20, 1)
+                if not message:
+                    return  # the parent is gone
+                pid = os.fork()
+                if pid == 0:
+                    start_child(control, list(children), server, json.loads(message), fds[0])
+                for fd in fds:
+                    os.close(fd)
+                children[os.pidfd_open(pid)] = pid
+                control.send(json.dumps({"pid": pid}).encode())
+            else:
+                pid = children.pop(source)
+                os.close(source)
+                _, status = os.waitpid(pid, 0)
+                control.send(json.dumps({"exited": pid,
+                                         "code": os.waitstatus_to_exitcode(status)}).encode())
+
+
+def start_child(control: socket.socket, pidfds: list[int], server: int,
+                request: dict[str, object], output: int) -> None:
+    """In the forked child: become the process a fresh ``python -m`` would be, run it, exit."""
+    code = 1
+    try:
+        control.close()
+        for fd in pidfds:
+            os.close(fd)
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        for signum in SERVER_SIGNALS[1:]:
+            signal.signal(signum, signal.SIG_DFL)
+        die_with(server)
+        stdin = os.open(os.devnull, os.O_RDONLY)
+        os.dup2(stdin, 0)
+        os.dup2(output, 1)
+        os.dup2(output, 2)
+        os.close(stdin)
+        os.close(output)
+        env: dict[str, str] = request["env"]  # type: ignore[assignment]
+        unbuffered = bool(env.get("PYTHONUNBUFFERED"))
+        sys.stdout = io.TextIOWrapper(io.FileIO(1, "w", closefd=False), line_buffering=unbuffered,
+                                      write_through=unbuffered)
+        sys.stderr = io.TextIOWrapper(io.FileIO(2, "w", closefd=False), line_buffering=True,
+                                      errors="backslashreplace")
+        os.environ.clear()
+        os.environ.update(env)
+        cwd = str(request["cwd"])
+        os.chdir(cwd)
+        extra = [entry for entry in env.get("PYTHONPATH", "").split(os.pathsep) if entry]
+        sys.path[0:1] = [cwd, *extra]
+        argv: list[str] = request["argv"]  # type: ignore[assignment]
+        module = argv[1]
+        sys.argv = [module, *argv[2:]]
+        setproctitle.setproctitle(shlex.join([sys.executable, *argv]))  # ps shows what it runs
+        runpy.run_module(module, run_name="__main__", alter_sys=True)
+        code = 0
+    except SystemExit as exc:
+        code = exit_code(exc)
+    except KeyboardInterrupt:  # as a fresh interpreter: the traceback, then death by SIGINT
+        traceback.print_exc()
+        code = -signal.SIGINT
+    except BaseException:  # what a fresh interpreter prints for an uncaught exception
+        traceback.print_exc()
+    finally:
+        with contextlib.suppress(Exception):
+            sys.stdout.flush()
+            sys.stderr.flush()
+        if code == -signal.SIGINT:
+            signal.signal(signal.SIGINT, signal.SIG_DFL)
+            os.kill(os.getpid(), signal.SIGINT)
+        os._exit(code)
+
+
+def exit_code(exc: SystemExit) -> int:
+    """The exit code the interpreter gives for ``SystemExit(exc.code)``."""
+    if exc.code is None:
+        return 0
+    if isinstance(exc.code, int):
+        return exc.code
+    print(exc.code, file=sys.stderr)
+    return 1
+
+
+def main() -> None:
+    control = socket.socket(fileno=int(sys.argv[1]))
+    for name in PRELOAD:
+        importlib.import_module(name)
+    setproctitle.getproctitle()  # finds the command line's memory now, while it is as it was
+    serve(control)
+
+
+if __name__ == "__main__":
+    main()

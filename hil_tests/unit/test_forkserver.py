@@ -1,0 +1,114 @@
+"""The fork server: a ``python -m`` child forked from it is the process a fresh interpreter
+would be (arguments, environment, directory, import path, output, exit code, signals), and
+dies with it."""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import textwrap
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import psutil
+import pytest
+
+from bench import fork_client
+from bench.fork_client import ForkServer
+from bench.procs import Child, tied_to_parent
+
+CHILD = textwrap.dedent("""
+    import os, sys, time
+    print("argv", sys.argv[1:], flush=True)
+    print("env", os.environ.get("FORK_TEST_VALUE"), "cwd", os.getcwd(), flush=True)
+    if sys.argv[1] == "raise":
+        raise ValueError("from the child")
+    if sys.argv[1] == "sleep":
+        print("sleeping", flush=True)
+        time.sleep(60)
+    raise SystemExit(int(sys.argv[1]))
+""")
+
+
+@pytest.fixture
+def server() -> Iterator[ForkServer]:
+    own = ForkServer(tied_to_parent())
+    yield own
+    own.close()
+
+
+@pytest.fixture
+def module(tmp_path: Path) -> dict[str, str]:
+    """A module only importable through PYTHONPATH, and the environment naming it."""
+    (tmp_path / "fork_test_child.py").write_text(CHILD)
+    return {**os.environ, "PYTHONPATH": str(tmp_path), "FORK_TEST_VALUE": "42"}
+
+
+def gone_within(pid: int, seconds: float) -> bool:
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        try:
+            if psutil.Process(pid).status() == psutil.STATUS_ZOMBIE:
+                return True
+        except psutil.NoSuchProcess:
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def run(server: ForkServer, env: dict[str, str], *args: str) -> fork_client.Forked:
+    child = server.spawn([sys.executable, "-m", "fork_test_child", *args], env)
+    assert child is not None
+    return child
+
+
+def test_a_forked_child_is_what_python_dash_m_would_be(server: ForkServer,
+                                                      module: dict[str, str],
+                                                      tmp_path: Path) -> None:
+    child = run(server, module, "3", "x y")
+    assert child.wait(10) == 3
+    assert child.stdout is not None
+    assert child.stdout.read().splitlines() == [
+        "argv ['3', 'x y']", f"env 42 cwd {os.getcwd()}"]
+    failing = run(server, module, "raise")
+    assert failing.wait(10) == 1
+    assert failing.stdout is not None
+    out = failing.stdout.read()
+    assert "Traceback" in out and "ValueError: from the child" in out
+
+
+def test_signals_end_it_as_they_end_a_fresh_interpreter(server: ForkServer,
+                                                        module: dict[str, str]) -> None:
+    for signum, code in ((signal.SIGTERM, -signal.SIGTERM), (signal.SIGINT, -signal.SIGINT)):
+        child = run(server, module, "sleep")
+        assert child.stdout is not None
+        while "sleeping" not in child.stdout.readline():
+            pass
+        assert psutil.Process(child.pid).ppid() == server.process.pid
+        child.send_signal(signum)
+        assert child.wait(10) == code
+
+
+def test_its_children_die_with_it(server: ForkServer, module: dict[str, str]) -> None:
+    child = run(server, module, "sleep")
+    assert child.stdout is not None
+    child.stdout.readline()
+    server.process.kill()
+    server.process.wait(10)
+    assert child.wait(10) == -9  # told by the server's end
+    assert gone_within(child.pid, 5.0)  # PR_SET_PDEATHSIG
+    assert server.spawn([sys.executable, "-m", "fork_test_child", "0"], module) is None
+
+
+def test_the_bench_forks_its_python_children_unless_told_not_to(
+        monkeypatch: pytest.MonkeyPatch, module: dict[str, str]) -> None:
+    monkeypatch.setenv("PYTHONPATH", module["PYTHONPATH"])
+    forked = Child.python("forked", ["-m", "fork_test_child", "0"])
+    assert forked.wait(10) == 0
+    assert isinstance(forked.proc, fork_client.Forked)
+    monkeypatch.setenv(fork_client.FORK_ENV, "0")
+    fresh = Child.python("fresh", ["-m", "fork_test_child", "0"])
+    assert fresh.wait(10) == 0 and not isinstance(fresh.proc, fork_client.Forked)
+    assert "argv ['0']" in fresh.output and "argv ['0']" in forked.output
