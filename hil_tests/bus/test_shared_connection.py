@@ -59,7 +59,7 @@ def test_participants_woken_at_one_instant_share_one_packet_each_way(
         assert [(channel, body[0]) for channel, body in ended] == [(0, p.ENDED)]
     assert kernel.wait(30) == 0
     departures = kernel.report()["departures"]
-    assert [(d["name"], d["reason"]) for d in departures][0] == ("b", "left")
+    assert (departures[0]["name"], departures[0]["reason"]) == ("b", "left")
 
 
 def test_a_channel_that_breaks_the_protocol_is_dropped_alone(start_kernel: KernelFactory) -> None:
