@@ -21,6 +21,7 @@ terminal stops the children as it would fresh ones, and leaves the server to ser
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import importlib
 import io
@@ -32,6 +33,7 @@ import shlex
 import signal
 import socket
 import sys
+import threading
 import traceback
 
 import setproctitle
@@ -81,49 +83,66 @@ def start_child(control: socket.socket, pidfds: list[int], server: int,
         control.close()
         for fd in pidfds:
             os.close(fd)
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-        for signum in SERVER_SIGNALS[1:]:
-            signal.signal(signum, signal.SIG_DFL)
-        die_with(server)
-        stdin = os.open(os.devnull, os.O_RDONLY)
-        os.dup2(stdin, 0)
-        os.dup2(output, 1)
-        os.dup2(output, 2)
-        os.close(stdin)
-        os.close(output)
-        env: dict[str, str] = request["env"]  # type: ignore[assignment]
-        unbuffered = bool(env.get("PYTHONUNBUFFERED"))
-        sys.stdout = io.TextIOWrapper(io.FileIO(1, "w", closefd=False), line_buffering=unbuffered,
-                                      write_through=unbuffered)
-        sys.stderr = io.TextIOWrapper(io.FileIO(2, "w", closefd=False), line_buffering=True,
-                                      errors="backslashreplace")
-        os.environ.clear()
-        os.environ.update(env)
-        cwd = str(request["cwd"])
-        os.chdir(cwd)
-        extra = [entry for entry in env.get("PYTHONPATH", "").split(os.pathsep) if entry]
-        sys.path[0:1] = [cwd, *extra]
-        argv: list[str] = request["argv"]  # type: ignore[assignment]
-        module = argv[1]
-        sys.argv = [module, *argv[2:]]
-        setproctitle.setproctitle(shlex.join([sys.executable, *argv]))  # ps shows what it runs
-        runpy.run_module(module, run_name="__main__", alter_sys=True)
+        become(request, output, server)
+        code = run_as_main(request["argv"])  # type: ignore[arg-type]
+    finally:
+        os._exit(code)
+
+
+def become(request: dict[str, object], output: int, server: int) -> None:
+    """Signals, death with the server, standard streams, environment, directory, import
+    path and command line as a fresh ``python -m`` child of the parent would have them."""
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    for signum in SERVER_SIGNALS[1:]:
+        signal.signal(signum, signal.SIG_DFL)
+    die_with(server)
+    stdin = os.open(os.devnull, os.O_RDONLY)
+    os.dup2(stdin, 0)
+    os.dup2(output, 1)
+    os.dup2(output, 2)
+    os.close(stdin)
+    os.close(output)
+    env: dict[str, str] = request["env"]  # type: ignore[assignment]
+    unbuffered = bool(env.get("PYTHONUNBUFFERED"))
+    sys.stdout = io.TextIOWrapper(io.FileIO(1, "w", closefd=False), line_buffering=unbuffered,
+                                  write_through=unbuffered)
+    sys.stderr = io.TextIOWrapper(io.FileIO(2, "w", closefd=False), line_buffering=True,
+                                  errors="backslashreplace")
+    os.environ.clear()
+    os.environ.update(env)
+    cwd = str(request["cwd"])
+    os.chdir(cwd)
+    extra = [entry for entry in env.get("PYTHONPATH", "").split(os.pathsep) if entry]
+    sys.path[0:1] = [cwd, *extra]
+    argv: list[str] = request["argv"]  # type: ignore[assignment]
+    setproctitle.setproctitle(shlex.join([sys.executable, *argv]))  # ps shows what it runs
+
+
+def run_as_main(argv: list[str]) -> int:
+    """``argv`` (``-m MODULE ARGS``) run as ``__main__``, ended as the interpreter ends a
+    program: non-daemon threads waited for, ``atexit`` functions run, the streams flushed;
+    its exit code (an uncaught KeyboardInterrupt: death by SIGINT, after its traceback)."""
+    sys.argv = [argv[1], *argv[2:]]
+    code = 1
+    try:
+        runpy.run_module(argv[1], run_name="__main__", alter_sys=True)
         code = 0
     except SystemExit as exc:
         code = exit_code(exc)
-    except KeyboardInterrupt:  # as a fresh interpreter: the traceback, then death by SIGINT
+    except KeyboardInterrupt:
         traceback.print_exc()
         code = -signal.SIGINT
     except BaseException:  # what a fresh interpreter prints for an uncaught exception
         traceback.print_exc()
-    finally:
-        with contextlib.suppress(Exception):
-            sys.stdout.flush()
-            sys.stderr.flush()
-        if code == -signal.SIGINT:
-            signal.signal(signal.SIGINT, signal.SIG_DFL)
-            os.kill(os.getpid(), signal.SIGINT)
-        os._exit(code)
+    with contextlib.suppress(BaseException):
+        threading._shutdown()  # type: ignore[attr-defined]
+        atexit._run_exitfuncs()
+        sys.stdout.flush()
+        sys.stderr.flush()
+    if code == -signal.SIGINT:
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+        os.kill(os.getpid(), signal.SIGINT)
+    return code
 
 
 def exit_code(exc: SystemExit) -> int:

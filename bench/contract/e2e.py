@@ -29,13 +29,13 @@ def _table() -> list[int]:
     return table
 
 
-_TABLE = _table()
+CRC8_TABLE = _table()
 
 
 def crc8_sae_j1850(data: bytes) -> int:
     crc = 0xFF
     for byte in data:
-        crc = _TABLE[crc ^ byte]
+        crc = CRC8_TABLE[crc ^ byte]
     return crc ^ 0xFF
 
 

@@ -193,7 +193,7 @@ def decode_arrays(db: Any, arrays: FrameArrays) -> tuple[dict[str, DecodedFrames
                               & ~arrays.special & (arrays.lengths == spec.length))
         if not len(rows):
             continue
-        valid = _valid_multiplexing(spec, arrays.payloads[rows])
+        valid = valid_multiplexing(spec, arrays.payloads[rows])
         rows = rows[valid]  # a multiplexer value with no signals: cantools refuses it too
         rejected[rows] = False
         decoded[spec.name] = decode_message(spec, arrays.stamps[rows], np.ascontiguousarray(
@@ -211,7 +211,8 @@ def decode_log(db: Any, messages: Iterable[can.Message]) -> tuple[dict[str, Deco
     return decoded, [frames[i] for i in np.flatnonzero(rejected)]
 
 
-def _valid_multiplexing(spec: Any, payloads: np.ndarray) -> np.ndarray:
+def valid_multiplexing(spec: Any, payloads: np.ndarray) -> np.ndarray:
+    """Which frames' multiplexer values select signals (cantools refuses the others)."""
     valid = np.ones(len(payloads), dtype=bool)
     muxes = [s for s in spec.signals if s.is_multiplexer]
     if not muxes:

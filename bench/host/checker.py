@@ -1,26 +1,35 @@
-"""The frame-content checker: a python-can Listener that holds every frame of a line to its DBC.
+"""The frame-content checker: holds every frame of a line to its DBC.
 
 Checks, each counted per message with the first few examples (bus time, raw bytes): ``unknown``
-identifier; ``dlc`` other than defined; ``decode`` failure (strict); ``range`` (a signal outside
-its DBC minimum/maximum); ``counter`` (the alive counter not advancing by exactly 1 modulo 16);
-``crc`` (a wrong checksum); ``period`` (the gap to the previous frame of the message off its
-GenMsgCycleTime by more than the tolerance); ``sender`` (sent by a node the DBC does not list,
-when ``sender_of`` can tell who sent it). Usable live (on a Notifier) and on a log.
+identifier; ``dlc`` other than defined; ``decode`` failure (strict: a multiplexer value with no
+signals); ``range`` (a signal outside its DBC minimum/maximum); ``counter`` (the alive counter
+not advancing by exactly 1 modulo 16); ``crc`` (a wrong checksum); ``period`` (the gap to the
+previous frame of the message off its GenMsgCycleTime by more than the tolerance).
+
+Frames are checked as arrays, a message at a time (bulk decoding, :mod:`bench.decode.bulk`):
+a log's frames at once (:meth:`FrameChecker.check`), a live bus's in batches (it is a python-can
+Listener; what it heard is checked when its report is read, or every BATCH frames). The counts
+and examples are those of checking frame by frame in bus order, and state (the last time and
+counter of each message) carries from one batch to the next.
 """
 
 from __future__ import annotations
 
 from collections import Counter, defaultdict
-from collections.abc import Callable
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import can
+import numpy as np
 from cantools.database.errors import DecodeError
 
-from bench.contract.e2e import ALIVE, valid_checksum
+from bench.contract.e2e import ALIVE, CRC8_TABLE, checksum_byte
+from bench.decode.bulk import decode_message, valid_multiplexing
 
 EXAMPLES = 3
+BATCH = 4096  # frames heard live before they are checked (else when the report is read)
+CRC_TABLE = np.array(CRC8_TABLE, dtype=np.uint8)
 
 
 @dataclass
@@ -46,70 +55,172 @@ class CheckReport:
         return sum(per_kind[kind] for per_kind in self.counts.values())
 
 
+@dataclass
+class Checked:
+    """Frames to check (data frames only), as columns in bus order."""
+
+    stamps: np.ndarray  # float64 s
+    keys: np.ndarray  # int64: ID << 1 | extended
+    lengths: np.ndarray  # int64: data bytes
+    payloads: np.ndarray  # (n, 8) uint8, zero beyond the data
+
+    @classmethod
+    def of(cls, messages: Sequence[can.Message]) -> Checked:
+        frames = [m for m in messages if not (m.is_error_frame or m.is_remote_frame)]
+        blob = b"".join(bytes(m.data).ljust(8, b"\x00")[:8] for m in frames)
+        return cls(np.array([m.timestamp for m in frames], dtype=np.float64),
+                   np.array([(m.arbitration_id << 1) | m.is_extended_id for m in frames],
+                            dtype=np.int64),
+                   np.array([len(m.data) for m in frames], dtype=np.int64),
+                   np.frombuffer(blob, dtype=np.uint8).reshape(-1, 8))
+
+
 class FrameChecker(can.Listener):
-    def __init__(self, db: Any, period_tolerance: float = 0.2,
-                 sender_of: Callable[[can.Message], str | None] | None = None) -> None:
+    def __init__(self, db: Any, period_tolerance: float = 0.2) -> None:
         self.db = db
         self.tolerance = period_tolerance
-        self.sender_of = sender_of
-        self.report = CheckReport()
+        self._report = CheckReport()
         self._last_time: dict[int, float] = {}
         self._last_counter: dict[int, int] = {}
-        self._by_id = {(m.frame_id, m.is_extended_frame): m for m in db.messages}
-
-    def _violation(self, kind: str, name: str, msg: can.Message, detail: str) -> None:
-        self.report.counts[name][kind] += 1
-        if self.report.counts[name][kind] <= EXAMPLES:
-            self.report.examples.append(
-                Violation(kind, name, msg.timestamp, bytes(msg.data), detail))
+        self._by_key = {(m.frame_id << 1) | m.is_extended_frame: m for m in db.messages}
+        self._heard: list[can.Message] = []
+        self._shown: Counter[tuple[str, str]] = Counter()  # examples kept per message and kind
 
     def on_message_received(self, msg: can.Message) -> None:
-        if msg.is_error_frame or msg.is_remote_frame:
-            return
-        self.report.frames += 1
-        spec = self._by_id.get((msg.arbitration_id, msg.is_extended_id))
-        if spec is None:
-            self._violation("unknown", f"0x{msg.arbitration_id:X}", msg, "not in the DBC")
-            return
-        name, data = spec.name, bytes(msg.data)
-        self._check_period(spec, msg)
-        if self.sender_of is not None:
-            sender = self.sender_of(msg)
-            if sender is not None and spec.senders and sender not in spec.senders:
-                self._violation("sender", name, msg, f"sent by {sender}, DBC says "
-                                f"{', '.join(spec.senders)}")
-        if len(data) != spec.length:
-            self._violation("dlc", name, msg, f"DLC {len(data)}, DBC says {spec.length}")
-            return
-        try:
-            values = spec.decode(data, decode_choices=False, scaling=True,
-                                 allow_truncated=False, allow_excess=False)
-        except (DecodeError, ValueError) as exc:
-            self._violation("decode", name, msg, str(exc))
-            return
-        for signal in spec.signals:
-            value = values.get(signal.name)
-            low, high = signal.minimum, signal.maximum
-            if value is not None and ((low is not None and value < low)
-                                      or (high is not None and value > high)):
-                self._violation("range", name, msg, f"{signal.name} = {value} outside "
-                                f"{low}..{high}")
-        if ALIVE in values:
-            counter = int(values[ALIVE])
-            last = self._last_counter.get(spec.frame_id)
-            if last is not None and counter != (last + 1) % 16:
-                self._violation("counter", name, msg, f"alive counter {last} -> {counter}")
-            self._last_counter[spec.frame_id] = counter
-        if not valid_checksum(spec, data):
-            self._violation("crc", name, msg, "checksum does not match")
+        self._heard.append(msg)
+        if len(self._heard) >= BATCH:
+            self._check_heard()
 
-    def _check_period(self, spec: Any, msg: can.Message) -> None:
-        last = self._last_time.get(spec.frame_id)
-        self._last_time[spec.frame_id] = msg.timestamp
-        if last is None or not spec.cycle_time:
+    @property
+    def report(self) -> CheckReport:
+        """What was checked, every frame heard so far included."""
+        self._check_heard()
+        return self._report
+
+    def _check_heard(self) -> None:
+        if self._heard:
+            heard, self._heard = self._heard, []
+            self.check(Checked.of(heard))
+
+    def check(self, frames: Checked) -> None:
+        """Check ``frames`` (after those checked before, in bus order)."""
+        self._report.frames += len(frames.stamps)
+        found: list[tuple[int, int, Violation]] = []  # frame, order within it, example
+        keys, groups = np.unique(frames.keys, return_inverse=True)
+        for group, key in enumerate(keys.tolist()):
+            rows = np.flatnonzero(groups == group)
+            spec = self._by_key.get(key)
+            if spec is None:
+                self._count(found, "unknown", f"0x{key >> 1:X}", frames, rows, 0,
+                            lambda row: "not in the DBC")
+            else:
+                self._check_message(found, spec, key, frames, rows)
+        found.sort(key=lambda item: item[:2])  # bus order, and a frame's checks in their order
+        for _, _, example in found:
+            if self._shown[example.message, example.kind] < EXAMPLES:
+                self._shown[example.message, example.kind] += 1
+                self._report.examples.append(example)
+
+    def _check_message(self, found: list[tuple[int, int, Violation]], spec: Any, key: int,
+                       frames: Checked, rows: np.ndarray) -> None:
+        name = spec.name
+        self._check_periods(found, spec, key, frames, rows)
+        wrong = frames.lengths[rows] != spec.length
+        self._count(found, "dlc", name, frames, rows[wrong], 1, lambda row: (
+            f"DLC {frames.lengths[row]}, DBC says {spec.length}"))
+        rows = rows[~wrong]
+        valid = valid_multiplexing(spec, frames.payloads[rows])
+        self._count(found, "decode", name, frames, rows[~valid], 2,
+                    lambda row: decode_error(spec, frames, row))
+        rows = rows[valid]
+        decoded = decode_message(spec, frames.stamps[rows],
+                                 np.ascontiguousarray(frames.payloads[rows]))
+        self._check_ranges(found, spec, frames, rows, decoded.signals, decoded.present)
+        if ALIVE in decoded.signals:
+            counters = decoded.signals[ALIVE].astype(np.int64)
+            last = self._last_counter.get(key)
+            before = np.concatenate(([-1 if last is None else last], counters[:-1]))
+            skipped = (before >= 0) & (counters != (before + 1) % 16)
+            self._count(found, "counter", name, frames, rows[skipped], 100, lambda row: (
+                f"alive counter {before[np.searchsorted(rows, row)]} -> "
+                f"{counters[np.searchsorted(rows, row)]}"))
+            if len(counters):
+                self._last_counter[key] = int(counters[-1])
+        index = checksum_byte(spec)
+        if index is not None and len(rows):
+            bad = (frames.payloads[rows, index] != checksums(
+                key >> 1, frames.payloads[rows], index, spec.length)) | (index >= spec.length)
+            self._count(found, "crc", name, frames, rows[bad], 101,
+                        lambda row: "checksum does not match")
+
+    def _check_periods(self, found: list[tuple[int, int, Violation]], spec: Any, key: int,
+                       frames: Checked, rows: np.ndarray) -> None:
+        if not len(rows):
             return
+        stamps = frames.stamps[rows]
+        last = self._last_time.get(key)
+        self._last_time[key] = float(stamps[-1])
+        if not spec.cycle_time:
+            return
+        before = np.concatenate(([np.nan if last is None else last], stamps[:-1]))
         period = spec.cycle_time / 1000
-        gap = msg.timestamp - last
-        if abs(gap - period) > self.tolerance * period:
-            self._violation("period", spec.name, msg,
-                            f"{gap * 1000:.3f} ms since the last, cycle time {spec.cycle_time} ms")
+        gaps = stamps - before
+        off = np.abs(gaps - period) > self.tolerance * period  # (NaN: the first, not judged)
+        self._count(found, "period", spec.name, frames, rows[off], 0, lambda row: (
+            f"{gaps[np.searchsorted(rows, row)] * 1000:.3f} ms since the last, cycle time "
+            f"{spec.cycle_time} ms"))
+
+    def _check_ranges(self, found: list[tuple[int, int, Violation]], spec: Any,
+                      frames: Checked, rows: np.ndarray, values: dict[str, np.ndarray],
+                      present: dict[str, np.ndarray]) -> None:
+        """Each signal outside its DBC minimum/maximum, in the DBC's order within a frame."""
+        for position, signal in enumerate(spec.signals):
+            low, high = signal.minimum, signal.maximum
+            if low is None and high is None:
+                continue
+            column = values[signal.name]
+            outside = np.zeros(len(rows), dtype=bool)
+            if low is not None:
+                outside |= column < low
+            if high is not None:
+                outside |= column > high
+            outside &= present[signal.name]
+            self._count(found, "range", spec.name, frames, rows[outside], 3 + position,
+                        lambda row, column=column, signal=signal: (
+                            f"{signal.name} = {column[np.searchsorted(rows, row)].item()} "
+                            f"outside {signal.minimum}..{signal.maximum}"))
+
+    def _count(self, found: list[tuple[int, int, Violation]], kind: str, name: str,
+               frames: Checked, rows: np.ndarray, order: int, detail: Any) -> None:
+        """``rows`` violate ``kind``: counted, and their first EXAMPLES offered as examples
+        (:meth:`check` keeps the first EXAMPLES of each message and kind in bus order: the
+        range violations of several signals share one count)."""
+        if not len(rows):
+            return
+        self._report.counts[name][kind] += len(rows)
+        for row in rows[:EXAMPLES].tolist():
+            data = bytes(frames.payloads[row, :frames.lengths[row]])
+            found.append((row, order, Violation(kind, name, float(frames.stamps[row]), data,
+                                                detail(row))))
+
+
+def checksums(can_id: int, payloads: np.ndarray, index: int, length: int) -> np.ndarray:
+    """CRC-8/SAE-J1850 of each frame (``bench.contract.e2e``), over the ID's low byte and
+    every data byte but the checksum's, a column at a time."""
+    crc = np.full(len(payloads), 0xFF, dtype=np.uint8)
+    crc = CRC_TABLE[crc ^ np.uint8(can_id & 0xFF)]
+    for column in range(length):
+        if column != index:
+            crc = CRC_TABLE[crc ^ payloads[:, column]]
+    return crc ^ np.uint8(0xFF)
+
+
+def decode_error(spec: Any, frames: Checked, row: int) -> str:
+    """cantools' own words for a frame it will not decode (an example's detail)."""
+    data = bytes(frames.payloads[row, :frames.lengths[row]])
+    try:
+        spec.decode(data, decode_choices=False, scaling=True, allow_truncated=False,
+                    allow_excess=False)
+    except (DecodeError, ValueError) as exc:
+        return str(exc)
+    return "not decodable"

@@ -11,7 +11,7 @@ from typing import Any
 import can
 
 from bench.bus.reports import KernelStats
-from bench.host.checker import FrameChecker
+from bench.host.checker import Checked, FrameChecker
 from bench.timing.report import TimingReport
 from bench.verdict import MISS_FRACTION, Verdict
 
@@ -53,15 +53,14 @@ def add_line_checks(verdict: Verdict, line: str, db: Any, analysis: Any,
     verdict.add(f"{line}: messages over their WCRT bound", len(over), "", 0, 0,
                 note=", ".join(over), bus_time=True)
     checker = FrameChecker(db)
-    for msg in frames:
-        if msg.timestamp >= SETTLE_S:
-            checker.on_message_received(msg)
+    settled = [msg for msg in frames if msg.timestamp >= SETTLE_S]
+    checker.check(Checked.of(settled))
     counts = checker.report.counts.values()
     if verdict.host_timing:  # a frame's period is the host's reception here, not the wire's
         late = sum(c.get("period", 0) for c in counts)
         kinds = sum(counts, Counter())
         bad = sum(n for kind, n in kinds.items() if kind != "period")
-        checked = sum(1 for msg in frames if msg.timestamp >= SETTLE_S)
+        checked = len(settled)
         # heard by this host, not read off a wire: a frame the host's socket drops under load
         # (udp_multicast does) shows as an alive-counter skip, so it is a share here as the
         # misses of real time are (MISS_FRACTION); a fault in every frame still fails

@@ -76,9 +76,12 @@ def test_a_late_participant_misses_its_own_wakes_and_delays_nobody(
     assert receiver_p99_us(with_late) <= receiver_p99_us(alone) + 1_000, (alone, with_late)
     if late == "computer":
         return  # it holds one of the two CPUs: the others' steps wait for the other one
-    for name in ("s0", "s1", "s2"):  # the on-time senders were (almost) never late
+    for name in ("s0", "s1", "s2"):  # the on-time senders were not made late by it: their
+        # overruns are the machine's, as many as in the same network without it (+1 %)
         on_time = with_late["participant_steps_us"][name]  # type: ignore[index]
-        assert on_time["overruns"] <= 0.01 * on_time["steps"], (name, on_time)
+        before = alone["participant_steps_us"][name]  # type: ignore[index]
+        assert on_time["overruns"] <= before["overruns"] + 0.01 * on_time["steps"], (
+            name, before, on_time)
 
 
 @pytest.mark.realtime

@@ -56,20 +56,19 @@ def test_each_kind_of_bad_frame_is_reported_once() -> None:
         frame(60, protect(spec, {"Speed": 10, "Spare": 0}, 7)),           # counter 5 -> 7
         frame(70, protect(spec, {"Speed": 10, "Spare": 0}, 8)[:3]),       # dlc (short)
         frame(85, protect(spec, {"Speed": 10, "Spare": 0}, 8)),           # period (15 ms)
-        frame(95, protect(spec, {"Speed": 10, "Spare": 0}, 9)),           # sender (below)
     ]
-    checker = FrameChecker(db, sender_of=lambda m: "intruder" if m.timestamp > 0.09 else "motor")
+    checker = FrameChecker(db)
     for msg in frames:
         checker.on_message_received(msg)
     report = checker.report
     assert report.frames == len(frames)
     assert dict(report.counts["MotorStatus"]) == {
-        "range": 1, "crc": 1, "counter": 1, "dlc": 1, "period": 1, "sender": 1}
+        "range": 1, "crc": 1, "counter": 1, "dlc": 1, "period": 1}
     assert dict(report.counts["0x555"]) == {"unknown": 1}
     assert not report.passed
     kinds = [(v.kind, round(v.timestamp * 1000)) for v in report.examples]
     assert kinds == [("range", 40), ("crc", 50), ("unknown", 55), ("counter", 60), ("dlc", 70),
-                     ("period", 85), ("sender", 95)]
+                     ("period", 85)]
     assert report.examples[0].data == bytes(out_of_range)
 
 

@@ -20,11 +20,15 @@ from bench.fork_client import ForkServer
 from bench.procs import Child, tied_to_parent
 
 CHILD = textwrap.dedent("""
-    import os, sys, time
+    import atexit, os, sys, threading, time
+    atexit.register(print, "atexit ran", flush=True)
     print("argv", sys.argv[1:], flush=True)
     print("env", os.environ.get("FORK_TEST_VALUE"), "cwd", os.getcwd(), flush=True)
     if sys.argv[1] == "raise":
         raise ValueError("from the child")
+    if sys.argv[1] == "thread":
+        threading.Thread(target=lambda: (time.sleep(0.2), print("thread ended"))).start()
+        raise SystemExit(0)
     if sys.argv[1] == "sleep":
         print("sleeping", flush=True)
         time.sleep(60)
@@ -71,7 +75,11 @@ def test_a_forked_child_is_what_python_dash_m_would_be(server: ForkServer,
     assert child.wait(10) == 3
     assert child.stdout is not None
     assert child.stdout.read().splitlines() == [
-        "argv ['3', 'x y']", f"env 42 cwd {os.getcwd()}"]
+        "argv ['3', 'x y']", f"env 42 cwd {os.getcwd()}", "atexit ran"]
+    threaded = run(server, module, "thread")  # a non-daemon thread is waited for
+    assert threaded.wait(10) == 0
+    assert threaded.stdout is not None
+    assert threaded.stdout.read().splitlines()[-2:] == ["thread ended", "atexit ran"]
     failing = run(server, module, "raise")
     assert failing.wait(10) == 1
     assert failing.stdout is not None
