@@ -45,7 +45,8 @@ TARGETS: dict[str, tuple[str, list[str]]] = {
                                             "hil_tests/unit/test_system_report.py"]),
     "reactions": ("bench/scenarios/fault_reactions.py",
                   ["hil_tests/faults/test_reactions.py", "-k", "not readme"]),
-    "checker": ("bench/host/checker.py", ["hil_tests/host/test_checker.py"]),
+    "checker": ("bench/host/checker.py", ["hil_tests/host/test_checker.py",
+                                          "hil_tests/host/test_checker_batches.py"]),
     "baseline": ("bench/timing/baseline.py", ["hil_tests/unit/test_baseline.py", *(
         f"hil_tests/timing/test_timing_report.py::{name}" for name in (
             "test_realtime_comparison_bounds_p99_and_ignores_single_samples",

@@ -9,8 +9,6 @@ Equal to ``frame_bits`` frame for frame (``hil_tests/unit/test_wire_bulk.py``).
 
 from __future__ import annotations
 
-from collections.abc import Iterable
-
 import can
 import numpy as np
 
@@ -51,20 +49,26 @@ def frame_bits_bulk(can_id: int, extended: bool, dlc: int, payloads: np.ndarray)
     return stream.shape[1] + stuffed + _TAIL_BITS
 
 
-def messages_bits(messages: Iterable[can.Message]) -> int:
-    """The sum of :func:`bench.bus.wire.frame_bits` over ``messages`` (data and remote frames;
-    no error frames), computed per message kind at once: a run's timing report counts the bits
-    of every frame of its window, and one Python call per frame was a third of its cost."""
-    groups: dict[tuple[int, bool, int], list[bytes]] = {}
+def columns_bits(can_ids: np.ndarray, extended: np.ndarray, remote: np.ndarray,
+                 dlc: np.ndarray, lengths: np.ndarray, payloads: np.ndarray) -> int:
+    """The sum of :func:`bench.bus.wire.frame_bits` over frames given as columns (data and
+    remote frames; no error frames), computed per message kind at once: a run's timing report
+    counts the bits of every frame of its window, and one Python call per frame was a third
+    of its cost. Each kind is checked as ``frame_bits`` checks a frame (``validate``)."""
+    if not len(can_ids):
+        return 0
+    kinds = np.stack([can_ids, extended, remote, dlc, lengths], axis=1).astype(np.int64)
+    unique, where = np.unique(kinds, axis=0, return_inverse=True)
+    where = where.ravel()
     total = 0
-    for msg in messages:
-        validate(msg)  # what the wire can carry, as frame_bits asks
-        if msg.is_remote_frame:
-            total += frame_bits(msg)
+    for index, (can_id, ext, rtr, n, length) in enumerate(unique.tolist()):
+        rows = where == index
+        sample = can.Message(arbitration_id=can_id, is_extended_id=bool(ext),
+                             is_remote_frame=bool(rtr), dlc=n,
+                             data=None if rtr else bytes(length), check=False)
+        if rtr:
+            total += frame_bits(sample) * int(rows.sum())
             continue
-        groups.setdefault((msg.arbitration_id, msg.is_extended_id, msg.dlc), []).append(
-            bytes(msg.data).ljust(8, b"\x00"))
-    for (can_id, extended, dlc), payloads in groups.items():
-        rows = np.frombuffer(b"".join(payloads), dtype=np.uint8).reshape(-1, 8)
-        total += int(frame_bits_bulk(can_id, extended, dlc, rows).sum())
+        validate(sample)
+        total += int(frame_bits_bulk(can_id, bool(ext), n, payloads[rows]).sum())
     return total

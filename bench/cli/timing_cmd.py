@@ -52,6 +52,7 @@ def run(args: argparse.Namespace) -> int:
     import can
 
     from bench.cli.dbc_args import DbcMap, report_undescribed
+    from bench.decode.line_frames import LineFrames
     from bench.decode.logs import channel_key, read_frames
     from bench.timing.report import timing_report
     from bench.user_files import output_file
@@ -99,8 +100,8 @@ def run(args: argparse.Namespace) -> int:
         if missing:
             raise ConfigError(f"--chain {text!r}: no message {', '.join(missing)} in the DBCs")
         chains.append((where[cause], cause, where[effect], effect))
-    report = timing_report(frames, dbcs, bitrates(args.bitrate, dbcs, baseline), start, end,
-                           chains)
+    report = timing_report({label: LineFrames.of_messages(msgs) for label, msgs in frames.items()},
+                           dbcs, bitrates(args.bitrate, dbcs, baseline), start, end, chains)
     text = json.dumps(report, indent=1, sort_keys=True)
     if args.output:
         output_file(args.output, "-o")

@@ -31,6 +31,8 @@ class LogChunk:
     channels: np.ndarray  # object: each frame's channel as the decoding commands name it
     can_ids: np.ndarray  # int64, without the extended flag
     datalen: np.ndarray  # int64: bytes of data python-can gives the frame
+    error: np.ndarray  # bool
+    remote: np.ndarray  # bool
 
     def __len__(self) -> int:
         return len(self.can_ids)
@@ -84,7 +86,7 @@ def _of_frames(frames: BlfFrames) -> LogChunk:
     arrays = FrameArrays((frames.can_ids << 1) | frames.extended, frames.dlc,
                          not_decodable(frames.error, frames.remote, frames.dlc, kept),
                          frames.stamps, frames.payloads)
-    return LogChunk(arrays, frames.names, frames.can_ids, kept)
+    return LogChunk(arrays, frames.names, frames.can_ids, kept, frames.error, frames.remote)
 
 
 def _frames(path: Path, reader: BlfArrayReader) -> Iterator[BlfFrames]:
@@ -122,4 +124,6 @@ def _of_messages(frames: list[can.Message]) -> LogChunk:
                     np.array(["" if m.channel is None else str(m.channel) for m in frames],
                              dtype=object),
                     np.array([m.arbitration_id for m in frames], dtype=np.int64),
-                    np.array([len(m.data) for m in frames], dtype=np.int64))
+                    np.array([len(m.data) for m in frames], dtype=np.int64),
+                    np.array([m.is_error_frame for m in frames], dtype=bool),
+                    np.array([m.is_remote_frame for m in frames], dtype=bool))

@@ -26,6 +26,7 @@ from cantools.database.errors import DecodeError
 
 from bench.contract.e2e import ALIVE, CRC8_TABLE, checksum_byte
 from bench.decode.bulk import decode_message, valid_multiplexing
+from bench.decode.line_frames import LineFrames
 
 EXAMPLES = 3
 BATCH = 4096  # frames heard live before they are checked (else when the report is read)
@@ -63,6 +64,11 @@ class Checked:
     keys: np.ndarray  # int64: ID << 1 | extended
     lengths: np.ndarray  # int64: data bytes
     payloads: np.ndarray  # (n, 8) uint8, zero beyond the data
+
+    @classmethod
+    def of_line(cls, frames: LineFrames) -> Checked:
+        data = frames.take(~(frames.error | frames.remote))
+        return cls(data.stamps, data.keys, data.lengths, data.payloads)
 
     @classmethod
     def of(cls, messages: Sequence[can.Message]) -> Checked:

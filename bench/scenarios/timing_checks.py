@@ -8,9 +8,8 @@ import math
 from collections import Counter
 from typing import Any
 
-import can
-
 from bench.bus.reports import KernelStats
+from bench.decode.line_frames import LineFrames
 from bench.host.checker import Checked, FrameChecker
 from bench.timing.report import TimingReport
 from bench.verdict import MISS_FRACTION, Verdict
@@ -39,7 +38,7 @@ def add_cyclic_deviation(verdict: Verdict, report: TimingReport,
 
 
 def add_line_checks(verdict: Verdict, line: str, db: Any, analysis: Any,
-                    frames: list[can.Message], report: TimingReport,
+                    frames: LineFrames, report: TimingReport,
                     kernel: KernelStats) -> None:
     """One line's bus load against its static worst case, the messages over their WCRT
     bound, and the frame-content checker's violations (after SETTLE_S)."""
@@ -53,8 +52,8 @@ def add_line_checks(verdict: Verdict, line: str, db: Any, analysis: Any,
     verdict.add(f"{line}: messages over their WCRT bound", len(over), "", 0, 0,
                 note=", ".join(over), bus_time=True)
     checker = FrameChecker(db)
-    settled = [msg for msg in frames if msg.timestamp >= SETTLE_S]
-    checker.check(Checked.of(settled))
+    settled = frames.within(SETTLE_S)
+    checker.check(Checked.of_line(settled))
     counts = checker.report.counts.values()
     if verdict.host_timing:  # a frame's period is the host's reception here, not the wire's
         late = sum(c.get("period", 0) for c in counts)

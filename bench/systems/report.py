@@ -17,12 +17,12 @@ def system_report(done: SystemRun) -> TimingReport:
     """The timing report of a system's run, from its DBCs (lines without one are counted by
     the kernel only), and its boards."""
     from bench.contract.dbc import load_dbc
-    from bench.decode.logs import frames_by_line
+    from bench.decode.line_frames import read_lines
     from bench.timing.report import timing_report
 
     system = done.system
     dbcs = {line.name: line.dbc for line in system.lines if line.dbc is not None}
-    frames = frames_by_line(done.log_path, [line.name for line in system.lines])
+    frames = read_lines(done.log_path, [line.name for line in system.lines])
     report = timing_report(frames, {name: load_dbc(path) for name, path in dbcs.items()},
                            {line.name: line.bitrate for line in system.lines}, 0.0,
                            system.duration_s, kernel_lines=done.kernel["lines"],

@@ -16,12 +16,12 @@ from collections import defaultdict
 from collections.abc import Mapping, Sequence
 from typing import Any, NotRequired, TypedDict
 
-import can
 import numpy as np
 
 from bench.bus.reports import LineReport
 from bench.bus.wire import INTERMISSION_BITS
-from bench.bus.wire_bulk import messages_bits
+from bench.bus.wire_bulk import columns_bits
+from bench.decode.line_frames import LineFrames
 
 SCHEMA = "hil-bench/timing-report/1"
 Chain = tuple[str, str, str, str]  # (line of the cause, message, line of the effect, message)
@@ -97,26 +97,23 @@ def period_stats(times_s: np.ndarray, cycle_ms: float) -> dict[str, float]:
             "jitter_p99_us": round(float(np.percentile(deviation, 99)), 3)}
 
 
-def line_report(frames: Sequence[can.Message], db: Any, bitrate: int, start_s: float,
+def line_report(frames: LineFrames, db: Any, bitrate: int, start_s: float,
                 end_s: float, kernel_line: LineReport | None = None,
                 bounds_us: Mapping[int, float] | None = None) -> LineEntry:
-    window = [m for m in frames if start_s <= m.timestamp < end_s]
-    carried = [m for m in window if not m.is_error_frame]
-    bits = messages_bits(carried) + INTERMISSION_BITS * len(carried)
+    window = frames.within(start_s, end_s)
+    carried = window.take(~window.error)
+    bits = columns_bits(carried.can_ids, carried.extended, carried.remote, carried.dlc,
+                        carried.lengths, carried.payloads) + INTERMISSION_BITS * len(carried)
     out: LineEntry = {
         "bitrate": bitrate,  # what the load is of (hil-bench timing takes it from a report)
         "load_percent": round(100 * bits / bitrate / (end_s - start_s), 3),
         "frames": len(carried),
-        "error_frames": sum(1 for m in window if m.is_error_frame),
+        "error_frames": int(window.error.sum()),
         "messages": {},
     }
-    stamps: dict[int, list[float]] = {}
-    for m in window:
-        if not m.is_error_frame:
-            stamps.setdefault(m.arbitration_id, []).append(m.timestamp)
     responses = {} if kernel_line is None else kernel_line["max_response_us"]
     for spec in sorted(db.messages, key=lambda s: s.frame_id):
-        times = np.array(stamps.get(spec.frame_id, []))
+        times = carried.stamps[carried.can_ids == spec.frame_id]
         entry: MessageEntry = {"id": hex(spec.frame_id), "count": len(times),
                                "cycle_ms": spec.cycle_time}
         if spec.cycle_time and len(times) > 2:
@@ -173,18 +170,19 @@ def board_report(boards: Mapping[str, Any]) -> dict[str, BoardEntry]:
     return out
 
 
-def message_stamps(frames: Mapping[str, Sequence[can.Message]],
+def message_stamps(frames: Mapping[str, LineFrames],
                    dbs: Mapping[str, Any]) -> dict[tuple[str, str], np.ndarray]:
-    out: dict[tuple[str, str], list[float]] = {}
-    for line, messages in frames.items():
-        names = {spec.frame_id: spec.name for spec in dbs[line].messages}
-        for m in messages:
-            if not m.is_error_frame and m.arbitration_id in names:
-                out.setdefault((line, names[m.arbitration_id]), []).append(m.timestamp)
-    return {key: np.array(values) for key, values in out.items()}
+    out: dict[tuple[str, str], np.ndarray] = {}
+    for line, line_frames in frames.items():
+        carried = line_frames.take(~line_frames.error)
+        for spec in dbs[line].messages:
+            times = carried.stamps[carried.can_ids == spec.frame_id]
+            if len(times):
+                out[(line, spec.name)] = times
+    return out
 
 
-def timing_report(frames: Mapping[str, Sequence[can.Message]], dbs: Mapping[str, Any],
+def timing_report(frames: Mapping[str, LineFrames], dbs: Mapping[str, Any],
                   bitrate: int | Mapping[str, int], start_s: float, end_s: float,
                   chains: Sequence[Chain] = (),
                   kernel_lines: Mapping[str, LineReport] | None = None,
@@ -196,7 +194,7 @@ def timing_report(frames: Mapping[str, Sequence[can.Message]], dbs: Mapping[str,
     the boards). A scenario and ``hil-bench timing LOG`` build it here, the same way."""
     report: TimingReport = {
         "schema": SCHEMA, "window_s": [start_s, end_s],
-        "lines": {line: line_report(frames.get(line, []), dbs[line],
+        "lines": {line: line_report(frames.get(line, LineFrames.empty()), dbs[line],
                                     bitrate if isinstance(bitrate, int) else bitrate[line],
                                     start_s, end_s, (kernel_lines or {}).get(line),
                                     (bounds_us or {}).get(line))

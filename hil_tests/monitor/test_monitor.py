@@ -39,7 +39,9 @@ def test_monitor_agrees_with_the_timing_report(tmp_path: Path) -> None:
         # the monitor spans its first frame's end to its last one's (the bits of the frames
         # after the first), the report its whole window (every frame ending in it)
         span = 2.0 - SETTLE_S
-        first = next(m for m in frames[line] if m.timestamp >= SETTLE_S)
+        settled = frames[line].within(SETTLE_S)
+        first = can.Message(arbitration_id=int(settled.can_ids[0]), is_extended_id=False,
+                            data=settled.data(0))
         first_percent = 100 * (reference_frame_bits(first) + INTERMISSION_BITS) / 1e6 / span
         assert seen["load_percent"] * seen["span_s"] / span + first_percent == pytest.approx(
             expected["load_percent"], abs=1e-3)

@@ -7,6 +7,7 @@ import math
 
 import can
 
+from bench.decode.line_frames import LineFrames
 from bench.verdict import Measurement, Verdict
 
 
@@ -85,8 +86,8 @@ def test_content_on_a_host_timed_line_allows_a_dropped_frame_and_fails_a_broken_
     report: dict[str, object] = {"lines": {"transp": {"messages": {}}}}
     for broken, passes in ((False, True), (True, False)):
         verdict = Verdict("s", {}, host_timing=True)
-        add_line_checks(verdict, "transp", database(), static_analysis(), frames(broken),
-                        report, kernel)
+        add_line_checks(verdict, "transp", database(), static_analysis(),
+                        LineFrames.of_messages(frames(broken)), report, kernel)
         content = verdict.get("transp: frame-content violations")
         assert content.high == 3 and content.passed is passes, content
 

@@ -8,7 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bench.bus.wire import frame_bits
-from bench.bus.wire_bulk import frame_bits_bulk, messages_bits
+from bench.bus.wire_bulk import columns_bits, frame_bits_bulk
+from bench.decode.line_frames import LineFrames
 
 
 @settings(max_examples=60, deadline=None)
@@ -42,4 +43,6 @@ def test_the_bits_of_many_messages_are_the_sum_of_each(frames: list[tuple[bool, 
                             is_extended_id=extended, is_remote_frame=remote, dlc=dlc,
                             data=None if remote else data[:dlc])
                 for extended, remote, dlc, raw, data in frames]
-    assert messages_bits(messages) == sum(frame_bits(m) for m in messages)
+    f = LineFrames.of_messages(messages)
+    assert columns_bits(f.can_ids, f.extended, f.remote, f.dlc, f.lengths, f.payloads) == sum(
+        frame_bits(m) for m in messages)

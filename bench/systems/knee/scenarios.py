@@ -10,8 +10,8 @@ from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from bench.decode.bulk import decode_log
-from bench.decode.logs import frames_by_line
+from bench.decode.bulk import decode_arrays
+from bench.decode.line_frames import LineFrames, read_lines
 from bench.errors import ConfigError
 from bench.scenarios.recorded import finished, recorded
 from bench.systems.knee import measures as M
@@ -60,9 +60,9 @@ def _run(setup: KneeSetup, request: RunRequest) -> tuple[KneeRun, RecordingSessi
                     lambda session: run_knee(setup, request, session))
 
 
-def decoded_of(run: KneeRun) -> tuple[list[Any], dict[str, Any]]:
-    frames = frames_by_line(Path(run.log_path), [LINE])[LINE]
-    return frames, decode_log(database(), frames)[0]
+def decoded_of(run: KneeRun) -> tuple[LineFrames, dict[str, Any]]:
+    frames = read_lines(Path(run.log_path), [LINE])[LINE]
+    return frames, decode_arrays(database(), frames.arrays())[0]
 
 
 def measure_run(verdict: Verdict, run: KneeRun, gui_log: Path | None = None,
@@ -256,4 +256,5 @@ def gui_fault(request: RunRequest, at: float = 3.0, gui_log: Path | None = None)
 
 def _can_frames(run: KneeRun) -> list[tuple[float, int, bytes]]:
     frames, _ = decoded_of(run)
-    return [(m.timestamp, m.arbitration_id, bytes(m.data)) for m in frames]
+    return [(float(frames.stamps[i]), int(frames.can_ids[i]), frames.data(i))
+            for i in range(len(frames))]

@@ -8,8 +8,7 @@ from __future__ import annotations
 from functools import cache
 from typing import Any
 
-import can
-
+from bench.decode.line_frames import LineFrames
 from bench.scenarios.timing_checks import (
     SETTLE_S,
     add_cyclic_deviation,
@@ -29,14 +28,14 @@ def static_analysis() -> Any:
     return bus_load(require_dbc())
 
 
-def knee_report(frames: list[can.Message], run: Any) -> TimingReport:
+def knee_report(frames: LineFrames, run: Any) -> TimingReport:
     bounds = {LINE: {r.can_id: r.response_ns / 1000 for r in static_analysis().results
                      if r.response_ns is not None}}
     return timing_report({LINE: frames}, {LINE: database()}, 1_000_000, SETTLE_S,
                          run.setup.duration_s, CHAINS, run.kernel["lines"], bounds, run.boards)
 
 
-def add_knee_timing(verdict: Verdict, frames: list[can.Message], run: Any) -> None:
+def add_knee_timing(verdict: Verdict, frames: LineFrames, run: Any) -> None:
     report = knee_report(frames, run)
     _, counters = run.telemetry()
     report["serial"] = {"gui": {**counters, "bytes": run.kernel["serial"]["gui"]["bytes"]}}

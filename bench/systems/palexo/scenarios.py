@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from bench.decode.bulk import decode_log
+from bench.decode.bulk import decode_arrays
 from bench.scenarios.recorded import recorded
 from bench.systems.palexo import identify as palexo_identify
 from bench.systems.palexo.faults import add_fault_reactions
@@ -39,7 +39,8 @@ WALK_S = 7.4  # palexo-walk's run: the settling second and 3.5 gait cycles of 1.
 
 def decode_run(run: Run) -> tuple[dict[str, Any], dict[str, Any]]:
     frames = read_log(run.log_path)
-    decoded = {line: decode_log(database(line), frames[line])[0] for line in LINES.values()}
+    decoded = {line: decode_arrays(database(line), frames[line].arrays())[0]
+               for line in LINES.values()}
     return frames, decoded
 
 

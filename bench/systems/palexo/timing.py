@@ -10,10 +10,10 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
-import can
+import numpy as np
 
 from bench.bus.reports import KernelStats
-from bench.decode.logs import frames_by_line
+from bench.decode.line_frames import LineFrames, read_lines
 from bench.scenarios.timing_checks import SETTLE_S, add_cyclic_deviation, add_line_checks
 from bench.systems.report import host_timed
 from bench.timing.busload import bus_load
@@ -47,7 +47,7 @@ CHAINS = (  # angle sensor frame -> master motor command -> motor driver status,
 )
 
 
-def timing_report(frames: dict[str, list[can.Message]], boards: dict[str, Any],
+def timing_report(frames: dict[str, LineFrames], boards: dict[str, Any],
                   kernel: KernelStats, duration_s: float) -> TimingReport:
     """The run's timing report (bench.timing.report), from SETTLE_S to the end."""
     bounds = {line: {r.can_id: r.response_ns / 1000 for r in static_analysis(line).results
@@ -56,9 +56,9 @@ def timing_report(frames: dict[str, list[can.Message]], boards: dict[str, Any],
                      SETTLE_S, duration_s, CHAINS, kernel["lines"], bounds, boards)
 
 
-def read_log(path: Any) -> dict[str, list[can.Message]]:
+def read_log(path: Any) -> dict[str, LineFrames]:
     """The run's BLF per line (channel 0 is the left line, 1 the right: the kernel's order)."""
-    return frames_by_line(Path(path), list(LINES.values()))
+    return read_lines(Path(path), list(LINES.values()))
 
 
 @cache
@@ -85,18 +85,19 @@ def design_budget() -> dict[str, float]:
     }
 
 
-def command_arrival_us(frames: dict[str, list[can.Message]]) -> float:
+def command_arrival_us(frames: dict[str, LineFrames]) -> float:
     """The latest a motor command reached the wire's end within its cycle (us after the
     sensors sample), over every motor command of both lines after SETTLE_S."""
-    ids = {message(line, name).frame_id for line, names in MOTOR_COMMANDS.items()
-           for name in names}
+    ids = [message(line, name).frame_id for line, names in MOTOR_COMMANDS.items()
+           for name in names]
     cycle_s = CYCLE_NS / NS_PER_S
-    phases = [(m.timestamp % cycle_s) * 1e6 for msgs in frames.values() for m in msgs
-              if m.arbitration_id in ids and not m.is_error_frame and m.timestamp >= SETTLE_S]
-    return max(phases) if phases else float("nan")
+    phases = [(f.stamps[np.isin(f.can_ids, ids) & ~f.error] % cycle_s) * 1e6
+              for f in (line.within(SETTLE_S) for line in frames.values())]
+    joined = np.concatenate(phases) if phases else np.zeros(0)
+    return float(joined.max()) if len(joined) else float("nan")
 
 
-def add_timing(verdict: Verdict, frames: dict[str, list[can.Message]],
+def add_timing(verdict: Verdict, frames: dict[str, LineFrames],
                report: TimingReport, boards: dict[str, Any],
                kernel: KernelStats) -> None:
     """The verdict's timing measurements, read off the run's timing report (one computation

@@ -10,8 +10,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from bench.decode.bulk import decode_log
-from bench.decode.logs import frames_by_line
+from bench.decode.bulk import decode_arrays
+from bench.decode.line_frames import read_lines
 from bench.scenarios.fault_reactions import Reaction, add_reactions, run_faults, senders
 from bench.units import NS_PER_S
 from bench.verdict import Verdict
@@ -47,8 +47,8 @@ def add_transp_reactions(verdict: Verdict, run: TranspRun) -> None:
     faults = run_faults(run.kernel)
     if not faults:
         return
-    frames = frames_by_line(Path(run.log_path), [LINE])[LINE]
-    decoded = decode_log(database(), frames)[0]
+    frames = read_lines(Path(run.log_path), [LINE])[LINE]
+    decoded = decode_arrays(database(), frames.arrays())[0]
     cycle_s = run.setup.period_us / 1e6
     add_reactions(verdict, {LINE: decoded}, faults, reactions(cycle_s),
                   senders({LINE: database()}), cycle_s, dict.fromkeys(NODES, (LINE,)))

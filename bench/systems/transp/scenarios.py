@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from bench.decode.logs import frames_by_line
+from bench.decode.line_frames import read_lines
 from bench.errors import ConfigError
 from bench.scenarios.recorded import finished, recorded
 from bench.systems.request import RunRequest
@@ -108,7 +108,7 @@ def measure_run(verdict: Verdict, run: TranspRun) -> dict[str, Any]:
 
 def add_timing(verdict: Verdict, run: TranspRun) -> None:
     """The run's timing from its bus log, and in real time the lag and the host's clock."""
-    frames = frames_by_line(Path(run.log_path), [LINE])[LINE]
+    frames = read_lines(Path(run.log_path), [LINE])[LINE]
     add_transp_timing(verdict, frames, run)
     add_realtime(verdict, run)
 

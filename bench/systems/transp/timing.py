@@ -10,9 +10,9 @@ from __future__ import annotations
 from functools import cache
 from typing import Any
 
-import can
 import numpy as np
 
+from bench.decode.line_frames import LineFrames
 from bench.scenarios.timing_checks import (
     SETTLE_S,
     add_cyclic_deviation,
@@ -43,28 +43,30 @@ def static_analysis() -> Any:
     return bus_load(require_dbc())
 
 
-def sampling_to_command_us(frames: list[can.Message], period_ns: int) -> np.ndarray:
+def command_stamps(frames: LineFrames, name: str) -> np.ndarray:
+    """The bus times of message ``name``'s frames after SETTLE_S."""
+    settled = frames.within(SETTLE_S)
+    return settled.stamps[(settled.can_ids == message(name).frame_id) & ~settled.error]
+
+
+def sampling_to_command_us(frames: LineFrames, period_ns: int) -> np.ndarray:
     """For each cycle: from the nodes' tick (a multiple of the period) to the end of the last
     command frame on the wire (``CurrentCommand_Right``, sent after ``_Left``), us."""
-    frame_id = message("CurrentCommand_Right").frame_id
     period_s = period_ns / NS_PER_S
-    stamps = np.array([m.timestamp for m in frames if m.arbitration_id == frame_id
-                       and not m.is_error_frame and m.timestamp >= SETTLE_S])
+    stamps = command_stamps(frames, "CurrentCommand_Right")
     return (stamps - np.floor(stamps / period_s + 1e-9) * period_s) * 1e6
 
 
-def loop_jitter_p99_us(frames: list[can.Message], period_ns: int) -> float:
+def loop_jitter_p99_us(frames: LineFrames, period_ns: int) -> float:
     """p99 of |period - cycle| of the host's ``CurrentCommand_Left`` frames after SETTLE_S
     (against the run's own cycle: the DBC's cycle time is the 500 Hz default's)."""
-    frame_id = message("CurrentCommand_Left").frame_id
-    stamps = np.array([m.timestamp for m in frames if m.arbitration_id == frame_id
-                       and not m.is_error_frame and m.timestamp >= SETTLE_S])
+    stamps = command_stamps(frames, "CurrentCommand_Left")
     if len(stamps) < 3:
         return float("nan")
     return float(np.percentile(np.abs(np.diff(stamps) * NS_PER_S - period_ns), 99) / 1e3)
 
 
-def add_transp_timing(verdict: Verdict, frames: list[can.Message], run: Any) -> None:
+def add_transp_timing(verdict: Verdict, frames: LineFrames, run: Any) -> None:
     setup = run.setup
     period_ns = setup.period_us * 1000
     at_dbc_rate = period_ns == DEFAULT_PERIOD_NS
