@@ -1,14 +1,11 @@
 """The classic CAN wire format: how many bits a frame occupies, and how frames arbitrate.
 
-This is the hot path of the kernel (every frame passes here once), so the stuffing and CRC
-are table-driven over whole bytes instead of looping over bits in Python:
-
-* CRC-15 (polynomial 0x4599, initial value 0) is computed byte-wise over the unstuffed bits
-  from SOF to the end of the data field. Zero bits in front of a CRC with initial value 0 leave
-  it unchanged, so the stream is padded with leading zeros to a whole number of bytes.
-* Stuffing is a finite-state machine whose state is (last bit, length of the current run,
-  1..4); a table maps (state, next byte) to (new state, stuff bits inserted). A stuff bit is the
-  complement of the run it ends and starts a new run, so runs chain across stuff bits.
+The bit count is the hot path of the kernel (every frame it starts passes here once) and of a
+run's timing report (every frame of its log): it is C (``bench/bus/_wire.c``, built by the
+package build: SOF to the end of the data field, CRC-15, stuffing from SOF to the end of the
+CRC, the unstuffed tail), one implementation for one frame here and for many at once in
+:mod:`bench.bus.wire_bulk`; ``hil_tests/reference_wire.py`` derives the same counts bit by
+bit, independently, for the tests.
 
 Classic CAN only: CAN FD frames, error frames and DLCs above 8 are rejected with
 :class:`~bench.errors.FrameFormatError`.
@@ -18,104 +15,19 @@ from __future__ import annotations
 
 import can
 
+from bench.bus import _wire
 from bench.errors import FrameFormatError
 
 INTERMISSION_BITS = 3
 """Recessive bits after EOF before the next SOF may start (not counted in :func:`frame_bits`)."""
 
-_TAIL_BITS = 10  # CRC delimiter, ACK slot, ACK delimiter, 7-bit EOF: never stuffed
-_CRC_POLY = 0x4599
-_CRC_MASK = 0x7FFF
 _MAX_STD_ID = 0x7FF
 _MAX_EXT_ID = 0x1FFFFFFF
 
 
-def _crc15_table() -> list[int]:
-    table = []
-    for byte in range(256):
-        crc = byte << 7
-        for _ in range(8):
-            crc = (crc << 1) ^ _CRC_POLY if crc & 0x4000 else crc << 1
-        table.append(crc & _CRC_MASK)
-    return table
-
-
-# Stuffing state: index = last_bit * 4 + (run_length - 1), run_length in 1..4.
-_STATES = 8
-
-
-def _stuff_table(width: int) -> list[int]:
-    """Entry [state << width | chunk] = new_state << 4 | stuff bits inserted for the chunk."""
-    table = []
-    for state in range(_STATES):
-        for chunk in range(1 << width):
-            last, run, stuffed = state >> 2, (state & 3) + 1, 0
-            for i in range(width - 1, -1, -1):
-                bit = (chunk >> i) & 1
-                if bit == last:
-                    run += 1
-                else:
-                    last, run = bit, 1
-                if run == 5:  # insert the complement; it starts a new run of its own value
-                    stuffed += 1
-                    last, run = 1 - last, 1
-            table.append(((last << 2) | (run - 1)) << 4 | stuffed)
-    return table
-
-
-_CRC_TABLE = _crc15_table()
-_STUFF_TABLES = [_stuff_table(w) for w in range(9)]
-_STUFF8 = _STUFF_TABLES[8]
-_INITIAL_STATE = (1 << 2) | 0  # "a run of one 1": the SOF (a 0) then starts a fresh run
-
-
-def crc15(value: int, nbits: int) -> int:
-    """CAN CRC-15 of the ``nbits``-bit big-endian bit string ``value``."""
-    crc = 0
-    table = _CRC_TABLE
-    for byte in value.to_bytes((nbits + 7) // 8, "big"):
-        crc = ((crc << 8) & _CRC_MASK) ^ table[((crc >> 7) ^ byte) & 0xFF]
-    return crc
-
-
-def stuff_bit_count(value: int, nbits: int) -> int:
-    """Stuff bits the transmitter inserts into the ``nbits``-bit stream ``value`` (MSB first)."""
-    rest = nbits & 7
-    state = _INITIAL_STATE
-    stuffed = 0
-    table = _STUFF8
-    for byte in (value >> rest).to_bytes(nbits >> 3, "big"):
-        entry = table[(state << 8) | byte]
-        state = entry >> 4
-        stuffed += entry & 15
-    if rest:
-        stuffed += _STUFF_TABLES[rest][(state << rest) | (value & ((1 << rest) - 1))] & 15
-    return stuffed
-
-
-def unstuffed_bits(
-    can_id: int, extended: bool, remote: bool, dlc: int, data: bytes
-) -> tuple[int, int]:
-    """The bits from SOF to the end of the data field, as (value, length); SOF is the top 0."""
-    if extended:
-        value = ((((can_id >> 18) << 2) | 3) << 18) | (can_id & 0x3FFFF)  # base, SRR, IDE, ext
-        value = (((value << 1) | remote) << 2 << 4) | dlc  # RTR, r1, r0, DLC
-        nbits = 39
-    else:
-        value = (((can_id << 1) | remote) << 2 << 4) | dlc  # ID, RTR, IDE, r0, DLC
-        nbits = 19
-    if not remote and dlc:
-        value = (value << (8 * dlc)) | int.from_bytes(data[:dlc], "big")
-        nbits += 8 * dlc
-    return value, nbits
-
-
-def raw_frame_bits(can_id: int, extended: bool, remote: bool, dlc: int, data: bytes) -> int:
-    """:func:`frame_bits` for an already validated frame given by its fields."""
-    value, nbits = unstuffed_bits(can_id, extended, remote, dlc, data)
-    stream = (value << 15) | crc15(value, nbits)
-    nbits += 15
-    return nbits + stuff_bit_count(stream, nbits) + _TAIL_BITS
+raw_frame_bits = _wire.frame_bits
+"""``raw_frame_bits(can_id, extended, remote, dlc, data)``: :func:`frame_bits` for an already
+validated frame given by its fields (the C function itself: the kernel calls it per frame)."""
 
 
 def validate(msg: can.Message) -> None:

@@ -1,10 +1,8 @@
-""":func:`bench.bus.wire.frame_bits` for many frames of one message at once (same ID and DLC),
-with numpy: the recorder's bus statistics need the exact bits of every frame, and one Python
-call per frame would cost more than the rest of the recording.
-
-The frames' bits from SOF to the end of the data field form a matrix (one row per frame);
-CRC-15 and the stuffing state machine then advance one column at a time for all rows together.
-Equal to ``frame_bits`` frame for frame (``hil_tests/unit/test_wire_bulk.py``).
+""":func:`bench.bus.wire.frame_bits` for many frames at once, over numpy columns: a run's
+timing report and the recorder's bus statistics need the exact bits of every frame, and one
+Python call per frame would cost more than the rest of their work. The same C function counts
+each frame (``bench/bus/_wire.c``); equal to ``frame_bits`` frame for frame
+(``hil_tests/unit/test_wire_bulk.py``).
 """
 
 from __future__ import annotations
@@ -12,63 +10,46 @@ from __future__ import annotations
 import can
 import numpy as np
 
-from bench.bus.wire import _TAIL_BITS, frame_bits, unstuffed_bits, validate
-
-_CRC_POLY = 0x4599
-_CRC_MASK = 0x7FFF
+from bench.bus import _wire
+from bench.bus.wire import validate
 
 
 def frame_bits_bulk(can_id: int, extended: bool, dlc: int, payloads: np.ndarray) -> np.ndarray:
     """Bits on the wire (SOF to EOF, stuff bits included) of data frames ``can_id``/``dlc``
     whose payloads are the rows of ``payloads`` (uint8, at least ``dlc`` columns)."""
-    value, nbits = unstuffed_bits(can_id, extended, False, dlc, bytes(dlc))
-    header, header_bits = value >> (8 * dlc), nbits - 8 * dlc  # SOF .. DLC
     n = payloads.shape[0]
-    head = np.array([(header >> (header_bits - 1 - k)) & 1 for k in range(header_bits)],
-                    dtype=np.uint8)
-    data = np.unpackbits(np.ascontiguousarray(payloads[:, :dlc], dtype=np.uint8), axis=1)
-    bits = np.concatenate([np.broadcast_to(head, (n, header_bits)), data], axis=1)
-    crc = np.zeros(n, dtype=np.int32)
-    for column in bits.T:
-        feedback = column.astype(np.int32) ^ ((crc >> 14) & 1)
-        crc = ((crc << 1) & _CRC_MASK) ^ (feedback * _CRC_POLY)
-    crc_bits = ((crc[:, None] >> np.arange(14, -1, -1)) & 1).astype(np.uint8)
-    stream = np.concatenate([bits, crc_bits], axis=1)
-    last = np.full(n, 2, dtype=np.int8)  # no bit yet
-    run = np.zeros(n, dtype=np.int8)
-    stuffed = np.zeros(n, dtype=np.int64)
-    for column in stream.T:
-        full = run == 5  # five equal bits: a complementary stuff bit comes first
-        stuffed += full
-        last = np.where(full, 1 - last, last)
-        run = np.where(full, 1, run)
-        same = column == last
-        run = np.where(same, run + 1, 1)
-        last = column.astype(np.int8)
-    stuffed += run == 5  # a run of five that ends the CRC is stuffed too
-    return stream.shape[1] + stuffed + _TAIL_BITS
+    padded = np.zeros((n, 8), dtype=np.uint8)
+    padded[:, :dlc] = payloads[:, :dlc]
+    return frames_bits(np.full(n, can_id, dtype=np.int64), np.full(n, extended),
+                       np.zeros(n, dtype=bool), np.full(n, dlc, dtype=np.int64), padded)
+
+
+def frames_bits(can_ids: np.ndarray, extended: np.ndarray, remote: np.ndarray,
+                dlc: np.ndarray, payloads: np.ndarray) -> np.ndarray:
+    """Bits on the wire of each frame (validated already), as int64."""
+    out = np.zeros(len(can_ids), dtype=np.int64)
+    _wire.frames_bits(out, np.ascontiguousarray(can_ids, dtype=np.int64),
+                      np.ascontiguousarray(extended, dtype=bool),
+                      np.ascontiguousarray(remote, dtype=bool),
+                      np.ascontiguousarray(dlc, dtype=np.int64),
+                      np.ascontiguousarray(payloads, dtype=np.uint8))
+    return out
 
 
 def columns_bits(can_ids: np.ndarray, extended: np.ndarray, remote: np.ndarray,
                  dlc: np.ndarray, lengths: np.ndarray, payloads: np.ndarray) -> int:
     """The sum of :func:`bench.bus.wire.frame_bits` over frames given as columns (data and
-    remote frames; no error frames), computed per message kind at once: a run's timing report
-    counts the bits of every frame of its window, and one Python call per frame was a third
-    of its cost. Each kind is checked as ``frame_bits`` checks a frame (``validate``)."""
+    remote frames; no error frames): a run's timing report counts the bits of every frame of
+    its window, and one Python call per frame was a third of its cost. Each kind of frame is
+    checked as ``frame_bits`` checks a frame (``validate``)."""
     if not len(can_ids):
         return 0
-    kinds = np.stack([can_ids, extended, remote, dlc, lengths], axis=1).astype(np.int64)
-    unique, where = np.unique(kinds, axis=0, return_inverse=True)
-    where = where.ravel()
-    total = 0
-    for index, (can_id, ext, rtr, n, length) in enumerate(unique.tolist()):
-        rows = where == index
-        sample = can.Message(arbitration_id=can_id, is_extended_id=bool(ext),
+    # one key per kind of frame (ID, extended, remote, DLC, data bytes), each checked once
+    kinds = np.unique(((((can_ids.astype(np.int64) << 1 | extended) << 1 | remote) << 5
+                       | np.minimum(dlc, 31)) << 5) | np.minimum(lengths, 31))
+    for key in kinds.tolist():
+        length, n, rtr = key & 31, key >> 5 & 31, key >> 10 & 1
+        validate(can.Message(arbitration_id=key >> 12, is_extended_id=bool(key >> 11 & 1),
                              is_remote_frame=bool(rtr), dlc=n,
-                             data=None if rtr else bytes(length), check=False)
-        if rtr:
-            total += frame_bits(sample) * int(rows.sum())
-            continue
-        validate(sample)
-        total += int(frame_bits_bulk(can_id, bool(ext), n, payloads[rows]).sum())
-    return total
+                             data=None if rtr else bytes(length), check=False))
+    return int(frames_bits(can_ids, extended, remote, dlc, payloads).sum())

@@ -111,32 +111,32 @@ class FrameChecker(can.Listener):
     def check(self, frames: Checked) -> None:
         """Check ``frames`` (after those checked before, in bus order)."""
         self._report.frames += len(frames.stamps)
-        found: list[tuple[int, int, Violation]] = []  # frame, order within it, example
+        found: list[tuple[int, Violation]] = []  # frame, example: a frame's in check order
         keys, groups = np.unique(frames.keys, return_inverse=True)
         for group, key in enumerate(keys.tolist()):
             rows = np.flatnonzero(groups == group)
             spec = self._by_key.get(key)
             if spec is None:
-                self._count(found, "unknown", f"0x{key >> 1:X}", frames, rows, 0,
+                self._count(found, "unknown", f"0x{key >> 1:X}", frames, rows,
                             lambda row: "not in the DBC")
             else:
                 self._check_message(found, spec, key, frames, rows)
-        found.sort(key=lambda item: item[:2])  # bus order, and a frame's checks in their order
-        for _, _, example in found:
+        found.sort(key=lambda item: item[0])  # bus order (stable: a frame's checks in order)
+        for _, example in found:
             if self._shown[example.message, example.kind] < EXAMPLES:
                 self._shown[example.message, example.kind] += 1
                 self._report.examples.append(example)
 
-    def _check_message(self, found: list[tuple[int, int, Violation]], spec: Any, key: int,
+    def _check_message(self, found: list[tuple[int, Violation]], spec: Any, key: int,
                        frames: Checked, rows: np.ndarray) -> None:
         name = spec.name
         self._check_periods(found, spec, key, frames, rows)
         wrong = frames.lengths[rows] != spec.length
-        self._count(found, "dlc", name, frames, rows[wrong], 1, lambda row: (
+        self._count(found, "dlc", name, frames, rows[wrong], lambda row: (
             f"DLC {frames.lengths[row]}, DBC says {spec.length}"))
         rows = rows[~wrong]
         valid = valid_multiplexing(spec, frames.payloads[rows])
-        self._count(found, "decode", name, frames, rows[~valid], 2,
+        self._count(found, "decode", name, frames, rows[~valid],
                     lambda row: decode_error(spec, frames, row))
         rows = rows[valid]
         decoded = decode_message(spec, frames.stamps[rows],
@@ -147,19 +147,19 @@ class FrameChecker(can.Listener):
             last = self._last_counter.get(key)
             before = np.concatenate(([-1 if last is None else last], counters[:-1]))
             skipped = (before >= 0) & (counters != (before + 1) % 16)
-            self._count(found, "counter", name, frames, rows[skipped], 100, lambda row: (
+            self._count(found, "counter", name, frames, rows[skipped], lambda row: (
                 f"alive counter {before[np.searchsorted(rows, row)]} -> "
                 f"{counters[np.searchsorted(rows, row)]}"))
             if len(counters):
                 self._last_counter[key] = int(counters[-1])
         index = checksum_byte(spec)
         if index is not None and len(rows):
-            bad = (frames.payloads[rows, index] != checksums(
-                key >> 1, frames.payloads[rows], index, spec.length)) | (index >= spec.length)
-            self._count(found, "crc", name, frames, rows[bad], 101,
+            bad = frames.payloads[rows, index] != checksums(key >> 1, frames.payloads[rows],
+                                                            index, spec.length)
+            self._count(found, "crc", name, frames, rows[bad],
                         lambda row: "checksum does not match")
 
-    def _check_periods(self, found: list[tuple[int, int, Violation]], spec: Any, key: int,
+    def _check_periods(self, found: list[tuple[int, Violation]], spec: Any, key: int,
                        frames: Checked, rows: np.ndarray) -> None:
         if not len(rows):
             return
@@ -172,15 +172,15 @@ class FrameChecker(can.Listener):
         period = spec.cycle_time / 1000
         gaps = stamps - before
         off = np.abs(gaps - period) > self.tolerance * period  # (NaN: the first, not judged)
-        self._count(found, "period", spec.name, frames, rows[off], 0, lambda row: (
+        self._count(found, "period", spec.name, frames, rows[off], lambda row: (
             f"{gaps[np.searchsorted(rows, row)] * 1000:.3f} ms since the last, cycle time "
             f"{spec.cycle_time} ms"))
 
-    def _check_ranges(self, found: list[tuple[int, int, Violation]], spec: Any,
+    def _check_ranges(self, found: list[tuple[int, Violation]], spec: Any,
                       frames: Checked, rows: np.ndarray, values: dict[str, np.ndarray],
                       present: dict[str, np.ndarray]) -> None:
         """Each signal outside its DBC minimum/maximum, in the DBC's order within a frame."""
-        for position, signal in enumerate(spec.signals):
+        for signal in spec.signals:
             low, high = signal.minimum, signal.maximum
             if low is None and high is None:
                 continue
@@ -191,13 +191,13 @@ class FrameChecker(can.Listener):
             if high is not None:
                 outside |= column > high
             outside &= present[signal.name]
-            self._count(found, "range", spec.name, frames, rows[outside], 3 + position,
+            self._count(found, "range", spec.name, frames, rows[outside],
                         lambda row, column=column, signal=signal: (
                             f"{signal.name} = {column[np.searchsorted(rows, row)].item()} "
                             f"outside {signal.minimum}..{signal.maximum}"))
 
-    def _count(self, found: list[tuple[int, int, Violation]], kind: str, name: str,
-               frames: Checked, rows: np.ndarray, order: int, detail: Any) -> None:
+    def _count(self, found: list[tuple[int, Violation]], kind: str, name: str,
+               frames: Checked, rows: np.ndarray, detail: Any) -> None:
         """``rows`` violate ``kind``: counted, and their first EXAMPLES offered as examples
         (:meth:`check` keeps the first EXAMPLES of each message and kind in bus order: the
         range violations of several signals share one count)."""
@@ -206,8 +206,8 @@ class FrameChecker(can.Listener):
         self._report.counts[name][kind] += len(rows)
         for row in rows[:EXAMPLES].tolist():
             data = bytes(frames.payloads[row, :frames.lengths[row]])
-            found.append((row, order, Violation(kind, name, float(frames.stamps[row]), data,
-                                                detail(row))))
+            found.append((row, Violation(kind, name, float(frames.stamps[row]), data,
+                                         detail(row))))
 
 
 def checksums(can_id: int, payloads: np.ndarray, index: int, length: int) -> np.ndarray:
@@ -225,8 +225,7 @@ def decode_error(spec: Any, frames: Checked, row: int) -> str:
     """cantools' own words for a frame it will not decode (an example's detail)."""
     data = bytes(frames.payloads[row, :frames.lengths[row]])
     try:
-        spec.decode(data, decode_choices=False, scaling=True, allow_truncated=False,
-                    allow_excess=False)
+        spec.decode(data)
     except (DecodeError, ValueError) as exc:
         return str(exc)
     return "not decodable"
