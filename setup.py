@@ -4,11 +4,10 @@
 into the build at build time, so there are never two hand-kept copies. Everything else is in
 ``pyproject.toml``; ``bench.contract.dbc.shipped_dbc`` finds the files in either place.
 
-And the one thing pyproject.toml cannot say: the C extensions. The wire model's bit count
-(``bench/bus/_wire.c``) is required: the install needs a C compiler and Python's headers, as
-any C extension does. The C speedups of ``hil-bench decode`` (``bench/decode/_speedups.c``)
-are optional: where they fail to build the install goes on without them, and the same output
-comes from Python (``bench/decode/speedups.py``), slower.
+And the one thing pyproject.toml cannot say: the C extensions, the wire model's bit count
+(``bench/bus/_wire.c``) and the inner loops of ``hil-bench decode``
+(``bench/decode/_speedups.c``). Both are required: the install needs a C compiler and
+Python's headers, as any C extension does, and each piece of logic has one implementation.
 """
 
 from __future__ import annotations
@@ -33,5 +32,4 @@ class BuildPyWithDbc(build_py):
 
 setup(cmdclass={"build_py": BuildPyWithDbc},
       ext_modules=[Extension("bench.bus._wire", ["bench/bus/_wire.c"]),
-                   Extension("bench.decode._speedups", ["bench/decode/_speedups.c"],
-                             optional=True)])
+                   Extension("bench.decode._speedups", ["bench/decode/_speedups.c"])])

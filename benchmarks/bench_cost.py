@@ -31,7 +31,7 @@ from pathlib import Path
 import psutil
 
 ROOT = Path(__file__).resolve().parent.parent
-KINDS = ("kernel", "boards", "plant", "host", "parent")
+KINDS = ("kernel", "boards", "plant", "host", "parent", "fork server")
 
 
 def kind_of(cmdline: list[str], parent: int, pid: int) -> str:
@@ -39,6 +39,8 @@ def kind_of(cmdline: list[str], parent: int, pid: int) -> str:
     if pid == parent:
         return "parent"
     text = " ".join(cmdline)
+    if "bench.forkserver" in text:
+        return "fork server"
     if "bench bus" in text:
         return "kernel"
     if "processes.packed" in text or "processes.runner" in text:
@@ -78,8 +80,12 @@ def run_once(tree: Path, scenario: list[str], duration_s: float) -> dict[str, li
                 try:
                     with member.oneshot():
                         times, switches = member.cpu_times(), member.num_ctx_switches()
-                        kind = cpu[member.pid][0] if member.pid in cpu else kind_of(
-                            member.cmdline(), proc.pid, member.pid)
+                        # each time: a child seen before its exec (or before a forked one
+                        # takes its title) still shows its parent's command line; one that
+                        # is exiting shows none (it keeps the kind it had)
+                        cmdline = member.cmdline()
+                        kind = kind_of(cmdline, proc.pid, member.pid) if cmdline else cpu.get(
+                            member.pid, ("host",))[0]
                 except (psutil.NoSuchProcess, psutil.ZombieProcess, psutil.AccessDenied):
                     continue
                 cpu[member.pid] = (kind, times.user + times.system,
@@ -110,7 +116,10 @@ def per_bus_second(tree: Path, scenario: list[str], short_s: float,
 
 
 def worktree(rev: str, into: Path) -> Path:
+    """A checkout of ``rev`` that runs from where it is: its C extensions built in place."""
     subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(into), rev],
+                   check=True, capture_output=True)
+    subprocess.run([sys.executable, "setup.py", "-q", "build_ext", "--inplace"], cwd=into,
                    check=True, capture_output=True)
     return into
 

@@ -1,6 +1,6 @@
 """The C speedups of ``hil-bench decode`` write what Python writes, character for character
 (numbers in every format, a chunk's rows in their places), and read plain candump lines as
-python-can does; they are built wherever the package is installed with a C compiler."""
+python-can does. Python's own ``repr``, ``round`` and ``format`` are the answers here."""
 
 from __future__ import annotations
 
@@ -23,10 +23,14 @@ EDGES = [0.0, -0.0, 1.0, -1.5, 0.1, 12.300000000000001, 1e-05, 1.23456789012e-7,
          math.nan, 0.0000000005, 0.0000000015, 999999.9999999999]
 
 
-def test_the_extension_is_built_here() -> None:
-    # this project's installs build it (a C compiler is on its machines); without one the
-    # install goes on and the Python below writes the same characters, slower
-    assert speedups.BUILT
+def python_float_texts(values: np.ndarray, mode: int) -> list[str]:
+    """What Python writes for each value in ``mode``: the answer the C must give."""
+    items = values.tolist()
+    if mode == speedups.REPR_ROUND9:
+        return [repr(round(v, 9)) for v in items]
+    if mode == speedups.REPR:
+        return list(map(repr, items))
+    return list(map(("{:12.6f}" if mode == speedups.FIXED6_W12 else "{:.6f}").format, items))
 
 
 @settings(max_examples=300, deadline=None)
@@ -34,7 +38,7 @@ def test_the_extension_is_built_here() -> None:
        st.sampled_from(MODES))
 def test_floats_are_written_as_python_writes_them(values: list[float], mode: int) -> None:
     array = np.array(values + EDGES, dtype=np.float64)
-    assert speedups.float_texts(array, mode) == speedups.python_float_texts(array, mode)
+    assert speedups.float_texts(array, mode) == python_float_texts(array, mode)
 
 
 def test_the_round9_texts_are_pythons_on_the_edges() -> None:
@@ -96,7 +100,7 @@ def parse_slowly(lines: list[str]) -> object:
 def test_plain_lines_are_the_common_case_read_in_c() -> None:
     lines = ["(1.000000) can0 123#DEADBEEF\n", "(1.000100) can0 1FFFFFFF#00 T\n"]
     frames = _plain(lines)
-    assert (frames is not None) == speedups.BUILT  # without the extension: the Python reader
+    assert frames is not None
     assert list(parse(lines).can_ids) == [0x123, 0x1FFFFFFF]
     assert _plain(["(1.0) can0 123#R\n"]) is None  # remote: the Python reader's
     assert _plain(["(1.0) can0 20000080#00\n"]) is None  # an error frame: python-can's
@@ -142,18 +146,15 @@ def test_a_chunks_text_is_its_rows_in_their_places(shapes: list[tuple[int, int]]
                 cells.append((values, -1))
         texts = [c if isinstance(c, list) else  # Python's own formatting: an independent answer
                  ([str(v) for v in c[0].tolist()] if c[1] == -1
-                  else speedups.python_float_texts(*c)) for c in cells]
+                  else python_float_texts(*c)) for c in cells]
         for position, line in zip(positions, speedups.fill(parts, texts), strict=True):
             expected[position] = line
         blocks.append((positions, parts, cells))
     text = speedups.rows_text(count, blocks)  # type: ignore[arg-type]
-    assert text == ("".join(expected) if speedups.BUILT else None)
+    assert text == "".join(expected)
 
 
 def test_a_chunks_text_gives_way_where_a_text_is_not_ascii_or_a_row_is_missing() -> None:
-    if not speedups.BUILT:
-        assert speedups.rows_text(1, [(np.array([0]), ["", ""], [["x"]])]) is None
-        return
     assert speedups.rows_text(1, [(np.array([0]), ["", "°\n"], [["x"]])]) is None
     with pytest.raises(ValueError, match="no block writes"):
         speedups.rows_text(2, [(np.array([0]), ["", ""], [["x"]])])
