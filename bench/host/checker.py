@@ -16,7 +16,6 @@ counter of each message) carries from one batch to the next.
 from __future__ import annotations
 
 from collections import Counter, defaultdict
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -56,31 +55,6 @@ class CheckReport:
         return sum(per_kind[kind] for per_kind in self.counts.values())
 
 
-@dataclass
-class Checked:
-    """Frames to check (data frames only), as columns in bus order."""
-
-    stamps: np.ndarray  # float64 s
-    keys: np.ndarray  # int64: ID << 1 | extended
-    lengths: np.ndarray  # int64: data bytes
-    payloads: np.ndarray  # (n, 8) uint8, zero beyond the data
-
-    @classmethod
-    def of_line(cls, frames: LineFrames) -> Checked:
-        data = frames.take(~(frames.error | frames.remote))
-        return cls(data.stamps, data.keys, data.lengths, data.payloads)
-
-    @classmethod
-    def of(cls, messages: Sequence[can.Message]) -> Checked:
-        frames = [m for m in messages if not (m.is_error_frame or m.is_remote_frame)]
-        blob = b"".join(bytes(m.data).ljust(8, b"\x00")[:8] for m in frames)
-        return cls(np.array([m.timestamp for m in frames], dtype=np.float64),
-                   np.array([(m.arbitration_id << 1) | m.is_extended_id for m in frames],
-                            dtype=np.int64),
-                   np.array([len(m.data) for m in frames], dtype=np.int64),
-                   np.frombuffer(blob, dtype=np.uint8).reshape(-1, 8))
-
-
 class FrameChecker(can.Listener):
     def __init__(self, db: Any, period_tolerance: float = 0.2) -> None:
         self.db = db
@@ -106,11 +80,13 @@ class FrameChecker(can.Listener):
     def _check_heard(self) -> None:
         if self._heard:
             heard, self._heard = self._heard, []
-            self.check(Checked.of(heard))
+            self.check(LineFrames.of_messages(heard))
 
-    def check(self, frames: Checked) -> None:
-        """Check ``frames`` (after those checked before, in bus order)."""
-        self._report.frames += len(frames.stamps)
+    def check(self, line: LineFrames) -> None:
+        """Check the data frames of ``line`` (after those checked before, in bus order; error
+        and remote frames are not held to the DBC)."""
+        frames = line.take(~(line.error | line.remote))
+        self._report.frames += len(frames)
         found: list[tuple[int, Violation]] = []  # frame, example: a frame's in check order
         keys, groups = np.unique(frames.keys, return_inverse=True)
         for group, key in enumerate(keys.tolist()):
@@ -128,7 +104,7 @@ class FrameChecker(can.Listener):
                 self._report.examples.append(example)
 
     def _check_message(self, found: list[tuple[int, Violation]], spec: Any, key: int,
-                       frames: Checked, rows: np.ndarray) -> None:
+                       frames: LineFrames, rows: np.ndarray) -> None:
         name = spec.name
         self._check_periods(found, spec, key, frames, rows)
         wrong = frames.lengths[rows] != spec.length
@@ -160,7 +136,7 @@ class FrameChecker(can.Listener):
                         lambda row: "checksum does not match")
 
     def _check_periods(self, found: list[tuple[int, Violation]], spec: Any, key: int,
-                       frames: Checked, rows: np.ndarray) -> None:
+                       frames: LineFrames, rows: np.ndarray) -> None:
         if not len(rows):
             return
         stamps = frames.stamps[rows]
@@ -177,7 +153,7 @@ class FrameChecker(can.Listener):
             f"{spec.cycle_time} ms"))
 
     def _check_ranges(self, found: list[tuple[int, Violation]], spec: Any,
-                      frames: Checked, rows: np.ndarray, values: dict[str, np.ndarray],
+                      frames: LineFrames, rows: np.ndarray, values: dict[str, np.ndarray],
                       present: dict[str, np.ndarray]) -> None:
         """Each signal outside its DBC minimum/maximum, in the DBC's order within a frame."""
         for signal in spec.signals:
@@ -197,7 +173,7 @@ class FrameChecker(can.Listener):
                             f"outside {signal.minimum}..{signal.maximum}"))
 
     def _count(self, found: list[tuple[int, Violation]], kind: str, name: str,
-               frames: Checked, rows: np.ndarray, detail: Any) -> None:
+               frames: LineFrames, rows: np.ndarray, detail: Any) -> None:
         """``rows`` violate ``kind``: counted, and their first EXAMPLES offered as examples
         (:meth:`check` keeps the first EXAMPLES of each message and kind in bus order: the
         range violations of several signals share one count)."""
@@ -221,7 +197,7 @@ def checksums(can_id: int, payloads: np.ndarray, index: int, length: int) -> np.
     return crc ^ np.uint8(0xFF)
 
 
-def decode_error(spec: Any, frames: Checked, row: int) -> str:
+def decode_error(spec: Any, frames: LineFrames, row: int) -> str:
     """cantools' own words for a frame it will not decode (an example's detail)."""
     data = bytes(frames.payloads[row, :frames.lengths[row]])
     try:

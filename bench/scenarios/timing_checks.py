@@ -10,7 +10,7 @@ from typing import Any
 
 from bench.bus.reports import KernelStats
 from bench.decode.line_frames import LineFrames
-from bench.host.checker import Checked, FrameChecker
+from bench.host.checker import FrameChecker
 from bench.timing.report import TimingReport
 from bench.verdict import MISS_FRACTION, Verdict
 
@@ -53,7 +53,7 @@ def add_line_checks(verdict: Verdict, line: str, db: Any, analysis: Any,
                 note=", ".join(over), bus_time=True)
     checker = FrameChecker(db)
     settled = frames.within(SETTLE_S)
-    checker.check(Checked.of_line(settled))
+    checker.check(settled)
     counts = checker.report.counts.values()
     if verdict.host_timing:  # a frame's period is the host's reception here, not the wire's
         late = sum(c.get("period", 0) for c in counts)

@@ -15,7 +15,8 @@ from cantools.database.errors import DecodeError
 from hypothesis import given, settings
 
 from bench.contract.e2e import ALIVE, protect, valid_checksum
-from bench.host.checker import EXAMPLES, Checked, FrameChecker
+from bench.decode.line_frames import LineFrames
+from bench.host.checker import EXAMPLES, FrameChecker
 
 DB = Database(messages=[
     Message(frame_id=0x120, name="Status", length=4, cycle_time=10, senders=["m"], signals=[
@@ -128,7 +129,7 @@ def test_batches_check_as_frame_by_frame(frames: list[can.Message], cuts: list[i
     checker = FrameChecker(DB)
     bounds = [0, *sorted(min(c, len(frames)) for c in cuts), len(frames)]
     for start, end in itertools.pairwise(bounds):
-        checker.check(Checked.of(frames[start:end]))
+        checker.check(LineFrames.of_messages(frames[start:end]))
     counts, examples = reference(frames)
     report = checker.report
     assert report.frames == len(frames)

@@ -91,6 +91,22 @@ def connect(path: Path) -> socket.socket:
     return sock
 
 
+def receive(sock: socket.socket, path: Path, timeout: float | None) -> bytes | None:
+    """The next packet on ``sock``, or None when ``timeout`` seconds pass without one; the
+    kernel gone is :class:`KernelStopped`."""
+    if timeout is not None:
+        ready, _, _ = select.select([sock], [], [], max(0.0, timeout))
+        if not ready:
+            return None
+    try:
+        packet = sock.recv(p.MAX_PACKET)
+    except OSError as exc:
+        raise KernelStopped(f"lost the kernel at {path} ({exc})") from None
+    if not packet:
+        raise KernelStopped(f"the kernel at {path} closed the connection")
+    return packet
+
+
 class Link:
     """A connection to the kernel at ``socket_path`` (see :mod:`bench.bus.paths`)."""
 
@@ -118,17 +134,7 @@ class Link:
         """The next packet, or None when ``timeout`` seconds pass without one."""
         if self.backlog:
             return self.backlog.pop(0)
-        if timeout is not None:
-            ready, _, _ = select.select([self.sock], [], [], max(0.0, timeout))
-            if not ready:
-                return None
-        try:
-            packet = self.sock.recv(p.MAX_PACKET)
-        except OSError as exc:
-            raise KernelStopped(f"lost the kernel at {self.path} ({exc})") from None
-        if not packet:
-            raise KernelStopped(f"the kernel at {self.path} closed the connection")
-        return packet
+        return receive(self.sock, self.path, timeout)
 
     def _reply(self, kind: int, what: str) -> memoryview:
         deadline = time.monotonic() + REPLY_TIMEOUT_S

@@ -15,10 +15,9 @@ from __future__ import annotations
 import contextlib
 import itertools
 import os
-import select
 
 from bench.bus import protocol as p
-from bench.bus.client.link import Link, connect
+from bench.bus.client.link import Link, connect, receive
 from bench.bus.paths import resolve_socket_path
 from bench.errors import KernelStopped, ProtocolError
 
@@ -53,16 +52,9 @@ class SharedConnection:
 
     def read(self, timeout: float | None) -> bool:
         """Read one packet into its channels' backlogs; False if ``timeout`` passed first."""
-        if timeout is not None:
-            ready, _, _ = select.select([self.sock], [], [], max(0.0, timeout))
-            if not ready:
-                return False
-        try:
-            packet = self.sock.recv(p.MAX_PACKET)
-        except OSError as exc:
-            raise KernelStopped(f"lost the kernel at {self.path} ({exc})") from None
-        if not packet:
-            raise KernelStopped(f"the kernel at {self.path} closed the connection")
+        packet = receive(self.sock, self.path, timeout)
+        if packet is None:
+            return False
         if packet[0] != p.BUNDLE:
             raise ProtocolError(f"a packet of type 0x{packet[0]:02X} on a shared connection")
         for channel, body in p.iter_bundle(memoryview(packet)[1:]):

@@ -12,9 +12,7 @@ connection's channels leaves as one BUNDLE before every wait (:meth:`Multiplexer
 from __future__ import annotations
 
 import contextlib
-import errno
 import logging
-import os
 import select
 import selectors
 import signal
@@ -26,21 +24,18 @@ from pathlib import Path
 from types import FrameType
 
 from bench.bus import protocol as p
-from bench.bus.paths import check_listen_path
+from bench.bus.server.listener import SO_TIMESTAMPNS, Listener
 from bench.bus.server.peer import Connection, Peer
-from bench.errors import ConfigError, ProtocolError
+from bench.errors import ProtocolError
 from bench.units import NS_PER_S
 
 log = logging.getLogger("bench.kernel")
 
-SO_TIMESTAMPNS = getattr(socket, "SO_TIMESTAMPNS", 35)  # Linux; the stdlib does not name it
 ARRIVAL = struct.Struct("qq")  # struct timespec
 ARRIVAL_SPACE = socket.CMSG_SPACE(ARRIVAL.size)
 TRUNCATED = int(socket.MSG_TRUNC)  # a plain int: `flags & socket.MSG_TRUNC` is an enum operation
 # in Python (~1 us), paid on every packet the kernel reads
 
-# accept() when the process or the system has no descriptor or buffer left for the connection
-OUT_OF_DESCRIPTORS = frozenset({errno.EMFILE, errno.ENFILE, errno.ENOBUFS, errno.ENOMEM})
 
 # (peer, packet type, body, when it reached the socket or None) -> None; raises ProtocolError
 Receive = Callable[[Peer, int, memoryview, float | None], None]
@@ -64,38 +59,13 @@ class Multiplexer:
         self.undelivered: set[Peer] = set()  # observers with records not yet packed
         self.selector = selectors.DefaultSelector()
         self.stop_reason: str | None = None
-        self._listener: socket.socket | None = None
+        self.listener = Listener(self.socket_path, realtime, bus_time)
         self._wakeup: tuple[socket.socket, socket.socket] | None = None
-        # one descriptor held back, so that a connection can still be refused when the
-        # process has no other left (see _refuse_one)
-        self._spare: int | None = os.open(os.devnull, os.O_RDONLY)
 
     # -- lifecycle -------------------------------------------------------------------------
 
     def listen(self) -> None:
-        path = self.socket_path
-        check_listen_path(path)  # only a socket is ever replaced
-        if path.exists():
-            probe = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
-            try:
-                probe.connect(str(path))
-            except OSError:
-                path.unlink()  # a stale socket left by a kernel that was killed
-            else:
-                raise ConfigError(f"a kernel is already listening at {path}")
-            finally:
-                probe.close()
-        listener = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
-        old_umask = os.umask(0o177)
-        try:
-            listener.bind(str(path))
-        finally:
-            os.umask(old_umask)
-        os.chmod(path, 0o600)
-        listener.listen(256)
-        listener.setblocking(False)
-        self.selector.register(listener, selectors.EVENT_READ, None)
-        self._listener = listener
+        self.selector.register(self.listener.listen(), selectors.EVENT_READ, None)
 
     def install_signal_handlers(self) -> None:
         """SIGINT, SIGTERM and SIGHUP set ``stop_reason`` (the kernel then ends the run
@@ -116,14 +86,9 @@ class Multiplexer:
     def close(self) -> None:
         for conn in list(self.connections.values()):
             self._close(conn)
-        if self._listener is not None:
-            self.selector.unregister(self._listener)
-            self._listener.close()
-            self._listener = None
-            self.socket_path.unlink(missing_ok=True)
-        if self._spare is not None:
-            os.close(self._spare)
-            self._spare = None
+        if self.listener.sock is not None:
+            self.selector.unregister(self.listener.sock)
+        self.listener.close()
         if self._wakeup is not None:
             signal.set_wakeup_fd(-1)
             for end in self._wakeup:
@@ -178,47 +143,10 @@ class Multiplexer:
         return None
 
     def _accept(self) -> None:
-        assert self._listener is not None
-        while True:
-            try:
-                sock, _ = self._listener.accept()
-            except BlockingIOError:
-                return
-            except OSError as exc:
-                if exc.errno not in OUT_OF_DESCRIPTORS:
-                    raise
-                if self._refuse_one(exc):
-                    continue
-                return  # not even the spare let it in: tried again at the next poll
-            sock.setblocking(False)
-            sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, p.SOCKET_BUFFER)
-            if self.realtime:  # when each packet arrived, for untimed frames' release time
-                with contextlib.suppress(OSError):
-                    sock.setsockopt(socket.SOL_SOCKET, SO_TIMESTAMPNS, 1)
+        for sock in self.listener.accept():
             conn = Connection(sock, backlog=self.backlog, corks=self.corks)
             self.connections[sock.fileno()] = conn
             self.selector.register(sock, selectors.EVENT_READ, conn)
-
-    def _refuse_one(self, exc: OSError) -> bool:
-        """Out of file descriptors: the waiting connection would keep the listener readable
-        (a busy loop) and the run would die on the next one. The spare descriptor kept for
-        this is given up, the connection accepted and closed at once, with one log line, and
-        the spare taken again (libuv's and nginx's way)."""
-        assert self._listener is not None
-        if self._spare is not None:
-            os.close(self._spare)
-            self._spare = None
-        try:
-            sock, _ = self._listener.accept()
-            sock.close()
-            log.warning("a connection was refused at bus time %.6f s: %s (the run goes on "
-                        "without it)", self.bus_time() / NS_PER_S, exc.strerror or exc)
-            return True
-        except OSError:
-            return False  # the system itself is out of them (ENFILE): it waits
-        finally:
-            with contextlib.suppress(OSError):
-                self._spare = os.open(os.devnull, os.O_RDONLY)
 
     def _read(self, conn: Connection, drain: bool = False) -> None:
         """Read one packet (virtual time: the selector is level-triggered and reports the rest
