@@ -148,8 +148,15 @@ def forks(argv: Sequence[str]) -> bool:
 def spawn(argv: Sequence[str], env: dict[str, str],
           preexec: Callable[[], None]) -> Forked | None:
     """Fork ``argv`` from this process's server (started on first use); None if it cannot."""
+    server = prestart(preexec)
+    return server.spawn(argv, env) if server.alive else None
+
+
+def prestart(preexec: Callable[[], None]) -> ForkServer:
+    """This process's server, started now if it is not yet: a command that will start
+    children calls it first thing, so that the server's imports overlap its own."""
     with _server_lock:
         server = _servers.get(os.getpid())
         if server is None:
             server = _servers[os.getpid()] = ForkServer(preexec)
-    return server.spawn(argv, env) if server.alive else None
+    return server

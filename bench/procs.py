@@ -69,6 +69,13 @@ def die_with(parent: int) -> None:
         os.kill(os.getpid(), signal.SIGKILL)
 
 
+def prestart_fork_server() -> None:
+    """Start this process's fork server now (``bench.fork_client.prestart``) unless forking
+    is turned off."""
+    if os.environ.get(fork_client.FORK_ENV, "1") != "0":
+        fork_client.prestart(tied_to_parent())
+
+
 class Child:
     """One child process with its stdout/stderr collected line by line."""
 

@@ -36,17 +36,24 @@ COMMANDS = {
 }
 
 
+# the commands that start child processes (the fork server is started before their imports)
+STARTS_CHILDREN = frozenset({"run", "up", "demo"})
+
+
 def subcommands() -> tuple[ModuleType, ...]:
     """Every command's module, in the order of ``COMMANDS`` (the order of ``--help``)."""
     return tuple(importlib.import_module(f"bench.cli.{module}") for module in COMMANDS.values())
+
+
+def command_of(argv: Sequence[str]) -> str | None:
+    return next((arg for arg in argv if not arg.startswith("-")), None)
 
 
 def modules_for(argv: Sequence[str]) -> tuple[ModuleType, ...]:
     """The named command's module alone where ``argv`` names one, else all of them (help, no
     command, a mistyped one). A command's parser imports what it describes (``run``: every
     scenario; ``bus``: the kernel), which ``decode`` on a short log should not wait for."""
-    named = next((arg for arg in argv if not arg.startswith("-")), None)
-    module = COMMANDS.get(named or "")
+    module = COMMANDS.get(command_of(argv) or "")
     return subcommands() if module is None else (importlib.import_module(f"bench.cli.{module}"),)
 
 
@@ -73,8 +80,13 @@ def dump_stacks_on_sigusr1() -> None:
 def main(argv: Sequence[str] | None = None,
          modules: Sequence[ModuleType] | None = None) -> int:
     """``modules``: only these subcommands (a board process need not import the kernel)."""
+    words = sys.argv[1:] if argv is None else argv
     if modules is None:
-        modules = modules_for(sys.argv[1:] if argv is None else argv)
+        if command_of(words) in STARTS_CHILDREN and not {"-h", "--help"} & set(words):
+            from bench.procs import prestart_fork_server
+
+            prestart_fork_server()  # its imports overlap this process's own
+        modules = modules_for(words)
     args = build_parser(modules).parse_args(argv)
     dump_stacks_on_sigusr1()
     level = logging.WARNING - 10 * min(args.verbose, 2)

@@ -93,10 +93,13 @@ def run_boards(socket: str, jobs: list[BoardJob]) -> int:
 
 def serve(shared: SharedConnection, hosted: list[Hosted]) -> int:
     """Each packet from the kernel, to the boards it is for, in the order they joined; what
-    they send back leaves as one packet."""
+    they send back leaves as one packet in virtual time (the clock waits for all of them
+    anyway), and each board's as soon as it yields in real time (where the bus waits for
+    nobody, a board's frames must not wait for the next board's step)."""
     code = 0
     for board in hosted:
         board.node.yield_to_kernel()
+    realtime = bool(hosted) and hosted[0].node.realtime
     running = list(hosted)
     while running:
         if not any(board.ready for board in running):  # (read ahead in a setup)
@@ -104,6 +107,8 @@ def serve(shared: SharedConnection, hosted: list[Hosted]) -> int:
             shared.read(None)
         for board in [board for board in running if board.ready]:
             ended = board.handle()
+            if realtime:
+                shared.flush()
             if ended is None:
                 continue
             if ended == "crashed":

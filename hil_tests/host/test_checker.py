@@ -147,3 +147,15 @@ def test_a_range_is_the_physical_one_and_its_limits_are_inside_it() -> None:
     checker.on_message_received(frame(20, bytes([101, 0]), can_id=0x130))
     assert dict(checker.report.counts["Scaled"]) == {"range": 1}
     assert checker.report.examples[0].detail == "Half = 50.5 outside 0..50"
+
+
+def test_a_gap_exactly_at_the_tolerance_is_not_a_period_violation() -> None:
+    """Off by more than the tolerance is a violation; exactly at it is not (values exact in
+    binary: a 250 ms cycle, a tolerance of half of it, gaps of 375 and 376 ms)."""
+    db = Database(messages=[Message(frame_id=0x140, name="Slow", length=1, cycle_time=250,
+                                    senders=["s"], signals=[Signal("V", start=0, length=8)])])
+    checker = FrameChecker(db, period_tolerance=0.5)
+    for t_ms in (0, 375, 751):
+        checker.on_message_received(frame(t_ms, b"\x00", can_id=0x140))
+    assert dict(checker.report.counts["Slow"]) == {"period": 1}
+    assert round(checker.report.examples[0].timestamp * 1000) == 751

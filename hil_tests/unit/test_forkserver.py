@@ -120,3 +120,21 @@ def test_the_bench_forks_its_python_children_unless_told_not_to(
     fresh = Child.python("fresh", ["-m", "fork_test_child", "0"])
     assert fresh.wait(10) == 0 and not isinstance(fresh.proc, fork_client.Forked)
     assert "argv ['0']" in fresh.output and "argv ['0']" in forked.output
+
+
+def test_a_command_that_starts_children_starts_its_server_first(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    from bench.cli import main as cli
+    from bench.procs import prestart_fork_server
+
+    started: list[object] = []
+    monkeypatch.setattr(fork_client, "prestart", started.append)
+    monkeypatch.setenv(fork_client.FORK_ENV, "0")
+    prestart_fork_server()
+    assert not started  # turned off: every child a fresh interpreter
+    monkeypatch.delenv(fork_client.FORK_ENV)
+    with pytest.raises(SystemExit):  # argparse's one line, exit 2
+        cli.main(["run", "no-such-scenario"])
+    assert len(started) == 1  # before the command's imports, whatever comes of its arguments
+    assert cli.main(["list"]) == 0
+    assert len(started) == 1  # a command that starts no children starts no server
