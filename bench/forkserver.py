@@ -159,6 +159,9 @@ def main() -> None:
     control = socket.socket(fileno=int(sys.argv[1]))
     for name in PRELOAD:
         importlib.import_module(name)
+    # the import path its own PYTHONPATH made is not its children's: each puts its own first
+    inherited = {entry for entry in os.environ.get("PYTHONPATH", "").split(os.pathsep) if entry}
+    sys.path[1:] = [entry for entry in sys.path[1:] if entry not in inherited]
     setproctitle.getproctitle()  # finds the command line's memory now, while it is as it was
     serve(control)
 

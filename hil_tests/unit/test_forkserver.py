@@ -138,3 +138,30 @@ def test_a_command_that_starts_children_starts_its_server_first(
     assert len(started) == 1  # before the command's imports, whatever comes of its arguments
     assert cli.main(["list"]) == 0
     assert len(started) == 1  # a command that starts no children starts no server
+
+
+def test_the_servers_own_import_path_is_not_its_childrens(tmp_path: Path) -> None:
+    """A server started while PYTHONPATH named a directory does not give it to a child whose
+    PYTHONPATH does not (a session's server outlives the environment it started in)."""
+    stale = tmp_path / "stale"
+    stale.mkdir()
+    (stale / "fork_test_stale.py").write_text("print('stale')\n")
+    saved = os.environ.get("PYTHONPATH")
+    os.environ["PYTHONPATH"] = str(stale)
+    try:
+        own = ForkServer(tied_to_parent())
+    finally:
+        if saved is None:
+            del os.environ["PYTHONPATH"]
+        else:
+            os.environ["PYTHONPATH"] = saved
+    try:
+        env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+        child = own.spawn([sys.executable, "-m", "fork_test_stale"], env)
+        assert child is not None and child.wait(10) == 1  # not found: No module named ...
+        assert child.stdout is not None and "No module named" in child.stdout.read()
+        ok = own.spawn([sys.executable, "-m", "fork_test_stale"], {**env, "PYTHONPATH": str(
+            stale)})
+        assert ok is not None and ok.wait(10) == 0
+    finally:
+        own.close()
