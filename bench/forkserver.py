@@ -40,9 +40,10 @@ import setproctitle
 
 from bench.procs import die_with
 
-# What every kind of child imports: the libraries and the bus, the board processes, the kernel.
-PRELOAD = ("numpy", "can", "bench.bus.client.participant", "bench.bus.server.kernel_main",
-           "bench.cli.main", "firmware_emulators.processes.packed",
+# What every kind of child imports: the libraries (cantools: every board's and host's DBC),
+# the bus, the board processes, the kernel.
+PRELOAD = ("numpy", "can", "cantools", "bench.bus.client.participant",
+           "bench.bus.server.kernel_main", "bench.cli.main", "firmware_emulators.processes.packed",
            "firmware_emulators.processes.runner")
 SERVER_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
