@@ -69,8 +69,11 @@ def test_a_channel_that_breaks_the_protocol_is_dropped_alone(start_kernel: Kerne
         answer = entries(sock.recv(p.MAX_PACKET))
         assert answer == [(0, answer[0][1]), (1, b"")]  # channel 1 closed: not greeted
         assert answer[0][1][0] == p.WELCOME
-        sock.send(bundle((0, p.timed_packet(p.YIELD, p.NO_WAKE))))
-        assert [body[0] for _, body in entries(sock.recv(p.MAX_PACKET))] == [p.ENDED]
+        # what it still sends on the channel it has not yet heard was closed is ignored
+        sock.send(bundle((0, p.timed_packet(p.YIELD, p.NO_WAKE)),
+                         (1, bytes((p.QUERY,)) + b'{"what": "lines"}')))
+        assert entries(sock.recv(p.MAX_PACKET)) == [  # and not dropped again
+            (0, p.timed_packet(p.ENDED, 1_000 * US, b"end time reached"))]
     assert kernel.wait(30) == 0
     assert kernel.report()["ended"] == "end time reached"
 

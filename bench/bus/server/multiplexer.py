@@ -205,6 +205,8 @@ class Multiplexer:
             self.drop_connection(conn, f"protocol error: {exc}", logging.ERROR)
             return
         for channel, packet in entries:
+            if channel in conn.dropped:
+                continue  # sent before the process heard that its participant was dropped
             peer = conn.channels.get(channel)
             if not packet:  # the client closed the channel: its participant leaves
                 if peer is not None:
@@ -284,6 +286,7 @@ class Multiplexer:
         self._depart(peer, reason, level)
         del conn.channels[peer.channel]
         if tell and conn.sock.fileno() >= 0:
+            conn.dropped.add(peer.channel)
             conn.queue(peer.channel, b"")
 
     def drop_connection(self, conn: Connection, reason: str, level: int | None = None) -> None:

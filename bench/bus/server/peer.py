@@ -76,6 +76,7 @@ class Connection:
     stuck_depth: int = 0
     plain: Peer | None = None  # its one participant, once its first packet was not a BUNDLE
     channels: dict[int, Peer] | None = None  # shared (its first packet was): by channel
+    dropped: set[int] = field(default_factory=set)  # shared: channels the kernel closed
     corked: list[bytes] = field(default_factory=list)  # shared: sub-packets not yet bundled
     corks: set[Connection] | None = None  # the server's set of shared ones with corked packets
 
