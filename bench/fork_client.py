@@ -19,7 +19,7 @@ import socket
 import subprocess
 import sys
 import threading
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import IO
 
 FORK_ENV = "HIL_BENCH_FORK"
@@ -62,13 +62,17 @@ class Forked:
 class ForkServer:
     """A running fork server and the children it forked for this process."""
 
-    def __init__(self, preexec: Callable[[], None]) -> None:
+    def __init__(self) -> None:
+        """Started without ``PR_SET_PDEATHSIG``: that signal comes when the *thread* that
+        started a process ends, and one server serves every thread of the parent. It ends
+        when its end of the control socket closes instead: when the parent process ends,
+        however it ends (the children it forked have the death signal, from its one thread)."""
         ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
         with theirs:
             self.process = subprocess.Popen(
                 [sys.executable, "-m", "bench.forkserver", str(theirs.fileno())],
                 pass_fds=[theirs.fileno()], stdin=subprocess.DEVNULL,
-                preexec_fn=preexec)  # noqa: PLW1509 (it takes no lock)
+                stdout=subprocess.DEVNULL)  # (its errors, if any, on the parent's stderr)
         self.sock = ours
         self.alive = True
         self.children: dict[int, Forked] = {}
@@ -108,17 +112,16 @@ class ForkServer:
     def spawn(self, argv: Sequence[str], env: dict[str, str]) -> Forked | None:
         """``argv`` (``python -m MODULE ...``) forked by the server; None if it is gone."""
         read, write = os.pipe()
+        child: Forked | None = None
         try:
             with self._asking:
                 request = {"argv": list(argv[1:]), "env": env, "cwd": os.getcwd()}
-                try:
-                    socket.send_fds(self.sock, [json.dumps(request).encode()], [write])
-                except OSError:
-                    self.alive = False
-                    return None
+                socket.send_fds(self.sock, [json.dumps(request).encode()], [write])
                 os.close(write)
                 write = -1
                 child = self._started.get(timeout=REPLY_TIMEOUT_S)
+        except (OSError, queue.Empty):  # gone, or not answering: a fresh interpreter instead
+            self.alive = False
         finally:
             if write >= 0:
                 os.close(write)
@@ -145,18 +148,17 @@ def forks(argv: Sequence[str]) -> bool:
             and os.environ.get(FORK_ENV, "1") != "0")
 
 
-def spawn(argv: Sequence[str], env: dict[str, str],
-          preexec: Callable[[], None]) -> Forked | None:
+def spawn(argv: Sequence[str], env: dict[str, str]) -> Forked | None:
     """Fork ``argv`` from this process's server (started on first use); None if it cannot."""
-    server = prestart(preexec)
+    server = prestart()
     return server.spawn(argv, env) if server.alive else None
 
 
-def prestart(preexec: Callable[[], None]) -> ForkServer:
+def prestart() -> ForkServer:
     """This process's server, started now if it is not yet: a command that will start
     children calls it first thing, so that the server's imports overlap its own."""
     with _server_lock:
         server = _servers.get(os.getpid())
         if server is None:
-            server = _servers[os.getpid()] = ForkServer(preexec)
+            server = _servers[os.getpid()] = ForkServer()
     return server

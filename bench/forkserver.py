@@ -12,11 +12,12 @@ and waits. Per child the parent sends one request on a ``SOCK_SEQPACKET`` pair: 
 arguments after the interpreter, the environment, the working directory) with the child's
 output pipe attached. The server forks; the child takes that pipe as stdout and stderr and
 /dev/null as stdin, the environment and directory asked for (``PYTHONPATH``'s entries at the
-front of ``sys.path``, as a fresh interpreter puts them), dies with the server, which dies with
-the parent (both ``PR_SET_PDEATHSIG``), and runs its module as ``python -m`` does (runpy).
-The server tells the parent each child's pid, and its exit code when it ends
-(:mod:`bench.fork_client`). The server ignores SIGINT, SIGTERM and SIGHUP, so a Ctrl-C to the
-terminal stops the children as it would fresh ones, and leaves the server to serve the rest.
+front of ``sys.path``, as a fresh interpreter puts them), dies with the server
+(``PR_SET_PDEATHSIG``), which ends with the parent process, and runs its module as
+``python -m`` does (runpy). The server tells the parent each child's pid, and its exit code
+when it ends (:mod:`bench.fork_client`); it ends when the parent's end of its socket closes.
+It ignores SIGINT, SIGTERM and SIGHUP, so a Ctrl-C to the terminal stops the children as it
+would fresh ones, and leaves the server to serve the rest.
 """
 
 from __future__ import annotations
@@ -58,7 +59,10 @@ def serve(control: socket.socket) -> None:
         ready, _, _ = select.select([control.fileno(), *children], [], [])
         for source in ready:
             if source == control.fileno():
-                message, fds, _, _ = socket.recv_fds(control, 1 << 20, 1)
+                try:
+                    message, fds, _, _ = socket.recv_fds(control, 1 << 20, 1)
+                except OSError:
+                    message = b""
                 if not message:
                     return  # the parent is gone
                 pid = os.fork()
@@ -67,13 +71,16 @@ def serve(control: socket.socket) -> None:
                 for fd in fds:
                     os.close(fd)
                 children[os.pidfd_open(pid)] = pid
-                control.send(json.dumps({"pid": pid}).encode())
+                reply: dict[str, int] = {"pid": pid}
             else:
                 pid = children.pop(source)
                 os.close(source)
                 _, status = os.waitpid(pid, 0)
-                control.send(json.dumps({"exited": pid,
-                                         "code": os.waitstatus_to_exitcode(status)}).encode())
+                reply = {"exited": pid, "code": os.waitstatus_to_exitcode(status)}
+            try:
+                control.send(json.dumps(reply).encode())
+            except OSError:
+                return  # the parent is gone (its children end with this process)
 
 
 def start_child(control: socket.socket, pidfds: list[int], server: int,

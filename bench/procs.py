@@ -73,7 +73,7 @@ def prestart_fork_server() -> None:
     """Start this process's fork server now (``bench.fork_client.prestart``) unless forking
     is turned off."""
     if os.environ.get(fork_client.FORK_ENV, "1") != "0":
-        fork_client.prestart(tied_to_parent())
+        fork_client.prestart()
 
 
 class Child:
@@ -88,7 +88,7 @@ class Child:
         self.lines: list[str] = []
         self._changed = threading.Condition()
         environment = {**os.environ, **(env or {})}
-        forked = fork_client.spawn(self.argv, environment, tied_to_parent()) if (
+        forked = fork_client.spawn(self.argv, environment) if (
             fork_client.forks(self.argv)) else None
         self.proc: subprocess.Popen[str] | fork_client.Forked = forked or subprocess.Popen(
             self.argv,

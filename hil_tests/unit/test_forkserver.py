@@ -17,7 +17,7 @@ import pytest
 
 from bench import fork_client
 from bench.fork_client import ForkServer
-from bench.procs import Child, tied_to_parent
+from bench.procs import Child
 
 CHILD = textwrap.dedent("""
     import atexit, os, sys, threading, time
@@ -38,7 +38,7 @@ CHILD = textwrap.dedent("""
 
 @pytest.fixture
 def server() -> Iterator[ForkServer]:
-    own = ForkServer(tied_to_parent())
+    own = ForkServer()
     yield own
     own.close()
 
@@ -128,7 +128,7 @@ def test_a_command_that_starts_children_starts_its_server_first(
     from bench.procs import prestart_fork_server
 
     started: list[object] = []
-    monkeypatch.setattr(fork_client, "prestart", started.append)
+    monkeypatch.setattr(fork_client, "prestart", lambda: started.append(1))
     monkeypatch.setenv(fork_client.FORK_ENV, "0")
     prestart_fork_server()
     assert not started  # turned off: every child a fresh interpreter
@@ -149,7 +149,7 @@ def test_the_servers_own_import_path_is_not_its_childrens(tmp_path: Path) -> Non
     saved = os.environ.get("PYTHONPATH")
     os.environ["PYTHONPATH"] = str(stale)
     try:
-        own = ForkServer(tied_to_parent())
+        own = ForkServer()
     finally:
         if saved is None:
             del os.environ["PYTHONPATH"]
