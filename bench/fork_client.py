@@ -49,8 +49,11 @@ class Forked:
         return self.returncode
 
     def send_signal(self, signum: int) -> None:
-        if self.returncode is None:  # (its pid is not reused before the server reaped it)
-            os.kill(self.pid, signum)
+        """As ``Popen.send_signal``: nothing once it has ended, or while the server has
+        reaped it and its word of that is on the way (its pid is not reused before)."""
+        if self.returncode is None:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(self.pid, signum)
 
     def terminate(self) -> None:
         self.send_signal(15)

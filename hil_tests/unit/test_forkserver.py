@@ -165,3 +165,14 @@ def test_the_servers_own_import_path_is_not_its_childrens(tmp_path: Path) -> Non
         assert ok is not None and ok.wait(10) == 0
     finally:
         own.close()
+
+
+def test_a_signal_to_a_child_that_has_just_ended_is_nothing(server: ForkServer,
+                                                           module: dict[str, str]) -> None:
+    child = run(server, module, "0")
+    gone_within(child.pid, 5.0)
+    while psutil.pid_exists(child.pid):  # reaped by the server, whose word may still come
+        time.sleep(0.01)
+    child.returncode = None  # as before its word has come: Popen's race, handled alike
+    child.send_signal(signal.SIGTERM)
+    child.kill()
