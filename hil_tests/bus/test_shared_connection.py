@@ -13,6 +13,7 @@ import can
 from bench.bus import protocol as p
 from bench.bus.client.participant import Participant
 from bench.bus.client.shared_link import SharedConnection
+from bench.errors import KernelStopped
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, drain
 
@@ -134,7 +135,7 @@ def test_participants_on_one_connection_talk_as_on_their_own(
                         if node.take(node.link.recv(None)):
                             node.fire_timers()
                             node.yield_to_kernel()
-                    except Exception:
+                    except KernelStopped:  # the run's end; anything else fails the test
                         running.remove(node)
             assert kernel.wait(30) == 0
             frames = [(m.arbitration_id, m.timestamp) for m in drain(bus)]
