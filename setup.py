@@ -5,7 +5,8 @@ into the build at build time, so there are never two hand-kept copies. Everythin
 ``pyproject.toml``; ``bench.contract.dbc.shipped_dbc`` finds the files in either place.
 
 And the one thing pyproject.toml cannot say: the C extensions, the wire model's bit count
-(``bench/bus/_wire.c``) and the inner loops of ``hil-bench decode``
+(``bench/bus/_wire.c``, the count itself in ``bench/bus/wire_bits.h``), the kernel's CAN line
+(``bench/bus/server/_line.c``) and the inner loops of ``hil-bench decode``
 (``bench/decode/_speedups.c``). Both are required: the install needs a C compiler and
 Python's headers, as any C extension does, and each piece of logic has one implementation.
 """
@@ -31,5 +32,8 @@ class BuildPyWithDbc(build_py):
 
 
 setup(cmdclass={"build_py": BuildPyWithDbc},
-      ext_modules=[Extension("bench.bus._wire", ["bench/bus/_wire.c"]),
+      ext_modules=[Extension("bench.bus._wire", ["bench/bus/_wire.c"],
+                             depends=["bench/bus/wire_bits.h"]),
+                   Extension("bench.bus.server._line", ["bench/bus/server/_line.c"],
+                             depends=["bench/bus/wire_bits.h"]),
                    Extension("bench.decode._speedups", ["bench/decode/_speedups.c"])])

@@ -1,71 +1,13 @@
-/* The classic CAN wire model's bit count, in C: how many bits a frame occupies from SOF to the
- * end of EOF, stuff bits included (bench/bus/wire.py says what and why; this is its one
- * implementation). Every frame the kernel starts passes here once, and a run's timing report
- * counts the bits of every frame of its log: one frame (frame_bits) or many (frames_bits, over
- * numpy columns) at a time.
- *
- * The frame's bits from SOF to the end of the data field, MSB first: SOF (0), then standard:
- * 11-bit ID, RTR, IDE (0), r0 (0), DLC; extended: 11-bit base ID, SRR (1), IDE (1), 18-bit
- * extension, RTR, r1 (0), r0 (0), DLC; then the data bytes (none for a remote frame). CRC-15
- * (polynomial 0x4599, initial value 0) over them follows; stuffing covers SOF to the end of the
- * CRC: after five equal bits the transmitter inserts their complement, which starts a new run.
- * The CRC delimiter, ACK slot and delimiter and the 7-bit EOF (10 bits) are never stuffed. */
+/* The classic CAN wire model for Python (bench/bus/wire.py says what and why): a frame's bit
+ * count, one frame (frame_bits) or many (frames_bits, over numpy columns) at a time, and its
+ * arbitration key. Every frame of a run's log is counted here by its timing report; the model
+ * itself is bench/bus/wire_bits.h. */
 
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 #include <stdint.h>
 
-#define TAIL_BITS 10
-#define CRC_POLY 0x4599
-#define MAX_BITS (39 + 64 + 15)
-
-static int frame_bit_count(uint32_t can_id, int extended, int remote, int dlc,
-                           const uint8_t *data)
-{
-    uint8_t bits[MAX_BITS];
-    int n = 0;
-    bits[n++] = 0; /* SOF */
-    if (extended) {
-        for (int k = 28; k >= 18; k--) bits[n++] = (can_id >> k) & 1;
-        bits[n++] = 1; /* SRR */
-        bits[n++] = 1; /* IDE */
-        for (int k = 17; k >= 0; k--) bits[n++] = (can_id >> k) & 1;
-        bits[n++] = remote ? 1 : 0;
-        bits[n++] = 0; /* r1 */
-        bits[n++] = 0; /* r0 */
-    } else {
-        for (int k = 10; k >= 0; k--) bits[n++] = (can_id >> k) & 1;
-        bits[n++] = remote ? 1 : 0;
-        bits[n++] = 0; /* IDE */
-        bits[n++] = 0; /* r0 */
-    }
-    for (int k = 3; k >= 0; k--) bits[n++] = (dlc >> k) & 1;
-    if (!remote) {
-        for (int i = 0; i < dlc && i < 8; i++)
-            for (int k = 7; k >= 0; k--) bits[n++] = (data[i] >> k) & 1;
-    }
-    unsigned crc = 0;
-    for (int i = 0; i < n; i++) {
-        unsigned feedback = bits[i] ^ ((crc >> 14) & 1);
-        crc = ((crc << 1) & 0x7FFF) ^ (feedback ? CRC_POLY : 0);
-    }
-    for (int k = 14; k >= 0; k--) bits[n++] = (crc >> k) & 1;
-    int last = 1, run = 1, stuffed = 0; /* the idle bus is recessive: SOF starts a fresh run */
-    for (int i = 0; i < n; i++) {
-        if (bits[i] == last) {
-            run++;
-        } else {
-            last = bits[i];
-            run = 1;
-        }
-        if (run == 5) { /* the complement goes in, and starts a run of its own value */
-            stuffed++;
-            last = 1 - last;
-            run = 1;
-        }
-    }
-    return n + stuffed + TAIL_BITS;
-}
+#include "wire_bits.h"
 
 static PyObject *frame_bits(PyObject *self, PyObject *args)
 {
@@ -121,7 +63,17 @@ done:
     return result;
 }
 
+static PyObject *py_arbitration_key(PyObject *self, PyObject *args)
+{
+    long long can_id;
+    int extended, remote;
+    if (!PyArg_ParseTuple(args, "Lpp", &can_id, &extended, &remote)) return NULL;
+    return PyLong_FromLongLong(arbitration_key(can_id, extended, remote));
+}
+
 static PyMethodDef methods[] = {
+    {"arbitration_key", py_arbitration_key, METH_VARARGS,
+     "arbitration_key(can_id, extended, remote) -> an int that orders frames as arbitration"},
     {"frame_bits", frame_bits, METH_VARARGS,
      "frame_bits(can_id, extended, remote, dlc, data) -> bits from SOF to the end of EOF"},
     {"frames_bits", frames_bits, METH_VARARGS,
@@ -132,4 +84,10 @@ static PyMethodDef methods[] = {
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_wire",
                                     "The classic CAN wire model's bit count.", -1, methods};
 
-PyMODINIT_FUNC PyInit__wire(void) { return PyModule_Create(&module); }
+PyMODINIT_FUNC PyInit__wire(void)
+{
+    PyObject *m = PyModule_Create(&module);
+    if (m != NULL && PyModule_AddIntConstant(m, "INTERMISSION_BITS", INTERMISSION_BITS) < 0)
+        Py_CLEAR(m);
+    return m;
+}

@@ -29,7 +29,7 @@ class StepSummary(TypedDict):
 
 
 class TrafficStats(TypedDict):
-    """What a line carried (the kernel's ``server/stats.py``)."""
+    """What a line carried (the kernel's lines, ``server/line.py``)."""
 
     frames: int
     error_frames: int

@@ -1,10 +1,11 @@
 """The classic CAN wire format: how many bits a frame occupies, and how frames arbitrate.
 
 The bit count is the hot path of the kernel (every frame it starts passes here once) and of a
-run's timing report (every frame of its log): it is C (``bench/bus/_wire.c``, built by the
-package build: SOF to the end of the data field, CRC-15, stuffing from SOF to the end of the
-CRC, the unstuffed tail), one implementation for one frame here and for many at once in
-:mod:`bench.bus.wire_bulk`; ``hil_tests/reference_wire.py`` derives the same counts bit by
+run's timing report (every frame of its log): it is C (``bench/bus/wire_bits.h``, built by the
+package build into ``bench/bus/_wire.c`` and into the kernel's lines: SOF to the end of the data
+field, CRC-15, stuffing from SOF to the end of the CRC, the unstuffed tail), one implementation
+for one frame here, for many at once in :mod:`bench.bus.wire_bulk`, and for every frame the
+kernel starts; ``hil_tests/reference_wire.py`` derives the same counts bit by
 bit, independently, for the tests.
 
 Classic CAN only: CAN FD frames, error frames and DLCs above 8 are rejected with
@@ -18,7 +19,7 @@ import can
 from bench.bus import _wire
 from bench.errors import FrameFormatError
 
-INTERMISSION_BITS = 3
+INTERMISSION_BITS = _wire.INTERMISSION_BITS
 """Recessive bits after EOF before the next SOF may start (not counted in :func:`frame_bits`)."""
 
 _MAX_STD_ID = 0x7FF
@@ -86,14 +87,9 @@ def frame_bits_worst_case(msg: can.Message) -> int:
     return frame_bits_unstuffed(msg) + (g + 8 * n - 1) // 4
 
 
-def arbitration_key(can_id: int, extended: bool, remote: bool) -> int:
-    """An integer that orders frames as bitwise arbitration does: the lowest key wins.
-
-    The arbitration field is laid out MSB-first in 32 bits: base ID, then RTR and IDE=0 for a
-    standard frame, or SRR=1, IDE=1, the 18 extension bits and RTR for an extended one. So a
-    standard frame beats an extended frame with the same base ID, and a data frame beats a
-    remote frame with the same ID.
-    """
-    if extended:
-        return ((can_id >> 18) << 21) | (3 << 19) | ((can_id & 0x3FFFF) << 1) | remote
-    return (can_id << 21) | (remote << 20)
+arbitration_key = _wire.arbitration_key
+"""``arbitration_key(can_id, extended, remote)``: an integer that orders frames as bitwise
+arbitration does, the lowest key winning. The arbitration field is laid out MSB-first in 32
+bits: base ID, then RTR and IDE=0 for a standard frame, or SRR=1, IDE=1, the 18 extension bits
+and RTR for an extended one. So a standard frame beats an extended frame with the same base ID,
+and a data frame beats a remote frame with the same ID. (C, as the kernel's lines use it.)"""

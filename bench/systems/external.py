@@ -24,7 +24,7 @@ import can
 
 from bench.bus.client.observers import Forwarding
 from bench.bus.reports import KernelStats, LineReport
-from bench.bus.server.stats import WINDOWS_NS
+from bench.bus.server.line import WINDOWS_NS
 from bench.bus.wire import INTERMISSION_BITS, frame_bits
 from bench.errors import BenchError, ConfigError
 from bench.systems.model import Board, Process, System

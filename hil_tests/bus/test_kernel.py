@@ -77,7 +77,7 @@ def test_a_receiver_that_falls_behind_holds_virtual_time(tmp_path: Path) -> None
         assert kernel.clock.now == 0 and kernel.lines[0].current is None  # nothing moved
         slow.conn.outq.clear()
         kernel.run_instants()
-        assert kernel.lines[0].stats.frames == 1 and kernel.clock.now > 0
+        assert kernel.lines[0].frames == 1 and kernel.clock.now > 0
     finally:
         for pair in pairs:
             for end in pair:
