@@ -4,10 +4,10 @@
 into the build at build time, so there are never two hand-kept copies. Everything else is in
 ``pyproject.toml``; ``bench.contract.dbc.shipped_dbc`` finds the files in either place.
 
-And the one thing pyproject.toml cannot say: the C extensions, the wire model's bit count
-(``bench/bus/_wire.c``, the count itself in ``bench/bus/wire_bits.h``), the kernel's CAN line
-(``bench/bus/server/_line.c``) and the inner loops of ``hil-bench decode``
-(``bench/decode/_speedups.c``). Both are required: the install needs a C compiler and
+And the one thing pyproject.toml cannot say: the C extensions, the wire model
+(``bench/bus/_wire.c``, the model itself in ``bench/bus/wire_bits.h``), the kernel's native
+core (``bench/bus/server/_core.c``: its lines, and the instants of lines only) and the inner
+loops of ``hil-bench decode`` (``bench/decode/_speedups.c``). Both are required: the install needs a C compiler and
 Python's headers, as any C extension does, and each piece of logic has one implementation.
 """
 
@@ -34,6 +34,8 @@ class BuildPyWithDbc(build_py):
 setup(cmdclass={"build_py": BuildPyWithDbc},
       ext_modules=[Extension("bench.bus._wire", ["bench/bus/_wire.c"],
                              depends=["bench/bus/wire_bits.h"]),
-                   Extension("bench.bus.server._line", ["bench/bus/server/_line.c"],
-                             depends=["bench/bus/wire_bits.h"]),
+                   Extension("bench.bus.server._core",
+                             ["bench/bus/server/_core.c", "bench/bus/server/_line.c",
+                              "bench/bus/server/_delivery.c"],
+                             depends=["bench/bus/wire_bits.h", "bench/bus/server/core.h"]),
                    Extension("bench.decode._speedups", ["bench/decode/_speedups.c"])])

@@ -86,3 +86,39 @@ def test_a_cancelled_timer_does_not_fire(start_kernel: KernelFactory) -> None:
 
     ParticipantThread("ticker", kernel.socket_path, setup).join()
     assert fired == [0, 1000 * US, 2000 * US, 3000 * US]
+
+
+def test_a_timer_due_as_the_line_falls_idle_enters_that_arbitration(
+    start_kernel: KernelFactory,
+) -> None:
+    """The kernel takes the instants of lines only in a row (in C), up to the next instant that
+    is anybody else's: a participant's timer at the very instant the line falls idle (EOF plus
+    intermission) is woken first, and its frame wins that arbitration over one already queued."""
+    kernel = start_kernel(participants=2, until_ns=2_000 * US)
+    first = frame(0x300, b"\x00" * 8)
+    idle_at_us = frame_bits(first) + INTERMISSION_BITS  # sent at 0, 1 us per bit
+
+    def queue(node: Participant) -> None:
+        port = node.port("test.line")
+        port.set_filters([])
+
+        def both() -> None:
+            port.send(first)
+            port.send(frame(0x301, b"\x00" * 8))
+
+        node.call_at(0, both)
+
+    def timer(node: Participant) -> None:
+        port = node.port("test.line")
+        port.set_filters([])
+        node.call_at(idle_at_us * US, lambda: port.send(frame(0x100, b"\x01")))
+
+    with can.Bus(interface="simcan", channel="test.line", socket=str(kernel.socket_path)) as bus:
+        threads = [ParticipantThread("queue", kernel.socket_path, queue),
+                   ParticipantThread("timer", kernel.socket_path, timer)]
+        for thread in threads:
+            thread.join()
+        kernel.wait(30)
+        frames = drain(bus)
+    assert [m.arbitration_id for m in frames] == [0x300, 0x100, 0x301]
+    assert round(frames[1].timestamp * 1e6) - frame_bits(frames[1]) == idle_at_us

@@ -14,6 +14,7 @@ import can
 import numpy as np
 import pytest
 
+from bench.bus.fault_spec import parse_fault
 from bench.procs import Child, ChildGroup
 from bench.systems.knee.system import KneeSetup, run_knee
 from bench.systems.machine import MachineOptions
@@ -119,3 +120,22 @@ def test_boards_on_python_can_buses_are_packed_one_process_per_bus() -> None:
         [["a1", "a2", "c"], ["b1", "b2"], ["d"]]
     assert len(board_groups(boards, "per-board", on_buses=True)) == 6  # asked: as asked
     assert len(board_groups(boards, "1", on_buses=True)) == 1
+
+
+def test_instants_taken_in_a_row_in_c_carry_what_one_instant_at_a_time_does(
+        tmp_path: Path) -> None:
+    """In virtual time the kernel takes the instants that only its lines take part in several
+    at a time, in C; in a run with a fault scheduled it opens every instant itself, one at a
+    time. Up to the fault (a board's crash near the end), both carry the same frames at the
+    same bus times."""
+    crash_s = 1.1
+    frames = {}
+    for name, faults in (("quiet", ()), ("one by one", (parse_fault(f"crash:MotorL1@{crash_s}"),))):
+        work = tmp_path / name.replace(" ", "-")
+        work.mkdir()
+        run = SYSTEMS["palexo"](RunRequest(work, faults=faults))
+        with can.LogReader(str(run.log_path)) as log:
+            frames[name] = [(m.timestamp, m.channel, m.arbitration_id, bytes(m.data),
+                             m.is_error_frame) for m in log if m.timestamp < crash_s]
+    assert len(frames["quiet"]) > 1000
+    assert frames["quiet"] == frames["one by one"]

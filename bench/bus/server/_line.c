@@ -21,11 +21,8 @@
 #include <structmember.h>
 #include <stdint.h>
 
-#include "../wire_bits.h"
+#include "core.h"
 
-#define NS_PER_S 1000000000LL
-#define BUCKET_NS 10000000LL
-#define N_WINDOWS 2
 static const long long WINDOW_NS[N_WINDOWS] = {100000000LL, NS_PER_S};
 static const char *WINDOW_NAMES[N_WINDOWS] = {"100ms", "1s"};
 
@@ -33,27 +30,7 @@ static PyObject *str_errors, *str_tec, *str_held;
 
 /* -- Frame ----------------------------------------------------------------------------------- */
 
-typedef struct {
-    PyObject_HEAD
-    long long can_id;
-    int flags;
-    int dlc;
-    PyObject *data;
-    char extended;
-    char remote;
-    long long release;
-    PyObject *sender;
-    PyObject *sender_name;
-    long long seq;
-    long long key;
-    int bits;
-    long long start;
-    long long end;
-    PyObject *port;  /* the sender's kernel port (error counters, bus-off hold), or None */
-    PyObject *error; /* None, or ERROR_ACK / ERROR_BIT once the frame is destroyed */
-} FrameObject;
 
-static PyTypeObject FrameType;
 
 static PyObject *Frame_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
 {
@@ -167,9 +144,9 @@ static PyGetSetDef Frame_getset[] = {
     {NULL},
 };
 
-static PyTypeObject FrameType = {
+PyTypeObject bench_FrameType = {
     PyVarObject_HEAD_INIT(NULL, 0)
-    .tp_name = "bench.bus.server._line.Frame",
+    .tp_name = "bench.bus.server._core.Frame",
     .tp_doc = "Frame(can_id, flags, dlc, data, extended, remote, release, sender, sender_name, "
               "seq): a frame accepted by the kernel, from submission to the end of its EOF",
     .tp_basicsize = sizeof(FrameObject),
@@ -184,17 +161,7 @@ static PyTypeObject FrameType = {
 
 /* -- heaps of frames, as heapq keeps them -------------------------------------------------- */
 
-typedef struct {
-    long long t; /* release (or retry) time in the future heap, arbitration key when ready */
-    PyObject *name;
-    long long seq;
-    FrameObject *frame;
-} Entry;
 
-typedef struct {
-    Entry *items;
-    Py_ssize_t n, cap;
-} Heap;
 
 /* -1 on error (a name that is not a str: Frame refuses those) */
 static int entry_lt(const Entry *a, const Entry *b)
@@ -290,13 +257,6 @@ static void heap_clear(Heap *h)
 
 /* -- a window's running peak -------------------------------------------------------------- */
 
-typedef struct {
-    int size;
-    long long *ring; /* the last ``size`` buckets, oldest at ``head`` once full */
-    int count, head;
-    long long total, best;
-    int full;
-} Peak;
 
 static void ring_add(long long *ring, int size, int *count, int *head, long long *total,
                      long long value)
@@ -323,27 +283,8 @@ static void peak_add(Peak *p, long long value)
 
 /* -- the line ------------------------------------------------------------------------------ */
 
-typedef struct {
-    PyObject_HEAD
-    PyObject *name;
-    long long bitrate;
-    int index;
-    long long intermission_ns;
-    PyObject *current; /* the Frame on the wire, or None */
-    long long idle_at;
-    long long accepted; /* frames submitted: each ends on the wire or is still queued */
-    Heap ready, future;
-    /* statistics */
-    long long frames, error_frames, bits, occupied_ns;
-    PyObject *per_sender, *max_queue_delay_ns, *max_response_ns;
-    long long last_start, last_end; /* the latest frame's start and end of its hold */
-    long long final;                /* buckets below this index are final */
-    long long *open;                /* occupied ns of buckets final, final + 1, ... */
-    Py_ssize_t n_open, cap_open;
-    Peak peaks[N_WINDOWS];
-} LineObject;
 
-static long long bits_to_ns(LineObject *self, long long bits)
+long long bench_bits_to_ns(LineObject *self, long long bits)
 {
     return (bits * NS_PER_S + self->bitrate / 2) / self->bitrate;
 }
@@ -365,7 +306,7 @@ static PyObject *Line_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->name = Py_NewRef(name);
     self->bitrate = bitrate;
     self->index = index;
-    self->intermission_ns = bits_to_ns(self, INTERMISSION_BITS);
+    self->intermission_ns = bench_bits_to_ns(self, INTERMISSION_BITS);
     self->current = Py_NewRef(Py_None);
     self->per_sender = PyDict_New();
     self->max_queue_delay_ns = PyDict_New();
@@ -420,9 +361,9 @@ static void Line_dealloc(LineObject *self)
     Py_DECREF(type);
 }
 
-static FrameObject *as_frame(PyObject *obj)
+FrameObject *bench_as_frame(PyObject *obj)
 {
-    if (!PyObject_TypeCheck(obj, &FrameType)) {
+    if (!PyObject_TypeCheck(obj, &bench_FrameType)) {
         PyErr_Format(PyExc_TypeError, "a Frame, not %.80s", Py_TYPE(obj)->tp_name);
         return NULL;
     }
@@ -431,20 +372,34 @@ static FrameObject *as_frame(PyObject *obj)
 
 static PyObject *Line_submit(LineObject *self, PyObject *arg)
 {
-    FrameObject *frame = as_frame(arg);
+    FrameObject *frame = bench_as_frame(arg);
     if (frame == NULL || push_frame(&self->future, frame->release, frame) < 0) return NULL;
     self->accepted++;
     Py_RETURN_NONE;
 }
 
+int bench_next_event(LineObject *self, long long *t)
+{
+    if (self->current != Py_None) {
+        *t = ((FrameObject *)self->current)->end;
+        return 1;
+    }
+    if (self->ready.n) {
+        *t = self->idle_at;
+        return 1;
+    }
+    if (self->future.n) {
+        long long release = self->future.items[0].t;
+        *t = release > self->idle_at ? release : self->idle_at;
+        return 1;
+    }
+    return 0;
+}
+
 static PyObject *Line_next_event(LineObject *self, PyObject *unused)
 {
-    if (self->current != Py_None) return PyLong_FromLongLong(((FrameObject *)self->current)->end);
-    if (self->ready.n) return PyLong_FromLongLong(self->idle_at);
-    if (self->future.n) {
-        long long t = self->future.items[0].t;
-        return PyLong_FromLongLong(t > self->idle_at ? t : self->idle_at);
-    }
+    long long t;
+    if (bench_next_event(self, &t)) return PyLong_FromLongLong(t);
     Py_RETURN_NONE;
 }
 
@@ -536,10 +491,8 @@ static int record_frame(LineObject *self, FrameObject *f, long long end, long lo
     return add_occupancy(self, f->start, busy);
 }
 
-static PyObject *Line_complete(LineObject *self, PyObject *arg)
+PyObject *bench_complete(LineObject *self, long long now)
 {
-    long long now = PyLong_AsLongLong(arg);
-    if (now == -1 && PyErr_Occurred()) return NULL;
     if (self->current == Py_None || ((FrameObject *)self->current)->end != now) Py_RETURN_NONE;
     FrameObject *frame = (FrameObject *)self->current; /* the line's reference, now ours */
     self->current = Py_NewRef(Py_None);
@@ -557,6 +510,13 @@ static PyObject *Line_complete(LineObject *self, PyObject *arg)
         return NULL;
     }
     return (PyObject *)frame;
+}
+
+static PyObject *Line_complete(LineObject *self, PyObject *arg)
+{
+    long long now = PyLong_AsLongLong(arg);
+    if (now == -1 && PyErr_Occurred()) return NULL;
+    return bench_complete(self, now);
 }
 
 static PyObject *Line_occupied_until(LineObject *self, PyObject *arg)
@@ -624,7 +584,7 @@ static int bus_off(FrameObject *frame)
     return value > 255;
 }
 
-static PyObject *arbitrate(LineObject *self, long long now)
+PyObject *bench_arbitrate(LineObject *self, long long now)
 {
     if (self->current != Py_None || now < self->idle_at) Py_RETURN_NONE;
     while (self->future.n && self->future.items[0].t <= now) {
@@ -649,7 +609,7 @@ static PyObject *arbitrate(LineObject *self, long long now)
     Py_DECREF(e.name);
     FrameObject *frame = e.frame;
     frame->start = now;
-    frame->end = now + bits_to_ns(self, frame->bits);
+    frame->end = now + bench_bits_to_ns(self, frame->bits);
     Py_SETREF(self->current, Py_NewRef(frame));
     return (PyObject *)frame;
 }
@@ -658,7 +618,7 @@ static PyObject *Line_arbitrate(LineObject *self, PyObject *arg)
 {
     long long now = PyLong_AsLongLong(arg);
     if (now == -1 && PyErr_Occurred()) return NULL;
-    return arbitrate(self, now);
+    return bench_arbitrate(self, now);
 }
 
 static PyObject *Line_retry(LineObject *self, PyObject *args)
@@ -666,7 +626,7 @@ static PyObject *Line_retry(LineObject *self, PyObject *args)
     PyObject *obj;
     long long at;
     if (!PyArg_ParseTuple(args, "OL:retry", &obj, &at)) return NULL;
-    FrameObject *frame = as_frame(obj);
+    FrameObject *frame = bench_as_frame(obj);
     if (frame == NULL) return NULL;
     Py_SETREF(frame->error, Py_NewRef(Py_None));
     if (push_frame(&self->future, at, frame) < 0) return NULL; /* its release stays */
@@ -726,7 +686,7 @@ static PyObject *Line_submit_late(LineObject *self, PyObject *args)
         goto done;
     }
     for (Py_ssize_t i = 0; i < n; i++)
-        if (as_frame(items[i]) == NULL) goto done;
+        if (bench_as_frame(items[i]) == NULL) goto done;
     long long first = ((FrameObject *)items[0])->release;
     for (Py_ssize_t i = 1; i < n; i++)
         if (((FrameObject *)items[i])->release < first) first = ((FrameObject *)items[i])->release;
@@ -739,14 +699,14 @@ static PyObject *Line_submit_late(LineObject *self, PyObject *args)
     if (off < 0) goto done;
     int late = self->current != Py_None || self->ready.n || self->future.n
                || self->idle_at > first || off
-               || first + bits_to_ns(self, winner->bits) <= now;
+               || first + bench_bits_to_ns(self, winner->bits) <= now;
     for (Py_ssize_t i = 0; i < n; i++) {
         FrameObject *f = (FrameObject *)items[i];
         if (late) f->release = arrived;
         if (push_frame(&self->future, f->release, f) < 0) goto done;
         self->accepted++;
     }
-    result = late ? Py_NewRef(Py_None) : arbitrate(self, first);
+    result = late ? Py_NewRef(Py_None) : bench_arbitrate(self, first);
 done:
     Py_DECREF(frames);
     return result;
@@ -756,7 +716,7 @@ static PyObject *Line_bits_to_ns(LineObject *self, PyObject *arg)
 {
     long long bits = PyLong_AsLongLong(arg);
     if (bits == -1 && PyErr_Occurred()) return NULL;
-    return PyLong_FromLongLong(bits_to_ns(self, bits));
+    return PyLong_FromLongLong(bench_bits_to_ns(self, bits));
 }
 
 static PyObject *Line_get_pending(LineObject *self, void *c)
@@ -826,44 +786,36 @@ static PyType_Slot line_slots[] = {
 };
 
 static PyType_Spec line_spec = {
-    "bench.bus.server._line.Line", sizeof(LineObject), 0,
+    "bench.bus.server._core.Line", sizeof(LineObject), 0,
     Py_TPFLAGS_DEFAULT | Py_TPFLAGS_BASETYPE | Py_TPFLAGS_HAVE_GC, line_slots,
 };
 
-/* -- the module ---------------------------------------------------------------------------- */
+/* -- in the module ------------------------------------------------------------------------- */
 
-static struct PyModuleDef module = {
-    PyModuleDef_HEAD_INIT, "_line", "One CAN line of the kernel: frames, arbitration, statistics.",
-    -1, NULL,
-};
+PyTypeObject *bench_LineType;
 
-PyMODINIT_FUNC PyInit__line(void)
+int bench_line_init(PyObject *m)
 {
     str_errors = PyUnicode_InternFromString("errors");
     str_tec = PyUnicode_InternFromString("tec");
     str_held = PyUnicode_InternFromString("held");
-    if (!str_errors || !str_tec || !str_held || PyType_Ready(&FrameType) < 0) return NULL;
-    PyObject *m = PyModule_Create(&module);
-    if (m == NULL) return NULL;
-    PyObject *line_type = PyType_FromSpec(&line_spec);
+    if (!str_errors || !str_tec || !str_held || PyType_Ready(&bench_FrameType) < 0) return -1;
+    bench_LineType = (PyTypeObject *)PyType_FromSpec(&line_spec);
     PyObject *windows = PyTuple_New(N_WINDOWS);
-    if (line_type == NULL || windows == NULL) goto fail;
+    if (bench_LineType == NULL || windows == NULL) goto fail;
     for (int w = 0; w < N_WINDOWS; w++) {
         PyObject *pair = Py_BuildValue("(sL)", WINDOW_NAMES[w], WINDOW_NS[w]);
         if (pair == NULL) goto fail;
         PyTuple_SET_ITEM(windows, w, pair);
     }
-    if (PyModule_AddObjectRef(m, "Frame", (PyObject *)&FrameType) < 0
-            || PyModule_AddObjectRef(m, "Line", line_type) < 0
+    if (PyModule_AddObjectRef(m, "Frame", (PyObject *)&bench_FrameType) < 0
+            || PyModule_AddObjectRef(m, "Line", (PyObject *)bench_LineType) < 0
             || PyModule_AddObjectRef(m, "WINDOWS_NS", windows) < 0
             || PyModule_AddIntConstant(m, "BUCKET_NS", BUCKET_NS) < 0)
         goto fail;
-    Py_DECREF(line_type);
     Py_DECREF(windows);
-    return m;
+    return 0;
 fail:
-    Py_XDECREF(line_type);
     Py_XDECREF(windows);
-    Py_DECREF(m);
-    return NULL;
+    return -1;
 }

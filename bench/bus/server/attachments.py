@@ -1,10 +1,13 @@
 """Which participants' ports are on each line, and which of them may receive a frame.
 
 ``receivers`` leaves out the ports that filter everything out, so that delivering a frame
-looks only at ports that could take it; it is rebuilt whenever a port opens, filters or leaves.
+looks only at ports that could take it; it is rebuilt whenever a port opens, filters or leaves,
+and handed to ``on_update`` (the kernel's native delivery, which compiles the filters).
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 from bench.bus import protocol as p
 from bench.bus.server.peer import Peer, Port
@@ -16,6 +19,9 @@ class Attachments:
         self.attached: list[list[tuple[Peer, Port]]] = [[] for _ in range(lines)]
         self.receivers: list[list[tuple[Peer, Port]]] = [[] for _ in range(lines)]
         self.muted: set[tuple[int, int]] = set()  # (id(peer), line): attached, receiving none
+        # told (line, attached, receivers) whenever a line's participants change
+        self.on_update: Callable[[int, list[tuple[Peer, Port]], list[tuple[Peer, Port]]],
+                                 None] | None = None
 
     def attach(self, peer: Peer, port: Port) -> None:
         peer.ports[port.line] = port
@@ -51,3 +57,5 @@ class Attachments:
         muted = self.muted
         self.receivers[line] = [(q, port) for q, port in self.attached[line]
                                 if port.filters != [] and (id(q), line) not in muted]
+        if self.on_update is not None:
+            self.on_update(line, self.attached[line], self.receivers[line])

@@ -1,6 +1,8 @@
 """Errors on the wire and fault confinement, as the CAN protocol engine of each node does it.
 
-Decided when a frame starts, so its duration is known exactly:
+Decided when a frame starts, so its duration is known exactly (the rules themselves are the
+kernel's native core's, ``bench/bus/server/_delivery.c``, which asks :meth:`Confinement.injected`
+whether an injected error hits the frame):
 
 * **ACK error**: nobody else is attached to the line, so nobody drives the ACK slot. The
   transmitter sends an error flag from the ACK delimiter on.
@@ -27,7 +29,6 @@ from bench.bus.faults import STATE_CODES, ErrorState
 from bench.bus.server.line import CanLine, Frame
 from bench.bus.server.peer import Peer, Port
 
-ERROR_FLAG_AND_DELIMITER_BITS = 6 + 8
 SUSPEND_TRANSMISSION_BITS = 8
 RECESSIVE_RUN_BITS = 11
 
@@ -52,19 +53,9 @@ class Confinement:
 
     # -- a frame starts --------------------------------------------------------------------
 
-    def on_start(self, line: CanLine, frame: Frame) -> None:
-        self._count_idle(line, frame.start)
-        error_bit = None
-        if not any(peer is not frame.sender for peer, _ in self.attached[line.index]):
-            frame.error, error_bit = p.ERROR_ACK, frame.bits - 9  # the ACK slot stays recessive
-        elif self.injections[line.index] and self._injected(line.index, frame):
-            frame.error, error_bit = p.ERROR_BIT, frame.bits // 2
-        if error_bit is not None:
-            frame.end = frame.start + line.bits_to_ns(
-                error_bit + 1 + ERROR_FLAG_AND_DELIMITER_BITS
-            )
-
-    def _injected(self, line: int, frame: Frame) -> bool:
+    def injected(self, line: int, frame: Frame) -> bool:
+        """An injected bit error hits ``frame``, which has just started on ``line`` (one of the
+        rules' count is used up)."""
         rules = self.injections[line]
         for rule in rules:
             if rule[0] in (None, frame.can_id) and rule[2] in (None, frame.sender):
@@ -75,14 +66,8 @@ class Confinement:
         return False
 
     # -- a frame ends --------------------------------------------------------------------
-
-    def on_success(self, line: CanLine, frame: Frame) -> None:
-        for peer, port in self.attached[line.index]:
-            if peer is frame.sender:
-                port.errors.transmit_ok()
-            else:
-                port.errors.receive_ok()
-        self._count_trailing(line)
+    # (a frame that went through: every attached port's counters count a success, and the
+    # trailing recessive bits, in the native core)
 
     def on_failure(self, line: CanLine, frame: Frame) -> None:
         t, kind = frame.end, frame.error
@@ -106,7 +91,7 @@ class Confinement:
             suspend = sender_port.errors.state is ErrorState.PASSIVE
             line.retry(frame, line.idle_at + (
                 line.bits_to_ns(SUSPEND_TRANSMISSION_BITS) if suspend else 0))
-        self._count_trailing(line)
+        self.count_trailing(line)
 
     def _tell(self, peer: Peer, port: Port, line: CanLine, t: int, can_id: int, flags: int,
               kind: int) -> None:
@@ -117,7 +102,7 @@ class Confinement:
 
     # -- bus-off recovery ------------------------------------------------------------------
 
-    def _count_trailing(self, line: CanLine) -> None:
+    def count_trailing(self, line: CanLine) -> None:
         """The 11 recessive bits that end every frame and error frame."""
         if not self.bus_off:
             return
@@ -127,7 +112,8 @@ class Confinement:
             port.counted_until = line.idle_at
             self._maybe_recovered(entry, line.idle_at)
 
-    def _count_idle(self, line: CanLine, until: int) -> None:
+    def count_idle(self, line: CanLine, until: int) -> None:
+        """Bus-off nodes count the 11-bit runs of idle bus up to ``until``."""
         if not self.bus_off:
             return
         run = line.bits_to_ns(RECESSIVE_RUN_BITS)
@@ -164,4 +150,4 @@ class Confinement:
     def on_instant(self, t: int) -> None:
         for line in sorted({entry[0] for entry in self.bus_off}, key=lambda ln: ln.index):
             if line.current is None:
-                self._count_idle(line, t)
+                self.count_idle(line, t)

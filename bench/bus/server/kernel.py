@@ -27,7 +27,11 @@ and delays nobody else's frames, as a late node on a real bus.
 
 The whole loop is :meth:`Kernel.serve_forever`, read top to bottom; the sockets are a
 :class:`~bench.bus.server.multiplexer.Multiplexer`, the answers to packets a
-:class:`~bench.bus.server.requests.Requests`, both handed what to call.
+:class:`~bench.bus.server.requests.Requests`, both handed what to call. What the lines do at an
+instant (frames ending and delivered, frames starting) is the native core's
+(:class:`~bench.bus.server._core.Delivery`, C), for every instant; in virtual time it also takes
+the instants at which nothing but lines take part (most of them) in a row, up to the next
+instant that is anybody else's (:meth:`Kernel.run_quiet`).
 """
 
 from __future__ import annotations
@@ -40,12 +44,13 @@ from bench.bus import protocol as p
 from bench.bus.config import KernelConfig
 from bench.bus.lag import LagHistogram
 from bench.bus.reports import KernelStats
+from bench.bus.server._core import Delivery
 from bench.bus.server.attachments import Attachments
 from bench.bus.server.bus_log import BusLog
 from bench.bus.server.clock import BusClock, Roster
 from bench.bus.server.confinement import Confinement
 from bench.bus.server.injection import Injector
-from bench.bus.server.line import CanLine, Frame
+from bench.bus.server.line import CanLine
 from bench.bus.server.multiplexer import Multiplexer
 from bench.bus.server.peer import Connection, Peer
 from bench.bus.server.requests import Requests
@@ -61,6 +66,7 @@ BACKLOG_HIGH_WATER = 256  # packets queued to one receiver before virtual time w
 BACKLOG_LIMIT = 65536  # packets queued to a receiver that is dropped as hopelessly behind
 FINE_WAIT_S = 0.002  # a wall-clock wait this short is slept out, not left to epoll
 WATCHDOG_CHECK_S = 0.05
+NO_HORIZON = 2**63 - 1  # run_quiet with nothing but lines ahead
 LAG_REPORT_WAIT_S = 1.0  # realtime: for the participants' lag reports after the end
 
 
@@ -83,18 +89,24 @@ class Kernel:
                                  self.report)
         self.mux = Multiplexer(config.socket_path, self.realtime, self.requests.receive,
                                self.requests.forget, lambda: self.clock.now)
-        self.undelivered = self.mux.undelivered  # (both read per frame delivered)
+        self.undelivered = self.mux.undelivered
         self.injector = Injector(config.faults, self.lines, self.mux.peers.values,
                                  self.mux.drop, self.wakes, self.attachments, self.faults,
                                  self.serial)
         self.injecting = bool(config.faults)  # (read per instant)
-        self.receivers = self.attachments.receivers
         self.instant_open = False
         self.wall_due: float | None = None  # realtime: the wall time the next instant is due
         self.wall_end: float | None = None
         self.cpu_end: float | None = None
         self.lag = LagHistogram()
         self.bus_log = BusLog(config.log_path, self.lines) if config.log_path else None
+        self.delivery = Delivery(
+            self.lines, self.faults, self.wakes.earlier, self.undelivered, self.mux.backlog,
+            self.bus_log.write if self.bus_log else None,
+            self.delivered if self.realtime else None, own_flag=p.FLAG_OWN,
+            max_records=p.MAX_RECORDS_PER_PACKET, error_ack=p.ERROR_ACK, error_bit=p.ERROR_BIT)
+        self.attachments.on_update = self.delivery.set_peers
+        self.requests.delivery = self.delivery
         self._watchdog_checked = 0.0
         self.waiting_on_receiver = False  # virtual time holds for a receiver's backlog
 
@@ -134,14 +146,19 @@ class Kernel:
         roster, mux = self.roster, self.mux
         # realtime: the sockets are read between any two instants, so that what was sent while
         # the kernel waited for the wall clock is in the ports before it arbitrates
-        batch = 1 if self.realtime else INSTANTS_PER_POLL
-        for _ in range(batch):
+        left = 1 if self.realtime else INSTANTS_PER_POLL
+        while left > 0:
             if self.clock.ended or (roster.awaiting and not self.realtime):
                 return False
             if self.instant_open:
                 self.close_instant()
             if roster.held or (mux.backlog and self.backlogged()):
                 return False
+            if not (self.realtime or self.injecting or self.faults.bus_off):
+                done, opened = self.run_quiet(left)
+                left -= done + opened
+                if done or opened:
+                    continue
             t = self.next_event()
             if until is not None and (t is None or t > until):
                 t = until  # nothing left before the end: the end itself is the next instant
@@ -152,9 +169,27 @@ class Kernel:
             if t is None or self.wait_for_wall(t):
                 return False
             self.open_instant(t)
+            left -= 1
         return True
 
-    def next_event(self) -> int | None:
+    def run_quiet(self, budget: int) -> tuple[int, bool]:
+        """Virtual time: the instants before the next one that is not only the lines' (a
+        wake, a signal or serial byte, the end), up to ``budget`` of them, in C; how many, and
+        whether the last was left open because a frame woke somebody (then its wakes
+        follow here)."""
+        horizon = self.next_event(lines=False)
+        until = self.config.until_ns
+        if until is not None and (horizon is None or horizon > until):
+            horizon = until + 1
+        now, done, opened = self.delivery.run_quiet(
+            self.clock.now, NO_HORIZON if horizon is None else horizon, budget)
+        self.clock.now = now
+        if opened:
+            self.wake_due(now)
+        return done, opened
+
+    def next_event(self, lines: bool = True) -> int | None:
+        """The next instant (the next thing that is not a line's with ``lines`` false)."""
         best = self.wakes.earliest()
         for due in (self.signals.next_event(), self.serial.next_event()):
             if due is not None and (best is None or due < best):
@@ -167,7 +202,7 @@ class Kernel:
             recovery = self.faults.next_recovery()
             if recovery is not None and (best is None or recovery < best):
                 best = recovery
-        for line in self.lines:
+        for line in self.lines if lines else ():
             t = line.next_event()
             if t is not None and (best is None or t < best):
                 best = t
@@ -192,9 +227,11 @@ class Kernel:
             self.faults.on_instant(t)
         self.signals.deliver_due(t)
         self.serial.deliver_due(t, self.notify)
-        for line in self.lines:
-            if line.current is not None and line.current.end == t:
-                self.deliver(line, line.complete(t))  # type: ignore[arg-type]
+        self.delivery.complete_all(t)
+        self.wake_due(t)
+
+    def wake_due(self, t: int) -> None:
+        """The rest of instant ``t`` once its frames are delivered: who is due is woken."""
         if self.injecting:
             self.injector.after_deliveries(t)
         due = self.wakes.pop_due(t)
@@ -208,10 +245,7 @@ class Kernel:
             self.close_instant()
 
     def close_instant(self) -> None:
-        for line in self.lines:
-            started = line.arbitrate(self.clock.now)
-            if started is not None:
-                self.faults.on_start(line, started)
+        self.delivery.arbitrate_all(self.clock.now)
         self.instant_open = False
 
     def poll_timeout(self) -> float | None:
@@ -312,42 +346,10 @@ class Kernel:
         if not peer.timed:
             self.undelivered.add(peer)
 
-    def deliver(self, line: CanLine, frame: Frame) -> None:
-        if frame.error is not None:
-            if self.bus_log is not None:
-                self.bus_log.write(line, frame.end, None)
-            self.faults.on_failure(line, frame)
-            return
-        self.faults.on_success(line, frame)
-        t = frame.end
-        undelivered = self.undelivered
-        record = p.pack_record(line.index, t, frame.can_id, frame.flags, frame.dlc, frame.data)
-        sender = frame.sender
-        if not sender.gone:  # the transmit confirmation, which also frees a queue slot
-            sender.ports[line.index].in_flight -= 1
-            sender.pending.append(
-                p.pack_record(line.index, t, frame.can_id, frame.flags | p.FLAG_OWN, frame.dlc,
-                              frame.data)
-            )
-            if not sender.timed:
-                undelivered.add(sender)
-        for peer, port in self.receivers[line.index]:
-            if peer is sender or not port.accepts(frame.can_id, frame.extended):
-                continue
-            peer.pending.append(record)
-            if port.wake_on_rx and port.wakes(frame.can_id, frame.extended):
-                if peer.awaiting:  # realtime, busy: woken by it when it yields
-                    peer.rx_wake = t if peer.rx_wake is None else min(peer.rx_wake, t)
-                else:
-                    self.wakes.earlier(peer, t)
-            if not peer.timed:
-                undelivered.add(peer)
-            elif len(peer.pending) >= p.MAX_RECORDS_PER_PACKET:
-                peer.deliver_pending()
-        if self.realtime:
-            self.lag.add(time.monotonic() - self.clock.wall_of(t))
-        if self.bus_log is not None:
-            self.bus_log.write(line, t, frame)
+    def delivered(self, t: int) -> None:
+        """Realtime: a frame that ended at ``t`` was delivered now (the native delivery calls
+        this for each)."""
+        self.lag.add(time.monotonic() - self.clock.wall_of(t))
 
     # -- the end ---------------------------------------------------------------------------
 

@@ -19,12 +19,12 @@ line reads 100 %; peaks over grid-aligned 100 ms and 1 s windows are exact to th
 from __future__ import annotations
 
 from bench.bus.reports import LineReport
-from bench.bus.server import _line
-from bench.bus.server._line import Frame, Line
+from bench.bus.server import _core
+from bench.bus.server._core import Frame, Line
 
 __all__ = ["WINDOWS_NS", "CanLine", "Frame"]
 
-WINDOWS_NS: dict[str, int] = dict(_line.WINDOWS_NS)
+WINDOWS_NS: dict[str, int] = dict(_core.WINDOWS_NS)
 """The windows whose peak load each line keeps as it goes, by name (the C line's)."""
 
 

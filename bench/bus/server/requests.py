@@ -19,6 +19,7 @@ from bench.bus import protocol as p
 from bench.bus.config import KernelConfig
 from bench.bus.protocol import SERIAL_BASE
 from bench.bus.reports import Departure, KernelStats
+from bench.bus.server._core import Delivery
 from bench.bus.server.attachments import Attachments
 from bench.bus.server.clock import BusClock, Roster
 from bench.bus.server.confinement import Confinement
@@ -48,6 +49,7 @@ class Requests:
         self.departures: list[Departure] = []
         self.arrival: float | None = None  # realtime: when the packet being handled arrived
         self.lateness = Lateness()  # realtime: steps, overruns, the receivers' lag
+        self.delivery: Delivery  # (the kernel's, made after this: it needs the sockets)
         self.table: dict[int, Callable[[Peer, memoryview], None]] = {
             p.HELLO: self.on_hello, p.OPEN: self.on_open, p.FILTER: self.on_filter,
             p.SEND: self.on_send, p.YIELD: self.on_yield, p.QUERY: self.on_query,
@@ -226,7 +228,7 @@ class Requests:
         for line, frames in late_frames.items():
             started = self.lines[line].submit_late(frames, now, release_now)
             if started is not None:
-                self.faults.on_start(self.lines[line], started)
+                self.delivery.started(self.lines[line], started)
 
     def abort(self, peer: Peer, port: Port, line: int, at: int, can_id: int,
               extended: bool) -> None:

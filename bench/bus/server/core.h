@@ -1,0 +1,95 @@
+/* The kernel's native core: what its C files share (bench/bus/server/_core.c is the module).
+ *
+ * A Frame and a Line are bench/bus/server/_line.c; the delivery of what a line carries to the
+ * participants, and the kernel's instants that only its lines take part in, are
+ * bench/bus/server/_delivery.c. */
+
+#ifndef BENCH_CORE_H
+#define BENCH_CORE_H
+
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <stdint.h>
+
+#include "../wire_bits.h"
+
+#define NS_PER_S 1000000000LL
+#define BUCKET_NS 10000000LL
+#define N_WINDOWS 2
+
+typedef struct {
+    PyObject_HEAD
+    long long can_id;
+    int flags;
+    int dlc;
+    PyObject *data;
+    char extended;
+    char remote;
+    long long release;
+    PyObject *sender;
+    PyObject *sender_name;
+    long long seq;
+    long long key;
+    int bits;
+    long long start;
+    long long end;
+    PyObject *port;  /* the sender's kernel port (error counters, bus-off hold), or None */
+    PyObject *error; /* None, or ERROR_ACK / ERROR_BIT once the frame is destroyed */
+} FrameObject;
+
+typedef struct {
+    long long t; /* release (or retry) time in the future heap, arbitration key when ready */
+    PyObject *name;
+    long long seq;
+    FrameObject *frame;
+} Entry;
+
+typedef struct {
+    Entry *items;
+    Py_ssize_t n, cap;
+} Heap;
+
+typedef struct {
+    int size;
+    long long *ring; /* the last ``size`` buckets, oldest at ``head`` once full */
+    int count, head;
+    long long total, best;
+    int full;
+} Peak;
+
+typedef struct {
+    PyObject_HEAD
+    PyObject *name;
+    long long bitrate;
+    int index;
+    long long intermission_ns;
+    PyObject *current; /* the Frame on the wire, or None */
+    long long idle_at;
+    long long accepted; /* frames submitted: each ends on the wire or is still queued */
+    Heap ready, future;
+    /* statistics */
+    long long frames, error_frames, bits, occupied_ns;
+    PyObject *per_sender, *max_queue_delay_ns, *max_response_ns;
+    long long last_start, last_end; /* the latest frame's start and end of its hold */
+    long long final;                /* buckets below this index are final */
+    long long *open;                /* occupied ns of buckets final, final + 1, ... */
+    Py_ssize_t n_open, cap_open;
+    Peak peaks[N_WINDOWS];
+} LineObject;
+
+extern PyTypeObject bench_FrameType;
+extern PyTypeObject *bench_LineType;
+
+FrameObject *bench_as_frame(PyObject *obj);
+long long bench_bits_to_ns(LineObject *line, long long bits);
+/* 1 and the bus time of the next thing the line can do in *t, or 0 when it has nothing to do */
+int bench_next_event(LineObject *line, long long *t);
+/* the frame whose EOF ends at now, taken off the wire (a new reference), or None */
+PyObject *bench_complete(LineObject *line, long long now);
+/* if the line is idle at now, the winning pending frame, started; else None (new references) */
+PyObject *bench_arbitrate(LineObject *line, long long now);
+
+int bench_line_init(PyObject *module);
+int bench_delivery_init(PyObject *module);
+
+#endif
