@@ -1,6 +1,7 @@
 /* The kernel's native core, one extension module: a CAN line and its frames
- * (bench/bus/server/_line.c), and the delivery of what the lines carry, with the instants that
- * only lines take part in (bench/bus/server/_delivery.c). core.h is what they share. */
+ * (bench/bus/server/_line.c), the delivery of what the lines carry, with the instants that
+ * only lines take part in (bench/bus/server/_delivery.c), and the bus log's BLF objects
+ * (bench/bus/server/_blf.c). core.h is what they share. */
 
 #include "core.h"
 
@@ -14,7 +15,7 @@ PyMODINIT_FUNC PyInit__core(void)
 {
     PyObject *m = PyModule_Create(&module);
     if (m == NULL) return NULL;
-    if (bench_line_init(m) < 0 || bench_delivery_init(m) < 0) {
+    if (bench_line_init(m) < 0 || bench_blf_init(m) < 0 || bench_delivery_init(m) < 0) {
         Py_DECREF(m);
         return NULL;
     }

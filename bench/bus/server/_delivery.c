@@ -7,7 +7,8 @@
  * run_quiet takes as many of them in a row as come before the next thing that is not a line's
  * (a wake, a signal or serial byte due, the end). What is rare stays Python and is called from
  * here: a destroyed frame (Confinement.on_failure), a bus-off node's counting, an injected
- * error, the bus log, a participant's overflowing backlog, a wake.
+ * error, a participant's overflowing backlog, a wake, and a bus log in another format than
+ * BLF (a BLF log's objects are made here: bench/bus/server/_blf.c).
  *
  * Per line it keeps the participants attached (they acknowledge frames, and their error
  * counters count successes) and those that may receive, with their filters compiled to C
@@ -300,16 +301,25 @@ static int wake_receiver(DeliveryObject *self, PyObject *peer, long long t)
     return rc;
 }
 
+/* the bus log: BLF objects made here, or a Python writer (another format), or none */
+static int log_frame(DeliveryObject *self, LineObject *line, long long t, FrameObject *f)
+{
+    if (self->log_write == Py_None) return 0;
+    if (Py_IS_TYPE(self->log_write, bench_BlfObjectsType))
+        return bench_blf_append((BlfObjectsObject *)self->log_write, line->index + 1, t, f);
+    PyObject *r = PyObject_CallFunction(self->log_write, "OLO", line, t, f ? (PyObject *)f
+                                                                         : Py_None);
+    if (r == NULL) return -1;
+    Py_DECREF(r);
+    return 0;
+}
+
 /* 1 if a receiver was woken by it, 0 if not, -1 on error */
 static int deliver(DeliveryObject *self, LineObject *line, FrameObject *f)
 {
     long long t = f->end;
     if (f->error != Py_None) { /* destroyed: logged as an error frame, and retried */
-        if (self->log_write != Py_None) {
-            PyObject *r = PyObject_CallFunction(self->log_write, "OLO", line, t, Py_None);
-            if (r == NULL) return -1;
-            Py_DECREF(r);
-        }
+        if (log_frame(self, line, t, NULL) < 0) return -1;
         PyObject *r = PyObject_CallMethodObjArgs(self->faults, s_on_failure, line, f, NULL);
         if (r == NULL) return -1;
         Py_DECREF(r);
@@ -347,11 +357,7 @@ static int deliver(DeliveryObject *self, LineObject *line, FrameObject *f)
         if (res == NULL) return -1;
         Py_DECREF(res);
     }
-    if (self->log_write != Py_None) {
-        PyObject *res = PyObject_CallFunction(self->log_write, "OLO", line, t, f);
-        if (res == NULL) return -1;
-        Py_DECREF(res);
-    }
+    if (log_frame(self, line, t, f) < 0) return -1;
     return woke;
 fail:
     Py_DECREF(record);

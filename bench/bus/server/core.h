@@ -2,7 +2,7 @@
  *
  * A Frame and a Line are bench/bus/server/_line.c; the delivery of what a line carries to the
  * participants, and the kernel's instants that only its lines take part in, are
- * bench/bus/server/_delivery.c. */
+ * bench/bus/server/_delivery.c; the bus log's BLF objects are bench/bus/server/_blf.c. */
 
 #ifndef BENCH_CORE_H
 #define BENCH_CORE_H
@@ -77,7 +77,15 @@ typedef struct {
     Peak peaks[N_WINDOWS];
 } LineObject;
 
+typedef struct {
+    PyObject_HEAD
+    PyObject *objects; /* a bytearray: the BLF objects not yet written */
+    long long count;   /* objects made */
+    long long last_ns; /* the bus time of the latest, -1 before the first */
+} BlfObjectsObject;
+
 extern PyTypeObject bench_FrameType;
+extern PyTypeObject *bench_BlfObjectsType;
 extern PyTypeObject *bench_LineType;
 
 FrameObject *bench_as_frame(PyObject *obj);
@@ -89,7 +97,11 @@ PyObject *bench_complete(LineObject *line, long long now);
 /* if the line is idle at now, the winning pending frame, started; else None (new references) */
 PyObject *bench_arbitrate(LineObject *line, long long now);
 
+/* the BLF object of a frame (NULL: an error frame) that ended at t, on a BLF channel */
+int bench_blf_append(BlfObjectsObject *log, int channel, long long t, FrameObject *f);
+
 int bench_line_init(PyObject *module);
+int bench_blf_init(PyObject *module);
 int bench_delivery_init(PyObject *module);
 
 #endif

@@ -102,7 +102,7 @@ class Kernel:
         self.bus_log = BusLog(config.log_path, self.lines) if config.log_path else None
         self.delivery = Delivery(
             self.lines, self.faults, self.wakes.earlier, self.undelivered, self.mux.backlog,
-            self.bus_log.write if self.bus_log else None,
+            self.bus_log.sink if self.bus_log else None,
             self.delivered if self.realtime else None, own_flag=p.FLAG_OWN,
             max_records=p.MAX_RECORDS_PER_PACKET, error_ack=p.ERROR_ACK, error_bit=p.ERROR_BIT)
         self.attachments.on_update = self.delivery.set_peers
@@ -127,6 +127,8 @@ class Kernel:
         clock, mux = self.clock, self.mux
         while not (clock.ended or mux.stop_reason):
             more = self.run_instants()
+            if self.bus_log is not None:
+                self.bus_log.flush()
             mux.flush_observers()
             reaped = mux.update_interest()  # reaping may have accepted frames: look again
             if clock.ended or mux.stop_reason:
