@@ -36,6 +36,7 @@ setup(cmdclass={"build_py": BuildPyWithDbc},
                              depends=["bench/bus/wire_bits.h"]),
                    Extension("bench.bus.server._core",
                              ["bench/bus/server/_core.c", "bench/bus/server/_line.c",
-                              "bench/bus/server/_delivery.c", "bench/bus/server/_blf.c"],
+                              "bench/bus/server/_delivery.c", "bench/bus/server/_blf.c",
+                              "bench/bus/server/_accept.c"],
                              depends=["bench/bus/wire_bits.h", "bench/bus/server/core.h"]),
                    Extension("bench.decode._speedups", ["bench/decode/_speedups.c"])])

@@ -130,8 +130,25 @@ def test_garbage_on_the_socket_drops_only_that_connection(
     assert "protocol error" in kernel.output
 
 
-def test_bad_frames_from_a_participant_drop_it(start_kernel: KernelFactory) -> None:
-    kernel = start_kernel()
+GOOD = p.pack_record(0, p.NOW, 0x100, 0, 1, bytes(8))
+
+
+@pytest.mark.parametrize(
+    ("records", "needle"),
+    [
+        (p.pack_record(0, p.NOW, 0x800, 0, 9, bytes(8)), "invalid frame"),  # 12-bit, DLC 9
+        (GOOD + p.pack_record(0, p.NOW, 0x7FF, 0, 9, bytes(8)), "invalid frame"),  # DLC 9
+        (GOOD + p.pack_record(0, p.NOW, 0x10, 0x40, 1, bytes(8)), "invalid frame"),  # a flag
+        (GOOD + p.pack_record(3, p.NOW, 0x10, 0, 1, bytes(8)), "which it has not opened"),
+        (GOOD * 65, "more than 64 frames in its transmit queue"),
+        (GOOD + bytes(5), "not a multiple of 24"),
+    ],
+)
+def test_bad_frames_from_a_participant_drop_it(start_kernel: KernelFactory, records: bytes,
+                                               needle: str) -> None:
+    """Each bad record, alone or after good frames in the same packet (those are taken in C,
+    the rest in Python), is one protocol error that drops that participant."""
+    kernel = start_kernel(tx_queue=64)
     raw = socket.socket(socket.AF_UNIX, socket.SOCK_SEQPACKET)
     raw.connect(str(kernel.socket_path))
     raw.settimeout(10)
@@ -139,11 +156,12 @@ def test_bad_frames_from_a_participant_drop_it(start_kernel: KernelFactory) -> N
     assert raw.recv(4096)[0] == p.WELCOME
     raw.send(bytes((p.OPEN,)) + p.OPEN_BODY.pack(0) + b"test.line")
     assert raw.recv(4096)[0] == p.OPENED
-    raw.send(bytes((p.SEND,)) + p.pack_record(0, p.NOW, 0x800, 0, 9, bytes(8)))  # 12-bit, DLC 9
-    assert raw.recv(4096) == b""
+    raw.send(bytes((p.SEND,)) + records)
+    while raw.recv(4096):  # (maybe its own frames' confirmations first)
+        pass
     raw.close()
     kernel.stop()
-    assert "invalid frame" in kernel.output
+    assert needle in kernel.output
 
 
 @pytest.mark.parametrize(

@@ -25,7 +25,6 @@
 
 #define ACK_SLOT_FROM_END 9
 #define ERROR_FLAG_AND_DELIMITER_BITS (6 + 8)
-#define RECORD_SIZE 24 /* bench.bus.protocol.FRAME_RECORD: <HqIBB8s */
 #define FILTER_EXT 2   /* bench.bus.protocol.FILTER_EXT */
 
 static PyObject *s_gone, *s_timed, *s_pending, *s_awaiting, *s_rx_wake, *s_ports, *s_in_flight,
@@ -66,6 +65,7 @@ typedef struct {
     PyObject *faults, *bus_off, *injections;
     PyObject *wake_earlier, *undelivered, *backlog, *log_write, *delivered;
     int own_flag, max_records, error_ack, error_bit;
+    AcceptRules rules;
 } DeliveryObject;
 
 /* -- the participants of a line ------------------------------------------------------------- */
@@ -496,7 +496,26 @@ static PyObject *Delivery_run_quiet(DeliveryObject *self, PyObject *args)
     return Py_BuildValue("LLO", now, done, open ? Py_True : Py_False);
 }
 
+static PyObject *Delivery_accept(DeliveryObject *self, PyObject *args)
+{
+    PyObject *peer;
+    Py_buffer body;
+    Py_ssize_t offset;
+    long long now, release_now, late_before;
+    if (!PyArg_ParseTuple(args, "Oy*nLLL:accept", &peer, &body, &offset, &now, &release_now,
+                          &late_before))
+        return NULL;
+    Py_ssize_t next = offset < 0 ? body.len : bench_accept(self->lines, &self->rules, peer,
+                                                          body.buf, body.len, offset, now,
+                                                          release_now, late_before);
+    PyBuffer_Release(&body);
+    return next < 0 ? NULL : PyLong_FromSsize_t(next);
+}
+
 static PyMethodDef Delivery_methods[] = {
+    {"accept", (PyCFunction)Delivery_accept, METH_VARARGS,
+     "accept(peer, body, offset, now, release_now, late_before) -> the offset of the first "
+     "record that is not a plain frame (bench/bus/server/_accept.c)"},
     {"set_peers", (PyCFunction)Delivery_set_peers, METH_VARARGS,
      "set_peers(line, attached, receivers): the (peer, port) pairs on a line, and those that "
      "may receive"},
@@ -517,13 +536,17 @@ static PyObject *Delivery_new(PyTypeObject *type, PyObject *args, PyObject *kwds
 {
     static char *names[] = {"lines", "faults", "wake_earlier", "undelivered", "backlog",
                             "log_write", "delivered", "own_flag", "max_records", "error_ack",
-                            "error_bit", NULL};
+                            "error_bit", "now_marker", "serial_base", "flag_extended",
+                            "flag_remote", NULL};
     PyObject *lines, *faults, *wake_earlier, *undelivered, *backlog, *log_write, *delivered;
     int own_flag, max_records, error_ack, error_bit;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOOO!O!OO$iiii:Delivery", names, &lines,
+    AcceptRules rules;
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOOO!O!OO$iiiiLLii:Delivery", names, &lines,
                                      &faults, &wake_earlier, &PySet_Type, &undelivered,
                                      &PySet_Type, &backlog, &log_write, &delivered, &own_flag,
-                                     &max_records, &error_ack, &error_bit))
+                                     &max_records, &error_ack, &error_bit, &rules.now_marker,
+                                     &rules.serial_base, &rules.flag_extended,
+                                     &rules.flag_remote))
         return NULL;
     DeliveryObject *self = (DeliveryObject *)type->tp_alloc(type, 0);
     if (self == NULL) return NULL;
@@ -567,6 +590,7 @@ static PyObject *Delivery_new(PyTypeObject *type, PyObject *args, PyObject *kwds
     self->max_records = max_records;
     self->error_ack = error_ack;
     self->error_bit = error_bit;
+    self->rules = rules;
     return (PyObject *)self;
 fail:
     Py_DECREF(self);
@@ -658,6 +682,7 @@ int bench_delivery_init(PyObject *m)
         *names[i].slot = PyUnicode_InternFromString(names[i].text);
         if (*names[i].slot == NULL) return -1;
     }
+    if (bench_accept_init() < 0) return -1;
     PyObject *type = PyType_FromSpec(&delivery_spec);
     if (type == NULL) return -1;
     int rc = PyModule_AddObjectRef(m, "Delivery", type);

@@ -32,24 +32,16 @@ static PyObject *str_errors, *str_tec, *str_held;
 
 
 
-static PyObject *Frame_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
+FrameObject *bench_frame_new(long long can_id, int flags, int dlc, PyObject *data,
+                            int extended, int remote, long long release, PyObject *sender,
+                            PyObject *sender_name, long long seq)
 {
-    long long can_id, release, seq;
-    int flags, dlc, extended, remote;
-    PyObject *data, *sender, *sender_name;
-    if (kwds != NULL && PyDict_GET_SIZE(kwds)) {
-        PyErr_SetString(PyExc_TypeError, "Frame takes positional arguments only");
-        return NULL;
-    }
-    if (!PyArg_ParseTuple(args, "LiiSppLOUL:Frame", &can_id, &flags, &dlc, &data, &extended,
-                          &remote, &release, &sender, &sender_name, &seq))
-        return NULL;
     int need = remote ? 0 : (dlc < 8 ? dlc : 8);
     if (dlc < 0 || dlc > 15 || PyBytes_GET_SIZE(data) < need || can_id < 0) {
         PyErr_SetString(PyExc_ValueError, "Frame: DLC 0..15, at least DLC data bytes, ID >= 0");
         return NULL;
     }
-    FrameObject *self = (FrameObject *)type->tp_alloc(type, 0);
+    FrameObject *self = (FrameObject *)bench_FrameType.tp_alloc(&bench_FrameType, 0);
     if (self == NULL) return NULL;
     self->can_id = can_id;
     self->flags = flags;
@@ -68,7 +60,23 @@ static PyObject *Frame_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->end = -1;
     self->port = Py_NewRef(Py_None);
     self->error = Py_NewRef(Py_None);
-    return (PyObject *)self;
+    return self;
+}
+
+static PyObject *Frame_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
+{
+    long long can_id, release, seq;
+    int flags, dlc, extended, remote;
+    PyObject *data, *sender, *sender_name;
+    if (kwds != NULL && PyDict_GET_SIZE(kwds)) {
+        PyErr_SetString(PyExc_TypeError, "Frame takes positional arguments only");
+        return NULL;
+    }
+    if (!PyArg_ParseTuple(args, "LiiSppLOUL:Frame", &can_id, &flags, &dlc, &data, &extended,
+                          &remote, &release, &sender, &sender_name, &seq))
+        return NULL;
+    return (PyObject *)bench_frame_new(can_id, flags, dlc, data, extended, remote, release,
+                                       sender, sender_name, seq);
 }
 
 static int Frame_traverse(FrameObject *self, visitproc visit, void *arg)
@@ -370,11 +378,17 @@ FrameObject *bench_as_frame(PyObject *obj)
     return (FrameObject *)obj;
 }
 
+int bench_submit(LineObject *self, FrameObject *frame)
+{
+    if (push_frame(&self->future, frame->release, frame) < 0) return -1;
+    self->accepted++;
+    return 0;
+}
+
 static PyObject *Line_submit(LineObject *self, PyObject *arg)
 {
     FrameObject *frame = bench_as_frame(arg);
-    if (frame == NULL || push_frame(&self->future, frame->release, frame) < 0) return NULL;
-    self->accepted++;
+    if (frame == NULL || bench_submit(self, frame) < 0) return NULL;
     Py_RETURN_NONE;
 }
 

@@ -2,7 +2,8 @@
  *
  * A Frame and a Line are bench/bus/server/_line.c; the delivery of what a line carries to the
  * participants, and the kernel's instants that only its lines take part in, are
- * bench/bus/server/_delivery.c; the bus log's BLF objects are bench/bus/server/_blf.c. */
+ * bench/bus/server/_delivery.c; the bus log's BLF objects are bench/bus/server/_blf.c; a participant's frames taken in,
+ * bench/bus/server/_accept.c. */
 
 #ifndef BENCH_CORE_H
 #define BENCH_CORE_H
@@ -89,6 +90,12 @@ extern PyTypeObject *bench_BlfObjectsType;
 extern PyTypeObject *bench_LineType;
 
 FrameObject *bench_as_frame(PyObject *obj);
+/* a new Frame (its key and bit count computed), or NULL with ValueError */
+FrameObject *bench_frame_new(long long can_id, int flags, int dlc, PyObject *data,
+                            int extended, int remote, long long release, PyObject *sender,
+                            PyObject *sender_name, long long seq);
+/* queue the frame from its release (the line takes a reference) */
+int bench_submit(LineObject *line, FrameObject *frame);
 long long bench_bits_to_ns(LineObject *line, long long bits);
 /* 1 and the bus time of the next thing the line can do in *t, or 0 when it has nothing to do */
 int bench_next_event(LineObject *line, long long *t);
@@ -100,7 +107,23 @@ PyObject *bench_arbitrate(LineObject *line, long long now);
 /* the BLF object of a frame (NULL: an error frame) that ended at t, on a BLF channel */
 int bench_blf_append(BlfObjectsObject *log, int channel, long long t, FrameObject *f);
 
+/* the protocol's numbers a participant's records are read with (bench.bus.protocol's) */
+typedef struct {
+    long long now_marker; /* a release of NOW: as soon as the kernel reads it */
+    long long serial_base; /* line indexes from here on are serial links and signals */
+    int flag_extended, flag_remote;
+} AcceptRules;
+
+#define RECORD_SIZE 24 /* bench.bus.protocol.FRAME_RECORD: <HqIBB8s */
+
+/* the plain frames of body from offset on, queued on their lines: the offset of the first
+ * record that is not one (size when none), or -1 on error (bench/bus/server/_accept.c) */
+Py_ssize_t bench_accept(PyObject *lines, const AcceptRules *rules, PyObject *peer,
+                        const unsigned char *body, Py_ssize_t size, Py_ssize_t offset,
+                        long long now, long long release_now, long long late_before);
+
 int bench_line_init(PyObject *module);
+int bench_accept_init(void);
 int bench_blf_init(PyObject *module);
 int bench_delivery_init(PyObject *module);
 

@@ -104,7 +104,9 @@ class Kernel:
             self.lines, self.faults, self.wakes.earlier, self.undelivered, self.mux.backlog,
             self.bus_log.sink if self.bus_log else None,
             self.delivered if self.realtime else None, own_flag=p.FLAG_OWN,
-            max_records=p.MAX_RECORDS_PER_PACKET, error_ack=p.ERROR_ACK, error_bit=p.ERROR_BIT)
+            max_records=p.MAX_RECORDS_PER_PACKET, error_ack=p.ERROR_ACK, error_bit=p.ERROR_BIT,
+            now_marker=p.NOW, serial_base=p.SERIAL_BASE, flag_extended=p.FLAG_EXTENDED,
+            flag_remote=p.FLAG_REMOTE)
         self.attachments.on_update = self.delivery.set_peers
         self.requests.delivery = self.delivery
         self._watchdog_checked = 0.0

@@ -179,56 +179,72 @@ class Requests:
         """A step's or a sender's records. Realtime: what a timed participant asked for at or
         before the current bus time came after its instant (it computed meanwhile): its frames
         start at their time if their line allows (:meth:`CanLine.submit_late`), anything else
-        happens when it reached the kernel."""
+        happens when it reached the kernel. The plain frames are taken in C
+        (``bench/bus/server/_accept.c``), every other record here, in their order."""
+        if len(body) % p.RECORD_SIZE:
+            raise ProtocolError(f"frame records: {len(body)} bytes is not a multiple of "
+                                f"{p.RECORD_SIZE}")
         now = self.clock.now
         release_now = self.release_time() if self.clock.realtime else now
         late_before = now if self.clock.realtime and peer.timed else -1
         late_frames: dict[int, list[Frame]] = {}
-        for line, asked, can_id, flags, dlc, data in p.iter_records(body):
-            late = asked != p.NOW and asked <= late_before
-            if line == p.SIGNAL_LINE:
-                at = release_now if asked == p.NOW or late else asked
-                if at < now:
-                    raise ProtocolError(f"signal published for {at} ns, before {now} ns")
-                self.signals.publish(peer, can_id, at, data)
-                continue
-            port = peer.ports.get(line)
-            if port is None:
-                raise ProtocolError(f"frame for line index {line}, which it has not opened")
-            if asked == p.NOW or late or (asked < release_now and not peer.timed):
-                release = release_now  # untimed (the current bus time), or late
-            elif asked < now:
-                raise ProtocolError(f"frame released at {asked} ns, before bus time {now}")
-            else:
-                release = asked
-            if line >= SERIAL_BASE:
-                if late:
-                    release = self.serial.late_release(peer, port, asked, now, release_now)
-                self.serial.write(peer, port, release, dlc, bytes(data))
-                continue
-            extended = bool(flags & p.FLAG_EXTENDED)
-            if flags & ~(p.FLAG_EXTENDED | p.FLAG_REMOTE | p.FLAG_ABORT) or dlc > 8 or can_id >> (
-                29 if extended else 11
-            ):
-                raise ProtocolError(f"invalid frame: ID 0x{can_id:X}, flags 0x{flags:X}, DLC {dlc}")
-            if flags & p.FLAG_ABORT:
-                self.abort(peer, port, line, release, can_id, extended)
-                continue
-            port.in_flight += 1
-            if port.in_flight > port.tx_queue:
-                raise ProtocolError(f"more than {port.tx_queue} frames in its transmit queue")
-            peer.seq += 1
-            frame = Frame(can_id, flags, dlc, bytes(data), extended, bool(flags & p.FLAG_REMOTE),
-                          asked if late else release, peer, peer.name, peer.seq)
-            frame.port = port
-            if late:
-                late_frames.setdefault(line, []).append(frame)
-            else:
-                self.lines[line].submit(frame)
+        offset = 0
+        while (offset := self.delivery.accept(peer, body, offset, now, release_now,
+                                              late_before)) < len(body):
+            self.accept_one(peer, p.FRAME_RECORD.unpack_from(body, offset), release_now,
+                            late_before, late_frames)
+            offset += p.RECORD_SIZE
         for line, frames in late_frames.items():
             started = self.lines[line].submit_late(frames, now, release_now)
             if started is not None:
                 self.delivery.started(self.lines[line], started)
+
+    def accept_one(self, peer: Peer, record: p.Record, release_now: int, late_before: int,
+                   late_frames: dict[int, list[Frame]]) -> None:
+        """One record that is not a plain frame taken now: a signal, a serial byte, an abort, a
+        late frame, or a protocol error."""
+        line, asked, can_id, flags, dlc, data = record
+        now = self.clock.now
+        late = asked != p.NOW and asked <= late_before
+        if line == p.SIGNAL_LINE:
+            at = release_now if asked == p.NOW or late else asked
+            if at < now:
+                raise ProtocolError(f"signal published for {at} ns, before {now} ns")
+            self.signals.publish(peer, can_id, at, data)
+            return
+        port = peer.ports.get(line)
+        if port is None:
+            raise ProtocolError(f"frame for line index {line}, which it has not opened")
+        if asked == p.NOW or late or (asked < release_now and not peer.timed):
+            release = release_now  # untimed (the current bus time), or late
+        elif asked < now:
+            raise ProtocolError(f"frame released at {asked} ns, before bus time {now}")
+        else:
+            release = asked
+        if line >= SERIAL_BASE:
+            if late:
+                release = self.serial.late_release(peer, port, asked, now, release_now)
+            self.serial.write(peer, port, release, dlc, bytes(data))
+            return
+        extended = bool(flags & p.FLAG_EXTENDED)
+        if flags & ~(p.FLAG_EXTENDED | p.FLAG_REMOTE | p.FLAG_ABORT) or dlc > 8 or can_id >> (
+            29 if extended else 11
+        ):
+            raise ProtocolError(f"invalid frame: ID 0x{can_id:X}, flags 0x{flags:X}, DLC {dlc}")
+        if flags & p.FLAG_ABORT:
+            self.abort(peer, port, line, release, can_id, extended)
+            return
+        port.in_flight += 1
+        if port.in_flight > port.tx_queue:
+            raise ProtocolError(f"more than {port.tx_queue} frames in its transmit queue")
+        peer.seq += 1
+        frame = Frame(can_id, flags, dlc, bytes(data), extended, bool(flags & p.FLAG_REMOTE),
+                      asked if late else release, peer, peer.name, peer.seq)
+        frame.port = port
+        if late:
+            late_frames.setdefault(line, []).append(frame)
+        else:  # (a plain frame is the C's: only reached if the C left it, e.g. a line not here)
+            self.lines[line].submit(frame)
 
     def abort(self, peer: Peer, port: Port, line: int, at: int, can_id: int,
               extended: bool) -> None:
