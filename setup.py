@@ -37,6 +37,6 @@ setup(cmdclass={"build_py": BuildPyWithDbc},
                    Extension("bench.bus.server._core",
                              ["bench/bus/server/_core.c", "bench/bus/server/_line.c",
                               "bench/bus/server/_delivery.c", "bench/bus/server/_blf.c",
-                              "bench/bus/server/_accept.c"],
+                              "bench/bus/server/_accept.c", "bench/bus/server/_signals.c"],
                              depends=["bench/bus/wire_bits.h", "bench/bus/server/core.h"]),
                    Extension("bench.decode._speedups", ["bench/decode/_speedups.c"])])

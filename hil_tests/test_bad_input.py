@@ -142,6 +142,8 @@ GOOD = p.pack_record(0, p.NOW, 0x100, 0, 1, bytes(8))
         (GOOD + p.pack_record(3, p.NOW, 0x10, 0, 1, bytes(8)), "which it has not opened"),
         (GOOD * 65, "more than 64 frames in its transmit queue"),
         (GOOD + bytes(5), "not a multiple of 24"),
+        (GOOD + p.pack_record(p.SIGNAL_LINE, p.NOW, 0, 0, 8, bytes(8)),
+         "publishes signal index 0, which it has not opened"),
     ],
 )
 def test_bad_frames_from_a_participant_drop_it(start_kernel: KernelFactory, records: bytes,

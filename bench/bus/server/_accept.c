@@ -3,8 +3,8 @@
  * line (bench/bus/server/requests.py, Requests.accept_frames, says what a record may be).
  *
  * It takes records from an offset for as long as they are such frames, and stops at the first
- * one that is anything else: a signal or serial record, an abort, a frame late in real time, a
- * line not opened, a full transmit queue or a malformed record. The kernel's Python takes that
+ * one that is anything else: a serial record, an abort, a record late in real time, a line or
+ * signal not opened, a full transmit queue or a malformed record. The kernel's Python takes that
  * one (or raises the protocol error it is) and hands the rest back here, so records are taken
  * in their order, and every rule has one implementation: the ones here are the plain case's. */
 
@@ -37,9 +37,10 @@ static uint64_t le(const unsigned char *b, int n)
     return v;
 }
 
-Py_ssize_t bench_accept(PyObject *lines, const AcceptRules *rules, PyObject *peer,
-                        const unsigned char *body, Py_ssize_t size, Py_ssize_t offset,
-                        long long now, long long release_now, long long late_before)
+Py_ssize_t bench_accept(PyObject *lines, SignalsObject *signals, const AcceptRules *rules,
+                        PyObject *peer, const unsigned char *body, Py_ssize_t size,
+                        Py_ssize_t offset, long long now, long long release_now,
+                        long long late_before)
 {
     PyObject *ports = PyObject_GetAttr(peer, s_ports);
     if (ports == NULL) return -1;
@@ -54,7 +55,16 @@ Py_ssize_t bench_accept(PyObject *lines, const AcceptRules *rules, PyObject *pee
         uint32_t can_id = (uint32_t)le(r + 10, 4);
         int flags = r[14], dlc = r[15];
         if (asked != rules->now_marker && asked <= late_before) break; /* late: Python's */
-        if (line >= rules->serial_base || line >= n_lines) break; /* signal, serial, unknown */
+        if (line == rules->signal_line) { /* a value published, for now or later */
+            long long at = asked == rules->now_marker ? release_now : asked;
+            if (at < now) break; /* before bus time: Python says so */
+            int rc = bench_signal_publish(signals, peer, name, &seq, can_id, at, r + 16);
+            if (rc < 0) goto fail;
+            if (rc > 0) break; /* not one it opened: Python says so */
+            if (set_long(peer, s_seq, seq) < 0) goto fail;
+            continue;
+        }
+        if (line >= rules->serial_base || line >= n_lines) break; /* serial, or unknown */
         int extended = (flags & rules->flag_extended) != 0;
         if ((flags & ~(rules->flag_extended | rules->flag_remote)) || dlc > 8
                 || (can_id >> (extended ? 29 : 11)))

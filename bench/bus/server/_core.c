@@ -1,7 +1,8 @@
 /* The kernel's native core, one extension module: a CAN line and its frames
  * (bench/bus/server/_line.c), the delivery of what the lines carry, with the instants that
- * only lines take part in (bench/bus/server/_delivery.c), and the bus log's BLF objects
- * (bench/bus/server/_blf.c). core.h is what they share. */
+ * only lines take part in (bench/bus/server/_delivery.c), the bus log's BLF objects
+ * (bench/bus/server/_blf.c), a participant's frames taken in (_accept.c) and I/O signals
+ * (_signals.c). core.h is what they share. */
 
 #include "core.h"
 
@@ -15,7 +16,8 @@ PyMODINIT_FUNC PyInit__core(void)
 {
     PyObject *m = PyModule_Create(&module);
     if (m == NULL) return NULL;
-    if (bench_line_init(m) < 0 || bench_blf_init(m) < 0 || bench_delivery_init(m) < 0) {
+    if (bench_line_init(m) < 0 || bench_blf_init(m) < 0 || bench_signals_init(m) < 0
+            || bench_delivery_init(m) < 0) {
         Py_DECREF(m);
         return NULL;
     }

@@ -64,6 +64,7 @@ typedef struct {
     LinePeers *peers;
     PyObject *faults, *bus_off, *injections;
     PyObject *wake_earlier, *undelivered, *backlog, *log_write, *delivered;
+    PyObject *signals;
     int own_flag, max_records, error_ack, error_bit;
     AcceptRules rules;
 } DeliveryObject;
@@ -505,9 +506,10 @@ static PyObject *Delivery_accept(DeliveryObject *self, PyObject *args)
     if (!PyArg_ParseTuple(args, "Oy*nLLL:accept", &peer, &body, &offset, &now, &release_now,
                           &late_before))
         return NULL;
-    Py_ssize_t next = offset < 0 ? body.len : bench_accept(self->lines, &self->rules, peer,
-                                                          body.buf, body.len, offset, now,
-                                                          release_now, late_before);
+    Py_ssize_t next = offset < 0 ? body.len
+                                 : bench_accept(self->lines, (SignalsObject *)self->signals,
+                                                &self->rules, peer, body.buf, body.len, offset,
+                                                now, release_now, late_before);
     PyBuffer_Release(&body);
     return next < 0 ? NULL : PyLong_FromSsize_t(next);
 }
@@ -536,17 +538,19 @@ static PyObject *Delivery_new(PyTypeObject *type, PyObject *args, PyObject *kwds
 {
     static char *names[] = {"lines", "faults", "wake_earlier", "undelivered", "backlog",
                             "log_write", "delivered", "own_flag", "max_records", "error_ack",
-                            "error_bit", "now_marker", "serial_base", "flag_extended",
-                            "flag_remote", NULL};
+                            "error_bit", "now_marker", "serial_base", "signal_line",
+                            "flag_extended", "flag_remote", "signals", NULL};
     PyObject *lines, *faults, *wake_earlier, *undelivered, *backlog, *log_write, *delivered;
+    PyObject *signals;
     int own_flag, max_records, error_ack, error_bit;
     AcceptRules rules;
-    if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOOO!O!OO$iiiiLLii:Delivery", names, &lines,
-                                     &faults, &wake_earlier, &PySet_Type, &undelivered,
+    if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOOO!O!OO$iiiiLLLiiO!:Delivery", names,
+                                     &lines, &faults, &wake_earlier, &PySet_Type, &undelivered,
                                      &PySet_Type, &backlog, &log_write, &delivered, &own_flag,
                                      &max_records, &error_ack, &error_bit, &rules.now_marker,
-                                     &rules.serial_base, &rules.flag_extended,
-                                     &rules.flag_remote))
+                                     &rules.serial_base, &rules.signal_line,
+                                     &rules.flag_extended, &rules.flag_remote,
+                                     bench_SignalsType, &signals))
         return NULL;
     DeliveryObject *self = (DeliveryObject *)type->tp_alloc(type, 0);
     if (self == NULL) return NULL;
@@ -591,6 +595,7 @@ static PyObject *Delivery_new(PyTypeObject *type, PyObject *args, PyObject *kwds
     self->error_ack = error_ack;
     self->error_bit = error_bit;
     self->rules = rules;
+    self->signals = Py_NewRef(signals);
     return (PyObject *)self;
 fail:
     Py_DECREF(self);
@@ -609,6 +614,7 @@ static int Delivery_traverse(DeliveryObject *self, visitproc visit, void *arg)
     Py_VISIT(self->backlog);
     Py_VISIT(self->log_write);
     Py_VISIT(self->delivered);
+    Py_VISIT(self->signals);
     for (Py_ssize_t l = 0; self->peers && l < self->n_lines; l++) {
         LinePeers *lp = &self->peers[l];
         for (Py_ssize_t i = 0; i < lp->n_attached; i++) {
@@ -635,6 +641,7 @@ static int Delivery_clear(DeliveryObject *self)
     Py_CLEAR(self->backlog);
     Py_CLEAR(self->log_write);
     Py_CLEAR(self->delivered);
+    Py_CLEAR(self->signals);
     return 0;
 }
 

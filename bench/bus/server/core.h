@@ -3,7 +3,7 @@
  * A Frame and a Line are bench/bus/server/_line.c; the delivery of what a line carries to the
  * participants, and the kernel's instants that only its lines take part in, are
  * bench/bus/server/_delivery.c; the bus log's BLF objects are bench/bus/server/_blf.c; a participant's frames taken in,
- * bench/bus/server/_accept.c. */
+ * bench/bus/server/_accept.c; I/O signals' updates, bench/bus/server/_signals.c. */
 
 #ifndef BENCH_CORE_H
 #define BENCH_CORE_H
@@ -85,7 +85,26 @@ typedef struct {
     long long last_ns; /* the bus time of the latest, -1 before the first */
 } BlfObjectsObject;
 
+typedef struct {
+    long long at;
+    PyObject *name; /* the publisher's */
+    long long seq;
+    long long index;
+    unsigned char value[8];
+} SignalDue;
+
+typedef struct {
+    PyObject_HEAD
+    PyObject *undelivered; /* the kernel's set of observers with records to send */
+    PyObject *names, *subscribers, *publishers; /* per signal: name, list, set */
+    SignalDue *due;
+    Py_ssize_t n, cap;
+    long long published;
+    int signal_line;
+} SignalsObject;
+
 extern PyTypeObject bench_FrameType;
+extern PyTypeObject *bench_SignalsType;
 extern PyTypeObject *bench_BlfObjectsType;
 extern PyTypeObject *bench_LineType;
 
@@ -111,6 +130,7 @@ int bench_blf_append(BlfObjectsObject *log, int channel, long long t, FrameObjec
 typedef struct {
     long long now_marker; /* a release of NOW: as soon as the kernel reads it */
     long long serial_base; /* line indexes from here on are serial links and signals */
+    long long signal_line; /* the pseudo line of signal records */
     int flag_extended, flag_remote;
 } AcceptRules;
 
@@ -118,11 +138,18 @@ typedef struct {
 
 /* the plain frames of body from offset on, queued on their lines: the offset of the first
  * record that is not one (size when none), or -1 on error (bench/bus/server/_accept.c) */
-Py_ssize_t bench_accept(PyObject *lines, const AcceptRules *rules, PyObject *peer,
-                        const unsigned char *body, Py_ssize_t size, Py_ssize_t offset,
-                        long long now, long long release_now, long long late_before);
+Py_ssize_t bench_accept(PyObject *lines, SignalsObject *signals, const AcceptRules *rules,
+                        PyObject *peer, const unsigned char *body, Py_ssize_t size,
+                        Py_ssize_t offset, long long now, long long release_now,
+                        long long late_before);
+
+/* a value published for at: 0, 1 when the peer has not opened that signal to publish (the
+ * caller says so), -1 on error; *seq is the peer's sequence, counted up */
+int bench_signal_publish(SignalsObject *signals, PyObject *peer, PyObject *name, long long *seq,
+                         long long index, long long at, const unsigned char *value);
 
 int bench_line_init(PyObject *module);
+int bench_signals_init(PyObject *module);
 int bench_accept_init(void);
 int bench_blf_init(PyObject *module);
 int bench_delivery_init(PyObject *module);

@@ -82,14 +82,14 @@ class Kernel:
         self.attachments = Attachments(len(self.lines))
         self.wakes = WakeQueue()
         self.faults = Confinement(self.lines, self.attachments.attached, self.notify)
-        self.signals = SignalBoard(self.notify)
+        self.undelivered: set[Peer] = set()  # observers with records not yet packed
+        self.signals = SignalBoard(self.undelivered, p.SIGNAL_LINE)
         self.serial = SerialLinks(config.serial)
         self.requests = Requests(config, self.clock, self.roster, self.wakes, self.lines,
                                  self.attachments, self.faults, self.signals, self.serial,
                                  self.report)
         self.mux = Multiplexer(config.socket_path, self.realtime, self.requests.receive,
-                               self.requests.forget, lambda: self.clock.now)
-        self.undelivered = self.mux.undelivered
+                               self.requests.forget, lambda: self.clock.now, self.undelivered)
         self.injector = Injector(config.faults, self.lines, self.mux.peers.values,
                                  self.mux.drop, self.wakes, self.attachments, self.faults,
                                  self.serial)
@@ -105,8 +105,8 @@ class Kernel:
             self.bus_log.sink if self.bus_log else None,
             self.delivered if self.realtime else None, own_flag=p.FLAG_OWN,
             max_records=p.MAX_RECORDS_PER_PACKET, error_ack=p.ERROR_ACK, error_bit=p.ERROR_BIT,
-            now_marker=p.NOW, serial_base=p.SERIAL_BASE, flag_extended=p.FLAG_EXTENDED,
-            flag_remote=p.FLAG_REMOTE)
+            now_marker=p.NOW, serial_base=p.SERIAL_BASE, signal_line=p.SIGNAL_LINE,
+            flag_extended=p.FLAG_EXTENDED, flag_remote=p.FLAG_REMOTE, signals=self.signals)
         self.attachments.on_update = self.delivery.set_peers
         self.requests.delivery = self.delivery
         self._watchdog_checked = 0.0

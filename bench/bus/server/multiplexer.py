@@ -45,7 +45,8 @@ class Multiplexer:
     """Accepts participants, reads their packets into ``receive``, writes what is queued."""
 
     def __init__(self, socket_path: Path, realtime: bool, receive: Receive,
-                 departed: Callable[[Peer, str], None], bus_time: Callable[[], int]) -> None:
+                 departed: Callable[[Peer, str], None], bus_time: Callable[[], int],
+                 undelivered: set[Peer]) -> None:
         self.socket_path = Path(socket_path)
         self.realtime = realtime  # every packet waiting is read at once, and stamped on arrival
         self.receive = receive
@@ -56,7 +57,7 @@ class Multiplexer:
         self.peers: dict[int, Peer] = {}  # by id()
         self.backlog: set[Connection] = set()  # with packets waiting for a writable socket
         self.corks: set[Connection] = set()  # shared, with packets for channels not yet sent
-        self.undelivered: set[Peer] = set()  # observers with records not yet packed
+        self.undelivered = undelivered  # observers with records not yet packed
         self.selector = selectors.DefaultSelector()
         self.stop_reason: str | None = None
         self.listener = Listener(self.socket_path, realtime, bus_time)

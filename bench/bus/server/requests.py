@@ -210,7 +210,7 @@ class Requests:
             at = release_now if asked == p.NOW or late else asked
             if at < now:
                 raise ProtocolError(f"signal published for {at} ns, before {now} ns")
-            self.signals.publish(peer, can_id, at, data)
+            self.signals.publish_or_refuse(peer, can_id, at, data)
             return
         port = peer.ports.get(line)
         if port is None:

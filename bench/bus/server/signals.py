@@ -11,29 +11,31 @@ publisher name, publisher's sequence): deterministic. Subscribers hold the last 
 
 Records reuse the frame layout on the pseudo line ``SIGNAL_LINE``: the ID field is the
 signal's index, the data field the value as a little-endian float64.
+
+A plant publishes tens of thousands of values per bus second, so publishing and delivering
+are C (``bench/bus/server/_signals.c``, which also takes a participant's signal records as it
+takes its frames); opening a signal and forgetting a participant are here.
 """
 
 from __future__ import annotations
 
-import heapq
-from collections.abc import Callable
-
 from bench.bus import protocol as p
+from bench.bus.server._core import Signals
 from bench.bus.server.peer import Peer
 from bench.errors import ProtocolError
 
 VALUE = p.SIGNAL_VALUE
 
 
-class SignalBoard:
-    def __init__(self, notify: Callable[[Peer, bytes], None]) -> None:
-        self.notify = notify
+class SignalBoard(Signals):
+    """``SignalBoard(undelivered, signal_line)``: the kernel's signals; a record for an
+    observer is queued on it and the observer put in ``undelivered``, as the kernel's notify
+    does."""
+
+    __slots__ = ("index",)
+
+    def __init__(self, undelivered: set[Peer], signal_line: int) -> None:
         self.index: dict[str, int] = {}
-        self.names: list[str] = []
-        self.subscribers: list[list[Peer]] = []
-        self.publishers: list[set[Peer]] = []
-        self._due: list[tuple[int, str, int, int, bytes]] = []  # time, name, seq, index, data
-        self.published = 0
 
     def open(self, peer: Peer, name: str, subscribe: bool, publish: bool) -> int:
         index = self.index.get(name)
@@ -48,24 +50,9 @@ class SignalBoard:
             self.publishers[index].add(peer)
         return index
 
-    def publish(self, peer: Peer, index: int, at: int, data: bytes) -> None:
-        if not 0 <= index < len(self.names) or peer not in self.publishers[index]:
+    def publish_or_refuse(self, peer: Peer, index: int, at: int, data: bytes) -> None:
+        if not self.publish(peer, index, at, data):
             raise ProtocolError(f"publishes signal index {index}, which it has not opened")
-        peer.seq += 1
-        heapq.heappush(self._due, (at, peer.name, peer.seq, index, bytes(data)))
-
-    def next_event(self) -> int | None:
-        return self._due[0][0] if self._due else None
-
-    def deliver_due(self, now: int) -> None:
-        due = self._due
-        while due and due[0][0] <= now:
-            at, _, _, index, data = heapq.heappop(due)
-            self.published += 1
-            record = p.pack_record(p.SIGNAL_LINE, at, index, 0, 8, data)
-            for peer in self.subscribers[index]:
-                if not peer.gone:
-                    self.notify(peer, record)
 
     def forget(self, peer: Peer) -> None:
         for subscribers in self.subscribers:
