@@ -29,6 +29,7 @@ from collections import defaultdict
 from pathlib import Path
 
 import psutil
+from moment import reference_loop_s
 
 ROOT = Path(__file__).resolve().parent.parent
 KINDS = ("kernel", "boards", "plant", "host", "parent", "fork server")
@@ -48,15 +49,6 @@ def kind_of(cmdline: list[str], parent: int, pid: int) -> str:
     if ".plant" in text or "plant." in text:
         return "plant"
     return "host"
-
-
-def reference_loop_s() -> float:
-    """A fixed pure-Python loop: the machine's moment, in seconds."""
-    start = time.perf_counter()
-    total = 0
-    for i in range(3_000_000):
-        total += i * i % 7
-    return time.perf_counter() - start
 
 
 def run_once(tree: Path, scenario: list[str], duration_s: float) -> dict[str, list[float]]:

@@ -33,6 +33,7 @@ from typing import Any
 
 import can
 import numpy as np
+from moment import reference_loop_s
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -116,8 +117,9 @@ def main() -> None:
                              "fifo+mlock; normal is always run (the peer)")
     args = parser.parse_args()
     variants = ["normal", *[v for v in args.variants.split(",") if v != "normal"]]
-    results = []
+    results, loops = [], []
     for _ in range(args.repeat):
+        loops.append(reference_loop_s())
         for system in args.systems.split(","):
             for variant in variants:
                 result = run(system, variant)
@@ -129,7 +131,9 @@ def main() -> None:
                       f"{c['p99']:8.2f}"
                       f" max {c['max']:8.2f} ms ({c['frames']} frames) | {result['scheduling']}"
                       f"\n        slowest steps (p99): {result['slowest_steps']}", flush=True)
-    print("\nmedians over repeats (receivers' p99, client p99; ratio to the normal scheduler):")
+    print(f"\nreference loop {statistics.median(loops):.3f} s (each: "
+          f"{', '.join(f'{s:.3f}' for s in loops)}; about 0.22 s at a quiet moment)")
+    print("medians over repeats (receivers' p99, client p99; ratio to the normal scheduler):")
     for system in args.systems.split(","):
         base = statistics.median(r["client_ms"]["p99"] for r in results
                                  if r["system"] == system and r["variant"] == "normal")
