@@ -3,9 +3,12 @@ wake-on-receive, all exact in virtual time."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import can
 
 from bench.bus.client.participant import Participant
+from bench.bus.server.launcher import KernelProcess
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, ParticipantThread, drain
 from hil_tests.reference_wire import INTERMISSION as INTERMISSION_BITS
@@ -16,6 +19,17 @@ REQUEST, RESPONSE = 0x100, 0x101
 
 def frame(can_id: int, data: bytes) -> can.Message:
     return can.Message(arbitration_id=can_id, is_extended_id=False, data=data)
+
+
+def heard(kernel: KernelProcess, **setups: Callable[[Participant], None]) -> list[can.Message]:
+    """Run a participant per setup, by name, to the kernel's end: the frames the line carried."""
+    with can.Bus(interface="simcan", channel="test.line", socket=str(kernel.socket_path)) as bus:
+        threads = [ParticipantThread(name, kernel.socket_path, setup)
+                   for name, setup in setups.items()]
+        for thread in threads:
+            thread.join()
+        kernel.wait(30)
+        return drain(bus)
 
 
 def test_a_responder_woken_by_a_frame_answers_at_that_instant(
@@ -38,13 +52,7 @@ def test_a_responder_woken_by_a_frame_answers_at_that_instant(
 
         port.on_message = answer
 
-    with can.Bus(interface="simcan", channel="test.line", socket=str(kernel.socket_path)) as bus:
-        threads = [ParticipantThread("requester", kernel.socket_path, requester),
-                   ParticipantThread("responder", kernel.socket_path, responder)]
-        for thread in threads:
-            thread.join()
-        kernel.wait(30)
-        frames = drain(bus)
+    frames = heard(kernel, requester=requester, responder=responder)
     assert [m.arbitration_id for m in frames] == [REQUEST, RESPONSE] * 4
     for request, response in zip(frames[::2], frames[1::2], strict=True):
         gap_us = round((response.timestamp - request.timestamp) * 1e6)
@@ -67,10 +75,7 @@ def test_sleep_until_and_future_releases_are_exact(start_kernel: KernelFactory) 
 
         node.call_at(0, body)
 
-    with can.Bus(interface="simcan", channel="test.line", socket=str(kernel.socket_path)) as bus:
-        ParticipantThread("script", kernel.socket_path, script).join()
-        kernel.wait(30)
-        frames = drain(bus)
+    frames = heard(kernel, script=script)
     starts = [round(m.timestamp * 1e6) - frame_bits(m) for m in frames]
     assert starts == [1000, 3500, 7000]
 
@@ -113,12 +118,6 @@ def test_a_timer_due_as_the_line_falls_idle_enters_that_arbitration(
         port.set_filters([])
         node.call_at(idle_at_us * US, lambda: port.send(frame(0x100, b"\x01")))
 
-    with can.Bus(interface="simcan", channel="test.line", socket=str(kernel.socket_path)) as bus:
-        threads = [ParticipantThread("queue", kernel.socket_path, queue),
-                   ParticipantThread("timer", kernel.socket_path, timer)]
-        for thread in threads:
-            thread.join()
-        kernel.wait(30)
-        frames = drain(bus)
+    frames = heard(kernel, queue=queue, timer=timer)
     assert [m.arbitration_id for m in frames] == [0x300, 0x100, 0x301]
     assert round(frames[1].timestamp * 1e6) - frame_bits(frames[1]) == idle_at_us

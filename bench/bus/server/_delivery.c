@@ -434,16 +434,16 @@ static int arbitrate_all(DeliveryObject *self, long long t)
 
 static PyObject *Delivery_complete_all(DeliveryObject *self, PyObject *arg)
 {
-    long long t = PyLong_AsLongLong(arg);
-    if (t == -1 && PyErr_Occurred()) return NULL;
+    long long t;
+    if (bench_ll_arg(arg, &t) < 0) return NULL;
     int woke = complete_all(self, t);
     return woke < 0 ? NULL : PyBool_FromLong(woke);
 }
 
 static PyObject *Delivery_arbitrate_all(DeliveryObject *self, PyObject *arg)
 {
-    long long t = PyLong_AsLongLong(arg);
-    if (t == -1 && PyErr_Occurred()) return NULL;
+    long long t;
+    if (bench_ll_arg(arg, &t) < 0) return NULL;
     if (arbitrate_all(self, t) < 0) return NULL;
     Py_RETURN_NONE;
 }

@@ -528,8 +528,8 @@ PyObject *bench_complete(LineObject *self, long long now)
 
 static PyObject *Line_complete(LineObject *self, PyObject *arg)
 {
-    long long now = PyLong_AsLongLong(arg);
-    if (now == -1 && PyErr_Occurred()) return NULL;
+    long long now;
+    if (bench_ll_arg(arg, &now) < 0) return NULL;
     return bench_complete(self, now);
 }
 
@@ -537,8 +537,8 @@ static PyObject *Line_occupied_until(LineObject *self, PyObject *arg)
 {
     /* occupied time within the first ``elapsed_ns``: the latest frame's intermission (or its
      * end) may run past the run's end, and a saturated line must read 100 %, not 100.1 */
-    long long elapsed = PyLong_AsLongLong(arg);
-    if (elapsed == -1 && PyErr_Occurred()) return NULL;
+    long long elapsed;
+    if (bench_ll_arg(arg, &elapsed) < 0) return NULL;
     long long from = self->last_start > elapsed ? self->last_start : elapsed;
     long long over = self->last_end - from;
     return PyLong_FromLongLong(self->occupied_ns - (over > 0 ? over : 0));
@@ -630,8 +630,8 @@ PyObject *bench_arbitrate(LineObject *self, long long now)
 
 static PyObject *Line_arbitrate(LineObject *self, PyObject *arg)
 {
-    long long now = PyLong_AsLongLong(arg);
-    if (now == -1 && PyErr_Occurred()) return NULL;
+    long long now;
+    if (bench_ll_arg(arg, &now) < 0) return NULL;
     return bench_arbitrate(self, now);
 }
 
@@ -728,8 +728,8 @@ done:
 
 static PyObject *Line_bits_to_ns(LineObject *self, PyObject *arg)
 {
-    long long bits = PyLong_AsLongLong(arg);
-    if (bits == -1 && PyErr_Occurred()) return NULL;
+    long long bits;
+    if (bench_ll_arg(arg, &bits) < 0) return NULL;
     return PyLong_FromLongLong(bench_bits_to_ns(self, bits));
 }
 

@@ -135,8 +135,8 @@ static int notify(SignalsObject *self, PyObject *peer, PyObject *record)
 
 static PyObject *Signals_deliver_due(SignalsObject *self, PyObject *arg)
 {
-    long long now = PyLong_AsLongLong(arg);
-    if (now == -1 && PyErr_Occurred()) return NULL;
+    long long now;
+    if (bench_ll_arg(arg, &now) < 0) return NULL;
     while (self->n && self->due[0].at <= now) {
         SignalDue item = pop_due(self);
         Py_DECREF(item.name);

@@ -103,6 +103,13 @@ typedef struct {
     int signal_line;
 } SignalsObject;
 
+/* a bus time (or any integer) argument: 0, or -1 with the error set */
+static inline int bench_ll_arg(PyObject *arg, long long *out)
+{
+    *out = PyLong_AsLongLong(arg);
+    return *out == -1 && PyErr_Occurred() ? -1 : 0;
+}
+
 extern PyTypeObject bench_FrameType;
 extern PyTypeObject *bench_SignalsType;
 extern PyTypeObject *bench_BlfObjectsType;
