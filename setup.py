@@ -6,9 +6,10 @@ into the build at build time, so there are never two hand-kept copies. Everythin
 
 And the one thing pyproject.toml cannot say: the C extensions, the wire model
 (``bench/bus/_wire.c``, the model itself in ``bench/bus/wire_bits.h``), the kernel's native
-core (``bench/bus/server/_core.c``: its lines, and the instants of lines only) and the inner
-loops of ``hil-bench decode`` (``bench/decode/_speedups.c``). Both are required: the install needs a C compiler and
-Python's headers, as any C extension does, and each piece of logic has one implementation.
+core (``bench/bus/server/_core.c``: its lines, the delivery of what they carry, the records
+taken in, signals and the BLF log's objects) and the inner loops of ``hil-bench decode``
+(``bench/decode/_speedups.c``). All are required: the install needs a C compiler and Python's
+headers, as any C extension does, and each piece of logic has one implementation.
 """
 
 from __future__ import annotations
