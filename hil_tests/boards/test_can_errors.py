@@ -9,6 +9,7 @@ import can
 
 from bench.bus.client.link import Link
 from bench.bus.client.participant import Participant
+from bench.bus.fault_spec import parse_fault
 from bench.bus.faults import ErrorState
 from firmware_emulators.boards import F28335, Board
 from hil_tests.boards import firmware_samples
@@ -87,3 +88,27 @@ def test_injected_bit_errors_drive_a_node_bus_off_and_it_recovers(
     assert [(m.arbitration_id, round(m.timestamp * 1e6)) for m in data] == [
         (0x100, recovered_at + BITS), (0x100, 4000 + RELEASE_US + BITS)]
     assert controller.state is ErrorState.ACTIVE and controller.mailboxes[0].transmitted == 2
+
+
+def test_each_frame_that_goes_through_counts_its_senders_tec_down(
+    start_kernel: KernelFactory,
+) -> None:
+    """Three bit errors raise the node's TEC to 24; each of its frames that then goes through
+    takes one off (ISO 11898-1), so the error at 30 ms finds it at 24 - n + 8."""
+    kernel = start_kernel(participants=1, until_ns=40_000 * US,
+                          faults=[parse_fault("error-frames:test.line@0.030+0.004,rate=250")])
+    link = Link("injector", False, kernel.socket_path)
+    try:
+        assert link.query("inject", line="test.line", can_id=0x100, count=3) == {"ok": True}
+    finally:
+        link.close()
+    boards: list[Board] = []
+    with can.Bus(interface="simcan", channel="test.line", socket=str(kernel.socket_path)) as bus:
+        start_board(kernel.socket_path, boards).join()  # the simcan bus acknowledges
+        kernel.wait(30)
+        seen = drain(bus)
+    history = boards[0].can["A"].history
+    assert [h[2] for h in history[:3]] == [8, 16, 24]
+    went_through = [m for m in seen if not m.is_error_frame and m.timestamp * 1e9 < history[3][0]]
+    assert 5 <= len(went_through) <= 8  # one each 4 ms, from the first period's retransmission
+    assert history[3][2] == 24 - len(went_through) + 8
