@@ -66,8 +66,8 @@ class Confinement:
         return False
 
     # -- a frame ends --------------------------------------------------------------------
-    # (a frame that went through: every attached port's counters count a success, and the
-    # trailing recessive bits, in the native core)
+    # (a frame that went through: the native core counts a success on every attached port's
+    # counters, and calls count_trailing while a node is bus-off)
 
     def on_failure(self, line: CanLine, frame: Frame) -> None:
         t, kind = frame.end, frame.error

@@ -26,20 +26,12 @@ from bench.bus.faults import ErrorCounters
 _PEERCRED = struct.Struct("3i")
 
 
-def _matches(filters: list[tuple[int, int, int]] | None, can_id: int, extended: bool) -> bool:
-    if filters is None:
-        return True
-    for fid, mask, kind in filters:
-        if kind and (kind == p.FILTER_EXT) != extended:
-            continue
-        if (fid ^ can_id) & mask == 0:
-            return True
-    return False
-
-
 @dataclass
 class Port:
-    """A participant's attachment to one line."""
+    """A participant's attachment to one line. Its filters (a frame is received if it matches
+    one, an extended-only or standard-only entry only frames of its kind; a wake-on-receive
+    port is woken only by frames matching a wake filter, when it has any) are applied by the
+    native delivery (``bench/bus/server/_delivery.c``), which compiles them when they are set."""
 
     line: int
     wake_on_rx: bool
@@ -50,13 +42,6 @@ class Port:
     errors: ErrorCounters = field(default_factory=ErrorCounters)  # fault confinement
     held: list[Any] = field(default_factory=list)  # frames kept back while bus-off
     counted_until: int = 0  # bus-off: recessive bits counted up to this bus time
-
-    def accepts(self, can_id: int, extended: bool) -> bool:
-        return _matches(self.filters, can_id, extended)
-
-    def wakes(self, can_id: int, extended: bool) -> bool:
-        """An accepted frame wakes the participant (its port asked for wakes)."""
-        return self.wake_on_rx and _matches(self.wake_filters, can_id, extended)
 
 
 @dataclass(eq=False)
