@@ -330,6 +330,8 @@ static int deliver(DeliveryObject *self, LineObject *line, FrameObject *f)
     PyObject *record = pack_record(line->index, t, f, f->flags);
     if (record == NULL) return -1;
     int woke = 0;
+    /* (nothing called from this loop changes a line's participants, so its table stays:
+     * set_peers comes from packets and from faults applied before an instant's deliveries) */
     LinePeers *lp = &self->peers[line->index];
     uint32_t id = (uint32_t)f->can_id;
     for (Py_ssize_t i = 0; i < lp->n_receivers; i++) {
