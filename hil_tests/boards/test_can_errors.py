@@ -4,6 +4,7 @@ its recovery after 128 x 11 recessive bits, all at exact bus times (1 Mbit/s: 1 
 from __future__ import annotations
 
 import itertools
+from typing import Any
 
 import can
 
@@ -11,6 +12,7 @@ from bench.bus.client.link import Link
 from bench.bus.client.participant import Participant
 from bench.bus.fault_spec import parse_fault
 from bench.bus.faults import ErrorState
+from bench.bus.server.launcher import KernelProcess
 from firmware_emulators.boards import F28335, Board
 from hil_tests.boards import firmware_samples
 from hil_tests.conftest import KernelFactory
@@ -29,6 +31,22 @@ def start_board(kernel_socket: object, boards: list[Board]) -> ParticipantThread
         boards.append(board)
 
     return ParticipantThread("lonely", kernel_socket, setup)  # type: ignore[arg-type]
+
+
+def run_with_bit_errors(kernel: KernelProcess, count: int) -> tuple[Any, list[can.Message]]:
+    """The board's first ``count`` frames suffer a bit error (injected before it starts); a
+    simcan bus acknowledges the rest. Its controller, and what the bus heard, at the end."""
+    link = Link("injector", False, kernel.socket_path)
+    try:
+        assert link.query("inject", line="test.line", can_id=0x100, count=count) == {"ok": True}
+    finally:
+        link.close()
+    boards: list[Board] = []
+    with can.Bus(interface="simcan", channel="test.line", socket=str(kernel.socket_path)) as bus:
+        start_board(kernel.socket_path, boards).join()
+        kernel.wait(30)
+        seen = drain(bus)
+    return boards[0].can["A"], seen
 
 
 def test_a_lone_node_goes_error_passive_and_stays_there(start_kernel: KernelFactory) -> None:
@@ -57,17 +75,7 @@ def test_injected_bit_errors_drive_a_node_bus_off_and_it_recovers(
     start_kernel: KernelFactory,
 ) -> None:
     kernel = start_kernel(participants=1, until_ns=5_000 * US)
-    link = Link("injector", False, kernel.socket_path)
-    try:
-        assert link.query("inject", line="test.line", can_id=0x100, count=32) == {"ok": True}
-    finally:
-        link.close()
-    boards: list[Board] = []
-    with can.Bus(interface="simcan", channel="test.line", socket=str(kernel.socket_path)) as bus:
-        start_board(kernel.socket_path, boards).join()  # the simcan bus acknowledges
-        kernel.wait(30)
-        seen = drain(bus)
-    controller = boards[0].can["A"]
+    controller, seen = run_with_bit_errors(kernel, 32)
     on_wire = BITS // 2 + 1 + 14  # the error is seen halfway through the frame
     times, t = [], RELEASE_US
     for k in range(32):
@@ -97,17 +105,8 @@ def test_each_frame_that_goes_through_counts_its_senders_tec_down(
     takes one off (ISO 11898-1), so the error at 30 ms finds it at 24 - n + 8."""
     kernel = start_kernel(participants=1, until_ns=40_000 * US,
                           faults=[parse_fault("error-frames:test.line@0.030+0.004,rate=250")])
-    link = Link("injector", False, kernel.socket_path)
-    try:
-        assert link.query("inject", line="test.line", can_id=0x100, count=3) == {"ok": True}
-    finally:
-        link.close()
-    boards: list[Board] = []
-    with can.Bus(interface="simcan", channel="test.line", socket=str(kernel.socket_path)) as bus:
-        start_board(kernel.socket_path, boards).join()  # the simcan bus acknowledges
-        kernel.wait(30)
-        seen = drain(bus)
-    history = boards[0].can["A"].history
+    controller, seen = run_with_bit_errors(kernel, 3)
+    history = controller.history
     assert [h[2] for h in history[:3]] == [8, 16, 24]
     went_through = [m for m in seen if not m.is_error_frame and m.timestamp * 1e9 < history[3][0]]
     assert 5 <= len(went_through) <= 8  # one each 4 ms, from the first period's retransmission

@@ -50,15 +50,20 @@ def module(tmp_path: Path) -> dict[str, str]:
     return {**os.environ, "PYTHONPATH": str(tmp_path), "FORK_TEST_VALUE": "42"}
 
 
-def gone_within(pid: int, seconds: float) -> bool:
+def gone_within(pid: int, seconds: float, reaped: bool = False) -> bool:
+    """The process ended within ``seconds`` (a zombie counts, unless it must be ``reaped``)."""
     deadline = time.monotonic() + seconds
     while time.monotonic() < deadline:
-        try:
-            if psutil.Process(pid).status() == psutil.STATUS_ZOMBIE:
+        if reaped:
+            if not psutil.pid_exists(pid):
                 return True
-        except psutil.NoSuchProcess:
-            return True
-        time.sleep(0.05)
+        else:
+            try:
+                if psutil.Process(pid).status() == psutil.STATUS_ZOMBIE:
+                    return True
+            except psutil.NoSuchProcess:
+                return True
+        time.sleep(0.01)
     return False
 
 
@@ -170,9 +175,7 @@ def test_the_servers_own_import_path_is_not_its_childrens(tmp_path: Path) -> Non
 def test_a_signal_to_a_child_that_has_just_ended_is_nothing(server: ForkServer,
                                                            module: dict[str, str]) -> None:
     child = run(server, module, "0")
-    gone_within(child.pid, 5.0)
-    while psutil.pid_exists(child.pid):  # reaped by the server, whose word may still come
-        time.sleep(0.01)
+    assert gone_within(child.pid, 5.0, reaped=True)  # by the server, whose word may still come
     child.returncode = None  # as before its word has come: Popen's race, handled alike
     child.send_signal(signal.SIGTERM)
     child.kill()
