@@ -3,10 +3,14 @@ children, and hold each as a :class:`Forked`, the part of ``subprocess.Popen`` t
 (``pid``, ``stdout``, ``poll``, ``wait``, ``send_signal``, ``kill``, ``returncode``).
 
 One server per parent process, started at its first ``python -m`` child. A process that was
-itself forked (a pool's worker) starts its own. ``HIL_BENCH_FORK=0`` turns the server off:
-every child is then a fresh interpreter, as before it existed. If the server dies, the
-children it forked die with it (they are told so: exit code -9), and later children are
-fresh interpreters (it is not started again).
+itself forked (a pool's worker) starts its own. The ``hil-bench`` command forks its server from
+itself once it has imported its command (``here``): the server then imports only what the
+children need beyond that, not the libraries again (a run's fixed cost: docs/performance.md).
+A process that imports the CLI to call it (a test, the plugin) starts a fresh interpreter
+instead, so that nothing of its own state reaches the children. ``HIL_BENCH_FORK=0`` turns
+the server off: every child is then a fresh interpreter, as before it existed. If the server
+dies, the children it forked die with it (they are told so: exit code -9), and later children
+are fresh interpreters (it is not started again).
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ import contextlib
 import json
 import os
 import queue
+import select
 import socket
 import subprocess
 import sys
@@ -65,17 +70,23 @@ class Forked:
 class ForkServer:
     """A running fork server and the children it forked for this process."""
 
-    def __init__(self) -> None:
+    def __init__(self, here: bool = False) -> None:
         """Started without ``PR_SET_PDEATHSIG``: that signal comes when the *thread* that
         started a process ends, and one server serves every thread of the parent. It ends
         when its end of the control socket closes instead: when the parent process ends,
-        however it ends (the children it forked have the death signal, from its one thread)."""
+        however it ends (the children it forked have the death signal, from its one thread).
+        ``here``: forked from this process, if it has one thread (a fork copies only the
+        calling thread), else a fresh interpreter."""
         ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
         with theirs:
-            self.process = subprocess.Popen(
-                [sys.executable, "-m", "bench.forkserver", str(theirs.fileno())],
-                pass_fds=[theirs.fileno()], stdin=subprocess.DEVNULL,
-                stdout=subprocess.DEVNULL)  # (its errors, if any, on the parent's stderr)
+            self.process: subprocess.Popen[bytes] | ForkedServer
+            if here and len(os.listdir("/proc/self/task")) == 1:
+                self.process = ForkedServer(fork_here(theirs))
+            else:
+                self.process = subprocess.Popen(
+                    [sys.executable, "-m", "bench.forkserver", str(theirs.fileno())],
+                    pass_fds=[theirs.fileno()], stdin=subprocess.DEVNULL,
+                    stdout=subprocess.DEVNULL)  # (its errors, if any, on the parent's stderr)
         self.sock = ours
         self.alive = True
         self.children: dict[int, Forked] = {}
@@ -136,6 +147,46 @@ class ForkServer:
         return child
 
 
+class ForkedServer:
+    """A server forked from this process: the part of ``Popen`` a server is held by."""
+
+    def __init__(self, pid: int) -> None:
+        self.pid = pid
+        self.returncode: int | None = None
+        self._pidfd = os.pidfd_open(pid)
+
+    def kill(self) -> None:
+        if self.returncode is None:
+            os.kill(self.pid, 9)
+
+    def wait(self, timeout: float | None = None) -> int:
+        if self.returncode is None:
+            if not select.select([self._pidfd], [], [], timeout)[0]:
+                raise subprocess.TimeoutExpired(["bench.forkserver"], timeout or 0.0)
+            _, status = os.waitpid(self.pid, 0)
+            self.returncode = os.waitstatus_to_exitcode(status)
+            os.close(self._pidfd)
+        return self.returncode
+
+
+def fork_here(control: socket.socket) -> int:
+    """A server forked from this process, serving on ``control``; its pid. What this process
+    printed is flushed first, or a child's new streams would write it again."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    pid = os.fork()
+    if pid == 0:
+        code = 1
+        try:
+            from bench import forkserver
+
+            forkserver.serve_forked(control)
+            code = 0
+        finally:
+            os._exit(code)
+    return pid
+
+
 _servers: dict[int, ForkServer] = {}  # by the pid of the process it serves
 _server_lock = threading.Lock()
 
@@ -157,11 +208,12 @@ def spawn(argv: Sequence[str], env: dict[str, str]) -> Forked | None:
     return server.spawn(argv, env) if server.alive else None
 
 
-def prestart() -> ForkServer:
-    """This process's server, started now if it is not yet: a command that will start
-    children calls it first thing, so that the server's imports overlap its own."""
+def prestart(here: bool = False) -> ForkServer:
+    """This process's server, started now if it is not yet (``here``: see :class:`ForkServer`):
+    a command that will start children calls it before it starts any, so that the server's
+    imports overlap its own work."""
     with _server_lock:
         server = _servers.get(os.getpid())
         if server is None:
-            server = _servers[os.getpid()] = ForkServer()
+            server = _servers[os.getpid()] = ForkServer(here)
     return server

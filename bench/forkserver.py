@@ -163,8 +163,7 @@ def exit_code(exc: SystemExit) -> int:
     return 1
 
 
-def main() -> None:
-    control = socket.socket(fileno=int(sys.argv[1]))
+def preload_and_serve(control: socket.socket) -> None:
     for name in PRELOAD:
         importlib.import_module(name)
     # the import path its own PYTHONPATH made is not its children's: each puts its own first
@@ -172,6 +171,27 @@ def main() -> None:
     sys.path[1:] = [entry for entry in sys.path[1:] if entry not in inherited]
     setproctitle.getproctitle()  # finds the command line's memory now, while it is as it was
     serve(control)
+
+
+def serve_forked(control: socket.socket) -> None:
+    """The server in a process just forked from the ``hil-bench`` command (its modules already
+    imported): it keeps no descriptor of the command's but ``control`` and stderr, and shows in
+    ``ps`` as the fresh server would."""
+    keep = {2, control.fileno()}
+    for name in os.listdir("/proc/self/fd"):
+        if int(name) not in keep:
+            with contextlib.suppress(OSError):  # (the listing's own, already closed)
+                os.close(int(name))
+    null = os.open(os.devnull, os.O_RDWR)  # (the lowest free number: 0)
+    for fd in (0, 1):
+        if fd != null:
+            os.dup2(null, fd)
+    setproctitle.setproctitle(shlex.join([sys.executable, "-m", "bench.forkserver"]))
+    preload_and_serve(control)
+
+
+def main() -> None:
+    preload_and_serve(socket.socket(fileno=int(sys.argv[1])))
 
 
 if __name__ == "__main__":

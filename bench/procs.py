@@ -69,11 +69,11 @@ def die_with(parent: int) -> None:
         os.kill(os.getpid(), signal.SIGKILL)
 
 
-def prestart_fork_server() -> None:
+def prestart_fork_server(here: bool = False) -> None:
     """Start this process's fork server now (``bench.fork_client.prestart``) unless forking
     is turned off."""
     if os.environ.get(fork_client.FORK_ENV, "1") != "0":
-        fork_client.prestart()
+        fork_client.prestart(here)
 
 
 class Child:

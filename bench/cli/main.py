@@ -82,11 +82,13 @@ def main(argv: Sequence[str] | None = None,
     """``modules``: only these subcommands (a board process need not import the kernel)."""
     words = sys.argv[1:] if argv is None else argv
     if modules is None:
+        modules = modules_for(words)
         if command_of(words) in STARTS_CHILDREN and not {"-h", "--help"} & set(words):
             from bench.procs import prestart_fork_server
 
-            prestart_fork_server()  # its imports overlap this process's own
-        modules = modules_for(words)
+            # this process's own command line forks the server from itself, its imports
+            # shared; a caller's (argv given: a test) starts a fresh one (bench.fork_client)
+            prestart_fork_server(here=argv is None)
     args = build_parser(modules).parse_args(argv)
     dump_stacks_on_sigusr1()
     level = logging.WARNING - 10 * min(args.verbose, 2)

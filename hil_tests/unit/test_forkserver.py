@@ -132,17 +132,48 @@ def test_a_command_that_starts_children_starts_its_server_first(
     from bench.cli import main as cli
     from bench.procs import prestart_fork_server
 
-    started: list[object] = []
-    monkeypatch.setattr(fork_client, "prestart", lambda: started.append(1))
+    started: list[bool] = []
+    monkeypatch.setattr(fork_client, "prestart", started.append)
     monkeypatch.setenv(fork_client.FORK_ENV, "0")
     prestart_fork_server()
     assert not started  # turned off: every child a fresh interpreter
     monkeypatch.delenv(fork_client.FORK_ENV)
     with pytest.raises(SystemExit):  # argparse's one line, exit 2
         cli.main(["run", "no-such-scenario"])
-    assert len(started) == 1  # before the command's imports, whatever comes of its arguments
+    # before its arguments are parsed, whatever comes of them; a fresh interpreter, since a
+    # caller's process (this test's) is not the command's own
+    assert started == [False]
     assert cli.main(["list"]) == 0
-    assert len(started) == 1  # a command that starts no children starts no server
+    assert started == [False]  # a command that starts no children starts no server
+
+
+def test_the_command_forks_its_server_from_itself(tmp_path: Path) -> None:
+    """``hil-bench run`` as its own process: the server is its child, not a fresh interpreter
+    (its command line is the server's; the parent's imports are shared), and it has no
+    descriptor of the command's but the control socket and stderr."""
+    script = tmp_path / "probe.py"
+    script.write_text(textwrap.dedent("""
+        import os, sys
+        from bench import fork_client
+        server = fork_client.prestart(here=True)
+        assert isinstance(server.process, fork_client.ForkedServer), type(server.process)
+        child = server.spawn([sys.executable, "-m", "platform"], dict(os.environ))
+        assert child is not None and child.wait(10) == 0, child
+        print("child said", child.stdout.read().strip())
+        fds = sorted(int(fd) for fd in os.listdir(f"/proc/{server.process.pid}/fd"))
+        title = open(f"/proc/{server.process.pid}/cmdline").read().replace(chr(0), " ")
+        print("server fds", fds, "server cmdline", title.strip())
+        server.close()
+        print("server exit", server.process.returncode)
+    """))
+    probe = Child.python("probe", [str(script)])
+    assert probe.wait(30) == 0, probe.output
+    lines = probe.output.splitlines()
+    assert lines[0].startswith("child said Linux"), lines
+    assert lines[1].endswith(" -m bench.forkserver"), lines
+    fds = lines[1].split("[", 1)[1].split("]", 1)[0].split(", ")
+    assert fds[:3] == ["0", "1", "2"] and len(fds) <= 5, fds  # + control (+ a pidfd)
+    assert lines[2] == "server exit 0"
 
 
 def test_the_servers_own_import_path_is_not_its_childrens(tmp_path: Path) -> None:
