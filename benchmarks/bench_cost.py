@@ -103,6 +103,9 @@ def per_bus_second(tree: Path, scenario: list[str], short_s: float,
     total = sum(out[f"{kind} cpu"] for kind in KINDS)
     out["total cpu"] = total
     out["fixed cpu"] = sum(short[f"{kind} cpu"][0] for kind in KINDS) - short_s * total
+    # the part of it measured directly, not as a difference of two noisy runs: the processes
+    # whose CPU hardly grows with bus time (parent: imports, set-up, measuring; fork server)
+    out["parent and server"] = short["parent cpu"][0] + short["fork server cpu"][0]
     out["wall, long run"] = long["wall"][0]
     return out
 
@@ -148,7 +151,7 @@ def report(name: str, trees: dict[str, Path], repeat: int, short_s: float,
                 figures[tree_name][key].append(value)
     print(f"{name}: median of {repeat}; reference loop {statistics.median(loops):.3f} s "
           f"(each: {', '.join(f'{x:.3f}' for x in loops)})")
-    keys = [f"{k} cpu" for k in KINDS] + ["total cpu", "fixed cpu"] + [
+    keys = [f"{k} cpu" for k in KINDS] + ["total cpu", "fixed cpu", "parent and server"] + [
         f"{k} wakes" for k in KINDS] + ["wall, long run"]
     head = "".join(f"{t:>14s}" for t in trees) + ("    ratio" if len(trees) > 1 else "")
     print(f"  {'per bus second':22s}{head}")
@@ -157,8 +160,8 @@ def report(name: str, trees: dict[str, Path], repeat: int, short_s: float,
         unit = "" if "wakes" in key else " s"
         cells = "".join(f"{v:12.3f}{unit:2s}" if unit else f"{v:14.0f}" for v in values)
         ratio = (f"   {values[0] / values[1]:6.2f}" if len(values) > 1 and values[1] else "")
-        label = key if key not in ("fixed cpu", "wall, long run") else (
-            "fixed cpu (per run)" if key == "fixed cpu" else f"wall, {long_s:g} s run")
+        label = {"fixed cpu": "fixed cpu (per run)", "wall, long run": f"wall, {long_s:g} s run",
+                 "parent and server": "parent+server (per run)"}.get(key, key)
         print(f"  {label:22s}{cells}{ratio}")
 
 
