@@ -40,4 +40,13 @@ setup(cmdclass={"build_py": BuildPyWithDbc},
                               "bench/bus/server/_delivery.c", "bench/bus/server/_blf.c",
                               "bench/bus/server/_accept.c", "bench/bus/server/_signals.c"],
                              depends=["bench/bus/wire_bits.h", "bench/bus/server/core.h"]),
-                   Extension("bench.decode._speedups", ["bench/decode/_speedups.c"])])
+                   Extension("bench.decode._speedups", ["bench/decode/_speedups.c"]),
+                   # the plants' physics: Python's floating-point results to the bit, so no
+                   # fused multiply-adds where a CPU has them
+                   Extension("firmware_emulators._friction", ["firmware_emulators/_friction.c"],
+                             depends=["firmware_emulators/stribeck.h"],
+                             extra_compile_args=["-ffp-contract=off"]),
+                   Extension("firmware_emulators.plant.palexo._physics",
+                             ["firmware_emulators/plant/palexo/_physics.c"],
+                             depends=["firmware_emulators/stribeck.h"],
+                             extra_compile_args=["-ffp-contract=off"])])

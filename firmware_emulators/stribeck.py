@@ -7,10 +7,11 @@ friction) and the host's identification: each imports it downwards, none from th
 
 from __future__ import annotations
 
-import math
 import random
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
+
+from firmware_emulators._friction import stribeck
 
 if TYPE_CHECKING:
     import numpy as np
@@ -29,15 +30,13 @@ class Stribeck:
     alpha_neg: float
     vs_neg: float
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_params", tuple(float(v) for v in self.as_list()))
+
     def __call__(self, speed: float) -> float:
-        if speed > 0:
-            fc, fs, alpha, vs = self.fc_pos, self.fs_pos, self.alpha_pos, self.vs_pos
-        elif speed < 0:
-            fc, fs, alpha, vs = self.fc_neg, self.fs_neg, self.alpha_neg, self.vs_neg
-        else:
-            return 0.0
-        sign = 1.0 if speed > 0 else -1.0
-        return (fc + (fs - fc) * math.exp(-((speed / vs) ** 2))) * sign + alpha * speed
+        """Eq. 36 at ``speed``; 0 at rest. In C (``stribeck.h``), the one implementation the
+        PALExo plant's cylinders use too."""
+        return stribeck(self._params, speed)  # type: ignore[attr-defined]  # (set above)
 
     def as_list(self) -> list[float]:
         return [self.fc_pos, self.fs_pos, self.alpha_pos, self.vs_pos,

@@ -27,7 +27,7 @@ from bench.systems.request import RunRequest
 from bench.user_files import output_file
 from bench.verdict import Verdict
 from firmware_emulators.firmware.palexo.network import LINES, database
-from firmware_emulators.plant.palexo import motions
+from firmware_emulators.plant.palexo import motions, physics
 from firmware_emulators.plant.palexo import params as P
 
 if TYPE_CHECKING:
@@ -204,7 +204,7 @@ def squat(request: RunRequest, load: float = 0.0,
 def without_exoskeleton(t: np.ndarray, load: float) -> float:
     """The scale under the wearer squatting with ``load`` on the back and no exoskeleton: the
     wearer, the load and the upper body's vertical acceleration of the same motion."""
-    accel = np.array([motions.squat(float(ti)).upper_accel for ti in t])
+    accel = np.array([physics.pose_at("squat", float(ti)).upper_accel for ti in t])
     return float(np.mean((P.WEARER_MASS + load) * (P.G + accel) / P.G))
 
 

@@ -31,6 +31,7 @@ from firmware_emulators.firmware.palexo.control import (
     friction_compensation,
 )
 from firmware_emulators.plant.palexo import params as P
+from firmware_emulators.plant.palexo import physics
 from firmware_emulators.stribeck import PAPER_FRICTION
 
 CONTROLLERS = ("pid", "smc", "smc-dob")
@@ -109,12 +110,12 @@ class ChainForceControl:
         """``e`` (m) for this period; updates ``e'`` from the measured deflection alone (the
         target is held between cycles: a step of it, as at each stance/swing switch, is not a
         speed for the rod to follow, nor a kick for the law's derivative)."""
-        q = P.sem_compression(force)
+        q = physics.sem_compression(force)
         if self.last_q is not None:
             raw = -(q - self.last_q) / CYCLE_S
             self.e_dot += DERIVATIVE_FILTER * (raw - self.e_dot)
         self.last_q = q
-        return P.sem_compression(target) - q
+        return physics.sem_compression(target) - q
 
     def step(self, force: float, speed: float, target: float) -> Command:
         """This period's command from the SEM ``force`` and ``target`` (N) and the rod's

@@ -33,8 +33,8 @@ from firmware_emulators.firmware.palexo.force_control import (
 from firmware_emulators.firmware.palexo.identify import SpeedSchedule
 from firmware_emulators.firmware.palexo.network import CYCLE_NS, LINES, message, nodes
 from firmware_emulators.firmware.palexo.nodes import common, line_sender
-from firmware_emulators.plant.palexo import geometry
 from firmware_emulators.plant.palexo import params as P
+from firmware_emulators.plant.palexo import physics
 from firmware_emulators.stribeck import PAPER_FRICTION, Stribeck
 
 PHASE_NS = 1_000_000
@@ -155,7 +155,7 @@ class Master:
         for leg in self.legs:
             stance = leg in stance_legs and self.mode in ("squat", "walk")
             angles = [self.value(f"Angle_Angle{leg.side}{k}", "Angle") for k in (1, 3, 4)]
-            geometry_now = geometry.chains(*angles)
+            geometry_now = physics.chains(*angles)
             for k, chain in enumerate(leg.chains, start=1):
                 motor = f"Motor{leg.side}{k}"
                 force = self.value(f"Info_Info{leg.side}",

@@ -20,6 +20,7 @@ from firmware_emulators.firmware.palexo.network import CYCLE_NS, message
 from firmware_emulators.firmware.sender import Sender, heartbeat
 from firmware_emulators.hal.encoder import AbsoluteEncoder, EncoderFault, decode_frame
 from firmware_emulators.plant.palexo import params as P
+from firmware_emulators.plant.palexo import physics
 
 TX_CYCLIC, TX_HEARTBEAT, RX_COMMAND = 0, 1, 16
 MOTOR_PHASE_NS = 2_500_000
@@ -84,7 +85,7 @@ def info_board(board: Board) -> None:
 
     def force(code: int) -> float:
         compression = (code / full - 0.5) * 2 * P.RHEOSTAT_RANGE
-        return max(-1000.0, min(1000.0, P.sem_force(compression)))
+        return max(-1000.0, min(1000.0, physics.sem_force(compression)))
 
     def isr() -> None:
         codes = board.adc.sample(board.node.now)

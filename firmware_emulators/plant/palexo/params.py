@@ -42,16 +42,13 @@ TRUE_FRICTION: Stribeck = perturbed(PAPER_FRICTION, FRICTION_SPREAD, FRICTION_UN
 # Along the stroke the screw's friction is not constant (the nut's preload and the rod's
 # straightness change with position): +-5 % around Eq. 36, with a 40 mm period (bench's choice).
 # Averages over a stroke (the identification's) see little of it; the rig's reversals see it.
+# The factor on the true friction: 1 + FRICTION_RIPPLE sin(2 pi x / FRICTION_RIPPLE_PERIOD).
 FRICTION_RIPPLE = 0.05
 FRICTION_RIPPLE_PERIOD = 0.040  # m
 
 
-def friction_ripple(position: float) -> float:
-    """The factor on the true friction at ``position`` (m of stroke)."""
-    return 1.0 + FRICTION_RIPPLE * math.sin(2 * math.pi * position / FRICTION_RIPPLE_PERIOD)
-
 # Series elastic module: three stiffness levels by compression (two soft springs, then the stiff
-# one; PALEXO Fig. 6 gives the shape, not the numbers).
+# one; PALEXO Fig. 6 gives the shape, not the numbers): physics.sem_force.
 SEM_STAGES = ((0.005, 5_000.0), (0.010, 10_000.0), (float("inf"), 100_000.0))  # (up to m, N/m)
 RHEOSTAT_RANGE = 0.030  # m of deflection either way over the 0..3 V of the 12-bit ADC
 
@@ -82,34 +79,6 @@ class MasterNominal:
 
 
 NOMINAL = MasterNominal()
-
-
-def sem_force(compression: float) -> float:
-    """The SEM's force (N, positive when compressed) at ``compression`` (m)."""
-    sign = 1.0 if compression >= 0 else -1.0
-    left, force, start = abs(compression), 0.0, 0.0
-    for limit, stiffness in SEM_STAGES:
-        span = min(left, limit - start)
-        force += span * stiffness
-        left -= span
-        start = limit
-        if left <= 0:
-            break
-    return sign * force
-
-
-def sem_compression(force: float) -> float:
-    """The inverse of :func:`sem_force`."""
-    sign = 1.0 if force >= 0 else -1.0
-    left, compression, start = abs(force), 0.0, 0.0
-    for limit, stiffness in SEM_STAGES:
-        stage_force = (limit - start) * stiffness
-        if left <= stage_force:
-            return sign * (compression + left / stiffness)
-        compression += limit - start
-        left -= stage_force
-        start = limit
-    return sign * compression
 
 
 def rpm(speed: float) -> float:

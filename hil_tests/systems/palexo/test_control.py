@@ -28,6 +28,7 @@ from firmware_emulators.firmware.palexo.force_control import (
 )
 from firmware_emulators.firmware.palexo.identify import SpeedSchedule
 from firmware_emulators.plant.palexo import params as P
+from firmware_emulators.plant.palexo import physics
 from firmware_emulators.stribeck import PAPER_FRICTION, perturbed
 
 
@@ -45,11 +46,12 @@ def test_stribeck_is_eq_42() -> None:
 
 @given(st.floats(-900, 900, allow_nan=False))
 def test_sem_force_and_compression_are_inverse(force: float) -> None:
-    assert P.sem_force(P.sem_compression(force)) == pytest.approx(force, abs=1e-9)
+    assert physics.sem_force(physics.sem_compression(force)) == pytest.approx(force, abs=1e-9)
 
 
 def test_sem_has_three_stiffness_levels() -> None:
-    slopes = [(P.sem_force(q + 1e-4) - P.sem_force(q)) / 1e-4 for q in (0.002, 0.007, 0.02)]
+    slopes = [(physics.sem_force(q + 1e-4) - physics.sem_force(q)) / 1e-4
+              for q in (0.002, 0.007, 0.02)]
     assert slopes == pytest.approx([5_000, 10_000, 100_000])
 
 
