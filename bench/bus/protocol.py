@@ -67,6 +67,8 @@ FILTER_WAKE = 0x80
 
 FRAME_RECORD = struct.Struct("<HqIBB8s")
 RECORD_SIZE = FRAME_RECORD.size
+# a signal record packed at once: FRAME_RECORD whose data is the value (SIGNAL_VALUE's bytes)
+SIGNAL_RECORD = struct.Struct("<HqIBBd")
 HELLO_BODY = struct.Struct("<HB")  # version, timed
 WELCOME_BODY = struct.Struct("<Bqd")  # clock (0 virtual, 1 realtime), now_ns, wall t0
 OPEN_BODY = struct.Struct("<B")  # options

@@ -68,10 +68,12 @@ class WindowedStepper:
         self.node.call_at(0, self._wake)
 
     def _publish(self, at: int) -> None:
-        for name, value in self.sensors().items():
-            if self._held.get(name) != value:
-                self._held[name] = value
-                self.outputs[name].publish(value, at_ns=at)
+        held = self._held
+        fresh = {name: value for name, value in self.sensors().items() if held.get(name) != value}
+        if fresh:
+            held.update(fresh)
+            outputs = self.outputs
+            self.node.publish_many([(outputs[name], value) for name, value in fresh.items()], at)
 
     def _check_inputs(self) -> None:
         """Every input update since the last wake must come after the steps computed then."""

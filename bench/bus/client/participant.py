@@ -20,7 +20,7 @@ import itertools
 import os
 import time
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import can
@@ -152,12 +152,7 @@ class SignalOut:
 
     def publish(self, value: float, at_ns: int | None = None) -> None:
         """``value`` holds from ``at_ns`` (default: now; later for values computed ahead)."""
-        at = self.owner.now if at_ns is None else at_ns
-        if at < self.owner.now and not self.owner.realtime:  # (realtime: late, the kernel's)
-            raise PastTimeError(f"cannot publish {self.name} in the past ({at} < {self.owner.now})")
-        self.owner.outbox.append(
-            p.pack_record(p.SIGNAL_LINE, at, self.index, 0, 8, p.SIGNAL_VALUE.pack(float(value)))
-        )
+        self.owner.publish_many(((self, value),), at_ns)
 
 
 class SerialEndpoint:
@@ -246,6 +241,18 @@ class Participant:
 
     def signal_out(self, name: str) -> SignalOut:
         return SignalOut(self, name, self.link.open_signal(name, subscribe=False, publish=True))
+
+    def publish_many(self, values: Sequence[tuple[SignalOut, float]],
+                     at_ns: int | None = None) -> None:
+        """Each signal's value, holding from ``at_ns`` (default: now; later for values
+        computed ahead): a plant's sensors after a step, in one call."""
+        at = self.now if at_ns is None else at_ns
+        if at < self.now and not self.realtime and values:  # (realtime: late, the kernel's)
+            raise PastTimeError(f"cannot publish {values[0][0].name} in the past ({at} < "
+                                f"{self.now})")
+        pack, line = p.SIGNAL_RECORD.pack, p.SIGNAL_LINE
+        self.outbox.extend([pack(line, at, signal.index, 0, 8, float(value))
+                            for signal, value in values])
 
     def call_at(self, when_ns: int, callback: Callback) -> Timer:
         return self._add(Timer(max(when_ns, self.now), None, callback))
