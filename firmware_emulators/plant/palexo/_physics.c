@@ -344,6 +344,19 @@ static int plant_init(PlantObject *self, PyObject *args, PyObject *kwargs) {
     return 0;
 }
 
+static PyObject *float_tuple(const double *values, int count) {
+    PyObject *out = PyTuple_New(count);
+    for (int k = 0; out != NULL && k < count; k++) {
+        PyObject *value = PyFloat_FromDouble(values[k]);
+        if (value == NULL) {
+            Py_CLEAR(out);
+            break;
+        }
+        PyTuple_SET_ITEM(out, k, value);
+    }
+    return out;
+}
+
 static PyObject *plant_record(PlantObject *self) {
     const Pose *pose = &self->pose;
     double forces[CHAINS];
@@ -368,16 +381,7 @@ static PyObject *plant_record(PlantObject *self) {
         forces[0], forces[1], forces[2], forces[3],
         pose->left.hip, pose->left.abduction, pose->left.knee, pose->left.ankle,
         pose->right.hip, pose->right.abduction, pose->right.knee, pose->right.ankle};
-    PyObject *out = PyTuple_New(RECORD_VALUES);
-    for (int k = 0; out != NULL && k < RECORD_VALUES; k++) {
-        PyObject *value = PyFloat_FromDouble(values[k]);
-        if (value == NULL) {
-            Py_CLEAR(out);
-            break;
-        }
-        PyTuple_SET_ITEM(out, k, value);
-    }
-    return out;
+    return float_tuple(values, RECORD_VALUES);
 }
 
 /* advance(dt, currents): dt seconds on the four motors' commanded currents; the truth's
@@ -475,16 +479,7 @@ static PyObject *plant_sensors(PlantObject *self, PyObject *unused) {
         values[n++] = leg->ankle;
     }
     values[n++] = self->pose.back;
-    PyObject *out = PyTuple_New(SENSOR_VALUES);
-    for (int k = 0; out != NULL && k < SENSOR_VALUES; k++) {
-        PyObject *value = PyFloat_FromDouble(values[k]);
-        if (value == NULL) {
-            Py_CLEAR(out);
-            break;
-        }
-        PyTuple_SET_ITEM(out, k, value);
-    }
-    return out;
+    return float_tuple(values, SENSOR_VALUES);
 }
 
 static PyObject *plant_get_t(PlantObject *self, void *closure) {
