@@ -39,7 +39,7 @@ import traceback
 
 import setproctitle
 
-from bench.procs import die_with
+from bench.parent_death import die_with
 
 # What every kind of child imports: the libraries (cantools: every board's and host's DBC),
 # the bus, the board processes, the kernel.

@@ -18,55 +18,17 @@ inherit that): SIGINT stops a child the same way however the bench itself was st
 from __future__ import annotations
 
 import contextlib
-import ctypes
 import os
 import signal
 import subprocess
 import sys
 import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
 from bench import fork_client
 from bench.errors import BenchTimeoutError
-
-PR_SET_PDEATHSIG = 1
-
-
-def _prctl() -> Callable[..., int] | None:
-    try:
-        prctl: Callable[..., int] = ctypes.CDLL(None, use_errno=True).prctl
-        return prctl
-    except (OSError, AttributeError):  # not Linux: children end when their kernel link closes
-        return None
-
-
-_PRCTL = _prctl()  # looked up before any fork: the child only calls it
-
-
-def tied_to_parent(death_signal: int = signal.SIGKILL) -> Callable[[], None]:
-    """A ``preexec_fn``: the child gets ``death_signal`` when the parent dies, and SIGINT at
-    its default. It runs between fork and exec, so it calls nothing that takes a lock."""
-    parent = os.getpid()
-
-    def preexec() -> None:
-        signal.signal(signal.SIGINT, signal.SIG_DFL)
-        if _PRCTL is not None:
-            _PRCTL(PR_SET_PDEATHSIG, death_signal)
-            if os.getppid() != parent:  # the parent died before the call: end as it would
-                os.kill(os.getpid(), death_signal)
-
-    return preexec
-
-
-def die_with(parent: int) -> None:
-    """For a worker the bench does not start itself (a process pool's ``initializer``, with
-    ``os.getpid()`` of the pool's owner): SIGKILL when that parent dies, as a :class:`Child`
-    gets; a campaign killed with SIGKILL leaves no worker running its cells."""
-    if _PRCTL is not None:
-        _PRCTL(PR_SET_PDEATHSIG, signal.SIGKILL)
-    if os.getppid() != parent:  # the parent died before the call
-        os.kill(os.getpid(), signal.SIGKILL)
+from bench.parent_death import tied_to_parent
 
 
 def prestart_fork_server(here: bool = False) -> None:

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from bench.errors import BenchError
 from bench.faults.matrix import Cell
-from bench.procs import die_with
+from bench.parent_death import die_with
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ import can
 import cantools
 import pytest
 
-from bench.procs import tied_to_parent
+from bench.parent_death import tied_to_parent
 from firmware_emulators.firmware.palexo.network import LINES, require_dbc
 
 pytestmark = pytest.mark.slow
