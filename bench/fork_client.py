@@ -20,10 +20,12 @@ import json
 import os
 import queue
 import select
+import signal
 import socket
 import subprocess
 import sys
 import threading
+import traceback
 from collections.abc import Sequence
 from typing import IO
 
@@ -157,7 +159,7 @@ class ForkedServer:
 
     def kill(self) -> None:
         if self.returncode is None:
-            os.kill(self.pid, 9)
+            os.kill(self.pid, signal.SIGKILL)
 
     def wait(self, timeout: float | None = None) -> int:
         if self.returncode is None:
@@ -182,6 +184,8 @@ def fork_here(control: socket.socket) -> int:
 
             forkserver.serve_forked(control)
             code = 0
+        except BaseException:  # as a fresh server's traceback would be: on stderr
+            traceback.print_exc()
         finally:
             os._exit(code)
     return pid

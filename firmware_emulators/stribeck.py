@@ -8,7 +8,7 @@ friction) and the host's identification: each imports it downwards, none from th
 from __future__ import annotations
 
 import random
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from firmware_emulators._friction import stribeck
@@ -29,6 +29,8 @@ class Stribeck:
     fs_neg: float
     alpha_neg: float
     vs_neg: float
+    # the eight as floats, as the C takes them (computed once, not compared or shown)
+    _params: tuple[float, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "_params", tuple(float(v) for v in self.as_list()))
@@ -36,7 +38,7 @@ class Stribeck:
     def __call__(self, speed: float) -> float:
         """Eq. 36 at ``speed``; 0 at rest. In C (``stribeck.h``), the one implementation the
         PALExo plant's cylinders use too."""
-        return stribeck(self._params, speed)  # type: ignore[attr-defined]  # (set above)
+        return stribeck(self._params, speed)
 
     def as_list(self) -> list[float]:
         return [self.fc_pos, self.fs_pos, self.alpha_pos, self.vs_pos,
