@@ -516,7 +516,19 @@ static PyObject *Delivery_accept(DeliveryObject *self, PyObject *args)
     return next < 0 ? NULL : PyLong_FromSsize_t(next);
 }
 
+Py_ssize_t bench_delivery_accept(PyObject *delivery, PyObject *peer, const unsigned char *body,
+                                 Py_ssize_t size, long long now)
+{
+    DeliveryObject *self = (DeliveryObject *)delivery;
+    return bench_accept(self->lines, (SignalsObject *)self->signals, &self->rules, peer, body,
+                        size, 0, now, now, -1);
+}
+
 static PyMethodDef Delivery_methods[] = {
+    {"yields", (PyCFunction)bench_delivery_yields, METH_VARARGS,
+     "yields(channels, dropped, plain, data, now, accept_rest, finish, no_wake, yield_kind, "
+     "bundle_kind) -> the offset from which the Python takes the packet over "
+     "(bench/bus/server/_yields.c)"},
     {"accept", (PyCFunction)Delivery_accept, METH_VARARGS,
      "accept(peer, body, offset, now, release_now, late_before) -> the offset of the first "
      "record that is not a plain frame (bench/bus/server/_accept.c)"},
@@ -691,7 +703,7 @@ int bench_delivery_init(PyObject *m)
         *names[i].slot = PyUnicode_InternFromString(names[i].text);
         if (*names[i].slot == NULL) return -1;
     }
-    if (bench_accept_init() < 0) return -1;
+    if (bench_accept_init() < 0 || bench_yields_init() < 0) return -1;
     PyObject *type = PyType_FromSpec(&delivery_spec);
     if (type == NULL) return -1;
     int rc = PyModule_AddObjectRef(m, "Delivery", type);

@@ -155,6 +155,15 @@ Py_ssize_t bench_accept(PyObject *lines, SignalsObject *signals, const AcceptRul
 int bench_signal_publish(SignalsObject *signals, PyObject *peer, PyObject *name, long long *seq,
                          long long index, long long at, const unsigned char *value);
 
+/* a YIELD's plain frames taken by the delivery's accept, in virtual time (release now, none
+ * late): as bench_accept (bench/bus/server/_delivery.c) */
+Py_ssize_t bench_delivery_accept(PyObject *delivery, PyObject *peer, const unsigned char *body,
+                                 Py_ssize_t size, long long now);
+
+/* Delivery.yields: the plain case of the yields in a packet (bench/bus/server/_yields.c) */
+PyObject *bench_delivery_yields(PyObject *delivery, PyObject *args);
+int bench_yields_init(void);
+
 int bench_line_init(PyObject *module);
 int bench_signals_init(PyObject *module);
 int bench_accept_init(void);

@@ -52,6 +52,7 @@ from bench.bus.server.confinement import Confinement
 from bench.bus.server.injection import Injector
 from bench.bus.server.line import CanLine
 from bench.bus.server.multiplexer import Multiplexer
+from bench.bus.server.native_yields import NativeYields
 from bench.bus.server.peer import Connection, Peer
 from bench.bus.server.requests import Requests
 from bench.bus.server.serial_links import SerialLinks
@@ -109,6 +110,9 @@ class Kernel:
             flag_extended=p.FLAG_EXTENDED, flag_remote=p.FLAG_REMOTE, signals=self.signals)
         self.attachments.on_update = self.delivery.set_peers
         self.requests.delivery = self.delivery
+        if not self.realtime:
+            self.mux.native = NativeYields(self.delivery, self.requests, self.clock,
+                                           self.mux.drop).take
         self._watchdog_checked = 0.0
         self.waiting_on_receiver = False  # virtual time holds for a receiver's backlog
 

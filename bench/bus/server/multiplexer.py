@@ -61,6 +61,9 @@ class Multiplexer:
         self.selector = selectors.DefaultSelector()
         self.stop_reason: str | None = None
         self.listener = Listener(self.socket_path, realtime, bus_time)
+        # virtual time: the plain case of a packet's yields, taken natively; the offset it
+        # leaves the rest from (bench/bus/server/native_yields.py)
+        self.native: Callable[[Connection, bytes], int] | None = None
         self._wakeup: tuple[socket.socket, socket.socket] | None = None
 
     # -- lifecycle -------------------------------------------------------------------------
@@ -189,7 +192,8 @@ class Multiplexer:
                 else:
                     conn.plain = self._peer(conn, None)
             if conn.plain is not None:
-                self._receive(conn.plain, memoryview(data), arrival)
+                if self.native is None or self.native(conn, data) < len(data):
+                    self._receive(conn.plain, memoryview(data), arrival)
             else:
                 self._unbundle(conn, data, arrival)
             if not (reset or drain or self.realtime):
@@ -198,10 +202,13 @@ class Multiplexer:
     def _unbundle(self, conn: Connection, data: bytes, arrival: float | None) -> None:
         """Hand each entry of a shared connection's BUNDLE to its channel's participant."""
         assert conn.channels is not None
+        start = self.native(conn, data) if self.native is not None else 0
+        if start >= len(data):
+            return
         try:
             if data[0] != p.BUNDLE:
                 raise ProtocolError("a shared connection sends BUNDLE packets only")
-            entries = list(p.iter_bundle(memoryview(data)[1:]))
+            entries = list(p.iter_bundle(memoryview(data)[max(1, start):]))
         except ProtocolError as exc:
             self.drop_connection(conn, f"protocol error: {exc}", logging.ERROR)
             return

@@ -145,6 +145,11 @@ class Requests:
         if self.arrival is not None and peer.joined:  # realtime: from its wake to this yield
             self.lateness.step(peer, self.arrival)
         self.accept_frames(peer, frames)
+        self.finish_yield(peer, next_wake)
+
+    def finish_yield(self, peer: Peer, next_wake: int) -> None:
+        """A yield whose frames are in: its next wake scheduled, the roster told (also the
+        native core's, for the yields it takes: bench/bus/server/native_yields.py)."""
         now = self.clock.now
         too_early = next_wake < now or (next_wake == now and peer.joined)
         if self.clock.realtime and not self.roster.held:  # bus time runs on the wall clock
@@ -175,12 +180,13 @@ class Requests:
             self.lateness.overran(peer, next_wake, self.arrival)
         self.wakes.schedule(peer, max(min(wanted), soonest, self.clock.now + 1))
 
-    def accept_frames(self, peer: Peer, body: memoryview) -> None:
+    def accept_frames(self, peer: Peer, body: memoryview, start: int = 0) -> None:
         """A step's or a sender's records. Realtime: what a timed participant asked for at or
         before the current bus time came after its instant (it computed meanwhile): its frames
         start at their time if their line allows (:meth:`CanLine.submit_late`), anything else
         happens when it reached the kernel. The plain frames are taken in C
-        (``bench/bus/server/_accept.c``), every other record here, in their order."""
+        (``bench/bus/server/_accept.c``), every other record here, in their order; from the
+        record at ``start``, where the native core left off."""
         if len(body) % p.RECORD_SIZE:
             raise ProtocolError(f"frame records: {len(body)} bytes is not a multiple of "
                                 f"{p.RECORD_SIZE}")
@@ -188,7 +194,7 @@ class Requests:
         release_now = self.release_time() if self.clock.realtime else now
         late_before = now if self.clock.realtime and peer.timed else -1
         late_frames: dict[int, list[Frame]] = {}
-        offset = 0
+        offset = start
         while (offset := self.delivery.accept(peer, body, offset, now, release_now,
                                               late_before)) < len(body):
             self.accept_one(peer, p.FRAME_RECORD.unpack_from(body, offset), release_now,

@@ -1,0 +1,153 @@
+/* The yields of timed participants in virtual time, taken in C (the kernel's Python did this
+ * per participant and instant: bench/bus/server/requests.py, Requests.on_yield).
+ *
+ * A YIELD in the plain case: from a greeted, timed participant that was woken, its next wake
+ * after the current bus time (or none), its records whole. Such a packet's plain frames are
+ * taken by the native accept (_accept.c), any other record by the Python (accept_rest, as
+ * Requests.accept_frames takes it), then the Python's finish_yield schedules its next wake and
+ * tells the roster. Anything else (another packet, a participant not woken, a wake in the
+ * past, a malformed BUNDLE) is left to the Python from that packet on: nothing of it is done
+ * here, so every rule and error message keeps its one home there, and packets keep their
+ * order. Real time is all Python (its lateness is measured per packet). */
+
+#include "core.h"
+
+static PyObject *s_greeted, *s_timed, *s_awaiting, *s_joined;
+
+static int attr_true(PyObject *obj, PyObject *name)
+{
+    PyObject *value = PyObject_GetAttr(obj, name);
+    if (value == NULL) return -1;
+    int truth = PyObject_IsTrue(value);
+    Py_DECREF(value);
+    return truth;
+}
+
+static uint64_t le(const unsigned char *b, int n)
+{
+    uint64_t v = 0;
+    for (int k = n - 1; k >= 0; k--) v = (v << 8) | b[k];
+    return v;
+}
+
+typedef struct {
+    PyObject *delivery, *accept_rest, *finish;
+    long long now, no_wake;
+    int yield_kind;
+} YieldRules;
+
+/* One packet of ``peer``: 1 taken, 2 taken up to a record the Python refused (it dropped the
+ * participant), 0 not the plain case (nothing done), -1 an error. */
+static int take_yield(const YieldRules *y, PyObject *peer, const unsigned char *packet,
+                      Py_ssize_t len)
+{
+    if (len < 9 || packet[0] != y->yield_kind || (len - 9) % RECORD_SIZE) return 0;
+    PyObject *names[] = {s_greeted, s_timed, s_awaiting};
+    for (int k = 0; k < 3; k++) {
+        int truth = attr_true(peer, names[k]);
+        if (truth <= 0) return truth;
+    }
+    long long next_wake = (long long)le(packet + 1, 8);
+    if (next_wake != y->no_wake && next_wake <= y->now) {
+        if (next_wake < y->now) return 0; /* in the past: the Python's protocol error */
+        int joined = attr_true(peer, s_joined);
+        if (joined != 0) return joined < 0 ? -1 : 0;
+    }
+    const unsigned char *records = packet + 9;
+    Py_ssize_t size = len - 9;
+    Py_ssize_t offset = bench_delivery_accept(y->delivery, peer, records, size, y->now);
+    if (offset < 0) return -1;
+    if (offset < size) {
+        PyObject *body = PyBytes_FromStringAndSize((const char *)records, size);
+        PyObject *kept = body ? PyObject_CallFunction(y->accept_rest, "OOn", peer, body, offset)
+                              : NULL;
+        Py_XDECREF(body);
+        if (kept == NULL) return -1;
+        int truth = PyObject_IsTrue(kept);
+        Py_DECREF(kept);
+        if (truth <= 0) return truth < 0 ? -1 : 2;
+    }
+    PyObject *wake = PyLong_FromLongLong(next_wake);
+    PyObject *done = wake ? PyObject_CallFunctionObjArgs(y->finish, peer, wake, NULL) : NULL;
+    Py_XDECREF(wake);
+    if (done == NULL) return -1;
+    Py_DECREF(done);
+    return 1;
+}
+
+/* A BUNDLE whose every entry is whole: 1, else 0 (the Python says what is wrong). */
+static int whole(const unsigned char *data, Py_ssize_t size)
+{
+    Py_ssize_t at = 1;
+    while (at < size) {
+        if (size - at < 6) return 0;
+        Py_ssize_t length = (Py_ssize_t)le(data + at + 2, 4);
+        at += 6;
+        if (length > size - at) return 0;
+        at += length;
+    }
+    return 1;
+}
+
+/* The offset in a BUNDLE from which the Python takes over (size: none left). */
+static Py_ssize_t take_bundle(const YieldRules *y, PyObject *channels, PyObject *dropped,
+                              const unsigned char *data, Py_ssize_t size, int bundle_kind)
+{
+    if (size < 1 || data[0] != bundle_kind || !whole(data, size)) return 0;
+    Py_ssize_t at = 1;
+    while (at < size) {
+        Py_ssize_t length = (Py_ssize_t)le(data + at + 2, 4);
+        if (length == 0) return at; /* a channel closed */
+        PyObject *channel = PyLong_FromUnsignedLong((unsigned long)le(data + at, 2));
+        if (channel == NULL) return -1;
+        int gone = PySet_Contains(dropped, channel);
+        PyObject *peer = gone ? NULL : PyDict_GetItemWithError(channels, channel);
+        Py_DECREF(channel);
+        if (gone < 0 || (peer == NULL && PyErr_Occurred())) return -1;
+        if (peer == NULL) return at; /* dropped, or its first packet */
+        Py_INCREF(peer);
+        int taken = take_yield(y, peer, data + at + 6, length);
+        Py_DECREF(peer);
+        if (taken < 0) return -1;
+        if (taken == 0) return at;
+        at += 6 + length;
+        if (taken == 2) return at; /* the Python dropped it: it goes on from the next */
+    }
+    return size;
+}
+
+PyObject *bench_delivery_yields(PyObject *delivery, PyObject *args)
+{
+    YieldRules y = {delivery, NULL, NULL, 0, 0, 0};
+    PyObject *channels, *dropped, *plain;
+    Py_buffer data;
+    int bundle_kind;
+    if (!PyArg_ParseTuple(args, "OOOy*LOOLii:yields", &channels, &dropped, &plain, &data, &y.now,
+                          &y.accept_rest, &y.finish, &y.no_wake, &y.yield_kind, &bundle_kind))
+        return NULL;
+    const unsigned char *bytes = data.buf;
+    Py_ssize_t size = data.len, next;
+    if (plain != Py_None) {
+        int taken = take_yield(&y, plain, bytes, size);
+        next = taken < 0 ? -1 : taken ? size : 0;
+    } else if (PyDict_Check(channels) && PyAnySet_Check(dropped)) {
+        next = take_bundle(&y, channels, dropped, bytes, size, bundle_kind);
+    } else {
+        next = 0;
+    }
+    PyBuffer_Release(&data);
+    return next < 0 ? NULL : PyLong_FromSsize_t(next);
+}
+
+int bench_yields_init(void)
+{
+    struct { PyObject **slot; const char *text; } names[] = {
+        {&s_greeted, "greeted"}, {&s_timed, "timed"}, {&s_awaiting, "awaiting"},
+        {&s_joined, "joined"},
+    };
+    for (size_t i = 0; i < sizeof(names) / sizeof(names[0]); i++) {
+        *names[i].slot = PyUnicode_InternFromString(names[i].text);
+        if (*names[i].slot == NULL) return -1;
+    }
+    return 0;
+}
