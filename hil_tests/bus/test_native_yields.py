@@ -26,7 +26,7 @@ def kernel(tmp_path: Path) -> Iterator[Kernel]:
 def woken_pair(kernel: Kernel) -> tuple[Connection, Peer, Peer, socket.socket]:
     """A shared connection with two timed participants on line 0, both woken."""
     mine, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
-    conn = Connection(mine, backlog=kernel.mux.backlog)
+    conn = Connection(mine, backlog=kernel.mux.backlog, corks=kernel.mux.corks)
     conn.channels = {}
     peers = []
     for channel, name in ((1, "a"), (2, "b")):
@@ -91,3 +91,27 @@ def test_real_time_takes_no_native_path(tmp_path: Path) -> None:
         assert own.mux.native is None  # its lateness is measured per packet, in Python
     finally:
         own.mux.selector.close()
+
+
+def test_a_wake_is_the_packet_peer_wake_makes(kernel: Kernel) -> None:
+    """The C's ADVANCE, corked for the BUNDLE, is byte for byte Peer.wake's; a backlog longer
+    than one packet is Peer.wake's own (DELIVER packets ahead of the ADVANCE)."""
+    conn, a, b, other_end = woken_pair(kernel)
+    try:
+        records = [frame(0x10), frame(0x11)]
+        a.pending, b.pending = list(records), list(records)
+        kernel.delivery.wake([a], 7_000, 1.5, p.ADVANCE, p.MAX_RECORDS_PER_PACKET)
+        b.wake(7_000)  # the Python's, for the same records
+        native, python = conn.corked
+        assert native[p.BUNDLE_ENTRY.size:] == python[p.BUNDLE_ENTRY.size:] == p.timed_packet(
+            p.ADVANCE, 7_000, b"".join(records))
+        assert p.BUNDLE_ENTRY.unpack_from(native) == (1, len(python) - p.BUNDLE_ENTRY.size)
+        assert a.pending == [] and a.awaiting and a.woken_at == 7_000 and a.woken_wall == 1.5
+        assert conn in kernel.mux.corks
+        conn.corked.clear()
+        a.pending = [frame(0x12)] * (p.MAX_RECORDS_PER_PACKET + 1)
+        kernel.delivery.wake([a], 8_000, 2.0, p.ADVANCE, p.MAX_RECORDS_PER_PACKET)
+        assert [packet[p.BUNDLE_ENTRY.size] for packet in conn.corked] == [p.DELIVER, p.ADVANCE]
+    finally:
+        other_end.close()
+        conn.sock.close()

@@ -525,6 +525,9 @@ Py_ssize_t bench_delivery_accept(PyObject *delivery, PyObject *peer, const unsig
 }
 
 static PyMethodDef Delivery_methods[] = {
+    {"wake", (PyCFunction)bench_delivery_wake, METH_VARARGS,
+     "wake(due, now, woken_wall, advance_kind, max_records): each participant due, woken as "
+     "Peer.wake wakes it (bench/bus/server/_yields.c)"},
     {"yields", (PyCFunction)bench_delivery_yields, METH_VARARGS,
      "yields(channels, dropped, plain, data, now, accept_rest, finish, no_wake, yield_kind, "
      "bundle_kind) -> the offset from which the Python takes the packet over "

@@ -1,5 +1,10 @@
-/* The yields of timed participants in virtual time, taken in C (the kernel's Python did this
- * per participant and instant: bench/bus/server/requests.py, Requests.on_yield).
+/* The wakes and yields of timed participants in virtual time, in C (the kernel's Python did
+ * this per participant and instant: Peer.wake in bench/bus/server/peer.py, Requests.on_yield
+ * in bench/bus/server/requests.py).
+ *
+ * A wake: the participant's pending records and the bus time as its ADVANCE packet, on its
+ * socket or corked for its connection's BUNDLE, as Peer.wake and Connection.queue make them;
+ * a backlog longer than one packet is Peer.wake's own (it splits it).
  *
  * A YIELD in the plain case: from a greeted, timed participant that was woken, its next wake
  * after the current bus time (or none), its records whole. Such a packet's plain frames are
@@ -12,7 +17,8 @@
 
 #include "core.h"
 
-static PyObject *s_greeted, *s_timed, *s_awaiting, *s_joined;
+static PyObject *s_greeted, *s_timed, *s_awaiting, *s_joined, *s_pending, *s_woken_wall,
+    *s_woken_at, *s_channel, *s_conn, *s_corked, *s_corks, *s_send, *s_wake;
 
 static int attr_true(PyObject *obj, PyObject *name)
 {
@@ -139,11 +145,113 @@ PyObject *bench_delivery_yields(PyObject *delivery, PyObject *args)
     return next < 0 ? NULL : PyLong_FromSsize_t(next);
 }
 
+/* One participant woken at ``now``: Peer.wake's plain case (no backlog longer than a packet,
+ * which Peer.wake itself splits), its ADVANCE on its socket or, on a shared connection, corked
+ * for the BUNDLE (Connection.queue's). 0, or -1 on an error. */
+static int wake_one(PyObject *peer, long long now, PyObject *woken_wall, int advance_kind,
+                    Py_ssize_t max_records)
+{
+    PyObject *pending = PyObject_GetAttr(peer, s_pending);
+    if (pending == NULL) return -1;
+    if (!PyList_CheckExact(pending) || PyList_GET_SIZE(pending) > max_records) {
+        Py_DECREF(pending);
+        PyObject *when = PyLong_FromLongLong(now);
+        PyObject *done = when ? PyObject_CallMethodObjArgs(peer, s_wake, when, NULL) : NULL;
+        Py_XDECREF(when);
+        Py_XDECREF(done);
+        return done == NULL ? -1 : 0;
+    }
+    PyObject *channel = PyObject_GetAttr(peer, s_channel);
+    PyObject *conn = channel ? PyObject_GetAttr(peer, s_conn) : NULL;
+    PyObject *fresh = conn ? PyList_New(0) : NULL;
+    PyObject *packet = NULL;
+    int rc = -1;
+    if (fresh == NULL || PyObject_SetAttr(peer, s_pending, fresh) < 0) goto done;
+    Py_ssize_t n = PyList_GET_SIZE(pending), size = 9, head = channel == Py_None ? 0 : 6;
+    for (Py_ssize_t k = 0; k < n; k++) {
+        PyObject *record = PyList_GET_ITEM(pending, k);
+        if (!PyBytes_Check(record)) {
+            PyErr_SetString(PyExc_TypeError, "a pending record is not bytes");
+            goto done;
+        }
+        size += PyBytes_GET_SIZE(record);
+    }
+    packet = PyBytes_FromStringAndSize(NULL, head + size);
+    if (packet == NULL) goto done;
+    unsigned char *out = (unsigned char *)PyBytes_AS_STRING(packet);
+    if (head) { /* the BUNDLE entry's header: channel, length */
+        unsigned long number = PyLong_AsUnsignedLong(channel);
+        if (number == (unsigned long)-1 && PyErr_Occurred()) goto done;
+        out[0] = number & 0xFF, out[1] = (number >> 8) & 0xFF;
+        for (int k = 0; k < 4; k++) out[2 + k] = ((uint64_t)size >> (8 * k)) & 0xFF;
+    }
+    out += head;
+    out[0] = (unsigned char)advance_kind;
+    for (int k = 0; k < 8; k++) out[1 + k] = ((uint64_t)now >> (8 * k)) & 0xFF;
+    Py_ssize_t at = 9;
+    for (Py_ssize_t k = 0; k < n; k++) {
+        PyObject *record = PyList_GET_ITEM(pending, k);
+        memcpy(out + at, PyBytes_AS_STRING(record), PyBytes_GET_SIZE(record));
+        at += PyBytes_GET_SIZE(record);
+    }
+    PyObject *when = PyLong_FromLongLong(now);
+    if (when == NULL || PyObject_SetAttr(peer, s_awaiting, Py_True) < 0 ||
+        PyObject_SetAttr(peer, s_woken_wall, woken_wall) < 0 ||
+        PyObject_SetAttr(peer, s_woken_at, when) < 0) {
+        Py_XDECREF(when);
+        goto done;
+    }
+    Py_DECREF(when);
+    if (head == 0) { /* its own socket: Connection.send */
+        PyObject *sent = PyObject_CallMethodObjArgs(conn, s_send, packet, NULL);
+        if (sent == NULL) goto done;
+        Py_DECREF(sent);
+    } else { /* Connection.queue: corked until the multiplexer uncorks */
+        PyObject *corked = PyObject_GetAttr(conn, s_corked);
+        PyObject *corks = corked ? PyObject_GetAttr(conn, s_corks) : NULL;
+        int bad = corks == NULL || PyList_Append(corked, packet) < 0 ||
+                  (corks != Py_None && PySet_Add(corks, conn) < 0);
+        Py_XDECREF(corked);
+        Py_XDECREF(corks);
+        if (bad) goto done;
+    }
+    rc = 0;
+done:
+    Py_XDECREF(packet);
+    Py_XDECREF(fresh);
+    Py_XDECREF(conn);
+    Py_XDECREF(channel);
+    Py_DECREF(pending);
+    return rc;
+}
+
+PyObject *bench_delivery_wake(PyObject *delivery, PyObject *args)
+{
+    (void)delivery;
+    PyObject *due, *woken_wall;
+    long long now;
+    int advance_kind;
+    Py_ssize_t max_records;
+    if (!PyArg_ParseTuple(args, "O!LOin:wake", &PyList_Type, &due, &now, &woken_wall,
+                          &advance_kind, &max_records))
+        return NULL;
+    for (Py_ssize_t k = 0; k < PyList_GET_SIZE(due); k++) {
+        PyObject *peer = PyList_GET_ITEM(due, k);
+        Py_INCREF(peer);
+        int rc = wake_one(peer, now, woken_wall, advance_kind, max_records);
+        Py_DECREF(peer);
+        if (rc < 0) return NULL;
+    }
+    Py_RETURN_NONE;
+}
+
 int bench_yields_init(void)
 {
     struct { PyObject **slot; const char *text; } names[] = {
         {&s_greeted, "greeted"}, {&s_timed, "timed"}, {&s_awaiting, "awaiting"},
-        {&s_joined, "joined"},
+        {&s_joined, "joined"}, {&s_pending, "pending"}, {&s_woken_wall, "woken_wall"},
+        {&s_woken_at, "woken_at"}, {&s_channel, "channel"}, {&s_conn, "conn"},
+        {&s_corked, "corked"}, {&s_corks, "corks"}, {&s_send, "send"}, {&s_wake, "wake"},
     };
     for (size_t i = 0; i < sizeof(names) / sizeof(names[0]); i++) {
         *names[i].slot = PyUnicode_InternFromString(names[i].text);

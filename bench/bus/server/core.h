@@ -162,6 +162,8 @@ Py_ssize_t bench_delivery_accept(PyObject *delivery, PyObject *peer, const unsig
 
 /* Delivery.yields: the plain case of the yields in a packet (bench/bus/server/_yields.c) */
 PyObject *bench_delivery_yields(PyObject *delivery, PyObject *args);
+/* Delivery.wake: the participants due, woken (bench/bus/server/_yields.c) */
+PyObject *bench_delivery_wake(PyObject *delivery, PyObject *args);
 int bench_yields_init(void);
 
 int bench_line_init(PyObject *module);

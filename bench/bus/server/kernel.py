@@ -245,8 +245,10 @@ class Kernel:
         due = self.wakes.pop_due(t)
         if self.realtime:
             due = self.requests.lateness.still_busy(due)
-        for peer in due:
-            peer.wake(t)
+            for peer in due:
+                peer.wake(t)
+        else:  # Peer.wake's, in C: bench/bus/server/_yields.c
+            self.delivery.wake(due, t, time.monotonic(), p.ADVANCE, p.MAX_RECORDS_PER_PACKET)
         self.roster.awaiting += len(due)
         self.instant_open = True
         if not due or self.realtime:  # realtime: the bus does not wait for their yields
