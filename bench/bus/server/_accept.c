@@ -30,13 +30,6 @@ static int set_long(PyObject *obj, PyObject *name, long long v)
     return rc;
 }
 
-static uint64_t le(const unsigned char *b, int n)
-{
-    uint64_t v = 0;
-    for (int k = n - 1; k >= 0; k--) v = (v << 8) | b[k];
-    return v;
-}
-
 Py_ssize_t bench_accept(PyObject *lines, SignalsObject *signals, const AcceptRules *rules,
                         PyObject *peer, const unsigned char *body, Py_ssize_t size,
                         Py_ssize_t offset, long long now, long long release_now,
@@ -51,8 +44,8 @@ Py_ssize_t bench_accept(PyObject *lines, SignalsObject *signals, const AcceptRul
     Py_ssize_t n_lines = PyTuple_GET_SIZE(lines);
     for (; offset + RECORD_SIZE <= size; offset += RECORD_SIZE) {
         const unsigned char *r = body + offset;
-        long long line = (long long)le(r, 2), asked = (long long)le(r + 2, 8);
-        uint32_t can_id = (uint32_t)le(r + 10, 4);
+        long long line = (long long)bench_le(r, 2), asked = (long long)bench_le(r + 2, 8);
+        uint32_t can_id = (uint32_t)bench_le(r + 10, 4);
         int flags = r[14], dlc = r[15];
         if (asked != rules->now_marker && asked <= late_before) break; /* late: Python's */
         if (line == rules->signal_line) { /* a value published, for now or later */

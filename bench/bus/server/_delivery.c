@@ -203,15 +203,6 @@ static PyObject *pack_record(int line, long long t, FrameObject *f, int flags)
     return record;
 }
 
-static int truth(PyObject *obj, PyObject *name)
-{
-    PyObject *value = PyObject_GetAttr(obj, name);
-    if (value == NULL) return -1;
-    int rc = PyObject_IsTrue(value);
-    Py_DECREF(value);
-    return rc;
-}
-
 static int append_pending(PyObject *peer, PyObject *record, Py_ssize_t *length)
 {
     PyObject *pending = PyObject_GetAttr(peer, s_pending);
@@ -229,7 +220,7 @@ static int count_success(DeliveryObject *self, LineObject *line, FrameObject *f)
     for (Py_ssize_t i = 0; i < lp->n_attached; i++) {
         Attached *a = &lp->attached[i];
         PyObject *which = a->peer == f->sender ? s_tec : s_rec;
-        int nonzero = truth(a->errors, which);
+        int nonzero = bench_attr_true(a->errors, which);
         if (nonzero < 0) return -1;
         if (nonzero) {
             PyObject *r = PyObject_CallMethodNoArgs(a->errors, which == s_tec ? s_transmit_ok
@@ -249,7 +240,7 @@ static int count_success(DeliveryObject *self, LineObject *line, FrameObject *f)
 static int confirm_to_sender(DeliveryObject *self, LineObject *line, FrameObject *f)
 {
     PyObject *sender = f->sender;
-    int gone = truth(sender, s_gone);
+    int gone = bench_attr_true(sender, s_gone);
     if (gone) return gone < 0 ? -1 : 0;
     /* the transmit confirmation, which also frees a queue slot */
     PyObject *ports = PyObject_GetAttr(sender, s_ports);
@@ -271,7 +262,7 @@ static int confirm_to_sender(DeliveryObject *self, LineObject *line, FrameObject
     rc = own ? append_pending(sender, own, &length) : -1;
     Py_XDECREF(own);
     if (rc < 0) return -1;
-    int timed = truth(sender, s_timed);
+    int timed = bench_attr_true(sender, s_timed);
     if (timed < 0) return -1;
     return timed ? 0 : PySet_Add(self->undelivered, sender);
 }
@@ -280,7 +271,7 @@ static int confirm_to_sender(DeliveryObject *self, LineObject *line, FrameObject
  * it is busy) as soon as it yields; 1 if a wake was scheduled */
 static int wake_receiver(DeliveryObject *self, PyObject *peer, long long t)
 {
-    int awaiting = truth(peer, s_awaiting);
+    int awaiting = bench_attr_true(peer, s_awaiting);
     if (awaiting < 0) return -1;
     if (!awaiting) {
         PyObject *r = PyObject_CallFunction(self->wake_earlier, "OL", peer, t);
@@ -344,7 +335,7 @@ static int deliver(DeliveryObject *self, LineObject *line, FrameObject *f)
             if (rc < 0) goto fail;
             woke |= rc;
         }
-        int timed = truth(r->peer, s_timed);
+        int timed = bench_attr_true(r->peer, s_timed);
         if (timed < 0) goto fail;
         if (!timed) {
             if (PySet_Add(self->undelivered, r->peer) < 0) goto fail;

@@ -20,22 +20,6 @@
 static PyObject *s_greeted, *s_timed, *s_awaiting, *s_joined, *s_pending, *s_woken_wall,
     *s_woken_at, *s_channel, *s_conn, *s_corked, *s_corks, *s_send, *s_wake;
 
-static int attr_true(PyObject *obj, PyObject *name)
-{
-    PyObject *value = PyObject_GetAttr(obj, name);
-    if (value == NULL) return -1;
-    int truth = PyObject_IsTrue(value);
-    Py_DECREF(value);
-    return truth;
-}
-
-static uint64_t le(const unsigned char *b, int n)
-{
-    uint64_t v = 0;
-    for (int k = n - 1; k >= 0; k--) v = (v << 8) | b[k];
-    return v;
-}
-
 typedef struct {
     PyObject *delivery, *accept_rest, *finish;
     long long now, no_wake;
@@ -50,13 +34,13 @@ static int take_yield(const YieldRules *y, PyObject *peer, const unsigned char *
     if (len < 9 || packet[0] != y->yield_kind || (len - 9) % RECORD_SIZE) return 0;
     PyObject *names[] = {s_greeted, s_timed, s_awaiting};
     for (int k = 0; k < 3; k++) {
-        int truth = attr_true(peer, names[k]);
+        int truth = bench_attr_true(peer, names[k]);
         if (truth <= 0) return truth;
     }
-    long long next_wake = (long long)le(packet + 1, 8);
+    long long next_wake = (long long)bench_le(packet + 1, 8);
     if (next_wake != y->no_wake && next_wake <= y->now) {
         if (next_wake < y->now) return 0; /* in the past: the Python's protocol error */
-        int joined = attr_true(peer, s_joined);
+        int joined = bench_attr_true(peer, s_joined);
         if (joined != 0) return joined < 0 ? -1 : 0;
     }
     const unsigned char *records = packet + 9;
@@ -87,7 +71,7 @@ static int whole(const unsigned char *data, Py_ssize_t size)
     Py_ssize_t at = 1;
     while (at < size) {
         if (size - at < 6) return 0;
-        Py_ssize_t length = (Py_ssize_t)le(data + at + 2, 4);
+        Py_ssize_t length = (Py_ssize_t)bench_le(data + at + 2, 4);
         at += 6;
         if (length > size - at) return 0;
         at += length;
@@ -102,9 +86,9 @@ static Py_ssize_t take_bundle(const YieldRules *y, PyObject *channels, PyObject 
     if (size < 1 || data[0] != bundle_kind || !whole(data, size)) return 0;
     Py_ssize_t at = 1;
     while (at < size) {
-        Py_ssize_t length = (Py_ssize_t)le(data + at + 2, 4);
+        Py_ssize_t length = (Py_ssize_t)bench_le(data + at + 2, 4);
         if (length == 0) return at; /* a channel closed */
-        PyObject *channel = PyLong_FromUnsignedLong((unsigned long)le(data + at, 2));
+        PyObject *channel = PyLong_FromUnsignedLong((unsigned long)bench_le(data + at, 2));
         if (channel == NULL) return -1;
         int gone = PySet_Contains(dropped, channel);
         PyObject *peer = gone ? NULL : PyDict_GetItemWithError(channels, channel);

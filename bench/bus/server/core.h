@@ -104,6 +104,24 @@ typedef struct {
 } SignalsObject;
 
 /* a bus time (or any integer) argument: 0, or -1 with the error set */
+/* the n little-endian bytes at b (the protocol's integers) */
+static inline uint64_t bench_le(const unsigned char *b, int n)
+{
+    uint64_t v = 0;
+    for (int k = n - 1; k >= 0; k--) v = (v << 8) | b[k];
+    return v;
+}
+
+/* obj.name's truth: 1 or 0, -1 on an error */
+static inline int bench_attr_true(PyObject *obj, PyObject *name)
+{
+    PyObject *value = PyObject_GetAttr(obj, name);
+    if (value == NULL) return -1;
+    int truth = PyObject_IsTrue(value);
+    Py_DECREF(value);
+    return truth;
+}
+
 static inline int bench_ll_arg(PyObject *arg, long long *out)
 {
     *out = PyLong_AsLongLong(arg);
