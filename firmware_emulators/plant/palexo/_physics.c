@@ -385,7 +385,7 @@ static PyObject *plant_record(PlantObject *self) {
 }
 
 /* advance(dt, currents): dt seconds on the four motors' commanded currents; the truth's
- * values at the new instant (record()) */
+ * values at the new instant (plant_record) */
 static PyObject *plant_advance(PlantObject *self, PyObject *const *args, Py_ssize_t nargs) {
     if (nargs != 2) {
         PyErr_SetString(PyExc_TypeError, "advance(dt, currents)");
@@ -445,11 +445,6 @@ static PyObject *plant_advance(PlantObject *self, PyObject *const *args, Py_ssiz
     return plant_record(self);
 }
 
-static PyObject *plant_record_method(PlantObject *self, PyObject *unused) {
-    (void)unused;
-    return plant_record(self);
-}
-
 static double rheostat_volts(double compression) {
     double ratio = 0.5 + compression / (2 * K.rheostat_range);
     return K.adc_full_scale * py_min(1.0, py_max(0.0, ratio));
@@ -490,7 +485,6 @@ static PyObject *plant_get_t(PlantObject *self, void *closure) {
 static PyMethodDef plant_methods[] = {
     {"advance", (PyCFunction)(void (*)(void))plant_advance, METH_FASTCALL,
      "advance(dt, currents): step dt seconds; the truth's values at the new instant"},
-    {"record", (PyCFunction)plant_record_method, METH_NOARGS, "the truth's values now"},
     {"sensors", (PyCFunction)plant_sensors, METH_NOARGS, "the sensors' values now"},
     {NULL, NULL, 0, NULL},
 };
@@ -686,9 +680,7 @@ PyMODINIT_FUNC PyInit__physics(void) {
         return NULL;
     }
     Py_INCREF(&PlantType);
-    if (PyModule_AddObject(module, "Plant", (PyObject *)&PlantType) < 0 ||
-        PyModule_AddIntConstant(module, "RECORD_VALUES", RECORD_VALUES) < 0 ||
-        PyModule_AddIntConstant(module, "SENSOR_VALUES", SENSOR_VALUES) < 0) {
+    if (PyModule_AddObject(module, "Plant", (PyObject *)&PlantType) < 0) {
         Py_DECREF(&PlantType);
         Py_DECREF(module);
         return NULL;

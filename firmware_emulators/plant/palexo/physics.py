@@ -54,7 +54,7 @@ SENSORS: tuple[str, ...] = (
         f"Info{side}.sem1", f"Info{side}.sem2", f"Info{side}.wearer_on_shoe",
         f"Info{side}.shoe_on_ground", *(f"Angle{side}{k}.angle0" for k in range(1, 5)))),
     "AngleBack.angle0")
-#: the truth's columns, in the order of ``Plant.advance()``'s and ``Plant.record()``'s values
+#: the truth's columns, in the order of ``Plant.advance()``'s values
 TRUTH: tuple[str, ...] = (
     "t", "human_force", "scale_kg", "right_foot_kg", "left_on_ground", "right_on_ground",
     *(f"{m}.sem_force" for m in MOTORS),
