@@ -10,12 +10,13 @@ from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
-from bench.errors import BenchError
+from bench.errors import BenchError, ConfigError
 from bench.procs import Child
 from bench.systems import external
 from bench.systems.fault_plan import FaultPlan
 from bench.systems.model import Board, System
 from bench.systems.placement import board_groups
+from firmware_emulators.c_firmware import CFirmware
 
 NO_FAULTS = FaultPlan(())
 
@@ -33,11 +34,15 @@ def board_processes(system: System, boards: list[Board], placement: str, socket:
     from firmware_emulators.processes.board_jobs import BoardJob, write_jobs
 
     moved = buses or {}
+    for board in boards:
+        if isinstance(board.firmware, CFirmware):  # a process of its own, always
+            yield c_board_process(board, socket, reports[board.name], plan, moved)
+    boards = [b for b in boards if not isinstance(b.firmware, CFirmware)]
     alone = [[b] for b in boards if b.name in plan.isolated]
     rest = [b for b in boards if b.name not in plan.isolated]
     for index, group in enumerate(alone + board_groups(rest, placement, bool(moved))):
         extra = {k: v for b in group for k, v in external.board_env(b, system, moved).items()}
-        jobs = [BoardJob(b.model, b.firmware, b.name, b.node_id, system.seed,
+        jobs = [BoardJob(b.model, str(b.firmware), b.name, b.node_id, system.seed,
                          external.board_can(b, moved), dict(b.sci), dict(b.params),
                          str(reports[b.name]), [f.text for f in plan.board(b.name)])
                 for b in group]
@@ -46,6 +51,28 @@ def board_processes(system: System, boards: list[Board], placement: str, socket:
         name = group[0].name if len(group) == 1 else f"boards {', '.join(b.name for b in group)}"
         yield Child.python(name, ["-m", "firmware_emulators.processes.packed", str(path)],
                            {**env, **extra})
+
+
+def c_board_process(board: Board, socket: Path, report: Path, plan: FaultPlan,
+                    buses: Mapping[str, str]) -> Child:
+    """A board running C firmware: its executable (built when the system was loaded; the
+    cache has it), a process of its own, so that its crash and its globals are its own."""
+    from firmware_emulators.boards.spec import board_spec
+    from firmware_emulators.c_firmware import board_argv, build
+
+    assert isinstance(board.firmware, CFirmware)
+    if plan.board(board.name):
+        raise ConfigError(f"board {board.name}: {plan.board(board.name)[0].text}: faults inside "
+                          "a board are not emulated for C firmware yet (crash and stop are)")
+    if board.sci:
+        raise ConfigError(f"board {board.name}: SCI is not emulated for C firmware yet")
+    if any(line in buses for line in board.can.values()):
+        raise ConfigError(f"board {board.name}: C firmware runs on the simulated lines only "
+                          "(--bus moves a line to a python-can bus)")
+    spec = board_spec(board.model)
+    executable = build(board.firmware, spec)
+    return Child(board.name, board_argv(executable, board.firmware, spec, board.name,
+                                        str(socket), dict(board.can), str(report)))
 
 
 def board_reports(children: list[Child], reports: dict[str, Path],

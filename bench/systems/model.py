@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from bench.bus.fault_spec import FaultSpec
+from firmware_emulators.c_firmware import CFirmware
 
 
 @dataclass(frozen=True)
@@ -31,12 +32,12 @@ class SerialLink:
 
 @dataclass(frozen=True)
 class Board:
-    """One emulated board: its model, its firmware (a registered name or ``module:function``),
-    which of its CAN modules sits on which line and which SCI on which link."""
+    """One emulated board: its model, its firmware (a registered name or ``module:function``,
+    or C sources), which of its CAN modules sits on which line and which SCI on which link."""
 
     name: str
     model: str  # f28335 or f28379d
-    firmware: str
+    firmware: str | CFirmware
     can: dict[str, str] = field(default_factory=dict)  # module (A, B) -> line
     sci: dict[str, str] = field(default_factory=dict)  # port (A, B, C) -> link
     node_id: int = 1

@@ -18,9 +18,11 @@ from bench.contract.dbc import dbc_bitrate, load_dbc, resolve_dbc
 from bench.errors import ConfigError
 from bench.systems.fault_plan import check as check_fault
 from bench.systems.firmware_import import importable
+from bench.systems.firmware_table import c_firmware
 from bench.systems.model import Board, CanLine, Limit, Process, SerialLink, System
 from bench.systems.placement import parse_placement
 from bench.user_files import input_file
+from firmware_emulators.c_firmware import CFirmware
 
 TOP = {"name", "duration", "seed", "pythonpath", "placement", "line", "serial", "board", "process",
        "limit", "faults"}
@@ -100,7 +102,7 @@ def load_system(path: Path) -> System:
         if twice:
             raise check.fail("the file", f"{kind} {twice[0]!r} is named twice")
     boards = tuple(board(check, item, f"board[{i}]", {x.name for x in lines},
-                         {x.name for x in links}, pythonpath)
+                         {x.name for x in links}, pythonpath, base)
                    for i, item in enumerate(check.get(data, "board", "the file", list)))
     names = [b.name for b in boards]
     if len(set(names)) != len(names):
@@ -233,7 +235,7 @@ def serial_link(check: Checker, data: Any, where: str) -> SerialLink:
 
 
 def board(check: Checker, data: Any, where: str, lines: set[str], links: set[str],
-          pythonpath: tuple[Path, ...]) -> Board:
+          pythonpath: tuple[Path, ...], base: Path) -> Board:
     from firmware_emulators.boards.spec import BOARDS
 
     item = check.table(data, where, KEYS["board"])
@@ -246,8 +248,11 @@ def board(check: Checker, data: Any, where: str, lines: set[str], links: set[str
                  spec.can_modules, "line", lines)
     sci = wiring(check, item, "sci", where, f"the {spec.part} has no SCI", spec.sci,
                  "serial link", links)
-    firmware = check.get(item, "firmware", where, str)
-    importable(check, f"{where}.firmware", firmware, pythonpath)
+    firmware: str | CFirmware = check.get(item, "firmware", where, (str, dict))
+    if isinstance(firmware, str):
+        importable(check, f"{where}.firmware", firmware, pythonpath)
+    else:
+        firmware = c_firmware(check, firmware, f"{where}.firmware", base, spec)
     return Board(check.get(item, "name", where, str), spec.name, firmware, can, sci,
                  check.get(item, "node_id", where, int, 1), check.strings(item, "params", where))
 

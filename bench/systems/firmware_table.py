@@ -1,0 +1,59 @@
+"""A board's ``firmware = { c = [...], ... }`` in a system file: C sources compiled for the
+host against the bench's driverlib (:mod:`firmware_emulators.c_firmware`), built when the file
+is loaded, so that a compile error stops the run before anything starts."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from firmware_emulators.boards.spec import BoardSpec
+from firmware_emulators.c_firmware import CFirmware, FirmwareBuildError, build
+
+if TYPE_CHECKING:
+    from bench.systems.toml_file import Checker
+
+KEYS = {"c", "include", "defines", "isr_cycles", "background_us", "hang_s"}
+_MACRO = re.compile(r"[A-Za-z_]\w*\Z")
+
+
+def c_firmware(check: Checker, table: Any, where: str, base: Path, spec: BoardSpec) -> CFirmware:
+    item = check.table(table, where, KEYS)
+    sources = _paths(check, item, "c", where, base, required=True)
+    for source in sources:
+        if not source.is_file():
+            raise check.fail(f"{where}.c", f"{source} does not exist")
+    include = _paths(check, item, "include", where, base)
+    for directory in include:
+        if not directory.is_dir():
+            raise check.fail(f"{where}.include", f"{directory} is not a directory")
+    defines = check.strings(item, "defines", where)
+    cycles = check.get(item, "isr_cycles", where, dict, {})
+    for name in (*defines, *cycles):
+        if not _MACRO.match(name):
+            raise check.fail(where, f"{name!r} is not a C identifier")
+    for name, value in cycles.items():
+        if isinstance(value, bool) or not isinstance(value, int) or value <= 0:
+            raise check.fail(f"{where}.isr_cycles.{name}", f"must be a positive whole number of "
+                                                           f"CPU cycles, not {value!r}")
+    background = check.get(item, "background_us", where, (int, float), 20.0)
+    if background < 0:
+        raise check.fail(f"{where}.background_us", f"must be 0 or more, not {background!r}")
+    hang = check.get(item, "hang_s", where, (int, float), 10.0, positive=True)
+    firmware = CFirmware(sources, include, tuple(sorted(defines.items())),
+                         tuple(sorted(cycles.items())), float(background), float(hang))
+    try:
+        build(firmware, spec)
+    except FirmwareBuildError as exc:
+        raise check.fail(where, str(exc)) from None
+    return firmware
+
+
+def _paths(check: Checker, item: dict[str, Any], key: str, where: str, base: Path,
+           required: bool = False) -> tuple[Path, ...]:
+    value = check.get(item, key, where, list, ... if required else [])
+    whole = all(isinstance(entry, str) and entry for entry in value)
+    if (value or required) and not (value and whole):
+        raise check.fail(f"{where}.{key}", "must be a non-empty list of paths")
+    return tuple((base / entry).resolve() for entry in value)

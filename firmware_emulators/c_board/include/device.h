@@ -1,0 +1,38 @@
+/* The device-support header driverlib examples include: the board's clock, its set-up calls
+ * and the delay. DEVICE_SYSCLK_FREQ is the emulated part's clock (the build defines
+ * HIL_SYSCLK_HZ from the board model: 200 MHz on the F28379D, 150 MHz on the F28335).
+ * Replaces C2000Ware's device.h/device.c; nothing of them is copied. */
+#ifndef HIL_DEVICE_H
+#define HIL_DEVICE_H
+
+#include "driverlib.h"
+
+#ifndef HIL_SYSCLK_HZ
+#error "HIL_SYSCLK_HZ is not defined: build C firmware with hil-bench build (docs/c-firmware.md)"
+#endif
+
+#define DEVICE_SYSCLK_FREQ ((uint32_t)HIL_SYSCLK_HZ)
+#define DEVICE_LSPCLK_FREQ (DEVICE_SYSCLK_FREQ / 4U)
+#define DEVICE_OSCSRC_FREQ 10000000U
+
+/* the LaunchPad's LEDs and CAN pins, as TI's device.h for the F28379D LaunchPad names them */
+#define DEVICE_GPIO_PIN_LED1 31U
+#define DEVICE_GPIO_PIN_LED2 34U
+#define DEVICE_GPIO_CFG_LED1 0x0008161CU
+#define DEVICE_GPIO_CFG_LED2 0x00081804U
+#define DEVICE_GPIO_PIN_CANTXA 31U
+#define DEVICE_GPIO_PIN_CANRXA 30U
+#define DEVICE_GPIO_CFG_CANTXA 0x00081C01U
+#define DEVICE_GPIO_CFG_CANRXA 0x00081A01U
+#define DEVICE_GPIO_PIN_SCIRXDA 28U
+#define DEVICE_GPIO_PIN_SCITXDA 29U
+#define DEVICE_GPIO_CFG_SCIRXDA 0x00081801U
+#define DEVICE_GPIO_CFG_SCITXDA 0x00081A01U
+
+void Device_init(void);
+void Device_initGPIO(void);
+void Device_enableAllPeripherals(void);
+void hil_delay_us(double us);
+#define DEVICE_DELAY_US(x) hil_delay_us((double)(x))
+
+#endif

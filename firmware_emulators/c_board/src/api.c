@@ -1,0 +1,236 @@
+/* driverlib's calls for the CPU: interrupts, CPU timers, GPIO, the delay and the device's
+ * set-up. The CAN module's are in can.c; the models they act on in cpu.c. */
+#include <math.h>
+#include <string.h>
+
+#include "board.h"
+#include "device.h"
+#include "options.h"
+
+/* --- interrupts --- */
+
+void Interrupt_initModule(void) { HIL_API; }
+void Interrupt_initVectorTable(void) { HIL_API; }
+
+static const char *handler_name(const char *text)
+{
+    while (*text == '&' || *text == ' ' || *text == '(') text++;
+    size_t n = strcspn(text, " )");
+    return strndup(text, n);
+}
+
+void hil_Interrupt_register(HilSite site, uint32_t interruptNumber, void (*handler)(void),
+                            const char *name)
+{
+    HIL_API;
+    Source *s = hil_source(interruptNumber, &site);
+    if (!handler) hil_site_stop(&site, "a NULL handler for interrupt 0x%04X",
+                                (unsigned)interruptNumber);
+    s->handler = handler;
+    s->name = handler_name(name);
+    s->cycles = hil_isr_cycles(s->name);
+}
+
+void Interrupt_unregister(uint32_t interruptNumber)
+{
+    HIL_API;
+    Source *s = hil_source(interruptNumber, NULL);
+    if (s) s->handler = NULL;
+}
+
+void hil_Interrupt_enable(HilSite site, uint32_t interruptNumber)
+{
+    HIL_API;
+    hil_source(interruptNumber, &site)->enabled = 1;
+}
+
+void hil_Interrupt_disable(HilSite site, uint32_t interruptNumber)
+{
+    HIL_API;
+    hil_source(interruptNumber, &site)->enabled = 0;
+}
+
+void Interrupt_clearACKGroup(uint16_t group)
+{
+    HIL_API;
+    hil_board.pie_blocked &= (uint16_t)~group;
+}
+
+void hil_estop0(HilSite site)
+{
+    hil_site_stop(&site, "the firmware executed ESTOP0 (a debugger would halt the CPU here)");
+}
+
+/* --- CPU timers --- */
+
+static CpuTimer *timer(uint32_t base, const HilSite *site, int *index)
+{
+    static const uint32_t BASES[N_TIMERS] = {CPUTIMER0_BASE, CPUTIMER1_BASE, CPUTIMER2_BASE};
+    for (int i = 0; i < N_TIMERS; i++)
+        if (BASES[i] == base) {
+            if (index) *index = i;
+            return &hil_board.timer[i];
+        }
+    hil_site_stop(site, "base 0x%X is not a CPU timer (CPUTIMER0_BASE, 1, 2)", (unsigned)base);
+}
+
+void hil_CPUTimer_setPeriod(HilSite site, uint32_t base, uint32_t periodCount)
+{
+    HIL_API;
+    timer(base, &site, NULL)->prd = periodCount; /* the counter reloads it at zero */
+}
+
+void hil_CPUTimer_setPreScaler(HilSite site, uint32_t base, uint16_t prescaler)
+{
+    HIL_API;
+    timer(base, &site, NULL)->tddr = prescaler;
+}
+
+void hil_CPUTimer_op(HilSite site, uint32_t base, int op)
+{
+    HIL_API;
+    int index;
+    CpuTimer *t = timer(base, &site, &index);
+    switch (op) {
+    case 0: t->tie = 1; break;
+    case 1: t->tie = 0; break;
+    case 2: hil_start_timer(index); break; /* reload, then run */
+    case 3: /* stop: the counter holds what is left */
+        if (t->running) t->remaining_ns = t->started + t->period_ns - hil_board.now;
+        t->running = 0;
+        t->gen++;
+        break;
+    case 4: /* reload: the count starts again from PRD */
+        if (t->running) hil_start_timer(index);
+        else t->remaining_ns = 0;
+        break;
+    case 5: t->tif = 0; break;
+    case 6: /* resume: run on from where it stopped */
+        if (!t->running) {
+            if (t->remaining_ns <= 0) {
+                hil_start_timer(index);
+            } else {
+                t->running = 1;
+                t->gen++;
+                t->period_ns = hil_cycles_to_ns(((uint64_t)t->prd + 1) * ((uint64_t)t->tddr + 1));
+                t->started = hil_board.now + t->remaining_ns - t->period_ns;
+                hil_schedule(hil_board.now + t->remaining_ns, EV_TIMER, index, t->gen);
+            }
+        }
+        break;
+    }
+}
+
+bool hil_CPUTimer_getTimerOverflowStatus(HilSite site, uint32_t base)
+{
+    HIL_API;
+    return timer(base, &site, NULL)->tif != 0;
+}
+
+uint32_t hil_CPUTimer_getTimerCount(HilSite site, uint32_t base)
+{
+    HIL_API;
+    CpuTimer *t = timer(base, &site, NULL);
+    if (!t->running) return t->prd;
+    __int128 cycles = (__int128)(hil_board.now - t->started) * hil_board.clock_hz / NS_PER_S;
+    uint64_t ticks = (uint64_t)(cycles / ((int64_t)t->tddr + 1));
+    return t->prd - (uint32_t)(ticks % ((uint64_t)t->prd + 1));
+}
+
+void hil_CPUTimer_setEmulationMode(HilSite site, uint32_t base, CPUTimer_EmulationMode mode)
+{
+    HIL_API;
+    (void)mode; /* no debugger halts the emulated CPU's timers */
+    timer(base, &site, NULL);
+}
+
+/* --- GPIO --- */
+
+static uint8_t *pin(uint32_t number, const HilSite *site)
+{
+    if (number >= (uint32_t)hil_options.gpio_pins)
+        hil_site_stop(site, "GPIO %u: the %s has GPIO 0..%d", (unsigned)number, hil_board.part,
+                      hil_options.gpio_pins - 1);
+    return &hil_board.gpio[number];
+}
+
+void hil_GPIO_writePin(HilSite site, uint32_t p, uint32_t outVal)
+{
+    HIL_API;
+    *pin(p, &site) = outVal != 0;
+}
+
+uint32_t hil_GPIO_readPin(HilSite site, uint32_t p)
+{
+    HIL_API;
+    return *pin(p, &site);
+}
+
+void hil_GPIO_togglePin(HilSite site, uint32_t p)
+{
+    HIL_API;
+    uint8_t *level = pin(p, &site);
+    *level = !*level;
+}
+
+void hil_GPIO_setDirectionMode(HilSite site, uint32_t p, GPIO_Direction pinIO)
+{
+    HIL_API;
+    (void)pinIO;
+    pin(p, &site);
+}
+
+void hil_GPIO_setPadConfig(HilSite site, uint32_t p, uint32_t pinType)
+{
+    HIL_API;
+    (void)pinType;
+    pin(p, &site);
+}
+
+void hil_GPIO_setQualificationMode(HilSite site, uint32_t p, GPIO_QualificationMode mode)
+{
+    HIL_API;
+    (void)mode;
+    pin(p, &site);
+}
+
+void hil_GPIO_setMasterCore(HilSite site, uint32_t p, GPIO_CoreSelect core)
+{
+    HIL_API;
+    (void)core;
+    pin(p, &site);
+}
+
+void GPIO_setPinConfig(uint32_t pinConfig) { (void)pinConfig; }
+
+/* --- the device, the clocks, the delay --- */
+
+void Device_init(void) {}
+void Device_initGPIO(void) {}
+void Device_enableAllPeripherals(void) {}
+void SysCtl_enablePeripheral(SysCtl_PeripheralPCLOCKCR peripheral) { (void)peripheral; }
+void SysCtl_disablePeripheral(SysCtl_PeripheralPCLOCKCR peripheral) { (void)peripheral; }
+void SysCtl_disableWatchdog(void) {}
+void SysCtl_enableWatchdog(void) {}
+void SysCtl_serviceWatchdog(void) {}
+
+static void delay_cycles(uint64_t cycles)
+{
+    if (hil_on_runtime_thread()) { /* in an ISR: it spins, and the ISR takes longer */
+        hil_board.charged += cycles;
+        return;
+    }
+    hil_background_wait(hil_board.now + hil_cycles_to_ns(cycles));
+}
+
+void SysCtl_delay(uint32_t count) { HIL_API; delay_cycles(5ull * count); }
+
+void hil_delay_us(double us)
+{
+    HIL_API;
+    if (!(us >= 0)) return;
+    delay_cycles((uint64_t)ceil(us * (double)hil_board.clock_hz / 1e6));
+}
+
+void HIL_chargeCycles(uint32_t cycles) { hil_board.charged += cycles; }
+uint64_t HIL_getBusTimeNs(void) { return (uint64_t)hil_board.now; }

@@ -1,0 +1,169 @@
+/* A C board's connection to the kernel: the participant protocol of bench/bus/protocol.py
+ * (its layouts are the specification), on one SOCK_SEQPACKET socket. The board greets as a
+ * timed participant, opens its lines, and then lives in the loop of timed participants: it
+ * yields with the frames of its step and its next event, and waits for the kernel's wake. */
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include "board.h"
+
+enum {
+    HELLO = 'H', WELCOME = 'W', OPEN = 'O', OPENED = 'P', FILTER = 'F', YIELD = 'Y',
+    DELIVER = 'D', ADVANCE = 'A', ENDED = 'X', ERROR_PACKET = 'E', OPT_WAKE_ON_RX = 0x02,
+    RECORD = 24, VERSION = 1,
+};
+#define MAX_PACKET (1 + 6 + 8 + 4096 * RECORD)
+
+uint8_t hil_outbox[OUTBOX_MAX];
+size_t hil_outbox_len;
+static int sock = -1;
+static uint8_t packet[MAX_PACKET];
+static char ended_reason[256];
+
+static void send_packet(const uint8_t *data, size_t n)
+{
+    while (send(sock, data, n, 0) < 0) {
+        if (errno == EINTR) continue;
+        hil_stop("the kernel went away (%s)", strerror(errno));
+    }
+}
+
+static size_t receive(void)
+{
+    for (;;) {
+        ssize_t n = recv(sock, packet, sizeof packet, 0);
+        if (n > 0) return (size_t)n;
+        if (n < 0 && errno == EINTR) continue;
+        if (n == 0) hil_stop("the kernel at %s closed the connection", hil_board.socket);
+        hil_stop("lost the kernel at %s (%s)", hil_board.socket, strerror(errno));
+    }
+}
+
+static size_t reply(int kind, const char *what)
+{
+    for (;;) {
+        size_t n = receive();
+        if (packet[0] == kind) return n;
+        if (packet[0] == ERROR_PACKET)
+            hil_stop("%s: %.*s", what, (int)(n - 1), (const char *)packet + 1);
+        if (packet[0] == ENDED) hil_stop("the run ended before the board's %s", what);
+    }
+}
+
+void hil_link_connect(void)
+{
+    struct sockaddr_un addr = {.sun_family = AF_UNIX};
+    if (strlen(hil_board.socket) >= sizeof addr.sun_path) hil_stop("socket path too long");
+    strcpy(addr.sun_path, hil_board.socket);
+    sock = socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
+    if (sock < 0 || connect(sock, (struct sockaddr *)&addr, sizeof addr) < 0)
+        hil_stop("no hil-bench kernel at %s (%s)", hil_board.socket, strerror(errno));
+    int buffer = 4 * 1024 * 1024;
+    setsockopt(sock, SOL_SOCKET, SO_RCVBUF, &buffer, sizeof buffer);
+    uint8_t hello[1 + 3 + 200] = {HELLO, VERSION, 0, 1};
+    size_t name = strlen(hil_board.name);
+    if (name > 200) hil_stop("a board name of %zu characters (at most 200)", name);
+    memcpy(hello + 4, hil_board.name, name);
+    send_packet(hello, 4 + name);
+    size_t n = reply(WELCOME, "greeting");
+    if (n < 1 + 17) hil_stop("a short WELCOME from the kernel");
+    hil_board.realtime = packet[1];
+    memcpy(&hil_board.now, packet + 2, 8);
+}
+
+int hil_link_open(const char *line, uint32_t *bitrate)
+{
+    uint8_t open[2 + 200] = {OPEN, OPT_WAKE_ON_RX};
+    size_t name = strlen(line);
+    if (name > 200) hil_stop("a line name of %zu characters", name);
+    memcpy(open + 2, line, name);
+    send_packet(open, 2 + name);
+    size_t n = reply(OPENED, "line");
+    if (n < 1 + 8) hil_stop("a short OPENED from the kernel");
+    uint16_t index;
+    memcpy(&index, packet + 1, 2);
+    memcpy(bitrate, packet + 3, 4);
+    return index;
+}
+
+void hil_link_filters(int line, const uint32_t (*entries)[3], int n, int accept_all)
+{
+    uint8_t out[4 + 64 * 9] = {FILTER};
+    uint16_t index = (uint16_t)line;
+    memcpy(out + 1, &index, 2);
+    out[3] = (uint8_t)accept_all;
+    size_t at = 4;
+    for (int i = 0; i < n && i < 64; i++, at += 9) {
+        memcpy(out + at, &entries[i][0], 4);
+        memcpy(out + at + 4, &entries[i][1], 4);
+        out[at + 8] = (uint8_t)entries[i][2];
+    }
+    send_packet(out, at);
+}
+
+void hil_out_record(int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
+                    const uint8_t *data)
+{
+    if (hil_outbox_len + RECORD > OUTBOX_MAX)
+        hil_stop("more than %d frames and requests in one step", OUTBOX_MAX / RECORD);
+    uint8_t *r = hil_outbox + hil_outbox_len;
+    uint16_t index = (uint16_t)line;
+    memcpy(r, &index, 2);
+    memcpy(r + 2, &t, 8);
+    memcpy(r + 10, &id, 4);
+    r[14] = flags;
+    r[15] = dlc;
+    memcpy(r + 16, data, 8);
+    hil_outbox_len += RECORD;
+}
+
+void hil_link_yield(int64_t next_wake)
+{
+    hil_can_flush_filters();
+    static uint8_t out[1 + 8 + OUTBOX_MAX];
+    out[0] = YIELD;
+    memcpy(out + 1, &next_wake, 8);
+    memcpy(out + 9, hil_outbox, hil_outbox_len);
+    send_packet(out, 9 + hil_outbox_len);
+    hil_outbox_len = 0;
+}
+
+static void dispatch(const uint8_t *body, size_t n)
+{
+    if (n % RECORD) hil_stop("a packet of %zu record bytes from the kernel", n);
+    for (size_t at = 0; at < n; at += RECORD) {
+        const uint8_t *r = body + at;
+        uint16_t line;
+        int64_t t;
+        uint32_t id;
+        memcpy(&line, r, 2);
+        memcpy(&t, r + 2, 8);
+        memcpy(&id, r + 10, 4);
+        hil_can_record(line, t, id, r[14], r[15], r + 16);
+    }
+}
+
+const char *hil_link_wait(void)
+{
+    for (;;) {
+        size_t n = receive();
+        if (packet[0] == DELIVER) {
+            dispatch(packet + 1, n - 1);
+        } else if (packet[0] == ADVANCE && n >= 9) {
+            memcpy(&hil_board.now, packet + 1, 8);
+            dispatch(packet + 9, n - 9);
+            return NULL;
+        } else if (packet[0] == ENDED && n >= 9) {
+            memcpy(&hil_board.now, packet + 1, 8);
+            snprintf(ended_reason, sizeof ended_reason, "%.*s", (int)(n - 9),
+                     (const char *)packet + 9);
+            return ended_reason;
+        } else {
+            hil_stop("an unexpected packet 0x%02X from the kernel while waiting", packet[0]);
+        }
+    }
+}

@@ -1,0 +1,28 @@
+/* A C board's command line, as the bench's runner writes it (firmware_emulators/c_build.py
+ * names the executable; bench/systems/board_processes.py gives the options). */
+#ifndef HIL_OPTIONS_H
+#define HIL_OPTIONS_H
+
+#include <stdint.h>
+
+#define MAX_ISR_OPTIONS 16
+
+typedef struct {
+    const char *can_lines[2]; /* CAN-A, CAN-B: the kernel lines they sit on */
+    const char *report;
+    const char *isr_names[MAX_ISR_OPTIONS];
+    uint32_t isr_cycles[MAX_ISR_OPTIONS];
+    int n_isr;
+    double background_us, hang_s;
+    int gpio_pins;
+} Options;
+extern Options hil_options;
+
+void hil_parse_options(int argc, char **argv);
+void hil_attach_modules(void);       /* open the lines of the attached CAN modules */
+uint32_t hil_isr_cycles(const char *name); /* the cycles declared for an ISR (default 1000) */
+void hil_check_isr_options(void);    /* every declared ISR exists */
+uint64_t hil_isr_runs(void);
+void hil_cpu_report(FILE *out);
+
+#endif

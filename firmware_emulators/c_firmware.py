@@ -1,0 +1,160 @@
+"""C firmware for an emulated board: the user's sources, compiled for the host against the
+bench's driverlib (``firmware_emulators/c_board``), into one executable per board model.
+
+A build is cached by content: the digest covers the compiler and its version, every flag,
+the user's sources, every header under their include directories, the bench's own runtime
+and headers, and the board model (its clock is ``DEVICE_SYSCLK_FREQ``). The same inputs give
+the same executable without compiling again; a changed header compiles again. A compile
+error is the compiler's own output (file:line), whole, in one :class:`FirmwareBuildError`.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import os
+import re
+import shutil
+import subprocess
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from bench.errors import BenchError
+from firmware_emulators.boards.spec import BoardSpec
+
+C_BOARD = Path(__file__).resolve().parent / "c_board"
+RUNTIME = tuple(sorted((C_BOARD / "src").glob("*.c")))
+FLAGS = ("-std=gnu11", "-O2", "-g", "-pthread", "-Wall", "-Wno-unknown-pragmas")
+DEFAULT_BACKGROUND_US = 20.0
+
+
+class FirmwareBuildError(BenchError):
+    """C firmware that does not build: the compiler's output says where."""
+
+
+@dataclass(frozen=True)
+class CFirmware:
+    """What a system file's ``firmware = { c = [...], ... }`` names (paths resolved)."""
+
+    sources: tuple[Path, ...]
+    include: tuple[Path, ...] = ()
+    defines: tuple[tuple[str, str], ...] = ()
+    isr_cycles: tuple[tuple[str, int], ...] = ()  # ISR (handler name) -> CPU cycles a run
+    background_us: float = DEFAULT_BACKGROUND_US  # wall time the background loop gets a wake
+    hang_s: float = 10.0  # wall time an ISR (or main() in DINT) may take before it is hung
+
+    def __str__(self) -> str:
+        return "C firmware " + ", ".join(source.name for source in self.sources)
+
+
+def compiler() -> str:
+    """The host's C compiler: ``$CC``, else ``cc``; one error saying what to install."""
+    name = os.environ.get("CC", "cc")
+    found = shutil.which(name)
+    if found is None:
+        raise FirmwareBuildError(f"no C compiler {name!r} on PATH: C firmware needs one "
+                                 "(install gcc, or set CC)")
+    return found
+
+
+@functools.cache
+def _version(path: str) -> str:
+    return subprocess.run([path, "--version"], capture_output=True, text=True,
+                          check=False).stdout
+
+
+def cache_root() -> Path:
+    """``$HIL_BENCH_CACHE``, else ``$XDG_CACHE_HOME/hil-bench``, else ``~/.cache/hil-bench``."""
+    if os.environ.get("HIL_BENCH_CACHE"):
+        return Path(os.environ["HIL_BENCH_CACHE"]) / "c-firmware"
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "hil-bench" / "c-firmware"
+
+
+def _headers(directory: Path) -> list[Path]:
+    return sorted(p for p in directory.rglob("*") if p.suffix in {".h", ".inc"} and p.is_file())
+
+
+def _flags(firmware: CFirmware, spec: BoardSpec) -> list[str]:
+    return [*FLAGS, f"-DHIL_SYSCLK_HZ={spec.clock_hz}", f"-I{C_BOARD / 'include'}",
+            *(f"-I{path}" for path in firmware.include),
+            *(f"-D{name}={value}" for name, value in firmware.defines)]
+
+
+def digest(firmware: CFirmware, spec: BoardSpec) -> str:
+    cc = compiler()
+    h = hashlib.sha256()
+    for part in (cc, _version(cc), spec.name, *_flags(firmware, spec)):
+        h.update(part.encode() + b"\0")
+    inputs = [*firmware.sources, *RUNTIME, *_headers(C_BOARD)]
+    for directory in firmware.include:
+        inputs += _headers(directory)
+    for path in inputs:
+        h.update(str(path).encode() + b"\0")
+        try:
+            h.update(path.read_bytes())
+        except OSError as exc:
+            raise FirmwareBuildError(f"cannot read {path}: {exc.strerror or exc}") from None
+    return h.hexdigest()[:24]
+
+
+def build(firmware: CFirmware, spec: BoardSpec) -> Path:
+    """The executable of ``firmware`` on ``spec``'s part, compiled unless cached."""
+    for source in firmware.sources:
+        if not source.is_file():
+            raise FirmwareBuildError(f"C source {source} does not exist")
+    key = digest(firmware, spec)
+    done = cache_root() / key / "board"
+    if done.is_file():
+        return done
+    done.parent.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=done.parent.parent, prefix=".building-") as work:
+        workdir = Path(work)
+        _compile(firmware, spec, workdir)
+        try:
+            done.parent.mkdir(exist_ok=True)
+            os.replace(workdir / "board", done)  # atomic: a racing build leaves one whole file
+        except OSError as exc:
+            raise FirmwareBuildError(f"cannot store the build in {done.parent}: {exc}") from None
+    return done
+
+
+def _run(argv: list[str], cwd: Path) -> None:
+    result = subprocess.run(argv, cwd=cwd, capture_output=True, text=True, check=False)
+    if result.returncode != 0:
+        output = (result.stderr + result.stdout).strip()
+        missing = sorted(set(re.findall(r"undefined reference to `([A-Za-z_]\w*)'", output)))
+        hint = "".join(f"\n{name}: not emulated by hil-bench, and not defined in the "
+                       "firmware's sources" for name in missing)
+        raise FirmwareBuildError(f"the C firmware does not build:\n{output}{hint}")
+
+
+def _compile(firmware: CFirmware, spec: BoardSpec, workdir: Path) -> None:
+    cc, flags = compiler(), _flags(firmware, spec)
+    objects = []
+    for index, source in enumerate(firmware.sources):
+        obj = workdir / f"user{index}.o"
+        _run([cc, *flags, "-Dmain=hil_firmware_main", "-c", str(source), "-o", str(obj)],
+             workdir)
+        objects.append(obj)
+    for source in RUNTIME:
+        obj = workdir / f"hil_{source.stem}.o"
+        _run([cc, *flags, f"-I{C_BOARD / 'src'}", "-c", str(source), "-o", str(obj)], workdir)
+        objects.append(obj)
+    _run([cc, "-pthread", *map(str, objects), "-lm", "-o", str(workdir / "board")], workdir)
+
+
+def board_argv(executable: Path, firmware: CFirmware, spec: BoardSpec, name: str, socket: str,
+               can: dict[str, str], report: str | None) -> list[str]:
+    """How the runner starts a C board (firmware_emulators/c_board/src/options.c)."""
+    argv = [str(executable), "--socket", socket, "--name", name, "--part", spec.part,
+            "--clock", str(spec.clock_hz), "--can-kind", spec.can_kind, "--gpio", str(spec.gpio),
+            "--background-us", repr(firmware.background_us), "--hang-s", repr(firmware.hang_s)]
+    for module, line in sorted(can.items()):
+        argv += ["--can", f"{spec.can(module)}={line}"]
+    for isr, cycles in firmware.isr_cycles:
+        argv += ["--isr", f"{isr}={cycles}"]
+    if report is not None:
+        argv += ["--report", report]
+    return argv
