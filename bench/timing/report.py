@@ -173,9 +173,10 @@ def board_report(boards: Mapping[str, Any]) -> dict[str, BoardEntry]:
 def message_stamps(frames: Mapping[str, LineFrames],
                    dbs: Mapping[str, Any]) -> dict[tuple[str, str], np.ndarray]:
     out: dict[tuple[str, str], np.ndarray] = {}
-    for line, line_frames in frames.items():
+    for line, db in dbs.items():  # (a line without a DBC has no messages to stamp)
+        line_frames = frames.get(line, LineFrames.empty())
         carried = line_frames.take(~line_frames.error)
-        for spec in dbs[line].messages:
+        for spec in db.messages:
             times = carried.stamps[carried.can_ids == spec.frame_id]
             if len(times):
                 out[(line, spec.name)] = times

@@ -208,3 +208,19 @@ def test_the_benchs_own_reports_are_baselines_with_their_window_and_chains(
     assert refused.returncode == 2 and refused.stderr.startswith(
         f"hil-bench timing: error: --baseline {not_one} is not a timing report (JSON): it has "
         "no timing report")
+
+
+def test_a_line_without_a_dbc_is_left_to_the_kernels_counts() -> None:
+    """A system's line may have no DBC (its frames are counted by the kernel only): the report
+    covers the lines that have one, and the other's frames are no error."""
+    from bench.decode.line_frames import LineFrames
+    from bench.timing.report import timing_report
+
+    left = database(LEFT)
+    spec = left.messages[0]
+    messages = [can.Message(timestamp=0.004 * k, arbitration_id=spec.frame_id,
+                            data=bytes(spec.length), is_extended_id=False) for k in range(1, 6)]
+    frames = {LEFT: LineFrames.of_messages(messages), "bare": LineFrames.of_messages(messages)}
+    report = timing_report(frames, {LEFT: left}, 1_000_000, 0.0, 0.03)
+    assert set(report["lines"]) == {LEFT}
+    assert report["lines"][LEFT]["messages"][spec.name]["count"] == 5
