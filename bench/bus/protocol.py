@@ -58,6 +58,7 @@ NO_WAKE = -1  # YIELD: no own event pending (woken only by frames, if it asked f
 NOW = -1  # SEND release time: "as soon as the kernel reads it"
 
 OPT_WAKE_ON_RX = 0x02  # every accepted frame wakes this (timed) participant
+OPT_WAKE_ON_TX = 0x04  # each confirmation of its own frames wakes it (a transmit interrupt)
 
 FILTER_ANY, FILTER_STD, FILTER_EXT = 0, 1, 2
 # A FILTER entry with this bit set is a wake filter: of the frames a wake-on-rx port accepts,

@@ -59,6 +59,33 @@ def test_a_responder_woken_by_a_frame_answers_at_that_instant(
         assert gap_us == INTERMISSION_BITS + frame_bits(response)  # 1 Mbit/s: 1 us per bit
 
 
+def test_a_port_that_asks_is_woken_at_the_end_of_each_frame_it_sent(
+    start_kernel: KernelFactory,
+) -> None:
+    """A transmit interrupt: the sender is woken when its frame's confirmation is due, at the
+    frame's end, and nothing else wakes it (it has no timer after the first)."""
+    kernel = start_kernel(participants=2, until_ns=2_000 * US)
+    woken: list[int] = []
+
+    def sender(node: Participant) -> None:
+        port = node.port("test.line", receive_own=True, wake_on_tx=True)
+        port.set_filters([])
+
+        def confirmed(msg: can.Message) -> None:
+            woken.append(node.now)
+            assert round(msg.timestamp * 1e9) == node.now  # woken at the frame's EOF
+            if len(woken) < 3:
+                port.send(frame(REQUEST, b"again"))
+
+        port.on_message = confirmed
+        node.call_at(100 * US, lambda: port.send(frame(REQUEST, b"first")))
+
+    frames = heard(kernel, sender=sender, listener=lambda node: node.port("test.line"))
+    assert [round(m.timestamp * 1e9) for m in frames] == woken
+    assert len(woken) == 3
+    assert woken[0] == 100 * US + frame_bits(frames[0]) * US
+
+
 def test_sleep_until_and_future_releases_are_exact(start_kernel: KernelFactory) -> None:
     kernel = start_kernel(participants=1, until_ns=10_000 * US)
 

@@ -3,6 +3,7 @@ file naming them, and ``hil-bench up`` run on it as a user runs it (a process of
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -16,22 +17,24 @@ HEAD = '#include "driverlib.h"\n#include "device.h"\n'
 
 
 def firmware_table(sources: list[str], **extra: str) -> str:
-    items = [f"c = [{', '.join(repr(s) for s in sources)}]", *(f"{k} = {v}" for k, v in
-                                                              extra.items())]
+    items = [f"c = {json.dumps(sources)}", *(f"{k} = {v}" for k, v in extra.items())]
     return "{ " + ", ".join(items) + " }"
 
 
 def c_system(directory: Path, boards: dict[str, tuple[str, str]], duration: float = 0.1,
-             bitrate: int = 500_000, extra: str = "") -> Path:
+             bitrate: int = 500_000, extra: str = "", firmware: dict[str, str] | None = None,
+             ) -> Path:
     """A system of C boards, ``name -> (model, C source)`` (each board's firmware its own
-    file), on one line ``bus``; the file's path."""
+    file), on one line ``bus``; the file's path. ``firmware``: more keys of the first
+    board's firmware table (TOML values)."""
     directory.mkdir(parents=True, exist_ok=True)
     text = [f'name = "c-test"\nduration = {duration}\n\n[[line]]\nname = "bus"\n'
             f"bitrate = {bitrate}\n"]
-    for name, (model, source) in boards.items():
+    for index, (name, (model, source)) in enumerate(boards.items()):
         (directory / f"{name}.c").write_text(source)
+        table = firmware_table([f"{name}.c"], **(firmware or {} if index == 0 else {}))
         text.append(f'[[board]]\nname = "{name}"\nmodel = "{model}"\ncan = {{ A = "bus" }}\n'
-                    f"firmware = {firmware_table([f'{name}.c'])}\n")
+                    f"firmware = {table}\n")
     path = directory / "system.toml"
     path.write_text("\n".join(text) + extra)
     return path

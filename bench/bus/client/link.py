@@ -156,10 +156,13 @@ class Link:
         finally:
             self.backlog[:0] = held
 
-    def open(self, line: str, *, wake_on_rx: bool = False) -> OpenedLine:
+    def open(self, line: str, *, wake_on_rx: bool = False,
+             wake_on_tx: bool = False) -> OpenedLine:
         """Attach to ``line``. Every frame sent comes back as a transmit confirmation
-        (FLAG_OWN), which frees its queue slot; clients keep it only when asked to."""
-        options = p.OPT_WAKE_ON_RX if wake_on_rx else 0
+        (FLAG_OWN), which frees its queue slot; clients keep it only when asked to; with
+        ``wake_on_tx`` it wakes a timed participant at the frame's end."""
+        options = (p.OPT_WAKE_ON_RX if wake_on_rx else 0) | (p.OPT_WAKE_ON_TX if wake_on_tx
+                                                               else 0)
         self.send(bytes((p.OPEN,)) + p.OPEN_BODY.pack(options) + line.encode())
         index, bitrate, tx_queue = p.unpack(p.OPENED_BODY, self._reply(p.OPENED, "open"), "OPENED")
         opened = OpenedLine(index, line, bitrate, tx_queue)

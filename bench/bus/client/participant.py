@@ -220,9 +220,11 @@ class Participant:
     def realtime(self) -> bool:
         return self.link.realtime
 
-    def port(self, line: str, *, receive_own: bool = False, wake_on_rx: bool = False) -> Port:
-        """Open ``line``; with ``wake_on_rx`` every accepted frame wakes this participant."""
-        opened = self.link.open(line, wake_on_rx=wake_on_rx)
+    def port(self, line: str, *, receive_own: bool = False, wake_on_rx: bool = False,
+             wake_on_tx: bool = False) -> Port:
+        """Open ``line``; with ``wake_on_rx`` every accepted frame wakes this participant,
+        with ``wake_on_tx`` the end of each frame it sent (a transmit interrupt)."""
+        opened = self.link.open(line, wake_on_rx=wake_on_rx, wake_on_tx=wake_on_tx)
         port = Port(self, opened, receive_own)
         self.ports[opened.index] = port
         return port

@@ -29,7 +29,7 @@
 
 static PyObject *s_gone, *s_timed, *s_pending, *s_awaiting, *s_rx_wake, *s_ports, *s_in_flight,
     *s_deliver_pending, *s_tec, *s_rec, *s_transmit_ok, *s_receive_ok, *s_count_idle,
-    *s_injected, *s_on_failure, *s_count_trailing, *s_filters, *s_wake_filters, *s_wake_on_rx,
+    *s_injected, *s_on_failure, *s_count_trailing, *s_filters, *s_wake_filters, *s_wake_on_rx, *s_wake_on_tx,
     *s_errors, *s_bus_off, *s_injections;
 
 typedef struct {
@@ -237,12 +237,15 @@ static int count_success(DeliveryObject *self, LineObject *line, FrameObject *f)
     return 0;
 }
 
+static int wake_receiver(DeliveryObject *self, PyObject *peer, long long t);
+
+/* the transmit confirmation, which also frees a queue slot; 1 if it woke the sender (its
+ * port asked for it: a controller's transmit interrupt), 0 if not, -1 on error */
 static int confirm_to_sender(DeliveryObject *self, LineObject *line, FrameObject *f)
 {
     PyObject *sender = f->sender;
     int gone = bench_attr_true(sender, s_gone);
     if (gone) return gone < 0 ? -1 : 0;
-    /* the transmit confirmation, which also frees a queue slot */
     PyObject *ports = PyObject_GetAttr(sender, s_ports);
     if (ports == NULL) return -1;
     PyObject *index = PyLong_FromLong(line->index);
@@ -253,10 +256,11 @@ static int confirm_to_sender(DeliveryObject *self, LineObject *line, FrameObject
     PyObject *in_flight = PyObject_GetAttr(port, s_in_flight);
     PyObject *less = in_flight ? PyLong_FromLongLong(PyLong_AsLongLong(in_flight) - 1) : NULL;
     int rc = less ? PyObject_SetAttr(port, s_in_flight, less) : -1;
+    int wake = rc < 0 ? -1 : bench_attr_true(port, s_wake_on_tx);
     Py_DECREF(port);
     Py_XDECREF(in_flight);
     Py_XDECREF(less);
-    if (rc < 0) return -1;
+    if (rc < 0 || wake < 0) return -1;
     PyObject *own = pack_record(line->index, f->end, f, f->flags | self->own_flag);
     Py_ssize_t length;
     rc = own ? append_pending(sender, own, &length) : -1;
@@ -264,7 +268,8 @@ static int confirm_to_sender(DeliveryObject *self, LineObject *line, FrameObject
     if (rc < 0) return -1;
     int timed = bench_attr_true(sender, s_timed);
     if (timed < 0) return -1;
-    return timed ? 0 : PySet_Add(self->undelivered, sender);
+    if (!timed) return PySet_Add(self->undelivered, sender);
+    return wake ? wake_receiver(self, sender, f->end) : 0;
 }
 
 /* a receiver's port asked to be woken by this frame: woken at its EOF, or (realtime, while
@@ -317,10 +322,11 @@ static int deliver(DeliveryObject *self, LineObject *line, FrameObject *f)
         Py_DECREF(r);
         return 0;
     }
-    if (count_success(self, line, f) < 0 || confirm_to_sender(self, line, f) < 0) return -1;
+    if (count_success(self, line, f) < 0) return -1;
+    int woke = confirm_to_sender(self, line, f);
+    if (woke < 0) return -1;
     PyObject *record = pack_record(line->index, t, f, f->flags);
     if (record == NULL) return -1;
-    int woke = 0;
     /* (nothing called from this loop changes a line's participants, so its table stays:
      * set_peers comes from packets and from faults applied before an instant's deliveries) */
     LinePeers *lp = &self->peers[line->index];
@@ -690,7 +696,7 @@ int bench_delivery_init(PyObject *m)
         {&s_count_idle, "count_idle"}, {&s_injected, "injected"},
         {&s_on_failure, "on_failure"}, {&s_count_trailing, "count_trailing"},
         {&s_filters, "filters"}, {&s_wake_filters, "wake_filters"},
-        {&s_wake_on_rx, "wake_on_rx"}, {&s_errors, "errors"}, {&s_bus_off, "bus_off"},
+        {&s_wake_on_rx, "wake_on_rx"}, {&s_wake_on_tx, "wake_on_tx"}, {&s_errors, "errors"}, {&s_bus_off, "bus_off"},
         {&s_injections, "injections"},
     };
     for (size_t i = 0; i < sizeof(names) / sizeof(names[0]); i++) {

@@ -50,6 +50,7 @@ BABBLER = "babble"  # the babbling idiot's sender name in the line's statistics
 @dataclass
 class _Slot:
     in_flight: int = 0
+    wake_on_tx: bool = False  # (the kernel's own sender is never woken)
 
 
 @dataclass(eq=False)

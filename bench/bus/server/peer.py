@@ -42,6 +42,7 @@ class Port:
     errors: ErrorCounters = field(default_factory=ErrorCounters)  # fault confinement
     held: list[Any] = field(default_factory=list)  # frames kept back while bus-off
     counted_until: int = 0  # bus-off: recessive bits counted up to this bus time
+    wake_on_tx: bool = False  # its frames' confirmations wake it, at their end
 
 
 @dataclass(eq=False)

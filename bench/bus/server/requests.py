@@ -95,7 +95,8 @@ class Requests:
         if line.index in peer.ports:
             peer.send(bytes((p.ERROR,)) + f"line {name!r} is already open here".encode())
             return
-        port = Port(line.index, bool(options & p.OPT_WAKE_ON_RX), self.config.tx_queue)
+        port = Port(line.index, bool(options & p.OPT_WAKE_ON_RX), self.config.tx_queue,
+                    wake_on_tx=bool(options & p.OPT_WAKE_ON_TX))
         self.attachments.attach(peer, port)
         peer.send(
             bytes((p.OPENED,)) + p.OPENED_BODY.pack(line.index, line.bitrate, port.tx_queue)

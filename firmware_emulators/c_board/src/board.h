@@ -58,7 +58,9 @@ typedef struct {
     uint16_t len;
     uint8_t data[8];
     int newdat, msglst, intpnd;
-    int pending; /* frames requested and not yet confirmed or taken back */
+    int pending; /* a frame requested and not yet confirmed */
+    int held;    /* data written while it was pending: sent once it is confirmed */
+    int64_t held_at; /* ...and not before its request takes effect */
     uint64_t received, transmitted, overruns;
 } MsgObject;
 
@@ -70,7 +72,7 @@ typedef struct {
     int status_int;
     int tec, rec, state; /* state: 0 active, 1 passive, 2 bus-off */
     MsgObject obj[N_OBJECTS + 1];
-    uint64_t dropped, aborted;
+    uint64_t dropped, aborted, busy;
 } CanModule;
 
 typedef struct {
@@ -104,6 +106,7 @@ void hil_can_record(int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc
                     const uint8_t *data);
 void hil_can_report(FILE *out);
 void hil_can_flush_filters(void); /* the filters firmware changed, to the kernel */
+void hil_can_isr_ended(int64_t end); /* requests an ISR held take effect at its end */
 
 /* --- the kernel link (link.c) --- */
 void hil_link_connect(void);

@@ -4,8 +4,10 @@
  * (DCAN: from object 1 up; eCAN: from 32 down, as the Python boards' model); an object that
  * still holds unread data is overwritten and the loss counted (MsgLst). A transmit request
  * leaves when the ISR that made it ends; a new request on an object whose frame has not yet
- * left takes the old one back (unless it is on the wire) and sends the new data, as the DCAN
- * does. The union of the receive objects is the kernel's filter; those with receive
+ * been confirmed holds the new data, which leaves when that frame has gone (``busy`` counts
+ * such requests; the DCAN would send only the new data if the old frame had not started, but
+ * in the model that frame was released at an earlier ISR's end (the model's ISR outputs leave at the ISR's end, and the frame on its
+ * way was released earlier: docs/c-firmware.md). The union of the receive objects is the kernel's filter; those with receive
  * interrupts are the frames that wake the board. Interrupt line 0's INT0ID names the status
  * interrupt (0x8000) first, then the lowest object with its interrupt pending; the module's
  * CANINT0 flag interrupts the CPU once until it is cleared. */
@@ -92,6 +94,13 @@ static void install_filters(int m)
     hil_link_filters(mod->line, (const uint32_t(*)[3])entries, n, 0);
 }
 
+void hil_can_isr_ended(int64_t end)
+{
+    for (int m = 0; m < N_MODULES; m++)
+        for (int n = 1; n <= N_OBJECTS; n++)
+            if (hil_board.can[m].obj[n].held_at == INT64_MAX) hil_board.can[m].obj[n].held_at = end;
+}
+
 void hil_can_flush_filters(void)
 {
     for (int m = 0; m < N_MODULES; m++)
@@ -130,13 +139,17 @@ static void confirmed(CanModule *mod, uint32_t id, int ext, int aborted)
     for (int n = 1; n <= N_OBJECTS; n++) {
         MsgObject *o = &mod->obj[n];
         if (!o->used || !o->tx || !o->pending || o->id != id || o->ext != ext) continue;
-        o->pending--;
-        if (aborted) {
-            mod->aborted++;
-            return;
+        o->pending = 0;
+        if (!aborted) o->transmitted++;
+        else mod->aborted++;
+        if (o->held) { /* the data written since: its frame, once its request took effect */
+            o->held = 0;
+            o->pending = 1;
+            hil_out_record(mod->line, o->held_at > hil_board.now ? o->held_at : hil_board.now,
+                           o->id, o->ext ? FLAG_EXTENDED : 0, (uint8_t)o->len, o->data);
+        } else if (o->txie && !aborted) {
+            o->intpnd = 1;
         }
-        o->transmitted++;
-        if (o->txie && !o->pending) o->intpnd = 1;
         break;
     }
     if (aborted) return;
@@ -269,14 +282,17 @@ void hil_CAN_sendMessage(HilSite site, uint32_t base, uint32_t objID, uint16_t m
     if (!mod->started || mod->state == 2) return; /* in Init (not started, or bus-off) */
     uint8_t data[8] = {0};
     for (int i = 0; i < msgLen; i++) data[i] = (uint8_t)(msgData[i] & 0xFF);
-    uint8_t flags = o->ext ? FLAG_EXTENDED : 0;
-    if (o->pending) { /* new data replaces the frame that has not left yet */
-        hil_out_record(mod->line, hil_board.now, o->id, flags | FLAG_ABORT, 0, data);
-    }
-    o->pending++;
     memcpy(o->data, data, 8);
     o->len = msgLen;
-    hil_out_record(mod->line, hil_board.now, o->id, flags, (uint8_t)msgLen, data);
+    if (o->pending) { /* the newest data leaves when the frame on its way has gone */
+        o->held = 1;
+        o->held_at = hil_board.in_isr ? INT64_MAX : hil_board.now; /* an ISR's: at its end */
+        mod->busy++;
+        return;
+    }
+    o->pending = 1;
+    hil_out_record(mod->line, hil_board.now, o->id, o->ext ? FLAG_EXTENDED : 0, (uint8_t)msgLen,
+                   data);
 }
 
 bool hil_CAN_readMessage(HilSite site, uint32_t base, uint32_t objID, uint16_t *msgData)
@@ -444,6 +460,7 @@ void hil_can_report(FILE *out)
                 (unsigned long long)mod->dropped, (unsigned long long)tx,
                 (unsigned long long)rx);
         if (mod->aborted) fprintf(out, ", \"aborted\": %llu", (unsigned long long)mod->aborted);
+        if (mod->busy) fprintf(out, ", \"busy\": %llu", (unsigned long long)mod->busy);
         fputs("}", out);
         first = 0;
     }

@@ -141,6 +141,7 @@ static void run_isr(Source *s)
     int64_t end = start + hil_cycles_to_ns((uint64_t)s->cycles + b->charged);
     for (size_t at = b->isr_outbox_start; at < hil_outbox_len; at += 24) /* leave at its end */
         memcpy(hil_outbox + at + 2, &end, sizeof end);
+    hil_can_isr_ended(end);
     b->busy_until = end;
     b->busy_ns += end - start;
     s->runs++;

@@ -14,6 +14,7 @@
 enum {
     HELLO = 'H', WELCOME = 'W', OPEN = 'O', OPENED = 'P', FILTER = 'F', YIELD = 'Y',
     DELIVER = 'D', ADVANCE = 'A', ENDED = 'X', ERROR_PACKET = 'E', OPT_WAKE_ON_RX = 0x02,
+    OPT_WAKE_ON_TX = 0x04,
     RECORD = 24, VERSION = 1,
 };
 #define MAX_PACKET (1 + 6 + 8 + 4096 * RECORD)
@@ -77,7 +78,7 @@ void hil_link_connect(void)
 
 int hil_link_open(const char *line, uint32_t *bitrate)
 {
-    uint8_t open[2 + 200] = {OPEN, OPT_WAKE_ON_RX};
+    uint8_t open[2 + 200] = {OPEN, OPT_WAKE_ON_RX | OPT_WAKE_ON_TX}; /* its interrupts need both */
     size_t name = strlen(line);
     if (name > 200) hil_stop("a line name of %zu characters", name);
     memcpy(open + 2, line, name);

@@ -137,7 +137,9 @@ static void wait_rested(const char *why)
 {
     struct timespec until;
     clock_gettime(CLOCK_REALTIME, &until);
-    until.tv_sec += (time_t)hil_options.hang_s;
+    long long ns = until.tv_nsec + (long long)(hil_options.hang_s * 1e9);
+    until.tv_sec += (time_t)(ns / 1000000000LL);
+    until.tv_nsec = (long)(ns % 1000000000LL);
     while (sem_timedwait(&rested, &until) != 0) {
         if (errno == ETIMEDOUT) {
             fprintf(stderr, "board %s (%s): firmware hung: %s for %g s of wall time\n",
@@ -203,17 +205,33 @@ bool Interrupt_disableMaster(void)
 /* --- the runtime --- */
 
 /* The background loop's turn after a wake's ISRs: it runs from where they end (at the bus
- * time the CPU is free), until it waits for bus time or its quantum of wall time is over. */
+ * time the CPU is free), until it waits for bus time or has had its quantum of CPU time (its
+ * own thread's, so that a busy host delays the turn rather than shortening it). */
+static clockid_t fw_clock;
+
+static double fw_cpu_us(void)
+{
+    struct timespec ts;
+    clock_gettime(fw_clock, &ts);
+    return (double)ts.tv_sec * 1e6 + ts.tv_nsec / 1e3;
+}
+
 static void background_turn(void)
 {
     background_due = 0;
     int64_t wake = hil_board.now;
     if (hil_board.busy_until > wake) hil_board.now = hil_board.busy_until;
+    double start = fw_cpu_us();
     thaw();
     if (!hil_board.intm_enabled) { /* still setting up: until EINT or its next wait */
         wait_rested("main() did not reach EINT");
     } else {
-        if (hil_options.background_us > 0) usleep((useconds_t)hil_options.background_us);
+        double left = hil_options.background_us;
+        while (left > 0 && atomic_load(&fw_state) == RUNNING) {
+            struct timespec pause = {0, (long)(left * 1e3)};
+            nanosleep(&pause, NULL);
+            left = hil_options.background_us - (fw_cpu_us() - start);
+        }
         freeze();
     }
     hil_board.now = wake;
@@ -274,7 +292,8 @@ int main(int argc, char **argv)
     sem_init(&go, 0, 0);
     pthread_t dog;
     if (pthread_create(&dog, NULL, watchdog, NULL) ||
-        pthread_create(&fw_thread, NULL, firmware_thread, NULL))
+        pthread_create(&fw_thread, NULL, firmware_thread, NULL) ||
+        pthread_getcpuclockid(fw_thread, &fw_clock))
         hil_stop("cannot start its threads");
     wait_rested("main() did not reach EINT");
     hil_check_isr_options();

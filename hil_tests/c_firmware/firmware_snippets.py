@@ -1,0 +1,40 @@
+"""C firmware for the tests, written as driverlib examples are: set-up in main(), then
+EINT and a background loop; ISRs on CPU timers and CAN. ``timer_board(isr_body)`` is a board
+whose CPU timer 0 interrupts every ``period_us`` and runs ``isr_body``, then acknowledges
+the PIE group (unless told not to)."""
+
+from __future__ import annotations
+
+from hil_tests.c_firmware.c_systems import HEAD
+
+TX_SETUP = ("    CAN_initModule(CANA_BASE);\n"
+            "    CAN_setBitRate(CANA_BASE, DEVICE_SYSCLK_FREQ, 500000, 20);\n"
+            "    CAN_setupMessageObject(CANA_BASE, 1, 0x{tx_id:X}, CAN_MSG_FRAME_STD,\n"
+            "                           CAN_MSG_OBJ_TYPE_TX, 0, CAN_MSG_OBJ_NO_FLAGS, 2);\n")
+
+
+def timer_board(isr_body: str, period_us: int = 1000, tx_id: int = 0x100, ack: bool = True,
+                background: str = "", globals_: str = "", setup: str = "") -> str:
+    ack_line = "    Interrupt_clearACKGroup(INTERRUPT_ACK_GROUP1);\n" if ack else ""
+    return (HEAD + "#include <stddef.h>\n" + globals_ +
+            "static uint16_t n;\n__interrupt void tickISR(void)\n{\n" + isr_body + ack_line +
+            "}\n\nvoid main(void)\n{\n    Device_init();\n    Interrupt_initModule();\n"
+            "    Interrupt_initVectorTable();\n" + TX_SETUP.format(tx_id=tx_id) +
+            "    CAN_startModule(CANA_BASE);\n" + setup +
+            "    Interrupt_register(INT_TIMER0, &tickISR);\n"
+            f"    CPUTimer_setPeriod(CPUTIMER0_BASE, DEVICE_SYSCLK_FREQ / 1000000U * {period_us}U"
+            " - 1U);\n"
+            "    CPUTimer_setPreScaler(CPUTIMER0_BASE, 0);\n"
+            "    CPUTimer_enableInterrupt(CPUTIMER0_BASE);\n"
+            "    Interrupt_enable(INT_TIMER0);\n    CPUTimer_startTimer(CPUTIMER0_BASE);\n"
+            "    EINT;\n    ERTM;\n    for (;;) {\n" + background + "    }\n}\n")
+
+
+SEND_N = ("    uint16_t data[2] = {n & 0xFF, n >> 8};\n"
+          "    CAN_sendMessage(CANA_BASE, 1, 2, data);\n    n++;\n")
+
+# a board that acknowledges every frame (a lone sender gets no ACK and retransmits)
+LISTENER = (HEAD + "void main(void)\n{\n    CAN_initModule(CANA_BASE);\n"
+            "    CAN_setupMessageObject(CANA_BASE, 1, 0x7FF, CAN_MSG_FRAME_STD,\n"
+            "                           CAN_MSG_OBJ_TYPE_RX, 0, CAN_MSG_OBJ_NO_FLAGS, 8);\n"
+            "    CAN_startModule(CANA_BASE);\n    EINT;\n    for (;;) {\n    }\n}\n")
