@@ -1,16 +1,24 @@
 /* driverlib's calls for the CPU: interrupts, CPU timers, GPIO, the delay and the device's
- * set-up. The CAN module's are in can.c; the models they act on in cpu.c. */
+ * set-up, on the board model's CPU (model_cpu.c). The CAN module's are in api_can.c. */
 #include <math.h>
 #include <string.h>
 
-#include "board.h"
 #include "device.h"
 #include "options.h"
+#include "runtime.h"
 
 /* --- interrupts --- */
 
 void Interrupt_initModule(void) { HIL_API; }
 void Interrupt_initVectorTable(void) { HIL_API; }
+
+static Source *vector(uint32_t number, const HilSite *site)
+{
+    Source *s = hil_source(HIL_B, number);
+    if (!s) hil_site_stop(site, "interrupt 0x%04X: the bench's %s has no such interrupt",
+                          (unsigned)number, HIL_B->part);
+    return s;
+}
 
 static const char *handler_name(const char *text)
 {
@@ -23,10 +31,10 @@ void hil_Interrupt_register(HilSite site, uint32_t interruptNumber, void (*handl
                             const char *name)
 {
     HIL_API;
-    Source *s = hil_source(interruptNumber, &site);
+    Source *s = vector(interruptNumber, &site);
     if (!handler) hil_site_stop(&site, "a NULL handler for interrupt 0x%04X",
                                 (unsigned)interruptNumber);
-    s->handler = handler;
+    s->body = (void *)handler;
     s->name = handler_name(name);
     s->cycles = hil_isr_cycles(s->name);
 }
@@ -34,26 +42,26 @@ void hil_Interrupt_register(HilSite site, uint32_t interruptNumber, void (*handl
 void Interrupt_unregister(uint32_t interruptNumber)
 {
     HIL_API;
-    Source *s = hil_source(interruptNumber, NULL);
-    if (s) s->handler = NULL;
+    Source *s = hil_source(HIL_B, interruptNumber);
+    if (s) s->body = NULL;
 }
 
 void hil_Interrupt_enable(HilSite site, uint32_t interruptNumber)
 {
     HIL_API;
-    hil_source(interruptNumber, &site)->enabled = 1;
+    vector(interruptNumber, &site)->enabled = 1;
 }
 
 void hil_Interrupt_disable(HilSite site, uint32_t interruptNumber)
 {
     HIL_API;
-    hil_source(interruptNumber, &site)->enabled = 0;
+    vector(interruptNumber, &site)->enabled = 0;
 }
 
 void Interrupt_clearACKGroup(uint16_t group)
 {
     HIL_API;
-    hil_board.pie_blocked &= (uint16_t)~group;
+    HIL_B->pie_blocked &= (uint16_t)~group;
 }
 
 void hil_estop0(HilSite site)
@@ -69,7 +77,8 @@ static CpuTimer *timer(uint32_t base, const HilSite *site, int *index)
     for (int i = 0; i < N_TIMERS; i++)
         if (BASES[i] == base) {
             if (index) *index = i;
-            return &hil_board.timer[i];
+            HIL_B->timer[i].registers = 1;
+            return &HIL_B->timer[i];
         }
     hil_site_stop(site, "base 0x%X is not a CPU timer (CPUTIMER0_BASE, 1, 2)", (unsigned)base);
 }
@@ -91,33 +100,20 @@ void hil_CPUTimer_op(HilSite site, uint32_t base, int op)
     HIL_API;
     int index;
     CpuTimer *t = timer(base, &site, &index);
+    Board *b = HIL_B;
     switch (op) {
     case 0: t->tie = 1; break;
     case 1: t->tie = 0; break;
-    case 2: hil_start_timer(index); break; /* reload, then run */
-    case 3: /* stop: the counter holds what is left */
-        if (t->running) t->remaining_ns = t->started + t->period_ns - hil_board.now;
-        t->running = 0;
-        t->gen++;
+    case 2: /* reload, then run */
+        hil_timer_start(b, index, b->now + hil_timer_register_period(b, t));
         break;
+    case 3: hil_timer_stop(b, index); break; /* the counter holds what is left */
     case 4: /* reload: the count starts again from PRD */
-        if (t->running) hil_start_timer(index);
+        if (t->running) hil_timer_start(b, index, b->now + hil_timer_register_period(b, t));
         else t->remaining_ns = 0;
         break;
     case 5: t->tif = 0; break;
-    case 6: /* resume: run on from where it stopped */
-        if (!t->running) {
-            if (t->remaining_ns <= 0) {
-                hil_start_timer(index);
-            } else {
-                t->running = 1;
-                t->gen++;
-                t->period_ns = hil_cycles_to_ns(((uint64_t)t->prd + 1) * ((uint64_t)t->tddr + 1));
-                t->started = hil_board.now + t->remaining_ns - t->period_ns;
-                hil_schedule(hil_board.now + t->remaining_ns, EV_TIMER, index, t->gen);
-            }
-        }
-        break;
+    case 6: hil_timer_resume(b, index); break; /* run on from where it stopped */
     }
 }
 
@@ -132,7 +128,8 @@ uint32_t hil_CPUTimer_getTimerCount(HilSite site, uint32_t base)
     HIL_API;
     CpuTimer *t = timer(base, &site, NULL);
     if (!t->running) return t->prd;
-    __int128 cycles = (__int128)(hil_board.now - t->started) * hil_board.clock_hz / NS_PER_S;
+    int64_t started = t->next - t->period_ns; /* the last reload */
+    __int128 cycles = (__int128)(HIL_B->now - started) * HIL_B->clock_hz / NS_PER_S;
     uint64_t ticks = (uint64_t)(cycles / ((int64_t)t->tddr + 1));
     return t->prd - (uint32_t)(ticks % ((uint64_t)t->prd + 1));
 }
@@ -149,9 +146,9 @@ void hil_CPUTimer_setEmulationMode(HilSite site, uint32_t base, CPUTimer_Emulati
 static uint8_t *pin(uint32_t number, const HilSite *site)
 {
     if (number >= (uint32_t)hil_options.gpio_pins)
-        hil_site_stop(site, "GPIO %u: the %s has GPIO 0..%d", (unsigned)number, hil_board.part,
+        hil_site_stop(site, "GPIO %u: the %s has GPIO 0..%d", (unsigned)number, HIL_B->part,
                       hil_options.gpio_pins - 1);
-    return &hil_board.gpio[number];
+    return &hil_rt.gpio[number];
 }
 
 void hil_GPIO_writePin(HilSite site, uint32_t p, uint32_t outVal)
@@ -217,10 +214,10 @@ void SysCtl_serviceWatchdog(void) {}
 static void delay_cycles(uint64_t cycles)
 {
     if (hil_on_runtime_thread()) { /* in an ISR: it spins, and the ISR takes longer */
-        hil_board.charged += cycles;
+        HIL_B->charged += cycles;
         return;
     }
-    hil_background_wait(hil_board.now + hil_cycles_to_ns(cycles));
+    hil_background_wait(HIL_B->now + hil_cycles_to_ns(HIL_B, cycles));
 }
 
 void SysCtl_delay(uint32_t count) { HIL_API; delay_cycles(5ull * count); }
@@ -229,8 +226,8 @@ void hil_delay_us(double us)
 {
     HIL_API;
     if (!(us >= 0)) return;
-    delay_cycles((uint64_t)ceil(us * (double)hil_board.clock_hz / 1e6));
+    delay_cycles((uint64_t)ceil(us * (double)HIL_B->clock_hz / 1e6));
 }
 
-void HIL_chargeCycles(uint32_t cycles) { hil_board.charged += cycles; }
-uint64_t HIL_getBusTimeNs(void) { return (uint64_t)hil_board.now; }
+void HIL_chargeCycles(uint32_t cycles) { HIL_B->charged += cycles; }
+uint64_t HIL_getBusTimeNs(void) { return (uint64_t)HIL_B->now; }

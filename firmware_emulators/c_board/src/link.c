@@ -9,7 +9,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
-#include "board.h"
+#include "runtime.h"
 
 enum {
     HELLO = 'H', WELCOME = 'W', OPEN = 'O', OPENED = 'P', FILTER = 'F', YIELD = 'Y',
@@ -19,8 +19,8 @@ enum {
 };
 #define MAX_PACKET (1 + 6 + 8 + 4096 * RECORD)
 
-uint8_t hil_outbox[OUTBOX_MAX];
-size_t hil_outbox_len;
+static uint8_t outbox[OUTBOX_MAX];
+static size_t outbox_len;
 static int sock = -1;
 static uint8_t packet[MAX_PACKET];
 static char ended_reason[256];
@@ -39,8 +39,8 @@ static size_t receive(void)
         ssize_t n = recv(sock, packet, sizeof packet, 0);
         if (n > 0) return (size_t)n;
         if (n < 0 && errno == EINTR) continue;
-        if (n == 0) hil_stop("the kernel at %s closed the connection", hil_board.socket);
-        hil_stop("lost the kernel at %s (%s)", hil_board.socket, strerror(errno));
+        if (n == 0) hil_stop("the kernel at %s closed the connection", hil_rt.socket);
+        hil_stop("lost the kernel at %s (%s)", hil_rt.socket, strerror(errno));
     }
 }
 
@@ -58,22 +58,22 @@ static size_t reply(int kind, const char *what)
 void hil_link_connect(void)
 {
     struct sockaddr_un addr = {.sun_family = AF_UNIX};
-    if (strlen(hil_board.socket) >= sizeof addr.sun_path) hil_stop("socket path too long");
-    strcpy(addr.sun_path, hil_board.socket);
+    if (strlen(hil_rt.socket) >= sizeof addr.sun_path) hil_stop("socket path too long");
+    strcpy(addr.sun_path, hil_rt.socket);
     sock = socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
     if (sock < 0 || connect(sock, (struct sockaddr *)&addr, sizeof addr) < 0)
-        hil_stop("no hil-bench kernel at %s (%s)", hil_board.socket, strerror(errno));
+        hil_stop("no hil-bench kernel at %s (%s)", hil_rt.socket, strerror(errno));
     int buffer = 4 * 1024 * 1024;
     setsockopt(sock, SOL_SOCKET, SO_RCVBUF, &buffer, sizeof buffer);
     uint8_t hello[1 + 3 + 200] = {HELLO, VERSION, 0, 1};
-    size_t name = strlen(hil_board.name);
+    size_t name = strlen(hil_rt.name);
     if (name > 200) hil_stop("a board name of %zu characters (at most 200)", name);
-    memcpy(hello + 4, hil_board.name, name);
+    memcpy(hello + 4, hil_rt.name, name);
     send_packet(hello, 4 + name);
     size_t n = reply(WELCOME, "greeting");
     if (n < 1 + 17) hil_stop("a short WELCOME from the kernel");
-    hil_board.realtime = packet[1];
-    memcpy(&hil_board.now, packet + 2, 8);
+    hil_rt.realtime = packet[1];
+    memcpy(&HIL_B->now, packet + 2, 8);
 }
 
 int hil_link_open(const char *line, uint32_t *bitrate)
@@ -109,9 +109,9 @@ void hil_link_filters(int line, const uint32_t (*entries)[3], int n, int accept_
 void hil_out_record(int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
                     const uint8_t *data)
 {
-    if (hil_outbox_len + RECORD > OUTBOX_MAX)
+    if (outbox_len + RECORD > OUTBOX_MAX)
         hil_stop("more than %d frames and requests in one step", OUTBOX_MAX / RECORD);
-    uint8_t *r = hil_outbox + hil_outbox_len;
+    uint8_t *r = outbox + outbox_len;
     uint16_t index = (uint16_t)line;
     memcpy(r, &index, 2);
     memcpy(r + 2, &t, 8);
@@ -119,18 +119,18 @@ void hil_out_record(int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc
     r[14] = flags;
     r[15] = dlc;
     memcpy(r + 16, data, 8);
-    hil_outbox_len += RECORD;
+    outbox_len += RECORD;
 }
 
 void hil_link_yield(int64_t next_wake)
 {
-    hil_can_flush_filters();
+    hil_can_flush_filters(HIL_B);
     static uint8_t out[1 + 8 + OUTBOX_MAX];
     out[0] = YIELD;
     memcpy(out + 1, &next_wake, 8);
-    memcpy(out + 9, hil_outbox, hil_outbox_len);
-    send_packet(out, 9 + hil_outbox_len);
-    hil_outbox_len = 0;
+    memcpy(out + 9, outbox, outbox_len);
+    send_packet(out, 9 + outbox_len);
+    outbox_len = 0;
 }
 
 static void dispatch(const uint8_t *body, size_t n)
@@ -144,7 +144,7 @@ static void dispatch(const uint8_t *body, size_t n)
         memcpy(&line, r, 2);
         memcpy(&t, r + 2, 8);
         memcpy(&id, r + 10, 4);
-        hil_can_record(line, t, id, r[14], r[15], r + 16);
+        hil_can_record(HIL_B, line, t, id, r[14], r[15], r + 16);
     }
 }
 
@@ -155,11 +155,11 @@ const char *hil_link_wait(void)
         if (packet[0] == DELIVER) {
             dispatch(packet + 1, n - 1);
         } else if (packet[0] == ADVANCE && n >= 9) {
-            memcpy(&hil_board.now, packet + 1, 8);
+            memcpy(&HIL_B->now, packet + 1, 8);
             dispatch(packet + 9, n - 9);
             return NULL;
         } else if (packet[0] == ENDED && n >= 9) {
-            memcpy(&hil_board.now, packet + 1, 8);
+            memcpy(&HIL_B->now, packet + 1, 8);
             snprintf(ended_reason, sizeof ended_reason, "%.*s", (int)(n - 9),
                      (const char *)packet + 9);
             return ended_reason;

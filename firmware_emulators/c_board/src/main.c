@@ -19,6 +19,7 @@
 #include <errno.h>
 #include <pthread.h>
 #include <semaphore.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdatomic.h>
 #include <stdlib.h>
@@ -26,8 +27,8 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "board.h"
 #include "options.h"
+#include "runtime.h"
 
 #define FIRMWARE_CRASH 3
 #define USAGE 2
@@ -57,7 +58,7 @@ static void __attribute__((noreturn)) vreport(int code, const char *prefix, cons
 {
     char text[1024];
     vsnprintf(text, sizeof text, fmt, ap);
-    fprintf(stderr, "board %s (%s): %s%s\n", hil_board.name, hil_board.part, prefix, text);
+    fprintf(stderr, "board %s (%s): %s%s\n", hil_rt.name, HIL_B->part, prefix, text);
     fflush(stderr);
     _exit(code);
 }
@@ -73,7 +74,7 @@ void hil_site_stop(const HilSite *site, const char *fmt, ...)
 {
     char prefix[512];
     snprintf(prefix, sizeof prefix, "firmware stopped at %s:%d, bus time %.6f s: %s: ",
-             site->file, site->line, hil_board.now / 1e9, site->call);
+             site->file, site->line, HIL_B->now / 1e9, site->call);
     va_list ap;
     va_start(ap, fmt);
     vreport(FIRMWARE_CRASH, prefix, fmt, ap);
@@ -86,11 +87,11 @@ static void on_crash(int sig)
     char text[512];
     int n = snprintf(text, sizeof text,
                      "board %s (%s): firmware crashed with %s %s%s at bus time %.6f s\n",
-                     hil_board.name, hil_board.part, sigabbrev_np(sig) ? sigabbrev_np(sig) : "?",
+                     hil_rt.name, HIL_B->part, sigabbrev_np(sig) ? sigabbrev_np(sig) : "?",
                      hil_current_isr && hil_on_runtime_thread() ? "in ISR " : "in ",
                      hil_current_isr && hil_on_runtime_thread() ? hil_current_isr
                      : hil_on_runtime_thread() ? "the bench's runtime" : "main()",
-                     hil_board.now / 1e9);
+                     HIL_B->now / 1e9);
     if (write(2, text, (size_t)n) < 0) _exit(FIRMWARE_CRASH);
     _exit(FIRMWARE_CRASH);
 }
@@ -143,7 +144,7 @@ static void wait_rested(const char *why)
     while (sem_timedwait(&rested, &until) != 0) {
         if (errno == ETIMEDOUT) {
             fprintf(stderr, "board %s (%s): firmware hung: %s for %g s of wall time\n",
-                    hil_board.name, hil_board.part, why, hil_options.hang_s);
+                    hil_rt.name, HIL_B->part, why, hil_options.hang_s);
             _exit(FIRMWARE_CRASH);
         }
     }
@@ -169,23 +170,66 @@ static void thaw(void)
 
 static int background_due;
 
-void hil_background_due(void) { background_due = 1; }
-
 void hil_background_wait(int64_t until)
 {
-    hil_schedule(until, EV_BACKGROUND, 0, 0);
+    hil_schedule(HIL_B, until, EV_BACKGROUND, 0, 0);
     rest();
 }
 
+/* --- the model's node: this process --- */
+
+Runtime hil_rt;
+const char *hil_current_isr;
+
+static void isr_started(int started)
+{
+    atomic_store(&isr_wall_start, started ? (long long)(wall_now() * 1e6) : 0);
+}
+
+static void node_send(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
+                      const uint8_t *data)
+{
+    (void)b;
+    hil_out_record(line, t, id, flags, dlc, data);
+}
+
+static void node_filters(Board *b, int line, const uint32_t (*entries)[3], int n)
+{
+    (void)b;
+    hil_link_filters(line, entries, n, 0);
+}
+
+static int node_run_isr(Board *b, Source *s, uint64_t *cycles)
+{
+    hil_current_isr = s->name;
+    isr_started(1);
+    ((void (*)(void))s->body)();
+    isr_started(0);
+    hil_current_isr = NULL;
+    *cycles = (uint64_t)s->cycles + b->charged;
+    return 0;
+}
+
+static void node_background(Board *b)
+{
+    (void)b;
+    background_due = 1; /* a background delay ended: its turn at this wake */
+}
+
+const NodeOps hil_runtime_ops = {
+    .send = node_send, .filters = node_filters, .run_isr = node_run_isr,
+    .background = node_background,
+};
+
 bool Interrupt_enableMaster(void)
 {
-    bool was_disabled = !hil_board.intm_enabled;
+    bool was_disabled = !HIL_B->intm_enabled;
     if (hil_on_runtime_thread()) return was_disabled; /* in an ISR: no nesting */
     sigset_t set;
     sigemptyset(&set);
     sigaddset(&set, SIGUSR1);
-    if (!hil_board.intm_enabled) {
-        hil_board.intm_enabled = 1;
+    if (!HIL_B->intm_enabled) {
+        HIL_B->intm_enabled = 1;
         rest(); /* main() stops at its first EINT: the ISRs start from a known point */
     }
     pthread_sigmask(SIG_UNBLOCK, &set, NULL);
@@ -219,11 +263,11 @@ static double fw_cpu_us(void)
 static void background_turn(void)
 {
     background_due = 0;
-    int64_t wake = hil_board.now;
-    if (hil_board.busy_until > wake) hil_board.now = hil_board.busy_until;
+    int64_t wake = HIL_B->now;
+    if (HIL_B->busy_until > wake) HIL_B->now = HIL_B->busy_until;
     double start = fw_cpu_us();
     thaw();
-    if (!hil_board.intm_enabled) { /* still setting up: until EINT or its next wait */
+    if (!HIL_B->intm_enabled) { /* still setting up: until EINT or its next wait */
         wait_rested("main() did not reach EINT");
     } else {
         double left = hil_options.background_us;
@@ -234,8 +278,8 @@ static void background_turn(void)
         }
         freeze();
     }
-    hil_board.now = wake;
-    hil_dispatch(); /* what the background loop enabled or acknowledged */
+    HIL_B->now = wake;
+    hil_dispatch(HIL_B); /* what the background loop enabled or acknowledged */
 }
 
 static void *watchdog(void *arg)
@@ -246,7 +290,7 @@ static void *watchdog(void *arg)
         long long started = atomic_load(&isr_wall_start);
         if (started && wall_now() - started / 1e6 > hil_options.hang_s) {
             fprintf(stderr, "board %s (%s): firmware hung in ISR %s: it ran for more than %g s "
-                    "of wall time\n", hil_board.name, hil_board.part,
+                    "of wall time\n", hil_rt.name, HIL_B->part,
                     hil_current_isr ? hil_current_isr : "?", hil_options.hang_s);
             _exit(FIRMWARE_CRASH);
         }
@@ -254,17 +298,12 @@ static void *watchdog(void *arg)
     return NULL;
 }
 
-void hil_isr_started(int started)
-{
-    atomic_store(&isr_wall_start, started ? (long long)(wall_now() * 1e6) : 0);
-}
-
 static void write_report(void)
 {
     if (!hil_options.report) return;
     FILE *out = fopen(hil_options.report, "w");
     if (!out) hil_stop("cannot write its report %s (%s)", hil_options.report, strerror(errno));
-    hil_cpu_report(out);
+    hil_report(out);
     fclose(out);
 }
 
@@ -297,13 +336,14 @@ int main(int argc, char **argv)
         hil_stop("cannot start its threads");
     wait_rested("main() did not reach EINT");
     hil_check_isr_options();
-    hil_dispatch(); /* what was flagged while interrupts were disabled */
+    hil_dispatch(HIL_B); /* what was flagged while interrupts were disabled */
     background_turn();
     for (;;) {
-        hil_link_yield(hil_next_event());
+        if (HIL_B->failed) hil_stop("the board model failed (too many events or outputs)");
+        hil_link_yield(hil_next_event(HIL_B));
         if (hil_link_wait()) break; /* the run ended */
         uint64_t runs = hil_isr_runs();
-        hil_run_events(hil_board.now);
+        hil_run_events(HIL_B, HIL_B->now);
         if (hil_isr_runs() != runs || background_due) background_turn();
     }
     write_report();

@@ -3,8 +3,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "board.h"
 #include "options.h"
+#include "runtime.h"
 
 Options hil_options = {.background_us = 20.0, .hang_s = 10.0, .gpio_pins = 256};
 
@@ -24,9 +24,11 @@ static double number(const char *option, const char *text, double low)
 
 void hil_parse_options(int argc, char **argv)
 {
-    Board *b = &hil_board;
+    Runtime *b = &hil_rt;
+    const char *part = "?";
+    int64_t clock_hz = 0;
     b->name = "?";
-    b->part = "?";
+    HIL_B->part = part;
     for (int i = 1; i < argc; i++) {
         const char *option = argv[i];
         if (i + 1 >= argc) {
@@ -36,8 +38,8 @@ void hil_parse_options(int argc, char **argv)
         const char *value = argv[++i];
         if (!strcmp(option, "--socket")) b->socket = value;
         else if (!strcmp(option, "--name")) b->name = value;
-        else if (!strcmp(option, "--part")) b->part = value;
-        else if (!strcmp(option, "--clock")) b->clock_hz = (int64_t)number(option, value, 1);
+        else if (!strcmp(option, "--part")) HIL_B->part = part = value;
+        else if (!strcmp(option, "--clock")) clock_hz = (int64_t)number(option, value, 1);
         else if (!strcmp(option, "--can-kind")) b->can_kind = value;
         else if (!strcmp(option, "--report")) hil_options.report = value;
         else if (!strcmp(option, "--background-us"))
@@ -60,11 +62,11 @@ void hil_parse_options(int argc, char **argv)
             hil_stop("unknown option %s", option);
         }
     }
-    if (!b->socket || !b->clock_hz || !b->can_kind) {
+    if (!b->socket || !clock_hz || !b->can_kind) {
         fputs(USAGE_TEXT, stderr);
         hil_stop("--socket, --clock and --can-kind are required");
     }
-    b->search_high_first = !strcmp(b->can_kind, "eCAN");
+    hil_board_init(HIL_B, &hil_runtime_ops, NULL, part, clock_hz, !strcmp(b->can_kind, "eCAN"));
 }
 
 void hil_attach_modules(void)
@@ -72,11 +74,10 @@ void hil_attach_modules(void)
     for (int m = 0; m < N_MODULES; m++) {
         const char *line = hil_options.can_lines[m];
         if (!line) continue;
-        CanModule *mod = &hil_board.can[m];
-        mod->attached = 1;
-        mod->line_name = line;
-        mod->line = hil_link_open(line, &mod->bitrate_line);
-        hil_link_filters(mod->line, NULL, 0, 0); /* nothing until objects are set up */
+        hil_rt.line_names[m] = line;
+        hil_can_attach(HIL_B, m, hil_link_open(line, &hil_rt.line_bitrates[m]));
+        hil_link_filters(HIL_B->can[m].line, NULL, 0, 0); /* nothing until objects are set up */
+        HIL_B->can[m].filters_dirty = 0;
     }
 }
 
@@ -91,15 +92,15 @@ void hil_check_isr_options(void)
 {
     for (int i = 0; i < hil_options.n_isr; i++) {
         int found = 0;
-        for (int k = 0; k < hil_board.n_sources; k++)
-            found |= hil_board.sources[k].handler && !strcmp(hil_board.sources[k].name,
-                                                             hil_options.isr_names[i]);
+        for (int k = 0; k < HIL_B->n_sources; k++)
+            found |= HIL_B->sources[k].body && !strcmp(HIL_B->sources[k].name,
+                                                       hil_options.isr_names[i]);
         if (!found) {
             char names[512] = "";
-            for (int k = 0; k < hil_board.n_sources; k++)
-                if (hil_board.sources[k].handler) {
+            for (int k = 0; k < HIL_B->n_sources; k++)
+                if (HIL_B->sources[k].body) {
                     strncat(names, names[0] ? ", " : "", sizeof names - strlen(names) - 1);
-                    strncat(names, hil_board.sources[k].name, sizeof names - strlen(names) - 1);
+                    strncat(names, HIL_B->sources[k].name, sizeof names - strlen(names) - 1);
                 }
             hil_stop("isr_cycles names %s, which the firmware did not register with "
                      "Interrupt_register (registered: %s)", hil_options.isr_names[i],
@@ -111,31 +112,53 @@ void hil_check_isr_options(void)
 uint64_t hil_isr_runs(void)
 {
     uint64_t runs = 0;
-    for (int k = 0; k < hil_board.n_sources; k++) runs += hil_board.sources[k].runs;
+    for (int k = 0; k < HIL_B->n_sources; k++) runs += HIL_B->sources[k].runs;
     return runs;
 }
 
-void hil_cpu_report(FILE *out)
+static void can_report(FILE *out)
 {
-    Board *b = &hil_board;
-    double load = 0.0;
-    if (b->now > 0) {
-        int64_t ahead = b->busy_until > b->now ? b->busy_until - b->now : 0;
-        load = (double)(b->busy_ns - ahead) / (double)b->now;
-        if (load > 1.0) load = 1.0;
+    static const char *STATES[] = {"error-active", "error-passive", "bus-off"};
+    int first = 1;
+    fputs("\"can\": {", out);
+    for (int m = 0; m < N_MODULES; m++) {
+        CanModule *mod = &HIL_B->can[m];
+        if (!mod->attached) continue;
+        uint64_t overruns = 0, tx = 0, rx = 0;
+        for (int n = 1; n <= N_OBJECTS; n++) {
+            overruns += mod->obj[n].overruns;
+            tx += mod->obj[n].transmitted;
+            rx += mod->obj[n].received;
+        }
+        fprintf(out, "%s\"%c\": {\"state\": \"%s\", \"tec\": %d, \"rec\": %d, "
+                "\"rx_overruns\": %llu, \"rx_dropped\": %llu, \"transmitted\": %llu, "
+                "\"received\": %llu", first ? "" : ", ", 'A' + m, STATES[mod->state % 3],
+                mod->tec, mod->rec, (unsigned long long)overruns,
+                (unsigned long long)mod->dropped, (unsigned long long)tx,
+                (unsigned long long)rx);
+        if (mod->aborted) fprintf(out, ", \"aborted\": %llu", (unsigned long long)mod->aborted);
+        if (mod->busy) fprintf(out, ", \"busy\": %llu", (unsigned long long)mod->busy);
+        fputs("}", out);
+        first = 0;
     }
-    fprintf(out, "{\"board\": \"%s\", \"firmware\": \"c\", \"cpu\": {\"load\": %.17g, \"isrs\": {",
-            b->part, load);
+    fputs("}", out);
+}
+
+void hil_report(FILE *out)
+{
+    Board *b = HIL_B;
+    fprintf(out, "{\"board\": \"%s\", \"firmware\": \"c\", \"cpu\": {\"load\": %.17g, "
+            "\"isrs\": {", b->part, hil_cpu_load(b));
     int first = 1;
     for (int k = 0; k < b->n_sources; k++) {
         Source *s = &b->sources[k];
-        if (!s->handler) continue;
+        if (!s->body) continue;
         fprintf(out, "%s\"%s\": {\"runs\": %llu, \"overruns\": %llu, \"lost\": %llu, "
                 "\"worst_us\": %.17g}", first ? "" : ", ", s->name, (unsigned long long)s->runs,
                 (unsigned long long)s->overruns, (unsigned long long)s->lost, s->worst_ns / 1e3);
         first = 0;
     }
     fputs("}}, ", out);
-    hil_can_report(out);
+    can_report(out);
     fputs(", \"sci\": {}, \"adc_conversions\": 0}\n", out);
 }

@@ -23,6 +23,5 @@ void hil_attach_modules(void);       /* open the lines of the attached CAN modul
 uint32_t hil_isr_cycles(const char *name); /* the cycles declared for an ISR (default 1000) */
 void hil_check_isr_options(void);    /* every declared ISR exists */
 uint64_t hil_isr_runs(void);
-void hil_cpu_report(FILE *out);
 
 #endif

@@ -1,0 +1,259 @@
+/* driverlib's CAN calls on the board model's CAN modules (model_can.c): the argument checks
+ * that stop the board with the call's source line, and the registers' view of the model. */
+#include <string.h>
+
+#include "hil/can.h"
+#include "runtime.h"
+
+static const uint32_t BASES[N_MODULES] = {CANA_BASE, CANB_BASE};
+
+int hil_can_index(uint32_t base, const HilSite *site)
+{
+    for (int m = 0; m < N_MODULES; m++) {
+        if (BASES[m] != base) continue;
+        if (!HIL_B->can[m].attached)
+            hil_site_stop(site, "CAN-%c is not attached to a line: attach it (can = { %c = "
+                          "\"LINE\" } in the system file)", 'A' + m, 'A' + m);
+        return m;
+    }
+    hil_site_stop(site, "base 0x%X is not a CAN module (CANA_BASE, CANB_BASE)", (unsigned)base);
+}
+
+static CanModule *module(uint32_t base, const HilSite *site)
+{
+    return &HIL_B->can[hil_can_index(base, site)];
+}
+
+static MsgObject *object(uint32_t base, uint32_t number, const HilSite *site)
+{
+    CanModule *mod = module(base, site);
+    if (number < 1 || number > N_OBJECTS)
+        hil_site_stop(site, "message object %u: driverlib numbers them 1..32", (unsigned)number);
+    return &mod->obj[number];
+}
+
+void hil_CAN_initModule(HilSite site, uint32_t base)
+{
+    HIL_API;
+    hil_can_reset(HIL_B, hil_can_index(base, &site));
+    module(base, &site)->started = 0;
+}
+
+void hil_CAN_selectClockSource(HilSite site, uint32_t base, CAN_ClockSource source)
+{
+    HIL_API;
+    (void)source;
+    module(base, &site);
+}
+
+void hil_CAN_setBitRate(HilSite site, uint32_t base, uint32_t clock, uint32_t bitRate,
+                        uint16_t bitTime)
+{
+    HIL_API;
+    int m = hil_can_index(base, &site);
+    if (clock != (uint32_t)HIL_B->clock_hz)
+        hil_site_stop(&site, "a clock of %u Hz; the %s's CAN clock is %lld Hz", (unsigned)clock,
+                      HIL_B->part, (long long)HIL_B->clock_hz);
+    if (bitTime < 8 || bitTime > 25)
+        hil_site_stop(&site, "a bit time of %u quanta: the module takes 8..25", bitTime);
+    if (bitRate != hil_rt.line_bitrates[m])
+        hil_site_stop(&site, "%u bit/s, but line %s runs at %u bit/s", (unsigned)bitRate,
+                      hil_rt.line_names[m], (unsigned)hil_rt.line_bitrates[m]);
+}
+
+void hil_CAN_setBitTiming(HilSite site, uint32_t base, uint16_t prescaler,
+                          uint16_t prescalerExtension, uint16_t tSeg1, uint16_t tSeg2,
+                          uint16_t sjw)
+{
+    HIL_API;
+    int m = hil_can_index(base, &site);
+    uint64_t brp = (uint64_t)prescaler + 1 + 64ull * prescalerExtension;
+    uint64_t quanta = 1 + ((uint64_t)tSeg1 + 1) + ((uint64_t)tSeg2 + 1);
+    (void)sjw;
+    if ((uint64_t)HIL_B->clock_hz != brp * quanta * hil_rt.line_bitrates[m])
+        hil_site_stop(&site, "these bit timings give %.0f bit/s, but line %s runs at %u bit/s",
+                      (double)HIL_B->clock_hz / (double)(brp * quanta), hil_rt.line_names[m],
+                      (unsigned)hil_rt.line_bitrates[m]);
+}
+
+void hil_CAN_startModule(HilSite site, uint32_t base)
+{
+    HIL_API;
+    module(base, &site)->started = 1;
+}
+
+void hil_CAN_setupMessageObject(HilSite site, uint32_t base, uint32_t objID, uint32_t msgID,
+                                CAN_MsgFrameType frame, CAN_MsgObjType msgType,
+                                uint32_t msgIDMask, uint32_t flags, uint16_t msgLen)
+{
+    HIL_API;
+    object(base, objID, &site);
+    int ext = frame == CAN_MSG_FRAME_EXT;
+    if (msgID > (ext ? 0x1FFFFFFFu : 0x7FFu))
+        hil_site_stop(&site, "identifier 0x%X does not fit a%s frame", (unsigned)msgID,
+                      ext ? "n extended" : " standard");
+    if (msgLen > 8) hil_site_stop(&site, "a length of %u bytes: a CAN frame holds 0..8", msgLen);
+    if (msgType == CAN_MSG_OBJ_TYPE_TX_REMOTE || msgType == CAN_MSG_OBJ_TYPE_RXTX_REMOTE)
+        hil_site_stop(&site, "remote-frame objects are not emulated by hil-bench");
+    hil_can_setup(HIL_B, hil_can_index(base, &site), (int)objID, msgType == CAN_MSG_OBJ_TYPE_TX,
+                  msgID, ext, msgIDMask, (flags & CAN_MSG_OBJ_USE_ID_FILTER) != 0,
+                  (flags & CAN_MSG_OBJ_TX_INT_ENABLE) != 0,
+                  (flags & CAN_MSG_OBJ_RX_INT_ENABLE) != 0, 0, msgLen);
+}
+
+void hil_CAN_sendMessage(HilSite site, uint32_t base, uint32_t objID, uint16_t msgLen,
+                         const uint16_t *msgData)
+{
+    HIL_API;
+    MsgObject *o = object(base, objID, &site);
+    if (!o->used || !o->tx)
+        hil_site_stop(&site, "message object %u is not a transmit object", (unsigned)objID);
+    if (msgLen > 8) hil_site_stop(&site, "a length of %u bytes: a CAN frame holds 0..8", msgLen);
+    if (!module(base, &site)->started) return; /* in Init: nothing leaves */
+    uint8_t data[8] = {0};
+    for (int i = 0; i < msgLen; i++) data[i] = (uint8_t)(msgData[i] & 0xFF);
+    hil_can_request(HIL_B, hil_can_index(base, &site), (int)objID, data, msgLen, 1);
+}
+
+bool hil_CAN_readMessage(HilSite site, uint32_t base, uint32_t objID, uint16_t *msgData)
+{
+    HIL_API;
+    MsgObject *o = object(base, objID, &site);
+    for (int i = 0; i < o->len; i++) msgData[i] = o->data[i];
+    return hil_can_take(HIL_B, hil_can_index(base, &site), (int)objID) != 0;
+}
+
+void hil_CAN_clearMessage(HilSite site, uint32_t base, uint32_t objID)
+{
+    HIL_API;
+    memset(object(base, objID, &site), 0, sizeof(MsgObject));
+    module(base, &site)->filters_dirty = 1;
+}
+
+void hil_CAN_enableInterrupt(HilSite site, uint32_t base, uint32_t intFlags)
+{
+    HIL_API;
+    module(base, &site)->int_enable |= intFlags;
+    hil_can_update_line(HIL_B, hil_can_index(base, &site));
+}
+
+void hil_CAN_disableInterrupt(HilSite site, uint32_t base, uint32_t intFlags)
+{
+    HIL_API;
+    module(base, &site)->int_enable &= ~intFlags;
+}
+
+void hil_CAN_setInterruptMux(HilSite site, uint32_t base, uint32_t mux)
+{
+    HIL_API;
+    module(base, &site);
+    if (mux) hil_site_stop(&site, "interrupt line 1 (a mux of 0x%X) is not emulated by hil-bench",
+                           (unsigned)mux);
+}
+
+void hil_CAN_enableGlobalInterrupt(HilSite site, uint32_t base, uint16_t intLineMask)
+{
+    HIL_API;
+    module(base, &site)->global_enable |= intLineMask;
+    hil_can_update_line(HIL_B, hil_can_index(base, &site));
+}
+
+void hil_CAN_disableGlobalInterrupt(HilSite site, uint32_t base, uint16_t intLineMask)
+{
+    HIL_API;
+    module(base, &site)->global_enable &= ~(uint32_t)intLineMask;
+}
+
+bool hil_CAN_getGlobalInterruptStatus(HilSite site, uint32_t base, uint16_t intLineMask)
+{
+    HIL_API;
+    return (module(base, &site)->global_flag & intLineMask & CAN_GLOBAL_INT_CANINT0) != 0;
+}
+
+void hil_CAN_clearGlobalInterruptStatus(HilSite site, uint32_t base, uint16_t intLineMask)
+{
+    HIL_API;
+    if (intLineMask & CAN_GLOBAL_INT_CANINT0) module(base, &site)->global_flag = 0;
+    hil_can_update_line(HIL_B, hil_can_index(base, &site)); /* still asserted: again */
+}
+
+uint32_t hil_CAN_getInterruptCause(HilSite site, uint32_t base)
+{
+    HIL_API;
+    return hil_can_int0id(module(base, &site));
+}
+
+void hil_CAN_clearInterruptStatus(HilSite site, uint32_t base, uint32_t intClr)
+{
+    HIL_API;
+    if (intClr == CAN_INT_INT0ID_STATUS) {
+        module(base, &site)->status_int = 0;
+        return;
+    }
+    object(base, intClr, &site)->intpnd = 0;
+}
+
+uint32_t hil_CAN_getStatus(HilSite site, uint32_t base)
+{
+    HIL_API;
+    CanModule *mod = module(base, &site);
+    uint32_t es = mod->es;
+    mod->es &= ~(uint32_t)(CAN_STATUS_TXOK | CAN_STATUS_RXOK | CAN_STATUS_LEC_MSK);
+    mod->status_int = 0; /* reading the status register clears the status interrupt */
+    return es;
+}
+
+static uint32_t object_bits(const CanModule *mod, int which)
+{
+    uint32_t bits = 0;
+    for (int n = 1; n <= N_OBJECTS; n++)
+        if (which ? mod->obj[n].pending : mod->obj[n].newdat) bits |= 1u << (n - 1);
+    return bits;
+}
+
+uint32_t hil_CAN_getNewDataFlags(HilSite site, uint32_t base)
+{
+    HIL_API;
+    return object_bits(module(base, &site), 0);
+}
+
+uint32_t hil_CAN_getTxRequests(HilSite site, uint32_t base)
+{
+    HIL_API;
+    return object_bits(module(base, &site), 1);
+}
+
+bool hil_CAN_getErrorCount(HilSite site, uint32_t base, uint32_t *rxCount, uint32_t *txCount)
+{
+    HIL_API;
+    CanModule *mod = module(base, &site);
+    *rxCount = (uint32_t)(mod->rec > 127 ? 127 : mod->rec);
+    *txCount = (uint32_t)(mod->tec > 255 ? 255 : mod->tec);
+    return mod->rec >= 128; /* RP: receive error passive */
+}
+
+void hil_CAN_enableTestMode(HilSite site, uint32_t base, uint16_t mode)
+{
+    HIL_API;
+    module(base, &site);
+    hil_site_stop(&site, "test mode 0x%X is not emulated by hil-bench yet", mode);
+}
+
+void hil_CAN_disableTestMode(HilSite site, uint32_t base)
+{
+    HIL_API;
+    module(base, &site);
+}
+
+void hil_CAN_enableRetry(HilSite site, uint32_t base)
+{
+    HIL_API;
+    module(base, &site);
+}
+
+void hil_CAN_disableRetry(HilSite site, uint32_t base)
+{
+    HIL_API;
+    module(base, &site);
+    hil_site_stop(&site, "one-shot transmission is not emulated by hil-bench");
+}

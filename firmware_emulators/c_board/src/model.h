@@ -1,0 +1,164 @@
+/* The board model: one C2000 part's CPU (its interrupts, the cost of its ISRs, its three CPU
+ * timers) and its CAN modules (32 message objects each). It exists once, for Python and C
+ * firmware alike: a C board's runtime drives it (firmware_emulators/c_board/src/main.c), and
+ * the Python HAL is its binding (firmware_emulators/hal/_model.c). What is around it — the
+ * kernel link, the ISR bodies, the outputs that are not frames — it reaches through its node's
+ * operations, so neither side knows the other. */
+#ifndef HIL_MODEL_H
+#define HIL_MODEL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define NS_PER_S 1000000000LL
+#define NO_WAKE (-1LL)
+#define MAX_EVENTS 256
+#define MAX_SOURCES 16
+#define N_OBJECTS 32
+#define N_MODULES 2
+#define N_TIMERS 3
+#define MAX_ISR_OUTPUTS 512
+
+/* the kernel protocol's record flags (bench/bus/protocol.py) */
+#define FLAG_EXTENDED 0x01
+#define FLAG_REMOTE 0x02
+#define FLAG_ERROR 0x04
+#define FLAG_OWN 0x08
+#define FLAG_ABORT 0x10
+#define FILTER_STD 1
+#define FILTER_EXT 2
+#define FILTER_WAKE 0x80
+
+typedef struct Board Board;
+
+typedef struct Source {
+    uint32_t number;  /* driverlib's INT_TIMER0 ... (group << 8 | channel): lower runs first */
+    const char *name; /* the handler's, for reports and crash lines */
+    void *body;       /* the handler: a C function, or the binding's callable */
+    int enabled, flag, auto_ack; /* auto_ack: the Python HAL has no PIE to acknowledge */
+    int64_t trigger, period_ns;  /* period: its timer's, for overruns (0: none) */
+    uint32_t cycles;             /* declared cost of one run */
+    uint64_t runs, overruns, lost;
+    int64_t worst_ns;
+} Source;
+
+typedef struct {
+    void (*send)(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
+                 const uint8_t *data);
+    void (*filters)(Board *b, int line, const uint32_t (*entries)[3], int n);
+    int (*run_isr)(Board *b, Source *s, uint64_t *cycles); /* its body; 0, or -1: failed */
+    void (*isr_ended)(Board *b, Source *s, int64_t end);   /* may be NULL */
+    void (*triggered)(Board *b, Source *s);  /* a timer's trigger (ADC starts); may be NULL */
+    void (*background)(Board *b);            /* a background delay ended; may be NULL */
+} NodeOps;
+
+typedef struct { int64_t t; uint64_t seq; int kind, arg; uint32_t gen; } Event;
+enum { EV_TIMER, EV_DISPATCH, EV_BACKGROUND };
+
+typedef struct {
+    uint32_t prd;
+    uint16_t tddr;
+    int registers; /* its period is PRD and TDDR's (driverlib), not a given one (Python) */
+    int running, tie, tif;
+    uint32_t gen;
+    int64_t next, period_ns, remaining_ns;
+    Source *source;
+} CpuTimer;
+
+typedef struct {
+    int used, tx, ext, use_mask, txie, rxie, overwrite_protect;
+    uint32_t id, mask;
+    uint16_t len;
+    uint8_t data[8];
+    int newdat, msglst, intpnd;
+    uint32_t rx_id; /* what was received: its identifier, kind and end */
+    int rx_ext;
+    int64_t rx_t;
+    int pending;     /* a frame requested and not yet confirmed */
+    int held;        /* data written while it was pending: sent once it is confirmed */
+    int64_t held_at; /* ...and not before its request takes effect */
+    uint64_t received, transmitted, overruns;
+} MsgObject;
+
+typedef struct { int64_t t; int state, tec, rec; } ErrorEntry;
+
+typedef struct {
+    int attached, line, started;
+    uint32_t int_enable, global_enable, global_flag, es;
+    int status_int, filters_dirty;
+    int tec, rec, state; /* state: 0 active, 1 passive, 2 bus-off */
+    MsgObject obj[N_OBJECTS + 1];
+    int awaiting[2 * N_OBJECTS]; /* objects with a frame on its way, in request order */
+    int n_awaiting;
+    int silenced;     /* fault: requests go nowhere (counted) */
+    int64_t delay_ns; /* fault: frames leave this much after their ISR */
+    uint64_t dropped, aborted, busy, suppressed;
+    ErrorEntry *history;
+    size_t n_history, cap_history;
+} CanModule;
+
+struct Board {
+    const NodeOps *ops;
+    void *ctx;
+    const char *part;
+    int64_t clock_hz;
+    int search_high_first; /* eCAN: receive objects searched from 32 down */
+    int64_t now, busy_until, busy_ns;
+    int intm_enabled, failed;
+    uint16_t pie_blocked; /* groups interrupted and not yet acknowledged */
+    CpuTimer timer[N_TIMERS];
+    CanModule can[N_MODULES];
+    Source sources[MAX_SOURCES];
+    int n_sources;
+    uint64_t charged, skipped_periods;
+    int in_isr;
+    Source *current;
+    struct { int line; uint32_t id; uint8_t flags, dlc, data[8]; int64_t delay; }
+        outputs[MAX_ISR_OUTPUTS];
+    int n_outputs;
+    Event heap[MAX_EVENTS];
+    int n_events;
+    uint64_t seq;
+};
+
+void hil_board_init(Board *b, const NodeOps *ops, void *ctx, const char *part,
+                    int64_t clock_hz, int search_high_first);
+int64_t hil_cycles_to_ns(const Board *b, uint64_t cycles);
+
+/* events (model_cpu.c) */
+void hil_schedule(Board *b, int64_t t, int kind, int arg, uint32_t gen);
+int64_t hil_next_event(const Board *b);
+void hil_run_events(Board *b, int64_t now); /* every event due by ``now``, at ``now`` */
+
+/* interrupts */
+Source *hil_source(Board *b, uint32_t number); /* NULL: not one of the part's */
+void hil_raise(Board *b, Source *s);
+void hil_dispatch(Board *b);
+double hil_cpu_load(const Board *b);
+
+/* CPU timers */
+void hil_timer_start(Board *b, int index, int64_t first); /* its period set before */
+int64_t hil_timer_register_period(const Board *b, const CpuTimer *t);
+void hil_timer_stop(Board *b, int index);
+void hil_timer_resume(Board *b, int index);
+
+/* outputs: a record now, or at the end of the running ISR (plus ``delay``) */
+void hil_emit(Board *b, int line, int64_t delay, uint32_t id, uint8_t flags, uint8_t dlc,
+              const uint8_t *data);
+
+/* CAN (model_can.c); module m 0..1, object n 1..32 */
+void hil_can_attach(Board *b, int m, int line);
+void hil_can_reset(Board *b, int m);
+void hil_can_setup(Board *b, int m, int n, int tx, uint32_t id, int ext, uint32_t mask,
+                   int use_mask, int txie, int rxie, int overwrite_protect, uint16_t len);
+int hil_can_request(Board *b, int m, int n, const uint8_t *data, int len, int hold);
+void hil_can_abort(Board *b, int m, int n);
+int hil_can_take(Board *b, int m, int n); /* 1 if it held unread data; clears it */
+void hil_can_record(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
+                    const uint8_t *data);
+void hil_can_flush_filters(Board *b);
+uint32_t hil_can_int0id(const CanModule *mod);
+void hil_can_update_line(Board *b, int m);
+void hil_can_isr_ended(Board *b, int64_t end);
+
+#endif

@@ -1,0 +1,285 @@
+/* The board model's CAN modules: 32 message objects each, numbered 1..32 (driverlib's; the
+ * Python HAL's mailboxes 0..31 are objects 1..32).
+ *
+ * A received frame goes to the first matching receive object in the part's search order
+ * (DCAN: from 1 up; eCAN: from 32 down); unread data there is overwritten and the loss counted
+ * (MsgLst), unless the object is overwrite-protected (then the search goes on, and a frame no
+ * object takes is counted as dropped). A transmit request leaves when the ISR that made it
+ * ends. A request on an object whose frame is not yet confirmed is refused (the Python HAL's
+ * transmit returns False) or held (driverlib's CAN_sendMessage: the newest data leaves once
+ * that frame has gone and the request has taken effect, ``busy`` counting such requests).
+ * Confirmations match the objects with a frame on its way in request order. The union of the
+ * receive objects is the kernel's filter; those with receive interrupts wake the board.
+ * Interrupt line 0's INT0ID names the status interrupt (0x8000) first, then the lowest object
+ * with its interrupt pending; CANINT0 interrupts the CPU once until it is cleared. Error
+ * records carry the kernel's fault confinement (TEC, REC, state), kept in ``history``. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "model.h"
+
+#define CAN_INT_IE0 0x00000002UL
+#define CAN_INT_STATUS 0x00000004UL
+#define CAN_INT_ERROR 0x00000008UL
+#define CAN_GLOBAL_INT_CANINT0 0x0001U
+#define STATUS_TXOK 0x08U
+#define STATUS_RXOK 0x10U
+#define STATUS_EPASS 0x20U
+#define STATUS_EWARN 0x40U
+#define STATUS_BUS_OFF 0x80U
+#define STATUS_LEC 0x07U
+#define LEC_ACK 3U
+#define LEC_BIT1 4U
+
+static const uint32_t LINE0_VECTORS[N_MODULES] = {0x0905, 0x0907};
+
+void hil_can_attach(Board *b, int m, int line)
+{
+    CanModule *mod = &b->can[m];
+    mod->attached = 1;
+    mod->line = line;
+    hil_can_reset(b, m);
+}
+
+void hil_can_reset(Board *b, int m)
+{
+    CanModule *mod = &b->can[m];
+    memset(mod->obj, 0, sizeof mod->obj);
+    mod->n_awaiting = 0;
+    mod->int_enable = mod->global_enable = mod->global_flag = 0;
+    mod->status_int = 0;
+    mod->filters_dirty = 1;
+}
+
+uint32_t hil_can_int0id(const CanModule *mod)
+{
+    if (mod->status_int) return 0x8000U;
+    for (int n = 1; n <= N_OBJECTS; n++)
+        if (mod->obj[n].intpnd) return (uint32_t)n;
+    return 0;
+}
+
+void hil_can_update_line(Board *b, int m)
+{
+    CanModule *mod = &b->can[m];
+    if (!(mod->int_enable & CAN_INT_IE0) || !(mod->global_enable & CAN_GLOBAL_INT_CANINT0) ||
+        mod->global_flag || !hil_can_int0id(mod))
+        return;
+    mod->global_flag = 1;
+    Source *s = hil_source(b, LINE0_VECTORS[m]);
+    if (s) hil_raise(b, s);
+}
+
+static void set_status(CanModule *mod, uint32_t bits, int error)
+{
+    mod->es |= bits;
+    if (mod->int_enable & (error ? CAN_INT_ERROR : CAN_INT_STATUS)) mod->status_int = 1;
+}
+
+static uint32_t full_mask(int ext) { return ext ? 0x1FFFFFFFu : 0x7FFu; }
+
+void hil_can_flush_filters(Board *b)
+{
+    for (int m = 0; m < N_MODULES; m++) {
+        CanModule *mod = &b->can[m];
+        if (!mod->attached || !mod->filters_dirty) continue;
+        mod->filters_dirty = 0;
+        uint32_t entries[2 * N_OBJECTS][3];
+        int n = 0;
+        for (int wake = 0; wake < 2; wake++)
+            for (int k = 1; k <= N_OBJECTS; k++) {
+                MsgObject *o = &mod->obj[k];
+                if (!o->used || o->tx || (wake && !o->rxie)) continue;
+                entries[n][0] = o->id;
+                entries[n][1] = o->use_mask ? o->mask & full_mask(o->ext) : full_mask(o->ext);
+                entries[n][2] = (uint32_t)((o->ext ? FILTER_EXT : FILTER_STD) |
+                                           (wake ? FILTER_WAKE : 0));
+                n++;
+            }
+        b->ops->filters(b, mod->line, (const uint32_t(*)[3])entries, n);
+    }
+}
+
+void hil_can_setup(Board *b, int m, int n, int tx, uint32_t id, int ext, uint32_t mask,
+                   int use_mask, int txie, int rxie, int overwrite_protect, uint16_t len)
+{
+    CanModule *mod = &b->can[m];
+    MsgObject *o = &mod->obj[n];
+    memset(o, 0, sizeof *o);
+    o->used = 1;
+    o->tx = tx;
+    o->ext = ext;
+    o->id = id;
+    o->mask = mask;
+    o->use_mask = use_mask;
+    o->txie = txie;
+    o->rxie = rxie;
+    o->overwrite_protect = overwrite_protect;
+    o->len = len;
+    if (!tx) mod->filters_dirty = 1;
+}
+
+static void send_object(Board *b, CanModule *mod, int n, int64_t at)
+{
+    MsgObject *o = &mod->obj[n];
+    o->pending = 1;
+    mod->awaiting[mod->n_awaiting++] = n;
+    uint8_t flags = o->ext ? FLAG_EXTENDED : 0;
+    if (at < 0) {
+        hil_emit(b, mod->line, mod->delay_ns, o->id, flags, (uint8_t)o->len, o->data);
+    } else { /* held data: not before its request took effect */
+        b->ops->send(b, mod->line, at > b->now ? at : b->now, o->id, flags, (uint8_t)o->len,
+                     o->data);
+    }
+}
+
+int hil_can_request(Board *b, int m, int n, const uint8_t *data, int len, int hold)
+{
+    CanModule *mod = &b->can[m];
+    MsgObject *o = &mod->obj[n];
+    if (o->pending && !hold) return 0;
+    if (mod->state == 2) return 0; /* bus-off: the module is in Init */
+    if (mod->silenced) {
+        mod->suppressed++;
+        return 1;
+    }
+    memset(o->data, 0, 8);
+    memcpy(o->data, data, (size_t)len);
+    o->len = (uint16_t)len;
+    if (o->pending) { /* the newest data leaves when the frame on its way has gone */
+        o->held = 1;
+        o->held_at = b->in_isr ? INT64_MAX : b->now; /* an ISR's: at its end */
+        mod->busy++;
+        return 1;
+    }
+    send_object(b, mod, n, -1);
+    return 1;
+}
+
+void hil_can_abort(Board *b, int m, int n)
+{
+    CanModule *mod = &b->can[m];
+    MsgObject *o = &mod->obj[n];
+    if (!o->pending) return;
+    static const uint8_t none[8];
+    hil_emit(b, mod->line, 0, o->id, (uint8_t)(FLAG_ABORT | (o->ext ? FLAG_EXTENDED : 0)), 0,
+             none);
+}
+
+int hil_can_take(Board *b, int m, int n)
+{
+    MsgObject *o = &b->can[m].obj[n];
+    int fresh = o->newdat;
+    o->newdat = o->msglst = o->intpnd = 0;
+    return fresh;
+}
+
+void hil_can_isr_ended(Board *b, int64_t end)
+{
+    for (int m = 0; m < N_MODULES; m++)
+        for (int n = 1; n <= N_OBJECTS; n++)
+            if (b->can[m].obj[n].held_at == INT64_MAX) b->can[m].obj[n].held_at = end;
+}
+
+static void receive(Board *b, int m, int64_t t, uint32_t id, int ext, uint8_t dlc,
+                    const uint8_t *data)
+{
+    CanModule *mod = &b->can[m];
+    mod->rec = mod->rec > 127 ? 127 : (mod->rec > 0 ? mod->rec - 1 : 0);
+    for (int i = 0; i < N_OBJECTS; i++) {
+        int n = b->search_high_first ? N_OBJECTS - i : i + 1;
+        MsgObject *o = &mod->obj[n];
+        uint32_t mask = o->use_mask ? o->mask & full_mask(ext) : full_mask(ext);
+        if (!o->used || o->tx || o->ext != ext || ((id ^ o->id) & mask)) continue;
+        if (o->newdat) {
+            if (o->overwrite_protect) continue; /* look for the next matching object */
+            o->msglst = 1;
+            o->overruns++; /* the unread frame is lost */
+        }
+        o->len = dlc > 8 ? 8 : dlc;
+        memcpy(o->data, data, 8);
+        o->rx_id = id;
+        o->rx_ext = ext;
+        o->rx_t = t;
+        o->newdat = 1;
+        o->received++;
+        if (o->rxie) o->intpnd = 1;
+        set_status(mod, STATUS_RXOK, 0);
+        hil_can_update_line(b, m);
+        return;
+    }
+    mod->dropped++;
+}
+
+static void confirmed(Board *b, int m, uint32_t id, int ext, int aborted)
+{
+    CanModule *mod = &b->can[m];
+    for (int k = 0; k < mod->n_awaiting; k++) {
+        int n = mod->awaiting[k];
+        MsgObject *o = &mod->obj[n];
+        if (o->id != id || o->ext != ext) continue;
+        memmove(&mod->awaiting[k], &mod->awaiting[k + 1],
+                (size_t)(mod->n_awaiting - k - 1) * sizeof mod->awaiting[0]);
+        mod->n_awaiting--;
+        o->pending = 0;
+        if (aborted) {
+            mod->aborted++;
+        } else {
+            o->transmitted++;
+        }
+        if (o->held) { /* the data written since: its frame, once its request took effect */
+            o->held = 0;
+            send_object(b, mod, n, o->held_at);
+        } else if (o->txie && !aborted) {
+            o->intpnd = 1;
+        }
+        break;
+    }
+    if (aborted) return;
+    mod->tec = mod->tec > 0 ? mod->tec - 1 : 0;
+    set_status(mod, STATUS_TXOK, 0);
+    hil_can_update_line(b, m);
+}
+
+static void error_record(Board *b, int m, int64_t t, const uint8_t *info)
+{
+    CanModule *mod = &b->can[m];
+    uint16_t tec, rec;
+    memcpy(&tec, info, 2);
+    memcpy(&rec, info + 2, 2);
+    int kind = info[5];
+    mod->tec = tec;
+    mod->rec = rec;
+    mod->state = info[4];
+    if (mod->n_history == mod->cap_history) {
+        size_t cap = mod->cap_history ? 2 * mod->cap_history : 64;
+        ErrorEntry *grown = realloc(mod->history, cap * sizeof *grown);
+        if (!grown) {
+            b->failed = 1;
+            return;
+        }
+        mod->history = grown;
+        mod->cap_history = cap;
+    }
+    mod->history[mod->n_history++] = (ErrorEntry){t, mod->state, tec, rec};
+    uint32_t bits = (mod->state == 1 ? STATUS_EPASS : 0) | (mod->state == 2 ? STATUS_BUS_OFF : 0)
+                    | (tec >= 96 || rec >= 96 ? STATUS_EWARN : 0);
+    mod->es = (mod->es & ~(uint32_t)(STATUS_EPASS | STATUS_BUS_OFF | STATUS_EWARN | STATUS_LEC))
+              | bits | (kind == 0 ? LEC_ACK : kind == 1 ? LEC_BIT1 : 0);
+    set_status(mod, 0, 1);
+    hil_can_update_line(b, m);
+}
+
+void hil_can_record(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
+                    const uint8_t *data)
+{
+    for (int m = 0; m < N_MODULES; m++) {
+        CanModule *mod = &b->can[m];
+        if (!mod->attached || mod->line != line) continue;
+        int ext = flags & FLAG_EXTENDED ? 1 : 0;
+        if (flags & FLAG_ERROR) error_record(b, m, t, data);
+        else if (flags & FLAG_OWN) confirmed(b, m, id, ext, flags & FLAG_ABORT ? 1 : 0);
+        else receive(b, m, t, id, ext, dlc, data);
+        return;
+    }
+}

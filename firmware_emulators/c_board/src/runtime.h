@@ -1,0 +1,55 @@
+/* The process of a C board around its model (model.h): the kernel link, the two threads, the
+ * options, and the driverlib calls' access to the one board of the process. One runtime
+ * thread owns the model; the firmware's main() runs on a thread of its own that the runtime
+ * freezes while it handles a wake (main.c), so no two threads touch the model at once. */
+#ifndef HIL_RUNTIME_H
+#define HIL_RUNTIME_H
+
+#include <stdio.h>
+
+#include "hil/base.h"
+#include "model.h"
+
+#define OUTBOX_MAX (4096 * 24) /* the kernel's records per packet */
+
+typedef struct {
+    Board model;
+    const char *name, *socket, *can_kind;
+    const char *line_names[N_MODULES];
+    uint32_t line_bitrates[N_MODULES];
+    uint8_t gpio[256];
+    int realtime;
+} Runtime;
+extern Runtime hil_rt;
+#define HIL_B (&hil_rt.model)
+
+extern const char *hil_current_isr; /* the ISR running, for a crash line */
+
+/* --- the kernel link (link.c) --- */
+void hil_link_connect(void);
+int hil_link_open(const char *line, uint32_t *bitrate); /* the line's index */
+void hil_link_filters(int line, const uint32_t (*entries)[3], int n, int accept_all);
+void hil_out_record(int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
+                    const uint8_t *data);
+const char *hil_link_wait(void); /* the next wake (now set, records dispatched); NULL: ended */
+void hil_link_yield(int64_t next_wake);
+
+/* --- the process (main.c) --- */
+void hil_stop(const char *fmt, ...) __attribute__((noreturn, format(printf, 1, 2)));
+void hil_site_stop(const HilSite *site, const char *fmt, ...)
+    __attribute__((noreturn, format(printf, 2, 3)));
+void hil_background_wait(int64_t until); /* the background loop waits for bus time */
+int hil_on_runtime_thread(void);
+extern const NodeOps hil_runtime_ops;
+
+/* Every API call starts with HIL_API: a freeze that comes in the middle of one waits for its
+ * end, so the runtime never finds the model half-changed by the background loop. */
+int hil_api_enter(void);
+void hil_api_leave(int *guard);
+#define HIL_API int hil_guard_ __attribute__((cleanup(hil_api_leave), unused)) = hil_api_enter()
+
+/* --- the CAN calls' module lookup (api_can.c) and the report (options.c) --- */
+int hil_can_index(uint32_t base, const HilSite *site); /* 0 or 1; stops the board if neither */
+void hil_report(FILE *out);
+
+#endif
