@@ -55,7 +55,7 @@ class Board:
         self.rng = random.Random(f"{seed}:{node.name}")  # same run seed, own stream per board
         # faults on its protected frames now (boards/faults.py): kind -> its parameters
         self.e2e_faults: dict[str, dict[str, float | str]] = {}
-        self.cpu = Cpu(node, spec.clock_hz, spec.cpu_timers)
+        self.cpu = Cpu(node, spec.clock_hz, spec.cpu_timers, spec.part, spec.can_kind == "eCAN")
         self.inputs = Inputs(node)
         self.outputs = Outputs(node)
         self.adc = Adc(spec.part, spec.adc_channels, self.inputs, self.rng)
@@ -65,7 +65,7 @@ class Board:
             letter = spec.can(module)
             port = node.port(line)
             label = f"{spec.part} {spec.can_kind}-{letter} on {line}"
-            self.can[letter] = CanController(label, spec.can_kind == "eCAN", port, self.cpu)
+            self.can[letter] = CanController(label, port, self.cpu, spec.can_modules.index(letter))
         self._spi: dict[str, SpiMaster] = {}
         self.sci_ports: dict[str, Sci] = {}
         for port_letter, link in sorted((sci_links or {}).items()):

@@ -1,4 +1,6 @@
-"""A CAN controller with 32 mailboxes, as the F28335's eCAN and the F28379D's DCAN have.
+"""A CAN controller with 32 mailboxes, as the F28335's eCAN and the F28379D's DCAN have: the
+Python HAL's face of the board model's CAN module (``firmware_emulators/c_board/src/
+model_can.c``, the one C boards run), its mailboxes 0..31 the model's message objects 1..32.
 
 Receive mailboxes accept frames by identifier and mask (a mask bit set means "must match", the
 python-can convention). An incoming frame goes to the first matching receive mailbox in the
@@ -20,8 +22,7 @@ error-passive, bus-off), with every change kept in ``history``.
 
 from __future__ import annotations
 
-from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from bench.bus import protocol as p
 from bench.bus.client.participant import Port
@@ -41,151 +42,139 @@ class RxFrame:
     extended: bool = False
 
 
-@dataclass
+@dataclass(frozen=True)
 class Mailbox:
-    number: int
-    direction: str = "off"  # "rx", "tx" or "off"
-    can_id: int = 0
-    mask: int = 0x7FF
-    extended: bool = False
-    overwrite_protect: bool = False
-    frame: RxFrame | None = None  # rx: received, not yet read (the RMP flag)
-    overruns: int = 0  # rx: frames overwritten before firmware read them (RML)
-    received: int = 0
-    tx_pending: bool = False  # tx: requested, not yet confirmed (TRS)
-    transmitted: int = 0
-    queue: deque[int] = field(default_factory=deque)
+    """What a mailbox holds now (a view of the model's message object)."""
 
-    def matches(self, can_id: int, extended: bool) -> bool:
-        return extended == self.extended and (can_id ^ self.can_id) & self.mask == 0
+    number: int
+    direction: str  # "rx", "tx" or "off"
+    can_id: int
+    mask: int
+    extended: bool
+    overwrite_protect: bool
+    frame: RxFrame | None  # rx: received, not yet read (the RMP flag)
+    overruns: int  # rx: frames overwritten before firmware read them (RML)
+    received: int
+    tx_pending: bool  # tx: requested, not yet confirmed (TRS)
+    transmitted: int
 
 
 class CanController:
-    """One CAN module of a board (``module`` is its letter: eCAN-A, DCAN-B, ...)."""
+    """One CAN module of a board (``module`` 0 or 1: its letter A or B)."""
 
-    def __init__(self, label: str, search_high_first: bool, port: Port, cpu: Cpu) -> None:
+    def __init__(self, label: str, port: Port, cpu: Cpu, module: int = 0) -> None:
         self.label = label
         self.port = port
         self.cpu = cpu
-        self.tec = 0
-        self.rec = 0
-        self.state = ErrorState.ACTIVE
-        self.history: list[tuple[int, ErrorState, int, int]] = []  # (bus time, state, TEC, REC)
-        self.mailboxes = [Mailbox(n) for n in range(MAILBOXES)]
-        self._order = list(reversed(self.mailboxes)) if search_high_first else self.mailboxes
-        self.dropped = 0  # frames no free mailbox could take (all overwrite-protected and full)
-        # faults (firmware_emulators.boards.faults): requests that go nowhere, or leave late
-        self.silenced = False
-        self.suppressed = 0
-        self.delay_ns = 0
-        self.busy = 0  # transmit requests firmware found its mailbox still pending for
-        self.aborted = 0  # frames taken back by a transmit request reset (abort)
-        self._awaiting_confirmation: deque[Mailbox] = deque()
+        self.module = module
+        self.model = cpu.model
+        cpu.ports[module] = port  # (the model's "line" of a Python board: its module)
+        self.model.can_attach(module, module)
         port.on_record = self._on_record
         port.set_filters([])
 
-    def _mailbox(self, number: int) -> Mailbox:
+    def _object(self, number: int) -> int:
         if not 0 <= number < MAILBOXES:
             raise ConfigError(f"{self.label} has mailboxes 0..{MAILBOXES - 1}, not {number}")
-        return self.mailboxes[number]
+        return number + 1
 
     def configure_rx(self, number: int, can_id: int, mask: int | None = None,
                      extended: bool = False, overwrite_protect: bool = False) -> None:
         full = 0x1FFFFFFF if extended else 0x7FF
-        box = self._mailbox(number)
-        box.direction, box.can_id, box.extended = "rx", can_id, extended
-        box.mask = full if mask is None else mask & full
-        box.overwrite_protect = overwrite_protect
-        self._install_filters()
+        self.model.can_setup(self.module, self._object(number), False, can_id, extended,
+                             full if mask is None else mask & full, overwrite_protect)
 
     def configure_tx(self, number: int, can_id: int, extended: bool = False) -> None:
-        box = self._mailbox(number)
-        box.direction, box.can_id, box.extended = "tx", can_id, extended
-
-    def _install_filters(self) -> None:
-        self.port.set_filters([
-            {"can_id": box.can_id, "can_mask": box.mask, "extended": box.extended}
-            for box in self.mailboxes if box.direction == "rx"
-        ])
+        self.model.can_setup(self.module, self._object(number), True, can_id, extended, 0,
+                             False)
 
     def transmit(self, number: int, data: bytes) -> bool:
         """Request transmission from mailbox ``number``; False if it is still busy."""
-        box = self._mailbox(number)
-        if box.direction != "tx":
+        obj = self._object(number)
+        if self.model.can_object(self.module, obj)[0] != "tx":
             raise ConfigError(f"{self.label} mailbox {number} is not a transmit mailbox")
-        if box.tx_pending or self.state is ErrorState.BUS_OFF:
-            return False
-        if self.silenced:
-            self.suppressed += 1
-            return True
-        box.tx_pending = True
-        payload = bytes(data)
-        self._awaiting_confirmation.append(box)
-        delay = self.delay_ns
-        self.cpu.emit(
-            lambda t: self.port.send_frame(box.can_id, payload, box.extended, at_ns=t + delay)
-        )
-        return True
+        return bool(self.model.can_request(self.module, obj, bytes(data), self.cpu.node.now))
 
     def abort(self, number: int) -> None:
         """Reset mailbox ``number``'s transmit request (the eCAN's TRR, the DCAN's TxRqst):
         its frame is taken back unless it is already on the wire; the mailbox is free again
         when the controller confirms either (``aborted`` counts the frames taken back)."""
-        box = self._mailbox(number)
-        if box.tx_pending:
-            self.cpu.emit(lambda t: self.port.abort_frames(box.can_id, box.extended, at_ns=t))
+        self.model.can_abort(self.module, self._object(number), self.cpu.node.now)
 
     def read(self, number: int) -> RxFrame | None:
         """Take the frame waiting in receive mailbox ``number`` (None if there is none)."""
-        box = self._mailbox(number)
-        frame, box.frame = box.frame, None
-        return frame
+        taken = self.model.can_take(self.module, self._object(number))
+        return None if taken is None else RxFrame(*taken)
 
     def _on_record(self, record: p.Record) -> None:
         _, time_ns, can_id, flags, dlc, data = record
-        extended = bool(flags & p.FLAG_EXTENDED)
-        if flags & p.FLAG_ERROR:
-            self._error(time_ns, data)
-            return
-        if flags & p.FLAG_OWN:
-            for box in self._awaiting_confirmation:
-                if box.can_id == can_id and box.extended == extended:
-                    self._awaiting_confirmation.remove(box)
-                    box.tx_pending = False
-                    if flags & p.FLAG_ABORT:
-                        self.aborted += 1
-                        return
-                    box.transmitted += 1
-                    break
-            self.tec = max(0, self.tec - 1)
-            return
-        self.rec = 127 if self.rec > 127 else max(0, self.rec - 1)
-        frame = RxFrame(can_id, bytes(data[:dlc]), time_ns, extended)
-        for box in self._order:
-            if box.direction != "rx" or not box.matches(can_id, extended):
-                continue
-            if box.frame is not None:
-                if box.overwrite_protect:
-                    continue  # look for the next matching mailbox
-                box.overruns += 1  # the unread frame is lost
-            box.frame = frame
-            box.received += 1
-            return
-        self.dropped += 1
+        self.model.can_record(self.module, time_ns, can_id, flags, dlc, data, self.cpu.node.now)
+        self.cpu.arm()
 
-    def _error(self, time_ns: int, info: bytes) -> None:
-        """An error record from the kernel: the counters as its protocol engine has them."""
-        tec, rec, state, _kind = p.ERROR_INFO.unpack(info)
-        self.tec, self.rec, self.state = tec, rec, STATES_BY_CODE[state]
-        self.history.append((time_ns, self.state, tec, rec))
+    @property
+    def mailboxes(self) -> list[Mailbox]:
+        boxes = []
+        for number in range(MAILBOXES):
+            (direction, can_id, mask, extended, protect, unread, overruns, received, pending,
+             transmitted) = self.model.can_object(self.module, number + 1)
+            peek = self.model.can_take(self.module, number + 1, False) if unread else None
+            boxes.append(Mailbox(number, direction, can_id, mask, extended, protect,
+                                 None if peek is None else RxFrame(*peek), overruns, received,
+                                 pending, transmitted))
+        return boxes
+
+    def _counter(self, key: str) -> int:
+        return int(self.model.can_module(self.module)[key])
+
+    tec = property(lambda self: self._counter("tec"))
+    rec = property(lambda self: self._counter("rec"))
+    dropped = property(lambda self: self._counter("rx_dropped"))
+    suppressed = property(lambda self: self._counter("suppressed"))
+    aborted = property(lambda self: self._counter("aborted"))
+
+    @property
+    def state(self) -> ErrorState:
+        return STATES_BY_CODE[self._counter("state")]
+
+    @property
+    def history(self) -> list[tuple[int, ErrorState, int, int]]:
+        """Every change of the error counters: (bus time, state, TEC, REC)."""
+        return [(t, STATES_BY_CODE[state], tec, rec)
+                for t, state, tec, rec in self.model.can_history(self.module)]
+
+    # faults (firmware_emulators.boards.faults) and the firmware's own count of busy mailboxes
+    @property
+    def busy(self) -> int:
+        """Transmit requests firmware found its mailbox still pending for."""
+        return self._counter("busy")
+
+    @busy.setter
+    def busy(self, value: int) -> None:
+        self.model.can_set(self.module, "busy", value)
+
+    @property
+    def silenced(self) -> bool:
+        raise AttributeError("silenced is set by faults only")
+
+    @silenced.setter
+    def silenced(self, value: bool) -> None:
+        self.model.can_set(self.module, "silenced", int(value))
+
+    @property
+    def delay_ns(self) -> int:
+        raise AttributeError("delay_ns is set by faults only")
+
+    @delay_ns.setter
+    def delay_ns(self, value: int) -> None:
+        self.model.can_set(self.module, "delay_ns", value)
 
     def report(self) -> CanCounters:
+        counters = self.model.can_module(self.module)
         return {
-            "state": self.state.value, "tec": self.tec, "rec": self.rec,
-            "rx_overruns": sum(b.overruns for b in self.mailboxes), "rx_dropped": self.dropped,
-            "transmitted": sum(b.transmitted for b in self.mailboxes),
-            "received": sum(b.received for b in self.mailboxes),
-            **({"suppressed": self.suppressed} if self.suppressed else {}),
-            **({"busy": self.busy} if self.busy else {}),
-            **({"aborted": self.aborted} if self.aborted else {}),
+            "state": self.state.value, "tec": counters["tec"], "rec": counters["rec"],
+            "rx_overruns": counters["rx_overruns"], "rx_dropped": counters["rx_dropped"],
+            "transmitted": counters["transmitted"], "received": counters["received"],
+            **({"suppressed": counters["suppressed"]} if counters["suppressed"] else {}),
+            **({"busy": counters["busy"]} if counters["busy"] else {}),
+            **({"aborted": counters["aborted"]} if counters["aborted"] else {}),
         }

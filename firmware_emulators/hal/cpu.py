@@ -1,70 +1,94 @@
-"""The CPU of a board: timer interrupts, the execution time of ISRs, load and overruns.
+"""The CPU of a Python board: timer interrupts, the execution time of ISRs, load and overruns.
 
-One core executes interrupt service routines one at a time, without nesting, as a C2000 does
-with a single interrupt group. An ISR triggered at ``t`` starts when the CPU is free
-(``max(t, busy_until)``; its body then runs at that bus time, reading inputs and mailboxes as
-they are then) and lasts its declared cost in cycles (a constant, or a function
-evaluated after the body ran, so it can depend on the work done) plus what the body charged
-(``cpu.charge``: an SPI transfer, say). Everything the ISR outputs — CAN frames, serial bytes,
-pin writes — leaves at its end, ``start + cycles / f_clk``. An ISR that ends after its next
-trigger has overrun its period (a real board misses that deadline); a trigger that comes while
-the previous instance of the same ISR is still pending is lost, as a pending interrupt flag
-can only be set once.
+The model is the board model's (``firmware_emulators/c_board/src/model_cpu.c``, bound here
+through :mod:`firmware_emulators.hal._model`), the one C boards run: one core executes ISRs one
+at a time, without nesting. An ISR triggered at ``t`` starts when the CPU is free (its body then
+runs at that bus time, reading inputs and mailboxes as they are then) and lasts its declared
+cost in cycles (a constant, or a function evaluated after the body ran, so it can depend on the
+work done) plus what the body charged (``cpu.charge``: an SPI transfer, say). Everything the ISR
+outputs — CAN frames, serial bytes, pin writes — leaves at its end, ``start + cycles / f_clk``.
+An ISR that ends after its next trigger has overrun its period (a real board misses that
+deadline); a trigger that comes while the previous instance of the same ISR is still pending is
+lost, as a pending interrupt flag can only be set once. Two ISRs waiting for the CPU run in the
+order of their timers (0 first), as the chip's interrupt priorities have it.
 
 On the wall clock (a board on a python-can bus) the host may run a waiting ISR later than the
-moment the CPU became free. The model's ISR still starts at that moment, ``busy_until``: its
-body runs when the host gets to it, and its outputs leave at the model's end, at once if that
-has passed. So an overrun is always the model's own (cycles that do not fit the period, ISRs
-queued behind each other), never the host's scheduling, which is judged where it shows (the
-lag, the late cycles, the periods on the wall clock), as for a timer interrupt the host wakes
-late. In virtual time the ISR runs exactly when the CPU becomes free, so nothing changes.
+moment the CPU became free. The model's ISR still starts at that moment: its body runs when the
+host gets to it, and its outputs leave at the model's end, at once if that has passed. So an
+overrun is always the model's own (cycles that do not fit the period, ISRs queued behind each
+other), never the host's scheduling, which is judged where it shows (the lag, the late cycles,
+the periods on the wall clock). A timer the host wakes late interrupts once for the latest
+period it missed (the participant counts the periods skipped).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 from bench.bus.reports import CpuStats
 from bench.errors import ConfigError
 from bench.units import NS_PER_S
+from firmware_emulators.hal._model import Model
 from firmware_emulators.hal.node import Node
 
 Cost = int | Callable[[], int]
 Output = Callable[[int], None]  # called with the bus time at which the output leaves
+VECTORS = (0x0107, 0x0D00, 0x0E00)  # CPU timers 0, 1, 2: INT_TIMER0 (PIE 1.7), INT13, INT14
 
 
-
-@dataclass
+@dataclass(eq=False)
 class Isr:
-    """A registered interrupt service routine and its counters."""
+    """A registered interrupt service routine; its counters are the model's."""
 
     name: str
     body: Callable[[], None]
     cost: Cost
     period_ns: int | None = None
-    runs: int = 0
-    overruns: int = 0
-    lost: int = 0
-    pending: bool = False  # triggered, waiting for the CPU (its interrupt flag is set)
     # Hardware started by the timer event itself (an ADC start of conversion), at the trigger
     # instant, whether or not the CPU is free to run the ISR.
     triggers: list[Callable[[int], object]] = field(default_factory=list)
-    worst_ns: int = 0
+    cpu: Cpu | None = None
+    index: int = -1
+
+    def _stats(self) -> tuple[int, int, int, int]:
+        assert self.cpu is not None
+        return self.cpu.model.isr(self.index)
+
+    @property
+    def runs(self) -> int:
+        return self._stats()[0]
+
+    @property
+    def overruns(self) -> int:
+        return self._stats()[1]
+
+    @property
+    def lost(self) -> int:
+        return self._stats()[2]
+
+    @property
+    def worst_ns(self) -> int:
+        return self._stats()[3]
 
 
 class Cpu:
-    """The execution-time model of one core at ``clock_hz``."""
+    """The execution-time model of one core at ``clock_hz`` (``part``: for the model's name;
+    ``search_high_first``: the eCAN's receive search, for the CAN modules on the model)."""
 
-    def __init__(self, node: Node, clock_hz: int, timers: int = 3) -> None:
+    def __init__(self, node: Node, clock_hz: int, timers: int = 3, part: str = "",
+                 search_high_first: bool = False) -> None:
         self.node = node
         self.clock_hz = clock_hz
         self.max_timers = timers
         self.timers: list[Isr] = []
-        self.busy_until = 0
-        self.busy_ns = 0
-        self._charged = 0
+        self._by_index: dict[int, Isr] = {}
         self._outputs: list[Output] | None = None  # set while an ISR body runs
+        self._armed: set[int] = set()  # bus times the node will wake the model at
+        self._skipped = 0  # timer periods the model was woken too late for, passed on
+        self.ports: dict[int, Any] = {}  # CAN module -> its port (a kernel's, or python-can's)
+        self.model = Model(part, clock_hz, search_high_first, self)
 
     def cycles_to_ns(self, cycles: int) -> int:
         return -(-cycles * NS_PER_S // self.clock_hz)  # ceiling: a partial cycle still costs
@@ -77,48 +101,72 @@ class Cpu:
                 f"all {self.max_timers} CPU timers are in use "
                 f"({', '.join(isr.name for isr in self.timers)})"
             )
-        isr = Isr(name, body, cost, period_ns)
+        if period_ns <= 0:
+            raise ConfigError("a timer period must be positive")
+        isr = Isr(name, body, cost, period_ns, cpu=self)
+        number = len(self.timers)
+        isr.index = self.model.timer(number, period_ns, max(first_ns, self.node.now),
+                                     VECTORS[number])
         self.timers.append(isr)
-        self.node.call_every(period_ns, lambda: self.interrupt(isr), first_ns=first_ns)
+        self._by_index[isr.index] = isr
+        self.arm()
         return isr
 
-    def interrupt(self, isr: Isr) -> None:
-        """The interrupt of ``isr`` fires now: run it now, or when the CPU becomes free."""
-        for trigger in isr.triggers:
-            trigger(self.node.now)
-        if isr.pending:
-            isr.lost += 1  # its flag is still set from the previous trigger: this one is lost
-            return
-        self._start(isr, self.node.now)
+    # --- what the model asks of its host (firmware_emulators/hal/_model.c) ---
 
-    def _start(self, isr: Isr, trigger: int) -> None:
-        now = self.node.now
-        if self.busy_until > now:  # another ISR is running: the body runs when it ends
-            isr.pending = True
-            self.node.call_at(self.busy_until, lambda: self._start(isr, trigger))
-            return
-        start = max(trigger, self.busy_until)  # now, but where the host ran it late (docstring)
-        isr.pending = False
-        self._charged = 0
+    def run_isr(self, index: int) -> int:
+        isr = self._by_index[index]
         self._outputs = []
-        try:
-            isr.body()
-            cycles = (isr.cost() if callable(isr.cost) else isr.cost) + self._charged
-        finally:
-            outputs, self._outputs = self._outputs, None
-        end = start + self.cycles_to_ns(cycles)
-        self.busy_until = end
-        self.busy_ns += end - start
-        isr.runs += 1
-        isr.worst_ns = max(isr.worst_ns, end - trigger)
-        if isr.period_ns is not None and end > trigger + isr.period_ns:
-            isr.overruns += 1
+        isr.body()
+        return isr.cost() if callable(isr.cost) else isr.cost
+
+    def isr_ended(self, index: int, end: int) -> None:
+        outputs, self._outputs = self._outputs or [], None
         for output in outputs:
             output(end)
 
+    def triggered(self, index: int) -> None:
+        for trigger in self._by_index[index].triggers:
+            trigger(self.node.now)
+
+    def send(self, module: int, t: int, can_id: int, flags: int, dlc: int, data: bytes) -> None:
+        from bench.bus import protocol as p
+
+        port = self.ports[module]
+        extended = bool(flags & p.FLAG_EXTENDED)
+        if flags & p.FLAG_ABORT:
+            port.abort_frames(can_id, extended, at_ns=t)
+        else:
+            port.send_frame(can_id, data[:dlc], extended, at_ns=t)
+
+    def filters(self, module: int, entries: list[tuple[int, int, int]]) -> None:
+        from bench.bus import protocol as p
+
+        self.ports[module].set_filters([
+            {"can_id": can_id, "can_mask": mask, "extended": bool(kind & p.FILTER_EXT)}
+            for can_id, mask, kind in entries if not kind & p.FILTER_WAKE])
+
+    # --- the node's clock ---
+
+    def arm(self) -> None:
+        """Have the node wake the model at its next event."""
+        when = self.model.next_event()
+        if when >= 0 and when not in self._armed:
+            self._armed.add(when)
+            self.node.call_at(when, lambda: self._wake(when))
+
+    def _wake(self, when: int) -> None:
+        self._armed.discard(when)
+        self.model.run(self.node.now)
+        skipped = self.model.skipped_periods - self._skipped
+        if skipped and hasattr(self.node, "skipped_periods"):  # a participant counts them
+            self.node.skipped_periods += skipped  # (its lag report: real time only)
+        self._skipped += skipped
+        self.arm()
+
     def charge(self, cycles: int) -> None:
         """Add ``cycles`` to the running ISR (peripheral waits, loops over data)."""
-        self._charged += cycles
+        self.model.charge(cycles)
 
     def emit(self, output: Output) -> None:
         """Do ``output`` when the running ISR ends, or now outside an ISR."""
@@ -128,12 +176,17 @@ class Cpu:
             self._outputs.append(output)
 
     @property
+    def busy_until(self) -> int:
+        return int(self.model.busy_until)
+
+    @property
+    def busy_ns(self) -> int:
+        return int(self.model.busy_ns)
+
+    @property
     def load(self) -> float:
         """Busy time over elapsed bus time since start (counting work already committed)."""
-        now = self.node.now
-        if now <= 0:
-            return 0.0
-        return min(1.0, (self.busy_ns - max(0, self.busy_until - now)) / now)
+        return float(self.model.load(self.node.now))
 
     def report(self) -> CpuStats:
         return {

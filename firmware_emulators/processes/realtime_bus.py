@@ -65,6 +65,18 @@ class BusPort:
         release = self.node.now if at_ns is None else at_ns
         heapq.heappush(self.pending, (release, next(self._seq), can_id, bytes(data), extended))
 
+    def abort_frames(self, can_id: int, extended: bool = False,
+                     at_ns: int | None = None) -> None:
+        """A transmit request reset: the frames of ``can_id`` not yet handed to the bus are
+        taken back, each confirmed as aborted (as the kernel does)."""
+        at = self.node.now if at_ns is None else at_ns
+        taken = [f for f in self.pending if f[2] == can_id and f[4] == extended]
+        self.pending = [f for f in self.pending if not (f[2] == can_id and f[4] == extended)]
+        heapq.heapify(self.pending)
+        flags = p.FLAG_OWN | p.FLAG_ABORT | (p.FLAG_EXTENDED if extended else 0)
+        for _, _, _, data, _ in taken:
+            self._deliver((0, at, can_id, flags, len(data), data.ljust(8, b"\x00")))
+
     def flush_due(self, now: int) -> None:
         while self.pending and self.pending[0][0] <= now:
             _, _, can_id, data, extended = heapq.heappop(self.pending)

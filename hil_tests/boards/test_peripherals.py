@@ -19,6 +19,7 @@ from firmware_emulators.hal import (
     Inputs,
     decode_frame,
 )
+from firmware_emulators.hal.cpu import Cpu
 from firmware_emulators.hal.encoder import angle_to_counts, counts_to_angle, encode_frame
 
 
@@ -102,14 +103,20 @@ class FakePort:
         self.sent.append((can_id, data, extended, at_ns))
 
 
-class FakeCpu:
-    def emit(self, output: object) -> None:
-        output(0)  # type: ignore[operator]
+class StillNode:
+    """A board's node outside any kernel, at bus time 0."""
+
+    name = "test"
+    now = 0
+
+    def call_at(self, when_ns: int, callback: object) -> None:
+        pass
 
 
 def controller(high_first: bool) -> tuple[CanController, FakePort]:
     port = FakePort()
-    return CanController("test CAN", high_first, port, FakeCpu()), port  # type: ignore[arg-type]
+    cpu = Cpu(StillNode(), 150_000_000, search_high_first=high_first)  # type: ignore[arg-type]
+    return CanController("test CAN", port, cpu), port  # type: ignore[arg-type]
 
 
 def rx(ctrl: CanController, can_id: int, data: bytes = b"\x01", extended: bool = False) -> None:

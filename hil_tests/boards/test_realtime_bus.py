@@ -217,15 +217,16 @@ class HandNode:
 
     def __init__(self) -> None:
         self.now = 0
-        self.every: list[Callable[[], None]] = []
         self.later: list[tuple[int, Callable[[], None]]] = []
-
-    def call_every(self, period_ns: int, callback: Callable[[], None],
-                   first_ns: int | None = None) -> None:
-        self.every.append(callback)
 
     def call_at(self, when_ns: int, callback: Callable[[], None]) -> None:
         self.later.append((when_ns, callback))
+
+    def due(self) -> tuple[int, Callable[[], None]]:
+        """The one wake the board asked for (and it is taken)."""
+        [wake] = self.later
+        self.later.clear()
+        return wake
 
 
 @pytest.mark.parametrize("host_runs_it_at", [500_000, 2_400_000])
@@ -234,7 +235,8 @@ def test_an_isr_the_host_runs_late_still_starts_when_the_cpu_became_free(
     # a 500 us ISR takes the CPU at 0; the 2 ms control ISR, triggered then, waits for it.
     # In virtual time it runs at 0.5 ms; on the wall clock a stalled host may run it only at
     # 2.4 ms. Either way the model's ISR starts at 0.5 ms, ends at 0.6 ms, its output leaves
-    # then, and it has not overrun its period (the host's lateness is judged elsewhere)
+    # then, and it has not overrun its period (the host's lateness is judged elsewhere). At
+    # 2.4 ms its second trigger, 2 ms, is due too: it runs then, at the late wake
     from firmware_emulators.hal.cpu import Cpu
 
     node = HandNode()
@@ -242,11 +244,35 @@ def test_an_isr_the_host_runs_late_still_starts_when_the_cpu_became_free(
     left: list[int] = []
     long = cpu.timer("long", 10_000_000, lambda: None, 50_000)  # 500 us
     control = cpu.timer("control", 2_000_000, lambda: cpu.emit(left.append), 10_000)  # 100 us
-    for interrupt in node.every:  # both at 0: "long" first
-        interrupt()
-    [(when, deferred)] = node.later
-    assert when == 500_000 and control.runs == 0
+    when, wake = node.due()
+    assert when == 0
+    wake()  # both at 0: timer 0 ("long") first
+    when, deferred = node.due()
+    assert when == 500_000 and control.runs == 0 and long.runs == 1
     node.now = host_runs_it_at
     deferred()
-    assert (control.runs, control.overruns, long.overruns) == (1, 0, 0)
-    assert left == [600_000] and cpu.busy_until == 600_000 and cpu.busy_ns == 600_000
+    late = host_runs_it_at >= 2_000_000
+    assert (control.runs, control.overruns, long.overruns) == (1 + late, 0, 0)
+    assert left == [600_000, 2_500_000][:1 + late]
+    assert cpu.busy_until == [600_000, 2_500_000][late]
+    assert cpu.busy_ns == 600_000 + 100_000 * late
+
+
+def test_a_transmit_request_reset_on_a_python_can_bus_takes_back_what_has_not_left() -> None:
+    """The master's sender aborts a command that waited too long; on a python-can bus the board
+    takes back its frames of that ID not yet handed to the bus, each confirmed as aborted."""
+    from bench.bus import protocol as p
+    from firmware_emulators.processes.realtime_bus import BusPort
+
+    node = HandNode()
+    port = BusPort(node, "virtual:x", None)  # type: ignore[arg-type]
+    seen: list[p.Record] = []
+    port.on_record = seen.append
+    port.send_frame(0x100, b"\x01", at_ns=10)
+    port.send_frame(0x200, b"\x02", at_ns=10)
+    port.send_frame(0x100, b"\x03", at_ns=20)
+    port.abort_frames(0x100, at_ns=5)
+    assert [(f[2], f[3]) for f in port.pending] == [(0x200, b"\x02")]
+    assert [(r[1], r[2], r[3], r[5][:1]) for r in seen] == [
+        (5, 0x100, p.FLAG_OWN | p.FLAG_ABORT, b"\x01"), (5, 0x100, p.FLAG_OWN | p.FLAG_ABORT,
+                                                         b"\x03")]

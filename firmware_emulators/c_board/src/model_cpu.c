@@ -156,7 +156,10 @@ static void run_isr(Board *b, Source *s)
     int group = group_of(s);
     if (group <= 12 && !s->auto_ack) b->pie_blocked |= (uint16_t)(1u << (group - 1));
     s->flag = 0;
-    int64_t start = b->now;
+    /* it starts when it was triggered or when the CPU became free: now, in virtual time; on
+     * the wall clock the host may get to it later, and its outputs still leave at the model's
+     * end (its body runs when the host gets to it) */
+    int64_t start = s->trigger > b->busy_until ? s->trigger : b->busy_until;
     b->in_isr = 1;
     b->charged = 0;
     b->n_outputs = 0;
