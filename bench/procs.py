@@ -110,7 +110,7 @@ class Child:
                     raise BenchTimeoutError(f"{self.name} did not print {prefix!r} in {timeout} s")
                 self._changed.wait(min(left, 0.1))
 
-    def wait(self, timeout: float) -> int:
+    def wait(self, timeout: float | None) -> int:
         try:
             code = self.proc.wait(timeout)
         except subprocess.TimeoutExpired:

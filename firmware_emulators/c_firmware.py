@@ -27,6 +27,15 @@ C_BOARD = Path(__file__).resolve().parent / "c_board"
 RUNTIME = tuple(sorted((C_BOARD / "src").glob("*.c")))
 FLAGS = ("-std=gnu11", "-O2", "-g", "-pthread", "-Wall", "-Wno-unknown-pragmas")
 DEFAULT_BACKGROUND_US = 20.0
+# what a variant adds, to every source (compile, link) and to the firmware's own only
+VARIANTS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
+    "": ((), ()),
+    # AddressSanitizer and UBSan; a finding stops the board (its report on stderr, exit 1)
+    "sanitize": (("-fsanitize=address,undefined", "-fno-sanitize-recover=undefined",
+                  "-fno-omit-frame-pointer", "-O1"), ()),
+    # gcov's line counts of the firmware's sources (not the bench's runtime)
+    "coverage": ((), ("--coverage", "-O0")),
+}
 
 
 class FirmwareBuildError(BenchError):
@@ -43,6 +52,9 @@ class CFirmware:
     isr_cycles: tuple[tuple[str, int], ...] = ()  # ISR (handler name) -> CPU cycles a run
     background_us: float = DEFAULT_BACKGROUND_US  # wall time the background loop gets a wake
     hang_s: float = 10.0  # wall time an ISR (or main() in DINT) may take before it is hung
+    variant: str = ""  # "", "sanitize" or "coverage" (VARIANTS)
+    coverage_dir: Path | None = None  # coverage: where a run's counts go (c_coverage.py)
+    debug: bool = False  # the board stops once set up, for a debugger to attach
 
     def __str__(self) -> str:
         return "C firmware " + ", ".join(source.name for source in self.sources)
@@ -77,15 +89,16 @@ def _headers(directory: Path) -> list[Path]:
 
 
 def _flags(firmware: CFirmware, spec: BoardSpec) -> list[str]:
-    return [*FLAGS, f"-DHIL_SYSCLK_HZ={spec.clock_hz}", f"-I{C_BOARD / 'include'}",
-            *(f"-I{path}" for path in firmware.include),
+    return [*FLAGS, *VARIANTS[firmware.variant][0], f"-DHIL_SYSCLK_HZ={spec.clock_hz}",
+            f"-I{C_BOARD / 'include'}", *(f"-I{path}" for path in firmware.include),
             *(f"-D{name}={value}" for name, value in firmware.defines)]
 
 
 def digest(firmware: CFirmware, spec: BoardSpec) -> str:
     cc = compiler()
     h = hashlib.sha256()
-    for part in (cc, _version(cc), spec.name, *_flags(firmware, spec)):
+    for part in (cc, _version(cc), spec.name, *_flags(firmware, spec),
+                 *VARIANTS[firmware.variant][1]):
         h.update(part.encode() + b"\0")
     inputs = [*firmware.sources, *RUNTIME, *_headers(C_BOARD)]
     for directory in firmware.include:
@@ -100,24 +113,28 @@ def digest(firmware: CFirmware, spec: BoardSpec) -> str:
 
 
 def build(firmware: CFirmware, spec: BoardSpec) -> Path:
-    """The executable of ``firmware`` on ``spec``'s part, compiled unless cached."""
+    """The executable of ``firmware`` on ``spec``'s part, compiled unless cached. Its folder
+    keeps the objects too (a coverage build's notes files are read after a run)."""
     for source in firmware.sources:
         if not source.is_file():
             raise FirmwareBuildError(f"C source {source} does not exist")
-    key = digest(firmware, spec)
-    done = cache_root() / key / "board"
-    if done.is_file():
-        return done
-    done.parent.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=done.parent.parent, prefix=".building-") as work:
-        workdir = Path(work)
-        _compile(firmware, spec, workdir)
+    done = cache_root() / digest(firmware, spec)
+    if (done / "board").is_file():
+        return done / "board"
+    done.parent.mkdir(parents=True, exist_ok=True)
+    work = Path(tempfile.mkdtemp(dir=done.parent, prefix=".building-"))
+    try:
+        _compile(firmware, spec, work)
         try:
-            done.parent.mkdir(exist_ok=True)
-            os.replace(workdir / "board", done)  # atomic: a racing build leaves one whole file
-        except OSError as exc:
-            raise FirmwareBuildError(f"cannot store the build in {done.parent}: {exc}") from None
-    return done
+            os.rename(work, done)  # atomic: a racing build of the same digest leaves one whole
+        except OSError:
+            if not (done / "board").is_file():
+                raise
+    except OSError as exc:
+        raise FirmwareBuildError(f"cannot store the build in {done}: {exc}") from None
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    return done / "board"
 
 
 def _run(argv: list[str], cwd: Path) -> None:
@@ -130,19 +147,26 @@ def _run(argv: list[str], cwd: Path) -> None:
         raise FirmwareBuildError(f"the C firmware does not build:\n{output}{hint}")
 
 
+def object_name(index: int) -> str:
+    """The object file of the firmware's ``index``-th source in a build's folder."""
+    return f"user{index}.o"
+
+
 def _compile(firmware: CFirmware, spec: BoardSpec, workdir: Path) -> None:
     cc, flags = compiler(), _flags(firmware, spec)
+    own, link = VARIANTS[firmware.variant][1], VARIANTS[firmware.variant][0]
     objects = []
     for index, source in enumerate(firmware.sources):
-        obj = workdir / f"user{index}.o"
-        _run([cc, *flags, "-Dmain=hil_firmware_main", "-c", str(source), "-o", str(obj)],
+        obj = workdir / object_name(index)
+        _run([cc, *flags, *own, "-Dmain=hil_firmware_main", "-c", str(source), "-o", str(obj)],
              workdir)
         objects.append(obj)
     for source in RUNTIME:
         obj = workdir / f"hil_{source.stem}.o"
         _run([cc, *flags, f"-I{C_BOARD / 'src'}", "-c", str(source), "-o", str(obj)], workdir)
         objects.append(obj)
-    _run([cc, "-pthread", *map(str, objects), "-lm", "-o", str(workdir / "board")], workdir)
+    _run([cc, "-pthread", *link, *own[:1], *map(str, objects), "-lm", "-o",
+          str(workdir / "board")], workdir)
 
 
 def board_argv(executable: Path, firmware: CFirmware, spec: BoardSpec, name: str, socket: str,
@@ -157,4 +181,6 @@ def board_argv(executable: Path, firmware: CFirmware, spec: BoardSpec, name: str
         argv += ["--isr", f"{isr}={cycles}"]
     if report is not None:
         argv += ["--report", report]
+    if firmware.debug:
+        argv += ["--wait-debugger"]
     return argv

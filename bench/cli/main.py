@@ -27,7 +27,7 @@ from bench.errors import BenchError
 
 # each command and the module that describes it (a test checks that each module builds its own)
 COMMANDS = {
-    "bridge": "bridge_cmd", "bus": "bus_cmd", "busload": "busload_cmd",
+    "bridge": "bridge_cmd", "build": "build_cmd", "bus": "bus_cmd", "busload": "busload_cmd",
     "campaign": "campaign_cmd", "decode": "decode_cmd", "demo": "demo_cmd",
     "emulate": "emulate_cmd", "gui": "gui_cmd", "identify-friction": "identify_cmd",
     "list": "list_cmd", "monitor": "monitor_cmd", "record": "record_cmd",

@@ -12,6 +12,7 @@ import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from bench.cli.c_variants import add_variant_options, with_variant
 from bench.cli.exit_codes import INTERRUPTED
 from bench.cli.run_options import add_run_options, keep_what_was_run, machine_from_args
 from bench.decode.logs import copy_log
@@ -32,6 +33,7 @@ def add_parser(commands: Any) -> None:
                         help="bus time to run (default: the file's duration, else 2 s)")
     add_run_options(parser, "write the timing report and the verdict here (JSON)",
                     "record the lines that have a DBC for Rerun")
+    add_variant_options(parser)
     parser.set_defaults(run=run)
 
 
@@ -40,8 +42,10 @@ def run(args: argparse.Namespace) -> int:
 
     from bench.systems.toml_file import load_system
 
-    system = load_system(args.system)
+    system = with_variant(load_system(args.system), args)
     machine = machine_from_args(args)
+    if args.debug is not None:
+        machine = replace(machine, debugging=True)
     if args.duration is not None:
         system = replace(system, duration_s=seconds(args.duration, "--duration"))
     if args.fault:
@@ -76,12 +80,26 @@ def run(args: argparse.Namespace) -> int:
     if args.report is not None:
         args.report.write_text(json.dumps(verdict.to_json("system"), indent=1) + "\n")
     print_summary(done, report)
+    if args.coverage is not None:
+        print_coverage(system)
     if not verdict.measurements:
         return 0
     from bench.cli.run_cmd import print_verdict
 
     print_verdict(verdict)
     return 0 if verdict.passed else 1
+
+
+def print_coverage(system: Any) -> None:
+    """Each C board's line coverage over the run (gcov), and where its annotated sources are."""
+    from firmware_emulators.c_coverage import line_coverage
+    from firmware_emulators.c_firmware import CFirmware
+
+    for board in system.boards:
+        if isinstance(board.firmware, CFirmware):
+            for cover in line_coverage(board.firmware, board.name):
+                print(f"coverage {board.name} {cover.source.name}: {cover.executed} of "
+                      f"{cover.lines} lines ({cover.percent:.1f} %), {cover.annotated}")
 
 
 def execute(system: Any, request: RunRequest, record: Path | None) -> Any:

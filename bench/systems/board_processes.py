@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import signal
+import sys
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
@@ -71,8 +72,32 @@ def c_board_process(board: Board, socket: Path, report: Path, plan: FaultPlan,
                           "(--bus moves a line to a python-can bus)")
     spec = board_spec(board.model)
     executable = build(board.firmware, spec)
-    return Child(board.name, board_argv(executable, board.firmware, spec, board.name,
-                                        str(socket), dict(board.can), str(report)))
+    env = {}
+    if board.firmware.coverage_dir is not None:
+        from firmware_emulators.c_coverage import coverage_env
+
+        env = coverage_env(board.firmware, spec, board.name)
+    child = Child(board.name, board_argv(executable, board.firmware, spec, board.name,
+                                         str(socket), dict(board.can), str(report)), env)
+    if board.firmware.debug:
+        print(f"board {board.name} waits once set up, for a debugger: {gdb_command(child.pid)} "
+              "then 'continue' (bus time waits for it)", file=sys.stderr, flush=True)
+    return child
+
+
+def ends(output: str, keep: int = 1500) -> str:
+    """A long output's first and last lines (a sanitizer's report says what it found first,
+    where last)."""
+    if len(output) <= 2 * keep:
+        return output
+    head, tail = output[:keep].rpartition("\n")[0], output[-keep:].partition("\n")[2]
+    return f"{head}\n[... {len(output) - len(head) - len(tail)} characters ...]\n{tail}"
+
+
+def gdb_command(pid: int) -> str:
+    """How to attach to a C board: the runtime freezes the background loop with SIGUSR1 at
+    every wake, which gdb would stop at."""
+    return f"gdb -p {pid} -ex 'handle SIGUSR1 nostop noprint pass'"
 
 
 def board_reports(children: list[Child], reports: dict[str, Path],
@@ -84,6 +109,6 @@ def board_reports(children: list[Child], reports: dict[str, Path],
               and not (code == -signal.SIGKILL and c.name in plan.crashed)]
     if failed:
         name, code, output = failed[0]
-        raise BenchError(f"{name} exited with code {code}:\n{output[-3000:]}")
+        raise BenchError(f"{name} exited with code {code}:\n{ends(output)}")
     return {name: json.loads(path.read_text()) if path.is_file() else {"crashed": True}
             for name, path in reports.items()}

@@ -21,6 +21,8 @@ class MachineOptions:
     rt_priority: int | None = None  # SCHED_FIFO priority for every process of the run
     mlock: bool = False  # every process locks its memory (mlockall)
     placement: str | None = None  # boards per process (bench.systems.placement); None: default
+    # a person holds a board in a debugger: no wall-time limit on a wake or on the run
+    debugging: bool = False
 
 
 def parse_buses(items: list[str]) -> dict[str, str]:

@@ -33,7 +33,7 @@ from bench.bus.server.requests import STARTED_PREFIX
 from bench.errors import BenchError, BenchTimeoutError, ConfigError, RunInterrupted
 from bench.procs import Child, ChildGroup, one_cpu
 from bench.systems import external
-from bench.systems.board_processes import board_processes, board_reports
+from bench.systems.board_processes import board_processes, board_reports, ends
 from bench.systems.fault_plan import FaultPlan, plan_faults
 from bench.systems.machine import MachineOptions
 from bench.systems.model import System
@@ -89,6 +89,7 @@ def wait_for_start(kernel: KernelProcess, children: list[Child]) -> None:
 
 
 USAGE_ERROR = 2  # what a bench command exits with on a mistake, after one line of it
+DEBUG_WATCHDOG_S = 7 * 24 * 3600.0  # (--debug: a week for a wake)
 
 
 def failed_start(child: Child) -> str:
@@ -99,7 +100,7 @@ def failed_start(child: Child) -> str:
     if child.proc.returncode == USAGE_ERROR and said:
         return said
     return (f"{child.name} exited with code {child.proc.returncode} before the run started:\n"
-            f"{child.output[-3000:]}")
+            f"{ends(child.output)}")
 
 
 def interrupted(kernel: KernelProcess, log_path: Path,
@@ -135,7 +136,8 @@ def run_system(system: System, workdir: Path, clock: str = "virtual", pin: bool 
     # the machine's options are for real time: a virtual reference run inside a realtime
     # scenario (TRANSP's exo-off walk) stays on the simulated line, at the normal priority
     asked = machine or MachineOptions()
-    machine = asked if clock == "realtime" else MachineOptions(placement=asked.placement)
+    machine = asked if clock == "realtime" else MachineOptions(placement=asked.placement,
+                                                               debugging=asked.debugging)
     machine = replace(machine, placement=machine.placement or system.placement or DEFAULT)
     external.check(system, machine.buses, clock)
     plan = plan_faults(system, (*system.faults, *faults))
@@ -166,6 +168,8 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
     config = kernel_config(system, workdir, clock, socket, buses,
                            system.participants - off_kernel + extra_participants
                            + (1 if buses else 0), plan.kernel)  # (+1: the start gate below)
+    if machine.debugging:  # a board stopped in a debugger is not a hung one
+        config = replace(config, watchdog_s=DEBUG_WATCHDOG_S)
     reports = {board.name: workdir / f"{board.name}.json" for board in system.boards}
     env = child_env(system, machine.mlock)
     heard = external.ExternalLines(system, buses) if buses else None
@@ -198,7 +202,8 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
             scheduling = place(kernel, children + on_buses, pin, machine)
             with BusProgress(socket, system.duration_s, system.name) if progress else \
                     nullcontext():
-                kernel.wait(timeout=max(120.0, system.duration_s * 60))
+                kernel.wait(timeout=None if machine.debugging else
+                            max(120.0, system.duration_s * 60))
         except KeyboardInterrupt:
             raise interrupted(kernel, log_path, tuple(x.name for x in system.lines)) from None
         wall = time.monotonic() - running

@@ -14,17 +14,30 @@ typedef struct {
     Board board;
     PyObject *host;
     PyObject *part; /* keeps the part's name alive for the model */
+    /* the host's methods, looked up once: they are called per frame and per ISR */
+    PyObject *send, *filters, *run_isr, *isr_ended, *triggered;
+    uint8_t notify[MAX_SOURCES]; /* sources whose triggers the host wants to hear of */
+    int outputs; /* the running ISR has outputs of the host's waiting for its end */
 } ModelObject;
 
-#define HOST(b) (((ModelObject *)(b)->ctx)->host)
+#define SELF(b) ((ModelObject *)(b)->ctx)
+
+static PyObject *call(PyObject *callable, PyObject *const *args, size_t n)
+{
+    PyObject *r = PyObject_Vectorcall(callable, args, n, NULL);
+    for (size_t i = 0; i < n; i++) Py_XDECREF(args[i]);
+    return r;
+}
 
 static void host_send(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
                       const uint8_t *data)
 {
     if (PyErr_Occurred()) return;
-    PyObject *r = PyObject_CallMethod(HOST(b), "send", "iLkiiy#", line, (long long)t,
-                                      (unsigned long)id, flags, dlc, (const char *)data,
-                                      (Py_ssize_t)(dlc > 8 ? 8 : dlc));
+    PyObject *args[6] = {PyLong_FromLong(line), PyLong_FromLongLong(t),
+                         PyLong_FromUnsignedLong(id), PyLong_FromLong(flags),
+                         PyLong_FromLong(dlc),
+                         PyBytes_FromStringAndSize((const char *)data, dlc > 8 ? 8 : dlc)};
+    PyObject *r = call(SELF(b)->send, args, 6);
     if (r == NULL) b->failed = 1;
     Py_XDECREF(r);
 }
@@ -41,7 +54,7 @@ static void host_filters(Board *b, int line, const uint32_t (*entries)[3], int n
         PyList_SET_ITEM(list, i, Py_BuildValue("(kki)", (unsigned long)entries[i][0],
                                                (unsigned long)entries[i][1], (int)entries[i][2]));
     PyObject *r = PyErr_Occurred() ? NULL
-                                   : PyObject_CallMethod(HOST(b), "filters", "iO", line, list);
+                                   : PyObject_CallFunction(SELF(b)->filters, "iO", line, list);
     if (r == NULL) b->failed = 1;
     Py_XDECREF(r);
     Py_DECREF(list);
@@ -51,7 +64,8 @@ static int source_index(Board *b, Source *s) { return (int)(s - b->sources); }
 
 static int host_run_isr(Board *b, Source *s, uint64_t *cycles)
 {
-    PyObject *r = PyObject_CallMethod(HOST(b), "run_isr", "i", source_index(b, s));
+    PyObject *args[1] = {PyLong_FromLong(source_index(b, s))};
+    PyObject *r = call(SELF(b)->run_isr, args, 1);
     if (r == NULL) return -1;
     unsigned long long declared = PyLong_AsUnsignedLongLong(r);
     Py_DECREF(r);
@@ -62,17 +76,19 @@ static int host_run_isr(Board *b, Source *s, uint64_t *cycles)
 
 static void host_isr_ended(Board *b, Source *s, int64_t end)
 {
-    if (PyErr_Occurred()) return;
-    PyObject *r = PyObject_CallMethod(HOST(b), "isr_ended", "iL", source_index(b, s),
-                                      (long long)end);
+    if (PyErr_Occurred() || !SELF(b)->outputs) return; /* (no output of the host's waits) */
+    SELF(b)->outputs = 0;
+    PyObject *args[2] = {PyLong_FromLong(source_index(b, s)), PyLong_FromLongLong(end)};
+    PyObject *r = call(SELF(b)->isr_ended, args, 2);
     if (r == NULL) b->failed = 1;
     Py_XDECREF(r);
 }
 
 static void host_triggered(Board *b, Source *s)
 {
-    if (PyErr_Occurred()) return;
-    PyObject *r = PyObject_CallMethod(HOST(b), "triggered", "i", source_index(b, s));
+    if (PyErr_Occurred() || !SELF(b)->notify[source_index(b, s)]) return;
+    PyObject *args[1] = {PyLong_FromLong(source_index(b, s))};
+    PyObject *r = call(SELF(b)->triggered, args, 1);
     if (r == NULL) b->failed = 1;
     Py_XDECREF(r);
 }
@@ -112,6 +128,14 @@ static int Model_init(ModelObject *self, PyObject *args, PyObject *kwargs)
     Py_INCREF(host);
     Py_XSETREF(self->part, part);
     Py_XSETREF(self->host, host);
+    static const char *METHODS[] = {"send", "filters", "run_isr", "isr_ended", "triggered"};
+    PyObject **slots[] = {&self->send, &self->filters, &self->run_isr, &self->isr_ended,
+                          &self->triggered};
+    for (int i = 0; i < 5; i++) {
+        PyObject *method = PyObject_GetAttrString(host, METHODS[i]);
+        if (method == NULL) return -1;
+        Py_XSETREF(*slots[i], method);
+    }
     hil_board_init(&self->board, &HOST_OPS, self, PyUnicode_AsUTF8(part), clock_hz, high_first);
     self->board.intm_enabled = 1; /* the Python HAL's interrupts are always enabled */
     return 0;
@@ -122,6 +146,11 @@ static void Model_dealloc(ModelObject *self)
     for (int m = 0; m < N_MODULES; m++) free(self->board.can[m].history);
     Py_XDECREF(self->host);
     Py_XDECREF(self->part);
+    Py_XDECREF(self->send);
+    Py_XDECREF(self->filters);
+    Py_XDECREF(self->run_isr);
+    Py_XDECREF(self->isr_ended);
+    Py_XDECREF(self->triggered);
     Py_TYPE(self)->tp_free((PyObject *)self);
 }
 
@@ -239,10 +268,15 @@ static PyObject *Model_can_request(ModelObject *self, PyObject *args)
         PyBuffer_Release(&data);
         return NULL;
     }
+    MsgObject *o = &self->board.can[m].obj[n];
+    if (!o->used || !o->tx) { /* the caller says which mailbox, in its own terms */
+        PyBuffer_Release(&data);
+        return PyLong_FromLong(-1);
+    }
     if (!self->board.in_isr) self->board.now = now;
     int sent = hil_can_request(&self->board, m, n, data.buf, (int)data.len, 0);
     PyBuffer_Release(&data);
-    return done(self, PyBool_FromLong(sent));
+    return done(self, PyLong_FromLong(sent));
 }
 
 static PyObject *Model_can_abort(ModelObject *self, PyObject *args)
@@ -279,8 +313,9 @@ static PyObject *Model_can_record(ModelObject *self, PyObject *args)
     memcpy(bytes, data.buf, data.len < 8 ? (size_t)data.len : 8);
     PyBuffer_Release(&data);
     self->board.now = now;
+    int64_t next = hil_next_event(&self->board);
     hil_can_record(&self->board, line, t, (uint32_t)id, (uint8_t)flags, (uint8_t)dlc, bytes);
-    return done(self, Py_NewRef(Py_None));
+    return done(self, PyBool_FromLong(hil_next_event(&self->board) != next));
 }
 
 /* can_module(m): its counters and state, as a dict */
@@ -354,6 +389,26 @@ static PyObject *Model_can_set(ModelObject *self, PyObject *args)
     Py_RETURN_NONE;
 }
 
+/* notify(index): call the host's triggered(index) at each trigger of that source */
+static PyObject *Model_notify(ModelObject *self, PyObject *arg)
+{
+    long index = PyLong_AsLong(arg);
+    if (index < 0 || index >= MAX_SOURCES) {
+        if (!PyErr_Occurred()) PyErr_SetString(PyExc_IndexError, "no such interrupt source");
+        return NULL;
+    }
+    self->notify[index] = 1;
+    Py_RETURN_NONE;
+}
+
+/* output(): the running ISR has an output of the host's, for isr_ended */
+static PyObject *Model_output(ModelObject *self, PyObject *unused)
+{
+    (void)unused;
+    self->outputs = 1;
+    Py_RETURN_NONE;
+}
+
 static PyObject *Model_get_in_isr(ModelObject *self, void *closure)
 {
     (void)closure;
@@ -385,6 +440,8 @@ static PyMethodDef Model_methods[] = {
     {"charge", (PyCFunction)Model_charge, METH_O, "charge(cycles) to the running ISR"},
     {"load", (PyCFunction)Model_load, METH_O, "load(now): busy time over bus time"},
     {"isr", (PyCFunction)Model_isr, METH_O, "isr(index): (runs, overruns, lost, worst_ns)"},
+    {"notify", (PyCFunction)Model_notify, METH_O, "notify(index): report its triggers"},
+    {"output", (PyCFunction)Model_output, METH_NOARGS, "an output waits for the ISR's end"},
     {"can_attach", (PyCFunction)Model_can_attach, METH_VARARGS, "can_attach(m, line)"},
     {"can_setup", (PyCFunction)Model_can_setup, METH_VARARGS,
      "can_setup(m, n, tx, id, extended, mask, overwrite_protect)"},

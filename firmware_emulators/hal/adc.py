@@ -44,7 +44,7 @@ class Adc:
     def trigger_on(self, isr: Isr) -> None:
         """Convert at every trigger of ``isr``'s timer (a timer start-of-conversion): at the
         timer event itself, even when the CPU runs the ISR later."""
-        isr.triggers.append(self.sample)
+        isr.add_trigger(self.sample)
 
     def code(self, volts: float) -> int:
         """The conversion of ``volts``, with the configured noise."""

@@ -90,10 +90,11 @@ class CanController:
 
     def transmit(self, number: int, data: bytes) -> bool:
         """Request transmission from mailbox ``number``; False if it is still busy."""
-        obj = self._object(number)
-        if self.model.can_object(self.module, obj)[0] != "tx":
+        sent = self.model.can_request(self.module, self._object(number), bytes(data),
+                                      self.cpu.node.now)
+        if sent < 0:
             raise ConfigError(f"{self.label} mailbox {number} is not a transmit mailbox")
-        return bool(self.model.can_request(self.module, obj, bytes(data), self.cpu.node.now))
+        return bool(sent)
 
     def abort(self, number: int) -> None:
         """Reset mailbox ``number``'s transmit request (the eCAN's TRR, the DCAN's TxRqst):
@@ -108,8 +109,9 @@ class CanController:
 
     def _on_record(self, record: p.Record) -> None:
         _, time_ns, can_id, flags, dlc, data = record
-        self.model.can_record(self.module, time_ns, can_id, flags, dlc, data, self.cpu.node.now)
-        self.cpu.arm()
+        if self.model.can_record(self.module, time_ns, can_id, flags, dlc, data,
+                                 self.cpu.node.now):
+            self.cpu.arm()  # (it raised an interrupt the CPU was too busy for)
 
     @property
     def mailboxes(self) -> list[Mailbox]:

@@ -27,6 +27,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
+from bench.bus.protocol import FILTER_EXT, FILTER_WAKE, FLAG_ABORT, FLAG_EXTENDED
 from bench.bus.reports import CpuStats
 from bench.errors import ConfigError
 from bench.units import NS_PER_S
@@ -51,6 +52,12 @@ class Isr:
     triggers: list[Callable[[int], object]] = field(default_factory=list)
     cpu: Cpu | None = None
     index: int = -1
+
+    def add_trigger(self, start: Callable[[int], object]) -> None:
+        """Start ``start(t)`` at each trigger of its timer, at the trigger's bus time."""
+        assert self.cpu is not None
+        self.triggers.append(start)
+        self.cpu.model.notify(self.index)
 
     def _stats(self) -> tuple[int, int, int, int]:
         assert self.cpu is not None
@@ -118,6 +125,8 @@ class Cpu:
         isr = self._by_index[index]
         self._outputs = []
         isr.body()
+        if not self._outputs:
+            self._outputs = None  # nothing waits for its end (the model calls isr_ended if so)
         return isr.cost() if callable(isr.cost) else isr.cost
 
     def isr_ended(self, index: int, end: int) -> None:
@@ -130,21 +139,16 @@ class Cpu:
             trigger(self.node.now)
 
     def send(self, module: int, t: int, can_id: int, flags: int, dlc: int, data: bytes) -> None:
-        from bench.bus import protocol as p
-
         port = self.ports[module]
-        extended = bool(flags & p.FLAG_EXTENDED)
-        if flags & p.FLAG_ABORT:
-            port.abort_frames(can_id, extended, at_ns=t)
+        if flags & FLAG_ABORT:
+            port.abort_frames(can_id, bool(flags & FLAG_EXTENDED), at_ns=t)
         else:
-            port.send_frame(can_id, data[:dlc], extended, at_ns=t)
+            port.send_frame(can_id, data, bool(flags & FLAG_EXTENDED), at_ns=t)
 
     def filters(self, module: int, entries: list[tuple[int, int, int]]) -> None:
-        from bench.bus import protocol as p
-
         self.ports[module].set_filters([
-            {"can_id": can_id, "can_mask": mask, "extended": bool(kind & p.FILTER_EXT)}
-            for can_id, mask, kind in entries if not kind & p.FILTER_WAKE])
+            {"can_id": can_id, "can_mask": mask, "extended": bool(kind & FILTER_EXT)}
+            for can_id, mask, kind in entries if not kind & FILTER_WAKE])
 
     # --- the node's clock ---
 
@@ -173,6 +177,8 @@ class Cpu:
         if self._outputs is None:
             output(self.node.now)
         else:
+            if not self._outputs:
+                self.model.output()
             self._outputs.append(output)
 
     @property

@@ -248,6 +248,22 @@ bool Interrupt_disableMaster(void)
 
 /* --- the runtime --- */
 
+/* hil-bench up --debug: set up and yielded (bus time can start, and waits for this board's
+ * first wake), until a debugger is attached; gdb stops it as it attaches */
+static void wait_for_debugger(void)
+{
+    for (;;) {
+        FILE *status = fopen("/proc/self/status", "r");
+        char line[256];
+        int traced = 0;
+        while (status && fgets(line, sizeof line, status))
+            if (!strncmp(line, "TracerPid:", 10)) traced = atoi(line + 10) != 0;
+        if (status) fclose(status);
+        if (traced) return;
+        usleep(50000);
+    }
+}
+
 /* The background loop's turn after a wake's ISRs: it runs from where they end (at the bus
  * time the CPU is free), until it waits for bus time or has had its quantum of CPU time (its
  * own thread's, so that a busy host delays the turn rather than shortening it). */
@@ -288,7 +304,8 @@ static void *watchdog(void *arg)
     for (;;) {
         usleep(100000);
         long long started = atomic_load(&isr_wall_start);
-        if (started && wall_now() - started / 1e6 > hil_options.hang_s) {
+        if (started && !hil_options.wait_debugger &&
+            wall_now() - started / 1e6 > hil_options.hang_s) {
             fprintf(stderr, "board %s (%s): firmware hung in ISR %s: it ran for more than %g s "
                     "of wall time\n", hil_rt.name, HIL_B->part,
                     hil_current_isr ? hil_current_isr : "?", hil_options.hang_s);
@@ -307,10 +324,19 @@ static void write_report(void)
     fclose(out);
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+/* a sanitized build (hil-bench up --sanitize): AddressSanitizer reports its own crashes, with
+ * the stack; leak checking needs ptrace, which a container may not allow */
+const char *__asan_default_options(void) { return "detect_leaks=0"; }
+#define CRASH_SIGNALS {SIGILL, SIGABRT}
+#else
+#define CRASH_SIGNALS {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}
+#endif
+
 static void install_signals(void)
 {
     struct sigaction crash = {.sa_handler = on_crash, .sa_flags = SA_RESETHAND};
-    int fatal[] = {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT};
+    int fatal[] = CRASH_SIGNALS;
     for (size_t i = 0; i < sizeof fatal / sizeof fatal[0]; i++) sigaction(fatal[i], &crash, NULL);
     struct sigaction freeze_action = {.sa_handler = on_freeze};
     sigaction(SIGUSR1, &freeze_action, NULL);
@@ -338,9 +364,10 @@ int main(int argc, char **argv)
     hil_check_isr_options();
     hil_dispatch(HIL_B); /* what was flagged while interrupts were disabled */
     background_turn();
-    for (;;) {
+    for (int first = 1;; first = 0) {
         if (HIL_B->failed) hil_stop("the board model failed (too many events or outputs)");
         hil_link_yield(hil_next_event(HIL_B));
+        if (first && hil_options.wait_debugger) wait_for_debugger();
         if (hil_link_wait()) break; /* the run ended */
         uint64_t runs = hil_isr_runs();
         hil_run_events(HIL_B, HIL_B->now);

@@ -11,7 +11,7 @@ Options hil_options = {.background_us = 20.0, .hang_s = 10.0, .gpio_pins = 256};
 static const char *USAGE_TEXT =
     "usage: BOARD --socket PATH --name NAME --part PART --clock HZ --can-kind eCAN|DCAN\n"
     "             [--can A=LINE] [--can B=LINE] [--isr NAME=CYCLES] [--report FILE]\n"
-    "             [--gpio N] [--background-us US] [--hang-s S]\n";
+    "             [--gpio N] [--background-us US] [--hang-s S] [--wait-debugger]\n";
 
 static double number(const char *option, const char *text, double low)
 {
@@ -31,6 +31,10 @@ void hil_parse_options(int argc, char **argv)
     HIL_B->part = part;
     for (int i = 1; i < argc; i++) {
         const char *option = argv[i];
+        if (!strcmp(option, "--wait-debugger")) {
+            hil_options.wait_debugger = 1;
+            continue;
+        }
         if (i + 1 >= argc) {
             fputs(USAGE_TEXT, stderr);
             hil_stop("%s needs a value", option);

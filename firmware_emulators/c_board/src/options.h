@@ -15,6 +15,7 @@ typedef struct {
     int n_isr;
     double background_us, hang_s;
     int gpio_pins;
+    int wait_debugger; /* stop after joining, for gdb -p (hil-bench up --debug) */
 } Options;
 extern Options hil_options;
 

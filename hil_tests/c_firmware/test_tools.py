@@ -1,0 +1,122 @@
+"""What a firmware engineer expects of a host build: ``hil-bench build`` (cached by content),
+``--sanitize`` (a finding is the board's failure, with the source line), ``--coverage`` (the
+firmware's line counts of the run), ``--debug BOARD`` (gdb attaches, bus time waits)."""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from hil_tests.c_firmware.c_systems import HEAD, ROOT, c_system, up
+from hil_tests.c_firmware.firmware_snippets import LISTENER, timer_board
+
+EXAMPLE = ROOT / "examples" / "c_board" / "system.toml"
+
+
+def hil_bench(*args: str | Path, env: dict[str, str] | None = None,
+              ) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "bench", *map(str, args)], capture_output=True,
+                          text=True, timeout=120, env={**os.environ, **(env or {})})
+
+
+def test_build_compiles_once_and_names_the_executable(tmp_path: Path) -> None:
+    cache = {"HIL_BENCH_CACHE": str(tmp_path / "cache")}
+    first = hil_bench("build", EXAMPLE, env=cache)
+    assert first.returncode == 0, first.stderr
+    line = first.stdout.strip()
+    assert line.startswith("Controller (f28379d): ") and str(tmp_path / "cache") in line
+    executable = Path(line.split(": ", 1)[1])
+    built_at = executable.stat().st_mtime_ns
+    again = hil_bench("build", EXAMPLE, env=cache)
+    assert again.stdout == first.stdout and executable.stat().st_mtime_ns == built_at
+    (tmp_path / "c_board").mkdir()
+    for name in ("controller.c", "system.toml"):
+        shutil.copy(EXAMPLE.parent / name, tmp_path / "c_board" / name)
+    copy = tmp_path / "c_board" / "system.toml"
+    copy.write_text(copy.read_text().replace('"../two_boards', f'"{ROOT}/examples/two_boards'))
+    source = tmp_path / "c_board" / "controller.c"
+    source.write_text(source.read_text() + "\n/* a change */\n")
+    changed = hil_bench("build", copy, env=cache)
+    assert changed.returncode == 0 and Path(changed.stdout.split(": ", 1)[1].strip()) != executable
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (("--board", "Nobody"), "--board Nobody: "),
+    (("--board", "Sensor"), "no board Sensor runs C firmware"),
+])
+def test_build_says_what_it_cannot_build(args: tuple[str, ...], message: str) -> None:
+    done = hil_bench("build", EXAMPLE, *args)
+    assert done.returncode == 2 and message in done.stderr and "Traceback" not in done.stderr
+
+
+def test_a_sanitizer_finding_is_the_boards_failure_with_its_source_line(tmp_path: Path) -> None:
+    ubsan = timer_board("    static int buf[4];\n    volatile int i = 4 + n;\n    buf[i] = 1;\n")
+    asan = timer_board("    char *p = malloc(4);\n    free(p);\n    n += p[n & 1];\n",
+                       globals_="#include <stdlib.h>\n")
+    for name, source, finding in (("ubsan", ubsan, r"Node\.c:\d+:\d+: runtime error: index 4 "
+                                                   r"out of bounds for type 'int \[4\]'"),
+                                  ("asan", asan, r"ERROR: AddressSanitizer: heap-use-after-free")):
+        system = c_system(tmp_path / name, {"Node": ("f28379d", source),
+                                            "Listener": ("f28379d", LISTENER)})
+        plain = up(system)
+        assert plain.returncode == 0, plain.stderr  # unsanitized, the bug goes unseen
+        found = up(system, "--sanitize")
+        assert found.returncode != 0
+        assert "Node exited with code 1" in found.stderr
+        assert re.search(finding, found.stderr), found.stderr
+
+
+def test_coverage_counts_the_firmwares_lines_over_the_run(tmp_path: Path) -> None:
+    done = up(EXAMPLE, "--duration", "0.5", "--coverage", tmp_path)
+    assert done.returncode == 0, done.stderr
+    [line] = [x for x in done.stdout.splitlines() if x.startswith("coverage ")]
+    assert re.fullmatch(rf"coverage Controller controller\.c: \d+ of \d+ lines \(\d+\.\d %\), "
+                        rf"{tmp_path}/Controller/controller\.c\.gcov", line), line
+    annotated = (tmp_path / "Controller" / "controller.c.gcov").read_text()
+    # its ISR ran 49 times in 0.5 s (15 ms, then every 10 ms), its one-shot phase ISR once
+    assert re.search(r"^\s+49:\s+\d+:__interrupt void controlISR", annotated, re.M)
+    assert re.search(r"^\s+1:\s+\d+:__interrupt void phaseISR", annotated, re.M)
+
+
+@pytest.mark.skipif(shutil.which("gdb") is None, reason="needs gdb (not installed here)")
+def test_a_board_under_the_debugger_stops_at_a_breakpoint_in_bus_time(tmp_path: Path) -> None:
+    run = subprocess.Popen([sys.executable, "-m", "bench", "up", str(EXAMPLE), "--duration",
+                            "0.1", "--debug", "Controller"], stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, text=True)
+    try:
+        assert run.stderr is not None
+        hint = run.stderr.readline()
+        found = re.search(r"board Controller waits once set up, for a debugger: (gdb -p (\d+) "
+                          r"-ex 'handle SIGUSR1 nostop noprint pass')", hint)
+        assert found, hint
+        gdb = subprocess.run(["gdb", "-p", found[2], "-batch", "-ex",
+                              "handle SIGUSR1 nostop noprint pass", "-ex", "break controlISR",
+                              "-ex", "continue", "-ex", "print HIL_getBusTimeNs()", "-ex",
+                              "detach"], capture_output=True, text=True, timeout=60)
+        assert "hit Breakpoint 1, controlISR ()" in gdb.stdout, gdb.stdout + gdb.stderr
+        assert "$1 = 15000000" in gdb.stdout  # the first control ISR: 15 ms of bus time
+        out, _ = run.communicate(timeout=60)
+        assert run.returncode == 0 and "c-board: PASS" in out
+    finally:
+        if run.poll() is None:
+            run.kill()
+            run.wait()
+
+
+def test_debug_names_a_c_board() -> None:
+    done = hil_bench("up", EXAMPLE, "--debug", "Sensor")
+    assert done.returncode == 2
+    assert "--debug Sensor: c-board has no C board of that name (its C boards: Controller)" in (
+        done.stderr)
+
+
+def test_a_compile_error_from_build_is_the_compilers(tmp_path: Path) -> None:
+    system = c_system(tmp_path, {"Node": ("f28379d", HEAD + "void main(void) { oops }\n")})
+    done = hil_bench("build", system)
+    assert done.returncode == 2 and "Node.c:3:" in done.stderr and "oops" in done.stderr
