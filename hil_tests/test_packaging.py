@@ -18,3 +18,18 @@ def test_the_wheel_carries_the_bench_and_the_firmware_and_nothing_else_at_top_le
     packages = setuptools.find_namespace_packages(str(ROOT), include=find["include"])  # as pip
     assert {name.split(".")[0] for name in packages} == {"bench", "firmware_emulators"}
     assert "bench.decode" in packages and "firmware_emulators.hal" in packages
+
+
+def test_the_wheel_carries_what_a_c_board_is_compiled_from() -> None:
+    """C firmware is compiled at run time against the bench's driverlib and runtime, from the
+    installed package: every header and source under c_board must be package data."""
+    import fnmatch
+
+    data = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"][
+        "package-data"]["firmware_emulators"]
+    base = ROOT / "firmware_emulators"
+    files = [p.relative_to(base).as_posix() for p in (base / "c_board").rglob("*")
+             if p.suffix in {".c", ".h"}]
+    assert len(files) >= 15
+    missing = [f for f in files if not any(fnmatch.fnmatchcase(f, pattern) for pattern in data)]
+    assert missing == []

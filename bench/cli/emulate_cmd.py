@@ -15,7 +15,16 @@ def add_parser(commands: Any) -> None:
         "emulate", help="run one emulated board with its firmware on the simulated network",
     )
     parser.add_argument("--board", required=True, help="f28335 or f28379d")
-    parser.add_argument("--firmware", required=True, help="a firmware app, e.g. sampler")
+    firmware = parser.add_mutually_exclusive_group(required=True)
+    firmware.add_argument("--firmware", help="a firmware app, e.g. sampler")
+    firmware.add_argument("--firmware-c", action="append", metavar="SOURCE", type=Path,
+                          help="C firmware: a source file (repeat for more; docs/c-firmware.md)")
+    parser.add_argument("--include", action="append", default=[], type=Path, metavar="DIR",
+                        help="C firmware: an include directory")
+    parser.add_argument("--define", action="append", default=[], metavar="NAME=VALUE",
+                        help="C firmware: -DNAME=VALUE")
+    parser.add_argument("--isr-cycles", action="append", default=[], metavar="ISR=CYCLES",
+                        help="C firmware: the CPU cycles one run of an ISR takes")
     parser.add_argument("--can", action="append", default=[], metavar="MODULE=LINE",
                         help="attach a CAN module to a kernel line (A=palexo.left) or, in real "
                         "time, to any python-can bus (A=socketcan:vcan0)")
@@ -50,6 +59,38 @@ def pairs(items: list[str], what: str) -> dict[str, str]:
     return result
 
 
+def run_c(args: argparse.Namespace) -> int:
+    """The board with C firmware: built (cached by content), then run as this process."""
+    import os
+
+    from bench.bus.paths import resolve_socket_path
+    from firmware_emulators.boards.spec import board_spec
+    from firmware_emulators.c_firmware import CFirmware, board_argv, build
+
+    for flag in ("sci", "param", "fault"):
+        if getattr(args, flag):
+            raise ConfigError(f"--{flag} is not emulated for C firmware yet")
+    if any(":" in line for line in pairs(args.can, "--can").values()):
+        raise ConfigError("--firmware-c runs on the kernel's lines only (not a python-can bus)")
+    try:
+        cycles = tuple(sorted((k, int(v)) for k, v in pairs(args.isr_cycles,
+                                                            "--isr-cycles").items()))
+    except ValueError:
+        raise ConfigError("--isr-cycles ISR=CYCLES: give a whole number of cycles") from None
+    for path in args.firmware_c:
+        if not path.is_file():
+            raise ConfigError(f"--firmware-c {path}: no such file")
+    firmware = CFirmware(tuple(p.resolve() for p in args.firmware_c),
+                         tuple(p.resolve() for p in args.include),
+                         tuple(sorted(pairs(args.define, "--define").items())), cycles)
+    spec = board_spec(args.board)
+    argv = board_argv(build(firmware, spec), firmware, spec,
+                      args.name or f"{args.board}-{args.node_id}",
+                      str(resolve_socket_path(args.socket)), pairs(args.can, "--can"),
+                      None if args.report is None else str(args.report))
+    os.execv(argv[0], argv)  # the board is this process from here on
+
+
 def run(args: argparse.Namespace) -> int:
     from bench.bus.fault_spec import parse_fault
     from firmware_emulators.processes.board_jobs import BoardJob
@@ -61,6 +102,11 @@ def run(args: argparse.Namespace) -> int:
         from bench.user_files import output_file
 
         output_file(args.report, "--report")
+    if args.firmware_c:
+        if args.duration is not None:
+            raise ConfigError("--duration is for boards on python-can buses; a C board runs "
+                              "until the kernel's run ends")
+        return run_c(args)
     for text in args.fault:  # (each is a mistake here, before the board joins the run)
         parse_fault(text)
     job = BoardJob(args.board, args.firmware, args.name or f"{args.board}-{args.node_id}",

@@ -120,3 +120,38 @@ def test_a_compile_error_from_build_is_the_compilers(tmp_path: Path) -> None:
     system = c_system(tmp_path, {"Node": ("f28379d", HEAD + "void main(void) { oops }\n")})
     done = hil_bench("build", system)
     assert done.returncode == 2 and "Node.c:3:" in done.stderr and "oops" in done.stderr
+
+
+def test_emulate_runs_one_c_board_on_a_kernel_of_ones_own(tmp_path: Path) -> None:
+    """``hil-bench emulate --firmware-c``: the board alone, against a kernel started by hand."""
+    from bench.procs import ChildGroup
+
+    (tmp_path / "run").mkdir(mode=0o700)
+    socket, log = tmp_path / "run" / "k.sock", tmp_path / "run.blf"
+    (tmp_path / "node.c").write_text(timer_board(
+        "    uint16_t d[2] = {n & 0xFF, 0};\n    CAN_sendMessage(CANA_BASE, 1, 2, d);\n    n++;\n"))
+    (tmp_path / "listener.c").write_text(LISTENER)
+    with ChildGroup() as group:
+        from bench.procs import Child
+
+        kernel = group.add(Child.python("kernel", ["-m", "bench", "bus", "--line", "bus:500000",
+                                                   "--socket", str(socket), "--participants",
+                                                   "2", "--until", "0.01", "--log", str(log)]))
+        kernel.wait_for_line("hil-bench bus: listening", 30)
+        boards = [group.add(Child.python(name, [
+            "-m", "bench", "emulate", "--board", "f28379d", "--firmware-c",
+            str(tmp_path / f"{name}.c"), "--can", "A=bus", "--socket", str(socket),
+            "--name", name, *extra])) for name, extra in (
+                ("node", ["--isr-cycles", "tickISR=2000"]), ("listener", []))]
+        assert kernel.wait(60) == 0, kernel.output
+        for board in boards:
+            assert board.wait(30) == 0, board.output
+    import can
+
+    from hil_tests.reference_wire import reference_frame_bits
+
+    # 1 .. 9 ms (the one at 10 ms is the end's), each leaving 2,000 cycles (10 us at 200 MHz)
+    # after its interrupt: the declared cost is the board's
+    starts = [round(m.timestamp * 1e6) - reference_frame_bits(m) * 2
+              for m in can.LogReader(str(log))]
+    assert starts == [k * 1000 + 10 for k in range(1, 10)]

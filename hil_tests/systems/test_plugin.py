@@ -103,3 +103,14 @@ def test_a_failed_limit_fails_the_test_unless_it_asks_to_judge_it_itself(
     assert rows["limit: example.can SensorValue: period_mean_ms [realtime]"].endswith(
         "((information)) info")  # a real-time limit, not judged in virtual time
     assert sum(name.startswith("limit: ") for name in rows) == 5  # every limit of the file
+
+
+def test_a_users_suite_tests_its_c_firmware(pytester: pytest.Pytester) -> None:
+    """examples/c_board's own tests (its controller in C, its sensor the two-board example's
+    Python one), copied outside this repository with what it names."""
+    for name in ("c_board", "two_boards"):
+        shutil.copytree(EXAMPLE.parent / name, pytester.path / name,
+                        ignore=shutil.ignore_patterns("__pycache__", "test_*.py"))
+    shutil.copy(EXAMPLE.parent / "c_board" / "test_c_board.py", pytester.path / "c_board")
+    done = pytester.runpytest_subprocess("c_board")
+    done.assert_outcomes(passed=2)
