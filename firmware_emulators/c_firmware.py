@@ -26,7 +26,7 @@ from firmware_emulators.boards.spec import BoardSpec
 C_BOARD = Path(__file__).resolve().parent / "c_board"
 RUNTIME = tuple(sorted((C_BOARD / "src").glob("*.c")))
 FLAGS = ("-std=gnu11", "-O2", "-g", "-pthread", "-Wall", "-Wno-unknown-pragmas")
-DEFAULT_BACKGROUND_US = 20.0
+DEFAULT_BACKGROUND_US = 100.0  # (docs/c-firmware.md: why not less)
 # what a variant adds, to every source (compile, link) and to the firmware's own only
 VARIANTS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "": ((), ()),
@@ -50,7 +50,7 @@ class CFirmware:
     include: tuple[Path, ...] = ()
     defines: tuple[tuple[str, str], ...] = ()
     isr_cycles: tuple[tuple[str, int], ...] = ()  # ISR (handler name) -> CPU cycles a run
-    background_us: float = DEFAULT_BACKGROUND_US  # wall time the background loop gets a wake
+    background_us: float = DEFAULT_BACKGROUND_US  # CPU time the background loop gets a turn
     hang_s: float = 10.0  # wall time an ISR (or main() in DINT) may take before it is hung
     variant: str = ""  # "", "sanitize" or "coverage" (VARIANTS)
     coverage_dir: Path | None = None  # coverage: where a run's counts go (c_coverage.py)

@@ -95,8 +95,8 @@ def ends(output: str, keep: int = 1500) -> str:
 
 
 def gdb_command(pid: int) -> str:
-    """How to attach to a C board: the runtime freezes the background loop with SIGUSR1 at
-    every wake, which gdb would stop at."""
+    """How to attach to a C board: the runtime preempts the background loop with SIGUSR1 at
+    the end of each of its turns, which gdb would stop at."""
     return f"gdb -p {pid} -ex 'handle SIGUSR1 nostop noprint pass'"
 
 

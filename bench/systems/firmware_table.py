@@ -9,7 +9,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from firmware_emulators.boards.spec import BoardSpec
-from firmware_emulators.c_firmware import CFirmware, FirmwareBuildError, build
+from firmware_emulators.c_firmware import (
+    DEFAULT_BACKGROUND_US,
+    CFirmware,
+    FirmwareBuildError,
+    build,
+)
 
 if TYPE_CHECKING:
     from bench.systems.toml_file import Checker
@@ -37,7 +42,7 @@ def c_firmware(check: Checker, table: Any, where: str, base: Path, spec: BoardSp
         if isinstance(value, bool) or not isinstance(value, int) or value <= 0:
             raise check.fail(f"{where}.isr_cycles.{name}", f"must be a positive whole number of "
                                                            f"CPU cycles, not {value!r}")
-    background = check.get(item, "background_us", where, (int, float), 20.0)
+    background = check.get(item, "background_us", where, (int, float), DEFAULT_BACKGROUND_US)
     if background < 0:
         raise check.fail(f"{where}.background_us", f"must be 0 or more, not {background!r}")
     hang = check.get(item, "hang_s", where, (int, float), 10.0, positive=True)

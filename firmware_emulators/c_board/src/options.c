@@ -6,7 +6,7 @@
 #include "options.h"
 #include "runtime.h"
 
-Options hil_options = {.background_us = 20.0, .hang_s = 10.0, .gpio_pins = 256};
+Options hil_options = {.background_us = 100.0, .hang_s = 10.0, .gpio_pins = 256};
 
 static const char *USAGE_TEXT =
     "usage: BOARD --socket PATH --name NAME --part PART --clock HZ --can-kind eCAN|DCAN\n"

@@ -1,0 +1,16 @@
+/* The background loop (background.c): the firmware's main() on its own stack, run by the
+ * runtime between wakes and preempted by it (docs/c-firmware.md). */
+#ifndef HIL_BACKGROUND_H
+#define HIL_BACKGROUND_H
+
+#include <stdatomic.h>
+#include <stdint.h>
+
+void hil_background_start(void); /* main()'s context, not yet run */
+void hil_background_setup(void); /* main() from reset until its first EINT or wait */
+void hil_background_turn(int isrs_ran); /* its turn after a wake's ISRs, or its delay */
+void hil_background_due(void);   /* its wait for bus time is over */
+int hil_in_firmware(void);       /* main() is running (not the runtime, not an ISR) */
+extern atomic_llong hil_firmware_since; /* wall us main() was entered; 0 while it is out */
+
+#endif
