@@ -19,10 +19,9 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
-import psutil
+from bench_cost import sample_tree
 from moment import reference_loop_s
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -102,28 +101,10 @@ def kind_of(cmdline: list[str], parent: int, pid: int) -> str:
 
 
 def run_once(system: Path, duration_s: float) -> dict[str, float]:
-    seen: dict[int, tuple[str, float, int]] = {}
     proc = subprocess.Popen([sys.executable, "-m", "bench", "up", str(system), "--duration",
                              f"{duration_s:g}"], cwd=ROOT, stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, env={**os.environ})
-    root = psutil.Process(proc.pid)
-    while proc.poll() is None:
-        try:
-            family = [root, *root.children(recursive=True)]
-        except psutil.NoSuchProcess:
-            break
-        for member in family:
-            try:
-                with member.oneshot():
-                    times, switches = member.cpu_times(), member.num_ctx_switches()
-                    cmdline = member.cmdline()
-            except (psutil.NoSuchProcess, psutil.ZombieProcess, psutil.AccessDenied):
-                continue
-            kind = kind_of(cmdline, proc.pid, member.pid) if cmdline else seen.get(
-                member.pid, ("other",))[0]
-            seen[member.pid] = (kind, times.user + times.system,
-                                switches.voluntary + switches.involuntary)
-        time.sleep(0.02)
+    seen = sample_tree(proc, kind_of, "other")
     _, err = proc.communicate()
     if proc.returncode != 0:
         raise SystemExit(f"{system}: exit {proc.returncode}: {err.decode()[-2000:]}")

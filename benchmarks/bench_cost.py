@@ -26,6 +26,7 @@ import sys
 import tempfile
 import time
 from collections import defaultdict
+from collections.abc import Callable
 from pathlib import Path
 
 import psutil
@@ -51,10 +52,41 @@ def kind_of(cmdline: list[str], parent: int, pid: int) -> str:
     return "host"
 
 
+Classify = Callable[[list[str], int, int], str]
+
+
+def sample_tree(proc: subprocess.Popen[bytes], classify: Classify,
+                unknown: str) -> dict[int, tuple[str, float, int]]:
+    """Until ``proc`` exits, every 20 ms: each process of its tree's kind (``classify(cmdline,
+    root pid, pid)``), CPU seconds and context switches so far, by pid."""
+    cpu: dict[int, tuple[str, float, int]] = {}
+    root = psutil.Process(proc.pid)
+    while proc.poll() is None:
+        try:
+            family = [root, *root.children(recursive=True)]
+        except psutil.NoSuchProcess:
+            break
+        for member in family:
+            try:
+                with member.oneshot():
+                    times, switches = member.cpu_times(), member.num_ctx_switches()
+                    # each time: a child seen before its exec (or before a forked one takes
+                    # its title) still shows its parent's command line; one that is exiting
+                    # shows none (it keeps the kind it had)
+                    cmdline = member.cmdline()
+            except (psutil.NoSuchProcess, psutil.ZombieProcess, psutil.AccessDenied):
+                continue
+            kind = classify(cmdline, proc.pid, member.pid) if cmdline else cpu.get(
+                member.pid, (unknown,))[0]
+            cpu[member.pid] = (kind, times.user + times.system,
+                               switches.voluntary + switches.involuntary)
+        time.sleep(0.02)
+    return cpu
+
+
 def run_once(tree: Path, scenario: list[str], duration_s: float) -> dict[str, list[float]]:
     """One run: CPU seconds and wakes per kind, and the wall time from the command to its
     verdict."""
-    cpu: dict[int, tuple[str, float, int]] = {}
     with tempfile.TemporaryDirectory() as tmp:
         env = {**os.environ, "PYTHONPATH": str(tree)}
         started = time.perf_counter()
@@ -62,27 +94,7 @@ def run_once(tree: Path, scenario: list[str], duration_s: float) -> dict[str, li
                                  f"{duration_s:g}", "--report", f"{tmp}/report.json"],
                                 cwd=tree, env=env, stdout=subprocess.DEVNULL,
                                 stderr=subprocess.PIPE)
-        root = psutil.Process(proc.pid)
-        while proc.poll() is None:
-            try:
-                family = [root, *root.children(recursive=True)]
-            except psutil.NoSuchProcess:
-                break
-            for member in family:
-                try:
-                    with member.oneshot():
-                        times, switches = member.cpu_times(), member.num_ctx_switches()
-                        # each time: a child seen before its exec (or before a forked one
-                        # takes its title) still shows its parent's command line; one that
-                        # is exiting shows none (it keeps the kind it had)
-                        cmdline = member.cmdline()
-                        kind = kind_of(cmdline, proc.pid, member.pid) if cmdline else cpu.get(
-                            member.pid, ("host",))[0]
-                except (psutil.NoSuchProcess, psutil.ZombieProcess, psutil.AccessDenied):
-                    continue
-                cpu[member.pid] = (kind, times.user + times.system,
-                                   switches.voluntary + switches.involuntary)
-            time.sleep(0.02)
+        cpu = sample_tree(proc, kind_of, "host")
         wall = time.perf_counter() - started
         _, err = proc.communicate()
         if proc.returncode not in (0, 1):

@@ -152,6 +152,41 @@ def object_name(index: int) -> str:
     return f"user{index}.o"
 
 
+def _runtime_flags(firmware: CFirmware, spec: BoardSpec) -> list[str]:
+    """What the bench's runtime is compiled with: not the firmware's own includes and defines,
+    so one build of it serves every firmware of a board model and variant."""
+    return [*FLAGS, *VARIANTS[firmware.variant][0], f"-DHIL_SYSCLK_HZ={spec.clock_hz}",
+            f"-I{C_BOARD / 'include'}", f"-I{C_BOARD / 'src'}"]
+
+
+def runtime_objects(firmware: CFirmware, spec: BoardSpec) -> list[Path]:
+    """The runtime's objects for ``firmware``'s board model and variant, compiled once and
+    cached like a firmware (by the compiler, the flags, and the runtime's own sources)."""
+    cc, flags = compiler(), _runtime_flags(firmware, spec)
+    h = hashlib.sha256()
+    for part in (cc, _version(cc), *flags):
+        h.update(part.encode() + b"\0")
+    for path in (*RUNTIME, *_headers(C_BOARD)):
+        h.update(str(path).encode() + b"\0" + path.read_bytes())
+    done = cache_root() / f"runtime-{h.hexdigest()[:24]}"
+    objects = [done / f"hil_{source.stem}.o" for source in RUNTIME]
+    if all(obj.is_file() for obj in objects):
+        return objects
+    done.parent.mkdir(parents=True, exist_ok=True)
+    work = Path(tempfile.mkdtemp(dir=done.parent, prefix=".building-"))
+    try:
+        for source in RUNTIME:
+            _run([cc, *flags, "-c", str(source), "-o", str(work / f"hil_{source.stem}.o")], work)
+        try:
+            os.rename(work, done)
+        except OSError:
+            if not all(obj.is_file() for obj in objects):
+                raise
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    return objects
+
+
 def _compile(firmware: CFirmware, spec: BoardSpec, workdir: Path) -> None:
     cc, flags = compiler(), _flags(firmware, spec)
     own, link = VARIANTS[firmware.variant][1], VARIANTS[firmware.variant][0]
@@ -161,10 +196,7 @@ def _compile(firmware: CFirmware, spec: BoardSpec, workdir: Path) -> None:
         _run([cc, *flags, *own, "-Dmain=hil_firmware_main", "-c", str(source), "-o", str(obj)],
              workdir)
         objects.append(obj)
-    for source in RUNTIME:
-        obj = workdir / f"hil_{source.stem}.o"
-        _run([cc, *flags, f"-I{C_BOARD / 'src'}", "-c", str(source), "-o", str(obj)], workdir)
-        objects.append(obj)
+    objects += runtime_objects(firmware, spec)
     _run([cc, "-pthread", *link, *own[:1], *map(str, objects), "-lm", "-o",
           str(workdir / "board")], workdir)
 
