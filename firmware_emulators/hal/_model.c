@@ -141,16 +141,36 @@ static int Model_init(ModelObject *self, PyObject *args, PyObject *kwargs)
     return 0;
 }
 
+/* (a Model and its host, the Cpu, hold each other: the cycle collector frees both) */
+static int Model_traverse(ModelObject *self, visitproc visit, void *arg)
+{
+    Py_VISIT(self->host);
+    Py_VISIT(self->part);
+    Py_VISIT(self->send);
+    Py_VISIT(self->filters);
+    Py_VISIT(self->run_isr);
+    Py_VISIT(self->isr_ended);
+    Py_VISIT(self->triggered);
+    return 0;
+}
+
+static int Model_clear(ModelObject *self)
+{
+    Py_CLEAR(self->host);
+    Py_CLEAR(self->part);
+    Py_CLEAR(self->send);
+    Py_CLEAR(self->filters);
+    Py_CLEAR(self->run_isr);
+    Py_CLEAR(self->isr_ended);
+    Py_CLEAR(self->triggered);
+    return 0;
+}
+
 static void Model_dealloc(ModelObject *self)
 {
+    PyObject_GC_UnTrack(self);
     for (int m = 0; m < N_MODULES; m++) free(self->board.can[m].history);
-    Py_XDECREF(self->host);
-    Py_XDECREF(self->part);
-    Py_XDECREF(self->send);
-    Py_XDECREF(self->filters);
-    Py_XDECREF(self->run_isr);
-    Py_XDECREF(self->isr_ended);
-    Py_XDECREF(self->triggered);
+    Model_clear(self);
     Py_TYPE(self)->tp_free((PyObject *)self);
 }
 
@@ -471,8 +491,10 @@ static PyTypeObject ModelType = {
     PyVarObject_HEAD_INIT(NULL, 0)
     .tp_name = "firmware_emulators.hal._model.Model",
     .tp_basicsize = sizeof(ModelObject),
-    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_flags = Py_TPFLAGS_DEFAULT | Py_TPFLAGS_HAVE_GC,
     .tp_doc = "One board's model: CPU, interrupts, timers, CAN modules.",
+    .tp_traverse = (traverseproc)Model_traverse,
+    .tp_clear = (inquiry)Model_clear,
     .tp_new = PyType_GenericNew,
     .tp_init = (initproc)Model_init,
     .tp_dealloc = (destructor)Model_dealloc,
