@@ -4,21 +4,7 @@
  * side through a host object: ``send(line, t, id, flags, dlc, data)``, ``filters(line,
  * entries)``, ``run_isr(index) -> cycles`` (the ISR's body and its declared cost),
  * ``isr_ended(index, end)`` and ``triggered(index)``. */
-#define PY_SSIZE_T_CLEAN
-#include <Python.h>
-
-#include "model.h"
-
-typedef struct {
-    PyObject_HEAD
-    Board board;
-    PyObject *host;
-    PyObject *part; /* keeps the part's name alive for the model */
-    /* the host's methods, looked up once: they are called per frame and per ISR */
-    PyObject *send, *filters, *run_isr, *isr_ended, *triggered;
-    uint8_t notify[MAX_SOURCES]; /* sources whose triggers the host wants to hear of */
-    int outputs; /* the running ISR has outputs of the host's waiting for its end */
-} ModelObject;
+#include "_model.h"
 
 #define SELF(b) ((ModelObject *)(b)->ctx)
 
@@ -99,7 +85,7 @@ static const NodeOps HOST_OPS = {
 };
 
 /* the result of a model call: an error the host raised, or the model's own failure */
-static PyObject *done(ModelObject *self, PyObject *value)
+PyObject *model_done(ModelObject *self, PyObject *value)
 {
     if (PyErr_Occurred() || self->board.failed) {
         Py_XDECREF(value);
@@ -174,7 +160,7 @@ static void Model_dealloc(ModelObject *self)
     Py_TYPE(self)->tp_free((PyObject *)self);
 }
 
-static int check_module(int m, int n)
+int model_check_module(int m, int n)
 {
     if (m < 0 || m >= N_MODULES || n < 0 || n > N_OBJECTS) {
         PyErr_Format(PyExc_IndexError, "CAN module %d, object %d", m, n);
@@ -208,7 +194,7 @@ static PyObject *Model_timer(ModelObject *self, PyObject *args)
     t->source = s;
     t->period_ns = period;
     hil_timer_start(b, index, first);
-    return done(self, PyLong_FromLong(source_index(b, s)));
+    return model_done(self, PyLong_FromLong(source_index(b, s)));
 }
 
 static PyObject *Model_run(ModelObject *self, PyObject *arg)
@@ -216,7 +202,7 @@ static PyObject *Model_run(ModelObject *self, PyObject *arg)
     long long now = PyLong_AsLongLong(arg);
     if (now == -1 && PyErr_Occurred()) return NULL;
     hil_run_events(&self->board, now);
-    return done(self, Py_NewRef(Py_None));
+    return model_done(self, Py_NewRef(Py_None));
 }
 
 static PyObject *Model_next_event(ModelObject *self, PyObject *unused)
@@ -256,158 +242,6 @@ static PyObject *Model_isr(ModelObject *self, PyObject *arg)
                          (unsigned long long)s->lost, (long long)s->worst_ns);
 }
 
-static PyObject *Model_can_attach(ModelObject *self, PyObject *args)
-{
-    int m, line;
-    if (!PyArg_ParseTuple(args, "ii", &m, &line) || check_module(m, 0) < 0) return NULL;
-    hil_can_attach(&self->board, m, line);
-    self->board.can[m].started = 1;
-    Py_RETURN_NONE;
-}
-
-static PyObject *Model_can_setup(ModelObject *self, PyObject *args)
-{
-    int m, n, tx, ext, opc;
-    unsigned long id, mask;
-    if (!PyArg_ParseTuple(args, "iipkpkp", &m, &n, &tx, &id, &ext, &mask, &opc) ||
-        check_module(m, n) < 0)
-        return NULL;
-    hil_can_setup(&self->board, m, n, tx, (uint32_t)id, ext, (uint32_t)mask, 1, 0, 0, opc, 0);
-    hil_can_flush_filters(&self->board);
-    return done(self, Py_NewRef(Py_None));
-}
-
-static PyObject *Model_can_request(ModelObject *self, PyObject *args)
-{
-    int m, n;
-    Py_buffer data;
-    long long now;
-    if (!PyArg_ParseTuple(args, "iiy*L", &m, &n, &data, &now)) return NULL;
-    if (check_module(m, n) < 0 || data.len > 8) {
-        if (!PyErr_Occurred()) PyErr_SetString(PyExc_ValueError, "at most 8 data bytes");
-        PyBuffer_Release(&data);
-        return NULL;
-    }
-    MsgObject *o = &self->board.can[m].obj[n];
-    if (!o->used || !o->tx) { /* the caller says which mailbox, in its own terms */
-        PyBuffer_Release(&data);
-        return PyLong_FromLong(-1);
-    }
-    if (!self->board.in_isr) self->board.now = now;
-    int sent = hil_can_request(&self->board, m, n, data.buf, (int)data.len, 0);
-    PyBuffer_Release(&data);
-    return done(self, PyLong_FromLong(sent));
-}
-
-static PyObject *Model_can_abort(ModelObject *self, PyObject *args)
-{
-    int m, n;
-    long long now;
-    if (!PyArg_ParseTuple(args, "iiL", &m, &n, &now) || check_module(m, n) < 0) return NULL;
-    if (!self->board.in_isr) self->board.now = now;
-    hil_can_abort(&self->board, m, n);
-    return done(self, Py_NewRef(Py_None));
-}
-
-/* can_take(m, n, take): (id, data, end time, extended) of the unread frame, or None; taken
- * (the object is empty then) unless ``take`` is false */
-static PyObject *Model_can_take(ModelObject *self, PyObject *args)
-{
-    int m, n, take = 1;
-    if (!PyArg_ParseTuple(args, "ii|p", &m, &n, &take) || check_module(m, n) < 0) return NULL;
-    MsgObject *o = &self->board.can[m].obj[n];
-    if (!(take ? hil_can_take(&self->board, m, n) : o->newdat)) Py_RETURN_NONE;
-    return Py_BuildValue("(ky#LO)", (unsigned long)o->rx_id, (const char *)o->data,
-                         (Py_ssize_t)o->len, (long long)o->rx_t, o->rx_ext ? Py_True : Py_False);
-}
-
-static PyObject *Model_can_record(ModelObject *self, PyObject *args)
-{
-    int line, flags, dlc;
-    long long t, now;
-    unsigned long id;
-    Py_buffer data;
-    if (!PyArg_ParseTuple(args, "iLkiiy*L", &line, &t, &id, &flags, &dlc, &data, &now))
-        return NULL;
-    uint8_t bytes[8] = {0};
-    memcpy(bytes, data.buf, data.len < 8 ? (size_t)data.len : 8);
-    PyBuffer_Release(&data);
-    self->board.now = now;
-    int64_t next = hil_next_event(&self->board);
-    hil_can_record(&self->board, line, t, (uint32_t)id, (uint8_t)flags, (uint8_t)dlc, bytes);
-    return done(self, PyBool_FromLong(hil_next_event(&self->board) != next));
-}
-
-/* can_module(m): its counters and state, as a dict */
-static PyObject *Model_can_module(ModelObject *self, PyObject *arg)
-{
-    long m = PyLong_AsLong(arg);
-    if (check_module((int)m, 0) < 0) return NULL;
-    CanModule *mod = &self->board.can[m];
-    uint64_t overruns = 0, tx = 0, rx = 0;
-    for (int n = 1; n <= N_OBJECTS; n++) {
-        overruns += mod->obj[n].overruns;
-        tx += mod->obj[n].transmitted;
-        rx += mod->obj[n].received;
-    }
-    return Py_BuildValue("{s:i,s:i,s:i,s:K,s:K,s:K,s:K,s:K,s:K,s:K}", "tec", mod->tec, "rec",
-                         mod->rec, "state", mod->state, "rx_overruns",
-                         (unsigned long long)overruns, "rx_dropped",
-                         (unsigned long long)mod->dropped, "transmitted",
-                         (unsigned long long)tx, "received", (unsigned long long)rx,
-                         "suppressed", (unsigned long long)mod->suppressed, "aborted",
-                         (unsigned long long)mod->aborted, "busy",
-                         (unsigned long long)mod->busy);
-}
-
-/* can_object(m, n): (direction, id, mask, extended, overwrite_protect, unread, overruns,
- * received, pending, transmitted) */
-static PyObject *Model_can_object(ModelObject *self, PyObject *args)
-{
-    int m, n;
-    if (!PyArg_ParseTuple(args, "ii", &m, &n) || check_module(m, n) < 0) return NULL;
-    MsgObject *o = &self->board.can[m].obj[n];
-    return Py_BuildValue("(skkOOOKKOK)", !o->used ? "off" : o->tx ? "tx" : "rx",
-                         (unsigned long)o->id, (unsigned long)o->mask,
-                         o->ext ? Py_True : Py_False,
-                         o->overwrite_protect ? Py_True : Py_False,
-                         o->newdat ? Py_True : Py_False, (unsigned long long)o->overruns,
-                         (unsigned long long)o->received, o->pending ? Py_True : Py_False,
-                         (unsigned long long)o->transmitted);
-}
-
-static PyObject *Model_can_history(ModelObject *self, PyObject *arg)
-{
-    long m = PyLong_AsLong(arg);
-    if (check_module((int)m, 0) < 0) return NULL;
-    CanModule *mod = &self->board.can[m];
-    PyObject *list = PyList_New((Py_ssize_t)mod->n_history);
-    for (size_t i = 0; list && i < mod->n_history; i++) {
-        ErrorEntry *e = &mod->history[i];
-        PyObject *item = Py_BuildValue("(Liii)", (long long)e->t, e->state, e->tec, e->rec);
-        if (item == NULL) {
-            Py_CLEAR(list);
-            break;
-        }
-        PyList_SET_ITEM(list, (Py_ssize_t)i, item);
-    }
-    return list;
-}
-
-/* can_set(m, key, value): a fault's or a counter's value (silenced, delay_ns, busy) */
-static PyObject *Model_can_set(ModelObject *self, PyObject *args)
-{
-    int m;
-    const char *key;
-    long long value;
-    if (!PyArg_ParseTuple(args, "isL", &m, &key, &value) || check_module(m, 0) < 0) return NULL;
-    CanModule *mod = &self->board.can[m];
-    if (!strcmp(key, "silenced")) mod->silenced = value != 0;
-    else if (!strcmp(key, "delay_ns")) mod->delay_ns = value;
-    else if (!strcmp(key, "busy")) mod->busy = (uint64_t)value;
-    else return PyErr_Format(PyExc_KeyError, "%s", key);
-    Py_RETURN_NONE;
-}
 
 /* notify(index): call the host's triggered(index) at each trigger of that source */
 static PyObject *Model_notify(ModelObject *self, PyObject *arg)
@@ -462,19 +296,7 @@ static PyMethodDef Model_methods[] = {
     {"isr", (PyCFunction)Model_isr, METH_O, "isr(index): (runs, overruns, lost, worst_ns)"},
     {"notify", (PyCFunction)Model_notify, METH_O, "notify(index): report its triggers"},
     {"output", (PyCFunction)Model_output, METH_NOARGS, "an output waits for the ISR's end"},
-    {"can_attach", (PyCFunction)Model_can_attach, METH_VARARGS, "can_attach(m, line)"},
-    {"can_setup", (PyCFunction)Model_can_setup, METH_VARARGS,
-     "can_setup(m, n, tx, id, extended, mask, overwrite_protect)"},
-    {"can_request", (PyCFunction)Model_can_request, METH_VARARGS,
-     "can_request(m, n, data, now) -> bool"},
-    {"can_abort", (PyCFunction)Model_can_abort, METH_VARARGS, "can_abort(m, n, now)"},
-    {"can_take", (PyCFunction)Model_can_take, METH_VARARGS, "can_take(m, n)"},
-    {"can_record", (PyCFunction)Model_can_record, METH_VARARGS,
-     "can_record(line, t, id, flags, dlc, data, now)"},
-    {"can_module", (PyCFunction)Model_can_module, METH_O, "can_module(m) -> dict"},
-    {"can_object", (PyCFunction)Model_can_object, METH_VARARGS, "can_object(m, n) -> tuple"},
-    {"can_history", (PyCFunction)Model_can_history, METH_O, "can_history(m) -> list"},
-    {"can_set", (PyCFunction)Model_can_set, METH_VARARGS, "can_set(m, key, value)"},
+    MODEL_CAN_METHODS,
     {NULL, NULL, 0, NULL},
 };
 
@@ -502,7 +324,7 @@ static PyTypeObject ModelType = {
     .tp_getset = Model_getset,
 };
 
-static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_model", NULL, -1, NULL};
+static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, .m_name = "_model", .m_size = -1};
 
 PyMODINIT_FUNC PyInit__model(void)
 {
