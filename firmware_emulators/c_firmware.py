@@ -17,6 +17,7 @@ import re
 import shutil
 import subprocess
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -88,21 +89,29 @@ def _headers(directory: Path) -> list[Path]:
     return sorted(p for p in directory.rglob("*") if p.suffix in {".h", ".inc"} and p.is_file())
 
 
-def _flags(firmware: CFirmware, spec: BoardSpec) -> list[str]:
+def _base_flags(firmware: CFirmware, spec: BoardSpec) -> list[str]:
     return [*FLAGS, *VARIANTS[firmware.variant][0], f"-DHIL_SYSCLK_HZ={spec.clock_hz}",
-            f"-I{C_BOARD / 'include'}", *(f"-I{path}" for path in firmware.include),
+            f"-I{C_BOARD / 'include'}"]
+
+
+def _flags(firmware: CFirmware, spec: BoardSpec) -> list[str]:
+    """What the firmware's own sources are compiled with."""
+    return [*_base_flags(firmware, spec), *(f"-I{path}" for path in firmware.include),
             *(f"-D{name}={value}" for name, value in firmware.defines)]
 
 
-def digest(firmware: CFirmware, spec: BoardSpec) -> str:
+def _runtime_flags(firmware: CFirmware, spec: BoardSpec) -> list[str]:
+    """What the bench's runtime is compiled with: not the firmware's own includes and defines,
+    so one build of it serves every firmware of a board model and variant."""
+    return [*_base_flags(firmware, spec), f"-I{C_BOARD / 'src'}"]
+
+
+def _digest(parts: list[str], inputs: list[Path]) -> str:
+    """The compiler and its version, ``parts`` (flags), and every input's path and bytes."""
     cc = compiler()
     h = hashlib.sha256()
-    for part in (cc, _version(cc), spec.name, *_flags(firmware, spec),
-                 *VARIANTS[firmware.variant][1]):
+    for part in (cc, _version(cc), *parts):
         h.update(part.encode() + b"\0")
-    inputs = [*firmware.sources, *RUNTIME, *_headers(C_BOARD)]
-    for directory in firmware.include:
-        inputs += _headers(directory)
     for path in inputs:
         h.update(str(path).encode() + b"\0")
         try:
@@ -112,6 +121,35 @@ def digest(firmware: CFirmware, spec: BoardSpec) -> str:
     return h.hexdigest()[:24]
 
 
+def digest(firmware: CFirmware, spec: BoardSpec) -> str:
+    inputs = [*firmware.sources, *RUNTIME, *_headers(C_BOARD)]
+    for directory in firmware.include:
+        inputs += _headers(directory)
+    return _digest([spec.name, *_flags(firmware, spec), *VARIANTS[firmware.variant][1]], inputs)
+
+
+def _cached(done: Path, outputs: list[Path], make: Callable[[Path], None]) -> list[Path]:
+    """``outputs`` (paths under ``done``), made by ``make(folder)`` unless all are there: in
+    a folder of its own, renamed whole into place (a racing build of the same digest leaves
+    one whole folder)."""
+    if all(path.is_file() for path in outputs):
+        return outputs
+    done.parent.mkdir(parents=True, exist_ok=True)
+    work = Path(tempfile.mkdtemp(dir=done.parent, prefix=".building-"))
+    try:
+        make(work)
+        try:
+            os.rename(work, done)
+        except OSError:
+            if not all(path.is_file() for path in outputs):
+                raise
+    except OSError as exc:
+        raise FirmwareBuildError(f"cannot store the build in {done}: {exc}") from None
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    return outputs
+
+
 def build(firmware: CFirmware, spec: BoardSpec) -> Path:
     """The executable of ``firmware`` on ``spec``'s part, compiled unless cached. Its folder
     keeps the objects too (a coverage build's notes files are read after a run)."""
@@ -119,22 +157,7 @@ def build(firmware: CFirmware, spec: BoardSpec) -> Path:
         if not source.is_file():
             raise FirmwareBuildError(f"C source {source} does not exist")
     done = cache_root() / digest(firmware, spec)
-    if (done / "board").is_file():
-        return done / "board"
-    done.parent.mkdir(parents=True, exist_ok=True)
-    work = Path(tempfile.mkdtemp(dir=done.parent, prefix=".building-"))
-    try:
-        _compile(firmware, spec, work)
-        try:
-            os.rename(work, done)  # atomic: a racing build of the same digest leaves one whole
-        except OSError:
-            if not (done / "board").is_file():
-                raise
-    except OSError as exc:
-        raise FirmwareBuildError(f"cannot store the build in {done}: {exc}") from None
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
-    return done / "board"
+    return _cached(done, [done / "board"], lambda work: _compile(firmware, spec, work))[0]
 
 
 def _run(argv: list[str], cwd: Path) -> None:
@@ -152,39 +175,17 @@ def object_name(index: int) -> str:
     return f"user{index}.o"
 
 
-def _runtime_flags(firmware: CFirmware, spec: BoardSpec) -> list[str]:
-    """What the bench's runtime is compiled with: not the firmware's own includes and defines,
-    so one build of it serves every firmware of a board model and variant."""
-    return [*FLAGS, *VARIANTS[firmware.variant][0], f"-DHIL_SYSCLK_HZ={spec.clock_hz}",
-            f"-I{C_BOARD / 'include'}", f"-I{C_BOARD / 'src'}"]
-
-
 def runtime_objects(firmware: CFirmware, spec: BoardSpec) -> list[Path]:
     """The runtime's objects for ``firmware``'s board model and variant, compiled once and
     cached like a firmware (by the compiler, the flags, and the runtime's own sources)."""
     cc, flags = compiler(), _runtime_flags(firmware, spec)
-    h = hashlib.sha256()
-    for part in (cc, _version(cc), *flags):
-        h.update(part.encode() + b"\0")
-    for path in (*RUNTIME, *_headers(C_BOARD)):
-        h.update(str(path).encode() + b"\0" + path.read_bytes())
-    done = cache_root() / f"runtime-{h.hexdigest()[:24]}"
-    objects = [done / f"hil_{source.stem}.o" for source in RUNTIME]
-    if all(obj.is_file() for obj in objects):
-        return objects
-    done.parent.mkdir(parents=True, exist_ok=True)
-    work = Path(tempfile.mkdtemp(dir=done.parent, prefix=".building-"))
-    try:
+    done = cache_root() / f"runtime-{_digest(flags, [*RUNTIME, *_headers(C_BOARD)])}"
+
+    def make(work: Path) -> None:
         for source in RUNTIME:
             _run([cc, *flags, "-c", str(source), "-o", str(work / f"hil_{source.stem}.o")], work)
-        try:
-            os.rename(work, done)
-        except OSError:
-            if not all(obj.is_file() for obj in objects):
-                raise
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
-    return objects
+
+    return _cached(done, [done / f"hil_{source.stem}.o" for source in RUNTIME], make)
 
 
 def _compile(firmware: CFirmware, spec: BoardSpec, workdir: Path) -> None:

@@ -39,13 +39,6 @@ atomic_llong hil_firmware_since; /* wall time main() was entered, for the watchd
 
 int hil_in_firmware(void) { return in_firmware; }
 
-static long long wall_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (long long)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
-}
-
 /* main() gives the CPU back to the runtime (it waits, or its quantum is over) */
 static void rest(void)
 {
@@ -151,7 +144,7 @@ static void run_firmware(double quantum_us)
 {
     turn_us = quantum_us;
     turn_started_us = cpu_us();
-    atomic_store(&hil_firmware_since, wall_us());
+    atomic_store(&hil_firmware_since, hil_wall_us());
     in_firmware = 1; /* (before the timer: one that expires before the switch is re-armed) */
     if (quantum_us > 0) arm(quantum_us);
     swapcontext(&runtime_ctx, &firmware_ctx);

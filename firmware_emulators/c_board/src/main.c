@@ -28,7 +28,7 @@ Runtime hil_rt;
 const char *hil_current_isr;
 static atomic_llong isr_since; /* wall us the running ISR started; 0: none runs */
 
-static long long wall_us(void)
+long long hil_wall_us(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -98,12 +98,12 @@ static void *watchdog(void *arg)
         if (hil_options.wait_debugger) continue; /* a person holds it */
         long long isr = atomic_load(&isr_since), main_since = atomic_load(&hil_firmware_since);
         char what[300];
-        if (isr && wall_us() - isr > limit) {
+        if (isr && hil_wall_us() - isr > limit) {
             snprintf(what, sizeof what, "in ISR %s: it ran",
                      hil_current_isr ? hil_current_isr : "?");
             hung(what);
         }
-        if (main_since && wall_us() - main_since > limit)
+        if (main_since && hil_wall_us() - main_since > limit)
             hung(HIL_B->intm_enabled ? "in main(): it kept interrupts disabled (DINT)"
                                      : "in main(): it did not reach EINT");
     }
@@ -128,7 +128,7 @@ static void node_filters(Board *b, int line, const uint32_t (*entries)[3], int n
 static int node_run_isr(Board *b, Source *s, uint64_t *cycles)
 {
     hil_current_isr = s->name;
-    atomic_store(&isr_since, wall_us());
+    atomic_store(&isr_since, hil_wall_us());
     ((void (*)(void))s->body)();
     atomic_store(&isr_since, 0);
     hil_current_isr = NULL;

@@ -40,6 +40,7 @@ void hil_site_stop(const HilSite *site, const char *fmt, ...)
     __attribute__((noreturn, format(printf, 2, 3)));
 void hil_background_wait(int64_t until); /* the background loop waits for bus time */
 int hil_on_runtime_thread(void);         /* not in main(): the runtime or an ISR */
+long long hil_wall_us(void);             /* the monotonic clock, for the watchdog */
 extern const NodeOps hil_runtime_ops;
 
 /* Every API call starts with HIL_API: a freeze that comes in the middle of one waits for its
