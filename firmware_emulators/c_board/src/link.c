@@ -13,7 +13,7 @@
 
 enum {
     HELLO = 'H', WELCOME = 'W', OPEN = 'O', OPENED = 'P', FILTER = 'F', YIELD = 'Y',
-    DELIVER = 'D', ADVANCE = 'A', ENDED = 'X', ERROR_PACKET = 'E', OPT_WAKE_ON_RX = 0x02,
+    DELIVER = 'D', OPEN_SIGNAL = 'V', SIGNAL_OPENED = 'v', ADVANCE = 'A', ENDED = 'X', ERROR_PACKET = 'E', OPT_WAKE_ON_RX = 0x02,
     OPT_WAKE_ON_TX = 0x04,
     RECORD = 24, VERSION = 1,
 };
@@ -133,6 +133,19 @@ void hil_link_yield(int64_t next_wake)
     outbox_len = 0;
 }
 
+uint16_t hil_link_open_signal(const char *name, int mode)
+{
+    uint8_t open[2 + 256] = {OPEN_SIGNAL, (uint8_t)mode};
+    size_t length = strlen(name);
+    memcpy(open + 2, name, length);
+    send_packet(open, 2 + length);
+    size_t n = reply(SIGNAL_OPENED, "signal");
+    if (n < 1 + 2) hil_stop("a short SIGNAL_OPENED from the kernel");
+    uint16_t index;
+    memcpy(&index, packet + 1, 2);
+    return index;
+}
+
 static void dispatch(const uint8_t *body, size_t n)
 {
     if (n % RECORD) hil_stop("a packet of %zu record bytes from the kernel", n);
@@ -144,6 +157,10 @@ static void dispatch(const uint8_t *body, size_t n)
         memcpy(&line, r, 2);
         memcpy(&t, r + 2, 8);
         memcpy(&id, r + 10, 4);
+        if (line == SIGNAL_LINE) {
+            hil_signal_update((uint16_t)id, r + 16);
+            continue;
+        }
         hil_can_record(HIL_B, line, t, id, r[14], r[15], r + 16);
     }
 }

@@ -211,6 +211,7 @@ int main(int argc, char **argv)
     hil_background_start();
     hil_background_setup(); /* main() from reset to its first EINT */
     hil_check_isr_options();
+    hil_rt.running = 1; /* from its first EINT on */
     hil_dispatch(HIL_B); /* what was flagged while interrupts were disabled */
     background_turn(1); /* (from its EINT on, at bus time 0) */
     uint64_t runs = hil_isr_runs();

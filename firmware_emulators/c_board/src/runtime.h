@@ -19,6 +19,7 @@ typedef struct {
     uint32_t line_bitrates[N_MODULES];
     uint8_t gpio[256];
     int realtime;
+    int running; /* set up: the loop of wakes has begun */
 } Runtime;
 extern Runtime hil_rt;
 #define HIL_B (&hil_rt.model)
@@ -33,6 +34,11 @@ void hil_out_record(int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc
                     const uint8_t *data);
 const char *hil_link_wait(void); /* the next wake (now set, records dispatched); NULL: ended */
 void hil_link_yield(int64_t next_wake);
+uint16_t hil_link_open_signal(const char *name, int mode); /* mode 1 subscribe, 2 publish */
+
+/* --- the plant's I/O signals (api_signals.c) --- */
+#define SIGNAL_LINE 0xFFFF /* the pseudo line of signal records */
+void hil_signal_update(uint16_t index, const uint8_t *data);
 
 /* --- the process (main.c) --- */
 void hil_stop(const char *fmt, ...) __attribute__((noreturn, format(printf, 1, 2)));
