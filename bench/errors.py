@@ -23,6 +23,10 @@ class ConfigError(BenchError, ValueError):
     """A user-supplied setting (line spec, clock name, bitrate, ...) is invalid."""
 
 
+class FirmwareBuildError(BenchError):
+    """C firmware that does not build: the compiler's output says where."""
+
+
 class PastTimeError(BenchError, ValueError):
     """A participant asked for something at a bus time that has already passed."""
 

@@ -18,10 +18,11 @@ import shutil
 import subprocess
 import tempfile
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
-from bench.errors import BenchError
+from bench.errors import FirmwareBuildError
+from firmware_emulators import c_dbc
 from firmware_emulators.boards.spec import BoardSpec
 
 C_BOARD = Path(__file__).resolve().parent / "c_board"
@@ -39,10 +40,6 @@ VARIANTS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
 }
 
 
-class FirmwareBuildError(BenchError):
-    """C firmware that does not build: the compiler's output says where."""
-
-
 @dataclass(frozen=True)
 class CFirmware:
     """What a system file's ``firmware = { c = [...], ... }`` names (paths resolved)."""
@@ -56,6 +53,7 @@ class CFirmware:
     variant: str = ""  # "", "sanitize" or "coverage" (VARIANTS)
     coverage_dir: Path | None = None  # coverage: where a run's counts go (c_coverage.py)
     debug: bool = False  # the board stops once set up, for a debugger to attach
+    dbc: tuple[Path, ...] = ()  # DBCs whose generated C it includes and links (c_dbc.py)
 
     def __str__(self) -> str:
         return "C firmware " + ", ".join(source.name for source in self.sources)
@@ -122,7 +120,7 @@ def _digest(parts: list[str], inputs: list[Path]) -> str:
 
 
 def digest(firmware: CFirmware, spec: BoardSpec) -> str:
-    inputs = [*firmware.sources, *RUNTIME, *_headers(C_BOARD)]
+    inputs = [*firmware.sources, *firmware.dbc, *RUNTIME, *_headers(C_BOARD)]
     for directory in firmware.include:
         inputs += _headers(directory)
     return _digest([spec.name, *_flags(firmware, spec), *VARIANTS[firmware.variant][1]], inputs)
@@ -157,7 +155,25 @@ def build(firmware: CFirmware, spec: BoardSpec) -> Path:
         if not source.is_file():
             raise FirmwareBuildError(f"C source {source} does not exist")
     done = cache_root() / digest(firmware, spec)
-    return _cached(done, [done / "board"], lambda work: _compile(firmware, spec, work))[0]
+    return _cached(done, [done / "board"],
+                   lambda work: _compile(with_dbc_code(firmware), spec, work))[0]
+
+
+def with_dbc_code(firmware: CFirmware) -> CFirmware:
+    """``firmware`` with its DBCs' generated C among its sources and includes (generated
+    once per DBC content and cantools version, cached beside the builds)."""
+    if not firmware.dbc:
+        return firmware
+    done = cache_root() / f"dbc-{c_dbc.dbc_digest(firmware.dbc)}"
+    names = [c_dbc.c_name(dbc) for dbc in firmware.dbc]
+
+    def make(work: Path) -> None:
+        for dbc in firmware.dbc:
+            c_dbc.generate(dbc, work)
+
+    _cached(done, [done / f"{name}{suffix}" for name in names for suffix in (".h", ".c")], make)
+    return replace(firmware, sources=(*firmware.sources, *(done / f"{n}.c" for n in names)),
+                   include=(*firmware.include, done), dbc=())
 
 
 def _run(argv: list[str], cwd: Path) -> None:
@@ -198,7 +214,8 @@ def _compile(firmware: CFirmware, spec: BoardSpec, workdir: Path) -> None:
              workdir)
         objects.append(obj)
     objects += runtime_objects(firmware, spec)
-    _run([cc, "-pthread", *link, *own[:1], *map(str, objects), "-lm", "-o",
+    # (-z now: every symbol bound at start, not at its first call inside a timed turn)
+    _run([cc, "-pthread", "-Wl,-z,now", *link, *own[:1], *map(str, objects), "-lm", "-o",
           str(workdir / "board")], workdir)
 
 

@@ -19,7 +19,7 @@ from firmware_emulators.c_firmware import (
 if TYPE_CHECKING:
     from bench.systems.toml_file import Checker
 
-KEYS = {"c", "include", "defines", "isr_cycles", "background_us", "hang_s"}
+KEYS = {"c", "include", "defines", "isr_cycles", "background_us", "hang_s", "dbc"}
 _MACRO = re.compile(r"[A-Za-z_]\w*\Z")
 
 
@@ -33,6 +33,10 @@ def c_firmware(check: Checker, table: Any, where: str, base: Path, spec: BoardSp
     for directory in include:
         if not directory.is_dir():
             raise check.fail(f"{where}.include", f"{directory} is not a directory")
+    dbc = _paths(check, item, "dbc", where, base)
+    for path in dbc:
+        if not path.is_file():
+            raise check.fail(f"{where}.dbc", f"{path} does not exist")
     defines = check.strings(item, "defines", where)
     cycles = check.get(item, "isr_cycles", where, dict, {})
     for name in (*defines, *cycles):
@@ -47,7 +51,7 @@ def c_firmware(check: Checker, table: Any, where: str, base: Path, spec: BoardSp
         raise check.fail(f"{where}.background_us", f"must be 0 or more, not {background!r}")
     hang = check.get(item, "hang_s", where, (int, float), 10.0, positive=True)
     firmware = CFirmware(sources, include, tuple(sorted(defines.items())),
-                         tuple(sorted(cycles.items())), float(background), float(hang))
+                         tuple(sorted(cycles.items())), float(background), float(hang), dbc=dbc)
     try:
         build(firmware, spec)
     except FirmwareBuildError as exc:

@@ -16,6 +16,7 @@ import can
 import numpy as np
 
 from bench.systems.model import Board, CanLine, Process, System
+from bench.systems.palexo.c_nodes import c_firmware
 from bench.systems.request import RunRequest
 from bench.systems.runner import SystemRun, run_system
 from firmware_emulators.firmware.palexo.network import CYCLE_NS, LINES, nodes, require_dbc
@@ -89,7 +90,8 @@ def palexo_system(setup: Setup, workdir: Path) -> System:
                     "friction": ",".join(map(repr, identified_friction() or ())),
                     **{key: value for node, key, value in setup.node_params if node == MASTER}})
     boards = [master] + [
-        Board(spec.name, spec.board, spec.firmware, {"A": spec.line}, {}, spec.node_id,
+        Board(spec.name, spec.board, c_firmware(spec) or spec.firmware, {"A": spec.line}, {},
+              spec.node_id,
               {"line": spec.line, **{key: value for node, key, value in setup.node_params
                                      if node == spec.name}})
         for spec in nodes()]
