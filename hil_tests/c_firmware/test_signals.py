@@ -10,7 +10,7 @@ from pathlib import Path
 
 from bench.systems.runner import run_system
 from bench.systems.toml_file import load_system
-from hil_tests.c_firmware.c_systems import HEAD, frames, up
+from hil_tests.c_firmware.c_systems import frames, up
 from hil_tests.c_firmware.firmware_snippets import timer_board
 
 PLANT = '''
