@@ -33,6 +33,9 @@ def generate(dbc: Path, folder: Path) -> tuple[Path, Path]:
         raise FirmwareBuildError(f"the firmware's DBC {dbc}: {exc}") from None
     from cantools.database.can.c_source import generate as generate_c
 
+    if not isinstance(database, cantools.database.can.Database):
+        raise FirmwareBuildError(f"the firmware's DBC {dbc} is not a CAN database")
+
     header, source, _, _ = generate_c(database, name, f"{name}.h", f"{name}.c", f"{name}_fuzz.c",
                                       use_round=True)
     paths = folder / f"{name}.h", folder / f"{name}.c"
