@@ -26,6 +26,8 @@ from firmware_emulators import c_dbc
 from firmware_emulators.boards.spec import BoardSpec
 
 C_BOARD = Path(__file__).resolve().parent / "c_board"
+# the E2E checksum's one implementation, which the board model includes (e2e_crc.h)
+CONTRACT = Path(__file__).resolve().parents[1] / "bench" / "contract"
 RUNTIME = tuple(sorted((C_BOARD / "src").glob("*.c")))
 FLAGS = ("-std=gnu11", "-O2", "-g", "-pthread", "-Wall", "-Wno-unknown-pragmas")
 DEFAULT_BACKGROUND_US = 100.0  # (docs/c-firmware.md: why not less)
@@ -101,7 +103,7 @@ def _flags(firmware: CFirmware, spec: BoardSpec) -> list[str]:
 def _runtime_flags(firmware: CFirmware, spec: BoardSpec) -> list[str]:
     """What the bench's runtime is compiled with: not the firmware's own includes and defines,
     so one build of it serves every firmware of a board model and variant."""
-    return [*_base_flags(firmware, spec), f"-I{C_BOARD / 'src'}"]
+    return [*_base_flags(firmware, spec), f"-I{C_BOARD / 'src'}", f"-I{CONTRACT}"]
 
 
 def _digest(parts: list[str], inputs: list[Path]) -> str:
@@ -120,7 +122,8 @@ def _digest(parts: list[str], inputs: list[Path]) -> str:
 
 
 def digest(firmware: CFirmware, spec: BoardSpec) -> str:
-    inputs = [*firmware.sources, *firmware.dbc, *RUNTIME, *_headers(C_BOARD)]
+    inputs = [*firmware.sources, *firmware.dbc, *RUNTIME, *_headers(C_BOARD),
+              CONTRACT / "e2e_crc.h"]
     for directory in firmware.include:
         inputs += _headers(directory)
     return _digest([spec.name, *_flags(firmware, spec), *VARIANTS[firmware.variant][1]], inputs)
@@ -195,7 +198,8 @@ def runtime_objects(firmware: CFirmware, spec: BoardSpec) -> list[Path]:
     """The runtime's objects for ``firmware``'s board model and variant, compiled once and
     cached like a firmware (by the compiler, the flags, and the runtime's own sources)."""
     cc, flags = compiler(), _runtime_flags(firmware, spec)
-    done = cache_root() / f"runtime-{_digest(flags, [*RUNTIME, *_headers(C_BOARD)])}"
+    inputs = [*RUNTIME, *_headers(C_BOARD), CONTRACT / "e2e_crc.h"]
+    done = cache_root() / f"runtime-{_digest(flags, inputs)}"
 
     def make(work: Path) -> None:
         for source in RUNTIME:

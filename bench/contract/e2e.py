@@ -12,31 +12,17 @@ from __future__ import annotations
 from functools import cache
 from typing import Any
 
+from bench.contract._e2e import crc8_sae_j1850, crc8_table, frame_checksum
 from bench.errors import ConfigError
+
+__all__ = ["ALIVE", "CHECKSUM", "CRC8_TABLE", "checksum_byte", "counter_bits", "crc8_sae_j1850",
+           "frame_checksum", "protect", "valid_checksum"]
 
 ALIVE = "AliveCounter"
 CHECKSUM = "Checksum"
-_POLY = 0x1D
-
-
-def _table() -> list[int]:
-    table = []
-    for byte in range(256):
-        crc = byte
-        for _ in range(8):
-            crc = ((crc << 1) ^ _POLY) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
-        table.append(crc)
-    return table
-
-
-CRC8_TABLE = _table()
-
-
-def crc8_sae_j1850(data: bytes) -> int:
-    crc = 0xFF
-    for byte in data:
-        crc = CRC8_TABLE[crc ^ byte]
-    return crc ^ 0xFF
+# the CRC table (its one implementation, shared with the board model: e2e_crc.h); the checker
+# runs it over columns of frames with numpy
+CRC8_TABLE = list(crc8_table())
 
 
 def checksum_byte(message: Any) -> int | None:
@@ -55,9 +41,20 @@ def _layout(message: Any) -> tuple[bool, int | None]:
     return any(s.name == ALIVE for s in message.signals), checksum_byte(message)
 
 
-def frame_checksum(can_id: int, payload: bytes, index: int) -> int:
-    covered = bytes([can_id & 0xFF]) + payload[:index] + payload[index + 1 :]
-    return crc8_sae_j1850(covered)
+def counter_bits(message: Any) -> tuple[int, ...]:
+    """The payload bits (byte * 8 + bit) of ``message``'s AliveCounter, least significant
+    first (empty: it has none), for either byte order, as cantools lays the signal out."""
+    for signal in message.signals:
+        if signal.name != ALIVE:
+            continue
+        if signal.byte_order == "little_endian":
+            return tuple(signal.start + i for i in range(signal.length))
+        bits, position = [], signal.start  # Motorola: from the MSB, down the byte's bits
+        for _ in range(signal.length):
+            bits.append(position)
+            position = position + 15 if position % 8 == 0 else position - 1
+        return tuple(reversed(bits))
+    return ()
 
 
 def protect(message: Any, signals: dict[str, float], counter: int) -> bytes:

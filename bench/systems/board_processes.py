@@ -6,14 +6,14 @@ from __future__ import annotations
 
 import json
 import signal
-import sys
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
-from bench.errors import BenchError, ConfigError
+from bench.errors import BenchError
 from bench.procs import Child
 from bench.systems import external
+from bench.systems.c_board_process import c_board_process
 from bench.systems.fault_plan import FaultPlan
 from bench.systems.model import Board, System
 from bench.systems.placement import board_groups
@@ -37,7 +37,7 @@ def board_processes(system: System, boards: list[Board], placement: str, socket:
     moved = buses or {}
     for board in boards:
         if isinstance(board.firmware, CFirmware):  # a process of its own, always
-            yield c_board_process(board, socket, reports[board.name], plan, moved)
+            yield c_board_process(board, system, socket, reports[board.name], plan, moved)
     boards = [b for b in boards if not isinstance(b.firmware, CFirmware)]
     alone = [[b] for b in boards if b.name in plan.isolated]
     rest = [b for b in boards if b.name not in plan.isolated]
@@ -54,37 +54,6 @@ def board_processes(system: System, boards: list[Board], placement: str, socket:
                            {**env, **extra})
 
 
-def c_board_process(board: Board, socket: Path, report: Path, plan: FaultPlan,
-                    buses: Mapping[str, str]) -> Child:
-    """A board running C firmware: its executable (built when the system was loaded; the
-    cache has it), a process of its own, so that its crash and its globals are its own."""
-    from firmware_emulators.boards.spec import board_spec
-    from firmware_emulators.c_firmware import board_argv, build
-
-    assert isinstance(board.firmware, CFirmware)
-    if plan.board(board.name):
-        raise ConfigError(f"board {board.name}: {plan.board(board.name)[0].text}: faults inside "
-                          "a board are not emulated for C firmware yet (crash and stop are)")
-    if board.sci:
-        raise ConfigError(f"board {board.name}: SCI is not emulated for C firmware yet")
-    if any(line in buses for line in board.can.values()):
-        raise ConfigError(f"board {board.name}: C firmware runs on the simulated lines only "
-                          "(--bus moves a line to a python-can bus)")
-    spec = board_spec(board.model)
-    executable = build(board.firmware, spec)
-    env = {}
-    if board.firmware.coverage_dir is not None:
-        from firmware_emulators.c_coverage import coverage_env
-
-        env = coverage_env(board.firmware, spec, board.name)
-    child = Child(board.name, board_argv(executable, board.firmware, spec, board.name,
-                                         str(socket), dict(board.can), str(report)), env)
-    if board.firmware.debug:
-        print(f"board {board.name} waits once set up, for a debugger: {gdb_command(child.pid)} "
-              "then 'continue' (bus time waits for it)", file=sys.stderr, flush=True)
-    return child
-
-
 def ends(output: str, keep: int = 1500) -> str:
     """A long output's first and last lines (a sanitizer's report says what it found first,
     where last)."""
@@ -92,12 +61,6 @@ def ends(output: str, keep: int = 1500) -> str:
         return output
     head, tail = output[:keep].rpartition("\n")[0], output[-keep:].partition("\n")[2]
     return f"{head}\n[... {len(output) - len(head) - len(tail)} characters ...]\n{tail}"
-
-
-def gdb_command(pid: int) -> str:
-    """How to attach to a C board: the runtime preempts the background loop with SIGUSR1 at
-    the end of each of its turns, which gdb would stop at."""
-    return f"gdb -p {pid} -ex 'handle SIGUSR1 nostop noprint pass'"
 
 
 def board_reports(children: list[Child], reports: dict[str, Path],

@@ -54,7 +54,6 @@ class Board:
         self.params = dict(params or {})
         self.rng = random.Random(f"{seed}:{node.name}")  # same run seed, own stream per board
         # faults on its protected frames now (boards/faults.py): kind -> its parameters
-        self.e2e_faults: dict[str, dict[str, float | str]] = {}
         self.cpu = Cpu(node, spec.clock_hz, spec.cpu_timers, spec.part, spec.can_kind == "eCAN")
         self.inputs = Inputs(node)
         self.outputs = Outputs(node)

@@ -4,15 +4,18 @@ its frames' protection) misbehaves from the fault's bus time to its end.
 * ``silent``: every transmit request goes nowhere (counted as ``suppressed`` in the board's
   report), as when firmware stops writing its mailboxes; the process lives and receives.
 * ``delay``: every frame leaves its ISR ``us`` microseconds late, as an ISR that overruns.
-* ``bad-crc``, ``bad-counter``, ``stale``: the protected frames (``Sender``) carry an inverted
-  checksum, an alive counter that advances by ``step`` (0: frozen), or the values of the
-  fault's start with a valid counter and checksum.
+* ``bad-crc``, ``bad-counter``, ``stale``: the protected frames the board sends carry an
+  inverted checksum, an alive counter that advances by ``step`` (0: frozen; it stays moved
+  afterwards, as a node's counter would), or the values of the fault's start with a live
+  counter and a valid checksum.
 * ``encoder``: its SPI encoders stick or report a parity, magnet or CORDIC fault.
 * ``adc``: one ADC input is open (reads the reference), shorted (0 V), stuck at its last
   conversion, or drifts by ``rate`` V/s.
 
-They are scheduled on the board's own timers, so they happen at exact bus times and a virtual
-run with a fault is as deterministic as one without. The kernel injects the rest
+They happen at exact bus times, so a virtual run with a fault is as deterministic as one
+without. The first five are the board model's (``c_board/src/model_e2e.c``): they act on the
+frames as the board hands them to its CAN module, for Python and C firmware alike; the
+encoder and ADC faults are the Python HAL's. The kernel injects the rest
 (:mod:`bench.bus.server.injection`).
 """
 
@@ -32,6 +35,9 @@ def schedule_faults(board: Board, faults: Iterable[FaultSpec]) -> None:
                            on_can=[board.name] if board.can else [], layer="board")
     for fault in faults:
         check_fault(fault, targets)
+        if fault.kind in MODEL_KINDS:
+            _in_model(board, fault)
+            continue
         on, off = _actions(board, fault)
         board.node.call_at(fault.start_ns, on)
         if fault.end_ns is not None:
@@ -48,32 +54,22 @@ def _actions(board: Board, fault: FaultSpec) -> Actions:
     return make(board, fault)
 
 
-def _set_all(board: Board, attribute: str, value: object) -> Callable[[], None]:
-    """Set ``attribute`` of each of the board's CAN controllers."""
-    def apply() -> None:
-        for controller in board.can.values():
-            setattr(controller, attribute, value)
-    return apply
+def model_param(fault: FaultSpec) -> int:
+    """What the board model takes with a fault of its kinds: the delay in ns, the step."""
+    if fault.kind == "delay":
+        return round(float(fault.params["us"]) * 1000)
+    return int(fault.params["step"]) if fault.kind == "bad-counter" else 0
 
 
-def _silent(board: Board, fault: FaultSpec) -> Actions:
-    return _set_all(board, "silenced", True), _set_all(board, "silenced", False)
-
-
-def _delay(board: Board, fault: FaultSpec) -> Actions:
-    return (_set_all(board, "delay_ns", round(float(fault.params["us"]) * 1000)),
-            _set_all(board, "delay_ns", 0))
-
-
-def _protection(board: Board, fault: FaultSpec) -> Actions:
-    """bad-crc, bad-counter, stale: what the board's Sender does to its protected frames."""
-    def start() -> None:
-        board.e2e_faults[fault.kind] = fault.params
-
-    def end() -> None:
-        board.e2e_faults.pop(fault.kind, None)
-
-    return start, end
+def _in_model(board: Board, fault: FaultSpec) -> None:
+    """silent, delay, bad-crc, bad-counter, stale: the board model's (model_e2e.c), at the
+    fault's bus times (before anything else the board does at them)."""
+    param = model_param(fault)
+    model = board.cpu.model
+    model.fault_at(fault.start_ns, fault.kind, True, param)
+    if fault.end_ns is not None:
+        model.fault_at(fault.end_ns, fault.kind, False, param)
+    board.cpu.arm()
 
 
 def _encoder(board: Board, fault: FaultSpec) -> Actions:
@@ -111,7 +107,6 @@ def _adc(board: Board, fault: FaultSpec) -> Actions:
 
 
 # Each kind a board injects (fault_spec.KINDS, layer "board"): what starts and ends it
-ACTIONS: dict[str, Callable[[Board, FaultSpec], Actions]] = {
-    "silent": _silent, "delay": _delay, "bad-crc": _protection, "bad-counter": _protection,
-    "stale": _protection, "encoder": _encoder, "adc": _adc,
-}
+ACTIONS: dict[str, Callable[[Board, FaultSpec], Actions]] = {"encoder": _encoder, "adc": _adc}
+# ...and those the board model injects itself, for Python and C firmware alike
+MODEL_KINDS = ("silent", "delay", "bad-crc", "bad-counter", "stale")

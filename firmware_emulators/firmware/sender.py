@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from bench.contract.e2e import checksum_byte, protect
+from bench.contract.e2e import protect
 from firmware_emulators.boards.board import Board
 
 HEARTBEAT_NS = 100_000_000
@@ -21,35 +21,15 @@ class Sender:
         self.mailbox = mailbox
         self.counter = 0
         self.can.configure_tx(mailbox, self.spec.frame_id)
-        self.faults = board.e2e_faults  # (shared: the board's fault timers change it)
-        self.frozen: dict[str, float] | None = None
+        self.can.protect(spec)  # (the E2E faults act on its frames: boards/faults.py)
 
     def send(self, signals: dict[str, float]) -> None:
-        if self.faults:
-            self._send_faulty(signals)
-            return
-        self.frozen = None
         if self.can.transmit(self.mailbox, protect(self.spec, signals, self.counter)):
             self.counter += 1  # one count per frame handed over (a busy mailbox sends none)
 
     def abort(self) -> None:
         """Take back the frame still waiting in the mailbox (not one already on the wire)."""
         self.can.abort(self.mailbox)
-
-    def _send_faulty(self, signals: dict[str, float]) -> None:
-        """``stale``: the values of the fault's start; ``bad-counter``: the counter advances
-        by its step; ``bad-crc``: the checksum byte inverted."""
-        faults = self.faults
-        if "stale" in faults:
-            if self.frozen is None:
-                self.frozen = dict(signals)
-            signals = self.frozen
-        payload = bytearray(protect(self.spec, signals, self.counter))
-        index = checksum_byte(self.spec)
-        if "bad-crc" in faults and index is not None:
-            payload[index] ^= 0xFF
-        if self.can.transmit(self.mailbox, bytes(payload)):
-            self.counter += int(faults["bad-counter"]["step"]) if "bad-counter" in faults else 1
 
 
 def heartbeat(board: Board, spec: Any, module: str = "A", mailbox: int = 1) -> None:

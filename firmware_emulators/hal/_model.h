@@ -35,9 +35,13 @@ int model_check_module(int m, int n);
     {"can_module", (PyCFunction)Model_can_module, METH_O, "can_module(m) -> dict"},         \
     {"can_object", (PyCFunction)Model_can_object, METH_VARARGS, "can_object(m, n)"},        \
     {"can_history", (PyCFunction)Model_can_history, METH_O, "can_history(m) -> list"},     \
-    {"can_set", (PyCFunction)Model_can_set, METH_VARARGS, "can_set(m, key, value)"}
+    {"can_set", (PyCFunction)Model_can_set, METH_VARARGS, "can_set(m, key, value)"},      \
+    {"fault_at", (PyCFunction)Model_fault_at, METH_VARARGS, "fault_at(t, kind, on, param)"}, \
+    {"protect", (PyCFunction)Model_protect, METH_VARARGS, "protect(m, id, checksum, bits)"}
 
 PyObject *Model_can_attach(ModelObject *self, PyObject *args);
+PyObject *Model_fault_at(ModelObject *self, PyObject *args);
+PyObject *Model_protect(ModelObject *self, PyObject *args);
 PyObject *Model_can_setup(ModelObject *self, PyObject *args);
 PyObject *Model_can_request(ModelObject *self, PyObject *args);
 PyObject *Model_can_abort(ModelObject *self, PyObject *args);

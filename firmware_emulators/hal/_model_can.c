@@ -140,7 +140,7 @@ PyObject *Model_can_history(ModelObject *self, PyObject *arg)
     return list;
 }
 
-/* can_set(m, key, value): a fault's or a counter's value (silenced, delay_ns, busy) */
+/* can_set(m, key, value): a counter's value (busy) */
 PyObject *Model_can_set(ModelObject *self, PyObject *args)
 {
     int m;
@@ -148,9 +148,53 @@ PyObject *Model_can_set(ModelObject *self, PyObject *args)
     long long value;
     if (!PyArg_ParseTuple(args, "isL", &m, &key, &value) || model_check_module(m, 0) < 0) return NULL;
     CanModule *mod = &self->board.can[m];
-    if (!strcmp(key, "silenced")) mod->silenced = value != 0;
-    else if (!strcmp(key, "delay_ns")) mod->delay_ns = value;
-    else if (!strcmp(key, "busy")) mod->busy = (uint64_t)value;
+    if (!strcmp(key, "busy")) mod->busy = (uint64_t)value;
     else return PyErr_Format(PyExc_KeyError, "%s", key);
+    Py_RETURN_NONE;
+}
+
+/* fault_at(t, kind, on, param): a fault of the model's (silent, delay, bad-crc, bad-counter,
+ * stale) on or off at bus time t; param: the delay in ns, the counter's step */
+PyObject *Model_fault_at(ModelObject *self, PyObject *args)
+{
+    long long t, param;
+    const char *name;
+    int on;
+    if (!PyArg_ParseTuple(args, "LspL", &t, &name, &on, &param)) return NULL;
+    int kind = hil_fault_kind(name);
+    if (kind < 0) return PyErr_Format(PyExc_ValueError, "the board model injects no %s faults", name);
+    if (self->board.n_planned == MAX_PLANNED)
+        return PyErr_Format(PyExc_OverflowError, "more than %d faults on one board", MAX_PLANNED);
+    hil_fault_at(&self->board, t, kind, on, param);
+    Py_RETURN_NONE;
+}
+
+/* protect(m, id, checksum, counter): a protected message; checksum: its byte (-1: none);
+ * counter: the payload bits of its AliveCounter, LSB first (empty: none) */
+PyObject *Model_protect(ModelObject *self, PyObject *args)
+{
+    int m, checksum;
+    unsigned long id;
+    PyObject *bits;
+    if (!PyArg_ParseTuple(args, "ikiO", &m, &id, &checksum, &bits) || model_check_module(m, 0) < 0)
+        return NULL;
+    int8_t counter[4] = {-1, -1, -1, -1};
+    Py_ssize_t n = PySequence_Length(bits);
+    if (n < 0) return NULL;
+    if (n > 4) return PyErr_Format(PyExc_ValueError, "an AliveCounter of %zd bits (4 at most)", n);
+    for (Py_ssize_t i = 0; i < n; i++) {
+        PyObject *item = PySequence_GetItem(bits, i);
+        long bit = item ? PyLong_AsLong(item) : -1;
+        Py_XDECREF(item);
+        if (bit < 0 || bit > 63) {
+            if (!PyErr_Occurred()) PyErr_Format(PyExc_ValueError, "counter bit %ld: 0..63", bit);
+            return NULL;
+        }
+        counter[i] = (int8_t)bit;
+    }
+    if (checksum < -1 || checksum > 7) return PyErr_Format(PyExc_ValueError, "checksum byte %d", checksum);
+    if (self->board.n_protected == MAX_PROTECTED)
+        return PyErr_Format(PyExc_OverflowError, "more than %d protected messages", MAX_PROTECTED);
+    hil_protect(&self->board, m, (uint32_t)id, checksum, counter);
     Py_RETURN_NONE;
 }

@@ -23,11 +23,13 @@ error-passive, bus-off), with every change kept in ``history``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 from bench.bus import protocol as p
 from bench.bus.client.participant import Port
 from bench.bus.faults import STATES_BY_CODE, ErrorState
 from bench.bus.reports import CanCounters
+from bench.contract.e2e import checksum_byte, counter_bits
 from bench.errors import ConfigError
 from firmware_emulators.hal.cpu import Cpu
 
@@ -154,21 +156,12 @@ class CanController:
     def busy(self, value: int) -> None:
         self.model.can_set(self.module, "busy", value)
 
-    @property
-    def silenced(self) -> bool:
-        raise AttributeError("silenced is set by faults only")
-
-    @silenced.setter
-    def silenced(self, value: bool) -> None:
-        self.model.can_set(self.module, "silenced", int(value))
-
-    @property
-    def delay_ns(self) -> int:
-        raise AttributeError("delay_ns is set by faults only")
-
-    @delay_ns.setter
-    def delay_ns(self, value: int) -> None:
-        self.model.can_set(self.module, "delay_ns", value)
+    def protect(self, message: Any) -> None:
+        """``message`` (a cantools message this controller sends) carries E2E protection: the
+        board model's E2E faults rewrite its frames (model_e2e.c)."""
+        index = checksum_byte(message)
+        self.model.protect(self.module, message.frame_id, -1 if index is None else index,
+                           counter_bits(message))
 
     def report(self) -> CanCounters:
         counters = self.model.can_module(self.module)

@@ -40,7 +40,7 @@ def test_the_command_line_tabulates_fails_and_writes_junit(tmp_path: Path) -> No
     done = subprocess.run([sys.executable, "-m", "bench", "campaign", "palexo", "--faults",
                            str(cells), "--jobs", "2", "--junitxml", str(junit)],
                           capture_output=True, text=True, timeout=300,
-                          env={"COLUMNS": "200", "PATH": ""})
+                          env={"COLUMNS": "200", "PATH": os.environ["PATH"]})
     # a babbling idiot on KNEE's one line hides both nodes' reports until it stops
     assert done.returncode == 1, done.stdout + done.stderr
     assert "campaign palexo: 1 of 2 cells passed" in done.stdout

@@ -134,9 +134,10 @@ def test_each_kind_has_its_handler_in_its_layer_and_only_there() -> None:
     and end, so that a kind without one, or one the other layer handles, fails here."""
     from bench.bus.fault_spec import KINDS
     from bench.bus.server.injection import HANDLERS
-    from firmware_emulators.boards.faults import ACTIONS
+    from firmware_emulators.boards.faults import ACTIONS, MODEL_KINDS
 
     assert set(HANDLERS) == {k.name for k in KINDS.values() if k.layer == "kernel"}
-    assert set(ACTIONS) == {k.name for k in KINDS.values() if k.layer == "board"}
+    assert not set(ACTIONS) & set(MODEL_KINDS)  # the model's, or the Python HAL's
+    assert {*ACTIONS, *MODEL_KINDS} == {k.name for k in KINDS.values() if k.layer == "board"}
     # a kernel kind with an end handler takes a duration (its end is when it is undone)
     assert all(KINDS[name].duration for name, (_, end) in HANDLERS.items() if end is not None)

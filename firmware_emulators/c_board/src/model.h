@@ -53,7 +53,31 @@ typedef struct {
 } NodeOps;
 
 typedef struct { int64_t t; uint64_t seq; int kind, arg; uint32_t gen; } Event;
-enum { EV_TIMER, EV_DISPATCH, EV_BACKGROUND };
+/* (a fault at an instant comes first: it applies to everything the board does then) */
+enum { EV_FAULT, EV_TIMER, EV_DISPATCH, EV_BACKGROUND };
+
+/* The faults a board injects inside itself (firmware_emulators/boards/faults.py says what each
+ * does): on its CAN modules, and on the protected frames it sends (model_e2e.c). */
+enum { FAULT_SILENT, FAULT_DELAY, FAULT_BAD_CRC, FAULT_BAD_COUNTER, FAULT_STALE, N_FAULTS };
+extern const char *const HIL_FAULT_NAMES[N_FAULTS]; /* the fault language's kinds */
+int hil_fault_kind(const char *name);                /* -1: not one of the model's */
+#define MAX_PLANNED 64
+#define MAX_PROTECTED 128
+
+/* A message whose frames carry an AliveCounter and a checksum (docs/dbc-conventions.md), as
+ * its DBC lays it out; and what the E2E faults have done to its frames so far. */
+typedef struct {
+    int module;
+    uint32_t id;
+    int checksum;       /* its byte, -1: none */
+    int8_t counter[4];  /* the payload bit (byte * 8 + bit) of each counter bit, LSB first */
+    int has_counter;
+    uint8_t offset;     /* the counter sent less the firmware's (bad-counter moved it) */
+    uint8_t last;       /* the counter last sent */
+    int counting;       /* bad-counter was on at its last frame */
+    uint8_t frozen[8];  /* stale: the payload of the fault's first frame */
+    int frozen_valid;
+} Protected;
 
 typedef struct {
     uint32_t prd;
@@ -119,6 +143,12 @@ struct Board {
     Event heap[MAX_EVENTS];
     int n_events;
     uint64_t seq;
+    int fault_on[N_FAULTS];
+    int64_t counter_step; /* bad-counter: what the counter advances by */
+    struct { int kind, on; int64_t param; } planned[MAX_PLANNED];
+    int n_planned;
+    Protected protected[MAX_PROTECTED];
+    int n_protected;
 };
 
 void hil_board_init(Board *b, const NodeOps *ops, void *ctx, const char *part,
@@ -160,5 +190,13 @@ void hil_can_flush_filters(Board *b);
 uint32_t hil_can_int0id(const CanModule *mod);
 void hil_can_update_line(Board *b, int m);
 void hil_can_isr_ended(Board *b, int64_t end);
+
+/* faults (model_e2e.c): one now, or planned at a bus time; param: delay ns, counter step */
+void hil_fault_set(Board *b, int kind, int on, int64_t param);
+void hil_fault_at(Board *b, int64_t t, int kind, int on, int64_t param);
+void hil_fault_planned(Board *b, int index); /* its event came */
+void hil_protect(Board *b, int m, uint32_t id, int checksum, const int8_t counter[4]);
+/* what a protected frame carries under the E2E faults on now (data rewritten in place) */
+void hil_e2e_apply(Board *b, int m, uint32_t id, uint8_t *data, int len);
 
 #endif

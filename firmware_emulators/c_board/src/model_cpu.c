@@ -36,7 +36,9 @@ int64_t hil_cycles_to_ns(const Board *b, uint64_t cycles)
 
 static int earlier(const Event *a, const Event *b)
 {
-    return a->t < b->t || (a->t == b->t && a->seq < b->seq);
+    if (a->t != b->t) return a->t < b->t;
+    if ((a->kind == EV_FAULT) != (b->kind == EV_FAULT)) return a->kind == EV_FAULT;
+    return a->seq < b->seq;
 }
 
 void hil_schedule(Board *b, int64_t t, int kind, int arg, uint32_t gen)
@@ -79,7 +81,8 @@ void hil_run_events(Board *b, int64_t now)
     b->now = now; /* a late wake (real time) handles what was due at the wake's time */
     while (b->n_events && b->heap[0].t <= now && !b->failed) {
         Event e = pop_event(b);
-        if (e.kind == EV_TIMER) timer_fire(b, e.arg, e.gen);
+        if (e.kind == EV_FAULT) hil_fault_planned(b, e.arg);
+        else if (e.kind == EV_TIMER) timer_fire(b, e.arg, e.gen);
         else if (e.kind == EV_DISPATCH) hil_dispatch(b);
         else if (b->ops->background) b->ops->background(b);
     }

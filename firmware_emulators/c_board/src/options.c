@@ -1,5 +1,6 @@
 /* A C board's options, its lines, and its report: what the runner gives it and reads back
  * (the same report as a Python board's, firmware_emulators/boards/board.py). */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -11,7 +12,8 @@ Options hil_options = {.background_us = 100.0, .hang_s = 10.0, .gpio_pins = 256}
 static const char *USAGE_TEXT =
     "usage: BOARD --socket PATH --name NAME --part PART --clock HZ --can-kind eCAN|DCAN\n"
     "             [--can A=LINE] [--can B=LINE] [--isr NAME=CYCLES] [--report FILE]\n"
-    "             [--gpio N] [--background-us US] [--hang-s S] [--wait-debugger]\n";
+    "             [--gpio N] [--background-us US] [--hang-s S] [--wait-debugger]\n"
+    "             [--protect M:ID:CHECKSUM_BYTE:BIT,BIT,...] [--fault KIND:START:END:PARAM]\n";
 
 static double number(const char *option, const char *text, double low)
 {
@@ -20,6 +22,57 @@ static double number(const char *option, const char *text, double low)
     if (*text == '\0' || *end != '\0' || !(value >= low))
         hil_stop("%s %s: give a number of at least %g", option, text, low);
     return value;
+}
+
+static const char *protects[MAX_PROTECTED], *faults[MAX_PLANNED];
+static int n_protects, n_faults;
+
+static long long whole(const char *option, const char *text, char **end)
+{
+    long long value = strtoll(text, end, 0);
+    if (*end == text) hil_stop("%s: %s is not a whole number", option, text);
+    return value;
+}
+
+/* --protect A:0x110:7:52,53,54,55: a protected message of CAN-A (its checksum byte, -1 for
+ * none; its AliveCounter's payload bits, LSB first, - for none) */
+static void protect(const char *text)
+{
+    char *at;
+    int m = text[0] - 'A';
+    if ((m != 0 && m != 1) || text[1] != ':') hil_stop("--protect %s: give M:ID:BYTE:BITS", text);
+    uint32_t id = (uint32_t)whole("--protect", text + 2, &at);
+    if (*at != ':') hil_stop("--protect %s: give M:ID:BYTE:BITS", text);
+    int checksum = (int)whole("--protect", at + 1, &at);
+    if (*at != ':' || checksum < -1 || checksum > 7) hil_stop("--protect %s: a byte 0..7 or -1", text);
+    int8_t bits[4] = {-1, -1, -1, -1};
+    const char *list = at + 1;
+    for (int i = 0; *list && *list != '-'; i++) {
+        long bit = (long)whole("--protect", list, &at);
+        if (i == 4 || bit < 0 || bit > 63) hil_stop("--protect %s: up to 4 bits 0..63", text);
+        bits[i] = (int8_t)bit;
+        list = *at == ',' ? at + 1 : at;
+        if (*at && *at != ',') hil_stop("--protect %s: bits separated by commas", text);
+    }
+    hil_protect(HIL_B, m, id, checksum, bits);
+}
+
+/* --fault bad-counter:2000000000:2300000000:0: one of the model's faults, from START to END
+ * (ns; -1: to the run's end), with its parameter (a delay's ns, a counter's step) */
+static void fault(const char *text)
+{
+    const char *colon = strchr(text, ':');
+    char kind_name[32], *at;
+    if (!colon || colon - text >= (long)sizeof kind_name) hil_stop("--fault %s: give KIND:START:END:PARAM", text);
+    snprintf(kind_name, sizeof kind_name, "%.*s", (int)(colon - text), text);
+    int kind = hil_fault_kind(kind_name);
+    if (kind < 0) hil_stop("--fault %s: the board model injects no %s faults", text, kind_name);
+    long long start = whole("--fault", colon + 1, &at);
+    long long end = *at == ':' ? whole("--fault", at + 1, &at) : -2;
+    long long param = *at == ':' ? whole("--fault", at + 1, &at) : -2;
+    if (start < 0 || end < -1 || param < 0 || *at) hil_stop("--fault %s: give KIND:START:END:PARAM", text);
+    hil_fault_at(HIL_B, start, kind, 1, param);
+    if (end >= 0) hil_fault_at(HIL_B, end, kind, 0, param);
 }
 
 void hil_parse_options(int argc, char **argv)
@@ -61,6 +114,10 @@ void hil_parse_options(int argc, char **argv)
                 hil_stop("--isr %s: give NAME=CYCLES (at most %d)", value, MAX_ISR_OPTIONS);
             hil_options.isr_names[hil_options.n_isr] = strndup(value, (size_t)(eq - value));
             hil_options.isr_cycles[hil_options.n_isr++] = (uint32_t)number(option, eq + 1, 1);
+        } else if (!strcmp(option, "--protect") && n_protects < MAX_PROTECTED) {
+            protects[n_protects++] = value;
+        } else if (!strcmp(option, "--fault") && n_faults < MAX_PLANNED / 2) {
+            faults[n_faults++] = value;
         } else {
             fputs(USAGE_TEXT, stderr);
             hil_stop("unknown option %s", option);
@@ -71,6 +128,8 @@ void hil_parse_options(int argc, char **argv)
         hil_stop("--socket, --clock and --can-kind are required");
     }
     hil_board_init(HIL_B, &hil_runtime_ops, NULL, part, clock_hz, !strcmp(b->can_kind, "eCAN"));
+    for (int i = 0; i < n_protects; i++) protect(protects[i]);
+    for (int i = 0; i < n_faults; i++) fault(faults[i]);
 }
 
 void hil_attach_modules(void)
