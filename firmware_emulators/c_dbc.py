@@ -4,8 +4,10 @@ that cantools generates (``cantools generate_c_source``), made when a firmware n
 cantools' version. The firmware includes ``<stem>.h`` and links ``<stem>.c``, as a firmware
 team that generates its frame code from its DBC does; the DBC stays the one contract.
 
-Encoders round (cantools' ``use_round``) as cantools' Python encoder does, except at an exact
-half, where C's ``round`` goes away from zero and Python's to even.
+Its encoders round as cantools' Python encoder does, half to even (cantools' ``use_round``
+code, with ``nearbyint`` for C's ``round``, which takes a half away from zero): a frame a C
+node packs is the frame the bench's Python would pack from the same values. Angles in steps of
+360/4096 deg land on exact halves of a 0.01 deg scale often enough to matter.
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ def generate(dbc: Path, folder: Path) -> tuple[Path, Path]:
 
     header, source, _, _ = generate_c(database, name, f"{name}.h", f"{name}.c", f"{name}_fuzz.c",
                                       use_round=True)
+    source = source.replace("(round(value", "(nearbyint(value")  # (half to even)
     paths = folder / f"{name}.h", folder / f"{name}.c"
     paths[0].write_text(header)
     paths[1].write_text(source)
@@ -45,8 +48,9 @@ def generate(dbc: Path, folder: Path) -> tuple[Path, Path]:
 
 
 def dbc_digest(dbcs: tuple[Path, ...]) -> str:
-    """What the generated code depends on: cantools' version and each DBC's name and bytes."""
-    h = hashlib.sha256(cantools.__version__.encode() + b"\0")
+    """What the generated code depends on: cantools' version, this module, and each DBC's
+    name and bytes."""
+    h = hashlib.sha256(cantools.__version__.encode() + b"\0" + Path(__file__).read_bytes())
     for dbc in dbcs:
         try:
             h.update(c_name(dbc).encode() + b"\0" + dbc.read_bytes())

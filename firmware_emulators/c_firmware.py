@@ -126,7 +126,9 @@ def digest(firmware: CFirmware, spec: BoardSpec) -> str:
               CONTRACT / "e2e_crc.h"]
     for directory in firmware.include:
         inputs += _headers(directory)
-    return _digest([spec.name, *_flags(firmware, spec), *VARIANTS[firmware.variant][1]], inputs)
+    generated = [c_dbc.dbc_digest(firmware.dbc)] if firmware.dbc else []
+    return _digest([spec.name, *_flags(firmware, spec), *VARIANTS[firmware.variant][1],
+                    *generated], inputs)
 
 
 def _cached(done: Path, outputs: list[Path], make: Callable[[Path], None]) -> list[Path]:

@@ -40,8 +40,10 @@ def c_board_process(board: Board, system: System, socket: Path, report: Path, pl
         env = coverage_env(board.firmware, spec, board.name)
     argv = board_argv(executable, board.firmware, spec, board.name, str(socket),
                       dict(board.can), str(report))
-    child = Child(board.name, [*argv, *protect_args(board, system), *fault_args(board, plan)],
-                  env)
+    encoders = [part for module, signal in sorted(board.spi.items())
+                for part in ("--encoder", f"{module}={signal}")]
+    child = Child(board.name, [*argv, *encoders, *protect_args(board, system),
+                               *fault_args(board, plan)], env)
     if board.firmware.debug:
         print(f"board {board.name} waits once set up, for a debugger: {gdb_command(child.pid)} "
               "then 'continue' (bus time waits for it)", file=sys.stderr, flush=True)
@@ -76,12 +78,16 @@ def fault_args(board: Board, plan: FaultPlan) -> list[str]:
     """``--fault`` for each of the plan's faults inside the board: the model's kinds only."""
     from firmware_emulators.boards.faults import MODEL_KINDS, model_param
 
+    kinds = (*MODEL_KINDS, "encoder")  # (its encoders are the model's too)
     argv = []
     for fault in plan.board(board.name):
-        if fault.kind not in MODEL_KINDS:
+        if fault.kind not in kinds:
             raise ConfigError(f"board {board.name}: {fault.text}: {fault.kind} faults are not "
                               "emulated for C firmware yet (its board model injects "
-                              f"{', '.join(MODEL_KINDS)})")
+                              f"{', '.join(kinds)})")
+        if fault.kind == "encoder" and not board.spi:
+            raise ConfigError(f"board {board.name}: {fault.text}: it has no SPI encoder "
+                              "(spi = { A = \"SIGNAL\" } wires one)")
         end = -1 if fault.end_ns is None else fault.end_ns
         argv += ["--fault", f"{fault.kind}:{fault.start_ns}:{end}:{model_param(fault)}"]
     return argv

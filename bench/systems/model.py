@@ -33,7 +33,10 @@ class SerialLink:
 @dataclass(frozen=True)
 class Board:
     """One emulated board: its model, its firmware (a registered name or ``module:function``,
-    or C sources), which of its CAN modules sits on which line and which SCI on which link."""
+    or C sources), which of its CAN modules sits on which line and which SCI on which link,
+    and (C firmware) the absolute encoder on an SPI module's SPISTE: the I/O signal of its
+    angle in degrees, with ``@ZERO_COUNTS`` after it if it is calibrated (Python firmware
+    attaches its own SPI devices)."""
 
     name: str
     model: str  # f28335 or f28379d
@@ -42,6 +45,7 @@ class Board:
     sci: dict[str, str] = field(default_factory=dict)  # port (A, B, C) -> link
     node_id: int = 1
     params: dict[str, str] = field(default_factory=dict)
+    spi: dict[str, str] = field(default_factory=dict)  # module (A, B, C) -> encoder's signal
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,7 @@ from firmware_emulators.c_firmware import CFirmware
 TOP = {"name", "duration", "seed", "pythonpath", "placement", "line", "serial", "board", "process",
        "limit", "faults"}
 KEYS = {"line": {"name", "bitrate", "dbc"}, "serial": {"name", "baud"},
-        "board": {"name", "model", "firmware", "can", "sci", "node_id", "params"},
+        "board": {"name", "model", "firmware", "can", "sci", "node_id", "params", "spi"},
         "process": {"name", "module", "args", "can_line", "simcan_args"},
         "limit": {"line", "message", "board", "field", "low", "high", "clock"}}
 LIMIT_CLOCKS = ("any", "virtual", "realtime")
@@ -253,8 +253,21 @@ def board(check: Checker, data: Any, where: str, lines: set[str], links: set[str
         importable(check, f"{where}.firmware", firmware, pythonpath)
     else:
         firmware = c_firmware(check, firmware, f"{where}.firmware", base, spec)
+    spi = check.strings(item, "spi", where)
+    for module, signal in spi.items():
+        if module.upper() not in spec.spi:
+            raise check.fail(f"{where}.spi.{module}",
+                             f"the {spec.part} has no SPI {module} (it has {', '.join(spec.spi)})")
+        if not isinstance(firmware, CFirmware):
+            raise check.fail(f"{where}.spi", "wires an encoder for C firmware (Python firmware "
+                             "attaches its own: board.spi(...).attach)")
+        name, _, zero = signal.partition("@")
+        if not name or not (zero or "0").isdigit() or int(zero or "0") > 4095:
+            raise check.fail(f"{where}.spi.{module}", "give the encoder's angle signal, "
+                             "optionally @ZERO_COUNTS (0..4095)")
     return Board(check.get(item, "name", where, str), spec.name, firmware, can, sci,
-                 check.get(item, "node_id", where, int, 1), check.strings(item, "params", where))
+                 check.get(item, "node_id", where, int, 1), check.strings(item, "params", where),
+                 {module.upper(): signal for module, signal in spi.items()})
 
 
 def wiring(check: Checker, item: dict[str, Any], key: str, where: str, missing: str,

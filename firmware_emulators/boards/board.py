@@ -97,7 +97,8 @@ class Board:
     def spi(self, letter: str) -> SpiMaster:
         letter = self.spec.spi_port(letter)
         if letter not in self._spi:
-            self._spi[letter] = SpiMaster(f"{self.spec.part} SPI-{letter}", self.cpu)
+            self._spi[letter] = SpiMaster(f"{self.spec.part} SPI-{letter}", self.cpu,
+                                          module="ABC".index(letter))
         return self._spi[letter]
 
     def spi_masters(self) -> list[SpiMaster]:

@@ -27,7 +27,7 @@ from bench.bus.fault_spec import FaultSpec
 from bench.bus.fault_targets import FaultTargets, check_fault
 from bench.errors import ConfigError
 from firmware_emulators.boards.board import Board
-from firmware_emulators.hal.encoder import AbsoluteEncoder
+from firmware_emulators.hal.encoder import FAULTS, AbsoluteEncoder
 
 
 def schedule_faults(board: Board, faults: Iterable[FaultSpec]) -> None:
@@ -55,9 +55,12 @@ def _actions(board: Board, fault: FaultSpec) -> Actions:
 
 
 def model_param(fault: FaultSpec) -> int:
-    """What the board model takes with a fault of its kinds: the delay in ns, the step."""
+    """What the board model takes with a fault of its kinds: the delay in ns, the step, an
+    encoder's chip select and mode ((cs + 1) * 16 + mode; cs -1: every encoder)."""
     if fault.kind == "delay":
         return round(float(fault.params["us"]) * 1000)
+    if fault.kind == "encoder":
+        return (int(fault.params["cs"]) + 1) * 16 + FAULTS.index(str(fault.params["mode"]))
     return int(fault.params["step"]) if fault.kind == "bad-counter" else 0
 
 

@@ -324,7 +324,15 @@ static PyTypeObject ModelType = {
     .tp_getset = Model_getset,
 };
 
-static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, .m_name = "_model", .m_size = -1};
+static PyMethodDef module_functions[] = {
+    {"encoder_next", model_encoder_next, METH_VARARGS,
+     "encoder_next(angle_deg, zero_counts, fault, last) -> its next frame"},
+    {"encode_frame", model_encode_frame, METH_VARARGS, "encode_frame(counts, status)"},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, .m_name = "_model", .m_size = -1,
+                                    .m_methods = module_functions};
 
 PyMODINIT_FUNC PyInit__model(void)
 {

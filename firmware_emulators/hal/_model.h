@@ -5,6 +5,7 @@
 
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
+#include <math.h>
 
 #include "model.h"
 
@@ -37,10 +38,16 @@ int model_check_module(int m, int n);
     {"can_history", (PyCFunction)Model_can_history, METH_O, "can_history(m) -> list"},     \
     {"can_set", (PyCFunction)Model_can_set, METH_VARARGS, "can_set(m, key, value)"},      \
     {"fault_at", (PyCFunction)Model_fault_at, METH_VARARGS, "fault_at(t, kind, on, param)"}, \
-    {"protect", (PyCFunction)Model_protect, METH_VARARGS, "protect(m, id, checksum, bits)"}
+    {"protect", (PyCFunction)Model_protect, METH_VARARGS, "protect(m, id, checksum, bits)"}, \
+    {"spi_config", (PyCFunction)Model_spi_config, METH_VARARGS, "spi_config(k, rate, width)"}, \
+    {"spi_charge", (PyCFunction)Model_spi_charge, METH_VARARGS, "spi_charge(k, bits)"}
 
 PyObject *Model_can_attach(ModelObject *self, PyObject *args);
 PyObject *Model_fault_at(ModelObject *self, PyObject *args);
+PyObject *Model_spi_config(ModelObject *self, PyObject *args);
+PyObject *Model_spi_charge(ModelObject *self, PyObject *args);
+PyObject *model_encoder_next(PyObject *module, PyObject *args);
+PyObject *model_encode_frame(PyObject *module, PyObject *args);
 PyObject *Model_protect(ModelObject *self, PyObject *args);
 PyObject *Model_can_setup(ModelObject *self, PyObject *args);
 PyObject *Model_can_request(ModelObject *self, PyObject *args);

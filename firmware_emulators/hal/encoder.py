@@ -9,6 +9,10 @@ calibrated to 0 deg at standing (the KNEE paper calibrates the hip that way).
 
 Faults to inject: ``stuck`` (the frame freezes at its last value), ``parity`` (the parity bit
 is wrong), ``magnet`` (MagINC and MagDEC set, position meaningless), ``cordic`` (COF set).
+
+The device side (the frames an encoder sends, with its faults) is the board model's, which C
+boards' SPI masters run too (c_board/src/model_spi.c); :class:`AbsoluteEncoder` is its binding.
+Reading a frame (:func:`decode_frame`) is firmware's own work.
 """
 
 from __future__ import annotations
@@ -17,11 +21,12 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from bench.errors import BenchError, ConfigError
+from firmware_emulators.hal import _model
 
 COUNTS = 4096
 FRAME_BITS = 18
 FAULTS = ("none", "stuck", "parity", "magnet", "cordic")
-_OCF, _COF, _LIN, _MAG_INC, _MAG_DEC = 16, 8, 4, 2, 1  # status field, bits 5..1 of the frame
+_OCF, _COF, _MAG_INC, _MAG_DEC = 16, 8, 2, 1  # status field, bits 5..1 of the frame (LIN: 4)
 
 
 class EncoderFault(BenchError):
@@ -45,8 +50,8 @@ def _parity(value: int) -> int:
 
 
 def encode_frame(counts: int, status: int = _OCF) -> int:
-    head = ((counts & 0xFFF) << 5) | (status & 0x1F)
-    return (head << 1) | _parity(head)
+    """The frame of ``counts`` with ``status`` (the device's encoding: the board model's)."""
+    return _model.encode_frame(counts & 0xFFF, status & 0x1F)
 
 
 def decode_frame(frame: int) -> int:
@@ -71,7 +76,7 @@ class AbsoluteEncoder:
     angle: Callable[[int], float]
     zero_counts: int = 0
     fault: str = "none"
-    _last: int = encode_frame(0)
+    _last: int = 0x21  # (encode_frame(0): 0 counts, offset compensation finished)
 
     def set_fault(self, fault: str) -> None:
         if fault not in FAULTS:
@@ -79,17 +84,10 @@ class AbsoluteEncoder:
         self.fault = fault
 
     def frame(self, now_ns: int) -> int:
-        if self.fault == "stuck":
-            return self._last
-        frame = encode_frame(angle_to_counts(self.angle(now_ns), self.zero_counts))
-        if self.fault == "parity":
-            frame ^= 1
-        elif self.fault == "magnet":
-            frame = encode_frame(frame >> 6, _OCF | _MAG_INC | _MAG_DEC)
-        elif self.fault == "cordic":
-            frame = encode_frame(frame >> 6, _OCF | _COF)
-        self._last = frame
-        return frame
+        fault = FAULTS.index(self.fault)
+        angle = 0.0 if self.fault == "stuck" else self.angle(now_ns)
+        self._last = _model.encoder_next(angle, self.zero_counts, fault, self._last)
+        return self._last
 
     def transfer(self, now_ns: int) -> bytes:
         """The 3 bytes an SPI master clocks in: the 18-bit frame, left-aligned."""

@@ -1,4 +1,5 @@
-"""An SPI master: chip selects with devices on them, transfers that cost CPU time."""
+"""An SPI master: chip selects with devices on them, transfers that cost CPU time (the board
+model's cost of a transfer at the master's bit rate: c_board/src/model_spi.c)."""
 
 from __future__ import annotations
 
@@ -14,8 +15,9 @@ class SpiDevice(Protocol):
 
 class SpiMaster:
     def __init__(self, label: str, cpu: Cpu, clock_hz: int = 1_000_000,
-                 chip_selects: int = 4) -> None:
-        self.label, self.cpu, self.clock_hz = label, cpu, clock_hz
+                 chip_selects: int = 4, module: int = 0) -> None:
+        self.label, self.cpu, self.clock_hz, self.module = label, cpu, clock_hz, module
+        cpu.model.spi_config(module, clock_hz, 8)
         self.devices: dict[int, SpiDevice] = {}
         self.chip_selects = chip_selects
         self.transfers = 0
@@ -31,6 +33,6 @@ class SpiMaster:
         if device is None:
             raise ConfigError(f"{self.label}: nothing on chip select {chip_select}")
         data = device.transfer(self.cpu.node.now)
-        self.cpu.charge(-(-len(data) * 8 * self.cpu.clock_hz // self.clock_hz))
+        self.cpu.model.spi_charge(self.module, len(data) * 8)
         self.transfers += 1
         return data

@@ -4,6 +4,7 @@ happens at its bus time, the run stays deterministic, and PALExo reacts as it mu
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -26,7 +27,7 @@ def up(tmp_path: Path, *args: str, log: str = "run.blf") -> tuple[subprocess.Com
         tmp_path / "two_boards" / "system.toml"
     done = subprocess.run([sys.executable, "-m", "bench", "up", str(system), "--log",
                            str(tmp_path / log), *args], capture_output=True, text=True,
-                          timeout=120, env={"COLUMNS": "200", "PATH": ""})
+                          timeout=120, env={"COLUMNS": "200", "PATH": os.environ["PATH"]})
     assert done.returncode in (0, 1), done.stdout + done.stderr
     return done, list(can.LogReader(str(tmp_path / log)))
 
@@ -78,7 +79,7 @@ def test_a_fault_on_a_board_the_system_lacks_is_one_line(tmp_path: Path) -> None
     system = copy_example(tmp_path)
     done = subprocess.run([sys.executable, "-m", "bench", "up", str(system), "--fault",
                            "crash:Nobody@1"], capture_output=True, text=True, timeout=60,
-                          env={"COLUMNS": "200", "PATH": ""})
+                          env={"COLUMNS": "200", "PATH": os.environ["PATH"]})
     assert done.returncode == 2 and "Traceback" not in done.stderr
     assert done.stderr.strip().splitlines() == [
         "hil-bench up: error: --fault crash:Nobody@1: two-boards has no board 'Nobody' "
@@ -122,7 +123,7 @@ def test_a_system_file_carries_its_faults_and_a_bad_one_is_one_line(tmp_path: Pa
     text = system.read_text().replace("silent:Sensor@0.5+0.5", "silent:Sensor@5")
     system.write_text(text)
     bad = subprocess.run([sys.executable, "-m", "bench", "up", str(system)], capture_output=True,
-                         text=True, timeout=60, env={"COLUMNS": "200", "PATH": ""})
+                         text=True, timeout=60, env={"COLUMNS": "200", "PATH": os.environ["PATH"]})
     assert bad.returncode == 2 and bad.stderr.strip().splitlines() == [
         f"hil-bench up: error: {system}: faults[0] silent:Sensor@5: it starts at 5 s, and the "
         "run ends at 2 s"]

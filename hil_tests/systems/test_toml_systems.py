@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import os
 import shutil
 import signal
 import subprocess
@@ -26,7 +27,7 @@ def up(*args: str, cwd: Path | None = None,
        env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "bench", "up", *args], capture_output=True,
                           text=True, timeout=120, cwd=cwd,
-                          env={"COLUMNS": "200", "PATH": "", **(env or {})})
+                          env={"COLUMNS": "200", "PATH": os.environ["PATH"], **(env or {})})
 
 
 def copy_example(tmp_path: Path, edit: tuple[str, str] | None = None) -> Path:

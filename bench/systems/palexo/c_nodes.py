@@ -20,7 +20,13 @@ HEARTBEAT_ISR_CYCLES = 2_000
 C_NODES = {
     "palexo-motor": ("motor_driver.c", {"PHASE_US": timing.MOTOR_PHASE_NS // 1000},
                      {"controlISR": timing.MOTOR_ISR_CYCLES}),
+    "palexo-angle": ("angle_sensor.c", {}, {"sampleISR": timing.SENSOR_ISR_CYCLES}),
 }
+
+
+def spi_wiring(spec: NodeSpec) -> dict[str, str]:
+    """An angle sensor's encoder on SPI-A: its joint's angle (the plant's signal)."""
+    return {"A": f"{spec.name}.angle0"} if spec.firmware == "palexo-angle" else {}
 
 
 def c_firmware(spec: NodeSpec) -> CFirmware | None:

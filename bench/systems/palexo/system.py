@@ -16,7 +16,7 @@ import can
 import numpy as np
 
 from bench.systems.model import Board, CanLine, Process, System
-from bench.systems.palexo.c_nodes import c_firmware
+from bench.systems.palexo.c_nodes import c_firmware, spi_wiring
 from bench.systems.request import RunRequest
 from bench.systems.runner import SystemRun, run_system
 from firmware_emulators.firmware.palexo.network import CYCLE_NS, LINES, nodes, require_dbc
@@ -93,7 +93,7 @@ def palexo_system(setup: Setup, workdir: Path) -> System:
         Board(spec.name, spec.board, c_firmware(spec) or spec.firmware, {"A": spec.line}, {},
               spec.node_id,
               {"line": spec.line, **{key: value for node, key, value in setup.node_params
-                                     if node == spec.name}})
+                                     if node == spec.name}}, spi_wiring(spec))
         for spec in nodes()]
     return System(setup.motion, tuple(CanLine(line, 1_000_000, require_dbc(line))
                                       for line in LINES.values()),

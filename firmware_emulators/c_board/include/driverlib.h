@@ -10,6 +10,7 @@
 #include "hil/can.h"
 #include "hil/gpio.h"
 #include "hil/sysctl.h"
+#include "hil/spi.h"
 #include "hil/not_emulated.h"
 
 #endif

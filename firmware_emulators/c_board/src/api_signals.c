@@ -75,6 +75,19 @@ void hil_HIL_writeOutput(HilSite site, uint16_t output, double value)
     hil_emit(HIL_B, SIGNAL_LINE, 0, s->index, 0, 8, data);
 }
 
+int hil_open_input(const char *name)
+{
+    static const HilSite wiring = {"the board's wiring", 0, "--encoder"};
+    return open_signal(&wiring, name, SUBSCRIBE, inputs, &n_inputs);
+}
+
+double hil_input_value(int input, const char *what)
+{
+    Signal *s = &inputs[input];
+    if (!s->known) hil_stop("%s: signal %s has no value yet", what, s->name);
+    return s->value;
+}
+
 void hil_signal_update(uint16_t index, const uint8_t *data)
 {
     for (int i = 0; i < n_inputs; i++)

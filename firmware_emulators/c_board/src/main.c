@@ -142,9 +142,15 @@ static void node_background(Board *b)
     hil_background_due(); /* a background delay ended: its turn at this wake */
 }
 
+static double node_value(Board *b, int source)
+{
+    (void)b;
+    return hil_input_value(source, "an SPI encoder's angle");
+}
+
 const NodeOps hil_runtime_ops = {
     .send = node_send, .filters = node_filters, .run_isr = node_run_isr,
-    .background = node_background,
+    .background = node_background, .value = node_value,
 };
 
 /* --- the runtime --- */

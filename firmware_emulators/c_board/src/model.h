@@ -31,6 +31,31 @@
 
 typedef struct Board Board;
 
+/* SPI (model_spi.c): masters with devices on their chip selects */
+#define N_SPI 3
+#define SPI_SELECTS 4
+enum { DEVICE_NONE, DEVICE_ENCODER, DEVICE_HOST };
+enum { ENCODER_OK, ENCODER_STUCK, ENCODER_PARITY, ENCODER_MAGNET, ENCODER_CORDIC };
+#define ENCODER_FRAME_BITS 18
+
+typedef struct {
+    int kind;
+    int source;        /* an encoder's angle (ops->value), a host device's number */
+    int zero_counts;   /* an encoder's reading at 0 deg */
+    int fault;         /* ENCODER_OK ... */
+    uint32_t last;     /* its last frame */
+    uint32_t frame;    /* the frame on its way out, and how many of its bits have gone */
+    int pos;
+} SpiDevice;
+
+typedef struct {
+    int64_t bit_rate;
+    int width; /* bits a word */
+    SpiDevice device[SPI_SELECTS];
+    uint16_t received;
+    uint64_t transfers;
+} SpiModule;
+
 typedef struct Source {
     uint32_t number;  /* driverlib's INT_TIMER0 ... (group << 8 | channel): lower runs first */
     const char *name; /* the handler's, for reports and crash lines */
@@ -50,6 +75,7 @@ typedef struct {
     void (*isr_ended)(Board *b, Source *s, int64_t end);   /* may be NULL */
     void (*triggered)(Board *b, Source *s);  /* a timer's trigger (ADC starts); may be NULL */
     void (*background)(Board *b);            /* a background delay ended; may be NULL */
+    double (*value)(Board *b, int source);   /* an encoder's angle now (deg) */
 } NodeOps;
 
 typedef struct { int64_t t; uint64_t seq; int kind, arg; uint32_t gen; } Event;
@@ -58,7 +84,8 @@ enum { EV_FAULT, EV_TIMER, EV_DISPATCH, EV_BACKGROUND };
 
 /* The faults a board injects inside itself (firmware_emulators/boards/faults.py says what each
  * does): on its CAN modules, and on the protected frames it sends (model_e2e.c). */
-enum { FAULT_SILENT, FAULT_DELAY, FAULT_BAD_CRC, FAULT_BAD_COUNTER, FAULT_STALE, N_FAULTS };
+enum { FAULT_SILENT, FAULT_DELAY, FAULT_BAD_CRC, FAULT_BAD_COUNTER, FAULT_STALE, FAULT_ENCODER,
+       N_FAULTS };
 extern const char *const HIL_FAULT_NAMES[N_FAULTS]; /* the fault language's kinds */
 int hil_fault_kind(const char *name);                /* -1: not one of the model's */
 #define MAX_PLANNED 64
@@ -149,6 +176,7 @@ struct Board {
     int n_planned;
     Protected protected[MAX_PROTECTED];
     int n_protected;
+    SpiModule spi[N_SPI];
 };
 
 void hil_board_init(Board *b, const NodeOps *ops, void *ctx, const char *part,
@@ -190,6 +218,18 @@ void hil_can_flush_filters(Board *b);
 uint32_t hil_can_int0id(const CanModule *mod);
 void hil_can_update_line(Board *b, int m);
 void hil_can_isr_ended(Board *b, int64_t end);
+
+/* SPI (model_spi.c); module k 0..2, chip select cs 0..3 */
+void hil_spi_config(Board *b, int k, int64_t bit_rate, int width);
+void hil_spi_attach(Board *b, int k, int cs, int kind, int source, int zero_counts);
+/* one word of ``width`` bits out and in (MSB first), its time charged to the running code */
+uint16_t hil_spi_word(Board *b, int k, int cs, int width);
+uint32_t hil_encoder_frame(Board *b, SpiDevice *d); /* the frame it latches now */
+/* an encoder's next frame for ``angle`` (deg), from its calibration, fault and last frame */
+uint32_t hil_encoder_next(double angle, int zero_counts, int fault, uint32_t last);
+uint32_t hil_encoder_encode(uint32_t counts, uint32_t status);
+void hil_spi_charge(Board *b, int k, int bits); /* what ``bits`` at the master's rate cost */
+void hil_encoder_fault(Board *b, int64_t param);     /* (cs + 1) * 16 + fault; cs -1: all */
 
 /* faults (model_e2e.c): one now, or planned at a bus time; param: delay ns, counter step */
 void hil_fault_set(Board *b, int kind, int on, int64_t param);

@@ -10,7 +10,7 @@
 #include "model.h"
 
 const char *const HIL_FAULT_NAMES[N_FAULTS] = {"silent", "delay", "bad-crc", "bad-counter",
-                                                "stale"};
+                                                "stale", "encoder"};
 
 int hil_fault_kind(const char *name)
 {
@@ -29,6 +29,7 @@ void hil_fault_set(Board *b, int kind, int on, int64_t param)
             else b->can[m].delay_ns = on ? param : 0;
         }
     if (kind == FAULT_BAD_COUNTER && on) b->counter_step = param;
+    if (kind == FAULT_ENCODER) hil_encoder_fault(b, on ? param : param / 16 * 16);
     if (kind == FAULT_STALE && !on)
         for (int i = 0; i < b->n_protected; i++) b->protected[i].frozen_valid = 0;
 }

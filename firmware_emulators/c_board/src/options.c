@@ -13,7 +13,8 @@ static const char *USAGE_TEXT =
     "usage: BOARD --socket PATH --name NAME --part PART --clock HZ --can-kind eCAN|DCAN\n"
     "             [--can A=LINE] [--can B=LINE] [--isr NAME=CYCLES] [--report FILE]\n"
     "             [--gpio N] [--background-us US] [--hang-s S] [--wait-debugger]\n"
-    "             [--protect M:ID:CHECKSUM_BYTE:BIT,BIT,...] [--fault KIND:START:END:PARAM]\n";
+    "             [--protect M:ID:CHECKSUM_BYTE:BIT,BIT,...] [--fault KIND:START:END:PARAM]\n"
+    "             [--encoder A=SIGNAL[@ZERO_COUNTS]]\n";
 
 static double number(const char *option, const char *text, double low)
 {
@@ -114,6 +115,14 @@ void hil_parse_options(int argc, char **argv)
                 hil_stop("--isr %s: give NAME=CYCLES (at most %d)", value, MAX_ISR_OPTIONS);
             hil_options.isr_names[hil_options.n_isr] = strndup(value, (size_t)(eq - value));
             hil_options.isr_cycles[hil_options.n_isr++] = (uint32_t)number(option, eq + 1, 1);
+        } else if (!strcmp(option, "--encoder")) {
+            /* --encoder A=SIGNAL[@ZERO_COUNTS] */
+            int k = value[0] - 'A';
+            if (k < 0 || k >= N_SPI || value[1] != '=' || !value[2])
+                hil_stop("--encoder %s: give A=SIGNAL[@ZERO_COUNTS] (SPI-A..C)", value);
+            const char *at = strchr(value + 2, '@');
+            hil_options.encoders[k] = at ? strndup(value + 2, (size_t)(at - value - 2)) : value + 2;
+            hil_options.encoder_zero[k] = at ? (int)number(option, at + 1, 0) : 0;
         } else if (!strcmp(option, "--protect") && n_protects < MAX_PROTECTED) {
             protects[n_protects++] = value;
         } else if (!strcmp(option, "--fault") && n_faults < MAX_PLANNED / 2) {
@@ -134,6 +143,10 @@ void hil_parse_options(int argc, char **argv)
 
 void hil_attach_modules(void)
 {
+    for (int k = 0; k < N_SPI; k++)
+        if (hil_options.encoders[k])
+            hil_spi_attach(HIL_B, k, 0, DEVICE_ENCODER, hil_open_input(hil_options.encoders[k]),
+                           hil_options.encoder_zero[k]);
     for (int m = 0; m < N_MODULES; m++) {
         const char *line = hil_options.can_lines[m];
         if (!line) continue;

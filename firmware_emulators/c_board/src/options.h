@@ -5,6 +5,8 @@
 
 #include <stdint.h>
 
+#include "model.h"
+
 #define MAX_ISR_OPTIONS 16
 
 typedef struct {
@@ -16,6 +18,8 @@ typedef struct {
     double background_us, hang_s;
     int gpio_pins;
     int wait_debugger; /* stop after joining, for gdb -p (hil-bench up --debug) */
+    const char *encoders[N_SPI]; /* SPI-A..C: the angle signal of an encoder on SPISTE */
+    int encoder_zero[N_SPI];
 } Options;
 extern Options hil_options;
 

@@ -39,6 +39,8 @@ uint16_t hil_link_open_signal(const char *name, int mode); /* mode 1 subscribe, 
 /* --- the plant's I/O signals (api_signals.c) --- */
 #define SIGNAL_LINE 0xFFFF /* the pseudo line of signal records */
 void hil_signal_update(uint16_t index, const uint8_t *data);
+int hil_open_input(const char *name);              /* the board's wiring opens one */
+double hil_input_value(int input, const char *what); /* its value; stops the board if none */
 
 /* --- the process (main.c) --- */
 void hil_stop(const char *fmt, ...) __attribute__((noreturn, format(printf, 1, 2)));

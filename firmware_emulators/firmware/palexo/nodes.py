@@ -29,6 +29,7 @@ MOTOR_ISR_CYCLES = 12_000
 MOTOR_OUTPUT_NS = MOTOR_PHASE_NS + -(-MOTOR_ISR_CYCLES * NS_PER_S
                                      // board_spec("f28379d").clock_hz)
 SENSOR_PHASE_NS = 0
+SENSOR_ISR_CYCLES = 6_000
 # The drivers' velocity loop, run in their 4 ms ISR (a real servo drive runs it at kHz; at
 # 250 Hz it is slower than the drive the paper had: docs/palexo.md). Gains: the bench's choice
 # for the 1.5 kg rod at 20 N/A: bandwidth kp x 20 N/A / 1.5 kg = 107 rad/s (twice it rings at
@@ -68,7 +69,7 @@ def angle_sensor(board: Board) -> None:
         sender.send({"Angle": degrees - 360.0 if degrees >= 180.0 else degrees,
                      "Status": status})
 
-    board.timer("sample", CYCLE_NS, isr, 6_000, first_ns=CYCLE_NS + SENSOR_PHASE_NS)
+    board.timer("sample", CYCLE_NS, isr, SENSOR_ISR_CYCLES, first_ns=CYCLE_NS + SENSOR_PHASE_NS)
     common(board, line)
 
 

@@ -22,9 +22,11 @@ from bench.decode.logs import read_frames
 from hil_tests.helpers import still_running_after, wait_for_bus_time
 
 pytestmark = pytest.mark.slow
-# the fork server, kernel, plant, host, and the 16 boards: one process per CPU (packed, the
-# default), or each in its own (--placement per-board)
-PROCESSES = {"packed": 4 + min(16, len(os.sched_getaffinity(0))), "per-board": 20}
+# the fork server, kernel, plant, host, and the 16 boards: the 13 C nodes each in its own, the
+# master and the two information boards one process per CPU (packed, the default) or each in
+# its own (--placement per-board)
+C_NODES = 13
+PROCESSES = {"packed": 4 + C_NODES + min(3, len(os.sched_getaffinity(0))), "per-board": 20}
 
 
 def start_run(tmp_path: Path, *extra: str) -> tuple[subprocess.Popen[str], Path]:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import subprocess
 import sys
 from dataclasses import replace
@@ -23,7 +24,8 @@ from bench.verdict import Verdict
 
 def bench(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "bench", *args], capture_output=True,
-                          text=True, timeout=timeout, env={"COLUMNS": "200", "PATH": ""})
+                          text=True, timeout=timeout,
+                          env={"COLUMNS": "200", "PATH": os.environ["PATH"]})
 
 
 def test_list_names_every_scenario() -> None:
