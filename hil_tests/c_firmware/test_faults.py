@@ -114,6 +114,9 @@ def test_a_c_node_silenced_and_delayed(tmp_path: Path) -> None:
 
 
 def test_a_fault_a_c_board_cannot_take_is_one_error(tmp_path: Path) -> None:
-    with pytest.raises(ConfigError, match=r"board AngleL1: encoder:AngleL1@0\.01,mode=parity: "
-                                          r"encoder faults are not emulated for C firmware yet"):
-        run(tmp_path, ["encoder:AngleL1@0.01,mode=parity"])
+    with pytest.raises(ConfigError, match=r"board AngleL1: adc:AngleL1@0\.01,channel=0,mode=open:"
+                                          r" adc faults are not emulated for C firmware yet"):
+        run(tmp_path / "adc", ["adc:AngleL1@0.01,channel=0,mode=open"])
+    with pytest.raises(ConfigError, match=r"encoder:AngleL1@0\.01,mode=parity: it has no SPI "
+                                          r"encoder"):
+        run(tmp_path / "encoder", ["encoder:AngleL1@0.01,mode=parity"])

@@ -128,11 +128,14 @@ class Requests:
         peer.send(bytes((p.SIGNAL_OPENED,)) + p.SIGNAL_OPENED_BODY.pack(index))
 
     def on_filter(self, peer: Peer, body: memoryview) -> None:
-        line, accept_all = p.unpack(p.FILTER_HEAD, body, "FILTER")
+        line, flags = p.unpack(p.FILTER_HEAD, body, "FILTER")
         port = peer.ports.get(line)
         if port is None or line >= SERIAL_BASE:
             raise ProtocolError("FILTER for a line that is not open")
-        self.attachments.set_filters(port, bool(accept_all), body[p.FILTER_HEAD.size :])
+        if flags & p.FILTER_SET_WAKE_ON_TX:
+            port.wake_on_tx = bool(flags & p.FILTER_WAKE_ON_TX)
+        self.attachments.set_filters(port, bool(flags & p.FILTER_ACCEPT_ALL),
+                                     body[p.FILTER_HEAD.size :])
 
     def on_send(self, peer: Peer, body: memoryview) -> None:
         if peer.timed and not peer.awaiting:

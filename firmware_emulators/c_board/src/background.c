@@ -69,6 +69,8 @@ static void arm(double us)
  * can never see anything an ISR changes, so it needs no more turns */
 static int idle_forever;
 
+int hil_background_live(void) { return !done && !parked && !idle_forever; }
+
 static int jump_to_itself(const void *context)
 {
 #if defined(__x86_64__)

@@ -9,12 +9,14 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include "background.h"
 #include "runtime.h"
 
 enum {
     HELLO = 'H', WELCOME = 'W', OPEN = 'O', OPENED = 'P', FILTER = 'F', YIELD = 'Y',
     DELIVER = 'D', OPEN_SIGNAL = 'V', SIGNAL_OPENED = 'v', ADVANCE = 'A', ENDED = 'X', ERROR_PACKET = 'E', OPT_WAKE_ON_RX = 0x02,
-    OPT_WAKE_ON_TX = 0x04,
+    OPT_WAKE_ON_TX = 0x04, FILTER_ACCEPT_ALL = 0x01, FILTER_SET_WAKE_ON_TX = 0x02,
+    FILTER_WAKE_ON_TX = 0x04,
     RECORD = 24, VERSION = 1,
 };
 #define MAX_PACKET (1 + 6 + 8 + 4096 * RECORD)
@@ -91,12 +93,14 @@ int hil_link_open(const char *line, uint32_t *bitrate)
     return index;
 }
 
-void hil_link_filters(int line, const uint32_t (*entries)[3], int n, int accept_all)
+void hil_link_filters(int line, const uint32_t (*entries)[3], int n, int accept_all,
+                      int wake_on_tx)
 {
     uint8_t out[4 + 64 * 9] = {FILTER};
     uint16_t index = (uint16_t)line;
     memcpy(out + 1, &index, 2);
-    out[3] = (uint8_t)accept_all;
+    out[3] = (uint8_t)((accept_all ? FILTER_ACCEPT_ALL : 0) | FILTER_SET_WAKE_ON_TX |
+                       (wake_on_tx ? FILTER_WAKE_ON_TX : 0));
     size_t at = 4;
     for (int i = 0; i < n && i < 64; i++, at += 9) {
         memcpy(out + at, &entries[i][0], 4);
@@ -124,6 +128,7 @@ void hil_out_record(int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc
 
 void hil_link_yield(int64_t next_wake)
 {
+    HIL_B->background_live = hil_background_live();
     hil_can_flush_filters(HIL_B);
     static uint8_t out[1 + 8 + OUTBOX_MAX];
     out[0] = YIELD;

@@ -119,10 +119,11 @@ static void node_send(Board *b, int line, int64_t t, uint32_t id, uint8_t flags,
     hil_out_record(line, t, id, flags, dlc, data);
 }
 
-static void node_filters(Board *b, int line, const uint32_t (*entries)[3], int n)
+static void node_filters(Board *b, int line, const uint32_t (*entries)[3], int n,
+                         int wake_on_tx)
 {
     (void)b;
-    hil_link_filters(line, entries, n, 0);
+    hil_link_filters(line, entries, n, 0, wake_on_tx);
 }
 
 static int node_run_isr(Board *b, Source *s, uint64_t *cycles)

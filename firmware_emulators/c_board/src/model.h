@@ -70,7 +70,8 @@ typedef struct Source {
 typedef struct {
     void (*send)(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
                  const uint8_t *data);
-    void (*filters)(Board *b, int line, const uint32_t (*entries)[3], int n);
+    /* its receive filters, and whether its frames' confirmations must wake it */
+    void (*filters)(Board *b, int line, const uint32_t (*entries)[3], int n, int wake_on_tx);
     int (*run_isr)(Board *b, Source *s, uint64_t *cycles); /* its body; 0, or -1: failed */
     void (*isr_ended)(Board *b, Source *s, int64_t end);   /* may be NULL */
     void (*triggered)(Board *b, Source *s);  /* a timer's trigger (ADC starts); may be NULL */
@@ -137,6 +138,7 @@ typedef struct {
     int attached, line, started;
     uint32_t int_enable, global_enable, global_flag, es;
     int status_int, filters_dirty;
+    int wake_on_tx; /* what the node was last told: confirmations wake it (-1: not yet) */
     int tec, rec, state; /* state: 0 active, 1 passive, 2 bus-off */
     MsgObject obj[N_OBJECTS + 1];
     int awaiting[2 * N_OBJECTS]; /* objects with a frame on its way, in request order */
@@ -163,6 +165,7 @@ struct Board {
     int n_sources;
     uint64_t charged, skipped_periods;
     int in_isr;
+    int background_live; /* main() may poll (its runtime says): every confirmation wakes it */
     Source *current;
     struct { int line; uint32_t id; uint8_t flags, dlc, data[8]; int64_t delay; }
         outputs[MAX_ISR_OUTPUTS];

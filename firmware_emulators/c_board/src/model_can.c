@@ -78,11 +78,26 @@ static void set_status(CanModule *mod, uint32_t bits, int error)
 
 static uint32_t full_mask(int ext) { return ext ? 0x1FFFFFFFu : 0x7FFu; }
 
+/* A confirmation must wake the board while something waits for it: a transmit interrupt, a
+ * request held behind a frame on its way, a background loop that may poll the requests. */
+static int needs_confirmations(const Board *b, const CanModule *mod)
+{
+    if (b->background_live) return 1;
+    for (int k = 1; k <= N_OBJECTS; k++)
+        if (mod->obj[k].used && mod->obj[k].tx && (mod->obj[k].txie || mod->obj[k].held))
+            return 1;
+    return 0;
+}
+
 void hil_can_flush_filters(Board *b)
 {
     for (int m = 0; m < N_MODULES; m++) {
         CanModule *mod = &b->can[m];
-        if (!mod->attached || !mod->filters_dirty) continue;
+        if (!mod->attached) continue;
+        int wake_on_tx = needs_confirmations(b, mod);
+        if (wake_on_tx != mod->wake_on_tx) mod->filters_dirty = 1;
+        if (!mod->filters_dirty) continue;
+        mod->wake_on_tx = wake_on_tx;
         mod->filters_dirty = 0;
         uint32_t entries[2 * N_OBJECTS][3];
         int n = 0;
@@ -96,7 +111,7 @@ void hil_can_flush_filters(Board *b)
                                            (wake ? FILTER_WAKE : 0));
                 n++;
             }
-        b->ops->filters(b, mod->line, (const uint32_t(*)[3])entries, n);
+        b->ops->filters(b, mod->line, (const uint32_t(*)[3])entries, n, wake_on_tx);
     }
 }
 

@@ -10,8 +10,8 @@ Fig. 11/12 simulation, so that what the simulation shows is what the firmware ru
   Eq. 13 gives ``s' = -eta sgn(s) - k s + (d - d_c) / M``, and Eq. 20 slips the sign of the
   last term; with it corrected, ``s (d - d_c) <= 0`` for every ``d_L <= d <= d_U`` only with
   ``+ d1 sgn(s)`` (docs/palexo.md has the derivation).
-- :class:`Pid` is the comparison law of Fig. 17, a speed command from the position error;
-  :class:`SpeedLoop` is the motor drivers' velocity loop that follows it.
+- :class:`Pid` is the comparison law of Fig. 17, a speed command from the position error; the
+  motor drivers' velocity loop that follows it is theirs (C firmware: palexo/c/motor_driver.c).
 
 All of them are discrete: ``step`` is called once per control period ``dt`` with what the
 firmware measured, and holds its state between calls (forward Euler for the observer, as a
@@ -119,19 +119,3 @@ class Pid:
     def step(self, dt: float, e: float, e_dot: float) -> float:
         self.integral += e * dt
         return self.kp * e + self.ki * self.integral + self.kd * e_dot
-
-
-@dataclass
-class SpeedLoop:
-    """The motor driver's velocity loop (Fig. 17's inner loop): a PI from the speed error to the
-    current command, its integral held within the current limit (no wind-up)."""
-
-    kp: float  # A per m/s
-    ki: float  # A per m
-    limit: float  # A
-    integral: float = 0.0
-
-    def step(self, dt: float, target: float, speed: float) -> float:
-        error = target - speed
-        self.integral = max(-self.limit, min(self.limit, self.integral + self.ki * error * dt))
-        return max(-self.limit, min(self.limit, self.kp * error + self.integral))

@@ -19,7 +19,6 @@ from firmware_emulators.firmware.palexo.control import (
     Nominal,
     SlidingMode,
     SmcGains,
-    SpeedLoop,
     friction_compensation,
 )
 from firmware_emulators.firmware.palexo.force_control import (
@@ -89,20 +88,6 @@ def test_the_switching_term_works_against_any_bounded_disturbance() -> None:
         assert u - linear == pytest.approx(math.copysign(nominal.mass * gains.eta + d1, s))
         for d in np.linspace(gains.d_lower, gains.d_upper, 9):
             assert s * (d - (d2 + d1 * math.copysign(1, s))) <= 0
-
-
-def test_the_drivers_speed_loop_holds_a_speed_and_does_not_wind_up() -> None:
-    loop = SpeedLoop(kp=8.0, ki=3000.0, limit=20.0)
-    mass, force_per_amp, friction, v, dt = 1.5, 20.0, 60.0, 0.0, 0.004
-    for _ in range(200):  # a rod with 60 N of Coulomb friction, 4 ms per step
-        current = loop.step(dt, 0.1, v)
-        drive = force_per_amp * current
-        v = max(0.0, v + dt * (drive - (friction if v > 0 or drive > friction else drive)) / mass)
-    assert v == pytest.approx(0.1, rel=0.01)
-    assert loop.integral * force_per_amp == pytest.approx(friction, rel=0.02)
-    for _ in range(1000):  # held against a stop: the integral stays within the current limit
-        loop.step(dt, 0.1, 0.0)
-    assert loop.integral == 20.0
 
 
 def test_friction_compensation_follows_the_reference_speed() -> None:

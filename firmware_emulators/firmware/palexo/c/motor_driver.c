@@ -17,7 +17,12 @@
 #define STROKE_LOW 0.0     /* m */
 #define STROKE_HIGH 0.20
 
-/* the velocity loop: A per m/s, A per m (the gains' reasons: firmware/palexo/nodes.py) */
+/* The velocity loop (Fig. 17's inner loop), a PI from the speed error to the current command
+ * with its integral held within the current limit (no wind-up), run in the 4 ms ISR: a real
+ * servo drive runs it at kHz; at 250 Hz it is slower than the drive the paper had
+ * (docs/palexo.md). Gains, the bench's choice for the 1.5 kg rod at 20 N/A: bandwidth
+ * kp x 20 N/A / 1.5 kg = 107 rad/s (twice it rings at 3000 r/min), and an integral that
+ * builds the 3 A of static friction within about 50 ms at 20 mm/s of speed error. */
 #ifndef SPEED_KP
 #define SPEED_KP 8.0
 #endif
