@@ -25,6 +25,10 @@ def add_parser(commands: Any) -> None:
                         help="C firmware: -DNAME=VALUE")
     parser.add_argument("--isr-cycles", action="append", default=[], metavar="ISR=CYCLES",
                         help="C firmware: the CPU cycles one run of an ISR takes")
+    parser.add_argument("--dbc", action="append", default=[], type=Path, metavar="FILE",
+                        help="C firmware: a DBC whose generated C it includes")
+    parser.add_argument("--spi", action="append", default=[], metavar="MODULE=SIGNAL",
+                        help="C firmware: an absolute encoder on SPISTE, its angle that signal")
     parser.add_argument("--can", action="append", default=[], metavar="MODULE=LINE",
                         help="attach a CAN module to a kernel line (A=palexo.left) or, in real "
                         "time, to any python-can bus (A=socketcan:vcan0)")
@@ -77,17 +81,21 @@ def run_c(args: argparse.Namespace) -> int:
                                                             "--isr-cycles").items()))
     except ValueError:
         raise ConfigError("--isr-cycles ISR=CYCLES: give a whole number of cycles") from None
-    for path in args.firmware_c:
+    for flag, path in [*(("--firmware-c", p) for p in args.firmware_c),
+                       *(("--dbc", p) for p in args.dbc)]:
         if not path.is_file():
-            raise ConfigError(f"--firmware-c {path}: no such file")
+            raise ConfigError(f"{flag} {path}: no such file")
     firmware = CFirmware(tuple(p.resolve() for p in args.firmware_c),
                          tuple(p.resolve() for p in args.include),
-                         tuple(sorted(pairs(args.define, "--define").items())), cycles)
+                         tuple(sorted(pairs(args.define, "--define").items())), cycles,
+                         dbc=tuple(p.resolve() for p in args.dbc))
     spec = board_spec(args.board)
     argv = board_argv(build(firmware, spec), firmware, spec,
                       args.name or f"{args.board}-{args.node_id}",
                       str(resolve_socket_path(args.socket)), pairs(args.can, "--can"),
                       None if args.report is None else str(args.report))
+    for module, signal in sorted(pairs(args.spi, "--spi").items()):
+        argv += ["--encoder", f"{module.upper()}={signal}"]
     os.execv(argv[0], argv)  # the board is this process from here on
 
 
@@ -107,6 +115,9 @@ def run(args: argparse.Namespace) -> int:
             raise ConfigError("--duration is for boards on python-can buses; a C board runs "
                               "until the kernel's run ends")
         return run_c(args)
+    for flag in ("include", "define", "isr_cycles", "dbc", "spi"):
+        if getattr(args, flag):
+            raise ConfigError(f"--{flag.replace('_', '-')} is for C firmware (--firmware-c)")
     for text in args.fault:  # (each is a mistake here, before the board joins the run)
         parse_fault(text)
     job = BoardJob(args.board, args.firmware, args.name or f"{args.board}-{args.node_id}",

@@ -155,3 +155,14 @@ def test_emulate_runs_one_c_board_on_a_kernel_of_ones_own(tmp_path: Path) -> Non
     starts = [round(m.timestamp * 1e6) - reference_frame_bits(m) * 2
               for m in can.LogReader(str(log))]
     assert starts == [k * 1000 + 10 for k in range(1, 10)]
+
+
+def test_emulate_takes_c_firmwares_options_for_c_firmware_only(tmp_path: Path) -> None:
+    done = hil_bench("emulate", "--board", "f28335", "--firmware", "sampler", "--dbc",
+                     str(tmp_path / "x.dbc"), "--can", "A=bus")
+    assert done.returncode == 2 and "--dbc is for C firmware (--firmware-c)" in done.stderr
+    (tmp_path / "node.c").write_text(timer_board(""))
+    done = hil_bench("emulate", "--board", "f28335", "--firmware-c", str(tmp_path / "node.c"),
+                     "--dbc", str(tmp_path / "missing.dbc"), "--can", "A=bus")
+    assert done.returncode == 2 and "--dbc" in done.stderr and "no such file" in done.stderr
+    assert "Traceback" not in done.stderr
