@@ -40,9 +40,9 @@ def c_board_process(board: Board, system: System, socket: Path, report: Path, pl
         env = coverage_env(board.firmware, spec, board.name)
     argv = board_argv(executable, board.firmware, spec, board.name, str(socket),
                       dict(board.can), str(report))
-    encoders = [part for module, signal in sorted(board.spi.items())
-                for part in ("--encoder", f"{module}={signal}")]
-    child = Child(board.name, [*argv, *encoders, *protect_args(board, system),
+    wiring = [part for key, items in (("--encoder", board.spi), ("--adc", board.adc))
+              for pin, signal in sorted(items.items()) for part in (key, f"{pin}={signal}")]
+    child = Child(board.name, [*argv, *wiring, *protect_args(board, system),
                                *fault_args(board, plan)], env)
     if board.firmware.debug:
         print(f"board {board.name} waits once set up, for a debugger: {gdb_command(child.pid)} "

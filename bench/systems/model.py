@@ -35,8 +35,9 @@ class Board:
     """One emulated board: its model, its firmware (a registered name or ``module:function``,
     or C sources), which of its CAN modules sits on which line and which SCI on which link,
     and (C firmware) the absolute encoder on an SPI module's SPISTE: the I/O signal of its
-    angle in degrees, with ``@ZERO_COUNTS`` after it if it is calibrated (Python firmware
-    attaches its own SPI devices)."""
+    angle in degrees, with ``@ZERO_COUNTS`` after it if it is calibrated, and the I/O signals
+    (volts) its ADC inputs read (Python firmware attaches its own SPI devices and ADC
+    sources)."""
 
     name: str
     model: str  # f28335 or f28379d
@@ -46,6 +47,7 @@ class Board:
     node_id: int = 1
     params: dict[str, str] = field(default_factory=dict)
     spi: dict[str, str] = field(default_factory=dict)  # module (A, B, C) -> encoder's signal
+    adc: dict[str, str] = field(default_factory=dict)  # input (A0 .. D15) -> its signal (V)
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,7 @@ from firmware_emulators.c_firmware import CFirmware
 TOP = {"name", "duration", "seed", "pythonpath", "placement", "line", "serial", "board", "process",
        "limit", "faults"}
 KEYS = {"line": {"name", "bitrate", "dbc"}, "serial": {"name", "baud"},
-        "board": {"name", "model", "firmware", "can", "sci", "node_id", "params", "spi"},
+        "board": {"name", "model", "firmware", "can", "sci", "node_id", "params", "spi", "adc"},
         "process": {"name", "module", "args", "can_line", "simcan_args"},
         "limit": {"line", "message", "board", "field", "low", "high", "clock"}}
 LIMIT_CLOCKS = ("any", "virtual", "realtime")
@@ -265,9 +265,19 @@ def board(check: Checker, data: Any, where: str, lines: set[str], links: set[str
         if not name or not (zero or "0").isdigit() or int(zero or "0") > 4095:
             raise check.fail(f"{where}.spi.{module}", "give the encoder's angle signal, "
                              "optionally @ZERO_COUNTS (0..4095)")
+    adc = check.strings(item, "adc", where)
+    modules = "ABCD"[:4 if spec.part != "TMS320F28335" else 1]
+    for pin in adc:
+        if not isinstance(firmware, CFirmware):
+            raise check.fail(f"{where}.adc", "wires ADC inputs for C firmware (Python firmware "
+                             "connects its own: board.adc.connect)")
+        if not (pin[:1].upper() in modules and pin[1:].isdigit() and int(pin[1:]) < 16):
+            raise check.fail(f"{where}.adc.{pin}", f"the {spec.part}'s ADC inputs are "
+                             f"{modules[0]}0..{modules[-1]}15")
     return Board(check.get(item, "name", where, str), spec.name, firmware, can, sci,
                  check.get(item, "node_id", where, int, 1), check.strings(item, "params", where),
-                 {module.upper(): signal for module, signal in spi.items()})
+                 {module.upper(): signal for module, signal in spi.items()},
+                 {pin.upper(): signal for pin, signal in adc.items()})
 
 
 def wiring(check: Checker, item: dict[str, Any], key: str, where: str, missing: str,

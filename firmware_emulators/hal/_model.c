@@ -330,6 +330,9 @@ static PyMethodDef module_functions[] = {
     {"encoder_next", model_encoder_next, METH_VARARGS,
      "encoder_next(angle_deg, zero_counts, fault, last) -> its next frame"},
     {"encode_frame", model_encode_frame, METH_VARARGS, "encode_frame(counts, status)"},
+    {"adc_code", model_adc_code, METH_O, "adc_code(volts) -> the 12-bit code"},
+    {"adc_fault_volts", model_adc_fault_volts, METH_VARARGS,
+     "adc_fault_volts(mode, rate, since, now, volts) -> volts (NaN: stuck)"},
     {NULL, NULL, 0, NULL},
 };
 
@@ -341,7 +344,9 @@ PyMODINIT_FUNC PyInit__model(void)
     if (PyType_Ready(&ModelType) < 0) return NULL;
     PyObject *m = PyModule_Create(&module);
     if (m == NULL) return NULL;
-    if (PyModule_AddObjectRef(m, "Model", (PyObject *)&ModelType) < 0) {
+    if (PyModule_AddObjectRef(m, "Model", (PyObject *)&ModelType) < 0 ||
+        PyModule_AddIntConstant(m, "ADC_FULL_SCALE", ADC_FULL_SCALE) < 0 ||
+        PyModule_AddObject(m, "ADC_VREF", PyFloat_FromDouble(ADC_VREF)) < 0) {
         Py_DECREF(m);
         return NULL;
     }

@@ -48,6 +48,8 @@ PyObject *Model_spi_config(ModelObject *self, PyObject *args);
 PyObject *Model_spi_charge(ModelObject *self, PyObject *args);
 PyObject *model_encoder_next(PyObject *module, PyObject *args);
 PyObject *model_encode_frame(PyObject *module, PyObject *args);
+PyObject *model_adc_code(PyObject *module, PyObject *arg);
+PyObject *model_adc_fault_volts(PyObject *module, PyObject *args);
 PyObject *Model_protect(ModelObject *self, PyObject *args);
 PyObject *Model_can_setup(ModelObject *self, PyObject *args);
 PyObject *Model_can_request(ModelObject *self, PyObject *args);

@@ -4,27 +4,30 @@ Each channel is wired to a source: a named input of the board (sample-and-hold o
 last published) or a function of bus time. Sampling happens on a trigger (a timer's start of
 conversion, or software), and the result registers hold the codes until the next conversion.
 Noise is Gaussian in volts, drawn from the board's seeded generator, so runs repeat exactly.
+The conversion and the input faults are the board model's (c_board/src/model_adc.c), which C
+boards' ADCs run too; this class binds them to the Python HAL's sampling of every channel.
 """
 
 from __future__ import annotations
 
+import math
 import random
 from collections.abc import Callable
 
 from bench.errors import ConfigError
-from bench.units import NS_PER_S
+from firmware_emulators.hal import _model
 from firmware_emulators.hal.cpu import Isr
 from firmware_emulators.hal.pins import Inputs
 
 Source = str | Callable[[int], float]
+FAULT_MODES = ("none", "open", "short", "stuck", "drift")  # (the model's ADC_FAULT_* order)
 
 
 class Adc:
     def __init__(self, part: str, channels: int, inputs: Inputs, rng: random.Random,
-                 bits: int = 12, vref: float = 3.0, noise_v: float = 0.0) -> None:
+                 noise_v: float = 0.0) -> None:
         self.part, self.channels, self.inputs, self.rng = part, channels, inputs, rng
-        self.full_scale = (1 << bits) - 1
-        self.vref = vref
+        self.full_scale, self.vref = _model.ADC_FULL_SCALE, _model.ADC_VREF
         self.noise_v = noise_v
         self.sources: dict[int, Source] = {}
         self.results = [0] * channels
@@ -50,7 +53,7 @@ class Adc:
         """The conversion of ``volts``, with the configured noise."""
         if self.noise_v:
             volts += self.rng.gauss(0.0, self.noise_v)
-        return max(0, min(self.full_scale, round(volts / self.vref * self.full_scale)))
+        return _model.adc_code(volts)
 
     def sample(self, now_ns: int) -> list[int]:
         """Convert every connected channel at ``now_ns``; the results stay until the next."""
@@ -58,9 +61,9 @@ class Adc:
         for channel, source in sorted(self.sources.items()):
             volts = source(now_ns) if callable(source) else self.inputs.get(source)
             if faults and channel in faults:
-                if faults[channel][0] == "stuck":
-                    continue  # the result register keeps its last conversion
                 volts = self._faulty(channel, volts, now_ns)
+                if math.isnan(volts):
+                    continue  # stuck: the result register keeps its last conversion
             self.results[channel] = self.code(volts)
         self.conversions += 1
         return self.results
@@ -75,14 +78,10 @@ class Adc:
 
     def _faulty(self, channel: int, volts: float, now_ns: int) -> float:
         mode, rate, since = self.faults[channel]
-        if mode == "open":
-            return self.vref
-        if mode == "short":
-            return 0.0
-        if since is None:
+        if since is None:  # (a drift counts from the fault's first conversion)
             self.faults[channel] = (mode, rate, now_ns)
             since = now_ns
-        return volts + rate * (now_ns - since) / NS_PER_S
+        return _model.adc_fault_volts(FAULT_MODES.index(mode), rate, since, now_ns, volts)
 
     def volts(self, code: int) -> float:
         return code * self.vref / self.full_scale

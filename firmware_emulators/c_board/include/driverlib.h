@@ -11,6 +11,7 @@
 #include "hil/gpio.h"
 #include "hil/sysctl.h"
 #include "hil/spi.h"
+#include "hil/adc.h"
 #include "hil/not_emulated.h"
 
 #endif

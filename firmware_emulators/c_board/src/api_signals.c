@@ -77,7 +77,7 @@ void hil_HIL_writeOutput(HilSite site, uint16_t output, double value)
 
 int hil_open_input(const char *name)
 {
-    static const HilSite wiring = {"the board's wiring", 0, "--encoder"};
+    static const HilSite wiring = {"the board's wiring", 0, "an input"};
     return open_signal(&wiring, name, SUBSCRIBE, inputs, &n_inputs);
 }
 

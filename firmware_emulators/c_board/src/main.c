@@ -146,7 +146,7 @@ static void node_background(Board *b)
 static double node_value(Board *b, int source)
 {
     (void)b;
-    return hil_input_value(source, "an SPI encoder's angle");
+    return hil_input_value(source, "an input of the board's wiring (an encoder, an ADC)");
 }
 
 const NodeOps hil_runtime_ops = {

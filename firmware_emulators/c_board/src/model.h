@@ -48,6 +48,34 @@ typedef struct {
     int pos;
 } SpiDevice;
 
+/* ADC (model_adc.c): 12-bit converters, 0..3.0 V, with start-of-conversion slots (SOCs) */
+#define N_ADC 4
+#define ADC_SOCS 16
+#define ADC_CHANNELS 24 /* (the Python HAL's one ADC numbers the F28379D's 24 inputs) */
+#define ADC_VREF 3.0
+#define ADC_FULL_SCALE 4095
+enum { ADC_TRIGGER_SOFTWARE = 0, ADC_TRIGGER_TIMER0 = 1, ADC_TRIGGER_TIMER1, ADC_TRIGGER_TIMER2 };
+enum { ADC_FAULT_NONE, ADC_FAULT_OPEN, ADC_FAULT_SHORT, ADC_FAULT_STUCK, ADC_FAULT_DRIFT };
+
+typedef struct {
+    int channel, trigger;
+    uint32_t window; /* sample window, SYSCLK cycles */
+    uint16_t result;
+} AdcSoc;
+
+typedef struct {
+    int source[ADC_CHANNELS]; /* the input each channel reads (ops->value); -1: none */
+    AdcSoc soc[ADC_SOCS];
+    int int_soc[4], int_enabled[4], int_flag[4], int_overflow[4];
+    int64_t busy_until; /* its conversions run one after the other */
+    uint64_t conversions;
+    /* input faults: mode, drift V/s and since when */
+    int fault[ADC_CHANNELS];
+    double fault_rate[ADC_CHANNELS];
+    int64_t fault_since[ADC_CHANNELS];
+    uint16_t last[ADC_CHANNELS]; /* a channel's last code (stuck) */
+} AdcModule;
+
 typedef struct {
     int64_t bit_rate;
     int width; /* bits a word */
@@ -81,7 +109,7 @@ typedef struct {
 
 typedef struct { int64_t t; uint64_t seq; int kind, arg; uint32_t gen; } Event;
 /* (a fault at an instant comes first: it applies to everything the board does then) */
-enum { EV_FAULT, EV_TIMER, EV_DISPATCH, EV_BACKGROUND };
+enum { EV_FAULT, EV_TIMER, EV_DISPATCH, EV_BACKGROUND, EV_ADC };
 
 /* The faults a board injects inside itself (firmware_emulators/boards/faults.py says what each
  * does): on its CAN modules, and on the protected frames it sends (model_e2e.c). */
@@ -180,6 +208,7 @@ struct Board {
     Protected protected[MAX_PROTECTED];
     int n_protected;
     SpiModule spi[N_SPI];
+    AdcModule adc[N_ADC];
 };
 
 void hil_board_init(Board *b, const NodeOps *ops, void *ctx, const char *part,
@@ -233,6 +262,18 @@ uint32_t hil_encoder_next(double angle, int zero_counts, int fault, uint32_t las
 uint32_t hil_encoder_encode(uint32_t counts, uint32_t status);
 void hil_spi_charge(Board *b, int k, int bits); /* what ``bits`` at the master's rate cost */
 void hil_encoder_fault(Board *b, int64_t param);     /* (cs + 1) * 16 + fault; cs -1: all */
+
+/* ADC (model_adc.c); module k 0..3, SOC 0..15, channel 0..23 */
+void hil_adc_init(Board *b);
+int hil_adc_code(double volts);  /* the 12-bit code of a voltage (noise not included) */
+/* the voltage a channel's input fault makes of ``volts`` now; NaN: stuck (keep its code) */
+double hil_adc_faulty(Board *b, int k, int channel, double volts);
+double hil_adc_fault_volts(int mode, double rate, int64_t since, int64_t now, double volts);
+void hil_adc_set_fault(Board *b, int k, int channel, int mode, double rate);
+void hil_adc_setup_soc(Board *b, int k, int soc, int trigger, int channel, uint32_t window);
+void hil_adc_force(Board *b, int k, uint16_t socs); /* a software start of these SOCs */
+void hil_adc_timer(Board *b, int timer);            /* CPU timer ``timer`` expired */
+void hil_adc_done(Board *b, int arg);               /* an EV_ADC: a conversion ended */
 
 /* faults (model_e2e.c): one now, or planned at a bus time; param: delay ns, counter step */
 void hil_fault_set(Board *b, int kind, int on, int64_t param);

@@ -23,6 +23,7 @@ void hil_board_init(Board *b, const NodeOps *ops, void *ctx, const char *part,
     b->part = part;
     b->clock_hz = clock_hz;
     b->search_high_first = search_high_first;
+    hil_adc_init(b);
 }
 
 int64_t hil_cycles_to_ns(const Board *b, uint64_t cycles)
@@ -84,6 +85,7 @@ void hil_run_events(Board *b, int64_t now)
         if (e.kind == EV_FAULT) hil_fault_planned(b, e.arg);
         else if (e.kind == EV_TIMER) timer_fire(b, e.arg, e.gen);
         else if (e.kind == EV_DISPATCH) hil_dispatch(b);
+        else if (e.kind == EV_ADC) hil_adc_done(b, e.arg);
         else if (b->ops->background) b->ops->background(b);
     }
 }
@@ -264,6 +266,7 @@ static void timer_fire(Board *b, int index, uint32_t gen)
     t->next += (behind + 1) * t->period_ns;
     hil_schedule(b, t->next, EV_TIMER, index, t->gen);
     t->tif = 1;
+    hil_adc_timer(b, index); /* (a timer starts the SOCs it triggers, interrupt or not) */
     static const uint32_t VECTOR[N_TIMERS] = {0x0107, 0x0D00, 0x0E00};
     if (!t->source) t->source = hil_source(b, VECTOR[index]);
     if (!t->tie) return;

@@ -14,7 +14,7 @@ static const char *USAGE_TEXT =
     "             [--can A=LINE] [--can B=LINE] [--isr NAME=CYCLES] [--report FILE]\n"
     "             [--gpio N] [--background-us US] [--hang-s S] [--wait-debugger]\n"
     "             [--protect M:ID:CHECKSUM_BYTE:BIT,BIT,...] [--fault KIND:START:END:PARAM]\n"
-    "             [--encoder A=SIGNAL[@ZERO_COUNTS]]\n";
+    "             [--encoder A=SIGNAL[@ZERO_COUNTS]] [--adc A0=SIGNAL]\n";
 
 static double number(const char *option, const char *text, double low)
 {
@@ -123,6 +123,15 @@ void hil_parse_options(int argc, char **argv)
             const char *at = strchr(value + 2, '@');
             hil_options.encoders[k] = at ? strndup(value + 2, (size_t)(at - value - 2)) : value + 2;
             hil_options.encoder_zero[k] = at ? (int)number(option, at + 1, 0) : 0;
+        } else if (!strcmp(option, "--adc")) {
+            /* --adc A0=SIGNAL: channel 0 of ADC-A reads SIGNAL (volts) */
+            char *end;
+            int k = value[0] - 'A';
+            long channel = strtol(value + 1, &end, 10);
+            if (k < 0 || k >= N_ADC || end == value + 1 || channel < 0 || channel > 15 ||
+                *end != '=' || !end[1])
+                hil_stop("--adc %s: give A0=SIGNAL (ADC-A..D, channels 0..15)", value);
+            hil_options.adc_inputs[k][channel] = end + 1;
         } else if (!strcmp(option, "--protect") && n_protects < MAX_PROTECTED) {
             protects[n_protects++] = value;
         } else if (!strcmp(option, "--fault") && n_faults < MAX_PLANNED / 2) {
@@ -143,6 +152,10 @@ void hil_parse_options(int argc, char **argv)
 
 void hil_attach_modules(void)
 {
+    for (int k = 0; k < N_ADC; k++)
+        for (int c = 0; c < 16; c++)
+            if (hil_options.adc_inputs[k][c])
+                HIL_B->adc[k].source[c] = hil_open_input(hil_options.adc_inputs[k][c]);
     for (int k = 0; k < N_SPI; k++)
         if (hil_options.encoders[k])
             hil_spi_attach(HIL_B, k, 0, DEVICE_ENCODER, hil_open_input(hil_options.encoders[k]),

@@ -20,6 +20,7 @@ typedef struct {
     int wait_debugger; /* stop after joining, for gdb -p (hil-bench up --debug) */
     const char *encoders[N_SPI]; /* SPI-A..C: the angle signal of an encoder on SPISTE */
     int encoder_zero[N_SPI];
+    const char *adc_inputs[N_ADC][16]; /* ADC-A..D channel 0..15: the signal it reads (V) */
 } Options;
 extern Options hil_options;
 

@@ -1,5 +1,7 @@
-/* The binding's SPI: the encoder's frames and the cost of a transfer, from the board model
- * (model_spi.c), for the Python HAL's SpiMaster and AbsoluteEncoder (spi.py, encoder.py). */
+/* The binding's SPI and ADC: an encoder's frames and the cost of a transfer, a conversion's
+ * code and what an input fault makes of its voltage, from the board model (model_spi.c,
+ * model_adc.c), for the Python HAL's SpiMaster, AbsoluteEncoder and Adc (spi.py, encoder.py,
+ * adc.py). */
 #include "_model.h"
 
 /* encoder_next(angle_deg, zero_counts, fault, last) -> the 18-bit frame it sends next */
@@ -45,4 +47,24 @@ PyObject *Model_spi_charge(ModelObject *self, PyObject *args)
     if (k < 0 || k >= N_SPI || bits < 0) return PyErr_Format(PyExc_ValueError, "SPI %d", k);
     hil_spi_charge(&self->board, k, bits);
     return PyLong_FromUnsignedLongLong(self->board.spi[k].transfers);
+}
+
+/* adc_code(volts) -> the 12-bit code; adc_fault_volts(mode, rate, since, now, volts) -> what
+ * an input fault makes of volts (NaN: stuck), for the Python HAL's Adc (adc.py) */
+PyObject *model_adc_code(PyObject *module, PyObject *arg)
+{
+    (void)module;
+    double volts = PyFloat_AsDouble(arg);
+    if (volts == -1.0 && PyErr_Occurred()) return NULL;
+    return PyLong_FromLong(hil_adc_code(volts));
+}
+
+PyObject *model_adc_fault_volts(PyObject *module, PyObject *args)
+{
+    (void)module;
+    int mode;
+    double rate, volts;
+    long long since, now;
+    if (!PyArg_ParseTuple(args, "idLLd", &mode, &rate, &since, &now, &volts)) return NULL;
+    return PyFloat_FromDouble(hil_adc_fault_volts(mode, rate, since, now, volts));
 }

@@ -1,0 +1,120 @@
+"""A C board's ADC (hil/adc.h, c_board/src/model_adc.c): a CPU timer starts a conversion of
+an input the board's wiring gives (a plant's I/O signal in volts), the end of conversion
+interrupts the CPU through ADCINT1, and the code is what the Python HAL's ADC gives for that
+voltage; a software start converts too; a wiring or an argument the board does not have is
+one error."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import can
+
+from bench.systems.runner import run_system
+from bench.systems.toml_file import load_system
+from firmware_emulators.hal import _model
+from hil_tests.c_firmware.c_systems import HEAD, frames, up
+from hil_tests.reference_wire import reference_frame_bits
+
+PLANT = '''
+def plant(board):
+    """level = 0.1 k V from k + 0.5 ms on."""
+    board.outputs.bind("level", "Plant.level")
+    k = [0]
+
+    def publish():
+        board.outputs.write(board.node.now, "level", 0.1 * k[0])
+        k[0] += 1
+
+    board.timer("publish", 1_000_000, publish, 100, first_ns=500_000)
+'''
+
+# CPU timer 0 every 1 ms starts SOC0 (ADCIN0); its end of conversion interrupts (ADCINT1); the
+# ISR sends the code. Every 2nd interrupt the ISR also forces SOC1 (ADCIN0 too) by software,
+# and the next interrupt sends that one's result as well.
+ADC_NODE = HEAD + r'''
+static uint16_t n;
+__interrupt void adcISR(void)
+{
+    uint16_t code = ADC_readResult(ADCARESULT_BASE, ADC_SOC_NUMBER0);
+    uint16_t forced = ADC_readResult(ADCARESULT_BASE, ADC_SOC_NUMBER1);
+    uint16_t d[4] = {code & 0xFF, code >> 8, forced & 0xFF, forced >> 8};
+    CAN_sendMessage(CANA_BASE, 1, 4, d);
+    if (n++ % 2 == 0) ADC_forceSOC(ADCA_BASE, ADC_SOC_NUMBER1);
+    ADC_clearInterruptStatus(ADCA_BASE, ADC_INT_NUMBER1);
+    Interrupt_clearACKGroup(INTERRUPT_ACK_GROUP1);
+}
+void main(void)
+{
+    Device_init();
+    CAN_initModule(CANA_BASE);
+    CAN_setBitRate(CANA_BASE, DEVICE_SYSCLK_FREQ, 500000, 20);
+    CAN_setupMessageObject(CANA_BASE, 1, 0x100, CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_TX, 0,
+                           CAN_MSG_OBJ_NO_FLAGS, 4);
+    CAN_startModule(CANA_BASE);
+    ADC_setPrescaler(ADCA_BASE, ADC_CLK_DIV_4_0);
+    ADC_setMode(ADCA_BASE, ADC_RESOLUTION_12BIT, ADC_MODE_SINGLE_ENDED);
+    ADC_setInterruptPulseMode(ADCA_BASE, ADC_PULSE_END_OF_CONV);
+    ADC_enableConverter(ADCA_BASE);
+    ADC_setupSOC(ADCA_BASE, ADC_SOC_NUMBER0, ADC_TRIGGER_CPU1_TINT0, ADC_CH_ADCIN0, 15);
+    ADC_setupSOC(ADCA_BASE, ADC_SOC_NUMBER1, ADC_TRIGGER_SW_ONLY, ADC_CH_ADCIN0, 15);
+    ADC_setInterruptSource(ADCA_BASE, ADC_INT_NUMBER1, ADC_SOC_NUMBER0);
+    ADC_enableInterrupt(ADCA_BASE, ADC_INT_NUMBER1);
+    ADC_clearInterruptStatus(ADCA_BASE, ADC_INT_NUMBER1);
+    Interrupt_register(INT_ADCA1, &adcISR);
+    Interrupt_enable(INT_ADCA1);
+    CPUTimer_setPeriod(CPUTIMER0_BASE, DEVICE_SYSCLK_FREQ / 1000U - 1U);
+    CPUTimer_startTimer(CPUTIMER0_BASE);
+    EINT;
+    for (;;) {
+    }
+}
+'''
+
+
+def system(directory: Path, source: str = ADC_NODE, wiring: str = 'adc = { A0 = "Plant.level" }'
+           ) -> Path:
+    directory.mkdir(parents=True, exist_ok=True)
+    (directory / "plant_fw.py").write_text(PLANT)
+    (directory / "node.c").write_text(source)
+    path = directory / "system.toml"
+    path.write_text(
+        'name = "adc"\nduration = 0.01\npythonpath = ["."]\n\n[[line]]\nname = "bus"\n'
+        'bitrate = 500000\n\n[[board]]\nname = "Plant"\nmodel = "f28335"\n'
+        'firmware = "plant_fw:plant"\ncan = { A = "bus" }\n\n'
+        '[[board]]\nname = "Node"\nmodel = "f28379d"\ncan = { A = "bus" }\n'
+        f'firmware = {{ c = ["node.c"], isr_cycles = {{ adcISR = 2000 }} }}\n{wiring}\n')
+    return path
+
+
+def test_a_timer_started_conversion_interrupts_at_its_end_with_the_inputs_code(
+        tmp_path: Path) -> None:
+    done = run_system(load_system(system(tmp_path)), tmp_path)
+    sent = [(t, int.from_bytes(d[:2], "little"), int.from_bytes(d[2:], "little"))
+            for t, i, d, _ in frames(done.log_path) if i == 0x100]
+    bits = [reference_frame_bits(m) for m in can.LogReader(str(done.log_path))
+            if m.arbitration_id == 0x100]
+    # at k ms (k = 1..9) SOC0 samples the level published at k - 0.5 ms: 0.1 (k - 1) V
+    assert [code for _, code, _ in sent] == [_model.adc_code(0.1 * (k - 1)) for k in range(1, 10)]
+    # the odd ISRs' software start samples the level of their instant, 0.1 (k - 1) V; the
+    # later ISRs read it (a SOC's result stays until it converts again)
+    forced = [_model.adc_code(0.1 * (max(k for k in range(1, j, 2)) - 1)) if j > 1 else 0
+              for j in range(1, 10)]
+    assert [code for _, _, code in sent] == forced
+    assert done.boards["Node"]["cpu"]["isrs"]["adcISR"]["runs"] == 9
+    # the conversion ends 15 + 44 cycles (295 ns at 200 MHz) after the timer; the ISR's
+    # 2,000 cycles (10 us) later its frame starts (2 us a bit on the wire)
+    starts = [t - n * 2_000 - k * 1_000_000 for k, ((t, _, _), n) in
+              enumerate(zip(sent, bits, strict=True), start=1)]
+    assert all(abs(start - 10_295) <= 1 for start in starts), starts  # (the log's ns)
+
+
+def test_an_adc_the_part_does_not_have_is_one_error(tmp_path: Path) -> None:
+    result = up(system(tmp_path, wiring='adc = { E0 = "Plant.level" }'))
+    assert result.returncode == 2
+    assert "ADC inputs are A0..D15" in result.stderr and "Traceback" not in result.stderr
+    bad = ADC_NODE.replace("ADC_TRIGGER_SW_ONLY", "ADC_TRIGGER_EPWM1_SOCA")
+    result = up(system(tmp_path / "epwm", source=bad))
+    assert result.returncode != 0
+    assert ("ADC_setupSOC: trigger 5: the bench starts conversions by software and CPU timers "
+            "only") in result.stderr
