@@ -30,4 +30,9 @@ uint32_t hil_isr_cycles(const char *name); /* the cycles declared for an ISR (de
 void hil_check_isr_options(void);    /* every declared ISR exists */
 uint64_t hil_isr_runs(void);
 
+/* the board's wiring and faults (options_wiring.c) */
+int hil_wiring_option(const char *option, const char *value); /* 1: it was one */
+void hil_apply_wiring(void);  /* after the model's set-up: protected messages, faults */
+void hil_attach_wiring(void); /* once connected: the inputs its wiring reads */
+
 #endif
