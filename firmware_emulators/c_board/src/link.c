@@ -78,17 +78,27 @@ void hil_link_connect(void)
     memcpy(&HIL_B->now, packet + 2, 8);
 }
 
-int hil_link_open(const char *line, uint32_t *bitrate)
+/* Open a named line or signal: [kind, option, name], and the kernel's answer (at least
+ * ``least`` bytes after its kind); the index it gives */
+static uint16_t open_named(uint8_t kind, uint8_t option, const char *name, int answer,
+                           const char *what, size_t least)
 {
-    uint8_t open[2 + 200] = {OPEN, OPT_WAKE_ON_RX | OPT_WAKE_ON_TX}; /* its interrupts need both */
-    size_t name = strlen(line);
-    if (name > 200) hil_stop("a line name of %zu characters", name);
-    memcpy(open + 2, line, name);
-    send_packet(open, 2 + name);
-    size_t n = reply(OPENED, "line");
-    if (n < 1 + 8) hil_stop("a short OPENED from the kernel");
+    uint8_t open[2 + 256] = {kind, option};
+    size_t length = strlen(name);
+    if (length > 256) hil_stop("a %s name of %zu characters (at most 256)", what, length);
+    memcpy(open + 2, name, length);
+    send_packet(open, 2 + length);
+    size_t n = reply(answer, what);
+    if (n < 1 + least) hil_stop("a short answer from the kernel to the %s %s", what, name);
     uint16_t index;
     memcpy(&index, packet + 1, 2);
+    return index;
+}
+
+int hil_link_open(const char *line, uint32_t *bitrate)
+{
+    /* (its interrupts need both options; FILTER narrows the second) */
+    uint16_t index = open_named(OPEN, OPT_WAKE_ON_RX | OPT_WAKE_ON_TX, line, OPENED, "line", 8);
     memcpy(bitrate, packet + 3, 4);
     return index;
 }
@@ -140,15 +150,7 @@ void hil_link_yield(int64_t next_wake)
 
 uint16_t hil_link_open_signal(const char *name, int mode)
 {
-    uint8_t open[2 + 256] = {OPEN_SIGNAL, (uint8_t)mode};
-    size_t length = strlen(name);
-    memcpy(open + 2, name, length);
-    send_packet(open, 2 + length);
-    size_t n = reply(SIGNAL_OPENED, "signal");
-    if (n < 1 + 2) hil_stop("a short SIGNAL_OPENED from the kernel");
-    uint16_t index;
-    memcpy(&index, packet + 1, 2);
-    return index;
+    return open_named(OPEN_SIGNAL, (uint8_t)mode, name, SIGNAL_OPENED, "signal", 2);
 }
 
 static void dispatch(const uint8_t *body, size_t n)

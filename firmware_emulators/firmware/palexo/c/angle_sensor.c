@@ -59,11 +59,7 @@ void main(void)
     node_setup_can(ID(ANGLE), 4);
     CAN_startModule(CANA_BASE);
     node_start_heartbeat();
-    Interrupt_register(INT_TIMER0, &sampleISR);
-    CPUTimer_setPeriod(CPUTIMER0_BASE, DEVICE_SYSCLK_FREQ / 1000000U * CYCLE_US - 1U);
-    CPUTimer_setPreScaler(CPUTIMER0_BASE, 0);
-    CPUTimer_enableInterrupt(CPUTIMER0_BASE);
-    Interrupt_enable(INT_TIMER0);
+    node_setup_cycle(&sampleISR, CYCLE_US);
     CPUTimer_startTimer(CPUTIMER0_BASE);
     EINT;
     ERTM;

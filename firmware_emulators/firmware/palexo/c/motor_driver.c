@@ -124,11 +124,7 @@ void main(void)
                            CAN_MSG_OBJ_TYPE_RX, 0, CAN_MSG_OBJ_NO_FLAGS, 4);
     CAN_startModule(CANA_BASE);
     node_start_heartbeat();
-    Interrupt_register(INT_TIMER0, &controlISR);
-    CPUTimer_setPeriod(CPUTIMER0_BASE, DEVICE_SYSCLK_FREQ / 1000000U * CYCLE_US - 1U);
-    CPUTimer_setPreScaler(CPUTIMER0_BASE, 0);
-    CPUTimer_enableInterrupt(CPUTIMER0_BASE);
-    Interrupt_enable(INT_TIMER0);
+    node_setup_cycle(&controlISR, CYCLE_US);
     /* the control ISR's phase in the 4 ms cycle, waited for before interrupts are enabled:
      * set-up runs whole, where a background loop's turn may be cut short (docs/c-firmware.md) */
     DEVICE_DELAY_US(PHASE_US);

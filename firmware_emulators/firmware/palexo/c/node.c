@@ -62,3 +62,12 @@ void node_start_heartbeat(void)
     Interrupt_enable(INT_TIMER1);
     CPUTimer_startTimer(CPUTIMER1_BASE);
 }
+
+void node_setup_cycle(void (*isr)(void), uint32_t period_us)
+{
+    Interrupt_register(INT_TIMER0, isr);
+    CPUTimer_setPeriod(CPUTIMER0_BASE, DEVICE_SYSCLK_FREQ / 1000000U * period_us - 1U);
+    CPUTimer_setPreScaler(CPUTIMER0_BASE, 0);
+    CPUTimer_enableInterrupt(CPUTIMER0_BASE);
+    Interrupt_enable(INT_TIMER0);
+}
