@@ -59,7 +59,7 @@ void main(void)
     node_setup_can(ID(ANGLE), 4);
     CAN_startModule(CANA_BASE);
     node_start_heartbeat();
-    node_setup_cycle(&sampleISR, CYCLE_US);
+    NODE_SETUP_CYCLE(sampleISR, CYCLE_US);
     CPUTimer_startTimer(CPUTIMER0_BASE);
     EINT;
     ERTM;

@@ -124,7 +124,7 @@ void main(void)
                            CAN_MSG_OBJ_TYPE_RX, 0, CAN_MSG_OBJ_NO_FLAGS, 4);
     CAN_startModule(CANA_BASE);
     node_start_heartbeat();
-    node_setup_cycle(&controlISR, CYCLE_US);
+    NODE_SETUP_CYCLE(controlISR, CYCLE_US);
     /* the control ISR's phase in the 4 ms cycle, waited for before interrupts are enabled:
      * set-up runs whole, where a background loop's turn may be cut short (docs/c-firmware.md) */
     DEVICE_DELAY_US(PHASE_US);

@@ -63,9 +63,8 @@ void node_start_heartbeat(void)
     CPUTimer_startTimer(CPUTIMER1_BASE);
 }
 
-void node_setup_cycle(void (*isr)(void), uint32_t period_us)
+void node_setup_cycle_timer(uint32_t period_us)
 {
-    Interrupt_register(INT_TIMER0, isr);
     CPUTimer_setPeriod(CPUTIMER0_BASE, DEVICE_SYSCLK_FREQ / 1000000U * period_us - 1U);
     CPUTimer_setPreScaler(CPUTIMER0_BASE, 0);
     CPUTimer_enableInterrupt(CPUTIMER0_BASE);

@@ -39,8 +39,14 @@ bool node_send(uint32_t obj, const uint8_t *payload, uint16_t length);
 /* The heartbeat's message object and its 100 ms CPU timer 1 (from bus time 0 on). */
 void node_start_heartbeat(void);
 
-/* CPU timer 0 interrupting every ``period_us`` with ``isr`` (INT_TIMER0); started by the caller */
-void node_setup_cycle(void (*isr)(void), uint32_t period_us);
+/* CPU timer 0 interrupting every ``period_us`` with ``isr`` (INT_TIMER0); started by the
+ * caller. (A macro: the ISR is registered under its own name, which isr_cycles names.) */
+#define NODE_SETUP_CYCLE(isr, period_us)              \
+    do {                                              \
+        Interrupt_register(INT_TIMER0, &isr);         \
+        node_setup_cycle_timer(period_us);            \
+    } while (0)
+void node_setup_cycle_timer(uint32_t period_us);
 
 /* CAN-A at 1 Mbit/s, with the cyclic frame's object (the heartbeat's is the heartbeat's). */
 void node_setup_can(uint32_t cyclic_id, uint16_t cyclic_length);
