@@ -72,8 +72,8 @@ void main(void)
 '''
 
 
-def system(directory: Path, source: str = ADC_NODE, wiring: str = 'adc = { A0 = "Plant.level" }'
-           ) -> Path:
+def system(directory: Path, source: str = ADC_NODE, wiring: str = 'adc = { A0 = "Plant.level" }',
+           cycles: str = "isr_cycles = { adcISR = 2000 }") -> Path:
     directory.mkdir(parents=True, exist_ok=True)
     (directory / "plant_fw.py").write_text(PLANT)
     (directory / "node.c").write_text(source)
@@ -83,7 +83,7 @@ def system(directory: Path, source: str = ADC_NODE, wiring: str = 'adc = { A0 = 
         'bitrate = 500000\n\n[[board]]\nname = "Plant"\nmodel = "f28335"\n'
         'firmware = "plant_fw:plant"\ncan = { A = "bus" }\n\n'
         '[[board]]\nname = "Node"\nmodel = "f28379d"\ncan = { A = "bus" }\n'
-        f'firmware = {{ c = ["node.c"], isr_cycles = {{ adcISR = 2000 }} }}\n{wiring}\n')
+        f'firmware = {{ c = ["node.c"], {cycles} }}\n{wiring}\n')
     return path
 
 
@@ -118,3 +118,55 @@ def test_an_adc_the_part_does_not_have_is_one_error(tmp_path: Path) -> None:
     assert result.returncode != 0
     assert ("ADC_setupSOC: trigger 5: the bench starts conversions by software and CPU timers "
             "only") in result.stderr
+
+
+# driverlib's adc_ex1_soc_software in the style of its loop: set-up waits 1 ms (the converter's
+# power-up), then main() starts a conversion, polls its flag, sends the code, waits 1 ms
+POLLING_NODE = HEAD + r'''
+void main(void)
+{
+    Device_init();
+    CAN_initModule(CANA_BASE);
+    CAN_setBitRate(CANA_BASE, DEVICE_SYSCLK_FREQ, 500000, 20);
+    CAN_setupMessageObject(CANA_BASE, 1, 0x100, CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_TX, 0,
+                           CAN_MSG_OBJ_NO_FLAGS, 2);
+    CAN_startModule(CANA_BASE);
+    ADC_enableConverter(ADCA_BASE);
+    DEVICE_DELAY_US(1000);
+    ADC_setupSOC(ADCA_BASE, ADC_SOC_NUMBER0, ADC_TRIGGER_SW_ONLY, ADC_CH_ADCIN0, 15);
+    ADC_setInterruptSource(ADCA_BASE, ADC_INT_NUMBER1, ADC_SOC_NUMBER0);
+    ADC_enableInterrupt(ADCA_BASE, ADC_INT_NUMBER1);
+    ADC_clearInterruptStatus(ADCA_BASE, ADC_INT_NUMBER1);
+    EINT;
+    while (1) {
+        ADC_forceMultipleSOC(ADCA_BASE, ADC_FORCE_SOC0);
+        while (ADC_getInterruptStatus(ADCA_BASE, ADC_INT_NUMBER1) == false) {
+        }
+        ADC_clearInterruptStatus(ADCA_BASE, ADC_INT_NUMBER1);
+        uint16_t code = ADC_readResult(ADCARESULT_BASE, ADC_SOC_NUMBER0);
+        uint16_t d[2] = {code & 0xFF, code >> 8};
+        CAN_sendMessage(CANA_BASE, 1, 2, d);
+        DEVICE_DELAY_US(1000);
+    }
+}
+'''
+
+
+def test_a_background_loop_that_polls_a_conversion_sees_its_end(tmp_path: Path) -> None:
+    """main() reaches its EINT after a set-up wait and goes on at once; its poll of the flag
+    gets a turn at the conversion's end (a wake without an ISR), so each round's frame leaves
+    at its conversion's end: 1 ms after the last, plus 59 cycles (295 ns at 200 MHz)."""
+    done = run_system(load_system(system(tmp_path, source=POLLING_NODE, cycles="hang_s = 10")),
+                      tmp_path)
+    sent = [(t, int.from_bytes(d[:2], "little")) for t, i, d, _ in frames(done.log_path)
+            if i == 0x100]
+    bits = [reference_frame_bits(m) for m in can.LogReader(str(done.log_path))
+            if m.arbitration_id == 0x100]
+    starts = [t - n * 2_000 for (t, _), n in zip(sent, bits, strict=True)]
+    # round r starts its conversion at 1 ms + r (1 ms + 295 ns): the level of that instant
+    expected = [1_000_000 + r * 1_000_295 + 295 for r in range(len(starts))]
+    assert len(starts) == 9 and all(abs(a - b) <= 1 for a, b in zip(starts, expected,
+                                                                      strict=True))
+    # (the plant's level at s: 0.1 V for each ms since 0.5 ms)
+    assert [code for _, code in sent] == [_model.adc_code(0.1 * ((s - 500_000) // 1_000_000))
+                                          for s in starts]

@@ -162,12 +162,16 @@ void hil_background_setup(void)
 
 void hil_background_turn(int isrs_ran)
 {
-    int turn = (isrs_ran || due) && !done && !parked && !idle_forever;
+    /* after ISRs, at the end of its wait, or at any wake while it polls (a loop its quantum
+     * cut: what woke the board, a conversion's end, a frame, may be what it waits for) */
+    int turn = (isrs_ran || due || hil_background_live()) && !done && !parked && !idle_forever;
     due = 0;
     if (!turn) return;
     if (!HIL_B->intm_enabled) {
         run_firmware(0); /* still setting up (it waited for bus time): until EINT or a wait */
-        return;
+        if (!HIL_B->intm_enabled || !hil_background_live()) return;
+        /* it reached its EINT: its loop goes on from there, at this instant (ISRs flagged
+         * meanwhile run first: the runtime dispatches them after this turn) */
     }
     if (hil_options.background_us > 0) run_firmware(hil_options.background_us);
 }
