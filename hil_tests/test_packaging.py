@@ -22,14 +22,19 @@ def test_the_wheel_carries_the_bench_and_the_firmware_and_nothing_else_at_top_le
 
 def test_the_wheel_carries_what_a_c_board_is_compiled_from() -> None:
     """C firmware is compiled at run time against the bench's driverlib and runtime, from the
-    installed package: every header and source under c_board must be package data."""
+    installed package: every header and source under c_board, the seed systems' C nodes, and
+    the E2E checksum the model compiles in must be package data."""
     import fnmatch
 
     data = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"][
-        "package-data"]["firmware_emulators"]
-    base = ROOT / "firmware_emulators"
-    files = [p.relative_to(base).as_posix() for p in (base / "c_board").rglob("*")
-             if p.suffix in {".c", ".h"}]
-    assert len(files) >= 15
-    missing = [f for f in files if not any(fnmatch.fnmatchcase(f, pattern) for pattern in data)]
-    assert missing == []
+        "package-data"]
+    for package, folders in (("firmware_emulators", ["c_board", "firmware/palexo/c"]),
+                             ("bench", ["contract"])):
+        base = ROOT / package
+        files = [p.relative_to(base).as_posix() for folder in folders
+                 for p in (base / folder).rglob("*")
+                 if p.suffix in {".c", ".h"} and not p.name.startswith("_")]
+        assert len(files) >= (20 if package == "firmware_emulators" else 1)
+        missing = [f for f in files
+                   if not any(fnmatch.fnmatchcase(f, pattern) for pattern in data[package])]
+        assert missing == [], package
