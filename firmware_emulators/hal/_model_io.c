@@ -46,7 +46,7 @@ PyObject *Model_spi_charge(ModelObject *self, PyObject *args)
     if (!PyArg_ParseTuple(args, "ii", &k, &bits)) return NULL;
     if (k < 0 || k >= N_SPI || bits < 0) return PyErr_Format(PyExc_ValueError, "SPI %d", k);
     hil_spi_charge(&self->board, k, bits);
-    return PyLong_FromUnsignedLongLong(self->board.spi[k].transfers);
+    Py_RETURN_NONE;
 }
 
 /* adc_code(volts) -> the 12-bit code; adc_fault_volts(mode, rate, since, now, volts) -> what

@@ -10,7 +10,7 @@ from hil_tests.c_firmware.c_systems import HEAD
 TX_SETUP = ("    CAN_initModule(CANA_BASE);\n"
             "    CAN_setBitRate(CANA_BASE, DEVICE_SYSCLK_FREQ, 500000, 20);\n"
             "    CAN_setupMessageObject(CANA_BASE, 1, 0x{tx_id:X}, CAN_MSG_FRAME_STD,\n"
-            "                           CAN_MSG_OBJ_TYPE_TX, 0, CAN_MSG_OBJ_NO_FLAGS, 2);\n")
+            "                           CAN_MSG_OBJ_TYPE_TX, 0, CAN_MSG_OBJ_NO_FLAGS, {length});\n")
 
 
 def timer_board(isr_body: str, period_us: int = 1000, tx_id: int = 0x100, ack: bool = True,
@@ -19,7 +19,7 @@ def timer_board(isr_body: str, period_us: int = 1000, tx_id: int = 0x100, ack: b
     return (HEAD + "#include <stddef.h>\n" + globals_ +
             "static uint16_t n;\n__interrupt void tickISR(void)\n{\n" + isr_body + ack_line +
             "}\n\nvoid main(void)\n{\n    Device_init();\n    Interrupt_initModule();\n"
-            "    Interrupt_initVectorTable();\n" + TX_SETUP.format(tx_id=tx_id) +
+            "    Interrupt_initVectorTable();\n" + TX_SETUP.format(tx_id=tx_id, length=2) +
             "    CAN_startModule(CANA_BASE);\n" + setup +
             "    Interrupt_register(INT_TIMER0, &tickISR);\n"
             f"    CPUTimer_setPeriod(CPUTIMER0_BASE, DEVICE_SYSCLK_FREQ / 1000000U * {period_us}U"

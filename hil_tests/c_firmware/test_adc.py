@@ -12,8 +12,8 @@ import can
 
 from bench.systems.runner import run_system
 from bench.systems.toml_file import load_system
-from firmware_emulators.hal import _model
 from hil_tests.c_firmware.c_systems import HEAD, frames, up
+from hil_tests.c_firmware.firmware_snippets import TX_SETUP
 from hil_tests.reference_wire import reference_frame_bits
 
 PLANT = '''
@@ -32,6 +32,12 @@ def plant(board):
 # CPU timer 0 every 1 ms starts SOC0 (ADCIN0); its end of conversion interrupts (ADCINT1); the
 # ISR sends the code. Every 2nd interrupt the ISR also forces SOC1 (ADCIN0 too) by software,
 # and the next interrupt sends that one's result as well.
+def expected_code(volts: float) -> int:
+    """What a 12-bit conversion over 0..3.0 V gives (the datasheet's transfer function),
+    rounded half to even as Python rounds."""
+    return max(0, min(4095, round(volts / 3.0 * 4095)))
+
+
 ADC_NODE = HEAD + r'''
 static uint16_t n;
 __interrupt void adcISR(void)
@@ -47,11 +53,7 @@ __interrupt void adcISR(void)
 void main(void)
 {
     Device_init();
-    CAN_initModule(CANA_BASE);
-    CAN_setBitRate(CANA_BASE, DEVICE_SYSCLK_FREQ, 500000, 20);
-    CAN_setupMessageObject(CANA_BASE, 1, 0x100, CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_TX, 0,
-                           CAN_MSG_OBJ_NO_FLAGS, 4);
-    CAN_startModule(CANA_BASE);
+''' + TX_SETUP.format(tx_id=0x100, length=4) + r'''    CAN_startModule(CANA_BASE);
     ADC_setPrescaler(ADCA_BASE, ADC_CLK_DIV_4_0);
     ADC_setMode(ADCA_BASE, ADC_RESOLUTION_12BIT, ADC_MODE_SINGLE_ENDED);
     ADC_setInterruptPulseMode(ADCA_BASE, ADC_PULSE_END_OF_CONV);
@@ -95,13 +97,16 @@ def test_a_timer_started_conversion_interrupts_at_its_end_with_the_inputs_code(
     bits = [reference_frame_bits(m) for m in can.LogReader(str(done.log_path))
             if m.arbitration_id == 0x100]
     # at k ms (k = 1..9) SOC0 samples the level published at k - 0.5 ms: 0.1 (k - 1) V
-    assert [code for _, code, _ in sent] == [_model.adc_code(0.1 * (k - 1)) for k in range(1, 10)]
+    assert [code for _, code, _ in sent] == [expected_code(0.1 * (k - 1)) for k in range(1, 10)]
     # the odd ISRs' software start samples the level of their instant, 0.1 (k - 1) V; the
     # later ISRs read it (a SOC's result stays until it converts again)
-    forced = [_model.adc_code(0.1 * (max(k for k in range(1, j, 2)) - 1)) if j > 1 else 0
+    forced = [expected_code(0.1 * (max(k for k in range(1, j, 2)) - 1)) if j > 1 else 0
               for j in range(1, 10)]
     assert [code for _, _, code in sent] == forced
     assert done.boards["Node"]["cpu"]["isrs"]["adcISR"]["runs"] == 9
+    # ten timer starts (the last at the run's end, 10 ms: its interrupt would come after it)
+    # and the five software ones of the odd ISRs
+    assert done.boards["Node"]["adc_conversions"] == 10 + 5
     # the conversion ends 15 + 44 cycles (295 ns at 200 MHz) after the timer; the ISR's
     # 2,000 cycles (10 us) later its frame starts (2 us a bit on the wire)
     starts = [t - n * 2_000 - k * 1_000_000 for k, ((t, _, _), n) in
@@ -126,11 +131,7 @@ POLLING_NODE = HEAD + r'''
 void main(void)
 {
     Device_init();
-    CAN_initModule(CANA_BASE);
-    CAN_setBitRate(CANA_BASE, DEVICE_SYSCLK_FREQ, 500000, 20);
-    CAN_setupMessageObject(CANA_BASE, 1, 0x100, CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_TX, 0,
-                           CAN_MSG_OBJ_NO_FLAGS, 2);
-    CAN_startModule(CANA_BASE);
+''' + TX_SETUP.format(tx_id=0x100, length=2) + r'''    CAN_startModule(CANA_BASE);
     ADC_enableConverter(ADCA_BASE);
     DEVICE_DELAY_US(1000);
     ADC_setupSOC(ADCA_BASE, ADC_SOC_NUMBER0, ADC_TRIGGER_SW_ONLY, ADC_CH_ADCIN0, 15);
@@ -168,5 +169,5 @@ def test_a_background_loop_that_polls_a_conversion_sees_its_end(tmp_path: Path) 
     assert len(starts) == 9 and all(abs(a - b) <= 1 for a, b in zip(starts, expected,
                                                                       strict=True))
     # (the plant's level at s: 0.1 V for each ms since 0.5 ms)
-    assert [code for _, code in sent] == [_model.adc_code(0.1 * ((s - 500_000) // 1_000_000))
+    assert [code for _, code in sent] == [expected_code(0.1 * ((s - 500_000) // 1_000_000))
                                           for s in starts]

@@ -31,7 +31,7 @@ def plant(board):
     def echo(mailbox=0):
         try:
             value = board.inputs.get("twice")
-        except Exception:
+        except ConfigError:  # (no value published yet)
             value = -1.0
         can.transmit(mailbox, struct.pack("<d", value))
 
@@ -52,7 +52,8 @@ C_ISR = ("    double v = HIL_readInput(level);\n"
 
 def system(directory: Path, isr: str = C_ISR, setup: str = C_SETUP) -> Path:
     directory.mkdir(parents=True, exist_ok=True)
-    (directory / "plant_fw.py").write_text("import struct\n" + PLANT)
+    (directory / "plant_fw.py").write_text(
+        "import struct\n\nfrom bench.errors import ConfigError\n" + PLANT)
     (directory / "Echo.c").write_text(timer_board(isr, globals_=C_GLOBALS, setup=setup))
     path = directory / "system.toml"
     path.write_text(

@@ -2,7 +2,7 @@
 #include "hil/spi.h"
 #include "runtime.h"
 
-static struct { int configured, enabled, width; uint16_t sent; } state[N_SPI];
+static struct { int configured, enabled, width; } state[N_SPI];
 
 static int module_of(uint32_t base, const HilSite *site)
 {
@@ -66,7 +66,7 @@ void hil_SPI_writeDataBlockingNonFIFO(HilSite site, uint32_t base, uint16_t data
     if (!state[k].enabled)
         hil_site_stop(&site, "SPI-%c is not enabled (SPI_setConfig, then SPI_enableModule)",
                       'A' + k);
-    state[k].sent = data;
+    (void)data; /* (the encoder listens to nothing: its frame is its own) */
     hil_spi_word(HIL_B, k, 0, state[k].width); /* (the device on SPISTE answers) */
 }
 

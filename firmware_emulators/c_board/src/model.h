@@ -81,7 +81,6 @@ typedef struct {
     int width; /* bits a word */
     SpiDevice device[SPI_SELECTS];
     uint16_t received;
-    uint64_t transfers;
 } SpiModule;
 
 typedef struct Source {
@@ -202,6 +201,7 @@ struct Board {
     int n_events;
     uint64_t seq;
     int fault_on[N_FAULTS];
+    int e2e_touched; /* an E2E fault has been on: its frames are rewritten from then on */
     int64_t counter_step; /* bad-counter: what the counter advances by */
     struct { int kind, on; int64_t param; } planned[MAX_PLANNED];
     int n_planned;

@@ -161,7 +161,7 @@ int hil_can_request(Board *b, int m, int n, const uint8_t *data, int len, int ho
     memset(o->data, 0, 8);
     memcpy(o->data, data, (size_t)len);
     o->len = (uint16_t)len;
-    if (b->n_protected) hil_e2e_apply(b, m, o->id, o->data, len);
+    if (b->e2e_touched) hil_e2e_apply(b, m, o->id, o->data, len);
     if (o->pending) { /* the newest data leaves when the frame on its way has gone */
         o->held = 1;
         o->held_at = b->in_isr ? INT64_MAX : b->now; /* an ISR's: at its end */

@@ -23,6 +23,8 @@ void hil_fault_set(Board *b, int kind, int on, int64_t param)
 {
     if (kind < 0 || kind >= N_FAULTS) return;
     b->fault_on[kind] = on;
+    if (on && (kind == FAULT_BAD_CRC || kind == FAULT_BAD_COUNTER || kind == FAULT_STALE))
+        b->e2e_touched = 1;
     if (kind == FAULT_SILENT || kind == FAULT_DELAY)
         for (int m = 0; m < N_MODULES; m++) {
             if (kind == FAULT_SILENT) b->can[m].silenced = on;

@@ -64,7 +64,6 @@ void hil_spi_charge(Board *b, int k, int bits)
 {
     int64_t rate = b->spi[k].bit_rate ? b->spi[k].bit_rate : 1000000;
     b->charged += (uint64_t)((bits * b->clock_hz + rate - 1) / rate);
-    b->spi[k].transfers++;
 }
 
 uint16_t hil_spi_word(Board *b, int k, int cs, int width)

@@ -170,5 +170,7 @@ void hil_report(FILE *out)
     }
     fputs("}}, ", out);
     can_report(out);
-    fputs(", \"sci\": {}, \"adc_conversions\": 0}\n", out);
+    uint64_t conversions = 0;
+    for (int k = 0; k < N_ADC; k++) conversions += HIL_B->adc[k].conversions;
+    fprintf(out, ", \"sci\": {}, \"adc_conversions\": %llu}\n", (unsigned long long)conversions);
 }

@@ -18,6 +18,7 @@ from bench.systems.toml_file import load_system
 from firmware_emulators.firmware.palexo.network import nodes
 
 ROD = '''
+from bench.errors import ConfigError
 from firmware_emulators.firmware.palexo.network import message
 from firmware_emulators.firmware.sender import Sender
 
@@ -25,9 +26,10 @@ MASS, FORCE_PER_AMP, FRICTION = 1.5, 20.0, 60.0
 
 
 def rod(board):
-    """The cylinder (held at its position from HOLD_S to REVERSE_S) and the master's speed
+    """The cylinder (held at its position from HOLD_S to RELEASE_S) and the master's speed
     command: +100 mm/s, then -100 mm/s from REVERSE_S on."""
-    hold, reverse = board.param("hold_s", 99.0), board.param("reverse_s", 99.0)
+    hold, release = board.param("hold_s", 99.0), board.param("release_s", 99.0)
+    reverse = board.param("reverse_s", 99.0)
     for pin in ("position", "speed", "current"):
         board.outputs.bind(pin, "MotorL1." + pin)
     board.inputs.bind("command", "MotorL1.current_cmd")
@@ -38,11 +40,11 @@ def rod(board):
         now = board.node.now / 1e9
         try:
             state["i"] = board.inputs.get("command")
-        except Exception:
+        except ConfigError:  # (no value published yet)
             state["i"] = 0.0
         drive = FORCE_PER_AMP * state["i"]
         v = state["v"]
-        if hold <= now < reverse:
+        if hold <= now < release:
             v = 0.0
         elif v == 0.0 and abs(drive) <= FRICTION:
             v = 0.0
@@ -102,9 +104,12 @@ def test_the_c_drivers_speed_loop_holds_a_speed_with_the_frictions_current(
 
 
 def test_the_c_drivers_integral_does_not_wind_up_against_a_stop(tmp_path: Path) -> None:
-    status = run(tmp_path, hold_s=0.5, reverse_s=1.5)
+    """Held from 0.5 s, the command reversed at 1.5 s and the rod still held until 1.9 s: the
+    speed error is -0.1 m/s from then on, the integral falls by 3000 x 0.1 x 0.004 = 1.2 A a
+    cycle from the limit, and the current (integral - 8 x 0.1 A) turns negative in the 17th
+    cycle, 68 ms after; an integral wound up for a second (300 A) would take a second."""
+    status = run(tmp_path, hold_s=0.5, release_s=1.9, reverse_s=1.5)
     held = [i for t, _, i in status if 1.0 < t < 1.5]
     assert held and all(i == 20.0 for i in held)  # saturated at the current limit
-    reversed_at = next(t for t, _, i in status if t >= 1.5 and i < 0)
-    # the integral starts from the limit (20 A), not from a second of speed error
-    assert reversed_at - 1.5 < 0.1
+    reversed_at = next(t for t, _, i in status if 1.5 <= t < 1.9 and i < 0)
+    assert abs(reversed_at - 1.5 - 17 * 0.004) <= 0.004  # (within the cycle's phase)
