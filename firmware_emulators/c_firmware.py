@@ -30,7 +30,10 @@ C_BOARD = Path(__file__).resolve().parent / "c_board"
 CONTRACT = Path(__file__).resolve().parents[1] / "bench" / "contract"
 RUNTIME = tuple(sorted((C_BOARD / "src").glob("*.c")))
 FLAGS = ("-std=gnu11", "-O2", "-g", "-pthread", "-Wall", "-Wno-unknown-pragmas")
-DEFAULT_BACKGROUND_US = 100.0  # (docs/c-firmware.md: why not less)
+DEFAULT_BACKGROUND_BLOCKS = 10_000  # (docs/c-firmware.md: the background loop's turn)
+# the firmware's own code calls the runtime at each of its basic blocks: the background
+# loop's turn is counted in them (c_board/src/background.c)
+COUNT_BLOCKS = ("-fsanitize-coverage=trace-pc",)
 # what a variant adds, to every source (compile, link) and to the firmware's own only
 VARIANTS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "": ((), ()),
@@ -50,7 +53,7 @@ class CFirmware:
     include: tuple[Path, ...] = ()
     defines: tuple[tuple[str, str], ...] = ()
     isr_cycles: tuple[tuple[str, int], ...] = ()  # ISR (handler name) -> CPU cycles a run
-    background_us: float = DEFAULT_BACKGROUND_US  # CPU time the background loop gets a turn
+    background_blocks: int = DEFAULT_BACKGROUND_BLOCKS  # the background loop's turn
     hang_s: float = 10.0  # wall time an ISR (or main() in DINT) may take before it is hung
     variant: str = ""  # "", "sanitize" or "coverage" (VARIANTS)
     coverage_dir: Path | None = None  # coverage: where a run's counts go (c_coverage.py)
@@ -128,7 +131,7 @@ def digest(firmware: CFirmware, spec: BoardSpec) -> str:
         inputs += _headers(directory)
     generated = [c_dbc.dbc_digest(firmware.dbc)] if firmware.dbc else []
     return _digest([spec.name, *_flags(firmware, spec), *VARIANTS[firmware.variant][1],
-                    *generated], inputs)
+                    *COUNT_BLOCKS, *generated], inputs)
 
 
 def _cached(done: Path, outputs: list[Path], make: Callable[[Path], None]) -> list[Path]:
@@ -216,8 +219,8 @@ def _compile(firmware: CFirmware, spec: BoardSpec, workdir: Path) -> None:
     objects = []
     for index, source in enumerate(firmware.sources):
         obj = workdir / object_name(index)
-        _run([cc, *flags, *own, "-Dmain=hil_firmware_main", "-c", str(source), "-o", str(obj)],
-             workdir)
+        _run([cc, *flags, *own, *COUNT_BLOCKS, "-Dmain=hil_firmware_main", "-c", str(source),
+              "-o", str(obj)], workdir)
         objects.append(obj)
     objects += runtime_objects(firmware, spec)
     # (-z now: every symbol bound at start, not at its first call inside a timed turn)
@@ -230,7 +233,8 @@ def board_argv(executable: Path, firmware: CFirmware, spec: BoardSpec, name: str
     """How the runner starts a C board (firmware_emulators/c_board/src/options.c)."""
     argv = [str(executable), "--socket", socket, "--name", name, "--part", spec.part,
             "--clock", str(spec.clock_hz), "--can-kind", spec.can_kind, "--gpio", str(spec.gpio),
-            "--background-us", repr(firmware.background_us), "--hang-s", repr(firmware.hang_s)]
+            "--background-blocks", str(firmware.background_blocks),
+            "--hang-s", repr(firmware.hang_s)]
     for module, line in sorted(can.items()):
         argv += ["--can", f"{spec.can(module)}={line}"]
     for isr, cycles in firmware.isr_cycles:

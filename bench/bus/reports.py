@@ -6,7 +6,7 @@ the type checker holds both sides to them (at run time they are plain dicts and 
 
 from __future__ import annotations
 
-from typing import Any, TypedDict
+from typing import Any, NotRequired, TypedDict
 
 
 class LagSummary(TypedDict):
@@ -125,6 +125,14 @@ class CanCounters(TypedDict, total=False):
     aborted: int
 
 
+class BackgroundStats(TypedDict):
+    """A C board's main() (docs/c-firmware.md: the background loop's turn)."""
+
+    turns: int
+    blocks: int  # basic blocks of its code it ran, in all its turns
+    state: str  # at the end: "polling", "waiting" (for bus time), "idle" (for ever), "ended"
+
+
 class BoardReport(TypedDict):
     """What a board's process writes at its end (a crashed board writes nothing)."""
 
@@ -133,3 +141,4 @@ class BoardReport(TypedDict):
     can: dict[str, CanCounters]  # module letter -> its controller
     sci: dict[str, dict[str, int]]
     adc_conversions: int
+    background: NotRequired[BackgroundStats]  # C boards only

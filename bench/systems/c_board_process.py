@@ -51,8 +51,8 @@ def c_board_process(board: Board, system: System, socket: Path, report: Path, pl
 
 
 def gdb_command(pid: int) -> str:
-    """How to attach to a C board: the runtime preempts the background loop with SIGUSR1 at
-    the end of each of its turns, which gdb would stop at."""
+    """How to attach to a C board: the runtime probes an idle background loop with SIGUSR1
+    (a timer signal during its turns), which gdb would stop at."""
     return f"gdb -p {pid} -ex 'handle SIGUSR1 nostop noprint pass'"
 
 

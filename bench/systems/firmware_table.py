@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 from firmware_emulators.boards.spec import BoardSpec
 from firmware_emulators.c_firmware import (
-    DEFAULT_BACKGROUND_US,
+    DEFAULT_BACKGROUND_BLOCKS,
     CFirmware,
     FirmwareBuildError,
     build,
@@ -19,7 +19,7 @@ from firmware_emulators.c_firmware import (
 if TYPE_CHECKING:
     from bench.systems.toml_file import Checker
 
-KEYS = {"c", "include", "defines", "isr_cycles", "background_us", "hang_s", "dbc"}
+KEYS = {"c", "include", "defines", "isr_cycles", "background_blocks", "hang_s", "dbc"}
 _MACRO = re.compile(r"[A-Za-z_]\w*\Z")
 
 
@@ -46,12 +46,13 @@ def c_firmware(check: Checker, table: Any, where: str, base: Path, spec: BoardSp
         if isinstance(value, bool) or not isinstance(value, int) or value <= 0:
             raise check.fail(f"{where}.isr_cycles.{name}", f"must be a positive whole number of "
                                                            f"CPU cycles, not {value!r}")
-    background = check.get(item, "background_us", where, (int, float), DEFAULT_BACKGROUND_US)
-    if background < 0:
-        raise check.fail(f"{where}.background_us", f"must be 0 or more, not {background!r}")
+    background = check.get(item, "background_blocks", where, int, DEFAULT_BACKGROUND_BLOCKS)
+    if isinstance(background, bool) or background < 0:
+        raise check.fail(f"{where}.background_blocks",
+                         f"must be a whole number of basic blocks, 0 or more, not {background!r}")
     hang = check.get(item, "hang_s", where, (int, float), 10.0, positive=True)
     firmware = CFirmware(sources, include, tuple(sorted(defines.items())),
-                         tuple(sorted(cycles.items())), float(background), float(hang), dbc=dbc)
+                         tuple(sorted(cycles.items())), background, float(hang), dbc=dbc)
     try:
         build(firmware, spec)
     except FirmwareBuildError as exc:

@@ -1,39 +1,17 @@
 """The CPU of a C board as the chip's: ISRs by priority when the CPU is free, each lasting its
 declared cycles, outputs at their end; the PIE group blocked until acknowledged; a CAN
-receive interrupt at the frame's end; a background loop that spins on an ISR's flag, or waits
-with DEVICE_DELAY_US, in bus time — all exact in virtual time, run after run."""
+receive interrupt at the frame's end — all exact in virtual time (the background loop:
+test_background.py)."""
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import can
 
-from bench.systems.runner import run_system
-from bench.systems.toml_file import load_system
-from hil_tests.c_firmware.c_systems import HEAD, c_system, frames
+from hil_tests.c_firmware.c_systems import HEAD, isr, run, starts
 from hil_tests.c_firmware.firmware_snippets import LISTENER, SEND_N, timer_board
 from hil_tests.reference_wire import reference_frame_bits
-
-BITRATE = 500_000
-
-
-def run(directory: Path, boards: dict[str, tuple[str, str]], **kwargs: Any) -> Any:
-    system = load_system(c_system(directory, boards, **kwargs))
-    (directory / "run").mkdir()
-    return run_system(system, directory / "run")
-
-
-def isr(done: Any, board: str, name: str) -> dict[str, Any]:
-    return done.boards[board]["cpu"]["isrs"][name]
-
-
-def starts(log: Path, can_id: int) -> list[int]:
-    """Each frame's start in us (a log's timestamps hold a microsecond exactly; every time
-    here is whole microseconds): its end less its wire time, 2 us a bit."""
-    return [round(m.timestamp * 1e6) - reference_frame_bits(m) * 1_000_000 // BITRATE
-            for m in can.LogReader(str(log)) if m.arbitration_id == can_id]
 
 
 def test_an_isr_leaves_its_frame_at_its_end_and_costs_its_cycles(tmp_path: Path) -> None:
@@ -114,45 +92,3 @@ def test_a_receive_interrupt_runs_at_the_frames_end(tmp_path: Path) -> None:
         assert start - round(request.timestamp * 1e6) == 10
         assert reply.data == request.data
     assert isr(done, "Responder", "canISR")["runs"] == 99
-
-
-SPINNER = timer_board(
-    "    ready = 1;\n", tx_id=0x100, globals_="static volatile int ready;\n",
-    background="        if (ready) {\n            ready = 0;\n            uint16_t d[2] = {n & 0xFF"
-               ", 0};\n            n++;\n            CAN_sendMessage(CANA_BASE, 1, 2, d);\n"
-               "        }\n")
-
-
-def test_a_background_loop_sees_its_isrs_flag_and_sends_where_the_isr_ends(
-        tmp_path: Path) -> None:
-    logs = []
-    for attempt in range(2):
-        done = run(tmp_path / str(attempt), {"Node": ("f28379d", SPINNER),
-                                             "Listener": ("f28379d", LISTENER)})
-        # the ISR (1,000 cycles: 5 us) sets the flag; main() sends when the ISR has ended
-        assert starts(done.log_path, 0x100) == [k * 1000 + 5 for k in range(1, 100)]
-        assert [m[2][0] for m in frames(done.log_path)] == list(range(99))
-        logs.append(done.log_path.read_bytes())
-    assert logs[0] == logs[1]
-
-
-DELAYER = HEAD + """
-void main(void)
-{
-    CAN_initModule(CANA_BASE);
-    CAN_setupMessageObject(CANA_BASE, 1, 0x100, CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_TX, 0,
-                           CAN_MSG_OBJ_NO_FLAGS, 2);
-    CAN_startModule(CANA_BASE);
-    EINT;
-    for (uint16_t n = 0;; n++) {
-        uint16_t data[2] = {n & 0xFF, n >> 8};
-        CAN_sendMessage(CANA_BASE, 1, 2, data);
-        DEVICE_DELAY_US(2500);
-    }
-}
-"""
-
-
-def test_a_background_delay_waits_in_bus_time(tmp_path: Path) -> None:
-    done = run(tmp_path, {"Node": ("f28335", DELAYER), "Listener": ("f28379d", LISTENER)})
-    assert starts(done.log_path, 0x100) == [k * 2500 for k in range(40)]

@@ -4,15 +4,16 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "background.h"
 #include "options.h"
 #include "runtime.h"
 
-Options hil_options = {.background_us = 100.0, .hang_s = 10.0, .gpio_pins = 256};
+Options hil_options = {.background_blocks = 10000, .hang_s = 10.0, .gpio_pins = 256};
 
 static const char *USAGE_TEXT =
     "usage: BOARD --socket PATH --name NAME --part PART --clock HZ --can-kind eCAN|DCAN\n"
     "             [--can A=LINE] [--can B=LINE] [--isr NAME=CYCLES] [--report FILE]\n"
-    "             [--gpio N] [--background-us US] [--hang-s S] [--wait-debugger]\n"
+    "             [--gpio N] [--background-blocks N] [--hang-s S] [--wait-debugger]\n"
     "             [--protect M:ID:CHECKSUM_BYTE:BIT,BIT,...] [--fault KIND:START:END:PARAM]\n"
     "             [--encoder A=SIGNAL[@ZERO_COUNTS]] [--adc A0=SIGNAL]\n";
 
@@ -49,8 +50,8 @@ void hil_parse_options(int argc, char **argv)
         else if (!strcmp(option, "--clock")) clock_hz = (int64_t)number(option, value, 1);
         else if (!strcmp(option, "--can-kind")) b->can_kind = value;
         else if (!strcmp(option, "--report")) hil_options.report = value;
-        else if (!strcmp(option, "--background-us"))
-            hil_options.background_us = number(option, value, 0);
+        else if (!strcmp(option, "--background-blocks"))
+            hil_options.background_blocks = (uint64_t)number(option, value, 0);
         else if (!strcmp(option, "--gpio"))
             hil_options.gpio_pins = (int)number(option, value, 1);
         else if (!strcmp(option, "--hang-s")) hil_options.hang_s = number(option, value, 0.001);
@@ -172,5 +173,7 @@ void hil_report(FILE *out)
     can_report(out);
     uint64_t conversions = 0;
     for (int k = 0; k < N_ADC; k++) conversions += HIL_B->adc[k].conversions;
-    fprintf(out, ", \"sci\": {}, \"adc_conversions\": %llu}\n", (unsigned long long)conversions);
+    fprintf(out, ", \"sci\": {}, \"adc_conversions\": %llu, ", (unsigned long long)conversions);
+    hil_background_report(out);
+    fputs("}\n", out);
 }

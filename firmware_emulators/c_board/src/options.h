@@ -15,7 +15,8 @@ typedef struct {
     const char *isr_names[MAX_ISR_OPTIONS];
     uint32_t isr_cycles[MAX_ISR_OPTIONS];
     int n_isr;
-    double background_us, hang_s;
+    uint64_t background_blocks; /* the background loop's turn, in basic blocks */
+    double hang_s;
     int gpio_pins;
     int wait_debugger; /* stop after joining, for gdb -p (hil-bench up --debug) */
     const char *encoders[N_SPI]; /* SPI-A..C: the angle signal of an encoder on SPISTE */
