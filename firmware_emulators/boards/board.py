@@ -70,7 +70,8 @@ class Board:
         for port_letter, link in sorted((sci_links or {}).items()):
             letter = spec.sci_port(port_letter)
             label = f"{spec.part} SCI-{letter} on {link}"
-            self.sci_ports[letter] = Sci(label, node.serial(link), self.cpu)
+            self.sci_ports[letter] = Sci(label, spec.sci.index(letter), node.serial(link),
+                                         self.cpu)
 
     def can_module(self, letter: str) -> CanController:
         letter = self.spec.can(letter)

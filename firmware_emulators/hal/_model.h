@@ -40,12 +40,26 @@ int model_check_module(int m, int n);
     {"fault_at", (PyCFunction)Model_fault_at, METH_VARARGS, "fault_at(t, kind, on, param)"}, \
     {"protect", (PyCFunction)Model_protect, METH_VARARGS, "protect(m, id, checksum, bits)"}, \
     {"spi_config", (PyCFunction)Model_spi_config, METH_VARARGS, "spi_config(k, rate, width)"}, \
-    {"spi_charge", (PyCFunction)Model_spi_charge, METH_VARARGS, "spi_charge(k, bits)"}
+    {"spi_charge", (PyCFunction)Model_spi_charge, METH_VARARGS, "spi_charge(k, bits)"},   \
+    {"sci_attach", (PyCFunction)Model_sci_attach, METH_VARARGS, "sci_attach(k, line, baud)"}, \
+    {"sci_config", (PyCFunction)Model_sci_config, METH_VARARGS, "sci_config(k, baud)"},   \
+    {"sci_write", (PyCFunction)Model_sci_write, METH_VARARGS, "sci_write(k, data, now)"}, \
+    {"sci_levels", (PyCFunction)Model_sci_levels, METH_VARARGS, "sci_levels(k, now)"},    \
+    {"sci_read", (PyCFunction)Model_sci_read, METH_VARARGS, "sci_read(k, limit)"},        \
+    {"sci_byte", (PyCFunction)Model_sci_byte, METH_VARARGS, "sci_byte(k, byte)"},         \
+    {"sci_report", (PyCFunction)Model_sci_report, METH_O, "sci_report(k) -> dict"}
 
 PyObject *Model_can_attach(ModelObject *self, PyObject *args);
 PyObject *Model_fault_at(ModelObject *self, PyObject *args);
 PyObject *Model_spi_config(ModelObject *self, PyObject *args);
 PyObject *Model_spi_charge(ModelObject *self, PyObject *args);
+PyObject *Model_sci_attach(ModelObject *self, PyObject *args);
+PyObject *Model_sci_config(ModelObject *self, PyObject *args);
+PyObject *Model_sci_write(ModelObject *self, PyObject *args);
+PyObject *Model_sci_levels(ModelObject *self, PyObject *args);
+PyObject *Model_sci_read(ModelObject *self, PyObject *args);
+PyObject *Model_sci_byte(ModelObject *self, PyObject *args);
+PyObject *Model_sci_report(ModelObject *self, PyObject *arg);
 PyObject *model_encoder_next(PyObject *module, PyObject *args);
 PyObject *model_encode_frame(PyObject *module, PyObject *args);
 PyObject *model_adc_code(PyObject *module, PyObject *arg);

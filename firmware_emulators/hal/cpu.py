@@ -36,6 +36,7 @@ from firmware_emulators.hal.node import Node
 
 Cost = int | Callable[[], int]
 Output = Callable[[int], None]  # called with the bus time at which the output leaves
+SCI_LINE = 0x100  # the model's line of SCI module k is SCI_LINE + k (CAN's are 0 and 1)
 VECTORS = (0x0107, 0x0D00, 0x0E00)  # CPU timers 0, 1, 2: INT_TIMER0 (PIE 1.7), INT13, INT14
 
 
@@ -95,6 +96,7 @@ class Cpu:
         self._armed: set[int] = set()  # bus times the node will wake the model at
         self._skipped = 0  # timer periods the model was woken too late for, passed on
         self.ports: dict[int, Any] = {}  # CAN module -> its port (a kernel's, or python-can's)
+        self.serial: dict[int, Any] = {}  # SCI_LINE + module -> its serial link's endpoint
         self.model = Model(part, clock_hz, search_high_first, self)
 
     def cycles_to_ns(self, cycles: int) -> int:
@@ -139,6 +141,9 @@ class Cpu:
             trigger(self.node.now)
 
     def send(self, module: int, t: int, can_id: int, flags: int, dlc: int, data: bytes) -> None:
+        if module >= SCI_LINE:
+            self.serial[module].write(data[:dlc], at_ns=t)
+            return
         port = self.ports[module]
         if flags & FLAG_ABORT:
             port.abort_frames(can_id, bool(flags & FLAG_EXTENDED), at_ns=t)

@@ -100,12 +100,15 @@ def test_sci_fifos_overrun_and_framing_errors(start_kernel: KernelFactory) -> No
         thread.join()
     sci = boards[0].sci("A")
     assert accepted == [16]
-    assert len(sci.rx) == 16 and sci.overruns == 24 and sci.framing_errors == 0
+    report = sci.report()
+    assert (sci.rx_level, report["overruns"], report["framing_errors"]) == (16, 24, 0)
     assert [b for _, b in host_side[0].received] == list(BURST[:16])
 
     sci.configure(9600)  # a wrong baud rate garbles every byte
-    sci._on_byte(0, 0x55)
-    assert sci.framing_errors == 1 and len(sci.rx) == 16
+    assert sci.endpoint.on_byte is not None
+    sci.endpoint.on_byte(0, 0x55)
+    assert sci.report()["framing_errors"] == 1 and sci.rx_level == 16
+    assert sci.read() == bytes(16)  # what the host sent first, whole
 
 
 def test_a_pty_nobody_reads_drops_and_counts_instead_of_blocking(

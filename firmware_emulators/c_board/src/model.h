@@ -83,6 +83,23 @@ typedef struct {
     uint16_t received;
 } SpiModule;
 
+/* SCI (model_sci.c): UARTs, 8N1, with the 16-level FIFOs of the C2000 parts, on the kernel's
+ * serial links */
+#define N_SCI 4
+#define SCI_FIFO 16
+
+typedef struct {
+    int attached, line; /* the link's index (the kernel's, or the binding's) */
+    int64_t link_baud, baud, byte_ns; /* what the link runs at; what the SCI is set to */
+    int unreleased;         /* bytes written in the running ISR: they leave at its end */
+    int64_t ends[SCI_FIFO]; /* the stop-bit end of each byte released and not yet gone */
+    int n_ends;
+    int64_t wire_free; /* when its transmit wire is free (the link's timing) */
+    uint8_t rx[SCI_FIFO];
+    int rx_head, rx_n;
+    uint64_t received, overruns, framing_errors;
+} SciModule;
+
 typedef struct Source {
     uint32_t number;  /* driverlib's INT_TIMER0 ... (group << 8 | channel): lower runs first */
     const char *name; /* the handler's, for reports and crash lines */
@@ -209,6 +226,7 @@ struct Board {
     int n_protected;
     SpiModule spi[N_SPI];
     AdcModule adc[N_ADC];
+    SciModule sci[N_SCI];
 };
 
 void hil_board_init(Board *b, const NodeOps *ops, void *ctx, const char *part,
@@ -274,6 +292,19 @@ void hil_adc_setup_soc(Board *b, int k, int soc, int trigger, int channel, uint3
 void hil_adc_force(Board *b, int k, uint16_t socs); /* a software start of these SOCs */
 void hil_adc_timer(Board *b, int timer);            /* CPU timer ``timer`` expired */
 void hil_adc_done(Board *b, int arg);               /* an EV_ADC: a conversion ended */
+
+/* SCI (model_sci.c); module k 0..3. The transmit FIFO's level is the link's timing: a byte
+ * leaves at its writer's ISR end (or now) and takes 10 bit times after the one before it */
+void hil_sci_attach(Board *b, int k, int line, int64_t link_baud);
+void hil_sci_config(Board *b, int k, int64_t baud);
+int hil_sci_write(Board *b, int k, const uint8_t *data, int n); /* how many fitted */
+int hil_sci_tx_level(Board *b, int k);
+int64_t hil_sci_room_at(Board *b, int k); /* when the transmit FIFO has room again */
+int hil_sci_read(Board *b, int k, uint8_t *out, int limit);
+void hil_sci_byte(Board *b, int k, uint8_t byte); /* one received (its stop bit ended) */
+int hil_sci_of_line(const Board *b, int line);    /* its module; -1: not an SCI's link */
+void hil_sci_released(Board *b, int k, int64_t t, int n, int from_isr);
+void hil_sci_reset_rx(Board *b, int k); /* its receive FIFO emptied */
 
 /* faults (model_e2e.c): one now, or planned at a bus time; param: delay ns, counter step */
 void hil_fault_set(Board *b, int kind, int on, int64_t param);

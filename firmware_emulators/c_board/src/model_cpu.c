@@ -136,11 +136,20 @@ static int eligible(const Board *b, const Source *s)
            !(group <= 12 && (b->pie_blocked >> (group - 1)) & 1);
 }
 
+/* an output leaves: a serial link's bytes start on the SCI's wire then */
+static void send(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
+                 const uint8_t *data, int from_isr)
+{
+    int sci = hil_sci_of_line(b, line);
+    if (sci >= 0) hil_sci_released(b, sci, t, dlc, from_isr);
+    b->ops->send(b, line, t, id, flags, dlc, data);
+}
+
 void hil_emit(Board *b, int line, int64_t delay, uint32_t id, uint8_t flags, uint8_t dlc,
               const uint8_t *data)
 {
     if (!b->in_isr) {
-        b->ops->send(b, line, b->now + delay, id, flags, dlc, data);
+        send(b, line, b->now + delay, id, flags, dlc, data, 0);
         return;
     }
     if (b->n_outputs == MAX_ISR_OUTPUTS) {
@@ -184,8 +193,8 @@ static void run_isr(Board *b, Source *s)
     if (end - s->trigger > s->worst_ns) s->worst_ns = end - s->trigger;
     if (s->period_ns && end > s->trigger + s->period_ns) s->overruns++;
     for (int i = 0; i < b->n_outputs; i++) /* what it output leaves at its end */
-        b->ops->send(b, b->outputs[i].line, end + b->outputs[i].delay, b->outputs[i].id,
-                     b->outputs[i].flags, b->outputs[i].dlc, b->outputs[i].data);
+        send(b, b->outputs[i].line, end + b->outputs[i].delay, b->outputs[i].id,
+             b->outputs[i].flags, b->outputs[i].dlc, b->outputs[i].data, 1);
     b->n_outputs = 0;
     hil_can_isr_ended(b, end);
     if (b->ops->isr_ended) b->ops->isr_ended(b, s, end);
