@@ -71,7 +71,7 @@ def run_c(args: argparse.Namespace) -> int:
     from firmware_emulators.boards.spec import board_spec
     from firmware_emulators.c_firmware import CFirmware, board_argv, build
 
-    for flag in ("sci", "param", "fault"):
+    for flag in ("param", "fault"):
         if getattr(args, flag):
             raise ConfigError(f"--{flag} is not emulated for C firmware yet")
     if any(":" in line for line in pairs(args.can, "--can").values()):
@@ -96,6 +96,8 @@ def run_c(args: argparse.Namespace) -> int:
                       None if args.report is None else str(args.report))
     for module, signal in sorted(pairs(args.spi, "--spi").items()):
         argv += ["--encoder", f"{module.upper()}={signal}"]
+    for port, link in sorted(pairs(args.sci, "--sci").items()):
+        argv += ["--sci", f"{spec.sci_port(port)}={link}"]
     os.execv(argv[0], argv)  # the board is this process from here on
 
 

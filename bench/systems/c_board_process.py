@@ -26,8 +26,6 @@ def c_board_process(board: Board, system: System, socket: Path, report: Path, pl
     from firmware_emulators.c_firmware import board_argv, build
 
     assert isinstance(board.firmware, CFirmware)
-    if board.sci:
-        raise ConfigError(f"board {board.name}: SCI is not emulated for C firmware yet")
     if any(line in buses for line in board.can.values()):
         raise ConfigError(f"board {board.name}: C firmware runs on the simulated lines only "
                           "(--bus moves a line to a python-can bus)")
@@ -40,7 +38,8 @@ def c_board_process(board: Board, system: System, socket: Path, report: Path, pl
         env = coverage_env(board.firmware, spec, board.name)
     argv = board_argv(executable, board.firmware, spec, board.name, str(socket),
                       dict(board.can), str(report))
-    wiring = [part for key, items in (("--encoder", board.spi), ("--adc", board.adc))
+    wiring = [part for key, items in (("--encoder", board.spi), ("--adc", board.adc),
+                                      ("--sci", board.sci))
               for pin, signal in sorted(items.items()) for part in (key, f"{pin}={signal}")]
     child = Child(board.name, [*argv, *wiring, *protect_args(board, system),
                                *fault_args(board, plan)], env)

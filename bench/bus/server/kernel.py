@@ -234,7 +234,7 @@ class Kernel:
         if self.faults.bus_off:
             self.faults.on_instant(t)
         self.signals.deliver_due(t)
-        self.serial.deliver_due(t, self.notify)
+        self.serial.deliver_due(t, self.notify, self.wakes.earlier)
         self.delivery.complete_all(t)
         self.wake_due(t)
 

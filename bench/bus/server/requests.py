@@ -90,7 +90,7 @@ class Requests:
         name = p.decode_text(body[p.OPEN_BODY.size :], "line name")
         line = self.by_name.get(name)
         if line is None:
-            self.open_serial(peer, name)
+            self.open_serial(peer, name, bool(options & p.OPT_WAKE_ON_RX))
             return
         if line.index in peer.ports:
             peer.send(bytes((p.ERROR,)) + f"line {name!r} is already open here".encode())
@@ -102,12 +102,12 @@ class Requests:
             bytes((p.OPENED,)) + p.OPENED_BODY.pack(line.index, line.bitrate, port.tx_queue)
         )
 
-    def open_serial(self, peer: Peer, name: str) -> None:
+    def open_serial(self, peer: Peer, name: str, wake_on_rx: bool) -> None:
         if any(self.serial.specs[port - SERIAL_BASE].name == name
                for port in peer.ports if port >= SERIAL_BASE):
             peer.send(bytes((p.ERROR,)) + f"serial link {name!r} is already open here".encode())
             return
-        opened = self.serial.open(peer, name, self.config.tx_queue)
+        opened = self.serial.open(peer, name, self.config.tx_queue, wake_on_rx)
         if opened is None:
             serial = ", ".join(self.serial.by_name)
             links = f"; serial links: {serial}" if serial else ""

@@ -5,7 +5,9 @@ the other, each taking 10 bit times (start, 8 data, stop bit), ``round(1e10 / ba
 (86,806 ns at 115200 baud), from when it was written or when the previous byte ended. A byte is
 delivered to the link's other endpoints at the end of its stop bit, and confirmed to its sender
 at the same moment (``FLAG_OWN``), which is how a UART's transmit FIFO level and the pyserial
-handler's write credit are known. Records: the link's index is ``SERIAL_BASE + n``; one byte a
+handler's write credit are known. An endpoint opened with wake-on-rx (a C board's SCI, whose
+main() may wait for a byte) is woken at each byte it receives; the others read theirs at their
+next wake. Records: the link's index is ``SERIAL_BASE + n``; one byte a
 record, in the first data byte.
 """
 
@@ -40,12 +42,13 @@ class SerialLinks:
         self.bytes_lost = [0] * len(specs)
         self._injected = 0
 
-    def open(self, peer: Peer, name: str, tx_queue: int) -> tuple[int, int] | None:
+    def open(self, peer: Peer, name: str, tx_queue: int,
+             wake_on_rx: bool = False) -> tuple[int, int] | None:
         """Attach ``peer``; (record index, baud), or None if there is no such link."""
         n = self.by_name.get(name)
         if n is None:
             return None
-        port = Port(SERIAL_BASE + n, False, tx_queue)
+        port = Port(SERIAL_BASE + n, wake_on_rx, tx_queue)
         peer.ports[SERIAL_BASE + n] = port
         self.endpoints[n].append((peer, port))
         return SERIAL_BASE + n, self.specs[n].baud
@@ -97,7 +100,8 @@ class SerialLinks:
     def next_event(self) -> int | None:
         return self._due[0][0] if self._due else None
 
-    def deliver_due(self, now: int, notify: Callable[[Peer, bytes], None]) -> None:
+    def deliver_due(self, now: int, notify: Callable[[Peer, bytes], None],
+                    wake: Callable[[Peer, int], None]) -> None:
         due = self._due
         while due and due[0][0] <= now:
             end, _, _, n, sender, byte = heapq.heappop(due)
@@ -114,6 +118,8 @@ class SerialLinks:
                     continue  # its sender's wire carried it; nobody received it
                 record = p.pack_record(SERIAL_BASE + n, end, 0, p.FLAG_OWN if own else 0, 1, data)
                 notify(peer, record)
+                if port.wake_on_rx and not own and peer.timed:
+                    wake(peer, end)
 
     def forget(self, peer: Peer) -> None:
         for n, endpoints in enumerate(self.endpoints):

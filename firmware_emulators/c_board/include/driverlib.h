@@ -12,6 +12,7 @@
 #include "hil/sysctl.h"
 #include "hil/spi.h"
 #include "hil/adc.h"
+#include "hil/sci.h"
 #include "hil/not_emulated.h"
 
 #endif

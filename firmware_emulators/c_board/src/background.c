@@ -206,6 +206,8 @@ void hil_background_wait(int64_t until)
     rest();
 }
 
+void hil_background_poll(void) { rest(); }
+
 static void mask_probe(int how)
 {
     sigset_t set;

@@ -168,6 +168,12 @@ static void dispatch(const uint8_t *body, size_t n)
             hil_signal_update((uint16_t)id, r + 16);
             continue;
         }
+        int sci = hil_sci_of_line(HIL_B, line);
+        if (sci >= 0) { /* a byte received (its own confirmed: the model's timing knew) */
+            if (!(r[14] & FLAG_OWN))
+                for (int i = 0; i < r[15] && i < 8; i++) hil_sci_byte(HIL_B, sci, r[16 + i]);
+            continue;
+        }
         hil_can_record(HIL_B, line, t, id, r[14], r[15], r + 16);
     }
 }

@@ -91,6 +91,7 @@ typedef struct {
 typedef struct {
     int attached, line; /* the link's index (the kernel's, or the binding's) */
     int64_t link_baud, baud, byte_ns; /* what the link runs at; what the SCI is set to */
+    int depth;              /* its transmit FIFO's: 16, or 1 with the FIFOs disabled */
     int unreleased;         /* bytes written in the running ISR: they leave at its end */
     int64_t ends[SCI_FIFO]; /* the stop-bit end of each byte released and not yet gone */
     int n_ends;
@@ -305,6 +306,7 @@ void hil_sci_byte(Board *b, int k, uint8_t byte); /* one received (its stop bit 
 int hil_sci_of_line(const Board *b, int line);    /* its module; -1: not an SCI's link */
 void hil_sci_released(Board *b, int k, int64_t t, int n, int from_isr);
 void hil_sci_reset_rx(Board *b, int k); /* its receive FIFO emptied */
+void hil_sci_set_depth(Board *b, int k, int depth);
 
 /* faults (model_e2e.c): one now, or planned at a bus time; param: delay ns, counter step */
 void hil_fault_set(Board *b, int kind, int on, int64_t param);

@@ -21,6 +21,7 @@ void hil_sci_attach(Board *b, int k, int line, int64_t link_baud)
     s->attached = 1;
     s->line = line;
     s->link_baud = s->baud = link_baud;
+    s->depth = SCI_FIFO;
     /* (the kernel's rounding: serial_links.py) */
     s->byte_ns = (BITS_PER_BYTE * 1000000000LL + link_baud / 2) / link_baud;
 }
@@ -56,7 +57,7 @@ int64_t hil_sci_room_at(Board *b, int k)
 {
     SciModule *s = &b->sci[k];
     drain(b, s);
-    if (s->n_ends + s->unreleased < SCI_FIFO) return b->now;
+    if (s->n_ends + s->unreleased < s->depth) return b->now;
     return s->n_ends ? s->ends[0] : -1; /* -1: all of it waits for the running ISR's end */
 }
 
@@ -73,7 +74,7 @@ void hil_sci_released(Board *b, int k, int64_t t, int n, int from_isr)
 
 int hil_sci_write(Board *b, int k, const uint8_t *data, int n)
 {
-    int room = SCI_FIFO - hil_sci_tx_level(b, k);
+    int room = b->sci[k].depth - hil_sci_tx_level(b, k);
     int accepted = n < room ? n : room;
     if (accepted <= 0) return 0;
     if (b->in_isr) b->sci[k].unreleased += accepted;
@@ -112,5 +113,7 @@ void hil_sci_byte(Board *b, int k, uint8_t byte)
     s->rx[(s->rx_head + s->rx_n++) % SCI_FIFO] = byte;
     s->received++;
 }
+
+void hil_sci_set_depth(Board *b, int k, int depth) { b->sci[k].depth = depth; }
 
 void hil_sci_reset_rx(Board *b, int k) { b->sci[k].rx_n = b->sci[k].rx_head = 0; }

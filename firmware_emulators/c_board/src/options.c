@@ -15,7 +15,7 @@ static const char *USAGE_TEXT =
     "             [--can A=LINE] [--can B=LINE] [--isr NAME=CYCLES] [--report FILE]\n"
     "             [--gpio N] [--background-blocks N] [--hang-s S] [--wait-debugger]\n"
     "             [--protect M:ID:CHECKSUM_BYTE:BIT,BIT,...] [--fault KIND:START:END:PARAM]\n"
-    "             [--encoder A=SIGNAL[@ZERO_COUNTS]] [--adc A0=SIGNAL]\n";
+    "             [--encoder A=SIGNAL[@ZERO_COUNTS]] [--adc A0=SIGNAL] [--sci A=LINK]\n";
 
 static double number(const char *option, const char *text, double low)
 {
@@ -173,7 +173,17 @@ void hil_report(FILE *out)
     can_report(out);
     uint64_t conversions = 0;
     for (int k = 0; k < N_ADC; k++) conversions += HIL_B->adc[k].conversions;
-    fprintf(out, ", \"sci\": {}, \"adc_conversions\": %llu, ", (unsigned long long)conversions);
+    fputs(", \"sci\": {", out);
+    for (int k = 0, first = 1; k < N_SCI; k++) {
+        const SciModule *s = &HIL_B->sci[k];
+        if (!s->attached) continue;
+        fprintf(out, "%s\"%c\": {\"received\": %llu, \"overruns\": %llu, "
+                "\"framing_errors\": %llu}", first ? "" : ", ", 'A' + k,
+                (unsigned long long)s->received, (unsigned long long)s->overruns,
+                (unsigned long long)s->framing_errors);
+        first = 0;
+    }
+    fprintf(out, "}, \"adc_conversions\": %llu, ", (unsigned long long)conversions);
     hil_background_report(out);
     fputs("}\n", out);
 }

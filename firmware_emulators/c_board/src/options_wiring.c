@@ -1,5 +1,6 @@
 /* A C board's wiring and injected faults, from its command line: the encoders on its SPI
- * masters and the signals its ADC inputs read (--encoder, --adc), the protected messages of
+ * masters, the signals its ADC inputs read and the serial links of its SCIs (--encoder,
+ * --adc, --sci), the protected messages of
  * its lines (--protect) and the faults its board model injects (--fault), as the runner
  * derives them from the system (bench/systems/c_board_process.py). */
 #include <stdio.h>
@@ -82,6 +83,12 @@ int hil_wiring_option(const char *option, const char *value)
             *end != '=' || !end[1])
             hil_stop("--adc %s: give A0=SIGNAL (ADC-A..D, channels 0..15)", value);
         hil_options.adc_inputs[k][channel] = end + 1;
+    } else if (!strcmp(option, "--sci")) {
+        /* --sci A=LINK: SCI-A sits on the kernel's serial link LINK */
+        int k = value[0] - 'A';
+        if (k < 0 || k >= N_SCI || value[1] != '=' || !value[2])
+            hil_stop("--sci %s: give A=LINK (SCI-A..D)", value);
+        hil_options.sci_links[k] = value + 2;
     } else if (!strcmp(option, "--protect")) {
         if (n_protects == MAX_PROTECTED) hil_stop("more than %d --protect", MAX_PROTECTED);
         protects[n_protects++] = value;
@@ -102,6 +109,12 @@ void hil_apply_wiring(void)
 
 void hil_attach_wiring(void)
 {
+    for (int k = 0; k < N_SCI; k++) {
+        if (!hil_options.sci_links[k]) continue;
+        uint32_t baud;
+        int index = hil_link_open(hil_options.sci_links[k], &baud);
+        hil_sci_attach(HIL_B, k, index, baud);
+    }
     for (int k = 0; k < N_ADC; k++)
         for (int c = 0; c < 16; c++)
             if (hil_options.adc_inputs[k][c])

@@ -48,6 +48,7 @@ void hil_stop(const char *fmt, ...) __attribute__((noreturn, format(printf, 1, 2
 void hil_site_stop(const HilSite *site, const char *fmt, ...)
     __attribute__((noreturn, format(printf, 2, 3)));
 void hil_background_wait(int64_t until); /* the background loop waits for bus time */
+void hil_background_poll(void); /* ...ends its turn polling: it goes on at the next wake */
 int hil_on_runtime_thread(void);         /* not in main(): the runtime or an ISR */
 long long hil_wall_us(void);             /* the monotonic clock, for the watchdog */
 extern const NodeOps hil_runtime_ops;
