@@ -37,7 +37,7 @@ SETUP = """    SCI_performSoftwareReset(SCIA_BASE);
 """
 
 TALKER = HEAD + f"""
-static const char message[] = "{MESSAGE.decode()}";
+static const char message[128] = "{MESSAGE.decode()}"; /* (128: 64 words of it) */
 
 void main(void)
 {{
@@ -74,7 +74,15 @@ void main(void)
 """
 
 
-def run(directory: Path, talker: str, listener: str, duration: float = 0.01) -> Any:
+# a C28x-style string: a char array cast to uint16_t * (a C28x char is 16 bits)
+WORDS = """    uint16_t words[64];
+    for (int i = 0; i < 64; i++) words[i] = (uint16_t)message[i];
+    SCI_writeCharArray(SCIA_BASE, words, 64);"""
+CHAR_TALKER = TALKER.replace(WORDS, "    SCI_writeCharArray(SCIA_BASE, (uint16_t *)message, 64);")
+
+
+def run(directory: Path, talker: str, listener: str, duration: float = 0.01,
+        talker_keys: dict[str, str] | None = None) -> Any:
     directory.mkdir(parents=True, exist_ok=True)
     text = [f'name = "sci-test"\nduration = {duration}\n\n[[line]]\nname = "bus"\n'
             f'bitrate = 1000000\n\n[[serial]]\nname = "uart"\nbaud = {BAUD}\n']
@@ -82,8 +90,9 @@ def run(directory: Path, talker: str, listener: str, duration: float = 0.01) -> 
         # (the line at 1 Mbit/s: a report's frame is shorter than a byte at 115,200 baud)
         (directory / f"{name}.c").write_text(source.replace(", 500000,", ", 1000000,"))
         sci = 'sci = { A = "uart" }\n' if name != "Ack" else ""
+        keys = (talker_keys or {}) if name == "Talker" else {}
         text.append(f'[[board]]\nname = "{name}"\nmodel = "f28379d"\ncan = {{ A = "bus" }}\n'
-                    f"{sci}firmware = {firmware_table([f'{name}.c'])}\n")
+                    f"{sci}firmware = {firmware_table([f'{name}.c'], **keys)}\n")
     (directory / "system.toml").write_text("\n".join(text))
     (directory / "run").mkdir()
     return run_system(load_system(directory / "system.toml"), directory / "run")
@@ -112,6 +121,19 @@ def test_a_message_longer_than_the_fifo_arrives_back_to_back_at_the_baud(tmp_pat
         assert echo_report == {"received": 64, "overruns": 0, "framing_errors": 0}
         logs.append(done.log_path.read_bytes())
     assert logs[0] == logs[1]
+
+
+def test_a_c28x_char_string_is_sent_whole_with_byte_arrays(tmp_path: Path) -> None:
+    assert CHAR_TALKER != TALKER
+    received = []
+    for keys in ({}, {"defines": '{ HIL_SCI_BYTE_ARRAYS = "1" }'}):
+        done = run(tmp_path / str(len(keys)), CHAR_TALKER, echo(), talker_keys=keys)
+        received.append(bytes(data[1] for _, can_id, data, _ in frames(done.log_path)
+                              if can_id == 0x200))
+    # as uint16_t words, the host's 8-bit chars pair up: every other one goes out; as bytes,
+    # the message whole
+    assert received[0][:16] == MESSAGE[0:32:2]
+    assert received[1] == MESSAGE
 
 
 def test_a_listener_at_the_wrong_baud_rate_counts_a_framing_error_a_byte(tmp_path: Path) -> None:

@@ -92,13 +92,15 @@ void hil_SCI_clearInterruptStatus(HilSite site, uint32_t base, uint32_t flags)
     (void)flags;
 }
 
-void hil_SCI_write(HilSite site, uint32_t base, const uint16_t *data, uint16_t n, int block)
+void hil_SCI_write(HilSite site, uint32_t base, const void *data, int word, uint16_t n,
+                   int block)
 {
     HIL_API;
     SciModule *s = ready(base, &site);
     int k = (int)(s - HIL_B->sci);
     for (uint16_t i = 0; i < n; i++) {
-        uint8_t byte = (uint8_t)data[i]; /* (a C28x char array holds a byte a 16-bit word) */
+        uint8_t byte = word == 1 ? ((const uint8_t *)data)[i]
+                                 : (uint8_t)((const uint16_t *)data)[i]; /* (a byte a word) */
         while (block && hil_sci_tx_level(HIL_B, k) >= s->depth) {
             int64_t room = hil_sci_room_at(HIL_B, k);
             if (hil_on_runtime_thread() || room < 0)
@@ -128,9 +130,13 @@ uint16_t hil_SCI_read(HilSite site, uint32_t base, int block)
     return byte;
 }
 
-void hil_SCI_readCharArray(HilSite site, uint32_t base, uint16_t *array, uint16_t length)
+void hil_SCI_readCharArray(HilSite site, uint32_t base, void *array, int word, uint16_t length)
 {
-    for (uint16_t i = 0; i < length; i++) array[i] = hil_SCI_read(site, base, 1);
+    for (uint16_t i = 0; i < length; i++) {
+        uint16_t byte = hil_SCI_read(site, base, 1);
+        if (word == 1) ((uint8_t *)array)[i] = (uint8_t)byte;
+        else ((uint16_t *)array)[i] = byte;
+    }
 }
 
 int hil_SCI_query(HilSite site, uint32_t base, int what)

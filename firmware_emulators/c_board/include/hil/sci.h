@@ -75,22 +75,32 @@ void hil_SCI_setting(HilSite site, uint32_t base, int what);
 void hil_SCI_clearInterruptStatus(HilSite site, uint32_t base, uint32_t flags);
 #define SCI_clearInterruptStatus(base, flags) HIL_SCI(SCI_clearInterruptStatus, base, flags)
 
-void hil_SCI_write(HilSite site, uint32_t base, const uint16_t *data, uint16_t n, int block);
+/* The arrays are driverlib's uint16_t, a byte a word. C28x sources that pass a char string
+ * cast to uint16_t * (TI's SCI examples: a C28x char is 16 bits) build with
+ * -DHIL_SCI_BYTE_ARRAYS, and the arrays are then taken as the host's 8-bit chars. */
+#ifdef HIL_SCI_BYTE_ARRAYS
+#define HIL_SCI_ARRAY_WORD 1
+#else
+#define HIL_SCI_ARRAY_WORD 2
+#endif
+void hil_SCI_write(HilSite site, uint32_t base, const void *data, int word, uint16_t n,
+                   int block);
 #define SCI_writeCharBlockingFIFO(base, c) \
-    hil_SCI_write(HIL_SITE("SCI_writeCharBlockingFIFO"), base, &(uint16_t){(c)}, 1, 1)
+    hil_SCI_write(HIL_SITE("SCI_writeCharBlockingFIFO"), base, &(uint16_t){(c)}, 2, 1, 1)
 #define SCI_writeCharBlockingNonFIFO(base, c) \
-    hil_SCI_write(HIL_SITE("SCI_writeCharBlockingNonFIFO"), base, &(uint16_t){(c)}, 1, 1)
+    hil_SCI_write(HIL_SITE("SCI_writeCharBlockingNonFIFO"), base, &(uint16_t){(c)}, 2, 1, 1)
 #define SCI_writeCharNonBlocking(base, c) \
-    hil_SCI_write(HIL_SITE("SCI_writeCharNonBlocking"), base, &(uint16_t){(c)}, 1, 0)
+    hil_SCI_write(HIL_SITE("SCI_writeCharNonBlocking"), base, &(uint16_t){(c)}, 2, 1, 0)
 #define SCI_writeCharArray(base, array, length) \
-    hil_SCI_write(HIL_SITE("SCI_writeCharArray"), base, array, length, 1)
+    hil_SCI_write(HIL_SITE("SCI_writeCharArray"), base, array, HIL_SCI_ARRAY_WORD, length, 1)
 uint16_t hil_SCI_read(HilSite site, uint32_t base, int block);
 #define SCI_readCharBlockingFIFO(base) hil_SCI_read(HIL_SITE("SCI_readCharBlockingFIFO"), base, 1)
 #define SCI_readCharBlockingNonFIFO(base) \
     hil_SCI_read(HIL_SITE("SCI_readCharBlockingNonFIFO"), base, 1)
 #define SCI_readCharNonBlocking(base) hil_SCI_read(HIL_SITE("SCI_readCharNonBlocking"), base, 0)
-void hil_SCI_readCharArray(HilSite site, uint32_t base, uint16_t *array, uint16_t length);
-#define SCI_readCharArray(base, array, length) HIL_SCI(SCI_readCharArray, base, array, length)
+void hil_SCI_readCharArray(HilSite site, uint32_t base, void *array, int word, uint16_t length);
+#define SCI_readCharArray(base, array, length) \
+    HIL_SCI(SCI_readCharArray, base, array, HIL_SCI_ARRAY_WORD, length)
 
 /* levels and status */
 int hil_SCI_query(HilSite site, uint32_t base, int what);
