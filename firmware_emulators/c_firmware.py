@@ -28,6 +28,8 @@ from firmware_emulators.boards.spec import BoardSpec
 C_BOARD = Path(__file__).resolve().parent / "c_board"
 # the E2E checksum's one implementation, which the board model includes (e2e_crc.h)
 CONTRACT = Path(__file__).resolve().parents[1] / "bench" / "contract"
+# the CAN wire model's one implementation (a frame's bits: the internal loopback's timing)
+WIRE_BITS = Path(__file__).resolve().parents[1] / "bench" / "bus" / "wire_bits.h"
 RUNTIME = tuple(sorted((C_BOARD / "src").glob("*.c")))
 FLAGS = ("-std=gnu11", "-O2", "-g", "-pthread", "-Wall", "-Wno-unknown-pragmas")
 DEFAULT_BACKGROUND_BLOCKS = 10_000  # (docs/c-firmware.md: the background loop's turn)
@@ -106,7 +108,8 @@ def _flags(firmware: CFirmware, spec: BoardSpec) -> list[str]:
 def _runtime_flags(firmware: CFirmware, spec: BoardSpec) -> list[str]:
     """What the bench's runtime is compiled with: not the firmware's own includes and defines,
     so one build of it serves every firmware of a board model and variant."""
-    return [*_base_flags(firmware, spec), f"-I{C_BOARD / 'src'}", f"-I{CONTRACT}"]
+    return [*_base_flags(firmware, spec), f"-I{C_BOARD / 'src'}", f"-I{CONTRACT}",
+            f"-I{WIRE_BITS.parent}"]
 
 
 def _digest(parts: list[str], inputs: list[Path]) -> str:
@@ -126,7 +129,7 @@ def _digest(parts: list[str], inputs: list[Path]) -> str:
 
 def digest(firmware: CFirmware, spec: BoardSpec) -> str:
     inputs = [*firmware.sources, *firmware.dbc, *RUNTIME, *_headers(C_BOARD),
-              CONTRACT / "e2e_crc.h"]
+              CONTRACT / "e2e_crc.h", WIRE_BITS]
     for directory in firmware.include:
         inputs += _headers(directory)
     generated = [c_dbc.dbc_digest(firmware.dbc)] if firmware.dbc else []
@@ -203,7 +206,7 @@ def runtime_objects(firmware: CFirmware, spec: BoardSpec) -> list[Path]:
     """The runtime's objects for ``firmware``'s board model and variant, compiled once and
     cached like a firmware (by the compiler, the flags, and the runtime's own sources)."""
     cc, flags = compiler(), _runtime_flags(firmware, spec)
-    inputs = [*RUNTIME, *_headers(C_BOARD), CONTRACT / "e2e_crc.h"]
+    inputs = [*RUNTIME, *_headers(C_BOARD), CONTRACT / "e2e_crc.h", WIRE_BITS]
     done = cache_root() / f"runtime-{_digest(flags, inputs)}"
 
     def make(work: Path) -> None:

@@ -31,17 +31,18 @@ BITRATE = 500_000  # c_system's line
 
 def c_system(directory: Path, boards: dict[str, tuple[str, str]], duration: float = 0.1,
              bitrate: int = BITRATE, extra: str = "", firmware: dict[str, str] | None = None,
-             ) -> Path:
+             can: str = 'A = "bus"') -> Path:
     """A system of C boards, ``name -> (model, C source)`` (each board's firmware its own
     file), on one line ``bus``; the file's path. ``firmware``: more keys of the first
-    board's firmware table (TOML values)."""
+    board's firmware table (TOML values); ``can``: the first board's CAN wiring."""
     directory.mkdir(parents=True, exist_ok=True)
     text = [f'name = "c-test"\nduration = {duration}\n\n[[line]]\nname = "bus"\n'
             f"bitrate = {bitrate}\n"]
     for index, (name, (model, source)) in enumerate(boards.items()):
         (directory / f"{name}.c").write_text(source)
         table = firmware_table([f"{name}.c"], **(firmware or {} if index == 0 else {}))
-        text.append(f'[[board]]\nname = "{name}"\nmodel = "{model}"\ncan = {{ A = "bus" }}\n'
+        wiring = can if index == 0 else 'A = "bus"'
+        text.append(f'[[board]]\nname = "{name}"\nmodel = "{model}"\ncan = {{ {wiring} }}\n'
                     f"firmware = {table}\n")
     path = directory / "system.toml"
     path.write_text("\n".join(text) + extra)

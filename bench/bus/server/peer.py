@@ -43,6 +43,7 @@ class Port:
     held: list[Any] = field(default_factory=list)  # frames kept back while bus-off
     counted_until: int = 0  # bus-off: recessive bits counted up to this bus time
     wake_on_tx: bool = False  # its frames' confirmations wake it, at their end
+    self_ack: bool = False  # it acknowledges its own frames (FILTER_SELF_ACK)
 
 
 @dataclass(eq=False)

@@ -235,14 +235,19 @@ bool hil_CAN_getErrorCount(HilSite site, uint32_t base, uint32_t *rxCount, uint3
 void hil_CAN_enableTestMode(HilSite site, uint32_t base, uint16_t mode)
 {
     HIL_API;
-    module(base, &site);
-    hil_site_stop(&site, "test mode 0x%X is not emulated by hil-bench yet", mode);
+    CanModule *mod = module(base, &site);
+    if (mode != CAN_TEST_LBACK && mode != CAN_TEST_EXL)
+        hil_site_stop(&site, "test mode 0x%X: the bench emulates CAN_TEST_LBACK (internal "
+                      "loopback) and CAN_TEST_EXL (external loopback), one at a time; silent "
+                      "mode is not emulated", mode);
+    hil_can_test_mode(HIL_B, (int)(mod - HIL_B->can), mode);
 }
 
 void hil_CAN_disableTestMode(HilSite site, uint32_t base)
 {
     HIL_API;
-    module(base, &site);
+    CanModule *mod = module(base, &site);
+    hil_can_test_mode(HIL_B, (int)(mod - HIL_B->can), 0);
 }
 
 void hil_CAN_enableRetry(HilSite site, uint32_t base)

@@ -116,7 +116,8 @@ typedef struct {
     void (*send)(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
                  const uint8_t *data);
     /* its receive filters, and whether its frames' confirmations must wake it */
-    void (*filters)(Board *b, int line, const uint32_t (*entries)[3], int n, int wake_on_tx);
+    void (*filters)(Board *b, int line, const uint32_t (*entries)[3], int n, int wake_on_tx,
+                    int self_ack);
     int (*run_isr)(Board *b, Source *s, uint64_t *cycles); /* its body; 0, or -1: failed */
     void (*isr_ended)(Board *b, Source *s, int64_t end);   /* may be NULL */
     void (*triggered)(Board *b, Source *s);  /* a timer's trigger (ADC starts); may be NULL */
@@ -126,7 +127,7 @@ typedef struct {
 
 typedef struct { int64_t t; uint64_t seq; int kind, arg; uint32_t gen; } Event;
 /* (a fault at an instant comes first: it applies to everything the board does then) */
-enum { EV_FAULT, EV_TIMER, EV_DISPATCH, EV_BACKGROUND, EV_ADC };
+enum { EV_FAULT, EV_TIMER, EV_DISPATCH, EV_BACKGROUND, EV_ADC, EV_LOOP };
 
 /* The faults a board injects inside itself (firmware_emulators/boards/faults.py says what each
  * does): on its CAN modules, and on the protected frames it sends (model_e2e.c). */
@@ -179,6 +180,14 @@ typedef struct {
 
 typedef struct { int64_t t; int state, tec, rec; } ErrorEntry;
 
+/* test modes (driverlib's CAN_TEST_* values): external loopback (its frames go on the line
+ * and come back to its own objects; it acknowledges them itself) and internal loopback (they
+ * only come back, on an internal wire at the line's bit rate) */
+#define CAN_TEST_MODE_LBACK 0x0010
+#define CAN_TEST_MODE_EXL 0x0100
+#define CAN_LOOP_FRAMES 32
+typedef struct { int64_t end; uint32_t id; uint8_t flags, dlc, data[8]; int used; } LoopFrame;
+
 typedef struct {
     int attached, line, started;
     uint32_t int_enable, global_enable, global_flag, es;
@@ -191,6 +200,10 @@ typedef struct {
     int silenced;     /* fault: requests go nowhere (counted) */
     int64_t delay_ns; /* fault: frames leave this much after their ISR */
     uint64_t dropped, aborted, busy, suppressed;
+    int test_mode;      /* CAN_TEST_MODE_* */
+    int64_t bitrate;    /* its line's (for the internal loop) */
+    int64_t loop_free;  /* when the internal loop's wire is free */
+    LoopFrame loop[CAN_LOOP_FRAMES];
     ErrorEntry *history;
     size_t n_history, cap_history;
 } CanModule;
@@ -269,6 +282,11 @@ void hil_can_flush_filters(Board *b);
 uint32_t hil_can_int0id(const CanModule *mod);
 void hil_can_update_line(Board *b, int m);
 void hil_can_isr_ended(Board *b, int64_t end);
+int hil_can_of_line(const Board *b, int line); /* its module; -1: not a CAN module's line */
+void hil_can_test_mode(Board *b, int m, int mode);
+void hil_can_loop(Board *b, int m, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
+                  const uint8_t *data);   /* a frame onto the internal loop */
+void hil_can_looped(Board *b, int arg);  /* an EV_LOOP: its frame's EOF ended */
 
 /* SPI (model_spi.c); module k 0..2, chip select cs 0..3 */
 void hil_spi_config(Board *b, int k, int64_t bit_rate, int width);

@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "model.h"
+#include "wire_bits.h" /* the one model of a frame's bits (bench/bus) */
 
 #define CAN_INT_IE0 0x00000002UL
 #define CAN_INT_STATUS 0x00000004UL
@@ -82,7 +83,7 @@ static uint32_t full_mask(int ext) { return ext ? 0x1FFFFFFFu : 0x7FFu; }
  * request held behind a frame on its way, a background loop that may poll the requests. */
 static int needs_confirmations(const Board *b, const CanModule *mod)
 {
-    if (b->background_live) return 1;
+    if (b->background_live || (mod->test_mode & CAN_TEST_MODE_EXL)) return 1;
     for (int k = 1; k <= N_OBJECTS; k++)
         if (mod->obj[k].used && mod->obj[k].tx && (mod->obj[k].txie || mod->obj[k].held))
             return 1;
@@ -111,7 +112,8 @@ void hil_can_flush_filters(Board *b)
                                            (wake ? FILTER_WAKE : 0));
                 n++;
             }
-        b->ops->filters(b, mod->line, (const uint32_t(*)[3])entries, n, wake_on_tx);
+        b->ops->filters(b, mod->line, (const uint32_t(*)[3])entries, n, wake_on_tx,
+                        (mod->test_mode & CAN_TEST_MODE_EXL) != 0);
     }
 }
 
@@ -142,6 +144,9 @@ static void send_object(Board *b, CanModule *mod, int n, int64_t at)
     uint8_t flags = o->ext ? FLAG_EXTENDED : 0;
     if (at < 0) {
         hil_emit(b, mod->line, mod->delay_ns, o->id, flags, (uint8_t)o->len, o->data);
+    } else if (mod->test_mode & CAN_TEST_MODE_LBACK) { /* held data, on the internal loop */
+        hil_can_loop(b, (int)(mod - b->can), at > b->now ? at : b->now, o->id, flags,
+                     (uint8_t)o->len, o->data);
     } else { /* held data: not before its request took effect */
         b->ops->send(b, mod->line, at > b->now ? at : b->now, o->id, flags, (uint8_t)o->len,
                      o->data);
@@ -293,9 +298,68 @@ void hil_can_record(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, u
         CanModule *mod = &b->can[m];
         if (!mod->attached || mod->line != line) continue;
         int ext = flags & FLAG_EXTENDED ? 1 : 0;
-        if (flags & FLAG_ERROR) error_record(b, m, t, data);
-        else if (flags & FLAG_OWN) confirmed(b, m, id, ext, flags & FLAG_ABORT ? 1 : 0);
-        else receive(b, m, t, id, ext, dlc, data);
+        if (flags & FLAG_ERROR) {
+            error_record(b, m, t, data);
+        } else if (flags & FLAG_OWN) {
+            confirmed(b, m, id, ext, flags & FLAG_ABORT ? 1 : 0);
+            /* external loopback: its own frame comes back to its receive objects */
+            if ((mod->test_mode & CAN_TEST_MODE_EXL) && !(flags & FLAG_ABORT))
+                receive(b, m, t, id, ext, dlc, data);
+        } else if (!(mod->test_mode & CAN_TEST_MODE_LBACK)) { /* (internal: deaf to the line) */
+            receive(b, m, t, id, ext, dlc, data);
+        }
         return;
     }
+}
+
+/* --- test modes --- */
+
+int hil_can_of_line(const Board *b, int line)
+{
+    for (int m = 0; m < N_MODULES; m++)
+        if (b->can[m].attached && b->can[m].line == line) return m;
+    return -1;
+}
+
+void hil_can_test_mode(Board *b, int m, int mode)
+{
+    b->can[m].test_mode = mode;
+    b->can[m].filters_dirty = 1;
+}
+
+static int64_t bits_ns(const CanModule *mod, int64_t bits)
+{
+    return (bits * 1000000000LL + mod->bitrate / 2) / mod->bitrate; /* (the kernel's rounding) */
+}
+
+/* internal loopback: the frame takes its wire time, stuff bits included, after the one
+ * before it, in the order requested, and its EOF ends at the event */
+void hil_can_loop(Board *b, int m, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
+                  const uint8_t *data)
+{
+    CanModule *mod = &b->can[m];
+    int slot = 0;
+    while (slot < CAN_LOOP_FRAMES && mod->loop[slot].used) slot++;
+    if (slot == CAN_LOOP_FRAMES || mod->bitrate <= 0) {
+        b->failed = 1;
+        return;
+    }
+    int64_t start = t > mod->loop_free ? t : mod->loop_free;
+    int bits = frame_bit_count(id, flags & FLAG_EXTENDED ? 1 : 0, flags & FLAG_REMOTE ? 1 : 0,
+                               dlc, data);
+    LoopFrame *f = &mod->loop[slot];
+    *f = (LoopFrame){start + bits_ns(mod, bits), id, flags, dlc, {0}, 1};
+    memcpy(f->data, data, 8);
+    mod->loop_free = f->end + bits_ns(mod, INTERMISSION_BITS);
+    hil_schedule(b, f->end, EV_LOOP, m * CAN_LOOP_FRAMES + slot, 0);
+}
+
+void hil_can_looped(Board *b, int arg)
+{
+    CanModule *mod = &b->can[arg / CAN_LOOP_FRAMES];
+    LoopFrame f = mod->loop[arg % CAN_LOOP_FRAMES];
+    mod->loop[arg % CAN_LOOP_FRAMES].used = 0;
+    int m = arg / CAN_LOOP_FRAMES, ext = f.flags & FLAG_EXTENDED ? 1 : 0;
+    confirmed(b, m, f.id, ext, 0);
+    receive(b, m, f.end, f.id, ext, f.dlc, f.data);
 }

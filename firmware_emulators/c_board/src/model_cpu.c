@@ -38,7 +38,11 @@ int64_t hil_cycles_to_ns(const Board *b, uint64_t cycles)
 static int earlier(const Event *a, const Event *b)
 {
     if (a->t != b->t) return a->t < b->t;
-    if ((a->kind == EV_FAULT) != (b->kind == EV_FAULT)) return a->kind == EV_FAULT;
+    /* (at one instant a fault first, then a frame's end on the internal loop, as the kernel
+     * delivers a line's frames before the wake's events) */
+    int ra = a->kind == EV_FAULT ? 0 : a->kind == EV_LOOP ? 1 : 2;
+    int rb = b->kind == EV_FAULT ? 0 : b->kind == EV_LOOP ? 1 : 2;
+    if (ra != rb) return ra < rb;
     return a->seq < b->seq;
 }
 
@@ -86,6 +90,7 @@ void hil_run_events(Board *b, int64_t now)
         else if (e.kind == EV_TIMER) timer_fire(b, e.arg, e.gen);
         else if (e.kind == EV_DISPATCH) hil_dispatch(b);
         else if (e.kind == EV_ADC) hil_adc_done(b, e.arg);
+        else if (e.kind == EV_LOOP) hil_can_looped(b, e.arg);
         else if (b->ops->background) b->ops->background(b);
     }
 }
@@ -142,6 +147,11 @@ static void send(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, uint
 {
     int sci = hil_sci_of_line(b, line);
     if (sci >= 0) hil_sci_released(b, sci, t, dlc, from_isr);
+    int can = hil_can_of_line(b, line);
+    if (can >= 0 && (b->can[can].test_mode & CAN_TEST_MODE_LBACK)) {
+        if (!(flags & FLAG_ABORT)) hil_can_loop(b, can, t, id, flags, dlc, data);
+        return; /* (internal loopback: nothing goes on the line) */
+    }
     b->ops->send(b, line, t, id, flags, dlc, data);
 }
 

@@ -86,7 +86,8 @@ void hil_attach_modules(void)
         if (!line) continue;
         hil_rt.line_names[m] = line;
         hil_can_attach(HIL_B, m, hil_link_open(line, &hil_rt.line_bitrates[m]));
-        hil_link_filters(HIL_B->can[m].line, NULL, 0, 0, 1); /* nothing until objects are set up */
+        hil_link_filters(HIL_B->can[m].line, NULL, 0, 0, 1, 0); /* nothing until objects are set up */
+        HIL_B->can[m].bitrate = hil_rt.line_bitrates[m];
         HIL_B->can[m].filters_dirty = 0;
         HIL_B->can[m].wake_on_tx = 1;
     }

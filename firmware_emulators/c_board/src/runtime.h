@@ -30,7 +30,7 @@ extern const char *hil_current_isr; /* the ISR running, for a crash line */
 void hil_link_connect(void);
 int hil_link_open(const char *line, uint32_t *bitrate); /* the line's index */
 void hil_link_filters(int line, const uint32_t (*entries)[3], int n, int accept_all,
-                      int wake_on_tx);
+                      int wake_on_tx, int self_ack);
 void hil_out_record(int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
                     const uint8_t *data);
 const char *hil_link_wait(void); /* the next wake (now set, records dispatched); NULL: ended */
