@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import can
+import pytest
 
 from bench.systems.runner import run_system
 from bench.systems.toml_file import load_system
@@ -89,9 +90,20 @@ def system(directory: Path, source: str = ADC_NODE, wiring: str = 'adc = { A0 = 
     return path
 
 
+def on_adcint(number: int) -> str:
+    """ADC_NODE with its ISR on ADCINT ``number`` (1: PIE group 1; 2-4: group 10)."""
+    if number == 1:
+        return ADC_NODE
+    return (ADC_NODE.replace("ADC_INT_NUMBER1", f"ADC_INT_NUMBER{number}")
+            .replace("INT_ADCA1", f"INT_ADCA{number}")
+            .replace("INTERRUPT_ACK_GROUP1)", "INTERRUPT_ACK_GROUP10)"))
+
+
+@pytest.mark.parametrize("number", [1, 2, 4])
 def test_a_timer_started_conversion_interrupts_at_its_end_with_the_inputs_code(
-        tmp_path: Path) -> None:
-    done = run_system(load_system(system(tmp_path)), tmp_path)
+        tmp_path: Path, number: int) -> None:
+    assert on_adcint(number).count(f"ADC_INT_NUMBER{number}") == 4
+    done = run_system(load_system(system(tmp_path, on_adcint(number))), tmp_path)
     sent = [(t, int.from_bytes(d[:2], "little"), int.from_bytes(d[2:], "little"))
             for t, i, d, _ in frames(done.log_path) if i == 0x100]
     bits = [reference_frame_bits(m) for m in can.LogReader(str(done.log_path))

@@ -13,7 +13,7 @@
 #define NS_PER_S 1000000000LL
 #define NO_WAKE (-1LL)
 #define MAX_EVENTS 256
-#define MAX_SOURCES 16
+#define MAX_SOURCES 32 /* every vector of model_cpu.c's table once, at most */
 #define N_OBJECTS 32
 #define N_MODULES 2
 #define N_TIMERS 3

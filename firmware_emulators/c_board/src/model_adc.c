@@ -108,10 +108,10 @@ void hil_adc_done(Board *b, int arg)
             adc->int_overflow[i] = 1;
             continue;
         }
-        if (i == 0) { /* ADCINT1: INT_ADCA1 .. INT_ADCD1 */
-            static const uint32_t VECTOR[N_ADC] = {0x0101, 0x0102, 0x0103, 0x0106};
-            Source *s = hil_source(b, VECTOR[k]);
-            if (s) hil_raise(b, s);
-        }
+        /* ADCINT1: INT_ADCA1 .. INT_ADCD1 (PIE group 1); ADCINT2-4: group 10, four
+         * channels an ADC (INT_ADCA_EVT, then INT_ADCA2 .. INT_ADCA4) */
+        static const uint32_t ADCINT1[N_ADC] = {0x0101, 0x0102, 0x0103, 0x0106};
+        Source *s = hil_source(b, i == 0 ? ADCINT1[k] : (uint32_t)(0x0A00 + k * 4 + 1 + i));
+        if (s) hil_raise(b, s);
     }
 }

@@ -101,8 +101,13 @@ static const struct { uint32_t number; const char *what; } VECTORS[] = {
     {0x0101, "ADCA1"}, {0x0102, "ADCB1"}, {0x0103, "ADCC1"}, {0x0106, "ADCD1"},
     {0x0107, "TIMER0"}, {0x0901, "SCIA_RX"}, {0x0902, "SCIA_TX"}, {0x0903, "SCIB_RX"},
     {0x0904, "SCIB_TX"}, {0x0905, "CANA0"}, {0x0906, "CANA1"}, {0x0907, "CANB0"},
-    {0x0908, "CANB1"}, {0x0D00, "TIMER1"}, {0x0E00, "TIMER2"},
+    {0x0908, "CANB1"}, {0x0A02, "ADCA2"}, {0x0A03, "ADCA3"}, {0x0A04, "ADCA4"},
+    {0x0A06, "ADCB2"}, {0x0A07, "ADCB3"}, {0x0A08, "ADCB4"}, {0x0A0A, "ADCC2"},
+    {0x0A0B, "ADCC3"}, {0x0A0C, "ADCC4"}, {0x0A0E, "ADCD2"}, {0x0A0F, "ADCD3"},
+    {0x0A10, "ADCD4"}, {0x0D00, "TIMER1"}, {0x0E00, "TIMER2"},
 };
+
+_Static_assert(sizeof VECTORS / sizeof VECTORS[0] <= MAX_SOURCES, "a source for every vector");
 
 Source *hil_source(Board *b, uint32_t number)
 {

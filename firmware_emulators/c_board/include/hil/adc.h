@@ -1,10 +1,10 @@
 /* The ADC as driverlib's adc.h names it: 12-bit single-ended conversions over 0..3.0 V of
  * the inputs the board's wiring gives (a system file's adc = { A0 = "SIGNAL" }: channel 0 of
  * ADC-A reads that I/O signal, in volts), started by software or a CPU timer, with
- * end-of-conversion flags; ADCINT1 interrupts the CPU (INT_ADCA1 ...). The F28335 has one ADC,
- * ADC-A here, with 16 channels; the F28379D ADC-A..D. ePWM triggers are not modelled (ePWM is
- * not emulated): a SOC set up for one stops the board. 16-bit and differential modes are not
- * modelled either. */
+ * end-of-conversion flags; ADCINT1-4 interrupt the CPU (INT_ADCA1, INT_ADCA2 ...). The
+ * F28335 has one ADC, ADC-A here, with 16 channels; the F28379D ADC-A..D. ePWM triggers are
+ * not modelled (ePWM is not emulated): a SOC set up for one stops the board. 16-bit and
+ * differential modes are not modelled either. */
 #ifndef HIL_ADC_H
 #define HIL_ADC_H
 
