@@ -8,8 +8,8 @@
  * __sanitizer_cov_trace_pc at the start of each of its basic blocks: the callback counts them
  * and, at the turn's end, switches back to the runtime from there, on main()'s own stack. The
  * turn is a count, not a time: where main() is cut depends on its code only, never on the
- * host's load (a CPU-time quantum lost one turn in ~30,000 on a loaded host: the host's
- * stolen time counts as the thread's). HAL calls are the bench's (not instrumented): one in
+ * host's load (a CPU-time quantum lost one turn in ~30,000 on a loaded host: time the host
+ * took from the thread still counted as its CPU time). HAL calls are the bench's (not instrumented): one in
  * progress finishes first, so the model is never seen half changed. INTM: inside
  * DINT .. EINT main() is not cut, and ISRs wait, as on the chip. One thread, two stacks: the
  * ISRs never run while main() runs, and no scheduler sits between them.
