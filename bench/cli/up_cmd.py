@@ -132,15 +132,20 @@ def print_summary(done: Any, report: TimingReport) -> None:
     out = console()
     print_kernel_summary(done.kernel, out)
     boards = Table(title="boards")
-    for column in ("board", "CPU load", "overruns", "lost interrupts"):
-        boards.add_column(column, justify="left" if column == "board" else "right")
+    # C boards: what main()'s background loop did (docs/c-firmware.md)
+    loops = {name: b["background"] for name, b in done.boards.items() if "background" in b}
+    columns = ("board", "CPU load", "overruns", "lost interrupts", *(("main()",) if loops else ()))
+    for column in columns:
+        boards.add_column(column, justify="left" if column in ("board", "main()") else "right")
     crashed = sorted(name for name, entry in report["boards"].items() if "crashed" in entry)
     for name, entry in report["boards"].items():
+        loop = loops.get(name)
+        main = (f"{loop['state']}, {loop['turns']} turns" if loop else "-",) if loops else ()
         if name in crashed:
-            boards.add_row(name, "crashed (fault)", "-", "-")
+            boards.add_row(name, "crashed (fault)", "-", "-", *main)
             continue
         boards.add_row(name, f"{entry['cpu_load_percent']:.1f} %", str(entry["overruns"]),
-                       str(entry["lost_interrupts"]))
+                       str(entry["lost_interrupts"]), *main)
     out.print(boards)
     if done.system.faults:
         from bench.systems.fault_events import fault_events, print_fault_events

@@ -4,6 +4,7 @@ the Python controller's, byte for byte, run after run."""
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 from hil_tests.c_firmware.c_systems import ROOT, frames, up
@@ -18,6 +19,10 @@ def test_the_c_controller_gives_the_python_controllers_log(tmp_path: Path) -> No
         done = up(EXAMPLES / example / "system.toml", "--duration", "0.5", "--log", log,
                   "--report", report)
         assert done.returncode == 0, done.stdout + done.stderr
+        # the boards table says what a C board's main() did: the example's idles after set-up
+        main_column = re.search(r"Controller .*│ (\S.*\S) +│\n", done.stdout)
+        assert (main_column and main_column[1]) == ("idle, 2 turns" if example == "c_board"
+                                                    else None)
         logs.append(log.read_bytes())
     assert logs[0] == logs[1] == logs[2]
     assert len(frames(tmp_path / "0.blf")) == 98  # 49 sensor values and 49 commands
