@@ -39,11 +39,15 @@ def test_realtime_run_keeps_pace_and_wire_timing(start_kernel: KernelFactory) ->
     # step yielded before its line needed it leaves at its millisecond and ends exactly one
     # frame time later; the bus does not wait for a step that takes longer (a loaded machine):
     # that frame leaves when it reached the kernel, and a step later than a whole period skips
-    # the periods it missed, each counted: frames and skipped periods make the 1000.
+    # the periods it missed, each counted. Its 1001 periods (0 .. 1000 ms) end as frames,
+    # skipped periods, or frames still on their way when bus time ends (the line's
+    # queued_at_end: the one of the 1 s instant, and a late step's); only the step of the
+    # 1 s instant itself may not have run by then.
     ends = [round(msg.timestamp * 1e6) for msg in frames]
     assert all(a < b for a, b in itertools.pairwise(ends))  # in order, one at a time
     skipped = kernel.report()["participant_steps_us"]["ticker"]["skipped_periods"]
-    assert len(frames) + skipped == 1000, (len(frames), skipped)
+    at_end = kernel.report()["lines"]["test.line"]["queued_at_end"]
+    assert 1000 <= len(frames) + skipped + at_end <= 1001, (len(frames), skipped, at_end)
     exact = [end % 1000 == frame_bits(msg) for end, msg in zip(ends, frames, strict=True)]
     assert sum(exact) >= 0.9 * len(frames), f"{sum(exact)} of {len(frames)} at wire time"
     report = kernel.report()
