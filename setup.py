@@ -50,7 +50,7 @@ setup(cmdclass={"build_py": BuildPyWithDbc},
                              depends=["firmware_emulators/stribeck.h"],
                              extra_compile_args=["-ffp-contract=off"]),
                    # the board model, one for Python and C firmware (the C boards compile the
-                   # same sources into their own executables: firmware_emulators/c_firmware.py)
+                   # same sources into their own shared objects: firmware_emulators/c_firmware.py)
                    Extension("firmware_emulators.hal._model",
                              ["firmware_emulators/hal/_model.c",
                               "firmware_emulators/hal/_model_can.c",

@@ -1,8 +1,9 @@
 """A C node against a Python node doing the same job: N boards on one 1 Mbit/s line, each a
 250 Hz timer ISR that sends one 8-byte frame (a PALExo sensor node's shape), as Python firmware
-(packed, the default placement) and as C firmware (a process per board), through whole
-``hil-bench up`` runs. Per bus second: the boards' CPU and wakes, the kernel's, the total; and
-the ratio C / Python, measured in turns in the same script.
+and as C firmware, both packed (the default placement: a process per CPU, C boards in their
+hosts, firmware_emulators/c_host.py), through whole ``hil-bench up`` runs. Per bus second: the
+boards' CPU and wakes, the kernel's, the total; and the ratio C / Python, measured in turns in
+the same script.
 
     python benchmarks/bench_c_boards.py --boards 16 --repeat 3
 

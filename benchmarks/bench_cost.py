@@ -46,7 +46,7 @@ def kind_of(cmdline: list[str], parent: int, pid: int) -> str:
     if "bench bus" in text:
         return "kernel"
     if "processes.packed" in text or "processes.runner" in text or "--can-kind" in text:
-        return "boards"  # (a C board: its own executable, firmware_emulators/c_firmware.py)
+        return "boards"  # (C boards: their host, firmware_emulators/c_host.py)
     if ".plant" in text or "plant." in text:
         return "plant"
     return "host"

@@ -1,5 +1,7 @@
 """C firmware for an emulated board: the user's sources, compiled for the host against the
-bench's driverlib (``firmware_emulators/c_board``), into one executable per board model.
+bench's driverlib (``firmware_emulators/c_board``), into one shared object per board: the firmware
+with the bench's runtime, every symbol hidden but its entry, so that several boards can share a
+process (its host, :mod:`firmware_emulators.c_host`) and each keeps its own globals.
 
 A build is cached by content: the digest covers the compiler and its version, every flag,
 the user's sources, every header under their include directories, the bench's own runtime
@@ -36,6 +38,9 @@ DEFAULT_BACKGROUND_BLOCKS = 10_000  # (docs/c-firmware.md: the background loop's
 # the firmware's own code calls the runtime at each of its basic blocks: the background
 # loop's turn is counted in them (c_board/src/background.c)
 COUNT_BLOCKS = ("-fsanitize-coverage=trace-pc",)
+PIC = ("-fPIC",)  # (a shared object)
+# a board exports its entry alone (c_board/src/board_entry.h): the rest is its own
+EXPORTS = C_BOARD / "src" / "board.map"
 # what a variant adds, to every source (compile, link) and to the firmware's own only
 VARIANTS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "": ((), ()),
@@ -108,11 +113,11 @@ def _flags(firmware: CFirmware, spec: BoardSpec) -> list[str]:
 def _runtime_flags(firmware: CFirmware, spec: BoardSpec) -> list[str]:
     """What the bench's runtime is compiled with: not the firmware's own includes and defines,
     so one build of it serves every firmware of a board model and variant."""
-    return [*_base_flags(firmware, spec), f"-I{C_BOARD / 'src'}", f"-I{CONTRACT}",
-            f"-I{WIRE_BITS.parent}"]
+    return [*_base_flags(firmware, spec), *PIC, "-fvisibility=hidden", f"-I{C_BOARD / 'src'}",
+            f"-I{CONTRACT}", f"-I{WIRE_BITS.parent}"]
 
 
-def _digest(parts: list[str], inputs: list[Path]) -> str:
+def content_digest(parts: list[str], inputs: list[Path]) -> str:
     """The compiler and its version, ``parts`` (flags), and every input's path and bytes."""
     cc = compiler()
     h = hashlib.sha256()
@@ -129,15 +134,15 @@ def _digest(parts: list[str], inputs: list[Path]) -> str:
 
 def digest(firmware: CFirmware, spec: BoardSpec) -> str:
     inputs = [*firmware.sources, *firmware.dbc, *RUNTIME, *_headers(C_BOARD),
-              CONTRACT / "e2e_crc.h", WIRE_BITS]
+              CONTRACT / "e2e_crc.h", WIRE_BITS, EXPORTS]
     for directory in firmware.include:
         inputs += _headers(directory)
     generated = [c_dbc.dbc_digest(firmware.dbc)] if firmware.dbc else []
-    return _digest([spec.name, *_flags(firmware, spec), *VARIANTS[firmware.variant][1],
+    return content_digest([spec.name, *_flags(firmware, spec), *VARIANTS[firmware.variant][1],
                     *COUNT_BLOCKS, *generated], inputs)
 
 
-def _cached(done: Path, outputs: list[Path], make: Callable[[Path], None]) -> list[Path]:
+def cached(done: Path, outputs: list[Path], make: Callable[[Path], None]) -> list[Path]:
     """``outputs`` (paths under ``done``), made by ``make(folder)`` unless all are there: in
     a folder of its own, renamed whole into place (a racing build of the same digest leaves
     one whole folder)."""
@@ -160,13 +165,13 @@ def _cached(done: Path, outputs: list[Path], make: Callable[[Path], None]) -> li
 
 
 def build(firmware: CFirmware, spec: BoardSpec) -> Path:
-    """The executable of ``firmware`` on ``spec``'s part, compiled unless cached. Its folder
-    keeps the objects too (a coverage build's notes files are read after a run)."""
+    """The shared object of ``firmware`` on ``spec``'s part, compiled unless cached. Its
+    folder keeps the objects too (a coverage build's notes files are read after a run)."""
     for source in firmware.sources:
         if not source.is_file():
             raise FirmwareBuildError(f"C source {source} does not exist")
     done = cache_root() / digest(firmware, spec)
-    return _cached(done, [done / "board"],
+    return cached(done, [done / "board.so"],
                    lambda work: _compile(with_dbc_code(firmware), spec, work))[0]
 
 
@@ -182,12 +187,12 @@ def with_dbc_code(firmware: CFirmware) -> CFirmware:
         for dbc in firmware.dbc:
             c_dbc.generate(dbc, work)
 
-    _cached(done, [done / f"{name}{suffix}" for name in names for suffix in (".h", ".c")], make)
+    cached(done, [done / f"{name}{suffix}" for name in names for suffix in (".h", ".c")], make)
     return replace(firmware, sources=(*firmware.sources, *(done / f"{n}.c" for n in names)),
                    include=(*firmware.include, done), dbc=())
 
 
-def _run(argv: list[str], cwd: Path) -> None:
+def run_compiler(argv: list[str], cwd: Path) -> None:
     result = subprocess.run(argv, cwd=cwd, capture_output=True, text=True, check=False)
     if result.returncode != 0:
         output = (result.stderr + result.stdout).strip()
@@ -207,13 +212,14 @@ def runtime_objects(firmware: CFirmware, spec: BoardSpec) -> list[Path]:
     cached like a firmware (by the compiler, the flags, and the runtime's own sources)."""
     cc, flags = compiler(), _runtime_flags(firmware, spec)
     inputs = [*RUNTIME, *_headers(C_BOARD), CONTRACT / "e2e_crc.h", WIRE_BITS]
-    done = cache_root() / f"runtime-{_digest(flags, inputs)}"
+    done = cache_root() / f"runtime-{content_digest(flags, inputs)}"
 
     def make(work: Path) -> None:
         for source in RUNTIME:
-            _run([cc, *flags, "-c", str(source), "-o", str(work / f"hil_{source.stem}.o")], work)
+            run_compiler([cc, *flags, "-c", str(source), "-o", str(work / f"hil_{source.stem}.o")],
+                         work)
 
-    return _cached(done, [done / f"hil_{source.stem}.o" for source in RUNTIME], make)
+    return cached(done, [done / f"hil_{source.stem}.o" for source in RUNTIME], make)
 
 
 def _compile(firmware: CFirmware, spec: BoardSpec, workdir: Path) -> None:
@@ -222,19 +228,23 @@ def _compile(firmware: CFirmware, spec: BoardSpec, workdir: Path) -> None:
     objects = []
     for index, source in enumerate(firmware.sources):
         obj = workdir / object_name(index)
-        _run([cc, *flags, *own, *COUNT_BLOCKS, "-Dmain=hil_firmware_main", "-c", str(source),
-              "-o", str(obj)], workdir)
+        run_compiler([cc, *flags, *own, *PIC, *COUNT_BLOCKS, "-Dmain=hil_firmware_main", "-c",
+                      str(source), "-o", str(obj)], workdir)
         objects.append(obj)
     objects += runtime_objects(firmware, spec)
     # (-z now: every symbol bound at start, not at its first call inside a timed turn)
-    _run([cc, "-pthread", "-Wl,-z,now", *link, *own[:1], *map(str, objects), "-lm", "-o",
-          str(workdir / "board")], workdir)
+    # (-z defs: a call nothing defines fails here, named, not when the host loads it)
+    run_compiler([cc, "-shared", "-pthread", "-Wl,-z,now,-z,defs",
+                  f"-Wl,--version-script={EXPORTS}",
+                  *link, *own[:1], *map(str, objects), "-lm", "-o", str(workdir / "board.so")],
+                 workdir)
 
 
-def board_argv(executable: Path, firmware: CFirmware, spec: BoardSpec, name: str, socket: str,
+def board_argv(shared_object: Path, firmware: CFirmware, spec: BoardSpec, name: str,
                can: dict[str, str], report: str | None) -> list[str]:
-    """How the runner starts a C board (firmware_emulators/c_board/src/options.c)."""
-    argv = [str(executable), "--socket", socket, "--name", name, "--part", spec.part,
+    """A C board's part of its host's command line (c_board/src/options.c): its shared
+    object, then its options."""
+    argv = [str(shared_object), "--name", name, "--part", spec.part,
             "--clock", str(spec.clock_hz), "--can-kind", spec.can_kind, "--gpio", str(spec.gpio),
             "--background-blocks", str(firmware.background_blocks),
             "--hang-s", repr(firmware.hang_s)]

@@ -1,6 +1,7 @@
 """``hil-bench build SYSTEM.toml [--board NAME]``: compile the C firmware of a system's boards
-(docs/c-firmware.md) as ``hil-bench up`` would, and say where each executable is: cached by
-content, so a second build of the same sources does not compile. A compile error is the
+(docs/c-firmware.md) as ``hil-bench up`` would, and say where each board's shared object and
+their host's executable are: cached by content, so a second build of the same sources does
+not compile. A compile error is the
 compiler's output, exit 2."""
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ def run(args: argparse.Namespace) -> int:
     from bench.systems.toml_file import load_system
     from firmware_emulators.boards.spec import board_spec
     from firmware_emulators.c_firmware import CFirmware, build
+    from firmware_emulators.c_host import host_executable
 
     system = with_variant(load_system(args.system), args)
     boards = [b for b in system.boards if args.board in (None, b.name)]
@@ -37,7 +39,9 @@ def run(args: argparse.Namespace) -> int:
                           "runs C firmware (firmware = { c = [...] })")
     for board, firmware in built:
         assert isinstance(firmware, CFirmware)
-        executable = build(firmware, board_spec(board.model))
+        shared_object = build(firmware, board_spec(board.model))
         print(f"{board.name} ({board.model}{VARIANT_HELP.get(firmware.variant, '')}): "
-              f"{executable}")
+              f"{shared_object}")
+    for variant in sorted({firmware.variant for _, firmware in built}):
+        print(f"host{VARIANT_HELP.get(variant, '')}: {host_executable(variant)}")
     return 0

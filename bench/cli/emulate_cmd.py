@@ -70,6 +70,7 @@ def run_c(args: argparse.Namespace) -> int:
     from bench.bus.paths import resolve_socket_path
     from firmware_emulators.boards.spec import board_spec
     from firmware_emulators.c_firmware import CFirmware, board_argv, build
+    from firmware_emulators.c_host import host_argv
 
     for flag in ("param", "fault"):
         if getattr(args, flag):
@@ -91,14 +92,14 @@ def run_c(args: argparse.Namespace) -> int:
                          dbc=tuple(p.resolve() for p in args.dbc))
     spec = board_spec(args.board)
     argv = board_argv(build(firmware, spec), firmware, spec,
-                      args.name or f"{args.board}-{args.node_id}",
-                      str(resolve_socket_path(args.socket)), pairs(args.can, "--can"),
+                      args.name or f"{args.board}-{args.node_id}", pairs(args.can, "--can"),
                       None if args.report is None else str(args.report))
     for module, signal in sorted(pairs(args.spi, "--spi").items()):
         argv += ["--encoder", f"{module.upper()}={signal}"]
     for port, link in sorted(pairs(args.sci, "--sci").items()):
         argv += ["--sci", f"{spec.sci_port(port)}={link}"]
-    os.execv(argv[0], argv)  # the board is this process from here on
+    argv = host_argv(firmware.variant, str(resolve_socket_path(args.socket)), [argv])
+    os.execv(argv[0], argv)  # the board's host is this process from here on
 
 
 def run(args: argparse.Namespace) -> int:

@@ -1,19 +1,20 @@
-"""The processes that carry a run's boards, and what they report: each process reads its job
-(one board or several, :mod:`bench.systems.placement`) from a file the runner writes once; a
-board the run's faults crash or stop always alone, and its killed process expected."""
+"""The processes that carry a run's boards, and what they report: each Python process reads
+its job (one board or several, :mod:`bench.systems.placement`) from a file the runner writes
+once, each C board host (:mod:`bench.systems.c_board_process`) its command line; a board the
+run's faults crash or stop always alone, and its killed process expected."""
 
 from __future__ import annotations
 
 import json
 import signal
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
 from bench.errors import BenchError
 from bench.procs import Child
 from bench.systems import external
-from bench.systems.c_board_process import c_board_process
+from bench.systems.c_board_process import alone, c_boards_process
 from bench.systems.fault_plan import FaultPlan
 from bench.systems.model import Board, System
 from bench.systems.placement import board_groups
@@ -35,13 +36,12 @@ def board_processes(system: System, boards: list[Board], placement: str, socket:
     from firmware_emulators.processes.board_jobs import BoardJob, write_jobs
 
     moved = buses or {}
-    for board in boards:
-        if isinstance(board.firmware, CFirmware):  # a process of its own, always
-            yield c_board_process(board, system, socket, reports[board.name], plan, moved)
-    boards = [b for b in boards if not isinstance(b.firmware, CFirmware)]
-    alone = [[b] for b in boards if b.name in plan.isolated]
-    rest = [b for b in boards if b.name not in plan.isolated]
-    for index, group in enumerate(alone + board_groups(rest, placement, bool(moved))):
+    c_boards = [b for b in boards if isinstance(b.firmware, CFirmware)]
+    for group in groups(c_boards, placement, plan, alone):  # C boards: their hosts
+        yield c_boards_process(group, system, socket, reports, plan, moved)
+    python_boards = [b for b in boards if not isinstance(b.firmware, CFirmware)]
+    for index, group in enumerate(groups(python_boards, placement, plan, lambda b: False,
+                                         bool(moved))):
         extra = {k: v for b in group for k, v in external.board_env(b, system, moved).items()}
         jobs = [BoardJob(b.model, str(b.firmware), b.name, b.node_id, system.seed,
                          external.board_can(b, moved), dict(b.sci), dict(b.params),
@@ -52,6 +52,15 @@ def board_processes(system: System, boards: list[Board], placement: str, socket:
         name = group[0].name if len(group) == 1 else f"boards {', '.join(b.name for b in group)}"
         yield Child.python(name, ["-m", "firmware_emulators.processes.packed", str(path)],
                            {**env, **extra})
+
+
+def groups(boards: list[Board], placement: str, plan: FaultPlan,
+           needs_alone: Callable[[Board], bool], on_buses: bool = False) -> list[list[Board]]:
+    """The processes' boards: those the plan crashes or stops, and those ``needs_alone``
+    says, one per process; the rest as the placement groups them."""
+    single = [b for b in boards if b.name in plan.isolated or needs_alone(b)]
+    rest = [b for b in boards if b not in single]
+    return [[b] for b in single] + board_groups(rest, placement, on_buses)
 
 
 def ends(output: str, keep: int = 1500) -> str:

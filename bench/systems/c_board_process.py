@@ -1,7 +1,8 @@
-"""A board that runs C firmware: its executable (built when the system was loaded; the cache
-has it) in a process of its own, so that its crash and its globals are its own; and what it is
-told besides its firmware: the protected messages of its lines, from their DBCs, and the faults
-its board model injects (firmware_emulators/c_board/src/model_e2e.c)."""
+"""Boards that run C firmware: their shared objects (built when the system was loaded; the cache
+has them) in a host process (``firmware_emulators.c_host``), one board or several, each with its
+own globals; and what each is told besides its firmware: the protected messages of its lines,
+from their DBCs, and the faults its board model injects (firmware_emulators/c_board/src/
+model_e2e.c)."""
 
 from __future__ import annotations
 
@@ -18,34 +19,47 @@ from bench.systems.model import Board, System
 from firmware_emulators.c_firmware import CFirmware
 
 
-def c_board_process(board: Board, system: System, socket: Path, report: Path, plan: FaultPlan,
-                    buses: Mapping[str, str]) -> Child:
-    """A board running C firmware: its executable (built when the system was loaded; the
-    cache has it), a process of its own, so that its crash and its globals are its own."""
+def alone(board: Board) -> bool:
+    """A C board that needs a process of its own: one a person debugs (gdb stops the whole
+    process), a sanitized or coverage build (a finding, or its counts, are its own)."""
+    assert isinstance(board.firmware, CFirmware)
+    return board.firmware.debug or board.firmware.variant != ""
+
+
+def c_boards_process(group: list[Board], system: System, socket: Path,
+                     reports: Mapping[str, Path], plan: FaultPlan,
+                     buses: Mapping[str, str]) -> Child:
+    """The host process of ``group``'s C boards (one, or several of one variant: they share
+    its fate, docs/c-firmware.md)."""
     from firmware_emulators.boards.spec import board_spec
     from firmware_emulators.c_firmware import board_argv, build
+    from firmware_emulators.c_host import host_argv
 
-    assert isinstance(board.firmware, CFirmware)
-    if any(line in buses for line in board.can.values()):
-        raise ConfigError(f"board {board.name}: C firmware runs on the simulated lines only "
-                          "(--bus moves a line to a python-can bus)")
-    spec = board_spec(board.model)
-    executable = build(board.firmware, spec)
-    env = {}
-    if board.firmware.coverage_dir is not None:
-        from firmware_emulators.c_coverage import coverage_env
+    env: dict[str, str] = {}
+    boards = []
+    for board in group:
+        assert isinstance(board.firmware, CFirmware)
+        if any(line in buses for line in board.can.values()):
+            raise ConfigError(f"board {board.name}: C firmware runs on the simulated lines only "
+                              "(--bus moves a line to a python-can bus)")
+        spec = board_spec(board.model)
+        if board.firmware.coverage_dir is not None:
+            from firmware_emulators.c_coverage import coverage_env
 
-        env = coverage_env(board.firmware, spec, board.name)
-    argv = board_argv(executable, board.firmware, spec, board.name, str(socket),
-                      dict(board.can), str(report))
-    wiring = [part for key, items in (("--encoder", board.spi), ("--adc", board.adc),
-                                      ("--sci", board.sci))
-              for pin, signal in sorted(items.items()) for part in (key, f"{pin}={signal}")]
-    child = Child(board.name, [*argv, *wiring, *protect_args(board, system),
-                               *fault_args(board, plan)], env)
-    if board.firmware.debug:
-        print(f"board {board.name} waits once set up, for a debugger: {gdb_command(child.pid)} "
-              "then 'continue' (bus time waits for it)", file=sys.stderr, flush=True)
+            env = coverage_env(board.firmware, spec, board.name)  # (such a board is alone)
+        argv = board_argv(build(board.firmware, spec), board.firmware, spec, board.name,
+                          dict(board.can), str(reports[board.name]))
+        wiring = [part for key, items in (("--encoder", board.spi), ("--adc", board.adc),
+                                          ("--sci", board.sci))
+                  for pin, signal in sorted(items.items()) for part in (key, f"{pin}={signal}")]
+        boards.append([*argv, *wiring, *protect_args(board, system), *fault_args(board, plan)])
+    assert isinstance(group[0].firmware, CFirmware)
+    name = group[0].name if len(group) == 1 else f"boards {', '.join(b.name for b in group)}"
+    child = Child(name, host_argv(group[0].firmware.variant, str(socket), boards), env)
+    if group[0].firmware.debug:
+        print(f"board {group[0].name} waits once set up, for a debugger: "
+              f"{gdb_command(child.pid)} then 'continue' (bus time waits for it)",
+              file=sys.stderr, flush=True)
     return child
 
 

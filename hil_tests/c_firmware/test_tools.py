@@ -25,13 +25,16 @@ def hil_bench(*args: str | Path, env: dict[str, str] | None = None,
                           text=True, timeout=120, env={**os.environ, **(env or {})})
 
 
-def test_build_compiles_once_and_names_the_executable(tmp_path: Path) -> None:
+def test_build_compiles_once_and_names_the_shared_object_and_its_host(tmp_path: Path) -> None:
     cache = {"HIL_BENCH_CACHE": str(tmp_path / "cache")}
     first = hil_bench("build", EXAMPLE, env=cache)
     assert first.returncode == 0, first.stderr
-    line = first.stdout.strip()
+    line, host = first.stdout.strip().splitlines()
     assert line.startswith("Controller (f28379d): ") and str(tmp_path / "cache") in line
+    assert host.startswith("host: ") and host.endswith("/hil-c-host")
+    assert Path(host.split(": ", 1)[1]).stat().st_mode & 0o100  # (an executable)
     executable = Path(line.split(": ", 1)[1])
+    assert executable.suffix == ".so"
     built_at = executable.stat().st_mtime_ns
     again = hil_bench("build", EXAMPLE, env=cache)
     assert again.stdout == first.stdout and executable.stat().st_mtime_ns == built_at
@@ -43,7 +46,8 @@ def test_build_compiles_once_and_names_the_executable(tmp_path: Path) -> None:
     source = tmp_path / "c_board" / "controller.c"
     source.write_text(source.read_text() + "\n/* a change */\n")
     changed = hil_bench("build", copy, env=cache)
-    assert changed.returncode == 0 and Path(changed.stdout.split(": ", 1)[1].strip()) != executable
+    assert changed.returncode == 0
+    assert Path(changed.stdout.splitlines()[0].split(": ", 1)[1]) != executable
 
 
 @pytest.mark.parametrize(("args", "message"), [

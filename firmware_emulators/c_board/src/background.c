@@ -101,7 +101,7 @@ void __sanitizer_cov_trace_pc(void)
     rest();
 }
 
-static void on_probe(int sig, siginfo_t *info, void *context)
+void hil_background_probe(int sig, siginfo_t *info, void *context)
 {
     (void)sig;
     (void)info;
@@ -142,11 +142,9 @@ static void entry(void)
 void hil_background_start(void)
 {
     stack = malloc(STACK_BYTES);
-    struct sigaction on = {.sa_sigaction = on_probe, .sa_flags = SA_RESTART | SA_SIGINFO};
-    sigemptyset(&on.sa_mask);
     struct sigevent event = {.sigev_notify = SIGEV_THREAD_ID, .sigev_signo = PROBE};
     event._sigev_un._tid = gettid(); /* (newer glibc: sigev_notify_thread_id) */
-    if (!stack || sigaction(PROBE, &on, NULL) ||
+    if (!stack || /* (the host's handler passes PROBE on: board_entry.h) */
         timer_create(CLOCK_MONOTONIC, &event, &probe) || getcontext(&firmware_ctx))
         hil_stop("cannot set up its background loop");
     firmware_ctx.uc_stack.ss_sp = stack;

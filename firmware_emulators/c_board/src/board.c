@@ -1,14 +1,16 @@
-/* The process of a C board: its options, its loop of wakes, and how it ends.
+/* A C board's life in the process that hosts it (board_entry.h): its options, its wakes, and
+ * how it ends.
  *
- * One thread runs the board: it talks to the kernel, owns the board model, runs the ISRs, and
- * gives the firmware's main() (the background loop, background.c) its turns. A second thread
- * only watches: an ISR that runs for --hang-s seconds of wall time, or a main() that keeps
- * interrupts disabled that long, is reported hung. A firmware that crashes (SIGSEGV, SIGFPE,
- * abort) is reported with the signal and the ISR it was in. Both exit with 3, as a Python
- * firmware that raises; a mistake in the options exits with 2. */
+ * The host's one thread runs the board: it hands it the kernel's packets, the board owns its
+ * model, runs the ISRs, and gives the firmware's main() (the background loop, background.c)
+ * its turns. The host's watchdog thread only looks: an ISR that runs for --hang-s seconds of
+ * wall time, or a main() that keeps interrupts disabled that long, is reported hung. A
+ * firmware that crashes (SIGSEGV, SIGFPE, abort) is reported with the signal and the ISR it
+ * was in. Both exit with 3, as a Python firmware that raises; a mistake in the options exits
+ * with 2. Either ends the process, and with it the other boards it hosts: boards that must
+ * not share a fate run in processes of their own (placement "per-board"). */
 #define _GNU_SOURCE
 #include <errno.h>
-#include <pthread.h>
 #include <signal.h>
 #include <stdarg.h>
 #include <stdatomic.h>
@@ -18,6 +20,7 @@
 #include <unistd.h>
 
 #include "background.h"
+#include "board_entry.h"
 #include "options.h"
 #include "runtime.h"
 
@@ -89,28 +92,23 @@ static void hung(const char *what)
     _exit(FIRMWARE_CRASH);
 }
 
-static void *watchdog(void *arg)
+/* the host's watchdog thread, every 50 ms */
+static void check_hung(void)
 {
-    (void)arg;
+    if (hil_options.wait_debugger) return; /* a person holds it */
     long long limit = (long long)(hil_options.hang_s * 1e6);
-    for (;;) {
-        usleep(50000);
-        if (hil_options.wait_debugger) continue; /* a person holds it */
-        long long isr = atomic_load(&isr_since), main_since = atomic_load(&hil_firmware_since);
-        char what[300];
-        if (isr && hil_wall_us() - isr > limit) {
-            snprintf(what, sizeof what, "in ISR %s: it ran",
-                     hil_current_isr ? hil_current_isr : "?");
-            hung(what);
-        }
-        if (main_since && hil_wall_us() - main_since > limit)
-            hung(HIL_B->intm_enabled ? "in main(): it kept interrupts disabled (DINT)"
-                                     : "in main(): it did not reach EINT");
+    long long isr = atomic_load(&isr_since), main_since = atomic_load(&hil_firmware_since);
+    char what[300];
+    if (isr && hil_wall_us() - isr > limit) {
+        snprintf(what, sizeof what, "in ISR %s: it ran", hil_current_isr ? hil_current_isr : "?");
+        hung(what);
     }
-    return NULL;
+    if (main_since && hil_wall_us() - main_since > limit)
+        hung(HIL_B->intm_enabled ? "in main(): it kept interrupts disabled (DINT)"
+                                 : "in main(): it did not reach EINT");
 }
 
-/* --- the model's node: this process --- */
+/* --- the model's node: this board --- */
 
 static void node_send(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
                       const uint8_t *data)
@@ -191,47 +189,58 @@ static void write_report(void)
     fclose(out);
 }
 
-#if defined(__SANITIZE_ADDRESS__)
-/* a sanitized build (hil-bench up --sanitize): AddressSanitizer reports its own crashes, with
- * the stack; leak checking needs ptrace, which a container may not allow */
-const char *__asan_default_options(void) { return "detect_leaks=0"; }
-#define CRASH_SIGNALS {SIGILL, SIGABRT}
-#else
-#define CRASH_SIGNALS {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}
-#endif
+static int first_step = 1;
+static uint64_t runs; /* the ISRs' runs when main() last had its turn */
 
-static void install_signals(void)
-{
-    struct sigaction crash = {.sa_handler = on_crash, .sa_flags = SA_RESETHAND | SA_ONSTACK};
-    int fatal[] = CRASH_SIGNALS;
-    for (size_t i = 0; i < sizeof fatal / sizeof fatal[0]; i++) sigaction(fatal[i], &crash, NULL);
-}
-
-int main(int argc, char **argv)
+static void start(const HilHost *host, int channel, int argc, char **argv)
 {
     hil_parse_options(argc, argv);
-    install_signals();
-    hil_link_connect();
+    hil_link_connect(host, channel);
     hil_attach_modules();
-    pthread_t dog;
-    if (pthread_create(&dog, NULL, watchdog, NULL)) hil_stop("cannot start its watchdog");
     hil_background_start();
     hil_background_setup(); /* main() from reset to its first EINT */
     hil_check_isr_options();
     hil_rt.running = 1; /* from its first EINT on */
     hil_dispatch(HIL_B); /* what was flagged while interrupts were disabled */
     background_turn(1); /* (from its EINT on, at bus time 0) */
-    uint64_t runs = hil_isr_runs();
-    for (int first = 1;; first = 0) {
-        if (HIL_B->failed) hil_stop("the board model failed (too many events or outputs)");
-        hil_link_yield(hil_next_event(HIL_B));
-        if (first && hil_options.wait_debugger) wait_for_debugger();
-        if (hil_link_wait()) break; /* the run ended */
+    runs = hil_isr_runs();
+    if (HIL_B->failed) hil_stop("the board model failed (too many events or outputs)");
+    hil_link_yield(hil_next_event(HIL_B));
+}
+
+/* Each wake the kernel sent (and the frames before it): its events, ISRs and background turn,
+ * then the next YIELD; 1 once the run is over */
+static int step(void)
+{
+    if (first_step && hil_options.wait_debugger) wait_for_debugger();
+    first_step = 0;
+    for (;;) {
+        int woken = hil_link_take();
+        if (woken < 0) {
+            write_report();
+            return 1;
+        }
+        if (!woken) return 0; /* (the frames before a wake: it waits for the wake) */
         hil_run_events(HIL_B, HIL_B->now);
         uint64_t now_runs = hil_isr_runs();
         background_turn(now_runs != runs); /* after ISRs, or when its delay ended */
         runs = now_runs;
+        if (HIL_B->failed) hil_stop("the board model failed (too many events or outputs)");
+        hil_link_yield(hil_next_event(HIL_B));
     }
-    write_report();
-    return 0;
 }
+
+static const char *board_name(void) { return hil_rt.name; }
+
+static void probe(int sig, siginfo_t *info, void *context)
+{
+    hil_background_probe(sig, info, context);
+}
+
+static const HilBoardOps OPS = {
+    .version = HIL_ENTRY_VERSION, .start = start, .step = step, .name = board_name,
+    .in_firmware = hil_in_firmware, .probe = probe, .crashed = on_crash,
+    .check_hung = check_hung,
+};
+
+__attribute__((visibility("default"))) const HilBoardOps *hil_board_entry(void) { return &OPS; }

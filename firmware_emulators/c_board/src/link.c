@@ -1,15 +1,13 @@
-/* A C board's connection to the kernel: the participant protocol of bench/bus/protocol.py
- * (its layouts are the specification), on one SOCK_SEQPACKET socket. The board greets as a
- * timed participant, opens its lines, and then lives in the loop of timed participants: it
- * yields with the frames of its step and its next event, and waits for the kernel's wake. */
-#include <errno.h>
+/* A C board's link to the kernel: the participant protocol of bench/bus/protocol.py (its
+ * layouts are the specification), on its channel of its host's one connection (board_entry.h:
+ * the host bundles the packets of all its boards). The board greets as a timed participant,
+ * opens its lines, and then lives in the loop of timed participants: it yields with the frames
+ * of its step and its next event, and takes the kernel's wake. */
 #include <stdlib.h>
 #include <string.h>
-#include <sys/socket.h>
-#include <sys/un.h>
-#include <unistd.h>
 
 #include "background.h"
+#include "board_entry.h"
 #include "runtime.h"
 
 enum {
@@ -19,37 +17,29 @@ enum {
     FILTER_WAKE_ON_TX = 0x04, FILTER_SELF_ACK = 0x08,
     RECORD = 24, VERSION = 1,
 };
-#define MAX_PACKET (1 + 6 + 8 + 4096 * RECORD)
 
 static uint8_t outbox[OUTBOX_MAX];
 static size_t outbox_len;
-static int sock = -1;
-static uint8_t packet[MAX_PACKET];
-static char ended_reason[256];
+static const HilHost *host;
+static int channel;
+static const uint8_t *packet; /* the last packet taken (the host's, until the next) */
 
-static void send_packet(const uint8_t *data, size_t n)
-{
-    while (send(sock, data, n, 0) < 0) {
-        if (errno == EINTR) continue;
-        hil_stop("the kernel went away (%s)", strerror(errno));
-    }
-}
+static void send_packet(const uint8_t *data, size_t n) { host->send(channel, data, n); }
 
-static size_t receive(void)
+/* the kernel's next packet for the board (0 bytes: none yet, and ``block`` is 0) */
+static size_t receive(int block)
 {
-    for (;;) {
-        ssize_t n = recv(sock, packet, sizeof packet, 0);
-        if (n > 0) return (size_t)n;
-        if (n < 0 && errno == EINTR) continue;
-        if (n == 0) hil_stop("the kernel at %s closed the connection", hil_rt.socket);
-        hil_stop("lost the kernel at %s (%s)", hil_rt.socket, strerror(errno));
-    }
+    size_t n;
+    packet = host->next(channel, &n, block);
+    if (!packet) return 0;
+    if (n == 0) hil_stop("the kernel at %s dropped the board", host->socket);
+    return n;
 }
 
 static size_t reply(int kind, const char *what)
 {
     for (;;) {
-        size_t n = receive();
+        size_t n = receive(1);
         if (packet[0] == kind) return n;
         if (packet[0] == ERROR_PACKET)
             hil_stop("%s: %.*s", what, (int)(n - 1), (const char *)packet + 1);
@@ -57,16 +47,10 @@ static size_t reply(int kind, const char *what)
     }
 }
 
-void hil_link_connect(void)
+void hil_link_connect(const HilHost *the_host, int the_channel)
 {
-    struct sockaddr_un addr = {.sun_family = AF_UNIX};
-    if (strlen(hil_rt.socket) >= sizeof addr.sun_path) hil_stop("socket path too long");
-    strcpy(addr.sun_path, hil_rt.socket);
-    sock = socket(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0);
-    if (sock < 0 || connect(sock, (struct sockaddr *)&addr, sizeof addr) < 0)
-        hil_stop("no hil-bench kernel at %s (%s)", hil_rt.socket, strerror(errno));
-    int buffer = 4 * 1024 * 1024;
-    setsockopt(sock, SOL_SOCKET, SO_RCVBUF, &buffer, sizeof buffer);
+    host = the_host;
+    channel = the_channel;
     uint8_t hello[1 + 3 + 200] = {HELLO, VERSION, 0, 1};
     size_t name = strlen(hil_rt.name);
     if (name > 200) hil_stop("a board name of %zu characters (at most 200)", name);
@@ -178,21 +162,20 @@ static void dispatch(const uint8_t *body, size_t n)
     }
 }
 
-const char *hil_link_wait(void)
+int hil_link_take(void)
 {
     for (;;) {
-        size_t n = receive();
+        size_t n = receive(0);
+        if (!n) return 0;
         if (packet[0] == DELIVER) {
             dispatch(packet + 1, n - 1);
         } else if (packet[0] == ADVANCE && n >= 9) {
             memcpy(&HIL_B->now, packet + 1, 8);
             dispatch(packet + 9, n - 9);
-            return NULL;
+            return 1;
         } else if (packet[0] == ENDED && n >= 9) {
-            memcpy(&HIL_B->now, packet + 1, 8);
-            snprintf(ended_reason, sizeof ended_reason, "%.*s", (int)(n - 9),
-                     (const char *)packet + 9);
-            return ended_reason;
+            memcpy(&HIL_B->now, packet + 1, 8); /* (its reason is the kernel's to say) */
+            return -1;
         } else {
             hil_stop("an unexpected packet 0x%02X from the kernel while waiting", packet[0]);
         }

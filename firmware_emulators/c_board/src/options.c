@@ -11,7 +11,7 @@
 Options hil_options = {.background_blocks = 10000, .hang_s = 10.0, .gpio_pins = 256};
 
 static const char *USAGE_TEXT =
-    "usage: BOARD --socket PATH --name NAME --part PART --clock HZ --can-kind eCAN|DCAN\n"
+    "usage: BOARD --name NAME --part PART --clock HZ --can-kind eCAN|DCAN\n"
     "             [--can A=LINE] [--can B=LINE] [--isr NAME=CYCLES] [--report FILE]\n"
     "             [--gpio N] [--background-blocks N] [--hang-s S] [--wait-debugger]\n"
     "             [--protect M:ID:CHECKSUM_BYTE:BIT,BIT,...] [--fault KIND:START:END:PARAM]\n"
@@ -44,8 +44,7 @@ void hil_parse_options(int argc, char **argv)
             hil_stop("%s needs a value", option);
         }
         const char *value = argv[++i];
-        if (!strcmp(option, "--socket")) b->socket = value;
-        else if (!strcmp(option, "--name")) b->name = value;
+        if (!strcmp(option, "--name")) b->name = value;
         else if (!strcmp(option, "--part")) HIL_B->part = part = value;
         else if (!strcmp(option, "--clock")) clock_hz = (int64_t)number(option, value, 1);
         else if (!strcmp(option, "--can-kind")) b->can_kind = value;
@@ -70,9 +69,9 @@ void hil_parse_options(int argc, char **argv)
             hil_stop("unknown option %s", option);
         }
     }
-    if (!b->socket || !clock_hz || !b->can_kind) {
+    if (!clock_hz || !b->can_kind) {
         fputs(USAGE_TEXT, stderr);
-        hil_stop("--socket, --clock and --can-kind are required");
+        hil_stop("--clock and --can-kind are required");
     }
     hil_board_init(HIL_B, &hil_runtime_ops, NULL, part, clock_hz, !strcmp(b->can_kind, "eCAN"));
     hil_apply_wiring();

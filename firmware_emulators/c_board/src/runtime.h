@@ -1,12 +1,14 @@
-/* The process of a C board around its model (model.h): the kernel link, the two threads, the
- * options, and the driverlib calls' access to the one board of the process. One runtime
- * thread owns the model; the firmware's main() runs on a thread of its own that the runtime
- * freezes while it handles a wake (main.c), so no two threads touch the model at once. */
+/* A C board around its model (model.h): the kernel link, the options, and the driverlib calls'
+ * access to the board. The host's one thread runs the board and owns its model; the
+ * firmware's main() runs on a stack of its own in that thread (background.c), so no two
+ * threads touch the model at once. Each board of a process is a shared object of its own
+ * (board_entry.h): these globals are the board's alone. */
 #ifndef HIL_RUNTIME_H
 #define HIL_RUNTIME_H
 
 #include <stdio.h>
 
+#include "board_entry.h"
 #include "hil/base.h"
 #include "model.h"
 
@@ -14,7 +16,7 @@
 
 typedef struct {
     Board model;
-    const char *name, *socket, *can_kind;
+    const char *name, *can_kind;
     const char *line_names[N_MODULES];
     uint32_t line_bitrates[N_MODULES];
     uint8_t gpio[256];
@@ -27,13 +29,14 @@ extern Runtime hil_rt;
 extern const char *hil_current_isr; /* the ISR running, for a crash line */
 
 /* --- the kernel link (link.c) --- */
-void hil_link_connect(void);
+void hil_link_connect(const HilHost *host, int channel); /* greet the kernel on the channel */
 int hil_link_open(const char *line, uint32_t *bitrate); /* the line's index */
 void hil_link_filters(int line, const uint32_t (*entries)[3], int n, int accept_all,
                       int wake_on_tx, int self_ack);
 void hil_out_record(int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
                     const uint8_t *data);
-const char *hil_link_wait(void); /* the next wake (now set, records dispatched); NULL: ended */
+int hil_link_take(void); /* what came: 1 a wake (now set, records dispatched), 0 nothing yet,
+                          * -1 the run ended */
 void hil_link_yield(int64_t next_wake);
 uint16_t hil_link_open_signal(const char *name, int mode); /* mode 1 subscribe, 2 publish */
 

@@ -26,7 +26,8 @@ pytestmark = pytest.mark.slow
 # master and the two information boards one process per CPU (packed, the default) or each in
 # its own (--placement per-board)
 C_NODES = 13
-PROCESSES = {"packed": 4 + C_NODES + min(3, len(os.sched_getaffinity(0))), "per-board": 20}
+CPUS = len(os.sched_getaffinity(0))
+PROCESSES = {"packed": 4 + min(C_NODES, CPUS) + min(3, CPUS), "per-board": 20}
 
 
 def start_run(tmp_path: Path, *extra: str) -> tuple[subprocess.Popen[str], Path]:
