@@ -142,3 +142,6 @@ class BoardReport(TypedDict):
     sci: dict[str, dict[str, int]]
     adc_conversions: int
     background: NotRequired[BackgroundStats]  # C boards only
+    # a C board's Example_PassCount and Example_Fail, TI's examples' watch variables (when
+    # either is not 0)
+    example: NotRequired[dict[str, int]]

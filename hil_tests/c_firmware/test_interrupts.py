@@ -35,6 +35,17 @@ def test_an_isr_that_does_not_acknowledge_its_group_is_never_entered_again(
     assert len(starts(done.log_path, 0x100)) == 1
 
 
+def test_a_flag_set_while_its_vector_is_disabled_runs_its_isr_once_it_is_enabled(
+        tmp_path: Path) -> None:
+    late = timer_board(SEND_N).replace("    Interrupt_enable(INT_TIMER0);\n", "").replace(
+        "    EINT;\n", "    EINT;\n    DEVICE_DELAY_US(2500);\n    Interrupt_enable(INT_TIMER0);\n")
+    done = run(tmp_path, {"Node": ("f28379d", late), "Listener": ("f28379d", LISTENER)})
+    # the interrupts at 1 and 2 ms set the PIE flag (once: the second finds it set); enabling
+    # the vector at 2.5 ms runs the ISR then, and every 1 ms interrupt after it
+    assert starts(done.log_path, 0x100) == [2505] + [k * 1000 + 5 for k in range(3, 100)]
+    assert isr(done, "Node", "tickISR")["lost"] == 0  # (a disabled vector loses nothing)
+
+
 def test_an_isr_longer_than_its_period_overruns_and_loses_interrupts(tmp_path: Path) -> None:
     done = run(tmp_path, {"Node": ("f28379d", timer_board(SEND_N)),
                           "Listener": ("f28379d", LISTENER)},

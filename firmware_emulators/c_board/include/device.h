@@ -15,19 +15,23 @@
 #define DEVICE_LSPCLK_FREQ (DEVICE_SYSCLK_FREQ / 4U)
 #define DEVICE_OSCSRC_FREQ 10000000U
 
-/* the LaunchPad's LEDs and CAN pins, as TI's device.h for the F28379D LaunchPad names them */
+/* the LaunchPad's LEDs, CAN and SCI pins, as TI's device.h for the F28379D LaunchPad names them */
 #define DEVICE_GPIO_PIN_LED1 31U
 #define DEVICE_GPIO_PIN_LED2 34U
-#define DEVICE_GPIO_CFG_LED1 0x0008161CU
-#define DEVICE_GPIO_CFG_LED2 0x00081804U
+#define DEVICE_GPIO_CFG_LED1 GPIO_31_GPIO31
+#define DEVICE_GPIO_CFG_LED2 GPIO_34_GPIO34
 #define DEVICE_GPIO_PIN_CANTXA 31U
 #define DEVICE_GPIO_PIN_CANRXA 30U
-#define DEVICE_GPIO_CFG_CANTXA 0x00081C01U
-#define DEVICE_GPIO_CFG_CANRXA 0x00081A01U
+#define DEVICE_GPIO_CFG_CANTXA GPIO_31_CANTXA
+#define DEVICE_GPIO_CFG_CANRXA GPIO_30_CANRXA
 #define DEVICE_GPIO_PIN_SCIRXDA 28U
 #define DEVICE_GPIO_PIN_SCITXDA 29U
-#define DEVICE_GPIO_CFG_SCIRXDA 0x00081801U
-#define DEVICE_GPIO_CFG_SCITXDA 0x00081A01U
+#define DEVICE_GPIO_CFG_SCIRXDA GPIO_28_SCIRXDA
+#define DEVICE_GPIO_CFG_SCITXDA GPIO_29_SCITXDA
+
+/* the watch variables TI's examples count passes and failures in (device.c's) */
+extern uint32_t Example_PassCount;
+extern uint32_t Example_Fail;
 
 void Device_init(void);
 void Device_initGPIO(void);

@@ -9,6 +9,7 @@
 #include "hil/cputimer.h"
 #include "hil/can.h"
 #include "hil/gpio.h"
+#include "hil/pin_map.h"
 #include "hil/sysctl.h"
 #include "hil/spi.h"
 #include "hil/adc.h"

@@ -1,5 +1,6 @@
 /* driverlib's calls for the CPU: interrupts, CPU timers, GPIO, the delay and the device's
  * set-up, on the board model's CPU (model_cpu.c). The CAN module's are in api_can.c. */
+#include <ctype.h>
 #include <math.h>
 #include <string.h>
 
@@ -9,7 +10,13 @@
 
 /* --- interrupts --- */
 
-void Interrupt_initModule(void) { HIL_API; }
+/* the PIE as at reset: every vector disabled, every flag clear */
+void Interrupt_initModule(void)
+{
+    HIL_API;
+    for (int i = 0; i < HIL_B->n_sources; i++)
+        HIL_B->sources[i].enabled = HIL_B->sources[i].flag = 0;
+}
 void Interrupt_initVectorTable(void) { HIL_API; }
 
 static Source *vector(uint32_t number, const HilSite *site)
@@ -49,7 +56,9 @@ void Interrupt_unregister(uint32_t interruptNumber)
 void hil_Interrupt_enable(HilSite site, uint32_t interruptNumber)
 {
     HIL_API;
-    vector(interruptNumber, &site)->enabled = 1;
+    Source *s = vector(interruptNumber, &site);
+    if (!s->enabled) hil_flags_ready_now(HIL_B); /* (its flag may be set: it runs from now) */
+    s->enabled = 1;
 }
 
 void hil_Interrupt_disable(HilSite site, uint32_t interruptNumber)
@@ -61,6 +70,7 @@ void hil_Interrupt_disable(HilSite site, uint32_t interruptNumber)
 void Interrupt_clearACKGroup(uint16_t group)
 {
     HIL_API;
+    if (HIL_B->pie_blocked & group) hil_flags_ready_now(HIL_B);
     HIL_B->pie_blocked &= (uint16_t)~group;
 }
 
@@ -68,6 +78,25 @@ void hil_estop0(HilSite site)
 {
     hil_site_stop(&site, "the firmware executed ESTOP0 (a debugger would halt the CPU here)");
 }
+
+/* (the C28x instructions TI's sources write inline, by what they do here) */
+void hil_asm(HilSite site, const char *text)
+{
+    char op[32] = {0};
+    size_t n = 0;
+    for (const char *c = text; *c && n + 1 < sizeof op; c++)
+        if (*c != ' ' && *c != '\t') op[n++] = (char)toupper((unsigned char)*c);
+    if (!strcmp(op, "ESTOP0")) hil_estop0(site);
+    else if (!strcmp(op, "CLRCINTM")) (void)Interrupt_enableMaster();
+    else if (!strcmp(op, "SETCINTM")) (void)Interrupt_disableMaster();
+    else if (strcmp(op, "NOP") && strcmp(op, "EALLOW") && strcmp(op, "EDIS") &&
+             strcmp(op, "CLRCDBGM") && strcmp(op, "SETCDBGM"))
+        hil_site_stop(&site, "\"%s\": C28x assembly does not run on the host (ESTOP0, NOP, "
+                      "EALLOW, EDIS and clrc/setc INTM, DBGM do)", text);
+}
+
+/* device.c's watch variables, which TI's examples count in */
+uint32_t Example_PassCount, Example_Fail;
 
 /* --- CPU timers --- */
 

@@ -1,7 +1,8 @@
 /* driverlib's SCI calls (hil/sci.h) on the board model's SCIs (model_sci.c). A blocking call
  * waits in bus time from main(): a write until its transmit FIFO has room (a byte's stop bit
  * ended), a read until a byte came (the board wakes as bytes arrive). In an ISR bus time
- * stands still, so a wait that would be needed there stops the board instead. */
+ * stands still, so a wait that would be needed there stops the board instead. The interrupt
+ * flags, their levels and the loopback are the model's (model_sci_int.c). */
 #include <stdlib.h>
 
 #include "hil/sci.h"
@@ -11,6 +12,14 @@ static struct {
     int configured, enabled, fifo;
     uint64_t framing_seen, overruns_seen, overflow_cleared; /* up to the last reset */
 } state[N_SCI];
+
+/* the receive errors seen so far are cleared (SCI_performSoftwareReset) */
+static void software_reset(int k)
+{
+    state[k].framing_seen = HIL_B->sci[k].framing_errors;
+    state[k].overruns_seen = HIL_B->sci[k].overruns;
+    hil_sci_clear(HIL_B, k, SCI_INT_RXERR);
+}
 
 static int module_of(uint32_t base, const HilSite *site)
 {
@@ -26,9 +35,9 @@ static int module_of(uint32_t base, const HilSite *site)
 static SciModule *ready(uint32_t base, const HilSite *site)
 {
     int k = module_of(base, site);
-    if (!HIL_B->sci[k].attached)
+    if (!HIL_B->sci[k].attached && !HIL_B->sci[k].loopback)
         hil_site_stop(site, "SCI-%c is on no serial link: wire it (sci = { %c = \"LINK\" } in "
-                      "the system file)", 'A' + k, 'A' + k);
+                      "the system file), or loop it back (SCI_enableLoopback)", 'A' + k, 'A' + k);
     if (!state[k].configured) hil_site_stop(site, "SCI-%c before SCI_setConfig", 'A' + k);
     if (!state[k].enabled) hil_site_stop(site, "SCI-%c before SCI_enableModule", 'A' + k);
     return &HIL_B->sci[k];
@@ -52,10 +61,8 @@ void hil_SCI_setConfig(HilSite site, uint32_t base, uint32_t lspclkHz, uint32_t 
     uint32_t brr = lspclkHz / (baud * 8U) - 1U;
     int64_t actual = (int64_t)lspclkHz / (8 * ((int64_t)brr + 1));
     SciModule *s = &HIL_B->sci[k];
-    if (s->attached) {
-        int64_t off = llabs(actual - s->link_baud);
-        hil_sci_config(HIL_B, k, off * 50 <= s->link_baud ? s->link_baud : actual);
-    }
+    int near = s->attached && llabs(actual - s->link_baud) * 50 <= s->link_baud;
+    hil_sci_config(HIL_B, k, near ? s->link_baud : actual); /* (unwired: its loopback's rate) */
     state[k].configured = 1;
 }
 
@@ -71,25 +78,68 @@ void hil_SCI_setting(HilSite site, uint32_t base, int what)
     case 3: state[k].enabled = 0; break;              /* SCI_disableModule */
     case 5:                                           /* SCI_resetRxFIFO */
     case 4:                                           /* SCI_resetChannels */
-        if (s->attached) hil_sci_reset_rx(HIL_B, k);
+        hil_sci_reset_rx(HIL_B, k);
         break;
     case 6: break; /* SCI_resetTxFIFO (bytes written have left for the link) */
     case 7:        /* SCI_performSoftwareReset: the receive errors are cleared */
-        state[k].framing_seen = s->framing_errors;
-        state[k].overruns_seen = s->overruns;
+        software_reset(k);
         break;
     case 8: state[k].overflow_cleared = s->overruns; break; /* SCI_clearOverflowStatus */
+    case 9: hil_sci_loopback(HIL_B, k, 1); break;       /* SCI_enableLoopback */
+    case 10: hil_sci_loopback(HIL_B, k, 0); break;      /* SCI_disableLoopback */
     }
     if (what == 2 && !state[k].configured)
         hil_site_stop(&site, "SCI-%c before SCI_setConfig", 'A' + k);
-    if (s->attached) hil_sci_set_depth(HIL_B, k, state[k].fifo ? SCI_FIFO : 1);
+    hil_sci_set_depth(HIL_B, k, state[k].fifo ? SCI_FIFO : 1);
 }
 
+/* TXFF and RXFF are cleared; the others as driverlib clears them, by a software reset */
 void hil_SCI_clearInterruptStatus(HilSite site, uint32_t base, uint32_t flags)
 {
     HIL_API;
-    (void)module_of(base, &site);
-    (void)flags;
+    int k = module_of(base, &site);
+    hil_sci_clear(HIL_B, k, (int)(flags & (SCI_INT_TXFF | SCI_INT_RXFF)));
+    if (flags & (SCI_INT_RXERR | SCI_INT_RXRDY_BRKDT | SCI_INT_FE | SCI_INT_OE | SCI_INT_PE))
+        software_reset(k);
+}
+
+void hil_SCI_interrupts(HilSite site, uint32_t base, uint32_t flags, int on)
+{
+    HIL_API;
+    int k = module_of(base, &site);
+    int enable = HIL_B->sci[k].int_enable;
+    hil_sci_interrupts(HIL_B, k, on ? enable | (int)flags : enable & ~(int)flags);
+}
+
+uint32_t hil_SCI_getInterruptStatus(HilSite site, uint32_t base)
+{
+    HIL_API;
+    int k = module_of(base, &site);
+    SciModule *s = &HIL_B->sci[k];
+    int flags = hil_sci_status(HIL_B, k);
+    if (s->framing_errors > state[k].framing_seen) flags |= SCI_INT_FE;
+    if (s->overruns > state[k].overruns_seen) flags |= SCI_INT_OE;
+    return (uint32_t)flags;
+}
+
+void hil_SCI_setFIFOInterruptLevel(HilSite site, uint32_t base, SCI_TxFIFOLevel txLevel,
+                                   SCI_RxFIFOLevel rxLevel)
+{
+    HIL_API;
+    int k = module_of(base, &site);
+    if ((unsigned)txLevel > SCI_FIFO_TX16 || (unsigned)rxLevel > SCI_FIFO_RX16)
+        hil_site_stop(&site, "FIFO interrupt levels %d / %d: SCI_FIFO_TX0..16, SCI_FIFO_RX0..16",
+                      (int)txLevel, (int)rxLevel);
+    hil_sci_int_levels(HIL_B, k, (int)txLevel, (int)rxLevel);
+}
+
+void hil_SCI_getFIFOInterruptLevel(HilSite site, uint32_t base, SCI_TxFIFOLevel *txLevel,
+                                   SCI_RxFIFOLevel *rxLevel)
+{
+    HIL_API;
+    SciModule *s = &HIL_B->sci[module_of(base, &site)];
+    *txLevel = (SCI_TxFIFOLevel)s->tx_int_level;
+    *rxLevel = (SCI_RxFIFOLevel)s->rx_int_level;
 }
 
 void hil_SCI_write(HilSite site, uint32_t base, const void *data, int word, uint16_t n,
@@ -144,6 +194,7 @@ int hil_SCI_query(HilSite site, uint32_t base, int what)
     HIL_API;
     SciModule *s = ready(base, &site);
     int k = (int)(s - HIL_B->sci);
+    hil_sci_update(HIL_B, k); /* (what ended by now: an interrupt it raises runs first) */
     int level = hil_sci_tx_level(HIL_B, k);
     switch (what) {
     case 0: return level;                                   /* SCI_getTxFIFOStatus */

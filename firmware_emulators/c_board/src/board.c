@@ -175,7 +175,9 @@ static void background_turn(int isrs_ran)
 {
     int64_t wake = HIL_B->now;
     if (HIL_B->busy_until > wake) HIL_B->now = HIL_B->busy_until;
+    HIL_B->dispatching = 1; /* (what it raises, enables or acknowledges runs after its turn) */
     hil_background_turn(isrs_ran);
+    HIL_B->dispatching = 0;
     HIL_B->now = wake;
     hil_dispatch(HIL_B); /* what the background loop enabled or acknowledged */
 }

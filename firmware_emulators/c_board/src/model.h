@@ -88,17 +88,36 @@ typedef struct {
 #define N_SCI 4
 #define SCI_FIFO 16
 
+/* its interrupt flags and enables, driverlib's SCI_INT_* values */
+#define SCI_RXERR 0x01
+#define SCI_RXRDY 0x02
+#define SCI_TXRDY 0x04
+#define SCI_TXFF 0x08
+#define SCI_RXFF 0x10
+#define SCI_FE 0x20
+#define SCI_OE 0x40
+
 typedef struct {
-    int attached, line; /* the link's index (the kernel's, or the binding's) */
+    int attached, line; /* the link's index (the kernel's, or the binding's; loopback only:
+                         * a line of its own, below -1) */
     int64_t link_baud, baud, byte_ns; /* what the link runs at; what the SCI is set to */
     int depth;              /* its transmit FIFO's: 16, or 1 with the FIFOs disabled */
     int unreleased;         /* bytes written in the running ISR: they leave at its end */
     int64_t ends[SCI_FIFO]; /* the stop-bit end of each byte released and not yet gone */
+    uint8_t sent[SCI_FIFO]; /* ...and the byte (the loopback receives it then) */
     int n_ends;
     int64_t wire_free; /* when its transmit wire is free (the link's timing) */
     uint8_t rx[SCI_FIFO];
     int rx_head, rx_n;
     uint64_t received, overruns, framing_errors;
+    int loopback;                 /* its transmitter wired to its receiver, not to the link */
+    int int_enable, flags;        /* SCI_* interrupt enables; TXFF / RXFF / RXERR latched */
+    int tx_int_level, rx_int_level; /* the FIFO interrupt levels (TXFFIL, RXFFIL) */
+    int lines;                    /* its TX / RX interrupt lines to the PIE (bits 0 / 1) */
+    uint32_t gen;                 /* its pending EV_SCI's (older ones are stale) */
+    int pending;                  /* an EV_SCI is pending, at pending_at */
+    int64_t pending_at;
+    uint64_t errors_seen;         /* framing errors + overruns at RXERR's last clear */
 } SciModule;
 
 typedef struct Source {
@@ -107,6 +126,8 @@ typedef struct Source {
     void *body;       /* the handler: a C function, or the binding's callable */
     int enabled, flag, auto_ack; /* auto_ack: the Python HAL has no PIE to acknowledge */
     int64_t trigger, period_ns;  /* period: its timer's, for overruns (0: none) */
+    int64_t ready;               /* the earliest it may start: its trigger, or when the vector
+                                  * was enabled or its group acknowledged while it waited */
     uint32_t cycles;             /* declared cost of one run */
     uint64_t runs, overruns, lost;
     int64_t worst_ns;
@@ -127,7 +148,7 @@ typedef struct {
 
 typedef struct { int64_t t; uint64_t seq; int kind, arg; uint32_t gen; } Event;
 /* (a fault at an instant comes first: it applies to everything the board does then) */
-enum { EV_FAULT, EV_TIMER, EV_DISPATCH, EV_BACKGROUND, EV_ADC, EV_LOOP };
+enum { EV_FAULT, EV_TIMER, EV_DISPATCH, EV_BACKGROUND, EV_ADC, EV_LOOP, EV_SCI };
 
 /* The faults a board injects inside itself (firmware_emulators/boards/faults.py says what each
  * does): on its CAN modules, and on the protected frames it sends (model_e2e.c). */
@@ -215,6 +236,8 @@ struct Board {
     int64_t clock_hz;
     int search_high_first; /* eCAN: receive objects searched from 32 down */
     int64_t now, busy_until, busy_ns;
+    int64_t isr_start; /* the running ISR's start */
+    int dispatching;   /* hil_dispatch's loop runs, or main() has its turn: ISRs wait */
     int intm_enabled, failed;
     uint16_t pie_blocked; /* groups interrupted and not yet acknowledged */
     CpuTimer timer[N_TIMERS];
@@ -256,6 +279,7 @@ void hil_run_events(Board *b, int64_t now); /* every event due by ``now``, at ``
 Source *hil_source(Board *b, uint32_t number); /* NULL: not one of the part's */
 void hil_raise(Board *b, Source *s);
 void hil_dispatch(Board *b);
+void hil_flags_ready_now(Board *b); /* what waits in its flag may start now at the earliest */
 double hil_cpu_load(const Board *b);
 
 /* CPU timers */
@@ -314,6 +338,7 @@ void hil_adc_done(Board *b, int arg);               /* an EV_ADC: a conversion e
 
 /* SCI (model_sci.c); module k 0..3. The transmit FIFO's level is the link's timing: a byte
  * leaves at its writer's ISR end (or now) and takes 10 bit times after the one before it */
+void hil_sci_init(Board *b); /* every module as at reset, on no link */
 void hil_sci_attach(Board *b, int k, int line, int64_t link_baud);
 void hil_sci_config(Board *b, int k, int64_t baud);
 int hil_sci_write(Board *b, int k, const uint8_t *data, int n); /* how many fitted */
@@ -322,9 +347,19 @@ int64_t hil_sci_room_at(Board *b, int k); /* when the transmit FIFO has room aga
 int hil_sci_read(Board *b, int k, uint8_t *out, int limit);
 void hil_sci_byte(Board *b, int k, uint8_t byte); /* one received (its stop bit ended) */
 int hil_sci_of_line(const Board *b, int line);    /* its module; -1: not an SCI's link */
-void hil_sci_released(Board *b, int k, int64_t t, int n, int from_isr);
+void hil_sci_released(Board *b, int k, int64_t t, int n, const uint8_t *data, int from_isr);
 void hil_sci_reset_rx(Board *b, int k); /* its receive FIFO emptied */
 void hil_sci_set_depth(Board *b, int k, int depth);
+/* its interrupts (model_sci_int.c): TXFF when the transmit FIFO holds no more than its level,
+ * RXFF when the receive FIFO holds at least its; TXRDY / RXRDY without the FIFOs; RXERR */
+void hil_sci_loopback(Board *b, int k, int on);
+void hil_sci_interrupts(Board *b, int k, int enable); /* the SCI_* enables */
+void hil_sci_int_levels(Board *b, int k, int tx, int rx);
+void hil_sci_clear(Board *b, int k, int flags);
+int hil_sci_status(Board *b, int k); /* the SCI_* flags now */
+void hil_sci_update(Board *b, int k); /* after any change: flags, pulses, the next EV_SCI */
+void hil_sci_event(Board *b, int k, uint32_t gen);
+void hil_sci_drain(Board *b, int k); /* the bytes gone by now (model_sci.c) */
 
 /* faults (model_e2e.c): one now, or planned at a bus time; param: delay ns, counter step */
 void hil_fault_set(Board *b, int kind, int on, int64_t param);

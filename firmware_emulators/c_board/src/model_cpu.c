@@ -24,6 +24,7 @@ void hil_board_init(Board *b, const NodeOps *ops, void *ctx, const char *part,
     b->clock_hz = clock_hz;
     b->search_high_first = search_high_first;
     hil_adc_init(b);
+    hil_sci_init(b);
 }
 
 int64_t hil_cycles_to_ns(const Board *b, uint64_t cycles)
@@ -91,6 +92,7 @@ void hil_run_events(Board *b, int64_t now)
         else if (e.kind == EV_DISPATCH) hil_dispatch(b);
         else if (e.kind == EV_ADC) hil_adc_done(b, e.arg);
         else if (e.kind == EV_LOOP) hil_can_looped(b, e.arg);
+        else if (e.kind == EV_SCI) hil_sci_event(b, e.arg, e.gen);
         else if (b->ops->background) b->ops->background(b);
     }
 }
@@ -104,7 +106,8 @@ static const struct { uint32_t number; const char *what; } VECTORS[] = {
     {0x0908, "CANB1"}, {0x0A02, "ADCA2"}, {0x0A03, "ADCA3"}, {0x0A04, "ADCA4"},
     {0x0A06, "ADCB2"}, {0x0A07, "ADCB3"}, {0x0A08, "ADCB4"}, {0x0A0A, "ADCC2"},
     {0x0A0B, "ADCC3"}, {0x0A0C, "ADCC4"}, {0x0A0E, "ADCD2"}, {0x0A0F, "ADCD3"},
-    {0x0A10, "ADCD4"}, {0x0D00, "TIMER1"}, {0x0E00, "TIMER2"},
+    {0x0A10, "ADCD4"}, {0x0D00, "TIMER1"}, {0x0E00, "TIMER2"}, {0x0805, "SCIC_RX"},
+    {0x0806, "SCIC_TX"}, {0x0807, "SCID_RX"}, {0x0808, "SCID_TX"},
 };
 
 _Static_assert(sizeof VECTORS / sizeof VECTORS[0] <= MAX_SOURCES, "a source for every vector");
@@ -125,16 +128,26 @@ Source *hil_source(Board *b, uint32_t number)
     return NULL;
 }
 
+/* The PIE flag is set whether or not its vector is enabled (the chip's PIEIFR): enabling the
+ * vector later runs it. A source with no handler has nothing to run it. */
 void hil_raise(Board *b, Source *s)
 {
-    if (!s->enabled || !s->body) return; /* its flag would wait; nothing would run it */
+    if (!s->body) return;
     if (s->flag) {
-        s->lost++; /* the flag is still set from the previous trigger */
+        if (s->enabled) s->lost++; /* the flag is still set from the previous trigger */
         return;
     }
     s->flag = 1;
-    s->trigger = b->now;
+    s->trigger = s->ready = b->in_isr ? b->isr_start : b->now; /* (in an ISR: its start) */
     hil_dispatch(b);
+}
+
+/* (an ISR's own acknowledge takes effect at its end, where the next starts anyway) */
+void hil_flags_ready_now(Board *b)
+{
+    if (b->in_isr) return;
+    for (int i = 0; i < b->n_sources; i++)
+        if (b->sources[i].flag && b->sources[i].ready < b->now) b->sources[i].ready = b->now;
 }
 
 static int group_of(const Source *s) { return (int)(s->number >> 8); }
@@ -151,7 +164,10 @@ static void send(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, uint
                  const uint8_t *data, int from_isr)
 {
     int sci = hil_sci_of_line(b, line);
-    if (sci >= 0) hil_sci_released(b, sci, t, dlc, from_isr);
+    if (sci >= 0) {
+        hil_sci_released(b, sci, t, dlc, data, from_isr);
+        if (b->sci[sci].loopback) return; /* (its bytes reach its own receiver only) */
+    }
     int can = hil_can_of_line(b, line);
     if (can >= 0 && (b->can[can].test_mode & CAN_TEST_MODE_LBACK)) {
         if (!(flags & FLAG_ABORT)) hil_can_loop(b, can, t, id, flags, dlc, data);
@@ -188,8 +204,9 @@ static void run_isr(Board *b, Source *s)
     /* it starts when it was triggered or when the CPU became free: now, in virtual time; on
      * the wall clock the host may get to it later, and its outputs still leave at the model's
      * end (its body runs when the host gets to it) */
-    int64_t start = s->trigger > b->busy_until ? s->trigger : b->busy_until;
+    int64_t start = s->ready > b->busy_until ? s->ready : b->busy_until;
     b->in_isr = 1;
+    b->isr_start = start;
     b->charged = 0;
     b->n_outputs = 0;
     b->current = s;
@@ -215,22 +232,26 @@ static void run_isr(Board *b, Source *s)
     if (b->ops->isr_ended) b->ops->isr_ended(b, s, end);
 }
 
+/* (an interrupt raised while an ISR runs or its outputs leave waits for the loop below: ISRs
+ * do not nest; one raised in main()'s turn waits for the turn's end, its runtime's dispatch) */
 void hil_dispatch(Board *b)
 {
-    if (!b->intm_enabled) return; /* EINT dispatches what is flagged by then */
+    if (!b->intm_enabled || b->dispatching) return; /* EINT dispatches what is flagged then */
+    b->dispatching = 1;
     while (!b->failed) {
         Source *best = NULL;
         for (int i = 0; i < b->n_sources; i++) {
             Source *s = &b->sources[i];
             if (eligible(b, s) && (!best || s->number < best->number)) best = s;
         }
-        if (!best) return;
+        if (!best) break;
         if (b->busy_until > b->now) { /* the ISR running ends first */
             hil_schedule(b, b->busy_until, EV_DISPATCH, 0, 0);
-            return;
+            break;
         }
         run_isr(b, best);
     }
+    b->dispatching = 0;
 }
 
 double hil_cpu_load(const Board *b)

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "background.h"
+#include "device.h"
 #include "options.h"
 #include "runtime.h"
 
@@ -176,7 +177,7 @@ void hil_report(FILE *out)
     fputs(", \"sci\": {", out);
     for (int k = 0, first = 1; k < N_SCI; k++) {
         const SciModule *s = &HIL_B->sci[k];
-        if (!s->attached) continue;
+        if (!s->attached && !s->loopback) continue;
         fprintf(out, "%s\"%c\": {\"received\": %llu, \"overruns\": %llu, "
                 "\"framing_errors\": %llu}", first ? "" : ", ", 'A' + k,
                 (unsigned long long)s->received, (unsigned long long)s->overruns,
@@ -184,6 +185,9 @@ void hil_report(FILE *out)
         first = 0;
     }
     fprintf(out, "}, \"adc_conversions\": %llu, ", (unsigned long long)conversions);
+    if (Example_PassCount || Example_Fail) /* (TI's examples count in them) */
+        fprintf(out, "\"example\": {\"pass_count\": %lu, \"fail\": %lu}, ",
+                (unsigned long)Example_PassCount, (unsigned long)Example_Fail);
     hil_background_report(out);
     fputs("}\n", out);
 }

@@ -20,6 +20,10 @@
 #define INT_CANA1 0x0906U
 #define INT_CANB0 0x0907U
 #define INT_CANB1 0x0908U
+#define INT_SCIC_RX 0x0805U
+#define INT_SCIC_TX 0x0806U
+#define INT_SCID_RX 0x0807U
+#define INT_SCID_TX 0x0808U
 /* ADCINT2-4 of each ADC: PIE group 10 */
 #define INT_ADCA2 0x0A02U
 #define INT_ADCA3 0x0A03U
@@ -74,6 +78,13 @@ bool Interrupt_disableMaster(void); /* DINT: true if interrupts were disabled be
 #define NOP ((void)0)
 void hil_estop0(HilSite site);
 #define ESTOP0 hil_estop0(HIL_SITE("ESTOP0"))
+/* C28x inline assembly as TI's examples write it (asm(" ESTOP0"), asm(" NOP")): the
+ * instructions that have a meaning here run as their macros above; any other stops the board
+ * at its line when reached, naming it. (-DHIL_KEEP_ASM leaves the host's asm alone.) */
+void hil_asm(HilSite site, const char *text);
+#ifndef HIL_KEEP_ASM
+#define asm(text) hil_asm(HIL_SITE("asm"), (text))
+#endif
 
 HIL_NOT_EMULATED(Interrupt_enablePIE);
 HIL_NOT_EMULATED(Interrupt_disablePIE);

@@ -3,7 +3,9 @@
  * of the ISR that wrote them (now, from main()) at the link's baud rate; received bytes wait
  * in the receive FIFO and wake the board as they arrive. A blocking call in main() waits in
  * bus time; in an ISR it cannot be met (bus time stands still in an ISR) and stops the board.
- * The SCI's interrupts are not modelled: their calls do not build (docs/c-firmware.md). */
+ * The FIFO interrupts (TXFF, RXFF at their levels), TXRDY / RXRDY without the FIFOs and RXERR
+ * reach the CPU as INT_SCIx_TX / INT_SCIx_RX; SCI_enableLoopback wires the transmitter to the
+ * receiver (its bytes then reach no link, and the SCI needs none). */
 #ifndef HIL_SCI_H
 #define HIL_SCI_H
 
@@ -71,9 +73,19 @@ void hil_SCI_setting(HilSite site, uint32_t base, int what);
 #define SCI_performSoftwareReset(base) \
     hil_SCI_setting(HIL_SITE("SCI_performSoftwareReset"), base, 7)
 #define SCI_clearOverflowStatus(base) hil_SCI_setting(HIL_SITE("SCI_clearOverflowStatus"), base, 8)
-/* (no interrupt is modelled: clearing their flags is all there is to do) */
+#define SCI_enableLoopback(base) hil_SCI_setting(HIL_SITE("SCI_enableLoopback"), base, 9)
+#define SCI_disableLoopback(base) hil_SCI_setting(HIL_SITE("SCI_disableLoopback"), base, 10)
+
+/* interrupts: flags are SCI_INT_* */
 void hil_SCI_clearInterruptStatus(HilSite site, uint32_t base, uint32_t flags);
 #define SCI_clearInterruptStatus(base, flags) HIL_SCI(SCI_clearInterruptStatus, base, flags)
+void hil_SCI_interrupts(HilSite site, uint32_t base, uint32_t flags, int on);
+#define SCI_enableInterrupt(base, flags) \
+    hil_SCI_interrupts(HIL_SITE("SCI_enableInterrupt"), base, flags, 1)
+#define SCI_disableInterrupt(base, flags) \
+    hil_SCI_interrupts(HIL_SITE("SCI_disableInterrupt"), base, flags, 0)
+uint32_t hil_SCI_getInterruptStatus(HilSite site, uint32_t base);
+#define SCI_getInterruptStatus(base) HIL_SCI(SCI_getInterruptStatus, base)
 
 /* The arrays are driverlib's uint16_t, a byte a word. C28x sources that pass a char string
  * cast to uint16_t * (TI's SCI examples: a C28x char is 16 bits) build with
@@ -118,11 +130,13 @@ int hil_SCI_query(HilSite site, uint32_t base, int what);
 #define SCI_isSpaceAvailableNonFIFO(base) \
     ((bool)hil_SCI_query(HIL_SITE("SCI_isSpaceAvailableNonFIFO"), base, 6))
 
-HIL_NOT_EMULATED(SCI_enableInterrupt);
-HIL_NOT_EMULATED(SCI_disableInterrupt);
-HIL_NOT_EMULATED(SCI_getInterruptStatus);
-HIL_NOT_EMULATED(SCI_setFIFOInterruptLevel);
-HIL_NOT_EMULATED(SCI_enableLoopback);
+void hil_SCI_setFIFOInterruptLevel(HilSite site, uint32_t base, SCI_TxFIFOLevel txLevel,
+                                   SCI_RxFIFOLevel rxLevel);
+#define SCI_setFIFOInterruptLevel(base, tx, rx) HIL_SCI(SCI_setFIFOInterruptLevel, base, tx, rx)
+void hil_SCI_getFIFOInterruptLevel(HilSite site, uint32_t base, SCI_TxFIFOLevel *txLevel,
+                                   SCI_RxFIFOLevel *rxLevel);
+#define SCI_getFIFOInterruptLevel(base, tx, rx) HIL_SCI(SCI_getFIFOInterruptLevel, base, tx, rx)
+
 HIL_NOT_EMULATED(SCI_lockAutobaud);
 HIL_NOT_EMULATED(SCI_setParityMode);
 
