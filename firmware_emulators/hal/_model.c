@@ -29,10 +29,10 @@ static void host_send(Board *b, int line, int64_t t, uint32_t id, uint8_t flags,
 }
 
 static void host_filters(Board *b, int line, const uint32_t (*entries)[3], int n,
-                         int wake_on_tx, int self_ack)
+                         int wake_on_tx, int acks)
 {
     (void)wake_on_tx; /* (a Python board opens its ports as it needs them) */
-    (void)self_ack;   /* (and has no test modes) */
+    (void)acks;       /* (and has no test modes) */
     if (PyErr_Occurred()) return;
     PyObject *list = PyList_New(n);
     if (list == NULL) {

@@ -1,7 +1,8 @@
 """CAN test modes, as TI's loopback examples use them: in external loopback (CAN_TEST_EXL) a
 lone board's frames go on the line, it acknowledges them itself (no ACK error, no error
 frame) and reads each back in its receive object; in internal loopback (CAN_TEST_LBACK)
-nothing goes on the line and each frame comes back at its EOF on the internal wire."""
+nothing goes on the line and each frame comes back at its EOF on the internal wire (silent
+mode alone: test_silent.py)."""
 
 from __future__ import annotations
 
@@ -87,10 +88,12 @@ def test_external_loopback_alone_on_its_line_acknowledges_and_reads_back_its_fra
     assert (counters["transmitted"], counters["received"], counters["tec"]) == (11, 11, 0)
 
 
+# (with silent mode too, "hot self-test": the same, the line neither driven nor heard)
+@pytest.mark.parametrize("mode", ["CAN_TEST_LBACK", "CAN_TEST_LBACK | CAN_TEST_SILENT"])
 def test_internal_loopback_puts_nothing_on_the_line_and_ends_each_frame_at_its_eof(
-        tmp_path: Path) -> None:
+        tmp_path: Path, mode: str) -> None:
     # (CAN-A alone on its own line; the reports on CAN-B, where a listener acknowledges them)
-    done = run(tmp_path, {"Node": ("f28379d", looper("CAN_TEST_LBACK", rx_isr=True)),
+    done = run(tmp_path, {"Node": ("f28379d", looper(mode, rx_isr=True)),
                           "Listener": ("f28379d", LISTENER)},
                duration=0.0105, extra='\n[[line]]\nname = "a"\nbitrate = 500000\n',
                can='A = "a", B = "bus"')
@@ -105,7 +108,8 @@ def test_internal_loopback_puts_nothing_on_the_line_and_ends_each_frame_at_its_e
     assert done.boards["Node"]["can"]["A"]["received"] == 11
 
 
-def test_silent_mode_is_one_error(tmp_path: Path) -> None:
-    with pytest.raises(BenchError, match=r"CAN_enableTestMode: test mode 0x8: the bench "
+def test_a_test_mode_the_chip_does_not_combine_is_one_error(tmp_path: Path) -> None:
+    with pytest.raises(BenchError, match=r"CAN_enableTestMode: test mode 0x108: the bench "
                                          r"emulates CAN_TEST_LBACK"):
-        run(tmp_path, {"Node": ("f28379d", looper("CAN_TEST_SILENT"))}, duration=0.005)
+        run(tmp_path, {"Node": ("f28379d", looper("CAN_TEST_EXL | CAN_TEST_SILENT"))},
+            duration=0.005)

@@ -30,7 +30,7 @@
 static PyObject *s_gone, *s_timed, *s_pending, *s_awaiting, *s_rx_wake, *s_ports, *s_in_flight,
     *s_deliver_pending, *s_tec, *s_rec, *s_transmit_ok, *s_receive_ok, *s_count_idle,
     *s_injected, *s_on_failure, *s_count_trailing, *s_filters, *s_wake_filters, *s_wake_on_rx, *s_wake_on_tx,
-    *s_errors, *s_bus_off, *s_injections, *s_self_ack;
+    *s_errors, *s_bus_off, *s_injections, *s_self_ack, *s_silent;
 
 typedef struct {
     uint32_t id, mask;
@@ -49,6 +49,7 @@ typedef struct {
 typedef struct {
     PyObject *peer, *errors;
     int self_ack; /* it acknowledges its own frames (external loopback) */
+    int silent;   /* it acknowledges none (silent mode, internal loopback) */
 } Attached;
 
 typedef struct {
@@ -155,14 +156,12 @@ static PyObject *Delivery_set_peers(DeliveryObject *self, PyObject *args)
         if (!PyArg_ParseTuple(PyList_GET_ITEM(attached, i), "OO", &peer, &port)) goto fail;
         PyObject *errors = PyObject_GetAttr(port, s_errors);
         if (errors == NULL) goto fail;
-        PyObject *self_ack = PyObject_GetAttr(port, s_self_ack);
-        int acks = self_ack ? PyObject_IsTrue(self_ack) : -1;
-        Py_XDECREF(self_ack);
-        if (acks < 0) {
+        int acks = bench_attr_true(port, s_self_ack), silent = bench_attr_true(port, s_silent);
+        if (acks < 0 || silent < 0) {
             Py_DECREF(errors);
             goto fail;
         }
-        lp.attached[lp.n_attached++] = (Attached){Py_NewRef(peer), errors, acks};
+        lp.attached[lp.n_attached++] = (Attached){Py_NewRef(peer), errors, acks, silent};
     }
     for (Py_ssize_t i = 0; i < nr; i++) {
         PyObject *peer, *port;
@@ -401,7 +400,8 @@ static int started(DeliveryObject *self, LineObject *line, FrameObject *f)
     LinePeers *lp = &self->peers[line->index];
     int heard = 0;
     for (Py_ssize_t i = 0; i < lp->n_attached && !heard; i++)
-        heard = lp->attached[i].peer != f->sender || lp->attached[i].self_ack;
+        heard = !lp->attached[i].silent &&
+                (lp->attached[i].peer != f->sender || lp->attached[i].self_ack);
     int error_bit = -1, kind = 0;
     if (!heard) {
         error_bit = f->bits - ACK_SLOT_FROM_END, kind = self->error_ack;
@@ -704,7 +704,7 @@ int bench_delivery_init(PyObject *m)
         {&s_count_idle, "count_idle"}, {&s_injected, "injected"},
         {&s_on_failure, "on_failure"}, {&s_count_trailing, "count_trailing"},
         {&s_filters, "filters"}, {&s_wake_filters, "wake_filters"},
-        {&s_wake_on_rx, "wake_on_rx"}, {&s_wake_on_tx, "wake_on_tx"}, {&s_errors, "errors"}, {&s_self_ack, "self_ack"}, {&s_bus_off, "bus_off"},
+        {&s_wake_on_rx, "wake_on_rx"}, {&s_wake_on_tx, "wake_on_tx"}, {&s_errors, "errors"}, {&s_self_ack, "self_ack"}, {&s_silent, "silent"}, {&s_bus_off, "bus_off"},
         {&s_injections, "injections"},
     };
     for (size_t i = 0; i < sizeof(names) / sizeof(names[0]); i++) {

@@ -44,6 +44,7 @@ class Port:
     counted_until: int = 0  # bus-off: recessive bits counted up to this bus time
     wake_on_tx: bool = False  # its frames' confirmations wake it, at their end
     self_ack: bool = False  # it acknowledges its own frames (FILTER_SELF_ACK)
+    silent: bool = False  # it acknowledges no frame (FILTER_SILENT)
 
 
 @dataclass(eq=False)

@@ -135,6 +135,7 @@ class Requests:
         if flags & p.FILTER_SET_WAKE_ON_TX:
             port.wake_on_tx = bool(flags & p.FILTER_WAKE_ON_TX)
         port.self_ack = bool(flags & p.FILTER_SELF_ACK)
+        port.silent = bool(flags & p.FILTER_SILENT)
         self.attachments.set_filters(port, bool(flags & p.FILTER_ACCEPT_ALL),
                                      body[p.FILTER_HEAD.size :])
 

@@ -126,8 +126,8 @@ bool hil_CAN_readMessage(HilSite site, uint32_t base, uint32_t objID, uint16_t *
 void hil_CAN_clearMessage(HilSite site, uint32_t base, uint32_t objID)
 {
     HIL_API;
-    memset(object(base, objID, &site), 0, sizeof(MsgObject));
-    module(base, &site)->filters_dirty = 1;
+    (void)object(base, objID, &site); /* (1..32) */
+    hil_can_clear(HIL_B, hil_can_index(base, &site), (int)objID);
 }
 
 void hil_CAN_enableInterrupt(HilSite site, uint32_t base, uint32_t intFlags)
@@ -236,10 +236,11 @@ void hil_CAN_enableTestMode(HilSite site, uint32_t base, uint16_t mode)
 {
     HIL_API;
     CanModule *mod = module(base, &site);
-    if (mode != CAN_TEST_LBACK && mode != CAN_TEST_EXL)
+    if (mode != CAN_TEST_LBACK && mode != CAN_TEST_EXL && mode != CAN_TEST_SILENT &&
+        mode != (CAN_TEST_LBACK | CAN_TEST_SILENT))
         hil_site_stop(&site, "test mode 0x%X: the bench emulates CAN_TEST_LBACK (internal "
-                      "loopback) and CAN_TEST_EXL (external loopback), one at a time; silent "
-                      "mode is not emulated", mode);
+                      "loopback), CAN_TEST_EXL (external loopback), CAN_TEST_SILENT, and "
+                      "CAN_TEST_LBACK | CAN_TEST_SILENT", mode);
     hil_can_test_mode(HIL_B, (int)(mod - HIL_B->can), mode);
 }
 

@@ -28,6 +28,9 @@
 #define FILTER_STD 1
 #define FILTER_EXT 2
 #define FILTER_WAKE 0x80
+/* which frames a CAN module acknowledges: others' (as on a bus), its own too (external
+ * loopback), none (silent mode: listen only; internal loopback: deaf to the line) */
+enum { ACKS_OTHERS, ACKS_OWN_TOO, ACKS_NONE };
 
 typedef struct Board Board;
 
@@ -136,9 +139,10 @@ typedef struct Source {
 typedef struct {
     void (*send)(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
                  const uint8_t *data);
-    /* its receive filters, and whether its frames' confirmations must wake it */
+    /* its receive filters, whether its frames' confirmations must wake it, and which frames
+     * it acknowledges (ACKS_*) */
     void (*filters)(Board *b, int line, const uint32_t (*entries)[3], int n, int wake_on_tx,
-                    int self_ack);
+                    int acks);
     int (*run_isr)(Board *b, Source *s, uint64_t *cycles); /* its body; 0, or -1: failed */
     void (*isr_ended)(Board *b, Source *s, int64_t end);   /* may be NULL */
     void (*triggered)(Board *b, Source *s);  /* a timer's trigger (ADC starts); may be NULL */
@@ -202,8 +206,11 @@ typedef struct {
 typedef struct { int64_t t; int state, tec, rec; } ErrorEntry;
 
 /* test modes (driverlib's CAN_TEST_* values): external loopback (its frames go on the line
- * and come back to its own objects; it acknowledges them itself) and internal loopback (they
- * only come back, on an internal wire at the line's bit rate) */
+ * and come back to its own objects; it acknowledges them itself), internal loopback (they
+ * only come back, on an internal wire at the line's bit rate; the line is not heard) and
+ * silent mode (it receives, and sends nothing: no frame, no acknowledge); silent and internal
+ * loopback together are a module that only talks to itself */
+#define CAN_TEST_MODE_SILENT 0x0008
 #define CAN_TEST_MODE_LBACK 0x0010
 #define CAN_TEST_MODE_EXL 0x0100
 #define CAN_LOOP_FRAMES 32
@@ -299,6 +306,7 @@ void hil_can_setup(Board *b, int m, int n, int tx, uint32_t id, int ext, uint32_
                    int use_mask, int txie, int rxie, int overwrite_protect, uint16_t len);
 int hil_can_request(Board *b, int m, int n, const uint8_t *data, int len, int hold);
 void hil_can_abort(Board *b, int m, int n);
+void hil_can_clear(Board *b, int m, int n); /* invalidated, a pending request withdrawn */
 int hil_can_take(Board *b, int m, int n); /* 1 if it held unread data; clears it */
 void hil_can_record(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
                     const uint8_t *data);

@@ -112,8 +112,10 @@ void hil_can_flush_filters(Board *b)
                                            (wake ? FILTER_WAKE : 0));
                 n++;
             }
-        b->ops->filters(b, mod->line, (const uint32_t(*)[3])entries, n, wake_on_tx,
-                        (mod->test_mode & CAN_TEST_MODE_EXL) != 0);
+        int mode = mod->test_mode;
+        int acks = mode & (CAN_TEST_MODE_SILENT | CAN_TEST_MODE_LBACK) ? ACKS_NONE
+                 : mode & CAN_TEST_MODE_EXL ? ACKS_OWN_TOO : ACKS_OTHERS;
+        b->ops->filters(b, mod->line, (const uint32_t(*)[3])entries, n, wake_on_tx, acks);
     }
 }
 
@@ -177,14 +179,32 @@ int hil_can_request(Board *b, int m, int n, const uint8_t *data, int len, int ho
     return 1;
 }
 
+static void confirmed(Board *b, int m, uint32_t id, int ext, int aborted);
+
 void hil_can_abort(Board *b, int m, int n)
 {
     CanModule *mod = &b->can[m];
     MsgObject *o = &mod->obj[n];
     if (!o->pending) return;
+    if ((mod->test_mode & (CAN_TEST_MODE_SILENT | CAN_TEST_MODE_LBACK)) == CAN_TEST_MODE_SILENT) {
+        confirmed(b, m, o->id, o->ext, 1); /* (silent: it never left, it goes at once) */
+        return;
+    }
     static const uint8_t none[8];
     hil_emit(b, mod->line, 0, o->id, (uint8_t)(FLAG_ABORT | (o->ext ? FLAG_EXTENDED : 0)), 0,
              none);
+}
+
+void hil_can_clear(Board *b, int m, int n)
+{
+    CanModule *mod = &b->can[m];
+    MsgObject *o = &mod->obj[n];
+    if (o->pending) {
+        hil_can_abort(b, m, n); /* (the kernel withdraws its frame unless it has started) */
+        if (o->pending) confirmed(b, m, o->id, o->ext, 1); /* the object goes now */
+    }
+    memset(o, 0, sizeof *o);
+    mod->filters_dirty = 1;
 }
 
 int hil_can_take(Board *b, int m, int n)

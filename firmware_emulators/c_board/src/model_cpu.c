@@ -173,6 +173,8 @@ static void send(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, uint
         if (!(flags & FLAG_ABORT)) hil_can_loop(b, can, t, id, flags, dlc, data);
         return; /* (internal loopback: nothing goes on the line) */
     }
+    if (can >= 0 && (b->can[can].test_mode & CAN_TEST_MODE_SILENT))
+        return; /* (silent: a transmission never starts; its request stays pending) */
     b->ops->send(b, line, t, id, flags, dlc, data);
 }
 
