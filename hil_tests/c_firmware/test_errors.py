@@ -27,7 +27,7 @@ def test_a_compile_error_is_the_compilers_output_and_nothing_runs(tmp_path: Path
     assert "bus time" not in output  # nothing started
 
 
-@pytest.mark.parametrize("call", ["CAN_sendRemoteRequestMessage(CANA_BASE, 1)",
+@pytest.mark.parametrize("call", ["CAN_transferMessage(CANA_BASE, 1, 1, true)",
                                   "EPWM_setTimeBasePeriod(0, 100)"])
 def test_a_call_the_bench_does_not_emulate_fails_to_build_with_its_name(
         tmp_path: Path, call: str) -> None:
@@ -50,7 +50,7 @@ def test_a_function_nobody_defines_is_named(tmp_path: Path) -> None:
     ("    uint16_t d[2] = {0};\n    CAN_sendMessage(CANA_BASE, 0, 2, d);\n",
      "CAN_sendMessage: message object 0: driverlib numbers them 1..32"),
     ("    uint16_t d[8];\n    CAN_readMessage(CANA_BASE, 5, d);\n    CAN_sendMessage(CANA_BASE, 5"
-     ", 2, d);\n", "CAN_sendMessage: message object 5 is not a transmit object"),
+     ", 2, d);\n", "CAN_sendMessage: message object 5 is not set up"),
     ("    GPIO_writePin(200, 1);\n", "GPIO_writePin: GPIO 200: the TMS320F28379D has GPIO 0..168"),
     ("    CPUTimer_startTimer(0x1234);\n", "CPUTimer_startTimer: base 0x1234 is not a CPU timer"),
     ("    ESTOP0;\n", "ESTOP0: the firmware executed ESTOP0"),

@@ -93,12 +93,15 @@ void hil_CAN_setupMessageObject(HilSite site, uint32_t base, uint32_t objID, uin
         hil_site_stop(&site, "identifier 0x%X does not fit a%s frame", (unsigned)msgID,
                       ext ? "n extended" : " standard");
     if (msgLen > 8) hil_site_stop(&site, "a length of %u bytes: a CAN frame holds 0..8", msgLen);
-    if (msgType == CAN_MSG_OBJ_TYPE_TX_REMOTE || msgType == CAN_MSG_OBJ_TYPE_RXTX_REMOTE)
-        hil_site_stop(&site, "remote-frame objects are not emulated by hil-bench");
-    hil_can_setup(HIL_B, hil_can_index(base, &site), (int)objID, msgType == CAN_MSG_OBJ_TYPE_TX,
-                  msgID, ext, msgIDMask, (flags & CAN_MSG_OBJ_USE_ID_FILTER) != 0,
+    /* TX and RXTX_REMOTE (answers remote frames) transmit; RX and TX_REMOTE receive, and a
+     * request of theirs is a remote frame; only transmit objects keep the length given */
+    int m = hil_can_index(base, &site);
+    int tx = msgType == CAN_MSG_OBJ_TYPE_TX || msgType == CAN_MSG_OBJ_TYPE_RXTX_REMOTE;
+    hil_can_setup(HIL_B, m, (int)objID, tx, msgID, ext, msgIDMask,
+                  (flags & CAN_MSG_OBJ_USE_ID_FILTER) != 0,
                   (flags & CAN_MSG_OBJ_TX_INT_ENABLE) != 0,
-                  (flags & CAN_MSG_OBJ_RX_INT_ENABLE) != 0, 0, msgLen);
+                  (flags & CAN_MSG_OBJ_RX_INT_ENABLE) != 0, 0, tx ? msgLen : 0);
+    HIL_B->can[m].obj[objID].rmten = msgType == CAN_MSG_OBJ_TYPE_RXTX_REMOTE;
 }
 
 void hil_CAN_sendMessage(HilSite site, uint32_t base, uint32_t objID, uint16_t msgLen,
@@ -106,13 +109,26 @@ void hil_CAN_sendMessage(HilSite site, uint32_t base, uint32_t objID, uint16_t m
 {
     HIL_API;
     MsgObject *o = object(base, objID, &site);
-    if (!o->used || !o->tx)
-        hil_site_stop(&site, "message object %u is not a transmit object", (unsigned)objID);
+    if (!o->used)
+        hil_site_stop(&site, "message object %u is not set up", (unsigned)objID);
     if (msgLen > 8) hil_site_stop(&site, "a length of %u bytes: a CAN frame holds 0..8", msgLen);
     if (!module(base, &site)->started) return; /* in Init: nothing leaves */
+    if (!o->tx) { /* (a receive object's request: a remote frame) */
+        hil_can_request_again(HIL_B, hil_can_index(base, &site), (int)objID);
+        return;
+    }
     uint8_t data[8] = {0};
     for (int i = 0; i < msgLen; i++) data[i] = (uint8_t)(msgData[i] & 0xFF);
     hil_can_request(HIL_B, hil_can_index(base, &site), (int)objID, data, msgLen, 1);
+}
+
+void hil_CAN_sendRemoteRequestMessage(HilSite site, uint32_t base, uint32_t objID)
+{
+    HIL_API;
+    if (!object(base, objID, &site)->used)
+        hil_site_stop(&site, "message object %u is not set up", (unsigned)objID);
+    if (module(base, &site)->started)
+        hil_can_request_again(HIL_B, hil_can_index(base, &site), (int)objID);
 }
 
 bool hil_CAN_readMessage(HilSite site, uint32_t base, uint32_t objID, uint16_t *msgData)

@@ -190,6 +190,7 @@ typedef struct {
 
 typedef struct {
     int used, tx, ext, use_mask, txie, rxie, overwrite_protect;
+    int rmten; /* a transmit object that answers a remote frame of its identifier (RmtEn) */
     uint32_t id, mask;
     uint16_t len;
     uint8_t data[8];
@@ -305,6 +306,8 @@ void hil_can_reset(Board *b, int m);
 void hil_can_setup(Board *b, int m, int n, int tx, uint32_t id, int ext, uint32_t mask,
                    int use_mask, int txie, int rxie, int overwrite_protect, uint16_t len);
 int hil_can_request(Board *b, int m, int n, const uint8_t *data, int len, int hold);
+/* its transmit request: a transmit object sends its data, a receive object a remote frame */
+void hil_can_request_again(Board *b, int m, int n);
 void hil_can_abort(Board *b, int m, int n);
 void hil_can_clear(Board *b, int m, int n); /* invalidated, a pending request withdrawn */
 int hil_can_take(Board *b, int m, int n); /* 1 if it held unread data; clears it */

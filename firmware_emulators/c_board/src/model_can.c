@@ -105,7 +105,8 @@ void hil_can_flush_filters(Board *b)
         for (int wake = 0; wake < 2; wake++)
             for (int k = 1; k <= N_OBJECTS; k++) {
                 MsgObject *o = &mod->obj[k];
-                if (!o->used || o->tx || (wake && !o->rxie)) continue;
+                if (!o->used || (o->tx && !o->rmten) || (wake && !o->rxie && !o->rmten))
+                    continue; /* (an auto-answer object is woken by its remote frames) */
                 entries[n][0] = o->id;
                 entries[n][1] = o->use_mask ? o->mask & full_mask(o->ext) : full_mask(o->ext);
                 entries[n][2] = (uint32_t)((o->ext ? FILTER_EXT : FILTER_STD) |
@@ -143,7 +144,8 @@ static void send_object(Board *b, CanModule *mod, int n, int64_t at)
     MsgObject *o = &mod->obj[n];
     o->pending = 1;
     mod->awaiting[mod->n_awaiting++] = n;
-    uint8_t flags = o->ext ? FLAG_EXTENDED : 0;
+    /* (a receive object's request is a remote frame: its DLC, no data) */
+    uint8_t flags = (uint8_t)((o->ext ? FLAG_EXTENDED : 0) | (o->tx ? 0 : FLAG_REMOTE));
     if (at < 0) {
         hil_emit(b, mod->line, mod->delay_ns, o->id, flags, (uint8_t)o->len, o->data);
     } else if (mod->test_mode & CAN_TEST_MODE_LBACK) { /* held data, on the internal loop */
@@ -177,6 +179,19 @@ int hil_can_request(Board *b, int m, int n, const uint8_t *data, int len, int ho
     }
     send_object(b, mod, n, -1);
     return 1;
+}
+
+void hil_can_request_again(Board *b, int m, int n)
+{
+    CanModule *mod = &b->can[m];
+    MsgObject *o = &mod->obj[n];
+    if (o->pending || mod->state == 2) return; /* (TxRqst is set already; bus-off: Init) */
+    if (mod->silenced) {
+        mod->suppressed++;
+        return;
+    }
+    if (!o->tx) memset(o->data, 0, 8);
+    send_object(b, mod, n, -1);
 }
 
 static void confirmed(Board *b, int m, uint32_t id, int ext, int aborted);
@@ -222,16 +237,42 @@ void hil_can_isr_ended(Board *b, int64_t end)
             if (b->can[m].obj[n].held_at == INT64_MAX) b->can[m].obj[n].held_at = end;
 }
 
+/* the objects of a direction a frame's identifier matches, in the part's search order; from
+ * ``*at`` (0: the first) on, 0: none */
+static int next_match(const Board *b, const CanModule *mod, int *at, uint32_t id, int ext,
+                      int tx)
+{
+    for (; *at < N_OBJECTS; (*at)++) {
+        int n = b->search_high_first ? N_OBJECTS - *at : *at + 1;
+        const MsgObject *o = &mod->obj[n];
+        uint32_t mask = o->use_mask ? o->mask & full_mask(ext) : full_mask(ext);
+        if (o->used && o->tx == tx && o->ext == ext && !((id ^ o->id) & mask)) {
+            (*at)++;
+            return n;
+        }
+    }
+    return 0;
+}
+
+/* a remote frame: the first transmit object of its identifier answers it if it may (RmtEn;
+ * it sends its data at once), as the DCAN and eCAN do; receive objects never take it */
+static void remote_received(Board *b, int m, uint32_t id, int ext)
+{
+    CanModule *mod = &b->can[m];
+    mod->rec = mod->rec > 127 ? 127 : (mod->rec > 0 ? mod->rec - 1 : 0);
+    set_status(mod, STATUS_RXOK, 0);
+    int at = 0, n = next_match(b, mod, &at, id, ext, 1);
+    if (n && mod->obj[n].rmten) hil_can_request_again(b, m, n);
+    hil_can_update_line(b, m);
+}
+
 static void receive(Board *b, int m, int64_t t, uint32_t id, int ext, uint8_t dlc,
                     const uint8_t *data)
 {
     CanModule *mod = &b->can[m];
     mod->rec = mod->rec > 127 ? 127 : (mod->rec > 0 ? mod->rec - 1 : 0);
-    for (int i = 0; i < N_OBJECTS; i++) {
-        int n = b->search_high_first ? N_OBJECTS - i : i + 1;
+    for (int at = 0, n; (n = next_match(b, mod, &at, id, ext, 0));) {
         MsgObject *o = &mod->obj[n];
-        uint32_t mask = o->use_mask ? o->mask & full_mask(ext) : full_mask(ext);
-        if (!o->used || o->tx || o->ext != ext || ((id ^ o->id) & mask)) continue;
         if (o->newdat) {
             if (o->overwrite_protect) continue; /* look for the next matching object */
             o->msglst = 1;
@@ -249,7 +290,16 @@ static void receive(Board *b, int m, int64_t t, uint32_t id, int ext, uint8_t dl
         hil_can_update_line(b, m);
         return;
     }
-    mod->dropped++;
+    int at = 0, n = next_match(b, mod, &at, id, ext, 1);
+    if (!(n && mod->obj[n].rmten)) mod->dropped++; /* (an auto-answer object heard it) */
+}
+
+static void arrived(Board *b, int m, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
+                    const uint8_t *data)
+{
+    int ext = flags & FLAG_EXTENDED ? 1 : 0;
+    if (flags & FLAG_REMOTE) remote_received(b, m, id, ext);
+    else receive(b, m, t, id, ext, dlc, data);
 }
 
 static void confirmed(Board *b, int m, uint32_t id, int ext, int aborted)
@@ -324,9 +374,9 @@ void hil_can_record(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, u
             confirmed(b, m, id, ext, flags & FLAG_ABORT ? 1 : 0);
             /* external loopback: its own frame comes back to its receive objects */
             if ((mod->test_mode & CAN_TEST_MODE_EXL) && !(flags & FLAG_ABORT))
-                receive(b, m, t, id, ext, dlc, data);
+                arrived(b, m, t, id, flags, dlc, data);
         } else if (!(mod->test_mode & CAN_TEST_MODE_LBACK)) { /* (internal: deaf to the line) */
-            receive(b, m, t, id, ext, dlc, data);
+            arrived(b, m, t, id, flags, dlc, data);
         }
         return;
     }
@@ -381,5 +431,5 @@ void hil_can_looped(Board *b, int arg)
     mod->loop[arg % CAN_LOOP_FRAMES].used = 0;
     int m = arg / CAN_LOOP_FRAMES, ext = f.flags & FLAG_EXTENDED ? 1 : 0;
     confirmed(b, m, f.id, ext, 0);
-    receive(b, m, f.end, f.id, ext, f.dlc, f.data);
+    arrived(b, m, f.end, f.id, f.flags, f.dlc, f.data);
 }

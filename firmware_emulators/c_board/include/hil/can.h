@@ -116,7 +116,10 @@ void hil_CAN_enableRetry(HilSite site, uint32_t base);
 void hil_CAN_disableRetry(HilSite site, uint32_t base);
 #define CAN_disableRetry(base) HIL_CAN(CAN_disableRetry, base)
 
-HIL_NOT_EMULATED(CAN_sendRemoteRequestMessage);
+/* its transmit request: a receive object's (TX_REMOTE, RX) sends a remote frame */
+void hil_CAN_sendRemoteRequestMessage(HilSite site, uint32_t base, uint32_t objID);
+#define CAN_sendRemoteRequestMessage(base, objID) \
+    HIL_CAN(CAN_sendRemoteRequestMessage, base, objID)
 HIL_NOT_EMULATED(CAN_transferMessage);
 HIL_NOT_EMULATED(CAN_setupMessageObjectFIFO);
 HIL_NOT_EMULATED(CAN_enableAutoBusOn);
