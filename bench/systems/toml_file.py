@@ -292,6 +292,11 @@ def wiring(check: Checker, item: dict[str, Any], key: str, where: str, missing: 
             raise check.fail(f"{where}.{key}.{peripheral}", f"no {kind} {target!r} is declared "
                                                             f"({kind}s: "
                                                             f"{', '.join(sorted(declared))})")
+    shared = sorted({t for t in table.values() if list(table.values()).count(t) > 1})
+    if shared:  # (a participant has one port on each line or link of the kernel)
+        on = ", ".join(p for p, t in table.items() if t == shared[0])
+        raise check.fail(f"{where}.{key}", f"{on} are all on {kind} {shared[0]!r}: each of a "
+                                           f"board's modules needs a {kind} of its own")
     return table
 
 

@@ -127,6 +127,8 @@ def test_a_shipped_dbc_goes_by_its_bare_name_from_a_system_file(tmp_path: Path) 
      "board[0].can.C: the TMS320F28335 has no CAN module C (it has A, B)"),
     (("can = { A = \"example.can\" }", "can = { A = \"other.can\" }"),
      "board[0].can.A: no line 'other.can' is declared (lines: example.can)"),
+    (("can = { A = \"example.can\" }", "can = { A = \"example.can\", B = \"example.can\" }"),
+     "board[0].can: A, B are all on line 'example.can': each of a board's modules needs a line"),
     (("name = \"Controller\"", "name = \"Sensor\""), "board 'Sensor' is named twice"),
     (("bitrate = 500000", "bitrate = 0"), "line[0].bitrate: must be positive, not 0"),
     (("bitrate = 500000", "bitrate = \"fast\""), "line[0].bitrate: must be int, not 'fast'"),
