@@ -103,3 +103,72 @@ def test_a_receive_interrupt_runs_at_the_frames_end(tmp_path: Path) -> None:
         assert start - round(request.timestamp * 1e6) == 10
         assert reply.data == request.data
     assert isr(done, "Responder", "canISR")["runs"] == 99
+
+
+# object 1 (0x100) interrupts on line 0, object 2 (0x200) on line 1 (the mux's bit 1); each
+# line's ISR reports on 0x300 which line it is and the cause register (INT0ID, INT1ID)
+TWO_LINES = HEAD + """
+static void report(uint16_t line, uint32_t cause)
+{
+    uint16_t data[3] = {line, cause & 0xFF, (cause >> 16) & 0xFF};
+    CAN_sendMessage(CANA_BASE, 3, 3, data);
+}
+
+__interrupt void line0ISR(void)
+{
+    uint32_t cause = CAN_getInterruptCause(CANA_BASE);
+    report(0, cause);
+    CAN_clearInterruptStatus(CANA_BASE, cause & 0xFFFF);
+    CAN_clearGlobalInterruptStatus(CANA_BASE, CAN_GLOBAL_INT_CANINT0);
+    Interrupt_clearACKGroup(INTERRUPT_ACK_GROUP9);
+}
+
+__interrupt void line1ISR(void)
+{
+    uint32_t cause = CAN_getInterruptCause(CANA_BASE);
+    report(1, cause);
+    CAN_clearInterruptStatus(CANA_BASE, cause >> 16);
+    CAN_clearGlobalInterruptStatus(CANA_BASE, CAN_GLOBAL_INT_CANINT1);
+    Interrupt_clearACKGroup(INTERRUPT_ACK_GROUP9);
+}
+
+void main(void)
+{
+    Interrupt_initModule();
+    CAN_initModule(CANA_BASE);
+    CAN_setBitRate(CANA_BASE, DEVICE_SYSCLK_FREQ, 500000, 20);
+    CAN_setupMessageObject(CANA_BASE, 1, 0x100, CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_RX, 0,
+                           CAN_MSG_OBJ_RX_INT_ENABLE, 2);
+    CAN_setupMessageObject(CANA_BASE, 2, 0x200, CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_RX, 0,
+                           CAN_MSG_OBJ_RX_INT_ENABLE, 2);
+    CAN_setupMessageObject(CANA_BASE, 3, 0x300, CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_TX, 0,
+                           CAN_MSG_OBJ_NO_FLAGS, 3);
+    CAN_setInterruptMux(CANA_BASE, 1U << 1);
+    CAN_enableInterrupt(CANA_BASE, CAN_INT_IE0 | CAN_INT_IE1);
+    CAN_enableGlobalInterrupt(CANA_BASE, CAN_GLOBAL_INT_CANINT0 | CAN_GLOBAL_INT_CANINT1);
+    CAN_startModule(CANA_BASE);
+    Interrupt_register(INT_CANA0, &line0ISR);
+    Interrupt_register(INT_CANA1, &line1ISR);
+    Interrupt_enable(INT_CANA0);
+    Interrupt_enable(INT_CANA1);
+    EINT;
+    for (;;) {
+    }
+}
+"""
+
+
+def test_the_interrupt_mux_puts_an_objects_interrupt_on_line_1(tmp_path: Path) -> None:
+    done = run(tmp_path, {"Node": ("f28379d", TWO_LINES),
+                          "Sender1": ("f28379d", timer_board(SEND_N, tx_id=0x100)),
+                          "Sender2": ("f28379d", timer_board(SEND_N, tx_id=0x200,
+                                                             period_us=2000))})
+    log = [m for m in can.LogReader(str(done.log_path))]
+    reports = [bytes(m.data) for m in log if m.arbitration_id == 0x300]
+    # each frame's report comes after it: 0x100 on line 0 (INT0ID 1), 0x200 on line 1
+    # (INT1ID 2), never the other line's cause
+    expected = [b"\x00\x01\x00" if m.arbitration_id == 0x100 else b"\x01\x00\x02"
+                for m in log if m.arbitration_id in (0x100, 0x200)]
+    assert reports == expected[:len(reports)] and len(reports) >= len(expected) - 1
+    assert (isr(done, "Node", "line0ISR")["runs"], isr(done, "Node", "line1ISR")["runs"]) == \
+        (99, 49)

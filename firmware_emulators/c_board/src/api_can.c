@@ -162,9 +162,14 @@ void hil_CAN_disableInterrupt(HilSite site, uint32_t base, uint32_t intFlags)
 void hil_CAN_setInterruptMux(HilSite site, uint32_t base, uint32_t mux)
 {
     HIL_API;
-    module(base, &site);
-    if (mux) hil_site_stop(&site, "interrupt line 1 (a mux of 0x%X) is not emulated by hil-bench",
-                           (unsigned)mux);
+    module(base, &site)->mux = mux;
+    hil_can_update_line(HIL_B, hil_can_index(base, &site));
+}
+
+uint32_t hil_CAN_getInterruptMux(HilSite site, uint32_t base)
+{
+    HIL_API;
+    return module(base, &site)->mux;
 }
 
 void hil_CAN_enableGlobalInterrupt(HilSite site, uint32_t base, uint16_t intLineMask)
@@ -183,20 +188,21 @@ void hil_CAN_disableGlobalInterrupt(HilSite site, uint32_t base, uint16_t intLin
 bool hil_CAN_getGlobalInterruptStatus(HilSite site, uint32_t base, uint16_t intLineMask)
 {
     HIL_API;
-    return (module(base, &site)->global_flag & intLineMask & CAN_GLOBAL_INT_CANINT0) != 0;
+    return (module(base, &site)->global_flag & intLineMask) != 0;
 }
 
 void hil_CAN_clearGlobalInterruptStatus(HilSite site, uint32_t base, uint16_t intLineMask)
 {
     HIL_API;
-    if (intLineMask & CAN_GLOBAL_INT_CANINT0) module(base, &site)->global_flag = 0;
+    module(base, &site)->global_flag &= ~(uint32_t)(intLineMask & 3U);
     hil_can_update_line(HIL_B, hil_can_index(base, &site)); /* still asserted: again */
 }
 
 uint32_t hil_CAN_getInterruptCause(HilSite site, uint32_t base)
 {
     HIL_API;
-    return hil_can_int0id(module(base, &site));
+    CanModule *mod = module(base, &site);
+    return hil_can_line_id(mod, 1) << 16 | hil_can_line_id(mod, 0); /* (the CAN_INT register) */
 }
 
 void hil_CAN_clearInterruptStatus(HilSite site, uint32_t base, uint32_t intClr)

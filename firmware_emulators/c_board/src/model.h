@@ -219,7 +219,8 @@ typedef struct { int64_t end; uint32_t id; uint8_t flags, dlc, data[8]; int used
 
 typedef struct {
     int attached, line, started;
-    uint32_t int_enable, global_enable, global_flag, es;
+    uint32_t int_enable, global_enable, global_flag, es; /* global_flag: CANINT0 / 1 bits */
+    uint32_t mux; /* bit n - 1: object n interrupts on line 1 (CAN_setInterruptMux) */
     int status_int, filters_dirty;
     int wake_on_tx; /* what the node was last told: confirmations wake it (-1: not yet) */
     int tec, rec, state; /* state: 0 active, 1 passive, 2 bus-off */
@@ -314,7 +315,7 @@ int hil_can_take(Board *b, int m, int n); /* 1 if it held unread data; clears it
 void hil_can_record(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
                     const uint8_t *data);
 void hil_can_flush_filters(Board *b);
-uint32_t hil_can_int0id(const CanModule *mod);
+uint32_t hil_can_line_id(const CanModule *mod, int line); /* INT0ID, INT1ID */
 void hil_can_update_line(Board *b, int m);
 void hil_can_isr_ended(Board *b, int64_t end);
 int hil_can_of_line(const Board *b, int line); /* its module; -1: not a CAN module's line */

@@ -11,7 +11,8 @@
  * Confirmations match the objects with a frame on its way in request order. The union of the
  * receive objects is the kernel's filter; those with receive interrupts wake the board.
  * Interrupt line 0's INT0ID names the status interrupt (0x8000) first, then the lowest object
- * with its interrupt pending; CANINT0 interrupts the CPU once until it is cleared. Error
+ * with its interrupt pending (line 1: the objects CAN_setInterruptMux puts there); CANINT0 and
+ * CANINT1 each interrupt the CPU once until cleared. Error
  * records carry the kernel's fault confinement (TEC, REC, state), kept in ``history``. */
 #include <stdlib.h>
 #include <string.h>
@@ -20,9 +21,9 @@
 #include "wire_bits.h" /* the one model of a frame's bits (bench/bus) */
 
 #define CAN_INT_IE0 0x00000002UL
+#define CAN_INT_IE1 0x00020000UL
 #define CAN_INT_STATUS 0x00000004UL
 #define CAN_INT_ERROR 0x00000008UL
-#define CAN_GLOBAL_INT_CANINT0 0x0001U
 #define STATUS_TXOK 0x08U
 #define STATUS_RXOK 0x10U
 #define STATUS_EPASS 0x20U
@@ -32,7 +33,8 @@
 #define LEC_ACK 3U
 #define LEC_BIT1 4U
 
-static const uint32_t LINE0_VECTORS[N_MODULES] = {0x0905, 0x0907};
+/* INT_CANA0 / INT_CANB0 and INT_CANA1 / INT_CANB1 */
+static const uint32_t LINE_VECTORS[2][N_MODULES] = {{0x0905, 0x0907}, {0x0906, 0x0908}};
 
 void hil_can_attach(Board *b, int m, int line)
 {
@@ -52,23 +54,30 @@ void hil_can_reset(Board *b, int m)
     mod->filters_dirty = 1;
 }
 
-uint32_t hil_can_int0id(const CanModule *mod)
+/* what an interrupt line names as its cause: line 0 the status interrupt first, then the
+ * lowest object with its interrupt pending that the mux leaves on line 0; line 1 the lowest
+ * the mux puts there (the status interrupt is line 0's only) */
+uint32_t hil_can_line_id(const CanModule *mod, int line)
 {
-    if (mod->status_int) return 0x8000U;
+    if (line == 0 && mod->status_int) return 0x8000U;
     for (int n = 1; n <= N_OBJECTS; n++)
-        if (mod->obj[n].intpnd) return (uint32_t)n;
+        if (mod->obj[n].intpnd && (int)((mod->mux >> (n - 1)) & 1) == line) return (uint32_t)n;
     return 0;
 }
 
 void hil_can_update_line(Board *b, int m)
 {
+    static const uint32_t ENABLE[2] = {CAN_INT_IE0, CAN_INT_IE1};
     CanModule *mod = &b->can[m];
-    if (!(mod->int_enable & CAN_INT_IE0) || !(mod->global_enable & CAN_GLOBAL_INT_CANINT0) ||
-        mod->global_flag || !hil_can_int0id(mod))
-        return;
-    mod->global_flag = 1;
-    Source *s = hil_source(b, LINE0_VECTORS[m]);
-    if (s) hil_raise(b, s);
+    for (int line = 0; line < 2; line++) {
+        uint32_t flag = 1U << line; /* CAN_GLOBAL_INT_CANINT0 / 1 */
+        if (!(mod->int_enable & ENABLE[line]) || !(mod->global_enable & flag) ||
+            (mod->global_flag & flag) || !hil_can_line_id(mod, line))
+            continue;
+        mod->global_flag |= flag;
+        Source *s = hil_source(b, LINE_VECTORS[line][m]);
+        if (s) hil_raise(b, s);
+    }
 }
 
 static void set_status(CanModule *mod, uint32_t bits, int error)

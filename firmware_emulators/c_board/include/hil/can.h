@@ -86,6 +86,8 @@ void hil_CAN_disableInterrupt(HilSite site, uint32_t base, uint32_t intFlags);
 #define CAN_disableInterrupt(base, flags) HIL_CAN(CAN_disableInterrupt, base, flags)
 void hil_CAN_setInterruptMux(HilSite site, uint32_t base, uint32_t mux);
 #define CAN_setInterruptMux(base, mux) HIL_CAN(CAN_setInterruptMux, base, mux)
+uint32_t hil_CAN_getInterruptMux(HilSite site, uint32_t base);
+#define CAN_getInterruptMux(base) HIL_CAN(CAN_getInterruptMux, base)
 void hil_CAN_enableGlobalInterrupt(HilSite site, uint32_t base, uint16_t intLineMask);
 #define CAN_enableGlobalInterrupt(base, mask) HIL_CAN(CAN_enableGlobalInterrupt, base, mask)
 void hil_CAN_disableGlobalInterrupt(HilSite site, uint32_t base, uint16_t intLineMask);
