@@ -10,13 +10,14 @@ its frames' protection) misbehaves from the fault's bus time to its end.
   counter and a valid checksum.
 * ``encoder``: its SPI encoders stick or report a parity, magnet or CORDIC fault.
 * ``adc``: one ADC input is open (reads the reference), shorted (0 V), stuck at its last
-  conversion, or drifts by ``rate`` V/s.
+  conversion, or drifts by ``rate`` V/s (on a C board, ``channel`` is 16 x module + input:
+  A0 = 0, B3 = 19).
 
 They happen at exact bus times, so a virtual run with a fault is as deterministic as one
 without. The first five are the board model's (``c_board/src/model_e2e.c``): they act on the
 frames as the board hands them to its CAN module, for Python and C firmware alike; the
-encoder and ADC faults are the Python HAL's. The kernel injects the rest
-(:mod:`bench.bus.server.injection`).
+encoder and ADC faults are the Python HAL's on a Python board, the model's on a C board. The
+kernel injects the rest (:mod:`bench.bus.server.injection`).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from bench.bus.fault_spec import FaultSpec
 from bench.bus.fault_targets import FaultTargets, check_fault
 from bench.errors import ConfigError
 from firmware_emulators.boards.board import Board
+from firmware_emulators.hal.adc import FAULT_MODES as ADC_FAULT_MODES
 from firmware_emulators.hal.encoder import FAULTS, AbsoluteEncoder
 
 
@@ -56,7 +58,13 @@ def _actions(board: Board, fault: FaultSpec) -> Actions:
 
 def model_param(fault: FaultSpec) -> int:
     """What the board model takes with a fault of its kinds: the delay in ns, the step, an
-    encoder's chip select and mode ((cs + 1) * 16 + mode; cs -1: every encoder)."""
+    encoder's chip select and mode ((cs + 1) * 16 + mode; cs -1: every encoder), a C board's
+    ADC input fault (the drift in uV/s from bit 16 up, the mode in bits 8-15, the input
+    16 x module + channel in bits 0-7: model_e2e.c decodes it)."""
+    if fault.kind == "adc":
+        mode = ADC_FAULT_MODES.index(str(fault.params["mode"]))
+        uv_per_s = round(float(fault.params["rate"]) * 1e6)  # (the language's rate is >= 0)
+        return uv_per_s << 16 | mode << 8 | int(fault.params["channel"])
     if fault.kind == "delay":
         return round(float(fault.params["us"]) * 1000)
     if fault.kind == "encoder":

@@ -2,7 +2,8 @@
 an input the board's wiring gives (a plant's I/O signal in volts), the end of conversion
 interrupts the CPU through ADCINT1, and the code is what the Python HAL's ADC gives for that
 voltage; a software start converts too; a wiring or an argument the board does not have is
-one error."""
+one error; an input fault (the fault language's adc kind) acts on the model's input exactly
+while it lasts."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from pathlib import Path
 import can
 import pytest
 
+from bench.bus.fault_spec import parse_fault
 from bench.systems.runner import run_system
 from bench.systems.toml_file import load_system
 from hil_tests.c_firmware.c_systems import HEAD, frames, up
@@ -124,6 +126,28 @@ def test_a_timer_started_conversion_interrupts_at_its_end_with_the_inputs_code(
     starts = [t - n * 2_000 - k * 1_000_000 for k, ((t, _, _), n) in
               enumerate(zip(sent, bits, strict=True), start=1)]
     assert all(abs(start - 10_295) <= 1 for start in starts), starts  # (the log's ns)
+
+
+def soc0_codes(tmp_path: Path, faults: list[str]) -> list[int]:
+    done = run_system(load_system(system(tmp_path)), tmp_path,
+                      faults=[parse_fault(text) for text in faults])
+    return [int.from_bytes(d[:2], "little") for _, i, d, _ in frames(done.log_path) if i == 0x100]
+
+
+def test_an_input_fault_changes_the_codes_exactly_while_it_lasts(tmp_path: Path) -> None:
+    level = [0.1 * (k - 1) for k in range(1, 10)]  # what SOC0 samples at k ms
+    # shorted from 3.5 to 6.5 ms, open (the reference) from 7.5 ms on
+    codes = soc0_codes(tmp_path / "short", ["adc:Node@0.0035+0.003,channel=0,mode=short",
+                                            "adc:Node@0.0075,channel=0,mode=open"])
+    assert codes == [0 if 4 <= k <= 6 else 4095 if k >= 8 else expected_code(level[k - 1])
+                     for k in range(1, 10)]
+    # drifting up 20 V/s from its first conversion in the fault (2 ms): 0.02 V a ms
+    codes = soc0_codes(tmp_path / "drift", ["adc:Node@0.0015,channel=0,mode=drift,rate=20"])
+    assert codes == [expected_code(level[k - 1] + (0.02 * (k - 2) if k >= 2 else 0.0))
+                     for k in range(1, 10)]
+    # stuck from 4.5 ms: the code of 4 ms stays
+    codes = soc0_codes(tmp_path / "stuck", ["adc:Node@0.0045,channel=0,mode=stuck"])
+    assert codes == [expected_code(level[min(k, 4) - 1]) for k in range(1, 10)]
 
 
 def test_an_adc_the_part_does_not_have_is_one_error(tmp_path: Path) -> None:

@@ -114,9 +114,11 @@ def test_a_c_node_silenced_and_delayed(tmp_path: Path) -> None:
 
 
 def test_a_fault_a_c_board_cannot_take_is_one_error(tmp_path: Path) -> None:
-    with pytest.raises(ConfigError, match=r"board AngleL1: adc:AngleL1@0\.01,channel=0,mode=open:"
-                                          r" adc faults are not emulated for C firmware yet"):
-        run(tmp_path / "adc", ["adc:AngleL1@0.01,channel=0,mode=open"])
+    # (ADC input faults themselves: test_adc.py)
+    with pytest.raises(ConfigError, match=r"board AngleL1: adc:AngleL1@0\.01,channel=16,mode=open"
+                                          r": a C board's ADC input is channel = 16 x module \+ "
+                                          r"input \(A0 = 0, B3 = 19; the f28335 has ADC-A\)"):
+        run(tmp_path / "adc", ["adc:AngleL1@0.01,channel=16,mode=open"])
     with pytest.raises(ConfigError, match=r"encoder:AngleL1@0\.01,mode=parity: it has no SPI "
                                           r"encoder"):
         run(tmp_path / "encoder", ["encoder:AngleL1@0.01,mode=parity"])

@@ -157,7 +157,7 @@ enum { EV_FAULT, EV_TIMER, EV_DISPATCH, EV_BACKGROUND, EV_ADC, EV_LOOP, EV_SCI }
 /* The faults a board injects inside itself (firmware_emulators/boards/faults.py says what each
  * does): on its CAN modules, and on the protected frames it sends (model_e2e.c). */
 enum { FAULT_SILENT, FAULT_DELAY, FAULT_BAD_CRC, FAULT_BAD_COUNTER, FAULT_STALE, FAULT_ENCODER,
-       N_FAULTS };
+       FAULT_ADC, N_FAULTS };
 extern const char *const HIL_FAULT_NAMES[N_FAULTS]; /* the fault language's kinds */
 int hil_fault_kind(const char *name);                /* -1: not one of the model's */
 #define MAX_PLANNED 64

@@ -3,14 +3,15 @@
  * the values of the fault's start with a live counter and a valid checksum). They act on the
  * frames as the board hands them to its CAN module, whoever wrote the firmware (Python's
  * Sender or a C node's own E2E code): what reaches the bus is what a node with that fault
- * would send. A bad counter stays moved once the fault ends, as a node's counter would. */
+ * would send. A bad counter stays moved once the fault ends, as a node's counter would. An
+ * encoder fault and an ADC input fault act on the model's SPI encoders and ADC inputs. */
 #include <string.h>
 
 #include "e2e_crc.h"
 #include "model.h"
 
 const char *const HIL_FAULT_NAMES[N_FAULTS] = {"silent", "delay", "bad-crc", "bad-counter",
-                                                "stale", "encoder"};
+                                                "stale", "encoder", "adc"};
 
 int hil_fault_kind(const char *name)
 {
@@ -32,6 +33,11 @@ void hil_fault_set(Board *b, int kind, int on, int64_t param)
         }
     if (kind == FAULT_BAD_COUNTER && on) b->counter_step = param;
     if (kind == FAULT_ENCODER) hil_encoder_fault(b, on ? param : param / 16 * 16);
+    if (kind == FAULT_ADC) { /* (its input, mode and rate: boards/faults.py's model_param) */
+        int input = (int)(param & 0xFF), mode = (int)((param >> 8) & 0xFF);
+        hil_adc_set_fault(b, input / 16, input % 16, on ? mode : ADC_FAULT_NONE,
+                          (double)(param >> 16) / 1e6);
+    }
     if (kind == FAULT_STALE && !on)
         for (int i = 0; i < b->n_protected; i++) b->protected[i].frozen_valid = 0;
 }
