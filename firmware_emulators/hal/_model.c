@@ -29,10 +29,10 @@ static void host_send(Board *b, int line, int64_t t, uint32_t id, uint8_t flags,
 }
 
 static void host_filters(Board *b, int line, const uint32_t (*entries)[3], int n,
-                         int wake_on_tx, int acks)
+                         int wake_on_tx, int port_flags)
 {
     (void)wake_on_tx; /* (a Python board opens its ports as it needs them) */
-    (void)acks;       /* (and has no test modes) */
+    (void)port_flags; /* (and has no test modes or one-shot) */
     if (PyErr_Occurred()) return;
     PyObject *list = PyList_New(n);
     if (list == NULL) {

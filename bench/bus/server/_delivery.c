@@ -25,12 +25,13 @@
 
 #define ACK_SLOT_FROM_END 9
 #define ERROR_FLAG_AND_DELIMITER_BITS (6 + 8)
+#define FLAG_ABORT_BIT 0x10 /* (bench/bus/protocol.py's FLAG_ABORT) */
 #define FILTER_EXT 2   /* bench.bus.protocol.FILTER_EXT */
 
 static PyObject *s_gone, *s_timed, *s_pending, *s_awaiting, *s_rx_wake, *s_ports, *s_in_flight,
     *s_deliver_pending, *s_tec, *s_rec, *s_transmit_ok, *s_receive_ok, *s_count_idle,
     *s_injected, *s_on_failure, *s_count_trailing, *s_filters, *s_wake_filters, *s_wake_on_rx, *s_wake_on_tx,
-    *s_errors, *s_bus_off, *s_injections, *s_self_ack, *s_silent;
+    *s_errors, *s_bus_off, *s_injections, *s_self_ack, *s_silent, *s_one_shot;
 
 typedef struct {
     uint32_t id, mask;
@@ -144,6 +145,7 @@ static PyObject *Delivery_set_peers(DeliveryObject *self, PyObject *args)
         return NULL;
     }
     LinePeers lp = {0};
+    int one_shot_any = 0;
     Py_ssize_t na = PyList_GET_SIZE(attached), nr = PyList_GET_SIZE(receivers);
     lp.attached = PyMem_Calloc(na ? na : 1, sizeof(Attached));
     lp.receivers = PyMem_Calloc(nr ? nr : 1, sizeof(Receiver));
@@ -157,10 +159,12 @@ static PyObject *Delivery_set_peers(DeliveryObject *self, PyObject *args)
         PyObject *errors = PyObject_GetAttr(port, s_errors);
         if (errors == NULL) goto fail;
         int acks = bench_attr_true(port, s_self_ack), silent = bench_attr_true(port, s_silent);
-        if (acks < 0 || silent < 0) {
+        int once = bench_attr_true(port, s_one_shot);
+        if (acks < 0 || silent < 0 || once < 0) {
             Py_DECREF(errors);
             goto fail;
         }
+        one_shot_any |= once;
         lp.attached[lp.n_attached++] = (Attached){Py_NewRef(peer), errors, acks, silent};
     }
     for (Py_ssize_t i = 0; i < nr; i++) {
@@ -183,6 +187,7 @@ static PyObject *Delivery_set_peers(DeliveryObject *self, PyObject *args)
     }
     clear_peers(&self->peers[line]);
     self->peers[line] = lp;
+    ((LineObject *)PyTuple_GET_ITEM(self->lines, line))->one_shot_any = one_shot_any;
     Py_RETURN_NONE;
 fail:
     clear_peers(&lp);
@@ -245,6 +250,16 @@ static int count_success(DeliveryObject *self, LineObject *line, FrameObject *f)
 }
 
 static int wake_receiver(DeliveryObject *self, PyObject *peer, long long t);
+static int confirm_to_sender(DeliveryObject *self, LineObject *line, FrameObject *f);
+
+/* a one-shot sender's frame that failed or was outbid: not sent again, confirmed to it as
+ * aborted at ``t`` (which frees its queue slot); 1 if that woke it */
+static int abandon(DeliveryObject *self, LineObject *line, FrameObject *f, long long t)
+{
+    f->end = t;
+    f->flags |= FLAG_ABORT_BIT;
+    return confirm_to_sender(self, line, f);
+}
 
 /* the transmit confirmation, which also frees a queue slot; 1 if it woke the sender (its
  * port asked for it: a controller's transmit interrupt), 0 if not, -1 on error */
@@ -325,9 +340,10 @@ static int deliver(DeliveryObject *self, LineObject *line, FrameObject *f)
     if (f->error != Py_None) { /* destroyed: logged as an error frame, and retried */
         if (log_frame(self, line, t, NULL) < 0) return -1;
         PyObject *r = PyObject_CallMethodObjArgs(self->faults, s_on_failure, line, f, NULL);
-        if (r == NULL) return -1;
-        Py_DECREF(r);
-        return 0;
+        int abandoned = r ? PyObject_IsTrue(r) : -1;
+        Py_XDECREF(r);
+        if (abandoned < 0) return -1;
+        return abandoned ? abandon(self, line, f, t) : 0; /* (one-shot: not retried) */
     }
     if (count_success(self, line, f) < 0) return -1;
     int woke = confirm_to_sender(self, line, f);
@@ -433,6 +449,12 @@ static int arbitrate_all(DeliveryObject *self, long long t)
         int rc = frame == Py_None ? 0 : started(self, line, (FrameObject *)frame);
         Py_DECREF(frame);
         if (rc < 0) return -1;
+        while (PyList_GET_SIZE(line->lost)) { /* one-shot frames outbid at this SOF */
+            FrameObject *lost = (FrameObject *)Py_NewRef(PyList_GET_ITEM(line->lost, 0));
+            rc = PySequence_DelItem(line->lost, 0) < 0 ? -1 : abandon(self, line, lost, t);
+            Py_DECREF(lost);
+            if (rc < 0) return -1;
+        }
     }
     return 0;
 }
@@ -704,7 +726,7 @@ int bench_delivery_init(PyObject *m)
         {&s_count_idle, "count_idle"}, {&s_injected, "injected"},
         {&s_on_failure, "on_failure"}, {&s_count_trailing, "count_trailing"},
         {&s_filters, "filters"}, {&s_wake_filters, "wake_filters"},
-        {&s_wake_on_rx, "wake_on_rx"}, {&s_wake_on_tx, "wake_on_tx"}, {&s_errors, "errors"}, {&s_self_ack, "self_ack"}, {&s_silent, "silent"}, {&s_bus_off, "bus_off"},
+        {&s_wake_on_rx, "wake_on_rx"}, {&s_wake_on_tx, "wake_on_tx"}, {&s_errors, "errors"}, {&s_self_ack, "self_ack"}, {&s_silent, "silent"}, {&s_one_shot, "one_shot"}, {&s_bus_off, "bus_off"},
         {&s_injections, "injections"},
     };
     for (size_t i = 0; i < sizeof(names) / sizeof(names[0]); i++) {

@@ -316,6 +316,8 @@ static PyObject *Line_new(PyTypeObject *type, PyObject *args, PyObject *kwds)
     self->index = index;
     self->intermission_ns = bench_bits_to_ns(self, INTERMISSION_BITS);
     self->current = Py_NewRef(Py_None);
+    self->lost = PyList_New(0);
+    if (self->lost == NULL) goto fail;
     self->per_sender = PyDict_New();
     self->max_queue_delay_ns = PyDict_New();
     self->max_response_ns = PyDict_New();
@@ -339,6 +341,7 @@ static int Line_traverse(LineObject *self, visitproc visit, void *arg)
 {
     Py_VISIT(Py_TYPE(self));
     Py_VISIT(self->current);
+    Py_VISIT(self->lost);
     for (Py_ssize_t i = 0; i < self->ready.n; i++) Py_VISIT(self->ready.items[i].frame);
     for (Py_ssize_t i = 0; i < self->future.n; i++) Py_VISIT(self->future.items[i].frame);
     return 0;
@@ -347,6 +350,7 @@ static int Line_traverse(LineObject *self, visitproc visit, void *arg)
 static int Line_clear(LineObject *self)
 {
     Py_CLEAR(self->current);
+    Py_CLEAR(self->lost);
     heap_clear(&self->ready);
     heap_clear(&self->future);
     return 0;
@@ -598,6 +602,38 @@ static int bus_off(FrameObject *frame)
     return value > 255;
 }
 
+/* the frames left ready when one won the bus lost arbitration to it: a one-shot sender's
+ * (its port's one_shot) are taken off the line into ``lost``, for the kernel to confirm */
+static int outbid_one_shots(LineObject *self)
+{
+    static PyObject *str_one_shot;
+    if (str_one_shot == NULL && (str_one_shot = PyUnicode_InternFromString("one_shot")) == NULL)
+        return -1;
+    Py_ssize_t kept = 0, n = self->ready.n;
+    for (Py_ssize_t i = 0; i < n; i++) {
+        Entry e = self->ready.items[i];
+        int once = e.frame->port == Py_None ? 0 : bench_attr_true(e.frame->port, str_one_shot);
+        if (once < 0 || (once && PyList_Append(self->lost, (PyObject *)e.frame) < 0)) {
+            for (Py_ssize_t j = i; j < n; j++) self->ready.items[kept++] = self->ready.items[j];
+            self->ready.n = kept;
+            heapify(&self->ready);
+            return -1;
+        }
+        if (once) {
+            Py_DECREF(e.name);
+            Py_DECREF(e.frame); /* (the list's reference now) */
+            self->accepted--;
+        } else {
+            self->ready.items[kept++] = e;
+        }
+    }
+    if (kept != n) {
+        self->ready.n = kept;
+        heapify(&self->ready);
+    }
+    return 0;
+}
+
 PyObject *bench_arbitrate(LineObject *self, long long now)
 {
     if (self->current != Py_None || now < self->idle_at) Py_RETURN_NONE;
@@ -622,6 +658,10 @@ PyObject *bench_arbitrate(LineObject *self, long long now)
     Entry e = heap_pop(&self->ready);
     Py_DECREF(e.name);
     FrameObject *frame = e.frame;
+    if (self->one_shot_any && self->ready.n && outbid_one_shots(self) < 0) {
+        Py_DECREF(frame);
+        return NULL;
+    }
     frame->start = now;
     frame->end = now + bench_bits_to_ns(self, frame->bits);
     Py_SETREF(self->current, Py_NewRef(frame));

@@ -14,7 +14,8 @@ destroyed frame is delivered to nobody; the transmitter's TEC and the receivers'
 the rules of :mod:`bench.bus.faults`, each port concerned gets an error record (``FLAG_ERROR``,
 ``ERROR_INFO``: its counters, its state, the kind of error) and the frame is retransmitted
 automatically: at once for an error-active node, after 8 more bits of *suspend transmission*
-for an error-passive one, and not until it has recovered for a bus-off one. Recovery counts
+for an error-passive one, and not until it has recovered for a bus-off one (a one-shot
+sender's, CAN_disableRetry, is not: it is confirmed to it as aborted). Recovery counts
 the occurrences of 11 recessive bits the bus-off node sees: the 11 after each frame (ACK
 delimiter, EOF, intermission; or error delimiter and intermission) and each 11 bits of idle bus.
 """
@@ -69,7 +70,10 @@ class Confinement:
     # (a frame that went through: the native core counts a success on every attached port's
     # counters, and calls count_trailing while a node is bus-off)
 
-    def on_failure(self, line: CanLine, frame: Frame) -> None:
+    def on_failure(self, line: CanLine, frame: Frame) -> bool:
+        """The counters and error records of a destroyed frame, and its retransmission; True
+        if its sender is one-shot (CAN_disableRetry): it is not retried, and the caller
+        confirms it to its sender as aborted."""
         t, kind = frame.end, frame.error
         assert kind is not None
         for peer, port in self.attached[line.index]:
@@ -80,6 +84,9 @@ class Confinement:
                 port.errors.receive_error()
                 self._tell(peer, port, line, t, frame.can_id, 0, kind)
         sender_port: Port | None = frame.port
+        if sender_port is not None and sender_port.one_shot and not frame.sender.gone:
+            self.count_trailing(line)
+            return True
         if sender_port is None or frame.sender.gone:
             line.retry(frame, line.idle_at)
         elif sender_port.errors.state is ErrorState.BUS_OFF:
@@ -92,6 +99,7 @@ class Confinement:
             line.retry(frame, line.idle_at + (
                 line.bits_to_ns(SUSPEND_TRANSMISSION_BITS) if suspend else 0))
         self.count_trailing(line)
+        return False
 
     def _tell(self, peer: Peer, port: Port, line: CanLine, t: int, can_id: int, flags: int,
               kind: int) -> None:

@@ -76,6 +76,8 @@ typedef struct {
     long long *open;                /* occupied ns of buckets final, final + 1, ... */
     Py_ssize_t n_open, cap_open;
     Peak peaks[N_WINDOWS];
+    int one_shot_any; /* a port on it is one-shot: its frames that lose arbitration are lost */
+    PyObject *lost;   /* ...and those of the last arbitration (a list), to confirm as aborted */
 } LineObject;
 
 typedef struct {

@@ -5,7 +5,10 @@ release time, ask ``next_event`` when something can happen, then at that instant
 ``complete`` (the frame on the wire reached its EOF) and, once every participant due at the
 instant has spoken, ``arbitrate`` (the line is idle: the pending frame with the lowest
 arbitration key starts its SOF). Ties between identical keys, which a real bus would turn into
-a collision, go to the sender whose name sorts first, then to the earlier submission.
+a collision, go to the sender whose name sorts first, then to the earlier submission. The
+frames that lose at a SOF wait for the next, but a one-shot sender's (its port's
+``one_shot``, FILTER_ONE_SHOT) leave the line into ``lost``, which the kernel's delivery
+confirms to them as aborted.
 
 Every frame of a run passes through its line several times, so the line and its frames are C
 (``bench/bus/server/_line.c``, the one implementation; its comment says how the heaps and the

@@ -45,6 +45,7 @@ class Port:
     wake_on_tx: bool = False  # its frames' confirmations wake it, at their end
     self_ack: bool = False  # it acknowledges its own frames (FILTER_SELF_ACK)
     silent: bool = False  # it acknowledges no frame (FILTER_SILENT)
+    one_shot: bool = False  # its frames get one attempt each (FILTER_ONE_SHOT)
 
 
 @dataclass(eq=False)

@@ -136,6 +136,7 @@ class Requests:
             port.wake_on_tx = bool(flags & p.FILTER_WAKE_ON_TX)
         port.self_ack = bool(flags & p.FILTER_SELF_ACK)
         port.silent = bool(flags & p.FILTER_SILENT)
+        port.one_shot = bool(flags & p.FILTER_ONE_SHOT)
         self.attachments.set_filters(port, bool(flags & p.FILTER_ACCEPT_ALL),
                                      body[p.FILTER_HEAD.size :])
 

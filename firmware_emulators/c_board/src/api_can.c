@@ -276,12 +276,14 @@ void hil_CAN_disableTestMode(HilSite site, uint32_t base)
 void hil_CAN_enableRetry(HilSite site, uint32_t base)
 {
     HIL_API;
-    module(base, &site);
+    module(base, &site)->one_shot = 0;
+    module(base, &site)->filters_dirty = 1;
 }
 
+/* one-shot (DCAN's DAR): a frame that fails or loses arbitration is not sent again */
 void hil_CAN_disableRetry(HilSite site, uint32_t base)
 {
     HIL_API;
-    module(base, &site);
-    hil_site_stop(&site, "one-shot transmission is not emulated by hil-bench");
+    module(base, &site)->one_shot = 1;
+    module(base, &site)->filters_dirty = 1;
 }

@@ -118,10 +118,10 @@ static void node_send(Board *b, int line, int64_t t, uint32_t id, uint8_t flags,
 }
 
 static void node_filters(Board *b, int line, const uint32_t (*entries)[3], int n,
-                         int wake_on_tx, int acks)
+                         int wake_on_tx, int port_flags)
 {
     (void)b;
-    hil_link_filters(line, entries, n, 0, wake_on_tx, acks);
+    hil_link_filters(line, entries, n, 0, wake_on_tx, port_flags);
 }
 
 static int node_run_isr(Board *b, Source *s, uint64_t *cycles)

@@ -14,7 +14,7 @@ enum {
     HELLO = 'H', WELCOME = 'W', OPEN = 'O', OPENED = 'P', FILTER = 'F', YIELD = 'Y',
     DELIVER = 'D', OPEN_SIGNAL = 'V', SIGNAL_OPENED = 'v', ADVANCE = 'A', ENDED = 'X', ERROR_PACKET = 'E', OPT_WAKE_ON_RX = 0x02,
     OPT_WAKE_ON_TX = 0x04, FILTER_ACCEPT_ALL = 0x01, FILTER_SET_WAKE_ON_TX = 0x02,
-    FILTER_WAKE_ON_TX = 0x04, FILTER_SELF_ACK = 0x08, FILTER_SILENT = 0x10,
+    FILTER_WAKE_ON_TX = 0x04,
     RECORD = 24, VERSION = 1,
 };
 
@@ -88,15 +88,13 @@ int hil_link_open(const char *line, uint32_t *bitrate)
 }
 
 void hil_link_filters(int line, const uint32_t (*entries)[3], int n, int accept_all,
-                      int wake_on_tx, int acks)
+                      int wake_on_tx, int port_flags)
 {
     uint8_t out[4 + 64 * 9] = {FILTER};
     uint16_t index = (uint16_t)line;
     memcpy(out + 1, &index, 2);
     out[3] = (uint8_t)((accept_all ? FILTER_ACCEPT_ALL : 0) | FILTER_SET_WAKE_ON_TX |
-                       (wake_on_tx ? FILTER_WAKE_ON_TX : 0) |
-                       (acks == ACKS_OWN_TOO ? FILTER_SELF_ACK : 0) |
-                       (acks == ACKS_NONE ? FILTER_SILENT : 0));
+                       (wake_on_tx ? FILTER_WAKE_ON_TX : 0) | port_flags);
     size_t at = 4;
     for (int i = 0; i < n && i < 64; i++, at += 9) {
         memcpy(out + at, &entries[i][0], 4);

@@ -28,9 +28,11 @@
 #define FILTER_STD 1
 #define FILTER_EXT 2
 #define FILTER_WAKE 0x80
-/* which frames a CAN module acknowledges: others' (as on a bus), its own too (external
- * loopback), none (silent mode: listen only; internal loopback: deaf to the line) */
-enum { ACKS_OTHERS, ACKS_OWN_TOO, ACKS_NONE };
+/* what the kernel's port of a CAN module does beside filtering (the FILTER packet's flags,
+ * bench/bus/protocol.py): it acknowledges its own frames too (external loopback), none
+ * (silent mode: listen only; internal loopback: deaf to the line), or its frames are sent
+ * once (one-shot: one that fails or loses arbitration is dropped, confirmed as aborted) */
+enum { PORT_SELF_ACK = 0x08, PORT_SILENT = 0x10, PORT_ONE_SHOT = 0x20 };
 
 typedef struct Board Board;
 
@@ -139,10 +141,10 @@ typedef struct Source {
 typedef struct {
     void (*send)(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
                  const uint8_t *data);
-    /* its receive filters, whether its frames' confirmations must wake it, and which frames
-     * it acknowledges (ACKS_*) */
+    /* its receive filters, whether its frames' confirmations must wake it, and its port's
+     * PORT_* flags */
     void (*filters)(Board *b, int line, const uint32_t (*entries)[3], int n, int wake_on_tx,
-                    int acks);
+                    int port_flags);
     int (*run_isr)(Board *b, Source *s, uint64_t *cycles); /* its body; 0, or -1: failed */
     void (*isr_ended)(Board *b, Source *s, int64_t end);   /* may be NULL */
     void (*triggered)(Board *b, Source *s);  /* a timer's trigger (ADC starts); may be NULL */
@@ -228,6 +230,7 @@ typedef struct {
     int awaiting[2 * N_OBJECTS]; /* objects with a frame on its way, in request order */
     int n_awaiting;
     int silenced;     /* fault: requests go nowhere (counted) */
+    int one_shot;     /* CAN_disableRetry: a frame gets one attempt */
     int64_t delay_ns; /* fault: frames leave this much after their ISR */
     uint64_t dropped, aborted, busy, suppressed;
     int test_mode;      /* CAN_TEST_MODE_* */

@@ -51,6 +51,7 @@ void hil_can_reset(Board *b, int m)
     mod->n_awaiting = 0;
     mod->int_enable = mod->global_enable = mod->global_flag = 0;
     mod->status_int = 0;
+    mod->one_shot = 0;
     mod->filters_dirty = 1;
 }
 
@@ -123,9 +124,10 @@ void hil_can_flush_filters(Board *b)
                 n++;
             }
         int mode = mod->test_mode;
-        int acks = mode & (CAN_TEST_MODE_SILENT | CAN_TEST_MODE_LBACK) ? ACKS_NONE
-                 : mode & CAN_TEST_MODE_EXL ? ACKS_OWN_TOO : ACKS_OTHERS;
-        b->ops->filters(b, mod->line, (const uint32_t(*)[3])entries, n, wake_on_tx, acks);
+        int port = mode & (CAN_TEST_MODE_SILENT | CAN_TEST_MODE_LBACK) ? PORT_SILENT
+                 : mode & CAN_TEST_MODE_EXL ? PORT_SELF_ACK : 0;
+        b->ops->filters(b, mod->line, (const uint32_t(*)[3])entries, n, wake_on_tx,
+                        port | (mod->one_shot ? PORT_ONE_SHOT : 0));
     }
 }
 

@@ -32,7 +32,7 @@ extern const char *hil_current_isr; /* the ISR running, for a crash line */
 void hil_link_connect(const HilHost *host, int channel); /* greet the kernel on the channel */
 int hil_link_open(const char *line, uint32_t *bitrate); /* the line's index */
 void hil_link_filters(int line, const uint32_t (*entries)[3], int n, int accept_all,
-                      int wake_on_tx, int acks); /* acks: ACKS_* (model.h) */
+                      int wake_on_tx, int port_flags); /* PORT_* (model.h) */
 void hil_out_record(int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
                     const uint8_t *data);
 int hil_link_take(void); /* what came: 1 a wake (now set, records dispatched), 0 nothing yet,
