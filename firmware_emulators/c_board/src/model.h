@@ -1,6 +1,6 @@
 /* The board model: one C2000 part's CPU (its interrupts, the cost of its ISRs, its three CPU
  * timers) and its CAN modules (32 message objects each). It exists once, for Python and C
- * firmware alike: a C board's runtime drives it (firmware_emulators/c_board/src/main.c), and
+ * firmware alike: a C board's runtime drives it (firmware_emulators/c_board/src/board.c), and
  * the Python HAL is its binding (firmware_emulators/hal/_model.c). What is around it — the
  * kernel link, the ISR bodies, the outputs that are not frames — it reaches through its node's
  * operations, so neither side knows the other. */

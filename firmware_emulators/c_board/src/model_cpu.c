@@ -203,7 +203,8 @@ static void run_isr(Board *b, Source *s)
     int group = group_of(s);
     if (group <= 12 && !s->auto_ack) b->pie_blocked |= (uint16_t)(1u << (group - 1));
     s->flag = 0;
-    /* it starts when it was triggered or when the CPU became free: now, in virtual time; on
+    /* it starts when it was ready (triggered, or let through by its vector's enable or its
+     * group's acknowledge) or when the CPU became free: now, in virtual time; on
      * the wall clock the host may get to it later, and its outputs still leave at the model's
      * end (its body runs when the host gets to it) */
     int64_t start = s->ready > b->busy_until ? s->ready : b->busy_until;

@@ -46,7 +46,7 @@ void hil_signal_update(uint16_t index, const uint8_t *data);
 int hil_open_input(const char *name);              /* the board's wiring opens one */
 double hil_input_value(int input, const char *what); /* its value; stops the board if none */
 
-/* --- the process (main.c) --- */
+/* --- the board (board.c) --- */
 void hil_stop(const char *fmt, ...) __attribute__((noreturn, format(printf, 1, 2)));
 void hil_site_stop(const HilSite *site, const char *fmt, ...)
     __attribute__((noreturn, format(printf, 2, 3)));
