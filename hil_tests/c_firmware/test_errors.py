@@ -55,7 +55,7 @@ def test_a_function_nobody_defines_is_named(tmp_path: Path) -> None:
     ("    CPUTimer_startTimer(0x1234);\n", "CPUTimer_startTimer: base 0x1234 is not a CPU timer"),
     ("    ESTOP0;\n", "ESTOP0: the firmware executed ESTOP0"),
     # C28x inline assembly as TI's examples write it
-    ('    asm("     ESTOP0");\n', "asm: the firmware executed ESTOP0"),
+    ('    asm("");\n    asm("     ESTOP0");\n', "asm: the firmware executed ESTOP0"),
     ('    asm(" RPT #3 || NOP");\n', 'asm: " RPT #3 || NOP": C28x assembly does not run on the'),
 ])
 def test_a_bad_argument_stops_the_board_with_the_call_and_its_source_line(

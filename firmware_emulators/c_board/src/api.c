@@ -86,6 +86,7 @@ void hil_asm(HilSite site, const char *text)
     size_t n = 0;
     for (const char *c = text; *c && n + 1 < sizeof op; c++)
         if (*c != ' ' && *c != '\t') op[n++] = (char)toupper((unsigned char)*c);
+    if (!op[0]) return; /* (asm(""): nothing, as for the host's compiler) */
     if (!strcmp(op, "ESTOP0")) hil_estop0(site);
     else if (!strcmp(op, "CLRCINTM")) (void)Interrupt_enableMaster();
     else if (!strcmp(op, "SETCINTM")) (void)Interrupt_disableMaster();
