@@ -6,11 +6,19 @@ sends them again until they go."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 from hil_tests.c_firmware.c_systems import frames, run
 from hil_tests.c_firmware.firmware_snippets import LISTENER, SEND_N, timer_board
 
 ONE_SHOT = "    CAN_disableRetry(CANA_BASE);\n"
+
+
+def accounted(done: Any) -> None:
+    """A dropped frame leaves the line's count: every frame it still counts went on the wire
+    or is queued at the end (none vanishes)."""
+    line = done.kernel["lines"]["bus"]
+    assert line["accepted"] == line["frames"] + line["queued_at_end"]
 
 
 def test_a_one_shot_frame_that_gets_no_ack_is_not_sent_again(tmp_path: Path) -> None:
@@ -25,6 +33,7 @@ def test_a_one_shot_frame_that_gets_no_ack_is_not_sent_again(tmp_path: Path) -> 
     assert len(errors) == 9 and not [f for f in frames(once.log_path) if not f[3]]
     counters = once.boards["Node"]["can"]["A"]
     assert (counters["aborted"], counters["transmitted"]) == (9, 0)
+    accounted(once)
 
 
 def test_a_one_shot_frame_that_loses_arbitration_is_dropped(tmp_path: Path) -> None:
@@ -40,3 +49,4 @@ def test_a_one_shot_frame_that_loses_arbitration_is_dropped(tmp_path: Path) -> N
     assert [f[1] for f in frames(once.log_path)] == [0x100] * 99
     counters = once.boards["Low"]["can"]["A"]
     assert (counters["aborted"], counters["transmitted"], counters["tec"]) == (99, 0, 0)
+    accounted(once)

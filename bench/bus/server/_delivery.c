@@ -343,7 +343,9 @@ static int deliver(DeliveryObject *self, LineObject *line, FrameObject *f)
         int abandoned = r ? PyObject_IsTrue(r) : -1;
         Py_XDECREF(r);
         if (abandoned < 0) return -1;
-        return abandoned ? abandon(self, line, f, t) : 0; /* (one-shot: not retried) */
+        if (!abandoned) return 0;
+        line->accepted--; /* (one-shot: not retried, it leaves the line) */
+        return abandon(self, line, f, t);
     }
     if (count_success(self, line, f) < 0) return -1;
     int woke = confirm_to_sender(self, line, f);
