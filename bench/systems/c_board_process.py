@@ -90,6 +90,7 @@ def protect_args(board: Board, system: System) -> list[str]:
 def fault_args(board: Board, plan: FaultPlan) -> list[str]:
     """``--fault`` for each of the plan's faults inside the board: the model's kinds only."""
     from firmware_emulators.boards.faults import MODEL_KINDS, model_param
+    from firmware_emulators.boards.spec import board_spec
 
     kinds = (*MODEL_KINDS, "encoder", "adc")  # (its encoders and ADCs are the model's too)
     argv = []
@@ -101,11 +102,11 @@ def fault_args(board: Board, plan: FaultPlan) -> list[str]:
         if fault.kind == "encoder" and not board.spi:
             raise ConfigError(f"board {board.name}: {fault.text}: it has no SPI encoder "
                               "(spi = { A = \"SIGNAL\" } wires one)")
-        modules = 1 if board.model.lower() == "f28335" else 4
-        if fault.kind == "adc" and not 0 <= int(fault.params["channel"]) < 16 * modules:
+        adcs = board_spec(board.model).adc_modules
+        if fault.kind == "adc" and not 0 <= int(fault.params["channel"]) < 16 * len(adcs):
             raise ConfigError(f"board {board.name}: {fault.text}: a C board's ADC input is "
                               "channel = 16 x module + input (A0 = 0, B3 = 19; the "
-                              f"{board.model} has {'ADC-A' if modules == 1 else 'ADC-A..D'})")
+                              f"{board.model} has ADC-{'/'.join(adcs)})")
         end = -1 if fault.end_ns is None else fault.end_ns
         argv += ["--fault", f"{fault.kind}:{fault.start_ns}:{end}:{model_param(fault)}"]
     return argv

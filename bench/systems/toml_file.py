@@ -266,7 +266,7 @@ def board(check: Checker, data: Any, where: str, lines: set[str], links: set[str
             raise check.fail(f"{where}.spi.{module}", "give the encoder's angle signal, "
                              "optionally @ZERO_COUNTS (0..4095)")
     adc = check.strings(item, "adc", where)
-    modules = "ABCD"[:4 if spec.part != "TMS320F28335" else 1]
+    modules = "".join(spec.adc_modules)
     for pin in adc:
         if not isinstance(firmware, CFirmware):
             raise check.fail(f"{where}.adc", "wires ADC inputs for C firmware (Python firmware "

@@ -23,6 +23,7 @@ class BoardSpec:
     spi: tuple[str, ...]
     adc_channels: int
     gpio: int
+    adc_modules: tuple[str, ...] = ("A",)  # a C board's ADCs (its wiring: A0, B3, ...)
     cpu_timers: int = 3
 
     def _check(self, what: str, wanted: str, have: tuple[str, ...]) -> str:
@@ -59,6 +60,7 @@ F28335 = BoardSpec(
 F28379D = BoardSpec(
     name="f28379d", part="TMS320F28379D", clock_hz=200_000_000, can_modules=("A", "B"),
     can_kind="DCAN", sci=("A", "B", "C", "D"), spi=("A", "B", "C"), adc_channels=24, gpio=169,
+    adc_modules=("A", "B", "C", "D"),
 )
 
 BOARDS = {spec.name: spec for spec in (F28335, F28379D)}

@@ -144,6 +144,7 @@ void main(void)
     CAN_setupMessageObject(CANA_BASE, 3, 0x300, CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_TX, 0,
                            CAN_MSG_OBJ_NO_FLAGS, 3);
     CAN_setInterruptMux(CANA_BASE, 1U << 1);
+    if (CAN_getInterruptMux(CANA_BASE) != 1U << 1) ESTOP0;
     CAN_enableInterrupt(CANA_BASE, CAN_INT_IE0 | CAN_INT_IE1);
     CAN_enableGlobalInterrupt(CANA_BASE, CAN_GLOBAL_INT_CANINT0 | CAN_GLOBAL_INT_CANINT1);
     CAN_startModule(CANA_BASE);

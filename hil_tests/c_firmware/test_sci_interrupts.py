@@ -215,3 +215,51 @@ def test_a_polling_main_reads_each_byte_back_at_its_stop_bits_end(tmp_path: Path
                                              for j in range(5)]
     assert [abs(start(end, data) - 16 * (j + 1) * LOOP_BYTE_NS) <= 1
             for j, (end, data) in enumerate(reports)] == [True] * 5
+
+
+# at 9,600 baud on a 115,200-baud link every byte is garbled: RXERR interrupts, the ISR reads
+# the errors and clears them with a software reset (0x200: its count, SCI_getRxStatus, the
+# error flags of SCI_getInterruptStatus), so the next garbled byte interrupts again
+GARBLED = HEAD + f"""
+static uint16_t errors;
+
+__interrupt void rxISR(void)
+{{
+    uint16_t status = SCI_getRxStatus(SCIA_BASE);
+    uint32_t flags = SCI_getInterruptStatus(SCIA_BASE) & (SCI_INT_RXERR | SCI_INT_FE | SCI_INT_OE);
+    uint16_t data[3] = {{errors & 0xFF, status, (uint16_t)flags}};
+    CAN_sendMessage(CANA_BASE, 1, 3, data);
+    errors++;
+    SCI_performSoftwareReset(SCIA_BASE);
+    Interrupt_clearACKGroup(INTERRUPT_ACK_GROUP9);
+}}
+
+void main(void)
+{{
+    Device_init();
+    Interrupt_initModule();
+{TX_SETUP.format(tx_id=0x200, length=3)}    CAN_startModule(CANA_BASE);
+    Interrupt_register(INT_SCIA_RX, rxISR);
+    SCI_setConfig(SCIA_BASE, DEVICE_LSPCLK_FREQ, 9600, (SCI_CONFIG_WLEN_8 |
+                  SCI_CONFIG_STOP_ONE | SCI_CONFIG_PAR_NONE));
+    SCI_enableModule(SCIA_BASE);
+    SCI_enableFIFO(SCIA_BASE);
+    SCI_enableInterrupt(SCIA_BASE, SCI_INT_RXERR);
+    Interrupt_enable(INT_SCIA_RX);
+    EINT;
+    for (;;) {{
+    }}
+}}
+"""
+
+
+def test_a_receive_error_interrupts_until_a_software_reset_clears_it(tmp_path: Path) -> None:
+    done = run_on_link(tmp_path, TALKER, GARBLED)
+    reports = [(end, data) for end, can_id, data, _ in frames(done.log_path) if can_id == 0x200]
+    # each garbled byte sets the framing error (SCI_RXSTATUS_FRAMING | _ERROR) and RXERR with
+    # FE; the reset clears them, and the next byte's end interrupts again
+    assert [data for _, data in reports] == [bytes((k, 0x90, 0x21)) for k in range(64)]
+    expected = [(k + 1) * BYTE_NS + ISR_NS for k in range(64)]
+    assert [abs(start(end, data, 0x200, 1_000_000) - at) <= 1
+            for (end, data), at in zip(reports, expected, strict=True)] == [True] * 64
+    assert done.boards["Echo"]["sci"]["A"]["framing_errors"] == 64

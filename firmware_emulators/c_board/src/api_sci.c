@@ -10,16 +10,8 @@
 
 static struct {
     int configured, enabled, fifo;
-    uint64_t framing_seen, overruns_seen, overflow_cleared; /* up to the last reset */
+    uint64_t overflow_cleared; /* the overruns at the last SCI_clearOverflowStatus */
 } state[N_SCI];
-
-/* the receive errors seen so far are cleared (SCI_performSoftwareReset) */
-static void software_reset(int k)
-{
-    state[k].framing_seen = HIL_B->sci[k].framing_errors;
-    state[k].overruns_seen = HIL_B->sci[k].overruns;
-    hil_sci_clear(HIL_B, k, SCI_INT_RXERR);
-}
 
 static int module_of(uint32_t base, const HilSite *site)
 {
@@ -82,7 +74,7 @@ void hil_SCI_setting(HilSite site, uint32_t base, int what)
         break;
     case 6: break; /* SCI_resetTxFIFO (bytes written have left for the link) */
     case 7:        /* SCI_performSoftwareReset: the receive errors are cleared */
-        software_reset(k);
+        hil_sci_clear(HIL_B, k, SCI_INT_RXERR); /* (the errors so far go) */
         break;
     case 8: state[k].overflow_cleared = s->overruns; break; /* SCI_clearOverflowStatus */
     case 9: hil_sci_loopback(HIL_B, k, 1); break;       /* SCI_enableLoopback */
@@ -100,7 +92,7 @@ void hil_SCI_clearInterruptStatus(HilSite site, uint32_t base, uint32_t flags)
     int k = module_of(base, &site);
     hil_sci_clear(HIL_B, k, (int)(flags & (SCI_INT_TXFF | SCI_INT_RXFF)));
     if (flags & (SCI_INT_RXERR | SCI_INT_RXRDY_BRKDT | SCI_INT_FE | SCI_INT_OE | SCI_INT_PE))
-        software_reset(k);
+        hil_sci_clear(HIL_B, k, SCI_INT_RXERR); /* (the errors so far go) */
 }
 
 void hil_SCI_interrupts(HilSite site, uint32_t base, uint32_t flags, int on)
@@ -117,8 +109,8 @@ uint32_t hil_SCI_getInterruptStatus(HilSite site, uint32_t base)
     int k = module_of(base, &site);
     SciModule *s = &HIL_B->sci[k];
     int flags = hil_sci_status(HIL_B, k);
-    if (s->framing_errors > state[k].framing_seen) flags |= SCI_INT_FE;
-    if (s->overruns > state[k].overruns_seen) flags |= SCI_INT_OE;
+    if (s->framing_errors > s->framing_seen) flags |= SCI_INT_FE;
+    if (s->overruns > s->overruns_seen) flags |= SCI_INT_OE;
     return (uint32_t)flags;
 }
 
@@ -200,8 +192,8 @@ int hil_SCI_query(HilSite site, uint32_t base, int what)
     case 0: return level;                                   /* SCI_getTxFIFOStatus */
     case 1: return s->rx_n;                                 /* SCI_getRxFIFOStatus */
     case 2: {                                               /* SCI_getRxStatus */
-        int framing = s->framing_errors > state[k].framing_seen;
-        int overrun = s->overruns > state[k].overruns_seen;
+        int framing = s->framing_errors > s->framing_seen;
+        int overrun = s->overruns > s->overruns_seen;
         return (s->rx_n ? SCI_RXSTATUS_READY : 0) | (framing ? SCI_RXSTATUS_FRAMING : 0) |
                (overrun ? SCI_RXSTATUS_OVERRUN : 0) |
                (framing || overrun ? SCI_RXSTATUS_ERROR : 0);

@@ -122,7 +122,7 @@ typedef struct {
     uint32_t gen;                 /* its pending EV_SCI's (older ones are stale) */
     int pending;                  /* an EV_SCI is pending, at pending_at */
     int64_t pending_at;
-    uint64_t errors_seen;         /* framing errors + overruns at RXERR's last clear */
+    uint64_t framing_seen, overruns_seen; /* the counts at the last software reset */
 } SciModule;
 
 typedef struct Source {
@@ -374,7 +374,6 @@ void hil_sci_clear(Board *b, int k, int flags);
 int hil_sci_status(Board *b, int k); /* the SCI_* flags now */
 void hil_sci_update(Board *b, int k); /* after any change: flags, pulses, the next EV_SCI */
 void hil_sci_event(Board *b, int k, uint32_t gen);
-void hil_sci_drain(Board *b, int k); /* the bytes gone by now (model_sci.c) */
 
 /* faults (model_e2e.c): one now, or planned at a bus time; param: delay ns, counter step */
 void hil_fault_set(Board *b, int kind, int on, int64_t param);

@@ -168,16 +168,25 @@ static void send_object(Board *b, CanModule *mod, int n, int64_t at)
     }
 }
 
+/* whether a transmit request may go: 1, 0 (bus-off: the module is in Init), -1 (the silent
+ * fault takes it: counted, and it goes nowhere) */
+static int may_send(CanModule *mod)
+{
+    if (mod->state == 2) return 0;
+    if (mod->silenced) {
+        mod->suppressed++;
+        return -1;
+    }
+    return 1;
+}
+
 int hil_can_request(Board *b, int m, int n, const uint8_t *data, int len, int hold)
 {
     CanModule *mod = &b->can[m];
     MsgObject *o = &mod->obj[n];
     if (o->pending && !hold) return 0;
-    if (mod->state == 2) return 0; /* bus-off: the module is in Init */
-    if (mod->silenced) {
-        mod->suppressed++;
-        return 1;
-    }
+    int may = may_send(mod);
+    if (may <= 0) return may < 0; /* (taken by the silent fault: accepted) */
     memset(o->data, 0, 8);
     memcpy(o->data, data, (size_t)len);
     o->len = (uint16_t)len;
@@ -196,11 +205,7 @@ void hil_can_request_again(Board *b, int m, int n)
 {
     CanModule *mod = &b->can[m];
     MsgObject *o = &mod->obj[n];
-    if (o->pending || mod->state == 2) return; /* (TxRqst is set already; bus-off: Init) */
-    if (mod->silenced) {
-        mod->suppressed++;
-        return;
-    }
+    if (o->pending || may_send(mod) <= 0) return; /* (TxRqst is set already) */
     if (!o->tx) memset(o->data, 0, 8);
     send_object(b, mod, n, -1);
 }

@@ -81,8 +81,6 @@ static void drain(Board *b, SciModule *s)
     }
 }
 
-void hil_sci_drain(Board *b, int k) { drain(b, &b->sci[k]); }
-
 int hil_sci_tx_level(Board *b, int k)
 {
     SciModule *s = &b->sci[k];

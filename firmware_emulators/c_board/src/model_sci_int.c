@@ -38,7 +38,7 @@ static int conditions(Board *b, int k)
         if (level == 0) now |= SCI_TXRDY;
         if (s->rx_n > 0) now |= SCI_RXRDY;
     }
-    if (s->framing_errors + s->overruns > s->errors_seen) now |= SCI_RXERR;
+    if (s->framing_errors > s->framing_seen || s->overruns > s->overruns_seen) now |= SCI_RXERR;
     return now;
 }
 
@@ -115,7 +115,10 @@ void hil_sci_clear(Board *b, int k, int flags)
 {
     SciModule *s = &b->sci[k];
     s->flags &= ~(flags & LATCHED);
-    if (flags & SCI_RXERR) s->errors_seen = s->framing_errors + s->overruns;
+    if (flags & SCI_RXERR) { /* (a software reset: the errors so far are cleared) */
+        s->framing_seen = s->framing_errors;
+        s->overruns_seen = s->overruns;
+    }
     s->lines = lines_of(s); /* (the line falls: a flag its level sets again raises it anew) */
     hil_sci_update(b, k);
 }
