@@ -65,6 +65,26 @@ def decoded_of(run: KneeRun) -> tuple[LineFrames, dict[str, Any]]:
     return frames, decode_arrays(database(), frames.arrays())[0]
 
 
+def add_estimate(verdict: Verdict, command: Any, truth: dict[str, Any],
+                 prefix: str = "") -> dict[str, float]:
+    """The profile's knee estimate against the wearer's knee, judged per phase (the limit's
+    reason: docs/knee.md)."""
+    estimate = M.knee_estimate(command, truth)
+    scale = estimate["knee_range"]
+    for phase in ("swing", "stance"):
+        if f"{phase}_rms" not in estimate:
+            continue
+        verdict.add(f"{prefix}knee estimate error in {phase} (rms)", estimate[f"{phase}_rms"],
+                    "deg", 0.0, M.ESTIMATE_RMS_SHARE * scale,
+                    note=f"mean {estimate[f'{phase}_mean']:+.1f} deg; limit "
+                         f"{M.ESTIMATE_RMS_SHARE:.0%} of the knee's {scale:.0f} deg range; "
+                         "paper: \"close\"")
+        verdict.add(f"{prefix}knee estimate error in {phase} (max)", estimate[f"{phase}_max"],
+                    "deg", 0.0, M.ESTIMATE_MAX_SHARE * scale,
+                    note=f"limit {M.ESTIMATE_MAX_SHARE:.0%} of the knee's range")
+    return estimate
+
+
 def measure_run(verdict: Verdict, run: KneeRun, gui_log: Path | None = None,
                 expect_clean_link: bool = True) -> dict[str, Any]:
     """The measures every KNEE run makes; returns the numbers for scenarios that compare."""
@@ -107,6 +127,7 @@ def measure_run(verdict: Verdict, run: KneeRun, gui_log: Path | None = None,
                     profile["stroke_stance_low"], "mm", profile["stroke_swing_min"],
                     note=f"..{profile['stroke_stance_high']:.0f} mm; paper: 90..110 mm; in kind: "
                          "above the swing's deepest")
+    out["estimate"] = add_estimate(verdict, command, run.truth)
     track = M.tracking(command, status)
     out["tracking"] = track
     verdict.add("EHA tracking error (rms)", track["error_rms_mm"], "mm")
@@ -212,6 +233,8 @@ def threshold(request: RunRequest) -> Verdict:
         if right:
             verdict.add(f"{level:g} V {polarity}: heel strike delay (mean)",
                         phase["heel_strike_delay_ms"], "ms", 0.0, M.EDGE_WINDOW_S * 1e3)
+            add_estimate(verdict, decoded_of(run)[1]["EhaCommand"], run.truth,
+                         f"{level:g} V {polarity}: ")
     low, high = found[(0.1, "above")], found[(0.3, "above")]
     verdict.add("heel strike delay: 0.3 V over 0.1 V", high["heel_strike_delay_ms"]
                 - low["heel_strike_delay_ms"], "ms", 0.0,

@@ -31,6 +31,9 @@ ISR_CYCLES = 18_000  # 120 us at 150 MHz: two conversions, the law, one frame
 FAULT = {"none": 0, "stroke_limit": 4, "reference_lost": 5}
 # rpm for 1 mm/s of rod speed: the pump's displacement over the piston's area
 RPM_PER_MM_S = 60 * P.PISTON_AREA_M2 / (P.PUMP_DISPLACEMENT_M3 * 1000)
+# The law's switching gain as rod speed (the 1200 rpm it had on a 3.2 cm^3 pump), so that the
+# pump's size does not change the loop
+SWITCHING_MM_S = 204.0
 SPEED_FILTER_S = 0.005  # the LVDT's derivative, first-order filtered
 
 
@@ -67,8 +70,8 @@ def setup(board: Board) -> None:
     can = board.can_module("A")
     can.configure_rx(RX_COMMAND, command.frame_id)
     status = Sender(board, message("EhaStatus"), TX_STATUS)
-    law = SlidingMode(board.param("k_rpm", 1200.0), board.param("lambda", 25.0),
-                      board.param("phi", 100.0))
+    law = SlidingMode(board.param("k_rpm", SWITCHING_MM_S * RPM_PER_MM_S),
+                      board.param("lambda", 25.0), board.param("phi", 100.0))
     state: dict[str, Any] = {"reference": None, "enable": False, "stale": 0, "held": None}
     dt = CYCLE_NS / NS_PER_S
 

@@ -1,23 +1,22 @@
-"""The KNEE paper's weighted fuzzy motion profile (KNEE §2.2): two hip angles in, the knee
-cylinder's stroke reference out.
+"""The KNEE paper's fuzzy inference (KNEE §2.2), as pure arithmetic: two hip angles and a
+phase in, the rules they fire and the centre of area of the clipped output sets out.
 
 - Six terms per hip over -10..40 deg (N, ZR, P, PS, PM, PL), centres 10 deg apart, each
   triangle 20 deg wide (the paper's "intervals of 20 deg"), N and PL trapezoids open to the
   outside: a crisp angle activates one or two adjacent terms, memberships summing to 1.
 - The 68 rules of Tables 1 and 2 are data (:data:`SWING`, :data:`STANCE`): 6 x 6 cells, the two
   NA corners absent. AND is min over the at most 2 x 2 fired rules.
-- Five output sets VL..VH over the 0..120 mm stroke (Fig. 7 is not in the text: evenly spaced
-  triangles at 0, 30, 60, 90, 120 mm), clipped at their rule's strength and aggregated by max
-  (Mamdani), on a 1 mm grid as a firmware table would be.
-- Eq. 6, the weighted centre of area, ``sum w f(x) x / sum f(x)``, with one weight from 0.5 up
-  to 1 per 10-deg section of the exoskeleton side's (left) hip angle (:data:`WEIGHTS`).
-- Eq. 7, the moving average over the last k crisp outputs (:class:`MovingAverage`).
+- Five output sets VL..VH over the stroke (:class:`OutputSets`), clipped at their rule's
+  strength and aggregated by max (Mamdani), defuzzified by the centre of area on a 1 mm grid
+  as a firmware table would be.
 
-docs/knee.md says where each choice comes from. Pure arithmetic: no board, no clock.
+Where the output sets and Eq. 6's weights come from is :mod:`.design`; the profile the
+firmware sends, :mod:`.profile`. Pure arithmetic: no board, no clock.
 """
 
 from __future__ import annotations
 
+import itertools
 from collections import deque
 from dataclasses import dataclass
 
@@ -27,10 +26,6 @@ TERMS = ("N", "ZR", "P", "PS", "PM", "PL")
 CENTRES_DEG = (-10.0, 0.0, 10.0, 20.0, 30.0, 40.0)
 HALF_WIDTH_DEG = 10.0
 OUTPUTS = ("VL", "L", "M", "H", "VH")
-OUTPUT_CENTRES_MM = (0.0, 30.0, 60.0, 90.0, 120.0)
-OUTPUT_HALF_WIDTH_MM = 30.0
-STROKE_MM = (0.0, 120.0)
-GRID_MM = np.arange(0.0, 121.0)  # the defuzzification grid, 1 mm
 
 # Tables 1 and 2, rows the left hip's term (Input1), columns the right hip's (Input2).
 _SWING_TABLE = """
@@ -49,13 +44,6 @@ H  M  M  M  M  M
 VH H  M  M  M  M
 NA VH H  M  M  M
 """
-# Eq. 6's weights, one per 10-deg section of the left hip angle: below 0, 0..10, ..., 40 up.
-# The paper gives the values (1 down to 0.5), not their order. Falling with the hip angle
-# (1.0 below 0 deg) fails the paper's pre-stance claim (a 55 mm stroke just before heel strike,
-# where the paper reads about 115 mm: the leg must extend to land); rising with it passes. The
-# bench uses the order that passes: a choice made by that check, said so in docs/knee.md.
-WEIGHT_SECTIONS_DEG = (0.0, 10.0, 20.0, 30.0, 40.0)
-WEIGHTS = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
 
 Rules = dict[tuple[str, str], str]
 
@@ -85,15 +73,6 @@ def memberships(angle_deg: float) -> dict[str, float]:
     return out
 
 
-_OUTPUT_TABLE = {name: np.maximum(0.0, 1.0 - np.abs(GRID_MM - centre) / OUTPUT_HALF_WIDTH_MM)
-                 for name, centre in zip(OUTPUTS, OUTPUT_CENTRES_MM, strict=True)}
-
-
-def weight(left_hip_deg: float) -> float:
-    """Eq. 6's weight for the section the left hip angle is in."""
-    return WEIGHTS[sum(left_hip_deg >= edge for edge in WEIGHT_SECTIONS_DEG)]
-
-
 @dataclass(frozen=True)
 class Firing:
     left: str
@@ -102,29 +81,39 @@ class Firing:
     strength: float
 
 
-@dataclass(frozen=True)
-class Profile:
-    stroke_mm: float  # Eq. 6, before the moving average
-    firings: tuple[Firing, ...]  # the (at most four) rules the inputs reached
-    weight: float
-
-
-def infer(left_hip_deg: float, right_hip_deg: float, phase: str) -> Profile:
-    """One inference: fire the rules of ``phase`` ("swing" or "stance"), defuzzify (Eq. 6).
-    If every reached cell is NA, the profile is the middle of the stroke."""
+def fire(left_hip_deg: float, right_hip_deg: float, phase: str) -> tuple[Firing, ...]:
+    """The (at most four) rules of ``phase`` ("swing" or "stance") the two hips reach."""
     rules = RULES[phase]
-    firings = tuple(
-        Firing(lt, rt, rules.get((lt, rt)), min(mu_l, mu_r))
-        for lt, mu_l in memberships(left_hip_deg).items()
-        for rt, mu_r in memberships(right_hip_deg).items())
-    w = weight(left_hip_deg)
-    f = np.zeros_like(GRID_MM)
-    for firing in firings:
-        if firing.output is not None and firing.strength > 0.0:
-            np.maximum(f, np.minimum(firing.strength, _OUTPUT_TABLE[firing.output]), out=f)
-    area = float(f.sum())
-    stroke = w * float(f @ GRID_MM) / area if area > 0 else sum(STROKE_MM) / 2
-    return Profile(stroke, firings, w)
+    return tuple(Firing(lt, rt, rules.get((lt, rt)), min(mu_l, mu_r))
+                 for lt, mu_l in memberships(left_hip_deg).items()
+                 for rt, mu_r in memberships(right_hip_deg).items())
+
+
+class OutputSets:
+    """Five triangles VL..VH over the stroke, each with its feet at its neighbours' peaks (a
+    partition like the inputs': memberships sum to 1 between VL's and VH's peaks), the two
+    outer ones mirrored about their peak. The grid covers every set whole, so that a set
+    fired alone defuzzifies to its own centroid, never pulled in by the stroke's end."""
+
+    def __init__(self, peaks_mm: tuple[float, ...]) -> None:
+        if len(peaks_mm) != len(OUTPUTS) or any(
+                b <= a for a, b in itertools.pairwise(peaks_mm)):
+            raise ValueError(f"output set peaks {peaks_mm}: give five, rising")
+        self.peaks_mm = peaks_mm
+        feet = (2 * peaks_mm[0] - peaks_mm[1], *peaks_mm, 2 * peaks_mm[-1] - peaks_mm[-2])
+        self.grid = np.arange(np.floor(feet[0]), np.ceil(feet[-1]) + 1.0)
+        self.table = {name: np.interp(self.grid, feet[k:k + 3], (0.0, 1.0, 0.0))
+                      for k, name in enumerate(OUTPUTS)}
+
+    def centre_of_area(self, firings: tuple[Firing, ...]) -> float | None:
+        """Mamdani: each fired set clipped at its strength, the union by max, its centroid;
+        ``None`` when no existing rule fired."""
+        f = np.zeros_like(self.grid)
+        for firing in firings:
+            if firing.output is not None and firing.strength > 0.0:
+                np.maximum(f, np.minimum(firing.strength, self.table[firing.output]), out=f)
+        area = float(f.sum())
+        return float(f @ self.grid) / area if area > 0 else None
 
 
 class MovingAverage:

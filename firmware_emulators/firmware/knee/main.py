@@ -28,6 +28,7 @@ from collections.abc import Callable
 from bench.contract.e2e import valid_checksum
 from firmware_emulators.boards.board import Board
 from firmware_emulators.firmware.knee import fuzzy
+from firmware_emulators.firmware.knee import profile as knee_profile
 from firmware_emulators.firmware.knee import telemetry as T
 from firmware_emulators.firmware.knee.network import CYCLE_NS, SUPERVISION_CYCLES, message
 from firmware_emulators.firmware.sender import Sender, heartbeat
@@ -67,7 +68,7 @@ class KneeMain:
         self.mode = "idle"
         self.cycles = self.eha_stale = 0
         self.eha_seen = False
-        self.profile: fuzzy.Profile | None = None
+        self.profile: knee_profile.Profile | None = None
         self.reference = self.stroke = self.plantar = 0.0
         self.angles = dict.fromkeys(ENCODERS, 0.0)
         self.phase = "swing"
@@ -138,7 +139,8 @@ class KneeMain:
         above = self.plantar > self.threshold
         self.phase = "stance" if above == (self.polarity == "above") else "swing"
         self.read_mailboxes()
-        self.profile = fuzzy.infer(self.angles["hip_left"], self.angles["hip_right"], self.phase)
+        self.profile = knee_profile.infer(self.angles["hip_left"], self.angles["hip_right"],
+                                         self.phase)
         self.stroke = self.profile.stroke_mm
         self.reference = self.average.update(self.stroke)
         active = self.mode in ("walk", "sit_to_stand")

@@ -22,9 +22,11 @@ STROKE_AT_EXTENSION_MM = 118.0  # bench: full extension leaves 2 mm to the end s
 
 # EHA: bidirectional piston pump on a motor, one cylinder (bench's choices, a small EHA)
 PISTON_AREA_M2 = math.pi * 0.010**2  # 20 mm bore
-# Per revolution, sized so that the motor's limit moves the rod at 1.5 x the normative gait's
-# peak knee stroke speed (about 400 mm/s in swing): 1000 rpm is 170 mm/s.
-PUMP_DISPLACEMENT_M3 = 3.2e-6
+# Per revolution: the pump the paper's figures imply. "When the knee length was estimated well,
+# the speed was maintained between 1000 and -1000 rpm" (KNEE §3): the wearer's own stroke speed
+# at 90 steps/min has its p95 at 286 mm/s (normative gait and Eq. 1), which 1000 rpm moves with
+# 5.4 cm^3/rev. A calibration to the paper's figure (docs/knee.md); the bench first had 3.2.
+PUMP_DISPLACEMENT_M3 = 5.4e-6
 MOTOR_SPEED_LIMIT_RPM = 3500.0  # paper: peaks up to 3500 rpm
 MOTOR_TIME_CONSTANT_S = 0.012  # motor and pump speed, first order
 HYDRAULIC_TIME_CONSTANT_S = 0.004  # the oil's compliance: rod speed lags the pump's flow

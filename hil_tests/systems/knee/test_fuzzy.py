@@ -33,61 +33,75 @@ def test_rule_tables_read_back_cell_by_cell(rules, paper):
             assert rules.get((left, right), "NA") == cell, (left, right)
 
 
-def centroid(f) -> float:
-    """Eq. 6's centre of area on the 1 mm grid, written out."""
-    xs = range(121)
+EVEN = fuzzy.OutputSets((0.0, 30.0, 60.0, 90.0, 120.0))  # sets that are easy to integrate
+
+
+def centroid(f, xs=range(-30, 151)) -> float:
+    """The centre of area on a 1 mm grid, written out."""
     return sum(f(x) * x for x in xs) / sum(f(x) for x in xs)
 
 
+def tri(x: float, c: float) -> float:
+    return max(0.0, 1 - abs(x - c) / 30)
+
+
 def test_one_rule_on_a_term_centre():
-    # 10 deg is P's centre for both hips: only (P, P) fires, fully: VL, the triangle 0..30.
-    profile = fuzzy.infer(10.0, 10.0, "swing")
-    assert [(f.left, f.right, f.output, f.strength) for f in profile.firings] == [
-        ("P", "P", "VL", 1.0)]
-    # sum over x = 0..30 of x (1 - x/30) / sum (1 - x/30) = 149.8333 / 15.5; weight 0.7
-    assert profile.weight == 0.7
-    assert profile.stroke_mm == pytest.approx(0.7 * 149.8333333 / 15.5, rel=1e-9)
+    # 10 deg is P's centre for both hips: only (P, P) fires, fully: VL, whole on the grid, so
+    # its centre of area is its peak (the old grid cut it at 0 and pulled it to 9.7 mm)
+    firings = fuzzy.fire(10.0, 10.0, "swing")
+    assert [(f.left, f.right, f.output, f.strength) for f in firings] == [("P", "P", "VL", 1.0)]
+    assert EVEN.centre_of_area(firings) == pytest.approx(0.0, abs=1e-12)
 
 
 def test_term_boundaries_fire_one_term_each():
     # 0 deg is exactly ZR, 20 deg exactly PS: (ZR, PS) = M in stance, symmetric about 60 mm
-    profile = fuzzy.infer(0.0, 20.0, "stance")
-    assert [(f.left, f.right, f.output) for f in profile.firings] == [("ZR", "PS", "M")]
-    assert profile.stroke_mm == pytest.approx(0.6 * 60.0)
+    firings = fuzzy.fire(0.0, 20.0, "stance")
+    assert [(f.left, f.right, f.output) for f in firings] == [("ZR", "PS", "M")]
+    assert EVEN.centre_of_area(firings) == pytest.approx(60.0)
 
 
 def test_a_pair_that_reaches_an_na_cell():
     # left -5: N 0.5, ZR 0.5; right 35: PM 0.5, PL 0.5. (N, PL) is NA; the others are
-    # (N, PM) VH, (ZR, PM) H, (ZR, PL) VH, all at 0.5. The clipped union is 0 up to 60 mm,
-    # rises as (x - 60)/30 to 0.5 at 75 mm and stays at 0.5 to 120 mm.
-    profile = fuzzy.infer(-5.0, 35.0, "swing")
-    fired = {(f.left, f.right): (f.output, f.strength) for f in profile.firings}
+    # (N, PM) VH, (ZR, PM) H, (ZR, PL) VH, all at 0.5: the union is 0 up to 60 mm, rises as
+    # (x - 60)/30 to 0.5 at 75 mm, stays at 0.5 to 135 mm and falls to 0 at 150 mm.
+    firings = fuzzy.fire(-5.0, 35.0, "swing")
+    fired = {(f.left, f.right): (f.output, f.strength) for f in firings}
     assert fired == {("N", "PM"): ("VH", 0.5), ("N", "PL"): (None, 0.5),
                      ("ZR", "PM"): ("H", 0.5), ("ZR", "PL"): ("VH", 0.5)}
 
     def union(x: float) -> float:
-        return 0.0 if x <= 60 else min(0.5, (x - 60) / 30)
+        return max(min(0.5, tri(x, 90)), min(0.5, tri(x, 120)))
 
-    assert profile.weight == 0.5
-    assert profile.stroke_mm == pytest.approx(0.5 * centroid(union), rel=1e-9)
+    assert EVEN.centre_of_area(firings) == pytest.approx(centroid(union), rel=1e-9)
 
 
 def test_two_terms_each_between_centres():
     # left 15: P 0.5, PS 0.5; right 2.5: ZR 0.75, P 0.25. Swing: (P, ZR) L 0.5, (P, P) VL 0.25,
     # (PS, ZR) M 0.5, (PS, P) L 0.25; AND is min. Union: max of L and M clipped at 0.5 and VL
     # clipped at 0.25.
-    profile = fuzzy.infer(15.0, 2.5, "swing")
-    strengths = {(f.left, f.right, f.output): f.strength for f in profile.firings}
+    firings = fuzzy.fire(15.0, 2.5, "swing")
+    strengths = {(f.left, f.right, f.output): f.strength for f in firings}
     assert strengths == {("P", "ZR", "L"): 0.5, ("P", "P", "VL"): 0.25,
                          ("PS", "ZR", "M"): 0.5, ("PS", "P", "L"): 0.25}
-
-    def tri(x: float, c: float) -> float:
-        return max(0.0, 1 - abs(x - c) / 30)
 
     def union(x: float) -> float:
         return max(min(0.5, tri(x, 30)), min(0.5, tri(x, 60)), min(0.25, tri(x, 0)))
 
-    assert profile.stroke_mm == pytest.approx(0.7 * centroid(union), rel=1e-9)
+    assert EVEN.centre_of_area(firings) == pytest.approx(centroid(union), rel=1e-9)
+
+
+def test_uneven_sets_partition_the_axis_between_the_outer_peaks():
+    sets = fuzzy.OutputSets((50.0, 70.0, 90.0, 105.0, 115.0))
+    inside = (sets.grid >= 50) & (sets.grid <= 115)
+    assert sum(sets.table.values())[inside] == pytest.approx(1.0)
+    # an outer set is mirrored about its peak: fired alone, it defuzzifies to the peak
+    assert sets.centre_of_area((fuzzy.Firing("PM", "N", "VH", 1.0),)) == pytest.approx(115.0)
+    with pytest.raises(ValueError, match="five, rising"):
+        fuzzy.OutputSets((50.0, 40.0, 90.0, 105.0, 115.0))
+
+
+def test_no_existing_rule_fired_is_no_centre():
+    assert EVEN.centre_of_area((fuzzy.Firing("N", "PL", None, 1.0),)) is None
 
 
 @pytest.mark.parametrize("angle", [-30.0, -10.0, -3.3, 0.0, 7.5, 19.99, 20.0, 33.0, 40.0, 55.0])

@@ -3,12 +3,14 @@ per frame the host received, with the four fuzzy firing strengths, next to the C
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 
 import pytest
 
 from bench.record.readback import rows_per_entity
+from hil_tests.systems.knee import failed_rows, only_the_estimate_failed
 
 pytestmark = pytest.mark.timeout(240)
 
@@ -17,9 +19,11 @@ def test_knee_walk_records_the_serial_telemetry_and_the_fuzzy_firing(tmp_path):
     rrd, gui = tmp_path / "walk.rrd", tmp_path / "gui.csv"
     done = subprocess.run(
         [sys.executable, "-m", "bench", "run", "knee-walk", "--cadence", "120", "--duration", "3",
-         "--record",
-         str(rrd), "--gui-log", str(gui)], capture_output=True, text=True, timeout=200)
-    assert done.returncode == 0, done.stdout + done.stderr
+         "--record", str(rrd), "--gui-log", str(gui), "--report", str(tmp_path / "r.json")],
+        capture_output=True, text=True, timeout=200)
+    assert done.returncode == 1, done.stdout + done.stderr  # the estimate (package docstring)
+    measured = json.loads((tmp_path / "r.json").read_text())["measurements"]
+    assert only_the_estimate_failed(measured), failed_rows(measured)
     frames = len(gui.read_text().splitlines()) - 1  # the CSV's header
     rows = rows_per_entity(rrd)
     serial = {path: n for path, n in rows.items() if path.startswith("/serial/gui/")}

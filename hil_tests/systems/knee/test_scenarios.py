@@ -15,6 +15,7 @@ from bench.systems.knee.scenarios import gui_fault, sit_to_stand, threshold, wal
 from bench.systems.knee.system import KneeSetup, run_knee
 from bench.systems.request import RunRequest
 from hil_tests.baseline_check import check_baseline, record_measurements
+from hil_tests.systems.knee import ESTIMATE, STANCE_RMS, failed_rows, only_the_estimate_failed
 
 pytestmark = pytest.mark.timeout(300)
 
@@ -29,13 +30,14 @@ def test_knee_walk_from_the_cli_writes_the_gui_csv_and_the_report(tmp_path):
         [sys.executable, "-m", "bench", "run", "knee-walk", "--duration", "5", "--gui-log",
          str(gui), "--report", str(report), "--log", str(tmp_path / "run.blf")],
         capture_output=True, text=True, timeout=240)
-    assert done.returncode == 0, done.stdout + done.stderr
+    assert done.returncode == 1, done.stdout + done.stderr  # the estimate (package docstring)
     rows = list(csv.DictReader(gui.open()))
     assert 495 <= len(rows) <= 500  # 100 Hz over 5 s, the first frame at 10 ms
     seqs = [int(r["seq"]) for r in rows]
     assert seqs == list(range(seqs[0], seqs[0] + len(seqs)))
     data = json.loads(report.read_text())
-    assert data["passed"] and data["timing"]["serial"]["gui"]["crc_errors"] == 0
+    assert only_the_estimate_failed(data["measurements"]), failed_rows(data["measurements"])
+    assert data["timing"]["serial"]["gui"]["crc_errors"] == 0
     assert data["timing"]["lines"]["knee"]["messages"]["EhaCommand"]["count"] > 3900
 
 
@@ -64,6 +66,7 @@ def test_walk_detects_the_phase_and_a_wrong_polarity_fails(tmp_path, request, re
     right = by_name(verdict)
     wrong = by_name(walk(RunRequest(tmp_path / "b", 5.0), polarity="below"))
     assert right["gait phase agreement with the truth"].passed
+    assert only_the_estimate_failed(verdict.measurements), failed_rows(verdict.measurements)
     assert wrong["gait phase agreement with the truth"].passed is False
     assert wrong["gait phase agreement with the truth"].value < 50
 
@@ -74,7 +77,11 @@ def test_threshold_compares_the_papers_two_and_catches_the_wrong_polarity(tmp_pa
     record_measurements(record_property, verdict)
     # its results (three runs, no one report) and the three runs' logs
     check_baseline(request, "knee-threshold", verdict, tmp_path)
-    assert verdict.passed, [(m.name, m.value, m.limits) for m in verdict.measurements]
+    # only the right polarities' estimates fail, in stance each (package docstring; the swing's
+    # rms sits at its limit and falls either side of it, run by run)
+    failed = failed_rows(verdict.measurements)
+    assert all(name.split(": ")[1].startswith(ESTIMATE) for name in failed), failed
+    assert {f"{v} V above: {STANCE_RMS}" for v in ("0.1", "0.3")} <= set(failed), failed
     measured = by_name(verdict)
     assert measured["0.3 V below: gait phase agreement"].value < 50
     assert measured["heel strike delay: 0.3 V over 0.1 V"].value > 0
@@ -82,17 +89,16 @@ def test_threshold_compares_the_papers_two_and_catches_the_wrong_polarity(tmp_pa
 
 def test_sit_to_stand_measures_its_steadiness_against_a_walk(tmp_path, request,
                                                              record_property):
-    # The paper finds sit-to-stand steadier than walking; the model does not reproduce it yet
-    # (docs/knee.md: the profile tracks a wrong knee target, issue 34): the ratio's limit stays
-    # the paper's claim, and it fails, alone. Pinned as it is, so that the day the model
-    # reproduces the claim this test says so and is changed with it.
+    # The paper finds sit-to-stand steadier than walking: the model reproduces it since the
+    # profile estimates the knee (docs/knee.md), and the estimate in stance passes here, where
+    # the knee above the tables follows the hip one for one
     verdict = sit_to_stand(RunRequest(tmp_path, 8.0))
     record_measurements(record_property, verdict)
     check_baseline(request, "knee-sit-to-stand", verdict, tmp_path)
-    failed = [m.name for m in verdict.measurements if m.passed is False]
-    assert failed == ["tracking error rms over walking's (same seed)"]
+    assert verdict.passed, failed_rows(verdict.measurements)
     ratio = by_name(verdict)["tracking error rms over walking's (same seed)"]
-    assert 1 < ratio.value < 5 and ratio.low == 0.0 and ratio.high == 1.0
+    assert ratio.value < 1 and ratio.low == 0.0 and ratio.high == 1.0
+    assert "knee estimate error in swing (rms)" not in by_name(verdict)  # both feet loaded
 
 
 def test_garbage_on_the_gui_link_is_counted_and_the_control_loop_does_not_see_it(
@@ -101,8 +107,7 @@ def test_garbage_on_the_gui_link_is_counted_and_the_control_loop_does_not_see_it
     record_measurements(record_property, verdict)
     check_baseline(request, "knee-gui-fault", verdict, tmp_path)
     measured = by_name(verdict)
-    assert verdict.passed, [(m.name, m.value, m.limits) for m in verdict.measurements
-                            if m.passed is False]
+    assert only_the_estimate_failed(verdict.measurements), failed_rows(verdict.measurements)
     assert measured["telemetry resyncs + CRC errors"].value >= 1
     assert measured["CAN traffic identical to a clean run (same seed)"].value == 1
 
