@@ -57,6 +57,8 @@ TARGETS: dict[str, tuple[str, list[str]]] = {
         "hil_tests/decode/test_decode_cli.py::"
         "test_integers_beyond_64_bits_decode_exactly_in_every_format"]),
     "response-time": ("bench/timing/response_time.py", ["hil_tests/timing/test_response_time.py"]),
+    "knee-estimate": ("bench/systems/knee/estimate.py", [
+        "hil_tests/systems/knee/test_estimate.py", "hil_tests/systems/knee/test_design.py"]),
 }
 
 SWAPS: dict[type, type] = {

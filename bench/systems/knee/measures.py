@@ -19,9 +19,6 @@ from firmware_emulators.plant.knee import geometry
 MEASURE_FROM_S = 1.0  # the first second settles (the rod takes up the wearer's knee)
 EDGE_WINDOW_S = 0.15  # a detected transition this close to a true one is that one
 PRE_STANCE_S = 0.03  # "pre-stance": the last 30 ms before heel strike
-# The knee estimate's limit, as shares of the wearer's knee range over the measured window
-# (docs/knee.md, written before the output sets were derived; not to be moved)
-ESTIMATE_RMS_SHARE, ESTIMATE_MAX_SHARE = 0.2, 0.5
 
 
 def truth_at(truth: dict[str, np.ndarray], key: str, times_s: np.ndarray) -> np.ndarray:
@@ -98,25 +95,6 @@ def reference_profile(command: Any, truth: dict[str, np.ndarray],
                                              for a, b in stance_spans])) if stance_spans else nan,
         "stroke_mean": float(stroke.mean()),
     }
-
-
-def knee_estimate(command: Any, truth: dict[str, np.ndarray]) -> dict[str, float]:
-    """The knee each stroke reference stands for (Eq. 1) against the wearer's knee when the ISR
-    sampled the hips, in true swing and stance: rms and max error (deg), and the knee's range
-    over the window (the limit's scale). A phase the motion never enters has no entries."""
-    keep = command.timestamps >= MEASURE_FROM_S
-    sampled = np.floor(command.timestamps[keep] * 1000 + 1e-6) / 1000  # the ISR's start
-    estimate = np.array([geometry.knee_deg(s) for s in command.signals["StrokeReference"][keep]])
-    knee = truth_at(truth, "wearer_knee", sampled)
-    stance = truth_at(truth, "left_stance", sampled) > 0.5
-    out = {"knee_range": float(knee.max() - knee.min())}
-    for phase, where in (("swing", ~stance), ("stance", stance)):
-        if where.any():
-            error = estimate[where] - knee[where]
-            out[f"{phase}_rms"] = float(np.sqrt(np.mean(error**2)))
-            out[f"{phase}_max"] = float(np.abs(error).max())
-            out[f"{phase}_mean"] = float(error.mean())
-    return out
 
 
 def _spans(starts: np.ndarray, ends: np.ndarray) -> list[tuple[float, float]]:

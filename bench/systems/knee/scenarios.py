@@ -15,6 +15,7 @@ from bench.decode.line_frames import LineFrames, read_lines
 from bench.errors import ConfigError
 from bench.scenarios.recorded import finished, recorded
 from bench.systems.knee import measures as M
+from bench.systems.knee.estimate import add_estimate
 from bench.systems.knee.faults import add_knee_reactions
 from bench.systems.knee.record import open_session, record_end
 from bench.systems.knee.system import KneeRun, KneeSetup, run_knee
@@ -63,26 +64,6 @@ def _run(setup: KneeSetup, request: RunRequest) -> tuple[KneeRun, RecordingSessi
 def decoded_of(run: KneeRun) -> tuple[LineFrames, dict[str, Any]]:
     frames = read_lines(Path(run.log_path), [LINE])[LINE]
     return frames, decode_arrays(database(), frames.arrays())[0]
-
-
-def add_estimate(verdict: Verdict, command: Any, truth: dict[str, Any],
-                 prefix: str = "") -> dict[str, float]:
-    """The profile's knee estimate against the wearer's knee, judged per phase (the limit's
-    reason: docs/knee.md)."""
-    estimate = M.knee_estimate(command, truth)
-    scale = estimate["knee_range"]
-    for phase in ("swing", "stance"):
-        if f"{phase}_rms" not in estimate:
-            continue
-        verdict.add(f"{prefix}knee estimate error in {phase} (rms)", estimate[f"{phase}_rms"],
-                    "deg", 0.0, M.ESTIMATE_RMS_SHARE * scale,
-                    note=f"mean {estimate[f'{phase}_mean']:+.1f} deg; limit "
-                         f"{M.ESTIMATE_RMS_SHARE:.0%} of the knee's {scale:.0f} deg range; "
-                         "paper: \"close\"")
-        verdict.add(f"{prefix}knee estimate error in {phase} (max)", estimate[f"{phase}_max"],
-                    "deg", 0.0, M.ESTIMATE_MAX_SHARE * scale,
-                    note=f"limit {M.ESTIMATE_MAX_SHARE:.0%} of the knee's range")
-    return estimate
 
 
 def measure_run(verdict: Verdict, run: KneeRun, gui_log: Path | None = None,

@@ -9,7 +9,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from bench.systems.knee.scenarios import add_estimate
+from bench.systems.knee.estimate import add_estimate
 from bench.verdict import Verdict
 from firmware_emulators.firmware.knee import design, fuzzy, profile
 from firmware_emulators.plant import gait
