@@ -17,7 +17,9 @@ from firmware_emulators.plant.palexo import motions
 SCENARIOS = (
     Scenario("palexo-swing", "swing following at ~0.3 m/s: SEM interaction force per law",
              palexo.swing, (Option("controller", "smc-dob", CONTROLLERS, str,
-                                   "the master's force law (the paper compares the three)"),),
+                                   "the master's force law (the paper compares the three)"),
+                            Option("compensation", "identified", FRICTION_MODES, str,
+                                   "the friction feed-forward (none: the law's own jitter)")),
              shortest=after_settling(1 / motions.SWING_HZ, "swing")),
     Scenario("palexo-friction", "friction compensation at 0.2 m/s: peak SEM force",
              palexo.friction,

@@ -116,10 +116,12 @@ def current_ripple(decoded: dict[str, Any], side: str = "L") -> float:
     return float(np.sqrt(np.mean(np.concatenate(steps) ** 2)))
 
 
-def swing(request: RunRequest, controller: str = "smc-dob",
+def swing(request: RunRequest, controller: str = "smc-dob", compensation: str = "identified",
           variant: dict[str, Any] | None = None) -> Verdict:
-    """Swing following, left leg at about 0.3 m/s: the peak SEM interaction force."""
-    run, session = _network(Setup("swing", "swing_following", controller, "identified"),
+    """Swing following, left leg at about 0.3 m/s: the peak SEM interaction force. The
+    friction compensation can be switched off, to tell its part of the current's jitter (it
+    flips at each reversal) from the law's."""
+    run, session = _network(Setup("swing", "swing_following", controller, compensation),
                             request, variant)
 
     def measure(verdict: Verdict, decoded: dict[str, Any], _run: Run) -> None:
@@ -134,7 +136,8 @@ def swing(request: RunRequest, controller: str = "smc-dob",
         verdict.add("motor current jitter (left leg)", current_ripple(decoded), "A rms",
                     note="cycle-to-cycle change; the paper: a large switching gain jitters")
 
-    return finish("palexo-swing", {"controller": controller}, run, measure, session)
+    return finish("palexo-swing", {"controller": controller, "compensation": compensation}, run,
+                  measure, session)
 
 
 def friction(request: RunRequest, compensation: str = "identified",

@@ -3,19 +3,19 @@
 paper's true and nominal cylinder parameters and disturbance ``d(t) = 0.1 cos(5t + pi/2) +
 0.02``. The law runs at 1 kHz (zero-order hold), the plant is integrated at 0.1 ms.
 
-The paper gives eta, k and the disturbance bounds but not c or the boundary layer; the bench
-uses ``c = 12`` and ``delta = 0.007`` for both runs (chosen, before the law's sign was
-corrected, to put the max error without the observer on the paper's 3.8 mm: a calibration of
-the old law, kept unchanged for the corrected one; docs/palexo.md). The run starts on the
-reference (``x = 0``, ``x' = 1``). The verdict judges the paper's claims as comparisons of the
-two runs, not its numbers.
+The paper gives eta, k and the disturbance bounds but not c or Eq. 34's boundary layer.
+Eq. 25 runs as the paper writes it, with sgn(s) (``delta = 0``); Eq. 34's ``delta`` is the
+thinnest layer the 1 kHz loop holds without chattering (:func:`thinnest_layer`), and ``c = 12``
+(chosen once, for the old law, to land on the paper's 3.8 mm with a boundary layer Eq. 25 does
+not have: docs/palexo.md). The run starts on the reference (``x = 0``, ``x' = 1``). The
+verdict judges the paper's claims as comparisons of the two runs, not its numbers.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -25,10 +25,21 @@ from firmware_emulators.firmware.palexo.control import Nominal, SlidingMode, Smc
 
 TRUE = (1.5, 0.1, 5.0, 15.0)  # M, B, f, G
 NOMINAL = Nominal(1.4, 0.15, 3.0, 14.0)
-C, DELTA = 12.0, 0.007
-WITHOUT = SmcGains(c=C, eta=2.2, k=10.0, d_lower=-0.12, d_upper=0.12, delta=DELTA)
-WITH = SmcGains(c=C, eta=2.2, k=10.0, d_lower=-0.05, d_upper=0.05, delta=DELTA, k1=1000.0,
-                k2=200.0)
+C = 12.0
+CONTROL_DT = 1e-3
+
+
+def thinnest_layer(gains: SmcGains, nominal: Nominal, period_s: float) -> float:
+    """The smallest ``delta`` with which the sampled law does not chatter: inside the layer
+    ``s' = -lam s`` with ``lam = (eta + d1 / M) / delta + k``, and a zero-order hold of period
+    ``T`` takes ``s`` across zero (a sign flip each period) once ``lam T > 1``."""
+    d1 = (gains.d_upper - gains.d_lower) / 2
+    return (gains.eta + d1 / nominal.mass) * period_s / (1 - gains.k * period_s)
+
+
+WITHOUT = SmcGains(c=C, eta=2.2, k=10.0, d_lower=-0.12, d_upper=0.12, delta=0.0)  # Eq. 25
+_WITH = SmcGains(c=C, eta=2.2, k=10.0, d_lower=-0.05, d_upper=0.05, k1=1000.0, k2=200.0)
+WITH = replace(_WITH, delta=thinnest_layer(_WITH, NOMINAL, CONTROL_DT))  # Eq. 34
 
 
 @dataclass
@@ -43,7 +54,7 @@ def disturbance(t: float) -> float:
     return 0.1 * math.cos(5 * t + math.pi / 2) + 0.02
 
 
-def simulate(observer: bool, duration_s: float = 10.0, control_dt: float = 1e-3,
+def simulate(observer: bool, duration_s: float = 10.0, control_dt: float = CONTROL_DT,
              plant_dt: float = 1e-4) -> SmcResult:
     law = SlidingMode(NOMINAL, WITH if observer else WITHOUT, observer)
     mass, damping, friction, gravity = TRUE
@@ -96,6 +107,14 @@ def smc_simulation(request: RunRequest, observer: str = "on") -> Verdict:
     verdict.add("max error with the observer over without",
                 np.abs(runs["on"].error_mm).max() / np.abs(runs["off"].error_mm).max(), "",
                 0.0, 1.0, note="the observer tracks better (paper: 2.4 / 3.8 = 0.63)")
+    settled = [np.abs(runs[w].error_mm[runs[w].t >= 1.0]).max() for w in ("on", "off")]
+    verdict.add("max error after the first second, with the observer over without",
+                settled[0] / settled[1], "",
+                note="information: the observer's whole-run max is its first 0.2 s, while it "
+                     "learns the model's 3 N; Eq. 25's sgn(s) has the authority at once")
+    verdict.add("steady error amplitude with the observer over without",
+                float(np.ptp(on)) / float(np.ptp(off)), "", 0.0, 1.0,
+                note="Eq. 34's layer takes the jitter out (the paper's reason for it)")
     verdict.add("steady mean error with the observer over without",
                 abs(float(np.mean(on))) / abs(float(np.mean(off))), "", 0.0, 0.1,
                 note="the observer removes the standing error (paper: swings about 0)")

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from scipy.optimize import brentq
 
 from bench.errors import ConfigError
 from bench.systems.palexo import smc_sim
@@ -55,23 +56,68 @@ def test_sem_has_three_stiffness_levels() -> None:
 
 
 @pytest.mark.parametrize("c", [8.0, 12.0, 20.0])
-@pytest.mark.parametrize("delta", [0.002, 0.007, 0.02])
+@pytest.mark.parametrize("delta", [0.0, smc_sim.WITH.delta, 0.007, 0.02])
 def test_smc_simulation_keeps_the_papers_claims_whatever_c_and_delta(
         monkeypatch: pytest.MonkeyPatch, c: float, delta: float) -> None:
-    """The paper gives neither c nor the boundary layer: its claims about Fig. 11/12 hold over
-    a range of both with the corrected law. Without the observer a standing error remains (the
-    model errors in f and G, 3 in all, are outside its bounds +-0.12); with it the error swings
-    about zero, is smaller everywhere, and the estimate sits delta f + delta G above d(t)."""
-    monkeypatch.setattr(smc_sim, "WITHOUT", replace(smc_sim.WITHOUT, c=c, delta=delta))
+    """The paper gives neither c nor Eq. 34's boundary layer; Eq. 25 runs with sgn(s), as
+    printed. Over a range of both: with the observer the standing error is gone, the error
+    swings less, and once the observer has learnt the model's errors (delta f + delta G, which
+    its estimate sits above d(t) by) the error is smaller everywhere. Its whole-run maximum is
+    in its first 0.2 s, while it learns: larger than Eq. 25's for every layer (sgn(s) with
+    M eta + d1 = 3.2 N has the authority over the 3 N at once), so the paper's "smaller max
+    error" is not what this model shows (palexo-smc-sim fails that row)."""
+    monkeypatch.setattr(smc_sim, "WITHOUT", replace(smc_sim.WITHOUT, c=c))
     monkeypatch.setattr(smc_sim, "WITH", replace(smc_sim.WITH, c=c, delta=delta))
     without, with_ = simulate(False), simulate(True)
     late = without.t >= 5
-    assert np.mean(without.error_mm[late]) > 0.3  # a standing error (paper: about 3.5 mm)
+    assert np.mean(without.error_mm[late]) > 0.05  # a standing error
     assert abs(np.mean(with_.error_mm[late])) < 0.05 * np.mean(without.error_mm[late])
-    assert np.abs(with_.error_mm).max() < 0.6 * np.abs(without.error_mm).max()
     assert np.ptp(with_.error_mm[late]) < np.ptp(without.error_mm[late])
+    settled = without.t >= 1
+    assert np.abs(with_.error_mm[settled]).max() < 0.7 * np.abs(without.error_mm[settled]).max()
+    assert with_.t[np.argmax(np.abs(with_.error_mm))] < 0.2
+    if delta > 0:
+        assert np.abs(with_.error_mm).max() > np.abs(without.error_mm).max()
     offset = np.mean(with_.d_estimate[late] - with_.disturbance[late])
     assert offset == pytest.approx(3.0, abs=0.1)  # delta f + delta G = 2 + 1
+
+
+@pytest.mark.parametrize("c", [8.0, 12.0, 20.0])
+@pytest.mark.parametrize("delta", [0.002, 0.007, 0.02])
+def test_a_boundary_layer_on_eq25_is_what_leaves_its_standing_error(
+        monkeypatch: pytest.MonkeyPatch, c: float, delta: float) -> None:
+    """The mechanism: inside a layer the switching term is proportional to s, so the model's
+    errors (3 N) are held by a standing s* where M k s* + (M eta + d1) s*/(s* + delta) = 3,
+    and e = s*/c. The paper's "above 3, about 3.5 mm" is what such a layer gives (c = 8,
+    delta = 0.007: 3.7 mm); with sgn(s) the error stays under 0.25 mm."""
+    monkeypatch.setattr(smc_sim, "WITHOUT", replace(smc_sim.WITHOUT, c=c, delta=delta))
+    run = simulate(False)
+    g, mass = smc_sim.WITHOUT, smc_sim.NOMINAL.mass
+    d1 = (g.d_upper - g.d_lower) / 2
+    s = brentq(lambda s: mass * g.k * s + (mass * g.eta + d1) * s / (s + delta) - 3.0, 0, 1)
+    assert np.mean(run.error_mm[run.t >= 5]) == pytest.approx(1000 * s / c, rel=0.05)
+    monkeypatch.setattr(smc_sim, "WITHOUT", replace(smc_sim.WITHOUT, c=c, delta=0.0))
+    assert np.abs(simulate(False).error_mm).max() < 0.1 * 1000 * s / c + 0.25
+
+
+def test_eq34s_layer_is_the_thinnest_that_does_not_chatter() -> None:
+    """Inside the layer the sampled s shrinks by (1 - lam T) a period: at the derived delta
+    lam T = 1 (s reaches zero in one period, the boundary), above it s never changes sign, at a
+    third of it s flips every period."""
+    def flips(delta: float) -> float:
+        law = smc_sim.SlidingMode(smc_sim.NOMINAL, replace(smc_sim.WITH, delta=delta), False)
+        s = 1e-4
+        signs = []
+        for _ in range(50):  # s' = -(eta + d1/M) sat(s) - k s, held for a period
+            g = law.gains
+            sat = law.switching(s)
+            s -= ((g.eta + (g.d_upper - g.d_lower) / 2 / law.nominal.mass) * sat
+                  + g.k * s) * smc_sim.CONTROL_DT
+            signs.append(np.sign(s))
+        return float(np.mean(np.diff(signs) != 0))
+
+    assert flips(1.2 * smc_sim.WITH.delta) == 0
+    assert flips(smc_sim.WITH.delta / 3) > 0.9
 
 
 def test_the_switching_term_works_against_any_bounded_disturbance() -> None:

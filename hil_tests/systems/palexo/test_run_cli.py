@@ -41,9 +41,19 @@ def test_list_names_every_scenario() -> None:
 
 
 def test_a_passing_scenario_exits_0_with_its_table() -> None:
-    out = bench("run", "palexo-smc-sim", "--observer", "off")
+    out = bench("run", "palexo-friction", "--duration", "4")
     assert out.returncode == 0, out.stderr
-    assert "max tracking error" in out.stdout and "palexo-smc-sim: PASS" in out.stdout
+    assert "peak SEM force" in out.stdout and "palexo-friction: PASS" in out.stdout
+
+
+def test_a_scenario_that_fails_a_papers_claim_exits_1_naming_the_row() -> None:
+    # Eq. 25 as printed holds the error tighter than the observer's law in its first 0.2 s
+    # (docs/palexo.md): the one row that fails
+    out = bench("run", "palexo-smc-sim", "--observer", "off")
+    assert out.returncode == 1, out.stderr
+    failed = [line for line in out.stdout.splitlines() if "FAIL" in line and "│" in line]
+    assert len(failed) == 1 and "max error with the observer over without" in failed[0]
+    assert "palexo-smc-sim: FAIL" in out.stdout
 
 
 def test_a_failing_verdict_exits_1(monkeypatch: pytest.MonkeyPatch,

@@ -44,12 +44,14 @@ def assert_passed(verdict: Verdict) -> None:
 
 def test_swing_following(tmp_path: Path, request: pytest.FixtureRequest,
                          record_property: Recorder) -> None:
-    """The three laws follow the swing within the SEM's soft stage. What the paper gives as the
-    observer's purpose holds: with it the SMC's switching gain can be small (Eq. 34) and its
-    force is smaller over the whole following (rms) and its motor current jitters less than
-    the SMC of Eq. 25, whose sgn(s) switches a gain above the disturbance bound. Its peak is in
-    the paper's band. Which law has the smallest *peak* is not robust in this model (the three
-    lie within 0.5 N: docs/palexo.md), so it is not asserted."""
+    """The three laws follow the swing within the SEM's soft stage; with the observer the
+    force is smaller over the whole following (rms) and its peak is in the paper's band. Which
+    law has the smallest *peak* is not robust in this model (the three lie within 0.5 N:
+    docs/palexo.md), so it is not asserted. The motor current's jitter has two causes, told
+    apart by switching the friction compensation off: most of it is the compensation flipping
+    sign at each reversal (the identified model's +-88 N at rest), and what is left is the
+    law's own switching, where the observer's small gain (Eq. 34) jitters a third as much as
+    Eq. 25's sgn(s) with its gain above the disturbance bound."""
     runs = {}
     for controller in ("pid", "smc", "smc-dob"):
         (tmp_path / controller).mkdir()
@@ -58,15 +60,23 @@ def test_swing_following(tmp_path: Path, request: pytest.FixtureRequest,
         assert_passed(runs[controller])
         check_baseline(request, f"palexo-swing-{controller}", runs[controller],
                        tmp_path / controller)
+    bare = {}
+    for controller in ("smc", "smc-dob"):
+        (tmp_path / f"{controller}-bare").mkdir()
+        bare[controller] = palexo.swing(RunRequest(tmp_path / f"{controller}-bare", DURATION),
+                                        controller, compensation="none")
     force = {c: peak(v, "SEM peak |force| (left leg)") for c, v in runs.items()}
     rms = {c: peak(v, "SEM force rms (left leg)") for c, v in runs.items()}
     jitter = {c: peak(v, "motor current jitter (left leg)") for c, v in runs.items()}
+    own = {c: peak(v, "motor current jitter (left leg)") for c, v in bare.items()}
     assert rms["smc-dob"] < 0.8 * rms["smc"], rms
-    assert jitter["smc-dob"] < 0.85 * jitter["smc"], jitter
     assert force["smc-dob"] <= 7.7, force  # the paper's band
-    # A switching law, not a linear one: Eq. 25's sgn(s) jitters the current 10x the PID's
-    # (whose speed command goes through the drivers' velocity loop).
-    assert jitter["smc"] > 10 * jitter["pid"], jitter
+    for controller in ("smc", "smc-dob"):  # the compensation's flips: most of the jitter
+        assert jitter[controller] > 4 * own[controller], (jitter, own)
+    assert own["smc-dob"] < 0.5 * own["smc"], own  # the law's own switching
+    # Eq. 25's sgn(s) still jitters more than the PID, whose speed command goes through the
+    # drivers' velocity loop (and which the compensation does not enter)
+    assert own["smc"] > 3 * jitter["pid"], (own, jitter)
     timing = runs["smc"]
     assert timing.get("master loop period").value == pytest.approx(4.0, abs=1e-4)
     assert timing.get("master loop overruns").value == 0
