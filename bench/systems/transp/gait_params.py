@@ -3,10 +3,8 @@ wearer's joint angles and which foot is on the ground): what TRANSP §III measur
 subjects (stride length, step height, cadence, gait speed, stance, toe-off, single and double
 support, the hip and knee ranges of motion) and the heel's trajectory.
 
-The leg is planar and the pelvis level at the hip joints: a segment at angle ``theta`` forward
-of the vertical points along ``(sin theta, -cos theta)``; the thigh at the hip's flexion, the
-shank at hip - knee flexion, the foot at hip - knee - ankle dorsiflexion, the heel 0.039 H
-below the ankle along the foot (Winter's ankle height). A stride runs from a heel strike to the
+The heel comes from the plant's kinematics (the pelvis level,
+:mod:`firmware_emulators.plant.transp.kinematics`). A stride runs from a heel strike to the
 same foot's next one. Step length at a heel strike: how far the landing heel is ahead of the
 other; stride length: the two steps that end in a stride. Step height: the swinging heel's
 highest point above where it lands. The paper's Fig. 8 labels step length and its text stride
@@ -17,33 +15,16 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
+from firmware_emulators.plant.transp import params as P
+from firmware_emulators.plant.transp.kinematics import heel
+
 LEGS = ("left", "right")
-ANKLE_HEIGHT_PER_H = 0.039  # Winter's anthropometric table
 PARAMETERS = ("stride_length_m", "step_length_m", "step_height_m", "cadence_steps_min",
               "speed_m_s", "stance_pct", "toe_off_pct", "single_support_pct",
               "double_support_pct", "hip_rom_deg", "knee_rom_deg")
-
-
-@dataclass(frozen=True)
-class Body:
-    thigh_m: float
-    shank_m: float
-    height_m: float
-
-
-def heel(truth: dict[str, np.ndarray], leg: str, body: Body) -> tuple[np.ndarray, np.ndarray]:
-    """The heel's position (m) from the hip joint, forward and up, at every row."""
-    hip, knee, ankle = (truth[f"{leg}_{j}_q_h"] for j in ("hip", "knee", "ankle"))
-    shank, foot = hip - knee, hip - knee - ankle
-    x = body.thigh_m * np.sin(hip) + body.shank_m * np.sin(shank) \
-        + ANKLE_HEIGHT_PER_H * body.height_m * np.sin(foot)
-    y = -body.thigh_m * np.cos(hip) - body.shank_m * np.cos(shank) \
-        - ANKLE_HEIGHT_PER_H * body.height_m * np.cos(foot)
-    return x, y
 
 
 def events(on_ground: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -52,11 +33,13 @@ def events(on_ground: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.flatnonzero(change > 0) + 1, np.flatnonzero(change < 0) + 1
 
 
-def strides(truth: dict[str, np.ndarray], body: Body, settle_s: float) -> list[dict[str, float]]:
+def strides(truth: dict[str, np.ndarray], subject: P.Subject,
+            settle_s: float) -> list[dict[str, float]]:
     """Every whole stride of either leg that starts after ``settle_s``, with its parameters."""
     t = truth["t"]
     ground = {leg: truth[f"on_ground_{leg}"] > 0.5 for leg in LEGS}
-    heels = {leg: heel(truth, leg, body) for leg in LEGS}
+    heels = {leg: heel(subject, *(truth[f"{leg}_{j}_q_h"] for j in ("hip", "knee", "ankle")))
+             for leg in LEGS}
     out = []
     for leg, other in (LEGS, LEGS[::-1]):
         strikes, offs = events(ground[leg])

@@ -14,7 +14,8 @@ import math
 
 import numpy as np
 
-from firmware_emulators.plant.gait import normative_table
+from firmware_emulators.plant.gait import STANCE_FRACTION, normative_table
+from firmware_emulators.plant.transp.leg import warp
 
 JOINTS = ("hip", "knee", "ankle")
 LEGS = ("left", "right")
@@ -50,16 +51,17 @@ def interaction(truth: dict[str, np.ndarray], mask: np.ndarray) -> dict[str, dic
     return out
 
 
-def gait_deviation(truth: dict[str, np.ndarray], mask: np.ndarray) -> dict[str, float]:
-    """Per joint: RMS of the wearer's angle minus the normative gait's at the same phase
-    (deg): how much the device bends the wearer's walk."""
+def gait_deviation(truth: dict[str, np.ndarray], mask: np.ndarray,
+                   stance: float = STANCE_FRACTION) -> dict[str, float]:
+    """Per joint: RMS of the wearer's angle minus its free gait's at the same phase (deg; the
+    normative curves warped to the walk's ``stance``): how much the device bends the walk."""
     out = {}
     for j, joint in enumerate(JOINTS):
         errors = []
         for leg in LEGS:
             phases = truth[f"phase_{leg}"][mask]
             table = normative_table()
-            reference = np.array([table.at(p)[3 * j] for p in phases])
+            reference = np.array([table.at(warp(p, stance)[0])[3 * j] for p in phases])
             errors.append(np.degrees(truth[f"{leg}_{joint}_q_h"][mask]) - reference)
         out[joint] = float(np.sqrt(np.mean(np.concatenate(errors) ** 2)))
     return out

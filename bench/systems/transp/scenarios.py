@@ -13,18 +13,18 @@ from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 from bench.decode.line_frames import read_lines
 from bench.errors import ConfigError
 from bench.scenarios.recorded import finished, recorded
 from bench.systems.request import RunRequest
+from bench.systems.transp import gait_params as G
 from bench.systems.transp import measures as M
 from bench.systems.transp.system import TranspRun, TranspSetup, run_transp
 from bench.systems.transp.timing import add_realtime, add_transp_timing
 from bench.verdict import Verdict
 from firmware_emulators.firmware.transp.network import LINE
 from firmware_emulators.plant.transp import params as P
+from firmware_emulators.plant.transp.motions import Walk
 
 LATE = "a node reported twice before the last came"  # the host cycles late
 
@@ -40,12 +40,12 @@ WELL_BELOW = 0.5  # hip and knee: the paper's ratios are 0.26 and 0.31
 STRIDES_NEEDED = 3.2  # one settles, then at least one whole stride between two heel strikes
 
 
-def shortest_s(name: str, speed: float) -> float:
-    """The shortest walk the measures can judge: :data:`STRIDES_NEEDED` strides at ``speed``
-    (the first settles, then whole strides between heel strikes); a speed outside a walk's is
-    one error (the setup's)."""
+def shortest_s(name: str, cadence: float | None, mode: str = "transparent") -> float:
+    """The shortest walk the measures can judge: :data:`STRIDES_NEEDED` strides at
+    ``cadence`` (None: the condition's; the first settles, then whole strides between heel
+    strikes); a cadence outside a walk's is one error (the setup's)."""
     del name
-    return STRIDES_NEEDED * TranspSetup(speed_m_s=speed).stride_s
+    return STRIDES_NEEDED * TranspSetup(mode, cadence).stride_s
 
 
 SHORTEST_WHY = "the first stride settles, then whole strides are measured"
@@ -54,10 +54,10 @@ SHORTEST_WHY = "the first stride settles, then whole strides are measured"
 def check_walk(name: str, setup: TranspSetup) -> None:
     """One clear error before anything runs, instead of measurements with nothing to
     measure."""
-    shortest = shortest_s(name, setup.speed_m_s)
+    shortest = shortest_s(name, setup.cadence, setup.mode)
     if setup.duration_s < shortest:
         raise ConfigError(f"{name}: --duration {setup.duration_s:g}: give at least "
-                          f"{shortest:.1f} s at {setup.speed_m_s:g} m/s (a stride lasts "
+                          f"{shortest:.1f} s at {setup.steps_min:.1f} steps/min (a stride lasts "
                           f"{setup.stride_s:.2f} s: {SHORTEST_WHY})")
 
 
@@ -71,7 +71,19 @@ def run_recorded(setup: TranspSetup, request: RunRequest,
 
 def interaction_of(run: TranspRun) -> tuple[dict[str, dict[str, float]], dict[str, float]]:
     mask = M.whole_strides(run.truth, run.setup.stride_s)
-    return M.interaction(run.truth, mask), M.gait_deviation(run.truth, mask)
+    stance = Walk(run.setup.steps_min, run.setup.seed,
+                  P.subject(run.setup.subject, run.setup.seed)).stance
+    return M.interaction(run.truth, mask), M.gait_deviation(run.truth, mask, stance)
+
+
+GAIT_ROWS = ("stride_length_m", "step_length_m", "step_height_m", "cadence_steps_min",
+             "speed_m_s", "stance_pct", "double_support_pct", "hip_rom_deg", "knee_rom_deg")
+
+
+def gait_of(run: TranspRun) -> dict[str, float]:
+    """The wearer's gait parameters: the mean over the whole strides after the first."""
+    subject = P.subject(run.setup.subject, run.setup.seed)
+    return G.summary(G.strides(run.truth, subject, run.setup.stride_s))
 
 
 def measure_run(verdict: Verdict, run: TranspRun) -> dict[str, Any]:
@@ -95,6 +107,11 @@ def measure_run(verdict: Verdict, run: TranspRun) -> dict[str, Any]:
     for joint in M.JOINTS:
         verdict.add(f"wearer's {joint}: RMS from the free gait", deviation[joint], "deg",
                     note="the wearer's angle against the normative curve at its phase")
+    gait = gait_of(run)
+    for name in GAIT_ROWS:
+        verdict.add(f"gait: {name}", gait[name], "",
+                    note="the wearer's, from the plant's truth: the mean of the whole strides "
+                         "after the first (docs/transparent.md)")
     if run.setup.mode != "no-exo":
         errors = M.estimate_error(run.truth, run.control, run.setup.stride_s)
         verdict.add("host's tau_HRI estimate: RMS error", sum(errors.values()) / 3, "N m",
@@ -152,17 +169,17 @@ def finish(verdict: Verdict, run: TranspRun, session: RecordingSession | None) -
     return verdict
 
 
-def walk(request: RunRequest, mode: str = "transparent", speed: float = 0.5, subject: int = 0,
-         rate: int = 500, variant: dict[str, Any] | None = None) -> Verdict:
+def walk(request: RunRequest, mode: str = "transparent", cadence: float | None = None,
+         subject: int = 0, rate: int = 500, variant: dict[str, Any] | None = None) -> Verdict:
     """Walking with the exoskeleton in ``mode``; transparent is judged against an exo-off run
     of the same wearer and seed beside it."""
     duration_s = request.seconds(WALK_S)
-    setup = replace(TranspSetup(mode, speed, subject, request.seed, rate, duration_s,
+    setup = replace(TranspSetup(mode, cadence, subject, request.seed, rate, duration_s,
                                 request.clock), **(variant or {}))
     check_walk("transp-walk", setup)
     run, session = run_recorded(setup, request)
-    verdict = Verdict("transp-walk", {"mode": mode, "speed": speed, "subject": subject,
-                                      "rate": rate},
+    verdict = Verdict("transp-walk", {"mode": mode, "cadence": setup.steps_min,
+                                      "subject": subject, "rate": rate},
                       bus_s=duration_s, wall_s=run.wall_s + run.startup_s)
     measured = measure_run(verdict, run)
     if mode == "transparent":
@@ -177,54 +194,3 @@ def walk(request: RunRequest, mode: str = "transparent", speed: float = 0.5, sub
 WALK_S = 8.0  # transp-walk's and transp-compare's default run, s of bus time
 SUBJECTS = 5  # the paper's five (72.2 +- 12.1 kg, 1.76 +- 0.04 m), drawn with the seed
 SIGNIFICANCE = 0.05
-
-
-def compare(request: RunRequest, speed: float = 0.5) -> Verdict:
-    """Both modes over five subjects drawn from the paper's anthropometrics: per joint the
-    mean +- sd of the RMS interaction torque, the ratio of the means, a paired t-test of
-    transparent against exo-off (one-sided: lower) and a Shapiro-Wilk test of the paired
-    differences, as the paper reports its statistics (SciPy)."""
-    from scipy import stats as S
-
-    duration_s, seed = request.seconds(WALK_S), request.seed
-    check_walk("transp-compare", TranspSetup(speed_m_s=speed, duration_s=duration_s))
-    verdict = Verdict("transp-compare", {"speed": speed}, bus_s=2 * SUBJECTS * duration_s)
-    rms: dict[str, dict[str, list[float]]] = {m: {j: [] for j in M.JOINTS}
-                                              for m in ("exo-off", "transparent")}
-    for number in range(1, SUBJECTS + 1):
-        for mode in rms:
-            run = run_transp(TranspSetup(mode, speed, number, seed, duration_s=duration_s,
-                                         clock=request.clock),
-                             request.beside(f"{mode}-{number}"))
-            verdict.wall_s += run.wall_s + run.startup_s
-            found, _ = interaction_of(run)
-            for joint in M.JOINTS:
-                rms[mode][joint].append(found[joint]["rms"])
-    people = [P.subject(n, seed) for n in range(1, SUBJECTS + 1)]
-    verdict.add("subjects' mass (mean)", sum(p.mass_kg for p in people) / SUBJECTS, "kg",
-                note="paper 72.2 +- 12.1 kg; " + ", ".join(f"{p.mass_kg:.0f}" for p in people))
-    verdict.add("subjects' height (mean)", sum(p.height_m for p in people) / SUBJECTS, "m",
-                note="paper 1.76 +- 0.04 m; " + ", ".join(f"{p.height_m:.2f}" for p in people))
-    paper = {j: t / o for j, t, o in zip(M.JOINTS, PAPER["rms_transparent"],
-                                         PAPER["rms_exo_off"], strict=True)}
-    ratios = {}
-    for k, joint in enumerate(M.JOINTS):
-        off, powered = np.array(rms["exo-off"][joint]), np.array(rms["transparent"][joint])
-        for mode, values in (("exo-off", off), ("transparent", powered)):
-            verdict.add(f"{joint}: interaction torque RMS, {mode}", values.mean(), "N m",
-                        note=f"mean of {SUBJECTS}, sd {values.std(ddof=1):.2f}; paper "
-                                    f"{PAPER['rms_' + mode.replace('-', '_')][k]:g}")
-        ratios[joint] = powered.mean() / off.mean()
-        verdict.add(f"{joint}: transparent / exo-off (means)", ratios[joint], "", 0,
-                    1.0 if joint == "ankle" else WELL_BELOW, note=f"paper {paper[joint]:.2f}")
-        test = S.ttest_rel(powered, off, alternative="less")
-        verdict.add(f"{joint}: paired t-test, transparent < exo-off (p)", test.pvalue, "", 0,
-                    SIGNIFICANCE, note=f"t = {test.statistic:.2f}, {SUBJECTS - 1} dof")
-        normal = S.shapiro(powered - off)
-        verdict.add(f"{joint}: Shapiro-Wilk of the differences (p)", normal.pvalue, "",
-                    note=f"W = {normal.statistic:.3f}; p > {SIGNIFICANCE:g}: no evidence against "
-                         "normality, the t-test's assumption (five subjects say little)")
-    verdict.add("ankle's ratio over max(hip, knee)",
-                ratios["ankle"] / max(ratios["hip"], ratios["knee"]), "", 1.0,
-                note="the paper's ankle is reduced least")
-    return verdict

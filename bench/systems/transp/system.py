@@ -46,7 +46,7 @@ RATES_HZ = (100, 125, 200, 250, 500, 1000)  # a whole number of the plant's 1 ms
 @dataclass(frozen=True)
 class TranspSetup:
     mode: str = "transparent"
-    speed_m_s: float = P.DEFAULT_SPEED_M_S
+    cadence: float | None = None  # steps/min; None: the condition's, from the paper
     subject: int = 0
     seed: int = 1
     rate_hz: int = 500
@@ -64,8 +64,10 @@ class TranspSetup:
         if self.rate_hz not in RATES_HZ:
             raise ConfigError(f"--rate {self.rate_hz}: the plant steps every 1 ms, so the rate "
                               f"is one of {', '.join(map(str, RATES_HZ))} Hz")
-        if not 0.1 <= self.speed_m_s <= 1.5:
-            raise ConfigError(f"--speed {self.speed_m_s:g} m/s: give 0.1 .. 1.5 m/s")
+        low, high = P.CADENCE_RANGE
+        if self.cadence is not None and not low <= self.cadence <= high:
+            raise ConfigError(f"--cadence {self.cadence:g}: give {low:g} .. {high:g} steps per "
+                              "minute (the normative gait stretched further is not a walk)")
         if self.subject < 0:
             raise ConfigError(f"--subject {self.subject}: give 0 (the mean subject) or more")
 
@@ -74,8 +76,14 @@ class TranspSetup:
         return 1_000_000 // self.rate_hz
 
     @property
+    def steps_min(self) -> float:
+        """The cadence the wearer walks at."""
+        return P.cadence(self.mode, self.subject, self.seed) if self.cadence is None \
+            else self.cadence
+
+    @property
     def stride_s(self) -> float:
-        return 2 * P.STEP_LENGTH_M / self.speed_m_s
+        return 120.0 / self.steps_min
 
 
 @dataclass
@@ -96,7 +104,7 @@ def identify_host(setup: TranspSetup, workdir: Path) -> Process:
 def transp_system(setup: TranspSetup, workdir: Path) -> System:
     subject = P.subject(setup.subject, setup.seed)
     plant = Process("plant", "firmware_emulators.plant.transp.plant", (
-        "--mode", setup.mode, "--speed", str(setup.speed_m_s), "--subject", str(setup.subject),
+        "--mode", setup.mode, "--cadence", repr(setup.steps_min), "--subject", str(setup.subject),
         "--seed", str(setup.seed), "--motion", setup.motion,
         "--period-us", str(setup.period_us), "--truth",
         str(workdir / "truth.npz")))

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 
-from firmware_emulators.plant.gait import GaitTable, normative_table
+from firmware_emulators.plant.gait import STANCE_FRACTION, GaitTable, normative_table
 from firmware_emulators.plant.transp import params as P
 from firmware_emulators.plant.transp.exo_model import friction, link_dynamics, solve2
 
@@ -86,11 +86,28 @@ class Leg:
             self.q_e[j] += dt * w_new
 
 
-def reference(phase: float, stride_s: float,
-              table: GaitTable | None = None) -> tuple[Vector, Vector, Vector]:
+def reference(phase: float, stride_s: float, table: GaitTable | None = None,
+              stance: float = STANCE_FRACTION) -> tuple[Vector, Vector, Vector]:
     """Angles (rad), speeds and accelerations of the normative gait at ``phase`` of a stride
-    lasting ``stride_s``."""
-    h, h1, h2, k, k1, k2, a, a1, a2 = (table or normative_table()).at(phase)
+    lasting ``stride_s`` whose stance lasts ``stance`` of it: the curves' phase is warped,
+    smoothly, so that their toe off (62 %) falls there (:func:`warp`)."""
+    u, du, ddu = warp(phase, stance)
+    h, h1, h2, k, k1, k2, a, a1, a2 = (table or normative_table()).at(u)
     r = math.pi / 180
-    w, acc = r / stride_s, r / stride_s**2
-    return (h * r, k * r, a * r), (h1 * w, k1 * w, a1 * w), (h2 * acc, k2 * acc, a2 * acc)
+    w, acc = r * du / stride_s, r / stride_s**2
+
+    def second(d1: float, d2: float) -> float:
+        return (d2 * du * du + d1 * ddu) * acc
+
+    return ((h * r, k * r, a * r), (h1 * w, k1 * w, a1 * w),
+            (second(h1, h2), second(k1, k2), second(a1, a2)))
+
+
+def warp(phase: float, stance: float) -> tuple[float, float, float]:
+    """``u = p + eps sin(2 pi p) / (2 pi)``, with ``eps`` such that ``u(stance)`` is the curves'
+    toe off, and its first two derivatives: periodic, smooth and monotonic for stance within a
+    few per cent of 62 %."""
+    eps = 2 * math.pi * (STANCE_FRACTION - stance) / math.sin(2 * math.pi * stance)
+    angle = 2 * math.pi * phase
+    return (phase + eps * math.sin(angle) / (2 * math.pi), 1 + eps * math.cos(angle),
+            -2 * math.pi * eps * math.sin(angle))

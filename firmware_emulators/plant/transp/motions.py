@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import math
 
-from firmware_emulators.plant.gait import STANCE_FRACTION, Strides, rollover, vertical_load
+from firmware_emulators.plant.gait import Strides, rollover, vertical_load
 from firmware_emulators.plant.transp import params as P
+from firmware_emulators.plant.transp.kinematics import free_stride_m
 from firmware_emulators.plant.transp.leg import Vector, reference
 
 Reference = tuple[Vector, Vector, Vector]
@@ -20,13 +21,18 @@ STILL: Reference = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
 
 
 class Walk:
+    """At ``cadence`` steps per minute; the stance lasts as long as the wearer's intended speed
+    (its free stride at that cadence) says (params: Kirtley et al. 1985)."""
+
     worn = True
 
-    def __init__(self, speed_m_s: float, seed: int) -> None:
-        self.strides = Strides(2 * P.STEP_LENGTH_M / speed_m_s, seed, stream="transp-walk")
+    def __init__(self, cadence: float, seed: int, subject: P.Subject, stream: str = "") -> None:
+        self.strides = Strides(120.0 / cadence, seed, stream=f"transp-walk{stream}")
         self.t = -1.0
         self._phases = (0.0, 0.5)
         self._stride_s = self.strides.stride_s
+        speed = free_stride_m(subject) * cadence / 120.0
+        self.stance = (P.STANCE_PCT_AT_REST - P.STANCE_PCT_PER_M_S * speed) / 100
 
     def at(self, t: float) -> None:
         """Move to bus time ``t`` (s); the other methods answer for it."""
@@ -38,18 +44,18 @@ class Walk:
         return self._phases[leg]
 
     def reference(self, leg: int) -> Reference:
-        return reference(self._phases[leg], self._stride_s)
+        return reference(self._phases[leg], self._stride_s, stance=self.stance)
 
     def on_ground(self, leg: int) -> bool:
-        return self._phases[leg] < STANCE_FRACTION
+        return self._phases[leg] < self.stance
 
     def insole_kgf(self, leg: int, mass_kg: float) -> tuple[float, float]:
         """Heel and toe FSR: the foot's share of the weight in stance, under the heel and
         under the forefoot; nothing in swing."""
         phase = self._phases[leg]
-        if phase >= STANCE_FRACTION:
+        if phase >= self.stance:
             return 0.0, 0.0
-        s = phase / STANCE_FRACTION
+        s = phase / self.stance
         load = mass_kg * vertical_load(s)
         heel, meta, toe = rollover(s)
         return load * heel, load * (meta + toe)
@@ -131,7 +137,8 @@ class TestStand:
 MOTIONS = ("walk", "step", "stand")
 
 
-def motion(name: str, speed_m_s: float, seed: int) -> Walk | StepUp | TestStand:
+def motion(name: str, cadence: float, seed: int, subject: P.Subject,
+           stream: str = "") -> Walk | StepUp | TestStand:
     if name == "walk":
-        return Walk(speed_m_s, seed)
+        return Walk(cadence, seed, subject, stream)
     return StepUp() if name == "step" else TestStand()

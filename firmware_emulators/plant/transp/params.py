@@ -87,8 +87,26 @@ WEARER_STIFFNESS_NM_PER_RAD_KG = 3.0
 WEARER_DAMPING_S = 0.05
 CUFF_STIFFNESS_NM_PER_RAD = 400.0  # straps: ~10 kN/m at a 0.2 m lever
 CUFF_DAMPING_NM_S_PER_RAD = 2.0
-STEP_LENGTH_M = 0.6  # the wearer's step: cadence = speed / step length
-DEFAULT_SPEED_M_S = 0.5  # 50 steps/min, the paper's ExoTransp cadence (50.9 +- 1.1)
+# Cadence is the wearer's input per condition, from the paper (TRANSP §III, Fig. 8c): its
+# explanation is behavioural (attention and balance), not mechanical, so the bench takes it as
+# given, a calibration. NoExo 93.7 +- 8.7 and ExoTransp 50.9 +- 1.1 steps/min are in the text;
+# ExoOff's mean is only in the figure, and the text finds it no different from ExoTransp's
+# (p = 0.644): the bench gives ExoOff ExoTransp's. Subject 0 walks at the mean; subjects 1..5
+# at a seeded draw from the mean and sd, a fresh one per condition (each trial its own).
+CADENCE_STEPS_MIN = {"no-exo": (93.7, 8.7), "transparent": (50.9, 1.1), "exo-off": (50.9, 1.1)}
+# Stance lasts longer when walking slower: stance % = 64.2 - 3.5 x speed (m/s) (Kirtley,
+# Whittle and Jefferson 1985, "Influence of walking speed on gait parameters", J. Biomed.
+# Eng. 7: 282-288), with the speed the wearer intends: its cadence over its free stride.
+STANCE_PCT_AT_REST, STANCE_PCT_PER_M_S = 64.2, 3.5
+CADENCE_RANGE = (30.0, 130.0)  # steps/min the normative curves are stretched over
+
+
+def cadence(mode: str, number: int, seed: int = 1) -> float:
+    """The steps per minute subject ``number`` walks at in condition ``mode``."""
+    mean, sd = CADENCE_STEPS_MIN[mode]
+    if number == 0:
+        return mean
+    return random.Random(f"transp-cadence:{seed}:{number}:{mode}").gauss(mean, sd)
 
 # Sensors, conditioned to the joint node's 12-bit ADC (0..3 V)
 ADC_FULL_SCALE_V = 3.0

@@ -6,7 +6,7 @@ potentiometer, the strain-gauge bridge, the driver's current and speed monitors,
 nodes the insole's heel and toe FSRs, all in volts) and keeps its truth (the cuffs' torque
 tau_HRI, the angles, the actuators' torque) for the scenario's measures.
 
-    python -m firmware_emulators.plant.transp.plant --mode transparent --speed 0.5 --truth t.npz
+    python -m firmware_emulators.plant.transp.plant --mode transparent --cadence 50.9 --truth t.npz
 
 The drivers' set-points change once per control cycle, just after the nodes' ISRs; the plant
 wakes 1 ms after each and computes the cycle on the set-points then (a zero-order hold of the
@@ -43,17 +43,19 @@ MODES = ("exo-off", "transparent", "no-exo")
 class TranspPlant:
     """The physics, without the bus: ``advance`` one step, read ``sensors`` / ``truth``."""
 
-    def __init__(self, mode: str, speed_m_s: float = P.DEFAULT_SPEED_M_S, subject: int = 0,
+    def __init__(self, mode: str, cadence: float | None = None, subject: int = 0,
                  seed: int = 1, motion_name: str = "walk") -> None:
         if mode not in MODES:
             raise ConfigError(f"unknown TRANSP mode {mode!r}; known: {', '.join(MODES)}")
         if motion_name not in MOTIONS:
             raise ConfigError(f"unknown TRANSP motion {motion_name!r}; known: "
                               f"{', '.join(MOTIONS)}")
-        if not 0.1 <= speed_m_s <= 1.5:
-            raise ConfigError(f"walking speed {speed_m_s:g} m/s: give 0.1 .. 1.5 m/s")
+        cadence = P.cadence(mode, subject, seed) if cadence is None else cadence
+        if not P.CADENCE_RANGE[0] <= cadence <= P.CADENCE_RANGE[1]:
+            raise ConfigError(f"cadence {cadence:g} steps/min: give {P.CADENCE_RANGE[0]:g} .. "
+                              f"{P.CADENCE_RANGE[1]:g}")
         self.subject = P.subject(subject, seed)
-        self.motion = motion(motion_name, speed_m_s, seed)
+        self.motion = motion(motion_name, cadence, seed, self.subject, f":{mode}")
         self.t = 0.0
         self.motion.at(0.0)
         self.legs = [Leg(self.subject, self.motion.reference(k)[0]) for k in range(2)]
@@ -120,7 +122,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--mode", required=True, choices=MODES)
     parser.add_argument("--motion", default="walk", choices=MOTIONS)
-    parser.add_argument("--speed", type=float, default=P.DEFAULT_SPEED_M_S, help="m/s")
+    parser.add_argument("--cadence", type=float, help="steps/min (default: the condition's, "
+                        "from the paper, for the subject)")
     parser.add_argument("--subject", type=int, default=0, help="0: the mean subject")
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--period-us", type=int, default=2000, help="the nodes' control cycle")
@@ -134,7 +137,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.period_us % (STEP_NS // 1000) or not 1000 <= args.period_us <= 10_000:
             raise ConfigError(f"control period {args.period_us} us: the plant steps every "
                               "1 ms; give a whole number of ms from 1 to 10")
-        return TranspPlant(args.mode, args.speed, args.subject, args.seed, args.motion)
+        return TranspPlant(args.mode, args.cadence, args.subject, args.seed, args.motion)
 
     def start(node: Participant, plant: TranspPlant) -> None:
         WindowedStepper(node, inputs(), lambda values: plant.advance(STEP_NS / NS_PER_S, values),

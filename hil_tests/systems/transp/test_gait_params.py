@@ -10,9 +10,11 @@ import pytest
 
 from bench.systems.transp import gait_params as G
 from firmware_emulators.plant import gait
+from firmware_emulators.plant.transp import params as P
+from firmware_emulators.plant.transp.kinematics import ANKLE_HEIGHT_PER_H
 
-BODY = G.Body(thigh_m=0.43, shank_m=0.43, height_m=1.76)
-REACH = 0.43 + 0.43 + G.ANKLE_HEIGHT_PER_H * 1.76  # hip to heel, straight
+BODY = P.Subject(72.2, 1.76)
+REACH = BODY.thigh_m + BODY.shank_m + ANKLE_HEIGHT_PER_H * 1.76  # hip to heel, straight
 
 
 def made_up(stride_s: float, hips, knees=None, ankles=None, seconds: float = 6.0,

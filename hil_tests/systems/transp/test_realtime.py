@@ -29,8 +29,8 @@ def test_a_realtime_walk_logs_the_virtual_frames_and_reports_the_host_loop(tmp_p
     (tmp_path / "rt").mkdir()
     (tmp_path / "virtual").mkdir()
     verdict = walk(RunRequest(tmp_path / "rt", 4.0, clock="realtime"), mode="exo-off",
-                   speed=1.0)
-    virtual = run_transp(TranspSetup("exo-off", 1.0, duration_s=4.0), tmp_path / "virtual")
+                   cadence=100.0)
+    virtual = run_transp(TranspSetup("exo-off", 100.0, duration_s=4.0), tmp_path / "virtual")
     counts, _ = traffic_against(tmp_path / "rt" / "run.blf", virtual.log_path)
     assert all(mine > 0 for mine, _ in counts.values()), counts  # every message of it
     measured = {m.name: m for m in verdict.measurements}
