@@ -2,7 +2,8 @@
 decoded by the DBC: angles, sensor torques, currents), and at the end the plant's truth (the
 cuffs' tau_HRI, both the wearer's and the exoskeleton's angles, the actuators' torque), the
 host's own view (its tau_HRI estimate, tau_dyn, its torque commands, each leg's phase), both
-legs in 3D (the wearer's and the device's side by side), the boards, phase events and the
+legs in 3D (the wearer's and the device's side by side), each heel's trajectory from the hip
+(``/gait/<leg>/heel_x``, ``heel_y``: the paper's Fig. 7b), the boards, phase events and the
 verdict."""
 
 from __future__ import annotations
@@ -13,7 +14,6 @@ import numpy as np
 
 from bench.record.spec import RecordSpec
 from firmware_emulators.firmware.transp.network import LINE, database
-from firmware_emulators.plant.gait import STANCE_FRACTION
 
 if TYPE_CHECKING:
     from bench.record.session import RecordingSession
@@ -52,6 +52,18 @@ def _legs_3d(session: RecordingSession, run: TranspRun) -> None:
                                0.012 if who == "wearer" else 0.008)
 
 
+def _heels(session: RecordingSession, run: TranspRun) -> None:
+    from firmware_emulators.plant.transp import params as P
+    from firmware_emulators.plant.transp.kinematics import heel
+
+    person = P.subject(run.setup.subject, run.setup.seed)
+    series = {}
+    for side in ("left", "right"):
+        x, y = heel(person, *(run.truth[f"{side}_{j}_q_h"] for j in ("hip", "knee", "ankle")))
+        series[f"/gait/{side}/heel_x"], series[f"/gait/{side}/heel_y"] = x, y
+    session.add_series(series, run.truth["t"])
+
+
 def record_end(session: RecordingSession, run: TranspRun, verdict: Verdict) -> None:
     end = run.setup.duration_s
     session.event(0.0, f"{verdict.scenario} {verdict.options}: {run.setup.mode}, subject "
@@ -63,9 +75,10 @@ def record_end(session: RecordingSession, run: TranspRun, verdict: Verdict) -> N
                   if key.endswith(HOST_COLUMNS) or key.startswith("stance_")}
         session.add_series(series, control["t"])
     _legs_3d(session, run)
+    _heels(session, run)
     session.add_boards(run.boards, end)
     for side in ("left", "right"):
-        stance = (run.truth[f"phase_{side}"] < STANCE_FRACTION).astype(int)
+        stance = (run.truth[f"on_ground_{side}"] > 0.5).astype(int)
         for i in np.flatnonzero(np.diff(stance) != 0) + 1:
             session.event(float(run.truth["t"][i]),
                           f"{side} leg: {'stance' if stance[i] else 'swing'}")

@@ -26,8 +26,11 @@ Vector = tuple[float, float, float]
 
 
 class Leg:
-    def __init__(self, subject: P.Subject, q0: Vector) -> None:
+    def __init__(self, subject: P.Subject, q0: Vector, impedance: float = 1.0) -> None:
         self.subject = subject
+        # the device's own impedance (its actuators' inertia, friction and mass) scaled: 1 is
+        # the device; towards 0 it vanishes and the worn leg walks as the free one (tested)
+        self.impedance = impedance
         self.q_h, self.w_h = list(q0), [0.0, 0.0, 0.0]
         self.q_e, self.w_e = list(q0), [0.0, 0.0, 0.0]
         self.current = [0.0, 0.0, 0.0]
@@ -66,22 +69,24 @@ class Leg:
 
     def _advance_exo(self, dt: float, stance: bool) -> None:
         sub = self.subject
-        mass, bias, (a, b) = link_dynamics(P.ACTUATOR_MASS_KG, sub.thigh_m, sub.shank_m, stance,
-                                           self.q_e, self.w_e)
-        tau_f, slope = zip(*(friction(P.FRICTION[joint], self.w_e[j],
-                                      P.FRICTION_SMOOTHING_RAD_S)
-                             for j, joint in enumerate(P.JOINTS)), strict=True)
+        scale = self.impedance
+        mass, bias, (a, b) = link_dynamics(P.ACTUATOR_MASS_KG * scale, sub.thigh_m, sub.shank_m,
+                                           stance, self.q_e, self.w_e)
+        tau_f, slope = zip(*((scale * f, scale * d) for f, d in (
+            friction(P.FRICTION[joint], self.w_e[j], P.FRICTION_SMOOTHING_RAD_S)
+            for j, joint in enumerate(P.JOINTS))), strict=True)
+        j_e = P.J_E * scale
         drive = [self.motor[j] - self.hri[j] - tau_f[j] for j in range(3)]
-        lhs = ((mass[0][0] + P.J_E + dt * slope[a], mass[0][1]),
-               (mass[1][0], mass[1][1] + P.J_E + dt * slope[b]))
+        lhs = ((mass[0][0] + j_e + dt * slope[a], mass[0][1]),
+               (mass[1][0], mass[1][1] + j_e + dt * slope[b]))
         acc = [0.0, 0.0, 0.0]
         acc[a], acc[b] = solve2(lhs, (drive[a] - bias[0], drive[b] - bias[1]))
         other = 3 - a - b
-        acc[other] = drive[other] / (P.J_E + dt * slope[other])
+        acc[other] = drive[other] / (j_e + dt * slope[other])
         for j in range(3):
             w_new = self.w_e[j] + dt * acc[j]
             friction_now = tau_f[j] + slope[j] * (w_new - self.w_e[j])
-            self.sensor[j] = self.motor[j] - P.J_E * acc[j] - friction_now
+            self.sensor[j] = self.motor[j] - j_e * acc[j] - friction_now
             self.w_e[j] = w_new
             self.q_e[j] += dt * w_new
 

@@ -44,7 +44,10 @@ class TranspPlant:
     """The physics, without the bus: ``advance`` one step, read ``sensors`` / ``truth``."""
 
     def __init__(self, mode: str, cadence: float | None = None, subject: int = 0,
-                 seed: int = 1, motion_name: str = "walk") -> None:
+                 seed: int = 1, motion_name: str = "walk", impedance: float = 1.0,
+                 trial: str | None = None) -> None:
+        """``trial`` names the walk's stride-to-stride draws (default: the condition's own);
+        ``impedance`` scales the device's (tests: at 0 the worn leg walks free)."""
         if mode not in MODES:
             raise ConfigError(f"unknown TRANSP mode {mode!r}; known: {', '.join(MODES)}")
         if motion_name not in MOTIONS:
@@ -55,10 +58,11 @@ class TranspPlant:
             raise ConfigError(f"cadence {cadence:g} steps/min: give {P.CADENCE_RANGE[0]:g} .. "
                               f"{P.CADENCE_RANGE[1]:g}")
         self.subject = P.subject(subject, seed)
-        self.motion = motion(motion_name, cadence, seed, self.subject, f":{mode}")
+        self.motion = motion(motion_name, cadence, seed, self.subject,
+                             f":{mode}" if trial is None else trial)
         self.t = 0.0
         self.motion.at(0.0)
-        self.legs = [Leg(self.subject, self.motion.reference(k)[0]) for k in range(2)]
+        self.legs = [Leg(self.subject, self.motion.reference(k)[0], impedance) for k in range(2)]
         for leg in self.legs:
             leg.exo = mode != "no-exo"
             leg.worn = self.motion.worn

@@ -69,6 +69,7 @@ def test_exo_off_from_the_cli_reports_stable_names_and_records_the_legs(tmp_path
         assert rows[f"/world/{side}/wearer"] > 100 and rows[f"/world/{side}/exoskeleton"] > 100
         assert rows[f"/host/{side}/knee/hri"] > 0
     assert any(path.startswith("/plant/left_knee_hri") for path in rows)
+    assert rows["/gait/left/heel_x"] == rows["/gait/right/heel_y"] > 3000  # the plant's 1 kHz
     assert any("/can/transp/" in path and "Joint_KneeLeft" in path for path in rows)
 
 
