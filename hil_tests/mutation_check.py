@@ -57,6 +57,8 @@ TARGETS: dict[str, tuple[str, list[str]]] = {
         "hil_tests/decode/test_decode_cli.py::"
         "test_integers_beyond_64_bits_decode_exactly_in_every_format"]),
     "response-time": ("bench/timing/response_time.py", ["hil_tests/timing/test_response_time.py"]),
+    "gait-claims": ("bench/systems/transp/gait_claims.py", [
+        "hil_tests/systems/transp/test_gait_claims.py"]),
     "knee-estimate": ("bench/systems/knee/estimate.py", [
         "hil_tests/systems/knee/test_estimate.py", "hil_tests/systems/knee/test_design.py"]),
 }

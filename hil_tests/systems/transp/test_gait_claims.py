@@ -87,3 +87,23 @@ def test_every_claim_of_the_paper_is_there_once():
     keys = [(c.parameter, c.a, c.b) for c in C.CLAIMS]
     assert len(keys) == len(set(keys)) == 16
     assert {c.parameter for c in C.CLAIMS} == set(C.PARAMETERS)
+
+
+def test_three_subjects_are_enough_for_a_test():
+    p, _ = C.paired(A[:3], A[:3] - np.array([0.1, 0.3, 0.2]))
+    assert 0 < p < 1
+
+
+def test_the_margins_edges():
+    # a mean difference of exactly the temporal margin (1 point) is not "no difference",
+    # however large p is (binary-exact differences: mean 1.0, p about 0.2)
+    stance = np.array([62.0, 62.5, 61.75, 62.25, 62.5])
+    differences = np.array([1.5, 0.5, 3.0, -1.0, 1.0])
+    judged = C.judge(values("stance_pct", stance + differences, stance, stance - 2))
+    exact = next(j for j in judged if (j.claim.parameter, j.claim.a) == ("stance_pct",
+                                                                         "exo_off"))
+    assert exact.mean_difference == 1.0 and exact.p > 0.05 and not exact.holds
+    # the spatial margin is 5 % *of* the NoExo mean (6 cm of 1.21 m): a noisy 5 cm passes
+    noisy = 0.05 + np.array([0.3, -0.3, 0.2, -0.2, 0.0])
+    judged = C.judge(values("stride_length_m", A - 0.2, A + noisy, A))
+    assert held(judged, "stride_length_m", "transparent", "no_exo")
