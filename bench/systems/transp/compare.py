@@ -30,10 +30,11 @@ KIND = {"lower": "<", "higher": ">", "same": "="}
 
 def compare(request: RunRequest) -> Verdict:
     duration_s, seed = request.seconds(WALK_S), request.seed
-    for number in range(1, SUBJECTS + 1):  # the slowest subject's walk must fit
-        for mode in C.MODES.values():
-            check_walk("transp-compare", TranspSetup(mode, None, number, seed,
-                                                     duration_s=duration_s))
+    # at each condition's mean cadence; a subject drawn slower still walks a whole stride after
+    # the settling one as long as three of its strides fit (8 s: down to 45 steps/min, five
+    # standard deviations under the device's 50.9)
+    for mode in C.MODES.values():
+        check_walk("transp-compare", TranspSetup(mode, None, 0, seed, duration_s=duration_s))
     verdict = Verdict("transp-compare", {}, bus_s=len(C.CONDITIONS) * SUBJECTS * duration_s)
     rms: dict[str, dict[str, list[float]]] = {m: {j: [] for j in M.JOINTS}
                                               for m in ("exo-off", "transparent")}

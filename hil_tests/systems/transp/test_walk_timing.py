@@ -43,3 +43,10 @@ def test_stance_lasts_longer_at_the_devices_slow_cadence():
     # each condition a trial of its own: the subjects' cadences are drawn per condition
     assert P.cadence("exo-off", 3) != P.cadence("transparent", 3)
     assert P.cadence("exo-off", 0) == P.cadence("transparent", 0) == 50.9
+
+
+def test_every_drawn_subject_walks_a_whole_stride_in_transp_compares_default_window():
+    # three strides (the settling one, then a whole one whatever the phase) in 8 s: 45 steps/min
+    slowest = min(P.cadence(mode, number, seed) for seed in range(1, 21)
+                  for number in range(1, 6) for mode in P.CADENCE_STEPS_MIN)
+    assert slowest >= 3 * 120 / 8.0
