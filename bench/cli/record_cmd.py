@@ -64,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
         while not stopping and not observers.ended and (end is None or time.monotonic() < end):
             time.sleep(0.1)  # polling the stop conditions; frames flow on the Notifier
     finally:
-        observers.detach()  # hands over everything already received
+        observers.detach(0)  # hands over everything already received; the run goes on
         writer.stop()
     print(f"hil-bench record: {count[0]} frames written to {args.output} in "
           f"{time.monotonic() - started:.1f} s of wall time", file=sys.stderr)

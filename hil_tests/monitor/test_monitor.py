@@ -129,3 +129,26 @@ def test_back_to_back_frames_read_as_a_full_line_not_more() -> None:
             timestamp=k * slot, arbitration_id=frame.arbitration_id, is_extended_id=False,
             data=frame.data, channel="palexo.left"))
     assert monitor.snapshot()["palexo.left"]["load_percent"] == pytest.approx(100.0)
+
+
+class Slow(can.Listener):
+    """A listener slower than the run: 0.5 ms a frame, so the Notifier is still seconds behind
+    when the kernel ends (it waits for no observer)."""
+
+    def __init__(self) -> None:
+        self.count = 0
+
+    def on_message_received(self, msg: can.Message) -> None:
+        import time
+
+        time.sleep(0.0005)
+        self.count += 1
+
+
+@pytest.mark.slow
+def test_a_listener_slower_than_the_run_is_still_handed_every_frame(tmp_path: Path) -> None:
+    slow = Slow()
+    run = run_network(Setup("friction", "friction_test", "pid", duration_s=2.0), tmp_path,
+                      observers=[slow])
+    frames = read_log(run.log_path)
+    assert slow.count == sum(len(frames[line]) for line in LINES.values())

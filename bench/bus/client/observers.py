@@ -5,12 +5,16 @@ what the clients received and the Notifier had not handed over yet is handed ove
 
 from __future__ import annotations
 
+import logging
+import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import can
 
+log = logging.getLogger(__name__)
+DRAIN_S = 30.0  # the most a detach waits for a line's last frames (a stalled kernel's)
 Listener = can.Listener | Callable[[can.Message], Any]
 
 
@@ -50,13 +54,28 @@ class LineObservers:
         """The run is over on every line (all its frames have been received)."""
         return bool(self._buses) and all(getattr(bus, "ended", None) for bus in self._buses)
 
-    def detach(self) -> None:
+    def detach(self, timeout_s: float = DRAIN_S) -> None:
+        """Hand over every frame the run sent: those the Notifier had not, and those still in
+        the socket (a listener slower than the run lags behind it; the kernel ends without
+        waiting), up to each line's end or ``timeout_s`` (0: only what was received, for a
+        recorder that leaves a run that goes on). A run's line that sends no end in time is
+        given up, said in the log."""
         if self._notifier is not None:
             self._notifier.stop(timeout=5)
             self._notifier = None
+        deadline = time.monotonic() + timeout_s
         for bus in self._buses:
-            while (msg := bus.recv(0)) is not None:  # received, not yet handed over
+            while True:
+                done = bool(getattr(bus, "ended", True)) or time.monotonic() >= deadline
+                msg = bus.recv(0) if done else bus.recv(0.05)  # recv(0) reads no more
+                if msg is None:
+                    if done:
+                        break
+                    continue
                 for listener in self.listeners:
                     listener(msg)
+            if timeout_s > 0 and not getattr(bus, "ended", True):
+                log.warning("observer of line %s: no end of the run within %g s; frames "
+                            "after this are not handed over", bus.channel_info, timeout_s)
             bus.shutdown()
         self._buses = []
