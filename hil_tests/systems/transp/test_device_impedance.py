@@ -1,7 +1,7 @@
 """The wearer's gait differs between conditions only by the device: unpowered and worn, the
 exoskeleton's impedance shortens the stride; with that impedance scaled towards zero, the same
 walk (the same cadence and stride draws) is the free one. (The step height it changes little
-and not monotonically with the cadence, -0.3 % at 50.9 steps/min, -7 % at 60 and 93.7: the
+at the device's slow cadence, -0.8 % at 50.9 steps/min against -14 % at 93.7: the
 wearer's unbounded effort keeps the range and only delays the knee; docs/transparent.md.)"""
 
 from __future__ import annotations

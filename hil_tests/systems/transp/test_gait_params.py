@@ -30,6 +30,18 @@ def made_up(stride_s: float, hips, knees=None, ankles=None, seconds: float = 6.0
     return truth
 
 
+def test_a_foot_flat_under_a_forward_leaning_shank_has_its_heel_under_the_ankle():
+    # hip 0.2, knee 0.4: the shank leans 0.2 rad forward (the knee ahead of the ankle);
+    # 0.2 rad of dorsiflexion puts the foot flat, the heel straight under the ankle
+    from firmware_emulators.plant.transp.kinematics import heel
+
+    ankle_x = BODY.thigh_m * math.sin(0.2) + BODY.shank_m * math.sin(-0.2)
+    ankle_y = -BODY.thigh_m * math.cos(0.2) - BODY.shank_m * math.cos(-0.2)
+    x, y = heel(BODY, 0.2, 0.4, 0.2)
+    assert x == pytest.approx(ankle_x, abs=1e-12)
+    assert y == pytest.approx(ankle_y - ANKLE_HEIGHT_PER_H * BODY.height_m, abs=1e-12)
+
+
 def test_a_straight_legged_walk_has_its_hand_computed_step_and_height():
     amplitude = math.radians(20)
     truth = made_up(1.2, lambda p: amplitude * np.cos(2 * np.pi * p))

@@ -89,14 +89,14 @@ def test_compare_runs_five_subjects_with_the_papers_tests(tmp_path, request, rec
     for param in ("stride_length_m", "cadence_steps_min", "stance_pct"):
         assert {f"{param}_{c}" for c in ("exo_off", "transparent", "no_exo")} <= set(measured)
         assert f"p_{param}_exo_off_vs_transparent" in measured
-    # The claims the model reproduces: the unpowered device shortens the stride, the cadence
-    # (an input) and with it the speed and the temporal parameters differ from walking free
-    # and not between the two modes. What it does not, today: the step height and the
-    # transparent stride against walking free (a 1 % longer stride every subject shows, which
-    # the paired test finds), because the wearer tracks its gait with unbounded effort
-    # (docs/transparent.md; the wearer model is what the first part changes).
+    # The claims the model reproduces: the unpowered device shortens the stride and lowers the
+    # step, the cadence (an input) and with it the speed and the temporal parameters differ
+    # from walking free and not between the two modes. What it does not, today: the
+    # transparent stride and step against walking free (1 % longer, 2.6 % higher in every
+    # subject, which the paired test finds), because the wearer tracks its gait with unbounded
+    # effort (docs/transparent.md; the wearer model is what the first part changes).
     assert [m.name for m in verdict.failures()] == [
-        "claim: stride_length_m transparent = no_exo", "claim: step_height_m exo_off < transparent",
+        "claim: stride_length_m transparent = no_exo",
         "claim: step_height_m transparent = no_exo"]
 
 
