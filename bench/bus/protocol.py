@@ -83,6 +83,9 @@ FILTER_WAKE_ON_TX = 0x04  # (a board model asks for confirmations only while it 
 FILTER_SELF_ACK = 0x08  # it acknowledges its own frames (a controller in external loopback)
 FILTER_SILENT = 0x10  # it acknowledges nothing (a controller in silent or internal loopback mode)
 FILTER_ONE_SHOT = 0x20  # its frames are sent once: one that fails or is outbid is confirmed aborted
+# only the entries marked FILTER_WAKE wake it, none marked: no frame does (a board model whose
+# objects without receive interrupts must not wake it; without this bit, none marked: all do)
+FILTER_WAKE_LISTED = 0x40
 FILTER_ENTRY = struct.Struct("<IIB")  # can_id, can_mask, FILTER_ANY/STD/EXT
 TIME_BODY = struct.Struct("<q")
 ERROR_INFO = struct.Struct("<HHBB2x")  # TEC, REC, state (0 active, 1 passive, 2 bus-off), kind

@@ -9,7 +9,7 @@ import itertools
 from pathlib import Path
 
 from hil_tests.c_firmware.c_systems import HEAD, frames, run, starts
-from hil_tests.c_firmware.firmware_snippets import LISTENER, timer_board
+from hil_tests.c_firmware.firmware_snippets import LISTENER, SEND_N, timer_board
 
 SPINNER = timer_board(
     "    ready = 1;\n", tx_id=0x100, globals_="static volatile int ready;\n",
@@ -103,3 +103,37 @@ def test_a_background_delay_waits_in_bus_time(tmp_path: Path) -> None:
     done = run(tmp_path, {"Node": ("f28335", DELAYER), "Listener": ("f28379d", LISTENER)})
     assert starts(done.log_path, 0x100) == [k * 2500 for k in range(40)]
     assert done.boards["Node"]["background"]["state"] == "waiting"
+
+
+# main() polls a receive object that has no interrupt, and echoes each frame on 0x200
+POLLER = HEAD + """
+void main(void)
+{
+    CAN_initModule(CANA_BASE);
+    CAN_setupMessageObject(CANA_BASE, 1, 0x100, CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_RX, 0,
+                           CAN_MSG_OBJ_NO_FLAGS, 2);
+    CAN_setupMessageObject(CANA_BASE, 2, 0x200, CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_TX, 0,
+                           CAN_MSG_OBJ_NO_FLAGS, 2);
+    CAN_startModule(CANA_BASE);
+    EINT;
+    for (;;) {
+        if (CAN_getNewDataFlags(CANA_BASE) & 1U) {
+            uint16_t data[2];
+            CAN_readMessage(CANA_BASE, 1, data);
+            CAN_sendMessage(CANA_BASE, 2, 2, data);
+        }
+    }
+}
+"""
+
+
+def test_a_polling_loop_sees_each_frame_when_it_ends(tmp_path: Path) -> None:
+    """Its objects have no receive interrupt, yet each frame wakes the board while main()
+    polls (an idle board's frames wait for its next wake: they cost the bus no instant)."""
+    done = run(tmp_path, {"Poller": ("f28379d", POLLER),
+                          "Node": ("f28379d", timer_board(SEND_N))})
+    ends = [round(m[0] / 1000) for m in frames(done.log_path) if m[1] == 0x100]  # in us
+    replies = starts(done.log_path, 0x200)
+    assert len(replies) == len(ends) == 99
+    # each reply waits only for the intermission after its request (3 bits, 2 us each)
+    assert [start - end for start, end in zip(replies, ends, strict=True)] == [6] * 99

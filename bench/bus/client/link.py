@@ -180,7 +180,8 @@ class Link:
     def set_filters(self, line: int, filters: list[dict[str, Any]] | None,
                     wake: list[dict[str, Any]] | None = None) -> None:
         """python-can filter dicts (``can_id``, ``can_mask``, optional ``extended``);
-        ``wake``: of the accepted frames, those that wake a wake-on-rx port (None: all)."""
+        ``wake``: of the accepted frames, those that wake a wake-on-rx port (None: all;
+        ``[]``: none, the frames wait for its next wake)."""
         entries = b""
         for flag, group in ((0, filters or []), (p.FILTER_WAKE, wake or [])):
             for f in group:
@@ -188,7 +189,9 @@ class Link:
                     p.FILTER_EXT if f["extended"] else p.FILTER_STD
                 )
                 entries += p.FILTER_ENTRY.pack(f["can_id"], f["can_mask"], kind | flag)
-        head = p.FILTER_HEAD.pack(line, int(filters is None))
+        flags = (p.FILTER_ACCEPT_ALL if filters is None else 0) | (
+            0 if wake is None else p.FILTER_WAKE_LISTED)
+        head = p.FILTER_HEAD.pack(line, flags)
         self.send(bytes((p.FILTER,)) + head + entries)
 
     def query(self, what: str, **arguments: Any) -> dict[str, Any]:

@@ -110,7 +110,8 @@ class Port:
 
     def set_filters(self, filters: list[dict[str, Any]] | None,
                     wake: list[dict[str, Any]] | None = None) -> None:
-        """Which frames this port receives; ``wake``: which of them wake it (None: all)."""
+        """Which frames this port receives; ``wake``: which of them wake it (None: all,
+        ``[]``: none)."""
         self.owner.link.set_filters(self.line.index, filters, wake)
 
     def _receive(self, record: p.Record) -> None:

@@ -28,15 +28,17 @@ class Attachments:
         self.attached[port.line].append((peer, port))
         self.update(port.line)
 
-    def set_filters(self, port: Port, accept_all: bool, entries: memoryview) -> None:
-        """A FILTER packet's entries: receive filters, and wake filters (FILTER_WAKE set)."""
+    def set_filters(self, port: Port, accept_all: bool, entries: memoryview,
+                    listed: bool = False) -> None:
+        """A FILTER packet's entries: receive filters, and wake filters (FILTER_WAKE set);
+        ``listed`` (FILTER_WAKE_LISTED): with no wake filter no frame wakes it, not all."""
         if len(entries) % p.FILTER_ENTRY.size:
             raise ProtocolError("FILTER with a torn entry")
         parsed = [tuple(e) for e in p.FILTER_ENTRY.iter_unpack(entries)]
         receive = [(i, m, kind) for i, m, kind in parsed if not kind & p.FILTER_WAKE]
         wake = [(i, m, kind & ~p.FILTER_WAKE) for i, m, kind in parsed if kind & p.FILTER_WAKE]
         port.filters = None if accept_all else receive
-        port.wake_filters = wake or None
+        port.wake_filters = wake if listed else wake or None
         self.update(port.line)
 
     def detach(self, peer: Peer, line: int) -> None:

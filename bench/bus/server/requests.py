@@ -138,7 +138,8 @@ class Requests:
         port.silent = bool(flags & p.FILTER_SILENT)
         port.one_shot = bool(flags & p.FILTER_ONE_SHOT)
         self.attachments.set_filters(port, bool(flags & p.FILTER_ACCEPT_ALL),
-                                     body[p.FILTER_HEAD.size :])
+                                     body[p.FILTER_HEAD.size :],
+                                     listed=bool(flags & p.FILTER_WAKE_LISTED))
 
     def on_send(self, peer: Peer, body: memoryview) -> None:
         if peer.timed and not peer.awaiting:

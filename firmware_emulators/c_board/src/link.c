@@ -14,7 +14,7 @@ enum {
     HELLO = 'H', WELCOME = 'W', OPEN = 'O', OPENED = 'P', FILTER = 'F', YIELD = 'Y',
     DELIVER = 'D', OPEN_SIGNAL = 'V', SIGNAL_OPENED = 'v', ADVANCE = 'A', ENDED = 'X', ERROR_PACKET = 'E', OPT_WAKE_ON_RX = 0x02,
     OPT_WAKE_ON_TX = 0x04, FILTER_ACCEPT_ALL = 0x01, FILTER_SET_WAKE_ON_TX = 0x02,
-    FILTER_WAKE_ON_TX = 0x04,
+    FILTER_WAKE_ON_TX = 0x04, FILTER_WAKE_LISTED = 0x40,
     RECORD = 24, VERSION = 1,
 };
 
@@ -93,7 +93,10 @@ void hil_link_filters(int line, const uint32_t (*entries)[3], int n, int accept_
     uint8_t out[4 + 64 * 9] = {FILTER};
     uint16_t index = (uint16_t)line;
     memcpy(out + 1, &index, 2);
+    /* (only the entries marked FILTER_WAKE wake the board: model_can.c marks those whose
+     * objects interrupt, and all while main() may poll) */
     out[3] = (uint8_t)((accept_all ? FILTER_ACCEPT_ALL : 0) | FILTER_SET_WAKE_ON_TX |
+                       FILTER_WAKE_LISTED |
                        (wake_on_tx ? FILTER_WAKE_ON_TX : 0) | port_flags);
     size_t at = 4;
     for (int i = 0; i < n && i < 64; i++, at += 9) {

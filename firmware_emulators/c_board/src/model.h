@@ -253,6 +253,7 @@ typedef struct {
     uint32_t mux; /* bit n - 1: object n interrupts on line 1 (CAN_setInterruptMux) */
     int status_int, filters_dirty;
     int wake_on_tx; /* what the node was last told: confirmations wake it (-1: not yet) */
+    int wake_on_all_rx; /* what the node was last told: every frame received wakes it */
     int tec, rec, state; /* state: 0 active, 1 passive, 2 bus-off */
     MsgObject obj[N_OBJECTS + 1];
     int awaiting[2 * N_OBJECTS]; /* objects with a frame on its way, in request order */

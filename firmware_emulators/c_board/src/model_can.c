@@ -106,16 +106,22 @@ void hil_can_flush_filters(Board *b)
         CanModule *mod = &b->can[m];
         if (!mod->attached) continue;
         int wake_on_tx = needs_confirmations(b, mod);
-        if (wake_on_tx != mod->wake_on_tx) mod->filters_dirty = 1;
+        /* a main() that may poll sees each frame when it comes; else only objects that
+         * interrupt (or answer remote frames) wake the board, the rest wait for its next wake */
+        int wake_on_all_rx = b->background_live;
+        if (wake_on_tx != mod->wake_on_tx || wake_on_all_rx != mod->wake_on_all_rx)
+            mod->filters_dirty = 1;
         if (!mod->filters_dirty) continue;
         mod->wake_on_tx = wake_on_tx;
+        mod->wake_on_all_rx = wake_on_all_rx;
         mod->filters_dirty = 0;
         uint32_t entries[2 * N_OBJECTS][3];
         int n = 0;
         for (int wake = 0; wake < 2; wake++)
             for (int k = 1; k <= N_OBJECTS; k++) {
                 MsgObject *o = &mod->obj[k];
-                if (!o->used || (o->tx && !o->rmten) || (wake && !o->rxie && !o->rmten))
+                if (!o->used || (o->tx && !o->rmten) ||
+                    (wake && !o->rxie && !o->rmten && !wake_on_all_rx))
                     continue; /* (an auto-answer object is woken by its remote frames) */
                 entries[n][0] = o->id;
                 entries[n][1] = o->use_mask ? o->mask & full_mask(o->ext) : full_mask(o->ext);
