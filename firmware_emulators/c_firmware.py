@@ -33,7 +33,8 @@ CONTRACT = Path(__file__).resolve().parents[1] / "bench" / "contract"
 # the CAN wire model's one implementation (a frame's bits: the internal loopback's timing)
 WIRE_BITS = Path(__file__).resolve().parents[1] / "bench" / "bus" / "wire_bits.h"
 RUNTIME = tuple(sorted((C_BOARD / "src").glob("*.c")))
-FLAGS = ("-std=gnu11", "-O2", "-g", "-pthread", "-Wall", "-Wno-unknown-pragmas")
+FLAGS = ("-std=gnu11", "-O2", "-g", "-pthread", "-Wall", "-Wno-unknown-pragmas",
+         "-ffp-contract=off")  # (the model's noise is Python's to the bit: model_random.c)
 DEFAULT_BACKGROUND_BLOCKS = 10_000  # (docs/c-firmware.md: the background loop's turn)
 # the firmware's own code calls the runtime at each of its basic blocks: the background
 # loop's turn is counted in them (c_board/src/background.c)
@@ -241,10 +242,14 @@ def _compile(firmware: CFirmware, spec: BoardSpec, workdir: Path) -> None:
 
 
 def board_argv(shared_object: Path, firmware: CFirmware, spec: BoardSpec, name: str,
-               can: dict[str, str], report: str | None) -> list[str]:
+               can: dict[str, str], report: str | None, seed: int = 0) -> list[str]:
     """A C board's part of its host's command line (c_board/src/options.c): its shared
-    object, then its options."""
+    object, then its options; its noise seeded from the run's ``seed`` as a Python board's
+    (hal/noise.py)."""
+    from firmware_emulators.hal.noise import seed_key
+
     argv = [str(shared_object), "--name", name, "--part", spec.part,
+            "--seed-key", seed_key(f"{seed}:{name}").hex(),
             "--clock", str(spec.clock_hz), "--can-kind", spec.can_kind, "--gpio", str(spec.gpio),
             "--background-blocks", str(firmware.background_blocks),
             "--hang-s", repr(firmware.hang_s)]

@@ -93,7 +93,7 @@ def run_c(args: argparse.Namespace) -> int:
     spec = board_spec(args.board)
     argv = board_argv(build(firmware, spec), firmware, spec,
                       args.name or f"{args.board}-{args.node_id}", pairs(args.can, "--can"),
-                      None if args.report is None else str(args.report))
+                      None if args.report is None else str(args.report), args.seed)
     for module, signal in sorted(pairs(args.spi, "--spi").items()):
         argv += ["--encoder", f"{module.upper()}={signal}"]
     for port, link in sorted(pairs(args.sci, "--sci").items()):

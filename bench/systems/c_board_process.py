@@ -48,7 +48,9 @@ def c_boards_process(group: list[Board], system: System, socket: Path,
 
             env = coverage_env(board.firmware, spec, board.name)  # (such a board is alone)
         argv = board_argv(build(board.firmware, spec), board.firmware, spec, board.name,
-                          dict(board.can), str(reports[board.name]))
+                          dict(board.can), str(reports[board.name]), system.seed)
+        if board.adc_noise_v:
+            argv += ["--adc-noise", repr(board.adc_noise_v)]
         wiring = [part for key, items in (("--encoder", board.spi), ("--adc", board.adc),
                                           ("--sci", board.sci))
                   for pin, signal in sorted(items.items()) for part in (key, f"{pin}={signal}")]

@@ -48,6 +48,7 @@ class Board:
     params: dict[str, str] = field(default_factory=dict)
     spi: dict[str, str] = field(default_factory=dict)  # module (A, B, C) -> encoder's signal
     adc: dict[str, str] = field(default_factory=dict)  # input (A0 .. D15) -> its signal (V)
+    adc_noise_v: float = 0.0  # (C firmware) Gaussian noise on its ADC inputs, volts rms
 
 
 @dataclass(frozen=True)

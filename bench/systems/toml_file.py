@@ -27,7 +27,8 @@ from firmware_emulators.c_firmware import CFirmware
 TOP = {"name", "duration", "seed", "pythonpath", "placement", "line", "serial", "board", "process",
        "limit", "faults"}
 KEYS = {"line": {"name", "bitrate", "dbc"}, "serial": {"name", "baud"},
-        "board": {"name", "model", "firmware", "can", "sci", "node_id", "params", "spi", "adc"},
+        "board": {"name", "model", "firmware", "can", "sci", "node_id", "params", "spi", "adc",
+                  "adc_noise_v"},
         "process": {"name", "module", "args", "can_line", "simcan_args"},
         "limit": {"line", "message", "board", "field", "low", "high", "clock", "req"}}
 LIMIT_CLOCKS = ("any", "virtual", "realtime")
@@ -275,10 +276,16 @@ def board(check: Checker, data: Any, where: str, lines: set[str], links: set[str
         if not (pin[:1].upper() in modules and pin[1:].isdigit() and int(pin[1:]) < 16):
             raise check.fail(f"{where}.adc.{pin}", f"the {spec.part}'s ADC inputs are "
                              f"{modules[0]}0..{modules[-1]}15")
+    noise = check.get(item, "adc_noise_v", where, (int, float), 0.0)
+    if "adc_noise_v" in item and not isinstance(firmware, CFirmware):
+        raise check.fail(f"{where}.adc_noise_v", "sets a C board's ADC noise (Python firmware "
+                         "sets its own: board.adc.noise_v)")
+    if not 0 <= noise < 1:
+        raise check.fail(f"{where}.adc_noise_v", f"volts rms, 0 <= V < 1, not {noise!r}")
     return Board(check.get(item, "name", where, str), spec.name, firmware, can, sci,
                  check.get(item, "node_id", where, int, 1), check.strings(item, "params", where),
                  {module.upper(): signal for module, signal in spi.items()},
-                 {pin.upper(): signal for pin, signal in adc.items()})
+                 {pin.upper(): signal for pin, signal in adc.items()}, float(noise))
 
 
 def wiring(check: Checker, item: dict[str, Any], key: str, where: str, missing: str,

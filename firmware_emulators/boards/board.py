@@ -3,13 +3,13 @@
 Firmware receives the :class:`Board` and touches the hardware only through it: ``timer``
 (CPU timer interrupts with a cycle cost), ``can[letter]`` (mailboxes), ``adc``, ``spi(letter)``,
 ``gpio``, ``inputs`` / ``outputs`` (named physical values). Every random draw comes from
-``rng``, seeded from the run's seed, and nothing reads the wall clock.
+``rng``, seeded from the run's seed (the board model's generator, which a C board's noise
+comes from too: hal/noise.py), and nothing reads the wall clock.
 """
 
 from __future__ import annotations
 
 import math
-import random
 from collections.abc import Callable
 from typing import TypeVar, cast
 
@@ -19,6 +19,7 @@ from firmware_emulators.boards.spec import BoardSpec, PeripheralError
 from firmware_emulators.hal import Adc, CanController, Cpu, Gpio, Inputs, Outputs, SpiMaster
 from firmware_emulators.hal.cpu import Cost, Isr
 from firmware_emulators.hal.node import Node
+from firmware_emulators.hal.noise import BoardRandom
 from firmware_emulators.hal.sci import Sci
 
 P = TypeVar("P", str, int, float, bool)
@@ -52,7 +53,7 @@ class Board:
         self.node = node
         self.name = node.name
         self.params = dict(params or {})
-        self.rng = random.Random(f"{seed}:{node.name}")  # same run seed, own stream per board
+        self.rng = BoardRandom(f"{seed}:{node.name}")  # same run seed, own stream per board
         # faults on its protected frames now (boards/faults.py): kind -> its parameters
         self.cpu = Cpu(node, spec.clock_hz, spec.cpu_timers, spec.part, spec.can_kind == "eCAN")
         self.inputs = Inputs(node)

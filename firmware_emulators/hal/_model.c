@@ -342,10 +342,11 @@ static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, .m_name = "_model", .
 
 PyMODINIT_FUNC PyInit__model(void)
 {
-    if (PyType_Ready(&ModelType) < 0) return NULL;
+    if (PyType_Ready(&ModelType) < 0 || PyType_Ready(&RandomType) < 0) return NULL;
     PyObject *m = PyModule_Create(&module);
     if (m == NULL) return NULL;
     if (PyModule_AddObjectRef(m, "Model", (PyObject *)&ModelType) < 0 ||
+        PyModule_AddObjectRef(m, "Random", (PyObject *)&RandomType) < 0 ||
         PyModule_AddIntConstant(m, "ADC_FULL_SCALE", ADC_FULL_SCALE) < 0 ||
         PyModule_AddObject(m, "ADC_VREF", PyFloat_FromDouble(ADC_VREF)) < 0) {
         Py_DECREF(m);

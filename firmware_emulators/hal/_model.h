@@ -20,6 +20,8 @@ typedef struct {
     int outputs; /* the running ISR has outputs of the host's waiting for its end */
 } ModelObject;
 
+extern PyTypeObject RandomType; /* _model_random.c */
+
 PyObject *model_done(ModelObject *self, PyObject *value);
 int model_check_module(int m, int n);
 

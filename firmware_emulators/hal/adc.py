@@ -3,7 +3,8 @@
 Each channel is wired to a source: a named input of the board (sample-and-hold of what the plant
 last published) or a function of bus time. Sampling happens on a trigger (a timer's start of
 conversion, or software), and the result registers hold the codes until the next conversion.
-Noise is Gaussian in volts, drawn from the board's seeded generator, so runs repeat exactly.
+Noise is Gaussian in volts, drawn from the board's seeded generator, so runs repeat exactly; the
+conversion with its noise is the board model's, as a C board's (hal/noise.py).
 The conversion and the input faults are the board model's (c_board/src/model_adc.c), which C
 boards' ADCs run too; this class binds them to the Python HAL's sampling of every channel.
 """
@@ -11,12 +12,12 @@ boards' ADCs run too; this class binds them to the Python HAL's sampling of ever
 from __future__ import annotations
 
 import math
-import random
 from collections.abc import Callable
 
 from bench.errors import ConfigError
 from firmware_emulators.hal import _model
 from firmware_emulators.hal.cpu import Isr
+from firmware_emulators.hal.noise import BoardRandom
 from firmware_emulators.hal.pins import Inputs
 
 Source = str | Callable[[int], float]
@@ -24,7 +25,7 @@ FAULT_MODES = ("none", "open", "short", "stuck", "drift")  # (the model's ADC_FA
 
 
 class Adc:
-    def __init__(self, part: str, channels: int, inputs: Inputs, rng: random.Random,
+    def __init__(self, part: str, channels: int, inputs: Inputs, rng: BoardRandom,
                  noise_v: float = 0.0) -> None:
         self.part, self.channels, self.inputs, self.rng = part, channels, inputs, rng
         self.full_scale, self.vref = _model.ADC_FULL_SCALE, _model.ADC_VREF
@@ -50,10 +51,8 @@ class Adc:
         isr.add_trigger(self.sample)
 
     def code(self, volts: float) -> int:
-        """The conversion of ``volts``, with the configured noise."""
-        if self.noise_v:
-            volts += self.rng.gauss(0.0, self.noise_v)
-        return _model.adc_code(volts)
+        """The conversion of ``volts``, with the configured noise (the board model's)."""
+        return self.rng.adc_code(volts, self.noise_v)
 
     def sample(self, now_ns: int) -> list[int]:
         """Convert every connected channel at ``now_ns``; the results stay until the next."""

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import random
 import statistics
 from dataclasses import dataclass, field
 
@@ -21,10 +20,11 @@ from firmware_emulators.hal import (
 )
 from firmware_emulators.hal.cpu import Cpu
 from firmware_emulators.hal.encoder import angle_to_counts, counts_to_angle, encode_frame
+from firmware_emulators.hal.noise import BoardRandom
 
 
 def adc(noise_v: float = 0.0, seed: int = 1) -> Adc:
-    return Adc("TMS320F28335", 16, Inputs(), random.Random(seed), noise_v=noise_v)
+    return Adc("TMS320F28335", 16, Inputs(), BoardRandom(f"{seed}"), noise_v=noise_v)
 
 
 @pytest.mark.parametrize(

@@ -207,3 +207,37 @@ def test_a_background_loop_that_polls_a_conversion_sees_its_end(tmp_path: Path) 
     # (the plant's level at s: 0.1 V for each ms since 0.5 ms)
     assert [code for _, code in sent] == [expected_code(0.1 * ((s - 500_000) // 1_000_000))
                                           for s in starts]
+
+
+def test_a_noisy_input_draws_the_noise_a_python_board_of_its_name_draws(tmp_path: Path) -> None:
+    """``adc_noise_v``: each conversion adds Gaussian noise from the board's seeded stream,
+    the one ``random.Random(f"{seed}:{name}")`` gives (hal/noise.py), in the order the
+    conversions sample: a node's noise stays when its firmware moves from Python to C."""
+    import dataclasses
+    import random
+
+    path = system(tmp_path, wiring='adc = { A0 = "Plant.level" }\nadc_noise_v = 0.02')
+    done = run_system(dataclasses.replace(load_system(path), seed=7), tmp_path)
+    codes = [(int.from_bytes(d[:2], "little"), int.from_bytes(d[2:], "little"))
+             for _, i, d, _ in frames(done.log_path) if i == 0x100]
+    stream = random.Random("7:Node")
+    timer, forced, last_forced = [], [], 0
+    for k in range(1, 10):  # the conversions in the order they sample: SOC0 at k ms, then
+        timer.append(expected_code(0.1 * (k - 1) + stream.gauss(0.0, 0.02)))  # SOC1 forced
+        forced.append(last_forced)  # (the ISR reads SOC1's result of the ISR before)
+        if k % 2:
+            last_forced = expected_code(0.1 * (k - 1) + stream.gauss(0.0, 0.02))
+    assert codes == list(zip(timer, forced, strict=True))
+    quiet = run_system(dataclasses.replace(load_system(system(tmp_path / "quiet")), seed=7),
+                       tmp_path / "quiet")
+    assert [int.from_bytes(d[:2], "little") for _, i, d, _ in frames(quiet.log_path)
+            if i == 0x100] != [code for code, _ in codes]  # (the noise shows in the codes)
+
+
+def test_adc_noise_is_a_c_boards_and_in_volts(tmp_path: Path) -> None:
+    from bench.errors import ConfigError
+
+    for wiring, says in (('adc = { A0 = "Plant.level" }\nadc_noise_v = 2', "0 <= V < 1"),
+                         ('adc = { A0 = "Plant.level" }\nadc_noise_v = "x"', "must be")):
+        with pytest.raises(ConfigError, match=says):
+            load_system(system(tmp_path / str(len(says)), wiring=wiring))

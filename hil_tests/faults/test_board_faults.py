@@ -3,8 +3,6 @@ checksum, alive counter and values, its SPI encoders, its ADC inputs."""
 
 from __future__ import annotations
 
-import random
-
 import can
 
 from bench.bus.client.participant import Participant
@@ -16,6 +14,7 @@ from firmware_emulators.firmware import sampler
 from firmware_emulators.firmware.palexo.network import message
 from firmware_emulators.firmware.sender import Sender
 from firmware_emulators.hal.adc import Adc
+from firmware_emulators.hal.noise import BoardRandom
 from firmware_emulators.hal.pins import Inputs
 from hil_tests.conftest import KernelFactory
 from hil_tests.helpers import US, ParticipantThread, drain
@@ -85,7 +84,7 @@ def test_an_encoder_fault_is_seen_by_its_reader_only_while_it_lasts(
 
 
 def test_adc_inputs_open_short_stick_and_drift() -> None:
-    adc = Adc("F28335", 4, Inputs(), random.Random(1))
+    adc = Adc("F28335", 4, Inputs(), BoardRandom("1"))
     for channel in range(4):
         adc.connect(channel, lambda t: 1.0 + t / 1e9)  # 1 V, rising 1 V/s
     adc.sample(0)

@@ -270,6 +270,19 @@ typedef struct {
     size_t n_history, cap_history;
 } CanModule;
 
+/* a board's seeded noise (model_random.c): CPython's Mersenne Twister and Gaussian */
+#define HIL_MT_N 624
+typedef struct {
+    uint32_t mt[HIL_MT_N];
+    int index, has_next;
+    double next; /* the Gaussian pair's second value */
+} HilRandom;
+
+void hil_random_seed(HilRandom *r, const uint32_t *key, size_t n); /* random.seed(int) */
+uint32_t hil_random_u32(HilRandom *r);
+double hil_random_double(HilRandom *r);                     /* random.random() */
+double hil_random_gauss(HilRandom *r, double mu, double sigma); /* random.gauss() */
+
 struct Board {
     const NodeOps *ops;
     void *ctx;
@@ -305,6 +318,8 @@ struct Board {
     SpiModule spi[N_SPI];
     AdcModule adc[N_ADC];
     SciModule sci[N_SCI];
+    HilRandom rng;      /* the board's noise, seeded from the run's seed and its name */
+    double adc_noise_v; /* its ADC inputs' noise, volts rms (0: none) */
 };
 
 void hil_board_init(Board *b, const NodeOps *ops, void *ctx, const char *part,
@@ -393,6 +408,9 @@ void hil_spi_isr_ended(Board *b, int64_t end);
 /* ADC (model_adc.c); module k 0..3, SOC 0..15, channel 0..23 */
 void hil_adc_init(Board *b);
 int hil_adc_code(double volts);  /* the 12-bit code of a voltage (noise not included) */
+/* the code of a conversion of ``volts`` with the noise of ``noise_v`` volts rms drawn from
+ * ``r`` (none drawn when it is 0): a C board's conversions and a Python board's (hal/adc.py) */
+int hil_adc_noisy_code(HilRandom *r, double volts, double noise_v);
 /* the voltage a channel's input fault makes of ``volts`` now; NaN: stuck (keep its code) */
 double hil_adc_faulty(Board *b, int k, int channel, double volts);
 double hil_adc_fault_volts(int mode, double rate, int64_t since, int64_t now, double volts);

@@ -8,8 +8,9 @@
  * clock (SYSCLK / 4) later. SOCs started together convert one after the other, lowest first;
  * a converter busy with earlier ones starts the next when it is free. The inputs' faults
  * (open: the reference; short: 0 V; stuck: the last code; drift: rate V/s from the fault's
- * first conversion on) are the Python HAL's too (firmware_emulators/hal/adc.py). A C board's
- * conversions have no noise (the Python HAL adds its board's seeded noise before converting). */
+ * first conversion on) are the Python HAL's too (firmware_emulators/hal/adc.py), and so is the
+ * noise each conversion adds: Gaussian, of the board's ``adc_noise_v`` volts rms, from its seeded
+ * generator (model_random.c), in the order the conversions sample. */
 #include <math.h>
 #include <string.h>
 
@@ -29,6 +30,12 @@ int hil_adc_code(double volts)
 {
     double code = nearbyint(volts / ADC_VREF * ADC_FULL_SCALE); /* (half to even) */
     return code < 0 ? 0 : code > ADC_FULL_SCALE ? ADC_FULL_SCALE : (int)code;
+}
+
+int hil_adc_noisy_code(HilRandom *r, double volts, double noise_v)
+{
+    if (noise_v != 0.0) volts += hil_random_gauss(r, 0.0, noise_v);
+    return hil_adc_code(volts);
 }
 
 void hil_adc_set_fault(Board *b, int k, int channel, int mode, double rate)
@@ -75,7 +82,7 @@ static void convert(Board *b, int k, int soc)
     double volts = source >= 0 && b->ops->value ? b->ops->value(b, source) : 0.0;
     volts = hil_adc_faulty(b, k, channel, volts);
     if (!isnan(volts))
-        adc->last[channel] = (uint16_t)hil_adc_code(volts);
+        adc->last[channel] = (uint16_t)hil_adc_noisy_code(&b->rng, volts, b->adc_noise_v);
     int64_t start = adc->busy_until > b->now ? adc->busy_until : b->now;
     adc->busy_until = start + hil_cycles_to_ns(b, s->window + CONVERSION_CYCLES);
     adc->conversions++;

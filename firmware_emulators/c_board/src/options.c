@@ -16,7 +16,8 @@ static const char *USAGE_TEXT =
     "             [--can A=LINE] [--can B=LINE] [--isr NAME=CYCLES] [--report FILE]\n"
     "             [--gpio N] [--background-blocks N] [--hang-s S] [--wait-debugger]\n"
     "             [--protect M:ID:CHECKSUM_BYTE:BIT,BIT,...] [--fault KIND:START:END:PARAM]\n"
-    "             [--encoder A=SIGNAL[@ZERO_COUNTS]] [--adc A0=SIGNAL] [--sci A=LINK]\n";
+    "             [--encoder A=SIGNAL[@ZERO_COUNTS]] [--adc A0=SIGNAL] [--sci A=LINK]\n"
+    "             [--seed-key HEX] [--adc-noise VOLTS]\n";
 
 static double number(const char *option, const char *text, double low)
 {

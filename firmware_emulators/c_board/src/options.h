@@ -22,6 +22,8 @@ typedef struct {
     const char *encoders[N_SPI]; /* SPI-A..C: the angle signal of an encoder on SPISTE */
     int encoder_zero[N_SPI];
     const char *adc_inputs[N_ADC][16]; /* ADC-A..D channel 0..15: the signal it reads (V) */
+    const char *seed_key; /* its noise's seed: hex of the key's bytes (hal/noise.py) */
+    double adc_noise_v;   /* its ADC inputs' noise, volts rms */
     const char *sci_links[N_SCI];      /* SCI-A..D: the serial link it sits on */
 } Options;
 extern Options hil_options;

@@ -10,6 +10,8 @@
 #include "options.h"
 #include "runtime.h"
 
+#define MAX_SEED_WORDS 64 /* (a seed text's 64 bytes of SHA-512 and up to 192 of its own) */
+
 static const char *protects[MAX_PROTECTED], *faults[MAX_PLANNED];
 static int n_protects, n_faults;
 
@@ -89,6 +91,20 @@ int hil_wiring_option(const char *option, const char *value)
         if (k < 0 || k >= N_SCI || value[1] != '=' || !value[2])
             hil_stop("--sci %s: give A=LINK (SCI-A..D)", value);
         hil_options.sci_links[k] = value + 2;
+    } else if (!strcmp(option, "--seed-key")) {
+        /* --seed-key HEX: the run's seed for this board, as random.seed(f"{seed}:{name}")
+         * takes it (hal/noise.py's seed_key) */
+        size_t n = strlen(value);
+        if (!n || n % 8 || n / 8 > MAX_SEED_WORDS || strspn(value, "0123456789abcdef") != n)
+            hil_stop("--seed-key %s: give whole 32-bit words in lower-case hex", value);
+        hil_options.seed_key = value;
+    } else if (!strcmp(option, "--adc-noise")) {
+        /* --adc-noise VOLTS: Gaussian noise on every ADC input, volts rms */
+        char *end;
+        double volts = strtod(value, &end);
+        if (end == value || *end || !(volts >= 0.0 && volts < 1.0))
+            hil_stop("--adc-noise %s: give volts rms, 0 <= V < 1", value);
+        hil_options.adc_noise_v = volts;
     } else if (!strcmp(option, "--protect")) {
         if (n_protects == MAX_PROTECTED) hil_stop("more than %d --protect", MAX_PROTECTED);
         protects[n_protects++] = value;
@@ -101,8 +117,26 @@ int hil_wiring_option(const char *option, const char *value)
     return 1;
 }
 
+static void seed(const char *hex)
+{
+    uint32_t words[MAX_SEED_WORDS];
+    size_t n = strlen(hex) / 8;
+    for (size_t i = 0; i < n; i++) {
+        uint8_t bytes[4];
+        for (int b = 0; b < 4; b++) {
+            char pair[3] = {hex[8 * i + 2 * b], hex[8 * i + 2 * b + 1], 0};
+            bytes[b] = (uint8_t)strtoul(pair, NULL, 16);
+        }
+        words[i] = (uint32_t)bytes[0] | (uint32_t)bytes[1] << 8 | (uint32_t)bytes[2] << 16 |
+                   (uint32_t)bytes[3] << 24;
+    }
+    hil_random_seed(&HIL_B->rng, words, n);
+}
+
 void hil_apply_wiring(void)
 {
+    seed(hil_options.seed_key ? hil_options.seed_key : "00000000");
+    HIL_B->adc_noise_v = hil_options.adc_noise_v;
     for (int i = 0; i < n_protects; i++) protect(protects[i]);
     for (int i = 0; i < n_faults; i++) fault(faults[i]);
 }
