@@ -49,7 +49,7 @@ def main() -> None:
           "(reference)")
     for name, setup in SETUPS.items():
         factors: dict[str, list[float]] = {variant: [] for variant in VARIANTS}
-        totals, startups = [], []
+        totals, startups, trips, trip_us = [], [], [], []
         for _ in range(args.repeat):  # the variants in turn, so machine noise hits them alike
             for variant, (pin, windowed) in VARIANTS.items():
                 with tempfile.TemporaryDirectory() as tmp:
@@ -59,11 +59,15 @@ def main() -> None:
                 if variant == "default":
                     totals.append(args.duration / (run.wall_s + run.startup_s))
                     startups.append(run.startup_s)
+                    trips.append(run.kernel["wake_instants"] / args.duration)
+                    trip_us.append(run.running_s / run.kernel["wake_instants"] * 1e6)
         rt = {variant: statistics.median(values) for variant, values in factors.items()}
         total = statistics.median(totals)
         print(f"{name:32s} {rt['default']:6.2f}x real time running, {total:5.2f}x incl. "
               f"start-up ({total / demo_rt:4.2f} of the demo's); start-up "
               f"{statistics.median(startups):.1f} s (median of {args.repeat})")
+        print(f"{'':32s} {statistics.median(trips):6.0f} round trips a bus second, "
+              f"{statistics.median(trip_us):5.0f} us of wall time each")
         for variant in VARIANTS:
             if variant != "default":
                 print(f"{'':32s} {rt[variant]:6.2f}x {variant} "

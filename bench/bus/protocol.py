@@ -43,6 +43,7 @@ LAG_REPORT = b"L"[0]
 BUNDLE = b"B"[0]
 
 SIGNAL_LINE = 0xFFFF  # the pseudo line of I/O signal records (bench.bus.server.signals)
+HORIZON_LINE = 0xFFFE  # a wake's record: its time is how far it may run ahead (server/lookahead.py)
 SERIAL_BASE = 0x8000  # port indexes from here on are serial links (bench.bus.server.serial_links)
 SIGNAL_VALUE = struct.Struct("<d")  # a signal record's data: the value, little-endian float64
 
@@ -70,7 +71,8 @@ FRAME_RECORD = struct.Struct("<HqIBB8s")
 RECORD_SIZE = FRAME_RECORD.size
 # a signal record packed at once: FRAME_RECORD whose data is the value (SIGNAL_VALUE's bytes)
 SIGNAL_RECORD = struct.Struct("<HqIBBd")
-HELLO_BODY = struct.Struct("<HB")  # version, timed
+HELLO_BODY = struct.Struct("<HB")  # version, timed (bit 0; bit 1: HELLO_LOOKAHEAD)
+HELLO_LOOKAHEAD = 0x02  # a timed participant that takes a horizon with each wake
 WELCOME_BODY = struct.Struct("<Bqd")  # clock (0 virtual, 1 realtime), now_ns, wall t0
 OPEN_BODY = struct.Struct("<B")  # options
 OPENED_BODY = struct.Struct("<HIH")  # line index, bitrate, tx queue length

@@ -81,6 +81,9 @@ class _KernelStatsBase(TypedDict):
     wall_time_s: float
     realtime_factor: float
     kernel_cpu_s: float
+    # instants at which the kernel woke somebody: in virtual time each a round trip it waited
+    # for, what bounds a network's speed (docs/performance.md)
+    wake_instants: int
     lines: dict[str, LineReport]
     signals: SignalStats
     serial: dict[str, SerialStats]
@@ -143,6 +146,9 @@ class BoardReport(TypedDict):
     sci: dict[str, dict[str, int]]
     adc_conversions: int
     background: NotRequired[BackgroundStats]  # C boards only
+    wakes: NotRequired[int]  # C boards: the kernel's wakes it took (virtual time: round trips)
+    events_ahead: NotRequired[int]  # C boards: its events run in a wake before their own
+    # (the kernel's horizon: bench/bus/server/lookahead.py)
     # a C board's Example_PassCount and Example_Fail, TI's examples' watch variables (when
     # either is not 0)
     example: NotRequired[dict[str, int]]

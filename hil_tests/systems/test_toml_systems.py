@@ -140,7 +140,7 @@ def test_a_shipped_dbc_goes_by_its_bare_name_from_a_system_file(tmp_path: Path) 
     (("dbc = \"two_boards.dbc\"", "dbc = \"missing.dbc\""), "line[0].dbc: no DBC file at"),
     (("dbc = \"two_boards.dbc\"", "dbc = \".\""), "line[0].dbc: "),
     (("node_id = 1", "nodeid = 1"),
-     "board[0]: unknown key 'nodeid' (allowed: adc, can, firmware,"),
+     "board[0]: unknown key 'nodeid' (allowed: adc, adc_noise_v, can, firmware,"),
     (("node_id = 1", 'node_id = 1\nspi = { A = "Sensor.angle" }'),
      "board[0].spi: wires an encoder for C firmware (Python firmware attaches its own"),
     (("node_id = 1", 'node_id = 1\nadc = { A0 = "Sensor.volts" }'),

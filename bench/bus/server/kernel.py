@@ -51,6 +51,7 @@ from bench.bus.server.clock import BusClock, Roster
 from bench.bus.server.confinement import Confinement
 from bench.bus.server.injection import Injector
 from bench.bus.server.line import CanLine
+from bench.bus.server.lookahead import Horizons
 from bench.bus.server.multiplexer import Multiplexer
 from bench.bus.server.native_yields import NativeYields
 from bench.bus.server.peer import Connection, Peer
@@ -95,6 +96,8 @@ class Kernel:
                                  self.mux.drop, self.wakes, self.attachments, self.faults,
                                  self.serial)
         self.injecting = bool(config.faults)  # (read per instant)
+        self.horizons = Horizons(self.lines, self.signals, self.serial)
+        self.wake_instants = 0
         self.instant_open = False
         self.wall_due: float | None = None  # realtime: the wall time the next instant is due
         self.wall_end: float | None = None
@@ -243,11 +246,14 @@ class Kernel:
         if self.injecting:
             self.injector.after_deliveries(t)
         due = self.wakes.pop_due(t)
+        self.wake_instants += bool(due)
         if self.realtime:
             due = self.requests.lateness.still_busy(due)
             for peer in due:
                 peer.wake(t)
         else:  # Peer.wake's, in C: bench/bus/server/_yields.c
+            if not (self.injecting or self.faults.bus_off):  # (those move what may come)
+                self.horizons.grant(due, t, self.config.until_ns)
             self.delivery.wake(due, t, time.monotonic(), p.ADVANCE, p.MAX_RECORDS_PER_PACKET)
         self.roster.awaiting += len(due)
         self.instant_open = True
@@ -372,6 +378,7 @@ class Kernel:
             "wall_time_s": wall,
             "realtime_factor": (clock.now / NS_PER_S) / wall if wall > 0 else 0.0,
             "kernel_cpu_s": (self.cpu_end or time.process_time()) - clock.cpu_start,
+            "wake_instants": self.wake_instants,
             "lines": {line.name: line.report(clock.now, self.faults.held(line))
                       for line in self.lines},
             "signals": {"names": self.signals.names, "updates": self.signals.published},

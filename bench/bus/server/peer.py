@@ -142,6 +142,7 @@ class Peer:
     channel: int | None = None  # on a shared connection: its channel
     name: str = "?"
     timed: bool = False
+    lookahead: bool = False  # timed: takes a horizon with each wake (server/lookahead.py)
     greeted: bool = False
     joined: bool = False  # timed: has yielded at least once
     awaiting: bool = False  # timed: woken, its yield not yet read

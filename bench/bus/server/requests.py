@@ -74,7 +74,8 @@ class Requests:
         if name in self.names:
             peer.send(bytes((p.ERROR,)) + f"a participant named {name!r} is connected".encode())
             raise ProtocolError(f"duplicate participant name {name!r}")
-        peer.name, peer.timed, peer.greeted = name, bool(timed), True
+        peer.name, peer.timed, peer.greeted = name, bool(timed & 1), True
+        peer.lookahead = peer.timed and bool(timed & p.HELLO_LOOKAHEAD)
         self.names.add(name)
         if peer.timed:
             if self.clock.ended:

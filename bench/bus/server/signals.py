@@ -32,10 +32,12 @@ class SignalBoard(Signals):
     observer is queued on it and the observer put in ``undelivered``, as the kernel's notify
     does."""
 
-    __slots__ = ("index",)
+    __slots__ = ("index", "sources")
 
     def __init__(self, undelivered: set[Peer], signal_line: int) -> None:
         self.index: dict[str, int] = {}
+        # each subscriber's publishers: of the signals it subscribes to (server/lookahead.py)
+        self.sources: dict[Peer, set[Peer]] = {}
 
     def open(self, peer: Peer, name: str, subscribe: bool, publish: bool) -> int:
         index = self.index.get(name)
@@ -46,8 +48,11 @@ class SignalBoard(Signals):
             self.publishers.append(set())
         if subscribe and peer not in self.subscribers[index]:
             self.subscribers[index].append(peer)
+            self.sources.setdefault(peer, set()).update(self.publishers[index])
         if publish:
             self.publishers[index].add(peer)
+            for subscriber in self.subscribers[index]:
+                self.sources.setdefault(subscriber, set()).add(peer)
         return index
 
     def publish_or_refuse(self, peer: Peer, index: int, at: int, data: bytes) -> None:
@@ -55,6 +60,9 @@ class SignalBoard(Signals):
             raise ProtocolError(f"publishes signal index {index}, which it has not opened")
 
     def forget(self, peer: Peer) -> None:
+        self.sources.pop(peer, None)
+        for sources in self.sources.values():
+            sources.discard(peer)
         for subscribers in self.subscribers:
             if peer in subscribers:
                 subscribers.remove(peer)

@@ -210,6 +210,20 @@ static void start(const HilHost *host, int channel, int argc, char **argv)
     hil_link_yield(hil_next_event(HIL_B));
 }
 
+/* After a wake's events, the board goes on with its next ones in the same wake while nothing
+ * can reach it before them (the kernel's horizon, virtual time), as long as it has given the
+ * bus nothing (a frame, a confirmation it waits for and a value it publishes keep their
+ * meaning only at a wake of their own), writes no signals nor serial bytes, and its main()
+ * does not poll (it has a turn at each wake). An ADC's conversions and their end-of-conversion
+ * ISR then cost one wake, not three. */
+static int may_run_ahead(void)
+{
+    for (int k = 0; k < N_SCI; k++)
+        if (HIL_B->sci[k].attached) return 0;
+    return !hil_rt.realtime && !hil_link_has_output() && !hil_background_live() &&
+           hil_signal_outputs() == 0;
+}
+
 /* Each wake the kernel sent (and the frames before it): its events, ISRs and background turn,
  * then the next YIELD; 1 once the run is over */
 static int step(void)
@@ -223,10 +237,19 @@ static int step(void)
             return 1;
         }
         if (!woken) return 0; /* (the frames before a wake: it waits for the wake) */
-        hil_run_events(HIL_B, HIL_B->now);
-        uint64_t now_runs = hil_isr_runs();
-        background_turn(now_runs != runs); /* after ISRs, or when its delay ended */
-        runs = now_runs;
+        int64_t wake = HIL_B->now;
+        hil_rt.wakes++;
+        for (;;) {
+            hil_run_events(HIL_B, HIL_B->now);
+            uint64_t now_runs = hil_isr_runs();
+            background_turn(now_runs != runs); /* after ISRs, or when its delay ended */
+            runs = now_runs;
+            int64_t next = hil_next_event(HIL_B);
+            if (!may_run_ahead() || next == NO_WAKE || next >= hil_rt.horizon) break;
+            HIL_B->now = next; /* its next event, as its own wake would run it */
+            hil_rt.ahead++;
+        }
+        HIL_B->now = wake;
         if (HIL_B->failed) hil_stop("the board model failed (too many events or outputs)");
         hil_link_yield(hil_next_event(HIL_B));
     }

@@ -15,7 +15,7 @@ enum {
     DELIVER = 'D', OPEN_SIGNAL = 'V', SIGNAL_OPENED = 'v', ADVANCE = 'A', ENDED = 'X', ERROR_PACKET = 'E', OPT_WAKE_ON_RX = 0x02,
     OPT_WAKE_ON_TX = 0x04, FILTER_ACCEPT_ALL = 0x01, FILTER_SET_WAKE_ON_TX = 0x02,
     FILTER_WAKE_ON_TX = 0x04, FILTER_WAKE_LISTED = 0x40,
-    RECORD = 24, VERSION = 1,
+    RECORD = 24, VERSION = 1, TIMED = 0x01, HELLO_LOOKAHEAD = 0x02, HORIZON_LINE = 0xFFFE,
 };
 
 static uint8_t outbox[OUTBOX_MAX];
@@ -51,7 +51,7 @@ void hil_link_connect(const HilHost *the_host, int the_channel)
 {
     host = the_host;
     channel = the_channel;
-    uint8_t hello[1 + 3 + 200] = {HELLO, VERSION, 0, 1};
+    uint8_t hello[1 + 3 + 200] = {HELLO, VERSION, 0, TIMED | HELLO_LOOKAHEAD};
     size_t name = strlen(hil_rt.name);
     if (name > 200) hil_stop("a board name of %zu characters (at most 200)", name);
     memcpy(hello + 4, hil_rt.name, name);
@@ -123,6 +123,8 @@ void hil_out_record(int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc
     outbox_len += RECORD;
 }
 
+int hil_link_has_output(void) { return outbox_len > 0; }
+
 void hil_link_yield(int64_t next_wake)
 {
     HIL_B->background_live = hil_background_live();
@@ -155,6 +157,10 @@ static void dispatch(const uint8_t *body, size_t n)
             hil_signal_update((uint16_t)id, r + 16);
             continue;
         }
+        if (line == HORIZON_LINE) {
+            hil_rt.horizon = t;
+            continue;
+        }
         int sci = hil_sci_of_line(HIL_B, line);
         if (sci >= 0) { /* a byte received (its own confirmed: the model's timing knew) */
             if (!(r[14] & FLAG_OWN))
@@ -174,6 +180,7 @@ int hil_link_take(void)
             dispatch(packet + 1, n - 1);
         } else if (packet[0] == ADVANCE && n >= 9) {
             memcpy(&HIL_B->now, packet + 1, 8);
+            hil_rt.horizon = HIL_B->now; /* (none unless the wake brings one) */
             dispatch(packet + 9, n - 9);
             return 1;
         } else if (packet[0] == ENDED && n >= 9) {

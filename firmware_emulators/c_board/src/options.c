@@ -185,7 +185,9 @@ void hil_report(FILE *out)
                 (unsigned long long)s->framing_errors);
         first = 0;
     }
-    fprintf(out, "}, \"adc_conversions\": %llu, ", (unsigned long long)conversions);
+    fprintf(out, "}, \"adc_conversions\": %llu, \"wakes\": %llu, \"events_ahead\": %llu, ",
+            (unsigned long long)conversions, (unsigned long long)hil_rt.wakes,
+            (unsigned long long)hil_rt.ahead);
     if (Example_PassCount || Example_Fail) /* (TI's examples count in them) */
         fprintf(out, "\"example\": {\"pass_count\": %lu, \"fail\": %lu}, ",
                 (unsigned long)Example_PassCount, (unsigned long)Example_Fail);

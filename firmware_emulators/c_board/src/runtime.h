@@ -22,6 +22,8 @@ typedef struct {
     uint8_t gpio[256];
     int realtime;
     int running; /* set up: the loop of wakes has begun */
+    int64_t horizon; /* this wake's: nothing can reach the board before it (server/lookahead.py) */
+    uint64_t wakes, ahead; /* the kernel's wakes; the events run ahead of a wake of their own */
 } Runtime;
 extern Runtime hil_rt;
 #define HIL_B (&hil_rt.model)
@@ -38,12 +40,14 @@ void hil_out_record(int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc
 int hil_link_take(void); /* what came: 1 a wake (now set, records dispatched), 0 nothing yet,
                           * -1 the run ended */
 void hil_link_yield(int64_t next_wake);
+int hil_link_has_output(void); /* this step has given the kernel something (frames, values) */
 uint16_t hil_link_open_signal(const char *name, int mode); /* mode 1 subscribe, 2 publish */
 
 /* --- the plant's I/O signals (api_signals.c) --- */
 #define SIGNAL_LINE 0xFFFF /* the pseudo line of signal records */
 void hil_signal_update(uint16_t index, const uint8_t *data);
 int hil_open_input(const char *name);              /* the board's wiring opens one */
+int hil_signal_outputs(void);                      /* how many outputs it opened */
 double hil_input_value(int input, const char *what); /* its value; stops the board if none */
 
 /* --- the board (board.c) --- */
