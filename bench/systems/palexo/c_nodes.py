@@ -13,20 +13,45 @@ from cantools.database.can.c_source import camel_to_snake_case
 from firmware_emulators.c_firmware import CFirmware
 from firmware_emulators.firmware.palexo import nodes as timing
 from firmware_emulators.firmware.palexo.network import NodeSpec, require_dbc
+from firmware_emulators.plant.palexo import params
 
 SOURCES = Path(timing.__file__).resolve().parent / "c"
 HEARTBEAT_ISR_CYCLES = 2_000
+# the information board's timer ISR only starts its conversions; the end of conversion's ISR
+# has the rest of what one Python ISR took (nodes.INFO_ISR_CYCLES)
+INFO_START_CYCLES = 150
+
+
+def c_doubles(values: tuple[float, ...]) -> str:
+    """A C initializer of doubles, each the same double as Python's (repr round-trips)."""
+    return "{" + ", ".join("INFINITY" if v == float("inf") else repr(v) for v in values) + "}"
+
+
 # firmware -> (its source, its defines, its ISRs' cycles)
-C_NODES = {
+C_NODES: dict[str, tuple[str, dict[str, int | str], dict[str, int]]] = {
     "palexo-motor": ("motor_driver.c", {"PHASE_US": timing.MOTOR_PHASE_NS // 1000},
                      {"controlISR": timing.MOTOR_ISR_CYCLES}),
     "palexo-angle": ("angle_sensor.c", {}, {"sampleISR": timing.SENSOR_ISR_CYCLES}),
+    "palexo-info": ("info_board.c",
+                    {"RHEOSTAT_RANGE": repr(params.RHEOSTAT_RANGE),
+                     "SEM_LIMITS": c_doubles(tuple(limit for limit, _ in params.SEM_STAGES)),
+                     "SEM_STIFFNESS": c_doubles(tuple(k for _, k in params.SEM_STAGES))},
+                    {"startISR": INFO_START_CYCLES,
+                     "semISR": timing.INFO_ISR_CYCLES - INFO_START_CYCLES}),
 }
 
 
 def spi_wiring(spec: NodeSpec) -> dict[str, str]:
     """An angle sensor's encoder on SPI-A: its joint's angle (the plant's signal)."""
     return {"A": f"{spec.name}.angle0"} if spec.firmware == "palexo-angle" else {}
+
+
+def adc_wiring(spec: NodeSpec) -> tuple[dict[str, str], float]:
+    """An information board's rheostats on ADCIN0 and 1 (the front and rear SEM, the plant's
+    signals in volts), and its ADC's noise (V rms)."""
+    if spec.firmware != "palexo-info":
+        return {}, 0.0
+    return {"A0": f"{spec.name}.sem1", "A1": f"{spec.name}.sem2"}, timing.SEM_ADC_NOISE_V
 
 
 def c_firmware(spec: NodeSpec) -> CFirmware | None:

@@ -16,7 +16,7 @@ import can
 import numpy as np
 
 from bench.systems.model import Board, CanLine, Process, System
-from bench.systems.palexo.c_nodes import c_firmware, spi_wiring
+from bench.systems.palexo.c_nodes import adc_wiring, c_firmware, spi_wiring
 from bench.systems.request import RunRequest
 from bench.systems.runner import SystemRun, run_system
 from firmware_emulators.firmware.palexo.network import CYCLE_NS, LINES, nodes, require_dbc
@@ -40,12 +40,14 @@ def identified_friction() -> list[float] | None:
     if not path.is_file():
         return None
     return [float(v) for v in json.loads(path.read_text())["lsq"]]
-# The plant wakes twice a control cycle (firmware_emulators/plant/stepping.py): at the first
-# step that sees the drivers' new currents (their ISR's end, rounded up), to publish the state
-# the sensors sample next, and at the sensors' instant, to compute the rest of the cycle beside
-# them on the other CPU.
+# The plant wakes once a control cycle (firmware_emulators/plant/stepping.py): at the first
+# step that sees the drivers' new currents (their ISR's end, rounded up), and computes the
+# cycle's four steps then (7 us each in C). It used to wake at the sensors' instant too, to
+# compute beside them on the other CPU; woken there, it is a publisher of the information
+# boards' inputs woken with them, which keeps them from running ahead through their ADC's
+# conversions (bench/bus/server/lookahead.py): three round trips a cycle more.
 PLANT_CYCLE = CYCLE_NS // STEP_NS
-PLANT_WAKES = (0, -(-MOTOR_OUTPUT_NS // STEP_NS) % PLANT_CYCLE)
+PLANT_WAKES = (-(-MOTOR_OUTPUT_NS // STEP_NS) % PLANT_CYCLE,)
 
 
 @dataclass(frozen=True)
@@ -93,7 +95,8 @@ def palexo_system(setup: Setup, workdir: Path) -> System:
         Board(spec.name, spec.board, c_firmware(spec) or spec.firmware, {"A": spec.line}, {},
               spec.node_id,
               {"line": spec.line, **{key: value for node, key, value in setup.node_params
-                                     if node == spec.name}}, spi_wiring(spec))
+                                     if node == spec.name}}, spi_wiring(spec),
+              *adc_wiring(spec))
         for spec in nodes()]
     return System(setup.motion, tuple(CanLine(line, 1_000_000, require_dbc(line))
                                       for line in LINES.values()),

@@ -4,9 +4,9 @@ checksum included), plus a 100 ms heartbeat. The motor driver's ISR runs 2.5 ms 
 after the master's commands have arrived, so a command reaches the cylinder in the cycle it
 was computed in.
 
-The motor drivers and the angle sensors are C firmware (``palexo/c/``, built with the numbers
-here: bench/systems/palexo/c_nodes.py); the information boards are Python, below, with what
-the master shares with every node (its frames and its heartbeat).
+The motor drivers, the angle sensors and the information boards are C firmware (``palexo/c/``,
+built with the numbers here: bench/systems/palexo/c_nodes.py); below is what the master, the
+one Python node, shares with every node (its frames and its heartbeat).
 """
 
 from __future__ import annotations
@@ -14,10 +14,8 @@ from __future__ import annotations
 from bench.units import NS_PER_S
 from firmware_emulators.boards.board import Board
 from firmware_emulators.boards.spec import board_spec
-from firmware_emulators.firmware.palexo.network import CYCLE_NS, message
+from firmware_emulators.firmware.palexo.network import message
 from firmware_emulators.firmware.sender import Sender, heartbeat
-from firmware_emulators.plant.palexo import params as P
-from firmware_emulators.plant.palexo import physics
 
 TX_CYCLIC, TX_HEARTBEAT = 0, 1
 MOTOR_PHASE_NS = 2_500_000
@@ -27,6 +25,7 @@ MOTOR_OUTPUT_NS = MOTOR_PHASE_NS + -(-MOTOR_ISR_CYCLES * NS_PER_S
                                      // board_spec("f28379d").clock_hz)
 SENSOR_PHASE_NS = 0
 SENSOR_ISR_CYCLES = 6_000
+INFO_ISR_CYCLES = 8_000  # an information board's, from its timer to its frame
 # The slide rheostat and the F28335's ADC: about 2 LSB of noise (bench's choice).
 SEM_ADC_NOISE_V = 0.0015
 
@@ -40,28 +39,3 @@ def common(board: Board, line: str, name: str | None = None, module: str = "A",
            mailbox: int = TX_HEARTBEAT) -> None:
     """The heartbeat every node sends: NMT-style, operational."""
     heartbeat(board, message(line, f"Heartbeat_{name or board.name}"), module, mailbox)
-
-
-def info_board(board: Board) -> None:
-    line = board.param("line", "palexo.left")
-    board.adc.noise_v = SEM_ADC_NOISE_V
-    for k in (1, 2):
-        board.inputs.bind(f"sem{k}", f"{board.name}.sem{k}")
-        board.adc.connect(k - 1, f"sem{k}")
-    for switch in ("wearer_on_shoe", "shoe_on_ground"):
-        board.inputs.bind(switch, f"{board.name}.{switch}")
-    sender = line_sender(board, line, f"Info_{board.name}", TX_CYCLIC)
-    full = (1 << 12) - 1
-
-    def force(code: int) -> float:
-        compression = (code / full - 0.5) * 2 * P.RHEOSTAT_RANGE
-        return max(-1000.0, min(1000.0, physics.sem_force(compression)))
-
-    def isr() -> None:
-        codes = board.adc.sample(board.node.now)
-        sender.send({"SemForceFront": force(codes[0]), "SemForceRear": force(codes[1]),
-                     "WearerOnShoe": round(board.inputs.get("wearer_on_shoe")),
-                     "ShoeOnGround": round(board.inputs.get("shoe_on_ground"))})
-
-    board.timer("sample", CYCLE_NS, isr, 8_000, first_ns=CYCLE_NS + SENSOR_PHASE_NS)
-    common(board, line)

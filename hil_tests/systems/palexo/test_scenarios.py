@@ -212,12 +212,12 @@ def test_baseline_catches_a_master_loop_one_ms_slower(tmp_path: Path) -> None:
 
 
 def test_a_board_that_dies_at_start_is_named(tmp_path: Path) -> None:
-    """InfoL is given a line that does not exist: its firmware fails in setup, and the run
-    ends at once with one error naming the board and showing why, nothing left running."""
+    """The master is given a friction model that is not one: its firmware fails in setup, and
+    the run ends at once with one error naming the board and showing why, nothing left
+    running."""
     setup = Setup("friction", "friction_test", "pid", duration_s=2.0,
-                  node_params=(("InfoL", "line", "palexo.middle"),))
-    with pytest.raises(BenchError, match=r"(?s)exited with code \d+ before the run started"
-                                         r".*board InfoL: .*palexo\.middle"):
+                  node_params=(("Master", "friction", "1,2,x"),))
+    with pytest.raises(BenchError, match=r"board Master: friction='1,2,x': give the 8 numbers"):
         run_network(setup, tmp_path)
 
 
