@@ -25,6 +25,7 @@ import sys
 import threading
 import time
 from collections.abc import Sequence
+from pathlib import Path
 
 from bench import fork_client
 from bench.errors import BenchTimeoutError
@@ -140,10 +141,24 @@ class Child:
 
 
 def one_cpu() -> set[int]:
-    """The CPU a lock-stepped virtual-time run is placed on (the last one this process may
-    use): its participants hand control to each other in turn, and on one CPU a hand-over is
-    a plain context switch instead of a cross-CPU wake-up (see docs/performance.md)."""
-    return {max(os.sched_getaffinity(0))}
+    """The CPU a lock-stepped virtual-time run is placed on: its participants hand control to
+    each other in turn, and on one CPU a hand-over is a plain context switch instead of a
+    cross-CPU wake-up (see docs/performance.md). The one this process runs on now, of those it
+    may use: runs started side by side (a campaign's jobs, two terminals) are on different
+    CPUs as the scheduler spread them, not all on one."""
+    allowed = os.sched_getaffinity(0)
+    now = current_cpu()
+    return {now} if now in allowed else {max(allowed)}
+
+
+def current_cpu() -> int:
+    """The CPU this thread last ran on (``processor``, the 39th field of its stat; -1 if the
+    kernel does not say)."""
+    try:
+        stat = Path("/proc/thread-self/stat").read_text()
+        return int(stat.rpartition(")")[2].split()[36])
+    except (OSError, ValueError, IndexError):
+        return -1
 
 
 class ChildGroup:

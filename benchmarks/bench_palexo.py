@@ -28,11 +28,11 @@ SETUPS = {
 }
 
 
-# (pinned to one CPU, plant woken twice a cycle): the default, each choice it was measured
-# against, and both undone (the network as it was before them)
-VARIANTS = {"default": (False, True), "pinned to one CPU": (True, True),
-            "plant woken every 1 ms step": (False, False),
-            "pinned, plant every step": (True, False)}
+# (on one CPU, plant woken once a cycle): the default (None: one CPU in virtual time), each
+# choice it was measured against, and both undone
+VARIANTS = {"default": (None, True), "spread over the CPUs": (False, True),
+            "plant woken every 1 ms step": (None, False),
+            "spread, plant every step": (False, False)}
 
 
 def main() -> None:

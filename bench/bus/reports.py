@@ -101,6 +101,7 @@ class KernelStats(_KernelStatsBase, total=False):
     participant_steps_us: dict[str, StepSummary]
     receiver_lag_us: dict[str, dict[str, LagSummary]]  # where each timed participant reads
     scheduling: dict[str, Any]  # the real-time scheduling each process got
+    cpus: list[int]  # the system runner's: the CPUs the run's processes could run on
     fault_plan: list[str]  # the run's faults as specs
 
 

@@ -36,6 +36,11 @@ def add_run_options(parser: argparse.ArgumentParser, report: str, record: str) -
                         help="which boards share a process: one process per board, packed "
                              "(the default), or N processes; the bus log is the same for every "
                              "placement")
+    parser.add_argument("--cpus", choices=("one", "all"),
+                        help="one: every process of the run on one CPU (the default in "
+                             "virtual time: the network hands control from process to "
+                             "process); all: where the scheduler puts them (the default in "
+                             "real time); the bus log is the same either way")
     parser.add_argument("--fault", action="append", default=[], metavar="SPEC",
                         help="inject a fault, KIND:TARGET@TIME[+DURATION][,key=value] "
                              "(repeatable), e.g. crash:MotorL1@2.0, babble:palexo.left@1.5+0.5;"
@@ -71,7 +76,7 @@ def machine_from_args(args: argparse.Namespace) -> MachineOptions:
     placement = None if args.placement is None else parse_placement(args.placement)
     if args.socket is not None:  # said before the kernel starts, not by it
         check_listen_path(args.socket, "--socket")
-    return MachineOptions(buses, args.rt_priority, args.mlock, placement)
+    return MachineOptions(buses, args.rt_priority, args.mlock, placement, cpus=args.cpus)
 
 
 

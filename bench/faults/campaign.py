@@ -159,6 +159,18 @@ def logs_digest(workdir: Path) -> str:
     return digest.hexdigest()
 
 
+def start_worker(parent: int, started: Any) -> None:
+    """A pool worker: it dies with the campaign, and has a CPU of its own (the next in turn),
+    which its cells' processes share: a virtual-time run goes on one CPU (MachineOptions.cpus),
+    and runs side by side must not all pick the same one."""
+    die_with(parent)
+    with started.get_lock():
+        k = started.value
+        started.value += 1
+    cpus = sorted(os.sched_getaffinity(0))
+    os.sched_setaffinity(0, {cpus[k % len(cpus)]})
+
+
 def run_campaign(cells: Sequence[Cell], jobs: int = 1,
                  done: Callable[[CellResult], None] | None = None,
                  keep_logs: bool = False, pages: bool = False) -> list[CellResult]:
@@ -171,8 +183,8 @@ def run_campaign(cells: Sequence[Cell], jobs: int = 1,
                 done(results[-1])
         return results
     context = multiprocessing.get_context("spawn")  # a clean interpreter per worker
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=die_with,
-                             initargs=(os.getpid(),)) as pool:
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context, initializer=start_worker,
+                             initargs=(os.getpid(), context.Value("i", 0))) as pool:
         futures = {pool.submit(run_cell, cell, keep_logs, pages): k
                    for k, cell in enumerate(cells)}
         finished: dict[int, CellResult] = {}

@@ -23,6 +23,15 @@ class MachineOptions:
     placement: str | None = None  # boards per process (bench.systems.placement); None: default
     # a person holds a board in a debugger: no wall-time limit on a wake or on the run
     debugging: bool = False
+    # "one": every process of the run on one CPU once bus time starts; "all": where the
+    # scheduler puts them; None: one in virtual time (a lock-stepped network hands control
+    # from process to process, and on one CPU that is a context switch, not a cross-CPU
+    # wake: docs/performance.md), all in real time (where its receivers' lag is judged)
+    cpus: str | None = None
+
+    def pinned(self, clock: str) -> bool:
+        """Whether a run of this clock goes on one CPU."""
+        return (self.cpus or ("one" if clock == "virtual" else "all")) == "one"
 
 
 def parse_buses(items: list[str]) -> dict[str, str]:

@@ -118,7 +118,7 @@ def interrupted(kernel: KernelProcess, log_path: Path,
                           lines)
 
 
-def run_system(system: System, workdir: Path, clock: str = "virtual", pin: bool = False,
+def run_system(system: System, workdir: Path, clock: str = "virtual", pin: bool | None = None,
                progress: bool = False, session: RecordingSession | None = None,
                observers: Sequence[can.Listener] = (), socket: Path | None = None,
                extra_participants: int = 0, machine: MachineOptions | None = None,
@@ -128,7 +128,8 @@ def run_system(system: System, workdir: Path, clock: str = "virtual", pin: bool 
     unless ``socket`` puts it where other tools can attach. ``progress`` shows a bar of bus
     time; ``session`` records every line live (it stays open: the caller closes it);
     ``observers`` see every frame of every simulated line; ``pin`` puts every process on one
-    CPU once bus time starts (by default they run where the scheduler puts them);
+    CPU once bus time starts, or not (None: as ``machine.cpus`` says, by default on one CPU in
+    virtual time, where the scheduler puts them in real time);
     ``extra_participants``: timed participants the caller adds itself (a test's host), which
     bus time waits for as for the system's own. ``machine``: how the run uses the machine
     (lines on python-can buses, real-time scheduling, placement); ``faults``: injected beside
@@ -137,7 +138,9 @@ def run_system(system: System, workdir: Path, clock: str = "virtual", pin: bool 
     # scenario (TRANSP's exo-off walk) stays on the simulated line, at the normal priority
     asked = machine or MachineOptions()
     machine = asked if clock == "realtime" else MachineOptions(placement=asked.placement,
-                                                               debugging=asked.debugging)
+                                                               debugging=asked.debugging,
+                                                               cpus=asked.cpus)
+    pin = machine.pinned(clock) if pin is None else pin
     machine = replace(machine, placement=machine.placement or system.placement or DEFAULT)
     external.check(system, machine.buses, clock)
     plan = plan_faults(system, (*system.faults, *faults))
@@ -199,7 +202,7 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
             wait_for_start(kernel, children + on_buses)
             running = time.monotonic()
             epoch = float(gate.query("clock")["t0_unix"]) if gate is not None else 0.0
-            scheduling = place(kernel, children + on_buses, pin, machine)
+            scheduling, cpus = place(kernel, children + on_buses, pin, machine)
             with BusProgress(socket, system.duration_s, system.name) if progress else \
                     nullcontext():
                 kernel.wait(timeout=None if machine.debugging else
@@ -220,8 +223,8 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
                 child.stop()
         boards = board_reports(children + on_buses, reports, plan)
         report = kernel.report()
-        if scheduling:
-            report["scheduling"] = scheduling
+        report["cpus"] = cpus
+        report.update({"scheduling": scheduling} if scheduling else {})
         if plan.faults:
             report["fault_plan"] = [fault.text for fault in plan.faults]
         if heard is not None:
@@ -264,10 +267,11 @@ def start_gate(socket: Path) -> Link:
 
 
 def place(kernel: KernelProcess, children: list[Child], pin: bool,
-          machine: MachineOptions) -> dict[str, str]:
+          machine: MachineOptions) -> tuple[dict[str, str], list[int]]:
     """Once bus time runs: every process on one CPU (``pin``), SCHED_FIFO (the kernel one
     above the rest: it paces them) where granted, and whether each locked its memory (it
-    tried as it started, asked by the environment); what was granted, per process."""
+    tried as it started, asked by the environment); what was granted, per process, and the
+    CPUs the run is on."""
     if pin:
         cpu = one_cpu()
         for child in [kernel, *children]:
@@ -281,4 +285,8 @@ def place(kernel: KernelProcess, children: list[Child], pin: bool,
         for name, pid in {"kernel": kernel.pid, **{c.name: c.pid for c in children}}.items():
             memory = "memory locked" if locked_kb(pid) else "memory not locked"
             granted[name] = f"{granted[name]}, {memory}" if name in granted else memory
-    return granted
+    try:
+        cpus = sorted(os.sched_getaffinity(kernel.pid))
+    except ProcessLookupError:  # (a run already over)
+        cpus = []
+    return granted, cpus

@@ -4,6 +4,7 @@ process of its own would, and the rest of the network runs on; mistakes are one 
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from collections.abc import Callable
@@ -39,12 +40,15 @@ SYSTEMS: dict[str, Callable[[RunRequest], Any]] = {
 @pytest.mark.parametrize("system", sorted(SYSTEMS))
 def test_every_placement_gives_the_same_bytes(tmp_path: Path, system: str) -> None:
     runs = {}
-    for placement in ("per-board", "1"):  # the two ends: a process per board, all in one
+    # the two ends: a process per board where the scheduler puts them, all in one on one CPU
+    for placement, cpus in (("per-board", "all"), ("1", None)):
         work = tmp_path / placement
         work.mkdir()
         runs[placement] = SYSTEMS[system](
-            RunRequest(work, machine=MachineOptions(placement=placement)))
+            RunRequest(work, machine=MachineOptions(placement=placement, cpus=cpus)))
     alone, packed = runs["per-board"], runs["1"]
+    assert alone.kernel["cpus"] == sorted(os.sched_getaffinity(0))
+    assert len(packed.kernel["cpus"]) == 1  # (virtual time's default: one CPU)
     assert alone.log_path.read_bytes() == packed.log_path.read_bytes()
     assert alone.boards == packed.boards  # every board's counters (CPU load, mailboxes)
     assert alone.truth.keys() == packed.truth.keys()

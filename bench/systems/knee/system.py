@@ -107,7 +107,7 @@ def run_knee(setup: KneeSetup, where: RunRequest | Path,
     """One run of the KNEE system (in the request's workdir, or ``where`` for a plain run)."""
     request = where if isinstance(where, RunRequest) else RunRequest(where)
     workdir = request.workdir
-    done = run_system(knee_system(setup, workdir), workdir, setup.clock, False,
+    done = run_system(knee_system(setup, workdir), workdir, setup.clock, None,
                       request.progress, session, observers, request.socket,
                       machine=request.machine, faults=request.faults)
     times, data = read_serial_log(workdir / "gui.bin")

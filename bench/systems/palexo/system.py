@@ -103,14 +103,14 @@ def palexo_system(setup: Setup, workdir: Path) -> System:
                   tuple(boards), (), (plant, host), setup.seed, setup.duration_s)
 
 
-def run_network(setup: Setup, where: RunRequest | Path, pin: bool = False,
+def run_network(setup: Setup, where: RunRequest | Path, pin: bool | None = None,
                 session: RecordingSession | None = None,
                 observers: Sequence[can.Listener] = ()) -> Run:
     """One run of the PALExo network (``run.blf``, ``truth.npz``, the reports in the
     request's workdir, or in ``where`` for a plain run); the options are
-    :func:`~bench.systems.runner.run_system`'s. By default the processes run where the
-    scheduler puts them: the eleven sensor boards wake at one instant and share both CPUs
-    (1.4x faster than pinned here, docs/performance.md)."""
+    :func:`~bench.systems.runner.run_system`'s. By default a virtual-time run is on one CPU:
+    each of its four instants a cycle wakes one or two processes, and a hand-over on one CPU
+    is cheaper than a wake across CPUs (1.2-1.6x faster, docs/performance.md)."""
     request = where if isinstance(where, RunRequest) else RunRequest(where)
     workdir = request.workdir
     done: SystemRun = run_system(palexo_system(setup, workdir), workdir, setup.clock, pin,

@@ -131,7 +131,7 @@ def run_transp(setup: TranspSetup, where: RunRequest | Path,
     run)."""
     request = where if isinstance(where, RunRequest) else RunRequest(where)
     workdir = request.workdir
-    done = run_system(transp_system(setup, workdir), workdir, setup.clock, False,
+    done = run_system(transp_system(setup, workdir), workdir, setup.clock, None,
                       request.progress, session, observers, request.socket,
                       machine=request.machine, faults=request.faults)
     control = workdir / ("friction.npz" if setup.motion == "stand" else "control.npz")
