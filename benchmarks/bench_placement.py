@@ -29,9 +29,11 @@ def run_once(scenario: str, args: list[str], placement: str, tmp: Path) -> tuple
     """(wall s of the whole process, the bus log's hash, the running real-time factor)."""
     log, report = tmp / f"{placement}.blf", tmp / f"{placement}.json"
     started = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "bench", "run", scenario, *args, "--placement",
-                    placement, "--log", str(log), "--report", str(report)], check=True,
-                   stdout=subprocess.DEVNULL)
+    done = subprocess.run([sys.executable, "-m", "bench", "run", scenario, *args,
+                           "--placement", placement, "--log", str(log), "--report",
+                           str(report)], stdout=subprocess.DEVNULL)
+    if done.returncode not in (0, 1):  # (1: the verdict failed; the run is still a run)
+        raise SystemExit(f"{scenario} --placement {placement}: exit {done.returncode}")
     wall = time.perf_counter() - started
     factor = next((m["value"] for m in json.loads(report.read_text())["measurements"]
                    if m["name"].startswith("real-time factor")), None)

@@ -36,7 +36,8 @@ def board_groups(boards: Sequence[Board], placement: str, on_buses: bool = False
                  ) -> list[list[Board]]:
     """The boards of each process, in start order: ``packed`` is one process per CPU this
     run may use (the lines' boards then run in parallel, and no more processes than CPUs
-    take turns), ``N`` is N processes, ``per-board`` one board per process.
+    take turns; a run on one CPU, the default in virtual time, is given ``1``: the runner),
+    ``N`` is N processes, ``per-board`` one board per process.
 
     Boards on python-can buses (``on_buses``, real time) are ``packed`` one process per bus:
     the boards of a line wake at the same wall-clock moments, and in two processes the

@@ -37,7 +37,7 @@ from bench.systems.board_processes import board_processes, board_reports, ends
 from bench.systems.fault_plan import FaultPlan, plan_faults
 from bench.systems.machine import MachineOptions
 from bench.systems.model import System
-from bench.systems.placement import DEFAULT
+from bench.systems.placement import DEFAULT, PACKED
 from bench.units import NS_PER_S
 
 if TYPE_CHECKING:
@@ -141,7 +141,9 @@ def run_system(system: System, workdir: Path, clock: str = "virtual", pin: bool 
                                                                debugging=asked.debugging,
                                                                cpus=asked.cpus)
     pin = machine.pinned(clock) if pin is None else pin
-    machine = replace(machine, placement=machine.placement or system.placement or DEFAULT)
+    placement = machine.placement or system.placement or DEFAULT
+    # packed: a process per CPU the run is on (on one, a wake per instant, not one a CPU)
+    machine = replace(machine, placement="1" if pin and placement == PACKED else placement)
     external.check(system, machine.buses, clock)
     plan = plan_faults(system, (*system.faults, *faults))
     if plan.faults and machine.buses:

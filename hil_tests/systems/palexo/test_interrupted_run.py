@@ -22,12 +22,10 @@ from bench.decode.logs import read_frames
 from hil_tests.helpers import still_running_after, wait_for_bus_time
 
 pytestmark = pytest.mark.slow
-# the fork server, kernel, plant, host, and the 16 boards: the 15 C nodes in one process per CPU
-# and the master, Python, in one (packed, the default), or each in its own (--placement
-# per-board)
-C_NODES = 15
-CPUS = len(os.sched_getaffinity(0))
-PROCESSES = {"packed": 4 + min(C_NODES, CPUS) + 1, "per-board": 20}
+# the fork server, kernel, plant, host, and the 16 boards: the 15 C nodes in one process and
+# the master, Python, in another (packed, the default, on the one CPU of a virtual-time run),
+# or each in its own (--placement per-board)
+PROCESSES = {"packed": 6, "per-board": 20}
 
 
 def start_run(tmp_path: Path, *extra: str) -> tuple[subprocess.Popen[str], Path]:
