@@ -38,3 +38,19 @@ LISTENER = (HEAD + "void main(void)\n{\n    CAN_initModule(CANA_BASE);\n"
             "    CAN_setupMessageObject(CANA_BASE, 1, 0x7FF, CAN_MSG_FRAME_STD,\n"
             "                           CAN_MSG_OBJ_TYPE_RX, 0, CAN_MSG_OBJ_NO_FLAGS, 8);\n"
             "    CAN_startModule(CANA_BASE);\n    EINT;\n    for (;;) {\n    }\n}\n")
+
+
+def level_plant(phase_ns: int = 500_000) -> str:
+    """A Python board, ``Plant``, publishing the signal Plant.level: 0.1 k V from k ms +
+    ``phase_ns`` on (k = 0, 1, ...); a C board's ADC reads it (``adc = { A0 = "Plant.level" }``)."""
+    return ('''
+def plant(board):
+    board.outputs.bind("level", "Plant.level")
+    k = [0]
+
+    def publish():
+        board.outputs.write(board.node.now, "level", 0.1 * k[0])
+        k[0] += 1
+
+    board.timer("publish", 1_000_000, publish, 100, first_ns=PHASE)
+'''.replace("PHASE", str(phase_ns)))

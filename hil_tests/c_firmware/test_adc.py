@@ -16,21 +16,9 @@ from bench.bus.fault_spec import parse_fault
 from bench.systems.runner import run_system
 from bench.systems.toml_file import load_system
 from hil_tests.c_firmware.c_systems import HEAD, frames, up
-from hil_tests.c_firmware.firmware_snippets import TX_SETUP
+from hil_tests.c_firmware.firmware_snippets import TX_SETUP, level_plant
 from hil_tests.reference_wire import reference_frame_bits
 
-PLANT = '''
-def plant(board):
-    """level = 0.1 k V from k + 0.5 ms on."""
-    board.outputs.bind("level", "Plant.level")
-    k = [0]
-
-    def publish():
-        board.outputs.write(board.node.now, "level", 0.1 * k[0])
-        k[0] += 1
-
-    board.timer("publish", 1_000_000, publish, 100, first_ns=500_000)
-'''
 
 # CPU timer 0 every 1 ms starts SOC0 (ADCIN0); its end of conversion interrupts (ADCINT1); the
 # ISR sends the code. Every 2nd interrupt the ISR also forces SOC1 (ADCIN0 too) by software,
@@ -80,7 +68,7 @@ void main(void)
 def system(directory: Path, source: str = ADC_NODE, wiring: str = 'adc = { A0 = "Plant.level" }',
            cycles: str = "isr_cycles = { adcISR = 2000 }") -> Path:
     directory.mkdir(parents=True, exist_ok=True)
-    (directory / "plant_fw.py").write_text(PLANT)
+    (directory / "plant_fw.py").write_text(level_plant())
     (directory / "node.c").write_text(source)
     path = directory / "system.toml"
     path.write_text(

@@ -12,21 +12,9 @@ from typing import Any
 from bench.systems.runner import run_system
 from bench.systems.toml_file import load_system
 from hil_tests.c_firmware.c_systems import HEAD, frames
-from hil_tests.c_firmware.firmware_snippets import TX_SETUP
+from hil_tests.c_firmware.firmware_snippets import TX_SETUP, level_plant
 
-PLANT = '''
-def plant(board):
-    """level = 0.1 k V from k ms + PHASE on."""
-    board.outputs.bind("level", "Plant.level")
-    k = [0]
-
-    def publish():
-        board.outputs.write(board.node.now, "level", 0.1 * k[0])
-        k[0] += 1
-
-    board.timer("publish", 1_000_000, publish, 100, first_ns=PHASE)
-
-
+SENDER = '''
 def sender(board):
     """A 0x200 frame with j in it (LENGTH bytes of it) at j ms + COUNT (j = 1, 2, ...); it
     publishes nothing."""
@@ -97,9 +85,8 @@ def run(directory: Path, source: str, start_cycles: int, phase_ns: int = 500_000
     into each millisecond, sending its count at ``count_ns``: None, never), and the node's
     report."""
     directory.mkdir(parents=True)
-    (directory / "ahead_fw.py").write_text(PLANT.replace("PHASE", str(phase_ns))
-                                           .replace("COUNT", str(count_ns or 0))
-                                           .replace("LENGTH", str(length)))
+    (directory / "ahead_fw.py").write_text(level_plant(phase_ns) + SENDER.replace(
+        "COUNT", str(count_ns or 0)).replace("LENGTH", str(length)))
     sender = ('[[board]]\nname = "Sender"\nmodel = "f28335"\nfirmware = "ahead_fw:sender"\n'
               'can = { A = "bus" }\n\n') if count_ns is not None else ""
     (directory / "node.c").write_text('#include "hil/signals.h"\n' + source)
