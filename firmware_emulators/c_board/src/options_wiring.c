@@ -10,7 +10,9 @@
 #include "options.h"
 #include "runtime.h"
 
-#define MAX_SEED_WORDS 64 /* (a seed text's 64 bytes of SHA-512 and up to 192 of its own) */
+/* a seed text's 64 bytes of SHA-512 and up to 448 of its own (a 200-character board name and
+ * its run's seed) */
+#define MAX_SEED_WORDS 128
 
 static const char *protects[MAX_PROTECTED], *faults[MAX_PLANNED];
 static int n_protects, n_faults;
@@ -95,8 +97,11 @@ int hil_wiring_option(const char *option, const char *value)
         /* --seed-key HEX: the run's seed for this board, as random.seed(f"{seed}:{name}")
          * takes it (hal/noise.py's seed_key) */
         size_t n = strlen(value);
-        if (!n || n % 8 || n / 8 > MAX_SEED_WORDS || strspn(value, "0123456789abcdef") != n)
+        if (!n || n % 8 || strspn(value, "0123456789abcdef") != n)
             hil_stop("--seed-key %s: give whole 32-bit words in lower-case hex", value);
+        if (n / 8 > MAX_SEED_WORDS)
+            hil_stop("--seed-key: a key of %zu words; the run's seed and the board's name make "
+                     "at most %d", n / 8, MAX_SEED_WORDS);
         hil_options.seed_key = value;
     } else if (!strcmp(option, "--adc-noise")) {
         /* --adc-noise VOLTS: Gaussian noise on every ADC input, volts rms */
