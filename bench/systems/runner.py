@@ -94,11 +94,12 @@ DEBUG_WATCHDOG_S = 7 * 24 * 3600.0  # (--debug: a week for a wake)
 
 def failed_start(child: Child) -> str:
     """Why a process ended before bus time: its one line where it ended on a mistake (that
-    line names the board: ``board Sensor: ...``), else its exit code and its output."""
+    line names the board: ``board Sensor: ...``, a C board's ``board Sensor (PART): error:
+    ...``), else its exit code and its output."""
     lines = [line for line in child.output.splitlines() if line.strip()]
-    said = lines[-1].partition(": error: ")[2] if lines else ""
+    head, _, said = lines[-1].partition(": error: ") if lines else ("", "", "")
     if child.proc.returncode == USAGE_ERROR and said:
-        return said
+        return f"{head}: {said}" if head.startswith("board ") else said
     return (f"{child.name} exited with code {child.proc.returncode} before the run started:\n"
             f"{ends(child.output)}")
 

@@ -229,3 +229,17 @@ def test_adc_noise_is_a_c_boards_and_in_volts(tmp_path: Path) -> None:
                          ('adc = { A0 = "Plant.level" }\nadc_noise_v = "x"', "must be")):
         with pytest.raises(ConfigError, match=says):
             load_system(system(tmp_path / str(len(says)), wiring=wiring))
+
+
+def test_a_seed_too_long_for_a_c_boards_key_is_one_line(tmp_path: Path) -> None:
+    """The run's seed and the board's name seed its noise (at most 128 words of key): a seed
+    of 600 digits is refused by the board with what makes its key, not a silent other seed."""
+    import dataclasses
+
+    from bench.errors import BenchError
+
+    system_ = dataclasses.replace(load_system(system(tmp_path)), seed=10**600)
+    with pytest.raises(BenchError, match=r"^board Node \(TMS320F28379D\): --seed-key: a key "
+                                         r"of \d+ words; the run's seed and the board's name "
+                                         r"make at most 128$"):
+        run_system(system_, tmp_path)
