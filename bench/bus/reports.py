@@ -94,8 +94,8 @@ class _KernelStatsBase(TypedDict):
 
 
 class KernelStats(_KernelStatsBase, total=False):
-    """The kernel's whole report: the three lag keys only in real time; the last two are the
-    system runner's, added to the kernel's when a run had them."""
+    """The kernel's whole report: the three lag keys only in real time; the last three are the
+    system runner's, added to the kernel's (scheduling and fault_plan when a run had them)."""
 
     delivery_lag_us: LagSummary  # where the kernel hands frames on
     participant_steps_us: dict[str, StepSummary]

@@ -225,11 +225,7 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
             if child.name in on_external:
                 child.stop()
         boards = board_reports(children + on_buses, reports, plan)
-        report = kernel.report()
-        report["cpus"] = cpus
-        report.update({"scheduling": scheduling} if scheduling else {})
-        if plan.faults:
-            report["fault_plan"] = [fault.text for fault in plan.faults]
+        report = runner_keys(kernel.report(), cpus, scheduling, plan)
         if heard is not None:
             heard.add_to_run(report, log_path, epoch)
         return SystemRun(system, log_path, boards, report, wall, running - started)
@@ -267,6 +263,18 @@ def start_gate(socket: Path) -> Link:
     gate = Link("runner-start-gate", True, socket)
     gate.send(p.timed_packet(p.YIELD, p.NO_WAKE))
     return gate
+
+
+def runner_keys(report: KernelStats, cpus: list[int], scheduling: dict[str, str],
+                plan: FaultPlan) -> KernelStats:
+    """The run's report: the kernel's, with the runner's keys (bench/bus/reports.py): the CPUs
+    it ran on, the real-time scheduling it got, its faults."""
+    report["cpus"] = cpus
+    if scheduling:
+        report["scheduling"] = scheduling
+    if plan.faults:
+        report["fault_plan"] = [fault.text for fault in plan.faults]
+    return report
 
 
 def place(kernel: KernelProcess, children: list[Child], pin: bool,

@@ -72,7 +72,8 @@ def test_serial_bytes_bound_it_and_nothing_at_all_leaves_it_unbounded(tmp_path: 
     alone = Kernel(KernelConfig([], socket_path=tmp_path / "a.sock"))
     try:
         board = peer("board", lookahead=True)
-        assert granted(serial, board, [board], 0) == serial.serial.byte_ns[0]  # 10 bits
+        # a byte's 10 bits at 115,200 baud: 86,805.6 ns, to the ns
+        assert granted(serial, board, [board], 0) == 86_806
         assert granted(alone, board, [board], 0) == UNBOUNDED
     finally:
         serial.mux.selector.close()

@@ -17,7 +17,7 @@ from firmware_emulators.boards.spec import board_spec
 from firmware_emulators.firmware.palexo.network import message
 from firmware_emulators.firmware.sender import Sender, heartbeat
 
-TX_CYCLIC, TX_HEARTBEAT = 0, 1
+TX_HEARTBEAT = 1
 MOTOR_PHASE_NS = 2_500_000
 MOTOR_ISR_CYCLES = 12_000
 # When the drivers' currents change: the end of their ISR (the plant's window starts there).
