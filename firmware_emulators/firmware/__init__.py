@@ -15,8 +15,6 @@ FIRMWARE = {
     "sampler": "firmware_emulators.firmware.sampler:setup",
     "bus-load": "firmware_emulators.firmware.bus_load:setup",
     "palexo-master": "firmware_emulators.firmware.palexo.master:setup",
-    "knee-main": "firmware_emulators.firmware.knee.main:setup",
-    "knee-eha": "firmware_emulators.firmware.knee.eha:setup",
     "transp-joint": "firmware_emulators.firmware.transp.joint:setup",
 }
 

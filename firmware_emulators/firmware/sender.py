@@ -10,6 +10,7 @@ from firmware_emulators.boards.board import Board
 
 HEARTBEAT_NS = 100_000_000
 OPERATIONAL = 2
+HEARTBEAT_ISR_CYCLES = 2_000  # the heartbeat ISR, C nodes' too
 
 
 class Sender:
@@ -36,4 +37,4 @@ def heartbeat(board: Board, spec: Any, module: str = "A", mailbox: int = 1) -> N
     """The heartbeat every node sends: operational, every 100 ms from 100 ms on."""
     sender = Sender(board, spec, mailbox, module)
     board.timer("heartbeat", HEARTBEAT_NS, lambda: sender.send({"NodeState": OPERATIONAL}),
-                2_000, first_ns=HEARTBEAT_NS)
+                HEARTBEAT_ISR_CYCLES, first_ns=HEARTBEAT_NS)

@@ -198,3 +198,31 @@ def test_commands_held_up_by_a_babble_are_taken_back_in_the_safe_state(tmp_path:
     assert verdict.get(f"{fault}: motor commands zero in the safe state").passed
     master = json.loads((tmp_path / "Master.json").read_text())
     assert master["can"]["B"]["aborted"] == 2  # MotorR1's and MotorR2's waiting commands
+
+
+def test_a_knee_encoder_fault_freezes_that_angle_alone_in_the_controllers_status(
+        tmp_path: Path) -> None:
+    """The main controller's C firmware keeps an encoder's last good angle while its frames
+    fail parity; on a C board ``cs`` names the encoder's SPI module (SPI-C: the knee)."""
+    from bench.systems.knee.system import KneeSetup, run_knee
+
+    fault = "encoder:Main@1.5+0.5,cs=2,mode=parity"
+    run_knee(KneeSetup("walk", duration_s=2.5), RunRequest(tmp_path, faults=(parse_fault(fault),)))
+    status = knee_status(tmp_path / "run.blf")
+    during = [s for t, s in status if 1.52 <= t <= 1.98]
+    after = [s for t, s in status if t >= 2.05]
+    assert len(during) > 40 and len({s["KneeAngle"] for s in during}) == 1
+    assert len({s["HipLeft"] for s in during}) > 10  # the hips' encoders still move
+    assert len({s["KneeAngle"] for s in after}) > 10  # and the knee's again after it
+
+
+def knee_status(log: Path) -> list[tuple[float, dict[str, Any]]]:
+    import can
+
+    from firmware_emulators.firmware.knee.network import message
+
+    spec = message("KneeStatus")
+    with can.BLFReader(str(log)) as reader:
+        start = reader.start_timestamp
+        return [(m.timestamp - start, spec.decode(m.data)) for m in reader
+                if m.arbitration_id == spec.frame_id]

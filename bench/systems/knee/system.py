@@ -14,6 +14,7 @@ import can
 import numpy as np
 
 from bench.bus.fault_spec import parse_fault
+from bench.systems.knee.c_nodes import EHA_ADC, eha_firmware, main_firmware, main_wiring
 from bench.systems.knee.host import read_serial_log
 from bench.systems.model import Board, CanLine, Process, SerialLink, System
 from bench.systems.request import RunRequest
@@ -91,11 +92,12 @@ def knee_system(setup: KneeSetup, workdir: Path) -> System:
     garbage = () if setup.garbage_at_s is None else (parse_fault(
         f"serial-garbage:{GUI_LINK}@{setup.garbage_at_s:g},count={setup.garbage_bytes},"
         f"seed={setup.seed}"),)
-    main = Board(MAIN, "f28379d", "knee-main", {"A": LINE}, {"A": GUI_LINK}, NODE_IDS[MAIN],
-                 {"threshold_v": str(setup.threshold_v), "polarity": setup.polarity,
-                  "k": str(setup.k), **dict(setup.main_params)})
-    eha = Board(EHA, "f28335", "knee-eha", {"A": LINE}, {}, NODE_IDS[EHA],
-                dict(setup.eha_params))
+    main_params = {"threshold_v": str(setup.threshold_v), "polarity": setup.polarity,
+                   "k": str(setup.k), **dict(setup.main_params)}
+    main = Board(MAIN, "f28379d", main_firmware(main_params), {"A": LINE}, {"A": GUI_LINK},
+                 NODE_IDS[MAIN], main_params, *main_wiring(main_params))
+    eha = Board(EHA, "f28335", eha_firmware(dict(setup.eha_params)), {"A": LINE}, {},
+                NODE_IDS[EHA], dict(setup.eha_params), adc=EHA_ADC)
     return System(f"knee-{setup.motion}", (CanLine(LINE, 1_000_000, require_dbc()),),
                   (main, eha), (SerialLink(GUI_LINK, T.BAUD),), tuple(processes), setup.seed,
                   setup.duration_s, faults=garbage)

@@ -64,10 +64,10 @@ def add_knee_timing(verdict: Verdict, frames: LineFrames, run: Any) -> None:
     verdict.add("main controller CPU load", main["load"] * 100, "%", 0, budget,
                 note="its ISR and the command's WCRT must fit the 1 ms cycle", req="KNEE-T4")
     realtime = run.setup.clock == "realtime"
-    control = main["isrs"]["control"]
+    control = main["isrs"]["controlISR"]  # (the C firmware's ISR, by its name)
     verdict.add_misses("main controller overruns", control["overruns"], control.get("runs", 0),
                        realtime, "ISR runs", req="KNEE-T4")
-    control = board_cpu(run.boards["Eha"])["isrs"]["control"]
+    control = board_cpu(run.boards["Eha"])["isrs"]["controlISR"]
     verdict.add_misses("EHA node overruns", control["overruns"], control.get("runs", 0),
                        realtime, "ISR runs")
     add_realtime_conditions(verdict, run.kernel, run.setup.clock)

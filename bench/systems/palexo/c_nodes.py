@@ -16,6 +16,7 @@ from firmware_emulators.firmware.palexo.network import NodeSpec, require_dbc
 from firmware_emulators.plant.palexo import params
 
 SOURCES = Path(timing.__file__).resolve().parent / "c"
+COMMON = SOURCES.parents[1] / "c"  # node.c: what every C node of the bench's networks does
 HEARTBEAT_ISR_CYCLES = 2_000
 # the information board's timer ISR only starts its conversions; the end of conversion's ISR
 # has the rest of what one Python ISR took (nodes.INFO_ISR_CYCLES)
@@ -65,6 +66,6 @@ def c_firmware(spec: NodeSpec) -> CFirmware | None:
     names = {"DBC": line_name, "DBC_UC": line_name.upper(), "NODE": node_name,
              "NODE_UC": node_name.upper(), "DBC_HEADER": f'"{line_name}.h"'}
     return CFirmware(
-        (SOURCES / source, SOURCES / "node.c"), (SOURCES,),
+        (SOURCES / source, COMMON / "node.c"), (SOURCES, COMMON),
         tuple(sorted({**names, **{k: str(v) for k, v in defines.items()}}.items())),
         tuple(sorted({**cycles, "heartbeatISR": HEARTBEAT_ISR_CYCLES}.items())), dbc=(dbc,))

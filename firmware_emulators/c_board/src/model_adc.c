@@ -5,7 +5,8 @@
  *
  * A SOC samples its channel's input at its start (the input's value then: sample-and-hold)
  * and its result and flag are there at its end: its sample window plus 11 cycles of the ADC
- * clock (SYSCLK / 4) later. SOCs started together convert one after the other, lowest first;
+ * clock (SYSCLK / 4) later. (Its end is an event only if an ADCINT is sourced from that SOC when
+ * it starts: the end of one that nothing flags changes nothing, and would cost a wake.) SOCs started together convert one after the other, lowest first;
  * a converter busy with earlier ones starts the next when it is free. The inputs' faults
  * (open: the reference; short: 0 V; stuck: the last code; drift: rate V/s from the fault's
  * first conversion on) are the Python HAL's too (firmware_emulators/hal/adc.py), and so is the
@@ -87,7 +88,11 @@ static void convert(Board *b, int k, int soc)
     adc->busy_until = start + hil_cycles_to_ns(b, s->window + CONVERSION_CYCLES);
     adc->conversions++;
     s->result = adc->last[channel]; /* (read before its end, it is the last one's: close) */
-    hil_schedule(b, adc->busy_until, EV_ADC, k * ADC_SOCS + soc, 0);
+    for (int i = 0; i < 4; i++)
+        if (adc->int_soc[i] == soc) { /* (an end nothing sets a flag for wakes nobody) */
+            hil_schedule(b, adc->busy_until, EV_ADC, k * ADC_SOCS + soc, 0);
+            break;
+        }
 }
 
 void hil_adc_force(Board *b, int k, uint16_t socs)

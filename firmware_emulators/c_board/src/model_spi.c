@@ -91,12 +91,15 @@ uint16_t hil_spi_clock(Board *b, int k, int cs, int width)
     return word;
 }
 
+/* A C board has one encoder an SPI module, on its SPISTE (select 0): the fault's ``cs`` names
+ * the module (0: SPI-A), as a Python board's names the chip select of its one SPI master. */
 void hil_encoder_fault(Board *b, int64_t param)
 {
     int cs = (int)(param / 16) - 1, fault = (int)(param % 16);
     for (int k = 0; k < N_SPI; k++)
         for (int select = 0; select < SPI_SELECTS; select++) {
             SpiDevice *d = &b->spi[k].device[select];
-            if (d->kind == DEVICE_ENCODER && (cs < 0 || cs == select)) d->fault = fault;
+            if (d->kind == DEVICE_ENCODER && (cs < 0 || cs == k))
+                d->fault = fault;
         }
 }

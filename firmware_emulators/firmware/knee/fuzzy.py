@@ -10,14 +10,16 @@ phase in, the rules they fire and the centre of area of the clipped output sets 
   strength and aggregated by max (Mamdani), defuzzified by the centre of area on a 1 mm grid
   as a firmware table would be.
 
-Where the output sets and Eq. 6's weights come from is :mod:`.design`; the profile the
-firmware sends, :mod:`.profile`. Pure arithmetic: no board, no clock.
+Where the output sets and Eq. 6's weights come from is :mod:`.design`; the profile,
+:mod:`.profile`. Pure arithmetic: no board, no clock. This is the design's model of the
+inference; the main controller's firmware runs it in C (``knee/c/fuzzy.c``, with Eq. 7's
+moving average), built from the tables here and checked against this model
+(hil_tests/systems/knee/test_firmware_profile.py).
 """
 
 from __future__ import annotations
 
 import itertools
-from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -114,22 +116,3 @@ class OutputSets:
                 np.maximum(f, np.minimum(firing.strength, self.table[firing.output]), out=f)
         area = float(f.sum())
         return float(f @ self.grid) / area if area > 0 else None
-
-
-class MovingAverage:
-    """Eq. 7: ``x_hat = x_bar_prev + (x_new - x_oldest) / k`` over the last ``k`` samples
-    (fewer at the start: the mean of what there is)."""
-
-    def __init__(self, k: int) -> None:
-        if k < 1:
-            raise ValueError(f"moving average over {k} samples: give k >= 1")
-        self.k = k
-        self.window: deque[float] = deque()
-        self.total = 0.0
-
-    def update(self, x: float) -> float:
-        self.window.append(x)
-        self.total += x
-        if len(self.window) > self.k:
-            self.total -= self.window.popleft()
-        return self.total / len(self.window)

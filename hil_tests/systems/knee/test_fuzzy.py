@@ -114,12 +114,6 @@ def test_memberships_are_one_or_two_adjacent_terms_summing_to_one(angle):
         assert b == a + 1
 
 
-def test_moving_average_is_eq7():
-    average = fuzzy.MovingAverage(4)
-    outputs = [average.update(x) for x in (4.0, 8.0, 0.0, 4.0, 20.0, 0.0)]
-    assert outputs == pytest.approx([4.0, 6.0, 4.0, 4.0, 8.0, 6.0])
-
-
 def test_eq1_round_trip_over_the_whole_stroke():
     for tenth in range(0, 890):
         knee = tenth / 10

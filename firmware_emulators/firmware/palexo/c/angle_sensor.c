@@ -58,7 +58,7 @@ void main(void)
     SPI_enableModule(SPIA_BASE);
     node_setup_can(ID(ANGLE), 4);
     CAN_startModule(CANA_BASE);
-    node_start_heartbeat();
+    node_start_heartbeat(OBJ_HEARTBEAT, CPUTIMER1_BASE);
     NODE_SETUP_CYCLE(sampleISR, CYCLE_US);
     CPUTimer_startTimer(CPUTIMER0_BASE);
     EINT;

@@ -87,7 +87,7 @@ void main(void)
     Interrupt_enable(INT_ADCA1);
     node_setup_can(ID(INFO), 8);
     CAN_startModule(CANA_BASE);
-    node_start_heartbeat();
+    node_start_heartbeat(OBJ_HEARTBEAT, CPUTIMER1_BASE);
     NODE_SETUP_CYCLE(startISR, CYCLE_US);
     CPUTimer_startTimer(CPUTIMER0_BASE);
     EINT;

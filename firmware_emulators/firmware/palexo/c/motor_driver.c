@@ -123,7 +123,7 @@ void main(void)
     CAN_setupMessageObject(CANA_BASE, OBJ_COMMAND, ID(MOTOR_COMMAND), CAN_MSG_FRAME_STD,
                            CAN_MSG_OBJ_TYPE_RX, 0, CAN_MSG_OBJ_NO_FLAGS, 4);
     CAN_startModule(CANA_BASE);
-    node_start_heartbeat();
+    node_start_heartbeat(OBJ_HEARTBEAT, CPUTIMER1_BASE);
     NODE_SETUP_CYCLE(controlISR, CYCLE_US);
     /* the control ISR's phase in the 4 ms cycle, waited for before interrupts are enabled:
      * set-up runs whole, where a background loop's turn may be cut short (docs/c-firmware.md) */

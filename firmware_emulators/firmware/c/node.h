@@ -1,4 +1,5 @@
-/* What every PALExo node's C firmware does the same way (docs/palexo.md, docs/dbc-conventions.md):
+/* What every C node of the bench's networks does the same way (docs/palexo.md, docs/knee.md,
+ * docs/dbc-conventions.md):
  * its frames from its line's DBC, through the C that cantools generates from it; each cyclic
  * frame protected by a 4-bit AliveCounter and a CRC-8/SAE-J1850 checksum; an NMT-style
  * heartbeat every 100 ms.
@@ -23,9 +24,15 @@
  * palexo_left_motor_status_motor_l1_pack, ID(MOTOR_STATUS) its frame ID */
 #define MSG(message, what) EXPAND4(DBC, message, NODE, what)
 #define ID(message) EXPAND4(DBC_UC, message, NODE_UC, FRAME_ID)
+/* its heartbeat's generated names (a build may name them whole: a node called Main, whose
+ * name the runtime's -Dmain would rename) */
+#ifndef HEARTBEAT_MSG
+#define HEARTBEAT_MSG(what) MSG(heartbeat, what)
+#define HEARTBEAT_ID ID(HEARTBEAT)
+#endif
 
 #define OBJ_CYCLIC 1U    /* the node's cyclic frame (the first object: it goes first) */
-#define OBJ_HEARTBEAT 2U /* its heartbeat */
+#define OBJ_HEARTBEAT 2U /* its heartbeat, on a node with one cyclic frame */
 #define OPERATIONAL 2U
 
 /* CRC-8/SAE-J1850 over the ID's low byte and every payload byte but the checksum's */
@@ -36,8 +43,9 @@ bool node_checksum_ok(uint32_t id, const uint8_t *payload, uint16_t length, uint
  * checks its transmit request first); true if handed over. */
 bool node_send(uint32_t obj, const uint8_t *payload, uint16_t length);
 
-/* The heartbeat's message object and its 100 ms CPU timer 1 (from bus time 0 on). */
-void node_start_heartbeat(void);
+/* The heartbeat from message object ``obj`` every 100 ms of CPU timer ``timer_base``
+ * (CPUTIMER0_BASE or CPUTIMER1_BASE: INT_TIMER0 or INT_TIMER1), from bus time 0 on. */
+void node_start_heartbeat(uint32_t obj, uint32_t timer_base);
 
 /* CPU timer 0 interrupting every ``period_us`` with ``isr`` (INT_TIMER0); started by the
  * caller. (A macro: the ISR is registered under its own name, which isr_cycles names.) */

@@ -1,7 +1,9 @@
-/* The PALExo nodes' common firmware: E2E protection, transmission, the heartbeat (node.h). */
+/* The C nodes' common firmware: E2E protection, transmission, the heartbeat (node.h). */
 #include "node.h"
 
 static uint8_t crc_table[256];
+static uint32_t heartbeat_obj = OBJ_HEARTBEAT;
+static bool heartbeat_on_timer0;
 
 static void make_table(void)
 {
@@ -37,10 +39,11 @@ bool node_send(uint32_t obj, const uint8_t *payload, uint16_t length)
 
 __interrupt void heartbeatISR(void)
 {
-    struct MSG(heartbeat, t) beat = {.node_state = OPERATIONAL};
+    struct HEARTBEAT_MSG(t) beat = {.node_state = OPERATIONAL};
     uint8_t payload[8];
-    int length = MSG(heartbeat, pack)(payload, &beat, sizeof payload);
-    node_send(OBJ_HEARTBEAT, payload, (uint16_t)length);
+    int length = HEARTBEAT_MSG(pack)(payload, &beat, sizeof payload);
+    node_send(heartbeat_obj, payload, (uint16_t)length);
+    if (heartbeat_on_timer0) Interrupt_clearACKGroup(INTERRUPT_ACK_GROUP1); /* (INT_TIMER0: PIE 1.7) */
 }
 
 void node_setup_can(uint32_t cyclic_id, uint16_t cyclic_length)
@@ -51,16 +54,19 @@ void node_setup_can(uint32_t cyclic_id, uint16_t cyclic_length)
                            CAN_MSG_OBJ_TYPE_TX, 0, CAN_MSG_OBJ_NO_FLAGS, cyclic_length);
 }
 
-void node_start_heartbeat(void)
+void node_start_heartbeat(uint32_t obj, uint32_t timer_base)
 {
-    CAN_setupMessageObject(CANA_BASE, OBJ_HEARTBEAT, ID(HEARTBEAT), CAN_MSG_FRAME_STD,
+    uint32_t vector = timer_base == CPUTIMER0_BASE ? INT_TIMER0 : INT_TIMER1;
+    heartbeat_obj = obj;
+    heartbeat_on_timer0 = timer_base == CPUTIMER0_BASE;
+    CAN_setupMessageObject(CANA_BASE, obj, HEARTBEAT_ID, CAN_MSG_FRAME_STD,
                            CAN_MSG_OBJ_TYPE_TX, 0, CAN_MSG_OBJ_NO_FLAGS, 1);
-    Interrupt_register(INT_TIMER1, &heartbeatISR);
-    CPUTimer_setPeriod(CPUTIMER1_BASE, DEVICE_SYSCLK_FREQ / 10U - 1U); /* 100 ms */
-    CPUTimer_setPreScaler(CPUTIMER1_BASE, 0);
-    CPUTimer_enableInterrupt(CPUTIMER1_BASE);
-    Interrupt_enable(INT_TIMER1);
-    CPUTimer_startTimer(CPUTIMER1_BASE);
+    Interrupt_register(vector, &heartbeatISR);
+    CPUTimer_setPeriod(timer_base, DEVICE_SYSCLK_FREQ / 10U - 1U); /* 100 ms */
+    CPUTimer_setPreScaler(timer_base, 0);
+    CPUTimer_enableInterrupt(timer_base);
+    Interrupt_enable(vector);
+    CPUTimer_startTimer(timer_base);
 }
 
 void node_setup_cycle_timer(uint32_t period_us)
