@@ -56,7 +56,9 @@ void node_setup_can(uint32_t cyclic_id, uint16_t cyclic_length)
 
 void node_start_heartbeat(uint32_t obj, uint32_t timer_base)
 {
-    uint32_t vector = timer_base == CPUTIMER0_BASE ? INT_TIMER0 : INT_TIMER1;
+    uint32_t vector = timer_base == CPUTIMER0_BASE   ? INT_TIMER0
+                      : timer_base == CPUTIMER1_BASE ? INT_TIMER1
+                                                     : INT_TIMER2;
     heartbeat_obj = obj;
     heartbeat_on_timer0 = timer_base == CPUTIMER0_BASE;
     CAN_setupMessageObject(CANA_BASE, obj, HEARTBEAT_ID, CAN_MSG_FRAME_STD,

@@ -44,7 +44,7 @@ bool node_checksum_ok(uint32_t id, const uint8_t *payload, uint16_t length, uint
 bool node_send(uint32_t obj, const uint8_t *payload, uint16_t length);
 
 /* The heartbeat from message object ``obj`` every 100 ms of CPU timer ``timer_base``
- * (CPUTIMER0_BASE or CPUTIMER1_BASE: INT_TIMER0 or INT_TIMER1), from bus time 0 on. */
+ * (CPUTIMER0_BASE, 1 or 2: INT_TIMER0, 1 or 2), from bus time 0 on. */
 void node_start_heartbeat(uint32_t obj, uint32_t timer_base);
 
 /* CPU timer 0 interrupting every ``period_us`` with ``isr`` (INT_TIMER0); started by the
