@@ -72,6 +72,13 @@ class CFirmware:
         return "C firmware " + ", ".join(source.name for source in self.sources)
 
 
+def c_doubles(values: tuple[float, ...]) -> str:
+    """A C initializer of doubles for a define, each the same double as Python's (repr
+    round-trips; any float, a numpy one too)."""
+    return "{" + ", ".join("INFINITY" if v == float("inf") else repr(float(v))
+                           for v in values) + "}"
+
+
 def compiler() -> str:
     """The host's C compiler: ``$CC``, else ``cc``; one error saying what to install."""
     name = os.environ.get("CC", "cc")

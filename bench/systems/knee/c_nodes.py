@@ -7,8 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from bench.errors import ConfigError
-from bench.systems.palexo.c_nodes import c_doubles
-from firmware_emulators.c_firmware import CFirmware
+from firmware_emulators.c_firmware import CFirmware, c_doubles
 from firmware_emulators.firmware.knee import design, eha, fuzzy, profile
 from firmware_emulators.firmware.knee import main as knee_main
 from firmware_emulators.firmware.knee.network import CYCLE_NS, SUPERVISION_CYCLES, require_dbc
@@ -94,8 +93,8 @@ def main_firmware(params: dict[str, str]) -> CFirmware:
             "COST_SCI_BYTE": str(knee_main.COST_SCI_BYTE),
             "TERM_CENTRES": c_doubles(fuzzy.CENTRES_DEG),
             "RULES_SWING": _rules(fuzzy.SWING), "RULES_STANCE": _rules(fuzzy.STANCE),
-            "OUTPUT_GRID": c_doubles(tuple(map(float, sets.grid))),
-            "OUTPUT_TABLE": "{" + ", ".join(c_doubles(tuple(map(float, sets.table[name])))
+            "OUTPUT_GRID": c_doubles(tuple(sets.grid)),
+            "OUTPUT_TABLE": "{" + ", ".join(c_doubles(tuple(sets.table[name]))
                                             for name in fuzzy.OUTPUTS) + "}",
             "SECTION_WEIGHTS": c_doubles(design.weights()),
             "SECTION_EDGES": c_doubles(design.WEIGHT_SECTIONS_DEG),

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from cantools.database.can.c_source import camel_to_snake_case
 
-from firmware_emulators.c_firmware import CFirmware
+from firmware_emulators.c_firmware import CFirmware, c_doubles
 from firmware_emulators.firmware.palexo import nodes as timing
 from firmware_emulators.firmware.palexo.network import NodeSpec, require_dbc
 from firmware_emulators.plant.palexo import params
@@ -21,11 +21,6 @@ HEARTBEAT_ISR_CYCLES = 2_000
 # the information board's timer ISR only starts its conversions; the end of conversion's ISR
 # has the rest of what one Python ISR took (nodes.INFO_ISR_CYCLES)
 INFO_START_CYCLES = 150
-
-
-def c_doubles(values: tuple[float, ...]) -> str:
-    """A C initializer of doubles, each the same double as Python's (repr round-trips)."""
-    return "{" + ", ".join("INFINITY" if v == float("inf") else repr(v) for v in values) + "}"
 
 
 # firmware -> (its source, its defines, its ISRs' cycles)
