@@ -79,6 +79,15 @@ def c_doubles(values: tuple[float, ...]) -> str:
                            for v in values) + "}"
 
 
+def conversions_cycles(count: int, window: int) -> int:
+    """CPU cycles for ``count`` SOCs started together, each of sample window ``window``, to
+    end (the board model's conversion: model_adc.c). A timer ISR that starts them and lasts
+    exactly this long ends as they do: one instant for both, one wake of the board."""
+    from firmware_emulators.hal._model import ADC_CONVERSION_CYCLES
+
+    return count * (window + ADC_CONVERSION_CYCLES)
+
+
 def compiler() -> str:
     """The host's C compiler: ``$CC``, else ``cc``; one error saying what to install."""
     name = os.environ.get("CC", "cc")

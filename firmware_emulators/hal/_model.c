@@ -348,6 +348,7 @@ PyMODINIT_FUNC PyInit__model(void)
     if (PyModule_AddObjectRef(m, "Model", (PyObject *)&ModelType) < 0 ||
         PyModule_AddObjectRef(m, "Random", (PyObject *)&RandomType) < 0 ||
         PyModule_AddIntConstant(m, "ADC_FULL_SCALE", ADC_FULL_SCALE) < 0 ||
+        PyModule_AddIntConstant(m, "ADC_CONVERSION_CYCLES", ADC_CONVERSION_CYCLES) < 0 ||
         PyModule_AddObject(m, "ADC_VREF", PyFloat_FromDouble(ADC_VREF)) < 0) {
         Py_DECREF(m);
         return NULL;

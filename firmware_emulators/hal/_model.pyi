@@ -1,6 +1,7 @@
 from typing import Any
 
 ADC_FULL_SCALE: int
+ADC_CONVERSION_CYCLES: int
 ADC_VREF: float
 
 def encoder_next(angle_deg: float, zero_counts: int, fault: int, last: int, /) -> int: ...

@@ -7,7 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from bench.errors import ConfigError
-from firmware_emulators.c_firmware import CFirmware, c_doubles
+from firmware_emulators.c_firmware import CFirmware, c_doubles, conversions_cycles
 from firmware_emulators.firmware.knee import design, eha, fuzzy, profile
 from firmware_emulators.firmware.knee import main as knee_main
 from firmware_emulators.firmware.knee.network import CYCLE_NS, SUPERVISION_CYCLES, require_dbc
@@ -17,9 +17,10 @@ from firmware_emulators.plant.knee import params as P
 
 SOURCES = Path(eha.__file__).resolve().parent / "c"
 COMMON = SOURCES.parents[1] / "c"  # node.c: what every C node of the bench's networks does
-# The EHA's timer ISR only starts its two conversions; the end of conversion's ISR has the rest
-# of the 120 us (eha.ISR_CYCLES)
-EHA_START_CYCLES = 150
+# The EHA's timer ISR only starts its two conversions and ends as they do; the end of
+# conversion's ISR has the rest of the 120 us (eha.ISR_CYCLES)
+SAMPLE_WINDOW = 16  # SYSCLK cycles: a conversion takes 16 + 44 (400 ns at 150 MHz)
+EHA_START_CYCLES = conversions_cycles(2, SAMPLE_WINDOW)
 
 
 def _firmware(source: str, names: dict[str, str], defines: dict[str, float | str],
@@ -48,7 +49,8 @@ def eha_firmware(params: dict[str, str]) -> CFirmware:
         "K_RPM": k_rpm, "LAMBDA": lam, "PHI": phi, "RPM_PER_MM_S": eha.RPM_PER_MM_S,
         "SPEED_LIMIT_RPM": P.MOTOR_SPEED_LIMIT_RPM, "LVDT_V_PER_MM": P.LVDT_V_PER_MM,
         "STROKE_MM": P.STROKE_MM, "PRESSURE_FULL_SCALE_BAR": P.PRESSURE_FULL_SCALE_BAR,
-        "CYCLE_S": CYCLE_NS / 1e9, "SUPERVISION_CYCLES": str(SUPERVISION_CYCLES),
+        "CYCLE_S": CYCLE_NS / 1e9, "SAMPLE_WINDOW": f"{SAMPLE_WINDOW}U",
+        "SUPERVISION_CYCLES": str(SUPERVISION_CYCLES),
         "FAULT_STROKE_LIMIT": str(eha.FAULT["stroke_limit"]),
         "FAULT_REFERENCE_LOST": str(eha.FAULT["reference_lost"])}, {
         "startISR": EHA_START_CYCLES, "controlISR": eha.ISR_CYCLES - EHA_START_CYCLES})

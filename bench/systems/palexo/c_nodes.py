@@ -10,7 +10,7 @@ from pathlib import Path
 
 from cantools.database.can.c_source import camel_to_snake_case
 
-from firmware_emulators.c_firmware import CFirmware, c_doubles
+from firmware_emulators.c_firmware import CFirmware, c_doubles, conversions_cycles
 from firmware_emulators.firmware.palexo import nodes as timing
 from firmware_emulators.firmware.palexo.network import NodeSpec, require_dbc
 from firmware_emulators.plant.palexo import params
@@ -18,9 +18,10 @@ from firmware_emulators.plant.palexo import params
 SOURCES = Path(timing.__file__).resolve().parent / "c"
 COMMON = SOURCES.parents[1] / "c"  # node.c: what every C node of the bench's networks does
 HEARTBEAT_ISR_CYCLES = 2_000
-# the information board's timer ISR only starts its conversions; the end of conversion's ISR
-# has the rest of what one Python ISR took (nodes.INFO_ISR_CYCLES)
-INFO_START_CYCLES = 150
+# the information board's timer ISR only starts its two conversions and ends as they do; the
+# end of conversion's ISR has the rest of what one Python ISR took (nodes.INFO_ISR_CYCLES)
+SAMPLE_WINDOW = 16  # SYSCLK cycles: a conversion takes 16 + 44 (400 ns at 150 MHz)
+INFO_START_CYCLES = conversions_cycles(2, SAMPLE_WINDOW)
 
 
 # firmware -> (its source, its defines, its ISRs' cycles)
@@ -30,6 +31,7 @@ C_NODES: dict[str, tuple[str, dict[str, int | str], dict[str, int]]] = {
     "palexo-angle": ("angle_sensor.c", {}, {"sampleISR": timing.SENSOR_ISR_CYCLES}),
     "palexo-info": ("info_board.c",
                     {"RHEOSTAT_RANGE": repr(params.RHEOSTAT_RANGE),
+                     "SAMPLE_WINDOW": f"{SAMPLE_WINDOW}U",
                      "SEM_LIMITS": c_doubles(tuple(limit for limit, _ in params.SEM_STAGES)),
                      "SEM_STIFFNESS": c_doubles(tuple(k for _, k in params.SEM_STAGES))},
                     {"startISR": INFO_START_CYCLES,

@@ -70,6 +70,7 @@ typedef struct {
 #define ADC_CHANNELS 24 /* (the Python HAL's one ADC numbers the F28379D's 24 inputs) */
 #define ADC_VREF 3.0
 #define ADC_FULL_SCALE 4095
+#define ADC_CONVERSION_CYCLES 44 /* after its sample window: 11 ADC clocks at SYSCLK / 4 */
 enum { ADC_TRIGGER_SOFTWARE = 0, ADC_TRIGGER_TIMER0 = 1, ADC_TRIGGER_TIMER1, ADC_TRIGGER_TIMER2 };
 enum { ADC_FAULT_NONE, ADC_FAULT_OPEN, ADC_FAULT_SHORT, ADC_FAULT_STUCK, ADC_FAULT_DRIFT };
 

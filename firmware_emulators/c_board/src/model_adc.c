@@ -17,7 +17,6 @@
 
 #include "model.h"
 
-#define CONVERSION_CYCLES 44 /* 11 ADC clocks at SYSCLK / 4 */
 
 void hil_adc_init(Board *b)
 {
@@ -85,7 +84,7 @@ static void convert(Board *b, int k, int soc)
     if (!isnan(volts))
         adc->last[channel] = (uint16_t)hil_adc_noisy_code(&b->rng, volts, b->adc_noise_v);
     int64_t start = adc->busy_until > b->now ? adc->busy_until : b->now;
-    adc->busy_until = start + hil_cycles_to_ns(b, s->window + CONVERSION_CYCLES);
+    adc->busy_until = start + hil_cycles_to_ns(b, s->window + ADC_CONVERSION_CYCLES);
     adc->conversions++;
     s->result = adc->last[channel]; /* (read before its end, it is the last one's: close) */
     for (int i = 0; i < 4; i++)

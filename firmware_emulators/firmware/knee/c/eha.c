@@ -17,7 +17,9 @@
  * The build gives the numbers (bench/systems/knee/c_nodes.py, from the plant's params):
  * K_RPM, LAMBDA, PHI (the law), RPM_PER_MM_S (the pump's rpm for 1 mm/s of rod), SPEED_LIMIT_RPM,
  * LVDT_V_PER_MM, STROKE_MM, PRESSURE_FULL_SCALE_BAR, CYCLE_S, SUPERVISION_CYCLES and the
- * fault codes FAULT_STROKE_LIMIT and FAULT_REFERENCE_LOST (the fault reactions' too); the two ISRs' declared cycles add
+ * fault codes FAULT_STROKE_LIMIT and FAULT_REFERENCE_LOST (the fault reactions' too),
+ * SAMPLE_WINDOW (the timer ISR's declared cycles are the two conversions': it ends as they do,
+ * one wake for both); the two ISRs' declared cycles add
  * up to one 120 us ISR at 150 MHz (two conversions, the law, one frame). */
 #include <math.h>
 #include <stdbool.h>
@@ -26,7 +28,6 @@
 #include "node.h"
 
 #define CYCLE_US 1000U
-#define SAMPLE_WINDOW 16U
 #define FULL_SCALE 4095.0
 #define VREF 3.0
 #define SPEED_FILTER_S 0.005

@@ -8,14 +8,14 @@
  *
  * The build gives the calibration (bench/systems/palexo/c_nodes.py, from the plant's
  * params): RHEOSTAT_RANGE, the rheostat's deflection either way over 0..3 V (m), and
- * SEM_LIMITS / SEM_STIFFNESS, the SEM's stages (up to m, N/m). */
+ * SEM_LIMITS / SEM_STIFFNESS, the SEM's stages (up to m, N/m); SAMPLE_WINDOW, the SOCs' (its
+ * timer ISR's declared cycles are the two conversions': it ends as they do). */
 #include <math.h>
 
 #include "hil/signals.h"
 #include "node.h"
 
 #define CYCLE_US 4000U
-#define SAMPLE_WINDOW 16U /* SYSCLK cycles: a conversion takes 16 + 44 (400 ns at 150 MHz) */
 #define FULL_SCALE 4095.0
 #define FORCE_LIMIT 1000.0 /* N, the DBC's range */
 
