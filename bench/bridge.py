@@ -125,6 +125,15 @@ class Bridge:
                                 (self.external, self.from_external)):
             self._notifiers.append(can.Notifier(source, [Forwarding(forward, self.fail)], 0.05))
 
+    def stop(self) -> None:
+        """Stop both directions; the error of either, if one stopped it, raised here (as a
+        :class:`~bench.errors.BenchError`)."""
+        for notifier in self._notifiers:
+            notifier.stop(1.0)
+        self._notifiers = []
+        if self.error is not None:
+            raise BenchError(f"bridge stopped: {self.error}") from self.error
+
     def run(self, duration_s: float | None, should_stop: Callable[[], bool]) -> None:
         """Until the run on the line ends, ``duration_s`` of wall time, ``should_stop``, or
         an error (raised here, as a :class:`~bench.errors.BenchError`)."""
@@ -136,10 +145,7 @@ class Bridge:
                         end is not None and time.monotonic() >= end):
                     break
         finally:
-            for notifier in self._notifiers:
-                notifier.stop(1.0)
-        if self.error is not None:
-            raise BenchError(f"bridge stopped: {self.error}") from self.error
+            self.stop()
 
 
 def parse_filter(text: str) -> dict[str, Any]:

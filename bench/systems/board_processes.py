@@ -38,7 +38,7 @@ def board_processes(system: System, boards: list[Board], placement: str, socket:
     moved = buses or {}
     c_boards = [b for b in boards if isinstance(b.firmware, CFirmware)]
     for group in groups(c_boards, placement, plan, alone):  # C boards: their hosts
-        yield c_boards_process(group, system, socket, reports, plan, moved)
+        yield c_boards_process(group, system, socket, reports, plan)
     python_boards = [b for b in boards if not isinstance(b.firmware, CFirmware)]
     for index, group in enumerate(groups(python_boards, placement, plan, lambda b: False,
                                          bool(moved))):

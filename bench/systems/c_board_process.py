@@ -27,10 +27,10 @@ def alone(board: Board) -> bool:
 
 
 def c_boards_process(group: list[Board], system: System, socket: Path,
-                     reports: Mapping[str, Path], plan: FaultPlan,
-                     buses: Mapping[str, str]) -> Child:
+                     reports: Mapping[str, Path], plan: FaultPlan) -> Child:
     """The host process of ``group``'s C boards (one, or several of one variant: they share
-    its fate, docs/c-firmware.md)."""
+    its fate, docs/c-firmware.md), on the kernel's lines (a line moved to a python-can bus:
+    its stand-in, bench/systems/bridged.py)."""
     from firmware_emulators.boards.spec import board_spec
     from firmware_emulators.c_firmware import board_argv, build
     from firmware_emulators.c_host import host_argv
@@ -39,9 +39,6 @@ def c_boards_process(group: list[Board], system: System, socket: Path,
     boards = []
     for board in group:
         assert isinstance(board.firmware, CFirmware)
-        if any(line in buses for line in board.can.values()):
-            raise ConfigError(f"board {board.name}: C firmware runs on the simulated lines only "
-                              "(--bus moves a line to a python-can bus)")
         spec = board_spec(board.model)
         if board.firmware.coverage_dir is not None:
             from firmware_emulators.c_coverage import coverage_env

@@ -27,8 +27,10 @@ from bench.bus.reports import KernelStats, LineReport
 from bench.bus.server.line import WINDOWS_NS
 from bench.bus.wire import INTERMISSION_BITS, frame_bits
 from bench.errors import BenchError, ConfigError
+from bench.systems.bridged import is_stand_in
 from bench.systems.model import Board, Process, System
 from bench.units import NS_PER_S
+from firmware_emulators.c_firmware import CFirmware
 
 HOST_TIMING = "host"
 
@@ -53,7 +55,7 @@ def check(system: System, buses: Mapping[str, str], clock: str) -> None:
         if moved and len(moved) != len(board.can):
             raise ConfigError(f"--bus: board {board.name} is on {', '.join(board.can.values())}"
                               ": put all its lines on python-can buses, or none")
-        if moved and board.sci:
+        if moved and board.sci and not isinstance(board.firmware, CFirmware):
             links = ", ".join(f"SCI {port}={link}" for port, link in board.sci.items())
             raise ConfigError(f"--bus: board {board.name} also has a serial link ({links}), "
                               "which the real-time board runner does not carry yet; keep "
@@ -164,6 +166,8 @@ class ExternalLines:
             raise BenchError(f"listening on --bus: {self.error}")
         frames = self.in_bus_time(epoch, self.system.duration_s)
         merge_log(log_path, self.system, list(report["lines"]), frames)
+        for line in [name for name in report["lines"] if is_stand_in(name)]:
+            del report["lines"][line]  # (its frames are on the bus: heard there)
         for line, msgs in frames.items():
             report["lines"][line] = self.line_report(line, msgs, self.system.duration_s,
                                                      self.buses[line])
@@ -178,7 +182,7 @@ def merge_log(log_path: Path, system: System, kernel_lines: list[str],
     index = {line.name: i for i, line in enumerate(system.lines)}
     frames = [] if not kernel_lines else [
         (msg, line) for line, msgs in frames_by_line(log_path, kernel_lines).items()
-        for msg in msgs]
+        if not is_stand_in(line) for msg in msgs]
     frames += [(msg, line) for line, msgs in external.items() for msg in msgs]
     frames.sort(key=lambda pair: pair[0].timestamp)
     writer = can.Logger(str(log_path))

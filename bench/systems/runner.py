@@ -32,13 +32,14 @@ from bench.bus.server.launcher import START_TIMEOUT_S, KernelProcess
 from bench.bus.server.requests import STARTED_PREFIX
 from bench.errors import BenchError, BenchTimeoutError, ConfigError, RunInterrupted
 from bench.procs import Child, ChildGroup, one_cpu
-from bench.systems import external
+from bench.systems import bridged, external
 from bench.systems.board_processes import board_processes, board_reports, ends
 from bench.systems.fault_plan import FaultPlan, plan_faults
 from bench.systems.machine import MachineOptions
 from bench.systems.model import System
 from bench.systems.placement import DEFAULT, PACKED
 from bench.units import NS_PER_S
+from firmware_emulators.c_firmware import CFirmware
 
 if TYPE_CHECKING:
     from bench.record.session import RecordingSession
@@ -168,8 +169,13 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
          extra_participants: int, machine: MachineOptions, plan: FaultPlan) -> SystemRun:
     log_path = workdir / "run.blf"
     buses = machine.buses
+    # a Python board moves to the python-can bus; a C board stays on the kernel, on a line
+    # that stands for the moved one, bridged to the bus (bench/systems/bridged.py)
     moved = [board for board in system.boards if board.can and
+             not isinstance(board.firmware, CFirmware) and
              all(line in buses for line in board.can.values())]
+    on_kernel = [bridged.on_kernel(board, buses) if isinstance(board.firmware, CFirmware)
+                 else board for board in system.boards if board not in moved]
     off_kernel = len(moved) + sum(process.can_line in buses for process in system.processes)
     config = kernel_config(system, workdir, clock, socket, buses,
                            system.participants - off_kernel + extra_participants
@@ -179,7 +185,8 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
     reports = {board.name: workdir / f"{board.name}.json" for board in system.boards}
     env = child_env(system, machine.mlock)
     heard = external.ExternalLines(system, buses) if buses else None
-    with ChildGroup() as group, (heard or nullcontext()):
+    with ChildGroup() as group, (heard or nullcontext()), \
+            bridged.Bridges(system, buses, socket) as bridges:
         kernel = KernelProcess(config, env={MLOCK_ENV: "1"} if machine.mlock else None)
         group.add(kernel)
         if session is not None:
@@ -194,13 +201,14 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
             buses=buses)]
         for child in on_buses:
             child.wait_for_line("board ", START_TIMEOUT_S)
+        bridges.open()  # (listening, as those boards are, before bus time starts)
         gate = start_gate(socket) if buses else None
         children = [group.add(Child.python(process.name, [
             "-m", process.module, *external.process_args(process, buses), "--socket",
             str(socket)], env)) for process in system.processes]
         children += [group.add(child) for child in board_processes(
-            system, [board for board in system.boards if board not in moved],
-            machine.placement or DEFAULT, socket, reports, workdir, env, plan)]
+            system, on_kernel, machine.placement or DEFAULT, socket, reports, workdir, env,
+            plan)]
         try:
             wait_for_start(kernel, children + on_buses)
             running = time.monotonic()
@@ -226,6 +234,7 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
                 child.stop()
         boards = board_reports(children + on_buses, reports, plan)
         report = runner_keys(kernel.report(), cpus, scheduling, plan)
+        bridges.close()
         if heard is not None:
             heard.add_to_run(report, log_path, epoch)
         return SystemRun(system, log_path, boards, report, wall, running - started)
@@ -234,10 +243,14 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
 def kernel_config(system: System, workdir: Path, clock: str, socket: Path,
                   buses: Mapping[str, str], participants: int,
                   faults: Sequence[FaultSpec] = ()) -> KernelConfig:
-    """The kernel of a run: the system's lines but those on python-can buses."""
+    """The kernel of a run: the system's lines but those on python-can buses, and a stand-in
+    for each of those that carries a C board (bench/systems/bridged.py)."""
+    stand_ins = bridged.bridged_lines(system, buses)
     return KernelConfig(
         lines=[LineSpec(line.name, line.bitrate) for line in system.lines
-               if line.name not in buses], clock=clock,
+               if line.name not in buses] +
+              [LineSpec(bridged.stand_in(line), system.line(line).bitrate)
+               for line in stand_ins], clock=clock,
         serial=[SerialSpec(link.name, link.baud) for link in system.serial],
         socket_path=socket, participants=participants,
         until_ns=round(system.duration_s * NS_PER_S), log_path=workdir / "run.blf",

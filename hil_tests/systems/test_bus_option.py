@@ -29,6 +29,7 @@ from bench.systems.model import Board, CanLine, SerialLink, System
 from hil_tests.conftest import KernelFactory
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "two_boards" / "system.toml"
+C_EXAMPLE = EXAMPLE.parents[1] / "c_board" / "system.toml"  # (its controller is C firmware)
 SENSOR_ID, COMMAND_ID = 0x100, 0x200
 
 
@@ -195,6 +196,30 @@ def test_a_board_with_a_serial_link_cannot_move_and_says_why() -> None:
         external.check(system, {"l": "udp_multicast:239.77.0.1"}, "realtime")
 
 
+def test_a_c_board_keeps_its_serial_link_and_stays_on_a_stand_in_line() -> None:
+    """A C board stays on the kernel (its serial link with it): the kernel gets a line that
+    stands for the moved one, at its bitrate; one whose name would be too long is refused."""
+    from bench.systems import bridged
+    from bench.systems.runner import kernel_config
+    from firmware_emulators.c_firmware import CFirmware
+
+    c = CFirmware((Path("main.c"),))
+    for name in ("l", "x" * 60):
+        system = System("s", (CanLine(name, 500_000), CanLine("other", 250_000)),
+                        (Board("Main", "f28379d", c, {"A": name}, {"A": "gui"}),),
+                        (SerialLink("gui", 115200),))
+        buses = {name: "udp_multicast:239.77.0.1"}
+        external.check(system, buses, "realtime")  # (a C board's SCI stays on the kernel)
+        if name == "l":
+            config = kernel_config(system, Path("w"), "realtime", Path("s.sock"), buses, 1)
+            assert [(line.name, line.bitrate) for line in config.lines] == [
+                ("other", 250_000), ("l--c-boards", 500_000)]
+            assert bridged.on_kernel(system.boards[0], buses).can == {"A": "l--c-boards"}
+        else:
+            with pytest.raises(ConfigError, match=r"longer than a line name may be \(64\)"):
+                bridged.bridged_lines(system, buses)
+
+
 def test_a_host_that_is_a_kernel_participant_pins_its_line_and_says_so() -> None:
     done = hil_bench("run", "palexo-squat", "--bus", "palexo.left=udp_multicast:239.77.0.1,"
                      "palexo.right=udp_multicast:239.77.0.2")
@@ -214,3 +239,52 @@ def test_a_kernel_reports_where_bus_time_0_is_on_the_wall_clock(
     assert origin["clock"] == "realtime" and origin["started"]
     offset = time.time() - time.monotonic()
     assert abs(origin["t0_unix"] - origin["t0_monotonic"] - offset) < 0.01
+
+
+@pytest.mark.realtime
+def test_a_c_board_takes_part_on_a_python_can_bus_through_its_bridged_line(
+        tmp_path: Path) -> None:
+    """The C example's controller (firmware in C) stays on the kernel, on a line that stands
+    for the moved one, bridged to the bus: it hears the Python sensor's frames from the bus and
+    its commands reach the bus, each computed from the sensor frame before it."""
+    channel = group()
+    seen: list[can.Message] = []
+    with can.Bus(interface="udp_multicast", channel=channel) as outside:
+        stop = threading.Event()
+
+        def listen() -> None:
+            while not stop.is_set():
+                msg = outside.recv(0.05)
+                if msg is not None:
+                    seen.append(msg)
+
+        listener = threading.Thread(target=listen)
+        listener.start()
+        try:
+            done = hil_bench("up", str(C_EXAMPLE), "--clock", "realtime", "--bus",
+                             f"example.can=udp_multicast:{channel}", "--duration", "3",
+                             "--report", str(tmp_path / "r.json"), "--log",
+                             str(tmp_path / "run.asc"))
+        finally:
+            stop.set()
+            listener.join(5)
+    assert done.returncode == 0, done.stdout + done.stderr
+    commands = [m for m in seen if m.arbitration_id == COMMAND_ID]
+    sensors = [m for m in seen if m.arbitration_id == SENSOR_ID]
+    assert len(sensors) >= 250 and len(commands) >= 250
+    # each command is the controller's law of the sensor frame it names (by its counter),
+    # which it could only have heard from the bus
+    code_of: dict[int, int] = {}  # (the counter wraps at 256: the latest frame of each)
+    answered = 0
+    for m in seen:
+        if m.arbitration_id == SENSOR_ID:
+            code_of[m.data[2]] = m.data[0] | m.data[1] << 8
+        elif m.arbitration_id == COMMAND_ID and m.data[2] in code_of:
+            want = round(0.5 * (2048 - code_of[m.data[2]]))
+            assert int.from_bytes(m.data[:2], "little", signed=True) == want
+            answered += 1
+    assert answered >= 0.95 * len(commands)
+    logged = [m for m in can.LogReader(str(tmp_path / "run.asc"))]
+    assert sum(m.arbitration_id == COMMAND_ID for m in logged) >= 250
+    report = json.loads((tmp_path / "r.json").read_text())
+    assert set(report["timing"]["lines"]) == {"example.can"}  # (not its stand-in)
