@@ -34,6 +34,7 @@ from bench.bus.client.observers import Forwarding
 from bench.errors import BenchError, ConfigError
 
 ECHO_WINDOW_S = 1.0
+READY_PREFIX = "hil-bench bridge: "  # (what its command prints once both buses are open)
 Key = tuple[int, bool, bool, bytes]
 
 

@@ -10,11 +10,10 @@ from contextlib import nullcontext
 from pathlib import Path
 from typing import Any
 
+from bench.bridge import READY_PREFIX
 from bench.cli.emulate_cmd import pairs
 from bench.errors import ConfigError
 from bench.user_files import seconds
-
-READY_PREFIX = "hil-bench bridge: "
 
 
 def add_parser(commands: Any) -> None:

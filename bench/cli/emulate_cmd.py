@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from bench.errors import ConfigError
 from bench.user_files import seconds
+
+if TYPE_CHECKING:
+    from firmware_emulators.c_firmware import CFirmware
 
 
 def add_parser(commands: Any) -> None:
@@ -63,20 +66,10 @@ def pairs(items: list[str], what: str) -> dict[str, str]:
     return result
 
 
-def run_c(args: argparse.Namespace) -> int:
-    """The board with C firmware: built (cached by content), then run as this process."""
-    import os
+def user_c_firmware(args: argparse.Namespace) -> CFirmware:
+    """``--firmware-c`` and its build options."""
+    from firmware_emulators.c_firmware import CFirmware
 
-    from bench.bus.paths import resolve_socket_path
-    from firmware_emulators.boards.spec import board_spec
-    from firmware_emulators.c_firmware import CFirmware, board_argv, build
-    from firmware_emulators.c_host import host_argv
-
-    for flag in ("param", "fault"):
-        if getattr(args, flag):
-            raise ConfigError(f"--{flag} is not emulated for C firmware yet")
-    if any(":" in line for line in pairs(args.can, "--can").values()):
-        raise ConfigError("--firmware-c runs on the kernel's lines only (not a python-can bus)")
     try:
         cycles = tuple(sorted((k, int(v)) for k, v in pairs(args.isr_cycles,
                                                             "--isr-cycles").items()))
@@ -86,20 +79,46 @@ def run_c(args: argparse.Namespace) -> int:
                        *(("--dbc", p) for p in args.dbc)]:
         if not path.is_file():
             raise ConfigError(f"{flag} {path}: no such file")
-    firmware = CFirmware(tuple(p.resolve() for p in args.firmware_c),
-                         tuple(p.resolve() for p in args.include),
-                         tuple(sorted(pairs(args.define, "--define").items())), cycles,
-                         dbc=tuple(p.resolve() for p in args.dbc))
+    return CFirmware(tuple(p.resolve() for p in args.firmware_c),
+                     tuple(p.resolve() for p in args.include),
+                     tuple(sorted(pairs(args.define, "--define").items())), cycles,
+                     dbc=tuple(p.resolve() for p in args.dbc))
+
+
+def run_c(args: argparse.Namespace, firmware: CFirmware, adc: dict[str, str],
+          params: dict[str, str]) -> int:
+    """The board with C firmware: built (cached by content), then run as this process on the
+    kernel, or on a private kernel bridged to its python-can buses (bench/cli/emulate_c.py)."""
+    from bench.cli.emulate_c import exec_on_kernel, run_on_buses
+    from firmware_emulators.boards.spec import board_spec
+    from firmware_emulators.c_firmware import board_argv, build
+
+    if args.fault:
+        raise ConfigError("--fault is not emulated for C firmware yet")
+    can = pairs(args.can, "--can")
+    on_buses = [":" in line for line in can.values()]
+    if any(on_buses) and not all(on_buses):
+        raise ConfigError("--can: give every module a real bus (INTERFACE:CHANNEL) or none; "
+                          "mixing the kernel's lines with real buses is not supported")
+    if params and not any(on_buses):
+        raise ConfigError("--param signal.NAME=VALUE is for a C board on a python-can bus (its "
+                          "held inputs); on the kernel its inputs are the plant's")
+    if args.duration is not None and not any(on_buses):
+        raise ConfigError("--duration is for boards on python-can buses; a C board runs "
+                          "until the kernel's run ends")
     spec = board_spec(args.board)
-    argv = board_argv(build(firmware, spec), firmware, spec,
-                      args.name or f"{args.board}-{args.node_id}", pairs(args.can, "--can"),
-                      None if args.report is None else str(args.report), args.seed)
-    for module, signal in sorted(pairs(args.spi, "--spi").items()):
-        argv += ["--encoder", f"{module.upper()}={signal}"]
-    for port, link in sorted(pairs(args.sci, "--sci").items()):
-        argv += ["--sci", f"{spec.sci_port(port)}={link}"]
-    argv = host_argv(firmware.variant, str(resolve_socket_path(args.socket)), [argv])
-    os.execv(argv[0], argv)  # the board's host is this process from here on
+    name = args.name or f"{args.board}-{args.node_id}"
+    report = None if args.report is None else str(args.report)
+    wiring = [part for module, signal in sorted(pairs(args.spi, "--spi").items())
+              for part in ("--encoder", f"{module.upper()}={signal}")]
+    wiring += [part for pin, signal in sorted(adc.items()) for part in ("--adc", f"{pin}={signal}")]
+    wiring += [part for port, link in sorted(pairs(args.sci, "--sci").items())
+               for part in ("--sci", f"{spec.sci_port(port)}={link}")]
+    if any(on_buses):
+        return run_on_buses(firmware, spec, name, can, wiring, params, report, args.seed,
+                            args.socket, args.duration)
+    argv = board_argv(build(firmware, spec), firmware, spec, name, can, report, args.seed)
+    return exec_on_kernel(firmware, spec, [*argv, *wiring], args.socket)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -114,10 +133,7 @@ def run(args: argparse.Namespace) -> int:
 
         output_file(args.report, "--report")
     if args.firmware_c:
-        if args.duration is not None:
-            raise ConfigError("--duration is for boards on python-can buses; a C board runs "
-                              "until the kernel's run ends")
-        return run_c(args)
+        return run_c(args, user_c_firmware(args), {}, pairs(args.param, "--param"))
     for flag in ("include", "define", "isr_cycles", "dbc", "spi"):
         if getattr(args, flag):
             raise ConfigError(f"--{flag.replace('_', '-')} is for C firmware (--firmware-c)")

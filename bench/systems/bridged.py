@@ -4,9 +4,9 @@ A C board's runtime speaks the kernel's protocol only (its frames, signals and c
 kernel's: firmware_emulators/c_board/src/link.c), where a Python board can open any python-can
 bus itself. So a C board stays on the kernel, on a line of its own that stands for the moved
 one (``LINE`` + :data:`SUFFIX`, at the line's bitrate), and the runner joins that line to the
-bus both ways with the bench's bridge (:mod:`bench.bridge`), as ``hil-bench bridge`` joins a
-real board to an emulated network. What the C boards send crosses to the bus when it ends on
-their line; what the bus carries crosses onto their line when the bridge hears it, and
+bus both ways with the bench's bridge (:mod:`bench.bridge`: a ``hil-bench bridge`` process), as
+it joins a real board to an emulated network. What the C boards send crosses to the bus when it
+ends on their line; what the bus carries crosses onto their line when the bridge hears it, and
 arbitrates there with their own frames. So a frame between a C board and the bus is on two
 wires, one after the other: its latency is the bridge's (docs/real-hardware.md). The run's log
 and report of the line are the bus's, as for any moved line; the stand-in line's own is left
@@ -16,19 +16,15 @@ out of both.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from contextlib import suppress
 from dataclasses import replace
 from pathlib import Path
-from typing import TYPE_CHECKING
 
+from bench.bridge import READY_PREFIX
+from bench.bus.server.launcher import START_TIMEOUT_S
 from bench.errors import BenchError, ConfigError
+from bench.procs import Child, ChildGroup
 from bench.systems.model import Board, System
 from firmware_emulators.c_firmware import CFirmware
-
-if TYPE_CHECKING:
-    import can
-
-    from bench.bridge import Bridge
 
 SUFFIX = "--c-boards"  # (a line name has at most 64 characters: 54 left)
 
@@ -62,52 +58,30 @@ def on_kernel(board: Board, buses: Mapping[str, str]) -> Board:
 
 
 class Bridges:
-    """Each bridged line's stand-in joined to its bus, from :meth:`open` (the kernel is up,
-    before bus time starts) to :meth:`close` (the error of either direction raised there)."""
+    """Each bridged line's stand-in joined to its bus by a ``hil-bench bridge`` process of its
+    own (its two directions are threads: away from the runner's own listening, they keep the
+    crossing prompt), from :meth:`open` (the kernel is up, bus time not started) to the end of
+    the kernel's run, which ends them; :meth:`close` says if one failed."""
 
     def __init__(self, system: System, buses: Mapping[str, str], socket: Path) -> None:
         self.system, self.buses, self.socket = system, buses, socket
         self.lines = bridged_lines(system, buses)
-        self._open: list[tuple[str, can.BusABC, can.BusABC, Bridge]] = []
+        self.children: list[tuple[str, Child]] = []
 
-    def open(self) -> None:
-        from bench.bridge import Bridge, open_external
-        from bench.bus.client.simcan import SimcanBus
-
+    def open(self, group: ChildGroup, env: dict[str, str]) -> None:
         for line in self.lines:
-            internal = SimcanBus(stand_in(line), socket=str(self.socket),
-                                 name=f"bridge-{line}", receive_own_messages=True,
-                                 quiet_end=True, timestamps="bus")
-            try:
-                external = open_external(self.buses[line],
-                                         {"bitrate": self.system.line(line).bitrate})
-            except BaseException:
-                internal.shutdown()
-                raise
-            bridge = Bridge(internal, external)
-            bridge.start()
-            self._open.append((line, internal, external, bridge))
+            child = group.add(Child.python(f"bridge of {line}", [
+                "-m", "bench", "bridge", "--line", stand_in(line), "--to", self.buses[line],
+                "--bus-kwarg", f"bitrate={self.system.line(line).bitrate}",
+                "--socket", str(self.socket)], env))
+            child.wait_for_line(READY_PREFIX, START_TIMEOUT_S)
+            self.children.append((line, child))
 
     def close(self) -> None:
-        errors = []
-        for line, internal, external, bridge in self._open:
-            try:
-                bridge.stop()
-            except BenchError as exc:
-                errors.append(f"{line}'s C boards: {exc}")
-            finally:
-                internal.shutdown()
-                external.shutdown()
-        self._open = []
-        if errors:
-            raise BenchError("; ".join(errors))
-
-    def __enter__(self) -> Bridges:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        if self._open and exc[0] is not None:  # (an error on the way: it is the one to tell)
-            with suppress(BenchError):
-                self.close()
-        else:
-            self.close()
+        failed = [(line, code, child.output) for line, child in self.children
+                  if (code := child.wait(timeout=30)) != 0]
+        self.children = []
+        if failed:
+            raise BenchError("; ".join(f"the bridge of {line}'s C boards stopped (exit {code}):"
+                                       f" {output.strip().splitlines()[-1:] or ''}"
+                                       for line, code, output in failed))

@@ -185,8 +185,8 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
     reports = {board.name: workdir / f"{board.name}.json" for board in system.boards}
     env = child_env(system, machine.mlock)
     heard = external.ExternalLines(system, buses) if buses else None
-    with ChildGroup() as group, (heard or nullcontext()), \
-            bridged.Bridges(system, buses, socket) as bridges:
+    bridges = bridged.Bridges(system, buses, socket)
+    with ChildGroup() as group, (heard or nullcontext()):
         kernel = KernelProcess(config, env={MLOCK_ENV: "1"} if machine.mlock else None)
         group.add(kernel)
         if session is not None:
@@ -201,7 +201,7 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
             buses=buses)]
         for child in on_buses:
             child.wait_for_line("board ", START_TIMEOUT_S)
-        bridges.open()  # (listening, as those boards are, before bus time starts)
+        bridges.open(group, env)  # (listening, as those boards are, before bus time starts)
         gate = start_gate(socket) if buses else None
         children = [group.add(Child.python(process.name, [
             "-m", process.module, *external.process_args(process, buses), "--socket",

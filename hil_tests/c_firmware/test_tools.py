@@ -170,3 +170,66 @@ def test_emulate_takes_c_firmwares_options_for_c_firmware_only(tmp_path: Path) -
                      "--dbc", str(tmp_path / "missing.dbc"), "--can", "A=bus")
     assert done.returncode == 2 and "--dbc" in done.stderr and "no such file" in done.stderr
     assert "Traceback" not in done.stderr
+
+
+@pytest.mark.realtime
+def test_emulate_runs_a_c_board_on_a_python_can_bus_with_held_inputs(tmp_path: Path) -> None:
+    """``hil-bench emulate --firmware-c ... --can A=udp_multicast:GROUP``: the board on a
+    private kernel's line bridged to the bus; ``--param signal.NAME=VALUE`` holds its input
+    (its ISR sends the input in tenths) from bus time 0; the bus hears its frames."""
+    import itertools
+    import random
+    import threading
+
+    import can
+
+    (tmp_path / "node.c").write_text('#include "hil/signals.h"\n' + timer_board(
+        "    uint16_t d[2] = {(uint16_t)(HIL_readInput(level) * 10 + 0.5), n++ & 0xFF};\n"
+        "    CAN_sendMessage(CANA_BASE, 1, 2, d);\n",
+        globals_="static uint16_t level;\n", setup='    level = HIL_openInput("level");\n'))
+    group = f"239.78.{os.getpid() % 250 + 1}.{random.randint(1, 250)}"
+    heard: list[can.Message] = []
+    with can.Bus(interface="udp_multicast", channel=group) as outside:
+        stop = threading.Event()
+
+        def listen() -> None:
+            while not stop.is_set():
+                msg = outside.recv(0.05)
+                if msg is not None:
+                    heard.append(msg)
+
+        listener = threading.Thread(target=listen)
+        listener.start()
+        try:
+            done = hil_bench(  # (the firmware's 500 kbit/s: its line's, as python-can's)
+                "emulate", "--board", "f28379d", "--firmware-c", tmp_path / "node.c", "--name",
+                "Node", "--can", f"A=udp_multicast:{group}", "--param", "signal.Node.level=1.25",
+                "--duration", "1", "--isr-cycles", "tickISR=2000", env={"CAN_BITRATE": "500000"})
+        finally:
+            stop.set()
+            listener.join(5)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "runs in real time on udp_multicast" in done.stdout
+    frames = [m for m in heard if m.arbitration_id == 0x100]
+    assert 900 <= len(frames) <= 1001 and all(m.data[0] == 13 for m in frames)  # 1.25 V
+    counters = [m.data[1] for m in frames]
+    assert sum((b - a) % 256 == 1 for a, b in itertools.pairwise(counters)) >= 0.99 * len(frames)
+
+
+@pytest.mark.parametrize(("extra", "says"), [
+    (["--can", "A=udp_multicast:239.78.0.1", "--socket", "/nonexistent.sock"],
+     "--socket with C firmware on a python-can bus"),
+    (["--can", "A=udp_multicast:239.78.0.1", "--param", "gain=2"],
+     "--param gain: C firmware takes its parameters as --define"),
+    (["--can", "A=bus", "--param", "signal.Node.level=1"],
+     "--param signal.NAME=VALUE is for a C board on a python-can bus"),
+    (["--can", "A=bus", "--can", "B=udp_multicast:239.78.0.1"],
+     "give every module a real bus (INTERFACE:CHANNEL) or none"),
+])
+def test_emulate_of_c_firmware_on_a_bus_says_what_does_not_fit(
+        tmp_path: Path, extra: list[str], says: str) -> None:
+    (tmp_path / "node.c").write_text(timer_board(""))
+    done = hil_bench("emulate", "--board", "f28379d", "--firmware-c", str(tmp_path / "node.c"),
+                     "--name", "Node", *extra)
+    assert done.returncode == 2 and says in done.stderr, done.stderr
+    assert "Traceback" not in done.stderr

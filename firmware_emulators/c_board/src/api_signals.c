@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "hil/signals.h"
+#include "options.h"
 #include "runtime.h"
 
 #define MAX_SIGNALS 64
@@ -36,7 +37,7 @@ static uint16_t open_signal(const HilSite *site, const char *pin, int mode, Sign
     Signal *s = &table[*n];
     s->name = strdup(name);
     s->index = hil_link_open_signal(name, mode);
-    s->known = 0;
+    s->known = mode == SUBSCRIBE && hil_held_value(name, &s->value); /* (--hold) */
     return (uint16_t)(*n)++;
 }
 

@@ -224,6 +224,17 @@ static int may_run_ahead(void)
            hil_signal_outputs() == 0;
 }
 
+/* In real time a wake on the wall clock takes longer to come than an ADC's conversions take
+ * to end after the ISR that started them (0.4-2.4 us): the board's own next event, when it is
+ * due within REALTIME_MERGE_NS, runs in this wake (its outputs keep their bus times: records
+ * carry them), where its own wake would come late every cycle. What could reach the board in
+ * that window is handed to it at its next wake, a lateness real time has anyway. */
+#define REALTIME_MERGE_NS 20000
+static int merges_in_real_time(int64_t next)
+{
+    return next != NO_WAKE && next - HIL_B->now <= REALTIME_MERGE_NS && !hil_background_live();
+}
+
 /* Each wake the kernel sent (and the frames before it): its events, ISRs and background turn,
  * then the next YIELD; 1 once the run is over */
 static int step(void)
@@ -245,7 +256,9 @@ static int step(void)
             background_turn(now_runs != runs); /* after ISRs, or when its delay ended */
             runs = now_runs;
             int64_t next = hil_next_event(HIL_B);
-            if (!may_run_ahead() || next == NO_WAKE || next >= hil_rt.horizon) break;
+            if (hil_rt.realtime ? !merges_in_real_time(next)
+                                : !may_run_ahead() || next == NO_WAKE || next >= hil_rt.horizon)
+                break;
             HIL_B->now = next; /* its next event, as its own wake would run it */
             hil_rt.ahead++;
         }

@@ -38,5 +38,6 @@ uint64_t hil_isr_runs(void);
 int hil_wiring_option(const char *option, const char *value); /* 1: it was one */
 void hil_apply_wiring(void);  /* after the model's set-up: protected messages, faults */
 void hil_attach_wiring(void); /* once connected: the inputs its wiring reads */
+int hil_held_value(const char *name, double *value); /* --hold: 1 and its value, else 0 */
 
 #endif

@@ -65,6 +65,20 @@ static void fault(const char *text)
     if (end >= 0) hil_fault_at(HIL_B, end, kind, 0, param);
 }
 
+#define MAX_HOLDS 32
+static struct { char *name; double value; } holds[MAX_HOLDS];
+static int n_holds;
+
+int hil_held_value(const char *name, double *value)
+{
+    for (int i = 0; i < n_holds; i++)
+        if (!strcmp(holds[i].name, name)) {
+            *value = holds[i].value;
+            return 1;
+        }
+    return 0;
+}
+
 int hil_wiring_option(const char *option, const char *value)
 {
     if (!strcmp(option, "--encoder")) {
@@ -110,6 +124,17 @@ int hil_wiring_option(const char *option, const char *value)
         if (end == value || *end || !(volts >= 0.0 && volts < 1.0))
             hil_stop("--adc-noise %s: give volts rms, 0 <= V < 1", value);
         hil_options.adc_noise_v = volts;
+    } else if (!strcmp(option, "--hold")) {
+        /* --hold SIGNAL=VALUE: the input holds VALUE until the kernel publishes one (a board
+         * off a plant: hil-bench emulate --param signal.NAME=VALUE) */
+        const char *eq = strchr(value, '=');
+        char *end;
+        double held = eq ? strtod(eq + 1, &end) : 0.0;
+        if (!eq || eq == value || end == eq + 1 || *end)
+            hil_stop("--hold %s: give SIGNAL=VALUE, a number", value);
+        if (n_holds == MAX_HOLDS) hil_stop("more than %d --hold", MAX_HOLDS);
+        holds[n_holds].name = strndup(value, (size_t)(eq - value));
+        holds[n_holds++].value = held;
     } else if (!strcmp(option, "--protect")) {
         if (n_protects == MAX_PROTECTED) hil_stop("more than %d --protect", MAX_PROTECTED);
         protects[n_protects++] = value;
