@@ -50,7 +50,8 @@ class Bridge:
     def __init__(self, line: can.BusABC, external: can.BusABC,
                  filters: list[dict[str, Any]] | None = None, log: IO[str] | None = None) -> None:
         self.line, self.external, self.filters = line, external, filters
-        self.counts = {"to_external": 0, "to_line": 0, "echoes_dropped": 0, "filtered": 0}
+        self.counts = {"to_external": 0, "to_line": 0, "echoes_dropped": 0, "filtered": 0,
+                       "after_end": 0}
         self.error: BaseException | None = None
         self.stopped = threading.Event()
         self._sent: deque[tuple[float, Key]] = deque()  # to the external bus: echo candidates
@@ -111,10 +112,16 @@ class Bridge:
         if not self._crosses(msg):
             self.counts["filtered"] += 1
             return
-        self.line.send(can.Message(arbitration_id=msg.arbitration_id,
-                                   is_extended_id=msg.is_extended_id,
-                                   is_remote_frame=msg.is_remote_frame, dlc=msg.dlc,
-                                   data=msg.data), timeout=1.0)
+        try:
+            self.line.send(can.Message(arbitration_id=msg.arbitration_id,
+                                       is_extended_id=msg.is_extended_id,
+                                       is_remote_frame=msg.is_remote_frame, dlc=msg.dlc,
+                                       data=msg.data), timeout=1.0)
+        except can.CanOperationError:
+            if getattr(self.line, "ended", None):  # the line's run is over: nothing crosses
+                self.counts["after_end"] += 1
+                return
+            raise
         self.counts["to_line"] += 1
 
     def fail(self, exc: BaseException) -> None:

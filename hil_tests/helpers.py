@@ -5,7 +5,8 @@ from __future__ import annotations
 import subprocess
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -150,3 +151,25 @@ def traffic_against(log: Path, reference: Path) -> tuple[dict[tuple[int, int], t
         same[False] += len(stamps) - int((stamps[:n] == other[:n]).sum())
     total = same[True] + same[False]
     return counts, (same[True] / total if total else 0.0)
+
+
+@contextmanager
+def heard_on(bus: can.BusABC) -> Iterator[list[can.Message]]:
+    """Every frame ``bus`` receives while the block runs, taken as it comes by a thread (a
+    socket's buffer holds only a few hundred), in the order it came."""
+    frames: list[can.Message] = []
+    stop = threading.Event()
+
+    def listen() -> None:
+        while not stop.is_set():
+            msg = bus.recv(0.05)
+            if msg is not None:
+                frames.append(msg)
+
+    listener = threading.Thread(target=listen, daemon=True)
+    listener.start()
+    try:
+        yield frames
+    finally:
+        stop.set()
+        listener.join(5)

@@ -22,13 +22,13 @@ def test_the_wheel_carries_the_bench_and_the_firmware_and_nothing_else_at_top_le
 
 def test_the_wheel_carries_what_a_c_board_is_compiled_from() -> None:
     """C firmware is compiled at run time against the bench's driverlib and runtime, from the
-    installed package: every header and source under c_board, the seed systems' C nodes, and
+    installed package: every header and source under c_board, every seed system's C nodes, and
     the E2E checksum the model compiles in must be package data."""
     import fnmatch
 
     data = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"][
         "package-data"]
-    for package, folders in (("firmware_emulators", ["c_board", "firmware/palexo/c"]),
+    for package, folders in (("firmware_emulators", ["c_board", "firmware"]),  # (every node's C)
                              ("bench", ["contract"])):
         base = ROOT / package
         files = [p.relative_to(base).as_posix() for folder in folders

@@ -7,7 +7,6 @@ import os
 import statistics
 import subprocess
 import sys
-import threading
 from collections.abc import Callable
 
 import can
@@ -18,29 +17,18 @@ from firmware_emulators.boards import F28335, Board
 from firmware_emulators.firmware.sampler import setup as sampler
 from firmware_emulators.processes.realtime import WallClockNode, run_nodes
 from firmware_emulators.processes.realtime_bus import SharedBuses
+from hil_tests.helpers import heard_on
 
 
 def run_board_on(channel_spec: str, observer: can.BusABC, seconds: float) -> list[can.Message]:
     node = WallClockNode("rt-board")
     board = Board(F28335, node, {"A": channel_spec}, params={"node_id": "1"})
     sampler(board)
-    frames: list[can.Message] = []
-    stop = threading.Event()
-
-    def collect() -> None:
-        while not stop.is_set():
-            msg = observer.recv(0.05)
-            if msg is not None:
-                frames.append(msg)
-
-    collector = threading.Thread(target=collect, daemon=True)
-    collector.start()
-    try:
-        node.run(seconds)
-    finally:
-        node.close()
-        stop.set()
-        collector.join(5)
+    with heard_on(observer) as frames:
+        try:
+            node.run(seconds)
+        finally:
+            node.close()
     return frames
 
 

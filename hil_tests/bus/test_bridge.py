@@ -161,3 +161,29 @@ def test_the_bridge_over_vcan(start_kernel: KernelFactory) -> None:
             bridge.kill()
     assert code == 0, err
     assert len(got) == 1
+
+
+class _EndedLine:
+    """A line whose run is over (``ended``), or not: its send fails as simcan's does then."""
+
+    def __init__(self, ended: str | None) -> None:
+        self.ended = ended
+
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        raise can.CanOperationError("simcan line x: end time reached")
+
+
+def test_a_frame_from_outside_after_the_lines_run_ended_is_not_the_bridges_failure() -> None:
+    """A system's bridge (bench/systems/bridged.py) hears the bus until it stops; a frame
+    that comes once the kernel's run is over is dropped and counted, not an error that fails
+    the run; the same failure while the line runs is one."""
+    from bench.bridge import Bridge
+
+    with can.Bus(interface="virtual", channel="ended-test") as external:
+        msg = can.Message(arbitration_id=0x123, data=b"\x01", is_extended_id=False)
+        bridge = Bridge(_EndedLine("end time reached"), external)  # type: ignore[arg-type]
+        bridge.from_external(msg)
+        assert bridge.counts["after_end"] == 1 and bridge.counts["to_line"] == 0
+        running = Bridge(_EndedLine(None), external)  # type: ignore[arg-type]
+        with pytest.raises(can.CanOperationError):
+            running.from_external(msg)

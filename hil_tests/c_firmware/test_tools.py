@@ -179,35 +179,22 @@ def test_emulate_runs_a_c_board_on_a_python_can_bus_with_held_inputs(tmp_path: P
     (its ISR sends the input in tenths) from bus time 0; the bus hears its frames."""
     import itertools
     import random
-    import threading
 
     import can
+
+    from hil_tests.helpers import heard_on
 
     (tmp_path / "node.c").write_text('#include "hil/signals.h"\n' + timer_board(
         "    uint16_t d[2] = {(uint16_t)(HIL_readInput(level) * 10 + 0.5), n++ & 0xFF};\n"
         "    CAN_sendMessage(CANA_BASE, 1, 2, d);\n",
         globals_="static uint16_t level;\n", setup='    level = HIL_openInput("level");\n'))
     group = f"239.78.{os.getpid() % 250 + 1}.{random.randint(1, 250)}"
-    heard: list[can.Message] = []
-    with can.Bus(interface="udp_multicast", channel=group) as outside:
-        stop = threading.Event()
-
-        def listen() -> None:
-            while not stop.is_set():
-                msg = outside.recv(0.05)
-                if msg is not None:
-                    heard.append(msg)
-
-        listener = threading.Thread(target=listen)
-        listener.start()
-        try:
-            done = hil_bench(  # (the firmware's 500 kbit/s: its line's, as python-can's)
-                "emulate", "--board", "f28379d", "--firmware-c", tmp_path / "node.c", "--name",
-                "Node", "--can", f"A=udp_multicast:{group}", "--param", "signal.Node.level=1.25",
-                "--duration", "1", "--isr-cycles", "tickISR=2000", env={"CAN_BITRATE": "500000"})
-        finally:
-            stop.set()
-            listener.join(5)
+    with can.Bus(interface="udp_multicast", channel=group) as outside, \
+            heard_on(outside) as heard:
+        done = hil_bench(  # (the firmware's 500 kbit/s: its line's, as python-can's)
+            "emulate", "--board", "f28379d", "--firmware-c", tmp_path / "node.c", "--name",
+            "Node", "--can", f"A=udp_multicast:{group}", "--param", "signal.Node.level=1.25",
+            "--duration", "1", "--isr-cycles", "tickISR=2000", env={"CAN_BITRATE": "500000"})
     assert done.returncode == 0, done.stdout + done.stderr
     assert "runs in real time on udp_multicast" in done.stdout
     frames = [m for m in heard if m.arbitration_id == 0x100]

@@ -14,7 +14,6 @@ import random
 import shutil
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -27,6 +26,7 @@ from bench.errors import ConfigError
 from bench.systems import external
 from bench.systems.model import Board, CanLine, SerialLink, System
 from hil_tests.conftest import KernelFactory
+from hil_tests.helpers import heard_on
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "two_boards" / "system.toml"
 C_EXAMPLE = EXAMPLE.parents[1] / "c_board" / "system.toml"  # (its controller is C firmware)
@@ -46,25 +46,12 @@ def hil_bench(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[s
 def test_a_system_runs_on_a_python_can_bus_and_passes_its_realtime_limits(
         tmp_path: Path) -> None:
     channel = group()
-    seen: list[int] = []
-    with can.Bus(interface="udp_multicast", channel=channel) as outside:
-        stop = threading.Event()
-
-        def listen() -> None:
-            while not stop.is_set():
-                msg = outside.recv(0.05)
-                if msg is not None:
-                    seen.append(msg.arbitration_id)
-
-        listener = threading.Thread(target=listen)
-        listener.start()
-        try:
-            done = hil_bench("up", str(EXAMPLE), "--bus", f"example.can=udp_multicast:{channel}",
-                             "--duration", "3", "--report", str(tmp_path / "r.json"), "--log",
-                             str(tmp_path / "run.asc"))
-        finally:
-            stop.set()
-            listener.join(5)
+    with can.Bus(interface="udp_multicast", channel=channel) as outside, \
+            heard_on(outside) as heard:
+        done = hil_bench("up", str(EXAMPLE), "--bus", f"example.can=udp_multicast:{channel}",
+                         "--duration", "3", "--report", str(tmp_path / "r.json"), "--log",
+                         str(tmp_path / "run.asc"))
+    seen = [msg.arbitration_id for msg in heard]
     assert done.returncode == 0, done.stdout + done.stderr
     report = json.loads((tmp_path / "r.json").read_text())
     line = report["timing"]["lines"]["example.can"]
@@ -117,26 +104,11 @@ def test_a_board_on_a_python_can_bus_takes_the_plants_signals_from_the_kernel(
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert board.stdout is not None
     assert "runs in real time on" in board.stdout.readline()
-    frames: list[can.Message] = []
     with can.Bus(interface="udp_multicast", channel=channel) as outside, \
-            Participant("plant", kernel.socket_path) as plant:
-        stop = threading.Event()
-
-        def listen() -> None:  # as the frames come: a socket's buffer holds only a few hundred
-            while not stop.is_set():
-                msg = outside.recv(0.05)
-                if msg is not None:
-                    frames.append(msg)
-
-        listener = threading.Thread(target=listen)
-        listener.start()
+            Participant("plant", kernel.socket_path) as plant, heard_on(outside) as frames:
         pot = plant.signal_out("KneeLeft.pot")
         plant.call_at(0, lambda: pot.publish(1.6))
-        try:
-            plant.run()  # the plant's one event, then the end of the run at 2 s
-        finally:
-            stop.set()
-            listener.join(5)
+        plant.run()  # the plant's one event, then the end of the run at 2 s
     _, err = board.communicate(timeout=30)
     assert board.returncode == 0, err
     from firmware_emulators.firmware.transp.network import database
@@ -248,26 +220,11 @@ def test_a_c_board_takes_part_on_a_python_can_bus_through_its_bridged_line(
     for the moved one, bridged to the bus: it hears the Python sensor's frames from the bus and
     its commands reach the bus, each computed from the sensor frame before it."""
     channel = group()
-    seen: list[can.Message] = []
-    with can.Bus(interface="udp_multicast", channel=channel) as outside:
-        stop = threading.Event()
-
-        def listen() -> None:
-            while not stop.is_set():
-                msg = outside.recv(0.05)
-                if msg is not None:
-                    seen.append(msg)
-
-        listener = threading.Thread(target=listen)
-        listener.start()
-        try:
-            done = hil_bench("up", str(C_EXAMPLE), "--clock", "realtime", "--bus",
-                             f"example.can=udp_multicast:{channel}", "--duration", "3",
-                             "--report", str(tmp_path / "r.json"), "--log",
-                             str(tmp_path / "run.asc"))
-        finally:
-            stop.set()
-            listener.join(5)
+    with can.Bus(interface="udp_multicast", channel=channel) as outside, \
+            heard_on(outside) as seen:
+        done = hil_bench("up", str(C_EXAMPLE), "--clock", "realtime", "--bus",
+                         f"example.can=udp_multicast:{channel}", "--duration", "3",
+                         "--report", str(tmp_path / "r.json"), "--log", str(tmp_path / "run.asc"))
     assert done.returncode == 0, done.stdout + done.stderr
     commands = [m for m in seen if m.arbitration_id == COMMAND_ID]
     sensors = [m for m in seen if m.arbitration_id == SENSOR_ID]

@@ -37,6 +37,12 @@ bool node_send(uint32_t obj, const uint8_t *payload, uint16_t length)
     return true;
 }
 
+bool node_send_protected(uint32_t obj, uint32_t id, uint8_t *payload, uint16_t length)
+{
+    payload[length - 1] = node_checksum(id, payload, length, (uint16_t)(length - 1));
+    return node_send(obj, payload, length);
+}
+
 __interrupt void heartbeatISR(void)
 {
     struct HEARTBEAT_MSG(t) beat = {.node_state = OPERATIONAL};
@@ -77,4 +83,15 @@ void node_setup_cycle_timer(uint32_t period_us)
     CPUTimer_setPreScaler(CPUTIMER0_BASE, 0);
     CPUTimer_enableInterrupt(CPUTIMER0_BASE);
     Interrupt_enable(INT_TIMER0);
+}
+
+void node_setup_two_conversions(uint32_t window)
+{
+    ADC_setMode(ADCA_BASE, ADC_RESOLUTION_12BIT, ADC_MODE_SINGLE_ENDED);
+    ADC_enableConverter(ADCA_BASE);
+    ADC_setupSOC(ADCA_BASE, ADC_SOC_NUMBER0, ADC_TRIGGER_SW_ONLY, ADC_CH_ADCIN0, window);
+    ADC_setupSOC(ADCA_BASE, ADC_SOC_NUMBER1, ADC_TRIGGER_SW_ONLY, ADC_CH_ADCIN1, window);
+    ADC_setInterruptSource(ADCA_BASE, ADC_INT_NUMBER1, ADC_SOC_NUMBER1);
+    ADC_enableInterrupt(ADCA_BASE, ADC_INT_NUMBER1);
+    ADC_clearInterruptStatus(ADCA_BASE, ADC_INT_NUMBER1);
 }

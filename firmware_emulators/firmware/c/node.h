@@ -43,6 +43,10 @@ bool node_checksum_ok(uint32_t id, const uint8_t *payload, uint16_t length, uint
  * checks its transmit request first); true if handed over. */
 bool node_send(uint32_t obj, const uint8_t *payload, uint16_t length);
 
+/* A packed cyclic frame with its checksum put in its last byte, handed to ``obj`` as
+ * node_send does; true if handed over (its AliveCounter then counts one). */
+bool node_send_protected(uint32_t obj, uint32_t id, uint8_t *payload, uint16_t length);
+
 /* The heartbeat from message object ``obj`` every 100 ms of CPU timer ``timer_base``
  * (CPUTIMER0_BASE, 1 or 2: INT_TIMER0, 1 or 2), from bus time 0 on. */
 void node_start_heartbeat(uint32_t obj, uint32_t timer_base);
@@ -55,6 +59,18 @@ void node_start_heartbeat(uint32_t obj, uint32_t timer_base);
         node_setup_cycle_timer(period_us);            \
     } while (0)
 void node_setup_cycle_timer(uint32_t period_us);
+
+/* ADC-A's SOC0 and SOC1 (ADCIN0, ADCIN1, sample window ``window``), forced by software, the
+ * end of SOC1 interrupting (ADCINT1: INT_ADCA1) with ``isr``: the information boards' and the
+ * EHA's pattern, a timer ISR that forces both and an end-of-conversion ISR that uses them. (A
+ * macro: the ISR is registered under its own name, which isr_cycles names.) */
+#define NODE_SETUP_TWO_CONVERSIONS(isr, window)    \
+    do {                                            \
+        node_setup_two_conversions(window);         \
+        Interrupt_register(INT_ADCA1, &isr);        \
+        Interrupt_enable(INT_ADCA1);                \
+    } while (0)
+void node_setup_two_conversions(uint32_t window);
 
 /* CAN-A at 1 Mbit/s, with the cyclic frame's object (the heartbeat's is the heartbeat's). */
 void node_setup_can(uint32_t cyclic_id, uint16_t cyclic_length);

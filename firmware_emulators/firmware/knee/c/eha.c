@@ -115,8 +115,7 @@ __interrupt void controlISR(void)
     };
     uint8_t payload[8];
     knee_exo_eha_status_pack(payload, &status, sizeof payload);
-    payload[7] = node_checksum(KNEE_EXO_EHA_STATUS_FRAME_ID, payload, 8, 7);
-    if (node_send(OBJ_CYCLIC, payload, 8)) counter++;
+    if (node_send_protected(OBJ_CYCLIC, KNEE_EXO_EHA_STATUS_FRAME_ID, payload, 8)) counter++;
     ADC_clearInterruptStatus(ADCA_BASE, ADC_INT_NUMBER1);
     Interrupt_clearACKGroup(INTERRUPT_ACK_GROUP1);
 }
@@ -128,15 +127,7 @@ void main(void)
     Interrupt_initVectorTable();
     motor_rpm_in = HIL_openInput("motor_rpm");
     speed_cmd_out = HIL_openOutput("speed_cmd");
-    ADC_setMode(ADCA_BASE, ADC_RESOLUTION_12BIT, ADC_MODE_SINGLE_ENDED);
-    ADC_enableConverter(ADCA_BASE);
-    ADC_setupSOC(ADCA_BASE, ADC_SOC_NUMBER0, ADC_TRIGGER_SW_ONLY, ADC_CH_ADCIN0, SAMPLE_WINDOW);
-    ADC_setupSOC(ADCA_BASE, ADC_SOC_NUMBER1, ADC_TRIGGER_SW_ONLY, ADC_CH_ADCIN1, SAMPLE_WINDOW);
-    ADC_setInterruptSource(ADCA_BASE, ADC_INT_NUMBER1, ADC_SOC_NUMBER1);
-    ADC_enableInterrupt(ADCA_BASE, ADC_INT_NUMBER1);
-    ADC_clearInterruptStatus(ADCA_BASE, ADC_INT_NUMBER1);
-    Interrupt_register(INT_ADCA1, &controlISR);
-    Interrupt_enable(INT_ADCA1);
+    NODE_SETUP_TWO_CONVERSIONS(controlISR, SAMPLE_WINDOW);
     node_setup_can(KNEE_EXO_EHA_STATUS_FRAME_ID, 8);
     CAN_setupMessageObject(CANA_BASE, OBJ_COMMAND, KNEE_EXO_EHA_COMMAND_FRAME_ID,
                            CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_RX, 0, CAN_MSG_OBJ_NO_FLAGS, 4);

@@ -110,8 +110,7 @@ static void send_command(void)
     };
     uint8_t payload[4];
     knee_exo_eha_command_pack(payload, &command, sizeof payload);
-    payload[3] = node_checksum(KNEE_EXO_EHA_COMMAND_FRAME_ID, payload, 4, 3);
-    if (node_send(OBJ_CYCLIC, payload, 4)) command_counter++;
+    if (node_send_protected(OBJ_CYCLIC, KNEE_EXO_EHA_COMMAND_FRAME_ID, payload, 4)) command_counter++;
 }
 
 static void send_status(void)
@@ -128,8 +127,7 @@ static void send_status(void)
     };
     uint8_t payload[8];
     knee_exo_knee_status_pack(payload, &status, sizeof payload);
-    payload[7] = node_checksum(KNEE_EXO_KNEE_STATUS_FRAME_ID, payload, 8, 7);
-    if (node_send(OBJ_STATUS, payload, 8)) status_counter++;
+    if (node_send_protected(OBJ_STATUS, KNEE_EXO_KNEE_STATUS_FRAME_ID, payload, 8)) status_counter++;
 }
 
 __interrupt void controlISR(void)

@@ -44,8 +44,7 @@ __interrupt void sampleISR(void)
     };
     uint8_t payload[4];
     MSG(angle, pack)(payload, &angle, sizeof payload);
-    payload[3] = node_checksum(ID(ANGLE), payload, 4, 3);
-    if (node_send(OBJ_CYCLIC, payload, 4)) counter++;
+    if (node_send_protected(OBJ_CYCLIC, ID(ANGLE), payload, 4)) counter++;
     Interrupt_clearACKGroup(INTERRUPT_ACK_GROUP1);
 }
 

@@ -63,8 +63,7 @@ __interrupt void semISR(void)
     };
     uint8_t payload[8];
     MSG(info, pack)(payload, &info, sizeof payload);
-    payload[7] = node_checksum(ID(INFO), payload, 8, 7);
-    if (node_send(OBJ_CYCLIC, payload, 8)) counter++;
+    if (node_send_protected(OBJ_CYCLIC, ID(INFO), payload, 8)) counter++;
     ADC_clearInterruptStatus(ADCA_BASE, ADC_INT_NUMBER1);
     Interrupt_clearACKGroup(INTERRUPT_ACK_GROUP1);
 }
@@ -76,15 +75,7 @@ void main(void)
     Interrupt_initVectorTable();
     wearer_in = HIL_openInput("wearer_on_shoe");
     ground_in = HIL_openInput("shoe_on_ground");
-    ADC_setMode(ADCA_BASE, ADC_RESOLUTION_12BIT, ADC_MODE_SINGLE_ENDED);
-    ADC_enableConverter(ADCA_BASE);
-    ADC_setupSOC(ADCA_BASE, ADC_SOC_NUMBER0, ADC_TRIGGER_SW_ONLY, ADC_CH_ADCIN0, SAMPLE_WINDOW);
-    ADC_setupSOC(ADCA_BASE, ADC_SOC_NUMBER1, ADC_TRIGGER_SW_ONLY, ADC_CH_ADCIN1, SAMPLE_WINDOW);
-    ADC_setInterruptSource(ADCA_BASE, ADC_INT_NUMBER1, ADC_SOC_NUMBER1);
-    ADC_enableInterrupt(ADCA_BASE, ADC_INT_NUMBER1);
-    ADC_clearInterruptStatus(ADCA_BASE, ADC_INT_NUMBER1);
-    Interrupt_register(INT_ADCA1, &semISR);
-    Interrupt_enable(INT_ADCA1);
+    NODE_SETUP_TWO_CONVERSIONS(semISR, SAMPLE_WINDOW);
     node_setup_can(ID(INFO), 8);
     CAN_startModule(CANA_BASE);
     node_start_heartbeat(OBJ_HEARTBEAT, CPUTIMER1_BASE);

@@ -83,8 +83,7 @@ static void report(void)
     };
     uint8_t payload[8];
     MSG(motor_status, pack)(payload, &status, sizeof payload);
-    payload[7] = node_checksum(ID(MOTOR_STATUS), payload, 8, 7);
-    if (node_send(OBJ_CYCLIC, payload, 8)) counter++;
+    if (node_send_protected(OBJ_CYCLIC, ID(MOTOR_STATUS), payload, 8)) counter++;
 }
 
 __interrupt void controlISR(void)
