@@ -64,7 +64,11 @@ def run_on_buses(firmware: CFirmware, spec: BoardSpec, name: str, can: dict[str,
                           "--param gives it held inputs only (signal.NAME=VALUE)")
     holds = [part for signal, value in held_signals(params).items()
              for part in ("--hold", f"{signal}={value!r}")]
-    bitrate = int(os.environ.get("CAN_BITRATE", DEFAULT_BITRATE))
+    try:
+        bitrate = int(os.environ.get("CAN_BITRATE", DEFAULT_BITRATE))
+    except ValueError:
+        raise ConfigError(f"CAN_BITRATE={os.environ['CAN_BITRATE']!r}: give bits a second, "
+                          "e.g. 500000") from None
     lines = {module: f"{name}.{module}--c-boards" for module in can}
     stopping = stop_on_signals()
     with tempfile.TemporaryDirectory(prefix="hil-emulate-") as private:

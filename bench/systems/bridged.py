@@ -83,5 +83,5 @@ class Bridges:
         self.children = []
         if failed:
             raise BenchError("; ".join(f"the bridge of {line}'s C boards stopped (exit {code}):"
-                                       f" {output.strip().splitlines()[-1:] or ''}"
+                                       f" {(output.strip().splitlines() or [''])[-1]}"
                                        for line, code, output in failed))

@@ -203,20 +203,22 @@ def test_emulate_runs_a_c_board_on_a_python_can_bus_with_held_inputs(tmp_path: P
     assert sum((b - a) % 256 == 1 for a, b in itertools.pairwise(counters)) >= 0.99 * len(frames)
 
 
-@pytest.mark.parametrize(("extra", "says"), [
-    (["--can", "A=udp_multicast:239.78.0.1", "--socket", "/nonexistent.sock"],
+@pytest.mark.parametrize(("extra", "env", "says"), [
+    (["--can", "A=udp_multicast:239.78.0.1", "--socket", "/nonexistent.sock"], {},
      "--socket with C firmware on a python-can bus"),
-    (["--can", "A=udp_multicast:239.78.0.1", "--param", "gain=2"],
+    (["--can", "A=udp_multicast:239.78.0.1", "--param", "gain=2"], {},
      "--param gain: C firmware takes its parameters as --define"),
-    (["--can", "A=bus", "--param", "signal.Node.level=1"],
+    (["--can", "A=bus", "--param", "signal.Node.level=1"], {},
      "--param signal.NAME=VALUE is for a C board on a python-can bus"),
-    (["--can", "A=bus", "--can", "B=udp_multicast:239.78.0.1"],
+    (["--can", "A=bus", "--can", "B=udp_multicast:239.78.0.1"], {},
      "give every module a real bus (INTERFACE:CHANNEL) or none"),
+    (["--can", "A=udp_multicast:239.78.0.1"], {"CAN_BITRATE": "fast"},
+     "CAN_BITRATE='fast': give bits a second"),
 ])
 def test_emulate_of_c_firmware_on_a_bus_says_what_does_not_fit(
-        tmp_path: Path, extra: list[str], says: str) -> None:
+        tmp_path: Path, extra: list[str], env: dict[str, str], says: str) -> None:
     (tmp_path / "node.c").write_text(timer_board(""))
     done = hil_bench("emulate", "--board", "f28379d", "--firmware-c", str(tmp_path / "node.c"),
-                     "--name", "Node", *extra)
+                     "--name", "Node", *extra, env=env)
     assert done.returncode == 2 and says in done.stderr, done.stderr
     assert "Traceback" not in done.stderr
