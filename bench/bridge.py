@@ -26,12 +26,15 @@ import time
 from collections import deque
 from collections.abc import Callable
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
 import can
 
 from bench.bus.client.observers import Forwarding
 from bench.errors import BenchError, ConfigError
+
+if TYPE_CHECKING:
+    from bench.bus.client.simcan import SimcanBus
 
 ECHO_WINDOW_S = 1.0
 READY_PREFIX = "hil-bench bridge: "  # (what its command prints once both buses are open)
@@ -185,3 +188,12 @@ def open_external(spec: str, kwargs: dict[str, Any]) -> can.BusABC:
 
 def log_file(path: Path | None) -> IO[str] | None:
     return None if path is None else path.open("w", newline="")
+
+
+def open_line(line: str, socket: str | None) -> SimcanBus:
+    """A kernel's line as the bridge's side of it: every frame, its own confirmations, bus
+    timestamps (a crossing's log has both clocks), the run's end expected."""
+    from bench.bus.client.simcan import SimcanBus
+
+    return SimcanBus(line, socket=socket, name=f"bridge-{line}", receive_own_messages=True,
+                     quiet_end=True, timestamps="bus")

@@ -36,7 +36,7 @@ def add_parser(commands: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from bench.bridge import Bridge, log_file, open_external, parse_filter
+    from bench.bridge import Bridge, log_file, open_external, open_line, parse_filter
     from bench.interrupts import stop_requests
     from bench.user_files import output_file
 
@@ -45,11 +45,7 @@ def run(args: argparse.Namespace) -> int:
         seconds(args.duration, "--duration")
     if args.log is not None:
         output_file(args.log, "--log")
-    from bench.bus.client.simcan import SimcanBus
-
-    line = SimcanBus(args.line, socket=args.socket, name=f"bridge-{args.line}",
-                     receive_own_messages=True, quiet_end=True,
-                     timestamps="bus")  # the log's bus_time_s; host time is taken beside it
+    line = open_line(args.line, args.socket)
     try:
         if not line.realtime:
             raise ConfigError("hil-bench bridge needs a kernel in --clock realtime: a virtual "

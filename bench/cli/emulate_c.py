@@ -35,8 +35,7 @@ if TYPE_CHECKING:
 DEFAULT_BITRATE = 1_000_000
 
 
-def exec_on_kernel(firmware: CFirmware, spec: BoardSpec, argv: list[str],
-                   socket: str | None) -> int:
+def exec_on_kernel(firmware: CFirmware, argv: list[str], socket: str | None) -> int:
     """The board's host is this process from here on, on the kernel at ``socket``."""
     from bench.bus.paths import resolve_socket_path
 
@@ -119,11 +118,9 @@ Bridged = tuple["Bridge", "can.BusABC", "can.BusABC"]
 
 
 def _bridge(line: str, where: str, bitrate: int, socket: Path) -> Bridged:
-    from bench.bridge import Bridge, open_external
-    from bench.bus.client.simcan import SimcanBus
+    from bench.bridge import Bridge, open_external, open_line
 
-    internal = SimcanBus(line, socket=str(socket), name=f"bridge-{line}",
-                         receive_own_messages=True, quiet_end=True, timestamps="bus")
+    internal = open_line(line, str(socket))
     try:
         external = open_external(where, {"bitrate": bitrate})
     except BaseException:

@@ -118,7 +118,7 @@ def run_c(args: argparse.Namespace, firmware: CFirmware, adc: dict[str, str],
         return run_on_buses(firmware, spec, name, can, wiring, params, report, args.seed,
                             args.socket, args.duration)
     argv = board_argv(build(firmware, spec), firmware, spec, name, can, report, args.seed)
-    return exec_on_kernel(firmware, spec, [*argv, *wiring], args.socket)
+    return exec_on_kernel(firmware, [*argv, *wiring], args.socket)
 
 
 def run(args: argparse.Namespace) -> int:

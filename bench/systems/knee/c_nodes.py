@@ -66,28 +66,32 @@ def _rules(rules: fuzzy.Rules) -> str:
     return "{" + ", ".join(map(str, cells)) + "}"
 
 
-def _main_params(params: dict[str, str]) -> tuple[float, bool, int]:
+def _main_params(params: dict[str, str]) -> tuple[float, bool, int, int]:
     try:
         threshold, k = float(params.get("threshold_v", "0.3")), int(params.get("k", "20"))
+        extra = int(params.get("extra_cycles", "0"))  # a slower firmware variant
     except ValueError as exc:
-        raise ConfigError(f"board Main: params threshold_v and k: {exc}") from None
+        raise ConfigError(f"board Main: params threshold_v, k and extra_cycles: {exc}") from None
+    if extra < 0:
+        raise ConfigError(f"board Main: param extra_cycles = {extra}: give 0 or more cycles")
     polarity = params.get("polarity", "above")
     if polarity not in ("above", "below"):
         raise ConfigError(f"polarity {polarity!r}: give above or below (which side of the "
                           "threshold is stance)")
     if not 1 <= k <= 255:
         raise ConfigError(f"board Main: param k = {k}: give 1..255 samples")
-    return threshold, polarity == "above", k
+    return threshold, polarity == "above", k, extra
 
 
 def main_firmware(params: dict[str, str]) -> CFirmware:
     """The main controller's firmware: the design's tables and the board's params."""
-    threshold, above, k = _main_params(params)
+    threshold, above, k, extra = _main_params(params)
     sets = design.output_sets()
     zero = knee_main.ZERO_COUNTS
     return _firmware(
         "main.c", _names("main"), {
             "THRESHOLD_V": threshold, "POLARITY_ABOVE": str(int(above)), "FILTER_K": str(k),
+            "EXTRA_CYCLES": f"{extra}U",
             "ZERO_HIP_LEFT": str(zero["hip_left"]), "ZERO_HIP_RIGHT": str(zero["hip_right"]),
             "ZERO_KNEE": str(zero["knee"]), "SUPERVISION_CYCLES": str(SUPERVISION_CYCLES),
             "TELEMETRY_EVERY": str(knee_main.TELEMETRY_EVERY),

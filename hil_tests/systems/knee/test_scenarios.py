@@ -126,3 +126,27 @@ def test_one_seed_gives_the_same_bus_log_and_serial_log_byte_for_byte(tmp_path):
     (tmp_path / "c").mkdir()
     run_knee(KneeSetup("walk", duration_s=2.5, seed=8), tmp_path / "c")
     assert digest(tmp_path / "c" / "gui.bin") != runs[0][1]  # the seed does reach the wearer
+
+
+def test_a_controller_too_slow_for_its_1_ms_cycle_overruns_says_so_and_fails(tmp_path):
+    """The main controller with 170,000 cycles more a cycle (0.85 ms at 200 MHz on top of its
+    150 us and the encoders' 72 us: more than its 1 ms): the verdict's overrun row fails, and
+    its telemetry frames carry FLAG_OVERRUN, which the default controller's never do."""
+    from bench.systems.knee.host import read_serial_log
+    from firmware_emulators.firmware.knee import telemetry as T
+
+    def flags(workdir: Path) -> list[int]:
+        _, data = read_serial_log(workdir / "gui.bin")
+        return [sample.flags for sample in T.StreamDecoder().feed(bytes(data))]
+
+    for name in ("slow", "normal"):
+        (tmp_path / name).mkdir()
+    slow = walk(RunRequest(tmp_path / "slow", 3.7),
+                variant={"main_params": (("extra_cycles", "170000"),)})
+    overruns = by_name(slow)["main controller overruns"]
+    assert not overruns.passed and overruns.value > 100
+    slow_flags = flags(tmp_path / "slow")
+    assert len(slow_flags) > 50
+    assert all(f & T.FLAG_OVERRUN for f in slow_flags[5:])
+    walk(RunRequest(tmp_path / "normal", 3.7))
+    assert not any(f & T.FLAG_OVERRUN for f in flags(tmp_path / "normal"))

@@ -19,7 +19,8 @@
  * Declared cycles (at 200 MHz): the control ISR's base and fuzzy work (controlISR's),
  * COST_TELEMETRY for the telemetry frame every TELEMETRY_EVERY cycles and COST_SCI_BYTE per byte
  * still waiting for the FIFO (charged); the encoders' SPI transfers take their own time. The
- * build gives these (firmware_emulators/firmware/knee/main.py) and SUPERVISION_CYCLES. */
+ * build gives these (firmware_emulators/firmware/knee/main.py) and SUPERVISION_CYCLES, and
+ * EXTRA_CYCLES a cycle (the board's param extra_cycles: a slower variant, 0 by default). */
 #include <math.h>
 #include <stdbool.h>
 
@@ -151,7 +152,8 @@ __interrupt void controlISR(void)
         send_status();
         telemetry_queue(&knee, HIL_getBusTimeNs() / 1000000U);
     }
-    HIL_chargeCycles((report ? COST_TELEMETRY : 0U) + COST_SCI_BYTE * telemetry_top_up(SCIA_BASE));
+    HIL_chargeCycles(EXTRA_CYCLES + (report ? COST_TELEMETRY : 0U) +
+                     COST_SCI_BYTE * telemetry_top_up(SCIA_BASE));
 }
 
 void main(void)
