@@ -157,3 +157,30 @@ def test_a_blocking_write_an_isr_cannot_finish_stops_the_board(tmp_path: Path) -
                      r"stopped at \S+/Talker\.c:7, bus time 0\.001000 s: "
                      r"SCI_writeCharBlockingFIFO: SCI-A's transmit FIFO is full in an ISR",
                      str(failed.value))
+
+
+def test_autobaud_waits_for_an_a_and_then_receives_at_the_links_rate(tmp_path: Path) -> None:
+    """TI's SCI examples built with AUTOBAUD: an SCI set to 9,600 baud on a 115,200 link
+    locks its rate at the first 'A' or 'a' (SCI_lockAutobaud, in main() before EINT, as they
+    call it); the bytes before it are not received, the 'A' and every byte after it are."""
+    talker = TALKER.replace(MESSAGE.decode(), "xyz" + MESSAGE.decode()[:61])
+    listener = echo(baud=9600).replace("    EINT;", "    SCI_lockAutobaud(SCIA_BASE);\n    EINT;")
+    done = run(tmp_path, talker, listener)
+    reports = [m for m in frames(done.log_path) if m[1] == 0x200]
+    assert [bytes(data) for _, _, data, _ in reports] == [bytes((k, b)) for k, b in
+                                                          enumerate(MESSAGE[:61])]
+    # the 'A' is the talker's 4th byte: it ends 4 bytes' time in, and is read then
+    starts = [report_start(end, data) for end, _, data, _ in reports]
+    assert [abs(start - (k + 4) * BYTE_NS) <= 1 for k, start in enumerate(starts)] == \
+        [True] * 61
+    assert done.boards["Echo"]["sci"]["A"] == {"received": 61, "overruns": 0,
+                                               "framing_errors": 0}
+
+
+def test_autobaud_on_the_loopback_stops_the_board(tmp_path: Path) -> None:
+    listener = echo().replace("    SCI_enableModule(SCIA_BASE);\n",
+                              "    SCI_enableModule(SCIA_BASE);\n    SCI_enableLoopback(SCIA_BASE);\n"
+                              "    SCI_lockAutobaud(SCIA_BASE);\n", 1)
+    with pytest.raises(BenchError) as caught:
+        run(tmp_path, TALKER, listener)
+    assert "SCI_lockAutobaud" in str(caught.value) and "needs a wired link" in str(caught.value)

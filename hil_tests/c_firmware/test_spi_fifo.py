@@ -165,8 +165,8 @@ def test_what_cannot_be_met_stops_the_board_with_its_call_and_line(tmp_path: Pat
     cases = {
         "empty": ("    SPI_readDataBlockingFIFO(SPIA_BASE);\n",
                   "SPI_readDataBlockingFIFO", "no word is on its way"),
-        "nonfifo": ("    SPI_enableInterrupt(SPIA_BASE, SPI_INT_RX_DATA_TX_EMPTY);\n",
-                    "SPI_enableInterrupt", "not emulated by hil-bench"),
+        "flags": ("    SPI_enableInterrupt(SPIA_BASE, 0x0020);\n",
+                  "SPI_enableInterrupt", "SPI interrupt flags 0x0020"),
         "mixed": ("    SPI_writeDataBlockingNonFIFO(SPIA_BASE, 1);\n",
                   "SPI_writeDataBlockingNonFIFO", "has its FIFOs on"),
     }

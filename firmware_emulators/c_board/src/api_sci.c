@@ -172,6 +172,21 @@ uint16_t hil_SCI_read(HilSite site, uint32_t base, int block)
     return byte;
 }
 
+void hil_SCI_lockAutobaud(HilSite site, uint32_t base)
+{
+    HIL_API;
+    SciModule *s = ready(base, &site);
+    int k = (int)(s - HIL_B->sci);
+    if (!s->attached || s->loopback)
+        hil_site_stop(&site, "SCI-%c: autobaud needs a wired link (sci = { %c = \"LINK\" }), "
+                      "not the loopback: the 'A' comes from the other end", 'A' + k, 'A' + k);
+    if (hil_on_runtime_thread())
+        hil_site_stop(&site, "SCI-%c: autobaud in an ISR: bus time stands still there, no "
+                      "byte can come; lock it from main()", 'A' + k);
+    s->autobaud = 1;
+    while (s->autobaud) hil_background_poll();
+}
+
 void hil_SCI_readCharArray(HilSite site, uint32_t base, void *array, int word, uint16_t length)
 {
     for (uint16_t i = 0; i < length; i++) {

@@ -5,6 +5,7 @@
 static struct { int configured, enabled, width; } state[N_SPI];
 
 static uint16_t take(const HilSite *site, int k, int block);
+static void write_word(const HilSite *site, int k, uint16_t word, const char *buffer);
 
 /* a word written left-justified, as it comes in: right-justified */
 static uint16_t justified(uint16_t data, int width)
@@ -78,6 +79,10 @@ void hil_SPI_writeDataBlockingNonFIFO(HilSite site, uint32_t base, uint16_t data
         hil_site_stop(&site, "SPI-%c has its FIFOs on: SPI_writeDataBlockingFIFO or "
                       "SPI_writeDataNonBlocking", 'A' + k);
     int width = state[k].width;
+    if (HIL_B->spi[k].int_enable & SPI_RX_DATA_TX_EMPTY) { /* (its end raises SPIINT) */
+        write_word(&site, k, justified(data, width), "transmit buffer");
+        return;
+    }
     if (HIL_B->spi[k].loopback) { /* (what goes out comes back) */
         hil_spi_charge(HIL_B, k, width);
         HIL_B->spi[k].received = justified(data, width);
@@ -171,15 +176,24 @@ void hil_SPI_write(HilSite site, uint32_t base, uint16_t data, int block)
     int k = enabled(base, &site);
     if (block) need_fifo(k, "SPI_writeDataBlockingFIFO", &site);
     uint16_t word = justified(data, state[k].width);
-    while (block && hil_spi_tx_level(HIL_B, k) >= SPI_FIFO) { /* (FIFOs on: need_fifo) */
+    if (block) write_word(&site, k, word, "transmit FIFO");
+    else hil_spi_push(HIL_B, k, word); /* (into a full FIFO: lost, as on the chip) */
+}
+
+/* a blocking write: it waits for room in bus time (in main(); an ISR's words start at its
+ * end, so there it cannot) */
+static void write_word(const HilSite *site, int k, uint16_t word, const char *buffer)
+{
+    int depth = HIL_B->spi[k].fifo ? SPI_FIFO : 1;
+    while (hil_spi_tx_level(HIL_B, k) >= depth) {
         int64_t room = hil_spi_tx_room_at(HIL_B, k);
         if (hil_on_runtime_thread() || room == NO_WAKE)
-            hil_site_stop(&site, "SPI-%c's transmit FIFO is full in an ISR: bus time stands "
-                          "still there (its words start at its end); write at most 16 words "
-                          "an ISR, or from main()", 'A' + k);
+            hil_site_stop(site, "SPI-%c's %s is full in an ISR: bus time stands still there "
+                          "(its words start at its end); write at most %d word%s an ISR, or "
+                          "from main()", 'A' + k, buffer, depth, depth > 1 ? "s" : "");
         hil_background_wait(room);
     }
-    hil_spi_push(HIL_B, k, word); /* (non-blocking into a full FIFO: lost, as on the chip) */
+    hil_spi_push(HIL_B, k, word);
 }
 
 static uint16_t take(const HilSite *site, int k, int block)
@@ -212,11 +226,11 @@ void hil_SPI_interrupts(HilSite site, uint32_t base, uint32_t intFlags, int on)
 {
     HIL_API;
     int k = module_of(base, &site);
-    if (intFlags & (SPI_INT_RX_OVERRUN | SPI_INT_RX_DATA_TX_EMPTY))
-        hil_site_stop(&site, "SPI interrupt flags 0x%04X: the non-FIFO interrupts "
-                      "(SPI_INT_RX_OVERRUN, SPI_INT_RX_DATA_TX_EMPTY) are not emulated by "
-                      "hil-bench; use the FIFO's (SPI_INT_RXFF, SPI_INT_RXFF_OVERFLOW, "
-                      "SPI_INT_TXFF)", (unsigned)intFlags);
+    if (intFlags & ~(uint32_t)(SPI_INT_RX_OVERRUN | SPI_INT_RX_DATA_TX_EMPTY | SPI_INT_RXFF |
+                               SPI_INT_RXFF_OVERFLOW | SPI_INT_TXFF))
+        hil_site_stop(&site, "SPI interrupt flags 0x%04X: SPI_INT_RX_OVERRUN, "
+                      "SPI_INT_RX_DATA_TX_EMPTY, SPI_INT_RXFF, SPI_INT_RXFF_OVERFLOW, "
+                      "SPI_INT_TXFF", (unsigned)intFlags);
     SpiModule *s = &HIL_B->spi[k];
     hil_spi_interrupts(HIL_B, k, on ? s->int_enable | (int)intFlags
                                     : s->int_enable & ~(int)intFlags);

@@ -96,6 +96,7 @@ typedef struct {
 /* its FIFOs (model_spi_fifo.c): 16 words each way; interrupt flags as driverlib's SPI_INT_* */
 #define SPI_FIFO 16
 #define SPI_RX_OVERRUN 0x01
+#define SPI_RX_DATA_TX_EMPTY 0x02
 #define SPI_RXFF 0x04
 #define SPI_RXFF_OVERFLOW 0x08
 #define SPI_TXFF 0x10
@@ -115,7 +116,7 @@ typedef struct {
     int64_t shift_free; /* when the shifter is free */
     uint16_t rx[SPI_FIFO];
     int rx_head, rx_n;
-    int int_enable, flags;          /* SPI_RXFF / SPI_RXFF_OVERFLOW / SPI_TXFF */
+    int int_enable, flags;          /* SPI_RX_OVERRUN .. SPI_TXFF */
     int tx_int_level, rx_int_level; /* TXFFIL, RXFFIL */
     IntLines ints;                  /* its interrupt lines, and its pending EV_SPI */
 } SpiModule;
@@ -148,6 +149,7 @@ typedef struct {
     int rx_head, rx_n;
     uint64_t received, overruns, framing_errors;
     int loopback;                 /* its transmitter wired to its receiver, not to the link */
+    int autobaud; /* SCI_lockAutobaud waits: no byte is received until an 'A' or 'a' */
     int int_enable, flags;        /* SCI_* interrupt enables; TXFF / RXFF / RXERR latched */
     int tx_int_level, rx_int_level; /* the FIFO interrupt levels (TXFFIL, RXFFIL) */
     IntLines ints;                /* its interrupt lines, and its pending EV_SCI */

@@ -10,6 +10,8 @@
  * link's receives every byte garbled: counted as a framing error and dropped. In loopback
  * (SCI_enableLoopback) its transmitter is wired to its own receiver: a byte goes nowhere
  * else and arrives in its receive FIFO as its stop bit ends, at the SCI's own baud rate.
+ * While SCI_lockAutobaud waits, bytes other than 'A' and 'a' are not received; the first of
+ * those locks the SCI to the link's rate (whatever SCI_setConfig said) and is received.
  * Its interrupts are model_sci_int.c's. */
 #include <string.h>
 
@@ -142,6 +144,11 @@ void hil_sci_byte(Board *b, int k, uint8_t byte)
 {
     SciModule *s = &b->sci[k];
     if (s->loopback) return; /* (its receiver hears its own transmitter only) */
+    if (s->autobaud) { /* (the chip measures the 'A' or 'a' and takes the link's rate) */
+        if (byte != 'A' && byte != 'a') return;
+        s->autobaud = 0;
+        s->baud = s->link_baud;
+    }
     if (s->baud != s->link_baud) s->framing_errors++;
     else receive(s, byte);
     hil_sci_update(b, k);

@@ -13,8 +13,13 @@
  *   until cleared. TXFF reaches the PIE on the module's TX line, RXFF and RXFFOVF on its RX
  *   line (INT_SPIA_RX/TX .. INT_SPIC_RX/TX), when the line rises;
  * - without the FIFOs the same holds with one-word buffers (SPITXBUF, SPIRXBUF): a word
- *   written non-blocking goes out while the CPU goes on, one that finds SPIRXBUF unread is
- *   lost (OVERRUN); the blocking non-FIFO write is the polled word of model_spi.c;
+ *   written non-blocking goes out while the CPU goes on, one that finds SPIRXBUF unread
+ *   overwrites it (OVERRUN, latched: the older word is lost); INT_FLAG (SPI_INT_RX_DATA_TX_EMPTY) is set while SPIRXBUF holds
+ *   a word not yet read. Both reach the PIE on the module's RX line (SPIINT is SPIRXINT
+ *   without the FIFOs), SPIINTENA and OVERRUNINTENA their enables. Clearing INT_FLAG is
+ *   driverlib's software reset: the unread word and OVERRUN go with it. The blocking
+ *   non-FIFO write is the polled word of model_spi.c, unless SPIINTENA is set: then the word
+ *   goes out as a non-blocking one, and its end raises the interrupt;
  * - the loopback (SPI_enableLoopback) receives each word sent; otherwise the device on the
  *   module's chip select answers (an encoder's frame, zeros from nothing), at the word's end.
  *
@@ -27,7 +32,7 @@ static const uint32_t RX_VECTOR[N_SPI] = {0x0601, 0x0603, 0x0609};
 static const uint32_t TX_VECTOR[N_SPI] = {0x0602, 0x0604, 0x060A};
 
 #define LATCHED (SPI_RXFF | SPI_RXFF_OVERFLOW | SPI_TXFF | SPI_RX_OVERRUN)
-#define RX_FLAGS (SPI_RXFF | SPI_RXFF_OVERFLOW)
+#define RX_FLAGS (SPI_RXFF | SPI_RXFF_OVERFLOW | SPI_RX_OVERRUN | SPI_RX_DATA_TX_EMPTY)
 
 /* now, for the model: in an ISR its start (bus time stands still there) */
 static int64_t now_of(const Board *b) { return b->in_isr ? b->isr_start : b->now; }
@@ -54,8 +59,12 @@ static void drain(Board *b, int k)
     int done = 0;
     while (done < s->n_way && s->start[done] >= 0 && s->end[done] <= now_of(b)) {
         uint16_t word = s->loopback ? s->out[done] : hil_spi_clock(b, k, 0, s->width);
-        if (s->rx_n == depth(s)) s->flags |= s->fifo ? SPI_RXFF_OVERFLOW : SPI_RX_OVERRUN;
-        else s->rx[(s->rx_head + s->rx_n++) % SPI_FIFO] = word;
+        if (s->rx_n < depth(s)) s->rx[(s->rx_head + s->rx_n++) % SPI_FIFO] = word;
+        else if (s->fifo) s->flags |= SPI_RXFF_OVERFLOW; /* (the new word is lost) */
+        else { /* (SPIRXBUF is overwritten: the word not read is lost) */
+            s->rx[s->rx_head] = word;
+            s->flags |= SPI_RX_OVERRUN;
+        }
         done++;
     }
     if (!done) return;
@@ -87,7 +96,7 @@ static int conditions(Board *b, int k)
 {
     SpiModule *s = &b->spi[k];
     int now = 0;
-    if (!s->fifo) return 0;
+    if (!s->fifo) return hil_spi_rx_level(b, k) ? SPI_RX_DATA_TX_EMPTY : 0;
     if (hil_spi_tx_level(b, k) <= s->tx_int_level) now |= SPI_TXFF;
     if (s->rx_n >= s->rx_int_level) now |= SPI_RXFF;
     return now;
@@ -211,7 +220,7 @@ void hil_spi_loopback(Board *b, int k, int on) { b->spi[k].loopback = on; }
 
 void hil_spi_interrupts(Board *b, int k, int enable)
 {
-    b->spi[k].int_enable = enable & (SPI_RXFF | SPI_RXFF_OVERFLOW | SPI_TXFF);
+    b->spi[k].int_enable = enable & (RX_FLAGS | SPI_TXFF);
     update(b, k);
 }
 
@@ -225,6 +234,12 @@ void hil_spi_int_levels(Board *b, int k, int tx, int rx)
 void hil_spi_clear(Board *b, int k, int flags)
 {
     SpiModule *s = &b->spi[k];
+    drain(b, k);
+    if (flags & SPI_RX_DATA_TX_EMPTY && !s->fifo) { /* (the software reset driverlib does) */
+        if (s->rx_n) s->received = s->rx[s->rx_head];
+        s->rx_n = s->rx_head = 0;
+        flags |= SPI_RX_OVERRUN;
+    }
     s->flags &= ~(flags & LATCHED);
     s->ints.lines = lines_of(s); /* (the line falls: a flag its level sets again raises it) */
     update(b, k);

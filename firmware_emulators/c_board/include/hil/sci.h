@@ -137,7 +137,10 @@ void hil_SCI_getFIFOInterruptLevel(HilSite site, uint32_t base, SCI_TxFIFOLevel 
                                    SCI_RxFIFOLevel *rxLevel);
 #define SCI_getFIFOInterruptLevel(base, tx, rx) HIL_SCI(SCI_getFIFOInterruptLevel, base, tx, rx)
 
-HIL_NOT_EMULATED(SCI_lockAutobaud);
+/* autobaud: main() waits (in bus time) for an 'A' or 'a' on the SCI's link; the bytes before
+ * it are not received; then the SCI runs at the link's rate and has that byte in its FIFO */
+void hil_SCI_lockAutobaud(HilSite site, uint32_t base);
+#define SCI_lockAutobaud(base) HIL_SCI(SCI_lockAutobaud, base)
 HIL_NOT_EMULATED(SCI_setParityMode);
 
 #endif
