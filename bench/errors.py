@@ -67,3 +67,14 @@ class RunInterrupted(BenchError):
         super().__init__(f"interrupted by {signal_name} at {bus_s:g} s of bus time")
         self.signal_name, self.bus_s, self.log_path = signal_name, bus_s, log_path
         self.lines = lines  # the run's CAN lines, in the log's channel order
+
+
+class BoardFailed(BenchError):
+    """A board's process ended badly (a C firmware's crash, hang or stop, a Python board's
+    exception) while the run went on to its end: the message names it, and the run's log, kept
+    to the end, goes with it so that the command can keep it for the user."""
+
+    def __init__(self, message: str, log_path: object | None,
+                 lines: tuple[str, ...] = ()) -> None:
+        super().__init__(message)
+        self.log_path, self.lines = log_path, lines  # the lines in the log's channel order

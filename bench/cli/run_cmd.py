@@ -18,11 +18,12 @@ from bench.cli.run_options import (
     check_history,
     keep_history,
     keep_html,
+    keep_log_of_failed,
     keep_what_was_run,
     machine_from_args,
 )
 from bench.decode.logs import copy_log
-from bench.errors import ConfigError, RunInterrupted
+from bench.errors import BoardFailed, ConfigError, RunInterrupted
 from bench.interrupts import interrupting_signal, raise_on_termination
 from bench.systems.fault_plan import parse_faults
 from bench.systems.request import RunRequest
@@ -136,6 +137,8 @@ def run(args: argparse.Namespace) -> int:
             verdict = s.run(replace(request, workdir=Path(tmp)), **options)
         except RunInterrupted as stop:
             return keep_what_was_run(args, "scenario", s.name, options, stop)
+        except BoardFailed as failed:
+            raise keep_log_of_failed(args, failed) from None
         except KeyboardInterrupt:
             print(f"{s.name}: interrupted by {interrupting_signal()} before bus time started; "
                   "nothing was run", file=sys.stderr)

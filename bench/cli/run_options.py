@@ -12,7 +12,7 @@ from typing import Any
 
 from bench.bus.paths import check_listen_path
 from bench.cli.exit_codes import INTERRUPTED
-from bench.errors import ConfigError, RunInterrupted
+from bench.errors import BoardFailed, ConfigError, RunInterrupted
 from bench.systems.machine import MachineOptions, parse_buses
 from bench.systems.placement import parse_placement
 
@@ -103,6 +103,18 @@ def keep_what_was_run(args: argparse.Namespace, kind: str, name: str,
     print(f"{name}: interrupted by {stop.signal_name} at {stop.bus_s:g}{of} s of bus time; "
           "no verdict" + (f"; kept {', '.join(kept)}" if kept else ""), file=sys.stderr)
     return INTERRUPTED
+
+
+def keep_log_of_failed(args: argparse.Namespace, failed: BoardFailed) -> BoardFailed:
+    """A run whose board failed went on to its end: its ``--log`` is kept (what led to the
+    failure is in it), and the error says so."""
+    from bench.decode.logs import copy_log
+
+    if getattr(args, "log", None) is None or failed.log_path is None:
+        return failed
+    copy_log(Path(str(failed.log_path)), args.log, failed.lines)
+    return BoardFailed(f"{failed}\n(the run went on to its end: its log is kept in {args.log})",
+                       failed.log_path, failed.lines)
 
 
 def keep_history(args: argparse.Namespace, source: str, report: Any,

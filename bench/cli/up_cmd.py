@@ -19,11 +19,12 @@ from bench.cli.run_options import (
     check_history,
     keep_history,
     keep_html,
+    keep_log_of_failed,
     keep_what_was_run,
     machine_from_args,
 )
 from bench.decode.logs import copy_log
-from bench.errors import RunInterrupted
+from bench.errors import BoardFailed, RunInterrupted
 from bench.interrupts import interrupting_signal, raise_on_termination
 from bench.systems.report import add_realtime_conditions, system_report, system_verdict
 from bench.systems.request import RunRequest
@@ -78,6 +79,8 @@ def run(args: argparse.Namespace) -> int:
         except RunInterrupted as stop:
             args.duration = system.duration_s
             return keep_what_was_run(args, "system", system.name, {}, stop)
+        except BoardFailed as failed:
+            raise keep_log_of_failed(args, failed) from None
         except KeyboardInterrupt:
             print(f"{system.name}: interrupted by {interrupting_signal()} before bus time "
                   "started", file=sys.stderr)

@@ -11,7 +11,7 @@ from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
-from bench.errors import BenchError
+from bench.errors import BoardFailed
 from bench.procs import Child
 from bench.systems import external
 from bench.systems.c_board_process import alone, c_boards_process
@@ -72,15 +72,18 @@ def ends(output: str, keep: int = 1500) -> str:
     return f"{head}\n[... {len(output) - len(head) - len(tail)} characters ...]\n{tail}"
 
 
-def board_reports(children: list[Child], reports: dict[str, Path],
-                  plan: FaultPlan) -> dict[str, dict[str, Any]]:
+def board_reports(children: list[Child], reports: dict[str, Path], plan: FaultPlan,
+                  log_path: Path | None = None,
+                  lines: tuple[str, ...] = ()) -> dict[str, dict[str, Any]]:
     """Every process ended well (a board crashed on purpose was killed: its report says
-    so), and what each board reported."""
+    so), and what each board reported; else the first that did not, with the run's log
+    (``log_path``, its ``lines``), which went on to its end."""
     failed = [(c.name, code, c.output) for c in children
               if (code := c.wait(timeout=30)) != 0
               and not (code == -signal.SIGKILL and c.name in plan.crashed)]
     if failed:
         name, code, output = failed[0]
-        raise BenchError(f"{name} exited with code {code}:\n{ends(output)}")
+        kept = log_path if log_path is not None and log_path.is_file() else None
+        raise BoardFailed(f"{name} exited with code {code}:\n{ends(output)}", kept, lines)
     return {name: json.loads(path.read_text()) if path.is_file() else {"crashed": True}
             for name, path in reports.items()}

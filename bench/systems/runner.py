@@ -232,7 +232,8 @@ def _run(system: System, workdir: Path, clock: str, socket: Path, pin: bool, pro
         for child in children:  # a python-can program on an external bus does not see the end
             if child.name in on_external:
                 child.stop()
-        boards = board_reports(children + on_buses, reports, plan)
+        boards = board_reports(children + on_buses, reports, plan, log_path,
+                               tuple(line.name for line in system.lines))
         report = runner_keys(kernel.report(), cpus, scheduling, plan)
         bridges.close()
         if heard is not None:

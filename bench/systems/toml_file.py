@@ -247,7 +247,7 @@ def board(check: Checker, data: Any, where: str, lines: set[str], links: set[str
         raise check.fail(f"{where}.model", f"unknown board model {model!r} (allowed: "
                                            f"{', '.join(BOARDS)})")
     can = wiring(check, item, "can", where, f"the {spec.part} has no CAN module",
-                 spec.can_modules, "line", lines)
+                 spec.can_modules, "line", lines, shared=isinstance(item.get("firmware"), dict))
     sci = wiring(check, item, "sci", where, f"the {spec.part} has no SCI", spec.sci,
                  "serial link", links)
     firmware: str | CFirmware = check.get(item, "firmware", where, (str, dict))
@@ -289,8 +289,11 @@ def board(check: Checker, data: Any, where: str, lines: set[str], links: set[str
 
 
 def wiring(check: Checker, item: dict[str, Any], key: str, where: str, missing: str,
-           has: tuple[str, ...], kind: str, declared: set[str]) -> dict[str, str]:
-    """A board's ``can`` or ``sci`` table: each of its peripherals on a declared line/link."""
+           has: tuple[str, ...], kind: str, declared: set[str],
+           shared: bool = False) -> dict[str, str]:
+    """A board's ``can`` or ``sci`` table: each of its peripherals on a declared line/link;
+    ``shared``: two may be on one (a C board's CAN-A and CAN-B, which its runtime puts on one
+    port of the kernel, as TI's can_ex3_external_transmit wires them)."""
     table = check.strings(item, key, where)
     for peripheral, target in table.items():
         if peripheral.upper() not in has:
@@ -300,11 +303,12 @@ def wiring(check: Checker, item: dict[str, Any], key: str, where: str, missing: 
             raise check.fail(f"{where}.{key}.{peripheral}", f"no {kind} {target!r} is declared "
                                                             f"({kind}s: "
                                                             f"{', '.join(sorted(declared))})")
-    shared = sorted({t for t in table.values() if list(table.values()).count(t) > 1})
-    if shared:  # (a participant has one port on each line or link of the kernel)
-        on = ", ".join(p for p, t in table.items() if t == shared[0])
-        raise check.fail(f"{where}.{key}", f"{on} are all on {kind} {shared[0]!r}: each of a "
-                                           f"board's modules needs a {kind} of its own")
+    twice = sorted({t for t in table.values() if list(table.values()).count(t) > 1})
+    if twice and not shared:  # (a participant has one port on each line or link of the kernel)
+        on = ", ".join(p for p, t in table.items() if t == twice[0])
+        also = " (a C board's CAN modules may share one)" if key == "can" else ""
+        raise check.fail(f"{where}.{key}", f"{on} are all on {kind} {twice[0]!r}: each of a "
+                                           f"board's modules needs a {kind} of its own{also}")
     return table
 
 

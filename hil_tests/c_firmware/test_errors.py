@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import can
 import pytest
 
 from hil_tests.c_firmware.c_systems import HEAD, c_system, up
@@ -82,6 +83,20 @@ def test_a_crash_in_an_isr_names_the_signal_and_the_isr(tmp_path: Path) -> None:
     assert code != 0
     assert ("board Node (TMS320F28379D): firmware crashed with SEGV in ISR tickISR at bus time "
             "0.001000 s") in output, output
+
+
+def test_a_crashed_boards_run_keeps_its_log(tmp_path: Path) -> None:
+    """The run goes on to its end when a board crashes: --log keeps what led to it."""
+    crash = timer_board(SEND_N + "    if (n == 3) *(volatile int *)NULL = n;\n")
+    system = c_system(tmp_path, {"Node": ("f28379d", crash), "Listener": ("f28379d", LISTENER)})
+    log = tmp_path / "kept.blf"
+    done = up(system, "--log", log)
+    assert done.returncode != 0
+    assert "firmware crashed with SEGV in ISR tickISR at bus time 0.003000 s" in done.stderr
+    assert f"its log is kept in {log}" in done.stderr
+    # the frames of the first two ISRs; the third's would have left at its end, which it
+    # never reached
+    assert [m.arbitration_id for m in can.LogReader(str(log))] == [0x100] * 2
 
 
 def test_a_crash_in_main_is_named_so(tmp_path: Path) -> None:

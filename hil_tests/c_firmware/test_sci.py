@@ -179,7 +179,8 @@ def test_autobaud_waits_for_an_a_and_then_receives_at_the_links_rate(tmp_path: P
 
 def test_autobaud_on_the_loopback_stops_the_board(tmp_path: Path) -> None:
     listener = echo().replace("    SCI_enableModule(SCIA_BASE);\n",
-                              "    SCI_enableModule(SCIA_BASE);\n    SCI_enableLoopback(SCIA_BASE);\n"
+                              "    SCI_enableModule(SCIA_BASE);\n"
+                              "    SCI_enableLoopback(SCIA_BASE);\n"
                               "    SCI_lockAutobaud(SCIA_BASE);\n", 1)
     with pytest.raises(BenchError) as caught:
         run(tmp_path, TALKER, listener)

@@ -39,6 +39,26 @@ void hil_CAN_initModule(HilSite site, uint32_t base)
     module(base, &site)->started = 0;
 }
 
+/* on a line CAN-A and CAN-B share, each acknowledges the other's frames once both run: the
+ * port's acknowledging changes with either's start (model_can.c) */
+static void started(HilSite site, uint32_t base, int on)
+{
+    CanModule *mod = module(base, &site);
+    mod->started = on;
+    if (hil_can_shares_line(HIL_B, (int)(mod - HIL_B->can))) mod->filters_dirty = 1;
+}
+
+/* what one port cannot do for one of two modules alone */
+static void not_shared(HilSite site, uint32_t base, const char *what)
+{
+    CanModule *mod = module(base, &site);
+    int m = (int)(mod - HIL_B->can);
+    if (hil_can_shares_line(HIL_B, m))
+        hil_site_stop(&site, "CAN-%c shares its line with CAN-%c: %s is not emulated by "
+                      "hil-bench for one of two modules on a line (wire them to lines of "
+                      "their own)", 'A' + m, 'A' + (1 - m), what);
+}
+
 void hil_CAN_selectClockSource(HilSite site, uint32_t base, CAN_ClockSource source)
 {
     HIL_API;
@@ -79,7 +99,7 @@ void hil_CAN_setBitTiming(HilSite site, uint32_t base, uint16_t prescaler,
 void hil_CAN_startModule(HilSite site, uint32_t base)
 {
     HIL_API;
-    module(base, &site)->started = 1;
+    started(site, base, 1);
 }
 
 void hil_CAN_setupMessageObject(HilSite site, uint32_t base, uint32_t objID, uint32_t msgID,
@@ -89,13 +109,16 @@ void hil_CAN_setupMessageObject(HilSite site, uint32_t base, uint32_t objID, uin
     HIL_API;
     object(base, objID, &site);
     int ext = frame == CAN_MSG_FRAME_EXT;
-    if (msgID > (ext ? 0x1FFFFFFFu : 0x7FFu))
-        hil_site_stop(&site, "identifier 0x%X does not fit a%s frame", (unsigned)msgID,
-                      ext ? "n extended" : " standard");
+    int m = hil_can_index(base, &site);
+    uint32_t bits = ext ? 0x1FFFFFFFu : 0x7FFu;
+    if (msgID & ~bits) { /* the chip keeps the identifier's low 11 or 29 bits (its ARB field),
+                          * as TI's can_ex3 relies on with 0x95555555: counted in the report */
+        HIL_B->can[m].ids_cut++;
+        msgID &= bits;
+    }
     if (msgLen > 8) hil_site_stop(&site, "a length of %u bytes: a CAN frame holds 0..8", msgLen);
     /* TX and RXTX_REMOTE (answers remote frames) transmit; RX and TX_REMOTE receive, and a
      * request of theirs is a remote frame; only transmit objects keep the length given */
-    int m = hil_can_index(base, &site);
     int tx = msgType == CAN_MSG_OBJ_TYPE_TX || msgType == CAN_MSG_OBJ_TYPE_RXTX_REMOTE;
     hil_can_setup(HIL_B, m, (int)objID, tx, msgID, ext, msgIDMask,
                   (flags & CAN_MSG_OBJ_USE_ID_FILTER) != 0,
@@ -258,6 +281,7 @@ void hil_CAN_enableTestMode(HilSite site, uint32_t base, uint16_t mode)
 {
     HIL_API;
     CanModule *mod = module(base, &site);
+    not_shared(site, base, "a test mode");
     if (mode != CAN_TEST_LBACK && mode != CAN_TEST_EXL && mode != CAN_TEST_SILENT &&
         mode != (CAN_TEST_LBACK | CAN_TEST_SILENT))
         hil_site_stop(&site, "test mode 0x%X: the bench emulates CAN_TEST_LBACK (internal "
@@ -284,6 +308,7 @@ void hil_CAN_enableRetry(HilSite site, uint32_t base)
 void hil_CAN_disableRetry(HilSite site, uint32_t base)
 {
     HIL_API;
+    not_shared(site, base, "one-shot (CAN_disableRetry)");
     module(base, &site)->one_shot = 1;
     module(base, &site)->filters_dirty = 1;
 }

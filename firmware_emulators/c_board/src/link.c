@@ -90,7 +90,8 @@ int hil_link_open(const char *line, uint32_t *bitrate)
 void hil_link_filters(int line, const uint32_t (*entries)[3], int n, int accept_all,
                       int wake_on_tx, int port_flags)
 {
-    uint8_t out[4 + 64 * 9] = {FILTER};
+    enum { MAX_ENTRIES = 2 * N_MODULES * N_OBJECTS }; /* (two modules may share a line) */
+    uint8_t out[4 + MAX_ENTRIES * 9] = {FILTER};
     uint16_t index = (uint16_t)line;
     memcpy(out + 1, &index, 2);
     /* (only the entries marked FILTER_WAKE wake the board: model_can.c marks those whose
@@ -99,7 +100,7 @@ void hil_link_filters(int line, const uint32_t (*entries)[3], int n, int accept_
                        FILTER_WAKE_LISTED |
                        (wake_on_tx ? FILTER_WAKE_ON_TX : 0) | port_flags);
     size_t at = 4;
-    for (int i = 0; i < n && i < 64; i++, at += 9) {
+    for (int i = 0; i < n && i < MAX_ENTRIES; i++, at += 9) {
         memcpy(out + at, &entries[i][0], 4);
         memcpy(out + at + 4, &entries[i][1], 4);
         out[at + 8] = (uint8_t)entries[i][2];

@@ -265,6 +265,7 @@ typedef struct {
     int one_shot;     /* CAN_disableRetry: a frame gets one attempt */
     int64_t delay_ns; /* fault: frames leave this much after their ISR */
     uint64_t dropped, aborted, busy, suppressed;
+    uint64_t ids_cut; /* identifiers set up wider than the frame's: the chip's bits kept */
     int test_mode;      /* CAN_TEST_MODE_* */
     int64_t bitrate;    /* its line's (for the internal loop) */
     int64_t loop_free;  /* when the internal loop's wire is free */
@@ -365,6 +366,7 @@ int hil_can_take(Board *b, int m, int n); /* 1 if it held unread data; clears it
 void hil_can_record(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
                     const uint8_t *data);
 void hil_can_flush_filters(Board *b);
+int hil_can_shares_line(const Board *b, int m); /* CAN-A and CAN-B on one line */
 uint32_t hil_can_line_id(const CanModule *mod, int line); /* INT0ID, INT1ID */
 void hil_can_update_line(Board *b, int m);
 void hil_can_isr_ended(Board *b, int64_t end);

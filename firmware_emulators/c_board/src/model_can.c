@@ -100,8 +100,50 @@ static int needs_confirmations(const Board *b, const CanModule *mod)
     return 0;
 }
 
+/* the modules on module m's line (two when a board's CAN-A and CAN-B share one: one port for
+ * both, the way the kernel sees one node); the first of them, and how many */
+static int sharing(const Board *b, int m, int *first)
+{
+    int n = 0;
+    *first = -1;
+    for (int k = 0; k < N_MODULES; k++)
+        if (b->can[k].attached && b->can[k].line == b->can[m].line) {
+            if (*first < 0) *first = k;
+            n++;
+        }
+    return n;
+}
+
+int hil_can_shares_line(const Board *b, int m) { int first; return sharing(b, m, &first) > 1; }
+
+/* one module's receive objects as filter entries: all of them (wake 0), then those that wake
+ * the board (wake 1), appended at ``entries + n``; the new count */
+static int object_entries(const CanModule *mod, int wake, uint32_t (*entries)[3], int n)
+{
+    for (int k = 1; k <= N_OBJECTS; k++) {
+        const MsgObject *o = &mod->obj[k];
+        if (!o->used || (o->tx && !o->rmten) ||
+            (wake && !o->rxie && !o->rmten && !mod->wake_on_all_rx))
+            continue; /* (an auto-answer object is woken by its remote frames) */
+        entries[n][0] = o->id;
+        entries[n][1] = o->use_mask ? o->mask & full_mask(o->ext) : full_mask(o->ext);
+        entries[n][2] = (uint32_t)((o->ext ? FILTER_EXT : FILTER_STD) | (wake ? FILTER_WAKE : 0));
+        n++;
+    }
+    return n;
+}
+
+static int port_flags(const CanModule *mod)
+{
+    int mode = mod->test_mode;
+    int port = mode & (CAN_TEST_MODE_SILENT | CAN_TEST_MODE_LBACK) ? PORT_SILENT
+             : mode & CAN_TEST_MODE_EXL ? PORT_SELF_ACK : 0;
+    return port | (mod->one_shot ? PORT_ONE_SHOT : 0);
+}
+
 void hil_can_flush_filters(Board *b)
 {
+    int dirty[N_MODULES] = {0};
     for (int m = 0; m < N_MODULES; m++) {
         CanModule *mod = &b->can[m];
         if (!mod->attached) continue;
@@ -111,29 +153,32 @@ void hil_can_flush_filters(Board *b)
         int wake_on_all_rx = b->background_live;
         if (wake_on_tx != mod->wake_on_tx || wake_on_all_rx != mod->wake_on_all_rx)
             mod->filters_dirty = 1;
-        if (!mod->filters_dirty) continue;
         mod->wake_on_tx = wake_on_tx;
         mod->wake_on_all_rx = wake_on_all_rx;
+        int first;
+        sharing(b, m, &first);
+        dirty[first] |= mod->filters_dirty;
         mod->filters_dirty = 0;
-        uint32_t entries[2 * N_OBJECTS][3];
-        int n = 0;
+    }
+    for (int m = 0; m < N_MODULES; m++) { /* (one FILTER a line: its modules' objects) */
+        if (!dirty[m]) continue;
+        uint32_t entries[2 * N_MODULES * N_OBJECTS][3];
+        int n = 0, wake_on_tx = 0, started = 0, flags = 0;
         for (int wake = 0; wake < 2; wake++)
-            for (int k = 1; k <= N_OBJECTS; k++) {
-                MsgObject *o = &mod->obj[k];
-                if (!o->used || (o->tx && !o->rmten) ||
-                    (wake && !o->rxie && !o->rmten && !wake_on_all_rx))
-                    continue; /* (an auto-answer object is woken by its remote frames) */
-                entries[n][0] = o->id;
-                entries[n][1] = o->use_mask ? o->mask & full_mask(o->ext) : full_mask(o->ext);
-                entries[n][2] = (uint32_t)((o->ext ? FILTER_EXT : FILTER_STD) |
-                                           (wake ? FILTER_WAKE : 0));
-                n++;
+            for (int k = m; k < N_MODULES; k++)
+                if (b->can[k].attached && b->can[k].line == b->can[m].line)
+                    n = object_entries(&b->can[k], wake, entries, n);
+        for (int k = m; k < N_MODULES; k++)
+            if (b->can[k].attached && b->can[k].line == b->can[m].line) {
+                wake_on_tx |= b->can[k].wake_on_tx;
+                started += b->can[k].started;
+                flags |= port_flags(&b->can[k]); /* (a shared line's: none, api_can.c) */
             }
-        int mode = mod->test_mode;
-        int port = mode & (CAN_TEST_MODE_SILENT | CAN_TEST_MODE_LBACK) ? PORT_SILENT
-                 : mode & CAN_TEST_MODE_EXL ? PORT_SELF_ACK : 0;
-        b->ops->filters(b, mod->line, (const uint32_t(*)[3])entries, n, wake_on_tx,
-                        port | (mod->one_shot ? PORT_ONE_SHOT : 0));
+        if (started > 1) { /* the other module acknowledges, and hears each frame at its end */
+            flags |= PORT_SELF_ACK;
+            wake_on_tx = 1;
+        }
+        b->ops->filters(b, b->can[m].line, (const uint32_t(*)[3])entries, n, wake_on_tx, flags);
     }
 }
 
@@ -383,24 +428,45 @@ static void error_record(Board *b, int m, int64_t t, const uint8_t *info)
     hil_can_update_line(b, m);
 }
 
+/* which of the modules on ``line`` has a frame of this identifier on its way (-1: none) */
+static int sender_of(const Board *b, int line, uint32_t id, int ext)
+{
+    for (int m = 0; m < N_MODULES; m++) {
+        const CanModule *mod = &b->can[m];
+        if (!mod->attached || mod->line != line) continue;
+        for (int k = 0; k < mod->n_awaiting; k++)
+            if (mod->obj[mod->awaiting[k]].id == id && mod->obj[mod->awaiting[k]].ext == ext)
+                return m;
+    }
+    return -1;
+}
+
+/* A record of ``line`` for every module on it: a frame of another node is each one's; an error
+ * record too (the port's counters are both modules'); a confirmation is its sender's, and a
+ * frame the other module on a shared line hears as any node would. */
 void hil_can_record(Board *b, int line, int64_t t, uint32_t id, uint8_t flags, uint8_t dlc,
                     const uint8_t *data)
 {
+    int ext = flags & FLAG_EXTENDED ? 1 : 0;
+    int sender = flags & FLAG_OWN ? sender_of(b, line, id, ext) : -1;
     for (int m = 0; m < N_MODULES; m++) {
         CanModule *mod = &b->can[m];
         if (!mod->attached || mod->line != line) continue;
-        int ext = flags & FLAG_EXTENDED ? 1 : 0;
         if (flags & FLAG_ERROR) {
             error_record(b, m, t, data);
-        } else if (flags & FLAG_OWN) {
+        } else if (flags & FLAG_OWN && (m == sender || sender < 0)) {
             confirmed(b, m, id, ext, flags & FLAG_ABORT ? 1 : 0);
             /* external loopback: its own frame comes back to its receive objects */
             if ((mod->test_mode & CAN_TEST_MODE_EXL) && !(flags & FLAG_ABORT))
                 arrived(b, m, t, id, flags, dlc, data);
+            if (sender < 0) return; /* (none awaited it: the first module's, as before) */
+        } else if (flags & FLAG_OWN) { /* the other module's frame, heard on the wire */
+            if (!(flags & FLAG_ABORT) && mod->started &&
+                !(mod->test_mode & CAN_TEST_MODE_LBACK))
+                arrived(b, m, t, id, (uint8_t)(flags & ~FLAG_OWN), dlc, data);
         } else if (!(mod->test_mode & CAN_TEST_MODE_LBACK)) { /* (internal: deaf to the line) */
             arrived(b, m, t, id, flags, dlc, data);
         }
-        return;
     }
 }
 

@@ -86,8 +86,17 @@ void hil_attach_modules(void)
         const char *line = hil_options.can_lines[m];
         if (!line) continue;
         hil_rt.line_names[m] = line;
-        hil_can_attach(HIL_B, m, hil_link_open(line, &hil_rt.line_bitrates[m]));
-        hil_link_filters(HIL_B->can[m].line, NULL, 0, 0, 1, 0); /* nothing until objects are set up */
+        int shared = -1; /* (an earlier module on the same line: one port, both on it) */
+        for (int other = 0; other < m; other++)
+            if (hil_options.can_lines[other] && !strcmp(hil_options.can_lines[other], line))
+                shared = other;
+        if (shared >= 0) {
+            hil_rt.line_bitrates[m] = hil_rt.line_bitrates[shared];
+            hil_can_attach(HIL_B, m, HIL_B->can[shared].line);
+        } else {
+            hil_can_attach(HIL_B, m, hil_link_open(line, &hil_rt.line_bitrates[m]));
+            hil_link_filters(HIL_B->can[m].line, NULL, 0, 0, 1, 0); /* (none until set up) */
+        }
         HIL_B->can[m].bitrate = hil_rt.line_bitrates[m];
         HIL_B->can[m].filters_dirty = 0;
         HIL_B->can[m].wake_on_tx = 1;
@@ -151,6 +160,8 @@ static void can_report(FILE *out)
                 (unsigned long long)rx);
         if (mod->aborted) fprintf(out, ", \"aborted\": %llu", (unsigned long long)mod->aborted);
         if (mod->busy) fprintf(out, ", \"busy\": %llu", (unsigned long long)mod->busy);
+        if (mod->ids_cut)
+            fprintf(out, ", \"ids_cut\": %llu", (unsigned long long)mod->ids_cut);
         fputs("}", out);
         first = 0;
     }

@@ -1,0 +1,93 @@
+"""CAN-A and CAN-B of one C board on the same line, as TI's can_ex3_external_transmit wires a
+LaunchPad's two transceivers together: one port of the kernel carries both, each module hears
+the other's frames as any node would and acknowledges them, so a lone board's frames go out
+without an error; a confirmation is its sender's. What one port cannot do for one of two
+modules alone (a test mode, one-shot) stops the board naming it."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import can
+
+from hil_tests.c_firmware.c_systems import c_system, isr, run, starts, up
+from hil_tests.c_firmware.firmware_snippets import SEND_N, timer_board
+
+ECHO = """
+static uint16_t echoed;
+
+__interrupt void canbISR(void)
+{
+    uint32_t cause = CAN_getInterruptCause(CANB_BASE);
+    if (cause == 1) {
+        uint16_t data[8];
+        CAN_readMessage(CANB_BASE, 1, data);
+        CAN_sendMessage(CANB_BASE, 2, 2, data);
+        echoed++;
+        CAN_clearInterruptStatus(CANB_BASE, 1);
+    }
+    CAN_clearGlobalInterruptStatus(CANB_BASE, CAN_GLOBAL_INT_CANINT0);
+    Interrupt_clearACKGroup(INTERRUPT_ACK_GROUP9);
+}
+"""
+
+CANB_SETUP = """    CAN_initModule(CANB_BASE);
+    CAN_setBitRate(CANB_BASE, DEVICE_SYSCLK_FREQ, 500000, 20);
+    CAN_setupMessageObject(CANB_BASE, 1, 0x100, CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_RX, 0,
+                           CAN_MSG_OBJ_RX_INT_ENABLE, 8);
+    CAN_setupMessageObject(CANB_BASE, 2, 0x200, CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_TX, 0,
+                           CAN_MSG_OBJ_NO_FLAGS, 2);
+    CAN_enableInterrupt(CANB_BASE, CAN_INT_IE0);
+    CAN_enableGlobalInterrupt(CANB_BASE, CAN_GLOBAL_INT_CANINT0);
+    CAN_startModule(CANB_BASE);
+    Interrupt_register(INT_CANB0, &canbISR);
+    Interrupt_enable(INT_CANB0);
+"""
+
+BOTH = 'A = "bus", B = "bus"'
+
+
+def test_each_module_hears_and_acknowledges_the_others_frames(tmp_path: Path) -> None:
+    node = timer_board(SEND_N, globals_=ECHO, setup=CANB_SETUP)
+    logs = []
+    for attempt in range(2):
+        done = run(tmp_path / str(attempt), {"Node": ("f28379d", node)}, can=BOTH,
+                   firmware={"isr_cycles": "{ canbISR = 2000 }"})
+        messages = list(can.LogReader(str(done.log_path)))
+        # no other node is on the line: each frame was acknowledged by the other module
+        assert [m for m in messages if m.is_error_frame] == []
+        requests = [m for m in messages if m.arbitration_id == 0x100]
+        replies = [m for m in messages if m.arbitration_id == 0x200]
+        assert len(requests) == len(replies) == 99
+        assert [r.data for r in replies] == [q.data for q in requests]
+        # CAN-B's ISR runs at the end of CAN-A's frame and its reply leaves 10 us later (2,000
+        # cycles at 200 MHz); CAN-A's timer frames keep their 1 ms grid
+        assert starts(done.log_path, 0x100) == [k * 1000 + 5 for k in range(1, 100)]
+        ends = [round(q.timestamp * 1e6) for q in requests]
+        assert [s - e for s, e in zip(starts(done.log_path, 0x200), ends, strict=True)] == \
+            [10] * 99
+        assert isr(done, "Node", "canbISR")["runs"] == 99
+        # (CAN-A receives CAN-B's replies too, but has no object for them: dropped)
+        logs.append(done.log_path.read_bytes())
+    assert logs[0] == logs[1]
+
+
+def test_a_test_mode_on_a_shared_line_stops_the_board(tmp_path: Path) -> None:
+    node = timer_board(SEND_N, globals_=ECHO, setup=CANB_SETUP.replace(
+        "    CAN_startModule(CANB_BASE);\n",
+        "    CAN_enableTestMode(CANB_BASE, CAN_TEST_EXL);\n    CAN_startModule(CANB_BASE);\n"))
+    done = up(c_system(tmp_path, {"Node": ("f28379d", node)}, can=BOTH))
+    lines = [line for line in done.stderr.splitlines() if "CAN_enableTestMode" in line]
+    assert done.returncode != 0 and lines, done.stderr
+    assert "CAN-B shares its line with CAN-A" in lines[0] and "Node.c:" in lines[0]
+
+
+def test_python_firmware_keeps_one_line_a_module(tmp_path: Path) -> None:
+    path = c_system(tmp_path, {"Node": ("f28379d", "")}, can=BOTH)
+    text = path.read_text()
+    start = text.index("firmware = {")
+    path.write_text(text[:start] + 'firmware = "nowhere:setup"\n')
+    done = up(path)
+    assert done.returncode == 2
+    assert "A, B are all on line 'bus'" in done.stderr
+    assert "(a C board's CAN modules may share one)" in done.stderr
