@@ -14,6 +14,7 @@ from typing import Any
 from bench.errors import BoardFailed
 from bench.procs import Child
 from bench.systems import external
+from bench.systems.bridged import is_stand_in
 from bench.systems.c_board_process import alone, c_boards_process
 from bench.systems.fault_plan import FaultPlan
 from bench.systems.model import Board, System
@@ -37,8 +38,11 @@ def board_processes(system: System, boards: list[Board], placement: str, socket:
 
     moved = buses or {}
     c_boards = [b for b in boards if isinstance(b.firmware, CFirmware)]
-    for group in groups(c_boards, placement, plan, alone):  # C boards: their hosts
-        yield c_boards_process(group, system, socket, reports, plan)
+    for bridged in (False, True):  # C boards: their hosts; those of a bridged line packed by it
+        chosen = [b for b in c_boards
+                  if any(is_stand_in(line) for line in b.can.values()) == bridged]
+        for group in groups(chosen, placement, plan, alone, bridged):
+            yield c_boards_process(group, system, socket, reports, plan)
     python_boards = [b for b in boards if not isinstance(b.firmware, CFirmware)]
     for index, group in enumerate(groups(python_boards, placement, plan, lambda b: False,
                                          bool(moved))):

@@ -42,7 +42,9 @@ def board_groups(boards: Sequence[Board], placement: str, on_buses: bool = False
     Boards on python-can buses (``on_buses``, real time) are ``packed`` one process per bus:
     the boards of a line wake at the same wall-clock moments, and in two processes the
     machine's scheduling puts one's frames a cycle behind the other's (TRANSP's host counted
-    12-73 late cycles of 4,000 with two processes, none with one; docs/performance.md)."""
+    12-73 late cycles of 4,000 with two processes, none with one; docs/performance.md).
+    So are C boards on a line that stands for one (bench/systems/bridged.py): on the kernel,
+    but their frames cross to the bus in real time."""
     if placement == PER_BOARD:
         return [[board] for board in boards]
     if placement == PACKED and on_buses:
