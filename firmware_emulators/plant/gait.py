@@ -50,9 +50,10 @@ def fourier_derivatives(coefficients: np.ndarray, cycle_phase: float,
                         order: int = 2) -> tuple[float, ...]:
     """The series and its first ``order`` derivatives with respect to the cycle phase (0..1)."""
     angle = 2 * math.pi * cycle_phase
-    out = [float(coefficients[0])] + [0.0] * order
-    for n in range(1, (len(coefficients) - 1) // 2 + 1):
-        a, b = coefficients[2 * n - 1], coefficients[2 * n]
+    values = coefficients.tolist()  # (Python floats: numpy's scalars are slow to index and add)
+    out = [values[0]] + [0.0] * order
+    for n in range(1, (len(values) - 1) // 2 + 1):
+        a, b = values[2 * n - 1], values[2 * n]
         c, s = math.cos(n * angle), math.sin(n * angle)
         w = 2 * math.pi * n
         out[0] += a * c + b * s

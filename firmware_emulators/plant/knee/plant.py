@@ -24,6 +24,11 @@ STEP_NS = 1_000_000
 CELLS = ("heel", "meta", "toe")
 MAIN, EHA = "Main", "Eha"
 SPEED_COMMAND = f"{EHA}.speed_cmd"
+# what the sensors publish (made once: a step publishes each)
+HIP_LEFT, HIP_RIGHT, KNEE = f"{MAIN}.hip_left", f"{MAIN}.hip_right", f"{MAIN}.knee"
+CELL_SIGNALS = tuple(tuple(f"{MAIN}.{side}_{cell}" for cell in CELLS)
+                     for side in ("left", "right"))
+LVDT, PRESSURE, MOTOR_RPM = f"{EHA}.lvdt", f"{EHA}.pressure", f"{EHA}.motor_rpm"
 
 
 class KneePlant:
@@ -36,10 +41,10 @@ class KneePlant:
         self.legs = self.motion.at(0.0)
         self._wearer = self._wearer_stroke_m()
         self.eha = Eha(self._wearer)
-        self.truth: dict[str, list[float]] = {k: [] for k in (
-            "t", "left_stance", "right_stance", "hip_left", "hip_right", "wearer_knee",
-            "exo_knee", "stroke_mm", "wearer_stroke_mm", "motor_rpm", "pressure_bar",
-            "speed_cmd_rpm")}
+        self.columns = ("t", "left_stance", "right_stance", "hip_left", "hip_right",
+                        "wearer_knee", "exo_knee", "stroke_mm", "wearer_stroke_mm", "motor_rpm",
+                        "pressure_bar", "speed_cmd_rpm")
+        self.rows: list[tuple[float, ...]] = []  # one a step (a row is cheaper than 12 lists)
 
     def _wearer_stroke_m(self) -> float:
         return min(P.STROKE_MM, max(0.0, geometry.stroke_mm(self.legs[0].knee))) / 1000
@@ -54,19 +59,24 @@ class KneePlant:
         values = (self.t, float(left.stance), float(right.stance), left.hip, right.hip,
                   left.knee, geometry.knee_deg(self.eha.x * 1000), self.eha.x * 1000,
                   wearer * 1000, self.eha.rpm, self.eha.pressure_bar, speed_cmd_rpm)
-        for key, value in zip(self.truth, values, strict=True):
-            self.truth[key].append(float(value))
+        self.rows.append(tuple(map(float, values)))
+
+    @property
+    def truth(self) -> dict[str, list[float]]:
+        """Each column of the truth, step by step."""
+        columns = list(zip(*self.rows, strict=True)) or [()] * len(self.columns)
+        return {key: list(column) for key, column in zip(self.columns, columns, strict=True)}
 
     def sensors(self) -> dict[str, float]:
         left, right = self.legs
-        out = {f"{MAIN}.hip_left": left.hip, f"{MAIN}.hip_right": right.hip,
-               f"{MAIN}.knee": geometry.knee_deg(self.eha.x * 1000)}
-        for side, leg in (("left", left), ("right", right)):
-            for cell, kgf in zip(CELLS, leg.cells_kgf, strict=True):
-                out[f"{MAIN}.{side}_{cell}"] = P.kgf_to_volts(kgf)
-        out[f"{EHA}.lvdt"] = self.eha.x * 1000 * P.LVDT_V_PER_MM
-        out[f"{EHA}.pressure"] = P.pressure_volts(self.eha.pressure_bar)
-        out[f"{EHA}.motor_rpm"] = self.eha.rpm
+        out = {HIP_LEFT: left.hip, HIP_RIGHT: right.hip,
+               KNEE: geometry.knee_deg(self.eha.x * 1000)}
+        for names, leg in zip(CELL_SIGNALS, self.legs, strict=True):
+            for name, kgf in zip(names, leg.cells_kgf, strict=True):
+                out[name] = P.kgf_to_volts(kgf)
+        out[LVDT] = self.eha.x * 1000 * P.LVDT_V_PER_MM
+        out[PRESSURE] = P.pressure_volts(self.eha.pressure_bar)
+        out[MOTOR_RPM] = self.eha.rpm
         return out
 
     def save_truth(self, path: Path, until_s: float | None = None) -> None:

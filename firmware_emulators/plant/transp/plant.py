@@ -38,6 +38,9 @@ JOINTS = tuple(joint.title() for joint in P.JOINTS)
 RPM_PER_RAD_S = P.N * 60 / (2 * math.pi)  # the motor's speed for the joint's
 TRUTH = ("q_h", "q_e", "hri", "sensor", "motor", "current")
 MODES = ("exo-off", "transparent", "no-exo")
+SENSOR_PINS = ("pot", "torque", "current_monitor", "speed_monitor")
+POT_HALF_RANGE_DEG = P.POT_RANGE_DEG / 2
+VOLTS_PER_KGF = P.ADC_FULL_SCALE_V / P.FSR_FULL_SCALE_KGF
 
 
 class TranspPlant:
@@ -66,12 +69,15 @@ class TranspPlant:
         for leg in self.legs:
             leg.exo = mode != "no-exo"
             leg.worn = self.motion.worn
-        self.truth: dict[str, list[float]] = {"t": [], "phase_left": [], "phase_right": [],
-                                              "on_ground_left": [], "on_ground_right": []}
-        for leg_name in LEGS:
-            for joint in JOINTS:
-                for what in TRUTH:
-                    self.truth[f"{leg_name}_{joint}_{what}".lower()] = []
+        self.columns = ["t", "phase_left", "phase_right", "on_ground_left", "on_ground_right",
+                        *(f"{leg_name}_{joint}_{what}".lower() for leg_name in LEGS
+                          for joint in JOINTS for what in TRUTH)]
+        self.rows: list[tuple[float, ...]] = []  # one a step (a row is cheaper than 41 lists)
+        # each node's signal names and each ankle's insole's, made once
+        self._names = [[tuple(f"{joint}{leg_name}.{pin}" for pin in SENSOR_PINS)
+                        for joint in JOINTS] for leg_name in LEGS]
+        self._insoles = [(f"Ankle{leg_name}.fsr_heel", f"Ankle{leg_name}.fsr_toe")
+                         for leg_name in LEGS]
 
     def advance(self, dt: float, inputs: Sequence[float]) -> None:
         """``inputs``: current set-point and enable of each node, left hip first."""
@@ -85,32 +91,37 @@ class TranspPlant:
         self._record()
 
     def _record(self) -> None:
-        values = [self.t, self.motion.phase(0), self.motion.phase(1),
-                  float(self.motion.on_ground(0)), float(self.motion.on_ground(1))]
+        motion = self.motion
+        values = [self.t, motion.phase(0), motion.phase(1), float(motion.on_ground(0)),
+                  float(motion.on_ground(1))]
         for leg in self.legs:
+            q_e = leg.q_e if leg.exo else leg.q_h
             for j in range(3):
-                values += [leg.q_h[j], leg.q_e[j] if leg.exo else leg.q_h[j], leg.hri[j],
-                           leg.sensor[j], leg.motor[j], leg.current[j]]
-        for key, value in zip(self.truth, values, strict=True):
-            self.truth[key].append(float(value))
+                values += (leg.q_h[j], q_e[j], leg.hri[j], leg.sensor[j], leg.motor[j],
+                           leg.current[j])
+        self.rows.append(tuple(map(float, values)))
+
+    @property
+    def truth(self) -> dict[str, list[float]]:
+        """Each column of the truth, step by step."""
+        columns = list(zip(*self.rows, strict=True)) or [()] * len(self.columns)
+        return {key: list(column) for key, column in zip(self.columns, columns, strict=True)}
 
     def sensors(self) -> dict[str, float]:
         out: dict[str, float] = {}
-        for k, (leg_name, leg) in enumerate(zip(LEGS, self.legs, strict=True)):
-            for j, joint in enumerate(JOINTS):
-                node = f"{joint}{leg_name}"
+        volts = P.bipolar_volts
+        for k, leg in enumerate(self.legs):
+            for j, (pot, torque, current, speed_monitor) in enumerate(self._names[k]):
                 angle = leg.q_e[j] if leg.exo else leg.q_h[j]
                 speed = leg.w_e[j] if leg.exo else 0.0
-                out[f"{node}.pot"] = P.bipolar_volts(P.deg(angle), P.POT_RANGE_DEG / 2)
-                out[f"{node}.torque"] = P.bipolar_volts(leg.sensor[j], P.TORQUE_RANGE_NM)
-                out[f"{node}.current_monitor"] = P.bipolar_volts(leg.current[j],
-                                                                 P.CURRENT_MONITOR_A)
-                out[f"{node}.speed_monitor"] = P.bipolar_volts(speed * RPM_PER_RAD_S,
-                                                               P.SPEED_MONITOR_RPM)
+                out[pot] = volts(P.deg(angle), POT_HALF_RANGE_DEG)
+                out[torque] = volts(leg.sensor[j], P.TORQUE_RANGE_NM)
+                out[current] = volts(leg.current[j], P.CURRENT_MONITOR_A)
+                out[speed_monitor] = volts(speed * RPM_PER_RAD_S, P.SPEED_MONITOR_RPM)
             heel, toe = self.motion.insole_kgf(k, self.subject.mass_kg)
-            volts_per_kgf = P.ADC_FULL_SCALE_V / P.FSR_FULL_SCALE_KGF
-            out[f"Ankle{leg_name}.fsr_heel"] = min(P.ADC_FULL_SCALE_V, heel * volts_per_kgf)
-            out[f"Ankle{leg_name}.fsr_toe"] = min(P.ADC_FULL_SCALE_V, toe * volts_per_kgf)
+            heel_name, toe_name = self._insoles[k]
+            out[heel_name] = min(P.ADC_FULL_SCALE_V, heel * VOLTS_PER_KGF)
+            out[toe_name] = min(P.ADC_FULL_SCALE_V, toe * VOLTS_PER_KGF)
         return out
 
     def save_truth(self, path: Path, until_s: float | None = None) -> None:
