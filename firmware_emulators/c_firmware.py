@@ -19,9 +19,11 @@ import re
 import shutil
 import subprocess
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TypeVar
 
 from bench.errors import FirmwareBuildError
 from firmware_emulators import c_dbc
@@ -188,15 +190,34 @@ def build(firmware: CFirmware, spec: BoardSpec) -> Path:
         if not source.is_file():
             raise FirmwareBuildError(f"C source {source} does not exist")
     done = cache_root() / digest(firmware, spec)
-    return cached(done, [done / "board.so"],
-                   lambda work: _compile(with_dbc_code(firmware), spec, work))[0]
+    return cached(done, [done / "board.so"], lambda work: _compile(firmware, spec, work))[0]
 
 
-def with_dbc_code(firmware: CFirmware) -> CFirmware:
-    """``firmware`` with its DBCs' generated C among its sources and includes (generated
-    once per DBC content and cantools version, cached beside the builds)."""
-    if not firmware.dbc:
-        return firmware
+def build_all(boards: Sequence[tuple[CFirmware, BoardSpec]]) -> list[Path]:
+    """Each board's :func:`build`, as many at once as this process may use CPUs (a compiler
+    is a process of its own); the first failure in ``boards``' order is raised."""
+    return at_once([lambda board=board: build(*board) for board in boards])
+
+
+T = TypeVar("T")
+
+
+def at_once(jobs: Sequence[Callable[[], T]]) -> list[T]:
+    """Each job's result, run on as many threads as this process may use CPUs (each waits on
+    a compiler, a process of its own); the first failure in ``jobs``' order is raised."""
+    workers = max(1, min(len(jobs), len(os.sched_getaffinity(0))))
+    with ThreadPoolExecutor(workers) as pool:
+        return list(pool.map(lambda job: job(), jobs))
+
+
+def in_parallel(commands: Sequence[list[str]], cwd: Path) -> None:
+    """:func:`run_compiler` for each of ``commands``, at once."""
+    at_once([lambda argv=argv: run_compiler(argv, cwd) for argv in commands])
+
+
+def dbc_code(firmware: CFirmware) -> tuple[Path, list[Path]]:
+    """The folder of ``firmware``'s DBCs' generated C and its sources (generated once per DBC
+    content and cantools version, cached beside the builds)."""
     done = cache_root() / f"dbc-{c_dbc.dbc_digest(firmware.dbc)}"
     names = [c_dbc.c_name(dbc) for dbc in firmware.dbc]
 
@@ -205,8 +226,22 @@ def with_dbc_code(firmware: CFirmware) -> CFirmware:
             c_dbc.generate(dbc, work)
 
     cached(done, [done / f"{name}{suffix}" for name in names for suffix in (".h", ".c")], make)
-    return replace(firmware, sources=(*firmware.sources, *(done / f"{n}.c" for n in names)),
-                   include=(*firmware.include, done), dbc=())
+    return done, [done / f"{name}.c" for name in names]
+
+
+def dbc_objects(firmware: CFirmware, spec: BoardSpec) -> list[Path]:
+    """The DBCs' generated C compiled once for every firmware of a board model and variant
+    (it uses nothing of the firmware's own defines and includes), as the runtime is."""
+    folder, sources = dbc_code(firmware)
+    flags = [*_base_flags(firmware, spec), *VARIANTS[firmware.variant][1], *PIC, *COUNT_BLOCKS,
+             f"-I{folder}"]
+    done = cache_root() / f"dbc-objects-{content_digest(flags, [*sources, *_headers(folder)])}"
+
+    def make(work: Path) -> None:
+        in_parallel([[compiler(), *flags, "-c", str(source), "-o", str(work / f"{source.stem}.o")]
+                     for source in sources], work)
+
+    return cached(done, [done / f"{source.stem}.o" for source in sources], make)
 
 
 def run_compiler(argv: list[str], cwd: Path) -> None:
@@ -232,22 +267,23 @@ def runtime_objects(firmware: CFirmware, spec: BoardSpec) -> list[Path]:
     done = cache_root() / f"runtime-{content_digest(flags, inputs)}"
 
     def make(work: Path) -> None:
-        for source in RUNTIME:
-            run_compiler([cc, *flags, "-c", str(source), "-o", str(work / f"hil_{source.stem}.o")],
-                         work)
+        in_parallel([[cc, *flags, "-c", str(source), "-o", str(work / f"hil_{source.stem}.o")]
+                     for source in RUNTIME], work)
 
     return cached(done, [done / f"hil_{source.stem}.o" for source in RUNTIME], make)
 
 
 def _compile(firmware: CFirmware, spec: BoardSpec, workdir: Path) -> None:
+    objects = dbc_objects(firmware, spec) if firmware.dbc else []
+    if firmware.dbc:  # (its sources include the generated headers)
+        firmware = replace(firmware, include=(*firmware.include, dbc_code(firmware)[0]))
     cc, flags = compiler(), _flags(firmware, spec)
     own, link = VARIANTS[firmware.variant][1], VARIANTS[firmware.variant][0]
-    objects = []
     for index, source in enumerate(firmware.sources):
         obj = workdir / object_name(index)
         run_compiler([cc, *flags, *own, *PIC, *COUNT_BLOCKS, "-Dmain=hil_firmware_main", "-c",
                       str(source), "-o", str(obj)], workdir)
-        objects.append(obj)
+        objects.insert(index, obj)  # (the firmware's own first, as before)
     objects += runtime_objects(firmware, spec)
     # (-z now: every symbol bound at start, not at its first call inside a timed turn)
     # (-z defs: a call nothing defines fails here, named, not when the host loads it)

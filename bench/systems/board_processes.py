@@ -19,7 +19,8 @@ from bench.systems.c_board_process import alone, c_boards_process
 from bench.systems.fault_plan import FaultPlan
 from bench.systems.model import Board, System
 from bench.systems.placement import board_groups
-from firmware_emulators.c_firmware import CFirmware
+from firmware_emulators.boards.spec import board_spec
+from firmware_emulators.c_firmware import CFirmware, build_all
 
 NO_FAULTS = FaultPlan(())
 
@@ -38,6 +39,8 @@ def board_processes(system: System, boards: list[Board], placement: str, socket:
 
     moved = buses or {}
     c_boards = [b for b in boards if isinstance(b.firmware, CFirmware)]
+    build_all([(b.firmware, board_spec(b.model)) for b in c_boards  # (cached: at once, once)
+               if isinstance(b.firmware, CFirmware)])
     for bridged in (False, True):  # C boards: their hosts; those of a bridged line packed by it
         chosen = [b for b in c_boards
                   if any(is_stand_in(line) for line in b.can.values()) == bridged]
