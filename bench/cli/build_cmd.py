@@ -25,7 +25,7 @@ def run(args: argparse.Namespace) -> int:
     from bench.errors import ConfigError
     from bench.systems.toml_file import load_system
     from firmware_emulators.boards.spec import board_spec
-    from firmware_emulators.c_firmware import CFirmware, build
+    from firmware_emulators.c_firmware import CFirmware, build_all
     from firmware_emulators.c_host import host_executable
 
     system = with_variant(load_system(args.system), args)
@@ -37,9 +37,10 @@ def run(args: argparse.Namespace) -> int:
     if not built:
         raise ConfigError(f"{args.system}: no board{' ' + args.board if args.board else ''} "
                           "runs C firmware (firmware = { c = [...] })")
-    for board, firmware in built:
+    objects = build_all([(firmware, board_spec(board.model)) for board, firmware in built
+                         if isinstance(firmware, CFirmware)])
+    for (board, firmware), shared_object in zip(built, objects, strict=True):
         assert isinstance(firmware, CFirmware)
-        shared_object = build(firmware, board_spec(board.model))
         print(f"{board.name} ({board.model}{VARIANT_HELP.get(firmware.variant, '')}): "
               f"{shared_object}")
     for variant in sorted({firmware.variant for _, firmware in built}):

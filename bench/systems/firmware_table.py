@@ -1,10 +1,12 @@
 """A board's ``firmware = { c = [...], ... }`` in a system file: C sources compiled for the
 host against the bench's driverlib (:mod:`firmware_emulators.c_firmware`), built when the file
-is loaded, so that a compile error stops the run before anything starts."""
+is loaded (all of a file's boards at once), so that a compile error stops the run before
+anything starts."""
 
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -13,6 +15,7 @@ from firmware_emulators.c_firmware import (
     DEFAULT_BACKGROUND_BLOCKS,
     CFirmware,
     FirmwareBuildError,
+    at_once,
     build,
 )
 
@@ -51,13 +54,25 @@ def c_firmware(check: Checker, table: Any, where: str, base: Path, spec: BoardSp
         raise check.fail(f"{where}.background_blocks",
                          f"must be a whole number of basic blocks, 0 or more, not {background!r}")
     hang = check.get(item, "hang_s", where, (int, float), 10.0, positive=True)
-    firmware = CFirmware(sources, include, tuple(sorted(defines.items())),
-                         tuple(sorted(cycles.items())), background, float(hang), dbc=dbc)
-    try:
-        build(firmware, spec)
-    except FirmwareBuildError as exc:
-        raise check.fail(where, str(exc)) from None
-    return firmware
+    return CFirmware(sources, include, tuple(sorted(defines.items())),
+                     tuple(sorted(cycles.items())), background, float(hang), dbc=dbc)
+
+
+def build_boards(check: Checker, firmwares: Sequence[tuple[str, CFirmware, BoardSpec]]) -> None:
+    """Every C board of a file built (at once: firmware_emulators.c_firmware.at_once), before
+    anything runs; the first that fails, in the file's order, is the error, named by its key."""
+
+    def attempt(firmware: CFirmware, spec: BoardSpec) -> FirmwareBuildError | None:
+        try:
+            build(firmware, spec)
+        except FirmwareBuildError as exc:
+            return exc
+        return None
+
+    failures = at_once([lambda f=f, s=s: attempt(f, s) for _, f, s in firmwares])
+    for (where, _, _), failure in zip(firmwares, failures, strict=True):
+        if failure is not None:
+            raise check.fail(where, str(failure)) from None
 
 
 def _paths(check: Checker, item: dict[str, Any], key: str, where: str, base: Path,

@@ -18,7 +18,7 @@ from bench.contract.dbc import dbc_bitrate, load_dbc, resolve_dbc
 from bench.errors import ConfigError
 from bench.systems.fault_plan import check as check_fault
 from bench.systems.firmware_import import importable
-from bench.systems.firmware_table import c_firmware
+from bench.systems.firmware_table import build_boards, c_firmware
 from bench.systems.model import Board, CanLine, Limit, Process, SerialLink, System
 from bench.systems.placement import parse_placement
 from bench.user_files import input_file
@@ -109,6 +109,10 @@ def load_system(path: Path) -> System:
     if len(set(names)) != len(names):
         raise check.fail("the file", f"board {next(n for n in names if names.count(n) > 1)!r} "
                                      "is named twice")
+    from firmware_emulators.boards.spec import board_spec
+
+    build_boards(check, [(f"board[{i}].firmware", b.firmware, board_spec(b.model))
+                         for i, b in enumerate(boards) if isinstance(b.firmware, CFirmware)])
     processes = tuple(process(check, item, f"process[{i}]")
                       for i, item in enumerate(check.get(data, "process", "the file", list, [])))
     limits = tuple(limit(check, item, f"limit[{i}]", lines, {b.name for b in boards})
