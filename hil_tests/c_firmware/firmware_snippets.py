@@ -54,3 +54,40 @@ def plant(board):
 
     board.timer("publish", 1_000_000, publish, 100, first_ns=PHASE)
 '''.replace("PHASE", str(phase_ns)))
+
+
+def echo_isr(module: str = "A", name: str = "canISR") -> str:
+    """CAN-``module``'s line-0 ISR: the data of object 1 (0x100) sent back on object 2
+    (0x200)."""
+    base = f"CAN{module}_BASE"
+    return f"""
+__interrupt void {name}(void)
+{{
+    uint32_t cause = CAN_getInterruptCause({base});
+    if (cause == 1) {{
+        uint16_t data[8];
+        CAN_readMessage({base}, 1, data);
+        CAN_sendMessage({base}, 2, 2, data);
+        CAN_clearInterruptStatus({base}, 1);
+    }}
+    CAN_clearGlobalInterruptStatus({base}, CAN_GLOBAL_INT_CANINT0);
+    Interrupt_clearACKGroup(INTERRUPT_ACK_GROUP9);
+}}
+"""
+
+
+def echo_setup(module: str = "A", name: str = "canISR") -> str:
+    """CAN-``module`` set up for :func:`echo_isr`: object 1 receives 0x100 with its interrupt,
+    object 2 sends 0x200, the ISR on line 0."""
+    base = f"CAN{module}_BASE"
+    return f"""    CAN_initModule({base});
+    CAN_setupMessageObject({base}, 1, 0x100, CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_RX, 0,
+                           CAN_MSG_OBJ_RX_INT_ENABLE, 8);
+    CAN_setupMessageObject({base}, 2, 0x200, CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_TX, 0,
+                           CAN_MSG_OBJ_NO_FLAGS, 2);
+    CAN_enableInterrupt({base}, CAN_INT_IE0);
+    CAN_enableGlobalInterrupt({base}, CAN_GLOBAL_INT_CANINT0);
+    CAN_startModule({base});
+    Interrupt_register(INT_CAN{module}0, &{name});
+    Interrupt_enable(INT_CAN{module}0);
+"""

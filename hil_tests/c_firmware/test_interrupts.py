@@ -10,7 +10,13 @@ from pathlib import Path
 import can
 
 from hil_tests.c_firmware.c_systems import HEAD, isr, run, starts
-from hil_tests.c_firmware.firmware_snippets import LISTENER, SEND_N, timer_board
+from hil_tests.c_firmware.firmware_snippets import (
+    LISTENER,
+    SEND_N,
+    echo_isr,
+    echo_setup,
+    timer_board,
+)
 from hil_tests.reference_wire import reference_frame_bits
 
 
@@ -57,38 +63,8 @@ def test_an_isr_longer_than_its_period_overruns_and_loses_interrupts(tmp_path: P
     assert begun[:3] == [2500, 4000, 5500]  # back to back, 1.5 ms apart
 
 
-RESPONDER = HEAD + """
-__interrupt void canISR(void)
-{
-    uint32_t cause = CAN_getInterruptCause(CANA_BASE);
-    if (cause == 1) {
-        uint16_t data[8];
-        CAN_readMessage(CANA_BASE, 1, data);
-        CAN_sendMessage(CANA_BASE, 2, 2, data);
-        CAN_clearInterruptStatus(CANA_BASE, 1);
-    }
-    CAN_clearGlobalInterruptStatus(CANA_BASE, CAN_GLOBAL_INT_CANINT0);
-    Interrupt_clearACKGroup(INTERRUPT_ACK_GROUP9);
-}
-
-void main(void)
-{
-    Interrupt_initModule();
-    CAN_initModule(CANA_BASE);
-    CAN_setupMessageObject(CANA_BASE, 1, 0x100, CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_RX, 0,
-                           CAN_MSG_OBJ_RX_INT_ENABLE, 8);
-    CAN_setupMessageObject(CANA_BASE, 2, 0x200, CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_TX, 0,
-                           CAN_MSG_OBJ_NO_FLAGS, 2);
-    CAN_enableInterrupt(CANA_BASE, CAN_INT_IE0);
-    CAN_enableGlobalInterrupt(CANA_BASE, CAN_GLOBAL_INT_CANINT0);
-    CAN_startModule(CANA_BASE);
-    Interrupt_register(INT_CANA0, &canISR);
-    Interrupt_enable(INT_CANA0);
-    EINT;
-    for (;;) {
-    }
-}
-"""
+RESPONDER = (HEAD + echo_isr() + "\nvoid main(void)\n{\n    Interrupt_initModule();\n"
+             + echo_setup() + "    EINT;\n    for (;;) {\n    }\n}\n")
 
 
 def test_a_receive_interrupt_runs_at_the_frames_end(tmp_path: Path) -> None:

@@ -11,38 +11,10 @@ from pathlib import Path
 import can
 
 from hil_tests.c_firmware.c_systems import c_system, isr, run, starts, up
-from hil_tests.c_firmware.firmware_snippets import SEND_N, timer_board
+from hil_tests.c_firmware.firmware_snippets import SEND_N, echo_isr, echo_setup, timer_board
 
-ECHO = """
-static uint16_t echoed;
-
-__interrupt void canbISR(void)
-{
-    uint32_t cause = CAN_getInterruptCause(CANB_BASE);
-    if (cause == 1) {
-        uint16_t data[8];
-        CAN_readMessage(CANB_BASE, 1, data);
-        CAN_sendMessage(CANB_BASE, 2, 2, data);
-        echoed++;
-        CAN_clearInterruptStatus(CANB_BASE, 1);
-    }
-    CAN_clearGlobalInterruptStatus(CANB_BASE, CAN_GLOBAL_INT_CANINT0);
-    Interrupt_clearACKGroup(INTERRUPT_ACK_GROUP9);
-}
-"""
-
-CANB_SETUP = """    CAN_initModule(CANB_BASE);
-    CAN_setBitRate(CANB_BASE, DEVICE_SYSCLK_FREQ, 500000, 20);
-    CAN_setupMessageObject(CANB_BASE, 1, 0x100, CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_RX, 0,
-                           CAN_MSG_OBJ_RX_INT_ENABLE, 8);
-    CAN_setupMessageObject(CANB_BASE, 2, 0x200, CAN_MSG_FRAME_STD, CAN_MSG_OBJ_TYPE_TX, 0,
-                           CAN_MSG_OBJ_NO_FLAGS, 2);
-    CAN_enableInterrupt(CANB_BASE, CAN_INT_IE0);
-    CAN_enableGlobalInterrupt(CANB_BASE, CAN_GLOBAL_INT_CANINT0);
-    CAN_startModule(CANB_BASE);
-    Interrupt_register(INT_CANB0, &canbISR);
-    Interrupt_enable(INT_CANB0);
-"""
+# CAN-B answers each frame of CAN-A's timer on the same line
+ECHO, CANB_SETUP = echo_isr("B", "canbISR"), echo_setup("B", "canbISR")
 
 BOTH = 'A = "bus", B = "bus"'
 
