@@ -19,6 +19,7 @@ import re
 import shutil
 import subprocess
 import tempfile
+import threading
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
@@ -163,8 +164,23 @@ def digest(firmware: CFirmware, spec: BoardSpec) -> str:
 
 def cached(done: Path, outputs: list[Path], make: Callable[[Path], None]) -> list[Path]:
     """``outputs`` (paths under ``done``), made by ``make(folder)`` unless all are there: in
-    a folder of its own, renamed whole into place (a racing build of the same digest leaves
-    one whole folder)."""
+    a folder of its own, renamed whole into place (a racing build of the same digest in
+    another process leaves one whole folder; in this one, a folder is made by one thread
+    while the others wait for it)."""
+    with _building(done):  # (boards built at once share the runtime's: it is made once)
+        return _made(done, outputs, make)
+
+
+_locks: dict[Path, threading.Lock] = {}
+_locks_lock = threading.Lock()
+
+
+def _building(done: Path) -> threading.Lock:
+    with _locks_lock:
+        return _locks.setdefault(done, threading.Lock())
+
+
+def _made(done: Path, outputs: list[Path], make: Callable[[Path], None]) -> list[Path]:
     if all(path.is_file() for path in outputs):
         return outputs
     done.parent.mkdir(parents=True, exist_ok=True)
@@ -229,9 +245,10 @@ def dbc_code(firmware: CFirmware) -> tuple[Path, list[Path]]:
     return done, [done / f"{name}.c" for name in names]
 
 
-def dbc_objects(firmware: CFirmware, spec: BoardSpec) -> list[Path]:
+def dbc_objects(firmware: CFirmware, spec: BoardSpec) -> tuple[Path, list[Path]]:
     """The DBCs' generated C compiled once for every firmware of a board model and variant
-    (it uses nothing of the firmware's own defines and includes), as the runtime is."""
+    (it uses nothing of the firmware's own defines and includes), as the runtime is: the
+    folder of its headers, and the objects."""
     folder, sources = dbc_code(firmware)
     flags = [*_base_flags(firmware, spec), *VARIANTS[firmware.variant][1], *PIC, *COUNT_BLOCKS,
              f"-I{folder}"]
@@ -241,7 +258,7 @@ def dbc_objects(firmware: CFirmware, spec: BoardSpec) -> list[Path]:
         in_parallel([[compiler(), *flags, "-c", str(source), "-o", str(work / f"{source.stem}.o")]
                      for source in sources], work)
 
-    return cached(done, [done / f"{source.stem}.o" for source in sources], make)
+    return folder, cached(done, [done / f"{source.stem}.o" for source in sources], make)
 
 
 def run_compiler(argv: list[str], cwd: Path) -> None:
@@ -274,9 +291,10 @@ def runtime_objects(firmware: CFirmware, spec: BoardSpec) -> list[Path]:
 
 
 def _compile(firmware: CFirmware, spec: BoardSpec, workdir: Path) -> None:
-    objects = dbc_objects(firmware, spec) if firmware.dbc else []
+    objects: list[Path] = []
     if firmware.dbc:  # (its sources include the generated headers)
-        firmware = replace(firmware, include=(*firmware.include, dbc_code(firmware)[0]))
+        headers, objects = dbc_objects(firmware, spec)
+        firmware = replace(firmware, include=(*firmware.include, headers))
     cc, flags = compiler(), _flags(firmware, spec)
     own, link = VARIANTS[firmware.variant][1], VARIANTS[firmware.variant][0]
     for index, source in enumerate(firmware.sources):

@@ -109,6 +109,22 @@ class WindowedStepper:
         self.node.call_at(now + count * step, self._wake)
 
 
+class Truth:
+    """What a plant keeps of each step for a scenario's measures: a row a step (appending one
+    tuple costs less than appending to a list per column), its columns when asked."""
+
+    def __init__(self, columns: Sequence[str]) -> None:
+        self.columns = tuple(columns)
+        self.rows: list[tuple[float, ...]] = []
+
+    def add(self, values: Sequence[float]) -> None:
+        self.rows.append(tuple(map(float, values)))
+
+    def as_columns(self) -> dict[str, list[float]]:
+        columns = list(zip(*self.rows, strict=True)) or [()] * len(self.columns)
+        return {key: list(column) for key, column in zip(self.columns, columns, strict=True)}
+
+
 def save_truth(truth: dict[str, list[float]], path: Path, until_s: float | None = None) -> None:
     """Write a plant's truth (``truth["t"]`` and its columns) up to ``until_s``: a windowed
     plant has computed a little past the run's end."""

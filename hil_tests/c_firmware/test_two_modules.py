@@ -2,7 +2,8 @@
 LaunchPad's two transceivers together: one port of the kernel carries both, each module hears
 the other's frames as any node would and acknowledges them, so a lone board's frames go out
 without an error; a confirmation is its sender's. What one port cannot do for one of two
-modules alone (a test mode, one-shot) stops the board naming it."""
+modules alone (a test mode, one-shot) stops the board naming it. And, for the same TI example,
+an identifier wider than its frame keeps the bits the chip keeps."""
 
 from __future__ import annotations
 
@@ -11,7 +12,13 @@ from pathlib import Path
 import can
 
 from hil_tests.c_firmware.c_systems import c_system, isr, run, starts, up
-from hil_tests.c_firmware.firmware_snippets import SEND_N, echo_isr, echo_setup, timer_board
+from hil_tests.c_firmware.firmware_snippets import (
+    LISTENER,
+    SEND_N,
+    echo_isr,
+    echo_setup,
+    timer_board,
+)
 
 # CAN-B answers each frame of CAN-A's timer on the same line
 ECHO, CANB_SETUP = echo_isr("B", "canbISR"), echo_setup("B", "canbISR")
@@ -63,3 +70,17 @@ def test_python_firmware_keeps_one_line_a_module(tmp_path: Path) -> None:
     assert done.returncode == 2
     assert "A, B are all on line 'bus'" in done.stderr
     assert "(a C board's CAN modules may share one)" in done.stderr
+
+
+def test_an_identifier_wider_than_its_frame_keeps_the_chips_bits_and_is_counted(
+        tmp_path: Path) -> None:
+    """TI's can_ex3 sets up its extended object as 0x95555555, 32 bits: the chip's ARB field
+    keeps the low 29, 0x15555555, which the frame carries; the report counts the cut."""
+    sender = timer_board(SEND_N).replace(
+        "0x100, CAN_MSG_FRAME_STD", "0x95555555, CAN_MSG_FRAME_EXT")
+    assert sender != timer_board(SEND_N)
+    done = run(tmp_path, {"Node": ("f28379d", sender), "Listener": ("f28379d", LISTENER)})
+    ids = {(m.arbitration_id, m.is_extended_id) for m in can.LogReader(str(done.log_path))}
+    assert ids == {(0x15555555, True)}
+    assert done.boards["Node"]["can"]["A"]["ids_cut"] == 1
+    assert "ids_cut" not in done.boards["Listener"]["can"]["A"]

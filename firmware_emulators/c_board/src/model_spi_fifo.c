@@ -14,8 +14,8 @@
  *   line (INT_SPIA_RX/TX .. INT_SPIC_RX/TX), when the line rises;
  * - without the FIFOs the same holds with one-word buffers (SPITXBUF, SPIRXBUF): a word
  *   written non-blocking goes out while the CPU goes on, one that finds SPIRXBUF unread
- *   overwrites it (OVERRUN, latched: the older word is lost); INT_FLAG (SPI_INT_RX_DATA_TX_EMPTY) is set while SPIRXBUF holds
- *   a word not yet read. Both reach the PIE on the module's RX line (SPIINT is SPIRXINT
+ *   overwrites it (OVERRUN, latched: the older word is lost); INT_FLAG
+ *   (SPI_INT_RX_DATA_TX_EMPTY) is set while SPIRXBUF holds a word not yet read. Both reach the PIE on the module's RX line (SPIINT is SPIRXINT
  *   without the FIFOs), SPIINTENA and OVERRUNINTENA their enables. Clearing INT_FLAG is
  *   driverlib's software reset: the unread word and OVERRUN go with it. The blocking
  *   non-FIFO write is the polled word of model_spi.c, unless SPIINTENA is set: then the word

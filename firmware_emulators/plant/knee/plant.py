@@ -18,7 +18,7 @@ from firmware_emulators.plant.knee import geometry
 from firmware_emulators.plant.knee import params as P
 from firmware_emulators.plant.knee.hydraulics import Eha
 from firmware_emulators.plant.knee.motions import motion
-from firmware_emulators.plant.stepping import WindowedStepper, save_truth, serve_plant
+from firmware_emulators.plant.stepping import Truth, WindowedStepper, save_truth, serve_plant
 
 STEP_NS = 1_000_000
 CELLS = ("heel", "meta", "toe")
@@ -41,10 +41,9 @@ class KneePlant:
         self.legs = self.motion.at(0.0)
         self._wearer = self._wearer_stroke_m()
         self.eha = Eha(self._wearer)
-        self.columns = ("t", "left_stance", "right_stance", "hip_left", "hip_right",
-                        "wearer_knee", "exo_knee", "stroke_mm", "wearer_stroke_mm", "motor_rpm",
-                        "pressure_bar", "speed_cmd_rpm")
-        self.rows: list[tuple[float, ...]] = []  # one a step (a row is cheaper than 12 lists)
+        self._truth = Truth(("t", "left_stance", "right_stance", "hip_left", "hip_right",
+                             "wearer_knee", "exo_knee", "stroke_mm", "wearer_stroke_mm",
+                             "motor_rpm", "pressure_bar", "speed_cmd_rpm"))
 
     def _wearer_stroke_m(self) -> float:
         return min(P.STROKE_MM, max(0.0, geometry.stroke_mm(self.legs[0].knee))) / 1000
@@ -59,13 +58,12 @@ class KneePlant:
         values = (self.t, float(left.stance), float(right.stance), left.hip, right.hip,
                   left.knee, geometry.knee_deg(self.eha.x * 1000), self.eha.x * 1000,
                   wearer * 1000, self.eha.rpm, self.eha.pressure_bar, speed_cmd_rpm)
-        self.rows.append(tuple(map(float, values)))
+        self._truth.add(values)
 
     @property
     def truth(self) -> dict[str, list[float]]:
         """Each column of the truth, step by step."""
-        columns = list(zip(*self.rows, strict=True)) or [()] * len(self.columns)
-        return {key: list(column) for key, column in zip(self.columns, columns, strict=True)}
+        return self._truth.as_columns()
 
     def sensors(self) -> dict[str, float]:
         left, right = self.legs

@@ -26,7 +26,7 @@ from pathlib import Path
 from bench.bus.client.participant import Participant
 from bench.errors import ConfigError
 from bench.units import NS_PER_S
-from firmware_emulators.plant.stepping import WindowedStepper, save_truth, serve_plant
+from firmware_emulators.plant.stepping import Truth, WindowedStepper, save_truth, serve_plant
 from firmware_emulators.plant.transp import params as P
 from firmware_emulators.plant.transp.leg import Leg
 from firmware_emulators.plant.transp.motions import MOTIONS, motion
@@ -39,6 +39,10 @@ RPM_PER_RAD_S = P.N * 60 / (2 * math.pi)  # the motor's speed for the joint's
 TRUTH = ("q_h", "q_e", "hri", "sensor", "motor", "current")
 MODES = ("exo-off", "transparent", "no-exo")
 SENSOR_PINS = ("pot", "torque", "current_monitor", "speed_monitor")
+# each node's signal names and each ankle's insole's, made once (a step publishes them)
+SENSOR_NAMES = tuple(tuple(tuple(f"{joint}{leg}.{pin}" for pin in SENSOR_PINS)
+                           for joint in JOINTS) for leg in LEGS)
+INSOLES = tuple((f"Ankle{leg}.fsr_heel", f"Ankle{leg}.fsr_toe") for leg in LEGS)
 POT_HALF_RANGE_DEG = P.POT_RANGE_DEG / 2
 VOLTS_PER_KGF = P.ADC_FULL_SCALE_V / P.FSR_FULL_SCALE_KGF
 
@@ -69,15 +73,10 @@ class TranspPlant:
         for leg in self.legs:
             leg.exo = mode != "no-exo"
             leg.worn = self.motion.worn
-        self.columns = ["t", "phase_left", "phase_right", "on_ground_left", "on_ground_right",
-                        *(f"{leg_name}_{joint}_{what}".lower() for leg_name in LEGS
-                          for joint in JOINTS for what in TRUTH)]
-        self.rows: list[tuple[float, ...]] = []  # one a step (a row is cheaper than 41 lists)
-        # each node's signal names and each ankle's insole's, made once
-        self._names = [[tuple(f"{joint}{leg_name}.{pin}" for pin in SENSOR_PINS)
-                        for joint in JOINTS] for leg_name in LEGS]
-        self._insoles = [(f"Ankle{leg_name}.fsr_heel", f"Ankle{leg_name}.fsr_toe")
-                         for leg_name in LEGS]
+        self._truth = Truth(["t", "phase_left", "phase_right", "on_ground_left",
+                             "on_ground_right", *(f"{leg_name}_{joint}_{what}".lower()
+                                                  for leg_name in LEGS for joint in JOINTS
+                                                  for what in TRUTH)])
 
     def advance(self, dt: float, inputs: Sequence[float]) -> None:
         """``inputs``: current set-point and enable of each node, left hip first."""
@@ -99,19 +98,18 @@ class TranspPlant:
             for j in range(3):
                 values += (leg.q_h[j], q_e[j], leg.hri[j], leg.sensor[j], leg.motor[j],
                            leg.current[j])
-        self.rows.append(tuple(map(float, values)))
+        self._truth.add(values)
 
     @property
     def truth(self) -> dict[str, list[float]]:
         """Each column of the truth, step by step."""
-        columns = list(zip(*self.rows, strict=True)) or [()] * len(self.columns)
-        return {key: list(column) for key, column in zip(self.columns, columns, strict=True)}
+        return self._truth.as_columns()
 
     def sensors(self) -> dict[str, float]:
         out: dict[str, float] = {}
         volts = P.bipolar_volts
         for k, leg in enumerate(self.legs):
-            for j, (pot, torque, current, speed_monitor) in enumerate(self._names[k]):
+            for j, (pot, torque, current, speed_monitor) in enumerate(SENSOR_NAMES[k]):
                 angle = leg.q_e[j] if leg.exo else leg.q_h[j]
                 speed = leg.w_e[j] if leg.exo else 0.0
                 out[pot] = volts(P.deg(angle), POT_HALF_RANGE_DEG)
@@ -119,7 +117,7 @@ class TranspPlant:
                 out[current] = volts(leg.current[j], P.CURRENT_MONITOR_A)
                 out[speed_monitor] = volts(speed * RPM_PER_RAD_S, P.SPEED_MONITOR_RPM)
             heel, toe = self.motion.insole_kgf(k, self.subject.mass_kg)
-            heel_name, toe_name = self._insoles[k]
+            heel_name, toe_name = INSOLES[k]
             out[heel_name] = min(P.ADC_FULL_SCALE_V, heel * VOLTS_PER_KGF)
             out[toe_name] = min(P.ADC_FULL_SCALE_V, toe * VOLTS_PER_KGF)
         return out
