@@ -13,6 +13,7 @@ from functools import cache
 from typing import Any
 
 from bench.contract._e2e import crc8_sae_j1850, crc8_table, frame_checksum
+from bench.contract.codec import codec
 from bench.errors import ConfigError
 
 __all__ = ["ALIVE", "CHECKSUM", "CRC8_TABLE", "checksum_byte", "counter_bits", "crc8_sae_j1850",
@@ -58,15 +59,16 @@ def counter_bits(message: Any) -> tuple[int, ...]:
 
 
 def protect(message: Any, signals: dict[str, float], counter: int) -> bytes:
-    """Encode ``signals`` with the alive counter set and the checksum computed."""
+    """Encode ``signals`` with the alive counter set and the checksum computed (cantools'
+    strict encoding, through the message's codec: bench/contract/codec.py)."""
     values = dict(signals)
     alive, index = _layout(message)
     if alive:
         values[ALIVE] = counter % 16
     if index is None:
-        return bytes(message.encode(values, strict=True))
+        return codec(message).encode(values)
     values[CHECKSUM] = 0
-    payload = bytearray(message.encode(values, strict=True))
+    payload = bytearray(codec(message).encode(values))
     payload[index] = frame_checksum(message.frame_id, bytes(payload), index)
     return bytes(payload)
 

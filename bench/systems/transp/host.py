@@ -36,6 +36,7 @@ from typing import Any
 import can
 import numpy as np
 
+from bench.contract.codec import codec
 from bench.contract.e2e import protect, valid_checksum
 from bench.errors import BenchError, ConfigError
 from bench.systems.transp.control import LegController
@@ -74,7 +75,7 @@ class CycleAssembler:
             self.rejected += 1
             return False
         node, spec = entry
-        self.latest[node] = spec.decode(data, decode_choices=False)
+        self.latest[node] = codec(spec).decode(data)
         if node in self.seen:
             self.late_now = True
         self.seen.add(node)

@@ -22,6 +22,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from bench.contract.codec import codec
 from bench.contract.e2e import valid_checksum
 from bench.errors import ConfigError
 from firmware_emulators.boards.board import Board
@@ -107,7 +108,7 @@ class Master:
         self.frames = 0
         for name, (module, box, spec) in self.rx.items():
             frame = self.board.can_module(module).read(box)
-            decoded = (spec.decode(frame.data, decode_choices=False) if frame is not None
+            decoded = (codec(spec).decode(frame.data) if frame is not None
                        and valid_checksum(spec, frame.data) else None)
             if decoded is None or decoded.get("Status", 0):  # an angle sensor's own fault flag
                 if name != "HostCommand":

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from bench.contract.codec import codec
 from bench.contract.e2e import valid_checksum
 from firmware_emulators.boards.board import Board
 from firmware_emulators.firmware.sender import Sender, heartbeat
@@ -63,7 +64,7 @@ def setup(board: Board) -> None:
         sensors.send(signals)
         frame = can.read(RX_COMMAND)
         if frame is not None and valid_checksum(command, frame.data):
-            decoded = command.decode(frame.data, decode_choices=False)
+            decoded = codec(command).decode(frame.data)
             state.update(current=float(decoded[f"{joint}Current"]),
                          enable=bool(decoded["Enable"]), valid_ns=now)
         if state["valid_ns"] is None or now - state["valid_ns"] >= SUPERVISION_NS:
