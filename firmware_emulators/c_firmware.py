@@ -70,6 +70,7 @@ class CFirmware:
     coverage_dir: Path | None = None  # coverage: where a run's counts go (c_coverage.py)
     debug: bool = False  # the board stops once set up, for a debugger to attach
     dbc: tuple[Path, ...] = ()  # DBCs whose generated C it includes and links (c_dbc.py)
+    lock_step: bool = False  # no running ahead of its wakes (docs/c-firmware.md)
 
     def __str__(self) -> str:
         return "C firmware " + ", ".join(source.name for source in self.sources)
@@ -331,4 +332,6 @@ def board_argv(shared_object: Path, firmware: CFirmware, spec: BoardSpec, name: 
         argv += ["--report", report]
     if firmware.debug:
         argv += ["--wait-debugger"]
+    if firmware.lock_step:
+        argv += ["--lock-step"]
     return argv

@@ -8,7 +8,8 @@ and shared by all its receivers.
 
 Client -> kernel: HELLO, OPEN, FILTER, SEND (untimed frames), YIELD (timed: the frames of a
 step, then the time of the next own event), QUERY, LAG_REPORT (real time, after ENDED: what
-a timed participant measured of its frames' lag, JSON).
+a timed participant measured of its frames' lag, JSON), AHEAD (before its first yield: how far
+after each wake, at least, its signal values hold from).
 Kernel -> client: WELCOME, OPENED, DELIVER (frames), ADVANCE (timed: "bus time is now T" plus
 the frames due up to T), ENDED (the run is over), ERROR, REPLY.
 
@@ -40,6 +41,7 @@ ENDED, ERROR = b"X"[0], b"E"[0]
 QUERY, REPLY = b"Q"[0], b"R"[0]
 OPEN_SIGNAL, SIGNAL_OPENED = b"V"[0], b"v"[0]
 LAG_REPORT = b"L"[0]
+AHEAD = b"K"[0]  # body TIME_BODY: the lead, ns (bench/bus/server/lookahead.py)
 BUNDLE = b"B"[0]
 
 SIGNAL_LINE = 0xFFFF  # the pseudo line of I/O signal records (bench.bus.server.signals)

@@ -22,7 +22,8 @@ from firmware_emulators.c_firmware import (
 if TYPE_CHECKING:
     from bench.systems.toml_file import Checker
 
-KEYS = {"c", "include", "defines", "isr_cycles", "background_blocks", "hang_s", "dbc"}
+KEYS = {"c", "include", "defines", "isr_cycles", "background_blocks", "hang_s", "dbc",
+        "lock_step"}
 _MACRO = re.compile(r"[A-Za-z_]\w*\Z")
 
 
@@ -54,8 +55,10 @@ def c_firmware(check: Checker, table: Any, where: str, base: Path, spec: BoardSp
         raise check.fail(f"{where}.background_blocks",
                          f"must be a whole number of basic blocks, 0 or more, not {background!r}")
     hang = check.get(item, "hang_s", where, (int, float), 10.0, positive=True)
+    lock_step = check.get(item, "lock_step", where, bool, False)
     return CFirmware(sources, include, tuple(sorted(defines.items())),
-                     tuple(sorted(cycles.items())), background, float(hang), dbc=dbc)
+                     tuple(sorted(cycles.items())), background, float(hang), dbc=dbc,
+                     lock_step=lock_step)
 
 
 def build_boards(check: Checker, firmwares: Sequence[tuple[str, CFirmware, BoardSpec]]) -> None:

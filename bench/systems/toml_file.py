@@ -59,7 +59,7 @@ class Checker:
                 raise self.fail(where, f"{key!r} is required")
             return default
         value: Any = data[key]
-        if isinstance(value, bool) or not isinstance(value, kind):
+        if (isinstance(value, bool) and kind is not bool) or not isinstance(value, kind):
             names = kind.__name__ if isinstance(kind, type) else " or ".join(
                 k.__name__ for k in kind)
             raise self.fail(f"{where}.{key}", f"must be {names}, not {value!r}")

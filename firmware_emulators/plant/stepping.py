@@ -63,8 +63,11 @@ class WindowedStepper:
         self.late_inputs = 0  # realtime: inputs that changed inside a computed window
 
     def start(self) -> None:
-        """Publish the initial state and schedule the first window at bus time 0."""
+        """Publish the initial state and schedule the first window at bus time 0. Every
+        later value holds from a step after the wake at the earliest (``_wake``), which the
+        kernel is told: the boards sampling them run ahead of the plant's wakes by that."""
         self._publish(0)
+        self.node.publish_ahead(self.step_ns)
         self.node.call_at(0, self._wake)
 
     def _publish(self, at: int) -> None:

@@ -14,6 +14,7 @@ from bench.bus.config import KernelConfig, LineSpec, SerialSpec
 from bench.bus.server.kernel import Kernel
 from bench.bus.server.lookahead import UNBOUNDED
 from bench.bus.server.peer import Peer
+from bench.errors import ProtocolError
 
 
 @pytest.fixture
@@ -78,3 +79,48 @@ def test_serial_bytes_bound_it_and_nothing_at_all_leaves_it_unbounded(tmp_path: 
     finally:
         serial.mux.selector.close()
         alone.mux.selector.close()
+
+
+def test_a_publisher_woken_with_it_bounds_it_by_its_lead(kernel: Kernel) -> None:
+    """A plant that declared it publishes a step ahead (AHEAD) lets the boards sampling it,
+    woken with it, run that far: its wake plus its lead, or less if something else comes
+    sooner; without a lead, not at all."""
+    board, plant = peer("board", lookahead=True), peer("plant")
+    kernel.signals.open(board, "plant.x", subscribe=True, publish=False)
+    kernel.signals.open(plant, "plant.x", subscribe=False, publish=True)
+    assert granted(kernel, board, [board, plant], 1_000) is None
+    plant.publish_lead = 20_000
+    assert granted(kernel, board, [board, plant], 1_000) == 21_000
+    plant.publish_lead = 1_000_000  # (a frame not begun yet comes sooner)
+    assert granted(kernel, board, [board, plant], 1_000) == 37_000
+    plant.next_wake = 5_000  # not woken now: its next wake, as before
+    assert granted(kernel, board, [board], 1_000) == 5_000
+
+
+def test_the_kernel_holds_a_publisher_to_its_lead(kernel: Kernel) -> None:
+    """AHEAD only before the first yield; from then on (virtual time) a value held from
+    sooner than the lead after the wake is a protocol error, in the C path and Python's."""
+    plant = peer("plant")
+    index = kernel.signals.open(plant, "plant.x", subscribe=False, publish=True)
+    ahead = memoryview(p.TIME_BODY.pack(1_000_000))
+    kernel.requests.on_ahead(plant, ahead)
+    assert plant.publish_lead == 1_000_000 and plant.lead_enforced == 0
+    with pytest.raises(ProtocolError, match="not negative"):
+        kernel.requests.on_ahead(plant, memoryview(p.TIME_BODY.pack(-1)))
+    kernel.clock.now = 0
+    first = p.SIGNAL_RECORD.pack(p.SIGNAL_LINE, 0, index, 0, 8, 1.0)
+    kernel.requests.accept_frames(plant, memoryview(first))  # its initial value, at 0
+    kernel.signals.deliver_due(0)
+    plant.awaiting = True
+    kernel.roster.awaiting = 1
+    kernel.requests.finish_yield(plant, 1_000_000)
+    assert plant.joined and plant.lead_enforced == 1_000_000
+    with pytest.raises(ProtocolError, match="before its first yield"):
+        kernel.requests.on_ahead(plant, ahead)
+    kernel.clock.now = 1_000_000
+    on_time = p.SIGNAL_RECORD.pack(p.SIGNAL_LINE, 2_000_000, index, 0, 8, 2.0)
+    kernel.requests.accept_frames(plant, memoryview(on_time))
+    assert kernel.signals.next_event() == 2_000_000
+    early = p.SIGNAL_RECORD.pack(p.SIGNAL_LINE, 1_500_000, index, 0, 8, 3.0)
+    with pytest.raises(ProtocolError, match="1000000 ns ahead of its wake"):
+        kernel.requests.accept_frames(plant, memoryview(early))

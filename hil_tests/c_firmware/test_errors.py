@@ -125,3 +125,13 @@ def test_a_declared_isr_cost_for_no_registered_isr_is_one_line(tmp_path: Path) -
     assert done.stderr.strip().splitlines()[-1].endswith(
         "isr_cycles names tickIsr, which the firmware did not register with Interrupt_register"
         " (registered: tickISR)"), done.stderr
+
+
+def test_lock_step_takes_true_or_false_only(tmp_path: Path) -> None:
+    system = c_system(tmp_path, {"Node": ("f28379d", timer_board(SEND_N)),
+                                 "Listener": ("f28379d", LISTENER)},
+                      firmware={"lock_step": '"yes"'})
+    done = up(system)
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines()[-1].endswith(
+        "firmware.lock_step: must be bool, not 'yes'"), done.stderr

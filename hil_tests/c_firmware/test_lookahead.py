@@ -1,8 +1,8 @@
 """A C board runs its own events ahead of their wakes while nothing can reach it before them
 (the kernel's horizon, bench/bus/server/lookahead.py; board.c): an ADC's conversions and their
 end-of-conversion ISR cost one round trip, not three, and the bus log is what lock-step gives.
-The lock-step twin of each firmware opens a signal output it never writes, which keeps it from
-running ahead (a value it published would mean something else ahead of its wake)."""
+Each firmware's lock-step twin is the same firmware with ``lock_step = true``: no horizon, each
+of its events a wake of its own."""
 
 from __future__ import annotations
 
@@ -75,12 +75,17 @@ void main(void)
     }
 }
 '''
-LOCK_STEP = NODE.replace("    Device_init();\n",
-                         "    Device_init();\n    HIL_openOutput(\"spare\");\n")
+# the node writes a signal output in its ADC ISR too: with it, the board still runs ahead
+WRITER = NODE.replace("static uint16_t level_in;", "static uint16_t level_in, echo_out;").replace(
+    "    CAN_sendMessage(CANA_BASE, 1, 7, d);", "    HIL_writeOutput(echo_out, level);\n"
+    "    CAN_sendMessage(CANA_BASE, 1, 7, d);").replace(
+    '    level_in = HIL_openInput("Plant.level");',
+    '    level_in = HIL_openInput("Plant.level");\n    echo_out = HIL_openOutput("echo");')
 
 
 def run(directory: Path, source: str, start_cycles: int, phase_ns: int = 500_000,
-        count_ns: int | None = 0, length: int = 1) -> tuple[list[Any], dict[str, Any]]:
+        count_ns: int | None = 0, length: int = 1,
+        lock_step: bool = False) -> tuple[list[Any], dict[str, Any]]:
     """The frames of a run of the node beside the plant board (publishing at ``phase_ns``
     into each millisecond, sending its count at ``count_ns``: None, never), and the node's
     report."""
@@ -95,8 +100,9 @@ def run(directory: Path, source: str, start_cycles: int, phase_ns: int = 500_000
         'bitrate = 500000\n\n[[board]]\nname = "Plant"\nmodel = "f28335"\n'
         'firmware = "ahead_fw:plant"\ncan = { A = "bus" }\n\n' + sender +
         '[[board]]\nname = "Node"\nmodel = "f28379d"\ncan = { A = "bus" }\n'
-        f'firmware = {{ c = ["node.c"], isr_cycles = {{ startISR = {start_cycles}, '
-        'adcISR = 2000 } }\nadc = { A0 = "Plant.level", A1 = "Plant.level" }\n')
+        f'firmware = {{ c = ["node.c"], lock_step = {str(lock_step).lower()}, '
+        f'isr_cycles = {{ startISR = {start_cycles}, adcISR = 2000 }} }}\n'
+        'adc = { A0 = "Plant.level", A1 = "Plant.level" }\n')
     done = run_system(load_system(directory / "system.toml"), directory)
     return frames(done.log_path), done.boards["Node"]
 
@@ -104,11 +110,22 @@ def run(directory: Path, source: str, start_cycles: int, phase_ns: int = 500_000
 def test_conversions_and_their_isr_cost_one_wake_and_give_the_lock_step_log(
         tmp_path: Path) -> None:
     ahead_log, ahead = run(tmp_path / "ahead", NODE, 150)
-    step_log, step = run(tmp_path / "step", LOCK_STEP, 150)
+    step_log, step = run(tmp_path / "step", NODE, 150, lock_step=True)
     assert ahead_log == step_log
     sent = [data for _, can_id, data, _ in ahead_log if can_id == 0x100]
     assert len(sent) == 19 and sent[5][:2] != sent[6][:2]  # (codes of a level that moves)
     # each event run ahead is a round trip less; the conversions' ends and the ISR after them
+    assert ahead["events_ahead"] > 0 and step["events_ahead"] == 0
+    assert ahead["wakes"] + ahead["events_ahead"] == step["wakes"]
+
+
+def test_a_board_that_writes_signals_runs_ahead_too(tmp_path: Path) -> None:
+    """Its values carry their bus times, so a value it writes ahead of a wake holds from
+    when it would have in lock-step; its first output ends the wake (KNEE's EHA node writes
+    its pump's speed command in its ADC ISR)."""
+    ahead_log, ahead = run(tmp_path / "ahead", WRITER, 150)
+    step_log, step = run(tmp_path / "step", WRITER, 150, lock_step=True)
+    assert ahead_log == step_log
     assert ahead["events_ahead"] > 0 and step["events_ahead"] == 0
     assert ahead["wakes"] + ahead["events_ahead"] == step["wakes"]
 
@@ -118,7 +135,7 @@ def test_a_frame_that_ends_before_an_event_stops_the_board_there(tmp_path: Path)
     plant board's 0x200 of the same millisecond has ended (about 110 us into it): that ISR must
     see it, as at a wake of its own, so the board cannot run ahead to it."""
     ahead_log, _ = run(tmp_path / "ahead", NODE, 40_000)
-    step_log, _ = run(tmp_path / "step", LOCK_STEP, 40_000)
+    step_log, _ = run(tmp_path / "step", NODE, 40_000, lock_step=True)
     assert ahead_log == step_log
     counts = [data[4] for _, can_id, data, _ in ahead_log if can_id == 0x100]
     assert counts == list(range(1, 20))  # the 0x200 of its own millisecond, each time
@@ -130,7 +147,7 @@ def test_the_shortest_frame_begun_at_the_wake_stops_the_board_at_its_end(
     (94 us at 500 kbit/s); the end of conversion's ISR at 105 us (a 21,000-cycle timer ISR)
     must find it new: no frame begun at the wake or later ends sooner than 36 bit times."""
     ahead_log, _ = run(tmp_path / "ahead", NODE, 21_000, length=0)
-    step_log, _ = run(tmp_path / "step", LOCK_STEP, 21_000, length=0)
+    step_log, _ = run(tmp_path / "step", NODE, 21_000, length=0, lock_step=True)
     assert ahead_log == step_log
     ends = [t % 1_000_000 for t, can_id, _, _ in ahead_log if can_id == 0x200]
     assert all(80_000 < t < 105_000 for t in ends)
@@ -142,7 +159,7 @@ def test_a_value_published_at_its_wake_stops_the_board_there(tmp_path: Path) -> 
     timer wakes it: in lock-step that value reaches the node at its next wake (the end of
     conversion's), so a board whose publisher is woken with it does not run ahead."""
     ahead_log, _ = run(tmp_path / "ahead", NODE, 150, phase_ns=0)
-    step_log, _ = run(tmp_path / "step", LOCK_STEP, 150, phase_ns=0)
+    step_log, _ = run(tmp_path / "step", NODE, 150, phase_ns=0, lock_step=True)
     assert ahead_log == step_log
     levels = [data[5] for _, can_id, data, _ in ahead_log if can_id == 0x100]
     assert levels == list(range(1, 20))  # the value published at its own millisecond
@@ -153,7 +170,7 @@ def test_a_frame_on_the_wire_at_the_wake_stops_the_board_at_its_end(tmp_path: Pa
     it, sooner than any frame not yet begun could; the end of conversion's ISR, 65 us after
     the timer (a 13,000-cycle timer ISR), must hold it."""
     ahead_log, _ = run(tmp_path / "ahead", NODE, 13_000, count_ns=-60_000)
-    step_log, _ = run(tmp_path / "step", LOCK_STEP, 13_000, count_ns=-60_000)
+    step_log, _ = run(tmp_path / "step", NODE, 13_000, count_ns=-60_000, lock_step=True)
     assert ahead_log == step_log
     ends = [t for t, can_id, _, _ in ahead_log if can_id == 0x200]
     assert all(0 < t % 1_000_000 < 65_000 for t in ends)  # (it ends before that ISR)
@@ -166,7 +183,8 @@ def test_a_publishers_wake_stops_the_board_there(tmp_path: Path) -> None:
     the node's timer) is what bounds the node's horizon: its end of conversion's ISR, after
     that wake, reads the value published there."""
     ahead_log, ahead = run(tmp_path / "ahead", NODE, 150, phase_ns=400, count_ns=None)
-    step_log, step = run(tmp_path / "step", LOCK_STEP, 150, phase_ns=400, count_ns=None)
+    step_log, step = run(tmp_path / "step", NODE, 150, phase_ns=400, count_ns=None,
+                         lock_step=True)
     assert ahead_log == step_log
     levels = [data[5] for _, can_id, data, _ in ahead_log if can_id == 0x100]
     assert levels == list(range(1, 20))

@@ -245,6 +245,16 @@ class Participant:
     def signal_out(self, name: str) -> SignalOut:
         return SignalOut(self, name, self.link.open_signal(name, subscribe=False, publish=True))
 
+    def publish_ahead(self, lead_ns: int) -> None:
+        """Promise, before the first yield, that from then on every value this participant
+        publishes holds from at least ``lead_ns`` after the wake it is published in (a plant
+        publishing what its sensors show after its next step): C boards sampling those
+        signals may then run ahead of its wakes that far (virtual time; the kernel refuses a
+        value that breaks the promise, bench/bus/server/lookahead.py)."""
+        if lead_ns < 0:
+            raise ConfigError(f"a lead of {lead_ns} ns: give 0 or more")
+        self.link.send(bytes((p.AHEAD,)) + p.TIME_BODY.pack(lead_ns))
+
     def publish_many(self, values: Sequence[tuple[SignalOut, float]],
                      at_ns: int | None = None) -> None:
         """Each signal's value, holding from ``at_ns`` (default: now; later for values

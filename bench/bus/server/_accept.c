@@ -10,7 +10,7 @@
 
 #include "core.h"
 
-static PyObject *s_ports, *s_timed, *s_seq, *s_name, *s_in_flight, *s_tx_queue;
+static PyObject *s_ports, *s_timed, *s_seq, *s_name, *s_in_flight, *s_tx_queue, *s_lead;
 
 static int get_long(PyObject *obj, PyObject *name, long long *out)
 {
@@ -38,8 +38,9 @@ Py_ssize_t bench_accept(PyObject *lines, SignalsObject *signals, const AcceptRul
     PyObject *ports = PyObject_GetAttr(peer, s_ports);
     if (ports == NULL) return -1;
     PyObject *name = PyObject_GetAttr(peer, s_name);
-    long long timed = 0, seq = 0;
-    if (name == NULL || get_long(peer, s_timed, &timed) < 0 || get_long(peer, s_seq, &seq) < 0)
+    long long timed = 0, seq = 0, lead = 0;
+    if (name == NULL || get_long(peer, s_timed, &timed) < 0 || get_long(peer, s_seq, &seq) < 0
+            || get_long(peer, s_lead, &lead) < 0)
         goto fail;
     Py_ssize_t n_lines = PyTuple_GET_SIZE(lines);
     for (; offset + RECORD_SIZE <= size; offset += RECORD_SIZE) {
@@ -50,7 +51,7 @@ Py_ssize_t bench_accept(PyObject *lines, SignalsObject *signals, const AcceptRul
         if (asked != rules->now_marker && asked <= late_before) break; /* late: Python's */
         if (line == rules->signal_line) { /* a value published, for now or later */
             long long at = asked == rules->now_marker ? release_now : asked;
-            if (at < now) break; /* before bus time: Python says so */
+            if (at < now + lead) break; /* before bus time, or its AHEAD: Python says so */
             int rc = bench_signal_publish(signals, peer, name, &seq, can_id, at, r + 16);
             if (rc < 0) goto fail;
             if (rc > 0) break; /* not one it opened: Python says so */
@@ -109,7 +110,7 @@ int bench_accept_init(void)
 {
     struct { PyObject **slot; const char *text; } names[] = {
         {&s_ports, "ports"}, {&s_timed, "timed"}, {&s_seq, "seq"}, {&s_name, "name"},
-        {&s_in_flight, "in_flight"}, {&s_tx_queue, "tx_queue"},
+        {&s_in_flight, "in_flight"}, {&s_tx_queue, "tx_queue"}, {&s_lead, "lead_enforced"},
     };
     for (size_t i = 0; i < sizeof(names) / sizeof(names[0]); i++) {
         *names[i].slot = PyUnicode_InternFromString(names[i].text);

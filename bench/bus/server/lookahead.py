@@ -15,7 +15,9 @@ What could reach it, and so bounds the horizon:
   anybody sooner than 36 bit times after it starts, and none starts before now);
 * a signal update queued for its time, and the next wake of any timed publisher of a signal it
   subscribes to (none of them woken now: their values published now reach it at its next wake,
-  which a horizon would skip; no untimed publisher at all);
+  which a horizon would skip; no untimed publisher at all), or for one woken now that declared
+  a lead (AHEAD: a plant publishes what its sensors show after its next step), its wake plus
+  the lead, which the kernel holds it to;
 * a serial byte (queued, or written from now on), a fault the kernel injects, a bus-off, the
   run's end.
 
@@ -60,11 +62,16 @@ class Horizons:
         for peer in woken:
             horizon = common
             for source in self.signals.sources.get(peer, ()):
-                if source in due_set or not source.timed:
-                    horizon = now  # (a value it publishes now reaches the peer at its next wake)
+                if not source.timed:
+                    horizon = now
                     break
-                if source.next_wake is not None and (horizon is None or source.next_wake < horizon):
-                    horizon = source.next_wake
+                # a value a publisher woken now publishes for now reaches the peer at its next
+                # wake: none runs ahead of it, unless it holds its values from a lead on
+                bound = now + source.publish_lead if source in due_set else source.next_wake
+                if bound is not None and (horizon is None or bound < horizon):
+                    horizon = bound
+                if horizon is not None and horizon <= now:
+                    break
             if horizon is None:
                 horizon = UNBOUNDED
             if horizon > now:

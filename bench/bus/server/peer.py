@@ -157,6 +157,10 @@ class Peer:
     pid: int = 0
     wake_token: int = -1
     gone: bool = False
+    # AHEAD: its signal values hold from at least this long after each wake (lookahead.py);
+    # lead_enforced is the kernel's check of it, from its first yield on (virtual time)
+    publish_lead: int = 0
+    lead_enforced: int = 0
 
     def __post_init__(self) -> None:
         self.pid = self.conn.pid

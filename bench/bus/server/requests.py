@@ -54,6 +54,7 @@ class Requests:
             p.HELLO: self.on_hello, p.OPEN: self.on_open, p.FILTER: self.on_filter,
             p.SEND: self.on_send, p.YIELD: self.on_yield, p.QUERY: self.on_query,
             p.OPEN_SIGNAL: self.on_open_signal, p.LAG_REPORT: self.lateness.on_report,
+            p.AHEAD: self.on_ahead,
         }
 
     def receive(self, peer: Peer, kind: int, body: memoryview, arrival: float | None) -> None:
@@ -128,6 +129,18 @@ class Requests:
         index = self.signals.open(peer, name, bool(mode & 1), bool(mode & 2))
         peer.send(bytes((p.SIGNAL_OPENED,)) + p.SIGNAL_OPENED_BODY.pack(index))
 
+    def on_ahead(self, peer: Peer, body: memoryview) -> None:
+        """Its signal values hold from ``lead`` ns after each of its wakes, at least (a plant
+        that publishes what its sensors show after its next step): lookahead participants
+        sampling them may run that far ahead of its wakes (server/lookahead.py). Checked from
+        its first yield on, in virtual time: one value earlier is a protocol error."""
+        (lead,) = p.unpack(p.TIME_BODY, body, "AHEAD")
+        if not peer.timed or peer.joined:
+            raise ProtocolError("AHEAD comes from a timed participant before its first yield")
+        if lead < 0:
+            raise ProtocolError(f"AHEAD {lead} ns: a lead is not negative")
+        peer.publish_lead = lead
+
     def on_filter(self, peer: Peer, body: memoryview) -> None:
         line, flags = p.unpack(p.FILTER_HEAD, body, "FILTER")
         port = peer.ports.get(line)
@@ -169,6 +182,8 @@ class Requests:
             )
         else:
             self.wakes.schedule(peer, None if next_wake == p.NO_WAKE else next_wake)
+        if not self.clock.realtime:  # (real time: values come late, the kernel's to place)
+            peer.lead_enforced = peer.publish_lead
         if self.roster.yielded(peer):
             self.clock.start()
             log.info("%d timed participants joined: bus time starts", self.roster.joined)
@@ -225,6 +240,10 @@ class Requests:
             at = release_now if asked == p.NOW or late else asked
             if at < now:
                 raise ProtocolError(f"signal published for {at} ns, before {now} ns")
+            if at < now + peer.lead_enforced:
+                raise ProtocolError(f"signal published for {at} ns, less than the "
+                                    f"{peer.lead_enforced} ns ahead of its wake at {now} ns "
+                                    "it declared (AHEAD)")
             self.signals.publish_or_refuse(peer, can_id, at, data)
             return
         port = peer.ports.get(line)

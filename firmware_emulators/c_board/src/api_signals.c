@@ -41,8 +41,6 @@ static uint16_t open_signal(const HilSite *site, const char *pin, int mode, Sign
     return (uint16_t)(*n)++;
 }
 
-int hil_signal_outputs(void) { return n_outputs; }
-
 uint16_t hil_HIL_openInput(HilSite site, const char *name)
 {
     HIL_API;

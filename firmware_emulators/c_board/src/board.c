@@ -213,15 +213,14 @@ static void start(const HilHost *host, int channel, int argc, char **argv)
 /* After a wake's events, the board goes on with its next ones in the same wake while nothing
  * can reach it before them (the kernel's horizon, virtual time), as long as it has given the
  * bus nothing (a frame, a confirmation it waits for and a value it publishes keep their
- * meaning only at a wake of their own), writes no signals nor serial bytes, and its main()
- * does not poll (it has a turn at each wake). An ADC's conversions and their end-of-conversion
- * ISR then cost one wake, not three. */
+ * meaning only at a wake of their own: with its first, it yields), has no serial link, and its
+ * main() does not poll (it has a turn at each wake). An ADC's conversions and their
+ * end-of-conversion ISR then cost one wake, not three. */
 static int may_run_ahead(void)
 {
     for (int k = 0; k < N_SCI; k++)
         if (HIL_B->sci[k].attached) return 0;
-    return !hil_rt.realtime && !hil_link_has_output() && !hil_background_live() &&
-           hil_signal_outputs() == 0;
+    return !hil_rt.realtime && !hil_link_has_output() && !hil_background_live();
 }
 
 /* In real time a wake on the wall clock takes longer to come than an ADC's conversions take

@@ -8,6 +8,7 @@
 
 #include "background.h"
 #include "board_entry.h"
+#include "options.h"
 #include "runtime.h"
 
 enum {
@@ -51,7 +52,9 @@ void hil_link_connect(const HilHost *the_host, int the_channel)
 {
     host = the_host;
     channel = the_channel;
-    uint8_t hello[1 + 3 + 200] = {HELLO, VERSION, 0, TIMED | HELLO_LOOKAHEAD};
+    /* (with --lock-step it takes no horizon: each of its events a wake of its own) */
+    uint8_t hello[1 + 3 + 200] = {HELLO, VERSION, 0,
+                                  hil_options.lock_step ? TIMED : TIMED | HELLO_LOOKAHEAD};
     size_t name = strlen(hil_rt.name);
     if (name > 200) hil_stop("a board name of %zu characters (at most 200)", name);
     memcpy(hello + 4, hil_rt.name, name);

@@ -15,6 +15,7 @@ static const char *USAGE_TEXT =
     "usage: BOARD --name NAME --part PART --clock HZ --can-kind eCAN|DCAN\n"
     "             [--can A=LINE] [--can B=LINE] [--isr NAME=CYCLES] [--report FILE]\n"
     "             [--gpio N] [--background-blocks N] [--hang-s S] [--wait-debugger]\n"
+    "             [--lock-step]\n"
     "             [--protect M:ID:CHECKSUM_BYTE:BIT,BIT,...] [--fault KIND:START:END:PARAM]\n"
     "             [--encoder A=SIGNAL[@ZERO_COUNTS]] [--adc A0=SIGNAL] [--sci A=LINK]\n"
     "             [--seed-key HEX] [--adc-noise VOLTS]\n";
@@ -39,6 +40,10 @@ void hil_parse_options(int argc, char **argv)
         const char *option = argv[i];
         if (!strcmp(option, "--wait-debugger")) {
             hil_options.wait_debugger = 1;
+            continue;
+        }
+        if (!strcmp(option, "--lock-step")) {
+            hil_options.lock_step = 1;
             continue;
         }
         if (i + 1 >= argc) {

@@ -19,6 +19,7 @@ typedef struct {
     double hang_s;
     int gpio_pins;
     int wait_debugger; /* stop after joining, for gdb -p (hil-bench up --debug) */
+    int lock_step;     /* no running ahead: each event a wake of its own (a log to compare) */
     const char *encoders[N_SPI]; /* SPI-A..C: the angle signal of an encoder on SPISTE */
     int encoder_zero[N_SPI];
     const char *adc_inputs[N_ADC][16]; /* ADC-A..D channel 0..15: the signal it reads (V) */

@@ -47,7 +47,6 @@ uint16_t hil_link_open_signal(const char *name, int mode); /* mode 1 subscribe, 
 #define SIGNAL_LINE 0xFFFF /* the pseudo line of signal records */
 void hil_signal_update(uint16_t index, const uint8_t *data);
 int hil_open_input(const char *name);              /* the board's wiring opens one */
-int hil_signal_outputs(void);                      /* how many outputs it opened */
 double hil_input_value(int input, const char *what); /* its value; stops the board if none */
 
 /* --- the board (board.c) --- */
