@@ -43,18 +43,12 @@ class FrameCodec:
     def __init__(self, message: Any) -> None:
         self.message = message
         self.length = int(message.length)
-        top = message._codecs
-        nodes = [] if top is None else [top, *(
-            node for cases in top["multiplexers"].values() for node in cases.values())]
-        self.fast = bool(nodes) and not message.is_container and len(
-            top["multiplexers"]) <= 1 and all(
-            not node["multiplexers"] for node in nodes[1:]) and all(
-            s.byte_order == "little_endian" and not s.is_float
-            for node in nodes for s in node["signals"])
+        top = _fast_codec(message)
+        self.fast = top is not None
         self._plain: tuple[list[_Encoding], list[_Decoding]] = ([], [])
         self._selector: str | None = None  # the multiplexer's signal, if it has one
         self._by_selector: dict[int, tuple[list[_Encoding], list[_Decoding]]] = {}
-        if not self.fast:
+        if top is None:
             return
         self._plain = _layout(top["signals"])
         for selector, cases in top["multiplexers"].items():  # (one, at most)
@@ -112,6 +106,23 @@ class FrameCodec:
                 return dict(self.message.decode(data, decode_choices=False))
             _unpack(packed, case[1], out)
         return out
+
+
+def _fast_codec(message: Any) -> Any:
+    """cantools' codec tree of ``message`` (its ``_codecs``: signals, and the multiplexers'
+    cases) if the message is on the fast path, else None; a cantools whose tree looks
+    otherwise leaves every message to cantools itself (the DBC test says so)."""
+    try:
+        top = message._codecs
+        cases = [node for by_value in top["multiplexers"].values() for node in by_value.values()]
+        plain = (not message.is_container and len(top["multiplexers"]) <= 1
+                 and not any(node["multiplexers"] for node in cases))
+        signals = [s for node in (top, *cases) for s in node["signals"]]
+    except (AttributeError, KeyError, TypeError):
+        return None
+    if plain and all(s.byte_order == "little_endian" and not s.is_float for s in signals):
+        return top
+    return None
 
 
 def _layout(signals: Any) -> tuple[list[_Encoding], list[_Decoding]]:

@@ -195,3 +195,22 @@ def test_two_multiplexers_are_cantools() -> None:
     values = {"A": 1, "B": 2, "X": 5, "Y": 9}
     assert codec(message).encode(values) == message.encode(values, strict=True)
     assert codec(message).decode(b"\x59\x09") == message.decode(b"\x59\x09", decode_choices=False)
+
+
+def test_nested_multiplexers_and_containers_are_cantools() -> None:
+    """A selector inside a case, and a container message: only cantools does those."""
+    nested = Message(frame_id=4, name="Nested", length=2, signals=[
+        Signal("A", start=0, length=2, is_multiplexer=True),
+        Signal("B", start=2, length=2, is_multiplexer=True, multiplexer_ids=[1],
+               multiplexer_signal="A"),
+        Signal("X", start=4, length=4, multiplexer_ids=[2], multiplexer_signal="B")])
+    assert not codec(nested).fast
+    assert codec(nested).encode({"A": 1, "B": 2, "X": 5}) == nested.encode(
+        {"A": 1, "B": 2, "X": 5}, strict=True)
+    assert codec(nested).decode(b"\x59\x00") == {"A": 1, "B": 2, "X": 5}
+    child = Message(frame_id=5, name="Child", length=2, header_id=0x10,
+                    signals=[Signal("C", start=0, length=8)])
+    box = Message(frame_id=6, name="Box", length=8, signals=[], contained_messages=[child])
+    assert not codec(box).fast
+    assert outcome(lambda: codec(box).decode(bytes(8))) == outcome(
+        lambda: box.decode(bytes(8), decode_choices=False))
