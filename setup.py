@@ -49,6 +49,9 @@ setup(cmdclass={"build_py": BuildPyWithDbc},
                    Extension("firmware_emulators._friction", ["firmware_emulators/_friction.c"],
                              depends=["firmware_emulators/stribeck.h"],
                              extra_compile_args=["-ffp-contract=off"]),
+                   Extension("firmware_emulators.plant._gait",
+                             ["firmware_emulators/plant/_gait.c"],
+                             extra_compile_args=["-ffp-contract=off"]),
                    # the board model, one for Python and C firmware (the C boards compile the
                    # same sources into their own shared objects: firmware_emulators/c_firmware.py)
                    Extension("firmware_emulators.hal._model",

@@ -16,6 +16,8 @@ import random
 
 import numpy as np
 
+from firmware_emulators.plant._gait import fourier_derivatives
+
 STANCE_FRACTION = 0.62
 HARMONICS = 6
 PERCENT = np.arange(0, 100, 5)
@@ -43,25 +45,9 @@ ANKLE_FIT = fourier_fit(NORMATIVE_ANKLE_DEG)
 
 
 def fourier(coefficients: np.ndarray, cycle_phase: float) -> float:
+    """The series [a0, a1, b1, ...] at ``cycle_phase`` (0..1); with its derivatives with
+    respect to the phase: :func:`fourier_derivatives` (C: plant/_gait.c)."""
     return fourier_derivatives(coefficients, cycle_phase, 0)[0]
-
-
-def fourier_derivatives(coefficients: np.ndarray, cycle_phase: float,
-                        order: int = 2) -> tuple[float, ...]:
-    """The series and its first ``order`` derivatives with respect to the cycle phase (0..1)."""
-    angle = 2 * math.pi * cycle_phase
-    values = coefficients.tolist()  # (Python floats: numpy's scalars are slow to index and add)
-    out = [values[0]] + [0.0] * order
-    for n in range(1, (len(values) - 1) // 2 + 1):
-        a, b = values[2 * n - 1], values[2 * n]
-        c, s = math.cos(n * angle), math.sin(n * angle)
-        w = 2 * math.pi * n
-        out[0] += a * c + b * s
-        if order >= 1:
-            out[1] += w * (-a * s + b * c)
-        if order >= 2:
-            out[2] += -w * w * (a * c + b * s)
-    return tuple(out)
 
 
 def vertical_load(s: float) -> float:
