@@ -106,6 +106,12 @@ class TranspHost:
             for joint in JOINTS:
                 for what in COLUMNS:
                     self.log[f"{leg}_{joint}_{what}".lower()] = []
+        # each cycle's columns, per leg and joint, and the command's signal names: made once
+        self._columns = [[[self.log[f"{leg}_{joint}_{what}".lower()] for what in COLUMNS]
+                          for joint in JOINTS] for leg in LEGS]
+        self._stance_columns = [self.log[f"stance_{leg.lower()}"] for leg in LEGS]
+        self._current_names = [f"{joint}Current" for joint in JOINTS]
+        self._nodes = [[f"{joint}{leg}" for joint in JOINTS] for leg in LEGS]
 
     def _stance(self, k: int, sample: dict[str, float]) -> bool:
         load = sample["FsrHeel"] + sample["FsrToe"]
@@ -122,24 +128,22 @@ class TranspHost:
         if log is not None:
             log["t"].append(t)
             log["wall"].append(time.perf_counter())
-        for k, leg in enumerate(LEGS):
-            samples = [latest[f"{joint}{leg}"] for joint in JOINTS]
+        for k in range(len(LEGS)):
+            samples = [latest[node] for node in self._nodes[k]]
             stance = self._stance(k, samples[2])
             if log is not None:
-                log[f"stance_{leg.lower()}"].append(float(stance))
+                self._stance_columns[k].append(float(stance))
             angles = [math.radians(s["Angle"]) for s in samples]
             sensor = [s["SensorTorque"] for s in samples]
             result = self.legs[k].step(self.dt, angles, sensor, stance)
             powered = self.mode == "transparent"
             currents = result.current if powered else [0.0, 0.0, 0.0]
-            for j, joint in enumerate(JOINTS):
-                if log is None:
-                    break
+            for j, columns in enumerate(self._columns[k] if log is not None else ()):
                 row = (samples[j]["Angle"], sensor[j], result.hri[j], result.tau_dyn[j],
                        result.torque[j], currents[j])
-                for what, value in zip(COLUMNS, row, strict=True):
-                    log[f"{leg}_{joint}_{what}".lower()].append(value)
-            signals = {f"{joint}Current": currents[j] for j, joint in enumerate(JOINTS)}
+                for column, value in zip(columns, row, strict=True):
+                    column.append(value)
+            signals = dict(zip(self._current_names, currents, strict=True))
             signals["Enable"] = int(powered)
             spec = self.commands[k]
             out.append(can.Message(arbitration_id=spec.frame_id, is_extended_id=False,
