@@ -116,22 +116,17 @@ def test_an_isr_that_never_returns_is_the_board_hung(tmp_path: Path) -> None:
            "0.5 s of wall time" in done.stdout + done.stderr
 
 
-def test_a_declared_isr_cost_for_no_registered_isr_is_one_line(tmp_path: Path) -> None:
+@pytest.mark.parametrize(("key", "value", "error"), [
+    ("isr_cycles", "{ tickIsr = 10 }", "isr_cycles names tickIsr, which the firmware did not "
+     "register with Interrupt_register (registered: tickISR)"),
+    ("lock_step", '"yes"', "firmware.lock_step: must be bool, not 'yes'"),
+    ("lock_step", "1", "firmware.lock_step: must be bool, not 1"),
+    ("hang_s", "true", "firmware.hang_s: must be int or float, not True"),  # (a bool is no number)
+], ids=["isr-not-registered", "lock-step-text", "lock-step-number", "hang-s-bool"])
+def test_a_wrong_firmware_key_is_one_line(tmp_path: Path, key: str, value: str,
+                                          error: str) -> None:
     system = c_system(tmp_path, {"Node": ("f28379d", timer_board(SEND_N)),
-                                 "Listener": ("f28379d", LISTENER)},
-                      firmware={"isr_cycles": "{ tickIsr = 10 }"})
+                                 "Listener": ("f28379d", LISTENER)}, firmware={key: value})
     done = up(system)
     assert done.returncode == 2
-    assert done.stderr.strip().splitlines()[-1].endswith(
-        "isr_cycles names tickIsr, which the firmware did not register with Interrupt_register"
-        " (registered: tickISR)"), done.stderr
-
-
-def test_lock_step_takes_true_or_false_only(tmp_path: Path) -> None:
-    system = c_system(tmp_path, {"Node": ("f28379d", timer_board(SEND_N)),
-                                 "Listener": ("f28379d", LISTENER)},
-                      firmware={"lock_step": '"yes"'})
-    done = up(system)
-    assert done.returncode == 2
-    assert done.stderr.strip().splitlines()[-1].endswith(
-        "firmware.lock_step: must be bool, not 'yes'"), done.stderr
+    assert done.stderr.strip().splitlines()[-1].endswith(error), done.stderr
